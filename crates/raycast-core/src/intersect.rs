@@ -1,0 +1,157 @@
+//! The query trait every geometry crate implements, and the transformed-shape wrapper.
+
+use crate::{Aabb, Crossing, Crossings, Hit, Interval, Ray, SurfaceHit, Transform, next_up};
+use glam::Vec3A;
+
+/// Upper bound on crossings collected by the default [`Intersect::crossings`].
+pub const MAX_CROSSINGS: usize = 1024;
+
+/// Ray queries on a shape, in the shape's own (local) space.
+///
+/// Implement three methods: [`bounds`](Intersect::bounds), the cheap closest-hit test
+/// [`intersect`](Intersect::intersect) and the surface record [`surface`](Intersect::surface).
+/// The rest is provided and may be overridden where a shape does better: the any-hit query
+/// for shadow rays, every boundary crossing along a ray for CSG, and the inside test of
+/// closed solids.
+///
+/// # Contract
+/// - `intersect` returns the hit with the smallest `t` inside the closed `range`, or `None`.
+///   Invalid rays (NaN or infinite components, zero direction) and empty ranges miss.
+/// - `t` is in units of `ray.dir`, which need not be unit length; scaling `dir` by `s`
+///   divides `t` by `s` and changes nothing else.
+/// - Normals follow [`SurfaceHit`]'s orientation rule: outward for closed shapes, along
+///   the defining gradient for open ones, never flipped toward the ray. A ray starting on
+///   the surface should start from [`SurfaceHit::spawn_origin`]; from there it does not
+///   hit the same surface at `t ≈ 0`.
+/// - Every hit point lies inside [`bounds`](Intersect::bounds).
+pub trait Intersect {
+    /// A box holding the whole shape ([`Aabb::INFINITE`] for unbounded shapes).
+    fn bounds(&self) -> Aabb;
+
+    /// The closest hit with `t` in `range`.
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit>;
+
+    /// The full surface record of a hit that `intersect` returned for the same ray.
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit;
+
+    /// True when any hit lies in `range` (shadow rays). May stop at the first one found.
+    #[inline]
+    fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
+        self.intersect(ray, range).is_some()
+    }
+
+    /// The closest hit and its surface record.
+    #[inline]
+    fn intersect_surface(&self, ray: &Ray, range: Interval) -> Option<SurfaceHit> {
+        self.intersect(ray, range).map(|h| self.surface(ray, &h))
+    }
+
+    /// True for closed solids, whose inside is well defined: only they may take part in CSG.
+    #[inline]
+    fn is_closed(&self) -> bool {
+        false
+    }
+
+    /// True when `p` lies inside the solid. Meaningful only where
+    /// [`is_closed`](Intersect::is_closed) holds; open surfaces have no inside.
+    #[inline]
+    fn contains(&self, _p: Vec3A) -> bool {
+        false
+    }
+
+    /// Appends every boundary crossing in `range` to `out`, sorted by `t`.
+    ///
+    /// The default walks the closest hits one after another and classifies each by the
+    /// sign of `dot(d, normal)`; solids with a closed form (two roots of a quadric) override it.
+    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+        let mut range = range;
+        while out.len() < MAX_CROSSINGS {
+            let Some(hit) = self.intersect(ray, range) else { break };
+            let entering = self.surface(ray, &hit).normal.dot(ray.dir) < 0.0;
+            out.push(Crossing { hit, entering });
+            range.min = next_up(hit.t);
+        }
+    }
+
+    /// This shape placed in the world by `transform` (local → world).
+    #[inline]
+    fn transformed(self, transform: Transform) -> Transformed<Self>
+    where
+        Self: Sized,
+    {
+        Transformed { shape: self, transform }
+    }
+}
+
+/// A shape placed by an affine transform. Rays go to local space without renormalising the
+/// direction, so `t` is the same in both spaces; surface records come back to world space
+/// with their error bounds grown by the transform's rounding.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transformed<S> {
+    /// The shape in its local frame.
+    pub shape: S,
+    /// Local → world.
+    pub transform: Transform,
+}
+
+impl<S: Intersect> Intersect for Transformed<S> {
+    #[inline]
+    fn bounds(&self) -> Aabb {
+        self.transform.aabb(&self.shape.bounds())
+    }
+
+    #[inline]
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        self.shape.intersect(&self.transform.inverse_ray(ray), range)
+    }
+
+    #[inline]
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        let local = self.transform.inverse_ray(ray);
+        self.shape.surface(&local, hit).transformed(&self.transform)
+    }
+
+    #[inline]
+    fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
+        self.shape.intersect_any(&self.transform.inverse_ray(ray), range)
+    }
+
+    #[inline]
+    fn is_closed(&self) -> bool {
+        self.shape.is_closed()
+    }
+
+    #[inline]
+    fn contains(&self, p: Vec3A) -> bool {
+        self.shape.contains(self.transform.inverse().point(p))
+    }
+
+    #[inline]
+    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+        self.shape.crossings(&self.transform.inverse_ray(ray), range, out);
+    }
+}
+
+macro_rules! forward_intersect {
+    ($($ty:ty),*) => {$(
+        impl<T: Intersect + ?Sized> Intersect for $ty {
+            #[inline]
+            fn bounds(&self) -> Aabb { (**self).bounds() }
+            #[inline]
+            fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> { (**self).intersect(ray, range) }
+            #[inline]
+            fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit { (**self).surface(ray, hit) }
+            #[inline]
+            fn intersect_any(&self, ray: &Ray, range: Interval) -> bool { (**self).intersect_any(ray, range) }
+            #[inline]
+            fn is_closed(&self) -> bool { (**self).is_closed() }
+            #[inline]
+            fn contains(&self, p: Vec3A) -> bool { (**self).contains(p) }
+            #[inline]
+            fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+                (**self).crossings(ray, range, out)
+            }
+        }
+    )*};
+}
+forward_intersect!(&T, Box<T>, std::sync::Arc<T>);

@@ -1,0 +1,68 @@
+//! `raycast-core` owns the vocabulary every other raycast crate speaks: [`Ray`],
+//! [`Interval`], the robust [`Aabb`] slab test, affine [`Transform`]s, floating-point error
+//! helpers ([`gamma`], [`next_up`], [`offset_ray_origin`]), the two-stage hit records
+//! ([`Hit`], [`SurfaceHit`], [`Crossing`]), the shared [`Accuracy`] presets, and the
+//! [`Intersect`] trait that every geometry crate implements (closest hit, any hit, all
+//! boundary crossings, bounds, inside test). It knows nothing of files, serde or threads.
+//!
+//! ```
+//! use raycast_core::{Aabb, Hit, Interval, Intersect, NO_PRIM, Ray, SurfaceHit, Transform, gamma};
+//! use glam::{Vec2, Vec3, Vec3A};
+//!
+//! /// The plane z = 0, normal +z.
+//! struct Ground;
+//!
+//! impl Intersect for Ground {
+//!     fn bounds(&self) -> Aabb { Aabb::INFINITE }
+//!     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+//!         let t = -ray.origin.z / ray.dir.z;
+//!         range.contains(t).then(|| Hit::at(t))
+//!     }
+//!     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+//!         let p = ray.at(hit.t);
+//!         SurfaceHit {
+//!             t: hit.t,
+//!             p: Vec3A::new(p.x, p.y, 0.0),
+//!             p_error: gamma(3) * p.abs() * Vec3A::new(1.0, 1.0, 0.0),
+//!             normal: Vec3A::Z,
+//!             shading_normal: Vec3A::Z,
+//!             uv: Vec2::new(p.x, p.y),
+//!             prim: NO_PRIM,
+//!         }
+//!     }
+//! }
+//!
+//! // Lift the ground to z = 2 and cast straight down from z = 5.
+//! let lifted = Ground.transformed(Transform::translate(Vec3::new(0.0, 0.0, 2.0)));
+//! let ray = Ray::new(Vec3A::new(0.5, 0.5, 5.0), -Vec3A::Z);
+//! let s = lifted.intersect_surface(&ray, Interval::POSITIVE).unwrap();
+//! assert!((s.t - 3.0).abs() < 1e-6 && s.normal == Vec3A::Z);
+//!
+//! // A shadow ray leaving the hit never finds the ground again.
+//! let up = s.spawn_ray(Vec3A::new(0.3, 0.0, 1.0));
+//! assert!(!lifted.intersect_any(&up, Interval::POSITIVE));
+//! ```
+
+mod aabb;
+mod accuracy;
+mod float;
+mod hit;
+mod interval;
+mod intersect;
+mod ray;
+mod transform;
+
+pub use aabb::Aabb;
+pub use accuracy::Accuracy;
+pub use float::{MACHINE_EPSILON, difference_of_products, gamma, gamma_f64, next_down, next_up, offset_ray_origin};
+pub use hit::{Crossing, Crossings, Hit, NO_PRIM, SHADOW_EPSILON, SurfaceHit};
+pub use interval::Interval;
+pub use intersect::{Intersect, MAX_CROSSINGS, Transformed};
+pub use ray::Ray;
+pub use transform::{Transform, TransformError};
+
+/// glam, re-exported so users name the same vector types.
+pub use glam;
+
+#[cfg(test)]
+mod tests;

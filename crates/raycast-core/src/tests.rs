@@ -1,0 +1,134 @@
+//! Tests of the provided trait methods and the transform wrapper, on a minimal sphere.
+
+use crate::*;
+use glam::{Vec2, Vec3, Vec3A};
+use proptest::prelude::*;
+
+/// Unit sphere at the origin, solved naively in f64: a reference for the provided methods.
+struct UnitSphere;
+
+impl UnitSphere {
+    fn roots(ray: &Ray) -> Option<(f64, f64)> {
+        let o = ray.origin.as_dvec3();
+        let d = ray.dir.as_dvec3();
+        let (a, b, c) = (d.dot(d), 2.0 * o.dot(d), o.dot(o) - 1.0);
+        let disc = b * b - 4.0 * a * c;
+        if !(disc >= 0.0) {
+            return None;
+        }
+        let q = -0.5 * (b + disc.sqrt().copysign(b));
+        let (t0, t1) = (q / a, c / q);
+        Some((t0.min(t1), t0.max(t1)))
+    }
+}
+
+impl Intersect for UnitSphere {
+    fn bounds(&self) -> Aabb {
+        Aabb::new(Vec3A::splat(-1.0), Vec3A::ONE)
+    }
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        let (t0, t1) = Self::roots(ray)?;
+        [t0 as f32, t1 as f32].into_iter().find(|t| range.contains(*t)).map(Hit::at)
+    }
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        let p = ray.at(hit.t).normalize();
+        SurfaceHit {
+            t: hit.t,
+            p,
+            p_error: Vec3A::splat(gamma(5)),
+            normal: p,
+            shading_normal: p,
+            uv: Vec2::ZERO,
+            prim: NO_PRIM,
+        }
+    }
+    fn is_closed(&self) -> bool {
+        true
+    }
+    fn contains(&self, p: Vec3A) -> bool {
+        p.length_squared() <= 1.0
+    }
+}
+
+#[test]
+fn default_crossings_alternate() {
+    let ray = Ray::new(Vec3A::new(-3.0, 0.2, 0.1), Vec3A::X);
+    let mut out = Crossings::new();
+    UnitSphere.crossings(&ray, Interval::POSITIVE, &mut out);
+    assert_eq!(out.len(), 2);
+    assert!(out[0].entering && !out[1].entering && out[0].hit.t < out[1].hit.t);
+    // From inside only the exit remains.
+    let mut out = Crossings::new();
+    UnitSphere.crossings(&Ray::new(Vec3A::ZERO, Vec3A::Y), Interval::POSITIVE, &mut out);
+    assert_eq!(out.len(), 1);
+    assert!(!out[0].entering);
+}
+
+#[test]
+fn boxed_and_borrowed_shapes_forward() {
+    let boxed: Box<dyn Intersect> = Box::new(UnitSphere);
+    let ray = Ray::new(Vec3A::new(0.0, 0.0, -5.0), Vec3A::Z);
+    assert_eq!(boxed.intersect(&ray, Interval::POSITIVE).map(|h| h.t), Some(4.0));
+    assert!(boxed.is_closed() && (&boxed).contains(Vec3A::ZERO));
+    assert!(!boxed.intersect_any(&ray, Interval::up_to(3.9)));
+}
+
+#[test]
+fn transformed_shape_keeps_t_and_moves_normals() {
+    let xf = Transform::try_from_srt(Vec3::new(2.0, 1.0, 1.0), Vec3::new(0.0, 0.0, 90.0), Vec3::new(0.0, 0.0, 10.0))
+        .unwrap();
+    let s = UnitSphere.transformed(xf);
+    // The ellipsoid has semi-axis 2 along world y now.
+    let ray = Ray::new(Vec3A::new(0.0, -5.0, 10.0), Vec3A::Y * 0.5);
+    let hit = s.intersect_surface(&ray, Interval::POSITIVE).unwrap();
+    assert!((hit.t - 6.0).abs() < 1e-5, "t = {}", hit.t);
+    assert!((hit.normal - -Vec3A::Y).length() < 1e-5);
+    assert!(s.bounds().contains(hit.p));
+    assert!(s.contains(Vec3A::new(0.0, 1.9, 10.0)) && !s.contains(Vec3A::new(1.1, 0.0, 10.0)));
+}
+
+fn arb_vec(range: std::ops::Range<f32>) -> impl Strategy<Value = Vec3A> {
+    (range.clone(), range.clone(), range).prop_map(|(x, y, z)| Vec3A::new(x, y, z))
+}
+
+proptest! {
+    /// A ray leaving a hit point with the error-bounded offset, into the outside, never
+    /// re-hits the surface at t ≈ 0, for points far from the origin too.
+    #[test]
+    fn offset_origin_escapes_the_surface(dir in arb_vec(-1.0..1.0), scale in -3.0f32..7.0, target in arb_vec(-1.0..1.0)) {
+        prop_assume!(dir.length() > 1e-3 && target.length() > 1e-3);
+        let s = 10f32.powf(scale);
+        let xf = Transform::try_from_srt(Vec3::splat(s), Vec3::ZERO, Vec3::splat(3.0 * s)).unwrap();
+        let shape = UnitSphere.transformed(xf);
+        let aim = xf.point(target.normalize());
+        let origin = aim + dir.normalize() * 4.0 * s;
+        let ray = Ray::new(origin, aim - origin);
+        if let Some(hit) = shape.intersect_surface(&ray, Interval::POSITIVE) {
+            let out = hit.normal + Vec3A::new(0.1, 0.2, 0.3) * 0.01;
+            let again = shape.intersect(&hit.spawn_ray(out), Interval::POSITIVE);
+            prop_assert!(again.is_none_or(|h| h.t > 1e-3), "self-hit at {:?}", again);
+        }
+    }
+
+    /// The slab test agrees with an f64 clip of the ray against the box.
+    #[test]
+    fn slab_test_is_conservative(o in arb_vec(-4.0..4.0), d in arb_vec(-1.0..1.0)) {
+        let b = Aabb::new(Vec3A::new(-1.0, -0.5, 0.0), Vec3A::new(1.0, 0.5, 2.0));
+        let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
+        for a in 0..3 {
+            let (lo, hi, oa, da) = (b.min[a] as f64, b.max[a] as f64, o[a] as f64, d[a] as f64);
+            if da == 0.0 {
+                if oa < lo || oa > hi { t0 = 1.0; t1 = 0.0; }
+                continue;
+            }
+            let (n, f) = ((lo - oa) / da, (hi - oa) / da);
+            t0 = t0.max(n.min(f));
+            t1 = t1.min(n.max(f));
+        }
+        let exact_hit = t0 <= t1;
+        let got = b.intersect_ray(&Ray::new(o, d), Interval::POSITIVE);
+        if exact_hit {
+            prop_assert!(got.is_some());
+        }
+    }
+}

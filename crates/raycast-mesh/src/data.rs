@@ -1,0 +1,181 @@
+//! Plain mesh data as loaders produce it and meshes consume it.
+
+use glam::{Vec2, Vec3A};
+
+/// An indexed triangle mesh as loaded from a file or built in code. Triangle `i` is
+/// `indices[i]`; that index is what hit records report as `prim`, whatever order a BVH uses.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MeshData {
+    /// Name (OBJ group/object, glTF mesh/node), for messages and `info`.
+    pub name: String,
+    /// Vertex positions.
+    pub positions: Vec<Vec3A>,
+    /// Triangles as vertex indices.
+    pub indices: Vec<[u32; 3]>,
+    /// Per-vertex shading normals, when the file has them (same length as `positions`).
+    pub normals: Option<Vec<Vec3A>>,
+    /// Per-vertex texture coordinates, when the file has them (same length as `positions`).
+    pub uvs: Option<Vec<Vec2>>,
+    /// Index into the materials returned alongside, when the file assigns one.
+    pub material: Option<usize>,
+}
+
+/// A surface description read from a file (MTL, glTF PBR), before the render crate maps it
+/// to one of its materials. Colours are linear RGB.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SurfaceMaterial {
+    /// Name in the file.
+    pub name: String,
+    /// Diffuse / base colour.
+    pub base_color: [f32; 3],
+    /// Specular colour (MTL `Ks`; for glTF derived from metallic-roughness).
+    pub specular: [f32; 3],
+    /// Phong exponent (MTL `Ns`; for glTF derived from roughness).
+    pub shininess: f32,
+    /// glTF metallic factor (0 for MTL).
+    pub metallic: f32,
+    /// glTF roughness factor (derived from `Ns` for MTL).
+    pub roughness: f32,
+    /// Emitted radiance (MTL `Ke`, glTF emissive factor).
+    pub emission: [f32; 3],
+}
+
+impl Default for SurfaceMaterial {
+    fn default() -> Self {
+        Self {
+            name: String::new(),
+            base_color: [0.8; 3],
+            specular: [0.0; 3],
+            shininess: 1.0,
+            metallic: 0.0,
+            roughness: 1.0,
+            emission: [0.0; 3],
+        }
+    }
+}
+
+/// Why a mesh cannot be built or loaded. Loader variants name the file.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MeshError {
+    /// The mesh has no triangles.
+    #[error("{file}: mesh `{name}` has no triangles")]
+    Empty {
+        /// Source file (or `<memory>`).
+        file: String,
+        /// Mesh name.
+        name: String,
+    },
+    /// A vertex has a NaN or infinite coordinate.
+    #[error("{file}: mesh `{name}` vertex {vertex} is not finite: {value:?}")]
+    NonFiniteVertex {
+        /// Source file.
+        file: String,
+        /// Mesh name.
+        name: String,
+        /// Vertex index.
+        vertex: usize,
+        /// The coordinates.
+        value: [f32; 3],
+    },
+    /// A triangle refers to a vertex that does not exist.
+    #[error("{file}: mesh `{name}` triangle {triangle} uses vertex {index}, but there are only {count}")]
+    IndexOutOfRange {
+        /// Source file.
+        file: String,
+        /// Mesh name.
+        name: String,
+        /// Triangle index.
+        triangle: usize,
+        /// The bad vertex index.
+        index: u32,
+        /// Vertex count.
+        count: usize,
+    },
+    /// An attribute array does not match the vertex count.
+    #[error("{file}: mesh `{name}` has {got} {attribute} for {expected} vertices")]
+    AttributeLength {
+        /// Source file.
+        file: String,
+        /// Mesh name.
+        name: String,
+        /// `normals` or `uvs`.
+        attribute: &'static str,
+        /// Its length.
+        got: usize,
+        /// The vertex count.
+        expected: usize,
+    },
+    /// The file could not be read or parsed.
+    #[error("{file}: {message}")]
+    Load {
+        /// Source file.
+        file: String,
+        /// What went wrong, from the parser.
+        message: String,
+    },
+}
+
+impl MeshData {
+    /// Checks what every consumer relies on: at least one triangle, finite vertices,
+    /// indices in range, attribute arrays of the right length. `file` names the source in
+    /// the error.
+    pub fn validate(&self, file: &str) -> Result<(), MeshError> {
+        let err_ctx = || (file.to_owned(), self.name.clone());
+        if self.indices.is_empty() {
+            let (file, name) = err_ctx();
+            return Err(MeshError::Empty { file, name });
+        }
+        if let Some((vertex, p)) = self.positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+            let (file, name) = err_ctx();
+            return Err(MeshError::NonFiniteVertex { file, name, vertex, value: p.to_array() });
+        }
+        let count = self.positions.len();
+        for (triangle, tri) in self.indices.iter().enumerate() {
+            if let Some(&index) = tri.iter().find(|&&i| i as usize >= count) {
+                let (file, name) = err_ctx();
+                return Err(MeshError::IndexOutOfRange { file, name, triangle, index, count });
+            }
+        }
+        let lens = [("normals", self.normals.as_ref().map(Vec::len)), ("uvs", self.uvs.as_ref().map(Vec::len))];
+        for (attribute, len) in lens {
+            if let Some(got) = len.filter(|&l| l != count) {
+                let (file, name) = err_ctx();
+                return Err(MeshError::AttributeLength { file, name, attribute, got, expected: count });
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri() -> MeshData {
+        MeshData {
+            name: "t".into(),
+            positions: vec![Vec3A::ZERO, Vec3A::X, Vec3A::Y],
+            indices: vec![[0, 1, 2]],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn validate_names_the_problem() {
+        assert!(tri().validate("a.obj").is_ok());
+        let mut m = tri();
+        m.indices[0][2] = 3;
+        let e = m.validate("a.obj").unwrap_err().to_string();
+        assert!(e.contains("a.obj") && e.contains("vertex 3"), "{e}");
+        let mut m = tri();
+        m.positions[1].y = f32::NAN;
+        assert!(matches!(m.validate("a.obj"), Err(MeshError::NonFiniteVertex { vertex: 1, .. })));
+        let mut m = tri();
+        m.indices.clear();
+        assert!(matches!(m.validate("a.obj"), Err(MeshError::Empty { .. })));
+        let mut m = tri();
+        m.uvs = Some(vec![Vec2::ZERO]);
+        assert!(matches!(m.validate("a.obj"), Err(MeshError::AttributeLength { attribute: "uvs", .. })));
+    }
+}

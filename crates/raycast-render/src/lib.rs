@@ -1,0 +1,1 @@
+//! raycast-render (being written).

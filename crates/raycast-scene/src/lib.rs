@@ -1,0 +1,1 @@
+//! raycast-scene (being written).

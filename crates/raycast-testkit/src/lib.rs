@@ -1,0 +1,1 @@
+//! raycast-testkit (being written).

@@ -1,0 +1,43 @@
+//! `raycast` is the facade of the raycast toolkit: it re-exports each focused crate behind a
+//! feature, and a [`prelude`] with what a first render needs. Pick the crates you need
+//! directly (`raycast-core`, `raycast-shapes`, …) or take them all from here.
+//!
+//! ```
+//! use raycast::prelude::*;
+//!
+//! let ray = Ray::new(Vec3A::new(0.0, 0.0, -5.0), Vec3A::Z);
+//! let b = Aabb::new(Vec3A::splat(-1.0), Vec3A::ONE);
+//! assert_eq!(b.intersect_ray(&ray, Interval::POSITIVE).map(|i| i.min), Some(4.0));
+//! ```
+
+pub use raycast_core as core;
+
+/// Implicit and parametric analytic shapes.
+#[cfg(feature = "shapes")]
+pub use raycast_shapes as shapes;
+
+/// Triangle meshes, loaders and BVHs.
+#[cfg(feature = "mesh")]
+pub use raycast_mesh as mesh;
+
+/// Constructive solid geometry.
+#[cfg(feature = "csg")]
+pub use raycast_csg as csg;
+
+/// Fluid isosurfaces.
+#[cfg(feature = "fluid")]
+pub use raycast_fluid as fluid;
+
+/// Cameras, film, shading and image output.
+#[cfg(feature = "render")]
+pub use raycast_render as render;
+
+/// The scene description format.
+#[cfg(feature = "scene")]
+pub use raycast_scene as scene;
+
+/// The names a first render needs.
+pub mod prelude {
+    pub use raycast_core::glam::{Vec2, Vec3, Vec3A};
+    pub use raycast_core::{Aabb, Accuracy, Hit, Interval, Intersect, Ray, SurfaceHit, Transform};
+}
