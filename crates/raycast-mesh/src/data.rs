@@ -179,3 +179,40 @@ mod tests {
         assert!(matches!(m.validate("a.obj"), Err(MeshError::AttributeLength { attribute: "uvs", .. })));
     }
 }
+
+/// One placement of a loaded mesh (glTF nodes place meshes many times; OBJ places each once).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeshInstance {
+    /// Index into [`LoadedFile::meshes`].
+    pub mesh: usize,
+    /// Local → world (the file's node hierarchy flattened).
+    pub transform: raycast_core::Transform,
+}
+
+/// A camera found in a file (glTF), in the renderer's look-at terms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoadedCamera {
+    /// Eye position.
+    pub eye: Vec3A,
+    /// A point the camera looks at.
+    pub look_at: Vec3A,
+    /// Up vector.
+    pub up: Vec3A,
+    /// Vertical field of view in degrees (`None` for orthographic).
+    pub fov_y: Option<f32>,
+    /// Full image height in world units for orthographic cameras.
+    pub height: Option<f32>,
+}
+
+/// Everything a loader read from one file.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LoadedFile {
+    /// The meshes, each loaded once.
+    pub meshes: Vec<MeshData>,
+    /// Materials referenced by [`MeshData::material`].
+    pub materials: Vec<SurfaceMaterial>,
+    /// Placements of the meshes.
+    pub instances: Vec<MeshInstance>,
+    /// Cameras in the file.
+    pub cameras: Vec<LoadedCamera>,
+}

@@ -4,6 +4,8 @@
 //! specialised for triangles, two-level instancing, and cheap bounding volumes (spheres,
 //! k-DOPs) that guard expensive objects. It depends on `raycast-core` only.
 
+pub mod bvolume;
 mod data;
+pub mod load;
 
-pub use data::{MeshData, MeshError, SurfaceMaterial};
+pub use data::{LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial};

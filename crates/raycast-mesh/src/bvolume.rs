@@ -1,0 +1,1 @@
+//! Bounding volumes other than boxes (being written).
