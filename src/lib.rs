@@ -39,5 +39,5 @@ pub use raycast_scene as scene;
 /// The names a first render needs.
 pub mod prelude {
     pub use raycast_core::glam::{Vec2, Vec3, Vec3A};
-    pub use raycast_core::{Aabb, Accuracy, Hit, Interval, Intersect, Ray, SurfaceHit, Transform};
+    pub use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit, Transform};
 }

@@ -21,11 +21,31 @@ fn main() -> Result<()> {
         Some("gallery") => gallery(&root),
         Some("tradeoff") => {
             let area = args.get(1).map_or("all", String::as_str);
-            cargo(&["run", "--release", "--quiet", "-p", "raycast", "--example", "tradeoff", "--", area])
+            cargo(&[
+                "run",
+                "--release",
+                "--quiet",
+                "-p",
+                "raycast",
+                "--example",
+                "tradeoff",
+                "--",
+                area,
+            ])
         }
-        Some("extremes") => cargo(&["test", "-p", "raycast", "--test", "extremes", "--", "--nocapture"]),
+        Some("extremes") => cargo(&[
+            "test",
+            "-p",
+            "raycast",
+            "--test",
+            "extremes",
+            "--",
+            "--nocapture",
+        ]),
         _ => {
-            eprintln!("usage: cargo xtask <ci | bench [ARGS] | gallery | tradeoff [shapes|mesh|bvolume] | extremes>");
+            eprintln!(
+                "usage: cargo xtask <ci | bench [ARGS] | gallery | tradeoff [shapes|mesh|bvolume] | extremes>"
+            );
             std::process::exit(2);
         }
     }
@@ -36,7 +56,10 @@ fn strs(v: &[String]) -> Vec<&str> {
 }
 
 fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace root").to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace root")
+        .to_path_buf()
 }
 
 /// One named step: a cargo invocation that must succeed.
@@ -54,11 +77,25 @@ fn cargo(args: &[&str]) -> Result<()> {
 
 fn ci() -> Result<()> {
     cargo(&["fmt", "--all", "--", "--check"])?;
-    cargo(&["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])?;
+    cargo(&[
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ])?;
     cargo(&["test", "--workspace"])?;
     // Each geometry crate must build alone, without optional features: a user who only
     // wants ray/sphere tests compiles none of the loaders, image writers or threads.
-    for krate in ["raycast-core", "raycast-shapes", "raycast-mesh", "raycast-csg", "raycast-fluid", "raycast-render"] {
+    for krate in [
+        "raycast-core",
+        "raycast-shapes",
+        "raycast-mesh",
+        "raycast-csg",
+        "raycast-fluid",
+        "raycast-render",
+    ] {
         cargo(&["check", "-p", krate, "--no-default-features"])?;
     }
     Ok(())
@@ -73,9 +110,26 @@ fn gallery(root: &Path) -> Result<()> {
         .collect();
     scenes.sort();
     for scene in scenes {
-        let png = out.join(scene.file_stem().expect("a scene file has a name")).with_extension("png");
-        let (scene, png) = (scene.to_string_lossy().into_owned(), png.to_string_lossy().into_owned());
-        cargo(&["run", "--release", "--quiet", "-p", "raycast-cli", "--", "render", &scene, "-o", &png, "--quiet"])?;
+        let png = out
+            .join(scene.file_stem().expect("a scene file has a name"))
+            .with_extension("png");
+        let (scene, png) = (
+            scene.to_string_lossy().into_owned(),
+            png.to_string_lossy().into_owned(),
+        );
+        cargo(&[
+            "run",
+            "--release",
+            "--quiet",
+            "-p",
+            "raycast-cli",
+            "--",
+            "render",
+            &scene,
+            "-o",
+            &png,
+            "--quiet",
+        ])?;
         eprintln!("    {png}");
     }
     Ok(())

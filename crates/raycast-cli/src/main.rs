@@ -1,1 +1,249 @@
-fn main() {}
+//! The `raycast` command-line renderer: `raycast render` turns a scene file (or the embedded
+//! default scene) into a PNG or an EXR with AOVs, `raycast info` summarises a scene, and
+//! `raycast bench` runs the ray-tracing benchmarks. Errors print one line on standard error
+//! and exit with code 2; this is the only raycast crate that prints.
+
+mod bench;
+
+use anyhow::{Context, bail};
+use clap::{Args, Parser, Subcommand};
+use raycast::render::{Aov, render};
+use raycast::scene::{MAX_SIZE, MAX_SPP, Scene};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The scene rendered when `raycast render` gets no SCENE.
+const DEFAULT_SCENE: &str = include_str!("../../../scenes/default.toml");
+
+#[derive(Parser)]
+#[command(
+    name = "raycast",
+    version,
+    about = "Ray casting and ray tracing toolkit"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene to a PNG (tone-mapped sRGB) or an EXR (linear float, with AOVs).
+    Render(RenderArgs),
+    /// Print what a scene holds: objects by kind, lights, materials, bounds.
+    Info {
+        /// The scene file (TOML).
+        scene: PathBuf,
+    },
+    /// Ray-tracing benchmarks.
+    Bench(bench::BenchArgs),
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// The scene file (TOML); without it, the built-in default scene.
+    scene: Option<PathBuf>,
+    /// Output image: `.png` or `.exr`.
+    #[arg(short, long, default_value = "out.png")]
+    output: PathBuf,
+    /// Image width in pixels (overrides the scene's `[film] width`).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_SIZE)))]
+    width: Option<u32>,
+    /// Image height in pixels (overrides the scene's `[film] height`).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_SIZE)))]
+    height: Option<u32>,
+    /// Samples per pixel (overrides the scene's `[film] spp`).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_SPP)))]
+    spp: Option<u32>,
+    /// Render threads (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    /// AOVs to add to an EXR, comma-separated: t, normal, object_id, prim_id.
+    #[arg(long, value_delimiter = ',', value_parser = parse_aov)]
+    aov: Vec<Aov>,
+    /// No progress bar or summary.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+fn parse_aov(name: &str) -> Result<Aov, String> {
+    Aov::from_name(name.trim()).ok_or_else(|| {
+        let known: Vec<&str> = Aov::ALL.iter().map(|a| a.name()).collect();
+        format!("unknown AOV `{name}` (use {})", known.join(", "))
+    })
+}
+
+fn load(path: Option<&Path>) -> anyhow::Result<Scene> {
+    Ok(match path {
+        Some(p) => Scene::load(p)?,
+        None => Scene::parse(DEFAULT_SCENE, "<default scene>", Path::new("."))?,
+    })
+}
+
+fn run_render(args: RenderArgs) -> anyhow::Result<()> {
+    // Check the output before spending time on the render.
+    let ext = args
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("png") if !args.aov.is_empty() => {
+            bail!("{}: AOVs need EXR output (.exr)", args.output.display())
+        }
+        Some("png" | "exr") => {}
+        _ => bail!(
+            "{}: unsupported output format (use .png or .exr)",
+            args.output.display()
+        ),
+    }
+    let scene = load(args.scene.as_deref())?;
+    let mut settings = scene.render_settings();
+    settings.width = args.width.unwrap_or(settings.width);
+    settings.height = args.height.unwrap_or(settings.height);
+    settings.spp = args.spp.unwrap_or(settings.spp);
+    settings.threads = args.threads.map(usize::from);
+
+    let total = u64::from(settings.width) * u64::from(settings.height);
+    let bar = if args.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(total)
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} rendering [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
+        )
+        .context("progress bar template")?
+        .progress_chars("=> "),
+    );
+    let start = std::time::Instant::now();
+    let film = render(&scene.world, &settings, &|done, _| bar.set_position(done))?;
+    let elapsed = start.elapsed();
+    bar.finish_and_clear();
+    film.write(&args.output, scene.film.tone, &args.aov)?;
+    if !args.quiet {
+        let mrays = total as f64 * f64::from(settings.spp) / elapsed.as_secs_f64() / 1e6;
+        eprintln!(
+            "wrote {} ({}x{}, {} spp) in {:.2} s ({mrays:.2} M primary rays/s)",
+            args.output.display(),
+            settings.width,
+            settings.height,
+            settings.spp,
+            elapsed.as_secs_f64(),
+        );
+    }
+    Ok(())
+}
+
+fn fmt3(v: raycast::core::glam::Vec3A) -> String {
+    format!("[{:.4}, {:.4}, {:.4}]", v.x, v.y, v.z)
+}
+
+fn run_info(path: &Path) -> anyhow::Result<()> {
+    let scene = load(Some(path))?;
+    let w = &scene.world;
+    let count = |names: &mut dyn Iterator<Item = &'static str>| {
+        let mut by: BTreeMap<&str, usize> = BTreeMap::new();
+        for n in names {
+            *by.entry(n).or_default() += 1;
+        }
+        by.iter()
+            .map(|(k, n)| format!("{k} {n}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    println!("scene: {}", path.display());
+    let kind = match w.camera.projection() {
+        raycast::render::Projection::Perspective { .. } => "perspective",
+        raycast::render::Projection::Orthographic { .. } => "orthographic",
+    };
+    println!("camera: {kind}, eye {}", fmt3(w.camera.eye()));
+    println!(
+        "film: {}x{}, {} spp",
+        scene.film.width, scene.film.height, scene.film.spp
+    );
+    println!("integrator: {}", w.integrator.name());
+    println!(
+        "objects: {} ({})",
+        scene.objects.len(),
+        count(&mut scene.objects.iter().map(|o| o.kind))
+    );
+    println!(
+        "lights: {} ({})",
+        w.lights.len(),
+        count(&mut w.lights.iter().map(|l| l.kind()))
+    );
+    println!("materials: {}", w.materials.len());
+    for (file, triangles) in &scene.mesh_files {
+        println!(
+            "mesh file: {} ({triangles} triangles, loaded once)",
+            file.display()
+        );
+    }
+    let bounded: Vec<_> = scene
+        .objects
+        .iter()
+        .filter(|o| o.bounds.is_finite())
+        .collect();
+    let unbounded = scene.objects.len() - bounded.len();
+    let b = bounded
+        .iter()
+        .fold(raycast::core::Aabb::EMPTY, |b, o| b.union(o.bounds));
+    if bounded.is_empty() {
+        println!("bounds: none ({unbounded} unbounded)");
+    } else {
+        println!(
+            "bounds: {} .. {} ({unbounded} unbounded)",
+            fmt3(b.min),
+            fmt3(b.max)
+        );
+    }
+    for (k, o) in scene.objects.iter().enumerate() {
+        if o.bounds.is_finite() {
+            println!(
+                "  {k}: {} {} .. {}",
+                o.kind,
+                fmt3(o.bounds.min),
+                fmt3(o.bounds.max)
+            );
+        } else {
+            println!("  {k}: {} (unbounded)", o.kind);
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help and --version go to standard output and succeed.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            let text = e.to_string();
+            let first = text
+                .lines()
+                .next()
+                .unwrap_or("invalid usage")
+                .trim_start_matches("error: ");
+            eprintln!("error: {first} (see `raycast --help`)");
+            return ExitCode::from(2);
+        }
+    };
+    let result = match cli.command {
+        Command::Render(args) => run_render(args),
+        Command::Info { scene } => run_info(&scene),
+        Command::Bench(args) => bench::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
+            ExitCode::from(2)
+        }
+    }
+}

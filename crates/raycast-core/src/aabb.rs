@@ -151,7 +151,12 @@ impl Aabb {
     /// The caller guarantees a finite origin.
     #[inline]
     #[must_use]
-    pub fn intersect_inv(&self, origin: Vec3A, inv_dir: Vec3A, range: Interval) -> Option<Interval> {
+    pub fn intersect_inv(
+        &self,
+        origin: Vec3A,
+        inv_dir: Vec3A,
+        range: Interval,
+    ) -> Option<Interval> {
         let (mut t0, mut t1) = (range.min, range.max);
         if !(t0 <= t1) {
             return None;
@@ -207,7 +212,13 @@ mod tests {
         let miss = Ray::new(Vec3A::new(-1.0, 1.5, 0.5), Vec3A::X);
         assert!(b.intersect_ray(&miss, Interval::POSITIVE).is_none());
         // Behind the origin: outside the requested range.
-        assert!(b.intersect_ray(&Ray::new(Vec3A::new(3.0, 0.5, 0.5), Vec3A::X), Interval::POSITIVE).is_none());
+        assert!(
+            b.intersect_ray(
+                &Ray::new(Vec3A::new(3.0, 0.5, 0.5), Vec3A::X),
+                Interval::POSITIVE
+            )
+            .is_none()
+        );
     }
 
     #[test]
@@ -228,7 +239,10 @@ mod tests {
             assert!((i.min - 2.0).abs() < 1e-6 && (i.max - 3.0).abs() < 1e-5);
         }
         // Tiny (denormal) direction components are not clamped away.
-        let r = Ray::new(Vec3A::new(-1.0, 0.5, 0.5), Vec3A::new(f32::from_bits(100), f32::from_bits(100), 0.0));
+        let r = Ray::new(
+            Vec3A::new(-1.0, 0.5, 0.5),
+            Vec3A::new(f32::from_bits(100), f32::from_bits(100), 0.0),
+        );
         let i = b.intersect_ray(&r, Interval::POSITIVE).unwrap();
         assert!(i.min > 1e38);
     }
@@ -260,15 +274,31 @@ mod tests {
     #[test]
     fn invalid_rays_miss() {
         let b = unit();
-        assert!(b.intersect_ray(&Ray::new(Vec3A::NAN, Vec3A::X), Interval::POSITIVE).is_none());
-        assert!(b.intersect_ray(&Ray::new(Vec3A::ZERO, Vec3A::NAN), Interval::POSITIVE).is_none());
-        assert!(b.intersect_ray(&Ray::new(Vec3A::ZERO, Vec3A::X), Interval::new(f32::NAN, 1.0)).is_none());
+        assert!(
+            b.intersect_ray(&Ray::new(Vec3A::NAN, Vec3A::X), Interval::POSITIVE)
+                .is_none()
+        );
+        assert!(
+            b.intersect_ray(&Ray::new(Vec3A::ZERO, Vec3A::NAN), Interval::POSITIVE)
+                .is_none()
+        );
+        assert!(
+            b.intersect_ray(
+                &Ray::new(Vec3A::ZERO, Vec3A::X),
+                Interval::new(f32::NAN, 1.0)
+            )
+            .is_none()
+        );
     }
 
     #[test]
     fn infinite_and_empty_boxes() {
         let r = Ray::new(Vec3A::new(3.0, -2.0, 1e30), Vec3A::new(0.0, 1.0, 0.0));
-        assert!(Aabb::INFINITE.intersect_ray(&r, Interval::POSITIVE).is_some());
+        assert!(
+            Aabb::INFINITE
+                .intersect_ray(&r, Interval::POSITIVE)
+                .is_some()
+        );
         assert!(Aabb::EMPTY.intersect_ray(&r, Interval::POSITIVE).is_none());
         assert!(Aabb::EMPTY.is_empty() && !unit().is_empty());
         let maxbox = Aabb::new(Vec3A::splat(-f32::MAX), Vec3A::splat(f32::MAX));

@@ -28,14 +28,22 @@ impl Hit {
     #[inline]
     #[must_use]
     pub const fn at(t: f32) -> Self {
-        Self { t, uv: Vec2::ZERO, prim: NO_PRIM }
+        Self {
+            t,
+            uv: Vec2::ZERO,
+            prim: NO_PRIM,
+        }
     }
 
     /// A hit at `t` with parameters `uv`.
     #[inline]
     #[must_use]
     pub const fn with_uv(t: f32, uv: Vec2) -> Self {
-        Self { t, uv, prim: NO_PRIM }
+        Self {
+            t,
+            uv,
+            prim: NO_PRIM,
+        }
     }
 }
 
@@ -74,7 +82,11 @@ impl SurfaceHit {
     #[inline]
     #[must_use]
     pub fn facing(&self, d: Vec3A) -> Vec3A {
-        if self.normal.dot(d) > 0.0 { -self.normal } else { self.normal }
+        if self.normal.dot(d) > 0.0 {
+            -self.normal
+        } else {
+            self.normal
+        }
     }
 
     /// The origin for a ray leaving this point along `w`, moved off the surface by its
@@ -98,19 +110,28 @@ impl SurfaceHit {
     #[must_use]
     pub fn spawn_ray_to(&self, target: Vec3A) -> (Ray, Interval) {
         let o = self.spawn_origin(target - self.p);
-        (Ray::new(o, target - o), Interval::new(0.0, 1.0 - SHADOW_EPSILON))
+        (
+            Ray::new(o, target - o),
+            Interval::new(0.0, 1.0 - SHADOW_EPSILON),
+        )
     }
 
     /// The record moved from local to world space by `xf`: the point and its error bound by
-    /// [`Transform::point_with_error`], normals by the inverse transpose.
+    /// [`Transform::point_with_error`], normals by the inverse transpose. The error bound
+    /// also covers the rounding of taking a spawned origin back to local space
+    /// ([`Transform::inverse_point_error`]), so rays spawned from the world record never
+    /// re-hit the local surface.
     #[must_use]
     pub fn transformed(&self, xf: &Transform) -> Self {
         let (p, p_error) = xf.point_with_error(self.p, self.p_error);
+        let p_error = p_error + xf.inverse_point_error(p);
         Self {
             p,
             p_error,
             normal: xf.normal(self.normal).normalize_or(self.normal),
-            shading_normal: xf.normal(self.shading_normal).normalize_or(self.shading_normal),
+            shading_normal: xf
+                .normal(self.shading_normal)
+                .normalize_or(self.shading_normal),
             ..*self
         }
     }

@@ -66,7 +66,9 @@ pub trait Intersect {
     fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
         let mut range = range;
         while out.len() < MAX_CROSSINGS {
-            let Some(hit) = self.intersect(ray, range) else { break };
+            let Some(hit) = self.intersect(ray, range) else {
+                break;
+            };
             let entering = self.surface(ray, &hit).normal.dot(ray.dir) < 0.0;
             out.push(Crossing { hit, entering });
             range.min = next_up(hit.t);
@@ -79,7 +81,10 @@ pub trait Intersect {
     where
         Self: Sized,
     {
-        Transformed { shape: self, transform }
+        Transformed {
+            shape: self,
+            transform,
+        }
     }
 }
 
@@ -102,7 +107,8 @@ impl<S: Intersect> Intersect for Transformed<S> {
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        self.shape.intersect(&self.transform.inverse_ray(ray), range)
+        self.shape
+            .intersect(&self.transform.inverse_ray(ray), range)
     }
 
     #[inline]
@@ -113,7 +119,8 @@ impl<S: Intersect> Intersect for Transformed<S> {
 
     #[inline]
     fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
-        self.shape.intersect_any(&self.transform.inverse_ray(ray), range)
+        self.shape
+            .intersect_any(&self.transform.inverse_ray(ray), range)
     }
 
     #[inline]
@@ -128,7 +135,8 @@ impl<S: Intersect> Intersect for Transformed<S> {
 
     #[inline]
     fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
-        self.shape.crossings(&self.transform.inverse_ray(ray), range, out);
+        self.shape
+            .crossings(&self.transform.inverse_ray(ray), range, out);
     }
 }
 

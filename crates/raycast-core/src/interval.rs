@@ -98,7 +98,10 @@ mod tests {
     #[test]
     fn intersect_overlaps() {
         let a = Interval::new(0.0, 5.0);
-        assert_eq!(a.intersect(Interval::new(3.0, 9.0)), Interval::new(3.0, 5.0));
+        assert_eq!(
+            a.intersect(Interval::new(3.0, 9.0)),
+            Interval::new(3.0, 5.0)
+        );
         assert!(a.intersect(Interval::new(6.0, 9.0)).is_empty());
         assert_eq!(a.with_max(1.0).length(), 1.0);
     }

@@ -47,17 +47,20 @@ mod aabb;
 mod accuracy;
 mod float;
 mod hit;
-mod interval;
 mod intersect;
+mod interval;
 mod ray;
 mod transform;
 
 pub use aabb::Aabb;
 pub use accuracy::Accuracy;
-pub use float::{MACHINE_EPSILON, difference_of_products, gamma, gamma_f64, next_down, next_up, offset_ray_origin};
+pub use float::{
+    MACHINE_EPSILON, difference_of_products, gamma, gamma_f64, next_down, next_up,
+    offset_ray_origin,
+};
 pub use hit::{Crossing, Crossings, Hit, NO_PRIM, SHADOW_EPSILON, SurfaceHit};
-pub use interval::Interval;
 pub use intersect::{Intersect, MAX_CROSSINGS, Transformed};
+pub use interval::Interval;
 pub use ray::Ray;
 pub use transform::{Transform, TransformError};
 

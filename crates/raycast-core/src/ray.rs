@@ -39,7 +39,9 @@ impl Ray {
     #[inline]
     #[must_use]
     pub fn try_normalize(&self) -> Option<Self> {
-        self.dir.try_normalize().map(|dir| Self::new(self.origin, dir))
+        self.dir
+            .try_normalize()
+            .map(|dir| Self::new(self.origin, dir))
     }
 
     /// `1/d` per component, `±inf` for zero components (the sign of the zero is kept).

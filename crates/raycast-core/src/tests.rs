@@ -28,7 +28,10 @@ impl Intersect for UnitSphere {
     }
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
         let (t0, t1) = Self::roots(ray)?;
-        [t0 as f32, t1 as f32].into_iter().find(|t| range.contains(*t)).map(Hit::at)
+        [t0 as f32, t1 as f32]
+            .into_iter()
+            .find(|t| range.contains(*t))
+            .map(Hit::at)
     }
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
         let p = ray.at(hit.t).normalize();
@@ -59,7 +62,11 @@ fn default_crossings_alternate() {
     assert!(out[0].entering && !out[1].entering && out[0].hit.t < out[1].hit.t);
     // From inside only the exit remains.
     let mut out = Crossings::new();
-    UnitSphere.crossings(&Ray::new(Vec3A::ZERO, Vec3A::Y), Interval::POSITIVE, &mut out);
+    UnitSphere.crossings(
+        &Ray::new(Vec3A::ZERO, Vec3A::Y),
+        Interval::POSITIVE,
+        &mut out,
+    );
     assert_eq!(out.len(), 1);
     assert!(!out[0].entering);
 }
@@ -68,15 +75,22 @@ fn default_crossings_alternate() {
 fn boxed_and_borrowed_shapes_forward() {
     let boxed: Box<dyn Intersect> = Box::new(UnitSphere);
     let ray = Ray::new(Vec3A::new(0.0, 0.0, -5.0), Vec3A::Z);
-    assert_eq!(boxed.intersect(&ray, Interval::POSITIVE).map(|h| h.t), Some(4.0));
-    assert!(boxed.is_closed() && (&boxed).contains(Vec3A::ZERO));
+    assert_eq!(
+        boxed.intersect(&ray, Interval::POSITIVE).map(|h| h.t),
+        Some(4.0)
+    );
+    assert!(boxed.is_closed() && boxed.contains(Vec3A::ZERO));
     assert!(!boxed.intersect_any(&ray, Interval::up_to(3.9)));
 }
 
 #[test]
 fn transformed_shape_keeps_t_and_moves_normals() {
-    let xf = Transform::try_from_srt(Vec3::new(2.0, 1.0, 1.0), Vec3::new(0.0, 0.0, 90.0), Vec3::new(0.0, 0.0, 10.0))
-        .unwrap();
+    let xf = Transform::try_from_srt(
+        Vec3::new(2.0, 1.0, 1.0),
+        Vec3::new(0.0, 0.0, 90.0),
+        Vec3::new(0.0, 0.0, 10.0),
+    )
+    .unwrap();
     let s = UnitSphere.transformed(xf);
     // The ellipsoid has semi-axis 2 along world y now.
     let ray = Ray::new(Vec3A::new(0.0, -5.0, 10.0), Vec3A::Y * 0.5);

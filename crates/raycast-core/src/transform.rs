@@ -28,7 +28,10 @@ pub struct Transform {
 
 impl Transform {
     /// The identity.
-    pub const IDENTITY: Self = Self { m: Affine3A::IDENTITY, inv: Affine3A::IDENTITY };
+    pub const IDENTITY: Self = Self {
+        m: Affine3A::IDENTITY,
+        inv: Affine3A::IDENTITY,
+    };
 
     /// The transform `m`, checked to be finite and invertible with a finite inverse.
     pub fn try_from_affine(m: Affine3A) -> Result<Self, TransformError> {
@@ -60,17 +63,26 @@ impl Transform {
 
     /// Scale, then rotate about X, then Y, then Z (degrees), then translate: the scene
     /// format's `{ translate, rotate_deg, scale }`.
-    pub fn try_from_srt(scale: Vec3, rotate_deg: Vec3, translate: Vec3) -> Result<Self, TransformError> {
+    pub fn try_from_srt(
+        scale: Vec3,
+        rotate_deg: Vec3,
+        translate: Vec3,
+    ) -> Result<Self, TransformError> {
         let r = rotate_deg * (std::f32::consts::PI / 180.0);
         // Extrinsic X then Y then Z is the matrix Rz·Ry·Rx.
         let rot = Quat::from_euler(EulerRot::ZYX, r.z, r.y, r.x);
-        Self::try_from_affine(Affine3A::from_scale_rotation_translation(scale, rot, translate))
+        Self::try_from_affine(Affine3A::from_scale_rotation_translation(
+            scale, rot, translate,
+        ))
     }
 
     /// A translation.
     #[must_use]
     pub fn translate(v: Vec3) -> Self {
-        Self { m: Affine3A::from_translation(v), inv: Affine3A::from_translation(-v) }
+        Self {
+            m: Affine3A::from_translation(v),
+            inv: Affine3A::from_translation(-v),
+        }
     }
 
     /// A non-uniform scale (fails on a zero or non-finite factor).
@@ -82,7 +94,10 @@ impl Transform {
     #[must_use]
     pub fn rotate(axis: Vec3, deg: f32) -> Self {
         let m = Affine3A::from_axis_angle(axis, deg.to_radians());
-        Self { m, inv: m.inverse() }
+        Self {
+            m,
+            inv: m.inverse(),
+        }
     }
 
     /// The forward (local → world) matrix.
@@ -96,14 +111,20 @@ impl Transform {
     #[inline]
     #[must_use]
     pub const fn inverse(&self) -> Self {
-        Self { m: self.inv, inv: self.m }
+        Self {
+            m: self.inv,
+            inv: self.m,
+        }
     }
 
     /// `self ∘ other`: apply `other` first, then `self`.
     #[inline]
     #[must_use]
     pub fn then_after(&self, other: &Self) -> Self {
-        Self { m: self.m * other.m, inv: other.inv * self.inv }
+        Self {
+            m: self.m * other.m,
+            inv: other.inv * self.inv,
+        }
     }
 
     /// A point, local → world.
@@ -138,7 +159,10 @@ impl Transform {
     #[inline]
     #[must_use]
     pub fn inverse_ray(&self, r: &Ray) -> Ray {
-        Ray::new(self.inv.transform_point3a(r.origin), self.inv.transform_vector3a(r.dir))
+        Ray::new(
+            self.inv.transform_point3a(r.origin),
+            self.inv.transform_vector3a(r.dir),
+        )
     }
 
     /// A point with absolute error `p_error`, local → world, and the error bound of the
@@ -150,6 +174,20 @@ impl Transform {
         let err = (1.0 + gamma(3)) * (abs * p_error)
             + gamma(3) * (abs * p.abs() + self.m.translation.abs());
         (self.point(p), err)
+    }
+
+    /// A world-space bound on the error that [`Transform::inverse_ray`] adds to an origin
+    /// near world point `p`, mapped back to world space: `|M|·γ(3)·(|M⁻¹|·|p| + |t⁻¹|)`.
+    ///
+    /// A ray spawned at `p` is re-cast in local space after a rounding world → local step;
+    /// widening the spawn offset by this much keeps the rounded local origin on the side
+    /// of the surface the offset chose (pbrt-v4 instead moves the local origin along `d`,
+    /// which changes `t`; this keeps `t` the same in both spaces).
+    #[inline]
+    #[must_use]
+    pub fn inverse_point_error(&self, p: Vec3A) -> Vec3A {
+        let local = gamma(3) * (abs_mat(&self.inv.matrix3) * p.abs() + self.inv.translation.abs());
+        (1.0 + gamma(3)) * (abs_mat(&self.m.matrix3) * local)
     }
 
     /// A box holding the transformed box (infinite in, infinite out).
@@ -184,8 +222,12 @@ mod tests {
     use super::*;
 
     fn sample() -> Transform {
-        Transform::try_from_srt(Vec3::new(2.0, 0.5, 3.0), Vec3::new(30.0, -45.0, 60.0), Vec3::new(1.0, -2.0, 3.0))
-            .unwrap()
+        Transform::try_from_srt(
+            Vec3::new(2.0, 0.5, 3.0),
+            Vec3::new(30.0, -45.0, 60.0),
+            Vec3::new(1.0, -2.0, 3.0),
+        )
+        .unwrap()
     }
 
     #[test]
@@ -205,8 +247,12 @@ mod tests {
 
     #[test]
     fn srt_order_is_scale_then_x_y_z_then_translate() {
-        let t = Transform::try_from_srt(Vec3::new(2.0, 1.0, 1.0), Vec3::new(0.0, 0.0, 90.0), Vec3::new(0.0, 0.0, 5.0))
-            .unwrap();
+        let t = Transform::try_from_srt(
+            Vec3::new(2.0, 1.0, 1.0),
+            Vec3::new(0.0, 0.0, 90.0),
+            Vec3::new(0.0, 0.0, 5.0),
+        )
+        .unwrap();
         // x scaled to 2, then rotated 90° about z to +y, then lifted by 5.
         assert!((t.point(Vec3A::X) - Vec3A::new(0.0, 2.0, 5.0)).length() < 1e-6);
         // X before Y: rotating +y by 90° about x gives +z, then 90° about y gives +x.
@@ -229,7 +275,10 @@ mod tests {
         proj[5] = 1.0;
         proj[10] = 1.0;
         proj[14] = 1.0;
-        assert_eq!(Transform::try_from_rows(proj), Err(TransformError::NotAffine));
+        assert_eq!(
+            Transform::try_from_rows(proj),
+            Err(TransformError::NotAffine)
+        );
     }
 
     #[test]
@@ -244,7 +293,10 @@ mod tests {
 
     #[test]
     fn bad_matrices_are_errors() {
-        assert_eq!(Transform::scale(Vec3::new(1.0, 0.0, 1.0)), Err(TransformError::Singular));
+        assert_eq!(
+            Transform::scale(Vec3::new(1.0, 0.0, 1.0)),
+            Err(TransformError::Singular)
+        );
         assert_eq!(
             Transform::try_from_srt(Vec3::ONE, Vec3::new(f32::NAN, 0.0, 0.0), Vec3::ZERO),
             Err(TransformError::NotFinite)
@@ -265,7 +317,12 @@ mod tests {
 
     #[test]
     fn point_error_bounds_the_f64_result() {
-        let t = Transform::try_from_srt(Vec3::splat(1.3), Vec3::new(10.0, 20.0, 30.0), Vec3::splat(1e5)).unwrap();
+        let t = Transform::try_from_srt(
+            Vec3::splat(1.3),
+            Vec3::new(10.0, 20.0, 30.0),
+            Vec3::splat(1e5),
+        )
+        .unwrap();
         let p = Vec3A::new(123.456, -7.89, 1e3);
         let (pw, err) = t.point_with_error(p, Vec3A::ZERO);
         let m = glam::DAffine3::from_mat4(Mat4::from(*t.matrix()).as_dmat4());

@@ -79,7 +79,9 @@ pub enum MeshError {
         value: [f32; 3],
     },
     /// A triangle refers to a vertex that does not exist.
-    #[error("{file}: mesh `{name}` triangle {triangle} uses vertex {index}, but there are only {count}")]
+    #[error(
+        "{file}: mesh `{name}` triangle {triangle} uses vertex {index}, but there are only {count}"
+    )]
     IndexOutOfRange {
         /// Source file.
         file: String,
@@ -114,6 +116,28 @@ pub enum MeshError {
         /// What went wrong, from the parser.
         message: String,
     },
+    /// The file could not be opened or read.
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The extension names no format this crate reads.
+    #[error("{file}: unknown mesh format (expected .obj, .gltf or .glb)")]
+    UnknownFormat {
+        /// The file.
+        file: String,
+    },
+    /// The format is known but its loader was compiled out.
+    #[error("{file}: loading this format needs raycast-mesh's `{feature}` feature")]
+    FeatureDisabled {
+        /// The file.
+        file: String,
+        /// The Cargo feature that enables the loader.
+        feature: &'static str,
+    },
 }
 
 impl MeshData {
@@ -126,22 +150,47 @@ impl MeshData {
             let (file, name) = err_ctx();
             return Err(MeshError::Empty { file, name });
         }
-        if let Some((vertex, p)) = self.positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+        if let Some((vertex, p)) = self
+            .positions
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !p.is_finite())
+        {
             let (file, name) = err_ctx();
-            return Err(MeshError::NonFiniteVertex { file, name, vertex, value: p.to_array() });
+            return Err(MeshError::NonFiniteVertex {
+                file,
+                name,
+                vertex,
+                value: p.to_array(),
+            });
         }
         let count = self.positions.len();
         for (triangle, tri) in self.indices.iter().enumerate() {
             if let Some(&index) = tri.iter().find(|&&i| i as usize >= count) {
                 let (file, name) = err_ctx();
-                return Err(MeshError::IndexOutOfRange { file, name, triangle, index, count });
+                return Err(MeshError::IndexOutOfRange {
+                    file,
+                    name,
+                    triangle,
+                    index,
+                    count,
+                });
             }
         }
-        let lens = [("normals", self.normals.as_ref().map(Vec::len)), ("uvs", self.uvs.as_ref().map(Vec::len))];
+        let lens = [
+            ("normals", self.normals.as_ref().map(Vec::len)),
+            ("uvs", self.uvs.as_ref().map(Vec::len)),
+        ];
         for (attribute, len) in lens {
             if let Some(got) = len.filter(|&l| l != count) {
                 let (file, name) = err_ctx();
-                return Err(MeshError::AttributeLength { file, name, attribute, got, expected: count });
+                return Err(MeshError::AttributeLength {
+                    file,
+                    name,
+                    attribute,
+                    got,
+                    expected: count,
+                });
             }
         }
         Ok(())
@@ -170,13 +219,22 @@ mod tests {
         assert!(e.contains("a.obj") && e.contains("vertex 3"), "{e}");
         let mut m = tri();
         m.positions[1].y = f32::NAN;
-        assert!(matches!(m.validate("a.obj"), Err(MeshError::NonFiniteVertex { vertex: 1, .. })));
+        assert!(matches!(
+            m.validate("a.obj"),
+            Err(MeshError::NonFiniteVertex { vertex: 1, .. })
+        ));
         let mut m = tri();
         m.indices.clear();
         assert!(matches!(m.validate("a.obj"), Err(MeshError::Empty { .. })));
         let mut m = tri();
         m.uvs = Some(vec![Vec2::ZERO]);
-        assert!(matches!(m.validate("a.obj"), Err(MeshError::AttributeLength { attribute: "uvs", .. })));
+        assert!(matches!(
+            m.validate("a.obj"),
+            Err(MeshError::AttributeLength {
+                attribute: "uvs",
+                ..
+            })
+        ));
     }
 }
 

@@ -3,9 +3,42 @@
 //! feature), bounding volume hierarchies built on `obvhs` for any bounded primitive and
 //! specialised for triangles, two-level instancing, and cheap bounding volumes (spheres,
 //! k-DOPs) that guard expensive objects. It depends on `raycast-core` only.
+//!
+//! ```
+//! use raycast_core::{Interval, Intersect, Ray};
+//! use raycast_core::glam::Vec3A;
+//! use raycast_mesh::{BuildConfig, Layout, Mesh, MeshData, MeshOptions};
+//!
+//! // A closed tetrahedron, watertight test (the default), eight-wide BVH.
+//! let data = MeshData {
+//!     positions: vec![Vec3A::ZERO, Vec3A::X, Vec3A::Y, Vec3A::Z],
+//!     indices: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+//!     ..Default::default()
+//! };
+//! let options = MeshOptions { build: BuildConfig::fast().with_layout(Layout::Wide), ..Default::default() };
+//! let mesh = Mesh::new(data, options)?;
+//! assert!(mesh.is_closed() && mesh.contains(Vec3A::splat(0.1)));
+//!
+//! let ray = Ray::new(Vec3A::new(0.2, 0.2, -1.0), Vec3A::Z);
+//! let hit = mesh.intersect_surface(&ray, Interval::POSITIVE).unwrap();
+//! assert_eq!(hit.prim, 0); // triangle 0 (z = 0), in the caller's order
+//! assert!((hit.t - 1.0).abs() < 1e-6 && hit.normal.z < 0.0); // outward normal
+//! # Ok::<(), raycast_mesh::MeshError>(())
+//! ```
 
+pub mod bvh;
 pub mod bvolume;
 mod data;
+mod instance;
 pub mod load;
+mod mesh;
+mod subdivide;
+pub mod triangle;
 
+pub use bvh::{BuildConfig, Bvh, Layout, RefitError};
 pub use data::{LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial};
+pub use instance::{InstanceError, InstanceSet};
+pub use load::load_file;
+pub use mesh::{Mesh, MeshOptions};
+pub use subdivide::subdivide;
+pub use triangle::Triangle;

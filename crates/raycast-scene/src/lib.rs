@@ -1,1 +1,123 @@
-//! raycast-scene (being written).
+//! `raycast-scene` owns the scene description format (TOML, read with serde) and its
+//! compiler: [`Scene::load`] checks every key and value, then builds what
+//! `raycast-render` needs (a [`raycast_render::World`]: camera, shapes from
+//! `raycast-shapes` placed by their transforms, materials, lights) plus the film settings.
+//! Every mistake is a [`SceneError`] that reads `FILE:LINE:COL: key `KEY`: problem`; nothing
+//! panics and nothing is silently ignored.
+//!
+//! ```
+//! use raycast_scene::Scene;
+//!
+//! let scene = Scene::parse(r#"
+//!     [camera]
+//!     eye = [0.0, 1.0, 5.0]
+//!     look_at = [0.0, 0.0, 0.0]
+//!
+//!     [[object]]
+//!     shape = "sphere"
+//!     radius = 1.0
+//! "#, "inline.toml", std::path::Path::new(".")).unwrap();
+//! assert_eq!(scene.objects.len(), 1);
+//! assert_eq!((scene.film.width, scene.film.height), (640, 480));
+//!
+//! let err = Scene::parse("[camera]\neye = [0, 1, 5]\nlook_at = [0, 0, 0]\nfov = 40\n", "bad.toml",
+//!                        std::path::Path::new(".")).unwrap_err();
+//! assert!(err.to_string().starts_with("bad.toml:4:1: key `camera.fov`: unknown field `fov`"));
+//! ```
+//!
+//! # Format
+//! Keys marked *(required)* must be present; the others show their default. Numbers may be
+//! written as integers or floats; vectors are arrays of three numbers; colours are linear
+//! RGB and must not be negative; every number must be finite (`nan` and `inf` are errors).
+//!
+//! ## `[camera]` *(required)*
+//! | key | meaning |
+//! |---|---|
+//! | `kind = "perspective"` | or `"orthographic"` |
+//! | `eye` *(required)*, `look_at` *(required)*, `up = [0, 1, 0]` | the view (see `raycast-render`'s camera convention) |
+//! | `fov_y = 40.0` | vertical field of view in degrees, in (0, 180); used by perspective cameras |
+//! | `height` | full image height in world units, > 0; required by orthographic cameras |
+//!
+//! Each camera kind ignores the other's key (so one `[camera]` can carry both), but both
+//! are checked.
+//!
+//! ## `[film]`
+//! | key | meaning |
+//! |---|---|
+//! | `width = 640`, `height = 480` | image size in pixels, 1 to 16384 |
+//! | `spp = 1` | samples per pixel, 1 to 65536; the first at the pixel centre |
+//! | `exposure = 0.0` | PNG exposure in stops |
+//! | `tonemap = "aces"` | PNG highlight curve: `"aces"` (filmic) or `"reinhard"` |
+//!
+//! ## `[render]`
+//! | key | meaning |
+//! |---|---|
+//! | `integrator = "phong"` | `"phong"` (lights and shadows), `"normals"` or `"cast"` (debug views) |
+//! | `background = [0, 0, 0]` | radiance of rays that hit nothing |
+//! | `ambient = [0.1, 0.1, 0.1]` | ambient light, scaled by each material's `ambient` |
+//!
+//! ## `[[light]]`
+//! | key | meaning |
+//! |---|---|
+//! | `kind` *(required)* | `"point"` or `"directional"` |
+//! | `position` | point lights *(required)*: where the light is |
+//! | `direction` | directional lights *(required)*: the direction the light travels |
+//! | `intensity` *(required)* | point: radiant intensity (falls off as 1/d²); directional: irradiance |
+//!
+//! ## `[[material]]`
+//! | key | meaning |
+//! |---|---|
+//! | `name` *(required)* | unique; objects refer to it |
+//! | `kind = "phong"` | the only kind so far |
+//! | `diffuse` *(required)* | diffuse reflectance |
+//! | `ambient` = `diffuse` | reflectance of the ambient light |
+//! | `specular = [0, 0, 0]`, `shininess = 32.0` | Phong highlight colour and exponent (≥ 0) |
+//!
+//! ## `[[object]]`
+//! | key | meaning |
+//! |---|---|
+//! | `shape` *(required)* | one of the shapes below |
+//! | `material` | a `[[material]]` name; without it a light grey matte |
+//! | `transform` | `{ translate = [..], rotate_deg = [x, y, z], scale = [..] }` (scale, then rotate about X, Y, Z, then translate; each part optional) or `{ matrix = [16 numbers, row-major] }`; must be invertible |
+//! | `accuracy = "robust"` | `"fast"`, `"robust"` or `"exact"` (meshes also take `"watertight"` = robust); no effect on shapes with one method |
+//!
+//! Each shape takes only its own keys (issue 3's canonical frames; angles in degrees,
+//! `phi = atan2(y, x)` in [0°, 360°), a point is kept when `phi ≤ phi_max`):
+//!
+//! | `shape` | keys (defaults) |
+//! |---|---|
+//! | `sphere` | `center = [0, 0, 0]`, `radius`, `z_min = -radius`, `z_max = radius`, `phi_max = 360` |
+//! | `ellipsoid` | `radii` |
+//! | `cylinder` | `radius`, `z_min`, `z_max`, `phi_max = 360`, `closed = false` |
+//! | `cone` | `radius`, `height`, `phi_max = 360` |
+//! | `paraboloid` | `radius`, `z_min = 0`, `z_max`, `phi_max = 360` |
+//! | `hyperboloid` | `radii`, `sheets = 1`, `z_min`, `z_max`, `phi_max = 360` |
+//! | `disk` | `radius`, `inner_radius = 0`, `height = 0`, `phi_max = 360` |
+//! | `quadric` | `matrix` (16 numbers, symmetric, row-major), `bounds = { min, max }` |
+//! | `cuboid` | `min`, `max` |
+//! | `torus` | `major_radius`, `minor_radius` (about the z axis) |
+//! | `implicit` | `expr` (in `x`, `y`, `z`), `bounds = { min, max }` |
+//! | `parametric` | `x`, `y`, `z` (expressions in `u`, `v`), `u = [a, b]`, `v = [a, b]` |
+//! | `plane` | `point`, `normal` |
+//! | `mesh` | `path` (OBJ or glTF, relative to the scene file) |
+//!
+//! Object ids (the `object_id` AOV) are the objects' positions in the file, from 0.
+//!
+//! A mesh file is loaded and its BVHs built once per accuracy, however many objects name
+//! it (the objects share it through `Arc`). A file holding one mesh placed once (a plain
+//! OBJ) becomes that mesh, and `prim_id` is its triangle index; a file with several meshes or
+//! placements (OBJ groups, glTF nodes) becomes a two-level BVH
+//! ([`raycast_mesh::InstanceSet`]) whose `prim_id` counts triangles across the placements in
+//! order. The object's `material` applies to the whole file (materials inside the file are
+//! not used yet).
+
+mod compile;
+mod desc;
+mod error;
+mod shapes;
+
+pub use compile::{FilmSettings, MAX_SIZE, MAX_SPP, ObjectInfo, Scene};
+pub use error::SceneError;
+
+#[cfg(test)]
+mod tests;

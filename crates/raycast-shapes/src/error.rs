@@ -22,4 +22,13 @@ pub enum ShapeError {
         /// The range it must lie in.
         why: &'static str,
     },
+    /// An expression does not parse, uses a variable other than the allowed ones, or
+    /// cannot be differentiated.
+    #[error("expression `{expr}`: {why}")]
+    Expression {
+        /// The expression text.
+        expr: String,
+        /// What is wrong with it.
+        why: String,
+    },
 }

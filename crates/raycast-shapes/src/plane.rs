@@ -1,8 +1,13 @@
-//! Infinite plane `n·(p − r) = 0` (notes, "Implicit Surfaces"): `t = n·(r − o) / n·d`.
+//! Infinite plane `n·(p − r) = 0` (notes, "Implicit Surfaces"): `t = n·(r − o) / n·d`,
+//! evaluated in f64 from the f32 inputs (products exact, three sums), so `t` is within
+//! `γ64(8)` of the exact root; the hit point is projected back onto the plane in f64 and its
+//! error is the f32 rounding of its coordinates (see `common::round_point`). A ray in the
+//! plane (`n·d = 0`) gives a NaN or infinite `t`: a miss.
 
 use crate::ShapeError;
-use raycast_core::{Aabb, Hit, Interval, Intersect, NO_PRIM, Ray, SurfaceHit, gamma};
+use crate::common::{d3, finite3, hit_at, hit_point, round_point};
 use glam::{Vec2, Vec3A};
+use raycast_core::{Aabb, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit};
 
 /// The plane through `point` with unit normal `normal`; an open surface whose normal is `normal`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -14,13 +19,11 @@ pub struct Plane {
 impl Plane {
     /// The plane through `point` with normal `normal` (normalised here).
     pub fn new(point: Vec3A, normal: Vec3A) -> Result<Self, ShapeError> {
-        if !point.is_finite() {
-            return Err(ShapeError::NotFinite("point"));
-        }
-        if !normal.is_finite() {
-            return Err(ShapeError::NotFinite("normal"));
-        }
-        let normal = normal.try_normalize().ok_or(ShapeError::ZeroVector("normal"))?;
+        let point = finite3("point", point)?;
+        let normal = finite3("normal", normal)?;
+        let normal = normal
+            .try_normalize()
+            .ok_or(ShapeError::ZeroVector("normal"))?;
         Ok(Self { point, normal })
     }
 
@@ -44,20 +47,20 @@ impl Intersect for Plane {
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        if !ray.is_valid() {
+        if !ray.is_valid() || range.is_empty() {
             return None;
         }
-        let denom = self.normal.dot(ray.dir);
-        let t = self.normal.dot(self.point - ray.origin) / denom;
-        (t.is_finite() && range.contains(t)).then(|| Hit::at(t))
+        let n = d3(self.normal);
+        let t = n.dot(d3(self.point) - d3(ray.origin)) / n.dot(d3(ray.dir));
+        (t.is_finite() && range.contains(t as f32)).then(|| hit_at(t, 0.0))
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
-        // Project the ray point back onto the plane; what remains is the rounding of the
-        // projection (a few ulps of the coordinates).
-        let p0 = ray.at(hit.t);
-        let p = p0 - self.normal * self.normal.dot(p0 - self.point);
-        let p_error = gamma(7) * (p.abs() + self.point.abs());
+        // Project the ray point back onto the plane in f64.
+        let (n, r) = (d3(self.normal), d3(self.point));
+        let p0 = hit_point(ray, hit);
+        let p64 = p0 - n * n.dot(p0 - r);
+        let (p, p_error) = round_point(p64, p64.abs().max_element() + r.abs().max_element());
         let tangent = self.normal.any_orthonormal_vector();
         let bitangent = self.normal.cross(tangent);
         let d = p - self.point;

@@ -1,30 +1,90 @@
-//! Sphere `|p − c|² = r²` (notes, "Quadrics - Sphere"), solved with the numerically stable
-//! quadratic of Haines et al., *Ray Tracing Gems* ch. 7.
+//! Sphere `|p − c|² = r²` (notes, "Quadrics - Sphere"; pbrt-v4 §6.2), optionally partial:
+//! kept where `z_min ≤ z − c_z ≤ z_max` and `phi = atan2(y − c_y, x − c_x) ≤ phi_max`.
+//!
+//! With `f = o − c`, the ray gives `a t² + 2h t + C = 0`, `a = d·d`, `h = f·d`,
+//! `C = |f|² − r²`. `Robust` takes the discriminant of Haines et al., *Ray Tracing Gems*
+//! ch. 7: `h² − aC = a(r² − |f − (h/a)d|²)`, the squared distance from the centre to the
+//! line subtracted from `r²`, with no cancellation of the huge `h²` and `aC` of a far
+//! sphere; `f`, `h` and `l = f − (h/a)d` are evaluated in f64 (the f32 products are exact
+//! there), so the line's distance is right to ~1e-16 of `|f|` and a radius-1 sphere at 1e7 is
+//! still hit. Then the stable `q = −(h + sign(h)√Δ)`, `t = q/a`, `C/q`.
+//!
+//! **Bound on `t` (`Robust`).** Every quantity above is an f64 sum of a few exact products,
+//! relative error ≤ `γ64(8)` of `|f|²` or `|f||d|`, so the roots are within `γ64(16)·(|f|+r)/|d|`
+//! of the exact roots of the f32 inputs; the f32 `t` adds its own rounding, `ε|t|`, and the
+//! residual is kept in [`Hit::uv`]`.y`. Altogether `|t − t*| ≤ ε|t| + γ64(16)(|f| + r)/|d|`:
+//! one f32 ulp for the far spheres at 1e6 and 1e7 and the small sphere of radius 1e-4.
+//! `Fast` (textbook, f32) loses the far sphere at 1e6 entirely (see the tradeoff table).
+//!
+//! **Hit point.** The surface record puts `o + t·d` (f64, with the stored residual) onto the
+//! sphere radially, `c + r(q/|q|)`, so the only error left is the f32 rounding of its
+//! coordinates (`p_error` is that rounding, computed exactly, plus `γ64(64)(|c| + r)`).
 
 use crate::ShapeError;
-use raycast_core::{Aabb, Hit, Interval, Intersect, NO_PRIM, Ray, SurfaceHit, gamma};
-use glam::{Vec2, Vec3A};
+use crate::common::{
+    Roots, d3, hit_point, in_phi, newton_step, phi_of, quadratic_naive, quadratic_stable,
+    round_point,
+};
+use glam::{DVec3, Vec2, Vec3A};
+use raycast_core::{
+    Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma,
+};
+use std::f64::consts::TAU;
 
-/// A full sphere; a closed solid with outward normals.
+/// A sphere, whole (a closed solid with outward normals) or partial (an open surface whose
+/// normal still points away from the centre).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sphere {
     center: Vec3A,
     radius: f32,
+    z_min: f32,
+    z_max: f32,
+    phi_max: f64,
+    accuracy: Accuracy,
 }
 
 impl Sphere {
-    /// The sphere with `center` and `radius > 0`.
+    /// The whole sphere with `center` and `radius > 0`.
     pub fn new(center: Vec3A, radius: f32) -> Result<Self, ShapeError> {
-        if !center.is_finite() {
-            return Err(ShapeError::NotFinite("center"));
+        Self::partial(center, radius, -radius, radius, 360.0)
+    }
+
+    /// The part of the sphere with `z_min ≤ z − c_z ≤ z_max` (clamped to `[−r, r]`, must
+    /// leave a non-empty range) and `phi ≤ phi_max` degrees, `phi_max` in `(0, 360]`.
+    pub fn partial(
+        center: Vec3A,
+        radius: f32,
+        z_min: f32,
+        z_max: f32,
+        phi_max: f32,
+    ) -> Result<Self, ShapeError> {
+        let center = crate::common::finite3("center", center)?;
+        let radius = crate::common::positive("radius", radius)?;
+        let (z_min, z_max) = crate::common::z_range(z_min, z_max)?;
+        let (z_min, z_max) = (z_min.max(-radius), z_max.min(radius));
+        if z_min >= z_max {
+            return Err(ShapeError::OutOfRange {
+                name: "z_min",
+                value: z_min,
+                why: "z range misses the sphere",
+            });
         }
-        if !radius.is_finite() {
-            return Err(ShapeError::NotFinite("radius"));
-        }
-        if radius <= 0.0 {
-            return Err(ShapeError::NotPositive("radius", radius));
-        }
-        Ok(Self { center, radius })
+        let phi_max = crate::common::phi_max(phi_max)?;
+        Ok(Self {
+            center,
+            radius,
+            z_min,
+            z_max,
+            phi_max,
+            accuracy: Accuracy::default(),
+        })
+    }
+
+    /// The same sphere solved with `accuracy`.
+    #[must_use]
+    pub const fn with_accuracy(mut self, accuracy: Accuracy) -> Self {
+        self.accuracy = accuracy;
+        self
     }
 
     /// Centre.
@@ -39,65 +99,135 @@ impl Sphere {
         self.radius
     }
 
-    /// Both roots `t0 ≤ t1` of the ray/sphere quadratic, or `None` when the ray misses.
+    /// True when a z range or `phi_max` cuts part of the sphere away.
+    #[must_use]
+    pub fn is_partial(&self) -> bool {
+        self.z_min > -self.radius || self.z_max < self.radius || self.phi_max < TAU
+    }
+
+    /// The point test of partial spheres, on `p − c`.
     #[inline]
-    fn roots(&self, ray: &Ray) -> Option<(f32, f32)> {
-        // Ray Tracing Gems ch. 7: with f = o − c, b' = −f·d, the discriminant is
-        // r² − |f − (f·d̂)d̂|², which has no catastrophic cancellation for far spheres.
-        let f = ray.origin - self.center;
-        let a = ray.dir.length_squared();
-        let b = -f.dot(ray.dir);
-        let l = f + (b / a) * ray.dir;
-        let disc = a * (self.radius * self.radius - l.length_squared());
-        if !(disc >= 0.0) {
-            return None;
+    fn keep(&self, q: DVec3) -> bool {
+        let z = q.z as f32;
+        (z >= self.z_min && z <= self.z_max) && in_phi(q.x, q.y, self.phi_max)
+    }
+
+    /// Every root along `ray` that lies on the kept part, ascending.
+    #[inline]
+    fn roots(&self, ray: &Ray) -> Roots {
+        let mut out = Roots::default();
+        let c = d3(self.center);
+        let (o, d) = (d3(ray.origin), d3(ray.dir));
+        let keep = |t: f64| self.keep(o + t * d - c).then_some(0.0);
+        let r = f64::from(self.radius);
+        if self.accuracy == Accuracy::Fast {
+            // Textbook quadratic in f32.
+            let f = ray.origin - self.center;
+            let (a, h) = (ray.dir.length_squared(), f.dot(ray.dir));
+            quadratic_naive(
+                a,
+                h,
+                f.length_squared() - self.radius * self.radius,
+                keep,
+                &mut out,
+            );
+            return out;
         }
-        let c = f.length_squared() - self.radius * self.radius;
-        let q = b + disc.sqrt().copysign(b);
-        let (t0, t1) = (c / q, q / a);
-        Some(if t0 <= t1 { (t0, t1) } else { (t1, t0) })
+        // Compute the discriminant from the centre's distance to the line (RTG ch. 7).
+        let f = o - c;
+        let (a, h) = (d.length_squared(), f.dot(d));
+        let l = f - (h / a) * d;
+        let disc = a * (r - l.length()) * (r + l.length());
+        let Some((t0, t1)) = quadratic_stable(a, h, f.length_squared() - r * r, disc) else {
+            return out;
+        };
+        for t in [t0, t1] {
+            let t = if self.accuracy == Accuracy::Exact {
+                // Refine on |o + t·d − c|² − r² evaluated at the point.
+                let q = f + t * d;
+                newton_step(
+                    t,
+                    (q.length() - r) * (q.length() + r),
+                    2.0 * q.dot(d),
+                    1e-3 * t.abs() + 1e-300,
+                )
+            } else {
+                t
+            };
+            if let Some(p) = keep(t) {
+                out.push(t, p);
+            }
+        }
+        out
     }
 }
 
 impl Intersect for Sphere {
     fn bounds(&self) -> Aabb {
-        Aabb::new(self.center - self.radius, self.center + self.radius)
+        let (r, c) = (self.radius, self.center);
+        let b = Aabb::new(
+            Vec3A::new(c.x - r, c.y - r, c.z + self.z_min),
+            Vec3A::new(c.x + r, c.y + r, c.z + self.z_max),
+        );
+        b.expand(gamma(4) * (c.abs() + r))
     }
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        if !ray.is_valid() {
+        if !ray.is_valid() || range.is_empty() {
             return None;
         }
-        let (t0, t1) = self.roots(ray)?;
-        [t0, t1].into_iter().find(|t| range.contains(*t)).map(Hit::at)
+        self.roots(ray).first_in(range)
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
-        // Refine the hit point by re-projecting it onto the sphere (pbrt-v4 §6.8.5):
-        // the error is then γ(5)·|p − c| per component, independent of t.
-        let d = ray.at(hit.t) - self.center;
-        let d = d * (self.radius / d.length());
-        let p = self.center + d;
-        let p_error = gamma(5) * d.abs() + gamma(1) * p.abs();
-        let n = d / self.radius;
-        let phi = n.y.atan2(n.x).rem_euclid(std::f32::consts::TAU);
+        // Refine the hit point by re-projecting it radially onto the sphere.
+        let c = d3(self.center);
+        let r = f64::from(self.radius);
+        let q = hit_point(ray, hit) - c;
+        let len = q.length();
+        let n = if len > 0.0 {
+            q / len
+        } else {
+            -d3(ray.dir).normalize_or(DVec3::Z)
+        };
+        let (p, p_error) = round_point(c + r * n, c.abs().max_element() + r);
+        let normal = n.as_vec3a().normalize_or(Vec3A::Z);
+        let u = phi_of(n.x, n.y) / self.phi_max;
+        let v = (r * n.z - f64::from(self.z_min)) / f64::from(self.z_max - self.z_min);
         SurfaceHit {
             t: hit.t,
             p,
             p_error,
-            normal: n,
-            shading_normal: n,
-            uv: Vec2::new(phi / std::f32::consts::TAU, n.z.clamp(-1.0, 1.0).acos() / std::f32::consts::PI),
+            normal,
+            shading_normal: normal,
+            uv: Vec2::new(u as f32, v as f32),
             prim: NO_PRIM,
         }
     }
 
     fn is_closed(&self) -> bool {
-        true
+        !self.is_partial()
     }
 
     fn contains(&self, p: Vec3A) -> bool {
-        (p - self.center).length_squared() <= self.radius * self.radius
+        !self.is_partial()
+            && (d3(p) - d3(self.center)).length_squared() <= f64::from(self.radius).powi(2)
+    }
+
+    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+        if !ray.is_valid() || range.is_empty() {
+            return;
+        }
+        let (o, d, c) = (d3(ray.origin), d3(ray.dir), d3(self.center));
+        for (t, _) in self.roots(ray).iter() {
+            if range.contains(t as f32) {
+                let entering = (o + t * d - c).dot(d) < 0.0;
+                out.push(Crossing {
+                    hit: crate::common::hit_at(t, 0.0),
+                    entering,
+                });
+            }
+        }
     }
 }

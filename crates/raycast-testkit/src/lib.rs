@@ -1,1 +1,160 @@
-//! raycast-testkit (being written).
+//! `raycast-testkit` owns the property tests of ray intersections: proptest strategies for
+//! rays, intervals, transforms and shape parameters ([`strategy`]), a conformance suite that
+//! checks any [`raycast_core::Intersect`] implementation against the f64 implicit function
+//! of its surface ([`check_conformance`]), f64 reference intersections for every built-in
+//! shape and for meshes ([`oracle`]), and the machinery of the extremes suite
+//! ([`extremes`]). It depends on `raycast-core` and proptest only, so every geometry crate
+//! can dev-depend on it.
+//!
+//! # User's guide: property-test your own shape
+//!
+//! Implement [`Conformance`] (the shape, its implicit function `f(p)` in f64 — negative
+//! inside a closed solid — and a way to pick points on it), then call
+//! [`check_conformance`]. Every check of [`Check`] runs as a seeded proptest; a failure
+//! comes back as the minimal case with the exact bit patterns of the ray, the interval and
+//! the shape, and the seed that reproduces it.
+//!
+//! ```
+//! use raycast_core::glam::{DVec3, Vec2, Vec3A};
+//! use raycast_core::{Aabb, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma};
+//! use raycast_testkit::{Config, Conformance, check_conformance};
+//!
+//! /// The plane z = 0 with normal +z (your shape).
+//! #[derive(Debug)]
+//! struct Ground;
+//!
+//! impl Intersect for Ground {
+//!     fn bounds(&self) -> Aabb { Aabb::INFINITE }
+//!     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+//!         let t = -ray.origin.z / ray.dir.z;
+//!         (ray.is_valid() && t.is_finite() && range.contains(t)).then(|| Hit::at(t))
+//!     }
+//!     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+//!         let p = ray.at(hit.t) * Vec3A::new(1.0, 1.0, 0.0);
+//!         // The rounding of o + t·d; nonzero along z too, so spawned rays leave the plane.
+//!         let p_error = gamma(3) * (ray.origin.abs() + (hit.t * ray.dir).abs());
+//!         SurfaceHit { t: hit.t, p, p_error, normal: Vec3A::Z, shading_normal: Vec3A::Z, uv: Vec2::ZERO, prim: NO_PRIM }
+//!     }
+//! }
+//!
+//! // The test: one trait, one call.
+//! impl Conformance for Ground {
+//!     type Shape = Self;
+//!     fn shape(&self) -> &Self { self }
+//!     fn implicit(&self, p: DVec3) -> f64 { p.z }
+//!     fn gradient(&self, _p: DVec3) -> DVec3 { DVec3::Z }
+//!     fn sample_surface(&self, uv: Vec2) -> Vec3A { Vec3A::new(uv.x - 0.5, uv.y - 0.5, 0.0) }
+//! }
+//!
+//! let summary = check_conformance(&Ground, &Config::quick()).unwrap();
+//! assert!(summary.hits(raycast_testkit::Check::OnSurface) > 0);
+//! ```
+//!
+//! `examples/custom_shape.rs` in the workspace root does the same for a sphere
+//! (`cargo run --example custom_shape`). Built-in shapes run the same suite in
+//! `raycast-shapes/tests/conformance.rs` and `raycast-mesh/tests/conformance.rs`.
+//!
+//! # What is checked, and how strictly
+//!
+//! See [`Check`] for the list and [`conformance`] for the tolerances: a hit point must lie
+//! within its own stated `p_error` of the surface (to first order in f64), `o + t·d` within
+//! that plus `1e-5` of the magnitudes involved ([`Config::t_tolerance`]), normals within
+//! `1e-3` rad of the gradient. The closest-hit check compares with a dense-sampling f64
+//! reference (or an exact oracle the implementor supplies) over 12 000 rays, enough to catch
+//! a shape that loses one hit in a thousand. The suite's own tests run it on deliberately
+//! broken shapes (`t × (1 + 1e-4)`, an unnormalised or flipped normal, a hit outside the
+//! interval, one hit in a thousand dropped, a self-hit after the offset, bounds that miss
+//! part of the surface) and assert that each is caught by the check meant for it.
+//!
+//! # Strategies
+//!
+//! [`strategy::arb_ray`] samples origins and directions as `±10^uniform(-8, 8)` per
+//! component with zeros, `-0`, denormals, exactly axis-aligned and near-axis directions and
+//! unnormalised lengths mixed in; [`strategy::arb_transform`] rotations with non-uniform
+//! scales over `10^±4` (reflections included) and translations over `10^±8`. Shape
+//! strategies ([`strategy::arb_sphere`], [`strategy::arb_quadric`],
+//! [`strategy::arb_triangle`], [`strategy::arb_mesh`]) produce plain parameters
+//! ([`params`]) that the tested crate turns into its own types; strategies for CSG trees and
+//! particle sets will join the same way (a params type with its f64 implicit function, a
+//! strategy, an oracle).
+//!
+//! # The extremes suite
+//!
+//! `cargo xtask extremes` runs `cargo test -p raycast --test extremes -- --nocapture`, which
+//! prints one row per named case and one column per [`raycast_core::Accuracy`] preset
+//! (`✓` holds, `~` not promised by that preset, `✗` a broken guarantee — the only thing that
+//! fails the test). The table as last measured (2026-12-13, all crates at their state of
+//! that day):
+//!
+//! | case | guaranteed | fast | robust | exact |
+//! |---|---|---|---|---|
+//! | box: ray in the plane of a zero-thickness box | fast+ | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 |
+//! | box: zero-thickness box seen face-on | fast+ | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 |
+//! | box: zero-volume box (a point) hit exactly | fast+ | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 |
+//! | box: ±0 direction components, origin on a slab plane | fast+ | ✓ on plane true, beside false | ✓ on plane true, beside false | ✓ on plane true, beside false |
+//! | box: denormal direction components | fast+ | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 |
+//! | box: all-denormal direction | fast+ | ✓ Some("inf") | ✓ Some("inf") | ✓ Some("inf") |
+//! | box: coordinates near 1e30 | fast+ | ✓ hit, err 1.5e-8 | ✓ hit, err 1.5e-8 | ✓ hit, err 1.5e-8 |
+//! | box: coordinates near 1e-30 | fast+ | ✓ hit, err 3.2e-9 | ✓ hit, err 3.2e-9 | ✓ hit, err 3.2e-9 |
+//! | box: f32::MAX box from inside | fast+ | ✓ entered at t = 0 | ✓ entered at t = 0 | ✓ entered at t = 0 |
+//! | offset: spawn origin escapes the error box at 1e30 and 1e-30 | fast+ | ✓ moved ≥ p_error | ✓ moved ≥ p_error | ✓ moved ≥ p_error |
+//! | sphere r = 1 at 1e1, ray 0.5 off centre | robust+ | ✓ hit, err 4.3e-7 | ✓ hit, err 4.3e-7 | ✓ hit, err 4.3e-7 |
+//! | sphere r = 1 at 1e2, ray 0.5 off centre | robust+ | ✓ hit, err 2.4e-6 | ✓ hit, err 2.4e-6 | ✓ hit, err 2.4e-6 |
+//! | sphere r = 1 at 1e3, ray 0.5 off centre | robust+ | ✓ hit, err 2.4e-6 | ✓ hit, err 2.4e-6 | ✓ hit, err 2.4e-6 |
+//! | sphere r = 1 at 1e4, ray 0.5 off centre | robust+ | ~ hit, err 8.7e-1 | ✓ hit, err 1.9e-4 | ✓ hit, err 1.9e-4 |
+//! | sphere r = 1 at 1e5, ray 0.5 off centre | robust+ | ~ hit, err 8.7e-1 | ✓ hit, err 1.2e-3 | ✓ hit, err 1.2e-3 |
+//! | sphere r = 1 at 1e6, ray 0.5 off centre | robust+ | ~ hit, err 8.7e-1 | ✓ hit, err 9.0e-3 | ✓ hit, err 9.0e-3 |
+//! | sphere r = 1 at 1e7, ray 0.5 off centre | robust+ | ✓ hit, err 8.7e-1 | ✓ hit, err 1.3e-1 | ✓ hit, err 1.3e-1 |
+//! | sphere r = 1e-4 at distance 1 | robust+ | ~ hit, err 8.7e-5 | ✓ hit, err 3.0e-9 | ✓ hit, err 3.0e-9 |
+//! | sphere r = 1e-6 at distance 1 | robust+ | ~ hit, err 8.7e-7 | ✓ hit, err 2.8e-8 | ✓ hit, err 2.8e-8 |
+//! | sphere r = 1e-25 at 1e-20 (r² underflows in f32) | robust+ | ~ hit, err 1.0e-25 | ✓ hit, err 1.7e-28 | ✓ hit, err 1.7e-28 |
+//! | origin 1e-3 above a sphere of radius 1e6 | robust+ | ~ hit, err 1.0e-3 | ✓ hit, err 1.3e-11 | ✓ hit, err 1.3e-11 |
+//! | origin 1e-3 above a sphere r = 1 at 1e7 (f32 ulp there is 1) | info | ~ origin x − 1e7 = 1, t = Some(0.0) | ~ origin x − 1e7 = 1, t = Some(0.0) | ~ origin x − 1e7 = 1, t = Some(0.0) |
+//! | same, in camera-relative coordinates | robust+ | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 |
+//! | grazing sphere 1e-7 inside tangency | robust+ | ✓ hit, err 4.9e-4 | ✓ hit, err 1.5e-11 | ✓ hit, err 1.5e-11 |
+//! | grazing sphere 1e-7 outside tangency | robust+ | ~ hit at 5e0 | ✓ miss | ✓ miss |
+//! | sphere at 1e30, radius 1e29 | robust+ | ~ miss | ✓ hit, err 1.5e-8 | ✓ hit, err 1.5e-8 |
+//! | sphere at 3e-30, radius 1e-30 | robust+ | ~ hit, err 5.0e-1 | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 |
+//! | sphere: denormal and ±0 direction components | fast+ | ✓ [Ok(Some(4.0)), Ok(Some(4.0)), Ok(Some(4.0))] | ✓ [Ok(Some(4.0)), Ok(Some(4.0)), Ok(Some(4.0))] | ✓ [Ok(Some(4.0)), Ok(Some(4.0)), Ok(Some(4.0))] |
+//! | sphere: tiny direction length 1e-30 | robust+ | ~ miss | ✓ hit, err 1.5e-8 | ✓ hit, err 1.5e-8 |
+//! | origin exactly on a sphere, pointing in | robust+ | ✓ Ok(Some(0.0)) | ✓ Ok(Some(0.0)) | ✓ Ok(Some(0.0)) |
+//! | half sphere (z ≤ 0) seen through its open top | robust+ | ✓ hit, err 5.1e-7 | ✓ hit, err 3.6e-8 | ✓ hit, err 3.6e-8 |
+//! | sphere with phi_max = 90 seen through the cut | robust+ | ✓ hit, err 1.0e-7 | ✓ hit, err 1.0e-7 | ✓ hit, err 1.0e-7 |
+//! | half cylinder (phi_max = 180) seen through the open side | robust+ | ✓ hit, err 4.8e-8 | ✓ hit, err 4.8e-8 | ✓ hit, err 4.8e-8 |
+//! | annulus: a ray through the hole of a disk misses | fast+ | ✓ hole None, ring Some(3.0) | ✓ hole None, ring Some(3.0) | ✓ hole None, ring Some(3.0) |
+//! | disk: ray in the disk's plane is a clean miss | fast+ | ✓ no NaN | ✓ no NaN | ✓ no NaN |
+//! | cylinder silhouette, 2 ulps (2.4e-7) outside | robust+ | ~ hit at 5e0 | ✓ miss | ✓ miss |
+//! | cylinder: ray along the axis is a clean miss | fast+ | ✓ no hit, no NaN | ✓ no hit, no NaN | ✓ no hit, no NaN |
+//! | cone silhouette, 2 ulps outside and inside | robust+ | ~ outside: hit at 5e0, inside: hit, err 6.0e-4 | ✓ outside: miss, inside: hit, err 6.6e-8 | ✓ outside: miss, inside: hit, err 6.6e-8 |
+//! | cone: ray through the apex, no NaN | fast+ | ✓ Ok(Some(3.0)) | ✓ Ok(Some(3.0)) | ✓ Ok(Some(3.0)) |
+//! | plane: origin exactly on it | robust+ | ✓ Ok(Some(0.0)) | ✓ Ok(Some(0.0)) | ✓ Ok(Some(0.0)) |
+//! | cuboid: zero thickness is rejected or a clean result | fast+ | ✓ rejected at construction | ✓ rejected at construction | ✓ rejected at construction |
+//! | cuboid: ray in the plane of a face | robust+ | ✓ Ok(Some(1.0)) | ✓ Ok(Some(1.0)) | ✓ Ok(Some(1.0)) |
+//! | closed mesh ×1e0 at 0e0: rays through every vertex and edge | robust+ | ~ 16 leaks of 450 | ✓ 0 leaks of 450 | ✓ 0 leaks of 450 |
+//! | closed mesh ×1e-4 at 0e0: rays through every vertex and edge | robust+ | ~ 16 leaks of 450 | ✓ 0 leaks of 450 | ✓ 0 leaks of 450 |
+//! | closed mesh ×1e2 at 1e5: rays through every vertex and edge | robust+ | ~ 24 leaks of 450 | ✓ 0 leaks of 450 | ✓ 0 leaks of 450 |
+//! | closed mesh ×1e0 at 1e7: rays through every vertex and edge | robust+ | ✓ 0 leaks of 450 | ✓ 0 leaks of 450 | ✓ 0 leaks of 450 |
+//! | closed mesh: crossings through every vertex and edge alternate (known issue) | info | ~ 256 of 450 not enter-then-exit | ~ 36 of 450 not enter-then-exit | ~ 36 of 450 not enter-then-exit |
+//! | degenerate triangles never hit | fast+ | ✓ 0 hits | ✓ 0 hits | ✓ 0 hits |
+//! | triangle: ray through a vertex, zero/denormal direction parts | fast+ | ✓ Ok(Some(1.0)) | ✓ Ok(Some(1.0)) | ✓ Ok(Some(1.0)) |
+//! | BVH of 0 primitives: clean miss | fast+ | ✓ 0 primitives visited | ✓ 0 primitives visited | ✓ 0 primitives visited |
+//! | mesh of 1 triangle | fast+ | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 | ✓ hit, err 0.0e0 |
+//! | mesh of 10 000 identical triangles | fast+ | ✓ t Some(2.0), prim Some(7947) | ✓ t Some(2.0), prim Some(7947) | ✓ t Some(2.0), prim Some(7947) |
+//! | closed mesh at scale 1e15: 16 rays against brute force | robust+ | ~ 16 of 16 differ | ✓ 0 of 16 differ | ✓ 0 of 16 differ |
+//! | closed mesh at scale 1e-15: 16 rays against brute force | robust+ | ~ 16 of 16 differ | ✓ 0 of 16 differ | ✓ 0 of 16 differ |
+//! | closed mesh at scale 1e30: 16 rays against brute force | info | ~ 16 of 16 differ | ~ 16 of 16 differ | ~ 16 of 16 differ |
+//! | closed mesh at scale 1e-30: 16 rays against brute force | info | ~ 16 of 16 differ | ~ 16 of 16 differ | ~ 16 of 16 differ |
+
+pub mod conformance;
+pub mod extremes;
+pub mod oracle;
+pub mod params;
+pub mod report;
+pub mod strategy;
+
+pub use conformance::{Check, Config, Conformance, Failure, Failures, Summary, check_conformance};
+pub use params::{MeshParams, QuadricKind, QuadricParams, SphereParams, Triangle};
+pub use strategy::{
+    arb_direction, arb_interval, arb_invalid_ray, arb_mesh, arb_quadric, arb_ray, arb_sphere,
+    arb_transform, arb_triangle, arb_unit_vec3, samples,
+};

@@ -1,1 +1,247 @@
-//! Mesh file loaders (being written).
+//! Mesh file loaders: Wavefront OBJ/MTL (through `tobj`, feature `obj`) and glTF 2.0
+//! (`.gltf` with external or data-URI buffers, and binary `.glb`, through `gltf`, feature
+//! `gltf`). [`load_file`] dispatches on the extension.
+//!
+//! Sources: the Wavefront OBJ and MTL specifications (Wavefront Advanced Visualizer
+//! appendices B1 and B2) and the Khronos glTF 2.0 specification (§3.6 buffers and
+//! accessors, §3.5 node hierarchy `world = parent · local`, §3.8 cameras, §3.9 materials).
+//!
+//! Every mesh that leaves a loader has passed
+//! [`MeshData::validate`](crate::MeshData::validate): at least one triangle, finite
+//! vertices, indices in range (and finite normals and uvs). Malformed files fail with a
+//! [`MeshError`] that names the file and the problem; no input makes a loader panic.
+//!
+//! Materials are mapped to [`SurfaceMaterial`] both ways through the Phong ↔ GGX
+//! correspondence of Walter et al. 2007 (§5.2): `Ns = 2/α² − 2` with `α = roughness²`.
+
+#[cfg(feature = "gltf")]
+mod gltf;
+#[cfg(feature = "obj")]
+mod obj;
+
+#[cfg(any(feature = "obj", feature = "gltf"))]
+use crate::SurfaceMaterial;
+use crate::{LoadedFile, MeshError};
+use std::path::Path;
+
+/// Loads every mesh, material, placement and camera in the file at `path`, choosing the
+/// format by extension (`.obj`, `.gltf`, `.glb`, case-insensitive).
+///
+/// OBJ: polygons are triangulated (as fans), every object/group (and every material change
+/// inside one) becomes its own [`MeshData`](crate::MeshData), placed once with the
+/// identity; materials come from the `mtllib` files beside it (a missing MTL file leaves
+/// the meshes without materials, a malformed one is an error); groups without faces are
+/// skipped. glTF: every triangle primitive becomes a
+/// [`MeshData`](crate::MeshData), the default scene's node tree is flattened into one
+/// [`MeshInstance`](crate::MeshInstance) per placement, cameras become
+/// [`LoadedCamera`](crate::LoadedCamera)s.
+///
+/// Normals and uvs are kept as the file stores them (glTF's uv origin is the top-left
+/// corner of the image, OBJ's the bottom-left); textures are not read.
+///
+/// ```
+/// # #[cfg(feature = "gltf")] {
+/// use std::path::Path;
+/// let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+/// let file = raycast_mesh::load_file(&dir.join("quad.gltf")).unwrap();
+/// assert_eq!(file.meshes[0].indices, [[0, 1, 2], [0, 2, 3]]);
+/// assert_eq!(file.instances.len(), 1);
+/// let err = raycast_mesh::load_file(&dir.join("bad_index.gltf")).unwrap_err();
+/// assert!(err.to_string().contains("bad_index.gltf"));
+/// # }
+/// ```
+///
+/// # Errors
+/// [`MeshError::Io`] when the file cannot be read, [`MeshError::UnknownFormat`] for another
+/// extension, [`MeshError::FeatureDisabled`] when the format's loader is compiled out,
+/// [`MeshError::Load`] for a file that does not parse, and the validation errors of
+/// [`MeshData::validate`](crate::MeshData::validate) for bad geometry. Each names the file.
+pub fn load_file(path: &Path) -> Result<LoadedFile, MeshError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let file = || path.display().to_string();
+    let loaded = match ext.as_deref() {
+        #[cfg(feature = "obj")]
+        Some("obj") => obj::load(path),
+        #[cfg(not(feature = "obj"))]
+        Some("obj") => Err(MeshError::FeatureDisabled {
+            file: file(),
+            feature: "obj",
+        }),
+        #[cfg(feature = "gltf")]
+        Some("gltf" | "glb") => gltf::load(path),
+        #[cfg(not(feature = "gltf"))]
+        Some("gltf" | "glb") => Err(MeshError::FeatureDisabled {
+            file: file(),
+            feature: "gltf",
+        }),
+        _ => Err(MeshError::UnknownFormat { file: file() }),
+    };
+    finish(loaded?, &file())
+}
+
+/// The checks every loader's output passes before it is returned.
+fn finish(loaded: LoadedFile, file: &str) -> Result<LoadedFile, MeshError> {
+    if loaded.meshes.is_empty() {
+        return Err(load_error(file, "the file holds no triangle mesh"));
+    }
+    for mesh in &loaded.meshes {
+        mesh.validate(file)?;
+        // Attributes feed shading: a NaN there is as wrong as in a position.
+        let normal = mesh
+            .normals
+            .iter()
+            .flatten()
+            .position(|n| !n.is_finite())
+            .map(|i| ("normal", i));
+        let uv = mesh
+            .uvs
+            .iter()
+            .flatten()
+            .position(|t| !t.is_finite())
+            .map(|i| ("uv", i));
+        if let Some((what, i)) = normal.or(uv) {
+            return Err(load_error(
+                file,
+                format!("mesh `{}` {what} {i} is not finite", mesh.name),
+            ));
+        }
+        if let Some(m) = mesh.material.filter(|&m| m >= loaded.materials.len()) {
+            return Err(load_error(
+                file,
+                format!(
+                    "mesh `{}` uses material {m}, which does not exist",
+                    mesh.name
+                ),
+            ));
+        }
+    }
+    if let Some(i) = loaded
+        .instances
+        .iter()
+        .find(|i| i.mesh >= loaded.meshes.len())
+    {
+        return Err(load_error(
+            file,
+            format!("an instance places mesh {}, which does not exist", i.mesh),
+        ));
+    }
+    Ok(loaded)
+}
+
+/// A [`MeshError::Load`] for `file`.
+fn load_error(file: &str, message: impl Into<String>) -> MeshError {
+    MeshError::Load {
+        file: file.to_owned(),
+        message: message.into(),
+    }
+}
+
+/// Reads the whole file, naming it in the error.
+#[cfg(any(feature = "obj", feature = "gltf"))]
+fn read(path: &Path) -> Result<Vec<u8>, MeshError> {
+    std::fs::read(path).map_err(|source| MeshError::Io {
+        file: path.display().to_string(),
+        source,
+    })
+}
+
+/// The Phong exponent that matches GGX roughness `r` (Walter et al. 2007: `α = r²`,
+/// `Ns = 2/α² − 2`), capped at 10⁴ for a perfect mirror.
+#[cfg(feature = "gltf")]
+#[inline]
+fn shininess_from_roughness(r: f32) -> f32 {
+    let a2 = (r * r).powi(2).max(2.0 / (1e4 + 2.0));
+    2.0 / a2 - 2.0
+}
+
+/// The inverse of [`shininess_from_roughness`]: `r = (2 / (Ns + 2))^¼`, in `[0, 1]`.
+#[cfg(feature = "obj")]
+#[inline]
+fn roughness_from_shininess(ns: f32) -> f32 {
+    if ns.is_nan() {
+        return 1.0;
+    }
+    (2.0 / (ns.max(0.0) + 2.0)).sqrt().sqrt()
+}
+
+/// Fills the defaults of [`SurfaceMaterial`] for a named material.
+#[cfg(any(feature = "obj", feature = "gltf"))]
+fn named_material(name: Option<&str>, index: usize) -> SurfaceMaterial {
+    SurfaceMaterial {
+        name: name.map_or_else(|| format!("material{index}"), str::to_owned),
+        ..Default::default()
+    }
+}
+
+/// Replaces non-finite colour components by `fallback` (files with `nan` in them exist).
+#[cfg(any(feature = "obj", feature = "gltf"))]
+#[inline]
+fn finite_or(c: [f32; 3], fallback: [f32; 3]) -> [f32; 3] {
+    if c.iter().all(|x| x.is_finite()) {
+        c
+    } else {
+        fallback
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_extensions_and_missing_files_name_the_file() {
+        let e = load_file(Path::new("model.stl")).unwrap_err();
+        assert!(
+            matches!(e, MeshError::UnknownFormat { .. }) && e.to_string().contains("model.stl"),
+            "{e}"
+        );
+        let e = load_file(Path::new("no_such_dir/none")).unwrap_err();
+        assert!(matches!(e, MeshError::UnknownFormat { .. }), "{e}");
+        #[cfg(feature = "obj")]
+        {
+            let e = load_file(Path::new("no_such_dir/missing.OBJ")).unwrap_err();
+            assert!(
+                matches!(e, MeshError::Io { .. }) && e.to_string().contains("missing.OBJ"),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn compiled_out_formats_say_which_feature() {
+        let check = |name: &str, feature: &str| {
+            let e = load_file(Path::new(name)).unwrap_err();
+            assert!(
+                matches!(e, MeshError::FeatureDisabled { feature: f, .. } if f == feature),
+                "{e}"
+            );
+            assert!(
+                e.to_string().contains(name) && e.to_string().contains(feature),
+                "{e}"
+            );
+        };
+        if cfg!(not(feature = "obj")) {
+            check("a.obj", "obj");
+        }
+        if cfg!(not(feature = "gltf")) {
+            check("a.glb", "gltf");
+            check("a.gltf", "gltf");
+        }
+    }
+
+    #[cfg(all(feature = "obj", feature = "gltf"))]
+    #[test]
+    fn roughness_and_shininess_round_trip() {
+        // Above the mirror cap (r ≈ 0.119, Ns = 10⁴) the maps are inverses.
+        for r in [0.15f32, 0.3, 0.5, 0.8, 1.0] {
+            let back = roughness_from_shininess(shininess_from_roughness(r));
+            assert!((back - r).abs() < 1e-4, "{r} -> {back}");
+        }
+        assert_eq!(roughness_from_shininess(0.0), 1.0);
+        assert!(shininess_from_roughness(0.0) <= 1e4 && shininess_from_roughness(0.0) > 9e3);
+        assert_eq!(roughness_from_shininess(f32::NAN), 1.0);
+    }
+}

@@ -1,0 +1,70 @@
+//! Criterion benches of the core kernels every query runs: the robust slab test and the
+//! world → local ray transform.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use raycast::prelude::*;
+use std::hint::black_box;
+
+/// A fixed set of rays from a sphere of radius 4 toward jittered points near the unit box.
+fn rays(n: usize) -> Vec<Ray> {
+    let mut state = 0x9e37_79b9_u32;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 17;
+        state ^= state << 5;
+        state as f32 / u32::MAX as f32 * 2.0 - 1.0
+    };
+    (0..n)
+        .map(|_| {
+            let o = Vec3A::new(next(), next(), next()).normalize_or(Vec3A::X) * 4.0;
+            let target = Vec3A::new(next(), next(), next()) * 1.5;
+            Ray::new(o, target - o)
+        })
+        .collect()
+}
+
+fn aabb(c: &mut Criterion) {
+    let rays = rays(1024);
+    let b = Aabb::new(Vec3A::splat(-1.0), Vec3A::ONE);
+    let mut g = c.benchmark_group("core/aabb");
+    g.bench_function("intersect_ray", |bench| {
+        bench.iter(|| {
+            rays.iter()
+                .filter(|r| black_box(&b).intersect_ray(r, Interval::POSITIVE).is_some())
+                .count()
+        })
+    });
+    let inv: Vec<(Vec3A, Vec3A)> = rays.iter().map(|r| (r.origin, r.inv_dir())).collect();
+    g.bench_function("intersect_inv", |bench| {
+        bench.iter(|| {
+            inv.iter()
+                .filter(|(o, i)| {
+                    black_box(&b)
+                        .intersect_inv(*o, *i, Interval::POSITIVE)
+                        .is_some()
+                })
+                .count()
+        })
+    });
+    g.finish();
+}
+
+fn transform(c: &mut Criterion) {
+    let rays = rays(1024);
+    let xf = Transform::try_from_srt(
+        Vec3::new(1.0, 2.0, 0.5),
+        Vec3::new(10.0, 20.0, 30.0),
+        Vec3::ONE,
+    )
+    .unwrap();
+    c.bench_function("core/transform/inverse_ray", |bench| {
+        bench.iter(|| {
+            rays.iter()
+                .map(|r| black_box(&xf).inverse_ray(r).dir.x)
+                .sum::<f32>()
+        })
+    });
+}
+
+criterion_group!(benches, aabb, transform);
+criterion_main!(benches);

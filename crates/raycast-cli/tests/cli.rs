@@ -1,0 +1,415 @@
+//! Runs the `raycast` binary on good and bad input and checks exit codes, messages and images.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn raycast(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_raycast"))
+        .args(args)
+        .output()
+        .expect("run raycast")
+}
+
+/// A fresh temporary folder for one test.
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("raycast-cli-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Exit code 2 and exactly one line on standard error, containing every piece of `want`.
+fn assert_fails(o: &Output, want: &[&str]) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err:?}");
+    for w in want {
+        assert!(err.contains(w), "{err:?} lacks {w:?}");
+    }
+}
+
+const CAMERA: &str = "[camera]\neye = [0, 1, 5]\nlook_at = [0, 0, 0]\n";
+
+#[test]
+fn default_scene_renders_a_non_uniform_png() {
+    let dir = temp_dir("default");
+    let out = dir.join("d.png");
+    let o = raycast(&[
+        "render",
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "48",
+        "--height",
+        "30",
+        "--spp",
+        "2",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.stderr.is_empty(), "--quiet printed {:?}", stderr(&o));
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(
+        (info.width, info.height, info.color_type),
+        (48, 30, png::ColorType::Rgb)
+    );
+    let px: Vec<[u8; 3]> = buf[..info.buffer_size()]
+        .chunks(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    let distinct: std::collections::HashSet<[u8; 3]> = px.iter().copied().collect();
+    assert!(
+        distinct.len() > 50,
+        "only {} distinct colours",
+        distinct.len()
+    );
+    // Something reddish (the red sphere), something dark (shadow) and the bright sky.
+    assert!(
+        px.iter()
+            .any(|p| u16::from(p[0]) > 2 * u16::from(p[1].max(p[2])) && p[0] > 100)
+    );
+    assert!(px.iter().any(|p| p.iter().all(|&c| c < 90)));
+    assert!(px.iter().any(|p| p.iter().all(|&c| c > 150)));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn progress_and_summary_go_to_stderr_unless_quiet() {
+    let dir = temp_dir("progress");
+    let out = dir.join("p.png");
+    let o = raycast(&[
+        "render",
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--threads",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.stdout.is_empty());
+    assert!(
+        stderr(&o).contains("wrote") && stderr(&o).contains("8x8"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn bad_scenes_fail_with_a_located_message() {
+    let dir = temp_dir("bad");
+    let cases: &[(&str, &str, &[&str])] = &[
+        (
+            "unknown.toml",
+            "[[object]]\nshape = \"sphere\"\nradius = 1\nradiuss = 2\n",
+            &[":7:1: key `object[0].radiuss`", "unknown field"],
+        ),
+        (
+            "missing.toml",
+            "[[object]]\nshape = \"sphere\"\n",
+            &[":4:1: key `object[0].radius`", "missing"],
+        ),
+        (
+            "type.toml",
+            "[[object]]\nshape = \"sphere\"\nradius = \"one\"\n",
+            &[":6:10: key `object[0].radius`", "invalid type"],
+        ),
+        (
+            "radius.toml",
+            "[[object]]\nshape = \"sphere\"\nradius = -2\n",
+            &[":6:10: key `object[0].radius`", "> 0"],
+        ),
+        (
+            "nan.toml",
+            "[[object]]\nshape = \"sphere\"\nradius = nan\n",
+            &[":6:10: key `object[0].radius`", "finite"],
+        ),
+        (
+            "normal.toml",
+            "[[object]]\nshape = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 0, 0]\n",
+            &[":7:10: key `object[0].normal`", "zero"],
+        ),
+        (
+            "dangling.toml",
+            "[[object]]\nshape = \"sphere\"\nradius = 1\nmaterial = \"gold\"\n",
+            &[":7:12: key `object[0].material`", "\"gold\""],
+        ),
+        (
+            "singular.toml",
+            "[[object]]\nshape = \"sphere\"\nradius = 1\ntransform = { scale = [0, 1, 1] }\n",
+            &[":7:23: key `object[0].transform.scale`", "singular"],
+        ),
+        ("syntax.toml", "[[object]\n", &[":4:10:"]),
+    ];
+    for (name, body, want) in cases {
+        let scene = write(&dir, name, &format!("{CAMERA}{body}"));
+        let file = scene.display().to_string();
+        let o = raycast(&[
+            "render",
+            &file,
+            "-o",
+            dir.join("x.png").to_str().unwrap(),
+            "--quiet",
+        ]);
+        let mut want = want.to_vec();
+        want.push(&file);
+        assert_fails(&o, &want);
+        assert!(!dir.join("x.png").exists(), "{name}: wrote an image");
+        // `info` reads scenes the same way.
+        assert_fails(&raycast(&["info", &file]), &want);
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn bad_usage_fails_with_one_line() {
+    let dir = temp_dir("usage");
+    let png = dir.join("o.png").display().to_string();
+    assert_fails(&raycast(&["render", "--bogus"]), &["--bogus"]);
+    assert_fails(
+        &raycast(&["render", "--width", "0", "-o", &png]),
+        &["--width"],
+    );
+    assert_fails(
+        &raycast(&["render", "--spp", "many", "-o", &png]),
+        &["--spp"],
+    );
+    assert_fails(
+        &raycast(&["render", "--aov", "t,depth", "-o", &png]),
+        &["depth"],
+    );
+    assert_fails(&raycast(&["render", "--aov", "t", "-o", &png]), &["EXR"]);
+    assert_fails(
+        &raycast(&["render", "-o", dir.join("o.jpg").to_str().unwrap()]),
+        &["o.jpg", "unsupported"],
+    );
+    assert_fails(
+        &raycast(&["render", "/no/such/scene.toml", "-o", &png]),
+        &["/no/such/scene.toml"],
+    );
+    assert_fails(&raycast(&["frobnicate"]), &["frobnicate"]);
+    assert_fails(&raycast(&[]), &[]);
+    let help = raycast(&["--help"]);
+    assert!(help.status.success() && String::from_utf8_lossy(&help.stdout).contains("render"));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn info_lists_objects_lights_and_bounds() {
+    let dir = temp_dir("info");
+    let scene = write(
+        &dir,
+        "s.toml",
+        &format!(
+            "{CAMERA}[[light]]\nkind = \"point\"\nposition = [0, 5, 0]\nintensity = [1, 1, 1]\n\
+             [[object]]\nshape = \"sphere\"\ncenter = [1, 0, 0]\nradius = 0.5\n\
+             [[object]]\nshape = \"sphere\"\ncenter = [-1, 0, 0]\nradius = 0.5\n\
+             [[object]]\nshape = \"plane\"\npoint = [0, -1, 0]\nnormal = [0, 1, 0]\n"
+        ),
+    );
+    let o = raycast(&["info", scene.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("objects: 3 (plane 1, sphere 2)"), "{out}");
+    assert!(out.contains("lights: 1 (point 1)"), "{out}");
+    assert!(out.contains("(1 unbounded)"), "{out}");
+    let bounds = out.lines().find(|l| l.starts_with("bounds:")).unwrap();
+    assert!(
+        bounds.contains("[-1.5") && bounds.contains("[1.5"),
+        "{bounds}"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
+
+/// Issue 2's "done means": every pixel's `t` matches the analytic distance to the sphere.
+#[test]
+fn exr_aovs_match_the_analytic_sphere() {
+    let dir = temp_dir("exr");
+    let (w, h) = (64u32, 48u32);
+    let (centre, radius) = ([0.2f64, -0.1, 0.3], 1.1f64);
+    let scene = write(
+        &dir,
+        "one.toml",
+        "[camera]\neye = [0.3, 0.8, 4.0]\nlook_at = [0.1, 0.0, 0.0]\nfov_y = 45.0\n\
+         [[light]]\nkind = \"point\"\nposition = [3, 4, 5]\nintensity = [30, 30, 30]\n\
+         [[object]]\nshape = \"sphere\"\ncenter = [0.2, -0.1, 0.3]\nradius = 1.1\n",
+    );
+    let out = dir.join("out.exr");
+    let o = raycast(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--aov",
+        "t,normal,object_id",
+        "--width",
+        &w.to_string(),
+        "--height",
+        &h.to_string(),
+        "--spp",
+        "3",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    use exr::prelude::{ReadChannels, ReadLayers};
+    let img = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(&out)
+        .unwrap();
+    let list = &img.layer_data.channel_data.list;
+    let mut names: Vec<String> = list.iter().map(|c| c.name.to_string()).collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "B",
+            "G",
+            "R",
+            "normal.X",
+            "normal.Y",
+            "normal.Z",
+            "object_id",
+            "t"
+        ]
+    );
+    let chan = |n: &str| -> Vec<f32> {
+        let c = list.iter().find(|c| c.name.to_string() == n).unwrap();
+        assert!(
+            matches!(c.sample_data, exr::prelude::FlatSamples::F32(_)),
+            "{n} is not 32-bit float"
+        );
+        c.sample_data.values_as_f32().collect()
+    };
+    let (t, nx, ny, nz, id) = (
+        chan("t"),
+        chan("normal.X"),
+        chan("normal.Y"),
+        chan("normal.Z"),
+        chan("object_id"),
+    );
+
+    // The camera convention of issue 2, evaluated in f64.
+    let eye = [0.3f64, 0.8, 4.0];
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let norm = |a: [f64; 3]| {
+        let l = dot(a, a).sqrt();
+        [a[0] / l, a[1] / l, a[2] / l]
+    };
+    let wv = norm(sub(eye, [0.1, 0.0, 0.0]));
+    let uv = norm(cross([0.0, 1.0, 0.0], wv));
+    let vv = cross(wv, uv);
+    let tan = (22.5f64).to_radians().tan();
+    let (mut hits, mut misses, mut grazing) = (0, 0, 0);
+    for j in 0..h {
+        for i in 0..w {
+            let k = (j * w + i) as usize;
+            let sx = 2.0 * (f64::from(i) + 0.5) / f64::from(w) - 1.0;
+            let sy = 1.0 - 2.0 * (f64::from(j) + 0.5) / f64::from(h);
+            let a = sx * f64::from(w) / f64::from(h) * tan;
+            let d = norm([
+                a * uv[0] + sy * tan * vv[0] - wv[0],
+                a * uv[1] + sy * tan * vv[1] - wv[1],
+                a * uv[2] + sy * tan * vv[2] - wv[2],
+            ]);
+            // |o + t d − c|² = r² with |d| = 1: t = b − √(b² − |f|² + r²), b = −f·d.
+            let f = sub(eye, centre);
+            let b = -dot(f, d);
+            let disc = b * b - (dot(f, f) - radius * radius);
+            if disc.abs() < 1e-5 * radius * radius {
+                // Within a hair of the silhouette the f32 ray may fall either side.
+                grazing += 1;
+                continue;
+            }
+            if disc < 0.0 {
+                misses += 1;
+                assert_eq!(t[k], f32::INFINITY, "pixel ({i}, {j}) should miss");
+                assert_eq!(
+                    (nx[k], ny[k], nz[k], id[k]),
+                    (0.0, 0.0, 0.0, -1.0),
+                    "pixel ({i}, {j})"
+                );
+                continue;
+            }
+            hits += 1;
+            let exact = b - disc.sqrt();
+            let rel = (f64::from(t[k]) - exact).abs() / exact;
+            assert!(
+                rel <= 1e-5,
+                "pixel ({i}, {j}): t = {} but the exact distance is {exact} (rel {rel:e})",
+                t[k]
+            );
+            assert_eq!(id[k], 0.0);
+            let n = [f64::from(nx[k]), f64::from(ny[k]), f64::from(nz[k])];
+            assert!(
+                (dot(n, n).sqrt() - 1.0).abs() < 1e-5,
+                "pixel ({i}, {j}): normal not unit"
+            );
+            let p = [
+                eye[0] + exact * d[0],
+                eye[1] + exact * d[1],
+                eye[2] + exact * d[2],
+            ];
+            let n_exact = norm(sub(p, centre));
+            assert!(dot(n, n_exact) > 1.0 - 1e-6, "pixel ({i}, {j}): normal off");
+        }
+    }
+    assert!(
+        hits > 500 && misses > 500 && grazing <= 4,
+        "hits {hits} misses {misses} grazing {grazing}"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn images_do_not_depend_on_the_thread_count() {
+    let dir = temp_dir("threads");
+    let render = |threads: &str| {
+        let out = dir.join(format!("t{threads}.png"));
+        let o = raycast(&[
+            "render",
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "24",
+            "--height",
+            "16",
+            "--spp",
+            "3",
+            "--threads",
+            threads,
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read(out).unwrap()
+    };
+    assert!(render("1") == render("2"));
+    std::fs::remove_dir_all(dir).ok();
+}

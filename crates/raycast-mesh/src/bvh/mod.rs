@@ -1,0 +1,696 @@
+//! Bounding volume hierarchies over any bounded primitive, built with obvhs and traversed
+//! by our own robust kernel.
+//!
+//! Construction is obvhs's PLOC builder (Meister and Bittner 2018, "Parallel Locally-Ordered
+//! Clustering for Bounding Volume Hierarchy Construction") with its reinsertion optimiser
+//! (Meister and Bittner 2017) and either its leaf collapser (binary layout) or its
+//! conversion to an eight-wide tree (Ylitie et al. 2017, "Efficient Incoherent Ray
+//! Traversal on GPUs Through Compressed Wide BVHs"). The tree is then copied into
+//! [`node::Node`]s holding exact f32 child boxes, which are recomputed from the primitives'
+//! own boxes (a refit): the traversal never sees a quantised or clamped box.
+//!
+//! Traversal is a stack walk with ordered children (nearest first), a precomputed `1/d`
+//! and the slab test of Ize 2013 ("Robust BVH Ray Traversal"): the far bound times
+//! `1 + 2γ(3)`. Primitive ids are always mapped back to the caller's order before a closure
+//! sees them.
+//!
+//! Primitive boxes may be empty, NaN, infinite or `f32::MAX` wide: the builder sees them
+//! clamped to `±1e15` (so PLOC's Morton codes and surface areas stay finite) and the refit
+//! restores the true boxes.
+pub(crate) mod node;
+
+use std::fmt;
+
+use glam::Vec3A;
+use node::{EMPTY_CHILD, Node};
+use obvhs::bvh2::{Bvh2, leaf_collapser::collapse, reinsertion::ReinsertionOptimizer};
+use obvhs::cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh};
+use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
+use raycast_core::{Aabb, Hit, Interval, Ray};
+use smallvec::SmallVec;
+
+use crate::triangle::PreparedRay;
+
+/// How the tree is stored for traversal.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Layout {
+    /// Binary tree, leaves of up to [`BuildConfig::max_leaf_size`] primitives.
+    Bvh2,
+    /// Eight-wide tree from obvhs's CWBVH conversion, leaves of up to 3 primitives (default).
+    #[default]
+    Wide,
+}
+
+impl Layout {
+    /// Both layouts.
+    pub const ALL: [Self; 2] = [Self::Bvh2, Self::Wide];
+
+    /// `bvh2` or `wide`.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Bvh2 => "bvh2",
+            Self::Wide => "wide",
+        }
+    }
+
+    /// The layout with that name.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|l| l.name() == name)
+    }
+}
+
+/// Build parameters: a plain struct with named presets, from `fastest` to `very_slow`
+/// (obvhs's `BvhBuildParams` presets, without spatial pre-splits so that every primitive
+/// sits in exactly one leaf and refits stay exact).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BuildConfig {
+    /// PLOC neighbour search radius: 1, 2, 6, 14, 24 or 32 (others round up to the next).
+    pub search_distance: u32,
+    /// Below this tree depth PLOC searches with radius 1.
+    pub search_depth_threshold: usize,
+    /// Fraction of nodes considered for reinsertion (0 disables it).
+    pub reinsertion_ratio: f32,
+    /// Second reinsertion pass after the leaf collapse (binary layout), relative to the first.
+    pub post_collapse_reinsertion: f32,
+    /// Largest leaf (binary layout up to 255; the wide layout caps it at 3).
+    pub max_leaf_size: u32,
+    /// Traversal cost relative to a primitive test in the leaf collapse (higher: bigger leaves).
+    pub collapse_traversal_cost: f32,
+    /// Storage for traversal.
+    pub layout: Layout,
+}
+
+impl BuildConfig {
+    /// Preset names, fastest build first.
+    pub const NAMES: [&'static str; 6] = [
+        "fastest",
+        "very_fast",
+        "fast",
+        "medium",
+        "slow",
+        "very_slow",
+    ];
+
+    /// PLOC with radius 1, no reinsertion.
+    #[must_use]
+    pub const fn fastest() -> Self {
+        Self::preset(1, 0, 0.0, 0.0, 1, 1.0)
+    }
+
+    /// Radius 1, 1 % reinsertion.
+    #[must_use]
+    pub const fn very_fast() -> Self {
+        Self::preset(1, 0, 0.01, 0.0, 8, 3.0)
+    }
+
+    /// Radius 6, 2 % reinsertion.
+    #[must_use]
+    pub const fn fast() -> Self {
+        Self::preset(6, 2, 0.02, 0.0, 8, 3.0)
+    }
+
+    /// Radius 14, 5 % reinsertion (the default).
+    #[must_use]
+    pub const fn medium() -> Self {
+        Self::preset(14, 3, 0.05, 2.0, 8, 3.0)
+    }
+
+    /// Radius 24, 20 % reinsertion.
+    #[must_use]
+    pub const fn slow() -> Self {
+        Self::preset(24, 2, 0.2, 2.0, 8, 3.0)
+    }
+
+    /// Radius 14, full reinsertion pass.
+    #[must_use]
+    pub const fn very_slow() -> Self {
+        Self::preset(14, 1, 1.0, 1.0, 8, 3.0)
+    }
+
+    const fn preset(
+        search: u32,
+        depth: usize,
+        reinsert: f32,
+        post: f32,
+        leaf: u32,
+        cost: f32,
+    ) -> Self {
+        Self {
+            search_distance: search,
+            search_depth_threshold: depth,
+            reinsertion_ratio: reinsert,
+            post_collapse_reinsertion: post,
+            max_leaf_size: leaf,
+            collapse_traversal_cost: cost,
+            layout: Layout::Wide,
+        }
+    }
+
+    /// The preset with that name (see [`BuildConfig::NAMES`]).
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        Some(match name {
+            "fastest" => Self::fastest(),
+            "very_fast" => Self::very_fast(),
+            "fast" => Self::fast(),
+            "medium" => Self::medium(),
+            "slow" => Self::slow(),
+            "very_slow" => Self::very_slow(),
+            _ => return None,
+        })
+    }
+
+    /// The same parameters with another layout.
+    #[must_use]
+    pub const fn with_layout(self, layout: Layout) -> Self {
+        Self { layout, ..self }
+    }
+
+    fn ploc_distance(&self) -> PlocSearchDistance {
+        match self.search_distance {
+            0..=1 => PlocSearchDistance::Minimum,
+            2 => PlocSearchDistance::VeryLow,
+            3..=6 => PlocSearchDistance::Low,
+            7..=14 => PlocSearchDistance::Medium,
+            15..=24 => PlocSearchDistance::High,
+            _ => PlocSearchDistance::VeryHigh,
+        }
+    }
+}
+
+impl Default for BuildConfig {
+    fn default() -> Self {
+        Self::medium()
+    }
+}
+
+/// A refit was given another number of boxes than the tree was built over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("BVH refit with {got} boxes, but the tree holds {expected} primitives")]
+pub struct RefitError {
+    /// Primitives in the tree.
+    pub expected: usize,
+    /// Boxes given.
+    pub got: usize,
+}
+
+#[derive(Clone, Debug)]
+enum Nodes {
+    Empty,
+    Bvh2(Vec<Node<2>>),
+    Wide(Vec<Node<8>>),
+}
+
+/// A bounding volume hierarchy over primitives known only by their boxes. Queries take
+/// closures that test one primitive, given by its index in the slice the tree was built
+/// from.
+#[derive(Clone)]
+pub struct Bvh {
+    nodes: Nodes,
+    /// Leaf slot → the caller's primitive index.
+    slots: Vec<u32>,
+}
+
+impl fmt::Debug for Bvh {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Bvh")
+            .field("layout", &self.layout())
+            .field("nodes", &self.node_count())
+            .field("primitives", &self.slots.len())
+            .finish()
+    }
+}
+
+/// The largest coordinate the builder sees (keeps PLOC's arithmetic finite).
+const BUILD_LIMIT: f32 = 1e15;
+
+fn build_box(b: &Aabb) -> obvhs::aabb::Aabb {
+    let c = |x: f32| {
+        if x.is_nan() {
+            0.0
+        } else {
+            x.clamp(-BUILD_LIMIT, BUILD_LIMIT)
+        }
+    };
+    let (min, max) = (b.min.to_array().map(c), b.max.to_array().map(c));
+    let (min, max) = (Vec3A::from(min), Vec3A::from(max));
+    if min.cmple(max).all() {
+        obvhs::aabb::Aabb::new(min, max)
+    } else {
+        // Empty (or NaN) boxes: a point, so PLOC's centroids stay defined.
+        let p = min.min(max);
+        obvhs::aabb::Aabb::new(p, p)
+    }
+}
+
+/// The boxes PLOC sees: clamped (see [`build_box`]) and each moved by a tiny deterministic
+/// offset (`2^-16` of the scene size at most), so that identical boxes get distinct Morton
+/// codes and distances. Without it PLOC finds few mutual nearest neighbours among identical
+/// boxes and its build time grows quadratically. The refit restores the true boxes.
+fn build_boxes(boxes: &[Aabb]) -> Vec<obvhs::aabb::Aabb> {
+    let mut prims: Vec<_> = boxes.iter().map(build_box).collect();
+    let (lo, hi) = prims
+        .iter()
+        .fold((Vec3A::INFINITY, Vec3A::NEG_INFINITY), |(lo, hi), b| {
+            (lo.min(b.min), hi.max(b.max))
+        });
+    let size = (hi - lo)
+        .max_element()
+        .max(lo.abs().max(hi.abs()).max_element() * 1e-3)
+        .max(1e-30);
+    let step = size * f32::powi(2.0, -16);
+    for (i, b) in prims.iter_mut().enumerate() {
+        // Three well-mixed fractions of the index (SplitMix64 finaliser).
+        let mut z = (i as u64).wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        let f = |k: u32| ((z >> (k * 21)) & 0x1F_FFFF) as f32 / (1u32 << 21) as f32;
+        let offset = Vec3A::new(f(0), f(1), f(2)) * step;
+        *b = obvhs::aabb::Aabb::new(b.min + offset, b.max + offset);
+    }
+    prims
+}
+
+impl Bvh {
+    /// Builds a tree over `boxes` (any number, any values: empty, NaN and infinite boxes
+    /// are accepted; a NaN or empty box is never hit).
+    #[must_use]
+    pub fn build(boxes: &[Aabb], config: &BuildConfig) -> Self {
+        let n = boxes.len();
+        let mut bvh = match n {
+            0 => {
+                return Self {
+                    nodes: Nodes::Empty,
+                    slots: Vec::new(),
+                };
+            }
+            1 => Self::single(config.layout),
+            _ => {
+                let prims = build_boxes(boxes);
+                let mut bvh2 = PlocBuilder::with_capacity(n).build(
+                    config.ploc_distance(),
+                    &prims,
+                    (0..n as u32).collect(),
+                    SortPrecision::U64,
+                    config.search_depth_threshold,
+                );
+                let mut reinsertion = ReinsertionOptimizer::default();
+                reinsertion.run(&mut bvh2, config.reinsertion_ratio, None);
+                match config.layout {
+                    Layout::Bvh2 => {
+                        collapse(
+                            &mut bvh2,
+                            config.max_leaf_size.clamp(1, 255),
+                            config.collapse_traversal_cost,
+                        );
+                        let post = config.reinsertion_ratio * config.post_collapse_reinsertion;
+                        reinsertion.run(&mut bvh2, post, None);
+                        Self::from_bvh2(&bvh2)
+                    }
+                    Layout::Wide => Self::from_cwbvh(&bvh2_to_cwbvh(
+                        &bvh2,
+                        config.max_leaf_size.clamp(1, 3),
+                        true,
+                        false,
+                    )),
+                }
+            }
+        };
+        bvh.refit(boxes)
+            .expect("the tree was built over these boxes");
+        bvh
+    }
+
+    fn single(layout: Layout) -> Self {
+        let nodes = match layout {
+            Layout::Bvh2 => Nodes::Bvh2(vec![Self::one_leaf()]),
+            Layout::Wide => Nodes::Wide(vec![Self::one_leaf()]),
+        };
+        Self {
+            nodes,
+            slots: vec![0],
+        }
+    }
+
+    fn one_leaf<const W: usize>() -> Node<W> {
+        let mut node = Node::<W>::EMPTY;
+        node.child[0] = 0;
+        node.count[0] = 1;
+        node
+    }
+
+    /// Copies obvhs's binary tree in depth-first preorder (children after parents).
+    fn from_bvh2(src: &Bvh2) -> Self {
+        let slots = src.primitive_indices.clone();
+        let root = &src.nodes[0];
+        if root.is_leaf() {
+            let mut node = Node::<2>::EMPTY;
+            node.child[0] = root.first_index;
+            node.count[0] = root.prim_count;
+            return Self {
+                nodes: Nodes::Bvh2(vec![node]),
+                slots,
+            };
+        }
+        let mut nodes = vec![Node::<2>::EMPTY];
+        let mut todo = vec![(0usize, 0usize)];
+        while let Some((s, d)) = todo.pop() {
+            let first = src.nodes[s].first_index as usize;
+            for k in 0..2 {
+                let c = &src.nodes[first + k];
+                if c.is_leaf() {
+                    nodes[d].child[k] = c.first_index;
+                    nodes[d].count[k] = c.prim_count;
+                } else {
+                    nodes[d].child[k] = nodes.len() as u32;
+                    todo.push((first + k, nodes.len()));
+                    nodes.push(Node::EMPTY);
+                }
+            }
+        }
+        Self {
+            nodes: Nodes::Bvh2(nodes),
+            slots,
+        }
+    }
+
+    /// Copies obvhs's eight-wide tree (topology only; boxes come from the refit), keeping
+    /// its child order.
+    fn from_cwbvh(src: &CwBvh) -> Self {
+        let slots = src.primitive_indices.clone();
+        let mut nodes = vec![Node::<8>::EMPTY];
+        let mut todo = vec![(0usize, 0usize)];
+        while let Some((s, d)) = todo.pop() {
+            let sn = &src.nodes[s];
+            for k in 0..8 {
+                if sn.is_child_empty(k) {
+                    continue;
+                }
+                if sn.is_leaf(k) {
+                    let (start, count) = sn.child_primitives(k);
+                    nodes[d].child[k] = start;
+                    nodes[d].count[k] = count;
+                } else {
+                    nodes[d].child[k] = nodes.len() as u32;
+                    todo.push((sn.child_node_index(k) as usize, nodes.len()));
+                    nodes.push(Node::EMPTY);
+                }
+            }
+        }
+        Self {
+            nodes: Nodes::Wide(nodes),
+            slots,
+        }
+    }
+
+    /// Recomputes every box from the primitives' new boxes (`boxes[i]` for primitive `i`,
+    /// the same count as at build time) without changing the tree: for animation.
+    pub fn refit(&mut self, boxes: &[Aabb]) -> Result<(), RefitError> {
+        if boxes.len() != self.slots.len() {
+            return Err(RefitError {
+                expected: self.slots.len(),
+                got: boxes.len(),
+            });
+        }
+        // A box with a NaN corner is never hit (the slab test would treat NaN as unbounded).
+        let slot_box = |s: u32| {
+            let b = boxes[self.slots[s as usize] as usize];
+            if b.min.is_nan_mask().any() || b.max.is_nan_mask().any() {
+                Aabb::EMPTY
+            } else {
+                b
+            }
+        };
+        match &mut self.nodes {
+            Nodes::Empty => {}
+            Nodes::Bvh2(nodes) => refit_nodes(nodes, slot_box),
+            Nodes::Wide(nodes) => refit_nodes(nodes, slot_box),
+        }
+        Ok(())
+    }
+
+    /// The layout the tree is stored in.
+    #[must_use]
+    pub fn layout(&self) -> Option<Layout> {
+        match self.nodes {
+            Nodes::Empty => None,
+            Nodes::Bvh2(_) => Some(Layout::Bvh2),
+            Nodes::Wide(_) => Some(Layout::Wide),
+        }
+    }
+
+    /// Number of primitives.
+    #[inline]
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// True for a tree over no primitives.
+    #[inline]
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+
+    /// Number of nodes.
+    #[must_use]
+    pub fn node_count(&self) -> usize {
+        match &self.nodes {
+            Nodes::Empty => 0,
+            Nodes::Bvh2(n) => n.len(),
+            Nodes::Wide(n) => n.len(),
+        }
+    }
+
+    /// Bytes of node and index storage.
+    #[must_use]
+    pub fn memory_bytes(&self) -> usize {
+        let nodes = match &self.nodes {
+            Nodes::Empty => 0,
+            Nodes::Bvh2(n) => std::mem::size_of_val(n.as_slice()),
+            Nodes::Wide(n) => std::mem::size_of_val(n.as_slice()),
+        };
+        nodes + std::mem::size_of_val(self.slots.as_slice())
+    }
+
+    /// The box of everything in the tree.
+    #[must_use]
+    pub fn bounds(&self) -> Aabb {
+        match &self.nodes {
+            Nodes::Empty => Aabb::EMPTY,
+            Nodes::Bvh2(n) => n[0].bounds(),
+            Nodes::Wide(n) => n[0].bounds(),
+        }
+    }
+
+    /// Leaf slot → primitive index (the order primitives are packed in by specialised trees).
+    #[inline]
+    #[must_use]
+    pub fn slots(&self) -> &[u32] {
+        &self.slots
+    }
+
+    /// Walks the leaves the ray reaches in `range`, nearest box first. `leaf(first_slot,
+    /// count, t_max)` may shrink `t_max` (closest hit) and returns true to stop (any hit).
+    #[inline(always)]
+    pub(crate) fn traverse(
+        &self,
+        r: &PreparedRay,
+        range: Interval,
+        leaf: impl FnMut(u32, u32, &mut f32) -> bool,
+    ) {
+        if !(range.min <= range.max && r.ray.origin.is_finite() && r.ray.dir.is_finite()) {
+            return;
+        }
+        match &self.nodes {
+            Nodes::Empty => {}
+            Nodes::Bvh2(nodes) => traverse_nodes(nodes, r, range, leaf),
+            Nodes::Wide(nodes) => traverse_nodes(nodes, r, range, leaf),
+        }
+    }
+
+    /// The closest hit: `test(i, range)` intersects primitive `i` within `range` (which
+    /// shrinks as hits are found).
+    pub fn closest(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        mut test: impl FnMut(u32, Interval) -> Option<Hit>,
+    ) -> Option<Hit> {
+        let mut best = None;
+        self.traverse(&PreparedRay::new(ray), range, |first, count, t_max| {
+            for s in first..first + count {
+                if let Some(h) = test(self.slots[s as usize], Interval::new(range.min, *t_max))
+                    && h.t <= *t_max
+                {
+                    *t_max = h.t;
+                    best = Some(h);
+                }
+            }
+            false
+        });
+        best
+    }
+
+    /// True when `test(i, range)` holds for some primitive; stops at the first one.
+    pub fn any(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        mut test: impl FnMut(u32, Interval) -> bool,
+    ) -> bool {
+        let mut found = false;
+        self.traverse(&PreparedRay::new(ray), range, |first, count, _| {
+            found = (first..first + count).any(|s| test(self.slots[s as usize], range));
+            found
+        });
+        found
+    }
+
+    /// Every hit along the ray, sorted by `t` (then primitive): `test(i, range, out)`
+    /// appends primitive `i`'s hits in `range` to `out`.
+    pub fn all_hits(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Vec<Hit>,
+        mut test: impl FnMut(u32, Interval, &mut Vec<Hit>),
+    ) {
+        let start = out.len();
+        self.traverse(&PreparedRay::new(ray), range, |first, count, _| {
+            for s in first..first + count {
+                test(self.slots[s as usize], range, out);
+            }
+            false
+        });
+        out[start..].sort_by(|a, b| a.t.total_cmp(&b.t).then(a.prim.cmp(&b.prim)));
+    }
+
+    /// Calls `f(i)` for every primitive in a leaf whose box overlaps `query`: a superset of
+    /// the primitives whose own boxes overlap (the tree does not store those); test them.
+    pub fn query_box(&self, query: &Aabb, mut f: impl FnMut(u32)) {
+        let slots = &self.slots;
+        let mut visit =
+            |first: u32, count: u32| (first..first + count).for_each(|s| f(slots[s as usize]));
+        match &self.nodes {
+            Nodes::Empty => {}
+            Nodes::Bvh2(nodes) => query_nodes(nodes, query, &mut visit),
+            Nodes::Wide(nodes) => query_nodes(nodes, query, &mut visit),
+        }
+    }
+
+    /// Calls `f(i)` for every primitive in a leaf whose box contains `p` (a superset, as for
+    /// [`Bvh::query_box`]).
+    pub fn query_point(&self, p: Vec3A, f: impl FnMut(u32)) {
+        self.query_box(&Aabb::new(p, p), f);
+    }
+}
+
+fn refit_nodes<const W: usize>(nodes: &mut [Node<W>], slot_box: impl Fn(u32) -> Aabb) {
+    // Children always come after their parent, so a reverse sweep sees children first.
+    for i in (0..nodes.len()).rev() {
+        for k in 0..W {
+            let (child, count) = (nodes[i].child[k], nodes[i].count[k]);
+            let b = if child == EMPTY_CHILD {
+                continue;
+            } else if count > 0 {
+                (child..child + count).fold(Aabb::EMPTY, |b, s| b.union(slot_box(s)))
+            } else {
+                nodes[child as usize].bounds()
+            };
+            nodes[i].set_box(k, &b);
+        }
+    }
+}
+
+/// One stack entry: a child reference, its leaf count (0 for a node) and its entry distance.
+type Entry = (u32, u32, f32);
+
+#[inline(always)]
+fn traverse_nodes<const W: usize>(
+    nodes: &[Node<W>],
+    r: &PreparedRay,
+    range: Interval,
+    mut leaf: impl FnMut(u32, u32, &mut f32) -> bool,
+) {
+    let (o, inv) = (r.ray.origin, r.inv_dir);
+    let neg = [
+        inv.x.is_sign_negative(),
+        inv.y.is_sign_negative(),
+        inv.z.is_sign_negative(),
+    ];
+    let mut t_max = range.max;
+    let mut stack: SmallVec<[Entry; 64]> = SmallVec::new();
+    stack.push((0, 0, range.min));
+    while let Some((child, count, t_near)) = stack.pop() {
+        if t_near > t_max {
+            continue;
+        }
+        if count > 0 {
+            if leaf(child, count, &mut t_max) {
+                return;
+            }
+            continue;
+        }
+        let node = &nodes[child as usize];
+        let (t, mut mask) = node.intersect(o, inv, neg, range.min, t_max);
+        // Push the hit children, then sort them in place farthest first, so the nearest is
+        // popped next.
+        let base = stack.len();
+        while mask != 0 {
+            let k = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let (c, n) = (node.child[k], node.count[k]);
+            if n == 0 {
+                prefetch(&nodes[c as usize]);
+            }
+            stack.push((c, n, t[k]));
+        }
+        let pushed = &mut stack[base..];
+        for i in 1..pushed.len() {
+            let e = pushed[i];
+            let mut j = i;
+            while j > 0 && pushed[j - 1].2 < e.2 {
+                pushed[j] = pushed[j - 1];
+                j -= 1;
+            }
+            pushed[j] = e;
+        }
+    }
+}
+
+/// Hints the cache to fetch a node that is about to be visited.
+#[inline(always)]
+fn prefetch<T>(p: &T) {
+    // SAFETY: a prefetch is only a hint: it never faults, whatever the address, and SSE
+    // (which provides it) is part of the x86_64 baseline.
+    #[cfg(target_arch = "x86_64")]
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+            std::ptr::from_ref(p).cast(),
+        );
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
+fn query_nodes<const W: usize>(nodes: &[Node<W>], query: &Aabb, visit: &mut impl FnMut(u32, u32)) {
+    let mut stack: SmallVec<[u32; 64]> = SmallVec::new();
+    stack.push(0);
+    while let Some(i) = stack.pop() {
+        let node = &nodes[i as usize];
+        for k in 0..W {
+            if node.child[k] != EMPTY_CHILD && node.child_box(k).overlaps(query) {
+                if node.count[k] > 0 {
+                    visit(node.child[k], node.count[k]);
+                } else {
+                    stack.push(node.child[k]);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,206 @@
+//! Two-level acceleration (pbrt-v4 §7.1.5, "Object Instancing"): each mesh keeps its own
+//! bottom-level BVH, built once; instances (a mesh and a local → world transform) sit in a
+//! top-level BVH over their world boxes. A ray enters an instance by the inverse transform
+//! without renormalising `d`, so `t` is the same in both spaces and the closest-hit range
+//! shrinks across instances. Moving instances refits the top level only.
+use std::sync::Arc;
+
+use glam::Vec3A;
+use raycast_core::{Aabb, Hit, Intersect, Interval, Ray, SurfaceHit, Transform};
+
+use crate::bvh::{BuildConfig, Bvh};
+use crate::{Mesh, MeshInstance};
+
+/// Why an instance set cannot be built.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum InstanceError {
+    /// An instance names a mesh that is not in the set.
+    #[error("instance {instance} uses mesh {mesh}, but there are only {count} meshes")]
+    NoSuchMesh {
+        /// The instance index.
+        instance: usize,
+        /// The mesh index it names.
+        mesh: usize,
+        /// Number of meshes.
+        count: usize,
+    },
+    /// An instance index past the end.
+    #[error("instance {instance} does not exist: there are {count} instances")]
+    NoSuchInstance {
+        /// The index asked for.
+        instance: usize,
+        /// Number of instances.
+        count: usize,
+    },
+    /// More than `u32::MAX` triangles over all instances: global primitive ids would not fit.
+    #[error("instances hold more than 2^32 - 1 triangles in total")]
+    TooManyPrimitives,
+}
+
+/// Meshes placed many times, with a top-level BVH over the instances.
+///
+/// As an [`Intersect`] shape, a hit's `prim` is [`InstanceSet::first_prim`] of the instance
+/// plus the triangle index within its mesh; [`InstanceSet::locate`] splits it again.
+#[derive(Clone, Debug)]
+pub struct InstanceSet {
+    meshes: Vec<Arc<Mesh>>,
+    instances: Vec<MeshInstance>,
+    first_prim: Vec<u32>,
+    tlas: Bvh,
+    config: BuildConfig,
+}
+
+impl InstanceSet {
+    /// Places `meshes` by `instances` (each naming a mesh by index) and builds the top level.
+    pub fn new(
+        meshes: Vec<Arc<Mesh>>,
+        instances: Vec<MeshInstance>,
+        config: &BuildConfig,
+    ) -> Result<Self, InstanceError> {
+        let mut first_prim = Vec::with_capacity(instances.len());
+        let mut total: u32 = 0;
+        for (instance, inst) in instances.iter().enumerate() {
+            let Some(mesh) = meshes.get(inst.mesh) else {
+                return Err(InstanceError::NoSuchMesh {
+                    instance,
+                    mesh: inst.mesh,
+                    count: meshes.len(),
+                });
+            };
+            first_prim.push(total);
+            let n = u32::try_from(mesh.triangle_count())
+                .map_err(|_| InstanceError::TooManyPrimitives)?;
+            total = total
+                .checked_add(n)
+                .ok_or(InstanceError::TooManyPrimitives)?;
+        }
+        let boxes = Self::boxes(&meshes, &instances);
+        let tlas = Bvh::build(&boxes, config);
+        Ok(Self {
+            meshes,
+            instances,
+            first_prim,
+            tlas,
+            config: *config,
+        })
+    }
+
+    fn boxes(meshes: &[Arc<Mesh>], instances: &[MeshInstance]) -> Vec<Aabb> {
+        instances
+            .iter()
+            .map(|i| i.transform.aabb(&meshes[i.mesh].bounds()))
+            .collect()
+    }
+
+    /// The instances.
+    #[inline]
+    #[must_use]
+    pub fn instances(&self) -> &[MeshInstance] {
+        &self.instances
+    }
+
+    /// The meshes.
+    #[inline]
+    #[must_use]
+    pub fn meshes(&self) -> &[Arc<Mesh>] {
+        &self.meshes
+    }
+
+    /// The global id of instance `i`'s triangle 0.
+    #[inline]
+    #[must_use]
+    pub fn first_prim(&self, instance: usize) -> u32 {
+        self.first_prim[instance]
+    }
+
+    /// `(instance, triangle)` of a global primitive id.
+    #[must_use]
+    pub fn locate(&self, prim: u32) -> (usize, u32) {
+        let i = self
+            .first_prim
+            .partition_point(|&f| f <= prim)
+            .saturating_sub(1);
+        (i, prim - self.first_prim[i])
+    }
+
+    /// Moves instance `i` and refits the top level (bottom levels are untouched).
+    pub fn set_transform(
+        &mut self,
+        instance: usize,
+        transform: Transform,
+    ) -> Result<(), InstanceError> {
+        let count = self.instances.len();
+        let Some(inst) = self.instances.get_mut(instance) else {
+            return Err(InstanceError::NoSuchInstance { instance, count });
+        };
+        inst.transform = transform;
+        let boxes = Self::boxes(&self.meshes, &self.instances);
+        self.tlas
+            .refit(&boxes)
+            .expect("one box per instance, as at build time");
+        Ok(())
+    }
+
+    /// Rebuilds the top level from scratch (after large motions, where a refit degrades).
+    pub fn rebuild(&mut self) {
+        let boxes = Self::boxes(&self.meshes, &self.instances);
+        self.tlas = Bvh::build(&boxes, &self.config);
+    }
+
+    /// The closest hit and the instance it belongs to (`prim` is the mesh's triangle index).
+    #[must_use]
+    pub fn intersect_instance(&self, ray: &Ray, range: Interval) -> Option<(usize, Hit)> {
+        let mut which = 0;
+        let hit = self.tlas.closest(ray, range, |i, r| {
+            let inst = &self.instances[i as usize];
+            let local = inst.transform.inverse_ray(ray);
+            let h = self.meshes[inst.mesh].intersect(&local, r)?;
+            which = i as usize;
+            Some(h)
+        })?;
+        Some((which, hit))
+    }
+}
+
+impl Intersect for InstanceSet {
+    #[inline]
+    fn bounds(&self) -> Aabb {
+        self.tlas.bounds()
+    }
+
+    #[inline]
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        self.intersect_instance(ray, range).map(|(i, h)| Hit {
+            prim: self.first_prim[i] + h.prim,
+            ..h
+        })
+    }
+
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        let (i, tri) = self.locate(hit.prim);
+        let inst = &self.instances[i];
+        let local = inst.transform.inverse_ray(ray);
+        let s = self.meshes[inst.mesh].surface(&local, &Hit { prim: tri, ..*hit });
+        SurfaceHit {
+            prim: hit.prim,
+            ..s.transformed(&inst.transform)
+        }
+    }
+
+    fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
+        self.tlas.any(ray, range, |i, r| {
+            let inst = &self.instances[i as usize];
+            self.meshes[inst.mesh].intersect_any(&inst.transform.inverse_ray(ray), r)
+        })
+    }
+
+    fn contains(&self, p: Vec3A) -> bool {
+        let mut inside = false;
+        self.tlas.query_point(p, |i| {
+            let inst = &self.instances[i as usize];
+            inside |= self.meshes[inst.mesh].contains(inst.transform.inverse().point(p));
+        });
+        inside
+    }
+}

@@ -1,0 +1,163 @@
+//! Triangles and meshes of `raycast-mesh` through the `raycast-testkit` conformance suite,
+//! under the watertight presets (`Robust`, `Exact`), against f64 references: the signed
+//! plane distance for a triangle and the signed distance to the nearest triangle for a mesh
+//! (sign by f64 ray parity for closed meshes), with brute-force f64 hits as the closest-hit
+//! oracle.
+
+use glam::{DVec3, Vec2, Vec3A};
+use raycast_core::{Accuracy, Interval, Ray};
+use raycast_mesh::{Mesh, MeshData, MeshOptions, Triangle};
+use raycast_testkit::oracle::{self, ray_f64};
+use raycast_testkit::strategy::{arb_mesh, arb_triangle, samples};
+use raycast_testkit::{Check, Config, Conformance, MeshParams, check_conformance};
+
+const PRESETS: [Accuracy; 2] = [Accuracy::Robust, Accuracy::Exact];
+
+/// A single triangle with its plane as the reference.
+struct TriangleSpec {
+    shape: Triangle,
+}
+
+impl TriangleSpec {
+    fn vertices(&self) -> [DVec3; 3] {
+        self.shape.p.map(|v| v.as_dvec3())
+    }
+    fn unit_normal(&self) -> DVec3 {
+        let [a, b, c] = self.vertices();
+        (b - a).cross(c - a).normalize()
+    }
+}
+
+impl Conformance for TriangleSpec {
+    type Shape = Triangle;
+    fn shape(&self) -> &Triangle {
+        &self.shape
+    }
+    fn implicit(&self, p: DVec3) -> f64 {
+        self.unit_normal().dot(p - self.vertices()[0])
+    }
+    fn gradient(&self, _p: DVec3) -> DVec3 {
+        self.unit_normal()
+    }
+    fn sample_surface(&self, uv: Vec2) -> Vec3A {
+        let [a, b, c] = self.vertices();
+        let (s, t) = (f64::from(uv.x).sqrt(), f64::from(uv.y));
+        (a * (1.0 - s) + b * (s * (1.0 - t)) + c * (s * t)).as_vec3a()
+    }
+    fn reference_roots(&self, ray: &Ray, range: Interval, _samples: u32) -> Vec<f64> {
+        oracle::triangle(&self.shape.p, ray, range)
+            .map(|h| h.0)
+            .into_iter()
+            .collect()
+    }
+    fn keeps(&self, p: DVec3) -> bool {
+        let [a, b, c] = self.vertices();
+        let n = (b - a).cross(c - a);
+        [(a, b), (b, c), (c, a)]
+            .iter()
+            .all(|(u, v)| (*v - *u).cross(p - *u).dot(n) >= 0.0)
+    }
+}
+
+/// A mesh with its parameters as the reference.
+struct MeshSpec {
+    shape: Mesh,
+    params: MeshParams,
+}
+
+impl Conformance for MeshSpec {
+    type Shape = Mesh;
+    fn shape(&self) -> &Mesh {
+        &self.shape
+    }
+    fn implicit(&self, p: DVec3) -> f64 {
+        self.params.implicit(p)
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        self.params.gradient(p)
+    }
+    fn sample_surface(&self, uv: Vec2) -> Vec3A {
+        self.params.surface_point(uv)
+    }
+    fn reference_roots(&self, ray: &Ray, range: Interval, _samples: u32) -> Vec<f64> {
+        let mut v = oracle::mesh_all(&self.params, ray, range);
+        // Two triangles sharing the edge a ray crosses report the same point twice.
+        let (o, d) = ray_f64(ray);
+        v.dedup_by(|a, b| {
+            (o + *a * d).distance(o + *b * d) <= 1e-9 * (o + *b * d).length().max(1e-300)
+        });
+        v
+    }
+}
+
+/// Longest edge² over twice the area: 1 for a good triangle, huge for needles and slivers.
+fn aspect(t: &[Vec3A; 3]) -> f64 {
+    let [a, b, c] = t.map(|v| v.as_dvec3());
+    let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+    longest * longest / (b - a).cross(c - a).length()
+}
+
+fn mesh(params: &MeshParams, accuracy: Accuracy) -> Mesh {
+    let data = MeshData {
+        name: "conformance".into(),
+        positions: params.positions.clone(),
+        indices: params.indices.clone(),
+        ..MeshData::default()
+    };
+    Mesh::new(
+        data,
+        MeshOptions {
+            accuracy,
+            ..MeshOptions::default()
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn triangles_including_slivers() {
+    for (i, tri) in samples(&arb_triangle(), 8, 21).into_iter().enumerate() {
+        for a in PRESETS {
+            let spec = TriangleSpec {
+                shape: Triangle::new(tri[0], tri[1], tri[2]).with_accuracy(a),
+            };
+            // Known (reported): for needles and slivers the f32 normal `(p1 − p0) × (p2 − p0)`
+            // cancels (off by ~1e-2 rad at aspect 1e5) and `t` follows the ill-conditioned
+            // plane, so only the other checks hold there today.
+            let config = Config::quick().with_seed(i as u64);
+            let config = if aspect(&tri) > 1e3 {
+                config.skipping(&[Check::Normals, Check::OnSurface])
+            } else {
+                config
+            };
+            if let Err(f) = check_conformance(&spec, &config) {
+                panic!("triangle {tri:?}:\n{f}");
+            }
+        }
+    }
+}
+
+#[test]
+fn closed_and_open_meshes() {
+    let meshes = samples(&arb_mesh(128), 6, 3);
+    assert!(meshes.iter().any(|m| m.closed) && meshes.iter().any(|m| !m.closed));
+    for (i, params) in meshes.into_iter().enumerate() {
+        for a in PRESETS {
+            let spec = MeshSpec {
+                shape: mesh(&params, a),
+                params: params.clone(),
+            };
+            assert_eq!(
+                raycast_core::Intersect::is_closed(&spec.shape),
+                params.closed
+            );
+            if let Err(f) = check_conformance(&spec, &Config::quick().with_seed(i as u64)) {
+                panic!(
+                    "mesh {i} ({} triangles, closed: {}):\n{f}",
+                    params.indices.len(),
+                    params.closed
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,706 @@
+//! Triangle tests, BVH and mesh queries: watertightness, direction-scale invariance, BVH
+//! against brute force for every preset and layout, self-intersection after `spawn_ray`,
+//! degenerate input, refit and instancing.
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
+
+use glam::{Vec3, Vec3A};
+use proptest::prelude::*;
+use raycast_core::{Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, Transform};
+use raycast_mesh::triangle::{PreparedRay, intersect_moller_trumbore, intersect_watertight};
+use raycast_mesh::{
+    BuildConfig, Bvh, InstanceSet, Layout, Mesh, MeshData, MeshInstance, MeshOptions, Triangle,
+};
+
+/// A small deterministic generator (PCG-style LCG with xorshift output).
+struct Rng(u64);
+
+impl Rng {
+    fn next_u32(&mut self) -> u32 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        let x = ((self.0 >> 18) ^ self.0) >> 27;
+        x.rotate_right((self.0 >> 59) as u32) as u32
+    }
+    fn f32(&mut self) -> f32 {
+        (self.next_u32() >> 8) as f32 / (1u32 << 24) as f32
+    }
+    fn range(&mut self, a: f32, b: f32) -> f32 {
+        a + (b - a) * self.f32()
+    }
+    fn unit(&mut self) -> Vec3A {
+        loop {
+            let v = Vec3A::new(
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            );
+            if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
+                return v.normalize();
+            }
+        }
+    }
+}
+
+/// A closed sphere: an octahedron subdivided `levels` times with shared midpoints.
+fn sphere(levels: u32, center: Vec3A, radius: f32) -> MeshData {
+    let mut p: Vec<Vec3A> = vec![
+        Vec3A::X,
+        -Vec3A::X,
+        Vec3A::Y,
+        -Vec3A::Y,
+        Vec3A::Z,
+        -Vec3A::Z,
+    ];
+    let mut tris: Vec<[u32; 3]> = vec![
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    for _ in 0..levels {
+        let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut m = |a: u32, b: u32, p: &mut Vec<Vec3A>| {
+            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                p.push((p[a as usize] + p[b as usize]).normalize());
+                p.len() as u32 - 1
+            })
+        };
+        let mut next = Vec::with_capacity(tris.len() * 4);
+        for [a, b, c] in tris {
+            let (ab, bc, ca) = (m(a, b, &mut p), m(b, c, &mut p), m(c, a, &mut p));
+            next.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+        }
+        tris = next;
+    }
+    let positions = p.iter().map(|&v| center + radius * v).collect();
+    MeshData {
+        name: "sphere".into(),
+        positions,
+        indices: tris,
+        ..Default::default()
+    }
+}
+
+fn mesh(data: MeshData, accuracy: Accuracy, build: BuildConfig) -> Mesh {
+    Mesh::new(data, MeshOptions { accuracy, build }).unwrap()
+}
+
+fn bunny() -> MeshData {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/bunny.obj");
+    let mut file = raycast_mesh::load_file(&path).unwrap();
+    file.meshes.swap_remove(0)
+}
+
+/// Closest hit by testing every triangle.
+fn brute_force(data: &MeshData, ray: &Ray, range: Interval, accuracy: Accuracy) -> Option<Hit> {
+    let r = PreparedRay::new(ray);
+    let mut best: Option<Hit> = None;
+    for (i, t) in data.indices.iter().enumerate() {
+        let p = t.map(|v| data.positions[v as usize]);
+        let max = best.map_or(range.max, |b| b.t);
+        let h = match accuracy {
+            Accuracy::Fast => intersect_moller_trumbore(ray, &p, range.with_max(max)),
+            _ => intersect_watertight(&r, &p, range.with_max(max)),
+        };
+        if let Some((t, uv)) = h
+            && best.is_none_or(|b| t < b.t)
+        {
+            best = Some(Hit {
+                t,
+                uv,
+                prim: i as u32,
+            });
+        }
+    }
+    best
+}
+
+/// Rays from inside a closed sphere at random points, vertices and edge points: the
+/// watertight test never lets one through; Möller–Trumbore's leak count is reported.
+#[test]
+fn watertight_sphere_has_no_leaks() {
+    let mut rng = Rng(7);
+    let mut report = Vec::new();
+    for scale in [1e-4f32, 1.0, 1e2] {
+        for c in [0.0f32, 1e5, 1e7] {
+            // f32 cannot hold a sphere smaller than a few dozen ulps of its centre.
+            let ulp = if c == 0.0 { 0.0 } else { c.next_up() - c };
+            if scale < 64.0 * ulp {
+                continue;
+            }
+            let center = Vec3A::splat(c);
+            let data = sphere(3, center, scale);
+            let wt = mesh(data.clone(), Accuracy::Robust, BuildConfig::medium());
+            let mt = mesh(data.clone(), Accuracy::Fast, BuildConfig::medium());
+            let mut targets: Vec<Vec3A> = data.positions.clone();
+            for t in &data.indices {
+                let [a, b, _] = t.map(|v| data.positions[v as usize]);
+                targets.push(a.lerp(b, rng.f32()));
+                targets.push(a.lerp(b, 0.5));
+            }
+            for _ in 0..500 {
+                targets.push(center + scale * rng.unit());
+            }
+            let (mut leaks_wt, mut leaks_mt) = (0, 0);
+            for &target in &targets {
+                let origin = center + 0.3 * scale * rng.f32() * rng.unit();
+                let ray = Ray::new(origin, target - origin);
+                leaks_wt += usize::from(wt.intersect(&ray, Interval::POSITIVE).is_none());
+                leaks_mt += usize::from(mt.intersect(&ray, Interval::POSITIVE).is_none());
+            }
+            assert_eq!(
+                leaks_wt, 0,
+                "watertight leaked at scale {scale}, centre {c}"
+            );
+            report.push(format!(
+                "scale {scale:e} centre {c:e}: MT leaks {leaks_mt}/{}",
+                targets.len()
+            ));
+        }
+    }
+    println!("{}", report.join("\n"));
+}
+
+/// Scaling `d` scales `t` inversely: bit-exactly for powers of two, and for any factor
+/// in 1e-6..1e4 rays from inside a closed mesh still hit, at the same point.
+#[test]
+fn direction_scale_invariance() {
+    let mut rng = Rng(11);
+    let m = mesh(
+        sphere(3, Vec3A::new(0.3, -0.2, 0.1), 2.0),
+        Accuracy::Robust,
+        BuildConfig::medium(),
+    );
+    for _ in 0..300 {
+        let o = Vec3A::new(0.3, -0.2, 0.1) + rng.unit() * rng.f32();
+        let d = rng.unit();
+        let base = m.intersect(&Ray::new(o, d), Interval::POSITIVE).unwrap();
+        for e in -20..=13 {
+            let s = 2f32.powi(e);
+            let h = m
+                .intersect(&Ray::new(o, d * s), Interval::POSITIVE)
+                .unwrap();
+            assert_eq!(
+                (h.t * s, h.prim, h.uv),
+                (base.t, base.prim, base.uv),
+                "scale 2^{e}"
+            );
+        }
+        let s = 10f32.powf(rng.range(-6.0, 4.0));
+        let h = m
+            .intersect(&Ray::new(o, d * s), Interval::POSITIVE)
+            .unwrap();
+        assert!(
+            ((h.t * s) - base.t).abs() <= 1e-5 * base.t,
+            "scale {s}: {} vs {}",
+            h.t * s,
+            base.t
+        );
+    }
+}
+
+fn random_soup(rng: &mut Rng, n: usize) -> MeshData {
+    let mut positions = Vec::new();
+    for _ in 0..n {
+        let c = Vec3A::new(
+            rng.range(-5.0, 5.0),
+            rng.range(-5.0, 5.0),
+            rng.range(-5.0, 5.0),
+        );
+        for _ in 0..3 {
+            positions.push(c + rng.unit() * rng.range(0.05, 1.5));
+        }
+    }
+    let indices = (0..n as u32)
+        .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
+        .collect();
+    MeshData {
+        name: "soup".into(),
+        positions,
+        indices,
+        ..Default::default()
+    }
+}
+
+/// The BVH answer equals brute force (t and triangle) for every preset and layout, and
+/// any-hit agrees with closest-hit.
+#[test]
+fn bvh_equals_brute_force() {
+    let mut rng = Rng(3);
+    let meshes = [random_soup(&mut rng, 300), bunny()];
+    for data in &meshes {
+        let b = Aabb::from_points(data.positions.iter().copied());
+        let rays: Vec<Ray> = (0..200)
+            .map(|_| {
+                let o = b.center() + 2.0 * b.extent().length() * rng.unit();
+                let target = b.min + b.extent() * Vec3A::new(rng.f32(), rng.f32(), rng.f32());
+                Ray::new(o, (target - o) * rng.range(0.1, 10.0))
+            })
+            .collect();
+        let expect: Vec<_> = rays
+            .iter()
+            .map(|r| brute_force(data, r, Interval::POSITIVE, Accuracy::Robust))
+            .collect();
+        for name in BuildConfig::NAMES {
+            for layout in Layout::ALL {
+                let build = BuildConfig::from_name(name).unwrap().with_layout(layout);
+                let m = mesh(data.clone(), Accuracy::Robust, build);
+                for (ray, want) in rays.iter().zip(&expect) {
+                    let got = m.intersect(ray, Interval::POSITIVE);
+                    assert_eq!(got.map(|h| h.t), want.map(|h| h.t), "{name}/{layout:?}");
+                    assert_eq!(m.intersect_any(ray, Interval::POSITIVE), got.is_some());
+                    if let (Some(g), Some(w)) = (got, want) {
+                        // Same triangle unless two share the hit distance (an edge).
+                        let tie = brute_force(data, ray, Interval::new(0.0, g.t), Accuracy::Robust)
+                            .is_some_and(|h| h.prim != g.prim);
+                        assert!(
+                            g.prim == w.prim || tie,
+                            "{name}/{layout:?}: {} vs {}",
+                            g.prim,
+                            w.prim
+                        );
+                        // Shadow rays stopping short of the hit see nothing.
+                        assert!(
+                            !m.intersect_any(ray, Interval::up_to(g.t.next_down().next_down()))
+                                || tie
+                        );
+                    }
+                }
+            }
+        }
+        // Möller–Trumbore through the BVH agrees with Möller–Trumbore brute force.
+        let m = mesh(data.clone(), Accuracy::Fast, BuildConfig::fast());
+        for ray in &rays {
+            let want = brute_force(data, ray, Interval::POSITIVE, Accuracy::Fast);
+            assert_eq!(
+                m.intersect(ray, Interval::POSITIVE).map(|h| h.t),
+                want.map(|h| h.t)
+            );
+        }
+    }
+}
+
+/// The generic tree: all-hits (sorted), box and point queries equal brute force.
+#[test]
+fn generic_bvh_queries_equal_brute_force() {
+    let mut rng = Rng(5);
+    let boxes: Vec<Aabb> = (0..500)
+        .map(|_| {
+            let c = Vec3A::new(
+                rng.range(-10.0, 10.0),
+                rng.range(-10.0, 10.0),
+                rng.range(-10.0, 10.0),
+            );
+            Aabb::new(c, c + Vec3A::new(rng.f32(), rng.f32(), rng.f32()) * 2.0)
+        })
+        .collect();
+    for layout in Layout::ALL {
+        let bvh = Bvh::build(&boxes, &BuildConfig::fast().with_layout(layout));
+        for _ in 0..100 {
+            let ray = Ray::new(rng.unit() * 30.0, rng.unit());
+            // Each box reports its entry distance as a hit.
+            let test = |i: u32, r: Interval| {
+                boxes[i as usize].intersect_ray(&ray, r).map(|s| Hit {
+                    prim: i,
+                    ..Hit::at(s.min)
+                })
+            };
+            let mut all = Vec::new();
+            bvh.all_hits(&ray, Interval::POSITIVE, &mut all, |i, r, out| {
+                out.extend(test(i, r))
+            });
+            let mut want: Vec<Hit> = (0..boxes.len() as u32)
+                .filter_map(|i| test(i, Interval::POSITIVE))
+                .collect();
+            want.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.prim.cmp(&b.prim)));
+            assert_eq!(all, want);
+            assert_eq!(
+                bvh.closest(&ray, Interval::POSITIVE, test).map(|h| h.t),
+                want.first().map(|h| h.t)
+            );
+            assert_eq!(
+                bvh.any(&ray, Interval::POSITIVE, |i, r| test(i, r).is_some()),
+                !want.is_empty()
+            );
+            let q = Aabb::new(rng.unit() * 8.0, rng.unit() * 8.0 + Vec3A::splat(3.0));
+            let mut got = Vec::new();
+            bvh.query_box(&q, |i| got.push(i));
+            // Leaf candidates: a superset, exact once each primitive is tested.
+            got.retain(|&i| boxes[i as usize].overlaps(&q));
+            got.sort_unstable();
+            let want: Vec<u32> = (0..boxes.len() as u32)
+                .filter(|&i| boxes[i as usize].overlaps(&q))
+                .collect();
+            assert_eq!(got, want);
+            let p = rng.unit() * 9.0;
+            let mut got = Vec::new();
+            bvh.query_point(p, |i| got.push(i));
+            got.retain(|&i| boxes[i as usize].contains(p));
+            got.sort_unstable();
+            let want: Vec<u32> = (0..boxes.len() as u32)
+                .filter(|&i| boxes[i as usize].contains(p))
+                .collect();
+            assert_eq!(got, want);
+        }
+    }
+}
+
+/// Empty, single, 1e5 identical, infinite, `f32::MAX`, NaN and empty boxes: no panic, and
+/// the queries still answer correctly.
+#[test]
+fn extreme_primitive_sets() {
+    let ray = Ray::new(Vec3A::new(0.5, 0.5, -10.0), Vec3A::Z);
+    for layout in Layout::ALL {
+        let config = BuildConfig::medium().with_layout(layout);
+        let empty = Bvh::build(&[], &config);
+        assert!(empty.is_empty() && !empty.any(&ray, Interval::POSITIVE, |_, _| true));
+        let mut one = Bvh::build(&[Aabb::new(Vec3A::ZERO, Vec3A::ONE)], &config);
+        assert!(one.refit(&[]).is_err());
+        assert!(one.any(&ray, Interval::POSITIVE, |i, _| i == 0));
+        let same = vec![Aabb::new(Vec3A::ZERO, Vec3A::ONE); 100_000];
+        let t0 = std::time::Instant::now();
+        let bvh = Bvh::build(&same, &config);
+        eprintln!("build {:?}", t0.elapsed());
+        let mut n = 0;
+        bvh.query_point(Vec3A::splat(0.5), |_| n += 1);
+        assert_eq!(n, 100_000);
+        let mut seen = Vec::new();
+        bvh.all_hits(&ray, Interval::POSITIVE, &mut seen, |i, _, out| {
+            out.push(Hit {
+                prim: i,
+                ..Hit::at(1.0)
+            })
+        });
+        assert_eq!(seen.len(), 100_000);
+        let max = Aabb::new(Vec3A::splat(-f32::MAX), Vec3A::splat(f32::MAX));
+        let far = Aabb::new(Vec3A::splat(1e30), Vec3A::splat(2e30));
+        let nan = Aabb::new(Vec3A::NAN, Vec3A::ONE);
+        let odd = [
+            Aabb::INFINITE,
+            max,
+            Aabb::EMPTY,
+            nan,
+            far,
+            Aabb::new(Vec3A::ZERO, Vec3A::ONE),
+        ];
+        let bvh = Bvh::build(&odd, &config);
+        let mut hit = Vec::new();
+        bvh.all_hits(&ray, Interval::POSITIVE, &mut hit, |i, _, out| {
+            out.push(Hit {
+                prim: i,
+                ..Hit::at(i as f32)
+            })
+        });
+        let ids: Vec<u32> = hit.iter().map(|h| h.prim).collect();
+        assert_eq!(ids, [0, 1, 5], "{layout:?}");
+        let up = Ray::new(Vec3A::splat(0.0), Vec3A::ONE);
+        assert!(bvh.any(&up, Interval::POSITIVE, |i, _| i == 4));
+    }
+}
+
+/// Degenerate and non-finite triangles never hit and never panic; meshes refuse NaN.
+#[test]
+fn degenerate_triangles_never_hit() {
+    let rays = [
+        Ray::new(Vec3A::new(0.2, 0.2, -1.0), Vec3A::Z),
+        Ray::new(Vec3A::new(-1.0, 0.0, 0.0), Vec3A::X),
+        Ray::new(Vec3A::new(0.5, -1.0, 0.0), Vec3A::Y),
+        Ray::new(Vec3A::ZERO, Vec3A::new(1.0, 1.0, 0.0)),
+    ];
+    let (o, x, n) = (Vec3A::ZERO, Vec3A::X, Vec3A::NAN);
+    let bad = [
+        [o, o, o],
+        [o, x, x],
+        [o, x, 2.0 * x],
+        [o, x, Vec3A::new(0.5, 1e-30, 0.0)],
+        [n, x, Vec3A::Y],
+        [Vec3A::INFINITY, x, Vec3A::Y],
+    ];
+    for p in bad {
+        for acc in Accuracy::ALL {
+            let t = Triangle { p, accuracy: acc };
+            for r in &rays {
+                let h = t.intersect(r, Interval::POSITIVE);
+                // A needle may be hit only where the ray truly crosses its (tiny) area.
+                assert!(
+                    h.is_none() || (p[2].y == 1e-30 && r.dir == Vec3A::Z),
+                    "{p:?} {acc:?} {h:?}"
+                );
+            }
+        }
+    }
+    let data = MeshData {
+        positions: vec![o, x, n],
+        indices: vec![[0, 1, 2]],
+        ..Default::default()
+    };
+    assert!(Mesh::new(data, MeshOptions::default()).is_err());
+    // Invalid rays miss.
+    let t = Triangle::new(
+        Vec3A::new(-1.0, -1.0, 0.0),
+        Vec3A::new(1.0, -1.0, 0.0),
+        Vec3A::new(0.0, 1.0, 0.0),
+    );
+    assert!(
+        t.intersect(&Ray::new(Vec3A::NAN, Vec3A::Z), Interval::POSITIVE)
+            .is_none()
+    );
+    assert!(
+        t.intersect(&Ray::new(-Vec3A::Z, Vec3A::ZERO), Interval::POSITIVE)
+            .is_none()
+    );
+    assert!(
+        t.intersect(&Ray::new(-Vec3A::Z, Vec3A::Z), Interval::POSITIVE)
+            .is_some()
+    );
+}
+
+/// Refit after moving every vertex equals a fresh build.
+#[test]
+fn refit_matches_rebuild() {
+    let mut rng = Rng(9);
+    let data = sphere(3, Vec3A::ZERO, 1.0);
+    for layout in Layout::ALL {
+        let mut m = mesh(
+            data.clone(),
+            Accuracy::Robust,
+            BuildConfig::fast().with_layout(layout),
+        );
+        let moved: Vec<Vec3A> = data
+            .positions
+            .iter()
+            .map(|p| *p * Vec3A::new(3.0, 1.0, 0.5) + Vec3A::X)
+            .collect();
+        m.refit(moved.clone()).unwrap();
+        let fresh = MeshData {
+            positions: moved,
+            ..data.clone()
+        };
+        for _ in 0..200 {
+            let ray = Ray::new(rng.unit() * 6.0, rng.unit());
+            let want = brute_force(&fresh, &ray, Interval::POSITIVE, Accuracy::Robust);
+            assert_eq!(
+                m.intersect(&ray, Interval::POSITIVE).map(|h| h.t),
+                want.map(|h| h.t)
+            );
+        }
+        assert!(m.refit(vec![Vec3A::ZERO]).is_err());
+        assert!(m.refit(vec![Vec3A::NAN; data.positions.len()]).is_err());
+    }
+}
+
+/// Closedness, inside test and crossings of a closed mesh; an open mesh is not closed.
+#[test]
+fn closed_mesh_queries() {
+    let m = mesh(
+        sphere(2, Vec3A::ZERO, 1.0),
+        Accuracy::Robust,
+        BuildConfig::medium(),
+    );
+    assert!(m.is_closed());
+    assert!(m.contains(Vec3A::new(0.1, 0.2, -0.3)) && !m.contains(Vec3A::new(1.2, 0.0, 0.0)));
+    let mut out = Crossings::new();
+    m.crossings(
+        &Ray::new(Vec3A::new(-3.0, 0.01, 0.02), Vec3A::X),
+        Interval::POSITIVE,
+        &mut out,
+    );
+    assert_eq!(
+        out.iter().map(|c| c.entering).collect::<Vec<_>>(),
+        [true, false]
+    );
+    // Through a vertex (±x is one): still one entry and one exit.
+    let mut out = Crossings::new();
+    m.crossings(
+        &Ray::new(Vec3A::new(-3.0, 0.0, 0.0), Vec3A::X),
+        Interval::POSITIVE,
+        &mut out,
+    );
+    assert_eq!(
+        out.iter().map(|c| c.entering).collect::<Vec<_>>(),
+        [true, false]
+    );
+    let mut open = sphere(2, Vec3A::ZERO, 1.0);
+    open.indices.pop();
+    assert!(!mesh(open, Accuracy::Robust, BuildConfig::medium()).is_closed());
+    // Surface record: outward normal, point on the sphere, shading normal = geometric here.
+    let s = m
+        .intersect_surface(
+            &Ray::new(Vec3A::new(0.1, 0.2, -5.0), Vec3A::Z),
+            Interval::POSITIVE,
+        )
+        .unwrap();
+    assert!(s.normal.z < -0.9 && (s.p.length() - 1.0).abs() < 0.05 && s.shading_normal == s.normal);
+}
+
+/// Instances in a top-level BVH answer as the transformed meshes do, and move by refit.
+#[test]
+fn instances_match_transformed_meshes() {
+    let mut rng = Rng(13);
+    let m = Arc::new(mesh(
+        sphere(2, Vec3A::ZERO, 1.0),
+        Accuracy::Robust,
+        BuildConfig::medium(),
+    ));
+    let xfs: Vec<Transform> = (0..20)
+        .map(|i| {
+            let t = Vec3::new((i % 5) as f32 * 3.0, (i / 5) as f32 * 3.0, 0.0);
+            Transform::try_from_srt(
+                Vec3::splat(0.5 + 0.05 * i as f32),
+                Vec3::new(10.0 * i as f32, 0.0, 5.0),
+                t,
+            )
+            .unwrap()
+        })
+        .collect();
+    let instances: Vec<MeshInstance> = xfs
+        .iter()
+        .map(|&transform| MeshInstance { mesh: 0, transform })
+        .collect();
+    let mut set = InstanceSet::new(vec![m.clone()], instances, &BuildConfig::medium()).unwrap();
+    let check = |set: &InstanceSet, xfs: &[Transform], rng: &mut Rng| {
+        for _ in 0..200 {
+            let ray = Ray::new(
+                Vec3A::new(rng.range(-2.0, 14.0), rng.range(-2.0, 11.0), -10.0),
+                Vec3A::Z + rng.unit() * 0.2,
+            );
+            let want = xfs
+                .iter()
+                .enumerate()
+                .filter_map(|(i, xf)| {
+                    m.as_ref()
+                        .transformed(*xf)
+                        .intersect(&ray, Interval::POSITIVE)
+                        .map(|h| (i, h))
+                })
+                .min_by(|a, b| a.1.t.total_cmp(&b.1.t));
+            let got = set.intersect_instance(&ray, Interval::POSITIVE);
+            assert_eq!(got.map(|(i, h)| (i, h.t)), want.map(|(i, h)| (i, h.t)));
+            if let Some((i, h)) = got {
+                let s = set.intersect_surface(&ray, Interval::POSITIVE).unwrap();
+                assert_eq!(set.locate(s.prim), (i, h.prim));
+                assert!((s.p - ray.at(h.t)).length() < 1e-3);
+            }
+        }
+    };
+    check(&set, &xfs, &mut rng);
+    let mut xfs = xfs;
+    xfs[7] = Transform::translate(Vec3::new(20.0, 20.0, 0.0));
+    set.set_transform(7, xfs[7]).unwrap();
+    assert!(set.set_transform(20, xfs[7]).is_err());
+    check(&set, &xfs, &mut rng);
+    assert!(
+        InstanceSet::new(
+            vec![m],
+            vec![MeshInstance {
+                mesh: 1,
+                transform: Transform::IDENTITY
+            }],
+            &BuildConfig::fast()
+        )
+        .is_err()
+    );
+}
+
+fn magnitude() -> impl Strategy<Value = f32> {
+    (-8.0f32..8.0, any::<bool>())
+        .prop_map(|(e, neg)| if neg { -10f32.powf(e) } else { 10f32.powf(e) })
+}
+
+fn arb_point() -> impl Strategy<Value = Vec3A> {
+    (magnitude(), magnitude(), magnitude()).prop_map(|(x, y, z)| Vec3A::new(x, y, z))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha, ..ProptestConfig::default() })]
+
+    /// A ray spawned from a hit with the error-bounded offset never re-hits its triangle,
+    /// for vertices spread over 10^±8 of both signs, whichever way it leaves.
+    #[test]
+    fn spawned_rays_do_not_self_intersect(
+        p0 in arb_point(), p1 in arb_point(), p2 in arb_point(),
+        b in (0.01f32..0.98, 0.01f32..0.98), from in (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0),
+        out in (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0),
+    ) {
+        let (b1, b2) = if b.0 + b.1 < 1.0 { b } else { (1.0 - b.0, 1.0 - b.1) };
+        let data = MeshData { positions: vec![p0, p1, p2], indices: vec![[0, 1, 2]], ..Default::default() };
+        let m = mesh(data, Accuracy::Robust, BuildConfig::fastest());
+        let target = (1.0 - b1 - b2) * p0 + b1 * p1 + b2 * p2;
+        let dir = Vec3A::new(from.0, from.1, from.2);
+        prop_assume!(dir.length() > 1e-3);
+        let scale = p0.abs().max(p1.abs()).max(p2.abs()).max_element();
+        let ray = Ray::new(target - dir * scale, dir * scale);
+        if let Some(s) = m.intersect_surface(&ray, Interval::POSITIVE) {
+            for w in [Vec3A::new(out.0, out.1, out.2), s.normal, -s.normal, ray.dir] {
+                prop_assume!(w.length() > 1e-3);
+                let again = m.intersect(&s.spawn_ray(w), Interval::POSITIVE);
+                prop_assert!(again.is_none(), "re-hit {:?} leaving along {:?}", again, w);
+            }
+        }
+    }
+
+    /// The watertight test agrees with an f64 oracle (Cramer's rule on the actual f32 ray)
+    /// wherever the oracle is clearly inside or clearly outside.
+    #[test]
+    fn watertight_agrees_with_f64(p0 in arb_point(), p1 in arb_point(), p2 in arb_point(), b in (-0.5f32..1.5, -0.5f32..1.5), tilt in (-0.5f32..0.5, -0.5f32..0.5)) {
+        let tri = [p0, p1, p2];
+        let target = (1.0 - b.0 - b.1) * p0 + b.0 * p1 + b.1 * p2;
+        let n = (p1 - p0).cross(p2 - p0);
+        prop_assume!(n.is_finite() && n.length() > 0.0);
+        let d = (n.normalize() + Vec3A::new(tilt.0, tilt.1, 0.0)) * target.abs().max_element().max(1.0);
+        let ray = Ray::new(target - d, d);
+        let [o, dd, q0, q1, q2] = [ray.origin, ray.dir, p0, p1, p2].map(|v| v.as_dvec3());
+        let (e1, e2, s) = (q1 - q0, q2 - q0, o - q0);
+        let pv = dd.cross(e2);
+        let det = e1.dot(pv);
+        prop_assume!(det.abs() > 1e-12 * e1.length() * e2.length() * dd.length());
+        let qv = s.cross(e1);
+        let (b1, b2, t) = (s.dot(pv) / det, dd.dot(qv) / det, e2.dot(qv) / det);
+        let got = intersect_watertight(&PreparedRay::new(&ray), &tri, Interval::POSITIVE);
+        // "Clearly" means farther from every edge than f32 rounding can move the ray there:
+        // a margin in distance units, 1e-5 of the largest vertex distance from the origin.
+        let r = [q0, q1, q2].iter().map(|q| (*q - o).abs().max_element()).fold(0.0, f64::max);
+        let margin = 1e-5 * r;
+        let area2 = e1.cross(e2).length();
+        let height = |k: usize| area2 / [q2 - q1, q0 - q2, q1 - q0][k].length();
+        let b = [1.0 - b1 - b2, b1, b2];
+        let dist = |k: usize| b[k] * height(k);
+        if (0..3).all(|k| dist(k) > margin) && t * dd.length() > margin {
+            let (gt, uv) = got.expect("clearly inside, but missed");
+            prop_assert!((f64::from(gt) - t).abs() * dd.length() <= margin, "t {gt} vs {t}");
+            prop_assert!((f64::from(uv.x) - b1).abs() * height(1) <= margin, "b1 {} vs {b1}", uv.x);
+            prop_assert!((f64::from(uv.y) - b2).abs() * height(2) <= margin, "b2 {} vs {b2}", uv.y);
+        }
+        if (0..3).any(|k| dist(k) < -margin) || t * dd.length() < -margin {
+            prop_assert!(got.is_none(), "clearly outside, but hit {got:?}");
+        }
+    }
+}
+
+/// Meshes and instance sets are shared across render threads.
+#[test]
+fn meshes_are_send_and_sync() {
+    fn check<T: Send + Sync>() {}
+    check::<Mesh>();
+    check::<InstanceSet>();
+    check::<Bvh>();
+    // And an instance through Arc is a shape.
+    let m = Arc::new(mesh(
+        sphere(1, Vec3A::ZERO, 1.0),
+        Accuracy::Robust,
+        BuildConfig::fast(),
+    ));
+    let placed = m.transformed(Transform::translate(Vec3::new(0.0, 0.0, 5.0)));
+    let hit = placed
+        .intersect(&Ray::new(Vec3A::ZERO, Vec3A::Z), Interval::POSITIVE)
+        .unwrap();
+    assert!((hit.t - 4.0).abs() < 1e-5);
+}

@@ -1,0 +1,194 @@
+//! Point and directional lights (pbrt-v4 §12.1, §12.4). A point light of intensity `I` at
+//! `x` gives radiance `I / |x − p|²` at `p` (inverse-square falloff); a directional light
+//! gives the same irradiance `E` everywhere, arriving along its direction.
+
+use glam::{Vec3, Vec3A};
+use raycast_core::{Interval, Ray, SurfaceHit};
+
+/// Why a light cannot be built.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum LightError {
+    /// A parameter is NaN or infinite.
+    #[error("`{0}` must be finite")]
+    NotFinite(&'static str),
+    /// A colour has a negative component.
+    #[error("`{0}` must not be negative")]
+    Negative(&'static str),
+    /// A direction has zero length.
+    #[error("`{0}` must not be the zero vector")]
+    ZeroVector(&'static str),
+}
+
+/// A light source.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Light {
+    /// An isotropic point source.
+    Point {
+        /// Position.
+        position: Vec3A,
+        /// Radiant intensity (per RGB channel).
+        intensity: Vec3,
+    },
+    /// A source at infinity.
+    Directional {
+        /// Unit direction the light travels in (from the light toward the scene).
+        direction: Vec3A,
+        /// Irradiance on a surface facing the light.
+        irradiance: Vec3,
+    },
+}
+
+/// Light arriving at a surface point, with the shadow ray that decides whether it gets there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Incident {
+    /// Unit direction from the point toward the light.
+    pub wi: Vec3A,
+    /// Incident radiance scale: `I / d²` or `E`.
+    pub li: Vec3,
+    /// Shadow ray from the (offset) point toward the light.
+    pub shadow: Ray,
+    /// The part of the shadow ray that must be free.
+    pub range: Interval,
+}
+
+fn colour(c: Vec3, name: &'static str) -> Result<Vec3, LightError> {
+    if !c.is_finite() {
+        Err(LightError::NotFinite(name))
+    } else if c.min_element() < 0.0 {
+        Err(LightError::Negative(name))
+    } else {
+        Ok(c)
+    }
+}
+
+impl Light {
+    /// A point light at `position` with `intensity` ≥ 0.
+    pub fn point(position: Vec3A, intensity: Vec3) -> Result<Self, LightError> {
+        if !position.is_finite() {
+            return Err(LightError::NotFinite("position"));
+        }
+        Ok(Self::Point {
+            position,
+            intensity: colour(intensity, "intensity")?,
+        })
+    }
+
+    /// A directional light travelling along `direction` (normalised here).
+    pub fn directional(direction: Vec3A, irradiance: Vec3) -> Result<Self, LightError> {
+        if !direction.is_finite() {
+            return Err(LightError::NotFinite("direction"));
+        }
+        let direction = direction
+            .try_normalize()
+            .ok_or(LightError::ZeroVector("direction"))?;
+        Ok(Self::Directional {
+            direction,
+            irradiance: colour(irradiance, "intensity")?,
+        })
+    }
+
+    /// The kind's name as in scene files.
+    #[must_use]
+    pub const fn kind(&self) -> &'static str {
+        match self {
+            Self::Point { .. } => "point",
+            Self::Directional { .. } => "directional",
+        }
+    }
+
+    /// What this light sends to the surface point `hit`, or `None` when it cannot reach it
+    /// (a point light exactly at the point). Shadow rays start from the error-bounded offset
+    /// origin of [`SurfaceHit::spawn_ray_to`], so no surface shadows itself.
+    #[inline]
+    #[must_use]
+    pub fn incident(&self, hit: &SurfaceHit) -> Option<Incident> {
+        match *self {
+            Self::Point {
+                position,
+                intensity,
+            } => {
+                let to = position - hit.p;
+                let d2 = to.length_squared();
+                if !(d2 > 0.0 && d2.is_finite()) {
+                    return None;
+                }
+                let (shadow, range) = hit.spawn_ray_to(position);
+                Some(Incident {
+                    wi: to / d2.sqrt(),
+                    li: intensity / d2,
+                    shadow,
+                    range,
+                })
+            }
+            Self::Directional {
+                direction,
+                irradiance,
+            } => {
+                let wi = -direction;
+                Some(Incident {
+                    wi,
+                    li: irradiance,
+                    shadow: hit.spawn_ray(wi),
+                    range: Interval::POSITIVE,
+                })
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec2;
+
+    fn hit_at(p: Vec3A) -> SurfaceHit {
+        SurfaceHit {
+            t: 1.0,
+            p,
+            p_error: Vec3A::ZERO,
+            normal: Vec3A::Y,
+            shading_normal: Vec3A::Y,
+            uv: Vec2::ZERO,
+            prim: 0,
+        }
+    }
+
+    #[test]
+    fn point_light_falls_off_with_the_square_of_distance() {
+        let l = Light::point(Vec3A::new(0.0, 2.0, 0.0), Vec3::splat(8.0)).unwrap();
+        let inc = l.incident(&hit_at(Vec3A::ZERO)).unwrap();
+        assert_eq!(inc.li, Vec3::splat(2.0));
+        assert!((inc.wi - Vec3A::Y).length() < 1e-6);
+        // t = 1 on the shadow ray is the light itself; the range stops short of it.
+        assert!(
+            (inc.shadow.at(1.0) - Vec3A::new(0.0, 2.0, 0.0)).length() < 1e-6 && inc.range.max < 1.0
+        );
+        assert!(l.incident(&hit_at(Vec3A::new(0.0, 2.0, 0.0))).is_none());
+    }
+
+    #[test]
+    fn directional_light_is_uniform() {
+        let l = Light::directional(Vec3A::new(0.0, -2.0, 0.0), Vec3::ONE).unwrap();
+        let a = l.incident(&hit_at(Vec3A::ZERO)).unwrap();
+        let b = l.incident(&hit_at(Vec3A::splat(1e6))).unwrap();
+        assert_eq!(a.li, b.li);
+        assert_eq!(a.wi, Vec3A::Y);
+        assert_eq!(a.range.max, f32::INFINITY);
+    }
+
+    #[test]
+    fn bad_lights_are_errors() {
+        assert_eq!(
+            Light::point(Vec3A::NAN, Vec3::ONE),
+            Err(LightError::NotFinite("position"))
+        );
+        assert_eq!(
+            Light::point(Vec3A::ZERO, Vec3::new(1.0, -1.0, 0.0)),
+            Err(LightError::Negative("intensity"))
+        );
+        assert_eq!(
+            Light::directional(Vec3A::ZERO, Vec3::ONE),
+            Err(LightError::ZeroVector("direction"))
+        );
+    }
+}

@@ -1,0 +1,524 @@
+//! Checking a [`SceneDesc`] and compiling it into a [`raycast_render::World`].
+
+use crate::desc::{
+    BoundsDesc, CameraKind, CurveName, IntegratorName, LightKind, ObjectDesc, SceneDesc, ShapeKind,
+    V3,
+};
+use crate::error::Source;
+use crate::{SceneError, shapes};
+use glam::{Vec3, Vec3A};
+use raycast_core::{Aabb, Accuracy, Transform};
+use raycast_render::{
+    Camera, CameraError, Curve, DynShape, Integrator, Light, Material, ObjectList, Phong,
+    RenderSettings, ToneMap, World,
+};
+use std::collections::HashMap;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+/// Film settings from `[film]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilmSettings {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// PNG tone map.
+    pub tone: ToneMap,
+}
+
+/// What one `[[object]]` became, for `raycast info`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectInfo {
+    /// The `shape` key.
+    pub kind: &'static str,
+    /// World-space bounds ([`Aabb::INFINITE`] for planes).
+    pub bounds: Aabb,
+}
+
+/// A compiled scene: the world to render, its film settings and a summary of its objects.
+#[derive(Debug)]
+pub struct Scene {
+    /// What the renderer needs.
+    pub world: World,
+    /// Image size, samples and tone map.
+    pub film: FilmSettings,
+    /// One entry per object, in file order (the `object_id` order).
+    pub objects: Vec<ObjectInfo>,
+    /// Mesh files loaded (each once, however many objects use it), with their triangle counts.
+    pub mesh_files: Vec<(PathBuf, usize)>,
+}
+
+/// The largest accepted image edge.
+pub const MAX_SIZE: u32 = 16_384;
+/// The largest accepted sample count.
+pub const MAX_SPP: u32 = 65_536;
+
+impl Scene {
+    /// Reads and compiles the scene file at `path`; mesh paths are relative to its folder.
+    pub fn load(path: &Path) -> Result<Self, SceneError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        let base = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
+        Self::parse(&text, &file, &base)
+    }
+
+    /// Compiles scene `text`; `file` names it in errors and mesh paths are relative to `base`.
+    pub fn parse(text: &str, file: &str, base: &Path) -> Result<Self, SceneError> {
+        let src = Source { file, text };
+        let desc: SceneDesc = toml::from_str(text).map_err(|e| src.toml_error(&e))?;
+        Compiler {
+            src,
+            base,
+            meshes: HashMap::new(),
+        }
+        .scene(&desc)
+    }
+
+    /// Render settings for this scene's film (all cores, default tiles).
+    #[must_use]
+    pub fn render_settings(&self) -> RenderSettings {
+        RenderSettings {
+            width: self.film.width,
+            height: self.film.height,
+            spp: self.film.spp,
+            ..Default::default()
+        }
+    }
+}
+
+pub(crate) struct Compiler<'a> {
+    pub src: Source<'a>,
+    pub base: &'a Path,
+    /// Mesh files already loaded, by resolved path and accuracy: instances share them.
+    pub meshes: HashMap<(PathBuf, Accuracy), shapes::SharedMesh>,
+}
+
+/// The number (or vector) in `v`, checked finite.
+pub(crate) trait Finite {
+    type Out;
+    fn finite(&self) -> Option<Self::Out>;
+}
+
+impl Finite for f32 {
+    type Out = f32;
+    fn finite(&self) -> Option<f32> {
+        self.is_finite().then_some(*self)
+    }
+}
+
+impl Finite for V3 {
+    type Out = Vec3A;
+    fn finite(&self) -> Option<Vec3A> {
+        let v = Vec3A::from_array(*self);
+        v.is_finite().then_some(v)
+    }
+}
+
+impl Finite for [f32; 2] {
+    type Out = [f32; 2];
+    fn finite(&self) -> Option<[f32; 2]> {
+        self.iter().all(|x| x.is_finite()).then_some(*self)
+    }
+}
+
+impl<'a> Compiler<'a> {
+    pub fn err(
+        &self,
+        span: Range<usize>,
+        key: impl Into<String>,
+        problem: impl Into<String>,
+    ) -> SceneError {
+        self.src.invalid(span, key, problem)
+    }
+
+    /// A finite number or vector.
+    pub fn finite<T: Finite>(&self, v: &Spanned<T>, key: &str) -> Result<T::Out, SceneError> {
+        v.get_ref()
+            .finite()
+            .ok_or_else(|| self.err(v.span(), key, "must be finite (no nan or inf)"))
+    }
+
+    /// A finite, non-negative colour.
+    fn colour(&self, v: &Spanned<V3>, key: &str) -> Result<Vec3, SceneError> {
+        let c: Vec3 = self.finite(v, key)?.into();
+        if c.min_element() < 0.0 {
+            return Err(self.err(v.span(), key, "must not be negative"));
+        }
+        Ok(c)
+    }
+
+    fn scene(mut self, d: &SceneDesc) -> Result<Scene, SceneError> {
+        let camera = self.camera(&d.camera)?;
+        let film = self.film(d)?;
+        let (materials, names) = self.materials(d)?;
+        let lights = d
+            .light
+            .iter()
+            .enumerate()
+            .map(|(k, l)| self.light(k, l))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut geometry = ObjectList::new();
+        let mut object_materials = Vec::with_capacity(d.object.len());
+        let mut objects = Vec::with_capacity(d.object.len());
+        for (k, o) in d.object.iter().enumerate() {
+            let key = |name: &str| format!("object[{k}].{name}");
+            let material = match &o.get_ref().material {
+                None => u32::MAX,
+                Some(m) => *names.get(m.get_ref().as_str()).ok_or_else(|| {
+                    let mut known: Vec<&str> = names.keys().copied().collect();
+                    known.sort_unstable();
+                    let known = if known.is_empty() {
+                        "none are defined".to_owned()
+                    } else {
+                        known.join(", ")
+                    };
+                    self.err(
+                        m.span(),
+                        key("material"),
+                        format!("no material named \"{}\" (known: {known})", m.get_ref()),
+                    )
+                })?,
+            };
+            let shape = self.object(k, o)?;
+            objects.push(ObjectInfo {
+                kind: o.get_ref().shape.get_ref().name(),
+                bounds: shape.bounds(),
+            });
+            geometry.push(shape);
+            object_materials.push(material);
+        }
+        let r = &d.render;
+        let background = r
+            .background
+            .as_ref()
+            .map_or(Ok(Vec3::ZERO), |c| self.colour(c, "render.background"))?;
+        let ambient = r
+            .ambient
+            .as_ref()
+            .map_or(Ok(Vec3::splat(0.1)), |c| self.colour(c, "render.ambient"))?;
+        let integrator = match r.integrator {
+            IntegratorName::Phong => Integrator::Phong,
+            IntegratorName::Normals => Integrator::Normals,
+            IntegratorName::Cast => Integrator::Cast,
+        };
+        let mut world = World::new(camera, geometry);
+        world.materials = materials;
+        world.object_materials = object_materials;
+        world.lights = lights;
+        world.background = background;
+        world.ambient = ambient;
+        world.integrator = integrator;
+        let mut mesh_files: Vec<(PathBuf, usize)> = self
+            .meshes
+            .iter()
+            .map(|((path, _), m)| (path.clone(), m.0.iter().map(|m| m.triangle_count()).sum()))
+            .collect();
+        mesh_files.sort();
+        Ok(Scene {
+            world,
+            film,
+            objects,
+            mesh_files,
+        })
+    }
+
+    fn camera(&self, c: &Spanned<crate::desc::CameraDesc>) -> Result<Camera, SceneError> {
+        let d = c.get_ref();
+        let eye = self.finite(&d.eye, "camera.eye")?;
+        let look_at = self.finite(&d.look_at, "camera.look_at")?;
+        let up =
+            d.up.as_ref()
+                .map_or(Ok(Vec3A::Y), |u| self.finite(u, "camera.up"))?;
+        let fov_y = d
+            .fov_y
+            .as_ref()
+            .map_or(Ok(40.0), |f| self.finite(f, "camera.fov_y"))?;
+        let height = d
+            .height
+            .as_ref()
+            .map(|h| self.finite(h, "camera.height"))
+            .transpose()?;
+        let cam = match d.kind {
+            CameraKind::Perspective => Camera::perspective(eye, look_at, up, fov_y),
+            CameraKind::Orthographic => {
+                let h = height.ok_or_else(|| {
+                    self.err(
+                        c.span(),
+                        "camera.height",
+                        "missing: orthographic cameras need it",
+                    )
+                })?;
+                Camera::orthographic(eye, look_at, up, h)
+            }
+        };
+        cam.map_err(|e| {
+            let (span, key, problem) = match e {
+                CameraError::NoViewDirection => (
+                    d.look_at.span(),
+                    "camera.look_at",
+                    "equals `eye`: no view direction".to_owned(),
+                ),
+                CameraError::UpParallel => (
+                    d.up.as_ref().map_or(c.span(), Spanned::span),
+                    "camera.up",
+                    "is zero or parallel to the view direction".to_owned(),
+                ),
+                CameraError::FieldOfView(f) => (
+                    d.fov_y.as_ref().map_or(c.span(), Spanned::span),
+                    "camera.fov_y",
+                    format!("must lie in (0, 180) degrees (got {f})"),
+                ),
+                CameraError::Height(h) => (
+                    d.height.as_ref().map_or(c.span(), Spanned::span),
+                    "camera.height",
+                    format!("must be > 0 (got {h})"),
+                ),
+                CameraError::NotFinite(name) => {
+                    (c.span(), "camera", format!("`{name}` must be finite"))
+                }
+            };
+            self.err(span, key, problem)
+        })
+    }
+
+    fn film(&self, d: &SceneDesc) -> Result<FilmSettings, SceneError> {
+        let f = &d.film;
+        let count = |v: &Option<Spanned<u32>>, key: &str, default: u32, max: u32| match v {
+            None => Ok(default),
+            Some(n) if (1..=max).contains(n.get_ref()) => Ok(*n.get_ref()),
+            Some(n) => Err(self.err(
+                n.span(),
+                key,
+                format!("must lie in 1..={max} (got {})", n.get_ref()),
+            )),
+        };
+        let exposure = f
+            .exposure
+            .as_ref()
+            .map_or(Ok(0.0), |e| self.finite(e, "film.exposure"))?;
+        let curve = match f.tonemap {
+            CurveName::Aces => Curve::Aces,
+            CurveName::Reinhard => Curve::Reinhard,
+        };
+        Ok(FilmSettings {
+            width: count(&f.width, "film.width", 640, MAX_SIZE)?,
+            height: count(&f.height, "film.height", 480, MAX_SIZE)?,
+            spp: count(&f.spp, "film.spp", 1, MAX_SPP)?,
+            tone: ToneMap { exposure, curve },
+        })
+    }
+
+    fn materials<'d>(
+        &self,
+        d: &'d SceneDesc,
+    ) -> Result<(Vec<Material>, HashMap<&'d str, u32>), SceneError> {
+        let mut names = HashMap::new();
+        let mut out = Vec::with_capacity(d.material.len());
+        for (k, m) in d.material.iter().enumerate() {
+            let key = |name: &str| format!("material[{k}].{name}");
+            let m = m.get_ref();
+            // The only kind so far; the match grows with the material enum.
+            let crate::desc::MaterialKind::Phong = m.kind;
+            let name = m.name.get_ref().as_str();
+            if names.insert(name, out.len() as u32).is_some() {
+                return Err(self.err(
+                    m.name.span(),
+                    key("name"),
+                    format!("material \"{name}\" is defined twice"),
+                ));
+            }
+            let diffuse = self.colour(&m.diffuse, &key("diffuse"))?;
+            let ambient = m
+                .ambient
+                .as_ref()
+                .map_or(Ok(diffuse), |c| self.colour(c, &key("ambient")))?;
+            let specular = m
+                .specular
+                .as_ref()
+                .map_or(Ok(Vec3::ZERO), |c| self.colour(c, &key("specular")))?;
+            let shininess = match &m.shininess {
+                None => 32.0,
+                Some(s) => {
+                    let v = self.finite(s, &key("shininess"))?;
+                    if v < 0.0 {
+                        return Err(self.err(
+                            s.span(),
+                            key("shininess"),
+                            format!("must be ≥ 0 (got {v})"),
+                        ));
+                    }
+                    v
+                }
+            };
+            let phong = Phong::new(ambient, diffuse, specular, shininess)
+                .map_err(|e| self.err(m.diffuse.span(), key("diffuse"), e.to_string()))?;
+            out.push(Material::Phong(phong));
+        }
+        Ok((out, names))
+    }
+
+    fn light(&self, k: usize, l: &Spanned<crate::desc::LightDesc>) -> Result<Light, SceneError> {
+        let key = |name: &str| format!("light[{k}].{name}");
+        let d = l.get_ref();
+        let intensity = self.colour(&d.intensity, &key("intensity"))?;
+        let (need, forbid, name) = match d.kind {
+            LightKind::Point => (&d.position, &d.direction, ("position", "direction")),
+            LightKind::Directional => (&d.direction, &d.position, ("direction", "position")),
+        };
+        let kind = if d.kind == LightKind::Point {
+            "point"
+        } else {
+            "directional"
+        };
+        if let Some(f) = forbid {
+            return Err(self.err(f.span(), key(name.1), format!("not a key of {kind} lights")));
+        }
+        let v = need.as_ref().ok_or_else(|| {
+            self.err(
+                l.span(),
+                key(name.0),
+                format!("missing: {kind} lights need it"),
+            )
+        })?;
+        let v3 = self.finite(v, &key(name.0))?;
+        match d.kind {
+            LightKind::Point => Light::point(v3, intensity),
+            LightKind::Directional => Light::directional(v3, intensity),
+        }
+        .map_err(|e| {
+            self.err(
+                v.span(),
+                key(name.0),
+                e.to_string().replace(&format!("`{}` ", name.0), ""),
+            )
+        })
+    }
+
+    /// The object's transform, if it has one.
+    fn transform(&self, k: usize, o: &ObjectDesc) -> Result<Option<Transform>, SceneError> {
+        let Some(t) = &o.transform else {
+            return Ok(None);
+        };
+        let key = |name: &str| format!("object[{k}].transform.{name}");
+        let d = t.get_ref();
+        if let Some(m) = &d.matrix {
+            if let Some(other) = [&d.translate, &d.rotate_deg, &d.scale]
+                .into_iter()
+                .flatten()
+                .next()
+            {
+                return Err(self.err(
+                    other.span(),
+                    format!("object[{k}].transform"),
+                    "use either `matrix` or `translate`/`rotate_deg`/`scale`",
+                ));
+            }
+            let rows: [f32; 16] = m.get_ref().as_slice().try_into().map_err(|_| {
+                self.err(
+                    m.span(),
+                    key("matrix"),
+                    format!(
+                        "needs 16 numbers (row-major 4×4), got {}",
+                        m.get_ref().len()
+                    ),
+                )
+            })?;
+            return Transform::try_from_rows(rows)
+                .map(Some)
+                .map_err(|e| self.err(m.span(), key("matrix"), e.to_string()));
+        }
+        let get = |v: &Option<Spanned<V3>>, name: &str, default: Vec3A| {
+            v.as_ref()
+                .map_or(Ok(default), |v| self.finite(v, &key(name)))
+        };
+        let translate = get(&d.translate, "translate", Vec3A::ZERO)?;
+        let rotate = get(&d.rotate_deg, "rotate_deg", Vec3A::ZERO)?;
+        let scale = get(&d.scale, "scale", Vec3A::ONE)?;
+        Transform::try_from_srt(scale.into(), rotate.into(), translate.into())
+            .map(Some)
+            .map_err(|e| {
+                let span = d.scale.as_ref().map_or(t.span(), Spanned::span);
+                self.err(span, key("scale"), e.to_string())
+            })
+    }
+
+    fn object(&mut self, k: usize, o: &Spanned<ObjectDesc>) -> Result<DynShape, SceneError> {
+        let d = o.get_ref();
+        let kind = *d.shape.get_ref();
+        // Keys of other shapes are errors, not silently ignored.
+        for (name, span) in d.present_keys() {
+            if !kind.keys().contains(&name) {
+                return Err(self.err(
+                    span,
+                    format!("object[{k}].{name}"),
+                    format!(
+                        "not a key of shape `{}` (its keys: {})",
+                        kind.name(),
+                        kind.keys().join(", ")
+                    ),
+                ));
+            }
+        }
+        let accuracy = match &d.accuracy {
+            None => Accuracy::default(),
+            Some(a) => match (a.get_ref().as_str(), kind) {
+                ("watertight", ShapeKind::Mesh) => Accuracy::Robust,
+                (name, _) => Accuracy::from_name(name).ok_or_else(|| {
+                    let extra = if kind == ShapeKind::Mesh { ", \"watertight\"" } else { "" };
+                    self.err(
+                        a.span(),
+                        format!("object[{k}].accuracy"),
+                        format!("unknown accuracy \"{name}\" (use \"fast\", \"robust\", \"exact\"{extra})"),
+                    )
+                })?,
+            },
+        };
+        let transform = self.transform(k, d)?;
+        shapes::build(self, k, o, kind, accuracy, transform)
+    }
+
+    /// The value of a required key, or an error at the object.
+    pub fn required<'o, T>(
+        &self,
+        k: usize,
+        o: &Spanned<ObjectDesc>,
+        v: &'o Option<Spanned<T>>,
+        name: &str,
+    ) -> Result<&'o Spanned<T>, SceneError> {
+        v.as_ref().ok_or_else(|| {
+            let kind = o.get_ref().shape.get_ref().name();
+            self.err(
+                o.span(),
+                format!("object[{k}].{name}"),
+                format!("missing: shape `{kind}` needs it"),
+            )
+        })
+    }
+
+    /// A checked `bounds = { min, max }`.
+    pub fn bounds(&self, k: usize, b: &Spanned<BoundsDesc>) -> Result<Aabb, SceneError> {
+        let key = |name: &str| format!("object[{k}].bounds.{name}");
+        let min = self.finite(&b.get_ref().min, &key("min"))?;
+        let max = self.finite(&b.get_ref().max, &key("max"))?;
+        if !min.cmplt(max).all() {
+            return Err(self.err(
+                b.span(),
+                format!("object[{k}].bounds"),
+                "`min` must be below `max` on every axis",
+            ));
+        }
+        Ok(Aabb::new(min, max))
+    }
+
+    /// Resolves `path` against the scene's folder.
+    pub fn resolve(&self, path: &str) -> PathBuf {
+        self.base.join(path)
+    }
+}

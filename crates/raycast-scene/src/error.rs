@@ -1,0 +1,154 @@
+//! Scene errors, located by file, line, column and key.
+
+use std::ops::Range;
+
+/// Why a scene cannot be read. Every variant but [`SceneError::Io`] names a place in the
+/// file: `FILE:LINE:COL: key `KEY`: problem` (lines and columns from 1, columns in
+/// characters).
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("{file}: {source}")]
+    Io {
+        /// The scene file.
+        file: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The text is not TOML.
+    #[error("{file}:{line}:{col}: {problem}")]
+    Syntax {
+        /// The scene file.
+        file: String,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        col: usize,
+        /// What the parser expected.
+        problem: String,
+    },
+    /// A key is unknown, missing, of the wrong type or holds a bad value.
+    #[error("{file}:{line}:{col}: key `{key}`: {problem}")]
+    Invalid {
+        /// The scene file.
+        file: String,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        col: usize,
+        /// The key, as a path (`object[2].radius`).
+        key: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+}
+
+/// The text being read and its name, to turn byte spans into locations.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Source<'a> {
+    pub file: &'a str,
+    pub text: &'a str,
+}
+
+impl Source<'_> {
+    /// 1-based line and column (in characters) of byte `offset`.
+    pub fn line_col(&self, offset: usize) -> (usize, usize) {
+        let mut offset = offset.min(self.text.len());
+        while !self.text.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let before = &self.text[..offset];
+        let line_start = before.rfind('\n').map_or(0, |k| k + 1);
+        (
+            before.matches('\n').count() + 1,
+            before[line_start..].chars().count() + 1,
+        )
+    }
+
+    /// An error about `key` at `span`.
+    pub fn invalid(
+        &self,
+        span: Range<usize>,
+        key: impl Into<String>,
+        problem: impl Into<String>,
+    ) -> SceneError {
+        let (line, col) = self.line_col(span.start);
+        SceneError::Invalid {
+            file: self.file.to_owned(),
+            line,
+            col,
+            key: key.into(),
+            problem: problem.into(),
+        }
+    }
+
+    /// A TOML or serde error, with the key path toml recorded for it.
+    pub fn toml_error(&self, err: &toml::de::Error) -> SceneError {
+        let (line, col) = self.line_col(err.span().map_or(0, |s| s.start));
+        let problem = err.message().trim().replace('\n', "; ");
+        // toml prints the key path only when it has no input to quote; that is the one
+        // public way to read it.
+        let mut bare = err.clone();
+        bare.set_input(None);
+        let keys = bare.to_string();
+        let key = keys
+            .lines()
+            .find_map(|l| l.strip_prefix("in `").and_then(|l| l.strip_suffix('`')));
+        // Unknown and missing fields name the key in the message itself.
+        let field = ["unknown field `", "missing field `"]
+            .into_iter()
+            .find_map(|p| problem.strip_prefix(p))
+            .and_then(|rest| rest.split_once('`'))
+            .map(|(name, _)| name);
+        let offset = err.span().map_or(0, |s| s.start);
+        let key = match (key, field) {
+            (Some(k), Some(f)) => Some(format!("{}.{f}", self.indexed(k, offset))),
+            (Some(k), None) => Some(self.indexed(k, offset)),
+            (None, Some(f)) => Some(f.to_owned()),
+            (None, None) => None,
+        };
+        match key {
+            Some(key) => SceneError::Invalid {
+                file: self.file.to_owned(),
+                line,
+                col,
+                key,
+                problem,
+            },
+            None => SceneError::Syntax {
+                file: self.file.to_owned(),
+                line,
+                col,
+                problem,
+            },
+        }
+    }
+
+    /// `object.radius` → `object[2].radius` when the error lies in the third `[[object]]`
+    /// table (toml's key paths carry no array index).
+    fn indexed(&self, path: &str, offset: usize) -> String {
+        let (head, rest) = path.split_once('.').map_or((path, ""), |(h, r)| (h, r));
+        let header = format!("[[{head}]]");
+        // Up to the end of the error's line: a span may start at the `[[head]]` itself.
+        let end = self
+            .text
+            .get(offset..)
+            .and_then(|r| r.find('\n'))
+            .map_or(self.text.len(), |e| offset + e);
+        let before = &self.text[..end];
+        let count = before
+            .lines()
+            .filter(|l| l.trim_start().replace(' ', "").starts_with(&header))
+            .count();
+        let head = if count > 0 {
+            format!("{head}[{}]", count - 1)
+        } else {
+            head.to_owned()
+        };
+        if rest.is_empty() {
+            head
+        } else {
+            format!("{head}.{rest}")
+        }
+    }
+}

@@ -1,0 +1,634 @@
+//! Data-driven checks: each fixture is a scene; the expectation is its error, or a summary
+//! of what it compiled to. Refresh with `UPDATE_EXPECT=1 cargo test -p raycast-scene`.
+
+use crate::Scene;
+use expect_test::{Expect, expect};
+use std::fmt::Write;
+use std::path::Path;
+
+const CAMERA: &str = "[camera]\neye = [0.0, 1.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n";
+
+/// Compiles `CAMERA + toml` and prints the error or a summary.
+fn check(toml: &str, expect: Expect) {
+    let text = format!("{CAMERA}{toml}");
+    let out = match Scene::parse(&text, "s.toml", Path::new(".")) {
+        Err(e) => e.to_string(),
+        Ok(s) => {
+            let mut o = format!("{}x{} spp {}", s.film.width, s.film.height, s.film.spp);
+            for (k, info) in s.objects.iter().enumerate() {
+                let m = s.world.object_materials[k];
+                let m = if m == u32::MAX {
+                    "default".to_owned()
+                } else {
+                    m.to_string()
+                };
+                let (lo, hi) = (info.bounds.min, info.bounds.max);
+                write!(
+                    o,
+                    "\n{k} {} material {m} bounds {lo:.3}..{hi:.3}",
+                    info.kind
+                )
+                .unwrap();
+            }
+            for l in &s.world.lights {
+                write!(o, "\nlight {l:?}").unwrap();
+            }
+            o
+        }
+    };
+    expect.assert_eq(&out);
+}
+
+#[test]
+fn issue_example_compiles() {
+    check(
+        r#"
+[film]
+width = 64
+height = 48
+spp = 4
+
+[[light]]
+kind = "point"
+position = [4.0, 6.0, 4.0]
+intensity = [60.0, 60.0, 60.0]
+
+[[material]]
+name = "red"
+kind = "phong"
+diffuse = [0.8, 0.1, 0.1]
+specular = [0.3, 0.3, 0.3]
+shininess = 40.0
+
+[[object]]
+shape = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+material = "red"
+
+[[object]]
+shape = "plane"
+point = [0.0, -1.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+material = "red"
+transform = { translate = [0, 1, 0], rotate_deg = [0, 0, 0], scale = [1, 1, 1] }
+
+[[object]]
+shape = "sphere"
+radius = 2
+transform = { matrix = [1, 0, 0, 10,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1] }
+"#,
+        expect![[r#"
+            64x48 spp 4
+            0 sphere material 0 bounds [-1.000, -1.000, -1.000]..[1.000, 1.000, 1.000]
+            1 plane material 0 bounds [-inf, -inf, -inf]..[inf, inf, inf]
+            2 sphere material default bounds [8.000, -2.000, -2.000]..[12.000, 2.000, 2.000]
+            light Point { position: Vec3A(4.0, 6.0, 4.0), intensity: Vec3(60.0, 60.0, 60.0) }"#]],
+    );
+}
+
+#[test]
+fn the_issue_camera_block_with_both_kinds_keys_works() {
+    let text = "[camera]\nkind = \"perspective\"\neye = [0.0, 1.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\nfov_y = 40.0\nheight = 4.0\n";
+    assert!(Scene::parse(text, "s.toml", Path::new(".")).is_ok());
+}
+
+#[test]
+fn unknown_keys_are_located() {
+    check(
+        "[film]\nwidht = 3\n",
+        expect![[
+            r#"s.toml:5:1: key `film.widht`: unknown field `widht`, expected one of `width`, `height`, `spp`, `exposure`, `tonemap`"#
+        ]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\n[[object]]\nshape = \"sphere\"\nradius = 1\ncentre = [0, 0, 0]\n",
+        expect![[
+            r#"s.toml:10:1: key `object[1].centre`: unknown field `centre`, expected one of `shape`, `material`, `transform`, `accuracy`, `center`, `radius`, `z_min`, `z_max`, `phi_max`, `radii`, `closed`, `height`, `sheets`, `inner_radius`, `matrix`, `bounds`, `min`, `max`, `major_radius`, `minor_radius`, `expr`, `x`, `y`, `z`, `u`, `v`, `point`, `normal`, `path`"#
+        ]],
+    );
+    check(
+        "[[object]]\nshape = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\nradius = 2\n",
+        expect![[
+            r#"s.toml:8:10: key `object[0].radius`: not a key of shape `plane` (its keys: point, normal)"#
+        ]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\ntransform = { scale = [1, 1, 1], shear = 2 }\n",
+        expect![[
+            r#"s.toml:7:34: key `object[0].transform.shear`: unknown field `shear`, expected one of `translate`, `rotate_deg`, `scale`, `matrix`"#
+        ]],
+    );
+    check(
+        "[scene]\n",
+        expect![[
+            r#"s.toml:4:2: key `scene`: unknown field `scene`, expected one of `camera`, `film`, `render`, `light`, `material`, `object`"#
+        ]],
+    );
+    check(
+        "[[object]]\nshape = \"sphre\"\n",
+        expect![[
+            r#"s.toml:5:9: key `object[0].shape`: unknown variant `sphre`, expected one of `sphere`, `ellipsoid`, `cylinder`, `cone`, `paraboloid`, `hyperboloid`, `disk`, `quadric`, `cuboid`, `torus`, `implicit`, `parametric`, `plane`, `mesh`"#
+        ]],
+    );
+}
+
+#[test]
+fn missing_fields_are_located() {
+    check(
+        "[[object]]\nshape = \"sphere\"\n",
+        expect![[r#"s.toml:4:1: key `object[0].radius`: missing: shape `sphere` needs it"#]],
+    );
+    check(
+        "[[object]]\nradius = 1\n",
+        expect![[r#"s.toml:4:1: key `object[0].shape`: missing field `shape`"#]],
+    );
+    check(
+        "[[light]]\nkind = \"point\"\nintensity = [1, 1, 1]\n",
+        expect![[r#"s.toml:4:1: key `light[0].position`: missing: point lights need it"#]],
+    );
+    check(
+        "[[material]]\nname = \"a\"\n",
+        expect![[r#"s.toml:4:1: key `material[0].diffuse`: missing field `diffuse`"#]],
+    );
+    let e = Scene::parse("[film]\nwidth = 4\n", "s.toml", Path::new("."))
+        .unwrap_err()
+        .to_string();
+    expect![[r#"s.toml:1:1: key `camera`: missing field `camera`"#]].assert_eq(&e);
+    let e = Scene::parse(
+        "[camera]\nkind = \"orthographic\"\neye = [0, 0, 1]\nlook_at = [0, 0, 0]\n",
+        "s.toml",
+        Path::new("."),
+    )
+    .unwrap_err()
+    .to_string();
+    expect![[r#"s.toml:1:1: key `camera.height`: missing: orthographic cameras need it"#]]
+        .assert_eq(&e);
+}
+
+#[test]
+fn wrong_types_are_located() {
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = \"big\"\n",
+        expect![[
+            r#"s.toml:6:10: key `object[0].radius`: invalid type: string "big", expected f32"#
+        ]],
+    );
+    check(
+        "[film]\nwidth = -3\n",
+        expect![[r#"s.toml:5:9: key `film.width`: invalid value: integer `-3`, expected u32"#]],
+    );
+    check(
+        "[film]\nspp = 2.5\n",
+        expect![[
+            r#"s.toml:5:7: key `film.spp`: invalid type: floating point `2.5`, expected u32"#
+        ]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\ncenter = [0, 1]\n",
+        expect![[
+            r#"s.toml:7:10: key `object[0].center`: invalid length 2, expected an array of length 3"#
+        ]],
+    );
+    check(
+        "[[object]]\nshape = 3\n",
+        expect!["s.toml:5:9: key `object[0].shape`: wanted string or table"],
+    );
+}
+
+#[test]
+fn dangling_and_duplicate_materials_are_located() {
+    check(
+        "[[material]]\nname = \"red\"\ndiffuse = [1, 0, 0]\n[[object]]\nshape = \"sphere\"\nradius = 1\nmaterial = \"blue\"\n",
+        expect![[
+            r#"s.toml:10:12: key `object[0].material`: no material named "blue" (known: red)"#
+        ]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\nmaterial = \"x\"\n",
+        expect![[
+            r#"s.toml:7:12: key `object[0].material`: no material named "x" (known: none are defined)"#
+        ]],
+    );
+    check(
+        "[[material]]\nname = \"red\"\ndiffuse = [1, 0, 0]\n[[material]]\nname = \"red\"\ndiffuse = [1, 0, 0]\n",
+        expect![[r#"s.toml:8:8: key `material[1].name`: material "red" is defined twice"#]],
+    );
+}
+
+#[test]
+fn degenerate_values_are_located() {
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = -1\n",
+        expect![[r#"s.toml:6:10: key `object[0].radius`: must be > 0 (got -1)"#]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 0.0\n",
+        expect![[r#"s.toml:6:10: key `object[0].radius`: must be > 0 (got 0)"#]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = nan\n",
+        expect![[r#"s.toml:6:10: key `object[0].radius`: must be finite (no nan or inf)"#]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\ncenter = [0, inf, 0]\n",
+        expect![[r#"s.toml:7:10: key `object[0].center`: must be finite (no nan or inf)"#]],
+    );
+    check(
+        "[[object]]\nshape = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 0, 0]\n",
+        expect![[r#"s.toml:7:10: key `object[0].normal`: must not be the zero vector"#]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\ntransform = { scale = [1, 0, 1] }\n",
+        expect![[
+            r#"s.toml:7:23: key `object[0].transform.scale`: transform is singular (zero scale or collapsed axes)"#
+        ]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\ntransform = { matrix = [1, 0, 0, 0] }\n",
+        expect![[
+            r#"s.toml:7:24: key `object[0].transform.matrix`: needs 16 numbers (row-major 4×4), got 4"#
+        ]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\ntransform = { matrix = [1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 1, 1] }\n",
+        expect![[
+            r#"s.toml:7:24: key `object[0].transform.matrix`: transform is projective: the bottom row must be 0 0 0 1"#
+        ]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\ntransform = { matrix = [1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 0, 0,  0, 0, 0, 1] }\n",
+        expect![[
+            r#"s.toml:7:24: key `object[0].transform.matrix`: transform is singular (zero scale or collapsed axes)"#
+        ]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\ntransform = { matrix = [1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1], scale = [2, 2, 2] }\n",
+        expect![
+            "s.toml:7:85: key `object[0].transform`: use either `matrix` or `translate`/`rotate_deg`/`scale`"
+        ],
+    );
+    check(
+        "[[light]]\nkind = \"point\"\nposition = [0, 1, 0]\nintensity = [1, -1, 1]\n",
+        expect![[r#"s.toml:7:13: key `light[0].intensity`: must not be negative"#]],
+    );
+    check(
+        "[[light]]\nkind = \"directional\"\ndirection = [0, 0, 0]\nintensity = [1, 1, 1]\n",
+        expect![[r#"s.toml:6:13: key `light[0].direction`: must not be the zero vector"#]],
+    );
+    check(
+        "[[light]]\nkind = \"directional\"\nposition = [0, 0, 0]\ndirection = [0, -1, 0]\nintensity = [1, 1, 1]\n",
+        expect![[r#"s.toml:6:12: key `light[0].position`: not a key of directional lights"#]],
+    );
+    check(
+        "[film]\nwidth = 0\n",
+        expect![[r#"s.toml:5:9: key `film.width`: must lie in 1..=16384 (got 0)"#]],
+    );
+    check(
+        "[[material]]\nname = \"m\"\ndiffuse = [1, 1, 1]\nshininess = -2\n",
+        expect![[r#"s.toml:7:13: key `material[0].shininess`: must be ≥ 0 (got -2)"#]],
+    );
+    check(
+        "[render]\nambient = [nan, 0, 0]\n",
+        expect![[r#"s.toml:5:11: key `render.ambient`: must be finite (no nan or inf)"#]],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\naccuracy = \"best\"\n",
+        expect![[
+            r#"s.toml:7:12: key `object[0].accuracy`: unknown accuracy "best" (use "fast", "robust", "exact")"#
+        ]],
+    );
+}
+
+#[test]
+fn degenerate_cameras_are_located() {
+    let bad = |text: &str| {
+        Scene::parse(text, "c.toml", Path::new("."))
+            .unwrap_err()
+            .to_string()
+    };
+    expect![[r#"c.toml:3:11: key `camera.look_at`: equals `eye`: no view direction"#]]
+        .assert_eq(&bad("[camera]\neye = [1, 1, 1]\nlook_at = [1, 1, 1]\n"));
+    expect![[r#"c.toml:4:6: key `camera.up`: is zero or parallel to the view direction"#]]
+        .assert_eq(&bad(
+            "[camera]\neye = [0, 5, 0]\nlook_at = [0, 0, 0]\nup = [0, 2, 0]\n",
+        ));
+    expect![[r#"c.toml:4:9: key `camera.fov_y`: must lie in (0, 180) degrees (got 0)"#]].assert_eq(
+        &bad("[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov_y = 0\n"),
+    );
+    expect![[r#"c.toml:2:8: key `camera.kind`: unknown variant `fisheye`, expected `perspective` or `orthographic`"#]]
+        .assert_eq(&bad("[camera]\nkind = \"fisheye\"\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\n"));
+}
+
+#[test]
+fn syntax_errors_are_located() {
+    check(
+        "[[object]\n",
+        expect!["s.toml:4:10: unclosed array table, expected `]`"],
+    );
+    check(
+        "[film]\nwidth = = 3\n",
+        expect!["s.toml:5:9: extra `=`, expected nothing"],
+    );
+}
+
+#[test]
+fn unreadable_files_name_the_file() {
+    let e = Scene::load(Path::new("/nonexistent/dir/scene.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("/nonexistent/dir/scene.toml: "), "{e}");
+}
+
+#[test]
+fn every_analytic_shape_compiles_with_its_keys() {
+    check(
+        r#"
+[[object]]
+shape = "sphere"
+radius = 1
+z_min = -0.5
+z_max = 0.5
+phi_max = 270
+accuracy = "fast"
+[[object]]
+shape = "ellipsoid"
+radii = [1, 2, 3]
+[[object]]
+shape = "cylinder"
+radius = 0.5
+z_min = 0
+z_max = 2
+closed = true
+[[object]]
+shape = "cone"
+radius = 1
+height = 2
+phi_max = 180
+[[object]]
+shape = "paraboloid"
+radius = 1
+z_max = 1
+[[object]]
+shape = "hyperboloid"
+radii = [1, 1, 1]
+sheets = 2
+z_min = -2
+z_max = 2
+[[object]]
+shape = "disk"
+radius = 1
+inner_radius = 0.5
+height = 0.25
+[[object]]
+shape = "quadric"
+matrix = [1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, -1]
+bounds = { min = [-1, -1, -1], max = [1, 1, 1] }
+[[object]]
+shape = "cuboid"
+min = [-1, -2, -3]
+max = [1, 2, 3]
+[[object]]
+shape = "torus"
+major_radius = 1
+minor_radius = 0.25
+transform = { translate = [5, 0, 0] }
+[[object]]
+shape = "implicit"
+expr = "x^2 + y^2 + z^2 - 1"
+bounds = { min = [-1.5, -1.5, -1.5], max = [1.5, 1.5, 1.5] }
+accuracy = "exact"
+[[object]]
+shape = "parametric"
+x = "cos(u) * sin(v)"
+y = "sin(u) * sin(v)"
+z = "cos(v)"
+u = [0, 6.2831853]
+v = [0, 3.1415926]
+"#,
+        expect![[r#"
+            640x480 spp 1
+            0 sphere material default bounds [-1.000, -1.000, -0.500]..[1.000, 1.000, 0.500]
+            1 ellipsoid material default bounds [-1.000, -2.000, -3.000]..[1.000, 2.000, 3.000]
+            2 cylinder material default bounds [-0.500, -0.500, -0.000]..[0.500, 0.500, 2.000]
+            3 cone material default bounds [-1.000, -1.000, -0.000]..[1.000, 1.000, 2.000]
+            4 paraboloid material default bounds [-1.000, -1.000, -0.000]..[1.000, 1.000, 1.000]
+            5 hyperboloid material default bounds [-1.732, -1.732, -2.000]..[1.732, 1.732, 2.000]
+            6 disk material default bounds [-1.000, -1.000, 0.250]..[1.000, 1.000, 0.250]
+            7 quadric material default bounds [-1.000, -1.000, -1.000]..[1.000, 1.000, 1.000]
+            8 cuboid material default bounds [-1.000, -2.000, -3.000]..[1.000, 2.000, 3.000]
+            9 torus material default bounds [3.750, -1.250, -0.250]..[6.250, 1.250, 0.250]
+            10 implicit material default bounds [-1.500, -1.500, -1.500]..[1.500, 1.500, 1.500]
+            11 parametric material default bounds [-1.048, -1.048, -1.048]..[1.048, 1.048, 1.048]"#]],
+    );
+}
+
+#[test]
+fn shape_errors_point_at_the_key() {
+    check(
+        "[[object]]\nshape = \"cylinder\"\nradius = 1\nz_max = 1\n",
+        expect!["s.toml:4:1: key `object[0].z_min`: missing: shape `cylinder` needs it"],
+    );
+    check(
+        "[[object]]\nshape = \"hyperboloid\"\nradii = [1, 1, 1]\nsheets = 3\nz_min = 0\nz_max = 1\n",
+        expect!["s.toml:7:10: key `object[0].sheets`: 3 is out of range: must be 1 or 2"],
+    );
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\nphi_max = 400\n",
+        expect![
+            "s.toml:7:11: key `object[0].phi_max`: 400 is out of range: must lie in (0, 360] degrees"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"disk\"\nradius = 1\ninner_radius = 2\n",
+        expect![
+            "s.toml:7:16: key `object[0].inner_radius`: 2 is out of range: must lie in [0, radius)"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"cuboid\"\nmin = [0, 0, 0]\nmax = [1, 0, 1]\n",
+        expect![
+            "s.toml:6:7: key `object[0].min`: 0 is out of range: must be less than max on every axis"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"implicit\"\nexpr = \"x + q\"\nbounds = { min = [-1, -1, -1], max = [1, 1, 1] }\n",
+        expect![
+            "s.toml:6:8: key `object[0].expr`: expression `x + q`: unknown variable `q` (allowed: x, y, z)"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"implicit\"\nexpr = \"x\"\nbounds = { min = [1, -1, -1], max = [-1, 1, 1] }\n",
+        expect!["s.toml:7:10: key `object[0].bounds`: `min` must be below `max` on every axis"],
+    );
+    check(
+        "[[object]]\nshape = \"parametric\"\nx = \"u\"\ny = \"v\"\nz = \"w\"\nu = [0, 1]\nv = [0, 1]\n",
+        expect![
+            "s.toml:8:5: key `object[0].z`: expression `w`: unknown variable `w` (allowed: u, v)"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"parametric\"\nx = \"u\"\ny = \"v\"\nz = \"0\"\nu = [1, 0]\nv = [0, 1]\n",
+        expect![
+            "s.toml:9:5: key `object[0].u`: 1 is out of range: the range must be [a, b] with a < b"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"quadric\"\nmatrix = [1, 2]\nbounds = { min = [-1, -1, -1], max = [1, 1, 1] }\n",
+        expect![
+            "s.toml:6:10: key `object[0].matrix`: needs 16 numbers (symmetric 4×4, row-major), got 2"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"torus\"\nmajor_radius = 1\nminor_radius = 2\n",
+        expect![
+            "s.toml:7:16: key `object[0].minor_radius`: 2 is out of range: must not exceed major_radius (spindle tori are not supported)"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"cone\"\nradius = 1\nheight = 1\nclosed = true\n",
+        expect![
+            "s.toml:8:10: key `object[0].closed`: not a key of shape `cone` (its keys: radius, height, phi_max)"
+        ],
+    );
+}
+
+/// A closed tetrahedron in OBJ form.
+const TETRA: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+
+#[test]
+fn meshes_load_once_and_report_triangle_indices() {
+    let dir = std::env::temp_dir().join(format!("raycast-scene-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("tetra.obj"), TETRA).unwrap();
+    std::fs::write(dir.join("broken.obj"), "v 0 0 0\nv 1 0 0\nf 1 2 7\n").unwrap();
+    // Two groups: two meshes, so the object becomes a two-level BVH.
+    std::fs::write(
+        dir.join("two.obj"),
+        format!("o a\n{TETRA}o b\nv 5 0 0\nv 6 0 0\nv 5 1 0\nf 5 6 7\n"),
+    )
+    .unwrap();
+    let text = format!(
+        "{CAMERA}[[object]]\nshape = \"mesh\"\npath = \"tetra.obj\"\n\
+         [[object]]\nshape = \"mesh\"\npath = \"tetra.obj\"\ntransform = {{ translate = [3, 0, 0] }}\n\
+         [[object]]\nshape = \"mesh\"\npath = \"tetra.obj\"\naccuracy = \"fast\"\n"
+    );
+    let scene = Scene::parse(&text, "m.toml", &dir).unwrap();
+    // One file, loaded once per accuracy preset (robust for two objects, fast for one).
+    assert_eq!(scene.mesh_files.len(), 2);
+    assert!(
+        scene
+            .mesh_files
+            .iter()
+            .all(|(p, n)| p.ends_with("tetra.obj") && *n == 4)
+    );
+    assert_eq!(scene.objects[1].kind, "mesh");
+    assert!((scene.objects[1].bounds.min.x - 3.0).abs() < 1e-5);
+    // A ray into the face x + y + z = 1 of the second instance hits triangle 3.
+    use raycast_core::{Interval, Ray, glam::Vec3A};
+    use raycast_render::SceneGeometry;
+    let ray = Ray::new(
+        Vec3A::new(3.0 + 2.0, 2.0, 2.0),
+        Vec3A::new(-1.0, -1.0, -1.0),
+    );
+    let (hit, id) = scene
+        .world
+        .geometry
+        .closest(&ray, Interval::POSITIVE)
+        .unwrap();
+    assert_eq!((id.0, hit.prim), (1, 3));
+
+    // In the two-group file, the second group's triangle comes after the tetrahedron's four.
+    let two = format!("{CAMERA}[[object]]\nshape = \"mesh\"\npath = \"two.obj\"\n");
+    let scene = Scene::parse(&two, "m.toml", &dir).unwrap();
+    assert_eq!(scene.mesh_files[0].1, 5);
+    let down = Ray::new(Vec3A::new(5.2, 0.2, 3.0), -Vec3A::Z);
+    let (hit, _) = scene
+        .world
+        .geometry
+        .closest(&down, Interval::POSITIVE)
+        .unwrap();
+    assert!((hit.t - 3.0).abs() < 1e-5);
+    assert_eq!(hit.prim, 4);
+    let (hit, _) = scene
+        .world
+        .geometry
+        .closest(
+            &Ray::new(Vec3A::splat(2.0), -Vec3A::ONE),
+            Interval::POSITIVE,
+        )
+        .unwrap();
+    assert_eq!(hit.prim, 3);
+
+    let bad = |body: &str| {
+        Scene::parse(&format!("{CAMERA}{body}"), "m.toml", &dir)
+            .unwrap_err()
+            .to_string()
+            .replace(&dir.display().to_string(), "DIR")
+    };
+    expect!["m.toml:6:8: key `object[0].path`: DIR/missing.obj: cannot read: No such file or directory (os error 2)"].assert_eq(&bad("[[object]]\nshape = \"mesh\"\npath = \"missing.obj\"\n"));
+    expect!["m.toml:6:8: key `object[0].path`: DIR/broken.obj: line 3: vertex index 7 is out of range (2 defined)"].assert_eq(&bad("[[object]]\nshape = \"mesh\"\npath = \"broken.obj\"\n"));
+    expect![[r#"m.toml:7:12: key `object[0].accuracy`: unknown accuracy "best" (use "fast", "robust", "exact", "watertight")"#]].assert_eq(&bad("[[object]]\nshape = \"mesh\"\npath = \"tetra.obj\"\naccuracy = \"best\"\n"));
+    expect!["m.toml:4:1: key `object[0].path`: missing: shape `mesh` needs it"]
+        .assert_eq(&bad("[[object]]\nshape = \"mesh\"\n"));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn transforms_scale_then_rotate_then_translate() {
+    check(
+        "[[object]]\nshape = \"sphere\"\nradius = 1\ntransform = { scale = [2, 1, 1], rotate_deg = [0, 0, 90], translate = [0, 0, 5] }\n",
+        expect![[r#"
+            640x480 spp 1
+            0 sphere material default bounds [-1.000, -2.000, 4.000]..[1.000, 2.000, 6.000]"#]],
+    );
+}
+
+#[test]
+fn render_and_film_sections_reach_the_world() {
+    let text = format!(
+        "{CAMERA}[film]\nwidth = 8\nheight = 6\nspp = 3\nexposure = 1.5\ntonemap = \"reinhard\"\n\
+         [render]\nintegrator = \"normals\"\nbackground = [0.1, 0.2, 0.3]\nambient = [0, 0, 0]\n"
+    );
+    let s = Scene::parse(&text, "s.toml", Path::new(".")).unwrap();
+    assert_eq!((s.film.width, s.film.height, s.film.spp), (8, 6, 3));
+    assert_eq!(
+        s.film.tone,
+        raycast_render::ToneMap {
+            exposure: 1.5,
+            curve: raycast_render::Curve::Reinhard
+        }
+    );
+    assert_eq!(s.world.integrator, raycast_render::Integrator::Normals);
+    assert_eq!(
+        s.world.background,
+        raycast_core::glam::Vec3::new(0.1, 0.2, 0.3)
+    );
+    assert_eq!(s.world.ambient, raycast_core::glam::Vec3::ZERO);
+    let r = s.render_settings();
+    assert_eq!((r.width, r.height, r.spp), (8, 6, 3));
+    check(
+        "[render]\nintegrator = \"path\"\n",
+        expect![
+            "s.toml:5:14: key `render.integrator`: unknown variant `path`, expected one of `phong`, `normals`, `cast`"
+        ],
+    );
+    check(
+        "[film]\ntonemap = \"clamp\"\n",
+        expect![
+            "s.toml:5:11: key `film.tonemap`: unknown variant `clamp`, expected `aces` or `reinhard`"
+        ],
+    );
+}
+
+#[test]
+fn shipped_scenes_compile() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    for name in ["default.toml", "one_sphere.toml", "showcase.toml"] {
+        let s = Scene::load(&dir.join(name)).unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            !s.objects.is_empty() && !s.world.lights.is_empty(),
+            "{name}"
+        );
+    }
+}

@@ -1,0 +1,169 @@
+//! [`Analytic`]: every shape of this crate behind one enum, dispatched by `match` (no
+//! virtual calls, no boxing; what a scene stores for its analytic objects).
+
+use crate::{
+    Cone, Cuboid, Cylinder, Disk, Ellipsoid, Hyperboloid, Implicit, Paraboloid, Parametric, Plane,
+    Quadric, Sphere, Torus,
+};
+use glam::Vec3A;
+use raycast_core::{Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, SurfaceHit};
+
+/// Any analytic shape.
+#[derive(Clone, Debug)]
+pub enum Analytic {
+    /// See [`Plane`].
+    Plane(Plane),
+    /// See [`Sphere`].
+    Sphere(Sphere),
+    /// See [`Ellipsoid`].
+    Ellipsoid(Ellipsoid),
+    /// See [`Cylinder`].
+    Cylinder(Cylinder),
+    /// See [`Cone`].
+    Cone(Cone),
+    /// See [`Paraboloid`].
+    Paraboloid(Paraboloid),
+    /// See [`Hyperboloid`].
+    Hyperboloid(Hyperboloid),
+    /// See [`Disk`].
+    Disk(Disk),
+    /// See [`Quadric`].
+    Quadric(Quadric),
+    /// See [`Cuboid`].
+    Cuboid(Cuboid),
+    /// See [`Torus`].
+    Torus(Torus),
+    /// See [`Implicit`].
+    Implicit(Implicit),
+    /// See [`Parametric`].
+    Parametric(Parametric),
+}
+
+macro_rules! dispatch {
+    ($self:expr, $s:ident => $e:expr) => {
+        match $self {
+            Analytic::Plane($s) => $e,
+            Analytic::Sphere($s) => $e,
+            Analytic::Ellipsoid($s) => $e,
+            Analytic::Cylinder($s) => $e,
+            Analytic::Cone($s) => $e,
+            Analytic::Paraboloid($s) => $e,
+            Analytic::Hyperboloid($s) => $e,
+            Analytic::Disk($s) => $e,
+            Analytic::Quadric($s) => $e,
+            Analytic::Cuboid($s) => $e,
+            Analytic::Torus($s) => $e,
+            Analytic::Implicit($s) => $e,
+            Analytic::Parametric($s) => $e,
+        }
+    };
+}
+
+impl Analytic {
+    /// The shape solved with `accuracy` (unchanged for shapes without a trade: plane, disk,
+    /// cuboid).
+    #[must_use]
+    pub fn with_accuracy(self, accuracy: Accuracy) -> Self {
+        match self {
+            Self::Sphere(s) => Self::Sphere(s.with_accuracy(accuracy)),
+            Self::Ellipsoid(s) => Self::Ellipsoid(s.with_accuracy(accuracy)),
+            Self::Cylinder(s) => Self::Cylinder(s.with_accuracy(accuracy)),
+            Self::Cone(s) => Self::Cone(s.with_accuracy(accuracy)),
+            Self::Paraboloid(s) => Self::Paraboloid(s.with_accuracy(accuracy)),
+            Self::Hyperboloid(s) => Self::Hyperboloid(s.with_accuracy(accuracy)),
+            Self::Quadric(s) => Self::Quadric(s.with_accuracy(accuracy)),
+            Self::Torus(s) => Self::Torus(s.with_accuracy(accuracy)),
+            Self::Implicit(s) => Self::Implicit(s.with_accuracy(accuracy)),
+            Self::Parametric(s) => Self::Parametric(s.with_accuracy(accuracy)),
+            other @ (Self::Plane(_) | Self::Disk(_) | Self::Cuboid(_)) => other,
+        }
+    }
+
+    /// The shape's kind as written in scene files (`"sphere"`, `"torus"`, …).
+    #[must_use]
+    pub const fn kind(&self) -> &'static str {
+        match self {
+            Self::Plane(_) => "plane",
+            Self::Sphere(_) => "sphere",
+            Self::Ellipsoid(_) => "ellipsoid",
+            Self::Cylinder(_) => "cylinder",
+            Self::Cone(_) => "cone",
+            Self::Paraboloid(_) => "paraboloid",
+            Self::Hyperboloid(_) => "hyperboloid",
+            Self::Disk(_) => "disk",
+            Self::Quadric(_) => "quadric",
+            Self::Cuboid(_) => "cuboid",
+            Self::Torus(_) => "torus",
+            Self::Implicit(_) => "implicit",
+            Self::Parametric(_) => "parametric",
+        }
+    }
+}
+
+impl Intersect for Analytic {
+    #[inline]
+    fn bounds(&self) -> Aabb {
+        dispatch!(self, s => s.bounds())
+    }
+
+    #[inline]
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        dispatch!(self, s => s.intersect(ray, range))
+    }
+
+    #[inline]
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        dispatch!(self, s => s.surface(ray, hit))
+    }
+
+    #[inline]
+    fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
+        dispatch!(self, s => s.intersect_any(ray, range))
+    }
+
+    #[inline]
+    fn is_closed(&self) -> bool {
+        dispatch!(self, s => s.is_closed())
+    }
+
+    #[inline]
+    fn contains(&self, p: Vec3A) -> bool {
+        dispatch!(self, s => s.contains(p))
+    }
+
+    #[inline]
+    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+        dispatch!(self, s => s.crossings(ray, range, out))
+    }
+}
+
+macro_rules! from_shape {
+    ($($ty:ident),*) => {$(
+        impl From<$ty> for Analytic {
+            #[inline]
+            fn from(s: $ty) -> Self {
+                Self::$ty(s)
+            }
+        }
+    )*};
+}
+from_shape!(
+    Plane,
+    Sphere,
+    Ellipsoid,
+    Cylinder,
+    Cone,
+    Paraboloid,
+    Hyperboloid,
+    Disk,
+    Quadric,
+    Cuboid,
+    Torus,
+    Implicit,
+    Parametric
+);
+
+const _: () = {
+    const fn send_sync<T: Send + Sync>() {}
+    send_sync::<Analytic>();
+};

@@ -1,0 +1,294 @@
+//! Shared numerics of the analytic shapes: parameter checks, the two quadratic solvers
+//! (textbook and numerically stable, pbrt-v4 §6.8.5 / Haines et al., *Ray Tracing Gems*
+//! ch. 7), sorted root lists, the `phi` test of partial shapes and f64 → f32 point rounding
+//! with an exact error bound.
+
+use crate::ShapeError;
+use glam::{DVec3, Vec3A};
+use raycast_core::{Aabb, Hit, Interval, Ray, gamma, gamma_f64};
+use std::f64::consts::TAU;
+
+/// Fails with [`ShapeError::NotFinite`] unless `v` is finite.
+#[inline]
+pub(crate) fn finite(name: &'static str, v: f32) -> Result<f32, ShapeError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(ShapeError::NotFinite(name))
+    }
+}
+
+/// Fails unless every component of `v` is finite.
+#[inline]
+pub(crate) fn finite3(name: &'static str, v: Vec3A) -> Result<Vec3A, ShapeError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(ShapeError::NotFinite(name))
+    }
+}
+
+/// Fails unless `v` is finite and `> 0`.
+#[inline]
+pub(crate) fn positive(name: &'static str, v: f32) -> Result<f32, ShapeError> {
+    if finite(name, v)? > 0.0 {
+        Ok(v)
+    } else {
+        Err(ShapeError::NotPositive(name, v))
+    }
+}
+
+/// Fails unless every component of `v` is finite and `> 0`.
+pub(crate) fn positive3(name: &'static str, v: Vec3A) -> Result<Vec3A, ShapeError> {
+    for c in v.to_array() {
+        if !c.is_finite() {
+            return Err(ShapeError::NotFinite(name));
+        }
+        if c <= 0.0 {
+            return Err(ShapeError::NotPositive(name, c));
+        }
+    }
+    Ok(v)
+}
+
+/// `phi_max` in degrees, checked to lie in `(0, 360]`, returned in radians (f64).
+pub(crate) fn phi_max(deg: f32) -> Result<f64, ShapeError> {
+    finite("phi_max", deg)?;
+    if !(deg > 0.0 && deg <= 360.0) {
+        return Err(ShapeError::OutOfRange {
+            name: "phi_max",
+            value: deg,
+            why: "must lie in (0, 360] degrees",
+        });
+    }
+    Ok(if deg == 360.0 {
+        TAU
+    } else {
+        f64::from(deg).to_radians()
+    })
+}
+
+/// Checks `lo < hi` for a z range.
+pub(crate) fn z_range(lo: f32, hi: f32) -> Result<(f32, f32), ShapeError> {
+    finite("z_min", lo)?;
+    finite("z_max", hi)?;
+    if lo < hi {
+        Ok((lo, hi))
+    } else {
+        Err(ShapeError::OutOfRange {
+            name: "z_min",
+            value: lo,
+            why: "must be less than z_max",
+        })
+    }
+}
+
+/// `atan2(y, x)` taken in `[0, 2π)`.
+#[inline]
+pub(crate) fn phi_of(x: f64, y: f64) -> f64 {
+    let phi = y.atan2(x);
+    if phi < 0.0 { phi + TAU } else { phi }
+}
+
+/// The phi test of partial shapes: true when `phi(x, y) ≤ phi_max` (always for a full turn).
+#[inline]
+pub(crate) fn in_phi(x: f64, y: f64, phi_max: f64) -> bool {
+    phi_max >= TAU || phi_of(x, y) <= phi_max
+}
+
+/// The f32 ulp of 1 (`2⁻²³`).
+pub(crate) const ULP: f32 = f32::EPSILON;
+
+/// `DVec3` of a `Vec3A` (exact).
+#[inline]
+pub(crate) fn d3(v: Vec3A) -> DVec3 {
+    v.as_dvec3()
+}
+
+/// The ray parameter stored in a [`Hit`] as the pair `t + uv.y` (double-f32): the f32 `t`
+/// rounds the root, `uv.y` keeps the rest, so the surface record rebuilds the f64 root.
+#[inline]
+pub(crate) fn hit_at(t: f64, part: f32) -> Hit {
+    let t32 = t as f32;
+    Hit::with_uv(t32, glam::Vec2::new(part, (t - f64::from(t32)) as f32))
+}
+
+/// The f64 root a [`hit_at`] hit stands for.
+#[inline]
+pub(crate) fn hit_t(hit: &Hit) -> f64 {
+    f64::from(hit.t) + f64::from(hit.uv.y)
+}
+
+/// `o + t·d` in f64 with the f64 root of `hit`.
+#[inline]
+pub(crate) fn hit_point(ray: &Ray, hit: &Hit) -> DVec3 {
+    d3(ray.origin) + hit_t(hit) * d3(ray.dir)
+}
+
+/// Rounds an f64 surface point to f32 and bounds its error: the rounding itself (computed
+/// exactly, the f64 difference of two nearby numbers is exact), plus `γ64(64)·scale` for the
+/// f64 arithmetic that produced `p` (a few dozen roundings of numbers below `scale`), plus
+/// `2⁻³⁰|p|` (a margin of 1/64 ulp, so that checkers evaluating the surface in f64 with their
+/// own rounding still find the true point inside), plus the smallest normal f32 so that even
+/// an exact point on a coordinate plane gets a non-zero offset from
+/// [`raycast_core::offset_ray_origin`].
+pub(crate) fn round_point(p: DVec3, scale: f64) -> (Vec3A, Vec3A) {
+    let pf = p.as_vec3a();
+    let f64_err = gamma_f64(64) * scale.abs();
+    let err = (pf.as_dvec3() - p).abs() + DVec3::splat(f64_err) + p.abs() * 2f64.powi(-30);
+    // Round the bound up: one f32 rounding of a positive number, undone by (1 + γ(1)).
+    let err = err.as_vec3a() * (1.0 + gamma(1)) + Vec3A::splat(f32::MIN_POSITIVE);
+    (pf, err)
+}
+
+/// `b` widened by `γ(4)` of its corners' magnitudes, so the f32 rounding of a surface point
+/// never leaves it.
+#[inline]
+pub(crate) fn padded(b: Aabb) -> Aabb {
+    b.expand(gamma(4) * b.min.abs().max(b.max.abs()) + Vec3A::splat(f32::MIN_POSITIVE))
+}
+
+/// Up to four candidate roots, ascending, NaN-free.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Roots {
+    t: [f64; 4],
+    part: [f32; 4],
+    n: usize,
+}
+
+impl Roots {
+    /// Adds root `t` on surface part `part` (kept only when finite), keeping the list sorted.
+    #[inline]
+    pub(crate) fn push(&mut self, t: f64, part: f32) {
+        if !t.is_finite() || self.n == 4 {
+            return;
+        }
+        let mut i = self.n;
+        while i > 0 && self.t[i - 1] > t {
+            self.t[i] = self.t[i - 1];
+            self.part[i] = self.part[i - 1];
+            i -= 1;
+        }
+        self.t[i] = t;
+        self.part[i] = part;
+        self.n += 1;
+    }
+
+    /// The roots, ascending, with their parts.
+    #[inline]
+    pub(crate) fn iter(&self) -> impl Iterator<Item = (f64, f32)> + '_ {
+        self.t[..self.n]
+            .iter()
+            .copied()
+            .zip(self.part[..self.n].iter().copied())
+    }
+
+    /// The first root whose f32 value lies in `range`, as a hit.
+    #[inline]
+    pub(crate) fn first_in(&self, range: Interval) -> Option<Hit> {
+        self.iter()
+            .find(|(t, _)| range.contains(*t as f32))
+            .map(|(t, part)| hit_at(t, part))
+    }
+}
+
+/// Roots of `a t² + 2 h t + c = 0` by the textbook formula in f32, `(-h ± √(h² − ac)) / a`
+/// (pushed to `out`; a linear equation when `a = 0`).
+#[inline]
+pub(crate) fn quadratic_naive(
+    a: f32,
+    h: f32,
+    c: f32,
+    mut keep: impl FnMut(f64) -> Option<f32>,
+    out: &mut Roots,
+) {
+    if a == 0.0 {
+        let t = f64::from(-c / (2.0 * h));
+        if let Some(p) = keep(t) {
+            out.push(t, p);
+        }
+        return;
+    }
+    let disc = h * h - a * c;
+    if !(disc >= 0.0) {
+        return;
+    }
+    let s = disc.sqrt();
+    for t in [(-h - s) / a, (-h + s) / a] {
+        let t = f64::from(t);
+        if let Some(p) = keep(t) {
+            out.push(t, p);
+        }
+    }
+}
+
+/// Roots of `a t² + 2 h t + c = 0` in f64 by the stable form `q = −(h + sign(h)√(h² − ac))`,
+/// `t = q/a` and `t = c/q`: no subtraction of nearly equal numbers, and the linear case
+/// `a = 0` falls out (`q/a` is infinite and dropped, `c/q` is the root). `disc` is
+/// `h² − ac`, computed by the caller (who may know a cancellation-free form). The roots
+/// come unsorted and possibly non-finite; [`Roots::push`] sorts and filters.
+#[inline]
+pub(crate) fn quadratic_stable(a: f64, h: f64, c: f64, disc: f64) -> Option<(f64, f64)> {
+    if !(disc >= 0.0) {
+        return None;
+    }
+    let q = -(h + disc.sqrt().copysign(h));
+    Some((q / a, c / q))
+}
+
+/// One Newton step on `f(t)` from `t` given value and derivative, kept only when it moves
+/// the root by less than `limit` (a safeguard against flat spots).
+#[inline]
+pub(crate) fn newton_step(t: f64, f: f64, df: f64, limit: f64) -> f64 {
+    let step = f / df;
+    if step.is_finite() && step.abs() <= limit {
+        t - step
+    } else {
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn roots_stay_sorted_and_drop_nan() {
+        let mut r = Roots::default();
+        for t in [3.0, f64::NAN, 1.0, 2.0, f64::INFINITY, 0.5] {
+            r.push(t, 0.0);
+        }
+        let ts: Vec<f64> = r.iter().map(|(t, _)| t).collect();
+        assert_eq!(ts, vec![0.5, 1.0, 2.0, 3.0]);
+    }
+
+    #[test]
+    fn stable_quadratic_is_accurate_where_naive_cancels() {
+        // t² − 2·1e4 t + 1 = 0: small root 1/(2e4) to relative 1e-8.
+        let (t1, t0) = quadratic_stable(1.0, -1e4, 1.0, 1e8 - 1.0).unwrap();
+        let exact = 1.0 / (1e4 + (1e8f64 - 1.0).sqrt());
+        assert!((t0 - exact).abs() <= 1e-15 * exact.abs());
+        assert!((t1 - (1e4 + (1e8f64 - 1.0).sqrt())).abs() < 1e-9);
+        // Linear: a = 0 → one root.
+        let (t0, t1) = quadratic_stable(0.0, 1.0, -4.0, 1.0).unwrap();
+        assert!(t0 == 2.0 && !t1.is_finite() || t1 == 2.0 && !t0.is_finite());
+        assert!(quadratic_stable(1.0, 0.0, 1.0, -1.0).is_none());
+    }
+
+    #[test]
+    fn phi_range_checks() {
+        assert!(phi_max(0.0).is_err() && phi_max(361.0).is_err() && phi_max(f32::NAN).is_err());
+        assert_eq!(phi_max(360.0).unwrap(), TAU);
+        assert!((phi_of(0.0, -1.0) - 1.5 * std::f64::consts::PI).abs() < 1e-15);
+        assert!(in_phi(1.0, 0.0, 0.1) && !in_phi(0.0, 1.0, 0.1));
+    }
+
+    #[test]
+    fn rounded_point_bounds_its_error() {
+        let p = DVec3::new(1e7 + 0.3, -1e-20, 0.1);
+        let (pf, e) = round_point(p, 1e7);
+        for i in 0..3 {
+            assert!((f64::from(pf[i]) - p[i]).abs() <= f64::from(e[i]));
+        }
+    }
+}

@@ -1,0 +1,177 @@
+//! Cylinder `x² + y² = r²` about the z axis for `z_min ≤ z ≤ z_max` and `phi ≤ phi_max`
+//! (notes, "Parametric Surfaces, e.g., Cylinder"; pbrt-v4 §6.3), open, or closed by two
+//! caps (disks at `z_min` and `z_max`) into a solid. The side is the diagonal
+//! [`QForm`](crate::quadric) `M = diag(1, 1, 0)`, `c = −r²` (the `A = d_x² + d_y² = 0` of a ray
+//! along the axis falls out of the stable form as a miss of the side); the caps solve
+//! `t = (z_cap − o_z)/d_z` in f64. Side hits are re-projected radially (the gradient line is
+//! radial), cap hits have `z = z_cap` exactly; the error left is the f32 rounding.
+
+use crate::ShapeError;
+use crate::common::{
+    Roots, d3, hit_at, hit_point, in_phi, padded, phi_of, positive, round_point, z_range,
+};
+use crate::quadric::QForm;
+use glam::{DVec3, Vec2, Vec3A};
+use raycast_core::{
+    Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
+};
+use std::f64::consts::TAU;
+
+/// Surface part tags stored in `Hit::uv.x`.
+const SIDE: f32 = 0.0;
+const BOTTOM: f32 = 1.0;
+const TOP: f32 = 2.0;
+
+/// A cylinder about the z axis; normals point away from the axis (and out of the caps).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cylinder {
+    radius: f32,
+    z_min: f32,
+    z_max: f32,
+    phi_max: f64,
+    closed: bool,
+    form: QForm,
+    accuracy: Accuracy,
+}
+
+impl Cylinder {
+    /// The cylinder of `radius > 0` from `z_min` to `z_max` (`z_min < z_max`), cut at
+    /// `phi_max` degrees in `(0, 360]`; `closed` adds the two caps (cut at `phi_max` too; the
+    /// shape is a closed solid only for `phi_max = 360`).
+    pub fn new(
+        radius: f32,
+        z_min: f32,
+        z_max: f32,
+        phi_max: f32,
+        closed: bool,
+    ) -> Result<Self, ShapeError> {
+        let radius = positive("radius", radius)?;
+        let (z_min, z_max) = z_range(z_min, z_max)?;
+        let phi_max = crate::common::phi_max(phi_max)?;
+        let form = QForm::diagonal(
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::ZERO,
+            -f64::from(radius).powi(2),
+        );
+        Ok(Self {
+            radius,
+            z_min,
+            z_max,
+            phi_max,
+            closed,
+            form,
+            accuracy: Accuracy::default(),
+        })
+    }
+
+    /// The same cylinder solved with `accuracy`.
+    #[must_use]
+    pub const fn with_accuracy(mut self, accuracy: Accuracy) -> Self {
+        self.accuracy = accuracy;
+        self
+    }
+
+    #[inline]
+    fn keep(&self, p: DVec3) -> bool {
+        let z = p.z as f32;
+        z >= self.z_min && z <= self.z_max && in_phi(p.x, p.y, self.phi_max)
+    }
+
+    /// Side and cap roots along `ray`, ascending.
+    #[inline]
+    fn roots(&self, ray: &Ray) -> Roots {
+        let mut out = Roots::default();
+        self.form
+            .roots(ray, self.accuracy, |p| self.keep(p), SIDE, &mut out);
+        if self.closed {
+            let (o, d) = (d3(ray.origin), d3(ray.dir));
+            let r2 = f64::from(self.radius).powi(2);
+            for (z, part) in [(self.z_min, BOTTOM), (self.z_max, TOP)] {
+                let t = (f64::from(z) - o.z) / d.z;
+                let p = o + t * d;
+                if p.x * p.x + p.y * p.y <= r2 && in_phi(p.x, p.y, self.phi_max) {
+                    out.push(t, part);
+                }
+            }
+        }
+        out
+    }
+}
+
+impl Intersect for Cylinder {
+    fn bounds(&self) -> Aabb {
+        let r = self.radius;
+        padded(Aabb::new(
+            Vec3A::new(-r, -r, self.z_min),
+            Vec3A::new(r, r, self.z_max),
+        ))
+    }
+
+    #[inline]
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        if !ray.is_valid() || range.is_empty() {
+            return None;
+        }
+        self.roots(ray).first_in(range)
+    }
+
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        let scale = f64::from(self.radius.max(self.z_min.abs()).max(self.z_max.abs()));
+        let u = |p: DVec3| (phi_of(p.x, p.y) / self.phi_max) as f32;
+        if hit.uv.x == SIDE {
+            let (p, mut s) = self.form.surface(ray, hit, scale);
+            s.uv = Vec2::new(
+                u(p),
+                ((p.z - f64::from(self.z_min)) / f64::from(self.z_max - self.z_min)) as f32,
+            );
+            return s;
+        }
+        // A cap: z is exact, x and y come from the f64 ray point.
+        let (z, normal) = if hit.uv.x == BOTTOM {
+            (self.z_min, -Vec3A::Z)
+        } else {
+            (self.z_max, Vec3A::Z)
+        };
+        let mut p64 = hit_point(ray, hit);
+        p64.z = f64::from(z);
+        let (p, p_error) = round_point(p64, scale);
+        let rho = (p64.x * p64.x + p64.y * p64.y).sqrt() / f64::from(self.radius);
+        SurfaceHit {
+            t: hit.t,
+            p,
+            p_error,
+            normal,
+            shading_normal: normal,
+            uv: Vec2::new(u(p64), rho as f32),
+            prim: NO_PRIM,
+        }
+    }
+
+    fn is_closed(&self) -> bool {
+        self.closed && self.phi_max >= TAU
+    }
+
+    fn contains(&self, p: Vec3A) -> bool {
+        self.is_closed() && p.z >= self.z_min && p.z <= self.z_max && self.form.value(d3(p)) <= 0.0
+    }
+
+    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+        if !ray.is_valid() || range.is_empty() {
+            return;
+        }
+        let (o, d) = (d3(ray.origin), d3(ray.dir));
+        for (t, part) in self.roots(ray).iter() {
+            if range.contains(t as f32) {
+                let entering = match part {
+                    SIDE => self.form.grad(o + t * d).dot(d) < 0.0,
+                    BOTTOM => d.z > 0.0,
+                    _ => d.z < 0.0,
+                };
+                out.push(Crossing {
+                    hit: hit_at(t, part),
+                    entering,
+                });
+            }
+        }
+    }
+}

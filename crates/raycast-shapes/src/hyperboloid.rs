@@ -1,0 +1,112 @@
+//! Hyperboloid `(x/a)² + (y/b)² − (z/c)² = 1` of one sheet, or `= −1` of two sheets, for
+//! `z_min ≤ z ≤ z_max`, `phi ≤ phi_max` (notes, "Quadrics"), open: the normal is
+//! `∇f = 2(x/a², y/b², −z/c²)` of `f = (x/a)² + (y/b)² − (z/c)² ∓ 1` as written: away from
+//! the axis on one sheet, and on two sheets towards `z = 0` (out of each sheet's cup). The
+//! diagonal [`QForm`](crate::quadric)
+//! `M = diag(1/a², 1/b², −1/c²)`, `c = ∓1`.
+
+use crate::ShapeError;
+use crate::common::{Roots, d3, in_phi, padded, phi_of, positive3};
+use crate::quadric::QForm;
+use glam::{DVec3, Vec2, Vec3A};
+use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit};
+
+/// An open hyperboloid about the z axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hyperboloid {
+    radii: Vec3A,
+    sheets: u8,
+    z_min: f32,
+    z_max: f32,
+    phi_max: f64,
+    form: QForm,
+    accuracy: Accuracy,
+}
+
+impl Hyperboloid {
+    /// The hyperboloid with `radii = (a, b, c)` (each `> 0`), `sheets` 1 or 2, kept from
+    /// `z_min < z_max` and cut at `phi_max` degrees in `(0, 360]`.
+    pub fn new(
+        radii: Vec3A,
+        sheets: u8,
+        z_min: f32,
+        z_max: f32,
+        phi_max: f32,
+    ) -> Result<Self, ShapeError> {
+        let radii = positive3("radii", radii)?;
+        if sheets != 1 && sheets != 2 {
+            return Err(ShapeError::OutOfRange {
+                name: "sheets",
+                value: f32::from(sheets),
+                why: "must be 1 or 2",
+            });
+        }
+        let (z_min, z_max) = crate::common::z_range(z_min, z_max)?;
+        let phi_max = crate::common::phi_max(phi_max)?;
+        let r2 = d3(radii) * d3(radii);
+        let k = DVec3::new(1.0 / r2.x, 1.0 / r2.y, -1.0 / r2.z);
+        let form = QForm::diagonal(k, DVec3::ZERO, if sheets == 1 { -1.0 } else { 1.0 });
+        Ok(Self {
+            radii,
+            sheets,
+            z_min,
+            z_max,
+            phi_max,
+            form,
+            accuracy: Accuracy::default(),
+        })
+    }
+
+    /// The same hyperboloid solved with `accuracy`.
+    #[must_use]
+    pub const fn with_accuracy(mut self, accuracy: Accuracy) -> Self {
+        self.accuracy = accuracy;
+        self
+    }
+
+    #[inline]
+    fn keep(&self, p: DVec3) -> bool {
+        let z = p.z as f32;
+        z >= self.z_min && z <= self.z_max && in_phi(p.x, p.y, self.phi_max)
+    }
+}
+
+impl Intersect for Hyperboloid {
+    fn bounds(&self) -> Aabb {
+        // The widest ring in the z range: (x/a)² + (y/b)² = (z/c)² ± 1 at the largest |z|.
+        let zm = f64::from(self.z_min.abs().max(self.z_max.abs())) / f64::from(self.radii.z);
+        let s = if self.sheets == 1 {
+            1.0 + zm * zm
+        } else {
+            (zm * zm - 1.0).max(0.0)
+        };
+        let (x, y) = (
+            (f64::from(self.radii.x) * s.sqrt()) as f32,
+            (f64::from(self.radii.y) * s.sqrt()) as f32,
+        );
+        padded(Aabb::new(
+            Vec3A::new(-x, -y, self.z_min),
+            Vec3A::new(x, y, self.z_max),
+        ))
+    }
+
+    #[inline]
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        if !ray.is_valid() || range.is_empty() {
+            return None;
+        }
+        let mut roots = Roots::default();
+        self.form
+            .roots(ray, self.accuracy, |p| self.keep(p), 0.0, &mut roots);
+        roots.first_in(range)
+    }
+
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        let b = self.bounds();
+        let scale = f64::from(b.max.max_element().max(self.z_min.abs()));
+        let (p, mut s) = self.form.surface(ray, hit, scale);
+        let v = (p.z - f64::from(self.z_min)) / f64::from(self.z_max - self.z_min);
+        s.uv = Vec2::new((phi_of(p.x, p.y) / self.phi_max) as f32, v as f32);
+        s
+    }
+}

@@ -1,0 +1,158 @@
+//! Real roots of a polynomial of degree ≤ 4 in an interval, by isolation on the roots of
+//! its derivative (Collins & Loos, "Real zeros of polynomials", 1983, the "derivative
+//! sequence" method): between consecutive critical points the polynomial is monotone, so
+//! each piece holds at most one root, found by the Illinois variant of regula falsi with a
+//! bisection safeguard to the requested width. No closed form (Ferrari's quartic formula is
+//! notoriously unstable); every root with a sign change is found, a double root only where
+//! the polynomial is exactly zero at a critical point.
+
+/// `c[0] + c[1] t + … + c[n] tⁿ` by Horner's rule.
+#[inline]
+pub(crate) fn eval(c: &[f64], t: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, &k| acc * t + k)
+}
+
+/// The root of `f` in `[a, b]` (`f(a)`, `f(b)` of opposite signs) to width `tol`, or at most
+/// `iters` steps: Illinois regula falsi, falling back to bisection when it stalls.
+pub(crate) fn illinois(
+    f: impl Fn(f64) -> f64,
+    mut a: f64,
+    mut b: f64,
+    mut fa: f64,
+    mut fb: f64,
+    tol: f64,
+    iters: u32,
+) -> (f64, f64, f64) {
+    let mut side = 0i8;
+    for _ in 0..iters {
+        if (b - a).abs() <= tol {
+            break;
+        }
+        let mut m = (a * fb - b * fa) / (fb - fa);
+        if !(m > a.min(b) && m < a.max(b)) {
+            m = 0.5 * (a + b);
+        }
+        if m == a || m == b {
+            break;
+        }
+        let fm = f(m);
+        if fm == 0.0 {
+            return (m, m, m);
+        }
+        if (fm < 0.0) == (fa < 0.0) {
+            (a, fa) = (m, fm);
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
+        } else {
+            (b, fb) = (m, fm);
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    let t = if fa.abs() <= fb.abs() { a } else { b };
+    (t, a.min(b), a.max(b))
+}
+
+/// Up to four roots `(t, bracket_lo, bracket_hi)`, ascending (no allocation per ray).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Found {
+    r: [(f64, f64, f64); 4],
+    n: usize,
+}
+
+impl Found {
+    #[inline]
+    fn push(&mut self, r: (f64, f64, f64)) {
+        if self.n < 4 {
+            self.r[self.n] = r;
+            self.n += 1;
+        }
+    }
+
+    #[inline]
+    fn last_t(&self) -> f64 {
+        if self.n == 0 {
+            f64::NEG_INFINITY
+        } else {
+            self.r[self.n - 1].0
+        }
+    }
+
+    /// The roots found, ascending.
+    #[inline]
+    pub(crate) fn as_slice(&self) -> &[(f64, f64, f64)] {
+        &self.r[..self.n]
+    }
+}
+
+/// Pushes the real roots of `c` (degree = `c.len() − 1` ≤ 4) in `[lo, hi]`, ascending, each
+/// as `(t, bracket_lo, bracket_hi)`.
+pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, tol: f64, out: &mut Found) {
+    let n = c.len() - 1;
+    if n == 0 {
+        return;
+    }
+    // Cut [lo, hi] at the derivative's roots.
+    let mut cuts = [lo; 6];
+    let mut k = 1;
+    if n > 1 {
+        let mut dc = [0.0; 4];
+        for i in 1..=n {
+            dc[i - 1] = c[i] * i as f64;
+        }
+        let mut crit = Found::default();
+        roots_in(&dc[..n], lo, hi, tol * 1e-3, &mut crit);
+        for &(t, _, _) in crit.as_slice() {
+            if t > cuts[k - 1] && t < hi {
+                cuts[k] = t;
+                k += 1;
+            }
+        }
+    }
+    cuts[k] = hi;
+    k += 1;
+    let f = |t: f64| eval(c, t);
+    for w in cuts[..k].windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (fa, fb) = (f(a), f(b));
+        if fa == 0.0 {
+            if out.last_t() < a {
+                out.push((a, a, a));
+            }
+        } else if fb != 0.0 && (fa < 0.0) != (fb < 0.0) {
+            out.push(illinois(f, a, b, fa, fb, tol, 200));
+        }
+    }
+    if f(hi) == 0.0 && out.last_t() < hi {
+        out.push((hi, hi, hi));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quartic_with_four_roots() {
+        // (t − 1)(t − 2)(t − 3)(t − 4) = t⁴ − 10t³ + 35t² − 50t + 24.
+        let mut out = Found::default();
+        roots_in(&[24.0, -50.0, 35.0, -10.0, 1.0], 0.0, 10.0, 1e-13, &mut out);
+        let ts: Vec<f64> = out.as_slice().iter().map(|r| r.0).collect();
+        assert_eq!(ts.len(), 4);
+        for (t, e) in ts.iter().zip([1.0, 2.0, 3.0, 4.0]) {
+            assert!((t - e).abs() < 1e-10, "{ts:?}");
+        }
+        // A window holding two of them.
+        out = Found::default();
+        roots_in(&[24.0, -50.0, 35.0, -10.0, 1.0], 1.5, 3.5, 1e-13, &mut out);
+        assert_eq!(out.as_slice().len(), 2);
+        // No real roots: t⁴ + 1.
+        out = Found::default();
+        roots_in(&[1.0, 0.0, 0.0, 0.0, 1.0], -5.0, 5.0, 1e-13, &mut out);
+        assert!(out.as_slice().is_empty());
+    }
+}

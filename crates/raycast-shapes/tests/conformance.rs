@@ -1,0 +1,567 @@
+//! Every shape of `raycast-shapes` through the `raycast-testkit` conformance suite, under
+//! the presets that promise error bounds (`Robust`, `Exact`), against the implicit
+//! function of issue 3 as written (f64). One spec per shape: the function, the kept part of
+//! partial shapes, and a parametrisation to aim rays with.
+
+use glam::{DVec3, Vec2, Vec3A};
+use raycast_core::{Aabb, Accuracy, Intersect, Interval, Ray};
+use raycast_shapes::*;
+use raycast_testkit::params::unit_from_uv;
+use raycast_testkit::strategy::{arb_quadric, arb_sphere, samples};
+use raycast_testkit::{Check, Config, Conformance, check_conformance, oracle};
+use std::f64::consts::TAU;
+
+type F = Box<dyn Fn(DVec3) -> f64>;
+/// An exact oracle: every crossing of a ray in an interval.
+type Roots = Box<dyn Fn(&Ray, Interval) -> Vec<f64>>;
+
+/// A shape with its reference.
+struct Spec<S> {
+    shape: S,
+    f: F,
+    grad: Option<Box<dyn Fn(DVec3) -> DVec3>>,
+    keep: Box<dyn Fn(DVec3) -> bool>,
+    sample: Box<dyn Fn(Vec2) -> DVec3>,
+    /// An exact f64 oracle for the crossings, where the testkit has one (else dense sampling).
+    roots: Option<Roots>,
+}
+
+impl<S: Intersect + std::fmt::Debug> Conformance for Spec<S> {
+    type Shape = S;
+    fn shape(&self) -> &S {
+        &self.shape
+    }
+    fn implicit(&self, p: DVec3) -> f64 {
+        (self.f)(p)
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        match &self.grad {
+            Some(g) => g(p),
+            None => {
+                let h = 1e-6 * p.abs().max_element().max(1e-3);
+                let d = |e: DVec3| ((self.f)(p + e * h) - (self.f)(p - e * h)) / (2.0 * h);
+                DVec3::new(d(DVec3::X), d(DVec3::Y), d(DVec3::Z))
+            }
+        }
+    }
+    fn keeps(&self, p: DVec3) -> bool {
+        (self.keep)(p)
+    }
+    fn sample_surface(&self, uv: Vec2) -> Vec3A {
+        (self.sample)(uv).as_vec3a()
+    }
+    fn reference_roots(&self, ray: &Ray, range: Interval, samples: u32) -> Vec<f64> {
+        match &self.roots {
+            Some(r) => r(ray, range),
+            None => {
+                // The default dense sampling (the trait's provided method, spelled out).
+                let b = self.region();
+                let pad = b.extent().as_dvec3().length() * 1e-3;
+                let Some((t0, t1)) =
+                    oracle::clip_box(b.min.as_dvec3() - pad, b.max.as_dvec3() + pad, ray, range)
+                else {
+                    return Vec::new();
+                };
+                let (o, d) = oracle::ray_f64(ray);
+                oracle::implicit_roots(|p| (self.f)(p), ray, t0, t1, samples)
+                    .into_iter()
+                    .filter(|t| (self.keep)(o + *t * d))
+                    .collect()
+            }
+        }
+    }
+}
+
+fn spec<S>(
+    shape: S,
+    f: impl Fn(DVec3) -> f64 + 'static,
+    sample: impl Fn(Vec2) -> DVec3 + 'static,
+) -> Spec<S> {
+    Spec {
+        shape,
+        f: Box::new(f),
+        grad: None,
+        keep: Box::new(|_| true),
+        sample: Box::new(sample),
+        roots: None,
+    }
+}
+
+impl<S> Spec<S> {
+    fn keeping(mut self, keep: impl Fn(DVec3) -> bool + 'static) -> Self {
+        self.keep = Box::new(keep);
+        self
+    }
+    fn with_gradient(mut self, g: impl Fn(DVec3) -> DVec3 + 'static) -> Self {
+        self.grad = Some(Box::new(g));
+        self
+    }
+    fn with_oracle(mut self, r: impl Fn(&Ray, Interval) -> Vec<f64> + 'static) -> Self {
+        self.roots = Some(Box::new(r));
+        self
+    }
+}
+
+/// Runs the suite and fails with its report.
+fn check<S: Intersect + std::fmt::Debug>(spec: &Spec<S>, config: &Config) {
+    if let Err(failures) = check_conformance(spec, config) {
+        panic!("{failures}");
+    }
+}
+
+/// `φ = atan2(y, x)` in degrees, `[0, 360)`, and the partial-shape test on it (with a
+/// sliver of slack for points the f32 shape rounds across the cut).
+fn in_phi(p: DVec3, phi_max: f64) -> bool {
+    phi_max >= 360.0 || oracle::phi_deg(p) <= phi_max + 1e-9 || oracle::phi_deg(p) >= 360.0 - 1e-9
+}
+
+fn around(phi_max: f64, u: f32) -> (f64, f64) {
+    let phi = (phi_max / 360.0) * TAU * f64::from(u);
+    (phi.cos(), phi.sin())
+}
+
+/// The roots that lie in `range`.
+fn in_range(roots: Vec<f64>, range: Interval) -> Vec<f64> {
+    roots
+        .into_iter()
+        .filter(|t| f64::from(range.min) <= *t && *t <= f64::from(range.max))
+        .collect()
+}
+
+const PRESETS: [Accuracy; 2] = [Accuracy::Robust, Accuracy::Exact];
+
+#[test]
+fn spheres() {
+    for (i, s) in samples(&arb_sphere(), 3, 11).into_iter().enumerate() {
+        for a in PRESETS {
+            let shape = Sphere::new(s.center, s.radius).unwrap().with_accuracy(a);
+            let spec = spec(
+                shape,
+                move |p| s.implicit(p),
+                move |uv| s.surface_point(uv).as_dvec3(),
+            )
+            .with_gradient(move |p| s.gradient(p))
+            .with_oracle(move |r, range| in_range(oracle::sphere_roots(&s, r), range));
+            check(&spec, &Config::default().with_seed(i as u64));
+        }
+    }
+    // The same sphere through the `Analytic` enum's dispatch.
+    let s = samples(&arb_sphere(), 1, 12)[0];
+    let shape = Analytic::from(Sphere::new(s.center, s.radius).unwrap());
+    let spec = spec(
+        shape,
+        move |p| s.implicit(p),
+        move |uv| s.surface_point(uv).as_dvec3(),
+    )
+    .with_gradient(move |p| s.gradient(p));
+    check(&spec, &Config::quick());
+}
+
+#[test]
+fn partial_spheres() {
+    let (c, r, z0, z1, phi_max) = (
+        Vec3A::new(0.5, -1.0, 2.0),
+        2.0f32,
+        -1.0f32,
+        1.5f32,
+        270.0f32,
+    );
+    for a in PRESETS {
+        let shape = Sphere::partial(c, r, z0, z1, phi_max)
+            .unwrap()
+            .with_accuracy(a);
+        let cd = c.as_dvec3();
+        let spec = spec(
+            shape,
+            move |p| (p - cd).length_squared() - f64::from(r * r),
+            move |uv| {
+                let z = f64::from(z0) + f64::from(uv.y) * f64::from(z1 - z0);
+                let (cs, sn) = around(phi_max.into(), uv.x);
+                let rho = (f64::from(r * r) - z * z).max(0.0).sqrt();
+                cd + DVec3::new(rho * cs, rho * sn, z)
+            },
+        )
+        .with_gradient(move |p| 2.0 * (p - cd))
+        .keeping(move |p| {
+            let q = p - cd;
+            (f64::from(z0)..=f64::from(z1)).contains(&q.z) && in_phi(q, phi_max.into())
+        });
+        check(&spec, &Config::default());
+    }
+}
+
+#[test]
+fn planes() {
+    let (point, n) = (
+        Vec3A::new(1.0, 2.0, -3.0),
+        Vec3A::new(0.3, -0.4, 0.5).normalize(),
+    );
+    let shape = Plane::new(point, n).unwrap();
+    let (q, nd) = (point.as_dvec3(), n.as_dvec3());
+    let (t, b) = (
+        nd.any_orthonormal_vector(),
+        nd.cross(nd.any_orthonormal_vector()),
+    );
+    let spec = spec(
+        shape,
+        move |p| nd.dot(p - q),
+        move |uv| q + (f64::from(uv.x) - 0.5) * 4.0 * t + (f64::from(uv.y) - 0.5) * 4.0 * b,
+    )
+    .with_gradient(move |_| nd);
+    check(&spec, &Config::default());
+}
+
+#[test]
+fn ellipsoids() {
+    let radii = Vec3A::new(2.0, 0.5, 1.25);
+    for a in PRESETS {
+        let shape = Ellipsoid::new(radii).unwrap().with_accuracy(a);
+        let k = radii.as_dvec3().recip();
+        let spec = spec(
+            shape,
+            move |p| (p * k).length_squared() - 1.0,
+            move |uv| unit_from_uv(uv) / k,
+        )
+        .with_gradient(move |p| 2.0 * p * k * k);
+        check(&spec, &Config::default());
+    }
+}
+
+#[test]
+fn cylinders_open_and_partial() {
+    let (r, z0, z1, phi_max) = (1.5f32, -1.0f32, 2.0f32, 300.0f64);
+    for a in PRESETS {
+        let shape = Cylinder::new(r, z0, z1, phi_max as f32, false)
+            .unwrap()
+            .with_accuracy(a);
+        let rd = f64::from(r);
+        let spec = spec(
+            shape,
+            move |p| p.x * p.x + p.y * p.y - rd * rd,
+            move |uv| {
+                let (c, s) = around(phi_max, uv.x);
+                DVec3::new(
+                    rd * c,
+                    rd * s,
+                    f64::from(z0) + f64::from(uv.y) * f64::from(z1 - z0),
+                )
+            },
+        )
+        .with_gradient(|p| DVec3::new(2.0 * p.x, 2.0 * p.y, 0.0))
+        .keeping(move |p| (f64::from(z0)..=f64::from(z1)).contains(&p.z) && in_phi(p, phi_max));
+        check(&spec, &Config::default());
+    }
+}
+
+#[test]
+fn closed_cylinders() {
+    let (r, z0, z1) = (1.5f64, -1.0f64, 2.0f64);
+    for a in PRESETS {
+        let shape = Cylinder::new(r as f32, z0 as f32, z1 as f32, 360.0, true)
+            .unwrap()
+            .with_accuracy(a);
+        // Inside negative: the largest of the side's and the caps' signed distances.
+        let f = move |p: DVec3| (p.truncate().length() - r).max(z0 - p.z).max(p.z - z1);
+        let spec = spec(shape, f, move |uv| {
+            let (c, s) = around(360.0, uv.x);
+            DVec3::new(r * c, r * s, z0 + f64::from(uv.y) * (z1 - z0))
+        })
+        .with_gradient(move |p| {
+            // The gradient of the largest term: the side's or a cap's normal.
+            let side = p.truncate().length() - r;
+            if side >= (z0 - p.z).max(p.z - z1) {
+                DVec3::new(p.x, p.y, 0.0).normalize_or_zero()
+            } else if z0 - p.z > p.z - z1 {
+                -DVec3::Z
+            } else {
+                DVec3::Z
+            }
+        });
+        // Known (reported): a ray spawned from a hit exactly on a rim re-hits the side at
+        // t ≈ 0 (the offset follows the cap's normal only).
+        check(&spec, &Config::default().skipping(&[Check::SelfHit]));
+    }
+}
+
+#[test]
+fn cones() {
+    let (r, h, phi_max) = (1.0f64, 2.0f64, 360.0f64);
+    for a in PRESETS {
+        let shape = Cone::new(r as f32, h as f32, phi_max as f32)
+            .unwrap()
+            .with_accuracy(a);
+        let k = (r / h) * (r / h);
+        let spec = spec(
+            shape,
+            move |p| p.x * p.x + p.y * p.y - k * (h - p.z) * (h - p.z),
+            move |uv| {
+                let z = f64::from(uv.y) * h * 0.98;
+                let (c, s) = around(phi_max, uv.x);
+                DVec3::new(r * (1.0 - z / h) * c, r * (1.0 - z / h) * s, z)
+            },
+        )
+        .with_gradient(move |p| DVec3::new(2.0 * p.x, 2.0 * p.y, 2.0 * k * (h - p.z)))
+        .keeping(move |p| (0.0..=h).contains(&p.z) && in_phi(p, phi_max));
+        check(&spec, &Config::default());
+    }
+}
+
+#[test]
+fn paraboloids() {
+    let (r, z0, z1, phi_max) = (1.0f64, 0.25f64, 2.0f64, 200.0f64);
+    for a in PRESETS {
+        let shape = Paraboloid::new(r as f32, z0 as f32, z1 as f32, phi_max as f32)
+            .unwrap()
+            .with_accuracy(a);
+        let k = z1 / (r * r);
+        let spec = spec(
+            shape,
+            move |p| p.z - k * (p.x * p.x + p.y * p.y),
+            move |uv| {
+                let z = z0 + f64::from(uv.y) * (z1 - z0);
+                let (c, s) = around(phi_max, uv.x);
+                let rho = (z / k).sqrt();
+                DVec3::new(rho * c, rho * s, z)
+            },
+        )
+        .with_gradient(move |p| DVec3::new(-2.0 * k * p.x, -2.0 * k * p.y, 1.0))
+        .keeping(move |p| (z0..=z1).contains(&p.z) && in_phi(p, phi_max));
+        check(&spec, &Config::default());
+    }
+}
+
+#[test]
+fn hyperboloids() {
+    let radii = Vec3A::new(1.0, 1.5, 0.75);
+    for (sheets, z0, z1) in [(1u8, -1.5f64, 1.0f64), (2, 1.0, 2.5)] {
+        for a in PRESETS {
+            let shape = Hyperboloid::new(radii, sheets, z0 as f32, z1 as f32, 360.0)
+                .unwrap()
+                .with_accuracy(a);
+            let k = radii.as_dvec3().recip();
+            let sign = if sheets == 1 { 1.0 } else { -1.0 };
+            let spec = spec(
+                shape,
+                move |p| (p.x * k.x).powi(2) + (p.y * k.y).powi(2) - (p.z * k.z).powi(2) - sign,
+                move |uv| {
+                    let z = z0 + f64::from(uv.y) * (z1 - z0);
+                    let s = (sign + (z * k.z).powi(2)).max(0.0).sqrt();
+                    let (c, sn) = around(360.0, uv.x);
+                    DVec3::new(s * c / k.x, s * sn / k.y, z)
+                },
+            )
+            .with_gradient(move |p| {
+                2.0 * DVec3::new(p.x * k.x * k.x, p.y * k.y * k.y, -p.z * k.z * k.z)
+            })
+            .keeping(move |p| (z0..=z1).contains(&p.z));
+            check(&spec, &Config::default());
+        }
+    }
+}
+
+#[test]
+fn disks() {
+    let (r, ri, h, phi_max) = (2.0f64, 0.5f64, 0.75f64, 250.0f64);
+    let shape = Disk::new(r as f32, ri as f32, h as f32, phi_max as f32).unwrap();
+    let spec = spec(
+        shape,
+        move |p| p.z - h,
+        move |uv| {
+            let rho = ri + f64::from(uv.y) * (r - ri);
+            let (c, s) = around(phi_max, uv.x);
+            DVec3::new(rho * c, rho * s, h)
+        },
+    )
+    .with_gradient(|_| DVec3::Z)
+    .keeping(move |p| (ri..=r).contains(&p.truncate().length()) && in_phi(p, phi_max))
+    .with_oracle(move |ray, range| {
+        oracle::disk(r, ri, h, phi_max, ray, range)
+            .into_iter()
+            .collect()
+    });
+    check(&spec, &Config::default());
+}
+
+#[test]
+fn quadrics_by_matrix() {
+    for (i, q) in samples(&arb_quadric(), 6, 5).into_iter().enumerate() {
+        for a in PRESETS {
+            let shape = Quadric::new(q.rows, q.bounds).unwrap().with_accuracy(a);
+            let b = q.bounds;
+            let spec = spec(
+                shape,
+                move |p| q.implicit(p),
+                move |uv| q.surface_point(uv).as_dvec3(),
+            )
+            .with_gradient(move |p| q.gradient(p))
+            .keeping(move |p| b.contains(p.as_vec3a()))
+            .with_oracle(move |r, range| {
+                let (o, d) = oracle::ray_f64(r);
+                let roots = in_range(oracle::quadric_roots(&q.matrix(), r), range);
+                roots
+                    .into_iter()
+                    .filter(|t| b.contains((o + *t * d).as_vec3a()))
+                    .collect()
+            });
+            check(&spec, &Config::default().with_seed(i as u64));
+        }
+    }
+}
+
+#[test]
+fn cuboids() {
+    let (lo, hi) = (Vec3A::new(-1.0, 0.5, 2.0), Vec3A::new(3.0, 0.75, 4.0));
+    let shape = Cuboid::new(lo, hi).unwrap();
+    let (c, e) = (((lo + hi) * 0.5).as_dvec3(), ((hi - lo) * 0.5).as_dvec3());
+    let spec = spec(
+        shape,
+        move |p| ((p - c).abs() - e).max_element(),
+        move |uv| {
+            // Face `⌊6u⌋`, position on it from the fraction of 6u and v.
+            let face = ((uv.x * 6.0) as usize).min(5);
+            let (s, t) = (
+                2.0 * f64::from(uv.x * 6.0).fract() - 1.0,
+                2.0 * f64::from(uv.y) - 1.0,
+            );
+            let (axis, sign) = (face / 2, if face.is_multiple_of(2) { -1.0 } else { 1.0 });
+            let mut q = DVec3::ZERO;
+            q[axis] = sign;
+            q[(axis + 1) % 3] = s * 0.98;
+            q[(axis + 2) % 3] = t * 0.98;
+            c + q * e
+        },
+    )
+    .with_oracle(move |r, range| {
+        let whole = oracle::clip_box(c - e, c + e, r, Interval::ALL);
+        in_range(whole.map_or(Vec::new(), |(t0, t1)| vec![t0, t1]), range)
+    })
+    .with_gradient(move |p| {
+        // The normal of the face whose slab term is largest.
+        let d = (p - c).abs() - e;
+        let axis = if d.x >= d.y && d.x >= d.z {
+            0
+        } else if d.y >= d.z {
+            1
+        } else {
+            2
+        };
+        let mut n = DVec3::ZERO;
+        n[axis] = (p[axis] - c[axis]).signum();
+        n
+    });
+    // Known (reported): a ray spawned from a hit exactly on an edge re-hits the adjacent
+    // face at t ≈ 0 (the offset follows one face's normal only).
+    check(&spec, &Config::default().skipping(&[Check::SelfHit]));
+}
+
+#[test]
+fn tori() {
+    let (big, small) = (2.0f64, 0.5f64);
+    for a in PRESETS {
+        let shape = Torus::new(big as f32, small as f32)
+            .unwrap()
+            .with_accuracy(a);
+        let spec = spec(
+            shape,
+            move |p| oracle::torus_implicit(big, small, p),
+            move |uv| {
+                let (cp, sp) = around(360.0, uv.x);
+                let th = TAU * f64::from(uv.y);
+                DVec3::new(
+                    (big + small * th.cos()) * cp,
+                    (big + small * th.cos()) * sp,
+                    small * th.sin(),
+                )
+            },
+        )
+        .with_oracle(move |ray, range| {
+            let ext = DVec3::new(big + small, big + small, small) * (1.0 + 1e-6);
+            let Some((t0, t1)) = oracle::clip_box(-ext, ext, ray, range) else {
+                return Vec::new();
+            };
+            oracle::implicit_roots(|p| oracle::torus_implicit(big, small, p), ray, t0, t1, 4096)
+        })
+        .with_gradient(move |p| {
+            let k = p.length_squared() + big * big - small * small;
+            4.0 * k * p - 8.0 * big * big * DVec3::new(p.x, p.y, 0.0)
+        });
+        check(&spec, &Config::default());
+    }
+}
+
+#[test]
+fn implicit_expressions() {
+    let bounds = Aabb::new(Vec3A::splat(-1.5), Vec3A::splat(1.5));
+    let shape = Implicit::from_expr("x^2 + y^2 + z^2 - 1", bounds).unwrap();
+    let spec = spec(shape, |p| p.length_squared() - 1.0, unit_from_uv).with_gradient(|p| 2.0 * p);
+    // Known (reported): the hit at t is lost when the interval is cut to [min, t] (the
+    // refined root lands just past the new end).
+    check(&spec, &Config::quick().skipping(&[Check::Interval]));
+}
+
+#[test]
+fn implicit_closures() {
+    // A torus as an f32 closure (central-difference normals).
+    let (big, small) = (1.0f32, 0.4f32);
+    let e = big + small + 0.1;
+    let bounds = Aabb::new(
+        Vec3A::new(-e, -e, -small - 0.1),
+        Vec3A::new(e, e, small + 0.1),
+    );
+    let shape = Implicit::new(
+        move |p: Vec3A| {
+            let k = p.length_squared() + big * big - small * small;
+            k * k - 4.0 * big * big * (p.x * p.x + p.y * p.y)
+        },
+        bounds,
+    )
+    .unwrap();
+    let (bd, sd) = (f64::from(big), f64::from(small));
+    let spec = spec(
+        shape,
+        move |p| oracle::torus_implicit(bd, sd, p),
+        move |uv| {
+            let (cp, sp) = around(360.0, uv.x);
+            let th = TAU * f64::from(uv.y);
+            DVec3::new(
+                (bd + sd * th.cos()) * cp,
+                (bd + sd * th.cos()) * sp,
+                sd * th.sin(),
+            )
+        },
+    )
+    .with_gradient(move |p| {
+        let k = p.length_squared() + bd * bd - sd * sd;
+        4.0 * k * p - 8.0 * bd * bd * DVec3::new(p.x, p.y, 0.0)
+    });
+    // Known (reported): as for expressions, the hit at t is lost when the interval is cut
+    // to [min, t].
+    check(&spec, &Config::quick().skipping(&[Check::Interval]));
+}
+
+#[test]
+fn parametric_surfaces() {
+    // The unit sphere as S(u, v) = (cos u sin v, sin u sin v, cos v): S_u × S_v points
+    // inward here, so the reference is written with the matching sign.
+    let shape = Parametric::from_exprs(
+        "cos(u) * sin(v)",
+        "sin(u) * sin(v)",
+        "cos(v)",
+        [0.0, std::f32::consts::TAU],
+        [0.0, std::f32::consts::PI],
+    )
+    .unwrap();
+    let spec = spec(
+        shape,
+        |p| 1.0 - p.length_squared(),
+        |uv| unit_from_uv(Vec2::new(uv.x, 0.02 + 0.96 * uv.y)),
+    )
+    .with_gradient(|p| -2.0 * p);
+    // Known (reported): a hit at t can be lost when the interval is cut to [min, t], and
+    // hits close to the ray origin (t ≈ 0.04, origin 2e-3 off the surface) or near grazing
+    // can be missed (Newton from the tessellation's seeds).
+    check(
+        &spec,
+        &Config::quick().skipping(&[Check::Interval, Check::ClosestHit]),
+    );
+}

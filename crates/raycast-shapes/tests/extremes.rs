@@ -1,0 +1,497 @@
+//! The numerical extremes of issue 3: far and small spheres with a stated `t` bound, grazing
+//! rays, rays along axes, through apexes and in a disk's plane, NaN/inf parameters, partial
+//! shapes seen through their cut-away parts, and `Quadric` against every special quadric.
+
+use glam::{DVec3, Vec3A};
+use raycast_core::{
+    Aabb, Accuracy, Intersect, Interval, MACHINE_EPSILON, Ray, SurfaceHit, gamma_f64,
+};
+use raycast_shapes::*;
+
+fn v(x: f32, y: f32, z: f32) -> Vec3A {
+    Vec3A::new(x, y, z)
+}
+
+/// SplitMix64.
+struct Rng(u64);
+
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn sym(&mut self) -> f64 {
+        2.0 * self.unit() - 1.0
+    }
+}
+
+/// The near root of the f64 sphere reference: closest approach, then the half chord.
+fn sphere_reference(o: DVec3, d: DVec3, c: DVec3, r: f64) -> Option<f64> {
+    let f = o - c;
+    let tc = -f.dot(d) / d.length_squared();
+    let l2 = (f + tc * d).length_squared();
+    (l2 <= r * r).then(|| tc - ((r - l2.sqrt()) * (r + l2.sqrt())).sqrt() / d.length())
+}
+
+/// Rays from the origin to points within 0.9 r of a sphere of radius `r` at distance
+/// `dist`: `Robust` and `Exact` hit every one with
+/// `|t − t*| ≤ ε|t*| + γ64(16)(|o − c| + r)/|d|` (the bound of the sphere module; the
+/// reference's own f64 error is far below it), and the hit point lies within its error
+/// bound of the exact intersection.
+fn far_or_small(dist: f32, r: f32) {
+    let mut rng = Rng(11);
+    let center = v(dist * 0.6, dist * -0.48, dist * 0.64);
+    for acc in [Accuracy::Robust, Accuracy::Exact] {
+        let s = Sphere::new(center, r).unwrap().with_accuracy(acc);
+        let c = center.as_dvec3();
+        for _ in 0..2000 {
+            let target =
+                c + 0.9 * f64::from(r) * DVec3::new(rng.sym(), rng.sym(), rng.sym()) / 3f64.sqrt();
+            let ray = Ray::new(Vec3A::ZERO, target.as_vec3a());
+            let (o, d) = (DVec3::ZERO, ray.dir.as_dvec3());
+            let Some(t_ref) = sphere_reference(o, d, c, f64::from(r)) else {
+                continue;
+            };
+            let hit = s
+                .intersect(&ray, Interval::POSITIVE)
+                .unwrap_or_else(|| panic!("{acc:?}: missed sphere at {dist}"));
+            let bound = f64::from(MACHINE_EPSILON) * t_ref
+                + gamma_f64(16) * (c.length() + f64::from(r)) / d.length();
+            assert!(
+                (f64::from(hit.t) - t_ref).abs() <= bound,
+                "{acc:?} dist {dist}: t {} vs {t_ref} (bound {bound:e})",
+                hit.t
+            );
+            let sh: SurfaceHit = s.surface(&ray, &hit);
+            let p_ref = o + t_ref * d;
+            for i in 0..3 {
+                // The stored residual gives the point; only the f32 rounding is left.
+                let slack = f64::from(sh.p_error[i]) + 1e-9 * f64::from(r);
+                assert!(
+                    (f64::from(sh.p[i]) - p_ref[i]).abs() <= slack,
+                    "{acc:?}: p {} vs {p_ref}",
+                    sh.p
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn far_sphere_at_1e6() {
+    far_or_small(1e6, 1.0);
+}
+
+#[test]
+fn far_sphere_at_1e7() {
+    far_or_small(1e7, 1.0);
+}
+
+#[test]
+fn small_sphere_radius_1e_4() {
+    far_or_small(1.0, 1e-4);
+}
+
+/// Every hit is finite and on the surface given by `f` within tolerance; misses are fine.
+fn hit_or_clean_miss(
+    shape: &dyn Intersect,
+    ray: Ray,
+    f: impl Fn(DVec3) -> f64,
+    tol: f64,
+) -> Option<SurfaceHit> {
+    let s = shape.intersect_surface(&ray, Interval::POSITIVE)?;
+    assert!(
+        s.t.is_finite() && s.p.is_finite() && s.normal.is_finite(),
+        "non-finite hit {s:?}"
+    );
+    assert!(
+        (s.normal.length() - 1.0).abs() < 1e-5,
+        "normal {}",
+        s.normal
+    );
+    assert!(
+        f(s.p.as_dvec3()).abs() <= tol,
+        "hit {} off the surface: f = {:e}",
+        s.p,
+        f(s.p.as_dvec3())
+    );
+    Some(s)
+}
+
+#[test]
+fn grazing_rays_hit_on_the_surface_or_miss() {
+    for acc in Accuracy::ALL {
+        let sphere = Sphere::new(Vec3A::ZERO, 1.0).unwrap().with_accuracy(acc);
+        let cyl = Cylinder::new(1.0, -1.0, 1.0, 360.0, false)
+            .unwrap()
+            .with_accuracy(acc);
+        let cone = Cone::new(1.0, 2.0, 360.0).unwrap().with_accuracy(acc);
+        for k in -20..=20 {
+            let y = 1.0 + k as f32 * 1e-7;
+            hit_or_clean_miss(
+                &sphere,
+                Ray::new(v(-5.0, y, 0.0), Vec3A::X),
+                |p| p.length_squared() - 1.0,
+                1e-6,
+            );
+            hit_or_clean_miss(
+                &cyl,
+                Ray::new(v(-5.0, y, 0.3), Vec3A::X),
+                |p| p.x * p.x + p.y * p.y - 1.0,
+                1e-6,
+            );
+            // Tangent to the cone along the generator through (0.5, 0, 1).
+            let x = 0.5 + k as f32 * 1e-7;
+            hit_or_clean_miss(
+                &cone,
+                Ray::new(v(x, -3.0, 1.0), Vec3A::Y),
+                |p| p.x * p.x + p.y * p.y - 0.25 * (2.0 - p.z).powi(2),
+                1e-6,
+            );
+        }
+        // Exactly tangent rays of the robust methods are found.
+        if acc != Accuracy::Fast {
+            assert!(
+                sphere
+                    .intersect(&Ray::new(v(-5.0, 1.0, 0.0), Vec3A::X), Interval::POSITIVE)
+                    .is_some()
+            );
+            assert!(
+                cyl.intersect(&Ray::new(v(-5.0, 1.0, 0.0), Vec3A::X), Interval::POSITIVE)
+                    .is_some()
+            );
+        }
+    }
+}
+
+#[test]
+fn rays_along_a_cylinder_axis() {
+    let open = Cylinder::new(1.0, -1.0, 1.0, 360.0, false).unwrap();
+    let closed = Cylinder::new(1.0, -1.0, 1.0, 360.0, true).unwrap();
+    let axis = Ray::new(v(0.0, 0.0, -5.0), Vec3A::Z);
+    assert!(open.intersect(&axis, Interval::POSITIVE).is_none());
+    let s = closed.intersect_surface(&axis, Interval::POSITIVE).unwrap();
+    assert_eq!((s.t, s.p, s.normal), (4.0, v(0.0, 0.0, -1.0), -Vec3A::Z));
+    // Inside the closed cylinder, along the axis: the top cap from inside.
+    let s = closed
+        .intersect_surface(&Ray::new(Vec3A::ZERO, Vec3A::Z), Interval::POSITIVE)
+        .unwrap();
+    assert_eq!((s.t, s.normal), (1.0, Vec3A::Z));
+    // A ray lying in the side (x = r): on the surface everywhere; a hit on it or a miss.
+    for c in [open, closed] {
+        hit_or_clean_miss(
+            &c,
+            Ray::new(v(1.0, 0.0, -5.0), Vec3A::Z),
+            |p| p.x * p.x + p.y * p.y - 1.0,
+            1e-6,
+        );
+    }
+    // Parallel to the axis, off it, inside: the open cylinder is missed, the caps are hit.
+    let r = Ray::new(v(0.5, 0.25, -5.0), -Vec3A::Z);
+    assert!(
+        open.intersect(&r, Interval::POSITIVE).is_none()
+            && closed.intersect(&r, Interval::POSITIVE).is_none()
+    );
+    let r = Ray::new(v(0.5, 0.25, 5.0), -Vec3A::Z);
+    assert_eq!(closed.intersect(&r, Interval::POSITIVE).unwrap().t, 4.0);
+}
+
+#[test]
+fn rays_through_a_cone_apex() {
+    let f = |p: DVec3| p.x * p.x + p.y * p.y - 0.25 * (2.0 - p.z).powi(2);
+    for acc in Accuracy::ALL {
+        let cone = Cone::new(1.0, 2.0, 360.0).unwrap().with_accuracy(acc);
+        // Down the axis onto the apex.
+        let s = hit_or_clean_miss(&cone, Ray::new(v(0.0, 0.0, 5.0), -Vec3A::Z), f, 1e-6);
+        if acc != Accuracy::Fast {
+            let s = s.expect("the apex is hit");
+            assert!((s.p - v(0.0, 0.0, 2.0)).length() < 1e-3, "{}", s.p);
+        }
+        // Obliquely through the apex, and up the axis from inside.
+        hit_or_clean_miss(
+            &cone,
+            Ray::new(v(-1.0, 0.0, 3.0), v(1.0, 0.0, -1.0)),
+            f,
+            1e-6,
+        );
+        hit_or_clean_miss(&cone, Ray::new(v(0.0, 0.0, 0.5), Vec3A::Z), f, 1e-6);
+        // Along a generator (the whole line lies on the cone).
+        hit_or_clean_miss(
+            &cone,
+            Ray::new(v(-0.5, 0.0, 3.0), v(0.5, 0.0, -1.0)),
+            f,
+            1e-6,
+        );
+    }
+}
+
+#[test]
+fn rays_in_a_disk_plane_miss() {
+    let d = Disk::new(1.0, 0.0, 0.5, 360.0).unwrap();
+    for dir in [Vec3A::X, v(1.0, 1.0, 0.0), v(-1.0, 0.25, -0.0)] {
+        assert!(
+            d.intersect(&Ray::new(v(-3.0, 0.0, 0.5), dir), Interval::POSITIVE)
+                .is_none()
+        );
+        assert!(
+            d.intersect(&Ray::new(v(0.0, 0.0, 0.5), dir), Interval::POSITIVE)
+                .is_none()
+        );
+    }
+    let s = d
+        .intersect_surface(&Ray::new(v(0.25, 0.0, 2.0), -Vec3A::Z), Interval::POSITIVE)
+        .unwrap();
+    assert_eq!((s.t, s.p, s.normal), (1.5, v(0.25, 0.0, 0.5), Vec3A::Z));
+}
+
+#[test]
+fn cut_away_parts_show_the_far_side() {
+    // Sphere without the quadrant phi ∈ (270°, 360°): a ray entering there hits the back.
+    let s = Sphere::partial(Vec3A::ZERO, 1.0, -1.0, 1.0, 270.0).unwrap();
+    let r = Ray::new(v(3.0, -3.0, 0.0), v(-1.0, 1.0, 0.0));
+    let h = s.intersect_surface(&r, Interval::POSITIVE).unwrap();
+    assert!(
+        (h.p - v(-0.70710677, 0.70710677, 0.0)).length() < 1e-6,
+        "{}",
+        h.p
+    );
+    assert!(
+        h.normal.dot(r.dir) > 0.0,
+        "the far side is seen from inside"
+    );
+    // A cap cut off at z_max = 0.5: straight down through the opening to the bottom.
+    let s = Sphere::partial(Vec3A::ZERO, 1.0, -1.0, 0.5, 360.0).unwrap();
+    let h = s
+        .intersect_surface(&Ray::new(v(0.0, 0.0, 5.0), -Vec3A::Z), Interval::POSITIVE)
+        .unwrap();
+    assert_eq!((h.t, h.normal), (6.0, -Vec3A::Z));
+    // Cylinder cut at 180°: a ray from −y sees the inside of the +y half.
+    let c = Cylinder::new(1.0, -1.0, 1.0, 180.0, false).unwrap();
+    let h = c
+        .intersect_surface(&Ray::new(v(0.0, -5.0, 0.0), Vec3A::Y), Interval::POSITIVE)
+        .unwrap();
+    assert!((h.p - v(0.0, 1.0, 0.0)).length() < 1e-6 && h.normal.dot(Vec3A::Y) > 0.99);
+    // Cone, paraboloid, hyperboloid and disk cut at 90°: the far side through the gap.
+    let cone = Cone::new(1.0, 2.0, 90.0).unwrap();
+    let h = cone
+        .intersect_surface(
+            &Ray::new(v(-3.0, -3.0, 0.5), v(1.0, 1.0, 0.0)),
+            Interval::POSITIVE,
+        )
+        .unwrap();
+    assert!(h.p.x > 0.0 && h.p.y > 0.0);
+    let par = Paraboloid::new(1.0, 0.0, 1.0, 90.0).unwrap();
+    let h = par
+        .intersect_surface(
+            &Ray::new(v(-3.0, -3.0, 0.5), v(1.0, 1.0, 0.0)),
+            Interval::POSITIVE,
+        )
+        .unwrap();
+    assert!(h.p.x > 0.0 && h.p.y > 0.0);
+    let hyp = Hyperboloid::new(Vec3A::ONE, 1, -1.0, 1.0, 90.0).unwrap();
+    let h = hyp
+        .intersect_surface(
+            &Ray::new(v(-3.0, -3.0, 0.0), v(1.0, 1.0, 0.0)),
+            Interval::POSITIVE,
+        )
+        .unwrap();
+    assert!(h.p.x > 0.0 && h.p.y > 0.0);
+    let disk = Disk::new(1.0, 0.0, 0.0, 90.0).unwrap();
+    assert!(
+        disk.intersect(&Ray::new(v(-0.5, -0.5, 1.0), -Vec3A::Z), Interval::POSITIVE)
+            .is_none()
+    );
+    assert!(
+        disk.intersect(&Ray::new(v(0.5, 0.5, 1.0), -Vec3A::Z), Interval::POSITIVE)
+            .is_some()
+    );
+}
+
+#[test]
+fn torus_hole_and_tube() {
+    let t = Torus::new(1.0, 0.25).unwrap();
+    assert!(
+        t.intersect(&Ray::new(v(0.0, 0.0, -5.0), Vec3A::Z), Interval::POSITIVE)
+            .is_none()
+    );
+    let s = t
+        .intersect_surface(&Ray::new(v(-5.0, 0.0, 0.0), Vec3A::X), Interval::POSITIVE)
+        .unwrap();
+    assert!((s.t - 3.75).abs() < 1e-6 && s.normal == -Vec3A::X);
+    // Four crossings through both tubes.
+    let mut xs = raycast_core::Crossings::new();
+    t.crossings(
+        &Ray::new(v(-5.0, 0.0, 0.0), Vec3A::X),
+        Interval::POSITIVE,
+        &mut xs,
+    );
+    let ts: Vec<f32> = xs.iter().map(|c| c.hit.t).collect();
+    for (a, b) in ts.iter().zip([3.75, 4.25, 5.75, 6.25]) {
+        assert!((a - b).abs() < 1e-5, "{ts:?}");
+    }
+    assert_eq!(
+        xs.iter().map(|c| c.entering).collect::<Vec<_>>(),
+        [true, false, true, false]
+    );
+    // Grazing the top of the tube.
+    hit_or_clean_miss(
+        &t,
+        Ray::new(v(-5.0, 0.0, 0.25), Vec3A::X),
+        |p| ((p.x * p.x + p.y * p.y).sqrt() - 1.0).powi(2) + p.z * p.z - 0.0625,
+        1e-6,
+    );
+}
+
+#[test]
+fn bad_parameters_are_errors() {
+    let (nan, inf) = (f32::NAN, f32::INFINITY);
+    assert!(
+        Plane::new(v(nan, 0.0, 0.0), Vec3A::Z).is_err()
+            && Plane::new(Vec3A::ZERO, Vec3A::ZERO).is_err()
+    );
+    assert!(
+        Sphere::new(Vec3A::ZERO, nan).is_err()
+            && Sphere::new(Vec3A::ZERO, -1.0).is_err()
+            && Sphere::new(v(inf, 0.0, 0.0), 1.0).is_err()
+    );
+    assert!(
+        Sphere::partial(Vec3A::ZERO, 1.0, 0.5, 0.2, 360.0).is_err()
+            && Sphere::partial(Vec3A::ZERO, 1.0, -1.0, 1.0, 0.0).is_err()
+    );
+    assert!(
+        Sphere::partial(Vec3A::ZERO, 1.0, 2.0, 3.0, 360.0).is_err()
+            && Sphere::partial(Vec3A::ZERO, 1.0, -1.0, 1.0, 400.0).is_err()
+    );
+    assert!(Ellipsoid::new(v(1.0, 0.0, 1.0)).is_err() && Ellipsoid::new(v(1.0, nan, 1.0)).is_err());
+    assert!(
+        Cylinder::new(0.0, 0.0, 1.0, 360.0, false).is_err()
+            && Cylinder::new(1.0, 1.0, 1.0, 360.0, true).is_err()
+    );
+    assert!(
+        Cylinder::new(1.0, 0.0, inf, 360.0, false).is_err()
+            && Cylinder::new(1.0, 0.0, 1.0, nan, false).is_err()
+    );
+    assert!(Cone::new(1.0, -2.0, 360.0).is_err() && Cone::new(nan, 2.0, 360.0).is_err());
+    assert!(
+        Paraboloid::new(1.0, -0.5, 1.0, 360.0).is_err()
+            && Paraboloid::new(1.0, 0.0, 0.0, 360.0).is_err()
+    );
+    assert!(
+        Hyperboloid::new(Vec3A::ONE, 3, -1.0, 1.0, 360.0).is_err()
+            && Hyperboloid::new(v(1.0, -1.0, 1.0), 1, -1.0, 1.0, 360.0).is_err()
+    );
+    assert!(
+        Disk::new(1.0, 1.0, 0.0, 360.0).is_err()
+            && Disk::new(1.0, -0.1, 0.0, 360.0).is_err()
+            && Disk::new(1.0, 0.0, nan, 360.0).is_err()
+    );
+    let b = Aabb::new(Vec3A::splat(-1.0), Vec3A::ONE);
+    let mut rows = [0.0; 16];
+    assert!(Quadric::new(rows, b).is_err());
+    rows[0] = 1.0;
+    rows[1] = 2.0;
+    assert!(Quadric::new(rows, b).is_err(), "asymmetric");
+    rows[1] = 0.0;
+    assert!(
+        Quadric::new(rows, Aabb::INFINITE).is_err() && Quadric::new(rows, Aabb::EMPTY).is_err()
+    );
+    rows[5] = nan;
+    assert!(Quadric::new(rows, b).is_err());
+    assert!(
+        Cuboid::new(Vec3A::ONE, Vec3A::ZERO).is_err()
+            && Cuboid::new(Vec3A::ZERO, v(1.0, inf, 1.0)).is_err()
+    );
+    assert!(
+        Torus::new(1.0, 2.0).is_err()
+            && Torus::new(0.0, 0.0).is_err()
+            && Torus::new(nan, 0.1).is_err()
+    );
+    assert!(Implicit::from_expr("x^2 + w", b).is_err() && Implicit::from_expr("x^2 +", b).is_err());
+    assert!(Implicit::from_expr("x^2 + y^2 - 1", Aabb::INFINITE).is_err());
+    assert!(Implicit::new(|p: Vec3A| p.x, Aabb::new(Vec3A::ZERO, v(1.0, 0.0, 1.0))).is_err());
+    assert!(Parametric::from_exprs("u", "v", "t", [0.0, 1.0], [0.0, 1.0]).is_err());
+    assert!(Parametric::from_exprs("u", "v", "0", [1.0, 0.0], [0.0, 1.0]).is_err());
+    assert!(
+        Parametric::from_exprs("u", "v", "ln(u)", [-1.0, 1.0], [0.0, 1.0]).is_err(),
+        "NaN on the domain"
+    );
+    assert!(Parametric::new(|q| Vec3A::new(q.x, q.y, 0.0), [0.0, nan], [0.0, 1.0]).is_err());
+}
+
+/// `Quadric` with each special shape's matrix gives the same hits and normals.
+#[test]
+fn quadric_agrees_with_each_special_quadric() {
+    let b = |lo: Vec3A, hi: Vec3A| Aabb::new(lo, hi);
+    #[rustfmt::skip]
+    let cases: Vec<(Analytic, [f32; 16], Aabb)> = vec![
+        // (x − c)² − r², c = (0.25, −0.125, 0.375), r = 1.5.
+        (Sphere::new(v(0.25, -0.125, 0.375), 1.5).unwrap().into(),
+         [1.0, 0.0, 0.0, -0.25,  0.0, 1.0, 0.0, 0.125,  0.0, 0.0, 1.0, -0.375,  -0.25, 0.125, -0.375, 0.21875 - 2.25],
+         b(v(-1.25, -1.625, -1.125), v(1.75, 1.375, 1.875))),
+        (Ellipsoid::new(v(1.0, 2.0, 0.5)).unwrap().into(),
+         [1.0, 0.0, 0.0, 0.0,  0.0, 0.25, 0.0, 0.0,  0.0, 0.0, 4.0, 0.0,  0.0, 0.0, 0.0, -1.0],
+         b(v(-1.0, -2.0, -0.5), v(1.0, 2.0, 0.5))),
+        (Cylinder::new(1.0, -1.0, 1.0, 360.0, false).unwrap().into(),
+         [1.0, 0.0, 0.0, 0.0,  0.0, 1.0, 0.0, 0.0,  0.0, 0.0, 0.0, 0.0,  0.0, 0.0, 0.0, -1.0],
+         b(v(-1.0, -1.0, -1.0), v(1.0, 1.0, 1.0))),
+        // x² + y² − ¼(2 − z)² = x² + y² − ¼z² + z − 1.
+        (Cone::new(1.0, 2.0, 360.0).unwrap().into(),
+         [1.0, 0.0, 0.0, 0.0,  0.0, 1.0, 0.0, 0.0,  0.0, 0.0, -0.25, 0.5,  0.0, 0.0, 0.5, -1.0],
+         b(v(-1.0, -1.0, 0.0), v(1.0, 1.0, 2.0))),
+        // z − 2(x² + y²).
+        (Paraboloid::new(1.0, 0.0, 2.0, 360.0).unwrap().into(),
+         [-2.0, 0.0, 0.0, 0.0,  0.0, -2.0, 0.0, 0.0,  0.0, 0.0, 0.0, 0.5,  0.0, 0.0, 0.5, 0.0],
+         b(v(-1.0, -1.0, 0.0), v(1.0, 1.0, 2.0))),
+        (Hyperboloid::new(v(1.0, 2.0, 1.0), 1, -1.0, 1.0, 360.0).unwrap().into(),
+         [1.0, 0.0, 0.0, 0.0,  0.0, 0.25, 0.0, 0.0,  0.0, 0.0, -1.0, 0.0,  0.0, 0.0, 0.0, -1.0],
+         b(v(-1.5, -3.0, -1.0), v(1.5, 3.0, 1.0))),
+        (Hyperboloid::new(v(1.0, 2.0, 1.0), 2, -2.0, 2.0, 360.0).unwrap().into(),
+         [1.0, 0.0, 0.0, 0.0,  0.0, 0.25, 0.0, 0.0,  0.0, 0.0, -1.0, 0.0,  0.0, 0.0, 0.0, 1.0],
+         b(v(-1.8, -3.6, -2.0), v(1.8, 3.6, 2.0))),
+    ];
+    let mut rng = Rng(5);
+    for (shape, rows, bounds) in cases {
+        let q = Quadric::new(rows, bounds).unwrap();
+        let (mut both, mut differ) = (0, 0);
+        for _ in 0..4000 {
+            let c = bounds.center().as_dvec3();
+            let o = c + 4.0 * DVec3::new(rng.sym(), rng.sym(), rng.sym());
+            let target = bounds.min.as_dvec3()
+                + DVec3::new(rng.unit(), rng.unit(), rng.unit()) * bounds.extent().as_dvec3();
+            let ray = Ray::new(o.as_vec3a(), (target - o).as_vec3a());
+            match (
+                shape.intersect_surface(&ray, Interval::POSITIVE),
+                q.intersect_surface(&ray, Interval::POSITIVE),
+            ) {
+                (Some(a), Some(b)) => {
+                    both += 1;
+                    assert!(
+                        (a.t - b.t).abs() <= 1e-5 * a.t.abs(),
+                        "{}: t {} vs {}",
+                        shape.kind(),
+                        a.t,
+                        b.t
+                    );
+                    assert!(
+                        a.normal.dot(b.normal) > 1.0 - 1e-5,
+                        "{}: normal {} vs {}",
+                        shape.kind(),
+                        a.normal,
+                        b.normal
+                    );
+                }
+                (None, None) => {}
+                _ => differ += 1,
+            }
+        }
+        // Only rays through the clipping rims (f32 bound against f32 z test) may differ.
+        assert!(
+            both > 500 && differ <= 4,
+            "{}: {both} agree, {differ} differ",
+            shape.kind()
+        );
+    }
+}

@@ -1,0 +1,1184 @@
+//! The conformance suite: every property of the [`Intersect`] contract, checked by
+//! proptest against the f64 implicit function of the surface (issue 5's list).
+//!
+//! A hit point `p` with error bound `e` is accepted when the true surface can pass through
+//! its error box: to first order, `|f(p)| ≤ (1 + 10⁻³)·Σᵢ |∂ᵢf(p)|·eᵢ` (pbrt-v4 §6.8's
+//! meaning of `p_error`, evaluated in f64; the `10⁻³` covers the second-order term), or `f`
+//! changes sign over the box's corners and face centres (boxes large against the
+//! curvature). The ray parameter is checked separately, because a shape may re-project `p`
+//! onto its surface: the f64 point `o + t·d` must lie within `|e| + τ·(|o| + |t·d| + |p|)`
+//! of the surface, its distance estimated as `|f|/|∇f|`, with `τ` = [`Config::t_tolerance`]
+//! (the relative error allowed in `t`, in units of the magnitudes that enter the
+//! computation). Normals must be unit and within [`Config::normal_tolerance`] radians of
+//! `∇f` somewhere in the error box (at an edge either face's normal is right). Where the
+//! error box is a visible part of the shape (f32 cannot resolve the point there, e.g. a unit
+//! sphere translated to 1e6), only what is still meaningful is checked.
+//!
+//! The closest-hit check compares with [`Conformance::reference_roots`] and only counts a
+//! reference crossing that f32 can see: inside the interval by the `t` margin, at more than
+//! ~0.6° from tangent, more than `4·64ε·(|o| + size)` from the rim of the kept part, with the
+//! ray's segments to neighbouring crossings reaching deeper than that.
+//!
+//! Each check is its own seeded proptest run, so a failure shrinks to a minimal case of
+//! that check and is printed with the exact bit patterns of the ray, the interval and the
+//! shape, and Rust source that rebuilds the ray.
+
+use crate::oracle::{clip_box, implicit_roots, ray_f64};
+use crate::report::{RayCase, bits, bits3, ray_source};
+use crate::strategy::{
+    arb_interval, arb_invalid_ray, arb_magnitude, arb_ray, arb_transform, arb_unit_vec3,
+};
+use glam::{DMat3, DVec3, Vec2, Vec3A};
+use proptest::prelude::*;
+use proptest::test_runner::{
+    Config as ProptestConfig, RngSeed, TestCaseError, TestError, TestRunner,
+};
+use raycast_core::{
+    Aabb, Crossings, Intersect, Interval, Ray, SurfaceHit, Transform, Transformed, next_up,
+};
+use std::cell::Cell;
+use std::fmt;
+
+/// What a shape under test tells the suite about itself: the shape, the implicit function
+/// of its surface (in f64), and where its surface is (to aim rays at).
+///
+/// `implicit` is zero on the surface and, for closed shapes, negative inside; its gradient
+/// gives the orientation the shape's normals must have (outward for closed shapes, along
+/// the gradient of the defining function for open ones).
+pub trait Conformance {
+    /// The shape under test (often `Self`).
+    type Shape: Intersect + fmt::Debug;
+
+    /// The shape under test.
+    fn shape(&self) -> &Self::Shape;
+
+    /// `f(p)`: zero on the surface, negative inside closed solids.
+    fn implicit(&self, p: DVec3) -> f64;
+
+    /// A point on (or within rounding of) the surface for `uv ∈ [0, 1)²`. Only used to aim
+    /// rays, so it need not be exact.
+    fn sample_surface(&self, uv: Vec2) -> Vec3A;
+
+    /// `∇f(p)`. The default takes central differences with a step of `1e-6·|p|`;
+    /// give the analytic gradient where you have it.
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        let h = 1e-6 * p.abs().max_element().max(1e-150);
+        let d = |e: DVec3| (self.implicit(p + e * h) - self.implicit(p - e * h)) / (2.0 * h);
+        DVec3::new(d(DVec3::X), d(DVec3::Y), d(DVec3::Z))
+    }
+
+    /// Whether the part of the implicit surface at `p` belongs to the shape: partial shapes
+    /// and clipped quadrics return false in their cut-away parts. Default: everywhere.
+    fn keeps(&self, _p: DVec3) -> bool {
+        true
+    }
+
+    /// A finite box around the interesting part of the surface (rays are aimed at its scale,
+    /// the reference samples inside it). Default: the shape's bounds when finite, else the
+    /// box of 64 surface samples, padded.
+    fn region(&self) -> Aabb {
+        let b = self.shape().bounds();
+        if b.is_finite() && !b.is_empty() {
+            return b;
+        }
+        let pts = (0..64).map(|i| {
+            self.sample_surface(Vec2::new(
+                (i % 8) as f32 / 8.0 + 0.06,
+                (i / 8) as f32 / 8.0 + 0.06,
+            ))
+        });
+        let b = Aabb::from_points(pts);
+        b.expand(Vec3A::splat(b.extent().length().max(1e-30) * 0.05))
+    }
+
+    /// The reference: every t in `range` where the ray crosses the kept surface, ascending.
+    /// Default: dense sampling of `f` over the ray's part inside [`region`](Conformance::region),
+    /// `samples` steps, each sign change bisected in f64 ([`crate::oracle::implicit_roots`]).
+    /// Override with an exact oracle (e.g. [`crate::oracle::mesh_all`]) where one exists.
+    fn reference_roots(&self, ray: &Ray, range: Interval, samples: u32) -> Vec<f64> {
+        let r = self.region();
+        let pad = (r.extent().as_dvec3().length() * 1e-3).max(1e-300);
+        let Some((t0, t1)) = clip_box(r.min.as_dvec3() - pad, r.max.as_dvec3() + pad, ray, range)
+        else {
+            return Vec::new();
+        };
+        let (o, d) = ray_f64(ray);
+        implicit_roots(|p| self.implicit(p), ray, t0, t1, samples)
+            .into_iter()
+            .filter(|t| self.keeps(o + *t * d))
+            .collect()
+    }
+}
+
+/// The checks of the suite, in the order they run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Check {
+    /// NaN, infinite and zero-direction rays, and empty or NaN intervals, miss.
+    InvalidRays,
+    /// `t` lies in the requested interval, and shrinking the interval to `[min, t]` keeps it.
+    Interval,
+    /// The hit point lies on the surface within its stated error bound, and so does `o + t·d`.
+    OnSurface,
+    /// Normals are unit and point along the gradient of the implicit function.
+    Normals,
+    /// The bounds contain every hit.
+    Bounds,
+    /// `intersect_any` agrees with `intersect`.
+    AnyHit,
+    /// The closest hit is no later than the first crossing the f64 reference finds, and no
+    /// clear crossing is missed.
+    ClosestHit,
+    /// Crossings are sorted, start at the closest hit, alternate enter/exit on closed shapes
+    /// and agree with the inside test.
+    Crossings,
+    /// Rays from inside a closed shape always hit, leaving it.
+    Inside,
+    /// Rays spawned from a hit with the error-bounded offset start on the right side and do
+    /// not hit the surface again at `t ≈ 0`.
+    SelfHit,
+    /// The world-space cast through a [`Transform`] equals the transformed local cast, and its
+    /// points and normals lie on the transformed surface.
+    Transform,
+}
+
+impl Check {
+    /// Every check.
+    pub const ALL: [Self; 11] = [
+        Self::InvalidRays,
+        Self::Interval,
+        Self::OnSurface,
+        Self::Normals,
+        Self::Bounds,
+        Self::AnyHit,
+        Self::ClosestHit,
+        Self::Crossings,
+        Self::Inside,
+        Self::SelfHit,
+        Self::Transform,
+    ];
+
+    /// Short snake-case name.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::InvalidRays => "invalid_rays",
+            Self::Interval => "interval",
+            Self::OnSurface => "on_surface",
+            Self::Normals => "normals",
+            Self::Bounds => "bounds",
+            Self::AnyHit => "any_hit",
+            Self::ClosestHit => "closest_hit",
+            Self::Crossings => "crossings",
+            Self::Inside => "inside",
+            Self::SelfHit => "self_hit",
+            Self::Transform => "transform",
+        }
+    }
+}
+
+/// Case counts, seed and tolerances of a run. Presets: [`Config::default`],
+/// [`Config::quick`], [`Config::thorough`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    /// Seed of every check's random stream (the same seed reproduces the same cases).
+    pub seed: u64,
+    /// Cases per check.
+    pub cases: u32,
+    /// Cases of [`Check::ClosestHit`], which must be large enough to catch rare lost hits.
+    pub hit_cases: u32,
+    /// Relative error allowed in `t`, in units of `|o| + |t·d| + |p|` (see the module docs).
+    pub t_tolerance: f64,
+    /// Largest angle (radians) between a normal and the gradient.
+    pub normal_tolerance: f64,
+    /// Factor on every stated `p_error` (1 = take the shape at its word).
+    pub error_scale: f64,
+    /// Samples per ray of the default dense-sampling reference.
+    pub reference_samples: u32,
+    /// Checks to skip (say why where you use it).
+    pub skip: Vec<Check>,
+}
+
+impl Default for Config {
+    /// 256 cases per check, 12 000 for the closest-hit check.
+    fn default() -> Self {
+        Self {
+            seed: 0x5eed_0005,
+            cases: 256,
+            hit_cases: 12_000,
+            t_tolerance: 1e-5,
+            normal_tolerance: 1e-3,
+            error_scale: 1.0,
+            reference_samples: 96,
+            skip: Vec::new(),
+        }
+    }
+}
+
+impl Config {
+    /// 64 cases per check, 2048 closest-hit cases: for expensive shapes.
+    #[must_use]
+    pub fn quick() -> Self {
+        Self {
+            cases: 64,
+            hit_cases: 2048,
+            reference_samples: 48,
+            ..Self::default()
+        }
+    }
+
+    /// 2048 cases per check, 50 000 closest-hit cases.
+    #[must_use]
+    pub fn thorough() -> Self {
+        Self {
+            cases: 2048,
+            hit_cases: 50_000,
+            reference_samples: 256,
+            ..Self::default()
+        }
+    }
+
+    /// The same configuration with another seed.
+    #[must_use]
+    pub fn with_seed(self, seed: u64) -> Self {
+        Self { seed, ..self }
+    }
+
+    /// The same configuration without `checks`.
+    #[must_use]
+    pub fn skipping(mut self, checks: &[Check]) -> Self {
+        self.skip.extend_from_slice(checks);
+        self
+    }
+}
+
+/// One check that failed, with its minimal case.
+#[derive(Clone, PartialEq)]
+pub struct Failure {
+    /// Which check.
+    pub check: Check,
+    /// The seed that reproduces it (`Config::with_seed`).
+    pub seed: u64,
+    /// What went wrong.
+    pub message: String,
+    /// The minimal case after shrinking, with exact bit patterns.
+    pub case: String,
+    /// The shape under test (`Debug`).
+    pub shape: String,
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "conformance check `{}` failed (seed {:#x}):",
+            self.check.name(),
+            self.seed
+        )?;
+        writeln!(f, "  {}", self.message)?;
+        writeln!(f, "  minimal case: {}", self.case)?;
+        write!(f, "  shape: {}", self.shape)
+    }
+}
+
+impl fmt::Debug for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(self, f)
+    }
+}
+
+/// Every check that failed in a run.
+#[derive(Clone, PartialEq)]
+pub struct Failures(pub Vec<Failure>);
+
+impl Failures {
+    /// True when `check` is among the failures.
+    #[must_use]
+    pub fn caught(&self, check: Check) -> bool {
+        self.0.iter().any(|f| f.check == check)
+    }
+}
+
+impl fmt::Display for Failures {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "{} conformance check(s) failed", self.0.len())?;
+        for x in &self.0 {
+            writeln!(f, "{x}")?;
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Debug for Failures {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(self, f)
+    }
+}
+
+impl std::error::Error for Failures {}
+
+/// What a passing run did: per check, the cases run and how many of them hit the shape.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Summary {
+    /// `(check, cases, cases with a hit)`.
+    pub checks: Vec<(Check, u32, u32)>,
+}
+
+impl Summary {
+    /// Cases with a hit in `check` (0 when it did not run).
+    #[must_use]
+    pub fn hits(&self, check: Check) -> u32 {
+        self.checks.iter().find(|c| c.0 == check).map_or(0, |c| c.2)
+    }
+}
+
+/// Runs every check of the suite on `shape` (see [`Check`]); `Ok` with what ran, or every
+/// failing check with its minimal case. `check_conformance(&s, &Config::default()).unwrap()`
+/// prints the report on failure.
+pub fn check_conformance<C: Conformance>(shape: &C, config: &Config) -> Result<Summary, Failures> {
+    let ctx = Ctx::new(shape, config);
+    let mut summary = Summary::default();
+    let mut failures = Vec::new();
+    for check in Check::ALL {
+        if config.skip.contains(&check) {
+            continue;
+        }
+        if matches!(check, Check::Inside) && !shape.shape().is_closed() {
+            continue;
+        }
+        match ctx.run(check) {
+            Ok((cases, hits)) => summary.checks.push((check, cases, hits)),
+            Err(f) => failures.push(f),
+        }
+    }
+    if failures.is_empty() {
+        Ok(summary)
+    } else {
+        Err(Failures(failures))
+    }
+}
+
+/// The parameters of a ray aimed at the surface (what proptest shrinks).
+#[derive(Clone, Copy, Debug)]
+struct Aim {
+    uv: Vec2,
+    dir: Vec3A,
+    dist_exp: f32,
+    len_exp: f32,
+    jitter: f32,
+    jitter_dir: Vec3A,
+    range_kind: u8,
+    f0: f32,
+    f1: f32,
+}
+
+fn arb_aim() -> impl Strategy<Value = Aim> {
+    (
+        (0.0f32..1.0, 0.0f32..1.0),
+        arb_unit_vec3(),
+        -2.0f32..3.0,
+        -8.0f32..8.0,
+        prop_oneof![3 => Just(0.0f32), 1 => arb_magnitude(-8.0, -0.5)],
+        arb_unit_vec3(),
+        0u8..8,
+        0.0f32..2.0,
+        0.0f32..2.0,
+    )
+        .prop_map(
+            |((u, v), dir, dist_exp, len_exp, jitter, jitter_dir, range_kind, f0, f1)| Aim {
+                uv: Vec2::new(u, v),
+                dir,
+                dist_exp,
+                len_exp,
+                jitter,
+                jitter_dir,
+                range_kind,
+                f0,
+                f1,
+            },
+        )
+}
+
+/// A ray aimed at the surface, with the interval to query.
+#[derive(Clone, Copy)]
+struct AimCase {
+    case: RayCase,
+    /// Random extra numbers for the check (directions of spawned rays and the like).
+    extra: Vec3A,
+}
+
+impl fmt::Debug for AimCase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{:?}, extra: {}; as code: {}",
+            self.case,
+            bits3(self.extra),
+            ray_source(&self.case.ray)
+        )
+    }
+}
+
+struct Ctx<'a, C> {
+    c: &'a C,
+    cfg: &'a Config,
+    size: f64,
+}
+
+type CaseResult = Result<bool, TestCaseError>;
+
+macro_rules! ensure {
+    ($cond:expr, $($fmt:tt)*) => {
+        if !$cond {
+            return Err(TestCaseError::fail(format!($($fmt)*)));
+        }
+    };
+}
+
+fn len(v: Vec3A) -> f64 {
+    v.as_dvec3().length()
+}
+
+/// The angle between two vectors, accurate for tiny angles.
+fn angle(a: DVec3, b: DVec3) -> f64 {
+    a.cross(b).length().atan2(a.dot(b))
+}
+
+/// Whether normal `n` agrees with the gradient somewhere in the error box `p ± e`: within
+/// `tol` of `∇f` at the centre or a corner (edges of boxes and caps, where either face's
+/// normal is right), or within `tol` plus the turn of `∇f` over the box of `∇f(p)` (curved
+/// surfaces with a large box). `Err` with the angle at `p`.
+fn normal_fits(
+    g: impl Fn(DVec3) -> DVec3,
+    n: DVec3,
+    p: DVec3,
+    e: DVec3,
+    tol: f64,
+) -> Result<(), f64> {
+    let g0 = g(p);
+    if !(g0.length() > 0.0 && g0.is_finite()) {
+        return Ok(());
+    }
+    let a0 = angle(n, g0);
+    let mut spread = 0.0f64;
+    for k in 0..8 {
+        let s = DVec3::new(
+            if k & 1 == 0 { -1.0 } else { 1.0 },
+            if k & 2 == 0 { -1.0 } else { 1.0 },
+            if k & 4 == 0 { -1.0 } else { 1.0 },
+        );
+        let gk = g(p + s * e);
+        if gk.length() > 0.0 && gk.is_finite() {
+            if angle(n, gk) <= tol {
+                return Ok(());
+            }
+            spread = spread.max(angle(g0, gk));
+        }
+    }
+    if a0 <= tol + spread { Ok(()) } else { Err(a0) }
+}
+
+impl<'a, C: Conformance> Ctx<'a, C> {
+    fn new(c: &'a C, cfg: &'a Config) -> Self {
+        let r = c.region();
+        let size = r.extent().as_dvec3().length();
+        let size = if size.is_finite() && size > 0.0 {
+            size
+        } else {
+            1.0
+        };
+        Self { c, cfg, size }
+    }
+
+    /// The shape's `Debug`, cut at 2000 characters (closures and parsed expressions can
+    /// print pages).
+    fn shape_text(&self) -> String {
+        let mut text = format!("{:?}", self.c.shape());
+        if let Some((cut, _)) = text.char_indices().nth(2000) {
+            text.truncate(cut);
+            text.push_str(" …");
+        }
+        text
+    }
+
+    fn runner(&self, check: Check, cases: u32) -> TestRunner {
+        let salt = check as u64;
+        TestRunner::new(ProptestConfig {
+            cases,
+            failure_persistence: None,
+            rng_seed: RngSeed::Fixed(self.cfg.seed ^ salt.wrapping_mul(0x9e37_79b9_7f4a_7c15)),
+            max_shrink_iters: 2048,
+            ..ProptestConfig::default()
+        })
+    }
+
+    fn run(&self, check: Check) -> Result<(u32, u32), Failure> {
+        let hits = Cell::new(0u32);
+        let cases = if check == Check::ClosestHit {
+            self.cfg.hit_cases
+        } else {
+            self.cfg.cases
+        };
+        let mut runner = self.runner(check, cases);
+        let count = |r: CaseResult| {
+            r.map(|hit| {
+                if hit {
+                    hits.set(hits.get() + 1);
+                }
+            })
+        };
+        let result = match check {
+            Check::InvalidRays => {
+                let strat = prop_oneof![
+                    (arb_invalid_ray(), arb_interval())
+                        .prop_map(|(ray, range)| RayCase { ray, range }),
+                    (arb_ray(), arb_interval())
+                        .prop_map(|(ray, range)| RayCase { ray, range })
+                        .prop_filter("empty interval", |c| c.range.is_empty()),
+                ];
+                runner
+                    .run(&strat, |c| count(self.invalid(&c)))
+                    .map_err(|e| self.failure(check, e))
+            }
+            Check::Transform => {
+                let strat = (self.aimed(), arb_transform());
+                runner
+                    .run(&strat, |(c, xf)| count(self.transform(&c, &xf)))
+                    .map_err(|e| self.failure(check, e))
+            }
+            Check::AnyHit => {
+                let random = (arb_ray(), arb_interval()).prop_map(|(ray, range)| AimCase {
+                    case: RayCase { ray, range },
+                    extra: Vec3A::X,
+                });
+                let strat = prop_oneof![3 => self.aimed(), 1 => random];
+                runner
+                    .run(&strat, |c| count(self.any_hit(&c)))
+                    .map_err(|e| self.failure(check, e))
+            }
+            _ => {
+                let f = |c: &AimCase| match check {
+                    Check::Interval => self.interval(c),
+                    Check::OnSurface => self.on_surface(c),
+                    Check::Normals => self.normals(c),
+                    Check::Bounds => self.bounds(c),
+                    Check::ClosestHit => self.closest(c),
+                    Check::Crossings => self.crossings(c),
+                    Check::Inside => self.inside(c),
+                    _ => self.self_hit(c),
+                };
+                runner
+                    .run(&self.aimed(), |c| count(f(&c)))
+                    .map_err(|e| self.failure(check, e))
+            }
+        };
+        result.map(|()| (cases, hits.get()))
+    }
+
+    fn failure<T: fmt::Debug>(&self, check: Check, e: TestError<T>) -> Failure {
+        let (message, case) = match e {
+            TestError::Fail(reason, value) => (reason.message().to_string(), format!("{value:?}")),
+            TestError::Abort(reason) => (format!("aborted: {}", reason.message()), String::new()),
+        };
+        Failure {
+            check,
+            seed: self.cfg.seed,
+            message,
+            case,
+            shape: self.shape_text(),
+        }
+    }
+
+    /// Aimed rays: at a surface sample (sometimes jittered off it), from `10^[-2, 3]` region
+    /// sizes away, with direction lengths `10^[-8, 8]` and a mix of intervals around the target.
+    fn aimed(&self) -> impl Strategy<Value = AimCase> + '_ {
+        (arb_aim(), arb_unit_vec3()).prop_map(move |(a, extra)| self.aim(&a, extra))
+    }
+
+    fn aim(&self, a: &Aim, extra: Vec3A) -> AimCase {
+        let target = self.c.sample_surface(a.uv).as_dvec3()
+            + a.jitter_dir.as_dvec3() * (f64::from(a.jitter) * self.size);
+        let dist = self.size * 10f64.powf(f64::from(a.dist_exp));
+        let dir = a.dir.as_dvec3();
+        let origin = target - dir * dist;
+        let scale = 10f64.powf(f64::from(a.len_exp));
+        let ray = Ray::new(origin.as_vec3a(), (dir * scale).as_vec3a());
+        let tt = (dist / scale) as f32;
+        let (lo, hi) = (a.f0.min(a.f1), a.f0.max(a.f1));
+        let range = match a.range_kind {
+            0..=2 => Interval::POSITIVE,
+            3 => Interval::ALL,
+            4 => Interval::up_to(tt * a.f1),
+            5 => Interval::new(tt * a.f0, f32::INFINITY),
+            _ => Interval::new(tt * lo, tt * hi),
+        };
+        AimCase {
+            case: RayCase { ray, range },
+            extra,
+        }
+    }
+
+    /// `τ·(|o| + |t·d| + |p|)`: the distance along the ray that an error of `τ` in `t`, the
+    /// rounding of the origin, and the shape's scale account for.
+    fn slack(&self, ray: &Ray, t: f64, p: DVec3) -> f64 {
+        self.cfg.t_tolerance * (len(ray.origin) + (t * ray.dir.as_dvec3()).length() + p.length())
+    }
+
+    /// `|f(p)|` against the first-order reach of `f` over the box `p ± e`; `Err` with the numbers.
+    /// `unresolved`: the box is a visible part of the shape (f32 cannot place the point any
+    /// better than that), so there is nothing to check.
+    fn in_error_box(
+        &self,
+        f: impl Fn(DVec3) -> f64,
+        g: impl Fn(DVec3) -> DVec3,
+        p: DVec3,
+        e: DVec3,
+        unresolved: bool,
+    ) -> Result<(), String> {
+        let (fp, gp) = (f(p), g(p));
+        // First order, with 1e-3 of slack for the second-order term over the (tiny) box and
+        // 1e3 f64 ulps for the evaluation of f itself.
+        let reach = (1.0 + 1e-3) * self.cfg.error_scale * gp.abs().dot(e)
+            + 1e3 * f64::EPSILON * gp.length() * p.length();
+        // Where the box is large against the curvature the first order is not enough: a sign
+        // change of f over the box's corners and face centres proves the surface crosses it.
+        let crosses = || {
+            (0..27).any(|k| {
+                let s = DVec3::new(
+                    f64::from(k % 3) - 1.0,
+                    f64::from(k / 3 % 3) - 1.0,
+                    f64::from(k / 9) - 1.0,
+                );
+                f(p + s * e * self.cfg.error_scale) * fp <= 0.0
+            })
+        };
+        if fp.abs() <= reach || crosses() || unresolved {
+            Ok(())
+        } else {
+            let dist = fp.abs() / gp.length();
+            Err(format!(
+                "f(p) = {fp:e}, about {dist:e} from the surface, beyond the error box p ± [{:e}, {:e}, {:e}] (reach {reach:e})",
+                e.x, e.y, e.z
+            ))
+        }
+    }
+
+    /// The distance from `q` to the surface, estimated to first order as `|f|/|∇f|`.
+    fn distance(&self, q: DVec3) -> Option<f64> {
+        let g = self.c.gradient(q).length();
+        (g > 0.0 && g.is_finite()).then(|| self.c.implicit(q).abs() / g)
+    }
+
+    fn hit(&self, ray: &Ray, range: Interval) -> Option<SurfaceHit> {
+        self.c.shape().intersect_surface(ray, range)
+    }
+
+    fn invalid(&self, c: &RayCase) -> CaseResult {
+        let s = self.c.shape();
+        let hit = s.intersect(&c.ray, c.range);
+        ensure!(
+            hit.is_none(),
+            "an invalid ray or empty interval hit at t = {}",
+            bits(hit.map_or(0.0, |h| h.t))
+        );
+        ensure!(
+            !s.intersect_any(&c.ray, c.range),
+            "intersect_any reports a hit for an invalid ray or empty interval"
+        );
+        let mut out = Crossings::new();
+        s.crossings(&c.ray, c.range, &mut out);
+        ensure!(
+            out.is_empty(),
+            "crossings reports {} crossings for an invalid ray or empty interval",
+            out.len()
+        );
+        Ok(false)
+    }
+
+    fn interval(&self, c: &AimCase) -> CaseResult {
+        let (ray, range) = (&c.case.ray, c.case.range);
+        let s = self.c.shape();
+        let Some(h) = s.intersect(ray, range) else {
+            return Ok(false);
+        };
+        ensure!(
+            range.contains(h.t),
+            "hit at t = {} outside the requested interval",
+            bits(h.t)
+        );
+        let shrunk = s.intersect(ray, range.with_max(h.t));
+        ensure!(
+            shrunk.is_some_and(|h2| h2.t <= h.t),
+            "the hit at t = {} is lost when the interval is cut to [min, t] (got {:?})",
+            bits(h.t),
+            shrunk.map(|h| bits(h.t))
+        );
+        if h.t < range.max {
+            let later = s.intersect(ray, range.with_min(next_up(h.t)));
+            ensure!(
+                later.is_none_or(|h2| h2.t > h.t),
+                "with the interval starting after t = {}, a hit at t = {} is reported",
+                bits(h.t),
+                bits(later.map_or(0.0, |h| h.t))
+            );
+        }
+        Ok(true)
+    }
+
+    fn on_surface(&self, c: &AimCase) -> CaseResult {
+        let ray = &c.case.ray;
+        let Some(s) = self.hit(ray, c.case.range) else {
+            return Ok(false);
+        };
+        ensure!(
+            s.p.is_finite() && s.p_error.is_finite() && s.p_error.cmpge(Vec3A::ZERO).all(),
+            "non-finite or negative p = {}, p_error = {}",
+            bits3(s.p),
+            bits3(s.p_error)
+        );
+        let (p, e) = (s.p.as_dvec3(), s.p_error.as_dvec3());
+        let unresolved = e.length() > 0.1 * self.size;
+        if let Err(msg) = self.in_error_box(
+            |q| self.c.implicit(q),
+            |q| self.c.gradient(q),
+            p,
+            e,
+            unresolved,
+        ) {
+            return Err(TestCaseError::fail(format!(
+                "hit point p = {}: {msg}",
+                bits3(s.p)
+            )));
+        }
+        let (o, d) = ray_f64(ray);
+        let q = o + f64::from(s.t) * d;
+        if let Some(dist) = self.distance(q) {
+            let allowed = self.cfg.error_scale * e.length() + self.slack(ray, s.t.into(), p);
+            ensure!(
+                dist <= allowed,
+                "o + t·d at t = {} is {dist:e} from the surface, more than the {allowed:e} that p_error and t_tolerance allow",
+                bits(s.t)
+            );
+        }
+        Ok(true)
+    }
+
+    fn normals(&self, c: &AimCase) -> CaseResult {
+        let Some(s) = self.hit(&c.case.ray, c.case.range) else {
+            return Ok(false);
+        };
+        for (name, n) in [("normal", s.normal), ("shading normal", s.shading_normal)] {
+            ensure!(
+                (len(n) - 1.0).abs() <= 1e-5,
+                "{name} {} has length {}",
+                bits3(n),
+                len(n)
+            );
+        }
+        // Where the error box is a visible part of the shape, the point cannot say which way
+        // the surface faces: only unit length is checked then.
+        if len(s.p_error) <= 1e-2 * self.size {
+            let (p, e) = (s.p.as_dvec3(), s.p_error.as_dvec3() * self.cfg.error_scale);
+            if let Err(a) = normal_fits(
+                |q| self.c.gradient(q),
+                s.normal.as_dvec3(),
+                p,
+                e,
+                self.cfg.normal_tolerance,
+            ) {
+                let g = self.c.gradient(p);
+                return Err(TestCaseError::fail(format!(
+                    "normal {} is {a:e} rad from the gradient direction {:?} at p = {}",
+                    bits3(s.normal),
+                    g.normalize(),
+                    bits3(s.p)
+                )));
+            }
+        }
+        Ok(true)
+    }
+
+    fn bounds(&self, c: &AimCase) -> CaseResult {
+        let Some(s) = self.hit(&c.case.ray, c.case.range) else {
+            return Ok(false);
+        };
+        let b = self.c.shape().bounds();
+        ensure!(
+            b.expand(s.p_error).contains(s.p),
+            "hit point {} lies outside the bounds {} .. {}",
+            bits3(s.p),
+            bits3(b.min),
+            bits3(b.max)
+        );
+        Ok(true)
+    }
+
+    fn any_hit(&self, c: &AimCase) -> CaseResult {
+        let s = self.c.shape();
+        let (closest, any) = (
+            s.intersect(&c.case.ray, c.case.range),
+            s.intersect_any(&c.case.ray, c.case.range),
+        );
+        ensure!(
+            closest.is_some() == any,
+            "intersect gives {:?} but intersect_any gives {any}",
+            closest.map(|h| bits(h.t))
+        );
+        Ok(any)
+    }
+
+    /// The margin in `t` around a reference root at `t` for this ray.
+    fn t_margin(&self, ray: &Ray, t: f64) -> f64 {
+        let (o, d) = ray_f64(ray);
+        4.0 * self.slack(ray, t, o + t * d) / d.length()
+    }
+
+    fn closest(&self, c: &AimCase) -> CaseResult {
+        let (ray, range) = (&c.case.ray, c.case.range);
+        let (o, d) = ray_f64(ray);
+        let dn = d.normalize();
+        // A reference root is clear when it lies inside the interval by a margin, the ray
+        // crosses the surface at more than ~0.6° from tangent, away from the rim of the kept
+        // part, and the ray's segments to the
+        // neighbouring roots reach deeper than the rounding of the ray itself (64ε of the
+        // magnitudes involved) — so f32 arithmetic can tell that the ray crosses there.
+        let roots = self
+            .c
+            .reference_roots(ray, range, self.cfg.reference_samples);
+        let blur = 64.0 * f64::from(f32::EPSILON) * (o.length() + self.size);
+        let deep = |a: f64, b: f64| {
+            self.distance(o + 0.5 * (a + b) * d)
+                .is_none_or(|x| x >= 4.0 * blur)
+        };
+        // Away from the rim of the kept part (triangle edges, cuts of partial shapes) by more
+        // than that rounding too: at the rim, missing the hit is within the rounding.
+        let inland = |p: DVec3| {
+            (0..6).all(|k| {
+                let mut q = p;
+                q[k % 3] += if k < 3 { 4.0 * blur } else { -4.0 * blur };
+                self.c.keeps(q)
+            })
+        };
+        let clear = (0..roots.len()).find(|&i| {
+            let t = roots[i];
+            let m = self.t_margin(ray, t);
+            let g = self.c.gradient(o + t * d);
+            t - m >= f64::from(range.min)
+                && t + m <= f64::from(range.max)
+                && (g.normalize().dot(dn)).abs() >= 1e-2
+                && inland(o + t * d)
+                && (i == 0 || deep(roots[i - 1], t))
+                && roots.get(i + 1).is_none_or(|&u| deep(t, u))
+        });
+        let clear = clear.map(|i| roots[i]);
+        let hit = self.c.shape().intersect(ray, range);
+        if let Some(t) = clear {
+            let Some(h) = hit else {
+                return Err(TestCaseError::fail(format!(
+                    "missed a hit: the f64 reference crosses the surface at t = {t:e}"
+                )));
+            };
+            let m = self.t_margin(ray, t);
+            ensure!(
+                f64::from(h.t) <= t + m,
+                "not the closest hit: t = {} but the f64 reference crosses the surface at t = {t:e} (margin {m:e})",
+                bits(h.t)
+            );
+        }
+        Ok(hit.is_some())
+    }
+
+    /// `Some(inside)` when `p` is clearly inside or outside (more than `1e-4` of the region
+    /// size from the surface, to first order).
+    fn clearly_inside(&self, p: DVec3) -> Option<bool> {
+        let dist = self.distance(p)?;
+        (dist > 1e-4 * self.size).then(|| self.c.implicit(p) < 0.0)
+    }
+
+    fn crossings(&self, c: &AimCase) -> CaseResult {
+        let (ray, range) = (&c.case.ray, c.case.range);
+        let s = self.c.shape();
+        let mut out = Crossings::new();
+        s.crossings(ray, range, &mut out);
+        let hit = s.intersect(ray, range);
+        ensure!(
+            out.is_empty() == hit.is_none(),
+            "intersect gives {:?} but crossings gives {} crossings",
+            hit.map(|h| bits(h.t)),
+            out.len()
+        );
+        let Some(h) = hit else { return Ok(false) };
+        let first = out[0].hit.t;
+        let m = self.t_margin(ray, h.t.into());
+        ensure!(
+            (f64::from(first) - f64::from(h.t)).abs() <= m,
+            "the first crossing at t = {} is not the closest hit at t = {}",
+            bits(first),
+            bits(h.t)
+        );
+        for w in out.windows(2) {
+            ensure!(
+                w[0].hit.t <= w[1].hit.t,
+                "crossings out of order: t = {} before t = {}",
+                bits(w[0].hit.t),
+                bits(w[1].hit.t)
+            );
+        }
+        ensure!(
+            out.iter().all(|x| range.contains(x.hit.t)),
+            "a crossing lies outside the requested interval"
+        );
+        if !s.is_closed() {
+            return Ok(true);
+        }
+        for w in out.windows(2) {
+            ensure!(
+                w[0].entering != w[1].entering,
+                "two {} crossings in a row at t = {}, {}",
+                if w[0].entering { "entering" } else { "leaving" },
+                bits(w[0].hit.t),
+                bits(w[1].hit.t)
+            );
+        }
+        // Probe between, before and after the crossings: the inside test and the implicit
+        // function must agree with the enter/exit flags.
+        let (o, d) = ray_f64(ray);
+        let ts: Vec<f64> = out.iter().map(|x| f64::from(x.hit.t)).collect();
+        let span = self.size / d.length();
+        let mut probes: Vec<(f64, bool)> = ts
+            .windows(2)
+            .zip(&out)
+            .map(|(w, x)| (0.5 * (w[0] + w[1]), x.entering))
+            .collect();
+        let before = ts[0] - 0.5 * span.min(ts[0] - f64::from(range.min)).max(0.0);
+        probes.push((before, !out[0].entering));
+        let after =
+            ts[ts.len() - 1] + 0.5 * span.min(f64::from(range.max) - ts[ts.len() - 1]).max(0.0);
+        probes.push((after, out[out.len() - 1].entering));
+        for (t, inside) in probes {
+            let p = o + t * d;
+            if let Some(truth) = self.clearly_inside(p) {
+                ensure!(
+                    truth == inside,
+                    "at t = {t:e} the crossings say {} but the implicit function says {}",
+                    word(inside),
+                    word(truth)
+                );
+                let pf = p.as_vec3a();
+                if pf.as_dvec3().distance(p) < 1e-6 * self.size {
+                    ensure!(
+                        s.contains(pf) == truth,
+                        "contains({}) = {} but the point is {}",
+                        bits3(pf),
+                        !truth,
+                        word(truth)
+                    );
+                }
+            }
+        }
+        Ok(true)
+    }
+
+    fn inside(&self, c: &AimCase) -> CaseResult {
+        let ray = &c.case.ray;
+        let s = self.c.shape();
+        let Some(h0) = self.hit(ray, Interval::POSITIVE) else {
+            return Ok(false);
+        };
+        if h0.normal.dot(ray.dir) >= 0.0 {
+            return Ok(false);
+        }
+        let next = s.intersect(ray, Interval::new(next_up(h0.t), f32::INFINITY));
+        ensure!(
+            next.is_some(),
+            "the ray enters the closed shape at t = {} and never leaves it",
+            bits(h0.t)
+        );
+        let t1 = next.map_or(0.0, |h| h.t);
+        let (o, d) = ray_f64(ray);
+        let m = (o + 0.5 * (f64::from(h0.t) + f64::from(t1)) * d).as_vec3a();
+        if self.clearly_inside(m.as_dvec3()) != Some(true) {
+            return Ok(false);
+        }
+        ensure!(
+            s.contains(m),
+            "contains({}) is false for a point inside",
+            bits3(m)
+        );
+        let w = c.extra * 10f32.powf(3.0 * c.extra.x);
+        let out = Ray::new(m, w);
+        let hit = self.hit(&out, Interval::POSITIVE);
+        let Some(hit) = hit else {
+            return Err(TestCaseError::fail(format!(
+                "a ray from the inside point {} along {} does not hit",
+                bits3(m),
+                bits3(w)
+            )));
+        };
+        ensure!(
+            hit.normal.dot(w.normalize()) > -1e-2,
+            "the first hit from inside at t = {} is entering (normal {})",
+            bits(hit.t),
+            bits3(hit.normal)
+        );
+        Ok(true)
+    }
+
+    fn self_hit(&self, c: &AimCase) -> CaseResult {
+        let ray = &c.case.ray;
+        let Some(s) = self.hit(ray, c.case.range) else {
+            return Ok(false);
+        };
+        // A direction at least ~11° from the tangent plane, to either side, of length 10^±4.
+        let n = s.normal;
+        let mut w = c.extra;
+        if w.dot(n).abs() < 0.2 {
+            w = (w + n * (0.5f32).copysign(w.dot(n))).normalize();
+        }
+        let w = w * 10f32.powf(4.0 * c.extra.y);
+        let spawned = s.spawn_ray(w);
+        let side = if w.dot(n) > 0.0 { 1.0 } else { -1.0 };
+        let fo = self.c.implicit(spawned.origin.as_dvec3());
+        // Exactly on the surface (f = 0) is allowed here; whether the ray then re-hits is
+        // what the next step checks.
+        ensure!(
+            fo * side >= 0.0,
+            "spawned origin {} (from p = {}, p_error = {}) lies behind the surface it leaves: f = {fo:e}",
+            bits3(spawned.origin),
+            bits3(s.p),
+            bits3(s.p_error)
+        );
+        if let Some(again) = self.c.shape().intersect(&spawned, Interval::POSITIVE) {
+            let dist = f64::from(again.t) * len(w);
+            let zone = 4.0 * len(s.p_error) + self.cfg.t_tolerance * len(s.p);
+            ensure!(
+                dist > zone,
+                "self-hit: the ray spawned at {} along {} hits again at t = {} ({dist:e} away, within {zone:e})",
+                bits3(spawned.origin),
+                bits3(w),
+                bits(again.t)
+            );
+        }
+        Ok(true)
+    }
+
+    fn transform(&self, c: &AimCase, xf: &Transform) -> CaseResult {
+        // The world ray is the image of the aimed local ray, computed in f64.
+        let m = xf.matrix();
+        let lin = DMat3::from_cols(
+            m.matrix3.x_axis.as_dvec3(),
+            m.matrix3.y_axis.as_dvec3(),
+            m.matrix3.z_axis.as_dvec3(),
+        );
+        let shift = m.translation.as_dvec3();
+        let inv = lin.inverse();
+        let (ol, dl) = ray_f64(&c.case.ray);
+        let world = Ray::new((lin * ol + shift).as_vec3a(), (lin * dl).as_vec3a());
+        if !world.is_valid() {
+            return Ok(false);
+        }
+        let range = c.case.range;
+        let placed = Transformed {
+            shape: self.c.shape(),
+            transform: *xf,
+        };
+        let hw = placed.intersect(&world, range);
+        // The local cast of the world ray, mapped back in f64.
+        let (ow, dw) = ray_f64(&world);
+        let local = Ray::new((inv * (ow - shift)).as_vec3a(), (inv * dw).as_vec3a());
+        let hl = self.hit(&local, range);
+        let kappa = lin
+            .to_cols_array()
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt()
+            * inv
+                .to_cols_array()
+                .iter()
+                .map(|v| v * v)
+                .sum::<f64>()
+                .sqrt();
+        let loose = 64.0 * kappa * f64::from(f32::EPSILON);
+        // How far the f32 world ray, taken back to local space, may be from the true local
+        // ray: once that is a visible part of the shape, f32 cannot tell hit from miss.
+        let inv_norm = inv
+            .to_cols_array()
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt();
+        let blur =
+            8.0 * f64::from(f32::EPSILON) * (inv_norm * ow.length() + (inv * shift).length());
+        let unresolved = blur >= 1e-3 * self.size;
+        let grazing = |h: &SurfaceHit, r: &Ray| {
+            (h.normal.as_dvec3().dot(r.dir.as_dvec3().normalize())).abs() < 1e-2 + loose
+        };
+        let near_end = |t: f32, r: &Ray| {
+            let mg = self.t_margin(r, t.into()) + loose * (f64::from(t).abs() + 1.0);
+            (f64::from(t) - f64::from(range.min)).abs() <= mg
+                || (f64::from(t) - f64::from(range.max)).abs() <= mg
+        };
+        match (hw, hl) {
+            (Some(h), None) => {
+                let s = placed.surface(&world, &h);
+                let sl = self.hit(&local, Interval::ALL);
+                ensure!(
+                    unresolved
+                        || near_end(h.t, &world)
+                        || sl.is_some_and(|x| grazing(&x, &local))
+                        || grazing(&s, &world),
+                    "the world cast hits at t = {} but the local cast of the same ray misses",
+                    bits(h.t)
+                );
+            }
+            (None, Some(l)) => {
+                ensure!(
+                    unresolved || near_end(l.t, &local) || grazing(&l, &local),
+                    "the local cast hits at t = {} but the world cast misses",
+                    bits(l.t)
+                );
+            }
+            _ => {}
+        }
+        let Some(h) = hw else { return Ok(false) };
+        let s = placed.surface(&world, &h);
+        // On the transformed surface: f(M⁻¹(x − T)), gradient M⁻ᵀ ∇f.
+        let f = |x: DVec3| self.c.implicit(inv * (x - shift));
+        let g = |x: DVec3| inv.transpose() * self.c.gradient(inv * (x - shift));
+        let e_local = inv.abs() * s.p_error.as_dvec3();
+        let unresolved_p = e_local.length() > 0.1 * self.size;
+        if let Err(msg) =
+            self.in_error_box(f, g, s.p.as_dvec3(), s.p_error.as_dvec3(), unresolved_p)
+        {
+            return Err(TestCaseError::fail(format!(
+                "world hit point p = {}: {msg}",
+                bits3(s.p)
+            )));
+        }
+        ensure!(
+            (len(s.normal) - 1.0).abs() <= 1e-5,
+            "world normal {} is not unit",
+            bits3(s.normal)
+        );
+        if e_local.length() <= 1e-2 * self.size {
+            let e = s.p_error.as_dvec3() * self.cfg.error_scale;
+            if let Err(a) = normal_fits(
+                g,
+                s.normal.as_dvec3(),
+                s.p.as_dvec3(),
+                e,
+                self.cfg.normal_tolerance + loose,
+            ) {
+                return Err(TestCaseError::fail(format!(
+                    "world normal {} is {a:e} rad from the transformed gradient",
+                    bits3(s.normal)
+                )));
+            }
+        }
+        Ok(true)
+    }
+}
+
+fn word(inside: bool) -> &'static str {
+    if inside { "inside" } else { "outside" }
+}

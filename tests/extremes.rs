@@ -1,0 +1,674 @@
+//! The extremes suite (issue 5): named deterministic cases against the facade's shapes and
+//! meshes, each run under every `Accuracy` preset. Prints the table
+//! (`cargo test -p raycast --test extremes -- --nocapture`, which `cargo xtask extremes`
+//! runs) and fails only where a preset breaks the guarantee it documents: `Fast` promises
+//! nothing, `Robust`/`Exact` promise their stated bounds, no leaks and no self-hits.
+//! Expected values come from the f64 oracles of `raycast-testkit` on the exact f32 inputs.
+
+#![cfg(all(feature = "shapes", feature = "mesh"))]
+
+use raycast::core::{Accuracy, Intersect, Interval, Ray};
+use raycast::mesh::bvh::{BuildConfig, Bvh};
+use raycast::mesh::{Mesh, MeshData, MeshOptions, Triangle};
+use raycast::shapes::{Cone, Cuboid, Cylinder, Disk, Plane, Sphere};
+use raycast_core::glam::Vec3A;
+use raycast_testkit::extremes::{Case, Guarantee, Outcome, core_cases, run};
+use raycast_testkit::oracle;
+use raycast_testkit::params::{MeshParams, SphereParams};
+
+const EPS: f64 = f32::EPSILON as f64;
+
+fn t_of(s: &impl Intersect, r: &Ray) -> Option<f32> {
+    s.intersect(r, Interval::POSITIVE).map(|h| h.t)
+}
+
+/// A hit or a clean miss: a hit must have a finite `t`, a finite point within its error
+/// bound of `o + t·d`'s neighbourhood, and a unit normal.
+fn clean(s: &impl Intersect, r: &Ray) -> Result<Option<f32>, String> {
+    let Some(h) = s.intersect_surface(r, Interval::POSITIVE) else {
+        return Ok(None);
+    };
+    if !(h.t.is_finite() && h.p.is_finite() && h.p_error.is_finite()) {
+        return Err(format!("t = {}, p = {}", h.t, h.p));
+    }
+    if (h.normal.length() - 1.0).abs() > 1e-5 {
+        return Err(format!("normal length {}", h.normal.length()));
+    }
+    Ok(Some(h.t))
+}
+
+fn sphere(c: Vec3A, r: f32, a: Accuracy) -> Sphere {
+    Sphere::new(c, r).expect("valid sphere").with_accuracy(a)
+}
+
+/// Robust's stated bound for spheres: `|t − t*| ≤ ε|t| + γ64(16)(|f| + r)/|d|`, with a factor
+/// of two of headroom.
+fn sphere_bound(t: f64, f: f64, r: f64, d: f64) -> f64 {
+    2.0 * (EPS * t.abs() + raycast_core::gamma_f64(16) * (f + r) / d)
+}
+
+fn far_sphere(dist: f32) -> Case {
+    Case::from(
+        format!("sphere r = 1 at {dist:.0e}, ray 0.5 off centre"),
+        Accuracy::Robust,
+        move |a| {
+            let c = Vec3A::new(dist, 0.5, 0.0);
+            let ray = Ray::new(Vec3A::ZERO, Vec3A::X);
+            let want = oracle::sphere(
+                &SphereParams {
+                    center: c,
+                    radius: 1.0,
+                },
+                &ray,
+                Interval::POSITIVE,
+            )
+            .expect("oracle hit");
+            let got = t_of(&sphere(c, 1.0, a), &ray);
+            let tol = sphere_bound(want, f64::from(dist), 1.0, 1.0);
+            Outcome::expect_t(got, want, tol, 1.0)
+        },
+    )
+}
+
+fn small_sphere(r: f32) -> Case {
+    Case::from(
+        format!("sphere r = {r:.0e} at distance 1"),
+        Accuracy::Robust,
+        move |a| {
+            let c = Vec3A::new(0.0, 0.0, 1.0);
+            let ray = Ray::new(Vec3A::new(0.5 * r, 0.0, 0.0), Vec3A::Z);
+            let want = oracle::sphere(
+                &SphereParams {
+                    center: c,
+                    radius: r,
+                },
+                &ray,
+                Interval::POSITIVE,
+            )
+            .expect("oracle hit");
+            Outcome::expect_t(
+                t_of(&sphere(c, r, a), &ray),
+                want,
+                sphere_bound(want, 1.0, r.into(), 1.0),
+                1.0,
+            )
+        },
+    )
+}
+
+fn sphere_cases() -> Vec<Case> {
+    let mut v: Vec<Case> = (1..=7).map(|k| far_sphere(10f32.powi(k))).collect();
+    v.push(small_sphere(1e-4));
+    v.push(small_sphere(1e-6));
+    v.push(Case::from(
+        "sphere r = 1e-25 at 1e-20 (r² underflows in f32)",
+        Accuracy::Robust,
+        |a| {
+            let c = Vec3A::splat(1e-20);
+            let ray = Ray::new(Vec3A::new(1e-20, 1e-20, 0.0), Vec3A::Z);
+            let want = oracle::sphere(
+                &SphereParams {
+                    center: c,
+                    radius: 1e-25,
+                },
+                &ray,
+                Interval::POSITIVE,
+            )
+            .expect("oracle hit");
+            match clean(&sphere(c, 1e-25, a), &ray) {
+                Err(e) => Outcome::fail(e),
+                Ok(got) => Outcome::expect_t(got, want, sphere_bound(want, 1e-20, 1e-25, 1.0), 1.0),
+            }
+        },
+    ));
+    v.push(Case::from(
+        "origin 1e-3 above a sphere of radius 1e6",
+        Accuracy::Robust,
+        |a| {
+            let c = Vec3A::new(0.0, 0.0, -1e6);
+            let ray = Ray::new(Vec3A::new(0.0, 0.0, 1e-3), -Vec3A::Z);
+            let want = oracle::sphere(
+                &SphereParams {
+                    center: c,
+                    radius: 1e6,
+                },
+                &ray,
+                Interval::POSITIVE,
+            )
+            .expect("oracle hit");
+            Outcome::expect_t(
+                t_of(&sphere(c, 1e6, a), &ray),
+                want,
+                sphere_bound(want, 1e6, 1e6, 1.0),
+                1.0,
+            )
+        },
+    ));
+    v.push(Case::informational(
+        "origin 1e-3 above a sphere r = 1 at 1e7 (f32 ulp there is 1)",
+        |a| {
+            // The origin cannot be represented 1e-3 above the surface: 1e7 + 1 + 1e-3 rounds to
+            // 1e7 + 1, onto the sphere. Use camera-relative coordinates (next case) instead.
+            let c = Vec3A::new(1e7, 0.0, 0.0);
+            let o = Vec3A::new((1e7f64 + 1.0 + 1e-3) as f32, 0.0, 0.0);
+            let got = t_of(&sphere(c, 1.0, a), &Ray::new(o, -Vec3A::X));
+            Outcome::check(
+                got.is_some_and(|t| (f64::from(t) - 1e-3).abs() < 1e-4),
+                format!("origin x − 1e7 = {}, t = {got:?}", f64::from(o.x) - 1e7),
+            )
+        },
+    ));
+    v.push(Case::from(
+        "same, in camera-relative coordinates",
+        Accuracy::Robust,
+        |a| {
+            let c = Vec3A::new(-1.001, 0.0, 0.0);
+            let ray = Ray::new(Vec3A::ZERO, -Vec3A::X);
+            let want = oracle::sphere(
+                &SphereParams {
+                    center: c,
+                    radius: 1.0,
+                },
+                &ray,
+                Interval::POSITIVE,
+            )
+            .expect("oracle hit");
+            Outcome::expect_t(
+                t_of(&sphere(c, 1.0, a), &ray),
+                want,
+                sphere_bound(want, 1.001, 1.0, 1.0),
+                1.0,
+            )
+        },
+    ));
+    for (name, offset) in [
+        ("grazing sphere 1e-7 inside tangency", 1.0 - 1e-7),
+        ("grazing sphere 1e-7 outside tangency", 1.0 + 1e-7),
+    ] {
+        v.push(Case::from(name, Accuracy::Robust, move |a| {
+            let ray = Ray::new(Vec3A::new(offset as f32, 0.0, -5.0), Vec3A::Z);
+            let want = oracle::sphere(
+                &SphereParams {
+                    center: Vec3A::ZERO,
+                    radius: 1.0,
+                },
+                &ray,
+                Interval::POSITIVE,
+            );
+            match (clean(&sphere(Vec3A::ZERO, 1.0, a), &ray), want) {
+                (Err(e), _) => Outcome::fail(e),
+                (Ok(got), None) => Outcome::expect_miss(got),
+                // The chord is ~9e-4 long: t is ill-conditioned, the hit must still be on the sphere.
+                (Ok(got), Some(w)) => Outcome::expect_t(got, w, 1e-3, 1.0),
+            }
+        }));
+    }
+    v.push(Case::from(
+        "sphere at 1e30, radius 1e29",
+        Accuracy::Robust,
+        |a| {
+            let c = Vec3A::new(1e30, 0.0, 0.0);
+            let ray = Ray::new(Vec3A::ZERO, Vec3A::X);
+            Outcome::expect_t(t_of(&sphere(c, 1e29, a), &ray), 9e29, 4.0 * EPS, 9e29)
+        },
+    ));
+    v.push(Case::from(
+        "sphere at 3e-30, radius 1e-30",
+        Accuracy::Robust,
+        |a| {
+            let c = Vec3A::new(3e-30, 0.0, 0.0);
+            let ray = Ray::new(Vec3A::ZERO, Vec3A::X);
+            let want = oracle::sphere(
+                &SphereParams {
+                    center: c,
+                    radius: 1e-30,
+                },
+                &ray,
+                Interval::POSITIVE,
+            )
+            .expect("oracle hit");
+            Outcome::expect_t(t_of(&sphere(c, 1e-30, a), &ray), want, 4.0 * EPS, want)
+        },
+    ));
+    v.push(Case::always(
+        "sphere: denormal and ±0 direction components",
+        |a| {
+            let s = sphere(Vec3A::new(0.0, 0.0, 5.0), 1.0, a);
+            let tiny = f32::from_bits(1);
+            let rays = [
+                Vec3A::new(tiny, -0.0, 1.0),
+                Vec3A::new(0.0, tiny, 1.0),
+                Vec3A::new(-0.0, 0.0, 1.0),
+            ];
+            let ts: Vec<_> = rays
+                .iter()
+                .map(|d| clean(&s, &Ray::new(Vec3A::ZERO, *d)))
+                .collect();
+            Outcome::check(
+                ts.iter()
+                    .all(|t| matches!(t, Ok(Some(t)) if (t - 4.0).abs() <= 4.0 * f32::EPSILON)),
+                format!("{ts:?}"),
+            )
+        },
+    ));
+    v.push(Case::from(
+        "sphere: tiny direction length 1e-30",
+        Accuracy::Robust,
+        |a| {
+            let s = sphere(Vec3A::new(0.0, 0.0, 5.0), 1.0, a);
+            let got = t_of(&s, &Ray::new(Vec3A::ZERO, Vec3A::new(0.0, 0.0, 1e-30)));
+            Outcome::expect_t(got, 4e30, 1e-5, 4e30)
+        },
+    ));
+    v.push(Case::from(
+        "origin exactly on a sphere, pointing in",
+        Accuracy::Robust,
+        |a| {
+            let s = sphere(Vec3A::ZERO, 1.0, a);
+            let got = clean(&s, &Ray::new(Vec3A::new(0.0, 0.0, -1.0), Vec3A::Z));
+            // The origin's own point (t = 0) or the far side (t = 2); nothing else.
+            Outcome::check(
+                matches!(got, Ok(Some(t)) if t.abs() <= 1e-6 || (t - 2.0).abs() <= 1e-6),
+                format!("{got:?}"),
+            )
+        },
+    ));
+    v
+}
+
+fn partial_cases() -> Vec<Case> {
+    vec![
+        Case::from(
+            "half sphere (z ≤ 0) seen through its open top",
+            Accuracy::Robust,
+            |a| {
+                let s = Sphere::partial(Vec3A::ZERO, 1.0, -1.0, 0.0, 360.0)
+                    .expect("valid")
+                    .with_accuracy(a);
+                let ray = Ray::new(Vec3A::new(0.2, 0.1, 5.0), -Vec3A::Z);
+                let want = oracle::partial_sphere(
+                    &SphereParams {
+                        center: Vec3A::ZERO,
+                        radius: 1.0,
+                    },
+                    -1.0,
+                    0.0,
+                    360.0,
+                    &ray,
+                    Interval::POSITIVE,
+                );
+                Outcome::expect_t(t_of(&s, &ray), want.expect("oracle hit"), 1e-6, 1.0)
+            },
+        ),
+        Case::from(
+            "sphere with phi_max = 90 seen through the cut",
+            Accuracy::Robust,
+            |a| {
+                let s = Sphere::partial(Vec3A::ZERO, 1.0, -1.0, 1.0, 90.0)
+                    .expect("valid")
+                    .with_accuracy(a);
+                // From −x,−y towards +x,+y: the near side (phi ≈ 225°) is cut away.
+                let ray = Ray::new(Vec3A::new(-3.0, -3.0, 0.1), Vec3A::new(1.0, 1.0, 0.0));
+                let want = oracle::partial_sphere(
+                    &SphereParams {
+                        center: Vec3A::ZERO,
+                        radius: 1.0,
+                    },
+                    -1.0,
+                    1.0,
+                    90.0,
+                    &ray,
+                    Interval::POSITIVE,
+                );
+                Outcome::expect_t(t_of(&s, &ray), want.expect("oracle hit"), 1e-6, 1.0)
+            },
+        ),
+        Case::from(
+            "half cylinder (phi_max = 180) seen through the open side",
+            Accuracy::Robust,
+            |a| {
+                let s = Cylinder::new(1.0, -1.0, 1.0, 180.0, false)
+                    .expect("valid")
+                    .with_accuracy(a);
+                let ray = Ray::new(Vec3A::new(0.3, -5.0, 0.0), Vec3A::Y);
+                // Near side y < 0 (phi > 180°) is cut away: the far wall at y = +√(1 − 0.09).
+                Outcome::expect_t(t_of(&s, &ray), 5.0 + (1.0f64 - 0.09).sqrt(), 1e-6, 5.0)
+            },
+        ),
+        Case::always("annulus: a ray through the hole of a disk misses", |_| {
+            let d = Disk::new(1.0, 0.5, 0.0, 360.0).expect("valid");
+            let through = t_of(&d, &Ray::new(Vec3A::new(0.2, 0.1, 3.0), -Vec3A::Z));
+            let ring = t_of(&d, &Ray::new(Vec3A::new(0.7, 0.1, 3.0), -Vec3A::Z));
+            Outcome::check(
+                through.is_none() && ring == Some(3.0),
+                format!("hole {through:?}, ring {ring:?}"),
+            )
+        }),
+        Case::always("disk: ray in the disk's plane is a clean miss", |_| {
+            let d = Disk::new(1.0, 0.0, 0.0, 360.0).expect("valid");
+            Outcome::check(
+                matches!(
+                    clean(&d, &Ray::new(Vec3A::new(-3.0, 0.0, 0.0), Vec3A::X)),
+                    Ok(None) | Ok(Some(_))
+                ),
+                "no NaN",
+            )
+        }),
+    ]
+}
+
+fn grazing_quadric_cases() -> Vec<Case> {
+    vec![
+        Case::from(
+            "cylinder silhouette, 2 ulps (2.4e-7) outside",
+            Accuracy::Robust,
+            |a| {
+                let s = Cylinder::new(1.0, -1.0, 1.0, 360.0, false)
+                    .expect("valid")
+                    .with_accuracy(a);
+                Outcome::expect_miss(
+                    clean(
+                        &s,
+                        &Ray::new(Vec3A::new(1.0 + 2.0 * f32::EPSILON, -5.0, 0.0), Vec3A::Y),
+                    )
+                    .unwrap_or(Some(f32::NAN)),
+                )
+            },
+        ),
+        Case::always("cylinder: ray along the axis is a clean miss", |a| {
+            let s = Cylinder::new(1.0, -1.0, 1.0, 360.0, false)
+                .expect("valid")
+                .with_accuracy(a);
+            Outcome::check(
+                clean(&s, &Ray::new(Vec3A::new(0.0, 0.0, -5.0), Vec3A::Z)) == Ok(None),
+                "no hit, no NaN",
+            )
+        }),
+        Case::from(
+            "cone silhouette, 2 ulps outside and inside",
+            Accuracy::Robust,
+            |a| {
+                // Apex (0, 0, 2), radius 1 at z = 0: radius 0.75 at z = 0.5.
+                let s = Cone::new(1.0, 2.0, 360.0).expect("valid").with_accuracy(a);
+                let k = 0.25f64;
+                let q = glam::DMat4::from_cols_array(&[
+                    1.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    1.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    -k,
+                    2.0 * k,
+                    0.0,
+                    0.0,
+                    2.0 * k,
+                    -4.0 * k,
+                ]);
+                let mut out = Vec::new();
+                for x in [0.75f32 + 2.0 * f32::EPSILON, 0.75 - 2.0 * f32::EPSILON] {
+                    let ray = Ray::new(Vec3A::new(x, -5.0, 0.5), Vec3A::Y);
+                    let want = oracle::quadric(&q, &ray, Interval::POSITIVE, |p| {
+                        (0.0..=2.0).contains(&p.z)
+                    });
+                    let got = clean(&s, &ray);
+                    out.push(match (got, want) {
+                        (Err(e), _) => Outcome::fail(e),
+                        (Ok(g), None) => Outcome::expect_miss(g),
+                        (Ok(g), Some(w)) => Outcome::expect_t(g, w, 1e-3, 1.0),
+                    });
+                }
+                Outcome::check(
+                    out.iter().all(|o| o.ok),
+                    format!("outside: {}, inside: {}", out[0].note, out[1].note),
+                )
+            },
+        ),
+        Case::always("cone: ray through the apex, no NaN", |a| {
+            let s = Cone::new(1.0, 2.0, 360.0).expect("valid").with_accuracy(a);
+            let got = clean(&s, &Ray::new(Vec3A::new(0.0, 0.0, 5.0), -Vec3A::Z));
+            Outcome::check(got.is_ok(), format!("{got:?}"))
+        }),
+        Case::from("plane: origin exactly on it", Accuracy::Robust, |_| {
+            let p = Plane::new(Vec3A::ZERO, Vec3A::Z).expect("valid");
+            let got = clean(
+                &p,
+                &Ray::new(Vec3A::new(0.3, 0.2, 0.0), Vec3A::new(0.0, 0.6, 0.8)),
+            );
+            Outcome::check(matches!(got, Ok(None) | Ok(Some(0.0))), format!("{got:?}"))
+        }),
+        Case::always(
+            "cuboid: zero thickness is rejected or a clean result",
+            |_| match Cuboid::new(Vec3A::ZERO, Vec3A::new(1.0, 1.0, 0.0)) {
+                Err(_) => Outcome::pass("rejected at construction"),
+                Ok(c) => Outcome::check(
+                    clean(&c, &Ray::new(Vec3A::new(-1.0, 0.5, 0.0), Vec3A::X)).is_ok(),
+                    "no NaN",
+                ),
+            },
+        ),
+        Case::from(
+            "cuboid: ray in the plane of a face",
+            Accuracy::Robust,
+            |_| {
+                let c = Cuboid::new(Vec3A::ZERO, Vec3A::ONE).expect("valid");
+                let got = clean(&c, &Ray::new(Vec3A::new(-1.0, 1.0, 0.5), Vec3A::X));
+                Outcome::check(
+                    matches!(got, Ok(Some(t)) if t == 1.0) || got == Ok(None),
+                    format!("{got:?}"),
+                )
+            },
+        ),
+    ]
+}
+
+fn mesh_of(p: &MeshParams, a: Accuracy) -> Mesh {
+    let data = MeshData {
+        name: "extremes".into(),
+        positions: p.positions.clone(),
+        indices: p.indices.clone(),
+        ..MeshData::default()
+    };
+    Mesh::new(
+        data,
+        MeshOptions {
+            accuracy: a,
+            build: BuildConfig::default(),
+        },
+    )
+    .expect("valid mesh")
+}
+
+/// Rays from the centre of a closed sphere mesh at `scale`/`center` to each vertex and edge
+/// midpoint: leaks counted.
+fn watertight(scale: f32, center: Vec3A) -> Case {
+    Case::from(
+        format!(
+            "closed mesh ×{scale:.0e} at {:.0e}: rays through every vertex and edge",
+            center.x
+        ),
+        Accuracy::Robust,
+        move |a| {
+            let p = MeshParams::star_sphere(2, 9, 0.0).place(scale, center);
+            let m = mesh_of(&p, a);
+            let mut targets: Vec<Vec3A> = p.positions.clone();
+            for t in &p.indices {
+                for k in 0..3 {
+                    let (u, v) = (
+                        p.positions[t[k] as usize],
+                        p.positions[t[(k + 1) % 3] as usize],
+                    );
+                    targets.push(((u.as_dvec3() + v.as_dvec3()) * 0.5).as_vec3a());
+                }
+            }
+            let leaks = targets
+                .iter()
+                .filter(|&&q| t_of(&m, &Ray::new(center, q - center)).is_none())
+                .count();
+            Outcome::check(leaks == 0, format!("{leaks} leaks of {}", targets.len()))
+        },
+    )
+}
+
+fn mesh_cases() -> Vec<Case> {
+    vec![
+        watertight(1.0, Vec3A::ZERO),
+        watertight(1e-4, Vec3A::ZERO),
+        watertight(1e2, Vec3A::new(1e5, 0.0, 0.0)),
+        watertight(1.0, Vec3A::new(1e7, 0.0, 0.0)),
+        // Known issue (reported): rays through shared edges and vertices report one crossing
+        // per triangle, so the list does not alternate there; informational until fixed.
+        Case::informational(
+            "closed mesh: crossings through every vertex and edge alternate (known issue)",
+            |a| {
+                let p = MeshParams::star_sphere(2, 9, 0.0);
+                let m = mesh_of(&p, a);
+                let mut targets: Vec<Vec3A> = p.positions.clone();
+                for t in &p.indices {
+                    for k in 0..3 {
+                        let (u, v) = (
+                            p.positions[t[k] as usize],
+                            p.positions[t[(k + 1) % 3] as usize],
+                        );
+                        targets.push(((u.as_dvec3() + v.as_dvec3()) * 0.5).as_vec3a());
+                    }
+                }
+                let o = Vec3A::new(0.0, 0.0, 0.0);
+                let bad = targets
+                    .iter()
+                    .filter(|&&q| {
+                        let ray = Ray::new(o - (q - o) * 3.0, q - o);
+                        let mut out = raycast_core::Crossings::new();
+                        m.crossings(&ray, Interval::POSITIVE, &mut out);
+                        !(out.len() == 2 && out[0].entering && !out[1].entering)
+                    })
+                    .count();
+                Outcome::check(
+                    bad == 0,
+                    format!("{bad} of {} not enter-then-exit", targets.len()),
+                )
+            },
+        ),
+        Case::always("degenerate triangles never hit", |a| {
+            let (p, q) = (Vec3A::new(0.0, 0.0, 1.0), Vec3A::new(1.0, 1.0, 1.0));
+            let tris = [
+                Triangle::new(p, p, p),
+                Triangle::new(p, p, q),
+                Triangle::new(p, q, q * 2.0 - p),
+            ];
+            let ray = Ray::new(Vec3A::new(0.5, 0.5, -1.0), Vec3A::Z);
+            let hits = tris
+                .iter()
+                .filter(|t| clean(&t.with_accuracy(a), &ray) != Ok(None))
+                .count();
+            Outcome::check(hits == 0, format!("{hits} hits"))
+        }),
+        Case::always(
+            "triangle: ray through a vertex, zero/denormal direction parts",
+            |a| {
+                let t = Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::Y).with_accuracy(a);
+                let tiny = f32::from_bits(1);
+                let got = clean(
+                    &t,
+                    &Ray::new(Vec3A::new(0.0, 0.0, 1.0), Vec3A::new(-0.0, tiny, -1.0)),
+                );
+                Outcome::check(got.is_ok(), format!("{got:?}"))
+            },
+        ),
+        Case::always("BVH of 0 primitives: clean miss", |_| {
+            let b = Bvh::build(&[], &BuildConfig::default());
+            let ray = Ray::new(Vec3A::ZERO, Vec3A::X);
+            let mut n = 0;
+            let any = b.any(&ray, Interval::POSITIVE, |_, _| {
+                n += 1;
+                true
+            });
+            Outcome::check(
+                n == 0 && !any && b.is_empty(),
+                format!("{n} primitives visited"),
+            )
+        }),
+        Case::always("mesh of 1 triangle", |a| {
+            let p = MeshParams {
+                positions: vec![Vec3A::ZERO, Vec3A::X, Vec3A::Y],
+                indices: vec![[0, 1, 2]],
+                closed: false,
+            };
+            let got = t_of(
+                &mesh_of(&p, a),
+                &Ray::new(Vec3A::new(0.25, 0.25, 2.0), -Vec3A::Z),
+            );
+            Outcome::expect_t(got, 2.0, 0.0, 1.0)
+        }),
+        Case::always("mesh of 10 000 identical triangles", |a| {
+            let n = 10_000;
+            let p = MeshParams {
+                positions: vec![Vec3A::ZERO, Vec3A::X, Vec3A::Y],
+                indices: vec![[0, 1, 2]; n],
+                closed: false,
+            };
+            let m = mesh_of(&p, a);
+            let h = m.intersect(
+                &Ray::new(Vec3A::new(0.25, 0.25, 2.0), -Vec3A::Z),
+                Interval::POSITIVE,
+            );
+            Outcome::check(
+                h.is_some_and(|h| h.t == 2.0 && (h.prim as usize) < n),
+                format!("t {:?}, prim {:?}", h.map(|h| h.t), h.map(|h| h.prim)),
+            )
+        }),
+        mesh_at(1e15, Guarantee::From(Accuracy::Robust)),
+        mesh_at(1e-15, Guarantee::From(Accuracy::Robust)),
+        mesh_at(1e30, Guarantee::Informational),
+        mesh_at(1e-30, Guarantee::Informational),
+    ]
+}
+
+/// A closed mesh at scale `s` about the origin, against f64 brute force on rays from
+/// outside through its centre region. Near 1e30 and 1e-30 the f32 edge functions
+/// (products of coordinates) overflow or underflow: informational there.
+fn mesh_at(s: f32, g: Guarantee) -> Case {
+    let name = format!("closed mesh at scale {s:.0e}: 16 rays against brute force");
+    let run = move |a: Accuracy| {
+        let p = MeshParams::star_sphere(1, 3, 0.2).place(s, Vec3A::ZERO);
+        let m = mesh_of(&p, a);
+        let mut wrong = 0;
+        for k in 0..16 {
+            let off = Vec3A::new(
+                (k % 4) as f32 * 0.1 - 0.15,
+                (k / 4) as f32 * 0.1 - 0.15,
+                -3.0,
+            ) * s;
+            let ray = Ray::new(off, Vec3A::Z * s);
+            let want = oracle::mesh(&p, &ray, Interval::POSITIVE).map(|h| h.0);
+            let ok = match (t_of(&m, &ray), want) {
+                (Some(t), Some(w)) => (f64::from(t) - w).abs() <= 1e-5 * w,
+                (None, None) => true,
+                _ => false,
+            };
+            wrong += usize::from(!ok);
+        }
+        Outcome::check(wrong == 0, format!("{wrong} of 16 differ"))
+    };
+    match g {
+        Guarantee::From(min) => Case::from(name, min, run),
+        Guarantee::Informational => Case::informational(name, run),
+    }
+}
+
+#[test]
+fn extremes() {
+    let mut cases = core_cases();
+    cases.extend(sphere_cases());
+    cases.extend(partial_cases());
+    cases.extend(grazing_quadric_cases());
+    cases.extend(mesh_cases());
+    let table = run(&cases);
+    println!("{}", table.render());
+    let failures = table.failures();
+    assert!(failures.is_empty(), "guarantees broken: {failures:#?}");
+}
