@@ -40,4 +40,12 @@ pub use raycast_scene as scene;
 pub mod prelude {
     pub use raycast_core::glam::{Vec2, Vec3, Vec3A};
     pub use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit, Transform};
+    #[cfg(feature = "mesh")]
+    pub use raycast_mesh::{BuildConfig, Mesh, MeshOptions, load_file};
+    #[cfg(feature = "render")]
+    pub use raycast_render::{Camera, Film, RenderSettings, World, render};
+    #[cfg(feature = "scene")]
+    pub use raycast_scene::Scene;
+    #[cfg(feature = "shapes")]
+    pub use raycast_shapes::{Analytic, Plane, Sphere};
 }
