@@ -4,7 +4,7 @@
 //!   built alone without default features (what `.ci/run` runs).
 //! - `bench [ARGS]`: every criterion bench (`cargo bench --workspace`), extra args passed on.
 //! - `gallery`: renders every scene under `scenes/` to `target/gallery/`.
-//! - `tradeoff [AREA]`: speed-against-accuracy tables (`shapes`, `mesh`, `bvolume`; all by default).
+//! - `tradeoff [AREA]`: speed-against-accuracy tables (`shapes`, `bvolume`; all by default).
 //! - `extremes`: the extremes suite with its per-accuracy table.
 
 use anyhow::{Context, Result, bail};
@@ -44,7 +44,7 @@ fn main() -> Result<()> {
         ]),
         _ => {
             eprintln!(
-                "usage: cargo xtask <ci | bench [ARGS] | gallery | tradeoff [shapes|mesh|bvolume] | extremes>"
+                "usage: cargo xtask <ci | bench [ARGS] | gallery | tradeoff [shapes|bvolume] | extremes>"
             );
             std::process::exit(2);
         }
@@ -95,6 +95,7 @@ fn ci() -> Result<()> {
         "raycast-csg",
         "raycast-fluid",
         "raycast-render",
+        "raycast",
     ] {
         cargo(&["check", "-p", krate, "--no-default-features"])?;
     }
