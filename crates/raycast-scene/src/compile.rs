@@ -61,9 +61,9 @@ impl Scene {
     /// Reads and compiles the scene file at `path`; mesh paths are relative to its folder.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| SceneError::Io {
             file: file.clone(),
-            source,
+            error,
         })?;
         let base = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
         Self::parse(&text, &file, &base)

@@ -8,12 +8,12 @@ use std::ops::Range;
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
     /// The file could not be read.
-    #[error("{file}: {source}")]
+    #[error("{file}: cannot read the scene: {error}")]
     Io {
         /// The scene file.
         file: String,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (in the message, so it is not also reported as a source).
+        error: std::io::Error,
     },
     /// The text is not TOML.
     #[error("{file}:{line}:{col}: {problem}")]
