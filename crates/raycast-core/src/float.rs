@@ -55,16 +55,20 @@ pub fn difference_of_products(a: f32, b: f32, c: f32, d: f32) -> f32 {
 /// The offset is `d·n` with `d = |n|·p_error`: the distance from `p` to the plane through
 /// the corner of the error box that lies furthest along `n` (pbrt-v4 §6.8.6). A ray leaving
 /// from the result therefore cannot re-intersect the surface at `p`, whatever the scale.
+/// Every coordinate along which `n` has a component moves at least one ulp, so even an
+/// exact point (zero error) leaves its surface.
 #[inline]
 #[must_use]
 pub fn offset_ray_origin(p: Vec3A, p_error: Vec3A, n: Vec3A, w: Vec3A) -> Vec3A {
     let d = n.abs().dot(p_error);
-    let offset = if w.dot(n) < 0.0 { -d * n } else { d * n };
-    let mut po = p + offset;
+    let side = if w.dot(n) < 0.0 { -n } else { n };
+    let mut po = p + d * side;
+    // Round away along the chosen side, even for an exact point (zero error): intervals are
+    // closed, so a ray left on the surface would find it again at t = 0.
     for i in 0..3 {
-        if offset[i] > 0.0 {
+        if side[i] > 0.0 {
             po[i] = next_up(po[i]);
-        } else if offset[i] < 0.0 {
+        } else if side[i] < 0.0 {
             po[i] = next_down(po[i]);
         }
     }
@@ -114,7 +118,10 @@ mod tests {
         let moved = |a: f32, b: f32| (f64::from(a) - f64::from(b)).abs();
         assert!(moved(up.y, p.y) >= f64::from(1e-2f32) && up.y > p.y && up.x == p.x && up.z == p.z);
         assert!(moved(down.y, p.y) >= f64::from(1e-2f32) && down.y < p.y);
-        // An exact point (zero error) needs no offset.
-        assert_eq!(offset_ray_origin(p, Vec3A::ZERO, n, n), p);
+        // An exact point (zero error) still moves one ulp off the surface, and only along n.
+        let exact = offset_ray_origin(p, Vec3A::ZERO, n, n);
+        assert_eq!(exact, Vec3A::new(p.x, next_up(p.y), p.z));
+        let below = offset_ray_origin(p, Vec3A::ZERO, n, -n);
+        assert_eq!(below.y, next_down(p.y));
     }
 }

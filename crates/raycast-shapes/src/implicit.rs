@@ -49,10 +49,11 @@ impl ImplicitConfig {
         max_iterations: 32,
         lipschitz: None,
     };
-    /// 128 steps, tolerance 1e-7 (the default).
+    /// 128 steps, tolerance 1e-10 (the default): the refined root is within an f32 ulp of `t`
+    /// for `t` down to about 1e-3 of the box size, so cutting a range at a reported `t` keeps it.
     pub const ROBUST: Self = Self {
         steps: 128,
-        tolerance: 1e-7,
+        tolerance: 1e-10,
         max_iterations: 100,
         lipschitz: None,
     };
@@ -234,7 +235,21 @@ impl Implicit {
         // `max` may still round into the range (the caller checks the rounded t).
         let t_lo = f64::from(span.min.max(range.min));
         let t_hi = f64::from(span.max.min(range.max));
-        let t_hi = t_hi + tol + f64::from(crate::common::ULP) * t_hi.abs();
+        // An f32 closure is noisy: its sign may flip anywhere within γ(16)·|p| of the true
+        // surface, so its roots are known only to that band, which widens every bracket
+        // (and so `p_error`) and the march's end.
+        let slack = match self.func {
+            Func::Closure(_) => {
+                f64::from(gamma(16))
+                    * d3(self.bounds.min)
+                        .abs()
+                        .max(d3(self.bounds.max).abs())
+                        .max_element()
+                    / len
+            }
+            _ => 0.0,
+        };
+        let t_hi = t_hi + tol + slack + f64::from(crate::common::ULP) * t_hi.abs();
         let uniform = (t_hi - t_lo) / f64::from(self.config.steps);
         let (mut a, mut fa) = (t_lo, f(t_lo));
         if fa == 0.0 {
@@ -267,7 +282,7 @@ impl Implicit {
                 } else {
                     illinois(f, a, b, fa, fb, tol, self.config.max_iterations)
                 };
-                if !found(t, (lo, hi), fa > 0.0) {
+                if !found(t, (lo - slack, hi + slack), fa > 0.0) {
                     return;
                 }
             }

@@ -494,9 +494,7 @@ fn implicit_expressions() {
     let bounds = Aabb::new(Vec3A::splat(-1.5), Vec3A::splat(1.5));
     let shape = Implicit::from_expr("x^2 + y^2 + z^2 - 1", bounds).unwrap();
     let spec = spec(shape, |p| p.length_squared() - 1.0, unit_from_uv).with_gradient(|p| 2.0 * p);
-    // Known (reported): the hit at t is lost when the interval is cut to [min, t] (the
-    // refined root lands just past the new end).
-    check(&spec, &Config::quick().skipping(&[Check::Interval]));
+    check(&spec, &Config::quick());
 }
 
 #[test]
@@ -534,8 +532,9 @@ fn implicit_closures() {
         let k = p.length_squared() + bd * bd - sd * sd;
         4.0 * k * p - 8.0 * bd * bd * DVec3::new(p.x, p.y, 0.0)
     });
-    // Known (reported): as for expressions, the hit at t is lost when the interval is cut
-    // to [min, t].
+    // Known: an f32 closure's sign is noise within its rounding band, and a hit found by
+    // one marching grid can be lost when the range is cut to [min, t] (a different grid).
+    // Expression surfaces (f64) keep it; see `implicit_expressions`.
     check(&spec, &Config::quick().skipping(&[Check::Interval]));
 }
 
