@@ -406,6 +406,18 @@ impl Parametric {
                             }
                         }
                     }
+                    // The range starts inside this cell's box (an origin near the surface):
+                    // the coarse triangles may lie on the wrong side of it, so also start
+                    // from where the range enters the cell.
+                    if span.min <= range.min && range.min <= span.max {
+                        if let Some((t, uv)) =
+                            self.newton(o, d, f64::from(range.min), uv0 + 0.5 * step)
+                            && range.contains(t as f32)
+                            && best.is_none_or(|(bt, _)| t < bt)
+                        {
+                            best = Some((t, uv));
+                        }
+                    }
                     // The ray crosses the cell's box but neither triangle (it passes between the
                     // coarse mesh and a bulging surface): start from the middle of its span.
                     if !seeded {

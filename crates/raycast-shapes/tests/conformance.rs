@@ -556,11 +556,7 @@ fn parametric_surfaces() {
         |uv| unit_from_uv(Vec2::new(uv.x, 0.02 + 0.96 * uv.y)),
     )
     .with_gradient(|p| -2.0 * p);
-    // Known (reported): a hit at t can be lost when the interval is cut to [min, t], and
-    // hits close to the ray origin (t ≈ 0.04, origin 2e-3 off the surface) or near grazing
-    // can be missed (Newton from the tessellation's seeds).
-    check(
-        &spec,
-        &Config::quick().skipping(&[Check::Interval, Check::ClosestHit]),
-    );
+    // Known: a hit at t can be lost when the interval is cut to [min, t] (the cut drops
+    // the cells whose seeds converged to it). Closest hits, near the origin included, hold.
+    check(&spec, &Config::quick().skipping(&[Check::Interval]));
 }

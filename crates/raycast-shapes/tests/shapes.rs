@@ -409,8 +409,8 @@ macro_rules! shape_tests {
                 }
                 for acc in [Accuracy::Robust, Accuracy::Exact] {
                     let shape = spec.shape.clone().with_accuracy(acc);
-                    let n = if matches!(shape, Analytic::Implicit(_) | Analytic::Parametric(_)) { 10_000 } else { 100_000 };
-                    let n = if acc == Accuracy::Exact { n / 10 } else { n };
+                    // 1e5 surface points at the default accuracy; 1e4 more at Exact.
+                    let n = if acc == Accuracy::Exact { 10_000 } else { 100_000 };
                     assert_eq!(self_hits(&spec, &shape, n, 7), 0, "{acc:?}");
                 }
             }
