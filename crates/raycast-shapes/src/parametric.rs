@@ -351,20 +351,23 @@ impl Parametric {
         let n = GRID + 1;
         let mut best: Option<(f64, DVec2)> = None;
         let inv = ray.inv_dir();
+        // Cull by the range's start only: the seeds then do not depend on `range.max`, so
+        // cutting a range at a reported hit keeps that hit.
+        let ahead = range.with_max(f32::INFINITY);
         for (k, b) in self.blocks.iter().enumerate() {
-            if b.intersect_inv(ray.origin, inv, range).is_none() {
+            if b.intersect_inv(ray.origin, inv, ahead).is_none() {
                 continue;
             }
             let (bi, bj) = (k % BLOCKS, k / BLOCKS);
             for j in bj * BLOCK..(bj + 1) * BLOCK {
                 for i in bi * BLOCK..(bi + 1) * BLOCK {
-                    // Cull by the range, seed from the whole line's span (so that cutting the
+                    // Cull by where the range starts, seed from the whole line's span (so that cutting the
                     // range never changes the starts).
                     let cell = &self.cells[j * GRID + i];
                     let Some(span) = cell.intersect_inv(ray.origin, inv, Interval::ALL) else {
                         continue;
                     };
-                    if span.intersect(range).is_empty() {
+                    if span.intersect(ahead).is_empty() {
                         continue;
                     }
                     let (p00, p10, p01, p11) = (

@@ -556,7 +556,5 @@ fn parametric_surfaces() {
         |uv| unit_from_uv(Vec2::new(uv.x, 0.02 + 0.96 * uv.y)),
     )
     .with_gradient(|p| -2.0 * p);
-    // Known: a hit at t can be lost when the interval is cut to [min, t] (the cut drops
-    // the cells whose seeds converged to it). Closest hits, near the origin included, hold.
-    check(&spec, &Config::quick().skipping(&[Check::Interval]));
+    check(&spec, &Config::quick());
 }
