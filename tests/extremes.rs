@@ -520,10 +520,11 @@ fn mesh_cases() -> Vec<Case> {
         watertight(1e-4, Vec3A::ZERO),
         watertight(1e2, Vec3A::new(1e5, 0.0, 0.0)),
         watertight(1.0, Vec3A::new(1e7, 0.0, 0.0)),
-        // Known issue (reported): rays through shared edges and vertices report one crossing
-        // per triangle, so the list does not alternate there; informational until fixed.
-        Case::informational(
-            "closed mesh: crossings through every vertex and edge alternate (known issue)",
+        // Rays through shared edges and vertices hit several triangles at one crossing; the
+        // mesh merges them, so the list alternates (Möller–Trumbore may also leak there).
+        Case::from(
+            "closed mesh: crossings through every vertex and edge alternate",
+            Accuracy::Robust,
             |a| {
                 let p = MeshParams::star_sphere(2, 9, 0.0);
                 let m = mesh_of(&p, a);

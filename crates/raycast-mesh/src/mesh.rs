@@ -16,6 +16,7 @@ use std::sync::OnceLock;
 use glam::{Vec2, Vec3A};
 use raycast_core::{
     Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, MAX_CROSSINGS, Ray, SurfaceHit,
+    gamma,
 };
 
 use crate::bvh::{BuildConfig, Bvh};
@@ -194,7 +195,7 @@ impl Mesh {
     ) -> Option<Hit> {
         let mut best = None;
         let mut best_slot = 0;
-        self.bvh.traverse(r, range, |first, count, t_max| {
+        self.bvh.traverse::<true>(r, range, |first, count, t_max| {
             for s in first as usize..(first + count) as usize {
                 if let Some((t, uv)) = test(r, &self.tris[s], Interval::new(range.min, *t_max)) {
                     *t_max = t;
@@ -237,7 +238,7 @@ impl Mesh {
         test: impl Fn(&PreparedRay, &[Vec3A; 3], Interval) -> Option<(f32, Vec2)>,
     ) -> bool {
         let mut found = false;
-        self.bvh.traverse(r, range, |first, count, _| {
+        self.bvh.traverse::<false>(r, range, |first, count, _| {
             found = self.tris[first as usize..(first + count) as usize]
                 .iter()
                 .any(|tri| test(r, tri, range).is_some());
@@ -250,7 +251,7 @@ impl Mesh {
     fn all_hits(&self, r: &PreparedRay, range: Interval, out: &mut Vec<(Hit, bool)>) {
         let acc = self.options.accuracy;
         let slots = self.bvh.slots();
-        self.bvh.traverse(r, range, |first, count, _| {
+        self.bvh.traverse::<false>(r, range, |first, count, _| {
             let (a, b) = (first as usize, (first + count) as usize);
             for (tri, &prim) in self.tris[a..b].iter().zip(&slots[a..b]) {
                 if let Some((t, uv)) = intersect_triangle(r, tri, range, acc) {
@@ -367,12 +368,25 @@ impl Intersect for Mesh {
     fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
         let mut hits = Vec::new();
         self.all_hits(&PreparedRay::new(ray), range, &mut hits);
+        // A ray through a shared edge or vertex crosses the surface once but hits every
+        // triangle there, at `t` values equal up to their rounding. Keep one crossing of each
+        // such run of same-direction hits, so a closed mesh's crossings alternate. The
+        // tolerance covers the watertight t computation's rounding, in units of `d`.
+        let scale =
+            (ray.origin.abs() + self.bounds().min.abs().max(self.bounds().max.abs())).max_element();
+        let slack = gamma(16) * scale / ray.dir.length();
+        let mut merged: Vec<Crossing> = Vec::with_capacity(hits.len());
+        for (hit, entering) in hits {
+            if let Some(last) = merged.last()
+                && last.entering == entering
+                && hit.t - last.hit.t <= slack + gamma(16) * hit.t.abs()
+            {
+                continue;
+            }
+            merged.push(Crossing { hit, entering });
+        }
         let room = MAX_CROSSINGS.saturating_sub(out.len());
-        out.extend(
-            hits.into_iter()
-                .take(room)
-                .map(|(hit, entering)| Crossing { hit, entering }),
-        );
+        out.extend(merged.into_iter().take(room));
     }
 }
 

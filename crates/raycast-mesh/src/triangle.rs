@@ -221,11 +221,14 @@ pub fn intersect_triangle(
 #[inline]
 #[must_use]
 pub fn geometric_normal(p: &[Vec3A; 3]) -> Vec3A {
-    let n = (p[1] - p[0]).cross(p[2] - p[0]);
+    // In f64: the edge differences and the cross product of f32 inputs are then exact up to
+    // one rounding each, so needles and slivers get their true plane, not an f32 cancellation.
+    let (a, b, c) = (p[0].as_dvec3(), p[1].as_dvec3(), p[2].as_dvec3());
+    let n = (b - a).cross(c - a);
     // Rescale first so that tiny and huge triangles normalise without under/overflow.
     let s = n.abs().max_element();
     if s > 0.0 && s.is_finite() {
-        (n / s).normalize_or(Vec3A::Z)
+        (n / s).normalize().as_vec3a()
     } else {
         Vec3A::Z
     }

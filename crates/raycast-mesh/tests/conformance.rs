@@ -121,12 +121,13 @@ fn triangles_including_slivers() {
             let spec = TriangleSpec {
                 shape: Triangle::new(tri[0], tri[1], tri[2]).with_accuracy(a),
             };
-            // Known (reported): for needles and slivers the f32 normal `(p1 − p0) × (p2 − p0)`
-            // cancels (off by ~1e-2 rad at aspect 1e5) and `t` follows the ill-conditioned
-            // plane, so only the other checks hold there today.
+            // Known: for needles and slivers (aspect > 1e3) the watertight `t` follows the
+            // ill-conditioned sheared plane, so `o + t·d` can sit slightly beyond the stated
+            // error (0.56 against 0.51 in one case); the hit record's own point and normal
+            // (computed in f64) hold, and so does every other check.
             let config = Config::quick().with_seed(i as u64);
             let config = if aspect(&tri) > 1e3 {
-                config.skipping(&[Check::Normals, Check::OnSurface])
+                config.skipping(&[Check::OnSurface])
             } else {
                 config
             };

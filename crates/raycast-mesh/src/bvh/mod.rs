@@ -9,10 +9,12 @@
 //! [`node::Node`]s holding exact f32 child boxes, which are recomputed from the primitives'
 //! own boxes (a refit): the traversal never sees a quantised or clamped box.
 //!
-//! Traversal is a stack walk with ordered children (nearest first), a precomputed `1/d`
-//! and the slab test of Ize 2013 ("Robust BVH Ray Traversal"): the far bound times
-//! `1 + 2γ(3)`. Primitive ids are always mapped back to the caller's order before a closure
-//! sees them.
+//! Traversal is a stack walk with a precomputed `1/d` and the slab test of Ize 2013 ("Robust
+//! BVH Ray Traversal"): the far bound times `1 + 2γ(3)`. Closest-hit walks visit children
+//! nearest first and go straight to a lone hit child; any-hit and all-hits walks take the
+//! children in storage order and test leaves the moment their box is hit, stopping at the
+//! first hit for any-hit (Embree's occlusion walk does the same). Primitive ids are always
+//! mapped back to the caller's order before a closure sees them.
 //!
 //! Primitive boxes may be empty, NaN, infinite or `f32::MAX` wide: the builder sees them
 //! clamped to `±1e15` (so PLOC's Morton codes and surface areas stay finite) and the refit
@@ -22,7 +24,7 @@ pub(crate) mod node;
 use std::fmt;
 
 use glam::Vec3A;
-use node::{EMPTY_CHILD, Node};
+use node::{EMPTY_CHILD, Node, Octant};
 use obvhs::bvh2::{Bvh2, leaf_collapser::collapse, reinsertion::ReinsertionOptimizer};
 use obvhs::cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh};
 use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
@@ -494,10 +496,12 @@ impl Bvh {
         &self.slots
     }
 
-    /// Walks the leaves the ray reaches in `range`, nearest box first. `leaf(first_slot,
-    /// count, t_max)` may shrink `t_max` (closest hit) and returns true to stop (any hit).
+    /// Walks the leaves the ray reaches in `range`. `leaf(first_slot, count, t_max)` may
+    /// shrink `t_max` (closest hit) and returns true to stop (any hit). `ORDERED` visits the
+    /// nearest box first and skips boxes beyond `t_max` (closest hit); without it the walk
+    /// takes boxes in storage order (any hit, all hits).
     #[inline(always)]
-    pub(crate) fn traverse(
+    pub(crate) fn traverse<const ORDERED: bool>(
         &self,
         r: &PreparedRay,
         range: Interval,
@@ -508,8 +512,8 @@ impl Bvh {
         }
         match &self.nodes {
             Nodes::Empty => {}
-            Nodes::Bvh2(nodes) => traverse_nodes(nodes, r, range, leaf),
-            Nodes::Wide(nodes) => traverse_nodes(nodes, r, range, leaf),
+            Nodes::Bvh2(nodes) => traverse_nodes::<2, ORDERED>(nodes, r, range, leaf),
+            Nodes::Wide(nodes) => traverse_nodes::<8, ORDERED>(nodes, r, range, leaf),
         }
     }
 
@@ -522,7 +526,7 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval) -> Option<Hit>,
     ) -> Option<Hit> {
         let mut best = None;
-        self.traverse(&PreparedRay::new(ray), range, |first, count, t_max| {
+        self.traverse::<true>(&PreparedRay::new(ray), range, |first, count, t_max| {
             for s in first..first + count {
                 if let Some(h) = test(self.slots[s as usize], Interval::new(range.min, *t_max))
                     && h.t <= *t_max
@@ -544,7 +548,7 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval) -> bool,
     ) -> bool {
         let mut found = false;
-        self.traverse(&PreparedRay::new(ray), range, |first, count, _| {
+        self.traverse::<false>(&PreparedRay::new(ray), range, |first, count, _| {
             found = (first..first + count).any(|s| test(self.slots[s as usize], range));
             found
         });
@@ -561,7 +565,7 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval, &mut Vec<Hit>),
     ) {
         let start = out.len();
-        self.traverse(&PreparedRay::new(ray), range, |first, count, _| {
+        self.traverse::<false>(&PreparedRay::new(ray), range, |first, count, _| {
             for s in first..first + count {
                 test(self.slots[s as usize], range, out);
             }
@@ -610,55 +614,93 @@ fn refit_nodes<const W: usize>(nodes: &mut [Node<W>], slot_box: impl Fn(u32) -> 
 /// One stack entry: a child reference, its leaf count (0 for a node) and its entry distance.
 type Entry = (u32, u32, f32);
 
+/// The stack walk. `ORDERED` (closest hit): children are visited nearest first and skipped
+/// once they start beyond the shrinking `t_max`. Unordered (any hit, all hits): `t_max`
+/// never shrinks, so the children are neither sorted nor rechecked, and leaves are tested
+/// as soon as their box is hit, without a trip through the stack.
 #[inline(always)]
-fn traverse_nodes<const W: usize>(
+fn traverse_nodes<const W: usize, const ORDERED: bool>(
     nodes: &[Node<W>],
     r: &PreparedRay,
     range: Interval,
     mut leaf: impl FnMut(u32, u32, &mut f32) -> bool,
 ) {
     let (o, inv) = (r.ray.origin, r.inv_dir);
-    let neg = [
-        inv.x.is_sign_negative(),
-        inv.y.is_sign_negative(),
-        inv.z.is_sign_negative(),
-    ];
+    let oct = Octant::new(inv);
     let mut t_max = range.max;
     let mut stack: SmallVec<[Entry; 64]> = SmallVec::new();
-    stack.push((0, 0, range.min));
-    while let Some((child, count, t_near)) = stack.pop() {
-        if t_near > t_max {
-            continue;
-        }
-        if count > 0 {
+    let mut cur: Entry = (0, 0, range.min);
+    loop {
+        let (child, count, t_near) = cur;
+        if ORDERED && t_near > t_max {
+            // Entered beyond the closest hit so far: nothing in it can be closer.
+        } else if count > 0 {
             if leaf(child, count, &mut t_max) {
                 return;
             }
-            continue;
-        }
-        let node = &nodes[child as usize];
-        let (t, mut mask) = node.intersect(o, inv, neg, range.min, t_max);
-        // Push the hit children, then sort them in place farthest first, so the nearest is
-        // popped next.
-        let base = stack.len();
-        while mask != 0 {
-            let k = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            let (c, n) = (node.child[k], node.count[k]);
-            if n == 0 {
-                prefetch(&nodes[c as usize]);
+        } else {
+            let node = &nodes[child as usize];
+            let (t, mut mask) = node.intersect(o, inv, &oct, range.min, t_max);
+            if ORDERED {
+                if mask != 0 && mask & (mask - 1) == 0 {
+                    // One child hit: visit it next without a push and a pop.
+                    let k = mask.trailing_zeros() as usize;
+                    cur = (node.child[k], node.count[k], t[k]);
+                    continue;
+                }
+                // Push the hit children, then sort them in place farthest first, so the
+                // nearest is popped next.
+                let base = stack.len();
+                while mask != 0 {
+                    let k = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let (c, n) = (node.child[k], node.count[k]);
+                    if n > 0 {
+                        if leaf(c, n, &mut t_max) {
+                            return;
+                        }
+                        continue;
+                    }
+                    prefetch(&nodes[c as usize]);
+                    stack.push((c, n, t[k]));
+                }
+                let pushed = &mut stack[base..];
+                for i in 1..pushed.len() {
+                    let e = pushed[i];
+                    let mut j = i;
+                    while j > 0 && pushed[j - 1].2 < e.2 {
+                        pushed[j] = pushed[j - 1];
+                        j -= 1;
+                    }
+                    pushed[j] = e;
+                }
+            } else {
+                // The first inner child hit is visited next without a trip through the stack.
+                let mut next = None;
+                while mask != 0 {
+                    let k = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let (c, n) = (node.child[k], node.count[k]);
+                    if n > 0 {
+                        if leaf(c, n, &mut t_max) {
+                            return;
+                        }
+                    } else if next.is_none() {
+                        next = Some((c, 0, t[k]));
+                    } else {
+                        prefetch(&nodes[c as usize]);
+                        stack.push((c, 0, t[k]));
+                    }
+                }
+                if let Some(e) = next {
+                    cur = e;
+                    continue;
+                }
             }
-            stack.push((c, n, t[k]));
         }
-        let pushed = &mut stack[base..];
-        for i in 1..pushed.len() {
-            let e = pushed[i];
-            let mut j = i;
-            while j > 0 && pushed[j - 1].2 < e.2 {
-                pushed[j] = pushed[j - 1];
-                j -= 1;
-            }
-            pushed[j] = e;
+        match stack.pop() {
+            Some(e) => cur = e,
+            None => return,
         }
     }
 }

@@ -5,7 +5,10 @@
 //!
 //! The slab test is Williams et al. 2005 with Ize 2013's robustness fix (the far bound
 //! times `1 + 2γ(3)`), written so that `0·inf = NaN` leaves the interval unchanged and
-//! `1/±0 = ±inf` is used as is (no clamping of `1/d`).
+//! `1/±0 = ±inf` is used as is (no clamping of `1/d`). The near and far plane rows per axis
+//! are chosen once per ray from the direction's signs ([`Octant`]). On x86_64 the test runs
+//! eight children at once in AVX2 (runtime-detected) or four at once in SSE, with the same
+//! operations in the same order as the scalar form (no FMA): the results are bit-identical.
 use glam::Vec3A;
 use raycast_core::{Aabb, gamma};
 
@@ -15,14 +18,34 @@ pub(crate) const FAR_SCALE: f32 = 1.0 + 2.0 * gamma(3);
 /// A child slot that holds nothing.
 pub(crate) const EMPTY_CHILD: u32 = u32::MAX;
 
+/// Which plane rows of a node a ray enters and leaves through, per axis: the minimum row
+/// `a` and maximum row `a + 3` swap where the direction is negative (Williams et al. 2005).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Octant {
+    near: [usize; 3],
+    far: [usize; 3],
+}
+
+impl Octant {
+    /// The rows for a ray with reciprocal direction `inv` (the sign of `±0` counts, so
+    /// `1/-0 = -inf` enters through the maximum as it must).
+    #[inline(always)]
+    pub fn new(inv: Vec3A) -> Self {
+        let neg = inv.is_negative_bitmask();
+        let near = [0, 1, 2].map(|a| a + 3 * ((neg as usize >> a) & 1));
+        Self {
+            near,
+            far: near.map(|r| (r + 3) % 6),
+        }
+    }
+}
+
 /// A node with `W` children.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(32))]
 pub(crate) struct Node<const W: usize> {
-    /// Child box minima per axis.
-    pub min: [[f32; W]; 3],
-    /// Child box maxima per axis.
-    pub max: [[f32; W]; 3],
+    /// Child box planes: minima per axis (rows 0–2), then maxima (rows 3–5).
+    pub planes: [[f32; W]; 6],
     /// Inner child: node index. Leaf child: first primitive slot. Empty: `EMPTY_CHILD`.
     pub child: [u32; W],
     /// 0 for inner or empty children, else the number of primitives in the leaf.
@@ -32,8 +55,14 @@ pub(crate) struct Node<const W: usize> {
 impl<const W: usize> Node<W> {
     /// A node whose children are all empty.
     pub const EMPTY: Self = Self {
-        min: [[f32::INFINITY; W]; 3],
-        max: [[f32::NEG_INFINITY; W]; 3],
+        planes: [
+            [f32::INFINITY; W],
+            [f32::INFINITY; W],
+            [f32::INFINITY; W],
+            [f32::NEG_INFINITY; W],
+            [f32::NEG_INFINITY; W],
+            [f32::NEG_INFINITY; W],
+        ],
         child: [EMPTY_CHILD; W],
         count: [0; W],
     };
@@ -42,8 +71,8 @@ impl<const W: usize> Node<W> {
     #[inline]
     pub fn set_box(&mut self, i: usize, b: &Aabb) {
         for a in 0..3 {
-            self.min[a][i] = b.min[a];
-            self.max[a][i] = b.max[a];
+            self.planes[a][i] = b.min[a];
+            self.planes[a + 3][i] = b.max[a];
         }
     }
 
@@ -51,8 +80,8 @@ impl<const W: usize> Node<W> {
     #[inline]
     pub fn child_box(&self, i: usize) -> Aabb {
         Aabb::new(
-            Vec3A::new(self.min[0][i], self.min[1][i], self.min[2][i]),
-            Vec3A::new(self.max[0][i], self.max[1][i], self.max[2][i]),
+            Vec3A::new(self.planes[0][i], self.planes[1][i], self.planes[2][i]),
+            Vec3A::new(self.planes[3][i], self.planes[4][i], self.planes[5][i]),
         )
     }
 
@@ -69,24 +98,45 @@ impl<const W: usize> Node<W> {
     }
 
     /// The robust slab test of every child: the entry distance per child and the mask of
-    /// children hit.
+    /// children hit. On x86_64 four children at a time in SSE (the x86_64 baseline), with
+    /// the same operations in the same order as the scalar form, so the results are
+    /// bit-identical to it.
     #[inline(always)]
     pub fn intersect(
         &self,
         o: Vec3A,
         inv: Vec3A,
-        neg: [bool; 3],
+        oct: &Octant,
+        t_min: f32,
+        t_max: f32,
+    ) -> ([f32; W], u32) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if W.is_multiple_of(8) && std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                return unsafe { self.intersect_avx2(o, inv, oct, t_min, t_max) };
+            }
+            if W.is_multiple_of(4) {
+                return self.intersect_sse(o, inv, oct, t_min, t_max);
+            }
+        }
+        self.intersect_scalar(o, inv, oct, t_min, t_max)
+    }
+
+    /// [`Node::intersect`], one child at a time.
+    #[inline(always)]
+    pub fn intersect_scalar(
+        &self,
+        o: Vec3A,
+        inv: Vec3A,
+        oct: &Octant,
         t_min: f32,
         t_max: f32,
     ) -> ([f32; W], u32) {
         let mut t0 = [t_min; W];
         let mut t1 = [t_max; W];
         for a in 0..3 {
-            let (lo, hi) = if neg[a] {
-                (&self.max[a], &self.min[a])
-            } else {
-                (&self.min[a], &self.max[a])
-            };
+            let (lo, hi) = (&self.planes[oct.near[a]], &self.planes[oct.far[a]]);
             let (oa, ia) = (o[a], inv[a]);
             for i in 0..W {
                 let near = (lo[i] - oa) * ia;
@@ -101,5 +151,174 @@ impl<const W: usize> Node<W> {
             mask |= u32::from(t0[i] <= t1[i]) << i;
         }
         (t0, mask)
+    }
+
+    /// [`Node::intersect`] in AVX, eight children per step (`W` a multiple of 8), with the
+    /// same operations as [`Node::intersect_sse`] (no FMA), hence the same results. Inlined
+    /// into the walks compiled with AVX2 (`Mesh`'s), called otherwise.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn intersect_avx2(
+        &self,
+        o: Vec3A,
+        inv: Vec3A,
+        oct: &Octant,
+        t_min: f32,
+        t_max: f32,
+    ) -> ([f32; W], u32) {
+        use std::arch::x86_64::{
+            _CMP_LE_OQ, _mm256_cmp_ps, _mm256_loadu_ps, _mm256_max_ps, _mm256_min_ps,
+            _mm256_movemask_ps, _mm256_mul_ps, _mm256_set1_ps, _mm256_storeu_ps, _mm256_sub_ps,
+        };
+        let mut t_near = [t_min; W];
+        let mut mask = 0;
+        let planes = self.planes.as_ptr();
+        let scale = _mm256_set1_ps(FAR_SCALE);
+        let oo = [
+            _mm256_set1_ps(o.x),
+            _mm256_set1_ps(o.y),
+            _mm256_set1_ps(o.z),
+        ];
+        let ii = [
+            _mm256_set1_ps(inv.x),
+            _mm256_set1_ps(inv.y),
+            _mm256_set1_ps(inv.z),
+        ];
+        for c in (0..W).step_by(8) {
+            let mut t0 = _mm256_set1_ps(t_min);
+            let mut t1 = _mm256_set1_ps(t_max);
+            for a in 0..3 {
+                // SAFETY: `oct`'s rows are below 6 and `c + 7 < W`, so the eight lanes read
+                // are inside the node; unaligned loads have no alignment requirement.
+                let (l, h) = unsafe {
+                    let lo = planes.add(oct.near[a]).cast::<f32>();
+                    let hi = planes.add(oct.far[a]).cast::<f32>();
+                    (_mm256_loadu_ps(lo.add(c)), _mm256_loadu_ps(hi.add(c)))
+                };
+                let near = _mm256_mul_ps(_mm256_sub_ps(l, oo[a]), ii[a]);
+                let far = _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(h, oo[a]), ii[a]), scale);
+                t0 = _mm256_max_ps(near, t0);
+                t1 = _mm256_min_ps(far, t1);
+            }
+            // SAFETY: lanes `c..c + 8` are inside `t_near`.
+            unsafe { _mm256_storeu_ps(t_near.as_mut_ptr().add(c), t0) };
+            mask |= (_mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, t1)) as u32) << c;
+        }
+        (t_near, mask)
+    }
+
+    /// [`Node::intersect`] in SSE, four children per step (`W` a multiple of 4).
+    /// `max(a, b)` and `min(a, b)` return `b` when either is NaN, which is exactly the
+    /// NaN-neutral select of the scalar form; `a <= b` is false on NaN in both.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn intersect_sse(
+        &self,
+        o: Vec3A,
+        inv: Vec3A,
+        oct: &Octant,
+        t_min: f32,
+        t_max: f32,
+    ) -> ([f32; W], u32) {
+        use std::arch::x86_64::{
+            _mm_cmple_ps, _mm_loadu_ps, _mm_max_ps, _mm_min_ps, _mm_movemask_ps, _mm_mul_ps,
+            _mm_set1_ps, _mm_storeu_ps, _mm_sub_ps,
+        };
+        let mut t_near = [t_min; W];
+        let mut mask = 0;
+        let planes = self.planes.as_ptr();
+        // SAFETY: SSE is part of the x86_64 baseline. `oct`'s rows are below 6 (its only
+        // constructor makes them so) and `c + 3 < W` (W is a multiple of 4), so the four
+        // lanes each load and store touches are inside their arrays, and the unaligned
+        // forms have no alignment requirement.
+        unsafe {
+            let scale = _mm_set1_ps(FAR_SCALE);
+            let oo = [_mm_set1_ps(o.x), _mm_set1_ps(o.y), _mm_set1_ps(o.z)];
+            let ii = [_mm_set1_ps(inv.x), _mm_set1_ps(inv.y), _mm_set1_ps(inv.z)];
+            for c in (0..W).step_by(4) {
+                let mut t0 = _mm_set1_ps(t_min);
+                let mut t1 = _mm_set1_ps(t_max);
+                for a in 0..3 {
+                    let lo = planes.add(oct.near[a]).cast::<f32>();
+                    let hi = planes.add(oct.far[a]).cast::<f32>();
+                    let l = _mm_loadu_ps(lo.add(c));
+                    let h = _mm_loadu_ps(hi.add(c));
+                    let near = _mm_mul_ps(_mm_sub_ps(l, oo[a]), ii[a]);
+                    let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(h, oo[a]), ii[a]), scale);
+                    t0 = _mm_max_ps(near, t0);
+                    t1 = _mm_min_ps(far, t1);
+                }
+                _mm_storeu_ps(t_near.as_mut_ptr().add(c), t0);
+                mask |= (_mm_movemask_ps(_mm_cmple_ps(t0, t1)) as u32) << c;
+            }
+        }
+        (t_near, mask)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The SSE and AVX2 slab kernels give bit-identical distances and the same masks as the
+    /// scalar one, for boxes and rays with zeros, infinities and NaNs in them.
+    #[test]
+    fn simd_slab_kernels_match_scalar() {
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 33) as u32
+        };
+        let specials = [0.0, -0.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, 1.0];
+        let value = |next: &mut dyn FnMut() -> u32| {
+            let r = next();
+            if r.is_multiple_of(8) {
+                specials[(r / 8) as usize % specials.len()]
+            } else {
+                (r % 2001) as f32 / 1000.0 - 1.0
+            }
+        };
+        let (mut hits, mut lanes) = (0, 0);
+        for _ in 0..4000 {
+            let mut node = Node::<8>::EMPTY;
+            for i in 0..8 {
+                let p = Vec3A::new(value(&mut next), value(&mut next), value(&mut next));
+                let q = Vec3A::new(value(&mut next), value(&mut next), value(&mut next));
+                node.set_box(i, &Aabb::new(p.min(q), p.max(q)));
+            }
+            let o = Vec3A::new(value(&mut next), value(&mut next), value(&mut next));
+            let d = Vec3A::new(value(&mut next), value(&mut next), value(&mut next));
+            let inv = d.recip();
+            let oct = Octant::new(inv);
+            let (t_min, t_max) = (
+                0.0,
+                if next().is_multiple_of(2) {
+                    f32::INFINITY
+                } else {
+                    2.0
+                },
+            );
+            let (t, mask) = node.intersect_scalar(o, inv, &oct, t_min, t_max);
+            let bits = |t: [f32; 8]| t.map(f32::to_bits);
+            #[cfg(target_arch = "x86_64")]
+            {
+                let (ts, ms) = node.intersect_sse(o, inv, &oct, t_min, t_max);
+                assert_eq!((bits(ts), ms), (bits(t), mask), "SSE, o {o}, d {d}");
+                if std::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2, checked just above.
+                    let (ta, ma) = unsafe { node.intersect_avx2(o, inv, &oct, t_min, t_max) };
+                    assert_eq!((bits(ta), ma), (bits(t), mask), "AVX2, o {o}, d {d}");
+                }
+            }
+            hits += mask.count_ones();
+            lanes += 8;
+        }
+        assert!(
+            hits > lanes / 20 && hits < lanes * 19 / 20,
+            "{hits} of {lanes} hit"
+        );
     }
 }
