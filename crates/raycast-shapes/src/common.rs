@@ -83,6 +83,96 @@ pub(crate) fn z_range(lo: f32, hi: f32) -> Result<(f32, f32), ShapeError> {
     }
 }
 
+/// The clip of a partial shape (pbrt-v4 §6.2–6.3): kept where `z_min ≤ z ≤ z_max` (tested
+/// on the f32 rounding of `z`) and `phi ≤ phi_max`; also maps points to `(u, v)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Clip {
+    pub(crate) z_min: f32,
+    pub(crate) z_max: f32,
+    /// In radians, in `(0, 2π]`.
+    pub(crate) phi_max: f64,
+}
+
+impl Clip {
+    /// The clip of the checked z range `(z_min, z_max)` and `phi_max` degrees, checked by
+    /// [`phi_max`].
+    #[inline]
+    pub(crate) fn new((z_min, z_max): (f32, f32), phi_max_deg: f32) -> Result<Self, ShapeError> {
+        Ok(Self {
+            z_min,
+            z_max,
+            phi_max: phi_max(phi_max_deg)?,
+        })
+    }
+
+    /// True when `p` lies in the z range and the phi range.
+    #[inline]
+    pub(crate) fn keep(&self, p: DVec3) -> bool {
+        let z = p.z as f32;
+        z >= self.z_min && z <= self.z_max && in_phi(p.x, p.y, self.phi_max)
+    }
+
+    /// `u = phi / phi_max` of `p`.
+    #[inline]
+    pub(crate) fn u(&self, p: DVec3) -> f32 {
+        (phi_of(p.x, p.y) / self.phi_max) as f32
+    }
+
+    /// `v = (z − z_min) / (z_max − z_min)`.
+    #[inline]
+    pub(crate) fn v(&self, z: f64) -> f32 {
+        ((z - f64::from(self.z_min)) / f64::from(self.z_max - self.z_min)) as f32
+    }
+}
+
+/// The box `[−x, x] × [−y, y] × [z_min, z_max]` of a shape about the z axis, [`padded`].
+#[inline]
+pub(crate) fn axis_box(x: f32, y: f32, z_min: f32, z_max: f32) -> Aabb {
+    padded(Aabb::new(
+        Vec3A::new(-x, -y, z_min),
+        Vec3A::new(x, y, z_max),
+    ))
+}
+
+/// The `with_accuracy` builder of a shape with an `accuracy: Accuracy` field, documented as
+/// "The same `$what` solved with `accuracy`."
+macro_rules! with_accuracy {
+    ($what:literal) => {
+        #[doc = concat!("The same ", $what, " solved with `accuracy`.")]
+        #[must_use]
+        pub const fn with_accuracy(mut self, accuracy: Accuracy) -> Self {
+            self.accuracy = accuracy;
+            self
+        }
+    };
+}
+pub(crate) use with_accuracy;
+
+/// `from_accuracy` and `Default` (= `ROBUST`) of a config type with the presets `FAST`,
+/// `ROBUST` and `EXACT`.
+macro_rules! accuracy_presets {
+    ($config:ty) => {
+        impl $config {
+            /// The preset for `accuracy`.
+            #[must_use]
+            pub const fn from_accuracy(accuracy: Accuracy) -> Self {
+                match accuracy {
+                    Accuracy::Fast => Self::FAST,
+                    Accuracy::Robust => Self::ROBUST,
+                    Accuracy::Exact => Self::EXACT,
+                }
+            }
+        }
+
+        impl Default for $config {
+            fn default() -> Self {
+                Self::ROBUST
+            }
+        }
+    };
+}
+pub(crate) use accuracy_presets;
+
 /// `atan2(y, x)` taken in `[0, 2π)`.
 #[inline]
 pub(crate) fn phi_of(x: f64, y: f64) -> f64 {
@@ -190,6 +280,16 @@ impl Roots {
             .find(|(t, _)| range.contains(*t as f32))
             .map(|(t, part)| hit_at(t, part))
     }
+}
+
+/// The `intersect` of a root-listing shape: a miss for an invalid ray or an empty range,
+/// else the first of `roots()` in `range`.
+#[inline]
+pub(crate) fn first_hit(ray: &Ray, range: Interval, roots: impl FnOnce() -> Roots) -> Option<Hit> {
+    if !ray.is_valid() || range.is_empty() {
+        return None;
+    }
+    roots().first_in(range)
 }
 
 /// Roots of `a t² + 2 h t + c = 0` by the textbook formula in f32, `(-h ± √(h² − ac)) / a`

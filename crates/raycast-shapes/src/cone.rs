@@ -6,9 +6,9 @@
 //! it gets the hit and, lacking a normal, the reversed ray direction as one.
 
 use crate::ShapeError;
-use crate::common::{Roots, in_phi, padded, phi_of, positive};
+use crate::common::{Clip, axis_box, positive};
 use crate::quadric::QForm;
-use glam::{DVec3, Vec2, Vec3A};
+use glam::{DVec3, Vec2};
 use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit};
 
 /// An open cone about the z axis.
@@ -16,7 +16,7 @@ use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit};
 pub struct Cone {
     radius: f32,
     height: f32,
-    phi_max: f64,
+    clip: Clip,
     form: QForm,
     accuracy: Accuracy,
 }
@@ -27,7 +27,7 @@ impl Cone {
     pub fn new(radius: f32, height: f32, phi_max: f32) -> Result<Self, ShapeError> {
         let radius = positive("radius", radius)?;
         let height = positive("height", height)?;
-        let phi_max = crate::common::phi_max(phi_max)?;
+        let clip = Clip::new((0.0, height), phi_max)?;
         let h = f64::from(height);
         let k = (f64::from(radius) / h).powi(2);
         let form = QForm::diagonal(
@@ -38,54 +38,32 @@ impl Cone {
         Ok(Self {
             radius,
             height,
-            phi_max,
+            clip,
             form,
             accuracy: Accuracy::default(),
         })
     }
 
-    /// The same cone solved with `accuracy`.
-    #[must_use]
-    pub const fn with_accuracy(mut self, accuracy: Accuracy) -> Self {
-        self.accuracy = accuracy;
-        self
-    }
-
-    #[inline]
-    fn keep(&self, p: DVec3) -> bool {
-        let z = p.z as f32;
-        z >= 0.0 && z <= self.height && in_phi(p.x, p.y, self.phi_max)
-    }
+    crate::common::with_accuracy!("cone");
 }
 
 impl Intersect for Cone {
     fn bounds(&self) -> Aabb {
         let r = self.radius;
-        padded(Aabb::new(
-            Vec3A::new(-r, -r, 0.0),
-            Vec3A::new(r, r, self.height),
-        ))
+        axis_box(r, r, 0.0, self.height)
     }
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        if !ray.is_valid() || range.is_empty() {
-            return None;
-        }
-        let mut roots = Roots::default();
         self.form
-            .roots(ray, self.accuracy, |p| self.keep(p), 0.0, &mut roots);
-        roots.first_in(range)
+            .first_hit(ray, range, self.accuracy, |p| self.clip.keep(p))
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
         let (p, mut s) = self
             .form
             .surface(ray, hit, f64::from(self.radius.max(self.height)));
-        s.uv = Vec2::new(
-            (phi_of(p.x, p.y) / self.phi_max) as f32,
-            (p.z / f64::from(self.height)) as f32,
-        );
+        s.uv = Vec2::new(self.clip.u(p), self.clip.v(p.z));
         s
     }
 }

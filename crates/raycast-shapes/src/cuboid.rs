@@ -7,7 +7,7 @@
 //! the other two are clamped into the face; the error left is the f32 rounding.
 
 use crate::ShapeError;
-use crate::common::{Roots, d3, finite3, hit_at, hit_point, round_point};
+use crate::common::{Roots, d3, finite3, first_hit, hit_at, hit_point, round_point};
 use glam::{Vec2, Vec3A};
 use raycast_core::{Aabb, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit};
 
@@ -87,10 +87,7 @@ impl Intersect for Cuboid {
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        if !ray.is_valid() || range.is_empty() {
-            return None;
-        }
-        self.roots(ray).first_in(range)
+        first_hit(ray, range, || self.roots(ray))
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {

@@ -8,7 +8,7 @@
 
 use crate::ShapeError;
 use crate::common::{
-    Roots, d3, hit_at, hit_point, in_phi, padded, phi_of, positive, round_point, z_range,
+    Clip, Roots, axis_box, d3, first_hit, hit_at, hit_point, in_phi, positive, round_point, z_range,
 };
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
@@ -26,9 +26,7 @@ const TOP: f32 = 2.0;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cylinder {
     radius: f32,
-    z_min: f32,
-    z_max: f32,
-    phi_max: f64,
+    clip: Clip,
     closed: bool,
     form: QForm,
     accuracy: Accuracy,
@@ -46,8 +44,7 @@ impl Cylinder {
         closed: bool,
     ) -> Result<Self, ShapeError> {
         let radius = positive("radius", radius)?;
-        let (z_min, z_max) = z_range(z_min, z_max)?;
-        let phi_max = crate::common::phi_max(phi_max)?;
+        let clip = Clip::new(z_range(z_min, z_max)?, phi_max)?;
         let form = QForm::diagonal(
             DVec3::new(1.0, 1.0, 0.0),
             DVec3::ZERO,
@@ -55,41 +52,28 @@ impl Cylinder {
         );
         Ok(Self {
             radius,
-            z_min,
-            z_max,
-            phi_max,
+            clip,
             closed,
             form,
             accuracy: Accuracy::default(),
         })
     }
 
-    /// The same cylinder solved with `accuracy`.
-    #[must_use]
-    pub const fn with_accuracy(mut self, accuracy: Accuracy) -> Self {
-        self.accuracy = accuracy;
-        self
-    }
-
-    #[inline]
-    fn keep(&self, p: DVec3) -> bool {
-        let z = p.z as f32;
-        z >= self.z_min && z <= self.z_max && in_phi(p.x, p.y, self.phi_max)
-    }
+    crate::common::with_accuracy!("cylinder");
 
     /// Side and cap roots along `ray`, ascending.
     #[inline]
     fn roots(&self, ray: &Ray) -> Roots {
         let mut out = Roots::default();
         self.form
-            .roots(ray, self.accuracy, |p| self.keep(p), SIDE, &mut out);
+            .roots(ray, self.accuracy, |p| self.clip.keep(p), SIDE, &mut out);
         if self.closed {
             let (o, d) = (d3(ray.origin), d3(ray.dir));
             let r2 = f64::from(self.radius).powi(2);
-            for (z, part) in [(self.z_min, BOTTOM), (self.z_max, TOP)] {
+            for (z, part) in [(self.clip.z_min, BOTTOM), (self.clip.z_max, TOP)] {
                 let t = (f64::from(z) - o.z) / d.z;
                 let p = o + t * d;
-                if p.x * p.x + p.y * p.y <= r2 && in_phi(p.x, p.y, self.phi_max) {
+                if p.x * p.x + p.y * p.y <= r2 && in_phi(p.x, p.y, self.clip.phi_max) {
                     out.push(t, part);
                 }
             }
@@ -101,36 +85,27 @@ impl Cylinder {
 impl Intersect for Cylinder {
     fn bounds(&self) -> Aabb {
         let r = self.radius;
-        padded(Aabb::new(
-            Vec3A::new(-r, -r, self.z_min),
-            Vec3A::new(r, r, self.z_max),
-        ))
+        axis_box(r, r, self.clip.z_min, self.clip.z_max)
     }
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        if !ray.is_valid() || range.is_empty() {
-            return None;
-        }
-        self.roots(ray).first_in(range)
+        first_hit(ray, range, || self.roots(ray))
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
-        let scale = f64::from(self.radius.max(self.z_min.abs()).max(self.z_max.abs()));
-        let u = |p: DVec3| (phi_of(p.x, p.y) / self.phi_max) as f32;
+        let Clip { z_min, z_max, .. } = self.clip;
+        let scale = f64::from(self.radius.max(z_min.abs()).max(z_max.abs()));
         if hit.uv.x == SIDE {
             let (p, mut s) = self.form.surface(ray, hit, scale);
-            s.uv = Vec2::new(
-                u(p),
-                ((p.z - f64::from(self.z_min)) / f64::from(self.z_max - self.z_min)) as f32,
-            );
+            s.uv = Vec2::new(self.clip.u(p), self.clip.v(p.z));
             return s;
         }
         // A cap: z is exact, x and y come from the f64 ray point.
         let (z, normal) = if hit.uv.x == BOTTOM {
-            (self.z_min, -Vec3A::Z)
+            (z_min, -Vec3A::Z)
         } else {
-            (self.z_max, Vec3A::Z)
+            (z_max, Vec3A::Z)
         };
         let mut p64 = hit_point(ray, hit);
         p64.z = f64::from(z);
@@ -142,17 +117,20 @@ impl Intersect for Cylinder {
             p_error,
             normal,
             shading_normal: normal,
-            uv: Vec2::new(u(p64), rho as f32),
+            uv: Vec2::new(self.clip.u(p64), rho as f32),
             prim: NO_PRIM,
         }
     }
 
     fn is_closed(&self) -> bool {
-        self.closed && self.phi_max >= TAU
+        self.closed && self.clip.phi_max >= TAU
     }
 
     fn contains(&self, p: Vec3A) -> bool {
-        self.is_closed() && p.z >= self.z_min && p.z <= self.z_max && self.form.value(d3(p)) <= 0.0
+        self.is_closed()
+            && p.z >= self.clip.z_min
+            && p.z <= self.clip.z_max
+            && self.form.value(d3(p)) <= 0.0
     }
 
     fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {

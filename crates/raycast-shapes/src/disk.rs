@@ -6,7 +6,9 @@
 //! (`d_z = 0`) gives an infinite or NaN `t`: a miss.
 
 use crate::ShapeError;
-use crate::common::{Roots, d3, finite, hit_point, in_phi, padded, phi_of, positive, round_point};
+use crate::common::{
+    Roots, axis_box, d3, finite, first_hit, hit_point, in_phi, phi_of, positive, round_point,
+};
 use glam::{Vec2, Vec3A};
 use raycast_core::{Aabb, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit};
 
@@ -68,18 +70,12 @@ impl Disk {
 impl Intersect for Disk {
     fn bounds(&self) -> Aabb {
         let r = self.radius;
-        padded(Aabb::new(
-            Vec3A::new(-r, -r, self.height),
-            Vec3A::new(r, r, self.height),
-        ))
+        axis_box(r, r, self.height, self.height)
     }
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        if !ray.is_valid() || range.is_empty() {
-            return None;
-        }
-        self.root(ray).first_in(range)
+        first_hit(ray, range, || self.root(ray))
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {

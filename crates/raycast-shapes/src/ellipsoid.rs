@@ -4,7 +4,7 @@
 //! the hit point's error is the f32 rounding of its coordinates plus `γ64(64)·max(a, b, c)`).
 
 use crate::ShapeError;
-use crate::common::{Roots, d3, padded, phi_of, positive3};
+use crate::common::{Roots, d3, first_hit, padded, phi_of, positive3};
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, SurfaceHit};
@@ -29,12 +29,7 @@ impl Ellipsoid {
         })
     }
 
-    /// The same ellipsoid solved with `accuracy`.
-    #[must_use]
-    pub const fn with_accuracy(mut self, accuracy: Accuracy) -> Self {
-        self.accuracy = accuracy;
-        self
-    }
+    crate::common::with_accuracy!("ellipsoid");
 
     /// The semi-axes.
     #[must_use]
@@ -57,10 +52,7 @@ impl Intersect for Ellipsoid {
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        if !ray.is_valid() || range.is_empty() {
-            return None;
-        }
-        self.roots(ray).first_in(range)
+        first_hit(ray, range, || self.roots(ray))
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {

@@ -3,6 +3,34 @@
 
 use crate::ShapeError;
 use exmex::prelude::*;
+use std::sync::Arc;
+
+/// The function of an implicit or parametric surface: a Rust closure `C`, or parsed
+/// expressions `E` with their partial derivatives `D` (`None` where one does not
+/// differentiate).
+pub(crate) enum Func<C: ?Sized, E, D> {
+    Closure(Arc<C>),
+    Expr(Arc<(E, Option<D>)>),
+}
+
+impl<C: ?Sized, E, D> Clone for Func<C, E, D> {
+    fn clone(&self) -> Self {
+        match self {
+            Self::Closure(c) => Self::Closure(Arc::clone(c)),
+            Self::Expr(e) => Self::Expr(Arc::clone(e)),
+        }
+    }
+}
+
+impl<C: ?Sized, E: std::fmt::Debug, D> Func<C, E, D> {
+    /// What a surface's `Debug` shows of it: `closure`, or the expressions.
+    pub(crate) fn label(&self) -> String {
+        match self {
+            Self::Closure(_) => "closure".to_owned(),
+            Self::Expr(e) => format!("{:?}", e.0),
+        }
+    }
+}
 
 /// A parsed expression over the variables `vars` (e.g. `["x", "y", "z"]`).
 #[derive(Clone, Debug)]

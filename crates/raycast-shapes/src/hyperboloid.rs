@@ -6,7 +6,7 @@
 //! `M = diag(1/a², 1/b², −1/c²)`, `c = ∓1`.
 
 use crate::ShapeError;
-use crate::common::{Roots, d3, in_phi, padded, phi_of, positive3};
+use crate::common::{Clip, axis_box, d3, positive3, z_range};
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit};
@@ -16,9 +16,7 @@ use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit};
 pub struct Hyperboloid {
     radii: Vec3A,
     sheets: u8,
-    z_min: f32,
-    z_max: f32,
-    phi_max: f64,
+    clip: Clip,
     form: QForm,
     accuracy: Accuracy,
 }
@@ -41,40 +39,27 @@ impl Hyperboloid {
                 why: "must be 1 or 2",
             });
         }
-        let (z_min, z_max) = crate::common::z_range(z_min, z_max)?;
-        let phi_max = crate::common::phi_max(phi_max)?;
+        let clip = Clip::new(z_range(z_min, z_max)?, phi_max)?;
         let r2 = d3(radii) * d3(radii);
         let k = DVec3::new(1.0 / r2.x, 1.0 / r2.y, -1.0 / r2.z);
         let form = QForm::diagonal(k, DVec3::ZERO, if sheets == 1 { -1.0 } else { 1.0 });
         Ok(Self {
             radii,
             sheets,
-            z_min,
-            z_max,
-            phi_max,
+            clip,
             form,
             accuracy: Accuracy::default(),
         })
     }
 
-    /// The same hyperboloid solved with `accuracy`.
-    #[must_use]
-    pub const fn with_accuracy(mut self, accuracy: Accuracy) -> Self {
-        self.accuracy = accuracy;
-        self
-    }
-
-    #[inline]
-    fn keep(&self, p: DVec3) -> bool {
-        let z = p.z as f32;
-        z >= self.z_min && z <= self.z_max && in_phi(p.x, p.y, self.phi_max)
-    }
+    crate::common::with_accuracy!("hyperboloid");
 }
 
 impl Intersect for Hyperboloid {
     fn bounds(&self) -> Aabb {
         // The widest ring in the z range: (x/a)² + (y/b)² = (z/c)² ± 1 at the largest |z|.
-        let zm = f64::from(self.z_min.abs().max(self.z_max.abs())) / f64::from(self.radii.z);
+        let Clip { z_min, z_max, .. } = self.clip;
+        let zm = f64::from(z_min.abs().max(z_max.abs())) / f64::from(self.radii.z);
         let s = if self.sheets == 1 {
             1.0 + zm * zm
         } else {
@@ -84,29 +69,20 @@ impl Intersect for Hyperboloid {
             (f64::from(self.radii.x) * s.sqrt()) as f32,
             (f64::from(self.radii.y) * s.sqrt()) as f32,
         );
-        padded(Aabb::new(
-            Vec3A::new(-x, -y, self.z_min),
-            Vec3A::new(x, y, self.z_max),
-        ))
+        axis_box(x, y, z_min, z_max)
     }
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        if !ray.is_valid() || range.is_empty() {
-            return None;
-        }
-        let mut roots = Roots::default();
         self.form
-            .roots(ray, self.accuracy, |p| self.keep(p), 0.0, &mut roots);
-        roots.first_in(range)
+            .first_hit(ray, range, self.accuracy, |p| self.clip.keep(p))
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
         let b = self.bounds();
-        let scale = f64::from(b.max.max_element().max(self.z_min.abs()));
+        let scale = f64::from(b.max.max_element().max(self.clip.z_min.abs()));
         let (p, mut s) = self.form.surface(ray, hit, scale);
-        let v = (p.z - f64::from(self.z_min)) / f64::from(self.z_max - self.z_min);
-        s.uv = Vec2::new((phi_of(p.x, p.y) / self.phi_max) as f32, v as f32);
+        s.uv = Vec2::new(self.clip.u(p), self.clip.v(p.z));
         s
     }
 }

@@ -64,31 +64,13 @@ impl ImplicitConfig {
         max_iterations: 200,
         lipschitz: None,
     };
-
-    /// The preset for `accuracy`.
-    #[must_use]
-    pub const fn from_accuracy(accuracy: Accuracy) -> Self {
-        match accuracy {
-            Accuracy::Fast => Self::FAST,
-            Accuracy::Robust => Self::ROBUST,
-            Accuracy::Exact => Self::EXACT,
-        }
-    }
 }
 
-impl Default for ImplicitConfig {
-    fn default() -> Self {
-        Self::ROBUST
-    }
-}
+crate::common::accuracy_presets!(ImplicitConfig);
 
 type Closure = dyn Fn(Vec3A) -> f32 + Send + Sync;
 
-#[derive(Clone)]
-enum Func {
-    Closure(Arc<Closure>),
-    Expr(Arc<(Expr, Option<Partials<3>>)>),
-}
+type Func = crate::expr::Func<Closure, Expr, Partials<3>>;
 
 /// An implicit surface `f(p) = 0` within a box; normals along `∇f`.
 #[derive(Clone)]
@@ -101,12 +83,8 @@ pub struct Implicit {
 
 impl std::fmt::Debug for Implicit {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let what = match &self.func {
-            Func::Closure(_) => "closure".to_owned(),
-            Func::Expr(e) => format!("{:?}", e.0),
-        };
         f.debug_struct("Implicit")
-            .field("f", &what)
+            .field("f", &self.func.label())
             .field("bounds", &self.bounds)
             .field("config", &self.config)
             .finish()

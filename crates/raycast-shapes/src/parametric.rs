@@ -51,23 +51,9 @@ impl ParametricConfig {
         tolerance: 1e-14,
         max_iterations: 64,
     };
-
-    /// The preset for `accuracy`.
-    #[must_use]
-    pub const fn from_accuracy(accuracy: Accuracy) -> Self {
-        match accuracy {
-            Accuracy::Fast => Self::FAST,
-            Accuracy::Robust => Self::ROBUST,
-            Accuracy::Exact => Self::EXACT,
-        }
-    }
 }
 
-impl Default for ParametricConfig {
-    fn default() -> Self {
-        Self::ROBUST
-    }
-}
+crate::common::accuracy_presets!(ParametricConfig);
 
 /// Cells of the coarse tessellation per parameter.
 const GRID: usize = 16;
@@ -77,11 +63,7 @@ const BLOCKS: usize = GRID / BLOCK;
 
 type Closure = dyn Fn(Vec2) -> Vec3A + Send + Sync;
 
-#[derive(Clone)]
-enum Func {
-    Closure(Arc<Closure>),
-    Expr(Arc<([Expr; 3], Option<[Partials<2>; 3]>)>),
-}
+type Func = crate::expr::Func<Closure, [Expr; 3], [Partials<2>; 3]>;
 
 /// A parametric surface `S(u, v)`; normals along `S_u × S_v`.
 #[derive(Clone)]
@@ -101,12 +83,8 @@ pub struct Parametric {
 
 impl std::fmt::Debug for Parametric {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let what = match &self.func {
-            Func::Closure(_) => "closure".to_owned(),
-            Func::Expr(e) => format!("{:?}", e.0),
-        };
         f.debug_struct("Parametric")
-            .field("s", &what)
+            .field("s", &self.func.label())
             .field("u", &self.u)
             .field("v", &self.v)
             .field("config", &self.config)
@@ -412,14 +390,14 @@ impl Parametric {
                     // The range starts inside this cell's box (an origin near the surface):
                     // the coarse triangles may lie on the wrong side of it, so also start
                     // from where the range enters the cell.
-                    if span.min <= range.min && range.min <= span.max {
-                        if let Some((t, uv)) =
+                    if span.min <= range.min
+                        && range.min <= span.max
+                        && let Some((t, uv)) =
                             self.newton(o, d, f64::from(range.min), uv0 + 0.5 * step)
-                            && range.contains(t as f32)
-                            && best.is_none_or(|(bt, _)| t < bt)
-                        {
-                            best = Some((t, uv));
-                        }
+                        && range.contains(t as f32)
+                        && best.is_none_or(|(bt, _)| t < bt)
+                    {
+                        best = Some((t, uv));
                     }
                     // The ray crosses the cell's box but neither triangle (it passes between the
                     // coarse mesh and a bulging surface): start from the middle of its span.

@@ -91,6 +91,23 @@ impl QForm {
         ]
     }
 
+    /// The first hit along `ray` in `range` whose point passes `keep` (a miss for an invalid
+    /// ray or an empty range): the `intersect` of a clipped quadric.
+    #[inline]
+    pub(crate) fn first_hit(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        accuracy: Accuracy,
+        keep: impl Fn(DVec3) -> bool,
+    ) -> Option<Hit> {
+        crate::common::first_hit(ray, range, || {
+            let mut roots = Roots::default();
+            self.roots(ray, accuracy, keep, 0.0, &mut roots);
+            roots
+        })
+    }
+
     /// Pushes the roots `t` along `ray` whose point passes `keep`, tagged with `part`.
     #[inline]
     pub(crate) fn roots(
@@ -254,12 +271,7 @@ impl Quadric {
         })
     }
 
-    /// The same quadric solved with `accuracy`.
-    #[must_use]
-    pub const fn with_accuracy(mut self, accuracy: Accuracy) -> Self {
-        self.accuracy = accuracy;
-        self
-    }
+    crate::common::with_accuracy!("quadric");
 
     /// The 16 entries of `Q`, row-major.
     #[must_use]
@@ -287,13 +299,8 @@ impl Intersect for Quadric {
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        if !ray.is_valid() || range.is_empty() {
-            return None;
-        }
-        let mut roots = Roots::default();
         self.form
-            .roots(ray, self.accuracy, |p| self.in_bounds(p), 0.0, &mut roots);
-        roots.first_in(range)
+            .first_hit(ray, range, self.accuracy, |p| self.in_bounds(p))
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {

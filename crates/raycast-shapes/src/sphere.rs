@@ -22,7 +22,7 @@
 
 use crate::ShapeError;
 use crate::common::{
-    Roots, d3, hit_point, in_phi, newton_step, phi_of, quadratic_naive, quadratic_stable,
+    Clip, Roots, d3, first_hit, hit_point, newton_step, quadratic_naive, quadratic_stable,
     round_point,
 };
 use glam::{DVec3, Vec2, Vec3A};
@@ -37,9 +37,7 @@ use std::f64::consts::TAU;
 pub struct Sphere {
     center: Vec3A,
     radius: f32,
-    z_min: f32,
-    z_max: f32,
-    phi_max: f64,
+    clip: Clip,
     accuracy: Accuracy,
 }
 
@@ -69,23 +67,16 @@ impl Sphere {
                 why: "z range misses the sphere",
             });
         }
-        let phi_max = crate::common::phi_max(phi_max)?;
+        let clip = Clip::new((z_min, z_max), phi_max)?;
         Ok(Self {
             center,
             radius,
-            z_min,
-            z_max,
-            phi_max,
+            clip,
             accuracy: Accuracy::default(),
         })
     }
 
-    /// The same sphere solved with `accuracy`.
-    #[must_use]
-    pub const fn with_accuracy(mut self, accuracy: Accuracy) -> Self {
-        self.accuracy = accuracy;
-        self
-    }
+    crate::common::with_accuracy!("sphere");
 
     /// Centre.
     #[must_use]
@@ -102,14 +93,7 @@ impl Sphere {
     /// True when a z range or `phi_max` cuts part of the sphere away.
     #[must_use]
     pub fn is_partial(&self) -> bool {
-        self.z_min > -self.radius || self.z_max < self.radius || self.phi_max < TAU
-    }
-
-    /// The point test of partial spheres, on `p − c`.
-    #[inline]
-    fn keep(&self, q: DVec3) -> bool {
-        let z = q.z as f32;
-        (z >= self.z_min && z <= self.z_max) && in_phi(q.x, q.y, self.phi_max)
+        self.clip.z_min > -self.radius || self.clip.z_max < self.radius || self.clip.phi_max < TAU
     }
 
     /// Every root along `ray` that lies on the kept part, ascending.
@@ -118,7 +102,7 @@ impl Sphere {
         let mut out = Roots::default();
         let c = d3(self.center);
         let (o, d) = (d3(ray.origin), d3(ray.dir));
-        let keep = |t: f64| self.keep(o + t * d - c).then_some(0.0);
+        let keep = |t: f64| self.clip.keep(o + t * d - c).then_some(0.0);
         let r = f64::from(self.radius);
         if self.accuracy == Accuracy::Fast {
             // Textbook quadratic in f32.
@@ -166,18 +150,15 @@ impl Intersect for Sphere {
     fn bounds(&self) -> Aabb {
         let (r, c) = (self.radius, self.center);
         let b = Aabb::new(
-            Vec3A::new(c.x - r, c.y - r, c.z + self.z_min),
-            Vec3A::new(c.x + r, c.y + r, c.z + self.z_max),
+            Vec3A::new(c.x - r, c.y - r, c.z + self.clip.z_min),
+            Vec3A::new(c.x + r, c.y + r, c.z + self.clip.z_max),
         );
         b.expand(gamma(4) * (c.abs() + r))
     }
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        if !ray.is_valid() || range.is_empty() {
-            return None;
-        }
-        self.roots(ray).first_in(range)
+        first_hit(ray, range, || self.roots(ray))
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
@@ -193,15 +174,13 @@ impl Intersect for Sphere {
         };
         let (p, p_error) = round_point(c + r * n, c.abs().max_element() + r);
         let normal = n.as_vec3a().normalize_or(Vec3A::Z);
-        let u = phi_of(n.x, n.y) / self.phi_max;
-        let v = (r * n.z - f64::from(self.z_min)) / f64::from(self.z_max - self.z_min);
         SurfaceHit {
             t: hit.t,
             p,
             p_error,
             normal,
             shading_normal: normal,
-            uv: Vec2::new(u as f32, v as f32),
+            uv: Vec2::new(self.clip.u(n), self.clip.v(r * n.z)),
             prim: NO_PRIM,
         }
     }

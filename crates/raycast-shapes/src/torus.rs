@@ -11,7 +11,9 @@
 //! the f32 rounding of its coordinates.
 
 use crate::ShapeError;
-use crate::common::{Roots, d3, hit_at, hit_point, newton_step, phi_of, positive, round_point};
+use crate::common::{
+    Roots, d3, first_hit, hit_at, hit_point, newton_step, phi_of, positive, round_point,
+};
 use crate::poly::{Found, roots_in};
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
@@ -47,12 +49,7 @@ impl Torus {
         })
     }
 
-    /// The same torus solved with `accuracy`.
-    #[must_use]
-    pub const fn with_accuracy(mut self, accuracy: Accuracy) -> Self {
-        self.accuracy = accuracy;
-        self
-    }
+    crate::common::with_accuracy!("torus");
 
     /// `f(p)` in f64 (negative inside).
     #[inline]
@@ -123,10 +120,7 @@ impl Intersect for Torus {
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        if !ray.is_valid() || range.is_empty() {
-            return None;
-        }
-        self.roots(ray, range).first_in(range)
+        first_hit(ray, range, || self.roots(ray, range))
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {

@@ -120,6 +120,20 @@ fn around(phi_max: f64, u: f32) -> (f64, f64) {
     (phi.cos(), phi.sin())
 }
 
+/// The point of the torus `(big, small)` at `uv` (`u` around the axis, `v` around the tube).
+fn torus_point(big: f64, small: f64, uv: Vec2) -> DVec3 {
+    let (cp, sp) = around(360.0, uv.x);
+    let th = TAU * f64::from(uv.y);
+    let rho = big + small * th.cos();
+    DVec3::new(rho * cp, rho * sp, small * th.sin())
+}
+
+/// `∇f` of the torus implicit `(|p|² + big² − small²)² − 4big²(x² + y²)`.
+fn torus_gradient(big: f64, small: f64, p: DVec3) -> DVec3 {
+    let k = p.length_squared() + big * big - small * small;
+    4.0 * k * p - 8.0 * big * big * DVec3::new(p.x, p.y, 0.0)
+}
+
 /// The roots that lie in `range`.
 fn in_range(roots: Vec<f64>, range: Interval) -> Vec<f64> {
     roots
@@ -464,15 +478,7 @@ fn tori() {
         let spec = spec(
             shape,
             move |p| oracle::torus_implicit(big, small, p),
-            move |uv| {
-                let (cp, sp) = around(360.0, uv.x);
-                let th = TAU * f64::from(uv.y);
-                DVec3::new(
-                    (big + small * th.cos()) * cp,
-                    (big + small * th.cos()) * sp,
-                    small * th.sin(),
-                )
-            },
+            move |uv| torus_point(big, small, uv),
         )
         .with_oracle(move |ray, range| {
             let ext = DVec3::new(big + small, big + small, small) * (1.0 + 1e-6);
@@ -481,10 +487,7 @@ fn tori() {
             };
             oracle::implicit_roots(|p| oracle::torus_implicit(big, small, p), ray, t0, t1, 4096)
         })
-        .with_gradient(move |p| {
-            let k = p.length_squared() + big * big - small * small;
-            4.0 * k * p - 8.0 * big * big * DVec3::new(p.x, p.y, 0.0)
-        });
+        .with_gradient(move |p| torus_gradient(big, small, p));
         check(&spec, &Config::default());
     }
 }
@@ -518,20 +521,9 @@ fn implicit_closures() {
     let spec = spec(
         shape,
         move |p| oracle::torus_implicit(bd, sd, p),
-        move |uv| {
-            let (cp, sp) = around(360.0, uv.x);
-            let th = TAU * f64::from(uv.y);
-            DVec3::new(
-                (bd + sd * th.cos()) * cp,
-                (bd + sd * th.cos()) * sp,
-                sd * th.sin(),
-            )
-        },
+        move |uv| torus_point(bd, sd, uv),
     )
-    .with_gradient(move |p| {
-        let k = p.length_squared() + bd * bd - sd * sd;
-        4.0 * k * p - 8.0 * bd * bd * DVec3::new(p.x, p.y, 0.0)
-    });
+    .with_gradient(move |p| torus_gradient(bd, sd, p));
     // Known: an f32 closure's sign is noise within its rounding band, and a hit found by
     // one marching grid can be lost when the range is cut to [min, t] (a different grid).
     // Expression surfaces (f64) keep it; see `implicit_expressions`.

@@ -7,25 +7,12 @@ use raycast_core::{
     Aabb, Accuracy, Intersect, Interval, MACHINE_EPSILON, Ray, SurfaceHit, gamma_f64,
 };
 use raycast_shapes::*;
+use support::Rng;
+
+mod support;
 
 fn v(x: f32, y: f32, z: f32) -> Vec3A {
     Vec3A::new(x, y, z)
-}
-
-/// SplitMix64.
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn sym(&mut self) -> f64 {
-        2.0 * self.unit() - 1.0
-    }
 }
 
 /// The near root of the f64 sphere reference: closest approach, then the half chord.
@@ -275,30 +262,25 @@ fn cut_away_parts_show_the_far_side() {
         .unwrap();
     assert!((h.p - v(0.0, 1.0, 0.0)).length() < 1e-6 && h.normal.dot(Vec3A::Y) > 0.99);
     // Cone, paraboloid, hyperboloid and disk cut at 90°: the far side through the gap.
-    let cone = Cone::new(1.0, 2.0, 90.0).unwrap();
-    let h = cone
-        .intersect_surface(
-            &Ray::new(v(-3.0, -3.0, 0.5), v(1.0, 1.0, 0.0)),
-            Interval::POSITIVE,
-        )
-        .unwrap();
-    assert!(h.p.x > 0.0 && h.p.y > 0.0);
-    let par = Paraboloid::new(1.0, 0.0, 1.0, 90.0).unwrap();
-    let h = par
-        .intersect_surface(
-            &Ray::new(v(-3.0, -3.0, 0.5), v(1.0, 1.0, 0.0)),
-            Interval::POSITIVE,
-        )
-        .unwrap();
-    assert!(h.p.x > 0.0 && h.p.y > 0.0);
-    let hyp = Hyperboloid::new(Vec3A::ONE, 1, -1.0, 1.0, 90.0).unwrap();
-    let h = hyp
-        .intersect_surface(
-            &Ray::new(v(-3.0, -3.0, 0.0), v(1.0, 1.0, 0.0)),
-            Interval::POSITIVE,
-        )
-        .unwrap();
-    assert!(h.p.x > 0.0 && h.p.y > 0.0);
+    let cut: [(Analytic, f32); 3] = [
+        (Cone::new(1.0, 2.0, 90.0).unwrap().into(), 0.5),
+        (Paraboloid::new(1.0, 0.0, 1.0, 90.0).unwrap().into(), 0.5),
+        (
+            Hyperboloid::new(Vec3A::ONE, 1, -1.0, 1.0, 90.0)
+                .unwrap()
+                .into(),
+            0.0,
+        ),
+    ];
+    for (shape, z) in cut {
+        let h = shape
+            .intersect_surface(
+                &Ray::new(v(-3.0, -3.0, z), v(1.0, 1.0, 0.0)),
+                Interval::POSITIVE,
+            )
+            .unwrap();
+        assert!(h.p.x > 0.0 && h.p.y > 0.0, "{shape:?}");
+    }
     let disk = Disk::new(1.0, 0.0, 0.0, 90.0).unwrap();
     assert!(
         disk.intersect(&Ray::new(v(-0.5, -0.5, 1.0), -Vec3A::Z), Interval::POSITIVE)

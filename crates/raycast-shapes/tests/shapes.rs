@@ -6,6 +6,9 @@ use glam::{DVec3, Vec2, Vec3, Vec3A};
 use proptest::prelude::*;
 use raycast_core::{Aabb, Accuracy, Crossings, Intersect, Interval, Ray, SurfaceHit, Transform};
 use raycast_shapes::*;
+use support::Rng;
+
+mod support;
 
 /// A shape under test with its reference.
 struct Spec {
@@ -233,34 +236,6 @@ fn parametric_closure() -> Spec {
         kept: |p, e| p.x.abs() <= 1.0 + e && p.y.abs() <= 1.0 + e,
         region: boxed(-1.0, 1.0),
         no_self_hits: false,
-    }
-}
-
-/// SplitMix64: a tiny seeded generator for the bulk tests.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn dir(&mut self) -> DVec3 {
-        loop {
-            let p = DVec3::new(self.unit(), self.unit(), self.unit()) * 2.0 - 1.0;
-            let l = p.length_squared();
-            if l > 1e-4 && l <= 1.0 {
-                return p / l.sqrt();
-            }
-        }
-    }
-    fn in_box(&mut self, b: &Aabb) -> DVec3 {
-        b.min.as_dvec3() + DVec3::new(self.unit(), self.unit(), self.unit()) * b.extent().as_dvec3()
     }
 }
 
