@@ -1,7 +1,6 @@
 //! Triangle tests, BVH and mesh queries: watertightness, direction-scale invariance, BVH
 //! against brute force for every preset and layout, self-intersection after `spawn_ray`,
 //! degenerate input, refit and instancing.
-use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -45,46 +44,14 @@ impl Rng {
     }
 }
 
-/// A closed sphere: an octahedron subdivided `levels` times with shared midpoints.
+/// A closed sphere: the testkit's octahedron subdivided `levels` times (shared midpoints,
+/// no jitter), scaled and moved.
 fn sphere(levels: u32, center: Vec3A, radius: f32) -> MeshData {
-    let mut p: Vec<Vec3A> = vec![
-        Vec3A::X,
-        -Vec3A::X,
-        Vec3A::Y,
-        -Vec3A::Y,
-        Vec3A::Z,
-        -Vec3A::Z,
-    ];
-    let mut tris: Vec<[u32; 3]> = vec![
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
-    for _ in 0..levels {
-        let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
-        let mut m = |a: u32, b: u32, p: &mut Vec<Vec3A>| {
-            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                p.push((p[a as usize] + p[b as usize]).normalize());
-                p.len() as u32 - 1
-            })
-        };
-        let mut next = Vec::with_capacity(tris.len() * 4);
-        for [a, b, c] in tris {
-            let (ab, bc, ca) = (m(a, b, &mut p), m(b, c, &mut p), m(c, a, &mut p));
-            next.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
-        }
-        tris = next;
-    }
-    let positions = p.iter().map(|&v| center + radius * v).collect();
+    let p = raycast_testkit::MeshParams::star_sphere(levels, 0, 0.0);
     MeshData {
         name: "sphere".into(),
-        positions,
-        indices: tris,
+        positions: p.positions.iter().map(|&v| center + radius * v).collect(),
+        indices: p.indices,
         ..Default::default()
     }
 }
