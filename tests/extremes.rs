@@ -47,6 +47,11 @@ fn sphere_bound(t: f64, f: f64, r: f64, d: f64) -> f64 {
     2.0 * (EPS * t.abs() + raycast_core::gamma_f64(16) * (f + r) / d)
 }
 
+/// The f64 oracle's first hit of `ray` (t ≥ 0) on the sphere (`center`, `radius`).
+fn oracle_sphere_t(center: Vec3A, radius: f32, ray: &Ray) -> f64 {
+    oracle::sphere(&SphereParams { center, radius }, ray, Interval::POSITIVE).expect("oracle hit")
+}
+
 fn far_sphere(dist: f32) -> Case {
     Case::from(
         format!("sphere r = 1 at {dist:.0e}, ray 0.5 off centre"),
@@ -54,15 +59,7 @@ fn far_sphere(dist: f32) -> Case {
         move |a| {
             let c = Vec3A::new(dist, 0.5, 0.0);
             let ray = Ray::new(Vec3A::ZERO, Vec3A::X);
-            let want = oracle::sphere(
-                &SphereParams {
-                    center: c,
-                    radius: 1.0,
-                },
-                &ray,
-                Interval::POSITIVE,
-            )
-            .expect("oracle hit");
+            let want = oracle_sphere_t(c, 1.0, &ray);
             let got = t_of(&sphere(c, 1.0, a), &ray);
             let tol = sphere_bound(want, f64::from(dist), 1.0, 1.0);
             Outcome::expect_t(got, want, tol, 1.0)
@@ -77,15 +74,7 @@ fn small_sphere(r: f32) -> Case {
         move |a| {
             let c = Vec3A::new(0.0, 0.0, 1.0);
             let ray = Ray::new(Vec3A::new(0.5 * r, 0.0, 0.0), Vec3A::Z);
-            let want = oracle::sphere(
-                &SphereParams {
-                    center: c,
-                    radius: r,
-                },
-                &ray,
-                Interval::POSITIVE,
-            )
-            .expect("oracle hit");
+            let want = oracle_sphere_t(c, r, &ray);
             Outcome::expect_t(
                 t_of(&sphere(c, r, a), &ray),
                 want,
@@ -106,15 +95,7 @@ fn sphere_cases() -> Vec<Case> {
         |a| {
             let c = Vec3A::splat(1e-20);
             let ray = Ray::new(Vec3A::new(1e-20, 1e-20, 0.0), Vec3A::Z);
-            let want = oracle::sphere(
-                &SphereParams {
-                    center: c,
-                    radius: 1e-25,
-                },
-                &ray,
-                Interval::POSITIVE,
-            )
-            .expect("oracle hit");
+            let want = oracle_sphere_t(c, 1e-25, &ray);
             match clean(&sphere(c, 1e-25, a), &ray) {
                 Err(e) => Outcome::fail(e),
                 Ok(got) => Outcome::expect_t(got, want, sphere_bound(want, 1e-20, 1e-25, 1.0), 1.0),
@@ -127,15 +108,7 @@ fn sphere_cases() -> Vec<Case> {
         |a| {
             let c = Vec3A::new(0.0, 0.0, -1e6);
             let ray = Ray::new(Vec3A::new(0.0, 0.0, 1e-3), -Vec3A::Z);
-            let want = oracle::sphere(
-                &SphereParams {
-                    center: c,
-                    radius: 1e6,
-                },
-                &ray,
-                Interval::POSITIVE,
-            )
-            .expect("oracle hit");
+            let want = oracle_sphere_t(c, 1e6, &ray);
             Outcome::expect_t(
                 t_of(&sphere(c, 1e6, a), &ray),
                 want,
@@ -164,15 +137,7 @@ fn sphere_cases() -> Vec<Case> {
         |a| {
             let c = Vec3A::new(-1.001, 0.0, 0.0);
             let ray = Ray::new(Vec3A::ZERO, -Vec3A::X);
-            let want = oracle::sphere(
-                &SphereParams {
-                    center: c,
-                    radius: 1.0,
-                },
-                &ray,
-                Interval::POSITIVE,
-            )
-            .expect("oracle hit");
+            let want = oracle_sphere_t(c, 1.0, &ray);
             Outcome::expect_t(
                 t_of(&sphere(c, 1.0, a), &ray),
                 want,
@@ -218,15 +183,7 @@ fn sphere_cases() -> Vec<Case> {
         |a| {
             let c = Vec3A::new(3e-30, 0.0, 0.0);
             let ray = Ray::new(Vec3A::ZERO, Vec3A::X);
-            let want = oracle::sphere(
-                &SphereParams {
-                    center: c,
-                    radius: 1e-30,
-                },
-                &ray,
-                Interval::POSITIVE,
-            )
-            .expect("oracle hit");
+            let want = oracle_sphere_t(c, 1e-30, &ray);
             Outcome::expect_t(t_of(&sphere(c, 1e-30, a), &ray), want, 4.0 * EPS, want)
         },
     ));

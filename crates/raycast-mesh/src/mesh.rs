@@ -372,21 +372,18 @@ impl Intersect for Mesh {
         // triangle there, at `t` values equal up to their rounding. Keep one crossing of each
         // such run of same-direction hits, so a closed mesh's crossings alternate. The
         // tolerance covers the watertight t computation's rounding, in units of `d`.
-        let scale =
-            (ray.origin.abs() + self.bounds().min.abs().max(self.bounds().max.abs())).max_element();
+        let b = self.bounds();
+        let scale = (ray.origin.abs() + b.min.abs().max(b.max.abs())).max_element();
         let slack = gamma(16) * scale / ray.dir.length();
-        let mut merged: Vec<Crossing> = Vec::with_capacity(hits.len());
-        for (hit, entering) in hits {
-            if let Some(last) = merged.last()
-                && last.entering == entering
-                && hit.t - last.hit.t <= slack + gamma(16) * hit.t.abs()
-            {
-                continue;
-            }
-            merged.push(Crossing { hit, entering });
-        }
+        hits.dedup_by(|(later, l_in), (kept, k_in)| {
+            l_in == k_in && later.t - kept.t <= slack + gamma(16) * later.t.abs()
+        });
         let room = MAX_CROSSINGS.saturating_sub(out.len());
-        out.extend(merged.into_iter().take(room));
+        out.extend(
+            hits.into_iter()
+                .take(room)
+                .map(|(hit, entering)| Crossing { hit, entering }),
+        );
     }
 }
 

@@ -143,6 +143,15 @@ pub fn arb_transform() -> impl Strategy<Value = Transform> + Clone {
     let scale =
         (any::<u8>(), arb_magnitude(-4.0, 4.0)).prop_map(|(r, s)| if r < 16 { -s } else { s });
     let shift = prop_oneof![1 => Just(0.0f32), 4 => arb_signed_magnitude(-8.0, 8.0)];
+    rotated_scaled_shifted(scale, shift)
+}
+
+/// A random rotation, then per-axis scales drawn from `scale` and a translation drawn from
+/// `shift` (scale, then rotate, then translate), kept when invertible.
+fn rotated_scaled_shifted(
+    scale: impl Strategy<Value = f32> + Clone,
+    shift: impl Strategy<Value = f32> + Clone,
+) -> impl Strategy<Value = Transform> + Clone {
     (
         arb_unit_vec3(),
         -180.0f32..180.0,
@@ -172,24 +181,7 @@ pub fn arb_transform_within(
 ) -> impl Strategy<Value = Transform> + Clone {
     let scale = arb_magnitude(-max_log_scale, max_log_scale);
     let shift = prop_oneof![1 => Just(0.0f32), 4 => arb_signed_magnitude(-8.0, max_log_shift)];
-    (
-        arb_unit_vec3(),
-        -180.0f32..180.0,
-        (scale.clone(), scale.clone(), scale),
-        (shift.clone(), shift.clone(), shift),
-    )
-        .prop_filter_map(
-            "invertible transform",
-            |(axis, deg, (sx, sy, sz), (tx, ty, tz))| {
-                let rot = Quat::from_axis_angle(axis.into(), deg.to_radians());
-                let m = Affine3A::from_scale_rotation_translation(
-                    Vec3::new(sx, sy, sz),
-                    rot,
-                    Vec3::new(tx, ty, tz),
-                );
-                Transform::try_from_affine(m).ok()
-            },
-        )
+    rotated_scaled_shifted(scale, shift)
 }
 
 /// A sphere of radius `10^uniform(-4, 4)` centred within `10^3` radii of the origin
