@@ -32,6 +32,7 @@ mod data;
 mod instance;
 pub mod load;
 mod mesh;
+mod packed;
 mod subdivide;
 pub mod triangle;
 

@@ -19,11 +19,9 @@ use raycast_core::{
     gamma,
 };
 
-use crate::bvh::{BuildConfig, Bvh};
-use crate::triangle::{
-    PreparedRay, barycentric_point, geometric_normal, intersect_moller_trumbore,
-    intersect_triangle, intersect_watertight,
-};
+use crate::bvh::{BuildConfig, Bvh, Leaves, fn_leaves};
+use crate::packed::{LeafRay, Packed, groups};
+use crate::triangle::{PreparedRay, barycentric_point, geometric_normal};
 use crate::{MeshData, MeshError};
 
 /// How a mesh is intersected and its BVH built.
@@ -40,8 +38,8 @@ pub struct MeshOptions {
 #[derive(Clone, Debug)]
 pub struct Mesh {
     data: MeshData,
-    /// Triangle vertices in BVH leaf-slot order.
-    tris: Vec<[Vec3A; 3]>,
+    /// Triangle vertices in BVH leaf-slot order, packed for the four-wide leaf tests.
+    packed: Packed,
     bvh: Bvh,
     options: MeshOptions,
     /// Edge manifoldness, computed on the first `is_closed` (it hashes every edge, which
@@ -64,14 +62,10 @@ impl Mesh {
             .map(|i| Aabb::from_points(tri_of(&data, i)))
             .collect();
         let bvh = Bvh::build(&boxes, &options.build);
-        let tris = bvh
-            .slots()
-            .iter()
-            .map(|&i| tri_of(&data, i as usize))
-            .collect();
+        let packed = pack(&data, &bvh);
         Ok(Self {
             data,
-            tris,
+            packed,
             bvh,
             options,
             closed: OnceLock::new(),
@@ -116,7 +110,7 @@ impl Mesh {
     /// Bytes used by the acceleration structure and the packed triangles (not the source data).
     #[must_use]
     pub fn accel_memory_bytes(&self) -> usize {
-        self.bvh.memory_bytes() + std::mem::size_of_val(self.tris.as_slice())
+        self.bvh.memory_bytes() + self.packed.memory_bytes()
     }
 
     /// Moves the vertices (same count, finite) and refits the BVH without rebuilding it.
@@ -149,9 +143,7 @@ impl Mesh {
         self.bvh
             .refit(&boxes)
             .expect("same triangle count as at build time");
-        for (slot, &i) in self.tris.iter_mut().zip(self.bvh.slots()) {
-            *slot = tri_of(data, i as usize);
-        }
+        self.packed = pack(data, &self.bvh);
         Ok(())
     }
 
@@ -163,7 +155,7 @@ impl Mesh {
             // SAFETY: the CPU supports AVX2, checked just above.
             return unsafe { self.closest_avx2(r, range) };
         }
-        self.closest_portable(r, range)
+        self.closest_with::<false>(r, range)
     }
 
     /// [`Mesh::closest`] compiled with AVX2, so the eight child boxes of a wide node are
@@ -172,99 +164,161 @@ impl Mesh {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn closest_avx2(&self, r: &PreparedRay, range: Interval) -> Option<Hit> {
-        self.closest_portable(r, range)
+        self.closest_with::<true>(r, range)
     }
 
+    /// The closest-hit walk; `AVX2` only from functions compiled with AVX2.
     #[inline(always)]
-    fn closest_portable(&self, r: &PreparedRay, range: Interval) -> Option<Hit> {
-        // One branch per ray, not per triangle: each test gets its own monomorphised walk.
-        match self.options.accuracy {
-            Accuracy::Fast => {
-                self.closest_with(r, range, |r, p, i| intersect_moller_trumbore(&r.ray, p, i))
-            }
-            Accuracy::Robust | Accuracy::Exact => self.closest_with(r, range, intersect_watertight),
+    fn closest_with<const AVX2: bool>(&self, r: &PreparedRay, range: Interval) -> Option<Hit> {
+        if !r.is_valid() {
+            return None;
         }
-    }
-
-    #[inline(always)]
-    fn closest_with(
-        &self,
-        r: &PreparedRay,
-        range: Interval,
-        test: impl Fn(&PreparedRay, &[Vec3A; 3], Interval) -> Option<(f32, Vec2)>,
-    ) -> Option<Hit> {
-        let mut best = None;
-        let mut best_slot = 0;
-        self.bvh.traverse::<true>(r, range, |first, count, t_max| {
-            for s in first as usize..(first + count) as usize {
-                if let Some((t, uv)) = test(r, &self.tris[s], Interval::new(range.min, *t_max)) {
-                    *t_max = t;
-                    best = Some((t, uv));
-                    best_slot = s;
-                }
-            }
-            false
-        });
-        best.map(|(t, uv)| Hit {
+        let mut walk = Closest {
+            q: LeafRay::new(r, self.options.accuracy),
+            packed: &self.packed,
+            min: range.min,
+            best: None,
+        };
+        self.bvh
+            .traverse::<true, AVX2>(&r.ray, r.inv_dir, range, &mut walk);
+        let best = walk.best;
+        best.map(|(slot, t, uv)| Hit {
             t,
             uv,
-            prim: self.bvh.slots()[best_slot],
+            prim: self.bvh.slots()[slot as usize],
         })
     }
 
-    /// [`Mesh::any_portable`] compiled with AVX2 (see [`Mesh::closest_avx2`]).
+    /// [`Mesh::any_with`] compiled with AVX2 (see [`Mesh::closest_avx2`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn any_avx2(&self, r: &PreparedRay, range: Interval) -> bool {
-        self.any_portable(r, range)
+        self.any_with::<true>(r, range)
     }
 
+    /// True when any triangle is hit in `range` (early exit); `AVX2` only from functions
+    /// compiled with AVX2.
     #[inline(always)]
-    fn any_portable(&self, r: &PreparedRay, range: Interval) -> bool {
-        match self.options.accuracy {
-            Accuracy::Fast => {
-                self.any_with(r, range, |r, p, i| intersect_moller_trumbore(&r.ray, p, i))
-            }
-            Accuracy::Robust | Accuracy::Exact => self.any_with(r, range, intersect_watertight),
+    fn any_with<const AVX2: bool>(&self, r: &PreparedRay, range: Interval) -> bool {
+        if !r.is_valid() {
+            return false;
         }
-    }
-
-    /// True when any triangle is hit in `range` (early exit).
-    #[inline(always)]
-    fn any_with(
-        &self,
-        r: &PreparedRay,
-        range: Interval,
-        test: impl Fn(&PreparedRay, &[Vec3A; 3], Interval) -> Option<(f32, Vec2)>,
-    ) -> bool {
-        let mut found = false;
-        self.bvh.traverse::<false>(r, range, |first, count, _| {
-            found = self.tris[first as usize..(first + count) as usize]
-                .iter()
-                .any(|tri| test(r, tri, range).is_some());
-            found
-        });
-        found
+        let mut walk = Any {
+            q: LeafRay::new(r, self.options.accuracy),
+            packed: &self.packed,
+            range,
+            found: false,
+        };
+        self.bvh
+            .traverse::<false, AVX2>(&r.ray, r.inv_dir, range, &mut walk);
+        walk.found
     }
 
     /// Every hit along the ray with its triangle's orientation, sorted by `t`.
     fn all_hits(&self, r: &PreparedRay, range: Interval, out: &mut Vec<(Hit, bool)>) {
-        let acc = self.options.accuracy;
-        let slots = self.bvh.slots();
-        self.bvh.traverse::<false>(r, range, |first, count, _| {
-            let (a, b) = (first as usize, (first + count) as usize);
-            for (tri, &prim) in self.tris[a..b].iter().zip(&slots[a..b]) {
-                if let Some((t, uv)) = intersect_triangle(r, tri, range, acc) {
-                    let n = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
-                    out.push((Hit { t, uv, prim }, n.dot(r.ray.dir) < 0.0));
+        if !r.is_valid() {
+            return;
+        }
+        let q = LeafRay::new(r, self.options.accuracy);
+        let (packed, slots) = (&self.packed, self.bvh.slots());
+        self.bvh.traverse::<false, false>(
+            &r.ray,
+            r.inv_dir,
+            range,
+            &mut fn_leaves(|first, count, _| {
+                for g in groups(first, count) {
+                    let h = packed.hits(&q, g, range.min, range.max);
+                    let mut bits = h.mask;
+                    while bits != 0 {
+                        let l = bits.trailing_zeros();
+                        bits &= bits - 1;
+                        let tri = packed.triangle(g, l);
+                        let n = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
+                        let i = l as usize;
+                        let hit = Hit {
+                            t: h.t[i],
+                            uv: Vec2::new(h.b1[i], h.b2[i]),
+                            prim: slots[g.slot(l) as usize],
+                        };
+                        out.push((hit, n.dot(r.ray.dir) < 0.0));
+                    }
                 }
-            }
-            false
-        });
+                false
+            }),
+        );
         out.sort_by(|a, b| a.0.t.total_cmp(&b.0.t).then(a.0.prim.cmp(&b.0.prim)));
         // A ray through a shared edge or vertex hits every triangle there at the same t.
         out.dedup_by(|b, a| a.0.t == b.0.t && a.1 == b.1);
     }
+}
+
+/// The closest-hit leaf visitor: the best `(slot, t, uv)` so far.
+struct Closest<'a> {
+    q: LeafRay<'a>,
+    packed: &'a Packed,
+    min: f32,
+    best: Option<(u32, f32, Vec2)>,
+}
+
+impl Leaves for Closest<'_> {
+    #[inline(always)]
+    fn prefetch(&self, first: u32, count: u32) {
+        self.packed.prefetch(first, count);
+    }
+
+    #[inline(always)]
+    fn visit(&mut self, first: u32, count: u32, t_max: &mut f32) -> bool {
+        for g in groups(first, count) {
+            let h = self.packed.hits(&self.q, g, self.min, *t_max);
+            let mut bits = h.mask;
+            while bits != 0 {
+                let l = bits.trailing_zeros();
+                bits &= bits - 1;
+                let i = l as usize;
+                // Ties go to the later triangle, as in a one-at-a-time loop.
+                if h.t[i] <= *t_max {
+                    *t_max = h.t[i];
+                    self.best = Some((g.slot(l), h.t[i], Vec2::new(h.b1[i], h.b2[i])));
+                }
+            }
+        }
+        false
+    }
+}
+
+/// The any-hit leaf visitor: stops at the first hit.
+struct Any<'a> {
+    q: LeafRay<'a>,
+    packed: &'a Packed,
+    range: Interval,
+    found: bool,
+}
+
+impl Leaves for Any<'_> {
+    #[inline(always)]
+    fn prefetch(&self, first: u32, count: u32) {
+        self.packed.prefetch(first, count);
+    }
+
+    #[inline(always)]
+    fn visit(&mut self, first: u32, count: u32, _: &mut f32) -> bool {
+        let (min, max) = (self.range.min, self.range.max);
+        for g in groups(first, count) {
+            if self.packed.hits(&self.q, g, min, max).mask != 0 {
+                self.found = true;
+                return true;
+            }
+        }
+        false
+    }
+}
+
+/// The triangles in leaf-slot order, packed for the leaf tests.
+fn pack(data: &MeshData, bvh: &Bvh) -> Packed {
+    let slots = bvh.slots();
+    Packed::new(slots.len(), &bvh.leaves(), |s| {
+        tri_of(data, slots[s as usize] as usize)
+    })
 }
 
 #[inline]
@@ -337,7 +391,7 @@ impl Intersect for Mesh {
             // SAFETY: the CPU supports AVX2, checked just above.
             return unsafe { self.any_avx2(&r, range) };
         }
-        self.any_portable(&r, range)
+        self.any_with::<false>(&r, range)
     }
 
     #[inline]
@@ -418,8 +472,8 @@ mod tests {
                 let range = Interval::new(0.0, 1.0 + f().abs() * 3.0);
                 let h = m.closest(&r, range);
                 hits += usize::from(h.is_some());
-                assert_eq!(h, m.closest_portable(&r, range));
-                assert_eq!(m.intersect_any(&ray, range), m.any_portable(&r, range));
+                assert_eq!(h, m.closest_with::<false>(&r, range));
+                assert_eq!(m.intersect_any(&ray, range), m.any_with::<false>(&r, range));
             }
             assert!(
                 hits > 200,

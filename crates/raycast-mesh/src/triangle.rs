@@ -34,7 +34,9 @@
 //! positive, `t`, a convex combination of them, is truly positive. Otherwise a hit needs
 //! `t > δt` (when the range starts at or after 0). Scaling `d` by `s` scales `mz`, `t` and `δt` alike
 //! by `1/s`: the test is direction-scale invariant.
-use glam::{Mat3A, Vec2, Vec3A};
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
+
+use glam::{BVec4A, Vec2, Vec3A, Vec4};
 use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma};
 
 /// A ray with everything the triangle tests and the BVH slab tests precompute once.
@@ -44,12 +46,10 @@ pub struct PreparedRay {
     pub ray: Ray,
     /// `1/d` per component (`±inf` for zero components, never clamped).
     pub inv_dir: Vec3A,
-    /// Rows `(e_kx − Sx·e_kz, e_ky − Sy·e_kz, Sz·e_kz)` of the shear, as a matrix applied to
-    /// `p − o`: each row has at most two non-zero entries, so the products with zeros are
-    /// exact and the result is bit-identical to the paper's scalar form.
-    shear: Mat3A,
-    /// `|shear|` entrywise: `|shear|·|p − o|` bounds the magnitudes the rounding acts on.
-    abs_shear: Mat3A,
+    /// The permutation `(kx, ky, kz)`: `kz` is the axis of the largest `|d|` component.
+    pub(crate) perm: [usize; 3],
+    /// The shear constants `(Sx, Sy, Sz) = (d_kx/d_kz, d_ky/d_kz, 1/d_kz)`.
+    pub(crate) shear_k: Vec3A,
     /// True when the ray can be used at all (finite, non-zero direction).
     valid: bool,
 }
@@ -60,7 +60,6 @@ impl PreparedRay {
     #[must_use]
     pub fn new(ray: &Ray) -> Self {
         let d = ray.dir;
-        let valid = ray.is_valid();
         // Permute so the largest |d| component is z; swap x and y when d_z < 0 to keep
         // the winding.
         let a = d.abs();
@@ -75,24 +74,13 @@ impl PreparedRay {
         if d[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
-        let (sx, sy, sz) = (d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
-        let mut rx = Vec3A::ZERO;
-        let mut ry = Vec3A::ZERO;
-        let mut rz = Vec3A::ZERO;
-        rx[kx] = 1.0;
-        rx[kz] = -sx;
-        ry[ky] = 1.0;
-        ry[kz] = -sy;
-        rz[kz] = sz;
-        let valid = valid && sx.is_finite() && sy.is_finite() && sz.is_finite();
-        let shear = Mat3A::from_cols(rx, ry, rz).transpose();
-        let abs_shear =
-            Mat3A::from_cols(shear.x_axis.abs(), shear.y_axis.abs(), shear.z_axis.abs());
+        let shear_k = Vec3A::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
+        let valid = ray.is_valid() && shear_k.is_finite();
         Self {
             ray: *ray,
             inv_dir: ray.inv_dir(),
-            shear,
-            abs_shear,
+            perm: [kx, ky, kz],
+            shear_k,
             valid,
         }
     }
@@ -105,101 +93,329 @@ impl PreparedRay {
     }
 }
 
+/// Arithmetic shared by the one-triangle tests (`f32`) and the leaf tests that run four
+/// triangles at once (`Vec4`, one triangle per lane). Both run the same operations in the
+/// same order (no FMA), so every lane gives bit for bit what the one-triangle test gives.
+pub(crate) trait Lanes:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
+{
+    /// One flag per lane.
+    type Mask: Copy
+        + BitAnd<Output = Self::Mask>
+        + BitOr<Output = Self::Mask>
+        + Not<Output = Self::Mask>;
+    fn splat(x: f32) -> Self;
+    fn lt(self, rhs: Self) -> Self::Mask;
+    fn le(self, rhs: Self) -> Self::Mask;
+    fn eq(self, rhs: Self) -> Self::Mask;
+    fn abs(self) -> Self;
+    fn max(self, rhs: Self) -> Self;
+    fn finite(self) -> Self::Mask;
+    fn any(mask: Self::Mask) -> bool;
+}
+
+impl Lanes for f32 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn lt(self, rhs: Self) -> bool {
+        self < rhs
+    }
+    #[inline(always)]
+    fn le(self, rhs: Self) -> bool {
+        self <= rhs
+    }
+    #[inline(always)]
+    fn eq(self, rhs: Self) -> bool {
+        self == rhs
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f32::abs(self)
+    }
+    #[inline(always)]
+    fn max(self, rhs: Self) -> Self {
+        f32::max(self, rhs)
+    }
+    #[inline(always)]
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+    #[inline(always)]
+    fn any(mask: bool) -> bool {
+        mask
+    }
+}
+
+impl Lanes for Vec4 {
+    type Mask = BVec4A;
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        Vec4::splat(x)
+    }
+    #[inline(always)]
+    fn lt(self, rhs: Self) -> BVec4A {
+        self.cmplt(rhs)
+    }
+    #[inline(always)]
+    fn le(self, rhs: Self) -> BVec4A {
+        self.cmple(rhs)
+    }
+    #[inline(always)]
+    fn eq(self, rhs: Self) -> BVec4A {
+        self.cmpeq(rhs)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Vec4::abs(self)
+    }
+    #[inline(always)]
+    fn max(self, rhs: Self) -> Self {
+        Vec4::max(self, rhs)
+    }
+    #[inline(always)]
+    fn finite(self) -> BVec4A {
+        self.is_finite_mask()
+    }
+    #[inline(always)]
+    fn any(mask: BVec4A) -> bool {
+        mask.any()
+    }
+}
+
+/// Three coordinates per lane.
+pub(crate) type V3<L> = [L; 3];
+
+#[inline(always)]
+fn sub3<L: Lanes>(a: V3<L>, b: V3<L>) -> V3<L> {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+#[inline(always)]
+fn dot3<L: Lanes>(a: V3<L>, b: V3<L>) -> L {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[inline(always)]
+fn cross3<L: Lanes>(a: V3<L>, b: V3<L>) -> V3<L> {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// The ray of the watertight test in lane form: the permuted origin `(o_kx, o_ky, o_kz)`
+/// and the shear constants `(Sx, Sy, Sz)`.
+#[derive(Clone, Copy)]
+pub(crate) struct ShearedRay<L> {
+    o: V3<L>,
+    s: V3<L>,
+}
+
+impl PreparedRay {
+    /// The watertight test's constants, broadcast to `L`.
+    #[inline(always)]
+    pub(crate) fn sheared<L: Lanes>(&self) -> ShearedRay<L> {
+        let o = self.ray.origin;
+        let [kx, ky, kz] = self.perm;
+        let s = self.shear_k;
+        ShearedRay {
+            o: [L::splat(o[kx]), L::splat(o[ky]), L::splat(o[kz])],
+            s: [L::splat(s.x), L::splat(s.y), L::splat(s.z)],
+        }
+    }
+}
+
+/// The first stage of the watertight test: the vertices relative to the origin (`d`,
+/// permuted), sheared (`v`), and the edge functions `e = (U, V, W)`.
+#[derive(Clone, Copy)]
+pub(crate) struct Edges<L> {
+    d: [V3<L>; 3],
+    v: [V3<L>; 3],
+    pub e: V3<L>,
+}
+
+/// Translates, permutes and shears the vertices `q` (already permuted: `q[k] = (p_kx, p_ky,
+/// p_kz)`) and evaluates the edge functions.
+#[inline(always)]
+pub(crate) fn watertight_edges<L: Lanes>(r: &ShearedRay<L>, q: [V3<L>; 3]) -> Edges<L> {
+    let d = [sub3(q[0], r.o), sub3(q[1], r.o), sub3(q[2], r.o)];
+    let shear = |p: V3<L>| [p[0] - r.s[0] * p[2], p[1] - r.s[1] * p[2], r.s[2] * p[2]];
+    let [a, b, c] = [shear(d[0]), shear(d[1]), shear(d[2])];
+    let v = [a, b, c];
+    let e = [
+        c[0] * b[1] - c[1] * b[0],
+        a[0] * c[1] - a[1] * c[0],
+        b[0] * a[1] - b[1] * a[0],
+    ];
+    Edges { d, v, e }
+}
+
 /// `a·b − c·d` in f64 (the products of f32 are exact), rounded back to f32.
 #[inline]
 fn edge_f64(ax: f32, by: f32, ay: f32, bx: f32) -> f32 {
     (f64::from(ax) * f64::from(by) - f64::from(ay) * f64::from(bx)) as f32
 }
 
+impl Edges<f32> {
+    /// True when an edge function rounded to exactly zero.
+    #[inline(always)]
+    fn has_zero(&self) -> bool {
+        self.e.contains(&0.0)
+    }
+
+    /// Re-evaluates the edge functions in f64.
+    #[inline(never)]
+    fn exact(&mut self) {
+        let [a, b, c] = self.v;
+        self.e = [
+            edge_f64(c[0], b[1], c[1], b[0]),
+            edge_f64(a[0], c[1], a[1], c[0]),
+            edge_f64(b[0], a[1], b[1], a[0]),
+        ];
+    }
+}
+
+/// Lanes hit (`mask`), with their `t` and barycentrics `(b1, b2)`.
+#[derive(Clone, Copy)]
+pub(crate) struct LaneHits<L: Lanes> {
+    pub mask: L::Mask,
+    pub t: L,
+    pub b1: L,
+    pub b2: L,
+}
+
+/// The second stage of the watertight test: the sign test, `t` and its range, and the
+/// behind-the-origin guard (module docs) when `guard` (the range starts at or after 0).
+#[inline(always)]
+pub(crate) fn watertight_finish<L: Lanes>(
+    r: &ShearedRay<L>,
+    x: &Edges<L>,
+    min: L,
+    max: L,
+    guard: bool,
+) -> LaneHits<L> {
+    let zero = L::splat(0.0);
+    let [u, v, w] = x.e;
+    // Mixed signs: the ray passes outside an edge.
+    let neg = u.lt(zero) | v.lt(zero) | w.lt(zero);
+    let pos = zero.lt(u) | zero.lt(v) | zero.lt(w);
+    let det = u + v + w;
+    // Zero determinant (degenerate in the ray's view) or NaN: never a hit.
+    let mut mask = !(neg & pos) & !det.eq(zero) & det.finite();
+    // Scaled distance and the hit parameter.
+    let [a, b, c] = x.v;
+    let tn = u * a[2] + v * b[2] + w * c[2];
+    let inv_det = L::splat(1.0) / det;
+    let t = tn * inv_det;
+    mask = mask & min.le(t) & t.le(max);
+    // Exact when every sheared z is positive; otherwise the conservative bound on the
+    // rounding error of t, in units of t.
+    let ahead = zero.lt(a[2]) & zero.lt(b[2]) & zero.lt(c[2]);
+    if guard && L::any(mask & !ahead) {
+        let s = [r.s[0].abs(), r.s[1].abs(), r.s[2].abs()];
+        let bound = |p: V3<L>| {
+            let pz = p[2].abs();
+            [p[0].abs() + s[0] * pz, p[1].abs() + s[1] * pz, s[2] * pz]
+        };
+        let max3 = |p: V3<L>, q: V3<L>| [p[0].max(q[0]), p[1].max(q[1]), p[2].max(q[2])];
+        let m = max3(max3(bound(x.d[0]), bound(x.d[1])), bound(x.d[2]));
+        let de = L::splat(gamma(26)) * m[0] * m[1];
+        let mz = L::splat(1.0 + gamma(3)) * m[2];
+        let se = u.abs() + v.abs() + w.abs();
+        let three_de = L::splat(3.0) * de;
+        let dt_num = (L::splat(2.0 * gamma(4)) * se + three_de) * mz;
+        let ddet = L::splat(gamma(3)) * se + three_de;
+        let dt = L::splat(1.0 + gamma(2))
+            * ((dt_num + t.abs() * ddet) * inv_det.abs() + L::splat(gamma(2)) * t.abs());
+        mask = mask & (ahead | dt.lt(t));
+    }
+    LaneHits {
+        mask,
+        t,
+        b1: v * inv_det,
+        b2: w * inv_det,
+    }
+}
+
 /// The watertight test of Woop, Benthin and Wald 2013 with the direction-scale invariant
 /// `t` bound of the module docs. Returns `(t, (b1, b2))` for `t` in `range`; never hits a
 /// degenerate (zero-area in the ray's view) or non-finite triangle.
-#[inline(always)]
+#[inline]
 #[must_use]
 pub fn intersect_watertight(
     r: &PreparedRay,
     p: &[Vec3A; 3],
     range: Interval,
 ) -> Option<(f32, Vec2)> {
-    // Translate to the ray origin, permute and shear (one matrix per vertex).
-    let o = r.ray.origin;
-    let (a0, b0, c0) = (p[0] - o, p[1] - o, p[2] - o);
-    let (a, b, c) = (r.shear * a0, r.shear * b0, r.shear * c0);
-    // Scaled barycentric edge functions.
-    let mut u = c.x * b.y - c.y * b.x;
-    let mut v = a.x * c.y - a.y * c.x;
-    let mut w = b.x * a.y - b.y * a.x;
+    if !r.valid {
+        return None;
+    }
+    let s = r.sheared::<f32>();
+    let [kx, ky, kz] = r.perm;
+    let q = [0, 1, 2].map(|k| [p[k][kx], p[k][ky], p[k][kz]]);
+    let mut x = watertight_edges(&s, q);
     // Re-evaluate exactly-zero edge functions in f64.
-    if u == 0.0 || v == 0.0 || w == 0.0 {
-        u = edge_f64(c.x, b.y, c.y, b.x);
-        v = edge_f64(a.x, c.y, a.y, c.x);
-        w = edge_f64(b.x, a.y, b.y, a.x);
+    if x.has_zero() {
+        x.exact();
     }
-    // Mixed signs: the ray passes outside an edge.
-    if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
-        return None;
-    }
-    let det = u + v + w;
-    // Zero determinant (degenerate in the ray's view) or NaN: never a hit.
-    if !(det != 0.0 && det.is_finite() && r.valid) {
-        return None;
-    }
-    // Scaled distance and the hit parameter.
-    let tn = u * a.z + v * b.z + w * c.z;
-    let inv_det = 1.0 / det;
-    let t = tn * inv_det;
-    if !range.contains(t) {
-        return None;
-    }
-    // Behind-the-origin guard (module docs): exact when every sheared z is positive,
-    // otherwise the conservative bound on the rounding error of t, in units of t.
-    if range.min >= 0.0 && !(a.z > 0.0 && b.z > 0.0 && c.z > 0.0) {
-        let m = (r.abs_shear * a0.abs())
-            .max(r.abs_shear * b0.abs())
-            .max(r.abs_shear * c0.abs());
-        let de = gamma(26) * m.x * m.y;
-        let mz = (1.0 + gamma(3)) * m.z;
-        let se = u.abs() + v.abs() + w.abs();
-        let dt_num = (2.0 * gamma(4) * se + 3.0 * de) * mz;
-        let ddet = gamma(3) * se + 3.0 * de;
-        let dt =
-            (1.0 + gamma(2)) * ((dt_num + t.abs() * ddet) * inv_det.abs() + gamma(2) * t.abs());
-        if !(t > dt) {
-            return None;
-        }
-    }
-    Some((t, Vec2::new(v * inv_det, w * inv_det)))
+    let h = watertight_finish(&s, &x, range.min, range.max, range.min >= 0.0);
+    h.mask.then(|| (h.t, Vec2::new(h.b1, h.b2)))
+}
+
+/// The Möller–Trumbore test in lane form (no epsilon: only an exactly zero determinant is
+/// rejected).
+#[inline(always)]
+pub(crate) fn moller_trumbore_lanes<L: Lanes>(
+    o: V3<L>,
+    d: V3<L>,
+    p: [V3<L>; 3],
+    min: L,
+    max: L,
+) -> LaneHits<L> {
+    let (zero, one) = (L::splat(0.0), L::splat(1.0));
+    let e1 = sub3(p[1], p[0]);
+    let e2 = sub3(p[2], p[0]);
+    let pv = cross3(d, e2);
+    let det = dot3(e1, pv);
+    let inv = one / det;
+    let s = sub3(o, p[0]);
+    let b1 = dot3(s, pv) * inv;
+    let q = cross3(s, e1);
+    let b2 = dot3(d, q) * inv;
+    let t = dot3(e2, q) * inv;
+    let mask = !det.eq(zero)
+        & det.finite()
+        & zero.le(b1)
+        & b1.le(one)
+        & zero.le(b2)
+        & (b1 + b2).le(one)
+        & min.le(t)
+        & t.le(max);
+    LaneHits { mask, t, b1, b2 }
 }
 
 /// The Möller–Trumbore test (no epsilon: only an exactly zero determinant is rejected).
 /// Returns `(t, (b1, b2))` for `t` in `range`.
-#[inline(always)]
+#[inline]
 #[must_use]
 pub fn intersect_moller_trumbore(
     ray: &Ray,
     p: &[Vec3A; 3],
     range: Interval,
 ) -> Option<(f32, Vec2)> {
-    let e1 = p[1] - p[0];
-    let e2 = p[2] - p[0];
-    let pv = ray.dir.cross(e2);
-    let det = e1.dot(pv);
-    if !(det != 0.0 && det.is_finite()) {
-        return None;
-    }
-    let inv = 1.0 / det;
-    let s = ray.origin - p[0];
-    let b1 = s.dot(pv) * inv;
-    if !(0.0..=1.0).contains(&b1) {
-        return None;
-    }
-    let q = s.cross(e1);
-    let b2 = ray.dir.dot(q) * inv;
-    if !(b2 >= 0.0 && b1 + b2 <= 1.0) {
-        return None;
-    }
-    let t = e2.dot(q) * inv;
-    range.contains(t).then_some((t, Vec2::new(b1, b2)))
+    let h = moller_trumbore_lanes(
+        ray.origin.to_array(),
+        ray.dir.to_array(),
+        p.map(|v| v.to_array()),
+        range.min,
+        range.max,
+    );
+    h.mask.then(|| (h.t, Vec2::new(h.b1, h.b2)))
 }
 
 /// The test `accuracy` selects: Möller–Trumbore for `Fast`, watertight otherwise.

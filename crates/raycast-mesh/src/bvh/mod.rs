@@ -22,6 +22,9 @@
 pub(crate) mod node;
 
 use std::fmt;
+use std::mem::MaybeUninit;
+
+use smallvec::SmallVec;
 
 use glam::Vec3A;
 use node::{EMPTY_CHILD, Node, Octant};
@@ -29,9 +32,6 @@ use obvhs::bvh2::{Bvh2, leaf_collapser::collapse, reinsertion::ReinsertionOptimi
 use obvhs::cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh};
 use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
 use raycast_core::{Aabb, Hit, Interval, Ray};
-use smallvec::SmallVec;
-
-use crate::triangle::PreparedRay;
 
 /// How the tree is stored for traversal.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -496,24 +496,47 @@ impl Bvh {
         &self.slots
     }
 
-    /// Walks the leaves the ray reaches in `range`. `leaf(first_slot, count, t_max)` may
-    /// shrink `t_max` (closest hit) and returns true to stop (any hit). `ORDERED` visits the
-    /// nearest box first and skips boxes beyond `t_max` (closest hit); without it the walk
-    /// takes boxes in storage order (any hit, all hits).
-    #[inline(always)]
-    pub(crate) fn traverse<const ORDERED: bool>(
-        &self,
-        r: &PreparedRay,
-        range: Interval,
-        leaf: impl FnMut(u32, u32, &mut f32) -> bool,
-    ) {
-        if !(range.min <= range.max && r.ray.origin.is_finite() && r.ray.dir.is_finite()) {
-            return;
+    /// Every leaf as `(first_slot, count)`, in no particular order.
+    pub(crate) fn leaves(&self) -> Vec<(u32, u32)> {
+        fn of<const W: usize>(nodes: &[Node<W>]) -> Vec<(u32, u32)> {
+            let children = nodes.iter().flat_map(|n| n.child.iter().zip(&n.count));
+            children
+                .filter(|&(&c, &n)| c != EMPTY_CHILD && n > 0)
+                .map(|(&c, &n)| (c, n))
+                .collect()
         }
         match &self.nodes {
+            Nodes::Empty => Vec::new(),
+            Nodes::Bvh2(n) => of(n),
+            Nodes::Wide(n) => of(n),
+        }
+    }
+
+    /// Walks the leaves the ray reaches in `range`, handing each to `leaves`. `AVX2` selects the eight-lane slab
+    /// kernel: pass true only from functions compiled with AVX2 enabled. `ORDERED` visits the nearest box
+    /// first and skips boxes beyond `t_max` (closest hit); without it the walk takes boxes
+    /// in storage order (any hit, all hits).
+    #[inline(always)]
+    pub(crate) fn traverse<const ORDERED: bool, const AVX2: bool>(
+        &self,
+        ray: &Ray,
+        inv_dir: Vec3A,
+        range: Interval,
+        leaves: &mut impl Leaves,
+    ) {
+        if !(range.min <= range.max && ray.origin.is_finite() && ray.dir.is_finite()) {
+            return;
+        }
+        let walk = Walk {
+            o: ray.origin,
+            inv: inv_dir,
+            oct: Octant::new(inv_dir),
+            range,
+        };
+        match &self.nodes {
             Nodes::Empty => {}
-            Nodes::Bvh2(nodes) => traverse_nodes::<2, ORDERED>(nodes, r, range, leaf),
-            Nodes::Wide(nodes) => traverse_nodes::<8, ORDERED>(nodes, r, range, leaf),
+            Nodes::Bvh2(nodes) => walk.run::<2, ORDERED, AVX2>(nodes, leaves),
+            Nodes::Wide(nodes) => walk.run::<8, ORDERED, AVX2>(nodes, leaves),
         }
     }
 
@@ -526,17 +549,22 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval) -> Option<Hit>,
     ) -> Option<Hit> {
         let mut best = None;
-        self.traverse::<true>(&PreparedRay::new(ray), range, |first, count, t_max| {
-            for s in first..first + count {
-                if let Some(h) = test(self.slots[s as usize], Interval::new(range.min, *t_max))
-                    && h.t <= *t_max
-                {
-                    *t_max = h.t;
-                    best = Some(h);
+        self.traverse::<true, false>(
+            ray,
+            ray.inv_dir(),
+            range,
+            &mut fn_leaves(|first, count, t_max| {
+                for s in first..first + count {
+                    if let Some(h) = test(self.slots[s as usize], Interval::new(range.min, *t_max))
+                        && h.t <= *t_max
+                    {
+                        *t_max = h.t;
+                        best = Some(h);
+                    }
                 }
-            }
-            false
-        });
+                false
+            }),
+        );
         best
     }
 
@@ -548,10 +576,15 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval) -> bool,
     ) -> bool {
         let mut found = false;
-        self.traverse::<false>(&PreparedRay::new(ray), range, |first, count, _| {
-            found = (first..first + count).any(|s| test(self.slots[s as usize], range));
-            found
-        });
+        self.traverse::<false, false>(
+            ray,
+            ray.inv_dir(),
+            range,
+            &mut fn_leaves(|first, count, _| {
+                found = (first..first + count).any(|s| test(self.slots[s as usize], range));
+                found
+            }),
+        );
         found
     }
 
@@ -565,12 +598,17 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval, &mut Vec<Hit>),
     ) {
         let start = out.len();
-        self.traverse::<false>(&PreparedRay::new(ray), range, |first, count, _| {
-            for s in first..first + count {
-                test(self.slots[s as usize], range, out);
-            }
-            false
-        });
+        self.traverse::<false, false>(
+            ray,
+            ray.inv_dir(),
+            range,
+            &mut fn_leaves(|first, count, _| {
+                for s in first..first + count {
+                    test(self.slots[s as usize], range, out);
+                }
+                false
+            }),
+        );
         out[start..].sort_by(|a, b| a.t.total_cmp(&b.t).then(a.prim.cmp(&b.prim)));
     }
 
@@ -611,85 +649,167 @@ fn refit_nodes<const W: usize>(nodes: &mut [Node<W>], slot_box: impl Fn(u32) -> 
     }
 }
 
-/// One stack entry: a child reference, its leaf count (0 for a node) and its entry distance.
-type Entry = (u32, u32, f32);
+/// What a walk does with the leaves it reaches.
+pub(crate) trait Leaves {
+    /// Leaf `(first_slot, count)` is about to be visited.
+    #[inline(always)]
+    fn prefetch(&self, _first: u32, _count: u32) {}
 
-/// The stack walk. `ORDERED` (closest hit): children are visited nearest first and skipped
-/// once they start beyond the shrinking `t_max`. Unordered (any hit, all hits): `t_max`
-/// never shrinks, so the children are neither sorted nor rechecked, and leaves are tested
-/// as soon as their box is hit, without a trip through the stack.
-#[inline(always)]
-fn traverse_nodes<const W: usize, const ORDERED: bool>(
-    nodes: &[Node<W>],
-    r: &PreparedRay,
-    range: Interval,
-    mut leaf: impl FnMut(u32, u32, &mut f32) -> bool,
-) {
-    let (o, inv) = (r.ray.origin, r.inv_dir);
-    let oct = Octant::new(inv);
-    let mut t_max = range.max;
-    let mut stack: SmallVec<[Entry; 64]> = SmallVec::new();
-    let mut cur: Entry = (0, 0, range.min);
-    loop {
-        let (child, count, t_near) = cur;
-        if ORDERED && t_near > t_max {
-            // Entered beyond the closest hit so far: nothing in it can be closer.
-        } else if count > 0 {
-            if leaf(child, count, &mut t_max) {
-                return;
-            }
+    /// Visits leaf `(first_slot, count)`; may shrink `t_max` (closest hit) and returns
+    /// true to stop the walk (any hit).
+    fn visit(&mut self, first: u32, count: u32, t_max: &mut f32) -> bool;
+}
+
+/// A closure as [`Leaves`] (no prefetch).
+pub(crate) struct FnLeaves<F>(pub F);
+
+impl<F: FnMut(u32, u32, &mut f32) -> bool> Leaves for FnLeaves<F> {
+    #[inline(always)]
+    fn visit(&mut self, first: u32, count: u32, t_max: &mut f32) -> bool {
+        (self.0)(first, count, t_max)
+    }
+}
+
+/// Wraps a closure as [`Leaves`] (the bound fixes the closure's signature).
+pub(crate) fn fn_leaves<F: FnMut(u32, u32, &mut f32) -> bool>(f: F) -> FnLeaves<F> {
+    FnLeaves(f)
+}
+
+/// One stack entry: a node index and its entry distance.
+type Entry = (u32, f32);
+
+/// The walk's stack: 64 entries in place (enough for any tree of depth 9 or less), more
+/// on the heap. Entries are never initialised before they are pushed.
+struct Stack {
+    items: [MaybeUninit<Entry>; 64],
+    len: usize,
+    /// Entries pushed while `items` was full: always newer than every entry in it.
+    spill: Vec<Entry>,
+}
+
+impl Stack {
+    #[inline(always)]
+    fn new() -> Self {
+        Self {
+            items: [const { MaybeUninit::uninit() }; 64],
+            len: 0,
+            spill: Vec::new(),
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, e: Entry) {
+        if let Some(slot) = self.items.get_mut(self.len) {
+            slot.write(e);
+            self.len += 1;
         } else {
-            let node = &nodes[child as usize];
-            let (t, mut mask) = node.intersect(o, inv, &oct, range.min, t_max);
-            if ORDERED {
-                if mask != 0 && mask & (mask - 1) == 0 {
-                    // One child hit: visit it next without a push and a pop.
+            self.spill.push(e);
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<Entry> {
+        if !self.spill.is_empty() {
+            return self.spill.pop();
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        // SAFETY: every slot below `len` was written by `push` before `len` passed it.
+        Some(unsafe { self.items[self.len].assume_init() })
+    }
+}
+
+/// A ray ready for the slab tests.
+struct Walk {
+    o: Vec3A,
+    inv: Vec3A,
+    oct: Octant,
+    range: Interval,
+}
+
+impl Walk {
+    /// The stack walk. `ORDERED` (closest hit): children are visited nearest first and
+    /// skipped once they start beyond the shrinking `t_max`. Unordered (any hit, all hits):
+    /// `t_max` never shrinks, so the children are neither sorted nor rechecked. Only nodes
+    /// go on the stack: leaf children are tested as soon as their box is hit, after every
+    /// child hit has been prefetched (so their loads overlap). `AVX2` selects the eight-lane
+    /// slab kernel; only functions compiled with AVX2 pass true.
+    #[inline(always)]
+    fn run<const W: usize, const ORDERED: bool, const AVX2: bool>(
+        &self,
+        nodes: &[Node<W>],
+        leaves_of: &mut impl Leaves,
+    ) {
+        let mut t_max = self.range.max;
+        let mut stack = Stack::new();
+        let mut cur: Entry = (0, self.range.min);
+        loop {
+            let (index, t_near) = cur;
+            // Entered beyond the closest hit so far: nothing in it can be closer.
+            if !(ORDERED && t_near > t_max) {
+                let node = &nodes[index as usize];
+                let (t, mask) =
+                    node.intersect::<AVX2>(self.o, self.inv, &self.oct, self.range.min, t_max);
+                if ORDERED && mask != 0 && mask & (mask - 1) == 0 {
                     let k = mask.trailing_zeros() as usize;
-                    cur = (node.child[k], node.count[k], t[k]);
-                    continue;
-                }
-                // Push the hit children, then sort them in place farthest first, so the
-                // nearest is popped next.
-                let base = stack.len();
-                while mask != 0 {
-                    let k = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    let (c, n) = (node.child[k], node.count[k]);
-                    if n > 0 {
-                        if leaf(c, n, &mut t_max) {
-                            return;
-                        }
+                    if node.count[k] == 0 {
+                        // One inner child hit: visit it next without a push and a pop.
+                        cur = (node.child[k], t[k]);
                         continue;
                     }
-                    prefetch(&nodes[c as usize]);
-                    stack.push((c, n, t[k]));
                 }
-                let pushed = &mut stack[base..];
-                for i in 1..pushed.len() {
-                    let e = pushed[i];
-                    let mut j = i;
-                    while j > 0 && pushed[j - 1].2 < e.2 {
-                        pushed[j] = pushed[j - 1];
-                        j -= 1;
-                    }
-                    pushed[j] = e;
-                }
-            } else {
-                // The first inner child hit is visited next without a trip through the stack.
-                let mut next = None;
-                while mask != 0 {
-                    let k = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
+                // Prefetch every child hit and collect the inner ones, then test the leaves.
+                // An unordered walk pushes all but the first inner child at once; an ordered
+                // one sorts them first.
+                let mut inner = [(0u32, 0f32); W];
+                let (mut n_inner, mut leaves, mut next) = (0, 0u32, None);
+                let mut bits = mask;
+                while bits != 0 {
+                    let k = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
                     let (c, n) = (node.child[k], node.count[k]);
                     if n > 0 {
-                        if leaf(c, n, &mut t_max) {
-                            return;
-                        }
-                    } else if next.is_none() {
-                        next = Some((c, 0, t[k]));
+                        leaves_of.prefetch(c, n);
+                        leaves |= 1 << k;
                     } else {
                         prefetch(&nodes[c as usize]);
-                        stack.push((c, 0, t[k]));
+                        if ORDERED {
+                            inner[n_inner] = (c, t[k]);
+                            n_inner += 1;
+                        } else if next.is_none() {
+                            next = Some((c, t[k]));
+                        } else {
+                            stack.push((c, t[k]));
+                        }
+                    }
+                }
+                while leaves != 0 {
+                    let k = leaves.trailing_zeros() as usize;
+                    leaves &= leaves - 1;
+                    if leaves_of.visit(node.child[k], node.count[k], &mut t_max) {
+                        return;
+                    }
+                }
+                if ORDERED {
+                    // Farthest first; the nearest is visited next without a trip through the
+                    // stack.
+                    let inner = &mut inner[..n_inner];
+                    for i in 1..inner.len() {
+                        let e = inner[i];
+                        let mut j = i;
+                        while j > 0 && inner[j - 1].1 < e.1 {
+                            inner[j] = inner[j - 1];
+                            j -= 1;
+                        }
+                        inner[j] = e;
+                    }
+                    if let Some((&nearest, rest)) = inner.split_last() {
+                        for &e in rest {
+                            stack.push(e);
+                        }
+                        next = Some(nearest);
                     }
                 }
                 if let Some(e) = next {
@@ -697,17 +817,17 @@ fn traverse_nodes<const W: usize, const ORDERED: bool>(
                     continue;
                 }
             }
-        }
-        match stack.pop() {
-            Some(e) => cur = e,
-            None => return,
+            match stack.pop() {
+                Some(e) => cur = e,
+                None => return,
+            }
         }
     }
 }
 
 /// Hints the cache to fetch a node that is about to be visited.
 #[inline(always)]
-fn prefetch<T>(p: &T) {
+pub(crate) fn prefetch<T>(p: &T) {
     // SAFETY: a prefetch is only a hint: it never faults, whatever the address, and SSE
     // (which provides it) is part of the x86_64 baseline.
     #[cfg(target_arch = "x86_64")]

@@ -98,11 +98,12 @@ impl<const W: usize> Node<W> {
     }
 
     /// The robust slab test of every child: the entry distance per child and the mask of
-    /// children hit. On x86_64 four children at a time in SSE (the x86_64 baseline), with
-    /// the same operations in the same order as the scalar form, so the results are
-    /// bit-identical to it.
+    /// children hit. On x86_64 eight children at a time in AVX2 when `AVX2` (only callers
+    /// compiled with AVX2 enabled may pass true: the kernel is inlined into them), else four
+    /// at a time in SSE (the x86_64 baseline), with the same operations in the same order as
+    /// the scalar form, so the results are bit-identical to it.
     #[inline(always)]
-    pub fn intersect(
+    pub fn intersect<const AVX2: bool>(
         &self,
         o: Vec3A,
         inv: Vec3A,
@@ -112,9 +113,10 @@ impl<const W: usize> Node<W> {
     ) -> ([f32; W], u32) {
         #[cfg(target_arch = "x86_64")]
         {
-            if W.is_multiple_of(8) && std::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2, checked just above.
-                return unsafe { self.intersect_avx2(o, inv, oct, t_min, t_max) };
+            if AVX2 && W.is_multiple_of(8) {
+                // SAFETY: AVX2 is only true in code compiled with AVX2 enabled, which runs
+                // only on CPUs that have it (the callers check at run time).
+                return unsafe { self.intersect_avx2_body(o, inv, oct, t_min, t_max) };
             }
             if W.is_multiple_of(4) {
                 return self.intersect_sse(o, inv, oct, t_min, t_max);
@@ -153,13 +155,30 @@ impl<const W: usize> Node<W> {
         (t0, mask)
     }
 
-    /// [`Node::intersect`] in AVX, eight children per step (`W` a multiple of 8), with the
-    /// same operations as [`Node::intersect_sse`] (no FMA), hence the same results. Inlined
-    /// into the walks compiled with AVX2 (`Mesh`'s), called otherwise.
-    #[cfg(target_arch = "x86_64")]
+    /// [`Node::intersect_avx2_body`] as a function of its own (for tests).
+    #[cfg(all(test, target_arch = "x86_64"))]
     #[target_feature(enable = "avx2")]
-    #[inline]
     fn intersect_avx2(
+        &self,
+        o: Vec3A,
+        inv: Vec3A,
+        oct: &Octant,
+        t_min: f32,
+        t_max: f32,
+    ) -> ([f32; W], u32) {
+        // SAFETY: this function is compiled with AVX2.
+        unsafe { self.intersect_avx2_body(o, inv, oct, t_min, t_max) }
+    }
+
+    /// [`Node::intersect`] in AVX, eight children per step (`W` a multiple of 8), with the
+    /// same operations as [`Node::intersect_sse`] (no FMA), hence the same results.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2. Inline it only into functions compiled with AVX2 enabled
+    /// (the intrinsics are inlined only there).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn intersect_avx2_body(
         &self,
         o: Vec3A,
         inv: Vec3A,
@@ -174,36 +193,36 @@ impl<const W: usize> Node<W> {
         let mut t_near = [t_min; W];
         let mut mask = 0;
         let planes = self.planes.as_ptr();
-        let scale = _mm256_set1_ps(FAR_SCALE);
-        let oo = [
-            _mm256_set1_ps(o.x),
-            _mm256_set1_ps(o.y),
-            _mm256_set1_ps(o.z),
-        ];
-        let ii = [
-            _mm256_set1_ps(inv.x),
-            _mm256_set1_ps(inv.y),
-            _mm256_set1_ps(inv.z),
-        ];
-        for c in (0..W).step_by(8) {
-            let mut t0 = _mm256_set1_ps(t_min);
-            let mut t1 = _mm256_set1_ps(t_max);
-            for a in 0..3 {
-                // SAFETY: `oct`'s rows are below 6 and `c + 7 < W`, so the eight lanes read
-                // are inside the node; unaligned loads have no alignment requirement.
-                let (l, h) = unsafe {
+        // SAFETY: the caller guarantees AVX2. `oct`'s rows are below 6 and `c + 7 < W`, so
+        // the eight lanes each load and store touches are inside their arrays; unaligned
+        // loads and stores have no alignment requirement.
+        unsafe {
+            let scale = _mm256_set1_ps(FAR_SCALE);
+            let oo = [
+                _mm256_set1_ps(o.x),
+                _mm256_set1_ps(o.y),
+                _mm256_set1_ps(o.z),
+            ];
+            let ii = [
+                _mm256_set1_ps(inv.x),
+                _mm256_set1_ps(inv.y),
+                _mm256_set1_ps(inv.z),
+            ];
+            for c in (0..W).step_by(8) {
+                let mut t0 = _mm256_set1_ps(t_min);
+                let mut t1 = _mm256_set1_ps(t_max);
+                for a in 0..3 {
                     let lo = planes.add(oct.near[a]).cast::<f32>();
                     let hi = planes.add(oct.far[a]).cast::<f32>();
-                    (_mm256_loadu_ps(lo.add(c)), _mm256_loadu_ps(hi.add(c)))
-                };
-                let near = _mm256_mul_ps(_mm256_sub_ps(l, oo[a]), ii[a]);
-                let far = _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(h, oo[a]), ii[a]), scale);
-                t0 = _mm256_max_ps(near, t0);
-                t1 = _mm256_min_ps(far, t1);
+                    let (l, h) = (_mm256_loadu_ps(lo.add(c)), _mm256_loadu_ps(hi.add(c)));
+                    let near = _mm256_mul_ps(_mm256_sub_ps(l, oo[a]), ii[a]);
+                    let far = _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(h, oo[a]), ii[a]), scale);
+                    t0 = _mm256_max_ps(near, t0);
+                    t1 = _mm256_min_ps(far, t1);
+                }
+                _mm256_storeu_ps(t_near.as_mut_ptr().add(c), t0);
+                mask |= (_mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, t1)) as u32) << c;
             }
-            // SAFETY: lanes `c..c + 8` are inside `t_near`.
-            unsafe { _mm256_storeu_ps(t_near.as_mut_ptr().add(c), t0) };
-            mask |= (_mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, t1)) as u32) << c;
         }
         (t_near, mask)
     }

@@ -1,0 +1,280 @@
+//! Triangles packed for the leaf tests, and the leaf tests themselves.
+//!
+//! The triangles are stored in BVH leaf-slot order; each leaf is cut into groups of up to
+//! four triangles, and a group of `m` triangles is nine rows (vertex × axis) of `m` floats:
+//! structure of arrays, so one unaligned four-float load reads one coordinate of every
+//! triangle in the group. That is nine floats per triangle with no padding inside a leaf
+//! (a leaf of three triangles is 108 bytes); the lanes past `m` read the next row and are
+//! masked off. Three floats of padding at the end keep every load in bounds.
+//!
+//! A group is tested in one pass of [`crate::triangle`]'s lane kernels, the same
+//! operations as the one-triangle tests, so each lane's answer is bit for bit the
+//! one-triangle answer; lanes where the watertight test needs its f64 re-evaluation (an
+//! edge function rounded to zero) are handed to the one-triangle test.
+use glam::{Vec3A, Vec4};
+use raycast_core::{Accuracy, Interval};
+
+use crate::triangle::{
+    LaneHits, PreparedRay, ShearedRay, V3, intersect_watertight, moller_trumbore_lanes,
+    watertight_edges, watertight_finish,
+};
+
+/// Triangle vertices in leaf-slot order, in groups of up to four (module docs).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Packed {
+    f: Vec<f32>,
+}
+
+/// One group of a leaf: its first slot and its size (1–4).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Group {
+    pub first: u32,
+    m: u32,
+}
+
+impl Group {
+    #[inline(always)]
+    fn base(self) -> usize {
+        9 * self.first as usize
+    }
+
+    /// The slots of the group.
+    #[inline(always)]
+    pub fn slot(self, lane: u32) -> u32 {
+        self.first + lane
+    }
+}
+
+/// The groups of the leaf `(first, count)`.
+#[inline(always)]
+pub(crate) fn groups(first: u32, count: u32) -> impl Iterator<Item = Group> {
+    (0..count.div_ceil(4)).map(move |g| Group {
+        first: first + 4 * g,
+        m: (count - 4 * g).min(4),
+    })
+}
+
+/// Added to a lane's lower bound: 0 in lanes that hold a triangle, NaN past the group's
+/// size, so those lanes fail `min <= t` whatever they read. Indexed by the group size.
+const LANE_PAD: [[f32; 4]; 5] = {
+    let n = f32::NAN;
+    [
+        [n, n, n, n],
+        [0.0, n, n, n],
+        [0.0, 0.0, n, n],
+        [0.0, 0.0, 0.0, n],
+        [0.0, 0.0, 0.0, 0.0],
+    ]
+};
+
+impl Packed {
+    /// Packs triangle `tri(slot)` of every slot, leaf by leaf.
+    pub fn new(slots: usize, leaves: &[(u32, u32)], tri: impl Fn(u32) -> [Vec3A; 3]) -> Self {
+        let mut f = vec![0.0; 9 * slots + 3];
+        for g in leaves
+            .iter()
+            .flat_map(|&(first, count)| groups(first, count))
+        {
+            let m = g.m as usize;
+            for lane in 0..g.m {
+                let p = tri(g.slot(lane));
+                for (k, v) in p.iter().enumerate() {
+                    for a in 0..3 {
+                        f[g.base() + (3 * k + a) * m + lane as usize] = v[a];
+                    }
+                }
+            }
+        }
+        Self { f }
+    }
+
+    /// Bytes used.
+    pub fn memory_bytes(&self) -> usize {
+        std::mem::size_of_val(self.f.as_slice())
+    }
+
+    /// The group's vertices, axes in the order `perm`: `[k][j]` holds coordinate `perm[j]`
+    /// of vertex `k` of every triangle in the group (one bounds check for all nine rows).
+    #[inline(always)]
+    fn lanes(&self, g: Group, [x, y, z]: [usize; 3]) -> [V3<Vec4>; 3] {
+        let m = g.m as usize;
+        let rows = &self.f[g.base()..g.base() + 9 * m + 3];
+        let row = |k: usize, a: usize| {
+            let i = (3 * k + a) * m;
+            debug_assert!(k < 3 && a < 3 && i + 4 <= rows.len());
+            // SAFETY: k, a < 3 and 1 <= m <= 4, so i + 4 <= 8m + 4 <= 9m + 3 = rows.len().
+            Vec4::from_slice(unsafe { rows.get_unchecked(i..i + 4) })
+        };
+        let v = |k| [row(k, x), row(k, y), row(k, z)];
+        [v(0), v(1), v(2)]
+    }
+
+    /// Triangle `lane` of a group.
+    pub fn triangle(&self, g: Group, lane: u32) -> [Vec3A; 3] {
+        let (b, m, l) = (g.base(), g.m as usize, lane as usize);
+        [0, 1, 2].map(|k| Vec3A::from_array([0, 1, 2].map(|a| self.f[b + (3 * k + a) * m + l])))
+    }
+
+    /// Prefetches the leaf `(first, count)`.
+    #[inline(always)]
+    pub fn prefetch(&self, first: u32, count: u32) {
+        let (a, b) = (9 * first as usize, 9 * (first + count) as usize - 1);
+        for i in [a, a + 16, b] {
+            if let Some(x) = self.f.get(i) {
+                crate::bvh::prefetch(x);
+            }
+        }
+    }
+
+    /// The hits of a group's triangles with `t` in `[min, max]`: the lane mask and each
+    /// lane's `t` and barycentrics.
+    #[inline(always)]
+    pub fn hits(&self, r: &LeafRay, g: Group, min: f32, max: f32) -> GroupHits {
+        let lo = Vec4::splat(min) + Vec4::from_array(LANE_PAD[g.m as usize]);
+        let hi = Vec4::splat(max);
+        let (h, redo) = match r.accuracy {
+            Accuracy::Fast => {
+                let p = self.lanes(g, [0, 1, 2]);
+                (moller_trumbore_lanes(r.o, r.d, p, lo, hi), 0)
+            }
+            Accuracy::Robust | Accuracy::Exact => {
+                let x = watertight_edges(&r.sheared, self.lanes(g, r.prepared.perm));
+                let z = Vec4::ZERO;
+                let zero = x.e[0].cmpeq(z) | x.e[1].cmpeq(z) | x.e[2].cmpeq(z);
+                let redo = zero.bitmask() & ((1 << g.m) - 1);
+                (watertight_finish(&r.sheared, &x, lo, hi, min >= 0.0), redo)
+            }
+        };
+        let mut out = GroupHits::from(h);
+        out.mask &= !redo;
+        if redo != 0 {
+            self.redo_exact(r, g, Interval::new(min, max), redo, &mut out);
+        }
+        out
+    }
+
+    /// Lanes whose edge functions rounded to zero: the one-triangle test (with its f64
+    /// re-evaluation).
+    #[cold]
+    #[inline(never)]
+    fn redo_exact(&self, r: &LeafRay, g: Group, range: Interval, lanes: u32, out: &mut GroupHits) {
+        let mut bits = lanes;
+        while bits != 0 {
+            let l = bits.trailing_zeros();
+            bits &= bits - 1;
+            if let Some((t, uv)) = intersect_watertight(r.prepared, &self.triangle(g, l), range) {
+                out.mask |= 1 << l;
+                let l = l as usize;
+                (out.t[l], out.b1[l], out.b2[l]) = (t, uv.x, uv.y);
+            }
+        }
+    }
+}
+
+/// A ray ready for the leaf tests.
+#[derive(Clone, Copy)]
+pub(crate) struct LeafRay<'a> {
+    pub prepared: &'a PreparedRay,
+    accuracy: Accuracy,
+    sheared: ShearedRay<Vec4>,
+    o: V3<Vec4>,
+    d: V3<Vec4>,
+}
+
+impl<'a> LeafRay<'a> {
+    #[inline(always)]
+    pub fn new(prepared: &'a PreparedRay, accuracy: Accuracy) -> Self {
+        let (o, d) = (prepared.ray.origin, prepared.ray.dir);
+        Self {
+            prepared,
+            accuracy,
+            sheared: prepared.sheared(),
+            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            d: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
+        }
+    }
+}
+
+/// The hits of one group: bit `l` of `mask` for lane `l`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct GroupHits {
+    pub mask: u32,
+    pub t: [f32; 4],
+    pub b1: [f32; 4],
+    pub b2: [f32; 4],
+}
+
+impl From<LaneHits<Vec4>> for GroupHits {
+    #[inline(always)]
+    fn from(h: LaneHits<Vec4>) -> Self {
+        Self {
+            mask: h.mask.bitmask(),
+            t: h.t.to_array(),
+            b1: h.b1.to_array(),
+            b2: h.b2.to_array(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::triangle::intersect_triangle;
+    use raycast_core::Ray;
+
+    /// Every lane of the four-wide leaf test gives exactly the one-triangle answer (hit or
+    /// miss, `t`, barycentrics), for both tests and every group size, on grid-aligned
+    /// triangles and rays where edge functions are often exactly zero (the f64 path).
+    #[test]
+    fn group_lanes_match_one_triangle_tests() {
+        let mut seed = 3u64;
+        let mut next = |n: u64| {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 33) % n
+        };
+        let grid = |n: &mut dyn FnMut(u64) -> u64| {
+            Vec3A::new(n(9) as f32, n(9) as f32, n(9) as f32) * 0.25 - 1.0
+        };
+        let (mut hits, mut zero_edges, mut cases) = (0, 0, 0);
+        for _ in 0..3000 {
+            let m = 1 + next(4) as u32;
+            let tris: Vec<[Vec3A; 3]> = (0..m)
+                .map(|_| [grid(&mut next), grid(&mut next), grid(&mut next)])
+                .collect();
+            let packed = Packed::new(m as usize, &[(0, m)], |s| tris[s as usize]);
+            let o = grid(&mut next) * 3.0;
+            let d = grid(&mut next) - o;
+            let ray = Ray::new(o, if next(7) == 0 { d * 1e-3 } else { d });
+            let prepared = PreparedRay::new(&ray);
+            let range = if next(2) == 0 {
+                Interval::POSITIVE
+            } else {
+                Interval::new(0.0, 0.5 + next(3) as f32)
+            };
+            let g = groups(0, m).next().unwrap();
+            for accuracy in [Accuracy::Fast, Accuracy::Robust] {
+                let q = LeafRay::new(&prepared, accuracy);
+                let h = packed.hits(&q, g, range.min, range.max);
+                assert_eq!(h.mask >> m, 0, "lanes past the group never hit");
+                for (l, tri) in tris.iter().enumerate() {
+                    cases += 1;
+                    let want = intersect_triangle(&prepared, tri, range, accuracy);
+                    let got =
+                        (h.mask >> l & 1 == 1).then(|| (h.t[l], glam::Vec2::new(h.b1[l], h.b2[l])));
+                    assert_eq!(got, want, "{accuracy:?}, lane {l} of {m}, {ray:?}, {tri:?}");
+                    hits += usize::from(want.is_some());
+                    let e = |a: Vec3A, b: Vec3A| (a - o).cross(b - o).dot(d) == 0.0;
+                    zero_edges +=
+                        usize::from(e(tri[0], tri[1]) || e(tri[1], tri[2]) || e(tri[2], tri[0]));
+                }
+            }
+        }
+        assert!(hits > cases / 20, "{hits} hits of {cases}");
+        assert!(
+            zero_edges > cases / 50,
+            "{zero_edges} rays along edges of {cases}"
+        );
+    }
+}
