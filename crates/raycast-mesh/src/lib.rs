@@ -29,6 +29,7 @@
 pub mod bvh;
 pub mod bvolume;
 mod data;
+mod hugepage;
 mod instance;
 pub mod load;
 mod mesh;

@@ -70,7 +70,8 @@ const LANE_PAD: [[f32; 4]; 5] = {
 impl Packed {
     /// Packs triangle `tri(slot)` of every slot, leaf by leaf.
     pub fn new(slots: usize, leaves: &[(u32, u32)], tri: impl Fn(u32) -> [Vec3A; 3]) -> Self {
-        let mut f = vec![0.0; 9 * slots + 3];
+        let mut f = crate::hugepage::vec_with_capacity(9 * slots + 3);
+        f.resize(9 * slots + 3, 0.0);
         for g in leaves
             .iter()
             .flat_map(|&(first, count)| groups(first, count))

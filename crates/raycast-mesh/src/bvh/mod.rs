@@ -357,7 +357,8 @@ impl Bvh {
                 slots,
             };
         }
-        let mut nodes = vec![Node::<2>::EMPTY];
+        let mut nodes = crate::hugepage::vec_with_capacity(src.nodes.len());
+        nodes.push(Node::<2>::EMPTY);
         let mut todo = vec![(0usize, 0usize)];
         while let Some((s, d)) = todo.pop() {
             let first = src.nodes[s].first_index as usize;
@@ -383,7 +384,8 @@ impl Bvh {
     /// its child order.
     fn from_cwbvh(src: &CwBvh) -> Self {
         let slots = src.primitive_indices.clone();
-        let mut nodes = vec![Node::<8>::EMPTY];
+        let mut nodes = crate::hugepage::vec_with_capacity(src.nodes.len());
+        nodes.push(Node::<8>::EMPTY);
         let mut todo = vec![(0usize, 0usize)];
         while let Some((s, d)) = todo.pop() {
             let sn = &src.nodes[s];
