@@ -2,12 +2,12 @@
 """Trace a raycast ray file with Embree 4 (through embreex), single-threaded.
 
 Usage: python3 benches/embree/trace.py MESH.obj RAYS.bin [--query closest|any]
-                                        [--subdivide N] [--repeats R]
+                                        [--subdivide N] [--repeats R] [--build-repeats B]
 
 The ray file is raw little-endian f32, 8 per ray: ox oy oz tmin dx dy dz tmax (tmax may be
 inf), as written by `raycast bench rays`. `--subdivide N` applies the same midpoint split as
 `raycast_mesh::subdivide` (same f32 arithmetic, so the same vertices). Prints build ms (the
-scene commit, at Embree's default quality), Mrays/s (median of repeats), hit count and mean t.
+scene commit, at Embree's default quality, on all cores; the fastest of --build-repeats), Mrays/s (median of repeats), hit count and mean t.
 embreex's `run` loops over rtcIntersect1/rtcOccluded1 in one thread: single-ray throughput.
 Embree ignores tmin here (it is 0 in every raycast ray set).
 """
@@ -65,6 +65,7 @@ def main():
     ap.add_argument("--query", choices=["closest", "any"], default="closest")
     ap.add_argument("--subdivide", type=int, default=0)
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--build-repeats", type=int, default=1)
     a = ap.parse_args()
 
     v, f = load_obj(a.mesh)
@@ -75,11 +76,14 @@ def main():
     tmax = np.ascontiguousarray(rays[:, 7])
     tmax = np.where(np.isinf(tmax), np.float32(3.0e38), tmax).astype(np.float32)
 
-    scene = rtcs.EmbreeScene()
-    TriangleMesh(scene, v, f.astype(np.int32))
-    t0 = time.perf_counter()
-    scene.run(org[:1], dirs[:1])  # the first run commits (builds) the scene
-    build_ms = (time.perf_counter() - t0) * 1e3
+    # Each build is a fresh scene committed by its first run; the fastest build is reported.
+    build_ms = float("inf")
+    for _ in range(a.build_repeats):
+        scene = rtcs.EmbreeScene()
+        TriangleMesh(scene, v, f.astype(np.int32))
+        t0 = time.perf_counter()
+        scene.run(org[:1], dirs[:1])  # the first run commits (builds) the scene
+        build_ms = min(build_ms, (time.perf_counter() - t0) * 1e3)
 
     query = "INTERSECT" if a.query == "closest" else "OCCLUDED"
     rates = []

@@ -11,7 +11,7 @@ use anyhow::{Context, bail};
 use rand::{Rng, SeedableRng};
 use raycast::core::glam::Vec3A;
 use raycast::core::{Aabb, Accuracy, Intersect, Interval, Ray};
-use raycast::mesh::{BuildConfig, Layout, Mesh, MeshData, MeshOptions};
+use raycast::mesh::{BuildConfig, Layout, Mesh, MeshData, MeshOptions, WideConversion};
 use rayon::prelude::*;
 
 /// `raycast bench rays|trace`.
@@ -84,6 +84,10 @@ struct TraceArgs {
     /// Tree layout: bvh2 or wide.
     #[arg(long, default_value = "wide")]
     layout: String,
+    /// How the wide layout is made: the preset's choice, optimal (obvhs's CWBVH
+    /// conversion) or greedy (linear-time collapse).
+    #[arg(long)]
+    wide: Option<String>,
     /// Triangle test: robust (watertight) or fast (Möller–Trumbore).
     #[arg(long, default_value = "robust")]
     accuracy: String,
@@ -93,6 +97,9 @@ struct TraceArgs {
     /// Timed repeats (the median is reported).
     #[arg(long, default_value_t = 5)]
     repeats: usize,
+    /// Timed builds (the fastest is reported).
+    #[arg(long, default_value_t = 1)]
+    build_repeats: usize,
     /// Midpoint-subdivide the mesh this many times first (each level: 4× the triangles).
     #[arg(long, default_value_t = 0)]
     subdivide: u32,
@@ -257,21 +264,33 @@ fn trace(a: &TraceArgs) -> anyhow::Result<()> {
     let Some(accuracy) = Accuracy::from_name(&a.accuracy) else {
         bail!("unknown accuracy `{}` (fast, robust or exact)", a.accuracy)
     };
+    let build = match a.wide.as_deref() {
+        None => build,
+        Some("optimal") => build.with_wide(WideConversion::Optimal),
+        Some("greedy") => build.with_wide(WideConversion::Greedy),
+        Some(other) => bail!("unknown wide conversion `{other}` (optimal or greedy)"),
+    };
     if a.threads == 0 || a.repeats == 0 {
         bail!("--threads and --repeats must be at least 1");
     }
     let data = load_merged(&a.mesh, a.subdivide)?;
     let rays = read_rays(&a.rays)?;
     let tris = data.indices.len();
-    let start = Instant::now();
-    let mesh = Mesh::new(
-        data,
-        MeshOptions {
-            accuracy,
-            build: build.with_layout(layout),
-        },
-    )?;
-    let build_ms = start.elapsed().as_secs_f64() * 1e3;
+    let options = MeshOptions {
+        accuracy,
+        build: build.with_layout(layout),
+    };
+    let (mut build_ms, mut mesh) = (f64::INFINITY, None);
+    for _ in 0..a.build_repeats.max(1) {
+        let copy = data.clone();
+        let start = Instant::now();
+        let m = Mesh::new(copy, options)?;
+        build_ms = build_ms.min(start.elapsed().as_secs_f64() * 1e3);
+        mesh = Some(m);
+    }
+    let Some(mesh) = mesh else {
+        bail!("no build ran")
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.threads)
         .build()?;

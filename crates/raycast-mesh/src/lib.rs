@@ -37,7 +37,7 @@ mod packed;
 mod subdivide;
 pub mod triangle;
 
-pub use bvh::{BuildConfig, Bvh, Layout, RefitError};
+pub use bvh::{BuildConfig, Bvh, Layout, RefitError, WideConversion};
 pub use data::{LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial};
 pub use instance::{InstanceError, InstanceSet};
 pub use load::load_file;

@@ -58,11 +58,12 @@ impl Mesh {
     /// Validates `data` (see [`MeshData::validate`]) and builds the BVH.
     pub fn new(data: MeshData, options: MeshOptions) -> Result<Self, MeshError> {
         data.validate("<memory>")?;
-        let boxes: Vec<Aabb> = (0..data.indices.len())
-            .map(|i| Aabb::from_points(tri_of(&data, i)))
-            .collect();
+        // The vertices gathered once in index order (mostly local reads); the boxes and the
+        // leaf-order packing then read one triangle's 48 contiguous bytes each.
+        let tris: Vec<[Vec3A; 3]> = (0..data.indices.len()).map(|i| tri_of(&data, i)).collect();
+        let boxes: Vec<Aabb> = tris.iter().map(|&t| Aabb::from_points(t)).collect();
         let bvh = Bvh::build(&boxes, &options.build);
-        let packed = pack(&data, &bvh);
+        let packed = pack(&tris, &bvh);
         Ok(Self {
             data,
             packed,
@@ -137,13 +138,12 @@ impl Mesh {
         }
         self.data.positions = positions;
         let data = &self.data;
-        let boxes: Vec<Aabb> = (0..data.indices.len())
-            .map(|i| Aabb::from_points(tri_of(data, i)))
-            .collect();
+        let tris: Vec<[Vec3A; 3]> = (0..data.indices.len()).map(|i| tri_of(data, i)).collect();
+        let boxes: Vec<Aabb> = tris.iter().map(|&t| Aabb::from_points(t)).collect();
         self.bvh
             .refit(&boxes)
             .expect("same triangle count as at build time");
-        self.packed = pack(data, &self.bvh);
+        self.packed = pack(&tris, &self.bvh);
         Ok(())
     }
 
@@ -314,10 +314,10 @@ impl Leaves for Any<'_> {
 }
 
 /// The triangles in leaf-slot order, packed for the leaf tests.
-fn pack(data: &MeshData, bvh: &Bvh) -> Packed {
+fn pack(tris: &[[Vec3A; 3]], bvh: &Bvh) -> Packed {
     let slots = bvh.slots();
     Packed::new(slots.len(), &bvh.leaves(), |s| {
-        tri_of(data, slots[s as usize] as usize)
+        tris[slots[s as usize] as usize]
     })
 }
 

@@ -68,24 +68,37 @@ const LANE_PAD: [[f32; 4]; 5] = {
 };
 
 impl Packed {
-    /// Packs triangle `tri(slot)` of every slot, leaf by leaf.
+    /// Packs triangle `tri(slot)` of every slot, leaf by leaf. The leaves tile the slots
+    /// `0..slots` (every slot in exactly one leaf).
     pub fn new(slots: usize, leaves: &[(u32, u32)], tri: impl Fn(u32) -> [Vec3A; 3]) -> Self {
+        let mut leaves = leaves.to_vec();
+        leaves.sort_unstable();
+        let tiled = leaves.iter().try_fold(0, |next, &(first, count)| {
+            (first == next).then_some(first + count)
+        });
+        assert_eq!(
+            tiled,
+            Some(slots as u32),
+            "the leaves do not tile the slots"
+        );
+        // In slot order the groups are consecutive: write them front to back.
         let mut f = crate::hugepage::vec_with_capacity(9 * slots + 3);
-        f.resize(9 * slots + 3, 0.0);
+        let mut group = [[Vec3A::ZERO; 3]; 4];
         for g in leaves
             .iter()
             .flat_map(|&(first, count)| groups(first, count))
         {
-            let m = g.m as usize;
-            for lane in 0..g.m {
-                let p = tri(g.slot(lane));
-                for (k, v) in p.iter().enumerate() {
-                    for a in 0..3 {
-                        f[g.base() + (3 * k + a) * m + lane as usize] = v[a];
-                    }
+            let tris = &mut group[..g.m as usize];
+            for (lane, t) in tris.iter_mut().enumerate() {
+                *t = tri(g.slot(lane as u32));
+            }
+            for k in 0..3 {
+                for a in 0..3 {
+                    f.extend(tris.iter().map(|t| t[k][a]));
                 }
             }
         }
+        f.extend([0.0; 3]);
         Self { f }
     }
 

@@ -10,6 +10,7 @@ use raycast_core::{Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, Tra
 use raycast_mesh::triangle::{PreparedRay, intersect_moller_trumbore, intersect_watertight};
 use raycast_mesh::{
     BuildConfig, Bvh, InstanceSet, Layout, Mesh, MeshData, MeshInstance, MeshOptions, Triangle,
+    WideConversion,
 };
 
 /// A small deterministic generator (PCG-style LCG with xorshift output).
@@ -88,6 +89,18 @@ fn brute_force(data: &MeshData, ray: &Ray, range: Interval, accuracy: Accuracy) 
         }
     }
     best
+}
+
+/// The three tree shapes of a preset: binary, wide by the optimal conversion, wide by the
+/// greedy one.
+fn tree_shapes(base: BuildConfig) -> [BuildConfig; 3] {
+    [
+        base.with_layout(Layout::Bvh2),
+        base.with_layout(Layout::Wide)
+            .with_wide(WideConversion::Optimal),
+        base.with_layout(Layout::Wide)
+            .with_wide(WideConversion::Greedy),
+    ]
 }
 
 /// Rays from inside a closed sphere at random points, vertices and edge points: the
@@ -217,8 +230,8 @@ fn bvh_equals_brute_force() {
             .map(|r| brute_force(data, r, Interval::POSITIVE, Accuracy::Robust))
             .collect();
         for name in BuildConfig::NAMES {
-            for layout in Layout::ALL {
-                let build = BuildConfig::from_name(name).unwrap().with_layout(layout);
+            for build in tree_shapes(BuildConfig::from_name(name).unwrap()) {
+                let layout = (build.layout, build.wide);
                 let m = mesh(data.clone(), Accuracy::Robust, build);
                 for (ray, want) in rays.iter().zip(&expect) {
                     let got = m.intersect(ray, Interval::POSITIVE);
@@ -269,8 +282,8 @@ fn generic_bvh_queries_equal_brute_force() {
             Aabb::new(c, c + Vec3A::new(rng.f32(), rng.f32(), rng.f32()) * 2.0)
         })
         .collect();
-    for layout in Layout::ALL {
-        let bvh = Bvh::build(&boxes, &BuildConfig::fast().with_layout(layout));
+    for config in tree_shapes(BuildConfig::fast()) {
+        let bvh = Bvh::build(&boxes, &config);
         for _ in 0..100 {
             let ray = Ray::new(rng.unit() * 30.0, rng.unit());
             // Each box reports its entry distance as a hit.
@@ -325,8 +338,7 @@ fn generic_bvh_queries_equal_brute_force() {
 #[test]
 fn extreme_primitive_sets() {
     let ray = Ray::new(Vec3A::new(0.5, 0.5, -10.0), Vec3A::Z);
-    for layout in Layout::ALL {
-        let config = BuildConfig::medium().with_layout(layout);
+    for config in tree_shapes(BuildConfig::medium()) {
         let empty = Bvh::build(&[], &config);
         assert!(empty.is_empty() && !empty.any(&ray, Interval::POSITIVE, |_, _| true));
         let mut one = Bvh::build(&[Aabb::new(Vec3A::ZERO, Vec3A::ONE)], &config);
@@ -360,14 +372,20 @@ fn extreme_primitive_sets() {
         ];
         let bvh = Bvh::build(&odd, &config);
         let mut hit = Vec::new();
-        bvh.all_hits(&ray, Interval::POSITIVE, &mut hit, |i, _, out| {
-            out.push(Hit {
-                prim: i,
-                ..Hit::at(i as f32)
-            })
+        // A leaf may hold several boxes: the test checks its primitive's own box (a box with
+        // a NaN corner is never hit).
+        bvh.all_hits(&ray, Interval::POSITIVE, &mut hit, |i, r, out| {
+            let b = odd[i as usize];
+            let nan = b.min.is_nan_mask().any() || b.max.is_nan_mask().any();
+            if !nan && b.intersect_ray(&ray, r).is_some() {
+                out.push(Hit {
+                    prim: i,
+                    ..Hit::at(i as f32)
+                });
+            }
         });
         let ids: Vec<u32> = hit.iter().map(|h| h.prim).collect();
-        assert_eq!(ids, [0, 1, 5], "{layout:?}");
+        assert_eq!(ids, [0, 1, 5], "{config:?}");
         let up = Ray::new(Vec3A::splat(0.0), Vec3A::ONE);
         assert!(bvh.any(&up, Interval::POSITIVE, |i, _| i == 4));
     }
@@ -435,12 +453,8 @@ fn degenerate_triangles_never_hit() {
 fn refit_matches_rebuild() {
     let mut rng = Rng(9);
     let data = sphere(3, Vec3A::ZERO, 1.0);
-    for layout in Layout::ALL {
-        let mut m = mesh(
-            data.clone(),
-            Accuracy::Robust,
-            BuildConfig::fast().with_layout(layout),
-        );
+    for build in tree_shapes(BuildConfig::fast()) {
+        let mut m = mesh(data.clone(), Accuracy::Robust, build);
         let moved: Vec<Vec3A> = data
             .positions
             .iter()

@@ -82,6 +82,22 @@ pub struct BuildConfig {
     pub collapse_traversal_cost: f32,
     /// Storage for traversal.
     pub layout: Layout,
+    /// How the wide layout is made from the binary tree.
+    pub wide: WideConversion,
+}
+
+/// How the binary tree becomes the eight-wide one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum WideConversion {
+    /// obvhs's CWBVH conversion (Ylitie et al. 2017): the surface-area-optimal choice of
+    /// which nodes to merge and which subtrees to make leaves (up to 3 primitives). The
+    /// better tree; on large meshes it costs more than the PLOC build itself.
+    #[default]
+    Optimal,
+    /// Every subtree of up to `max_leaf_size` (at most 4: one four-wide leaf test)
+    /// primitives becomes a leaf, and each wide node opens its largest inner child until it
+    /// has eight: linear time, a somewhat worse tree.
+    Greedy,
 }
 
 impl BuildConfig {
@@ -95,16 +111,16 @@ impl BuildConfig {
         "very_slow",
     ];
 
-    /// PLOC with radius 1, no reinsertion.
+    /// PLOC with radius 1, no reinsertion, greedy wide conversion.
     #[must_use]
     pub const fn fastest() -> Self {
-        Self::preset(1, 0, 0.0, 0.0, 1, 1.0)
+        Self::preset(1, 0, 0.0, 0.0, 4, 1.0).with_wide(WideConversion::Greedy)
     }
 
-    /// Radius 1, 1 % reinsertion.
+    /// Radius 1, 1 % reinsertion, greedy wide conversion.
     #[must_use]
     pub const fn very_fast() -> Self {
-        Self::preset(1, 0, 0.01, 0.0, 8, 3.0)
+        Self::preset(1, 0, 0.01, 0.0, 8, 3.0).with_wide(WideConversion::Greedy)
     }
 
     /// Radius 6, 2 % reinsertion.
@@ -147,6 +163,7 @@ impl BuildConfig {
             max_leaf_size: leaf,
             collapse_traversal_cost: cost,
             layout: Layout::Wide,
+            wide: WideConversion::Optimal,
         }
     }
 
@@ -162,6 +179,12 @@ impl BuildConfig {
             "very_slow" => Self::very_slow(),
             _ => return None,
         })
+    }
+
+    /// The same parameters with another wide conversion.
+    #[must_use]
+    pub const fn with_wide(self, wide: WideConversion) -> Self {
+        Self { wide, ..self }
     }
 
     /// The same parameters with another layout.
@@ -312,12 +335,17 @@ impl Bvh {
                         reinsertion.run(&mut bvh2, post, None);
                         Self::from_bvh2(&bvh2)
                     }
-                    Layout::Wide => Self::from_cwbvh(&bvh2_to_cwbvh(
-                        &bvh2,
-                        config.max_leaf_size.clamp(1, 3),
-                        true,
-                        false,
-                    )),
+                    Layout::Wide => match config.wide {
+                        WideConversion::Optimal => Self::from_cwbvh(&bvh2_to_cwbvh(
+                            &bvh2,
+                            config.max_leaf_size.clamp(1, 3),
+                            true,
+                            false,
+                        )),
+                        WideConversion::Greedy => {
+                            Self::widen(&bvh2, config.max_leaf_size.clamp(1, 4))
+                        }
+                    },
                 }
             }
         };
@@ -376,6 +404,96 @@ impl Bvh {
         }
         Self {
             nodes: Nodes::Bvh2(nodes),
+            slots,
+        }
+    }
+
+    /// Collapses obvhs's binary tree into an eight-wide one in linear time (topology only;
+    /// boxes come from the refit). Every subtree of at most `max_leaf` primitives becomes a
+    /// leaf (its primitives renumbered into consecutive slots). Each wide node starts from a
+    /// binary node's two children and keeps opening the inner child of largest surface
+    /// area, replacing it by its two children, until it has eight children or only leaves
+    /// (the collapse of Wald et al. 2008, "Getting Rid of Packets", as in Embree's wide
+    /// builders).
+    fn widen(src: &Bvh2, max_leaf: u32) -> Self {
+        let nodes_in = &src.nodes;
+        let kids_of = |i: usize| {
+            let f = nodes_in[i].first_index as usize;
+            (f, f + 1)
+        };
+        // Primitives under each binary node, children before parents.
+        let mut order = Vec::with_capacity(nodes_in.len());
+        let mut todo = vec![0usize];
+        while let Some(i) = todo.pop() {
+            order.push(i);
+            if !nodes_in[i].is_leaf() {
+                let (l, r) = kids_of(i);
+                todo.extend([l, r]);
+            }
+        }
+        let mut under = vec![0u32; nodes_in.len()];
+        for &i in order.iter().rev() {
+            under[i] = if nodes_in[i].is_leaf() {
+                nodes_in[i].prim_count
+            } else {
+                let (l, r) = kids_of(i);
+                under[l] + under[r]
+            };
+        }
+        let is_leaf = |i: usize| nodes_in[i].is_leaf() || under[i] <= max_leaf;
+        // A leaf's primitives, appended to `slots`: its (first slot, count).
+        let mut slots = Vec::with_capacity(src.primitive_indices.len());
+        let emit = |i: usize, slots: &mut Vec<u32>| {
+            let start = slots.len() as u32;
+            let mut todo = vec![i];
+            while let Some(j) = todo.pop() {
+                let node = &nodes_in[j];
+                if node.is_leaf() {
+                    let f = node.first_index as usize;
+                    slots
+                        .extend_from_slice(&src.primitive_indices[f..f + node.prim_count as usize]);
+                } else {
+                    let (l, r) = kids_of(j);
+                    todo.extend([r, l]);
+                }
+            }
+            (start, slots.len() as u32 - start)
+        };
+        let mut nodes = crate::hugepage::vec_with_capacity(nodes_in.len() / 2 + 1);
+        nodes.push(Node::<8>::EMPTY);
+        if is_leaf(0) {
+            (nodes[0].child[0], nodes[0].count[0]) = emit(0, &mut slots);
+            return Self {
+                nodes: Nodes::Wide(nodes),
+                slots,
+            };
+        }
+        let mut todo = vec![(0usize, 0usize)];
+        while let Some((s, d)) = todo.pop() {
+            let (l, r) = kids_of(s);
+            let mut kids = [l, r, 0, 0, 0, 0, 0, 0];
+            let mut n = 2;
+            while n < 8 {
+                let area = |i: usize| nodes_in[kids[i]].aabb().half_area();
+                let open = (0..n)
+                    .filter(|&i| !is_leaf(kids[i]))
+                    .max_by(|&i, &j| area(i).total_cmp(&area(j)));
+                let Some(i) = open else { break };
+                (kids[i], kids[n]) = kids_of(kids[i]);
+                n += 1;
+            }
+            for (j, &k) in kids[..n].iter().enumerate() {
+                if is_leaf(k) {
+                    (nodes[d].child[j], nodes[d].count[j]) = emit(k, &mut slots);
+                } else {
+                    nodes[d].child[j] = nodes.len() as u32;
+                    todo.push((k, nodes.len()));
+                    nodes.push(Node::EMPTY);
+                }
+            }
+        }
+        Self {
+            nodes: Nodes::Wide(nodes),
             slots,
         }
     }
