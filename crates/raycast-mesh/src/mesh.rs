@@ -182,11 +182,7 @@ impl Mesh {
         self.bvh
             .traverse::<true, AVX2>(&r.ray, r.inv_dir, range, &mut walk);
         let best = walk.best;
-        best.map(|(slot, t, uv)| Hit {
-            t,
-            uv,
-            prim: self.bvh.slots()[slot as usize],
-        })
+        best.map(|(prim, t, uv)| Hit { t, uv, prim })
     }
 
     /// [`Mesh::any_with`] compiled with AVX2 (see [`Mesh::closest_avx2`]).
@@ -220,7 +216,7 @@ impl Mesh {
             return;
         }
         let q = LeafRay::new(r, self.options.accuracy);
-        let (packed, slots) = (&self.packed, self.bvh.slots());
+        let packed = &self.packed;
         self.bvh.traverse::<false, false>(
             &r.ray,
             r.inv_dir,
@@ -238,7 +234,7 @@ impl Mesh {
                         let hit = Hit {
                             t: h.t[i],
                             uv: Vec2::new(h.b1[i], h.b2[i]),
-                            prim: slots[g.slot(l) as usize],
+                            prim: packed.id(g, l),
                         };
                         out.push((hit, n.dot(r.ray.dir) < 0.0));
                     }
@@ -252,7 +248,7 @@ impl Mesh {
     }
 }
 
-/// The closest-hit leaf visitor: the best `(slot, t, uv)` so far.
+/// The closest-hit leaf visitor: the best `(triangle, t, uv)` so far.
 struct Closest<'a> {
     q: LeafRay<'a>,
     packed: &'a Packed,
@@ -278,7 +274,7 @@ impl Leaves for Closest<'_> {
                 // Ties go to the later triangle, as in a one-at-a-time loop.
                 if h.t[i] <= *t_max {
                     *t_max = h.t[i];
-                    self.best = Some((g.slot(l), h.t[i], Vec2::new(h.b1[i], h.b2[i])));
+                    self.best = Some((self.packed.id(g, l), h.t[i], Vec2::new(h.b1[i], h.b2[i])));
                 }
             }
         }
@@ -316,9 +312,12 @@ impl Leaves for Any<'_> {
 /// The triangles in leaf-slot order, packed for the leaf tests.
 fn pack(tris: &[[Vec3A; 3]], bvh: &Bvh) -> Packed {
     let slots = bvh.slots();
-    Packed::new(slots.len(), &bvh.leaves(), |s| {
-        tris[slots[s as usize] as usize]
-    })
+    Packed::new(
+        slots.len(),
+        &bvh.leaves(),
+        |s| tris[slots[s as usize] as usize],
+        |s| slots[s as usize],
+    )
 }
 
 #[inline]

@@ -1,11 +1,12 @@
 //! Triangles packed for the leaf tests, and the leaf tests themselves.
 //!
 //! The triangles are stored in BVH leaf-slot order; each leaf is cut into groups of up to
-//! four triangles, and a group of `m` triangles is nine rows (vertex × axis) of `m` floats:
-//! structure of arrays, so one unaligned four-float load reads one coordinate of every
-//! triangle in the group. That is nine floats per triangle with no padding inside a leaf
-//! (a leaf of three triangles is 108 bytes); the lanes past `m` read the next row and are
-//! masked off. Three floats of padding at the end keep every load in bounds.
+//! four triangles, and a group of `m` triangles is nine rows (vertex × axis) of `m` floats
+//! followed by the `m` triangle indices: structure of arrays, so one unaligned four-float
+//! load reads one coordinate of every triangle in the group. That is ten 4-byte words per
+//! triangle with no padding inside a leaf (a leaf of three triangles is 120 bytes, the
+//! index of a hit read from the lines just fetched); the lanes past `m` read the next row
+//! and are masked off. Three words of padding at the end keep every load in bounds.
 //!
 //! A group is tested in one pass of [`crate::triangle`]'s lane kernels, the same
 //! operations as the one-triangle tests, so each lane's answer is bit for bit the
@@ -35,7 +36,7 @@ pub(crate) struct Group {
 impl Group {
     #[inline(always)]
     fn base(self) -> usize {
-        9 * self.first as usize
+        WORDS * self.first as usize
     }
 
     /// The slots of the group.
@@ -54,6 +55,9 @@ pub(crate) fn groups(first: u32, count: u32) -> impl Iterator<Item = Group> {
     })
 }
 
+/// Words per triangle: nine coordinates and the index.
+const WORDS: usize = 10;
+
 /// Added to a lane's lower bound: 0 in lanes that hold a triangle, NaN past the group's
 /// size, so those lanes fail `min <= t` whatever they read. Indexed by the group size.
 const LANE_PAD: [[f32; 4]; 5] = {
@@ -68,9 +72,14 @@ const LANE_PAD: [[f32; 4]; 5] = {
 };
 
 impl Packed {
-    /// Packs triangle `tri(slot)` of every slot, leaf by leaf. The leaves tile the slots
-    /// `0..slots` (every slot in exactly one leaf).
-    pub fn new(slots: usize, leaves: &[(u32, u32)], tri: impl Fn(u32) -> [Vec3A; 3]) -> Self {
+    /// Packs triangle `tri(slot)` of every slot with its index `id(slot)`, leaf by leaf. The
+    /// leaves tile the slots `0..slots` (every slot in exactly one leaf).
+    pub fn new(
+        slots: usize,
+        leaves: &[(u32, u32)],
+        tri: impl Fn(u32) -> [Vec3A; 3],
+        id: impl Fn(u32) -> u32,
+    ) -> Self {
         let mut leaves = leaves.to_vec();
         leaves.sort_unstable();
         let tiled = leaves.iter().try_fold(0, |next, &(first, count)| {
@@ -82,7 +91,7 @@ impl Packed {
             "the leaves do not tile the slots"
         );
         // In slot order the groups are consecutive: write them front to back.
-        let mut f = crate::hugepage::vec_with_capacity(9 * slots + 3);
+        let mut f = crate::hugepage::vec_with_capacity(WORDS * slots + 3);
         let mut group = [[Vec3A::ZERO; 3]; 4];
         for g in leaves
             .iter()
@@ -97,6 +106,7 @@ impl Packed {
                     f.extend(tris.iter().map(|t| t[k][a]));
                 }
             }
+            f.extend((0..g.m).map(|lane| f32::from_bits(id(g.slot(lane)))));
         }
         f.extend([0.0; 3]);
         Self { f }
@@ -123,6 +133,12 @@ impl Packed {
         [v(0), v(1), v(2)]
     }
 
+    /// The index of triangle `lane` of a group.
+    #[inline(always)]
+    pub fn id(&self, g: Group, lane: u32) -> u32 {
+        self.f[g.base() + 9 * g.m as usize + lane as usize].to_bits()
+    }
+
     /// Triangle `lane` of a group.
     pub fn triangle(&self, g: Group, lane: u32) -> [Vec3A; 3] {
         let (b, m, l) = (g.base(), g.m as usize, lane as usize);
@@ -132,7 +148,7 @@ impl Packed {
     /// Prefetches the leaf `(first, count)`.
     #[inline(always)]
     pub fn prefetch(&self, first: u32, count: u32) {
-        let (a, b) = (9 * first as usize, 9 * (first + count) as usize - 1);
+        let (a, b) = (WORDS * first as usize, WORDS * (first + count) as usize - 1);
         for i in [a, a + 16, b] {
             if let Some(x) = self.f.get(i) {
                 crate::bvh::prefetch(x);
@@ -257,7 +273,7 @@ mod tests {
             let tris: Vec<[Vec3A; 3]> = (0..m)
                 .map(|_| [grid(&mut next), grid(&mut next), grid(&mut next)])
                 .collect();
-            let packed = Packed::new(m as usize, &[(0, m)], |s| tris[s as usize]);
+            let packed = Packed::new(m as usize, &[(0, m)], |s| tris[s as usize], |s| 7 * s);
             let o = grid(&mut next) * 3.0;
             let d = grid(&mut next) - o;
             let ray = Ray::new(o, if next(7) == 0 { d * 1e-3 } else { d });
@@ -273,6 +289,7 @@ mod tests {
                 let h = packed.hits(&q, g, range.min, range.max);
                 assert_eq!(h.mask >> m, 0, "lanes past the group never hit");
                 for (l, tri) in tris.iter().enumerate() {
+                    assert_eq!(packed.id(g, l as u32), 7 * l as u32);
                     cases += 1;
                     let want = intersect_triangle(&prepared, tri, range, accuracy);
                     let got =
