@@ -81,7 +81,7 @@ struct TraceArgs {
     /// Build preset: fastest, very_fast, fast, medium, slow, very_slow.
     #[arg(long, default_value = "medium")]
     preset: String,
-    /// Tree layout: bvh2 or wide.
+    /// Tree layout: bvh2, wide or wide-compact.
     #[arg(long, default_value = "wide")]
     layout: String,
     /// How the wide layout is made: the preset's choice, optimal (obvhs's CWBVH
@@ -259,7 +259,7 @@ fn trace(a: &TraceArgs) -> anyhow::Result<()> {
         );
     };
     let Some(layout) = Layout::from_name(&a.layout) else {
-        bail!("unknown layout `{}` (bvh2 or wide)", a.layout)
+        bail!("unknown layout `{}` (bvh2, wide or wide-compact)", a.layout)
     };
     let Some(accuracy) = Accuracy::from_name(&a.accuracy) else {
         bail!("unknown accuracy `{}` (fast, robust or exact)", a.accuracy)

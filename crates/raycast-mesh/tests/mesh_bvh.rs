@@ -91,11 +91,12 @@ fn brute_force(data: &MeshData, ray: &Ray, range: Interval, accuracy: Accuracy) 
     best
 }
 
-/// The three tree shapes of a preset: binary, wide by the optimal conversion, wide by the
-/// greedy one.
-fn tree_shapes(base: BuildConfig) -> [BuildConfig; 3] {
+/// The tree shapes of a preset: binary, compact wide, wide by the optimal conversion, wide
+/// by the greedy one.
+fn tree_shapes(base: BuildConfig) -> [BuildConfig; 4] {
     [
         base.with_layout(Layout::Bvh2),
+        base.with_layout(Layout::WideCompact),
         base.with_layout(Layout::Wide)
             .with_wide(WideConversion::Optimal),
         base.with_layout(Layout::Wide)

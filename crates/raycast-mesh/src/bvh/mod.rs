@@ -20,6 +20,7 @@
 //! clamped to `±1e15` (so PLOC's Morton codes and surface areas stay finite) and the refit
 //! restores the true boxes.
 pub(crate) mod node;
+mod qnode;
 
 use std::fmt;
 use std::mem::MaybeUninit;
@@ -27,10 +28,11 @@ use std::mem::MaybeUninit;
 use smallvec::SmallVec;
 
 use glam::Vec3A;
-use node::{EMPTY_CHILD, Node, Octant};
+use node::{EMPTY_CHILD, Node, Octant, WideNode};
 use obvhs::bvh2::{Bvh2, leaf_collapser::collapse, reinsertion::ReinsertionOptimizer};
 use obvhs::cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh};
 use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
+use qnode::QNode;
 use raycast_core::{Aabb, Hit, Interval, Ray};
 
 /// How the tree is stored for traversal.
@@ -38,21 +40,27 @@ use raycast_core::{Aabb, Hit, Interval, Ray};
 pub enum Layout {
     /// Binary tree, leaves of up to [`BuildConfig::max_leaf_size`] primitives.
     Bvh2,
-    /// Eight-wide tree from obvhs's CWBVH conversion, leaves of up to 3 primitives (default).
+    /// Eight-wide tree (see [`BuildConfig::wide`] for how it is made) with exact f32 child
+    /// boxes: 256-byte nodes (default).
     #[default]
     Wide,
+    /// The same eight-wide tree with quantised child boxes, rounded outward so no hit is
+    /// lost: 128-byte nodes, about a fifth less memory per triangle, a few cycles more per
+    /// node to decode (see BENCHMARKS.md). Trees with infinite boxes keep exact ones.
+    WideCompact,
 }
 
 impl Layout {
-    /// Both layouts.
-    pub const ALL: [Self; 2] = [Self::Bvh2, Self::Wide];
+    /// Every layout.
+    pub const ALL: [Self; 3] = [Self::Bvh2, Self::Wide, Self::WideCompact];
 
-    /// `bvh2` or `wide`.
+    /// `bvh2`, `wide` or `wide-compact`.
     #[must_use]
     pub const fn name(self) -> &'static str {
         match self {
             Self::Bvh2 => "bvh2",
             Self::Wide => "wide",
+            Self::WideCompact => "wide-compact",
         }
     }
 
@@ -226,6 +234,7 @@ enum Nodes {
     Empty,
     Bvh2(Vec<Node<2>>),
     Wide(Vec<Node<8>>),
+    WideQ(Vec<QNode>),
 }
 
 /// A bounding volume hierarchy over primitives known only by their boxes. Queries take
@@ -234,6 +243,10 @@ enum Nodes {
 #[derive(Clone)]
 pub struct Bvh {
     nodes: Nodes,
+    /// Wide nodes are quantised after every refit (when their boxes can be encoded).
+    quantised: bool,
+    /// The exact box of everything (quantised nodes only bound it).
+    bounds: Aabb,
     /// Leaf slot → the caller's primitive index.
     slots: Vec<u32>,
 }
@@ -307,10 +320,7 @@ impl Bvh {
         let n = boxes.len();
         let mut bvh = match n {
             0 => {
-                return Self {
-                    nodes: Nodes::Empty,
-                    slots: Vec::new(),
-                };
+                return Self::new(Nodes::Empty, Vec::new());
             }
             1 => Self::single(config.layout),
             _ => {
@@ -335,7 +345,7 @@ impl Bvh {
                         reinsertion.run(&mut bvh2, post, None);
                         Self::from_bvh2(&bvh2)
                     }
-                    Layout::Wide => match config.wide {
+                    Layout::Wide | Layout::WideCompact => match config.wide {
                         WideConversion::Optimal => Self::from_cwbvh(&bvh2_to_cwbvh(
                             &bvh2,
                             config.max_leaf_size.clamp(1, 3),
@@ -349,20 +359,27 @@ impl Bvh {
                 }
             }
         };
+        bvh.quantised = config.layout == Layout::WideCompact;
         bvh.refit(boxes)
             .expect("the tree was built over these boxes");
         bvh
     }
 
+    fn new(nodes: Nodes, slots: Vec<u32>) -> Self {
+        Self {
+            nodes,
+            quantised: false,
+            bounds: Aabb::EMPTY,
+            slots,
+        }
+    }
+
     fn single(layout: Layout) -> Self {
         let nodes = match layout {
             Layout::Bvh2 => Nodes::Bvh2(vec![Self::one_leaf()]),
-            Layout::Wide => Nodes::Wide(vec![Self::one_leaf()]),
+            Layout::Wide | Layout::WideCompact => Nodes::Wide(vec![Self::one_leaf()]),
         };
-        Self {
-            nodes,
-            slots: vec![0],
-        }
+        Self::new(nodes, vec![0])
     }
 
     fn one_leaf<const W: usize>() -> Node<W> {
@@ -380,10 +397,7 @@ impl Bvh {
             let mut node = Node::<2>::EMPTY;
             node.child[0] = root.first_index;
             node.count[0] = root.prim_count;
-            return Self {
-                nodes: Nodes::Bvh2(vec![node]),
-                slots,
-            };
+            return Self::new(Nodes::Bvh2(vec![node]), slots);
         }
         let mut nodes = crate::hugepage::vec_with_capacity(src.nodes.len());
         nodes.push(Node::<2>::EMPTY);
@@ -402,10 +416,7 @@ impl Bvh {
                 }
             }
         }
-        Self {
-            nodes: Nodes::Bvh2(nodes),
-            slots,
-        }
+        Self::new(Nodes::Bvh2(nodes), slots)
     }
 
     /// Collapses obvhs's binary tree into an eight-wide one in linear time (topology only;
@@ -463,10 +474,7 @@ impl Bvh {
         nodes.push(Node::<8>::EMPTY);
         if is_leaf(0) {
             (nodes[0].child[0], nodes[0].count[0]) = emit(0, &mut slots);
-            return Self {
-                nodes: Nodes::Wide(nodes),
-                slots,
-            };
+            return Self::new(Nodes::Wide(nodes), slots);
         }
         let mut todo = vec![(0usize, 0usize)];
         while let Some((s, d)) = todo.pop() {
@@ -492,10 +500,7 @@ impl Bvh {
                 }
             }
         }
-        Self {
-            nodes: Nodes::Wide(nodes),
-            slots,
-        }
+        Self::new(Nodes::Wide(nodes), slots)
     }
 
     /// Copies obvhs's eight-wide tree (topology only; boxes come from the refit), keeping
@@ -522,10 +527,7 @@ impl Bvh {
                 }
             }
         }
-        Self {
-            nodes: Nodes::Wide(nodes),
-            slots,
-        }
+        Self::new(Nodes::Wide(nodes), slots)
     }
 
     /// Recomputes every box from the primitives' new boxes (`boxes[i]` for primitive `i`,
@@ -546,10 +548,29 @@ impl Bvh {
                 b
             }
         };
+        if let Nodes::WideQ(q) = &self.nodes {
+            // Refit exact boxes on the same topology, then encode them again.
+            self.nodes = Nodes::Wide(q.iter().map(QNode::topology).collect());
+        }
         match &mut self.nodes {
-            Nodes::Empty => {}
+            Nodes::Empty | Nodes::WideQ(_) => {}
             Nodes::Bvh2(nodes) => refit_nodes(nodes, slot_box),
             Nodes::Wide(nodes) => refit_nodes(nodes, slot_box),
+        }
+        self.bounds = match &self.nodes {
+            Nodes::Bvh2(n) => n[0].bounds(),
+            Nodes::Wide(n) => n[0].bounds(),
+            Nodes::Empty | Nodes::WideQ(_) => Aabb::EMPTY,
+        };
+        if let (true, Nodes::Wide(exact)) = (self.quantised, &self.nodes) {
+            let mut q = crate::hugepage::vec_with_capacity(exact.len());
+            for n in exact {
+                match QNode::encode(n) {
+                    Some(n) => q.push(n),
+                    None => return Ok(()),
+                }
+            }
+            self.nodes = Nodes::WideQ(q);
         }
         Ok(())
     }
@@ -561,6 +582,7 @@ impl Bvh {
             Nodes::Empty => None,
             Nodes::Bvh2(_) => Some(Layout::Bvh2),
             Nodes::Wide(_) => Some(Layout::Wide),
+            Nodes::WideQ(_) => Some(Layout::WideCompact),
         }
     }
 
@@ -585,6 +607,7 @@ impl Bvh {
             Nodes::Empty => 0,
             Nodes::Bvh2(n) => n.len(),
             Nodes::Wide(n) => n.len(),
+            Nodes::WideQ(n) => n.len(),
         }
     }
 
@@ -595,6 +618,7 @@ impl Bvh {
             Nodes::Empty => 0,
             Nodes::Bvh2(n) => std::mem::size_of_val(n.as_slice()),
             Nodes::Wide(n) => std::mem::size_of_val(n.as_slice()),
+            Nodes::WideQ(n) => std::mem::size_of_val(n.as_slice()),
         };
         nodes + std::mem::size_of_val(self.slots.as_slice())
     }
@@ -602,11 +626,7 @@ impl Bvh {
     /// The box of everything in the tree.
     #[must_use]
     pub fn bounds(&self) -> Aabb {
-        match &self.nodes {
-            Nodes::Empty => Aabb::EMPTY,
-            Nodes::Bvh2(n) => n[0].bounds(),
-            Nodes::Wide(n) => n[0].bounds(),
-        }
+        self.bounds
     }
 
     /// Leaf slot → primitive index (the order primitives are packed in by specialised trees).
@@ -618,17 +638,19 @@ impl Bvh {
 
     /// Every leaf as `(first_slot, count)`, in no particular order.
     pub(crate) fn leaves(&self) -> Vec<(u32, u32)> {
-        fn of<const W: usize>(nodes: &[Node<W>]) -> Vec<(u32, u32)> {
-            let children = nodes.iter().flat_map(|n| n.child.iter().zip(&n.count));
+        fn of<const W: usize>(nodes: &[impl WideNode<W>]) -> Vec<(u32, u32)> {
+            let children = nodes
+                .iter()
+                .flat_map(|n| (0..W).map(|k| (n.child(k), n.count(k))));
             children
-                .filter(|&(&c, &n)| c != EMPTY_CHILD && n > 0)
-                .map(|(&c, &n)| (c, n))
+                .filter(|&(c, n)| c != EMPTY_CHILD && n > 0)
                 .collect()
         }
         match &self.nodes {
             Nodes::Empty => Vec::new(),
             Nodes::Bvh2(n) => of(n),
             Nodes::Wide(n) => of(n),
+            Nodes::WideQ(n) => of(n),
         }
     }
 
@@ -657,6 +679,7 @@ impl Bvh {
             Nodes::Empty => {}
             Nodes::Bvh2(nodes) => walk.run::<2, ORDERED, AVX2>(nodes, leaves),
             Nodes::Wide(nodes) => walk.run::<8, ORDERED, AVX2>(nodes, leaves),
+            Nodes::WideQ(nodes) => walk.run::<8, ORDERED, AVX2>(nodes, leaves),
         }
     }
 
@@ -742,6 +765,7 @@ impl Bvh {
             Nodes::Empty => {}
             Nodes::Bvh2(nodes) => query_nodes(nodes, query, &mut visit),
             Nodes::Wide(nodes) => query_nodes(nodes, query, &mut visit),
+            Nodes::WideQ(nodes) => query_nodes(nodes, query, &mut visit),
         }
     }
 
@@ -859,7 +883,7 @@ impl Walk {
     #[inline(always)]
     fn run<const W: usize, const ORDERED: bool, const AVX2: bool>(
         &self,
-        nodes: &[Node<W>],
+        nodes: &[impl WideNode<W>],
         leaves_of: &mut impl Leaves,
     ) {
         let mut t_max = self.range.max;
@@ -874,9 +898,9 @@ impl Walk {
                     node.intersect::<AVX2>(self.o, self.inv, &self.oct, self.range.min, t_max);
                 if ORDERED && mask != 0 && mask & (mask - 1) == 0 {
                     let k = mask.trailing_zeros() as usize;
-                    if node.count[k] == 0 {
+                    if node.count(k) == 0 {
                         // One inner child hit: visit it next without a push and a pop.
-                        cur = (node.child[k], t[k]);
+                        cur = (node.child(k), t[k]);
                         continue;
                     }
                 }
@@ -889,7 +913,7 @@ impl Walk {
                 while bits != 0 {
                     let k = bits.trailing_zeros() as usize;
                     bits &= bits - 1;
-                    let (c, n) = (node.child[k], node.count[k]);
+                    let (c, n) = (node.child(k), node.count(k));
                     if n > 0 {
                         leaves_of.prefetch(c, n);
                         leaves |= 1 << k;
@@ -908,7 +932,7 @@ impl Walk {
                 while leaves != 0 {
                     let k = leaves.trailing_zeros() as usize;
                     leaves &= leaves - 1;
-                    if leaves_of.visit(node.child[k], node.count[k], &mut t_max) {
+                    if leaves_of.visit(node.child(k), node.count(k), &mut t_max) {
                         return;
                     }
                 }
@@ -960,17 +984,22 @@ pub(crate) fn prefetch<T>(p: &T) {
     let _ = p;
 }
 
-fn query_nodes<const W: usize>(nodes: &[Node<W>], query: &Aabb, visit: &mut impl FnMut(u32, u32)) {
+fn query_nodes<const W: usize>(
+    nodes: &[impl WideNode<W>],
+    query: &Aabb,
+    visit: &mut impl FnMut(u32, u32),
+) {
     let mut stack: SmallVec<[u32; 64]> = SmallVec::new();
     stack.push(0);
     while let Some(i) = stack.pop() {
         let node = &nodes[i as usize];
         for k in 0..W {
-            if node.child[k] != EMPTY_CHILD && node.child_box(k).overlaps(query) {
-                if node.count[k] > 0 {
-                    visit(node.child[k], node.count[k]);
+            let (c, n) = (node.child(k), node.count(k));
+            if c != EMPTY_CHILD && node.child_box(k).overlaps(query) {
+                if n > 0 {
+                    visit(c, n);
                 } else {
-                    stack.push(node.child[k]);
+                    stack.push(c);
                 }
             }
         }

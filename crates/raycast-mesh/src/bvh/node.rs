@@ -22,8 +22,8 @@ pub(crate) const EMPTY_CHILD: u32 = u32::MAX;
 /// `a` and maximum row `a + 3` swap where the direction is negative (Williams et al. 2005).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Octant {
-    near: [usize; 3],
-    far: [usize; 3],
+    pub near: [usize; 3],
+    pub far: [usize; 3],
 }
 
 impl Octant {
@@ -37,6 +37,51 @@ impl Octant {
             near,
             far: near.map(|r| (r + 3) % 6),
         }
+    }
+}
+
+/// What the walks and queries need of a node with `W` children.
+pub(crate) trait WideNode<const W: usize> {
+    /// The robust slab test of every child (see [`Node::intersect`]).
+    fn intersect<const AVX2: bool>(
+        &self,
+        o: Vec3A,
+        inv: Vec3A,
+        oct: &Octant,
+        t_min: f32,
+        t_max: f32,
+    ) -> ([f32; W], u32);
+    /// Child `k`: node index, first primitive slot of a leaf, or [`EMPTY_CHILD`].
+    fn child(&self, k: usize) -> u32;
+    /// 0 for inner or empty children, else the leaf's primitive count.
+    fn count(&self, k: usize) -> u32;
+    /// Child `k`'s box (at least the exact box).
+    fn child_box(&self, k: usize) -> Aabb;
+}
+
+impl<const W: usize> WideNode<W> for Node<W> {
+    #[inline(always)]
+    fn intersect<const AVX2: bool>(
+        &self,
+        o: Vec3A,
+        inv: Vec3A,
+        oct: &Octant,
+        t_min: f32,
+        t_max: f32,
+    ) -> ([f32; W], u32) {
+        Node::intersect::<AVX2>(self, o, inv, oct, t_min, t_max)
+    }
+    #[inline(always)]
+    fn child(&self, k: usize) -> u32 {
+        self.child[k]
+    }
+    #[inline(always)]
+    fn count(&self, k: usize) -> u32 {
+        self.count[k]
+    }
+    #[inline(always)]
+    fn child_box(&self, k: usize) -> Aabb {
+        Node::child_box(self, k)
     }
 }
 

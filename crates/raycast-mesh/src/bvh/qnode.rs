@@ -1,0 +1,364 @@
+//! Quantised eight-wide nodes: half the size of [`Node<8>`] (128 bytes, two cache lines,
+//! the first holding everything the slab test reads), with boxes that are never smaller
+//! than the exact ones.
+//!
+//! Each plane is a byte `q` that decodes as `origin[a] + q·2^e[a]`, with the node's union
+//! box minimum as origin and a power-of-two step per axis (the idea of Ylitie et al. 2017's
+//! compressed wide BVH). The product `q·2^e` is exact, so a decoded plane carries the single
+//! rounding of the addition, and the same f32 operations run at build time and in the
+//! traversal. At build time every plane is checked against the exact box with those
+//! operations and moved one step outward until it lies outside it: a decoded box always
+//! contains the exact box, so the robust slab test of [`Node`] (Ize 2013) run on decoded
+//! planes keeps every hit; it can only visit a little more. A node whose boxes cannot be
+//! encoded (infinite or NaN extents) makes the whole tree keep exact nodes.
+use glam::Vec3A;
+use raycast_core::Aabb;
+
+use super::node::{EMPTY_CHILD, Node, Octant, WideNode};
+
+/// A quantised node with eight children.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub(crate) struct QNode {
+    /// Quantised planes: minima per axis (rows 0–2), then maxima (rows 3–5).
+    q: [[u8; 8]; 6],
+    /// The decoding origin per axis.
+    origin: [f32; 3],
+    /// The decoding step per axis is `2^exp`.
+    exp: [i8; 3],
+    /// Bit `k` set when child `k` holds something (empty children may decode to a point).
+    valid: u8,
+    /// As in [`Node`]: node index, or first primitive slot of a leaf.
+    pub child: [u32; 8],
+    /// As in [`Node`]: 0 for inner or empty children, else the leaf's primitive count.
+    pub count: [u32; 8],
+}
+
+/// `2^e` for `e` in the normal range.
+#[inline(always)]
+fn step(e: i8) -> f32 {
+    f32::from_bits(((i32::from(e) + 127) as u32) << 23)
+}
+
+/// One decoded plane: the same two operations as the traversal's.
+#[inline(always)]
+fn decode(q: u8, origin: f32, step: f32) -> f32 {
+    f32::from(q) * step + origin
+}
+
+impl QNode {
+    /// Encodes `exact` (same children), or `None` when a box cannot be encoded.
+    pub fn encode(exact: &Node<8>) -> Option<Self> {
+        let mut out = Self {
+            q: [
+                [u8::MAX; 8],
+                [u8::MAX; 8],
+                [u8::MAX; 8],
+                [0; 8],
+                [0; 8],
+                [0; 8],
+            ],
+            origin: [0.0; 3],
+            exp: [0; 3],
+            valid: 0,
+            child: exact.child,
+            count: exact.count,
+        };
+        let boxes: [Aabb; 8] = std::array::from_fn(|k| exact.child_box(k));
+        let mut union = Aabb::EMPTY;
+        for (k, b) in boxes.iter().enumerate() {
+            if exact.child[k] != EMPTY_CHILD && b.min.cmple(b.max).all() {
+                out.valid |= 1 << k;
+                union = union.union(*b);
+            }
+        }
+        if out.valid == 0 {
+            return Some(out);
+        }
+        if !(union.min.is_finite() && union.max.is_finite()) {
+            return None;
+        }
+        for a in 0..3 {
+            let (lo, hi) = (union.min[a], union.max[a]);
+            let e = exponent(lo, hi)?;
+            let s = step(e);
+            (out.origin[a], out.exp[a]) = (lo, e);
+            for (k, b) in boxes.iter().enumerate() {
+                if out.valid & (1 << k) == 0 {
+                    continue;
+                }
+                let (m, big_m) = (b.min[a], b.max[a]);
+                let cells = |x: f32| (f64::from(x) - f64::from(lo)) / f64::from(s);
+                // Round down (minimum) and up (maximum), then step outward until the
+                // decoded plane is outside the exact one.
+                let mut ql = cells(m).floor().clamp(0.0, 255.0) as u8;
+                while ql > 0 && decode(ql, lo, s) > m {
+                    ql -= 1;
+                }
+                let mut qh = cells(big_m).ceil().clamp(0.0, 255.0) as u8;
+                while qh < u8::MAX && decode(qh, lo, s) < big_m {
+                    qh += 1;
+                }
+                if !(decode(ql, lo, s) <= m && decode(qh, lo, s) >= big_m) {
+                    return None;
+                }
+                (out.q[a][k], out.q[a + 3][k]) = (ql, qh);
+            }
+        }
+        Some(out)
+    }
+
+    /// The decoded planes (each at least as far out as the exact one).
+    #[inline(always)]
+    fn planes(&self) -> [[f32; 8]; 6] {
+        std::array::from_fn(|r| {
+            let a = r % 3;
+            let s = step(self.exp[a]);
+            self.q[r].map(|q| decode(q, self.origin[a], s))
+        })
+    }
+
+    /// Child `k`'s decoded box (empty for an empty child).
+    pub fn child_box(&self, k: usize) -> Aabb {
+        if self.valid & (1 << k) == 0 {
+            return Aabb::EMPTY;
+        }
+        let p = self.planes();
+        Aabb::new(
+            Vec3A::new(p[0][k], p[1][k], p[2][k]),
+            Vec3A::new(p[3][k], p[4][k], p[5][k]),
+        )
+    }
+
+    /// The same children with exact-node storage and empty boxes (for a refit).
+    pub fn topology(&self) -> Node<8> {
+        let mut n = Node::<8>::EMPTY;
+        (n.child, n.count) = (self.child, self.count);
+        n
+    }
+
+    /// The robust slab test on the decoded boxes: the entry distance per child and the mask
+    /// of valid children hit. With `AVX2` (only from code compiled with AVX2, see
+    /// [`Node::intersect`]) the planes are decoded in registers; otherwise they are decoded
+    /// to an exact node first. Both give the same answers.
+    #[inline(always)]
+    pub fn intersect<const AVX2: bool>(
+        &self,
+        o: Vec3A,
+        inv: Vec3A,
+        oct: &Octant,
+        t_min: f32,
+        t_max: f32,
+    ) -> ([f32; 8], u32) {
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: AVX2 is only true in code compiled with AVX2 enabled, which runs only on
+            // CPUs that have it (the callers check at run time).
+            let (t, mask) = unsafe { self.intersect_avx2_body(o, inv, oct, t_min, t_max) };
+            return (t, mask & u32::from(self.valid));
+        }
+        self.intersect_decoded(o, inv, oct, t_min, t_max)
+    }
+
+    /// [`QNode::intersect`] through a decoded exact node.
+    #[inline(always)]
+    fn intersect_decoded(
+        &self,
+        o: Vec3A,
+        inv: Vec3A,
+        oct: &Octant,
+        t_min: f32,
+        t_max: f32,
+    ) -> ([f32; 8], u32) {
+        let mut n = Node::<8>::EMPTY;
+        n.planes = self.planes();
+        let (t, mask) = n.intersect::<false>(o, inv, oct, t_min, t_max);
+        (t, mask & u32::from(self.valid))
+    }
+
+    /// [`QNode::intersect_avx2_body`] as a function of its own (for tests).
+    #[cfg(all(test, target_arch = "x86_64"))]
+    #[target_feature(enable = "avx2")]
+    fn intersect_avx2(
+        &self,
+        o: Vec3A,
+        inv: Vec3A,
+        oct: &Octant,
+        t_min: f32,
+        t_max: f32,
+    ) -> ([f32; 8], u32) {
+        // SAFETY: this function is compiled with AVX2.
+        let (t, mask) = unsafe { self.intersect_avx2_body(o, inv, oct, t_min, t_max) };
+        (t, mask & u32::from(self.valid))
+    }
+
+    /// The AVX2 slab test with the planes decoded in registers: the same operations as
+    /// [`QNode::planes`] followed by [`Node::intersect`]'s kernel (no FMA).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2. Inline it only into functions compiled with AVX2 enabled.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn intersect_avx2_body(
+        &self,
+        o: Vec3A,
+        inv: Vec3A,
+        oct: &Octant,
+        t_min: f32,
+        t_max: f32,
+    ) -> ([f32; 8], u32) {
+        use super::node::FAR_SCALE;
+        use std::arch::x86_64::{
+            __m128i, _CMP_LE_OQ, _mm_loadl_epi64, _mm256_add_ps, _mm256_cmp_ps, _mm256_cvtepi32_ps,
+            _mm256_cvtepu8_epi32, _mm256_max_ps, _mm256_min_ps, _mm256_movemask_ps, _mm256_mul_ps,
+            _mm256_set1_ps, _mm256_storeu_ps, _mm256_sub_ps,
+        };
+        let mut t_near = [t_min; 8];
+        // SAFETY: the caller guarantees AVX2. Each row is 8 bytes, read by one 8-byte load;
+        // the store writes the 8 lanes of `t_near`.
+        unsafe {
+            let row = |r: usize| {
+                let q = _mm_loadl_epi64(self.q[r].as_ptr().cast::<__m128i>());
+                _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(q))
+            };
+            let scale = _mm256_set1_ps(FAR_SCALE);
+            let mut t0 = _mm256_set1_ps(t_min);
+            let mut t1 = _mm256_set1_ps(t_max);
+            for a in 0..3 {
+                let (org, s) = (
+                    _mm256_set1_ps(self.origin[a]),
+                    _mm256_set1_ps(step(self.exp[a])),
+                );
+                let l = _mm256_add_ps(_mm256_mul_ps(row(oct.near[a]), s), org);
+                let h = _mm256_add_ps(_mm256_mul_ps(row(oct.far[a]), s), org);
+                let (oa, ia) = (_mm256_set1_ps(o[a]), _mm256_set1_ps(inv[a]));
+                let near = _mm256_mul_ps(_mm256_sub_ps(l, oa), ia);
+                let far = _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(h, oa), ia), scale);
+                t0 = _mm256_max_ps(near, t0);
+                t1 = _mm256_min_ps(far, t1);
+            }
+            _mm256_storeu_ps(t_near.as_mut_ptr(), t0);
+            let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, t1)) as u32;
+            (t_near, mask)
+        }
+    }
+}
+
+impl WideNode<8> for QNode {
+    #[inline(always)]
+    fn intersect<const AVX2: bool>(
+        &self,
+        o: Vec3A,
+        inv: Vec3A,
+        oct: &Octant,
+        t_min: f32,
+        t_max: f32,
+    ) -> ([f32; 8], u32) {
+        QNode::intersect::<AVX2>(self, o, inv, oct, t_min, t_max)
+    }
+    #[inline(always)]
+    fn child(&self, k: usize) -> u32 {
+        self.child[k]
+    }
+    #[inline(always)]
+    fn count(&self, k: usize) -> u32 {
+        self.count[k]
+    }
+    #[inline(always)]
+    fn child_box(&self, k: usize) -> Aabb {
+        QNode::child_box(self, k)
+    }
+}
+
+/// The smallest step exponent with which 255 steps from `lo` reach `hi` (in the f32
+/// arithmetic of [`decode`]), or `None` when none does.
+fn exponent(lo: f32, hi: f32) -> Option<i8> {
+    let ext = f64::from(hi) - f64::from(lo);
+    let guess = if ext > 0.0 {
+        (ext / 255.0).log2().ceil() as i32
+    } else {
+        -126
+    };
+    (guess.clamp(-126, 127)..=127)
+        .map(|e| e as i8)
+        .find(|&e| decode(u8::MAX, lo, step(e)) >= hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Decoded boxes contain the exact ones; the AVX2 kernel, the decoded-node kernel and
+    /// the exact slab test on the decoded planes agree bit for bit; every ray that hits an
+    /// exact box hits its decoded box.
+    #[test]
+    fn quantised_boxes_are_conservative_and_kernels_agree() {
+        let mut seed = 11u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let (mut exact_hits, mut checked) = (0, 0);
+        for case in 0..3000 {
+            // Scales from 1e-30 to 1e30, centres far from the origin.
+            let scale = 10f32.powi((case % 13) * 5 - 30);
+            let centre = Vec3A::new(next(), next(), next()) * scale * 1e3 * (case % 2) as f32;
+            let mut exact = Node::<8>::EMPTY;
+            for k in 0..8 {
+                if k == 5 && case % 3 == 0 {
+                    continue; // an empty slot
+                }
+                let p = centre + Vec3A::new(next(), next(), next()) * scale;
+                let q = p + Vec3A::new(next(), next(), next()) * scale * 0.3;
+                exact.set_box(k, &Aabb::new(p, q));
+                exact.child[k] = k as u32;
+            }
+            let node = QNode::encode(&exact).expect("finite boxes encode");
+            for k in 0..8 {
+                let (e, d) = (exact.child_box(k), node.child_box(k));
+                if exact.child[k] == EMPTY_CHILD {
+                    assert!(node.valid & (1 << k) == 0);
+                    continue;
+                }
+                assert!(
+                    d.min.cmple(e.min).all() && d.max.cmpge(e.max).all(),
+                    "{e:?} {d:?}"
+                );
+            }
+            for _ in 0..4 {
+                let o = centre + (Vec3A::new(next(), next(), next()) * 3.0 - 1.0) * scale;
+                let target = centre + Vec3A::new(next(), next(), next()) * scale;
+                let d = target - o;
+                let inv = d.recip();
+                let oct = Octant::new(inv);
+                let (t_exact, m_exact) = exact.intersect::<false>(o, inv, &oct, 0.0, f32::MAX);
+                let (t, mask) = node.intersect_decoded(o, inv, &oct, 0.0, f32::MAX);
+                assert_eq!(m_exact & !mask, 0, "an exact hit lost");
+                exact_hits += m_exact.count_ones();
+                for k in 0..8 {
+                    if m_exact & (1 << k) != 0 {
+                        assert!(t[k] <= t_exact[k]);
+                    }
+                }
+                #[cfg(target_arch = "x86_64")]
+                if std::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2, checked just above.
+                    let (ta, ma) = unsafe { node.intersect_avx2(o, inv, &oct, 0.0, f32::MAX) };
+                    assert_eq!((ta.map(f32::to_bits), ma), (t.map(f32::to_bits), mask));
+                }
+                checked += 1;
+            }
+        }
+        assert!(
+            exact_hits > checked / 8,
+            "{exact_hits} hits in {checked} rays"
+        );
+        // Boxes that cannot be encoded keep the tree exact.
+        let mut inf = Node::<8>::EMPTY;
+        inf.set_box(0, &Aabb::INFINITE);
+        inf.child[0] = 0;
+        assert!(QNode::encode(&inf).is_none());
+    }
+}
