@@ -215,12 +215,25 @@ impl<'a> LeafRay<'a> {
     #[inline(always)]
     pub fn new(prepared: &'a PreparedRay, accuracy: Accuracy) -> Self {
         let (o, d) = (prepared.ray.origin, prepared.ray.dir);
+        // Each test broadcasts only the constants it reads.
+        let fast = accuracy == Accuracy::Fast;
+        let splat = |v: Vec3A| {
+            if fast {
+                [Vec4::splat(v.x), Vec4::splat(v.y), Vec4::splat(v.z)]
+            } else {
+                [Vec4::ZERO; 3]
+            }
+        };
         Self {
             prepared,
             accuracy,
-            sheared: prepared.sheared(),
-            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
-            d: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
+            sheared: if fast {
+                ShearedRay::ZERO
+            } else {
+                prepared.sheared()
+            },
+            o: splat(o),
+            d: splat(d),
         }
     }
 }

@@ -59,18 +59,18 @@ impl PreparedRay {
     #[inline]
     #[must_use]
     pub fn new(ray: &Ray) -> Self {
-        let d = ray.dir;
+        let d = ray.dir.to_array();
         // Permute so the largest |d| component is z; swap x and y when d_z < 0 to keep
         // the winding.
-        let a = d.abs();
-        let kz = if a.x >= a.y && a.x >= a.z {
+        let a = d.map(f32::abs);
+        let kz = if a[0] >= a[1] && a[0] >= a[2] {
             0
-        } else if a.y >= a.z {
+        } else if a[1] >= a[2] {
             1
         } else {
             2
         };
-        let (mut kx, mut ky) = ((kz + 1) % 3, (kz + 2) % 3);
+        let (mut kx, mut ky) = ([1, 2, 0][kz], [2, 0, 1][kz]);
         if d[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
@@ -216,11 +216,19 @@ pub(crate) struct ShearedRay<L> {
     s: V3<L>,
 }
 
+impl ShearedRay<Vec4> {
+    /// Zeros (a test that does not read them).
+    pub(crate) const ZERO: Self = Self {
+        o: [Vec4::ZERO; 3],
+        s: [Vec4::ZERO; 3],
+    };
+}
+
 impl PreparedRay {
     /// The watertight test's constants, broadcast to `L`.
     #[inline(always)]
     pub(crate) fn sheared<L: Lanes>(&self) -> ShearedRay<L> {
-        let o = self.ray.origin;
+        let o = self.ray.origin.to_array();
         let [kx, ky, kz] = self.perm;
         let s = self.shear_k;
         ShearedRay {

@@ -20,10 +20,15 @@ pub(crate) const EMPTY_CHILD: u32 = u32::MAX;
 
 /// Which plane rows of a node a ray enters and leaves through, per axis: the minimum row
 /// `a` and maximum row `a + 3` swap where the direction is negative (Williams et al. 2005).
+///
+/// It also carries `inv·(1 + 2γ(3))`, the reciprocal the far planes are scaled by: the far
+/// distance `(h − o)·(inv·(1 + 2γ(3)))` has the same four rounded factors as Ize's
+/// `((h − o)·inv)·(1 + 2γ(3))`, hence the same bound, one multiplication fewer per plane.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Octant {
     pub near: [usize; 3],
     pub far: [usize; 3],
+    pub inv_far: Vec3A,
 }
 
 impl Octant {
@@ -36,6 +41,7 @@ impl Octant {
         Self {
             near,
             far: near.map(|r| (r + 3) % 6),
+            inv_far: inv * FAR_SCALE,
         }
     }
 }
@@ -184,10 +190,10 @@ impl<const W: usize> Node<W> {
         let mut t1 = [t_max; W];
         for a in 0..3 {
             let (lo, hi) = (&self.planes[oct.near[a]], &self.planes[oct.far[a]]);
-            let (oa, ia) = (o[a], inv[a]);
+            let (oa, ia, fa) = (o[a], inv[a], oct.inv_far[a]);
             for i in 0..W {
                 let near = (lo[i] - oa) * ia;
-                let far = (hi[i] - oa) * ia * FAR_SCALE;
+                let far = (hi[i] - oa) * fa;
                 // NaN-neutral selects: a NaN bound keeps the interval as it was.
                 t0[i] = if near > t0[i] { near } else { t0[i] };
                 t1[i] = if far < t1[i] { far } else { t1[i] };
@@ -242,7 +248,12 @@ impl<const W: usize> Node<W> {
         // the eight lanes each load and store touches are inside their arrays; unaligned
         // loads and stores have no alignment requirement.
         unsafe {
-            let scale = _mm256_set1_ps(FAR_SCALE);
+            let f = oct.inv_far;
+            let ff = [
+                _mm256_set1_ps(f.x),
+                _mm256_set1_ps(f.y),
+                _mm256_set1_ps(f.z),
+            ];
             let oo = [
                 _mm256_set1_ps(o.x),
                 _mm256_set1_ps(o.y),
@@ -261,7 +272,7 @@ impl<const W: usize> Node<W> {
                     let hi = planes.add(oct.far[a]).cast::<f32>();
                     let (l, h) = (_mm256_loadu_ps(lo.add(c)), _mm256_loadu_ps(hi.add(c)));
                     let near = _mm256_mul_ps(_mm256_sub_ps(l, oo[a]), ii[a]);
-                    let far = _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(h, oo[a]), ii[a]), scale);
+                    let far = _mm256_mul_ps(_mm256_sub_ps(h, oo[a]), ff[a]);
                     t0 = _mm256_max_ps(near, t0);
                     t1 = _mm256_min_ps(far, t1);
                 }
@@ -297,7 +308,8 @@ impl<const W: usize> Node<W> {
         // lanes each load and store touches are inside their arrays, and the unaligned
         // forms have no alignment requirement.
         unsafe {
-            let scale = _mm_set1_ps(FAR_SCALE);
+            let f = oct.inv_far;
+            let ff = [_mm_set1_ps(f.x), _mm_set1_ps(f.y), _mm_set1_ps(f.z)];
             let oo = [_mm_set1_ps(o.x), _mm_set1_ps(o.y), _mm_set1_ps(o.z)];
             let ii = [_mm_set1_ps(inv.x), _mm_set1_ps(inv.y), _mm_set1_ps(inv.z)];
             for c in (0..W).step_by(4) {
@@ -309,7 +321,7 @@ impl<const W: usize> Node<W> {
                     let l = _mm_loadu_ps(lo.add(c));
                     let h = _mm_loadu_ps(hi.add(c));
                     let near = _mm_mul_ps(_mm_sub_ps(l, oo[a]), ii[a]);
-                    let far = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(h, oo[a]), ii[a]), scale);
+                    let far = _mm_mul_ps(_mm_sub_ps(h, oo[a]), ff[a]);
                     t0 = _mm_max_ps(near, t0);
                     t1 = _mm_min_ps(far, t1);
                 }

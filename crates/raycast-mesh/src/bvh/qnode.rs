@@ -207,7 +207,6 @@ impl QNode {
         t_min: f32,
         t_max: f32,
     ) -> ([f32; 8], u32) {
-        use super::node::FAR_SCALE;
         use std::arch::x86_64::{
             __m128i, _CMP_LE_OQ, _mm_loadl_epi64, _mm256_add_ps, _mm256_cmp_ps, _mm256_cvtepi32_ps,
             _mm256_cvtepu8_epi32, _mm256_max_ps, _mm256_min_ps, _mm256_movemask_ps, _mm256_mul_ps,
@@ -221,7 +220,6 @@ impl QNode {
                 let q = _mm_loadl_epi64(self.q[r].as_ptr().cast::<__m128i>());
                 _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(q))
             };
-            let scale = _mm256_set1_ps(FAR_SCALE);
             let mut t0 = _mm256_set1_ps(t_min);
             let mut t1 = _mm256_set1_ps(t_max);
             for a in 0..3 {
@@ -232,8 +230,9 @@ impl QNode {
                 let l = _mm256_add_ps(_mm256_mul_ps(row(oct.near[a]), s), org);
                 let h = _mm256_add_ps(_mm256_mul_ps(row(oct.far[a]), s), org);
                 let (oa, ia) = (_mm256_set1_ps(o[a]), _mm256_set1_ps(inv[a]));
+                let fa = _mm256_set1_ps(oct.inv_far[a]);
                 let near = _mm256_mul_ps(_mm256_sub_ps(l, oa), ia);
-                let far = _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(h, oa), ia), scale);
+                let far = _mm256_mul_ps(_mm256_sub_ps(h, oa), fa);
                 t0 = _mm256_max_ps(near, t0);
                 t1 = _mm256_min_ps(far, t1);
             }
