@@ -59,18 +59,18 @@ impl PreparedRay {
     #[inline]
     #[must_use]
     pub fn new(ray: &Ray) -> Self {
-        let d = ray.dir.to_array();
+        let d = ray.dir;
         // Permute so the largest |d| component is z; swap x and y when d_z < 0 to keep
         // the winding.
-        let a = d.map(f32::abs);
-        let kz = if a[0] >= a[1] && a[0] >= a[2] {
+        let a = d.abs();
+        let kz = if a.x >= a.y && a.x >= a.z {
             0
-        } else if a[1] >= a[2] {
+        } else if a.y >= a.z {
             1
         } else {
             2
         };
-        let (mut kx, mut ky) = ([1, 2, 0][kz], [2, 0, 1][kz]);
+        let (mut kx, mut ky) = ((kz + 1) % 3, (kz + 2) % 3);
         if d[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
