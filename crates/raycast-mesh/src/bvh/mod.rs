@@ -2,19 +2,24 @@
 //! by our own robust kernel.
 //!
 //! Construction is obvhs's PLOC builder (Meister and Bittner 2018, "Parallel Locally-Ordered
-//! Clustering for Bounding Volume Hierarchy Construction") with its reinsertion optimiser
-//! (Meister and Bittner 2017) and either its leaf collapser (binary layout) or its
+//! Clustering for Bounding Volume Hierarchy Construction", on rayon with the `parallel`
+//! feature) with its reinsertion optimiser (Meister and Bittner 2017), then one of: its
+//! SAH leaf collapser (binary layout); our linear-time greedy collapse to an eight-wide
+//! tree with leaves of up to four primitives (the default); or obvhs's SAH-optimal
 //! conversion to an eight-wide tree (Ylitie et al. 2017, "Efficient Incoherent Ray
 //! Traversal on GPUs Through Compressed Wide BVHs"). The tree is then copied into
-//! [`node::Node`]s holding exact f32 child boxes, which are recomputed from the primitives'
-//! own boxes (a refit): the traversal never sees a quantised or clamped box.
+//! [`node::Node`]s holding exact f32 child boxes, recomputed from the primitives' own boxes
+//! (a refit), or into quantised [`qnode::QNode`]s whose boxes are verified to contain the
+//! exact ones: the traversal never sees a box smaller than the true one.
 //!
 //! Traversal is a stack walk with a precomputed `1/d` and the slab test of Ize 2013 ("Robust
-//! BVH Ray Traversal"): the far bound times `1 + 2γ(3)`. Closest-hit walks visit children
-//! nearest first and go straight to a lone hit child; any-hit and all-hits walks take the
-//! children in storage order and test leaves the moment their box is hit, stopping at the
-//! first hit for any-hit (Embree's occlusion walk does the same). Primitive ids are always
-//! mapped back to the caller's order before a closure sees them.
+//! BVH Ray Traversal"): the far bound times `1 + 2γ(3)`. Only nodes go on the stack (a fixed
+//! array of 64 entries, spilling to the heap beyond); leaf children are tested the moment
+//! their box is hit, after every child hit has been prefetched. Closest-hit walks visit
+//! inner children nearest first and go straight to a lone hit child; any-hit and all-hits
+//! walks take the children in storage order, stopping at the first hit for any-hit
+//! (Embree's occlusion walk does the same). Primitive ids are always mapped back to the
+//! caller's order before a closure sees them.
 //!
 //! Primitive boxes may be empty, NaN, infinite or `f32::MAX` wide: the builder sees them
 //! clamped to `±1e15` (so PLOC's Morton codes and surface areas stay finite) and the refit
@@ -98,13 +103,14 @@ pub struct BuildConfig {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum WideConversion {
     /// obvhs's CWBVH conversion (Ylitie et al. 2017): the surface-area-optimal choice of
-    /// which nodes to merge and which subtrees to make leaves (up to 3 primitives). The
-    /// better tree; on large meshes it costs more than the PLOC build itself.
-    #[default]
+    /// which nodes to merge and which subtrees to make leaves (up to 3 primitives). On large
+    /// meshes it costs more than the PLOC build itself, and its trees traverse no faster
+    /// here than the greedy ones (BENCHMARKS.md).
     Optimal,
     /// Every subtree of up to `max_leaf_size` (at most 4: one four-wide leaf test)
     /// primitives becomes a leaf, and each wide node opens its largest inner child until it
-    /// has eight: linear time, a somewhat worse tree.
+    /// has eight: linear time (the default).
+    #[default]
     Greedy,
 }
 
@@ -119,16 +125,16 @@ impl BuildConfig {
         "very_slow",
     ];
 
-    /// PLOC with radius 1, no reinsertion, greedy wide conversion.
+    /// PLOC with radius 1, no reinsertion.
     #[must_use]
     pub const fn fastest() -> Self {
-        Self::preset(1, 0, 0.0, 0.0, 4, 1.0).with_wide(WideConversion::Greedy)
+        Self::preset(1, 0, 0.0, 0.0, 4, 1.0)
     }
 
-    /// Radius 1, 1 % reinsertion, greedy wide conversion.
+    /// Radius 1, 1 % reinsertion.
     #[must_use]
     pub const fn very_fast() -> Self {
-        Self::preset(1, 0, 0.01, 0.0, 8, 3.0).with_wide(WideConversion::Greedy)
+        Self::preset(1, 0, 0.01, 0.0, 8, 3.0)
     }
 
     /// Radius 6, 2 % reinsertion.
@@ -171,7 +177,7 @@ impl BuildConfig {
             max_leaf_size: leaf,
             collapse_traversal_cost: cost,
             layout: Layout::Wide,
-            wide: WideConversion::Optimal,
+            wide: WideConversion::Greedy,
         }
     }
 
