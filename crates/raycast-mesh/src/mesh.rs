@@ -19,7 +19,7 @@ use raycast_core::{
     gamma,
 };
 
-use crate::bvh::{BuildConfig, Bvh, Leaves, fn_leaves};
+use crate::bvh::{BuildConfig, Bvh, Leaves, fn_leaves, prefetch};
 use crate::packed::{LeafRay, Packed, groups};
 use crate::triangle::{PreparedRay, barycentric_point, geometric_normal};
 use crate::{MeshData, MeshError};
@@ -60,7 +60,7 @@ impl Mesh {
         data.validate("<memory>")?;
         // The vertices gathered once in index order (mostly local reads); the boxes and the
         // leaf-order packing then read one triangle's 48 contiguous bytes each.
-        let tris: Vec<[Vec3A; 3]> = (0..data.indices.len()).map(|i| tri_of(&data, i)).collect();
+        let tris = gather(&data);
         let boxes: Vec<Aabb> = tris.iter().map(|&t| Aabb::from_points(t)).collect();
         let bvh = Bvh::build(&boxes, &options.build);
         let packed = pack(&tris, &bvh);
@@ -138,7 +138,7 @@ impl Mesh {
         }
         self.data.positions = positions;
         let data = &self.data;
-        let tris: Vec<[Vec3A; 3]> = (0..data.indices.len()).map(|i| tri_of(data, i)).collect();
+        let tris = gather(data);
         let boxes: Vec<Aabb> = tris.iter().map(|&t| Aabb::from_points(t)).collect();
         self.bvh
             .refit(&boxes)
@@ -312,12 +312,35 @@ impl Leaves for Any<'_> {
 /// The triangles in leaf-slot order, packed for the leaf tests.
 fn pack(tris: &[[Vec3A; 3]], bvh: &Bvh) -> Packed {
     let slots = bvh.slots();
+    // Gathered into slot order first, fetching ahead: the reads are random.
+    let ordered: Vec<[Vec3A; 3]> = (0..slots.len())
+        .map(|s| {
+            if let Some(&ahead) = slots.get(s + 16) {
+                prefetch(&tris[ahead as usize]);
+            }
+            tris[slots[s] as usize]
+        })
+        .collect();
     Packed::new(
         slots.len(),
         &bvh.leaves(),
-        |s| tris[slots[s as usize] as usize],
+        |s| ordered[s as usize],
         |s| slots[s as usize],
     )
+}
+
+/// The vertices of every triangle, in index order (fetching ahead: shared vertices are
+/// scattered).
+fn gather(data: &MeshData) -> Vec<[Vec3A; 3]> {
+    let (idx, pos) = (&data.indices, &data.positions);
+    (0..idx.len())
+        .map(|i| {
+            if let Some(ahead) = idx.get(i + 8) {
+                ahead.iter().for_each(|&v| prefetch(&pos[v as usize]));
+            }
+            tri_of(data, i)
+        })
+        .collect()
 }
 
 #[inline]

@@ -460,9 +460,11 @@ impl Bvh {
         let is_leaf = |i: usize| nodes_in[i].is_leaf() || under[i] <= max_leaf;
         // A leaf's primitives, appended to `slots`: its (first slot, count).
         let mut slots = Vec::with_capacity(src.primitive_indices.len());
-        let emit = |i: usize, slots: &mut Vec<u32>| {
+        let mut below = Vec::new();
+        let mut emit = |i: usize, slots: &mut Vec<u32>| {
             let start = slots.len() as u32;
-            let mut todo = vec![i];
+            let todo = &mut below;
+            todo.push(i);
             while let Some(j) = todo.pop() {
                 let node = &nodes_in[j];
                 if node.is_leaf() {
