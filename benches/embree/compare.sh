@@ -10,6 +10,9 @@ REPEATS=${REPEATS:-3}
 mkdir -p "$D"
 # STAT=median (default) or STAT=max: the best repeat, the steadier figure on a shared machine.
 STAT=${STAT:-median}
+# ROUNDS: each trace row runs both tracers this many times, alternating, and keeps each
+# one's best figure (so a slow phase of a shared machine hits both alike).
+ROUNDS=${ROUNDS:-1}
 TABLES=${TABLES:-trace build threads}
 field() { grep "^$1" | awk '{print $2}'; }
 rate() { if [ "$STAT" = max ]; then grep '^Mrays/s' | sed 's/.*max \([0-9.]*\).*/\1/'; else field Mrays/s; fi; }
@@ -27,9 +30,12 @@ for m in "${meshes[@]}"; do
   set -- $m
   for kq in "primary closest" "incoherent closest" "shadow any"; do
     set -- $m $kq
-    ours=$("$R" bench trace assets/bunny75k.obj --subdivide "$2" --rays "$D/$1_$3.bin" --query "$4" --repeats "$REPEATS")
-    theirs=$(python3 benches/embree/trace.py assets/bunny75k.obj "$D/$1_$3.bin" --subdivide "$2" --query "$4" --repeats "$REPEATS")
-    a=$(echo "$ours" | rate); b=$(echo "$theirs" | rate)
+    a=0; b=0
+    for _ in $(seq "$ROUNDS"); do
+      ours=$("$R" bench trace assets/bunny75k.obj --subdivide "$2" --rays "$D/$1_$3.bin" --query "$4" --repeats "$REPEATS")
+      theirs=$(python3 benches/embree/trace.py assets/bunny75k.obj "$D/$1_$3.bin" --subdivide "$2" --query "$4" --repeats "$REPEATS")
+      a=$(python3 -c "print(max($a, $(echo "$ours" | rate)))"); b=$(python3 -c "print(max($b, $(echo "$theirs" | rate)))")
+    done
     echo "| $1 | $3 | $4 | $a | $b | $(python3 -c "print(f'{$a/$b:.2f}')") | $(echo "$ours" | field hits) / $(echo "$theirs" | field hits) |"
   done
 done

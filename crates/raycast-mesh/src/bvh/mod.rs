@@ -912,9 +912,9 @@ impl Walk {
                         continue;
                     }
                 }
-                // Prefetch every child hit and collect the inner ones, then test the leaves.
-                // An unordered walk pushes all but the first inner child at once; an ordered
-                // one sorts them first.
+                // Prefetch every child hit (inner nodes whole) and collect the inner ones,
+                // then test the leaves. An unordered walk pushes all but the first inner child
+                // at once; an ordered one sorts them first.
                 let mut inner = [(0u32, 0f32); W];
                 let (mut n_inner, mut leaves, mut next) = (0, 0u32, None);
                 let mut bits = mask;
@@ -926,7 +926,7 @@ impl Walk {
                         leaves_of.prefetch(c, n);
                         leaves |= 1 << k;
                     } else {
-                        prefetch(&nodes[c as usize]);
+                        prefetch_all(&nodes[c as usize]);
                         if ORDERED {
                             inner[n_inner] = (c, t[k]);
                             n_inner += 1;
@@ -977,16 +977,29 @@ impl Walk {
     }
 }
 
-/// Hints the cache to fetch a node that is about to be visited.
+/// Hints the cache to fetch every cache line of `p`.
+#[inline(always)]
+fn prefetch_all<T>(p: &T) {
+    let base = std::ptr::from_ref(p).cast::<u8>();
+    for line in (0..size_of::<T>()).step_by(64) {
+        // A prefetch never faults, so the address needs no validity (`wrapping_add`).
+        prefetch_ptr(base.wrapping_add(line));
+    }
+}
+
+/// Hints the cache to fetch the line holding `p`.
 #[inline(always)]
 pub(crate) fn prefetch<T>(p: &T) {
+    prefetch_ptr(std::ptr::from_ref(p).cast());
+}
+
+#[inline(always)]
+fn prefetch_ptr(p: *const u8) {
     // SAFETY: a prefetch is only a hint: it never faults, whatever the address, and SSE
     // (which provides it) is part of the x86_64 baseline.
     #[cfg(target_arch = "x86_64")]
     unsafe {
-        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
-            std::ptr::from_ref(p).cast(),
-        );
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast());
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = p;
