@@ -42,19 +42,24 @@ done
 echo
 fi
 if [[ $TABLES == *build* ]]; then
-echo "| mesh | builder | build ms | incoherent closest Mrays/s | build ratio (Embree ms / ours) | bytes/tri |"
+# Builds: the fastest of BUILDS (default 3) for both (the first build of a process also
+# pays for thread start-up and fresh pages); traversal on the incoherent rays.
+BUILDS=${BUILDS:-3}
+echo "| mesh | builder | build ms (best of $BUILDS) | incoherent closest Mrays/s | build ratio (Embree ms / ours) | bytes/tri |"
 echo "|---|---|---|---|---|---|"
 for m in "${meshes[@]}"; do
   set -- $m
-  theirs=$(python3 benches/embree/trace.py assets/bunny75k.obj "$D/$1_incoherent.bin" --subdivide "$2" --repeats "$REPEATS")
+  theirs=$(python3 benches/embree/trace.py assets/bunny75k.obj "$D/$1_incoherent.bin" --subdivide "$2" --repeats "$REPEATS" --build-repeats "$BUILDS")
   eb=$(echo "$theirs" | field build)
-  echo "| $1 | Embree (default) | $eb | $(echo "$theirs" | field Mrays/s) | 1.00 | - |"
-  for p in fastest very_fast fast medium slow very_slow; do
-    for l in wide bvh2; do
-      ours=$("$R" bench trace assets/bunny75k.obj --subdivide "$2" --rays "$D/$1_incoherent.bin" --preset "$p" --layout "$l" --repeats "$REPEATS")
-      ob=$(echo "$ours" | field build)
-      echo "| $1 | $p/$l | $ob | $(echo "$ours" | field Mrays/s) | $(python3 -c "print(f'{$eb/$ob:.2f}')") | $(echo "$ours" | field bytes/tri) |"
-    done
+  echo "| $1 | Embree (default) | $eb | $(echo "$theirs" | rate) | 1.00 | - |"
+  rows="fastest:wide very_fast:wide fast:wide medium:wide slow:wide very_slow:wide"
+  rows="$rows medium:wide:optimal medium:wide-compact fast:bvh2 medium:bvh2"
+  for row in $rows; do
+    IFS=: read -r p l w <<< "$row"
+    extra=(); [ -n "$w" ] && extra=(--wide "$w")
+    ours=$("$R" bench trace assets/bunny75k.obj --subdivide "$2" --rays "$D/$1_incoherent.bin" --preset "$p" --layout "$l" "${extra[@]}" --repeats "$REPEATS" --build-repeats "$BUILDS")
+    ob=$(echo "$ours" | field build)
+    echo "| $1 | $p/$l${w:+/$w} | $ob | $(echo "$ours" | rate) | $(python3 -c "print(f'{$eb/$ob:.2f}')") | $(echo "$ours" | field bytes/tri) |"
   done
 done
 echo
