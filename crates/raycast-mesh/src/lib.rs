@@ -44,3 +44,14 @@ pub use load::load_file;
 pub use mesh::{Mesh, MeshOptions};
 pub use subdivide::subdivide;
 pub use triangle::Triangle;
+
+/// A seeded 64-bit linear congruential stream for the unit tests (Knuth's MMIX constants).
+#[cfg(test)]
+pub(crate) fn test_stream(mut seed: u64) -> impl FnMut() -> u64 {
+    move || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        seed
+    }
+}

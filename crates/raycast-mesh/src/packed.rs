@@ -270,13 +270,8 @@ mod tests {
     /// triangles and rays where edge functions are often exactly zero (the f64 path).
     #[test]
     fn group_lanes_match_one_triangle_tests() {
-        let mut seed = 3u64;
-        let mut next = |n: u64| {
-            seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (seed >> 33) % n
-        };
+        let mut stream = crate::test_stream(3);
+        let mut next = |n: u64| (stream() >> 33) % n;
         let grid = |n: &mut dyn FnMut(u64) -> u64| {
             Vec3A::new(n(9) as f32, n(9) as f32, n(9) as f32) * 0.25 - 1.0
         };

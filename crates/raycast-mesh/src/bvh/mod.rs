@@ -33,7 +33,7 @@ use std::mem::MaybeUninit;
 use smallvec::SmallVec;
 
 use glam::Vec3A;
-use node::{EMPTY_CHILD, Node, Octant, WideNode};
+use node::{EMPTY_CHILD, Node, SlabRay, WideNode};
 use obvhs::bvh2::{Bvh2, leaf_collapser::collapse, reinsertion::ReinsertionOptimizer};
 use obvhs::cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh};
 use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
@@ -678,9 +678,7 @@ impl Bvh {
             return;
         }
         let walk = Walk {
-            o: ray.origin,
-            inv: inv_dir,
-            oct: Octant::new(inv_dir),
+            ray: SlabRay::new(ray.origin, inv_dir, range.min),
             range,
         };
         match &self.nodes {
@@ -873,11 +871,9 @@ impl Stack {
     }
 }
 
-/// A ray ready for the slab tests.
+/// A walk's ray and range.
 struct Walk {
-    o: Vec3A,
-    inv: Vec3A,
-    oct: Octant,
+    ray: SlabRay,
     range: Interval,
 }
 
@@ -902,8 +898,7 @@ impl Walk {
             // Entered beyond the closest hit so far: nothing in it can be closer.
             if !(ORDERED && t_near > t_max) {
                 let node = &nodes[index as usize];
-                let (t, mask) =
-                    node.intersect::<AVX2>(self.o, self.inv, &self.oct, self.range.min, t_max);
+                let (t, mask) = node.intersect::<AVX2>(&self.ray, t_max);
                 if ORDERED && mask != 0 && mask & (mask - 1) == 0 {
                     let k = mask.trailing_zeros() as usize;
                     if node.count(k) == 0 {

@@ -6,7 +6,7 @@
 //! The slab test is Williams et al. 2005 with Ize 2013's robustness fix (the far bound
 //! times `1 + 2γ(3)`), written so that `0·inf = NaN` leaves the interval unchanged and
 //! `1/±0 = ±inf` is used as is (no clamping of `1/d`). The near and far plane rows per axis
-//! are chosen once per ray from the direction's signs ([`Octant`]). On x86_64 the test runs
+//! are chosen once per ray from the direction's signs ([`SlabRay`]). On x86_64 the test runs
 //! eight children at once in AVX2 (runtime-detected) or four at once in SSE, with the same
 //! operations in the same order as the scalar form (no FMA): the results are bit-identical.
 use glam::Vec3A;
@@ -18,72 +18,85 @@ pub(crate) const FAR_SCALE: f32 = 1.0 + 2.0 * gamma(3);
 /// A child slot that holds nothing.
 pub(crate) const EMPTY_CHILD: u32 = u32::MAX;
 
-/// Which plane rows of a node a ray enters and leaves through, per axis: the minimum row
-/// `a` and maximum row `a + 3` swap where the direction is negative (Williams et al. 2005).
+/// A ray ready for the slab tests: origin, `1/d`, the range's start, and which plane
+/// rows of a node it enters and leaves through per axis: the minimum row `a` and maximum
+/// row `a + 3` swap where the direction is negative (Williams et al. 2005). The sign of
+/// `±0` counts, so `1/-0 = -inf` enters through the maximum as it must.
 ///
 /// It also carries `inv·(1 + 2γ(3))`, the reciprocal the far planes are scaled by: the far
 /// distance `(h − o)·(inv·(1 + 2γ(3)))` has the same four rounded factors as Ize's
 /// `((h − o)·inv)·(1 + 2γ(3))`, hence the same bound, one multiplication fewer per plane.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Octant {
+pub(crate) struct SlabRay {
+    pub o: Vec3A,
+    pub inv: Vec3A,
+    pub inv_far: Vec3A,
     pub near: [usize; 3],
     pub far: [usize; 3],
-    pub inv_far: Vec3A,
+    pub t_min: f32,
 }
 
-impl Octant {
-    /// The rows for a ray with reciprocal direction `inv` (the sign of `±0` counts, so
-    /// `1/-0 = -inf` enters through the maximum as it must).
+impl SlabRay {
+    /// The slab-test form of the ray `o + t·d` with `inv = 1/d`, for `t ≥ t_min`.
     #[inline(always)]
-    pub fn new(inv: Vec3A) -> Self {
+    pub fn new(o: Vec3A, inv: Vec3A, t_min: f32) -> Self {
         let neg = inv.is_negative_bitmask();
         let near = [0, 1, 2].map(|a| a + 3 * ((neg as usize >> a) & 1));
         Self {
+            o,
+            inv,
+            inv_far: inv * FAR_SCALE,
             near,
             far: near.map(|r| (r + 3) % 6),
-            inv_far: inv * FAR_SCALE,
+            t_min,
         }
     }
 }
 
 /// What the walks and queries need of a node with `W` children.
 pub(crate) trait WideNode<const W: usize> {
-    /// The robust slab test of every child (see [`Node::intersect`]).
-    fn intersect<const AVX2: bool>(
-        &self,
-        o: Vec3A,
-        inv: Vec3A,
-        oct: &Octant,
-        t_min: f32,
-        t_max: f32,
-    ) -> ([f32; W], u32);
-    /// Child `k`: node index, first primitive slot of a leaf, or [`EMPTY_CHILD`].
-    fn child(&self, k: usize) -> u32;
-    /// 0 for inner or empty children, else the leaf's primitive count.
-    fn count(&self, k: usize) -> u32;
+    /// The robust slab test of every child: the entry distance per child and the mask of
+    /// children hit. `AVX2` selects eight-lane AVX2 kernels: only callers compiled with AVX2
+    /// enabled may pass true (the kernel is inlined into them). Otherwise the kernels run
+    /// four lanes at a time in SSE (the x86_64 baseline), with the same operations in the
+    /// same order as the scalar form, so the results are bit-identical to it.
+    fn intersect<const AVX2: bool>(&self, r: &SlabRay, t_max: f32) -> ([f32; W], u32);
+    /// Per child: node index, first primitive slot of a leaf, or [`EMPTY_CHILD`]; and 0
+    /// for inner or empty children, else the leaf's primitive count.
+    fn refs(&self) -> (&[u32; W], &[u32; W]);
+    /// Child `k`'s reference (see [`WideNode::refs`]).
+    #[inline(always)]
+    fn child(&self, k: usize) -> u32 {
+        self.refs().0[k]
+    }
+    /// Child `k`'s primitive count (see [`WideNode::refs`]).
+    #[inline(always)]
+    fn count(&self, k: usize) -> u32 {
+        self.refs().1[k]
+    }
     /// Child `k`'s box (at least the exact box).
     fn child_box(&self, k: usize) -> Aabb;
 }
 
 impl<const W: usize> WideNode<W> for Node<W> {
     #[inline(always)]
-    fn intersect<const AVX2: bool>(
-        &self,
-        o: Vec3A,
-        inv: Vec3A,
-        oct: &Octant,
-        t_min: f32,
-        t_max: f32,
-    ) -> ([f32; W], u32) {
-        Node::intersect::<AVX2>(self, o, inv, oct, t_min, t_max)
+    fn intersect<const AVX2: bool>(&self, r: &SlabRay, t_max: f32) -> ([f32; W], u32) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if AVX2 && W.is_multiple_of(8) {
+                // SAFETY: AVX2 is only true in code compiled with AVX2 enabled, which runs
+                // only on CPUs that have it (the callers check at run time).
+                return unsafe { self.intersect_avx2_body(r, t_max) };
+            }
+            if W.is_multiple_of(4) {
+                return self.intersect_sse(r, t_max);
+            }
+        }
+        self.intersect_scalar(r, t_max)
     }
     #[inline(always)]
-    fn child(&self, k: usize) -> u32 {
-        self.child[k]
-    }
-    #[inline(always)]
-    fn count(&self, k: usize) -> u32 {
-        self.count[k]
+    fn refs(&self) -> (&[u32; W], &[u32; W]) {
+        (&self.child, &self.count)
     }
     #[inline(always)]
     fn child_box(&self, k: usize) -> Aabb {
@@ -148,49 +161,15 @@ impl<const W: usize> Node<W> {
         })
     }
 
-    /// The robust slab test of every child: the entry distance per child and the mask of
-    /// children hit. On x86_64 eight children at a time in AVX2 when `AVX2` (only callers
-    /// compiled with AVX2 enabled may pass true: the kernel is inlined into them), else four
-    /// at a time in SSE (the x86_64 baseline), with the same operations in the same order as
-    /// the scalar form, so the results are bit-identical to it.
+    /// [`WideNode::intersect`], one child at a time.
     #[inline(always)]
-    pub fn intersect<const AVX2: bool>(
-        &self,
-        o: Vec3A,
-        inv: Vec3A,
-        oct: &Octant,
-        t_min: f32,
-        t_max: f32,
-    ) -> ([f32; W], u32) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if AVX2 && W.is_multiple_of(8) {
-                // SAFETY: AVX2 is only true in code compiled with AVX2 enabled, which runs
-                // only on CPUs that have it (the callers check at run time).
-                return unsafe { self.intersect_avx2_body(o, inv, oct, t_min, t_max) };
-            }
-            if W.is_multiple_of(4) {
-                return self.intersect_sse(o, inv, oct, t_min, t_max);
-            }
-        }
-        self.intersect_scalar(o, inv, oct, t_min, t_max)
-    }
-
-    /// [`Node::intersect`], one child at a time.
-    #[inline(always)]
-    pub fn intersect_scalar(
-        &self,
-        o: Vec3A,
-        inv: Vec3A,
-        oct: &Octant,
-        t_min: f32,
-        t_max: f32,
-    ) -> ([f32; W], u32) {
+    pub fn intersect_scalar(&self, r: &SlabRay, t_max: f32) -> ([f32; W], u32) {
+        let (o, inv, t_min) = (r.o, r.inv, r.t_min);
         let mut t0 = [t_min; W];
         let mut t1 = [t_max; W];
         for a in 0..3 {
-            let (lo, hi) = (&self.planes[oct.near[a]], &self.planes[oct.far[a]]);
-            let (oa, ia, fa) = (o[a], inv[a], oct.inv_far[a]);
+            let (lo, hi) = (&self.planes[r.near[a]], &self.planes[r.far[a]]);
+            let (oa, ia, fa) = (o[a], inv[a], r.inv_far[a]);
             for i in 0..W {
                 let near = (lo[i] - oa) * ia;
                 let far = (hi[i] - oa) * fa;
@@ -209,19 +188,12 @@ impl<const W: usize> Node<W> {
     /// [`Node::intersect_avx2_body`] as a function of its own (for tests).
     #[cfg(all(test, target_arch = "x86_64"))]
     #[target_feature(enable = "avx2")]
-    fn intersect_avx2(
-        &self,
-        o: Vec3A,
-        inv: Vec3A,
-        oct: &Octant,
-        t_min: f32,
-        t_max: f32,
-    ) -> ([f32; W], u32) {
+    fn intersect_avx2(&self, r: &SlabRay, t_max: f32) -> ([f32; W], u32) {
         // SAFETY: this function is compiled with AVX2.
-        unsafe { self.intersect_avx2_body(o, inv, oct, t_min, t_max) }
+        unsafe { self.intersect_avx2_body(r, t_max) }
     }
 
-    /// [`Node::intersect`] in AVX, eight children per step (`W` a multiple of 8), with the
+    /// [`WideNode::intersect`] in AVX, eight children per step (`W` a multiple of 8), with the
     /// same operations as [`Node::intersect_sse`] (no FMA), hence the same results.
     ///
     /// # Safety
@@ -229,14 +201,8 @@ impl<const W: usize> Node<W> {
     /// (the intrinsics are inlined only there).
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    unsafe fn intersect_avx2_body(
-        &self,
-        o: Vec3A,
-        inv: Vec3A,
-        oct: &Octant,
-        t_min: f32,
-        t_max: f32,
-    ) -> ([f32; W], u32) {
+    unsafe fn intersect_avx2_body(&self, r: &SlabRay, t_max: f32) -> ([f32; W], u32) {
+        let (o, inv, t_min) = (r.o, r.inv, r.t_min);
         use std::arch::x86_64::{
             _CMP_LE_OQ, _mm256_cmp_ps, _mm256_loadu_ps, _mm256_max_ps, _mm256_min_ps,
             _mm256_movemask_ps, _mm256_mul_ps, _mm256_set1_ps, _mm256_storeu_ps, _mm256_sub_ps,
@@ -244,11 +210,11 @@ impl<const W: usize> Node<W> {
         let mut t_near = [t_min; W];
         let mut mask = 0;
         let planes = self.planes.as_ptr();
-        // SAFETY: the caller guarantees AVX2. `oct`'s rows are below 6 and `c + 7 < W`, so
+        // SAFETY: the caller guarantees AVX2. the ray's rows are below 6 and `c + 7 < W`, so
         // the eight lanes each load and store touches are inside their arrays; unaligned
         // loads and stores have no alignment requirement.
         unsafe {
-            let f = oct.inv_far;
+            let f = r.inv_far;
             let ff = [
                 _mm256_set1_ps(f.x),
                 _mm256_set1_ps(f.y),
@@ -268,8 +234,8 @@ impl<const W: usize> Node<W> {
                 let mut t0 = _mm256_set1_ps(t_min);
                 let mut t1 = _mm256_set1_ps(t_max);
                 for a in 0..3 {
-                    let lo = planes.add(oct.near[a]).cast::<f32>();
-                    let hi = planes.add(oct.far[a]).cast::<f32>();
+                    let lo = planes.add(r.near[a]).cast::<f32>();
+                    let hi = planes.add(r.far[a]).cast::<f32>();
                     let (l, h) = (_mm256_loadu_ps(lo.add(c)), _mm256_loadu_ps(hi.add(c)));
                     let near = _mm256_mul_ps(_mm256_sub_ps(l, oo[a]), ii[a]);
                     let far = _mm256_mul_ps(_mm256_sub_ps(h, oo[a]), ff[a]);
@@ -283,19 +249,13 @@ impl<const W: usize> Node<W> {
         (t_near, mask)
     }
 
-    /// [`Node::intersect`] in SSE, four children per step (`W` a multiple of 4).
+    /// [`WideNode::intersect`] in SSE, four children per step (`W` a multiple of 4).
     /// `max(a, b)` and `min(a, b)` return `b` when either is NaN, which is exactly the
     /// NaN-neutral select of the scalar form; `a <= b` is false on NaN in both.
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    fn intersect_sse(
-        &self,
-        o: Vec3A,
-        inv: Vec3A,
-        oct: &Octant,
-        t_min: f32,
-        t_max: f32,
-    ) -> ([f32; W], u32) {
+    fn intersect_sse(&self, r: &SlabRay, t_max: f32) -> ([f32; W], u32) {
+        let (o, inv, t_min) = (r.o, r.inv, r.t_min);
         use std::arch::x86_64::{
             _mm_cmple_ps, _mm_loadu_ps, _mm_max_ps, _mm_min_ps, _mm_movemask_ps, _mm_mul_ps,
             _mm_set1_ps, _mm_storeu_ps, _mm_sub_ps,
@@ -303,12 +263,12 @@ impl<const W: usize> Node<W> {
         let mut t_near = [t_min; W];
         let mut mask = 0;
         let planes = self.planes.as_ptr();
-        // SAFETY: SSE is part of the x86_64 baseline. `oct`'s rows are below 6 (its only
+        // SAFETY: SSE is part of the x86_64 baseline. the ray's rows are below 6 (its only
         // constructor makes them so) and `c + 3 < W` (W is a multiple of 4), so the four
         // lanes each load and store touches are inside their arrays, and the unaligned
         // forms have no alignment requirement.
         unsafe {
-            let f = oct.inv_far;
+            let f = r.inv_far;
             let ff = [_mm_set1_ps(f.x), _mm_set1_ps(f.y), _mm_set1_ps(f.z)];
             let oo = [_mm_set1_ps(o.x), _mm_set1_ps(o.y), _mm_set1_ps(o.z)];
             let ii = [_mm_set1_ps(inv.x), _mm_set1_ps(inv.y), _mm_set1_ps(inv.z)];
@@ -316,8 +276,8 @@ impl<const W: usize> Node<W> {
                 let mut t0 = _mm_set1_ps(t_min);
                 let mut t1 = _mm_set1_ps(t_max);
                 for a in 0..3 {
-                    let lo = planes.add(oct.near[a]).cast::<f32>();
-                    let hi = planes.add(oct.far[a]).cast::<f32>();
+                    let lo = planes.add(r.near[a]).cast::<f32>();
+                    let hi = planes.add(r.far[a]).cast::<f32>();
                     let l = _mm_loadu_ps(lo.add(c));
                     let h = _mm_loadu_ps(hi.add(c));
                     let near = _mm_mul_ps(_mm_sub_ps(l, oo[a]), ii[a]);
@@ -341,13 +301,8 @@ mod tests {
     /// scalar one, for boxes and rays with zeros, infinities and NaNs in them.
     #[test]
     fn simd_slab_kernels_match_scalar() {
-        let mut seed = 7u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (seed >> 33) as u32
-        };
+        let mut stream = crate::test_stream(7);
+        let mut next = || (stream() >> 33) as u32;
         let specials = [0.0, -0.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, 1.0];
         let value = |next: &mut dyn FnMut() -> u32| {
             let r = next();
@@ -368,7 +323,6 @@ mod tests {
             let o = Vec3A::new(value(&mut next), value(&mut next), value(&mut next));
             let d = Vec3A::new(value(&mut next), value(&mut next), value(&mut next));
             let inv = d.recip();
-            let oct = Octant::new(inv);
             let (t_min, t_max) = (
                 0.0,
                 if next().is_multiple_of(2) {
@@ -377,15 +331,16 @@ mod tests {
                     2.0
                 },
             );
-            let (t, mask) = node.intersect_scalar(o, inv, &oct, t_min, t_max);
+            let r = SlabRay::new(o, inv, t_min);
+            let (t, mask) = node.intersect_scalar(&r, t_max);
             let bits = |t: [f32; 8]| t.map(f32::to_bits);
             #[cfg(target_arch = "x86_64")]
             {
-                let (ts, ms) = node.intersect_sse(o, inv, &oct, t_min, t_max);
+                let (ts, ms) = node.intersect_sse(&r, t_max);
                 assert_eq!((bits(ts), ms), (bits(t), mask), "SSE, o {o}, d {d}");
                 if std::is_x86_feature_detected!("avx2") {
                     // SAFETY: the CPU supports AVX2, checked just above.
-                    let (ta, ma) = unsafe { node.intersect_avx2(o, inv, &oct, t_min, t_max) };
+                    let (ta, ma) = unsafe { node.intersect_avx2(&r, t_max) };
                     assert_eq!((bits(ta), ma), (bits(t), mask), "AVX2, o {o}, d {d}");
                 }
             }

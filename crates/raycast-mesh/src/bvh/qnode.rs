@@ -14,7 +14,7 @@
 use glam::Vec3A;
 use raycast_core::Aabb;
 
-use super::node::{EMPTY_CHILD, Node, Octant, WideNode};
+use super::node::{EMPTY_CHILD, Node, SlabRay, WideNode};
 
 /// A quantised node with eight children.
 #[derive(Clone, Copy, Debug)]
@@ -137,76 +137,33 @@ impl QNode {
         n
     }
 
-    /// The robust slab test on the decoded boxes: the entry distance per child and the mask
-    /// of valid children hit. With `AVX2` (only from code compiled with AVX2, see
-    /// [`Node::intersect`]) the planes are decoded in registers; otherwise they are decoded
-    /// to an exact node first. Both give the same answers.
+    /// The slab test through a decoded exact node (the portable path of [`WideNode::intersect`]).
     #[inline(always)]
-    pub fn intersect<const AVX2: bool>(
-        &self,
-        o: Vec3A,
-        inv: Vec3A,
-        oct: &Octant,
-        t_min: f32,
-        t_max: f32,
-    ) -> ([f32; 8], u32) {
-        #[cfg(target_arch = "x86_64")]
-        if AVX2 {
-            // SAFETY: AVX2 is only true in code compiled with AVX2 enabled, which runs only on
-            // CPUs that have it (the callers check at run time).
-            let (t, mask) = unsafe { self.intersect_avx2_body(o, inv, oct, t_min, t_max) };
-            return (t, mask & u32::from(self.valid));
-        }
-        self.intersect_decoded(o, inv, oct, t_min, t_max)
-    }
-
-    /// [`QNode::intersect`] through a decoded exact node.
-    #[inline(always)]
-    fn intersect_decoded(
-        &self,
-        o: Vec3A,
-        inv: Vec3A,
-        oct: &Octant,
-        t_min: f32,
-        t_max: f32,
-    ) -> ([f32; 8], u32) {
+    fn intersect_decoded(&self, r: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
         let mut n = Node::<8>::EMPTY;
         n.planes = self.planes();
-        let (t, mask) = n.intersect::<false>(o, inv, oct, t_min, t_max);
+        let (t, mask) = n.intersect::<false>(r, t_max);
         (t, mask & u32::from(self.valid))
     }
 
     /// [`QNode::intersect_avx2_body`] as a function of its own (for tests).
     #[cfg(all(test, target_arch = "x86_64"))]
     #[target_feature(enable = "avx2")]
-    fn intersect_avx2(
-        &self,
-        o: Vec3A,
-        inv: Vec3A,
-        oct: &Octant,
-        t_min: f32,
-        t_max: f32,
-    ) -> ([f32; 8], u32) {
+    fn intersect_avx2(&self, r: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
         // SAFETY: this function is compiled with AVX2.
-        let (t, mask) = unsafe { self.intersect_avx2_body(o, inv, oct, t_min, t_max) };
+        let (t, mask) = unsafe { self.intersect_avx2_body(r, t_max) };
         (t, mask & u32::from(self.valid))
     }
 
     /// The AVX2 slab test with the planes decoded in registers: the same operations as
-    /// [`QNode::planes`] followed by [`Node::intersect`]'s kernel (no FMA).
+    /// [`QNode::planes`] followed by [`WideNode::intersect`]'s kernel (no FMA).
     ///
     /// # Safety
     /// The CPU must support AVX2. Inline it only into functions compiled with AVX2 enabled.
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    unsafe fn intersect_avx2_body(
-        &self,
-        o: Vec3A,
-        inv: Vec3A,
-        oct: &Octant,
-        t_min: f32,
-        t_max: f32,
-    ) -> ([f32; 8], u32) {
+    unsafe fn intersect_avx2_body(&self, r: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
+        let (o, inv, t_min) = (r.o, r.inv, r.t_min);
         use std::arch::x86_64::{
             __m128i, _CMP_LE_OQ, _mm_loadl_epi64, _mm256_add_ps, _mm256_cmp_ps, _mm256_cvtepi32_ps,
             _mm256_cvtepu8_epi32, _mm256_max_ps, _mm256_min_ps, _mm256_movemask_ps, _mm256_mul_ps,
@@ -227,10 +184,10 @@ impl QNode {
                     _mm256_set1_ps(self.origin[a]),
                     _mm256_set1_ps(step(self.exp[a])),
                 );
-                let l = _mm256_add_ps(_mm256_mul_ps(row(oct.near[a]), s), org);
-                let h = _mm256_add_ps(_mm256_mul_ps(row(oct.far[a]), s), org);
+                let l = _mm256_add_ps(_mm256_mul_ps(row(r.near[a]), s), org);
+                let h = _mm256_add_ps(_mm256_mul_ps(row(r.far[a]), s), org);
                 let (oa, ia) = (_mm256_set1_ps(o[a]), _mm256_set1_ps(inv[a]));
-                let fa = _mm256_set1_ps(oct.inv_far[a]);
+                let fa = _mm256_set1_ps(r.inv_far[a]);
                 let near = _mm256_mul_ps(_mm256_sub_ps(l, oa), ia);
                 let far = _mm256_mul_ps(_mm256_sub_ps(h, oa), fa);
                 t0 = _mm256_max_ps(near, t0);
@@ -244,24 +201,23 @@ impl QNode {
 }
 
 impl WideNode<8> for QNode {
+    /// On the decoded boxes, with the mask limited to valid children: with `AVX2` the
+    /// planes are decoded in registers, otherwise to an exact node first; both give the
+    /// same answers.
     #[inline(always)]
-    fn intersect<const AVX2: bool>(
-        &self,
-        o: Vec3A,
-        inv: Vec3A,
-        oct: &Octant,
-        t_min: f32,
-        t_max: f32,
-    ) -> ([f32; 8], u32) {
-        QNode::intersect::<AVX2>(self, o, inv, oct, t_min, t_max)
+    fn intersect<const AVX2: bool>(&self, r: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: AVX2 is only true in code compiled with AVX2 enabled, which runs only on
+            // CPUs that have it (the callers check at run time).
+            let (t, mask) = unsafe { self.intersect_avx2_body(r, t_max) };
+            return (t, mask & u32::from(self.valid));
+        }
+        self.intersect_decoded(r, t_max)
     }
     #[inline(always)]
-    fn child(&self, k: usize) -> u32 {
-        self.child[k]
-    }
-    #[inline(always)]
-    fn count(&self, k: usize) -> u32 {
-        self.count[k]
+    fn refs(&self) -> (&[u32; 8], &[u32; 8]) {
+        (&self.child, &self.count)
     }
     #[inline(always)]
     fn child_box(&self, k: usize) -> Aabb {
@@ -292,13 +248,8 @@ mod tests {
     /// exact box hits its decoded box.
     #[test]
     fn quantised_boxes_are_conservative_and_kernels_agree() {
-        let mut seed = 11u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (seed >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut stream = crate::test_stream(11);
+        let mut next = || (stream() >> 40) as f32 / (1u64 << 24) as f32;
         let (mut exact_hits, mut checked) = (0, 0);
         for case in 0..3000 {
             // Scales from 1e-30 to 1e30, centres far from the origin.
@@ -330,10 +281,9 @@ mod tests {
                 let o = centre + (Vec3A::new(next(), next(), next()) * 3.0 - 1.0) * scale;
                 let target = centre + Vec3A::new(next(), next(), next()) * scale;
                 let d = target - o;
-                let inv = d.recip();
-                let oct = Octant::new(inv);
-                let (t_exact, m_exact) = exact.intersect::<false>(o, inv, &oct, 0.0, f32::MAX);
-                let (t, mask) = node.intersect_decoded(o, inv, &oct, 0.0, f32::MAX);
+                let r = SlabRay::new(o, d.recip(), 0.0);
+                let (t_exact, m_exact) = exact.intersect::<false>(&r, f32::MAX);
+                let (t, mask) = node.intersect_decoded(&r, f32::MAX);
                 assert_eq!(m_exact & !mask, 0, "an exact hit lost");
                 exact_hits += m_exact.count_ones();
                 for k in 0..8 {
@@ -344,7 +294,7 @@ mod tests {
                 #[cfg(target_arch = "x86_64")]
                 if std::is_x86_feature_detected!("avx2") {
                     // SAFETY: the CPU supports AVX2, checked just above.
-                    let (ta, ma) = unsafe { node.intersect_avx2(o, inv, &oct, 0.0, f32::MAX) };
+                    let (ta, ma) = unsafe { node.intersect_avx2(&r, f32::MAX) };
                     assert_eq!((ta.map(f32::to_bits), ma), (t.map(f32::to_bits), mask));
                 }
                 checked += 1;
