@@ -56,6 +56,11 @@ pub struct World<G: SceneGeometry = ObjectList> {
     /// Per object id, an index into `materials` (objects past the end, or with an index
     /// past the end, use [`Material::DEFAULT`]).
     pub object_materials: Vec<u32>,
+    /// Per object id, materials by primitive: `(first_prim, material)` ranges sorted by
+    /// `first_prim`, each running to the next (a mesh file whose parts carry their own
+    /// materials). An object with no ranges, or a hit before the first range or without a
+    /// primitive id, uses its `object_materials` entry.
+    pub prim_materials: Vec<Vec<(u32, u32)>>,
     /// The lights.
     pub lights: Vec<Light>,
     /// Radiance of rays that hit nothing.
@@ -75,6 +80,7 @@ impl<G: SceneGeometry> World<G> {
             geometry,
             materials: Vec::new(),
             object_materials: Vec::new(),
+            prim_materials: Vec::new(),
             lights: Vec::new(),
             background: Vec3::ZERO,
             ambient: Vec3::ZERO,
@@ -90,6 +96,24 @@ impl<G: SceneGeometry> World<G> {
             .get(id.0 as usize)
             .and_then(|&m| self.materials.get(m as usize))
             .unwrap_or(&Material::DEFAULT)
+    }
+
+    /// The material of primitive `prim` of object `id` (see [`World::prim_materials`]).
+    #[inline]
+    #[must_use]
+    pub fn material_at(&self, id: ObjectId, prim: u32) -> &Material {
+        let ranges = self
+            .prim_materials
+            .get(id.0 as usize)
+            .map_or(&[][..], Vec::as_slice);
+        let i = ranges.partition_point(|&(first, _)| first <= prim);
+        match (prim == NO_PRIM, i.checked_sub(1)) {
+            (false, Some(i)) => self
+                .materials
+                .get(ranges[i].1 as usize)
+                .unwrap_or(&Material::DEFAULT),
+            _ => self.material(id),
+        }
     }
 
     /// The radiance along `ray` and the AOV record of its first hit. `t` in the record is a
@@ -109,7 +133,7 @@ impl<G: SceneGeometry> World<G> {
                 i32::try_from(hit.prim).unwrap_or(i32::MAX)
             },
         };
-        let material = self.material(id);
+        let material = self.material_at(id, hit.prim);
         let colour = match self.integrator {
             Integrator::Normals => (0.5 * (hit.normal + Vec3A::ONE)).into(),
             Integrator::Cast => {

@@ -157,7 +157,7 @@ impl<'a> Compiler<'a> {
     fn scene(mut self, d: &SceneDesc) -> Result<Scene, SceneError> {
         let camera = self.camera(&d.camera)?;
         let film = self.film(d)?;
-        let (materials, names) = self.materials(d)?;
+        let (mut materials, names) = self.materials(d)?;
         let lights = d
             .light
             .iter()
@@ -166,6 +166,7 @@ impl<'a> Compiler<'a> {
             .collect::<Result<Vec<_>, _>>()?;
         let mut geometry = ObjectList::new();
         let mut object_materials = Vec::with_capacity(d.object.len());
+        let mut prim_materials = Vec::with_capacity(d.object.len());
         let mut objects = Vec::with_capacity(d.object.len());
         for (k, o) in d.object.iter().enumerate() {
             let key = |name: &str| format!("object[{k}].{name}");
@@ -186,7 +187,23 @@ impl<'a> Compiler<'a> {
                     )
                 })?,
             };
-            let shape = self.object(k, o)?;
+            let (shape, parts) = self.object(k, o)?;
+            // A mesh object without a `material` key takes its file's materials, part by
+            // part; parts the file leaves bare get the default.
+            prim_materials.push(if o.get_ref().material.is_none() {
+                parts
+                    .into_iter()
+                    .map(|(first, m)| {
+                        let index = m.map_or(u32::MAX, |m| {
+                            materials.push(m);
+                            (materials.len() - 1) as u32
+                        });
+                        (first, index)
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            });
             objects.push(ObjectInfo {
                 kind: o.get_ref().shape.get_ref().name(),
                 bounds: shape.bounds(),
@@ -211,6 +228,7 @@ impl<'a> Compiler<'a> {
         let mut world = World::new(camera, geometry);
         world.materials = materials;
         world.object_materials = object_materials;
+        world.prim_materials = prim_materials;
         world.lights = lights;
         world.background = background;
         world.ambient = ambient;
@@ -218,7 +236,7 @@ impl<'a> Compiler<'a> {
         let mut mesh_files: Vec<(PathBuf, usize)> = self
             .meshes
             .iter()
-            .map(|((path, _), m)| (path.clone(), m.0.iter().map(|m| m.triangle_count()).sum()))
+            .map(|((path, _), m)| (path.clone(), m.triangle_count()))
             .collect();
         mesh_files.sort();
         Ok(Scene {
@@ -449,7 +467,11 @@ impl<'a> Compiler<'a> {
             })
     }
 
-    fn object(&mut self, k: usize, o: &Spanned<ObjectDesc>) -> Result<DynShape, SceneError> {
+    fn object(
+        &mut self,
+        k: usize,
+        o: &Spanned<ObjectDesc>,
+    ) -> Result<(DynShape, shapes::Parts), SceneError> {
         let d = o.get_ref();
         let kind = *d.shape.get_ref();
         // Keys of other shapes are errors, not silently ignored.

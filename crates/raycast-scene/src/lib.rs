@@ -77,7 +77,7 @@
 //! | key | meaning |
 //! |---|---|
 //! | `shape` *(required)* | one of the shapes below |
-//! | `material` | a `[[material]]` name; without it a light grey matte |
+//! | `material` | a `[[material]]` name; without it a light grey matte (a mesh takes its file's materials) |
 //! | `transform` | `{ translate = [..], rotate_deg = [x, y, z], scale = [..] }` (scale, then rotate about X, Y, Z, then translate; each part optional) or `{ matrix = [16 numbers, row-major] }`; must be invertible |
 //! | `accuracy = "robust"` | `"fast"`, `"robust"` or `"exact"` (meshes also take `"watertight"` = robust); no effect on shapes with one method |
 //!
@@ -108,8 +108,14 @@
 //! OBJ) becomes that mesh, and `prim_id` is its triangle index; a file with several meshes or
 //! placements (OBJ groups, glTF nodes) becomes a two-level BVH
 //! ([`raycast_mesh::InstanceSet`]) whose `prim_id` counts triangles across the placements in
-//! order. The object's `material` applies to the whole file (materials inside the file are
-//! not used yet).
+//! order. An object's `material` applies to the whole file. Without one, each part takes
+//! the material the file gives it (OBJ `usemtl` from its MTL library, the glTF primitive's
+//! material), mapped to the closest Phong material: the base colour (MTL `Kd`, glTF
+//! `baseColorFactor`) as ambient and diffuse reflectance, and the specular colour and
+//! exponent (MTL `Ks`, `Ns`; for glTF derived from metallic and roughness by
+//! `raycast_mesh::load`). Emission is read but has no Phong counterpart yet. Parts the file
+//! leaves bare get the light grey matte; a colour that is negative or not finite is an error
+//! naming the file and the material.
 
 mod compile;
 mod desc;

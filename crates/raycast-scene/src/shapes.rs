@@ -4,10 +4,11 @@
 use crate::SceneError;
 use crate::compile::Compiler;
 use crate::desc::{ObjectDesc, ShapeKind, V3};
+use glam::Vec3;
 use glam::Vec3A;
 use raycast_core::{Accuracy, Intersect, Transform};
-use raycast_mesh::{BuildConfig, InstanceSet, Mesh, MeshInstance, MeshOptions};
-use raycast_render::DynShape;
+use raycast_mesh::{BuildConfig, InstanceSet, Mesh, MeshInstance, MeshOptions, SurfaceMaterial};
+use raycast_render::{DynShape, Material, Phong};
 use raycast_shapes::{
     Cone, Cuboid, Cylinder, Disk, Ellipsoid, Hyperboloid, Implicit, Paraboloid, Parametric, Plane,
     Quadric, ShapeError, Sphere, Torus,
@@ -16,8 +17,36 @@ use std::sync::Arc;
 use toml::Spanned;
 
 /// A mesh file loaded once and shared by every object that names it: its meshes (each with
-/// its BVH) and their placements in the file.
-pub(crate) type SharedMesh = Arc<(Vec<Arc<Mesh>>, Vec<MeshInstance>)>;
+/// its BVH), their placements in the file and the file's materials, mapped to the render
+/// crate's.
+pub(crate) struct MeshFile {
+    meshes: Vec<Arc<Mesh>>,
+    instances: Vec<MeshInstance>,
+    materials: Vec<Material>,
+}
+
+impl MeshFile {
+    /// Triangles over the file's meshes (each counted once, however often it is placed).
+    pub(crate) fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(|m| m.triangle_count()).sum()
+    }
+}
+
+/// A [`MeshFile`] shared by the objects that name it.
+pub(crate) type SharedMesh = Arc<MeshFile>;
+
+/// Materials by primitive id for one object: `(first_prim, material)`, each running to
+/// the next; `None` where the file assigns none.
+pub(crate) type Parts = Vec<(u32, Option<Material>)>;
+
+/// The render material closest to a file's surface description: Phong with the base colour
+/// as ambient and diffuse reflectance and the specular colour and exponent as read (MTL
+/// `Kd`, `Ks`, `Ns`; for glTF the loader derives them from base colour, metallic and
+/// roughness). Emission has no Phong counterpart yet and is not used.
+fn render_material(m: &SurfaceMaterial) -> Result<Material, raycast_render::MaterialError> {
+    let kd = Vec3::from(m.base_color);
+    Phong::new(kd, kd, Vec3::from(m.specular), m.shininess).map(Material::Phong)
+}
 
 /// `shape` placed by `transform` (none: the shape as it is).
 fn place<S: Intersect + Send + Sync + 'static>(shape: S, transform: Option<Transform>) -> DynShape {
@@ -27,7 +56,8 @@ fn place<S: Intersect + Send + Sync + 'static>(shape: S, transform: Option<Trans
     }
 }
 
-/// Reads the keys of object `k` and builds its shape.
+/// Reads the keys of object `k` and builds its shape, with the materials its mesh file
+/// assigns to its parts (empty for other shapes).
 pub(crate) fn build(
     c: &mut Compiler<'_>,
     k: usize,
@@ -35,7 +65,7 @@ pub(crate) fn build(
     kind: ShapeKind,
     acc: Accuracy,
     xf: Option<Transform>,
-) -> Result<DynShape, SceneError> {
+) -> Result<(DynShape, Parts), SceneError> {
     let d = o.get_ref();
     let key = |name: &str| format!("object[{k}].{name}");
     let opt = |v: &Option<Spanned<f32>>, name: &str| {
@@ -51,7 +81,8 @@ pub(crate) fn build(
     let bounds = || c.bounds(k, c.required(k, o, &d.bounds, "bounds")?);
     let fail = |e: ShapeError| shape_error(c, k, o, &e);
     let phi = opt(&d.phi_max, "phi_max")?.unwrap_or(360.0);
-    Ok(match kind {
+    let mut parts = Parts::new();
+    let shape = match kind {
         ShapeKind::Sphere => {
             let center = d
                 .center
@@ -163,11 +194,16 @@ pub(crate) fn build(
         ),
         ShapeKind::Mesh => {
             let p = c.required(k, o, &d.path, "path")?;
-            let shared = load_mesh(c, k, p, acc)?;
-            let (meshes, instances) = &*shared;
+            let file = load_mesh(c, k, p, acc)?;
+            let (meshes, instances) = (&file.meshes, &file.instances);
+            let material_of = |mesh: &Mesh| {
+                let m = mesh.data().material?;
+                file.materials.get(m).copied()
+            };
             match (meshes.as_slice(), instances.as_slice()) {
                 // One mesh placed once as it is (an OBJ file): `prim` is its triangle index.
                 ([mesh], [inst]) if inst.transform == Transform::IDENTITY => {
+                    parts.push((0, material_of(mesh)));
                     place(Arc::clone(mesh), xf)
                 }
                 // Several meshes or placements (OBJ groups, glTF nodes): a two-level BVH.
@@ -178,11 +214,15 @@ pub(crate) fn build(
                         &BuildConfig::default(),
                     )
                     .map_err(|e| c.err(p.span(), key("path"), format!("{}: {e}", p.get_ref())))?;
+                    for (i, inst) in instances.iter().enumerate() {
+                        parts.push((set.first_prim(i), material_of(&meshes[inst.mesh])));
+                    }
                     place(set, xf)
                 }
             }
         }
-    })
+    };
+    Ok((shape, parts))
 }
 
 /// A constructor's error, pointed at the key it names (`` `radius` must be > 0 ``).
@@ -254,7 +294,21 @@ fn load_mesh(
             format!("{}: the file places no mesh", file.display()),
         ));
     }
-    let shared: SharedMesh = Arc::new((meshes, loaded.instances));
+    let materials = loaded
+        .materials
+        .iter()
+        .map(|m| {
+            render_material(m).map_err(|e| {
+                let what = format!("{}: material \"{}\": {e}", file.display(), m.name);
+                c.err(path.span(), format!("object[{k}].path"), what)
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let shared: SharedMesh = Arc::new(MeshFile {
+        meshes,
+        instances: loaded.instances,
+        materials,
+    });
     c.meshes.insert(cache_key, Arc::clone(&shared));
     Ok(shared)
 }

@@ -574,6 +574,84 @@ fn meshes_load_once_and_report_triangle_indices() {
     std::fs::remove_dir_all(dir).ok();
 }
 
+/// A mesh object without a `material` key takes its file's materials part by part (MTL
+/// `Kd`/`Ks`/`Ns` to Phong); a `material` key overrides them; bad values name the file.
+#[test]
+fn mesh_files_bring_their_materials() {
+    use raycast_core::{Interval, Ray, glam::Vec3A};
+    use raycast_render::{Material, SceneGeometry};
+    let dir = std::env::temp_dir().join(format!("raycast-scene-mtl-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("parts.mtl"),
+        "newmtl red\nKd 0.8 0.1 0.1\nKs 0.5 0.5 0.5\nNs 40\nnewmtl blue\nKd 0.1 0.1 0.9\n",
+    )
+    .unwrap();
+    // Group a: a triangle at z = 0 (red); group b: one at z = 1 over x in 5..6 (blue);
+    // group c: one at z = 2 over x in 10..11 with no material.
+    std::fs::write(
+        dir.join("parts.obj"),
+        "mtllib parts.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 0 1\nv 6 0 1\nv 5 1 1\n\
+         v 10 0 2\nv 11 0 2\nv 10 1 2\ng a\nusemtl red\nf 1 2 3\ng b\nusemtl blue\nf 4 5 6\n\
+         g c\nusemtl none_left\nf 7 8 9\n",
+    )
+    .unwrap();
+    let text = format!(
+        "{CAMERA}[[material]]\nname = \"green\"\ndiffuse = [0, 1, 0]\n\
+         [[object]]\nshape = \"mesh\"\npath = \"parts.obj\"\n\
+         [[object]]\nshape = \"mesh\"\npath = \"parts.obj\"\nmaterial = \"green\"\n\
+         transform = {{ translate = [0, 0, -10] }}\n"
+    );
+    let scene = match Scene::parse(&text, "m.toml", &dir) {
+        Ok(s) => s,
+        Err(e) => panic!("{e}"),
+    };
+    let w = &scene.world;
+    let at = |x: f32, y: f32| {
+        let ray = Ray::new(Vec3A::new(x, y, 5.0), -Vec3A::Z);
+        let (hit, id) = w.geometry.closest(&ray, Interval::POSITIVE).unwrap();
+        assert_eq!(id.0, 0);
+        *w.material_at(id, hit.prim)
+    };
+    let red = at(0.2, 0.2);
+    let Material::Phong(p) = red else {
+        panic!("{red:?}")
+    };
+    assert_eq!(p.diffuse.to_array(), [0.8, 0.1, 0.1]);
+    assert_eq!((p.specular.to_array(), p.shininess), ([0.5; 3], 40.0));
+    assert_eq!(at(5.2, 0.2).base_color().to_array(), [0.1, 0.1, 0.9]);
+    assert_eq!(at(10.2, 0.2), Material::DEFAULT);
+    // The second object names a material: it wins over the file's.
+    let below = Ray::new(Vec3A::new(0.2, 0.2, -5.0), -Vec3A::Z);
+    let (hit, id) = w.geometry.closest(&below, Interval::POSITIVE).unwrap();
+    assert_eq!(id.0, 1);
+    assert_eq!(
+        w.material_at(id, hit.prim).base_color().to_array(),
+        [0.0, 1.0, 0.0]
+    );
+
+    std::fs::write(dir.join("neg.mtl"), "newmtl bad\nKd -1 0 0\n").unwrap();
+    std::fs::write(
+        dir.join("neg.obj"),
+        "mtllib neg.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl bad\nf 1 2 3\n",
+    )
+    .unwrap();
+    let err = Scene::parse(
+        &format!("{CAMERA}[[object]]\nshape = \"mesh\"\npath = \"neg.obj\"\n"),
+        "m.toml",
+        &dir,
+    )
+    .unwrap_err()
+    .to_string()
+    .replace(&dir.display().to_string(), "DIR");
+    assert!(
+        err.starts_with("m.toml:6:8: key `object[0].path`: DIR/neg.obj"),
+        "{err}"
+    );
+    assert!(err.contains("bad"), "{err}");
+    std::fs::remove_dir_all(dir).ok();
+}
+
 #[test]
 fn transforms_scale_then_rotate_then_translate() {
     check(
