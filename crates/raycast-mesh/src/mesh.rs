@@ -181,8 +181,7 @@ impl Mesh {
         };
         self.bvh
             .traverse::<true, AVX2>(&r.ray, r.inv_dir, range, &mut walk);
-        let best = walk.best;
-        best.map(|(prim, t, uv)| Hit { t, uv, prim })
+        walk.best.map(|(prim, t, uv)| Hit { t, uv, prim })
     }
 
     /// [`Mesh::any_with`] compiled with AVX2 (see [`Mesh::closest_avx2`]).
