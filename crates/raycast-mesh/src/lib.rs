@@ -45,6 +45,19 @@ pub use mesh::{Mesh, MeshOptions};
 pub use subdivide::subdivide;
 pub use triangle::Triangle;
 
+/// `f(0), f(1), …, f(n − 1)`, on rayon's threads with the `parallel` feature.
+#[cfg(feature = "parallel")]
+pub(crate) fn map_indices<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
+    use rayon::prelude::*;
+    (0..n).into_par_iter().map(f).collect()
+}
+
+/// `f(0), f(1), …, f(n − 1)`, on rayon's threads with the `parallel` feature.
+#[cfg(not(feature = "parallel"))]
+pub(crate) fn map_indices<T>(n: usize, f: impl Fn(usize) -> T) -> Vec<T> {
+    (0..n).map(f).collect()
+}
+
 /// A seeded 64-bit linear congruential stream for the unit tests (Knuth's MMIX constants).
 #[cfg(test)]
 pub(crate) fn test_stream(mut seed: u64) -> impl FnMut() -> u64 {

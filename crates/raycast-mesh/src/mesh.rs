@@ -61,7 +61,7 @@ impl Mesh {
         // The vertices gathered once in index order (mostly local reads); the boxes and the
         // leaf-order packing then read one triangle's 48 contiguous bytes each.
         let tris = gather(&data);
-        let boxes: Vec<Aabb> = tris.iter().map(|&t| Aabb::from_points(t)).collect();
+        let boxes = crate::map_indices(tris.len(), |i| Aabb::from_points(tris[i]));
         let bvh = Bvh::build(&boxes, &options.build);
         let packed = pack(&tris, &bvh);
         Ok(Self {
@@ -139,7 +139,7 @@ impl Mesh {
         self.data.positions = positions;
         let data = &self.data;
         let tris = gather(data);
-        let boxes: Vec<Aabb> = tris.iter().map(|&t| Aabb::from_points(t)).collect();
+        let boxes = crate::map_indices(tris.len(), |i| Aabb::from_points(tris[i]));
         self.bvh
             .refit(&boxes)
             .expect("same triangle count as at build time");
@@ -312,14 +312,12 @@ impl Leaves for Any<'_> {
 fn pack(tris: &[[Vec3A; 3]], bvh: &Bvh) -> Packed {
     let slots = bvh.slots();
     // Gathered into slot order first, fetching ahead: the reads are random.
-    let ordered: Vec<[Vec3A; 3]> = (0..slots.len())
-        .map(|s| {
-            if let Some(&ahead) = slots.get(s + 16) {
-                prefetch(&tris[ahead as usize]);
-            }
-            tris[slots[s] as usize]
-        })
-        .collect();
+    let ordered = crate::map_indices(slots.len(), |s| {
+        if let Some(&ahead) = slots.get(s + 16) {
+            prefetch(&tris[ahead as usize]);
+        }
+        tris[slots[s] as usize]
+    });
     Packed::new(
         slots.len(),
         &bvh.leaves(),
@@ -332,14 +330,12 @@ fn pack(tris: &[[Vec3A; 3]], bvh: &Bvh) -> Packed {
 /// scattered).
 fn gather(data: &MeshData) -> Vec<[Vec3A; 3]> {
     let (idx, pos) = (&data.indices, &data.positions);
-    (0..idx.len())
-        .map(|i| {
-            if let Some(ahead) = idx.get(i + 8) {
-                ahead.iter().for_each(|&v| prefetch(&pos[v as usize]));
-            }
-            tri_of(data, i)
-        })
-        .collect()
+    crate::map_indices(idx.len(), |i| {
+        if let Some(ahead) = idx.get(i + 8) {
+            ahead.iter().for_each(|&v| prefetch(&pos[v as usize]));
+        }
+        tri_of(data, i)
+    })
 }
 
 #[inline]

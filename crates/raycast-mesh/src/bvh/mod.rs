@@ -294,10 +294,10 @@ fn build_box(b: &Aabb) -> obvhs::aabb::Aabb {
 /// codes and distances. Without it PLOC finds few mutual nearest neighbours among identical
 /// boxes and its build time grows quadratically. The refit restores the true boxes.
 fn build_boxes(boxes: &[Aabb]) -> Vec<obvhs::aabb::Aabb> {
-    let mut prims: Vec<_> = boxes.iter().map(build_box).collect();
-    let (lo, hi) = prims
+    let (lo, hi) = boxes
         .iter()
         .fold((Vec3A::INFINITY, Vec3A::NEG_INFINITY), |(lo, hi), b| {
+            let b = build_box(b);
             (lo.min(b.min), hi.max(b.max))
         });
     let size = (hi - lo)
@@ -305,7 +305,7 @@ fn build_boxes(boxes: &[Aabb]) -> Vec<obvhs::aabb::Aabb> {
         .max(lo.abs().max(hi.abs()).max_element() * 1e-3)
         .max(1e-30);
     let step = size * f32::powi(2.0, -16);
-    for (i, b) in prims.iter_mut().enumerate() {
+    crate::map_indices(boxes.len(), |i| {
         // Three well-mixed fractions of the index (SplitMix64 finaliser).
         let mut z = (i as u64).wrapping_add(0x9E37_79B9_7F4A_7C15);
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -313,9 +313,9 @@ fn build_boxes(boxes: &[Aabb]) -> Vec<obvhs::aabb::Aabb> {
         z ^= z >> 31;
         let f = |k: u32| ((z >> (k * 21)) & 0x1F_FFFF) as f32 / (1u32 << 21) as f32;
         let offset = Vec3A::new(f(0), f(1), f(2)) * step;
-        *b = obvhs::aabb::Aabb::new(b.min + offset, b.max + offset);
-    }
-    prims
+        let b = build_box(&boxes[i]);
+        obvhs::aabb::Aabb::new(b.min + offset, b.max + offset)
+    })
 }
 
 impl Bvh {
@@ -438,16 +438,23 @@ impl Bvh {
             let f = nodes_in[i].first_index as usize;
             (f, f + 1)
         };
-        // Primitives under each binary node, children before parents.
-        let mut order = Vec::with_capacity(nodes_in.len());
-        let mut todo = vec![0usize];
-        while let Some(i) = todo.pop() {
-            order.push(i);
-            if !nodes_in[i].is_leaf() {
-                let (l, r) = kids_of(i);
-                todo.extend([l, r]);
+        // Primitives under each binary node, children before parents: a reverse sweep when
+        // every child is stored after its parent (PLOC's order), else a depth-first order.
+        let children_after = (0..nodes_in.len()).all(|i| nodes_in[i].is_leaf() || kids_of(i).0 > i);
+        let order: Vec<usize> = if children_after {
+            (0..nodes_in.len()).collect()
+        } else {
+            let mut order = Vec::with_capacity(nodes_in.len());
+            let mut todo = vec![0usize];
+            while let Some(i) = todo.pop() {
+                order.push(i);
+                if !nodes_in[i].is_leaf() {
+                    let (l, r) = kids_of(i);
+                    todo.extend([l, r]);
+                }
             }
-        }
+            order
+        };
         let mut under = vec![0u32; nodes_in.len()];
         for &i in order.iter().rev() {
             under[i] = if nodes_in[i].is_leaf() {
