@@ -15,6 +15,10 @@
 //!   `det = e1·(d×e2)`, `b1 = s·(d×e2)/det`, `b2 = d·(s×e1)/det`, `t = e2·(s×e1)/det`.
 //!   Faster, but rays through an edge may miss both neighbours.
 //!
+//! Both are written once, generic over a `Lanes` type: `f32` for one triangle, `glam::Vec4` for
+//! the four triangles of a leaf group (`crate::packed`), with the same operations in the
+//! same order (no FMA), so a lane's answer is bit for bit the one-triangle answer.
+//!
 //! # The conservative `t` bound
 //! A hit must not be reported when rounding alone could have put it in front of the origin
 //! (this is what keeps a ray spawned from a surface from re-hitting it). pbrt-v4 bounds the

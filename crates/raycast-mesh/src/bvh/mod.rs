@@ -8,8 +8,8 @@
 //! tree with leaves of up to four primitives (the default); or obvhs's SAH-optimal
 //! conversion to an eight-wide tree (Ylitie et al. 2017, "Efficient Incoherent Ray
 //! Traversal on GPUs Through Compressed Wide BVHs"). The tree is then copied into
-//! [`node::Node`]s holding exact f32 child boxes, recomputed from the primitives' own boxes
-//! (a refit), or into quantised [`qnode::QNode`]s whose boxes are verified to contain the
+//! `node::Node`s holding exact f32 child boxes, recomputed from the primitives' own boxes
+//! (a refit), or into quantised `qnode::QNode`s whose boxes are verified to contain the
 //! exact ones: the traversal never sees a box smaller than the true one.
 //!
 //! Traversal is a stack walk with a precomputed `1/d` and the slab test of Ize 2013 ("Robust
