@@ -162,31 +162,36 @@ impl Aabb {
             return None;
         }
         for axis in 0..3 {
-            let inv = inv_dir[axis];
-            // Pick the near and far planes by the sign bit (Williams 2005), so `1/-0 = -inf`
-            // orders them like any negative direction and no swap is needed.
-            let (lo, hi) = if inv.is_sign_negative() {
-                (self.max[axis], self.min[axis])
-            } else {
-                (self.min[axis], self.max[axis])
-            };
-            let near = (lo - origin[axis]) * inv;
-            // Ize 2013: widen the far bound by the rounding of both bounds.
-            let far = (hi - origin[axis]) * inv * FAR_SCALE;
-            // Written so that a NaN bound (0·inf: the origin on a slab plane with d = 0,
-            // inside the slab) leaves the interval as it was.
-            if near > t0 {
-                t0 = near;
-            }
-            if far < t1 {
-                t1 = far;
-            }
+            let (lo, hi) = (self.min[axis], self.max[axis]);
+            (t0, t1) = clip_slab((t0, t1), lo, hi, origin[axis], inv_dir[axis]);
             if t0 > t1 {
                 return None;
             }
         }
         Some(Interval::new(t0, t1))
     }
+}
+
+/// One slab of the robust slab test: `(t0, t1)` narrowed to where the ray's coordinate
+/// `o + t/inv` lies between the planes `lo ≤ hi`. The near and far planes are picked by the
+/// sign bit of `inv` (Williams et al. 2005), so `1/-0 = -inf` orders them like any negative
+/// direction; the far bound is widened by `1 + 2γ(3)` for the rounding of both (Ize 2013);
+/// a NaN bound (`0·inf`: the origin on a slab plane with the direction parallel to it,
+/// inside the slab) leaves the interval as it was. An empty result has `t0 > t1`.
+#[inline(always)]
+#[must_use]
+pub fn clip_slab((t0, t1): (f32, f32), lo: f32, hi: f32, o: f32, inv: f32) -> (f32, f32) {
+    let (near, far) = if inv.is_sign_negative() {
+        (hi, lo)
+    } else {
+        (lo, hi)
+    };
+    let near = (near - o) * inv;
+    let far = (far - o) * inv * FAR_SCALE;
+    (
+        if near > t0 { near } else { t0 },
+        if far < t1 { far } else { t1 },
+    )
 }
 
 impl Default for Aabb {

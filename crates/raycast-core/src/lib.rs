@@ -52,7 +52,7 @@ mod interval;
 mod ray;
 mod transform;
 
-pub use aabb::Aabb;
+pub use aabb::{Aabb, clip_slab};
 pub use accuracy::Accuracy;
 pub use float::{
     MACHINE_EPSILON, difference_of_products, gamma, gamma_f64, next_down, next_up,

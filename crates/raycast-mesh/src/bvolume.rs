@@ -19,7 +19,8 @@
 
 use glam::Vec3A;
 use raycast_core::{
-    Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, SurfaceHit, gamma, next_down, next_up,
+    Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, SurfaceHit, clip_slab, next_down,
+    next_up,
 };
 use std::fmt::Write as _;
 
@@ -329,20 +330,7 @@ impl<const K: usize> Kdop<K> {
             let a = Vec3A::from_array(*axis);
             let inv = 1.0 / a.dot(ray.dir);
             let po = a.dot(ray.origin);
-            let (lo, hi) = if inv.is_sign_negative() {
-                (self.hi[k], self.lo[k])
-            } else {
-                (self.lo[k], self.hi[k])
-            };
-            let near = (lo - po) * inv;
-            let far = (hi - po) * inv * (1.0 + 2.0 * gamma(3));
-            // NaN bounds (origin on a slab plane, parallel ray) leave the interval alone.
-            if near > t0 {
-                t0 = near;
-            }
-            if far < t1 {
-                t1 = far;
-            }
+            (t0, t1) = clip_slab((t0, t1), self.lo[k], self.hi[k], po, inv);
             if t0 > t1 {
                 return None;
             }
