@@ -348,23 +348,12 @@ fn grazing_quadric_cases() -> Vec<Case> {
                 // Apex (0, 0, 2), radius 1 at z = 0: radius 0.75 at z = 0.5.
                 let s = Cone::new(1.0, 2.0, 360.0).expect("valid").with_accuracy(a);
                 let k = 0.25f64;
+                #[rustfmt::skip]
                 let q = glam::DMat4::from_cols_array(&[
-                    1.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    1.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    -k,
-                    2.0 * k,
-                    0.0,
-                    0.0,
-                    2.0 * k,
-                    -4.0 * k,
+                    1.0, 0.0, 0.0, 0.0,
+                    0.0, 1.0, 0.0, 0.0,
+                    0.0, 0.0, -k, 2.0 * k,
+                    0.0, 0.0, 2.0 * k, -4.0 * k,
                 ]);
                 let mut out = Vec::new();
                 for x in [0.75f32 + 2.0 * f32::EPSILON, 0.75 - 2.0 * f32::EPSILON] {
@@ -452,16 +441,7 @@ fn watertight(scale: f32, center: Vec3A) -> Case {
         move |a| {
             let p = MeshParams::star_sphere(2, 9, 0.0).place(scale, center);
             let m = mesh_of(&p, a);
-            let mut targets: Vec<Vec3A> = p.positions.clone();
-            for t in &p.indices {
-                for k in 0..3 {
-                    let (u, v) = (
-                        p.positions[t[k] as usize],
-                        p.positions[t[(k + 1) % 3] as usize],
-                    );
-                    targets.push(((u.as_dvec3() + v.as_dvec3()) * 0.5).as_vec3a());
-                }
-            }
+            let targets = vertices_and_edge_midpoints(&p);
             let leaks = targets
                 .iter()
                 .filter(|&&q| t_of(&m, &Ray::new(center, q - center)).is_none())
@@ -469,6 +449,18 @@ fn watertight(scale: f32, center: Vec3A) -> Case {
             Outcome::check(leaks == 0, format!("{leaks} leaks of {}", targets.len()))
         },
     )
+}
+
+/// Every vertex of the mesh and the midpoint of every edge (once per triangle side): the
+/// targets where rays meet several triangles at once.
+fn vertices_and_edge_midpoints(p: &MeshParams) -> Vec<Vec3A> {
+    let mid = |u: Vec3A, v: Vec3A| ((u.as_dvec3() + v.as_dvec3()) * 0.5).as_vec3a();
+    let edges = p
+        .indices
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| (t[k] as usize, t[(k + 1) % 3] as usize)));
+    let mids = edges.map(|(a, b)| mid(p.positions[a], p.positions[b]));
+    p.positions.iter().copied().chain(mids).collect()
 }
 
 fn mesh_cases() -> Vec<Case> {
@@ -485,16 +477,7 @@ fn mesh_cases() -> Vec<Case> {
             |a| {
                 let p = MeshParams::star_sphere(2, 9, 0.0);
                 let m = mesh_of(&p, a);
-                let mut targets: Vec<Vec3A> = p.positions.clone();
-                for t in &p.indices {
-                    for k in 0..3 {
-                        let (u, v) = (
-                            p.positions[t[k] as usize],
-                            p.positions[t[(k + 1) % 3] as usize],
-                        );
-                        targets.push(((u.as_dvec3() + v.as_dvec3()) * 0.5).as_vec3a());
-                    }
-                }
+                let targets = vertices_and_edge_midpoints(&p);
                 let o = Vec3A::new(0.0, 0.0, 0.0);
                 let bad = targets
                     .iter()

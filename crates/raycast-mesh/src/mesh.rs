@@ -58,10 +58,7 @@ impl Mesh {
     /// Validates `data` (see [`MeshData::validate`]) and builds the BVH.
     pub fn new(data: MeshData, options: MeshOptions) -> Result<Self, MeshError> {
         data.validate("<memory>")?;
-        // The vertices gathered once in index order (mostly local reads); the boxes and the
-        // leaf-order packing then read one triangle's 48 contiguous bytes each.
-        let tris = gather(&data);
-        let boxes = crate::map_indices(tris.len(), |i| Aabb::from_points(tris[i]));
+        let (tris, boxes) = gather(&data);
         let bvh = Bvh::build(&boxes, &options.build);
         let packed = pack(&tris, &bvh);
         Ok(Self {
@@ -138,8 +135,7 @@ impl Mesh {
         }
         self.data.positions = positions;
         let data = &self.data;
-        let tris = gather(data);
-        let boxes = crate::map_indices(tris.len(), |i| Aabb::from_points(tris[i]));
+        let (tris, boxes) = gather(data);
         self.bvh
             .refit(&boxes)
             .expect("same triangle count as at build time");
@@ -326,16 +322,19 @@ fn pack(tris: &[[Vec3A; 3]], bvh: &Bvh) -> Packed {
     )
 }
 
-/// The vertices of every triangle, in index order (fetching ahead: shared vertices are
-/// scattered).
-fn gather(data: &MeshData) -> Vec<[Vec3A; 3]> {
+/// The vertices of every triangle, in index order, and their boxes. Gathered once (fetching
+/// ahead: shared vertices are scattered), so the boxes and the leaf-order packing then read
+/// one triangle's 48 contiguous bytes each.
+fn gather(data: &MeshData) -> (Vec<[Vec3A; 3]>, Vec<Aabb>) {
     let (idx, pos) = (&data.indices, &data.positions);
-    crate::map_indices(idx.len(), |i| {
+    let tris = crate::map_indices(idx.len(), |i| {
         if let Some(ahead) = idx.get(i + 8) {
             ahead.iter().for_each(|&v| prefetch(&pos[v as usize]));
         }
         tri_of(data, i)
-    })
+    });
+    let boxes = crate::map_indices(tris.len(), |i| Aabb::from_points(tris[i]));
+    (tris, boxes)
 }
 
 #[inline]

@@ -131,25 +131,8 @@ pub fn plane(point: DVec3, normal: DVec3, ray: &Ray, range: Interval) -> Option<
 /// exit for an origin inside).
 #[must_use]
 pub fn cuboid(min: DVec3, max: DVec3, ray: &Ray, range: Interval) -> Option<f64> {
-    if !ray.is_valid() {
-        return None;
-    }
-    let (o, d) = ray_f64(ray);
-    let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
-    for a in 0..3 {
-        if d[a] == 0.0 {
-            if o[a] < min[a] || o[a] > max[a] {
-                return None;
-            }
-            continue;
-        }
-        let (n, f) = ((min[a] - o[a]) / d[a], (max[a] - o[a]) / d[a]);
-        t0 = t0.max(n.min(f));
-        t1 = t1.min(n.max(f));
-    }
-    if t0 > t1 {
-        return None;
-    }
+    let all = Interval::new(f32::NEG_INFINITY, f32::INFINITY);
+    let (t0, t1) = clip_box(min, max, ray, all)?;
     [t0, t1]
         .into_iter()
         .find(|t| t.is_finite() && in_range(range, *t))
@@ -338,23 +321,12 @@ mod tests {
         let ray = Ray::new(Vec3A::new(0.25, 0.0, 0.0), Vec3A::Z);
         let t = sphere(&s, &ray, Interval::POSITIVE).unwrap();
         assert!((t - (1e6 - (1.0f64 - 0.0625).sqrt())).abs() < 1e-9);
+        #[rustfmt::skip]
         let q = DMat4::from_cols_array(&[
-            1.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            1.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            1.0,
-            -1e6,
-            0.0,
-            0.0,
-            -1e6,
-            1e12 - 1.0,
+            1.0, 0.0, 0.0, 0.0,
+            0.0, 1.0, 0.0, 0.0,
+            0.0, 0.0, 1.0, -1e6,
+            0.0, 0.0, -1e6, 1e12 - 1.0,
         ]);
         let tq = quadric(&q, &ray, Interval::POSITIVE, |_| true).unwrap();
         assert!((tq - t).abs() < 1e-6, "{tq} vs {t}");
