@@ -37,7 +37,7 @@ mod packed;
 mod subdivide;
 pub mod triangle;
 
-pub use bvh::{BuildConfig, Bvh, Layout, RefitError, WideConversion};
+pub use bvh::{BuildConfig, Builder, Bvh, Layout, RefitError, WideConversion};
 pub use data::{LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial};
 pub use instance::{InstanceError, InstanceSet};
 pub use load::load_file;
@@ -45,17 +45,53 @@ pub use mesh::{Mesh, MeshOptions};
 pub use subdivide::subdivide;
 pub use triangle::Triangle;
 
-/// `f(0), f(1), …, f(n − 1)`, on rayon's threads with the `parallel` feature.
+/// `f(0), f(1), …, f(n − 1)`, on rayon's threads with the `parallel` feature. The vector's
+/// storage is advised for huge pages (see [`hugepage`]): first touching fresh memory in
+/// 4 KiB pages costs several times more than in 2 MiB ones, and these vectors are the
+/// build's largest.
 #[cfg(feature = "parallel")]
 pub(crate) fn map_indices<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
     use rayon::prelude::*;
-    (0..n).into_par_iter().map(f).collect()
+    let mut v = hugepage::vec_with_capacity(n);
+    v.par_extend((0..n).into_par_iter().map(f));
+    v
 }
 
-/// `f(0), f(1), …, f(n − 1)`, on rayon's threads with the `parallel` feature.
+/// `f(0), f(1), …, f(n − 1)`, on rayon's threads with the `parallel` feature. The vector's
+/// storage is advised for huge pages (see [`hugepage`]).
 #[cfg(not(feature = "parallel"))]
 pub(crate) fn map_indices<T>(n: usize, f: impl Fn(usize) -> T) -> Vec<T> {
-    (0..n).map(f).collect()
+    let mut v = hugepage::vec_with_capacity(n);
+    v.extend((0..n).map(f));
+    v
+}
+
+/// `f(item)` for every item, on rayon's threads with the `parallel` feature.
+#[cfg(feature = "parallel")]
+pub(crate) fn for_each<T: Send>(items: Vec<T>, f: impl Fn(T) + Sync + Send) {
+    use rayon::prelude::*;
+    items.into_par_iter().for_each(f);
+}
+
+/// `f(item)` for every item, on rayon's threads with the `parallel` feature.
+#[cfg(not(feature = "parallel"))]
+pub(crate) fn for_each<T>(items: Vec<T>, f: impl Fn(T)) {
+    items.into_iter().for_each(f);
+}
+
+/// Appends `n` zeros (first touching the new memory on rayon's threads with the `parallel`
+/// feature).
+#[cfg(feature = "parallel")]
+pub(crate) fn extend_zeroed(v: &mut Vec<f32>, n: usize) {
+    use rayon::prelude::*;
+    v.par_extend((0..n).into_par_iter().map(|_| 0.0));
+}
+
+/// Appends `n` zeros (first touching the new memory on rayon's threads with the `parallel`
+/// feature).
+#[cfg(not(feature = "parallel"))]
+pub(crate) fn extend_zeroed(v: &mut Vec<f32>, n: usize) {
+    v.resize(v.len() + n, 0.0);
 }
 
 /// A seeded 64-bit linear congruential stream for the unit tests (Knuth's MMIX constants).

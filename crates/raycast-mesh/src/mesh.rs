@@ -19,7 +19,7 @@ use raycast_core::{
     gamma,
 };
 
-use crate::bvh::{BuildConfig, Bvh, Leaves, fn_leaves, prefetch};
+use crate::bvh::{BuildConfig, Builder, Bvh, Leaves, fn_leaves, prefetch};
 use crate::packed::{LeafRay, Packed, groups};
 use crate::triangle::{PreparedRay, barycentric_point, geometric_normal};
 use crate::{MeshData, MeshError};
@@ -58,9 +58,23 @@ impl Mesh {
     /// Validates `data` (see [`MeshData::validate`]) and builds the BVH.
     pub fn new(data: MeshData, options: MeshOptions) -> Result<Self, MeshError> {
         data.validate("<memory>")?;
-        let (tris, boxes) = gather(&data);
-        let bvh = Bvh::build(&boxes, &options.build);
-        let packed = pack(&tris, &bvh);
+        let n = data.indices.len();
+        let bvh = if options.build.builder == Builder::BinnedSah && n > 1 {
+            // The binned builder takes each box as it makes its primitive records.
+            let (mut bvh, exact) = Bvh::build_binned(
+                n,
+                |i| Aabb::from_points(tri_ahead(&data, i)),
+                &options.build,
+            );
+            if !exact {
+                bvh.refit(&boxes_of(&data))
+                    .expect("the tree was built over these boxes");
+            }
+            bvh
+        } else {
+            Bvh::build(&boxes_of(&data), &options.build)
+        };
+        let packed = pack(&data, &bvh);
         Ok(Self {
             data,
             packed,
@@ -135,11 +149,10 @@ impl Mesh {
         }
         self.data.positions = positions;
         let data = &self.data;
-        let (tris, boxes) = gather(data);
         self.bvh
-            .refit(&boxes)
+            .refit(&boxes_of(data))
             .expect("same triangle count as at build time");
-        self.packed = pack(&tris, &self.bvh);
+        self.packed = pack(data, &self.bvh);
         Ok(())
     }
 
@@ -305,36 +318,47 @@ impl Leaves for Any<'_> {
 }
 
 /// The triangles in leaf-slot order, packed for the leaf tests.
-fn pack(tris: &[[Vec3A; 3]], bvh: &Bvh) -> Packed {
+fn pack(data: &MeshData, bvh: &Bvh) -> Packed {
     let slots = bvh.slots();
-    // Gathered into slot order first, fetching ahead: the reads are random.
-    let ordered = crate::map_indices(slots.len(), |s| {
-        if let Some(&ahead) = slots.get(s + 16) {
-            prefetch(&tris[ahead as usize]);
-        }
-        tris[slots[s] as usize]
-    });
+    let (idx, pos) = (&data.indices, &data.positions);
     Packed::new(
         slots.len(),
         &bvh.leaves(),
-        |s| ordered[s as usize],
+        |s| {
+            // The reads are random: fetch the indices two strides ahead along the slots,
+            // and the vertices of the triangle one stride ahead.
+            let s = s as usize;
+            if let Some(&far) = slots.get(s + 32) {
+                prefetch(&idx[far as usize]);
+            }
+            if let Some(&near) = slots.get(s + 16) {
+                idx[near as usize]
+                    .iter()
+                    .for_each(|&v| prefetch(&pos[v as usize]));
+            }
+            tri_of(data, slots[s] as usize)
+        },
         |s| slots[s as usize],
     )
 }
 
-/// The vertices of every triangle, in index order, and their boxes. Gathered once (fetching
-/// ahead: shared vertices are scattered), so the boxes and the leaf-order packing then read
-/// one triangle's 48 contiguous bytes each.
-fn gather(data: &MeshData) -> (Vec<[Vec3A; 3]>, Vec<Aabb>) {
-    let (idx, pos) = (&data.indices, &data.positions);
-    let tris = crate::map_indices(idx.len(), |i| {
-        if let Some(ahead) = idx.get(i + 8) {
-            ahead.iter().for_each(|&v| prefetch(&pos[v as usize]));
-        }
-        tri_of(data, i)
-    });
-    let boxes = crate::map_indices(tris.len(), |i| Aabb::from_points(tris[i]));
-    (tris, boxes)
+/// Triangle `i`'s vertices, fetching those of triangle `i + 8` (shared vertices are
+/// scattered): for passes in index order.
+#[inline]
+fn tri_ahead(data: &MeshData, i: usize) -> [Vec3A; 3] {
+    if let Some(ahead) = data.indices.get(i + 8) {
+        ahead
+            .iter()
+            .for_each(|&v| prefetch(&data.positions[v as usize]));
+    }
+    tri_of(data, i)
+}
+
+/// The triangles' boxes.
+fn boxes_of(data: &MeshData) -> Vec<Aabb> {
+    crate::map_indices(data.indices.len(), |i| {
+        Aabb::from_points(tri_ahead(data, i))
+    })
 }
 
 #[inline]

@@ -38,12 +38,6 @@ impl Group {
     fn base(self) -> usize {
         WORDS * self.first as usize
     }
-
-    /// The slots of the group.
-    #[inline(always)]
-    pub fn slot(self, lane: u32) -> u32 {
-        self.first + lane
-    }
 }
 
 /// The groups of the leaf `(first, count)`.
@@ -73,42 +67,82 @@ const LANE_PAD: [[f32; 4]; 5] = {
 
 impl Packed {
     /// Packs triangle `tri(slot)` of every slot with its index `id(slot)`, leaf by leaf. The
-    /// leaves tile the slots `0..slots` (every slot in exactly one leaf).
+    /// leaves tile the slots `0..slots` (every slot in exactly one leaf). With the
+    /// `parallel` feature, stretches of whole groups are written on rayon's threads.
     pub fn new(
         slots: usize,
         leaves: &[(u32, u32)],
-        tri: impl Fn(u32) -> [Vec3A; 3],
-        id: impl Fn(u32) -> u32,
+        tri: impl Fn(u32) -> [Vec3A; 3] + Sync + Send,
+        id: impl Fn(u32) -> u32 + Sync + Send,
     ) -> Self {
-        let mut leaves = leaves.to_vec();
-        leaves.sort_unstable();
-        let tiled = leaves.iter().try_fold(0, |next, &(first, count)| {
-            (first == next).then_some(first + count)
-        });
-        assert_eq!(
-            tiled,
-            Some(slots as u32),
-            "the leaves do not tile the slots"
-        );
-        // In slot order the groups are consecutive: write them front to back.
-        let mut f = crate::hugepage::vec_with_capacity(WORDS * slots + 3);
-        let mut group = [[Vec3A::ZERO; 3]; 4];
+        // The size of the group starting at each slot (0 inside groups).
+        let mut size = vec![0u8; slots];
+        let mut count = 0;
         for g in leaves
             .iter()
             .flat_map(|&(first, count)| groups(first, count))
         {
-            let tris = &mut group[..g.m as usize];
-            for (lane, t) in tris.iter_mut().enumerate() {
-                *t = tri(g.slot(lane as u32));
-            }
-            for k in 0..3 {
-                for a in 0..3 {
-                    f.extend(tris.iter().map(|t| t[k][a]));
-                }
-            }
-            f.extend((0..g.m).map(|lane| f32::from_bits(id(g.slot(lane)))));
+            let at = size.get_mut(g.first as usize);
+            let free = at.is_some_and(|m| std::mem::replace(m, g.m as u8) == 0);
+            assert!(free, "the leaves do not tile the slots");
+            count += 1;
         }
-        f.extend([0.0; 3]);
+        // Walking group by group from slot 0 must meet every group and end at `slots`.
+        let (mut s, mut met) = (0, 0);
+        while s < slots && size[s] > 0 {
+            (s, met) = (s + size[s] as usize, met + 1);
+        }
+        assert!(
+            s == slots && met == count,
+            "the leaves do not tile the slots"
+        );
+        // In slot order the groups are consecutive, each taking WORDS floats per slot:
+        // stretches that start at a group can be written independently.
+        let mut f = crate::hugepage::vec_with_capacity(WORDS * slots + 3);
+        crate::extend_zeroed(&mut f, WORDS * slots + 3);
+        let stretch = slots.div_ceil(64).max(1024);
+        let mut cuts = vec![0];
+        for s in (stretch..slots).step_by(stretch) {
+            let start = (s..slots).find(|&s| size[s] > 0).unwrap_or(slots);
+            if start > *cuts.last().unwrap_or(&0) {
+                cuts.push(start);
+            }
+        }
+        cuts.push(slots);
+        cuts.dedup();
+        let mut parts = Vec::with_capacity(cuts.len());
+        let mut rest = &mut f[..WORDS * slots];
+        for w in cuts.windows(2) {
+            let (part, tail) = std::mem::take(&mut rest).split_at_mut(WORDS * (w[1] - w[0]));
+            parts.push((w[0], part));
+            rest = tail;
+        }
+        crate::for_each(parts, |(start, out)| {
+            let mut s = start;
+            let mut out = out;
+            while !out.is_empty() {
+                let m = size[s] as usize;
+                let (g, tail) = std::mem::take(&mut out).split_at_mut(WORDS * m);
+                let tris: [[Vec3A; 3]; 4] = std::array::from_fn(|lane| {
+                    if lane < m {
+                        tri((s + lane) as u32)
+                    } else {
+                        [Vec3A::ZERO; 3]
+                    }
+                });
+                for k in 0..3 {
+                    for a in 0..3 {
+                        for lane in 0..m {
+                            g[(3 * k + a) * m + lane] = tris[lane][k][a];
+                        }
+                    }
+                }
+                for lane in 0..m {
+                    g[9 * m + lane] = f32::from_bits(id((s + lane) as u32));
+                }
+                (s, out) = (s + m, tail);
+            }
+        });
         Self { f }
     }
 

@@ -92,8 +92,9 @@ fn brute_force(data: &MeshData, ray: &Ray, range: Interval, accuracy: Accuracy) 
 }
 
 /// The tree shapes of a preset: binary, compact wide, wide by the optimal conversion, wide
-/// by the greedy one.
-fn tree_shapes(base: BuildConfig) -> [BuildConfig; 4] {
+/// by the greedy one; then the binned SAH builder's three layouts.
+fn tree_shapes(base: BuildConfig) -> [BuildConfig; 7] {
+    let binned = BuildConfig::binned();
     [
         base.with_layout(Layout::Bvh2),
         base.with_layout(Layout::WideCompact),
@@ -101,6 +102,9 @@ fn tree_shapes(base: BuildConfig) -> [BuildConfig; 4] {
             .with_wide(WideConversion::Optimal),
         base.with_layout(Layout::Wide)
             .with_wide(WideConversion::Greedy),
+        binned.with_layout(Layout::Bvh2),
+        binned.with_layout(Layout::WideCompact),
+        binned.with_layout(Layout::Wide),
     ]
 }
 
@@ -602,7 +606,7 @@ fn arb_point() -> impl Strategy<Value = Vec3A> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha, rng_seed: proptest::test_runner::RngSeed::Fixed(0x7261_7963), ..ProptestConfig::default() })]
 
     /// A ray spawned from a hit with the error-bounded offset never re-hits its triangle,
     /// for vertices spread over 10^±8 of both signs, whichever way it leaves.
@@ -647,21 +651,29 @@ proptest! {
         let qv = s.cross(e1);
         let (b1, b2, t) = (s.dot(pv) / det, dd.dot(qv) / det, e2.dot(qv) / det);
         let got = intersect_watertight(&PreparedRay::new(&ray), &tri, Interval::POSITIVE);
-        // "Clearly" means farther from every edge than f32 rounding can move the ray there:
-        // a margin in distance units, 1e-5 of the largest vertex distance from the origin.
+        // "Clearly" means farther from every edge than f32 rounding can move the ray there.
+        // The test's edge functions take the vertices relative to the ray origin: each is a
+        // difference of products of size up to r² (r: the largest vertex distance from the
+        // origin), so it is off by a few ulps of r². That moves the point across edge k by
+        // up to that over |edge k|: large only for slivers seen from far away. A hit nearer
+        // than the test's conservative `t` bound (module docs of `triangle`: about
+        // 3γ(26)·r³ over twice the area) is refused on purpose. Besides, a margin of 1e-5·r.
         let r = [q0, q1, q2].iter().map(|q| (*q - o).abs().max_element()).fold(0.0, f64::max);
-        let margin = 1e-5 * r;
+        let (margin, ulps) = (1e-5 * r, 4.0 * f64::from(f32::EPSILON) * r * r);
         let area2 = e1.cross(e2).length();
-        let height = |k: usize| area2 / [q2 - q1, q0 - q2, q1 - q0][k].length();
+        let edge = |k: usize| [q2 - q1, q0 - q2, q1 - q0][k].length();
+        let height = |k: usize| area2 / edge(k);
+        let slack = |k: usize| margin + ulps / edge(k);
+        let t_slack = margin + 16.0 * ulps * r / area2;
         let b = [1.0 - b1 - b2, b1, b2];
         let dist = |k: usize| b[k] * height(k);
-        if (0..3).all(|k| dist(k) > margin) && t * dd.length() > margin {
+        if (0..3).all(|k| dist(k) > slack(k)) && t * dd.length() > t_slack {
             let (gt, uv) = got.expect("clearly inside, but missed");
-            prop_assert!((f64::from(gt) - t).abs() * dd.length() <= margin, "t {gt} vs {t}");
-            prop_assert!((f64::from(uv.x) - b1).abs() * height(1) <= margin, "b1 {} vs {b1}", uv.x);
-            prop_assert!((f64::from(uv.y) - b2).abs() * height(2) <= margin, "b2 {} vs {b2}", uv.y);
+            prop_assert!((f64::from(gt) - t).abs() * dd.length() <= t_slack, "t {gt} vs {t}");
+            prop_assert!((f64::from(uv.x) - b1).abs() * height(1) <= slack(1), "b1 {} vs {b1}", uv.x);
+            prop_assert!((f64::from(uv.y) - b2).abs() * height(2) <= slack(2), "b2 {} vs {b2}", uv.y);
         }
-        if (0..3).any(|k| dist(k) < -margin) || t * dd.length() < -margin {
+        if (0..3).any(|k| dist(k) < -slack(k)) || t * dd.length() < -t_slack {
             prop_assert!(got.is_none(), "clearly outside, but hit {got:?}");
         }
     }

@@ -24,6 +24,7 @@
 //! Primitive boxes may be empty, NaN, infinite or `f32::MAX` wide: the builder sees them
 //! clamped to `±1e15` (so PLOC's Morton codes and surface areas stay finite) and the refit
 //! restores the true boxes.
+mod binned;
 pub(crate) mod node;
 mod qnode;
 
@@ -76,11 +77,27 @@ impl Layout {
     }
 }
 
-/// Build parameters: a plain struct with named presets, from `fastest` to `very_slow`
-/// (obvhs's `BvhBuildParams` presets, without spatial pre-splits so that every primitive
-/// sits in exactly one leaf and refits stay exact).
+/// Which algorithm builds the tree.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Builder {
+    /// obvhs's PLOC with reinsertion, then a collapse or wide conversion.
+    #[default]
+    Ploc,
+    /// Our binned SAH builder, writing binary or eight-wide nodes directly (Wald 2007,
+    /// as Embree builds at its default quality): the `binned` preset.
+    BinnedSah,
+}
+
+/// Build parameters: a plain struct with named presets: `binned` (our binned SAH builder)
+/// and, from `fastest` to `very_slow`, obvhs's PLOC presets (its `BvhBuildParams`,
+/// without spatial pre-splits so that every primitive sits in exactly one leaf and refits
+/// stay exact).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BuildConfig {
+    /// The algorithm; the PLOC fields below are ignored by the binned builder.
+    pub builder: Builder,
+    /// Binned SAH: most bins per axis (2 to 32; small ranges use fewer).
+    pub sah_bins: u32,
     /// PLOC neighbour search radius: 1, 2, 6, 14, 24 or 32 (others round up to the next).
     pub search_distance: u32,
     /// Below this tree depth PLOC searches with radius 1.
@@ -116,7 +133,8 @@ pub enum WideConversion {
 
 impl BuildConfig {
     /// Preset names, fastest build first.
-    pub const NAMES: [&'static str; 6] = [
+    pub const NAMES: [&'static str; 7] = [
+        "binned",
         "fastest",
         "very_fast",
         "fast",
@@ -124,6 +142,15 @@ impl BuildConfig {
         "slow",
         "very_slow",
     ];
+
+    /// Binned SAH with 32 bins, leaves of up to 4 primitives.
+    #[must_use]
+    pub const fn binned() -> Self {
+        Self {
+            builder: Builder::BinnedSah,
+            ..Self::preset(1, 0, 0.0, 0.0, 4, 1.0)
+        }
+    }
 
     /// PLOC with radius 1, no reinsertion.
     #[must_use]
@@ -170,6 +197,8 @@ impl BuildConfig {
         cost: f32,
     ) -> Self {
         Self {
+            builder: Builder::Ploc,
+            sah_bins: 32,
             search_distance: search,
             search_depth_threshold: depth,
             reinsertion_ratio: reinsert,
@@ -185,6 +214,7 @@ impl BuildConfig {
     #[must_use]
     pub fn from_name(name: &str) -> Option<Self> {
         Some(match name {
+            "binned" => Self::binned(),
             "fastest" => Self::fastest(),
             "very_fast" => Self::very_fast(),
             "fast" => Self::fast(),
@@ -270,7 +300,7 @@ impl fmt::Debug for Bvh {
 /// The largest coordinate the builder sees (keeps PLOC's arithmetic finite).
 const BUILD_LIMIT: f32 = 1e15;
 
-fn build_box(b: &Aabb) -> obvhs::aabb::Aabb {
+fn build_box(b: &Aabb) -> Aabb {
     let c = |x: f32| {
         if x.is_nan() {
             0.0
@@ -281,12 +311,18 @@ fn build_box(b: &Aabb) -> obvhs::aabb::Aabb {
     let (min, max) = (b.min.to_array().map(c), b.max.to_array().map(c));
     let (min, max) = (Vec3A::from(min), Vec3A::from(max));
     if min.cmple(max).all() {
-        obvhs::aabb::Aabb::new(min, max)
+        Aabb::new(min, max)
     } else {
-        // Empty (or NaN) boxes: a point, so PLOC's centroids stay defined.
+        // Empty (or NaN) boxes: a point, so centroids stay defined.
         let p = min.min(max);
-        obvhs::aabb::Aabb::new(p, p)
+        Aabb::new(p, p)
     }
+}
+
+/// True for a box the builder sees as it is (see [`build_box`]).
+fn is_build_box(b: &Aabb) -> bool {
+    let limit = Vec3A::splat(BUILD_LIMIT);
+    b.min.cmple(b.max).all() && b.min.abs().cmple(limit).all() && b.max.abs().cmple(limit).all()
 }
 
 /// The boxes PLOC sees: clamped (see [`build_box`]) and each moved by a tiny deterministic
@@ -329,6 +365,13 @@ impl Bvh {
                 return Self::new(Nodes::Empty, Vec::new());
             }
             1 => Self::single(config.layout),
+            _ if config.builder == Builder::BinnedSah => {
+                let (bvh, exact) = Self::build_binned(n, |i| boxes[i], config);
+                if exact {
+                    return bvh;
+                }
+                bvh
+            }
             _ => {
                 let prims = build_boxes(boxes);
                 let mut bvh2 = PlocBuilder::with_capacity(n).build(
@@ -369,6 +412,31 @@ impl Bvh {
         bvh.refit(boxes)
             .expect("the tree was built over these boxes");
         bvh
+    }
+
+    /// The binned SAH build over `box_of(0..n)` (`n ≥ 2`), and whether its boxes are exact
+    /// (else the caller refits it from the true boxes).
+    pub(crate) fn build_binned(
+        n: usize,
+        box_of: impl Fn(usize) -> Aabb + Sync + Send,
+        config: &BuildConfig,
+    ) -> (Self, bool) {
+        let (leaf, bins) = (config.max_leaf_size, config.sah_bins);
+        let (mut bvh, exact) = match config.layout {
+            Layout::Bvh2 => {
+                let (nodes, slots, exact) = binned::build::<2>(n, box_of, leaf.clamp(1, 255), bins);
+                (Self::new(Nodes::Bvh2(nodes), slots), exact)
+            }
+            Layout::Wide | Layout::WideCompact => {
+                let (nodes, slots, exact) = binned::build::<8>(n, box_of, leaf.clamp(1, 4), bins);
+                (Self::new(Nodes::Wide(nodes), slots), exact)
+            }
+        };
+        bvh.quantised = config.layout == Layout::WideCompact;
+        if exact {
+            bvh.finish();
+        }
+        (bvh, exact)
     }
 
     fn new(nodes: Nodes, slots: Vec<u32>) -> Self {
@@ -572,6 +640,12 @@ impl Bvh {
             Nodes::Bvh2(nodes) => refit_nodes(nodes, slot_box),
             Nodes::Wide(nodes) => refit_nodes(nodes, slot_box),
         }
+        self.finish();
+        Ok(())
+    }
+
+    /// Takes the root box from exact node boxes and quantises them if asked to.
+    fn finish(&mut self) {
         self.bounds = match &self.nodes {
             Nodes::Bvh2(n) => n[0].bounds(),
             Nodes::Wide(n) => n[0].bounds(),
@@ -582,12 +656,11 @@ impl Bvh {
             for n in exact {
                 match QNode::encode(n) {
                     Some(n) => q.push(n),
-                    None => return Ok(()),
+                    None => return,
                 }
             }
             self.nodes = Nodes::WideQ(q);
         }
-        Ok(())
     }
 
     /// The layout the tree is stored in.

@@ -1,0 +1,578 @@
+//! A binned SAH builder that writes `W`-wide nodes directly (Wald 2007, "On fast
+//! Construction of SAH-based Bounding Volume Hierarchies"; wide nodes as in Embree's
+//! builders and Wald et al. 2008: a node starts as one range and keeps splitting its child
+//! of largest surface area until it has `W` children or only leaves).
+//!
+//! Each split bins the primitives' centroids into up to 32 bins per axis (fewer for small
+//! ranges, as Embree does: `4 + n/20`), sweeps the bins for the cheapest surface area cost
+//! `A_L·N_L + A_R·N_R` on all three axes (ties go to the more even split, so flat or
+//! point-like sets still halve), and partitions the range in place, gathering both sides'
+//! boxes on the way. Primitives whose centroids all fall in one bin are halved by position;
+//! beyond a depth no sane tree reaches (a pathological spread of sizes), splits become
+//! centroid medians, so the depth stays logarithmic.
+//!
+//! Leaves are ranges of the final primitive order, so the leaf slots are that order. Nodes
+//! are written by as many threads as rayon gives (the `parallel` feature): every node
+//! reserves consecutive indices for its inner children from one atomic counter, so siblings
+//! are adjacent and children always follow their parent.
+use std::ops::Range;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use glam::Vec4;
+use raycast_core::Aabb;
+
+use super::node::Node;
+
+/// Most bins per axis.
+const MAX_BINS: usize = 32;
+/// Ranges larger than this are binned in parallel chunks.
+#[cfg(feature = "parallel")]
+const PARALLEL_BINNING: usize = 1 << 16;
+/// Subtrees larger than this are built as tasks of their own.
+#[cfg(feature = "parallel")]
+const PARALLEL_SUBTREE: usize = 1 << 12;
+/// Binary split depth past which splits are centroid medians.
+const MEDIAN_DEPTH: u32 = 96;
+
+/// A primitive's box, its index hidden in the `w` lanes as two normal floats in `[1, 2)`
+/// (23 low bits in `lo.w`, 9 high bits in `hi.w`): the lanes ride along in the SIMD
+/// arithmetic without ever being NaN or subnormal.
+#[derive(Clone, Copy, Debug)]
+struct PrimRef {
+    lo: Vec4,
+    hi: Vec4,
+}
+
+const ONE_BITS: u32 = 0x3F80_0000;
+const LOW_BITS: u32 = (1 << 23) - 1;
+
+impl PrimRef {
+    #[inline]
+    fn new(b: &Aabb, id: u32) -> Self {
+        let w = |bits: u32| f32::from_bits(ONE_BITS | bits);
+        Self {
+            lo: b.min.extend(w(id & LOW_BITS)),
+            hi: b.max.extend(w(id >> 23)),
+        }
+    }
+
+    #[inline]
+    fn id(&self) -> u32 {
+        (self.lo.w.to_bits() & LOW_BITS) | ((self.hi.w.to_bits() & LOW_BITS) << 23)
+    }
+
+    /// Twice the centroid (the factor cancels in every use).
+    #[inline(always)]
+    fn centroid2(&self) -> Vec4 {
+        self.lo + self.hi
+    }
+}
+
+/// A box, or a box of centroids (doubled), as two SIMD rows.
+#[derive(Clone, Copy, Debug)]
+struct Bounds {
+    lo: Vec4,
+    hi: Vec4,
+}
+
+impl Bounds {
+    const EMPTY: Self = Self {
+        lo: Vec4::INFINITY,
+        hi: Vec4::NEG_INFINITY,
+    };
+
+    #[inline(always)]
+    fn grow(&mut self, lo: Vec4, hi: Vec4) {
+        self.lo = self.lo.min(lo);
+        self.hi = self.hi.max(hi);
+    }
+
+    #[inline(always)]
+    fn union(self, o: Self) -> Self {
+        Self {
+            lo: self.lo.min(o.lo),
+            hi: self.hi.max(o.hi),
+        }
+    }
+
+    /// Half the surface area (of a non-empty box).
+    #[inline(always)]
+    fn half_area(&self) -> f32 {
+        let d = self.hi - self.lo;
+        d.x * (d.y + d.z) + d.y * d.z
+    }
+
+    fn aabb(&self) -> Aabb {
+        Aabb::new(self.lo.truncate().into(), self.hi.truncate().into())
+    }
+}
+
+/// The boxes of a range and of its centroids, gathered in one pass.
+#[derive(Clone, Copy, Debug)]
+struct Extent {
+    geom: Bounds,
+    cent: Bounds,
+}
+
+impl Extent {
+    const EMPTY: Self = Self {
+        geom: Bounds::EMPTY,
+        cent: Bounds::EMPTY,
+    };
+
+    #[inline(always)]
+    fn add(&mut self, p: &PrimRef) {
+        self.geom.grow(p.lo, p.hi);
+        let c = p.centroid2();
+        self.cent.grow(c, c);
+    }
+
+    fn of(prims: &[PrimRef]) -> Self {
+        let mut e = Self::EMPTY;
+        prims.iter().for_each(|p| e.add(p));
+        e
+    }
+
+    #[cfg(feature = "parallel")]
+    fn union(self, o: Self) -> Self {
+        Self {
+            geom: self.geom.union(o.geom),
+            cent: self.cent.union(o.cent),
+        }
+    }
+}
+
+/// Centroid → bin, per axis.
+#[derive(Clone, Copy, Debug)]
+struct Mapping {
+    origin: Vec4,
+    scale: Vec4,
+    top: Vec4,
+}
+
+impl Mapping {
+    fn new(cent: &Bounds, bins: usize) -> Self {
+        let extent = cent.hi - cent.lo;
+        let s = Vec4::splat(bins as f32 * 0.999_99) / extent;
+        // Axes without extent (or with so little that the scale overflows) put everything
+        // in bin 0; the w lane is ignored.
+        let usable = extent.cmpgt(Vec4::ZERO) & s.is_finite_mask();
+        let scale = Vec4::select(usable, s, Vec4::ZERO) * Vec4::new(1.0, 1.0, 1.0, 0.0);
+        Self {
+            origin: cent.lo,
+            scale,
+            top: Vec4::splat((bins - 1) as f32),
+        }
+    }
+
+    /// The bin of a (doubled) centroid on each axis.
+    #[inline(always)]
+    fn bins(&self, c2: Vec4) -> [usize; 3] {
+        let f = ((c2 - self.origin) * self.scale)
+            .max(Vec4::ZERO)
+            .min(self.top);
+        let i = truncate(f);
+        [i[0] as usize, i[1] as usize, i[2] as usize]
+    }
+
+    /// True when the (doubled) centroid's bin on `axis` is below `split` (≥ 1): the same
+    /// arithmetic as [`Mapping::bins`] on one lane, compared before the clamp and the
+    /// truncation, which leave `bin < split ⟺ f < split` unchanged.
+    #[inline(always)]
+    fn below(&self, p: &PrimRef, axis: usize, split: f32) -> bool {
+        (p.lo[axis] + p.hi[axis] - self.origin[axis]) * self.scale[axis] < split
+    }
+}
+
+/// The lanes of `f` (in `[0, 2^31)`) truncated to integers, all at once.
+#[inline(always)]
+fn truncate(f: Vec4) -> [u32; 4] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{__m128, _mm_cvttps_epi32};
+        // SAFETY: SSE2 is part of the x86_64 baseline.
+        let i = unsafe { _mm_cvttps_epi32(__m128::from(f)) };
+        // SAFETY: an __m128i is four u32s.
+        unsafe { std::mem::transmute::<std::arch::x86_64::__m128i, [u32; 4]>(i) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        f.to_array().map(|x| x as u32)
+    }
+}
+
+/// Per axis and bin: the box of its primitives and their number.
+#[derive(Clone, Debug)]
+struct Bins {
+    bounds: [[Bounds; MAX_BINS]; 3],
+    count: [[u32; MAX_BINS]; 3],
+}
+
+impl Bins {
+    fn new() -> Self {
+        Self {
+            bounds: [[Bounds::EMPTY; MAX_BINS]; 3],
+            count: [[0; MAX_BINS]; 3],
+        }
+    }
+
+    /// Empties the first `n` bins of every axis.
+    fn clear(&mut self, n: usize) {
+        for a in 0..3 {
+            self.bounds[a][..n].fill(Bounds::EMPTY);
+            self.count[a][..n].fill(0);
+        }
+    }
+
+    #[inline(always)]
+    fn add(&mut self, map: &Mapping, p: &PrimRef) {
+        let b = map.bins(p.centroid2());
+        for (a, &i) in b.iter().enumerate() {
+            self.bounds[a][i].grow(p.lo, p.hi);
+            self.count[a][i] += 1;
+        }
+    }
+
+    #[cfg(feature = "parallel")]
+    fn merge(&mut self, o: &Self, n: usize) {
+        for a in 0..3 {
+            for i in 0..n {
+                self.bounds[a][i] = self.bounds[a][i].union(o.bounds[a][i]);
+                self.count[a][i] += o.count[a][i];
+            }
+        }
+    }
+
+    /// The cheapest split: (axis, first bin of the right side), or None when every axis
+    /// holds all primitives in one bin.
+    fn best(&self, n: usize) -> Option<(usize, usize)> {
+        let mut best: Option<(f32, u32, usize, usize)> = None;
+        for a in 0..3 {
+            // Right sides, swept from the last bin: area and count of bins i.. .
+            let mut right = [(0.0f32, 0u32); MAX_BINS];
+            let (mut acc, mut cnt) = (Bounds::EMPTY, 0);
+            for i in (1..n).rev() {
+                acc = acc.union(self.bounds[a][i]);
+                cnt += self.count[a][i];
+                right[i] = (acc.half_area(), cnt);
+            }
+            let (mut acc, mut cnt) = (Bounds::EMPTY, 0);
+            for (i, &(r_area, r_cnt)) in right.iter().enumerate().take(n).skip(1) {
+                acc = acc.union(self.bounds[a][i - 1]);
+                cnt += self.count[a][i - 1];
+                if cnt == 0 || r_cnt == 0 {
+                    continue;
+                }
+                let cost = acc.half_area() * cnt as f32 + r_area * r_cnt as f32;
+                let uneven = cnt.abs_diff(r_cnt);
+                let better =
+                    best.is_none_or(|(c, u, _, _)| cost.total_cmp(&c).then(uneven.cmp(&u)).is_lt());
+                if better {
+                    best = Some((cost, uneven, a, i));
+                }
+            }
+        }
+        best.map(|(_, _, a, i)| (a, i))
+    }
+}
+
+/// One child of a node being built: a range of the node's primitives and its extent.
+#[derive(Clone, Debug)]
+struct Kid {
+    range: Range<usize>,
+    extent: Extent,
+}
+
+/// Where the nodes go: reserved up front, handed out by an atomic counter, each index
+/// written exactly once.
+struct Sink<const W: usize> {
+    ptr: *mut Node<W>,
+    cap: usize,
+    next: AtomicUsize,
+}
+
+// SAFETY: threads only write through `ptr` at indices reserved from `next`, which hands
+// each index to exactly one of them.
+unsafe impl<const W: usize> Sync for Sink<W> {}
+
+impl<const W: usize> Sink<W> {
+    fn reserve(&self, n: usize) -> usize {
+        let first = self.next.fetch_add(n, Ordering::Relaxed);
+        assert!(first + n <= self.cap, "BVH node bound exceeded");
+        first
+    }
+
+    fn write(&self, i: usize, node: Node<W>) {
+        assert!(i < self.next.load(Ordering::Relaxed) && i < self.cap);
+        // SAFETY: `i` is inside the reserved capacity and was handed out by `reserve` to
+        // this caller alone, so no other thread reads or writes it.
+        unsafe { self.ptr.add(i).write(node) }
+    }
+}
+
+struct Builder<'a, const W: usize> {
+    sink: &'a Sink<W>,
+    max_leaf: usize,
+    max_bins: usize,
+}
+
+/// A `W`-wide tree over the boxes `box_of(0..n)`, leaves of up to `max_leaf` primitives:
+/// the nodes (root first), the leaf slots, and whether the node boxes are exact. Boxes the
+/// builder cannot take as they are (see [`super::build_box`]) are clamped for the build; the
+/// node boxes then need a refit from the true ones.
+pub(super) fn build<const W: usize>(
+    n: usize,
+    box_of: impl Fn(usize) -> Aabb + Sync + Send,
+    max_leaf: u32,
+    max_bins: u32,
+) -> (Vec<Node<W>>, Vec<u32>, bool) {
+    let clamped = AtomicBool::new(false);
+    let mut prims = crate::map_indices(n, |i| {
+        let b = box_of(i);
+        if super::is_build_box(&b) {
+            PrimRef::new(&b, i as u32)
+        } else {
+            clamped.store(true, Ordering::Relaxed);
+            PrimRef::new(&super::build_box(&b), i as u32)
+        }
+    });
+    // Every inner node has at least two children, so there are fewer than `n` of them.
+    let cap = n.max(1);
+    let mut nodes: Vec<Node<W>> = crate::hugepage::vec_with_capacity(cap);
+    let sink = Sink {
+        ptr: nodes.as_mut_ptr(),
+        cap,
+        next: AtomicUsize::new(0),
+    };
+    let builder = Builder {
+        sink: &sink,
+        max_leaf: max_leaf.max(1) as usize,
+        max_bins: (max_bins as usize).clamp(2, MAX_BINS),
+    };
+    let root = sink.reserve(1);
+    let extent = extent_of(&prims);
+    builder.node(&mut prims, 0, extent, root, 0, &mut Bins::new());
+    let len = sink.next.load(Ordering::Relaxed);
+    // SAFETY: indices `0..len` were all reserved, and each reserved index was written by
+    // the node that reserved it before `node` returned (the builds of all subtrees are
+    // joined before that).
+    unsafe { nodes.set_len(len) };
+    nodes.shrink_to_fit();
+    let slots = crate::map_indices(n, |i| prims[i].id());
+    (nodes, slots, !clamped.into_inner())
+}
+
+#[cfg(feature = "parallel")]
+fn extent_of(prims: &[PrimRef]) -> Extent {
+    use rayon::prelude::*;
+    prims
+        .par_chunks(PARALLEL_BINNING)
+        .map(Extent::of)
+        .reduce(|| Extent::EMPTY, Extent::union)
+}
+
+#[cfg(not(feature = "parallel"))]
+fn extent_of(prims: &[PrimRef]) -> Extent {
+    Extent::of(prims)
+}
+
+impl<const W: usize> Builder<'_, W> {
+    /// Builds the node at index `at` over `prims` (slots `base..`), whose extent is given.
+    fn node(
+        &self,
+        prims: &mut [PrimRef],
+        base: usize,
+        extent: Extent,
+        at: usize,
+        depth: u32,
+        bins: &mut Bins,
+    ) {
+        let mut kids: Vec<Kid> = Vec::with_capacity(W);
+        kids.push(Kid {
+            range: 0..prims.len(),
+            extent,
+        });
+        let inner = |k: &Kid| k.range.len() > self.max_leaf;
+        while kids.len() < W {
+            let open = (0..kids.len())
+                .filter(|&i| inner(&kids[i]))
+                .max_by(|&i, &j| {
+                    let area = |k: usize| kids[k].extent.geom.half_area();
+                    area(i).total_cmp(&area(j))
+                });
+            let Some(i) = open else { break };
+            let Kid { range, extent } = kids[i].clone();
+            let d = depth + kids.len() as u32;
+            let (mid, left, right) = self.split(&mut prims[range.clone()], &extent, d, bins);
+            kids[i] = Kid {
+                range: range.start..range.start + mid,
+                extent: left,
+            };
+            kids.push(Kid {
+                range: range.start + mid..range.end,
+                extent: right,
+            });
+        }
+        kids.sort_by_key(|k| k.range.start);
+        let mut node = Node::<W>::EMPTY;
+        let mut next = self.sink.reserve(kids.iter().filter(|k| inner(k)).count());
+        let mut todo = Vec::new();
+        let mut rest = prims;
+        let mut offset = 0;
+        for (j, k) in kids.iter().enumerate() {
+            node.set_box(j, &k.extent.geom.aabb());
+            let (mine, tail) =
+                std::mem::take(&mut rest)[k.range.start - offset..].split_at_mut(k.range.len());
+            (rest, offset) = (tail, k.range.end);
+            if inner(k) {
+                node.child[j] = next as u32;
+                todo.push((mine, base + k.range.start, k.extent, next));
+                next += 1;
+            } else {
+                node.child[j] = (base + k.range.start) as u32;
+                node.count[j] = k.range.len() as u32;
+            }
+        }
+        self.sink.write(at, node);
+        let depth = depth + W.ilog2();
+        self.children(todo, depth, bins);
+    }
+
+    #[cfg(feature = "parallel")]
+    fn children(
+        &self,
+        todo: Vec<(&mut [PrimRef], usize, Extent, usize)>,
+        depth: u32,
+        bins: &mut Bins,
+    ) {
+        let (big, small): (Vec<_>, Vec<_>) =
+            todo.into_iter().partition(|t| t.0.len() > PARALLEL_SUBTREE);
+        rayon::scope(|s| {
+            for (prims, base, extent, at) in big {
+                s.spawn(move |_| self.node(prims, base, extent, at, depth, &mut Bins::new()));
+            }
+            for (prims, base, extent, at) in small {
+                self.node(prims, base, extent, at, depth, bins);
+            }
+        });
+    }
+
+    #[cfg(not(feature = "parallel"))]
+    fn children(
+        &self,
+        todo: Vec<(&mut [PrimRef], usize, Extent, usize)>,
+        depth: u32,
+        bins: &mut Bins,
+    ) {
+        for (prims, base, extent, at) in todo {
+            self.node(prims, base, extent, at, depth, bins);
+        }
+    }
+
+    /// Splits `prims` (more than one) in two non-empty parts, in place: the left part's
+    /// length and both parts' extents.
+    fn split(
+        &self,
+        prims: &mut [PrimRef],
+        extent: &Extent,
+        depth: u32,
+        bins: &mut Bins,
+    ) -> (usize, Extent, Extent) {
+        let n = prims.len();
+        debug_assert!(n > 1);
+        if depth < MEDIAN_DEPTH {
+            let count = (4 + n / 20).min(self.max_bins);
+            let map = Mapping::new(&extent.cent, count);
+            let bins = self.bin(prims, &map, count, bins);
+            if let Some((axis, split)) = bins.best(count) {
+                let split = split as f32;
+                return partition(prims, |p| map.below(p, axis, split));
+            }
+            // Every centroid in one bin on every axis: halve by position.
+            if extent.cent.hi.truncate() == extent.cent.lo.truncate() {
+                let (l, r) = prims.split_at(n / 2);
+                return (n / 2, Extent::of(l), Extent::of(r));
+            }
+        }
+        let d = extent.cent.hi - extent.cent.lo;
+        let axis = if d.x >= d.y && d.x >= d.z {
+            0
+        } else if d.y >= d.z {
+            1
+        } else {
+            2
+        };
+        prims.select_nth_unstable_by(n / 2, |a, b| {
+            a.centroid2()[axis].total_cmp(&b.centroid2()[axis])
+        });
+        let (l, r) = prims.split_at(n / 2);
+        (n / 2, Extent::of(l), Extent::of(r))
+    }
+
+    /// Bins `prims` into the first `count` bins of every axis.
+    fn bin<'b>(
+        &self,
+        prims: &[PrimRef],
+        map: &Mapping,
+        count: usize,
+        bins: &'b mut Bins,
+    ) -> std::borrow::Cow<'b, Bins> {
+        #[cfg(feature = "parallel")]
+        if prims.len() > PARALLEL_BINNING {
+            use rayon::prelude::*;
+            let chunk = PARALLEL_BINNING / 4;
+            let all = prims
+                .par_chunks(chunk)
+                .fold(
+                    || {
+                        let mut b = Bins::new();
+                        b.clear(count);
+                        b
+                    },
+                    |mut b, c| {
+                        c.iter().for_each(|p| b.add(map, p));
+                        b
+                    },
+                )
+                .reduce_with(|mut a, b| {
+                    a.merge(&b, count);
+                    a
+                })
+                .expect("a non-empty range");
+            return std::borrow::Cow::Owned(all);
+        }
+        bins.clear(count);
+        prims.iter().for_each(|p| bins.add(map, p));
+        std::borrow::Cow::Borrowed(bins)
+    }
+}
+
+/// Moves the primitives that satisfy `left` to the front: their number and both sides'
+/// extents. Branch-free (Lomuto's scheme with an unconditional swap): the side of a
+/// primitive is as unpredictable as a coin toss near the top of the tree.
+fn partition(prims: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> (usize, Extent, Extent) {
+    let mut lo = 0;
+    for i in 0..prims.len() {
+        let go = left(&prims[i]);
+        prims.swap(i, lo);
+        lo += usize::from(go);
+    }
+    let (l, r) = prims.split_at(lo);
+    (lo, Extent::of(l), Extent::of(r))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3A;
+
+    #[test]
+    fn prim_refs_keep_every_index_bit() {
+        let b = Aabb::new(Vec3A::splat(-1.0), Vec3A::ONE);
+        for id in [0, 1, LOW_BITS, LOW_BITS + 1, 0x1234_5678, u32::MAX] {
+            let p = PrimRef::new(&b, id);
+            assert_eq!(p.id(), id);
+            assert!(p.lo.w.is_normal() && p.hi.w.is_normal());
+        }
+    }
+}
