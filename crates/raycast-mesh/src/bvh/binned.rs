@@ -31,6 +31,8 @@ const PARALLEL_BINNING: usize = 1 << 16;
 /// Subtrees larger than this are built as tasks of their own.
 #[cfg(feature = "parallel")]
 const PARALLEL_SUBTREE: usize = 1 << 12;
+/// Primitives tested at once in a leaf (the four-wide triangle tests).
+const GROUP: usize = 4;
 /// Binary split depth past which splits are centroid medians.
 const MEDIAN_DEPTH: u32 = 96;
 
@@ -233,7 +235,7 @@ impl Bins {
         }
     }
 
-    #[cfg(feature = "parallel")]
+    /// Adds the first `n` bins of `o` to these.
     fn merge(&mut self, o: &Self, n: usize) {
         for a in 0..3 {
             for i in 0..n {
@@ -273,6 +275,15 @@ impl Bins {
             }
         }
         best.map(|(_, _, a, i)| (a, i))
+    }
+}
+
+/// Two bin sets for one thread's binning.
+struct Scratch([Bins; 2]);
+
+impl Scratch {
+    fn new() -> Box<Self> {
+        Box::new(Self([Bins::new(), Bins::new()]))
     }
 }
 
@@ -351,7 +362,7 @@ pub(super) fn build<const W: usize>(
     };
     let root = sink.reserve(1);
     let extent = extent_of(&prims);
-    builder.node(&mut prims, 0, extent, root, 0, &mut Bins::new());
+    builder.node(&mut prims, 0, extent, root, 0, &mut Scratch::new());
     let len = sink.next.load(Ordering::Relaxed);
     // SAFETY: indices `0..len` were all reserved, and each reserved index was written by
     // the node that reserved it before `node` returned (the builds of all subtrees are
@@ -385,7 +396,7 @@ impl<const W: usize> Builder<'_, W> {
         extent: Extent,
         at: usize,
         depth: u32,
-        bins: &mut Bins,
+        bins: &mut Scratch,
     ) {
         let mut kids: Vec<Kid> = Vec::with_capacity(W);
         kids.push(Kid {
@@ -393,9 +404,13 @@ impl<const W: usize> Builder<'_, W> {
             extent,
         });
         let inner = |k: &Kid| k.range.len() > self.max_leaf;
+        // A free child slot costs nothing: kids keep splitting down to one leaf group, and
+        // only when the node is full do kids of up to `max_leaf` stay leaves instead of
+        // becoming nodes of their own.
+        let open = |k: &Kid| k.range.len() > self.max_leaf.min(GROUP);
         while kids.len() < W {
             let open = (0..kids.len())
-                .filter(|&i| inner(&kids[i]))
+                .filter(|&i| open(&kids[i]))
                 .max_by(|&i, &j| {
                     let area = |k: usize| kids[k].extent.geom.half_area();
                     area(i).total_cmp(&area(j))
@@ -443,13 +458,13 @@ impl<const W: usize> Builder<'_, W> {
         &self,
         todo: Vec<(&mut [PrimRef], usize, Extent, usize)>,
         depth: u32,
-        bins: &mut Bins,
+        bins: &mut Scratch,
     ) {
         let (big, small): (Vec<_>, Vec<_>) =
             todo.into_iter().partition(|t| t.0.len() > PARALLEL_SUBTREE);
         rayon::scope(|s| {
             for (prims, base, extent, at) in big {
-                s.spawn(move |_| self.node(prims, base, extent, at, depth, &mut Bins::new()));
+                s.spawn(move |_| self.node(prims, base, extent, at, depth, &mut Scratch::new()));
             }
             for (prims, base, extent, at) in small {
                 self.node(prims, base, extent, at, depth, bins);
@@ -462,7 +477,7 @@ impl<const W: usize> Builder<'_, W> {
         &self,
         todo: Vec<(&mut [PrimRef], usize, Extent, usize)>,
         depth: u32,
-        bins: &mut Bins,
+        bins: &mut Scratch,
     ) {
         for (prims, base, extent, at) in todo {
             self.node(prims, base, extent, at, depth, bins);
@@ -476,7 +491,7 @@ impl<const W: usize> Builder<'_, W> {
         prims: &mut [PrimRef],
         extent: &Extent,
         depth: u32,
-        bins: &mut Bins,
+        bins: &mut Scratch,
     ) -> (usize, Extent, Extent) {
         let n = prims.len();
         debug_assert!(n > 1);
@@ -486,7 +501,7 @@ impl<const W: usize> Builder<'_, W> {
             let bins = self.bin(prims, &map, count, bins);
             if let Some((axis, split)) = bins.best(count) {
                 let split = split as f32;
-                return partition(prims, |p| map.below(p, axis, split));
+                return partition_any(prims, &|p| map.below(p, axis, split));
             }
             // Every centroid in one bin on every axis: halve by position.
             if extent.cent.hi.truncate() == extent.cent.lo.truncate() {
@@ -515,7 +530,7 @@ impl<const W: usize> Builder<'_, W> {
         prims: &[PrimRef],
         map: &Mapping,
         count: usize,
-        bins: &'b mut Bins,
+        bins: &'b mut Scratch,
     ) -> std::borrow::Cow<'b, Bins> {
         #[cfg(feature = "parallel")]
         if prims.len() > PARALLEL_BINNING {
@@ -541,10 +556,51 @@ impl<const W: usize> Builder<'_, W> {
                 .expect("a non-empty range");
             return std::borrow::Cow::Owned(all);
         }
-        bins.clear(count);
-        prims.iter().for_each(|p| bins.add(map, p));
-        std::borrow::Cow::Borrowed(bins)
+        // Two bin sets, alternate primitives: neighbours often share a bin, and one set
+        // would chain their updates through memory.
+        let [one, two] = &mut bins.0;
+        one.clear(count);
+        two.clear(count);
+        let pairs = prims.chunks_exact(2);
+        if let [last] = pairs.remainder() {
+            one.add(map, last);
+        }
+        for pair in pairs {
+            one.add(map, &pair[0]);
+            two.add(map, &pair[1]);
+        }
+        one.merge(two, count);
+        std::borrow::Cow::Borrowed(one)
     }
+}
+
+/// [`partition`], halves of large ranges on rayon's threads: each half partitioned, then
+/// the right part of the first half swapped with the left part of the second.
+#[cfg(feature = "parallel")]
+fn partition_any(
+    prims: &mut [PrimRef],
+    left: &(impl Fn(&PrimRef) -> bool + Sync),
+) -> (usize, Extent, Extent) {
+    if prims.len() <= PARALLEL_BINNING {
+        return partition(prims, left);
+    }
+    let mid = prims.len() / 2;
+    let (a, b) = prims.split_at_mut(mid);
+    let ((la, a_l, a_r), (lb, b_l, b_r)) =
+        rayon::join(|| partition_any(a, left), || partition_any(b, left));
+    // [La Ra | Lb Rb]: swapping min(|Ra|, |Lb|) items at the ends of Ra and Lb leaves every
+    // left item in front.
+    let m = (mid - la).min(lb);
+    a[la..la + m].swap_with_slice(&mut b[lb - m..lb]);
+    (la + lb, a_l.union(b_l), a_r.union(b_r))
+}
+
+#[cfg(not(feature = "parallel"))]
+fn partition_any(
+    prims: &mut [PrimRef],
+    left: &impl Fn(&PrimRef) -> bool,
+) -> (usize, Extent, Extent) {
+    partition(prims, left)
 }
 
 /// Moves the primitives that satisfy `left` to the front: their number and both sides'

@@ -106,7 +106,8 @@ pub struct BuildConfig {
     pub reinsertion_ratio: f32,
     /// Second reinsertion pass after the leaf collapse (binary layout), relative to the first.
     pub post_collapse_reinsertion: f32,
-    /// Largest leaf (binary layout up to 255; the wide layout caps it at 3).
+    /// Largest leaf (binary layout up to 255; wide: 3 with the optimal conversion, 4 with
+    /// the greedy one, 8 with the binned builder).
     pub max_leaf_size: u32,
     /// Traversal cost relative to a primitive test in the leaf collapse (higher: bigger leaves).
     pub collapse_traversal_cost: f32,
@@ -143,12 +144,13 @@ impl BuildConfig {
         "very_slow",
     ];
 
-    /// Binned SAH with 32 bins, leaves of up to 4 primitives.
+    /// Binned SAH with up to 32 bins. Children split down to one leaf group (4
+    /// primitives) while their node has room, and stay leaves of up to 8 when it is full.
     #[must_use]
     pub const fn binned() -> Self {
         Self {
             builder: Builder::BinnedSah,
-            ..Self::preset(1, 0, 0.0, 0.0, 4, 1.0)
+            ..Self::preset(1, 0, 0.0, 0.0, 8, 1.0)
         }
     }
 
@@ -428,7 +430,7 @@ impl Bvh {
                 (Self::new(Nodes::Bvh2(nodes), slots), exact)
             }
             Layout::Wide | Layout::WideCompact => {
-                let (nodes, slots, exact) = binned::build::<8>(n, box_of, leaf.clamp(1, 4), bins);
+                let (nodes, slots, exact) = binned::build::<8>(n, box_of, leaf.clamp(1, 8), bins);
                 (Self::new(Nodes::Wide(nodes), slots), exact)
             }
         };
