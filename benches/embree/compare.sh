@@ -52,7 +52,7 @@ for m in "${meshes[@]}"; do
   theirs=$(python3 benches/embree/trace.py assets/bunny75k.obj "$D/$1_incoherent.bin" --subdivide "$2" --repeats "$REPEATS" --build-repeats "$BUILDS")
   eb=$(echo "$theirs" | field build)
   echo "| $1 | Embree (default) | $eb | $(echo "$theirs" | rate) | 1.00 | - |"
-  rows="fastest:wide very_fast:wide fast:wide medium:wide slow:wide very_slow:wide"
+  rows="binned:wide binned:wide-compact binned:bvh2 fastest:wide very_fast:wide fast:wide medium:wide slow:wide very_slow:wide"
   rows="$rows medium:wide:optimal medium:wide-compact fast:bvh2 medium:bvh2"
   for row in $rows; do
     IFS=: read -r p l w <<< "$row"

@@ -620,6 +620,7 @@ fn partition(prims: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> (usize, 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bvh::node::EMPTY_CHILD;
     use glam::Vec3A;
 
     #[test]
@@ -629,6 +630,127 @@ mod tests {
             let p = PrimRef::new(&b, id);
             assert_eq!(p.id(), id);
             assert!(p.lo.w.is_normal() && p.hi.w.is_normal());
+        }
+    }
+
+    /// Checks the tree below `node` against the boxes: every child box is exactly the union
+    /// of its primitives' boxes, children follow their parent, leaves hold 1 to `max_leaf`
+    /// primitives. Pushes each leaf's slot range; returns the subtree's box and depth.
+    fn check<const W: usize>(
+        nodes: &[Node<W>],
+        slots: &[u32],
+        boxes: &[Aabb],
+        node: usize,
+        max_leaf: u32,
+        leaves: &mut Vec<(u32, u32)>,
+    ) -> (Aabb, usize) {
+        let (mut all, mut depth) = (Aabb::EMPTY, 0);
+        for k in 0..W {
+            let (child, count) = (nodes[node].child[k], nodes[node].count[k]);
+            if child == EMPTY_CHILD {
+                continue;
+            }
+            let (b, d) = if count > 0 {
+                assert!(count <= max_leaf, "leaf of {count}");
+                leaves.push((child, count));
+                let slots = &slots[child as usize..(child + count) as usize];
+                let b = slots
+                    .iter()
+                    .fold(Aabb::EMPTY, |b, &s| b.union(boxes[s as usize]));
+                (b, 0)
+            } else {
+                assert!(child as usize > node, "a child before its parent");
+                check(nodes, slots, boxes, child as usize, max_leaf, leaves)
+            };
+            let got = nodes[node].child_box(k);
+            assert_eq!((got.min, got.max), (b.min, b.max), "child box not exact");
+            all = all.union(b);
+            depth = depth.max(d + 1);
+        }
+        (all, depth)
+    }
+
+    /// Builds over `boxes` in both widths and checks every invariant: the slots are a
+    /// permutation, the leaves tile them, the boxes are exact. Returns the depths.
+    fn build_and_check(boxes: &[Aabb]) -> (usize, usize) {
+        fn one<const W: usize>(boxes: &[Aabb], max_leaf: u32) -> usize {
+            let (nodes, slots, exact) = build::<W>(boxes.len(), |i| boxes[i], max_leaf, 32);
+            assert!(exact);
+            let mut seen = slots.clone();
+            seen.sort_unstable();
+            assert!(
+                seen.iter().copied().eq(0..boxes.len() as u32),
+                "not a permutation"
+            );
+            let mut leaves = Vec::new();
+            let (b, depth) = check(&nodes, &slots, boxes, 0, max_leaf, &mut leaves);
+            let want = boxes.iter().fold(Aabb::EMPTY, |a, b| a.union(*b));
+            assert_eq!((b.min, b.max), (want.min, want.max));
+            leaves.sort_unstable();
+            let end = leaves
+                .iter()
+                .try_fold(0, |next, &(first, n)| (first == next).then_some(first + n));
+            assert_eq!(
+                end,
+                Some(boxes.len() as u32),
+                "leaves do not tile the slots"
+            );
+            assert!(nodes.len() < boxes.len().max(2));
+            depth
+        }
+        (one::<8>(boxes, 8), one::<2>(boxes, 4))
+    }
+
+    #[test]
+    fn trees_are_exact_and_tile_their_slots() {
+        let mut next = crate::test_stream(11);
+        let mut f = move || (next() >> 40) as f32 / (1u64 << 24) as f32;
+        for n in [2usize, 3, 9, 64, 1000, 20_000] {
+            let boxes: Vec<Aabb> = (0..n)
+                .map(|_| {
+                    let c = Vec3A::new(f(), f(), f()) * 100.0;
+                    Aabb::new(c, c + Vec3A::new(f(), f(), f()) * 5.0)
+                })
+                .collect();
+            let (wide, binary) = build_and_check(&boxes);
+            // Balanced enough: a random set is about log(n) deep.
+            let log = (n as f32).log2().ceil() as usize;
+            assert!(
+                wide <= log && binary <= 3 * log,
+                "n {n}: depths {wide}, {binary}"
+            );
+        }
+    }
+
+    /// Sets that defeat the surface area heuristic stay shallow: points on a line (every
+    /// box has zero area), identical boxes (every centroid in one bin) and sizes growing
+    /// geometrically (each split peels off the largest box).
+    #[test]
+    fn degenerate_and_skewed_sets_stay_shallow() {
+        let n = 20_000;
+        let line: Vec<Aabb> = (0..n)
+            .map(|i| Aabb::new(Vec3A::X * i as f32, Vec3A::X * i as f32))
+            .collect();
+        let same = vec![Aabb::new(Vec3A::ZERO, Vec3A::ONE); n];
+        let skewed: Vec<Aabb> = (0..n)
+            .map(|i| {
+                let s = 1.001f32.powi(i as i32);
+                Aabb::new(Vec3A::splat(s), Vec3A::splat(2.0 * s))
+            })
+            .collect();
+        let log = (n as f32).log2().ceil() as usize;
+        // Halving: logarithmic. Peeling: cut off by the median splits past MEDIAN_DEPTH.
+        let skew = MEDIAN_DEPTH as usize + log;
+        for (name, boxes, bound) in [
+            ("line", &line, log),
+            ("same", &same, log),
+            ("skewed", &skewed, skew),
+        ] {
+            let (wide, binary) = build_and_check(boxes);
+            assert!(
+                wide <= bound && binary <= bound,
+                "{name}: depths {wide}, {binary}"
+            );
         }
     }
 }

@@ -1,16 +1,18 @@
-//! Bounding volume hierarchies over any bounded primitive, built with obvhs and traversed
-//! by our own robust kernel.
+//! Bounding volume hierarchies over any bounded primitive, built by our binned SAH builder
+//! or by obvhs, and traversed by our own robust kernel.
 //!
-//! Construction is obvhs's PLOC builder (Meister and Bittner 2018, "Parallel Locally-Ordered
-//! Clustering for Bounding Volume Hierarchy Construction", on rayon with the `parallel`
-//! feature) with its reinsertion optimiser (Meister and Bittner 2017), then one of: its
-//! SAH leaf collapser (binary layout); our linear-time greedy collapse to an eight-wide
-//! tree with leaves of up to four primitives (the default); or obvhs's SAH-optimal
-//! conversion to an eight-wide tree (Ylitie et al. 2017, "Efficient Incoherent Ray
-//! Traversal on GPUs Through Compressed Wide BVHs"). The tree is then copied into
-//! `node::Node`s holding exact f32 child boxes, recomputed from the primitives' own boxes
-//! (a refit), or into quantised `qnode::QNode`s whose boxes are verified to contain the
-//! exact ones: the traversal never sees a box smaller than the true one.
+//! The default builder is ours (`binned.rs`): binned SAH (Wald 2007) writing binary or
+//! eight-wide nodes directly, with exact boxes, on rayon with the `parallel` feature. The
+//! other presets use obvhs's PLOC builder (Meister and Bittner 2018, "Parallel
+//! Locally-Ordered Clustering for Bounding Volume Hierarchy Construction") with its
+//! reinsertion optimiser (Meister and Bittner 2017), then one of: its SAH leaf collapser
+//! (binary layout); our linear-time greedy collapse to an eight-wide tree with leaves of up
+//! to four primitives; or obvhs's SAH-optimal conversion to an eight-wide tree (Ylitie et
+//! al. 2017, "Efficient Incoherent Ray Traversal on GPUs Through Compressed Wide BVHs").
+//! PLOC's tree is then copied into `node::Node`s holding exact f32 child boxes, recomputed
+//! from the primitives' own boxes (a refit). Either tree can be stored as quantised
+//! `qnode::QNode`s whose boxes are verified to contain the exact ones: the traversal never
+//! sees a box smaller than the true one.
 //!
 //! Traversal is a stack walk with a precomputed `1/d` and the slab test of Ize 2013 ("Robust
 //! BVH Ray Traversal"): the far bound times `1 + 2γ(3)`. Only nodes go on the stack (a fixed
@@ -21,9 +23,9 @@
 //! (Embree's occlusion walk does the same). Primitive ids are always mapped back to the
 //! caller's order before a closure sees them.
 //!
-//! Primitive boxes may be empty, NaN, infinite or `f32::MAX` wide: the builder sees them
-//! clamped to `±1e15` (so PLOC's Morton codes and surface areas stay finite) and the refit
-//! restores the true boxes.
+//! Primitive boxes may be empty, NaN, infinite or `f32::MAX` wide: the builders see them
+//! clamped to `±1e15` (so Morton codes and surface areas stay finite) and a refit restores
+//! the true boxes.
 mod binned;
 pub(crate) mod node;
 mod qnode;
@@ -133,7 +135,7 @@ pub enum WideConversion {
 }
 
 impl BuildConfig {
-    /// Preset names, fastest build first.
+    /// Preset names: `binned` (the default), then the PLOC presets, fastest build first.
     pub const NAMES: [&'static str; 7] = [
         "binned",
         "fastest",
@@ -172,7 +174,7 @@ impl BuildConfig {
         Self::preset(6, 2, 0.02, 0.0, 8, 3.0)
     }
 
-    /// Radius 14, 5 % reinsertion (the default).
+    /// Radius 14, 5 % reinsertion.
     #[must_use]
     pub const fn medium() -> Self {
         Self::preset(14, 3, 0.05, 2.0, 8, 3.0)
@@ -252,8 +254,10 @@ impl BuildConfig {
 }
 
 impl Default for BuildConfig {
+    /// [`BuildConfig::binned`]: the fastest build, and its trees traverse fastest too
+    /// (BENCHMARKS.md).
     fn default() -> Self {
-        Self::medium()
+        Self::binned()
     }
 }
 
