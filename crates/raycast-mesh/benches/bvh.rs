@@ -3,10 +3,12 @@
 //! bunny and the 75k bunny midpoint-subdivided twice (1.2M triangles, built in code).
 //!
 //! Run: `cargo bench -p raycast-mesh --bench bvh` (filter with e.g. `-- traverse/closest/bunny75k`).
+//! Builds run on one thread unless the `parallel` feature is on (`--features parallel`, or
+//! `cargo xtask bench`, whose workspace build turns it on through the facade).
 use std::hint::black_box;
 use std::path::Path;
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3A;
 use raycast_core::{Aabb, Intersect, Interval, Ray};
 use raycast_mesh::{BuildConfig, Mesh, MeshData, MeshOptions, subdivide};
@@ -108,16 +110,18 @@ fn benches(c: &mut Criterion) {
             let build = BuildConfig::from_name(preset).expect("preset");
             group.throughput(Throughput::Elements(data.indices.len() as u64));
             group.bench_function(format!("{preset}/{name}"), |bench| {
-                bench.iter(|| {
-                    Mesh::new(
-                        data.clone(),
-                        MeshOptions {
+                // The copy of the input is made outside the timed part.
+                bench.iter_batched(
+                    || data.clone(),
+                    |data| {
+                        let options = MeshOptions {
                             build,
                             ..MeshOptions::default()
-                        },
-                    )
-                    .expect("mesh")
-                });
+                        };
+                        Mesh::new(data, options).expect("mesh")
+                    },
+                    BatchSize::LargeInput,
+                );
             });
         }
     }
