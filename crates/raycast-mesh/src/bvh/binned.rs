@@ -19,6 +19,7 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use glam::Vec4;
+use smallvec::SmallVec;
 use raycast_core::Aabb;
 
 use super::node::Node;
@@ -294,6 +295,11 @@ struct Kid {
     extent: Extent,
 }
 
+/// An inner child still to build: its primitives, their first slot, their extent and the
+/// node index reserved for it.
+type Task<'p> = (&'p mut [PrimRef], usize, Extent, usize);
+type Tasks<'p> = SmallVec<[Task<'p>; 8]>;
+
 /// Where the nodes go: reserved up front, handed out by an atomic counter, each index
 /// written exactly once.
 struct Sink<const W: usize> {
@@ -398,7 +404,7 @@ impl<const W: usize> Builder<'_, W> {
         depth: u32,
         bins: &mut Scratch,
     ) {
-        let mut kids: Vec<Kid> = Vec::with_capacity(W);
+        let mut kids: SmallVec<[Kid; 8]> = SmallVec::new();
         kids.push(Kid {
             range: 0..prims.len(),
             extent,
@@ -431,7 +437,7 @@ impl<const W: usize> Builder<'_, W> {
         kids.sort_by_key(|k| k.range.start);
         let mut node = Node::<W>::EMPTY;
         let mut next = self.sink.reserve(kids.iter().filter(|k| inner(k)).count());
-        let mut todo = Vec::new();
+        let mut todo = Tasks::new();
         let mut rest = prims;
         let mut offset = 0;
         for (j, k) in kids.iter().enumerate() {
@@ -453,32 +459,31 @@ impl<const W: usize> Builder<'_, W> {
         self.children(todo, depth, bins);
     }
 
+    /// Builds the inner children: those above [`PARALLEL_SUBTREE`] primitives as tasks of
+    /// their own, the rest here.
     #[cfg(feature = "parallel")]
-    fn children(
-        &self,
-        todo: Vec<(&mut [PrimRef], usize, Extent, usize)>,
-        depth: u32,
-        bins: &mut Scratch,
-    ) {
-        let (big, small): (Vec<_>, Vec<_>) =
-            todo.into_iter().partition(|t| t.0.len() > PARALLEL_SUBTREE);
-        rayon::scope(|s| {
-            for (prims, base, extent, at) in big {
-                s.spawn(move |_| self.node(prims, base, extent, at, depth, &mut Scratch::new()));
-            }
-            for (prims, base, extent, at) in small {
+    fn children(&self, todo: Tasks<'_>, depth: u32, bins: &mut Scratch) {
+        let big = |t: &Task<'_>| t.0.len() > PARALLEL_SUBTREE;
+        if !todo.iter().any(big) {
+            for (prims, base, extent, at) in todo {
                 self.node(prims, base, extent, at, depth, bins);
+            }
+            return;
+        }
+        rayon::scope(|s| {
+            for (prims, base, extent, at) in todo {
+                if prims.len() > PARALLEL_SUBTREE {
+                    s.spawn(move |_| self.node(prims, base, extent, at, depth, &mut Scratch::new()));
+                } else {
+                    self.node(prims, base, extent, at, depth, bins);
+                }
             }
         });
     }
 
+    /// Builds the inner children.
     #[cfg(not(feature = "parallel"))]
-    fn children(
-        &self,
-        todo: Vec<(&mut [PrimRef], usize, Extent, usize)>,
-        depth: u32,
-        bins: &mut Scratch,
-    ) {
+    fn children(&self, todo: Tasks<'_>, depth: u32, bins: &mut Scratch) {
         for (prims, base, extent, at) in todo {
             self.node(prims, base, extent, at, depth, bins);
         }
