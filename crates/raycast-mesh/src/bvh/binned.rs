@@ -19,8 +19,8 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use glam::Vec4;
-use smallvec::SmallVec;
 use raycast_core::Aabb;
+use smallvec::SmallVec;
 
 use super::node::Node;
 
@@ -473,7 +473,9 @@ impl<const W: usize> Builder<'_, W> {
         rayon::scope(|s| {
             for (prims, base, extent, at) in todo {
                 if prims.len() > PARALLEL_SUBTREE {
-                    s.spawn(move |_| self.node(prims, base, extent, at, depth, &mut Scratch::new()));
+                    s.spawn(move |_| {
+                        self.node(prims, base, extent, at, depth, &mut Scratch::new())
+                    });
                 } else {
                     self.node(prims, base, extent, at, depth, bins);
                 }

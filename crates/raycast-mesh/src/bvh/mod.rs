@@ -658,14 +658,11 @@ impl Bvh {
             Nodes::Empty | Nodes::WideQ(_) => Aabb::EMPTY,
         };
         if let (true, Nodes::Wide(exact)) = (self.quantised, &self.nodes) {
-            let mut q = crate::hugepage::vec_with_capacity(exact.len());
-            for n in exact {
-                match QNode::encode(n) {
-                    Some(n) => q.push(n),
-                    None => return,
-                }
+            // Every node encoded (on rayon's threads with the `parallel` feature), or none.
+            let q = crate::map_indices(exact.len(), |i| QNode::encode(&exact[i]));
+            if let Some(q) = q.into_iter().collect::<Option<Vec<_>>>() {
+                self.nodes = Nodes::WideQ(q);
             }
-            self.nodes = Nodes::WideQ(q);
         }
     }
 
