@@ -1,8 +1,9 @@
 //! `raycast-mesh` owns triangle meshes: the triangle tests (watertight and Möller–Trumbore),
 //! mesh data and its loaders (OBJ through `tobj`, glTF through `gltf`, each behind a
 //! feature), bounding volume hierarchies for any bounded primitive (built by our binned SAH
-//! builder, or by `obvhs`'s PLOC) and specialised for triangles, two-level instancing, and cheap bounding volumes (spheres,
-//! k-DOPs) that guard expensive objects. It depends on `raycast-core` only.
+//! builder, or by `obvhs`'s PLOC) and specialised for triangles, two-level instancing, and
+//! cheap bounding volumes (spheres, k-DOPs) that guard expensive objects. It depends on
+//! `raycast-core` only.
 //!
 //! ```
 //! use raycast_core::{Interval, Intersect, Ray};

@@ -117,9 +117,7 @@ impl Packed {
             parts.push((w[0], part));
             rest = tail;
         }
-        crate::for_each(parts, |(start, out)| {
-            let mut s = start;
-            let mut out = out;
+        crate::for_each(parts, |(mut s, mut out)| {
             while !out.is_empty() {
                 let m = size[s] as usize;
                 let (g, tail) = std::mem::take(&mut out).split_at_mut(WORDS * m);
