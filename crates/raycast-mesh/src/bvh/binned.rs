@@ -353,8 +353,7 @@ pub(super) fn build<const W: usize>(
             PrimRef::new(&super::build_box(&b), i as u32)
         }
     });
-    // Every inner node has at least two children, so there are fewer than `n` of them.
-    let cap = n.max(1);
+    let cap = node_bound::<W>(n, max_leaf.max(1) as usize);
     let mut nodes: Vec<Node<W>> = crate::hugepage::vec_with_capacity(cap);
     let sink = Sink {
         ptr: nodes.as_mut_ptr(),
@@ -377,6 +376,17 @@ pub(super) fn build<const W: usize>(
     nodes.shrink_to_fit();
     let slots = crate::map_indices(n, |i| prims[i].id());
     (nodes, slots, !clamped.into_inner())
+}
+
+/// The most nodes a tree over `n` primitives can have, leaves of up to `m`. A node holds
+/// more than `m` primitives and has at least two children. Its inner children can always
+/// be opened further, so a node with exactly one of them stopped opening because it was
+/// full: its `W − 1` other children are leaves. So each node with no inner child holds at
+/// least `m + 1` primitives in its own leaves, each node with one inner child at least
+/// `W − 1`, and nodes with two or more inner children are fewer than those with none:
+/// `nodes ≤ 2·L0 + S` with `(m + 1)·L0 + (W − 1)·S ≤ n`.
+fn node_bound<const W: usize>(n: usize, m: usize) -> usize {
+    (2 * n / (m + 1)).max(n / (W - 1)) + 1
 }
 
 #[cfg(feature = "parallel")]
@@ -702,7 +712,7 @@ mod tests {
                 Some(boxes.len() as u32),
                 "leaves do not tile the slots"
             );
-            assert!(nodes.len() < boxes.len().max(2));
+            assert!(nodes.len() <= node_bound::<W>(boxes.len(), max_leaf as usize));
             depth
         }
         (one::<8>(boxes, 8), one::<2>(boxes, 4))
