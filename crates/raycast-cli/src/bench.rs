@@ -88,6 +88,9 @@ struct TraceArgs {
     /// conversion) or greedy (linear-time collapse).
     #[arg(long)]
     wide: Option<String>,
+    /// Binned SAH (preset binned): most bins per axis, 2 to 32 (fewer: a faster build).
+    #[arg(long)]
+    bins: Option<u32>,
     /// Triangle test: robust (watertight) or fast (Möller–Trumbore).
     #[arg(long, default_value = "robust")]
     accuracy: String,
@@ -269,6 +272,14 @@ fn trace(a: &TraceArgs) -> anyhow::Result<()> {
         Some("optimal") => build.with_wide(WideConversion::Optimal),
         Some("greedy") => build.with_wide(WideConversion::Greedy),
         Some(other) => bail!("unknown wide conversion `{other}` (optimal or greedy)"),
+    };
+    let build = match a.bins {
+        None => build,
+        Some(bins @ 2..=32) => BuildConfig {
+            sah_bins: bins,
+            ..build
+        },
+        Some(other) => bail!("--bins {other}: expected 2 to 32"),
     };
     if a.threads == 0 || a.repeats == 0 {
         bail!("--threads and --repeats must be at least 1");
