@@ -78,7 +78,7 @@ struct TraceArgs {
     /// Closest hit or any hit.
     #[arg(long, value_enum, default_value = "closest")]
     query: Query,
-    /// Build preset: binned, fastest, very_fast, fast, medium, slow, very_slow.
+    /// Build preset: binned, binned_fast, fastest, very_fast, fast, medium, slow, very_slow.
     #[arg(long, default_value = "binned")]
     preset: String,
     /// Tree layout: bvh2, wide or wide-compact.

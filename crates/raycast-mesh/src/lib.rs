@@ -38,7 +38,7 @@ mod packed;
 mod subdivide;
 pub mod triangle;
 
-pub use bvh::{BuildConfig, Builder, Bvh, Layout, RefitError, WideConversion};
+pub use bvh::{BinAxes, BuildConfig, Builder, Bvh, Layout, RefitError, WideConversion};
 pub use data::{LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial};
 pub use instance::{InstanceError, InstanceSet};
 pub use load::load_file;

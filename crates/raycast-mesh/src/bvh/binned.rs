@@ -22,6 +22,7 @@ use glam::Vec4;
 use raycast_core::Aabb;
 use smallvec::SmallVec;
 
+use super::BinAxes;
 use super::node::Node;
 
 /// Most bins per axis.
@@ -151,10 +152,12 @@ struct Mapping {
     origin: Vec4,
     scale: Vec4,
     top: Vec4,
+    /// Bin only this axis (the longest), not all three.
+    only: Option<usize>,
 }
 
 impl Mapping {
-    fn new(cent: &Bounds, bins: usize) -> Self {
+    fn new(cent: &Bounds, bins: usize, axes: BinAxes) -> Self {
         let extent = cent.hi - cent.lo;
         let s = Vec4::splat(bins as f32 * 0.999_99) / extent;
         // Axes without extent (or with so little that the scale overflows) put everything
@@ -165,6 +168,7 @@ impl Mapping {
             origin: cent.lo,
             scale,
             top: Vec4::splat((bins - 1) as f32),
+            only: (axes == BinAxes::Longest).then(|| longest(extent)),
         }
     }
 
@@ -204,6 +208,17 @@ fn truncate(f: Vec4) -> [u32; 4] {
     }
 }
 
+/// The axis of largest extent (the first of equals).
+fn longest(d: Vec4) -> usize {
+    if d.x >= d.y && d.x >= d.z {
+        0
+    } else if d.y >= d.z {
+        1
+    } else {
+        2
+    }
+}
+
 /// Per axis and bin: the box of its primitives and their number.
 #[derive(Clone, Debug)]
 struct Bins {
@@ -230,6 +245,11 @@ impl Bins {
     #[inline(always)]
     fn add(&mut self, map: &Mapping, p: &PrimRef) {
         let b = map.bins(p.centroid2());
+        if let Some(a) = map.only {
+            self.bounds[a][b[a]].grow(p.lo, p.hi);
+            self.count[a][b[a]] += 1;
+            return;
+        }
         for (a, &i) in b.iter().enumerate() {
             self.bounds[a][i].grow(p.lo, p.hi);
             self.count[a][i] += 1;
@@ -331,6 +351,7 @@ struct Builder<'a, const W: usize> {
     sink: &'a Sink<W>,
     max_leaf: usize,
     max_bins: usize,
+    axes: BinAxes,
 }
 
 /// A `W`-wide tree over the boxes `box_of(0..n)`, leaves of up to `max_leaf` primitives:
@@ -341,7 +362,7 @@ pub(super) fn build<const W: usize>(
     n: usize,
     box_of: impl Fn(usize) -> Aabb + Sync + Send,
     max_leaf: u32,
-    max_bins: u32,
+    (max_bins, axes): (u32, BinAxes),
 ) -> (Vec<Node<W>>, Vec<u32>, bool) {
     let clamped = AtomicBool::new(false);
     let mut prims = crate::map_indices(n, |i| {
@@ -364,6 +385,7 @@ pub(super) fn build<const W: usize>(
         sink: &sink,
         max_leaf: max_leaf.max(1) as usize,
         max_bins: (max_bins as usize).clamp(2, MAX_BINS),
+        axes,
     };
     let root = sink.reserve(1);
     let extent = extent_of(&prims);
@@ -514,7 +536,7 @@ impl<const W: usize> Builder<'_, W> {
         debug_assert!(n > 1);
         if depth < MEDIAN_DEPTH {
             let count = (4 + n / 20).min(self.max_bins);
-            let map = Mapping::new(&extent.cent, count);
+            let map = Mapping::new(&extent.cent, count, self.axes);
             let bins = self.bin(prims, &map, count, bins);
             if let Some((axis, split)) = bins.best(count) {
                 let split = split as f32;
@@ -526,14 +548,7 @@ impl<const W: usize> Builder<'_, W> {
                 return (n / 2, Extent::of(l), Extent::of(r));
             }
         }
-        let d = extent.cent.hi - extent.cent.lo;
-        let axis = if d.x >= d.y && d.x >= d.z {
-            0
-        } else if d.y >= d.z {
-            1
-        } else {
-            2
-        };
+        let axis = longest(extent.cent.hi - extent.cent.lo);
         prims.select_nth_unstable_by(n / 2, |a, b| {
             a.centroid2()[axis].total_cmp(&b.centroid2()[axis])
         });
@@ -687,11 +702,13 @@ mod tests {
         (all, depth)
     }
 
-    /// Builds over `boxes` in both widths and checks every invariant: the slots are a
-    /// permutation, the leaves tile them, the boxes are exact. Returns the depths.
+    /// Builds over `boxes` in both widths (wide: binning all axes and the longest only) and
+    /// checks every invariant: the slots are a permutation, the leaves tile them, the boxes
+    /// are exact. Returns the depths.
     fn build_and_check(boxes: &[Aabb]) -> (usize, usize) {
-        fn one<const W: usize>(boxes: &[Aabb], max_leaf: u32) -> usize {
-            let (nodes, slots, exact) = build::<W>(boxes.len(), |i| boxes[i], max_leaf, 32);
+        fn one<const W: usize>(boxes: &[Aabb], max_leaf: u32, axes: BinAxes) -> usize {
+            let bins = (32, axes);
+            let (nodes, slots, exact) = build::<W>(boxes.len(), |i| boxes[i], max_leaf, bins);
             assert!(exact);
             let mut seen = slots.clone();
             seen.sort_unstable();
@@ -715,7 +732,8 @@ mod tests {
             assert!(nodes.len() <= node_bound::<W>(boxes.len(), max_leaf as usize));
             depth
         }
-        (one::<8>(boxes, 8), one::<2>(boxes, 4))
+        let wide = one::<8>(boxes, 8, BinAxes::All).max(one::<8>(boxes, 8, BinAxes::Longest));
+        (wide, one::<2>(boxes, 4, BinAxes::All))
     }
 
     #[test]

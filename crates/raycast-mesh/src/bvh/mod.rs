@@ -90,6 +90,17 @@ pub enum Builder {
     BinnedSah,
 }
 
+/// Which axes the binned SAH builder bins at each split.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum BinAxes {
+    /// All three, keeping the cheapest split of any (the default).
+    #[default]
+    All,
+    /// Only the axis of largest centroid extent: about a tenth faster to build, a few
+    /// percent slower to trace (BENCHMARKS.md): the `binned_fast` preset.
+    Longest,
+}
+
 /// Build parameters: a plain struct with named presets: `binned` (our binned SAH builder)
 /// and, from `fastest` to `very_slow`, obvhs's PLOC presets (its `BvhBuildParams`,
 /// without spatial pre-splits so that every primitive sits in exactly one leaf and refits
@@ -100,6 +111,8 @@ pub struct BuildConfig {
     pub builder: Builder,
     /// Binned SAH: most bins per axis (2 to 32; small ranges use fewer).
     pub sah_bins: u32,
+    /// Binned SAH: which axes are binned.
+    pub bin_axes: BinAxes,
     /// PLOC neighbour search radius: 1, 2, 6, 14, 24 or 32 (others round up to the next).
     pub search_distance: u32,
     /// Below this tree depth PLOC searches with radius 1.
@@ -136,8 +149,9 @@ pub enum WideConversion {
 
 impl BuildConfig {
     /// Preset names: `binned` (the default), then the PLOC presets, fastest build first.
-    pub const NAMES: [&'static str; 7] = [
+    pub const NAMES: [&'static str; 8] = [
         "binned",
+        "binned_fast",
         "fastest",
         "very_fast",
         "fast",
@@ -153,6 +167,15 @@ impl BuildConfig {
         Self {
             builder: Builder::BinnedSah,
             ..Self::preset(1, 0, 0.0, 0.0, 8, 1.0)
+        }
+    }
+
+    /// [`BuildConfig::binned`] binning only the longest axis at each split.
+    #[must_use]
+    pub const fn binned_fast() -> Self {
+        Self {
+            bin_axes: BinAxes::Longest,
+            ..Self::binned()
         }
     }
 
@@ -203,6 +226,7 @@ impl BuildConfig {
         Self {
             builder: Builder::Ploc,
             sah_bins: 32,
+            bin_axes: BinAxes::All,
             search_distance: search,
             search_depth_threshold: depth,
             reinsertion_ratio: reinsert,
@@ -219,6 +243,7 @@ impl BuildConfig {
     pub fn from_name(name: &str) -> Option<Self> {
         Some(match name {
             "binned" => Self::binned(),
+            "binned_fast" => Self::binned_fast(),
             "fastest" => Self::fastest(),
             "very_fast" => Self::very_fast(),
             "fast" => Self::fast(),
@@ -427,7 +452,7 @@ impl Bvh {
         box_of: impl Fn(usize) -> Aabb + Sync + Send,
         config: &BuildConfig,
     ) -> (Self, bool) {
-        let (leaf, bins) = (config.max_leaf_size, config.sah_bins);
+        let (leaf, bins) = (config.max_leaf_size, (config.sah_bins, config.bin_axes));
         let (mut bvh, exact) = match config.layout {
             Layout::Bvh2 => {
                 let (nodes, slots, exact) = binned::build::<2>(n, box_of, leaf.clamp(1, 255), bins);
