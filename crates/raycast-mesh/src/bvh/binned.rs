@@ -5,7 +5,7 @@
 //!
 //! Each split bins the primitives' centroids into up to 32 bins per axis (fewer for small
 //! ranges, as Embree does: `4 + n/20`), sweeps the bins for the cheapest surface area cost
-//! `A_L·N_L + A_R·N_R` on all three axes (ties go to the more even split, so flat or
+//! `A_L·N_L + A_R·N_R` on all three axes (or only the longest, [`BinAxes::Longest`]) (ties go to the more even split, so flat or
 //! point-like sets still halve), and partitions the range in place, gathering both sides'
 //! boxes on the way. Primitives whose centroids all fall in one bin are halved by position;
 //! beyond a depth no sane tree reaches (a pathological spread of sizes), splits become
