@@ -29,7 +29,7 @@ use super::node::Node;
 const MAX_BINS: usize = 32;
 /// Ranges larger than this are binned in parallel chunks.
 #[cfg(feature = "parallel")]
-const PARALLEL_BINNING: usize = 1 << 16;
+const PARALLEL_BINNING: usize = 1 << 14;
 /// Subtrees larger than this are built as tasks of their own.
 #[cfg(feature = "parallel")]
 const PARALLEL_SUBTREE: usize = 1 << 12;
