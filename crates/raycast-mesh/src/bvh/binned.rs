@@ -4,17 +4,20 @@
 //! of largest surface area until it has `W` children or only leaves).
 //!
 //! Each split bins the primitives' centroids into up to 32 bins per axis (fewer for small
-//! ranges, as Embree does: `4 + n/20`), sweeps the bins for the cheapest surface area cost
-//! `A_L·N_L + A_R·N_R` on all three axes (or only the longest, [`BinAxes::Longest`]) (ties go to the more even split, so flat or
-//! point-like sets still halve), and partitions the range in place, gathering both sides'
-//! boxes on the way. Primitives whose centroids all fall in one bin are halved by position;
+//! ranges, as Embree does: `4 + n/20`) on all three axes, or on the longest only
+//! ([`BinAxes::Longest`]). It sweeps the bins for the cheapest surface area cost
+//! `A_L·N_L + A_R·N_R` (ties go to the more even split, so flat or point-like sets still
+//! halve), partitions the range in place without branches, and takes both sides' boxes in
+//! one more pass. Primitives whose centroids all fall in one bin are halved by position;
 //! beyond a depth no sane tree reaches (a pathological spread of sizes), splits become
 //! centroid medians, so the depth stays logarithmic.
 //!
-//! Leaves are ranges of the final primitive order, so the leaf slots are that order. Nodes
-//! are written by as many threads as rayon gives (the `parallel` feature): every node
-//! reserves consecutive indices for its inner children from one atomic counter, so siblings
-//! are adjacent and children always follow their parent.
+//! Children split down to one leaf group of [`GROUP`] primitives while their node has a
+//! free slot; once it is full, children of up to `max_leaf` stay leaves rather than become
+//! nodes. Leaves are ranges of the final primitive order, so the leaf slots are that order.
+//! Nodes are written by as many threads as rayon gives (the `parallel` feature): every
+//! node reserves consecutive indices for its inner children from one atomic counter, so
+//! siblings are adjacent and children always follow their parent.
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -27,7 +30,7 @@ use super::node::Node;
 
 /// Most bins per axis.
 const MAX_BINS: usize = 32;
-/// Ranges larger than this are binned in parallel chunks.
+/// Ranges larger than this are binned and partitioned in parallel.
 #[cfg(feature = "parallel")]
 const PARALLEL_BINNING: usize = 1 << 14;
 /// Subtrees larger than this are built as tasks of their own.
