@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use glam::{Vec3, Vec3A};
 use proptest::prelude::*;
-use raycast_core::{Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, Transform};
+use raycast_core::{Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, Transform, gamma};
 use raycast_mesh::triangle::{PreparedRay, intersect_moller_trumbore, intersect_watertight};
 use raycast_mesh::{
     BuildConfig, Bvh, InstanceSet, Layout, Mesh, MeshData, MeshInstance, MeshOptions, Triangle,
@@ -651,20 +651,20 @@ proptest! {
         let qv = s.cross(e1);
         let (b1, b2, t) = (s.dot(pv) / det, dd.dot(qv) / det, e2.dot(qv) / det);
         let got = intersect_watertight(&PreparedRay::new(&ray), &tri, Interval::POSITIVE);
-        // "Clearly" means farther from every edge than f32 rounding can move the ray there.
-        // The test's edge functions take the vertices relative to the ray origin: each is a
-        // difference of products of size up to r² (r: the largest vertex distance from the
-        // origin), so it is off by a few ulps of r². That moves the point across edge k by
+        // "Clearly" means farther from every edge than f32 rounding can move the ray there,
+        // by the test's own error bounds (module docs of `triangle`). Its edge functions take
+        // the vertices relative to the ray origin: each is off by up to γ(26)·r² (r: the
+        // largest vertex distance from the origin), which moves the point across edge k by
         // up to that over |edge k|: large only for slivers seen from far away. A hit nearer
-        // than the test's conservative `t` bound (module docs of `triangle`: about
-        // 3γ(26)·r³ over twice the area) is refused on purpose. Besides, a margin of 1e-5·r.
+        // than its conservative `t` bound (about 3γ(26)·r³ over twice the area, plus smaller
+        // terms) is refused on purpose. Besides, a margin of 1e-5·r.
         let r = [q0, q1, q2].iter().map(|q| (*q - o).abs().max_element()).fold(0.0, f64::max);
-        let (margin, ulps) = (1e-5 * r, 4.0 * f64::from(f32::EPSILON) * r * r);
+        let (margin, ulps) = (1e-5 * r, f64::from(gamma(26)) * r * r);
         let area2 = e1.cross(e2).length();
         let edge = |k: usize| [q2 - q1, q0 - q2, q1 - q0][k].length();
         let height = |k: usize| area2 / edge(k);
         let slack = |k: usize| margin + ulps / edge(k);
-        let t_slack = margin + 16.0 * ulps * r / area2;
+        let t_slack = margin + 4.0 * ulps * r / area2;
         let b = [1.0 - b1 - b2, b1, b2];
         let dist = |k: usize| b[k] * height(k);
         if (0..3).all(|k| dist(k) > slack(k)) && t * dd.length() > t_slack {
