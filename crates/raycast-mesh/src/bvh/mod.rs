@@ -83,10 +83,10 @@ impl Layout {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Builder {
     /// obvhs's PLOC with reinsertion, then a collapse or wide conversion.
-    #[default]
     Ploc,
     /// Our binned SAH builder, writing binary or eight-wide nodes directly (Wald 2007,
-    /// as Embree builds at its default quality): the `binned` preset.
+    /// as Embree builds at its default quality): the `binned` preset (the default).
+    #[default]
     BinnedSah,
 }
 
@@ -96,8 +96,8 @@ pub enum BinAxes {
     /// All three, keeping the cheapest split of any (the default).
     #[default]
     All,
-    /// Only the axis of largest centroid extent: about a tenth faster to build, a few
-    /// percent slower to trace (BENCHMARKS.md): the `binned_fast` preset.
+    /// Only the axis of largest centroid extent: 10–20 % faster to build, 0–3 % slower to
+    /// trace (BENCHMARKS.md): the `binned_fast` preset.
     Longest,
 }
 
@@ -401,6 +401,7 @@ impl Bvh {
                 if exact {
                     return bvh;
                 }
+                // Built over clamped boxes: the refit below restores the true ones.
                 bvh
             }
             _ => {
