@@ -530,12 +530,15 @@ fn closed_mesh_queries() {
 /// Instances in a top-level BVH answer as the transformed meshes do, and move by refit.
 #[test]
 fn instances_match_transformed_meshes() {
+    for config in [BuildConfig::medium(), BuildConfig::binned()] {
+        instances_match(config);
+    }
+}
+
+/// One mesh placed 20 times, in both levels built with `config`.
+fn instances_match(config: BuildConfig) {
     let mut rng = Rng(13);
-    let m = Arc::new(mesh(
-        sphere(2, Vec3A::ZERO, 1.0),
-        Accuracy::Robust,
-        BuildConfig::medium(),
-    ));
+    let m = Arc::new(mesh(sphere(2, Vec3A::ZERO, 1.0), Accuracy::Robust, config));
     let xfs: Vec<Transform> = (0..20)
         .map(|i| {
             let t = Vec3::new((i % 5) as f32 * 3.0, (i / 5) as f32 * 3.0, 0.0);
@@ -551,7 +554,7 @@ fn instances_match_transformed_meshes() {
         .iter()
         .map(|&transform| MeshInstance { mesh: 0, transform })
         .collect();
-    let mut set = InstanceSet::new(vec![m.clone()], instances, &BuildConfig::medium()).unwrap();
+    let mut set = InstanceSet::new(vec![m.clone()], instances, &config).unwrap();
     let check = |set: &InstanceSet, xfs: &[Transform], rng: &mut Rng| {
         for _ in 0..200 {
             let ray = Ray::new(
