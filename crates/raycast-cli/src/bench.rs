@@ -368,5 +368,10 @@ fn trace(a: &TraceArgs) -> anyhow::Result<()> {
         "bytes/tri   {:.1}",
         mesh.accel_memory_bytes() as f64 / tris as f64
     );
+    // A four-wide leaf test costs about as much as a node visit.
+    println!(
+        "sah cost    {:.3} (node 1, triangle 0.25)",
+        mesh.bvh().sah_cost(1.0, 0.25)
+    );
     Ok(())
 }

@@ -67,6 +67,34 @@ fn bunny() -> MeshData {
     file.meshes.swap_remove(0)
 }
 
+/// The surface area cost: exact on a one-box tree, and on the 3.6k bunny the binned
+/// builder's tree costs no more than PLOC's `medium` and within 10 % of `very_slow`'s (node
+/// 1, triangle 0.25: a four-wide leaf test costs about a node visit).
+#[test]
+fn sah_costs_rank_the_trees() {
+    let one = Bvh::build(
+        &[Aabb::new(Vec3A::ZERO, Vec3A::ONE)],
+        &BuildConfig::binned(),
+    );
+    assert_eq!(one.sah_cost(1.0, 0.5), 1.5);
+    assert_eq!(
+        Bvh::build(&[], &BuildConfig::binned()).sah_cost(1.0, 0.5),
+        0.0
+    );
+    let cost = |build| {
+        mesh(bunny(), Accuracy::Robust, build)
+            .bvh()
+            .sah_cost(1.0, 0.25)
+    };
+    let (binned, medium) = (cost(BuildConfig::binned()), cost(BuildConfig::medium()));
+    let very_slow = cost(BuildConfig::very_slow());
+    assert!(binned <= medium, "binned {binned} vs medium {medium}");
+    assert!(
+        binned <= 1.1 * very_slow,
+        "binned {binned} vs very_slow {very_slow}"
+    );
+}
+
 /// Closest hit by testing every triangle.
 fn brute_force(data: &MeshData, ray: &Ray, range: Interval, accuracy: Accuracy) -> Option<Hit> {
     let r = PreparedRay::new(ray);
