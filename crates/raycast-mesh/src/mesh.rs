@@ -19,7 +19,7 @@ use raycast_core::{
     gamma,
 };
 
-use crate::bvh::{BuildConfig, Builder, Bvh, Leaves, fn_leaves, prefetch};
+use crate::bvh::{BuildConfig, Bvh, Leaves, fn_leaves, prefetch};
 use crate::packed::{LeafRay, Packed, groups};
 use crate::triangle::{PreparedRay, barycentric_point, geometric_normal};
 use crate::{MeshData, MeshError};
@@ -58,22 +58,8 @@ impl Mesh {
     /// Validates `data` (see [`MeshData::validate`]) and builds the BVH.
     pub fn new(data: MeshData, options: MeshOptions) -> Result<Self, MeshError> {
         data.validate("<memory>")?;
-        let n = data.indices.len();
-        let bvh = if options.build.builder == Builder::BinnedSah && n > 1 {
-            // The binned builder takes each box as it makes its primitive records.
-            let (mut bvh, exact) = Bvh::build_binned(
-                n,
-                |i| Aabb::from_points(tri_ahead(&data, i)),
-                &options.build,
-            );
-            if !exact {
-                bvh.refit(&boxes_of(&data))
-                    .expect("the tree was built over these boxes");
-            }
-            bvh
-        } else {
-            Bvh::build(&boxes_of(&data), &options.build)
-        };
+        let box_of = |i| Aabb::from_points(tri_ahead(&data, i));
+        let bvh = Bvh::build_with(data.indices.len(), box_of, &options.build);
         let packed = pack(&data, &bvh);
         Ok(Self {
             data,

@@ -547,16 +547,14 @@ impl<const W: usize> Builder<'_, W> {
             }
             // Every centroid in one bin on every axis: halve by position.
             if extent.cent.hi.truncate() == extent.cent.lo.truncate() {
-                let (l, r) = prims.split_at(n / 2);
-                return (n / 2, Extent::of(l), Extent::of(r));
+                return sides(prims, n / 2);
             }
         }
         let axis = longest(extent.cent.hi - extent.cent.lo);
         prims.select_nth_unstable_by(n / 2, |a, b| {
             a.centroid2()[axis].total_cmp(&b.centroid2()[axis])
         });
-        let (l, r) = prims.split_at(n / 2);
-        (n / 2, Extent::of(l), Extent::of(r))
+        sides(prims, n / 2)
     }
 
     /// Bins `prims` into the first `count` bins of every axis.
@@ -648,8 +646,13 @@ fn partition(prims: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> (usize, 
         prims.swap(i, lo);
         lo += usize::from(go);
     }
-    let (l, r) = prims.split_at(lo);
-    (lo, Extent::of(l), Extent::of(r))
+    sides(prims, lo)
+}
+
+/// The split of `prims` after the first `mid`: `mid` and both sides' extents.
+fn sides(prims: &[PrimRef], mid: usize) -> (usize, Extent, Extent) {
+    let (l, r) = prims.split_at(mid);
+    (mid, Extent::of(l), Extent::of(r))
 }
 
 #[cfg(test)]

@@ -30,6 +30,7 @@ mod binned;
 pub(crate) mod node;
 mod qnode;
 
+use std::borrow::Cow;
 use std::fmt;
 use std::mem::MaybeUninit;
 
@@ -390,65 +391,89 @@ impl Bvh {
     /// are accepted; a NaN or empty box is never hit).
     #[must_use]
     pub fn build(boxes: &[Aabb], config: &BuildConfig) -> Self {
-        let n = boxes.len();
-        let mut bvh = match n {
-            0 => {
-                return Self::new(Nodes::Empty, Vec::new());
+        Self::build_from(boxes.len(), |i| boxes[i], || Cow::Borrowed(boxes), config)
+    }
+
+    /// [`Bvh::build`] over the boxes `box_of(0..n)`, made as needed: the binned builder
+    /// takes each one as it makes its primitive records, and the boxes are collected only
+    /// when a refit or PLOC needs them all.
+    pub(crate) fn build_with(
+        n: usize,
+        box_of: impl Fn(usize) -> Aabb + Sync + Send,
+        config: &BuildConfig,
+    ) -> Self {
+        let all = || Cow::Owned(crate::map_indices(n, &box_of));
+        Self::build_from(n, &box_of, all, config)
+    }
+
+    fn build_from<'a>(
+        n: usize,
+        box_of: impl Fn(usize) -> Aabb + Sync + Send,
+        all: impl FnOnce() -> Cow<'a, [Aabb]>,
+        config: &BuildConfig,
+    ) -> Self {
+        if n == 0 {
+            return Self::new(Nodes::Empty, Vec::new());
+        }
+        if n > 1 && config.builder == Builder::BinnedSah {
+            let (mut bvh, exact) = Self::build_binned(n, box_of, config);
+            if !exact {
+                // Built over clamped boxes: the refit restores the true ones.
+                bvh.refit(&all())
+                    .expect("the tree was built over these boxes");
             }
-            1 => Self::single(config.layout),
-            _ if config.builder == Builder::BinnedSah => {
-                let (bvh, exact) = Self::build_binned(n, |i| boxes[i], config);
-                if exact {
-                    return bvh;
-                }
-                // Built over clamped boxes: the refit below restores the true ones.
-                bvh
-            }
-            _ => {
-                let prims = build_boxes(boxes);
-                let mut bvh2 = PlocBuilder::with_capacity(n).build(
-                    config.ploc_distance(),
-                    &prims,
-                    (0..n as u32).collect(),
-                    SortPrecision::U64,
-                    config.search_depth_threshold,
-                );
-                let mut reinsertion = ReinsertionOptimizer::default();
-                reinsertion.run(&mut bvh2, config.reinsertion_ratio, None);
-                match config.layout {
-                    Layout::Bvh2 => {
-                        collapse(
-                            &mut bvh2,
-                            config.max_leaf_size.clamp(1, 255),
-                            config.collapse_traversal_cost,
-                        );
-                        let post = config.reinsertion_ratio * config.post_collapse_reinsertion;
-                        reinsertion.run(&mut bvh2, post, None);
-                        Self::from_bvh2(&bvh2)
-                    }
-                    Layout::Wide | Layout::WideCompact => match config.wide {
-                        WideConversion::Optimal => Self::from_cwbvh(&bvh2_to_cwbvh(
-                            &bvh2,
-                            config.max_leaf_size.clamp(1, 3),
-                            true,
-                            false,
-                        )),
-                        WideConversion::Greedy => {
-                            Self::widen(&bvh2, config.max_leaf_size.clamp(1, 4))
-                        }
-                    },
-                }
-            }
+            return bvh;
+        }
+        let boxes = all();
+        let mut bvh = if n == 1 {
+            Self::single(config.layout)
+        } else {
+            Self::build_ploc(&boxes, config)
         };
         bvh.quantised = config.layout == Layout::WideCompact;
-        bvh.refit(boxes)
+        bvh.refit(&boxes)
             .expect("the tree was built over these boxes");
         bvh
     }
 
+    /// obvhs's PLOC and reinsertion, then the layout's collapse or conversion (topology only).
+    fn build_ploc(boxes: &[Aabb], config: &BuildConfig) -> Self {
+        let prims = build_boxes(boxes);
+        let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
+            config.ploc_distance(),
+            &prims,
+            (0..boxes.len() as u32).collect(),
+            SortPrecision::U64,
+            config.search_depth_threshold,
+        );
+        let mut reinsertion = ReinsertionOptimizer::default();
+        reinsertion.run(&mut bvh2, config.reinsertion_ratio, None);
+        match config.layout {
+            Layout::Bvh2 => {
+                collapse(
+                    &mut bvh2,
+                    config.max_leaf_size.clamp(1, 255),
+                    config.collapse_traversal_cost,
+                );
+                let post = config.reinsertion_ratio * config.post_collapse_reinsertion;
+                reinsertion.run(&mut bvh2, post, None);
+                Self::from_bvh2(&bvh2)
+            }
+            Layout::Wide | Layout::WideCompact => match config.wide {
+                WideConversion::Optimal => Self::from_cwbvh(&bvh2_to_cwbvh(
+                    &bvh2,
+                    config.max_leaf_size.clamp(1, 3),
+                    true,
+                    false,
+                )),
+                WideConversion::Greedy => Self::widen(&bvh2, config.max_leaf_size.clamp(1, 4)),
+            },
+        }
+    }
+
     /// The binned SAH build over `box_of(0..n)` (`n ≥ 2`), and whether its boxes are exact
-    /// (else the caller refits it from the true boxes).
-    pub(crate) fn build_binned(
+    /// (else it needs a refit from the true boxes).
+    fn build_binned(
         n: usize,
         box_of: impl Fn(usize) -> Aabb + Sync + Send,
         config: &BuildConfig,
