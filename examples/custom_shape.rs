@@ -55,6 +55,7 @@ impl Intersect for Ball {
             shading_normal: n,
             uv: Vec2::ZERO,
             prim: NO_PRIM,
+            part: 0,
         }
     }
 

@@ -75,6 +75,13 @@ pub trait Intersect {
         }
     }
 
+    /// How many parts a hit's [`Hit::part`] can name: 1 for a leaf shape, the sum over its
+    /// children for a composite (see [`Hit`] for the numbering rule).
+    #[inline]
+    fn parts(&self) -> u32 {
+        1
+    }
+
     /// This shape placed in the world by `transform` (local → world).
     #[inline]
     fn transformed(self, transform: Transform) -> Transformed<Self>
@@ -138,6 +145,11 @@ impl<S: Intersect> Intersect for Transformed<S> {
         self.shape
             .crossings(&self.transform.inverse_ray(ray), range, out);
     }
+
+    #[inline]
+    fn parts(&self) -> u32 {
+        self.shape.parts()
+    }
 }
 
 macro_rules! forward_intersect {
@@ -159,6 +171,8 @@ macro_rules! forward_intersect {
             fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
                 (**self).crossings(ray, range, out)
             }
+            #[inline]
+            fn parts(&self) -> u32 { (**self).parts() }
         }
     )*};
 }

@@ -27,7 +27,7 @@
 //!             normal: Vec3A::Z,
 //!             shading_normal: Vec3A::Z,
 //!             uv: Vec2::new(p.x, p.y),
-//!             prim: NO_PRIM,
+//!             prim: NO_PRIM, part: 0,
 //!         }
 //!     }
 //! }
@@ -58,7 +58,7 @@ pub use float::{
     MACHINE_EPSILON, difference_of_products, gamma, gamma_f64, next_down, next_up,
     offset_ray_origin,
 };
-pub use hit::{Crossing, Crossings, Hit, NO_PRIM, SHADOW_EPSILON, SurfaceHit};
+pub use hit::{Crossing, Crossings, Hit, HitData, NO_PRIM, PartTable, SHADOW_EPSILON, SurfaceHit};
 pub use intersect::{Intersect, MAX_CROSSINGS, Transformed};
 pub use interval::Interval;
 pub use ray::Ray;

@@ -43,6 +43,7 @@ impl Intersect for UnitSphere {
             shading_normal: p,
             uv: Vec2::ZERO,
             prim: NO_PRIM,
+            part: 0,
         }
     }
     fn is_closed(&self) -> bool {

@@ -556,6 +556,7 @@ impl Intersect for SphereChain {
             shading_normal: n,
             uv: hit.uv,
             prim: hit.prim,
+            part: 0,
         }
     }
 }

@@ -40,8 +40,10 @@ pub enum InstanceError {
 
 /// Meshes placed many times, with a top-level BVH over the instances.
 ///
-/// As an [`Intersect`] shape, a hit's `prim` is [`InstanceSet::first_prim`] of the instance
-/// plus the triangle index within its mesh; [`InstanceSet::locate`] splits it again.
+/// As an [`Intersect`] shape (a composite, see [`Hit`]), a hit's `part` is the instance
+/// index and its `prim` the triangle index within that instance's mesh. The surface
+/// record's `prim` is the global id: [`InstanceSet::first_prim`] of the instance plus the
+/// triangle index ([`InstanceSet::locate`] splits it again), and its `part` the instance.
 #[derive(Clone, Debug)]
 pub struct InstanceSet {
     meshes: Vec<Arc<Mesh>>,
@@ -172,20 +174,26 @@ impl Intersect for InstanceSet {
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
         self.intersect_instance(ray, range).map(|(i, h)| Hit {
-            prim: self.first_prim[i] + h.prim,
+            part: i as u32,
             ..h
         })
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
-        let (i, tri) = self.locate(hit.prim);
+        let i = hit.part as usize;
         let inst = &self.instances[i];
         let local = inst.transform.inverse_ray(ray);
-        let s = self.meshes[inst.mesh].surface(&local, &Hit { prim: tri, ..*hit });
+        let s = self.meshes[inst.mesh].surface(&local, &Hit { part: 0, ..*hit });
         SurfaceHit {
-            prim: hit.prim,
+            prim: self.first_prim[i] + hit.prim,
+            part: hit.part,
             ..s.transformed(&inst.transform)
         }
+    }
+
+    #[inline]
+    fn parts(&self) -> u32 {
+        u32::try_from(self.instances.len()).unwrap_or(u32::MAX)
     }
 
     fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {

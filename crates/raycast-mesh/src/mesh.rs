@@ -176,7 +176,7 @@ impl Mesh {
         };
         self.bvh
             .traverse::<true, AVX2>(&r.ray, r.inv_dir, range, &mut walk);
-        walk.best.map(|(prim, t, uv)| Hit { t, uv, prim })
+        walk.best.map(|(prim, t, uv)| Hit::on_prim(t, uv, prim))
     }
 
     /// [`Mesh::any_with`] compiled with AVX2 (see [`Mesh::closest_avx2`]).
@@ -225,11 +225,8 @@ impl Mesh {
                         let tri = packed.triangle(g, l);
                         let n = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
                         let i = l as usize;
-                        let hit = Hit {
-                            t: h.t[i],
-                            uv: Vec2::new(h.b1[i], h.b2[i]),
-                            prim: packed.id(g, l),
-                        };
+                        let hit =
+                            Hit::on_prim(h.t[i], Vec2::new(h.b1[i], h.b2[i]), packed.id(g, l));
                         out.push((hit, n.dot(r.ray.dir) < 0.0));
                     }
                 }
@@ -406,6 +403,7 @@ impl Intersect for Mesh {
             shading_normal,
             uv,
             prim: hit.prim,
+            part: 0,
         }
     }
 

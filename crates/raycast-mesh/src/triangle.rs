@@ -41,7 +41,7 @@
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
 
 use glam::{BVec4A, Vec2, Vec3A, Vec4};
-use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma};
+use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit, gamma};
 
 /// A ray with everything the triangle tests and the BVH slab tests precompute once.
 #[derive(Clone, Copy, Debug)]
@@ -511,11 +511,7 @@ impl Intersect for Triangle {
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
         let r = PreparedRay::new(ray);
-        intersect_triangle(&r, &self.p, range, self.accuracy).map(|(t, uv)| Hit {
-            t,
-            uv,
-            prim: NO_PRIM,
-        })
+        intersect_triangle(&r, &self.p, range, self.accuracy).map(|(t, uv)| Hit::with_uv(t, uv))
     }
 
     fn surface(&self, _ray: &Ray, hit: &Hit) -> SurfaceHit {
@@ -529,6 +525,7 @@ impl Intersect for Triangle {
             shading_normal: n,
             uv: hit.uv,
             prim: hit.prim,
+            part: 0,
         }
     }
 }

@@ -109,11 +109,7 @@ fn brute_force(data: &MeshData, ray: &Ray, range: Interval, accuracy: Accuracy) 
         if let Some((t, uv)) = h
             && best.is_none_or(|b| t < b.t)
         {
-            best = Some(Hit {
-                t,
-                uv,
-                prim: i as u32,
-            });
+            best = Some(Hit::on_prim(t, uv, i as u32));
         }
     }
     best

@@ -49,7 +49,7 @@
 //!     fn surface(&self, r: &Ray, hit: &Hit) -> SurfaceHit {
 //!         let n = r.at(hit.t).normalize();
 //!         SurfaceHit { t: hit.t, p: n, p_error: Vec3A::splat(gamma(5)), normal: n,
-//!                      shading_normal: n, uv: Vec2::ZERO, prim: NO_PRIM }
+//!                      shading_normal: n, uv: Vec2::ZERO, prim: NO_PRIM , part: 0}
 //!     }
 //! }
 //!

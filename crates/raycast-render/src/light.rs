@@ -150,6 +150,7 @@ mod tests {
             shading_normal: Vec3A::Y,
             uv: Vec2::ZERO,
             prim: 0,
+            part: 0,
         }
     }
 

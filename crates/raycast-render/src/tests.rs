@@ -54,6 +54,7 @@ impl Intersect for Sphere {
             shading_normal: n,
             uv: glam::Vec2::ZERO,
             prim: NO_PRIM,
+            part: 0,
         }
     }
 }
@@ -93,6 +94,7 @@ impl Intersect for Plane {
             shading_normal: self.n,
             uv: glam::Vec2::ZERO,
             prim: NO_PRIM,
+            part: 0,
         }
     }
 }

@@ -195,18 +195,18 @@ pub(crate) fn d3(v: Vec3A) -> DVec3 {
     v.as_dvec3()
 }
 
-/// The ray parameter stored in a [`Hit`] as the pair `t + uv.y` (double-f32): the f32 `t`
-/// rounds the root, `uv.y` keeps the rest, so the surface record rebuilds the f64 root.
+/// The ray parameter stored in a [`Hit`] as the pair `t + data.t_lo` (double-f32, see
+/// [`Hit::at_f64`]), on piece `part` of the shape (`data.tag`), so the surface record
+/// rebuilds the f64 root.
 #[inline]
-pub(crate) fn hit_at(t: f64, part: f32) -> Hit {
-    let t32 = t as f32;
-    Hit::with_uv(t32, glam::Vec2::new(part, (t - f64::from(t32)) as f32))
+pub(crate) fn hit_at(t: f64, part: u32) -> Hit {
+    Hit::at_f64(t, part)
 }
 
 /// The f64 root a [`hit_at`] hit stands for.
 #[inline]
 pub(crate) fn hit_t(hit: &Hit) -> f64 {
-    f64::from(hit.t) + f64::from(hit.uv.y)
+    hit.t_f64()
 }
 
 /// `o + t·d` in f64 with the f64 root of `hit`.
@@ -242,14 +242,14 @@ pub(crate) fn padded(b: Aabb) -> Aabb {
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Roots {
     t: [f64; 4],
-    part: [f32; 4],
+    part: [u32; 4],
     n: usize,
 }
 
 impl Roots {
     /// Adds root `t` on surface part `part` (kept only when finite), keeping the list sorted.
     #[inline]
-    pub(crate) fn push(&mut self, t: f64, part: f32) {
+    pub(crate) fn push(&mut self, t: f64, part: u32) {
         if !t.is_finite() || self.n == 4 {
             return;
         }
@@ -266,7 +266,7 @@ impl Roots {
 
     /// The roots, ascending, with their parts.
     #[inline]
-    pub(crate) fn iter(&self) -> impl Iterator<Item = (f64, f32)> + '_ {
+    pub(crate) fn iter(&self) -> impl Iterator<Item = (f64, u32)> + '_ {
         self.t[..self.n]
             .iter()
             .copied()
@@ -299,7 +299,7 @@ pub(crate) fn quadratic_naive(
     a: f32,
     h: f32,
     c: f32,
-    mut keep: impl FnMut(f64) -> Option<f32>,
+    mut keep: impl FnMut(f64) -> Option<u32>,
     out: &mut Roots,
 ) {
     if a == 0.0 {
@@ -356,7 +356,7 @@ mod tests {
     fn roots_stay_sorted_and_drop_nan() {
         let mut r = Roots::default();
         for t in [3.0, f64::NAN, 1.0, 2.0, f64::INFINITY, 0.5] {
-            r.push(t, 0.0);
+            r.push(t, 0);
         }
         let ts: Vec<f64> = r.iter().map(|(t, _)| t).collect();
         assert_eq!(ts, vec![0.5, 1.0, 2.0, 3.0]);

@@ -18,6 +18,9 @@ pub struct Cuboid {
     max: Vec3A,
 }
 
+/// `data.tag` of a slab bound that no face set (the line is inside the slab on every axis).
+const NO_FACE: u32 = u32::MAX;
+
 impl Cuboid {
     /// The box from `min` to `max` (`min < max` on every axis).
     pub fn new(min: Vec3A, max: Vec3A) -> Result<Self, ShapeError> {
@@ -37,11 +40,11 @@ impl Cuboid {
 
     /// Entry and exit `(t, face)` of the line, or `None` when it misses the box.
     #[inline]
-    fn slabs(&self, ray: &Ray) -> Option<((f64, f32), (f64, f32))> {
+    fn slabs(&self, ray: &Ray) -> Option<((f64, u32), (f64, u32))> {
         let (o, d) = (d3(ray.origin), d3(ray.dir));
         let (lo, hi) = (d3(self.min), d3(self.max));
-        let (mut t0, mut f0) = (f64::NEG_INFINITY, -1.0);
-        let (mut t1, mut f1) = (f64::INFINITY, -1.0);
+        let (mut t0, mut f0) = (f64::NEG_INFINITY, NO_FACE);
+        let (mut t1, mut f1) = (f64::INFINITY, NO_FACE);
         for axis in 0..3 {
             if d[axis] == 0.0 {
                 if o[axis] < lo[axis] || o[axis] > hi[axis] {
@@ -60,10 +63,10 @@ impl Cuboid {
                 (b, 1, a, 0)
             };
             if near > t0 {
-                (t0, f0) = (near, (2 * axis + fnear) as f32);
+                (t0, f0) = (near, (2 * axis + fnear) as u32);
             }
             if far < t1 {
-                (t1, f1) = (far, (2 * axis + ffar) as f32);
+                (t1, f1) = (far, (2 * axis + ffar) as u32);
             }
         }
         (t0 <= t1).then_some(((t0, f0), (t1, f1)))
@@ -91,7 +94,7 @@ impl Intersect for Cuboid {
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
-        let face = (hit.uv.x as usize).min(5);
+        let face = (hit.data.tag as usize).min(5);
         let (axis, is_max) = (face / 2, face % 2 == 1);
         let (lo, hi) = (d3(self.min), d3(self.max));
         // Snap to the face plane and clamp into the face.
@@ -110,6 +113,7 @@ impl Intersect for Cuboid {
             shading_normal: normal,
             uv: Vec2::new(rel[u] as f32, rel[v] as f32),
             prim: NO_PRIM,
+            part: 0,
         }
     }
 
@@ -126,7 +130,7 @@ impl Intersect for Cuboid {
             return;
         }
         for (i, (t, face)) in self.roots(ray).iter().enumerate() {
-            if range.contains(t as f32) && face >= 0.0 {
+            if range.contains(t as f32) && face != NO_FACE {
                 out.push(Crossing {
                     hit: hit_at(t, face),
                     entering: i == 0,

@@ -17,10 +17,10 @@ use raycast_core::{
 };
 use std::f64::consts::TAU;
 
-/// Surface part tags stored in `Hit::uv.x`.
-const SIDE: f32 = 0.0;
-const BOTTOM: f32 = 1.0;
-const TOP: f32 = 2.0;
+/// Surface part tags stored in `Hit::data.tag`.
+const SIDE: u32 = 0;
+const BOTTOM: u32 = 1;
+const TOP: u32 = 2;
 
 /// A cylinder about the z axis; normals point away from the axis (and out of the caps).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -96,13 +96,13 @@ impl Intersect for Cylinder {
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
         let Clip { z_min, z_max, .. } = self.clip;
         let scale = f64::from(self.radius.max(z_min.abs()).max(z_max.abs()));
-        if hit.uv.x == SIDE {
+        if hit.data.tag == SIDE {
             let (p, mut s) = self.form.surface(ray, hit, scale);
             s.uv = Vec2::new(self.clip.u(p), self.clip.v(p.z));
             return s;
         }
         // A cap: z is exact, x and y come from the f64 ray point.
-        let (z, normal) = if hit.uv.x == BOTTOM {
+        let (z, normal) = if hit.data.tag == BOTTOM {
             (z_min, -Vec3A::Z)
         } else {
             (z_max, Vec3A::Z)
@@ -119,6 +119,7 @@ impl Intersect for Cylinder {
             shading_normal: normal,
             uv: Vec2::new(self.clip.u(p64), rho as f32),
             prim: NO_PRIM,
+            part: 0,
         }
     }
 

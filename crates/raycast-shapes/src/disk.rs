@@ -61,7 +61,7 @@ impl Disk {
             && rho2 >= f64::from(self.inner_radius).powi(2)
             && in_phi(p.x, p.y, self.phi_max)
         {
-            out.push(t, 0.0);
+            out.push(t, 0);
         }
         out
     }
@@ -96,6 +96,7 @@ impl Intersect for Disk {
             shading_normal: Vec3A::Z,
             uv,
             prim: NO_PRIM,
+            part: 0,
         }
     }
 }

@@ -40,7 +40,7 @@ impl Ellipsoid {
     #[inline]
     fn roots(&self, ray: &Ray) -> Roots {
         let mut out = Roots::default();
-        self.form.roots(ray, self.accuracy, |_| true, 0.0, &mut out);
+        self.form.roots(ray, self.accuracy, |_| true, 0, &mut out);
         out
     }
 }

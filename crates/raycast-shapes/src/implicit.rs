@@ -282,11 +282,12 @@ fn in_range(t: f64, (lo, hi): (f64, f64), range: Interval) -> Option<Hit> {
     (lo <= max && hi >= min).then(|| implicit_hit(t.clamp(min, max), width))
 }
 
-/// The hit at `t` with its bracket width in `uv.x` and the f64 residual of `t` in `uv.y`.
+/// The hit at the f64 root `t` with its bracket width in `data.value`.
 #[inline]
 fn implicit_hit(t: f64, width: f64) -> Hit {
-    let t32 = t as f32;
-    Hit::with_uv(t32, Vec2::new(width as f32, (t - f64::from(t32)) as f32))
+    let mut hit = Hit::at_f64(t, 0);
+    hit.data.value = width as f32;
+    hit
 }
 
 impl Intersect for Implicit {
@@ -316,7 +317,7 @@ impl Intersect for Implicit {
             .max(p64.abs().max_element());
         let (p, mut p_error) = round_point(p64, scale);
         // The root lies in the bracket: add its extent along d (rounded up).
-        p_error += ray.dir.abs() * (hit.uv.x * (1.0 + gamma(2)));
+        p_error += ray.dir.abs() * (hit.data.value * (1.0 + gamma(2)));
         if matches!(self.func, Func::Closure(_)) {
             // An f32 closure rounds too: count 16 roundings of the point's magnitude.
             p_error += Vec3A::splat(gamma(16) * p.abs().max_element());
@@ -336,6 +337,7 @@ impl Intersect for Implicit {
             shading_normal: normal,
             uv: Vec2::new(uv.x, uv.y),
             prim: NO_PRIM,
+            part: 0,
         }
     }
 

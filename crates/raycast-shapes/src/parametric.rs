@@ -474,6 +474,7 @@ impl Intersect for Parametric {
             shading_normal: normal,
             uv: rel,
             prim: NO_PRIM,
+            part: 0,
         }
     }
 }

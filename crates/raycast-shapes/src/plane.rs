@@ -52,7 +52,7 @@ impl Intersect for Plane {
         }
         let n = d3(self.normal);
         let t = n.dot(d3(self.point) - d3(ray.origin)) / n.dot(d3(ray.dir));
-        (t.is_finite() && range.contains(t as f32)).then(|| hit_at(t, 0.0))
+        (t.is_finite() && range.contains(t as f32)).then(|| hit_at(t, 0))
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
@@ -72,6 +72,7 @@ impl Intersect for Plane {
             shading_normal: self.normal,
             uv: Vec2::new(d.dot(tangent), d.dot(bitangent)),
             prim: NO_PRIM,
+            part: 0,
         }
     }
 }

@@ -103,7 +103,7 @@ impl QForm {
     ) -> Option<Hit> {
         crate::common::first_hit(ray, range, || {
             let mut roots = Roots::default();
-            self.roots(ray, accuracy, keep, 0.0, &mut roots);
+            self.roots(ray, accuracy, keep, 0, &mut roots);
             roots
         })
     }
@@ -115,7 +115,7 @@ impl QForm {
         ray: &Ray,
         accuracy: Accuracy,
         keep: impl Fn(DVec3) -> bool,
-        part: f32,
+        part: u32,
         out: &mut Roots,
     ) {
         let (o, d) = (d3(ray.origin), d3(ray.dir));
@@ -195,6 +195,7 @@ impl QForm {
             shading_normal: normal,
             uv: Vec2::ZERO,
             prim: NO_PRIM,
+            part: 0,
         };
         (p64, s)
     }

@@ -102,7 +102,7 @@ impl Sphere {
         let mut out = Roots::default();
         let c = d3(self.center);
         let (o, d) = (d3(ray.origin), d3(ray.dir));
-        let keep = |t: f64| self.clip.keep(o + t * d - c).then_some(0.0);
+        let keep = |t: f64| self.clip.keep(o + t * d - c).then_some(0);
         let r = f64::from(self.radius);
         if self.accuracy == Accuracy::Fast {
             // Textbook quadratic in f32.
@@ -182,6 +182,7 @@ impl Intersect for Sphere {
             shading_normal: normal,
             uv: Vec2::new(self.clip.u(n), self.clip.v(r * n.z)),
             prim: NO_PRIM,
+            part: 0,
         }
     }
 
@@ -203,7 +204,7 @@ impl Intersect for Sphere {
             if range.contains(t as f32) {
                 let entering = (o + t * d - c).dot(d) < 0.0;
                 out.push(Crossing {
-                    hit: crate::common::hit_at(t, 0.0),
+                    hit: crate::common::hit_at(t, 0),
                     entering,
                 });
             }

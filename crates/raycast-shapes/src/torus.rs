@@ -105,7 +105,7 @@ impl Torus {
                 let p = o0 + t * d0;
                 t = newton_step(t, self.value(p), self.grad(p).dot(d0), tol / len);
             }
-            out.push(t, 0.0);
+            out.push(t, 0);
         }
         out
     }
@@ -148,6 +148,7 @@ impl Intersect for Torus {
             shading_normal: normal,
             uv: Vec2::new(u as f32, v as f32),
             prim: NO_PRIM,
+            part: 0,
         }
     }
 
@@ -167,7 +168,7 @@ impl Intersect for Torus {
         for (t, _) in self.roots(ray, range).iter() {
             if range.contains(t as f32) {
                 out.push(Crossing {
-                    hit: hit_at(t, 0.0),
+                    hit: hit_at(t, 0),
                     entering: self.grad(o + t * d).dot(d) < 0.0,
                 });
             }

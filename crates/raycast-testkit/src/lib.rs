@@ -33,7 +33,7 @@
 //!         let p = ray.at(hit.t) * Vec3A::new(1.0, 1.0, 0.0);
 //!         // The rounding of o + t·d; nonzero along z too, so spawned rays leave the plane.
 //!         let p_error = gamma(3) * (ray.origin.abs() + (hit.t * ray.dir).abs());
-//!         SurfaceHit { t: hit.t, p, p_error, normal: Vec3A::Z, shading_normal: Vec3A::Z, uv: Vec2::ZERO, prim: NO_PRIM }
+//!         SurfaceHit { t: hit.t, p, p_error, normal: Vec3A::Z, shading_normal: Vec3A::Z, uv: Vec2::ZERO, prim: NO_PRIM , part: 0}
 //!     }
 //! }
 //!

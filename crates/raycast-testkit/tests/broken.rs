@@ -138,6 +138,7 @@ impl Intersect for Ball {
             shading_normal: n,
             uv: Vec2::ZERO,
             prim: NO_PRIM,
+            part: 0,
         }
     }
 
@@ -216,6 +217,7 @@ impl Intersect for Flat {
             shading_normal: self.n,
             uv: Vec2::ZERO,
             prim: NO_PRIM,
+            part: 0,
         }
     }
 }
