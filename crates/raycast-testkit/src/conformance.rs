@@ -176,6 +176,59 @@ impl Check {
     }
 }
 
+/// The largest error bound a hit may state: `|p_error| ≤ k·γ(n)·(|p| + size)`, with `γ(n)`
+/// the f32 bound on `n` roundings ([`raycast_core::gamma`], `nε/(1 − nε)`, `ε = 2⁻²⁴`),
+/// `|p|` the hit point's distance from the origin and `size` the diagonal of
+/// [`Conformance::region`].
+///
+/// Without a ceiling a shape could pass every check by over-stating its bound: past a
+/// visible part of the shape the on-surface test has nothing left to say, and the `o + t·d`,
+/// bounds and self-hit tolerances all grow with the bound. The default,
+/// [`ErrorCeiling::F32`], is `4·γ(16)`: up to 16 roundings of an f32 evaluation (pbrt-v4
+/// §6.8's bounds for quadrics stay under `γ(7)` of the magnitudes involved, a transform adds
+/// `γ(3)`s), times 4 for the conditioning a stable formulation leaves. The built-in shapes
+/// state at most about `γ(1)` (`raycast-shapes/tests/conformance.rs` measures it); f32
+/// implicit closures about `15·γ(1)`.
+///
+/// Raising it (or lifting it with `Config::error_ceiling = None`) is legitimate only where
+/// the bound is honest and f32 really is that poor: f32 implicit closures whose sign is noise
+/// over a wide band, needle and sliver triangles whose plane is ill-conditioned, iterative
+/// solvers that stop at a tolerance. Say which in the test that does it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ErrorCeiling {
+    /// The factor on `γ(n)`.
+    pub k: f64,
+    /// The number of f32 roundings.
+    pub n: u32,
+}
+
+impl ErrorCeiling {
+    /// `4·γ(16)`, the default (see the type's docs).
+    pub const F32: Self = Self { k: 4.0, n: 16 };
+
+    /// `k·γ(n)`, the ceiling's factor on `|p| + size`.
+    #[must_use]
+    pub fn factor(self) -> f64 {
+        self.k * f64::from(raycast_core::gamma(self.n))
+    }
+}
+
+/// A part of a check that a shape may be excused from, narrower than skipping the whole
+/// check: the rest of the check still runs. Say why where you use one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Waiver {
+    /// [`Check::OnSurface`] does not hold the f64 point `o + t·d` to `p_error` plus
+    /// [`Config::t_tolerance`]; the hit record's own point, its finiteness and its error
+    /// ceiling are still checked. For shapes whose `t` is ill-conditioned while the point is
+    /// not (needle and sliver triangles: the watertight test's `t` follows the sheared plane).
+    RayPoint,
+    /// [`Check::Interval`] does not ask that the hit be found again when the interval is cut
+    /// to `[min, t]` or started just after `t`; that `t` lies in the interval is still
+    /// checked. For searches whose answer depends on where they start (an f32 closure
+    /// marched on a grid that the cut moves).
+    Recut,
+}
+
 /// Case counts, seed and tolerances of a run. Presets: [`Config::default`],
 /// [`Config::quick`], [`Config::thorough`].
 #[derive(Clone, Debug, PartialEq)]
@@ -192,10 +245,14 @@ pub struct Config {
     pub normal_tolerance: f64,
     /// Factor on every stated `p_error` (1 = take the shape at its word).
     pub error_scale: f64,
+    /// The largest `p_error` believed ([`ErrorCeiling`]); `None` lifts the ceiling (say why).
+    pub error_ceiling: Option<ErrorCeiling>,
     /// Samples per ray of the default dense-sampling reference.
     pub reference_samples: u32,
     /// Checks to skip (say why where you use it).
     pub skip: Vec<Check>,
+    /// Parts of checks waived (say why where you use it): narrower than [`Config::skip`].
+    pub waive: Vec<Waiver>,
 }
 
 impl Default for Config {
@@ -208,8 +265,10 @@ impl Default for Config {
             t_tolerance: 1e-5,
             normal_tolerance: 1e-3,
             error_scale: 1.0,
+            error_ceiling: Some(ErrorCeiling::F32),
             reference_samples: 96,
             skip: Vec::new(),
+            waive: Vec::new(),
         }
     }
 }
@@ -248,6 +307,32 @@ impl Config {
     pub fn skipping(mut self, checks: &[Check]) -> Self {
         self.skip.extend_from_slice(checks);
         self
+    }
+
+    /// The same configuration running only `checks`.
+    #[must_use]
+    pub fn only(mut self, checks: &[Check]) -> Self {
+        self.skip = Check::ALL
+            .into_iter()
+            .filter(|c| !checks.contains(c))
+            .collect();
+        self
+    }
+
+    /// The same configuration with the parts `waivers` of their checks waived.
+    #[must_use]
+    pub fn waiving(mut self, waivers: &[Waiver]) -> Self {
+        self.waive.extend_from_slice(waivers);
+        self
+    }
+
+    /// The same configuration with another error ceiling (`None` lifts it).
+    #[must_use]
+    pub fn with_error_ceiling(self, error_ceiling: Option<ErrorCeiling>) -> Self {
+        Self {
+            error_ceiling,
+            ..self
+        }
     }
 }
 
@@ -328,6 +413,21 @@ impl Summary {
     #[must_use]
     pub fn hits(&self, check: Check) -> u32 {
         self.checks.iter().find(|c| c.0 == check).map_or(0, |c| c.2)
+    }
+
+    /// The checks that ran with fewer than `share` of their cases hitting the shape, as
+    /// `(check, cases, hits)`; [`Check::InvalidRays`] (whose rays must all miss) is never
+    /// listed. A check that sees no hits proves nothing: assert this is empty, so a
+    /// mis-aimed strategy or a shape that misses everything cannot pass silently.
+    #[must_use]
+    pub fn thin(&self, share: f64) -> Vec<(Check, u32, u32)> {
+        self.checks
+            .iter()
+            .filter(|(c, cases, hits)| {
+                *c != Check::InvalidRays && f64::from(*hits) < share * f64::from(*cases)
+            })
+            .copied()
+            .collect()
     }
 }
 
@@ -705,6 +805,9 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             "hit at t = {} outside the requested interval",
             bits(h.t)
         );
+        if self.cfg.waive.contains(&Waiver::Recut) {
+            return Ok(true);
+        }
         let shrunk = s.intersect(ray, range.with_max(h.t));
         ensure!(
             shrunk.is_some_and(|h2| h2.t <= h.t),
@@ -736,6 +839,19 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             bits3(s.p_error)
         );
         let (p, e) = (s.p.as_dvec3(), s.p_error.as_dvec3());
+        if let Some(ceiling) = self.cfg.error_ceiling {
+            let most = ceiling.factor() * (p.length() + self.size);
+            ensure!(
+                e.length() <= most,
+                "p_error = {} (length {:e}) at p = {} exceeds the ceiling {}·γ({})·(|p| + size) = {most:e} (size {:e}); a shape that needs more says so in Config::error_ceiling",
+                bits3(s.p_error),
+                e.length(),
+                bits3(s.p),
+                ceiling.k,
+                ceiling.n,
+                self.size
+            );
+        }
         let unresolved = e.length() > 0.1 * self.size;
         if let Err(msg) = self.in_error_box(
             |q| self.c.implicit(q),
@@ -748,6 +864,9 @@ impl<'a, C: Conformance> Ctx<'a, C> {
                 "hit point p = {}: {msg}",
                 bits3(s.p)
             )));
+        }
+        if self.cfg.waive.contains(&Waiver::RayPoint) {
+            return Ok(true);
         }
         let (o, d) = ray_f64(ray);
         let q = o + f64::from(s.t) * d;
@@ -1086,30 +1205,34 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         let (ow, dw) = ray_f64(&world);
         let local = Ray::new((inv * (ow - shift)).as_vec3a(), (inv * dw).as_vec3a());
         let hl = self.hit(&local, range);
-        let kappa = lin
-            .to_cols_array()
-            .iter()
-            .map(|v| v * v)
-            .sum::<f64>()
-            .sqrt()
-            * inv
-                .to_cols_array()
-                .iter()
-                .map(|v| v * v)
-                .sum::<f64>()
-                .sqrt();
-        let loose = 64.0 * kappa * f64::from(f32::EPSILON);
-        // How far the f32 world ray, taken back to local space, may be from the true local
-        // ray: once that is a visible part of the shape, f32 cannot tell hit from miss.
-        let inv_norm = inv
-            .to_cols_array()
-            .iter()
-            .map(|v| v * v)
-            .sum::<f64>()
-            .sqrt();
-        let blur =
-            8.0 * f64::from(f32::EPSILON) * (inv_norm * ow.length() + (inv * shift).length());
+        let frob = |a: DMat3| a.to_cols_array().iter().map(|v| v * v).sum::<f64>().sqrt();
+        let (lin_norm, inv_norm) = (frob(lin), frob(inv));
+        let kappa = lin_norm * inv_norm;
+        let eps = f64::from(f32::EPSILON);
+        let loose = 64.0 * kappa * eps;
+        // How far the f32 world ray, taken back to local space by `Transformed` in f32, may
+        // be from the true local ray (the rounding of `inverse_ray`, γ(3) per component,
+        // with room to spare): once that is a visible part of the shape, f32 cannot tell hit
+        // from miss.
+        let blur = 8.0 * eps * (inv_norm * ow.length() + (inv * shift).length());
         let unresolved = blur >= 1e-3 * self.size;
+        // The local ray nudged by that rounding: the origin moved by `blur` plus what the
+        // direction's rounding moves the point at `t`, along each axis and back. What the
+        // world cast answers must be among what these rays answer (a grazing or in-plane ray,
+        // at an edge or a rim, legitimately hits or misses after the transform's rounding).
+        let nudged = |t: f64| -> Vec<Option<f32>> {
+            let push = (blur + 8.0 * eps * inv_norm * dw.length() * t.abs()) as f32;
+            (0..6)
+                .map(|k| {
+                    let mut o = local.origin;
+                    o[k % 3] += if k < 3 { push } else { -push };
+                    self.c
+                        .shape()
+                        .intersect(&Ray::new(o, local.dir), range)
+                        .map(|h| h.t)
+                })
+                .collect()
+        };
         let grazing = |h: &SurfaceHit, r: &Ray| {
             (h.normal.as_dvec3().dot(r.dir.as_dvec3().normalize())).abs() < 1e-2 + loose
         };
@@ -1126,15 +1249,34 @@ impl<'a, C: Conformance> Ctx<'a, C> {
                     unresolved
                         || near_end(h.t, &world)
                         || sl.is_some_and(|x| grazing(&x, &local))
-                        || grazing(&s, &world),
-                    "the world cast hits at t = {} but the local cast of the same ray misses",
+                        || grazing(&s, &world)
+                        || nudged(h.t.into()).iter().any(Option::is_some),
+                    "the world cast hits at t = {} but the local cast of the same ray misses, and so do the local rays nudged by the transform's rounding",
                     bits(h.t)
                 );
             }
             (None, Some(l)) => {
                 ensure!(
-                    unresolved || near_end(l.t, &local) || grazing(&l, &local),
-                    "the local cast hits at t = {} but the world cast misses",
+                    unresolved
+                        || near_end(l.t, &local)
+                        || grazing(&l, &local)
+                        || nudged(l.t.into()).iter().any(Option::is_none),
+                    "the local cast hits at t = {} but the world cast misses, though every local ray nudged by the transform's rounding hits",
+                    bits(l.t)
+                );
+            }
+            (Some(h), Some(l)) if !unresolved => {
+                // `t` is the same in both spaces: the world `t` must be the local one within
+                // the `t` margin (and the direction's rounding, `loose`), or within what a
+                // rounding of the ray can change it to (near tangency, at an interval end,
+                // at an edge the nudged rays find other `t`).
+                let m = self.t_margin(&local, l.t.into()) + loose * f64::from(l.t).abs();
+                let (tw, tl) = (f64::from(h.t), f64::from(l.t));
+                let fits = |t: f64| (tw - t).abs() <= m;
+                ensure!(
+                    fits(tl) || nudged(tl).into_iter().flatten().any(|t| fits(t.into())),
+                    "the world cast hits at t = {} but the local cast at t = {} (margin {m:e}), and no local ray nudged by the transform's rounding comes closer",
+                    bits(h.t),
                     bits(l.t)
                 );
             }
@@ -1145,15 +1287,60 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         // On the transformed surface: f(M⁻¹(x − T)), gradient M⁻ᵀ ∇f.
         let f = |x: DVec3| self.c.implicit(inv * (x - shift));
         let g = |x: DVec3| inv.transpose() * self.c.gradient(inv * (x - shift));
-        let e_local = inv.abs() * s.p_error.as_dvec3();
+        let (pw, ew) = (s.p.as_dvec3(), s.p_error.as_dvec3());
+        ensure!(
+            pw.is_finite() && ew.is_finite() && ew.cmpge(DVec3::ZERO).all(),
+            "non-finite or negative world p = {}, p_error = {}",
+            bits3(s.p),
+            bits3(s.p_error)
+        );
+        if let Some(ceiling) = self.cfg.error_ceiling {
+            // The ceiling in world space: a local bound at the ceiling carried through the
+            // transform (pbrt-v4 §6.8.4: `(1 + γ(3))·|M|·e + γ(3)·(|M|·|p| + |T|)`), plus the
+            // rounding of the world → local step that spawned rays re-cast through
+            // (`|M|·γ(3)·(|M⁻¹|·|p_w| + |M⁻¹·T|)`), twice over.
+            let g3 = f64::from(raycast_core::gamma(3));
+            let pl = inv * (pw - shift);
+            let (am, ai) = (lin.abs(), inv.abs());
+            let local_most = DVec3::splat(ceiling.factor() * (pl.length() + self.size));
+            let most = 2.0
+                * ((1.0 + g3) * (am * local_most)
+                    + g3 * (am * pl.abs() + shift.abs())
+                    + (1.0 + g3) * (am * (g3 * (ai * pw.abs() + (inv * shift).abs()))));
+            ensure!(
+                ew.cmple(most).all(),
+                "world p_error = {} at p = {} exceeds the local ceiling {}·γ({})·(|p| + size) carried through the transform, {most:?}",
+                bits3(s.p_error),
+                bits3(s.p),
+                ceiling.k,
+                ceiling.n
+            );
+        }
+        let e_local = inv.abs() * ew;
         let unresolved_p = e_local.length() > 0.1 * self.size;
-        if let Err(msg) =
-            self.in_error_box(f, g, s.p.as_dvec3(), s.p_error.as_dvec3(), unresolved_p)
-        {
+        if let Err(msg) = self.in_error_box(f, g, pw, ew, unresolved_p) {
             return Err(TestCaseError::fail(format!(
                 "world hit point p = {}: {msg}",
                 bits3(s.p)
             )));
+        }
+        // `o_w + t·d_w` on the transformed surface, within the world error bound, the `t`
+        // tolerance, and the transform's rounding of the ray mapped back to world space.
+        if !unresolved && !self.cfg.waive.contains(&Waiver::RayPoint) {
+            let q = ow + f64::from(h.t) * dw;
+            let gq = g(q).length();
+            if gq > 0.0 && gq.is_finite() {
+                let dist = f(q).abs() / gq;
+                let allowed = self.cfg.error_scale * ew.length()
+                    + self.slack(&world, h.t.into(), pw)
+                    + lin_norm * (blur + 8.0 * eps * inv_norm * (f64::from(h.t) * dw).length())
+                    + loose * pw.length();
+                ensure!(
+                    dist <= allowed,
+                    "o_w + t·d_w at t = {} is {dist:e} from the transformed surface, more than the {allowed:e} that p_error, t_tolerance and the transform's rounding allow",
+                    bits(h.t)
+                );
+            }
         }
         ensure!(
             (len(s.normal) - 1.0).abs() <= 1e-5,
@@ -1161,11 +1348,11 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             bits3(s.normal)
         );
         if e_local.length() <= 1e-2 * self.size {
-            let e = s.p_error.as_dvec3() * self.cfg.error_scale;
+            let e = ew * self.cfg.error_scale;
             if let Err(a) = normal_fits(
                 g,
                 s.normal.as_dvec3(),
-                s.p.as_dvec3(),
+                pw,
                 e,
                 self.cfg.normal_tolerance + loose,
             ) {

@@ -152,7 +152,9 @@ pub mod params;
 pub mod report;
 pub mod strategy;
 
-pub use conformance::{Check, Config, Conformance, Failure, Failures, Summary, check_conformance};
+pub use conformance::{
+    Check, Config, Conformance, ErrorCeiling, Failure, Failures, Summary, Waiver, check_conformance,
+};
 pub use params::{MeshParams, QuadricKind, QuadricParams, SphereParams, Triangle};
 pub use strategy::{
     arb_direction, arb_interval, arb_invalid_ray, arb_mesh, arb_quadric, arb_ray, arb_sphere,

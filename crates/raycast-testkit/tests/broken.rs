@@ -6,7 +6,7 @@ use raycast_core::{
     Aabb, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma,
 };
 use raycast_testkit::params::{SphereParams, unit_from_uv};
-use raycast_testkit::{Check, Config, Conformance, check_conformance};
+use raycast_testkit::{Check, Config, Conformance, ErrorCeiling, check_conformance};
 
 /// What is wrong with a [`Ball`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,6 +27,20 @@ enum Fault {
     SelfHit,
     /// Bounds that stop at the equator.
     ShortBounds,
+    /// The point put 1 % of the radius off the sphere, with `p_error` = 3 % of the radius
+    /// stated to cover it (so the on-surface test has nothing left to object to).
+    Inflated,
+    /// The interval test written `!(t < min || t > max)`, which a NaN `t` passes.
+    NanPasses,
+    /// `intersect_any` that forgets the interval (any real root counts).
+    AnyIgnoresRange,
+    /// Both crossings flagged as entering.
+    BothEntering,
+    /// Only the near root is ever reported: a ray from inside never leaves.
+    NearRootOnly,
+    /// A miss whenever the last bit of the origin's x is set: an answer that flips with the
+    /// rounding of the ray, as a transform's rounding shows.
+    Unstable,
 }
 
 /// A sphere solved like `raycast-shapes` does (Ray Tracing Gems ch. 7 discriminant, stable
@@ -67,7 +81,7 @@ fn ray_hash(ray: &Ray) -> u64 {
 impl Ball {
     /// Both roots `t0 ≤ t1`, or none (also for invalid rays and empty intervals).
     fn roots(&self, ray: &Ray, range: Interval) -> Vec<f32> {
-        if !ray.is_valid() || range.is_empty() {
+        if self.fault != Fault::NanPasses && (!ray.is_valid() || range.is_empty()) {
             return Vec::new();
         }
         let f = ray.origin - self.c;
@@ -75,7 +89,11 @@ impl Ball {
         let b = -f.dot(ray.dir);
         let l = f + (b / a) * ray.dir;
         let disc = a * (self.r * self.r - l.length_squared());
-        if !(disc >= 0.0) {
+        if self.fault == Fault::NanPasses {
+            if disc < 0.0 {
+                return Vec::new();
+            }
+        } else if !(disc >= 0.0) {
             return Vec::new();
         }
         let c = f.length_squared() - self.r * self.r;
@@ -106,14 +124,21 @@ impl Intersect for Ball {
         if self.fault == Fault::DropRare && ray_hash(ray).is_multiple_of(1000) {
             return None;
         }
-        let keep = |t: f32| {
-            if self.fault == Fault::OutsideInterval {
-                t >= range.min
-            } else {
-                range.contains(t)
-            }
+        if self.fault == Fault::Unstable && ray.origin.x.to_bits() & 1 == 1 {
+            return None;
+        }
+        let keep = |t: f32| match self.fault {
+            Fault::OutsideInterval => t >= range.min,
+            Fault::NanPasses => !(t < range.min || t > range.max),
+            _ => range.contains(t),
         };
-        let t = self.roots(ray, range).into_iter().find(|t| keep(*t))?;
+        let roots = self.roots(ray, range);
+        let n = if self.fault == Fault::NearRootOnly {
+            1
+        } else {
+            2
+        };
+        let t = roots.into_iter().take(n).find(|t| keep(*t))?;
         Some(Hit::at(if self.fault == Fault::ScaleT {
             t * (1.0 + 1e-4)
         } else {
@@ -124,16 +149,21 @@ impl Intersect for Ball {
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
         let d = ray.at(hit.t) - self.c;
         let d = d * (self.r / d.length());
-        let p = self.c + d;
         let n = match self.fault {
             Fault::Unnormalised => d,
             Fault::Flipped => -d / self.r,
             _ => d / self.r,
         };
+        let (p, p_error) = if self.fault == Fault::Inflated {
+            (self.c + d * 1.01, Vec3A::splat(0.03 * self.r))
+        } else {
+            let p = self.c + d;
+            (p, gamma(5) * d.abs() + gamma(1) * p.abs())
+        };
         SurfaceHit {
             t: hit.t,
             p,
-            p_error: gamma(5) * d.abs() + gamma(1) * p.abs(),
+            p_error,
             normal: n,
             shading_normal: n,
             uv: Vec2::ZERO,
@@ -152,8 +182,21 @@ impl Intersect for Ball {
 
     /// Both roots, the near one entering: alternation by construction, where the default
     /// (classifying by the sign of `d·n`) can call both ends of a grazing chord "leaving".
+    fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
+        if self.fault == Fault::AnyIgnoresRange {
+            !self.roots(ray, Interval::ALL).is_empty()
+        } else {
+            self.intersect(ray, range).is_some()
+        }
+    }
+
     fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
-        for (t, entering) in self.roots(ray, range).into_iter().zip([true, false]) {
+        let flags = if self.fault == Fault::BothEntering {
+            [true, true]
+        } else {
+            [true, false]
+        };
+        for (t, entering) in self.roots(ray, range).into_iter().zip(flags) {
             if range.contains(t) {
                 out.push(Crossing {
                     hit: Hit::at(t),
@@ -243,14 +286,11 @@ impl Conformance for Flat {
 fn assert_passes<C: Conformance>(c: &C) {
     let summary = check_conformance(c, &Config::default()).unwrap();
     // The checks must have exercised hits, or passing would mean nothing.
-    for (check, cases, hits) in &summary.checks {
-        if *check != Check::InvalidRays {
-            assert!(
-                *hits * 8 >= *cases,
-                "{check:?} hit only {hits} of {cases} cases"
-            );
-        }
-    }
+    let thin = summary.thin(1.0 / 8.0);
+    assert!(
+        thin.is_empty(),
+        "checks with few hits (check, cases, hits): {thin:?}"
+    );
 }
 
 #[test]
@@ -331,4 +371,57 @@ fn self_hit_after_offset_is_caught() {
 #[test]
 fn short_bounds_are_caught() {
     caught(Fault::ShortBounds, Check::Bounds);
+}
+
+#[test]
+fn an_over_stated_error_bound_is_caught() {
+    // Exact roots, the point 1 % of the radius off the sphere and a bound of 3 % to cover
+    // it: only the ceiling on stated error can object.
+    caught(Fault::Inflated, Check::OnSurface);
+    let failures = check_conformance(&Ball::broken(Fault::Inflated), &Config::default())
+        .expect_err("an over-stated bound passed");
+    let f = failures
+        .0
+        .iter()
+        .find(|f| f.check == Check::OnSurface)
+        .unwrap();
+    assert!(f.message.contains("ceiling"), "{f}");
+}
+
+#[test]
+fn a_nan_passing_interval_test_is_caught() {
+    caught(Fault::NanPasses, Check::InvalidRays);
+}
+
+#[test]
+fn an_any_hit_that_ignores_the_interval_is_caught() {
+    caught(Fault::AnyIgnoresRange, Check::AnyHit);
+}
+
+#[test]
+fn crossings_that_do_not_alternate_are_caught() {
+    caught(Fault::BothEntering, Check::Crossings);
+}
+
+#[test]
+fn a_solid_that_rays_from_inside_never_leave_is_caught() {
+    caught(Fault::NearRootOnly, Check::Inside);
+}
+
+#[test]
+fn an_answer_that_flips_with_the_rounding_of_the_ray_is_caught() {
+    caught(Fault::Unstable, Check::Transform);
+}
+
+#[test]
+fn the_error_ceiling_holds_the_correct_shapes() {
+    // The correct ball states at most a few γ(1) of |p| + size: the ceiling's factor 4·γ(16)
+    // leaves it room, and a ceiling a hundred times tighter than that catches it.
+    let tight = ErrorCeiling { k: 0.04, n: 16 };
+    let failures = check_conformance(
+        &Ball::broken(Fault::None),
+        &Config::default().with_error_ceiling(Some(tight)),
+    )
+    .expect_err("a ceiling below the honest bound passed");
+    assert!(failures.caught(Check::OnSurface), "{failures}");
 }
