@@ -8,7 +8,7 @@ use raycast_core::{Aabb, Accuracy, Intersect, Interval, Ray};
 use raycast_shapes::*;
 use raycast_testkit::params::unit_from_uv;
 use raycast_testkit::strategy::{arb_quadric, arb_sphere, samples};
-use raycast_testkit::{Check, Config, Conformance, check_conformance, oracle};
+use raycast_testkit::{Check, Config, Conformance, Waiver, check_conformance, oracle};
 use std::f64::consts::TAU;
 
 type F = Box<dyn Fn(DVec3) -> f64>;
@@ -102,10 +102,31 @@ impl<S> Spec<S> {
     }
 }
 
-/// Runs the suite and fails with its report.
+/// The least share of a check's cases that must hit the shape: a check that sees no hits
+/// proves nothing, so a mis-aimed strategy cannot pass silently.
+const MIN_HIT_SHARE: f64 = 1.0 / 8.0;
+
+/// Runs the suite and fails with its report, or when a check saw too few hits; then
+/// [`Check::Transform`] again with [`Config::thorough`]'s case count (2048), which every
+/// built-in shape must pass.
 fn check<S: Intersect + std::fmt::Debug>(spec: &Spec<S>, config: &Config) {
-    if let Err(failures) = check_conformance(spec, config) {
-        panic!("{failures}");
+    let thorough = Config {
+        cases: Config::thorough().cases,
+        ..config.clone()
+    }
+    .only(&[Check::Transform]);
+    for config in [config, &thorough] {
+        match check_conformance(spec, config) {
+            Err(failures) => panic!("{failures}"),
+            Ok(summary) => {
+                let thin = summary.thin(MIN_HIT_SHARE);
+                assert!(
+                    thin.is_empty(),
+                    "checks with fewer than {MIN_HIT_SHARE} of their cases hitting (check, cases, hits): {thin:?}\nshape: {:?}",
+                    spec.shape
+                );
+            }
+        }
     }
 }
 
@@ -525,9 +546,10 @@ fn implicit_closures() {
     )
     .with_gradient(move |p| torus_gradient(bd, sd, p));
     // Known: an f32 closure's sign is noise within its rounding band, and a hit found by
-    // one marching grid can be lost when the range is cut to [min, t] (a different grid).
-    // Expression surfaces (f64) keep it; see `implicit_expressions`.
-    check(&spec, &Config::quick().skipping(&[Check::Interval]));
+    // one marching grid can be lost when the range is cut to [min, t] (a different grid):
+    // that part of `Interval` is waived, "t lies in the range" still holds. Expression
+    // surfaces (f64) keep all of it; see `implicit_expressions`.
+    check(&spec, &Config::quick().waiving(&[Waiver::Recut]));
 }
 
 #[test]

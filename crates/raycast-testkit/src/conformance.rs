@@ -1265,17 +1265,35 @@ impl<'a, C: Conformance> Ctx<'a, C> {
                     bits(l.t)
                 );
             }
-            (Some(h), Some(l)) if !unresolved => {
+            (Some(h), Some(l)) if !unresolved && !grazing(&l, &local) => {
                 // `t` is the same in both spaces: the world `t` must be the local one within
-                // the `t` margin (and the direction's rounding, `loose`), or within what a
-                // rounding of the ray can change it to (near tangency, at an interval end,
-                // at an edge the nudged rays find other `t`).
+                // the `t` margin (and the direction's rounding, `loose`), or lie within the
+                // span of `t` that the nudged rays find (a shallow crossing, where `t` moves
+                // by the nudge over the sine of the angle; an edge, where a nudged ray meets
+                // the other face; an interval end, where it keeps the other root).
                 let m = self.t_margin(&local, l.t.into()) + loose * f64::from(l.t).abs();
                 let (tw, tl) = (f64::from(h.t), f64::from(l.t));
-                let fits = |t: f64| (tw - t).abs() <= m;
+                // To first order a move of the origin by `push` (across all three axes: √3,
+                // rounded up to 2) moves the crossing by `push / cos θ` along the ray.
+                let cos = l
+                    .normal
+                    .as_dvec3()
+                    .dot(local.dir.as_dvec3().normalize())
+                    .abs();
+                let push = blur + 8.0 * eps * inv_norm * dw.length() * tl.abs();
+                let m = m + 2.0 * push / (local.dir.as_dvec3().length() * cos);
+                let (lo, hi) = if (tw - tl).abs() <= m {
+                    (tl, tl)
+                } else {
+                    nudged(tl)
+                        .into_iter()
+                        .flatten()
+                        .map(f64::from)
+                        .fold((tl, tl), |(a, b), t| (a.min(t), b.max(t)))
+                };
                 ensure!(
-                    fits(tl) || nudged(tl).into_iter().flatten().any(|t| fits(t.into())),
-                    "the world cast hits at t = {} but the local cast at t = {} (margin {m:e}), and no local ray nudged by the transform's rounding comes closer",
+                    tw >= lo - m && tw <= hi + m,
+                    "the world cast hits at t = {} but the local cast at t = {} (margin {m:e}), outside the span [{lo:e}, {hi:e}] the local rays nudged by the transform's rounding find",
                     bits(h.t),
                     bits(l.t)
                 );
@@ -1348,16 +1366,21 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             bits3(s.normal)
         );
         if e_local.length() <= 1e-2 * self.size {
-            let e = ew * self.cfg.error_scale;
+            // Compared in local space: the world normal taken back by `Mᵀ` (the inverse of
+            // the normal transform `M⁻ᵀ`) must be within the tolerance of `∇f` there, as the
+            // local normal is. In world space a non-uniform scale would stretch the angle of
+            // an honest local normal by up to the condition number of `M`.
+            let back = lin.transpose() * s.normal.as_dvec3();
+            let e = e_local * self.cfg.error_scale;
             if let Err(a) = normal_fits(
-                g,
-                s.normal.as_dvec3(),
-                pw,
+                |q| self.c.gradient(q),
+                back,
+                inv * (pw - shift),
                 e,
                 self.cfg.normal_tolerance + loose,
             ) {
                 return Err(TestCaseError::fail(format!(
-                    "world normal {} is {a:e} rad from the transformed gradient",
+                    "world normal {} taken back to local space is {a:e} rad from the gradient",
                     bits3(s.normal)
                 )));
             }

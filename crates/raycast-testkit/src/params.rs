@@ -116,17 +116,31 @@ impl QuadricParams {
     }
 
     /// A point of the clipped surface: the first root along a line from the box centre in
-    /// the direction given by `uv`, or the box centre when that line finds none.
+    /// the direction given by `uv`, else along the same direction from near each corner of
+    /// the box in turn, else the box centre.
     #[must_use]
     pub fn surface_point(&self, uv: Vec2) -> Vec3A {
         let c = self.bounds.center().as_dvec3();
+        let half = self.bounds.extent().as_dvec3() * 0.5;
         let dir = unit_from_uv(uv);
-        let ray = raycast_core::Ray::new(c.as_vec3a(), dir.as_vec3a());
         let keep = |p: DVec3| self.bounds.contains(p.as_vec3a());
-        crate::oracle::quadric_roots(&self.matrix(), &ray)
-            .into_iter()
-            .map(|t| c + t * dir.as_vec3a().as_dvec3())
-            .find(|p| keep(*p))
+        // From the centre first; where that ray finds no kept point (a sheet that fills a
+        // corner of the box only), from points 0.9 of the way to each corner, so the aim
+        // still lands on the surface.
+        (0..9)
+            .find_map(|k: u32| {
+                let o = if k == 0 {
+                    c
+                } else {
+                    let s = |bit: u32| if (k - 1) & bit == 0 { -0.9 } else { 0.9 };
+                    c + DVec3::new(s(1), s(2), s(4)) * half
+                };
+                let ray = raycast_core::Ray::new(o.as_vec3a(), dir.as_vec3a());
+                crate::oracle::quadric_roots(&self.matrix(), &ray)
+                    .into_iter()
+                    .map(|t| o + t * dir.as_vec3a().as_dvec3())
+                    .find(|p| keep(*p))
+            })
             .map_or(c.as_vec3a(), DVec3::as_vec3a)
     }
 }
