@@ -176,10 +176,12 @@ impl Check {
     }
 }
 
-/// The largest error bound a hit may state: `|p_error| ≤ k·γ(n)·(|p| + size)`, with `γ(n)`
-/// the f32 bound on `n` roundings ([`raycast_core::gamma`], `nε/(1 − nε)`, `ε = 2⁻²⁴`),
-/// `|p|` the hit point's distance from the origin and `size` the diagonal of
-/// [`Conformance::region`].
+/// The largest error bound a hit may state: `|p_error| ≤ k·γ(n)·(|o| + |p| + size)`, with
+/// `γ(n)` the f32 bound on `n` roundings ([`raycast_core::gamma`], `nε/(1 − nε)`,
+/// `ε = 2⁻²⁴`), `|o|` and `|p|` the distances of the ray's origin and the hit point from the
+/// coordinate origin, and `size` the diagonal of [`Conformance::region`]. `|o|` is there
+/// because a point computed as `o + t·d` honestly carries the rounding of `o` (the crate
+/// docs' `Ground` does); shapes that re-project onto their surface state much less.
 ///
 /// Without a ceiling a shape could pass every check by over-stating its bound: past a
 /// visible part of the shape the on-surface test has nothing left to say, and the `o + t·d`,
@@ -206,7 +208,7 @@ impl ErrorCeiling {
     /// `4·γ(16)`, the default (see the type's docs).
     pub const F32: Self = Self { k: 4.0, n: 16 };
 
-    /// `k·γ(n)`, the ceiling's factor on `|p| + size`.
+    /// `k·γ(n)`, the ceiling's factor on `|o| + |p| + size`.
     #[must_use]
     pub fn factor(self) -> f64 {
         self.k * f64::from(raycast_core::gamma(self.n))
@@ -840,10 +842,10 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         );
         let (p, e) = (s.p.as_dvec3(), s.p_error.as_dvec3());
         if let Some(ceiling) = self.cfg.error_ceiling {
-            let most = ceiling.factor() * (p.length() + self.size);
+            let most = ceiling.factor() * (len(ray.origin) + p.length() + self.size);
             ensure!(
                 e.length() <= most,
-                "p_error = {} (length {:e}) at p = {} exceeds the ceiling {}·γ({})·(|p| + size) = {most:e} (size {:e}); a shape that needs more says so in Config::error_ceiling",
+                "p_error = {} (length {:e}) at p = {} exceeds the ceiling {}·γ({})·(|o| + |p| + size) = {most:e} (size {:e}); a shape that needs more says so in Config::error_ceiling",
                 bits3(s.p_error),
                 e.length(),
                 bits3(s.p),
@@ -1320,14 +1322,15 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             let g3 = f64::from(raycast_core::gamma(3));
             let pl = inv * (pw - shift);
             let (am, ai) = (lin.abs(), inv.abs());
-            let local_most = DVec3::splat(ceiling.factor() * (pl.length() + self.size));
+            let local_most =
+                DVec3::splat(ceiling.factor() * (len(local.origin) + pl.length() + self.size));
             let most = 2.0
                 * ((1.0 + g3) * (am * local_most)
                     + g3 * (am * pl.abs() + shift.abs())
                     + (1.0 + g3) * (am * (g3 * (ai * pw.abs() + (inv * shift).abs()))));
             ensure!(
                 ew.cmple(most).all(),
-                "world p_error = {} at p = {} exceeds the local ceiling {}·γ({})·(|p| + size) carried through the transform, {most:?}",
+                "world p_error = {} at p = {} exceeds the local ceiling {}·γ({})·(|o| + |p| + size) carried through the transform, {most:?}",
                 bits3(s.p_error),
                 bits3(s.p),
                 ceiling.k,

@@ -59,12 +59,23 @@
 //! See [`Check`] for the list and [`conformance`] for the tolerances: a hit point must lie
 //! within its own stated `p_error` of the surface (to first order in f64), `o + t·d` within
 //! that plus `1e-5` of the magnitudes involved ([`Config::t_tolerance`]), normals within
-//! `1e-3` rad of the gradient. The closest-hit check compares with a dense-sampling f64
-//! reference (or an exact oracle the implementor supplies) over 12 000 rays, enough to catch
-//! a shape that loses one hit in a thousand. The suite's own tests run it on deliberately
-//! broken shapes (`t × (1 + 1e-4)`, an unnormalised or flipped normal, a hit outside the
-//! interval, one hit in a thousand dropped, a self-hit after the offset, bounds that miss
-//! part of the surface) and assert that each is caught by the check meant for it.
+//! `1e-3` rad of the gradient. The stated `p_error` itself is held to a ceiling,
+//! `4·γ(16)·(|o| + |p| + size)` by default ([`ErrorCeiling`]), so a shape cannot pass by
+//! over-stating it; shapes that honestly need more say so in [`Config::error_ceiling`].
+//! Parts of checks can be waived ([`Waiver`]) more narrowly than skipping the check. The
+//! closest-hit check compares with a dense-sampling f64 reference (or an exact oracle the
+//! implementor supplies) over 12 000 rays, enough to catch a shape that loses one hit in a
+//! thousand. [`Summary::thin`] lists the checks that saw too few hits to prove anything.
+//!
+//! The suite's own tests (`tests/broken.rs`) run it on deliberately broken shapes, one or
+//! more per check, and assert that each is caught by the check meant for it: a NaN-passing
+//! interval test (`invalid_rays`), a hit outside the interval (`interval`), `t × (1 + 1e-4)`
+//! and a point 1 % of the radius off with a 3 % bound stated (`on_surface`), an unnormalised
+//! or flipped normal (`normals`), bounds that miss part of the surface (`bounds`), an
+//! any-hit that forgets the interval (`any_hit`), one hit in a thousand dropped
+//! (`closest_hit`), crossings that do not alternate (`crossings`), a solid whose rays from
+//! inside never leave (`inside`), a self-hit after the offset (`self_hit`) and an answer
+//! that flips with the last bit of the ray (`transform`).
 //!
 //! # Strategies
 //!

@@ -415,7 +415,7 @@ fn an_answer_that_flips_with_the_rounding_of_the_ray_is_caught() {
 
 #[test]
 fn the_error_ceiling_holds_the_correct_shapes() {
-    // The correct ball states at most a few γ(1) of |p| + size: the ceiling's factor 4·γ(16)
+    // The correct ball states at most a few γ(1) of |o| + |p| + size: the ceiling's factor 4·γ(16)
     // leaves it room, and a ceiling a hundred times tighter than that catches it.
     let tight = ErrorCeiling { k: 0.04, n: 16 };
     let failures = check_conformance(
