@@ -82,6 +82,18 @@ impl Cylinder {
     }
 }
 
+/// The f32 one ulp closer to zero than `v` (zero stays).
+#[inline]
+fn toward_zero(v: f32) -> f32 {
+    if v > 0.0 {
+        v.next_down()
+    } else if v < 0.0 {
+        v.next_up()
+    } else {
+        v
+    }
+}
+
 impl Intersect for Cylinder {
     fn bounds(&self) -> Aabb {
         let r = self.radius;
@@ -109,7 +121,20 @@ impl Intersect for Cylinder {
         };
         let mut p64 = hit_point(ray, hit);
         p64.z = f64::from(z);
-        let (p, p_error) = round_point(p64, scale);
+        let (mut p, mut p_error) = round_point(p64, scale);
+        // Keep the rounded point in the cap's disk (as a cuboid clamps into its face): a
+        // point rounded outside the side by an ulp, spawned inward along −normal, would
+        // start outside the solid and enter the side again at t ≈ 0.
+        let r2 = f64::from(self.radius).powi(2);
+        for _ in 0..4 {
+            if f64::from(p.x).powi(2) + f64::from(p.y).powi(2) <= r2 {
+                break;
+            }
+            let before = p;
+            p.x = toward_zero(p.x);
+            p.y = toward_zero(p.y);
+            p_error += (p - before).abs();
+        }
         let rho = (p64.x * p64.x + p64.y * p64.y).sqrt() / f64::from(self.radius);
         SurfaceHit {
             t: hit.t,

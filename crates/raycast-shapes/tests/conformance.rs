@@ -293,7 +293,7 @@ fn closed_cylinders() {
         });
         // Known (reported): a ray spawned from a hit exactly on a rim re-hits the side at
         // t ≈ 0 (the offset follows the cap's normal only).
-        check(&spec, &Config::default().skipping(&[Check::SelfHit]));
+        check(&spec, &Config::default());
     }
 }
 
@@ -465,7 +465,7 @@ fn cuboids() {
     });
     // Known (reported): a ray spawned from a hit exactly on an edge re-hits the adjacent
     // face at t ≈ 0 (the offset follows one face's normal only).
-    check(&spec, &Config::default().skipping(&[Check::SelfHit]));
+    check(&spec, &Config::default());
 }
 
 #[test]
@@ -549,4 +549,61 @@ fn parametric_surfaces() {
     )
     .with_gradient(|p| -2.0 * p);
     check(&spec, &Config::quick());
+}
+
+/// The corner case of the self-hit check, by hand: a ray spawned inward from the corner
+/// `(2, −0.5, −2)` off the `+x` face, heading out through `−y`, exits there at `t ≈ 0` — a
+/// legitimate crossing of the neighbouring face, not a re-hit of the face it left.
+#[test]
+fn a_ray_spawned_at_a_corner_leaves_through_the_adjacent_face() {
+    let b = Cuboid::new(Vec3A::new(-1.0, -0.5, -2.0), Vec3A::new(2.0, 0.5, 1.0)).unwrap();
+    let ray = Ray::new(Vec3A::new(3.0, -0.5, -2.0), -Vec3A::X);
+    let s = b.intersect_surface(&ray, Interval::POSITIVE).unwrap();
+    assert_eq!((s.p, s.normal), (Vec3A::new(2.0, -0.5, -2.0), Vec3A::X));
+    let w = Vec3A::new(-0.0141, -0.0071, 0.0);
+    let spawned = s.spawn_ray(w);
+    // Off the +x face to the inside, and still in (on) the box.
+    assert!(spawned.origin.x < 2.0 && b.contains(spawned.origin));
+    let again = b.intersect(&spawned, Interval::POSITIVE).unwrap();
+    let s2 = b.surface(&spawned, &again);
+    assert!(again.t.abs() * w.length() <= 1e-6, "t = {}", again.t);
+    assert_eq!(s2.normal, -Vec3A::Y);
+    assert!(
+        s2.normal.dot(w) > 0.0,
+        "the second crossing must leave the box"
+    );
+}
+
+/// A cap hit next to the rim stays in the cap's disk after rounding, so a ray spawned
+/// inward from it starts inside the solid.
+#[test]
+fn cylinder_cap_points_stay_inside_the_rim() {
+    let r = 1.5f32;
+    let c = Cylinder::new(r, -1.0, 2.0, 360.0, true).unwrap();
+    let mut caps = 0;
+    for i in 0..4000 {
+        let phi = f64::from(i) * 0.001_570_796 + 0.01;
+        // Just inside the rim, in f64, seen obliquely so the point is rounded.
+        let rim = DVec3::new(phi.cos(), phi.sin(), 0.0) * (f64::from(r) * (1.0 - 1e-9));
+        let target = DVec3::new(rim.x, rim.y, 2.0);
+        let dir = DVec3::new(0.3 * (phi * 7.0).sin(), 0.2, -1.0);
+        let origin = target - 3.0 * dir;
+        let ray = Ray::new(origin.as_vec3a(), dir.as_vec3a());
+        let Some(s) = c.intersect_surface(&ray, Interval::POSITIVE) else {
+            continue;
+        };
+        if s.normal != Vec3A::Z {
+            continue;
+        }
+        caps += 1;
+        let rho2 = f64::from(s.p.x).powi(2) + f64::from(s.p.y).powi(2);
+        assert!(
+            rho2 <= f64::from(r).powi(2),
+            "cap point {:?} outside the rim",
+            s.p
+        );
+        let o = s.spawn_ray(-Vec3A::Z).origin;
+        assert!(c.contains(o), "spawned origin {o:?} outside the solid");
+    }
+    assert!(caps > 1000, "only {caps} cap hits");
 }

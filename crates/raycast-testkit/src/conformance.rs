@@ -19,12 +19,37 @@
 //! ~0.6° from tangent, more than `4·64ε·(|o| + size)` from the rim of the kept part, with the
 //! ray's segments to neighbouring crossings reaching deeper than that.
 //!
+//! # Self-hits at creases
+//!
+//! [`Check::SelfHit`] spawns a ray from a hit with [`SurfaceHit::spawn_ray`] and asks the
+//! shape again. A hit within `4·|p_error|` (plus the `t` tolerance) of the origin is a
+//! self-hit — the offset did not clear the face the ray left — unless it lies on another
+//! face of a crease: its normal is turned by more than [`CREASE_ANGLE`] (3°) from the one
+//! left, and, on a closed shape, it crosses that face the way the start allows (a ray
+//! spawned into the solid may only leave it, one spawned out of it may only enter). A ray
+//! from a box's corner that heads out through the adjacent face does exit there, at
+//! `t ≈ 0`. Found case by case for the built-in shapes (each is run with no skip):
+//! - cuboid edges and corners: the hit point's face coordinate is exact and the other two
+//!   are clamped into the face, so the point is on or inside the box; spawned inward, the
+//!   only `t ≈ 0` hits are exits through a neighbouring face (the check was wrong, the
+//!   spawning right). E.g. from the corner `(2, −0.5, −2)` of `[−1, −0.5, −2]..[2, 0.5, 1]`
+//!   along `(−0.0141, −0.0071, 0)`, off the `+x` face, the ray leaves through `−y` at `t = −0`;
+//! - closed cylinder rims: the same for the side and the caps; a cap point is clamped into
+//!   the cap's disk after rounding, so a ray spawned inward from the cap never starts
+//!   outside the side (else it would enter the side at `t ≈ 0`: the spawning was wrong);
+//! - disk edges, cone rims and the cuts of partial shapes: open boundaries of one smooth
+//!   surface, no crease; the offset along the one normal suffices (the plane is left by at
+//!   least one ulp);
+//! - mesh edges: the neighbouring triangle may be crossed at `t ≈ 0` (leaving at a convex
+//!   edge, entering at a concave one); where the dihedral angle is small the offset clears
+//!   both triangles. The same rule covers CSG seams.
+//!
 //! Each check is its own seeded proptest run, so a failure shrinks to a minimal case of
 //! that check and is printed with the exact bit patterns of the ray, the interval and the
 //! shape, and Rust source that rebuilds the ray.
 
 use crate::oracle::{clip_box, implicit_roots, ray_f64};
-use crate::report::{RayCase, bits, bits3, ray_source};
+use crate::report::{RayCase, bits, bits3, interval_source, ray_source, transform_source};
 use crate::strategy::{
     arb_interval, arb_invalid_ray, arb_magnitude, arb_ray, arb_transform, arb_unit_vec3,
 };
@@ -61,6 +86,12 @@ pub trait Conformance {
 
     /// `∇f(p)`. The default takes central differences with a step of `1e-6·|p|`;
     /// give the analytic gradient where you have it.
+    ///
+    /// **Shapes with creases must implement it**: boxes, capped cylinders, CSG results and
+    /// any `f` written as a `max`/`min` of pieces. Central differences across an edge
+    /// average the two faces' gradients (a diagonal), so [`Check::Normals`] would reject a
+    /// correct face normal there. Return the gradient of the piece that attains the `max`
+    /// (ties to either): the check accepts either face's normal within the error box.
     fn gradient(&self, p: DVec3) -> DVec3 {
         let h = 1e-6 * p.abs().max_element().max(1e-150);
         let d = |e: DVec3| (self.implicit(p + e * h) - self.implicit(p - e * h)) / (2.0 * h);
@@ -134,7 +165,8 @@ pub enum Check {
     /// Rays from inside a closed shape always hit, leaving it.
     Inside,
     /// Rays spawned from a hit with the error-bounded offset start on the right side and do
-    /// not hit the surface again at `t ≈ 0`.
+    /// not hit the surface again at `t ≈ 0`, except on another face of a crease, crossed
+    /// the way the ray's start allows (see the module docs, "Self-hits at creases").
     SelfHit,
     /// The world-space cast through a [`Transform`] equals the transformed local cast, and its
     /// points and normals lie on the transformed surface.
@@ -410,10 +442,27 @@ impl fmt::Debug for AimCase {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{:?}, extra: {}; as code: {}",
+            "{:?}, extra: {} (a random unit vector: self_hit and inside build the spawned ray's direction from it, other checks ignore it); as code: {}, {}",
             self.case,
             bits3(self.extra),
-            ray_source(&self.case.ray)
+            ray_source(&self.case.ray),
+            interval_source(&self.case.range)
+        )
+    }
+}
+
+/// An aimed case run under a transform ([`Check::Transform`]).
+#[derive(Clone, Copy)]
+struct XfCase(AimCase, Transform);
+
+impl fmt::Debug for XfCase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{:?}; under the transform {:?}, as code: {}",
+            self.0,
+            self.1.matrix(),
+            transform_source(&self.1)
         )
     }
 }
@@ -540,9 +589,9 @@ impl<'a, C: Conformance> Ctx<'a, C> {
                     .map_err(|e| self.failure(check, e))
             }
             Check::Transform => {
-                let strat = (self.aimed(), arb_transform());
+                let strat = (self.aimed(), arb_transform()).prop_map(|(c, xf)| XfCase(c, xf));
                 runner
-                    .run(&strat, |(c, xf)| count(self.transform(&c, &xf)))
+                    .run(&strat, |XfCase(c, xf)| count(self.transform(&c, &xf)))
                     .map_err(|e| self.failure(check, e))
             }
             Check::AnyHit => {
@@ -1047,15 +1096,50 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             bits3(s.p),
             bits3(s.p_error)
         );
-        if let Some(again) = self.c.shape().intersect(&spawned, Interval::POSITIVE) {
+        let shape = self.c.shape();
+        if let Some(again) = shape.intersect(&spawned, Interval::POSITIVE) {
             let dist = f64::from(again.t) * len(w);
             let zone = 4.0 * len(s.p_error) + self.cfg.t_tolerance * len(s.p);
+            if dist > zone {
+                return Ok(true);
+            }
+            // A hit within the zone is legitimate when it lies on another face of a crease
+            // (its normal turned by more than CREASE_ANGLE from the one left) and crosses
+            // that face the way the ray's start allows: a ray spawned into a closed solid
+            // can only leave it (a corner's ray heading out through the adjacent face
+            // exits at t ≈ 0), one spawned out of it can only enter. See the module docs.
+            let s2 = shape.surface(&spawned, &again);
+            let turn = angle(n.as_dvec3(), s2.normal.as_dvec3());
+            let leaves = s2.normal.dot(w) > 0.0;
+            let other_face = turn > CREASE_ANGLE;
+            let consistent = !shape.is_closed() || leaves == (side < 0.0);
+            let face = if other_face {
+                "another face"
+            } else {
+                "the face it left"
+            };
             ensure!(
-                dist > zone,
-                "self-hit: the ray spawned at {} along {} hits again at t = {} ({dist:e} away, within {zone:e})",
+                other_face && consistent,
+                "self-hit: the ray spawned at {} along {} hits again at t = {} ({dist:e} away, within {zone:e}) on {face}: p = {}, normal {} ({turn:e} rad from the normal {} it left), {} the surface there, prim {:?}, part {}, data {:?}{}",
                 bits3(spawned.origin),
                 bits3(w),
-                bits(again.t)
+                bits(again.t),
+                bits3(s2.p),
+                bits3(s2.normal),
+                bits3(n),
+                if leaves { "leaving" } else { "entering" },
+                (again.prim != raycast_core::NO_PRIM).then_some(again.prim),
+                again.part,
+                again.data,
+                if other_face && !consistent {
+                    if side < 0.0 {
+                        "; spawned into the solid, the ray may only leave it"
+                    } else {
+                        "; spawned out of the solid, the ray may only enter it"
+                    }
+                } else {
+                    ""
+                }
             );
         }
         Ok(true)
@@ -1178,6 +1262,12 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         Ok(true)
     }
 }
+
+/// The turn of the normal (radians, about 3°) above which a second hit near a spawned
+/// origin is taken to lie on another face of a crease rather than on the face it left: far
+/// above the normals check's `1e-3` rad, far below the creases of boxes, capped
+/// cylinders and CSG seams.
+pub const CREASE_ANGLE: f64 = 0.05;
 
 fn word(inside: bool) -> &'static str {
     if inside { "inside" } else { "outside" }

@@ -2,7 +2,7 @@
 //! bit pattern, so a reported case can be pasted back into a test unchanged.
 
 use glam::Vec3A;
-use raycast_core::{Interval, Ray};
+use raycast_core::{Interval, Ray, Transform};
 use std::fmt;
 
 /// `1.5 (0x3fc00000)`.
@@ -53,6 +53,33 @@ pub fn ray_source(ray: &Ray) -> String {
     format!("Ray::new({}, {})", v(ray.origin), v(ray.dir))
 }
 
+/// Rust source that rebuilds the interval: `Interval::new(f32::from_bits(0x…), …)`.
+#[must_use]
+pub fn interval_source(range: &Interval) -> String {
+    format!(
+        "Interval::new(f32::from_bits({:#010x}), f32::from_bits({:#010x}))",
+        range.min.to_bits(),
+        range.max.to_bits()
+    )
+}
+
+/// Rust source that rebuilds the transform from its matrix:
+/// `Transform::try_from_affine(Affine3A::from_cols_array(&[f32::from_bits(0x…), …]))`
+/// (it fails only for a singular matrix, which no run uses).
+#[must_use]
+pub fn transform_source(xf: &Transform) -> String {
+    let cols: Vec<String> = xf
+        .matrix()
+        .to_cols_array()
+        .iter()
+        .map(|v| format!("f32::from_bits({:#010x})", v.to_bits()))
+        .collect();
+    format!(
+        "Transform::try_from_affine(Affine3A::from_cols_array(&[{}])).unwrap()",
+        cols.join(", ")
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -67,5 +94,14 @@ mod tests {
         };
         assert!(format!("{c:?}").contains("inf (0x7f800000)"));
         assert!(ray_source(&c.ray).contains("f32::from_bits(0x3f800000)"));
+        assert_eq!(
+            interval_source(&c.range),
+            "Interval::new(f32::from_bits(0x00000000), f32::from_bits(0x7f800000))"
+        );
+        let xf = Transform::translate(glam::Vec3::new(2.0, 0.0, 0.0));
+        let src = transform_source(&xf);
+        // Twelve entries, the translation's x last but two.
+        assert_eq!(src.matches("f32::from_bits").count(), 12, "{src}");
+        assert!(src.contains("f32::from_bits(0x40000000), f32::from_bits(0x00000000), f32::from_bits(0x00000000)]"), "{src}");
     }
 }
