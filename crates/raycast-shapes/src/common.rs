@@ -231,6 +231,27 @@ pub(crate) fn round_point(p: DVec3, scale: f64) -> (Vec3A, Vec3A) {
     (pf, err)
 }
 
+/// Coordinate `v` of a surface point moved inside `[lo, hi]` by at least 4 ulps of the
+/// bounds' magnitude (to the middle when the range is narrower than that), and the distance
+/// moved (rounded up), to add to the point's error bound.
+///
+/// Shapes with creases keep their points off the neighbouring face this way: the offset of
+/// a spawned ray follows the normal of the face that was hit only, so a point left exactly
+/// on an edge would start a ray that is meant to go into the solid on the plane of the
+/// adjacent face, where it may enter again at `t = 0` (see the `raycast-testkit`
+/// conformance docs, "Self-hits at creases").
+#[inline]
+pub(crate) fn inset(v: f32, lo: f32, hi: f32) -> (f32, f32) {
+    let m = 4.0 * ULP * lo.abs().max(hi.abs()) + f32::MIN_POSITIVE;
+    let (a, b) = (lo + m, hi - m);
+    let w = if a <= b {
+        v.clamp(a, b)
+    } else {
+        lo + 0.5 * (hi - lo)
+    };
+    (w, (w - v).abs() * (1.0 + gamma(1)))
+}
+
 /// `b` widened by `γ(4)` of its corners' magnitudes, so the f32 rounding of a surface point
 /// never leaves it.
 #[inline]

@@ -3,11 +3,13 @@
 //! one rounding), entry = the largest near bound, exit = the smallest far bound. A zero
 //! direction component makes its slab the whole line when the origin lies within it
 //! (boundary included) and empty otherwise, so no `0·∞` appears. The face a hit lies on is
-//! kept in `Hit::uv.x` (`0..6`: −x, +x, −y, +y, −z, +z), its coordinate is set exactly and
-//! the other two are clamped into the face; the error left is the f32 rounding.
+//! kept in `Hit::data.tag` (`0..6`: −x, +x, −y, +y, −z, +z), its coordinate is set exactly
+//! and the other two are clamped into the face and a few ulps off its edges (so a ray
+//! spawned into the box from an edge never starts on the adjacent face's plane); the error
+//! bound counts the f32 rounding and that move.
 
 use crate::ShapeError;
-use crate::common::{Roots, d3, finite3, first_hit, hit_at, hit_point, round_point};
+use crate::common::{Roots, d3, finite3, first_hit, hit_at, hit_point, inset, round_point};
 use glam::{Vec2, Vec3A};
 use raycast_core::{Aabb, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit};
 
@@ -100,7 +102,13 @@ impl Intersect for Cuboid {
         // Snap to the face plane and clamp into the face.
         let mut p64 = hit_point(ray, hit).clamp(lo, hi);
         p64[axis] = if is_max { hi[axis] } else { lo[axis] };
-        let (p, p_error) = round_point(p64, lo.abs().max(hi.abs()).max_element());
+        let (mut p, mut p_error) = round_point(p64, lo.abs().max(hi.abs()).max_element());
+        // Off the edges: the neighbouring faces' coordinates moved inside by a few ulps.
+        for other in [(axis + 1) % 3, (axis + 2) % 3] {
+            let (v, moved) = inset(p[other], self.min[other], self.max[other]);
+            p[other] = v;
+            p_error[other] += moved;
+        }
         let mut normal = Vec3A::ZERO;
         normal[axis] = if is_max { 1.0 } else { -1.0 };
         let rel = (p64 - lo) / (hi - lo);

@@ -4,16 +4,19 @@
 //! [`QForm`](crate::quadric) `M = diag(1, 1, 0)`, `c = −r²` (the `A = d_x² + d_y² = 0` of a ray
 //! along the axis falls out of the stable form as a miss of the side); the caps solve
 //! `t = (z_cap − o_z)/d_z` in f64. Side hits are re-projected radially (the gradient line is
-//! radial), cap hits have `z = z_cap` exactly; the error left is the f32 rounding.
+//! radial), cap hits have `z = z_cap` exactly; on a closed cylinder both are kept a few ulps
+//! off the rims (so a ray spawned inward from a rim never starts on the other face); the
+//! error bound counts the f32 rounding and that move.
 
 use crate::ShapeError;
 use crate::common::{
-    Clip, Roots, axis_box, d3, first_hit, hit_at, hit_point, in_phi, positive, round_point, z_range,
+    Clip, Roots, axis_box, d3, first_hit, hit_at, hit_point, in_phi, inset, positive, round_point,
+    z_range,
 };
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
-    Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
+    Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma,
 };
 use std::f64::consts::TAU;
 
@@ -110,6 +113,12 @@ impl Intersect for Cylinder {
         let scale = f64::from(self.radius.max(z_min.abs()).max(z_max.abs()));
         if hit.data.tag == SIDE {
             let (p, mut s) = self.form.surface(ray, hit, scale);
+            if self.closed {
+                // Off the rims by a few ulps, as the caps' points are (see below).
+                let (z, moved) = inset(s.p.z, z_min, z_max);
+                s.p.z = z;
+                s.p_error.z += moved;
+            }
             s.uv = Vec2::new(self.clip.u(p), self.clip.v(p.z));
             return s;
         }
@@ -122,10 +131,20 @@ impl Intersect for Cylinder {
         let mut p64 = hit_point(ray, hit);
         p64.z = f64::from(z);
         let (mut p, mut p_error) = round_point(p64, scale);
-        // Keep the rounded point in the cap's disk (as a cuboid clamps into its face): a
-        // point rounded outside the side by an ulp, spawned inward along −normal, would
-        // start outside the solid and enter the side again at t ≈ 0.
-        let r2 = f64::from(self.radius).powi(2);
+        // Keep the rounded point inside the cap's rim by a few ulps (as a cuboid keeps its
+        // points off its edges): a point on or outside the side, spawned inward along
+        // −normal, would start outside the solid and enter the side again at t ≈ 0.
+        let r = f64::from(self.radius);
+        let inner = r - 4.0 * f64::from(f32::EPSILON) * r;
+        let rho = f64::from(p.x).hypot(f64::from(p.y));
+        if rho > inner {
+            let before = p;
+            let k = inner / rho;
+            p.x = (f64::from(p.x) * k) as f32;
+            p.y = (f64::from(p.y) * k) as f32;
+            p_error += (p - before).abs() * (1.0 + gamma(1));
+        }
+        let r2 = inner * inner;
         for _ in 0..4 {
             if f64::from(p.x).powi(2) + f64::from(p.y).powi(2) <= r2 {
                 break;

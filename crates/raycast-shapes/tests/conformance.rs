@@ -553,25 +553,51 @@ fn parametric_surfaces() {
 
 /// The corner case of the self-hit check, by hand: a ray spawned inward from the corner
 /// `(2, −0.5, −2)` off the `+x` face, heading out through `−y`, exits there at `t ≈ 0` — a
-/// legitimate crossing of the neighbouring face, not a re-hit of the face it left.
+/// legitimate crossing of the neighbouring face, not a re-hit of the face it left — and
+/// rays heading into the box from there do not meet the adjacent faces at all.
 #[test]
 fn a_ray_spawned_at_a_corner_leaves_through_the_adjacent_face() {
     let b = Cuboid::new(Vec3A::new(-1.0, -0.5, -2.0), Vec3A::new(2.0, 0.5, 1.0)).unwrap();
     let ray = Ray::new(Vec3A::new(3.0, -0.5, -2.0), -Vec3A::X);
     let s = b.intersect_surface(&ray, Interval::POSITIVE).unwrap();
-    assert_eq!((s.p, s.normal), (Vec3A::new(2.0, -0.5, -2.0), Vec3A::X));
-    let w = Vec3A::new(-0.0141, -0.0071, 0.0);
-    let spawned = s.spawn_ray(w);
-    // Off the +x face to the inside, and still in (on) the box.
-    assert!(spawned.origin.x < 2.0 && b.contains(spawned.origin));
-    let again = b.intersect(&spawned, Interval::POSITIVE).unwrap();
-    let s2 = b.surface(&spawned, &again);
-    assert!(again.t.abs() * w.length() <= 1e-6, "t = {}", again.t);
-    assert_eq!(s2.normal, -Vec3A::Y);
-    assert!(
-        s2.normal.dot(w) > 0.0,
-        "the second crossing must leave the box"
-    );
+    let corner = Vec3A::new(2.0, -0.5, -2.0);
+    assert_eq!(s.normal, Vec3A::X);
+    // On the +x face, within its error bound of the corner, but strictly off the -y and -z
+    // faces (kept off the edges).
+    assert!(((s.p - corner).abs()).cmple(s.p_error).all(), "{s:?}");
+    assert!(s.p.x == 2.0 && s.p.y > -0.5 && s.p.z > -2.0, "{s:?}");
+    for (w, exits) in [
+        (Vec3A::new(-0.0141, -0.0071, 0.0), Some(-Vec3A::Y)),
+        (Vec3A::new(-0.0141, 0.0071, 0.0), None),
+        (Vec3A::new(-1.0, 0.3, 0.2), None),
+    ] {
+        let spawned = s.spawn_ray(w);
+        // Off the +x face to the inside, strictly inside the box.
+        let o = spawned.origin;
+        assert!(
+            o.x < 2.0 && o.y > -0.5 && o.z > -2.0 && b.contains(o),
+            "{o:?}"
+        );
+        let again = b.intersect(&spawned, Interval::POSITIVE).unwrap();
+        let s2 = b.surface(&spawned, &again);
+        assert!(
+            s2.normal.dot(w) > 0.0,
+            "the next crossing must leave the box"
+        );
+        match exits {
+            // Out through the adjacent face, just past the origin.
+            Some(n) => {
+                assert!(
+                    again.t >= 0.0 && again.t * w.length() <= 1e-5,
+                    "t = {}",
+                    again.t
+                );
+                assert_eq!(s2.normal, n);
+            }
+            // Into the box: the next crossing is far away.
+            None => assert!(again.t * w.length() > 0.1, "t = {}", again.t),
+        }
+    }
 }
 
 /// A cap hit next to the rim stays in the cap's disk after rounding, so a ray spawned

@@ -28,15 +28,20 @@
 //! left, and, on a closed shape, it crosses that face the way the start allows (a ray
 //! spawned into the solid may only leave it, one spawned out of it may only enter). A ray
 //! from a box's corner that heads out through the adjacent face does exit there, at
-//! `t ≈ 0`. Found case by case for the built-in shapes (each is run with no skip):
-//! - cuboid edges and corners: the hit point's face coordinate is exact and the other two
-//!   are clamped into the face, so the point is on or inside the box; spawned inward, the
-//!   only `t ≈ 0` hits are exits through a neighbouring face (the check was wrong, the
-//!   spawning right). E.g. from the corner `(2, −0.5, −2)` of `[−1, −0.5, −2]..[2, 0.5, 1]`
-//!   along `(−0.0141, −0.0071, 0)`, off the `+x` face, the ray leaves through `−y` at `t = −0`;
-//! - closed cylinder rims: the same for the side and the caps; a cap point is clamped into
-//!   the cap's disk after rounding, so a ray spawned inward from the cap never starts
-//!   outside the side (else it would enter the side at `t ≈ 0`: the spawning was wrong);
+//! `t ≈ 0`. A crease-safe shape keeps its hit points a few ulps off its edges (inside the
+//! face, the move counted in `p_error`): the offset follows the normal of the face that was
+//! hit only, so a point left exactly on an edge starts a ray meant to go into the solid on
+//! the adjacent face's plane, where it may enter at `t = 0` — a real error, which the check
+//! reports. Found case by case for the built-in shapes (each is run with no skip):
+//! - cuboid edges and corners: a ray spawned inward that heads out through the adjacent
+//!   face exits there at `t ≈ 0` (the check was wrong to reject it); one that heads in
+//!   along the adjacent face's plane entered it at `t = 0` (the spawning was wrong: points
+//!   now stay 4 ulps off the edges). E.g. from the corner `(2, −0.5, −2)` of
+//!   `[−1, −0.5, −2]..[2, 0.5, 1]` along `(−0.0141, −0.0071, 0)`, off the `+x` face, the ray
+//!   leaves through `−y` just past its origin;
+//! - closed cylinder rims: the same for the side and the caps; cap points rounded outside
+//!   the rim started inward rays outside the side, where they entered at `t ≈ 0` (the
+//!   spawning was wrong: cap points now stay inside the rim, side points off the rims);
 //! - disk edges, cone rims and the cuts of partial shapes: open boundaries of one smooth
 //!   surface, no crease; the offset along the one normal suffices (the plane is left by at
 //!   least one ulp);
@@ -1108,11 +1113,21 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             // that face the way the ray's start allows: a ray spawned into a closed solid
             // can only leave it (a corner's ray heading out through the adjacent face
             // exits at t ≈ 0), one spawned out of it can only enter. See the module docs.
+            // A ray spawned into the solid that touches it at one point (an entry and an exit
+            // both at t ≈ 0, along an edge) leaves it too.
             let s2 = shape.surface(&spawned, &again);
             let turn = angle(n.as_dvec3(), s2.normal.as_dvec3());
             let leaves = s2.normal.dot(w) > 0.0;
             let other_face = turn > CREASE_ANGLE;
-            let consistent = !shape.is_closed() || leaves == (side < 0.0);
+            let consistent = !shape.is_closed()
+                || if side < 0.0 {
+                    let mut out = Crossings::new();
+                    shape.crossings(&spawned, Interval::POSITIVE, &mut out);
+                    out.iter()
+                        .any(|x| !x.entering && f64::from(x.hit.t) * len(w) <= zone)
+                } else {
+                    !leaves
+                };
             let face = if other_face {
                 "another face"
             } else {

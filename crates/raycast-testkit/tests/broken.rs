@@ -272,6 +272,214 @@ fn a_correct_plane_passes_every_check() {
     });
 }
 
+/// An axis-aligned box as a user would write it (the slab method in f32, the hit snapped
+/// onto its face and clamped into it), with the gradient of the face that attains the `max`.
+/// `inset` keeps hit points a few ulps off the edges (the crease-safe recipe of the
+/// conformance docs); without it a ray spawned into the box from an edge starts on the
+/// adjacent face's plane and may enter the box there at `t = 0`.
+#[derive(Clone, Copy, Debug)]
+struct UserBox {
+    min: Vec3A,
+    max: Vec3A,
+    inset: bool,
+}
+
+impl UserBox {
+    /// Entry and exit `(t, axis)` of the line.
+    fn slabs(&self, ray: &Ray) -> Option<((f32, usize), (f32, usize))> {
+        let (mut t0, mut a0, mut t1, mut a1) = (f32::NEG_INFINITY, 0, f32::INFINITY, 0);
+        for i in 0..3 {
+            let (o, d) = (ray.origin[i], ray.dir[i]);
+            if d == 0.0 {
+                if o < self.min[i] || o > self.max[i] {
+                    return None;
+                }
+                continue;
+            }
+            let (a, b) = ((self.min[i] - o) / d, (self.max[i] - o) / d);
+            let (near, far) = if d > 0.0 { (a, b) } else { (b, a) };
+            if near > t0 {
+                (t0, a0) = (near, i);
+            }
+            if far < t1 {
+                (t1, a1) = (far, i);
+            }
+        }
+        (t0 <= t1).then_some(((t0, a0), (t1, a1)))
+    }
+}
+
+impl Intersect for UserBox {
+    fn bounds(&self) -> Aabb {
+        Aabb::new(self.min, self.max)
+    }
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        if !ray.is_valid() || range.is_empty() {
+            return None;
+        }
+        let ((t0, a0), (t1, a1)) = self.slabs(ray)?;
+        [(t0, a0), (t1, a1)]
+            .into_iter()
+            .find(|(t, _)| range.contains(*t))
+            .map(|(t, a)| {
+                let mut h = Hit::at(t);
+                h.data.tag = a as u32;
+                h
+            })
+    }
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        let axis = hit.data.tag as usize;
+        let q = ray.at(hit.t);
+        // Snap to the nearer plane of the hit axis, clamp into the face.
+        let mut p = q.clamp(self.min, self.max);
+        let to_max = (q[axis] - self.max[axis]).abs() < (q[axis] - self.min[axis]).abs();
+        p[axis] = if to_max {
+            self.max[axis]
+        } else {
+            self.min[axis]
+        };
+        let mut normal = Vec3A::ZERO;
+        normal[axis] = if to_max { 1.0 } else { -1.0 };
+        // The slab t has one rounding, o + t·d two more: γ(4) of the magnitudes involved.
+        let mut p_error = gamma(4) * (ray.origin.abs() + (hit.t * ray.dir).abs() + p.abs());
+        if self.inset {
+            for u in [(axis + 1) % 3, (axis + 2) % 3] {
+                let m = 4.0 * f32::EPSILON * self.min[u].abs().max(self.max[u].abs());
+                let v = p[u].clamp(self.min[u] + m, self.max[u] - m);
+                p_error[u] += (v - p[u]).abs() * (1.0 + gamma(1));
+                p[u] = v;
+            }
+        }
+        SurfaceHit {
+            t: hit.t,
+            p,
+            p_error,
+            normal,
+            shading_normal: normal,
+            uv: Vec2::ZERO,
+            prim: NO_PRIM,
+            part: 0,
+        }
+    }
+    fn is_closed(&self) -> bool {
+        true
+    }
+    fn contains(&self, p: Vec3A) -> bool {
+        self.bounds().contains(p)
+    }
+    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+        if !ray.is_valid() || range.is_empty() {
+            return;
+        }
+        if let Some(((t0, a0), (t1, a1))) = self.slabs(ray) {
+            for (i, (t, a)) in [(t0, a0), (t1, a1)].into_iter().enumerate() {
+                if range.contains(t) {
+                    let mut hit = Hit::at(t);
+                    hit.data.tag = a as u32;
+                    out.push(Crossing {
+                        hit,
+                        entering: i == 0,
+                    });
+                }
+            }
+        }
+    }
+}
+
+impl Conformance for UserBox {
+    type Shape = Self;
+    fn shape(&self) -> &Self {
+        self
+    }
+    fn implicit(&self, p: DVec3) -> f64 {
+        let (lo, hi) = (self.min.as_dvec3(), self.max.as_dvec3());
+        (lo - p).max(p - hi).max_element()
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        let (lo, hi) = (self.min.as_dvec3(), self.max.as_dvec3());
+        let d = (lo - p).max(p - hi);
+        let axis = if d.x >= d.y && d.x >= d.z {
+            0
+        } else if d.y >= d.z {
+            1
+        } else {
+            2
+        };
+        let mut g = DVec3::ZERO;
+        g[axis] = if p[axis] - hi[axis] >= lo[axis] - p[axis] {
+            1.0
+        } else {
+            -1.0
+        };
+        g
+    }
+    fn sample_surface(&self, uv: Vec2) -> Vec3A {
+        // Faces by uv.x in sixths; the samples include the edges and corners (uv on 0 or 1).
+        let face = ((uv.x * 6.0) as usize).min(5);
+        let s = (uv.x * 6.0).fract();
+        let (axis, is_max) = (face / 2, face % 2 == 1);
+        let mut p = self.min + (self.max - self.min) * Vec3A::new(s, uv.y, s);
+        p[axis] = if is_max {
+            self.max[axis]
+        } else {
+            self.min[axis]
+        };
+        // Every fourth sample on an edge of the face.
+        if (uv.y * 4.0) as u32 == 0 {
+            let u = (axis + 1) % 3;
+            p[u] = self.min[u];
+        }
+        p
+    }
+}
+
+/// The user's box of the report: a hit exactly on an edge or corner, spawned inward, may
+/// leave through the adjacent face at t ≈ 0, and the suite accepts it.
+#[test]
+fn a_users_box_passes_self_hit() {
+    let b = UserBox {
+        min: Vec3A::new(-1.0, -0.5, -2.0),
+        max: Vec3A::new(2.0, 0.5, 1.0),
+        inset: true,
+    };
+    // This simple f32 box is not exact enough for two other checks, which is not what the
+    // test is about: its f32 slab bounds coincide when a ray grazes a corner (`inside`
+    // finds no exit after the entry), and its rounding differs from the f64 world ray's
+    // under a transform (`transform`). The built-in `Cuboid` passes them.
+    let summary = check_conformance(
+        &b,
+        &Config::default().skipping(&[Check::Inside, Check::Transform]),
+    )
+    .unwrap();
+    assert!(summary.hits(Check::SelfHit) * 8 >= 256, "{summary:?}");
+}
+
+/// The same box with its points left exactly on the edges: a ray spawned into it from an
+/// edge, along the adjacent face's plane, enters through that face at `t = 0`.
+#[test]
+fn a_box_without_the_inset_is_caught_by_self_hit() {
+    let b = UserBox {
+        min: Vec3A::new(-1.0, -0.5, -2.0),
+        max: Vec3A::new(2.0, 0.5, 1.0),
+        inset: false,
+    };
+    let failures = check_conformance(
+        &b,
+        &Config::default().skipping(&[Check::Inside, Check::Transform]),
+    )
+    .expect_err("a box that spawns onto the adjacent face passed");
+    assert!(failures.caught(Check::SelfHit), "{failures}");
+    let f = failures
+        .0
+        .iter()
+        .find(|f| f.check == Check::SelfHit)
+        .unwrap();
+    assert!(
+        f.message.contains("on another face") && f.message.contains("entering"),
+        "{f}"
+    );
+}
+
 fn caught(fault: Fault, check: Check) {
     let failures = check_conformance(&Ball::broken(fault), &Config::default())
         .expect_err("a broken shape passed");
