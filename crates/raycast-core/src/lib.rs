@@ -3,7 +3,8 @@
 //! helpers ([`gamma`], [`next_up`], [`offset_ray_origin`]), the two-stage hit records
 //! ([`Hit`], [`SurfaceHit`], [`Crossing`]), the shared [`Accuracy`] presets, and the
 //! [`Intersect`] trait that every geometry crate implements (closest hit, any hit, all
-//! boundary crossings, bounds, inside test). It knows nothing of files, serde or threads.
+//! boundary crossings, bounds, inside test), and a [`Pinhole`] ray generator for tracing
+//! an image's rays without a renderer. It knows nothing of files, serde or threads.
 //!
 //! ```
 //! use raycast_core::{Aabb, Hit, Interval, Intersect, NO_PRIM, Ray, SurfaceHit, Transform, gamma};
@@ -49,6 +50,7 @@ mod float;
 mod hit;
 mod intersect;
 mod interval;
+mod pinhole;
 mod ray;
 mod transform;
 
@@ -61,6 +63,7 @@ pub use float::{
 pub use hit::{Crossing, Crossings, Hit, HitData, NO_PRIM, PartTable, SHADOW_EPSILON, SurfaceHit};
 pub use intersect::{Intersect, MAX_CROSSINGS, Transformed};
 pub use interval::Interval;
+pub use pinhole::{Pinhole, PinholeError};
 pub use ray::Ray;
 pub use transform::{Transform, TransformError};
 

@@ -147,3 +147,61 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn hit_debug_prints_no_prim_as_none() {
+    let h = Hit::at(1.5);
+    let text = format!("{h:?}");
+    assert!(text.contains("prim: None"), "{text}");
+    assert!(!text.contains("4294967295"), "{text}");
+    let on = format!("{:?}", Hit::on_prim(1.5, Vec2::ZERO, 7));
+    assert!(on.contains("prim: Some(7)"), "{on}");
+}
+
+#[test]
+fn transforms_compose_by_mul_right_first() {
+    let t = Transform::translate(Vec3A::new(1.0, 0.0, 0.0));
+    let s = Transform::scale(Vec3::splat(2.0)).unwrap();
+    let p = Vec3A::new(1.0, 2.0, 3.0);
+    // s first, then t.
+    assert_eq!((t * s).point(p), t.point(s.point(p)));
+    assert_eq!((t * s).point(p), Vec3A::new(3.0, 4.0, 6.0));
+    assert_eq!((s * t).point(p), Vec3A::new(4.0, 4.0, 6.0));
+    assert_eq!(t * s, t.then_after(&s));
+    assert_eq!((t * s).inverse().point((t * s).point(p)), p);
+    // Vec3 and Vec3A are both accepted.
+    assert_eq!(t, Transform::translate(Vec3::X));
+    assert_eq!(
+        Transform::rotate(Vec3A::Z, 90.0),
+        Transform::rotate(Vec3::Z, 90.0)
+    );
+}
+
+#[test]
+fn pinhole_rays_cover_the_field_of_view() {
+    let (w, h) = (40u32, 20u32);
+    let eye = Vec3A::new(1.0, 2.0, -5.0);
+    let cam = Pinhole::look_at(eye, Vec3A::new(1.0, 2.0, 0.0), Vec3A::Y, 90.0, w, h).unwrap();
+    assert_eq!(cam.size(), (w, h));
+    let rays: Vec<Ray> = cam.rays().collect();
+    assert_eq!(rays.len(), (w * h) as usize);
+    assert!(rays.iter().all(|r| r.origin == eye));
+    // The image's top edge is 45° above the axis; image right is forward × up = -x, so the
+    // left edge leans to +x.
+    let top = cam.ray_through(20.0, 0.0).dir.normalize();
+    assert!((top.angle_between(Vec3A::Z).to_degrees() - 45.0).abs() < 1e-3 && top.y > 0.0);
+    let left = cam.ray_through(0.0, 10.0).dir;
+    assert!(left.x > 0.0 && cam.ray_through(40.0, 10.0).dir.x < 0.0);
+    // Row-major: the second ray is one pixel right of the first, the w-th one row down.
+    assert_eq!(rays[1], cam.ray(1, 0));
+    assert_eq!(rays[w as usize], cam.ray(0, 1));
+    assert!(rays[w as usize].dir.y < rays[0].dir.y);
+    assert_eq!(
+        Pinhole::look_at(eye, eye, Vec3A::Y, 60.0, 1, 1),
+        Err(PinholeError::BadFrame)
+    );
+    assert_eq!(
+        Pinhole::look_at(eye, Vec3A::ZERO, Vec3A::Y, 180.0, 1, 1),
+        Err(PinholeError::BadImage)
+    );
+}

@@ -76,9 +76,10 @@ impl Transform {
         ))
     }
 
-    /// A translation.
+    /// A translation by `v` (a `Vec3` or, as a [`Ray`]'s fields, a `Vec3A`).
     #[must_use]
-    pub fn translate(v: Vec3) -> Self {
+    pub fn translate(v: impl Into<Vec3>) -> Self {
+        let v = v.into();
         Self {
             m: Affine3A::from_translation(v),
             inv: Affine3A::from_translation(-v),
@@ -86,14 +87,14 @@ impl Transform {
     }
 
     /// A non-uniform scale (fails on a zero or non-finite factor).
-    pub fn scale(s: Vec3) -> Result<Self, TransformError> {
-        Self::try_from_affine(Affine3A::from_scale(s))
+    pub fn scale(s: impl Into<Vec3>) -> Result<Self, TransformError> {
+        Self::try_from_affine(Affine3A::from_scale(s.into()))
     }
 
-    /// A rotation by `deg` degrees about a unit `axis`.
+    /// A rotation by `deg` degrees about a unit `axis` (`Vec3` or `Vec3A`).
     #[must_use]
-    pub fn rotate(axis: Vec3, deg: f32) -> Self {
-        let m = Affine3A::from_axis_angle(axis, deg.to_radians());
+    pub fn rotate(axis: impl Into<Vec3>, deg: f32) -> Self {
+        let m = Affine3A::from_axis_angle(axis.into(), deg.to_radians());
         Self {
             m,
             inv: m.inverse(),
@@ -215,6 +216,16 @@ impl Default for Transform {
 
 fn abs_mat(m: &Mat3A) -> Mat3A {
     Mat3A::from_cols(m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs())
+}
+
+/// `a * b` is [`a.then_after(&b)`](Transform::then_after): apply `b` first, then `a`, as
+/// glam's matrix products read (`(a * b).point(p) == a.point(b.point(p))`).
+impl std::ops::Mul for Transform {
+    type Output = Self;
+    #[inline]
+    fn mul(self, rhs: Self) -> Self {
+        self.then_after(&rhs)
+    }
 }
 
 #[cfg(test)]

@@ -62,6 +62,23 @@ impl Cylinder {
         })
     }
 
+    /// The open tube of `radius > 0` from `z_min` to `z_max`, a full turn.
+    pub fn open(radius: f32, z_min: f32, z_max: f32) -> Result<Self, ShapeError> {
+        Self::new(radius, z_min, z_max, 360.0, false)
+    }
+
+    /// The solid cylinder of `radius > 0` from `z_min` to `z_max`, closed by two caps.
+    pub fn closed(radius: f32, z_min: f32, z_max: f32) -> Result<Self, ShapeError> {
+        Self::new(radius, z_min, z_max, 360.0, true)
+    }
+
+    /// The same cylinder cut at `phi_max` degrees in `(0, 360]` (a closed one is then no
+    /// longer a solid).
+    pub fn with_phi_max(mut self, phi_max: f32) -> Result<Self, ShapeError> {
+        self.clip = Clip::new((self.clip.z_min, self.clip.z_max), phi_max)?;
+        Ok(self)
+    }
+
     crate::common::with_accuracy!("cylinder");
 
     /// Side and cap roots along `ray`, ascending.

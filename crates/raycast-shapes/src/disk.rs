@@ -49,6 +49,26 @@ impl Disk {
         })
     }
 
+    /// The full disk of `radius > 0` at `z = height` (no hole, a full turn).
+    pub fn circle(radius: f32, height: f32) -> Result<Self, ShapeError> {
+        Self::new(radius, 0.0, height, 360.0)
+    }
+
+    /// The same disk with a hole of `0 ≤ inner_radius < radius`.
+    pub fn with_hole(self, inner_radius: f32) -> Result<Self, ShapeError> {
+        let holed = Self::new(self.radius, inner_radius, self.height, 360.0)?;
+        Ok(Self {
+            phi_max: self.phi_max,
+            ..holed
+        })
+    }
+
+    /// The same disk cut at `phi_max` degrees in `(0, 360]`.
+    pub fn with_phi_max(mut self, phi_max: f32) -> Result<Self, ShapeError> {
+        self.phi_max = crate::common::phi_max(phi_max)?;
+        Ok(self)
+    }
+
     /// The root along `ray`, if it lies on the disk.
     #[inline]
     fn root(&self, ray: &Ray) -> Roots {

@@ -52,6 +52,22 @@ impl Hyperboloid {
         })
     }
 
+    /// The hyperboloid of one sheet with `radii = (a, b, c)`, kept from `z_min < z_max`.
+    pub fn one_sheet(radii: Vec3A, z_min: f32, z_max: f32) -> Result<Self, ShapeError> {
+        Self::new(radii, 1, z_min, z_max, 360.0)
+    }
+
+    /// The hyperboloid of two sheets with `radii = (a, b, c)`, kept from `z_min < z_max`.
+    pub fn two_sheets(radii: Vec3A, z_min: f32, z_max: f32) -> Result<Self, ShapeError> {
+        Self::new(radii, 2, z_min, z_max, 360.0)
+    }
+
+    /// The same hyperboloid cut at `phi_max` degrees in `(0, 360]`.
+    pub fn with_phi_max(mut self, phi_max: f32) -> Result<Self, ShapeError> {
+        self.clip = Clip::new((self.clip.z_min, self.clip.z_max), phi_max)?;
+        Ok(self)
+    }
+
     crate::common::with_accuracy!("hyperboloid");
 }
 

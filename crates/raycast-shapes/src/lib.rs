@@ -52,10 +52,28 @@
 //! bracket. Rays leaving a hit through [`raycast_core::SurfaceHit::spawn_ray`] do not hit
 //! the surface again (tested on 1e5 points per shape).
 //!
-//! **`Hit::uv`** of these shapes is internal: `x` tags the part hit (cap, face), `y` keeps
-//! the f64 residual of `t` (`t_f64 = t + uv.y`) so the surface record rebuilds the exact
-//! root; parametric surfaces keep `(u, v)` there. Pass hits back to `surface` unchanged;
-//! the surface parameters are in [`raycast_core::SurfaceHit::uv`].
+//! **`Hit::data`** of these shapes is internal: `tag` names the part hit (cap, face),
+//! `t_lo` keeps the f64 residual of `t` (`t_f64 = t + t_lo`) so the surface record rebuilds
+//! the exact root. Pass hits back to `surface` unchanged; the surface parameters are in
+//! [`raycast_core::SurfaceHit::uv`].
+//!
+//! **Constructors** follow one style (glam's and parry's): `new` takes everything, with
+//! checks; named constructors give the common variants without positional flags or a
+//! `360.0` (`Cylinder::closed(r, z0, z1)`, `Cylinder::open`, `Disk::circle(r, h)`,
+//! `Hyperboloid::one_sheet`); options are `with_*` methods on `self`, `const fn` when they
+//! cannot fail (`with_accuracy`) and returning `Result<Self, ShapeError>` when they check
+//! their input (`with_phi_max(deg)`, `Disk::with_hole`, `Sphere::with_z_range`):
+//!
+//! ```
+//! use raycast_shapes::{Cylinder, ShapeError};
+//! # fn main() -> Result<(), ShapeError> {
+//! let can = Cylinder::closed(1.0, 0.0, 2.0)?;
+//! let half_pipe = Cylinder::open(1.0, 0.0, 2.0)?.with_phi_max(180.0)?;
+//! assert_eq!(can, Cylinder::new(1.0, 0.0, 2.0, 360.0, true)?);
+//! # let _ = half_pipe;
+//! # Ok(())
+//! # }
+//! ```
 //!
 //! [`Accuracy::Fast`]: raycast_core::Accuracy::Fast
 

@@ -76,6 +76,25 @@ impl Sphere {
         })
     }
 
+    /// The same sphere kept where `z_min ≤ z − c_z ≤ z_max` (clamped to `[−r, r]`), with its
+    /// `phi` cut unchanged.
+    pub fn with_z_range(self, z_min: f32, z_max: f32) -> Result<Self, ShapeError> {
+        let cut = Self::partial(self.center, self.radius, z_min, z_max, 360.0)?;
+        Ok(Self {
+            clip: Clip {
+                phi_max: self.clip.phi_max,
+                ..cut.clip
+            },
+            ..self
+        })
+    }
+
+    /// The same sphere cut at `phi_max` degrees in `(0, 360]`, its z range unchanged.
+    pub fn with_phi_max(mut self, phi_max: f32) -> Result<Self, ShapeError> {
+        self.clip = Clip::new((self.clip.z_min, self.clip.z_max), phi_max)?;
+        Ok(self)
+    }
+
     crate::common::with_accuracy!("sphere");
 
     /// Centre.

@@ -524,3 +524,58 @@ shape_tests!(
     parametric_expr,
     parametric_closure,
 );
+
+#[test]
+fn named_constructors_build_what_new_builds() {
+    assert_eq!(
+        Cylinder::closed(1.5, -1.0, 2.0).unwrap(),
+        Cylinder::new(1.5, -1.0, 2.0, 360.0, true).unwrap()
+    );
+    assert_eq!(
+        Cylinder::open(1.5, -1.0, 2.0)
+            .unwrap()
+            .with_phi_max(90.0)
+            .unwrap(),
+        Cylinder::new(1.5, -1.0, 2.0, 90.0, false).unwrap()
+    );
+    assert!(
+        Cylinder::closed(1.0, 0.0, 1.0)
+            .unwrap()
+            .with_phi_max(0.0)
+            .is_err()
+    );
+    assert!(Cylinder::closed(1.0, 2.0, 1.0).is_err());
+    assert_eq!(
+        Disk::circle(2.0, 0.5)
+            .unwrap()
+            .with_phi_max(270.0)
+            .unwrap()
+            .with_hole(0.5)
+            .unwrap(),
+        Disk::new(2.0, 0.5, 0.5, 270.0).unwrap()
+    );
+    assert!(Disk::circle(2.0, 0.5).unwrap().with_hole(2.0).is_err());
+    let c = Vec3A::new(1.0, 2.0, 3.0);
+    assert_eq!(
+        Sphere::new(c, 2.0)
+            .unwrap()
+            .with_phi_max(120.0)
+            .unwrap()
+            .with_z_range(-1.0, 5.0)
+            .unwrap(),
+        Sphere::partial(c, 2.0, -1.0, 5.0, 120.0).unwrap()
+    );
+    assert!(Sphere::new(c, 2.0).unwrap().with_z_range(3.0, 4.0).is_err());
+    let radii = Vec3A::new(1.0, 1.5, 0.5);
+    assert_eq!(
+        Hyperboloid::one_sheet(radii, -1.0, 1.0)
+            .unwrap()
+            .with_phi_max(200.0)
+            .unwrap(),
+        Hyperboloid::new(radii, 1, -1.0, 1.0, 200.0).unwrap()
+    );
+    assert_eq!(
+        Hyperboloid::two_sheets(radii, 1.0, 2.0).unwrap(),
+        Hyperboloid::new(radii, 2, 1.0, 2.0, 360.0).unwrap()
+    );
+}
