@@ -484,7 +484,7 @@ fn mesh_cases() -> Vec<Case> {
                     .filter(|&&q| {
                         let ray = Ray::new(o - (q - o) * 3.0, q - o);
                         let mut out = raycast_core::Crossings::new();
-                        m.crossings(&ray, Interval::POSITIVE, &mut out);
+                        m.crossings(&ray, Interval::POSITIVE, &mut out).unwrap();
                         !(out.len() == 2 && out[0].entering && !out[1].entering)
                     })
                     .count();

@@ -3,8 +3,41 @@
 use crate::{Aabb, Crossing, Crossings, Hit, Interval, Ray, SurfaceHit, Transform, next_up};
 use glam::Vec3A;
 
-/// Upper bound on crossings collected by the default [`Intersect::crossings`].
+/// Most crossings one [`Intersect::crossings`] call may leave in its output list. A ray
+/// that crosses a solid's boundary more often than this gets
+/// [`CrossingsError::TooMany`] rather than a list cut short: a truncated list would turn
+/// the inside of a CSG result into the outside beyond the cut, a wrong image.
 pub const MAX_CROSSINGS: usize = 1024;
+
+/// Why [`Intersect::crossings`] could not report the complete list.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CrossingsError {
+    /// The ray crosses the boundary more than `limit` ([`MAX_CROSSINGS`]) times in range.
+    #[error(
+        "the ray crosses the surface more than {limit} times; the crossing list would be incomplete"
+    )]
+    TooMany {
+        /// The limit that was reached.
+        limit: usize,
+    },
+}
+
+impl CrossingsError {
+    /// The error for a list that would grow past [`MAX_CROSSINGS`].
+    pub const TOO_MANY: Self = Self::TooMany {
+        limit: MAX_CROSSINGS,
+    };
+
+    /// `Ok` while `len` crossings fit under [`MAX_CROSSINGS`], the error otherwise.
+    #[inline]
+    pub const fn check(len: usize) -> Result<(), Self> {
+        if len > MAX_CROSSINGS {
+            Err(Self::TOO_MANY)
+        } else {
+            Ok(())
+        }
+    }
+}
 
 /// Ray queries on a shape, in the shape's own (local) space.
 ///
@@ -61,18 +94,26 @@ pub trait Intersect {
 
     /// Appends every boundary crossing in `range` to `out`, sorted by `t`.
     ///
+    /// The list is complete or the call fails: when `out` would hold more than
+    /// [`MAX_CROSSINGS`] crossings the call returns [`CrossingsError::TooMany`] (what it
+    /// appended so far is then meaningless). Invalid rays and empty ranges append nothing.
+    ///
     /// The default walks the closest hits one after another and classifies each by the
     /// sign of `dot(d, normal)`; solids with a closed form (two roots of a quadric) override it.
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         let mut range = range;
-        while out.len() < MAX_CROSSINGS {
-            let Some(hit) = self.intersect(ray, range) else {
-                break;
-            };
+        while let Some(hit) = self.intersect(ray, range) {
+            CrossingsError::check(out.len() + 1)?;
             let entering = self.surface(ray, &hit).normal.dot(ray.dir) < 0.0;
             out.push(Crossing { hit, entering });
             range.min = next_up(hit.t);
         }
+        Ok(())
     }
 
     /// How many parts a hit's [`Hit::part`] can name: 1 for a leaf shape, the sum over its
@@ -141,9 +182,14 @@ impl<S: Intersect> Intersect for Transformed<S> {
     }
 
     #[inline]
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         self.shape
-            .crossings(&self.transform.inverse_ray(ray), range, out);
+            .crossings(&self.transform.inverse_ray(ray), range, out)
     }
 
     #[inline]
@@ -168,7 +214,7 @@ macro_rules! forward_intersect {
             #[inline]
             fn contains(&self, p: Vec3A) -> bool { (**self).contains(p) }
             #[inline]
-            fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+            fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) -> Result<(), CrossingsError> {
                 (**self).crossings(ray, range, out)
             }
             #[inline]

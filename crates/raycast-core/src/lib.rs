@@ -59,7 +59,7 @@ pub use float::{
     offset_ray_origin,
 };
 pub use hit::{Crossing, Crossings, Hit, HitData, NO_PRIM, PartTable, SHADOW_EPSILON, SurfaceHit};
-pub use intersect::{Intersect, MAX_CROSSINGS, Transformed};
+pub use intersect::{CrossingsError, Intersect, MAX_CROSSINGS, Transformed};
 pub use interval::Interval;
 pub use ray::Ray;
 pub use transform::{Transform, TransformError};

@@ -54,20 +54,86 @@ impl Intersect for UnitSphere {
     }
 }
 
+/// Slabs `k ≤ x ≤ k + 0.5` for every integer `k`: a ray along x crosses the boundary
+/// without end.
+struct Slabs;
+
+impl Intersect for Slabs {
+    fn bounds(&self) -> Aabb {
+        Aabb::INFINITE
+    }
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        // Boundaries at x = k/2; the first one at or after range.min.
+        let x0 = ray.origin.x + range.min * ray.dir.x;
+        let mut t = ((x0 * 2.0).ceil() / 2.0 - ray.origin.x) / ray.dir.x;
+        if t < range.min {
+            // x0 rounded down onto the boundary just passed.
+            t += 0.5 / ray.dir.x;
+        }
+        range.contains(t).then(|| Hit::at(t))
+    }
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        let p = ray.at(hit.t);
+        // Entering where x is a whole number (going +x).
+        let n = if (p.x.round() - p.x).abs() < 0.25 {
+            -Vec3A::X
+        } else {
+            Vec3A::X
+        };
+        SurfaceHit {
+            t: hit.t,
+            p,
+            p_error: Vec3A::ZERO,
+            normal: n,
+            shading_normal: n,
+            uv: Vec2::ZERO,
+            prim: NO_PRIM,
+            part: 0,
+        }
+    }
+    fn is_closed(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn a_crossing_list_too_long_is_an_error_not_a_truncation() {
+    let ray = Ray::new(Vec3A::new(0.25, 0.0, 0.0), Vec3A::X);
+    // A short stretch fits: 0.5, 1.0, …, 10.0 — 20 crossings.
+    let mut out = Crossings::new();
+    Slabs
+        .crossings(&ray, Interval::new(0.0, 9.8), &mut out)
+        .unwrap();
+    assert_eq!(out.len(), 20);
+    assert!(!out[0].entering && out[1].entering);
+    // 4000 crossings do not.
+    let mut out = Crossings::new();
+    assert_eq!(
+        Slabs.crossings(&ray, Interval::new(0.0, 2000.0), &mut out),
+        Err(CrossingsError::TooMany {
+            limit: MAX_CROSSINGS
+        })
+    );
+}
+
 #[test]
 fn default_crossings_alternate() {
     let ray = Ray::new(Vec3A::new(-3.0, 0.2, 0.1), Vec3A::X);
     let mut out = Crossings::new();
-    UnitSphere.crossings(&ray, Interval::POSITIVE, &mut out);
+    UnitSphere
+        .crossings(&ray, Interval::POSITIVE, &mut out)
+        .unwrap();
     assert_eq!(out.len(), 2);
     assert!(out[0].entering && !out[1].entering && out[0].hit.t < out[1].hit.t);
     // From inside only the exit remains.
     let mut out = Crossings::new();
-    UnitSphere.crossings(
-        &Ray::new(Vec3A::ZERO, Vec3A::Y),
-        Interval::POSITIVE,
-        &mut out,
-    );
+    UnitSphere
+        .crossings(
+            &Ray::new(Vec3A::ZERO, Vec3A::Y),
+            Interval::POSITIVE,
+            &mut out,
+        )
+        .unwrap();
     assert_eq!(out.len(), 1);
     assert!(!out[0].entering);
 }

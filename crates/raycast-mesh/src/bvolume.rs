@@ -19,8 +19,8 @@
 
 use glam::Vec3A;
 use raycast_core::{
-    Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, SurfaceHit, clip_slab, next_down,
-    next_up,
+    Aabb, Accuracy, Crossings, CrossingsError, Hit, Intersect, Interval, Ray, SurfaceHit,
+    clip_slab, next_down, next_up,
 };
 use std::fmt::Write as _;
 
@@ -468,9 +468,16 @@ impl<V: Volume, S: Intersect> Intersect for Guarded<V, S> {
     }
 
     #[inline]
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         if self.volume.clip(ray, range).is_some() {
-            self.shape.crossings(ray, range, out);
+            self.shape.crossings(ray, range, out)
+        } else {
+            Ok(())
         }
     }
 }

@@ -15,7 +15,7 @@ use std::sync::OnceLock;
 
 use glam::{Vec2, Vec3A};
 use raycast_core::{
-    Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, MAX_CROSSINGS, Ray, SurfaceHit,
+    Aabb, Accuracy, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, Ray, SurfaceHit,
     gamma,
 };
 
@@ -443,7 +443,12 @@ impl Intersect for Mesh {
         inside >= 2
     }
 
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         let mut hits = Vec::new();
         self.all_hits(&PreparedRay::new(ray), range, &mut hits);
         // A ray through a shared edge or vertex crosses the surface once but hits every
@@ -456,12 +461,12 @@ impl Intersect for Mesh {
         hits.dedup_by(|(later, l_in), (kept, k_in)| {
             l_in == k_in && later.t - kept.t <= slack + gamma(16) * later.t.abs()
         });
-        let room = MAX_CROSSINGS.saturating_sub(out.len());
+        CrossingsError::check(out.len() + hits.len())?;
         out.extend(
             hits.into_iter()
-                .take(room)
                 .map(|(hit, entering)| Crossing { hit, entering }),
         );
+        Ok(())
     }
 }
 

@@ -522,7 +522,8 @@ fn closed_mesh_queries() {
         &Ray::new(Vec3A::new(-3.0, 0.01, 0.02), Vec3A::X),
         Interval::POSITIVE,
         &mut out,
-    );
+    )
+    .unwrap();
     assert_eq!(
         out.iter().map(|c| c.entering).collect::<Vec<_>>(),
         [true, false]
@@ -533,7 +534,8 @@ fn closed_mesh_queries() {
         &Ray::new(Vec3A::new(-3.0, 0.0, 0.0), Vec3A::X),
         Interval::POSITIVE,
         &mut out,
-    );
+    )
+    .unwrap();
     assert_eq!(
         out.iter().map(|c| c.entering).collect::<Vec<_>>(),
         [true, false]

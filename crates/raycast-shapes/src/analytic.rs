@@ -6,7 +6,9 @@ use crate::{
     Quadric, Sphere, Torus,
 };
 use glam::Vec3A;
-use raycast_core::{Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, SurfaceHit};
+use raycast_core::{
+    Aabb, Accuracy, Crossings, CrossingsError, Hit, Intersect, Interval, Ray, SurfaceHit,
+};
 
 /// Any analytic shape.
 #[derive(Clone, Debug)]
@@ -132,7 +134,12 @@ impl Intersect for Analytic {
     }
 
     #[inline]
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         dispatch!(self, s => s.crossings(ray, range, out))
     }
 }

@@ -9,7 +9,9 @@
 use crate::ShapeError;
 use crate::common::{Roots, d3, finite3, first_hit, hit_at, hit_point, round_point};
 use glam::{Vec2, Vec3A};
-use raycast_core::{Aabb, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit};
+use raycast_core::{
+    Aabb, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
+};
 
 /// A closed box with outward face normals.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -125,9 +127,14 @@ impl Intersect for Cuboid {
         self.bounds().contains(p)
     }
 
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         if !ray.is_valid() || range.is_empty() {
-            return;
+            return Ok(());
         }
         for (i, (t, face)) in self.roots(ray).iter().enumerate() {
             if range.contains(t as f32) && face != NO_FACE {
@@ -137,5 +144,6 @@ impl Intersect for Cuboid {
                 });
             }
         }
+        CrossingsError::check(out.len())
     }
 }

@@ -13,7 +13,8 @@ use crate::common::{
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
-    Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
+    Aabb, Accuracy, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray,
+    SurfaceHit,
 };
 use std::f64::consts::TAU;
 
@@ -134,9 +135,14 @@ impl Intersect for Cylinder {
             && self.form.value(d3(p)) <= 0.0
     }
 
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         if !ray.is_valid() || range.is_empty() {
-            return;
+            return Ok(());
         }
         let (o, d) = (d3(ray.origin), d3(ray.dir));
         for (t, part) in self.roots(ray).iter() {
@@ -152,5 +158,6 @@ impl Intersect for Cylinder {
                 });
             }
         }
+        CrossingsError::check(out.len())
     }
 }

@@ -7,7 +7,9 @@ use crate::ShapeError;
 use crate::common::{Roots, d3, first_hit, padded, phi_of, positive3};
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
-use raycast_core::{Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, SurfaceHit};
+use raycast_core::{
+    Aabb, Accuracy, Crossings, CrossingsError, Hit, Intersect, Interval, Ray, SurfaceHit,
+};
 
 /// An axis-aligned ellipsoid about the origin; outward normals.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,9 +77,15 @@ impl Intersect for Ellipsoid {
         self.form.value(d3(p)) <= 0.0
     }
 
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         if ray.is_valid() && !range.is_empty() {
             self.form.crossings(ray, &self.roots(ray), range, out);
         }
+        CrossingsError::check(out.len())
     }
 }

@@ -24,7 +24,8 @@ use crate::expr::{Expr, Partials};
 use crate::poly::illinois;
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
-    Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma,
+    Aabb, Accuracy, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray,
+    SurfaceHit, gamma,
 };
 use std::sync::Arc;
 
@@ -349,15 +350,26 @@ impl Intersect for Implicit {
         self.closed && self.bounds.contains(p) && self.value(d3(p)) <= 0.0
     }
 
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         if !ray.is_valid() || range.is_empty() {
-            return;
+            return Ok(());
         }
+        let mut result = Ok(());
         self.march(ray, range, |t, bracket, entering| {
             if let Some(hit) = in_range(t, bracket, range) {
+                result = CrossingsError::check(out.len() + 1);
+                if result.is_err() {
+                    return false;
+                }
                 out.push(Crossing { hit, entering });
             }
-            out.len() < raycast_core::MAX_CROSSINGS
+            true
         });
+        result
     }
 }

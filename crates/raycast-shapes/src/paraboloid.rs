@@ -1,20 +1,35 @@
 //! Paraboloid `z = z_max (x² + y²) / r²` for `z_min ≤ z ≤ z_max`, `phi ≤ phi_max`
-//! (pbrt-v4's paraboloid), open: the normal is `∇f` of `f = z − z_max(x² + y²)/r²` (the
+//! (pbrt-v4's paraboloid), open, or closed into a solid by a cap at `z_max` (and one at
+//! `z_min` when `z_min > 0`). Open, the normal is `∇f` of `f = z − z_max(x² + y²)/r²` (the
 //! equation as written, left minus right), which points into the bowl, towards `+z` on the
-//! axis. `f` is the diagonal [`QForm`](crate::quadric) `M = diag(−k, −k, 0)`, `b = (0, 0, ½)`,
+//! axis; closed, the solid is the bowl's inside `f ≥ 0` and the side's normal is `−∇f`, out of
+//! it. `f` is the diagonal [`QForm`](crate::quadric) `M = diag(−k, −k, 0)`, `b = (0, 0, ½)`,
 //! `k = z_max / r²`; a ray along the axis (`A = 0`) is the linear case of the stable form.
+//! Caps solve `t = (z_cap − o_z)/d_z` in f64, with `z = z_cap` exact at the hit.
 
 use crate::ShapeError;
-use crate::common::{Clip, axis_box, positive, z_range};
+use crate::common::{
+    Clip, Roots, axis_box, d3, first_hit, hit_at, hit_point, in_phi, positive, round_point, z_range,
+};
 use crate::quadric::QForm;
-use glam::{DVec3, Vec2};
-use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit};
+use glam::{DVec3, Vec2, Vec3A};
+use raycast_core::{
+    Aabb, Accuracy, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray,
+    SurfaceHit,
+};
+use std::f64::consts::TAU;
 
-/// An open paraboloid about the z axis, opening towards `+z`.
+/// Surface part tags stored in `Hit::data.tag`.
+const SIDE: u32 = 0;
+const BOTTOM: u32 = 1;
+const TOP: u32 = 2;
+
+/// A paraboloid about the z axis, opening towards `+z`, open or capped.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Paraboloid {
     radius: f32,
     clip: Clip,
+    closed: bool,
     form: QForm,
     accuracy: Accuracy,
 }
@@ -39,12 +54,66 @@ impl Paraboloid {
         Ok(Self {
             radius,
             clip,
+            closed: false,
             form,
             accuracy: Accuracy::default(),
         })
     }
 
+    /// The solid bowl of `radius > 0` at its rim `z = z_max > 0`, from the vertex up,
+    /// closed by the disk at `z_max`: `Paraboloid::closed(1.0, 2.0)?.phi_max(…)` and
+    /// [`Paraboloid::new`]'s other parameters as for the open one.
+    pub fn closed(radius: f32, z_max: f32) -> Result<Self, ShapeError> {
+        Ok(Self::new(radius, 0.0, z_max, 360.0)?.caps(true))
+    }
+
+    /// The open paraboloid from the vertex to the rim, without a cut.
+    pub fn open(radius: f32, z_max: f32) -> Result<Self, ShapeError> {
+        Self::new(radius, 0.0, z_max, 360.0)
+    }
+
+    /// Cut at `phi_max` degrees in `(0, 360]` (a cut paraboloid is not a closed solid).
+    pub fn phi_max(self, phi_max: f32) -> Result<Self, ShapeError> {
+        let clip = Clip::new((self.clip.z_min, self.clip.z_max), phi_max)?;
+        Ok(Self { clip, ..self })
+    }
+
+    /// With (`true`) or without the caps.
+    #[must_use]
+    pub const fn caps(self, closed: bool) -> Self {
+        Self { closed, ..self }
+    }
+
     crate::common::with_accuracy!("paraboloid");
+
+    /// `ρ²` of the cross-section at height `z`: `z·r²/z_max`.
+    #[inline]
+    fn rho2_at(&self, z: f32) -> f64 {
+        f64::from(z) * f64::from(self.radius).powi(2) / f64::from(self.clip.z_max)
+    }
+
+    /// Side and cap roots along `ray`, ascending.
+    #[inline]
+    fn roots(&self, ray: &Ray) -> Roots {
+        let mut out = Roots::default();
+        self.form
+            .roots(ray, self.accuracy, |p| self.clip.keep(p), SIDE, &mut out);
+        if self.closed {
+            let (o, d) = (d3(ray.origin), d3(ray.dir));
+            for (z, part) in [(self.clip.z_min, BOTTOM), (self.clip.z_max, TOP)] {
+                let r2 = self.rho2_at(z);
+                if r2 <= 0.0 {
+                    continue; // the vertex: no cap
+                }
+                let t = (f64::from(z) - o.z) / d.z;
+                let p = o + t * d;
+                if p.x * p.x + p.y * p.y <= r2 && in_phi(p.x, p.y, self.clip.phi_max) {
+                    out.push(t, part);
+                }
+            }
+        }
+        out
+    }
 }
 
 impl Intersect for Paraboloid {
@@ -55,15 +124,78 @@ impl Intersect for Paraboloid {
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        self.form
-            .first_hit(ray, range, self.accuracy, |p| self.clip.keep(p))
+        first_hit(ray, range, || self.roots(ray))
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
-        let (p, mut s) = self
-            .form
-            .surface(ray, hit, f64::from(self.radius.max(self.clip.z_max)));
-        s.uv = Vec2::new(self.clip.u(p), self.clip.v(p.z));
-        s
+        let scale = f64::from(self.radius.max(self.clip.z_max));
+        if hit.data.tag == SIDE {
+            let (p, mut s) = self.form.surface(ray, hit, scale);
+            s.uv = Vec2::new(self.clip.u(p), self.clip.v(p.z));
+            if self.closed {
+                // Out of the solid bowl.
+                s.normal = -s.normal;
+                s.shading_normal = -s.shading_normal;
+            }
+            return s;
+        }
+        // A cap: z is exact, x and y come from the f64 ray point.
+        let (z, normal) = if hit.data.tag == BOTTOM {
+            (self.clip.z_min, -Vec3A::Z)
+        } else {
+            (self.clip.z_max, Vec3A::Z)
+        };
+        let mut p64 = hit_point(ray, hit);
+        p64.z = f64::from(z);
+        let (p, p_error) = round_point(p64, scale);
+        let rho = ((p64.x * p64.x + p64.y * p64.y) / self.rho2_at(z)).sqrt();
+        SurfaceHit {
+            t: hit.t,
+            p,
+            p_error,
+            normal,
+            shading_normal: normal,
+            uv: Vec2::new(self.clip.u(p64), rho as f32),
+            prim: NO_PRIM,
+            part: 0,
+        }
+    }
+
+    fn is_closed(&self) -> bool {
+        self.closed && self.clip.phi_max >= TAU
+    }
+
+    fn contains(&self, p: Vec3A) -> bool {
+        self.is_closed()
+            && p.z >= self.clip.z_min
+            && p.z <= self.clip.z_max
+            && self.form.value(d3(p)) >= 0.0
+    }
+
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
+        if !ray.is_valid() || range.is_empty() {
+            return Ok(());
+        }
+        let (o, d) = (d3(ray.origin), d3(ray.dir));
+        for (t, part) in self.roots(ray).iter() {
+            if range.contains(t as f32) {
+                let entering = match part {
+                    // The outward normal is −∇f when closed; open surfaces follow ∇f.
+                    SIDE => (self.form.grad(o + t * d).dot(d) > 0.0) == self.closed,
+                    BOTTOM => d.z > 0.0,
+                    _ => d.z < 0.0,
+                };
+                out.push(Crossing {
+                    hit: hit_at(t, part),
+                    entering,
+                });
+            }
+        }
+        CrossingsError::check(out.len())
     }
 }

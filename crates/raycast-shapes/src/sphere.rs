@@ -27,7 +27,8 @@ use crate::common::{
 };
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
-    Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma,
+    Aabb, Accuracy, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray,
+    SurfaceHit, gamma,
 };
 use std::f64::consts::TAU;
 
@@ -195,9 +196,14 @@ impl Intersect for Sphere {
             && (d3(p) - d3(self.center)).length_squared() <= f64::from(self.radius).powi(2)
     }
 
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         if !ray.is_valid() || range.is_empty() {
-            return;
+            return Ok(());
         }
         let (o, d, c) = (d3(ray.origin), d3(ray.dir), d3(self.center));
         for (t, _) in self.roots(ray).iter() {
@@ -209,5 +215,6 @@ impl Intersect for Sphere {
                 });
             }
         }
+        CrossingsError::check(out.len())
     }
 }

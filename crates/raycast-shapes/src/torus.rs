@@ -17,7 +17,8 @@ use crate::common::{
 use crate::poly::{Found, roots_in};
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
-    Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma,
+    Aabb, Accuracy, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray,
+    SurfaceHit, gamma,
 };
 
 /// A ring torus: the tube of `minor_radius` around the circle of `major_radius` in the
@@ -160,9 +161,14 @@ impl Intersect for Torus {
         self.value(d3(p)) <= 0.0
     }
 
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         if !ray.is_valid() || range.is_empty() {
-            return;
+            return Ok(());
         }
         let (o, d) = (d3(ray.origin), d3(ray.dir));
         for (t, _) in self.roots(ray, range).iter() {
@@ -173,5 +179,6 @@ impl Intersect for Torus {
                 });
             }
         }
+        CrossingsError::check(out.len())
     }
 }

@@ -550,3 +550,98 @@ fn parametric_surfaces() {
     .with_gradient(|p| -2.0 * p);
     check(&spec, &Config::quick());
 }
+
+/// The largest of the terms of a capped solid `max(side, z0 − z, z − z1)` and its gradient:
+/// the side's, or a cap's normal.
+fn capped(side: f64, side_grad: DVec3, z0: f64, z1: f64, z: f64) -> (f64, DVec3) {
+    let (lo, hi) = (z0 - z, z - z1);
+    if side >= lo.max(hi) {
+        (side, side_grad)
+    } else if lo > hi {
+        (lo, -DVec3::Z)
+    } else {
+        (hi, DVec3::Z)
+    }
+}
+
+/// A point on a capped solid of revolution for `uv`: the side for `v < 0.6`, else a cap,
+/// with the side's radius `rho(z)`.
+fn capped_point(uv: Vec2, z0: f64, z1: f64, rho: impl Fn(f64) -> f64) -> DVec3 {
+    let (c, s) = around(360.0, uv.x);
+    let v = f64::from(uv.y);
+    if v < 0.6 {
+        let z = z0 + v / 0.6 * (z1 - z0);
+        DVec3::new(rho(z) * c, rho(z) * s, z)
+    } else {
+        let (z, w) = if v < 0.8 {
+            (z0, (v - 0.6) / 0.2)
+        } else {
+            (z1, (v - 0.8) / 0.2)
+        };
+        DVec3::new(rho(z) * w * c, rho(z) * w * s, z)
+    }
+}
+
+#[test]
+fn closed_cones_and_frusta() {
+    let (r, h) = (1.0f64, 2.0f64);
+    for (z0, z1) in [(0.0f64, 2.0f64), (0.25, 1.5)] {
+        for a in PRESETS {
+            let shape = Cone::closed(r as f32, h as f32)
+                .unwrap()
+                .z_range(z0 as f32, z1 as f32)
+                .unwrap()
+                .with_accuracy(a);
+            assert!(shape.is_closed());
+            let side = move |p: DVec3| p.truncate().length() - r * (h - p.z) / h;
+            let grad =
+                move |p: DVec3| DVec3::new(p.x, p.y, 0.0).normalize_or_zero() + DVec3::Z * r / h;
+            let spec = spec(
+                shape,
+                move |p| capped(side(p), grad(p), z0, z1, p.z).0,
+                move |uv| capped_point(uv, z0, z1.min(h * 0.98), |z| r * (h - z) / h),
+            )
+            .with_gradient(move |p| capped(side(p), grad(p), z0, z1, p.z).1);
+            // As for the closed cylinder: a ray spawned exactly on a rim may re-hit the side.
+            check(&spec, &Config::default().skipping(&[Check::SelfHit]));
+        }
+    }
+    // Open and cut cones are not solids; a bad z range is refused.
+    assert!(!Cone::open(1.0, 2.0).unwrap().is_closed());
+    assert!(
+        !Cone::closed(1.0, 2.0)
+            .unwrap()
+            .phi_max(270.0)
+            .unwrap()
+            .is_closed()
+    );
+    assert!(Cone::closed(1.0, 2.0).unwrap().z_range(0.5, 2.5).is_err());
+    assert!(Cone::closed(1.0, 2.0).unwrap().z_range(1.0, 0.5).is_err());
+}
+
+#[test]
+fn closed_paraboloids() {
+    let r = 1.0f64;
+    for (z0, z1) in [(0.0f64, 2.0f64), (0.25, 2.0)] {
+        for a in PRESETS {
+            let shape = Paraboloid::new(r as f32, z0 as f32, z1 as f32, 360.0)
+                .unwrap()
+                .caps(true)
+                .with_accuracy(a);
+            assert!(shape.is_closed());
+            let k = z1 / (r * r);
+            // Inside negative: k ρ² − z is the bowl's inside.
+            let side = move |p: DVec3| k * (p.x * p.x + p.y * p.y) - p.z;
+            let grad = move |p: DVec3| DVec3::new(2.0 * k * p.x, 2.0 * k * p.y, -1.0);
+            let spec = spec(
+                shape,
+                move |p| capped(side(p), grad(p), z0, z1, p.z).0,
+                move |uv| capped_point(uv, z0, z1, |z| (z / k).sqrt()),
+            )
+            .with_gradient(move |p| capped(side(p), grad(p), z0, z1, p.z).1);
+            check(&spec, &Config::default().skipping(&[Check::SelfHit]));
+        }
+    }
+    assert!(Paraboloid::closed(1.0, 2.0).unwrap().is_closed());
+    assert!(!Paraboloid::open(1.0, 2.0).unwrap().is_closed());
+}

@@ -309,7 +309,8 @@ fn torus_hole_and_tube() {
         &Ray::new(v(-5.0, 0.0, 0.0), Vec3A::X),
         Interval::POSITIVE,
         &mut xs,
-    );
+    )
+    .unwrap();
     let ts: Vec<f32> = xs.iter().map(|c| c.hit.t).collect();
     for (a, b) in ts.iter().zip([3.75, 4.25, 5.75, 6.25]) {
         assert!((a - b).abs() < 1e-5, "{ts:?}");

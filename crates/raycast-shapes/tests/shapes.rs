@@ -418,7 +418,7 @@ macro_rules! shape_tests {
                     assert!(s.intersect(&r, Interval::POSITIVE).is_none());
                     assert!(!s.intersect_any(&r, Interval::POSITIVE));
                     let mut c = Crossings::new();
-                    s.crossings(&r, Interval::POSITIVE, &mut c);
+                    s.crossings(&r, Interval::POSITIVE, &mut c).unwrap();
                     assert!(c.is_empty());
                 }
                 let r = Ray::new(v(0.1, 0.2, -5.0), Vec3A::Z);
@@ -474,7 +474,7 @@ macro_rules! shape_tests {
                     let shape = super::$name().shape;
                     if shape.is_closed() {
                         let mut xs = Crossings::new();
-                        shape.crossings(&ray, Interval::POSITIVE, &mut xs);
+                        prop_assert!(shape.crossings(&ray, Interval::POSITIVE, &mut xs).is_ok());
                         for w in xs.windows(2) {
                             prop_assert!(w[0].hit.t <= w[1].hit.t);
                             prop_assert!(w[0].entering != w[1].entering, "crossings do not alternate: {xs:?}");

@@ -685,7 +685,8 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             "intersect_any reports a hit for an invalid ray or empty interval"
         );
         let mut out = Crossings::new();
-        s.crossings(&c.ray, c.range, &mut out);
+        let res = s.crossings(&c.ray, c.range, &mut out);
+        ensure!(res.is_ok(), "crossings fails for an invalid ray: {res:?}");
         ensure!(
             out.is_empty(),
             "crossings reports {} crossings for an invalid ray or empty interval",
@@ -898,7 +899,8 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         let (ray, range) = (&c.case.ray, c.case.range);
         let s = self.c.shape();
         let mut out = Crossings::new();
-        s.crossings(ray, range, &mut out);
+        let res = s.crossings(ray, range, &mut out);
+        ensure!(res.is_ok(), "crossings fails: {res:?}");
         let hit = s.intersect(ray, range);
         ensure!(
             out.is_empty() == hit.is_none(),

@@ -146,6 +146,7 @@
 //! | closed mesh at scale 1e-30: 16 rays against brute force | info | ~ 16 of 16 differ | ~ 16 of 16 differ | ~ 16 of 16 differ |
 
 pub mod conformance;
+pub mod csg;
 pub mod extremes;
 pub mod oracle;
 pub mod params;
@@ -153,6 +154,7 @@ pub mod report;
 pub mod strategy;
 
 pub use conformance::{Check, Config, Conformance, Failure, Failures, Summary, check_conformance};
+pub use csg::{CsgLeaf, CsgOp, CsgParams, arb_csg};
 pub use params::{MeshParams, QuadricKind, QuadricParams, SphereParams, Triangle};
 pub use strategy::{
     arb_direction, arb_interval, arb_invalid_ray, arb_mesh, arb_quadric, arb_ray, arb_sphere,

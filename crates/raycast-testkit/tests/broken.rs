@@ -3,7 +3,8 @@
 
 use raycast_core::glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
-    Aabb, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma,
+    Aabb, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
+    gamma,
 };
 use raycast_testkit::params::{SphereParams, unit_from_uv};
 use raycast_testkit::{Check, Config, Conformance, check_conformance};
@@ -152,7 +153,12 @@ impl Intersect for Ball {
 
     /// Both roots, the near one entering: alternation by construction, where the default
     /// (classifying by the sign of `d·n`) can call both ends of a grazing chord "leaving".
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         for (t, entering) in self.roots(ray, range).into_iter().zip([true, false]) {
             if range.contains(t) {
                 out.push(Crossing {
@@ -161,6 +167,7 @@ impl Intersect for Ball {
                 });
             }
         }
+        Ok(())
     }
 }
 

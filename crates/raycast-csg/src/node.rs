@@ -1,0 +1,355 @@
+//! The CSG node: operator, children, part table and bounds, and its `Intersect` impl.
+
+use crate::merge::{Tolerance, merge, starts_inside};
+use raycast_core::glam::Vec3A;
+use raycast_core::{
+    Aabb, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, PartTable, Ray,
+    SurfaceHit, gamma,
+};
+use std::fmt;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// A Boolean operator on solids.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Op {
+    /// Inside any operand.
+    Union,
+    /// Inside every operand.
+    Intersection,
+    /// Inside the first operand and no other.
+    Difference,
+}
+
+impl Op {
+    /// The operator on two inside states (for [`Op::Difference`]: `a` and not `b`).
+    #[inline]
+    #[must_use]
+    pub const fn apply(self, a: bool, b: bool) -> bool {
+        match self {
+            Self::Union => a || b,
+            Self::Intersection => a && b,
+            Self::Difference => a && !b,
+        }
+    }
+
+    /// The operator's name as scene files write it.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Union => "union",
+            Self::Intersection => "intersection",
+            Self::Difference => "difference",
+        }
+    }
+}
+
+impl fmt::Display for Op {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Why a CSG node could not be built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CsgError {
+    /// An operand is not a closed solid ([`Intersect::is_closed`] is false): it has no
+    /// inside to combine.
+    #[error("operand {index} of the {op} is not a closed solid")]
+    OpenOperand {
+        /// The operator.
+        op: Op,
+        /// The operand's position (0 = left).
+        index: usize,
+    },
+    /// No operands.
+    #[error("a {op} needs at least one operand")]
+    NoOperands {
+        /// The operator.
+        op: Op,
+    },
+    /// The operands' parts do not fit the `u32` numbering of [`raycast_core::Hit::part`].
+    #[error("the {op} has more than 2³² parts")]
+    TooManyParts {
+        /// The operator.
+        op: Op,
+    },
+}
+
+/// A child and its bounds padded for the ray's lower limit (see [`Csg::collect`]).
+struct Child<S> {
+    shape: S,
+    padded: Aabb,
+}
+
+/// A CSG node: `op` over its children, itself a closed [`Intersect`] solid (see the crate
+/// docs for the algorithm and the coincident-face rule).
+///
+/// [`Op::Difference`] is the first child minus every other one. Parts: child `k` owns the
+/// part range of [`PartTable`], so a tree whose leaves are plain shapes numbers its leaves
+/// depth-first from 0, and `Hit::part` names the leaf that made a hit.
+pub struct Csg<S> {
+    op: Op,
+    children: Vec<Child<S>>,
+    parts: PartTable,
+    bounds: Aabb,
+    padded: Aabb,
+    incomplete: AtomicU64,
+}
+
+impl<S> fmt::Debug for Csg<S> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Csg")
+            .field("op", &self.op)
+            .field("children", &self.children.len())
+            .field("parts", &self.parts.total())
+            .field("bounds", &self.bounds)
+            .finish_non_exhaustive()
+    }
+}
+
+/// `b` grown by `γ(8)` of its magnitude on every side, so the slab test's rounding of the
+/// near bound (not widened by [`Aabb::intersect_ray`]) cannot cut off a crossing on a face.
+fn pad(b: Aabb) -> Aabb {
+    if b.is_empty() || !b.is_finite() {
+        return b;
+    }
+    let m = b.min.abs().max(b.max.abs()) * gamma(8) + Vec3A::splat(f32::MIN_POSITIVE);
+    b.expand(m)
+}
+
+impl<S: Intersect> Csg<S> {
+    /// `op` over `children` (in order: for a difference, the first is the one cut).
+    ///
+    /// # Errors
+    /// [`CsgError::OpenOperand`] for a child that is not a closed solid,
+    /// [`CsgError::NoOperands`] for none, [`CsgError::TooManyParts`] when the parts overflow.
+    pub fn new(op: Op, children: impl IntoIterator<Item = S>) -> Result<Self, CsgError> {
+        let children: Vec<S> = children.into_iter().collect();
+        if children.is_empty() {
+            return Err(CsgError::NoOperands { op });
+        }
+        if let Some(index) = children.iter().position(|c| !c.is_closed()) {
+            return Err(CsgError::OpenOperand { op, index });
+        }
+        let parts = PartTable::new(children.iter().map(Intersect::parts))
+            .ok_or(CsgError::TooManyParts { op })?;
+        let boxes = children.iter().map(Intersect::bounds);
+        let bounds = match op {
+            Op::Union => boxes.fold(Aabb::EMPTY, Aabb::union),
+            Op::Intersection => boxes.fold(Aabb::INFINITE, Aabb::intersection),
+            Op::Difference => children[0].bounds(),
+        };
+        let bounds = if bounds.is_empty() {
+            Aabb::EMPTY
+        } else {
+            bounds
+        };
+        Ok(Self {
+            op,
+            children: children
+                .into_iter()
+                .map(|shape| Child {
+                    padded: pad(shape.bounds()),
+                    shape,
+                })
+                .collect(),
+            parts,
+            padded: pad(bounds),
+            bounds,
+            incomplete: AtomicU64::new(0),
+        })
+    }
+
+    /// `a ∪ b`.
+    ///
+    /// # Errors
+    /// As [`Csg::new`].
+    pub fn union(a: S, b: S) -> Result<Self, CsgError> {
+        Self::new(Op::Union, [a, b])
+    }
+
+    /// `a ∩ b`.
+    ///
+    /// # Errors
+    /// As [`Csg::new`].
+    pub fn intersection(a: S, b: S) -> Result<Self, CsgError> {
+        Self::new(Op::Intersection, [a, b])
+    }
+
+    /// `a − b`.
+    ///
+    /// # Errors
+    /// As [`Csg::new`].
+    pub fn difference(a: S, b: S) -> Result<Self, CsgError> {
+        Self::new(Op::Difference, [a, b])
+    }
+
+    /// The union of every child.
+    ///
+    /// # Errors
+    /// As [`Csg::new`].
+    pub fn union_all(children: impl IntoIterator<Item = S>) -> Result<Self, CsgError> {
+        Self::new(Op::Union, children)
+    }
+
+    /// The intersection of every child.
+    ///
+    /// # Errors
+    /// As [`Csg::new`].
+    pub fn intersection_all(children: impl IntoIterator<Item = S>) -> Result<Self, CsgError> {
+        Self::new(Op::Intersection, children)
+    }
+
+    /// The operator.
+    #[inline]
+    #[must_use]
+    pub fn op(&self) -> Op {
+        self.op
+    }
+
+    /// The children, in order.
+    pub fn children(&self) -> impl ExactSizeIterator<Item = &S> {
+        self.children.iter().map(|c| &c.shape)
+    }
+
+    /// How many closest-hit or any-hit queries on this node could not be answered because a
+    /// crossing list was longer than [`raycast_core::MAX_CROSSINGS`] (they reported a miss).
+    /// `Intersect::intersect` has no error channel; a renderer reads this after a frame to
+    /// tell the user. [`Intersect::crossings`] returns the error itself.
+    #[must_use]
+    pub fn incomplete_rays(&self) -> u64 {
+        self.incomplete.load(Ordering::Relaxed)
+    }
+
+    /// The crossings of the result along the whole line of `ray` inside the children's
+    /// bounds, up to `max` and the tolerance beyond, into `acc` (cleared first); returns whether the result is inside
+    /// before the first of them (only for unbounded children).
+    fn collect(
+        &self,
+        ray: &Ray,
+        max: f32,
+        tol: Tolerance,
+        acc: &mut Crossings,
+    ) -> Result<bool, CrossingsError> {
+        acc.clear();
+        let mut acc_in = false;
+        let mut list = Crossings::new();
+        let mut merged = Crossings::new();
+        // Past `max` by the tolerance, so a group of coincident crossings that straddles
+        // `max` is complete and the answer does not depend on where the range was cut.
+        let hi = max + tol.slack(max);
+        for (k, child) in self.children.iter().enumerate() {
+            // The child's crossings from where the ray enters its box: before that the ray
+            // is outside the child, so a list that starts by leaving is the one sign of an
+            // unbounded child.
+            list.clear();
+            if let Some(span) = child
+                .padded
+                .intersect_ray(ray, Interval::new(f32::NEG_INFINITY, hi))
+            {
+                let lo = span.min - tol.slack(span.min);
+                child
+                    .shape
+                    .crossings(ray, Interval::new(lo, hi), &mut list)?;
+                let offset = self.parts.offset(k);
+                for c in &mut list {
+                    c.hit = c.hit.in_part(offset);
+                }
+            }
+            let list_in = starts_inside(&list);
+            if k == 0 {
+                std::mem::swap(acc, &mut list);
+                acc_in = list_in;
+            } else if !list.is_empty() || list_in || self.op == Op::Intersection {
+                merged.clear();
+                acc_in = merge(self.op, (acc, acc_in), (&list, list_in), tol, &mut merged);
+                std::mem::swap(acc, &mut merged);
+            }
+            // An empty intersection or difference stays empty.
+            if acc.is_empty() && !acc_in && self.op != Op::Union {
+                return Ok(false);
+            }
+        }
+        Ok(acc_in)
+    }
+
+    /// The first crossing of the result in `range`.
+    fn first(&self, ray: &Ray, range: Interval) -> Option<Crossing> {
+        if !ray.is_valid() || range.is_empty() {
+            return None;
+        }
+        self.padded.intersect_ray(ray, range)?;
+        let mut acc = Crossings::new();
+        match self.collect(ray, range.max, Tolerance::for_ray(ray), &mut acc) {
+            Ok(_) => acc.into_iter().find(|c| range.contains(c.hit.t)),
+            Err(_) => {
+                self.incomplete.fetch_add(1, Ordering::Relaxed);
+                None
+            }
+        }
+    }
+}
+
+impl<S: Intersect> Intersect for Csg<S> {
+    #[inline]
+    fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        self.first(ray, range).map(|c| c.hit)
+    }
+
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        // A part no child owns cannot come from `intersect`; hand it to the first child.
+        let (k, local) = self.parts.locate(hit).unwrap_or((0, *hit));
+        let mut s = self.children[k].shape.surface(ray, &local);
+        if self.op == Op::Difference && k > 0 {
+            s.normal = -s.normal;
+            s.shading_normal = -s.shading_normal;
+        }
+        s.part = hit.part;
+        // The result's boundary is where the group of coincident crossings was decided:
+        // within the coincidence tolerance of this leaf's point along the ray.
+        let slack = Tolerance::for_ray(ray).slack(hit.t) * ray.dir.abs().max_element();
+        s.p_error += Vec3A::splat(slack);
+        s
+    }
+
+    #[inline]
+    fn is_closed(&self) -> bool {
+        true
+    }
+
+    fn contains(&self, p: Vec3A) -> bool {
+        if !self.padded.contains(p) {
+            return false;
+        }
+        let mut inside = self.children.iter().map(|c| c.shape.contains(p));
+        match self.op {
+            Op::Union => inside.any(|i| i),
+            Op::Intersection => inside.all(|i| i),
+            Op::Difference => inside.next().unwrap_or(false) && !inside.any(|i| i),
+        }
+    }
+
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
+        if !ray.is_valid() || range.is_empty() || self.padded.intersect_ray(ray, range).is_none() {
+            return Ok(());
+        }
+        let mut acc = Crossings::new();
+        self.collect(ray, range.max, Tolerance::for_ray(ray), &mut acc)?;
+        out.extend(acc.into_iter().filter(|c| range.contains(c.hit.t)));
+        CrossingsError::check(out.len())
+    }
+
+    #[inline]
+    fn parts(&self) -> u32 {
+        self.parts.total()
+    }
+}
