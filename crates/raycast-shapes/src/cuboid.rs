@@ -11,7 +11,9 @@
 use crate::ShapeError;
 use crate::common::{Roots, d3, finite3, first_hit, hit_at, hit_point, inset, round_point};
 use glam::{Vec2, Vec3A};
-use raycast_core::{Aabb, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit};
+use raycast_core::{
+    Aabb, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
+};
 
 /// A closed box with outward face normals.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -133,9 +135,14 @@ impl Intersect for Cuboid {
         self.bounds().contains(p)
     }
 
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         if !ray.is_valid() || range.is_empty() {
-            return;
+            return Ok(());
         }
         for (i, (t, face)) in self.roots(ray).iter().enumerate() {
             if range.contains(t as f32) && face != NO_FACE {
@@ -145,5 +152,6 @@ impl Intersect for Cuboid {
                 });
             }
         }
+        CrossingsError::check(out.len())
     }
 }

@@ -16,7 +16,8 @@ use crate::common::{
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
-    Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma,
+    Aabb, Accuracy, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray,
+    SurfaceHit, gamma,
 };
 use std::f64::consts::TAU;
 
@@ -195,9 +196,14 @@ impl Intersect for Cylinder {
             && self.form.value(d3(p)) <= 0.0
     }
 
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         if !ray.is_valid() || range.is_empty() {
-            return;
+            return Ok(());
         }
         let (o, d) = (d3(ray.origin), d3(ray.dir));
         for (t, part) in self.roots(ray).iter() {
@@ -213,5 +219,6 @@ impl Intersect for Cylinder {
                 });
             }
         }
+        CrossingsError::check(out.len())
     }
 }

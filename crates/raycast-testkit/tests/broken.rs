@@ -3,7 +3,8 @@
 
 use raycast_core::glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
-    Aabb, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma,
+    Aabb, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
+    gamma,
 };
 use raycast_testkit::params::{SphereParams, unit_from_uv};
 use raycast_testkit::{Check, Config, Conformance, ErrorCeiling, check_conformance};
@@ -190,7 +191,12 @@ impl Intersect for Ball {
         }
     }
 
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         let flags = if self.fault == Fault::BothEntering {
             [true, true]
         } else {
@@ -204,6 +210,7 @@ impl Intersect for Ball {
                 });
             }
         }
+        Ok(())
     }
 }
 
