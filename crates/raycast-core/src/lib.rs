@@ -1,7 +1,8 @@
 //! `raycast-core` owns the vocabulary every other raycast crate speaks: [`Ray`],
 //! [`Interval`], the robust [`Aabb`] slab test, affine [`Transform`]s, floating-point error
 //! helpers ([`gamma`], [`next_up`], [`offset_ray_origin`]), the two-stage hit records
-//! ([`Hit`], [`SurfaceHit`], [`Crossing`]), the shared [`Accuracy`] presets, and the
+//! ([`Hit`], [`SurfaceHit`], [`Crossing`]), the shared [`Accuracy`] presets, the root finders of
+//! [`roots`] shared by the geometry crates, and the
 //! [`Intersect`] trait that every geometry crate implements (closest hit, any hit, all
 //! boundary crossings, bounds, inside test). It knows nothing of files, serde or threads.
 //!
@@ -50,6 +51,7 @@ mod hit;
 mod intersect;
 mod interval;
 mod ray;
+pub mod roots;
 mod transform;
 
 pub use aabb::{Aabb, clip_slab};

@@ -1,10 +1,13 @@
-//! Shared numerics of the analytic shapes: parameter checks, the two quadratic solvers
-//! (textbook and numerically stable, pbrt-v4 §6.8.5 / Haines et al., *Ray Tracing Gems*
-//! ch. 7), sorted root lists, the `phi` test of partial shapes and f64 → f32 point rounding
+//! Shared numerics of the analytic shapes: parameter checks, the textbook quadratic solver
+//! (the stable one, pbrt-v4 §6.8.5 / Haines et al., *Ray Tracing Gems* ch. 7, is in
+//! `raycast_core::roots`), sorted root lists, the `phi` test of partial shapes and f64 → f32 point rounding
 //! with an exact error bound.
 
 use crate::ShapeError;
 use glam::{DVec3, Vec3A};
+/// The stable quadratic and the guarded Newton step live in `raycast_core::roots`, shared
+/// with the fluid isosurfaces.
+pub(crate) use raycast_core::roots::{newton_step, quadratic_stable};
 use raycast_core::{Aabb, Hit, Interval, Ray, gamma, gamma_f64};
 use std::f64::consts::TAU;
 
@@ -322,32 +325,6 @@ pub(crate) fn quadratic_naive(
     }
 }
 
-/// Roots of `a t² + 2 h t + c = 0` in f64 by the stable form `q = −(h + sign(h)√(h² − ac))`,
-/// `t = q/a` and `t = c/q`: no subtraction of nearly equal numbers, and the linear case
-/// `a = 0` falls out (`q/a` is infinite and dropped, `c/q` is the root). `disc` is
-/// `h² − ac`, computed by the caller (who may know a cancellation-free form). The roots
-/// come unsorted and possibly non-finite; [`Roots::push`] sorts and filters.
-#[inline]
-pub(crate) fn quadratic_stable(a: f64, h: f64, c: f64, disc: f64) -> Option<(f64, f64)> {
-    if !(disc >= 0.0) {
-        return None;
-    }
-    let q = -(h + disc.sqrt().copysign(h));
-    Some((q / a, c / q))
-}
-
-/// One Newton step on `f(t)` from `t` given value and derivative, kept only when it moves
-/// the root by less than `limit` (a safeguard against flat spots).
-#[inline]
-pub(crate) fn newton_step(t: f64, f: f64, df: f64, limit: f64) -> f64 {
-    let step = f / df;
-    if step.is_finite() && step.abs() <= limit {
-        t - step
-    } else {
-        t
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -360,19 +337,6 @@ mod tests {
         }
         let ts: Vec<f64> = r.iter().map(|(t, _)| t).collect();
         assert_eq!(ts, vec![0.5, 1.0, 2.0, 3.0]);
-    }
-
-    #[test]
-    fn stable_quadratic_is_accurate_where_naive_cancels() {
-        // t² − 2·1e4 t + 1 = 0: small root 1/(2e4) to relative 1e-8.
-        let (t1, t0) = quadratic_stable(1.0, -1e4, 1.0, 1e8 - 1.0).unwrap();
-        let exact = 1.0 / (1e4 + (1e8f64 - 1.0).sqrt());
-        assert!((t0 - exact).abs() <= 1e-15 * exact.abs());
-        assert!((t1 - (1e4 + (1e8f64 - 1.0).sqrt())).abs() < 1e-9);
-        // Linear: a = 0 → one root.
-        let (t0, t1) = quadratic_stable(0.0, 1.0, -4.0, 1.0).unwrap();
-        assert!(t0 == 2.0 && !t1.is_finite() || t1 == 2.0 && !t0.is_finite());
-        assert!(quadratic_stable(1.0, 0.0, 1.0, -1.0).is_none());
     }
 
     #[test]

@@ -21,8 +21,8 @@
 use crate::ShapeError;
 use crate::common::{d3, round_point};
 use crate::expr::{Expr, Partials};
-use crate::poly::illinois;
 use glam::{DVec3, Vec2, Vec3A};
+use raycast_core::roots::illinois;
 use raycast_core::{
     Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma,
 };

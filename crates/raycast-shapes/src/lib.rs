@@ -73,7 +73,6 @@ mod implicit;
 mod paraboloid;
 mod parametric;
 mod plane;
-mod poly;
 mod quadric;
 mod sphere;
 mod torus;

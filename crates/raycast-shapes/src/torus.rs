@@ -14,8 +14,8 @@ use crate::ShapeError;
 use crate::common::{
     Roots, d3, first_hit, hit_at, hit_point, newton_step, phi_of, positive, round_point,
 };
-use crate::poly::{Found, roots_in};
 use glam::{DVec3, Vec2, Vec3A};
+use raycast_core::roots::{Found, roots_in};
 use raycast_core::{
     Aabb, Accuracy, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma,
 };

@@ -1,20 +1,26 @@
-//! Real roots of a polynomial of degree ≤ 4 in an interval, by isolation on the roots of
-//! its derivative (Collins & Loos, "Real zeros of polynomials", 1983, the "derivative
+//! Shared root finders of the geometry crates (the analytic shapes and the fluid
+//! isosurfaces both need them, so they live here rather than in either).
+//!
+//! [`roots_in`] finds the real roots of a polynomial of degree ≤ 4 in an interval, by
+//! isolation on the roots of its derivative (Collins & Loos, "Real zeros of polynomials", 1983, the "derivative
 //! sequence" method): between consecutive critical points the polynomial is monotone, so
 //! each piece holds at most one root, found by the Illinois variant of regula falsi with a
 //! bisection safeguard to the requested width. No closed form (Ferrari's quartic formula is
 //! notoriously unstable); every root with a sign change is found, a double root only where
 //! the polynomial is exactly zero at a critical point.
+//!
+//! [`quadratic_stable`] is the cancellation-free quadratic (pbrt-v4 §6.8.5; Haines et al.,
+//! *Ray Tracing Gems* ch. 7) and [`newton_step`] a guarded Newton step.
 
 /// `c[0] + c[1] t + … + c[n] tⁿ` by Horner's rule.
 #[inline]
-pub(crate) fn eval(c: &[f64], t: f64) -> f64 {
+pub fn eval(c: &[f64], t: f64) -> f64 {
     c.iter().rev().fold(0.0, |acc, &k| acc * t + k)
 }
 
 /// The root of `f` in `[a, b]` (`f(a)`, `f(b)` of opposite signs) to width `tol`, or at most
 /// `iters` steps: Illinois regula falsi, falling back to bisection when it stalls.
-pub(crate) fn illinois(
+pub fn illinois(
     f: impl Fn(f64) -> f64,
     mut a: f64,
     mut b: f64,
@@ -59,7 +65,7 @@ pub(crate) fn illinois(
 
 /// Up to four roots `(t, bracket_lo, bracket_hi)`, ascending (no allocation per ray).
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Found {
+pub struct Found {
     r: [(f64, f64, f64); 4],
     n: usize,
 }
@@ -84,14 +90,14 @@ impl Found {
 
     /// The roots found, ascending.
     #[inline]
-    pub(crate) fn as_slice(&self) -> &[(f64, f64, f64)] {
+    pub fn as_slice(&self) -> &[(f64, f64, f64)] {
         &self.r[..self.n]
     }
 }
 
 /// Pushes the real roots of `c` (degree = `c.len() − 1` ≤ 4) in `[lo, hi]`, ascending, each
 /// as `(t, bracket_lo, bracket_hi)`.
-pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, tol: f64, out: &mut Found) {
+pub fn roots_in(c: &[f64], lo: f64, hi: f64, tol: f64, out: &mut Found) {
     let n = c.len() - 1;
     if n == 0 {
         return;
@@ -132,9 +138,48 @@ pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, tol: f64, out: &mut Found) {
     }
 }
 
+/// Roots of `a t² + 2 h t + c = 0` in f64 by the stable form `q = −(h + sign(h)√(h² − ac))`,
+/// `t = q/a` and `t = c/q`: no subtraction of nearly equal numbers, and the linear case
+/// `a = 0` falls out (`q/a` is infinite and dropped, `c/q` is the root). `disc` is
+/// `h² − ac`, computed by the caller (who may know a cancellation-free form). The roots
+/// come unsorted and possibly non-finite; callers sort and filter.
+#[inline]
+pub fn quadratic_stable(a: f64, h: f64, c: f64, disc: f64) -> Option<(f64, f64)> {
+    if !(disc >= 0.0) {
+        return None;
+    }
+    let q = -(h + disc.sqrt().copysign(h));
+    Some((q / a, c / q))
+}
+
+/// One Newton step on `f(t)` from `t` given value and derivative, kept only when it moves
+/// the root by less than `limit` (a safeguard against flat spots).
+#[inline]
+pub fn newton_step(t: f64, f: f64, df: f64, limit: f64) -> f64 {
+    let step = f / df;
+    if step.is_finite() && step.abs() <= limit {
+        t - step
+    } else {
+        t
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stable_quadratic_is_accurate_where_naive_cancels() {
+        // t² − 2·1e4 t + 1 = 0: small root 1/(2e4) to relative 1e-8.
+        let (t1, t0) = quadratic_stable(1.0, -1e4, 1.0, 1e8 - 1.0).unwrap();
+        let exact = 1.0 / (1e4 + (1e8f64 - 1.0).sqrt());
+        assert!((t0 - exact).abs() <= 1e-15 * exact.abs());
+        assert!((t1 - (1e4 + (1e8f64 - 1.0).sqrt())).abs() < 1e-9);
+        // Linear: a = 0 → one root.
+        let (t0, t1) = quadratic_stable(0.0, 1.0, -4.0, 1.0).unwrap();
+        assert!(t0 == 2.0 && !t1.is_finite() || t1 == 2.0 && !t0.is_finite());
+        assert!(quadratic_stable(1.0, 0.0, 1.0, -1.0).is_none());
+    }
 
     #[test]
     fn quartic_with_four_roots() {
