@@ -147,6 +147,7 @@
 
 pub mod conformance;
 pub mod extremes;
+pub mod fluid;
 pub mod oracle;
 pub mod params;
 pub mod report;

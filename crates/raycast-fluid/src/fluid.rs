@@ -1,0 +1,432 @@
+//! The fluid surface `{x : ρ(x)/ρ₀ = iso}` of a [`DensityGrid`] as a closed solid (inside:
+//! density above iso), walked by a two-level DDA: blocks whose value range excludes the iso
+//! value are skipped whole (the min/max macro-cell level), the cells of the others walked
+//! one by one and solved by [`first_root`].
+
+use crate::cell::{CellRoot, Method, all_roots, cell_cubic, first_root};
+use crate::dda::walk;
+use crate::grid::{BLOCK, DensityGrid, Volume, trilinear};
+use crate::{FluidError, ReadError};
+use glam::{DVec3, I64Vec3, Vec2, Vec3, Vec3A};
+use raycast_core::{
+    Aabb, Crossing, Crossings, Hit, Interval, Intersect, NO_PRIM, Ray, SurfaceHit,
+    gamma, gamma_f64,
+};
+use std::path::Path;
+
+/// Everything that makes a fluid surface from particles, with the defaults of splashsurf.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FluidParams {
+    /// Particle radius `r`, world units.
+    pub radius: f32,
+    /// Grid spacing in units of `r` (default 0.5).
+    pub cell_size: f32,
+    /// Kernel support `h` in units of `r` (default 4).
+    pub kernel_radius: f32,
+    /// Iso value as a fraction of the rest density (default 0.6).
+    pub iso: f32,
+    /// Particle volumes (default [`Volume::Sph`]).
+    pub volume: Volume,
+    /// Per-cell root finder (default [`Method::Marmitt`]).
+    pub method: Method,
+    /// Normals from the gradient interpolated from central differences at the grid points
+    /// (continuous across cells) instead of the cell's own analytic gradient.
+    pub smooth_normals: bool,
+}
+
+impl FluidParams {
+    /// The defaults for particles of radius `radius`.
+    #[must_use]
+    pub const fn new(radius: f32) -> Self {
+        Self {
+            radius,
+            cell_size: 0.5,
+            kernel_radius: 4.0,
+            iso: 0.6,
+            volume: Volume::Sph,
+            method: Method::Marmitt,
+            smooth_normals: false,
+        }
+    }
+}
+
+/// Walk statistics of one ray (for the benches).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WalkStats {
+    /// Cells visited.
+    pub cells: u64,
+    /// Blocks visited (macro-cell level).
+    pub blocks: u64,
+}
+
+/// A fluid isosurface: a closed solid.
+#[derive(Clone, Debug)]
+pub struct Fluid {
+    grid: DensityGrid,
+    iso: f64,
+    method: Method,
+    smooth: bool,
+    bounds: Aabb,
+}
+
+impl Fluid {
+    /// The surface of `particles` with `params`.
+    ///
+    /// # Errors
+    /// [`FluidError`] for bad parameters or no particles.
+    pub fn from_particles(particles: &[Vec3], params: &FluidParams) -> Result<Self, FluidError> {
+        if !(params.iso.is_finite() && params.iso > 0.0) {
+            return Err(FluidError::BadIso(params.iso));
+        }
+        let grid = DensityGrid::build(
+            particles,
+            params.radius,
+            params.cell_size,
+            params.kernel_radius,
+            params.volume,
+        )?;
+        Ok(Self::from_grid(grid, params.iso, params.method, params.smooth_normals))
+    }
+
+    /// The surface of a particle file (any [`crate::Format`]) with `params`.
+    ///
+    /// # Errors
+    /// [`FluidLoadError`] when the file or the parameters fail.
+    pub fn load(path: impl AsRef<Path>, params: &FluidParams) -> Result<Self, FluidLoadError> {
+        let p = crate::read_particles(path)?;
+        Ok(Self::from_particles(&p, params)?)
+    }
+
+    /// The surface `iso` of an existing grid.
+    #[must_use]
+    pub fn from_grid(grid: DensityGrid, iso: f32, method: Method, smooth: bool) -> Self {
+        let (lo, hi) = grid.world_box();
+        let bounds = if lo.x <= hi.x {
+            let b = Aabb::new(lo.as_vec3a(), hi.as_vec3a());
+            b.expand(gamma(2) * b.min.abs().max(b.max.abs()) + Vec3A::splat(f32::MIN_POSITIVE))
+        } else {
+            Aabb::EMPTY
+        };
+        Self {
+            grid,
+            iso: f64::from(iso),
+            method,
+            smooth,
+            bounds,
+        }
+    }
+
+    /// The same surface found by `method`.
+    #[must_use]
+    pub const fn with_method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// The density grid.
+    #[must_use]
+    pub const fn grid(&self) -> &DensityGrid {
+        &self.grid
+    }
+
+    /// The iso value.
+    #[must_use]
+    pub const fn iso(&self) -> f64 {
+        self.iso
+    }
+
+    /// The ray in lattice units (`t` unchanged).
+    #[inline]
+    fn lattice_ray(&self, ray: &Ray) -> (DVec3, DVec3) {
+        let s = self.grid.spacing;
+        (ray.origin.as_dvec3() / s, ray.dir.as_dvec3() / s)
+    }
+
+    /// Walks the cells of blocks whose range holds the iso value (`macro_cells`), or every
+    /// cell of the table (`!macro_cells`), calling `cell(c, corners, t_in, t_out)` until it
+    /// returns true. Returns the walk statistics and whether `cell` stopped it.
+    pub(crate) fn walk_cells(
+        &self,
+        ray: &Ray,
+        t0: f64,
+        t1: f64,
+        macro_cells: bool,
+        mut cell: impl FnMut(I64Vec3, &[f32; 8], f64, f64) -> bool,
+    ) -> (WalkStats, bool) {
+        let g = &self.grid;
+        let (o, d) = self.lattice_ray(ray);
+        // Lattice coordinates relative to the table's first point: exact power-of-two
+        // scalings between the two levels keep their boundary times identical.
+        let oc = o - g.base.as_dvec3();
+        let mut st = WalkStats::default();
+        let iso = self.iso as f32;
+        let mut run_cells = |lo: I64Vec3, hi: I64Vec3, ta: f64, tb: f64, st: &mut WalkStats| {
+            walk(oc, d, ta, tb, lo, hi, |c, t_in, t_out| {
+                st.cells += 1;
+                let gc = c + g.base;
+                match g.corners(gc) {
+                    Some(k) => {
+                        let (mn, mx) = k
+                            .iter()
+                            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
+                                (a.min(v), b.max(v))
+                            });
+                        if mn <= iso && mx >= iso {
+                            cell(gc, &k, t_in, t_out)
+                        } else {
+                            false
+                        }
+                    }
+                    None => false,
+                }
+            })
+        };
+        if macro_cells {
+            let b = BLOCK as f64;
+            let mut stopped = false;
+            walk(oc / b, d / b, t0, t1, I64Vec3::ZERO, g.dims, |k, ta, tb| {
+                st.blocks += 1;
+                let Some(i) = g.block(k) else { return false };
+                let blk = &g.blocks[i];
+                if !(blk.min <= iso && blk.max >= iso) {
+                    return false;
+                }
+                let lo = k * BLOCK;
+                stopped = run_cells(lo, lo + BLOCK, ta, tb, &mut st);
+                stopped
+            });
+            (st, stopped)
+        } else {
+            let stopped = run_cells(I64Vec3::ZERO, g.dims * BLOCK, t0, t1, &mut st);
+            (st, stopped)
+        }
+    }
+
+    /// The local segment of the ray in cell `c` from `t_in` to `t_out`: entry point `a` in
+    /// the cell's own coordinates and the step `b` to the exit.
+    #[inline]
+    fn local(&self, ray: &Ray, c: I64Vec3, t_in: f64, t_out: f64) -> (DVec3, DVec3) {
+        let (o, d) = self.lattice_ray(ray);
+        let oc = o - c.as_dvec3();
+        (oc + t_in * d, (t_out - t_in) * d)
+    }
+
+    /// The first hit in `[t0, t1]` with `method`, and the walk statistics.
+    #[must_use]
+    pub fn first_hit_with(
+        &self,
+        ray: &Ray,
+        t0: f64,
+        t1: f64,
+        method: Method,
+        macro_cells: bool,
+    ) -> (Option<(f64, CellRoot)>, WalkStats) {
+        let mut found = None;
+        let (st, _) = self.walk_cells(ray, t0, t1, macro_cells, |c, k, t_in, t_out| {
+            let (a, b) = self.local(ray, c, t_in, t_out);
+            let cu = cell_cubic(k, self.iso, a, b);
+            match first_root(&cu, method) {
+                Some(r) => {
+                    found = Some((t_in + r.u * (t_out - t_in), CellRoot {
+                        u: r.u,
+                        width: r.width * (t_out - t_in),
+                    }));
+                    true
+                }
+                None => false,
+            }
+        });
+        (found, st)
+    }
+
+    /// The field's gradient (lattice units) at world point `p`: the cell's analytic
+    /// trilinear gradient, or with `smooth` the trilinear interpolation of central
+    /// differences at the cell's corners.
+    #[must_use]
+    pub fn gradient(&self, p: DVec3, smooth: bool) -> DVec3 {
+        let g = p / self.grid.spacing;
+        let cf = g.floor();
+        let f = g - cf;
+        let c = cf.as_i64vec3();
+        if smooth {
+            let mut corner = [DVec3::ZERO; 8];
+            for (n, v) in corner.iter_mut().enumerate() {
+                let q = c + I64Vec3::new((n & 1) as i64, ((n >> 1) & 1) as i64, (n >> 2) as i64);
+                let val = |e: I64Vec3| f64::from(self.grid.point(q + e));
+                *v = 0.5
+                    * DVec3::new(
+                        val(I64Vec3::X) - val(-I64Vec3::X),
+                        val(I64Vec3::Y) - val(-I64Vec3::Y),
+                        val(I64Vec3::Z) - val(-I64Vec3::Z),
+                    );
+            }
+            let comp = |i: usize| -> f64 {
+                let k: [f32; 8] = std::array::from_fn(|n| corner[n][i] as f32);
+                trilinear(&k, f)
+            };
+            return DVec3::new(comp(0), comp(1), comp(2));
+        }
+        let Some(k) = self.grid.corners(c) else {
+            return DVec3::ZERO;
+        };
+        let k = k.map(f64::from);
+        let l = |i: usize, x: f64| if i == 0 { 1.0 - x } else { x };
+        let s = |i: usize| if i == 0 { -1.0 } else { 1.0 };
+        let mut gr = DVec3::ZERO;
+        for (n, v) in k.iter().enumerate() {
+            let (i, j, m) = (n & 1, (n >> 1) & 1, n >> 2);
+            gr.x += v * s(i) * l(j, f.y) * l(m, f.z);
+            gr.y += v * l(i, f.x) * s(j) * l(m, f.z);
+            gr.z += v * l(i, f.x) * l(j, f.y) * s(m);
+        }
+        gr
+    }
+
+    /// The unit outward normal at `p` (against the gradient). A zero gradient falls back
+    /// to the smooth gradient, then to the analytic one, then to `−d` (pointing back along
+    /// the ray): never NaN.
+    #[must_use]
+    pub fn normal(&self, p: DVec3, d: Vec3A) -> Vec3A {
+        for smooth in [self.smooth, !self.smooth] {
+            let n = (-self.gradient(p, smooth)).as_vec3a();
+            if let Some(n) = n.try_normalize() {
+                return n;
+            }
+        }
+        (-d).try_normalize().unwrap_or(Vec3A::Z)
+    }
+}
+
+/// A fluid file that could not become a surface.
+#[derive(Debug, thiserror::Error)]
+pub enum FluidLoadError {
+    /// The particle file failed.
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    /// The parameters failed.
+    #[error(transparent)]
+    Params(#[from] FluidError),
+}
+
+/// Clips a ray's range to a box, widened in f64 by a few f32 ulps on both sides so a root
+/// whose f32 rounding lies in the range is not lost to the f64 cell bounds (hits are then
+/// kept by their f32 `t`).
+fn clip(b: &Aabb, ray: &Ray, range: Interval) -> Option<(f64, f64)> {
+    let i = b.intersect_ray(ray, range)?;
+    let slack = |t: f32| 4.0 * f64::from(f32::EPSILON) * f64::from(t.abs()) + 1e-300;
+    Some((f64::from(i.min) - slack(i.min), f64::from(i.max) + slack(i.max)))
+}
+
+impl Intersect for Fluid {
+    fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        if !ray.is_valid() || range.is_empty() {
+            return None;
+        }
+        let (t0, t1) = clip(&self.bounds, ray, range)?;
+        let mut found = None;
+        self.walk_cells(ray, t0, t1, true, |c, k, t_in, t_out| {
+            let (a, b) = self.local(ray, c, t_in, t_out);
+            let cu = cell_cubic(k, self.iso, a, b);
+            let at = |u: f64, width: f64| {
+                let mut hit = Hit::at_f64(t_in + u * (t_out - t_in), 0);
+                hit.data.value = (width * (t_out - t_in)) as f32;
+                hit
+            };
+            let Some(r) = first_root(&cu, self.method) else {
+                return false;
+            };
+            let hit = at(r.u, r.width);
+            if hit.t > range.max {
+                return true;
+            }
+            if hit.t >= range.min {
+                found = Some(hit);
+                return true;
+            }
+            // The first root fell before the range (in the slack): the next root of the
+            // cell in range, if any.
+            let (roots, n) = all_roots(&cu);
+            for &(u, _) in &roots[..n] {
+                let h = at(u, crate::cell::U_TOL);
+                if range.contains(h.t) {
+                    found = Some(h);
+                    return true;
+                }
+            }
+            false
+        });
+        found
+    }
+
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        let t = hit.t_f64();
+        let o = ray.origin.as_dvec3();
+        let d = ray.dir.as_dvec3();
+        let p = o + t * d;
+        let pf = p.as_vec3a();
+        // The root lies within the bracket (`value`, in t) of t; the f64 evaluation of the
+        // point adds a few roundings of |o| + |t·d|; then the f32 rounding itself (exact).
+        let w = f64::from(hit.data.value) + gamma_f64(8) * t.abs();
+        let err = (pf.as_dvec3() - p).abs()
+            + d.abs() * w
+            + (o.abs() + (t * d).abs()) * gamma_f64(8)
+            + p.abs() * 2f64.powi(-30);
+        let p_error = err.as_vec3a() * (1.0 + gamma(1)) + Vec3A::splat(f32::MIN_POSITIVE);
+        let n = self.normal(p, ray.dir);
+        SurfaceHit {
+            t: hit.t,
+            p: pf,
+            p_error,
+            normal: n,
+            shading_normal: n,
+            uv: Vec2::ZERO,
+            prim: NO_PRIM,
+            part: hit.part,
+        }
+    }
+
+    fn is_closed(&self) -> bool {
+        true
+    }
+
+    fn contains(&self, p: Vec3A) -> bool {
+        self.grid.sample(p.as_dvec3()) > self.iso
+    }
+
+    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+        if !ray.is_valid() || range.is_empty() {
+            return;
+        }
+        let Some((t0, t1)) = clip(&self.bounds, ray, range) else {
+            return;
+        };
+        // Every root of every cell, each classified by the field's slope; a root repeating
+        // the previous crossing's direction (the same root seen from both cells at a
+        // shared face) is dropped, so crossings alternate.
+        let mut last: Option<bool> = None;
+        self.walk_cells(ray, t0, t1, true, |c, k, t_in, t_out| {
+            let (a, b) = self.local(ray, c, t_in, t_out);
+            let cu = cell_cubic(k, self.iso, a, b);
+            let (roots, n) = all_roots(&cu);
+            for &(u, rising) in &roots[..n] {
+                if last == Some(rising) {
+                    continue;
+                }
+                let hit = Hit::at_f64(t_in + u * (t_out - t_in), 0);
+                if !range.contains(hit.t) {
+                    continue;
+                }
+                last = Some(rising);
+                out.push(Crossing {
+                    hit,
+                    entering: rising,
+                });
+            }
+            false
+        });
+    }
+}
