@@ -1,7 +1,8 @@
 //! `raycast-core` owns the vocabulary every other raycast crate speaks: [`Ray`],
 //! [`Interval`], the robust [`Aabb`] slab test, affine [`Transform`]s, floating-point error
 //! helpers ([`gamma`], [`next_up`], [`offset_ray_origin`]), the two-stage hit records
-//! ([`Hit`], [`SurfaceHit`], [`Crossing`]), the shared [`Accuracy`] presets, and the
+//! ([`Hit`], [`SurfaceHit`], [`Crossing`]), the shared [`Accuracy`] presets, the root finders of
+//! [`roots`] shared by the geometry crates, and the
 //! [`Intersect`] trait that every geometry crate implements (closest hit, any hit, all
 //! boundary crossings, bounds, inside test), and a [`Pinhole`] ray generator for tracing
 //! an image's rays without a renderer. It knows nothing of files, serde or threads.
@@ -52,6 +53,7 @@ mod intersect;
 mod interval;
 mod pinhole;
 mod ray;
+pub mod roots;
 mod transform;
 
 pub use aabb::{Aabb, clip_slab};

@@ -159,6 +159,7 @@
 pub mod conformance;
 pub mod csg;
 pub mod extremes;
+pub mod fluid;
 pub mod oracle;
 pub mod params;
 pub mod report;
