@@ -145,6 +145,8 @@ pub struct AovSample {
     pub object_id: i32,
     /// Triangle index (`-1` when none).
     pub prim_id: i32,
+    /// Albedo of the first hit's material (its diffuse or base colour; zero on a miss).
+    pub albedo: Vec3,
 }
 
 impl AovSample {
@@ -154,6 +156,7 @@ impl AovSample {
         normal: Vec3::ZERO,
         object_id: -1,
         prim_id: -1,
+        albedo: Vec3::ZERO,
     };
 }
 
@@ -453,6 +456,7 @@ mod tests {
                 normal: Vec3::Y,
                 object_id: 7,
                 prim_id: 12,
+                albedo: Vec3::ONE,
             },
         );
         let path =

@@ -28,7 +28,7 @@
 //! integer exactly.
 //!
 //! # Determinism
-//! Pixel `(i, j)` draws its jitter from a PCG32 stream seeded with `j·W + i`, so an image is
+//! Sample `k` of pixel `(i, j)` draws from a [`Sampler`] seeded with `(j·W + i, k, seed)`, so an image is
 //! bit-identical for every thread count and tile size.
 //!
 //! ```
@@ -78,6 +78,8 @@ mod geometry;
 mod light;
 mod material;
 mod render;
+mod sampler;
+mod stats;
 mod world;
 
 pub use camera::{Camera, CameraError, Projection};
@@ -86,6 +88,8 @@ pub use geometry::{DynShape, ObjectId, ObjectList, SceneGeometry};
 pub use light::{Incident, Light, LightError};
 pub use material::{Material, MaterialError, Phong};
 pub use render::{RenderError, RenderSettings, render};
+pub use sampler::Sampler;
+pub use stats::RayStats;
 pub use world::{Integrator, World};
 
 #[cfg(test)]

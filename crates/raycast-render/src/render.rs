@@ -1,12 +1,10 @@
 //! Rendering a [`World`] into a [`Film`]: the image is cut into square tiles that are
 //! rendered independently (on rayon's work-stealing pool with the `parallel` feature,
-//! serially without it). Each pixel draws its jitter from its own PCG32 stream seeded by its
-//! index (O'Neill 2014), so the image does not depend on the thread count or tile order.
+//! serially without it). Each sample of each pixel draws from its own [`crate::Sampler`] stream
+//! seeded by the pixel's index and the sample's, so the image does not depend on the thread count or tile order.
 
-use crate::{AovSample, Film, SceneGeometry, World};
-use glam::{Vec2, Vec3};
-use rand::{Rng, SeedableRng};
-use rand_pcg::Pcg32;
+use crate::{AovSample, Film, RayStats, Sampler, SceneGeometry, World};
+use glam::Vec3;
 
 /// Image size, sampling and threading of a render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -83,16 +81,21 @@ type TileOut = Vec<(Vec3, AovSample)>;
 
 fn render_tile<G: SceneGeometry>(world: &World<G>, s: &RenderSettings, t: Tile) -> TileOut {
     let mut out = Vec::with_capacity(((t.x1 - t.x0) * (t.y1 - t.y0)) as usize);
+    let mut stats = RayStats::default();
     for j in t.y0..t.y1 {
         for i in t.x0..t.x1 {
             let index = u64::from(j) * u64::from(s.width) + u64::from(i);
-            let mut rng = Pcg32::seed_from_u64(index);
-            let (mut sum, aov) = world.trace(&world.camera.center_ray(i, j, s.width, s.height));
-            for _ in 1..s.spp {
-                let offset = Vec2::new(rng.random(), rng.random());
-                sum += world
-                    .trace(&world.camera.ray(i, j, offset, s.width, s.height))
-                    .0;
+            let mut sampler = Sampler::new(index, 0, 0);
+            let (mut sum, aov) = world.trace(
+                &world.camera.center_ray(i, j, s.width, s.height),
+                &mut sampler,
+                &mut stats,
+            );
+            for k in 1..s.spp {
+                let mut sampler = Sampler::new(index, k, 0);
+                let offset = sampler.next_2d();
+                let ray = world.camera.ray(i, j, offset, s.width, s.height);
+                sum += world.trace(&ray, &mut sampler, &mut stats).0;
             }
             out.push((sum / s.spp as f32, aov));
         }

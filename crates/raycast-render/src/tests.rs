@@ -182,8 +182,12 @@ fn aovs_come_from_the_centre_sample_whatever_the_spp() {
 fn aov_t_is_a_distance_whatever_the_direction_length() {
     let w = scene(Integrator::Phong);
     let r = Ray::new(Vec3A::new(0.0, 0.0, 5.0), -Vec3A::Z);
-    let (_, a) = w.trace(&r);
-    let (_, b) = w.trace(&Ray::new(r.origin, r.dir * 3.0));
+    let (_, a) = w.trace(&r, &mut Sampler::new(0, 0, 0), &mut RayStats::default());
+    let (_, b) = w.trace(
+        &Ray::new(r.origin, r.dir * 3.0),
+        &mut Sampler::new(0, 0, 0),
+        &mut RayStats::default(),
+    );
     assert!(
         (a.t - 4.0).abs() < 1e-6 && (b.t - 4.0).abs() < 1e-5,
         "{} {}",
@@ -191,7 +195,11 @@ fn aov_t_is_a_distance_whatever_the_direction_length() {
         b.t
     );
     assert_eq!((a.normal, a.object_id, a.prim_id), (Vec3::Z, 0, -1));
-    let (c, miss) = w.trace(&Ray::new(r.origin, Vec3A::Z));
+    let (c, miss) = w.trace(
+        &Ray::new(r.origin, Vec3A::Z),
+        &mut Sampler::new(0, 0, 0),
+        &mut RayStats::default(),
+    );
     assert_eq!((c, miss), (w.background, AovSample::MISS));
 }
 
@@ -201,10 +209,10 @@ fn shadows_fall_where_the_occluder_is() {
     w.lights = vec![Light::point(Vec3A::new(0.0, 10.0, 0.0), Vec3::splat(100.0)).unwrap()];
     // The plane point right below the unit sphere, seen from the side.
     let below = Ray::new(Vec3A::new(0.0, -0.9, 5.0), Vec3A::new(0.0, -0.1, -4.2));
-    let (shadowed, a) = w.trace(&below);
+    let (shadowed, a) = w.trace(&below, &mut Sampler::new(0, 0, 0), &mut RayStats::default());
     assert_eq!(a.object_id, 2);
     let open = Ray::new(Vec3A::new(3.0, -0.5, 5.0), Vec3A::new(0.0, -0.5, -2.0));
-    let (lit, b) = w.trace(&open);
+    let (lit, b) = w.trace(&open, &mut Sampler::new(0, 0, 0), &mut RayStats::default());
     assert_eq!(b.object_id, 2);
     // In shadow only the ambient term remains.
     let ambient = w.ambient * Vec3::new(0.2, 0.8, 0.2);
@@ -218,10 +226,18 @@ fn shadows_fall_where_the_occluder_is() {
 #[test]
 fn debug_integrators_show_normals_and_flat_colour() {
     let w = scene(Integrator::Normals);
-    let (c, _) = w.trace(&Ray::new(Vec3A::new(0.0, 0.0, 5.0), -Vec3A::Z));
+    let (c, _) = w.trace(
+        &Ray::new(Vec3A::new(0.0, 0.0, 5.0), -Vec3A::Z),
+        &mut Sampler::new(0, 0, 0),
+        &mut RayStats::default(),
+    );
     assert!((c - Vec3::new(0.5, 0.5, 1.0)).abs().max_element() < 1e-6);
     let w = scene(Integrator::Cast);
-    let (c, _) = w.trace(&Ray::new(Vec3A::new(0.0, 0.0, 5.0), -Vec3A::Z));
+    let (c, _) = w.trace(
+        &Ray::new(Vec3A::new(0.0, 0.0, 5.0), -Vec3A::Z),
+        &mut Sampler::new(0, 0, 0),
+        &mut RayStats::default(),
+    );
     assert!((c - Vec3::new(0.8, 0.2, 0.2)).abs().max_element() < 1e-6);
     for i in Integrator::ALL {
         assert_eq!(Integrator::from_name(i.name()), Some(i));
@@ -349,7 +365,11 @@ fn phong_matches_the_formula_at_one_point() {
     w.ambient = Vec3::splat(0.5);
     let light = Vec3A::new(2.0, 0.0, 3.0);
     w.lights = vec![Light::point(light, Vec3::splat(8.0)).unwrap()];
-    let (c, _) = w.trace(&Ray::new(Vec3A::new(0.0, 0.0, 5.0), -Vec3A::Z));
+    let (c, _) = w.trace(
+        &Ray::new(Vec3A::new(0.0, 0.0, 5.0), -Vec3A::Z),
+        &mut Sampler::new(0, 0, 0),
+        &mut RayStats::default(),
+    );
     let (p, n, v) = (Vec3A::Z, Vec3A::Z, Vec3A::Z);
     let l = (light - p).normalize();
     let r = 2.0 * n.dot(l) * n - l;
@@ -358,6 +378,10 @@ fn phong_matches_the_formula_at_one_point() {
     assert!((c - want).abs().max_element() < 1e-5, "{c} vs {want}");
     // A light behind the surface contributes nothing; only the ambient term is left.
     w.lights = vec![Light::point(Vec3A::new(0.0, 0.0, -3.0), Vec3::splat(8.0)).unwrap()];
-    let (c, _) = w.trace(&Ray::new(Vec3A::new(0.0, 0.0, 5.0), -Vec3A::Z));
+    let (c, _) = w.trace(
+        &Ray::new(Vec3A::new(0.0, 0.0, 5.0), -Vec3A::Z),
+        &mut Sampler::new(0, 0, 0),
+        &mut RayStats::default(),
+    );
     assert!((c - ka * 0.5).abs().max_element() < 1e-6, "{c}");
 }

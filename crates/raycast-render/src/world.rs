@@ -5,7 +5,9 @@
 //! shows the geometric normal as `½(n + 1)`; `cast` shows the diffuse colour scaled by
 //! `|n·d|` (a head-light, no shadows): the plain ray-casting view of a scene.
 
-use crate::{AovSample, Camera, Light, Material, ObjectId, ObjectList, SceneGeometry};
+use crate::{
+    AovSample, Camera, Light, Material, ObjectId, ObjectList, RayStats, Sampler, SceneGeometry,
+};
 use glam::{Vec3, Vec3A};
 use raycast_core::{Interval, NO_PRIM, Ray};
 
@@ -116,13 +118,22 @@ impl<G: SceneGeometry> World<G> {
         }
     }
 
-    /// The radiance along `ray` and the AOV record of its first hit. `t` in the record is a
-    /// distance: the hit parameter times `|d|`.
+    /// The radiance along the camera ray `ray` and the AOV record of its first hit. `t` in the
+    /// record is a distance: the hit parameter times `|d|`. Random decisions draw from
+    /// `sampler`; every ray cast (this primary one included) is counted in `stats`.
     #[must_use]
-    pub fn trace(&self, ray: &Ray) -> (Vec3, AovSample) {
+    pub fn trace(
+        &self,
+        ray: &Ray,
+        sampler: &mut Sampler,
+        stats: &mut RayStats,
+    ) -> (Vec3, AovSample) {
+        let _ = sampler;
+        stats.primary += 1;
         let Some((hit, id)) = self.geometry.closest(ray, Interval::POSITIVE) else {
             return (self.background, AovSample::MISS);
         };
+        let material = self.material_at(id, hit.prim);
         let aov = AovSample {
             t: hit.t * ray.dir.length(),
             normal: hit.normal.into(),
@@ -132,20 +143,26 @@ impl<G: SceneGeometry> World<G> {
             } else {
                 i32::try_from(hit.prim).unwrap_or(i32::MAX)
             },
+            albedo: material.base_color(),
         };
-        let material = self.material_at(id, hit.prim);
         let colour = match self.integrator {
             Integrator::Normals => (0.5 * (hit.normal + Vec3A::ONE)).into(),
             Integrator::Cast => {
                 let cos = hit.normal.dot(ray.dir.normalize_or_zero()).abs();
                 material.base_color() * cos
             }
-            Integrator::Phong => self.phong(ray, &hit, material),
+            Integrator::Phong => self.phong(ray, &hit, material, stats),
         };
         (colour, aov)
     }
 
-    fn phong(&self, ray: &Ray, hit: &raycast_core::SurfaceHit, material: &Material) -> Vec3 {
+    fn phong(
+        &self,
+        ray: &Ray,
+        hit: &raycast_core::SurfaceHit,
+        material: &Material,
+        stats: &mut RayStats,
+    ) -> Vec3 {
         let Material::Phong(m) = material;
         // Both normals turned toward the viewer: light must arrive on the seen side.
         let n = hit.facing(ray.dir);
@@ -161,8 +178,11 @@ impl<G: SceneGeometry> World<G> {
                 continue;
             };
             let cos = ns.dot(inc.wi);
-            if cos <= 0.0 || n.dot(inc.wi) <= 0.0 || self.geometry.occluded(&inc.shadow, inc.range)
-            {
+            if cos <= 0.0 || n.dot(inc.wi) <= 0.0 {
+                continue;
+            }
+            stats.shadow += 1;
+            if self.geometry.occluded(&inc.shadow, inc.range) {
                 continue;
             }
             let r = 2.0 * cos * ns - inc.wi;
