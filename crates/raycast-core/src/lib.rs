@@ -1,7 +1,8 @@
 //! `raycast-core` owns the vocabulary every other raycast crate speaks: [`Ray`],
 //! [`Interval`], the robust [`Aabb`] slab test, affine [`Transform`]s, floating-point error
 //! helpers ([`gamma`], [`next_up`], [`offset_ray_origin`]), the two-stage hit records
-//! ([`Hit`], [`SurfaceHit`], [`Crossing`]), the shared [`Accuracy`] presets, and the
+//! ([`Hit`], [`SurfaceHit`], [`Crossing`]), the shared [`Accuracy`] presets, the sampling warps and
+//! the [`SampleShape`] interface of area lights, and the
 //! [`Intersect`] trait that every geometry crate implements (closest hit, any hit, all
 //! boundary crossings, bounds, inside test). It knows nothing of files, serde or threads.
 //!
@@ -50,6 +51,7 @@ mod hit;
 mod intersect;
 mod interval;
 mod ray;
+mod sampling;
 mod transform;
 
 pub use aabb::{Aabb, clip_slab};
@@ -62,6 +64,10 @@ pub use hit::{Crossing, Crossings, Hit, HitData, NO_PRIM, PartTable, SHADOW_EPSI
 pub use intersect::{Intersect, MAX_CROSSINGS, Transformed};
 pub use interval::Interval;
 pub use ray::Ray;
+pub use sampling::{
+    Frame, SampleShape, ShapeSample, UNIFORM_SPHERE_PDF, area_to_solid_angle, concentric_disk,
+    cosine_hemisphere, power_heuristic, uniform_cone, uniform_sphere, uniform_triangle,
+};
 pub use transform::{Transform, TransformError};
 
 /// glam, re-exported so users name the same vector types.

@@ -35,6 +35,7 @@ mod instance;
 pub mod load;
 mod mesh;
 mod packed;
+mod sample;
 mod subdivide;
 pub mod triangle;
 
@@ -43,6 +44,7 @@ pub use data::{LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, Surf
 pub use instance::{InstanceError, InstanceSet};
 pub use load::load_file;
 pub use mesh::{Mesh, MeshOptions};
+pub use sample::TriangleLight;
 pub use subdivide::subdivide;
 pub use triangle::Triangle;
 

@@ -73,24 +73,29 @@
 //! ```
 
 mod camera;
+pub mod emitter;
 mod film;
 mod geometry;
+mod integrator;
 mod light;
-mod material;
+pub mod material;
 mod render;
 mod sampler;
 mod stats;
 mod world;
 
 pub use camera::{Camera, CameraError, Projection};
+pub use emitter::{AreaLight, EnvMap, Environment, Texture, TextureError};
 pub use film::{Aov, AovSample, Curve, Film, ImageError, ToneMap, srgb_oetf};
 pub use geometry::{DynShape, ObjectId, ObjectList, SceneGeometry};
 pub use light::{Incident, Light, LightError};
-pub use material::{Material, MaterialError, Phong};
+pub use material::{BsdfSample, Material, MaterialError, Phong};
 pub use render::{RenderError, RenderSettings, render};
 pub use sampler::Sampler;
 pub use stats::RayStats;
-pub use world::{Integrator, World};
+pub use world::{Integrator, PathMode, PathSettings, World};
 
+#[cfg(test)]
+mod light_tests;
 #[cfg(test)]
 mod tests;

@@ -1,6 +1,9 @@
-//! Point and directional lights (pbrt-v4 §12.1, §12.4). A point light of intensity `I` at
-//! `x` gives radiance `I / |x − p|²` at `p` (inverse-square falloff); a directional light
-//! gives the same irradiance `E` everywhere, arriving along its direction.
+//! Point, spot and directional lights (pbrt-v4 §12.1, §12.4). A point light of intensity `I`
+//! at `x` gives radiance `I / |x − p|²` at `p` (inverse-square falloff); a spot light is a
+//! point light whose intensity is scaled by `smoothstep(cos θ; cos θ_total, cos θ_start)` of
+//! the angle `θ` from its axis (pbrt-v4 §12.1.2); a directional light gives the same
+//! irradiance `E` everywhere, arriving along its direction. Area lights (emissive shapes)
+//! and the environment are in [`crate::emitter`].
 
 use glam::{Vec3, Vec3A};
 use raycast_core::{Interval, Ray, SurfaceHit};
@@ -17,6 +20,19 @@ pub enum LightError {
     /// A direction has zero length.
     #[error("`{0}` must not be the zero vector")]
     ZeroVector(&'static str),
+    /// A cone angle out of range.
+    #[error("`{0}` must lie in (0, 180] degrees (falloff: in [0, cone_deg])")]
+    Angle(&'static str),
+}
+
+/// `0` below `a`, `1` above `b`, Hermite in between (`1` when `a ≥ b` and `x ≥ b`).
+#[inline]
+fn smoothstep(x: f32, a: f32, b: f32) -> f32 {
+    if a >= b {
+        return if x >= b { 1.0 } else { 0.0 };
+    }
+    let t = ((x - a) / (b - a)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
 }
 
 /// A light source.
@@ -28,6 +44,19 @@ pub enum Light {
         position: Vec3A,
         /// Radiant intensity (per RGB channel).
         intensity: Vec3,
+    },
+    /// A point source shining into a cone.
+    Spot {
+        /// Position.
+        position: Vec3A,
+        /// Unit axis the light shines along.
+        direction: Vec3A,
+        /// Radiant intensity on the axis.
+        intensity: Vec3,
+        /// Cosine of the half-angle where the falloff starts.
+        cos_start: f32,
+        /// Cosine of the half-angle past which there is no light.
+        cos_total: f32,
     },
     /// A source at infinity.
     Directional {
@@ -73,6 +102,42 @@ impl Light {
         })
     }
 
+    /// A spot light at `position` shining along `direction` into a cone of half-angle
+    /// `cone_deg`, fading smoothly from `cone_deg − falloff_deg` to `cone_deg`.
+    pub fn spot(
+        position: Vec3A,
+        direction: Vec3A,
+        intensity: Vec3,
+        cone_deg: f32,
+        falloff_deg: f32,
+    ) -> Result<Self, LightError> {
+        if !position.is_finite() {
+            return Err(LightError::NotFinite("position"));
+        }
+        if !direction.is_finite() {
+            return Err(LightError::NotFinite("direction"));
+        }
+        if !(cone_deg.is_finite() && falloff_deg.is_finite()) {
+            return Err(LightError::NotFinite("cone_deg"));
+        }
+        if !(cone_deg > 0.0 && cone_deg <= 180.0) {
+            return Err(LightError::Angle("cone_deg"));
+        }
+        if !(0.0..=cone_deg).contains(&falloff_deg) {
+            return Err(LightError::Angle("falloff_deg"));
+        }
+        let direction = direction
+            .try_normalize()
+            .ok_or(LightError::ZeroVector("direction"))?;
+        Ok(Self::Spot {
+            position,
+            direction,
+            intensity: colour(intensity, "intensity")?,
+            cos_start: (cone_deg - falloff_deg).to_radians().cos(),
+            cos_total: cone_deg.to_radians().cos(),
+        })
+    }
+
     /// A directional light travelling along `direction` (normalised here).
     pub fn directional(direction: Vec3A, irradiance: Vec3) -> Result<Self, LightError> {
         if !direction.is_finite() {
@@ -92,6 +157,7 @@ impl Light {
     pub const fn kind(&self) -> &'static str {
         match self {
             Self::Point { .. } => "point",
+            Self::Spot { .. } => "spot",
             Self::Directional { .. } => "directional",
         }
     }
@@ -116,6 +182,32 @@ impl Light {
                 Some(Incident {
                     wi: to / d2.sqrt(),
                     li: intensity / d2,
+                    shadow,
+                    range,
+                })
+            }
+            Self::Spot {
+                position,
+                direction,
+                intensity,
+                cos_start,
+                cos_total,
+            } => {
+                let to = position - hit.p;
+                let d2 = to.length_squared();
+                if !(d2 > 0.0 && d2.is_finite()) {
+                    return None;
+                }
+                let wi = to / d2.sqrt();
+                let cos = (-wi).dot(direction);
+                let scale = smoothstep(cos, cos_total, cos_start);
+                if scale <= 0.0 {
+                    return None;
+                }
+                let (shadow, range) = hit.spawn_ray_to(position);
+                Some(Incident {
+                    wi,
+                    li: intensity * (scale / d2),
                     shadow,
                     range,
                 })
@@ -165,6 +257,33 @@ mod tests {
             (inc.shadow.at(1.0) - Vec3A::new(0.0, 2.0, 0.0)).length() < 1e-6 && inc.range.max < 1.0
         );
         assert!(l.incident(&hit_at(Vec3A::new(0.0, 2.0, 0.0))).is_none());
+    }
+
+    #[test]
+    fn spot_light_fades_at_its_cone() {
+        let l = Light::spot(
+            Vec3A::new(0.0, 2.0, 0.0),
+            -Vec3A::Y,
+            Vec3::splat(8.0),
+            30.0,
+            10.0,
+        )
+        .unwrap();
+        // On the axis: a point light.
+        assert_eq!(
+            l.incident(&hit_at(Vec3A::ZERO)).unwrap().li,
+            Vec3::splat(2.0)
+        );
+        // 25° off the axis: inside the falloff band, dimmer; 35°: dark.
+        let at = |deg: f32| Vec3A::new(2.0 * deg.to_radians().tan(), 0.0, 0.0);
+        let mid = l.incident(&hit_at(at(25.0))).unwrap().li.x;
+        let d2 = at(25.0).x.powi(2) + 4.0;
+        assert!(mid > 0.0 && mid < 8.0 / d2, "{mid}");
+        assert!(l.incident(&hit_at(at(35.0))).is_none());
+        assert_eq!(
+            Light::spot(Vec3A::ZERO, Vec3A::Y, Vec3::ONE, 200.0, 1.0),
+            Err(LightError::Angle("cone_deg"))
+        );
     }
 
     #[test]

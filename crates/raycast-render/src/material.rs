@@ -1,8 +1,31 @@
-//! Surface materials. This slice has the Phong model (Phong 1975; notes, "Shading"):
-//! `L = k_a·A + Σ_lights L_i·(k_d·max(0, n·l) + k_s·max(0, r·v)^s)` with `r` the mirror image
-//! of `l` about `n`. The enum leaves room for mirror, dielectric and path-traced materials.
+//! Surface materials and their BSDFs.
+//!
+//! The `phong` and `whitted` integrators shade [`Material::Phong`] with the Phong model
+//! (Phong 1975; notes, "Shading"): `L = k_a·A + Σ_lights L_i·(k_d·max(0, n·l) + k_s·max(0, r·v)^s)`
+//! with `r` the mirror image of `l` about `n`. For the path tracer every material is a BSDF
+//! that can be evaluated, sampled and asked for the density of a direction
+//! ([`Material::eval`], [`Material::sample`], [`Material::pdf`]), in the local shading frame
+//! (`z` along the outward shading normal, pbrt-v4 §9.1):
+//! - Lambert: `f = ρ/π`, cosine-weighted sampling (pbrt-v4 §9.2).
+//! - Modified Phong (Lafortune and Willems 1994): `f = k_d/π + k_s·(s + 2)/(2π)·cos^s α`, `α`
+//!   between `ω_i` and the mirror direction of `ω_o`; energy-conserving when
+//!   `k_d + k_s ≤ 1`, so larger coefficients are scaled down to that for path tracing.
+//!   Sampled by choosing the diffuse or the specular lobe by their weights, the lobe by
+//!   `cos^s α` (density `(s + 1)/(2π)·cos^s α`).
+//! - Mirror: a perfect specular reflector of reflectance `R` (a delta BSDF).
+//! - Glass: a smooth dielectric interface with the exact unpolarised Fresnel reflectance
+//!   (pbrt-v4 §9.3, `FrDielectric`), total internal reflection past the critical angle, and
+//!   refraction by Snell's law; reflection is chosen with probability `F`. Radiance is scaled
+//!   by `1/η²` on refraction (pbrt-v4 §9.5.2). The integrator applies Beer–Lambert
+//!   absorption `exp(−σ_a·d)` over the length `d` of each path segment inside.
+//! - Emissive: reflects nothing; emits radiance `L_e` from the side its geometric normal
+//!   faces (one-sided, as Mitsuba's and pbrt's area lights).
+//!
+//! Lambert and Phong surfaces are two-sided: the frame turns to the side `ω_o` is on.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3, Vec3A};
+use raycast_core::{Frame, cosine_hemisphere};
+use std::f32::consts::{FRAC_1_PI, TAU};
 
 /// Why a material cannot be built.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -13,6 +36,9 @@ pub enum MaterialError {
     /// A parameter is negative.
     #[error("`{0}` must not be negative")]
     Negative(&'static str),
+    /// A reflectance exceeds 1 (the surface would create energy).
+    #[error("`{0}` must not exceed 1")]
+    AboveOne(&'static str),
 }
 
 /// The Phong reflection model's coefficients (linear RGB).
@@ -67,8 +93,118 @@ impl Phong {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum Material {
-    /// Phong illumination.
+    /// Phong illumination (for the path tracer, the modified Phong BRDF).
     Phong(Phong),
+    /// Ideal diffuse reflection.
+    Lambert {
+        /// Albedo `ρ` (each channel in `[0, 1]`).
+        albedo: Vec3,
+        /// Index into [`crate::World::textures`] whose texel replaces `albedo`.
+        texture: Option<u32>,
+    },
+    /// A perfect mirror.
+    Mirror {
+        /// Reflectance per channel.
+        reflectance: Vec3,
+    },
+    /// A smooth dielectric (glass, water).
+    Glass {
+        /// Index of refraction inside (outside is 1).
+        ior: f32,
+        /// Absorption coefficient `σ_a` per unit length inside (Beer–Lambert).
+        absorption: Vec3,
+    },
+    /// An emitter that reflects nothing.
+    Emissive {
+        /// Emitted radiance, from the front side.
+        radiance: Vec3,
+    },
+}
+
+/// A direction drawn from a BSDF.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BsdfSample {
+    /// The sampled incident direction (local frame).
+    pub wi: Vec3A,
+    /// `f · |cos θ_i| / pdf`: what the path throughput is multiplied by.
+    pub weight: Vec3,
+    /// Density of `wi` per solid angle (the discrete probability for delta lobes).
+    pub pdf: f32,
+    /// True when `wi` came from a delta lobe (mirror, glass), which light sampling cannot
+    /// reach.
+    pub delta: bool,
+    /// Relative index of refraction crossed (`η_t / η_i`; 1 for reflection).
+    pub eta: f32,
+}
+
+/// Unpolarised Fresnel reflectance of a smooth dielectric interface (pbrt-v4 §9.3.4):
+/// `cos_i` of the incident direction against the normal on the outside (negative: the ray
+/// arrives from inside), `eta` = inside ÷ outside index. 1 past the critical angle.
+#[inline]
+#[must_use]
+pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+    let (mut cos_i, mut eta) = (cos_i.clamp(-1.0, 1.0), eta);
+    if cos_i < 0.0 {
+        eta = 1.0 / eta;
+        cos_i = -cos_i;
+    }
+    let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = (1.0 - sin2_t).max(0.0).sqrt();
+    let r_parl = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    let r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    0.5 * (r_parl * r_parl + r_perp * r_perp)
+}
+
+/// The refracted direction of `wi` (unit, pointing away from the surface on the side of `n`)
+/// through the interface of normal `n` with relative index `eta` (transmitted ÷ incident),
+/// or `None` on total internal reflection (pbrt-v4 §9.3.2).
+#[inline]
+#[must_use]
+pub fn refract(wi: Vec3A, n: Vec3A, eta: f32) -> Option<Vec3A> {
+    let cos_i = n.dot(wi);
+    let sin2_t = (1.0 - cos_i * cos_i).max(0.0) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return None;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    Some(-wi / eta + (cos_i / eta - cos_t) * n)
+}
+
+/// The mirror image of `w` about `n`.
+#[inline]
+#[must_use]
+pub fn reflect(w: Vec3A, n: Vec3A) -> Vec3A {
+    2.0 * n.dot(w) * n - w
+}
+
+#[inline]
+fn luminance(c: Vec3) -> f32 {
+    c.dot(Vec3::new(0.2126, 0.7152, 0.0722))
+}
+
+impl Phong {
+    /// `k_d`, `k_s` scaled so that `k_d + k_s ≤ 1` in every channel: the modified Phong
+    /// BRDF then reflects at most what it receives.
+    #[inline]
+    #[must_use]
+    pub fn conserving(&self) -> (Vec3, Vec3) {
+        let m = (self.diffuse + self.specular).max_element();
+        if m > 1.0 {
+            (self.diffuse / m, self.specular / m)
+        } else {
+            (self.diffuse, self.specular)
+        }
+    }
+
+    /// Probability of sampling the specular lobe.
+    #[inline]
+    fn specular_share(kd: Vec3, ks: Vec3) -> f32 {
+        let (d, s) = (luminance(kd), luminance(ks));
+        if d + s > 0.0 { s / (d + s) } else { 0.0 }
+    }
 }
 
 impl Material {
@@ -80,13 +216,241 @@ impl Material {
         shininess: 1.0,
     });
 
-    /// The diffuse colour (what the `cast` debug integrator shows).
+    /// A Lambertian material of `albedo` (each channel in `[0, 1]`).
+    pub fn lambert(albedo: Vec3) -> Result<Self, MaterialError> {
+        Ok(Self::Lambert {
+            albedo: unit_colour(albedo, "diffuse")?,
+            texture: None,
+        })
+    }
+
+    /// A mirror of `reflectance` (each channel in `[0, 1]`).
+    pub fn mirror(reflectance: Vec3) -> Result<Self, MaterialError> {
+        Ok(Self::Mirror {
+            reflectance: unit_colour(reflectance, "reflectance")?,
+        })
+    }
+
+    /// Glass of index `ior > 0` with absorption `absorption ≥ 0` per unit length.
+    pub fn glass(ior: f32, absorption: Vec3) -> Result<Self, MaterialError> {
+        if !ior.is_finite() {
+            return Err(MaterialError::NotFinite("ior"));
+        }
+        if !(ior > 0.0) {
+            return Err(MaterialError::Negative("ior"));
+        }
+        Ok(Self::Glass {
+            ior,
+            absorption: colour(absorption, "absorption")?,
+        })
+    }
+
+    /// An emitter of `radiance ≥ 0`.
+    pub fn emissive(radiance: Vec3) -> Result<Self, MaterialError> {
+        Ok(Self::Emissive {
+            radiance: colour(radiance, "radiance")?,
+        })
+    }
+
+    /// The diffuse colour (what the `cast` debug integrator and the albedo AOV show): the
+    /// albedo, reflectance or diffuse coefficient; white for glass; an emitter's radiance
+    /// scaled into `[0, 1]`.
     #[inline]
     #[must_use]
-    pub const fn base_color(&self) -> Vec3 {
-        match self {
+    pub fn base_color(&self) -> Vec3 {
+        match *self {
             Self::Phong(p) => p.diffuse,
+            Self::Lambert { albedo, .. } => albedo,
+            Self::Mirror { reflectance } => reflectance,
+            Self::Glass { .. } => Vec3::ONE,
+            Self::Emissive { radiance } => radiance / radiance.max_element().max(1.0),
         }
+    }
+
+    /// Radiance emitted toward the front side.
+    #[inline]
+    #[must_use]
+    pub const fn emission(&self) -> Vec3 {
+        match *self {
+            Self::Emissive { radiance } => radiance,
+            _ => Vec3::ZERO,
+        }
+    }
+
+    /// True when the BSDF is made of delta lobes only (light sampling cannot help).
+    #[inline]
+    #[must_use]
+    pub const fn is_delta(&self) -> bool {
+        matches!(self, Self::Mirror { .. } | Self::Glass { .. })
+    }
+
+    /// The BSDF `f(ω_o, ω_i)` (local frame, not times the cosine); zero for delta lobes.
+    #[inline]
+    #[must_use]
+    pub fn eval(&self, wo: Vec3A, wi: Vec3A) -> Vec3 {
+        if wo.z * wi.z <= 0.0 {
+            return Vec3::ZERO;
+        }
+        // Two-sided: work on the side of `wo`.
+        let s = wo.z.signum();
+        let (wo, wi) = (
+            Vec3A::new(wo.x, wo.y, wo.z * s),
+            Vec3A::new(wi.x, wi.y, wi.z * s),
+        );
+        match *self {
+            Self::Lambert { albedo, .. } => albedo * FRAC_1_PI,
+            Self::Phong(p) => {
+                let (kd, ks) = p.conserving();
+                let r = Vec3A::new(-wo.x, -wo.y, wo.z);
+                let cos_a = r.dot(wi).max(0.0);
+                let spec = if ks == Vec3::ZERO {
+                    0.0
+                } else {
+                    (p.shininess + 2.0) / TAU * cos_a.powf(p.shininess)
+                };
+                kd * FRAC_1_PI + ks * spec
+            }
+            Self::Mirror { .. } | Self::Glass { .. } | Self::Emissive { .. } => Vec3::ZERO,
+        }
+    }
+
+    /// The density with which [`Material::sample`] returns `wi` given `wo` (zero for delta
+    /// lobes).
+    #[inline]
+    #[must_use]
+    pub fn pdf(&self, wo: Vec3A, wi: Vec3A) -> f32 {
+        if wo.z * wi.z <= 0.0 {
+            return 0.0;
+        }
+        let s = wo.z.signum();
+        let (wo, wi) = (
+            Vec3A::new(wo.x, wo.y, wo.z * s),
+            Vec3A::new(wi.x, wi.y, wi.z * s),
+        );
+        match *self {
+            Self::Lambert { .. } => wi.z * FRAC_1_PI,
+            Self::Phong(p) => {
+                let (kd, ks) = p.conserving();
+                let ps = Phong::specular_share(kd, ks);
+                let r = Vec3A::new(-wo.x, -wo.y, wo.z);
+                let cos_a = r.dot(wi).max(0.0);
+                let lobe = if ps > 0.0 {
+                    (p.shininess + 1.0) / TAU * cos_a.powf(p.shininess)
+                } else {
+                    0.0
+                };
+                (1.0 - ps) * wi.z * FRAC_1_PI + ps * lobe
+            }
+            Self::Mirror { .. } | Self::Glass { .. } | Self::Emissive { .. } => 0.0,
+        }
+    }
+
+    /// Draws `ω_i` given `ω_o` (local frame) from `u` (the direction) and `uc` (the lobe).
+    #[inline]
+    #[must_use]
+    pub fn sample(&self, wo: Vec3A, u: Vec2, uc: f32) -> Option<BsdfSample> {
+        if wo.z == 0.0 {
+            return None;
+        }
+        let s = wo.z.signum();
+        let flip = |w: Vec3A| Vec3A::new(w.x, w.y, w.z * s);
+        match *self {
+            Self::Lambert { .. } | Self::Phong(_) => {
+                let wo_up = flip(wo);
+                let wi_up = match *self {
+                    Self::Phong(p) => {
+                        let (kd, ks) = p.conserving();
+                        if kd == Vec3::ZERO && ks == Vec3::ZERO {
+                            return None;
+                        }
+                        if uc < Phong::specular_share(kd, ks) {
+                            // The lobe around the mirror direction: cos α = u^(1/(s+1)).
+                            let r = Vec3A::new(-wo_up.x, -wo_up.y, wo_up.z);
+                            let cos_a = u.x.powf(1.0 / (p.shininess + 1.0));
+                            let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
+                            let (sp, cp) = (TAU * u.y).sin_cos();
+                            let w = Frame::from_z(r).to_world(Vec3A::new(
+                                sin_a * cp,
+                                sin_a * sp,
+                                cos_a,
+                            ));
+                            if w.z <= 0.0 {
+                                return None;
+                            }
+                            w
+                        } else {
+                            cosine_hemisphere(u)
+                        }
+                    }
+                    _ => cosine_hemisphere(u),
+                };
+                if wi_up.z <= 0.0 {
+                    return None;
+                }
+                let wi = flip(wi_up);
+                let pdf = self.pdf(wo, wi);
+                if !(pdf > 0.0) {
+                    return None;
+                }
+                Some(BsdfSample {
+                    wi,
+                    weight: self.eval(wo, wi) * wi_up.z / pdf,
+                    pdf,
+                    delta: false,
+                    eta: 1.0,
+                })
+            }
+            Self::Mirror { reflectance } => Some(BsdfSample {
+                wi: Vec3A::new(-wo.x, -wo.y, wo.z),
+                weight: reflectance,
+                pdf: 1.0,
+                delta: true,
+                eta: 1.0,
+            }),
+            Self::Glass { ior, .. } => {
+                let f = fresnel_dielectric(wo.z, ior);
+                if uc < f {
+                    return Some(BsdfSample {
+                        wi: Vec3A::new(-wo.x, -wo.y, wo.z),
+                        weight: Vec3::ONE,
+                        pdf: f,
+                        delta: true,
+                        eta: 1.0,
+                    });
+                }
+                // Relative index for the side `wo` is on; the normal turned to that side.
+                let etap = if wo.z > 0.0 { ior } else { 1.0 / ior };
+                let n = Vec3A::new(0.0, 0.0, s);
+                let wi = refract(wo, n, etap)?;
+                Some(BsdfSample {
+                    wi,
+                    weight: Vec3::splat(1.0 / (etap * etap)),
+                    pdf: 1.0 - f,
+                    delta: true,
+                    eta: etap,
+                })
+            }
+            Self::Emissive { .. } => None,
+        }
+    }
+}
+
+fn colour(c: Vec3, name: &'static str) -> Result<Vec3, MaterialError> {
+    if !c.is_finite() {
+        Err(MaterialError::NotFinite(name))
+    } else if c.min_element() < 0.0 {
+        Err(MaterialError::Negative(name))
+    } else {
+        Ok(c)
+    }
+}
+
+fn unit_colour(c: Vec3, name: &'static str) -> Result<Vec3, MaterialError> {
+    let c = colour(c, name)?;
+    if c.max_element() > 1.0 {
+        Err(MaterialError::AboveOne(name))
+    } else {
+        Ok(c)
     }
 }
 

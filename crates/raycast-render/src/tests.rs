@@ -8,13 +8,13 @@ use raycast_core::{Interval, Ray};
 
 /// A test sphere (render must not depend on `raycast-shapes`): the stable quadratic of
 /// Ray Tracing Gems ch. 7 and the re-projected hit point of pbrt-v4 §6.8.5.
-struct Sphere {
-    c: Vec3A,
-    r: f32,
+pub(crate) struct Sphere {
+    pub(crate) c: Vec3A,
+    pub(crate) r: f32,
 }
 
 impl Sphere {
-    fn new(c: Vec3A, r: f32) -> Self {
+    pub(crate) fn new(c: Vec3A, r: f32) -> Self {
         Self { c, r }
     }
 }
@@ -60,13 +60,13 @@ impl Intersect for Sphere {
 }
 
 /// A test plane through `p` with unit normal `n`.
-struct Plane {
+pub(crate) struct Plane {
     p: Vec3A,
     n: Vec3A,
 }
 
 impl Plane {
-    fn new(p: Vec3A, n: Vec3A) -> Option<Self> {
+    pub(crate) fn new(p: Vec3A, n: Vec3A) -> Option<Self> {
         Some(Self {
             p,
             n: n.try_normalize()?,

@@ -1,15 +1,11 @@
-//! A renderable world and the integrators that shade a primary ray in it.
-//!
-//! `phong` evaluates the Phong model of [`crate::material`] for every light whose shadow ray
-//! (any-hit query from the error-bounded offset origin, pbrt-v4 §6.8.6) is free; `normals`
-//! shows the geometric normal as `½(n + 1)`; `cast` shows the diffuse colour scaled by
-//! `|n·d|` (a head-light, no shadows): the plain ray-casting view of a scene.
+//! A renderable world: camera, geometry, materials, lights and which integrator shades it
+//! (the integrators themselves are in [`crate::integrator`]).
 
 use crate::{
-    AovSample, Camera, Light, Material, ObjectId, ObjectList, RayStats, Sampler, SceneGeometry,
+    AreaLight, Camera, Environment, Light, Material, ObjectId, ObjectList, SceneGeometry, Texture,
 };
-use glam::{Vec3, Vec3A};
-use raycast_core::{Interval, NO_PRIM, Ray};
+use glam::Vec3;
+use raycast_core::{NO_PRIM, SurfaceHit};
 
 /// How a primary ray becomes a colour.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -22,11 +18,58 @@ pub enum Integrator {
     Normals,
     /// Diffuse colour times `|n·d|`, no lights, no shadows.
     Cast,
+    /// Phong plus perfect mirror reflection and dielectric refraction, to `max_depth`.
+    Whitted,
+    /// Unbiased path tracing of the rendering equation.
+    Path,
+}
+
+/// Which strategies the path tracer combines: both with multiple importance sampling (the
+/// default), or one alone (for tests: all three converge to the same image when every
+/// light can be reached by both).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum PathMode {
+    /// Next-event estimation and BSDF sampling, weighted by the power heuristic.
+    #[default]
+    Mis,
+    /// Light sampling only (emitters hit by BSDF rays count only when light sampling cannot
+    /// reach them: seen directly, after a delta bounce, or not sampleable).
+    NeeOnly,
+    /// BSDF sampling only (point and directional lights then contribute nothing).
+    BsdfOnly,
+}
+
+/// Path length limits, counted as Mitsuba 3 counts them: `max_depth = 1` sees emitters
+/// directly, `2` adds direct lighting, and so on (`u32::MAX`: no limit).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PathSettings {
+    /// Longest path, in vertices after the camera.
+    pub max_depth: u32,
+    /// Russian roulette starts once this many bounces are done.
+    pub rr_depth: u32,
+    /// Strategies combined.
+    pub mode: PathMode,
+}
+
+impl Default for PathSettings {
+    fn default() -> Self {
+        Self {
+            max_depth: 8,
+            rr_depth: 5,
+            mode: PathMode::Mis,
+        }
+    }
 }
 
 impl Integrator {
     /// Every integrator.
-    pub const ALL: [Self; 3] = [Self::Phong, Self::Normals, Self::Cast];
+    pub const ALL: [Self; 5] = [
+        Self::Phong,
+        Self::Normals,
+        Self::Cast,
+        Self::Whitted,
+        Self::Path,
+    ];
 
     /// The lower-case name used in scene files.
     #[must_use]
@@ -35,6 +78,8 @@ impl Integrator {
             Self::Phong => "phong",
             Self::Normals => "normals",
             Self::Cast => "cast",
+            Self::Whitted => "whitted",
+            Self::Path => "path",
         }
     }
 
@@ -63,10 +108,20 @@ pub struct World<G: SceneGeometry = ObjectList> {
     /// materials). An object with no ranges, or a hit before the first range or without a
     /// primitive id, uses its `object_materials` entry.
     pub prim_materials: Vec<Vec<(u32, u32)>>,
-    /// The lights.
+    /// The point, spot and directional lights.
     pub lights: Vec<Light>,
-    /// Radiance of rays that hit nothing.
+    /// Emissive shapes that light sampling can reach (objects with an emissive material and
+    /// no entry here still glow, found by BSDF sampling alone).
+    pub area_lights: Vec<AreaLight>,
+    /// Images that materials look up by uv.
+    pub textures: Vec<Texture>,
+    /// Radiance of rays that hit nothing, when `environment` is `None`.
     pub background: Vec3,
+    /// What rays that hit nothing see, and (for `path`) light from the sky; `None`: a
+    /// constant `background`.
+    pub environment: Option<Environment>,
+    /// Path length limits for `whitted` and `path`.
+    pub path: PathSettings,
     /// Ambient light, scaled by each material's ambient coefficient.
     pub ambient: Vec3,
     /// How primary rays are shaded.
@@ -84,7 +139,15 @@ impl<G: SceneGeometry> World<G> {
             object_materials: Vec::new(),
             prim_materials: Vec::new(),
             lights: Vec::new(),
+            area_lights: Vec::new(),
+            textures: Vec::new(),
             background: Vec3::ZERO,
+            environment: None,
+            path: PathSettings {
+                max_depth: 8,
+                rr_depth: 5,
+                mode: PathMode::Mis,
+            },
             ambient: Vec3::ZERO,
             integrator: Integrator::Phong,
         }
@@ -118,81 +181,40 @@ impl<G: SceneGeometry> World<G> {
         }
     }
 
-    /// The radiance along the camera ray `ray` and the AOV record of its first hit. `t` in the
-    /// record is a distance: the hit parameter times `|d|`. Random decisions draw from
-    /// `sampler`; every ray cast (this primary one included) is counted in `stats`.
+    /// The material at a hit with its texture looked up: what the BSDF evaluates.
+    #[inline]
     #[must_use]
-    pub fn trace(
-        &self,
-        ray: &Ray,
-        sampler: &mut Sampler,
-        stats: &mut RayStats,
-    ) -> (Vec3, AovSample) {
-        let _ = sampler;
-        stats.primary += 1;
-        let Some((hit, id)) = self.geometry.closest(ray, Interval::POSITIVE) else {
-            return (self.background, AovSample::MISS);
-        };
-        let material = self.material_at(id, hit.prim);
-        let aov = AovSample {
-            t: hit.t * ray.dir.length(),
-            normal: hit.normal.into(),
-            object_id: id.0 as i32,
-            prim_id: if hit.prim == NO_PRIM {
-                -1
-            } else {
-                i32::try_from(hit.prim).unwrap_or(i32::MAX)
+    pub fn shading_material(&self, id: ObjectId, hit: &SurfaceHit) -> Material {
+        let m = *self.material_at(id, hit.prim);
+        match m {
+            Material::Lambert {
+                texture: Some(t), ..
+            } => match self.textures.get(t as usize) {
+                Some(tex) => Material::Lambert {
+                    albedo: tex.lookup(hit.uv).min(Vec3::ONE),
+                    texture: None,
+                },
+                None => m,
             },
-            albedo: material.base_color(),
-        };
-        let colour = match self.integrator {
-            Integrator::Normals => (0.5 * (hit.normal + Vec3A::ONE)).into(),
-            Integrator::Cast => {
-                let cos = hit.normal.dot(ray.dir.normalize_or_zero()).abs();
-                material.base_color() * cos
-            }
-            Integrator::Phong => self.phong(ray, &hit, material, stats),
-        };
-        (colour, aov)
+            _ => m,
+        }
     }
 
-    fn phong(
-        &self,
-        ray: &Ray,
-        hit: &raycast_core::SurfaceHit,
-        material: &Material,
-        stats: &mut RayStats,
-    ) -> Vec3 {
-        let Material::Phong(m) = material;
-        // Both normals turned toward the viewer: light must arrive on the seen side.
-        let n = hit.facing(ray.dir);
-        let ns = if hit.shading_normal.dot(n) < 0.0 {
-            -hit.shading_normal
-        } else {
-            hit.shading_normal
-        };
-        let v = -ray.dir.normalize_or_zero();
-        let mut l = m.ambient * self.ambient;
-        for light in &self.lights {
-            let Some(inc) = light.incident(hit) else {
-                continue;
-            };
-            let cos = ns.dot(inc.wi);
-            if cos <= 0.0 || n.dot(inc.wi) <= 0.0 {
-                continue;
-            }
-            stats.shadow += 1;
-            if self.geometry.occluded(&inc.shadow, inc.range) {
-                continue;
-            }
-            let r = 2.0 * cos * ns - inc.wi;
-            let spec = if m.specular == Vec3::ZERO {
-                0.0
-            } else {
-                r.dot(v).max(0.0).powf(m.shininess)
-            };
-            l += inc.li * (m.diffuse * cos + m.specular * spec);
-        }
-        l
+    /// The area light of object `id`, if light sampling can reach it.
+    #[inline]
+    #[must_use]
+    pub fn area_light_of(&self, id: ObjectId) -> Option<&AreaLight> {
+        self.area_lights.iter().find(|l| l.object == id)
+    }
+
+    /// True when every material is Phong and nothing emits: the scenes the `phong`
+    /// integrator shows as they are meant; others want `path`.
+    #[must_use]
+    pub fn is_phong_only(&self) -> bool {
+        self.area_lights.is_empty()
+            && self
+                .materials
+                .iter()
+                .all(|m| matches!(m, Material::Phong(_)))
     }
 }

@@ -75,6 +75,7 @@ mod parametric;
 mod plane;
 mod poly;
 mod quadric;
+mod sample;
 mod sphere;
 mod torus;
 pub mod tradeoff;

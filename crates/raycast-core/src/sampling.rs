@@ -1,0 +1,297 @@
+//! Sampling: the warps from the unit square that every light-transport crate shares
+//! (pbrt-v4 §A.5: uniform sphere and cone, Shirley–Chiu concentric disk, Malley's cosine
+//! hemisphere, uniform triangle), an orthonormal [`Frame`] around a normal (Duff et al.
+//! 2017, "Building an Orthonormal Basis, Revisited"), and the interface shapes implement to
+//! be area lights, [`SampleShape`], after pbrt-v4's `Shape::Sample`/`Shape::PDF` (§6.1):
+//! a point chosen by area, or by solid angle as seen from a reference point, with the
+//! density of that choice in the same measure.
+//!
+//! Densities are per unit area (`*_area`) or per unit solid angle at the reference point
+//! (`*_solid_angle`); the two are related by `p_ω = p_A · d² / |cos θ_l|`, `d` the distance
+//! and `θ_l` the angle between the light's normal and the direction back to the reference.
+
+use crate::Transformed;
+use glam::{Vec2, Vec3A};
+use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
+
+/// A point on the unit sphere, uniform by area (pbrt-v4 §A.5.2); density `1 / 4π`.
+#[inline]
+#[must_use]
+pub fn uniform_sphere(u: Vec2) -> Vec3A {
+    let z = 1.0 - 2.0 * u.x;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let (s, c) = (TAU * u.y).sin_cos();
+    Vec3A::new(r * c, r * s, z)
+}
+
+/// A direction in the cone of half-angle `acos(cos_max)` around +z, uniform in solid angle;
+/// density `1 / (2π(1 − cos_max))`.
+#[inline]
+#[must_use]
+pub fn uniform_cone(u: Vec2, cos_max: f32) -> Vec3A {
+    let cos = 1.0 - u.x * (1.0 - cos_max);
+    let sin = (1.0 - cos * cos).max(0.0).sqrt();
+    let (s, c) = (TAU * u.y).sin_cos();
+    Vec3A::new(sin * c, sin * s, cos)
+}
+
+/// A point on the unit disk, uniform by area, by Shirley and Chiu's concentric map (pbrt-v4
+/// §A.5.1), which keeps strata compact.
+#[inline]
+#[must_use]
+pub fn concentric_disk(u: Vec2) -> Vec2 {
+    let o = 2.0 * u - Vec2::ONE;
+    if o == Vec2::ZERO {
+        return Vec2::ZERO;
+    }
+    let (r, theta) = if o.x.abs() > o.y.abs() {
+        (o.x, FRAC_PI_4 * (o.y / o.x))
+    } else {
+        (o.y, FRAC_PI_2 - FRAC_PI_4 * (o.x / o.y))
+    };
+    let (s, c) = theta.sin_cos();
+    r * Vec2::new(c, s)
+}
+
+/// A direction on the +z hemisphere with density `cos θ / π` (Malley's method: the disk
+/// sample lifted onto the hemisphere).
+#[inline]
+#[must_use]
+pub fn cosine_hemisphere(u: Vec2) -> Vec3A {
+    let d = concentric_disk(u);
+    let z = (1.0 - d.length_squared()).max(0.0).sqrt();
+    Vec3A::new(d.x, d.y, z)
+}
+
+/// Barycentric coordinates `(b0, b1)` of a point uniform by area on a triangle (the
+/// square-root map of pbrt-v4 §6.5.4); the third is `1 − b0 − b1`.
+#[inline]
+#[must_use]
+pub fn uniform_triangle(u: Vec2) -> Vec2 {
+    let s = u.x.sqrt();
+    Vec2::new(1.0 - s, u.y * s)
+}
+
+/// The power heuristic with β = 2 (Veach 1997, §9.2.4) for a sample drawn from the strategy
+/// of density `f` combined with one of density `g`.
+#[inline]
+#[must_use]
+pub fn power_heuristic(f: f32, g: f32) -> f32 {
+    let (f2, g2) = (f * f, g * g);
+    if f2.is_infinite() {
+        1.0
+    } else if f2 + g2 > 0.0 {
+        f2 / (f2 + g2)
+    } else {
+        0.0
+    }
+}
+
+/// The density of [`uniform_sphere`].
+pub const UNIFORM_SPHERE_PDF: f32 = 1.0 / (4.0 * PI);
+
+/// An orthonormal basis whose `z` is a given unit vector.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// First tangent.
+    pub x: Vec3A,
+    /// Second tangent.
+    pub y: Vec3A,
+    /// The normal.
+    pub z: Vec3A,
+}
+
+impl Frame {
+    /// The frame around unit `n`, branch-free and continuous except across `n.z = 0` (Duff et
+    /// al. 2017, listing 3).
+    #[inline]
+    #[must_use]
+    pub fn from_z(n: Vec3A) -> Self {
+        let sign = 1f32.copysign(n.z);
+        let a = -1.0 / (sign + n.z);
+        let b = n.x * n.y * a;
+        Self {
+            x: Vec3A::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
+            y: Vec3A::new(b, sign + n.y * n.y * a, -n.y),
+            z: n,
+        }
+    }
+
+    /// World direction of local `v`.
+    #[inline]
+    #[must_use]
+    pub fn to_world(&self, v: Vec3A) -> Vec3A {
+        self.x * v.x + self.y * v.y + self.z * v.z
+    }
+
+    /// Local coordinates of world `v`.
+    #[inline]
+    #[must_use]
+    pub fn to_local(&self, v: Vec3A) -> Vec3A {
+        Vec3A::new(v.dot(self.x), v.dot(self.y), v.dot(self.z))
+    }
+}
+
+/// A point chosen on a shape: where, its unit outward (geometric) normal, and the density of
+/// the choice (per area or per solid angle, as the method that returned it says).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShapeSample {
+    /// The point.
+    pub p: Vec3A,
+    /// Unit geometric normal at `p`, the same way the shape's hits report it.
+    pub n: Vec3A,
+    /// Density of choosing `p`.
+    pub pdf: f32,
+}
+
+/// Converts a density per area at `p` (normal `n`) into one per solid angle at `reference`;
+/// zero when the direction grazes the surface or the points coincide.
+#[inline]
+#[must_use]
+pub fn area_to_solid_angle(pdf_area: f32, reference: Vec3A, p: Vec3A, n: Vec3A) -> f32 {
+    let to = p - reference;
+    let d2 = to.length_squared();
+    let cos = n.dot(to).abs() / d2.sqrt();
+    if !(d2 > 0.0 && cos > 0.0) {
+        return 0.0;
+    }
+    pdf_area * d2 / cos
+}
+
+/// A surface that can be sampled: what an area light needs of its shape (pbrt-v4 §6.1,
+/// `Shape::Sample` and `Shape::PDF`). Samples come from `u` in `[0, 1)²`; every method returning
+/// a sample has a `pdf_*` counterpart giving the same density for a point found otherwise
+/// (by a ray hitting the shape), which multiple importance sampling needs.
+pub trait SampleShape {
+    /// Surface area.
+    fn area(&self) -> f32;
+
+    /// A point by area; [`ShapeSample::pdf`] is per unit area. `None` when the shape cannot
+    /// be sampled (zero area).
+    fn sample_area(&self, u: Vec2) -> Option<ShapeSample>;
+
+    /// The density per area with which [`SampleShape::sample_area`] picks the surface point
+    /// `p` of normal `n`.
+    fn pdf_area(&self, p: Vec3A, n: Vec3A) -> f32;
+
+    /// A point as seen from `reference`; [`ShapeSample::pdf`] is per unit solid angle at
+    /// `reference`. The default converts [`SampleShape::sample_area`]; shapes with a better
+    /// strategy (a sphere's cone of directions) override this and
+    /// [`SampleShape::pdf_solid_angle`] together.
+    fn sample_solid_angle(&self, reference: Vec3A, u: Vec2) -> Option<ShapeSample> {
+        let s = self.sample_area(u)?;
+        let pdf = area_to_solid_angle(s.pdf, reference, s.p, s.n);
+        (pdf > 0.0 && pdf.is_finite()).then_some(ShapeSample { pdf, ..s })
+    }
+
+    /// The density per solid angle at `reference` with which
+    /// [`SampleShape::sample_solid_angle`] picks the surface point `p` of normal `n`.
+    fn pdf_solid_angle(&self, reference: Vec3A, p: Vec3A, n: Vec3A) -> f32 {
+        area_to_solid_angle(self.pdf_area(p, n), reference, p, n)
+    }
+}
+
+impl<S: SampleShape + ?Sized> SampleShape for std::sync::Arc<S> {
+    fn area(&self) -> f32 {
+        (**self).area()
+    }
+    fn sample_area(&self, u: Vec2) -> Option<ShapeSample> {
+        (**self).sample_area(u)
+    }
+    fn pdf_area(&self, p: Vec3A, n: Vec3A) -> f32 {
+        (**self).pdf_area(p, n)
+    }
+    fn sample_solid_angle(&self, reference: Vec3A, u: Vec2) -> Option<ShapeSample> {
+        (**self).sample_solid_angle(reference, u)
+    }
+    fn pdf_solid_angle(&self, reference: Vec3A, p: Vec3A, n: Vec3A) -> f32 {
+        (**self).pdf_solid_angle(reference, p, n)
+    }
+}
+
+impl<S: SampleShape> Transformed<S> {
+    /// How much the transform stretches area at a local surface point of unit normal `n`:
+    /// `dA_world = |det M| · |M⁻ᵀ n| · dA_local` (Nanson's formula).
+    #[inline]
+    fn area_scale(&self, n_local: Vec3A) -> f32 {
+        let m = self.transform.matrix().matrix3;
+        m.determinant().abs() * self.transform.normal(n_local).length()
+    }
+}
+
+/// A placed shape samples in its local frame and maps the point out; the density per area is
+/// divided by the local stretch of area, so it stays exact under any affine map (a sphere
+/// scaled into an ellipsoid is no longer sampled uniformly, but with a known density).
+impl<S: SampleShape> SampleShape for Transformed<S> {
+    fn area(&self) -> f32 {
+        // Exact for similarity transforms; otherwise the area of the local shape scaled by
+        // the stretch at its +z normal, an estimate used only to weigh lights.
+        self.shape.area() * self.area_scale(Vec3A::Z)
+    }
+
+    fn sample_area(&self, u: Vec2) -> Option<ShapeSample> {
+        let s = self.shape.sample_area(u)?;
+        let scale = self.area_scale(s.n);
+        let n = self.transform.normal(s.n).try_normalize()?;
+        let pdf = s.pdf / scale;
+        (pdf.is_finite() && pdf > 0.0).then_some(ShapeSample {
+            p: self.transform.point(s.p),
+            n,
+            pdf,
+        })
+    }
+
+    fn pdf_area(&self, p: Vec3A, n: Vec3A) -> f32 {
+        let inv = self.transform.inverse();
+        let n_local = inv.normal(n).normalize_or_zero();
+        self.shape.pdf_area(inv.point(p), n_local) / self.area_scale(n_local)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn warps_land_where_they_should() {
+        for i in 0..64 {
+            for j in 0..64 {
+                let u = Vec2::new(i as f32 / 64.0, j as f32 / 64.0);
+                assert!((uniform_sphere(u).length() - 1.0).abs() < 1e-5);
+                let h = cosine_hemisphere(u);
+                assert!((h.length() - 1.0).abs() < 1e-5 && h.z >= 0.0);
+                assert!(concentric_disk(u).length() <= 1.0 + 1e-6);
+                let c = uniform_cone(u, 0.8);
+                assert!(c.z >= 0.8 - 1e-6 && (c.length() - 1.0).abs() < 1e-5);
+                let b = uniform_triangle(u);
+                assert!(b.x >= 0.0 && b.y >= 0.0 && b.x + b.y <= 1.0 + 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn frames_are_orthonormal() {
+        for i in 0..200 {
+            let n = uniform_sphere(Vec2::new(
+                (i as f32 + 0.5) / 200.0,
+                (i * 37 % 200) as f32 / 200.0,
+            ));
+            let f = Frame::from_z(n);
+            for (a, b) in [(f.x, f.y), (f.y, f.z), (f.x, f.z)] {
+                assert!(a.dot(b).abs() < 1e-5);
+            }
+            assert!((f.x.cross(f.y) - f.z).length() < 1e-5);
+            let v = Vec3A::new(0.3, -0.2, 0.9);
+            assert!((f.to_local(f.to_world(v)) - v).length() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn power_heuristic_weights_sum_to_one() {
+        for (f, g) in [(1.0, 3.0), (0.2, 0.0), (5.0, 5.0)] {
+            assert!((power_heuristic(f, g) + power_heuristic(g, f) - 1.0).abs() < 1e-6);
+        }
+        assert_eq!(power_heuristic(f32::INFINITY, 1.0), 1.0);
+        assert_eq!(power_heuristic(0.0, 0.0), 0.0);
+    }
+}

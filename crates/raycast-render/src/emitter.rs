@@ -1,0 +1,408 @@
+//! Lights with extent: area lights (emissive shapes sampled through
+//! [`raycast_core::SampleShape`]) and the environment that rays leaving the scene see —
+//! constant radiance, or an equirectangular map importance-sampled by a piecewise-constant
+//! 2D distribution (pbrt-v4 §A.5.3 and §12.5.2) — and [`Texture`], an RGB image looked up by
+//! surface uv.
+//!
+//! Equirectangular convention (`y` up): a direction `d` maps to
+//! `u = ½ + atan2(d.x, −d.z)/2π`, `v = acos(d.y)/π` (row 0 is the zenith, the image centre
+//! looks along `−z`). Map texels are linear RGB times `scale`.
+
+use crate::ObjectId;
+use glam::{Vec2, Vec3, Vec3A};
+use raycast_core::{SampleShape, UNIFORM_SPHERE_PDF, uniform_sphere};
+use std::f32::consts::{PI, TAU};
+use std::sync::Arc;
+
+/// An emissive shape: the object it is, what it emits and how to sample it.
+#[derive(Clone)]
+pub struct AreaLight {
+    /// The object whose hits are this light.
+    pub object: ObjectId,
+    /// Sampling of its surface in world space.
+    pub shape: Arc<dyn SampleShape + Send + Sync>,
+    /// Emitted radiance from the front side.
+    pub radiance: Vec3,
+}
+
+impl std::fmt::Debug for AreaLight {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AreaLight")
+            .field("object", &self.object)
+            .field("area", &self.shape.area())
+            .field("radiance", &self.radiance)
+            .finish()
+    }
+}
+
+/// Why an image (texture or environment map) cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum TextureError {
+    /// Zero size or a texel count that does not match the size.
+    #[error("image of {width}×{height} has {texels} texels")]
+    Size {
+        /// Width.
+        width: u32,
+        /// Height.
+        height: u32,
+        /// Texels given.
+        texels: usize,
+    },
+    /// A texel is negative, NaN or infinite.
+    #[error("texel {0} is negative or not finite")]
+    Texel(usize),
+    /// The EXR file could not be read.
+    #[cfg(feature = "exr")]
+    #[error("{path}: {source}")]
+    Exr {
+        /// The file.
+        path: String,
+        /// The reader's error.
+        source: exr::error::Error,
+    },
+}
+
+/// A linear RGB image, row 0 at the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    width: u32,
+    height: u32,
+    texels: Vec<Vec3>,
+}
+
+impl Texture {
+    /// An image of `width × height` texels, row by row from the top; every texel finite and
+    /// non-negative.
+    pub fn new(width: u32, height: u32, texels: Vec<Vec3>) -> Result<Self, TextureError> {
+        if width == 0 || height == 0 || texels.len() != width as usize * height as usize {
+            return Err(TextureError::Size {
+                width,
+                height,
+                texels: texels.len(),
+            });
+        }
+        if let Some(i) = texels
+            .iter()
+            .position(|t| !(t.is_finite() && t.min_element() >= 0.0))
+        {
+            return Err(TextureError::Texel(i));
+        }
+        Ok(Self {
+            width,
+            height,
+            texels,
+        })
+    }
+
+    /// Width in texels.
+    #[must_use]
+    pub const fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in texels.
+    #[must_use]
+    pub const fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The texel at column `x`, row `y` (clamped).
+    #[inline]
+    #[must_use]
+    pub fn texel(&self, x: u32, y: u32) -> Vec3 {
+        let (x, y) = (x.min(self.width - 1), y.min(self.height - 1));
+        self.texels[y as usize * self.width as usize + x as usize]
+    }
+
+    /// The nearest texel to surface coordinates `uv`, wrapping (repeat); `v = 0` is the
+    /// bottom row, as in OBJ and glTF-after-flip conventions.
+    #[inline]
+    #[must_use]
+    pub fn lookup(&self, uv: Vec2) -> Vec3 {
+        let u = uv.x - uv.x.floor();
+        let v = uv.y - uv.y.floor();
+        let x = (u * self.width as f32) as u32;
+        let y = ((1.0 - v) * self.height as f32) as u32;
+        self.texel(x, y)
+    }
+
+    /// Reads the RGB channels of the first layer of an EXR file (linear).
+    #[cfg(feature = "exr")]
+    pub fn load_exr(path: &std::path::Path) -> Result<Self, TextureError> {
+        use exr::prelude::*;
+        let image = read_first_rgba_layer_from_file(
+            path,
+            |res, _| (res.width(), vec![Vec3::ZERO; res.width() * res.height()]),
+            |(w, px), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+                px[pos.y() * *w + pos.x()] = Vec3::new(r, g, b);
+            },
+        )
+        .map_err(|source| TextureError::Exr {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let size = image.layer_data.size;
+        let (_, texels) = image.layer_data.channel_data.pixels;
+        Self::new(size.width() as u32, size.height() as u32, texels)
+    }
+}
+
+/// A piecewise-constant distribution on `[0, 1)` (pbrt-v4 §A.4.1).
+#[derive(Clone, Debug, PartialEq)]
+struct Distribution1D {
+    func: Vec<f32>,
+    cdf: Vec<f32>,
+    integral: f32,
+}
+
+impl Distribution1D {
+    fn new(func: Vec<f32>) -> Self {
+        let n = func.len() as f32;
+        let mut cdf = Vec::with_capacity(func.len() + 1);
+        cdf.push(0.0f32);
+        let mut sum = 0.0f64;
+        for f in &func {
+            sum += f64::from(*f) / f64::from(n);
+            cdf.push(sum as f32);
+        }
+        let integral = sum as f32;
+        if integral > 0.0 {
+            for c in &mut cdf {
+                *c /= integral;
+            }
+        } else {
+            for (i, c) in cdf.iter_mut().enumerate() {
+                *c = i as f32 / n;
+            }
+        }
+        Self {
+            func,
+            cdf,
+            integral,
+        }
+    }
+
+    /// A point in `[0, 1)`, its cell and its density.
+    fn sample(&self, u: f32) -> (f32, usize, f32) {
+        let n = self.func.len();
+        let i = self.cdf.partition_point(|&c| c <= u).clamp(1, n) - 1;
+        let width = self.cdf[i + 1] - self.cdf[i];
+        let du = if width > 0.0 {
+            (u - self.cdf[i]) / width
+        } else {
+            0.5
+        };
+        let x = ((i as f32 + du.clamp(0.0, 1.0)) / n as f32).min(1.0 - f32::EPSILON);
+        (x, i, self.pdf(i))
+    }
+
+    fn pdf(&self, i: usize) -> f32 {
+        if self.integral > 0.0 {
+            self.func[i] / self.integral
+        } else {
+            1.0
+        }
+    }
+}
+
+/// An equirectangular environment map with its sampling distribution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvMap {
+    image: Texture,
+    scale: f32,
+    rows: Distribution1D,
+    cols: Vec<Distribution1D>,
+}
+
+impl EnvMap {
+    /// The map `image` times `scale ≥ 0`. Texels are weighted by their luminance times
+    /// `sin θ` (the solid angle a row covers), so bright and large regions are chosen often.
+    #[must_use]
+    pub fn new(image: Texture, scale: f32) -> Self {
+        let (w, h) = (image.width, image.height);
+        let cols: Vec<Distribution1D> = (0..h)
+            .map(|y| {
+                let sin = (PI * (y as f32 + 0.5) / h as f32).sin();
+                Distribution1D::new(
+                    (0..w)
+                        .map(|x| {
+                            let t = image.texel(x, y);
+                            // A small floor keeps every direction possible where the map is
+                            // black but not zero (no bias: the pdf is what is sampled).
+                            (t.max_element() + 1e-4) * sin
+                        })
+                        .collect(),
+                )
+            })
+            .collect();
+        let rows = Distribution1D::new(cols.iter().map(|c| c.integral).collect());
+        Self {
+            image,
+            scale: scale.max(0.0),
+            rows,
+            cols,
+        }
+    }
+
+    fn uv(d: Vec3A) -> Vec2 {
+        let u = 0.5 + d.x.atan2(-d.z) / TAU;
+        let v = d.y.clamp(-1.0, 1.0).acos() / PI;
+        Vec2::new(u - u.floor(), v)
+    }
+
+    fn dir(uv: Vec2) -> Vec3A {
+        let phi = (uv.x - 0.5) * TAU;
+        let theta = uv.y * PI;
+        let (st, ct) = theta.sin_cos();
+        let (sp, cp) = phi.sin_cos();
+        Vec3A::new(st * sp, ct, -st * cp)
+    }
+
+    fn cell(&self, uv: Vec2) -> (u32, u32) {
+        let x = ((uv.x * self.image.width as f32) as u32).min(self.image.width - 1);
+        let y = ((uv.y * self.image.height as f32) as u32).min(self.image.height - 1);
+        (x, y)
+    }
+
+    fn radiance(&self, d: Vec3A) -> Vec3 {
+        let (x, y) = self.cell(Self::uv(d));
+        self.image.texel(x, y) * self.scale
+    }
+
+    fn pdf(&self, d: Vec3A) -> f32 {
+        let uv = Self::uv(d);
+        let sin = (uv.y * PI).sin();
+        if !(sin > 0.0) {
+            return 0.0;
+        }
+        let (x, y) = self.cell(uv);
+        let p = self.rows.pdf(y as usize) * self.cols[y as usize].pdf(x as usize);
+        p / (2.0 * PI * PI * sin)
+    }
+
+    fn sample(&self, u: Vec2) -> Option<(Vec3A, f32)> {
+        let (v, y, _) = self.rows.sample(u.y);
+        let (uu, _, _) = self.cols[y].sample(u.x);
+        let d = Self::dir(Vec2::new(uu, v));
+        let pdf = self.pdf(d);
+        (pdf > 0.0).then_some((d, pdf))
+    }
+}
+
+/// What rays leaving the scene see.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Environment {
+    /// The same radiance from every direction.
+    Constant(Vec3),
+    /// An equirectangular map.
+    Map(Box<EnvMap>),
+}
+
+impl Default for Environment {
+    fn default() -> Self {
+        Self::Constant(Vec3::ZERO)
+    }
+}
+
+impl Environment {
+    /// Radiance arriving from direction `d` (unit, pointing away from the scene).
+    #[inline]
+    #[must_use]
+    pub fn radiance(&self, d: Vec3A) -> Vec3 {
+        match self {
+            Self::Constant(c) => *c,
+            Self::Map(m) => m.radiance(d),
+        }
+    }
+
+    /// True when it sends no light (it is then not sampled).
+    #[must_use]
+    pub fn is_black(&self) -> bool {
+        match self {
+            Self::Constant(c) => *c == Vec3::ZERO,
+            Self::Map(m) => m.scale == 0.0 || m.rows.integral == 0.0,
+        }
+    }
+
+    /// A direction toward the environment and its density per solid angle.
+    #[inline]
+    #[must_use]
+    pub fn sample(&self, u: Vec2) -> Option<(Vec3A, f32)> {
+        match self {
+            Self::Constant(_) => Some((uniform_sphere(u), UNIFORM_SPHERE_PDF)),
+            Self::Map(m) => m.sample(u),
+        }
+    }
+
+    /// The density of [`Environment::sample`] returning `d`.
+    #[inline]
+    #[must_use]
+    pub fn pdf(&self, d: Vec3A) -> f32 {
+        match self {
+            Self::Constant(_) => UNIFORM_SPHERE_PDF,
+            Self::Map(m) => m.pdf(d),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn map() -> EnvMap {
+        // A dark map with one bright texel band.
+        let (w, h) = (16, 8);
+        let texels = (0..w * h)
+            .map(|i| {
+                if i % w == 3 && i / w == 2 {
+                    Vec3::splat(50.0)
+                } else {
+                    Vec3::splat(0.1)
+                }
+            })
+            .collect();
+        EnvMap::new(Texture::new(w, h, texels).unwrap(), 2.0)
+    }
+
+    #[test]
+    fn map_directions_round_trip_and_pdf_matches() {
+        let m = map();
+        for i in 0..50 {
+            let u = Vec2::new((i as f32 * 0.618_034) % 1.0, (i as f32 + 0.5) / 50.0);
+            let (d, pdf) = m.sample(u).unwrap();
+            assert!((d.length() - 1.0).abs() < 1e-5);
+            assert!((m.pdf(d) - pdf).abs() <= 1e-4 * pdf, "{} {pdf}", m.pdf(d));
+            let uv = EnvMap::uv(d);
+            assert!((EnvMap::dir(uv) - d).length() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn map_pdf_integrates_to_one_and_favours_the_bright_texel() {
+        // ∫ pdf dω by a midpoint rule in (θ, φ).
+        let m = map();
+        let (nt, np) = (400, 800);
+        let mut sum = 0.0f64;
+        for i in 0..nt {
+            for j in 0..np {
+                let uv = Vec2::new((j as f32 + 0.5) / np as f32, (i as f32 + 0.5) / nt as f32);
+                let d = EnvMap::dir(uv);
+                let dw = (uv.y * PI).sin() * (PI / nt as f32) * (TAU / np as f32);
+                sum += f64::from(m.pdf(d) * dw);
+            }
+        }
+        assert!((sum - 1.0).abs() < 2e-3, "{sum}");
+        let bright = EnvMap::dir(Vec2::new(3.5 / 16.0, 2.5 / 8.0));
+        assert!(m.pdf(bright) > 10.0 * m.pdf(-bright));
+        assert_eq!(m.radiance(bright), Vec3::splat(100.0));
+    }
+
+    #[test]
+    fn textures_wrap_and_reject_bad_texels() {
+        let t = Texture::new(2, 1, vec![Vec3::X, Vec3::Y]).unwrap();
+        assert_eq!(t.lookup(Vec2::new(0.25, 0.5)), Vec3::X);
+        assert_eq!(t.lookup(Vec2::new(1.75, 0.5)), Vec3::Y);
+        assert!(Texture::new(2, 2, vec![Vec3::X]).is_err());
+        assert!(Texture::new(1, 1, vec![Vec3::NAN]).is_err());
+    }
+}

@@ -1,0 +1,82 @@
+//! The integrators: how a camera ray becomes radiance. [`World::trace`] dispatches on
+//! [`crate::Integrator`]; each integrator is a module of its own:
+//! - `cast`, `normals`: debug views (`cast.rs`).
+//! - `phong`: the Phong model for every point, spot and directional light whose shadow ray
+//!   is free (`phong.rs`).
+//! - `whitted`: Phong plus mirror reflection and Fresnel-weighted refraction (`whitted.rs`).
+//! - `path`: unbiased path tracing with next-event estimation and MIS (`path.rs`).
+
+mod cast;
+mod path;
+mod phong;
+mod whitted;
+
+use crate::{AovSample, Material, RayStats, Sampler, SceneGeometry, World};
+use glam::{Vec3, Vec3A};
+use raycast_core::{Interval, NO_PRIM, Ray, SurfaceHit};
+
+impl<G: SceneGeometry> World<G> {
+    /// The radiance along the camera ray `ray` and the AOV record of its first hit. `t` in the
+    /// record is a distance: the hit parameter times `|d|`. Random decisions draw from
+    /// `sampler`; every ray cast (this primary one included) is counted in `stats`.
+    #[must_use]
+    pub fn trace(
+        &self,
+        ray: &Ray,
+        sampler: &mut Sampler,
+        stats: &mut RayStats,
+    ) -> (Vec3, AovSample) {
+        stats.primary += 1;
+        let first = self.geometry.closest(ray, Interval::POSITIVE);
+        let aov = first
+            .as_ref()
+            .map_or(AovSample::MISS, |(hit, id)| AovSample {
+                t: hit.t * ray.dir.length(),
+                normal: hit.normal.into(),
+                object_id: id.0 as i32,
+                prim_id: if hit.prim == NO_PRIM {
+                    -1
+                } else {
+                    i32::try_from(hit.prim).unwrap_or(i32::MAX)
+                },
+                albedo: self.shading_material(*id, hit).base_color(),
+            });
+        let colour = match self.integrator {
+            crate::Integrator::Path => path::radiance(self, ray, first, sampler, stats),
+            crate::Integrator::Whitted => whitted::radiance(self, ray, first, 0, stats),
+            _ => match first {
+                None => self.miss(ray.dir),
+                Some((hit, id)) => {
+                    let m = self.shading_material(id, &hit);
+                    match self.integrator {
+                        crate::Integrator::Normals => cast::normals(&hit),
+                        crate::Integrator::Cast => cast::cast(ray, &hit, &m),
+                        _ => phong::shade(self, ray, &hit, &m, stats),
+                    }
+                }
+            },
+        };
+        (colour, aov)
+    }
+
+    /// Radiance of a ray that leaves the scene along `dir`.
+    #[inline]
+    pub(crate) fn miss(&self, dir: Vec3A) -> Vec3 {
+        match &self.environment {
+            None => self.background,
+            Some(e) => e.radiance(dir.normalize_or_zero()),
+        }
+    }
+}
+
+/// Emission of `m` toward `wo` (unit, from the hit toward the viewer): only from the side
+/// the geometric normal faces.
+#[inline]
+pub(crate) fn emitted(m: &Material, hit: &SurfaceHit, wo: Vec3A) -> Vec3 {
+    let le = m.emission();
+    if le != Vec3::ZERO && hit.normal.dot(wo) > 0.0 {
+        le
+    } else {
+        Vec3::ZERO
+    }
+}

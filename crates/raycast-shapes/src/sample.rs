@@ -1,0 +1,139 @@
+//! Spheres as area lights: [`SampleShape`] for whole spheres (pbrt-v4 §6.2.4). By area the
+//! point is uniform on the sphere (density `1 / 4πr²`); from a reference point outside, the
+//! direction is uniform in the cone the sphere subtends (`sin θ_max = r / d`, density
+//! `1 / (2π(1 − cos θ_max))`) and the point is where that direction first meets the sphere,
+//! found from the cone angle as pbrt does (no ray cast). Partial spheres are not sampled
+//! (zero area, no samples): their clipped surface would need its own warp.
+
+use crate::Sphere;
+use glam::{Vec2, Vec3A};
+use raycast_core::{Frame, SampleShape, ShapeSample, area_to_solid_angle, uniform_sphere};
+use std::f32::consts::{PI, TAU};
+
+impl SampleShape for Sphere {
+    fn area(&self) -> f32 {
+        if self.is_partial() {
+            0.0
+        } else {
+            4.0 * PI * self.radius() * self.radius()
+        }
+    }
+
+    fn sample_area(&self, u: Vec2) -> Option<ShapeSample> {
+        if self.is_partial() {
+            return None;
+        }
+        let n = uniform_sphere(u);
+        Some(ShapeSample {
+            p: self.center() + self.radius() * n,
+            n,
+            pdf: 1.0 / self.area(),
+        })
+    }
+
+    fn pdf_area(&self, _p: Vec3A, _n: Vec3A) -> f32 {
+        if self.is_partial() {
+            0.0
+        } else {
+            1.0 / self.area()
+        }
+    }
+
+    fn sample_solid_angle(&self, reference: Vec3A, u: Vec2) -> Option<ShapeSample> {
+        let to = self.center() - reference;
+        let d2 = to.length_squared();
+        let r2 = self.radius() * self.radius();
+        if self.is_partial() {
+            return None;
+        }
+        if d2 <= r2 * 1.000_1 {
+            // Inside (or on) the sphere: every direction sees it; sample by area.
+            let s = self.sample_area(u)?;
+            let pdf = area_to_solid_angle(s.pdf, reference, s.p, s.n);
+            return (pdf > 0.0 && pdf.is_finite()).then_some(ShapeSample { pdf, ..s });
+        }
+        // Sample the cone of directions the sphere subtends.
+        let d = d2.sqrt();
+        let sin2_max = r2 / d2;
+        let sin_max = sin2_max.sqrt();
+        let cos_max = (1.0 - sin2_max).max(0.0).sqrt();
+        let one_minus_cos_max = if sin2_max < 0.000_685_23 {
+            // 1 − √(1 − x) ≈ x/2 + x²/8 keeps precision for small, far spheres.
+            sin2_max / 2.0 + sin2_max * sin2_max / 8.0
+        } else {
+            1.0 - cos_max
+        };
+        let cos_theta = 1.0 - u.x * one_minus_cos_max;
+        let sin2_theta = (1.0 - cos_theta * cos_theta).max(0.0);
+        // The angle α at the centre between −w and the surface point, by the law of sines.
+        let cos_alpha =
+            sin2_theta / sin_max + cos_theta * (1.0 - sin2_theta / sin2_max).max(0.0).sqrt();
+        let sin_alpha = (1.0 - cos_alpha * cos_alpha).max(0.0).sqrt();
+        let (sp, cp) = (TAU * u.y).sin_cos();
+        let frame = Frame::from_z(to / d);
+        let n = frame.to_world(-Vec3A::new(sin_alpha * cp, sin_alpha * sp, cos_alpha));
+        Some(ShapeSample {
+            p: self.center() + self.radius() * n,
+            n,
+            pdf: 1.0 / (TAU * one_minus_cos_max),
+        })
+    }
+
+    fn pdf_solid_angle(&self, reference: Vec3A, p: Vec3A, n: Vec3A) -> f32 {
+        let d2 = (self.center() - reference).length_squared();
+        let r2 = self.radius() * self.radius();
+        if self.is_partial() {
+            return 0.0;
+        }
+        if d2 <= r2 * 1.000_1 {
+            return area_to_solid_angle(self.pdf_area(p, n), reference, p, n);
+        }
+        let sin2_max = r2 / d2;
+        let one_minus_cos_max = if sin2_max < 0.000_685_23 {
+            sin2_max / 2.0 + sin2_max * sin2_max / 8.0
+        } else {
+            1.0 - (1.0 - sin2_max).max(0.0).sqrt()
+        };
+        1.0 / (TAU * one_minus_cos_max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use raycast_core::{Intersect, Interval, Ray};
+
+    #[test]
+    fn cone_samples_lie_on_the_visible_cap() {
+        let s = Sphere::new(Vec3A::new(0.0, 0.0, 5.0), 1.5).unwrap();
+        let r = Vec3A::new(0.3, -0.2, 0.0);
+        for i in 0..32 {
+            for j in 0..32 {
+                let u = Vec2::new((i as f32 + 0.5) / 32.0, (j as f32 + 0.5) / 32.0);
+                let x = s.sample_solid_angle(r, u).unwrap();
+                assert!(((x.p - s.center()).length() - 1.5).abs() < 1e-4);
+                // The point faces the reference and a ray toward it hits it first.
+                assert!(x.n.dot(r - x.p) >= -1e-4, "{:?}", x);
+                let hit = s
+                    .intersect(&Ray::new(r, x.p - r), Interval::POSITIVE)
+                    .unwrap();
+                assert!((hit.t - 1.0).abs() < 2e-3, "{}", hit.t);
+                assert_eq!(x.pdf, s.pdf_solid_angle(r, x.p, x.n));
+            }
+        }
+    }
+
+    #[test]
+    fn solid_angle_density_integrates_to_one() {
+        // ∫ p_ω dω over the cone: p_ω times the cone's solid angle 2π(1 − cos θ_max).
+        let s = Sphere::new(Vec3A::ZERO, 1.0).unwrap();
+        let r = Vec3A::new(0.0, 0.0, 3.0);
+        let cos_max = (1.0f32 - 1.0 / 9.0).sqrt();
+        let pdf = s.pdf_solid_angle(r, Vec3A::Z, Vec3A::Z);
+        assert!((pdf * TAU * (1.0 - cos_max) - 1.0).abs() < 1e-4);
+        // By area: 1 / 4πr².
+        assert!((s.pdf_area(Vec3A::Z, Vec3A::Z) * 4.0 * PI - 1.0).abs() < 1e-6);
+        let partial = Sphere::partial(Vec3A::ZERO, 1.0, 0.0, 1.0, 360.0).unwrap();
+        assert!(partial.sample_area(Vec2::splat(0.5)).is_none());
+    }
+}
