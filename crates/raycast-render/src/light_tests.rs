@@ -94,11 +94,14 @@ fn no_bsdf_reflects_more_than_it_receives() {
         let r = glass.sample(wo, Vec2::ZERO, 0.0).unwrap();
         let t = glass.sample(wo, Vec2::ZERO, 0.999_999).unwrap();
         assert!((r.pdf + t.pdf - 1.0).abs() < 1e-6 && r.wi.z > 0.0 && t.wi.z < 0.0);
-        let back = glass.sample(-t.wi, Vec2::ZERO, 0.999_999).unwrap();
-        assert!((t.weight.x * back.weight.x - 1.0).abs() < 1e-5);
+        // Looking back up along the transmitted direction from inside: refraction undoes
+        // itself.
+        let back = glass.sample(t.wi, Vec2::ZERO, 0.999_999).unwrap();
+        assert!((t.weight.x * back.weight.x - 1.0).abs() < 1e-5, "{deg}°");
         assert!(
-            (back.wi + wo).length() < 1e-5
-                || (back.wi - Vec3A::new(-wo.x, -wo.y, -wo.z)).length() < 1e-4
+            (back.wi - wo).length() < 1e-4,
+            "{deg}°: {} vs {wo}",
+            back.wi
         );
     }
 }
@@ -112,7 +115,9 @@ fn fresnel_is_exact() {
         let ci = deg.to_radians().cos();
         let st = deg.to_radians().sin() / 1.33;
         let ct = (1.0 - st * st).sqrt();
-        assert!((fresnel_dielectric(ci, 1.33) - fresnel_dielectric(-ct, 1.33)).abs() < 1e-5);
+        let (a, b) = (fresnel_dielectric(ci, 1.33), fresnel_dielectric(-ct, 1.33));
+        // f32 rounding of cos θ near grazing incidence: 1e-4.
+        assert!((a - b).abs() < 1e-4, "{deg}°: {a} vs {b}");
     }
     // Grazing: everything reflects; beyond the critical angle from inside: total reflection.
     assert!((fresnel_dielectric(0.0, 1.5) - 1.0).abs() < 1e-6);
@@ -263,7 +268,7 @@ fn white_furnace() {
 }
 
 /// A lambert floor lit by a spherical area light; `mode` picks the strategies.
-fn lit_floor(mode: PathMode, max_depth: u32) -> World {
+fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
     let camera = Camera::perspective(
         Vec3A::new(0.0, 2.0, 4.0),
         Vec3A::new(0.0, -0.5, 0.0),
@@ -276,7 +281,9 @@ fn lit_floor(mode: PathMode, max_depth: u32) -> World {
         Plane::new(Vec3A::new(0.0, -1.0, 0.0), Vec3A::Y).unwrap(),
     ));
     objects.push(Box::new(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.5)));
-    objects.push(Box::new(Sphere::new(Vec3A::new(1.2, -0.5, 0.5), 0.5)));
+    if ball {
+        objects.push(Box::new(Sphere::new(Vec3A::new(1.2, -0.5, 0.5), 0.5)));
+    }
     let mut w = World::new(camera, objects);
     w.materials = vec![
         Material::lambert(Vec3::splat(0.5)).unwrap(),
@@ -308,7 +315,7 @@ fn nee_bsdf_and_mis_converge_to_the_same_mean() {
         let region = |i: u32, j: u32| (i / 8) + 2 * (j / 8) == q;
         let est: Vec<(f64, f64)> = [PathMode::Mis, PathMode::NeeOnly, PathMode::BsdfOnly]
             .into_iter()
-            .map(|m| mean_se(&samples(&lit_floor(m, 5), size, 64, region)))
+            .map(|m| mean_se(&samples(&lit_floor(m, 5, true), size, 64, region)))
             .collect();
         let (mis, nee, bsdf) = (est[0], est[1], est[2]);
         assert!(mis.0 > 0.01, "quadrant {q} is dark: {mis:?}");
@@ -333,10 +340,8 @@ fn depth_counts_as_mitsuba_counts() {
     // irradiance π·L·sin²α times ρ/π).
     let ray = Ray::new(Vec3A::new(3.0, 0.0, 0.0), Vec3A::new(-3.0, -1.0, 0.0));
     let at = |max_depth: u32, mode: PathMode| {
-        let mut w = lit_floor(mode, max_depth);
-        // Only the floor and the light: no other bounce.
-        w.object_materials = vec![0, 1, 1];
-        w.area_lights.truncate(1);
+        // Only the floor and the light.
+        let w = lit_floor(mode, max_depth, false);
         let mut stats = RayStats::default();
         let v: Vec<f32> = (0..20_000)
             .map(|k| {
@@ -359,7 +364,7 @@ fn depth_counts_as_mitsuba_counts() {
         );
     }
     // Seen directly, the light is its radiance at any depth.
-    let w = lit_floor(PathMode::Mis, 1);
+    let w = lit_floor(PathMode::Mis, 1, false);
     let (c, _) = w.trace(
         &Ray::new(Vec3A::new(0.0, 1.0, 3.0), -Vec3A::Z),
         &mut Sampler::new(0, 0, 0),
