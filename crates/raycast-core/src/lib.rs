@@ -2,7 +2,8 @@
 //! [`Interval`], the robust [`Aabb`] slab test, affine [`Transform`]s, floating-point error
 //! helpers ([`gamma`], [`next_up`], [`offset_ray_origin`]), the two-stage hit records
 //! ([`Hit`], [`SurfaceHit`], [`Crossing`]), the shared [`Accuracy`] presets, the root finders of
-//! [`roots`] shared by the geometry crates, and the
+//! [`roots`] shared by the geometry crates, the sampling warps and the [`SampleShape`]
+//! interface of area lights, and the
 //! [`Intersect`] trait that every geometry crate implements (closest hit, any hit, all
 //! boundary crossings, bounds, inside test), and a [`Pinhole`] ray generator for tracing
 //! an image's rays without a renderer. It knows nothing of files, serde or threads.
@@ -54,6 +55,7 @@ mod interval;
 mod pinhole;
 mod ray;
 pub mod roots;
+mod sampling;
 mod transform;
 
 pub use aabb::{Aabb, clip_slab};
@@ -67,6 +69,10 @@ pub use intersect::{CrossingsError, Intersect, MAX_CROSSINGS, Transformed};
 pub use interval::Interval;
 pub use pinhole::{Pinhole, PinholeError};
 pub use ray::Ray;
+pub use sampling::{
+    Frame, SampleShape, ShapeSample, UNIFORM_SPHERE_PDF, area_to_solid_angle, concentric_disk,
+    cosine_hemisphere, power_heuristic, uniform_cone, uniform_sphere, uniform_triangle,
+};
 pub use transform::{Transform, TransformError};
 
 /// glam, re-exported so users name the same vector types.

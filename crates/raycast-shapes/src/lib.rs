@@ -92,6 +92,7 @@ mod paraboloid;
 mod parametric;
 mod plane;
 mod quadric;
+mod sample;
 mod sphere;
 mod torus;
 pub mod tradeoff;
