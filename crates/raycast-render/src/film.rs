@@ -1,13 +1,22 @@
-//! The film: linear RGB plus AOV planes, and image output.
+//! The film: linear RGB plus AOV planes over a pixel window of the full image, and image
+//! output.
 //!
 //! PNG output is 8-bit sRGB after a tone map: the linear value is scaled by `2^exposure`,
 //! compressed by a curve that rolls highlights off smoothly (the ACES filmic fit of
 //! Narkowicz 2015, `x(2.51x + 0.03) / (x(2.43x + 0.59) + 0.14)`, or Reinhard's `x / (1 + x)`),
 //! then encoded with the sRGB transfer function (IEC 61966-2-1) and rounded. EXR output
 //! (feature `exr`) stores the linear values as 32-bit floats in channels `R`, `G`, `B` and
-//! the requested AOVs (see [`Aov`]).
+//! the requested AOVs (see [`Aov`]); a film that covers only a window of the image (a crop)
+//! is written with the window as the EXR data window and the full image as the display
+//! window (OpenEXR's "Technical Introduction", *Data and display windows*), which is how
+//! [`crate::merge`] knows where each piece goes.
+//!
+//! Every image is written to a temporary file beside the target, flushed to disk and then
+//! renamed over it ([`write_atomically`]): a render that fails or is killed while writing
+//! never leaves a half-written file where the last good one was.
 
 use glam::Vec3;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// An arbitrary output variable, taken from the first (pixel-centre) sample of each pixel.
@@ -24,13 +33,27 @@ pub enum Aov {
     ObjectId,
     /// Channel `prim_id`: the triangle index within a mesh, `-1` for analytic shapes and misses.
     PrimId,
+    /// Channels `albedo.R`, `albedo.G`, `albedo.B`: the mean over the pixel's samples of the
+    /// reflectance of the first surface each camera ray meets (what a denoiser takes as
+    /// its albedo guide), `0` where the rays miss.
+    Albedo,
+    /// Channel `samples`: how many camera samples the pixel got (the requested `spp`, or
+    /// fewer where a time limit stopped the render), an integer held exactly in f32.
+    Samples,
 }
 
 impl Aov {
     /// Every AOV, in channel order.
-    pub const ALL: [Self; 4] = [Self::T, Self::Normal, Self::ObjectId, Self::PrimId];
+    pub const ALL: [Self; 6] = [
+        Self::T,
+        Self::Normal,
+        Self::ObjectId,
+        Self::PrimId,
+        Self::Albedo,
+        Self::Samples,
+    ];
 
-    /// The name used on the command line (`--aov t,normal,object_id,prim_id`).
+    /// The name used on the command line (`--aov t,normal,object_id,prim_id,albedo,samples`).
     #[must_use]
     pub const fn name(self) -> &'static str {
         match self {
@@ -38,6 +61,8 @@ impl Aov {
             Self::Normal => "normal",
             Self::ObjectId => "object_id",
             Self::PrimId => "prim_id",
+            Self::Albedo => "albedo",
+            Self::Samples => "samples",
         }
     }
 
@@ -55,6 +80,8 @@ impl Aov {
             Self::Normal => &["normal.X", "normal.Y", "normal.Z"],
             Self::ObjectId => &["object_id"],
             Self::PrimId => &["prim_id"],
+            Self::Albedo => &["albedo.R", "albedo.G", "albedo.B"],
+            Self::Samples => &["samples"],
         }
     }
 }
@@ -134,7 +161,7 @@ pub fn srgb_oetf(y: f32) -> f32 {
     }
 }
 
-/// What the integrator records at a pixel's first sample.
+/// What the integrator records about a camera ray's first hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AovSample {
     /// Distance along the unit primary ray (`+inf` on a miss).
@@ -145,6 +172,8 @@ pub struct AovSample {
     pub object_id: i32,
     /// Triangle index (`-1` when none).
     pub prim_id: i32,
+    /// Reflectance of the surface hit (zero on a miss).
+    pub albedo: Vec3,
 }
 
 impl AovSample {
@@ -154,13 +183,14 @@ impl AovSample {
         normal: Vec3::ZERO,
         object_id: -1,
         prim_id: -1,
+        albedo: Vec3::ZERO,
     };
 }
 
-/// Why an image cannot be written.
+/// Why an image cannot be written or read.
 #[derive(Debug, thiserror::Error)]
 pub enum ImageError {
-    /// The file could not be created or written.
+    /// The file could not be created, written, renamed or read.
     #[error("{}: {source}", path.display())]
     Io {
         /// Output path.
@@ -176,13 +206,15 @@ pub enum ImageError {
         /// The encoder error.
         source: png::EncodingError,
     },
-    /// The EXR writer failed.
+    /// The EXR writer or reader failed.
     #[cfg(feature = "exr")]
-    #[error("{}: EXR writing failed: {source}", path.display())]
+    #[error("{}: EXR {}: {source}", path.display(), if *reading { "reading" } else { "writing" })]
     Exr {
-        /// Output path.
+        /// The file.
         path: PathBuf,
-        /// The writer error.
+        /// Whether it was being read (else written).
+        reading: bool,
+        /// The library's error.
         source: exr::error::Error,
     },
     /// The extension names no format this build writes.
@@ -197,47 +229,165 @@ pub enum ImageError {
         /// Output path.
         path: PathBuf,
     },
+    /// An EXR read back lacks a channel every raycast image has, holds a channel raycast
+    /// never writes, or has a window that is not a pixel window of its display window.
+    #[error("{}: not a raycast image: {problem}", path.display())]
+    NotRaycast {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        problem: String,
+    },
 }
 
-/// A `width × height` image of linear RGB with its AOV planes, row 0 at the top.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Film {
-    width: u32,
-    height: u32,
-    rgb: Vec<Vec3>,
-    aov: Vec<AovSample>,
+/// A rectangle of pixels `x0..x1 × y0..y1` of an image (`x1`, `y1` exclusive), in image
+/// coordinates (column, row from the top).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Window {
+    /// First column.
+    pub x0: u32,
+    /// First row.
+    pub y0: u32,
+    /// One past the last column.
+    pub x1: u32,
+    /// One past the last row.
+    pub y1: u32,
 }
 
-impl Film {
-    /// A black film with every AOV at its miss value.
+impl Window {
+    /// The whole of a `width × height` image.
+    #[inline]
     #[must_use]
-    pub fn new(width: u32, height: u32) -> Self {
-        let n = width as usize * height as usize;
+    pub const fn full(width: u32, height: u32) -> Self {
         Self {
-            width,
-            height,
-            rgb: vec![Vec3::ZERO; n],
-            aov: vec![AovSample::MISS; n],
+            x0: 0,
+            y0: 0,
+            x1: width,
+            y1: height,
         }
     }
 
-    /// Width in pixels.
+    /// Width in pixels (`0` when empty).
     #[inline]
     #[must_use]
     pub const fn width(&self) -> u32 {
-        self.width
+        self.x1.saturating_sub(self.x0)
     }
 
-    /// Height in pixels.
+    /// Height in pixels (`0` when empty).
     #[inline]
     #[must_use]
     pub const fn height(&self) -> u32 {
-        self.height
+        self.y1.saturating_sub(self.y0)
     }
 
+    /// Whether the window holds no pixel.
+    #[inline]
+    #[must_use]
+    pub const fn is_empty(&self) -> bool {
+        self.x1 <= self.x0 || self.y1 <= self.y0
+    }
+
+    /// Whether the window is non-empty and lies inside a `width × height` image.
+    #[inline]
+    #[must_use]
+    pub const fn fits(&self, width: u32, height: u32) -> bool {
+        !self.is_empty() && self.x1 <= width && self.y1 <= height
+    }
+
+    /// Whether pixel `(i, j)` is inside.
+    #[inline]
+    #[must_use]
+    pub const fn contains(&self, i: u32, j: u32) -> bool {
+        i >= self.x0 && i < self.x1 && j >= self.y0 && j < self.y1
+    }
+}
+
+impl std::fmt::Display for Window {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{},{},{},{}", self.x0, self.y0, self.x1, self.y1)
+    }
+}
+
+/// The pixels of a [`Window`] of a `full_width × full_height` image: linear RGB, the AOV
+/// record and the sample count of each. Pixels are addressed in image coordinates, so
+/// `(window.x0, window.y0)` is the first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Film {
+    full_width: u32,
+    full_height: u32,
+    window: Window,
+    rgb: Vec<Vec3>,
+    aov: Vec<AovSample>,
+    samples: Vec<u32>,
+}
+
+impl Film {
+    /// A black `width × height` film covering the whole image, every AOV at its miss value
+    /// and no samples.
+    #[must_use]
+    pub fn new(width: u32, height: u32) -> Self {
+        Self::windowed(width, height, Window::full(width, height))
+    }
+
+    /// A black film over `window` of a `full_width × full_height` image. An empty window, or
+    /// one reaching outside the image, is clipped to it.
+    #[must_use]
+    pub fn windowed(full_width: u32, full_height: u32, window: Window) -> Self {
+        let window = Window {
+            x0: window.x0.min(full_width),
+            y0: window.y0.min(full_height),
+            x1: window.x1.min(full_width).max(window.x0.min(full_width)),
+            y1: window.y1.min(full_height).max(window.y0.min(full_height)),
+        };
+        let n = window.width() as usize * window.height() as usize;
+        Self {
+            full_width,
+            full_height,
+            window,
+            rgb: vec![Vec3::ZERO; n],
+            aov: vec![AovSample::MISS; n],
+            samples: vec![0; n],
+        }
+    }
+
+    /// Width of the film's window in pixels.
+    #[inline]
+    #[must_use]
+    pub const fn width(&self) -> u32 {
+        self.window.width()
+    }
+
+    /// Height of the film's window in pixels.
+    #[inline]
+    #[must_use]
+    pub const fn height(&self) -> u32 {
+        self.window.height()
+    }
+
+    /// The size of the whole image the window belongs to.
+    #[inline]
+    #[must_use]
+    pub const fn full_size(&self) -> (u32, u32) {
+        (self.full_width, self.full_height)
+    }
+
+    /// The pixels this film holds.
+    #[inline]
+    #[must_use]
+    pub const fn window(&self) -> Window {
+        self.window
+    }
+
+    /// The storage index of image pixel `(i, j)`; panics outside the window (a caller bug).
     #[inline]
     fn index(&self, i: u32, j: u32) -> usize {
-        j as usize * self.width as usize + i as usize
+        assert!(
+            self.window.contains(i, j),
+            "pixel ({i}, {j}) outside {}",
+            self.window
+        );
+        (j - self.window.y0) as usize * self.window.width() as usize + (i - self.window.x0) as usize
     }
 
     /// The linear RGB of pixel `(i, j)`.
@@ -254,24 +404,38 @@ impl Film {
         self.aov[self.index(i, j)]
     }
 
-    /// Stores pixel `(i, j)`.
+    /// How many camera samples pixel `(i, j)` got.
     #[inline]
-    pub fn set(&mut self, i: u32, j: u32, rgb: Vec3, aov: AovSample) {
+    #[must_use]
+    pub fn samples(&self, i: u32, j: u32) -> u32 {
+        self.samples[self.index(i, j)]
+    }
+
+    /// Stores pixel `(i, j)`: its colour, AOV record and sample count.
+    #[inline]
+    pub fn set(&mut self, i: u32, j: u32, rgb: Vec3, aov: AovSample, samples: u32) {
         let k = self.index(i, j);
         self.rgb[k] = rgb;
         self.aov[k] = aov;
+        self.samples[k] = samples;
     }
 
-    /// All pixels' linear RGB in row-major order.
+    /// All pixels' linear RGB in row-major order over the window.
     #[must_use]
     pub fn pixels(&self) -> &[Vec3] {
         &self.rgb
     }
 
-    /// All pixels' AOV records in row-major order.
+    /// All pixels' AOV records in row-major order over the window.
     #[must_use]
     pub fn aov_samples(&self) -> &[AovSample] {
         &self.aov
+    }
+
+    /// All pixels' sample counts in row-major order over the window.
+    #[must_use]
+    pub fn sample_counts(&self) -> &[u32] {
+        &self.samples
     }
 
     /// The image as 8-bit sRGB triples, row-major.
@@ -283,7 +447,8 @@ impl Film {
             .collect()
     }
 
-    /// Writes by extension: `.png` (tone-mapped, no AOVs) or `.exr` (linear, with `aovs`).
+    /// Writes by extension: `.png` (tone-mapped, no AOVs, the window's pixels only) or
+    /// `.exr` (linear, with `aovs`, placed in the full image), atomically.
     pub fn write(&self, path: &Path, tone: ToneMap, aovs: &[Aov]) -> Result<(), ImageError> {
         let ext = path
             .extension()
@@ -302,32 +467,31 @@ impl Film {
         }
     }
 
-    /// Writes an 8-bit sRGB PNG after the tone map `tone`.
+    /// Writes an 8-bit sRGB PNG after the tone map `tone`, atomically.
     pub fn write_png(&self, path: &Path, tone: ToneMap) -> Result<(), ImageError> {
-        let io = |source| ImageError::Io {
-            path: path.to_owned(),
-            source,
-        };
         let png_err = |source| ImageError::Png {
             path: path.to_owned(),
             source,
         };
-        let file = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
-        let mut enc = png::Encoder::new(file, self.width, self.height);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        let mut w = enc.write_header().map_err(png_err)?;
-        w.write_image_data(&self.to_srgb8(tone)).map_err(png_err)?;
-        w.finish().map_err(png_err)
+        write_atomically(path, |file| {
+            let mut enc = png::Encoder::new(file, self.width(), self.height());
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+            let mut w = enc.write_header().map_err(png_err)?;
+            w.write_image_data(&self.to_srgb8(tone)).map_err(png_err)?;
+            w.finish().map_err(png_err)
+        })
     }
 
-    /// Writes a 32-bit float EXR with channels `R`, `G`, `B` and those of `aovs`.
+    /// Writes a 32-bit float EXR with channels `R`, `G`, `B` and those of `aovs`, the
+    /// film's window as the data window and the full image as the display window,
+    /// atomically.
     #[cfg(feature = "exr")]
     pub fn write_exr(&self, path: &Path, aovs: &[Aov]) -> Result<(), ImageError> {
         use exr::prelude::{
-            AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes,
-            WritableImage,
+            AnyChannel, AnyChannels, Encoding, FlatSamples, Image, ImageAttributes, IntegerBounds,
+            Layer, LayerAttributes, WritableImage,
         };
         let plane = |f: &dyn Fn(usize) -> f32| (0..self.rgb.len()).map(f).collect::<Vec<f32>>();
         let mut channels = vec![
@@ -344,30 +508,206 @@ impl Film {
                     channels.push(("normal.Z", plane(&|k| self.aov[k].normal.z)));
                 }
                 Aov::ObjectId => {
-                    channels.push(("object_id", plane(&|k| self.aov[k].object_id as f32)))
+                    channels.push(("object_id", plane(&|k| self.aov[k].object_id as f32)));
                 }
                 Aov::PrimId => channels.push(("prim_id", plane(&|k| self.aov[k].prim_id as f32))),
+                Aov::Albedo => {
+                    channels.push(("albedo.R", plane(&|k| self.aov[k].albedo.x)));
+                    channels.push(("albedo.G", plane(&|k| self.aov[k].albedo.y)));
+                    channels.push(("albedo.B", plane(&|k| self.aov[k].albedo.z)));
+                }
+                Aov::Samples => channels.push(("samples", plane(&|k| self.samples[k] as f32))),
             }
         }
         let list: Vec<AnyChannel<FlatSamples>> = channels
             .into_iter()
             .map(|(name, v)| AnyChannel::new(name, FlatSamples::F32(v)))
             .collect();
-        let size = (self.width as usize, self.height as usize);
+        let size = (self.width() as usize, self.height() as usize);
+        let position = (self.window.x0 as i32, self.window.y0 as i32);
+        let attributes = LayerAttributes {
+            layer_position: position.into(),
+            ..LayerAttributes::default()
+        };
         let layer = Layer::new(
             size,
-            LayerAttributes::default(),
+            attributes,
             Encoding::FAST_LOSSLESS,
             AnyChannels::sort(list.into()),
         );
-        Image::from_layer(layer)
-            .write()
-            .to_file(path)
+        let display = IntegerBounds::new(
+            (0, 0),
+            (self.full_width as usize, self.full_height as usize),
+        );
+        let image = Image::new(ImageAttributes::new(display), layer);
+        write_atomically(path, |file| {
+            image
+                .write()
+                .to_buffered(file)
+                .map_err(|source| ImageError::Exr {
+                    path: path.to_owned(),
+                    reading: false,
+                    source,
+                })
+        })
+    }
+
+    /// Reads an EXR written by [`Film::write_exr`]: the film (window and full size from
+    /// the data and display windows) and the AOVs whose channels it holds. Channels of AOVs
+    /// the file lacks read as their miss values (sample counts as `0`).
+    #[cfg(feature = "exr")]
+    pub fn read_exr(path: &Path) -> Result<(Self, Vec<Aov>), ImageError> {
+        use exr::prelude::{ReadChannels, ReadLayers};
+        let not_raycast = |problem: String| ImageError::NotRaycast {
+            path: path.to_owned(),
+            problem,
+        };
+        let image = exr::prelude::read()
+            .no_deep_data()
+            .largest_resolution_level()
+            .all_channels()
+            .first_valid_layer()
+            .all_attributes()
+            .from_file(path)
             .map_err(|source| ImageError::Exr {
                 path: path.to_owned(),
+                reading: true,
                 source,
-            })
+            })?;
+        let display = image.attributes.display_window;
+        let layer = &image.layer_data;
+        let (pos, size) = (layer.attributes.layer_position, layer.size);
+        let coord = |v: i64| u32::try_from(v).ok();
+        let (full_w, full_h) = (coord(display.size.0 as i64), coord(display.size.1 as i64));
+        let window = (
+            coord(i64::from(pos.0) - i64::from(display.position.0)),
+            coord(i64::from(pos.1) - i64::from(display.position.1)),
+            coord(size.0 as i64),
+            coord(size.1 as i64),
+        );
+        let (Some(full_w), Some(full_h), (Some(x0), Some(y0), Some(w), Some(h))) =
+            (full_w, full_h, window)
+        else {
+            return Err(not_raycast(format!(
+                "data window at {pos:?} of size {size:?} is not inside the display window"
+            )));
+        };
+        let window = Window {
+            x0,
+            y0,
+            x1: x0.saturating_add(w),
+            y1: y0.saturating_add(h),
+        };
+        if !window.fits(full_w, full_h) {
+            return Err(not_raycast(format!(
+                "data window {window} is not inside the {full_w}x{full_h} display window"
+            )));
+        }
+        let mut film = Self::windowed(full_w, full_h, window);
+        let mut names: Vec<String> = Vec::new();
+        for c in &layer.channel_data.list {
+            let name = c.name.to_string();
+            let known = ["R", "G", "B"]
+                .iter()
+                .chain(Aov::ALL.iter().flat_map(|a| a.channels()))
+                .any(|n| *n == name);
+            if !known {
+                return Err(not_raycast(format!("unknown channel `{name}`")));
+            }
+            if !matches!(c.sample_data, exr::prelude::FlatSamples::F32(_)) {
+                return Err(not_raycast(format!("channel `{name}` is not 32-bit float")));
+            }
+            let values = c.sample_data.values_as_f32();
+            let n = film.rgb.len();
+            for (k, v) in values.take(n).enumerate() {
+                let a = &mut film.aov[k];
+                match name.as_str() {
+                    "R" => film.rgb[k].x = v,
+                    "G" => film.rgb[k].y = v,
+                    "B" => film.rgb[k].z = v,
+                    "t" => a.t = v,
+                    "normal.X" => a.normal.x = v,
+                    "normal.Y" => a.normal.y = v,
+                    "normal.Z" => a.normal.z = v,
+                    "object_id" => a.object_id = v as i32,
+                    "prim_id" => a.prim_id = v as i32,
+                    "albedo.R" => a.albedo.x = v,
+                    "albedo.G" => a.albedo.y = v,
+                    "albedo.B" => a.albedo.z = v,
+                    _ => film.samples[k] = v as u32,
+                }
+            }
+            names.push(name);
+        }
+        for base in ["R", "G", "B"] {
+            if !names.iter().any(|n| n == base) {
+                return Err(not_raycast(format!("no `{base}` channel")));
+            }
+        }
+        let mut aovs = Vec::new();
+        for a in Aov::ALL {
+            let have = a
+                .channels()
+                .iter()
+                .filter(|c| names.iter().any(|n| n == *c));
+            match have.count() {
+                0 => {}
+                k if k == a.channels().len() => aovs.push(a),
+                _ => {
+                    return Err(not_raycast(format!(
+                        "AOV `{}` needs channels {}",
+                        a.name(),
+                        a.channels().join(", ")
+                    )));
+                }
+            }
+        }
+        Ok((film, aovs))
     }
+}
+
+/// Writes `path` through `write`, atomically: the bytes go to a new temporary file in the
+/// same folder (`.NAME.PID.N.tmp`), which is flushed and synced to disk and then renamed
+/// over `path` (a rename within one file system replaces the target in one step, POSIX
+/// `rename(2)`). When `write` fails, or anything before the rename does, the temporary
+/// file is removed and whatever `path` held before is untouched.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<(), ImageError>,
+) -> Result<(), ImageError> {
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let io = |source| ImageError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let name = path.file_name().ok_or_else(|| {
+        io(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a file name",
+        ))
+    })?;
+    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".{}.{n}.tmp", std::process::id()));
+    let tmp = path.with_file_name(tmp_name);
+    let result = (|| {
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+            .map_err(io)?;
+        let mut out = std::io::BufWriter::new(file);
+        write(&mut out)?;
+        out.flush().map_err(io)?;
+        out.get_ref().sync_all().map_err(io)?;
+        drop(out);
+        std::fs::rename(&tmp, path).map_err(io)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }
 
 #[cfg(test)]
@@ -422,6 +762,88 @@ mod tests {
         }
         assert_eq!(Aov::from_name("depth"), None);
         assert_eq!(Aov::Normal.channels(), ["normal.X", "normal.Y", "normal.Z"]);
+        assert_eq!(Aov::Albedo.channels(), ["albedo.R", "albedo.G", "albedo.B"]);
+    }
+
+    fn listing(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_failed_write_leaves_the_last_good_file_in_place() {
+        let dir = std::env::temp_dir().join(format!("raycast-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("image.png");
+        let mut good = Film::new(4, 3);
+        good.set(1, 1, Vec3::ONE, AovSample::MISS, 1);
+        good.write(&path, ToneMap::default(), &[]).unwrap();
+        let before = std::fs::read(&path).unwrap();
+        // A writer that dies half way through, as a killed or failing render would.
+        let r = write_atomically(&path, |out| {
+            out.write_all(&before[..before.len() / 2]).unwrap();
+            out.flush().unwrap();
+            Err(ImageError::Io {
+                path: path.clone(),
+                source: std::io::Error::other("disk on fire"),
+            })
+        });
+        assert!(matches!(r, Err(ImageError::Io { .. })));
+        assert_eq!(std::fs::read(&path).unwrap(), before);
+        // A real encoder failure: PNG refuses a 0×0 image after the file is open.
+        let r = Film::new(0, 0).write(&path, ToneMap::default(), &[]);
+        assert!(matches!(r, Err(ImageError::Png { .. })), "{r:?}");
+        assert_eq!(std::fs::read(&path).unwrap(), before);
+        // No temporary file is left behind, and a good write replaces the file.
+        assert_eq!(listing(&dir), ["image.png"]);
+        Film::new(5, 5)
+            .write(&path, ToneMap::default(), &[])
+            .unwrap();
+        assert_ne!(std::fs::read(&path).unwrap(), before);
+        assert_eq!(listing(&dir), ["image.png"]);
+        std::fs::remove_dir_all(dir).ok();
+    }
+
+    #[test]
+    fn windowed_films_address_pixels_in_image_coordinates() {
+        let win = Window {
+            x0: 2,
+            y0: 1,
+            x1: 5,
+            y1: 3,
+        };
+        let mut f = Film::windowed(8, 6, win);
+        assert_eq!((f.width(), f.height(), f.full_size()), (3, 2, (8, 6)));
+        f.set(4, 2, Vec3::X, AovSample::MISS, 3);
+        assert_eq!(f.pixels()[5], Vec3::X);
+        assert_eq!(f.samples(4, 2), 3);
+        assert_eq!(f.sample_counts().iter().sum::<u32>(), 3);
+        assert!(win.fits(8, 6) && !win.fits(4, 6));
+        assert!(
+            !Window {
+                x0: 3,
+                y0: 0,
+                x1: 3,
+                y1: 1
+            }
+            .fits(8, 6)
+        );
+        // Windows beyond the image are clipped to it.
+        let g = Film::windowed(
+            4,
+            4,
+            Window {
+                x0: 2,
+                y0: 2,
+                x1: 9,
+                y1: 9,
+            },
+        );
+        assert_eq!((g.width(), g.height()), (2, 2));
     }
 
     #[test]
@@ -453,7 +875,9 @@ mod tests {
                 normal: Vec3::Y,
                 object_id: 7,
                 prim_id: 12,
+                albedo: Vec3::new(0.25, 0.5, 0.75),
             },
+            9,
         );
         let path =
             std::env::temp_dir().join(format!("raycast-render-film-{}.exr", std::process::id()));
@@ -484,6 +908,8 @@ mod tests {
         assert_eq!(get("normal.Y")[1], 1.0);
         assert_eq!(get("object_id"), [-1.0, 7.0, -1.0, -1.0, -1.0, -1.0]);
         assert_eq!(get("prim_id")[1], 12.0);
-        assert_eq!(layer.channel_data.list.len(), 9);
+        assert_eq!(get("albedo.G")[1], 0.5);
+        assert_eq!(get("samples"), [0.0, 9.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(layer.channel_data.list.len(), 13);
     }
 }

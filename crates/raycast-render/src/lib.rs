@@ -77,14 +77,20 @@ mod film;
 mod geometry;
 mod light;
 mod material;
+mod merge;
 mod render;
 mod world;
 
 pub use camera::{Camera, CameraError, Projection};
-pub use film::{Aov, AovSample, Curve, Film, ImageError, ToneMap, srgb_oetf};
+pub use film::{
+    Aov, AovSample, Curve, Film, ImageError, ToneMap, Window, srgb_oetf, write_atomically,
+};
 pub use geometry::{DynShape, ObjectId, ObjectList, SceneGeometry};
 pub use light::{Incident, Light, LightError};
 pub use material::{Material, MaterialError, Phong};
+#[cfg(feature = "exr")]
+pub use merge::merge_exr;
+pub use merge::{MergeError, merge_films};
 pub use render::{RenderError, RenderSettings, render};
 pub use world::{Integrator, World};
 

@@ -148,7 +148,7 @@ pub fn render<G: SceneGeometry>(
         for j in t.y0..t.y1 {
             for i in t.x0..t.x1 {
                 if let Some((rgb, aov)) = px.next() {
-                    film.set(i, j, rgb, aov);
+                    film.set(i, j, rgb, aov, s.spp);
                 }
             }
         }

@@ -127,6 +127,7 @@ impl<G: SceneGeometry> World<G> {
             t: hit.t * ray.dir.length(),
             normal: hit.normal.into(),
             object_id: id.0 as i32,
+            albedo: Vec3::ZERO,
             prim_id: if hit.prim == NO_PRIM {
                 -1
             } else {
