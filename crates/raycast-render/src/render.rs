@@ -1,26 +1,177 @@
-//! Rendering a [`World`] into a [`Film`]: the image is cut into square tiles that are
-//! rendered independently (on rayon's work-stealing pool with the `parallel` feature,
-//! serially without it). Each pixel draws its jitter from its own PCG32 stream seeded by its
-//! index (O'Neill 2014), so the image does not depend on the thread count or tile order.
+//! Rendering a [`World`] into a [`Film`].
+//!
+//! The image (or the [`Window`] of it that [`RenderSettings::crop`] names) is cut into
+//! square tiles that are rendered independently, on rayon's work-stealing pool with the
+//! `parallel` feature, serially without it.
+//!
+//! # Sampling and reconstruction
+//! Sample `k` of pixel `(i, j)` draws every number it uses from its own [`Sampler`] stream,
+//! seeded by the pixel's index `j·W + i` in the *full* image, `k` and the seed; each
+//! pixel sums its samples in the order `k = 0, 1, …`. A pixel's value therefore depends on
+//! nothing but its coordinates: the image is bit-identical for any thread count, tile size,
+//! tile order, crop window or pass schedule, which is what lets windows rendered on
+//! different machines merge into the single-machine image ([`crate::merge_films`]).
+//!
+//! With `spp = 1` the one ray goes through the pixel centre. With more, the pixel is cut
+//! into `nx × ny = spp` strata (`nx` the largest divisor of `spp` not above `√spp`) and
+//! each sample is jittered uniformly inside its own stratum (stratified sampling, pbrt-v4
+//! §8.5). Sample `k` takes stratum `k·step mod spp`, `step` the integer nearest `0.618·spp`
+//! that is coprime with it, so that the first samples of a pixel (all a time-limited
+//! render may get) already spread over it.
+//!
+//! The [`Filter`] is applied by filter importance sampling (pbrt-v4 §8.8.1): the stratified
+//! point in `[0, 1)²` is warped so that sample positions are distributed as the filter,
+//! and the pixel value is the plain mean of its samples. The box filter is the identity
+//! warp over the pixel; the Gaussian is `exp(−r²/2σ²)` with `σ = 0.5` pixel, truncated
+//! to a disk of radius `3σ = 1.5` pixels around the centre, sampled by inverting its
+//! radial distribution in closed form, `r = σ·√(−2 ln(1 − ξ₁(1 − e^{−R²/2σ²})))`,
+//! `φ = 2πξ₂` (the polar Box–Muller construction). Because every sample belongs to one
+//! pixel, pixels stay independent (no splatting into neighbours).
+//!
+//! # AOVs
+//! `t`, `normal`, `object_id` and `prim_id` come from the ray through the pixel centre
+//! (with `spp > 1` one extra closest-hit query per pixel, counted as a primary ray),
+//! `albedo` is the mean over the pixel's samples, and `samples` counts them.
+//!
+//! # Time limit
+//! With [`RenderSettings::time_limit`] the render runs progressive passes over the whole
+//! image (samples `0`, `1`, `2..4`, `4..8`, … at most 16 per pass) and starts no tile of
+//! a pass after the budget is spent; the film then holds what was done, and
+//! [`Film::samples`] says how many samples each pixel got (`0` leaves a pixel black).
+//! A pass schedule changes no value: a render that finishes within its limit equals the
+//! one without a limit bit for bit.
 
-use crate::{AovSample, Film, SceneGeometry, World};
+use crate::{AovSample, Film, RayStats, Sampler, SceneGeometry, Window, World};
 use glam::{Vec2, Vec3};
-use rand::{Rng, SeedableRng};
-use rand_pcg::Pcg32;
+use raycast_core::{Interval, NO_PRIM, Ray};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
-/// Image size, sampling and threading of a render.
+/// How samples are weighted into pixels (see the module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Filter {
+    /// Every sample uniformly inside its pixel, equally weighted (the default).
+    #[default]
+    Box,
+    /// A Gaussian of σ = 0.5 pixel truncated at radius 1.5 pixels: softer, less aliasing.
+    Gaussian,
+}
+
+impl Filter {
+    /// Every filter.
+    pub const ALL: [Self; 2] = [Self::Box, Self::Gaussian];
+
+    /// Standard deviation of [`Filter::Gaussian`], in pixels.
+    pub const GAUSSIAN_SIGMA: f32 = 0.5;
+
+    /// Radius at which [`Filter::Gaussian`] is truncated, in pixels.
+    pub const GAUSSIAN_RADIUS: f32 = 1.5;
+
+    /// The lower-case name used in scene files and on the command line.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Box => "box",
+            Self::Gaussian => "gaussian",
+        }
+    }
+
+    /// The filter with that name.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|f| f.name() == name)
+    }
+
+    /// Warps a uniform point of `[0, 1)²` to a sample offset from the pixel's corner,
+    /// distributed as the filter around the pixel centre `(½, ½)`.
+    #[inline]
+    #[must_use]
+    pub fn warp(self, u: Vec2) -> Vec2 {
+        match self {
+            Self::Box => u,
+            Self::Gaussian => {
+                let (s, r_max) = (Self::GAUSSIAN_SIGMA, Self::GAUSSIAN_RADIUS);
+                // Invert the radial CDF of the disk-truncated 2D Gaussian.
+                let tail = 1.0 - (-r_max * r_max / (2.0 * s * s)).exp();
+                let r = s * (-2.0 * (1.0 - u.x * tail).ln()).max(0.0).sqrt();
+                let (sin, cos) = (std::f32::consts::TAU * u.y).sin_cos();
+                Vec2::new(0.5 + r * cos, 0.5 + r * sin)
+            }
+        }
+    }
+}
+
+/// The strata of a pixel with `spp` samples: `(nx, ny)` with `nx·ny = spp`, `nx` the
+/// largest divisor of `spp` not above `√spp`, and the stride through them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Strata {
+    /// Columns of strata.
+    pub nx: u32,
+    /// Rows of strata.
+    pub ny: u32,
+    step: u32,
+}
+
+const fn gcd(mut a: u32, mut b: u32) -> u32 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
+}
+
+impl Strata {
+    /// The strata of `spp ≥ 1` samples.
+    #[must_use]
+    pub fn new(spp: u32) -> Self {
+        let spp = spp.max(1);
+        let nx = (1..=spp.isqrt()).rev().find(|d| spp % d == 0).unwrap_or(1);
+        let mut step = ((f64::from(spp) * 0.618_033_988_75).round() as u32).max(1);
+        while gcd(step, spp) != 1 {
+            step += 1;
+        }
+        Self {
+            nx,
+            ny: spp / nx,
+            step,
+        }
+    }
+
+    /// The stratified point of sample `k` given its jitter `xi` in `[0, 1)²`.
+    #[inline]
+    #[must_use]
+    pub fn point(&self, k: u32, xi: Vec2) -> Vec2 {
+        let n = self.nx * self.ny;
+        let cell = ((u64::from(k) * u64::from(self.step)) % u64::from(n)) as u32;
+        let (cx, cy) = (cell % self.nx, cell / self.nx);
+        Vec2::new(
+            (cx as f32 + xi.x) / self.nx as f32,
+            (cy as f32 + xi.y) / self.ny as f32,
+        )
+        .min(Vec2::splat(1.0 - f32::EPSILON / 2.0))
+    }
+}
+
+/// Image size, sampling, window, time and threading of a render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RenderSettings {
     /// Image width in pixels.
     pub width: u32,
     /// Image height in pixels.
     pub height: u32,
-    /// Samples per pixel: the first at the pixel centre, the rest jittered uniformly inside it.
+    /// Samples per pixel: with 1 the pixel centre, else stratified inside the pixel.
     pub spp: u32,
     /// Worker threads (`None` or `Some(0)`: all cores). Ignored without the `parallel` feature.
     pub threads: Option<usize>,
     /// Tile edge in pixels.
     pub tile: u32,
+    /// Render only this window of the image (`None`: all of it).
+    pub crop: Option<Window>,
+    /// How samples are weighted into pixels.
+    pub filter: Filter,
+    /// Stop starting work once this much time has passed (see the module docs).
+    pub time_limit: Option<Duration>,
+    /// Seeds every pixel's random streams.
+    pub seed: u64,
 }
 
 impl Default for RenderSettings {
@@ -31,6 +182,10 @@ impl Default for RenderSettings {
             spp: 1,
             threads: None,
             tile: 16,
+            crop: None,
+            filter: Filter::Box,
+            time_limit: None,
+            seed: 0,
         }
     }
 }
@@ -60,6 +215,18 @@ pub enum RenderError {
         /// Height.
         height: u32,
     },
+    /// A crop window that is empty or reaches outside the image.
+    #[error(
+        "crop window {window} (x0,y0,x1,y1; x1 and y1 exclusive) is empty or outside the {width}x{height} image"
+    )]
+    Crop {
+        /// The window.
+        window: Window,
+        /// Image width.
+        width: u32,
+        /// Image height.
+        height: u32,
+    },
     /// The thread pool could not be created.
     #[cfg(feature = "parallel")]
     #[error("cannot start {threads} render threads: {source}")]
@@ -71,42 +238,145 @@ pub enum RenderError {
     },
 }
 
-#[derive(Clone, Copy)]
-struct Tile {
-    x0: u32,
-    y0: u32,
-    x1: u32,
-    y1: u32,
+/// Where a render stands, reported after every tile of every pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// Camera samples taken so far.
+    pub samples_done: u64,
+    /// Camera samples of the whole render (`pixels × spp`).
+    pub samples_total: u64,
+    /// Rays cast so far.
+    pub rays: RayStats,
+    /// Time since the render started.
+    pub elapsed: Duration,
 }
 
-type TileOut = Vec<(Vec3, AovSample)>;
+/// A finished (or time-limited) render.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rendered {
+    /// The image.
+    pub film: Film,
+    /// Every ray cast.
+    pub rays: RayStats,
+    /// Camera samples taken.
+    pub samples: u64,
+    /// Wall-clock time of the render.
+    pub elapsed: Duration,
+    /// Whether every pixel got all its samples (false when the time limit stopped it).
+    pub complete: bool,
+}
 
-fn render_tile<G: SceneGeometry>(world: &World<G>, s: &RenderSettings, t: Tile) -> TileOut {
-    let mut out = Vec::with_capacity(((t.x1 - t.x0) * (t.y1 - t.y0)) as usize);
-    for j in t.y0..t.y1 {
-        for i in t.x0..t.x1 {
+#[derive(Clone, Copy)]
+struct Pixel {
+    sum: Vec3,
+    albedo: Vec3,
+    n: u32,
+    aov: AovSample,
+}
+
+struct TileAcc {
+    win: Window,
+    px: Vec<Pixel>,
+}
+
+/// The record of the first hit along a camera ray, as [`World::trace`] reports it, without
+/// shading.
+fn centre_aov<G: SceneGeometry>(world: &World<G>, ray: &Ray) -> AovSample {
+    let Some((hit, id)) = world.geometry.closest(ray, Interval::POSITIVE) else {
+        return AovSample::MISS;
+    };
+    AovSample {
+        t: hit.t * ray.dir.length(),
+        normal: hit.normal.into(),
+        object_id: id.0 as i32,
+        prim_id: if hit.prim == NO_PRIM {
+            -1
+        } else {
+            i32::try_from(hit.prim).unwrap_or(i32::MAX)
+        },
+        albedo: Vec3::ZERO,
+    }
+}
+
+/// Samples `k0..k1` of every pixel of one tile.
+fn render_tile<G: SceneGeometry>(
+    world: &World<G>,
+    s: &RenderSettings,
+    strata: Strata,
+    acc: &mut TileAcc,
+    (k0, k1): (u32, u32),
+    stats: &mut RayStats,
+) {
+    let win = acc.win;
+    let mut px = acc.px.iter_mut();
+    for j in win.y0..win.y1 {
+        for i in win.x0..win.x1 {
+            let Some(p) = px.next() else { return };
             let index = u64::from(j) * u64::from(s.width) + u64::from(i);
-            let mut rng = Pcg32::seed_from_u64(index);
-            let (mut sum, aov) = world.trace(&world.camera.center_ray(i, j, s.width, s.height));
-            for _ in 1..s.spp {
-                let offset = Vec2::new(rng.random(), rng.random());
-                sum += world
-                    .trace(&world.camera.ray(i, j, offset, s.width, s.height))
-                    .0;
+            for k in k0..k1 {
+                let mut sampler = Sampler::new(index, k, s.seed);
+                let ray = if s.spp == 1 {
+                    world.camera.center_ray(i, j, s.width, s.height)
+                } else {
+                    let offset = s.filter.warp(strata.point(k, sampler.next_2d()));
+                    world.camera.ray(i, j, offset, s.width, s.height)
+                };
+                let (l, aov) = world.trace(&ray, &mut sampler, stats);
+                if k == 0 {
+                    p.aov = if s.spp == 1 {
+                        aov
+                    } else {
+                        stats.primary += 1;
+                        centre_aov(world, &world.camera.center_ray(i, j, s.width, s.height))
+                    };
+                }
+                p.sum += l;
+                p.albedo += aov.albedo;
+                p.n += 1;
             }
-            out.push((sum / s.spp as f32, aov));
         }
     }
-    out
 }
 
-/// Renders `world` with `settings`, calling `progress(done, total)` (in pixels) after each
-/// tile, from whichever thread finished it.
+/// Renders `world` with `settings`, calling `progress(done, total)` (in camera samples)
+/// after each tile, from whichever thread finished it. [`render_with`] reports more.
 pub fn render<G: SceneGeometry>(
     world: &World<G>,
     settings: &RenderSettings,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<Film, RenderError> {
+    render_with(world, settings, &|p: &Progress| {
+        progress(p.samples_done, p.samples_total);
+    })
+    .map(|r| r.film)
+}
+
+/// The sample ranges of the passes: all at once, or progressive under a time limit.
+fn schedule(spp: u32, progressive: bool) -> Vec<(u32, u32)> {
+    if !progressive {
+        return vec![(0, spp)];
+    }
+    let mut passes = Vec::new();
+    let (mut k, mut batch) = (0, 1);
+    while k < spp {
+        let end = k.saturating_add(batch).min(spp);
+        passes.push((k, end));
+        k = end;
+        if passes.len() > 1 {
+            batch = (batch * 2).min(16);
+        }
+    }
+    passes
+}
+
+/// Renders `world` with `settings`, calling `progress` after each tile of each pass, from
+/// whichever thread finished it; returns the film with the ray counts and timing.
+pub fn render_with<G: SceneGeometry>(
+    world: &World<G>,
+    settings: &RenderSettings,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<Rendered, RenderError> {
+    let start = Instant::now();
     let s = *settings;
     if s.width == 0 || s.height == 0 || s.spp == 0 || s.tile == 0 {
         return Err(RenderError::Empty {
@@ -122,64 +392,223 @@ pub fn render<G: SceneGeometry>(
             height: s.height,
         });
     }
-    let tiles: Vec<Tile> = (0..s.height.div_ceil(s.tile))
+    let window = s.crop.unwrap_or(Window::full(s.width, s.height));
+    if !window.fits(s.width, s.height) {
+        return Err(RenderError::Crop {
+            window,
+            width: s.width,
+            height: s.height,
+        });
+    }
+    let blank = Pixel {
+        sum: Vec3::ZERO,
+        albedo: Vec3::ZERO,
+        n: 0,
+        aov: AovSample::MISS,
+    };
+    let mut tiles: Vec<TileAcc> = (0..window.height().div_ceil(s.tile))
         .flat_map(|ty| {
-            (0..s.width.div_ceil(s.tile)).map(move |tx| Tile {
-                x0: tx * s.tile,
-                y0: ty * s.tile,
-                x1: ((tx + 1) * s.tile).min(s.width),
-                y1: ((ty + 1) * s.tile).min(s.height),
+            (0..window.width().div_ceil(s.tile)).map(move |tx| {
+                let x0 = window.x0 + tx * s.tile;
+                let y0 = window.y0 + ty * s.tile;
+                Window {
+                    x0,
+                    y0,
+                    x1: (x0 + s.tile).min(window.x1),
+                    y1: (y0 + s.tile).min(window.y1),
+                }
             })
         })
+        .map(|win| TileAcc {
+            win,
+            px: vec![blank; win.width() as usize * win.height() as usize],
+        })
         .collect();
-    let total = u64::from(s.width) * u64::from(s.height);
-    let done = std::sync::atomic::AtomicU64::new(0);
-    let run = |t: &Tile| {
-        let out = render_tile(world, &s, *t);
-        let d = done.fetch_add(out.len() as u64, std::sync::atomic::Ordering::Relaxed)
-            + out.len() as u64;
-        progress(d, total);
-        out
+    let strata = Strata::new(s.spp);
+    let pixels = u64::from(window.width()) * u64::from(window.height());
+    let total = pixels * u64::from(s.spp);
+    let deadline = s.time_limit.map(|t| start + t);
+    let counters = [(); 4].map(|()| AtomicU64::new(0));
+    let stopped = AtomicBool::new(false);
+    let pass = |acc: &mut TileAcc, range: (u32, u32)| {
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            stopped.store(true, Ordering::Relaxed);
+            return;
+        }
+        let mut stats = RayStats::default();
+        render_tile(world, &s, strata, acc, range, &mut stats);
+        let n = acc.px.len() as u64 * u64::from(range.1 - range.0);
+        let add = |c: &AtomicU64, v: u64| c.fetch_add(v, Ordering::Relaxed) + v;
+        let report = Progress {
+            samples_done: add(&counters[0], n),
+            samples_total: total,
+            rays: RayStats {
+                primary: add(&counters[1], stats.primary),
+                shadow: add(&counters[2], stats.shadow),
+                secondary: add(&counters[3], stats.secondary),
+            },
+            elapsed: start.elapsed(),
+        };
+        progress(&report);
     };
-    let results = run_tiles(&tiles, &s, run)?;
-    let mut film = Film::new(s.width, s.height);
-    for (t, out) in tiles.iter().zip(results) {
-        let mut px = out.into_iter();
-        for j in t.y0..t.y1 {
-            for i in t.x0..t.x1 {
-                if let Some((rgb, aov)) = px.next() {
-                    film.set(i, j, rgb, aov, s.spp);
+    with_pool(s.threads, || {
+        for range in schedule(s.spp, deadline.is_some()) {
+            if stopped.load(Ordering::Relaxed) {
+                break;
+            }
+            for_each_tile(&mut tiles, |acc| pass(acc, range));
+        }
+    })?;
+    let mut film = Film::windowed(s.width, s.height, window);
+    let mut complete = true;
+    for t in &tiles {
+        let mut px = t.px.iter();
+        for j in t.win.y0..t.win.y1 {
+            for i in t.win.x0..t.win.x1 {
+                if let Some(p) = px.next() {
+                    complete &= p.n == s.spp;
+                    let inv = if p.n == 0 { 0.0 } else { 1.0 / p.n as f32 };
+                    let aov = AovSample {
+                        albedo: p.albedo * inv,
+                        ..p.aov
+                    };
+                    film.set(i, j, p.sum * inv, aov, p.n);
                 }
             }
         }
     }
-    Ok(film)
+    let load = |k: usize| counters[k].load(Ordering::Relaxed);
+    Ok(Rendered {
+        film,
+        rays: RayStats {
+            primary: load(1),
+            shadow: load(2),
+            secondary: load(3),
+        },
+        samples: load(0),
+        elapsed: start.elapsed(),
+        complete,
+    })
 }
 
 #[cfg(feature = "parallel")]
-fn run_tiles(
-    tiles: &[Tile],
-    s: &RenderSettings,
-    run: impl Fn(&Tile) -> TileOut + Sync + Send,
-) -> Result<Vec<TileOut>, RenderError> {
-    use rayon::prelude::*;
-    match s.threads {
-        None => Ok(tiles.par_iter().map(run).collect()),
+fn with_pool(threads: Option<usize>, body: impl FnOnce() + Send) -> Result<(), RenderError> {
+    match threads {
+        None | Some(0) => {
+            body();
+            Ok(())
+        }
         Some(threads) => {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .map_err(|source| RenderError::Threads { threads, source })?;
-            Ok(pool.install(|| tiles.par_iter().map(&run).collect()))
+            pool.install(body);
+            Ok(())
         }
     }
 }
 
+#[cfg(feature = "parallel")]
+fn for_each_tile(tiles: &mut [TileAcc], f: impl Fn(&mut TileAcc) + Sync + Send) {
+    use rayon::prelude::*;
+    tiles.par_iter_mut().for_each(f);
+}
+
 #[cfg(not(feature = "parallel"))]
-fn run_tiles(
-    tiles: &[Tile],
-    _s: &RenderSettings,
-    run: impl Fn(&Tile) -> TileOut + Sync + Send,
-) -> Result<Vec<TileOut>, RenderError> {
-    Ok(tiles.iter().map(run).collect())
+fn with_pool(_threads: Option<usize>, body: impl FnOnce() + Send) -> Result<(), RenderError> {
+    body();
+    Ok(())
+}
+
+#[cfg(not(feature = "parallel"))]
+fn for_each_tile(tiles: &mut [TileAcc], f: impl Fn(&mut TileAcc) + Sync + Send) {
+    tiles.iter_mut().for_each(f);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strata_tile_the_pixel_once_each() {
+        for spp in [1, 2, 3, 4, 7, 8, 9, 12, 16, 30, 64, 97] {
+            let st = Strata::new(spp);
+            assert_eq!(st.nx * st.ny, spp);
+            assert!(st.nx <= st.ny && st.nx * st.nx <= spp);
+            // Every stratum is visited exactly once by samples 0..spp.
+            let mut seen = vec![false; spp as usize];
+            for k in 0..spp {
+                let p = st.point(k, Vec2::splat(0.5));
+                let (cx, cy) = (
+                    (p.x * st.nx as f32) as u32,
+                    (p.y * st.ny as f32) as u32,
+                );
+                let cell = (cy * st.nx + cx) as usize;
+                assert!(!seen[cell], "spp {spp}: stratum {cell} twice");
+                seen[cell] = true;
+                // Jitter stays inside the stratum, even at its upper edge.
+                let q = st.point(k, Vec2::splat(1.0 - f32::EPSILON / 2.0));
+                assert!(q.x < 1.0 && q.y < 1.0);
+                assert_eq!((q.x * st.nx as f32) as u32, cx, "spp {spp}");
+            }
+            assert!(seen.iter().all(|&s| s));
+        }
+        assert_eq!((Strata::new(8).nx, Strata::new(8).ny), (2, 4));
+        assert_eq!((Strata::new(16).nx, Strata::new(16).ny), (4, 4));
+    }
+
+    #[test]
+    fn the_first_samples_spread_over_the_pixel() {
+        // With 16 strata, the first four samples fall in four different rows and columns
+        // of the 4×4 grid... at least in two of each.
+        let st = Strata::new(16);
+        let cells: Vec<(u32, u32)> = (0..4)
+            .map(|k| {
+                let p = st.point(k, Vec2::splat(0.5));
+                ((p.x * 4.0) as u32, (p.y * 4.0) as u32)
+            })
+            .collect();
+        let rows: std::collections::BTreeSet<u32> = cells.iter().map(|c| c.1).collect();
+        let cols: std::collections::BTreeSet<u32> = cells.iter().map(|c| c.0).collect();
+        assert!(rows.len() >= 2 && cols.len() >= 2, "{cells:?}");
+    }
+
+    #[test]
+    fn gaussian_warp_follows_the_truncated_gaussian() {
+        let (s, r_max) = (Filter::GAUSSIAN_SIGMA, Filter::GAUSSIAN_RADIUS);
+        let n = 256u32;
+        let st = Strata::new(n * n);
+        let (mut inside_sigma, mut mean) = (0u32, Vec2::ZERO);
+        for k in 0..n * n {
+            let p = Filter::Gaussian.warp(st.point(k, Vec2::splat(0.5))) - Vec2::splat(0.5);
+            assert!(p.length() <= r_max * (1.0 + 1e-6), "{p}");
+            inside_sigma += u32::from(p.length() < s);
+            mean += p;
+        }
+        // P(r < σ) for the 2D Gaussian truncated at R: (1 − e^{−1/2}) / (1 − e^{−R²/2σ²}).
+        let want = (1.0 - (-0.5f64).exp()) / (1.0 - (-f64::from(r_max * r_max / (2.0 * s * s))).exp());
+        let got = f64::from(inside_sigma) / f64::from(n * n);
+        assert!((got - want).abs() < 2e-3, "{got} vs {want}");
+        assert!((mean / (n * n) as f32).length() < 1e-3, "{mean}");
+        // The box filter leaves points where they are.
+        assert_eq!(Filter::Box.warp(Vec2::new(0.25, 0.75)), Vec2::new(0.25, 0.75));
+        for f in Filter::ALL {
+            assert_eq!(Filter::from_name(f.name()), Some(f));
+        }
+    }
+
+    #[test]
+    fn progressive_schedules_cover_every_sample_once() {
+        for spp in [1, 2, 3, 5, 17, 100] {
+            for progressive in [false, true] {
+                let passes = schedule(spp, progressive);
+                assert_eq!(passes.first().map(|p| p.0), Some(0));
+                assert_eq!(passes.last().map(|p| p.1), Some(spp));
+                assert!(passes.windows(2).all(|w| w[0].1 == w[1].0));
+                assert!(passes.iter().all(|p| p.0 < p.1 && p.1 - p.0 <= 16 || !progressive));
+            }
+        }
+        assert_eq!(schedule(10, true), [(0, 1), (1, 2), (2, 4), (4, 8), (8, 10)]);
+    }
 }
