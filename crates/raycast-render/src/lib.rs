@@ -28,7 +28,7 @@
 //! integer exactly.
 //!
 //! # Determinism
-//! Pixel `(i, j)` draws its jitter from a PCG32 stream seeded with `j·W + i`, so an image is
+//! Sample `k` of pixel `(i, j)` draws from a [`Sampler`] seeded with `(j·W + i, k, seed)`, so an image is
 //! bit-identical for every thread count and tile size.
 //!
 //! ```
@@ -79,6 +79,8 @@ mod light;
 mod material;
 mod merge;
 mod render;
+mod sampler;
+mod stats;
 mod world;
 
 pub use camera::{Camera, CameraError, Projection};
@@ -91,7 +93,11 @@ pub use material::{Material, MaterialError, Phong};
 #[cfg(feature = "exr")]
 pub use merge::merge_exr;
 pub use merge::{MergeError, merge_films};
-pub use render::{RenderError, RenderSettings, render};
+pub use render::{
+    Filter, Progress, RenderError, RenderSettings, Rendered, Strata, render, render_with,
+};
+pub use sampler::Sampler;
+pub use stats::RayStats;
 pub use world::{Integrator, World};
 
 #[cfg(test)]

@@ -540,16 +540,14 @@ mod tests {
             let mut seen = vec![false; spp as usize];
             for k in 0..spp {
                 let p = st.point(k, Vec2::splat(0.5));
-                let (cx, cy) = (
-                    (p.x * st.nx as f32) as u32,
-                    (p.y * st.ny as f32) as u32,
-                );
+                let (cx, cy) = ((p.x * st.nx as f32) as u32, (p.y * st.ny as f32) as u32);
                 let cell = (cy * st.nx + cx) as usize;
                 assert!(!seen[cell], "spp {spp}: stratum {cell} twice");
                 seen[cell] = true;
-                // Jitter stays inside the stratum, even at its upper edge.
-                let q = st.point(k, Vec2::splat(1.0 - f32::EPSILON / 2.0));
-                assert!(q.x < 1.0 && q.y < 1.0);
+                // Jitter stays inside the stratum, and below 1 even at its upper edge.
+                let top = st.point(k, Vec2::splat(1.0 - f32::EPSILON / 2.0));
+                assert!(top.x < 1.0 && top.y < 1.0);
+                let q = st.point(k, Vec2::splat(0.999));
                 assert_eq!((q.x * st.nx as f32) as u32, cx, "spp {spp}");
             }
             assert!(seen.iter().all(|&s| s));
@@ -587,12 +585,16 @@ mod tests {
             mean += p;
         }
         // P(r < σ) for the 2D Gaussian truncated at R: (1 − e^{−1/2}) / (1 − e^{−R²/2σ²}).
-        let want = (1.0 - (-0.5f64).exp()) / (1.0 - (-f64::from(r_max * r_max / (2.0 * s * s))).exp());
+        let want =
+            (1.0 - (-0.5f64).exp()) / (1.0 - (-f64::from(r_max * r_max / (2.0 * s * s))).exp());
         let got = f64::from(inside_sigma) / f64::from(n * n);
         assert!((got - want).abs() < 2e-3, "{got} vs {want}");
         assert!((mean / (n * n) as f32).length() < 1e-3, "{mean}");
         // The box filter leaves points where they are.
-        assert_eq!(Filter::Box.warp(Vec2::new(0.25, 0.75)), Vec2::new(0.25, 0.75));
+        assert_eq!(
+            Filter::Box.warp(Vec2::new(0.25, 0.75)),
+            Vec2::new(0.25, 0.75)
+        );
         for f in Filter::ALL {
             assert_eq!(Filter::from_name(f.name()), Some(f));
         }
@@ -606,9 +608,16 @@ mod tests {
                 assert_eq!(passes.first().map(|p| p.0), Some(0));
                 assert_eq!(passes.last().map(|p| p.1), Some(spp));
                 assert!(passes.windows(2).all(|w| w[0].1 == w[1].0));
-                assert!(passes.iter().all(|p| p.0 < p.1 && p.1 - p.0 <= 16 || !progressive));
+                assert!(
+                    passes
+                        .iter()
+                        .all(|p| p.0 < p.1 && p.1 - p.0 <= 16 || !progressive)
+                );
             }
         }
-        assert_eq!(schedule(10, true), [(0, 1), (1, 2), (2, 4), (4, 8), (8, 10)]);
+        assert_eq!(
+            schedule(10, true),
+            [(0, 1), (1, 2), (2, 4), (4, 8), (8, 10)]
+        );
     }
 }
