@@ -101,4 +101,6 @@ pub use stats::RayStats;
 pub use world::{Integrator, World};
 
 #[cfg(test)]
+mod render_tests;
+#[cfg(test)]
 mod tests;

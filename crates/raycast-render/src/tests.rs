@@ -104,7 +104,7 @@ fn phong(d: Vec3) -> Material {
 }
 
 /// Two spheres on a plane, two point lights, one directional.
-fn scene(integrator: Integrator) -> World {
+pub(crate) fn scene(integrator: Integrator) -> World {
     let camera =
         Camera::perspective(Vec3A::new(0.0, 2.0, 6.0), Vec3A::ZERO, Vec3A::Y, 45.0).unwrap();
     let mut objects = ObjectList::new();
@@ -130,7 +130,7 @@ fn scene(integrator: Integrator) -> World {
     w
 }
 
-fn settings(spp: u32, threads: Option<usize>, tile: u32) -> RenderSettings {
+pub(crate) fn settings(spp: u32, threads: Option<usize>, tile: u32) -> RenderSettings {
     RenderSettings {
         width: 37,
         height: 23,
