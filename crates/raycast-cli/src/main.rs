@@ -1,13 +1,16 @@
 //! The `raycast` command-line renderer: `raycast render` turns a scene file (or the embedded
-//! default scene) into a PNG or an EXR with AOVs, `raycast info` summarises a scene, and
+//! default scene), or a window of it, into a PNG or an EXR with AOVs, `raycast merge`
+//! assembles rendered windows into the whole image, `raycast info` summarises a scene, and
 //! `raycast bench` runs the ray-tracing benchmarks. Errors print one line on standard error
 //! and exit with code 2; this is the only raycast crate that prints.
 
 mod bench;
+mod merge;
+mod progress;
 
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
-use raycast::render::{Aov, render};
+use raycast::render::{Aov, Filter, render_with};
 use raycast::scene::{MAX_SIZE, MAX_SPP, Scene};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -31,6 +34,8 @@ struct Cli {
 enum Command {
     /// Render a scene to a PNG (tone-mapped sRGB) or an EXR (linear float, with AOVs).
     Render(RenderArgs),
+    /// Assemble EXR windows rendered with `--crop` into the whole image.
+    Merge(merge::MergeArgs),
     /// Print what a scene holds: objects by kind, lights, materials, bounds.
     Info {
         /// The scene file (TOML).
@@ -59,9 +64,23 @@ struct RenderArgs {
     /// Render threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
     threads: Option<u16>,
-    /// AOVs to add to an EXR, comma-separated: t, normal, object_id, prim_id.
+    /// AOVs to add to an EXR, comma-separated: t, normal, object_id, prim_id, albedo, samples.
     #[arg(long, value_delimiter = ',', value_parser = parse_aov)]
     aov: Vec<Aov>,
+    /// Render only the pixel window x0,y0,x1,y1 of the image (x1, y1 exclusive); an EXR
+    /// keeps its place in the image for `raycast merge`.
+    #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = progress::parse_crop)]
+    crop: Option<raycast::render::Window>,
+    /// Pixel filter (overrides the scene's `[render] filter`).
+    #[arg(long, value_parser = parse_filter)]
+    filter: Option<Filter>,
+    /// Stop after this many seconds and write what is done (progressive passes; an EXR
+    /// gets the `samples` channel).
+    #[arg(long, value_name = "SECONDS", value_parser = progress::parse_seconds)]
+    time_limit: Option<std::time::Duration>,
+    /// Print primary, shadow and secondary ray counts and rates on standard output.
+    #[arg(long)]
+    stats: bool,
     /// No progress bar or summary.
     #[arg(short, long)]
     quiet: bool,
@@ -71,6 +90,13 @@ fn parse_aov(name: &str) -> Result<Aov, String> {
     Aov::from_name(name.trim()).ok_or_else(|| {
         let known: Vec<&str> = Aov::ALL.iter().map(|a| a.name()).collect();
         format!("unknown AOV `{name}` (use {})", known.join(", "))
+    })
+}
+
+fn parse_filter(name: &str) -> Result<Filter, String> {
+    Filter::from_name(name.trim()).ok_or_else(|| {
+        let known: Vec<&str> = Filter::ALL.iter().map(|f| f.name()).collect();
+        format!("unknown filter `{name}` (use {})", known.join(", "))
     })
 }
 
@@ -104,8 +130,29 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
     settings.height = args.height.unwrap_or(settings.height);
     settings.spp = args.spp.unwrap_or(settings.spp);
     settings.threads = args.threads.map(usize::from);
+    settings.crop = args.crop;
+    settings.filter = args.filter.unwrap_or(settings.filter);
+    settings.time_limit = args.time_limit;
+    if let Some(c) = args.crop
+        && !c.fits(settings.width, settings.height)
+    {
+        bail!(
+            "--crop {c} (x0,y0,x1,y1; x1 and y1 exclusive) reaches outside the {}x{} image",
+            settings.width,
+            settings.height
+        );
+    }
+    let mut aovs = args.aov.clone();
+    let exr = ext.as_deref() == Some("exr");
+    if exr && args.time_limit.is_some() && !aovs.contains(&Aov::Samples) {
+        aovs.push(Aov::Samples);
+    }
 
-    let total = u64::from(settings.width) * u64::from(settings.height);
+    let window = settings.crop.unwrap_or(raycast::render::Window::full(
+        settings.width,
+        settings.height,
+    ));
+    let total = u64::from(window.width()) * u64::from(window.height()) * u64::from(settings.spp);
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -113,25 +160,46 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
     };
     bar.set_style(
         indicatif::ProgressStyle::with_template(
-            "{spinner} rendering [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
+            "{spinner} rendering [{bar:40}] {percent:>3}% {elapsed_precise} {msg}",
         )
         .context("progress bar template")?
         .progress_chars("=> "),
     );
-    let start = std::time::Instant::now();
-    let film = render(&scene.world, &settings, &|done, _| bar.set_position(done))?;
-    let elapsed = start.elapsed();
+    let limit = settings.time_limit;
+    let done = render_with(&scene.world, &settings, &|p| {
+        bar.set_position(p.samples_done);
+        bar.set_message(progress::bar_message(p, limit));
+    })?;
     bar.finish_and_clear();
-    film.write(&args.output, scene.film.tone, &args.aov)?;
+    done.film.write(&args.output, scene.film.tone, &aovs)?;
+    if args.stats {
+        print!(
+            "{}",
+            progress::stats_report(&done.rays, done.samples, done.elapsed)
+        );
+    }
     if !args.quiet {
-        let mrays = total as f64 * f64::from(settings.spp) / elapsed.as_secs_f64() / 1e6;
+        let secs = done.elapsed.as_secs_f64().max(1e-9);
+        let stopped = if done.complete {
+            String::new()
+        } else {
+            format!(
+                ", stopped by the time limit after {} of {total} samples",
+                done.samples
+            )
+        };
         eprintln!(
-            "wrote {} ({}x{}, {} spp) in {:.2} s ({mrays:.2} M primary rays/s)",
+            "wrote {} ({}x{}{}, {} spp{stopped}) in {secs:.2} s ({:.2} M camera samples/s, {:.2} M rays/s)",
             args.output.display(),
-            settings.width,
-            settings.height,
+            window.width(),
+            window.height(),
+            args.crop.map_or_else(String::new, |c| format!(
+                " window {c} of {}x{}",
+                settings.width, settings.height
+            )),
             settings.spp,
-            elapsed.as_secs_f64(),
+            done.samples as f64 / secs / 1e6,
+            done.rays.total() as f64 / secs / 1e6,
         );
     }
     Ok(())
@@ -236,6 +304,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Render(args) => run_render(args),
+        Command::Merge(args) => merge::run(&args),
         Command::Info { scene } => run_info(&scene),
         Command::Bench(args) => bench::run(args),
     };

@@ -124,7 +124,10 @@ impl Strata {
     #[must_use]
     pub fn new(spp: u32) -> Self {
         let spp = spp.max(1);
-        let nx = (1..=spp.isqrt()).rev().find(|d| spp.is_multiple_of(*d)).unwrap_or(1);
+        let nx = (1..=spp.isqrt())
+            .rev()
+            .find(|d| spp.is_multiple_of(*d))
+            .unwrap_or(1);
         let mut step = ((f64::from(spp) * 0.618_033_988_75).round() as u32).max(1);
         while gcd(step, spp) != 1 {
             step += 1;

@@ -8,6 +8,7 @@ use crate::error::Source;
 use crate::{SceneError, shapes};
 use glam::{Vec3, Vec3A};
 use raycast_core::{Aabb, Accuracy, Transform};
+use raycast_render::Filter;
 use raycast_render::{
     Camera, CameraError, Curve, DynShape, Integrator, Light, Material, ObjectList, Phong,
     RenderSettings, ToneMap, World,
@@ -28,6 +29,8 @@ pub struct FilmSettings {
     pub spp: u32,
     /// PNG tone map.
     pub tone: ToneMap,
+    /// Pixel filter, from `[render] filter`.
+    pub filter: Filter,
 }
 
 /// What one `[[object]]` became, for `raycast info`.
@@ -88,6 +91,7 @@ impl Scene {
             width: self.film.width,
             height: self.film.height,
             spp: self.film.spp,
+            filter: self.film.filter,
             ..Default::default()
         }
     }
@@ -330,6 +334,7 @@ impl<'a> Compiler<'a> {
             height: count(&f.height, "film.height", 480, MAX_SIZE)?,
             spp: count(&f.spp, "film.spp", 1, MAX_SPP)?,
             tone: ToneMap { exposure, curve },
+            filter: d.render.filter.into(),
         })
     }
 

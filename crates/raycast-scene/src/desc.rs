@@ -77,6 +77,8 @@ pub enum IntegratorName {
 #[serde(deny_unknown_fields)]
 pub struct RenderDesc {
     #[serde(default)]
+    pub filter: crate::film_keys::FilterName,
+    #[serde(default)]
     pub integrator: IntegratorName,
     pub background: Option<Spanned<V3>>,
     pub ambient: Option<Spanned<V3>>,

@@ -56,6 +56,9 @@
 //! | `background = [0, 0, 0]` | radiance of rays that hit nothing |
 //! | `ambient = [0.1, 0.1, 0.1]` | ambient light, scaled by each material's `ambient` |
 //!
+//! `[render] filter = "box"` picks the pixel filter: `"box"` or `"gaussian"` (σ = 0.5 pixel,
+//! truncated at 1.5 pixels; see `raycast-render`'s render module).
+//!
 //! ## `[[light]]`
 //! | key | meaning |
 //! |---|---|
@@ -120,6 +123,7 @@
 mod compile;
 mod desc;
 mod error;
+mod film_keys;
 mod shapes;
 
 pub use compile::{FilmSettings, MAX_SIZE, MAX_SPP, ObjectInfo, Scene};
