@@ -14,22 +14,63 @@
 //!   `dir = normalize(sx·aspect·tan(fov_y/2)·u + sy·tan(fov_y/2)·v − w)`.
 //! - Orthographic with full image height `height` (world units):
 //!   `origin = eye + sx·aspect·(height/2)·u + sy·(height/2)·v`, `dir = −w`.
-//! - Extra samples per pixel jitter inside the pixel (`i + ξ₁`, `j + ξ₂` in place of
-//!   `i + 0.5`, `j + 0.5`, `ξ` uniform in `[0, 1)`); with `spp = 1` the ray goes through the
-//!   pixel centre exactly. The first sample is always the centre, and the AOVs come from it.
+//! - Samples inside the pixel replace `i + 0.5`, `j + 0.5` by `i + x`, `j + y`: with
+//!   `spp = 1` the ray goes through the pixel centre exactly; with more, `(x, y)` is
+//!   stratified over the pixel (`nx × ny = spp` strata, one jittered sample each) and then
+//!   warped by the pixel [`Filter`] (box: unchanged; Gaussian: σ = 0.5 pixel around the
+//!   centre, truncated at 1.5 pixels); see *Sampling, filters, time limits and determinism* below.
 //!
 //! # Film, tone map and AOVs
-//! The film holds linear RGB (the box-filtered mean of the samples). PNG output applies
-//! [`ToneMap`]: `2^exposure` scale, the ACES filmic curve (or Reinhard), sRGB encoding.
-//! EXR output writes `R`, `G`, `B` and, per requested [`Aov`]: `t` (distance along the unit
-//! primary ray, `+inf` on a miss), `normal.X`/`normal.Y`/`normal.Z` (unit geometric normal,
-//! world space, `0` on a miss), `object_id` (scene order, `-1` on a miss) and `prim_id`
-//! (triangle index in a mesh, `-1` otherwise). Ids are stored as f32 channels holding the
-//! integer exactly.
+//! The film holds linear RGB, the mean of each pixel's samples (the filter is applied by
+//! importance sampling, so each pixel stays independent of its neighbours), over a
+//! [`Window`] of the image: all of it, or the crop [`RenderSettings::crop`] names. PNG
+//! output applies [`ToneMap`]: `2^exposure` scale, the ACES filmic curve (or Reinhard),
+//! sRGB encoding. EXR output writes `R`, `G`, `B` and, per requested [`Aov`]: `t`
+//! (distance along the unit primary ray through the pixel centre, `+inf` on a miss),
+//! `normal.X`/`normal.Y`/`normal.Z` (unit geometric normal there, world space, `0` on a
+//! miss), `object_id` (scene order, `-1` on a miss), `prim_id` (triangle index in a mesh,
+//! `-1` otherwise), `albedo.R`/`albedo.G`/`albedo.B` (the mean over the pixel's samples of
+//! the albedo of the first surface hit, `0` where they miss) and `samples` (the camera
+//! samples the pixel got: `spp`, or fewer under a time limit). Ids and counts are stored as
+//! f32 channels holding the integer exactly. A cropped EXR has the window as its data
+//! window and the whole image as its display window; [`merge_exr`] assembles such windows.
+//! Every image is written to a temporary file beside the target and renamed into place
+//! ([`write_atomically`]).
 //!
-//! # Determinism
-//! Sample `k` of pixel `(i, j)` draws from a [`Sampler`] seeded with `(j·W + i, k, seed)`, so an image is
-//! bit-identical for every thread count and tile size.
+//! # Sampling, filters, time limits and determinism
+//! Sample `k` of pixel `(i, j)` draws every number it uses from its own [`Sampler`] stream,
+//! seeded by the pixel's index `j·W + i` in the *full* image, `k` and the seed; each
+//! pixel sums its samples in the order `k = 0, 1, …`. A pixel's value therefore depends on
+//! nothing but its coordinates: the image is bit-identical for any thread count, tile size,
+//! tile order, crop window or pass schedule, which is what lets windows rendered on
+//! different machines merge into the single-machine image ([`merge_films`]).
+//!
+//! With `spp = 1` the one ray goes through the pixel centre. With more, the pixel is cut
+//! into `nx × ny = spp` strata (`nx` the largest divisor of `spp` not above `√spp`) and
+//! each sample is jittered uniformly inside its own stratum (stratified sampling, pbrt-v4
+//! §8.5). Sample `k` takes stratum `k·step mod spp`, `step` the integer nearest `0.618·spp`
+//! that is coprime with it, so that the first samples of a pixel (all a time-limited
+//! render may get) already spread over it.
+//!
+//! The [`Filter`] is applied by filter importance sampling (pbrt-v4 §8.8, image reconstruction): the stratified
+//! point in `[0, 1)²` is warped so that sample positions are distributed as the filter,
+//! and the pixel value is the plain mean of its samples. The box filter is the identity
+//! warp over the pixel; the Gaussian is `exp(−r²/2σ²)` with `σ = 0.5` pixel, truncated
+//! to a disk of radius `3σ = 1.5` pixels around the centre, sampled by inverting its
+//! radial distribution in closed form, `r = σ·√(−2 ln(1 − ξ₁(1 − e^{−R²/2σ²})))`,
+//! `φ = 2πξ₂` (the polar Box–Muller construction). Because every sample belongs to one
+//! pixel, pixels stay independent (no splatting into neighbours).
+//!
+//! `t`, `normal`, `object_id` and `prim_id` come from the ray through the pixel centre
+//! (with `spp > 1` one extra closest-hit query per pixel, counted as a primary ray),
+//! `albedo` is the mean over the pixel's samples, and `samples` counts them.
+//!
+//! With [`RenderSettings::time_limit`] the render runs progressive passes over the whole
+//! image (samples `0`, `1`, `2..4`, `4..8`, … at most 16 per pass) and starts no tile of
+//! a pass after the budget is spent; the film then holds what was done, and
+//! [`Film::samples`] says how many samples each pixel got (`0` leaves a pixel black).
+//! A pass schedule changes no value: a render that finishes within its limit equals the
+//! one without a limit bit for bit.
 //!
 //! ```
 //! use raycast_core::glam::{Vec2, Vec3, Vec3A};

@@ -4,42 +4,8 @@
 //! square tiles that are rendered independently, on rayon's work-stealing pool with the
 //! `parallel` feature, serially without it.
 //!
-//! # Sampling and reconstruction
-//! Sample `k` of pixel `(i, j)` draws every number it uses from its own [`Sampler`] stream,
-//! seeded by the pixel's index `j·W + i` in the *full* image, `k` and the seed; each
-//! pixel sums its samples in the order `k = 0, 1, …`. A pixel's value therefore depends on
-//! nothing but its coordinates: the image is bit-identical for any thread count, tile size,
-//! tile order, crop window or pass schedule, which is what lets windows rendered on
-//! different machines merge into the single-machine image ([`crate::merge_films`]).
-//!
-//! With `spp = 1` the one ray goes through the pixel centre. With more, the pixel is cut
-//! into `nx × ny = spp` strata (`nx` the largest divisor of `spp` not above `√spp`) and
-//! each sample is jittered uniformly inside its own stratum (stratified sampling, pbrt-v4
-//! §8.5). Sample `k` takes stratum `k·step mod spp`, `step` the integer nearest `0.618·spp`
-//! that is coprime with it, so that the first samples of a pixel (all a time-limited
-//! render may get) already spread over it.
-//!
-//! The [`Filter`] is applied by filter importance sampling (pbrt-v4 §8.8.1): the stratified
-//! point in `[0, 1)²` is warped so that sample positions are distributed as the filter,
-//! and the pixel value is the plain mean of its samples. The box filter is the identity
-//! warp over the pixel; the Gaussian is `exp(−r²/2σ²)` with `σ = 0.5` pixel, truncated
-//! to a disk of radius `3σ = 1.5` pixels around the centre, sampled by inverting its
-//! radial distribution in closed form, `r = σ·√(−2 ln(1 − ξ₁(1 − e^{−R²/2σ²})))`,
-//! `φ = 2πξ₂` (the polar Box–Muller construction). Because every sample belongs to one
-//! pixel, pixels stay independent (no splatting into neighbours).
-//!
-//! # AOVs
-//! `t`, `normal`, `object_id` and `prim_id` come from the ray through the pixel centre
-//! (with `spp > 1` one extra closest-hit query per pixel, counted as a primary ray),
-//! `albedo` is the mean over the pixel's samples, and `samples` counts them.
-//!
-//! # Time limit
-//! With [`RenderSettings::time_limit`] the render runs progressive passes over the whole
-//! image (samples `0`, `1`, `2..4`, `4..8`, … at most 16 per pass) and starts no tile of
-//! a pass after the budget is spent; the film then holds what was done, and
-//! [`Film::samples`] says how many samples each pixel got (`0` leaves a pixel black).
-//! A pass schedule changes no value: a render that finishes within its limit equals the
-//! one without a limit bit for bit.
+//! The sampling, filtering, AOV and time-limit rules are stated in the crate docs
+//! (*Sampling, filters, time limits and determinism*).
 
 use crate::{AovSample, Film, RayStats, Sampler, SceneGeometry, Window, World};
 use glam::{Vec2, Vec3};
