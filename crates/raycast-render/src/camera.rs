@@ -1,5 +1,5 @@
-//! Pinhole perspective and orthographic cameras, in the exact convention of issue 2 (see the
-//! crate docs): an orthonormal frame `w = normalize(eye − look_at)`, `u = normalize(up × w)`,
+//! Pinhole perspective and orthographic cameras, in the exact convention of the crate docs:
+//! an orthonormal frame `w = normalize(eye − look_at)`, `u = normalize(up × w)`,
 //! `v = w × u`, and screen coordinates `sx = 2(i + ½)/W − 1`, `sy = 1 − 2(j + ½)/H`.
 //!
 //! The frame and the screen mapping are evaluated in f64 and rounded once at the end, so a

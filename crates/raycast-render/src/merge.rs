@@ -4,7 +4,7 @@
 //! render of the whole image.
 
 use crate::{Aov, Film, ImageError, Window};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Why windows cannot be assembled into one image.
 #[derive(Debug, thiserror::Error)]
@@ -153,7 +153,7 @@ pub fn merge_films(parts: &[(PathBuf, Film, Vec<Aov>)]) -> Result<(Film, Vec<Aov
 /// [`merge_films`] and writes the whole image to `output` (atomically, with the same
 /// channels). Returns the assembled film.
 #[cfg(feature = "exr")]
-pub fn merge_exr(inputs: &[PathBuf], output: &Path) -> Result<Film, MergeError> {
+pub fn merge_exr(inputs: &[PathBuf], output: &std::path::Path) -> Result<Film, MergeError> {
     let mut parts = Vec::with_capacity(inputs.len());
     for p in inputs {
         let (film, aovs) = Film::read_exr(p).map_err(MergeError::Read)?;
