@@ -104,7 +104,7 @@ fn phong(d: Vec3) -> Material {
 }
 
 /// Two spheres on a plane, two point lights, one directional.
-fn scene(integrator: Integrator) -> World {
+pub(crate) fn scene(integrator: Integrator) -> World {
     let camera =
         Camera::perspective(Vec3A::new(0.0, 2.0, 6.0), Vec3A::ZERO, Vec3A::Y, 45.0).unwrap();
     let mut objects = ObjectList::new();
@@ -130,13 +130,14 @@ fn scene(integrator: Integrator) -> World {
     w
 }
 
-fn settings(spp: u32, threads: Option<usize>, tile: u32) -> RenderSettings {
+pub(crate) fn settings(spp: u32, threads: Option<usize>, tile: u32) -> RenderSettings {
     RenderSettings {
         width: 37,
         height: 23,
         spp,
         threads,
         tile,
+        ..RenderSettings::default()
     }
 }
 
@@ -160,7 +161,13 @@ fn aovs_come_from_the_centre_sample_whatever_the_spp() {
     let b = render(&w, &settings(9, None, 16), &|_, _| {}).unwrap();
     for j in 0..a.height() {
         for i in 0..a.width() {
-            assert_eq!(a.aov(i, j), b.aov(i, j));
+            let (p, q) = (a.aov(i, j), b.aov(i, j));
+            assert_eq!(
+                (p.t, p.normal, p.object_id, p.prim_id),
+                (q.t, q.normal, q.object_id, q.prim_id)
+            );
+            // Albedo is the mean over the samples: inside the range of the albedos seen.
+            assert!(q.albedo.max_element() <= 0.8 + 1e-6 && q.albedo.min_element() >= 0.0);
             let r = w.camera.center_ray(i, j, a.width(), a.height());
             let expect = w
                 .geometry
