@@ -9,7 +9,7 @@ use crate::grid::{BLOCK, DensityGrid, Volume, trilinear};
 use crate::{FluidError, ReadError};
 use glam::{DVec3, I64Vec3, Vec2, Vec3, Vec3A};
 use raycast_core::{
-    Aabb, Crossing, Crossings, Hit, Interval, Intersect, NO_PRIM, Ray, SurfaceHit,
+    Aabb, Crossing, Crossings, CrossingsError, Hit, Interval, Intersect, NO_PRIM, Ray, SurfaceHit,
     gamma, gamma_f64,
 };
 use std::path::Path;
@@ -397,12 +397,17 @@ impl Intersect for Fluid {
         self.grid.sample(p.as_dvec3()) > self.iso
     }
 
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         if !ray.is_valid() || range.is_empty() {
-            return;
+            return Ok(());
         }
         let Some((t0, t1)) = clip(&self.bounds, ray, range) else {
-            return;
+            return Ok(());
         };
         // Every root of every cell, each classified by the field's slope; a root repeating
         // the previous crossing's direction (the same root seen from both cells at a
@@ -428,5 +433,6 @@ impl Intersect for Fluid {
             }
             false
         });
+        Ok(())
     }
 }

@@ -660,7 +660,7 @@ fn crossings_alternate_and_agree_with_contains() {
         let d = Vec3A::new((fi * 1.3).cos(), (fi * 0.7).sin(), (fi * 2.1).cos()).normalize();
         let ray = Ray::new(o, d);
         let mut xs = Crossings::new();
-        f.crossings(&ray, Interval::POSITIVE, &mut xs);
+        f.crossings(&ray, Interval::POSITIVE, &mut xs).unwrap();
         let mut inside = f.contains(o);
         for w in xs.windows(2) {
             assert!(w[0].hit.t <= w[1].hit.t);

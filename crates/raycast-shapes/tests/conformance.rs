@@ -654,6 +654,7 @@ fn cylinder_cap_points_stay_inside_the_rim() {
         assert!(c.contains(o), "spawned origin {o:?} outside the solid");
     }
     assert!(caps > 1000, "only {caps} cap hits");
+}
 
 /// The largest of the terms of a capped solid `max(side, z0 − z, z − z1)` and its gradient:
 /// the side's, or a cap's normal.

@@ -1245,7 +1245,8 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             let consistent = !shape.is_closed()
                 || if side < 0.0 {
                     let mut out = Crossings::new();
-                    shape.crossings(&spawned, Interval::POSITIVE, &mut out);
+                    // An incomplete list still holds every crossing near the start.
+                    let _ = shape.crossings(&spawned, Interval::POSITIVE, &mut out);
                     out.iter()
                         .any(|x| !x.entering && f64::from(x.hit.t) * len(w) <= zone)
                 } else {

@@ -265,7 +265,7 @@ pub fn arb_csg(depth: u32) -> impl Strategy<Value = CsgParams> {
                 op,
                 left: Box::new(left),
                 right: Box::new(right),
-                transform: Transform::rotate(axis.into(), deg),
+                transform: Transform::rotate(axis, deg),
             })
     });
     (tree, arb_transform_within(1.0, 3.0)).prop_map(|(tree, outer)| match tree {
