@@ -229,8 +229,11 @@ fn run_info(path: &Path) -> anyhow::Result<()> {
     };
     println!("camera: {kind}, eye {}", fmt3(w.camera.eye()));
     println!(
-        "film: {}x{}, {} spp",
-        scene.film.width, scene.film.height, scene.film.spp
+        "film: {}x{}, {} spp, {} filter",
+        scene.film.width,
+        scene.film.height,
+        scene.film.spp,
+        scene.film.filter.name()
     );
     println!("integrator: {}", w.integrator.name());
     println!(
