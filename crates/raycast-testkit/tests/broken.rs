@@ -414,9 +414,14 @@ impl Intersect for UserBox {
     fn contains(&self, p: Vec3A) -> bool {
         self.bounds().contains(p)
     }
-    fn crossings(&self, ray: &Ray, range: Interval, out: &mut Crossings) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
         if !ray.is_valid() || range.is_empty() {
-            return;
+            return Ok(());
         }
         if let Some(((t0, a0), (t1, a1))) = self.slabs(ray) {
             for (i, (t, a)) in [(t0, a0), (t1, a1)].into_iter().enumerate() {
@@ -430,6 +435,7 @@ impl Intersect for UserBox {
                 }
             }
         }
+        Ok(())
     }
 }
 
