@@ -262,6 +262,16 @@ pub struct LoadedCamera {
     pub height: Option<f32>,
 }
 
+impl MeshInstance {
+    /// Mesh `mesh` (an index into the meshes of an [`InstanceSet`](crate::InstanceSet) or a
+    /// [`LoadedFile`]) placed by `transform`.
+    #[inline]
+    #[must_use]
+    pub const fn new(mesh: usize, transform: raycast_core::Transform) -> Self {
+        Self { mesh, transform }
+    }
+}
+
 /// Everything a loader read from one file.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LoadedFile {
@@ -273,4 +283,63 @@ pub struct LoadedFile {
     pub instances: Vec<MeshInstance>,
     /// Cameras in the file.
     pub cameras: Vec<LoadedCamera>,
+}
+
+impl LoadedFile {
+    /// Every placement of every mesh merged into one mesh, in world space: positions moved
+    /// by each instance's transform, normals by its inverse transpose (renormalised),
+    /// triangles in instance order. Normals and uvs are kept only when every merged part has
+    /// them; the material and the name only when every part shares them. A multi-object OBJ
+    /// becomes one mesh this way (one BVH over all objects). `file` names the source in
+    /// errors: `Empty` when nothing is placed, `Load` when the vertices overflow `u32`.
+    pub fn merged(&self, file: &str) -> Result<MeshData, MeshError> {
+        let parts: Vec<(&MeshData, &raycast_core::Transform)> = self
+            .instances
+            .iter()
+            .filter_map(|i| self.meshes.get(i.mesh).map(|m| (m, &i.transform)))
+            .collect();
+        let Some(&(first, _)) = parts.first() else {
+            return Err(MeshError::Empty {
+                file: file.to_string(),
+                name: String::new(),
+            });
+        };
+        let all_normals = parts.iter().all(|(m, _)| m.normals.is_some());
+        let all_uvs = parts.iter().all(|(m, _)| m.uvs.is_some());
+        let mut out = MeshData {
+            name: if parts.iter().all(|(m, _)| m.name == first.name) {
+                first.name.clone()
+            } else {
+                "merged".to_string()
+            },
+            material: first
+                .material
+                .filter(|_| parts.iter().all(|(m, _)| m.material == first.material)),
+            normals: all_normals.then(Vec::new),
+            uvs: all_uvs.then(Vec::new),
+            ..MeshData::default()
+        };
+        for (m, xf) in parts {
+            let base = u32::try_from(out.positions.len())
+                .ok()
+                .filter(|b| {
+                    u32::try_from(m.positions.len()).is_ok_and(|n| b.checked_add(n).is_some())
+                })
+                .ok_or_else(|| MeshError::Load {
+                    file: file.to_string(),
+                    message: "merged mesh has more than 2^32 - 1 vertices".to_string(),
+                })?;
+            out.positions
+                .extend(m.positions.iter().map(|&p| xf.point(p)));
+            out.indices
+                .extend(m.indices.iter().map(|t| t.map(|i| base + i)));
+            if let (Some(dst), Some(src)) = (out.normals.as_mut(), m.normals.as_ref()) {
+                dst.extend(src.iter().map(|&n| xf.normal(n).normalize_or(n)));
+            }
+            if let (Some(dst), Some(src)) = (out.uvs.as_mut(), m.uvs.as_ref()) {
+                dst.extend_from_slice(src);
+            }
+        }
+        Ok(out)
+    }
 }

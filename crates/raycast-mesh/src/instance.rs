@@ -54,7 +54,9 @@ pub struct InstanceSet {
 }
 
 impl InstanceSet {
-    /// Places `meshes` by `instances` (each naming a mesh by index) and builds the top level.
+    /// Places `meshes` by `instances` (each naming a mesh by index, as a loader's
+    /// [`LoadedFile`](crate::LoadedFile) does, or [`MeshInstance::new`]) and builds the top
+    /// level. [`InstanceSet::place`] takes `(mesh, transform)` pairs instead.
     pub fn new(
         meshes: Vec<Arc<Mesh>>,
         instances: Vec<MeshInstance>,
@@ -86,6 +88,51 @@ impl InstanceSet {
             tlas,
             config: *config,
         })
+    }
+
+    /// Places meshes you built yourself: each `(mesh, transform)` is one instance, and a mesh
+    /// given several times (the same `Arc`) is stored once and shares its BVH.
+    ///
+    /// ```
+    /// use std::sync::Arc;
+    /// use raycast_core::{Interval, Intersect, Ray, Transform, glam::Vec3A};
+    /// use raycast_mesh::{BuildConfig, InstanceSet, Mesh, MeshData, MeshOptions};
+    ///
+    /// let tri = MeshData {
+    ///     positions: vec![Vec3A::ZERO, Vec3A::X, Vec3A::Y],
+    ///     indices: vec![[0, 1, 2]],
+    ///     ..Default::default()
+    /// };
+    /// let mesh = Arc::new(Mesh::new(tri, MeshOptions::default())?);
+    /// let set = InstanceSet::place(
+    ///     [
+    ///         (mesh.clone(), Transform::IDENTITY),
+    ///         (mesh, Transform::translate(Vec3A::new(5.0, 0.0, 0.0))),
+    ///     ],
+    ///     &BuildConfig::default(),
+    /// )?;
+    /// assert_eq!((set.meshes().len(), set.instances().len()), (1, 2));
+    /// let ray = Ray::new(Vec3A::new(5.2, 0.2, -1.0), Vec3A::Z);
+    /// assert_eq!(set.intersect(&ray, Interval::POSITIVE).unwrap().part, 1);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn place(
+        placed: impl IntoIterator<Item = (Arc<Mesh>, Transform)>,
+        config: &BuildConfig,
+    ) -> Result<Self, InstanceError> {
+        let mut meshes: Vec<Arc<Mesh>> = Vec::new();
+        let mut instances = Vec::new();
+        for (mesh, transform) in placed {
+            let k = match meshes.iter().position(|m| Arc::ptr_eq(m, &mesh)) {
+                Some(k) => k,
+                None => {
+                    meshes.push(mesh);
+                    meshes.len() - 1
+                }
+            };
+            instances.push(MeshInstance::new(k, transform));
+        }
+        Self::new(meshes, instances, config)
     }
 
     fn boxes(meshes: &[Arc<Mesh>], instances: &[MeshInstance]) -> Vec<Aabb> {

@@ -5,6 +5,13 @@
 //! cheap bounding volumes (spheres, k-DOPs) that guard expensive objects. It depends on
 //! `raycast-core` only.
 //!
+//! For OBJ files only, leave the glTF loader out:
+//! `raycast-mesh = { version = "0.1", default-features = false, features = ["obj"] }`
+//! (add `"parallel"` for multi-threaded builds and [`trace_batch`]).
+//! [`InstanceSet::place`] places meshes you built yourself, [`LoadedFile::merged`] makes a
+//! multi-object file one mesh, and [`trace_batch`] traces a slice of rays (for example a
+//! [`raycast_core::Pinhole`]'s) into a slice of hits.
+//!
 //! ```
 //! use raycast_core::{Interval, Intersect, Ray};
 //! use raycast_core::glam::Vec3A;
@@ -27,6 +34,7 @@
 //! # Ok::<(), raycast_mesh::MeshError>(())
 //! ```
 
+mod batch;
 pub mod bvh;
 pub mod bvolume;
 mod data;
@@ -38,6 +46,7 @@ mod packed;
 mod subdivide;
 pub mod triangle;
 
+pub use batch::{BatchError, trace_batch};
 pub use bvh::{BinAxes, BuildConfig, Builder, Bvh, Layout, RefitError, WideConversion};
 pub use data::{LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial};
 pub use instance::{InstanceError, InstanceSet};

@@ -429,3 +429,106 @@ fn truncated_and_corrupted_files_never_panic() {
         "loaded {loaded}, failed {failed}"
     );
 }
+
+/// A multi-object OBJ merged into one mesh: every object's triangles, indices shifted past
+/// the earlier objects' vertices, and a BVH over all of them.
+#[test]
+fn a_multi_object_obj_merges_into_one_mesh() {
+    let file = load("cube.obj");
+    assert!(
+        file.meshes.len() >= 2,
+        "cube.obj has {} objects",
+        file.meshes.len()
+    );
+    let merged = file.merged("cube.obj").unwrap();
+    let tris: usize = file
+        .instances
+        .iter()
+        .map(|i| file.meshes[i.mesh].indices.len())
+        .sum();
+    let verts: usize = file
+        .instances
+        .iter()
+        .map(|i| file.meshes[i.mesh].positions.len())
+        .sum();
+    assert_eq!(
+        (merged.indices.len(), merged.positions.len()),
+        (tris, verts)
+    );
+    // The second part's first triangle points at its own vertices, after the first part's.
+    let (a, b) = (
+        &file.meshes[file.instances[0].mesh],
+        &file.meshes[file.instances[1].mesh],
+    );
+    let shifted = b.indices[0].map(|i| i + a.positions.len() as u32);
+    assert_eq!(merged.indices[a.indices.len()], shifted);
+    assert_eq!(
+        merged.positions[shifted[0] as usize],
+        b.positions[b.indices[0][0] as usize]
+    );
+    let mesh = raycast_mesh::Mesh::new(merged, raycast_mesh::MeshOptions::default()).unwrap();
+    assert_eq!(mesh.triangle_count(), tris);
+    // Nothing placed: an error, not a panic.
+    assert!(LoadedFile::default().merged("none").is_err());
+}
+
+/// Instances of a mesh built by hand, placed by `(mesh, transform)` pairs, sharing one mesh;
+/// a batch of rays traced into a slice of hits equals the rays traced one by one.
+#[test]
+fn meshes_of_ones_own_are_placed_and_traced_in_batches() {
+    use raycast_core::{Hit, Intersect, Interval, Pinhole, Ray, Transform};
+    use raycast_mesh::{BatchError, BuildConfig, InstanceSet, Mesh, MeshData, MeshOptions};
+    use std::sync::Arc;
+    let quad = MeshData {
+        positions: vec![
+            Vec3A::new(-1.0, -1.0, 0.0),
+            Vec3A::new(1.0, -1.0, 0.0),
+            Vec3A::new(1.0, 1.0, 0.0),
+            Vec3A::new(-1.0, 1.0, 0.0),
+        ],
+        indices: vec![[0, 1, 2], [0, 2, 3]],
+        ..Default::default()
+    };
+    let mesh = Arc::new(Mesh::new(quad, MeshOptions::default()).unwrap());
+    let right = Transform::translate(Vec3A::new(1.5, 0.0, 1.0));
+    let set = InstanceSet::place(
+        [(mesh.clone(), Transform::IDENTITY), (mesh, right)],
+        &BuildConfig::default(),
+    )
+    .unwrap();
+    assert_eq!((set.meshes().len(), set.instances().len()), (1, 2));
+    assert_eq!(
+        set.instances()[1],
+        raycast_mesh::MeshInstance::new(0, right)
+    );
+    let cam = Pinhole::look_at(
+        Vec3A::new(0.5, 0.0, -4.0),
+        Vec3A::new(0.5, 0.0, 0.0),
+        Vec3A::Y,
+        60.0,
+        48,
+        32,
+    )
+    .unwrap();
+    let rays: Vec<Ray> = cam.rays().collect();
+    let mut hits = vec![None::<Hit>; rays.len()];
+    raycast_mesh::trace_batch(&set, &rays, Interval::POSITIVE, &mut hits).unwrap();
+    let one_by_one: Vec<Option<Hit>> = rays
+        .iter()
+        .map(|r| set.intersect(r, Interval::POSITIVE))
+        .collect();
+    assert_eq!(hits, one_by_one);
+    // Both instances are seen, and some rays miss.
+    assert!(
+        hits.iter().flatten().any(|h| h.part == 0) && hits.iter().flatten().any(|h| h.part == 1)
+    );
+    assert!(hits.iter().any(Option::is_none));
+    let mut short = vec![None; 3];
+    assert_eq!(
+        raycast_mesh::trace_batch(&set, &rays, Interval::POSITIVE, &mut short),
+        Err(BatchError::LengthMismatch {
+            rays: rays.len(),
+            hits: 3
+        })
+    );
+}
