@@ -59,11 +59,21 @@ pub use triangle::Triangle;
 /// storage is advised for huge pages (see [`hugepage`]): first touching fresh memory in
 /// 4 KiB pages costs several times more than in 2 MiB ones, and these vectors are the
 /// build's largest.
+/// Below this many elements the per-element build steps ([`map_indices`], [`for_each`],
+/// [`extend_zeroed`]) stay on the calling thread even with the `parallel` feature: waking
+/// rayon's workers costs more than a small mesh's whole build (the binned builder's own
+/// thresholds are in `bvh/binned.rs`).
+pub(crate) const PARALLEL_MIN: usize = 1 << 14;
+
 #[cfg(feature = "parallel")]
 pub(crate) fn map_indices<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
     use rayon::prelude::*;
     let mut v = hugepage::vec_with_capacity(n);
-    v.par_extend((0..n).into_par_iter().map(f));
+    if n < PARALLEL_MIN {
+        v.extend((0..n).map(f));
+    } else {
+        v.par_extend((0..n).into_par_iter().map(f));
+    }
     v
 }
 
@@ -80,7 +90,12 @@ pub(crate) fn map_indices<T>(n: usize, f: impl Fn(usize) -> T) -> Vec<T> {
 #[cfg(feature = "parallel")]
 pub(crate) fn for_each<T: Send>(items: Vec<T>, f: impl Fn(T) + Sync + Send) {
     use rayon::prelude::*;
-    items.into_par_iter().for_each(f);
+    // `items` are a few large parts (see `packed.rs`): parallel only when there are several.
+    if items.len() < 2 {
+        items.into_iter().for_each(f);
+    } else {
+        items.into_par_iter().for_each(f);
+    }
 }
 
 /// `f(item)` for every item, on rayon's threads with the `parallel` feature.
@@ -94,7 +109,11 @@ pub(crate) fn for_each<T>(items: Vec<T>, f: impl Fn(T)) {
 #[cfg(feature = "parallel")]
 pub(crate) fn extend_zeroed(v: &mut Vec<f32>, n: usize) {
     use rayon::prelude::*;
-    v.par_extend((0..n).into_par_iter().map(|_| 0.0));
+    if n < PARALLEL_MIN {
+        v.resize(v.len() + n, 0.0);
+    } else {
+        v.par_extend((0..n).into_par_iter().map(|_| 0.0));
+    }
 }
 
 /// Appends `n` zeros (first touching the new memory on rayon's threads with the `parallel`

@@ -100,7 +100,12 @@ impl Packed {
         // stretches that start at a group can be written independently.
         let mut f = crate::hugepage::vec_with_capacity(WORDS * slots + 3);
         crate::extend_zeroed(&mut f, WORDS * slots + 3);
-        let stretch = slots.div_ceil(64).max(1024);
+        // One stretch for a small mesh (written on this thread, see `crate::PARALLEL_MIN`).
+        let stretch = if slots < crate::PARALLEL_MIN {
+            slots.max(1)
+        } else {
+            slots.div_ceil(64).max(1024)
+        };
         let mut cuts = vec![0];
         for s in (stretch..slots).step_by(stretch) {
             let start = (s..slots).find(|&s| size[s] > 0).unwrap_or(slots);
