@@ -5,6 +5,13 @@
 //! cheap bounding volumes (spheres, k-DOPs) that guard expensive objects. It depends on
 //! `raycast-core` only.
 //!
+//! For OBJ files only, leave the glTF loader out:
+//! `raycast-mesh = { version = "0.1", default-features = false, features = ["obj"] }`
+//! (add `"parallel"` for multi-threaded builds and [`trace_batch`]).
+//! [`InstanceSet::place`] places meshes you built yourself, [`LoadedFile::merged`] makes a
+//! multi-object file one mesh, and [`trace_batch`] traces a slice of rays (for example a
+//! [`raycast_core::Pinhole`]'s) into a slice of hits.
+//!
 //! ```
 //! use raycast_core::{Interval, Intersect, Ray};
 //! use raycast_core::glam::Vec3A;
@@ -27,6 +34,7 @@
 //! # Ok::<(), raycast_mesh::MeshError>(())
 //! ```
 
+mod batch;
 pub mod bvh;
 pub mod bvolume;
 mod data;
@@ -39,6 +47,7 @@ mod sample;
 mod subdivide;
 pub mod triangle;
 
+pub use batch::{BatchError, trace_batch};
 pub use bvh::{BinAxes, BuildConfig, Builder, Bvh, Layout, RefitError, WideConversion};
 pub use data::{LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial};
 pub use instance::{InstanceError, InstanceSet};
@@ -52,11 +61,21 @@ pub use triangle::Triangle;
 /// storage is advised for huge pages (see [`hugepage`]): first touching fresh memory in
 /// 4 KiB pages costs several times more than in 2 MiB ones, and these vectors are the
 /// build's largest.
+/// Below this many elements the per-element build steps ([`map_indices`], [`for_each`],
+/// [`extend_zeroed`]) stay on the calling thread even with the `parallel` feature: waking
+/// rayon's workers costs more than a small mesh's whole build (the binned builder's own
+/// thresholds are in `bvh/binned.rs`).
+pub(crate) const PARALLEL_MIN: usize = 1 << 14;
+
 #[cfg(feature = "parallel")]
 pub(crate) fn map_indices<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
     use rayon::prelude::*;
     let mut v = hugepage::vec_with_capacity(n);
-    v.par_extend((0..n).into_par_iter().map(f));
+    if n < PARALLEL_MIN {
+        v.extend((0..n).map(f));
+    } else {
+        v.par_extend((0..n).into_par_iter().map(f));
+    }
     v
 }
 
@@ -73,7 +92,12 @@ pub(crate) fn map_indices<T>(n: usize, f: impl Fn(usize) -> T) -> Vec<T> {
 #[cfg(feature = "parallel")]
 pub(crate) fn for_each<T: Send>(items: Vec<T>, f: impl Fn(T) + Sync + Send) {
     use rayon::prelude::*;
-    items.into_par_iter().for_each(f);
+    // `items` are a few large parts (see `packed.rs`): parallel only when there are several.
+    if items.len() < 2 {
+        items.into_iter().for_each(f);
+    } else {
+        items.into_par_iter().for_each(f);
+    }
 }
 
 /// `f(item)` for every item, on rayon's threads with the `parallel` feature.
@@ -87,7 +111,11 @@ pub(crate) fn for_each<T>(items: Vec<T>, f: impl Fn(T)) {
 #[cfg(feature = "parallel")]
 pub(crate) fn extend_zeroed(v: &mut Vec<f32>, n: usize) {
     use rayon::prelude::*;
-    v.par_extend((0..n).into_par_iter().map(|_| 0.0));
+    if n < PARALLEL_MIN {
+        v.resize(v.len() + n, 0.0);
+    } else {
+        v.par_extend((0..n).into_par_iter().map(|_| 0.0));
+    }
 }
 
 /// Appends `n` zeros (first touching the new memory on rayon's threads with the `parallel`
