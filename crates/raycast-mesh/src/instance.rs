@@ -6,7 +6,9 @@
 use std::sync::Arc;
 
 use glam::Vec3A;
-use raycast_core::{Aabb, Hit, Intersect, Interval, Ray, SurfaceHit, Transform};
+use raycast_core::{
+    Aabb, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, Ray, SurfaceHit, Transform,
+};
 
 use crate::bvh::{BuildConfig, Bvh};
 use crate::{Mesh, MeshInstance};
@@ -201,6 +203,57 @@ impl Intersect for InstanceSet {
             let inst = &self.instances[i as usize];
             self.meshes[inst.mesh].intersect_any(&inst.transform.inverse_ray(ray), r)
         })
+    }
+
+    /// Closed when every instanced mesh is: the solid is the union of the instances.
+    fn is_closed(&self) -> bool {
+        !self.instances.is_empty() && self.meshes.iter().all(|m| m.is_closed())
+    }
+
+    /// The crossings of the union of the instances: every instance's crossings (with
+    /// `part` = the instance), sorted by `t`, kept where the count of instances the ray is
+    /// inside goes from 0 to 1 or from 1 to 0, so overlapping parts merge.
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
+        if !ray.is_valid() || range.is_empty() {
+            return Ok(());
+        }
+        let mut all = Crossings::new();
+        let mut one = Crossings::new();
+        let mut result = Ok(());
+        // Instances the range starts inside: their lists start by leaving.
+        let mut depth: i64 = 0;
+        self.tlas.any(ray, range, |i, r| {
+            let inst = &self.instances[i as usize];
+            one.clear();
+            result =
+                self.meshes[inst.mesh].crossings(&inst.transform.inverse_ray(ray), r, &mut one);
+            depth += i64::from(one.first().is_some_and(|c| !c.entering));
+            all.extend(one.iter().map(|c| Crossing {
+                hit: Hit { part: i, ..c.hit },
+                entering: c.entering,
+            }));
+            result.is_err()
+        });
+        result?;
+        all.sort_by(|a, b| {
+            a.hit
+                .t
+                .total_cmp(&b.hit.t)
+                .then(a.hit.part.cmp(&b.hit.part))
+        });
+        for c in &all {
+            let before = depth > 0;
+            depth += if c.entering { 1 } else { -1 };
+            if (depth > 0) != before {
+                out.push(*c);
+            }
+        }
+        CrossingsError::check(out.len())
     }
 
     fn contains(&self, p: Vec3A) -> bool {

@@ -205,7 +205,10 @@ impl Mesh {
     }
 
     /// Every hit along the ray with its triangle's orientation, sorted by `t`.
-    fn all_hits(&self, r: &PreparedRay, range: Interval, out: &mut Vec<(Hit, bool)>) {
+    /// Every triangle hit in `range`, sorted, into `out` (cleared first; an inline list that
+    /// spills to the heap only past eight hits, so no allocation per ray in the common case).
+    fn all_hits(&self, r: &PreparedRay, range: Interval, out: &mut Crossings) {
+        out.clear();
         if !r.is_valid() {
             return;
         }
@@ -227,15 +230,23 @@ impl Mesh {
                         let i = l as usize;
                         let hit =
                             Hit::on_prim(h.t[i], Vec2::new(h.b1[i], h.b2[i]), packed.id(g, l));
-                        out.push((hit, n.dot(r.ray.dir) < 0.0));
+                        out.push(Crossing {
+                            hit,
+                            entering: n.dot(r.ray.dir) < 0.0,
+                        });
                     }
                 }
                 false
             }),
         );
-        out.sort_by(|a, b| a.0.t.total_cmp(&b.0.t).then(a.0.prim.cmp(&b.0.prim)));
+        out.sort_by(|a, b| {
+            a.hit
+                .t
+                .total_cmp(&b.hit.t)
+                .then(a.hit.prim.cmp(&b.hit.prim))
+        });
         // A ray through a shared edge or vertex hits every triangle there at the same t.
-        out.dedup_by(|b, a| a.0.t == b.0.t && a.1 == b.1);
+        out.dedup_by(|b, a| a.hit.t == b.hit.t && a.entering == b.entering);
     }
 }
 
@@ -427,11 +438,10 @@ impl Intersect for Mesh {
         if !self.is_closed() || !self.bounds().contains(p) {
             return false;
         }
-        let mut hits = Vec::new();
+        let mut hits = Crossings::new();
         let inside = PARITY_DIRS
             .iter()
             .filter(|&&d| {
-                hits.clear();
                 self.all_hits(
                     &PreparedRay::new(&Ray::new(p, d)),
                     Interval::POSITIVE,
@@ -449,7 +459,7 @@ impl Intersect for Mesh {
         range: Interval,
         out: &mut Crossings,
     ) -> Result<(), CrossingsError> {
-        let mut hits = Vec::new();
+        let mut hits = Crossings::new();
         self.all_hits(&PreparedRay::new(ray), range, &mut hits);
         // A ray through a shared edge or vertex crosses the surface once but hits every
         // triangle there, at `t` values equal up to their rounding. Keep one crossing of each
@@ -458,14 +468,12 @@ impl Intersect for Mesh {
         let b = self.bounds();
         let scale = (ray.origin.abs() + b.min.abs().max(b.max.abs())).max_element();
         let slack = gamma(16) * scale / ray.dir.length();
-        hits.dedup_by(|(later, l_in), (kept, k_in)| {
-            l_in == k_in && later.t - kept.t <= slack + gamma(16) * later.t.abs()
+        hits.dedup_by(|later, kept| {
+            later.entering == kept.entering
+                && later.hit.t - kept.hit.t <= slack + gamma(16) * later.hit.t.abs()
         });
         CrossingsError::check(out.len() + hits.len())?;
-        out.extend(
-            hits.into_iter()
-                .map(|(hit, entering)| Crossing { hit, entering }),
-        );
+        out.extend(hits);
         Ok(())
     }
 }

@@ -96,8 +96,15 @@ impl Paraboloid {
     #[inline]
     fn roots(&self, ray: &Ray) -> Roots {
         let mut out = Roots::default();
-        self.form
-            .roots(ray, self.accuracy, |p| self.clip.keep(p), SIDE, &mut out);
+        // With `z_min = 0` the surface has no lower cut: a root at the vertex whose z rounds
+        // just below 0 is kept.
+        let keep = |p: DVec3| {
+            let z = p.z as f32;
+            (self.clip.z_min <= 0.0 || z >= self.clip.z_min)
+                && z <= self.clip.z_max
+                && in_phi(p.x, p.y, self.clip.phi_max)
+        };
+        self.form.roots(ray, self.accuracy, keep, SIDE, &mut out);
         if self.closed {
             let (o, d) = (d3(ray.origin), d3(ray.dir));
             for (z, part) in [(self.clip.z_min, BOTTOM), (self.clip.z_max, TOP)] {
