@@ -727,3 +727,53 @@ fn meshes_are_send_and_sync() {
         .unwrap();
     assert!((hit.t - 4.0).abs() < 1e-5);
 }
+
+/// A closed multi-part model: two overlapping unit spheres and a separate one. It is
+/// closed; its crossings are the union's (the overlap merges into one interval) and each
+/// names the instance it lies on; a ray starting inside sees the exit first.
+#[test]
+fn instance_sets_of_closed_meshes_are_solids() {
+    let config = BuildConfig::medium();
+    let m = Arc::new(mesh(sphere(3, Vec3A::ZERO, 1.0), Accuracy::Robust, config));
+    let at = |x: f32| MeshInstance {
+        mesh: 0,
+        transform: Transform::translate(Vec3::new(x, 0.0, 0.0)),
+    };
+    let set = InstanceSet::new(vec![m.clone()], vec![at(0.0), at(1.0), at(5.0)], &config).unwrap();
+    assert!(set.is_closed());
+    let ray = Ray::new(Vec3A::new(-3.0, 0.01, 0.02), Vec3A::X);
+    let mut out = Crossings::new();
+    set.crossings(&ray, Interval::POSITIVE, &mut out).unwrap();
+    let got: Vec<(bool, u32)> = out.iter().map(|c| (c.entering, c.hit.part)).collect();
+    assert_eq!(
+        got,
+        [(true, 0), (false, 1), (true, 2), (false, 2)],
+        "{out:?}"
+    );
+    // Entry of sphere 0 at x ≈ −1, exit of sphere 1 at x ≈ 2 (the mesh is a subdivided
+    // sphere, within 2 % of the radius at this level).
+    assert!((out[0].hit.t - 2.0).abs() < 0.02 && (out[1].hit.t - 5.0).abs() < 0.02);
+    // From inside the overlap: the first crossing is the exit of sphere 1.
+    let mut out = Crossings::new();
+    set.crossings(
+        &Ray::new(Vec3A::new(0.5, 0.01, 0.02), Vec3A::X),
+        Interval::POSITIVE,
+        &mut out,
+    )
+    .unwrap();
+    assert_eq!((out[0].entering, out[0].hit.part), (false, 1));
+    assert!(set.contains(Vec3A::new(0.5, 0.0, 0.0)) && !set.contains(Vec3A::new(3.0, 0.0, 0.0)));
+    // An open mesh in the set makes it open.
+    let mut open = sphere(2, Vec3A::ZERO, 1.0);
+    open.indices.pop();
+    let o = Arc::new(mesh(open, Accuracy::Robust, config));
+    assert!(
+        !InstanceSet::new(
+            vec![m, o],
+            vec![at(0.0), MeshInstance { mesh: 1, ..at(3.0) }],
+            &config
+        )
+        .unwrap()
+        .is_closed()
+    );
+}
