@@ -20,7 +20,7 @@ pub use raycast_shapes as shapes;
 #[cfg(feature = "mesh")]
 pub use raycast_mesh as mesh;
 
-/// Constructive solid geometry.
+/// Constructive solid geometry: union, intersection and difference of closed solids.
 #[cfg(feature = "csg")]
 pub use raycast_csg as csg;
 
@@ -40,6 +40,8 @@ pub use raycast_scene as scene;
 pub mod prelude {
     pub use raycast_core::glam::{Vec2, Vec3, Vec3A};
     pub use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit, Transform};
+    #[cfg(feature = "csg")]
+    pub use raycast_csg::{Csg, Op};
     #[cfg(feature = "mesh")]
     pub use raycast_mesh::{BuildConfig, Mesh, MeshOptions, load_file};
     #[cfg(feature = "render")]
