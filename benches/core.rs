@@ -57,11 +57,16 @@ fn transform(c: &mut Criterion) {
         Vec3::ONE,
     )
     .unwrap();
+    // The whole ray is summed, origin and direction, so neither half of the transform can
+    // be optimised away.
     c.bench_function("core/transform/inverse_ray", |bench| {
         bench.iter(|| {
             rays.iter()
-                .map(|r| black_box(&xf).inverse_ray(r).dir.x)
-                .sum::<f32>()
+                .map(|r| {
+                    let l = black_box(&xf).inverse_ray(r);
+                    l.origin + l.dir
+                })
+                .sum::<Vec3A>()
         })
     });
 }

@@ -1,7 +1,12 @@
 //! `cargo xtask`: the project's automation, as named steps.
 //!
-//! - `ci`: fmt check, clippy with `-D warnings`, the whole test suite, and each library crate
-//!   built alone without default features (what `.ci/run` runs).
+//! - `ci`: fmt check, clippy with `-D warnings`, the whole test suite, each library crate
+//!   built alone without default features, the library tests of the crates that have
+//!   default features once more without them, and every example under `examples/` run
+//!   (what `.ci/run` runs).
+//!
+//! An example that needs arguments in CI names them on a line of its own in its first 20
+//! lines: `// ci-args: shapes` (split on whitespace); without one it runs with none.
 //! - `bench [ARGS]`: every criterion bench (`cargo bench --workspace`), extra args passed on.
 //! - `gallery`: renders every scene under `scenes/` to `target/gallery/`.
 //! - `tradeoff [AREA]`: speed-against-accuracy tables (`shapes`, `bvolume`; all by default).
@@ -95,9 +100,57 @@ fn ci() -> Result<()> {
         "raycast-csg",
         "raycast-fluid",
         "raycast-render",
+        "raycast-scene",
         "raycast",
     ] {
         cargo(&["check", "-p", krate, "--no-default-features"])?;
+    }
+    // The workspace test run unifies features (the facade turns on `parallel`, the loaders,
+    // EXR), so code behind `cfg(not(feature = ...))` is only type-checked there: run the
+    // library tests of the crates with default features once without them.
+    for krate in ["raycast-mesh", "raycast-render", "raycast-scene"] {
+        cargo(&["test", "-p", krate, "--lib", "--no-default-features"])?;
+    }
+    run_examples()
+}
+
+/// Runs every example under `examples/` (`NAME.rs` or `NAME/main.rs`), with the arguments
+/// its `// ci-args:` line names.
+fn run_examples() -> Result<()> {
+    let mut examples: Vec<(String, PathBuf)> = std::fs::read_dir("examples")?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter_map(|p| {
+            if p.extension().is_some_and(|e| e == "rs") {
+                Some((p.file_stem()?.to_string_lossy().into_owned(), p))
+            } else if p.join("main.rs").is_file() {
+                Some((
+                    p.file_name()?.to_string_lossy().into_owned(),
+                    p.join("main.rs"),
+                ))
+            } else {
+                None
+            }
+        })
+        .collect();
+    examples.sort();
+    if examples.is_empty() {
+        bail!("no examples found under examples/");
+    }
+    for (name, path) in examples {
+        let source = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        let args: Vec<&str> = source
+            .lines()
+            .take(20)
+            .find_map(|l| l.trim().strip_prefix("// ci-args:"))
+            .map_or_else(Vec::new, |a| a.split_whitespace().collect());
+        cargo(
+            &[
+                &["run", "--quiet", "-p", "raycast", "--example", &name, "--"][..],
+                &args,
+            ]
+            .concat(),
+        )?;
     }
     Ok(())
 }

@@ -108,7 +108,9 @@ fn arb_vec(range: std::ops::Range<f32>) -> impl Strategy<Value = Vec3A> {
 
 proptest! {
     /// A ray leaving a hit point with the error-bounded offset, into the outside, never
-    /// re-hits the surface at t ≈ 0, for points far from the origin too.
+    /// hits the sphere again, for points far from the origin too: the sphere is convex, so a
+    /// ray that leaves it outward has nothing left to meet (any hit, at any `t`, is a
+    /// self-hit).
     #[test]
     fn offset_origin_escapes_the_surface(dir in arb_vec(-1.0..1.0), scale in -3.0f32..7.0, target in arb_vec(-1.0..1.0)) {
         prop_assume!(dir.length() > 1e-3 && target.length() > 1e-3);
@@ -121,7 +123,7 @@ proptest! {
         if let Some(hit) = shape.intersect_surface(&ray, Interval::POSITIVE) {
             let out = hit.normal + Vec3A::new(0.1, 0.2, 0.3) * 0.01;
             let again = shape.intersect(&hit.spawn_ray(out), Interval::POSITIVE);
-            prop_assert!(again.is_none_or(|h| h.t > 1e-3), "self-hit at {:?}", again);
+            prop_assert!(again.is_none(), "an outward ray re-hits the convex sphere at {:?}", again);
         }
     }
 

@@ -9,7 +9,7 @@ use raycast_core::{Accuracy, Interval, Ray};
 use raycast_mesh::{Mesh, MeshData, MeshOptions, Triangle};
 use raycast_testkit::oracle::{self, ray_f64};
 use raycast_testkit::strategy::{arb_mesh, arb_triangle, samples};
-use raycast_testkit::{Check, Config, Conformance, MeshParams, check_conformance};
+use raycast_testkit::{Check, Config, Conformance, MeshParams, Waiver, check_conformance};
 
 const PRESETS: [Accuracy; 2] = [Accuracy::Robust, Accuracy::Exact];
 
@@ -114,6 +114,52 @@ fn mesh(params: &MeshParams, accuracy: Accuracy) -> Mesh {
     .unwrap()
 }
 
+/// The least share of a check's cases that must hit: a check that sees no hits proves
+/// nothing, so a mis-aimed strategy cannot pass silently.
+const MIN_HIT_SHARE: f64 = 1.0 / 8.0;
+/// The same for [`Check::Transform`], lower: its translations reach `10^8`, where f32 can
+/// no longer place a small shape and the world casts legitimately miss it.
+const MIN_TRANSFORM_HIT_SHARE: f64 = 1.0 / 32.0;
+
+/// The checks of `summary` below their least share of hits (`share`, or the transform's).
+fn thin(summary: &raycast_testkit::Summary, share: f64) -> Vec<(Check, u32, u32)> {
+    let mut thin = summary.thin(share);
+    thin.retain(|&(c, cases, hits)| {
+        c != Check::Transform
+            || f64::from(hits) < share.min(MIN_TRANSFORM_HIT_SHARE) * f64::from(cases)
+    });
+    thin
+}
+
+/// Runs the suite and fails with its report, or when a check saw fewer than `share` of its
+/// cases hit; then, with `thorough`, [`Check::Transform`] again with [`Config::thorough`]'s
+/// case count. Without `thorough` (needles), `Transform` need not see hits.
+fn check<C: Conformance>(spec: &C, config: &Config, what: &str, share: f64, thorough: bool) {
+    let more = Config {
+        cases: Config::thorough().cases,
+        ..config.clone()
+    }
+    .only(&[Check::Transform]);
+    let runs = if thorough {
+        vec![config, &more]
+    } else {
+        vec![config]
+    };
+    for config in runs {
+        match check_conformance(spec, config) {
+            Err(f) => panic!("{what}:\n{f}"),
+            Ok(summary) => {
+                let mut thin = thin(&summary, share);
+                thin.retain(|(c, _, _)| thorough || *c != Check::Transform);
+                assert!(
+                    thin.is_empty(),
+                    "{what}: checks with fewer than {share} of their cases hitting (check, cases, hits): {thin:?}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn triangles_including_slivers() {
     for (i, tri) in samples(&arb_triangle(), 8, 21).into_iter().enumerate() {
@@ -123,17 +169,24 @@ fn triangles_including_slivers() {
             };
             // Known: for needles and slivers (aspect > 1e3) the watertight `t` follows the
             // ill-conditioned sheared plane, so `o + t·d` can sit slightly beyond the stated
-            // error (0.56 against 0.51 in one case); the hit record's own point and normal
-            // (computed in f64) hold, and so does every other check.
+            // error (0.56 against 0.51 in one case): that part of `OnSurface` is waived. The
+            // hit record's own point (computed in f64), its finiteness and its error ceiling
+            // are still checked, and so is every other check.
+            // A needle is narrow against the jitter of the aimed rays (a tenth of them hit):
+            // its least share of hits is 1/32; and against the rounding of a ray through a
+            // strong transform, whose world casts legitimately miss it (none may hit).
+            // Known (open): with `thorough`'s 2048 cases, one needle 1e-3 wide at 2.5e4
+            // (seed 0) gets a world hit whose local ray misses by more than the transform's
+            // rounding explains; needles run `Transform` at the quick count only until that
+            // is understood.
             let config = Config::quick().with_seed(i as u64);
-            let config = if aspect(&tri) > 1e3 {
-                config.skipping(&[Check::OnSurface])
+            let sliver = aspect(&tri) > 1e3;
+            let (config, share) = if sliver {
+                (config.waiving(&[Waiver::RayPoint]), 1.0 / 32.0)
             } else {
-                config
+                (config, MIN_HIT_SHARE)
             };
-            if let Err(f) = check_conformance(&spec, &config) {
-                panic!("triangle {tri:?}:\n{f}");
-            }
+            check(&spec, &config, &format!("triangle {tri:?}"), share, !sliver);
         }
     }
 }
@@ -152,13 +205,17 @@ fn closed_and_open_meshes() {
                 raycast_core::Intersect::is_closed(&spec.shape),
                 params.closed
             );
-            if let Err(f) = check_conformance(&spec, &Config::quick().with_seed(i as u64)) {
-                panic!(
-                    "mesh {i} ({} triangles, closed: {}):\n{f}",
+            check(
+                &spec,
+                &Config::quick().with_seed(i as u64),
+                &format!(
+                    "mesh {i} ({} triangles, closed: {})",
                     params.indices.len(),
                     params.closed
-                );
-            }
+                ),
+                MIN_HIT_SHARE,
+                true,
+            );
         }
     }
 }

@@ -105,6 +105,18 @@ impl<S> Spec<S> {
 /// The least share of a check's cases that must hit the shape: a check that sees no hits
 /// proves nothing, so a mis-aimed strategy cannot pass silently.
 const MIN_HIT_SHARE: f64 = 1.0 / 8.0;
+/// The same for [`Check::Transform`], lower: its translations reach `10^8`, where f32 can
+/// no longer place a small shape and the world casts legitimately miss it.
+const MIN_TRANSFORM_HIT_SHARE: f64 = 1.0 / 32.0;
+
+/// The checks of `summary` below their least share of hits.
+fn thin(summary: &raycast_testkit::Summary) -> Vec<(Check, u32, u32)> {
+    let mut thin = summary.thin(MIN_HIT_SHARE);
+    thin.retain(|&(c, cases, hits)| {
+        c != Check::Transform || f64::from(hits) < MIN_TRANSFORM_HIT_SHARE * f64::from(cases)
+    });
+    thin
+}
 
 /// Runs the suite and fails with its report, or when a check saw too few hits; then
 /// [`Check::Transform`] again with [`Config::thorough`]'s case count (2048), which every
@@ -119,7 +131,7 @@ fn check<S: Intersect + std::fmt::Debug>(spec: &Spec<S>, config: &Config) {
         match check_conformance(spec, config) {
             Err(failures) => panic!("{failures}"),
             Ok(summary) => {
-                let thin = summary.thin(MIN_HIT_SHARE);
+                let thin = thin(&summary);
                 assert!(
                     thin.is_empty(),
                     "checks with fewer than {MIN_HIT_SHARE} of their cases hitting (check, cases, hits): {thin:?}\nshape: {:?}",

@@ -2,7 +2,7 @@
 //! every shape by `shape_tests!` (glam's `impl_vec3_float_tests!` pattern). Each shape comes
 //! with its implicit function as written in issue 3, in f64, as the reference.
 
-use glam::{DVec3, Vec2, Vec3, Vec3A};
+use glam::{DMat3, DVec3, Vec2, Vec3, Vec3A};
 use proptest::prelude::*;
 use raycast_core::{Aabb, Accuracy, Crossings, Intersect, Interval, Ray, SurfaceHit, Transform};
 use raycast_shapes::*;
@@ -57,7 +57,7 @@ fn sphere_partial() -> Spec {
             .unwrap()
             .into(),
         f: |p| p.length_squared() - 1.0,
-        kept: |p, e| p.z >= -0.5 - e && p.z <= 0.7 + e && phi(p) <= 270.0 + e.to_degrees() * 1e3,
+        kept: |p, e| p.z >= -0.5 - e && p.z <= 0.7 + e && phi(p) <= 270.0 + 1e-3,
         region: boxed(-1.0, 1.0),
         no_self_hits: true,
     }
@@ -454,18 +454,55 @@ macro_rules! shape_tests {
 
                 #[test]
                 fn transformed_hit_is_local_hit_of_inverse_ray(ray in arb_aimed(super::$name().region), xf in arb_transform()) {
-                    let shape = super::$name().shape;
+                    let spec = super::$name();
+                    let shape = spec.shape.clone();
                     let world = xf.ray(&ray);
                     let placed = shape.clone().transformed(xf);
-                    let local = xf.inverse_ray(&world);
+                    // The local ray built independently of `Transformed` (which maps in f32):
+                    // the world ray taken back in f64 through the inverse of the f64 matrix.
+                    let m = xf.matrix();
+                    let lin = DMat3::from_cols(m.matrix3.x_axis.as_dvec3(), m.matrix3.y_axis.as_dvec3(), m.matrix3.z_axis.as_dvec3());
+                    let (shift, inv) = (m.translation.as_dvec3(), lin.inverse());
+                    let (ow, dw) = (world.origin.as_dvec3(), world.dir.as_dvec3());
+                    let local = Ray::new((inv * (ow - shift)).as_vec3a(), (inv * dw).as_vec3a());
                     let a = placed.intersect_surface(&world, Interval::POSITIVE);
                     let b = shape.intersect_surface(&local, Interval::POSITIVE);
-                    prop_assert_eq!(a.is_some(), b.is_some());
-                    if let (Some(a), Some(b)) = (a, b) {
-                        prop_assert_eq!(a.t, b.t);
-                        let (pw, _) = xf.point_with_error(b.p, b.p_error);
-                        prop_assert!((a.p - pw).abs().cmple(a.p_error + Vec3A::splat(1e-30)).all());
-                        prop_assert!(placed.bounds().contains(a.p) || !placed.bounds().is_finite());
+                    // How far `Transformed`'s f32 local ray may be from this one (γ(3) of the
+                    // magnitudes, with room), and the condition number of the map.
+                    let frob = |a: DMat3| a.to_cols_array().iter().map(|v| v * v).sum::<f64>().sqrt();
+                    let kappa = frob(lin) * frob(inv);
+                    let eps = f64::from(f32::EPSILON);
+                    let blur = 8.0 * eps * (frob(inv) * ow.length() + (inv * shift).length());
+                    let size = spec.region.extent().as_dvec3().length();
+                    // A hit within a few degrees of tangent, or whose answer flips when the
+                    // local origin moves by `blur` along an axis, may legitimately differ.
+                    let unstable = |h: &SurfaceHit| {
+                        let cos = h.normal.as_dvec3().dot(local.dir.as_dvec3().normalize()).abs();
+                        let flips = (0..6).any(|k| {
+                            let mut o = local.origin;
+                            o[k % 3] += if k < 3 { blur as f32 } else { -(blur as f32) };
+                            shape.intersect(&Ray::new(o, local.dir), Interval::POSITIVE).is_some() != b.is_some()
+                        });
+                        cos < 5e-2 || flips || blur > 1e-3 * size
+                    };
+                    match (a, b) {
+                        (Some(a), None) => prop_assert!(unstable(&a), "world hit at t = {} but the local ray misses", a.t),
+                        (None, Some(b)) => prop_assert!(unstable(&b), "local hit at t = {} but the world ray misses", b.t),
+                        (Some(a), Some(b)) if !unstable(&b) => {
+                            // Same `t` (the direction is not renormalised), within what the
+                            // rounding of the ray moves a crossing at this angle.
+                            let cos = b.normal.as_dvec3().dot(local.dir.as_dvec3().normalize()).abs();
+                            let dl = local.dir.as_dvec3().length();
+                            let tol = 1e-5 * f64::from(b.t).abs() + (2.0 * blur + 8.0 * kappa * eps * f64::from(b.t).abs() * dl) / (dl * cos);
+                            prop_assert!((f64::from(a.t) - f64::from(b.t)).abs() <= tol, "world t = {} but local t = {} (tolerance {tol:e})", a.t, b.t);
+                            // The world point lies on the image of the local one within both
+                            // error bounds and that rounding, carried to world space.
+                            let pw = lin * b.p.as_dvec3() + shift;
+                            let room = a.p_error.as_dvec3() + lin.abs() * (b.p_error.as_dvec3() + DVec3::splat(2.0 * blur + 1e-5 * size));
+                            prop_assert!((a.p.as_dvec3() - pw).abs().cmple(room).all(), "world point {} is not the image {pw} of the local one", a.p);
+                            prop_assert!(placed.bounds().contains(a.p) || !placed.bounds().is_finite());
+                        }
+                        _ => {}
                     }
                 }
 

@@ -219,10 +219,12 @@ impl ErrorCeiling {
 /// check: the rest of the check still runs. Say why where you use one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Waiver {
-    /// [`Check::OnSurface`] does not hold the f64 point `o + t·d` to `p_error` plus
-    /// [`Config::t_tolerance`]; the hit record's own point, its finiteness and its error
-    /// ceiling are still checked. For shapes whose `t` is ill-conditioned while the point is
-    /// not (needle and sliver triangles: the watertight test's `t` follows the sheared plane).
+    /// `t` is not held to the surface: [`Check::OnSurface`] does not hold the f64 point
+    /// `o + t·d` to `p_error` plus [`Config::t_tolerance`], and [`Check::Transform`] neither
+    /// compares the world `t` with the local one nor checks `o_w + t·d_w`. The hit record's
+    /// own point, its finiteness and its error ceiling are still checked, in both. For shapes
+    /// whose `t` is ill-conditioned while the point is not (needle and sliver triangles: the
+    /// watertight test's `t` follows the sheared plane).
     RayPoint,
     /// [`Check::Interval`] does not ask that the hit be found again when the interval is cut
     /// to `[min, t]` or started just after `t`; that `t` lies in the interval is still
@@ -1243,12 +1245,21 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             (f64::from(t) - f64::from(range.min)).abs() <= mg
                 || (f64::from(t) - f64::from(range.max)).abs() <= mg
         };
+        let push_at = |t: f64| blur + 8.0 * eps * inv_norm * dw.length() * t.abs();
         match (hw, hl) {
             (Some(h), None) => {
                 let s = placed.surface(&world, &h);
                 let sl = self.hit(&local, Interval::ALL);
+                // The world hit taken back to local space: if the local ray passes within
+                // the rounding of it, the local ray may miss (a needle, a rim) and be right.
+                let pl = inv * (s.p.as_dvec3() - shift);
+                let (lo, ld) = ray_f64(&local);
+                let off = (pl - lo).reject_from(ld).length();
+                let near =
+                    off <= 2.0 * push_at(h.t.into()) + (inv.abs() * s.p_error.as_dvec3()).length();
                 ensure!(
                     unresolved
+                        || near
                         || near_end(h.t, &world)
                         || sl.is_some_and(|x| grazing(&x, &local))
                         || grazing(&s, &world)
@@ -1258,8 +1269,17 @@ impl<'a, C: Conformance> Ctx<'a, C> {
                 );
             }
             (None, Some(l)) => {
+                // Within the rounding of the rim of the kept part (a triangle's edge, the cut
+                // of a partial shape), the world ray may miss and be right.
+                let reach = 2.0 * push_at(l.t.into()) + len(l.p_error);
+                let at_rim = (0..6).any(|k| {
+                    let mut q = l.p.as_dvec3();
+                    q[k % 3] += if k < 3 { reach } else { -reach };
+                    !self.c.keeps(q)
+                });
                 ensure!(
                     unresolved
+                        || at_rim
                         || near_end(l.t, &local)
                         || grazing(&l, &local)
                         || nudged(l.t.into()).iter().any(Option::is_none),
@@ -1267,7 +1287,11 @@ impl<'a, C: Conformance> Ctx<'a, C> {
                     bits(l.t)
                 );
             }
-            (Some(h), Some(l)) if !unresolved && !grazing(&l, &local) => {
+            (Some(h), Some(l))
+                if !unresolved
+                    && !grazing(&l, &local)
+                    && !self.cfg.waive.contains(&Waiver::RayPoint) =>
+            {
                 // `t` is the same in both spaces: the world `t` must be the local one within
                 // the `t` margin (and the direction's rounding, `loose`), or lie within the
                 // span of `t` that the nudged rays find (a shallow crossing, where `t` moves

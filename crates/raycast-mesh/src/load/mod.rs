@@ -223,12 +223,27 @@ mod tests {
                 "{e}"
             );
         };
+        // With the feature on, the same names reach the loader, which names the missing
+        // file: the test checks something under every feature set (CI also runs the library
+        // tests without default features, where the first branch runs).
+        let loads = |name: &str| {
+            let e = load_file(Path::new(name)).unwrap_err();
+            assert!(
+                !matches!(e, MeshError::FeatureDisabled { .. }) && e.to_string().contains(name),
+                "{e}"
+            );
+        };
         if cfg!(not(feature = "obj")) {
             check("a.obj", "obj");
+        } else {
+            loads("no_such_dir/a.obj");
         }
         if cfg!(not(feature = "gltf")) {
             check("a.glb", "gltf");
             check("a.gltf", "gltf");
+        } else {
+            loads("no_such_dir/a.glb");
+            loads("no_such_dir/a.gltf");
         }
     }
 
