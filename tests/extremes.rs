@@ -22,8 +22,9 @@ fn t_of(s: &impl Intersect, r: &Ray) -> Option<f32> {
     s.intersect(r, Interval::POSITIVE).map(|h| h.t)
 }
 
-/// A hit or a clean miss: a hit must have a finite `t`, a finite point within its error
-/// bound of `o + t·d`'s neighbourhood, and a unit normal.
+/// A hit or a clean miss: a hit must have a finite `t`, a finite point and error bound, and
+/// a unit normal. Where the point lies is not checked here (each case that cares checks it
+/// itself).
 fn clean(s: &impl Intersect, r: &Ray) -> Result<Option<f32>, String> {
     let Some(h) = s.intersect_surface(r, Interval::POSITIVE) else {
         return Ok(None);

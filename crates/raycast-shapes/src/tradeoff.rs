@@ -5,7 +5,11 @@
 //!
 //! The reference of a ray is the f64 root of the shape's implicit function `f` (as written
 //! in issue 3) along the f64 ray, polished by Newton steps (central-difference derivative)
-//! from the `Exact` hit, or, for spheres, the closed form of the closest approach. The error
+//! from the `Exact` hit, or, for spheres, the closed form of the closest approach.
+//! Known limit: for non-sphere shapes the reference starts from `Exact`'s own hit, so a ray
+//! `Exact` misses or solves for the wrong root costs it nothing here; `Exact`'s promise is
+//! tested against an independent f64 oracle in `tests/shapes.rs`
+//! (`exact_is_within_a_few_ulps_of_f64`). This table is not a test. The error
 //! of a hit is `|p − p_ref|` divided by the shape's size (so 1e-7 is an f32 ulp of the
 //! shape); `lost` counts rays where the method and the reference disagree on hit or miss.
 
