@@ -7,7 +7,7 @@ mod bench;
 
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
-use raycast::render::{Aov, render};
+use raycast::render::{Aov, Integrator, render};
 use raycast::scene::{MAX_SIZE, MAX_SPP, Scene};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -65,6 +65,17 @@ struct RenderArgs {
     /// No progress bar or summary.
     #[arg(short, long)]
     quiet: bool,
+    /// Integrator (overrides the scene's `[render] integrator`): cast, normals, phong,
+    /// whitted, path.
+    #[arg(long, value_parser = parse_integrator)]
+    integrator: Option<Integrator>,
+}
+
+fn parse_integrator(name: &str) -> Result<Integrator, String> {
+    Integrator::from_name(name.trim()).ok_or_else(|| {
+        let known: Vec<&str> = Integrator::ALL.iter().map(|i| i.name()).collect();
+        format!("unknown integrator `{name}` (use {})", known.join(", "))
+    })
 }
 
 fn parse_aov(name: &str) -> Result<Aov, String> {
@@ -98,7 +109,10 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
             args.output.display()
         ),
     }
-    let scene = load(args.scene.as_deref())?;
+    let mut scene = load(args.scene.as_deref())?;
+    if let Some(i) = args.integrator {
+        scene.world.integrator = i;
+    }
     let mut settings = scene.render_settings();
     settings.width = args.width.unwrap_or(settings.width);
     settings.height = args.height.unwrap_or(settings.height);

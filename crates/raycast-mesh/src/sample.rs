@@ -64,9 +64,10 @@ impl TriangleLight {
         self.tris.is_empty()
     }
 
-    /// Appends the triangles of `other`.
-    pub fn extend(&mut self, other: &Self) {
-        *self = Self::new(self.tris.iter().chain(&other.tris).copied());
+    /// The triangles.
+    #[must_use]
+    pub fn triangles(&self) -> &[[Vec3A; 3]] {
+        &self.tris
     }
 }
 

@@ -19,6 +19,9 @@ use std::sync::Arc;
 pub struct AreaLight {
     /// The object whose hits are this light.
     pub object: ObjectId,
+    /// The primitive ids of the object that belong to it (`0..=u32::MAX`: all; hits
+    /// without a primitive id belong to a light whose range holds `NO_PRIM`).
+    pub prims: std::ops::RangeInclusive<u32>,
     /// Sampling of its surface in world space.
     pub shape: Arc<dyn SampleShape + Send + Sync>,
     /// Emitted radiance from the front side.
@@ -29,6 +32,7 @@ impl std::fmt::Debug for AreaLight {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("AreaLight")
             .field("object", &self.object)
+            .field("prims", &self.prims)
             .field("area", &self.shape.area())
             .field("radiance", &self.radiance)
             .finish()

@@ -293,6 +293,7 @@ fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
     w.object_materials = vec![0, 1, 2];
     w.area_lights.push(AreaLight {
         object: ObjectId(1),
+        prims: 0..=u32::MAX,
         shape: Arc::new(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.5)),
         radiance: Vec3::splat(4.0),
     });

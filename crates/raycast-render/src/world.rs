@@ -200,11 +200,14 @@ impl<G: SceneGeometry> World<G> {
         }
     }
 
-    /// The area light of object `id`, if light sampling can reach it.
+    /// The area light that primitive `prim` of object `id` belongs to, if light sampling
+    /// can reach it.
     #[inline]
     #[must_use]
-    pub fn area_light_of(&self, id: ObjectId) -> Option<&AreaLight> {
-        self.area_lights.iter().find(|l| l.object == id)
+    pub fn area_light_of(&self, id: ObjectId, prim: u32) -> Option<&AreaLight> {
+        self.area_lights
+            .iter()
+            .find(|l| l.object == id && l.prims.contains(&prim))
     }
 
     /// True when every material is Phong and nothing emits: the scenes the `phong`

@@ -77,6 +77,7 @@ impl Scene {
             src,
             base,
             meshes: HashMap::new(),
+            textures: Vec::new(),
         }
         .scene(&desc)
     }
@@ -98,6 +99,8 @@ pub(crate) struct Compiler<'a> {
     pub base: &'a Path,
     /// Mesh files already loaded, by resolved path and accuracy: instances share them.
     pub meshes: HashMap<(PathBuf, Accuracy), shapes::SharedMesh>,
+    /// Textures loaded by materials, in `World::textures` order.
+    pub textures: Vec<raycast_render::Texture>,
 }
 
 /// The number (or vector) in `v`, checked finite.
@@ -146,7 +149,7 @@ impl<'a> Compiler<'a> {
     }
 
     /// A finite, non-negative colour.
-    fn colour(&self, v: &Spanned<V3>, key: &str) -> Result<Vec3, SceneError> {
+    pub(crate) fn colour(&self, v: &Spanned<V3>, key: &str) -> Result<Vec3, SceneError> {
         let c: Vec3 = self.finite(v, key)?.into();
         if c.min_element() < 0.0 {
             return Err(self.err(v.span(), key, "must not be negative"));
@@ -220,19 +223,29 @@ impl<'a> Compiler<'a> {
             .ambient
             .as_ref()
             .map_or(Ok(Vec3::splat(0.1)), |c| self.colour(c, "render.ambient"))?;
-        let integrator = match r.integrator {
+        let integrator = r.integrator.map(|i| match i {
             IntegratorName::Phong => Integrator::Phong,
             IntegratorName::Normals => Integrator::Normals,
             IntegratorName::Cast => Integrator::Cast,
-        };
+            IntegratorName::Whitted => Integrator::Whitted,
+            IntegratorName::Path => Integrator::Path,
+        });
         let mut world = World::new(camera, geometry);
+        world.path = self.path_settings(r)?;
+        world.environment = self.environment(d)?;
+        world.textures = std::mem::take(&mut self.textures);
+        world.area_lights = self.area_lights(d, &materials, &object_materials, &prim_materials)?;
         world.materials = materials;
         world.object_materials = object_materials;
         world.prim_materials = prim_materials;
         world.lights = lights;
         world.background = background;
         world.ambient = ambient;
-        world.integrator = integrator;
+        world.integrator = integrator.unwrap_or(if world.is_phong_only() {
+            Integrator::Phong
+        } else {
+            Integrator::Path
+        });
         let mut mesh_files: Vec<(PathBuf, usize)> = self
             .meshes
             .iter()
@@ -334,16 +347,15 @@ impl<'a> Compiler<'a> {
     }
 
     fn materials<'d>(
-        &self,
+        &mut self,
         d: &'d SceneDesc,
     ) -> Result<(Vec<Material>, HashMap<&'d str, u32>), SceneError> {
         let mut names = HashMap::new();
         let mut out = Vec::with_capacity(d.material.len());
         for (k, m) in d.material.iter().enumerate() {
             let key = |name: &str| format!("material[{k}].{name}");
+            let span = m.span();
             let m = m.get_ref();
-            // The only kind so far; the match grows with the material enum.
-            let crate::desc::MaterialKind::Phong = m.kind;
             let name = m.name.get_ref().as_str();
             if names.insert(name, out.len() as u32).is_some() {
                 return Err(self.err(
@@ -352,7 +364,15 @@ impl<'a> Compiler<'a> {
                     format!("material \"{name}\" is defined twice"),
                 ));
             }
-            let diffuse = self.colour(&m.diffuse, &key("diffuse"))?;
+            if m.kind != crate::desc::MaterialKind::Phong {
+                out.push(self.light_material(k, m, span)?);
+                continue;
+            }
+            self.only_keys(k, m)?;
+            let diffuse_key = m.diffuse.as_ref().ok_or_else(|| {
+                self.err(span, key("diffuse"), "missing: phong materials need it")
+            })?;
+            let diffuse = self.colour(diffuse_key, &key("diffuse"))?;
             let ambient = m
                 .ambient
                 .as_ref()
@@ -376,7 +396,7 @@ impl<'a> Compiler<'a> {
                 }
             };
             let phong = Phong::new(ambient, diffuse, specular, shininess)
-                .map_err(|e| self.err(m.diffuse.span(), key("diffuse"), e.to_string()))?;
+                .map_err(|e| self.err(diffuse_key.span(), key("diffuse"), e.to_string()))?;
             out.push(Material::Phong(phong));
         }
         Ok((out, names))
@@ -386,8 +406,20 @@ impl<'a> Compiler<'a> {
         let key = |name: &str| format!("light[{k}].{name}");
         let d = l.get_ref();
         let intensity = self.colour(&d.intensity, &key("intensity"))?;
+        if d.kind == LightKind::Spot {
+            return self.spot_light(k, l);
+        }
+        if let Some(v) = d.cone_deg.as_ref().or(d.falloff_deg.as_ref()) {
+            return Err(self.err(
+                v.span(),
+                format!("light[{k}]"),
+                "`cone_deg` and `falloff_deg` are keys of spot lights",
+            ));
+        }
         let (need, forbid, name) = match d.kind {
-            LightKind::Point => (&d.position, &d.direction, ("position", "direction")),
+            LightKind::Point | LightKind::Spot => {
+                (&d.position, &d.direction, ("position", "direction"))
+            }
             LightKind::Directional => (&d.direction, &d.position, ("direction", "position")),
         };
         let kind = if d.kind == LightKind::Point {
@@ -407,7 +439,7 @@ impl<'a> Compiler<'a> {
         })?;
         let v3 = self.finite(v, &key(name.0))?;
         match d.kind {
-            LightKind::Point => Light::point(v3, intensity),
+            LightKind::Point | LightKind::Spot => Light::point(v3, intensity),
             LightKind::Directional => Light::directional(v3, intensity),
         }
         .map_err(|e| {
@@ -420,7 +452,11 @@ impl<'a> Compiler<'a> {
     }
 
     /// The object's transform, if it has one.
-    fn transform(&self, k: usize, o: &ObjectDesc) -> Result<Option<Transform>, SceneError> {
+    pub(crate) fn transform(
+        &self,
+        k: usize,
+        o: &ObjectDesc,
+    ) -> Result<Option<Transform>, SceneError> {
         let Some(t) = &o.transform else {
             return Ok(None);
         };

@@ -21,6 +21,7 @@ pub struct SceneDesc {
     pub light: Vec<Spanned<LightDesc>>,
     #[serde(default)]
     pub material: Vec<Spanned<MaterialDesc>>,
+    pub environment: Option<Spanned<crate::material::EnvironmentDesc>>,
     #[serde(default)]
     pub object: Vec<Spanned<ObjectDesc>>,
 }
@@ -71,13 +72,17 @@ pub enum IntegratorName {
     Phong,
     Normals,
     Cast,
+    Whitted,
+    Path,
 }
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RenderDesc {
-    #[serde(default)]
-    pub integrator: IntegratorName,
+    /// Absent: `phong` when every material is Phong and nothing emits, else `path`.
+    pub integrator: Option<IntegratorName>,
+    pub max_depth: Option<Spanned<i64>>,
+    pub rr_depth: Option<Spanned<i64>>,
     pub background: Option<Spanned<V3>>,
     pub ambient: Option<Spanned<V3>>,
 }
@@ -87,6 +92,7 @@ pub struct RenderDesc {
 pub enum LightKind {
     Point,
     Directional,
+    Spot,
 }
 
 #[derive(Debug, Deserialize)]
@@ -96,6 +102,8 @@ pub struct LightDesc {
     pub position: Option<Spanned<V3>>,
     pub direction: Option<Spanned<V3>>,
     pub intensity: Spanned<V3>,
+    pub cone_deg: Option<Spanned<f32>>,
+    pub falloff_deg: Option<Spanned<f32>>,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
@@ -103,6 +111,10 @@ pub struct LightDesc {
 pub enum MaterialKind {
     #[default]
     Phong,
+    Lambert,
+    Emissive,
+    Glass,
+    Mirror,
 }
 
 #[derive(Debug, Deserialize)]
@@ -112,9 +124,14 @@ pub struct MaterialDesc {
     #[serde(default)]
     pub kind: MaterialKind,
     pub ambient: Option<Spanned<V3>>,
-    pub diffuse: Spanned<V3>,
+    pub diffuse: Option<Spanned<V3>>,
     pub specular: Option<Spanned<V3>>,
     pub shininess: Option<Spanned<f32>>,
+    pub texture: Option<Spanned<String>>,
+    pub radiance: Option<Spanned<V3>>,
+    pub ior: Option<Spanned<f32>>,
+    pub absorption: Option<Spanned<V3>>,
+    pub reflectance: Option<Spanned<V3>>,
 }
 
 /// `transform = { translate, rotate_deg, scale }` or `{ matrix = [16] }`.

@@ -120,6 +120,7 @@
 mod compile;
 mod desc;
 mod error;
+mod material;
 mod shapes;
 
 pub use compile::{FilmSettings, MAX_SIZE, MAX_SPP, ObjectInfo, Scene};

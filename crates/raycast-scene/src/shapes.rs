@@ -20,8 +20,8 @@ use toml::Spanned;
 /// its BVH), their placements in the file and the file's materials, mapped to the render
 /// crate's.
 pub(crate) struct MeshFile {
-    meshes: Vec<Arc<Mesh>>,
-    instances: Vec<MeshInstance>,
+    pub(crate) meshes: Vec<Arc<Mesh>>,
+    pub(crate) instances: Vec<MeshInstance>,
     materials: Vec<Material>,
 }
 
@@ -42,8 +42,13 @@ pub(crate) type Parts = Vec<(u32, Option<Material>)>;
 /// The render material closest to a file's surface description: Phong with the base colour
 /// as ambient and diffuse reflectance and the specular colour and exponent as read (MTL
 /// `Kd`, `Ks`, `Ns`; for glTF the loader derives them from base colour, metallic and
-/// roughness). Emission has no Phong counterpart yet and is not used.
+/// roughness). A material that emits (MTL `Ke`, glTF `emissiveFactor`) becomes an emitter of
+/// that radiance instead.
 fn render_material(m: &SurfaceMaterial) -> Result<Material, raycast_render::MaterialError> {
+    let ke = Vec3::from(m.emission);
+    if ke != Vec3::ZERO {
+        return Material::emissive(ke);
+    }
     let kd = Vec3::from(m.base_color);
     Phong::new(kd, kd, Vec3::from(m.specular), m.shininess).map(Material::Phong)
 }
@@ -260,7 +265,7 @@ fn shape_error(c: &Compiler<'_>, k: usize, o: &Spanned<ObjectDesc>, e: &ShapeErr
 }
 
 /// The meshes of file `path` (relative to the scene), loaded and built once per accuracy.
-fn load_mesh(
+pub(crate) fn load_mesh(
     c: &mut Compiler<'_>,
     k: usize,
     path: &Spanned<String>,

@@ -121,9 +121,7 @@ fn unknown_keys_are_located() {
     );
     check(
         "[scene]\n",
-        expect![[
-            r#"s.toml:4:2: key `scene`: unknown field `scene`, expected one of `camera`, `film`, `render`, `light`, `material`, `object`"#
-        ]],
+        expect!["s.toml:4:2: key `scene`: unknown field `scene`, expected one of `camera`, `film`, `render`, `light`, `material`, `environment`, `object`"],
     );
     check(
         "[[object]]\nshape = \"sphre\"\n",
@@ -149,7 +147,7 @@ fn missing_fields_are_located() {
     );
     check(
         "[[material]]\nname = \"a\"\n",
-        expect![[r#"s.toml:4:1: key `material[0].diffuse`: missing field `diffuse`"#]],
+        expect!["s.toml:4:1: key `material[0].diffuse`: missing: phong materials need it"],
     );
     let e = Scene::parse("[film]\nwidth = 4\n", "s.toml", Path::new("."))
         .unwrap_err()
@@ -686,9 +684,9 @@ fn render_and_film_sections_reach_the_world() {
     let r = s.render_settings();
     assert_eq!((r.width, r.height, r.spp), (8, 6, 3));
     check(
-        "[render]\nintegrator = \"path\"\n",
+        "[render]\nintegrator = \"bidir\"\n",
         expect![
-            "s.toml:5:14: key `render.integrator`: unknown variant `path`, expected one of `phong`, `normals`, `cast`"
+            "s.toml:5:14: key `render.integrator`: unknown variant `bidir`, expected one of `phong`, `normals`, `cast`, `whitted`, `path`"
         ],
     );
     check(

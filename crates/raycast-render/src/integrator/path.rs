@@ -95,7 +95,7 @@ pub(super) fn radiance<G: SceneGeometry>(
         // Emission seen along the path.
         let le = emitted(&m, &h, wo_world);
         if le != Vec3::ZERO {
-            let wgt = match (prev, w.area_light_of(id)) {
+            let wgt = match (prev, w.area_light_of(id, h.prim)) {
                 (Some(p), Some(light)) if !p.delta => weight_of(mode, false, || {
                     let pdf_light = select * light.shape.pdf_solid_angle(p.p, h.p, h.normal);
                     power_heuristic(p.pdf, pdf_light)

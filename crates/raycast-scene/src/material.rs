@@ -1,0 +1,590 @@
+//! The light-transport keys of the scene format: material kinds beyond Phong (`lambert`,
+//! `emissive`, `glass`, `mirror`), the `[environment]` table, spot lights, the path
+//! tracer's `[render]` limits, and the area lights made from emissive objects.
+//!
+//! An object is an area light when its material (or, for a mesh without a `material` key,
+//! a part's material from its file: MTL `Ke`, glTF `emissiveFactor`) is emissive and its
+//! shape can be sampled: a whole sphere (placed by any transform), or a mesh (each emissive
+//! placement's triangles, in world space; a quad is a two-triangle mesh). Other emissive
+//! shapes still glow where rays find them, but light sampling cannot aim at them.
+
+use crate::SceneError;
+use crate::compile::Compiler;
+use crate::desc::{LightDesc, MaterialDesc, MaterialKind, RenderDesc, SceneDesc, ShapeKind};
+use glam::{Vec3, Vec3A};
+use raycast_core::{SampleShape, Transform};
+use raycast_mesh::TriangleLight;
+use raycast_render::{
+    AreaLight, EnvMap, Environment, Light, Material, ObjectId, PathMode, PathSettings, Texture,
+};
+use raycast_shapes::Sphere;
+use serde::Deserialize;
+use std::ops::Range;
+use std::sync::Arc;
+use toml::Spanned;
+
+/// `[environment]`: `radiance = [r, g, b]`, or `map = "file.exr"` with `scale`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentDesc {
+    pub radiance: Option<Spanned<crate::desc::V3>>,
+    pub map: Option<Spanned<String>>,
+    pub scale: Option<Spanned<f32>>,
+}
+
+/// Which material keys each kind takes (besides `name` and `kind`).
+const fn keys_of(kind: MaterialKind) -> &'static [&'static str] {
+    match kind {
+        MaterialKind::Phong => &["ambient", "diffuse", "specular", "shininess"],
+        MaterialKind::Lambert => &["diffuse", "texture"],
+        MaterialKind::Emissive => &["radiance"],
+        MaterialKind::Glass => &["ior", "absorption"],
+        MaterialKind::Mirror => &["reflectance"],
+    }
+}
+
+const fn kind_name(kind: MaterialKind) -> &'static str {
+    match kind {
+        MaterialKind::Phong => "phong",
+        MaterialKind::Lambert => "lambert",
+        MaterialKind::Emissive => "emissive",
+        MaterialKind::Glass => "glass",
+        MaterialKind::Mirror => "mirror",
+    }
+}
+
+fn present(m: &MaterialDesc) -> Vec<(&'static str, Range<usize>)> {
+    fn s<T>(v: &Option<Spanned<T>>) -> Option<Range<usize>> {
+        v.as_ref().map(Spanned::span)
+    }
+    [
+        ("ambient", s(&m.ambient)),
+        ("diffuse", s(&m.diffuse)),
+        ("specular", s(&m.specular)),
+        ("shininess", s(&m.shininess)),
+        ("texture", s(&m.texture)),
+        ("radiance", s(&m.radiance)),
+        ("ior", s(&m.ior)),
+        ("absorption", s(&m.absorption)),
+        ("reflectance", s(&m.reflectance)),
+    ]
+    .into_iter()
+    .filter_map(|(k, v)| v.map(|v| (k, v)))
+    .collect()
+}
+
+/// sRGB-encoded 8-bit value → linear (IEC 61966-2-1).
+fn srgb_to_linear(c: u8) -> f32 {
+    let c = f32::from(c) / 255.0;
+    if c <= 0.040_45 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+impl Compiler<'_> {
+    /// Keys of other material kinds are errors, not silently ignored.
+    pub(crate) fn only_keys(&self, k: usize, m: &MaterialDesc) -> Result<(), SceneError> {
+        for (name, span) in present(m) {
+            if !keys_of(m.kind).contains(&name) {
+                return Err(self.err(
+                    span,
+                    format!("material[{k}].{name}"),
+                    format!(
+                        "not a key of material kind `{}` (its keys: {})",
+                        kind_name(m.kind),
+                        keys_of(m.kind).join(", ")
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// A `lambert`, `emissive`, `glass` or `mirror` material.
+    pub(crate) fn light_material(
+        &mut self,
+        k: usize,
+        m: &MaterialDesc,
+        span: Range<usize>,
+    ) -> Result<Material, SceneError> {
+        self.only_keys(k, m)?;
+        let key = |name: &str| format!("material[{k}].{name}");
+        let missing = |name: &str| {
+            self.err(
+                span.clone(),
+                key(name),
+                format!("missing: {} materials need it", kind_name(m.kind)),
+            )
+        };
+        let built = match m.kind {
+            MaterialKind::Lambert => match (&m.diffuse, &m.texture) {
+                (Some(_), Some(t)) => {
+                    return Err(self.err(
+                        t.span(),
+                        key("texture"),
+                        "use either `diffuse` or `texture`",
+                    ));
+                }
+                (Some(c), None) => {
+                    let c = self.colour(c, &key("diffuse"))?;
+                    Material::lambert(c).map_err(|e| {
+                        self.err(
+                            m.diffuse.as_ref().map_or(span.clone(), Spanned::span),
+                            key("diffuse"),
+                            e.to_string().replace("`diffuse` ", ""),
+                        )
+                    })?
+                }
+                (None, Some(t)) => {
+                    let tex = self.load_texture(k, t)?;
+                    self.textures.push(tex);
+                    Ok::<_, SceneError>(Material::Lambert {
+                        albedo: Vec3::ONE,
+                        texture: Some((self.textures.len() - 1) as u32),
+                    })?
+                }
+                (None, None) => return Err(missing("diffuse")),
+            },
+            MaterialKind::Emissive => {
+                let r = m.radiance.as_ref().ok_or_else(|| missing("radiance"))?;
+                Material::emissive(self.colour(r, &key("radiance"))?)
+                    .map_err(|e| self.err(r.span(), key("radiance"), e.to_string()))?
+            }
+            MaterialKind::Glass => {
+                let ior = m.ior.as_ref().ok_or_else(|| missing("ior"))?;
+                let v = self.finite(ior, &key("ior"))?;
+                if !(v > 0.0) {
+                    return Err(self.err(ior.span(), key("ior"), format!("must be > 0 (got {v})")));
+                }
+                let absorption = m
+                    .absorption
+                    .as_ref()
+                    .map_or(Ok(Vec3::ZERO), |a| self.colour(a, &key("absorption")))?;
+                Material::glass(v, absorption)
+                    .map_err(|e| self.err(ior.span(), key("ior"), e.to_string()))?
+            }
+            MaterialKind::Mirror => {
+                let r = m
+                    .reflectance
+                    .as_ref()
+                    .ok_or_else(|| missing("reflectance"))?;
+                Material::mirror(self.colour(r, &key("reflectance"))?).map_err(|e| {
+                    self.err(
+                        r.span(),
+                        key("reflectance"),
+                        e.to_string().replace("`reflectance` ", ""),
+                    )
+                })?
+            }
+            MaterialKind::Phong => unreachable_phong(),
+        };
+        Ok(built)
+    }
+
+    /// An 8-bit sRGB PNG as a linear texture.
+    fn load_texture(&self, k: usize, t: &Spanned<String>) -> Result<Texture, SceneError> {
+        let path = self.resolve(t.get_ref());
+        let fail = |why: String| {
+            self.err(
+                t.span(),
+                format!("material[{k}].texture"),
+                format!("{}: {why}", path.display()),
+            )
+        };
+        let file = std::fs::File::open(&path).map_err(|e| fail(e.to_string()))?;
+        let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+        decoder.set_transformations(png::Transformations::normalize_to_color8());
+        let mut reader = decoder.read_info().map_err(|e| fail(e.to_string()))?;
+        let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
+        let info = reader
+            .next_frame(&mut buf)
+            .map_err(|e| fail(e.to_string()))?;
+        let channels = info.color_type.samples();
+        let texels = buf[..info.buffer_size()]
+            .chunks_exact(channels)
+            .map(|px| match channels {
+                1 | 2 => Vec3::splat(srgb_to_linear(px[0])),
+                _ => Vec3::new(
+                    srgb_to_linear(px[0]),
+                    srgb_to_linear(px[1]),
+                    srgb_to_linear(px[2]),
+                ),
+            })
+            .collect();
+        Texture::new(info.width, info.height, texels).map_err(|e| fail(e.to_string()))
+    }
+
+    /// A spot light: `position`, `direction`, `intensity`, `cone_deg = 30`, `falloff_deg = 5`.
+    pub(crate) fn spot_light(&self, k: usize, l: &Spanned<LightDesc>) -> Result<Light, SceneError> {
+        let key = |name: &str| format!("light[{k}].{name}");
+        let d = l.get_ref();
+        let need = |v: &Option<Spanned<crate::desc::V3>>, name: &str| {
+            v.as_ref()
+                .ok_or_else(|| self.err(l.span(), key(name), "missing: spot lights need it"))
+                .and_then(|v| self.finite(v, &key(name)))
+        };
+        let position = need(&d.position, "position")?;
+        let direction = need(&d.direction, "direction")?;
+        let intensity = self.colour(&d.intensity, &key("intensity"))?;
+        let angle = |v: &Option<Spanned<f32>>, name: &str, default: f32| {
+            v.as_ref()
+                .map_or(Ok(default), |v| self.finite(v, &key(name)))
+        };
+        let cone = angle(&d.cone_deg, "cone_deg", 30.0)?;
+        let falloff = angle(&d.falloff_deg, "falloff_deg", 5.0_f32.min(cone))?;
+        Light::spot(position, direction, intensity, cone, falloff)
+            .map_err(|e| self.err(l.span(), format!("light[{k}]"), e.to_string()))
+    }
+
+    /// `[render] max_depth` (≥ 1, or −1 for no limit) and `rr_depth` (≥ 0).
+    pub(crate) fn path_settings(&self, r: &RenderDesc) -> Result<PathSettings, SceneError> {
+        let mut p = PathSettings {
+            mode: PathMode::Mis,
+            ..PathSettings::default()
+        };
+        if let Some(v) = &r.max_depth {
+            p.max_depth = match *v.get_ref() {
+                -1 => u32::MAX,
+                n if n >= 1 => u32::try_from(n).unwrap_or(u32::MAX),
+                n => {
+                    return Err(self.err(
+                        v.span(),
+                        "render.max_depth",
+                        format!("must be ≥ 1, or -1 for no limit (got {n})"),
+                    ));
+                }
+            };
+        }
+        if let Some(v) = &r.rr_depth {
+            p.rr_depth = u32::try_from(*v.get_ref()).map_err(|_| {
+                self.err(
+                    v.span(),
+                    "render.rr_depth",
+                    format!("must be ≥ 0 (got {})", v.get_ref()),
+                )
+            })?;
+        }
+        Ok(p)
+    }
+
+    /// `[environment]`, if given.
+    pub(crate) fn environment(&self, d: &SceneDesc) -> Result<Option<Environment>, SceneError> {
+        let Some(e) = &d.environment else {
+            return Ok(None);
+        };
+        let env = e.get_ref();
+        let scale = env
+            .scale
+            .as_ref()
+            .map_or(Ok(1.0), |s| self.finite(s, "environment.scale"))?;
+        if scale < 0.0 {
+            let span = env.scale.as_ref().map_or(e.span(), Spanned::span);
+            return Err(self.err(span, "environment.scale", "must not be negative"));
+        }
+        match (&env.radiance, &env.map) {
+            (Some(_), Some(m)) => Err(self.err(
+                m.span(),
+                "environment.map",
+                "use either `radiance` or `map`",
+            )),
+            (Some(r), None) => Ok(Some(Environment::Constant(
+                self.colour(r, "environment.radiance")? * scale,
+            ))),
+            (None, Some(m)) => self.env_map(m, scale).map(Some),
+            (None, None) => Err(self.err(
+                e.span(),
+                "environment.radiance",
+                "missing: give `radiance` or `map`",
+            )),
+        }
+    }
+
+    #[cfg(feature = "exr")]
+    fn env_map(&self, m: &Spanned<String>, scale: f32) -> Result<Environment, SceneError> {
+        let path = self.resolve(m.get_ref());
+        let tex = Texture::load_exr(&path)
+            .map_err(|e| self.err(m.span(), "environment.map", e.to_string()))?;
+        Ok(Environment::Map(Box::new(EnvMap::new(tex, scale))))
+    }
+
+    #[cfg(not(feature = "exr"))]
+    fn env_map(&self, m: &Spanned<String>, _scale: f32) -> Result<Environment, SceneError> {
+        Err(self.err(
+            m.span(),
+            "environment.map",
+            "EXR maps need the `exr` feature",
+        ))
+    }
+
+    /// The area lights of the emissive objects (see the module docs).
+    pub(crate) fn area_lights(
+        &mut self,
+        d: &SceneDesc,
+        materials: &[Material],
+        object_materials: &[u32],
+        prim_materials: &[Vec<(u32, u32)>],
+    ) -> Result<Vec<AreaLight>, SceneError> {
+        let emission = |m: u32| {
+            materials
+                .get(m as usize)
+                .map_or(Vec3::ZERO, Material::emission)
+        };
+        let mut out = Vec::new();
+        for (k, o) in d.object.iter().enumerate() {
+            let desc = o.get_ref();
+            let object = ObjectId(k as u32);
+            let whole = emission(object_materials[k]);
+            let parts = &prim_materials[k];
+            let emissive_part = parts.iter().any(|&(_, m)| emission(m) != Vec3::ZERO);
+            if whole == Vec3::ZERO && !emissive_part {
+                continue;
+            }
+            let xf = self.transform(k, desc)?.unwrap_or(Transform::IDENTITY);
+            match *desc.shape.get_ref() {
+                ShapeKind::Sphere if whole != Vec3::ZERO => {
+                    let center = desc.center.as_ref().map_or(Ok(Vec3A::ZERO), |v| {
+                        self.finite(v, &format!("object[{k}].center"))
+                    })?;
+                    let r = desc
+                        .radius
+                        .as_ref()
+                        .map_or(Ok(1.0), |v| self.finite(v, &format!("object[{k}].radius")))?;
+                    let partial =
+                        desc.z_min.is_some() || desc.z_max.is_some() || desc.phi_max.is_some();
+                    let Ok(s) = Sphere::new(center, r) else {
+                        continue;
+                    };
+                    if partial {
+                        // A clipped sphere glows but is not sampled.
+                        continue;
+                    }
+                    let shape: Arc<dyn SampleShape + Send + Sync> = if xf == Transform::IDENTITY {
+                        Arc::new(s)
+                    } else {
+                        Arc::new(raycast_core::Transformed {
+                            shape: s,
+                            transform: xf,
+                        })
+                    };
+                    out.push(AreaLight {
+                        object,
+                        prims: 0..=u32::MAX,
+                        shape,
+                        radiance: whole,
+                    });
+                }
+                ShapeKind::Mesh => {
+                    let Some(path) = &desc.path else { continue };
+                    let file =
+                        crate::shapes::load_mesh(self, k, path, raycast_core::Accuracy::default())?;
+                    // Part i is placement i (see `shapes::build`); a `material` key makes
+                    // every placement one light.
+                    let ranges: Vec<(usize, Range<u32>, Vec3)> = if whole != Vec3::ZERO {
+                        vec![(usize::MAX, 0..u32::MAX, whole)]
+                    } else {
+                        parts
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &(first, m))| {
+                                let end = parts.get(i + 1).map_or(u32::MAX, |p| p.0);
+                                (i, first..end, emission(m))
+                            })
+                            .filter(|p| p.2 != Vec3::ZERO)
+                            .collect()
+                    };
+                    for (part, prims, radiance) in ranges {
+                        let placements: Vec<usize> = if part == usize::MAX {
+                            (0..file.instances.len()).collect()
+                        } else {
+                            vec![part]
+                        };
+                        let tris = placements.iter().flat_map(|&i| {
+                            let inst = &file.instances[i];
+                            let t = xf.then_after(&inst.transform);
+                            let mesh = &file.meshes[inst.mesh];
+                            TriangleLight::from_mesh(mesh, &t, None)
+                                .triangles()
+                                .to_vec()
+                        });
+                        let light = TriangleLight::new(tris);
+                        if light.area() > 0.0 {
+                            out.push(AreaLight {
+                                object,
+                                prims: prims.start..=prims.end.saturating_sub(1).max(prims.start),
+                                shape: Arc::new(light),
+                                radiance,
+                            });
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        Ok(out)
+    }
+}
+
+#[cold]
+fn unreachable_phong() -> Material {
+    // `materials` handles Phong itself before calling `light_material`.
+    Material::DEFAULT
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::Scene;
+    use raycast_render::{Integrator, Material, RenderSettings, render};
+    use std::path::Path;
+
+    const CAMERA: &str = "[camera]\neye = [0.0, 1.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n";
+
+    fn parse(toml: &str) -> Result<Scene, String> {
+        Scene::parse(&format!("{CAMERA}{toml}"), "s.toml", Path::new("."))
+            .map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn the_issue_keys_work_as_written() {
+        let s = parse(
+            r#"
+[render]
+integrator = "path"
+max_depth = 8
+rr_depth = 5
+
+[environment]
+radiance = [1.0, 1.0, 1.0]
+
+[[material]]
+name = "white"
+kind = "lambert"
+diffuse = [0.5, 0.5, 0.5]
+
+[[material]]
+name = "lamp"
+kind = "emissive"
+radiance = [15.0, 15.0, 15.0]
+
+[[material]]
+name = "water"
+kind = "glass"
+ior = 1.33
+absorption = [0.2, 0.05, 0.01]
+
+[[material]]
+name = "chrome"
+kind = "mirror"
+reflectance = [0.9, 0.9, 0.9]
+
+[[object]]
+shape = "sphere"
+radius = 0.5
+material = "lamp"
+transform = { translate = [0.0, 2.0, 0.0] }
+
+[[object]]
+shape = "sphere"
+radius = 1.0
+material = "water"
+"#,
+        )
+        .unwrap();
+        let w = &s.world;
+        assert_eq!(w.integrator, Integrator::Path);
+        assert_eq!((w.path.max_depth, w.path.rr_depth), (8, 5));
+        assert!(matches!(w.materials[0], Material::Lambert { .. }));
+        assert_eq!(w.materials[1].emission().x, 15.0);
+        assert!(matches!(w.materials[2], Material::Glass { ior, .. } if ior == 1.33));
+        assert!(matches!(w.materials[3], Material::Mirror { .. }));
+        assert_eq!(w.area_lights.len(), 1);
+        assert_eq!(w.area_lights[0].object.0, 0);
+        // The placed sphere's area is its own.
+        let area = w.area_lights[0].shape.area();
+        assert!((area - std::f32::consts::PI).abs() < 1e-4, "{area}");
+        assert!(w.environment.is_some());
+    }
+
+    #[test]
+    fn the_default_integrator_follows_the_materials() {
+        let phong = "[[material]]\nname = \"a\"\ndiffuse = [0.5, 0.5, 0.5]\n";
+        assert_eq!(parse(phong).unwrap().world.integrator, Integrator::Phong);
+        let lambert = "[[material]]\nname = \"a\"\nkind = \"lambert\"\ndiffuse = [0.5, 0.5, 0.5]\n";
+        assert_eq!(parse(lambert).unwrap().world.integrator, Integrator::Path);
+        let explicit = format!("[render]\nintegrator = \"whitted\"\n{lambert}");
+        assert_eq!(
+            parse(&explicit).unwrap().world.integrator,
+            Integrator::Whitted
+        );
+        assert_eq!(parse("").unwrap().world.integrator, Integrator::Phong);
+    }
+
+    #[test]
+    fn bad_light_transport_keys_are_located() {
+        for (toml, want) in [
+            (
+                "[[material]]\nname = \"g\"\nkind = \"glass\"\n",
+                "s.toml:4:1: key `material[0].ior`: missing: glass materials need it",
+            ),
+            (
+                "[[material]]\nname = \"g\"\nkind = \"mirror\"\nreflectance = [1, 1, 1]\nior = 1.5\n",
+                "s.toml:8:7: key `material[0].ior`: not a key of material kind `mirror` (its keys: reflectance)",
+            ),
+            (
+                "[[material]]\nname = \"g\"\nkind = \"lambert\"\ndiffuse = [1.5, 1, 1]\n",
+                "s.toml:7:11: key `material[0].diffuse`: must not exceed 1",
+            ),
+            (
+                "[render]\nmax_depth = 0\n",
+                "s.toml:5:13: key `render.max_depth`: must be ≥ 1, or -1 for no limit (got 0)",
+            ),
+            (
+                "[environment]\nradiance = [1, 1, 1]\nmap = \"sky.exr\"\n",
+                "s.toml:6:7: key `environment.map`: use either `radiance` or `map`",
+            ),
+        ] {
+            assert_eq!(parse(toml).err().as_deref(), Some(want), "{toml}");
+        }
+        let deep = parse("[render]\nmax_depth = -1\n").unwrap();
+        assert_eq!(deep.world.path.max_depth, u32::MAX);
+    }
+
+    #[test]
+    fn every_integrator_renders_every_shipped_scene() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+        let mut names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .collect();
+        names.sort();
+        assert!(names.iter().any(|p| p.ends_with("cornell.toml")));
+        for path in names {
+            let mut scene = Scene::load(&path).unwrap();
+            for integrator in Integrator::ALL {
+                scene.world.integrator = integrator;
+                let settings = RenderSettings {
+                    width: 8,
+                    height: 6,
+                    spp: 2,
+                    ..RenderSettings::default()
+                };
+                let film = render(&scene.world, &settings, &|_, _| {}).unwrap();
+                let finite = (0..6).all(|j| (0..8).all(|i| film.rgb(i, j).is_finite()));
+                assert!(finite, "{} with {}", path.display(), integrator.name());
+            }
+        }
+    }
+
+    #[test]
+    fn the_cornell_box_has_its_light() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/cornell.toml");
+        let s = Scene::load(&path).unwrap();
+        assert_eq!(s.world.area_lights.len(), 1);
+        // Mitsuba's light: a 0.46 × 0.38 rectangle.
+        let area = s.world.area_lights[0].shape.area();
+        assert!((area - 0.46 * 0.38).abs() < 1e-4, "{area}");
+        assert_eq!(s.world.integrator, Integrator::Path);
+    }
+}
