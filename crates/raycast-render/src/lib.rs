@@ -5,6 +5,14 @@
 //! behind the [`SceneGeometry`] trait, so it never knows which shapes exist. It never prints;
 //! progress goes to a callback.
 //!
+//! # Integrators
+//! `cast` and `normals` are debug views; `phong` shades with the Phong model and shadow
+//! rays; `whitted` adds mirror reflection and Fresnel-weighted refraction; `path` is an
+//! unbiased path tracer (next-event estimation with the power heuristic, BSDF importance
+//! sampling, Russian roulette, area lights and the environment). See [`material`] for the
+//! BSDFs and [`emitter`] for area lights and the environment. `whitted` and `path` stop at
+//! [`PathSettings::max_depth`], counted as Mitsuba 3 counts it.
+//!
 //! # Camera convention
 //! Every test and every comparison with other renderers depends on it:
 //! - `w = normalize(eye − look_at)`, `u = normalize(up × w)`, `v = w × u`.

@@ -52,26 +52,46 @@
 //! ## `[render]`
 //! | key | meaning |
 //! |---|---|
-//! | `integrator = "phong"` | `"phong"` (lights and shadows), `"normals"` or `"cast"` (debug views) |
-//! | `background = [0, 0, 0]` | radiance of rays that hit nothing |
+//! | `integrator` | `"phong"` (lights and shadows), `"whitted"` (plus mirrors and glass), `"path"` (path tracing), `"normals"` or `"cast"` (debug views); without it `"phong"` when every material is Phong and nothing emits, else `"path"` |
+//! | `max_depth = 8` | longest path for `whitted` and `path`, counted as Mitsuba 3 counts it (1: emitters seen directly, 2: direct lighting, …; `-1`: no limit) |
+//! | `rr_depth = 5` | `path`: Russian roulette once this many bounces are done |
+//! | `background = [0, 0, 0]` | radiance of rays that hit nothing (and, for `path`, a constant sky) when there is no `[environment]` |
 //! | `ambient = [0.1, 0.1, 0.1]` | ambient light, scaled by each material's `ambient` |
 //!
 //! ## `[[light]]`
 //! | key | meaning |
 //! |---|---|
-//! | `kind` *(required)* | `"point"` or `"directional"` |
-//! | `position` | point lights *(required)*: where the light is |
-//! | `direction` | directional lights *(required)*: the direction the light travels |
-//! | `intensity` *(required)* | point: radiant intensity (falls off as 1/d²); directional: irradiance |
+//! | `kind` *(required)* | `"point"`, `"spot"` or `"directional"` |
+//! | `position` | point and spot lights *(required)*: where the light is |
+//! | `direction` | directional and spot lights *(required)*: the direction the light travels |
+//! | `intensity` *(required)* | point, spot: radiant intensity (falls off as 1/d²; a spot's on its axis); directional: irradiance |
+//! | `cone_deg = 30`, `falloff_deg = 5` | spot lights: the cone's half-angle, and the band inside it over which the light fades out |
+//!
+//! ## `[environment]`
+//! What rays leaving the scene see and, for `path`, light from every direction.
+//! | key | meaning |
+//! |---|---|
+//! | `radiance` | a constant radiance; or |
+//! | `map` | an equirectangular linear EXR map (relative to the scene file; `y` up, the image centre along `−z`), importance-sampled |
+//! | `scale = 1.0` | multiplies either |
 //!
 //! ## `[[material]]`
 //! | key | meaning |
 //! |---|---|
 //! | `name` *(required)* | unique; objects refer to it |
-//! | `kind = "phong"` | the only kind so far |
-//! | `diffuse` *(required)* | diffuse reflectance |
-//! | `ambient` = `diffuse` | reflectance of the ambient light |
-//! | `specular = [0, 0, 0]`, `shininess = 32.0` | Phong highlight colour and exponent (≥ 0) |
+//! | `kind = "phong"` | `"phong"`, `"lambert"`, `"emissive"`, `"glass"` or `"mirror"`; each takes only its own keys below |
+//! | `diffuse` | phong *(required)*: diffuse reflectance; lambert: albedo, each channel in [0, 1] (or `texture`) |
+//! | `ambient` = `diffuse` | phong: reflectance of the ambient light |
+//! | `specular = [0, 0, 0]`, `shininess = 32.0` | phong: highlight colour and exponent (≥ 0); for `path` the energy-conserving modified Phong BRDF (`diffuse + specular` scaled to ≤ 1) |
+//! | `texture` | lambert: an 8-bit sRGB PNG (relative to the scene file) whose texel at the surface uv is the albedo |
+//! | `radiance` | emissive *(required)*: radiance emitted from the front (normal) side; it reflects nothing |
+//! | `ior` | glass *(required)*: index of refraction (> 0) |
+//! | `absorption = [0, 0, 0]` | glass: Beer–Lambert absorption per unit length inside |
+//! | `reflectance` | mirror *(required)*: reflectance, each channel in [0, 1] |
+//!
+//! An object with an emissive material is an area light that the path tracer samples when
+//! it is a whole sphere or a mesh (a quad is a two-triangle mesh); other emissive shapes
+//! glow where rays find them but are not sampled.
 //!
 //! ## `[[object]]`
 //! | key | meaning |
@@ -113,7 +133,8 @@
 //! material), mapped to the closest Phong material: the base colour (MTL `Kd`, glTF
 //! `baseColorFactor`) as ambient and diffuse reflectance, and the specular colour and
 //! exponent (MTL `Ks`, `Ns`; for glTF derived from metallic and roughness by
-//! `raycast_mesh::load`). Emission is read but has no Phong counterpart yet. Parts the file
+//! `raycast_mesh::load`). A part whose file material emits (MTL `Ke`, glTF `emissiveFactor`)
+//! becomes an emissive material and an area light. Parts the file
 //! leaves bare get the light grey matte; a colour that is negative or not finite is an error
 //! naming the file and the material.
 

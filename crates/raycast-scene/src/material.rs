@@ -140,10 +140,10 @@ impl Compiler<'_> {
                 (None, Some(t)) => {
                     let tex = self.load_texture(k, t)?;
                     self.textures.push(tex);
-                    Ok::<_, SceneError>(Material::Lambert {
+                    Material::Lambert {
                         albedo: Vec3::ONE,
                         texture: Some((self.textures.len() - 1) as u32),
-                    })?
+                    }
                 }
                 (None, None) => return Err(missing("diffuse")),
             },
@@ -178,7 +178,8 @@ impl Compiler<'_> {
                     )
                 })?
             }
-            MaterialKind::Phong => unreachable_phong(),
+            // `materials` builds Phong materials itself and never calls this for them.
+            MaterialKind::Phong => Material::DEFAULT,
         };
         Ok(built)
     }
@@ -424,12 +425,6 @@ impl Compiler<'_> {
         }
         Ok(out)
     }
-}
-
-#[cold]
-fn unreachable_phong() -> Material {
-    // `materials` handles Phong itself before calling `light_material`.
-    Material::DEFAULT
 }
 
 #[cfg(test)]

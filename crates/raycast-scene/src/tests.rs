@@ -121,7 +121,9 @@ fn unknown_keys_are_located() {
     );
     check(
         "[scene]\n",
-        expect!["s.toml:4:2: key `scene`: unknown field `scene`, expected one of `camera`, `film`, `render`, `light`, `material`, `environment`, `object`"],
+        expect![
+            "s.toml:4:2: key `scene`: unknown field `scene`, expected one of `camera`, `film`, `render`, `light`, `material`, `environment`, `object`"
+        ],
     );
     check(
         "[[object]]\nshape = \"sphre\"\n",
