@@ -15,7 +15,7 @@ use glam::{Vec3, Vec3A};
 use raycast_core::{SampleShape, Transform};
 use raycast_mesh::TriangleLight;
 use raycast_render::{
-    AreaLight, EnvMap, Environment, Light, Material, ObjectId, PathMode, PathSettings, Texture,
+    AreaLight, Environment, Light, Material, ObjectId, PathMode, PathSettings, Texture,
 };
 use raycast_shapes::Sphere;
 use serde::Deserialize;
@@ -307,7 +307,9 @@ impl Compiler<'_> {
         let path = self.resolve(m.get_ref());
         let tex = Texture::load_exr(&path)
             .map_err(|e| self.err(m.span(), "environment.map", e.to_string()))?;
-        Ok(Environment::Map(Box::new(EnvMap::new(tex, scale))))
+        Ok(Environment::Map(Box::new(raycast_render::EnvMap::new(
+            tex, scale,
+        ))))
     }
 
     #[cfg(not(feature = "exr"))]
