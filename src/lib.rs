@@ -40,6 +40,8 @@ pub use raycast_scene as scene;
 pub mod prelude {
     pub use raycast_core::glam::{Vec2, Vec3, Vec3A};
     pub use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit, Transform};
+    #[cfg(feature = "fluid")]
+    pub use raycast_fluid::{Fluid, FluidParams};
     #[cfg(feature = "mesh")]
     pub use raycast_mesh::{BuildConfig, Mesh, MeshOptions, load_file};
     #[cfg(feature = "render")]

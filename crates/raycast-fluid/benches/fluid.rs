@@ -1,1 +1,148 @@
-fn main() {}
+//! Criterion groups `fluid/{stage}/{case}`: `fluid/density/{frame}@{cell}` (particles/s of
+//! the density mapping, Sph volumes, on the bunny and dam break frames at cell sizes 1.5r,
+//! 0.75r and 0.5r) and `fluid/trace/{method}` (closest hits over 128² primary rays at the
+//! dam break frame, 0.5r; Mrays/s per method). Before the timings the bench prints the
+//! untimed figures: grid memory against a dense grid, cells visited per ray with and
+//! without the min/max block level, and missed roots per method against the default.
+//!
+//! `cargo bench -p raycast-fluid --bench fluid` (prefix `nice` on a shared machine).
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use glam::{Vec3, Vec3A};
+use raycast_core::{Intersect, Interval, Ray};
+use raycast_fluid::{DensityGrid, Fluid, FluidParams, Method, Volume, read_particles};
+use std::hint::black_box;
+use std::path::PathBuf;
+
+const R: f32 = 0.025;
+const FRAMES: [(&str, &str); 2] = [
+    ("bunny", "bunny_frame_14_7705_particles.vtk"),
+    ("dam_break", "dam_break_frame_23_24389_particles.bgeo"),
+];
+const CELLS: [f32; 3] = [1.5, 0.75, 0.5];
+const METHODS: [(&str, Method); 4] = [
+    ("linear", Method::Linear),
+    ("neubauer3", Method::Neubauer(3)),
+    ("cubic", Method::Cubic),
+    ("marmitt", Method::Marmitt),
+];
+
+fn particles(file: &str) -> Vec<Vec3> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/fluid")
+        .join(file);
+    read_particles(p).unwrap()
+}
+
+/// `n²` rays from a point outside the box toward a grid over the box's middle.
+fn primary_rays(f: &Fluid, n: usize) -> Vec<Ray> {
+    let b = f.bounds();
+    let c = b.center();
+    let e = b.extent();
+    let eye = c + Vec3A::new(0.9, 0.6, 1.4) * e.max_element();
+    let (u, v) = (Vec3A::new(1.0, 0.0, -0.6).normalize(), Vec3A::Y);
+    (0..n * n)
+        .map(|i| {
+            let (x, y) = (
+                (i % n) as f32 / n as f32 - 0.5,
+                (i / n) as f32 / n as f32 - 0.5,
+            );
+            let target = c + (u * x + v * y) * e.max_element();
+            Ray::new(eye, target - eye)
+        })
+        .collect()
+}
+
+/// The untimed figures, printed once.
+fn report() {
+    println!("fluid figures (frame, cell size; untimed)");
+    for (name, file) in FRAMES {
+        let p = particles(file);
+        for cell in CELLS {
+            let mut params = FluidParams::new(R);
+            params.cell_size = cell;
+            let f = Fluid::from_particles(&p, &params).unwrap();
+            let st = f.grid().stats();
+            let rays = primary_rays(&f, 64);
+            let (mut with, mut without, mut hits) = (0u64, 0u64, 0u64);
+            let mut missed = [0u64; 4];
+            for r in &rays {
+                let (h, a) = f.first_hit_with(r, 0.0, 1e30, Method::Marmitt, true);
+                let (h2, b) = f.first_hit_with(r, 0.0, 1e30, Method::Marmitt, false);
+                assert_eq!(
+                    h.map(|x| x.0),
+                    h2.map(|x| x.0),
+                    "the block level changes no hit"
+                );
+                with += a.cells;
+                without += b.cells;
+                let Some((t, _)) = h else { continue };
+                hits += 1;
+                // A miss: no hit, or one more than half a cell away from the default's.
+                let half_cell = 0.5 * f.grid().spacing() / f64::from(r.dir.length());
+                for (m, (_, method)) in METHODS.iter().enumerate() {
+                    let (g, _) = f.first_hit_with(r, 0.0, 1e30, *method, true);
+                    if g.is_none_or(|(tg, _)| (tg - t).abs() > half_cell) {
+                        missed[m] += 1;
+                    }
+                }
+            }
+            let n = rays.len() as f64;
+            println!(
+                "{name}@{cell}r: {} blocks, {:.2} MB sparse vs {:.2} MB dense ({:.1}x); cells/ray {:.1} with blocks, {:.1} without ({:.1}x); of {hits} hits missed: linear {}, neubauer3 {}, cubic {}, marmitt {}",
+                st.blocks,
+                st.bytes as f64 / 1e6,
+                st.dense_bytes as f64 / 1e6,
+                st.dense_bytes as f64 / st.bytes as f64,
+                with as f64 / n,
+                without as f64 / n,
+                without as f64 / with.max(1) as f64,
+                missed[0],
+                missed[1],
+                missed[2],
+                missed[3],
+            );
+        }
+    }
+}
+
+fn density(c: &mut Criterion) {
+    report();
+    let mut group = c.benchmark_group("fluid/density");
+    group.sample_size(10);
+    for (name, file) in FRAMES {
+        let p = particles(file);
+        group.throughput(Throughput::Elements(p.len() as u64));
+        for cell in CELLS {
+            group.bench_function(format!("{name}@{cell}r"), |b| {
+                b.iter(|| black_box(DensityGrid::build(&p, R, cell, 4.0, Volume::Sph).unwrap()));
+            });
+        }
+    }
+    group.finish();
+}
+
+fn trace(c: &mut Criterion) {
+    let p = particles(FRAMES[1].1);
+    let fluid = Fluid::from_particles(&p, &FluidParams::new(R)).unwrap();
+    let rays = primary_rays(&fluid, 128);
+    let mut group = c.benchmark_group("fluid/trace");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(rays.len() as u64));
+    for (name, method) in METHODS {
+        let f = fluid.clone().with_method(method);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                for r in &rays {
+                    if let Some(h) = f.intersect(black_box(r), Interval::POSITIVE) {
+                        black_box(f.surface(r, &h));
+                    }
+                }
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, density, trace);
+criterion_main!(benches);

@@ -145,7 +145,8 @@ pub fn first_root(c: &[f64; 4], method: Method) -> Option<CellRoot> {
 fn monotone_pieces(c: &[f64; 4]) -> ([f64; 4], usize) {
     let mut cuts = [0.0, 1.0, 1.0, 1.0];
     let mut n = 1;
-    if let Some((e0, e1)) = quadratic_stable(3.0 * c[3], c[2], c[1], c[2] * c[2] - 3.0 * c[3] * c[1])
+    if let Some((e0, e1)) =
+        quadratic_stable(3.0 * c[3], c[2], c[1], c[2] * c[2] - 3.0 * c[3] * c[1])
     {
         let (e0, e1) = if e0 <= e1 { (e0, e1) } else { (e1, e0) };
         for e in [e0, e1] {
@@ -224,7 +225,9 @@ fn cubic_closed_form(c: &[f64; 4]) -> Option<CellRoot> {
         return None;
     }
     if c[3].abs() <= 1e-12 * scale {
-        if let Some((u0, u1)) = quadratic_stable(c[2], 0.5 * c[1], c[0], 0.25 * c[1] * c[1] - c[2] * c[0]) {
+        if let Some((u0, u1)) =
+            quadratic_stable(c[2], 0.5 * c[1], c[0], 0.25 * c[1] * c[1] - c[2] * c[0])
+        {
             keep(u0);
             keep(u1);
         }
@@ -248,7 +251,11 @@ fn cubic_closed_form(c: &[f64; 4]) -> Option<CellRoot> {
         // A bracket of ±1e-6 when g changes sign across it, else the whole cell.
         let d = 1e-6;
         let (l, h) = ((best - d).max(0.0), (best + d).min(1.0));
-        let width = if brackets(eval(c, l), eval(c, h)) { h - l } else { 1.0 };
+        let width = if brackets(eval(c, l), eval(c, h)) {
+            h - l
+        } else {
+            1.0
+        };
         CellRoot { u: best, width }
     })
 }

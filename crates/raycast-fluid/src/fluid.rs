@@ -9,8 +9,7 @@ use crate::grid::{BLOCK, DensityGrid, Volume, trilinear};
 use crate::{FluidError, ReadError};
 use glam::{DVec3, I64Vec3, Vec2, Vec3, Vec3A};
 use raycast_core::{
-    Aabb, Crossing, Crossings, Hit, Interval, Intersect, NO_PRIM, Ray, SurfaceHit,
-    gamma, gamma_f64,
+    Aabb, Crossing, Crossings, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit, gamma, gamma_f64,
 };
 use std::path::Path;
 
@@ -85,7 +84,12 @@ impl Fluid {
             params.kernel_radius,
             params.volume,
         )?;
-        Ok(Self::from_grid(grid, params.iso, params.method, params.smooth_normals))
+        Ok(Self::from_grid(
+            grid,
+            params.iso,
+            params.method,
+            params.smooth_normals,
+        ))
     }
 
     /// The surface of a particle file (any [`crate::Format`]) with `params`.
@@ -227,10 +231,13 @@ impl Fluid {
             let cu = cell_cubic(k, self.iso, a, b);
             match first_root(&cu, method) {
                 Some(r) => {
-                    found = Some((t_in + r.u * (t_out - t_in), CellRoot {
-                        u: r.u,
-                        width: r.width * (t_out - t_in),
-                    }));
+                    found = Some((
+                        t_in + r.u * (t_out - t_in),
+                        CellRoot {
+                            u: r.u,
+                            width: r.width * (t_out - t_in),
+                        },
+                    ));
                     true
                 }
                 None => false,
@@ -314,7 +321,10 @@ pub enum FluidLoadError {
 fn clip(b: &Aabb, ray: &Ray, range: Interval) -> Option<(f64, f64)> {
     let i = b.intersect_ray(ray, range)?;
     let slack = |t: f32| 4.0 * f64::from(f32::EPSILON) * f64::from(t.abs()) + 1e-300;
-    Some((f64::from(i.min) - slack(i.min), f64::from(i.max) + slack(i.max)))
+    Some((
+        f64::from(i.min) - slack(i.min),
+        f64::from(i.max) + slack(i.max),
+    ))
 }
 
 impl Intersect for Fluid {

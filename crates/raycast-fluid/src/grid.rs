@@ -183,7 +183,11 @@ impl DensityGrid {
                 return Err(FluidError::NotPositive { name, value });
             }
         }
-        let pos: Vec<Vec3> = particles.iter().copied().filter(|p| p.is_finite()).collect();
+        let pos: Vec<Vec3> = particles
+            .iter()
+            .copied()
+            .filter(|p| p.is_finite())
+            .collect();
         if pos.is_empty() {
             return Err(FluidError::NoParticles);
         }
@@ -228,23 +232,18 @@ impl DensityGrid {
             for z in k_lo.z..=k_hi.z {
                 for y in k_lo.y..=k_hi.y {
                     for x in k_lo.x..=k_hi.x {
-                        lists.entry(I64Vec3::new(x, y, z)).or_default().push(j as u32);
+                        lists
+                            .entry(I64Vec3::new(x, y, z))
+                            .or_default()
+                            .push(j as u32);
                     }
                 }
             }
         }
         let mut keys: Vec<I64Vec3> = lists.keys().copied().collect();
         keys.sort_by_key(|k| (k.z, k.y, k.x));
-        let compute = |k: &I64Vec3| {
-            splat_block(
-                base + *k * BLOCK,
-                &lists[k],
-                &gp,
-                &vols,
-                &kernel,
-                reach,
-            )
-        };
+        let compute =
+            |k: &I64Vec3| splat_block(base + *k * BLOCK, &lists[k], &gp, &vols, &kernel, reach);
         #[cfg(feature = "parallel")]
         let blocks: Vec<Block> = {
             use rayon::prelude::*;
@@ -252,8 +251,8 @@ impl DensityGrid {
         };
         #[cfg(not(feature = "parallel"))]
         let blocks: Vec<Block> = keys.iter().map(compute).collect();
-        let n_table = usize::try_from(dims.x * dims.y * dims.z)
-            .map_err(|_| FluidError::TooLarge(span))?;
+        let n_table =
+            usize::try_from(dims.x * dims.y * dims.z).map_err(|_| FluidError::TooLarge(span))?;
         let mut table = vec![NONE; n_table];
         for (i, k) in keys.iter().enumerate() {
             table[(k.x + dims.x * (k.y + dims.y * k.z)) as usize] = i as u32;

@@ -59,7 +59,11 @@ pub fn read_particles(path: impl AsRef<Path>) -> Result<Vec<Vec3>, ReadError> {
         file: path.display().to_string(),
         why: e.to_string(),
     })?;
-    parse_particles(&path.display().to_string(), Format::detect(path, &bytes), &bytes)
+    parse_particles(
+        &path.display().to_string(),
+        Format::detect(path, &bytes),
+        &bytes,
+    )
 }
 
 /// Parses particle positions from the bytes of a file named `file` (used in errors).
@@ -176,7 +180,11 @@ fn parse_vtk(file: &str, bytes: &[u8]) -> Result<Vec<Vec3>, ReadError> {
     }
     c.line("the VTK title line")?;
     let mode_at = c.pos;
-    let binary = match c.content_line("ASCII or BINARY")?.to_ascii_uppercase().as_str() {
+    let binary = match c
+        .content_line("ASCII or BINARY")?
+        .to_ascii_uppercase()
+        .as_str()
+    {
         "ASCII" => false,
         "BINARY" => true,
         other => {
@@ -449,7 +457,10 @@ fn parse_ply(file: &str, bytes: &[u8]) -> Result<Vec<Vec3>, ReadError> {
     };
     let col = |name: &str| elements[vi].2.iter().position(|p| p.name == name);
     let (Some(ix), Some(iy), Some(iz)) = (col("x"), col("y"), col("z")) else {
-        return Err(line_err(line_no, "the vertex element lacks x, y or z".into()));
+        return Err(line_err(
+            line_no,
+            "the vertex element lacks x, y or z".into(),
+        ));
     };
     let mut out = Vec::new();
     for (ei, (_, n, props)) in elements.iter().enumerate().take(vi + 1) {
@@ -546,7 +557,9 @@ fn parse_xyz(file: &str, bytes: &[u8]) -> Result<Vec<Vec3>, ReadError> {
             line: i + 1,
             why,
         };
-        let mut w = l.split(|c: char| c.is_whitespace() || c == ',').filter(|s| !s.is_empty());
+        let mut w = l
+            .split(|c: char| c.is_whitespace() || c == ',')
+            .filter(|s| !s.is_empty());
         let mut p = [0.0f64; 3];
         for (k, v) in p.iter_mut().enumerate() {
             let s = w

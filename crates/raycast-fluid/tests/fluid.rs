@@ -17,7 +17,9 @@ use std::path::PathBuf;
 const R: f32 = 0.025;
 
 fn asset(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/fluid").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/fluid")
+        .join(name)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -96,11 +98,21 @@ fn truncated_bgeo_is_an_error() {
 
 #[test]
 fn malformed_headers_are_errors() {
-    let e = parse_particles("x.vtk", Format::Vtk, b"# vtk DataFile Version 4.1\nt\nBINARY\nDATASET POLYDATA\nPOINTS many float\n").unwrap_err();
+    let e = parse_particles(
+        "x.vtk",
+        Format::Vtk,
+        b"# vtk DataFile Version 4.1\nt\nBINARY\nDATASET POLYDATA\nPOINTS many float\n",
+    )
+    .unwrap_err();
     assert!(matches!(e, ReadError::At { offset: 53, .. }), "{e}");
     let e = parse_particles("x.bgeo", Format::Bgeo, b"BgeoV\0\0\0\x04").unwrap_err();
     assert!(e.to_string().contains("version 4"), "{e}");
-    let e = parse_particles("x.ply", Format::Ply, b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n").unwrap_err();
+    let e = parse_particles(
+        "x.ply",
+        Format::Ply,
+        b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n",
+    )
+    .unwrap_err();
     assert!(matches!(e, ReadError::Line { line: 5, .. }), "{e}");
     let e = parse_particles("x.xyz", Format::Xyz, b"1 2 3\n\n# c\n4 five 6\n").unwrap_err();
     assert!(matches!(e, ReadError::Line { line: 4, .. }), "{e}");
@@ -162,7 +174,10 @@ fn ply_and_xyz_read_back_the_bunny_frame() {
         let e = parse_particles("b.ply", Format::Ply, &bytes[..bytes.len() - 40]).unwrap_err();
         assert!(e.to_string().starts_with("b.ply: "), "{e}");
     }
-    let text: String = p.iter().map(|v| format!("{} {} {}\n", v.x, v.y, v.z)).collect();
+    let text: String = p
+        .iter()
+        .map(|v| format!("{} {} {}\n", v.x, v.y, v.z))
+        .collect();
     let q = parse_particles("b.xyz", Format::Xyz, text.as_bytes()).unwrap();
     assert_eq!(q.as_slice(), p);
 }
@@ -231,7 +246,10 @@ fn isolated_particle_is_a_sphere_of_radius_1_2444_r() {
     // of r at the default 0.5r, falling about fourfold per halving.
     println!("radius error at cell 0.5r, 0.25r, 0.125r: {errs:?} (units of r)");
     assert!(errs[0] < 0.08, "{errs:?}");
-    assert!(errs[1] < errs[0] / 2.5 && errs[2] < errs[1] / 2.5, "{errs:?}");
+    assert!(
+        errs[1] < errs[0] / 2.5 && errs[2] < errs[1] / 2.5,
+        "{errs:?}"
+    );
 }
 
 #[test]
@@ -259,7 +277,10 @@ fn lattice_cube_interior_is_flat() {
         }
         assert!(n > 100, "{n} interior points");
         assert!((mx - mn) / mx < 0.02, "{volume:?}: interior {mn}..{mx}");
-        assert!((0.95..1.05).contains(&mn), "{volume:?}: interior {mn}..{mx}");
+        assert!(
+            (0.95..1.05).contains(&mn),
+            "{volume:?}: interior {mn}..{mx}"
+        );
     }
 }
 
@@ -287,7 +308,10 @@ fn density_grid_is_the_same_for_any_thread_count() {
 }
 
 fn rayon_pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap()
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
 }
 
 #[test]
@@ -322,7 +346,11 @@ fn reference_first_root(k: &[f32; 8], iso: f64, a: DVec3, b: DVec3) -> Option<f6
             let (mut lo, mut hi) = (u0, u1);
             for _ in 0..80 {
                 let m = 0.5 * (lo + hi);
-                if (f(m) < 0.0) == (fa < 0.0) { lo = m } else { hi = m }
+                if (f(m) < 0.0) == (fa < 0.0) {
+                    lo = m
+                } else {
+                    hi = m
+                }
             }
             return Some(0.5 * (lo + hi));
         }
@@ -336,7 +364,16 @@ fn reference_first_root(k: &[f32; 8], iso: f64, a: DVec3, b: DVec3) -> Option<f6
 fn diagonal_cell(bern: [f64; 4], iso: f64) -> [f32; 8] {
     let c = |b: f64| (b + iso) as f32;
     // Along x = y = z = u the trilinear field is Σ_k (sum of corners with k ones)·u^k(1−u)^(3−k).
-    [c(bern[0]), c(bern[1]), c(bern[1]), c(bern[2]), c(bern[1]), c(bern[2]), c(bern[2]), c(bern[3])]
+    [
+        c(bern[0]),
+        c(bern[1]),
+        c(bern[1]),
+        c(bern[2]),
+        c(bern[1]),
+        c(bern[2]),
+        c(bern[2]),
+        c(bern[3]),
+    ]
 }
 
 /// Bernstein coefficients of `(u − r0)(u − r1)(u − r2)·s`.
@@ -388,7 +425,12 @@ fn hard_cases() -> Vec<Case> {
     // A double root at 0.5 swept by ±1e-7: (u − 0.5)² ∓ 1e-7 on the diagonal (degree 2).
     for (name, e) in [("tangent +1e-7", 1e-7), ("tangent −1e-7", -1e-7)] {
         let a = [0.25 - e, -1.0, 1.0, 0.0]; // (u − ½)² − e in monomials
-        let bern = [a[0], a[0] + a[1] / 3.0, a[0] + 2.0 * a[1] / 3.0 + a[2] / 3.0, a[0] + a[1] + a[2]];
+        let bern = [
+            a[0],
+            a[0] + a[1] / 3.0,
+            a[0] + 2.0 * a[1] / 3.0 + a[2] / 3.0,
+            a[0] + a[1] + a[2],
+        ];
         v.push(Case {
             name,
             k: diagonal_cell(bern, 0.5),
@@ -441,7 +483,12 @@ fn hard_cases() -> Vec<Case> {
 
 #[test]
 fn hard_cells_default_method_misses_nothing() {
-    let methods = [Method::Linear, Method::Neubauer(3), Method::Cubic, Method::Marmitt];
+    let methods = [
+        Method::Linear,
+        Method::Neubauer(3),
+        Method::Cubic,
+        Method::Marmitt,
+    ];
     let mut misses = [0; 4];
     for c in hard_cases() {
         let reference = reference_first_root(&c.k, c.iso, c.a, c.b);
@@ -469,7 +516,10 @@ fn hard_cells_default_method_misses_nothing() {
     }
     // The cheap methods do miss some of these (counted, reported by the benches).
     println!("misses of linear, neubauer(3), cubic, marmitt: {misses:?}");
-    assert!(misses[0] > 0, "the corner clip and three-root cells defeat one linear step");
+    assert!(
+        misses[0] > 0,
+        "the corner clip and three-root cells defeat one linear step"
+    );
 }
 
 #[test]
@@ -481,11 +531,17 @@ fn grid_far_from_the_origin_is_as_accurate() {
     for c in [Vec3::ZERO, far] {
         let f = Fluid::from_particles(&[c], &params).unwrap();
         let o = Vec3A::from(c) + Vec3A::new(0.013, 0.007, 10.0 * R);
-        let hit = f.intersect_surface(&Ray::new(o, -Vec3A::Z), Interval::POSITIVE).unwrap();
+        let hit = f
+            .intersect_surface(&Ray::new(o, -Vec3A::Z), Interval::POSITIVE)
+            .unwrap();
         let d = (hit.p - Vec3A::from(c)).as_dvec3();
         radii.push(d.length());
         let radial = d.normalize().as_vec3a();
-        assert!(hit.normal.is_normalized() && hit.normal.dot(radial) > 0.98, "{}", hit.normal);
+        assert!(
+            hit.normal.is_normalized() && hit.normal.dot(radial) > 0.98,
+            "{}",
+            hit.normal
+        );
     }
     // The same surface, to the f32 spacing of the coordinates out there (1250 world
     // units: 1.2e-4), not to the cell size.
@@ -510,7 +566,10 @@ fn brute_cells(o: DVec3, d: DVec3, t0: f64, t1: f64, lo: I64Vec3, hi: I64Vec3) -
                     if d[i] == 0.0 {
                         inside &= o[i].floor() as i64 == c[i];
                     } else {
-                        let (p, q) = ((c[i] as f64 - o[i]) / d[i], ((c[i] + 1) as f64 - o[i]) / d[i]);
+                        let (p, q) = (
+                            (c[i] as f64 - o[i]) / d[i],
+                            ((c[i] + 1) as f64 - o[i]) / d[i],
+                        );
                         a = a.max(p.min(q));
                         b = b.min(p.max(q));
                     }
@@ -538,7 +597,10 @@ fn arb_lattice_ray() -> impl Strategy<Value = (DVec3, DVec3)> {
         1 => Just(-1.0f64),
         3 => -1.0f64..1.0,
     ];
-    ((coord.clone(), coord.clone(), coord), (comp.clone(), comp.clone(), comp))
+    (
+        (coord.clone(), coord.clone(), coord),
+        (comp.clone(), comp.clone(), comp),
+    )
         .prop_map(|((x, y, z), (a, b, c))| (DVec3::new(x, y, z), DVec3::new(a, b, c)))
         .prop_filter("a direction", |(_, d)| d != &DVec3::ZERO)
 }
@@ -612,7 +674,11 @@ impl Conformance for FluidCase {
         }
         for _ in 0..60 {
             let m = 0.5 * (a + b);
-            if self.implicit(c + m * dir) < 0.0 { a = m } else { b = m }
+            if self.implicit(c + m * dir) < 0.0 {
+                a = m
+            } else {
+                b = m
+            }
         }
         (c + a * dir).as_vec3a()
     }
@@ -641,7 +707,8 @@ fn random_particle_sets_conform() {
     runner
         .run(&arb_particle_set(), |set| {
             let case = FluidCase::new(set);
-            check_conformance(&case, &Config::quick()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+            check_conformance(&case, &Config::quick())
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
             Ok(())
         })
         .unwrap();
@@ -656,7 +723,10 @@ fn crossings_alternate_and_agree_with_contains() {
     let mut total = 0;
     for i in 0..200 {
         let fi = i as f32;
-        let o = b.center() + Vec3A::new((fi * 0.37).sin(), (fi * 0.11).cos(), (fi * 0.23).sin()) * b.extent() * 0.45;
+        let o = b.center()
+            + Vec3A::new((fi * 0.37).sin(), (fi * 0.11).cos(), (fi * 0.23).sin())
+                * b.extent()
+                * 0.45;
         let d = Vec3A::new((fi * 1.3).cos(), (fi * 0.7).sin(), (fi * 2.1).cos()).normalize();
         let ray = Ray::new(o, d);
         let mut xs = Crossings::new();
@@ -666,13 +736,21 @@ fn crossings_alternate_and_agree_with_contains() {
             assert!(w[0].hit.t <= w[1].hit.t);
         }
         for x in &xs {
-            assert_eq!(x.entering, !inside, "ray {i}: crossings out of step with contains");
+            assert_eq!(
+                x.entering, !inside,
+                "ray {i}: crossings out of step with contains"
+            );
             inside = x.entering;
             total += 1;
         }
         // The first crossing is the closest hit.
         if let (Some(x), Some(h)) = (xs.first(), f.intersect(&ray, Interval::POSITIVE)) {
-            assert!((x.hit.t - h.t).abs() <= 1e-5 * h.t.max(1.0), "{} vs {}", x.hit.t, h.t);
+            assert!(
+                (x.hit.t - h.t).abs() <= 1e-5 * h.t.max(1.0),
+                "{} vs {}",
+                x.hit.t,
+                h.t
+            );
         }
     }
     assert!(total > 50, "{total} crossings");

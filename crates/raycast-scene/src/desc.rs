@@ -152,6 +152,7 @@ pub enum ShapeKind {
     Parametric,
     Plane,
     Mesh,
+    Fluid,
 }
 
 impl ShapeKind {
@@ -171,6 +172,7 @@ impl ShapeKind {
             Self::Parametric => "parametric",
             Self::Plane => "plane",
             Self::Mesh => "mesh",
+            Self::Fluid => "fluid",
         }
     }
 
@@ -191,6 +193,16 @@ impl ShapeKind {
             Self::Parametric => &["x", "y", "z", "u", "v"],
             Self::Plane => &["point", "normal"],
             Self::Mesh => &["path"],
+            Self::Fluid => &[
+                "particles",
+                "radius",
+                "cell_size",
+                "kernel_radius",
+                "iso",
+                "volume",
+                "method",
+                "smooth_normals",
+            ],
         }
     }
 }
@@ -229,6 +241,14 @@ pub struct ObjectDesc {
     pub point: Option<Spanned<V3>>,
     pub normal: Option<Spanned<V3>>,
     pub path: Option<Spanned<String>>,
+    // Fluid keys (see `crate::fluid`).
+    pub particles: Option<Spanned<String>>,
+    pub cell_size: Option<Spanned<f32>>,
+    pub kernel_radius: Option<Spanned<f32>>,
+    pub iso: Option<Spanned<f32>>,
+    pub volume: Option<Spanned<String>>,
+    pub method: Option<Spanned<String>>,
+    pub smooth_normals: Option<Spanned<bool>>,
 }
 
 impl ObjectDesc {
@@ -263,6 +283,13 @@ impl ObjectDesc {
             ("point", s(&self.point)),
             ("normal", s(&self.normal)),
             ("path", s(&self.path)),
+            ("particles", s(&self.particles)),
+            ("cell_size", s(&self.cell_size)),
+            ("kernel_radius", s(&self.kernel_radius)),
+            ("iso", s(&self.iso)),
+            ("volume", s(&self.volume)),
+            ("method", s(&self.method)),
+            ("smooth_normals", s(&self.smooth_normals)),
         ]
         .into_iter()
         .filter_map(|(k, sp)| sp.map(|sp| (k, sp)))

@@ -100,6 +100,7 @@
 //! | `parametric` | `x`, `y`, `z` (expressions in `u`, `v`), `u = [a, b]`, `v = [a, b]` |
 //! | `plane` | `point`, `normal` |
 //! | `mesh` | `path` (OBJ or glTF, relative to the scene file) |
+//! | `fluid` | `particles` (VTK, BGEO, PLY or `x y z` text, relative to the scene file), `radius` (particle radius r), `cell_size = 0.5` (grid spacing, units of r), `kernel_radius = 4.0` (kernel support, units of r), `iso = 0.6` (fraction of the rest density), `volume = "sph"` (`"rest"` or `"sph"`), `method = "marmitt"` (`"linear"`, `"neubauer"` (3 steps), `"cubic"`, `"marmitt"`), `smooth_normals = false` |
 //!
 //! Object ids (the `object_id` AOV) are the objects' positions in the file, from 0.
 //!
@@ -120,6 +121,7 @@
 mod compile;
 mod desc;
 mod error;
+mod fluid;
 mod shapes;
 
 pub use compile::{FilmSettings, MAX_SIZE, MAX_SPP, ObjectInfo, Scene};

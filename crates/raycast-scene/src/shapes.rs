@@ -192,6 +192,7 @@ pub(crate) fn build(
             Plane::new(vec(&d.point, "point")?, vec(&d.normal, "normal")?).map_err(fail)?,
             xf,
         ),
+        ShapeKind::Fluid => crate::fluid::build(c, k, o, xf)?,
         ShapeKind::Mesh => {
             let p = c.required(k, o, &d.path, "path")?;
             let file = load_mesh(c, k, p, acc)?;

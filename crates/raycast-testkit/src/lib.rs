@@ -74,8 +74,9 @@
 //! scales over `10^±4` (reflections included) and translations over `10^±8`. Shape
 //! strategies ([`strategy::arb_sphere`], [`strategy::arb_quadric`],
 //! [`strategy::arb_triangle`], [`strategy::arb_mesh`]) produce plain parameters
-//! ([`params`]) that the tested crate turns into its own types; strategies for CSG trees and
-//! particle sets will join the same way (a params type with its f64 implicit function, a
+//! ([`params`]) that the tested crate turns into its own types; particle sets for fluids are
+//! in [`fluid`] (the fluid crate supplies their implicit function); strategies for CSG trees
+//! will join the same way (a params type with its f64 implicit function, a
 //! strategy, an oracle).
 //!
 //! # The extremes suite
