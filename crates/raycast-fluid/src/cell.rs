@@ -14,7 +14,7 @@ use raycast_core::roots::{illinois, quadratic_stable};
 
 /// How the first root of a cell's cubic is found: the speed/accuracy choices Marmitt et al.
 /// compare.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Method {
     /// One linear interpolation between the entry and exit values: misses a cell the ray
     /// enters and leaves on the same side, and is off by the cubic's curvature.
@@ -27,13 +27,8 @@ pub enum Method {
     /// The default: the cubic's extrema from its derivative by the stable quadratic split
     /// `[0, 1]` into monotone pieces; the first piece with a sign change is refined by
     /// secant steps with a bisection safeguard (Illinois). Never misses a sign-changing root.
+    #[default]
     Marmitt,
-}
-
-impl Default for Method {
-    fn default() -> Self {
-        Self::Marmitt
-    }
 }
 
 /// A root in a cell: `u` and the width of a bracket known to hold the true root (1 when

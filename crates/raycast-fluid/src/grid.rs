@@ -121,8 +121,10 @@ pub struct GridStats {
     pub dense_bytes: usize,
 }
 
-/// SPH volumes `1 / Σ_k W(|x_j − x_k|)` by a cell grid of cell size `h`.
-fn sph_volumes(pos: &[Vec3], w: &CubicSpline) -> Vec<f32> {
+/// SPH volumes `V_j = m/ρ_j = 1 / Σ_k W(|x_j − x_k|)` (the sum includes `k = j`; the
+/// density is `ρ_j = (2r)³ρ₀/V_j`), by a cell grid of cell size `h`.
+#[must_use]
+pub fn sph_volumes(pos: &[Vec3], w: &CubicSpline) -> Vec<f32> {
     let h = f64::from(w.support());
     let key = |p: Vec3| (p.as_dvec3() / h).floor().as_i64vec3();
     let mut cells: HashMap<I64Vec3, Vec<u32>> = HashMap::new();

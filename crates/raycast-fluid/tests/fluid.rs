@@ -324,6 +324,48 @@ fn sparse_grid_of_a_tall_domain_is_small() {
     assert!(st.bytes * 50 < st.dense_bytes, "{st:?}");
 }
 
+/// Agreement with splashsurf's own implementation: figures computed with pysplashsurf
+/// 0.14.1.0 by `assets/fluid/splashsurf_reference.py` (the command is in its docstring).
+#[test]
+fn densities_agree_with_splashsurf() {
+    let text = std::fs::read_to_string(asset("splashsurf_reference.txt")).unwrap();
+    let rest = 1000.0f64;
+    let (mut n_rho, mut n_field, mut worst_rho, mut worst_field) = (0, 0, 0.0f64, 0.0f64);
+    for (name, file) in [
+        ("bunny", "bunny_frame_14_7705_particles.vtk"),
+        ("dam_break", "dam_break_frame_23_24389_particles.bgeo"),
+        ("cube", "cube_2366_particles.vtk"),
+    ] {
+        let p = read_particles(asset(file)).unwrap();
+        let vols = raycast_fluid::sph_volumes(&p, &CubicSpline::new(4.0 * R));
+        let grid = DensityGrid::build(&p, R, 0.5, 4.0, Volume::Sph).unwrap();
+        for line in text.lines().filter(|l| l.starts_with(&format!("{name} "))) {
+            let w: Vec<&str> = line.split_whitespace().collect();
+            match w[1] {
+                "rho" => {
+                    let i: usize = w[2].parse().unwrap();
+                    let theirs: f64 = w[3].parse().unwrap();
+                    let ours = (2.0 * f64::from(R)).powi(3) * rest / f64::from(vols[i]);
+                    worst_rho = worst_rho.max((ours - theirs).abs() / theirs);
+                    n_rho += 1;
+                }
+                _ => {
+                    let g = I64Vec3::new(w[2].parse().unwrap(), w[3].parse().unwrap(), w[4].parse().unwrap());
+                    let theirs: f64 = w[5].parse().unwrap();
+                    let ours = f64::from(grid.point(g));
+                    worst_field = worst_field.max((ours - theirs).abs() / (theirs.abs() + 1e-3));
+                    n_field += 1;
+                }
+            }
+        }
+    }
+    assert!(n_rho > 300 && n_field == 900, "{n_rho} {n_field}");
+    println!("worst relative difference: particle densities {worst_rho:e}, field {worst_field:e}");
+    // f32 sums of a few hundred terms against splashsurf's own f64.
+    assert!(worst_rho < 1e-4, "particle densities off by {worst_rho:e} (relative)");
+    assert!(worst_field < 1e-4, "field off by {worst_field:e}");
+}
+
 // ---------------------------------------------------------------------------------------
 // Per-cell roots against an f64 reference
 
