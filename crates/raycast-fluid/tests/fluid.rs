@@ -350,7 +350,11 @@ fn densities_agree_with_splashsurf() {
                     n_rho += 1;
                 }
                 _ => {
-                    let g = I64Vec3::new(w[2].parse().unwrap(), w[3].parse().unwrap(), w[4].parse().unwrap());
+                    let g = I64Vec3::new(
+                        w[2].parse().unwrap(),
+                        w[3].parse().unwrap(),
+                        w[4].parse().unwrap(),
+                    );
                     let theirs: f64 = w[5].parse().unwrap();
                     let ours = f64::from(grid.point(g));
                     worst_field = worst_field.max((ours - theirs).abs() / (theirs.abs() + 1e-3));
@@ -362,7 +366,10 @@ fn densities_agree_with_splashsurf() {
     assert!(n_rho > 300 && n_field == 900, "{n_rho} {n_field}");
     println!("worst relative difference: particle densities {worst_rho:e}, field {worst_field:e}");
     // f32 sums of a few hundred terms against splashsurf's own f64.
-    assert!(worst_rho < 1e-4, "particle densities off by {worst_rho:e} (relative)");
+    assert!(
+        worst_rho < 1e-4,
+        "particle densities off by {worst_rho:e} (relative)"
+    );
     assert!(worst_field < 1e-4, "field off by {worst_field:e}");
 }
 

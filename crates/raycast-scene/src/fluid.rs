@@ -81,3 +81,59 @@ pub(crate) fn build(
         None => Box::new(fluid),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::Scene;
+    use std::path::Path;
+
+    fn scene(object: &str) -> Result<Scene, crate::SceneError> {
+        let text = format!(
+            "[camera]\neye = [0.0, 1.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n\n[[object]]\nshape = \"fluid\"\n{object}"
+        );
+        let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/fluid");
+        Scene::parse(&text, "f.toml", &base)
+    }
+
+    #[test]
+    fn every_fluid_key_is_read() {
+        let s = scene(
+            "particles = \"cube_2366_particles.vtk\"\nradius = 0.025\ncell_size = 1.0\nkernel_radius = 4.0\niso = 0.6\nvolume = \"rest\"\nmethod = \"cubic\"\nsmooth_normals = true\n",
+        )
+        .unwrap();
+        assert_eq!(s.objects.len(), 1);
+    }
+
+    #[test]
+    fn bad_fluid_keys_name_the_key() {
+        let e =
+            scene("particles = \"cube_2366_particles.vtk\"\nradius = 0.025\nmethod = \"newton\"\n")
+                .unwrap_err()
+                .to_string();
+        assert!(
+            e.starts_with("f.toml:9:10: key `object[0].method`: unknown method"),
+            "{e}"
+        );
+        let e = scene("particles = \"missing.bgeo\"\nradius = 0.025\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("key `object[0].particles`") && e.contains("missing.bgeo"),
+            "{e}"
+        );
+        let e =
+            scene("particles = \"cube_2366_particles.vtk\"\nradius = 0.025\ncell_size = -1.0\n")
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains("key `object[0].cell_size`"), "{e}");
+        let e = scene("radius = 0.025\n").unwrap_err().to_string();
+        assert!(
+            e.contains("object[0].particles") && e.contains("missing"),
+            "{e}"
+        );
+        let e = scene("particles = \"cube_2366_particles.vtk\"\nradius = 0.025\npath = \"x\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a key of shape `fluid`"), "{e}");
+    }
+}
