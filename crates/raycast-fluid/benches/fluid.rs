@@ -2,8 +2,9 @@
 //! the density mapping, Sph volumes, on the bunny and dam break frames at cell sizes 1.5r,
 //! 0.75r and 0.5r) and `fluid/trace/{method}` (closest hits over 128² primary rays at the
 //! dam break frame, 0.5r; Mrays/s per method). Before the timings the bench prints the
-//! untimed figures: grid memory against a dense grid, cells visited per ray with and
-//! without the min/max block level, and missed roots per method against the default.
+//! untimed figures over 32² rays: grid memory against a dense grid, cells visited per ray
+//! with and without the min/max block level, and missed roots per method against the
+//! default.
 //!
 //! `cargo bench -p raycast-fluid --bench fluid` (prefix `nice` on a shared machine).
 
@@ -63,7 +64,7 @@ fn report() {
             params.cell_size = cell;
             let f = Fluid::from_particles(&p, &params).unwrap();
             let st = f.grid().stats();
-            let rays = primary_rays(&f, 64);
+            let rays = primary_rays(&f, 32);
             let (mut with, mut without, mut hits) = (0u64, 0u64, 0u64);
             let mut missed = [0u64; 4];
             for r in &rays {
