@@ -38,11 +38,15 @@
 //!
 //! **Readers.** Hand-written, each a hundred lines: only positions are needed, and a
 //! reader of our own reports the exact byte offset (binary) or line (text) of every
-//! truncation or malformation and never panics, which the tests check on every
-//! truncation of the real frames. Considered and not taken: `vtkio` (0.6 pulls nom 3 and
+//! truncation or malformation and never panics, which the tests check on every cut in the
+//! first 300 bytes of the real frames and 200 cuts through their data. Considered and not taken: `vtkio` (0.6 pulls nom 3 and
 //! quick-xml, 0.7 is a release candidate; neither reports byte offsets), `ply-rs` /
 //! `ply-rs-bw` (a parser generator for a header we read in forty lines). BGEO's gzip goes
 //! through `flate2`, already in the workspace's lock file.
+//!
+//! **Agreement with splashsurf.** Particle densities and grid values match splashsurf's
+//! own (pysplashsurf 0.14.1.0, figures and script under `assets/fluid/`) to 1e-4 relative
+//! in the tests (3.6e-6 measured).
 //!
 //! **Traversal.** [`dda`] walks a unit lattice in f64 with exact boundary times; the block
 //! level walks the same ray scaled by 1/8 (exact), so block and cell boundaries agree bit
