@@ -42,6 +42,8 @@ pub mod prelude {
     pub use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit, Transform};
     #[cfg(feature = "csg")]
     pub use raycast_csg::{Csg, Op};
+    #[cfg(feature = "fluid")]
+    pub use raycast_fluid::{Fluid, FluidParams};
     #[cfg(feature = "mesh")]
     pub use raycast_mesh::{BuildConfig, Mesh, MeshOptions, load_file};
     #[cfg(feature = "render")]

@@ -87,7 +87,8 @@
 //! [`strategy::arb_triangle`], [`strategy::arb_mesh`]) produce plain parameters
 //! ([`params`]) that the tested crate turns into its own types; CSG trees of spheres and
 //! boxes come the same way ([`csg::CsgParams`] with its min/max f64 implicit function,
-//! [`csg::arb_csg`]); particle sets will join likewise.
+//! [`csg::arb_csg`]), and particle sets for fluids are in [`fluid`] (the fluid crate
+//! supplies their implicit function).
 //!
 //! # The extremes suite
 //!

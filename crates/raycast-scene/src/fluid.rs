@@ -1,0 +1,139 @@
+//! Building `shape = "fluid"` from its keys: a particle file turned into a
+//! [`raycast_fluid::Fluid`] (the keys and their defaults are listed in the crate docs).
+
+use crate::SceneError;
+use crate::compile::Compiler;
+use crate::desc::ObjectDesc;
+use raycast_core::{Intersect, Transform};
+use raycast_fluid::{Fluid, FluidLoadError, FluidParams, Method, Volume};
+use raycast_render::DynShape;
+use toml::Spanned;
+
+/// The fluid of object `k`, placed by `xf`.
+pub(crate) fn build(
+    c: &Compiler<'_>,
+    k: usize,
+    o: &Spanned<ObjectDesc>,
+    xf: Option<Transform>,
+) -> Result<DynShape, SceneError> {
+    let d = o.get_ref();
+    let key = |name: &str| format!("object[{k}].{name}");
+    let file = c.required(k, o, &d.particles, "particles")?;
+    let radius = c.required(k, o, &d.radius, "radius")?;
+    let mut params = FluidParams::new(c.finite(radius, &key("radius"))?);
+    for (v, name, slot) in [
+        (&d.cell_size, "cell_size", &mut params.cell_size),
+        (&d.kernel_radius, "kernel_radius", &mut params.kernel_radius),
+        (&d.iso, "iso", &mut params.iso),
+    ] {
+        if let Some(v) = v {
+            *slot = c.finite(v, &key(name))?;
+        }
+    }
+    if let Some(v) = &d.volume {
+        params.volume = match v.get_ref().as_str() {
+            "rest" => Volume::Rest,
+            "sph" => Volume::Sph,
+            other => {
+                return Err(c.err(
+                    v.span(),
+                    key("volume"),
+                    format!("unknown volume \"{other}\" (use \"rest\" or \"sph\")"),
+                ));
+            }
+        };
+    }
+    if let Some(v) = &d.method {
+        params.method = match v.get_ref().as_str() {
+            "linear" => Method::Linear,
+            "neubauer" => Method::Neubauer(3),
+            "cubic" => Method::Cubic,
+            "marmitt" => Method::Marmitt,
+            other => {
+                return Err(c.err(
+                    v.span(),
+                    key("method"),
+                    format!(
+                        "unknown method \"{other}\" (use \"linear\", \"neubauer\", \"cubic\" or \"marmitt\")"
+                    ),
+                ));
+            }
+        };
+    }
+    params.smooth_normals = d.smooth_normals.as_ref().is_some_and(|b| *b.get_ref());
+    let fluid = Fluid::load(c.resolve(file.get_ref()), &params).map_err(|e| match e {
+        FluidLoadError::Read(e) => c.err(file.span(), key("particles"), e.to_string()),
+        FluidLoadError::Params(e) => {
+            // Point at the key the error names, else at the object.
+            let msg = e.to_string();
+            let named = ["radius", "cell_size", "kernel_radius", "iso"]
+                .into_iter()
+                .find(|n| msg.contains(&format!("`{n}`")))
+                .and_then(|n| d.present_keys().into_iter().find(|(p, _)| *p == n));
+            match named {
+                Some((n, span)) => c.err(span, key(n), msg),
+                None => c.err(o.span(), key("particles"), msg),
+            }
+        }
+    })?;
+    Ok(match xf {
+        Some(t) => Box::new(fluid.transformed(t)),
+        None => Box::new(fluid),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::Scene;
+    use std::path::Path;
+
+    fn scene(object: &str) -> Result<Scene, crate::SceneError> {
+        let text = format!(
+            "[camera]\neye = [0.0, 1.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n\n[[object]]\nshape = \"fluid\"\n{object}"
+        );
+        let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/fluid");
+        Scene::parse(&text, "f.toml", &base)
+    }
+
+    #[test]
+    fn every_fluid_key_is_read() {
+        let s = scene(
+            "particles = \"cube_2366_particles.vtk\"\nradius = 0.025\ncell_size = 1.0\nkernel_radius = 4.0\niso = 0.6\nvolume = \"rest\"\nmethod = \"cubic\"\nsmooth_normals = true\n",
+        )
+        .unwrap();
+        assert_eq!(s.objects.len(), 1);
+    }
+
+    #[test]
+    fn bad_fluid_keys_name_the_key() {
+        let e =
+            scene("particles = \"cube_2366_particles.vtk\"\nradius = 0.025\nmethod = \"newton\"\n")
+                .unwrap_err()
+                .to_string();
+        assert!(
+            e.starts_with("f.toml:9:10: key `object[0].method`: unknown method"),
+            "{e}"
+        );
+        let e = scene("particles = \"missing.bgeo\"\nradius = 0.025\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("key `object[0].particles`") && e.contains("missing.bgeo"),
+            "{e}"
+        );
+        let e =
+            scene("particles = \"cube_2366_particles.vtk\"\nradius = 0.025\ncell_size = -1.0\n")
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains("key `object[0].cell_size`"), "{e}");
+        let e = scene("radius = 0.025\n").unwrap_err().to_string();
+        assert!(
+            e.contains("object[0].particles") && e.contains("missing"),
+            "{e}"
+        );
+        let e = scene("particles = \"cube_2366_particles.vtk\"\nradius = 0.025\npath = \"x\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a key of shape `fluid`"), "{e}");
+    }
+}
