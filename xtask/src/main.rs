@@ -114,10 +114,48 @@ fn ci() -> Result<()> {
     run_examples()
 }
 
-/// Runs every example under `examples/` (`NAME.rs` or `NAME/main.rs`), with the arguments
-/// its `// ci-args:` line names.
+/// Runs every example: the facade's under `examples/` and each crate's under
+/// `crates/NAME/examples/` (`NAME.rs` or `NAME/main.rs`), with the arguments its
+/// `// ci-args:` line names.
 fn run_examples() -> Result<()> {
-    let mut examples: Vec<(String, PathBuf)> = std::fs::read_dir("examples")?
+    let mut dirs = vec![("raycast".to_owned(), PathBuf::from("examples"))];
+    for krate in std::fs::read_dir("crates")? {
+        let krate = krate?.path();
+        if krate.join("examples").is_dir() {
+            let name = krate.file_name().unwrap_or_default().to_string_lossy();
+            dirs.push((name.into_owned(), krate.join("examples")));
+        }
+    }
+    dirs.sort();
+    let mut count = 0;
+    for (package, dir) in dirs {
+        for (name, path) in examples_in(&dir)? {
+            let source = std::fs::read_to_string(&path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let args: Vec<&str> = source
+                .lines()
+                .take(20)
+                .find_map(|l| l.trim().strip_prefix("// ci-args:"))
+                .map_or_else(Vec::new, |a| a.split_whitespace().collect());
+            cargo(
+                &[
+                    &["run", "--quiet", "-p", &package, "--example", &name, "--"][..],
+                    &args,
+                ]
+                .concat(),
+            )?;
+            count += 1;
+        }
+    }
+    if count == 0 {
+        bail!("no examples found");
+    }
+    Ok(())
+}
+
+/// The examples in one `examples/` folder, sorted: `(name, main source file)`.
+fn examples_in(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
+    let mut examples: Vec<(String, PathBuf)> = std::fs::read_dir(dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter_map(|p| {
             if p.extension().is_some_and(|e| e == "rs") {
@@ -133,26 +171,7 @@ fn run_examples() -> Result<()> {
         })
         .collect();
     examples.sort();
-    if examples.is_empty() {
-        bail!("no examples found under examples/");
-    }
-    for (name, path) in examples {
-        let source = std::fs::read_to_string(&path)
-            .with_context(|| format!("reading {}", path.display()))?;
-        let args: Vec<&str> = source
-            .lines()
-            .take(20)
-            .find_map(|l| l.trim().strip_prefix("// ci-args:"))
-            .map_or_else(Vec::new, |a| a.split_whitespace().collect());
-        cargo(
-            &[
-                &["run", "--quiet", "-p", "raycast", "--example", &name, "--"][..],
-                &args,
-            ]
-            .concat(),
-        )?;
-    }
-    Ok(())
+    Ok(examples)
 }
 
 fn gallery(root: &Path) -> Result<()> {
