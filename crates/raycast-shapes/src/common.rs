@@ -8,7 +8,9 @@ use glam::{DVec3, Vec3A};
 /// The stable quadratic and the guarded Newton step live in `raycast_core::roots`, shared
 /// with the fluid isosurfaces.
 pub(crate) use raycast_core::roots::{newton_step, quadratic_stable};
-use raycast_core::{Aabb, Hit, Interval, Ray, gamma, gamma_f64};
+use raycast_core::{
+    Aabb, Crossing, Crossings, CrossingsError, Hit, Interval, Ray, gamma, gamma_f64,
+};
 use std::f64::consts::TAU;
 
 /// Fails with [`ShapeError::NotFinite`] unless `v` is finite.
@@ -210,6 +212,42 @@ pub(crate) fn hit_at(t: f64, part: u32) -> Hit {
 #[inline]
 pub(crate) fn hit_t(hit: &Hit) -> f64 {
     hit.t_f64()
+}
+
+/// Piece tags (`Hit::data.tag`) of the capped solids of revolution: cylinder, cone and
+/// paraboloid.
+pub(crate) const SIDE: u32 = 0;
+pub(crate) const BOTTOM: u32 = 1;
+pub(crate) const TOP: u32 = 2;
+
+/// The crossings in `range` of a capped solid of revolution from its sorted `roots`: a side
+/// root enters where `side_enters(p, d)` says, the bottom cap (at `z_min`) is entered going
+/// up and the top cap going down.
+pub(crate) fn capped_crossings(
+    roots: &Roots,
+    ray: &Ray,
+    range: Interval,
+    side_enters: impl Fn(DVec3, DVec3) -> bool,
+    out: &mut Crossings,
+) -> Result<(), CrossingsError> {
+    if !ray.is_valid() || range.is_empty() {
+        return Ok(());
+    }
+    let (o, d) = (d3(ray.origin), d3(ray.dir));
+    for (t, part) in roots.iter() {
+        if range.contains(t as f32) {
+            let entering = match part {
+                SIDE => side_enters(o + t * d, d),
+                BOTTOM => d.z > 0.0,
+                _ => d.z < 0.0,
+            };
+            out.push(Crossing {
+                hit: hit_at(t, part),
+                entering,
+            });
+        }
+    }
+    CrossingsError::check(out.len())
 }
 
 /// `o + t·d` in f64 with the f64 root of `hit`.

@@ -10,21 +10,16 @@
 
 use crate::ShapeError;
 use crate::common::{
-    Clip, Roots, axis_box, d3, first_hit, hit_at, hit_point, in_phi, inset, positive, round_point,
-    z_range,
+    BOTTOM, Clip, Roots, SIDE, TOP, axis_box, capped_crossings, d3, first_hit, hit_point, in_phi,
+    inset, positive, round_point, z_range,
 };
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
-    Aabb, Accuracy, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray,
-    SurfaceHit, gamma,
+    Aabb, Accuracy, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
+    gamma,
 };
 use std::f64::consts::TAU;
-
-/// Surface part tags stored in `Hit::data.tag`.
-const SIDE: u32 = 0;
-const BOTTOM: u32 = 1;
-const TOP: u32 = 2;
 
 /// A cylinder about the z axis; normals point away from the axis (and out of the caps).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -202,23 +197,12 @@ impl Intersect for Cylinder {
         range: Interval,
         out: &mut Crossings,
     ) -> Result<(), CrossingsError> {
-        if !ray.is_valid() || range.is_empty() {
-            return Ok(());
-        }
-        let (o, d) = (d3(ray.origin), d3(ray.dir));
-        for (t, part) in self.roots(ray).iter() {
-            if range.contains(t as f32) {
-                let entering = match part {
-                    SIDE => self.form.grad(o + t * d).dot(d) < 0.0,
-                    BOTTOM => d.z > 0.0,
-                    _ => d.z < 0.0,
-                };
-                out.push(Crossing {
-                    hit: hit_at(t, part),
-                    entering,
-                });
-            }
-        }
-        CrossingsError::check(out.len())
+        capped_crossings(
+            &self.roots(ray),
+            ray,
+            range,
+            |p, d| self.form.grad(p).dot(d) < 0.0,
+            out,
+        )
     }
 }

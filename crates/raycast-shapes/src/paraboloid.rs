@@ -9,20 +9,15 @@
 
 use crate::ShapeError;
 use crate::common::{
-    Clip, Roots, axis_box, d3, first_hit, hit_at, hit_point, in_phi, positive, round_point, z_range,
+    BOTTOM, Clip, Roots, SIDE, TOP, axis_box, capped_crossings, d3, first_hit, hit_point, in_phi,
+    positive, round_point, z_range,
 };
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
-    Aabb, Accuracy, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray,
-    SurfaceHit,
+    Aabb, Accuracy, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
 };
 use std::f64::consts::TAU;
-
-/// Surface part tags stored in `Hit::data.tag`.
-const SIDE: u32 = 0;
-const BOTTOM: u32 = 1;
-const TOP: u32 = 2;
 
 /// A paraboloid about the z axis, opening towards `+z`, open or capped.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -185,24 +180,13 @@ impl Intersect for Paraboloid {
         range: Interval,
         out: &mut Crossings,
     ) -> Result<(), CrossingsError> {
-        if !ray.is_valid() || range.is_empty() {
-            return Ok(());
-        }
-        let (o, d) = (d3(ray.origin), d3(ray.dir));
-        for (t, part) in self.roots(ray).iter() {
-            if range.contains(t as f32) {
-                let entering = match part {
-                    // The outward normal is −∇f when closed; open surfaces follow ∇f.
-                    SIDE => (self.form.grad(o + t * d).dot(d) > 0.0) == self.closed,
-                    BOTTOM => d.z > 0.0,
-                    _ => d.z < 0.0,
-                };
-                out.push(Crossing {
-                    hit: hit_at(t, part),
-                    entering,
-                });
-            }
-        }
-        CrossingsError::check(out.len())
+        capped_crossings(
+            &self.roots(ray),
+            ray,
+            range,
+            // The outward normal is −∇f when closed; open surfaces follow ∇f.
+            |p, d| (self.form.grad(p).dot(d) > 0.0) == self.closed,
+            out,
+        )
     }
 }
