@@ -67,11 +67,18 @@ fn workspace_root() -> PathBuf {
         .to_path_buf()
 }
 
+/// The proptest seed CI pins unless `PROPTEST_RNG_SEED` is set: a landing is judged on
+/// the same cases every run. Plain `cargo test` draws fresh cases each time; a failure it
+/// finds goes in the test's `.proptest-regressions` file, which every run replays first.
+const PROPTEST_SEED: &str = "20261218";
+
 /// One named step: a cargo invocation that must succeed.
 fn cargo(args: &[&str]) -> Result<()> {
     eprintln!("==> cargo {}", args.join(" "));
+    let seed = std::env::var("PROPTEST_RNG_SEED").unwrap_or_else(|_| PROPTEST_SEED.into());
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .args(args)
+        .env("PROPTEST_RNG_SEED", seed)
         .status()
         .with_context(|| format!("running cargo {}", args.join(" ")))?;
     if !status.success() {

@@ -348,8 +348,14 @@ proptest! {
     /// Stated tolerance: the brute force samples 20 000 points along the ray's span
     /// (`3 + |bounds|`), so it resolves features down to 1/20 000 of it; the hit may differ
     /// from it by two steps plus 1e-5 of the scene's magnitude (f32 rounding of the
-    /// transforms). Where only one side sees a boundary, the feature must be a graze:
-    /// shorter along the ray than 1e-3 of the span.
+    /// transforms). Where the two disagree beyond that, the feature must be a sliver the
+    /// other side cannot resolve (shorter along the ray than 1e-3 of the span, in the CSG's
+    /// own crossings or in the f64 inside test), or the ray must be ill-posed: one of
+    /// the rays whose origin lies 2e-6·(|bounds| + |o|) to the side of it (about 16 f32
+    /// ulps of the input, which the f32 transforms of a tree placed 10³ from the origin do
+    /// lose) gets the CSG's answer from the brute force. A ray that passes a sphere that
+    /// close to tangent crosses it along a chord of length 2·√(2rδ), far longer than any
+    /// fraction of the span, so a length rule cannot tell a graze from a miss.
     #[test]
     fn random_trees_agree_with_brute_force(
         params in arb_csg(3),
@@ -375,34 +381,39 @@ proptest! {
         let want = brute_force(&params, &ray, t_max, n);
         let got = shape.intersect_surface(&ray, Interval::new(0.0, t_max as f32));
         let tol = 2.0 * step + 1e-5 * (f64::from(size) + f64::from(origin.length())) / f64::from(ray.dir.length());
-        // Where the answers differ, the feature must be a graze: shorter along the ray
-        // than 1e-3 of the span, in the CSG's own crossings or in the f64 inside test (the
-        // leaves' f32 tests may miss a sliver the f64 sampling finds, or the reverse).
+        let agrees = |w: Option<f64>| match (got, w) {
+            (None, None) => true,
+            (Some(h), Some(w)) => (f64::from(h.t) - w).abs() <= tol,
+            _ => false,
+        };
         let g = 1e-3 * t_max;
         let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
         let inside = |t: f64| params.implicit(o + t * d) < 0.0;
-        let brute_graze = |w: f64| inside((w - g * 1e-3).max(0.0)) == inside(w + g);
+        let brute_sliver = want.is_some_and(|w| inside((w - g * 1e-3).max(0.0)) == inside(w + g));
         let mut xs = Crossings::new();
         shape.crossings(&ray, Interval::new(0.0, t_max as f32), &mut xs).unwrap();
-        let csg_graze = xs.len() >= 2 && f64::from(xs[1].hit.t - xs[0].hit.t) < g;
-        match (got, want) {
-            (None, None) => {}
-            (Some(h), Some(w)) => {
-                prop_assert!(
-                    (f64::from(h.t) - w).abs() <= tol || csg_graze || brute_graze(w),
-                    "t {} vs brute force {w} (tol {tol})", h.t
-                );
-                // The hit lies on the surface of the leaf its part names.
-                let leaves = params.leaves();
-                let (leaf, xf) = &leaves[h.part as usize];
-                let local = xf.inverse().point(h.p).as_dvec3();
-                // Tolerance: 1e-4 of the point's magnitude, in the leaf's units.
-                let dist = leaf.implicit(local).abs() / (1.0 + local.length());
-                let scale = 1.0 + f64::from(h.p.length()) / f64::from(xf.matrix().matrix3.determinant().abs().cbrt());
-                prop_assert!(dist < 1e-4 * scale, "hit {h:?} is {dist} off leaf {}", h.part);
-            }
-            (Some(_), None) => prop_assert!(csg_graze, "{got:?} vs brute force miss"),
-            (None, Some(w)) => prop_assert!(brute_graze(w), "miss vs brute force {w}"),
+        let csg_sliver = xs.len() >= 2 && f64::from(xs[1].hit.t - xs[0].hit.t) < g;
+        if !agrees(want) && !brute_sliver && !csg_sliver {
+            let delta = 2e-6 * (size + origin.length());
+            let side = raycast_core::Frame::from_z(ray.dir.normalize());
+            let nearby = [side.x, -side.x, side.y, -side.y].map(|u| {
+                let moved = Ray::new(origin + u * delta, ray.dir);
+                brute_force(&params, &moved, t_max, n)
+            });
+            prop_assert!(
+                nearby.into_iter().any(agrees),
+                "{got:?} vs brute force {want:?} (tol {tol}); rays {delta} aside: {nearby:?}"
+            );
+        }
+        if let Some(h) = got {
+            // The hit lies on the surface of the leaf its part names.
+            let leaves = params.leaves();
+            let (leaf, xf) = &leaves[h.part as usize];
+            let local = xf.inverse().point(h.p).as_dvec3();
+            // Tolerance: 1e-4 of the point's magnitude, in the leaf's units.
+            let dist = leaf.implicit(local).abs() / (1.0 + local.length());
+            let scale = 1.0 + f64::from(h.p.length()) / f64::from(xf.matrix().matrix3.determinant().abs().cbrt());
+            prop_assert!(dist < 1e-4 * scale, "hit {h:?} is {dist} off leaf {}", h.part);
         }
     }
 
