@@ -562,11 +562,15 @@ macro_rules! shape_tests {
                             prop_assert!(w[0].hit.t <= w[1].hit.t);
                             prop_assert!(w[0].entering != w[1].entering, "crossings do not alternate: {xs:?}");
                         }
-                        // Midpoints between crossings agree with the inside test.
+                        // Midpoints between crossings agree with the inside test, where the
+                        // gap is wider than 1e-3 of the shape and than the f32 rounding of
+                        // `o + t·d` itself (which reaches ulps of |o| for a far origin).
                         for w in xs.windows(2) {
-                            let mid = ray.at(0.5 * (w[0].hit.t + w[1].hit.t));
+                            let t_mid = 0.5 * (w[0].hit.t + w[1].hit.t);
+                            let mid = ray.at(t_mid);
                             let gap = (w[1].hit.t - w[0].hit.t) * ray.dir.length();
-                            if gap > 1e-3 * shape.bounds().extent().max_element() {
+                            let rounding = 8.0 * f32::EPSILON * (ray.origin.length() + t_mid * ray.dir.length());
+                            if gap > (1e-3 * shape.bounds().extent().max_element()).max(rounding) {
                                 prop_assert_eq!(shape.contains(mid), w[0].entering);
                             }
                         }
