@@ -155,6 +155,11 @@ fn bad_scenes_fail_with_a_located_message() {
             &[":7:23: key `object[0].transform.scale`", "singular"],
         ),
         ("syntax.toml", "[[object]\n", &[":4:10:"]),
+        (
+            "open_operand.toml",
+            "[[object]]\ncsg = \"difference\"\nleft = { shape = \"sphere\", radius = 1 }\nright = { shape = \"disk\", radius = 1 }\n",
+            &[":7:9: key `object[0].right`", "`disk` is not a closed solid"],
+        ),
     ];
     for (name, body, want) in cases {
         let scene = write(&dir, name, &format!("{CAMERA}{body}"));

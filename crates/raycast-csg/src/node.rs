@@ -308,7 +308,9 @@ impl<S: Intersect> Intersect for Csg<S> {
             s.normal = -s.normal;
             s.shading_normal = -s.shading_normal;
         }
+        // A CSG result's primitives are its leaves: `prim` is the leaf's part (depth-first).
         s.part = hit.part;
+        s.prim = hit.part;
         // The result's boundary is where the group of coincident crossings was decided:
         // within the coincidence tolerance of this leaf's point along the ray.
         let slack = Tolerance::for_ray(ray).slack(hit.t) * ray.dir.abs().max_element();

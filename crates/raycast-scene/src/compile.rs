@@ -194,7 +194,7 @@ impl<'a> Compiler<'a> {
                     )
                 })?,
             };
-            let (shape, parts) = self.object(k, o)?;
+            let (shape, parts) = self.object(&format!("object[{k}]"), o, None)?;
             // A mesh object without a `material` key takes its file's materials, part by
             // part; parts the file leaves bare get the default.
             prim_materials.push(if o.get_ref().material.is_none() {
@@ -212,7 +212,7 @@ impl<'a> Compiler<'a> {
                 Vec::new()
             });
             objects.push(ObjectInfo {
-                kind: o.get_ref().shape.get_ref().name(),
+                kind: o.get_ref().kind_name(),
                 bounds: shape.bounds(),
             });
             geometry.push(shape);
@@ -456,16 +456,12 @@ impl<'a> Compiler<'a> {
         })
     }
 
-    /// The object's transform, if it has one.
-    pub(crate) fn transform(
-        &self,
-        k: usize,
-        o: &ObjectDesc,
-    ) -> Result<Option<Transform>, SceneError> {
+    /// The transform of the object at key path `at`, if it has one.
+    pub(crate) fn transform(&self, at: &str, o: &ObjectDesc) -> Result<Option<Transform>, SceneError> {
         let Some(t) = &o.transform else {
             return Ok(None);
         };
-        let key = |name: &str| format!("object[{k}].transform.{name}");
+        let key = |name: &str| format!("{at}.transform.{name}");
         let d = t.get_ref();
         if let Some(m) = &d.matrix {
             if let Some(other) = [&d.translate, &d.rotate_deg, &d.scale]
@@ -475,7 +471,7 @@ impl<'a> Compiler<'a> {
             {
                 return Err(self.err(
                     other.span(),
-                    format!("object[{k}].transform"),
+                    format!("{at}.transform"),
                     "use either `matrix` or `translate`/`rotate_deg`/`scale`",
                 ));
             }
@@ -508,19 +504,52 @@ impl<'a> Compiler<'a> {
             })
     }
 
-    fn object(
+    /// Builds the object at key path `at` (`object[2]`, or a CSG operand such as
+    /// `object[0].left`), placed by its own transform after `outer` (the transforms of the
+    /// CSG nodes above it, composed).
+    pub(crate) fn object(
         &mut self,
-        k: usize,
+        at: &str,
         o: &Spanned<ObjectDesc>,
+        outer: Option<Transform>,
     ) -> Result<(DynShape, shapes::Parts), SceneError> {
         let d = o.get_ref();
-        let kind = *d.shape.get_ref();
+        let own = self.transform(at, d)?;
+        let transform = match (outer, own) {
+            (Some(a), Some(b)) => Some(a * b),
+            (a, b) => a.or(b),
+        };
+        let kind = match (&d.shape, &d.csg) {
+            (Some(kind), None) => *kind.get_ref(),
+            (None, Some(op)) => return crate::csg::build(self, at, o, op, transform),
+            (Some(_), Some(op)) => {
+                return Err(self.err(
+                    op.span(),
+                    format!("{at}.csg"),
+                    "an object has either `shape` or `csg`, not both",
+                ));
+            }
+            (None, None) => {
+                return Err(self.err(
+                    o.span(),
+                    format!("{at}.shape"),
+                    "missing: an object needs `shape` (or `csg` for a CSG tree)",
+                ));
+            }
+        };
+        if let Some((name, span)) = d.csg_keys().into_iter().next() {
+            return Err(self.err(
+                span,
+                format!("{at}.{name}"),
+                format!("not a key of shape `{}` (a key of `csg` nodes)", kind.name()),
+            ));
+        }
         // Keys of other shapes are errors, not silently ignored.
         for (name, span) in d.present_keys() {
             if !kind.keys().contains(&name) {
                 return Err(self.err(
                     span,
-                    format!("object[{k}].{name}"),
+                    format!("{at}.{name}"),
                     format!(
                         "not a key of shape `{}` (its keys: {})",
                         kind.name(),
@@ -537,43 +566,42 @@ impl<'a> Compiler<'a> {
                     let extra = if kind == ShapeKind::Mesh { ", \"watertight\"" } else { "" };
                     self.err(
                         a.span(),
-                        format!("object[{k}].accuracy"),
+                        format!("{at}.accuracy"),
                         format!("unknown accuracy \"{name}\" (use \"fast\", \"robust\", \"exact\"{extra})"),
                     )
                 })?,
             },
         };
-        let transform = self.transform(k, d)?;
-        shapes::build(self, k, o, kind, accuracy, transform)
+        shapes::build(self, at, o, kind, accuracy, transform)
     }
 
     /// The value of a required key, or an error at the object.
     pub fn required<'o, T>(
         &self,
-        k: usize,
+        at: &str,
         o: &Spanned<ObjectDesc>,
         v: &'o Option<Spanned<T>>,
         name: &str,
     ) -> Result<&'o Spanned<T>, SceneError> {
         v.as_ref().ok_or_else(|| {
-            let kind = o.get_ref().shape.get_ref().name();
+            let kind = o.get_ref().kind_name();
             self.err(
                 o.span(),
-                format!("object[{k}].{name}"),
+                format!("{at}.{name}"),
                 format!("missing: shape `{kind}` needs it"),
             )
         })
     }
 
     /// A checked `bounds = { min, max }`.
-    pub fn bounds(&self, k: usize, b: &Spanned<BoundsDesc>) -> Result<Aabb, SceneError> {
-        let key = |name: &str| format!("object[{k}].bounds.{name}");
+    pub fn bounds(&self, at: &str, b: &Spanned<BoundsDesc>) -> Result<Aabb, SceneError> {
+        let key = |name: &str| format!("{at}.bounds.{name}");
         let min = self.finite(&b.get_ref().min, &key("min"))?;
         let max = self.finite(&b.get_ref().max, &key("max"))?;
         if !min.cmplt(max).all() {
             return Err(self.err(
                 b.span(),
-                format!("object[{k}].bounds"),
+                format!("{at}.bounds"),
                 "`min` must be below `max` on every axis",
             ));
         }

@@ -201,8 +201,8 @@ impl ShapeKind {
             Self::Sphere => &["center", "radius", "z_min", "z_max", "phi_max"],
             Self::Ellipsoid => &["radii"],
             Self::Cylinder => &["radius", "z_min", "z_max", "phi_max", "closed"],
-            Self::Cone => &["radius", "height", "phi_max"],
-            Self::Paraboloid => &["radius", "z_min", "z_max", "phi_max"],
+            Self::Cone => &["radius", "height", "z_min", "z_max", "phi_max", "closed"],
+            Self::Paraboloid => &["radius", "z_min", "z_max", "phi_max", "closed"],
             Self::Hyperboloid => &["radii", "sheets", "z_min", "z_max", "phi_max"],
             Self::Disk => &["radius", "inner_radius", "height", "phi_max"],
             Self::Quadric => &["matrix", "bounds"],
@@ -226,12 +226,26 @@ impl ShapeKind {
     }
 }
 
-/// One `[[object]]`: the union of every shape's keys; [`ShapeKind::keys`] says which
-/// belong to which shape.
+/// A CSG node's operator, as `csg = "..."` names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CsgOpName {
+    Union,
+    Intersection,
+    Difference,
+}
+
+/// One `[[object]]`, or an operand of a CSG node: either a shape (`shape = "..."` and the
+/// union of every shape's keys; [`ShapeKind::keys`] says which belong to which shape) or a
+/// CSG node (`csg = "..."` with `left`/`right` or `children`, each an object of its own).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectDesc {
-    pub shape: Spanned<ShapeKind>,
+    pub shape: Option<Spanned<ShapeKind>>,
+    pub csg: Option<Spanned<CsgOpName>>,
+    pub left: Option<Box<Spanned<ObjectDesc>>>,
+    pub right: Option<Box<Spanned<ObjectDesc>>>,
+    pub children: Option<Spanned<Vec<Spanned<ObjectDesc>>>>,
     pub material: Option<Spanned<String>>,
     pub transform: Option<Spanned<TransformDesc>>,
     pub accuracy: Option<Spanned<String>>,
@@ -271,6 +285,27 @@ pub struct ObjectDesc {
 }
 
 impl ObjectDesc {
+    /// `sphere`, `mesh`, … or `csg`, for messages and `raycast info`.
+    pub fn kind_name(&self) -> &'static str {
+        match (&self.shape, &self.csg) {
+            (Some(k), _) => k.get_ref().name(),
+            (None, Some(_)) => "csg",
+            (None, None) => "object",
+        }
+    }
+
+    /// The CSG node keys present in this object, with the span of each value.
+    pub fn csg_keys(&self) -> Vec<(&'static str, std::ops::Range<usize>)> {
+        [
+            ("left", self.left.as_ref().map(|v| v.span())),
+            ("right", self.right.as_ref().map(|v| v.span())),
+            ("children", self.children.as_ref().map(Spanned::span)),
+        ]
+        .into_iter()
+        .filter_map(|(k, sp)| sp.map(|sp| (k, sp)))
+        .collect()
+    }
+
     /// The shape keys present in this object, with the span of each value.
     pub fn present_keys(&self) -> Vec<(&'static str, std::ops::Range<usize>)> {
         fn s<T>(v: &Option<Spanned<T>>) -> Option<std::ops::Range<usize>> {

@@ -9,17 +9,17 @@ use raycast_fluid::{Fluid, FluidLoadError, FluidParams, Method, Volume};
 use raycast_render::DynShape;
 use toml::Spanned;
 
-/// The fluid of object `k`, placed by `xf`.
+/// The fluid of the object at key path `at` (`object[2]`, `object[0].left`), placed by `xf`.
 pub(crate) fn build(
     c: &Compiler<'_>,
-    k: usize,
+    at: &str,
     o: &Spanned<ObjectDesc>,
     xf: Option<Transform>,
 ) -> Result<DynShape, SceneError> {
     let d = o.get_ref();
-    let key = |name: &str| format!("object[{k}].{name}");
-    let file = c.required(k, o, &d.particles, "particles")?;
-    let radius = c.required(k, o, &d.radius, "radius")?;
+    let key = |name: &str| format!("{at}.{name}");
+    let file = c.required(at, o, &d.particles, "particles")?;
+    let radius = c.required(at, o, &d.radius, "radius")?;
     let mut params = FluidParams::new(c.finite(radius, &key("radius"))?);
     for (v, name, slot) in [
         (&d.cell_size, "cell_size", &mut params.cell_size),

@@ -99,7 +99,8 @@
 //! ## `[[object]]`
 //! | key | meaning |
 //! |---|---|
-//! | `shape` *(required)* | one of the shapes below |
+//! | `shape` *(required, or `csg`)* | one of the shapes below |
+//! | `csg` | instead of `shape`: a CSG tree (see below) |
 //! | `material` | a `[[material]]` name; without it a light grey matte (a mesh takes its file's materials) |
 //! | `transform` | `{ translate = [..], rotate_deg = [x, y, z], scale = [..] }` (scale, then rotate about X, Y, Z, then translate; each part optional) or `{ matrix = [16 numbers, row-major] }`; must be invertible |
 //! | `accuracy = "robust"` | `"fast"`, `"robust"` or `"exact"` (meshes also take `"watertight"` = robust); no effect on shapes with one method |
@@ -112,8 +113,8 @@
 //! | `sphere` | `center = [0, 0, 0]`, `radius`, `z_min = -radius`, `z_max = radius`, `phi_max = 360` |
 //! | `ellipsoid` | `radii` |
 //! | `cylinder` | `radius`, `z_min`, `z_max`, `phi_max = 360`, `closed = false` |
-//! | `cone` | `radius`, `height`, `phi_max = 360` |
-//! | `paraboloid` | `radius`, `z_min = 0`, `z_max`, `phi_max = 360` |
+//! | `cone` | `radius`, `height` (base at `z = 0`, apex at `z = height`), `z_min = 0`, `z_max = height` (a frustum below the apex), `phi_max = 360`, `closed = false` (caps at `z_min` and, for a frustum, `z_max`) |
+//! | `paraboloid` | `radius`, `z_min = 0`, `z_max`, `phi_max = 360`, `closed = false` (a cap at `z_max`) |
 //! | `hyperboloid` | `radii`, `sheets = 1`, `z_min`, `z_max`, `phi_max = 360` |
 //! | `disk` | `radius`, `inner_radius = 0`, `height = 0`, `phi_max = 360` |
 //! | `quadric` | `matrix` (16 numbers, symmetric, row-major), `bounds = { min, max }` |
@@ -126,6 +127,40 @@
 //! | `fluid` | `particles` (VTK, BGEO, PLY or `x y z` text, relative to the scene file), `radius` (particle radius r), `cell_size = 0.5` (grid spacing, units of r), `kernel_radius = 4.0` (kernel support, units of r), `iso = 0.6` (fraction of the rest density), `volume = "sph"` (`"rest"` or `"sph"`), `method = "marmitt"` (`"linear"`, `"neubauer"` (3 steps), `"cubic"`, `"marmitt"`), `smooth_normals = false` |
 //!
 //! Object ids (the `object_id` AOV) are the objects' positions in the file, from 0.
+//!
+//! ## CSG trees
+//! An object (or an operand) with `csg = "union"`, `"intersection"` or `"difference"`
+//! combines closed solids (see `raycast-csg` for the algorithm and the coincident-face
+//! rule):
+//! ```toml
+//! [[object]]
+//! csg = "difference"
+//! material = "red"
+//! transform = { rotate_deg = [0.0, 30.0, 0.0] }   # applies to the whole subtree
+//! left = { shape = "cuboid", min = [-1.0, -1.0, -1.0], max = [1.0, 1.0, 1.0] }
+//! right = { shape = "sphere", radius = 1.3, transform = { translate = [0.2, 0.0, 0.0] } }
+//!
+//! [[object]]
+//! csg = "union"                                   # n-ary: `children` instead of left/right
+//! children = [
+//!   { shape = "sphere", radius = 0.5 },
+//!   { csg = "intersection", left = { shape = "sphere", radius = 0.6 },
+//!     right = { shape = "cuboid", min = [-0.5, -0.5, -0.5], max = [0.5, 0.5, 0.5] } },
+//! ]
+//! ```
+//! | key | meaning |
+//! |---|---|
+//! | `left`, `right` | the two operands (a difference is `left` minus `right`), each an object table without `material` |
+//! | `children` | instead of `left`/`right`: any number of operands (a difference is the first minus all the others) |
+//! | `transform` | applies to the whole subtree; an operand's own `transform` applies first, then its node's |
+//!
+//! Operands must be closed solids: a sphere, ellipsoid, cuboid, torus, a closed cylinder,
+//! cone or paraboloid without a `phi_max` cut, a closed mesh (edge-manifold and consistently
+//! oriented), a fluid, or a `csg` node. Anything else is an error naming the operand's key
+//! path (`object[0].right`). The top-level object's `material` colours the whole result; an
+//! operand may not have one. The `object_id` AOV is the top-level object's index; `prim_id`
+//! is the leaf's index in depth-first order (left before right, children in order; a
+//! multi-part mesh leaf counts one per placement).
 //!
 //! A mesh file is loaded and its BVHs built once per accuracy, however many objects name
 //! it (the objects share it through `Arc`). A file holding one mesh placed once (a plain
@@ -143,6 +178,7 @@
 //! naming the file and the material.
 
 mod compile;
+mod csg;
 mod desc;
 mod error;
 mod film_keys;

@@ -344,8 +344,14 @@ impl Compiler<'_> {
             if whole == Vec3::ZERO && !emissive_part {
                 continue;
             }
-            let xf = self.transform(k, desc)?.unwrap_or(Transform::IDENTITY);
-            match *desc.shape.get_ref() {
+            let at = format!("object[{k}]");
+            let xf = self.transform(&at, desc)?.unwrap_or(Transform::IDENTITY);
+            let Some(kind) = &desc.shape else {
+                // A CSG result glows but is not sampled: its surface has no area measure
+                // short of sampling every leaf and rejecting what the tree cuts away.
+                continue;
+            };
+            match *kind.get_ref() {
                 ShapeKind::Sphere if whole != Vec3::ZERO => {
                     let center = desc.center.as_ref().map_or(Ok(Vec3A::ZERO), |v| {
                         self.finite(v, &format!("object[{k}].center"))
@@ -381,7 +387,7 @@ impl Compiler<'_> {
                 ShapeKind::Mesh => {
                     let Some(path) = &desc.path else { continue };
                     let file =
-                        crate::shapes::load_mesh(self, k, path, raycast_core::Accuracy::default())?;
+                        crate::shapes::load_mesh(self, &at, path, raycast_core::Accuracy::default())?;
                     // Part i is placement i (see `shapes::build`); a `material` key makes
                     // every placement one light.
                     let ranges: Vec<(usize, Range<u32>, Vec3)> = if whole != Vec3::ZERO {

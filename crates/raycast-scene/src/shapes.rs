@@ -61,31 +61,32 @@ fn place<S: Intersect + Send + Sync + 'static>(shape: S, transform: Option<Trans
     }
 }
 
-/// Reads the keys of object `k` and builds its shape, with the materials its mesh file
+/// Reads the keys of the object at key path `at` and builds its shape, with the materials its mesh file
 /// assigns to its parts (empty for other shapes).
 pub(crate) fn build(
     c: &mut Compiler<'_>,
-    k: usize,
+    at: &str,
     o: &Spanned<ObjectDesc>,
     kind: ShapeKind,
     acc: Accuracy,
     xf: Option<Transform>,
 ) -> Result<(DynShape, Parts), SceneError> {
     let d = o.get_ref();
-    let key = |name: &str| format!("object[{k}].{name}");
+    let key = |name: &str| format!("{at}.{name}");
     let opt = |v: &Option<Spanned<f32>>, name: &str| {
         v.as_ref().map(|v| c.finite(v, &key(name))).transpose()
     };
     let num =
-        |v: &Option<Spanned<f32>>, name: &str| c.finite(c.required(k, o, v, name)?, &key(name));
+        |v: &Option<Spanned<f32>>, name: &str| c.finite(c.required(at, o, v, name)?, &key(name));
     let vec =
-        |v: &Option<Spanned<V3>>, name: &str| c.finite(c.required(k, o, v, name)?, &key(name));
+        |v: &Option<Spanned<V3>>, name: &str| c.finite(c.required(at, o, v, name)?, &key(name));
     let range2 = |v: &Option<Spanned<[f32; 2]>>, name: &str| {
-        c.finite(c.required(k, o, v, name)?, &key(name))
+        c.finite(c.required(at, o, v, name)?, &key(name))
     };
-    let bounds = || c.bounds(k, c.required(k, o, &d.bounds, "bounds")?);
-    let fail = |e: ShapeError| shape_error(c, k, o, &e);
+    let bounds = || c.bounds(at, c.required(at, o, &d.bounds, "bounds")?);
+    let fail = |e: ShapeError| shape_error(c, at, o, &e);
     let phi = opt(&d.phi_max, "phi_max")?.unwrap_or(360.0);
+    let closed = d.closed.as_ref().is_some_and(|b| *b.get_ref());
     let mut parts = Parts::new();
     let shape = match kind {
         ShapeKind::Sphere => {
@@ -112,7 +113,6 @@ pub(crate) fn build(
             xf,
         ),
         ShapeKind::Cylinder => {
-            let closed = d.closed.as_ref().is_some_and(|b| *b.get_ref());
             let s = Cylinder::new(
                 num(&d.radius, "radius")?,
                 num(&d.z_min, "z_min")?,
@@ -123,13 +123,18 @@ pub(crate) fn build(
             place(s.map_err(fail)?.with_accuracy(acc), xf)
         }
         ShapeKind::Cone => {
-            let s = Cone::new(num(&d.radius, "radius")?, num(&d.height, "height")?, phi);
-            place(s.map_err(fail)?.with_accuracy(acc), xf)
+            let h = num(&d.height, "height")?;
+            let mut s = Cone::new(num(&d.radius, "radius")?, h, phi).map_err(fail)?;
+            if d.z_min.is_some() || d.z_max.is_some() {
+                let lo = opt(&d.z_min, "z_min")?.unwrap_or(0.0);
+                s = s.z_range(lo, opt(&d.z_max, "z_max")?.unwrap_or(h)).map_err(fail)?;
+            }
+            place(s.caps(closed).with_accuracy(acc), xf)
         }
         ShapeKind::Paraboloid => {
             let lo = opt(&d.z_min, "z_min")?.unwrap_or(0.0);
             let s = Paraboloid::new(num(&d.radius, "radius")?, lo, num(&d.z_max, "z_max")?, phi);
-            place(s.map_err(fail)?.with_accuracy(acc), xf)
+            place(s.map_err(fail)?.caps(closed).with_accuracy(acc), xf)
         }
         ShapeKind::Hyperboloid => {
             let sheets = d.sheets.as_ref().map_or(1, |s| *s.get_ref());
@@ -151,7 +156,7 @@ pub(crate) fn build(
             )
         }
         ShapeKind::Quadric => {
-            let m = c.required(k, o, &d.matrix, "matrix")?;
+            let m = c.required(at, o, &d.matrix, "matrix")?;
             let rows: [f32; 16] = m.get_ref().as_slice().try_into().map_err(|_| {
                 c.err(
                     m.span(),
@@ -181,13 +186,13 @@ pub(crate) fn build(
             place(s.map_err(fail)?.with_accuracy(acc), xf)
         }
         ShapeKind::Implicit => {
-            let expr = c.required(k, o, &d.expr, "expr")?.get_ref();
+            let expr = c.required(at, o, &d.expr, "expr")?.get_ref();
             let s = Implicit::from_expr(expr, bounds()?);
             place(s.map_err(fail)?.with_accuracy(acc), xf)
         }
         ShapeKind::Parametric => {
             let text = |v: &'_ Option<Spanned<String>>, name: &str| {
-                c.required(k, o, v, name).map(|s| s.get_ref().clone())
+                c.required(at, o, v, name).map(|s| s.get_ref().clone())
             };
             let (x, y, z) = (text(&d.x, "x")?, text(&d.y, "y")?, text(&d.z, "z")?);
             let s = Parametric::from_exprs(&x, &y, &z, range2(&d.u, "u")?, range2(&d.v, "v")?);
@@ -197,10 +202,10 @@ pub(crate) fn build(
             Plane::new(vec(&d.point, "point")?, vec(&d.normal, "normal")?).map_err(fail)?,
             xf,
         ),
-        ShapeKind::Fluid => crate::fluid::build(c, k, o, xf)?,
+        ShapeKind::Fluid => crate::fluid::build(c, at, o, xf)?,
         ShapeKind::Mesh => {
-            let p = c.required(k, o, &d.path, "path")?;
-            let file = load_mesh(c, k, p, acc)?;
+            let p = c.required(at, o, &d.path, "path")?;
+            let file = load_mesh(c, at, p, acc)?;
             let (meshes, instances) = (&file.meshes, &file.instances);
             let material_of = |mesh: &Mesh| {
                 let m = mesh.data().material?;
@@ -232,7 +237,7 @@ pub(crate) fn build(
 }
 
 /// A constructor's error, pointed at the key it names (`` `radius` must be > 0 ``).
-fn shape_error(c: &Compiler<'_>, k: usize, o: &Spanned<ObjectDesc>, e: &ShapeError) -> SceneError {
+fn shape_error(c: &Compiler<'_>, at: &str, o: &Spanned<ObjectDesc>, e: &ShapeError) -> SceneError {
     let msg = e.to_string();
     let named = msg
         .split_once('`')
@@ -250,7 +255,7 @@ fn shape_error(c: &Compiler<'_>, k: usize, o: &Spanned<ObjectDesc>, e: &ShapeErr
         if let Some((key, span)) = present.iter().find(|(key, _)| *key == name) {
             return c.err(
                 span.clone(),
-                format!("object[{k}].{key}"),
+                format!("{at}.{key}"),
                 rest.trim_start_matches("= ").to_owned(),
             );
         }
@@ -259,16 +264,17 @@ fn shape_error(c: &Compiler<'_>, k: usize, o: &Spanned<ObjectDesc>, e: &ShapeErr
             .iter()
             .find(|(_, v)| v.as_ref().is_some_and(|v| v.get_ref() == name))
         {
-            return c.err(v.span(), format!("object[{k}].{key}"), msg);
+            return c.err(v.span(), format!("{at}.{key}"), msg);
         }
     }
-    c.err(o.get_ref().shape.span(), format!("object[{k}].shape"), msg)
+    let span = o.get_ref().shape.as_ref().map_or(o.span(), Spanned::span);
+    c.err(span, format!("{at}.shape"), msg)
 }
 
 /// The meshes of file `path` (relative to the scene), loaded and built once per accuracy.
 pub(crate) fn load_mesh(
     c: &mut Compiler<'_>,
-    k: usize,
+    at: &str,
     path: &Spanned<String>,
     acc: Accuracy,
 ) -> Result<SharedMesh, SceneError> {
@@ -281,7 +287,7 @@ pub(crate) fn load_mesh(
         return Ok(Arc::clone(m));
     }
     let err =
-        |e: raycast_mesh::MeshError| c.err(path.span(), format!("object[{k}].path"), e.to_string());
+        |e: raycast_mesh::MeshError| c.err(path.span(), format!("{at}.path"), e.to_string());
     let loaded = raycast_mesh::load_file(&file).map_err(err)?;
     let options = MeshOptions {
         accuracy: acc,
@@ -296,7 +302,7 @@ pub(crate) fn load_mesh(
     if meshes.is_empty() || loaded.instances.is_empty() {
         return Err(c.err(
             path.span(),
-            format!("object[{k}].path"),
+            format!("{at}.path"),
             format!("{}: the file places no mesh", file.display()),
         ));
     }
@@ -306,7 +312,7 @@ pub(crate) fn load_mesh(
         .map(|m| {
             render_material(m).map_err(|e| {
                 let what = format!("{}: material \"{}\": {e}", file.display(), m.name);
-                c.err(path.span(), format!("object[{k}].path"), what)
+                c.err(path.span(), format!("{at}.path"), what)
             })
         })
         .collect::<Result<Vec<_>, _>>()?;

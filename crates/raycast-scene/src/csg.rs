@@ -1,0 +1,303 @@
+//! Building `csg = "..."` nodes: each operand is an object of its own (a shape, a mesh, a
+//! fluid or another node), built with the node transforms above it composed onto its own
+//! once, here, so a ray is transformed once per leaf and not once per level; the operands
+//! are then combined by [`raycast_csg::Csg`].
+
+use crate::SceneError;
+use crate::compile::Compiler;
+use crate::desc::{CsgOpName, ObjectDesc};
+use crate::shapes::Parts;
+use raycast_core::Transform;
+use raycast_csg::{Csg, CsgError, Op};
+use raycast_render::DynShape;
+use toml::Spanned;
+
+/// What closed operands are, for the open-operand error.
+const CLOSED: &str = "a sphere, ellipsoid, cuboid, torus, closed cylinder, cone or \
+                      paraboloid (`closed = true`, no `phi_max` cut), a closed mesh, a fluid \
+                      or a `csg` node";
+
+/// The node at key path `at` with operator `op`, its subtree placed by `transform` (the
+/// node's own transform after those of the nodes above it).
+pub(crate) fn build(
+    c: &mut Compiler<'_>,
+    at: &str,
+    o: &Spanned<ObjectDesc>,
+    op: &Spanned<CsgOpName>,
+    transform: Option<Transform>,
+) -> Result<(DynShape, Parts), SceneError> {
+    let d = o.get_ref();
+    let not_a_key = "not a key of a `csg` node (its keys: `csg`, `left` and `right` or \
+                     `children`, `transform`, and `material` on a top-level object)";
+    if let Some((name, span)) = d.present_keys().into_iter().next() {
+        return Err(c.err(span, format!("{at}.{name}"), not_a_key));
+    }
+    if let Some(a) = &d.accuracy {
+        return Err(c.err(
+            a.span(),
+            format!("{at}.accuracy"),
+            "not a key of a `csg` node: give each operand its own `accuracy`",
+        ));
+    }
+    let operands: Vec<(String, &Spanned<ObjectDesc>)> = match (&d.left, &d.right, &d.children) {
+        (Some(l), Some(r), None) => vec![(format!("{at}.left"), &**l), (format!("{at}.right"), &**r)],
+        (None, None, Some(list)) if list.get_ref().is_empty() => {
+            return Err(c.err(
+                list.span(),
+                format!("{at}.children"),
+                "is empty: a `csg` node needs at least one operand",
+            ));
+        }
+        (None, None, Some(list)) => list
+            .get_ref()
+            .iter()
+            .enumerate()
+            .map(|(i, child)| (format!("{at}.children[{i}]"), child))
+            .collect(),
+        (_, _, Some(list)) => {
+            return Err(c.err(
+                list.span(),
+                format!("{at}.children"),
+                "use either `left` and `right` or `children`, not both",
+            ));
+        }
+        (l, _, None) => {
+            let missing = if l.is_none() { "left" } else { "right" };
+            return Err(c.err(
+                o.span(),
+                format!("{at}.{missing}"),
+                "missing: a `csg` node needs `left` and `right`, or `children`",
+            ));
+        }
+    };
+    let mut shapes = Vec::with_capacity(operands.len());
+    for (key, child) in &operands {
+        if let Some(m) = &child.get_ref().material {
+            return Err(c.err(
+                m.span(),
+                format!("{key}.material"),
+                "an operand has no material of its own: the top-level object's `material` \
+                 colours the whole CSG result",
+            ));
+        }
+        let (shape, _) = c.object(key, child, transform)?;
+        shapes.push(shape);
+    }
+    let op = match *op.get_ref() {
+        CsgOpName::Union => Op::Union,
+        CsgOpName::Intersection => Op::Intersection,
+        CsgOpName::Difference => Op::Difference,
+    };
+    match Csg::new(op, shapes) {
+        Ok(node) => Ok((Box::new(node), Parts::new())),
+        Err(CsgError::OpenOperand { index, .. }) => {
+            let (key, child) = &operands[index];
+            let kind = child.get_ref().kind_name();
+            let why = if kind == "mesh" {
+                " (it has boundary edges or is not consistently oriented)"
+            } else {
+                ""
+            };
+            Err(c.err(
+                child.span(),
+                key.clone(),
+                format!(
+                    "this `{kind}` is not a closed solid{why}: a CSG operand must enclose a \
+                     volume ({CLOSED})"
+                ),
+            ))
+        }
+        Err(e) => Err(c.err(op_span(d), format!("{at}.csg"), e.to_string())),
+    }
+}
+
+/// Where the node's `csg` key is.
+fn op_span(d: &ObjectDesc) -> std::ops::Range<usize> {
+    d.csg.as_ref().map_or(0..0, Spanned::span)
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::Scene;
+    use glam::Vec3A;
+    use raycast_core::{Interval, Ray};
+    use raycast_render::SceneGeometry;
+    use std::path::Path;
+
+    const HEAD: &str = "[camera]\neye = [0.0, 1.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n\n\
+                        [[material]]\nname = \"red\"\ndiffuse = [0.8, 0.1, 0.1]\n\n";
+
+    fn scene(objects: &str) -> Result<Scene, String> {
+        Scene::parse(&format!("{HEAD}{objects}"), "s.toml", Path::new(".")).map_err(|e| e.to_string())
+    }
+
+    /// The first hit along `o + t·d`: `(t, object_id, prim_id, normal)`.
+    fn cast(s: &Scene, o: [f32; 3], d: [f32; 3]) -> Option<(f32, u32, u32, Vec3A)> {
+        let ray = Ray::new(Vec3A::from(o), Vec3A::from(d));
+        s.world
+            .geometry
+            .closest(&ray, Interval::POSITIVE)
+            .map(|(h, id)| (h.t, id.0, h.prim, h.normal))
+    }
+
+    /// The issue's two objects, as written there (with the elided operands filled in).
+    const EXAMPLE: &str = r#"
+[[object]]
+csg = "difference"            # "union" | "intersection" | "difference"
+material = "red"
+transform = { rotate_deg = [0.0, 30.0, 0.0] }   # applies to the whole subtree
+left = { shape = "cuboid", min = [-1.0, -1.0, -1.0], max = [1.0, 1.0, 1.0] }
+right = { shape = "sphere", center = [0.0, 0.0, 0.0], radius = 1.3, transform = { translate = [0.2, 0.0, 0.0] } }
+
+[[object]]
+csg = "union"                 # n-ary: children = [...] instead of left/right
+transform = { translate = [0.0, 5.0, 0.0] }
+children = [ { shape = "sphere", radius = 0.5 }, { csg = "intersection", left = { shape = "sphere", radius = 0.6, transform = { translate = [2.0, 0.0, 0.0] } }, right = { shape = "cuboid", min = [1.5, -0.5, -0.5], max = [2.5, 0.5, 0.5] } } ]
+"#;
+
+    #[test]
+    fn the_documented_keys_build_the_trees() {
+        let s = scene(EXAMPLE).unwrap();
+        assert_eq!(s.objects.len(), 2);
+        assert_eq!(s.objects[0].kind, "csg");
+        // Down the y axis onto the rotated cube: its top face at y = 1 lies inside the
+        // sphere (centre (0.2, 0, 0) rotated, radius 1.3), so the ray goes on through the
+        // sphere's hollow and meets nothing of the result on the axis.
+        assert!(cast(&s, [0.0, 3.0, 0.0], [0.0, -1.0, 0.0]).is_none());
+        // Near a corner of the top face the cube remains: hit at y = 1, the cube's normal.
+        let xf = raycast_core::Transform::rotate(glam::Vec3::Y, 30.0);
+        let corner = xf.point(Vec3A::new(0.95, 3.0, 0.95));
+        let (t, id, prim, n) = cast(&s, corner.into(), [0.0, -1.0, 0.0]).unwrap();
+        // Tolerance: f32 rounding of the rotation, a few ulps of the unit scene.
+        assert!((t - 2.0).abs() < 1e-5 && (n - Vec3A::Y).length() < 1e-5, "{t} {n}");
+        assert_eq!((id, prim), (0, 0), "object 0, leaf 0 (the cube)");
+        // In through the hole in the face x = 1 (the sphere's centre is 0.2 towards it) at
+        // height 0.9: the ray crosses the hollow and meets its wall, the sphere (leaf 1),
+        // where it leaves the sphere at x = 0.2 − √(1.3² − 0.9²) inside the cube; the normal
+        // is the sphere's, flipped to face the ray.
+        let (o, d) = (xf.point(Vec3A::new(5.0, 0.9, 0.0)), xf.vector(Vec3A::NEG_X));
+        let (t, id, prim, n) = cast(&s, o.into(), d.into()).unwrap();
+        let want = 5.0 - (0.2 - (1.69f32 - 0.81).sqrt());
+        assert_eq!((id, prim), (0, 1));
+        // Tolerance: f32 rounding of the rotation, a few ulps of the unit scene.
+        assert!((t - want).abs() < 1e-5 && n.dot(d) < 0.0, "{t} vs {want}, {n}");
+        // The union above: the lone ball (leaf 0), and the intersection's lens, whose leaves
+        // count on depth-first (1: its sphere, 2: its box); the node's translation moved both.
+        let (t, id, prim, _) = cast(&s, [0.0, 9.0, 0.0], [0.0, -1.0, 0.0]).unwrap();
+        assert!((t - 3.5).abs() < 1e-5 && (id, prim) == (1, 0), "{t} {id} {prim}");
+        let (t, id, prim, _) = cast(&s, [2.0, 9.0, 0.0], [0.0, -1.0, 0.0]).unwrap();
+        assert!((t - 3.5).abs() < 1e-5 && (id, prim) == (1, 2), "the box's top: {t} {prim}");
+        let (t, _, prim, _) = cast(&s, [2.0, 5.0, -9.0], [0.0, 0.0, 1.0]).unwrap();
+        assert!((t - 8.5).abs() < 1e-5 && prim == 2, "the box's side: {t} {prim}");
+        let (t, _, prim, _) = cast(&s, [2.0, 5.0 + 0.45, -9.0], [0.0, 0.0, 1.0]).unwrap();
+        let z = (0.36f32 - 0.45 * 0.45).sqrt();
+        assert!((t - (9.0 - z)).abs() < 1e-5 && prim == 1, "the sphere's cap: {t} {prim}");
+    }
+
+    #[test]
+    fn an_operands_transform_applies_before_its_nodes() {
+        // Node: move by +4 in x; operand: scale by 2 first. The ball of radius 0.5 becomes
+        // radius 1 about (4, 0, 0), not (2, 0, 0) moved by 4 and scaled.
+        let s = scene(
+            r#"
+[[object]]
+csg = "union"
+transform = { translate = [4.0, 0.0, 0.0] }
+children = [ { shape = "sphere", radius = 0.5, transform = { scale = [2.0, 2.0, 2.0] } } ]
+"#,
+        )
+        .unwrap();
+        let (t, ..) = cast(&s, [4.0, 0.0, 5.0], [0.0, 0.0, -1.0]).unwrap();
+        assert!((t - 4.0).abs() < 1e-5, "{t}");
+        assert!(cast(&s, [2.0, 0.0, 5.0], [0.0, 0.0, -1.0]).is_none());
+    }
+
+    #[test]
+    fn closed_cones_and_paraboloids_are_operands() {
+        let s = scene(
+            r#"
+[[object]]
+csg = "intersection"
+left = { shape = "cone", radius = 1.0, height = 2.0, z_min = 0.0, z_max = 1.0, closed = true }
+right = { shape = "paraboloid", radius = 2.0, z_max = 2.0, closed = true }
+"#,
+        )
+        .unwrap();
+        // Down the axis: the frustum's top cap at z = 1 (inside the bowl, which reaches z=2).
+        let (t, _, prim, n) = cast(&s, [0.0, 0.0, 5.0], [0.0, 0.0, -1.0]).unwrap();
+        assert!((t - 4.0).abs() < 1e-5 && prim == 0 && n.z > 0.99, "{t} {prim} {n}");
+        // Upward from below: the bowl's vertex at z = 0 touches the frustum's base there;
+        // a ray up at x = 0.5 enters the bowl at z = ρ²·z_max/r² = 0.125.
+        let (t, _, prim, _) = cast(&s, [0.5, 0.0, -1.0], [0.0, 0.0, 1.0]).unwrap();
+        assert!((t - 1.125).abs() < 1e-5 && prim == 1, "{t} {prim}");
+    }
+
+    #[test]
+    fn bad_trees_are_located_errors() {
+        let cases = [
+            (
+                "csg = \"union\"\nleft = { shape = \"sphere\", radius = 1.0 }\nright = { shape = \"disk\", radius = 1.0 }",
+                "s.toml:12:9: key `object[0].right`: this `disk` is not a closed solid",
+            ),
+            (
+                "csg = \"difference\"\nleft = { shape = \"cuboid\", min = [0.0, 0.0, 0.0], max = [1.0, 1.0, 1.0] }\nright = { shape = \"cylinder\", radius = 1.0, z_min = 0.0, z_max = 1.0 }",
+                "s.toml:12:9: key `object[0].right`: this `cylinder` is not a closed solid",
+            ),
+            (
+                "csg = \"union\"\nchildren = [ { shape = \"sphere\", radius = 1.0 }, { csg = \"intersection\", left = { shape = \"sphere\", radius = -1.0 }, right = { shape = \"sphere\", radius = 1.0 } } ]",
+                "key `object[0].children[1].left.radius`: must be > 0",
+            ),
+            (
+                "csg = \"union\"\nchildren = [ { shape = \"cone\", radius = 1.0, height = 1.0, closed = true, phi_max = 90.0 } ]",
+                "key `object[0].children[0]`: this `cone` is not a closed solid",
+            ),
+            (
+                "csg = \"union\"\nleft = { shape = \"sphere\", radius = 1.0, material = \"red\" }\nright = { shape = \"sphere\", radius = 1.0 }",
+                "key `object[0].left.material`: an operand has no material of its own",
+            ),
+            (
+                "csg = \"union\"\nleft = { shape = \"sphere\", radius = 1.0 }",
+                "key `object[0].right`: missing: a `csg` node needs `left` and `right`, or `children`",
+            ),
+            (
+                "csg = \"union\"\nshape = \"sphere\"\nleft = { shape = \"sphere\", radius = 1.0 }",
+                "key `object[0].csg`: an object has either `shape` or `csg`, not both",
+            ),
+            (
+                "csg = \"union\"\nradius = 1.0\nchildren = [ { shape = \"sphere\", radius = 1.0 } ]",
+                "key `object[0].radius`: not a key of a `csg` node",
+            ),
+            (
+                "csg = \"union\"\nchildren = []",
+                "key `object[0].children`: is empty",
+            ),
+            (
+                "csg = \"xor\"\nchildren = []",
+                "key `object[0].csg`: unknown variant `xor`",
+            ),
+            (
+                "shape = \"sphere\"\nradius = 1.0\nleft = { shape = \"sphere\", radius = 1.0 }",
+                "key `object[0].left`: not a key of shape `sphere` (a key of `csg` nodes)",
+            ),
+            (
+                "material = \"red\"",
+                "key `object[0].shape`: missing: an object needs `shape` (or `csg` for a CSG tree)",
+            ),
+        ];
+        for (object, want) in cases {
+            let e = scene(&format!("[[object]]\n{object}\n")).map(|_| ()).unwrap_err();
+            assert!(e.contains(want), "{object}\n  got: {e}\n want: {want}");
+            assert!(e.starts_with("s.toml:"), "{e}");
+        }
+    }
+
+    #[test]
+    fn the_gallery_scene_compiles_with_a_five_level_tree() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/csg.toml");
+        let s = Scene::load(&path).unwrap();
+        assert_eq!(s.objects.iter().filter(|o| o.kind == "csg").count(), 5);
+        // The five-level tree's leaves: cube, sphere, three cylinders, the ball (0..=5).
+        let tree = s.world.geometry.get(raycast_render::ObjectId(5)).unwrap();
+        assert_eq!(tree.parts(), 6);
+    }
+}
