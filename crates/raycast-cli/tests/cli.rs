@@ -158,7 +158,10 @@ fn bad_scenes_fail_with_a_located_message() {
         (
             "open_operand.toml",
             "[[object]]\ncsg = \"difference\"\nleft = { shape = \"sphere\", radius = 1 }\nright = { shape = \"disk\", radius = 1 }\n",
-            &[":7:9: key `object[0].right`", "`disk` is not a closed solid"],
+            &[
+                ":7:9: key `object[0].right`",
+                "`disk` is not a closed solid",
+            ],
         ),
     ];
     for (name, body, want) in cases {

@@ -79,6 +79,9 @@ pub enum CsgError {
 struct Child<S> {
     shape: S,
     padded: Aabb,
+    /// The padded box is the node's own (a difference's first child, a lone child): the
+    /// node's slab test answers for it.
+    same_box: bool,
 }
 
 /// A CSG node: `op` over its children, itself a closed [`Intersect`] solid (see the crate
@@ -144,17 +147,22 @@ impl<S: Intersect> Csg<S> {
         } else {
             bounds
         };
+        let padded = pad(bounds);
         Ok(Self {
             op,
             children: children
                 .into_iter()
-                .map(|shape| Child {
-                    padded: pad(shape.bounds()),
-                    shape,
+                .map(|shape| {
+                    let own = pad(shape.bounds());
+                    Child {
+                        padded: own,
+                        same_box: own == padded,
+                        shape,
+                    }
                 })
                 .collect(),
             parts,
-            padded: pad(bounds),
+            padded,
             bounds,
             incomplete: AtomicU64::new(0),
         })
@@ -222,71 +230,113 @@ impl<S: Intersect> Csg<S> {
     }
 
     /// The crossings of the result along the whole line of `ray` inside the children's
-    /// bounds, up to `max` and the tolerance beyond, into `acc` (cleared first); returns whether the result is inside
+    /// bounds, up to `max` and the tolerance beyond, into one of `scratch`'s buffers;
+    /// returns which (read it with [`Scratch::result`]) and whether the result is inside
     /// before the first of them (only for unbounded children).
+    ///
+    /// `node` is the node's own padded box along the line up to `hi` (from
+    /// [`Csg::line_span`]), reused for the children whose box it is.
     fn collect(
         &self,
         ray: &Ray,
-        max: f32,
+        (node, hi): (Interval, f32),
         tol: Tolerance,
-        acc: &mut Crossings,
+        scratch: &mut Scratch,
     ) -> Result<bool, CrossingsError> {
-        acc.clear();
+        let Scratch { acc, list, result } = scratch;
         let mut acc_in = false;
-        let mut list = Crossings::new();
-        let mut merged = Crossings::new();
-        // Past `max` by the tolerance, so a group of coincident crossings that straddles
-        // `max` is complete and the answer does not depend on where the range was cut.
-        let hi = max + tol.slack(max);
+        *result = 0;
         for (k, child) in self.children.iter().enumerate() {
+            // The first child's crossings go straight into the result; the others' into
+            // `list`, merged into the other result buffer (no copies of whole buffers).
+            let out = if k == 0 { &mut acc[0] } else { &mut *list };
+            out.clear();
             // The child's crossings from where the ray enters its box: before that the ray
             // is outside the child, so a list that starts by leaving is the one sign of an
             // unbounded child.
-            list.clear();
-            if let Some(span) = child
-                .padded
-                .intersect_ray(ray, Interval::new(f32::NEG_INFINITY, hi))
-            {
-                let lo = span.min - tol.slack(span.min);
+            let span = if child.same_box {
+                Some(node)
+            } else {
                 child
-                    .shape
-                    .crossings(ray, Interval::new(lo, hi), &mut list)?;
+                    .padded
+                    .intersect_ray(ray, Interval::new(f32::NEG_INFINITY, hi))
+            };
+            if let Some(span) = span {
+                let lo = span.min - tol.slack(span.min);
+                child.shape.crossings(ray, Interval::new(lo, hi), out)?;
                 let offset = self.parts.offset(k);
-                for c in &mut list {
-                    c.hit = c.hit.in_part(offset);
+                if offset != 0 {
+                    for c in out.iter_mut() {
+                        c.hit = c.hit.in_part(offset);
+                    }
                 }
             }
-            let list_in = starts_inside(&list);
+            let list_in = starts_inside(out);
             if k == 0 {
-                std::mem::swap(acc, &mut list);
                 acc_in = list_in;
             } else if !list.is_empty() || list_in || self.op == Op::Intersection {
-                merged.clear();
-                acc_in = merge(self.op, (acc, acc_in), (&list, list_in), tol, &mut merged);
-                std::mem::swap(acc, &mut merged);
+                let [a, b] = acc;
+                let (from, to) = if *result == 0 { (&*a, b) } else { (&*b, a) };
+                to.clear();
+                acc_in = merge(self.op, (from, acc_in), (list, list_in), tol, to);
+                *result ^= 1;
             }
             // An empty intersection or difference stays empty.
-            if acc.is_empty() && !acc_in && self.op != Op::Union {
+            if acc[*result].is_empty() && !acc_in && self.op != Op::Union {
                 return Ok(false);
             }
         }
         Ok(acc_in)
     }
 
-    /// The first crossing of the result in `range`.
-    fn first(&self, ray: &Ray, range: Interval) -> Option<Crossing> {
+    /// Where the line of `ray` is inside the node's padded box, up to the end of `range`
+    /// and the coincidence tolerance beyond it (so a group of coincident crossings that
+    /// straddles `range.max` is complete and the answer does not depend on where the range
+    /// was cut), with that end; `None` when the box and `range` do not meet.
+    fn line_span(&self, ray: &Ray, range: Interval, tol: Tolerance) -> Option<(Interval, f32)> {
         if !ray.is_valid() || range.is_empty() {
             return None;
         }
-        self.padded.intersect_ray(ray, range)?;
-        let mut acc = Crossings::new();
-        match self.collect(ray, range.max, Tolerance::for_ray(ray), &mut acc) {
-            Ok(_) => acc.into_iter().find(|c| range.contains(c.hit.t)),
+        let hi = range.max + tol.slack(range.max);
+        let span = self
+            .padded
+            .intersect_ray(ray, Interval::new(f32::NEG_INFINITY, hi))?;
+        (span.max >= range.min).then_some((span, hi))
+    }
+
+    /// The first crossing of the result in `range`.
+    fn first(&self, ray: &Ray, range: Interval) -> Option<Crossing> {
+        let tol = Tolerance::for_ray(ray);
+        let line = self.line_span(ray, range, tol)?;
+        let mut scratch = Scratch::default();
+        match self.collect(ray, line, tol, &mut scratch) {
+            Ok(_) => scratch
+                .result()
+                .iter()
+                .find(|c| range.contains(c.hit.t))
+                .copied(),
             Err(_) => {
                 self.incomplete.fetch_add(1, Ordering::Relaxed);
                 None
             }
         }
+    }
+}
+
+/// The crossing buffers of one query: the running result in one of `acc` (which:
+/// `result`), each child's list in `list`. Inline up to eight crossings each, so a query
+/// allocates nothing unless a list is longer.
+#[derive(Default)]
+struct Scratch {
+    acc: [Crossings; 2],
+    list: Crossings,
+    result: usize,
+}
+
+impl Scratch {
+    /// The result of the last [`Csg::collect`].
+    fn result(&self) -> &[Crossing] {
+        &self.acc[self.result]
     }
 }
 
@@ -341,12 +391,19 @@ impl<S: Intersect> Intersect for Csg<S> {
         range: Interval,
         out: &mut Crossings,
     ) -> Result<(), CrossingsError> {
-        if !ray.is_valid() || range.is_empty() || self.padded.intersect_ray(ray, range).is_none() {
+        let tol = Tolerance::for_ray(ray);
+        let Some(line) = self.line_span(ray, range, tol) else {
             return Ok(());
-        }
-        let mut acc = Crossings::new();
-        self.collect(ray, range.max, Tolerance::for_ray(ray), &mut acc)?;
-        out.extend(acc.into_iter().filter(|c| range.contains(c.hit.t)));
+        };
+        let mut scratch = Scratch::default();
+        self.collect(ray, line, tol, &mut scratch)?;
+        out.extend(
+            scratch
+                .result()
+                .iter()
+                .filter(|c| range.contains(c.hit.t))
+                .copied(),
+        );
         CrossingsError::check(out.len())
     }
 

@@ -457,7 +457,11 @@ impl<'a> Compiler<'a> {
     }
 
     /// The transform of the object at key path `at`, if it has one.
-    pub(crate) fn transform(&self, at: &str, o: &ObjectDesc) -> Result<Option<Transform>, SceneError> {
+    pub(crate) fn transform(
+        &self,
+        at: &str,
+        o: &ObjectDesc,
+    ) -> Result<Option<Transform>, SceneError> {
         let Some(t) = &o.transform else {
             return Ok(None);
         };
@@ -541,7 +545,10 @@ impl<'a> Compiler<'a> {
             return Err(self.err(
                 span,
                 format!("{at}.{name}"),
-                format!("not a key of shape `{}` (a key of `csg` nodes)", kind.name()),
+                format!(
+                    "not a key of shape `{}` (a key of `csg` nodes)",
+                    kind.name()
+                ),
             ));
         }
         // Keys of other shapes are errors, not silently ignored.

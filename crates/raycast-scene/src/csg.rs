@@ -40,7 +40,9 @@ pub(crate) fn build(
         ));
     }
     let operands: Vec<(String, &Spanned<ObjectDesc>)> = match (&d.left, &d.right, &d.children) {
-        (Some(l), Some(r), None) => vec![(format!("{at}.left"), &**l), (format!("{at}.right"), &**r)],
+        (Some(l), Some(r), None) => {
+            vec![(format!("{at}.left"), &**l), (format!("{at}.right"), &**r)]
+        }
         (None, None, Some(list)) if list.get_ref().is_empty() => {
             return Err(c.err(
                 list.span(),
@@ -128,7 +130,8 @@ mod tests {
                         [[material]]\nname = \"red\"\ndiffuse = [0.8, 0.1, 0.1]\n\n";
 
     fn scene(objects: &str) -> Result<Scene, String> {
-        Scene::parse(&format!("{HEAD}{objects}"), "s.toml", Path::new(".")).map_err(|e| e.to_string())
+        Scene::parse(&format!("{HEAD}{objects}"), "s.toml", Path::new("."))
+            .map_err(|e| e.to_string())
     }
 
     /// The first hit along `o + t·d`: `(t, object_id, prim_id, normal)`.
@@ -169,7 +172,10 @@ children = [ { shape = "sphere", radius = 0.5 }, { csg = "intersection", left = 
         let corner = xf.point(Vec3A::new(0.95, 3.0, 0.95));
         let (t, id, prim, n) = cast(&s, corner.into(), [0.0, -1.0, 0.0]).unwrap();
         // Tolerance: f32 rounding of the rotation, a few ulps of the unit scene.
-        assert!((t - 2.0).abs() < 1e-5 && (n - Vec3A::Y).length() < 1e-5, "{t} {n}");
+        assert!(
+            (t - 2.0).abs() < 1e-5 && (n - Vec3A::Y).length() < 1e-5,
+            "{t} {n}"
+        );
         assert_eq!((id, prim), (0, 0), "object 0, leaf 0 (the cube)");
         // In through the hole in the face x = 1 (the sphere's centre is 0.2 towards it) at
         // height 0.9: the ray crosses the hollow and meets its wall, the sphere (leaf 1),
@@ -180,18 +186,33 @@ children = [ { shape = "sphere", radius = 0.5 }, { csg = "intersection", left = 
         let want = 5.0 - (0.2 - (1.69f32 - 0.81).sqrt());
         assert_eq!((id, prim), (0, 1));
         // Tolerance: f32 rounding of the rotation, a few ulps of the unit scene.
-        assert!((t - want).abs() < 1e-5 && n.dot(d) < 0.0, "{t} vs {want}, {n}");
+        assert!(
+            (t - want).abs() < 1e-5 && n.dot(d) < 0.0,
+            "{t} vs {want}, {n}"
+        );
         // The union above: the lone ball (leaf 0), and the intersection's lens, whose leaves
         // count on depth-first (1: its sphere, 2: its box); the node's translation moved both.
         let (t, id, prim, _) = cast(&s, [0.0, 9.0, 0.0], [0.0, -1.0, 0.0]).unwrap();
-        assert!((t - 3.5).abs() < 1e-5 && (id, prim) == (1, 0), "{t} {id} {prim}");
+        assert!(
+            (t - 3.5).abs() < 1e-5 && (id, prim) == (1, 0),
+            "{t} {id} {prim}"
+        );
         let (t, id, prim, _) = cast(&s, [2.0, 9.0, 0.0], [0.0, -1.0, 0.0]).unwrap();
-        assert!((t - 3.5).abs() < 1e-5 && (id, prim) == (1, 2), "the box's top: {t} {prim}");
+        assert!(
+            (t - 3.5).abs() < 1e-5 && (id, prim) == (1, 2),
+            "the box's top: {t} {prim}"
+        );
         let (t, _, prim, _) = cast(&s, [2.0, 5.0, -9.0], [0.0, 0.0, 1.0]).unwrap();
-        assert!((t - 8.5).abs() < 1e-5 && prim == 2, "the box's side: {t} {prim}");
+        assert!(
+            (t - 8.5).abs() < 1e-5 && prim == 2,
+            "the box's side: {t} {prim}"
+        );
         let (t, _, prim, _) = cast(&s, [2.0, 5.0 + 0.45, -9.0], [0.0, 0.0, 1.0]).unwrap();
         let z = (0.36f32 - 0.45 * 0.45).sqrt();
-        assert!((t - (9.0 - z)).abs() < 1e-5 && prim == 1, "the sphere's cap: {t} {prim}");
+        assert!(
+            (t - (9.0 - z)).abs() < 1e-5 && prim == 1,
+            "the sphere's cap: {t} {prim}"
+        );
     }
 
     #[test]
@@ -225,7 +246,10 @@ right = { shape = "paraboloid", radius = 2.0, z_max = 2.0, closed = true }
         .unwrap();
         // Down the axis: the frustum's top cap at z = 1 (inside the bowl, which reaches z=2).
         let (t, _, prim, n) = cast(&s, [0.0, 0.0, 5.0], [0.0, 0.0, -1.0]).unwrap();
-        assert!((t - 4.0).abs() < 1e-5 && prim == 0 && n.z > 0.99, "{t} {prim} {n}");
+        assert!(
+            (t - 4.0).abs() < 1e-5 && prim == 0 && n.z > 0.99,
+            "{t} {prim} {n}"
+        );
         // Upward from below: the bowl's vertex at z = 0 touches the frustum's base there;
         // a ray up at x = 0.5 enters the bowl at z = ρ²·z_max/r² = 0.125.
         let (t, _, prim, _) = cast(&s, [0.5, 0.0, -1.0], [0.0, 0.0, 1.0]).unwrap();
@@ -285,7 +309,9 @@ right = { shape = "paraboloid", radius = 2.0, z_max = 2.0, closed = true }
             ),
         ];
         for (object, want) in cases {
-            let e = scene(&format!("[[object]]\n{object}\n")).map(|_| ()).unwrap_err();
+            let e = scene(&format!("[[object]]\n{object}\n"))
+                .map(|_| ())
+                .unwrap_err();
             assert!(e.contains(want), "{object}\n  got: {e}\n want: {want}");
             assert!(e.starts_with("s.toml:"), "{e}");
         }

@@ -386,8 +386,12 @@ impl Compiler<'_> {
                 }
                 ShapeKind::Mesh => {
                     let Some(path) = &desc.path else { continue };
-                    let file =
-                        crate::shapes::load_mesh(self, &at, path, raycast_core::Accuracy::default())?;
+                    let file = crate::shapes::load_mesh(
+                        self,
+                        &at,
+                        path,
+                        raycast_core::Accuracy::default(),
+                    )?;
                     // Part i is placement i (see `shapes::build`); a `material` key makes
                     // every placement one light.
                     let ranges: Vec<(usize, Range<u32>, Vec3)> = if whole != Vec3::ZERO {

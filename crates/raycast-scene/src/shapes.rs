@@ -127,7 +127,9 @@ pub(crate) fn build(
             let mut s = Cone::new(num(&d.radius, "radius")?, h, phi).map_err(fail)?;
             if d.z_min.is_some() || d.z_max.is_some() {
                 let lo = opt(&d.z_min, "z_min")?.unwrap_or(0.0);
-                s = s.z_range(lo, opt(&d.z_max, "z_max")?.unwrap_or(h)).map_err(fail)?;
+                s = s
+                    .z_range(lo, opt(&d.z_max, "z_max")?.unwrap_or(h))
+                    .map_err(fail)?;
             }
             place(s.caps(closed).with_accuracy(acc), xf)
         }
@@ -286,8 +288,7 @@ pub(crate) fn load_mesh(
     if let Some(m) = c.meshes.get(&cache_key) {
         return Ok(Arc::clone(m));
     }
-    let err =
-        |e: raycast_mesh::MeshError| c.err(path.span(), format!("{at}.path"), e.to_string());
+    let err = |e: raycast_mesh::MeshError| c.err(path.span(), format!("{at}.path"), e.to_string());
     let loaded = raycast_mesh::load_file(&file).map_err(err)?;
     let options = MeshOptions {
         accuracy: acc,
