@@ -323,6 +323,21 @@ impl<S: Intersect> Csg<S> {
     }
 }
 
+impl<S: Intersect> Csg<S> {
+    /// Whether a child other than `skip` crosses `ray` within the coincidence tolerance of
+    /// `t` (a list it cannot complete counts as crossing: the wider bound is the safe one).
+    fn coincides(&self, ray: &Ray, t: f32, tol: Tolerance, skip: usize) -> bool {
+        let slack = tol.slack(t);
+        let near = Interval::new(t - slack, t + slack);
+        let mut list = Crossings::new();
+        self.children.iter().enumerate().any(|(j, c)| {
+            j != skip
+                && c.padded.intersect_ray(ray, near).is_some()
+                && (c.shape.crossings(ray, near, &mut list).is_err() || !list.is_empty())
+        })
+    }
+}
+
 /// The crossing buffers of one query: the running result in one of `acc` (which:
 /// `result`), each child's list in `list`. Inline up to eight crossings each, so a query
 /// allocates nothing unless a list is longer.
@@ -361,10 +376,14 @@ impl<S: Intersect> Intersect for Csg<S> {
         // A CSG result's primitives are its leaves: `prim` is the leaf's part (depth-first).
         s.part = hit.part;
         s.prim = hit.part;
-        // The result's boundary is where the group of coincident crossings was decided:
-        // within the coincidence tolerance of this leaf's point along the ray.
-        let slack = Tolerance::for_ray(ray).slack(hit.t) * ray.dir.abs().max_element();
-        s.p_error += Vec3A::splat(slack);
+        // Where another child crosses the ray within the coincidence tolerance, the hit was
+        // decided for a group of crossings (the crate docs' rule) and the result's true
+        // boundary may be that child's point: the bound covers the tolerance. Elsewhere the
+        // hit is the leaf's own point, within the leaf's own bound.
+        let tol = Tolerance::for_ray(ray);
+        if self.coincides(ray, hit.t, tol, k) {
+            s.p_error += Vec3A::splat(tol.slack(hit.t) * ray.dir.abs().max_element());
+        }
         s
     }
 

@@ -10,7 +10,8 @@ use raycast_csg::{Csg, CsgError, Op, Tolerance};
 use raycast_shapes::{Cuboid, Disk, Sphere};
 use raycast_testkit::strategy::samples;
 use raycast_testkit::{
-    Check, Config, Conformance, CsgLeaf, CsgOp, CsgParams, arb_csg, check_conformance,
+    Config, Conformance, CsgLeaf, CsgOp, CsgParams, ErrorCeiling, Waiver, arb_csg,
+    check_conformance,
 };
 
 type Solid = Box<dyn Intersect + Send + Sync>;
@@ -305,25 +306,35 @@ impl Conformance for Tree {
 
 #[test]
 fn random_trees_pass_the_conformance_suite() {
-    for (i, params) in samples(&arb_csg(3), 12, 11).into_iter().enumerate() {
+    for (i, params) in samples(&arb_csg(3), 48, 11).into_iter().enumerate() {
         let shape = build_root(&params);
         let tree = Tree { params, shape };
-        // Skipped: a ray spawned exactly on an edge of the result (a crease between two
-        // leaves) may re-hit the other leaf at t ≈ 0, as on the closed cylinder's rim; the
-        // spawn offset follows one leaf's normal only.
-        // No ceiling yet: a node widens every surface record by its coincident-event
-        // tolerance γ(8)·(|o|/|d| + |t|) along the local ray (the crate docs' rule), and
-        // through the random trees' ill-conditioned transforms that reaches ~1e-2 of the
-        // tree's size, past any k·γ(16) ceiling worth stating. Widening only records whose
-        // events were merged would let the default ceiling hold.
+        // Every check. A node widens a surface record by its coincidence tolerance γ(8)
+        // (taken in the node's own frame) only where another child crosses the ray within
+        // it; the root's transform stretches that by up to its condition number κ (here
+        // bounded by ‖M‖_F·‖M⁻¹‖_F, up to a few hundred for the strategy's scales of
+        // 10^±1), so the default ceiling 4·γ(16) is raised by κ, and by nothing else.
+        let m = tree.params.transform().matrix().matrix3;
+        let kappa = f64::from(frobenius(m) * frobenius(m.inverse()));
+        let ceiling = ErrorCeiling {
+            k: ErrorCeiling::F32.k * kappa.max(1.0),
+            ..ErrorCeiling::F32
+        };
+        // Waived: spawned origins on the wrong side of a crease between two leaves (see
+        // `Waiver::Crease`; about one tree in eighty meets one).
         let config = Config::quick()
             .with_seed(i as u64)
-            .with_error_ceiling(None)
-            .skipping(&[Check::SelfHit]);
+            .with_error_ceiling(Some(ceiling))
+            .waiving(&[Waiver::Crease]);
         if let Err(f) = check_conformance(&tree, &config) {
             panic!("tree {i} ({:?}):\n{f}", tree.params);
         }
     }
+}
+
+/// The Frobenius norm of `m`.
+fn frobenius(m: raycast_core::glam::Mat3A) -> f32 {
+    (m.x_axis.length_squared() + m.y_axis.length_squared() + m.z_axis.length_squared()).sqrt()
 }
 
 /// The first boundary of the tree along the ray in `[0, t_max]` from its f64 implicit

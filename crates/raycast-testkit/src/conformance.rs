@@ -47,7 +47,12 @@
 //!   least one ulp);
 //! - mesh edges: the neighbouring triangle may be crossed at `t ≈ 0` (leaving at a convex
 //!   edge, entering at a concave one); where the dihedral angle is small the offset clears
-//!   both triangles. The same rule covers CSG seams.
+//!   both triangles. The same rule covers the re-hits at CSG seams;
+//! - CSG seams: a hit within its spawn offset of the edge where another leaf's surface
+//!   meets its own is offset along its own leaf's normal, which may cross the other leaf's
+//!   surface (the spawned origin lands on the wrong side); a generic `Intersect` has no
+//!   closest-point query to move the point off the edge, so CSG results waive those cases
+//!   ([`Waiver::Crease`]), about one random tree in eighty.
 //!
 //! Each check is its own seeded proptest run, so a failure shrinks to a minimal case of
 //! that check and is printed with the exact bit patterns of the ray, the interval and the
@@ -268,6 +273,14 @@ pub enum Waiver {
     /// checked. For searches whose answer depends on where they start (an f32 closure
     /// marched on a grid that the cut moves).
     Recut,
+    /// [`Check::SelfHit`] does not count a case whose spawned origin lands on the wrong
+    /// side of the shape's implicit function; every other case is checked as before, the
+    /// re-hit test included, and the check still needs its minimum share of cases. For
+    /// composites whose creases join independent leaves (CSG results): a hit within its own
+    /// spawn offset of the edge where another leaf's surface meets it is offset along the
+    /// one leaf's normal, which may cross the other leaf's surface, and no generic
+    /// `Intersect` offers the closest-point query that would move the point off the edge.
+    Crease,
 }
 
 /// Case counts, seed and tolerances of a run. Presets: [`Config::default`],
@@ -1217,6 +1230,9 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         let spawned = s.spawn_ray(w);
         let side = if w.dot(n) > 0.0 { 1.0 } else { -1.0 };
         let fo = self.c.implicit(spawned.origin.as_dvec3());
+        if fo * side < 0.0 && self.cfg.waive.contains(&Waiver::Crease) {
+            return Ok(false);
+        }
         // Exactly on the surface (f = 0) is allowed here; whether the ray then re-hits is
         // what the next step checks.
         ensure!(
