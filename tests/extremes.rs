@@ -5,9 +5,10 @@
 //! nothing, `Robust`/`Exact` promise their stated bounds, no leaks and no self-hits.
 //! Expected values come from the f64 oracles of `raycast-testkit` on the exact f32 inputs.
 
-#![cfg(all(feature = "shapes", feature = "mesh"))]
+#![cfg(all(feature = "shapes", feature = "mesh", feature = "csg"))]
 
-use raycast::core::{Accuracy, Intersect, Interval, Ray};
+use raycast::core::{Accuracy, Crossings, Intersect, Interval, Ray, Transform};
+use raycast::csg::Csg;
 use raycast::mesh::bvh::{BuildConfig, Bvh};
 use raycast::mesh::{Mesh, MeshData, MeshOptions, Triangle};
 use raycast::shapes::{Cone, Cuboid, Cylinder, Disk, Plane, Sphere};
@@ -602,6 +603,152 @@ fn mesh_at(s: f32, g: Guarantee) -> Case {
     }
 }
 
+type Solid = Box<dyn Intersect + Send + Sync>;
+
+fn boxed(min: Vec3A, max: Vec3A) -> Solid {
+    Box::new(Cuboid::new(min, max).unwrap())
+}
+
+/// The notes' cube minus sphere: the cube `[-1, 1]³` minus the ball of radius 1.3, whose
+/// leaf runs the preset.
+fn cube_minus_sphere(a: Accuracy) -> Csg<Solid> {
+    let ball: Solid = Box::new(sphere(Vec3A::ZERO, 1.3, a));
+    Csg::difference(boxed(Vec3A::splat(-1.0), Vec3A::ONE), ball).unwrap()
+}
+
+/// CSG trees (`raycast-csg`), every leaf sphere under the preset; the boxes have one
+/// method. Each case holds under every preset: the interval algebra and its coincident-
+/// face rule add no error of their own.
+fn csg_cases() -> Vec<Case> {
+    vec![
+        // y = z = 1 is an edge the sphere leaves standing (√2 > 1.3): a ray along it
+        // grazes two faces; either answer is right on the boundary, but a hit is the edge's
+        // entry at x = -1, clean, and the kept corner region next to it is hit.
+        Case::always("csg: grazing ray along an edge of cube − sphere", |a| {
+            let s = cube_minus_sphere(a);
+            let edge = Ray::new(Vec3A::new(-5.0, 1.0, 1.0), Vec3A::X);
+            let along = match clean(&s, &edge) {
+                Err(e) => return Outcome::fail(e),
+                Ok(None) => true,
+                Ok(Some(t)) => (t - 4.0).abs() < 1e-5,
+            };
+            let inside = Ray::new(Vec3A::new(-5.0, 0.99, 0.99), Vec3A::X);
+            let near = t_of(&s, &inside).is_some_and(|t| (t - 4.0).abs() < 1e-5);
+            Outcome::check(
+                along && near,
+                format!("edge ok {along}, next to it ok {near}"),
+            )
+        }),
+        // A − B with B's faces in A's (a flush cut of the half x < 0) and A ∪ B of boxes
+        // touching at x = 0, under a rotation so the operands' t round differently: rays
+        // straight through the coincident faces see no face of B and no seam.
+        Case::always("csg: rays exactly through coincident faces", |a| {
+            let xf = Transform::rotate(
+                raycast_core::glam::Vec3::new(1.0, 2.0, 3.0).normalize(),
+                37.0,
+            );
+            let cut = |min: Vec3A, max: Vec3A| -> Solid {
+                Box::new(Cuboid::new(min, max).unwrap().transformed(xf))
+            };
+            let ball: Solid = Box::new(sphere(Vec3A::new(0.5, 0.0, 0.0), 0.25, a).transformed(xf));
+            let whole = cut(Vec3A::splat(-1.0), Vec3A::ONE);
+            let flush = Csg::difference(
+                cut(Vec3A::splat(-1.0), Vec3A::ONE),
+                cut(Vec3A::splat(-1.0), Vec3A::new(0.0, 1.0, 1.0)),
+            )
+            .unwrap();
+            let seam = Csg::union_all([
+                cut(Vec3A::splat(-1.0), Vec3A::new(0.0, 1.0, 1.0)),
+                cut(Vec3A::new(0.0, -1.0, -1.0), Vec3A::ONE),
+                ball,
+            ])
+            .unwrap();
+            let mut bad = 0;
+            for i in 0..400 {
+                let (u, v) = (
+                    (i % 20) as f32 / 20.0 - 0.475,
+                    (i / 20) as f32 / 10.0 - 0.95,
+                );
+                // Down through the flush top face of the cut half: nothing there.
+                let down = xf.ray(&Ray::new(Vec3A::new(u - 0.5, v, 5.0), -Vec3A::Z));
+                bad += usize::from(t_of(&flush, &down).is_some());
+                // From inside the left box across the shared face x = 0: the whole box's
+                // exit, never the seam.
+                let across = xf.ray(&Ray::new(
+                    Vec3A::new(-0.5, v, u),
+                    Vec3A::new(1.0, 0.1, -0.2),
+                ));
+                let want = t_of(&whole, &across);
+                let got = t_of(&seam, &across);
+                bad += usize::from(match (got, want) {
+                    (Some(g), Some(w)) => (g - w).abs() > 1e-5,
+                    _ => true,
+                });
+            }
+            Outcome::check(bad == 0, format!("{bad} of 800 rays see a coincident face"))
+        }),
+        // 64 levels of unions of touching unit boxes along x: one box to a ray along the
+        // row, each box found across it; no stack overflow, each level answers.
+        Case::always("csg: a tree 64 levels deep", |a| {
+            let mut node: Solid = Box::new(sphere(Vec3A::new(0.0, 0.0, 0.0), 0.5, a));
+            for i in 1..64 {
+                let c = Vec3A::new(i as f32, 0.0, 0.0);
+                node = Box::new(Csg::union(node, boxed(c - 0.5, c + 0.5)).unwrap());
+            }
+            // From inside the first box: one exit, at the far end x = 63.5.
+            let row = Ray::new(Vec3A::new(1.0, 0.1, 0.2), Vec3A::X);
+            let mut xs = Crossings::new();
+            let whole = node.crossings(&row, Interval::POSITIVE, &mut xs).is_ok()
+                && xs.len() == 1
+                && !xs[0].entering
+                && (xs[0].hit.t - 62.5).abs() < 1e-4;
+            let parts = [1u32, 17, 63].iter().all(|&i| {
+                let r = Ray::new(Vec3A::new(i as f32, 0.0, 5.0), -Vec3A::Z);
+                node.intersect_surface(&r, Interval::POSITIVE)
+                    .is_some_and(|h| h.part == i && (h.t - 4.5).abs() < 1e-5)
+            });
+            Outcome::check(whole && parts, format!("row {whole}, parts {parts}"))
+        }),
+        // Touching boxes 1e5 from the origin: the seam is still no boundary.
+        Case::always("csg: touching union at 1e5", |_| {
+            let far = 1e5f32;
+            let u = Csg::union(
+                boxed(Vec3A::new(far - 1.0, -1.0, -1.0), Vec3A::new(far, 1.0, 1.0)),
+                boxed(Vec3A::new(far, -1.0, -1.0), Vec3A::new(far + 1.0, 1.0, 1.0)),
+            )
+            .unwrap();
+            let bad = [-0.9f32, -0.3, 0.0, 0.45, 0.8]
+                .iter()
+                .filter(|&&y| {
+                    let r = Ray::new(Vec3A::new(far - 0.5, y, 0.1), Vec3A::new(1.0, 0.01, 0.02));
+                    // Tolerance: the box corners' f32 spacing at 1e5 (≈ 0.008).
+                    !t_of(&u, &r).is_some_and(|t| (t - 1.5).abs() < 0.02)
+                })
+                .count();
+            Outcome::check(bad == 0, format!("{bad} of 5 rays stop at the seam"))
+        }),
+        Case::always("csg: NaN and zero-direction rays miss", |a| {
+            let s = cube_minus_sphere(a);
+            let o = Vec3A::new(-5.0, 0.9, 0.0);
+            let bad = [
+                Ray::new(Vec3A::new(f32::NAN, 0.0, 0.0), Vec3A::X),
+                Ray::new(o, Vec3A::new(f32::NAN, 0.0, 0.0)),
+                Ray::new(o, Vec3A::ZERO),
+                Ray::new(o, Vec3A::new(f32::INFINITY, 0.0, 0.0)),
+            ]
+            .iter()
+            .filter(|r| {
+                let mut xs = Crossings::new();
+                t_of(&s, r).is_some()
+                    || s.crossings(r, Interval::POSITIVE, &mut xs).is_err()
+                    || !xs.is_empty()
+            })
+            .count();
+            Outcome::check(bad == 0, format!("{bad} of 4 report something"))
+        }),
+    ]
+}
+
 #[test]
 fn extremes() {
     let mut cases = core_cases();
@@ -609,6 +756,7 @@ fn extremes() {
     cases.extend(partial_cases());
     cases.extend(grazing_quadric_cases());
     cases.extend(mesh_cases());
+    cases.extend(csg_cases());
     let table = run(&cases);
     println!("{}", table.render());
     let failures = table.failures();

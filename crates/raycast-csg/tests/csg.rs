@@ -438,66 +438,69 @@ proptest! {
     }
 }
 
-/// Extremes: a tree 64 levels deep (no stack overflow, every level answers), NaN and
-/// zero-direction rays, touching unions far from the origin, a grazing ray along an edge of
-/// cube − sphere, and rays exactly through a coincident face.
+/// A solid that counts the crossing queries it answers.
+struct Counted {
+    inner: Cuboid,
+    calls: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl Intersect for Counted {
+    fn bounds(&self) -> raycast_core::Aabb {
+        self.inner.bounds()
+    }
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<raycast_core::Hit> {
+        self.inner.intersect(ray, range)
+    }
+    fn surface(&self, ray: &Ray, hit: &raycast_core::Hit) -> raycast_core::SurfaceHit {
+        self.inner.surface(ray, hit)
+    }
+    fn is_closed(&self) -> bool {
+        true
+    }
+    fn contains(&self, p: Vec3A) -> bool {
+        self.inner.contains(p)
+    }
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), raycast_core::CrossingsError> {
+        self.calls
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.inner.crossings(ray, range, out)
+    }
+}
+
+/// A tree 64 levels deep (the extremes suite checks its answers under every preset): its
+/// cost is linear, one crossing query per leaf the ray's line meets and none for the
+/// others, so a closest hit costs as many leaf queries as a plain list would.
 #[test]
-fn extremes() {
-    // 64 levels: ((((b0 ∪ b1) ∪ b2) …) of unit boxes along x; each level one more box.
-    let mut node: Solid = cube(-0.5, 0.5);
+fn a_deep_tree_asks_each_leaf_once() {
+    let calls = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let leaf = |x: f32| -> Solid {
+        Box::new(Counted {
+            inner: Cuboid::new(v(x - 0.5, -0.5, -0.5), v(x + 0.5, 0.5, 0.5)).unwrap(),
+            calls: calls.clone(),
+        })
+    };
+    let mut node = leaf(0.0);
     for i in 1..64 {
-        let b: Solid = Box::new(
-            Cuboid::new(v(i as f32 - 0.5, -0.5, -0.5), v(i as f32 + 0.5, 0.5, 0.5)).unwrap(),
-        );
-        node = Box::new(Csg::union(node, b).unwrap());
+        node = Box::new(Csg::union(node, leaf(i as f32)).unwrap());
     }
-    // Along the row, the union of touching boxes is one box: entry at -0.5, exit at 63.5.
-    let ray = Ray::new(v(-10.0, 0.1, 0.2), Vec3A::X);
-    let mut xs = Crossings::new();
-    node.crossings(&ray, Interval::POSITIVE, &mut xs).unwrap();
-    assert_eq!(xs.len(), 2, "{xs:?}");
-    assert!((xs[0].hit.t - 9.5).abs() < 1e-5 && (xs[1].hit.t - 73.5).abs() < 1e-4);
-    // Across the row, each box is seen (its part is its depth-first leaf index).
-    for i in [0u32, 17, 63] {
-        let ray = Ray::new(v(i as f32, 0.0, 5.0), -Vec3A::Z);
-        let h = node.intersect_surface(&ray, Interval::POSITIVE).unwrap();
-        assert_eq!(h.part, i);
-        assert!((h.t - 4.5).abs() < 1e-5);
-    }
-    // Invalid rays miss and cross nothing.
-    let s = cube_minus_sphere();
-    for ray in [
-        Ray::new(v(f32::NAN, 0.0, 0.0), Vec3A::X),
-        Ray::new(v(-5.0, 0.9, 0.0), v(f32::NAN, 0.0, 0.0)),
-        Ray::new(v(-5.0, 0.9, 0.0), Vec3A::ZERO),
-        Ray::new(v(-5.0, 0.9, 0.0), v(f32::INFINITY, 0.0, 0.0)),
-    ] {
-        assert!(s.intersect(&ray, Interval::POSITIVE).is_none());
-        let mut xs = Crossings::new();
-        s.crossings(&ray, Interval::POSITIVE, &mut xs).unwrap();
-        assert!(xs.is_empty());
-    }
-    // Touching unions at 1e5: still no seam (tolerance: 1e-5 relative).
-    let far = 1e5f32;
-    let a: Solid = Box::new(Cuboid::new(v(far - 1.0, -1.0, -1.0), v(far, 1.0, 1.0)).unwrap());
-    let b: Solid = Box::new(Cuboid::new(v(far, -1.0, -1.0), v(far + 1.0, 1.0, 1.0)).unwrap());
-    let u = Csg::union(a, b).unwrap();
-    for y in [-0.9f32, -0.3, 0.0, 0.45, 0.8] {
-        let ray = Ray::new(v(far - 0.5, y, 0.1), v(1.0, 0.01, 0.02));
-        let h = u.intersect(&ray, Interval::POSITIVE).unwrap();
-        assert!(
-            (h.t - 1.5).abs() < 1e-5 * far,
-            "seam at {} for y = {y}",
-            h.t
-        );
-    }
-    // A grazing ray along an edge of cube − sphere (y = z = 1 is a kept corner edge): on
-    // the boundary either answer is right, but a hit must be the edge's entry.
-    let ray = Ray::new(v(-5.0, 1.0, 1.0), Vec3A::X);
-    if let Some(h) = s.intersect_surface(&ray, Interval::POSITIVE) {
-        assert!(
-            (h.t - 4.0).abs() < 1e-5 && (h.p - v(-1.0, 1.0, 1.0)).length() < 1e-5,
-            "{h:?}"
-        );
-    }
+    let count = |ray: Ray| {
+        calls.store(0, std::sync::atomic::Ordering::Relaxed);
+        assert!(node.intersect(&ray, Interval::POSITIVE).is_some());
+        calls.load(std::sync::atomic::Ordering::Relaxed)
+    };
+    assert_eq!(
+        count(Ray::new(v(-10.0, 0.1, 0.2), Vec3A::X)),
+        64,
+        "along the row"
+    );
+    assert_eq!(
+        count(Ray::new(v(17.0, 0.0, 5.0), -Vec3A::Z)),
+        1,
+        "across box 17"
+    );
 }
