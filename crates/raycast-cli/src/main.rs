@@ -185,6 +185,17 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
         bar.set_message(progress::bar_message(p, limit));
     })?;
     bar.finish_and_clear();
+    // A CSG query that could not be answered reported a miss: the image is wrong there, so
+    // it is not written.
+    if let Some((at, n)) = scene.incomplete_csg_rays().first() {
+        bail!(
+            "{}: key `{at}`: {n} rays crossed the CSG tree's surfaces more than {} times and              could not be answered; no image written",
+            args.scene
+                .as_ref()
+                .map_or_else(|| "the default scene".into(), |p| p.display().to_string()),
+            raycast::core::MAX_CROSSINGS
+        );
+    }
     done.film.write(&args.output, scene.film.tone, &aovs)?;
     if args.stats {
         print!(

@@ -184,6 +184,45 @@ fn bad_scenes_fail_with_a_located_message() {
     std::fs::remove_dir_all(dir).ok();
 }
 
+/// A CSG tree whose crossing list along the camera's axis cannot be completed (an inner
+/// union of 520 balls in a row: 1040 crossings, past `MAX_CROSSINGS`): the render stops
+/// with a located error and writes no image, rather than an image with holes.
+#[test]
+fn an_unanswerable_csg_query_is_an_error_not_a_hole() {
+    let dir = temp_dir("csg_too_many");
+    let balls: Vec<String> = (0..520)
+        .map(|k| {
+            format!(
+                "{{ shape = \"sphere\", center = [0.0, 0.0, {}], radius = 0.2 }}",
+                -0.5 * k as f32
+            )
+        })
+        .collect();
+    let text = format!(
+        "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\n\n[film]\nwidth = 3\nheight = 3\n\n\
+         [[object]]\ncsg = \"union\"\nchildren = [ {{ csg = \"union\", children = [ {} ] }}, \
+         {{ shape = \"sphere\", center = [3.0, 0.0, 0.0], radius = 0.5 }} ]\n",
+        balls.join(", ")
+    );
+    let scene = write(&dir, "row.toml", &text);
+    let out = dir.join("row.png");
+    let o = raycast(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let err = stderr(&o);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("key `object[0]`") && err.contains("more than 1024 times"),
+        "{err}"
+    );
+    assert!(!out.exists(), "wrote an image with holes");
+    std::fs::remove_dir_all(dir).ok();
+}
+
 #[test]
 fn bad_usage_fails_with_one_line() {
     let dir = temp_dir("usage");

@@ -88,4 +88,4 @@ mod merge;
 mod node;
 
 pub use merge::{Tolerance, merge, starts_inside};
-pub use node::{Csg, CsgError, Op};
+pub use node::{Csg, CsgError, IncompleteRays, Op};

@@ -7,6 +7,7 @@ use raycast_core::{
     SurfaceHit, gamma,
 };
 use std::fmt;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A Boolean operator on solids.
@@ -75,6 +76,24 @@ pub enum CsgError {
     },
 }
 
+/// A shared count of the queries a CSG tree could not answer (see
+/// [`Csg::incomplete_rays`]): take it with [`Csg::incomplete_counter`] before the tree is
+/// handed to a renderer, and read it after the frame.
+#[derive(Clone, Debug, Default)]
+pub struct IncompleteRays(Arc<AtomicU64>);
+
+impl IncompleteRays {
+    /// The queries counted so far.
+    #[must_use]
+    pub fn get(&self) -> u64 {
+        self.0.load(Ordering::Relaxed)
+    }
+
+    fn add(&self) {
+        self.0.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 /// A child and its bounds padded for the ray's lower limit (see [`Csg::collect`]).
 struct Child<S> {
     shape: S,
@@ -96,7 +115,7 @@ pub struct Csg<S> {
     parts: PartTable,
     bounds: Aabb,
     padded: Aabb,
-    incomplete: AtomicU64,
+    incomplete: IncompleteRays,
 }
 
 impl<S> fmt::Debug for Csg<S> {
@@ -164,7 +183,7 @@ impl<S: Intersect> Csg<S> {
             parts,
             padded,
             bounds,
-            incomplete: AtomicU64::new(0),
+            incomplete: IncompleteRays::default(),
         })
     }
 
@@ -226,7 +245,15 @@ impl<S: Intersect> Csg<S> {
     /// tell the user. [`Intersect::crossings`] returns the error itself.
     #[must_use]
     pub fn incomplete_rays(&self) -> u64 {
-        self.incomplete.load(Ordering::Relaxed)
+        self.incomplete.get()
+    }
+
+    /// A handle on [`Csg::incomplete_rays`] that outlives the borrow of the tree (the
+    /// count a renderer's caller reads after the frame). Only the root's count matters:
+    /// a node below it passes the error up instead of counting it.
+    #[must_use]
+    pub fn incomplete_counter(&self) -> IncompleteRays {
+        self.incomplete.clone()
     }
 
     /// The crossings of the result along the whole line of `ray` inside the children's
@@ -316,7 +343,7 @@ impl<S: Intersect> Csg<S> {
                 .find(|c| range.contains(c.hit.t))
                 .copied(),
             Err(_) => {
-                self.incomplete.fetch_add(1, Ordering::Relaxed);
+                self.incomplete.add();
                 None
             }
         }

@@ -53,6 +53,8 @@ pub struct Scene {
     pub objects: Vec<ObjectInfo>,
     /// Mesh files loaded (each once, however many objects use it), with their triangle counts.
     pub mesh_files: Vec<(PathBuf, usize)>,
+    /// Each CSG node's count of queries it could not answer, by key path.
+    csg_counters: Vec<(String, raycast_csg::IncompleteRays)>,
 }
 
 /// The largest accepted image edge.
@@ -81,8 +83,23 @@ impl Scene {
             base,
             meshes: HashMap::new(),
             textures: Vec::new(),
+            csg_counters: Vec::new(),
         }
         .scene(&desc)
+    }
+
+    /// The CSG trees that could not answer some queries since the scene was built (a ray
+    /// crossed more than [`raycast_core::MAX_CROSSINGS`] boundaries of one tree, so the
+    /// crossing list could not be completed and the query reported a miss), as `(key path,
+    /// count)`. A renderer's caller checks this after a frame: a non-empty list means the
+    /// image is wrong where those rays went.
+    #[must_use]
+    pub fn incomplete_csg_rays(&self) -> Vec<(String, u64)> {
+        self.csg_counters
+            .iter()
+            .map(|(k, c)| (k.clone(), c.get()))
+            .filter(|(_, n)| *n > 0)
+            .collect()
     }
 
     /// Render settings for this scene's film (all cores, default tiles).
@@ -105,6 +122,8 @@ pub(crate) struct Compiler<'a> {
     pub meshes: HashMap<(PathBuf, Accuracy), shapes::SharedMesh>,
     /// Textures loaded by materials, in `World::textures` order.
     pub textures: Vec<raycast_render::Texture>,
+    /// The CSG nodes built, by key path, with their incomplete-query counts.
+    pub csg_counters: Vec<(String, raycast_csg::IncompleteRays)>,
 }
 
 /// The number (or vector) in `v`, checked finite.
@@ -261,6 +280,7 @@ impl<'a> Compiler<'a> {
             film,
             objects,
             mesh_files,
+            csg_counters: std::mem::take(&mut self.csg_counters),
         })
     }
 

@@ -91,7 +91,11 @@ pub(crate) fn build(
         CsgOpName::Difference => Op::Difference,
     };
     match Csg::new(op, shapes) {
-        Ok(node) => Ok((Box::new(node), Parts::new())),
+        Ok(node) => {
+            c.csg_counters
+                .push((at.to_owned(), node.incomplete_counter()));
+            Ok((Box::new(node), Parts::new()))
+        }
         Err(CsgError::OpenOperand { index, .. }) => {
             let (key, child) = &operands[index];
             let kind = child.get_ref().kind_name();

@@ -103,9 +103,7 @@ fn unknown_keys_are_located() {
     );
     check(
         "[[object]]\nshape = \"sphere\"\nradius = 1\n[[object]]\nshape = \"sphere\"\nradius = 1\ncentre = [0, 0, 0]\n",
-        expect![[
-            r#"s.toml:10:1: key `object[1].centre`: unknown field `centre`, expected one of `shape`, `material`, `transform`, `accuracy`, `center`, `radius`, `z_min`, `z_max`, `phi_max`, `radii`, `closed`, `height`, `sheets`, `inner_radius`, `matrix`, `bounds`, `min`, `max`, `major_radius`, `minor_radius`, `expr`, `x`, `y`, `z`, `u`, `v`, `point`, `normal`, `path`, `particles`, `cell_size`, `kernel_radius`, `iso`, `volume`, `method`, `smooth_normals`"#
-        ]],
+        expect!["s.toml:10:1: key `object[1].centre`: unknown field `centre`, expected one of `shape`, `csg`, `left`, `right`, `children`, `material`, `transform`, `accuracy`, `center`, `radius`, `z_min`, `z_max`, `phi_max`, `radii`, `closed`, `height`, `sheets`, `inner_radius`, `matrix`, `bounds`, `min`, `max`, `major_radius`, `minor_radius`, `expr`, `x`, `y`, `z`, `u`, `v`, `point`, `normal`, `path`, `particles`, `cell_size`, `kernel_radius`, `iso`, `volume`, `method`, `smooth_normals`"],
     );
     check(
         "[[object]]\nshape = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\nradius = 2\n",
@@ -141,7 +139,7 @@ fn missing_fields_are_located() {
     );
     check(
         "[[object]]\nradius = 1\n",
-        expect![[r#"s.toml:4:1: key `object[0].shape`: missing field `shape`"#]],
+        expect!["s.toml:4:1: key `object[0].shape`: missing: an object needs `shape` (or `csg` for a CSG tree)"],
     );
     check(
         "[[light]]\nkind = \"point\"\nintensity = [1, 1, 1]\n",
@@ -486,9 +484,9 @@ fn shape_errors_point_at_the_key() {
         ],
     );
     check(
-        "[[object]]\nshape = \"cone\"\nradius = 1\nheight = 1\nclosed = true\n",
+        "[[object]]\nshape = \"cone\"\nradius = 1\nheight = 1\ninner_radius = 0.5\n",
         expect![
-            "s.toml:8:10: key `object[0].closed`: not a key of shape `cone` (its keys: radius, height, phi_max)"
+            "s.toml:8:16: key `object[0].inner_radius`: not a key of shape `cone` (its keys: radius, height, z_min, z_max, phi_max, closed)"
         ],
     );
 }
