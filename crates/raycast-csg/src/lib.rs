@@ -34,10 +34,20 @@
 //! (lowest `t`, then lowest child index) that moves the result the same way: an entry of a
 //! kept child or an exit of a subtracted one for an entry of the result.
 //!
-//! # Normals
+//! # Surface records
 //! A surface of the result that comes from a subtracted solid has its normal flipped, so it
 //! points out of the result (into the cutter's former inside); nested differences flip once
-//! per subtracted level they are under.
+//! per subtracted level they are under. `part` and `prim` name the leaf (depth-first, see
+//! [`Csg`]). The point and its error bound are the leaf's own, except where another child
+//! crosses the ray within the coincidence tolerance of the hit: there the result's true
+//! boundary may be that child's point, and the bound grows by the tolerance.
+//!
+//! # Lists that cannot be completed
+//! A child whose crossing list would exceed [`raycast_core::MAX_CROSSINGS`] makes the
+//! node's [`Intersect::crossings`](raycast_core::Intersect::crossings) an error. A closest-hit
+//! or any-hit query has no error channel: it reports a miss and counts the ray
+//! ([`Csg::incomplete_rays`], or the shared [`IncompleteRays`] handle), so a renderer's caller
+//! can refuse the image (the `raycast` CLI does).
 //!
 //! # Cost
 //! No allocation per ray: the crossing lists are [`raycast_core::Crossings`], inline for

@@ -61,10 +61,23 @@ pub fn starts_inside(list: &[Crossing]) -> bool {
 /// is reported).
 pub fn merge(
     op: Op,
+    a: (&[Crossing], bool),
+    b: (&[Crossing], bool),
+    tol: Tolerance,
+    out: &mut Crossings,
+) -> bool {
+    merge_until(op, a, b, tol, out, f32::INFINITY)
+}
+
+/// [`merge`], stopping once it has appended a crossing at `t ≥ stop`: what a closest-hit
+/// query needs of the last merge of a node (the first crossing in its range), and no more.
+pub(crate) fn merge_until(
+    op: Op,
     (a, a_in): (&[Crossing], bool),
     (b, b_in): (&[Crossing], bool),
     tol: Tolerance,
     out: &mut Crossings,
+    stop: f32,
 ) -> bool {
     let (mut sa, mut sb) = (a_in, b_in);
     let start = op.apply(sa, sb);
@@ -111,5 +124,8 @@ pub fn merge(
             hit,
             entering: next,
         });
+        if hit.t >= stop {
+            return start;
+        }
     }
 }

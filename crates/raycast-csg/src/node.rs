@@ -1,6 +1,6 @@
 //! The CSG node: operator, children, part table and bounds, and its `Intersect` impl.
 
-use crate::merge::{Tolerance, merge, starts_inside};
+use crate::merge::{Tolerance, merge_until, starts_inside};
 use raycast_core::glam::Vec3A;
 use raycast_core::{
     Aabb, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, PartTable, Ray,
@@ -262,14 +262,18 @@ impl<S: Intersect> Csg<S> {
     /// before the first of them (only for unbounded children).
     ///
     /// `node` is the node's own padded box along the line up to `hi` (from
-    /// [`Csg::line_span`]), reused for the children whose box it is.
+    /// [`Csg::line_span`]), reused for the children whose box it is. A closest-hit query
+    /// passes `stop = range.min`: the last merge ends at the first crossing from there on,
+    /// the one the query reports; the list is complete (`stop = +∞`) for `crossings`.
     fn collect(
         &self,
         ray: &Ray,
         (node, hi): (Interval, f32),
         tol: Tolerance,
+        stop: f32,
         scratch: &mut Scratch,
     ) -> Result<bool, CrossingsError> {
+        let last = self.children.len() - 1;
         let Scratch { acc, list, result } = scratch;
         let mut acc_in = false;
         *result = 0;
@@ -305,7 +309,8 @@ impl<S: Intersect> Csg<S> {
                 let [a, b] = acc;
                 let (from, to) = if *result == 0 { (&*a, b) } else { (&*b, a) };
                 to.clear();
-                acc_in = merge(self.op, (from, acc_in), (list, list_in), tol, to);
+                let until = if k == last { stop } else { f32::INFINITY };
+                acc_in = merge_until(self.op, (from, acc_in), (list, list_in), tol, to, until);
                 *result ^= 1;
             }
             // An empty intersection or difference stays empty.
@@ -336,7 +341,7 @@ impl<S: Intersect> Csg<S> {
         let tol = Tolerance::for_ray(ray);
         let line = self.line_span(ray, range, tol)?;
         let mut scratch = Scratch::default();
-        match self.collect(ray, line, tol, &mut scratch) {
+        match self.collect(ray, line, tol, range.min, &mut scratch) {
             Ok(_) => scratch
                 .result()
                 .iter()
@@ -442,7 +447,7 @@ impl<S: Intersect> Intersect for Csg<S> {
             return Ok(());
         };
         let mut scratch = Scratch::default();
-        self.collect(ray, line, tol, &mut scratch)?;
+        self.collect(ray, line, tol, f32::INFINITY, &mut scratch)?;
         out.extend(
             scratch
                 .result()

@@ -103,7 +103,9 @@ fn unknown_keys_are_located() {
     );
     check(
         "[[object]]\nshape = \"sphere\"\nradius = 1\n[[object]]\nshape = \"sphere\"\nradius = 1\ncentre = [0, 0, 0]\n",
-        expect!["s.toml:10:1: key `object[1].centre`: unknown field `centre`, expected one of `shape`, `csg`, `left`, `right`, `children`, `material`, `transform`, `accuracy`, `center`, `radius`, `z_min`, `z_max`, `phi_max`, `radii`, `closed`, `height`, `sheets`, `inner_radius`, `matrix`, `bounds`, `min`, `max`, `major_radius`, `minor_radius`, `expr`, `x`, `y`, `z`, `u`, `v`, `point`, `normal`, `path`, `particles`, `cell_size`, `kernel_radius`, `iso`, `volume`, `method`, `smooth_normals`"],
+        expect![
+            "s.toml:10:1: key `object[1].centre`: unknown field `centre`, expected one of `shape`, `csg`, `left`, `right`, `children`, `material`, `transform`, `accuracy`, `center`, `radius`, `z_min`, `z_max`, `phi_max`, `radii`, `closed`, `height`, `sheets`, `inner_radius`, `matrix`, `bounds`, `min`, `max`, `major_radius`, `minor_radius`, `expr`, `x`, `y`, `z`, `u`, `v`, `point`, `normal`, `path`, `particles`, `cell_size`, `kernel_radius`, `iso`, `volume`, `method`, `smooth_normals`"
+        ],
     );
     check(
         "[[object]]\nshape = \"plane\"\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\nradius = 2\n",
@@ -139,7 +141,9 @@ fn missing_fields_are_located() {
     );
     check(
         "[[object]]\nradius = 1\n",
-        expect!["s.toml:4:1: key `object[0].shape`: missing: an object needs `shape` (or `csg` for a CSG tree)"],
+        expect![
+            "s.toml:4:1: key `object[0].shape`: missing: an object needs `shape` (or `csg` for a CSG tree)"
+        ],
     );
     check(
         "[[light]]\nkind = \"point\"\nintensity = [1, 1, 1]\n",
