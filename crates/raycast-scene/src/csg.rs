@@ -321,6 +321,97 @@ right = { shape = "paraboloid", radius = 2.0, z_max = 2.0, closed = true }
         }
     }
 
+    /// The OBJ text of the box `[c − 1, c + 1]³` (outward-facing triangles), its vertex
+    /// indices starting at `first`; without its top face when `open`.
+    fn obj_box(c: f32, first: usize, open: bool) -> String {
+        let mut s = String::new();
+        for i in 0..8 {
+            let v = |bit: usize| if i & bit == 0 { c - 1.0 } else { c + 1.0 };
+            s += &format!("v {} {} {}\n", v(1), v(2), v(4));
+        }
+        // Quads by corner bits (x = 1, y = 2, z = 4), counter-clockwise seen from outside.
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        for (k, q) in quads.iter().enumerate() {
+            if open && k == 1 {
+                continue;
+            }
+            let f = |j: usize| q[j] + first;
+            s += &format!(
+                "f {} {} {}\nf {} {} {}\n",
+                f(0),
+                f(1),
+                f(2),
+                f(0),
+                f(2),
+                f(3)
+            );
+        }
+        s
+    }
+
+    #[test]
+    fn closed_meshes_are_operands_and_open_ones_are_refused() {
+        let dir = std::env::temp_dir().join(format!("raycast-scene-csg-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("box.obj"), obj_box(0.0, 1, false)).unwrap();
+        std::fs::write(dir.join("open.obj"), obj_box(0.0, 1, true)).unwrap();
+        // Two closed boxes as two objects of one file: a multi-part operand.
+        let two = format!(
+            "o a\n{}o b\n{}",
+            obj_box(0.0, 1, false),
+            obj_box(3.0, 9, false)
+        );
+        std::fs::write(dir.join("two.obj"), two).unwrap();
+        let parse = |objects: &str| {
+            Scene::parse(&format!("{HEAD}{objects}"), "s.toml", &dir).map_err(|e| e.to_string())
+        };
+        let s = parse(
+            "[[object]]\ncsg = \"difference\"\nleft = { shape = \"mesh\", path = \"box.obj\" }\n\
+             right = { shape = \"sphere\", center = [0.0, 0.0, 1.0], radius = 0.5 }\n",
+        )
+        .unwrap();
+        // Down the axis the sphere bites the top face: the bite's floor at z = 0.5.
+        let (t, _, prim, n) = cast(&s, [0.0, 0.0, 5.0], [0.0, 0.0, -1.0]).unwrap();
+        assert!(
+            (t - 4.5).abs() < 1e-5 && prim == 1 && n.z > 0.99,
+            "{t} {prim} {n}"
+        );
+        // Off the bite, the mesh's top face.
+        let (t, _, prim, _) = cast(&s, [0.8, 0.8, 5.0], [0.0, 0.0, -1.0]).unwrap();
+        assert!((t - 4.0).abs() < 1e-5 && prim == 0, "{t} {prim}");
+        let s = parse(
+            "[[object]]\ncsg = \"intersection\"\nleft = { shape = \"mesh\", path = \"two.obj\" }\n\
+             right = { shape = \"cuboid\", min = [-5.0, -5.0, -5.0], max = [5.0, 5.0, 3.5] }\n",
+        )
+        .unwrap();
+        // Both parts of the file take part: the box at the origin whole (its top z = 1),
+        // the one about (3, 3, 3) cut by the cuboid at z = 3.5.
+        for (x, want) in [(0.0, 4.0), (3.0, 1.5)] {
+            let (t, ..) = cast(&s, [x, x, 5.0], [0.0, 0.0, -1.0]).unwrap();
+            assert!((t - want).abs() < 1e-5, "{x}: {t}");
+        }
+        let e = parse(
+            "[[object]]\ncsg = \"union\"\nleft = { shape = \"sphere\", radius = 1.0 }\n\
+             right = { shape = \"mesh\", path = \"open.obj\" }\n",
+        )
+        .map(|_| ())
+        .unwrap_err();
+        assert!(
+            e.contains(
+                "key `object[0].right`: this `mesh` is not a closed solid (it has boundary edges"
+            ),
+            "{e}"
+        );
+        std::fs::remove_dir_all(dir).ok();
+    }
+
     #[test]
     fn the_gallery_scene_compiles_with_a_five_level_tree() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/csg.toml");
