@@ -5,7 +5,7 @@
 
 use crate::cell::{CellRoot, Method, all_roots, cell_cubic, first_root};
 use crate::dda::walk;
-use crate::grid::{BLOCK, DensityGrid, Volume, trilinear};
+use crate::grid::{BLOCK, DensityGrid, SUB, Volume, trilinear};
 use crate::{FluidError, ReadError};
 use glam::{DVec3, I64Vec3, Vec2, Vec3, Vec3A};
 use raycast_core::{
@@ -55,8 +55,10 @@ impl FluidParams {
 pub struct WalkStats {
     /// Cells visited.
     pub cells: u64,
-    /// Blocks visited (macro-cell level).
+    /// Blocks visited (the coarse macro-cell level, 8³ cells).
     pub blocks: u64,
+    /// Sub-blocks visited (the fine macro-cell level, 2³ cells).
+    pub sub_blocks: u64,
 }
 
 /// A fluid isosurface: a closed solid.
@@ -187,17 +189,28 @@ impl Fluid {
             })
         };
         if macro_cells {
-            let b = BLOCK as f64;
+            // Blocks, then the sub-blocks of a block whose range holds the iso value, then
+            // the cells of such a sub-block.
+            let (b, sb) = (BLOCK as f64, SUB as f64);
+            let n = BLOCK / SUB;
             let mut stopped = false;
             walk(oc / b, d / b, t0, t1, I64Vec3::ZERO, g.dims, |k, ta, tb| {
                 st.blocks += 1;
                 let Some(i) = g.block(k) else { return false };
-                let blk = &g.blocks[i];
-                if !(blk.min <= iso && blk.max >= iso) {
+                let [mn, mx] = g.range(i);
+                if !(mn <= iso && mx >= iso) {
                     return false;
                 }
-                let lo = k * BLOCK;
-                stopped = run_cells(lo, lo + BLOCK, ta, tb, &mut st);
+                let lo = k * n;
+                stopped = walk(oc / sb, d / sb, ta, tb, lo, lo + n, |q, tc, td| {
+                    st.sub_blocks += 1;
+                    let [mn, mx] = g.sub_range(i, q - lo);
+                    if !(mn <= iso && mx >= iso) {
+                        return false;
+                    }
+                    let c = q * SUB;
+                    run_cells(c, c + SUB, tc, td, &mut st)
+                });
                 stopped
             });
             (st, stopped)

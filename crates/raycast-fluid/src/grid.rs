@@ -9,19 +9,32 @@
 //! `V_j = m/ρ_j = 1 / Σ_k W(|x_j − x_k|, h)` (with `m = (2r)³ρ₀`; the sum includes `k = j`).
 //!
 //! **Sparse blocks.** A block owns `8³` cells and stores its `9³` corner points (the shared
-//! face points are stored in both neighbours). A block exists only when some particle lies
-//! within `h` of one of its points; elsewhere the field is zero. A dense table of one `u32`
-//! per block (4 bytes per 512 cells) maps block coordinates to blocks.
+//! face points are stored in both neighbours). A block exists only when the box of some
+//! particle's support (the lattice points within `h` of it along each axis) reaches one of
+//! its points; elsewhere the field is zero. A dense table of one `u32` per block (4 bytes
+//! per 512 cells) maps block coordinates to blocks. Each block keeps the range (min, max)
+//! of its values, and the range of each of its `4³` sub-blocks of `2³` cells: the two
+//! macro-cell levels the traversal skips by.
 //!
-//! **Determinism.** Each block is computed on its own by gathering, in ascending particle
-//! index, every particle whose support reaches it, and every distance is computed from the
-//! global integer lattice coordinate in f64, so a point shared by two blocks gets the same
-//! value bit for bit in both, and the grid is the same whatever the thread count
-//! (`parallel` feature: blocks and SPH densities are spread over rayon's threads).
+//! **How it is computed.** Both sums are gathers over particles sorted by a counting sort
+//! into a dense lattice of bins (no hashing): the SPH density of a particle sums the
+//! particles of the 3×3×3 bins of edge ≥ `h` around it, taken as nine rows of three bins
+//! that are contiguous in the sorted order; a block sums the particles of the rows of
+//! blocks whose particles can reach it, each particle clipped to the block by its support
+//! box and its squared distances to the block's lattice planes computed once per axis. The
+//! kernel is evaluated on the squared distance without branches, so the loops vectorise.
+//! The blocks' values live in one allocation.
+//!
+//! **Determinism.** Every sum runs in a fixed order that depends on the particles alone:
+//! the sorted order, which a block (or a particle's neighbourhood) visits as a subsequence,
+//! so a point shared by two blocks receives the same contributions in the same order in
+//! both; every distance is computed from the global integer lattice coordinate in f64; the
+//! SPH sum keeps eight partial sums by position within each row and adds them in a fixed
+//! tree. The grid is therefore the same bit for bit whatever the thread count (`parallel`
+//! feature: blocks and SPH densities are spread over rayon's threads).
 
 use crate::FluidError;
 use glam::{DVec3, I64Vec3, Vec3};
-use std::collections::HashMap;
 
 /// Cells per block edge.
 pub const BLOCK: i64 = 8;
@@ -29,8 +42,20 @@ pub const BLOCK: i64 = 8;
 pub(crate) const BP: usize = BLOCK as usize + 1;
 /// Points per block.
 const BPOINTS: usize = BP * BP * BP;
+/// Cells per sub-block edge (the finer min/max level inside a block).
+pub const SUB: i64 = 2;
+/// Cells (own points) per block edge, as a `usize`.
+const B8: usize = BLOCK as usize;
+/// Points a block owns: `[kB, kB + B)` per axis.
+const OWN: usize = B8 * B8 * B8;
+/// Sub-blocks per block edge.
+pub(crate) const SPB: usize = (BLOCK / SUB) as usize;
+/// Sub-blocks per block.
+const SUBS: usize = SPB * SPB * SPB;
 /// Marks an absent block in the block table.
 const NONE: u32 = u32::MAX;
+/// Partial sums kept by the SPH density summation.
+const LANES: usize = 8;
 
 /// The cubic spline kernel of support radius `h`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,6 +103,18 @@ pub fn profile(q: f32) -> f32 {
     }
 }
 
+/// [`profile`]`(√d2 · inv)`, zero for `d2 ≥ 1/inv²` (and for an infinite `d2`), written
+/// without branches or selects so that loops over it vectorise: for `q ≤ 1` the spline is
+/// `2(1 − q)³ − 8(½ − q)³₊` (expanding gives `1 − 6q² + 6q³` below ½), and `max(·, 0)` on
+/// both bases makes it zero beyond the support. Equal to `profile` up to a few roundings.
+#[inline(always)]
+fn profile_d2(d2: f32, inv: f32) -> f32 {
+    let q = d2.sqrt() * inv;
+    let a = (1.0 - q).max(0.0);
+    let b = (0.5 - q).max(0.0);
+    2.0 * (a * a * a) - 8.0 * (b * b * b)
+}
+
 /// How particle volumes are taken.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Volume {
@@ -86,14 +123,6 @@ pub enum Volume {
     /// `V_j = m/ρ_j` from an SPH density summation (splashsurf's convention).
     #[default]
     Sph,
-}
-
-/// One sparse block: its 9³ point values and their range.
-#[derive(Clone, Debug)]
-pub(crate) struct Block {
-    pub(crate) v: Box<[f32]>,
-    pub(crate) min: f32,
-    pub(crate) max: f32,
 }
 
 /// The sparse density grid.
@@ -107,7 +136,12 @@ pub struct DensityGrid {
     pub(crate) dims: I64Vec3,
     /// Block table, x fastest.
     pub(crate) table: Vec<u32>,
-    pub(crate) blocks: Vec<Block>,
+    /// The blocks' point values, [`BPOINTS`] per block, x fastest.
+    values: Vec<f32>,
+    /// Each block's value range (min, max).
+    ranges: Vec<[f32; 2]>,
+    /// Each block's sub-block ranges, [`SUBS`] per block, x fastest.
+    sub_ranges: Vec<[f32; 2]>,
 }
 
 /// Statistics of a grid, for the benches and the docs.
@@ -115,52 +149,169 @@ pub struct DensityGrid {
 pub struct GridStats {
     /// Blocks stored.
     pub blocks: usize,
-    /// Bytes of the sparse grid (block values, ranges and table).
+    /// Bytes of the sparse grid (block values, both range levels and the table).
     pub bytes: usize,
     /// Bytes of a dense f32 grid over the same box of points.
     pub dense_bytes: usize,
 }
 
+/// Particles sorted into a dense lattice of bins by a stable counting sort: the sorted
+/// places of bin `b` are `starts[b]..starts[b + 1]`, in ascending particle index.
+struct Bins {
+    starts: Vec<u32>,
+    order: Vec<u32>,
+}
+
+impl Bins {
+    /// Sorts particles by their bins `keys` (each `< n_bins`).
+    fn new(keys: &[usize], n_bins: usize) -> Self {
+        let mut starts = vec![0u32; n_bins + 1];
+        for &k in keys {
+            starts[k] += 1;
+        }
+        // Exclusive prefix sums: starts[b] is where bin b begins.
+        let mut sum = 0u32;
+        for s in &mut starts {
+            let c = *s;
+            *s = sum;
+            sum += c;
+        }
+        let mut order = vec![0u32; keys.len()];
+        for (j, &k) in keys.iter().enumerate() {
+            order[starts[k] as usize] = j as u32;
+            starts[k] += 1;
+        }
+        // Each starts[b] now holds the end of bin b, which is the beginning of bin b + 1.
+        starts.copy_within(0..n_bins, 1);
+        starts[0] = 0;
+        Self { starts, order }
+    }
+
+    /// The sorted places of the bins `first..=last`.
+    #[inline]
+    fn run(&self, first: usize, last: usize) -> std::ops::Range<usize> {
+        self.starts[first] as usize..self.starts[last + 1] as usize
+    }
+}
+
+/// Adds `profile` of the squared distances from `p` to the particles `xs, ys, zs` within the
+/// support into the partial sums `acc`, particle `i` into `acc[i % LANES]`.
+#[inline(never)]
+fn accumulate(acc: &mut [f32; LANES], xs: &[f32], ys: &[f32], zs: &[f32], p: Vec3, inv: f32) {
+    let d2 = |x: f32, y: f32, z: f32| {
+        let (dx, dy, dz) = (x - p.x, y - p.y, z - p.z);
+        dx * dx + dy * dy + dz * dz
+    };
+    let (cx, cy, cz) = (
+        xs.chunks_exact(LANES),
+        ys.chunks_exact(LANES),
+        zs.chunks_exact(LANES),
+    );
+    let (rx, ry, rz) = (cx.remainder(), cy.remainder(), cz.remainder());
+    for ((x, y), z) in cx.zip(cy).zip(cz) {
+        for l in 0..LANES {
+            acc[l] += profile_d2(d2(x[l], y[l], z[l]), inv);
+        }
+    }
+    for l in 0..rx.len() {
+        acc[l] += profile_d2(d2(rx[l], ry[l], rz[l]), inv);
+    }
+}
+
 /// SPH volumes `V_j = m/ρ_j = 1 / Σ_k W(|x_j − x_k|)` (the sum includes `k = j`; the
-/// density is `ρ_j = (2r)³ρ₀/V_j`), by a cell grid of cell size `h`.
+/// density is `ρ_j = (2r)³ρ₀/V_j`), by a cell list of cell size `h`. A particle with a
+/// non-finite position has no neighbours and an infinite volume.
 #[must_use]
 pub fn sph_volumes(pos: &[Vec3], w: &CubicSpline) -> Vec<f32> {
-    let h = f64::from(w.support());
-    let key = |p: Vec3| (p.as_dvec3() / h).floor().as_i64vec3();
-    let mut cells: HashMap<I64Vec3, Vec<u32>> = HashMap::new();
-    for (i, p) in pos.iter().enumerate() {
-        cells.entry(key(*p)).or_default().push(i as u32);
+    let n = pos.len();
+    let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+    for p in pos.iter().filter(|p| p.is_finite()) {
+        lo = lo.min(p.as_dvec3());
+        hi = hi.max(p.as_dvec3());
     }
-    let h2 = w.support() * w.support();
-    let one = |j: usize| -> f32 {
+    if !(lo.x <= hi.x) {
+        return vec![f32::INFINITY; n];
+    }
+    // Bins of edge a little over h, so that two particles within h lie in bins at most one
+    // apart along each axis whatever the rounding of their bin coordinates. On spread-out
+    // data whose box would need a dense table far larger than the particle count the bins
+    // grow, which only adds candidates that the distance test rejects.
+    let ext = hi - lo;
+    let mut edge = f64::from(w.support()) * (1.0 + 1e-5);
+    let cap = (4 * n + 4096) as f64;
+    let count = |e: f64| {
+        let d = (ext / e).floor() + 1.0;
+        d.x * d.y * d.z
+    };
+    while count(edge) > cap {
+        edge *= 1.25f64.max((count(edge) / cap).cbrt());
+    }
+    let dims = ((ext / edge).floor() + 1.0).as_i64vec3();
+    let bin_of = |p: Vec3| -> I64Vec3 {
+        ((p.as_dvec3() - lo) / edge)
+            .floor()
+            .as_i64vec3()
+            .clamp(I64Vec3::ZERO, dims - 1)
+    };
+    let lin = |c: I64Vec3| (c.x + dims.x * (c.y + dims.y * c.z)) as usize;
+    let keys: Vec<usize> = pos.iter().map(|p| lin(bin_of(*p))).collect();
+    let bins = Bins::new(&keys, (dims.x * dims.y * dims.z) as usize);
+    // The positions in sorted order, one array per axis.
+    let sorted = |f: fn(&Vec3) -> f32| -> Vec<f32> {
+        bins.order.iter().map(|&j| f(&pos[j as usize])).collect()
+    };
+    let (xs, ys, zs) = (sorted(|p| p.x), sorted(|p| p.y), sorted(|p| p.z));
+    let inv = 1.0 / w.support();
+    let one = |i: usize| -> f32 {
+        let j = bins.order[i] as usize;
         let p = pos[j];
-        let c = key(p);
-        let mut sum = 0.0f32;
-        for dz in -1..=1 {
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    if let Some(list) = cells.get(&(c + I64Vec3::new(dx, dy, dz))) {
-                        for &k in list {
-                            let d2 = (pos[k as usize] - p).length_squared();
-                            if d2 < h2 {
-                                sum += w.eval(d2.sqrt());
-                            }
-                        }
-                    }
-                }
+        if !p.is_finite() {
+            return f32::INFINITY;
+        }
+        let c = bin_of(p);
+        let (x0, x1) = ((c.x - 1).max(0), (c.x + 1).min(dims.x - 1));
+        let mut acc = [0.0f32; LANES];
+        for z in (c.z - 1).max(0)..=(c.z + 1).min(dims.z - 1) {
+            for y in (c.y - 1).max(0)..=(c.y + 1).min(dims.y - 1) {
+                let row = bins.run(lin(I64Vec3::new(x0, y, z)), lin(I64Vec3::new(x1, y, z)));
+                accumulate(
+                    &mut acc,
+                    &xs[row.clone()],
+                    &ys[row.clone()],
+                    &zs[row],
+                    p,
+                    inv,
+                );
             }
         }
-        1.0 / sum
+        let s = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+        1.0 / (w.norm * s)
     };
     #[cfg(feature = "parallel")]
-    {
+    let by_sorted: Vec<f32> = {
         use rayon::prelude::*;
-        (0..pos.len()).into_par_iter().map(one).collect()
-    }
+        (0..n).into_par_iter().with_min_len(256).map(one).collect()
+    };
     #[cfg(not(feature = "parallel"))]
-    {
-        (0..pos.len()).map(one).collect()
+    let by_sorted: Vec<f32> = (0..n).map(one).collect();
+    let mut out = vec![0.0f32; n];
+    for (i, &j) in bins.order.iter().enumerate() {
+        out[j as usize] = by_sorted[i];
     }
+    out
+}
+
+/// What the blocks gather from.
+struct Splat<'a> {
+    /// Lattice positions.
+    gp: &'a [DVec3],
+    /// `V_j W(0)`.
+    amp: Vec<f32>,
+    /// Each support box (relative to the table's first point).
+    pbox: &'a [[I64Vec3; 2]],
+    base: I64Vec3,
+    r2: f32,
+    inv: f32,
 }
 
 impl DensityGrid {
@@ -195,10 +346,6 @@ impl DensityGrid {
         }
         let kernel = CubicSpline::new(kernel_radius * r);
         let spacing = f64::from(cell_size) * f64::from(r);
-        let vols = match volume {
-            Volume::Rest => vec![(2.0 * r).powi(3); pos.len()],
-            Volume::Sph => sph_volumes(&pos, &kernel),
-        };
         // Particle positions in lattice units, and the reach of the kernel there.
         let reach = f64::from(kernel.support()) / spacing;
         let gp: Vec<DVec3> = pos.iter().map(|p| p.as_dvec3() / spacing).collect();
@@ -218,54 +365,200 @@ impl DensityGrid {
         let top_blk = ((hi + reach) / b).floor().as_i64vec3();
         let dims = top_blk - base_blk + I64Vec3::ONE;
         let base = base_blk * BLOCK;
-        // Bin particles (ascending index) into every block their support reaches.
-        let mut lists: HashMap<I64Vec3, Vec<u32>> = HashMap::new();
-        for (j, p) in gp.iter().enumerate() {
-            let p_lo = (*p - reach).ceil().as_i64vec3() - base;
-            let p_hi = (*p + reach).floor().as_i64vec3() - base;
-            // Block k holds points kB..=kB+B: blocks (p_lo − B)/B ceil .. p_hi/B floor.
-            let k_lo = (p_lo - BLOCK).max(I64Vec3::ZERO);
+        // The table and the sort's bins are indexed by u32.
+        let n_table = dims
+            .x
+            .checked_mul(dims.y)
+            .and_then(|a| a.checked_mul(dims.z))
+            .filter(|&n| n < i64::from(u32::MAX))
+            .ok_or(FluidError::TooLarge(span))? as usize;
+        let vols = match volume {
+            Volume::Rest => vec![(2.0 * r).powi(3); pos.len()],
+            Volume::Sph => sph_volumes(&pos, &kernel),
+        };
+        let lin = |k: I64Vec3| (k.x + dims.x * (k.y + dims.y * k.z)) as usize;
+        // Each support box: the first and last lattice points within reach along each axis,
+        // relative to the table's first point (so never negative).
+        let pbox: Vec<[I64Vec3; 2]> = gp
+            .iter()
+            .map(|p| {
+                [
+                    (*p - reach).ceil().as_i64vec3() - base,
+                    (*p + reach).floor().as_i64vec3() - base,
+                ]
+            })
+            .collect();
+        // Mark every block a support box reaches (any of its 9³ points); number them in
+        // table order.
+        let mut table = vec![NONE; n_table];
+        for [p_lo, p_hi] in &pbox {
+            // Block k holds points kB..=kB+B: blocks ⌈(p_lo − B)/B⌉ ..= ⌊p_hi/B⌋.
+            let k_lo = (*p_lo - BLOCK).max(I64Vec3::ZERO);
             let k_lo = I64Vec3::new(
                 div_ceil(k_lo.x, BLOCK),
                 div_ceil(k_lo.y, BLOCK),
                 div_ceil(k_lo.z, BLOCK),
             );
-            let k_hi = (p_hi / BLOCK).min(dims - 1);
+            let k_hi = (*p_hi / BLOCK).min(dims - 1);
             for z in k_lo.z..=k_hi.z {
                 for y in k_lo.y..=k_hi.y {
-                    for x in k_lo.x..=k_hi.x {
-                        lists
-                            .entry(I64Vec3::new(x, y, z))
-                            .or_default()
-                            .push(j as u32);
-                    }
+                    let row = lin(I64Vec3::new(0, y, z));
+                    table[row + k_lo.x as usize..=row + k_hi.x as usize].fill(0);
                 }
             }
         }
-        let mut keys: Vec<I64Vec3> = lists.keys().copied().collect();
-        keys.sort_by_key(|k| (k.z, k.y, k.x));
-        let compute =
-            |k: &I64Vec3| splat_block(base + *k * BLOCK, &lists[k], &gp, &vols, &kernel, reach);
-        #[cfg(feature = "parallel")]
-        let blocks: Vec<Block> = {
-            use rayon::prelude::*;
-            keys.par_iter().map(compute).collect()
-        };
-        #[cfg(not(feature = "parallel"))]
-        let blocks: Vec<Block> = keys.iter().map(compute).collect();
-        let n_table =
-            usize::try_from(dims.x * dims.y * dims.z).map_err(|_| FluidError::TooLarge(span))?;
-        let mut table = vec![NONE; n_table];
-        for (i, k) in keys.iter().enumerate() {
-            table[(k.x + dims.x * (k.y + dims.y * k.z)) as usize] = i as u32;
+        let mut keys = Vec::new();
+        for (i, t) in table.iter_mut().enumerate() {
+            if *t != NONE {
+                *t = keys.len() as u32;
+                let i = i as i64;
+                keys.push(I64Vec3::new(
+                    i % dims.x,
+                    (i / dims.x) % dims.y,
+                    i / (dims.x * dims.y),
+                ));
+            }
         }
-        Ok(Self {
+        // The particles each block owns points of (its 8³ points kB..kB+B−1 per axis; the
+        // far faces belong to the next blocks), by a counting sort of (block, particle)
+        // pairs: each block's list in ascending particle index.
+        let own_range = |[p_lo, p_hi]: [I64Vec3; 2]| [p_lo / BLOCK, p_hi / BLOCK];
+        let mut starts = vec![0u32; keys.len() + 1];
+        let pairs = |visit: &mut dyn FnMut(usize, u32)| {
+            for (j, bx) in pbox.iter().enumerate() {
+                let [k_lo, k_hi] = own_range(*bx);
+                for z in k_lo.z..=k_hi.z {
+                    for y in k_lo.y..=k_hi.y {
+                        for x in k_lo.x..=k_hi.x {
+                            visit(table[lin(I64Vec3::new(x, y, z))] as usize, j as u32);
+                        }
+                    }
+                }
+            }
+        };
+        pairs(&mut |b, _| starts[b] += 1);
+        let mut sum = 0u32;
+        for s in &mut starts {
+            let c = *s;
+            *s = sum;
+            sum += c;
+        }
+        let mut lists = vec![0u32; sum as usize];
+        let mut next = starts.clone();
+        pairs(&mut |b, j| {
+            lists[next[b] as usize] = j;
+            next[b] += 1;
+        });
+        drop(next);
+        let splat = Splat {
+            gp: &gp,
+            amp: vols.iter().map(|v| v * kernel.eval(0.0)).collect(),
+            pbox: &pbox,
+            base,
+            r2: (reach * reach) as f32,
+            inv: (1.0 / reach) as f32,
+        };
+        // Each block's own points, then its 9³ points with the far faces from the next
+        // blocks (zero where there is none: no support box reached those points).
+        let mut own = vec![0.0f32; keys.len() * OWN];
+        let mut values = vec![0.0f32; keys.len() * BPOINTS];
+        let mut sub_ranges = vec![[0.0f32; 2]; keys.len() * SUBS];
+        let own_of = |(b, (o, k)): (usize, (&mut [f32], &I64Vec3))| {
+            let list = &lists[starts[b] as usize..starts[b + 1] as usize];
+            splat.own(*k, list, o.try_into().expect("a block's own points"));
+        };
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            own.par_chunks_mut(OWN)
+                .zip(keys.par_iter())
+                .enumerate()
+                .for_each(own_of);
+        }
+        #[cfg(not(feature = "parallel"))]
+        own.chunks_mut(OWN)
+            .zip(keys.iter())
+            .enumerate()
+            .for_each(own_of);
+        let grid = Self {
             spacing,
             base,
             dims,
             table,
-            blocks,
+            values: Vec::new(),
+            ranges: Vec::new(),
+            sub_ranges: Vec::new(),
+        };
+        let assemble = |((v, s), k): ((&mut [f32], &mut [[f32; 2]]), &I64Vec3)| {
+            grid.assemble(*k, &own, v.try_into().expect("a block's points"), s)
+        };
+        #[cfg(feature = "parallel")]
+        let ranges: Vec<[f32; 2]> = {
+            use rayon::prelude::*;
+            values
+                .par_chunks_mut(BPOINTS)
+                .zip(sub_ranges.par_chunks_mut(SUBS))
+                .zip(keys.par_iter())
+                .map(assemble)
+                .collect()
+        };
+        #[cfg(not(feature = "parallel"))]
+        let ranges: Vec<[f32; 2]> = values
+            .chunks_mut(BPOINTS)
+            .zip(sub_ranges.chunks_mut(SUBS))
+            .zip(keys.iter())
+            .map(assemble)
+            .collect();
+        Ok(Self {
+            values,
+            ranges,
+            sub_ranges,
+            ..grid
         })
+    }
+    /// Block `k`'s 9³ points `v` from the own points of it and of the next blocks, then the
+    /// sub-block ranges `sub`, each over its (SUB + 1)³ points. Returns the block's range,
+    /// their union.
+    fn assemble(
+        &self,
+        k: I64Vec3,
+        own: &[f32],
+        v: &mut [f32; BPOINTS],
+        sub: &mut [[f32; 2]],
+    ) -> [f32; 2] {
+        let owner = |e: I64Vec3| -> Option<&[f32]> {
+            let b = self.block(k + e)?;
+            Some(&own[b * OWN..(b + 1) * OWN])
+        };
+        for z in 0..BP {
+            for y in 0..BP {
+                let (ez, ey) = ((z / B8) as i64, (y / B8) as i64);
+                let (lz, ly) = (z % B8, y % B8);
+                let row = &mut v[BP * (y + BP * z)..BP * (y + BP * z) + BP];
+                match owner(I64Vec3::new(0, ey, ez)) {
+                    Some(o) => row[..B8].copy_from_slice(&o[B8 * (ly + B8 * lz)..][..B8]),
+                    None => row[..B8].fill(0.0),
+                }
+                row[B8] = owner(I64Vec3::new(1, ey, ez)).map_or(0.0, |o| o[B8 * (ly + B8 * lz)]);
+            }
+        }
+        let su = SUB as usize;
+        let mut all = [f32::INFINITY, f32::NEG_INFINITY];
+        for (i, r) in sub.iter_mut().enumerate() {
+            let (sx, sy, sz) = (i % SPB * su, i / SPB % SPB * su, i / (SPB * SPB) * su);
+            let mut m = [f32::INFINITY, f32::NEG_INFINITY];
+            for z in sz..=sz + su {
+                for y in sy..=sy + su {
+                    let row = BP * (y + BP * z);
+                    for &x in &v[row + sx..=row + sx + su] {
+                        m = [m[0].min(x), m[1].max(x)];
+                    }
+                }
+            }
+            *r = m;
+            all = [all[0].min(m[0]), all[1].max(m[1])];
+        }
+        all
     }
 
     /// Lattice spacing, world units.
@@ -277,11 +570,12 @@ impl DensityGrid {
     /// Memory of the sparse grid against a dense one over the same box.
     #[must_use]
     pub fn stats(&self) -> GridStats {
-        let per = BPOINTS * 4 + std::mem::size_of::<Block>();
         let cells = (self.dims * BLOCK + 1).as_dvec3();
         GridStats {
-            blocks: self.blocks.len(),
-            bytes: self.blocks.len() * per + self.table.len() * 4,
+            blocks: self.ranges.len(),
+            bytes: self.values.len() * 4
+                + (self.ranges.len() + self.sub_ranges.len()) * 8
+                + self.table.len() * 4,
             dense_bytes: (cells.x * cells.y * cells.z * 4.0) as usize,
         }
     }
@@ -308,11 +602,23 @@ impl DensityGrid {
         (i != NONE).then_some(i as usize)
     }
 
+    /// The value range (min, max) of block `b`.
+    #[inline]
+    pub(crate) fn range(&self, b: usize) -> [f32; 2] {
+        self.ranges[b]
+    }
+
+    /// The value range of sub-block `s` (in `[0, SPB)³`) of block `b`.
+    #[inline]
+    pub(crate) fn sub_range(&self, b: usize, s: I64Vec3) -> [f32; 2] {
+        self.sub_ranges[b * SUBS + s.x as usize + SPB * (s.y as usize + SPB * s.z as usize)]
+    }
+
     /// The field at global lattice point `g` (zero off the stored blocks).
     #[must_use]
     pub fn point(&self, g: I64Vec3) -> f32 {
         match self.block_of_cell(g) {
-            Some((b, l)) => self.blocks[b].v[idx(l)],
+            Some((b, l)) => self.values[b * BPOINTS + idx(l)],
             None => 0.0,
         }
     }
@@ -321,7 +627,7 @@ impl DensityGrid {
     #[inline]
     pub(crate) fn corners(&self, c: I64Vec3) -> Option<[f32; 8]> {
         let (b, l) = self.block_of_cell(c)?;
-        let v = &self.blocks[b].v;
+        let v = &self.values[b * BPOINTS..(b + 1) * BPOINTS];
         let i = idx(l);
         Some([
             v[i],
@@ -369,6 +675,50 @@ impl DensityGrid {
     }
 }
 
+impl Splat<'_> {
+    /// Block `k`'s own points `out` (`[x + 8(y + 8z)]`): the particles of `list`, in order,
+    /// each added within its support box clipped to the block. The squared distances to the
+    /// block's lattice planes are computed once per axis; those outside the box are
+    /// infinite, so every row is a full row of eight points that adds exactly zero where
+    /// the kernel does not reach, the same as skipping them.
+    fn own(&self, k: I64Vec3, list: &[u32], out: &mut [f32; OWN]) {
+        let first = k * BLOCK;
+        let start = self.base + first;
+        let (r2, inv) = (self.r2, self.inv);
+        for &j in list {
+            let j = j as usize;
+            let [p_lo, p_hi] = self.pbox[j];
+            let lo = (p_lo - first).max(I64Vec3::ZERO);
+            let hi = (p_hi - first).min(I64Vec3::splat(BLOCK - 1));
+            let p = self.gp[j];
+            let plane = |i: usize| -> [f32; B8] {
+                let mut d2 = [f32::INFINITY; B8];
+                for l in lo[i]..=hi[i] {
+                    let e = ((start[i] + l) as f64 - p[i]) as f32;
+                    d2[l as usize] = e * e;
+                }
+                d2
+            };
+            let (dx2, dy2, dz2) = (plane(0), plane(1), plane(2));
+            let amp = self.amp[j];
+            let (lo, hi) = (lo.as_usizevec3(), hi.as_usizevec3());
+            for (z, &dz) in (lo.z..).zip(&dz2[lo.z..=hi.z]) {
+                for (y, &dy) in (lo.y..).zip(&dy2[lo.y..=hi.y]) {
+                    let dyz = dy + dz;
+                    if dyz >= r2 {
+                        continue;
+                    }
+                    let row = B8 * (y + B8 * z);
+                    let row: &mut [f32; B8] = (&mut out[row..row + B8]).try_into().expect("a row");
+                    for (o, &dx) in row.iter_mut().zip(&dx2) {
+                        *o += amp * profile_d2(dx + dyz, inv);
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// `⌈a / b⌉` for `b > 0`.
 #[inline]
 fn div_ceil(a: i64, b: i64) -> i64 {
@@ -393,48 +743,4 @@ pub fn trilinear(k: &[f32; 8], f: DVec3) -> f64 {
     let y0 = x00 + f.y * (x10 - x00);
     let y1 = x01 + f.y * (x11 - x01);
     y0 + f.z * (y1 - y0)
-}
-
-/// One block's points: every listed particle (ascending index) added where it reaches.
-fn splat_block(
-    start: I64Vec3,
-    list: &[u32],
-    gp: &[DVec3],
-    vols: &[f32],
-    kernel: &CubicSpline,
-    reach: f64,
-) -> Block {
-    let mut v = vec![0.0f32; BPOINTS].into_boxed_slice();
-    let r2 = (reach * reach) as f32;
-    let inv_reach = (1.0 / reach) as f32;
-    for &j in list {
-        let p = gp[j as usize];
-        let amp = vols[j as usize] * kernel.eval(0.0);
-        let lo = ((p - reach).ceil().as_i64vec3() - start).max(I64Vec3::ZERO);
-        let hi = ((p + reach).floor().as_i64vec3() - start).min(I64Vec3::splat(BLOCK));
-        for z in lo.z..=hi.z {
-            let dz = ((start.z + z) as f64 - p.z) as f32;
-            for y in lo.y..=hi.y {
-                let dy = ((start.y + y) as f64 - p.y) as f32;
-                let dyz = dy * dy + dz * dz;
-                if dyz >= r2 {
-                    continue;
-                }
-                let row = BP * (y as usize + BP * z as usize);
-                for x in lo.x..=hi.x {
-                    let dx = ((start.x + x) as f64 - p.x) as f32;
-                    let d2 = dx * dx + dyz;
-                    if d2 < r2 {
-                        v[row + x as usize] += amp * profile(d2.sqrt() * inv_reach);
-                    }
-                }
-            }
-        }
-    }
-    let (mut min, mut max) = (f32::INFINITY, f32::NEG_INFINITY);
-    for &x in v.iter() {
-        min = min.min(x);
-        max = max.max(x);
-    }
-    Block { v, min, max }
 }
