@@ -57,6 +57,21 @@ const NONE: u32 = u32::MAX;
 /// Partial sums kept by the SPH density summation.
 const LANES: usize = 8;
 
+/// The portable kernels only, for the unit test that compares them with the AVX2 builds.
+#[cfg(test)]
+static PORTABLE_ONLY: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether the kernels' AVX2 builds may run.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn avx2() -> bool {
+    #[cfg(test)]
+    if PORTABLE_ONLY.load(std::sync::atomic::Ordering::Relaxed) {
+        return false;
+    }
+    std::is_x86_feature_detected!("avx2")
+}
+
 /// The cubic spline kernel of support radius `h`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CubicSpline {
@@ -109,9 +124,10 @@ pub fn profile(q: f32) -> f32 {
 /// both bases makes it zero beyond the support. Equal to `profile` up to a few roundings.
 #[inline(always)]
 fn profile_d2(d2: f32, inv: f32) -> f32 {
+    // `max(x, 0)` as a compare and select (no NaN can reach it), which is one instruction.
+    let pos = |x: f32| if x > 0.0 { x } else { 0.0 };
     let q = d2.sqrt() * inv;
-    let a = (1.0 - q).max(0.0);
-    let b = (0.5 - q).max(0.0);
+    let (a, b) = (pos(1.0 - q), pos(0.5 - q));
     2.0 * (a * a * a) - 8.0 * (b * b * b)
 }
 
@@ -196,7 +212,7 @@ impl Bins {
 
 /// Adds `profile` of the squared distances from `p` to the particles `xs, ys, zs` within the
 /// support into the partial sums `acc`, particle `i` into `acc[i % LANES]`.
-#[inline(never)]
+#[inline(always)]
 fn accumulate(acc: &mut [f32; LANES], xs: &[f32], ys: &[f32], zs: &[f32], p: Vec3, inv: f32) {
     let d2 = |x: f32, y: f32, z: f32| {
         let (dx, dy, dz) = (x - p.x, y - p.y, z - p.z);
@@ -215,6 +231,93 @@ fn accumulate(acc: &mut [f32; LANES], xs: &[f32], ys: &[f32], zs: &[f32], p: Vec
     }
     for l in 0..rx.len() {
         acc[l] += profile_d2(d2(rx[l], ry[l], rz[l]), inv);
+    }
+}
+
+/// The particles sorted by bin for the SPH density summation, with their positions in that
+/// order one array per axis.
+struct Neighbours<'a> {
+    pos: &'a [Vec3],
+    bins: Bins,
+    xs: Vec<f32>,
+    ys: Vec<f32>,
+    zs: Vec<f32>,
+    lo: DVec3,
+    edge: f64,
+    dims: I64Vec3,
+    inv: f32,
+}
+
+impl Neighbours<'_> {
+    /// The bin of a finite position.
+    #[inline]
+    fn bin_of(&self, p: Vec3) -> I64Vec3 {
+        ((p.as_dvec3() - self.lo) / self.edge)
+            .floor()
+            .as_i64vec3()
+            .clamp(I64Vec3::ZERO, self.dims - 1)
+    }
+
+    #[inline]
+    fn lin(&self, c: I64Vec3) -> usize {
+        (c.x + self.dims.x * (c.y + self.dims.y * c.z)) as usize
+    }
+
+    /// `Σ_k profile(|x_j − x_k|/h)` for the particle at sorted place `i`: over the nine
+    /// rows of three bins around it, each contiguous in the sorted order.
+    #[inline(always)]
+    fn sum(&self, i: usize) -> f32 {
+        let p = self.pos[self.bins.order[i] as usize];
+        if !p.is_finite() {
+            return 0.0;
+        }
+        let c = self.bin_of(p);
+        let d = self.dims;
+        let (x0, x1) = ((c.x - 1).max(0), (c.x + 1).min(d.x - 1));
+        let mut acc = [0.0f32; LANES];
+        for z in (c.z - 1).max(0)..=(c.z + 1).min(d.z - 1) {
+            for y in (c.y - 1).max(0)..=(c.y + 1).min(d.y - 1) {
+                let row = self.bins.run(
+                    self.lin(I64Vec3::new(x0, y, z)),
+                    self.lin(I64Vec3::new(x1, y, z)),
+                );
+                let (a, b) = (row.start, row.end);
+                accumulate(
+                    &mut acc,
+                    &self.xs[a..b],
+                    &self.ys[a..b],
+                    &self.zs[a..b],
+                    p,
+                    self.inv,
+                );
+            }
+        }
+        ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
+    }
+
+    /// [`Neighbours::sum`] for the sorted places `first..first + out.len()`.
+    fn sums(&self, first: usize, out: &mut [f32]) {
+        #[cfg(target_arch = "x86_64")]
+        if avx2() {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { self.sums_avx2(first, out) };
+        }
+        self.sums_body(first, out);
+    }
+
+    /// [`Neighbours::sums`] compiled with AVX2 (eight lanes in one operation). No FMA: the
+    /// roundings are those of the portable build, so the sums are bit-identical.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn sums_avx2(&self, first: usize, out: &mut [f32]) {
+        self.sums_body(first, out);
+    }
+
+    #[inline(always)]
+    fn sums_body(&self, first: usize, out: &mut [f32]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.sum(first + i);
+        }
     }
 }
 
@@ -246,57 +349,53 @@ pub fn sph_volumes(pos: &[Vec3], w: &CubicSpline) -> Vec<f32> {
     while count(edge) > cap {
         edge *= 1.25f64.max((count(edge) / cap).cbrt());
     }
-    let dims = ((ext / edge).floor() + 1.0).as_i64vec3();
-    let bin_of = |p: Vec3| -> I64Vec3 {
-        ((p.as_dvec3() - lo) / edge)
-            .floor()
-            .as_i64vec3()
-            .clamp(I64Vec3::ZERO, dims - 1)
+    let mut nb = Neighbours {
+        pos,
+        bins: Bins {
+            starts: Vec::new(),
+            order: Vec::new(),
+        },
+        xs: Vec::new(),
+        ys: Vec::new(),
+        zs: Vec::new(),
+        lo,
+        edge,
+        dims: ((ext / edge).floor() + 1.0).as_i64vec3(),
+        inv: 1.0 / w.support(),
     };
-    let lin = |c: I64Vec3| (c.x + dims.x * (c.y + dims.y * c.z)) as usize;
-    let keys: Vec<usize> = pos.iter().map(|p| lin(bin_of(*p))).collect();
-    let bins = Bins::new(&keys, (dims.x * dims.y * dims.z) as usize);
+    let keys: Vec<usize> = pos
+        .iter()
+        .map(|p| {
+            if p.is_finite() {
+                nb.lin(nb.bin_of(*p))
+            } else {
+                0
+            }
+        })
+        .collect();
+    let d = nb.dims;
+    let bins = Bins::new(&keys, (d.x * d.y * d.z) as usize);
     // The positions in sorted order, one array per axis.
     let sorted = |f: fn(&Vec3) -> f32| -> Vec<f32> {
         bins.order.iter().map(|&j| f(&pos[j as usize])).collect()
     };
-    let (xs, ys, zs) = (sorted(|p| p.x), sorted(|p| p.y), sorted(|p| p.z));
-    let inv = 1.0 / w.support();
-    let one = |i: usize| -> f32 {
-        let j = bins.order[i] as usize;
-        let p = pos[j];
-        if !p.is_finite() {
-            return f32::INFINITY;
-        }
-        let c = bin_of(p);
-        let (x0, x1) = ((c.x - 1).max(0), (c.x + 1).min(dims.x - 1));
-        let mut acc = [0.0f32; LANES];
-        for z in (c.z - 1).max(0)..=(c.z + 1).min(dims.z - 1) {
-            for y in (c.y - 1).max(0)..=(c.y + 1).min(dims.y - 1) {
-                let row = bins.run(lin(I64Vec3::new(x0, y, z)), lin(I64Vec3::new(x1, y, z)));
-                accumulate(
-                    &mut acc,
-                    &xs[row.clone()],
-                    &ys[row.clone()],
-                    &zs[row],
-                    p,
-                    inv,
-                );
-            }
-        }
-        let s = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
-        1.0 / (w.norm * s)
-    };
+    (nb.xs, nb.ys, nb.zs) = (sorted(|p| p.x), sorted(|p| p.y), sorted(|p| p.z));
+    nb.bins = bins;
+    let mut by_sorted = vec![0.0f32; n];
     #[cfg(feature = "parallel")]
-    let by_sorted: Vec<f32> = {
+    {
         use rayon::prelude::*;
-        (0..n).into_par_iter().with_min_len(256).map(one).collect()
-    };
+        const CHUNK: usize = 256;
+        by_sorted
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, out)| nb.sums(c * CHUNK, out));
+    }
     #[cfg(not(feature = "parallel"))]
-    let by_sorted: Vec<f32> = (0..n).map(one).collect();
+    nb.sums(0, &mut by_sorted);
     let mut out = vec![0.0f32; n];
-    for (i, &j) in bins.order.iter().enumerate() {
-        out[j as usize] = by_sorted[i];
+    for (i, &j) in nb.bins.order.iter().enumerate() {
+        out[j as usize] = 1.0 / (w.norm * by_sorted[i]);
     }
     out
 }
@@ -551,7 +650,11 @@ impl DensityGrid {
                 for y in sy..=sy + su {
                     let row = BP * (y + BP * z);
                     for &x in &v[row + sx..=row + sx + su] {
-                        m = [m[0].min(x), m[1].max(x)];
+                        // Compare and select (the values are never NaN): one instruction.
+                        m = [
+                            if x < m[0] { x } else { m[0] },
+                            if x > m[1] { x } else { m[1] },
+                        ];
                     }
                 }
             }
@@ -682,6 +785,24 @@ impl Splat<'_> {
     /// infinite, so every row is a full row of eight points that adds exactly zero where
     /// the kernel does not reach, the same as skipping them.
     fn own(&self, k: I64Vec3, list: &[u32], out: &mut [f32; OWN]) {
+        #[cfg(target_arch = "x86_64")]
+        if avx2() {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { self.own_avx2(k, list, out) };
+        }
+        self.own_body(k, list, out);
+    }
+
+    /// [`Splat::own`] compiled with AVX2 (a row of eight points in one operation). No FMA:
+    /// the roundings are those of the portable build, so the values are bit-identical.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn own_avx2(&self, k: I64Vec3, list: &[u32], out: &mut [f32; OWN]) {
+        self.own_body(k, list, out);
+    }
+
+    #[inline(always)]
+    fn own_body(&self, k: I64Vec3, list: &[u32], out: &mut [f32; OWN]) {
         let first = k * BLOCK;
         let start = self.base + first;
         let (r2, inv) = (self.r2, self.inv);
@@ -743,4 +864,32 @@ pub fn trilinear(k: &[f32; 8], f: DVec3) -> f64 {
     let y0 = x00 + f.y * (x10 - x00);
     let y1 = x01 + f.y * (x11 - x01);
     y0 + f.z * (y1 - y0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 builds of the kernels give the same grid bit for bit as the portable ones
+    /// (no FMA, the same operations lane by lane). On a CPU without AVX2 both runs take the
+    /// portable path and the test compares it with itself.
+    #[test]
+    fn avx2_kernels_match_the_portable_ones() {
+        let file = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../assets/fluid/bunny_frame_14_7705_particles.vtk"
+        );
+        let p = crate::read_particles(file).unwrap();
+        let build = |portable: bool| {
+            PORTABLE_ONLY.store(portable, std::sync::atomic::Ordering::Relaxed);
+            let g = DensityGrid::build(&p, 0.025, 0.75, 4.0, Volume::Sph).unwrap();
+            PORTABLE_ONLY.store(false, std::sync::atomic::Ordering::Relaxed);
+            g
+        };
+        let (a, b) = (build(false), build(true));
+        assert_eq!(a.values.len(), b.values.len());
+        assert!(a.values.iter().any(|&v| v > 0.0));
+        let bits = |g: &DensityGrid| g.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert!(bits(&a) == bits(&b), "the two builds differ");
+    }
 }
