@@ -521,34 +521,34 @@ impl DensityGrid {
         // The particles each block owns points of (its 8³ points kB..kB+B−1 per axis; the
         // far faces belong to the next blocks), by a counting sort of (block, particle)
         // pairs: each block's list in ascending particle index.
-        let own_range = |[p_lo, p_hi]: [I64Vec3; 2]| [p_lo / BLOCK, p_hi / BLOCK];
-        let mut starts = vec![0u32; keys.len() + 1];
-        let pairs = |visit: &mut dyn FnMut(usize, u32)| {
-            for (j, bx) in pbox.iter().enumerate() {
-                let [k_lo, k_hi] = own_range(*bx);
-                for z in k_lo.z..=k_hi.z {
-                    for y in k_lo.y..=k_hi.y {
-                        for x in k_lo.x..=k_hi.x {
-                            visit(table[lin(I64Vec3::new(x, y, z))] as usize, j as u32);
-                        }
+        let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(2 * pbox.len());
+        for (j, [p_lo, p_hi]) in pbox.iter().enumerate() {
+            let (k_lo, k_hi) = (*p_lo / BLOCK, *p_hi / BLOCK);
+            for z in k_lo.z..=k_hi.z {
+                for y in k_lo.y..=k_hi.y {
+                    for x in k_lo.x..=k_hi.x {
+                        pairs.push((table[lin(I64Vec3::new(x, y, z))], j as u32));
                     }
                 }
             }
-        };
-        pairs(&mut |b, _| starts[b] += 1);
+        }
+        let mut starts = vec![0u32; keys.len() + 1];
+        for &(b, _) in &pairs {
+            starts[b as usize] += 1;
+        }
         let mut sum = 0u32;
         for s in &mut starts {
             let c = *s;
             *s = sum;
             sum += c;
         }
-        let mut lists = vec![0u32; sum as usize];
+        let mut lists = vec![0u32; pairs.len()];
         let mut next = starts.clone();
-        pairs(&mut |b, j| {
-            lists[next[b] as usize] = j;
-            next[b] += 1;
-        });
-        drop(next);
+        for &(b, j) in &pairs {
+            lists[next[b as usize] as usize] = j;
+            next[b as usize] += 1;
+        }
+        drop((next, pairs));
         let splat = Splat {
             gp: &gp,
             amp: vols.iter().map(|v| v * kernel.eval(0.0)).collect(),
