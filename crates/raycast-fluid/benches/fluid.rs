@@ -1,10 +1,12 @@
 //! Criterion groups `fluid/{stage}/{case}`: `fluid/density/{frame}@{cell}` (particles/s of
 //! the density mapping, Sph volumes, on the bunny and dam break frames at cell sizes 1.5r,
-//! 0.75r and 0.5r) and `fluid/trace/{method}` (closest hits over 128² primary rays at the
-//! dam break frame, 0.5r; Mrays/s per method). Before the timings the bench prints the
-//! untimed figures over 32² rays: grid memory against a dense grid, cells visited per ray
-//! with and without the min/max block level, and missed roots per method against the
-//! default.
+//! 0.75r and 0.5r) and `fluid/trace/{method}/{frame}@{cell}` (closest hits and surface
+//! records over 128² primary rays; Mrays/s per method). Before the timings the bench prints
+//! the untimed figures over 32² rays: grid memory against a dense grid, cells visited per
+//! ray with and without the two min/max macro-cell levels (and the blocks and sub-blocks the
+//! macro levels step through), missed roots per method against the default; then, per
+//! frame and cell size, the default method's time against the single linear step over the
+//! 128² rays, alternated seven times (the median of the ratios).
 //!
 //! `cargo bench -p raycast-fluid --bench fluid` (prefix `nice` on a shared machine).
 
@@ -14,6 +16,7 @@ use raycast_core::{Intersect, Interval, Ray};
 use raycast_fluid::{DensityGrid, Fluid, FluidParams, Method, Volume, read_particles};
 use std::hint::black_box;
 use std::path::PathBuf;
+use std::time::Instant;
 
 const R: f32 = 0.025;
 const FRAMES: [(&str, &str); 2] = [
@@ -66,6 +69,7 @@ fn report() {
             let st = f.grid().stats();
             let rays = primary_rays(&f, 32);
             let (mut with, mut without, mut hits) = (0u64, 0u64, 0u64);
+            let (mut blocks, mut subs) = (0u64, 0u64);
             let mut missed = [0u64; 4];
             for r in &rays {
                 let (h, a) = f.first_hit_with(r, 0.0, 1e30, Method::Marmitt, true);
@@ -76,6 +80,8 @@ fn report() {
                     "the block level changes no hit"
                 );
                 with += a.cells;
+                blocks += a.blocks;
+                subs += a.sub_blocks;
                 without += b.cells;
                 let Some((t, _)) = h else { continue };
                 hits += 1;
@@ -90,7 +96,7 @@ fn report() {
             }
             let n = rays.len() as f64;
             println!(
-                "{name}@{cell}r: {} blocks, {:.2} MB sparse vs {:.2} MB dense ({:.1}x); cells/ray {:.1} with blocks, {:.1} without ({:.1}x); of {hits} hits missed: linear {}, neubauer3 {}, cubic {}, marmitt {}",
+                "{name}@{cell}r: {} blocks, {:.2} MB sparse vs {:.2} MB dense ({:.1}x); cells/ray {:.1} with macro-cells, {:.1} without ({:.1}x); with them also {:.1} blocks and {:.1} sub-blocks/ray (all steps {:.1}, {:.1}x fewer); of {hits} hits missed: linear {}, neubauer3 {}, cubic {}, marmitt {}",
                 st.blocks,
                 st.bytes as f64 / 1e6,
                 st.dense_bytes as f64 / 1e6,
@@ -98,6 +104,10 @@ fn report() {
                 with as f64 / n,
                 without as f64 / n,
                 without as f64 / with.max(1) as f64,
+                blocks as f64 / n,
+                subs as f64 / n,
+                (with + blocks + subs) as f64 / n,
+                without as f64 / (with + blocks + subs).max(1) as f64,
                 missed[0],
                 missed[1],
                 missed[2],
@@ -123,24 +133,54 @@ fn density(c: &mut Criterion) {
     group.finish();
 }
 
+/// All closest hits and surface records of `rays`.
+fn trace_all(f: &Fluid, rays: &[Ray]) {
+    for r in rays {
+        if let Some(h) = f.intersect(black_box(r), Interval::POSITIVE) {
+            black_box(f.surface(r, &h));
+        }
+    }
+}
+
+/// The default method's time over the single linear step's on the same rays, alternated
+/// seven times: the median ratio.
+fn marmitt_over_linear(f: &Fluid, rays: &[Ray]) -> f64 {
+    let (lin, marm) = (
+        f.clone().with_method(Method::Linear),
+        f.clone().with_method(Method::Marmitt),
+    );
+    let time = |f: &Fluid| {
+        let t = Instant::now();
+        trace_all(f, rays);
+        t.elapsed().as_secs_f64()
+    };
+    let mut ratios: Vec<f64> = (0..7).map(|_| time(&marm) / time(&lin)).collect();
+    ratios.sort_by(f64::total_cmp);
+    ratios[3]
+}
+
 fn trace(c: &mut Criterion) {
-    let p = particles(FRAMES[1].1);
-    let fluid = Fluid::from_particles(&p, &FluidParams::new(R)).unwrap();
-    let rays = primary_rays(&fluid, 128);
     let mut group = c.benchmark_group("fluid/trace");
     group.sample_size(10);
-    group.throughput(Throughput::Elements(rays.len() as u64));
-    for (name, method) in METHODS {
-        let f = fluid.clone().with_method(method);
-        group.bench_function(name, |b| {
-            b.iter(|| {
-                for r in &rays {
-                    if let Some(h) = f.intersect(black_box(r), Interval::POSITIVE) {
-                        black_box(f.surface(r, &h));
-                    }
-                }
-            });
-        });
+    for (name, file) in FRAMES {
+        let p = particles(file);
+        for cell in CELLS {
+            let mut params = FluidParams::new(R);
+            params.cell_size = cell;
+            let fluid = Fluid::from_particles(&p, &params).unwrap();
+            let rays = primary_rays(&fluid, 128);
+            println!(
+                "{name}@{cell}r: marmitt / linear time, alternated: {:.2}x",
+                marmitt_over_linear(&fluid, &rays)
+            );
+            group.throughput(Throughput::Elements(rays.len() as u64));
+            for (m, method) in METHODS {
+                let f = fluid.clone().with_method(method);
+                group.bench_function(format!("{m}/{name}@{cell}r"), |b| {
+                    b.iter(|| trace_all(&f, &rays));
+                });
+            }
+        }
     }
     group.finish();
 }
