@@ -1,7 +1,8 @@
 //! The fluid surface `{x : ρ(x)/ρ₀ = iso}` of a [`DensityGrid`] as a closed solid (inside:
-//! density above iso), walked by a two-level DDA: blocks whose value range excludes the iso
-//! value are skipped whole (the min/max macro-cell level), the cells of the others walked
-//! one by one and solved by [`first_root`].
+//! density above iso), walked by a three-level DDA: blocks (8³ cells) whose value range
+//! excludes the iso value are skipped whole, then likewise the sub-blocks (2³ cells) of the
+//! others (the two min/max macro-cell levels), and the cells of the remaining sub-blocks
+//! walked one by one and solved by [`first_root`].
 
 use crate::cell::{CellRoot, Method, all_roots, cell_cubic, first_root};
 use crate::dda::walk;
@@ -149,9 +150,10 @@ impl Fluid {
         (ray.origin.as_dvec3() / s, ray.dir.as_dvec3() / s)
     }
 
-    /// Walks the cells of blocks whose range holds the iso value (`macro_cells`), or every
-    /// cell of the table (`!macro_cells`), calling `cell(c, corners, t_in, t_out)` until it
-    /// returns true. Returns the walk statistics and whether `cell` stopped it.
+    /// Walks the cells of sub-blocks of blocks whose ranges hold the iso value
+    /// (`macro_cells`), or every cell of the table (`!macro_cells`), calling
+    /// `cell(c, corners, t_in, t_out)` until it returns true. Returns the walk statistics
+    /// and whether `cell` stopped it.
     pub(crate) fn walk_cells(
         &self,
         ray: &Ray,

@@ -812,13 +812,16 @@ impl Splat<'_> {
             let lo = (p_lo - first).max(I64Vec3::ZERO);
             let hi = (p_hi - first).min(I64Vec3::splat(BLOCK - 1));
             let p = self.gp[j];
+            // All eight planes at once (a fixed count, so it vectorises), then the ones
+            // outside the box set infinite. `start + l` is an integer below 2⁵³ in f64, so
+            // adding `l` to the converted `start` is exact.
             let plane = |i: usize| -> [f32; B8] {
-                let mut d2 = [f32::INFINITY; B8];
-                for l in lo[i]..=hi[i] {
-                    let e = ((start[i] + l) as f64 - p[i]) as f32;
-                    d2[l as usize] = e * e;
-                }
-                d2
+                let s = start[i] as f64;
+                std::array::from_fn(|l| {
+                    let e = ((s + l as f64) - p[i]) as f32;
+                    let inside = l as i64 >= lo[i] && l as i64 <= hi[i];
+                    if inside { e * e } else { f32::INFINITY }
+                })
             };
             let (dx2, dy2, dz2) = (plane(0), plane(1), plane(2));
             let amp = self.amp[j];

@@ -1,8 +1,8 @@
 //! `raycast-fluid` owns fluid isosurfaces rendered straight from SPH particles, with no
 //! surface mesh: particle readers ([`read_particles`]: legacy VTK, BGEO, PLY, `x y z`
 //! text), density mapping onto a sparse grid ([`DensityGrid`]: cubic spline kernel, rest or
-//! SPH volumes, parallel and deterministic), a two-level Amanatides–Woo walk that skips
-//! blocks whose value range excludes the iso value, exact first roots of the trilinear
+//! SPH volumes, parallel and deterministic), a three-level Amanatides–Woo walk that skips
+//! blocks and sub-blocks whose value range excludes the iso value, exact first roots of the trilinear
 //! field per cell ([`Method`], after Marmitt et al. 2004), gradient normals, and [`Fluid`],
 //! a closed [`raycast_core::Intersect`] solid (inside: density above iso) that takes part
 //! in CSG and casts shadows. It depends on `raycast-core` only (plus `flate2` for BGEO's
@@ -49,8 +49,8 @@
 //! in the tests (3.6e-6 measured).
 //!
 //! **Traversal.** [`dda`] walks a unit lattice in f64 with exact boundary times; the block
-//! level walks the same ray scaled by 1/8 (exact), so block and cell boundaries agree bit
-//! for bit. Zero direction components, rays in faces, along edges and through vertices
+//! level walks the same ray scaled by 1/8 and the sub-block level (2³ cells) by 1/2, both
+//! exact, so block, sub-block and cell boundaries agree bit for bit. Zero direction components, rays in faces, along edges and through vertices
 //! give no NaN, no gaps and no repeated cell.
 
 pub mod cell;
