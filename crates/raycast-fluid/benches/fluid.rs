@@ -6,7 +6,9 @@
 //! ray with and without the two min/max macro-cell levels (and the blocks and sub-blocks the
 //! macro levels step through), missed roots per method against the default; then, per
 //! frame and cell size, the default method's time against the single linear step over the
-//! 128² rays, alternated seven times (the median of the ratios).
+//! 128² rays, alternated seven times (the median of the ratios); and before each density
+//! timing the particles per CPU-second of the same build (`RAYON_NUM_THREADS=1`: one
+//! core's throughput, which the load of other processes does not dilute).
 //!
 //! `cargo bench -p raycast-fluid --bench fluid` (prefix `nice` on a shared machine).
 
@@ -117,6 +119,32 @@ fn report() {
     }
 }
 
+/// CPU seconds this process has used (user + system, all threads), from `/proc/self/stat`
+/// (fields 14 and 15, in clock ticks of `USER_HZ` = 100 on Linux; proc(5)), or `None` where
+/// there is no such file.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The fields after the command name in parentheses, from field 3 (the state) on.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// Particles per CPU-second of the density mapping: builds repeated until they used at
+/// least one CPU-second (the tick is 10 ms, so the figure is good to about 1%). Unlike the
+/// wall-clock figure it does not count the time other processes take the cores from this
+/// one; with `RAYON_NUM_THREADS=1` it is one core's throughput.
+fn particles_per_cpu_second(p: &[Vec3], cell: f32) -> Option<f64> {
+    let start = cpu_seconds()?;
+    let mut builds = 0u64;
+    while cpu_seconds()? - start < 1.0 {
+        black_box(DensityGrid::build(p, R, cell, 4.0, Volume::Sph).unwrap());
+        builds += 1;
+    }
+    Some(builds as f64 * p.len() as f64 / (cpu_seconds()? - start))
+}
+
 fn density(c: &mut Criterion) {
     report();
     let mut group = c.benchmark_group("fluid/density");
@@ -125,6 +153,13 @@ fn density(c: &mut Criterion) {
         let p = particles(file);
         group.throughput(Throughput::Elements(p.len() as u64));
         for cell in CELLS {
+            if let Some(rate) = particles_per_cpu_second(&p, cell) {
+                println!(
+                    "{name}@{cell}r density mapping: {:.2} M particles per CPU-second ({} threads)",
+                    rate / 1e6,
+                    rayon::current_num_threads()
+                );
+            }
             group.bench_function(format!("{name}@{cell}r"), |b| {
                 b.iter(|| black_box(DensityGrid::build(&p, R, cell, 4.0, Volume::Sph).unwrap()));
             });
