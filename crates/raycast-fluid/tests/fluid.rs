@@ -804,3 +804,55 @@ fn crossings_alternate_and_agree_with_contains() {
     }
     assert!(total > 50, "{total} crossings");
 }
+
+#[test]
+fn macro_cells_change_no_hit_and_skip_cells() {
+    // The same rays with and without the block and sub-block levels: the same first hit
+    // (bit for bit: the same cell, the same cubic), and fewer cells walked with them.
+    let p = read_particles(asset("bunny_frame_14_7705_particles.vtk")).unwrap();
+    for cell in [1.5, 0.5] {
+        let mut params = FluidParams::new(R);
+        params.cell_size = cell;
+        let f = Fluid::from_particles(&p, &params).unwrap();
+        let b = f.bounds();
+        let (mut with, mut without, mut hits) = (0, 0, 0);
+        for i in 0..300 {
+            let fi = i as f32;
+            // From outside the box toward a point of its middle; along the axes, in lattice
+            // planes and from lattice points too.
+            let target = b.center()
+                + Vec3A::new((fi * 0.37).sin(), (fi * 0.11).cos(), (fi * 0.23).sin())
+                    * b.extent()
+                    * 0.3;
+            let d = match i % 4 {
+                0 => Vec3A::X,
+                1 => Vec3A::new(0.0, 1.0, -1.0).normalize(),
+                _ => Vec3A::new((fi * 1.3).cos(), (fi * 0.7).sin(), (fi * 2.1).cos()).normalize(),
+            };
+            let mut o = target - d * 2.0 * b.extent().length();
+            if i % 4 == 3 {
+                let s = f.grid().spacing();
+                o = ((o.as_dvec3() / s).round() * s).as_vec3a();
+            }
+            let ray = Ray::new(o, d);
+            let (h1, s1) = f.first_hit_with(&ray, 0.0, 1e30, Method::Marmitt, true);
+            let (h2, s2) = f.first_hit_with(&ray, 0.0, 1e30, Method::Marmitt, false);
+            assert_eq!(
+                h1.map(|h| h.0.to_bits()),
+                h2.map(|h| h.0.to_bits()),
+                "cell {cell}, ray {i}"
+            );
+            hits += usize::from(h1.is_some());
+            with += s1.cells;
+            without += s2.cells;
+        }
+        println!(
+            "cell {cell}r: {hits} hits; cells walked {with} with macro-cells, {without} without"
+        );
+        assert!(hits > 50, "{hits} hits");
+        assert!(
+            with * 3 < without,
+            "cells {with} with macro-cells, {without} without"
+        );
+    }
+}
