@@ -16,22 +16,26 @@
 //! of its values, and the range of each of its `4³` sub-blocks of `2³` cells: the two
 //! macro-cell levels the traversal skips by.
 //!
-//! **How it is computed.** Both sums are gathers over particles sorted by a counting sort
-//! into a dense lattice of bins (no hashing): the SPH density of a particle sums the
-//! particles of the 3×3×3 bins of edge ≥ `h` around it, taken as nine rows of three bins
-//! that are contiguous in the sorted order; a block sums the particles of the rows of
-//! blocks whose particles can reach it, each particle clipped to the block by its support
-//! box and its squared distances to the block's lattice planes computed once per axis. The
-//! kernel is evaluated on the squared distance without branches, so the loops vectorise.
-//! The blocks' values live in one allocation.
+//! **How it is computed.** Both sums are gathers, with no hashing. The SPH density of a
+//! particle sums the particles of the 3×3×3 bins of edge ≥ `h` around it, the particles
+//! counting-sorted by bin so that each of the nine rows of three bins is contiguous in
+//! memory. A block computes only the `8³` points it owns (`kB..kB+B−1` per axis) from the
+//! list of particles whose support box reaches them (the (block, particle) pairs
+//! counting-sorted by block), each particle clipped to the block by its support box with its
+//! squared distances to the block's eight lattice planes computed once per axis; the far
+//! faces are then copied from the next blocks, so every point is computed once. The kernel
+//! is evaluated on the squared distance without branches over rows of eight points, so the
+//! loops vectorise; both kernels are also compiled with AVX2 (no FMA, so they round exactly
+//! as the portable build; a unit test compares them) and chosen at run time. The blocks'
+//! values live in one allocation.
 //!
-//! **Determinism.** Every sum runs in a fixed order that depends on the particles alone:
-//! the sorted order, which a block (or a particle's neighbourhood) visits as a subsequence,
-//! so a point shared by two blocks receives the same contributions in the same order in
-//! both; every distance is computed from the global integer lattice coordinate in f64; the
-//! SPH sum keeps eight partial sums by position within each row and adds them in a fixed
-//! tree. The grid is therefore the same bit for bit whatever the thread count (`parallel`
-//! feature: blocks and SPH densities are spread over rayon's threads).
+//! **Determinism.** Every sum runs in a fixed order that depends on the particles alone: a
+//! block's own points add its particles in ascending index, a particle's density its
+//! neighbours in sorted order with eight partial sums by position within each row, added in
+//! a fixed tree; every distance is computed from the global integer lattice coordinate in
+//! f64, and a point two blocks share is computed by one and copied into the other. The
+//! grid is therefore the same bit for bit whatever the thread count (`parallel` feature:
+//! blocks and SPH densities are spread over rayon's threads) and whatever the CPU.
 
 use crate::FluidError;
 use glam::{DVec3, I64Vec3, Vec3};
