@@ -1,11 +1,12 @@
 //! The fluid surface `{x : ρ(x)/ρ₀ = iso}` of a [`DensityGrid`] as a closed solid (inside:
-//! density above iso), walked by a two-level DDA: blocks whose value range excludes the iso
-//! value are skipped whole (the min/max macro-cell level), the cells of the others walked
-//! one by one and solved by [`first_root`].
+//! density above iso), walked by a three-level DDA: blocks (8³ cells) whose value range
+//! excludes the iso value are skipped whole, then likewise the sub-blocks (2³ cells) of the
+//! others (the two min/max macro-cell levels), and the cells of the remaining sub-blocks
+//! walked one by one and solved by [`first_root`].
 
 use crate::cell::{CellRoot, Method, all_roots, cell_cubic, first_root};
 use crate::dda::walk;
-use crate::grid::{BLOCK, DensityGrid, Volume, trilinear};
+use crate::grid::{BLOCK, DensityGrid, SUB, Volume, trilinear};
 use crate::{FluidError, ReadError};
 use glam::{DVec3, I64Vec3, Vec2, Vec3, Vec3A};
 use raycast_core::{
@@ -55,8 +56,10 @@ impl FluidParams {
 pub struct WalkStats {
     /// Cells visited.
     pub cells: u64,
-    /// Blocks visited (macro-cell level).
+    /// Blocks visited (the coarse macro-cell level, 8³ cells).
     pub blocks: u64,
+    /// Sub-blocks visited (the fine macro-cell level, 2³ cells).
+    pub sub_blocks: u64,
 }
 
 /// A fluid isosurface: a closed solid.
@@ -147,9 +150,10 @@ impl Fluid {
         (ray.origin.as_dvec3() / s, ray.dir.as_dvec3() / s)
     }
 
-    /// Walks the cells of blocks whose range holds the iso value (`macro_cells`), or every
-    /// cell of the table (`!macro_cells`), calling `cell(c, corners, t_in, t_out)` until it
-    /// returns true. Returns the walk statistics and whether `cell` stopped it.
+    /// Walks the cells of sub-blocks of blocks whose ranges hold the iso value
+    /// (`macro_cells`), or every cell of the table (`!macro_cells`), calling
+    /// `cell(c, corners, t_in, t_out)` until it returns true. Returns the walk statistics
+    /// and whether `cell` stopped it.
     pub(crate) fn walk_cells(
         &self,
         ray: &Ray,
@@ -187,17 +191,28 @@ impl Fluid {
             })
         };
         if macro_cells {
-            let b = BLOCK as f64;
+            // Blocks, then the sub-blocks of a block whose range holds the iso value, then
+            // the cells of such a sub-block.
+            let (b, sb) = (BLOCK as f64, SUB as f64);
+            let n = BLOCK / SUB;
             let mut stopped = false;
             walk(oc / b, d / b, t0, t1, I64Vec3::ZERO, g.dims, |k, ta, tb| {
                 st.blocks += 1;
                 let Some(i) = g.block(k) else { return false };
-                let blk = &g.blocks[i];
-                if !(blk.min <= iso && blk.max >= iso) {
+                let [mn, mx] = g.range(i);
+                if !(mn <= iso && mx >= iso) {
                     return false;
                 }
-                let lo = k * BLOCK;
-                stopped = run_cells(lo, lo + BLOCK, ta, tb, &mut st);
+                let lo = k * n;
+                stopped = walk(oc / sb, d / sb, ta, tb, lo, lo + n, |q, tc, td| {
+                    st.sub_blocks += 1;
+                    let [mn, mx] = g.sub_range(i, q - lo);
+                    if !(mn <= iso && mx >= iso) {
+                        return false;
+                    }
+                    let c = q * SUB;
+                    run_cells(c, c + SUB, tc, td, &mut st)
+                });
                 stopped
             });
             (st, stopped)
