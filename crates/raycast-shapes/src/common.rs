@@ -326,6 +326,12 @@ impl Roots {
         self.n += 1;
     }
 
+    /// How many roots.
+    #[inline]
+    pub(crate) const fn len(&self) -> usize {
+        self.n
+    }
+
     /// The roots, ascending, with their parts.
     #[inline]
     pub(crate) fn iter(&self) -> impl Iterator<Item = (f64, u32)> + '_ {

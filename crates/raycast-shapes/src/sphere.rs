@@ -225,9 +225,13 @@ impl Intersect for Sphere {
             return Ok(());
         }
         let (o, d, c) = (d3(ray.origin), d3(ray.dir), d3(self.center));
-        for (t, _) in self.roots(ray).iter() {
+        let roots = self.roots(ray);
+        // Two distinct roots of a whole sphere enter and leave, in that order; a lone root
+        // (a tangent, or a cut sphere's) is told by the radial direction there.
+        let paired = roots.len() == 2 && !self.is_partial();
+        for (i, (t, _)) in roots.iter().enumerate() {
             if range.contains(t as f32) {
-                let entering = (o + t * d - c).dot(d) < 0.0;
+                let entering = if paired { i == 0 } else { (o + t * d - c).dot(d) < 0.0 };
                 out.push(Crossing {
                     hit: crate::common::hit_at(t, 0),
                     entering,
