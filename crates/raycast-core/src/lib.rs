@@ -36,7 +36,7 @@
 //! }
 //!
 //! // Lift the ground to z = 2 and cast straight down from z = 5.
-//! let lifted = Ground.transformed(Transform::translate(Vec3::new(0.0, 0.0, 2.0)));
+//! let lifted = Ground.transformed(Transform::translate(Vec3::new(0.0, 0.0, 2.0))?);
 //! let ray = Ray::new(Vec3A::new(0.5, 0.5, 5.0), -Vec3A::Z);
 //! let s = lifted.intersect_surface(&ray, Interval::POSITIVE).unwrap();
 //! assert!((s.t - 3.0).abs() < 1e-6 && s.normal == Vec3A::Z);
@@ -44,6 +44,7 @@
 //! // A shadow ray leaving the hit never finds the ground again.
 //! let up = s.spawn_ray(Vec3A::new(0.3, 0.0, 1.0));
 //! assert!(!lifted.intersect_any(&up, Interval::POSITIVE));
+//! # Ok::<(), raycast_core::TransformError>(())
 //! ```
 
 mod aabb;

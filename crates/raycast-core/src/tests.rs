@@ -228,7 +228,7 @@ fn hit_debug_prints_no_prim_as_none() {
 
 #[test]
 fn transforms_compose_by_mul_right_first() {
-    let t = Transform::translate(Vec3A::new(1.0, 0.0, 0.0));
+    let t = Transform::translate(Vec3A::new(1.0, 0.0, 0.0)).unwrap();
     let s = Transform::scale(Vec3::splat(2.0)).unwrap();
     let p = Vec3A::new(1.0, 2.0, 3.0);
     // s first, then t.
@@ -238,10 +238,10 @@ fn transforms_compose_by_mul_right_first() {
     assert_eq!(t * s, t.then_after(&s));
     assert_eq!((t * s).inverse().point((t * s).point(p)), p);
     // Vec3 and Vec3A are both accepted.
-    assert_eq!(t, Transform::translate(Vec3::X));
+    assert_eq!(t, Transform::translate(Vec3::X).unwrap());
     assert_eq!(
-        Transform::rotate(Vec3A::Z, 90.0),
-        Transform::rotate(Vec3::Z, 90.0)
+        Transform::rotate(Vec3A::Z, 90.0).unwrap(),
+        Transform::rotate(Vec3::Z, 90.0).unwrap()
     );
 }
 

@@ -15,6 +15,9 @@ pub enum TransformError {
     /// The bottom row of a 4×4 matrix is not `0 0 0 1`.
     #[error("transform is projective: the bottom row must be 0 0 0 1")]
     NotAffine,
+    /// A rotation's axis is not a unit vector (glam's `is_normalized`: `|‖a‖² − 1| ≤ 2e-4`).
+    #[error("rotation axis is not a unit vector")]
+    AxisNotUnit,
 }
 
 /// An invertible affine map from a shape's local space to world space, stored with its
@@ -76,29 +79,40 @@ impl Transform {
         ))
     }
 
-    /// A translation by `v` (a `Vec3` or, as a [`Ray`]'s fields, a `Vec3A`).
-    #[must_use]
-    pub fn translate(v: impl Into<Vec3>) -> Self {
+    // `translate`, `scale` and `rotate` all return `Result`: each has inputs that give no
+    // invertible finite transform (a NaN offset, a zero factor, a zero axis), and a
+    // library constructor reports those rather than panicking or storing a NaN inverse.
+
+    /// A translation by `v` (a `Vec3` or, as a [`Ray`]'s fields, a `Vec3A`). Fails on a
+    /// non-finite offset.
+    pub fn translate(v: impl Into<Vec3>) -> Result<Self, TransformError> {
         let v = v.into();
-        Self {
+        if !v.is_finite() {
+            return Err(TransformError::NotFinite);
+        }
+        Ok(Self {
             m: Affine3A::from_translation(v),
             inv: Affine3A::from_translation(-v),
-        }
+        })
     }
 
-    /// A non-uniform scale (fails on a zero or non-finite factor).
+    /// A non-uniform scale. Fails on a zero or non-finite factor.
     pub fn scale(s: impl Into<Vec3>) -> Result<Self, TransformError> {
         Self::try_from_affine(Affine3A::from_scale(s.into()))
     }
 
-    /// A rotation by `deg` degrees about a unit `axis` (`Vec3` or `Vec3A`).
-    #[must_use]
-    pub fn rotate(axis: impl Into<Vec3>, deg: f32) -> Self {
-        let m = Affine3A::from_axis_angle(axis.into(), deg.to_radians());
-        Self {
-            m,
-            inv: m.inverse(),
+    /// A rotation by `deg` degrees about a unit `axis` (`Vec3` or `Vec3A`). Fails on a
+    /// non-finite axis or angle, or an axis that is not unit length (it is not
+    /// renormalised, so a unit axis gives exactly glam's `Affine3A::from_axis_angle`).
+    pub fn rotate(axis: impl Into<Vec3>, deg: f32) -> Result<Self, TransformError> {
+        let axis = axis.into();
+        if !axis.is_finite() || !deg.is_finite() {
+            return Err(TransformError::NotFinite);
         }
+        if !axis.is_normalized() {
+            return Err(TransformError::AxisNotUnit);
+        }
+        Self::try_from_affine(Affine3A::from_axis_angle(axis, deg.to_radians()))
     }
 
     /// The forward (local → world) matrix.
@@ -307,6 +321,34 @@ mod tests {
         assert_eq!(
             Transform::scale(Vec3::new(1.0, 0.0, 1.0)),
             Err(TransformError::Singular)
+        );
+        assert_eq!(
+            Transform::scale(Vec3::new(1.0, f32::INFINITY, 1.0)),
+            Err(TransformError::NotFinite)
+        );
+        assert_eq!(
+            Transform::translate(Vec3::new(0.0, f32::NAN, 0.0)),
+            Err(TransformError::NotFinite)
+        );
+        assert_eq!(
+            Transform::rotate(Vec3::Z, f32::INFINITY),
+            Err(TransformError::NotFinite)
+        );
+        assert_eq!(
+            Transform::rotate(Vec3::ZERO, 30.0),
+            Err(TransformError::AxisNotUnit)
+        );
+        assert_eq!(
+            Transform::rotate(Vec3::new(1.0, 1.0, 0.0), 30.0),
+            Err(TransformError::AxisNotUnit)
+        );
+        // Valid inputs of all three succeed, and a unit axis is used as given.
+        assert!(Transform::translate(Vec3::new(1e30, -2.0, 0.0)).is_ok());
+        assert!(Transform::scale(Vec3::new(1e-3, 2.0, -1.0)).is_ok());
+        let r = Transform::rotate(Vec3::Y, 30.0).unwrap();
+        assert_eq!(
+            *r.matrix(),
+            Affine3A::from_axis_angle(Vec3::Y, 30f32.to_radians())
         );
         assert_eq!(
             Transform::try_from_srt(Vec3::ONE, Vec3::new(f32::NAN, 0.0, 0.0), Vec3::ZERO),

@@ -112,7 +112,7 @@ fn down_rays(n: usize) -> impl Iterator<Item = Ray> {
 /// Placed by a rotation about an oblique axis: rays and faces no longer line up with the
 /// axes, so the two operands' `t` differ by their own roundings.
 fn tilt() -> Transform {
-    Transform::rotate(Vec3::new(1.0, 2.0, 3.0).normalize(), 37.0)
+    Transform::rotate(Vec3::new(1.0, 2.0, 3.0).normalize(), 37.0).expect("a unit axis")
 }
 
 #[test]

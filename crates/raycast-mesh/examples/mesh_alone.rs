@@ -53,10 +53,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let w = b.extent().x * 0.6;
     let set = InstanceSet::place(
         [
-            (mesh.clone(), Transform::translate(Vec3A::new(-w, 0.0, 0.0))),
+            (
+                mesh.clone(),
+                Transform::translate(Vec3A::new(-w, 0.0, 0.0))?,
+            ),
             (
                 mesh,
-                Transform::translate(Vec3A::new(w, 0.0, 0.0)) * Transform::rotate(Vec3A::Y, 180.0),
+                Transform::translate(Vec3A::new(w, 0.0, 0.0))?
+                    * Transform::rotate(Vec3A::Y, 180.0)?,
             ),
         ],
         &BuildConfig::default(),

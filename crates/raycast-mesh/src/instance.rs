@@ -109,7 +109,7 @@ impl InstanceSet {
     /// let set = InstanceSet::place(
     ///     [
     ///         (mesh.clone(), Transform::IDENTITY),
-    ///         (mesh, Transform::translate(Vec3A::new(5.0, 0.0, 0.0))),
+    ///         (mesh, Transform::translate(Vec3A::new(5.0, 0.0, 0.0))?),
     ///     ],
     ///     &BuildConfig::default(),
     /// )?;

@@ -490,7 +490,7 @@ fn meshes_of_ones_own_are_placed_and_traced_in_batches() {
         ..Default::default()
     };
     let mesh = Arc::new(Mesh::new(quad, MeshOptions::default()).unwrap());
-    let right = Transform::translate(Vec3A::new(1.5, 0.0, 1.0));
+    let right = Transform::translate(Vec3A::new(1.5, 0.0, 1.0)).unwrap();
     let set = InstanceSet::place(
         [(mesh.clone(), Transform::IDENTITY), (mesh, right)],
         &BuildConfig::default(),

@@ -608,7 +608,7 @@ fn instances_match(config: BuildConfig) {
     };
     check(&set, &xfs, &mut rng);
     let mut xfs = xfs;
-    xfs[7] = Transform::translate(Vec3::new(20.0, 20.0, 0.0));
+    xfs[7] = Transform::translate(Vec3::new(20.0, 20.0, 0.0)).unwrap();
     set.set_transform(7, xfs[7]).unwrap();
     assert!(set.set_transform(20, xfs[7]).is_err());
     check(&set, &xfs, &mut rng);
@@ -721,7 +721,7 @@ fn meshes_are_send_and_sync() {
         Accuracy::Robust,
         BuildConfig::fast(),
     ));
-    let placed = m.transformed(Transform::translate(Vec3::new(0.0, 0.0, 5.0)));
+    let placed = m.transformed(Transform::translate(Vec3::new(0.0, 0.0, 5.0)).unwrap());
     let hit = placed
         .intersect(&Ray::new(Vec3A::ZERO, Vec3A::Z), Interval::POSITIVE)
         .unwrap();
@@ -737,7 +737,7 @@ fn instance_sets_of_closed_meshes_are_solids() {
     let m = Arc::new(mesh(sphere(3, Vec3A::ZERO, 1.0), Accuracy::Robust, config));
     let at = |x: f32| MeshInstance {
         mesh: 0,
-        transform: Transform::translate(Vec3::new(x, 0.0, 0.0)),
+        transform: Transform::translate(Vec3::new(x, 0.0, 0.0)).unwrap(),
     };
     let set = InstanceSet::new(vec![m.clone()], vec![at(0.0), at(1.0), at(5.0)], &config).unwrap();
     assert!(set.is_closed());

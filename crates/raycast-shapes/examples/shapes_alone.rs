@@ -14,19 +14,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let shapes: Vec<(Analytic, Transform)> = vec![
         (
             Sphere::new(Vec3A::ZERO, 1.0)?.into(),
-            Transform::translate(Vec3A::new(-1.6, 0.0, 0.0)),
+            Transform::translate(Vec3A::new(-1.6, 0.0, 0.0))?,
         ),
         (
             can.into(),
-            Transform::translate(Vec3A::new(1.5, 0.0, 0.0)) * Transform::rotate(Vec3A::X, 70.0),
+            Transform::translate(Vec3A::new(1.5, 0.0, 0.0))? * Transform::rotate(Vec3A::X, 70.0)?,
         ),
         (
             Cuboid::new(Vec3A::splat(-0.4), Vec3A::splat(0.4))?.into(),
-            Transform::translate(Vec3A::new(0.0, 0.9, 0.5)) * Transform::rotate(Vec3A::Y, 30.0),
+            Transform::translate(Vec3A::new(0.0, 0.9, 0.5))? * Transform::rotate(Vec3A::Y, 30.0)?,
         ),
         (
             Disk::circle(4.0, 0.0)?.into(),
-            Transform::translate(Vec3A::new(0.0, -1.0, 0.0)) * Transform::rotate(Vec3A::X, -90.0),
+            Transform::translate(Vec3A::new(0.0, -1.0, 0.0))? * Transform::rotate(Vec3A::X, -90.0)?,
         ),
     ];
     let placed: Vec<_> = shapes

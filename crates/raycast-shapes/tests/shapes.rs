@@ -366,7 +366,8 @@ fn arb_transform() -> impl Strategy<Value = Transform> {
     )
         .prop_map(|(axis, deg, (sx, sy, sz), tdir, tlen)| {
             Transform::translate(Vec3::from(tdir * tlen))
-                .then_after(&Transform::rotate(axis, deg))
+                .unwrap()
+                .then_after(&Transform::rotate(axis, deg).unwrap())
                 .then_after(&Transform::scale(Vec3::new(sx, sy, sz)).unwrap())
         })
 }

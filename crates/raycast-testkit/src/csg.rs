@@ -265,7 +265,8 @@ pub fn arb_csg(depth: u32) -> impl Strategy<Value = CsgParams> {
                 op,
                 left: Box::new(left),
                 right: Box::new(right),
-                transform: Transform::rotate(axis, deg),
+                // `arb_unit_vec3` is unit to f32 rounding and the angle finite.
+                transform: Transform::rotate(axis, deg).expect("a finite unit axis"),
             })
     });
     (tree, arb_transform_within(1.0, 3.0)).prop_map(|(tree, outer)| match tree {

@@ -98,7 +98,7 @@ mod tests {
             interval_source(&c.range),
             "Interval::new(f32::from_bits(0x00000000), f32::from_bits(0x7f800000))"
         );
-        let xf = Transform::translate(glam::Vec3::new(2.0, 0.0, 0.0));
+        let xf = Transform::translate(glam::Vec3::new(2.0, 0.0, 0.0)).unwrap();
         let src = transform_source(&xf);
         // Twelve entries, the translation's x last but two.
         assert_eq!(src.matches("f32::from_bits").count(), 12, "{src}");
