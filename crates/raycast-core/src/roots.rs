@@ -142,13 +142,18 @@ pub fn roots_in(c: &[f64], lo: f64, hi: f64, tol: f64, out: &mut Found) {
 /// `t = q/a` and `t = c/q`: no subtraction of nearly equal numbers, and the linear case
 /// `a = 0` falls out (`q/a` is infinite and dropped, `c/q` is the root). `disc` is
 /// `h² − ac`, computed by the caller (who may know a cancellation-free form). The roots
-/// come unsorted and possibly non-finite; callers sort and filter.
+/// come unsorted and possibly non-finite; callers sort and filter. `q = 0` (`h = 0` and
+/// `disc = 0`, so `ac = 0`) is the double root `t = 0` when `a ≠ 0` (`c/q` would be
+/// `0/0`), and no root when `a = 0` too.
 #[inline]
 pub fn quadratic_stable(a: f64, h: f64, c: f64, disc: f64) -> Option<(f64, f64)> {
     if !(disc >= 0.0) {
         return None;
     }
     let q = -(h + disc.sqrt().copysign(h));
+    if q == 0.0 {
+        return (a != 0.0).then_some((0.0, 0.0));
+    }
     Some((q / a, c / q))
 }
 
@@ -167,6 +172,14 @@ pub fn newton_step(t: f64, f: f64, df: f64, limit: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stable_quadratic_keeps_a_double_root_at_zero() {
+        // -2t² = 0 (a ray tangent to a paraboloid at its vertex): both roots are 0, not NaN.
+        assert_eq!(quadratic_stable(-2.0, 0.0, 0.0, 0.0), Some((0.0, 0.0)));
+        assert_eq!(quadratic_stable(0.0, 0.0, 0.0, 0.0), None);
+        assert_eq!(quadratic_stable(0.0, 0.0, 1.0, 0.0), None);
+    }
 
     #[test]
     fn stable_quadratic_is_accurate_where_naive_cancels() {

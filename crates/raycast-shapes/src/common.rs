@@ -220,24 +220,37 @@ pub(crate) const SIDE: u32 = 0;
 pub(crate) const BOTTOM: u32 = 1;
 pub(crate) const TOP: u32 = 2;
 
-/// The crossings in `range` of a capped solid of revolution from its sorted `roots`: a side
-/// root enters where `side_enters(p, d)` says, the bottom cap (at `z_min`) is entered going
-/// up and the top cap going down.
+/// The crossings in `range` of a capped solid of revolution from its sorted `roots`: the
+/// bottom cap (at `z_min`) is entered going up and the top cap going down. When the side has
+/// two roots and `first_side_enters` is known (the sign of the ray's quadratic, see
+/// `QForm::negative_between`), the first enters as it says and the second does the
+/// opposite: two roots of one quadratic always alternate, and at a tangent touch (a double
+/// root) `∇f·d` is zero up to rounding. Otherwise a side root enters where
+/// `side_enters(p, d)` says.
 pub(crate) fn capped_crossings(
     roots: &Roots,
     ray: &Ray,
     range: Interval,
     side_enters: impl Fn(DVec3, DVec3) -> bool,
+    first_side_enters: Option<bool>,
     out: &mut Crossings,
 ) -> Result<(), CrossingsError> {
     if !ray.is_valid() || range.is_empty() {
         return Ok(());
     }
     let (o, d) = (d3(ray.origin), d3(ray.dir));
+    let pair = first_side_enters.filter(|_| roots.iter().filter(|r| r.1 == SIDE).count() == 2);
+    let mut sides = 0;
     for (t, part) in roots.iter() {
+        if part == SIDE {
+            sides += 1;
+        }
         if range.contains(t as f32) {
             let entering = match part {
-                SIDE => side_enters(o + t * d, d),
+                SIDE => match pair {
+                    Some(first) => first == (sides == 1),
+                    None => side_enters(o + t * d, d),
+                },
                 BOTTOM => d.z > 0.0,
                 _ => d.z < 0.0,
             };
@@ -291,6 +304,59 @@ pub(crate) fn inset(v: f32, lo: f32, hi: f32) -> (f32, f32) {
         lo + 0.5 * (hi - lo)
     };
     (w, (w - v).abs() * (1.0 + gamma(1)))
+}
+
+/// [`inset`] for the side of a capped solid of revolution: the side's coordinate `z` is
+/// kept off the ends `lo` (`caps.0`) and `hi` (`caps.1`) that carry a cap only (a cone's apex
+/// and a paraboloid's vertex have no crease to keep off). Returns the new `z` and the
+/// distance moved, rounded up.
+#[inline]
+pub(crate) fn inset_capped(z: f32, lo: f32, hi: f32, caps: (bool, bool)) -> (f32, f32) {
+    let (w, moved) = inset(z, lo, hi);
+    if (w > z && !caps.0) || (w < z && !caps.1) {
+        (z, 0.0)
+    } else {
+        (w, moved)
+    }
+}
+
+/// A cap point `p` (on the plane of a cap of rim radius `r` about the z axis) pulled inside
+/// the rim by 4 ulps of `r`, its error bound `p_error` widened by the move: as a cuboid keeps
+/// its points off its edges, a cap point on or outside the side, spawned inward along the
+/// cap's −normal, would start outside the solid and enter the side again at `t ≈ 0`.
+pub(crate) fn inside_rim(p: &mut Vec3A, p_error: &mut Vec3A, r: f64) {
+    let inner = r - 4.0 * f64::from(ULP) * r;
+    let rho = f64::from(p.x).hypot(f64::from(p.y));
+    if rho > inner {
+        let before = *p;
+        let k = inner / rho;
+        p.x = (f64::from(p.x) * k) as f32;
+        p.y = (f64::from(p.y) * k) as f32;
+        *p_error += (*p - before).abs() * (1.0 + gamma(1));
+    }
+    // The f32 rounding of the scaled point may still lie outside: step towards the axis.
+    let r2 = inner * inner;
+    for _ in 0..4 {
+        if f64::from(p.x).powi(2) + f64::from(p.y).powi(2) <= r2 {
+            break;
+        }
+        let before = *p;
+        p.x = toward_zero(p.x);
+        p.y = toward_zero(p.y);
+        *p_error += (*p - before).abs();
+    }
+}
+
+/// The f32 one ulp closer to zero than `v` (zero stays).
+#[inline]
+fn toward_zero(v: f32) -> f32 {
+    if v > 0.0 {
+        v.next_down()
+    } else if v < 0.0 {
+        v.next_up()
+    } else {
+        v
+    }
 }
 
 /// `b` widened by `γ(4)` of its corners' magnitudes, so the f32 rounding of a surface point

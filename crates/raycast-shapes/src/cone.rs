@@ -6,12 +6,14 @@
 //! [`QForm`](crate::quadric) `M = diag(1, 1, −k)`, `b = (0, 0, kh)`, `c = −kh²` with
 //! `k = (r/h)²`; normals are `∇f` (away from the axis, out of the solid). At the apex
 //! `∇f = 0`: a ray through it gets the hit and, lacking a normal, the reversed ray direction
-//! as one. Caps solve `t = (z_cap − o_z)/d_z` in f64, with `z = z_cap` exact at the hit.
+//! as one. Caps solve `t = (z_cap − o_z)/d_z` in f64, with `z = z_cap` exact at the hit. On a
+//! closed cone, side points are kept a few ulps off the capped rims and cap points a few
+//! ulps inside them (as the cylinder's), the move counted in the error bound.
 
 use crate::ShapeError;
 use crate::common::{
     BOTTOM, Clip, Roots, SIDE, TOP, axis_box, capped_crossings, d3, first_hit, hit_point, in_phi,
-    positive, round_point, z_range,
+    inset_capped, inside_rim, positive, round_point, z_range,
 };
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
@@ -144,20 +146,32 @@ impl Intersect for Cone {
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
         let scale = f64::from(self.radius.max(self.height));
+        let Clip { z_min, z_max, .. } = self.clip;
         if hit.data.tag == SIDE {
             let (p, mut s) = self.form.surface(ray, hit, scale);
+            if self.closed {
+                // Off the rims of the caps by a few ulps, as the cylinder's side points are.
+                let caps = (self.radius_at(z_min) > 0.0, self.radius_at(z_max) > 0.0);
+                let (z, moved) = inset_capped(s.p.z, z_min, z_max, caps);
+                s.p.z = z;
+                s.p_error.z += moved;
+            }
             s.uv = Vec2::new(self.clip.u(p), self.clip.v(p.z));
             return s;
         }
         // A cap: z is exact, x and y come from the f64 ray point.
         let (z, normal) = if hit.data.tag == BOTTOM {
-            (self.clip.z_min, -Vec3A::Z)
+            (z_min, -Vec3A::Z)
         } else {
-            (self.clip.z_max, Vec3A::Z)
+            (z_max, Vec3A::Z)
         };
         let mut p64 = hit_point(ray, hit);
         p64.z = f64::from(z);
-        let (p, p_error) = round_point(p64, scale);
+        let (mut p, mut p_error) = round_point(p64, scale);
+        // Inside the rim, as the cylinder's cap points are: the side narrows above the base
+        // (and widens below a frustum's top), so a point within the rim, spawned inward,
+        // starts inside the solid.
+        inside_rim(&mut p, &mut p_error, self.radius_at(z));
         let rho = (p64.x * p64.x + p64.y * p64.y).sqrt() / self.radius_at(z);
         SurfaceHit {
             t: hit.t,
@@ -193,6 +207,8 @@ impl Intersect for Cone {
             ray,
             range,
             |p, d| self.form.grad(p).dot(d) < 0.0,
+            // Inside is f < 0.
+            self.form.negative_between(d3(ray.dir)),
             out,
         )
     }

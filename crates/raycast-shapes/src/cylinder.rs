@@ -11,13 +11,12 @@
 use crate::ShapeError;
 use crate::common::{
     BOTTOM, Clip, Roots, SIDE, TOP, axis_box, capped_crossings, d3, first_hit, hit_point, in_phi,
-    inset, positive, round_point, z_range,
+    inset, inside_rim, positive, round_point, z_range,
 };
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
     Aabb, Accuracy, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
-    gamma,
 };
 use std::f64::consts::TAU;
 
@@ -98,18 +97,6 @@ impl Cylinder {
     }
 }
 
-/// The f32 one ulp closer to zero than `v` (zero stays).
-#[inline]
-fn toward_zero(v: f32) -> f32 {
-    if v > 0.0 {
-        v.next_down()
-    } else if v < 0.0 {
-        v.next_up()
-    } else {
-        v
-    }
-}
-
 impl Intersect for Cylinder {
     fn bounds(&self) -> Aabb {
         let r = self.radius;
@@ -144,29 +131,7 @@ impl Intersect for Cylinder {
         let mut p64 = hit_point(ray, hit);
         p64.z = f64::from(z);
         let (mut p, mut p_error) = round_point(p64, scale);
-        // Keep the rounded point inside the cap's rim by a few ulps (as a cuboid keeps its
-        // points off its edges): a point on or outside the side, spawned inward along
-        // −normal, would start outside the solid and enter the side again at t ≈ 0.
-        let r = f64::from(self.radius);
-        let inner = r - 4.0 * f64::from(f32::EPSILON) * r;
-        let rho = f64::from(p.x).hypot(f64::from(p.y));
-        if rho > inner {
-            let before = p;
-            let k = inner / rho;
-            p.x = (f64::from(p.x) * k) as f32;
-            p.y = (f64::from(p.y) * k) as f32;
-            p_error += (p - before).abs() * (1.0 + gamma(1));
-        }
-        let r2 = inner * inner;
-        for _ in 0..4 {
-            if f64::from(p.x).powi(2) + f64::from(p.y).powi(2) <= r2 {
-                break;
-            }
-            let before = p;
-            p.x = toward_zero(p.x);
-            p.y = toward_zero(p.y);
-            p_error += (p - before).abs();
-        }
+        inside_rim(&mut p, &mut p_error, f64::from(self.radius));
         let rho = (p64.x * p64.x + p64.y * p64.y).sqrt() / f64::from(self.radius);
         SurfaceHit {
             t: hit.t,
@@ -202,6 +167,8 @@ impl Intersect for Cylinder {
             ray,
             range,
             |p, d| self.form.grad(p).dot(d) < 0.0,
+            // Inside is f < 0.
+            self.form.negative_between(d3(ray.dir)),
             out,
         )
     }

@@ -5,12 +5,14 @@
 //! axis; closed, the solid is the bowl's inside `f ≥ 0` and the side's normal is `−∇f`, out of
 //! it. `f` is the diagonal [`QForm`](crate::quadric) `M = diag(−k, −k, 0)`, `b = (0, 0, ½)`,
 //! `k = z_max / r²`; a ray along the axis (`A = 0`) is the linear case of the stable form.
-//! Caps solve `t = (z_cap − o_z)/d_z` in f64, with `z = z_cap` exact at the hit.
+//! Caps solve `t = (z_cap − o_z)/d_z` in f64, with `z = z_cap` exact at the hit. Closed,
+//! side points are kept a few ulps off the capped rims and cap points a few ulps inside
+//! them (as the cylinder's), the move counted in the error bound.
 
 use crate::ShapeError;
 use crate::common::{
     BOTTOM, Clip, Roots, SIDE, TOP, axis_box, capped_crossings, d3, first_hit, hit_point, in_phi,
-    positive, round_point, z_range,
+    inset_capped, inside_rim, positive, round_point, z_range,
 };
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
@@ -135,6 +137,13 @@ impl Intersect for Paraboloid {
             let (p, mut s) = self.form.surface(ray, hit, scale);
             s.uv = Vec2::new(self.clip.u(p), self.clip.v(p.z));
             if self.closed {
+                // Off the rims of the caps by a few ulps, as the cylinder's side points are
+                // (the vertex, `z_min = 0`, has no cap).
+                let (z_min, z_max) = (self.clip.z_min, self.clip.z_max);
+                let caps = (self.rho2_at(z_min) > 0.0, true);
+                let (z, moved) = inset_capped(s.p.z, z_min, z_max, caps);
+                s.p.z = z;
+                s.p_error.z += moved;
                 // Out of the solid bowl.
                 s.normal = -s.normal;
                 s.shading_normal = -s.shading_normal;
@@ -149,7 +158,11 @@ impl Intersect for Paraboloid {
         };
         let mut p64 = hit_point(ray, hit);
         p64.z = f64::from(z);
-        let (p, p_error) = round_point(p64, scale);
+        let (mut p, mut p_error) = round_point(p64, scale);
+        // Inside the rim, as the cylinder's cap points are: the bowl widens above the lower
+        // cap and narrows below the upper one, so a point within the rim, spawned inward,
+        // starts inside the solid.
+        inside_rim(&mut p, &mut p_error, self.rho2_at(z).sqrt());
         let rho = ((p64.x * p64.x + p64.y * p64.y) / self.rho2_at(z)).sqrt();
         SurfaceHit {
             t: hit.t,
@@ -186,6 +199,10 @@ impl Intersect for Paraboloid {
             range,
             // The outward normal is −∇f when closed; open surfaces follow ∇f.
             |p, d| (self.form.grad(p).dot(d) > 0.0) == self.closed,
+            // Inside is f > 0 when closed, f < 0 (against ∇f) when open.
+            self.form
+                .negative_between(d3(ray.dir))
+                .map(|neg| neg != self.closed),
             out,
         )
     }

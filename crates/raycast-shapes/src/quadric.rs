@@ -67,6 +67,24 @@ impl QForm {
         2.0 * (self.m * p + self.b)
     }
 
+    /// Whether `f` is negative between the two roots of a ray along `d` (the ray's quadratic
+    /// `a s² + 2h s + c` is, for `a = dᵀMd > 0`), or `None` when the sign of `a` is lost in
+    /// rounding. Unlike `∇f·d` at a root, this holds at a tangent touch (a double root),
+    /// where the gradient is perpendicular to the ray and its sign is noise. The margin
+    /// `10⁻¹²·|d|ᵀ|M||d|` is far above the f64 rounding of `a` (`γ₆₄(6)` of that, about
+    /// `7·10⁻¹⁶`); below it the roots are far apart and `∇f·d` decides each of them.
+    #[inline]
+    pub(crate) fn negative_between(&self, d: DVec3) -> Option<bool> {
+        let a = d.dot(self.m * d);
+        let abs = DMat3::from_cols(
+            self.m.x_axis.abs(),
+            self.m.y_axis.abs(),
+            self.m.z_axis.abs(),
+        );
+        let da = d.abs();
+        (a.abs() > 1e-12 * da.dot(abs * da)).then_some(a > 0.0)
+    }
+
     /// The 16 entries of `Q`, row-major.
     pub(crate) fn rows(&self) -> [f32; 16] {
         let (m, b) = (self.m.as_mat3(), self.b.as_vec3());
@@ -200,13 +218,21 @@ impl QForm {
         (p64, s)
     }
 
-    /// Crossings of a closed quadric solid from its sorted roots: entering where the
-    /// gradient (outward) opposes the ray.
+    /// Crossings of a closed quadric solid (inside `f < 0`) from its sorted roots: of two
+    /// roots, the first enters when `f` is negative between them
+    /// ([`QForm::negative_between`]) and the second does the opposite; otherwise entering
+    /// where the gradient (outward) opposes the ray.
     pub(crate) fn crossings(&self, ray: &Ray, roots: &Roots, range: Interval, out: &mut Crossings) {
         let (o, d) = (d3(ray.origin), d3(ray.dir));
-        for (t, part) in roots.iter() {
+        let pair = self
+            .negative_between(d)
+            .filter(|_| roots.iter().count() == 2);
+        for (i, (t, part)) in roots.iter().enumerate() {
             if range.contains(t as f32) {
-                let entering = self.grad(o + t * d).dot(d) < 0.0;
+                let entering = match pair {
+                    Some(first) => first == (i == 0),
+                    None => self.grad(o + t * d).dot(d) < 0.0,
+                };
                 out.push(Crossing {
                     hit: crate::common::hit_at(t, part),
                     entering,

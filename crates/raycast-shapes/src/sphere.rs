@@ -225,9 +225,18 @@ impl Intersect for Sphere {
             return Ok(());
         }
         let (o, d, c) = (d3(ray.origin), d3(ray.dir), d3(self.center));
-        for (t, _) in self.roots(ray).iter() {
+        let roots = self.roots(ray);
+        // Two roots of one quadratic alternate: the first enters, the second leaves (at a
+        // tangent touch the gradient's sign would be noise); one root alone (a partial
+        // sphere's cut) follows the gradient.
+        let pair = roots.iter().count() == 2;
+        for (i, (t, _)) in roots.iter().enumerate() {
             if range.contains(t as f32) {
-                let entering = (o + t * d - c).dot(d) < 0.0;
+                let entering = if pair {
+                    i == 0
+                } else {
+                    (o + t * d - c).dot(d) < 0.0
+                };
                 out.push(Crossing {
                     hit: crate::common::hit_at(t, 0),
                     entering,

@@ -118,15 +118,12 @@ fn thin(summary: &raycast_testkit::Summary) -> Vec<(Check, u32, u32)> {
     thin
 }
 
-/// Runs the suite and fails with its report, or when a check saw too few hits; then
-/// [`Check::Transform`] again with [`Config::thorough`]'s case count (2048), which every
-/// built-in shape must pass.
+/// Runs the suite and fails with its report, or when a check saw too few hits; then every
+/// check again with [`Config::thorough`]'s case counts (2048 per check, 50 000 closest-hit
+/// cases, 256 reference samples), which every built-in shape must pass. The shape's own
+/// waivers, skips, seed and tolerances are kept.
 fn check<S: Intersect + std::fmt::Debug>(spec: &Spec<S>, config: &Config) {
-    let thorough = Config {
-        cases: Config::thorough().cases,
-        ..config.clone()
-    }
-    .only(&[Check::Transform]);
+    let thorough = thorough(config);
     for config in [config, &thorough] {
         match check_conformance(spec, config) {
             Err(failures) => panic!("{failures}"),
@@ -173,6 +170,17 @@ fn in_range(roots: Vec<f64>, range: Interval) -> Vec<f64> {
         .into_iter()
         .filter(|t| f64::from(range.min) <= *t && *t <= f64::from(range.max))
         .collect()
+}
+
+/// `config` with [`Config::thorough`]'s case counts.
+fn thorough(config: &Config) -> Config {
+    let t = Config::thorough();
+    Config {
+        cases: t.cases,
+        hit_cases: t.hit_cases,
+        reference_samples: t.reference_samples,
+        ..config.clone()
+    }
 }
 
 const PRESETS: [Accuracy; 2] = [Accuracy::Robust, Accuracy::Exact];
@@ -324,8 +332,6 @@ fn closed_cylinders() {
                 DVec3::Z
             }
         });
-        // Known (reported): a ray spawned from a hit exactly on a rim re-hits the side at
-        // t ≈ 0 (the offset follows the cap's normal only).
         check(&spec, &Config::default());
     }
 }
@@ -496,8 +502,6 @@ fn cuboids() {
         n[axis] = (p[axis] - c[axis]).signum();
         n
     });
-    // Known (reported): a ray spawned from a hit exactly on an edge re-hits the adjacent
-    // face at t ≈ 0 (the offset follows one face's normal only).
     check(&spec, &Config::default());
 }
 
@@ -719,8 +723,7 @@ fn closed_cones_and_frusta() {
                 move |uv| capped_point(uv, z0, z1.min(h * 0.98), |z| r * (h - z) / h),
             )
             .with_gradient(move |p| capped(side(p), grad(p), z0, z1, p.z).1);
-            // As for the closed cylinder: a ray spawned exactly on a rim may re-hit the side.
-            check(&spec, &Config::default().skipping(&[Check::SelfHit]));
+            check(&spec, &Config::default());
         }
     }
     // Open and cut cones are not solids; a bad z range is refused.
@@ -756,7 +759,7 @@ fn closed_paraboloids() {
                 move |uv| capped_point(uv, z0, z1, |z| (z / k).sqrt()),
             )
             .with_gradient(move |p| capped(side(p), grad(p), z0, z1, p.z).1);
-            check(&spec, &Config::default().skipping(&[Check::SelfHit]));
+            check(&spec, &Config::default());
         }
     }
     assert!(Paraboloid::closed(1.0, 2.0).unwrap().is_closed());

@@ -1163,7 +1163,11 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         let Some(h0) = self.hit(ray, Interval::POSITIVE) else {
             return Ok(false);
         };
-        if h0.normal.dot(ray.dir) >= 0.0 {
+        // Entering, and at more than ~0.6° from tangent (as the closest-hit check's clear
+        // crossings): a ray touching the surface (a double root, e.g. along the tangent plane
+        // of a paraboloid's vertex) neither enters nor leaves, and its normal's sign against
+        // the ray is rounding noise.
+        if h0.normal.dot(ray.dir.normalize()) >= -1e-2 {
             return Ok(false);
         }
         let next = s.intersect(ray, Interval::new(next_up(h0.t), f32::INFINITY));
