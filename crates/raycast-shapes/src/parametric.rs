@@ -312,7 +312,11 @@ impl Parametric {
             if uv.cmplt(lo - slack).any() || uv.cmpgt(hi + slack).any() {
                 return None;
             }
-            if (du * su + dv * sv).length().max(dt.abs() * d.length()) <= tol {
+            // The step cannot shrink below the f64 resolution of the point `o + t·d` it
+            // moves (a few ulps of its magnitude): a tolerance under that (Exact's 1e-14 of
+            // the size, for a ray from hundreds of sizes away) would never be met.
+            let floor = 4.0 * f64::EPSILON * (o.abs() + (t * d).abs()).max_element();
+            if (du * su + dv * sv).length().max(dt.abs() * d.length()) <= tol.max(floor) {
                 let residual = (self.eval(uv) - (o + t * d)).length();
                 let inside = uv.cmpge(lo).all() && uv.cmple(hi).all();
                 // Converged: accept unless it is a false fixed point far from the ray.
@@ -320,6 +324,34 @@ impl Parametric {
             }
         }
         None
+    }
+
+    /// `(u, v)` of the surface point nearest `q`, from `uv`: a few Gauss–Newton steps on
+    /// `|S(u, v) − q|²`, each moving at most one tessellation cell. A start `(t, foot)` for
+    /// the ray point `q = o + t·d` then lies on the surface next to the ray, so Newton on
+    /// the full system goes to the root nearest that `t` rather than across a near-tangent
+    /// pair.
+    fn foot(&self, q: DVec3, mut uv: DVec2) -> DVec2 {
+        let cell = DVec2::new(self.u[1] - self.u[0], self.v[1] - self.v[0]) / GRID as f64;
+        for _ in 0..4 {
+            let r = q - self.eval(uv);
+            let (su, sv) = self.derivatives(uv);
+            // The normal equations [su·su su·sv; su·sv sv·sv]·Δ = [su·r; sv·r].
+            let (a, b, c) = (su.dot(su), su.dot(sv), sv.dot(sv));
+            let det = a * c - b * b;
+            if !(det.abs() > 0.0) {
+                break;
+            }
+            let (ru, rv) = (su.dot(r), sv.dot(r));
+            let step = DVec2::new(c * ru - b * rv, a * rv - b * ru) / det;
+            let damp = (step.x.abs() / cell.x).max(step.y.abs() / cell.y).max(1.0);
+            let next = uv + step / damp;
+            if !next.is_finite() {
+                break;
+            }
+            uv = next;
+        }
+        uv
     }
 
     /// The closest root in `range`.
@@ -387,28 +419,45 @@ impl Parametric {
                             }
                         }
                     }
-                    // The range starts inside this cell's box (an origin near the surface):
-                    // the coarse triangles may lie on the wrong side of it, so also start
-                    // from where the range enters the cell.
-                    if span.min <= range.min
-                        && range.min <= span.max
-                        && let Some((t, uv)) =
-                            self.newton(o, d, f64::from(range.min), uv0 + 0.5 * step)
-                        && range.contains(t as f32)
-                        && best.is_none_or(|(bt, _)| t < bt)
-                    {
-                        best = Some((t, uv));
-                    }
-                    // The ray crosses the cell's box but neither triangle (it passes between the
-                    // coarse mesh and a bulging surface): start from the middle of its span.
-                    if !seeded {
-                        let t = 0.5 * (f64::from(span.min) + f64::from(span.max));
-                        if let Some((t, uv)) = self.newton(o, d, t, uv0 + 0.5 * step)
-                            && range.contains(t as f32)
-                            && best.is_none_or(|(bt, _)| t < bt)
-                        {
-                            best = Some((t, uv));
+                    // Starts from the quarters of `[t0, t1]`, each from the cell corner (or
+                    // middle) nearest the ray's point there, so that both roots of a
+                    // near-tangent pair get a start near them.
+                    let nodes = [
+                        (p00, DVec2::ZERO),
+                        (p10, DVec2::X),
+                        (p01, DVec2::Y),
+                        (p11, DVec2::ONE),
+                        (0.25 * (p00 + p10 + p01 + p11), DVec2::splat(0.5)),
+                    ];
+                    let mut along = |t0: f64, t1: f64| {
+                        for k in 0..=4 {
+                            let t = t0 + f64::from(k) / 4.0 * (t1 - t0);
+                            let q = o + t * d;
+                            let near = |n: &(DVec3, DVec2)| (n.0 - q).length_squared();
+                            let cuv = nodes
+                                .iter()
+                                .min_by(|a, b| near(a).total_cmp(&near(b)))
+                                .map_or(DVec2::splat(0.5), |n| n.1);
+                            let uv = self.foot(q, uv0 + cuv * step);
+                            if let Some((t, uv)) = self.newton(o, d, t, uv)
+                                && range.contains(t as f32)
+                                && best.is_none_or(|(bt, _)| t < bt)
+                            {
+                                best = Some((t, uv));
+                            }
                         }
+                    };
+                    // The range starts inside this cell's box (an origin near the surface):
+                    // the coarse triangles may lie on the wrong side of it, and a ray leaving
+                    // near the surface may cross it twice within the cell (a short chord), so
+                    // also start along the rest of the cell from where the range enters it.
+                    if span.min <= range.min && range.min <= span.max {
+                        along(f64::from(range.min), f64::from(span.max));
+                    } else if !seeded {
+                        // The ray crosses the cell's box but neither triangle (it passes
+                        // between the coarse mesh and a bulging surface, so any roots here are
+                        // a near-tangent pair): start along its span.
+                        along(f64::from(span.min), f64::from(span.max));
                     }
                 }
             }

@@ -515,10 +515,8 @@ macro_rules! shape_tests {
                 #[test]
                 fn exact_is_within_a_few_ulps_of_f64(ray in arb_aimed(super::$name().region)) {
                     let spec = super::$name();
-                    // f32 closures promise nothing in f64. Known (open): the parametric
-                    // surface's Newton search under `Exact` can miss a clear f64 crossing
-                    // (a ray from 550 sizes away, seed 3), so it is not held to the promise.
-                    if !spec.no_self_hits || matches!(spec.shape, Analytic::Parametric(_)) {
+                    // f32 closures promise nothing in f64.
+                    if !spec.no_self_hits {
                         return Ok(());
                     }
                     let shape = spec.shape.clone().with_accuracy(Accuracy::Exact);
