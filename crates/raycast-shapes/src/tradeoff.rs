@@ -3,13 +3,15 @@
 //! at 1e6 and 1e7, a small sphere of radius 1e-4 and grazing rays within 1e-6 of tangency),
 //! against an f64 reference. `cargo xtask tradeoff shapes` prints [`table`].
 //!
-//! The reference of a ray is the f64 root of the shape's implicit function `f` (as written
-//! in issue 3) along the f64 ray, polished by Newton steps (central-difference derivative)
-//! from the `Exact` hit, or, for spheres, the closed form of the closest approach.
-//! Known limit: for non-sphere shapes the reference starts from `Exact`'s own hit, so a ray
-//! `Exact` misses or solves for the wrong root costs it nothing here; `Exact`'s promise is
-//! tested against an independent f64 oracle in `tests/shapes.rs`
-//! (`exact_is_within_a_few_ulps_of_f64`). This table is not a test. The error
+//! The reference of a ray is computed in f64 independently of every preset: the first
+//! sign change of the shape's implicit function `f` (as written in issue 3) along the f64
+//! ray, in the kept part of the surface, found by sampling the ray's stretch through the
+//! padded bounds at 4096 points and refining each bracket with
+//! [`raycast_core::roots::illinois`]; for spheres, the closed form of the closest approach.
+//! A tangent touch or a chord shorter than a sample step has no sign change, so such a ray
+//! counts as a miss of the reference (and as `lost` for a preset that hits it). `Exact`'s
+//! promise is also tested against an independent f64 oracle in `tests/shapes.rs`
+//! (`exact_is_within_a_few_ulps_of_f64`); this table is not a test. The error
 //! of a hit is `|p − p_ref|` divided by the shape's size (so 1e-7 is an f32 ulp of the
 //! shape); `lost` counts rays where the method and the reference disagree on hit or miss.
 
@@ -37,6 +39,9 @@ pub struct Case {
     pub rays: Vec<Ray>,
     /// Centre and radius of a sphere case (its reference is the closed form).
     pub sphere: Option<(DVec3, f64)>,
+    /// The kept part of the implicit surface `f = 0` (the shape's z range, clip box or
+    /// parameter domain), in f64.
+    pub keep: fn(DVec3) -> bool,
 }
 
 /// SplitMix64: a seeded generator, so the ray set is the same on every run.
@@ -107,7 +112,13 @@ fn sphere_case(name: &'static str, dist: f32, r: f32, grazing: bool, rng: &mut R
         size: f64::from(r),
         rays,
         sphere,
+        keep: |_| true,
     }
+}
+
+/// True when `lo ≤ p.z ≤ hi`: the kept part of the shapes cut in z.
+fn z_in(lo: f64, hi: f64, p: DVec3) -> bool {
+    (lo..=hi).contains(&p.z)
 }
 
 /// The fixed cases of the table (and of the criterion bench).
@@ -121,36 +132,44 @@ pub fn cases() -> Vec<Case> {
         sphere_case("sphere/far-1e7", 1e7, 1.0, false, &mut rng),
         sphere_case("sphere/small-1e-4", 1.0, 1e-4, false, &mut rng),
     ];
-    let mut add =
-        |name: &'static str, shape: Analytic, f: fn(DVec3) -> f64, dist: f64, n: usize| {
-            let b = shape.bounds();
-            let size = b.extent().as_dvec3().length() * 0.5;
-            out.push(Case {
-                name,
-                rays: aimed(&mut rng, &b, dist, n),
-                shape,
-                f,
-                size,
-                sphere: None,
-            });
-        };
+    let mut add = |name: &'static str,
+                   shape: Analytic,
+                   f: fn(DVec3) -> f64,
+                   keep: fn(DVec3) -> bool,
+                   dist: f64,
+                   n: usize| {
+        let b = shape.bounds();
+        let size = b.extent().as_dvec3().length() * 0.5;
+        out.push(Case {
+            name,
+            rays: aimed(&mut rng, &b, dist, n),
+            shape,
+            f,
+            size,
+            sphere: None,
+            keep,
+        });
+    };
+    let all = |_: DVec3| true;
     let ell: Analytic = Ellipsoid::new(Vec3A::new(1.0, 2.0, 0.5))
         .expect("valid")
         .into();
     let fe = |p: DVec3| p.x * p.x + (p.y / 2.0).powi(2) + (p.z / 0.5).powi(2) - 1.0;
-    add("ellipsoid/near", ell.clone(), fe, 3.0, 2000);
-    add("ellipsoid/far-1e5", ell, fe, 1e5, 2000);
+    add("ellipsoid/near", ell.clone(), fe, all, 3.0, 2000);
+    add("ellipsoid/far-1e5", ell, fe, all, 1e5, 2000);
     let cyl: Analytic = Cylinder::new(1.0, -1.0, 1.0, 360.0, false)
         .expect("valid")
         .into();
     let fc = |p: DVec3| p.x * p.x + p.y * p.y - 1.0;
-    add("cylinder/near", cyl.clone(), fc, 3.0, 2000);
-    add("cylinder/far-1e5", cyl, fc, 1e5, 2000);
+    let kc = |p: DVec3| z_in(-1.0, 1.0, p);
+    add("cylinder/near", cyl.clone(), fc, kc, 3.0, 2000);
+    add("cylinder/far-1e5", cyl, fc, kc, 1e5, 2000);
     let cone: Analytic = Cone::new(1.0, 2.0, 360.0).expect("valid").into();
     add(
         "cone/near",
         cone,
         |p| p.x * p.x + p.y * p.y - 0.25 * (2.0 - p.z).powi(2),
+        |p| z_in(0.0, 2.0, p),
         3.0,
         2000,
     );
@@ -159,6 +178,7 @@ pub fn cases() -> Vec<Case> {
         "paraboloid/near",
         par,
         |p| p.z - 2.0 * (p.x * p.x + p.y * p.y),
+        |p| z_in(0.0, 2.0, p),
         3.0,
         2000,
     );
@@ -169,6 +189,7 @@ pub fn cases() -> Vec<Case> {
         "hyperboloid/near",
         hyp,
         |p| p.x * p.x + p.y * p.y - p.z * p.z - 1.0,
+        |p| z_in(-1.0, 1.0, p),
         3.0,
         2000,
     );
@@ -181,20 +202,21 @@ pub fn cases() -> Vec<Case> {
         "quadric/near",
         q,
         |p| p.x * p.x - p.y * p.y - p.z,
+        |p| p.abs().max_element() <= 1.0,
         3.0,
         2000,
     );
     let torus: Analytic = Torus::new(1.0, 0.25).expect("valid").into();
     let ft = |p: DVec3| ((p.x * p.x + p.y * p.y).sqrt() - 1.0).powi(2) + p.z * p.z - 0.0625;
-    add("torus/near", torus.clone(), ft, 3.0, 2000);
-    add("torus/far-1e5", torus, ft, 1e5, 2000);
+    add("torus/near", torus.clone(), ft, all, 3.0, 2000);
+    add("torus/far-1e5", torus, ft, all, 1e5, 2000);
     let imp: Analytic = Implicit::from_expr(
         "(sqrt(x^2+y^2)-1)^2 + z^2 - 0.0625",
         Aabb::new(Vec3A::new(-1.5, -1.5, -0.5), Vec3A::new(1.5, 1.5, 0.5)),
     )
     .expect("valid")
     .into();
-    add("implicit/near", imp, ft, 3.0, 500);
+    add("implicit/near", imp, ft, all, 3.0, 500);
     let pm: Analytic =
         Parametric::from_exprs("u", "v", "0.5*sin(2*u)*cos(v)", [-1.0, 1.0], [-1.5, 1.5])
             .expect("valid")
@@ -203,6 +225,7 @@ pub fn cases() -> Vec<Case> {
         "parametric/near",
         pm,
         |p| p.z - 0.5 * (2.0 * p.x).sin() * p.y.cos(),
+        |p| p.x.abs() <= 1.0 && p.y.abs() <= 1.5,
         3.0,
         500,
     );
@@ -218,20 +241,42 @@ fn sphere_root(o: DVec3, d: DVec3, c: DVec3, r: f64) -> Option<f64> {
     [tc - half, tc + half].into_iter().find(|t| *t >= 0.0)
 }
 
-/// The f64 root of `f` along the ray near `t0` (Newton with a central-difference slope).
-fn polish(f: fn(DVec3) -> f64, o: DVec3, d: DVec3, t0: f64) -> f64 {
-    let mut t = t0;
-    for _ in 0..4 {
-        let h = 1e-7 * (t.abs() + 1.0);
-        let (fp, fm) = (f(o + (t + h) * d), f(o + (t - h) * d));
-        let step = f(o + t * d) / ((fp - fm) / (2.0 * h));
-        if !step.is_finite() || step.abs() > 1e-3 * (t.abs() + 1.0) {
-            break;
+/// The first root `t ≥ 0` of `f` along the f64 ray `o + t·d` where `keep` holds, inside the
+/// box `b` padded by a thousandth of its diagonal: the stretch through the box sampled at
+/// [`SAMPLES`] points, each sign change refined by Illinois regula falsi to f64 precision.
+fn first_root(f: fn(DVec3) -> f64, keep: fn(DVec3) -> bool, ray: &Ray, b: &Aabb) -> Option<f64> {
+    let pad = b.extent() * 1e-3 + Vec3A::splat(f32::MIN_POSITIVE);
+    let span = b.expand(pad).intersect_ray(ray, Interval::POSITIVE)?;
+    let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+    // The f32 slab test's ends, widened by a relative 1e-6 (its rounding is far below that).
+    let (t0, t1) = (
+        (f64::from(span.min) * (1.0 - 1e-6)).max(0.0),
+        f64::from(span.max) * (1.0 + 1e-6),
+    );
+    let g = |t: f64| f(o + t * d);
+    let (mut ta, mut fa) = (t0, g(t0));
+    for k in 1..=SAMPLES {
+        let tb = t0 + (t1 - t0) * f64::from(k) / f64::from(SAMPLES);
+        let fb = g(tb);
+        let root = if fa == 0.0 {
+            Some(ta)
+        } else if (fa < 0.0) != (fb < 0.0) && fb != 0.0 {
+            Some(raycast_core::roots::illinois(g, ta, tb, fa, fb, 0.0, 200).0)
+        } else {
+            None
+        };
+        if let Some(t) = root
+            && keep(o + t * d)
+        {
+            return Some(t);
         }
-        t -= step;
+        (ta, fa) = (tb, fb);
     }
-    t
+    (fa == 0.0 && keep(o + ta * d)).then_some(ta)
 }
+
+/// Samples per ray of [`first_root`].
+const SAMPLES: u32 = 4096;
 
 /// One measured row.
 #[derive(Clone, Debug)]
@@ -257,8 +302,9 @@ pub struct Row {
 pub fn rows() -> Vec<Row> {
     let mut out = Vec::new();
     for case in cases() {
-        // The reference: Exact's hit polished on f (sphere: closed form).
-        let exact = case.shape.clone().with_accuracy(Accuracy::Exact);
+        // The reference, independent of every preset: the f64 first root of f in the kept
+        // part (sphere: closed form).
+        let bounds = case.shape.bounds();
         let reference: Vec<Option<DVec3>> = case
             .rays
             .iter()
@@ -266,9 +312,9 @@ pub fn rows() -> Vec<Row> {
                 let (o, d) = (r.origin.as_dvec3(), r.dir.as_dvec3());
                 let t = match case.sphere {
                     Some((c, radius)) => sphere_root(o, d, c, radius)?,
-                    None => f64::from(exact.intersect(r, Interval::POSITIVE)?.t),
+                    None => first_root(case.f, case.keep, r, &bounds)?,
                 };
-                Some(o + polish(case.f, o, d, t) * d)
+                Some(o + t * d)
             })
             .collect();
         for accuracy in Accuracy::ALL {
@@ -332,4 +378,39 @@ pub fn table() -> String {
     }
     s.push_str("\nerror = |p − p_ref| / shape size; p_ref = f64 root of the implicit function along the ray.\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sampled reference of the non-sphere cases agrees with the sphere's closed form
+    /// where both apply: every near-sphere ray, to a relative 1e-9 of `t` (f64 roots of the
+    /// same crossing, one by formula and one by regula falsi to f64 width; the sampling
+    /// loses rays only within a sample step of tangency, which these 0.9-of-the-radius aims
+    /// are not).
+    #[test]
+    fn sampled_reference_matches_the_sphere_closed_form() {
+        let case = cases()
+            .into_iter()
+            .find(|c| c.name == "sphere/near")
+            .expect("sphere/near case");
+        // The closed form of the implicit function as written (centre in f64; the shape's
+        // own centre is its f32 rounding, 6e-8 away).
+        assert!(case.sphere.is_some());
+        let (c, r) = (DVec3::new(0.6, -0.48, 0.64) * 5.0, 1.0);
+        let bounds = case.shape.bounds();
+        let mut both = 0;
+        for ray in &case.rays {
+            let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+            let exact = sphere_root(o, d, c, r);
+            let sampled = first_root(case.f, case.keep, ray, &bounds);
+            assert_eq!(exact.is_some(), sampled.is_some(), "{ray:?}");
+            if let (Some(a), Some(b)) = (exact, sampled) {
+                assert!((a - b).abs() <= 1e-9 * a, "closed form {a} but sampled {b}");
+                both += 1;
+            }
+        }
+        assert!(both > 1000, "only {both} rays hit");
+    }
 }
