@@ -132,19 +132,22 @@ fn thin(summary: &raycast_testkit::Summary, share: f64) -> Vec<(Check, u32, u32)
 }
 
 /// Runs the suite and fails with its report, or when a check saw fewer than `share` of its
-/// cases hit; then, with `thorough`, [`Check::Transform`] again with [`Config::thorough`]'s
-/// case count. Without `thorough` (needles), `Transform` need not see hits.
+/// cases hit; then every check again with [`Config::thorough`]'s case counts (2048 per
+/// check, 50 000 closest-hit cases, 256 reference samples), keeping the spec's seed, waivers
+/// and tolerances. Without `thorough` (needles), that second run leaves out
+/// [`Check::Transform`], and `Transform` need not see hits.
 fn check<C: Conformance>(spec: &C, config: &Config, what: &str, share: f64, thorough: bool) {
-    let more = Config {
-        cases: Config::thorough().cases,
+    let t = Config::thorough();
+    let mut more = Config {
+        cases: t.cases,
+        hit_cases: t.hit_cases,
+        reference_samples: t.reference_samples,
         ..config.clone()
-    }
-    .only(&[Check::Transform]);
-    let runs = if thorough {
-        vec![config, &more]
-    } else {
-        vec![config]
     };
+    if !thorough {
+        more = more.skipping(&[Check::Transform]);
+    }
+    let runs = vec![config, &more];
     for config in runs {
         match check_conformance(spec, config) {
             Err(f) => panic!("{what}:\n{f}"),
@@ -178,7 +181,7 @@ fn triangles_including_slivers() {
             // Known (open): with `thorough`'s 2048 cases, one needle 1e-3 wide at 2.5e4
             // (seed 0) gets a world hit whose local ray misses by more than the transform's
             // rounding explains; needles run `Transform` at the quick count only until that
-            // is understood.
+            // is understood (every other check runs at thorough's counts too).
             let config = Config::quick().with_seed(i as u64);
             let sliver = aspect(&tri) > 1e3;
             let (config, share) = if sliver {

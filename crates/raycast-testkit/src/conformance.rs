@@ -17,7 +17,9 @@
 //! The closest-hit check compares with [`Conformance::reference_roots`] and only counts a
 //! reference crossing that f32 can see: inside the interval by the `t` margin, at more than
 //! ~0.6° from tangent, more than `4·64ε·(|o| + size)` from the rim of the kept part, with the
-//! ray's segments to neighbouring crossings reaching deeper than that.
+//! ray's segments to neighbouring crossings reaching deeper than that, and still crossed by
+//! the rays moved sideways by that much (an open mesh's edge or a fold seen edge-on, where
+//! f32's rounding of the ray decides).
 //!
 //! # Self-hits at creases
 //!
@@ -1049,6 +1051,15 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         });
         let clear = clear.map(|i| roots[i]);
         let hit = self.c.shape().intersect(ray, range);
+        // Before reporting a miss or a later hit, the crossing must survive moving the ray
+        // sideways by 4·blur (the rounding f32 already puts on it): next to an edge of an
+        // open mesh, or a fold between two triangles that the ray sees nearly edge-on, the
+        // f64 ray crosses while a ray within its rounding does not, and the shape may answer
+        // for either. Computed only on the failure path (it costs four reference calls).
+        let clear = clear.filter(|&t| {
+            hit.is_some_and(|h| f64::from(h.t) <= t + self.t_margin(ray, t))
+                || self.survives_jitter(ray, range, t, 4.0 * blur)
+        });
         if let Some(t) = clear {
             let Some(h) = hit else {
                 return Err(TestCaseError::fail(format!(
@@ -1063,6 +1074,26 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             );
         }
         Ok(hit.is_some())
+    }
+
+    /// True when each of the four rays moved sideways (perpendicular to `d`) by `shift`
+    /// still crosses the surface near `t`: within `shift` over the sine of the crossing angle
+    /// (at least 1e-2 for a clear crossing), plus the `t` margin.
+    fn survives_jitter(&self, ray: &Ray, range: Interval, t: f64, shift: f64) -> bool {
+        let (o, d) = ray_f64(ray);
+        let dn = d.normalize();
+        let (u, v) = (
+            dn.any_orthonormal_vector(),
+            dn.cross(dn.any_orthonormal_vector()),
+        );
+        let reach = shift / (1e-2 * d.length()) + self.t_margin(ray, t);
+        [u, -u, v, -v].into_iter().all(|e| {
+            let moved = Ray::new((o + shift * e).as_vec3a(), ray.dir);
+            self.c
+                .reference_roots(&moved, range, self.cfg.reference_samples)
+                .iter()
+                .any(|&s| (s - t).abs() <= reach)
+        })
     }
 
     /// `Some(inside)` when `p` is clearly inside or outside (more than `1e-4` of the region
