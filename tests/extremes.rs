@@ -1,8 +1,10 @@
 //! The extremes suite (issue 5): named deterministic cases against the facade's shapes and
 //! meshes, each run under every `Accuracy` preset. Prints the table
 //! (`cargo test -p raycast --test extremes -- --nocapture`, which `cargo xtask extremes`
-//! runs) and fails only where a preset breaks the guarantee it documents: `Fast` promises
-//! nothing, `Robust`/`Exact` promise their stated bounds, no leaks and no self-hits.
+//! runs) and fails where a preset breaks the guarantee it documents (`Fast` promises
+//! nothing, `Robust`/`Exact` promise their stated bounds, no leaks and no self-hits), or
+//! where the table in the `raycast-testkit` crate docs differs from the one printed
+//! (`cargo xtask extremes --write` regenerates it).
 //! Expected values come from the f64 oracles of `raycast-testkit` on the exact f32 inputs.
 
 #![cfg(all(feature = "shapes", feature = "mesh"))]
@@ -11,7 +13,7 @@ use raycast::core::{Accuracy, Intersect, Interval, Ray};
 use raycast::mesh::bvh::{BuildConfig, Bvh};
 use raycast::mesh::{Mesh, MeshData, MeshOptions, Triangle};
 use raycast::shapes::{Cone, Cuboid, Cylinder, Disk, Plane, Sphere};
-use raycast_core::glam::Vec3A;
+use raycast_core::glam::{DVec3, Vec3A};
 use raycast_testkit::extremes::{Case, Guarantee, Outcome, core_cases, run};
 use raycast_testkit::oracle;
 use raycast_testkit::params::{MeshParams, SphereParams};
@@ -22,10 +24,10 @@ fn t_of(s: &impl Intersect, r: &Ray) -> Option<f32> {
     s.intersect(r, Interval::POSITIVE).map(|h| h.t)
 }
 
-/// A hit or a clean miss: a hit must have a finite `t`, a finite point and error bound, and
-/// a unit normal. Where the point lies is not checked here (each case that cares checks it
-/// itself).
-fn clean(s: &impl Intersect, r: &Ray) -> Result<Option<f32>, String> {
+/// A hit or a clean miss: a hit must have a finite `t`, a finite point and error bound, a
+/// unit normal, and its point must lie within its error bound of the surface `f = 0` (`f`
+/// the shape's implicit function in f64, [`within_error_box`]).
+fn clean(s: &impl Intersect, r: &Ray, f: impl Fn(DVec3) -> f64) -> Result<Option<f32>, String> {
     let Some(h) = s.intersect_surface(r, Interval::POSITIVE) else {
         return Ok(None);
     };
@@ -35,7 +37,43 @@ fn clean(s: &impl Intersect, r: &Ray) -> Result<Option<f32>, String> {
     if (h.normal.length() - 1.0).abs() > 1e-5 {
         return Err(format!("normal length {}", h.normal.length()));
     }
+    if !within_error_box(&f, h.p.as_dvec3(), h.p_error.as_dvec3()) {
+        return Err(format!(
+            "point {} is not within its error bound {} of the surface (f = {:e})",
+            h.p,
+            h.p_error,
+            f(h.p.as_dvec3())
+        ));
+    }
     Ok(Some(h.t))
+}
+
+/// True when the surface `f = 0` passes through the box `p ± e`: `f` is zero at `p` or at
+/// a corner, or changes sign between `p` and a corner (`f` continuous, evaluated in f64 on
+/// the exact f32 inputs; the boxes here are far larger than f64's rounding of `f`).
+fn within_error_box(f: &impl Fn(DVec3) -> f64, p: DVec3, e: DVec3) -> bool {
+    let f0 = f(p);
+    f0 == 0.0
+        || (0..8).any(|k| {
+            let s = DVec3::new(
+                if k & 1 == 0 { -1.0 } else { 1.0 },
+                if k & 2 == 0 { -1.0 } else { 1.0 },
+                if k & 4 == 0 { -1.0 } else { 1.0 },
+            );
+            let fc = f(p + s * e);
+            fc == 0.0 || (fc < 0.0) != (f0 < 0.0)
+        })
+}
+
+/// The implicit function of the sphere (`c`, `r`): the signed distance.
+fn sphere_f(c: Vec3A, r: f32) -> impl Fn(DVec3) -> f64 {
+    let (c, r) = (c.as_dvec3(), f64::from(r));
+    move |p| (p - c).length() - r
+}
+
+/// The open cone of base radius 1 at z = 0 and apex (0, 0, 2) of the cases below.
+fn cone_f(p: DVec3) -> f64 {
+    p.truncate().length() - 0.5 * (2.0 - p.z)
 }
 
 fn sphere(c: Vec3A, r: f32, a: Accuracy) -> Sphere {
@@ -97,7 +135,7 @@ fn sphere_cases() -> Vec<Case> {
             let c = Vec3A::splat(1e-20);
             let ray = Ray::new(Vec3A::new(1e-20, 1e-20, 0.0), Vec3A::Z);
             let want = oracle_sphere_t(c, 1e-25, &ray);
-            match clean(&sphere(c, 1e-25, a), &ray) {
+            match clean(&sphere(c, 1e-25, a), &ray, sphere_f(c, 1e-25)) {
                 Err(e) => Outcome::fail(e),
                 Ok(got) => Outcome::expect_t(got, want, sphere_bound(want, 1e-20, 1e-25, 1.0), 1.0),
             }
@@ -161,7 +199,14 @@ fn sphere_cases() -> Vec<Case> {
                 &ray,
                 Interval::POSITIVE,
             );
-            match (clean(&sphere(Vec3A::ZERO, 1.0, a), &ray), want) {
+            match (
+                clean(
+                    &sphere(Vec3A::ZERO, 1.0, a),
+                    &ray,
+                    sphere_f(Vec3A::ZERO, 1.0),
+                ),
+                want,
+            ) {
                 (Err(e), _) => Outcome::fail(e),
                 (Ok(got), None) => Outcome::expect_miss(got),
                 // The chord is ~9e-4 long: t is ill-conditioned, the hit must still be on the sphere.
@@ -200,7 +245,13 @@ fn sphere_cases() -> Vec<Case> {
             ];
             let ts: Vec<_> = rays
                 .iter()
-                .map(|d| clean(&s, &Ray::new(Vec3A::ZERO, *d)))
+                .map(|d| {
+                    clean(
+                        &s,
+                        &Ray::new(Vec3A::ZERO, *d),
+                        sphere_f(Vec3A::new(0.0, 0.0, 5.0), 1.0),
+                    )
+                })
                 .collect();
             Outcome::check(
                 ts.iter()
@@ -223,7 +274,11 @@ fn sphere_cases() -> Vec<Case> {
         Accuracy::Robust,
         |a| {
             let s = sphere(Vec3A::ZERO, 1.0, a);
-            let got = clean(&s, &Ray::new(Vec3A::new(0.0, 0.0, -1.0), Vec3A::Z));
+            let got = clean(
+                &s,
+                &Ray::new(Vec3A::new(0.0, 0.0, -1.0), Vec3A::Z),
+                sphere_f(Vec3A::ZERO, 1.0),
+            );
             // The origin's own point (t = 0) or the far side (t = 2); nothing else.
             Outcome::check(
                 matches!(got, Ok(Some(t)) if t.abs() <= 1e-6 || (t - 2.0).abs() <= 1e-6),
@@ -303,14 +358,12 @@ fn partial_cases() -> Vec<Case> {
             )
         }),
         Case::always("disk: ray in the disk's plane is a clean miss", |_| {
+            // A ray in the plane meets the disk's surface along a segment, not at a
+            // crossing: `t = (h − o_z)/d_z` is 0/0, and a disk is a surface of zero
+            // thickness, so the answer is a miss (not a NaN, not a hit).
             let d = Disk::new(1.0, 0.0, 0.0, 360.0).expect("valid");
-            Outcome::check(
-                matches!(
-                    clean(&d, &Ray::new(Vec3A::new(-3.0, 0.0, 0.0), Vec3A::X)),
-                    Ok(None) | Ok(Some(_))
-                ),
-                "no NaN",
-            )
+            let got = clean(&d, &Ray::new(Vec3A::new(-3.0, 0.0, 0.0), Vec3A::X), |p| p.z);
+            Outcome::check(got == Ok(None), format!("{got:?}"))
         }),
     ]
 }
@@ -328,6 +381,7 @@ fn grazing_quadric_cases() -> Vec<Case> {
                     clean(
                         &s,
                         &Ray::new(Vec3A::new(1.0 + 2.0 * f32::EPSILON, -5.0, 0.0), Vec3A::Y),
+                        |p| p.truncate().length() - 1.0,
                     )
                     .unwrap_or(Some(f32::NAN)),
                 )
@@ -338,7 +392,9 @@ fn grazing_quadric_cases() -> Vec<Case> {
                 .expect("valid")
                 .with_accuracy(a);
             Outcome::check(
-                clean(&s, &Ray::new(Vec3A::new(0.0, 0.0, -5.0), Vec3A::Z)) == Ok(None),
+                clean(&s, &Ray::new(Vec3A::new(0.0, 0.0, -5.0), Vec3A::Z), |p| {
+                    p.truncate().length() - 1.0
+                }) == Ok(None),
                 "no hit, no NaN",
             )
         }),
@@ -362,7 +418,7 @@ fn grazing_quadric_cases() -> Vec<Case> {
                     let want = oracle::quadric(&q, &ray, Interval::POSITIVE, |p| {
                         (0.0..=2.0).contains(&p.z)
                     });
-                    let got = clean(&s, &ray);
+                    let got = clean(&s, &ray, cone_f);
                     out.push(match (got, want) {
                         (Err(e), _) => Outcome::fail(e),
                         (Ok(g), None) => Outcome::expect_miss(g),
@@ -375,16 +431,25 @@ fn grazing_quadric_cases() -> Vec<Case> {
                 )
             },
         ),
-        Case::always("cone: ray through the apex, no NaN", |a| {
+        Case::always("cone: ray down the axis hits the apex at t = 3", |a| {
+            // The ray touches the surface at the apex only (a double root of `f` along the
+            // axis, where ∇f = 0). The apex belongs to the cone, so it is a hit, as the
+            // cone's docs promise ("a ray through it gets the hit"), with the reversed ray
+            // direction as the normal and no NaN.
             let s = Cone::new(1.0, 2.0, 360.0).expect("valid").with_accuracy(a);
-            let got = clean(&s, &Ray::new(Vec3A::new(0.0, 0.0, 5.0), -Vec3A::Z));
-            Outcome::check(got.is_ok(), format!("{got:?}"))
+            let ray = Ray::new(Vec3A::new(0.0, 0.0, 5.0), -Vec3A::Z);
+            match clean(&s, &ray, cone_f) {
+                Err(e) => Outcome::fail(e),
+                // The apex is exact in f32; the double root is found to f64 precision.
+                Ok(got) => Outcome::expect_t(got, 3.0, 1e-6, 1.0),
+            }
         }),
         Case::from("plane: origin exactly on it", Accuracy::Robust, |_| {
             let p = Plane::new(Vec3A::ZERO, Vec3A::Z).expect("valid");
             let got = clean(
                 &p,
                 &Ray::new(Vec3A::new(0.3, 0.2, 0.0), Vec3A::new(0.0, 0.6, 0.8)),
+                |p| p.z,
             );
             Outcome::check(matches!(got, Ok(None) | Ok(Some(0.0))), format!("{got:?}"))
         }),
@@ -393,7 +458,10 @@ fn grazing_quadric_cases() -> Vec<Case> {
             |_| match Cuboid::new(Vec3A::ZERO, Vec3A::new(1.0, 1.0, 0.0)) {
                 Err(_) => Outcome::pass("rejected at construction"),
                 Ok(c) => Outcome::check(
-                    clean(&c, &Ray::new(Vec3A::new(-1.0, 0.5, 0.0), Vec3A::X)).is_ok(),
+                    clean(&c, &Ray::new(Vec3A::new(-1.0, 0.5, 0.0), Vec3A::X), |p| {
+                        p.z.abs().max(p.x - 1.0).max(-p.x).max(p.y - 1.0).max(-p.y)
+                    })
+                    .is_ok(),
                     "no NaN",
                 ),
             },
@@ -403,7 +471,9 @@ fn grazing_quadric_cases() -> Vec<Case> {
             Accuracy::Robust,
             |_| {
                 let c = Cuboid::new(Vec3A::ZERO, Vec3A::ONE).expect("valid");
-                let got = clean(&c, &Ray::new(Vec3A::new(-1.0, 1.0, 0.5), Vec3A::X));
+                let got = clean(&c, &Ray::new(Vec3A::new(-1.0, 1.0, 0.5), Vec3A::X), |p| {
+                    ((p - 0.5).abs() - 0.5).max_element()
+                });
                 Outcome::check(
                     matches!(got, Ok(Some(t)) if t == 1.0) || got == Ok(None),
                     format!("{got:?}"),
@@ -505,20 +575,30 @@ fn mesh_cases() -> Vec<Case> {
             let ray = Ray::new(Vec3A::new(0.5, 0.5, -1.0), Vec3A::Z);
             let hits = tris
                 .iter()
-                .filter(|t| clean(&t.with_accuracy(a), &ray) != Ok(None))
+                // No surface to hold a point to: any hit, clean or not, counts.
+                .filter(|t| clean(&t.with_accuracy(a), &ray, |_| f64::NAN) != Ok(None))
                 .count();
             Outcome::check(hits == 0, format!("{hits} hits"))
         }),
-        Case::always(
-            "triangle: ray through a vertex, zero/denormal direction parts",
+        Case::from(
+            "triangle: ray through a vertex, zero/denormal direction parts, hits at t = 1",
+            Accuracy::Robust,
             |a| {
+                // The ray meets the plane at (0, 2⁻¹⁴⁹, 0): on the edge x = 0 from the vertex
+                // (0, 0, 0), one denormal from it. The watertight test counts a zero edge
+                // function as inside (Woop et al. 2013, the closed triangle), so it is a hit,
+                // at t = 1 exactly (the plane z = 0 from z = 1 along d_z = −1).
                 let t = Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::Y).with_accuracy(a);
                 let tiny = f32::from_bits(1);
                 let got = clean(
                     &t,
                     &Ray::new(Vec3A::new(0.0, 0.0, 1.0), Vec3A::new(-0.0, tiny, -1.0)),
+                    |p| p.z,
                 );
-                Outcome::check(got.is_ok(), format!("{got:?}"))
+                match got {
+                    Err(e) => Outcome::fail(e),
+                    Ok(got) => Outcome::expect_t(got, 1.0, 0.0, 1.0),
+                }
             },
         ),
         Case::always("BVH of 0 primitives: clean miss", |_| {
@@ -558,9 +638,20 @@ fn mesh_cases() -> Vec<Case> {
                 &Ray::new(Vec3A::new(0.25, 0.25, 2.0), -Vec3A::Z),
                 Interval::POSITIVE,
             );
+            // Which of the identical triangles answers is the BVH's choice (not printed, so
+            // the generated table does not change with the builder); it must be one of them.
+            let prim_ok = h.is_some_and(|h| (h.prim as usize) < n);
             Outcome::check(
-                h.is_some_and(|h| h.t == 2.0 && (h.prim as usize) < n),
-                format!("t {:?}, prim {:?}", h.map(|h| h.t), h.map(|h| h.prim)),
+                h.is_some_and(|h| h.t == 2.0) && prim_ok,
+                format!(
+                    "t {:?}, prim {}",
+                    h.map(|h| h.t),
+                    if prim_ok {
+                        "one of them"
+                    } else {
+                        "none of them"
+                    }
+                ),
             )
         }),
         mesh_at(1e15, Guarantee::From(Accuracy::Robust)),
@@ -610,7 +701,40 @@ fn extremes() {
     cases.extend(grazing_quadric_cases());
     cases.extend(mesh_cases());
     let table = run(&cases);
-    println!("{}", table.render());
+    let rendered = table.render();
+    println!("{rendered}");
     let failures = table.failures();
     assert!(failures.is_empty(), "guarantees broken: {failures:#?}");
+    docs_table_is_current(&rendered);
+}
+
+/// The `raycast-testkit` crate docs carry the table between two markers. It is generated,
+/// not copied: with `RAYCAST_WRITE_EXTREMES` set (`cargo xtask extremes --write`) the block
+/// is rewritten from `rendered`; otherwise it must equal `rendered`, so the docs cannot
+/// drift from the suite.
+fn docs_table_is_current(rendered: &str) {
+    const BEGIN: &str =
+        "//! <!-- extremes table: generated by `cargo xtask extremes --write` -->\n";
+    const END: &str = "//! <!-- end of the extremes table -->\n";
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("crates")
+        .join("raycast-testkit")
+        .join("src")
+        .join("lib.rs");
+    let docs = std::fs::read_to_string(&path).expect("the testkit's lib.rs");
+    let (Some(a), Some(b)) = (docs.find(BEGIN), docs.find(END)) else {
+        panic!("{} has no extremes table markers", path.display());
+    };
+    let start = a + BEGIN.len();
+    let generated: String = rendered.lines().map(|l| format!("//! {l}\n")).collect();
+    if std::env::var_os("RAYCAST_WRITE_EXTREMES").is_some() {
+        let new = format!("{}{generated}{}", &docs[..start], &docs[b..]);
+        std::fs::write(&path, new).expect("write the testkit's lib.rs");
+        return;
+    }
+    assert!(
+        docs[start..b] == generated,
+        "the extremes table in {} differs from the suite's; run `cargo xtask extremes --write`",
+        path.display()
+    );
 }

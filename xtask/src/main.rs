@@ -10,7 +10,8 @@
 //! - `bench [ARGS]`: every criterion bench (`cargo bench --workspace`), extra args passed on.
 //! - `gallery`: renders every scene under `scenes/` to `target/gallery/`.
 //! - `tradeoff [AREA]`: speed-against-accuracy tables (`shapes`, `bvolume`; all by default).
-//! - `extremes`: the extremes suite with its per-accuracy table.
+//! - `extremes [--write]`: the extremes suite with its per-accuracy table (`--write` also
+//!   regenerates the table in the `raycast-testkit` crate docs).
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -38,18 +39,31 @@ fn main() -> Result<()> {
                 area,
             ])
         }
-        Some("extremes") => cargo(&[
-            "test",
-            "-p",
-            "raycast",
-            "--test",
-            "extremes",
-            "--",
-            "--nocapture",
-        ]),
+        Some("extremes") => {
+            // `--write` regenerates the table in the testkit's crate docs (the test checks
+            // that the docs match the suite otherwise).
+            let write = args.get(1).map(String::as_str) == Some("--write");
+            let env: &[(&str, &str)] = if write {
+                &[("RAYCAST_WRITE_EXTREMES", "1")]
+            } else {
+                &[]
+            };
+            cargo_with(
+                &[
+                    "test",
+                    "-p",
+                    "raycast",
+                    "--test",
+                    "extremes",
+                    "--",
+                    "--nocapture",
+                ],
+                env,
+            )
+        }
         _ => {
             eprintln!(
-                "usage: cargo xtask <ci | bench [ARGS] | gallery | tradeoff [shapes|bvolume] | extremes>"
+                "usage: cargo xtask <ci | bench [ARGS] | gallery | tradeoff [shapes|bvolume] | extremes [--write]>"
             );
             std::process::exit(2);
         }
@@ -74,11 +88,17 @@ const PROPTEST_SEED: &str = "20261218";
 
 /// One named step: a cargo invocation that must succeed.
 fn cargo(args: &[&str]) -> Result<()> {
+    cargo_with(args, &[])
+}
+
+/// `cargo args` with the extra environment variables `env`.
+fn cargo_with(args: &[&str], env: &[(&str, &str)]) -> Result<()> {
     eprintln!("==> cargo {}", args.join(" "));
     let seed = std::env::var("PROPTEST_RNG_SEED").unwrap_or_else(|_| PROPTEST_SEED.into());
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .args(args)
         .env("PROPTEST_RNG_SEED", seed)
+        .envs(env.iter().copied())
         .status()
         .with_context(|| format!("running cargo {}", args.join(" ")))?;
     if !status.success() {
