@@ -44,12 +44,33 @@
 //! - closed cylinder rims: the same for the side and the caps; cap points rounded outside
 //!   the rim started inward rays outside the side, where they entered at `t ≈ 0` (the
 //!   spawning was wrong: cap points now stay inside the rim, side points off the rims);
-//! - disk edges, cone rims and the cuts of partial shapes: open boundaries of one smooth
-//!   surface, no crease; the offset along the one normal suffices (the plane is left by at
-//!   least one ulp);
+//! - closed cone and closed paraboloid rims (base, frustum top, bowl rim, a cut bowl's
+//!   bottom): the same crease between the side and a cap, with the same fix (the apex and
+//!   the vertex carry no cap and are left alone);
+//! - disk edges, open cone rims and the cuts of partial shapes: open boundaries of one
+//!   smooth surface, no crease; the offset along the one normal suffices (the plane is left
+//!   by at least one ulp);
 //! - mesh edges: the neighbouring triangle may be crossed at `t ≈ 0` (leaving at a convex
 //!   edge, entering at a concave one); where the dihedral angle is small the offset clears
-//!   both triangles. The same rule covers CSG seams.
+//!   both triangles. The same rule covers CSG seams, but CSG trees still skip the check
+//!   (below).
+//!
+//! # Remaining exceptions of the built-in shapes
+//!
+//! Every built-in shape runs every check, at its test's counts and again at
+//! [`Config::thorough`]'s (`raycast-shapes/tests/conformance.rs`,
+//! `raycast-mesh/tests/conformance.rs`), except:
+//! - an `Implicit` surface given as an f32 closure waives [`Waiver::Recut`] (its sign is
+//!   noise within its rounding band, and a hit found by one marching grid can be lost when
+//!   the range is cut; expression surfaces run all of `interval`);
+//! - needle and sliver triangles (aspect > 1e3) waive [`Waiver::RayPoint`] (the watertight
+//!   `t` follows the ill-conditioned sheared plane), and run [`Check::Transform`] at the
+//!   quick count only, not at thorough's (open: one needle 1e-3 wide at 2.5e4 gets a world
+//!   hit whose local ray misses by more than the transform's rounding explains);
+//! - CSG trees (`raycast-csg/tests/csg.rs`) skip [`Check::SelfHit`] (a ray spawned on a
+//!   seam between two leaves may re-hit the other leaf at `t ≈ 0`: the spawn offset
+//!   follows one leaf's normal) and state no error ceiling (a node widens every record by
+//!   its coincident-event tolerance), and run at [`Config::quick`]'s counts only.
 //!
 //! Each check is its own seeded proptest run, so a failure shrinks to a minimal case of
 //! that check and is printed with the exact bit patterns of the ray, the interval and the
