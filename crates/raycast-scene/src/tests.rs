@@ -340,9 +340,72 @@ fn unreadable_files_name_the_file() {
     assert!(e.starts_with("/nonexistent/dir/scene.toml: "), "{e}");
 }
 
+/// What object `k` of a compiled scene does, as text: whether it is a closed solid, and the
+/// first `t` (or `-` for a miss) of fixed probe rays aimed at its bounds: eight rays across
+/// it in a horizontal plane (which see a `phi_max` cut), one straight down near its axis
+/// (which sees an inner radius, a cap, a z range) and one from 10⁴ sizes away, printed to
+/// the last bit with the f64 remainder a hit carries (`HitData::t_lo`), where the accuracy
+/// presets differ (`fast` loses the far sphere; `exact` refines an implicit root further
+/// than `robust`). The compiled shapes are trait objects
+/// without a parameter `Debug`, so their parameters are shown by what they do: a compiler
+/// that dropped `phi_max`, `closed`, `inner_radius`, a z range or `accuracy` changes these
+/// lines.
+fn probes(s: &Scene, k: usize) -> String {
+    use raycast_core::{Interval, Ray};
+    use raycast_render::ObjectId;
+    let shape = s.world.geometry.get(ObjectId(k as u32)).expect("object");
+    let b = s.objects[k].bounds;
+    let (c, e) = (b.center(), b.extent());
+    let diag = e.length();
+    let t_of = |r: Ray| {
+        shape
+            .intersect(&r, Interval::POSITIVE)
+            .map_or("-".to_owned(), |h| format!("{:.4}", h.t))
+    };
+    let ring: Vec<String> = (0..8)
+        .map(|i| {
+            let a = (22.5 + 45.0 * i as f32).to_radians();
+            let w = glam::Vec3A::new(a.cos(), a.sin(), 0.0);
+            let lift = glam::Vec3A::new(0.0, 0.0, 0.1 * e.z);
+            t_of(Ray::new(c + lift + 2.0 * diag * w, -w))
+        })
+        .collect();
+    let down = t_of(Ray::new(
+        c + glam::Vec3A::new(0.1 * e.x, 0.05 * e.y, 2.0 * diag),
+        -glam::Vec3A::Z,
+    ));
+    let w = glam::Vec3A::new(1.0, 0.7, 0.4).normalize();
+    let far = shape
+        .intersect(&Ray::new(c + 1e4 * diag * w, -w), Interval::POSITIVE)
+        .map_or("-".to_owned(), |h| format!("{:?}{:+e}", h.t, h.data.t_lo));
+    format!(
+        "closed {} ring {} down {down} far {far}",
+        shape.is_closed(),
+        ring.join(" ")
+    )
+}
+
+/// [`check`], with [`probes`] after each object's line.
+fn check_probed(toml: &str, expect: Expect) {
+    let text = format!("{CAMERA}{toml}");
+    let out = match Scene::parse(&text, "s.toml", Path::new(".")) {
+        Err(e) => e.to_string(),
+        Ok(s) => {
+            let mut o = String::new();
+            for (k, info) in s.objects.iter().enumerate() {
+                let (lo, hi) = (info.bounds.min, info.bounds.max);
+                write!(o, "{k} {} bounds {lo:.3}..{hi:.3}\n", info.kind).unwrap();
+                writeln!(o, "  {}", probes(&s, k)).unwrap();
+            }
+            o
+        }
+    };
+    expect.assert_eq(&out);
+}
+
 #[test]
 fn every_analytic_shape_compiles_with_its_keys() {
-    check(
+    check_probed(
         r#"
 [[object]]
 shape = "sphere"
@@ -407,19 +470,31 @@ u = [0, 6.2831853]
 v = [0, 3.1415926]
 "#,
         expect![[r#"
-            640x480 spp 1
-            0 sphere material default bounds [-1.000, -1.000, -0.500]..[1.000, 1.000, 0.500]
-            1 ellipsoid material default bounds [-1.000, -2.000, -3.000]..[1.000, 2.000, 3.000]
-            2 cylinder material default bounds [-0.500, -0.500, -0.000]..[0.500, 0.500, 2.000]
-            3 cone material default bounds [-1.000, -1.000, -0.000]..[1.000, 1.000, 2.000]
-            4 paraboloid material default bounds [-1.000, -1.000, -0.000]..[1.000, 1.000, 1.000]
-            5 hyperboloid material default bounds [-1.732, -1.732, -2.000]..[1.732, 1.732, 2.000]
-            6 disk material default bounds [-1.000, -1.000, 0.250]..[1.000, 1.000, 0.250]
-            7 quadric material default bounds [-1.000, -1.000, -1.000]..[1.000, 1.000, 1.000]
-            8 cuboid material default bounds [-1.000, -2.000, -3.000]..[1.000, 2.000, 3.000]
-            9 torus material default bounds [3.750, -1.250, -0.250]..[6.250, 1.250, 0.250]
-            10 implicit material default bounds [-1.500, -1.500, -1.500]..[1.500, 1.500, 1.500]
-            11 parametric material default bounds [-1.048, -1.048, -1.048]..[1.048, 1.048, 1.048]"#]],
+            0 sphere bounds [-1.000, -1.000, -0.500]..[1.000, 1.000, 0.500]
+              closed false ring 5.0050 5.0050 5.0050 5.0050 5.0050 5.0050 6.9950 6.9950 down - far -
+            1 ellipsoid bounds [-1.000, -2.000, -3.000]..[1.000, 2.000, 3.000]
+              closed true ring 13.9281 13.3333 13.3333 13.9281 13.9281 13.3333 13.3333 13.9281 down 12.0426 far 74831.97+1.9781024e-3
+            2 cylinder bounds [-0.500, -0.500, -0.000]..[0.500, 0.500, 2.000]
+              closed true ring 4.3990 4.3990 4.3990 4.3990 4.3990 4.3990 4.3990 4.3990 down 3.8990 far 24494.38+7.546889e-4
+            3 cone bounds [-1.000, -1.000, -0.000]..[1.000, 1.000, 2.000]
+              closed false ring 6.5282 6.5282 6.5282 6.5282 7.3282 7.3282 7.3282 7.3282 down 6.3754 far 34640.574+1.5260275e-3
+            4 paraboloid bounds [-1.000, -1.000, -0.000]..[1.000, 1.000, 1.000]
+              closed false ring 5.2254 5.2254 5.2254 5.2254 5.2254 5.2254 5.2254 5.2254 down 6.4500 far 29999.072-7.643268e-4
+            5 hyperboloid bounds [-1.732, -1.732, -2.000]..[1.732, 1.732, 2.000]
+              closed false ring - - - - - - - - down 11.5767 far -
+            6 disk bounds [-1.000, -1.000, 0.250]..[1.000, 1.000, 0.250]
+              closed false ring - - - - - - - - down - far -
+            7 quadric bounds [-1.000, -1.000, -1.000]..[1.000, 1.000, 1.000]
+              closed false ring 5.9484 5.9484 5.9484 5.9484 5.9484 5.9484 5.9484 5.9484 down 5.9535 far 34640.016+2.4760992e-4
+            8 cuboid bounds [-1.000, -2.000, -3.000]..[1.000, 2.000, 3.000]
+              closed true ring 13.8842 12.8018 12.8018 13.8842 13.8842 12.8018 12.8018 13.8842 down 11.9666 far 74831.87-3.2243945e-3
+            9 torus bounds [3.750, -1.250, -0.250]..[6.250, 1.250, 0.250]
+              closed true ring 5.8965 5.8965 5.8965 5.8965 5.8965 5.8965 5.8965 5.8965 down - far -
+            10 implicit bounds [-1.500, -1.500, -1.500]..[1.500, 1.500, 1.500]
+              closed true ring 9.4384 9.4384 9.4384 9.4384 9.4384 9.4384 9.4384 9.4384 down 9.4502 far 51960.523+9.030993e-4
+            11 parametric bounds [-1.048, -1.048, -1.048]..[1.048, 1.048, 1.048]
+              closed false ring 6.2806 6.2806 6.2806 6.2806 6.2806 6.2806 6.2806 6.2806 down 6.2862 far 36290.824+0e0
+        "#]],
     );
 }
 
@@ -708,5 +783,38 @@ fn shipped_scenes_compile() {
             !s.objects.is_empty() && !s.world.lights.is_empty(),
             "{name}"
         );
+    }
+}
+
+/// `accuracy` reaches the implicit surface: the probes above cannot tell `robust` from
+/// `exact` for it (both refine the far root to the same bits), so this casts a ray grazing
+/// the unit sphere 1e-3 inside its silhouette, where the root is ill-conditioned and the
+/// presets' refinements (tolerance 1e-10 against 1e-12 of the box) end an f32 ulp apart:
+/// the compiled object must answer as the shape built directly with that preset, and the
+/// presets must answer differently (so the test can tell them apart).
+#[test]
+fn the_accuracy_key_reaches_the_implicit_surface() {
+    use raycast_core::glam::Vec3A;
+    use raycast_core::{Aabb, Accuracy, Intersect, Interval, Ray};
+    use raycast_render::ObjectId;
+    let bounds = Aabb::new(Vec3A::splat(-1.5), Vec3A::splat(1.5));
+    let ray = Ray::new(Vec3A::new(-3.0, 0.999_034_4, 0.0), Vec3A::X);
+    let direct = |a: Accuracy| {
+        raycast_shapes::Implicit::from_expr("x^2 + y^2 + z^2 - 1", bounds)
+            .unwrap()
+            .with_accuracy(a)
+            .intersect(&ray, Interval::POSITIVE)
+            .map(|h| h.t)
+    };
+    assert_ne!(direct(Accuracy::Robust), direct(Accuracy::Exact));
+    for a in Accuracy::ALL {
+        let text = format!(
+            "{CAMERA}[[object]]\nshape = \"implicit\"\nexpr = \"x^2 + y^2 + z^2 - 1\"\nbounds = {{ min = [-1.5, -1.5, -1.5], max = [1.5, 1.5, 1.5] }}\naccuracy = \"{}\"\n",
+            a.name()
+        );
+        let s = Scene::parse(&text, "s.toml", Path::new(".")).unwrap();
+        let shape = s.world.geometry.get(ObjectId(0)).unwrap();
+        let compiled = shape.intersect(&ray, Interval::POSITIVE).map(|h| h.t);
+        assert_eq!(compiled, direct(a), "accuracy = {}", a.name());
     }
 }
