@@ -394,7 +394,7 @@ fn check_probed(toml: &str, expect: Expect) {
             let mut o = String::new();
             for (k, info) in s.objects.iter().enumerate() {
                 let (lo, hi) = (info.bounds.min, info.bounds.max);
-                write!(o, "{k} {} bounds {lo:.3}..{hi:.3}\n", info.kind).unwrap();
+                writeln!(o, "{k} {} bounds {lo:.3}..{hi:.3}", info.kind).unwrap();
                 writeln!(o, "  {}", probes(&s, k)).unwrap();
             }
             o
