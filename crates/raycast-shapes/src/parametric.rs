@@ -419,8 +419,9 @@ impl Parametric {
                             }
                         }
                     }
-                    // Starts from the quarters of `[t0, t1]`, each from the cell corner (or
-                    // middle) nearest the ray's point there, so that both roots of a
+                    // Starts at the ray parameters `ts`, each from the foot on the surface of
+                    // the ray's point there (from the nearest cell corner or middle), so that
+                    // Newton goes to the root nearest that point: both roots of a
                     // near-tangent pair get a start near them.
                     let nodes = [
                         (p00, DVec2::ZERO),
@@ -429,9 +430,8 @@ impl Parametric {
                         (p11, DVec2::ONE),
                         (0.25 * (p00 + p10 + p01 + p11), DVec2::splat(0.5)),
                     ];
-                    let mut along = |t0: f64, t1: f64| {
-                        for k in 0..=4 {
-                            let t = t0 + f64::from(k) / 4.0 * (t1 - t0);
+                    let mut along = |ts: &[f64]| {
+                        for &t in ts {
                             let q = o + t * d;
                             let near = |n: &(DVec3, DVec2)| (n.0 - q).length_squared();
                             let cuv = nodes
@@ -452,12 +452,14 @@ impl Parametric {
                     // near the surface may cross it twice within the cell (a short chord), so
                     // also start along the rest of the cell from where the range enters it.
                     if span.min <= range.min && range.min <= span.max {
-                        along(f64::from(range.min), f64::from(span.max));
+                        let (t0, t1) = (f64::from(range.min), f64::from(span.max));
+                        along(&[t0, 0.5 * (t0 + t1), t1]);
                     } else if !seeded {
                         // The ray crosses the cell's box but neither triangle (it passes
                         // between the coarse mesh and a bulging surface, so any roots here are
-                        // a near-tangent pair): start along its span.
-                        along(f64::from(span.min), f64::from(span.max));
+                        // a near-tangent pair): start from both ends of its span, one near
+                        // each root of the pair.
+                        along(&[f64::from(span.min), f64::from(span.max)]);
                     }
                 }
             }
