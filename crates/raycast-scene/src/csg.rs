@@ -172,7 +172,7 @@ children = [ { shape = "sphere", radius = 0.5 }, { csg = "intersection", left = 
         // sphere's hollow and meets nothing of the result on the axis.
         assert!(cast(&s, [0.0, 3.0, 0.0], [0.0, -1.0, 0.0]).is_none());
         // Near a corner of the top face the cube remains: hit at y = 1, the cube's normal.
-        let xf = raycast_core::Transform::rotate(glam::Vec3::Y, 30.0);
+        let xf = raycast_core::Transform::rotate(glam::Vec3::Y, 30.0).expect("a unit axis");
         let corner = xf.point(Vec3A::new(0.95, 3.0, 0.95));
         let (t, id, prim, n) = cast(&s, corner.into(), [0.0, -1.0, 0.0]).unwrap();
         // Tolerance: f32 rounding of the rotation, a few ulps of the unit scene.

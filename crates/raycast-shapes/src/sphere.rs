@@ -226,12 +226,17 @@ impl Intersect for Sphere {
         }
         let (o, d, c) = (d3(ray.origin), d3(ray.dir), d3(self.center));
         let roots = self.roots(ray);
-        // Two distinct roots of a whole sphere enter and leave, in that order; a lone root
-        // (a tangent, or a cut sphere's) is told by the radial direction there.
-        let paired = roots.len() == 2 && !self.is_partial();
+        // Two roots of one quadratic alternate: the first enters, the second leaves (at a
+        // tangent touch the gradient's sign would be noise); one root alone (a partial
+        // sphere's cut) follows the gradient.
+        let pair = roots.len() == 2;
         for (i, (t, _)) in roots.iter().enumerate() {
             if range.contains(t as f32) {
-                let entering = if paired { i == 0 } else { (o + t * d - c).dot(d) < 0.0 };
+                let entering = if pair {
+                    i == 0
+                } else {
+                    (o + t * d - c).dot(d) < 0.0
+                };
                 out.push(Crossing {
                     hit: crate::common::hit_at(t, 0),
                     entering,

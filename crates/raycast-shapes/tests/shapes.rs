@@ -366,7 +366,8 @@ fn arb_transform() -> impl Strategy<Value = Transform> {
     )
         .prop_map(|(axis, deg, (sx, sy, sz), tdir, tlen)| {
             Transform::translate(Vec3::from(tdir * tlen))
-                .then_after(&Transform::rotate(axis, deg))
+                .unwrap()
+                .then_after(&Transform::rotate(axis, deg).unwrap())
                 .then_after(&Transform::scale(Vec3::new(sx, sy, sz)).unwrap())
         })
 }
@@ -514,10 +515,8 @@ macro_rules! shape_tests {
                 #[test]
                 fn exact_is_within_a_few_ulps_of_f64(ray in arb_aimed(super::$name().region)) {
                     let spec = super::$name();
-                    // f32 closures promise nothing in f64. Known (open): the parametric
-                    // surface's Newton search under `Exact` can miss a clear f64 crossing
-                    // (a ray from 550 sizes away, seed 3), so it is not held to the promise.
-                    if !spec.no_self_hits || matches!(spec.shape, Analytic::Parametric(_)) {
+                    // f32 closures promise nothing in f64.
+                    if !spec.no_self_hits {
                         return Ok(());
                     }
                     let shape = spec.shape.clone().with_accuracy(Accuracy::Exact);

@@ -17,7 +17,9 @@
 //! The closest-hit check compares with [`Conformance::reference_roots`] and only counts a
 //! reference crossing that f32 can see: inside the interval by the `t` margin, at more than
 //! ~0.6° from tangent, more than `4·64ε·(|o| + size)` from the rim of the kept part, with the
-//! ray's segments to neighbouring crossings reaching deeper than that.
+//! ray's segments to neighbouring crossings reaching deeper than that, and still crossed by
+//! the rays moved sideways by that much (an open mesh's edge or a fold seen edge-on, where
+//! f32's rounding of the ray decides).
 //!
 //! # Self-hits at creases
 //!
@@ -42,9 +44,12 @@
 //! - closed cylinder rims: the same for the side and the caps; cap points rounded outside
 //!   the rim started inward rays outside the side, where they entered at `t ≈ 0` (the
 //!   spawning was wrong: cap points now stay inside the rim, side points off the rims);
-//! - disk edges, cone rims and the cuts of partial shapes: open boundaries of one smooth
-//!   surface, no crease; the offset along the one normal suffices (the plane is left by at
-//!   least one ulp);
+//! - closed cone and closed paraboloid rims (base, frustum top, bowl rim, a cut bowl's
+//!   bottom): the same crease between the side and a cap, with the same fix (the apex and
+//!   the vertex carry no cap and are left alone);
+//! - disk edges, open cone rims and the cuts of partial shapes: open boundaries of one
+//!   smooth surface, no crease; the offset along the one normal suffices (the plane is left
+//!   by at least one ulp);
 //! - mesh edges: the neighbouring triangle may be crossed at `t ≈ 0` (leaving at a convex
 //!   edge, entering at a concave one); where the dihedral angle is small the offset clears
 //!   both triangles. The same rule covers the re-hits at CSG seams;
@@ -53,6 +58,24 @@
 //!   surface (the spawned origin lands on the wrong side); a generic `Intersect` has no
 //!   closest-point query to move the point off the edge, so CSG results waive those cases
 //!   ([`Waiver::Crease`]), about one random tree in eighty.
+//!
+//! # Remaining exceptions of the built-in shapes
+//!
+//! Every built-in shape runs every check, at its test's counts and again at
+//! [`Config::thorough`]'s (`raycast-shapes/tests/conformance.rs`,
+//! `raycast-mesh/tests/conformance.rs`), except:
+//! - an `Implicit` surface given as an f32 closure waives [`Waiver::Recut`] (its sign is
+//!   noise within its rounding band, and a hit found by one marching grid can be lost when
+//!   the range is cut; expression surfaces run all of `interval`);
+//! - needle and sliver triangles (aspect > 1e3) waive [`Waiver::RayPoint`] (the watertight
+//!   `t` follows the ill-conditioned sheared plane), and run [`Check::Transform`] at the
+//!   quick count only, not at thorough's (open: one needle 1e-3 wide at 2.5e4 gets a world
+//!   hit whose local ray misses by more than the transform's rounding explains);
+//! - CSG trees (`raycast-csg/tests/csg.rs`, random trees of spheres and boxes) run every
+//!   check at [`Config::quick`]'s counts (48 trees), waive [`Waiver::Crease`] (above), and
+//!   hold their error bounds to the default ceiling times the condition number of the root
+//!   transform (a node's coincidence tolerance, which widens a record only where another
+//!   child crosses the ray within it, is taken in the node's frame and stretched by it).
 //!
 //! Each check is its own seeded proptest run, so a failure shrinks to a minimal case of
 //! that check and is printed with the exact bit patterns of the ray, the interval and the
@@ -1062,6 +1085,15 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         });
         let clear = clear.map(|i| roots[i]);
         let hit = self.c.shape().intersect(ray, range);
+        // Before reporting a miss or a later hit, the crossing must survive moving the ray
+        // sideways by 4·blur (the rounding f32 already puts on it): next to an edge of an
+        // open mesh, or a fold between two triangles that the ray sees nearly edge-on, the
+        // f64 ray crosses while a ray within its rounding does not, and the shape may answer
+        // for either. Computed only on the failure path (it costs four reference calls).
+        let clear = clear.filter(|&t| {
+            hit.is_some_and(|h| f64::from(h.t) <= t + self.t_margin(ray, t))
+                || self.survives_jitter(ray, range, t, 4.0 * blur)
+        });
         if let Some(t) = clear {
             let Some(h) = hit else {
                 return Err(TestCaseError::fail(format!(
@@ -1076,6 +1108,26 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             );
         }
         Ok(hit.is_some())
+    }
+
+    /// True when each of the four rays moved sideways (perpendicular to `d`) by `shift`
+    /// still crosses the surface near `t`: within `shift` over the sine of the crossing angle
+    /// (at least 1e-2 for a clear crossing), plus the `t` margin.
+    fn survives_jitter(&self, ray: &Ray, range: Interval, t: f64, shift: f64) -> bool {
+        let (o, d) = ray_f64(ray);
+        let dn = d.normalize();
+        let (u, v) = (
+            dn.any_orthonormal_vector(),
+            dn.cross(dn.any_orthonormal_vector()),
+        );
+        let reach = shift / (1e-2 * d.length()) + self.t_margin(ray, t);
+        [u, -u, v, -v].into_iter().all(|e| {
+            let moved = Ray::new((o + shift * e).as_vec3a(), ray.dir);
+            self.c
+                .reference_roots(&moved, range, self.cfg.reference_samples)
+                .iter()
+                .any(|&s| (s - t).abs() <= reach)
+        })
     }
 
     /// `Some(inside)` when `p` is clearly inside or outside (more than `1e-4` of the region
@@ -1176,7 +1228,11 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         let Some(h0) = self.hit(ray, Interval::POSITIVE) else {
             return Ok(false);
         };
-        if h0.normal.dot(ray.dir) >= 0.0 {
+        // Entering, and at more than ~0.6° from tangent (as the closest-hit check's clear
+        // crossings): a ray touching the surface (a double root, e.g. along the tangent plane
+        // of a paraboloid's vertex) neither enters nor leaves, and its normal's sign against
+        // the ray is rounding noise.
+        if h0.normal.dot(ray.dir.normalize()) >= -1e-2 {
             return Ok(false);
         }
         let next = s.intersect(ray, Interval::new(next_up(h0.t), f32::INFINITY));
