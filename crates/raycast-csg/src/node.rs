@@ -98,9 +98,22 @@ impl IncompleteRays {
 struct Child<S> {
     shape: S,
     padded: Aabb,
-    /// The padded box is the node's own (a difference's first child, a lone child): the
-    /// node's slab test answers for it.
-    same_box: bool,
+    /// How the child's crossings start along a ray (see [`Csg::collect`]).
+    start: Start,
+}
+
+/// Where a child's crossing list starts along a ray.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Start {
+    /// Where the ray enters the child's own padded box (its slab test also prunes it).
+    OwnBox,
+    /// The box is the node's own (a difference's first child, a lone child): the node's
+    /// slab test answers for it.
+    NodeBox,
+    /// The box holds the node's: within the node's span its slab test can prune nothing,
+    /// so the list starts at −∞ (a bounded solid is outside there; a shape clips an
+    /// unbounded range to its own bounds, so this costs it nothing).
+    Line,
 }
 
 /// A CSG node: `op` over its children, itself a closed [`Intersect`] solid (see the crate
@@ -173,9 +186,16 @@ impl<S: Intersect> Csg<S> {
                 .into_iter()
                 .map(|shape| {
                     let own = pad(shape.bounds());
+                    let start = if own == padded {
+                        Start::NodeBox
+                    } else if own.is_finite() && own.union(padded) == own {
+                        Start::Line
+                    } else {
+                        Start::OwnBox
+                    };
                     Child {
                         padded: own,
-                        same_box: own == padded,
+                        start,
                         shape,
                     }
                 })
@@ -285,12 +305,12 @@ impl<S: Intersect> Csg<S> {
             // The child's crossings from where the ray enters its box: before that the ray
             // is outside the child, so a list that starts by leaving is the one sign of an
             // unbounded child.
-            let span = if child.same_box {
-                Some(node)
-            } else {
-                child
+            let span = match child.start {
+                Start::NodeBox => Some(node),
+                Start::Line => Some(Interval::new(f32::NEG_INFINITY, hi)),
+                Start::OwnBox => child
                     .padded
-                    .intersect_ray(ray, Interval::new(f32::NEG_INFINITY, hi))
+                    .intersect_ray(ray, Interval::new(f32::NEG_INFINITY, hi)),
             };
             if let Some(span) = span {
                 let lo = span.min - tol.slack(span.min);
