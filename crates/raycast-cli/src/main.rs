@@ -88,6 +88,11 @@ struct RenderArgs {
     /// whitted, path.
     #[arg(long, value_parser = parse_integrator)]
     integrator: Option<Integrator>,
+    /// Seed of every pixel's random streams: the same seed gives the same image bit for bit
+    /// (any thread count, tile order or crop); another seed, an independent render to
+    /// average with it.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
 }
 
 fn parse_integrator(name: &str) -> Result<Integrator, String> {
@@ -147,6 +152,7 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
     settings.crop = args.crop;
     settings.filter = args.filter.unwrap_or(settings.filter);
     settings.time_limit = args.time_limit;
+    settings.seed = args.seed;
     if let Some(c) = args.crop
         && !c.fits(settings.width, settings.height)
     {

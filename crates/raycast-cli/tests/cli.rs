@@ -435,6 +435,46 @@ fn exr_aovs_match_the_analytic_sphere() {
     std::fs::remove_dir_all(dir).ok();
 }
 
+/// `--seed`: the same seed renders the same bytes on any thread count, another seed an
+/// independent image of the same scene (the Cornell box, path traced, so every pixel's
+/// value is a Monte Carlo estimate).
+#[test]
+fn the_seed_flag_picks_the_random_streams() {
+    let dir = temp_dir("seed");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/cornell.toml");
+    let render = |seed: &str, threads: &str| {
+        let out = dir.join(format!("s{seed}_{threads}.exr"));
+        let o = raycast(&[
+            "render",
+            scene,
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "--spp",
+            "2",
+            "--threads",
+            threads,
+            "--seed",
+            seed,
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read(out).unwrap()
+    };
+    let a = render("7", "1");
+    assert!(
+        a == render("7", "2"),
+        "seed 7 differs between thread counts"
+    );
+    assert!(a != render("8", "1"), "seeds 7 and 8 give the same image");
+    let bad = raycast(&["render", scene, "--seed", "-1", "--quiet"]);
+    assert_eq!(bad.status.code(), Some(2));
+    std::fs::remove_dir_all(dir).ok();
+}
+
 #[test]
 fn images_do_not_depend_on_the_thread_count() {
     let dir = temp_dir("threads");
