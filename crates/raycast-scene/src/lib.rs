@@ -92,9 +92,10 @@
 //! | `absorption = [0, 0, 0]` | glass: Beer–Lambert absorption per unit length inside |
 //! | `reflectance` | mirror *(required)*: reflectance, each channel in [0, 1] |
 //!
-//! An object with an emissive material is an area light that the path tracer samples when
-//! it is a whole sphere or a mesh (a quad is a two-triangle mesh); other emissive shapes
-//! glow where rays find them but are not sampled.
+//! An object with an emissive material is an area light when it is a whole sphere or a mesh
+//! (a quad is a two-triangle mesh): `path` samples it with multiple importance sampling,
+//! `phong` and `whitted` once per camera sample under the Phong model. Other emissive shapes
+//! (and CSG trees) glow where rays find them but are not sampled.
 //!
 //! ## `[[object]]`
 //! | key | meaning |

@@ -557,6 +557,80 @@ material = "water"
         assert_eq!(deep.world.path.max_depth, u32::MAX);
     }
 
+    /// An emissive sphere of radius R = 0.5 at height h = 2 above a Phong floor (kd = 0.5, no
+    /// ambient) lights the point below it under `phong` and `whitted` by the Phong model's
+    /// own measure, kd·∫Le cos dω = kd·Le·π(R/h)² (the sphere's projected solid angle); an
+    /// occluder in between puts the point in shadow.
+    #[test]
+    fn area_lights_light_phong_and_whitted_surfaces() {
+        use glam::Vec3A;
+        use raycast_core::{Interval, Ray};
+        use raycast_render::{RayStats, Sampler, SceneGeometry};
+        let scene = |occluder: &str| {
+            parse(&format!(
+                r#"
+[render]
+integrator = "phong"
+ambient = [0.0, 0.0, 0.0]
+
+[[material]]
+name = "floor"
+diffuse = [0.5, 0.5, 0.5]
+
+[[material]]
+name = "lamp"
+kind = "emissive"
+radiance = [8.0, 8.0, 8.0]
+
+[[object]]
+shape = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+material = "floor"
+
+[[object]]
+shape = "sphere"
+center = [0.0, 2.0, 0.0]
+radius = 0.5
+material = "lamp"
+{occluder}"#
+            ))
+            .unwrap()
+        };
+        let ray = Ray::new(Vec3A::new(3.0, 1.0, 0.0), Vec3A::new(-3.0, -1.0, 0.0));
+        let mean = |s: &mut Scene, integrator: Integrator| {
+            s.world.integrator = integrator;
+            let n = 4000;
+            let mut stats = RayStats::default();
+            let sum: f32 = (0..n)
+                .map(|k| {
+                    s.world
+                        .trace(&ray, &mut Sampler::new(0, k, 3), &mut stats)
+                        .0
+                        .x
+                })
+                .sum();
+            assert!(s.world.geometry.closest(&ray, Interval::POSITIVE).is_some());
+            sum / n as f32
+        };
+        let want = 0.5 * 8.0 * std::f32::consts::PI * (0.5f32 / 2.0).powi(2);
+        let mut lit = scene("");
+        for integrator in [Integrator::Phong, Integrator::Whitted] {
+            let got = mean(&mut lit, integrator);
+            // Tolerance: 1 %; the cone of the sphere is narrow, so cos varies little across it
+            // and 4000 samples pin the mean far closer than that.
+            assert!(
+                (got - want).abs() < 0.01 * want,
+                "{}: {got} vs {want}",
+                integrator.name()
+            );
+        }
+        let mut shadowed = scene(
+            "\n[[object]]\nshape = \"cuboid\"\nmin = [-0.5, 0.8, -0.5]\nmax = [0.5, 1.0, 0.5]\nmaterial = \"floor\"\n",
+        );
+        assert_eq!(mean(&mut shadowed, Integrator::Phong), 0.0);
+    }
+
     #[test]
     fn every_integrator_renders_every_shipped_scene() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");

@@ -1,8 +1,8 @@
 //! The integrators: how a camera ray becomes radiance. [`World::trace`] dispatches on
 //! [`crate::Integrator`]; each integrator is a module of its own:
 //! - `cast`, `normals`: debug views (`cast.rs`).
-//! - `phong`: the Phong model for every point, spot and directional light whose shadow ray
-//!   is free (`phong.rs`).
+//! - `phong`: the Phong model for every point, spot, directional and area light whose
+//!   shadow ray is free (`phong.rs`).
 //! - `whitted`: Phong plus mirror reflection and Fresnel-weighted refraction (`whitted.rs`).
 //! - `path`: unbiased path tracing with next-event estimation and MIS (`path.rs`).
 
@@ -43,7 +43,7 @@ impl<G: SceneGeometry> World<G> {
             });
         let colour = match self.integrator {
             crate::Integrator::Path => path::radiance(self, ray, first, sampler, stats),
-            crate::Integrator::Whitted => whitted::radiance(self, ray, first, 0, stats),
+            crate::Integrator::Whitted => whitted::radiance(self, ray, first, 0, sampler, stats),
             _ => match first {
                 None => self.miss(ray.dir),
                 Some((hit, id)) => {
@@ -51,7 +51,7 @@ impl<G: SceneGeometry> World<G> {
                     match self.integrator {
                         crate::Integrator::Normals => cast::normals(&hit),
                         crate::Integrator::Cast => cast::cast(ray, &hit, &m),
-                        _ => phong::shade(self, ray, &hit, &m, stats),
+                        _ => phong::shade(self, ray, &hit, &m, sampler, stats),
                     }
                 }
             },

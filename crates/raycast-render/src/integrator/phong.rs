@@ -2,11 +2,13 @@
 //! directional light whose shadow ray (any-hit query from the error-bounded offset origin,
 //! pbrt-v4 §6.8.6) is free, plus ambient light. Non-Phong materials are shown by their Phong
 //! counterpart (their base colour as ambient and diffuse reflectance); emitters add their
-//! emission. Area lights and the environment do not light Phong surfaces here (only `path`
-//! integrates them).
+//! emission. Area lights light Phong surfaces too: each one is sampled once per camera
+//! sample by solid angle, its radiance weighted by the same Phong terms over the sample's
+//! pdf (so `kd · ∫ Le cos dω`, as a point light gives `kd · I cos / d²`). The environment
+//! does not light Phong surfaces (only `path` integrates it).
 
 use super::emitted;
-use crate::{Material, Phong, RayStats, SceneGeometry, World};
+use crate::{Material, Phong, RayStats, Sampler, SceneGeometry, World};
 use glam::Vec3;
 use raycast_core::{Ray, SurfaceHit};
 
@@ -33,6 +35,7 @@ pub(super) fn shade<G: SceneGeometry>(
     ray: &Ray,
     hit: &SurfaceHit,
     material: &Material,
+    sampler: &mut Sampler,
     stats: &mut RayStats,
 ) -> Vec3 {
     let v = -ray.dir.normalize_or_zero();
@@ -48,26 +51,48 @@ pub(super) fn shade<G: SceneGeometry>(
     } else {
         hit.shading_normal
     };
-    let mut l = le + m.ambient * w.ambient;
-    for light in &w.lights {
-        let Some(inc) = light.incident(hit) else {
-            continue;
-        };
-        let cos = ns.dot(inc.wi);
-        if cos <= 0.0 || n.dot(inc.wi) <= 0.0 {
-            continue;
+    // The Phong terms for light arriving along `wi` (unit), if it arrives on the seen side.
+    let terms = |wi: glam::Vec3A| -> Option<Vec3> {
+        let cos = ns.dot(wi);
+        if cos <= 0.0 || n.dot(wi) <= 0.0 {
+            return None;
         }
-        stats.shadow += 1;
-        if w.geometry.occluded(&inc.shadow, inc.range) {
-            continue;
-        }
-        let r = 2.0 * cos * ns - inc.wi;
+        let r = 2.0 * cos * ns - wi;
         let spec = if m.specular == Vec3::ZERO {
             0.0
         } else {
             r.dot(v).max(0.0).powf(m.shininess)
         };
-        l += inc.li * (m.diffuse * cos + m.specular * spec);
+        Some(m.diffuse * cos + m.specular * spec)
+    };
+    let mut l = le + m.ambient * w.ambient;
+    for light in &w.lights {
+        let Some(inc) = light.incident(hit) else {
+            continue;
+        };
+        let Some(f) = terms(inc.wi) else { continue };
+        stats.shadow += 1;
+        if !w.geometry.occluded(&inc.shadow, inc.range) {
+            l += inc.li * f;
+        }
+    }
+    for light in &w.area_lights {
+        let u = sampler.next_2d();
+        let Some(s) = light.shape.sample_solid_angle(hit.p, u) else {
+            continue;
+        };
+        let to = s.p - hit.p;
+        let wi = to.normalize_or_zero();
+        // Only the front side emits.
+        if !(s.pdf > 0.0) || s.n.dot(wi) >= 0.0 {
+            continue;
+        }
+        let Some(f) = terms(wi) else { continue };
+        stats.shadow += 1;
+        let (shadow, range) = hit.spawn_ray_to(s.p);
+        if !w.geometry.occluded(&shadow, range) {
+            l += light.radiance * f / s.pdf;
+        }
     }
     l
 }

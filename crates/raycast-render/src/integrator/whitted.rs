@@ -1,5 +1,5 @@
 //! Whitted ray tracing (Whitted 1980; notes, "Recursive ray tracing"): Phong shading from
-//! the point, spot and directional lights at diffuse surfaces, perfect mirror reflection, and
+//! the point, spot, directional and area lights at diffuse surfaces, perfect mirror reflection, and
 //! at glass both the reflected and the refracted ray weighted by the exact Fresnel
 //! reflectance (total internal reflection sends everything back), with Beer–Lambert
 //! absorption along segments inside glass. A path stops at `max_depth` vertices, counted as
@@ -8,7 +8,7 @@
 
 use super::{emitted, phong};
 use crate::material::{fresnel_dielectric, reflect, refract};
-use crate::{Material, ObjectId, RayStats, SceneGeometry, World};
+use crate::{Material, ObjectId, RayStats, Sampler, SceneGeometry, World};
 use glam::Vec3;
 use raycast_core::{Interval, Ray, SurfaceHit};
 
@@ -18,6 +18,7 @@ pub(super) fn radiance<G: SceneGeometry>(
     ray: &Ray,
     hit: Option<(SurfaceHit, ObjectId)>,
     depth: u32,
+    sampler: &mut Sampler,
     stats: &mut RayStats,
 ) -> Vec3 {
     let Some((hit, id)) = hit else {
@@ -29,7 +30,7 @@ pub(super) fn radiance<G: SceneGeometry>(
     if depth.saturating_add(1) >= w.path.max_depth {
         return le;
     }
-    let follow = |dir, weight: Vec3, stats: &mut RayStats| -> Vec3 {
+    let follow = |dir, weight: Vec3, sampler: &mut Sampler, stats: &mut RayStats| -> Vec3 {
         if weight.max_element() <= 0.0 {
             return Vec3::ZERO;
         }
@@ -46,11 +47,11 @@ pub(super) fn radiance<G: SceneGeometry>(
             }
             _ => Vec3::ONE,
         };
-        weight * absorb * radiance(w, &next, h, depth + 1, stats)
+        weight * absorb * radiance(w, &next, h, depth + 1, sampler, stats)
     };
     match m {
         Material::Mirror { reflectance } => {
-            le + follow(reflect(wo, hit.shading_normal), reflectance, stats)
+            le + follow(reflect(wo, hit.shading_normal), reflectance, sampler, stats)
         }
         Material::Glass { ior, .. } => {
             // The normal on the side of the viewer; η relative to that side.
@@ -58,13 +59,14 @@ pub(super) fn radiance<G: SceneGeometry>(
             let n = if outside { hit.normal } else { -hit.normal };
             let etap = if outside { ior } else { 1.0 / ior };
             let f = fresnel_dielectric(n.dot(wo), etap);
-            let mut l = le + follow(reflect(wo, n), Vec3::splat(f), stats);
+            let mut l = le + follow(reflect(wo, n), Vec3::splat(f), sampler, stats);
             if let Some(t) = refract(wo, n, etap) {
-                l += follow(t, Vec3::splat((1.0 - f) / (etap * etap)), stats);
+                let weight = Vec3::splat((1.0 - f) / (etap * etap));
+                l += follow(t, weight, sampler, stats);
             }
             l
         }
         Material::Emissive { .. } => le,
-        _ => phong::shade(w, ray, &hit, &m, stats),
+        _ => phong::shade(w, ray, &hit, &m, sampler, stats),
     }
 }
