@@ -17,7 +17,7 @@ use raycast_mesh::TriangleLight;
 use raycast_render::{
     AreaLight, Environment, Light, Material, ObjectId, PathMode, PathSettings, Texture,
 };
-use raycast_shapes::Sphere;
+use raycast_shapes::{Cuboid, Disk, Sphere};
 use serde::Deserialize;
 use std::ops::Range;
 use std::sync::Arc;
@@ -351,6 +351,54 @@ impl Compiler<'_> {
                 // short of sampling every leaf and rejecting what the tree cuts away.
                 continue;
             };
+            let placed =
+                |shape: Arc<dyn SampleShape + Send + Sync>| -> Arc<dyn SampleShape + Send + Sync> {
+                    if xf == Transform::IDENTITY {
+                        shape
+                    } else {
+                        Arc::new(raycast_core::Transformed {
+                            shape,
+                            transform: xf,
+                        })
+                    }
+                };
+            let v3 = |v: &Option<Spanned<crate::desc::V3>>, name: &str, default: Vec3A| {
+                v.as_ref()
+                    .map_or(Ok(default), |v| self.finite(v, &format!("{at}.{name}")))
+            };
+            let num = |v: &Option<Spanned<f32>>, name: &str, default: f32| {
+                v.as_ref()
+                    .map_or(Ok(default), |v| self.finite(v, &format!("{at}.{name}")))
+            };
+            // Flat and boxy emitters: the shape as built (its keys were checked then).
+            let flat: Option<Arc<dyn SampleShape + Send + Sync>> = match *kind.get_ref() {
+                ShapeKind::Disk if whole != Vec3::ZERO => Disk::new(
+                    num(&desc.radius, "radius", 1.0)?,
+                    num(&desc.inner_radius, "inner_radius", 0.0)?,
+                    num(&desc.height, "height", 0.0)?,
+                    num(&desc.phi_max, "phi_max", 360.0)?,
+                )
+                .ok()
+                .map(|d| placed(Arc::new(d))),
+                ShapeKind::Cuboid if whole != Vec3::ZERO => Cuboid::new(
+                    v3(&desc.min, "min", Vec3A::ZERO)?,
+                    v3(&desc.max, "max", Vec3A::ONE)?,
+                )
+                .ok()
+                .map(|c| placed(Arc::new(c))),
+                _ => None,
+            };
+            if let Some(shape) = flat {
+                if shape.area() > 0.0 {
+                    out.push(AreaLight {
+                        object,
+                        prims: 0..=u32::MAX,
+                        shape,
+                        radiance: whole,
+                    });
+                }
+                continue;
+            }
             match *kind.get_ref() {
                 ShapeKind::Sphere if whole != Vec3::ZERO => {
                     let center = desc.center.as_ref().map_or(Ok(Vec3A::ZERO), |v| {
@@ -629,6 +677,95 @@ material = "lamp"
             "\n[[object]]\nshape = \"cuboid\"\nmin = [-0.5, 0.8, -0.5]\nmax = [0.5, 1.0, 0.5]\nmaterial = \"floor\"\n",
         );
         assert_eq!(mean(&mut shadowed, Integrator::Phong), 0.0);
+    }
+
+    /// A disk light of radius R = 0.5 facing down from h = 2, and a flat cuboid light the
+    /// same size and place: the irradiance below the disk is π·Le·R²/(R² + h²); Phong takes
+    /// kd times it, the path tracer (direct light only, a lambert floor) albedo/π times it.
+    /// The cuboid (a 1 × 0.01 × 1 slab, lit side down) matches the square's irradiance to
+    /// within its thin rim's share.
+    #[test]
+    fn disks_and_cuboids_are_area_lights() {
+        use glam::Vec3A;
+        use raycast_core::Ray;
+        use raycast_render::{RayStats, Sampler};
+        let scene = |floor: &str, lamp: &str| {
+            parse(&format!(
+                r#"
+[render]
+ambient = [0.0, 0.0, 0.0]
+max_depth = 2
+
+[[material]]
+name = "floor"
+{floor}
+
+[[material]]
+name = "lamp"
+kind = "emissive"
+radiance = [8.0, 8.0, 8.0]
+
+[[object]]
+shape = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+material = "floor"
+
+[[object]]
+{lamp}
+material = "lamp"
+"#
+            ))
+            .unwrap()
+        };
+        let ray = Ray::new(Vec3A::new(3.0, 1.0, 0.0), Vec3A::new(-3.0, -1.0, 0.0));
+        let mean = |s: &mut Scene, integrator: Integrator| {
+            s.world.integrator = integrator;
+            assert_eq!(s.world.area_lights.len(), 1);
+            let n = 20_000;
+            let mut stats = RayStats::default();
+            let sum: f32 = (0..n)
+                .map(|k| {
+                    s.world
+                        .trace(&ray, &mut Sampler::new(0, k, 5), &mut stats)
+                        .0
+                        .x
+                })
+                .sum();
+            sum / n as f32
+        };
+        let disk = "shape = \"disk\"\nradius = 0.5\ntransform = { rotate_deg = [90.0, 0.0, 0.0], translate = [0.0, 2.0, 0.0] }";
+        let e = std::f32::consts::PI * 8.0 * 0.25 / (0.25 + 4.0);
+        // Tolerance: 2 %, several standard errors of 20 000 area samples of a disk this
+        // size seen from this distance.
+        let close = |got: f32, want: f32, what: &str| {
+            assert!((got - want).abs() < 0.02 * want, "{what}: {got} vs {want}");
+        };
+        let mut phong = scene("diffuse = [0.5, 0.5, 0.5]", disk);
+        close(mean(&mut phong, Integrator::Phong), 0.5 * e, "phong, disk");
+        let mut path = scene("kind = \"lambert\"\ndiffuse = [0.5, 0.5, 0.5]", disk);
+        close(
+            mean(&mut path, Integrator::Path),
+            0.5 / std::f32::consts::PI * e,
+            "path, disk",
+        );
+        // The slab's lit face, the square [-0.5, 0.5]² at height 1.99 facing down: the
+        // configuration factor of a rectangle from below its corner (parallel planes),
+        // E = Le/2·[X/√(1+X²)·atan(Y/√(1+X²)) + Y/√(1+Y²)·atan(X/√(1+Y²))], four quarters.
+        let square_e = {
+            let (a, b, h) = (0.5f32, 0.5f32, 1.99f32);
+            let (x, y) = (a / h, b / h);
+            let (px, py) = ((1.0 + x * x).sqrt(), (1.0 + y * y).sqrt());
+            let corner = (x / px * (y / px).atan() + y / py * (x / py).atan()) / 2.0;
+            4.0 * 8.0 * corner
+        };
+        let slab = "shape = \"cuboid\"\nmin = [-0.5, 1.99, -0.5]\nmax = [0.5, 2.0, 0.5]";
+        let mut boxed = scene("diffuse = [0.5, 0.5, 0.5]", slab);
+        close(
+            mean(&mut boxed, Integrator::Phong),
+            0.5 * square_e,
+            "phong, cuboid",
+        );
     }
 
     #[test]

@@ -18,8 +18,8 @@ use raycast_core::{
 /// A closed box with outward face normals.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cuboid {
-    min: Vec3A,
-    max: Vec3A,
+    pub(crate) min: Vec3A,
+    pub(crate) max: Vec3A,
 }
 
 /// `data.tag` of a slab bound that no face set (the line is inside the slab on every axis).

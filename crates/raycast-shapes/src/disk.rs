@@ -15,10 +15,11 @@ use raycast_core::{Aabb, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit};
 /// A flat annulus facing `+z`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Disk {
-    radius: f32,
-    inner_radius: f32,
-    height: f32,
-    phi_max: f64,
+    pub(crate) radius: f32,
+    pub(crate) inner_radius: f32,
+    pub(crate) height: f32,
+    /// In radians.
+    pub(crate) phi_max: f64,
 }
 
 impl Disk {

@@ -1,11 +1,19 @@
-//! Spheres as area lights: [`SampleShape`] for whole spheres (pbrt-v4 §6.2.4). By area the
+//! Analytic shapes as area lights: [`SampleShape`] for whole spheres, disks and cuboids.
+//!
+//! Spheres (pbrt-v4 §6.2.4): by area the
 //! point is uniform on the sphere (density `1 / 4πr²`); from a reference point outside, the
 //! direction is uniform in the cone the sphere subtends (`sin θ_max = r / d`, density
 //! `1 / (2π(1 − cos θ_max))`) and the point is where that direction first meets the sphere,
 //! found from the cone angle as pbrt does (no ray cast). Partial spheres are not sampled
 //! (zero area, no samples): their clipped surface would need its own warp.
+//!
+//! Disks (pbrt-v4 §6.4.4, with the hole and the `phi_max` cut): uniform by area, the radius
+//! drawn as `√(r_i² + u (r² − r_i²))` and the angle as `u · phi_max`; the density is
+//! `1 / area` with `area = phi_max/2 · (r² − r_i²)`. Cuboids: a face picked with probability
+//! proportional to its area, then a uniform point on it; the density is `1 / area` of the
+//! whole surface. Both convert to solid angle by the default of [`SampleShape`].
 
-use crate::Sphere;
+use crate::{Cuboid, Disk, Sphere};
 use glam::{Vec2, Vec3A};
 use raycast_core::{Frame, SampleShape, ShapeSample, area_to_solid_angle, uniform_sphere};
 use std::f32::consts::{PI, TAU};
@@ -98,6 +106,84 @@ impl SampleShape for Sphere {
     }
 }
 
+impl SampleShape for Disk {
+    fn area(&self) -> f32 {
+        let (r, ri) = (self.radius, self.inner_radius);
+        (0.5 * self.phi_max * f64::from(r * r - ri * ri)) as f32
+    }
+
+    fn sample_area(&self, u: Vec2) -> Option<ShapeSample> {
+        let area = self.area();
+        if !(area > 0.0) {
+            return None;
+        }
+        let (r, ri) = (self.radius, self.inner_radius);
+        let rho = (ri * ri + u.x * (r * r - ri * ri)).sqrt();
+        let (sp, cp) = ((f64::from(u.y) * self.phi_max) as f32).sin_cos();
+        Some(ShapeSample {
+            p: Vec3A::new(rho * cp, rho * sp, self.height),
+            n: Vec3A::Z,
+            pdf: 1.0 / area,
+        })
+    }
+
+    fn pdf_area(&self, _p: Vec3A, _n: Vec3A) -> f32 {
+        let area = self.area();
+        if area > 0.0 { 1.0 / area } else { 0.0 }
+    }
+}
+
+impl SampleShape for Cuboid {
+    fn area(&self) -> f32 {
+        let e = self.max - self.min;
+        2.0 * (e.x * e.y + e.y * e.z + e.z * e.x)
+    }
+
+    fn sample_area(&self, u: Vec2) -> Option<ShapeSample> {
+        let area = self.area();
+        if !(area > 0.0) {
+            return None;
+        }
+        let e = self.max - self.min;
+        // The six faces by axis (the normal's) and side, each pair of area A_k.
+        let pair = [e.y * e.z, e.z * e.x, e.x * e.y];
+        // Pick a face by u.x scaled to the total, then reuse what is left of u.x.
+        let mut x = u.x * area;
+        let mut face = 5;
+        for k in 0..6 {
+            let a = pair[k / 2];
+            if x < a {
+                face = k;
+                break;
+            }
+            x -= a;
+        }
+        let (axis, is_max) = (face / 2, face % 2 == 1);
+        let a = pair[axis];
+        let (v, w) = ((axis + 1) % 3, (axis + 2) % 3);
+        let mut p = self.min;
+        p[axis] = if is_max {
+            self.max[axis]
+        } else {
+            self.min[axis]
+        };
+        p[v] = self.min[v] + (x / a).clamp(0.0, 1.0) * e[v];
+        p[w] = self.min[w] + u.y * e[w];
+        let mut n = Vec3A::ZERO;
+        n[axis] = if is_max { 1.0 } else { -1.0 };
+        Some(ShapeSample {
+            p,
+            n,
+            pdf: 1.0 / area,
+        })
+    }
+
+    fn pdf_area(&self, _p: Vec3A, _n: Vec3A) -> f32 {
+        let area = self.area();
+        if area > 0.0 { 1.0 / area } else { 0.0 }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -135,5 +221,54 @@ mod tests {
         assert!((s.pdf_area(Vec3A::Z, Vec3A::Z) * 4.0 * PI - 1.0).abs() < 1e-6);
         let partial = Sphere::partial(Vec3A::ZERO, 1.0, 0.0, 1.0, 360.0).unwrap();
         assert!(partial.sample_area(Vec2::splat(0.5)).is_none());
+    }
+
+    /// Disk and cuboid samples lie on the surface, and the cuboid's faces are picked in
+    /// proportion to their areas (tolerance: 5 standard errors of 60 000 draws).
+    #[test]
+    fn disk_and_cuboid_samples_lie_on_them() {
+        let disk = Disk::new(2.0, 0.5, 0.25, 270.0).unwrap();
+        let slab = Cuboid::new(Vec3A::new(-1.0, 0.0, 0.0), Vec3A::new(1.0, 0.5, 3.0)).unwrap();
+        let n = 60_000;
+        let mut per_axis = [0usize; 3];
+        for i in 0..n {
+            let u = Vec2::new(
+                (i as f32 + 0.5) / n as f32,
+                ((i * 7919) % n) as f32 / n as f32,
+            );
+            let s = disk.sample_area(u).unwrap();
+            let rho = s.p.truncate().length();
+            let phi = s.p.y.atan2(s.p.x).rem_euclid(TAU);
+            assert!(
+                s.p.z == 0.25 && (0.5 - 1e-5..=2.0 + 1e-5).contains(&rho),
+                "{s:?}"
+            );
+            assert!(phi <= 270f32.to_radians() + 1e-4 && s.n == Vec3A::Z);
+            assert!((s.pdf * disk.area() - 1.0).abs() < 1e-6);
+            let c = slab.sample_area(u).unwrap();
+            let axis = (0..3).find(|&a| c.n[a] != 0.0).unwrap();
+            let face = if c.n[axis] > 0.0 {
+                slab.bounds().max[axis]
+            } else {
+                slab.bounds().min[axis]
+            };
+            assert!(c.p[axis] == face && slab.contains(c.p), "{c:?}");
+            per_axis[axis] += 1;
+        }
+        let e = Vec3A::new(2.0, 0.5, 3.0);
+        let pair = [e.y * e.z, e.z * e.x, e.x * e.y];
+        let total: f32 = pair.iter().sum();
+        for a in 0..3 {
+            let p = pair[a] / total;
+            let want = p * n as f32;
+            let sd = (n as f32 * p * (1.0 - p)).sqrt();
+            assert!(
+                (per_axis[a] as f32 - want).abs() < 5.0 * sd,
+                "axis {a}: {} vs {want}",
+                per_axis[a]
+            );
+        }
+        assert!((disk.area() - 0.75 * std::f32::consts::PI * (4.0 - 0.25)).abs() < 1e-4);
+        assert!((slab.area() - 2.0 * total).abs() < 1e-5);
     }
 }
