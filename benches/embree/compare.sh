@@ -1,49 +1,59 @@
 #!/usr/bin/env bash
-# Runs raycast and Embree (embreex) on the same ray files and prints markdown tables of
+# Runs raycast and Embree 4.4 (embreex) on the same ray files and prints markdown tables of
 # the figures and their ratios. Usage: benches/embree/compare.sh [RAYCAST_BINARY]
-# (build it first: cargo build --release -p raycast-cli). Needs `pip install embreex`.
+# (build it first: cargo build --release -p raycast-cli). Needs `pip install embreex==4.4.0.post1`.
+#
+# Fairness (see trace.py): Embree's closest hit runs as query="DISTANCE" (the binding copies
+# only tfar), any hit as "OCCLUDED"; Embree runs with its default scene flags and, in a
+# second column, with RTC_SCENE_FLAG_ROBUST. Single-thread rows pin every tracer to one core
+# (`taskset -c 0`). Each row runs ROUNDS rounds, alternating raycast / Embree / Embree robust
+# within a round, and reports the median over rounds of each one's median of REPEATS.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 R=${1:-target/release/raycast}
 D=${RAYS_DIR:-/tmp/raycast-rays}
 REPEATS=${REPEATS:-3}
-mkdir -p "$D"
-# STAT=median (default) or STAT=max: the best repeat, the steadier figure on a shared machine.
-STAT=${STAT:-median}
-# ROUNDS: each trace row runs both tracers this many times, alternating, and keeps each
-# one's best figure (so a slow phase of a shared machine hits both alike).
-ROUNDS=${ROUNDS:-1}
+ROUNDS=${ROUNDS:-5}
+TIGHT_FOV=${TIGHT_FOV:-30}
+PIN=${PIN:-taskset -c 0}
 TABLES=${TABLES:-trace build threads}
+mkdir -p "$D"
 field() { grep "^$1" | awk '{print $2}'; }
-rate() { if [ "$STAT" = max ]; then grep '^Mrays/s' | sed 's/.*max \([0-9.]*\).*/\1/'; else field Mrays/s; fi; }
+median() { python3 -c "import statistics,sys; print(f'{statistics.median(map(float, sys.argv[1:])):.3f}')" "$@"; }
+ratio() { python3 -c "print(f'{$1/$2:.2f}')"; }
 meshes=("bunny75k 0" "bunny1m 2")
 for m in "${meshes[@]}"; do
   set -- $m
   for k in primary incoherent shadow; do
     [ -f "$D/$1_$k.bin" ] || "$R" bench rays assets/bunny75k.obj --subdivide "$2" --kind "$k" -o "$D/$1_$k.bin" >/dev/null
   done
+  # A tight primary framing: the same camera with a narrower field of view (more hits).
+  [ -f "$D/$1_tight$TIGHT_FOV.bin" ] || "$R" bench rays assets/bunny75k.obj --subdivide "$2" --kind primary --fov "$TIGHT_FOV" -o "$D/$1_tight$TIGHT_FOV.bin" >/dev/null
 done
 if [[ $TABLES == *trace* ]]; then
-echo "| mesh | rays | query | raycast Mrays/s | Embree Mrays/s | ratio | hits (raycast / Embree) |"
-echo "|---|---|---|---|---|---|---|"
+echo "| mesh | rays | query | hits % | raycast Mrays/s | Embree Mrays/s | ratio | Embree robust Mrays/s | ratio (robust) | hits (raycast / Embree / robust) |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
 for m in "${meshes[@]}"; do
-  set -- $m
-  for kq in "primary closest" "incoherent closest" "shadow any"; do
+  for kq in "primary closest" "tight$TIGHT_FOV closest" "incoherent closest" "shadow any"; do
     set -- $m $kq
-    a=0; b=0
+    f="$D/$1_$3.bin"
+    a=(); b=(); c=()
     for _ in $(seq "$ROUNDS"); do
-      ours=$("$R" bench trace assets/bunny75k.obj --subdivide "$2" --rays "$D/$1_$3.bin" --query "$4" --repeats "$REPEATS")
-      theirs=$(python3 benches/embree/trace.py assets/bunny75k.obj "$D/$1_$3.bin" --subdivide "$2" --query "$4" --repeats "$REPEATS")
-      a=$(python3 -c "print(max($a, $(echo "$ours" | rate)))"); b=$(python3 -c "print(max($b, $(echo "$theirs" | rate)))")
+      ours=$($PIN "$R" bench trace assets/bunny75k.obj --subdivide "$2" --rays "$f" --query "$4" --repeats "$REPEATS")
+      theirs=$($PIN python3 benches/embree/trace.py assets/bunny75k.obj "$f" --subdivide "$2" --query "$4" --repeats "$REPEATS")
+      rob=$($PIN python3 benches/embree/trace.py assets/bunny75k.obj "$f" --subdivide "$2" --query "$4" --repeats "$REPEATS" --robust)
+      a+=("$(echo "$ours" | field Mrays/s)"); b+=("$(echo "$theirs" | field Mrays/s)"); c+=("$(echo "$rob" | field Mrays/s)")
     done
-    echo "| $1 | $3 | $4 | $a | $b | $(python3 -c "print(f'{$a/$b:.2f}')") | $(echo "$ours" | field hits) / $(echo "$theirs" | field hits) |"
+    ma=$(median "${a[@]}"); mb=$(median "${b[@]}"); mc=$(median "${c[@]}")
+    h=$(echo "$ours" | field hits); n=$(( $(stat -c %s "$f") / 32 ))
+    echo "| $1 | $3 | $4 | $(python3 -c "print(f'{100*$h/$n:.0f}')") | $ma | $mb | $(ratio "$ma" "$mb") | $mc | $(ratio "$ma" "$mc") | $h / $(echo "$theirs" | field hits) / $(echo "$rob" | field hits) |"
   done
 done
 echo
 fi
 if [[ $TABLES == *build* ]]; then
-# Builds: the fastest of BUILDS (default 3) for both (the first build of a process also
-# pays for thread start-up and fresh pages); traversal on the incoherent rays.
+# Builds on all cores: the fastest of BUILDS (default 3) for both (the first build of a
+# process also pays for thread start-up and fresh pages); traversal on the incoherent rays.
 BUILDS=${BUILDS:-3}
 echo "| mesh | builder | build ms (best of $BUILDS) | incoherent closest Mrays/s | build ratio (Embree ms / ours) | bytes/tri |"
 echo "|---|---|---|---|---|---|"
@@ -51,25 +61,35 @@ for m in "${meshes[@]}"; do
   set -- $m
   theirs=$(python3 benches/embree/trace.py assets/bunny75k.obj "$D/$1_incoherent.bin" --subdivide "$2" --repeats "$REPEATS" --build-repeats "$BUILDS")
   eb=$(echo "$theirs" | field build)
-  echo "| $1 | Embree (default) | $eb | $(echo "$theirs" | rate) | 1.00 | - |"
-  rows="binned:wide binned:wide-compact binned:bvh2 fastest:wide very_fast:wide fast:wide medium:wide slow:wide very_slow:wide"
-  rows="$rows medium:wide:optimal medium:wide-compact fast:bvh2 medium:bvh2"
-  for row in $rows; do
-    IFS=: read -r p l w <<< "$row"
-    extra=(); [ -n "$w" ] && extra=(--wide "$w")
-    ours=$("$R" bench trace assets/bunny75k.obj --subdivide "$2" --rays "$D/$1_incoherent.bin" --preset "$p" --layout "$l" "${extra[@]}" --repeats "$REPEATS" --build-repeats "$BUILDS")
+  echo "| $1 | Embree (default) | $eb | $(echo "$theirs" | field Mrays/s) | 1.00 | - |"
+  for row in ${BUILD_ROWS:-binned:wide binned_fast:wide medium:wide}; do
+    IFS=: read -r p l <<< "$row"
+    ours=$("$R" bench trace assets/bunny75k.obj --subdivide "$2" --rays "$D/$1_incoherent.bin" --preset "$p" --layout "$l" --repeats "$REPEATS" --build-repeats "$BUILDS")
     ob=$(echo "$ours" | field build)
-    echo "| $1 | $p/$l${w:+/$w} | $ob | $(echo "$ours" | rate) | $(python3 -c "print(f'{$eb/$ob:.2f}')") | $(echo "$ours" | field bytes/tri) |"
+    echo "| $1 | $p/$l | $ob | $(echo "$ours" | field Mrays/s) | $(ratio "$eb" "$ob") | $(echo "$ours" | field bytes/tri) |"
   done
 done
 echo
 fi
 if [[ $TABLES == *threads* ]]; then
-echo "| mesh | rays | 1 thread Mrays/s | 2 threads Mrays/s | scaling |"
+# Two-core scaling: tracing with 1 and 2 threads (raycast only: embreex traces in one
+# thread), and builds on one core (`taskset -c 0`: rayon and TBB both size their pools to
+# the affinity mask) against both cores, the fastest of BUILDS for each.
+BUILDS=${BUILDS:-3}
+echo "| mesh | what | 1 core | 2 cores | scaling |"
 echo "|---|---|---|---|---|"
-for k in primary incoherent; do
-  a=$("$R" bench trace assets/bunny75k.obj --rays "$D/bunny75k_$k.bin" --threads 1 --repeats "$REPEATS" | field Mrays/s)
-  b=$("$R" bench trace assets/bunny75k.obj --rays "$D/bunny75k_$k.bin" --threads 2 --repeats "$REPEATS" | field Mrays/s)
-  echo "| bunny75k | $k | $a | $b | $(python3 -c "print(f'{$b/$a:.2f}')")× |"
+for m in "${meshes[@]}"; do
+  set -- $m
+  for k in primary incoherent; do
+    x=$("$R" bench trace assets/bunny75k.obj --subdivide "$2" --rays "$D/$1_$k.bin" --threads 1 --repeats "$REPEATS" | field Mrays/s)
+    y=$("$R" bench trace assets/bunny75k.obj --subdivide "$2" --rays "$D/$1_$k.bin" --threads 2 --repeats "$REPEATS" | field Mrays/s)
+    echo "| $1 | raycast trace $k (Mrays/s) | $x | $y | $(ratio "$y" "$x")× |"
+  done
+  x=$(taskset -c 0 "$R" bench trace assets/bunny75k.obj --subdivide "$2" --rays "$D/$1_shadow.bin" --query any --repeats 1 --build-repeats "$BUILDS" | field build)
+  y=$("$R" bench trace assets/bunny75k.obj --subdivide "$2" --rays "$D/$1_shadow.bin" --query any --repeats 1 --build-repeats "$BUILDS" | field build)
+  echo "| $1 | raycast build binned (ms) | $x | $y | $(ratio "$x" "$y")× |"
+  x=$(taskset -c 0 python3 benches/embree/trace.py assets/bunny75k.obj "$D/$1_shadow.bin" --subdivide "$2" --query any --repeats 1 --build-repeats "$BUILDS" | field build)
+  y=$(python3 benches/embree/trace.py assets/bunny75k.obj "$D/$1_shadow.bin" --subdivide "$2" --query any --repeats 1 --build-repeats "$BUILDS" | field build)
+  echo "| $1 | Embree build (ms) | $x | $y | $(ratio "$x" "$y")× |"
 done
 fi

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Trace a raycast ray file with Embree 4 (through embreex), single-threaded.
 
-Usage: python3 benches/embree/trace.py MESH.obj RAYS.bin [--query closest|any]
+Usage: python3 benches/embree/trace.py MESH.obj RAYS.bin [--query closest|any] [--robust]
                                         [--subdivide N] [--repeats R] [--build-repeats B]
 
 The ray file is raw little-endian f32, 8 per ray: ox oy oz tmin dx dy dz tmax (tmax may be
@@ -9,6 +9,11 @@ inf), as written by `raycast bench rays`. `--subdivide N` applies the same midpo
 `raycast_mesh::subdivide` (same f32 arithmetic, so the same vertices). Prints build ms (the
 scene commit, at Embree's default quality, on all cores; the fastest of --build-repeats), Mrays/s (median of repeats), hit count and mean t.
 embreex's `run` loops over rtcIntersect1/rtcOccluded1 in one thread: single-ray throughput.
+Closest hit runs as query="DISTANCE": rtcIntersect1 computes the full hit record either way,
+but "INTERSECT" with output=1 makes the binding copy seven arrays per ray (tfar, u, v, Ng,
+primID, geomID), which is binding overhead, not Embree's work; "DISTANCE" copies only tfar.
+Any hit runs as "OCCLUDED" (rtcOccluded1). `--robust` sets RTC_SCENE_FLAG_ROBUST (Embree's
+watertight-leaning mode); the default is Embree's default scene flags.
 Embree ignores tmin here (it is 0 in every raycast ray set).
 """
 import argparse
@@ -66,6 +71,7 @@ def main():
     ap.add_argument("--subdivide", type=int, default=0)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--build-repeats", type=int, default=1)
+    ap.add_argument("--robust", action="store_true", help="RTC_SCENE_FLAG_ROBUST")
     a = ap.parse_args()
 
     v, f = load_obj(a.mesh)
@@ -79,29 +85,31 @@ def main():
     # Each build is a fresh scene committed by its first run; the fastest build is reported.
     build_ms = float("inf")
     for _ in range(a.build_repeats):
-        scene = rtcs.EmbreeScene()
+        scene = rtcs.EmbreeScene(robust=a.robust)
         TriangleMesh(scene, v, f.astype(np.int32))
         t0 = time.perf_counter()
         scene.run(org[:1], dirs[:1])  # the first run commits (builds) the scene
         build_ms = min(build_ms, (time.perf_counter() - t0) * 1e3)
 
-    query = "INTERSECT" if a.query == "closest" else "OCCLUDED"
+    query = "DISTANCE" if a.query == "closest" else "OCCLUDED"
     rates = []
     res = None
     for _ in range(a.repeats + 1):
         t0 = time.perf_counter()
-        res = scene.run(org, dirs, dists=tmax.copy(), query=query, output=1 if a.query == "closest" else None)
+        res = scene.run(org, dirs, dists=tmax.copy(), query=query)
         rates.append(len(rays) / (time.perf_counter() - t0) / 1e6)
     rates = sorted(rates[1:])
     if a.query == "closest":
-        hit = res["geomID"] != -1
+        # DISTANCE returns each ray's tfar: shortened below the ray's tmax exactly on a hit.
+        hit = np.asarray(res) < tmax
         n_hit = int(hit.sum())
-        mean_t = float(res["tfar"][hit].astype(np.float64).mean()) if n_hit else float("nan")
+        mean_t = float(np.asarray(res)[hit].astype(np.float64).mean()) if n_hit else float("nan")
     else:
         n_hit = int((np.asarray(res) != -1).sum()) if res is not None else 0
         mean_t = float("nan")
     print(f"mesh        {a.mesh} ({len(f)} triangles)")
-    print(f"build       {build_ms:.1f} ms (Embree default quality)")
+    flags = "robust" if a.robust else "default flags"
+    print(f"build       {build_ms:.1f} ms (Embree default quality, {flags})")
     print(f"rays        {len(rays)} ({a.query}, 1 thread, {a.repeats} repeats)")
     print(f"Mrays/s     {rates[len(rates) // 2]:.3f} (median; min {rates[0]:.3f}, max {rates[-1]:.3f})")
     print(f"hits        {n_hit}")
