@@ -66,6 +66,10 @@ struct RaysArgs {
     /// Midpoint-subdivide the mesh this many times first (each level: 4× the triangles).
     #[arg(long, default_value_t = 0)]
     subdivide: u32,
+    /// Camera field of view in degrees for primary and shadow rays (45 sees the whole
+    /// bounding sphere; smaller frames the mesh tighter, so more rays hit).
+    #[arg(long, default_value_t = 45.0)]
+    fov: f32,
 }
 
 #[derive(clap::Args)]
@@ -141,11 +145,14 @@ fn load_merged(path: &Path, levels: u32) -> anyhow::Result<MeshData> {
 type FileRay = (Ray, Interval);
 
 fn rays(a: &RaysArgs) -> anyhow::Result<()> {
+    if !(a.fov > 0.0 && a.fov < 180.0) {
+        bail!("--fov {} is not between 0 and 180 degrees", a.fov);
+    }
     let data = load_merged(&a.mesh, a.subdivide)?;
     let bounds = Aabb::from_points(data.positions.iter().copied());
     let mut rng = rand_pcg::Pcg64::seed_from_u64(a.seed);
     let out: Vec<FileRay> = match a.kind {
-        Kind::Primary => camera_rays(&bounds, a.count, &mut rng),
+        Kind::Primary => camera_rays(&bounds, a.fov, a.count, &mut rng),
         Kind::Incoherent => (0..a.count)
             .map(|_| {
                 let big = Aabb::new(
@@ -163,7 +170,7 @@ fn rays(a: &RaysArgs) -> anyhow::Result<()> {
             let light = bounds.center() + Vec3A::new(1.0, 2.0, 1.5) * r;
             let mut out = Vec::with_capacity(a.count);
             while out.len() < a.count {
-                for (ray, range) in camera_rays(&bounds, a.count, &mut rng) {
+                for (ray, range) in camera_rays(&bounds, a.fov, a.count, &mut rng) {
                     if let Some(s) = mesh.intersect_surface(&ray, range) {
                         out.push(s.spawn_ray_to(light));
                         if out.len() == a.count {
@@ -203,8 +210,9 @@ fn unit(rng: &mut impl Rng) -> Vec3A {
     }
 }
 
-/// A square grid of jittered pinhole-camera rays (45° field of view) seeing the whole box.
-fn camera_rays(b: &Aabb, count: usize, rng: &mut impl Rng) -> Vec<FileRay> {
+/// A square grid of jittered pinhole-camera rays with a `fov_deg` field of view, aimed at
+/// the box's center (45° sees the whole box).
+fn camera_rays(b: &Aabb, fov_deg: f32, count: usize, rng: &mut impl Rng) -> Vec<FileRay> {
     let r = 0.5 * b.extent().length();
     let target = b.center();
     let eye = target + Vec3A::new(0.3, 0.4, 1.0).normalize() * (2.7 * r);
@@ -212,7 +220,7 @@ fn camera_rays(b: &Aabb, count: usize, rng: &mut impl Rng) -> Vec<FileRay> {
     let right = fwd.cross(Vec3A::Y).normalize();
     let up = right.cross(fwd);
     let n = (count as f64).sqrt().ceil() as usize;
-    let half = (22.5f32).to_radians().tan();
+    let half = (0.5 * fov_deg).to_radians().tan();
     let mut out = Vec::with_capacity(count);
     'grid: for y in 0..n {
         for x in 0..n {
