@@ -11,7 +11,9 @@ use anyhow::{Context, bail};
 use rand::{Rng, SeedableRng};
 use raycast::core::glam::Vec3A;
 use raycast::core::{Aabb, Accuracy, Intersect, Interval, Ray};
-use raycast::mesh::{BuildConfig, Layout, Mesh, MeshData, MeshOptions, WideConversion};
+use raycast::mesh::{
+    BinnedOptions, BuildConfig, Builder, Layout, Mesh, MeshData, MeshOptions, WideConversion,
+};
 use rayon::prelude::*;
 
 /// `raycast bench rays|trace`.
@@ -283,9 +285,15 @@ fn trace(a: &TraceArgs) -> anyhow::Result<()> {
     };
     let build = match a.bins {
         None => build,
-        Some(bins @ 2..=32) => BuildConfig {
-            sah_bins: bins,
-            ..build
+        Some(bins @ 2..=32) => match build.builder {
+            Builder::BinnedSah(o) => BuildConfig {
+                builder: Builder::BinnedSah(BinnedOptions {
+                    max_bins: bins,
+                    ..o
+                }),
+                ..build
+            },
+            Builder::Ploc(_) => bail!("--bins applies to the binned presets only"),
         },
         Some(other) => bail!("--bins {other}: expected 2 to 32"),
     };

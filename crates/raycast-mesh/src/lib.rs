@@ -48,7 +48,10 @@ mod subdivide;
 pub mod triangle;
 
 pub use batch::{BatchError, trace_batch};
-pub use bvh::{BinAxes, BuildConfig, Builder, Bvh, Layout, RefitError, WideConversion};
+pub use bvh::{
+    BinAxes, BinnedOptions, BuildConfig, Builder, Bvh, Layout, PlocOptions, RefitError,
+    WideConversion,
+};
 pub use data::{LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial};
 pub use instance::{InstanceError, InstanceSet};
 pub use load::load_file;

@@ -260,7 +260,7 @@ fn bvh_equals_brute_force() {
             .collect();
         for name in BuildConfig::NAMES {
             for build in tree_shapes(BuildConfig::from_name(name).unwrap()) {
-                let layout = (build.layout, build.wide);
+                let layout = (build.layout, build.wide());
                 let m = mesh(data.clone(), Accuracy::Robust, build);
                 for (ray, want) in rays.iter().zip(&expect) {
                     let got = m.intersect(ray, Interval::POSITIVE);

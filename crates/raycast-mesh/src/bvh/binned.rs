@@ -350,7 +350,7 @@ impl<const W: usize> Sink<W> {
     }
 }
 
-struct Builder<'a, const W: usize> {
+struct BinnedBuild<'a, const W: usize> {
     sink: &'a Sink<W>,
     max_leaf: usize,
     max_bins: usize,
@@ -384,7 +384,7 @@ pub(super) fn build<const W: usize>(
         cap,
         next: AtomicUsize::new(0),
     };
-    let builder = Builder {
+    let builder = BinnedBuild {
         sink: &sink,
         max_leaf: max_leaf.max(1) as usize,
         max_bins: (max_bins as usize).clamp(2, MAX_BINS),
@@ -428,7 +428,7 @@ fn extent_of(prims: &[PrimRef]) -> Extent {
     Extent::of(prims)
 }
 
-impl<const W: usize> Builder<'_, W> {
+impl<const W: usize> BinnedBuild<'_, W> {
     /// Builds the node at index `at` over `prims` (slots `base..`), whose extent is given.
     fn node(
         &self,

@@ -1,0 +1,313 @@
+//! The ray walk: a stack walk over any node type with the robust slab test, handing the
+//! leaves it reaches to a [`Leaves`] visitor; closest, any and all hits on top of it.
+
+use std::mem::MaybeUninit;
+
+use glam::Vec3A;
+
+use raycast_core::{Hit, Interval, Ray};
+
+use super::node::{SlabRay, WideNode};
+use super::{Bvh, Nodes};
+
+impl Bvh {
+    /// Walks the leaves the ray reaches in `range`, handing each to `leaves`. `AVX2` selects the eight-lane slab
+    /// kernel: pass true only from functions compiled with AVX2 enabled. `ORDERED` visits the nearest box
+    /// first and skips boxes beyond `t_max` (closest hit); without it the walk takes boxes
+    /// in storage order (any hit, all hits).
+    #[inline(always)]
+    pub(crate) fn traverse<const ORDERED: bool, const AVX2: bool>(
+        &self,
+        ray: &Ray,
+        inv_dir: Vec3A,
+        range: Interval,
+        leaves: &mut impl Leaves,
+    ) {
+        if !(range.min <= range.max && ray.origin.is_finite() && ray.dir.is_finite()) {
+            return;
+        }
+        let walk = Walk {
+            ray: SlabRay::new(ray.origin, inv_dir, range.min),
+            range,
+        };
+        match &self.nodes {
+            Nodes::Empty => {}
+            Nodes::Bvh2(nodes) => walk.run::<2, ORDERED, AVX2>(nodes, leaves),
+            Nodes::Wide(nodes) => walk.run::<8, ORDERED, AVX2>(nodes, leaves),
+            Nodes::WideQ(nodes) => walk.run::<8, ORDERED, AVX2>(nodes, leaves),
+        }
+    }
+
+    /// The closest hit: `test(i, range)` intersects primitive `i` within `range` (which
+    /// shrinks as hits are found).
+    pub fn closest(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        mut test: impl FnMut(u32, Interval) -> Option<Hit>,
+    ) -> Option<Hit> {
+        let mut best = None;
+        self.traverse::<true, false>(
+            ray,
+            ray.inv_dir(),
+            range,
+            &mut fn_leaves(|first, count, t_max| {
+                for s in first..first + count {
+                    if let Some(h) = test(self.slots[s as usize], Interval::new(range.min, *t_max))
+                        && h.t <= *t_max
+                    {
+                        *t_max = h.t;
+                        best = Some(h);
+                    }
+                }
+                false
+            }),
+        );
+        best
+    }
+
+    /// True when `test(i, range)` holds for some primitive; stops at the first one.
+    pub fn any(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        mut test: impl FnMut(u32, Interval) -> bool,
+    ) -> bool {
+        let mut found = false;
+        self.traverse::<false, false>(
+            ray,
+            ray.inv_dir(),
+            range,
+            &mut fn_leaves(|first, count, _| {
+                found = (first..first + count).any(|s| test(self.slots[s as usize], range));
+                found
+            }),
+        );
+        found
+    }
+
+    /// Every hit along the ray, sorted by `t` (then primitive): `test(i, range, out)`
+    /// appends primitive `i`'s hits in `range` to `out`.
+    pub fn all_hits(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Vec<Hit>,
+        mut test: impl FnMut(u32, Interval, &mut Vec<Hit>),
+    ) {
+        let start = out.len();
+        self.traverse::<false, false>(
+            ray,
+            ray.inv_dir(),
+            range,
+            &mut fn_leaves(|first, count, _| {
+                for s in first..first + count {
+                    test(self.slots[s as usize], range, out);
+                }
+                false
+            }),
+        );
+        out[start..].sort_by(|a, b| a.t.total_cmp(&b.t).then(a.prim.cmp(&b.prim)));
+    }
+}
+
+/// What a walk does with the leaves it reaches.
+pub(crate) trait Leaves {
+    /// Leaf `(first_slot, count)` is about to be visited.
+    #[inline(always)]
+    fn prefetch(&self, _first: u32, _count: u32) {}
+
+    /// Visits leaf `(first_slot, count)`; may shrink `t_max` (closest hit) and returns
+    /// true to stop the walk (any hit).
+    fn visit(&mut self, first: u32, count: u32, t_max: &mut f32) -> bool;
+}
+
+/// A closure as [`Leaves`] (no prefetch).
+pub(crate) struct FnLeaves<F>(pub F);
+
+impl<F: FnMut(u32, u32, &mut f32) -> bool> Leaves for FnLeaves<F> {
+    #[inline(always)]
+    fn visit(&mut self, first: u32, count: u32, t_max: &mut f32) -> bool {
+        (self.0)(first, count, t_max)
+    }
+}
+
+/// Wraps a closure as [`Leaves`] (the bound fixes the closure's signature).
+pub(crate) fn fn_leaves<F: FnMut(u32, u32, &mut f32) -> bool>(f: F) -> FnLeaves<F> {
+    FnLeaves(f)
+}
+
+/// One stack entry: a node index and its entry distance.
+type Entry = (u32, f32);
+
+/// The walk's stack: 64 entries in place (enough for any tree of depth 9 or less), more
+/// on the heap. Entries are never initialised before they are pushed.
+struct Stack {
+    items: [MaybeUninit<Entry>; 64],
+    len: usize,
+    /// Entries pushed while `items` was full: always newer than every entry in it.
+    spill: Vec<Entry>,
+}
+
+impl Stack {
+    #[inline(always)]
+    fn new() -> Self {
+        Self {
+            items: [const { MaybeUninit::uninit() }; 64],
+            len: 0,
+            spill: Vec::new(),
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, e: Entry) {
+        if let Some(slot) = self.items.get_mut(self.len) {
+            slot.write(e);
+            self.len += 1;
+        } else {
+            self.spill.push(e);
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<Entry> {
+        if !self.spill.is_empty() {
+            return self.spill.pop();
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        // SAFETY: every slot below `len` was written by `push` before `len` passed it.
+        Some(unsafe { self.items[self.len].assume_init() })
+    }
+}
+
+/// A walk's ray and range.
+struct Walk {
+    ray: SlabRay,
+    range: Interval,
+}
+
+impl Walk {
+    /// The stack walk. `ORDERED` (closest hit): children are visited nearest first and
+    /// skipped once they start beyond the shrinking `t_max`. Unordered (any hit, all hits):
+    /// `t_max` never shrinks, so the children are neither sorted nor rechecked. Only nodes
+    /// go on the stack: leaf children are tested as soon as their box is hit, after every
+    /// child hit has been prefetched (so their loads overlap). `AVX2` selects the eight-lane
+    /// slab kernel; only functions compiled with AVX2 pass true.
+    #[inline(always)]
+    fn run<const W: usize, const ORDERED: bool, const AVX2: bool>(
+        &self,
+        nodes: &[impl WideNode<W>],
+        leaves_of: &mut impl Leaves,
+    ) {
+        let mut t_max = self.range.max;
+        let mut stack = Stack::new();
+        let mut cur: Entry = (0, self.range.min);
+        loop {
+            let (index, t_near) = cur;
+            // Entered beyond the closest hit so far: nothing in it can be closer.
+            if !(ORDERED && t_near > t_max) {
+                let node = &nodes[index as usize];
+                let (t, mask) = node.intersect::<AVX2>(&self.ray, t_max);
+                if ORDERED && mask != 0 && mask & (mask - 1) == 0 {
+                    let k = mask.trailing_zeros() as usize;
+                    if node.count(k) == 0 {
+                        // One inner child hit: visit it next without a push and a pop.
+                        cur = (node.child(k), t[k]);
+                        continue;
+                    }
+                }
+                // Prefetch every child hit (inner nodes whole) and collect the inner ones,
+                // then test the leaves. An unordered walk pushes all but the first inner child
+                // at once; an ordered one sorts them first.
+                let mut inner = [(0u32, 0f32); W];
+                let (mut n_inner, mut leaves, mut next) = (0, 0u32, None);
+                let mut bits = mask;
+                while bits != 0 {
+                    let k = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let (c, n) = (node.child(k), node.count(k));
+                    if n > 0 {
+                        leaves_of.prefetch(c, n);
+                        leaves |= 1 << k;
+                    } else {
+                        prefetch_all(&nodes[c as usize]);
+                        if ORDERED {
+                            inner[n_inner] = (c, t[k]);
+                            n_inner += 1;
+                        } else if next.is_none() {
+                            next = Some((c, t[k]));
+                        } else {
+                            stack.push((c, t[k]));
+                        }
+                    }
+                }
+                while leaves != 0 {
+                    let k = leaves.trailing_zeros() as usize;
+                    leaves &= leaves - 1;
+                    if leaves_of.visit(node.child(k), node.count(k), &mut t_max) {
+                        return;
+                    }
+                }
+                if ORDERED {
+                    // Farthest first; the nearest is visited next without a trip through the
+                    // stack.
+                    let inner = &mut inner[..n_inner];
+                    for i in 1..inner.len() {
+                        let e = inner[i];
+                        let mut j = i;
+                        while j > 0 && inner[j - 1].1 < e.1 {
+                            inner[j] = inner[j - 1];
+                            j -= 1;
+                        }
+                        inner[j] = e;
+                    }
+                    if let Some((&nearest, rest)) = inner.split_last() {
+                        for &e in rest {
+                            stack.push(e);
+                        }
+                        next = Some(nearest);
+                    }
+                }
+                if let Some(e) = next {
+                    cur = e;
+                    continue;
+                }
+            }
+            match stack.pop() {
+                Some(e) => cur = e,
+                None => return,
+            }
+        }
+    }
+}
+
+/// Hints the cache to fetch every cache line of `p`.
+#[inline(always)]
+fn prefetch_all<T>(p: &T) {
+    let base = std::ptr::from_ref(p).cast::<u8>();
+    for line in (0..size_of::<T>()).step_by(64) {
+        // A prefetch never faults, so the address needs no validity (`wrapping_add`).
+        prefetch_ptr(base.wrapping_add(line));
+    }
+}
+
+/// Hints the cache to fetch the line holding `p`.
+#[inline(always)]
+pub(crate) fn prefetch<T>(p: &T) {
+    prefetch_ptr(std::ptr::from_ref(p).cast());
+}
+
+#[inline(always)]
+fn prefetch_ptr(p: *const u8) {
+    // SAFETY: a prefetch is only a hint: it never faults, whatever the address, and SSE
+    // (which provides it) is part of the x86_64 baseline.
+    #[cfg(target_arch = "x86_64")]
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
