@@ -21,7 +21,11 @@ mkdir -p "$D"
 field() { grep "^$1" | awk '{print $2}'; }
 median() { python3 -c "import statistics,sys; print(f'{statistics.median(map(float, sys.argv[1:])):.3f}')" "$@"; }
 ratio() { python3 -c "print(f'{$1/$2:.2f}')"; }
-meshes=("bunny75k 0" "bunny1m 2")
+# MESHES: which meshes (default both): the 75k bunny and its two-level subdivision (1.2M).
+meshes=()
+for m in "bunny75k 0" "bunny1m 2"; do
+  [[ " ${MESHES:-bunny75k bunny1m} " == *" ${m% *} "* ]] && meshes+=("$m")
+done
 for m in "${meshes[@]}"; do
   set -- $m
   for k in primary incoherent shadow; do

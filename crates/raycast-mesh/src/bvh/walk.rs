@@ -140,6 +140,11 @@ pub(crate) fn fn_leaves<F: FnMut(u32, u32, &mut f32) -> bool>(f: F) -> FnLeaves<
 /// One stack entry: a node index and its entry distance.
 type Entry = (u32, f32);
 
+/// Node arrays at least this large have their inner children prefetched during the walk:
+/// a quarter of the 32 MiB L3 of the machine BENCHMARKS.md was measured on, where smaller
+/// trees stay cached between rays.
+const PREFETCH_NODES_MIN_BYTES: usize = 8 << 20;
+
 /// The walk's stack: 64 entries in place (enough for any tree of depth 9 or less), more
 /// on the heap. Entries are never initialised before they are pushed.
 struct Stack {
@@ -203,6 +208,10 @@ impl Walk {
         leaves_of: &mut impl Leaves,
     ) {
         let mut t_max = self.range.max;
+        // Prefetching inner nodes pays only when the tree is far from cache (BENCHMARKS.md:
+        // −21 % throughput without it on the 1.2M bunny, +9 % on the 75k bunny's primary
+        // rays, whose nodes the cache already holds).
+        let prefetch_nodes = size_of_val(nodes) >= PREFETCH_NODES_MIN_BYTES;
         let mut stack = Stack::new();
         let mut cur: Entry = (0, self.range.min);
         loop {
@@ -233,7 +242,9 @@ impl Walk {
                         leaves_of.prefetch(c, n);
                         leaves |= 1 << k;
                     } else {
-                        prefetch_all(&nodes[c as usize]);
+                        if prefetch_nodes {
+                            prefetch_all(&nodes[c as usize]);
+                        }
                         if ORDERED {
                             inner[n_inner] = (c, t[k]);
                             n_inner += 1;
