@@ -199,7 +199,8 @@ impl Walk {
     /// skipped once they start beyond the shrinking `t_max`. Unordered (any hit, all hits):
     /// `t_max` never shrinks, so the children are neither sorted nor rechecked. Only nodes
     /// go on the stack: leaf children are tested as soon as their box is hit, after every
-    /// child hit has been prefetched (so their loads overlap). `AVX2` selects the eight-lane
+    /// leaf child hit (and, in large trees, every inner child hit) has been prefetched (so
+    /// their loads overlap). `AVX2` selects the eight-lane
     /// slab kernel; only functions compiled with AVX2 pass true.
     #[inline(always)]
     fn run<const W: usize, const ORDERED: bool, const AVX2: bool>(
@@ -228,7 +229,8 @@ impl Walk {
                         continue;
                     }
                 }
-                // Prefetch every child hit (inner nodes whole) and collect the inner ones,
+                // Prefetch every leaf child hit (and inner nodes whole in large trees) and
+                // collect the inner ones,
                 // then test the leaves. An unordered walk pushes all but the first inner child
                 // at once; an ordered one sorts them first.
                 let mut inner = [(0u32, 0f32); W];
