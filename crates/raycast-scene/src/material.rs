@@ -605,93 +605,11 @@ material = "water"
         assert_eq!(deep.world.path.max_depth, u32::MAX);
     }
 
-    /// An emissive sphere of radius R = 0.5 at height h = 2 above a Phong floor (kd = 0.5, no
-    /// ambient) lights the point below it under `phong` and `whitted` by the Phong model's
-    /// own measure, kd·∫Le cos dω = kd·Le·π(R/h)² (the sphere's projected solid angle); an
-    /// occluder in between puts the point in shadow.
-    #[test]
-    fn area_lights_light_phong_and_whitted_surfaces() {
-        use glam::Vec3A;
-        use raycast_core::{Interval, Ray};
-        use raycast_render::{RayStats, Sampler, SceneGeometry};
-        let scene = |occluder: &str| {
-            parse(&format!(
-                r#"
-[render]
-integrator = "phong"
-ambient = [0.0, 0.0, 0.0]
-
-[[material]]
-name = "floor"
-diffuse = [0.5, 0.5, 0.5]
-
-[[material]]
-name = "lamp"
-kind = "emissive"
-radiance = [8.0, 8.0, 8.0]
-
-[[object]]
-shape = "plane"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 1.0, 0.0]
-material = "floor"
-
-[[object]]
-shape = "sphere"
-center = [0.0, 2.0, 0.0]
-radius = 0.5
-material = "lamp"
-{occluder}"#
-            ))
-            .unwrap()
-        };
-        let ray = Ray::new(Vec3A::new(3.0, 1.0, 0.0), Vec3A::new(-3.0, -1.0, 0.0));
-        let mean = |s: &mut Scene, integrator: Integrator| {
-            s.world.integrator = integrator;
-            let n = 4000;
-            let mut stats = RayStats::default();
-            let sum: f32 = (0..n)
-                .map(|k| {
-                    s.world
-                        .trace(&ray, &mut Sampler::new(0, k, 3), &mut stats)
-                        .0
-                        .x
-                })
-                .sum();
-            assert!(s.world.geometry.closest(&ray, Interval::POSITIVE).is_some());
-            sum / n as f32
-        };
-        let want = 0.5 * 8.0 * std::f32::consts::PI * (0.5f32 / 2.0).powi(2);
-        let mut lit = scene("");
-        for integrator in [Integrator::Phong, Integrator::Whitted] {
-            let got = mean(&mut lit, integrator);
-            // Tolerance: 1 %; the cone of the sphere is narrow, so cos varies little across it
-            // and 4000 samples pin the mean far closer than that.
-            assert!(
-                (got - want).abs() < 0.01 * want,
-                "{}: {got} vs {want}",
-                integrator.name()
-            );
-        }
-        let mut shadowed = scene(
-            "\n[[object]]\nshape = \"cuboid\"\nmin = [-0.5, 0.8, -0.5]\nmax = [0.5, 1.0, 0.5]\nmaterial = \"floor\"\n",
-        );
-        assert_eq!(mean(&mut shadowed, Integrator::Phong), 0.0);
-    }
-
-    /// A disk light of radius R = 0.5 facing down from h = 2, and a flat cuboid light the
-    /// same size and place: the irradiance below the disk is π·Le·R²/(R² + h²); Phong takes
-    /// kd times it, the path tracer (direct light only, a lambert floor) albedo/π times it.
-    /// The cuboid (a 1 × 0.01 × 1 slab, lit side down) matches the square's irradiance to
-    /// within its thin rim's share.
-    #[test]
-    fn disks_and_cuboids_are_area_lights() {
-        use glam::Vec3A;
-        use raycast_core::Ray;
-        use raycast_render::{RayStats, Sampler};
-        let scene = |floor: &str, lamp: &str| {
-            parse(&format!(
-                r#"
+    /// A floor `y = 0` of material `floor` (its keys) under an emitter `lamp` (its object
+    /// keys) of radiance 8, no ambient light, direct light only, and `extra` objects.
+    fn lit_floor(floor: &str, lamp: &str, extra: &str) -> Scene {
+        parse(&format!(
+            r#"
 [render]
 ambient = [0.0, 0.0, 0.0]
 max_depth = 2
@@ -714,56 +632,108 @@ material = "floor"
 [[object]]
 {lamp}
 material = "lamp"
-"#
-            ))
-            .unwrap()
-        };
+{extra}"#
+        ))
+        .unwrap()
+    }
+
+    /// The mean red radiance of `n` samples of the camera ray that meets the floor at the
+    /// origin from the side, under `integrator`.
+    fn floor_radiance(s: &mut Scene, integrator: Integrator, n: u32) -> f32 {
+        use glam::Vec3A;
+        use raycast_core::{Interval, Ray};
+        use raycast_render::{RayStats, Sampler, SceneGeometry};
         let ray = Ray::new(Vec3A::new(3.0, 1.0, 0.0), Vec3A::new(-3.0, -1.0, 0.0));
-        let mean = |s: &mut Scene, integrator: Integrator| {
-            s.world.integrator = integrator;
-            assert_eq!(s.world.area_lights.len(), 1);
-            let n = 20_000;
-            let mut stats = RayStats::default();
-            let sum: f32 = (0..n)
-                .map(|k| {
-                    s.world
-                        .trace(&ray, &mut Sampler::new(0, k, 5), &mut stats)
-                        .0
-                        .x
-                })
-                .sum();
-            sum / n as f32
-        };
+        let hit = s.world.geometry.closest(&ray, Interval::POSITIVE);
+        assert!(hit.is_some_and(|(h, _)| h.p.length() < 1e-5), "{hit:?}");
+        s.world.integrator = integrator;
+        let mut stats = RayStats::default();
+        let sum: f32 = (0..n)
+            .map(|k| {
+                s.world
+                    .trace(&ray, &mut Sampler::new(0, k, 3), &mut stats)
+                    .0
+                    .x
+            })
+            .sum();
+        sum / n as f32
+    }
+
+    /// Within `rel` of `want`.
+    fn close(got: f32, want: f32, rel: f32, what: &str) {
+        assert!((got - want).abs() < rel * want, "{what}: {got} vs {want}");
+    }
+
+    const PHONG_FLOOR: &str = "diffuse = [0.5, 0.5, 0.5]";
+
+    /// An emissive sphere of radius R = 0.5 at height h = 2 above a Phong floor (kd = 0.5)
+    /// lights the point below it under `phong` and `whitted` by the Phong model's own
+    /// measure, kd·∫Le cos dω = kd·Le·π(R/h)² (the sphere's projected solid angle); an
+    /// occluder in between puts the point in shadow.
+    #[test]
+    fn area_lights_light_phong_and_whitted_surfaces() {
+        let ball = "shape = \"sphere\"\ncenter = [0.0, 2.0, 0.0]\nradius = 0.5";
+        let want = 0.5 * 8.0 * std::f32::consts::PI * (0.5f32 / 2.0).powi(2);
+        let mut lit = lit_floor(PHONG_FLOOR, ball, "");
+        for integrator in [Integrator::Phong, Integrator::Whitted] {
+            // Tolerance: 1 %; the sphere's cone is narrow, so cos varies little across it and
+            // 4000 samples pin the mean far closer than that.
+            close(
+                floor_radiance(&mut lit, integrator, 4000),
+                want,
+                0.01,
+                integrator.name(),
+            );
+        }
+        let occluder = "[[object]]\nshape = \"cuboid\"\nmin = [-0.5, 0.8, -0.5]\nmax = [0.5, 1.0, 0.5]\nmaterial = \"floor\"";
+        let mut shadowed = lit_floor(PHONG_FLOOR, ball, occluder);
+        assert_eq!(floor_radiance(&mut shadowed, Integrator::Phong, 4000), 0.0);
+    }
+
+    /// A disk light of radius R = 0.5 facing down from h = 2, and a flat cuboid light the
+    /// same size and place: the irradiance below the disk is π·Le·R²/(R² + h²); Phong takes
+    /// kd times it, the path tracer (direct light only, a lambert floor) albedo/π times it.
+    /// The cuboid (a 1 × 0.01 × 1 slab, lit side down) matches its bottom square's
+    /// irradiance to within its thin rim's share.
+    #[test]
+    fn disks_and_cuboids_are_area_lights() {
+        use std::f32::consts::PI;
         let disk = "shape = \"disk\"\nradius = 0.5\ntransform = { rotate_deg = [90.0, 0.0, 0.0], translate = [0.0, 2.0, 0.0] }";
-        let e = std::f32::consts::PI * 8.0 * 0.25 / (0.25 + 4.0);
+        let e = PI * 8.0 * 0.25 / (0.25 + 4.0);
         // Tolerance: 2 %, several standard errors of 20 000 area samples of a disk this
         // size seen from this distance.
-        let close = |got: f32, want: f32, what: &str| {
-            assert!((got - want).abs() < 0.02 * want, "{what}: {got} vs {want}");
-        };
-        let mut phong = scene("diffuse = [0.5, 0.5, 0.5]", disk);
-        close(mean(&mut phong, Integrator::Phong), 0.5 * e, "phong, disk");
-        let mut path = scene("kind = \"lambert\"\ndiffuse = [0.5, 0.5, 0.5]", disk);
+        let n = 20_000;
+        let mut phong = lit_floor(PHONG_FLOOR, disk, "");
+        assert_eq!(phong.world.area_lights.len(), 1);
         close(
-            mean(&mut path, Integrator::Path),
-            0.5 / std::f32::consts::PI * e,
+            floor_radiance(&mut phong, Integrator::Phong, n),
+            0.5 * e,
+            0.02,
+            "phong, disk",
+        );
+        let mut path = lit_floor("kind = \"lambert\"\ndiffuse = [0.5, 0.5, 0.5]", disk, "");
+        close(
+            floor_radiance(&mut path, Integrator::Path, n),
+            0.5 / PI * e,
+            0.02,
             "path, disk",
         );
         // The slab's lit face, the square [-0.5, 0.5]² at height 1.99 facing down: the
         // configuration factor of a rectangle from below its corner (parallel planes),
         // E = Le/2·[X/√(1+X²)·atan(Y/√(1+X²)) + Y/√(1+Y²)·atan(X/√(1+Y²))], four quarters.
         let square_e = {
-            let (a, b, h) = (0.5f32, 0.5f32, 1.99f32);
-            let (x, y) = (a / h, b / h);
+            let (x, y) = (0.5f32 / 1.99, 0.5f32 / 1.99);
             let (px, py) = ((1.0 + x * x).sqrt(), (1.0 + y * y).sqrt());
             let corner = (x / px * (y / px).atan() + y / py * (x / py).atan()) / 2.0;
             4.0 * 8.0 * corner
         };
         let slab = "shape = \"cuboid\"\nmin = [-0.5, 1.99, -0.5]\nmax = [0.5, 2.0, 0.5]";
-        let mut boxed = scene("diffuse = [0.5, 0.5, 0.5]", slab);
+        let mut boxed = lit_floor(PHONG_FLOOR, slab, "");
+        assert_eq!(boxed.world.area_lights.len(), 1);
         close(
-            mean(&mut boxed, Integrator::Phong),
+            floor_radiance(&mut boxed, Integrator::Phong, n),
             0.5 * square_e,
+            0.02,
             "phong, cuboid",
         );
     }
