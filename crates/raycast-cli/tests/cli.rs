@@ -1,40 +1,14 @@
 //! Runs the `raycast` binary on good and bad input and checks exit codes, messages and images.
 
+mod common;
+
+use common::{assert_fails, raycast, stderr, temp_dir};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn raycast(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_raycast"))
-        .args(args)
-        .output()
-        .expect("run raycast")
-}
-
-/// A fresh temporary folder for one test.
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("raycast-cli-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     p
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Exit code 2 and exactly one line on standard error, containing every piece of `want`.
-fn assert_fails(o: &Output, want: &[&str]) {
-    let err = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err:?}");
-    for w in want {
-        assert!(err.contains(w), "{err:?} lacks {w:?}");
-    }
 }
 
 const CAMERA: &str = "[camera]\neye = [0, 1, 5]\nlook_at = [0, 0, 0]\n";

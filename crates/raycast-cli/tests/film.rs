@@ -1,25 +1,8 @@
 //! `raycast render --stats`, `--time-limit` and `--filter` from the outside.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn raycast(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_raycast"))
-        .args(args)
-        .output()
-        .expect("run raycast")
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("raycast-film-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn ok(o: &Output) -> String {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use common::{ok, raycast, temp_dir};
 
 fn channel(path: &std::path::Path, name: &str) -> Vec<f32> {
     use exr::prelude::{ReadChannels, ReadLayers};

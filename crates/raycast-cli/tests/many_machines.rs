@@ -3,32 +3,11 @@
 //! `raycast merge` equal the single-machine render bit for bit; bad sets of windows fail
 //! with one line.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{RAYCAST, assert_fails, ok, raycast, temp_dir};
+use std::path::Path;
 use std::process::{Command, Output};
-
-const RAYCAST: &str = env!("CARGO_BIN_EXE_raycast");
-
-fn raycast(args: &[&str]) -> Output {
-    Command::new(RAYCAST)
-        .args(args)
-        .output()
-        .expect("run raycast")
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("raycast-mm-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn ok(o: &Output) {
-    assert!(
-        o.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
 
 /// The common render arguments: the default scene, 48×32, 4 spp, Gaussian filter, AOVs.
 const ARGS: [&str; 10] = [
@@ -97,15 +76,6 @@ fn four_crops_through_gnu_parallel_merge_into_the_full_render() {
     let part = std::fs::read(&parts[0]).unwrap();
     assert!(part.len() < a.len() / 2, "{} vs {}", part.len(), a.len());
     std::fs::remove_dir_all(dir).ok();
-}
-
-fn assert_fails(o: &Output, want: &[&str]) {
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err:?}");
-    for w in want {
-        assert!(err.contains(w), "{err:?} lacks {w:?}");
-    }
 }
 
 #[test]

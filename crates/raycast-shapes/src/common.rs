@@ -220,6 +220,55 @@ pub(crate) const SIDE: u32 = 0;
 pub(crate) const BOTTOM: u32 = 1;
 pub(crate) const TOP: u32 = 2;
 
+/// The solid of a capped quadric of revolution (cylinder, cone, paraboloid): the side
+/// `f = 0` of `form` between the caps of `clip`, whose outward normal is `outward · ∇f`
+/// (`outward` is ±1). One definition of what such a shape's `is_closed`, `contains` and
+/// `crossings` answer.
+pub(crate) struct CappedSolid<'a> {
+    pub(crate) clip: &'a Clip,
+    pub(crate) form: &'a crate::quadric::QForm,
+    pub(crate) closed: bool,
+    pub(crate) outward: f64,
+}
+
+impl CappedSolid<'_> {
+    /// Capped and uncut.
+    pub(crate) fn is_closed(&self) -> bool {
+        self.closed && self.clip.phi_max >= TAU
+    }
+
+    /// Inside: between the caps and on the inner side of the surface (`outward · f ≤ 0`).
+    pub(crate) fn contains(&self, p: Vec3A) -> bool {
+        self.is_closed()
+            && p.z >= self.clip.z_min
+            && p.z <= self.clip.z_max
+            && self.outward * self.form.value(d3(p)) <= 0.0
+    }
+
+    /// The crossings in `range` from the shape's sorted `roots` (see [`capped_crossings`]):
+    /// a side root enters against the outward normal.
+    pub(crate) fn crossings(
+        &self,
+        roots: &Roots,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
+        let out_is_grad = self.outward > 0.0;
+        capped_crossings(
+            roots,
+            ray,
+            range,
+            |p, d| self.outward * self.form.grad(p).dot(d) < 0.0,
+            // Inside is where `outward · f < 0`.
+            self.form
+                .negative_between(d3(ray.dir))
+                .map(|neg| neg == out_is_grad),
+            out,
+        )
+    }
+}
+
 /// The crossings in `range` of a capped solid of revolution from its sorted `roots`: the
 /// bottom cap (at `z_min`) is entered going up and the top cap going down. When the side has
 /// two roots and `first_side_enters` is known (the sign of the ray's quadratic, see
@@ -227,7 +276,7 @@ pub(crate) const TOP: u32 = 2;
 /// opposite: two roots of one quadratic always alternate, and at a tangent touch (a double
 /// root) `∇f·d` is zero up to rounding. Otherwise a side root enters where
 /// `side_enters(p, d)` says.
-pub(crate) fn capped_crossings(
+fn capped_crossings(
     roots: &Roots,
     ray: &Ray,
     range: Interval,

@@ -12,7 +12,7 @@
 
 use crate::ShapeError;
 use crate::common::{
-    BOTTOM, Clip, Roots, SIDE, TOP, axis_box, capped_crossings, d3, first_hit, hit_point, in_phi,
+    BOTTOM, CappedSolid, Clip, Roots, SIDE, TOP, axis_box, d3, first_hit, hit_point, in_phi,
     inset_capped, inside_rim, positive, round_point, z_range,
 };
 use crate::quadric::QForm;
@@ -20,7 +20,6 @@ use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
     Aabb, Accuracy, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
 };
-use std::f64::consts::TAU;
 
 /// A cone (or frustum) about the z axis, open or capped.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -109,6 +108,16 @@ impl Cone {
         f64::from(self.radius) * (f64::from(self.height) - f64::from(z)) / f64::from(self.height)
     }
 
+    /// What the solid answers (see [`CappedSolid`]).
+    fn solid(&self) -> CappedSolid<'_> {
+        CappedSolid {
+            clip: &self.clip,
+            form: &self.form,
+            closed: self.closed,
+            outward: 1.0,
+        }
+    }
+
     /// Side and cap roots along `ray`, ascending.
     #[inline]
     fn roots(&self, ray: &Ray) -> Roots {
@@ -186,14 +195,11 @@ impl Intersect for Cone {
     }
 
     fn is_closed(&self) -> bool {
-        self.closed && self.clip.phi_max >= TAU
+        self.solid().is_closed()
     }
 
     fn contains(&self, p: Vec3A) -> bool {
-        self.is_closed()
-            && p.z >= self.clip.z_min
-            && p.z <= self.clip.z_max
-            && self.form.value(d3(p)) <= 0.0
+        self.solid().contains(p)
     }
 
     fn crossings(
@@ -202,14 +208,6 @@ impl Intersect for Cone {
         range: Interval,
         out: &mut Crossings,
     ) -> Result<(), CrossingsError> {
-        capped_crossings(
-            &self.roots(ray),
-            ray,
-            range,
-            |p, d| self.form.grad(p).dot(d) < 0.0,
-            // Inside is f < 0.
-            self.form.negative_between(d3(ray.dir)),
-            out,
-        )
+        self.solid().crossings(&self.roots(ray), ray, range, out)
     }
 }

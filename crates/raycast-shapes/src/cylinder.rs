@@ -10,15 +10,14 @@
 
 use crate::ShapeError;
 use crate::common::{
-    BOTTOM, Clip, Roots, SIDE, TOP, axis_box, capped_crossings, d3, first_hit, hit_point, in_phi,
-    inset, inside_rim, positive, round_point, z_range,
+    BOTTOM, CappedSolid, Clip, Roots, SIDE, TOP, axis_box, d3, first_hit, hit_point, in_phi, inset,
+    inside_rim, positive, round_point, z_range,
 };
 use crate::quadric::QForm;
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
     Aabb, Accuracy, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
 };
-use std::f64::consts::TAU;
 
 /// A cylinder about the z axis; normals point away from the axis (and out of the caps).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,6 +74,16 @@ impl Cylinder {
     }
 
     crate::common::with_accuracy!("cylinder");
+
+    /// What the solid answers (see [`CappedSolid`]).
+    fn solid(&self) -> CappedSolid<'_> {
+        CappedSolid {
+            clip: &self.clip,
+            form: &self.form,
+            closed: self.closed,
+            outward: 1.0,
+        }
+    }
 
     /// Side and cap roots along `ray`, ascending.
     #[inline]
@@ -146,14 +155,11 @@ impl Intersect for Cylinder {
     }
 
     fn is_closed(&self) -> bool {
-        self.closed && self.clip.phi_max >= TAU
+        self.solid().is_closed()
     }
 
     fn contains(&self, p: Vec3A) -> bool {
-        self.is_closed()
-            && p.z >= self.clip.z_min
-            && p.z <= self.clip.z_max
-            && self.form.value(d3(p)) <= 0.0
+        self.solid().contains(p)
     }
 
     fn crossings(
@@ -162,14 +168,6 @@ impl Intersect for Cylinder {
         range: Interval,
         out: &mut Crossings,
     ) -> Result<(), CrossingsError> {
-        capped_crossings(
-            &self.roots(ray),
-            ray,
-            range,
-            |p, d| self.form.grad(p).dot(d) < 0.0,
-            // Inside is f < 0.
-            self.form.negative_between(d3(ray.dir)),
-            out,
-        )
+        self.solid().crossings(&self.roots(ray), ray, range, out)
     }
 }

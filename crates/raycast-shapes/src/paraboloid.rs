@@ -11,7 +11,7 @@
 
 use crate::ShapeError;
 use crate::common::{
-    BOTTOM, Clip, Roots, SIDE, TOP, axis_box, capped_crossings, d3, first_hit, hit_point, in_phi,
+    BOTTOM, CappedSolid, Clip, Roots, SIDE, TOP, axis_box, d3, first_hit, hit_point, in_phi,
     inset_capped, inside_rim, positive, round_point, z_range,
 };
 use crate::quadric::QForm;
@@ -19,7 +19,6 @@ use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{
     Aabb, Accuracy, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
 };
-use std::f64::consts::TAU;
 
 /// A paraboloid about the z axis, opening towards `+z`, open or capped.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -87,6 +86,17 @@ impl Paraboloid {
     #[inline]
     fn rho2_at(&self, z: f32) -> f64 {
         f64::from(z) * f64::from(self.radius).powi(2) / f64::from(self.clip.z_max)
+    }
+
+    /// What the solid answers (see [`CappedSolid`]).
+    fn solid(&self) -> CappedSolid<'_> {
+        // The outward normal is −∇f when closed; open surfaces follow ∇f.
+        CappedSolid {
+            clip: &self.clip,
+            form: &self.form,
+            closed: self.closed,
+            outward: if self.closed { -1.0 } else { 1.0 },
+        }
     }
 
     /// Side and cap roots along `ray`, ascending.
@@ -177,14 +187,11 @@ impl Intersect for Paraboloid {
     }
 
     fn is_closed(&self) -> bool {
-        self.closed && self.clip.phi_max >= TAU
+        self.solid().is_closed()
     }
 
     fn contains(&self, p: Vec3A) -> bool {
-        self.is_closed()
-            && p.z >= self.clip.z_min
-            && p.z <= self.clip.z_max
-            && self.form.value(d3(p)) >= 0.0
+        self.solid().contains(p)
     }
 
     fn crossings(
@@ -193,17 +200,6 @@ impl Intersect for Paraboloid {
         range: Interval,
         out: &mut Crossings,
     ) -> Result<(), CrossingsError> {
-        capped_crossings(
-            &self.roots(ray),
-            ray,
-            range,
-            // The outward normal is −∇f when closed; open surfaces follow ∇f.
-            |p, d| (self.form.grad(p).dot(d) > 0.0) == self.closed,
-            // Inside is f > 0 when closed, f < 0 (against ∇f) when open.
-            self.form
-                .negative_between(d3(ray.dir))
-                .map(|neg| neg != self.closed),
-            out,
-        )
+        self.solid().crossings(&self.roots(ray), ray, range, out)
     }
 }
