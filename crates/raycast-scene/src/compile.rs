@@ -5,13 +5,13 @@ use crate::desc::{
     V3,
 };
 use crate::error::Source;
+use crate::geometry::{Geometry, Object};
 use crate::{SceneError, shapes};
 use glam::{Vec3, Vec3A};
-use raycast_core::{Aabb, Accuracy, Transform};
+use raycast_core::{Aabb, Accuracy, Intersect, Transform};
 use raycast_render::Filter;
 use raycast_render::{
-    Camera, CameraError, Curve, DynShape, Integrator, Light, Material, ObjectList, Phong,
-    RenderSettings, ToneMap, World,
+    Camera, CameraError, Curve, Integrator, Light, Material, Phong, RenderSettings, ToneMap, World,
 };
 use std::collections::HashMap;
 use std::ops::Range;
@@ -46,7 +46,7 @@ pub struct ObjectInfo {
 #[derive(Debug)]
 pub struct Scene {
     /// What the renderer needs.
-    pub world: World,
+    pub world: World<Geometry>,
     /// Image size, samples and tone map.
     pub film: FilmSettings,
     /// One entry per object, in file order (the `object_id` order).
@@ -190,7 +190,7 @@ impl<'a> Compiler<'a> {
             .enumerate()
             .map(|(k, l)| self.light(k, l))
             .collect::<Result<Vec<_>, _>>()?;
-        let mut geometry = ObjectList::new();
+        let mut geometry = Vec::with_capacity(d.object.len());
         let mut object_materials = Vec::with_capacity(d.object.len());
         let mut prim_materials = Vec::with_capacity(d.object.len());
         let mut objects = Vec::with_capacity(d.object.len());
@@ -253,7 +253,7 @@ impl<'a> Compiler<'a> {
             IntegratorName::Whitted => Integrator::Whitted,
             IntegratorName::Path => Integrator::Path,
         });
-        let mut world = World::new(camera, geometry);
+        let mut world = World::new(camera, Geometry::new(geometry));
         world.path = self.path_settings(r)?;
         world.environment = self.environment(d)?;
         world.textures = std::mem::take(&mut self.textures);
@@ -536,7 +536,7 @@ impl<'a> Compiler<'a> {
         at: &str,
         o: &Spanned<ObjectDesc>,
         outer: Option<Transform>,
-    ) -> Result<(DynShape, shapes::Parts), SceneError> {
+    ) -> Result<(Object, shapes::Parts), SceneError> {
         let d = o.get_ref();
         let own = self.transform(at, d)?;
         let transform = match (outer, own) {
@@ -545,7 +545,10 @@ impl<'a> Compiler<'a> {
         };
         let kind = match (&d.shape, &d.csg) {
             (Some(kind), None) => *kind.get_ref(),
-            (None, Some(op)) => return crate::csg::build(self, at, o, op, transform),
+            (None, Some(op)) => {
+                let (tree, parts) = crate::csg::build(self, at, o, op, transform)?;
+                return Ok((Object::Other(tree), parts));
+            }
             (Some(_), Some(op)) => {
                 return Err(self.err(
                     op.span(),

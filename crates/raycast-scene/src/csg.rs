@@ -83,7 +83,7 @@ pub(crate) fn build(
             ));
         }
         let (shape, _) = c.object(key, child, transform)?;
-        shapes.push(shape);
+        shapes.push(Box::new(shape) as DynShape);
     }
     let op = match *op.get_ref() {
         CsgOpName::Union => Op::Union,
@@ -418,6 +418,7 @@ right = { shape = "paraboloid", radius = 2.0, z_max = 2.0, closed = true }
         let s = Scene::load(&path).unwrap();
         assert_eq!(s.objects.iter().filter(|o| o.kind == "csg").count(), 5);
         // The five-level tree's leaves: cube, sphere, three cylinders, the ball (0..=5).
+        use raycast_core::Intersect;
         let tree = s.world.geometry.get(raycast_render::ObjectId(5)).unwrap();
         assert_eq!(tree.parts(), 6);
     }

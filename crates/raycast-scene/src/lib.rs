@@ -184,11 +184,13 @@ mod desc;
 mod error;
 mod film_keys;
 mod fluid;
+mod geometry;
 mod material;
 mod shapes;
 
 pub use compile::{FilmSettings, MAX_SIZE, MAX_SPP, ObjectInfo, Scene};
 pub use error::SceneError;
+pub use geometry::{Geometry, Object};
 
 #[cfg(test)]
 mod tests;

@@ -4,11 +4,12 @@
 use crate::SceneError;
 use crate::compile::Compiler;
 use crate::desc::{ObjectDesc, ShapeKind, V3};
+use crate::geometry::Object;
 use glam::Vec3;
 use glam::Vec3A;
-use raycast_core::{Accuracy, Intersect, Transform};
+use raycast_core::{Accuracy, Transform};
 use raycast_mesh::{BuildConfig, InstanceSet, Mesh, MeshInstance, MeshOptions, SurfaceMaterial};
-use raycast_render::{DynShape, Material, Phong};
+use raycast_render::{Material, Phong};
 use raycast_shapes::{
     Cone, Cuboid, Cylinder, Disk, Ellipsoid, Hyperboloid, Implicit, Paraboloid, Parametric, Plane,
     Quadric, ShapeError, Sphere, Torus,
@@ -53,14 +54,6 @@ fn render_material(m: &SurfaceMaterial) -> Result<Material, raycast_render::Mate
     Phong::new(kd, kd, Vec3::from(m.specular), m.shininess).map(Material::Phong)
 }
 
-/// `shape` placed by `transform` (none: the shape as it is).
-fn place<S: Intersect + Send + Sync + 'static>(shape: S, transform: Option<Transform>) -> DynShape {
-    match transform {
-        Some(t) => Box::new(shape.transformed(t)),
-        None => Box::new(shape),
-    }
-}
-
 /// Reads the keys of the object at key path `at` and builds its shape, with the materials its mesh file
 /// assigns to its parts (empty for other shapes).
 pub(crate) fn build(
@@ -70,7 +63,7 @@ pub(crate) fn build(
     kind: ShapeKind,
     acc: Accuracy,
     xf: Option<Transform>,
-) -> Result<(DynShape, Parts), SceneError> {
+) -> Result<(Object, Parts), SceneError> {
     let d = o.get_ref();
     let key = |name: &str| format!("{at}.{name}");
     let opt = |v: &Option<Spanned<f32>>, name: &str| {
@@ -104,9 +97,9 @@ pub(crate) fn build(
             } else {
                 Sphere::new(center, r)
             };
-            place(s.map_err(fail)?.with_accuracy(acc), xf)
+            Object::shape(s.map_err(fail)?.with_accuracy(acc), xf)
         }
-        ShapeKind::Ellipsoid => place(
+        ShapeKind::Ellipsoid => Object::shape(
             Ellipsoid::new(vec(&d.radii, "radii")?)
                 .map_err(fail)?
                 .with_accuracy(acc),
@@ -120,7 +113,7 @@ pub(crate) fn build(
                 phi,
                 closed,
             );
-            place(s.map_err(fail)?.with_accuracy(acc), xf)
+            Object::shape(s.map_err(fail)?.with_accuracy(acc), xf)
         }
         ShapeKind::Cone => {
             let h = num(&d.height, "height")?;
@@ -131,12 +124,12 @@ pub(crate) fn build(
                     .z_range(lo, opt(&d.z_max, "z_max")?.unwrap_or(h))
                     .map_err(fail)?;
             }
-            place(s.caps(closed).with_accuracy(acc), xf)
+            Object::shape(s.caps(closed).with_accuracy(acc), xf)
         }
         ShapeKind::Paraboloid => {
             let lo = opt(&d.z_min, "z_min")?.unwrap_or(0.0);
             let s = Paraboloid::new(num(&d.radius, "radius")?, lo, num(&d.z_max, "z_max")?, phi);
-            place(s.map_err(fail)?.caps(closed).with_accuracy(acc), xf)
+            Object::shape(s.map_err(fail)?.caps(closed).with_accuracy(acc), xf)
         }
         ShapeKind::Hyperboloid => {
             let sheets = d.sheets.as_ref().map_or(1, |s| *s.get_ref());
@@ -147,12 +140,12 @@ pub(crate) fn build(
                 num(&d.z_max, "z_max")?,
                 phi,
             );
-            place(s.map_err(fail)?.with_accuracy(acc), xf)
+            Object::shape(s.map_err(fail)?.with_accuracy(acc), xf)
         }
         ShapeKind::Disk => {
             let inner = opt(&d.inner_radius, "inner_radius")?.unwrap_or(0.0);
             let h = opt(&d.height, "height")?.unwrap_or(0.0);
-            place(
+            Object::shape(
                 Disk::new(num(&d.radius, "radius")?, inner, h, phi).map_err(fail)?,
                 xf,
             )
@@ -169,14 +162,14 @@ pub(crate) fn build(
                     ),
                 )
             })?;
-            place(
+            Object::shape(
                 Quadric::new(rows, bounds()?)
                     .map_err(fail)?
                     .with_accuracy(acc),
                 xf,
             )
         }
-        ShapeKind::Cuboid => place(
+        ShapeKind::Cuboid => Object::shape(
             Cuboid::new(vec(&d.min, "min")?, vec(&d.max, "max")?).map_err(fail)?,
             xf,
         ),
@@ -185,12 +178,12 @@ pub(crate) fn build(
                 num(&d.major_radius, "major_radius")?,
                 num(&d.minor_radius, "minor_radius")?,
             );
-            place(s.map_err(fail)?.with_accuracy(acc), xf)
+            Object::shape(s.map_err(fail)?.with_accuracy(acc), xf)
         }
         ShapeKind::Implicit => {
             let expr = c.required(at, o, &d.expr, "expr")?.get_ref();
             let s = Implicit::from_expr(expr, bounds()?);
-            place(s.map_err(fail)?.with_accuracy(acc), xf)
+            Object::shape(s.map_err(fail)?.with_accuracy(acc), xf)
         }
         ShapeKind::Parametric => {
             let text = |v: &'_ Option<Spanned<String>>, name: &str| {
@@ -198,13 +191,13 @@ pub(crate) fn build(
             };
             let (x, y, z) = (text(&d.x, "x")?, text(&d.y, "y")?, text(&d.z, "z")?);
             let s = Parametric::from_exprs(&x, &y, &z, range2(&d.u, "u")?, range2(&d.v, "v")?);
-            place(s.map_err(fail)?.with_accuracy(acc), xf)
+            Object::shape(s.map_err(fail)?.with_accuracy(acc), xf)
         }
-        ShapeKind::Plane => place(
+        ShapeKind::Plane => Object::shape(
             Plane::new(vec(&d.point, "point")?, vec(&d.normal, "normal")?).map_err(fail)?,
             xf,
         ),
-        ShapeKind::Fluid => crate::fluid::build(c, at, o, xf)?,
+        ShapeKind::Fluid => Object::Other(crate::fluid::build(c, at, o, xf)?),
         ShapeKind::Mesh => {
             let p = c.required(at, o, &d.path, "path")?;
             let file = load_mesh(c, at, p, acc)?;
@@ -217,7 +210,7 @@ pub(crate) fn build(
                 // One mesh placed once as it is (an OBJ file): `prim` is its triangle index.
                 ([mesh], [inst]) if inst.transform == Transform::IDENTITY => {
                     parts.push((0, material_of(mesh)));
-                    place(Arc::clone(mesh), xf)
+                    Object::mesh(Arc::clone(mesh), xf)
                 }
                 // Several meshes or placements (OBJ groups, glTF nodes): a two-level BVH.
                 _ => {
@@ -230,7 +223,7 @@ pub(crate) fn build(
                     for (i, inst) in instances.iter().enumerate() {
                         parts.push((set.first_prim(i), material_of(&meshes[inst.mesh])));
                     }
-                    place(set, xf)
+                    Object::instances(Arc::new(set), xf)
                 }
             }
         }

@@ -353,7 +353,7 @@ fn unreadable_files_name_the_file() {
 /// that dropped `phi_max`, `closed`, `inner_radius`, a z range or `accuracy` changes these
 /// lines.
 fn probes(s: &Scene, k: usize) -> String {
-    use raycast_core::{Interval, Ray};
+    use raycast_core::{Intersect, Interval, Ray};
     use raycast_render::ObjectId;
     let shape = s.world.geometry.get(ObjectId(k as u32)).expect("object");
     let b = s.objects[k].bounds;

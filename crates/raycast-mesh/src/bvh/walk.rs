@@ -39,15 +39,44 @@ impl Bvh {
     }
 
     /// The closest hit: `test(i, range)` intersects primitive `i` within `range` (which
-    /// shrinks as hits are found).
+    /// shrinks as hits are found). The walk runs the eight-lane AVX2 slab kernel where the
+    /// CPU has it (bit-identical to the portable one; `test` is compiled into it).
     pub fn closest(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        test: impl FnMut(u32, Interval) -> Option<Hit>,
+    ) -> Option<Hit> {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { self.closest_avx2(ray, range, test) };
+        }
+        self.closest_with::<false>(ray, range, test)
+    }
+
+    /// [`Bvh::closest`] compiled with AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn closest_avx2(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        test: impl FnMut(u32, Interval) -> Option<Hit>,
+    ) -> Option<Hit> {
+        self.closest_with::<true>(ray, range, test)
+    }
+
+    /// [`Bvh::closest`]; `AVX2` only from functions compiled with AVX2.
+    #[inline(always)]
+    fn closest_with<const AVX2: bool>(
         &self,
         ray: &Ray,
         range: Interval,
         mut test: impl FnMut(u32, Interval) -> Option<Hit>,
     ) -> Option<Hit> {
         let mut best = None;
-        self.traverse::<true, false>(
+        self.traverse::<true, AVX2>(
             ray,
             ray.inv_dir(),
             range,
@@ -66,15 +95,39 @@ impl Bvh {
         best
     }
 
-    /// True when `test(i, range)` holds for some primitive; stops at the first one.
-    pub fn any(
+    /// True when `test(i, range)` holds for some primitive; stops at the first one. AVX2
+    /// where the CPU has it, as [`Bvh::closest`].
+    pub fn any(&self, ray: &Ray, range: Interval, test: impl FnMut(u32, Interval) -> bool) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { self.any_avx2(ray, range, test) };
+        }
+        self.any_with::<false>(ray, range, test)
+    }
+
+    /// [`Bvh::any`] compiled with AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn any_avx2(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        test: impl FnMut(u32, Interval) -> bool,
+    ) -> bool {
+        self.any_with::<true>(ray, range, test)
+    }
+
+    /// [`Bvh::any`]; `AVX2` only from functions compiled with AVX2.
+    #[inline(always)]
+    fn any_with<const AVX2: bool>(
         &self,
         ray: &Ray,
         range: Interval,
         mut test: impl FnMut(u32, Interval) -> bool,
     ) -> bool {
         let mut found = false;
-        self.traverse::<false, false>(
+        self.traverse::<false, AVX2>(
             ray,
             ray.inv_dir(),
             range,

@@ -1,0 +1,295 @@
+//! The compiled world geometry: every object of a scene stored by kind ([`Object`]: analytic
+//! shapes as [`Analytic`] values, meshes as their shared BVH, composites boxed), with a
+//! top-level BVH over the bounded objects (`raycast-mesh`'s [`Bvh`], binned SAH) and the
+//! unbounded ones (planes) kept aside and tested on every ray. This is the two-level layout
+//! of the notes ("Acceleration structures": a BVH over objects whose leaves are objects with
+//! structures of their own) and of pbrt-v4's aggregates; the renderer sees it only as a
+//! [`SceneGeometry`].
+
+use raycast_core::{Aabb, Crossings, CrossingsError, Hit, Intersect, Interval, Ray, SurfaceHit};
+use raycast_core::{Transform, Transformed, glam::Vec3A};
+use raycast_mesh::{BinnedOptions, BuildConfig, Builder, Bvh, InstanceSet, Layout, Mesh};
+use raycast_render::{DynShape, ObjectId, SceneGeometry};
+use raycast_shapes::Analytic;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// One compiled object. Shapes and meshes are stored by value (no box, no virtual call);
+/// CSG trees and fluids, which have structures of their own, are boxed.
+pub enum Object {
+    /// An analytic shape in world space.
+    Shape(Analytic),
+    /// An analytic shape placed by a transform.
+    PlacedShape(Transformed<Analytic>),
+    /// A mesh as its file gives it (shared by every object that names the file).
+    Mesh(Arc<Mesh>),
+    /// A mesh placed by a transform.
+    PlacedMesh(Transformed<Arc<Mesh>>),
+    /// A file's meshes under their placements (a two-level BVH of its own).
+    Instances(Arc<InstanceSet>),
+    /// A file's meshes under their placements, placed by a transform.
+    PlacedInstances(Transformed<Arc<InstanceSet>>),
+    /// Anything else that intersects (CSG trees, fluids).
+    Other(DynShape),
+}
+
+impl std::fmt::Debug for Object {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.storage())
+    }
+}
+
+macro_rules! dispatch {
+    ($self:expr, $s:ident => $e:expr) => {
+        match $self {
+            Object::Shape($s) => $e,
+            Object::PlacedShape($s) => $e,
+            Object::Mesh($s) => $e,
+            Object::PlacedMesh($s) => $e,
+            Object::Instances($s) => $e,
+            Object::PlacedInstances($s) => $e,
+            Object::Other($s) => $e,
+        }
+    };
+}
+
+impl Object {
+    /// `shape` placed by `transform` (none: as it is).
+    #[must_use]
+    pub fn shape(shape: impl Into<Analytic>, transform: Option<Transform>) -> Self {
+        match transform {
+            Some(t) => Self::PlacedShape(shape.into().transformed(t)),
+            None => Self::Shape(shape.into()),
+        }
+    }
+
+    /// `mesh` placed by `transform` (none: as it is).
+    #[must_use]
+    pub fn mesh(mesh: Arc<Mesh>, transform: Option<Transform>) -> Self {
+        match transform {
+            Some(t) => Self::PlacedMesh(mesh.transformed(t)),
+            None => Self::Mesh(mesh),
+        }
+    }
+
+    /// `set` placed by `transform` (none: as it is).
+    #[must_use]
+    pub fn instances(set: Arc<InstanceSet>, transform: Option<Transform>) -> Self {
+        match transform {
+            Some(t) => Self::PlacedInstances(set.transformed(t)),
+            None => Self::Instances(set),
+        }
+    }
+
+    /// How the object is stored, for `raycast info`.
+    #[must_use]
+    pub const fn storage(&self) -> &'static str {
+        match self {
+            Self::Shape(_) => "analytic",
+            Self::PlacedShape(_) => "analytic, transformed",
+            Self::Mesh(_) => "mesh",
+            Self::PlacedMesh(_) => "mesh, transformed",
+            Self::Instances(_) => "mesh instances",
+            Self::PlacedInstances(_) => "mesh instances, transformed",
+            Self::Other(_) => "boxed",
+        }
+    }
+}
+
+impl Intersect for Object {
+    #[inline]
+    fn bounds(&self) -> Aabb {
+        dispatch!(self, s => s.bounds())
+    }
+
+    #[inline]
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        dispatch!(self, s => s.intersect(ray, range))
+    }
+
+    #[inline]
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        dispatch!(self, s => s.surface(ray, hit))
+    }
+
+    #[inline]
+    fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
+        dispatch!(self, s => s.intersect_any(ray, range))
+    }
+
+    #[inline]
+    fn is_closed(&self) -> bool {
+        dispatch!(self, s => s.is_closed())
+    }
+
+    #[inline]
+    fn contains(&self, p: Vec3A) -> bool {
+        dispatch!(self, s => s.contains(p))
+    }
+
+    #[inline]
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
+        dispatch!(self, s => s.crossings(ray, range, out))
+    }
+
+    #[inline]
+    fn parts(&self) -> u32 {
+        dispatch!(self, s => s.parts())
+    }
+}
+
+/// A scene's objects under one top-level BVH; object ids are positions in file order.
+pub struct Geometry {
+    objects: Vec<Object>,
+    /// The bounded objects' ids, in the top-level BVH's primitive order.
+    bounded: Vec<u32>,
+    /// The unbounded objects' ids (planes), tested on every ray.
+    unbounded: Vec<u32>,
+    top: Bvh,
+    build_time: Duration,
+}
+
+impl std::fmt::Debug for Geometry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Geometry")
+            .field("objects", &self.objects.len())
+            .field("unbounded", &self.unbounded.len())
+            .field("top_nodes", &self.top.node_count())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Default for Geometry {
+    fn default() -> Self {
+        Self::new(Vec::new())
+    }
+}
+
+impl Geometry {
+    /// Builds the top level over `objects` (ids are their positions). An object whose box
+    /// is not finite is unbounded and kept aside.
+    #[must_use]
+    pub fn new(objects: Vec<Object>) -> Self {
+        let start = Instant::now();
+        let (mut bounded, mut unbounded, mut boxes) = (Vec::new(), Vec::new(), Vec::new());
+        for (k, o) in objects.iter().enumerate() {
+            let b = o.bounds();
+            if b.is_finite() {
+                bounded.push(k as u32);
+                boxes.push(b);
+            } else {
+                unbounded.push(k as u32);
+            }
+        }
+        // One primitive a leaf: an object's own test is dearer than a box test, so the walk
+        // should reach only the objects whose boxes the ray crosses.
+        let config = BuildConfig {
+            builder: Builder::BinnedSah(BinnedOptions {
+                max_leaf_size: 1,
+                ..BinnedOptions::default()
+            }),
+            layout: Layout::Wide,
+        };
+        let top = Bvh::build(&boxes, &config);
+        Self {
+            objects,
+            bounded,
+            unbounded,
+            top,
+            build_time: start.elapsed(),
+        }
+    }
+
+    /// The number of objects.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.objects.len()
+    }
+
+    /// True when the scene has no object.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.objects.is_empty()
+    }
+
+    /// The object with id `id`.
+    #[must_use]
+    pub fn get(&self, id: ObjectId) -> Option<&Object> {
+        self.objects.get(id.0 as usize)
+    }
+
+    /// The objects, in id order.
+    #[must_use]
+    pub fn objects(&self) -> &[Object] {
+        &self.objects
+    }
+
+    /// The top-level BVH (over the bounded objects).
+    #[must_use]
+    pub const fn top(&self) -> &Bvh {
+        &self.top
+    }
+
+    /// The number of unbounded objects, which every ray tests.
+    #[must_use]
+    pub fn unbounded_count(&self) -> usize {
+        self.unbounded.len()
+    }
+
+    /// How long building the top level took.
+    #[must_use]
+    pub const fn build_time(&self) -> Duration {
+        self.build_time
+    }
+
+    /// The closest hit in `range` and the object it lies on.
+    #[inline]
+    fn closest_hit(&self, ray: &Ray, mut range: Interval) -> Option<(u32, Hit)> {
+        let mut best = None;
+        for &k in &self.unbounded {
+            if let Some(h) = self.objects[k as usize].intersect(ray, range) {
+                range = range.with_max(h.t);
+                best = Some((k, h));
+            }
+        }
+        let mut which = 0;
+        let top = self.top.closest(ray, range, |i, r| {
+            let k = self.bounded[i as usize];
+            let h = self.objects[k as usize].intersect(ray, r)?;
+            which = k;
+            Some(h)
+        });
+        top.map(|h| (which, h)).or(best)
+    }
+}
+
+impl SceneGeometry for Geometry {
+    fn closest(&self, ray: &Ray, range: Interval) -> Option<(SurfaceHit, ObjectId)> {
+        if !ray.is_valid() {
+            return None;
+        }
+        let (k, hit) = self.closest_hit(ray, range)?;
+        Some((self.objects[k as usize].surface(ray, &hit), ObjectId(k)))
+    }
+
+    fn occluded(&self, ray: &Ray, range: Interval) -> bool {
+        let object = |k: u32| &self.objects[k as usize];
+        ray.is_valid()
+            && (self
+                .unbounded
+                .iter()
+                .any(|&k| object(k).intersect_any(ray, range))
+                || (self.top).any(ray, range, |i, r| {
+                    object(self.bounded[i as usize]).intersect_any(ray, r)
+                }))
+    }
+
+    fn bounds(&self) -> (Aabb, usize) {
+        (self.top.bounds(), self.unbounded.len())
+    }
+}
