@@ -8,27 +8,32 @@
 
 use raycast_core::{Aabb, Crossings, CrossingsError, Hit, Intersect, Interval, Ray, SurfaceHit};
 use raycast_core::{Transform, Transformed, glam::Vec3A};
-use raycast_mesh::{BinnedOptions, BuildConfig, Builder, Bvh, InstanceSet, Layout, Mesh};
+use raycast_mesh::{BinAxes, BinnedOptions, BuildConfig, Builder, Bvh, InstanceSet, Layout, Mesh};
 use raycast_render::{DynShape, ObjectId, SceneGeometry};
-use raycast_shapes::Analytic;
+use raycast_shapes::{Analytic, Sphere};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-/// One compiled object. Shapes and meshes are stored by value (no box, no virtual call);
-/// CSG trees and fluids, which have structures of their own, are boxed.
+/// One compiled object. Spheres and meshes are stored by value or shared handle, so the
+/// common case of a large scene (many spheres, or instances of one file) stays small: 56
+/// bytes an object, against 368 for a transformed [`Analytic`]. Other analytic shapes and
+/// transformed objects are boxed once at compile time; CSG trees and fluids, which have
+/// structures of their own, are trait objects.
 pub enum Object {
-    /// An analytic shape in world space.
-    Shape(Analytic),
+    /// A sphere in world space.
+    Sphere(Sphere),
+    /// Another analytic shape in world space.
+    Shape(Box<Analytic>),
     /// An analytic shape placed by a transform.
-    PlacedShape(Transformed<Analytic>),
+    PlacedShape(Box<Transformed<Analytic>>),
     /// A mesh as its file gives it (shared by every object that names the file).
     Mesh(Arc<Mesh>),
     /// A mesh placed by a transform.
-    PlacedMesh(Transformed<Arc<Mesh>>),
+    PlacedMesh(Box<Transformed<Arc<Mesh>>>),
     /// A file's meshes under their placements (a two-level BVH of its own).
     Instances(Arc<InstanceSet>),
     /// A file's meshes under their placements, placed by a transform.
-    PlacedInstances(Transformed<Arc<InstanceSet>>),
+    PlacedInstances(Box<Transformed<Arc<InstanceSet>>>),
     /// Anything else that intersects (CSG trees, fluids).
     Other(DynShape),
 }
@@ -42,6 +47,7 @@ impl std::fmt::Debug for Object {
 macro_rules! dispatch {
     ($self:expr, $s:ident => $e:expr) => {
         match $self {
+            Object::Sphere($s) => $e,
             Object::Shape($s) => $e,
             Object::PlacedShape($s) => $e,
             Object::Mesh($s) => $e,
@@ -57,9 +63,10 @@ impl Object {
     /// `shape` placed by `transform` (none: as it is).
     #[must_use]
     pub fn shape(shape: impl Into<Analytic>, transform: Option<Transform>) -> Self {
-        match transform {
-            Some(t) => Self::PlacedShape(shape.into().transformed(t)),
-            None => Self::Shape(shape.into()),
+        match (shape.into(), transform) {
+            (s, Some(t)) => Self::PlacedShape(Box::new(s.transformed(t))),
+            (Analytic::Sphere(s), None) => Self::Sphere(s),
+            (s, None) => Self::Shape(Box::new(s)),
         }
     }
 
@@ -67,7 +74,7 @@ impl Object {
     #[must_use]
     pub fn mesh(mesh: Arc<Mesh>, transform: Option<Transform>) -> Self {
         match transform {
-            Some(t) => Self::PlacedMesh(mesh.transformed(t)),
+            Some(t) => Self::PlacedMesh(Box::new(mesh.transformed(t))),
             None => Self::Mesh(mesh),
         }
     }
@@ -76,7 +83,7 @@ impl Object {
     #[must_use]
     pub fn instances(set: Arc<InstanceSet>, transform: Option<Transform>) -> Self {
         match transform {
-            Some(t) => Self::PlacedInstances(set.transformed(t)),
+            Some(t) => Self::PlacedInstances(Box::new(set.transformed(t))),
             None => Self::Instances(set),
         }
     }
@@ -85,6 +92,7 @@ impl Object {
     #[must_use]
     pub const fn storage(&self) -> &'static str {
         match self {
+            Self::Sphere(_) => "sphere",
             Self::Shape(_) => "analytic",
             Self::PlacedShape(_) => "analytic, transformed",
             Self::Mesh(_) => "mesh",
@@ -171,6 +179,18 @@ impl Default for Geometry {
 }
 
 impl Geometry {
+    /// How the top level is built: binned SAH, one object a leaf (an object's own test is
+    /// dearer than a box test, so the walk should reach only the objects whose boxes the ray
+    /// crosses).
+    pub const TOP_LEVEL: BuildConfig = BuildConfig {
+        builder: Builder::BinnedSah(BinnedOptions {
+            max_bins: 32,
+            axes: BinAxes::All,
+            max_leaf_size: 1,
+        }),
+        layout: Layout::Wide,
+    };
+
     /// Builds the top level over `objects` (ids are their positions). An object whose box
     /// is not finite is unbounded and kept aside.
     #[must_use]
@@ -257,6 +277,11 @@ impl Geometry {
                 best = Some((k, h));
             }
         }
+        if let [k] = self.bounded[..] {
+            // One bounded object: its own structure culls by its box.
+            let h = self.objects[k as usize].intersect(ray, range);
+            return h.map(|h| (k, h)).or(best);
+        }
         let mut which = 0;
         let top = self.top.closest(ray, range, |i, r| {
             let k = self.bounded[i as usize];
@@ -279,14 +304,18 @@ impl SceneGeometry for Geometry {
 
     fn occluded(&self, ray: &Ray, range: Interval) -> bool {
         let object = |k: u32| &self.objects[k as usize];
-        ray.is_valid()
-            && (self
-                .unbounded
-                .iter()
-                .any(|&k| object(k).intersect_any(ray, range))
-                || (self.top).any(ray, range, |i, r| {
-                    object(self.bounded[i as usize]).intersect_any(ray, r)
-                }))
+        if !ray.is_valid() {
+            return false;
+        }
+        if (self.unbounded.iter()).any(|&k| object(k).intersect_any(ray, range)) {
+            return true;
+        }
+        match self.bounded[..] {
+            [k] => object(k).intersect_any(ray, range),
+            _ => (self.top).any(ray, range, |i, r| {
+                object(self.bounded[i as usize]).intersect_any(ray, r)
+            }),
+        }
     }
 
     fn bounds(&self) -> (Aabb, usize) {
