@@ -302,6 +302,12 @@ fn run_info(path: &Path) -> anyhow::Result<()> {
             fmt3(b.max)
         );
     }
+    println!("components:");
+    for c in &scene.components {
+        println!("  {c}");
+    }
+    let features: Vec<&str> = scene.features.iter().copied().collect();
+    println!("features: {}", features.join(", "));
     for (k, o) in scene.objects.iter().enumerate() {
         if o.bounds.is_finite() {
             println!(

@@ -5,7 +5,7 @@ use crate::desc::{
     V3,
 };
 use crate::error::Source;
-use crate::geometry::{Geometry, Object};
+use crate::geometry::{Component, Geometry, Object};
 use crate::{SceneError, shapes};
 use glam::{Vec3, Vec3A};
 use raycast_core::{Aabb, Accuracy, Intersect, Transform};
@@ -53,6 +53,12 @@ pub struct Scene {
     pub objects: Vec<ObjectInfo>,
     /// Mesh files loaded (each once, however many objects use it), with their triangle counts.
     pub mesh_files: Vec<(PathBuf, usize)>,
+    /// What each part of the compiled scene costs: the top level first, then mesh files,
+    /// fluids and CSG trees in the order they were built.
+    pub components: Vec<Component>,
+    /// The crate features this scene needs (`shapes`, `mesh`, `obj`, `gltf`, `csg`,
+    /// `fluid`, `exr`).
+    pub features: std::collections::BTreeSet<&'static str>,
     /// Each CSG node's count of queries it could not answer, by key path.
     csg_counters: Vec<(String, raycast_csg::IncompleteRays)>,
 }
@@ -84,6 +90,8 @@ impl Scene {
             meshes: HashMap::new(),
             textures: Vec::new(),
             csg_counters: Vec::new(),
+            components: Vec::new(),
+            features: Default::default(),
         }
         .scene(&desc)
     }
@@ -124,6 +132,10 @@ pub(crate) struct Compiler<'a> {
     pub textures: Vec<raycast_render::Texture>,
     /// The CSG nodes built, by key path, with their incomplete-query counts.
     pub csg_counters: Vec<(String, raycast_csg::IncompleteRays)>,
+    /// What the parts built so far cost, in build order.
+    pub components: Vec<Component>,
+    /// The crate features the scene needs.
+    pub features: std::collections::BTreeSet<&'static str>,
 }
 
 /// The number (or vector) in `v`, checked finite.
@@ -253,9 +265,15 @@ impl<'a> Compiler<'a> {
             IntegratorName::Whitted => Integrator::Whitted,
             IntegratorName::Path => Integrator::Path,
         });
-        let mut world = World::new(camera, Geometry::new(geometry));
+        let geometry = Geometry::new(geometry);
+        let mut components = vec![geometry.component()];
+        components.append(&mut self.components);
+        let mut world = World::new(camera, geometry);
         world.path = self.path_settings(r)?;
         world.environment = self.environment(d)?;
+        if (d.environment.as_ref()).is_some_and(|e| e.get_ref().map.is_some()) {
+            self.features.insert("exr");
+        }
         world.textures = std::mem::take(&mut self.textures);
         world.area_lights = self.area_lights(d, &materials, &object_materials, &prim_materials)?;
         world.materials = materials;
@@ -280,6 +298,8 @@ impl<'a> Compiler<'a> {
             film,
             objects,
             mesh_files,
+            components,
+            features: std::mem::take(&mut self.features),
             csg_counters: std::mem::take(&mut self.csg_counters),
         })
     }
@@ -546,6 +566,7 @@ impl<'a> Compiler<'a> {
         let kind = match (&d.shape, &d.csg) {
             (Some(kind), None) => *kind.get_ref(),
             (None, Some(op)) => {
+                self.features.insert("csg");
                 let (tree, parts) = crate::csg::build(self, at, o, op, transform)?;
                 return Ok((Object::Other(tree), parts));
             }
@@ -602,6 +623,11 @@ impl<'a> Compiler<'a> {
                 })?,
             },
         };
+        self.features.insert(match kind {
+            ShapeKind::Mesh => "mesh",
+            ShapeKind::Fluid => "fluid",
+            _ => "shapes",
+        });
         shapes::build(self, at, o, kind, accuracy, transform)
     }
 

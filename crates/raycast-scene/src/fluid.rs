@@ -4,6 +4,7 @@
 use crate::SceneError;
 use crate::compile::Compiler;
 use crate::desc::ObjectDesc;
+use crate::geometry::Component;
 use raycast_core::{Intersect, Transform};
 use raycast_fluid::{Fluid, FluidLoadError, FluidParams, Method, Volume};
 use raycast_render::DynShape;
@@ -11,7 +12,7 @@ use toml::Spanned;
 
 /// The fluid of the object at key path `at` (`object[2]`, `object[0].left`), placed by `xf`.
 pub(crate) fn build(
-    c: &Compiler<'_>,
+    c: &mut Compiler<'_>,
     at: &str,
     o: &Spanned<ObjectDesc>,
     xf: Option<Transform>,
@@ -61,6 +62,7 @@ pub(crate) fn build(
         };
     }
     params.smooth_normals = d.smooth_normals.as_ref().is_some_and(|b| *b.get_ref());
+    let started = std::time::Instant::now();
     let fluid = Fluid::load(c.resolve(file.get_ref()), &params).map_err(|e| match e {
         FluidLoadError::Read(e) => c.err(file.span(), key("particles"), e.to_string()),
         FluidLoadError::Params(e) => {
@@ -76,6 +78,17 @@ pub(crate) fn build(
             }
         }
     })?;
+    let stats = fluid.grid().stats();
+    c.components.push(Component {
+        name: format!("fluid {at}"),
+        detail: format!(
+            "{} grid blocks (dense grid: {:.1} KiB)",
+            stats.blocks,
+            stats.dense_bytes as f64 / 1024.0
+        ),
+        bytes: stats.bytes,
+        build: started.elapsed(),
+    });
     Ok(match xf {
         Some(t) => Box::new(fluid.transformed(t)),
         None => Box::new(fluid),

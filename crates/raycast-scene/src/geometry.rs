@@ -14,6 +14,33 @@ use raycast_shapes::{Analytic, Sphere};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+/// What one part of a compiled scene costs (`raycast info`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Component {
+    /// What it is: `top level`, `mesh file PATH`, `fluid object[3]`, …
+    pub name: String,
+    /// Its sizes: triangles, nodes, SAH cost, blocks, …
+    pub detail: String,
+    /// Bytes it holds (acceleration structures and the data they need).
+    pub bytes: usize,
+    /// How long reading and building it took.
+    pub build: Duration,
+}
+
+impl std::fmt::Display for Component {
+    /// `name: detail, N KiB, built in T ms`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}: {}, {:.1} KiB, built in {:.2} ms",
+            self.name,
+            self.detail,
+            self.bytes as f64 / 1024.0,
+            self.build.as_secs_f64() * 1e3
+        )
+    }
+}
+
 /// One compiled object. Spheres and meshes are stored by value or shared handle, so the
 /// common case of a large scene (many spheres, or instances of one file) stays small: 56
 /// bytes an object, against 368 for a transformed [`Analytic`]. Other analytic shapes and
@@ -94,11 +121,11 @@ impl Object {
         match self {
             Self::Sphere(_) => "sphere",
             Self::Shape(_) => "analytic",
-            Self::PlacedShape(_) => "analytic, transformed",
+            Self::PlacedShape(_) => "analytic+transform",
             Self::Mesh(_) => "mesh",
-            Self::PlacedMesh(_) => "mesh, transformed",
-            Self::Instances(_) => "mesh instances",
-            Self::PlacedInstances(_) => "mesh instances, transformed",
+            Self::PlacedMesh(_) => "mesh+transform",
+            Self::Instances(_) => "instances",
+            Self::PlacedInstances(_) => "instances+transform",
             Self::Other(_) => "boxed",
         }
     }
@@ -265,6 +292,32 @@ impl Geometry {
     #[must_use]
     pub const fn build_time(&self) -> Duration {
         self.build_time
+    }
+
+    /// What the top level costs: its node count and SAH cost (node 1, object 1), and bytes of
+    /// the objects' records and the tree.
+    #[must_use]
+    pub fn component(&self) -> Component {
+        let mut kinds: std::collections::BTreeMap<&str, usize> = Default::default();
+        for o in &self.objects {
+            *kinds.entry(o.storage()).or_default() += 1;
+        }
+        let mut kinds: Vec<String> = kinds.iter().map(|(k, n)| format!("{k} {n}")).collect();
+        kinds.push(format!("{} unbounded", self.unbounded.len()));
+        Component {
+            name: "top level".into(),
+            detail: format!(
+                "{} objects ({}), {} BVH nodes, SAH cost {:.3}",
+                self.objects.len(),
+                kinds.join(", "),
+                self.top.node_count(),
+                self.top.sah_cost(1.0, 1.0)
+            ),
+            bytes: std::mem::size_of_val(&self.objects[..])
+                + 4 * (self.bounded.len() + self.unbounded.len())
+                + self.top.memory_bytes(),
+            build: self.build_time,
+        }
     }
 
     /// The closest hit in `range` and the object it lies on.

@@ -190,7 +190,7 @@ mod shapes;
 
 pub use compile::{FilmSettings, MAX_SIZE, MAX_SPP, ObjectInfo, Scene};
 pub use error::SceneError;
-pub use geometry::{Geometry, Object};
+pub use geometry::{Component, Geometry, Object};
 
 #[cfg(test)]
 mod tests;

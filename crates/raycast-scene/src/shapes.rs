@@ -4,7 +4,7 @@
 use crate::SceneError;
 use crate::compile::Compiler;
 use crate::desc::{ObjectDesc, ShapeKind, V3};
-use crate::geometry::Object;
+use crate::geometry::{Component, Object};
 use glam::Vec3;
 use glam::Vec3A;
 use raycast_core::{Accuracy, Transform};
@@ -281,6 +281,7 @@ pub(crate) fn load_mesh(
     if let Some(m) = c.meshes.get(&cache_key) {
         return Ok(Arc::clone(m));
     }
+    let started = std::time::Instant::now();
     let err = |e: raycast_mesh::MeshError| c.err(path.span(), format!("{at}.path"), e.to_string());
     let loaded = raycast_mesh::load_file(&file).map_err(err)?;
     let options = MeshOptions {
@@ -310,6 +311,36 @@ pub(crate) fn load_mesh(
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
+    let format = match file.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("obj") => "obj",
+        _ => "gltf",
+    };
+    c.features.insert(format);
+    let triangles: usize = meshes.iter().map(|m| m.triangle_count()).sum();
+    let data_bytes = |d: &raycast_mesh::MeshData| {
+        16 * d.positions.len()
+            + 12 * d.indices.len()
+            + d.normals.as_ref().map_or(0, |n| 16 * n.len())
+            + d.uvs.as_ref().map_or(0, |uv| 8 * uv.len())
+    };
+    c.components.push(Component {
+        name: format!("mesh file {}", path.get_ref()),
+        detail: format!(
+            "{} meshes, {} placements, {triangles} triangles, {} BVH nodes, SAH cost {:.3}",
+            meshes.len(),
+            loaded.instances.len(),
+            meshes.iter().map(|m| m.bvh().node_count()).sum::<usize>(),
+            meshes
+                .iter()
+                .map(|m| m.bvh().sah_cost(1.0, 0.25))
+                .fold(0.0, f32::max),
+        ),
+        bytes: meshes
+            .iter()
+            .map(|m| m.accel_memory_bytes() + data_bytes(m.data()))
+            .sum(),
+        build: started.elapsed(),
+    });
     let shared: SharedMesh = Arc::new(MeshFile {
         meshes,
         instances: loaded.instances,

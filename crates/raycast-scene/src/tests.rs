@@ -820,3 +820,44 @@ fn the_accuracy_key_reaches_the_implicit_surface() {
         assert_eq!(compiled, direct(a), "accuracy = {}", a.name());
     }
 }
+
+/// The compiled structure as `raycast info` lists it, without the build times.
+fn structure(s: &Scene) -> String {
+    let mut out = String::new();
+    for c in &s.components {
+        writeln!(out, "{}: {}, {} bytes", c.name, c.detail, c.bytes).unwrap();
+    }
+    let features: Vec<&str> = s.features.iter().copied().collect();
+    writeln!(out, "features: {}", features.join(", ")).unwrap();
+    out
+}
+
+#[test]
+fn compiled_structure_of_small_scenes() {
+    let dir = std::env::temp_dir().join(format!("raycast-scene-info-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("tetra.obj"), TETRA).unwrap();
+    let compile = |objects: &str| {
+        structure(&Scene::parse(&format!("{CAMERA}{objects}"), "s.toml", &dir).unwrap())
+    };
+    expect![[r#"
+        top level: 0 objects (0 unbounded), 0 BVH nodes, SAH cost 0.000, 0 bytes
+        features: 
+    "#]]
+    .assert_eq(&compile(""));
+    expect![[r#"
+        top level: 6 objects (analytic 1, analytic+transform 1, boxed 1, mesh 1, mesh+transform 1, sphere 1, 1 unbounded), 1 BVH nodes, SAH cost 1.563, 588 bytes
+        mesh file tetra.obj: 1 meshes, 1 placements, 4 triangles, 1 BVH nodes, SAH cost 2.000, 556 bytes
+        features: csg, mesh, obj, shapes
+    "#]]
+    .assert_eq(&compile(
+        "[[object]]\nshape = \"sphere\"\nradius = 1.0\n\
+         [[object]]\nshape = \"plane\"\npoint = [0, -1, 0]\nnormal = [0, 1, 0]\n\
+         [[object]]\nshape = \"cuboid\"\nmin = [2, 0, 0]\nmax = [3, 1, 1]\ntransform = { rotate_deg = [0, 30, 0] }\n\
+         [[object]]\nshape = \"mesh\"\npath = \"tetra.obj\"\n\
+         [[object]]\nshape = \"mesh\"\npath = \"tetra.obj\"\ntransform = { translate = [3, 0, 0] }\n\
+         [[object]]\ncsg = \"difference\"\nleft = { shape = \"cuboid\", min = [-5, 0, 0], max = [-4, 1, 1] }\n\
+         right = { shape = \"sphere\", center = [-5, 0, 0], radius = 0.5 }\n",
+    ));
+    std::fs::remove_dir_all(&dir).ok();
+}
