@@ -1,15 +1,15 @@
 //! Checking a [`SceneDesc`] and compiling it into a [`raycast_render::World`].
 
 use crate::desc::{
-    BoundsDesc, CameraKind, CurveName, IntegratorName, LightKind, ObjectDesc, SceneDesc, ShapeKind,
-    V3,
+    BoundsDesc, CameraKind, CurveName, GroupDesc, IntegratorName, LightKind, ObjectDesc, SceneDesc,
+    ShapeKind, V3,
 };
 use crate::error::Source;
-use crate::geometry::{Component, Geometry, Object};
+use crate::geometry::{Component, Geometry, Object, Placed};
 use crate::{SceneError, shapes};
 use glam::{Vec3, Vec3A};
 use raycast_core::{Aabb, Accuracy, Intersect, Transform};
-use raycast_render::Filter;
+use raycast_render::{Filter, ObjectId};
 use raycast_render::{
     Camera, CameraError, Curve, Integrator, Light, Material, Phong, RenderSettings, ToneMap, World,
 };
@@ -123,6 +123,36 @@ impl Scene {
     }
 }
 
+/// What placing groups reads: the groups, their names, and the scene's named materials.
+struct GroupScope<'d> {
+    descs: &'d [Spanned<GroupDesc>],
+    by_name: HashMap<&'d str, usize>,
+    names: HashMap<&'d str, u32>,
+    materials: Vec<Material>,
+}
+
+/// A group placement being built: its members with their first primitive ids, the
+/// materials by primitive, the groups being expanded (to find cycles) and those seen.
+struct Placement {
+    members: Vec<(Object, u32)>,
+    parts: shapes::Parts,
+    next_prim: u32,
+    stack: Vec<usize>,
+    seen: Vec<bool>,
+}
+
+impl Placement {
+    fn new(groups: usize) -> Self {
+        Self {
+            members: Vec::new(),
+            parts: Vec::new(),
+            next_prim: 0,
+            stack: Vec::new(),
+            seen: vec![false; groups],
+        }
+    }
+}
+
 pub(crate) struct Compiler<'a> {
     pub src: Source<'a>,
     pub base: &'a Path,
@@ -202,39 +232,62 @@ impl<'a> Compiler<'a> {
             .enumerate()
             .map(|(k, l)| self.light(k, l))
             .collect::<Result<Vec<_>, _>>()?;
-        let mut geometry = Vec::with_capacity(d.object.len());
+        let scope = GroupScope {
+            descs: &d.group,
+            by_name: self.groups(d)?,
+            names: names.clone(),
+            materials: materials.clone(),
+        };
+        let mut entries = Vec::with_capacity(d.object.len());
         let mut object_materials = Vec::with_capacity(d.object.len());
         let mut prim_materials = Vec::with_capacity(d.object.len());
         let mut objects = Vec::with_capacity(d.object.len());
+        let mut expanded = vec![false; d.group.len()];
         for (k, o) in d.object.iter().enumerate() {
-            let key = |name: &str| format!("object[{k}].{name}");
+            let at = format!("object[{k}]");
+            let id = ObjectId(k as u32);
+            let (parts, bounds) = if o.get_ref().instance.is_some() {
+                let mut placement = Placement::new(d.group.len());
+                self.place_group(&at, o, None, &scope, &mut placement)?;
+                for (e, seen) in expanded.iter_mut().zip(&placement.seen) {
+                    *e |= *seen;
+                }
+                let bounds =
+                    (placement.members.iter()).fold(Aabb::EMPTY, |b, (m, _)| b.union(m.bounds()));
+                entries.extend(placement.members.into_iter().map(|(object, first)| Placed {
+                    id,
+                    first_prim: Some(first),
+                    object,
+                }));
+                (placement.parts, bounds)
+            } else {
+                let (object, parts) = self.object(&at, o, None)?;
+                let bounds = object.bounds();
+                entries.push(Placed {
+                    id,
+                    first_prim: None,
+                    object,
+                });
+                (parts, bounds)
+            };
             let material = match &o.get_ref().material {
                 None => u32::MAX,
-                Some(m) => *names.get(m.get_ref().as_str()).ok_or_else(|| {
-                    let mut known: Vec<&str> = names.keys().copied().collect();
-                    known.sort_unstable();
-                    let known = if known.is_empty() {
-                        "none are defined".to_owned()
-                    } else {
-                        known.join(", ")
-                    };
-                    self.err(
-                        m.span(),
-                        key("material"),
-                        format!("no material named \"{}\" (known: {known})", m.get_ref()),
-                    )
-                })?,
+                Some(m) => self.material_index(&names, m, &format!("{at}.material"))?,
             };
-            let (shape, parts) = self.object(&format!("object[{k}]"), o, None)?;
             // A mesh object without a `material` key takes its file's materials, part by
-            // part; parts the file leaves bare get the default.
+            // part; parts the file leaves bare get the default. A placed group's members
+            // bring theirs the same way.
             prim_materials.push(if o.get_ref().material.is_none() {
                 parts
                     .into_iter()
                     .map(|(first, m)| {
+                        // Equal materials share one entry (a group placed many times brings
+                        // its members' materials each time).
                         let index = m.map_or(u32::MAX, |m| {
-                            materials.push(m);
-                            (materials.len() - 1) as u32
+                            materials.iter().position(|x| *x == m).unwrap_or_else(|| {
+                                materials.push(m);
+                                materials.len() - 1
+                            }) as u32
                         });
                         (first, index)
                     })
@@ -244,10 +297,13 @@ impl<'a> Compiler<'a> {
             });
             objects.push(ObjectInfo {
                 kind: o.get_ref().kind_name(),
-                bounds: shape.bounds(),
+                bounds,
             });
-            geometry.push(shape);
             object_materials.push(material);
+        }
+        // Groups no object places are still checked, so their mistakes do not wait.
+        for g in (0..d.group.len()).filter(|&g| !expanded[g]) {
+            self.expand_group(g, None, &scope, &mut Placement::new(d.group.len()))?;
         }
         let r = &d.render;
         let background = r
@@ -265,7 +321,7 @@ impl<'a> Compiler<'a> {
             IntegratorName::Whitted => Integrator::Whitted,
             IntegratorName::Path => Integrator::Path,
         });
-        let geometry = Geometry::new(geometry);
+        let geometry = Geometry::from_entries(entries);
         let mut components = vec![geometry.component()];
         components.append(&mut self.components);
         let mut world = World::new(camera, geometry);
@@ -302,6 +358,149 @@ impl<'a> Compiler<'a> {
             features: std::mem::take(&mut self.features),
             csg_counters: std::mem::take(&mut self.csg_counters),
         })
+    }
+
+    /// The index of the material named by `m` (at key `key`), or an error listing the known
+    /// names.
+    fn material_index(
+        &self,
+        names: &HashMap<&str, u32>,
+        m: &Spanned<String>,
+        key: &str,
+    ) -> Result<u32, SceneError> {
+        names.get(m.get_ref().as_str()).copied().ok_or_else(|| {
+            let mut known: Vec<&str> = names.keys().copied().collect();
+            known.sort_unstable();
+            let known = if known.is_empty() {
+                "none are defined".to_owned()
+            } else {
+                known.join(", ")
+            };
+            self.err(
+                m.span(),
+                key,
+                format!("no material named \"{}\" (known: {known})", m.get_ref()),
+            )
+        })
+    }
+
+    /// The groups by name; a name given twice is an error at its second place.
+    fn groups<'d>(&self, d: &'d SceneDesc) -> Result<HashMap<&'d str, usize>, SceneError> {
+        let mut by_name = HashMap::new();
+        for (g, group) in d.group.iter().enumerate() {
+            let name = &group.get_ref().name;
+            if by_name.insert(name.get_ref().as_str(), g).is_some() {
+                return Err(self.err(
+                    name.span(),
+                    format!("group[{g}].name"),
+                    format!("a group named \"{}\" is defined twice", name.get_ref()),
+                ));
+            }
+        }
+        Ok(by_name)
+    }
+
+    /// Places the group that object `o` (at key path `at`, with `instance = "name"`)
+    /// names, after `outer`, into `out`.
+    fn place_group(
+        &mut self,
+        at: &str,
+        o: &Spanned<ObjectDesc>,
+        outer: Option<Transform>,
+        scope: &GroupScope<'_>,
+        out: &mut Placement,
+    ) -> Result<(), SceneError> {
+        let d = o.get_ref();
+        let Some(name) = &d.instance else {
+            unreachable!("called for instances only")
+        };
+        // An instance has a transform and nothing else.
+        let others = [
+            ("shape", d.shape.as_ref().map(Spanned::span)),
+            ("csg", d.csg.as_ref().map(Spanned::span)),
+            ("material", d.material.as_ref().map(Spanned::span)),
+            ("accuracy", d.accuracy.as_ref().map(Spanned::span)),
+        ];
+        let extra = (others.into_iter())
+            .filter_map(|(k, sp)| sp.map(|sp| (k, sp)))
+            .chain(d.present_keys())
+            .chain(d.csg_keys())
+            .next();
+        if let Some((key, span)) = extra {
+            return Err(self.err(
+                span,
+                format!("{at}.{key}"),
+                "not a key of an instance (it takes `instance` and `transform`; the group's \
+                 objects carry their own shapes and materials)",
+            ));
+        }
+        let Some(&g) = scope.by_name.get(name.get_ref().as_str()) else {
+            let mut known: Vec<&str> = scope.by_name.keys().copied().collect();
+            known.sort_unstable();
+            let known = if known.is_empty() {
+                "none are defined".to_owned()
+            } else {
+                known.join(", ")
+            };
+            return Err(self.err(
+                name.span(),
+                format!("{at}.instance"),
+                format!("no group named \"{}\" (known: {known})", name.get_ref()),
+            ));
+        };
+        if out.stack.contains(&g) {
+            let mut cycle: Vec<&str> = (out.stack.iter())
+                .skip_while(|&&s| s != g)
+                .map(|&s| scope.descs[s].get_ref().name.get_ref().as_str())
+                .collect();
+            cycle.push(name.get_ref());
+            return Err(self.err(
+                name.span(),
+                format!("{at}.instance"),
+                format!("groups place each other in a cycle: {}", cycle.join(" → ")),
+            ));
+        }
+        let own = self.transform(at, d)?;
+        let transform = match (outer, own) {
+            (Some(a), Some(b)) => Some(a * b),
+            (a, b) => a.or(b),
+        };
+        self.expand_group(g, transform, scope, out)
+    }
+
+    /// Builds group `g`'s objects placed by `transform` into `out` (their transforms
+    /// composed with it once, here), numbering their primitives on from `out`'s.
+    fn expand_group(
+        &mut self,
+        g: usize,
+        transform: Option<Transform>,
+        scope: &GroupScope<'_>,
+        out: &mut Placement,
+    ) -> Result<(), SceneError> {
+        out.stack.push(g);
+        out.seen[g] = true;
+        for (m, member) in scope.descs[g].get_ref().objects.iter().enumerate() {
+            let at = format!("group[{g}].objects[{m}]");
+            if member.get_ref().instance.is_some() {
+                self.place_group(&at, member, transform, scope, out)?;
+                continue;
+            }
+            let (object, file_parts) = self.object(&at, member, transform)?;
+            let first = out.next_prim;
+            match &member.get_ref().material {
+                Some(name) => {
+                    let i = self.material_index(&scope.names, name, &format!("{at}.material"))?;
+                    out.parts
+                        .push((first, scope.materials.get(i as usize).copied()));
+                }
+                None if file_parts.is_empty() => out.parts.push((first, None)),
+                None => (out.parts).extend(file_parts.into_iter().map(|(p, m)| (first + p, m))),
+            }
+            out.next_prim = first.saturating_add(object.prim_count());
+            out.members.push((object, first));
+        }
+        out.stack.pop();
+        Ok(())
     }
 
     fn camera(&self, c: &Spanned<crate::desc::CameraDesc>) -> Result<Camera, SceneError> {

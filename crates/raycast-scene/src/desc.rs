@@ -24,6 +24,17 @@ pub struct SceneDesc {
     pub environment: Option<Spanned<crate::material::EnvironmentDesc>>,
     #[serde(default)]
     pub object: Vec<Spanned<ObjectDesc>>,
+    #[serde(default)]
+    pub group: Vec<Spanned<GroupDesc>>,
+}
+
+/// `[[group]]`: named objects placed together by `instance = "name"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroupDesc {
+    pub name: Spanned<String>,
+    #[serde(default)]
+    pub objects: Vec<Spanned<ObjectDesc>>,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
@@ -242,6 +253,7 @@ pub enum CsgOpName {
 #[serde(deny_unknown_fields)]
 pub struct ObjectDesc {
     pub shape: Option<Spanned<ShapeKind>>,
+    pub instance: Option<Spanned<String>>,
     pub csg: Option<Spanned<CsgOpName>>,
     pub left: Option<Box<Spanned<ObjectDesc>>>,
     pub right: Option<Box<Spanned<ObjectDesc>>>,
@@ -287,10 +299,11 @@ pub struct ObjectDesc {
 impl ObjectDesc {
     /// `sphere`, `mesh`, … or `csg`, for messages and `raycast info`.
     pub fn kind_name(&self) -> &'static str {
-        match (&self.shape, &self.csg) {
-            (Some(k), _) => k.get_ref().name(),
-            (None, Some(_)) => "csg",
-            (None, None) => "object",
+        match (&self.shape, &self.csg, &self.instance) {
+            (Some(k), _, _) => k.get_ref().name(),
+            (None, Some(_), _) => "csg",
+            (None, None, Some(_)) => "instance",
+            (None, None, None) => "object",
         }
     }
 

@@ -6,7 +6,9 @@
 //! structures of their own) and of pbrt-v4's aggregates; the renderer sees it only as a
 //! [`SceneGeometry`].
 
-use raycast_core::{Aabb, Crossings, CrossingsError, Hit, Intersect, Interval, Ray, SurfaceHit};
+use raycast_core::{
+    Aabb, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
+};
 use raycast_core::{Transform, Transformed, glam::Vec3A};
 use raycast_mesh::{BinAxes, BinnedOptions, BuildConfig, Builder, Bvh, InstanceSet, Layout, Mesh};
 use raycast_render::{DynShape, ObjectId, SceneGeometry};
@@ -178,12 +180,67 @@ impl Intersect for Object {
     }
 }
 
-/// A scene's objects under one top-level BVH; object ids are positions in file order.
+/// One entry of the top level: an object, the id of the scene object it belongs to, and,
+/// for the members of a placed group, the first primitive id of the member (the group's
+/// members number their primitives one after another, so materials can be found by id).
+pub struct Placed {
+    /// The scene object (`object_id`).
+    pub id: ObjectId,
+    /// For a group member, its first primitive id within the group; `None` for an object of
+    /// its own.
+    pub first_prim: Option<u32>,
+    /// The geometry.
+    pub object: Object,
+}
+
+impl Object {
+    /// Bytes the object owns on the heap besides its entry (the box of a boxed variant;
+    /// shared meshes are counted once, by their file, and CSG trees and fluids by their
+    /// own components).
+    #[must_use]
+    pub const fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        match self {
+            Self::Shape(_) => size_of::<Analytic>(),
+            Self::PlacedShape(_) => size_of::<Transformed<Analytic>>(),
+            Self::PlacedMesh(_) => size_of::<Transformed<Arc<Mesh>>>(),
+            Self::PlacedInstances(_) => size_of::<Transformed<Arc<InstanceSet>>>(),
+            Self::Sphere(_) | Self::Mesh(_) | Self::Instances(_) | Self::Other(_) => 0,
+        }
+    }
+
+    /// The primitive ids the object numbers: triangles of meshes, leaves of CSG trees, one
+    /// for other shapes.
+    #[must_use]
+    pub fn prim_count(&self) -> u32 {
+        let triangles = |m: &Mesh| u32::try_from(m.triangle_count()).unwrap_or(u32::MAX);
+        let set = |s: &InstanceSet| {
+            let n = s.instances().len();
+            n.checked_sub(1).map_or(0, |last| {
+                s.first_prim(last) + triangles(&s.meshes()[s.instances()[last].mesh])
+            })
+        };
+        match self {
+            Self::Mesh(m) => triangles(m),
+            Self::PlacedMesh(m) => triangles(&m.shape),
+            Self::Instances(s) => set(s),
+            Self::PlacedInstances(s) => set(&s.shape),
+            Self::Other(s) => s.parts(),
+            Self::Sphere(_) | Self::Shape(_) | Self::PlacedShape(_) => 1,
+        }
+    }
+}
+
+/// A scene's objects under one top-level BVH. Object ids are positions in file order; a
+/// placed group is one object of several entries, its members' transforms composed with the
+/// placement's at compile time, so a ray meets each member through one transform.
 pub struct Geometry {
-    objects: Vec<Object>,
-    /// The bounded objects' ids, in the top-level BVH's primitive order.
+    entries: Vec<Placed>,
+    /// The entries of object `k` are `first[k]..first[k + 1]`.
+    first: Vec<u32>,
+    /// The bounded entries, in the top-level BVH's primitive order.
     bounded: Vec<u32>,
-    /// The unbounded objects' ids (planes), tested on every ray.
+    /// The unbounded entries (planes), tested on every ray.
     unbounded: Vec<u32>,
     top: Bvh,
     build_time: Duration,
@@ -192,7 +249,8 @@ pub struct Geometry {
 impl std::fmt::Debug for Geometry {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Geometry")
-            .field("objects", &self.objects.len())
+            .field("objects", &self.len())
+            .field("entries", &self.entries.len())
             .field("unbounded", &self.unbounded.len())
             .field("top_nodes", &self.top.node_count())
             .finish_non_exhaustive()
@@ -218,33 +276,48 @@ impl Geometry {
         layout: Layout::Wide,
     };
 
-    /// Builds the top level over `objects` (ids are their positions). An object whose box
-    /// is not finite is unbounded and kept aside.
+    /// The top level over `objects`, one entry each (ids are their positions).
     #[must_use]
     pub fn new(objects: Vec<Object>) -> Self {
+        let entries = objects.into_iter().enumerate().map(|(k, object)| Placed {
+            id: ObjectId(k as u32),
+            first_prim: None,
+            object,
+        });
+        Self::from_entries(entries.collect())
+    }
+
+    /// The top level over `entries`, sorted by id (the ids must run from 0 without gaps;
+    /// an id may own several entries). An entry whose box is not finite is unbounded and
+    /// kept aside.
+    ///
+    /// # Panics
+    /// When the ids are not sorted or skip a value.
+    #[must_use]
+    pub fn from_entries(entries: Vec<Placed>) -> Self {
         let start = Instant::now();
+        let mut first = Vec::new();
         let (mut bounded, mut unbounded, mut boxes) = (Vec::new(), Vec::new(), Vec::new());
-        for (k, o) in objects.iter().enumerate() {
-            let b = o.bounds();
+        for (e, p) in entries.iter().enumerate() {
+            let id = p.id.0 as usize;
+            if id == first.len() {
+                first.push(e as u32);
+            } else {
+                assert_eq!(id + 1, first.len(), "object ids must be sorted and dense");
+            }
+            let b = p.object.bounds();
             if b.is_finite() {
-                bounded.push(k as u32);
+                bounded.push(e as u32);
                 boxes.push(b);
             } else {
-                unbounded.push(k as u32);
+                unbounded.push(e as u32);
             }
         }
-        // One primitive a leaf: an object's own test is dearer than a box test, so the walk
-        // should reach only the objects whose boxes the ray crosses.
-        let config = BuildConfig {
-            builder: Builder::BinnedSah(BinnedOptions {
-                max_leaf_size: 1,
-                ..BinnedOptions::default()
-            }),
-            layout: Layout::Wide,
-        };
-        let top = Bvh::build(&boxes, &config);
+        first.push(entries.len() as u32);
+        let top = Bvh::build(&boxes, &Self::TOP_LEVEL);
         Self {
-            objects,
+            entries,
+            first,
             bounded,
             unbounded,
             top,
@@ -255,37 +328,44 @@ impl Geometry {
     /// The number of objects.
     #[must_use]
     pub fn len(&self) -> usize {
-        self.objects.len()
+        self.first.len() - 1
     }
 
     /// True when the scene has no object.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.objects.is_empty()
+        self.len() == 0
     }
 
-    /// The object with id `id`.
+    /// The geometry of object `id` when it is one entry (not a placed group).
     #[must_use]
     pub fn get(&self, id: ObjectId) -> Option<&Object> {
-        self.objects.get(id.0 as usize)
+        match self.entries_of(id) {
+            [one] => Some(&one.object),
+            _ => None,
+        }
     }
 
-    /// The objects, in id order.
+    /// The entries of object `id` (several for a placed group; empty for an unknown id).
     #[must_use]
-    pub fn objects(&self) -> &[Object] {
-        &self.objects
+    pub fn entries_of(&self, id: ObjectId) -> &[Placed] {
+        let k = id.0 as usize;
+        if k + 1 >= self.first.len() {
+            return &[];
+        }
+        &self.entries[self.first[k] as usize..self.first[k + 1] as usize]
     }
 
-    /// The top-level BVH (over the bounded objects).
+    /// Every entry, in id order.
+    #[must_use]
+    pub fn entries(&self) -> &[Placed] {
+        &self.entries
+    }
+
+    /// The top-level BVH (over the bounded entries).
     #[must_use]
     pub const fn top(&self) -> &Bvh {
         &self.top
-    }
-
-    /// The number of unbounded objects, which every ray tests.
-    #[must_use]
-    pub fn unbounded_count(&self) -> usize {
-        self.unbounded.len()
     }
 
     /// How long building the top level took.
@@ -295,51 +375,53 @@ impl Geometry {
     }
 
     /// What the top level costs: its node count and SAH cost (node 1, object 1), and bytes of
-    /// the objects' records and the tree.
+    /// the entries and the tree.
     #[must_use]
     pub fn component(&self) -> Component {
         let mut kinds: std::collections::BTreeMap<&str, usize> = Default::default();
-        for o in &self.objects {
-            *kinds.entry(o.storage()).or_default() += 1;
+        for p in &self.entries {
+            *kinds.entry(p.object.storage()).or_default() += 1;
         }
         let mut kinds: Vec<String> = kinds.iter().map(|(k, n)| format!("{k} {n}")).collect();
         kinds.push(format!("{} unbounded", self.unbounded.len()));
         Component {
             name: "top level".into(),
             detail: format!(
-                "{} objects ({}), {} BVH nodes, SAH cost {:.3}",
-                self.objects.len(),
+                "{} objects in {} entries ({}), {} BVH nodes, SAH cost {:.3}",
+                self.len(),
+                self.entries.len(),
                 kinds.join(", "),
                 self.top.node_count(),
                 self.top.sah_cost(1.0, 1.0)
             ),
-            bytes: std::mem::size_of_val(&self.objects[..])
-                + 4 * (self.bounded.len() + self.unbounded.len())
+            bytes: std::mem::size_of_val(&self.entries[..])
+                + self.entries.iter().map(|p| p.object.heap_bytes()).sum::<usize>()
+                + 4 * (self.first.len() + self.bounded.len() + self.unbounded.len())
                 + self.top.memory_bytes(),
             build: self.build_time,
         }
     }
 
-    /// The closest hit in `range` and the object it lies on.
+    /// The closest hit in `range` and the entry it lies on.
     #[inline]
     fn closest_hit(&self, ray: &Ray, mut range: Interval) -> Option<(u32, Hit)> {
         let mut best = None;
-        for &k in &self.unbounded {
-            if let Some(h) = self.objects[k as usize].intersect(ray, range) {
+        for &e in &self.unbounded {
+            if let Some(h) = self.entries[e as usize].object.intersect(ray, range) {
                 range = range.with_max(h.t);
-                best = Some((k, h));
+                best = Some((e, h));
             }
         }
-        if let [k] = self.bounded[..] {
-            // One bounded object: its own structure culls by its box.
-            let h = self.objects[k as usize].intersect(ray, range);
-            return h.map(|h| (k, h)).or(best);
+        if let [e] = self.bounded[..] {
+            // One bounded entry: its own structure culls by its box.
+            let h = self.entries[e as usize].object.intersect(ray, range);
+            return h.map(|h| (e, h)).or(best);
         }
         let mut which = 0;
         let top = self.top.closest(ray, range, |i, r| {
-            let k = self.bounded[i as usize];
-            let h = self.objects[k as usize].intersect(ray, r)?;
-            which = k;
+            let e = self.bounded[i as usize];
+            let h = self.entries[e as usize].object.intersect(ray, r)?;
+            which = e;
             Some(h)
         });
         top.map(|h| (which, h)).or(best)
@@ -351,20 +433,27 @@ impl SceneGeometry for Geometry {
         if !ray.is_valid() {
             return None;
         }
-        let (k, hit) = self.closest_hit(ray, range)?;
-        Some((self.objects[k as usize].surface(ray, &hit), ObjectId(k)))
+        let (e, hit) = self.closest_hit(ray, range)?;
+        let p = &self.entries[e as usize];
+        let s = p.object.surface(ray, &hit);
+        let prim = match p.first_prim {
+            None => s.prim,
+            Some(first) if s.prim == NO_PRIM => first,
+            Some(first) => first.saturating_add(s.prim),
+        };
+        Some((SurfaceHit { prim, ..s }, p.id))
     }
 
     fn occluded(&self, ray: &Ray, range: Interval) -> bool {
-        let object = |k: u32| &self.objects[k as usize];
+        let object = |e: u32| &self.entries[e as usize].object;
         if !ray.is_valid() {
             return false;
         }
-        if (self.unbounded.iter()).any(|&k| object(k).intersect_any(ray, range)) {
+        if (self.unbounded.iter()).any(|&e| object(e).intersect_any(ray, range)) {
             return true;
         }
         match self.bounded[..] {
-            [k] => object(k).intersect_any(ray, range),
+            [e] => object(e).intersect_any(ray, range),
             _ => (self.top).any(ray, range, |i, r| {
                 object(self.bounded[i as usize]).intersect_any(ray, r)
             }),

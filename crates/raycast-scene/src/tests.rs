@@ -104,7 +104,7 @@ fn unknown_keys_are_located() {
     check(
         "[[object]]\nshape = \"sphere\"\nradius = 1\n[[object]]\nshape = \"sphere\"\nradius = 1\ncentre = [0, 0, 0]\n",
         expect![
-            "s.toml:10:1: key `object[1].centre`: unknown field `centre`, expected one of `shape`, `csg`, `left`, `right`, `children`, `material`, `transform`, `accuracy`, `center`, `radius`, `z_min`, `z_max`, `phi_max`, `radii`, `closed`, `height`, `sheets`, `inner_radius`, `matrix`, `bounds`, `min`, `max`, `major_radius`, `minor_radius`, `expr`, `x`, `y`, `z`, `u`, `v`, `point`, `normal`, `path`, `particles`, `cell_size`, `kernel_radius`, `iso`, `volume`, `method`, `smooth_normals`"
+            "s.toml:10:1: key `object[1].centre`: unknown field `centre`, expected one of `shape`, `instance`, `csg`, `left`, `right`, `children`, `material`, `transform`, `accuracy`, `center`, `radius`, `z_min`, `z_max`, `phi_max`, `radii`, `closed`, `height`, `sheets`, `inner_radius`, `matrix`, `bounds`, `min`, `max`, `major_radius`, `minor_radius`, `expr`, `x`, `y`, `z`, `u`, `v`, `point`, `normal`, `path`, `particles`, `cell_size`, `kernel_radius`, `iso`, `volume`, `method`, `smooth_normals`"
         ],
     );
     check(
@@ -122,7 +122,7 @@ fn unknown_keys_are_located() {
     check(
         "[scene]\n",
         expect![
-            "s.toml:4:2: key `scene`: unknown field `scene`, expected one of `camera`, `film`, `render`, `light`, `material`, `environment`, `object`"
+            "s.toml:4:2: key `scene`: unknown field `scene`, expected one of `camera`, `film`, `render`, `light`, `material`, `environment`, `object`, `group`"
         ],
     );
     check(
@@ -841,12 +841,12 @@ fn compiled_structure_of_small_scenes() {
         structure(&Scene::parse(&format!("{CAMERA}{objects}"), "s.toml", &dir).unwrap())
     };
     expect![[r#"
-        top level: 0 objects (0 unbounded), 0 BVH nodes, SAH cost 0.000, 0 bytes
+        top level: 0 objects in 0 entries (0 unbounded), 0 BVH nodes, SAH cost 0.000, 4 bytes
         features: 
     "#]]
     .assert_eq(&compile(""));
     expect![[r#"
-        top level: 6 objects (analytic 1, analytic+transform 1, boxed 1, mesh 1, mesh+transform 1, sphere 1, 1 unbounded), 1 BVH nodes, SAH cost 1.563, 588 bytes
+        top level: 6 objects in 6 entries (analytic 1, analytic+transform 1, boxed 1, mesh 1, mesh+transform 1, sphere 1, 1 unbounded), 1 BVH nodes, SAH cost 1.563, 1464 bytes
         mesh file tetra.obj: 1 meshes, 1 placements, 4 triangles, 1 BVH nodes, SAH cost 2.000, 556 bytes
         features: csg, mesh, obj, shapes
     "#]]
@@ -860,4 +860,171 @@ fn compiled_structure_of_small_scenes() {
          right = { shape = \"sphere\", center = [-5, 0, 0], radius = 0.5 }\n",
     ));
     std::fs::remove_dir_all(&dir).ok();
+}
+
+const PAIR: &str = r#"
+[[material]]
+name = "red"
+kind = "lambert"
+diffuse = [0.8, 0.1, 0.1]
+
+[[material]]
+name = "blue"
+kind = "lambert"
+diffuse = [0.1, 0.1, 0.8]
+
+[[group]]
+name = "pair"
+objects = [
+  { shape = "sphere", center = [-1.0, 0.0, 0.0], radius = 0.5, material = "red" },
+  { shape = "sphere", center = [1.0, 0.0, 0.0], radius = 0.5, material = "blue" },
+]
+"#;
+
+/// The closest hit of the ray from `o` along `d`: its point, object id and material index.
+fn probe(s: &Scene, o: [f32; 3], d: [f32; 3]) -> Option<([f32; 3], u32, u32)> {
+    use raycast_core::{Interval, Ray, glam::Vec3A};
+    use raycast_render::SceneGeometry;
+    let ray = Ray::new(Vec3A::from(o), Vec3A::from(d));
+    let (h, id) = s.world.geometry.closest(&ray, Interval::POSITIVE)?;
+    let w = &s.world;
+    let ranges = &w.prim_materials[id.0 as usize];
+    let m = ranges
+        .iter()
+        .rev()
+        .find(|(first, _)| *first <= h.prim)
+        .map_or(w.object_materials[id.0 as usize], |&(_, m)| m);
+    let r = |x: f32| (x * 1e4).round() / 1e4;
+    Some(([r(h.p.x), r(h.p.y), r(h.p.z)], id.0, m))
+}
+
+#[test]
+fn groups_place_their_objects_as_one_object_each() {
+    // The issue's example: the pair placed 2 up, then a second placement of it.
+    let text = format!(
+        "{CAMERA}{PAIR}\
+         [[object]]\nshape = \"plane\"\npoint = [0, -5, 0]\nnormal = [0, 1, 0]\n\
+         [[object]]\ninstance = \"pair\"\ntransform = {{ translate = [0.0, 2.0, 0.0] }}\n\
+         [[object]]\ninstance = \"pair\"\ntransform = {{ translate = [0.0, 0.0, -4.0] }}\n"
+    );
+    let s = Scene::parse(&text, "g.toml", Path::new(".")).unwrap();
+    assert_eq!(s.objects.len(), 3);
+    assert_eq!(s.objects[1].kind, "instance");
+    assert_eq!(s.world.geometry.entries_of(raycast_render::ObjectId(1)).len(), 2);
+    let (red, blue) = (0, 1);
+    // Straight down onto each sphere of the first placement: object 1, its member's material.
+    assert_eq!(probe(&s, [-1.0, 9.0, 0.0], [0.0, -1.0, 0.0]), Some(([-1.0, 2.5, 0.0], 1, red)));
+    assert_eq!(probe(&s, [1.0, 9.0, 0.0], [0.0, -1.0, 0.0]), Some(([1.0, 2.5, 0.0], 1, blue)));
+    // The second placement is another object.
+    assert_eq!(probe(&s, [1.0, 0.0, 9.0], [0.0, 0.0, -1.0]).map(|h| h.1), Some(2));
+    assert_eq!(probe(&s, [1.0, 0.0, -9.0], [0.0, 0.0, 1.0]), Some(([1.0, 0.0, -4.5], 2, blue)));
+    // Between the spheres: the plane below.
+    assert_eq!(probe(&s, [0.0, 9.0, 0.0], [0.0, -1.0, 0.0]).map(|h| h.1), Some(0));
+}
+
+#[test]
+fn nested_groups_compose_their_transforms_once() {
+    // quad = pair twice (up 1 and down 1), turned 90° about y and moved by 10 in x.
+    let text = format!(
+        "{CAMERA}{PAIR}\
+         [[group]]\nname = \"quad\"\nobjects = [\n\
+           {{ instance = \"pair\", transform = {{ translate = [0.0, 1.0, 0.0] }} }},\n\
+           {{ instance = \"pair\", transform = {{ translate = [0.0, -1.0, 0.0] }} }},\n\
+           {{ shape = \"sphere\", center = [0.0, 0.0, 0.0], radius = 0.25 }},\n\
+         ]\n\
+         [[object]]\ninstance = \"quad\"\ntransform = {{ rotate_deg = [0.0, 90.0, 0.0], translate = [10.0, 0.0, 0.0] }}\n"
+    );
+    let s = Scene::parse(&text, "g.toml", Path::new(".")).unwrap();
+    assert_eq!(s.world.geometry.entries_of(raycast_render::ObjectId(0)).len(), 5);
+    // The pair's x axis became -z: the red sphere (x = -1) sits at z = +1.
+    let down = [0.0, -1.0, 0.0];
+    let hit = probe(&s, [10.0, 9.0, 1.0], down).unwrap();
+    assert_eq!((hit.0[1], hit.2), (1.5, 0));
+    let hit = probe(&s, [10.0, 9.0, -1.0], down).unwrap();
+    assert_eq!((hit.0[1], hit.2), (1.5, 1));
+    // From below, the lower pair; the bare sphere in the middle has the default material.
+    let hit = probe(&s, [10.0, -9.0, -1.0], [0.0, 1.0, 0.0]).unwrap();
+    assert_eq!((hit.0[1], hit.2), (-1.5, 1));
+    let hit = probe(&s, [10.0, 0.0, 9.0], [0.0, 0.0, -1.0]).unwrap();
+    assert_eq!((hit.0[2], hit.1, hit.2), (0.25, 0, u32::MAX));
+    // Primitive ids run on through the members: 4 pair spheres, then the bare one.
+    assert_eq!(
+        s.world.prim_materials[0],
+        vec![(0, 0), (1, 1), (2, 0), (3, 1), (4, u32::MAX)]
+    );
+}
+
+#[test]
+fn group_mistakes_are_located() {
+    check(
+        &format!("{PAIR}[[object]]\ninstance = \"trio\"\n"),
+        expect![[r#"s.toml:22:12: key `object[0].instance`: no group named "trio" (known: pair)"#]],
+    );
+    check(
+        &format!("{PAIR}[[object]]\ninstance = \"pair\"\nradius = 1.0\n"),
+        expect!["s.toml:23:10: key `object[0].radius`: not a key of an instance (it takes `instance` and `transform`; the group's objects carry their own shapes and materials)"],
+    );
+    check(
+        &format!("{PAIR}[[object]]\ninstance = \"pair\"\nmaterial = \"red\"\n"),
+        expect!["s.toml:23:12: key `object[0].material`: not a key of an instance (it takes `instance` and `transform`; the group's objects carry their own shapes and materials)"],
+    );
+    check(
+        &format!("{PAIR}[[group]]\nname = \"pair\"\nobjects = []\n"),
+        expect![[r#"s.toml:22:8: key `group[1].name`: a group named "pair" is defined twice"#]],
+    );
+    // A cycle through two groups.
+    check(
+        "[[group]]\nname = \"a\"\nobjects = [{ instance = \"b\" }]\n\
+         [[group]]\nname = \"b\"\nobjects = [{ instance = \"a\" }]\n\
+         [[object]]\ninstance = \"a\"\n",
+        expect!["s.toml:9:25: key `group[1].objects[0].instance`: groups place each other in a cycle: a → b → a"],
+    );
+    // A mistake in a group no object places.
+    check(
+        "[[group]]\nname = \"unused\"\nobjects = [{ shape = \"sphere\", radius = -1.0 }]\n",
+        expect!["s.toml:6:41: key `group[0].objects[0].radius`: must be > 0 (got -1)"],
+    );
+    check(
+        "[[group]]\nname = \"g\"\nobjects = [{ shape = \"sphere\", radius = 1.0, material = \"none\" }]\n",
+        expect![[r#"s.toml:6:57: key `group[0].objects[0].material`: no material named "none" (known: none are defined)"#]],
+    );
+}
+
+#[test]
+fn a_thousand_placements_of_the_bunny_share_its_mesh() {
+    use raycast_core::Intersect;
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
+    let one = Scene::parse(
+        &format!("{CAMERA}[[object]]\nshape = \"mesh\"\npath = \"bunny75k.obj\"\n"),
+        "b.toml",
+        &assets,
+    )
+    .unwrap();
+    let b = one.world.geometry.entries()[0].object.bounds();
+    // Placements on a 40-wide grid, apart by more than a bunny's width.
+    let step = 1.5 * b.extent().max_element();
+    let at = |k: usize| ((k % 40) as f32 * step, (k / 40) as f32 * step);
+    let mut text = format!(
+        "{CAMERA}[[group]]\nname = \"bunny\"\nobjects = [{{ shape = \"mesh\", path = \"bunny75k.obj\" }}]\n"
+    );
+    for k in 0..1000 {
+        let (x, z) = at(k);
+        text += &format!("[[object]]\ninstance = \"bunny\"\ntransform = {{ translate = [{x}, 0, {z}] }}\n");
+    }
+    let many = Scene::parse(&text, "b.toml", &assets).unwrap();
+    assert_eq!(many.mesh_files.len(), 1);
+    let bytes = |s: &Scene| s.components.iter().map(|c| c.bytes).sum::<usize>();
+    let bunny = one.components[1].bytes;
+    let table = 1000 * std::mem::size_of::<crate::geometry::Placed>();
+    assert!(
+        (bytes(&many) as f64) < 1.1 * (bunny + table) as f64,
+        "1000 placements: {} bytes; one bunny {bunny} + table {table}",
+        bytes(&many)
+    );
+    // Every placement answers: a ray down onto each of a few bunnies hits object k.
+    for k in [0usize, 39, 999] {
+        let ((x, z), c) = (at(k), b.center());
+        let hit = probe(&many, [c.x + x, 5.0, c.z + z], [0.0, -1.0, 0.0]).expect("a bunny");
+        assert_eq!(hit.1, k as u32);
+    }
 }
