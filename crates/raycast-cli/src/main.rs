@@ -40,6 +40,9 @@ enum Command {
     Info {
         /// The scene file (TOML).
         scene: PathBuf,
+        /// Set a scene variable, as for `render`.
+        #[arg(short = 'D', value_name = "KEY=VALUE", value_parser = parse_define)]
+        define: Vec<(String, String)>,
     },
     /// Ray-tracing benchmarks.
     Bench(bench::BenchArgs),
@@ -93,6 +96,16 @@ struct RenderArgs {
     /// average with it.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Set a scene variable: the file's `"$KEY"` values become VALUE (over its `[vars]`).
+    #[arg(short = 'D', value_name = "KEY=VALUE", value_parser = parse_define)]
+    define: Vec<(String, String)>,
+}
+
+fn parse_define(text: &str) -> Result<(String, String), String> {
+    match text.split_once('=') {
+        Some((k, v)) if !k.trim().is_empty() => Ok((k.trim().to_owned(), v.trim().to_owned())),
+        _ => Err(format!("`{text}` is not KEY=VALUE")),
+    }
 }
 
 fn parse_integrator(name: &str) -> Result<Integrator, String> {
@@ -116,10 +129,10 @@ fn parse_filter(name: &str) -> Result<Filter, String> {
     })
 }
 
-fn load(path: Option<&Path>) -> anyhow::Result<Scene> {
+fn load(path: Option<&Path>, vars: &[(String, String)]) -> anyhow::Result<Scene> {
     Ok(match path {
-        Some(p) => Scene::load(p)?,
-        None => Scene::parse(DEFAULT_SCENE, "<default scene>", Path::new("."))?,
+        Some(p) => Scene::load_with(p, vars)?,
+        None => Scene::parse_with(DEFAULT_SCENE, "<default scene>", Path::new("."), vars)?,
     })
 }
 
@@ -140,7 +153,7 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
             args.output.display()
         ),
     }
-    let mut scene = load(args.scene.as_deref())?;
+    let mut scene = load(args.scene.as_deref(), &args.define)?;
     if let Some(i) = args.integrator {
         scene.world.integrator = i;
     }
@@ -240,8 +253,8 @@ fn fmt3(v: raycast::core::glam::Vec3A) -> String {
     format!("[{:.4}, {:.4}, {:.4}]", v.x, v.y, v.z)
 }
 
-fn run_info(path: &Path) -> anyhow::Result<()> {
-    let scene = load(Some(path))?;
+fn run_info(path: &Path, vars: &[(String, String)]) -> anyhow::Result<()> {
+    let scene = load(Some(path), vars)?;
     let w = &scene.world;
     let count = |names: &mut dyn Iterator<Item = &'static str>| {
         let mut by: BTreeMap<&str, usize> = BTreeMap::new();
@@ -345,7 +358,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => run_render(args),
         Command::Merge(args) => merge::run(&args),
-        Command::Info { scene } => run_info(&scene),
+        Command::Info { scene, define } => run_info(&scene, &define),
         Command::Bench(args) => bench::run(args),
     };
     match result {

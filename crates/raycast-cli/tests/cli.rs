@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{assert_fails, raycast, stderr, temp_dir};
+use common::{assert_fails, ok, raycast, stderr, temp_dir};
 use std::path::{Path, PathBuf};
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
@@ -473,4 +473,57 @@ fn images_do_not_depend_on_the_thread_count() {
     };
     assert!(render("1") == render("2"));
     std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn variables_come_from_the_file_and_the_command_line() {
+    let dir = temp_dir("vars");
+    let scene = write(
+        &dir,
+        "s.toml",
+        "[vars]\nr = 1.0\n\n[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n\
+         [film]\nwidth = 16\nheight = 16\nspp = 1\n\
+         [[object]]\nshape = \"sphere\"\nradius = \"$r\"\n",
+    );
+    let s = scene.to_str().unwrap();
+    assert!(ok(&raycast(&["info", s])).contains("0: sphere [-1.0000, -1.0000, -1.0000]"));
+    assert!(
+        ok(&raycast(&["info", s, "-D", "r=0.5"])).contains("0: sphere [-0.5000, -0.5000, -0.5000]")
+    );
+    // The issue's command: the smaller sphere, rendered.
+    let out = dir.join("out.exr");
+    ok(&raycast(&[
+        "render",
+        s,
+        "-D",
+        "r=0.5",
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]));
+    assert!(out.exists());
+    assert_fails(
+        &raycast(&[
+            "render",
+            s,
+            "-D",
+            "r=wide",
+            "-o",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]),
+        &[
+            "s.toml:13:10: key `object[0].radius`",
+            "(from the variable \"$r\")",
+        ],
+    );
+    let unset = write(
+        &dir,
+        "u.toml",
+        "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\n[[object]]\nshape = \"sphere\"\nradius = \"$q\"\n",
+    );
+    assert_fails(
+        &raycast(&["info", unset.to_str().unwrap()]),
+        &["u.toml:6:10: key `$q`: undefined variable"],
+    );
 }

@@ -9,10 +9,10 @@ use crate::geometry::{Component, Geometry, Object, Placed};
 use crate::{SceneError, shapes};
 use glam::{Vec3, Vec3A};
 use raycast_core::{Aabb, Accuracy, Intersect, Transform};
-use raycast_render::{Filter, ObjectId};
 use raycast_render::{
     Camera, CameraError, Curve, Integrator, Light, Material, Phong, RenderSettings, ToneMap, World,
 };
+use raycast_render::{Filter, ObjectId};
 use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -71,19 +71,44 @@ pub const MAX_SPP: u32 = 65_536;
 impl Scene {
     /// Reads and compiles the scene file at `path`; mesh paths are relative to its folder.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
+        Self::load_with(path, &[])
+    }
+
+    /// [`Scene::load`] with variables set (`key=value` pairs, as `-D` gives them; they win
+    /// over the file's `[vars]`).
+    pub fn load_with(path: &Path, vars: &[(String, String)]) -> Result<Self, SceneError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|error| SceneError::Io {
             file: file.clone(),
             error,
         })?;
         let base = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
-        Self::parse(&text, &file, &base)
+        Self::parse_with(&text, &file, &base, vars)
     }
 
     /// Compiles scene `text`; `file` names it in errors and mesh paths are relative to `base`.
     pub fn parse(text: &str, file: &str, base: &Path) -> Result<Self, SceneError> {
-        let src = Source { file, text };
-        let desc: SceneDesc = toml::from_str(text).map_err(|e| src.toml_error(&e))?;
+        Self::parse_with(text, file, base, &[])
+    }
+
+    /// [`Scene::parse`] with variables set (see [`Scene::load_with`]).
+    pub fn parse_with(
+        text: &str,
+        file: &str,
+        base: &Path,
+        vars: &[(String, String)],
+    ) -> Result<Self, SceneError> {
+        let written = Source::new(file, text);
+        let substituted = crate::vars::substitute(&written, vars)?;
+        let src = match &substituted {
+            None => written,
+            Some((text, shifts)) => Source {
+                text,
+                shifts,
+                ..written
+            },
+        };
+        let desc: SceneDesc = toml::from_str(src.text).map_err(|e| src.toml_error(&e))?;
         Compiler {
             src,
             base,

@@ -26,6 +26,9 @@ pub struct SceneDesc {
     pub object: Vec<Spanned<ObjectDesc>>,
     #[serde(default)]
     pub group: Vec<Spanned<GroupDesc>>,
+    /// Substituted before the scene is read (`crate::vars`).
+    #[serde(default, rename = "vars")]
+    pub _vars: Option<serde::de::IgnoredAny>,
 }
 
 /// `[[group]]`: named objects placed together by `instance = "name"`.

@@ -47,17 +47,42 @@ pub enum SceneError {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Source<'a> {
     pub file: &'a str,
+    /// What is parsed: the file with its variables substituted.
     pub text: &'a str,
+    /// The file as written, where locations point.
+    pub written: &'a str,
+    /// The substitutions that made `text` from `written`.
+    pub shifts: &'a [crate::vars::Shift],
 }
 
-impl Source<'_> {
-    /// 1-based line and column (in characters) of byte `offset`.
+impl<'a> Source<'a> {
+    /// The file `text` as it is parsed.
+    pub const fn new(file: &'a str, text: &'a str) -> Self {
+        Self {
+            file,
+            text,
+            written: text,
+            shifts: &[],
+        }
+    }
+
+    /// `problem`, naming the variable when `offset` lies in a substituted value.
+    fn noting_variable(&self, problem: String, offset: usize) -> String {
+        match crate::vars::reference_at(self.shifts, self.written, offset) {
+            Some(r) => format!("{problem} (from the variable {r})"),
+            None => problem,
+        }
+    }
+
+    /// 1-based line and column (in characters) in the file as written of byte `offset` of
+    /// the parsed text.
     pub fn line_col(&self, offset: usize) -> (usize, usize) {
-        let mut offset = offset.min(self.text.len());
-        while !self.text.is_char_boundary(offset) {
+        let text = self.written;
+        let mut offset = crate::vars::to_file(self.shifts, offset).min(text.len());
+        while !text.is_char_boundary(offset) {
             offset -= 1;
         }
-        let before = &self.text[..offset];
+        let before = &text[..offset];
         let line_start = before.rfind('\n').map_or(0, |k| k + 1);
         (
             before.matches('\n').count() + 1,
@@ -78,7 +103,7 @@ impl Source<'_> {
             line,
             col,
             key: key.into(),
-            problem: problem.into(),
+            problem: self.noting_variable(problem.into(), span.start),
         }
     }
 
@@ -86,6 +111,7 @@ impl Source<'_> {
     pub fn toml_error(&self, err: &toml::de::Error) -> SceneError {
         let (line, col) = self.line_col(err.span().map_or(0, |s| s.start));
         let problem = err.message().trim().replace('\n', "; ");
+        let problem = self.noting_variable(problem, err.span().map_or(0, |s| s.start));
         // toml prints the key path only when it has no input to quote; that is the one
         // public way to read it.
         let mut bare = err.clone();

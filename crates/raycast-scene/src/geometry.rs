@@ -395,7 +395,11 @@ impl Geometry {
                 self.top.sah_cost(1.0, 1.0)
             ),
             bytes: std::mem::size_of_val(&self.entries[..])
-                + self.entries.iter().map(|p| p.object.heap_bytes()).sum::<usize>()
+                + self
+                    .entries
+                    .iter()
+                    .map(|p| p.object.heap_bytes())
+                    .sum::<usize>()
                 + 4 * (self.first.len() + self.bounded.len() + self.unbounded.len())
                 + self.top.memory_bytes(),
             build: self.build_time,

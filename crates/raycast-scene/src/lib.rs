@@ -187,6 +187,7 @@ mod fluid;
 mod geometry;
 mod material;
 mod shapes;
+mod vars;
 
 pub use compile::{FilmSettings, MAX_SIZE, MAX_SPP, ObjectInfo, Scene};
 pub use error::SceneError;

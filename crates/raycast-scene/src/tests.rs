@@ -122,7 +122,7 @@ fn unknown_keys_are_located() {
     check(
         "[scene]\n",
         expect![
-            "s.toml:4:2: key `scene`: unknown field `scene`, expected one of `camera`, `film`, `render`, `light`, `material`, `environment`, `object`, `group`"
+            "s.toml:4:2: key `scene`: unknown field `scene`, expected one of `camera`, `film`, `render`, `light`, `material`, `environment`, `object`, `group`, `vars`"
         ],
     );
     check(
@@ -910,16 +910,37 @@ fn groups_place_their_objects_as_one_object_each() {
     let s = Scene::parse(&text, "g.toml", Path::new(".")).unwrap();
     assert_eq!(s.objects.len(), 3);
     assert_eq!(s.objects[1].kind, "instance");
-    assert_eq!(s.world.geometry.entries_of(raycast_render::ObjectId(1)).len(), 2);
+    assert_eq!(
+        s.world
+            .geometry
+            .entries_of(raycast_render::ObjectId(1))
+            .len(),
+        2
+    );
     let (red, blue) = (0, 1);
     // Straight down onto each sphere of the first placement: object 1, its member's material.
-    assert_eq!(probe(&s, [-1.0, 9.0, 0.0], [0.0, -1.0, 0.0]), Some(([-1.0, 2.5, 0.0], 1, red)));
-    assert_eq!(probe(&s, [1.0, 9.0, 0.0], [0.0, -1.0, 0.0]), Some(([1.0, 2.5, 0.0], 1, blue)));
+    assert_eq!(
+        probe(&s, [-1.0, 9.0, 0.0], [0.0, -1.0, 0.0]),
+        Some(([-1.0, 2.5, 0.0], 1, red))
+    );
+    assert_eq!(
+        probe(&s, [1.0, 9.0, 0.0], [0.0, -1.0, 0.0]),
+        Some(([1.0, 2.5, 0.0], 1, blue))
+    );
     // The second placement is another object.
-    assert_eq!(probe(&s, [1.0, 0.0, 9.0], [0.0, 0.0, -1.0]).map(|h| h.1), Some(2));
-    assert_eq!(probe(&s, [1.0, 0.0, -9.0], [0.0, 0.0, 1.0]), Some(([1.0, 0.0, -4.5], 2, blue)));
+    assert_eq!(
+        probe(&s, [1.0, 0.0, 9.0], [0.0, 0.0, -1.0]).map(|h| h.1),
+        Some(2)
+    );
+    assert_eq!(
+        probe(&s, [1.0, 0.0, -9.0], [0.0, 0.0, 1.0]),
+        Some(([1.0, 0.0, -4.5], 2, blue))
+    );
     // Between the spheres: the plane below.
-    assert_eq!(probe(&s, [0.0, 9.0, 0.0], [0.0, -1.0, 0.0]).map(|h| h.1), Some(0));
+    assert_eq!(
+        probe(&s, [0.0, 9.0, 0.0], [0.0, -1.0, 0.0]).map(|h| h.1),
+        Some(0)
+    );
 }
 
 #[test]
@@ -935,7 +956,13 @@ fn nested_groups_compose_their_transforms_once() {
          [[object]]\ninstance = \"quad\"\ntransform = {{ rotate_deg = [0.0, 90.0, 0.0], translate = [10.0, 0.0, 0.0] }}\n"
     );
     let s = Scene::parse(&text, "g.toml", Path::new(".")).unwrap();
-    assert_eq!(s.world.geometry.entries_of(raycast_render::ObjectId(0)).len(), 5);
+    assert_eq!(
+        s.world
+            .geometry
+            .entries_of(raycast_render::ObjectId(0))
+            .len(),
+        5
+    );
     // The pair's x axis became -z: the red sphere (x = -1) sits at z = +1.
     let down = [0.0, -1.0, 0.0];
     let hit = probe(&s, [10.0, 9.0, 1.0], down).unwrap();
@@ -962,11 +989,15 @@ fn group_mistakes_are_located() {
     );
     check(
         &format!("{PAIR}[[object]]\ninstance = \"pair\"\nradius = 1.0\n"),
-        expect!["s.toml:23:10: key `object[0].radius`: not a key of an instance (it takes `instance` and `transform`; the group's objects carry their own shapes and materials)"],
+        expect![
+            "s.toml:23:10: key `object[0].radius`: not a key of an instance (it takes `instance` and `transform`; the group's objects carry their own shapes and materials)"
+        ],
     );
     check(
         &format!("{PAIR}[[object]]\ninstance = \"pair\"\nmaterial = \"red\"\n"),
-        expect!["s.toml:23:12: key `object[0].material`: not a key of an instance (it takes `instance` and `transform`; the group's objects carry their own shapes and materials)"],
+        expect![
+            "s.toml:23:12: key `object[0].material`: not a key of an instance (it takes `instance` and `transform`; the group's objects carry their own shapes and materials)"
+        ],
     );
     check(
         &format!("{PAIR}[[group]]\nname = \"pair\"\nobjects = []\n"),
@@ -977,7 +1008,9 @@ fn group_mistakes_are_located() {
         "[[group]]\nname = \"a\"\nobjects = [{ instance = \"b\" }]\n\
          [[group]]\nname = \"b\"\nobjects = [{ instance = \"a\" }]\n\
          [[object]]\ninstance = \"a\"\n",
-        expect!["s.toml:9:25: key `group[1].objects[0].instance`: groups place each other in a cycle: a → b → a"],
+        expect![
+            "s.toml:9:25: key `group[1].objects[0].instance`: groups place each other in a cycle: a → b → a"
+        ],
     );
     // A mistake in a group no object places.
     check(
@@ -986,7 +1019,9 @@ fn group_mistakes_are_located() {
     );
     check(
         "[[group]]\nname = \"g\"\nobjects = [{ shape = \"sphere\", radius = 1.0, material = \"none\" }]\n",
-        expect![[r#"s.toml:6:57: key `group[0].objects[0].material`: no material named "none" (known: none are defined)"#]],
+        expect![[
+            r#"s.toml:6:57: key `group[0].objects[0].material`: no material named "none" (known: none are defined)"#
+        ]],
     );
 }
 
@@ -1009,7 +1044,9 @@ fn a_thousand_placements_of_the_bunny_share_its_mesh() {
     );
     for k in 0..1000 {
         let (x, z) = at(k);
-        text += &format!("[[object]]\ninstance = \"bunny\"\ntransform = {{ translate = [{x}, 0, {z}] }}\n");
+        text += &format!(
+            "[[object]]\ninstance = \"bunny\"\ntransform = {{ translate = [{x}, 0, {z}] }}\n"
+        );
     }
     let many = Scene::parse(&text, "b.toml", &assets).unwrap();
     assert_eq!(many.mesh_files.len(), 1);
@@ -1027,4 +1064,48 @@ fn a_thousand_placements_of_the_bunny_share_its_mesh() {
         let hit = probe(&many, [c.x + x, 5.0, c.z + z], [0.0, -1.0, 0.0]).expect("a bunny");
         assert_eq!(hit.1, k as u32);
     }
+}
+
+#[test]
+fn variables_fill_values_and_the_command_line_wins() {
+    let text = format!(
+        "[vars]\nr = 1.0\nred = [0.8, 0.1, 0.1]\n\n{CAMERA}\
+         [[material]]\nname = \"m\"\nkind = \"lambert\"\ndiffuse = \"$red\"\n\
+         [[object]]\nshape = \"sphere\"\nradius = \"$r\"\nmaterial = \"m\"\n"
+    );
+    let top = |vars: &[(&str, &str)]| {
+        let vars: Vec<(String, String)> = vars
+            .iter()
+            .map(|(k, v)| ((*k).into(), (*v).into()))
+            .collect();
+        let s = Scene::parse_with(&text, "v.toml", Path::new("."), &vars).unwrap();
+        probe(&s, [0.0, 9.0, 0.0], [0.0, -1.0, 0.0]).unwrap().0[1]
+    };
+    assert_eq!(top(&[]), 1.0);
+    assert_eq!(top(&[("r", "0.5")]), 0.5);
+    // Errors point at the reference and name it.
+    let bad = |vars: &[(&str, &str)]| {
+        let vars: Vec<(String, String)> = vars
+            .iter()
+            .map(|(k, v)| ((*k).into(), (*v).into()))
+            .collect();
+        Scene::parse_with(&text, "v.toml", Path::new("."), &vars)
+            .unwrap_err()
+            .to_string()
+    };
+    expect![[r#"v.toml:14:10: key `object[0].radius`: invalid type: string "big", expected f32 (from the variable "$r")"#]].assert_eq(&bad(&[("r", "big")]));
+    expect![[
+        r#"v.toml:14:10: key `object[0].radius`: must be > 0 (got -2) (from the variable "$r")"#
+    ]]
+    .assert_eq(&bad(&[("r", "-2")]));
+    expect![[r#"v.toml:11:11: key `material[0].diffuse`: invalid length 2, expected an array of length 3 (from the variable "$red")"#]].assert_eq(&bad(&[("red", "[1, 2]")]));
+    expect!["v.toml:14:10: key `$radius`: undefined variable (known: r, red)"].assert_eq(
+        &Scene::parse(
+            &text.replace("\"$r\"", "\"$radius\""),
+            "v.toml",
+            Path::new("."),
+        )
+        .unwrap_err()
+        .to_string(),
+    );
 }
