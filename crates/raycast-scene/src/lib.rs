@@ -1,9 +1,11 @@
 //! `raycast-scene` owns the scene description format (TOML, read with serde) and its
-//! compiler: [`Scene::load`] checks every key and value, then builds what
-//! `raycast-render` needs (a [`raycast_render::World`]: camera, shapes from
-//! `raycast-shapes` placed by their transforms, materials, lights) plus the film settings.
-//! Every mistake is a [`SceneError`] that reads `FILE:LINE:COL: key `KEY`: problem`; nothing
-//! panics and nothing is silently ignored.
+//! compiler: [`Scene::load`] substitutes the scene's variables, checks every key and value,
+//! then builds exactly the structures the scene uses — a [`raycast_render::World`] over the
+//! compiled [`Geometry`] (objects stored by kind under a top-level BVH; meshes loaded and
+//! built once and shared; groups placed with their transforms composed once), materials,
+//! lights, the film settings, and what each part cost ([`Component`]). Every mistake is a
+//! [`SceneError`] that reads `FILE:LINE:COL: key `KEY`: problem`; nothing panics and nothing
+//! is silently ignored.
 //!
 //! ```
 //! use raycast_scene::Scene;
@@ -127,7 +129,38 @@
 //! | `mesh` | `path` (OBJ or glTF, relative to the scene file) |
 //! | `fluid` | `particles` (VTK, BGEO, PLY or `x y z` text, relative to the scene file), `radius` (particle radius r), `cell_size = 0.5` (grid spacing, units of r), `kernel_radius = 4.0` (kernel support, units of r), `iso = 0.6` (fraction of the rest density), `volume = "sph"` (`"rest"` or `"sph"`), `method = "marmitt"` (`"linear"`, `"neubauer"` (3 steps), `"cubic"`, `"marmitt"`), `smooth_normals = false` |
 //!
+//! | `instance` | instead of `shape`: the name of a `[[group]]` to place here (with `transform`, no other key) |
+//!
 //! Object ids (the `object_id` AOV) are the objects' positions in the file, from 0.
+//!
+//! ## `[[group]]`: compound objects
+//! ```toml
+//! [[group]]
+//! name = "pair"
+//! objects = [
+//!   { shape = "sphere", center = [-1.0, 0.0, 0.0], radius = 0.5, material = "red" },
+//!   { shape = "sphere", center = [1.0, 0.0, 0.0], radius = 0.5, material = "red" },
+//! ]
+//!
+//! [[object]]
+//! instance = "pair"
+//! transform = { translate = [0.0, 2.0, 0.0] }
+//! ```
+//! A group's `objects` are object tables (shapes, meshes, CSG trees, each with its own
+//! `material` and `transform`) or `{ instance = "other", transform = … }`, to any depth; a
+//! group that places itself through others is an error naming the cycle. Each
+//! `[[object]]` that places a group is one object (one `object_id`); its members' transforms
+//! are composed with the placement's at compile time, so a ray meets each member through one
+//! transform, and a mesh file in a group placed many times is loaded and built once. The
+//! members number their primitives one after another (`prim_id`: a mesh's triangles, a CSG
+//! tree's leaves, one for other shapes). Groups no object places are still checked.
+//!
+//! ## `[vars]`: variables
+//! `[vars]` defines values (`r = 1.0`, `tint = [0.8, 0.2, 0.2]`); a string that is exactly
+//! `"$name"` anywhere in the file stands for that value (Mitsuba 3's convention), and
+//! `raycast render -D name=value` sets or overrides one ([`Scene::load_with`]). The value is
+//! checked where it lands; errors point at the `"$name"` and say so, and an undefined name is
+//! an error.
 //!
 //! ## CSG trees
 //! An object (or an operand) with `csg = "union"`, `"intersection"` or `"difference"`
