@@ -56,3 +56,17 @@ pub enum FluidError {
     #[error("the grid is too large: {0} cells along an axis (raise `cell_size`)")]
     TooLarge(f64),
 }
+
+impl FluidError {
+    /// The parameter the error is about (`radius`, `cell_size`, `kernel_radius`, `iso`),
+    /// when it names one (`cell_size` for a grid too large).
+    #[must_use]
+    pub const fn parameter(&self) -> Option<&'static str> {
+        match self {
+            Self::NotPositive { name, .. } => Some(name),
+            Self::BadIso(_) => Some("iso"),
+            Self::TooLarge(_) => Some("cell_size"),
+            Self::NoParticles => None,
+        }
+    }
+}

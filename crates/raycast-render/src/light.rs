@@ -25,6 +25,20 @@ pub enum LightError {
     Angle(&'static str),
 }
 
+impl LightError {
+    /// What is wrong, without the parameter's name (for messages that name it their own
+    /// way, as a scene file's key path does).
+    #[must_use]
+    pub const fn problem(&self) -> &'static str {
+        match self {
+            Self::NotFinite(_) => "must be finite",
+            Self::Negative(_) => "must not be negative",
+            Self::ZeroVector(_) => "must not be the zero vector",
+            Self::Angle(_) => "must lie in (0, 180] degrees (falloff: in [0, cone_deg])",
+        }
+    }
+}
+
 /// `0` below `a`, `1` above `b`, Hermite in between (`1` when `a ≥ b` and `x ≥ b`).
 #[inline]
 fn smoothstep(x: f32, a: f32, b: f32) -> f32 {

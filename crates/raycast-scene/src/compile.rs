@@ -231,6 +231,18 @@ impl<'a> Compiler<'a> {
         self.src.invalid(span, key, problem)
     }
 
+    /// An error about `key` at `span` caused by library error `source` (see
+    /// [`Source::invalid_from`]).
+    pub fn err_from(
+        &self,
+        span: Range<usize>,
+        key: impl Into<String>,
+        context: &str,
+        source: impl std::error::Error + Send + Sync + 'static,
+    ) -> SceneError {
+        self.src.invalid_from(span, key, context, source)
+    }
+
     /// A finite number or vector.
     pub fn finite<T: Finite>(&self, v: &Spanned<T>, key: &str) -> Result<T::Out, SceneError> {
         v.get_ref()
@@ -711,13 +723,7 @@ impl<'a> Compiler<'a> {
             LightKind::Point | LightKind::Spot => Light::point(v3, intensity),
             LightKind::Directional => Light::directional(v3, intensity),
         }
-        .map_err(|e| {
-            self.err(
-                v.span(),
-                key(name.0),
-                e.to_string().replace(&format!("`{}` ", name.0), ""),
-            )
-        })
+        .map_err(|e| self.err(v.span(), key(name.0), e.problem()))
     }
 
     /// The transform of the object at key path `at`, if it has one.
@@ -755,7 +761,7 @@ impl<'a> Compiler<'a> {
             })?;
             return Transform::try_from_rows(rows)
                 .map(Some)
-                .map_err(|e| self.err(m.span(), key("matrix"), e.to_string()));
+                .map_err(|e| self.err_from(m.span(), key("matrix"), "", e));
         }
         let get = |v: &Option<Spanned<V3>>, name: &str, default: Vec3A| {
             v.as_ref()
@@ -768,7 +774,7 @@ impl<'a> Compiler<'a> {
             .map(Some)
             .map_err(|e| {
                 let span = d.scale.as_ref().map_or(t.span(), Spanned::span);
-                self.err(span, key("scale"), e.to_string())
+                self.err_from(span, key("scale"), "", e)
             })
     }
 

@@ -40,6 +40,10 @@ pub enum SceneError {
         key: String,
         /// What is wrong with it.
         problem: String,
+        /// The library error behind it (a mesh file's, a fluid file's, a transform's), whose
+        /// message `problem` repeats.
+        #[source]
+        source: Option<Box<dyn std::error::Error + Send + Sync + 'static>>,
     },
 }
 
@@ -104,6 +108,36 @@ impl<'a> Source<'a> {
             col,
             key: key.into(),
             problem: self.noting_variable(problem.into(), span.start),
+            source: None,
+        }
+    }
+
+    /// An error about `key` at `span` caused by the library error `source` (kept as the
+    /// error's `source()`); the problem reads `context` and then the source's message.
+    pub fn invalid_from(
+        &self,
+        span: Range<usize>,
+        key: impl Into<String>,
+        context: &str,
+        source: impl std::error::Error + Send + Sync + 'static,
+    ) -> SceneError {
+        match self.invalid(span, key, format!("{context}{source}")) {
+            SceneError::Invalid {
+                file,
+                line,
+                col,
+                key,
+                problem,
+                ..
+            } => SceneError::Invalid {
+                file,
+                line,
+                col,
+                key,
+                problem,
+                source: Some(Box::new(source)),
+            },
+            other => other,
         }
     }
 
@@ -140,6 +174,7 @@ impl<'a> Source<'a> {
                 col,
                 key,
                 problem,
+                source: None,
             },
             None => SceneError::Syntax {
                 file: self.file.to_owned(),

@@ -64,17 +64,15 @@ pub(crate) fn build(
     params.smooth_normals = d.smooth_normals.as_ref().is_some_and(|b| *b.get_ref());
     let started = std::time::Instant::now();
     let fluid = Fluid::load(c.resolve(file.get_ref()), &params).map_err(|e| match e {
-        FluidLoadError::Read(e) => c.err(file.span(), key("particles"), e.to_string()),
+        FluidLoadError::Read(e) => c.err_from(file.span(), key("particles"), "", e),
         FluidLoadError::Params(e) => {
-            // Point at the key the error names, else at the object.
-            let msg = e.to_string();
-            let named = ["radius", "cell_size", "kernel_radius", "iso"]
-                .into_iter()
-                .find(|n| msg.contains(&format!("`{n}`")))
+            // Point at the key the error names, else at the particle file.
+            let named = e
+                .parameter()
                 .and_then(|n| d.present_keys().into_iter().find(|(p, _)| *p == n));
             match named {
-                Some((n, span)) => c.err(span, key(n), msg),
-                None => c.err(o.span(), key("particles"), msg),
+                Some((n, span)) => c.err_from(span, key(n), "", e),
+                None => c.err_from(o.span(), key("particles"), "", e),
             }
         }
     })?;

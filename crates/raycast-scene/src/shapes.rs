@@ -219,7 +219,9 @@ pub(crate) fn build(
                         instances.clone(),
                         &BuildConfig::default(),
                     )
-                    .map_err(|e| c.err(p.span(), key("path"), format!("{}: {e}", p.get_ref())))?;
+                    .map_err(|e| {
+                        c.err_from(p.span(), key("path"), &format!("{}: ", p.get_ref()), e)
+                    })?;
                     for (i, inst) in instances.iter().enumerate() {
                         parts.push((set.first_prim(i), material_of(&meshes[inst.mesh])));
                     }
@@ -231,39 +233,25 @@ pub(crate) fn build(
     Ok((shape, parts))
 }
 
-/// A constructor's error, pointed at the key it names (`` `radius` must be > 0 ``).
+/// A constructor's error, pointed at the key it names (`` `radius` must be > 0 ``), or for
+/// an expression at the key holding that expression.
 fn shape_error(c: &Compiler<'_>, at: &str, o: &Spanned<ObjectDesc>, e: &ShapeError) -> SceneError {
-    let msg = e.to_string();
-    let named = msg
-        .split_once('`')
-        .and_then(|(_, r)| r.split_once('`'))
-        .map(|(n, rest)| (n, rest.trim_start()));
-    let present = o.get_ref().present_keys();
-    let string_keys = [
-        ("expr", &o.get_ref().expr),
-        ("x", &o.get_ref().x),
-        ("y", &o.get_ref().y),
-        ("z", &o.get_ref().z),
-    ];
-    if let Some((name, rest)) = named {
-        // A key the constructor names...
-        if let Some((key, span)) = present.iter().find(|(key, _)| *key == name) {
-            return c.err(
-                span.clone(),
-                format!("{at}.{key}"),
-                rest.trim_start_matches("= ").to_owned(),
-            );
-        }
-        // ...or an expression it could not parse, found by its text.
-        if let Some((key, Some(v))) = string_keys
-            .iter()
-            .find(|(_, v)| v.as_ref().is_some_and(|v| v.get_ref() == name))
+    let d = o.get_ref();
+    if let Some(name) = e.parameter()
+        && let Some((key, span)) = d.present_keys().into_iter().find(|(key, _)| *key == name)
+    {
+        return c.err(span, format!("{at}.{key}"), e.problem());
+    }
+    if let ShapeError::Expression { expr, .. } = e {
+        let keys = [("expr", &d.expr), ("x", &d.x), ("y", &d.y), ("z", &d.z)];
+        if let Some((key, Some(v))) =
+            (keys.iter()).find(|(_, v)| v.as_ref().is_some_and(|v| v.get_ref() == expr))
         {
-            return c.err(v.span(), format!("{at}.{key}"), msg);
+            return c.err(v.span(), format!("{at}.{key}"), e.to_string());
         }
     }
-    let span = o.get_ref().shape.as_ref().map_or(o.span(), Spanned::span);
-    c.err(span, format!("{at}.shape"), msg)
+    let span = d.shape.as_ref().map_or(o.span(), Spanned::span);
+    c.err(span, format!("{at}.shape"), e.to_string())
 }
 
 /// The meshes of file `path` (relative to the scene), loaded and built once per accuracy.
@@ -282,7 +270,7 @@ pub(crate) fn load_mesh(
         return Ok(Arc::clone(m));
     }
     let started = std::time::Instant::now();
-    let err = |e: raycast_mesh::MeshError| c.err(path.span(), format!("{at}.path"), e.to_string());
+    let err = |e: raycast_mesh::MeshError| c.err_from(path.span(), format!("{at}.path"), "", e);
     let loaded = raycast_mesh::load_file(&file).map_err(err)?;
     let options = MeshOptions {
         accuracy: acc,

@@ -1109,3 +1109,31 @@ fn variables_fill_values_and_the_command_line_wins() {
         .to_string(),
     );
 }
+
+#[test]
+fn library_errors_stay_the_source_of_scene_errors() {
+    use std::error::Error;
+    let dir = std::env::temp_dir().join(format!("raycast-scene-source-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("broken.obj"), "v 0 0 0\nv 1 0 0\nf 1 2 7\n").unwrap();
+    let err = Scene::parse(
+        &format!("{CAMERA}[[object]]\nshape = \"mesh\"\npath = \"broken.obj\"\n"),
+        "s.toml",
+        &dir,
+    )
+    .unwrap_err();
+    let source = err.source().expect("a source");
+    assert!(source.downcast_ref::<raycast_mesh::MeshError>().is_some(), "{source:?}");
+    // The message still reads as before: the location, the key, then the mesh's words.
+    assert!(err.to_string().starts_with("s.toml:6:8: key `object[0].path`: "), "{err}");
+    assert!(err.to_string().ends_with(&source.to_string()), "{err}");
+    // A bad transform keeps the transform's error.
+    let err = Scene::parse(
+        &format!("{CAMERA}[[object]]\nshape = \"sphere\"\nradius = 1\ntransform = {{ scale = [0, 1, 1] }}\n"),
+        "s.toml",
+        &dir,
+    )
+    .unwrap_err();
+    assert!(err.source().unwrap().downcast_ref::<raycast_core::TransformError>().is_some());
+    std::fs::remove_dir_all(&dir).ok();
+}
