@@ -17,7 +17,7 @@ use raycast_core::{Accuracy, Interval};
 
 use crate::triangle::{
     LaneHits, PreparedRay, ShearedRay, V3, intersect_watertight, moller_trumbore_lanes,
-    watertight_edges, watertight_finish,
+    watertight_edges, watertight_finish, watertight_inside,
 };
 
 /// Triangle vertices in leaf-slot order, in groups of up to four (module docs).
@@ -199,17 +199,27 @@ impl Packed {
     pub fn hits(&self, r: &LeafRay, g: Group, min: f32, max: f32) -> GroupHits {
         let lo = Vec4::splat(min) + Vec4::from_array(LANE_PAD[g.m as usize]);
         let hi = Vec4::splat(max);
-        let (h, redo) = match r.accuracy {
-            Accuracy::Fast => {
+        let (h, redo) = match &r.test {
+            LeafTest::MollerTrumbore { o, d } => {
                 let p = self.lanes(g, [0, 1, 2]);
-                (moller_trumbore_lanes(r.o, r.d, p, lo, hi), 0)
+                (moller_trumbore_lanes(*o, *d, p, lo, hi), 0)
             }
-            Accuracy::Robust | Accuracy::Exact => {
-                let x = watertight_edges(&r.sheared, self.lanes(g, r.prepared.perm));
+            LeafTest::Watertight(sheared) => {
+                let x = watertight_edges(sheared, self.lanes(g, r.prepared.perm));
                 let z = Vec4::ZERO;
                 let zero = x.e[0].cmpeq(z) | x.e[1].cmpeq(z) | x.e[2].cmpeq(z);
-                let redo = zero.bitmask() & ((1 << g.m) - 1);
-                (watertight_finish(&r.sheared, &x, lo, hi, min >= 0.0), redo)
+                let lanes = (1 << g.m) - 1;
+                let redo = zero.bitmask() & lanes;
+                let inside = watertight_inside(&x);
+                // Most groups a ray reaches have no triangle it passes inside of: skip the
+                // division and the rest (the lanes' answers are misses either way).
+                if redo == 0 && inside.bitmask() & lanes == 0 {
+                    return GroupHits::NONE;
+                }
+                (
+                    watertight_finish(sheared, &x, inside, lo, hi, min >= 0.0),
+                    redo,
+                )
             }
         };
         let mut out = GroupHits::from(h);
@@ -242,36 +252,30 @@ impl Packed {
 #[derive(Clone, Copy)]
 pub(crate) struct LeafRay<'a> {
     pub prepared: &'a PreparedRay,
-    accuracy: Accuracy,
-    sheared: ShearedRay<Vec4>,
-    o: V3<Vec4>,
-    d: V3<Vec4>,
+    test: LeafTest,
+}
+
+/// The leaf test and the ray constants it broadcasts (only those: a ray sets up one test).
+#[derive(Clone, Copy)]
+enum LeafTest {
+    /// [`Accuracy::Fast`]: the origin and direction.
+    MollerTrumbore { o: V3<Vec4>, d: V3<Vec4> },
+    /// [`Accuracy::Robust`] and [`Accuracy::Exact`]: the sheared ray.
+    Watertight(ShearedRay<Vec4>),
 }
 
 impl<'a> LeafRay<'a> {
     #[inline(always)]
     pub fn new(prepared: &'a PreparedRay, accuracy: Accuracy) -> Self {
-        let (o, d) = (prepared.ray.origin, prepared.ray.dir);
-        // Each test broadcasts only the constants it reads.
-        let fast = accuracy == Accuracy::Fast;
-        let splat = |v: Vec3A| {
-            if fast {
-                [Vec4::splat(v.x), Vec4::splat(v.y), Vec4::splat(v.z)]
-            } else {
-                [Vec4::ZERO; 3]
-            }
-        };
-        Self {
-            prepared,
-            accuracy,
-            sheared: if fast {
-                ShearedRay::ZERO
-            } else {
-                prepared.sheared()
+        let splat = |v: Vec3A| [Vec4::splat(v.x), Vec4::splat(v.y), Vec4::splat(v.z)];
+        let test = match accuracy {
+            Accuracy::Fast => LeafTest::MollerTrumbore {
+                o: splat(prepared.ray.origin),
+                d: splat(prepared.ray.dir),
             },
-            o: splat(o),
-            d: splat(d),
-        }
+            Accuracy::Robust | Accuracy::Exact => LeafTest::Watertight(prepared.sheared()),
+        };
+        Self { prepared, test }
     }
 }
 
@@ -282,6 +286,16 @@ pub(crate) struct GroupHits {
     pub t: [f32; 4],
     pub b1: [f32; 4],
     pub b2: [f32; 4],
+}
+
+impl GroupHits {
+    /// No lane hit.
+    const NONE: Self = Self {
+        mask: 0,
+        t: [0.0; 4],
+        b1: [0.0; 4],
+        b2: [0.0; 4],
+    };
 }
 
 impl From<LaneHits<Vec4>> for GroupHits {

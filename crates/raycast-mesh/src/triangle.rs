@@ -63,10 +63,10 @@ impl PreparedRay {
     #[inline]
     #[must_use]
     pub fn new(ray: &Ray) -> Self {
-        let d = ray.dir;
+        let d = ray.dir.to_array();
         // Permute so the largest |d| component is z; swap x and y when d_z < 0 to keep
         // the winding.
-        let a = d.abs();
+        let a = ray.dir.abs();
         let kz = if a.x >= a.y && a.x >= a.z {
             0
         } else if a.y >= a.z {
@@ -78,7 +78,9 @@ impl PreparedRay {
         if d[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
-        let shear_k = Vec3A::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
+        // The three quotients in one vector division (each lane correctly rounded, as
+        // three scalar divisions would be).
+        let shear_k = Vec3A::new(d[kx], d[ky], 1.0) / Vec3A::splat(d[kz]);
         let valid = ray.is_valid() && shear_k.is_finite();
         Self {
             ray: *ray,
@@ -220,14 +222,6 @@ pub(crate) struct ShearedRay<L> {
     s: V3<L>,
 }
 
-impl ShearedRay<Vec4> {
-    /// Zeros (a test that does not read them).
-    pub(crate) const ZERO: Self = Self {
-        o: [Vec4::ZERO; 3],
-        s: [Vec4::ZERO; 3],
-    };
-}
-
 impl PreparedRay {
     /// The watertight test's constants, broadcast to `L`.
     #[inline(always)]
@@ -301,16 +295,11 @@ pub(crate) struct LaneHits<L: Lanes> {
     pub b2: L,
 }
 
-/// The second stage of the watertight test: the sign test, `t` and its range, and the
-/// behind-the-origin guard (module docs) when `guard` (the range starts at or after 0).
+/// The sign test of the watertight test: the lanes whose edge functions do not have mixed
+/// signs and whose determinant `U + V + W` is finite and non-zero. Only these can hit, so
+/// a caller may skip [`watertight_finish`] when there are none.
 #[inline(always)]
-pub(crate) fn watertight_finish<L: Lanes>(
-    r: &ShearedRay<L>,
-    x: &Edges<L>,
-    min: L,
-    max: L,
-    guard: bool,
-) -> LaneHits<L> {
+pub(crate) fn watertight_inside<L: Lanes>(x: &Edges<L>) -> L::Mask {
     let zero = L::splat(0.0);
     let [u, v, w] = x.e;
     // Mixed signs: the ray passes outside an edge.
@@ -318,7 +307,25 @@ pub(crate) fn watertight_finish<L: Lanes>(
     let pos = zero.lt(u) | zero.lt(v) | zero.lt(w);
     let det = u + v + w;
     // Zero determinant (degenerate in the ray's view) or NaN: never a hit.
-    let mut mask = !(neg & pos) & !det.eq(zero) & det.finite();
+    !(neg & pos) & !det.eq(zero) & det.finite()
+}
+
+/// The second stage of the watertight test, for the lanes `inside` (from
+/// [`watertight_inside`]): `t` and its range, and the behind-the-origin guard (module docs)
+/// when `guard` (the range starts at or after 0).
+#[inline(always)]
+pub(crate) fn watertight_finish<L: Lanes>(
+    r: &ShearedRay<L>,
+    x: &Edges<L>,
+    inside: L::Mask,
+    min: L,
+    max: L,
+    guard: bool,
+) -> LaneHits<L> {
+    let zero = L::splat(0.0);
+    let [u, v, w] = x.e;
+    let det = u + v + w;
+    let mut mask = inside;
     // Scaled distance and the hit parameter.
     let [a, b, c] = x.v;
     let tn = u * a[2] + v * b[2] + w * c[2];
@@ -375,7 +382,11 @@ pub fn intersect_watertight(
     if x.has_zero() {
         x.exact();
     }
-    let h = watertight_finish(&s, &x, range.min, range.max, range.min >= 0.0);
+    let inside = watertight_inside(&x);
+    if !inside {
+        return None;
+    }
+    let h = watertight_finish(&s, &x, inside, range.min, range.max, range.min >= 0.0);
     h.mask.then(|| (h.t, Vec2::new(h.b1, h.b2)))
 }
 

@@ -40,18 +40,35 @@ impl SlabRay {
     /// The slab-test form of the ray `o + t·d` with `inv = 1/d`, for `t ≥ t_min`.
     #[inline(always)]
     pub fn new(o: Vec3A, inv: Vec3A, t_min: f32) -> Self {
-        let neg = inv.is_negative_bitmask();
-        let near = [0, 1, 2].map(|a| a + 3 * ((neg as usize >> a) & 1));
+        let [near, far] = ROWS[inv.is_negative_bitmask() as usize & 7];
         Self {
             o,
             inv,
             inv_far: inv * FAR_SCALE,
             near,
-            far: near.map(|r| (r + 3) % 6),
+            far,
             t_min,
         }
     }
 }
+
+/// [`SlabRay`]'s near and far rows per axis, indexed by the direction's sign bits (bit `a`
+/// set: axis `a` negative): a table, so a ray looks them up instead of computing them.
+const ROWS: [[[usize; 3]; 2]; 8] = {
+    let mut t = [[[0; 3]; 2]; 8];
+    let mut neg = 0;
+    while neg < 8 {
+        let mut a = 0;
+        while a < 3 {
+            let near = a + 3 * ((neg >> a) & 1);
+            t[neg][0][a] = near;
+            t[neg][1][a] = (near + 3) % 6;
+            a += 1;
+        }
+        neg += 1;
+    }
+    t
+};
 
 /// What the walks and queries need of a node with `W` children.
 pub(crate) trait WideNode<const W: usize> {
