@@ -91,6 +91,36 @@ pub(crate) trait WideNode<const W: usize> {
     fn count(&self, k: usize) -> u32 {
         self.refs().1[k]
     }
+    /// The mask of leaf children (bit `k`: child `k` holds primitives), computed without a
+    /// branch per child.
+    #[inline(always)]
+    fn leaf_mask(&self) -> u32 {
+        let counts = self.refs().1;
+        let mut bits = 0;
+        #[cfg(target_arch = "x86_64")]
+        if W.is_multiple_of(4) {
+            use std::arch::x86_64::{
+                __m128i, _mm_castsi128_ps, _mm_cmpgt_epi32, _mm_loadu_si128, _mm_movemask_ps,
+                _mm_setzero_si128,
+            };
+            let p = counts.as_ptr().cast::<__m128i>();
+            for c in 0..W / 4 {
+                // SAFETY: SSE2 is part of the x86_64 baseline; `4c + 3 < W`, so the four
+                // counts loaded are inside the array (an unaligned load has no alignment
+                // requirement). Counts are below 2^31, so the signed compare is `n > 0`.
+                let m = unsafe {
+                    let v = _mm_loadu_si128(p.add(c));
+                    _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(v, _mm_setzero_si128())))
+                };
+                bits |= (m as u32) << (4 * c);
+            }
+            return bits;
+        }
+        for (k, &n) in counts.iter().enumerate() {
+            bits |= u32::from(n > 0) << k;
+        }
+        bits
+    }
     /// Child `k`'s box (at least the exact box).
     fn child_box(&self, k: usize) -> Aabb;
 }

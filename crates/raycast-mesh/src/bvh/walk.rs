@@ -221,40 +221,25 @@ impl Walk {
             if !(ORDERED && t_near > t_max) {
                 let node = &nodes[index as usize];
                 let (t, mask) = node.intersect::<AVX2>(&self.ray, t_max);
-                if ORDERED && mask != 0 && mask & (mask - 1) == 0 {
-                    let k = mask.trailing_zeros() as usize;
-                    if node.count(k) == 0 {
-                        // One inner child hit: visit it next without a push and a pop.
-                        cur = (node.child(k), t[k]);
-                        continue;
-                    }
-                }
-                // Prefetch every leaf child hit (and inner nodes whole in large trees) and
-                // collect the inner ones,
-                // then test the leaves. An unordered walk pushes all but the first inner child
-                // at once; an ordered one sorts them first.
-                let mut inner = [(0u32, 0f32); W];
-                let (mut n_inner, mut leaves, mut next) = (0, 0u32, None);
-                let mut bits = mask;
+                // Leaf and inner children hit, split by masks rather than by a branch per
+                // child (whose count varies from node to node and mispredicts).
+                let leaf_bits = node.leaf_mask();
+                let (mut leaves, mut inner) = (mask & leaf_bits, mask & !leaf_bits);
+                // Prefetch every leaf child hit but the first, which is tested at once (and
+                // inner nodes whole in large trees), so their loads overlap, then test the
+                // leaves.
+                let mut bits = leaves & leaves.wrapping_sub(1);
                 while bits != 0 {
                     let k = bits.trailing_zeros() as usize;
                     bits &= bits - 1;
-                    let (c, n) = (node.child(k), node.count(k));
-                    if n > 0 {
-                        leaves_of.prefetch(c, n);
-                        leaves |= 1 << k;
-                    } else {
-                        if prefetch_nodes {
-                            prefetch_all(&nodes[c as usize]);
-                        }
-                        if ORDERED {
-                            inner[n_inner] = (c, t[k]);
-                            n_inner += 1;
-                        } else if next.is_none() {
-                            next = Some((c, t[k]));
-                        } else {
-                            stack.push((c, t[k]));
-                        }
+                    leaves_of.prefetch(node.child(k), node.count(k));
+                }
+                if prefetch_nodes {
+                    let mut bits = inner;
+                    while bits != 0 {
+                        let k = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        prefetch_all(&nodes[node.child(k) as usize]);
                     }
                 }
                 while leaves != 0 {
@@ -264,29 +249,69 @@ impl Walk {
                         return;
                     }
                 }
-                if ORDERED {
-                    // Farthest first; the nearest is visited next without a trip through the
-                    // stack.
-                    let inner = &mut inner[..n_inner];
-                    for i in 1..inner.len() {
-                        let e = inner[i];
+                // The inner children: none, one (visited next without a push and a pop),
+                // two (the farther one pushed), or more (sorted, the farthest pushed first).
+                // An unordered walk pushes all but the first as they come.
+                if inner != 0 {
+                    let k = inner.trailing_zeros() as usize;
+                    inner &= inner - 1;
+                    let first = (node.child(k), t[k]);
+                    if inner == 0 {
+                        cur = first;
+                        continue;
+                    }
+                    if !ORDERED {
+                        while inner != 0 {
+                            let k = inner.trailing_zeros() as usize;
+                            inner &= inner - 1;
+                            stack.push((node.child(k), t[k]));
+                        }
+                        cur = first;
+                        continue;
+                    }
+                    let k = inner.trailing_zeros() as usize;
+                    inner &= inner - 1;
+                    let second = (node.child(k), t[k]);
+                    if inner == 0 {
+                        // Ties as in the general case: the later child first.
+                        let (near, far) = if first.1 < second.1 {
+                            (first, second)
+                        } else {
+                            (second, first)
+                        };
+                        stack.push(far);
+                        cur = near;
+                        continue;
+                    }
+                    let mut sorted = [(0u32, 0f32); W];
+                    sorted[0] = first;
+                    sorted[1] = second;
+                    let mut n = 2;
+                    while inner != 0 {
+                        let k = inner.trailing_zeros() as usize;
+                        inner &= inner - 1;
+                        sorted[n] = (node.child(k), t[k]);
+                        n += 1;
+                    }
+                    // Farthest first (stable: among equal distances the earlier child is
+                    // pushed first, so the later one is visited first).
+                    let sorted = &mut sorted[..n];
+                    for i in 1..sorted.len() {
+                        let e = sorted[i];
                         let mut j = i;
-                        while j > 0 && inner[j - 1].1 < e.1 {
-                            inner[j] = inner[j - 1];
+                        while j > 0 && sorted[j - 1].1 < e.1 {
+                            sorted[j] = sorted[j - 1];
                             j -= 1;
                         }
-                        inner[j] = e;
+                        sorted[j] = e;
                     }
-                    if let Some((&nearest, rest)) = inner.split_last() {
+                    if let Some((&nearest, rest)) = sorted.split_last() {
                         for &e in rest {
                             stack.push(e);
                         }
-                        next = Some(nearest);
+                        cur = nearest;
+                        continue;
                     }
-                }
-                if let Some(e) = next {
-                    cur = e;
-                    continue;
                 }
             }
             match stack.pop() {
