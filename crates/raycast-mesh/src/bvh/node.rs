@@ -33,6 +33,10 @@ pub(crate) struct SlabRay {
     pub inv_far: Vec3A,
     pub near: [usize; 3],
     pub far: [usize; 3],
+    /// `near` and `far` as byte offsets into the planes of an eight-wide [`Node`] (rows of
+    /// 32 bytes), so its kernels add them to the node's address as they are.
+    pub near8: [usize; 3],
+    pub far8: [usize; 3],
     pub t_min: f32,
 }
 
@@ -40,29 +44,35 @@ impl SlabRay {
     /// The slab-test form of the ray `o + t·d` with `inv = 1/d`, for `t ≥ t_min`.
     #[inline(always)]
     pub fn new(o: Vec3A, inv: Vec3A, t_min: f32) -> Self {
-        let [near, far] = ROWS[inv.is_negative_bitmask() as usize & 7];
+        let [near, far, near8, far8] = ROWS[inv.is_negative_bitmask() as usize & 7];
         Self {
             o,
             inv,
             inv_far: inv * FAR_SCALE,
             near,
             far,
+            near8,
+            far8,
             t_min,
         }
     }
 }
 
-/// [`SlabRay`]'s near and far rows per axis, indexed by the direction's sign bits (bit `a`
-/// set: axis `a` negative): a table, so a ray looks them up instead of computing them.
-const ROWS: [[[usize; 3]; 2]; 8] = {
-    let mut t = [[[0; 3]; 2]; 8];
+/// [`SlabRay`]'s near and far rows per axis, then the same as byte offsets in an eight-wide
+/// node, indexed by the direction's sign bits (bit `a` set: axis `a` negative): a table, so
+/// a ray looks them up instead of computing them.
+const ROWS: [[[usize; 3]; 4]; 8] = {
+    let mut t = [[[0; 3]; 4]; 8];
     let mut neg = 0;
     while neg < 8 {
         let mut a = 0;
         while a < 3 {
             let near = a + 3 * ((neg >> a) & 1);
+            let far = (near + 3) % 6;
             t[neg][0][a] = near;
-            t[neg][1][a] = (near + 3) % 6;
+            t[neg][1][a] = far;
+            t[neg][2][a] = near * size_of::<[f32; 8]>();
+            t[neg][3][a] = far * size_of::<[f32; 8]>();
             a += 1;
         }
         neg += 1;
@@ -281,8 +291,7 @@ impl<const W: usize> Node<W> {
                 let mut t0 = _mm256_set1_ps(t_min);
                 let mut t1 = _mm256_set1_ps(t_max);
                 for a in 0..3 {
-                    let lo = planes.add(r.near[a]).cast::<f32>();
-                    let hi = planes.add(r.far[a]).cast::<f32>();
+                    let (lo, hi) = rows(planes, r, a);
                     let (l, h) = (_mm256_loadu_ps(lo.add(c)), _mm256_loadu_ps(hi.add(c)));
                     let near = _mm256_mul_ps(_mm256_sub_ps(l, oo[a]), ii[a]);
                     let far = _mm256_mul_ps(_mm256_sub_ps(h, oo[a]), ff[a]);
@@ -323,8 +332,7 @@ impl<const W: usize> Node<W> {
                 let mut t0 = _mm_set1_ps(t_min);
                 let mut t1 = _mm_set1_ps(t_max);
                 for a in 0..3 {
-                    let lo = planes.add(r.near[a]).cast::<f32>();
-                    let hi = planes.add(r.far[a]).cast::<f32>();
+                    let (lo, hi) = rows(planes, r, a);
                     let l = _mm_loadu_ps(lo.add(c));
                     let h = _mm_loadu_ps(hi.add(c));
                     let near = _mm_mul_ps(_mm_sub_ps(l, oo[a]), ii[a]);
@@ -337,6 +345,35 @@ impl<const W: usize> Node<W> {
             }
         }
         (t_near, mask)
+    }
+}
+
+/// The near and far plane rows of axis `a` for the ray `r`, in the planes at `planes`.
+///
+/// # Safety
+/// `planes` must point to the six rows of a node's planes.
+#[inline(always)]
+unsafe fn rows<const W: usize>(
+    planes: *const [f32; W],
+    r: &SlabRay,
+    a: usize,
+) -> (*const f32, *const f32) {
+    // SAFETY: the rows are below 6 (the ray's only constructor makes them so), so both
+    // offsets stay inside the six rows; for eight-wide rows the byte offsets are the same
+    // rows times the row size, added as they are.
+    unsafe {
+        if W == 8 {
+            let p = planes.cast::<u8>();
+            (
+                p.add(r.near8[a]).cast::<f32>(),
+                p.add(r.far8[a]).cast::<f32>(),
+            )
+        } else {
+            (
+                planes.add(r.near[a]).cast::<f32>(),
+                planes.add(r.far[a]).cast::<f32>(),
+            )
+        }
     }
 }
 
