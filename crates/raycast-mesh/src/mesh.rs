@@ -150,7 +150,20 @@ impl Mesh {
             // SAFETY: the CPU supports AVX2, checked just above.
             return unsafe { self.closest_avx2(r, range) };
         }
+        self.closest_portable(r, range)
+    }
+
+    /// [`Mesh::closest_with`] for CPUs without AVX2, out of line so that the callers of
+    /// [`Mesh::closest`] stay small (one frame setup per ray, in the walk that runs).
+    #[inline(never)]
+    fn closest_portable(&self, r: &PreparedRay, range: Interval) -> Option<Hit> {
         self.closest_with::<false>(r, range)
+    }
+
+    /// [`Mesh::any_with`] for CPUs without AVX2, out of line (see [`Mesh::closest_portable`]).
+    #[inline(never)]
+    fn any_portable(&self, r: &PreparedRay, range: Interval) -> bool {
+        self.any_with::<false>(r, range)
     }
 
     /// [`Mesh::closest`] compiled with AVX2, so the eight child boxes of a wide node are
@@ -168,14 +181,15 @@ impl Mesh {
         if !r.is_valid() {
             return None;
         }
+        // Rays that miss the root's box stop before the leaf test's set-up.
+        let slab = self.bvh.entry_ray(r.ray.origin, r.inv_dir, range)?;
         let mut walk = Closest {
             q: LeafRay::new(r, self.options.accuracy),
             packed: &self.packed,
             min: range.min,
             best: None,
         };
-        self.bvh
-            .traverse::<true, AVX2>(&r.ray, r.inv_dir, range, &mut walk);
+        self.bvh.walk::<true, AVX2>(&slab, range, &mut walk);
         walk.best.map(|(prim, t, uv)| Hit::on_prim(t, uv, prim))
     }
 
@@ -193,14 +207,16 @@ impl Mesh {
         if !r.is_valid() {
             return false;
         }
+        let Some(slab) = self.bvh.entry_ray(r.ray.origin, r.inv_dir, range) else {
+            return false;
+        };
         let mut walk = Any {
             q: LeafRay::new(r, self.options.accuracy),
             packed: &self.packed,
             range,
             found: false,
         };
-        self.bvh
-            .traverse::<false, AVX2>(&r.ray, r.inv_dir, range, &mut walk);
+        self.bvh.walk::<false, AVX2>(&slab, range, &mut walk);
         walk.found
     }
 
@@ -426,7 +442,7 @@ impl Intersect for Mesh {
             // SAFETY: the CPU supports AVX2, checked just above.
             return unsafe { self.any_avx2(&r, range) };
         }
-        self.any_with::<false>(&r, range)
+        self.any_portable(&r, range)
     }
 
     #[inline]

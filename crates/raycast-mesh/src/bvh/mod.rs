@@ -40,7 +40,7 @@ use std::borrow::Cow;
 use std::fmt;
 
 use glam::Vec3A;
-use node::{EMPTY_CHILD, Node};
+use node::{EMPTY_CHILD, Node, WideNode};
 use qnode::QNode;
 use raycast_core::Aabb;
 
@@ -77,6 +77,10 @@ pub struct Bvh {
     quantised: bool,
     /// The exact box of everything (quantised nodes only bound it).
     bounds: Aabb,
+    /// The union of the root's child boxes as the walk tests them (decoded when
+    /// quantised): by the monotonicity of rounding, a ray whose slab test misses it misses
+    /// every child of the root, so a walk can stop before its set-up.
+    entry: Aabb,
     /// Leaf slot → the caller's primitive index.
     slots: Vec<u32>,
 }
@@ -228,6 +232,7 @@ impl Bvh {
             nodes,
             quantised: false,
             bounds: Aabb::EMPTY,
+            entry: Aabb::EMPTY,
             slots,
         }
     }
@@ -292,6 +297,17 @@ impl Bvh {
                 self.nodes = Nodes::WideQ(q);
             }
         }
+        fn union<const W: usize>(root: &impl WideNode<W>) -> Aabb {
+            (0..W)
+                .filter(|&k| root.child(k) != EMPTY_CHILD)
+                .fold(Aabb::EMPTY, |b, k| b.union(root.child_box(k)))
+        }
+        self.entry = match &self.nodes {
+            Nodes::Empty => Aabb::EMPTY,
+            Nodes::Bvh2(n) => union(&n[0]),
+            Nodes::Wide(n) => union(&n[0]),
+            Nodes::WideQ(n) => union(&n[0]),
+        };
     }
 
     /// The layout the tree is stored in.

@@ -58,6 +58,29 @@ impl SlabRay {
     }
 }
 
+impl SlabRay {
+    /// The slab test of the one box `b` within `[t_min, t_max]`, the same operations as
+    /// [`Node::intersect_scalar`] per child.
+    #[inline(always)]
+    pub fn enters(&self, b: &Aabb, t_max: f32) -> bool {
+        let planes = [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z];
+        let (o, inv, inv_far) = (
+            self.o.to_array(),
+            self.inv.to_array(),
+            self.inv_far.to_array(),
+        );
+        let (mut t0, mut t1) = (self.t_min, t_max);
+        for a in 0..3 {
+            let near = (planes[self.near[a]] - o[a]) * inv[a];
+            let far = (planes[self.far[a]] - o[a]) * inv_far[a];
+            // NaN-neutral selects, as in the node kernels.
+            t0 = if near > t0 { near } else { t0 };
+            t1 = if far < t1 { far } else { t1 };
+        }
+        t0 <= t1
+    }
+}
+
 /// [`SlabRay`]'s near and far rows per axis, then the same as byte offsets in an eight-wide
 /// node, indexed by the direction's sign bits (bit `a` set: axis `a` negative): a table, so
 /// a ray looks them up instead of computing them.

@@ -23,13 +23,32 @@ impl Bvh {
         range: Interval,
         leaves: &mut impl Leaves,
     ) {
-        if !(range.min <= range.max && ray.origin.is_finite() && ray.dir.is_finite()) {
+        if !(ray.origin.is_finite() && ray.dir.is_finite()) {
             return;
         }
-        let walk = Walk {
-            ray: SlabRay::new(ray.origin, inv_dir, range.min),
-            range,
-        };
+        if let Some(slab) = self.entry_ray(ray.origin, inv_dir, range) {
+            self.walk::<ORDERED, AVX2>(&slab, range, leaves);
+        }
+    }
+
+    /// The slab-test form of the ray `o + t·d` (`inv_dir = 1/d`, `o` and `d` finite) when it
+    /// enters the root's box in `range`; `None` when it cannot reach any leaf (an empty or
+    /// NaN range included), before any of the walk's set-up.
+    #[inline(always)]
+    pub(crate) fn entry_ray(&self, o: Vec3A, inv_dir: Vec3A, range: Interval) -> Option<SlabRay> {
+        let ray = SlabRay::new(o, inv_dir, range.min);
+        ray.enters(&self.entry, range.max).then_some(ray)
+    }
+
+    /// [`Bvh::traverse`] for a ray from [`Bvh::entry_ray`].
+    #[inline(always)]
+    pub(crate) fn walk<const ORDERED: bool, const AVX2: bool>(
+        &self,
+        ray: &SlabRay,
+        range: Interval,
+        leaves: &mut impl Leaves,
+    ) {
+        let walk = Walk { ray: *ray, range };
         match &self.nodes {
             Nodes::Empty => {}
             Nodes::Bvh2(nodes) => walk.run::<2, ORDERED, AVX2>(nodes, leaves),
