@@ -60,24 +60,61 @@ impl SlabRay {
 
 impl SlabRay {
     /// The slab test of the one box `b` within `[t_min, t_max]`, the same operations as
-    /// [`Node::intersect_scalar`] per child.
+    /// [`Node::intersect_scalar`] per child (in SSE on x86_64: the same roundings).
     #[inline(always)]
     pub fn enters(&self, b: &Aabb, t_max: f32) -> bool {
-        let planes = [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z];
-        let (o, inv, inv_far) = (
-            self.o.to_array(),
-            self.inv.to_array(),
-            self.inv_far.to_array(),
-        );
-        let (mut t0, mut t1) = (self.t_min, t_max);
-        for a in 0..3 {
-            let near = (planes[self.near[a]] - o[a]) * inv[a];
-            let far = (planes[self.far[a]] - o[a]) * inv_far[a];
-            // NaN-neutral selects, as in the node kernels.
-            t0 = if near > t0 { near } else { t0 };
-            t1 = if far < t1 { far } else { t1 };
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{
+                __m128, _mm_and_ps, _mm_andnot_ps, _mm_castps_si128, _mm_castsi128_ps,
+                _mm_cmple_ss, _mm_max_ss, _mm_min_ss, _mm_movemask_ps, _mm_mul_ps, _mm_or_ps,
+                _mm_set_ss, _mm_shuffle_ps, _mm_srai_epi32, _mm_sub_ps,
+            };
+            let (lo, hi, o) = (
+                __m128::from(b.min),
+                __m128::from(b.max),
+                __m128::from(self.o),
+            );
+            let (inv, inv_far) = (__m128::from(self.inv), __m128::from(self.inv_far));
+            // SAFETY: SSE and SSE2 are part of the x86_64 baseline.
+            unsafe {
+                // All ones in the lanes whose direction is negative (the sign bit: −0 too),
+                // where the near plane is the maximum, as in `ROWS`.
+                let neg = _mm_castsi128_ps(_mm_srai_epi32::<31>(_mm_castps_si128(inv)));
+                let near_pl = _mm_or_ps(_mm_and_ps(neg, hi), _mm_andnot_ps(neg, lo));
+                let far_pl = _mm_or_ps(_mm_and_ps(neg, lo), _mm_andnot_ps(neg, hi));
+                let n = _mm_mul_ps(_mm_sub_ps(near_pl, o), inv);
+                let f = _mm_mul_ps(_mm_sub_ps(far_pl, o), inv_far);
+                // `max_ss(a, b)` is `a > b ? a : b` and `min_ss(a, b)` is `a < b ? a : b`:
+                // the NaN-neutral selects of the scalar form, axis by axis.
+                let mut t0 = _mm_max_ss(n, _mm_set_ss(self.t_min));
+                let mut t1 = _mm_min_ss(f, _mm_set_ss(t_max));
+                t0 = _mm_max_ss(_mm_shuffle_ps::<0b01>(n, n), t0);
+                t1 = _mm_min_ss(_mm_shuffle_ps::<0b01>(f, f), t1);
+                t0 = _mm_max_ss(_mm_shuffle_ps::<0b10>(n, n), t0);
+                t1 = _mm_min_ss(_mm_shuffle_ps::<0b10>(f, f), t1);
+                // `a <= b` is false on NaN.
+                _mm_movemask_ps(_mm_cmple_ss(t0, t1)) & 1 != 0
+            }
         }
-        t0 <= t1
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let planes = [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z];
+            let (o, inv, inv_far) = (
+                self.o.to_array(),
+                self.inv.to_array(),
+                self.inv_far.to_array(),
+            );
+            let (mut t0, mut t1) = (self.t_min, t_max);
+            for a in 0..3 {
+                let near = (planes[self.near[a]] - o[a]) * inv[a];
+                let far = (planes[self.far[a]] - o[a]) * inv_far[a];
+                // NaN-neutral selects, as in the node kernels.
+                t0 = if near > t0 { near } else { t0 };
+                t1 = if far < t1 { far } else { t1 };
+            }
+            t0 <= t1
+        }
     }
 }
 
@@ -405,7 +442,8 @@ mod tests {
     use super::*;
 
     /// The SSE and AVX2 slab kernels give bit-identical distances and the same masks as the
-    /// scalar one, for boxes and rays with zeros, infinities and NaNs in them.
+    /// scalar one, and the one-box test the same answers, for boxes and rays with zeros,
+    /// infinities and NaNs in them.
     #[test]
     fn simd_slab_kernels_match_scalar() {
         let mut stream = crate::test_stream(7);
@@ -450,6 +488,15 @@ mod tests {
                     let (ta, ma) = unsafe { node.intersect_avx2(&r, t_max) };
                     assert_eq!((bits(ta), ma), (bits(t), mask), "AVX2, o {o}, d {d}");
                 }
+            }
+            // The one-box test the walk starts with gives each child's answer.
+            for i in 0..8 {
+                let b = node.child_box(i);
+                assert_eq!(
+                    r.enters(&b, t_max),
+                    mask >> i & 1 == 1,
+                    "box {b:?}, o {o}, d {d}"
+                );
             }
             hits += mask.count_ones();
             lanes += 8;
