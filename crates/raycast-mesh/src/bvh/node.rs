@@ -33,6 +33,10 @@ pub(crate) struct SlabRay {
     pub inv_far: Vec3A,
     pub near: [usize; 3],
     pub far: [usize; 3],
+    /// `near` and `far` as byte offsets into the planes of an eight-wide [`Node`] (rows of
+    /// 32 bytes), so its kernels add them to the node's address as they are.
+    pub near8: [usize; 3],
+    pub far8: [usize; 3],
     pub t_min: f32,
 }
 
@@ -40,18 +44,101 @@ impl SlabRay {
     /// The slab-test form of the ray `o + t·d` with `inv = 1/d`, for `t ≥ t_min`.
     #[inline(always)]
     pub fn new(o: Vec3A, inv: Vec3A, t_min: f32) -> Self {
-        let neg = inv.is_negative_bitmask();
-        let near = [0, 1, 2].map(|a| a + 3 * ((neg as usize >> a) & 1));
+        let [near, far, near8, far8] = ROWS[inv.is_negative_bitmask() as usize & 7];
         Self {
             o,
             inv,
             inv_far: inv * FAR_SCALE,
             near,
-            far: near.map(|r| (r + 3) % 6),
+            far,
+            near8,
+            far8,
             t_min,
         }
     }
 }
+
+impl SlabRay {
+    /// The slab test of the one box `b` within `[t_min, t_max]`, the same operations as
+    /// [`Node::intersect_scalar`] per child (in SSE on x86_64: the same roundings).
+    #[inline(always)]
+    pub fn enters(&self, b: &Aabb, t_max: f32) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{
+                __m128, _mm_and_ps, _mm_andnot_ps, _mm_castps_si128, _mm_castsi128_ps,
+                _mm_cmple_ss, _mm_max_ss, _mm_min_ss, _mm_movemask_ps, _mm_mul_ps, _mm_or_ps,
+                _mm_set_ss, _mm_shuffle_ps, _mm_srai_epi32, _mm_sub_ps,
+            };
+            let (lo, hi, o) = (
+                __m128::from(b.min),
+                __m128::from(b.max),
+                __m128::from(self.o),
+            );
+            let (inv, inv_far) = (__m128::from(self.inv), __m128::from(self.inv_far));
+            // SAFETY: SSE and SSE2 are part of the x86_64 baseline.
+            unsafe {
+                // All ones in the lanes whose direction is negative (the sign bit: −0 too),
+                // where the near plane is the maximum, as in `ROWS`.
+                let neg = _mm_castsi128_ps(_mm_srai_epi32::<31>(_mm_castps_si128(inv)));
+                let near_pl = _mm_or_ps(_mm_and_ps(neg, hi), _mm_andnot_ps(neg, lo));
+                let far_pl = _mm_or_ps(_mm_and_ps(neg, lo), _mm_andnot_ps(neg, hi));
+                let n = _mm_mul_ps(_mm_sub_ps(near_pl, o), inv);
+                let f = _mm_mul_ps(_mm_sub_ps(far_pl, o), inv_far);
+                // `max_ss(a, b)` is `a > b ? a : b` and `min_ss(a, b)` is `a < b ? a : b`:
+                // the NaN-neutral selects of the scalar form, axis by axis.
+                let mut t0 = _mm_max_ss(n, _mm_set_ss(self.t_min));
+                let mut t1 = _mm_min_ss(f, _mm_set_ss(t_max));
+                t0 = _mm_max_ss(_mm_shuffle_ps::<0b01>(n, n), t0);
+                t1 = _mm_min_ss(_mm_shuffle_ps::<0b01>(f, f), t1);
+                t0 = _mm_max_ss(_mm_shuffle_ps::<0b10>(n, n), t0);
+                t1 = _mm_min_ss(_mm_shuffle_ps::<0b10>(f, f), t1);
+                // `a <= b` is false on NaN.
+                _mm_movemask_ps(_mm_cmple_ss(t0, t1)) & 1 != 0
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let planes = [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z];
+            let (o, inv, inv_far) = (
+                self.o.to_array(),
+                self.inv.to_array(),
+                self.inv_far.to_array(),
+            );
+            let (mut t0, mut t1) = (self.t_min, t_max);
+            for a in 0..3 {
+                let near = (planes[self.near[a]] - o[a]) * inv[a];
+                let far = (planes[self.far[a]] - o[a]) * inv_far[a];
+                // NaN-neutral selects, as in the node kernels.
+                t0 = if near > t0 { near } else { t0 };
+                t1 = if far < t1 { far } else { t1 };
+            }
+            t0 <= t1
+        }
+    }
+}
+
+/// [`SlabRay`]'s near and far rows per axis, then the same as byte offsets in an eight-wide
+/// node, indexed by the direction's sign bits (bit `a` set: axis `a` negative): a table, so
+/// a ray looks them up instead of computing them.
+const ROWS: [[[usize; 3]; 4]; 8] = {
+    let mut t = [[[0; 3]; 4]; 8];
+    let mut neg = 0;
+    while neg < 8 {
+        let mut a = 0;
+        while a < 3 {
+            let near = a + 3 * ((neg >> a) & 1);
+            let far = (near + 3) % 6;
+            t[neg][0][a] = near;
+            t[neg][1][a] = far;
+            t[neg][2][a] = near * size_of::<[f32; 8]>();
+            t[neg][3][a] = far * size_of::<[f32; 8]>();
+            a += 1;
+        }
+        neg += 1;
+    }
+    t
+};
 
 /// What the walks and queries need of a node with `W` children.
 pub(crate) trait WideNode<const W: usize> {
@@ -73,6 +160,36 @@ pub(crate) trait WideNode<const W: usize> {
     #[inline(always)]
     fn count(&self, k: usize) -> u32 {
         self.refs().1[k]
+    }
+    /// The mask of leaf children (bit `k`: child `k` holds primitives), computed without a
+    /// branch per child.
+    #[inline(always)]
+    fn leaf_mask(&self) -> u32 {
+        let counts = self.refs().1;
+        let mut bits = 0;
+        #[cfg(target_arch = "x86_64")]
+        if W.is_multiple_of(4) {
+            use std::arch::x86_64::{
+                __m128i, _mm_castsi128_ps, _mm_cmpgt_epi32, _mm_loadu_si128, _mm_movemask_ps,
+                _mm_setzero_si128,
+            };
+            let p = counts.as_ptr().cast::<__m128i>();
+            for c in 0..W / 4 {
+                // SAFETY: SSE2 is part of the x86_64 baseline; `4c + 3 < W`, so the four
+                // counts loaded are inside the array (an unaligned load has no alignment
+                // requirement). Counts are below 2^31, so the signed compare is `n > 0`.
+                let m = unsafe {
+                    let v = _mm_loadu_si128(p.add(c));
+                    _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(v, _mm_setzero_si128())))
+                };
+                bits |= (m as u32) << (4 * c);
+            }
+            return bits;
+        }
+        for (k, &n) in counts.iter().enumerate() {
+            bits |= u32::from(n > 0) << k;
+        }
+        bits
     }
     /// Child `k`'s box (at least the exact box).
     fn child_box(&self, k: usize) -> Aabb;
@@ -234,8 +351,7 @@ impl<const W: usize> Node<W> {
                 let mut t0 = _mm256_set1_ps(t_min);
                 let mut t1 = _mm256_set1_ps(t_max);
                 for a in 0..3 {
-                    let lo = planes.add(r.near[a]).cast::<f32>();
-                    let hi = planes.add(r.far[a]).cast::<f32>();
+                    let (lo, hi) = rows(planes, r, a);
                     let (l, h) = (_mm256_loadu_ps(lo.add(c)), _mm256_loadu_ps(hi.add(c)));
                     let near = _mm256_mul_ps(_mm256_sub_ps(l, oo[a]), ii[a]);
                     let far = _mm256_mul_ps(_mm256_sub_ps(h, oo[a]), ff[a]);
@@ -276,8 +392,7 @@ impl<const W: usize> Node<W> {
                 let mut t0 = _mm_set1_ps(t_min);
                 let mut t1 = _mm_set1_ps(t_max);
                 for a in 0..3 {
-                    let lo = planes.add(r.near[a]).cast::<f32>();
-                    let hi = planes.add(r.far[a]).cast::<f32>();
+                    let (lo, hi) = rows(planes, r, a);
                     let l = _mm_loadu_ps(lo.add(c));
                     let h = _mm_loadu_ps(hi.add(c));
                     let near = _mm_mul_ps(_mm_sub_ps(l, oo[a]), ii[a]);
@@ -293,12 +408,42 @@ impl<const W: usize> Node<W> {
     }
 }
 
+/// The near and far plane rows of axis `a` for the ray `r`, in the planes at `planes`.
+///
+/// # Safety
+/// `planes` must point to the six rows of a node's planes.
+#[inline(always)]
+unsafe fn rows<const W: usize>(
+    planes: *const [f32; W],
+    r: &SlabRay,
+    a: usize,
+) -> (*const f32, *const f32) {
+    // SAFETY: the rows are below 6 (the ray's only constructor makes them so), so both
+    // offsets stay inside the six rows; for eight-wide rows the byte offsets are the same
+    // rows times the row size, added as they are.
+    unsafe {
+        if W == 8 {
+            let p = planes.cast::<u8>();
+            (
+                p.add(r.near8[a]).cast::<f32>(),
+                p.add(r.far8[a]).cast::<f32>(),
+            )
+        } else {
+            (
+                planes.add(r.near[a]).cast::<f32>(),
+                planes.add(r.far[a]).cast::<f32>(),
+            )
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     /// The SSE and AVX2 slab kernels give bit-identical distances and the same masks as the
-    /// scalar one, for boxes and rays with zeros, infinities and NaNs in them.
+    /// scalar one, and the one-box test the same answers, for boxes and rays with zeros,
+    /// infinities and NaNs in them.
     #[test]
     fn simd_slab_kernels_match_scalar() {
         let mut stream = crate::test_stream(7);
@@ -343,6 +488,15 @@ mod tests {
                     let (ta, ma) = unsafe { node.intersect_avx2(&r, t_max) };
                     assert_eq!((bits(ta), ma), (bits(t), mask), "AVX2, o {o}, d {d}");
                 }
+            }
+            // The one-box test the walk starts with gives each child's answer.
+            for i in 0..8 {
+                let b = node.child_box(i);
+                assert_eq!(
+                    r.enters(&b, t_max),
+                    mask >> i & 1 == 1,
+                    "box {b:?}, o {o}, d {d}"
+                );
             }
             hits += mask.count_ones();
             lanes += 8;
