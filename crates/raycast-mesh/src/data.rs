@@ -38,6 +38,47 @@ pub struct SurfaceMaterial {
     pub roughness: f32,
     /// Emitted radiance (MTL `Ke`, glTF emissive factor).
     pub emission: [f32; 3],
+    /// The base-colour image (MTL `map_Kd`, glTF `baseColorTexture`), which `base_color`
+    /// multiplies; not decoded here.
+    pub base_color_texture: Option<TextureRef>,
+}
+
+/// Where a material's image is, as the file says it. The bytes are not decoded by this
+/// crate: what an image means (its colour space, how it is filtered) is the renderer's call.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TextureRef {
+    /// The image.
+    pub source: TextureSource,
+    /// The file that names it (the MTL library, the glTF file), for messages.
+    pub referrer: std::path::PathBuf,
+}
+
+/// An image file or the encoded bytes of one.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TextureSource {
+    /// A file, resolved against the folder of the file that names it.
+    File(std::path::PathBuf),
+    /// Encoded bytes stored in the file itself (a glTF buffer view or `data:` URI).
+    Embedded {
+        /// The encoded image (PNG, JPEG, ...).
+        bytes: std::sync::Arc<[u8]>,
+        /// The declared MIME type, if any (`image/png`).
+        mime: Option<String>,
+        /// Which image of the file it is (`image 2 "wood"`), for messages and caching.
+        label: String,
+    },
+}
+
+/// Where `uv = (0, 0)` lies on an image, by format: the bottom-left corner for OBJ (the
+/// Wavefront convention), the top-left for glTF (glTF 2.0 §3.7.2.1, "UV coordinate origin
+/// is the upper left corner of the image").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum UvOrigin {
+    /// `v` grows upwards from the bottom row (OBJ).
+    #[default]
+    BottomLeft,
+    /// `v` grows downwards from the top row (glTF).
+    TopLeft,
 }
 
 impl Default for SurfaceMaterial {
@@ -50,6 +91,7 @@ impl Default for SurfaceMaterial {
             metallic: 0.0,
             roughness: 1.0,
             emission: [0.0; 3],
+            base_color_texture: None,
         }
     }
 }
@@ -283,6 +325,8 @@ pub struct LoadedFile {
     pub instances: Vec<MeshInstance>,
     /// Cameras in the file.
     pub cameras: Vec<LoadedCamera>,
+    /// Where the file's uvs put `(0, 0)` on its images.
+    pub uv_origin: UvOrigin,
 }
 
 impl LoadedFile {

@@ -52,7 +52,10 @@ pub use bvh::{
     BinAxes, BinnedOptions, BuildConfig, Builder, Bvh, Layout, PlocOptions, RefitError,
     WideConversion,
 };
-pub use data::{LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial};
+pub use data::{
+    LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial, TextureRef,
+    TextureSource, UvOrigin,
+};
 pub use instance::{InstanceError, InstanceSet};
 pub use load::load_file;
 pub use mesh::{Mesh, MeshOptions};

@@ -4,7 +4,7 @@
 
 use glam::{Vec2, Vec3A};
 use raycast_mesh::load::load_file;
-use raycast_mesh::{LoadedFile, MeshError};
+use raycast_mesh::{LoadedFile, MeshError, TextureSource, UvOrigin};
 use std::path::{Path, PathBuf};
 
 fn data(name: &str) -> PathBuf {
@@ -76,6 +76,15 @@ fn obj_groups_materials_normals_uvs() {
         ([0.5; 3], 200.0, [1.0, 2.0, 3.0])
     );
     assert_eq!((shiny.metallic, shiny.roughness), (1.0, 0.3)); // Pm, Pr win over Ns.
+    // `map_Kd -s 2 2 1 textures\wood grain.png`: the name beside the MTL, not read here.
+    assert_eq!(matte.base_color_texture, None);
+    let map = shiny.base_color_texture.as_ref().unwrap();
+    assert_eq!(
+        map.source,
+        TextureSource::File(data("textures/wood grain.png"))
+    );
+    assert_eq!(map.referrer, data("cube.mtl"));
+    assert_eq!(f.uv_origin, UvOrigin::BottomLeft);
 
     assert_eq!(f.instances.len(), 2);
     assert!(
@@ -152,6 +161,7 @@ fn obj_malformed_files_fail_with_named_errors() {
 fn gltf_external_buffer_hierarchy_material_camera() {
     let f = load("quad.gltf");
     assert_eq!(f.meshes.len(), 1);
+    assert_eq!(f.uv_origin, UvOrigin::TopLeft);
     let m = &f.meshes[0];
     assert_eq!(m.name, "quad");
     assert_eq!(m.indices, vec![[0, 1, 2], [0, 2, 3]]);

@@ -118,16 +118,26 @@ impl Texture {
         self.texels[y as usize * self.width as usize + x as usize]
     }
 
-    /// The nearest texel to surface coordinates `uv`, wrapping (repeat); `v = 0` is the
-    /// bottom row, as in OBJ and glTF-after-flip conventions.
+    /// The image at surface coordinates `uv`, filtered bilinearly between the four nearest
+    /// texel centres (texel `(x, y)` is centred on `((x + ½)/w, (y + ½)/h)`), with repeat
+    /// addressing: `uv` and the texel neighbours wrap around both edges. `v = 0` is the
+    /// bottom row (the OBJ convention; loaders of top-left formats flip `v`). A NaN `uv`
+    /// reads texel `(0, 0)`.
     #[inline]
     #[must_use]
     pub fn lookup(&self, uv: Vec2) -> Vec3 {
-        let u = uv.x - uv.x.floor();
-        let v = uv.y - uv.y.floor();
-        let x = (u * self.width as f32) as u32;
-        let y = ((1.0 - v) * self.height as f32) as u32;
-        self.texel(x, y)
+        let (w, h) = (self.width as f32, self.height as f32);
+        let x = (uv.x - uv.x.floor()) * w - 0.5;
+        let y = (1.0 - (uv.y - uv.y.floor())) * h - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        // Within one image of the range, so the casts and the wrap are exact.
+        let wrap = |i: f32, n: u32| (i as i64).rem_euclid(i64::from(n)) as u32;
+        let (xa, xb) = (wrap(x0, self.width), wrap(x0 + 1.0, self.width));
+        let (ya, yb) = (wrap(y0, self.height), wrap(y0 + 1.0, self.height));
+        let row = |y: u32| self.texel(xa, y).lerp(self.texel(xb, y), fx);
+        let c = row(ya).lerp(row(yb), fy);
+        if c.is_finite() { c } else { self.texel(0, 0) }
     }
 
     /// Reads the RGB channels of the first layer of an EXR file (linear).
@@ -402,10 +412,34 @@ mod tests {
     }
 
     #[test]
-    fn textures_wrap_and_reject_bad_texels() {
+    fn textures_filter_bilinearly_wrap_and_reject_bad_texels() {
         let t = Texture::new(2, 1, vec![Vec3::X, Vec3::Y]).unwrap();
+        // Texel centres give the texels; wrapped coordinates the same.
         assert_eq!(t.lookup(Vec2::new(0.25, 0.5)), Vec3::X);
         assert_eq!(t.lookup(Vec2::new(1.75, 0.5)), Vec3::Y);
+        assert_eq!(t.lookup(Vec2::new(-0.75, 3.5)), Vec3::X);
+        // Halfway between the centres: the mean; at the edge u = 0 the repeat neighbour
+        // (the last column) weighs as much as the first.
+        let mid = Vec3::new(0.5, 0.5, 0.0);
+        assert!((t.lookup(Vec2::new(0.5, 0.5)) - mid).abs().max_element() < 1e-6);
+        assert!((t.lookup(Vec2::new(0.0, 0.5)) - mid).abs().max_element() < 1e-6);
+        let q = t.lookup(Vec2::new(0.375, 0.5));
+        assert!(
+            (q - Vec3::new(0.75, 0.25, 0.0)).abs().max_element() < 1e-6,
+            "{q}"
+        );
+        // Rows: v = 0 is the bottom; between rows the mean of both.
+        let col = Texture::new(1, 2, vec![Vec3::X, Vec3::Z]).unwrap();
+        assert_eq!(col.lookup(Vec2::new(0.5, 0.75)), Vec3::X);
+        assert_eq!(col.lookup(Vec2::new(0.5, 0.25)), Vec3::Z);
+        assert!(
+            (col.lookup(Vec2::new(0.5, 0.5)) - Vec3::new(0.5, 0.0, 0.5))
+                .abs()
+                .max_element()
+                < 1e-6
+        );
+        assert_eq!(col.lookup(Vec2::NAN), Vec3::X);
+        assert!(t.lookup(Vec2::new(1e30, -1e30)).is_finite());
         assert!(Texture::new(2, 2, vec![Vec3::X]).is_err());
         assert!(Texture::new(1, 1, vec![Vec3::NAN]).is_err());
     }

@@ -52,6 +52,9 @@ pub struct Phong {
     pub specular: Vec3,
     /// Specular exponent `s` (larger is sharper).
     pub shininess: f32,
+    /// Index into [`crate::World::textures`] whose texel multiplies `ambient` and `diffuse`
+    /// (a base-colour map; see [`crate::World::shading_material`]).
+    pub texture: Option<u32>,
 }
 
 impl Phong {
@@ -85,6 +88,7 @@ impl Phong {
             diffuse,
             specular,
             shininess,
+            texture: None,
         })
     }
 }
@@ -99,7 +103,7 @@ pub enum Material {
     Lambert {
         /// Albedo `ρ` (each channel in `[0, 1]`).
         albedo: Vec3,
-        /// Index into [`crate::World::textures`] whose texel replaces `albedo`.
+        /// Index into [`crate::World::textures`] whose texel multiplies `albedo`.
         texture: Option<u32>,
     },
     /// A perfect mirror.
@@ -214,6 +218,7 @@ impl Material {
         diffuse: Vec3::splat(0.7),
         specular: Vec3::ZERO,
         shininess: 1.0,
+        texture: None,
     });
 
     /// A Lambertian material of `albedo` (each channel in `[0, 1]`).

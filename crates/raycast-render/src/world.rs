@@ -181,19 +181,33 @@ impl<G: SceneGeometry> World<G> {
         }
     }
 
-    /// The material at a hit with its texture looked up: what the BSDF evaluates.
+    /// The material at a hit with its texture looked up: what the BSDF evaluates. A
+    /// texture's texel at the hit's uv ([`Texture::lookup`]) multiplies a Lambert albedo
+    /// (clamped to 1) or a Phong material's ambient and diffuse coefficients; a texture
+    /// index past the end leaves the material as it is.
     #[inline]
     #[must_use]
     pub fn shading_material(&self, id: ObjectId, hit: &SurfaceHit) -> Material {
         let m = *self.material_at(id, hit.prim);
+        let texel = |t: Option<u32>| {
+            t.and_then(|t| self.textures.get(t as usize))
+                .map(|tex| tex.lookup(hit.uv))
+        };
         match m {
-            Material::Lambert {
-                texture: Some(t), ..
-            } => match self.textures.get(t as usize) {
-                Some(tex) => Material::Lambert {
-                    albedo: tex.lookup(hit.uv).min(Vec3::ONE),
+            Material::Lambert { albedo, texture } => match texel(texture) {
+                Some(c) => Material::Lambert {
+                    albedo: (albedo * c).min(Vec3::ONE),
                     texture: None,
                 },
+                None => m,
+            },
+            Material::Phong(p) => match texel(p.texture) {
+                Some(c) => Material::Phong(crate::Phong {
+                    ambient: p.ambient * c,
+                    diffuse: p.diffuse * c,
+                    texture: None,
+                    ..p
+                }),
                 None => m,
             },
             _ => m,

@@ -83,6 +83,7 @@ impl Scene {
             base,
             meshes: HashMap::new(),
             textures: Vec::new(),
+            texture_ids: HashMap::new(),
             csg_counters: Vec::new(),
         }
         .scene(&desc)
@@ -122,6 +123,8 @@ pub(crate) struct Compiler<'a> {
     pub meshes: HashMap<(PathBuf, Accuracy), shapes::SharedMesh>,
     /// Textures loaded by materials, in `World::textures` order.
     pub textures: Vec<raycast_render::Texture>,
+    /// Where each image already loaded sits in `textures`.
+    pub texture_ids: HashMap<crate::texture::TextureKey, u32>,
     /// The CSG nodes built, by key path, with their incomplete-query counts.
     pub csg_counters: Vec<(String, raycast_csg::IncompleteRays)>,
 }
@@ -256,8 +259,8 @@ impl<'a> Compiler<'a> {
         let mut world = World::new(camera, geometry);
         world.path = self.path_settings(r)?;
         world.environment = self.environment(d)?;
-        world.textures = std::mem::take(&mut self.textures);
         world.area_lights = self.area_lights(d, &materials, &object_materials, &prim_materials)?;
+        world.textures = std::mem::take(&mut self.textures);
         world.materials = materials;
         world.object_materials = object_materials;
         world.prim_materials = prim_materials;

@@ -86,7 +86,7 @@
 //! | `diffuse` | phong *(required)*: diffuse reflectance; lambert: albedo, each channel in [0, 1] (or `texture`) |
 //! | `ambient` = `diffuse` | phong: reflectance of the ambient light |
 //! | `specular = [0, 0, 0]`, `shininess = 32.0` | phong: highlight colour and exponent (≥ 0); for `path` the energy-conserving modified Phong BRDF (`diffuse + specular` scaled to ≤ 1) |
-//! | `texture` | lambert: an 8-bit sRGB PNG (relative to the scene file) whose texel at the surface uv is the albedo |
+//! | `texture` | lambert: a PNG or JPEG (relative to the scene file; 8- or 16-bit sRGB, decoded to linear) whose texel at the surface uv is the albedo: bilinear between texel centres, repeating beyond `[0, 1]`, `v = 0` the bottom row |
 //! | `radiance` | emissive *(required)*: radiance emitted from the front (normal) side; it reflects nothing |
 //! | `ior` | glass *(required)*: index of refraction (> 0) |
 //! | `absorption = [0, 0, 0]` | glass: Beer–Lambert absorption per unit length inside |
@@ -173,7 +173,13 @@
 //! material), mapped to the closest Phong material: the base colour (MTL `Kd`, glTF
 //! `baseColorFactor`) as ambient and diffuse reflectance, and the specular colour and
 //! exponent (MTL `Ks`, `Ns`; for glTF derived from metallic and roughness by
-//! `raycast_mesh::load`). A part whose file material emits (MTL `Ke`, glTF `emissiveFactor`)
+//! `raycast_mesh::load`). A base-colour image (MTL `map_Kd`, glTF `baseColorTexture`: a
+//! file beside the MTL or glTF, a GLB buffer view or a `data:` URI) is loaded as the
+//! `texture` key's images are and multiplies the base colour (MTL `Kd`, glTF
+//! `baseColorFactor` multiply the map, as both specifications say), read at the mesh's uvs
+//! in each format's convention (OBJ: `v = 0` at the bottom of the image; glTF: at the top).
+//! A missing or undecodable image is an error naming it, the MTL or glTF file that names it
+//! and the material. A part whose file material emits (MTL `Ke`, glTF `emissiveFactor`)
 //! becomes an emissive material and an area light. Parts the file
 //! leaves bare get the light grey matte; a colour that is negative or not finite is an error
 //! naming the file and the material.
@@ -186,6 +192,7 @@ mod film_keys;
 mod fluid;
 mod material;
 mod shapes;
+pub mod texture;
 
 pub use compile::{FilmSettings, MAX_SIZE, MAX_SPP, ObjectInfo, Scene};
 pub use error::SceneError;

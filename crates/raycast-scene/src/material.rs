@@ -14,9 +14,7 @@ use crate::desc::{LightDesc, MaterialDesc, MaterialKind, RenderDesc, SceneDesc, 
 use glam::{Vec3, Vec3A};
 use raycast_core::{SampleShape, Transform};
 use raycast_mesh::TriangleLight;
-use raycast_render::{
-    AreaLight, Environment, Light, Material, ObjectId, PathMode, PathSettings, Texture,
-};
+use raycast_render::{AreaLight, Environment, Light, Material, ObjectId, PathMode, PathSettings};
 use raycast_shapes::{Cuboid, Disk, Sphere};
 use serde::Deserialize;
 use std::ops::Range;
@@ -71,16 +69,6 @@ fn present(m: &MaterialDesc) -> Vec<(&'static str, Range<usize>)> {
     .into_iter()
     .filter_map(|(k, v)| v.map(|v| (k, v)))
     .collect()
-}
-
-/// sRGB-encoded 8-bit value → linear (IEC 61966-2-1).
-fn srgb_to_linear(c: u8) -> f32 {
-    let c = f32::from(c) / 255.0;
-    if c <= 0.040_45 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
 }
 
 impl Compiler<'_> {
@@ -138,11 +126,11 @@ impl Compiler<'_> {
                     })?
                 }
                 (None, Some(t)) => {
-                    let tex = self.load_texture(k, t)?;
-                    self.textures.push(tex);
+                    let path = self.resolve(t.get_ref());
+                    let index = self.texture_file(&path, t.span(), &key("texture"))?;
                     Material::Lambert {
                         albedo: Vec3::ONE,
-                        texture: Some((self.textures.len() - 1) as u32),
+                        texture: Some(index),
                     }
                 }
                 (None, None) => return Err(missing("diffuse")),
@@ -182,39 +170,6 @@ impl Compiler<'_> {
             MaterialKind::Phong => Material::DEFAULT,
         };
         Ok(built)
-    }
-
-    /// An 8-bit sRGB PNG as a linear texture.
-    fn load_texture(&self, k: usize, t: &Spanned<String>) -> Result<Texture, SceneError> {
-        let path = self.resolve(t.get_ref());
-        let fail = |why: String| {
-            self.err(
-                t.span(),
-                format!("material[{k}].texture"),
-                format!("{}: {why}", path.display()),
-            )
-        };
-        let file = std::fs::File::open(&path).map_err(|e| fail(e.to_string()))?;
-        let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
-        decoder.set_transformations(png::Transformations::normalize_to_color8());
-        let mut reader = decoder.read_info().map_err(|e| fail(e.to_string()))?;
-        let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
-        let info = reader
-            .next_frame(&mut buf)
-            .map_err(|e| fail(e.to_string()))?;
-        let channels = info.color_type.samples();
-        let texels = buf[..info.buffer_size()]
-            .chunks_exact(channels)
-            .map(|px| match channels {
-                1 | 2 => Vec3::splat(srgb_to_linear(px[0])),
-                _ => Vec3::new(
-                    srgb_to_linear(px[0]),
-                    srgb_to_linear(px[1]),
-                    srgb_to_linear(px[2]),
-                ),
-            })
-            .collect();
-        Texture::new(info.width, info.height, texels).map_err(|e| fail(e.to_string()))
     }
 
     /// A spot light: `position`, `direction`, `intensity`, `cone_deg = 30`, `falloff_deg = 5`.
@@ -305,7 +260,7 @@ impl Compiler<'_> {
     #[cfg(feature = "exr")]
     fn env_map(&self, m: &Spanned<String>, scale: f32) -> Result<Environment, SceneError> {
         let path = self.resolve(m.get_ref());
-        let tex = Texture::load_exr(&path)
+        let tex = raycast_render::Texture::load_exr(&path)
             .map_err(|e| self.err(m.span(), "environment.map", e.to_string()))?;
         Ok(Environment::Map(Box::new(raycast_render::EnvMap::new(
             tex, scale,

@@ -7,12 +7,15 @@ use crate::desc::{ObjectDesc, ShapeKind, V3};
 use glam::Vec3;
 use glam::Vec3A;
 use raycast_core::{Accuracy, Intersect, Transform};
-use raycast_mesh::{BuildConfig, InstanceSet, Mesh, MeshInstance, MeshOptions, SurfaceMaterial};
+use raycast_mesh::{
+    BuildConfig, InstanceSet, Mesh, MeshInstance, MeshOptions, SurfaceMaterial, UvOrigin,
+};
 use raycast_render::{DynShape, Material, Phong};
 use raycast_shapes::{
     Cone, Cuboid, Cylinder, Disk, Ellipsoid, Hyperboloid, Implicit, Paraboloid, Parametric, Plane,
     Quadric, ShapeError, Sphere, Torus,
 };
+use std::path::Path;
 use std::sync::Arc;
 use toml::Spanned;
 
@@ -42,15 +45,29 @@ pub(crate) type Parts = Vec<(u32, Option<Material>)>;
 /// The render material closest to a file's surface description: Phong with the base colour
 /// as ambient and diffuse reflectance and the specular colour and exponent as read (MTL
 /// `Kd`, `Ks`, `Ns`; for glTF the loader derives them from base colour, metallic and
-/// roughness). A material that emits (MTL `Ke`, glTF `emissiveFactor`) becomes an emitter of
-/// that radiance instead.
-fn render_material(m: &SurfaceMaterial) -> Result<Material, raycast_render::MaterialError> {
+/// roughness); a base-colour texture (MTL `map_Kd`, glTF `baseColorTexture`) multiplies the
+/// ambient and diffuse colours, as the MTL and glTF specifications multiply the map by
+/// `Kd` / `baseColorFactor`. A material that emits (MTL `Ke`, glTF `emissiveFactor`)
+/// becomes an emitter of that radiance instead. Errors are messages naming mesh file `file`
+/// (or, for a texture, the file that names it) and the material.
+fn render_material(
+    c: &mut Compiler<'_>,
+    m: &SurfaceMaterial,
+    file: &Path,
+) -> Result<Material, String> {
+    let bad = |e: raycast_render::MaterialError| {
+        format!("{}: material \"{}\": {e}", file.display(), m.name)
+    };
     let ke = Vec3::from(m.emission);
     if ke != Vec3::ZERO {
-        return Material::emissive(ke);
+        return Material::emissive(ke).map_err(bad);
     }
     let kd = Vec3::from(m.base_color);
-    Phong::new(kd, kd, Vec3::from(m.specular), m.shininess).map(Material::Phong)
+    let mut p = Phong::new(kd, kd, Vec3::from(m.specular), m.shininess).map_err(bad)?;
+    if let Some(t) = &m.base_color_texture {
+        p.texture = Some(c.texture_ref(t, &m.name)?);
+    }
+    Ok(Material::Phong(p))
 }
 
 /// `shape` placed by `transform` (none: the shape as it is).
@@ -289,7 +306,18 @@ pub(crate) fn load_mesh(
         return Ok(Arc::clone(m));
     }
     let err = |e: raycast_mesh::MeshError| c.err(path.span(), format!("{at}.path"), e.to_string());
-    let loaded = raycast_mesh::load_file(&file).map_err(err)?;
+    let mut loaded = raycast_mesh::load_file(&file).map_err(err)?;
+    // One uv convention on the render side: `v = 0` is the bottom row of an image.
+    if loaded.uv_origin == UvOrigin::TopLeft {
+        for uv in loaded
+            .meshes
+            .iter_mut()
+            .filter_map(|m| m.uvs.as_mut())
+            .flatten()
+        {
+            uv.y = 1.0 - uv.y;
+        }
+    }
     let options = MeshOptions {
         accuracy: acc,
         ..MeshOptions::default()
@@ -311,10 +339,7 @@ pub(crate) fn load_mesh(
         .materials
         .iter()
         .map(|m| {
-            render_material(m).map_err(|e| {
-                let what = format!("{}: material \"{}\": {e}", file.display(), m.name);
-                c.err(path.span(), format!("{at}.path"), what)
-            })
+            render_material(c, m, &file).map_err(|e| c.err(path.span(), format!("{at}.path"), e))
         })
         .collect::<Result<Vec<_>, _>>()?;
     let shared: SharedMesh = Arc::new(MeshFile {

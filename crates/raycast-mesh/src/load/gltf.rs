@@ -8,7 +8,10 @@
 //! node's matrix or its `T · R · S`. Cameras look down their local −z with +y up (§3.8).
 
 use super::{finite_or, load_error, named_material, read, shininess_from_roughness};
-use crate::{LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial};
+use crate::{
+    LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial, TextureRef,
+    TextureSource, UvOrigin,
+};
 use ::gltf::accessor::{DataType, Dimensions};
 use ::gltf::mesh::{Mode, Semantic};
 use ::gltf::{Accessor, Document, Node};
@@ -42,7 +45,23 @@ pub(super) fn load(path: &Path) -> Result<LoadedFile, MeshError> {
     let dir = path.parent().unwrap_or(Path::new(""));
     let buffers = Buffers::load(&doc, blob, dir, &file)?;
 
-    let materials = doc.materials().map(|m| material(&m)).collect();
+    let mut images = vec![None; doc.images().len()];
+    let materials = doc
+        .materials()
+        .map(|m| {
+            let texture = match m.pbr_metallic_roughness().base_color_texture() {
+                Some(info) => Some(buffers.image(&info.texture().source(), dir, &mut images)?),
+                None => None,
+            };
+            Ok(material(
+                &m,
+                texture.map(|source| TextureRef {
+                    source,
+                    referrer: path.to_path_buf(),
+                }),
+            ))
+        })
+        .collect::<Result<_, MeshError>>()?;
     // Every triangle primitive is one MeshData; `by_mesh[m]` lists those of glTF mesh `m`.
     let mut meshes = Vec::new();
     let mut by_mesh = Vec::with_capacity(doc.meshes().len());
@@ -71,6 +90,7 @@ pub(super) fn load(path: &Path) -> Result<LoadedFile, MeshError> {
         materials,
         instances: Vec::new(),
         cameras: Vec::new(),
+        uv_origin: UvOrigin::TopLeft,
     };
     flatten(&doc, &by_mesh, &mut out, &file)?;
     if doc.nodes().len() == 0 {
@@ -276,6 +296,53 @@ impl<'a> Buffers<'a> {
         Ok(out)
     }
 
+    /// The source of image `image` (§3.8.4: a buffer view or a URI, data or relative),
+    /// read once into `cache`. Files are named, not read: decoding is the caller's business.
+    fn image(
+        &self,
+        image: &::gltf::image::Image,
+        dir: &Path,
+        cache: &mut [Option<TextureSource>],
+    ) -> Result<TextureSource, MeshError> {
+        let i = image.index();
+        if let Some(Some(done)) = cache.get(i) {
+            return Ok(done.clone());
+        }
+        let label = image
+            .name()
+            .map_or_else(|| format!("image {i}"), |n| format!("image {i} \"{n}\""));
+        let embedded = |bytes: &[u8], mime: Option<&str>| TextureSource::Embedded {
+            bytes: bytes.into(),
+            mime: mime.map(str::to_owned),
+            label: label.clone(),
+        };
+        let source = match image.source() {
+            ::gltf::image::Source::View { view, mime_type } => {
+                embedded(self.view(&view)?, Some(mime_type))
+            }
+            ::gltf::image::Source::Uri { uri, mime_type } if uri.starts_with("data:") => {
+                let bytes = fetch(uri, dir).map_err(|m| self.err(format!("{label}: {m}")))?;
+                // A data URI carries its own type: `data:image/png;base64,...`.
+                let declared = uri[5..].split([';', ',']).next().filter(|t| !t.is_empty());
+                embedded(&bytes, mime_type.or(declared))
+            }
+            ::gltf::image::Source::Uri { uri, .. } => {
+                if uri.contains("://") {
+                    return Err(
+                        self.err(format!("{label}: URI `{uri}` is not a relative file path"))
+                    );
+                }
+                let name = percent_decode(uri)
+                    .ok_or_else(|| self.err(format!("{label}: URI `{uri}` has a bad %-escape")))?;
+                TextureSource::File(dir.join(name))
+            }
+        };
+        if let Some(slot) = cache.get_mut(i) {
+            *slot = Some(source.clone());
+        }
+        Ok(source)
+    }
+
     /// A float attribute of `N` components (normalised integers as the spec maps them).
     fn floats<const N: usize>(
         &self,
@@ -372,9 +439,18 @@ impl<'a> Buffers<'a> {
             ),
             None => None,
         };
-        let uvs = match prim.get(&Semantic::TexCoords(0)) {
+        // The uv set the base-colour texture reads (§3.9.2 `texCoord`), else the first.
+        let set = prim
+            .material()
+            .pbr_metallic_roughness()
+            .base_color_texture()
+            .map_or(0, |t| t.tex_coord());
+        let uv_acc = prim
+            .get(&Semantic::TexCoords(set))
+            .or_else(|| prim.get(&Semantic::TexCoords(0)));
+        let uvs = match uv_acc {
             Some(acc) => Some(
-                self.floats::<2>(&acc, "TEXCOORD_0")?
+                self.floats::<2>(&acc, "TEXCOORD")?
                     .into_iter()
                     .map(Vec2::from_array)
                     .collect(),
@@ -508,10 +584,10 @@ fn base64(s: &str) -> Option<Vec<u8>> {
     (bits < 6).then_some(out)
 }
 
-/// A glTF PBR material as a [`SurfaceMaterial`]: the base colour as diffuse, the
-/// specular colour of the metallic workflow `mix(0.04, base, metallic)`, and the Phong
-/// exponent that matches the roughness.
-fn material(m: &::gltf::Material) -> SurfaceMaterial {
+/// A glTF PBR material as a [`SurfaceMaterial`]: the base colour factor as diffuse (with
+/// the base-colour texture it multiplies), the specular colour of the metallic workflow
+/// `mix(0.04, base, metallic)`, and the Phong exponent that matches the roughness.
+fn material(m: &::gltf::Material, texture: Option<TextureRef>) -> SurfaceMaterial {
     let d = named_material(m.name(), m.index().unwrap_or(0));
     let pbr = m.pbr_metallic_roughness();
     let [r, g, b, _] = pbr.base_color_factor();
@@ -533,6 +609,7 @@ fn material(m: &::gltf::Material) -> SurfaceMaterial {
         metallic,
         roughness,
         emission: finite_or(m.emissive_factor(), d.emission),
+        base_color_texture: texture,
         ..d
     }
 }

@@ -36,8 +36,11 @@ use std::path::Path;
 /// [`MeshInstance`](crate::MeshInstance) per placement, cameras become
 /// [`LoadedCamera`](crate::LoadedCamera)s.
 ///
-/// Normals and uvs are kept as the file stores them (glTF's uv origin is the top-left
-/// corner of the image, OBJ's the bottom-left); textures are not read.
+/// Normals and uvs are kept as the file stores them ([`LoadedFile::uv_origin`](crate::LoadedFile)
+/// says where the format puts uv `(0, 0)`: glTF at the top-left corner of the image, OBJ at
+/// the bottom-left). Base-colour textures (MTL `map_Kd`, glTF `baseColorTexture`) are handed
+/// over as [`TextureRef`](crate::TextureRef)s, a path or the encoded bytes, not decoded;
+/// a glTF primitive's uvs are the set its base-colour texture reads (`texCoord`).
 ///
 /// ```
 /// # #[cfg(feature = "gltf")] {

@@ -5,12 +5,15 @@
 //! `v/vt/vn` triple) and fan-triangulated polygons; points and lines are dropped.
 
 use super::{finite_or, load_error, named_material, read, roughness_from_shininess};
-use crate::{LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial};
+use crate::{
+    LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial, TextureRef, TextureSource,
+    UvOrigin,
+};
 use glam::{Vec2, Vec3A};
 use raycast_core::Transform;
 use std::cell::RefCell;
 use std::io::BufReader;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// What `tobj` is asked for.
 #[allow(
@@ -35,11 +38,19 @@ pub(super) fn load(path: &Path) -> Result<LoadedFile, MeshError> {
 
     // MTL problems are remembered here: tobj only keeps an error code.
     let mtl_errors = RefCell::new(Vec::new());
+    // Each library read, with how many materials it adds: tobj appends them in `mtllib`
+    // order, so material `i` comes from the library whose running total first exceeds `i`.
+    let libraries = RefCell::new(Vec::<(PathBuf, usize)>::new());
     let load_mtl = |name: &Path| {
         let mtl_path = dir.join(name);
         let parsed = std::fs::read(&mtl_path)
             .map_err(|_| tobj::LoadError::OpenFileFailed)
             .and_then(|b| tobj::load_mtl_buf(&mut BufReader::new(b.as_slice())));
+        if let Ok((materials, _)) = &parsed {
+            libraries
+                .borrow_mut()
+                .push((mtl_path.clone(), materials.len()));
+        }
         if let Err(e) = &parsed {
             // A missing library is common in files from the wild: load without it.
             if !matches!(e, tobj::LoadError::OpenFileFailed) {
@@ -69,11 +80,22 @@ pub(super) fn load(path: &Path) -> Result<LoadedFile, MeshError> {
     if let Some(e) = mtl_errors.into_inner().into_iter().next() {
         return Err(load_error(&file, format!("material library {e}")));
     }
+    let libraries = libraries.into_inner();
+    let library_of = |i: usize| {
+        let mut end = 0;
+        libraries
+            .iter()
+            .find(|(_, n)| {
+                end += n;
+                i < end
+            })
+            .map_or_else(|| path.to_path_buf(), |(p, _)| p.clone())
+    };
     let materials: Vec<SurfaceMaterial> = materials
         .unwrap_or_default()
         .iter()
         .enumerate()
-        .map(|(i, m)| material(m, i))
+        .map(|(i, m)| material(m, i, &library_of(i)))
         .collect();
 
     let mut meshes = Vec::with_capacity(models.len());
@@ -93,6 +115,7 @@ pub(super) fn load(path: &Path) -> Result<LoadedFile, MeshError> {
         materials,
         instances,
         cameras: Vec::new(),
+        uv_origin: UvOrigin::BottomLeft,
     })
 }
 
@@ -193,8 +216,9 @@ fn mesh(model: tobj::Model, file: &str) -> Result<Option<MeshData>, MeshError> {
     }))
 }
 
-/// An MTL material as a [`SurfaceMaterial`]: `Kd`, `Ks`, `Ns`, `Ke`, and `Pm`/`Pr` when given.
-fn material(m: &tobj::Material, index: usize) -> SurfaceMaterial {
+/// An MTL material of library `mtl` as a [`SurfaceMaterial`]: `Kd`, `Ks`, `Ns`, `Ke`,
+/// `map_Kd`, and `Pm`/`Pr` when given.
+fn material(m: &tobj::Material, index: usize, mtl: &Path) -> SurfaceMaterial {
     let d = named_material(Some(m.name.as_str()).filter(|n| !n.is_empty()), index);
     let param = |key: &str| {
         m.unknown_param
@@ -217,6 +241,71 @@ fn material(m: &tobj::Material, index: usize) -> SurfaceMaterial {
         metallic: param("Pm").map_or(0.0, |x| x.clamp(0.0, 1.0)),
         roughness,
         emission: finite_or(m.emissive.unwrap_or(d.emission), d.emission),
+        base_color_texture: m
+            .diffuse_texture
+            .as_deref()
+            .and_then(map_file_name)
+            .map(|name| TextureRef {
+                source: TextureSource::File(mtl.parent().unwrap_or(Path::new("")).join(name)),
+                referrer: mtl.to_path_buf(),
+            }),
         ..d
+    }
+}
+
+/// The file name of a texture map statement's arguments (`-s 2 2 1 wood.png` → `wood.png`):
+/// the options of MTL appendix B2 ("Texture map statements") are skipped, the rest is the
+/// name, spaces and all; Windows separators become `/`. `None` when no name is left.
+fn map_file_name(args: &str) -> Option<String> {
+    // Options and how many arguments each takes; `-o`, `-s`, `-t` take one to three numbers.
+    const FIXED: [(&str, usize); 9] = [
+        ("-blendu", 1),
+        ("-blendv", 1),
+        ("-cc", 1),
+        ("-clamp", 1),
+        ("-mm", 2),
+        ("-texres", 1),
+        ("-bm", 1),
+        ("-imfchan", 1),
+        ("-boost", 1),
+    ];
+    let mut words = args.split_whitespace().peekable();
+    let mut rest = Vec::new();
+    while let Some(w) = words.next() {
+        if !rest.is_empty() {
+            rest.push(w);
+        } else if let Some(&(_, n)) = FIXED.iter().find(|(o, _)| *o == w) {
+            for _ in 0..n {
+                words.next();
+            }
+        } else if matches!(w, "-o" | "-s" | "-t") {
+            for _ in 0..3 {
+                if words.next_if(|a| a.parse::<f32>().is_ok()).is_none() {
+                    break;
+                }
+            }
+        } else {
+            rest.push(w);
+        }
+    }
+    (!rest.is_empty()).then(|| rest.join(" ").replace('\\', "/"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::map_file_name;
+
+    #[test]
+    fn map_statements_yield_the_file_name() {
+        assert_eq!(map_file_name("wood.png").as_deref(), Some("wood.png"));
+        assert_eq!(
+            map_file_name("-s 2 2 1 -o 0.5 -bm 0.3 -clamp on my wood.png").as_deref(),
+            Some("my wood.png")
+        );
+        assert_eq!(
+            map_file_name("-s 2 tex\\a.jpg").as_deref(),
+            Some("tex/a.jpg")
+        );
+        assert_eq!(map_file_name("-mm 0 1"), None);
     }
 }

@@ -24,6 +24,7 @@ pub(super) fn phong_of(m: &Material) -> Phong {
                 diffuse: c,
                 specular: Vec3::ZERO,
                 shininess: 1.0,
+                texture: None,
             }
         }
     }
