@@ -2,8 +2,11 @@
 //!
 //! - `ci`: fmt check, clippy with `-D warnings`, the whole test suite, each library crate
 //!   built alone without default features, the library tests of the crates that have
-//!   default features once more without them, and every example under `examples/` run
-//!   (what `.ci/run` runs).
+//!   default features once more without them, `check-features`, and every example under
+//!   `examples/` run (what `.ci/run` runs).
+//! - `check-features`: `cargo check` of the facade `raycast` under the feature sets that
+//!   mean something on their own: none, each feature alone, the default, and subsets of
+//!   `scene` with only some of the object kinds (see [`FEATURE_SETS`]).
 //!
 //! An example that needs arguments in CI names them on a line of its own in its first 20
 //! lines: `// ci-args: shapes` (split on whitespace); without one it runs with none.
@@ -23,6 +26,7 @@ fn main() -> Result<()> {
     std::env::set_current_dir(&root)?;
     match args.first().map(String::as_str) {
         Some("ci") => ci(),
+        Some("check-features") => check_features(),
         Some("bench") => cargo(&[&["bench", "--workspace"][..], &strs(&args[1..])].concat()),
         Some("gallery") => gallery(&root),
         Some("tradeoff") => {
@@ -63,7 +67,7 @@ fn main() -> Result<()> {
         }
         _ => {
             eprintln!(
-                "usage: cargo xtask <ci | bench [ARGS] | gallery | tradeoff [shapes|bvolume] | extremes [--write]>"
+                "usage: cargo xtask <ci | check-features | bench [ARGS] | gallery | tradeoff [shapes|bvolume] | extremes [--write]>"
             );
             std::process::exit(2);
         }
@@ -138,7 +142,126 @@ fn ci() -> Result<()> {
     for krate in ["raycast-mesh", "raycast-render", "raycast-scene"] {
         cargo(&["test", "-p", krate, "--lib", "--no-default-features"])?;
     }
+    check_features()?;
     run_examples()
+}
+
+/// The facade's feature sets `check-features` builds (`""`: none). Each feature alone on top
+/// of none shows that it compiles without the others and pulls in only what it names; the
+/// `scene` subsets show that a scene build needs none of the optional object kinds
+/// (a scene using one that is off gets a located error, tested in `raycast-scene`).
+const FEATURE_SETS: [&str; 15] = [
+    "",
+    "shapes",
+    "mesh",
+    "obj",
+    "gltf",
+    "csg",
+    "fluid",
+    "render",
+    "exr",
+    "parallel",
+    "scene",
+    "scene,obj",
+    "scene,gltf,exr",
+    "scene,csg,fluid,parallel",
+    "default",
+];
+
+/// Packages that must stay out of the facade's dependency tree under a feature set: a
+/// feature pulls in only what it names.
+const MUST_NOT_PULL: [(&str, &[&str]); 4] = [
+    ("parallel", &["raycast-render", "rayon"]),
+    ("mesh", &["tobj", "gltf", "rayon"]),
+    (
+        "scene",
+        &[
+            "tobj",
+            "gltf",
+            "raycast-csg",
+            "raycast-fluid",
+            "exr",
+            "rayon",
+        ],
+    ),
+    (
+        "scene,obj",
+        &["gltf", "raycast-csg", "raycast-fluid", "exr"],
+    ),
+];
+
+/// Crates that must use rayon directly when a package is built with its `parallel`
+/// feature: `(package, feature set, crates)`.
+const PARALLEL_REACHES: [(&str, &str, &[&str]); 2] = [
+    (
+        "raycast",
+        "scene,fluid,parallel",
+        &["raycast-mesh", "raycast-render", "raycast-fluid"],
+    ),
+    (
+        "raycast-scene",
+        "fluid,parallel",
+        &["raycast-mesh", "raycast-render", "raycast-fluid"],
+    ),
+];
+
+/// The package names in `cargo tree` of `package` under feature set `set` (with
+/// `invert`: the packages that depend on that one directly).
+fn tree(
+    package: &str,
+    set: &str,
+    invert: Option<&str>,
+) -> Result<std::collections::BTreeSet<String>> {
+    let mut cmd = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    cmd.args(["tree", "-q", "-p", package, "--no-default-features"])
+        .args(["--features", set, "-e", "normal", "--prefix", "none"]);
+    if let Some(i) = invert {
+        cmd.args(["-i", i, "--depth", "1"]);
+    }
+    let out = cmd.output().context("running cargo tree")?;
+    if !out.status.success() {
+        bail!(
+            "cargo tree --features {set} failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    Ok(String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().next().map(str::to_owned))
+        .collect())
+}
+
+/// `cargo check -p raycast` under every set of [`FEATURE_SETS`], in the shared target
+/// folder (only the crates whose features change are checked again), after checking the
+/// dependency trees of [`MUST_NOT_PULL`] and [`PARALLEL_REACHES`].
+fn check_features() -> Result<()> {
+    for (set, banned) in MUST_NOT_PULL {
+        eprintln!("==> cargo tree -p raycast --features {set}: none of {banned:?}");
+        let got = tree("raycast", set, None)?;
+        let pulled: Vec<&&str> = banned.iter().filter(|b| got.contains(**b)).collect();
+        if !pulled.is_empty() {
+            bail!("feature set `{set}` pulls in {pulled:?}");
+        }
+    }
+    for (package, set, crates) in PARALLEL_REACHES {
+        eprintln!("==> cargo tree -p {package} --features {set} -i rayon: {crates:?} use it");
+        let users = tree(package, set, Some("rayon"))?;
+        let missed: Vec<&&str> = crates.iter().filter(|c| !users.contains(**c)).collect();
+        if !missed.is_empty() {
+            bail!("{package}'s `parallel` does not reach {missed:?} (features `{set}`)");
+        }
+    }
+    for set in FEATURE_SETS {
+        let mut args = vec!["check", "--quiet", "-p", "raycast", "--lib"];
+        if set != "default" {
+            args.push("--no-default-features");
+            if !set.is_empty() {
+                args.extend(["--features", set]);
+            }
+        }
+        cargo(&args)?;
+    }
+    Ok(())
 }
 
 /// Runs every example: the facade's under `examples/` and each crate's under

@@ -54,7 +54,7 @@ pub struct Scene {
     /// Mesh files loaded (each once, however many objects use it), with their triangle counts.
     pub mesh_files: Vec<(PathBuf, usize)>,
     /// Each CSG node's count of queries it could not answer, by key path.
-    csg_counters: Vec<(String, raycast_csg::IncompleteRays)>,
+    csg_counters: Vec<(String, crate::features::CsgCounter)>,
 }
 
 /// The largest accepted image edge.
@@ -126,7 +126,7 @@ pub(crate) struct Compiler<'a> {
     /// Where each image already loaded sits in `textures`.
     pub texture_ids: HashMap<crate::texture::TextureKey, u32>,
     /// The CSG nodes built, by key path, with their incomplete-query counts.
-    pub csg_counters: Vec<(String, raycast_csg::IncompleteRays)>,
+    pub csg_counters: Vec<(String, crate::features::CsgCounter)>,
 }
 
 /// The number (or vector) in `v`, checked finite.
@@ -548,7 +548,7 @@ impl<'a> Compiler<'a> {
         };
         let kind = match (&d.shape, &d.csg) {
             (Some(kind), None) => *kind.get_ref(),
-            (None, Some(op)) => return crate::csg::build(self, at, o, op, transform),
+            (None, Some(op)) => return crate::features::csg(self, at, o, op, transform),
             (Some(_), Some(op)) => {
                 return Err(self.err(
                     op.span(),

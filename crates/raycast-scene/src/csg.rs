@@ -323,6 +323,7 @@ right = { shape = "paraboloid", radius = 2.0, z_max = 2.0, closed = true }
 
     /// The OBJ text of the box `[c − 1, c + 1]³` (outward-facing triangles), its vertex
     /// indices starting at `first`; without its top face when `open`.
+    #[cfg(feature = "obj")]
     fn obj_box(c: f32, first: usize, open: bool) -> String {
         let mut s = String::new();
         for i in 0..8 {
@@ -356,6 +357,7 @@ right = { shape = "paraboloid", radius = 2.0, z_max = 2.0, closed = true }
         s
     }
 
+    #[cfg(feature = "obj")]
     #[test]
     fn closed_meshes_are_operands_and_open_ones_are_refused() {
         let dir = std::env::temp_dir().join(format!("raycast-scene-csg-{}", std::process::id()));

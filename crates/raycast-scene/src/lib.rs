@@ -25,6 +25,14 @@
 //! assert!(err.to_string().starts_with("bad.toml:4:1: key `camera.fov`: unknown field `fov`"));
 //! ```
 //!
+//! # Features
+//! Analytic shapes, meshes and rendering are always built. `obj` and `gltf` (mesh files of
+//! those formats), `csg` (`csg = "..."` nodes), `fluid` (`shape = "fluid"`), `exr`
+//! (`[environment] map`) and `parallel` (threads for rendering, BVH builds and density
+//! mapping) are features, all on by default. A scene that uses one this build lacks still
+//! parses and gets a located error naming it: ``s.toml:8:9: key `object[1]`: fluid objects
+//! need the `fluid` feature, which this build of raycast was compiled without (…)``.
+//!
 //! # Format
 //! Keys marked *(required)* must be present; the others show their default. Numbers may be
 //! written as integers or floats; vectors are arrays of three numbers; colours are linear
@@ -185,10 +193,13 @@
 //! naming the file and the material.
 
 mod compile;
+#[cfg(feature = "csg")]
 mod csg;
 mod desc;
 mod error;
+mod features;
 mod film_keys;
+#[cfg(feature = "fluid")]
 mod fluid;
 mod material;
 mod shapes;

@@ -269,11 +269,7 @@ impl Compiler<'_> {
 
     #[cfg(not(feature = "exr"))]
     fn env_map(&self, m: &Spanned<String>, _scale: f32) -> Result<Environment, SceneError> {
-        Err(self.err(
-            m.span(),
-            "environment.map",
-            "EXR maps need the `exr` feature",
-        ))
+        Err(self.feature_off(m.span(), "environment.map", "EXR environment maps", "exr"))
     }
 
     /// The area lights of the emissive objects (see the module docs).
@@ -704,7 +700,9 @@ material = "lamp"
         names.sort();
         assert!(names.iter().any(|p| p.ends_with("cornell.toml")));
         for path in names {
-            let mut scene = Scene::load(&path).unwrap();
+            let Some(mut scene) = crate::features::load_if_built(&path) else {
+                continue;
+            };
             for integrator in Integrator::ALL {
                 scene.world.integrator = integrator;
                 let settings = RenderSettings {
@@ -720,6 +718,7 @@ material = "lamp"
         }
     }
 
+    #[cfg(feature = "obj")]
     #[test]
     fn the_cornell_box_has_its_light() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/cornell.toml");

@@ -221,7 +221,7 @@ pub(crate) fn build(
             Plane::new(vec(&d.point, "point")?, vec(&d.normal, "normal")?).map_err(fail)?,
             xf,
         ),
-        ShapeKind::Fluid => crate::fluid::build(c, at, o, xf)?,
+        ShapeKind::Fluid => crate::features::fluid(c, at, o, xf)?,
         ShapeKind::Mesh => {
             let p = c.required(at, o, &d.path, "path")?;
             let file = load_mesh(c, at, p, acc)?;
@@ -306,7 +306,18 @@ pub(crate) fn load_mesh(
         return Ok(Arc::clone(m));
     }
     let err = |e: raycast_mesh::MeshError| c.err(path.span(), format!("{at}.path"), e.to_string());
-    let mut loaded = raycast_mesh::load_file(&file).map_err(err)?;
+    let mut loaded = raycast_mesh::load_file(&file).map_err(|e| match e {
+        raycast_mesh::MeshError::FeatureDisabled { file, feature } => c.feature_off(
+            path.span(),
+            format!("{at}.path"),
+            &format!(
+                "{file}: {} mesh files",
+                if feature == "gltf" { "glTF" } else { "OBJ" }
+            ),
+            feature,
+        ),
+        e => err(e),
+    })?;
     // One uv convention on the render side: `v = 0` is the bottom row of an image.
     if loaded.uv_origin == UvOrigin::TopLeft {
         for uv in loaded

@@ -571,8 +571,10 @@ fn shape_errors_point_at_the_key() {
 }
 
 /// A closed tetrahedron in OBJ form.
+#[cfg(feature = "obj")]
 const TETRA: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
 
+#[cfg(feature = "obj")]
 #[test]
 fn meshes_load_once_and_report_triangle_indices() {
     let dir = std::env::temp_dir().join(format!("raycast-scene-mesh-{}", std::process::id()));
@@ -653,6 +655,7 @@ fn meshes_load_once_and_report_triangle_indices() {
 
 /// A mesh object without a `material` key takes its file's materials part by part (MTL
 /// `Kd`/`Ks`/`Ns` to Phong); a `material` key overrides them; bad values name the file.
+#[cfg(feature = "obj")]
 #[test]
 fn mesh_files_bring_their_materials() {
     use raycast_core::{Interval, Ray, glam::Vec3A};
@@ -780,7 +783,9 @@ fn render_and_film_sections_reach_the_world() {
 fn shipped_scenes_compile() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
     for name in ["default.toml", "one_sphere.toml", "showcase.toml"] {
-        let s = Scene::load(&dir.join(name)).unwrap_or_else(|e| panic!("{e}"));
+        let Some(s) = crate::features::load_if_built(&dir.join(name)) else {
+            continue;
+        };
         assert!(
             !s.objects.is_empty() && !s.world.lights.is_empty(),
             "{name}"
