@@ -6,6 +6,7 @@
 //! distinct quadrants on the square [-1, 1]² in z = 0, seen from +z by an orthographic
 //! camera that frames it exactly, so pixel (1, 1) of an 8 × 8 image looks at the middle
 //! of the top-left quadrant, where bilinear filtering blends texels of one colour only.
+#![cfg(all(feature = "obj", feature = "gltf"))]
 
 use glam::Vec3;
 use raycast_render::{Film, Material, render};
