@@ -70,8 +70,9 @@ pub enum TextureSource {
 }
 
 /// Where `uv = (0, 0)` lies on an image, by format: the bottom-left corner for OBJ (the
-/// Wavefront convention), the top-left for glTF (glTF 2.0 §3.7.2.1, "UV coordinate origin
-/// is the upper left corner of the image").
+/// Wavefront convention), the top-left for glTF (the glTF 2.0 specification puts the uv
+/// origin at the upper left corner of the image; Khronos' `TextureCoordinateTest` sample
+/// model shows it).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum UvOrigin {
     /// `v` grows upwards from the bottom row (OBJ).

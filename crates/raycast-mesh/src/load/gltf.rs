@@ -296,7 +296,8 @@ impl<'a> Buffers<'a> {
         Ok(out)
     }
 
-    /// The source of image `image` (§3.8.4: a buffer view or a URI, data or relative),
+    /// The source of image `image` (glTF 2.0 "Images": a buffer view, or a URI, `data:` or
+    /// relative),
     /// read once into `cache`. Files are named, not read: decoding is the caller's business.
     fn image(
         &self,
@@ -439,7 +440,7 @@ impl<'a> Buffers<'a> {
             ),
             None => None,
         };
-        // The uv set the base-colour texture reads (§3.9.2 `texCoord`), else the first.
+        // The uv set the base-colour texture reads (its `textureInfo.texCoord`), else the first.
         let set = prim
             .material()
             .pbr_metallic_roughness()
