@@ -60,7 +60,7 @@ pub struct Scene {
     /// `fluid`, `exr`).
     pub features: std::collections::BTreeSet<&'static str>,
     /// Each CSG node's count of queries it could not answer, by key path.
-    csg_counters: Vec<(String, raycast_csg::IncompleteRays)>,
+    csg_counters: Vec<(String, crate::features::CsgCounter)>,
 }
 
 /// The largest accepted image edge.
@@ -114,6 +114,7 @@ impl Scene {
             base,
             meshes: HashMap::new(),
             textures: Vec::new(),
+            texture_ids: HashMap::new(),
             csg_counters: Vec::new(),
             components: Vec::new(),
             features: Default::default(),
@@ -185,8 +186,10 @@ pub(crate) struct Compiler<'a> {
     pub meshes: HashMap<(PathBuf, Accuracy), shapes::SharedMesh>,
     /// Textures loaded by materials, in `World::textures` order.
     pub textures: Vec<raycast_render::Texture>,
+    /// Where each image already loaded sits in `textures`.
+    pub texture_ids: HashMap<crate::texture::TextureKey, u32>,
     /// The CSG nodes built, by key path, with their incomplete-query counts.
-    pub csg_counters: Vec<(String, raycast_csg::IncompleteRays)>,
+    pub csg_counters: Vec<(String, crate::features::CsgCounter)>,
     /// What the parts built so far cost, in build order.
     pub components: Vec<Component>,
     /// The crate features the scene needs.
@@ -367,8 +370,8 @@ impl<'a> Compiler<'a> {
         if (d.environment.as_ref()).is_some_and(|e| e.get_ref().map.is_some()) {
             self.features.insert("exr");
         }
-        world.textures = std::mem::take(&mut self.textures);
         world.area_lights = self.area_lights(d, &materials, &object_materials, &prim_materials)?;
+        world.textures = std::mem::take(&mut self.textures);
         world.materials = materials;
         world.object_materials = object_materials;
         world.prim_materials = prim_materials;
@@ -797,7 +800,7 @@ impl<'a> Compiler<'a> {
             (Some(kind), None) => *kind.get_ref(),
             (None, Some(op)) => {
                 self.features.insert("csg");
-                let (tree, parts) = crate::csg::build(self, at, o, op, transform)?;
+                let (tree, parts) = crate::features::csg(self, at, o, op, transform)?;
                 return Ok((Object::Other(tree), parts));
             }
             (Some(_), Some(op)) => {
