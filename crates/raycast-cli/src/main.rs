@@ -10,6 +10,7 @@ mod progress;
 
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
+use raycast::core::Accuracy;
 use raycast::render::{Aov, Filter, Integrator, render_with};
 use raycast::scene::{MAX_SIZE, MAX_SPP, Scene};
 use std::collections::BTreeMap;
@@ -93,6 +94,15 @@ struct RenderArgs {
     /// average with it.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Speed/accuracy preset of the whole scene (overrides the scene's `[render]
+    /// accuracy`; objects with their own `accuracy` keep it): fast, robust, exact.
+    #[arg(long, value_parser = parse_accuracy)]
+    accuracy: Option<Accuracy>,
+}
+
+fn parse_accuracy(name: &str) -> Result<Accuracy, String> {
+    Accuracy::from_name(name.trim())
+        .ok_or_else(|| format!("unknown accuracy `{name}` (use fast, robust, exact)"))
 }
 
 fn parse_integrator(name: &str) -> Result<Integrator, String> {
@@ -116,10 +126,10 @@ fn parse_filter(name: &str) -> Result<Filter, String> {
     })
 }
 
-fn load(path: Option<&Path>) -> anyhow::Result<Scene> {
+fn load(path: Option<&Path>, accuracy: Option<Accuracy>) -> anyhow::Result<Scene> {
     Ok(match path {
-        Some(p) => Scene::load(p)?,
-        None => Scene::parse(DEFAULT_SCENE, "<default scene>", Path::new("."))?,
+        Some(p) => Scene::load_with(p, accuracy)?,
+        None => Scene::parse_with(DEFAULT_SCENE, "<default scene>", Path::new("."), accuracy)?,
     })
 }
 
@@ -140,7 +150,7 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
             args.output.display()
         ),
     }
-    let mut scene = load(args.scene.as_deref())?;
+    let mut scene = load(args.scene.as_deref(), args.accuracy)?;
     if let Some(i) = args.integrator {
         scene.world.integrator = i;
     }
@@ -241,7 +251,7 @@ fn fmt3(v: raycast::core::glam::Vec3A) -> String {
 }
 
 fn run_info(path: &Path) -> anyhow::Result<()> {
-    let scene = load(Some(path))?;
+    let scene = load(Some(path), None)?;
     let w = &scene.world;
     let count = |names: &mut dyn Iterator<Item = &'static str>| {
         let mut by: BTreeMap<&str, usize> = BTreeMap::new();

@@ -31,6 +31,20 @@ pub enum Method {
     Marmitt,
 }
 
+impl Method {
+    /// The method of an [`raycast_core::Accuracy`] preset: `Fast` is three Neubauer steps
+    /// (the scene format's `"neubauer"`; it misses a cell the ray enters and leaves on the
+    /// same side), `Robust` and `Exact` are [`Method::Marmitt`], which never misses a
+    /// sign-changing root.
+    #[must_use]
+    pub const fn from_accuracy(accuracy: raycast_core::Accuracy) -> Self {
+        match accuracy {
+            raycast_core::Accuracy::Fast => Self::Neubauer(3),
+            raycast_core::Accuracy::Robust | raycast_core::Accuracy::Exact => Self::Marmitt,
+        }
+    }
+}
+
 /// A root in a cell: `u` and the width of a bracket known to hold the true root (1 when
 /// the method gives none).
 #[derive(Clone, Copy, Debug, PartialEq)]

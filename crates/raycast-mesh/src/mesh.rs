@@ -33,6 +33,17 @@ pub struct MeshOptions {
     pub build: BuildConfig,
 }
 
+impl MeshOptions {
+    /// The triangle test and BVH preset of `accuracy` ([`BuildConfig::from_accuracy`]).
+    #[must_use]
+    pub const fn from_accuracy(accuracy: Accuracy) -> Self {
+        Self {
+            accuracy,
+            build: BuildConfig::from_accuracy(accuracy),
+        }
+    }
+}
+
 /// A triangle mesh with its BVH. `Send + Sync`; place it many times as
 /// `Transformed<Arc<Mesh>>` or through [`crate::InstanceSet`].
 #[derive(Clone, Debug)]

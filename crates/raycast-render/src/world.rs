@@ -51,6 +51,28 @@ pub struct PathSettings {
     pub mode: PathMode,
 }
 
+impl PathSettings {
+    /// The path tracer's estimator for an [`raycast_core::Accuracy`] preset: every preset
+    /// combines both strategies by MIS (the estimator with the least noise per sample; the
+    /// one-strategy modes are only for tests) and stops at `max_depth` 8; they differ in
+    /// when Russian roulette starts, which is unbiased but adds noise to save time: `Fast`
+    /// after 1 bounce, `Robust` (the default) after 5, `Exact` never (`rr_depth` =
+    /// `max_depth`).
+    #[must_use]
+    pub const fn from_accuracy(accuracy: raycast_core::Accuracy) -> Self {
+        let max_depth = 8;
+        Self {
+            max_depth,
+            rr_depth: match accuracy {
+                raycast_core::Accuracy::Fast => 1,
+                raycast_core::Accuracy::Robust => 5,
+                raycast_core::Accuracy::Exact => max_depth,
+            },
+            mode: PathMode::Mis,
+        }
+    }
+}
+
 impl Default for PathSettings {
     fn default() -> Self {
         Self {

@@ -65,17 +65,34 @@ pub const MAX_SPP: u32 = 65_536;
 impl Scene {
     /// Reads and compiles the scene file at `path`; mesh paths are relative to its folder.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
+        Self::load_with(path, None)
+    }
+
+    /// [`Scene::load`] with `accuracy`, when given, in place of the file's `[render]
+    /// accuracy` (the command line's `--accuracy`; objects with their own keep it).
+    pub fn load_with(path: &Path, accuracy: Option<Accuracy>) -> Result<Self, SceneError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|error| SceneError::Io {
             file: file.clone(),
             error,
         })?;
         let base = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
-        Self::parse(&text, &file, &base)
+        Self::parse_with(&text, &file, &base, accuracy)
     }
 
     /// Compiles scene `text`; `file` names it in errors and mesh paths are relative to `base`.
     pub fn parse(text: &str, file: &str, base: &Path) -> Result<Self, SceneError> {
+        Self::parse_with(text, file, base, None)
+    }
+
+    /// [`Scene::parse`] with `accuracy` overriding `[render] accuracy` as in
+    /// [`Scene::load_with`].
+    pub fn parse_with(
+        text: &str,
+        file: &str,
+        base: &Path,
+        accuracy: Option<Accuracy>,
+    ) -> Result<Self, SceneError> {
         let src = Source { file, text };
         let desc: SceneDesc = toml::from_str(text).map_err(|e| src.toml_error(&e))?;
         Compiler {
@@ -84,8 +101,9 @@ impl Scene {
             meshes: HashMap::new(),
             textures: Vec::new(),
             csg_counters: Vec::new(),
+            accuracy: Accuracy::default(),
         }
-        .scene(&desc)
+        .scene(&desc, accuracy)
     }
 
     /// The CSG trees that could not answer some queries since the scene was built (a ray
@@ -124,6 +142,8 @@ pub(crate) struct Compiler<'a> {
     pub textures: Vec<raycast_render::Texture>,
     /// The CSG nodes built, by key path, with their incomplete-query counts.
     pub csg_counters: Vec<(String, raycast_csg::IncompleteRays)>,
+    /// The scene's preset: `[render] accuracy` or the caller's override.
+    pub accuracy: Accuracy,
 }
 
 /// The number (or vector) in `v`, checked finite.
@@ -180,7 +200,21 @@ impl<'a> Compiler<'a> {
         Ok(c)
     }
 
-    fn scene(mut self, d: &SceneDesc) -> Result<Scene, SceneError> {
+    fn scene(mut self, d: &SceneDesc, accuracy: Option<Accuracy>) -> Result<Scene, SceneError> {
+        self.accuracy = match (accuracy, &d.render.accuracy) {
+            (Some(a), _) => a,
+            (None, None) => Accuracy::default(),
+            (None, Some(a)) => Accuracy::from_name(a.get_ref()).ok_or_else(|| {
+                self.err(
+                    a.span(),
+                    "render.accuracy",
+                    format!(
+                        "unknown accuracy \"{}\" (use \"fast\", \"robust\", \"exact\")",
+                        a.get_ref()
+                    ),
+                )
+            })?,
+        };
         let camera = self.camera(&d.camera)?;
         let film = self.film(d)?;
         let (mut materials, names) = self.materials(d)?;
@@ -586,7 +620,7 @@ impl<'a> Compiler<'a> {
             }
         }
         let accuracy = match &d.accuracy {
-            None => Accuracy::default(),
+            None => self.accuracy,
             Some(a) => match (a.get_ref().as_str(), kind) {
                 ("watertight", ShapeKind::Mesh) => Accuracy::Robust,
                 (name, _) => Accuracy::from_name(name).ok_or_else(|| {

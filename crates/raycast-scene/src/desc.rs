@@ -87,6 +87,8 @@ pub struct RenderDesc {
     pub rr_depth: Option<Spanned<i64>>,
     pub background: Option<Spanned<V3>>,
     pub ambient: Option<Spanned<V3>>,
+    /// The default preset of every object, the fluid root method and the path estimator.
+    pub accuracy: Option<Spanned<String>>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]

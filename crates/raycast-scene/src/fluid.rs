@@ -14,6 +14,7 @@ pub(crate) fn build(
     c: &Compiler<'_>,
     at: &str,
     o: &Spanned<ObjectDesc>,
+    accuracy: raycast_core::Accuracy,
     xf: Option<Transform>,
 ) -> Result<DynShape, SceneError> {
     let d = o.get_ref();
@@ -21,6 +22,7 @@ pub(crate) fn build(
     let file = c.required(at, o, &d.particles, "particles")?;
     let radius = c.required(at, o, &d.radius, "radius")?;
     let mut params = FluidParams::new(c.finite(radius, &key("radius"))?);
+    params.method = Method::from_accuracy(accuracy);
     for (v, name, slot) in [
         (&d.cell_size, "cell_size", &mut params.cell_size),
         (&d.kernel_radius, "kernel_radius", &mut params.kernel_radius),

@@ -54,7 +54,8 @@
 //! |---|---|
 //! | `integrator` | `"phong"` (lights and shadows), `"whitted"` (plus mirrors and glass), `"path"` (path tracing), `"normals"` or `"cast"` (debug views); without it `"phong"` when every material is Phong and nothing emits, else `"path"` |
 //! | `max_depth = 8` | longest path for `whitted` and `path`, counted as Mitsuba 3 counts it (1: emitters seen directly, 2: direct lighting, …; `-1`: no limit) |
-//! | `rr_depth = 5` | `path`: Russian roulette once this many bounces are done |
+//! | `rr_depth = 5` | `path`: Russian roulette once this many bounces are done (default by `accuracy`: 1 `fast`, 5 `robust`, `max_depth` `exact`) |
+//! | `accuracy = "robust"` | the speed/accuracy preset of the whole scene, `"fast"`, `"robust"` or `"exact"`: every object's default `accuracy`, the fluid's default `method`, the mesh BVH preset and `rr_depth` (the mapping table is `raycast_core::Accuracy`'s); `raycast render --accuracy` overrides it |
 //! | `background = [0, 0, 0]` | radiance of rays that hit nothing (and, for `path`, a constant sky) when there is no `[environment]` |
 //! | `ambient = [0.1, 0.1, 0.1]` | ambient light, scaled by each material's `ambient` |
 //!
@@ -104,7 +105,7 @@
 //! | `csg` | instead of `shape`: a CSG tree (see below) |
 //! | `material` | a `[[material]]` name; without it a light grey matte (a mesh takes its file's materials) |
 //! | `transform` | `{ translate = [..], rotate_deg = [x, y, z], scale = [..] }` (scale, then rotate about X, Y, Z, then translate; each part optional) or `{ matrix = [16 numbers, row-major] }`; must be invertible |
-//! | `accuracy = "robust"` | `"fast"`, `"robust"` or `"exact"` (meshes also take `"watertight"` = robust); no effect on shapes with one method |
+//! | `accuracy` | `"fast"`, `"robust"` or `"exact"` (meshes also take `"watertight"` = robust), default `[render] accuracy`; no effect on shapes with one method |
 //!
 //! Each shape takes only its own keys (issue 3's canonical frames; angles in degrees,
 //! `phi = atan2(y, x)` in [0°, 360°), a point is kept when `phi ≤ phi_max`):
@@ -125,7 +126,7 @@
 //! | `parametric` | `x`, `y`, `z` (expressions in `u`, `v`), `u = [a, b]`, `v = [a, b]` |
 //! | `plane` | `point`, `normal` |
 //! | `mesh` | `path` (OBJ or glTF, relative to the scene file) |
-//! | `fluid` | `particles` (VTK, BGEO, PLY or `x y z` text, relative to the scene file), `radius` (particle radius r), `cell_size = 0.5` (grid spacing, units of r), `kernel_radius = 4.0` (kernel support, units of r), `iso = 0.6` (fraction of the rest density), `volume = "sph"` (`"rest"` or `"sph"`), `method = "marmitt"` (`"linear"`, `"neubauer"` (3 steps), `"cubic"`, `"marmitt"`), `smooth_normals = false` |
+//! | `fluid` | `particles` (VTK, BGEO, PLY or `x y z` text, relative to the scene file), `radius` (particle radius r), `cell_size = 0.5` (grid spacing, units of r), `kernel_radius = 4.0` (kernel support, units of r), `iso = 0.6` (fraction of the rest density), `volume = "sph"` (`"rest"` or `"sph"`), `method` (`"linear"`, `"neubauer"` (3 steps), `"cubic"`, `"marmitt"`; default by `accuracy`: `"neubauer"` for `fast`, else `"marmitt"`), `smooth_normals = false` |
 //!
 //! Object ids (the `object_id` AOV) are the objects' positions in the file, from 0.
 //!

@@ -15,7 +15,7 @@ use glam::{Vec3, Vec3A};
 use raycast_core::{SampleShape, Transform};
 use raycast_mesh::TriangleLight;
 use raycast_render::{
-    AreaLight, Environment, Light, Material, ObjectId, PathMode, PathSettings, Texture,
+    AreaLight, Environment, Light, Material, ObjectId, PathSettings, Texture,
 };
 use raycast_shapes::{Cuboid, Disk, Sphere};
 use serde::Deserialize;
@@ -241,10 +241,7 @@ impl Compiler<'_> {
 
     /// `[render] max_depth` (≥ 1, or −1 for no limit) and `rr_depth` (≥ 0).
     pub(crate) fn path_settings(&self, r: &RenderDesc) -> Result<PathSettings, SceneError> {
-        let mut p = PathSettings {
-            mode: PathMode::Mis,
-            ..PathSettings::default()
-        };
+        let mut p = PathSettings::from_accuracy(self.accuracy);
         if let Some(v) = &r.max_depth {
             p.max_depth = match *v.get_ref() {
                 -1 => u32::MAX,
@@ -257,6 +254,10 @@ impl Compiler<'_> {
                     ));
                 }
             };
+        }
+        if r.rr_depth.is_none() && self.accuracy == raycast_core::Accuracy::Exact {
+            // Exact: no roulette, however long the paths may be.
+            p.rr_depth = p.max_depth;
         }
         if let Some(v) = &r.rr_depth {
             p.rr_depth = u32::try_from(*v.get_ref()).map_err(|_| {

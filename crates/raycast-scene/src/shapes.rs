@@ -204,7 +204,7 @@ pub(crate) fn build(
             Plane::new(vec(&d.point, "point")?, vec(&d.normal, "normal")?).map_err(fail)?,
             xf,
         ),
-        ShapeKind::Fluid => crate::fluid::build(c, at, o, xf)?,
+        ShapeKind::Fluid => crate::fluid::build(c, at, o, acc, xf)?,
         ShapeKind::Mesh => {
             let p = c.required(at, o, &d.path, "path")?;
             let file = load_mesh(c, at, p, acc)?;
@@ -224,7 +224,7 @@ pub(crate) fn build(
                     let set = InstanceSet::new(
                         meshes.clone(),
                         instances.clone(),
-                        &BuildConfig::default(),
+                        &BuildConfig::from_accuracy(acc),
                     )
                     .map_err(|e| c.err(p.span(), key("path"), format!("{}: {e}", p.get_ref())))?;
                     for (i, inst) in instances.iter().enumerate() {
@@ -290,10 +290,7 @@ pub(crate) fn load_mesh(
     }
     let err = |e: raycast_mesh::MeshError| c.err(path.span(), format!("{at}.path"), e.to_string());
     let loaded = raycast_mesh::load_file(&file).map_err(err)?;
-    let options = MeshOptions {
-        accuracy: acc,
-        ..MeshOptions::default()
-    };
+    let options = MeshOptions::from_accuracy(acc);
     let meshes = loaded
         .meshes
         .into_iter()

@@ -820,3 +820,40 @@ fn the_accuracy_key_reaches_the_implicit_surface() {
         assert_eq!(compiled, direct(a), "accuracy = {}", a.name());
     }
 }
+
+/// `[render] accuracy` is every object's default and picks the path estimator; an
+/// override (the command line's `--accuracy`) replaces it, and an object's own key wins
+/// over both. Observed through the far probe of [`probes`], which `fast` loses on a sphere
+/// (the textbook f32 quadratic) and `robust` keeps, and through `World::path`.
+#[test]
+fn render_accuracy_is_the_default_and_an_override_replaces_it() {
+    use raycast_core::Accuracy;
+    let text = |global: &str| {
+        format!(
+            "{CAMERA}[render]\nintegrator = \"path\"\n{global}\n[[object]]\nshape = \"sphere\"\nradius = 1\n[[object]]\nshape = \"sphere\"\nradius = 1\naccuracy = \"robust\"\n"
+        )
+    };
+    let far_of = |s: &Scene, k: usize| probes(s, k).split(" far ").nth(1).map(str::to_owned);
+    let fast = Scene::parse(&text("accuracy = \"fast\""), "s.toml", Path::new(".")).unwrap();
+    assert_eq!(far_of(&fast, 0).as_deref(), Some("-"), "fast loses the far hit");
+    assert_ne!(far_of(&fast, 1).as_deref(), Some("-"), "the object's own key wins");
+    assert_eq!(fast.world.path.rr_depth, 1);
+    let overridden = Scene::parse_with(
+        &text("accuracy = \"fast\""),
+        "s.toml",
+        Path::new("."),
+        Some(Accuracy::Robust),
+    )
+    .unwrap();
+    assert_ne!(far_of(&overridden, 0).as_deref(), Some("-"));
+    assert_eq!(overridden.world.path.rr_depth, 5);
+    let exact = Scene::parse(&text("accuracy = \"exact\""), "s.toml", Path::new(".")).unwrap();
+    assert_eq!(exact.world.path.rr_depth, exact.world.path.max_depth);
+    let default = Scene::parse(&text(""), "s.toml", Path::new(".")).unwrap();
+    assert_eq!(default.world.path, raycast_render::PathSettings::default());
+    let err = Scene::parse(&text("accuracy = \"best\""), "s.toml", Path::new(".")).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        r#"s.toml:6:12: key `render.accuracy`: unknown accuracy "best" (use "fast", "robust", "exact")"#
+    );
+}

@@ -277,6 +277,20 @@ impl BuildConfig {
     }
 }
 
+impl BuildConfig {
+    /// The preset of an [`raycast_core::Accuracy`] preset. A BVH never changes which hit a
+    /// ray finds (every layout's boxes are conservative), so the knob only trades build
+    /// time against trace time: `Fast` is [`BuildConfig::binned_fast`], `Robust` and
+    /// `Exact` are [`BuildConfig::binned`] (the default).
+    #[must_use]
+    pub const fn from_accuracy(accuracy: raycast_core::Accuracy) -> Self {
+        match accuracy {
+            raycast_core::Accuracy::Fast => Self::binned_fast(),
+            raycast_core::Accuracy::Robust | raycast_core::Accuracy::Exact => Self::binned(),
+        }
+    }
+}
+
 impl Default for BuildConfig {
     /// [`BuildConfig::binned`]: the fastest build, and its trees traverse fastest too
     /// (BENCHMARKS.md).
