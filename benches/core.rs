@@ -7,13 +7,8 @@ use std::hint::black_box;
 
 /// A fixed set of rays from a sphere of radius 4 toward jittered points near the unit box.
 fn rays(n: usize) -> Vec<Ray> {
-    let mut state = 0x9e37_79b9_u32;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 17;
-        state ^= state << 5;
-        state as f32 / u32::MAX as f32 * 2.0 - 1.0
-    };
+    let mut rng = raycast_testkit::Rng::new(0x9e37_79b9);
+    let mut next = move || rng.range(-1.0, 1.0);
     (0..n)
         .map(|_| {
             let o = Vec3A::new(next(), next(), next()).normalize_or(Vec3A::X) * 4.0;

@@ -333,23 +333,6 @@ fn gltf_malformed_files_fail_with_named_errors() {
     fails("bad_json.gltf", "invalid glTF");
 }
 
-/// A small deterministic generator (SplitMix64) for the corruption test.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
-
 /// Truncated and byte-corrupted copies of every good file either load into meshes that
 /// validate, or fail with an error naming the copy; none panics.
 #[test]
@@ -360,7 +343,7 @@ fn truncated_and_corrupted_files_never_panic() {
     for side in ["quad.bin", "cube.mtl"] {
         std::fs::copy(data(side), dir.join(side)).unwrap();
     }
-    let mut rng = SplitMix(0x5EED);
+    let mut rng = raycast_testkit::Rng::new(0x5EED);
     let (mut loaded, mut failed) = (0, 0);
     for name in [
         "cube.obj",
@@ -387,7 +370,7 @@ fn truncated_and_corrupted_files_never_panic() {
                 1 => {
                     for _ in 0..1 + rng.below(4) {
                         let at = rng.below(bytes.len());
-                        bytes[at] = rng.next() as u8;
+                        bytes[at] = rng.next_u32() as u8;
                     }
                 }
                 2 => {

@@ -13,37 +13,7 @@ use raycast_mesh::{
     WideConversion,
 };
 
-/// A small deterministic generator (PCG-style LCG with xorshift output).
-struct Rng(u64);
-
-impl Rng {
-    fn next_u32(&mut self) -> u32 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        let x = ((self.0 >> 18) ^ self.0) >> 27;
-        x.rotate_right((self.0 >> 59) as u32) as u32
-    }
-    fn f32(&mut self) -> f32 {
-        (self.next_u32() >> 8) as f32 / (1u32 << 24) as f32
-    }
-    fn range(&mut self, a: f32, b: f32) -> f32 {
-        a + (b - a) * self.f32()
-    }
-    fn unit(&mut self) -> Vec3A {
-        loop {
-            let v = Vec3A::new(
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-            );
-            if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
-                return v.normalize();
-            }
-        }
-    }
-}
+use raycast_testkit::Rng;
 
 /// A closed sphere: the testkit's octahedron subdivided `levels` times (shared midpoints,
 /// no jitter), scaled and moved.
@@ -136,7 +106,7 @@ fn tree_shapes(base: BuildConfig) -> [BuildConfig; 7] {
 /// watertight test never lets one through; Möller–Trumbore's leak count is reported.
 #[test]
 fn watertight_sphere_has_no_leaks() {
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let mut report = Vec::new();
     for scale in [1e-4f32, 1.0, 1e2] {
         for c in [0.0f32, 1e5, 1e7] {
@@ -156,11 +126,11 @@ fn watertight_sphere_has_no_leaks() {
                 targets.push(a.lerp(b, 0.5));
             }
             for _ in 0..500 {
-                targets.push(center + scale * rng.unit());
+                targets.push(center + scale * rng.dir_f32());
             }
             let (mut leaks_wt, mut leaks_mt) = (0, 0);
             for &target in &targets {
-                let origin = center + 0.3 * scale * rng.f32() * rng.unit();
+                let origin = center + 0.3 * scale * rng.f32() * rng.dir_f32();
                 let ray = Ray::new(origin, target - origin);
                 leaks_wt += usize::from(wt.intersect(&ray, Interval::POSITIVE).is_none());
                 leaks_mt += usize::from(mt.intersect(&ray, Interval::POSITIVE).is_none());
@@ -182,15 +152,15 @@ fn watertight_sphere_has_no_leaks() {
 /// in 1e-6..1e4 rays from inside a closed mesh still hit, at the same point.
 #[test]
 fn direction_scale_invariance() {
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     let m = mesh(
         sphere(3, Vec3A::new(0.3, -0.2, 0.1), 2.0),
         Accuracy::Robust,
         BuildConfig::medium(),
     );
     for _ in 0..300 {
-        let o = Vec3A::new(0.3, -0.2, 0.1) + rng.unit() * rng.f32();
-        let d = rng.unit();
+        let o = Vec3A::new(0.3, -0.2, 0.1) + rng.dir_f32() * rng.f32();
+        let d = rng.dir_f32();
         let base = m.intersect(&Ray::new(o, d), Interval::POSITIVE).unwrap();
         for e in -20..=13 {
             let s = 2f32.powi(e);
@@ -225,7 +195,7 @@ fn random_soup(rng: &mut Rng, n: usize) -> MeshData {
             rng.range(-5.0, 5.0),
         );
         for _ in 0..3 {
-            positions.push(c + rng.unit() * rng.range(0.05, 1.5));
+            positions.push(c + rng.dir_f32() * rng.range(0.05, 1.5));
         }
     }
     let indices = (0..n as u32)
@@ -243,13 +213,13 @@ fn random_soup(rng: &mut Rng, n: usize) -> MeshData {
 /// any-hit agrees with closest-hit.
 #[test]
 fn bvh_equals_brute_force() {
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     let meshes = [random_soup(&mut rng, 300), bunny()];
     for data in &meshes {
         let b = Aabb::from_points(data.positions.iter().copied());
         let rays: Vec<Ray> = (0..200)
             .map(|_| {
-                let o = b.center() + 2.0 * b.extent().length() * rng.unit();
+                let o = b.center() + 2.0 * b.extent().length() * rng.dir_f32();
                 let target = b.min + b.extent() * Vec3A::new(rng.f32(), rng.f32(), rng.f32());
                 Ray::new(o, (target - o) * rng.range(0.1, 10.0))
             })
@@ -300,7 +270,7 @@ fn bvh_equals_brute_force() {
 /// The generic tree: all-hits (sorted), box and point queries equal brute force.
 #[test]
 fn generic_bvh_queries_equal_brute_force() {
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     let boxes: Vec<Aabb> = (0..500)
         .map(|_| {
             let c = Vec3A::new(
@@ -314,7 +284,7 @@ fn generic_bvh_queries_equal_brute_force() {
     for config in tree_shapes(BuildConfig::fast()) {
         let bvh = Bvh::build(&boxes, &config);
         for _ in 0..100 {
-            let ray = Ray::new(rng.unit() * 30.0, rng.unit());
+            let ray = Ray::new(rng.dir_f32() * 30.0, rng.dir_f32());
             // Each box reports its entry distance as a hit.
             let test = |i: u32, r: Interval| {
                 boxes[i as usize].intersect_ray(&ray, r).map(|s| Hit {
@@ -339,7 +309,7 @@ fn generic_bvh_queries_equal_brute_force() {
                 bvh.any(&ray, Interval::POSITIVE, |i, r| test(i, r).is_some()),
                 !want.is_empty()
             );
-            let q = Aabb::new(rng.unit() * 8.0, rng.unit() * 8.0 + Vec3A::splat(3.0));
+            let q = Aabb::new(rng.dir_f32() * 8.0, rng.dir_f32() * 8.0 + Vec3A::splat(3.0));
             let mut got = Vec::new();
             bvh.query_box(&q, |i| got.push(i));
             // Leaf candidates: a superset, exact once each primitive is tested.
@@ -349,7 +319,7 @@ fn generic_bvh_queries_equal_brute_force() {
                 .filter(|&i| boxes[i as usize].overlaps(&q))
                 .collect();
             assert_eq!(got, want);
-            let p = rng.unit() * 9.0;
+            let p = rng.dir_f32() * 9.0;
             let mut got = Vec::new();
             bvh.query_point(p, |i| got.push(i));
             got.retain(|&i| boxes[i as usize].contains(p));
@@ -480,7 +450,7 @@ fn degenerate_triangles_never_hit() {
 /// Refit after moving every vertex equals a fresh build.
 #[test]
 fn refit_matches_rebuild() {
-    let mut rng = Rng(9);
+    let mut rng = Rng::new(9);
     let data = sphere(3, Vec3A::ZERO, 1.0);
     for build in tree_shapes(BuildConfig::fast()) {
         let mut m = mesh(data.clone(), Accuracy::Robust, build);
@@ -495,7 +465,7 @@ fn refit_matches_rebuild() {
             ..data.clone()
         };
         for _ in 0..200 {
-            let ray = Ray::new(rng.unit() * 6.0, rng.unit());
+            let ray = Ray::new(rng.dir_f32() * 6.0, rng.dir_f32());
             let want = brute_force(&fresh, &ray, Interval::POSITIVE, Accuracy::Robust);
             assert_eq!(
                 m.intersect(&ray, Interval::POSITIVE).map(|h| h.t),
@@ -563,7 +533,7 @@ fn instances_match_transformed_meshes() {
 
 /// One mesh placed 20 times, in both levels built with `config`.
 fn instances_match(config: BuildConfig) {
-    let mut rng = Rng(13);
+    let mut rng = Rng::new(13);
     let m = Arc::new(mesh(sphere(2, Vec3A::ZERO, 1.0), Accuracy::Robust, config));
     let xfs: Vec<Transform> = (0..20)
         .map(|i| {
@@ -585,7 +555,7 @@ fn instances_match(config: BuildConfig) {
         for _ in 0..200 {
             let ray = Ray::new(
                 Vec3A::new(rng.range(-2.0, 14.0), rng.range(-2.0, 11.0), -10.0),
-                Vec3A::Z + rng.unit() * 0.2,
+                Vec3A::Z + rng.dir_f32() * 0.2,
             );
             let want = xfs
                 .iter()

@@ -3,8 +3,9 @@
 //! checks any [`raycast_core::Intersect`] implementation against the f64 implicit function
 //! of its surface ([`check_conformance`]), f64 reference intersections for every built-in
 //! shape and for meshes ([`oracle`]), and the machinery of the extremes suite
-//! ([`extremes`]). It depends on `raycast-core` and proptest only, so every geometry crate
-//! can dev-depend on it.
+//! ([`extremes`]), and the one seeded generator of the workspace's tests, benches and
+//! examples ([`Rng`], PCG64). It depends on `raycast-core`, proptest and `rand_pcg` only, so
+//! every geometry crate can dev-depend on it.
 //!
 //! # User's guide: property-test your own shape
 //!
@@ -171,12 +172,14 @@ pub mod fluid;
 pub mod oracle;
 pub mod params;
 pub mod report;
+pub mod rng;
 pub mod strategy;
 
 pub use conformance::{
     Check, Config, Conformance, ErrorCeiling, Failure, Failures, Summary, Waiver, check_conformance,
 };
 pub use csg::{CsgLeaf, CsgOp, CsgParams, arb_csg};
+pub use rng::Rng;
 pub use params::{MeshParams, QuadricKind, QuadricParams, SphereParams, Triangle};
 pub use strategy::{
     arb_direction, arb_interval, arb_invalid_ray, arb_mesh, arb_quadric, arb_ray, arb_sphere,
