@@ -299,7 +299,7 @@ fn check_normal(spec: &Spec, s: &SurfaceHit) -> Result<(), String> {
 
 /// Rays spawned from `n` hits on both sides never hit the surface again close to the origin.
 fn self_hits(spec: &Spec, shape: &dyn Intersect, n: usize, seed: u64) -> usize {
-    let mut rng = Rng::new(seed);
+    let mut rng = Rng(seed);
     let (mut found, mut bad, mut tries) = (0, 0, 0);
     while found < n && tries < 20 * n {
         tries += 1;
