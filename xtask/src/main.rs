@@ -9,7 +9,11 @@
 //! lines: `// ci-args: shapes` (split on whitespace); without one it runs with none.
 //! - `bench [ARGS]`: every criterion bench (`cargo bench --workspace`), extra args passed on.
 //! - `gallery`: renders every scene under `scenes/` to `target/gallery/`.
-//! - `tradeoff [AREA]`: speed-against-accuracy tables (`shapes`, `bvolume`; all by default).
+//! - `tradeoff [--quick] [--write] [AREA...]`: the speed-against-accuracy report
+//!   (`examples/tradeoff`): every area's methods timed and compared with their reference,
+//!   one plot per area, the shipped scenes at each preset. `--write` puts it in
+//!   BENCHMARKS.md and `docs/tradeoff/`; `--quick` checks each preset's guarantees only
+//!   (CI runs it through the example's `// ci-args: --quick` line).
 //! - `extremes [--write]`: the extremes suite with its per-accuracy table (`--write` also
 //!   regenerates the table in the `raycast-testkit` crate docs).
 
@@ -25,20 +29,22 @@ fn main() -> Result<()> {
         Some("ci") => ci(),
         Some("bench") => cargo(&[&["bench", "--workspace"][..], &strs(&args[1..])].concat()),
         Some("gallery") => gallery(&root),
-        Some("tradeoff") => {
-            let area = args.get(1).map_or("all", String::as_str);
-            cargo(&[
-                "run",
-                "--release",
-                "--quiet",
-                "-p",
-                "raycast",
-                "--example",
-                "tradeoff",
-                "--",
-                area,
-            ])
-        }
+        Some("tradeoff") => cargo(
+            &[
+                &[
+                    "run",
+                    "--release",
+                    "--quiet",
+                    "-p",
+                    "raycast",
+                    "--example",
+                    "tradeoff",
+                    "--",
+                ][..],
+                &strs(&args[1..]),
+            ]
+            .concat(),
+        ),
         Some("extremes") => {
             // `--write` regenerates the table in the testkit's crate docs (the test checks
             // that the docs match the suite otherwise).
@@ -63,7 +69,7 @@ fn main() -> Result<()> {
         }
         _ => {
             eprintln!(
-                "usage: cargo xtask <ci | bench [ARGS] | gallery | tradeoff [shapes|bvolume] | extremes [--write]>"
+                "usage: cargo xtask <ci | bench [ARGS] | gallery | tradeoff [--quick] [--write] [AREA...] | extremes [--write]>"
             );
             std::process::exit(2);
         }

@@ -10,7 +10,7 @@
 //! product exact) and widen the result by its error bound before rounding outward to f32.
 //! [`Accuracy::Fast`] runs the textbook f32 formulas instead (the sphere's `b² − ac`, slabs
 //! with only the Ize far-bound widening), which may reject rays that graze the volume;
-//! [`tradeoff_table`] counts what that costs. `Exact` is `Robust`.
+//! `cargo xtask tradeoff bvolume` counts what that costs. `Exact` is `Robust`.
 //!
 //! - Sphere: with `f = o − c`, `t = (−f·d ± √(a·Δ)) / a`, `a = d·d`, and the discriminant in
 //!   the cancellation-free form of Ray Tracing Gems ch. 7, `Δ = r² − |f − (f·d / a) d|²`.
@@ -22,7 +22,6 @@ use raycast_core::{
     Aabb, Accuracy, Crossings, CrossingsError, Hit, Intersect, Interval, Ray, SurfaceHit,
     clip_slab, next_down, next_up,
 };
-use std::fmt::Write as _;
 
 /// Unit roundoff of f64.
 const EPS64: f64 = f64::EPSILON * 0.5;
@@ -408,12 +407,14 @@ impl<const K: usize> Volume for Kdop<K> {
 /// ```
 /// use glam::Vec3A;
 /// use raycast_core::{Interval, Intersect, Ray};
-/// use raycast_mesh::bvolume::{Dop26, Guarded, SphereChain, Volume};
+/// use raycast_mesh::Triangle;
+/// use raycast_mesh::bvolume::{Dop26, Guarded, Volume};
 ///
-/// let chain = SphereChain::new(Vec3A::ZERO, Vec3A::splat(4.0), 32, 0.1);
-/// let guarded = Guarded::new(Dop26::from_points(&chain.hull_points()).unwrap(), chain);
-/// // Along the diagonal: a hit. Beside it: the 26-DOP rejects the ray on its own.
-/// let along = Ray::new(Vec3A::splat(-1.0), Vec3A::ONE);
+/// // A thin triangle along the diagonal (a cheap stand-in for an expensive shape).
+/// let (a, b, c) = (Vec3A::ZERO, Vec3A::splat(4.0), Vec3A::new(0.1, 0.0, 0.0));
+/// let guarded = Guarded::new(Dop26::from_points(&[a, b, c]).unwrap(), Triangle::new(a, b, c));
+/// // Through the triangle: a hit. Beside it: the 26-DOP rejects the ray on its own.
+/// let along = Ray::new(Vec3A::new(1.02, 1.0, -1.0), Vec3A::Z);
 /// assert!(guarded.intersect(&along, Interval::POSITIVE).is_some());
 /// let beside = Ray::new(Vec3A::new(4.0, 0.0, -1.0), Vec3A::Z);
 /// assert!(guarded.volume.clip(&beside, Interval::POSITIVE).is_none());
@@ -480,208 +481,4 @@ impl<V: Volume, S: Intersect> Intersect for Guarded<V, S> {
             Ok(())
         }
     }
-}
-
-/// The expensive object of [`tradeoff_table`]: a compound of `n` small spheres strung
-/// along a diagonal (a rotated, elongated object that axis-aligned volumes fit badly),
-/// tested one by one. A test object for volumes: its hits come from the conservative
-/// sphere clip, so `t` may lie a few ulps before the exact entry.
-#[derive(Clone, Debug)]
-pub struct SphereChain {
-    centers: Vec<Vec3A>,
-    radius: f32,
-}
-
-impl SphereChain {
-    /// `n` spheres of `radius` evenly spaced from `from` to `to`.
-    #[must_use]
-    pub fn new(from: Vec3A, to: Vec3A, n: usize, radius: f32) -> Self {
-        let step = if n > 1 {
-            (to - from) / (n - 1) as f32
-        } else {
-            Vec3A::ZERO
-        };
-        Self {
-            centers: (0..n).map(|i| from + step * i as f32).collect(),
-            radius: radius.abs(),
-        }
-    }
-
-    /// The corners of every sphere's box: each sphere lies in its box, so any convex
-    /// volume holding these points holds the chain.
-    #[must_use]
-    pub fn hull_points(&self) -> Vec<Vec3A> {
-        self.centers
-            .iter()
-            .flat_map(|&c| Aabb::new(c - self.radius, c + self.radius).corners())
-            .collect()
-    }
-}
-
-impl Intersect for SphereChain {
-    fn bounds(&self) -> Aabb {
-        Aabb::from_points(self.hull_points())
-    }
-
-    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        let mut best: Option<Hit> = None;
-        let mut range = range;
-        for (i, &c) in self.centers.iter().enumerate() {
-            let s = BoundingSphere {
-                center: c,
-                radius: self.radius,
-                accuracy: Accuracy::Robust,
-            };
-            // The clip's entry is within rounding of the exact entry point.
-            if let Some(span) = s.clip(ray, range) {
-                let t = if span.min > range.min {
-                    span.min
-                } else {
-                    span.max
-                };
-                if range.contains(t) {
-                    best = Some(Hit {
-                        prim: i as u32,
-                        ..Hit::at(t)
-                    });
-                    range = range.with_max(t);
-                }
-            }
-        }
-        best
-    }
-
-    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
-        let p = ray.at(hit.t);
-        let c = self.centers.get(hit.prim as usize).copied().unwrap_or(p);
-        let n = (p - c).normalize_or(Vec3A::Z);
-        SurfaceHit {
-            t: hit.t,
-            p,
-            p_error: raycast_core::gamma(5) * (p.abs() + self.radius),
-            normal: n,
-            shading_normal: n,
-            uv: hit.uv,
-            prim: hit.prim,
-            part: 0,
-        }
-    }
-}
-
-/// Deterministic rays (SplitMix64) from a sphere `distance` box diagonals around `b`,
-/// aimed at points in `b` grown by half its size: rays near, through and past the object.
-fn tradeoff_rays(b: Aabb, n: usize, distance: f32) -> Vec<Ray> {
-    let mut s = 0x5EED_u64;
-    let mut unit = move || {
-        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-    };
-    let (c, e) = (b.center(), b.extent());
-    let radius = distance * e.length();
-    (0..n)
-        .map(|_| {
-            let dir = loop {
-                let v = Vec3A::new(unit(), unit(), unit()) * 2.0 - 1.0;
-                if let Some(v) = v.try_normalize().filter(|_| v.length_squared() <= 1.0) {
-                    break v;
-                }
-            };
-            let origin = c + dir * radius;
-            let target = c + (Vec3A::new(unit(), unit(), unit()) - 0.5) * e * 2.0;
-            Ray::new(origin, target - origin)
-        })
-        .collect()
-}
-
-/// Nanoseconds per call of `f` over `rays`, best of 3 repeats, and how often it was true.
-fn time_per_ray(rays: &[Ray], mut f: impl FnMut(&Ray) -> bool) -> (f64, usize) {
-    let mut best = f64::INFINITY;
-    let mut count = 0;
-    for _ in 0..3 {
-        let start = std::time::Instant::now();
-        count = rays.iter().filter(|r| std::hint::black_box(f(r))).count();
-        best = best.min(start.elapsed().as_secs_f64() * 1e9 / rays.len() as f64);
-    }
-    (best, count)
-}
-
-/// Sphere, AABB and k-DOPs (each volume test in both accuracies) around an expensive
-/// object, a [`SphereChain`] of 64 spheres along a diagonal, as a Markdown table: the cost
-/// of the volume's own test, the share of rays it prunes, the hits it loses (rays the bare
-/// object hits but the volume rejects: zero for `robust`), and the time per closest-hit
-/// query with the guard, against the bare object's. Two ray sets: origins 2 and 10⁴
-/// object sizes away (far origins are where the textbook f32 tests lose precision).
-///
-/// Timings are wall-clock, best of 3, in whatever profile the caller was built in; the
-/// counts are exact over 20,000 fixed rays per set.
-#[must_use]
-pub fn tradeoff_table() -> String {
-    let chain = SphereChain::new(
-        Vec3A::new(-4.0, -3.0, -2.0),
-        Vec3A::new(4.0, 3.0, 2.0),
-        64,
-        0.15,
-    );
-    let pts = chain.hull_points();
-    let fallback = BoundingSphere {
-        center: Vec3A::ZERO,
-        radius: 0.0,
-        accuracy: Accuracy::Robust,
-    };
-    let sphere = BoundingSphere::from_points(&pts).unwrap_or(fallback);
-    let aabb = Aabb::from_points(pts.iter().copied());
-    let (d14, d26) = (Dop14::from_points(&pts), Dop26::from_points(&pts));
-    let mut volumes: Vec<(&str, &str, Box<dyn Volume>)> = vec![("AABB", "robust", Box::new(aabb))];
-    for acc in [Accuracy::Fast, Accuracy::Robust] {
-        volumes.push((
-            "sphere (Ritter)",
-            acc.name(),
-            Box::new(sphere.with_accuracy(acc)),
-        ));
-        if let Some(d) = d14 {
-            volumes.push(("14-DOP", acc.name(), Box::new(d.with_accuracy(acc))));
-        }
-        if let Some(d) = d26 {
-            volumes.push(("26-DOP", acc.name(), Box::new(d.with_accuracy(acc))));
-        }
-    }
-    volumes.sort_by_key(|v| (v.0, v.1));
-
-    let range = Interval::POSITIVE;
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "Bounding volumes around a chain of 64 spheres along a diagonal (20,000 rays per set):\n"
-    );
-    let _ = writeln!(
-        out,
-        "| rays | volume | accuracy | test ns/ray | pruned % | lost hits | guarded ns/ray | speed-up |"
-    );
-    let _ = writeln!(out, "|---|---|---|---:|---:|---:|---:|---:|");
-    for (set, distance) in [("near", 2.0), ("far", 1e4)] {
-        let rays = tradeoff_rays(chain.bounds(), 20_000, distance);
-        let n = rays.len() as f64;
-        let (bare_ns, hits) = time_per_ray(&rays, |r| chain.intersect(r, range).is_some());
-        let _ = writeln!(
-            out,
-            "| {set} | none ({hits} hits) | - | 0.0 | 0.0 | 0 | {bare_ns:.1} | 1.00 |"
-        );
-        for (name, acc, v) in &volumes {
-            let (test_ns, passed) = time_per_ray(&rays, |r| v.clip(r, range).is_some());
-            let guarded =
-                |r: &Ray| v.clip(r, range).is_some() && chain.intersect(r, range).is_some();
-            let (total_ns, guarded_hits) = time_per_ray(&rays, guarded);
-            let pruned = 100.0 * (rays.len() - passed) as f64 / n;
-            let lost = hits - guarded_hits;
-            let speed_up = bare_ns / total_ns;
-            let _ = writeln!(
-                out,
-                "| {set} | {name} | {acc} | {test_ns:.1} | {pruned:.1} | {lost} | {total_ns:.1} | {speed_up:.2} |"
-            );
-        }
-    }
-    out
 }

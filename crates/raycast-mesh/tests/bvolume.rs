@@ -6,9 +6,11 @@ use glam::Vec3A;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit};
-use raycast_mesh::bvolume::{
-    BoundingSphere, Dop14, Dop26, Guarded, Kdop, SphereChain, Volume, tradeoff_table,
-};
+use raycast_mesh::bvolume::{BoundingSphere, Dop14, Dop26, Guarded, Kdop, Volume};
+
+#[path = "support/chain.rs"]
+mod chain;
+use chain::SphereChain;
 use std::cell::Cell;
 
 fn config() -> Config {
@@ -253,38 +255,6 @@ fn bad_input_misses_or_is_refused() {
         d.clip(&big, Interval::POSITIVE)
             .is_some_and(|c| c.contains(3.0))
     );
-}
-
-/// A column of the tradeoff table's row for `rays`, `volume`, `accuracy`.
-fn cell(table: &str, rays: &str, volume: &str, accuracy: &str, column: usize) -> f64 {
-    let prefix = format!("| {rays} | {volume} | {accuracy} |");
-    let row = table
-        .lines()
-        .find(|l| l.starts_with(&prefix))
-        .unwrap_or_else(|| panic!("no {prefix} in\n{table}"));
-    row.split('|').nth(column).unwrap().trim().parse().unwrap()
-}
-
-#[test]
-fn tradeoff_table_compares_the_volumes() {
-    let t = tradeoff_table();
-    let (pruned, lost) = (5, 6);
-    for rays in ["near", "far"] {
-        let p = |v: &str, a: &str| cell(&t, rays, v, a, pruned);
-        // Nested volumes prune nested ray sets: 26-DOP ⊆ 14-DOP ⊆ AABB.
-        let (aabb, d14, d26) = (
-            p("AABB", "robust"),
-            p("14-DOP", "robust"),
-            p("26-DOP", "robust"),
-        );
-        assert!(d26 >= d14 && d14 >= aabb && aabb > 0.0, "{t}");
-        // Around an elongated diagonal object the 26-DOP beats the sphere by far.
-        assert!(d26 > p("sphere (Ritter)", "robust") + 10.0, "{t}");
-        // The robust tests never lose a hit.
-        for v in ["AABB", "sphere (Ritter)", "14-DOP", "26-DOP"] {
-            assert_eq!(cell(&t, rays, v, "robust", lost), 0.0, "{t}");
-        }
-    }
 }
 
 #[test]

@@ -14,9 +14,7 @@ use crate::desc::{LightDesc, MaterialDesc, MaterialKind, RenderDesc, SceneDesc, 
 use glam::{Vec3, Vec3A};
 use raycast_core::{SampleShape, Transform};
 use raycast_mesh::TriangleLight;
-use raycast_render::{
-    AreaLight, Environment, Light, Material, ObjectId, PathSettings, Texture,
-};
+use raycast_render::{AreaLight, Environment, Light, Material, ObjectId, PathSettings, Texture};
 use raycast_shapes::{Cuboid, Disk, Sphere};
 use serde::Deserialize;
 use std::ops::Range;

@@ -835,8 +835,16 @@ fn render_accuracy_is_the_default_and_an_override_replaces_it() {
     };
     let far_of = |s: &Scene, k: usize| probes(s, k).split(" far ").nth(1).map(str::to_owned);
     let fast = Scene::parse(&text("accuracy = \"fast\""), "s.toml", Path::new(".")).unwrap();
-    assert_eq!(far_of(&fast, 0).as_deref(), Some("-"), "fast loses the far hit");
-    assert_ne!(far_of(&fast, 1).as_deref(), Some("-"), "the object's own key wins");
+    assert_eq!(
+        far_of(&fast, 0).as_deref(),
+        Some("-"),
+        "fast loses the far hit"
+    );
+    assert_ne!(
+        far_of(&fast, 1).as_deref(),
+        Some("-"),
+        "the object's own key wins"
+    );
     assert_eq!(fast.world.path.rr_depth, 1);
     let overridden = Scene::parse_with(
         &text("accuracy = \"fast\""),

@@ -1,13 +1,15 @@
 //! Criterion groups `shapes/{shape}/{accuracy}`: closest hit plus surface record over the
-//! fixed "near" ray set of each shape in `raycast_shapes::tradeoff::cases()` (the far, small
-//! and grazing sets are in the tradeoff table).
+//! fixed "near" ray set of each shape in `cases.rs` (the far, small and grazing sets are in
+//! the tradeoff report, `cargo xtask tradeoff shapes`).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use raycast_core::{Accuracy, Intersect, Interval};
 use std::hint::black_box;
 
+mod cases;
+
 fn shapes(c: &mut Criterion) {
-    for case in raycast_shapes::tradeoff::cases() {
+    for case in cases::cases() {
         let Some(shape_name) = case.name.strip_suffix("/near") else {
             continue;
         };

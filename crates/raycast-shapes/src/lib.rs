@@ -43,7 +43,7 @@
 //! quadratic, loose root tolerances; `Robust`, the default: stable quadratic on f64
 //! coefficients with the *Ray Tracing Gems* ch. 7 shift of the origin, tight tolerances;
 //! `Exact`: plus an f64 Newton step on `f` itself, or the `EXACT` presets of
-//! [`ImplicitConfig`] and [`ParametricConfig`]). [`tradeoff::table`] measures the trade.
+//! [`ImplicitConfig`] and [`ParametricConfig`]). `cargo xtask tradeoff shapes` measures the trade.
 //!
 //! **Error bounds.** Every surface record's point is a surface point computed in f64 (by
 //! re-projection for quadrics and the torus, by construction for disks, boxes and
@@ -95,7 +95,6 @@ mod quadric;
 mod sample;
 mod sphere;
 mod torus;
-pub mod tradeoff;
 
 pub use analytic::Analytic;
 pub use cone::Cone;

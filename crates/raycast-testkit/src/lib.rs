@@ -179,8 +179,8 @@ pub use conformance::{
     Check, Config, Conformance, ErrorCeiling, Failure, Failures, Summary, Waiver, check_conformance,
 };
 pub use csg::{CsgLeaf, CsgOp, CsgParams, arb_csg};
-pub use rng::Rng;
 pub use params::{MeshParams, QuadricKind, QuadricParams, SphereParams, Triangle};
+pub use rng::Rng;
 pub use strategy::{
     arb_direction, arb_interval, arb_invalid_ray, arb_mesh, arb_quadric, arb_ray, arb_sphere,
     arb_transform, arb_triangle, arb_unit_vec3, samples,

@@ -1,7 +1,9 @@
-//! Speed against accuracy, measured: every shape under every [`Accuracy`] on the same fixed,
+//! The fixed cases of the shapes' speed-against-accuracy measurement (the criterion bench
+//! `shapes`, the tradeoff report of `cargo xtask tradeoff shapes`, which includes this
+//! file, and the reference's own test in `tests/reference.rs`): every shape on the same fixed,
 //! seeded ray set (near rays, far rays from 1e5 sizes away, and for the sphere far spheres
 //! at 1e6 and 1e7, a small sphere of radius 1e-4 and grazing rays within 1e-6 of tangency),
-//! against an f64 reference. `cargo xtask tradeoff shapes` prints [`table`].
+//! with its f64 reference.
 //!
 //! The reference of a ray is computed in f64 independently of every preset: the first
 //! sign change of the shape's implicit function `f` (as written in issue 3) along the f64
@@ -12,18 +14,17 @@
 //! counts as a miss of the reference (and as `lost` for a preset that hits it). `Exact`'s
 //! promise is also tested against an independent f64 oracle in `tests/shapes.rs`
 //! (`exact_is_within_a_few_ulps_of_f64`); this table is not a test. The error
-//! of a hit is `|p − p_ref|` divided by the shape's size (so 1e-7 is an f32 ulp of the
-//! shape); `lost` counts rays where the method and the reference disagree on hit or miss.
+//! reported is the relative error of `t` against the reference's.
 
-use crate::{
+#![allow(dead_code)]
+
+use glam::{DVec3, Vec3A};
+use raycast_core::{Aabb, Intersect, Interval, Ray};
+use raycast_shapes::{
     Analytic, Cone, Cylinder, Ellipsoid, Hyperboloid, Implicit, Paraboloid, Parametric, Quadric,
     Sphere, Torus,
 };
-use glam::{DVec3, Vec3A};
-use raycast_core::{Aabb, Accuracy, Intersect, Interval, Ray};
-use std::fmt::Write;
-use std::hint::black_box;
-use std::time::Instant;
+use raycast_testkit::Rng;
 
 /// One row group of the table: a shape, its reference function and its rays.
 pub struct Case {
@@ -42,31 +43,6 @@ pub struct Case {
     /// The kept part of the implicit surface `f = 0` (the shape's z range, clip box or
     /// parameter domain), in f64.
     pub keep: fn(DVec3) -> bool,
-}
-
-/// SplitMix64: a seeded generator, so the ray set is the same on every run.
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn dir(&mut self) -> DVec3 {
-        loop {
-            let p = DVec3::new(self.unit(), self.unit(), self.unit()) * 2.0 - 1.0;
-            let l = p.length_squared();
-            if l > 1e-4 && l <= 1.0 {
-                return p / l.sqrt();
-            }
-        }
-    }
-    fn in_box(&mut self, b: &Aabb) -> DVec3 {
-        b.min.as_dvec3() + DVec3::new(self.unit(), self.unit(), self.unit()) * b.extent().as_dvec3()
-    }
 }
 
 /// Rays from `dist` box-diagonals away aimed at random points of the shape's box.
@@ -124,7 +100,7 @@ fn z_in(lo: f64, hi: f64, p: DVec3) -> bool {
 /// The fixed cases of the table (and of the criterion bench).
 #[must_use]
 pub fn cases() -> Vec<Case> {
-    let mut rng = Rng(2026);
+    let mut rng = Rng::new(2026);
     let mut out = vec![
         sphere_case("sphere/near", 5.0, 1.0, false, &mut rng),
         sphere_case("sphere/grazing", 5.0, 1.0, true, &mut rng),
@@ -233,7 +209,7 @@ pub fn cases() -> Vec<Case> {
 }
 
 /// The near root (≥ 0) of a sphere in f64 by the closest approach and the half chord.
-fn sphere_root(o: DVec3, d: DVec3, c: DVec3, r: f64) -> Option<f64> {
+pub fn sphere_root(o: DVec3, d: DVec3, c: DVec3, r: f64) -> Option<f64> {
     let f = o - c;
     let tc = -f.dot(d) / d.length_squared();
     let l = (f + tc * d).length();
@@ -244,7 +220,12 @@ fn sphere_root(o: DVec3, d: DVec3, c: DVec3, r: f64) -> Option<f64> {
 /// The first root `t ≥ 0` of `f` along the f64 ray `o + t·d` where `keep` holds, inside the
 /// box `b` padded by a thousandth of its diagonal: the stretch through the box sampled at
 /// [`SAMPLES`] points, each sign change refined by Illinois regula falsi to f64 precision.
-fn first_root(f: fn(DVec3) -> f64, keep: fn(DVec3) -> bool, ray: &Ray, b: &Aabb) -> Option<f64> {
+pub fn first_root(
+    f: fn(DVec3) -> f64,
+    keep: fn(DVec3) -> bool,
+    ray: &Ray,
+    b: &Aabb,
+) -> Option<f64> {
     let pad = b.extent() * 1e-3 + Vec3A::splat(f32::MIN_POSITIVE);
     let span = b.expand(pad).intersect_ray(ray, Interval::POSITIVE)?;
     let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
@@ -277,140 +258,3 @@ fn first_root(f: fn(DVec3) -> f64, keep: fn(DVec3) -> bool, ray: &Ray, b: &Aabb)
 
 /// Samples per ray of [`first_root`].
 const SAMPLES: u32 = 4096;
-
-/// One measured row.
-#[derive(Clone, Debug)]
-pub struct Row {
-    /// Case name.
-    pub case: &'static str,
-    /// Accuracy preset.
-    pub accuracy: Accuracy,
-    /// Nanoseconds per ray (closest hit plus, for hits, the surface record).
-    pub ns_per_ray: f64,
-    /// Median hit-point error over the shape's size.
-    pub median_error: f64,
-    /// Largest hit-point error over the shape's size.
-    pub max_error: f64,
-    /// Rays where hit/miss disagrees with the reference.
-    pub lost: usize,
-    /// Rays in the set.
-    pub rays: usize,
-}
-
-/// Measures every case under every accuracy.
-#[must_use]
-pub fn rows() -> Vec<Row> {
-    let mut out = Vec::new();
-    for case in cases() {
-        // The reference, independent of every preset: the f64 first root of f in the kept
-        // part (sphere: closed form).
-        let bounds = case.shape.bounds();
-        let reference: Vec<Option<DVec3>> = case
-            .rays
-            .iter()
-            .map(|r| {
-                let (o, d) = (r.origin.as_dvec3(), r.dir.as_dvec3());
-                let t = match case.sphere {
-                    Some((c, radius)) => sphere_root(o, d, c, radius)?,
-                    None => first_root(case.f, case.keep, r, &bounds)?,
-                };
-                Some(o + t * d)
-            })
-            .collect();
-        for accuracy in Accuracy::ALL {
-            let shape = case.shape.clone().with_accuracy(accuracy);
-            // Time: repeat the set until 20 ms have passed.
-            let start = Instant::now();
-            let mut n = 0usize;
-            while start.elapsed().as_millis() < 20 || n == 0 {
-                for r in &case.rays {
-                    if let Some(h) = shape.intersect(black_box(r), Interval::POSITIVE) {
-                        black_box(shape.surface(r, &h));
-                    }
-                }
-                n += case.rays.len();
-            }
-            let ns_per_ray = start.elapsed().as_nanos() as f64 / n as f64;
-            let mut errors = Vec::new();
-            let mut lost = 0;
-            for (r, p_ref) in case.rays.iter().zip(&reference) {
-                match (shape.intersect_surface(r, Interval::POSITIVE), p_ref) {
-                    (Some(s), Some(p)) => errors.push((s.p.as_dvec3() - *p).length() / case.size),
-                    (None, None) => {}
-                    _ => lost += 1,
-                }
-            }
-            errors.sort_by(f64::total_cmp);
-            let median_error = errors.get(errors.len() / 2).copied().unwrap_or(f64::NAN);
-            let max_error = errors.last().copied().unwrap_or(f64::NAN);
-            out.push(Row {
-                case: case.name,
-                accuracy,
-                ns_per_ray,
-                median_error,
-                max_error,
-                lost,
-                rays: case.rays.len(),
-            });
-        }
-    }
-    out
-}
-
-/// The tradeoff table as Markdown.
-#[must_use]
-pub fn table() -> String {
-    let mut s = String::from(
-        "| case | accuracy | ns/ray | median error | max error | lost / rays |\n|---|---|---:|---:|---:|---:|\n",
-    );
-    for r in rows() {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {:.0} | {:.1e} | {:.1e} | {} / {} |",
-            r.case,
-            r.accuracy.name(),
-            r.ns_per_ray,
-            r.median_error,
-            r.max_error,
-            r.lost,
-            r.rays
-        );
-    }
-    s.push_str("\nerror = |p − p_ref| / shape size; p_ref = f64 root of the implicit function along the ray.\n");
-    s
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The sampled reference of the non-sphere cases agrees with the sphere's closed form
-    /// where both apply: every near-sphere ray, to a relative 1e-9 of `t` (f64 roots of the
-    /// same crossing, one by formula and one by regula falsi to f64 width; the sampling
-    /// loses rays only within a sample step of tangency, which these 0.9-of-the-radius aims
-    /// are not).
-    #[test]
-    fn sampled_reference_matches_the_sphere_closed_form() {
-        let case = cases()
-            .into_iter()
-            .find(|c| c.name == "sphere/near")
-            .expect("sphere/near case");
-        // The closed form of the implicit function as written (centre in f64; the shape's
-        // own centre is its f32 rounding, 6e-8 away).
-        assert!(case.sphere.is_some());
-        let (c, r) = (DVec3::new(0.6, -0.48, 0.64) * 5.0, 1.0);
-        let bounds = case.shape.bounds();
-        let mut both = 0;
-        for ray in &case.rays {
-            let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
-            let exact = sphere_root(o, d, c, r);
-            let sampled = first_root(case.f, case.keep, ray, &bounds);
-            assert_eq!(exact.is_some(), sampled.is_some(), "{ray:?}");
-            if let (Some(a), Some(b)) = (exact, sampled) {
-                assert!((a - b).abs() <= 1e-9 * a, "closed form {a} but sampled {b}");
-                both += 1;
-            }
-        }
-        assert!(both > 1000, "only {both} rays hit");
-    }
-}
