@@ -71,6 +71,16 @@ fn main() -> anyhow::Result<()> {
     };
     report::register_font()?;
 
+    let load = |when: &str| {
+        let l = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+        let l: Vec<&str> = l.split_whitespace().take(3).collect();
+        if l.is_empty() {
+            String::new()
+        } else {
+            format!("load average {} {when}", l.join(" "))
+        }
+    };
+    let load_before = load("before");
     let start = std::time::Instant::now();
     let mut areas: Vec<Area> = Vec::new();
     if ["quadrics", "torus", "implicit", "parametric"]
@@ -140,8 +150,9 @@ fn main() -> anyhow::Result<()> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "Written by `cargo xtask tradeoff --write` ({:.0} s on this machine, release build). Every area: each method on the same fixed inputs; time as the median of 5 repeats with (min–max); error against the reference named in the area's text. Plots: log–log, each method a point, the Pareto front in red (points no other point beats in both time and error); a zero error is drawn at {:.0e}. {} guarantees checked, {} broken{}.\n",
+        "Written by `cargo xtask tradeoff --write` ({:.0} s on this machine, release build, {load_before}, {}). Every area: each method on the same fixed inputs; time as the median of 5 repeats with (min–max); error against the reference named in the area's text. Plots: log–log, each method a point, the Pareto front in red (points no other point beats in both time and error); a zero error is drawn at {:.0e}. {} guarantees checked, {} broken{}.\n",
         start.elapsed().as_secs_f64(),
+        load("after"),
         report::ZERO_FLOOR,
         checked,
         broken.len(),

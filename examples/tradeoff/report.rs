@@ -49,7 +49,12 @@ impl fmt::Display for Timing {
 
 /// Runs `f` `repeats` times and returns its time per unit (`f`'s result: how many units
 /// it did), in nanoseconds, with `scale` applied (1e-6 for milliseconds).
+/// With more than one repeat, one untimed run first warms the caches and branch
+/// predictors (else the first method of a table pays for them).
 pub fn time(repeats: usize, scale: f64, mut f: impl FnMut() -> usize) -> Timing {
+    if repeats > 1 {
+        std::hint::black_box(f());
+    }
     let mut v: Vec<f64> = (0..repeats.max(1))
         .map(|_| {
             let start = Instant::now();

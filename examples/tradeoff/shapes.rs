@@ -1,8 +1,8 @@
 //! Analytic shapes: the quadric solve, the torus quartic, implicit root finding and
 //! parametric Newton, every preset on the fixed cases of `raycast-shapes`'s
-//! `benches/cases.rs` against their f64 reference.
+//! `benches/support/cases.rs` against their f64 reference.
 
-#[path = "../../crates/raycast-shapes/benches/cases.rs"]
+#[path = "../../crates/raycast-shapes/benches/support/cases.rs"]
 mod cases;
 
 use crate::report::{Area, Ctx, Point, median_max, time};

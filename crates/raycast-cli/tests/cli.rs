@@ -474,3 +474,52 @@ fn images_do_not_depend_on_the_thread_count() {
     assert!(render("1") == render("2"));
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// `--accuracy` reaches the scene: on a sphere 10⁶ sizes away `fast` (the textbook f32
+/// quadratic) loses the hits `robust` finds, so the images differ, while the scene's own
+/// `[render] accuracy = "fast"` gives the `fast` image and the flag overrides it. A bad name
+/// is a usage error.
+#[test]
+fn the_accuracy_flag_overrides_the_scene_preset() {
+    let dir = temp_dir("accuracy");
+    let scene = |global: &str| {
+        format!(
+            "[camera]\neye = [0, 0, 0]\nlook_at = [6e5, -4.8e5, 6.4e5]\nfov_y = 0.0002\n[render]\nintegrator = \"normals\"\n{global}\n[[object]]\nshape = \"sphere\"\ncenter = [6e5, -4.8e5, 6.4e5]\nradius = 1\n"
+        )
+    };
+    let plain = write(&dir, "plain.toml", &scene(""));
+    let fast = write(&dir, "fast.toml", &scene("accuracy = \"fast\""));
+    let render = |scene: &Path, flag: Option<&str>| {
+        let out = dir.join("o.png");
+        let mut args = vec![
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "24",
+            "--height",
+            "24",
+            "--quiet",
+        ];
+        if let Some(a) = flag {
+            args.extend(["--accuracy", a]);
+        }
+        let o = raycast(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read(out).unwrap()
+    };
+    let robust = render(&plain, None);
+    assert_ne!(
+        robust,
+        render(&plain, Some("fast")),
+        "--accuracy fast changes nothing"
+    );
+    assert_eq!(render(&fast, None), render(&plain, Some("fast")));
+    assert_eq!(render(&fast, Some("robust")), robust);
+    assert_fails(
+        &raycast(&["render", plain.to_str().unwrap(), "--accuracy", "best"]),
+        &["best"],
+    );
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -1,11 +1,12 @@
 //! Criterion groups `shapes/{shape}/{accuracy}`: closest hit plus surface record over the
-//! fixed "near" ray set of each shape in `cases.rs` (the far, small and grazing sets are in
+//! fixed "near" ray set of each shape in `support/cases.rs` (the far, small and grazing sets are in
 //! the tradeoff report, `cargo xtask tradeoff shapes`).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use raycast_core::{Accuracy, Intersect, Interval};
 use std::hint::black_box;
 
+#[path = "support/cases.rs"]
 mod cases;
 
 fn shapes(c: &mut Criterion) {

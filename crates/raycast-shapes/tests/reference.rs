@@ -1,7 +1,7 @@
-//! The f64 reference of the shapes' tradeoff cases (`benches/cases.rs`) checked against
+//! The f64 reference of the shapes' tradeoff cases (`benches/support/cases.rs`) checked against
 //! the sphere's closed form.
 
-#[path = "../benches/cases.rs"]
+#[path = "../benches/support/cases.rs"]
 mod cases;
 use cases::*;
 use glam::DVec3;

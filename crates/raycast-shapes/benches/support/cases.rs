@@ -6,7 +6,7 @@
 //! with its f64 reference.
 //!
 //! The reference of a ray is computed in f64 independently of every preset: the first
-//! sign change of the shape's implicit function `f` (as written in issue 3) along the f64
+//! sign change of the shape's implicit function `f` (as the crate docs write it) along the f64
 //! ray, in the kept part of the surface, found by sampling the ray's stretch through the
 //! padded bounds at 4096 points and refining each bracket with
 //! [`raycast_core::roots::illinois`]; for spheres, the closed form of the closest approach.
