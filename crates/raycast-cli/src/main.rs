@@ -10,8 +10,9 @@ mod progress;
 
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
+use raycast::core::Accuracy;
 use raycast::render::{Aov, Filter, Integrator, render_with};
-use raycast::scene::{MAX_SIZE, MAX_SPP, Scene};
+use raycast::scene::{MAX_SIZE, MAX_SPP, Overrides, Scene};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -99,6 +100,10 @@ struct RenderArgs {
     /// Set a scene variable: the file's `"$KEY"` values become VALUE (over its `[vars]`).
     #[arg(short = 'D', value_name = "KEY=VALUE", value_parser = parse_define)]
     define: Vec<(String, String)>,
+    /// Speed/accuracy preset of the whole scene (overrides the scene's `[render]
+    /// accuracy`; objects with their own `accuracy` keep it): fast, robust, exact.
+    #[arg(long, value_parser = parse_accuracy)]
+    accuracy: Option<Accuracy>,
 }
 
 fn parse_define(text: &str) -> Result<(String, String), String> {
@@ -106,6 +111,11 @@ fn parse_define(text: &str) -> Result<(String, String), String> {
         Some((k, v)) if !k.trim().is_empty() => Ok((k.trim().to_owned(), v.trim().to_owned())),
         _ => Err(format!("`{text}` is not KEY=VALUE")),
     }
+}
+
+fn parse_accuracy(name: &str) -> Result<Accuracy, String> {
+    Accuracy::from_name(name.trim())
+        .ok_or_else(|| format!("unknown accuracy `{name}` (use fast, robust, exact)"))
 }
 
 fn parse_integrator(name: &str) -> Result<Integrator, String> {
@@ -129,10 +139,10 @@ fn parse_filter(name: &str) -> Result<Filter, String> {
     })
 }
 
-fn load(path: Option<&Path>, vars: &[(String, String)]) -> anyhow::Result<Scene> {
+fn load(path: Option<&Path>, over: &Overrides) -> anyhow::Result<Scene> {
     Ok(match path {
-        Some(p) => Scene::load_with(p, vars)?,
-        None => Scene::parse_with(DEFAULT_SCENE, "<default scene>", Path::new("."), vars)?,
+        Some(p) => Scene::load_with(p, over)?,
+        None => Scene::parse_with(DEFAULT_SCENE, "<default scene>", Path::new("."), over)?,
     })
 }
 
@@ -153,7 +163,11 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
             args.output.display()
         ),
     }
-    let mut scene = load(args.scene.as_deref(), &args.define)?;
+    let over = Overrides {
+        vars: args.define.clone(),
+        accuracy: args.accuracy,
+    };
+    let mut scene = load(args.scene.as_deref(), &over)?;
     if let Some(i) = args.integrator {
         scene.world.integrator = i;
     }
@@ -254,7 +268,11 @@ fn fmt3(v: raycast::core::glam::Vec3A) -> String {
 }
 
 fn run_info(path: &Path, vars: &[(String, String)]) -> anyhow::Result<()> {
-    let scene = load(Some(path), vars)?;
+    let over = Overrides {
+        vars: vars.to_vec(),
+        accuracy: None,
+    };
+    let scene = load(Some(path), &over)?;
     let w = &scene.world;
     let count = |names: &mut dyn Iterator<Item = &'static str>| {
         let mut by: BTreeMap<&str, usize> = BTreeMap::new();

@@ -63,6 +63,17 @@ pub struct Scene {
     csg_counters: Vec<(String, crate::features::CsgCounter)>,
 }
 
+/// What a caller sets over a scene file: variables (`key=value` pairs, as `-D` gives
+/// them; they win over the file's `[vars]`) and the speed/accuracy preset (in place of the
+/// file's `[render] accuracy`; objects with their own `accuracy` keep it).
+#[derive(Clone, Debug, Default)]
+pub struct Overrides {
+    /// Variables by name, as text (`"0.5"`, `"[1, 0, 0]"`, `"\"red\""`).
+    pub vars: Vec<(String, String)>,
+    /// The whole scene's preset, over `[render] accuracy`.
+    pub accuracy: Option<Accuracy>,
+}
+
 /// The largest accepted image edge.
 pub const MAX_SIZE: u32 = 16_384;
 /// The largest accepted sample count.
@@ -71,35 +82,35 @@ pub const MAX_SPP: u32 = 65_536;
 impl Scene {
     /// Reads and compiles the scene file at `path`; mesh paths are relative to its folder.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
-        Self::load_with(path, &[])
+        Self::load_with(path, &Overrides::default())
     }
 
-    /// [`Scene::load`] with variables set (`key=value` pairs, as `-D` gives them; they win
-    /// over the file's `[vars]`).
-    pub fn load_with(path: &Path, vars: &[(String, String)]) -> Result<Self, SceneError> {
+    /// [`Scene::load`] with what the command line sets over the file (`-D` variables and
+    /// `--accuracy`).
+    pub fn load_with(path: &Path, over: &Overrides) -> Result<Self, SceneError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|error| SceneError::Io {
             file: file.clone(),
             error,
         })?;
         let base = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
-        Self::parse_with(&text, &file, &base, vars)
+        Self::parse_with(&text, &file, &base, over)
     }
 
     /// Compiles scene `text`; `file` names it in errors and mesh paths are relative to `base`.
     pub fn parse(text: &str, file: &str, base: &Path) -> Result<Self, SceneError> {
-        Self::parse_with(text, file, base, &[])
+        Self::parse_with(text, file, base, &Overrides::default())
     }
 
-    /// [`Scene::parse`] with variables set (see [`Scene::load_with`]).
+    /// [`Scene::parse`] with `over` set over the text (see [`Scene::load_with`]).
     pub fn parse_with(
         text: &str,
         file: &str,
         base: &Path,
-        vars: &[(String, String)],
+        over: &Overrides,
     ) -> Result<Self, SceneError> {
         let written = Source::new(file, text);
-        let substituted = crate::vars::substitute(&written, vars)?;
+        let substituted = crate::vars::substitute(&written, &over.vars)?;
         let src = match &substituted {
             None => written,
             Some((text, shifts)) => Source {
@@ -118,8 +129,9 @@ impl Scene {
             csg_counters: Vec::new(),
             components: Vec::new(),
             features: Default::default(),
+            accuracy: Accuracy::default(),
         }
-        .scene(&desc)
+        .scene(&desc, over.accuracy)
     }
 
     /// The CSG trees that could not answer some queries since the scene was built (a ray
@@ -194,6 +206,8 @@ pub(crate) struct Compiler<'a> {
     pub components: Vec<Component>,
     /// The crate features the scene needs.
     pub features: std::collections::BTreeSet<&'static str>,
+    /// The scene's preset: `[render] accuracy` or the caller's override.
+    pub accuracy: Accuracy,
 }
 
 /// The number (or vector) in `v`, checked finite.
@@ -262,7 +276,21 @@ impl<'a> Compiler<'a> {
         Ok(c)
     }
 
-    fn scene(mut self, d: &SceneDesc) -> Result<Scene, SceneError> {
+    fn scene(mut self, d: &SceneDesc, accuracy: Option<Accuracy>) -> Result<Scene, SceneError> {
+        self.accuracy = match (accuracy, &d.render.accuracy) {
+            (Some(a), _) => a,
+            (None, None) => Accuracy::default(),
+            (None, Some(a)) => Accuracy::from_name(a.get_ref()).ok_or_else(|| {
+                self.err(
+                    a.span(),
+                    "render.accuracy",
+                    format!(
+                        "unknown accuracy \"{}\" (use \"fast\", \"robust\", \"exact\")",
+                        a.get_ref()
+                    ),
+                )
+            })?,
+        };
         let camera = self.camera(&d.camera)?;
         let film = self.film(d)?;
         let (mut materials, names) = self.materials(d)?;
@@ -843,7 +871,7 @@ impl<'a> Compiler<'a> {
             }
         }
         let accuracy = match &d.accuracy {
-            None => Accuracy::default(),
+            None => self.accuracy,
             Some(a) => match (a.get_ref().as_str(), kind) {
                 ("watertight", ShapeKind::Mesh) => Accuracy::Robust,
                 (name, _) => Accuracy::from_name(name).ok_or_else(|| {

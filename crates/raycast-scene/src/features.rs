@@ -72,13 +72,14 @@ pub(crate) fn fluid(
     c: &mut Compiler<'_>,
     at: &str,
     o: &Spanned<ObjectDesc>,
+    acc: raycast_core::Accuracy,
     xf: Option<Transform>,
 ) -> Result<DynShape, SceneError> {
     #[cfg(feature = "fluid")]
-    return crate::fluid::build(c, at, o, xf);
+    return crate::fluid::build(c, at, o, acc, xf);
     #[cfg(not(feature = "fluid"))]
     {
-        let _ = xf;
+        let _ = (acc, xf);
         let span = o.get_ref().shape.as_ref().map_or(o.span(), Spanned::span);
         Err(c.feature_off(span, at, "fluid objects", "fluid"))
     }

@@ -214,7 +214,7 @@ pub(crate) fn build(
             Plane::new(vec(&d.point, "point")?, vec(&d.normal, "normal")?).map_err(fail)?,
             xf,
         ),
-        ShapeKind::Fluid => Object::Other(crate::features::fluid(c, at, o, xf)?),
+        ShapeKind::Fluid => Object::Other(crate::features::fluid(c, at, o, acc, xf)?),
         ShapeKind::Mesh => {
             let p = c.required(at, o, &d.path, "path")?;
             let file = load_mesh(c, at, p, acc)?;
@@ -234,7 +234,7 @@ pub(crate) fn build(
                     let set = InstanceSet::new(
                         meshes.clone(),
                         instances.clone(),
-                        &BuildConfig::default(),
+                        &BuildConfig::from_accuracy(acc),
                     )
                     .map_err(|e| {
                         c.err_from(p.span(), key("path"), &format!("{}: ", p.get_ref()), e)
@@ -311,10 +311,7 @@ pub(crate) fn load_mesh(
             uv.y = 1.0 - uv.y;
         }
     }
-    let options = MeshOptions {
-        accuracy: acc,
-        ..MeshOptions::default()
-    };
+    let options = MeshOptions::from_accuracy(acc);
     let meshes = loaded
         .meshes
         .into_iter()

@@ -1079,10 +1079,12 @@ fn variables_fill_values_and_the_command_line_wins() {
          [[object]]\nshape = \"sphere\"\nradius = \"$r\"\nmaterial = \"m\"\n"
     );
     let top = |vars: &[(&str, &str)]| {
-        let vars: Vec<(String, String)> = vars
-            .iter()
-            .map(|(k, v)| ((*k).into(), (*v).into()))
-            .collect();
+        let vars = crate::Overrides {
+            vars: (vars.iter())
+                .map(|(k, v)| ((*k).into(), (*v).into()))
+                .collect(),
+            accuracy: None,
+        };
         let s = Scene::parse_with(&text, "v.toml", Path::new("."), &vars).unwrap();
         probe(&s, [0.0, 9.0, 0.0], [0.0, -1.0, 0.0]).unwrap().0[1]
     };
@@ -1090,10 +1092,12 @@ fn variables_fill_values_and_the_command_line_wins() {
     assert_eq!(top(&[("r", "0.5")]), 0.5);
     // Errors point at the reference and name it.
     let bad = |vars: &[(&str, &str)]| {
-        let vars: Vec<(String, String)> = vars
-            .iter()
-            .map(|(k, v)| ((*k).into(), (*v).into()))
-            .collect();
+        let vars = crate::Overrides {
+            vars: (vars.iter())
+                .map(|(k, v)| ((*k).into(), (*v).into()))
+                .collect(),
+            accuracy: None,
+        };
         Scene::parse_with(&text, "v.toml", Path::new("."), &vars)
             .unwrap_err()
             .to_string()
@@ -1128,9 +1132,16 @@ fn library_errors_stay_the_source_of_scene_errors() {
     )
     .unwrap_err();
     let source = err.source().expect("a source");
-    assert!(source.downcast_ref::<raycast_mesh::MeshError>().is_some(), "{source:?}");
+    assert!(
+        source.downcast_ref::<raycast_mesh::MeshError>().is_some(),
+        "{source:?}"
+    );
     // The message still reads as before: the location, the key, then the mesh's words.
-    assert!(err.to_string().starts_with("s.toml:6:8: key `object[0].path`: "), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("s.toml:6:8: key `object[0].path`: "),
+        "{err}"
+    );
     assert!(err.to_string().ends_with(&source.to_string()), "{err}");
     // A bad transform keeps the transform's error.
     let err = Scene::parse(
@@ -1139,6 +1150,59 @@ fn library_errors_stay_the_source_of_scene_errors() {
         &dir,
     )
     .unwrap_err();
-    assert!(err.source().unwrap().downcast_ref::<raycast_core::TransformError>().is_some());
+    assert!(
+        err.source()
+            .unwrap()
+            .downcast_ref::<raycast_core::TransformError>()
+            .is_some()
+    );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `[render] accuracy` is every object's default and picks the path estimator; an
+/// override (the command line's `--accuracy`) replaces it, and an object's own key wins
+/// over both. Observed through the far probe of [`probes`], which `fast` loses on a sphere
+/// (the textbook f32 quadratic) and `robust` keeps, and through `World::path`.
+#[test]
+fn render_accuracy_is_the_default_and_an_override_replaces_it() {
+    use raycast_core::Accuracy;
+    let text = |global: &str| {
+        format!(
+            "{CAMERA}[render]\nintegrator = \"path\"\n{global}\n[[object]]\nshape = \"sphere\"\nradius = 1\n[[object]]\nshape = \"sphere\"\nradius = 1\naccuracy = \"robust\"\n"
+        )
+    };
+    let far_of = |s: &Scene, k: usize| probes(s, k).split(" far ").nth(1).map(str::to_owned);
+    let fast = Scene::parse(&text("accuracy = \"fast\""), "s.toml", Path::new(".")).unwrap();
+    assert_eq!(
+        far_of(&fast, 0).as_deref(),
+        Some("-"),
+        "fast loses the far hit"
+    );
+    assert_ne!(
+        far_of(&fast, 1).as_deref(),
+        Some("-"),
+        "the object's own key wins"
+    );
+    assert_eq!(fast.world.path.rr_depth, 1);
+    let overridden = Scene::parse_with(
+        &text("accuracy = \"fast\""),
+        "s.toml",
+        Path::new("."),
+        &crate::Overrides {
+            accuracy: Some(Accuracy::Robust),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_ne!(far_of(&overridden, 0).as_deref(), Some("-"));
+    assert_eq!(overridden.world.path.rr_depth, 5);
+    let exact = Scene::parse(&text("accuracy = \"exact\""), "s.toml", Path::new(".")).unwrap();
+    assert_eq!(exact.world.path.rr_depth, exact.world.path.max_depth);
+    let default = Scene::parse(&text(""), "s.toml", Path::new(".")).unwrap();
+    assert_eq!(default.world.path, raycast_render::PathSettings::default());
+    let err = Scene::parse(&text("accuracy = \"best\""), "s.toml", Path::new(".")).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        r#"s.toml:6:12: key `render.accuracy`: unknown accuracy "best" (use "fast", "robust", "exact")"#
+    );
 }

@@ -8,18 +8,45 @@ use std::path::Path;
 
 /// Small shipped scenes (the ones whose meshes and particle files load fast).
 const SCENES: [(&str, &str); 4] = [
-    ("one_sphere.toml", include_str!("../../../scenes/one_sphere.toml")),
+    (
+        "one_sphere.toml",
+        include_str!("../../../scenes/one_sphere.toml"),
+    ),
     ("default.toml", include_str!("../../../scenes/default.toml")),
     ("csg.toml", include_str!("../../../scenes/csg.toml")),
-    ("quadrics.toml", include_str!("../../../scenes/quadrics.toml")),
+    (
+        "quadrics.toml",
+        include_str!("../../../scenes/quadrics.toml"),
+    ),
 ];
 
 /// Pieces a mutation may insert: TOML punctuation, extreme numbers, keys and values of
 /// the format.
 const PIECES: [&str; 24] = [
-    "=", "[", "]", "{", "}", ",", "\"", "\n", "[[object]]\n", "[[group]]\n", "nan", "inf",
-    "-1", "0", "1e39", "-0.0", "1e-45", "\"$x\"", "shape = \"mesh\"", "instance = \"g\"",
-    "csg = \"union\"", "radius = ", "transform = { scale = [0, 0, 0] }", "[vars]\nx = 1\n",
+    "=",
+    "[",
+    "]",
+    "{",
+    "}",
+    ",",
+    "\"",
+    "\n",
+    "[[object]]\n",
+    "[[group]]\n",
+    "nan",
+    "inf",
+    "-1",
+    "0",
+    "1e39",
+    "-0.0",
+    "1e-45",
+    "\"$x\"",
+    "shape = \"mesh\"",
+    "instance = \"g\"",
+    "csg = \"union\"",
+    "radius = ",
+    "transform = { scale = [0, 0, 0] }",
+    "[vars]\nx = 1\n",
 ];
 
 fn parse(text: &str) -> Result<Scene, SceneError> {
