@@ -354,6 +354,23 @@ fn run_info(path: &Path, vars: &[(String, String)]) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The error and its causes on one line. A library error that already quotes its cause
+/// (a scene error names the mesh error that made it) keeps it as its `source()` too, so a
+/// cause whose text is already in the line is not repeated.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string().replace('\n', " ");
+        if !line.contains(&text) {
+            if !line.is_empty() {
+                line.push_str(": ");
+            }
+            line.push_str(&text);
+        }
+    }
+    line
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -382,7 +399,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
+            eprintln!("error: {}", one_line(&e));
             ExitCode::from(2)
         }
     }

@@ -576,3 +576,28 @@ fn the_accuracy_flag_overrides_the_scene_preset() {
     );
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// A scene error keeps the mesh error that caused it as its `source()` and quotes it too:
+/// the message names the problem once, not once per link of the chain.
+#[test]
+fn a_missing_mesh_file_is_reported_once() {
+    let dir = temp_dir("missing-mesh");
+    let scene = write(
+        &dir,
+        "m.toml",
+        &format!("{CAMERA}[[object]]\nshape = \"mesh\"\npath = \"nowhere.obj\"\n"),
+    );
+    let out = dir.join("m.png");
+    let o = raycast(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_fails(&o, &["m.toml:6:8: key `object[0].path`", "nowhere.obj"]);
+    let message = stderr(&o);
+    assert_eq!(message.matches("nowhere.obj").count(), 1, "{message}");
+    assert_eq!(message.matches("os error 2").count(), 1, "{message}");
+    std::fs::remove_dir_all(dir).ok();
+}
