@@ -248,8 +248,36 @@ impl<S: SampleShape> SampleShape for Transformed<S> {
     }
 }
 
+/// SplitMix64's finaliser (Steele, Lea and Flood, "Fast splittable pseudorandom number
+/// generators", OOPSLA 2014): a bijective 64-bit mix, so nearby inputs give unrelated
+/// outputs. The one hash behind every seeded stream and deterministic jitter here.
+#[inline]
+#[must_use]
+pub const fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// The `i`-th output of SplitMix64 seeded with 0: [`mix64`] of `i` steps of the golden
+/// ratio increment, a well-spread 64-bit hash of an index.
+#[inline]
+#[must_use]
+pub const fn splitmix64(i: u64) -> u64 {
+    mix64(i.wrapping_add(0x9e37_79b9_7f4a_7c15))
+}
+
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    #[test]
+    fn splitmix64_matches_the_reference_stream() {
+        // The first outputs of Vigna's reference `splitmix64.c` seeded with 0.
+        assert_eq!(splitmix64(0), 0xe220_a839_7b1d_cdaf);
+        assert_eq!(splitmix64(0x9e37_79b9_7f4a_7c15), 0x6e78_9e6a_a1b9_65f4);
+    }
+
     use super::*;
 
     #[test]

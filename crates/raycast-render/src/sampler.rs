@@ -6,15 +6,7 @@
 use glam::Vec2;
 use rand::RngCore;
 use rand_pcg::Pcg32;
-
-/// SplitMix64's finaliser (Steele, Lea and Flood 2014): a bijective 64-bit mix, so nearby
-/// indices give unrelated seeds.
-#[inline]
-const fn mix64(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
+use raycast_core::mix64;
 
 /// A per-pixel, per-sample stream of uniform numbers in `[0, 1)`.
 #[derive(Clone, Debug)]

@@ -7,9 +7,7 @@ use raycast_core::{
     Aabb, Accuracy, Intersect, Interval, MACHINE_EPSILON, Ray, SurfaceHit, gamma_f64,
 };
 use raycast_shapes::*;
-use support::Rng;
-
-mod support;
+use raycast_testkit::Rng;
 
 fn v(x: f32, y: f32, z: f32) -> Vec3A {
     Vec3A::new(x, y, z)
@@ -29,7 +27,7 @@ fn sphere_reference(o: DVec3, d: DVec3, c: DVec3, r: f64) -> Option<f64> {
 /// reference's own f64 error is far below it), and the hit point lies within its error
 /// bound of the exact intersection.
 fn far_or_small(dist: f32, r: f32) {
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     let center = v(dist * 0.6, dist * -0.48, dist * 0.64);
     for acc in [Accuracy::Robust, Accuracy::Exact] {
         let s = Sphere::new(center, r).unwrap().with_accuracy(acc);
@@ -435,7 +433,7 @@ fn quadric_agrees_with_each_special_quadric() {
          [1.0, 0.0, 0.0, 0.0,  0.0, 0.25, 0.0, 0.0,  0.0, 0.0, -1.0, 0.0,  0.0, 0.0, 0.0, 1.0],
          b(v(-1.8, -3.6, -2.0), v(1.8, 3.6, 2.0))),
     ];
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     for (shape, rows, bounds) in cases {
         let q = Quadric::new(rows, bounds).unwrap();
         let (mut both, mut differ) = (0, 0);

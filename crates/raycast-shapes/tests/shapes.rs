@@ -6,9 +6,7 @@ use glam::{DMat3, DVec3, Vec2, Vec3, Vec3A};
 use proptest::prelude::*;
 use raycast_core::{Aabb, Accuracy, Crossings, Intersect, Interval, Ray, SurfaceHit, Transform};
 use raycast_shapes::*;
-use support::Rng;
-
-mod support;
+use raycast_testkit::Rng;
 
 /// A shape under test with its reference.
 struct Spec {
@@ -299,7 +297,7 @@ fn check_normal(spec: &Spec, s: &SurfaceHit) -> Result<(), String> {
 
 /// Rays spawned from `n` hits on both sides never hit the surface again close to the origin.
 fn self_hits(spec: &Spec, shape: &dyn Intersect, n: usize, seed: u64) -> usize {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let (mut found, mut bad, mut tries) = (0, 0, 0);
     while found < n && tries < 20 * n {
         tries += 1;
@@ -311,12 +309,16 @@ fn self_hits(spec: &Spec, shape: &dyn Intersect, n: usize, seed: u64) -> usize {
         for side in [s.normal, -s.normal] {
             let w = cosine_dir(&mut rng, side);
             let r2 = s.spawn_ray(w);
-            // A self-hit finds the same surface again within a few error bounds of the
-            // origin. Near an edge the ray may legitimately meet the adjacent face (cuboid,
-            // cylinder cap) that close: that face's normal differs, so it is not counted.
+            // A self-hit finds the same point again, within a few error bounds of it, so
+            // with the same normal up to rounding. Near an edge the ray may legitimately
+            // meet the adjacent face (cuboid, cylinder cap) that close, and where the
+            // surface curves tightly (a cone near its apex, placed 1000 units out, where the
+            // error bound is 5e-4) a grazing ray crosses a genuine chord that short (checked
+            // in f64: the ray runs inside the solid and out again); there the normal has
+            // turned by the chord's angle, so neither is counted.
             if let Some(h) = shape.intersect(&r2, Interval::POSITIVE)
                 && (r2.at(h.t) - s.p).abs().max_element() <= 16.0 * s.p_error.max_element()
-                && shape.surface(&r2, &h).normal.dot(s.normal) > 0.9
+                && shape.surface(&r2, &h).normal.dot(s.normal) > 0.999
             {
                 bad += 1;
             }

@@ -181,14 +181,8 @@ impl fmt::Debug for MeshParams {
     }
 }
 
-/// splitmix64: a tiny deterministic hash for reproducible jitter.
-#[must_use]
-pub(crate) fn mix(mut x: u64) -> u64 {
-    x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    x ^ (x >> 31)
-}
+/// SplitMix64 of `x`: a deterministic hash for reproducible jitter.
+pub(crate) use raycast_core::splitmix64 as mix;
 
 /// A number in `[-1, 1)` from a hash.
 fn unit_hash(x: u64) -> f64 {

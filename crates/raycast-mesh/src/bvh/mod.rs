@@ -140,11 +140,8 @@ fn build_boxes(boxes: &[Aabb]) -> Vec<obvhs::aabb::Aabb> {
         .max(1e-30);
     let step = size * f32::powi(2.0, -16);
     crate::map_indices(boxes.len(), |i| {
-        // Three well-mixed fractions of the index (SplitMix64 finaliser).
-        let mut z = (i as u64).wrapping_add(0x9E37_79B9_7F4A_7C15);
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
+        // Three well-mixed fractions of the index.
+        let z = raycast_core::splitmix64(i as u64);
         let f = |k: u32| ((z >> (k * 21)) & 0x1F_FFFF) as f32 / (1u32 << 21) as f32;
         let offset = Vec3A::new(f(0), f(1), f(2)) * step;
         let b = build_box(&boxes[i]);
