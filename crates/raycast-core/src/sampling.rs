@@ -278,8 +278,6 @@ mod tests {
         assert_eq!(splitmix64(0x9e37_79b9_7f4a_7c15), 0x6e78_9e6a_a1b9_65f4);
     }
 
-    use super::*;
-
     #[test]
     fn warps_land_where_they_should() {
         for i in 0..64 {
