@@ -12,6 +12,8 @@ use raycast_core::{SampleShape, ShapeSample, Transform, uniform_triangle};
 #[derive(Clone, Debug, Default)]
 pub struct TriangleLight {
     tris: Vec<[Vec3A; 3]>,
+    /// Each triangle's unit normal (zero for a degenerate one), computed once.
+    normals: Vec<Vec3A>,
     /// Running area sums, `cdf[i]` = area of triangles `0..=i`.
     cdf: Vec<f32>,
     area: f32,
@@ -31,8 +33,13 @@ impl TriangleLight {
                 sum as f32
             })
             .collect();
+        let normals = tris
+            .iter()
+            .map(|t| (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero())
+            .collect();
         Self {
             tris,
+            normals,
             cdf,
             area: sum as f32,
         }
@@ -95,7 +102,10 @@ impl SampleShape for TriangleLight {
         };
         let [a, b, c] = self.tris[i];
         let bary = uniform_triangle(Vec2::new(ux, u.y));
-        let n = (b - a).cross(c - a).try_normalize()?;
+        let n = self.normals[i];
+        if n == Vec3A::ZERO {
+            return None;
+        }
         Some(ShapeSample {
             p: a * bary.x + b * bary.y + c * (1.0 - bary.x - bary.y),
             n,

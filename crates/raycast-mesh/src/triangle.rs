@@ -464,10 +464,17 @@ pub fn geometric_normal(p: &[Vec3A; 3]) -> Vec3A {
     // one rounding each, so needles and slivers get their true plane, not an f32 cancellation.
     let (a, b, c) = (p[0].as_dvec3(), p[1].as_dvec3(), p[2].as_dvec3());
     let n = (b - a).cross(c - a);
-    // Rescale first so that tiny and huge triangles normalise without under/overflow.
+    // Rescale first so that tiny and huge triangles normalise without under/overflow: by
+    // the power of two that brings the largest component into [1, 2), which is exact, so
+    // the f32 rounding and normalisation that follow are the only errors (a few ulps, at
+    // the cost of one f32 square root and division instead of f64 ones).
     let s = n.abs().max_element();
     if s > 0.0 && s.is_finite() {
-        (n / s).normalize().as_vec3a()
+        let exponent = (s.to_bits() >> 52) & 0x7ff;
+        // `s` is a normal f64 (f32 inputs' products are far from the subnormal range),
+        // so 2^-(exponent - 1023) is too.
+        let scale = f64::from_bits((2046 - exponent) << 52);
+        (n * scale).as_vec3a().normalize()
     } else {
         Vec3A::Z
     }
