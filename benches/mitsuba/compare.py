@@ -1,7 +1,7 @@
 """Mitsuba 3 against raycast on the Cornell box, side by side in one run.
 
 Mitsuba renders its built-in `mi.cornell_box()` (256×256, `path`, max_depth 8, its
-independent sampler and Gaussian filter); raycast renders scenes/cornell.toml, the same box
+independent sampler and Gaussian filter); raycast renders scenes/cornell.toml (or each `--scene`), the same box
 exported from Mitsuba (benches/mitsuba/export_cornell.py), at the same size, depth and
 samples per pixel, with `raycast render --integrator path`. Runs alternate between the two
 (the machine is shared), each is repeated, and the median wall time gives camera samples/s
@@ -44,11 +44,11 @@ def mitsuba_runner(variant, spp):
     return run
 
 
-def raycast_runner(binary, spp, out):
+def raycast_runner(binary, spp, out, scene):
     def run():
         t = time.perf_counter()
         subprocess.run(
-            [binary, "render", os.path.join(ROOT, "scenes", "cornell.toml"),
+            [binary, "render", scene,
              "--width", "256", "--height", "256", "--spp", str(spp),
              "--integrator", "path", "-o", out, "--quiet"],
             check=True)
@@ -64,7 +64,11 @@ def main():
     ap.add_argument("--raycast", default=os.path.join(ROOT, "target", "release", "raycast"))
     ap.add_argument("--variants", default="llvm_ad_rgb,scalar_rgb")
     ap.add_argument("--out", default=os.path.join(ROOT, "target", "mitsuba"))
+    ap.add_argument("--scene", action="append",
+                    help="raycast scene(s) to time (default scenes/cornell.toml; "
+                         "benches/mitsuba/cornell-meshes.toml is the all-mesh box)")
     a = ap.parse_args()
+    scenes = a.scene or [os.path.join(ROOT, "scenes", "cornell.toml")]
     os.makedirs(a.out, exist_ok=True)
     samples = 256 * 256 * a.spp
     results = {}
@@ -80,18 +84,22 @@ def main():
             "print(json.dumps(ts))"
         ) % (os.path.dirname(__file__), variant, a.spp, 1,
              os.path.join(a.out, f"mitsuba_{variant}.exr"))
-        times = {"mitsuba " + variant: [], "raycast": results.get("raycast", [])}
-        rc_run = raycast_runner(a.raycast, a.spp, os.path.join(a.out, "raycast.exr"))
+        names = ["raycast " + os.path.basename(sc) for sc in scenes]
+        times = {"mitsuba " + variant: []}
+        times.update({n: results.get(n, []) for n in names})
+        runners = [raycast_runner(a.raycast, a.spp, os.path.join(a.out, n.split()[1] + ".exr"), sc)
+                   for n, sc in zip(names, scenes)]
         for _ in range(a.runs):
             out = subprocess.run([sys.executable, "-c", code], check=True,
                                  capture_output=True, text=True).stdout
             times["mitsuba " + variant] += eval(out.strip().splitlines()[-1])
-            times["raycast"].append(rc_run()[0])
+            for n, run in zip(names, runners):
+                times[n].append(run()[0])
         results.update(times)
     print(f"Cornell box 256×256, {a.spp} spp, path, max_depth 8 — median of {a.runs} alternating runs")
     for name, ts in results.items():
         med = statistics.median(ts)
-        print(f"{name:24s} {med:7.3f} s  {samples / med / 1e6:6.2f} M camera samples/s   (runs: {', '.join('%.3f' % t for t in ts)})")
+        print(f"{name:36s} {med:7.3f} s  {samples / med / 1e6:6.2f} M camera samples/s   (runs: {', '.join('%.3f' % t for t in ts)})")
 
 
 if __name__ == "__main__":

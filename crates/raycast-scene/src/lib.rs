@@ -129,6 +129,7 @@
 //! | `paraboloid` | `radius`, `z_min = 0`, `z_max`, `phi_max = 360`, `closed = false` (a cap at `z_max`) |
 //! | `hyperboloid` | `radii`, `sheets = 1`, `z_min`, `z_max`, `phi_max = 360` |
 //! | `disk` | `radius`, `inner_radius = 0`, `height = 0`, `phi_max = 360` |
+//! | `quad` | `corner`, `edge_u`, `edge_v`: the parallelogram `corner + u·edge_u + v·edge_v`, `u, v ∈ [0, 1]`, facing `edge_u × edge_v` (Mitsuba's `rectangle`; an area light when it emits) |
 //! | `quadric` | `matrix` (16 numbers, symmetric, row-major), `bounds = { min, max }` |
 //! | `cuboid` | `min`, `max` |
 //! | `torus` | `major_radius`, `minor_radius` (about the z axis) |

@@ -15,7 +15,7 @@ use glam::{Vec3, Vec3A};
 use raycast_core::{SampleShape, Transform};
 use raycast_mesh::TriangleLight;
 use raycast_render::{AreaLight, Environment, Light, Material, ObjectId, PathSettings};
-use raycast_shapes::{Cuboid, Disk, Sphere};
+use raycast_shapes::{Cuboid, Disk, Quad, Sphere};
 use serde::Deserialize;
 use std::ops::Range;
 use std::sync::Arc;
@@ -338,6 +338,13 @@ impl Compiler<'_> {
                 )
                 .ok()
                 .map(|c| placed(Arc::new(c))),
+                ShapeKind::Quad if whole != Vec3::ZERO => Quad::new(
+                    v3(&desc.corner, "corner", Vec3A::ZERO)?,
+                    v3(&desc.edge_u, "edge_u", Vec3A::X)?,
+                    v3(&desc.edge_v, "edge_v", Vec3A::Y)?,
+                )
+                .ok()
+                .map(|q| placed(Arc::new(q))),
                 _ => None,
             };
             if let Some(shape) = flat {
@@ -648,7 +655,7 @@ material = "lamp"
     /// The cuboid (a 1 × 0.01 × 1 slab, lit side down) matches its bottom square's
     /// irradiance to within its thin rim's share.
     #[test]
-    fn disks_and_cuboids_are_area_lights() {
+    fn disks_cuboids_and_quads_are_area_lights() {
         use std::f32::consts::PI;
         let disk = "shape = \"disk\"\nradius = 0.5\ntransform = { rotate_deg = [90.0, 0.0, 0.0], translate = [0.0, 2.0, 0.0] }";
         let e = PI * 8.0 * 0.25 / (0.25 + 4.0);
@@ -687,6 +694,23 @@ material = "lamp"
             0.5 * square_e,
             0.02,
             "phong, cuboid",
+        );
+        // The same square as a quad facing down (x × z = −y): the same irradiance.
+        let quad = "shape = \"quad\"\ncorner = [-0.5, 1.99, -0.5]\nedge_u = [1.0, 0.0, 0.0]\nedge_v = [0.0, 0.0, 1.0]";
+        let mut phong = lit_floor(PHONG_FLOOR, quad, "");
+        assert_eq!(phong.world.area_lights.len(), 1);
+        close(
+            floor_radiance(&mut phong, Integrator::Phong, n),
+            0.5 * square_e,
+            0.02,
+            "phong, quad",
+        );
+        let mut path = lit_floor("kind = \"lambert\"\ndiffuse = [0.5, 0.5, 0.5]", quad, "");
+        close(
+            floor_radiance(&mut path, Integrator::Path, n),
+            0.5 / PI * square_e,
+            0.02,
+            "path, quad",
         );
     }
 

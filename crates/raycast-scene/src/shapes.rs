@@ -14,7 +14,7 @@ use raycast_mesh::{
 use raycast_render::{Material, Phong};
 use raycast_shapes::{
     Cone, Cuboid, Cylinder, Disk, Ellipsoid, Hyperboloid, Implicit, Paraboloid, Parametric, Plane,
-    Quadric, ShapeError, Sphere, Torus,
+    Quad, Quadric, ShapeError, Sphere, Torus,
 };
 use std::path::Path;
 use std::sync::Arc;
@@ -167,6 +167,15 @@ pub(crate) fn build(
                 xf,
             )
         }
+        ShapeKind::Quad => Object::shape(
+            Quad::new(
+                vec(&d.corner, "corner")?,
+                vec(&d.edge_u, "edge_u")?,
+                vec(&d.edge_v, "edge_v")?,
+            )
+            .map_err(fail)?,
+            xf,
+        ),
         ShapeKind::Quadric => {
             let m = c.required(at, o, &d.matrix, "matrix")?;
             let rows: [f32; 16] = m.get_ref().as_slice().try_into().map_err(|_| {

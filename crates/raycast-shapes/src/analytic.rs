@@ -3,7 +3,7 @@
 
 use crate::{
     Cone, Cuboid, Cylinder, Disk, Ellipsoid, Hyperboloid, Implicit, Paraboloid, Parametric, Plane,
-    Quadric, Sphere, Torus,
+    Quad, Quadric, Sphere, Torus,
 };
 use glam::Vec3A;
 use raycast_core::{
@@ -29,6 +29,8 @@ pub enum Analytic {
     Hyperboloid(Hyperboloid),
     /// See [`Disk`].
     Disk(Disk),
+    /// See [`Quad`].
+    Quad(Quad),
     /// See [`Quadric`].
     Quadric(Quadric),
     /// See [`Cuboid`].
@@ -52,6 +54,7 @@ macro_rules! dispatch {
             Analytic::Paraboloid($s) => $e,
             Analytic::Hyperboloid($s) => $e,
             Analytic::Disk($s) => $e,
+            Analytic::Quad($s) => $e,
             Analytic::Quadric($s) => $e,
             Analytic::Cuboid($s) => $e,
             Analytic::Torus($s) => $e,
@@ -77,7 +80,7 @@ impl Analytic {
             Self::Torus(s) => Self::Torus(s.with_accuracy(accuracy)),
             Self::Implicit(s) => Self::Implicit(s.with_accuracy(accuracy)),
             Self::Parametric(s) => Self::Parametric(s.with_accuracy(accuracy)),
-            other @ (Self::Plane(_) | Self::Disk(_) | Self::Cuboid(_)) => other,
+            other @ (Self::Plane(_) | Self::Disk(_) | Self::Quad(_) | Self::Cuboid(_)) => other,
         }
     }
 
@@ -93,6 +96,7 @@ impl Analytic {
             Self::Paraboloid(_) => "paraboloid",
             Self::Hyperboloid(_) => "hyperboloid",
             Self::Disk(_) => "disk",
+            Self::Quad(_) => "quad",
             Self::Quadric(_) => "quadric",
             Self::Cuboid(_) => "cuboid",
             Self::Torus(_) => "torus",
@@ -163,6 +167,7 @@ from_shape!(
     Paraboloid,
     Hyperboloid,
     Disk,
+    Quad,
     Quadric,
     Cuboid,
     Torus,

@@ -28,6 +28,7 @@
 //! | [`Paraboloid`] | `z = z_max (x² + y²)/r²`, `z_min ≤ z ≤ z_max` | no |
 //! | [`Hyperboloid`] | `(x/a)² + (y/b)² − (z/c)² = ±1` (1 or 2 sheets) | no |
 //! | [`Disk`] | `z = h`, `r_i ≤ ρ ≤ r`, normal `+z` | no |
+//! | [`Quad`] | `c + u e_u + v e_v`, `u, v ∈ [0, 1]`, normal `e_u × e_v` | no |
 //! | [`Quadric`] | `pᵀQp = 0` in a box | no |
 //! | [`Cuboid`] | `[min, max]` | yes |
 //! | [`Torus`] | `(ρ − R)² + z² = r²` | yes |
@@ -91,6 +92,7 @@ mod implicit;
 mod paraboloid;
 mod parametric;
 mod plane;
+mod quad;
 mod quadric;
 mod sample;
 mod sphere;
@@ -108,6 +110,7 @@ pub use implicit::{Implicit, ImplicitConfig};
 pub use paraboloid::Paraboloid;
 pub use parametric::{Parametric, ParametricConfig};
 pub use plane::Plane;
+pub use quad::Quad;
 pub use quadric::Quadric;
 pub use sphere::Sphere;
 pub use torus::Torus;

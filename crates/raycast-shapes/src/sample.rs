@@ -1,4 +1,5 @@
-//! Analytic shapes as area lights: [`SampleShape`] for whole spheres, disks and cuboids.
+//! Analytic shapes as area lights: [`SampleShape`] for whole spheres, disks, quads and
+//! cuboids.
 //!
 //! Spheres (pbrt-v4 §6.2.4): by area the
 //! point is uniform on the sphere (density `1 / 4πr²`); from a reference point outside, the
@@ -11,9 +12,10 @@
 //! drawn as `√(r_i² + u (r² − r_i²))` and the angle as `u · phi_max`; the density is
 //! `1 / area` with `area = phi_max/2 · (r² − r_i²)`. Cuboids: a face picked with probability
 //! proportional to its area, then a uniform point on it; the density is `1 / area` of the
-//! whole surface. Both convert to solid angle by the default of [`SampleShape`].
+//! whole surface. Quads: `c + u.x e_u + u.y e_v`, uniform by area, density `1 / |e_u × e_v|`.
+//! Disks, cuboids and quads convert to solid angle by the default of [`SampleShape`].
 
-use crate::{Cuboid, Disk, Sphere};
+use crate::{Cuboid, Disk, Quad, Sphere};
 use glam::{Vec2, Vec3A};
 use raycast_core::{Frame, SampleShape, ShapeSample, area_to_solid_angle, uniform_sphere};
 use std::f32::consts::{PI, TAU};
@@ -103,6 +105,25 @@ impl SampleShape for Sphere {
             1.0 - (1.0 - sin2_max).max(0.0).sqrt()
         };
         1.0 / (TAU * one_minus_cos_max)
+    }
+}
+
+impl SampleShape for Quad {
+    fn area(&self) -> f32 {
+        Quad::area(self)
+    }
+
+    fn sample_area(&self, u: Vec2) -> Option<ShapeSample> {
+        let (eu, ev) = self.edges();
+        Some(ShapeSample {
+            p: self.corner() + u.x * eu + u.y * ev,
+            n: self.normal(),
+            pdf: 1.0 / Quad::area(self),
+        })
+    }
+
+    fn pdf_area(&self, _p: Vec3A, _n: Vec3A) -> f32 {
+        1.0 / Quad::area(self)
     }
 }
 
@@ -225,6 +246,44 @@ mod tests {
 
     /// Disk and cuboid samples lie on the surface, and the cuboid's faces are picked in
     /// proportion to their areas (tolerance: 5 standard errors of 60 000 draws).
+    /// Quad samples lie on the quad (a ray down its normal through each finds it there) and
+    /// are uniform: their mean is the centre, to 5 standard errors of 40 000 draws.
+    #[test]
+    fn quad_samples_lie_on_it_uniformly() {
+        use raycast_core::{Intersect, Interval, Ray};
+        let q = crate::Quad::new(
+            Vec3A::new(1.0, -2.0, 0.5),
+            Vec3A::new(2.0, 0.0, 1.0),
+            Vec3A::new(0.0, 1.5, 0.0),
+        )
+        .unwrap();
+        let (eu, ev) = q.edges();
+        let centre = q.corner() + 0.5 * (eu + ev);
+        let n = 40_000;
+        let mut sum = Vec3A::ZERO;
+        for i in 0..n {
+            let u = Vec2::new(
+                (i as f32 + 0.5) / n as f32,
+                ((i * 7919) % n) as f32 / n as f32,
+            );
+            let s = q.sample_area(u).unwrap();
+            assert_eq!(s.n, q.normal());
+            assert!((s.pdf * q.area() - 1.0).abs() < 1e-6);
+            let ray = Ray::new(s.p + s.n, -s.n);
+            let h = q.intersect_surface(&ray, Interval::POSITIVE).unwrap();
+            assert!((h.p - s.p).abs().max_element() < 1e-5, "{s:?} {h:?}");
+            sum += s.p;
+        }
+        // Per axis the uniform point's standard deviation is below half the quad's extent.
+        let sigma = 0.5 * (eu.abs() + ev.abs()) / (n as f32).sqrt();
+        assert!(
+            ((sum / n as f32) - centre)
+                .abs()
+                .cmple(5.0 * sigma + 1e-6)
+                .all()
+        );
+    }
+
     #[test]
     fn disk_and_cuboid_samples_lie_on_them() {
         let disk = Disk::new(2.0, 0.5, 0.25, 270.0).unwrap();

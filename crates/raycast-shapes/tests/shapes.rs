@@ -137,6 +137,33 @@ fn hyperboloid2() -> Spec {
         no_self_hits: true,
     }
 }
+// A slanted parallelogram; its numbers are exact in f32, so the reference is the shape.
+const QUAD_CORNER: DVec3 = DVec3::new(-1.0, -0.5, 0.25);
+const QUAD_U: DVec3 = DVec3::new(1.625, 0.375, 0.625);
+const QUAD_V: DVec3 = DVec3::new(-0.3125, 1.25, 0.5);
+
+/// `(u, v)` of a point of the quad's plane: `p − c = u e_u + v e_v`.
+fn quad_uv(p: DVec3) -> (f64, f64) {
+    let n = QUAD_U.cross(QUAD_V);
+    let q = p - QUAD_CORNER;
+    let l2 = n.length_squared();
+    (q.dot(QUAD_V.cross(n)) / l2, q.dot(n.cross(QUAD_U)) / l2)
+}
+
+fn quad() -> Spec {
+    let shape = Quad::new(QUAD_CORNER.as_vec3a(), QUAD_U.as_vec3a(), QUAD_V.as_vec3a()).unwrap();
+    Spec {
+        region: shape.bounds(),
+        shape: shape.into(),
+        f: |p| QUAD_U.cross(QUAD_V).dot(p - QUAD_CORNER),
+        kept: |p, e| {
+            let (u, v) = quad_uv(p);
+            (-e..=1.0 + e).contains(&u) && (-e..=1.0 + e).contains(&v)
+        },
+        no_self_hits: true,
+    }
+}
+
 fn disk() -> Spec {
     Spec {
         shape: Disk::new(1.0, 0.3, 0.5, 300.0).unwrap().into(),
@@ -603,6 +630,7 @@ shape_tests!(
     hyperboloid1,
     hyperboloid2,
     disk,
+    quad,
     plane,
     quadric,
     cuboid,
