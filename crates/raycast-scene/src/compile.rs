@@ -80,7 +80,8 @@ pub const MAX_SIZE: u32 = 16_384;
 pub const MAX_SPP: u32 = 65_536;
 
 impl Scene {
-    /// Reads and compiles the scene file at `path`; mesh paths are relative to its folder.
+    /// Reads and compiles the scene file at `path`, TOML or (when its name ends in `.json`)
+    /// JSON; mesh paths are relative to its folder.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
         Self::load_with(path, &Overrides::default())
     }
@@ -97,7 +98,8 @@ impl Scene {
         Self::parse_with(&text, &file, &base, over)
     }
 
-    /// Compiles scene `text`; `file` names it in errors and mesh paths are relative to `base`.
+    /// Compiles scene `text`; `file` names it in errors (and a name ending in `.json` reads
+    /// the text as the JSON form) and mesh paths are relative to `base`.
     pub fn parse(text: &str, file: &str, base: &Path) -> Result<Self, SceneError> {
         Self::parse_with(text, file, base, &Overrides::default())
     }
@@ -109,7 +111,12 @@ impl Scene {
         base: &Path,
         over: &Overrides,
     ) -> Result<Self, SceneError> {
-        let written = Source::new(file, text);
+        let json = (crate::json::is_json(file))
+            .then(|| crate::json::to_toml(text, file))
+            .transpose()?;
+        let written = json
+            .as_ref()
+            .map_or_else(|| Source::new(file, text), |t| t.source(file, text));
         let substituted = crate::vars::substitute(&written, &over.vars)?;
         let src = match &substituted {
             None => written,

@@ -53,10 +53,14 @@ pub(crate) struct Source<'a> {
     pub file: &'a str,
     /// What is parsed: the file with its variables substituted.
     pub text: &'a str,
-    /// The file as written, where locations point.
+    /// The file as written, where locations point (unless it is `translated`), before its
+    /// variables are substituted.
     pub written: &'a str,
     /// The substitutions that made `text` from `written`.
     pub shifts: &'a [crate::vars::Shift],
+    /// When `written` is a translation of the file (its JSON form read as TOML): the file's
+    /// text, where locations then point, and the map from `written` to it.
+    pub translated: Option<(&'a str, &'a [crate::vars::Shift])>,
 }
 
 impl<'a> Source<'a> {
@@ -67,6 +71,7 @@ impl<'a> Source<'a> {
             text,
             written: text,
             shifts: &[],
+            translated: None,
         }
     }
 
@@ -81,8 +86,12 @@ impl<'a> Source<'a> {
     /// 1-based line and column (in characters) in the file as written of byte `offset` of
     /// the parsed text.
     pub fn line_col(&self, offset: usize) -> (usize, usize) {
-        let text = self.written;
-        let mut offset = crate::vars::to_file(self.shifts, offset).min(text.len());
+        let offset = crate::vars::to_file(self.shifts, offset);
+        let (text, offset) = match self.translated {
+            None => (self.written, offset),
+            Some((file, map)) => (file, crate::vars::to_file(map, offset)),
+        };
+        let mut offset = offset.min(text.len());
         while !text.is_char_boundary(offset) {
             offset -= 1;
         }

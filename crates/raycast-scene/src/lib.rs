@@ -1,4 +1,4 @@
-//! `raycast-scene` owns the scene description format (TOML, read with serde) and its
+//! `raycast-scene` owns the scene description format (TOML or JSON, read with serde) and its
 //! compiler: [`Scene::load`] substitutes the scene's variables, checks every key and value,
 //! then builds exactly the structures the scene uses — a [`raycast_render::World`] over the
 //! compiled [`Geometry`] (objects stored by kind under a top-level BVH; meshes loaded and
@@ -171,6 +171,25 @@
 //! checked where it lands; errors point at the `"$name"` and say so, and an undefined name is
 //! an error.
 //!
+//! ## The JSON form
+//! A file whose name ends in `.json` is the same scene written as JSON (RFC 8259), with the
+//! same keys, values and checks: tables are objects, arrays of tables (`[[object]]`) are
+//! arrays of objects, and `[vars]` is a `"vars"` object. `scenes/quadrics.json` is the twin
+//! of `scenes/quadrics.toml`:
+//! ```json
+//! {
+//!   "vars": {"r": 1.0},
+//!   "camera": {"eye": [0.0, 1.0, 5.0], "look_at": [0.0, 0.0, 0.0]},
+//!   "object": [
+//!     {"shape": "sphere", "radius": "$r", "transform": {"translate": [0.0, 1.0, 0.0]}}
+//!   ]
+//! }
+//! ```
+//! Numbers keep their kind as written (`2` is an integer, `2.0` a float, as in TOML);
+//! `null`, which TOML has no form of, and a key given twice in one object are errors.
+//! Errors read as for TOML, with the line and column in the JSON file:
+//! ``s.json:3:45: key `object[0].radius`: must be > 0 (got -1)``.
+//!
 //! ## CSG trees
 //! An object (or an operand) with `csg = "union"`, `"intersection"` or `"difference"`
 //! combines closed solids (see `raycast-csg` for the algorithm and the coincident-face
@@ -236,6 +255,7 @@ mod film_keys;
 #[cfg(feature = "fluid")]
 mod fluid;
 mod geometry;
+mod json;
 mod material;
 mod shapes;
 pub mod texture;
