@@ -86,7 +86,7 @@ pub(crate) fn to_toml(text: &str, file: &str) -> Result<Translation, SceneError>
         out: String::with_capacity(text.len() * 2),
         map: Vec::new(),
     };
-    // `translated` offsets at 0 (a missing root key) point at the root object.
+    // Offset 0 of the TOML, where a missing root key is reported, stands for the root object.
     let open = root.span.start..root.span.start + 1;
     w.piece("\n", open);
     let table_array = |v: &Value| match &v.kind {
@@ -603,6 +603,7 @@ fn toml_string(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     fn toml(json: &str) -> Result<String, String> {
         to_toml(json, "t.json")
@@ -657,6 +658,121 @@ mod tests {
             crate::vars::to_file(&t.map, key + 2),
             json.find("\"radius").unwrap()
         );
+    }
+
+    /// A JSON value, to generate.
+    #[derive(Clone, Debug)]
+    enum J {
+        Bool(bool),
+        Int(i64),
+        Float(f64),
+        Str(String),
+        Arr(Vec<J>),
+        Obj(Vec<(String, J)>),
+    }
+
+    /// Any characters, often those that need escapes or mean something to TOML (proptest's
+    /// own `String`s leave control characters out).
+    fn text() -> impl Strategy<Value = String> {
+        let special = proptest::sample::select(vec![
+            '"', '\\', '\n', '\r', '\t', '\u{0}', '\u{1f}', '\u{7f}', '$', '.', '=', '#', '\'',
+            '[', ' ', 'é', '😀',
+        ]);
+        proptest::collection::vec(prop_oneof![any::<char>(), special], 0..8)
+            .prop_map(String::from_iter)
+    }
+
+    fn j() -> impl Strategy<Value = J> {
+        let leaf = prop_oneof![
+            any::<bool>().prop_map(J::Bool),
+            any::<i64>().prop_map(J::Int),
+            any::<f64>()
+                .prop_filter("finite", |x| x.is_finite())
+                .prop_map(J::Float),
+            text().prop_map(J::Str),
+        ];
+        leaf.prop_recursive(4, 32, 5, |inner| {
+            prop_oneof![
+                proptest::collection::vec(inner.clone(), 0..5).prop_map(J::Arr),
+                proptest::collection::btree_map(text(), inner, 0..5)
+                    .prop_map(|m| J::Obj(m.into_iter().collect())),
+            ]
+        })
+    }
+
+    /// `s` as a JSON string, characters past U+FFFF as surrogate-pair escapes.
+    fn json_string(s: &str) -> String {
+        let mut out = "\"".to_owned();
+        for c in s.chars() {
+            match c {
+                '"' => out.push_str("\\\""),
+                '\\' => out.push_str("\\\\"),
+                c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
+                c if (c as u32) > 0xffff => {
+                    let mut units = [0; 2];
+                    for u in c.encode_utf16(&mut units) {
+                        out.push_str(&format!("\\u{u:04X}"));
+                    }
+                }
+                c => out.push(c),
+            }
+        }
+        out + "\""
+    }
+
+    fn json_text(v: &J) -> String {
+        match v {
+            J::Bool(b) => b.to_string(),
+            J::Int(i) => i.to_string(),
+            J::Float(x) => format!("{x:?}"),
+            J::Str(s) => json_string(s),
+            J::Arr(items) => format!(
+                "[{}]",
+                items.iter().map(json_text).collect::<Vec<_>>().join(",")
+            ),
+            J::Obj(members) => format!(
+                "{{ {} }}",
+                members
+                    .iter()
+                    .map(|(k, v)| format!("{}: {}", json_string(k), json_text(v)))
+                    .collect::<Vec<_>>()
+                    .join(",\n")
+            ),
+        }
+    }
+
+    fn toml_value(v: &J) -> toml::Value {
+        match v {
+            J::Bool(b) => toml::Value::Boolean(*b),
+            J::Int(i) => toml::Value::Integer(*i),
+            J::Float(x) => toml::Value::Float(*x),
+            J::Str(s) => toml::Value::String(s.clone()),
+            J::Arr(items) => toml::Value::Array(items.iter().map(toml_value).collect()),
+            J::Obj(members) => toml::Value::Table(
+                members
+                    .iter()
+                    .map(|(k, v)| (k.clone(), toml_value(v)))
+                    .collect(),
+            ),
+        }
+    }
+
+    proptest::proptest! {
+        /// Any JSON object translates to TOML that reads back as the same data, and its
+        /// map covers the TOML and stays inside the JSON.
+        #[test]
+        fn translations_read_back_as_the_json_data(
+            members in proptest::collection::btree_map(text(), j(), 0..6),
+        ) {
+            let root = J::Obj(members.into_iter().collect());
+            let json = json_text(&root);
+            let t = to_toml(&json, "t.json").map_err(|e| e.to_string()).unwrap();
+            let back: toml::Table = toml::from_str(&t.toml).unwrap();
+            proptest::prop_assert_eq!(toml::Value::Table(back), toml_value(&root));
+            let covered: usize = t.map.iter().map(|s| s.new_len).sum();
+            proptest::prop_assert_eq!(covered, t.toml.len());
+            proptest::prop_assert!(t.map.iter().all(|s| s.old_at + s.old_len <= json.len()));
+        }
     }
 
     #[test]
