@@ -528,6 +528,60 @@ fn variables_come_from_the_file_and_the_command_line() {
     );
 }
 
+/// A `.json` scene is the JSON form of the format: it renders, takes `-D` variables, and
+/// its mistakes are located in the JSON file.
+#[test]
+fn json_scenes_render_and_their_mistakes_are_located() {
+    let dir = temp_dir("json");
+    let scene = write(
+        &dir,
+        "s.json",
+        "{\n  \"vars\": {\"r\": 1.0},\n  \"camera\": {\"eye\": [0, 0, 5], \"look_at\": [0, 0, 0]},\n  \
+         \"film\": {\"width\": 16, \"height\": 16},\n  \
+         \"object\": [{\"shape\": \"sphere\", \"radius\": \"$r\"}]\n}\n",
+    );
+    let s = scene.to_str().unwrap();
+    let out = dir.join("out.png");
+    ok(&raycast(&[
+        "render",
+        s,
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]));
+    assert!(out.exists());
+    assert!(
+        ok(&raycast(&["info", s, "-D", "r=0.5"])).contains("0: sphere [-0.5000, -0.5000, -0.5000]")
+    );
+    assert_fails(
+        &raycast(&["info", s, "-D", "r=wide"]),
+        &[
+            &format!("{s}:5:44: key `object[0].radius`"),
+            "(from the variable \"$r\")",
+        ],
+    );
+    let bad = write(
+        &dir,
+        "bad.json",
+        "{\"camera\": {\"eye\": [0, 0, 5], \"look_at\": [0, 0, 0]},\n \"object\": [{\"shape\": \"sphere\", \"radius\": -1}]}\n",
+    );
+    let b = bad.to_str().unwrap();
+    let bad_out = dir.join("bad.png");
+    assert_fails(
+        &raycast(&["render", b, "-o", bad_out.to_str().unwrap(), "--quiet"]),
+        &[&format!(
+            "{b}:2:43: key `object[0].radius`: must be > 0 (got -1)"
+        )],
+    );
+    assert!(!bad_out.exists());
+    let syntax = write(&dir, "syntax.json", "{\"camera\": {\"eye\": [0, 0, 5],}}\n");
+    assert_fails(
+        &raycast(&["info", syntax.to_str().unwrap()]),
+        &[":1:30: expected a key (a string), found `}`"],
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
+
 /// `--accuracy` reaches the scene: on a sphere 10⁶ sizes away `fast` (the textbook f32
 /// quadratic) loses the hits `robust` finds, so the images differ, while the scene's own
 /// `[render] accuracy = "fast"` gives the `fast` image and the flag overrides it. A bad name
