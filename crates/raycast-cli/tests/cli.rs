@@ -655,3 +655,49 @@ fn a_missing_mesh_file_is_reported_once() {
     assert_eq!(message.matches("os error 2").count(), 1, "{message}");
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// Mangled scenes never crash the CLI: every one of these byte-level mutations of shipped
+/// scenes (a byte deleted, doubled or replaced by TOML punctuation, at spread positions)
+/// either loads (exit 0) or is refused with one located line (exit 2), never a panic.
+#[test]
+fn mangled_scenes_exit_with_0_or_2() {
+    let dir = temp_dir("mangled");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let punctuation = b"\"[]={},.-0e\n#$";
+    let mut refused = 0;
+    for (s, name) in ["csg.toml", "quadrics.toml", "quadrics.json"]
+        .iter()
+        .enumerate()
+    {
+        let text = std::fs::read(root.join(name)).unwrap();
+        for k in 0..24usize {
+            let at = (k * 7919 + s * 104_729) % text.len();
+            let mut bytes = text.clone();
+            match k % 3 {
+                0 => {
+                    bytes.remove(at);
+                }
+                1 => bytes.insert(at, bytes[at]),
+                _ => bytes[at] = punctuation[k % punctuation.len()],
+            }
+            let file = write(&dir, name, "");
+            std::fs::write(&file, &bytes).unwrap();
+            let o = raycast(&["info", file.to_str().unwrap()]);
+            let e = stderr(&o);
+            match o.status.code() {
+                Some(0) => {}
+                Some(2) => {
+                    refused += 1;
+                    assert!(
+                        e.starts_with("error: ") && e.trim_end().lines().count() == 1,
+                        "{e}"
+                    );
+                }
+                code => panic!("{name} mutated at byte {at}: exit {code:?}: {e}"),
+            }
+        }
+    }
+    // The mutations reach the checks (most of them break the file).
+    assert!(refused >= 24, "only {refused} of 72 refused");
+    std::fs::remove_dir_all(dir).ok();
+}
