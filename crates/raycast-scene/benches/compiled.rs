@@ -5,7 +5,8 @@
 //!   pinhole;
 //! - `compiled/bunny75k`: one mesh object through `Scene` against `raycast-mesh`'s `Mesh`
 //!   used directly;
-//! - `scene/compile/spheres10000`: compiling the 10,000-sphere scene.
+//! - `scene/compile/{spheres10000,default,cornell}`: compiling the 10,000-sphere scene, the
+//!   default scene and the Cornell box.
 //!
 //! Figures (ratios) are in BENCHMARKS.md, "The scene compiler".
 
@@ -132,6 +133,16 @@ fn benches(c: &mut Criterion) {
     g.bench_function("spheres10000", |b| {
         b.iter(|| black_box(Scene::parse(&text, "spheres", dir).unwrap()))
     });
+    // The default scene as the CLI embeds it, and the Cornell box (eight objects, two
+    // mesh files read from disk each time).
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    for name in ["default", "cornell"] {
+        let file = scenes.join(format!("{name}.toml"));
+        let text = std::fs::read_to_string(&file).unwrap();
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(Scene::parse(&text, name, &scenes).unwrap()))
+        });
+    }
     g.finish();
 }
 
