@@ -151,11 +151,13 @@ pub struct ShapeSample {
 pub fn area_to_solid_angle(pdf_area: f32, reference: Vec3A, p: Vec3A, n: Vec3A) -> f32 {
     let to = p - reference;
     let d2 = to.length_squared();
-    let cos = n.dot(to).abs() / d2.sqrt();
-    if !(d2 > 0.0 && cos > 0.0) {
+    let dot = n.dot(to).abs();
+    if !(d2 > 0.0 && dot > 0.0) {
         return 0.0;
     }
-    pdf_area * d2 / cos
+    // d² / cos θ with 1 / cos θ = d / |n·(p − r)|: one root and one division, and no
+    // intermediate larger than the result.
+    pdf_area * d2 * (d2.sqrt() / dot)
 }
 
 /// A surface that can be sampled: what an area light needs of its shape (pbrt-v4 §6.1,
