@@ -1,5 +1,5 @@
-//! The `raycast` command-line renderer: `raycast render` turns a scene file (or the embedded
-//! default scene), or a window of it, into a PNG or an EXR with AOVs, `raycast merge`
+//! The `raycast` command-line renderer: `raycast render` turns a scene file (or a glTF/OBJ
+//! model file, or the embedded default scene), or a window of it, into a PNG or an EXR with AOVs, `raycast merge`
 //! assembles rendered windows into the whole image, `raycast info` summarises a scene, and
 //! `raycast bench` runs the ray-tracing benchmarks. Errors print one line on standard error
 //! and exit with code 2; this is the only raycast crate that prints.
@@ -39,7 +39,7 @@ enum Command {
     Merge(merge::MergeArgs),
     /// Print what a scene holds: objects by kind, lights, materials, bounds.
     Info {
-        /// The scene file (TOML).
+        /// The scene file (TOML), or a model file (.gltf, .glb, .obj) as a scene.
         scene: PathBuf,
         /// Set a scene variable, as for `render`.
         #[arg(short = 'D', value_name = "KEY=VALUE", value_parser = parse_define)]
@@ -51,7 +51,8 @@ enum Command {
 
 #[derive(Args)]
 struct RenderArgs {
-    /// The scene file (TOML); without it, the built-in default scene.
+    /// The scene file (TOML), or a model file (.gltf, .glb, .obj) rendered as a scene with
+    /// its cameras, lights and materials; without it, the built-in default scene.
     scene: Option<PathBuf>,
     /// Output image: `.png` or `.exr`.
     #[arg(short, long, default_value = "out.png")]
@@ -141,6 +142,8 @@ fn parse_filter(name: &str) -> Result<Filter, String> {
 
 fn load(path: Option<&Path>, over: &Overrides) -> anyhow::Result<Scene> {
     Ok(match path {
+        // A model file is a scene of its own (its cameras, lights and materials).
+        Some(p) if raycast::scene::is_model_file(p) => Scene::load_model(p, over)?,
         Some(p) => Scene::load_with(p, over)?,
         None => Scene::parse_with(DEFAULT_SCENE, "<default scene>", Path::new("."), over)?,
     })

@@ -20,27 +20,91 @@ pub struct MeshData {
     pub material: Option<usize>,
 }
 
-/// A surface description read from a file (MTL, glTF PBR), before the render crate maps it
-/// to one of its materials. Colours are linear RGB.
+/// A surface description as the file states it, one variant per format: the values the
+/// file gives (absent keys stay absent, numbers are not clamped or replaced), before the
+/// scene side decides what they mean for rendering. Colours are linear RGB.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SurfaceMaterial {
-    /// Name in the file.
+#[non_exhaustive]
+pub enum SurfaceMaterial {
+    /// A Wavefront MTL material (`newmtl`).
+    Mtl(MtlMaterial),
+    /// A glTF 2.0 metallic-roughness material.
+    Gltf(GltfMaterial),
+}
+
+impl SurfaceMaterial {
+    /// The material's name in the file (`material{index}` when the file gives none).
+    #[must_use]
+    pub fn name(&self) -> &str {
+        match self {
+            Self::Mtl(m) => &m.name,
+            Self::Gltf(m) => &m.name,
+        }
+    }
+
+    /// The base-colour image (MTL `map_Kd`, glTF `baseColorTexture`), if any.
+    #[must_use]
+    pub const fn base_color_texture(&self) -> Option<&TextureRef> {
+        match self {
+            Self::Mtl(m) => m.map_kd.as_ref(),
+            Self::Gltf(m) => m.base_color_texture.as_ref(),
+        }
+    }
+}
+
+/// An MTL material's statements (MTL specification, Wavefront Advanced Visualizer
+/// appendix B2, with the `Pm`/`Pr` PBR extension of Exocortex/Blender); `None` where the
+/// file does not state one.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MtlMaterial {
+    /// `newmtl` name (`material{index}` when it is empty).
     pub name: String,
-    /// Diffuse / base colour.
-    pub base_color: [f32; 3],
-    /// Specular colour (MTL `Ks`; for glTF derived from metallic-roughness).
-    pub specular: [f32; 3],
-    /// Phong exponent (MTL `Ns`; for glTF derived from roughness).
-    pub shininess: f32,
-    /// glTF metallic factor (0 for MTL).
-    pub metallic: f32,
-    /// glTF roughness factor (derived from `Ns` for MTL).
-    pub roughness: f32,
-    /// Emitted radiance (MTL `Ke`, glTF emissive factor).
-    pub emission: [f32; 3],
-    /// The base-colour image (MTL `map_Kd`, glTF `baseColorTexture`), which `base_color`
-    /// multiplies; not decoded here.
+    /// `Kd`: diffuse reflectance.
+    pub kd: Option<[f32; 3]>,
+    /// `Ks`: specular reflectance.
+    pub ks: Option<[f32; 3]>,
+    /// `Ns`: specular exponent.
+    pub ns: Option<f32>,
+    /// `Ke`: emitted radiance.
+    pub ke: Option<[f32; 3]>,
+    /// `Pm`: metallic (PBR extension), when it parses as a number.
+    pub pm: Option<f32>,
+    /// `Pr`: roughness (PBR extension), when it parses as a number.
+    pub pr: Option<f32>,
+    /// `map_Kd`: the diffuse image, which `Kd` multiplies; not decoded here.
+    pub map_kd: Option<TextureRef>,
+}
+
+/// A glTF material's metallic-roughness parameters (glTF 2.0 specification, "Materials"),
+/// with the specification's defaults where the file omits a property.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GltfMaterial {
+    /// `name` (`material{index}` when the file gives none).
+    pub name: String,
+    /// `pbrMetallicRoughness.baseColorFactor`: linear RGBA, default `[1, 1, 1, 1]`.
+    pub base_color_factor: [f32; 4],
+    /// `pbrMetallicRoughness.metallicFactor`, default 1.
+    pub metallic_factor: f32,
+    /// `pbrMetallicRoughness.roughnessFactor`, default 1.
+    pub roughness_factor: f32,
+    /// `emissiveFactor`: emitted radiance, default `[0, 0, 0]`.
+    pub emissive_factor: [f32; 3],
+    /// `pbrMetallicRoughness.baseColorTexture`, which `base_color_factor` multiplies; not
+    /// decoded here.
     pub base_color_texture: Option<TextureRef>,
+}
+
+impl Default for GltfMaterial {
+    fn default() -> Self {
+        Self {
+            name: String::new(),
+            base_color_factor: [1.0; 4],
+            metallic_factor: 1.0,
+            roughness_factor: 1.0,
+            emissive_factor: [0.0; 3],
+            base_color_texture: None,
+        }
+    }
 }
 
 /// Where a material's image is, as the file says it. The bytes are not decoded by this
@@ -80,21 +144,6 @@ pub enum UvOrigin {
     BottomLeft,
     /// `v` grows downwards from the top row (glTF).
     TopLeft,
-}
-
-impl Default for SurfaceMaterial {
-    fn default() -> Self {
-        Self {
-            name: String::new(),
-            base_color: [0.8; 3],
-            specular: [0.0; 3],
-            shininess: 1.0,
-            metallic: 0.0,
-            roughness: 1.0,
-            emission: [0.0; 3],
-            base_color_texture: None,
-        }
-    }
 }
 
 /// Why a mesh cannot be built or loaded. Loader variants name the file.
@@ -290,19 +339,81 @@ pub struct MeshInstance {
     pub transform: raycast_core::Transform,
 }
 
-/// A camera found in a file (glTF), in the renderer's look-at terms.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A camera as a glTF file places it (glTF 2.0 specification, "Cameras"): the world
+/// transform of its node, whose local `−z` is the view direction and `+y` up, and the
+/// projection's parameters as the file states them. What they mean for a rendered image is
+/// the renderer's side's call.
+#[derive(Clone, Debug, PartialEq)]
 pub struct LoadedCamera {
-    /// Eye position.
-    pub eye: Vec3A,
-    /// A point the camera looks at.
-    pub look_at: Vec3A,
-    /// Up vector.
-    pub up: Vec3A,
-    /// Vertical field of view in degrees (`None` for orthographic).
-    pub fov_y: Option<f32>,
-    /// Full image height in world units for orthographic cameras.
-    pub height: Option<f32>,
+    /// The camera's `name`, if any.
+    pub name: Option<String>,
+    /// The node's local → world transform (the node hierarchy flattened).
+    pub transform: raycast_core::Transform,
+    /// The projection.
+    pub projection: CameraProjection,
+}
+
+/// A glTF camera's projection parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CameraProjection {
+    /// `perspective`.
+    Perspective {
+        /// `yfov`: vertical field of view in radians.
+        yfov: f32,
+        /// `aspectRatio` (width / height), if given.
+        aspect_ratio: Option<f32>,
+        /// `znear`.
+        znear: f32,
+        /// `zfar`; `None` for an infinite projection.
+        zfar: Option<f32>,
+    },
+    /// `orthographic`.
+    Orthographic {
+        /// `xmag`: half the view's width in world units.
+        xmag: f32,
+        /// `ymag`: half the view's height in world units.
+        ymag: f32,
+        /// `znear`.
+        znear: f32,
+        /// `zfar`.
+        zfar: f32,
+    },
+}
+
+/// A light of glTF's `KHR_lights_punctual` extension as a node places it: the node's world
+/// transform (the light sits at the local origin and shines along local `−z`) and the
+/// light's properties as the file states them (intensity in candela for point and spot
+/// lights, in lux for directional lights).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PunctualLight {
+    /// The light's `name`, if any.
+    pub name: Option<String>,
+    /// The node's local → world transform.
+    pub transform: raycast_core::Transform,
+    /// `color`: linear RGB, default white.
+    pub color: [f32; 3],
+    /// `intensity`, default 1.
+    pub intensity: f32,
+    /// `range`: the distance beyond which the light may be treated as zero, if given.
+    pub range: Option<f32>,
+    /// The light's type.
+    pub kind: PunctualKind,
+}
+
+/// A punctual light's type.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PunctualKind {
+    /// `directional`: parallel rays along local `−z`.
+    Directional,
+    /// `point`: from the local origin in every direction.
+    Point,
+    /// `spot`: a cone about local `−z`.
+    Spot {
+        /// `innerConeAngle` in radians: full intensity inside it.
+        inner_cone_angle: f32,
+        /// `outerConeAngle` in radians: no light outside it.
+        outer_cone_angle: f32,
+    },
 }
 
 impl MeshInstance {
@@ -324,8 +435,11 @@ pub struct LoadedFile {
     pub materials: Vec<SurfaceMaterial>,
     /// Placements of the meshes.
     pub instances: Vec<MeshInstance>,
-    /// Cameras in the file.
+    /// Cameras in the file, in the order a depth-first walk of the scene's node tree
+    /// meets them.
     pub cameras: Vec<LoadedCamera>,
+    /// `KHR_lights_punctual` lights placed by the file's nodes, in the same order.
+    pub lights: Vec<PunctualLight>,
     /// Where the file's uvs put `(0, 0)` on its images.
     pub uv_origin: UvOrigin,
 }

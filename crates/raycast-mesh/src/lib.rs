@@ -53,8 +53,8 @@ pub use bvh::{
     WideConversion,
 };
 pub use data::{
-    LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial, TextureRef,
-    TextureSource, UvOrigin,
+    CameraProjection, GltfMaterial, LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance,
+    MtlMaterial, PunctualKind, PunctualLight, SurfaceMaterial, TextureRef, TextureSource, UvOrigin,
 };
 pub use instance::{InstanceError, InstanceSet};
 pub use load::load_file;

@@ -4,7 +4,10 @@
 
 use glam::{Vec2, Vec3A};
 use raycast_mesh::load::load_file;
-use raycast_mesh::{LoadedFile, MeshError, TextureSource, UvOrigin};
+use raycast_mesh::{
+    CameraProjection, GltfMaterial, LoadedFile, MeshError, MtlMaterial, PunctualKind,
+    SurfaceMaterial, TextureSource, UvOrigin,
+};
 use std::path::{Path, PathBuf};
 
 fn data(name: &str) -> PathBuf {
@@ -65,25 +68,43 @@ fn obj_groups_materials_normals_uvs() {
     }
 
     assert_eq!(f.materials.len(), 2);
-    let matte = &f.materials[caps.material.unwrap()];
-    let shiny = &f.materials[sides.material.unwrap()];
-    assert_eq!(matte.name, "matte");
-    assert_eq!(matte.base_color, [0.2, 0.4, 0.6]);
-    assert_eq!(matte.roughness, 1.0); // Ns 0: the roughest.
+    let mtl = |i: Option<usize>| match &f.materials[i.unwrap()] {
+        SurfaceMaterial::Mtl(m) => m.clone(),
+        other => panic!("not an MTL material: {other:?}"),
+    };
+    let (matte, shiny) = (mtl(caps.material), mtl(sides.material));
+    // What the MTL file says, statement by statement; absent statements stay absent.
+    assert_eq!(
+        matte,
+        MtlMaterial {
+            name: "matte".into(),
+            kd: Some([0.2, 0.4, 0.6]),
+            ns: Some(0.0),
+            ..MtlMaterial::default()
+        }
+    );
     assert_eq!(shiny.name, "shiny");
     assert_eq!(
-        (shiny.specular, shiny.shininess, shiny.emission),
-        ([0.5; 3], 200.0, [1.0, 2.0, 3.0])
+        (shiny.kd, shiny.ks, shiny.ns, shiny.ke),
+        (
+            Some([0.9; 3]),
+            Some([0.5; 3]),
+            Some(200.0),
+            Some([1.0, 2.0, 3.0])
+        )
     );
-    assert_eq!((shiny.metallic, shiny.roughness), (1.0, 0.3)); // Pm, Pr win over Ns.
+    assert_eq!((shiny.pm, shiny.pr), (Some(1.0), Some(0.3)));
     // `map_Kd -s 2 2 1 textures\wood grain.png`: the name beside the MTL, not read here.
-    assert_eq!(matte.base_color_texture, None);
-    let map = shiny.base_color_texture.as_ref().unwrap();
+    let map = shiny.map_kd.as_ref().unwrap();
     assert_eq!(
         map.source,
         TextureSource::File(data("textures/wood grain.png"))
     );
     assert_eq!(map.referrer, data("cube.mtl"));
+    assert_eq!(
+        f.materials[sides.material.unwrap()].base_color_texture(),
+        Some(map)
+    );
     assert_eq!(f.uv_origin, UvOrigin::BottomLeft);
 
     assert_eq!(f.instances.len(), 2);
@@ -170,18 +191,18 @@ fn gltf_external_buffer_hierarchy_material_camera() {
     // Normalised u16 uvs: 65535 is 1.
     assert_eq!(m.uvs.as_ref().unwrap()[2], Vec2::ONE);
 
-    let mat = &f.materials[m.material.unwrap()];
+    // The file's metallic-roughness factors as written.
     assert_eq!(
-        (mat.name.as_str(), mat.base_color),
-        ("red", [1.0, 0.0, 0.0])
+        f.materials[m.material.unwrap()],
+        SurfaceMaterial::Gltf(GltfMaterial {
+            name: "red".into(),
+            base_color_factor: [1.0, 0.0, 0.0, 1.0],
+            metallic_factor: 0.5,
+            roughness_factor: 0.25,
+            emissive_factor: [0.0, 0.0, 0.5],
+            base_color_texture: None,
+        })
     );
-    assert_eq!(
-        (mat.metallic, mat.roughness, mat.emission),
-        (0.5, 0.25, [0.0, 0.0, 0.5])
-    );
-    // Metallic workflow: specular = mix(0.04, base, metallic).
-    assert!((mat.specular[0] - 0.52).abs() < 1e-6 && (mat.specular[1] - 0.02).abs() < 1e-6);
-    assert!(mat.shininess > 100.0, "{}", mat.shininess);
 
     // parent (translate z 5) · child (scale 2): the corner (1, 1, 0) lands at (2, 2, 5).
     assert_eq!(f.instances.len(), 1);
@@ -191,13 +212,74 @@ fn gltf_external_buffer_hierarchy_material_camera() {
         Vec3A::new(2.0, 2.0, 5.0)
     ));
 
+    // Node "eye" (translate z 10) holds the camera: its world transform and the file's
+    // projection parameters (no aspect ratio or zfar given).
     assert_eq!(f.cameras.len(), 1);
-    let c = f.cameras[0];
-    assert!(
-        close(c.eye, Vec3A::new(0.0, 0.0, 10.0)) && close(c.look_at, Vec3A::new(0.0, 0.0, 9.0))
+    let c = &f.cameras[0];
+    assert!(close(
+        c.transform.point(Vec3A::ZERO),
+        Vec3A::new(0.0, 0.0, 10.0)
+    ));
+    assert!(close(c.transform.vector(-Vec3A::Z), -Vec3A::Z));
+    assert_eq!(
+        c.projection,
+        CameraProjection::Perspective {
+            yfov: 0.8,
+            aspect_ratio: None,
+            znear: 0.1,
+            zfar: None
+        }
     );
-    assert!(close(c.up, Vec3A::Y));
-    assert!((c.fov_y.unwrap() - 0.8f32.to_degrees()).abs() < 1e-4 && c.height.is_none());
+    assert!(f.lights.is_empty());
+}
+
+#[test]
+fn gltf_punctual_lights_and_camera_parameters_as_written() {
+    let f = load("lights.gltf");
+    let c = &f.cameras[0];
+    assert_eq!(
+        c.projection,
+        CameraProjection::Perspective {
+            yfov: 0.8,
+            aspect_ratio: Some(2.0),
+            znear: 0.1,
+            zfar: Some(50.0)
+        }
+    );
+    // Depth-first from the scene's roots [parent, eye, bulb, spot]: the sun is the
+    // parent's child, so it comes first.
+    let names: Vec<Option<&str>> = f.lights.iter().map(|l| l.name.as_deref()).collect();
+    assert_eq!(names, [None, Some("bulb"), None]);
+    let (sun, bulb, spot) = (&f.lights[0], &f.lights[1], &f.lights[2]);
+    // The extension's defaults: white, intensity 1, no range.
+    assert_eq!(
+        (sun.kind, sun.color, sun.intensity, sun.range),
+        (PunctualKind::Directional, [1.0; 3], 1.0, None)
+    );
+    assert!(close(
+        sun.transform.point(Vec3A::ZERO),
+        Vec3A::new(0.0, 0.0, 5.0)
+    ));
+    assert_eq!(
+        (bulb.kind, bulb.color, bulb.intensity, bulb.range),
+        (PunctualKind::Point, [1.0, 0.5, 0.25], 20.0, Some(9.0))
+    );
+    assert!(close(
+        bulb.transform.point(Vec3A::ZERO),
+        Vec3A::new(1.0, 2.0, 3.0)
+    ));
+    assert_eq!(
+        (spot.kind, spot.intensity),
+        (
+            PunctualKind::Spot {
+                inner_cone_angle: 0.2,
+                outer_cone_angle: 0.5
+            },
+            5.0
+        )
+    );
+    // Rotated −90° about x: the local −z it shines along is world −y.
+    assert!(close(spot.transform.vector(-Vec3A::Z), -Vec3A::Y));
 }
 
 #[test]
@@ -234,8 +316,15 @@ fn glb_u32_indices_sparse_and_orthographic_camera() {
         m.positions,
         vec![Vec3A::ZERO, Vec3A::X, Vec3A::ONE, Vec3A::Y]
     );
-    let c = f.cameras[0];
-    assert_eq!((c.fov_y, c.height), (None, Some(6.0)));
+    assert_eq!(
+        f.cameras[0].projection,
+        CameraProjection::Orthographic {
+            xmag: 4.0,
+            ymag: 3.0,
+            znear: 0.1,
+            zfar: 100.0
+        }
+    );
 }
 
 #[test]

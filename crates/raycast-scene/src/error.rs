@@ -2,7 +2,8 @@
 
 use std::ops::Range;
 
-/// Why a scene cannot be read. Every variant but [`SceneError::Io`] names a place in the
+/// Why a scene cannot be read. Every variant but [`SceneError::Io`] and
+/// [`SceneError::Model`] names a place in the
 /// file: `FILE:LINE:COL: key `KEY`: problem` (lines and columns from 1, columns in
 /// characters).
 #[derive(Debug, thiserror::Error)]
@@ -45,6 +46,57 @@ pub enum SceneError {
         #[source]
         source: Option<Box<dyn std::error::Error + Send + Sync + 'static>>,
     },
+    /// A model file rendered as a scene ([`Scene::load_model`](crate::Scene::load_model))
+    /// cannot be read, does not parse or describes something invalid.
+    #[error("{file}: {problem}")]
+    Model {
+        /// The model file.
+        file: String,
+        /// What is wrong with it.
+        problem: String,
+        /// The library error behind it (the mesh loader's), whose message `problem` repeats.
+        #[source]
+        source: Option<Box<dyn std::error::Error + Send + Sync + 'static>>,
+    },
+}
+
+/// Errors about model file `file` whose problem names the file again (as mesh errors do)
+/// lose that repetition.
+fn strip_file<'p>(file: &str, problem: &'p str) -> &'p str {
+    problem
+        .strip_prefix(file)
+        .and_then(|p| p.strip_prefix(": "))
+        .unwrap_or(problem)
+}
+
+impl SceneError {
+    /// A [`SceneError::Model`] about `file`.
+    pub(crate) fn model(
+        file: &str,
+        problem: impl AsRef<str>,
+        source: Option<Box<dyn std::error::Error + Send + Sync + 'static>>,
+    ) -> Self {
+        Self::Model {
+            file: file.to_owned(),
+            problem: strip_file(file, problem.as_ref()).to_owned(),
+            source,
+        }
+    }
+
+    /// An error from compiling model file `file` as a one-object scene, about the model:
+    /// the generated description's locations and keys mean nothing to the user.
+    pub(crate) fn from_model_compile(file: &str, e: Self) -> Self {
+        match e {
+            Self::Invalid {
+                problem, source, ..
+            }
+            | Self::Model {
+                problem, source, ..
+            } => Self::model(file, problem, source),
+            Self::Syntax { problem, .. } => Self::model(file, problem, None),
+            Self::Io { error, .. } => Self::model(file, format!("cannot read: {error}"), None),
+        }
+    }
 }
 
 /// The text being read and its name, to turn byte spans into locations.

@@ -237,6 +237,7 @@ mod film_keys;
 mod fluid;
 mod geometry;
 mod material;
+mod model;
 mod shapes;
 pub mod texture;
 mod vars;
@@ -244,6 +245,10 @@ mod vars;
 pub use compile::{FilmSettings, MAX_SIZE, MAX_SPP, ObjectInfo, Overrides, Scene};
 pub use error::SceneError;
 pub use geometry::{Component, Geometry, Object};
+pub use model::{
+    FILL_LIGHT, FRAMING_DIRECTION, FRAMING_FOV_Y, FRAMING_MARGIN, KEY_LIGHT, MODEL_WIDTH,
+    is_model_file,
+};
 
 #[cfg(test)]
 mod tests;

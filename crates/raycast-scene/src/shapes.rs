@@ -43,32 +43,78 @@ pub(crate) type SharedMesh = Arc<MeshFile>;
 /// the next; `None` where the file assigns none.
 pub(crate) type Parts = Vec<(u32, Option<Material>)>;
 
-/// The render material closest to a file's surface description: Phong with the base colour
-/// as ambient and diffuse reflectance and the specular colour and exponent as read (MTL
-/// `Kd`, `Ks`, `Ns`; for glTF the loader derives them from base colour, metallic and
-/// roughness); a base-colour texture (MTL `map_Kd`, glTF `baseColorTexture`) multiplies the
-/// ambient and diffuse colours, as the MTL and glTF specifications multiply the map by
-/// `Kd` / `baseColorFactor`. A material that emits (MTL `Ke`, glTF `emissiveFactor`)
-/// becomes an emitter of that radiance instead. Errors are messages naming mesh file `file`
-/// (or, for a texture, the file that names it) and the material.
-fn render_material(
+/// The render material closest to a file's surface description: Phong with the base
+/// colour as ambient and diffuse reflectance. MTL: `Kd` (default 0.8 grey), `Ks` (default
+/// black) and `Ns` (default 1) as read. glTF: `baseColorFactor`, the specular colour of the
+/// metallic workflow `mix(0.04, base, metallic)` (glTF 2.0 specification, appendix B: `F0`)
+/// and the Phong exponent matching the roughness ([`shininess_from_roughness`]). A
+/// base-colour texture (MTL `map_Kd`, glTF `baseColorTexture`) multiplies the ambient and
+/// diffuse colours, as the MTL and glTF specifications multiply the map by `Kd` /
+/// `baseColorFactor`. A material that emits (MTL `Ke`, glTF `emissiveFactor`) becomes an
+/// emitter of that radiance instead. A colour with a non-finite component takes the
+/// default (files with `nan` in them exist); metallic and roughness are clamped to [0, 1]
+/// (non-finite: 0 and 1). Errors are messages naming mesh file `file` (or, for a texture,
+/// the file that names it) and the material.
+pub(crate) fn render_material(
     c: &mut Compiler<'_>,
     m: &SurfaceMaterial,
     file: &Path,
 ) -> Result<Material, String> {
-    let bad = |e: raycast_render::MaterialError| {
-        format!("{}: material \"{}\": {e}", file.display(), m.name)
+    let name = m.name();
+    let bad =
+        |e: raycast_render::MaterialError| format!("{}: material \"{name}\": {e}", file.display());
+    let unit = |x: f32, fallback: f32| {
+        if x.is_finite() {
+            x.clamp(0.0, 1.0)
+        } else {
+            fallback
+        }
     };
-    let ke = Vec3::from(m.emission);
+    let (kd, ks, shininess, ke) = match m {
+        SurfaceMaterial::Mtl(m) => (
+            finite_or(m.kd, [0.8; 3]),
+            finite_or(m.ks, [0.0; 3]),
+            m.ns.filter(|s| s.is_finite()).map_or(1.0, |s| s.max(0.0)),
+            finite_or(m.ke, [0.0; 3]),
+        ),
+        SurfaceMaterial::Gltf(m) => {
+            let [r, g, b, _] = m.base_color_factor;
+            let base = finite_or(Some([r, g, b]), [1.0; 3]);
+            let metallic = unit(m.metallic_factor, 0.0);
+            let roughness = unit(m.roughness_factor, 1.0);
+            (
+                base,
+                base.map(|c| 0.04 + (c - 0.04) * metallic),
+                shininess_from_roughness(roughness),
+                finite_or(Some(m.emissive_factor), [0.0; 3]),
+            )
+        }
+        _ => ([0.8; 3], [0.0; 3], 1.0, [0.0; 3]),
+    };
+    let ke = Vec3::from(ke);
     if ke != Vec3::ZERO {
         return Material::emissive(ke).map_err(bad);
     }
-    let kd = Vec3::from(m.base_color);
-    let mut p = Phong::new(kd, kd, Vec3::from(m.specular), m.shininess).map_err(bad)?;
-    if let Some(t) = &m.base_color_texture {
-        p.texture = Some(c.texture_ref(t, &m.name)?);
+    let kd = Vec3::from(kd);
+    let mut p = Phong::new(kd, kd, Vec3::from(ks), shininess).map_err(bad)?;
+    if let Some(t) = m.base_color_texture() {
+        p.texture = Some(c.texture_ref(t, name)?);
     }
     Ok(Material::Phong(p))
+}
+
+/// `c` when given and finite, else `fallback`.
+fn finite_or(c: Option<[f32; 3]>, fallback: [f32; 3]) -> [f32; 3] {
+    c.filter(|c| c.iter().all(|x| x.is_finite()))
+        .unwrap_or(fallback)
+}
+
+/// The Phong exponent that matches GGX roughness `r`, through the correspondence of
+/// Walter et al. 2007 (§5.2, "Microfacet Models for Refraction through Rough Surfaces"):
+/// `α = r²` (the glTF specification's `α`), `Ns = 2/α² − 2`, capped at 10⁴ for a mirror.
+pub(crate) fn shininess_from_roughness(r: f32) -> f32 {
+    let a2 = (r * r).powi(2).max(2.0 / (1e4 + 2.0));
+    2.0 / a2 - 2.0
 }
 
 /// Reads the keys of the object at key path `at` and builds its shape, with the materials its mesh file

@@ -5,12 +5,14 @@
 //! offset checked against the bytes that exist.
 //!
 //! The node tree is flattened with `world = parent · local` (§3.5.2), where `local` is the
-//! node's matrix or its `T · R · S`. Cameras look down their local −z with +y up (§3.8).
+//! node's matrix or its `T · R · S`. Cameras and `KHR_lights_punctual` lights are handed
+//! over with their node's world transform and the file's parameters (§3.8: a camera looks
+//! down its local −z with +y up).
 
-use super::{finite_or, load_error, named_material, read, shininess_from_roughness};
+use super::{load_error, material_name, read};
 use crate::{
-    LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial, TextureRef,
-    TextureSource, UvOrigin,
+    CameraProjection, GltfMaterial, LoadedCamera, LoadedFile, MeshData, MeshError, MeshInstance,
+    PunctualKind, PunctualLight, SurfaceMaterial, TextureRef, TextureSource, UvOrigin,
 };
 use ::gltf::accessor::{DataType, Dimensions};
 use ::gltf::mesh::{Mode, Semantic};
@@ -90,6 +92,7 @@ pub(super) fn load(path: &Path) -> Result<LoadedFile, MeshError> {
         materials,
         instances: Vec::new(),
         cameras: Vec::new(),
+        lights: Vec::new(),
         uv_origin: UvOrigin::TopLeft,
     };
     flatten(&doc, &by_mesh, &mut out, &file)?;
@@ -585,34 +588,18 @@ fn base64(s: &str) -> Option<Vec<u8>> {
     (bits < 6).then_some(out)
 }
 
-/// A glTF PBR material as a [`SurfaceMaterial`]: the base colour factor as diffuse (with
-/// the base-colour texture it multiplies), the specular colour of the metallic workflow
-/// `mix(0.04, base, metallic)`, and the Phong exponent that matches the roughness.
+/// A glTF material's metallic-roughness parameters as the file states them (the `gltf`
+/// crate fills the specification's defaults for omitted properties).
 fn material(m: &::gltf::Material, texture: Option<TextureRef>) -> SurfaceMaterial {
-    let d = named_material(m.name(), m.index().unwrap_or(0));
     let pbr = m.pbr_metallic_roughness();
-    let [r, g, b, _] = pbr.base_color_factor();
-    let base = finite_or([r, g, b], d.base_color);
-    let metallic = if pbr.metallic_factor().is_finite() {
-        pbr.metallic_factor().clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let roughness = if pbr.roughness_factor().is_finite() {
-        pbr.roughness_factor().clamp(0.0, 1.0)
-    } else {
-        1.0
-    };
-    SurfaceMaterial {
-        base_color: base,
-        specular: base.map(|c| 0.04 + (c - 0.04) * metallic),
-        shininess: shininess_from_roughness(roughness),
-        metallic,
-        roughness,
-        emission: finite_or(m.emissive_factor(), d.emission),
+    SurfaceMaterial::Gltf(GltfMaterial {
+        name: material_name(m.name(), m.index().unwrap_or(0)),
+        base_color_factor: pbr.base_color_factor(),
+        metallic_factor: pbr.metallic_factor(),
+        roughness_factor: pbr.roughness_factor(),
+        emissive_factor: m.emissive_factor(),
         base_color_texture: texture,
-        ..d
-    }
+    })
 }
 
 /// Walks the scene's node trees, placing meshes and cameras in world space.
@@ -666,16 +653,46 @@ fn flatten(
                 }));
         }
         if let Some(camera) = node.camera() {
-            let (fov_y, height) = match camera.projection() {
-                ::gltf::camera::Projection::Perspective(p) => (Some(p.yfov().to_degrees()), None),
-                ::gltf::camera::Projection::Orthographic(o) => (None, Some(2.0 * o.ymag().abs())),
+            let projection = match camera.projection() {
+                ::gltf::camera::Projection::Perspective(p) => CameraProjection::Perspective {
+                    yfov: p.yfov(),
+                    aspect_ratio: p.aspect_ratio(),
+                    znear: p.znear(),
+                    zfar: p.zfar(),
+                },
+                ::gltf::camera::Projection::Orthographic(o) => CameraProjection::Orthographic {
+                    xmag: o.xmag(),
+                    ymag: o.ymag(),
+                    znear: o.znear(),
+                    zfar: o.zfar(),
+                },
             };
             out.cameras.push(LoadedCamera {
-                eye: world.point(Vec3A::ZERO),
-                look_at: world.point(-Vec3A::Z),
-                up: world.vector(Vec3A::Y).normalize_or(Vec3A::Y),
-                fov_y,
-                height,
+                name: camera.name().map(str::to_owned),
+                transform: world,
+                projection,
+            });
+        }
+        if let Some(light) = node.light() {
+            use ::gltf::khr_lights_punctual::Kind;
+            let kind = match light.kind() {
+                Kind::Directional => PunctualKind::Directional,
+                Kind::Point => PunctualKind::Point,
+                Kind::Spot {
+                    inner_cone_angle,
+                    outer_cone_angle,
+                } => PunctualKind::Spot {
+                    inner_cone_angle,
+                    outer_cone_angle,
+                },
+            };
+            out.lights.push(PunctualLight {
+                name: light.name().map(str::to_owned),
+                transform: world,
+                color: light.color(),
+                intensity: light.intensity(),
+                range: light.range(),
+                kind,
             });
         }
         stack.extend(node.children().map(|c| (c, world)));

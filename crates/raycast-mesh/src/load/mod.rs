@@ -11,16 +11,19 @@
 //! vertices, indices in range (and finite normals and uvs). Malformed files fail with a
 //! [`MeshError`] that names the file and the problem; no input makes a loader panic.
 //!
-//! Materials are mapped to [`SurfaceMaterial`] both ways through the Phong ↔ GGX
-//! correspondence of Walter et al. 2007 (§5.2): `Ns = 2/α² − 2` with `α = roughness²`.
+//! Loaders hand over what the file says and leave its meaning to the caller: materials as
+//! the format states them ([`SurfaceMaterial::Mtl`](crate::SurfaceMaterial::Mtl) with MTL's `Kd`, `Ks`, `Ns`, `Ke`,
+//! `map_Kd`; [`SurfaceMaterial::Gltf`](crate::SurfaceMaterial::Gltf) with glTF's metallic-roughness factors), cameras as
+//! a node transform and the file's projection parameters
+//! ([`LoadedCamera`](crate::LoadedCamera)), `KHR_lights_punctual` lights with the file's
+//! units ([`PunctualLight`](crate::PunctualLight)). `raycast-scene` turns them into render
+//! materials, cameras and lights.
 
 #[cfg(feature = "gltf")]
 mod gltf;
 #[cfg(feature = "obj")]
 mod obj;
 
-#[cfg(any(feature = "obj", feature = "gltf"))]
-use crate::SurfaceMaterial;
 use crate::{LoadedFile, MeshError};
 use std::path::Path;
 
@@ -34,7 +37,8 @@ use std::path::Path;
 /// skipped. glTF: every triangle primitive becomes a
 /// [`MeshData`](crate::MeshData), the default scene's node tree is flattened into one
 /// [`MeshInstance`](crate::MeshInstance) per placement, cameras become
-/// [`LoadedCamera`](crate::LoadedCamera)s.
+/// [`LoadedCamera`](crate::LoadedCamera)s and `KHR_lights_punctual` lights
+/// [`PunctualLight`](crate::PunctualLight)s, each with its node's world transform.
 ///
 /// Normals and uvs are kept as the file stores them ([`LoadedFile::uv_origin`](crate::LoadedFile)
 /// says where the format puts uv `(0, 0)`: glTF at the top-left corner of the image, OBJ at
@@ -151,43 +155,10 @@ fn read(path: &Path) -> Result<Vec<u8>, MeshError> {
     })
 }
 
-/// The Phong exponent that matches GGX roughness `r` (Walter et al. 2007: `α = r²`,
-/// `Ns = 2/α² − 2`), capped at 10⁴ for a perfect mirror.
-#[cfg(feature = "gltf")]
-#[inline]
-fn shininess_from_roughness(r: f32) -> f32 {
-    let a2 = (r * r).powi(2).max(2.0 / (1e4 + 2.0));
-    2.0 / a2 - 2.0
-}
-
-/// The inverse of [`shininess_from_roughness`]: `r = (2 / (Ns + 2))^¼`, in `[0, 1]`.
-#[cfg(feature = "obj")]
-#[inline]
-fn roughness_from_shininess(ns: f32) -> f32 {
-    if ns.is_nan() {
-        return 1.0;
-    }
-    (2.0 / (ns.max(0.0) + 2.0)).sqrt().sqrt()
-}
-
-/// Fills the defaults of [`SurfaceMaterial`] for a named material.
+/// `name`, or `material{index}` for a material the file leaves unnamed.
 #[cfg(any(feature = "obj", feature = "gltf"))]
-fn named_material(name: Option<&str>, index: usize) -> SurfaceMaterial {
-    SurfaceMaterial {
-        name: name.map_or_else(|| format!("material{index}"), str::to_owned),
-        ..Default::default()
-    }
-}
-
-/// Replaces non-finite colour components by `fallback` (files with `nan` in them exist).
-#[cfg(any(feature = "obj", feature = "gltf"))]
-#[inline]
-fn finite_or(c: [f32; 3], fallback: [f32; 3]) -> [f32; 3] {
-    if c.iter().all(|x| x.is_finite()) {
-        c
-    } else {
-        fallback
-    }
+fn material_name(name: Option<&str>, index: usize) -> String {
+    name.map_or_else(|| format!("material{index}"), str::to_owned)
 }
 
 #[cfg(test)]
@@ -248,18 +219,5 @@ mod tests {
             loads("no_such_dir/a.glb");
             loads("no_such_dir/a.gltf");
         }
-    }
-
-    #[cfg(all(feature = "obj", feature = "gltf"))]
-    #[test]
-    fn roughness_and_shininess_round_trip() {
-        // Above the mirror cap (r ≈ 0.119, Ns = 10⁴) the maps are inverses.
-        for r in [0.15f32, 0.3, 0.5, 0.8, 1.0] {
-            let back = roughness_from_shininess(shininess_from_roughness(r));
-            assert!((back - r).abs() < 1e-4, "{r} -> {back}");
-        }
-        assert_eq!(roughness_from_shininess(0.0), 1.0);
-        assert!(shininess_from_roughness(0.0) <= 1e4 && shininess_from_roughness(0.0) > 9e3);
-        assert_eq!(roughness_from_shininess(f32::NAN), 1.0);
     }
 }

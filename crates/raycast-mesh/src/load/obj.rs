@@ -4,10 +4,10 @@
 //! `tobj` is asked for one index per vertex (`single_index`: a vertex is a distinct
 //! `v/vt/vn` triple) and fan-triangulated polygons; points and lines are dropped.
 
-use super::{finite_or, load_error, named_material, read, roughness_from_shininess};
+use super::{load_error, material_name, read};
 use crate::{
-    LoadedFile, MeshData, MeshError, MeshInstance, SurfaceMaterial, TextureRef, TextureSource,
-    UvOrigin,
+    LoadedFile, MeshData, MeshError, MeshInstance, MtlMaterial, SurfaceMaterial, TextureRef,
+    TextureSource, UvOrigin,
 };
 use glam::{Vec2, Vec3A};
 use raycast_core::Transform;
@@ -115,6 +115,7 @@ pub(super) fn load(path: &Path) -> Result<LoadedFile, MeshError> {
         materials,
         instances,
         cameras: Vec::new(),
+        lights: Vec::new(),
         uv_origin: UvOrigin::BottomLeft,
     })
 }
@@ -216,32 +217,23 @@ fn mesh(model: tobj::Model, file: &str) -> Result<Option<MeshData>, MeshError> {
     }))
 }
 
-/// An MTL material of library `mtl` as a [`SurfaceMaterial`]: `Kd`, `Ks`, `Ns`, `Ke`,
-/// `map_Kd`, and `Pm`/`Pr` when given.
+/// An MTL material of library `mtl` as its statements: `Kd`, `Ks`, `Ns`, `Ke`, `map_Kd`,
+/// and `Pm`/`Pr` when they parse as numbers.
 fn material(m: &tobj::Material, index: usize, mtl: &Path) -> SurfaceMaterial {
-    let d = named_material(Some(m.name.as_str()).filter(|n| !n.is_empty()), index);
     let param = |key: &str| {
         m.unknown_param
             .get(key)
             .and_then(|v| v.trim().parse::<f32>().ok())
-            .filter(|x| x.is_finite())
     };
-    let shininess = m
-        .shininess
-        .filter(|s| s.is_finite())
-        .map_or(d.shininess, |s| s.max(0.0));
-    let roughness = param("Pr").map_or_else(
-        || m.shininess.map_or(d.roughness, roughness_from_shininess),
-        |r| r.clamp(0.0, 1.0),
-    );
-    SurfaceMaterial {
-        base_color: finite_or(m.diffuse.unwrap_or(d.base_color), d.base_color),
-        specular: finite_or(m.specular.unwrap_or(d.specular), d.specular),
-        shininess,
-        metallic: param("Pm").map_or(0.0, |x| x.clamp(0.0, 1.0)),
-        roughness,
-        emission: finite_or(m.emissive.unwrap_or(d.emission), d.emission),
-        base_color_texture: m
+    SurfaceMaterial::Mtl(MtlMaterial {
+        name: material_name(Some(m.name.as_str()).filter(|n| !n.is_empty()), index),
+        kd: m.diffuse,
+        ks: m.specular,
+        ns: m.shininess,
+        ke: m.emissive,
+        pm: param("Pm"),
+        pr: param("Pr"),
+        map_kd: m
             .diffuse_texture
             .as_deref()
             .and_then(map_file_name)
@@ -249,8 +241,7 @@ fn material(m: &tobj::Material, index: usize, mtl: &Path) -> SurfaceMaterial {
                 source: TextureSource::File(mtl.parent().unwrap_or(Path::new("")).join(name)),
                 referrer: mtl.to_path_buf(),
             }),
-        ..d
-    }
+    })
 }
 
 /// The file name of a texture map statement's arguments (`-s 2 2 1 wood.png` → `wood.png`):

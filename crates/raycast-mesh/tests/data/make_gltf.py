@@ -126,6 +126,30 @@ def main():
                        "orthographic": {"xmag": 4, "ymag": 3, "znear": 0.1, "zfar": 100}}]
     write_glb("quad.glb", doc, data)
 
+    # 4. KHR_lights_punctual: a point light (colour, intensity, range), a spot light turned
+    #    to look down -y (rotation -90 deg about x) with its cone angles, and a default
+    #    directional light under a translated parent; a camera with an aspect ratio and zfar.
+    data, views = quad_buffer(U16)
+    doc = quad_doc(U16, data_uri(data), data, views)
+    doc["extensionsUsed"] = ["KHR_lights_punctual"]
+    doc["extensions"] = {"KHR_lights_punctual": {"lights": [
+        {"name": "bulb", "type": "point", "color": [1, 0.5, 0.25], "intensity": 20, "range": 9},
+        {"type": "spot", "intensity": 5,
+         "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.5}},
+        {"type": "directional"},
+    ]}}
+    doc["nodes"] += [
+        {"name": "bulb", "translation": [1, 2, 3],
+         "extensions": {"KHR_lights_punctual": {"light": 0}}},
+        {"name": "spot", "translation": [0, 4, 0], "rotation": [-0.7071067811865476, 0, 0, 0.7071067811865476],
+         "extensions": {"KHR_lights_punctual": {"light": 1}}},
+        {"name": "sun", "extensions": {"KHR_lights_punctual": {"light": 2}}},
+    ]
+    doc["nodes"][0]["children"] = [1, 5]
+    doc["scenes"] = [{"nodes": [0, 2, 3, 4]}]
+    doc["cameras"][0]["perspective"].update(aspectRatio=2.0, zfar=50)
+    write_json("lights.gltf", doc)
+
     # Malformed files, each wrong in one way.
     data, views = quad_buffer(U16)
     good = quad_doc(U16, data_uri(data), data, views)
