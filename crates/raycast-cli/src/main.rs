@@ -357,6 +357,21 @@ fn run_info(path: &Path, vars: &[(String, String)]) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The error and the causes under it on one line, each cause only when the text so far does
+/// not already say it (scene and mesh errors repeat their source's message and keep the
+/// source for callers that walk the chain).
+fn one_line(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text.push_str(": ");
+            text.push_str(&c);
+        }
+    }
+    text.replace('\n', " ")
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -385,7 +400,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
+            eprintln!("error: {}", one_line(&e));
             ExitCode::from(2)
         }
     }

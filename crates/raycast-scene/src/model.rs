@@ -26,10 +26,10 @@ pub const FRAMING_MARGIN: f32 = 1.1;
 
 /// The default rig's key light: irradiance (white) and where it comes from in the camera's
 /// frame `(right, up, backwards)` (up and to the left of the camera).
-pub const KEY_LIGHT: (f32, [f32; 3]) = (1.0, [-0.6, 0.8, 1.0]);
+pub const KEY_LIGHT: (f32, [f32; 3]) = (0.8, [-0.6, 0.8, 1.0]);
 
 /// The default rig's fill light (to the right, lower, weaker).
-pub const FILL_LIGHT: (f32, [f32; 3]) = (0.35, [0.8, 0.1, 1.0]);
+pub const FILL_LIGHT: (f32, [f32; 3]) = (0.25, [0.8, 0.1, 1.0]);
 
 /// Whether `path` names a model file that [`Scene::load_model`] reads (`.gltf`, `.glb`,
 /// `.obj`, case-insensitive).
