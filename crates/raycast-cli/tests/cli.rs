@@ -576,3 +576,115 @@ fn the_accuracy_flag_overrides_the_scene_preset() {
     );
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// The scene crate's model fixtures (`make_model.py` there).
+fn model_fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../raycast-scene/tests/data")
+        .join(name)
+}
+
+#[test]
+fn model_files_render_and_describe_as_scenes() {
+    let dir = temp_dir("model");
+    for (model, size) in [
+        (model_fixture("framed.glb"), ("32", "24")),
+        (model_fixture("lit_model.gltf"), ("30", "20")),
+        (
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/bunny.obj"),
+            ("32", "24"),
+        ),
+    ] {
+        let out = dir.join("out.png");
+        std::fs::remove_file(&out).ok();
+        let o = raycast(&[
+            "render",
+            model.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            size.0,
+            "--height",
+            size.1,
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}: {}", model.display(), stderr(&o));
+        assert!(o.stderr.is_empty(), "--quiet printed {:?}", stderr(&o));
+        let decoder =
+            png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(
+            (info.width.to_string(), info.height.to_string()),
+            (size.0.to_owned(), size.1.to_owned())
+        );
+        // Not an empty frame: the model is in view and lit.
+        assert!(
+            buf[..info.buffer_size()].iter().filter(|&&c| c > 60).count() > 30,
+            "{}: nearly black",
+            model.display()
+        );
+    }
+    // `--integrator` works as for scene files.
+    let o = raycast(&[
+        "render",
+        model_fixture("framed.glb").to_str().unwrap(),
+        "-o",
+        dir.join("n.png").to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "6",
+        "--integrator",
+        "normals",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    let out = ok(&raycast(&[
+        "info",
+        model_fixture("lit_model.gltf").to_str().unwrap(),
+    ]));
+    for want in [
+        "camera: perspective, eye [0.0000, 5.0000, 0.0000]",
+        "film: 640x427",
+        "integrator: phong",
+        "lights: 2 (point 1, spot 1)",
+        "objects: 1 (mesh 1)",
+    ] {
+        assert!(out.contains(want), "{want:?} not in {out}");
+    }
+    let out = ok(&raycast(&[
+        "info",
+        model_fixture("framed.glb").to_str().unwrap(),
+    ]));
+    assert!(
+        out.contains("film: 640x480") && out.contains("lights: 2 (directional 2)"),
+        "{out}"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn missing_and_malformed_models_fail_naming_the_file() {
+    let dir = temp_dir("bad-model");
+    let missing = dir.join("missing.glb");
+    let empty = write(&dir, "empty.obj", "");
+    let broken = write(&dir, "broken.gltf", "{\"asset\": {\"version\": ");
+    for (path, what) in [
+        (&missing, "cannot read"),
+        (&empty, "no triangle mesh"),
+        (&broken, "invalid glTF"),
+    ] {
+        let p = path.to_str().unwrap();
+        let out = dir.join("out.png");
+        assert_fails(
+            &raycast(&["render", p, "-o", out.to_str().unwrap(), "--quiet"]),
+            &[p, what],
+        );
+        assert!(!out.exists(), "an image was written for {p}");
+        assert_fails(&raycast(&["info", p]), &[p, what]);
+    }
+    std::fs::remove_dir_all(dir).ok();
+}

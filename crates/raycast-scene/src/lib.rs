@@ -214,8 +214,10 @@
 //! the material the file gives it (OBJ `usemtl` from its MTL library, the glTF primitive's
 //! material), mapped to the closest Phong material: the base colour (MTL `Kd`, glTF
 //! `baseColorFactor`) as ambient and diffuse reflectance, and the specular colour and
-//! exponent (MTL `Ks`, `Ns`; for glTF derived from metallic and roughness by
-//! `raycast_mesh::load`). A base-colour image (MTL `map_Kd`, glTF `baseColorTexture`: a
+//! exponent (MTL `Ks`, `Ns`; for glTF the metallic workflow's `mix(0.04, base, metallic)`
+//! and the exponent `2/α² − 2`, `α = roughness²`, of Walter et al. 2007 §5.2). The mesh
+//! loaders hand over the file's own terms (`raycast_mesh::SurfaceMaterial`); this crate
+//! decides what they mean. A base-colour image (MTL `map_Kd`, glTF `baseColorTexture`: a
 //! file beside the MTL or glTF, a GLB buffer view or a `data:` URI) is loaded as the
 //! `texture` key's images are and multiplies the base colour (MTL `Kd`, glTF
 //! `baseColorFactor` multiply the map, as both specifications say), read at the mesh's uvs
@@ -225,6 +227,44 @@
 //! becomes an emissive material and an area light. Parts the file
 //! leaves bare get the light grey matte; a colour that is negative or not finite is an error
 //! naming the file and the material.
+//!
+//! # Model files as scenes
+//! [`Scene::load_model`] (and `raycast render model.gltf`, `.glb` or `.obj`, and `raycast
+//! info`) reads a model file as a whole scene: its meshes and materials exactly as one
+//! `shape = "mesh"` object without a `material` key (above: file materials, textures,
+//! emissive parts as area lights), and what a scene file would add, from the file:
+//!
+//! - **Camera**: the first camera a depth-first walk of the glTF scene's node tree meets,
+//!   at its node's origin looking down the node's `−z` with its `+y` up; perspective
+//!   `yfov` as `fov_y`; orthographic `2·ymag` as the image height. Without one (and for
+//!   every OBJ file) a framing camera: perspective, `fov_y` = [`FRAMING_FOV_Y`] (40°),
+//!   looking at the centre `c` of the model's world bounds from `c + d·`[`FRAMING_DIRECTION`]
+//!   (normalised; in front along `+z`, a little right and above), `+y` up, at `d =`
+//!   [`FRAMING_MARGIN`]` · r / sin(fov_y / 2)` with `r` half the bounds' diagonal: the
+//!   bounding sphere fits the vertical field of view with 10% to spare, so the whole model
+//!   is in any image at least as wide as it is high.
+//! - **Film**: [`MODEL_WIDTH`] (640) pixels wide and 480 high, or as high as the camera's
+//!   aspect ratio makes it (glTF `aspectRatio`, orthographic `xmag / ymag`); 1 sample per
+//!   pixel, box filter, ACES tone map at exposure 0. `--width`, `--height`, `--spp`,
+//!   `--integrator`, `--accuracy` override as for scene files.
+//! - **Lights**: the file's `KHR_lights_punctual` lights at their nodes' origins, shining
+//!   along the nodes' `−z`, with `color × intensity` as the render light's value: a point
+//!   or spot light's candela (lm/sr) as its radiant intensity, a directional light's lux
+//!   (lm/m²) as its irradiance, one photometric unit per radiometric unit (no 683 lm/W
+//!   factor, as the Khronos glTF Sample Viewer and three.js use these numbers), so light
+//!   falls off as `1/d²` from the file's values. A spot's cone is `outerConeAngle`, fading
+//!   from `innerConeAngle` to it; `range` is ignored (the extension allows it). A file
+//!   without punctual lights and without emissive materials gets the default rig: two
+//!   directional lights fixed in the camera's frame (right, up, backwards), a key light
+//!   ([`KEY_LIGHT`]: irradiance 0.8 from `(−0.6, 0.8, 1)`, up and left of the camera) and a
+//!   fill light ([`FILL_LIGHT`]: 0.25 from `(0.8, 0.1, 1)`), so a model of any size is lit
+//!   alike; with emissive materials and no punctual lights, the emitters are the only light.
+//! - **Integrator**: the scene-file rule, `phong` when every material is Phong and nothing
+//!   emits, else `path`; ambient 0.1, black background.
+//!
+//! A file that cannot be read, does not parse or holds no triangle mesh (an empty file)
+//! is a [`SceneError::Model`] naming it: ``model.gltf: invalid glTF: …``. A glTF file is
+//! parsed twice (once for its cameras and lights, once as the mesh object).
 
 mod compile;
 #[cfg(feature = "csg")]
