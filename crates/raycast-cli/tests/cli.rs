@@ -621,7 +621,11 @@ fn model_files_render_and_describe_as_scenes() {
         );
         // Not an empty frame: the model is in view and lit.
         assert!(
-            buf[..info.buffer_size()].iter().filter(|&&c| c > 60).count() > 30,
+            buf[..info.buffer_size()]
+                .iter()
+                .filter(|&&c| c > 60)
+                .count()
+                > 30,
             "{}: nearly black",
             model.display()
         );

@@ -55,7 +55,7 @@ pub(crate) type Parts = Vec<(u32, Option<Material>)>;
 /// default (files with `nan` in them exist); metallic and roughness are clamped to [0, 1]
 /// (non-finite: 0 and 1). Errors are messages naming mesh file `file` (or, for a texture,
 /// the file that names it) and the material.
-pub(crate) fn render_material(
+fn render_material(
     c: &mut Compiler<'_>,
     m: &SurfaceMaterial,
     file: &Path,
@@ -63,34 +63,12 @@ pub(crate) fn render_material(
     let name = m.name();
     let bad =
         |e: raycast_render::MaterialError| format!("{}: material \"{name}\": {e}", file.display());
-    let unit = |x: f32, fallback: f32| {
-        if x.is_finite() {
-            x.clamp(0.0, 1.0)
-        } else {
-            fallback
-        }
-    };
-    let (kd, ks, shininess, ke) = match m {
-        SurfaceMaterial::Mtl(m) => (
-            finite_or(m.kd, [0.8; 3]),
-            finite_or(m.ks, [0.0; 3]),
-            m.ns.filter(|s| s.is_finite()).map_or(1.0, |s| s.max(0.0)),
-            finite_or(m.ke, [0.0; 3]),
-        ),
-        SurfaceMaterial::Gltf(m) => {
-            let [r, g, b, _] = m.base_color_factor;
-            let base = finite_or(Some([r, g, b]), [1.0; 3]);
-            let metallic = unit(m.metallic_factor, 0.0);
-            let roughness = unit(m.roughness_factor, 1.0);
-            (
-                base,
-                base.map(|c| 0.04 + (c - 0.04) * metallic),
-                shininess_from_roughness(roughness),
-                finite_or(Some(m.emissive_factor), [0.0; 3]),
-            )
-        }
-        _ => ([0.8; 3], [0.0; 3], 1.0, [0.0; 3]),
-    };
+    let PhongTerms {
+        kd,
+        ks,
+        shininess,
+        ke,
+    } = phong_terms(m);
     let ke = Vec3::from(ke);
     if ke != Vec3::ZERO {
         return Material::emissive(ke).map_err(bad);
@@ -103,6 +81,52 @@ pub(crate) fn render_material(
     Ok(Material::Phong(p))
 }
 
+/// What [`render_material`] reads from a file material: diffuse (and ambient) colour,
+/// specular colour, Phong exponent, emitted radiance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PhongTerms {
+    kd: [f32; 3],
+    ks: [f32; 3],
+    shininess: f32,
+    ke: [f32; 3],
+}
+
+/// The Phong terms of a file material, by the rules of [`render_material`].
+fn phong_terms(m: &SurfaceMaterial) -> PhongTerms {
+    let unit = |x: f32, fallback: f32| {
+        if x.is_finite() {
+            x.clamp(0.0, 1.0)
+        } else {
+            fallback
+        }
+    };
+    match m {
+        SurfaceMaterial::Mtl(m) => PhongTerms {
+            kd: finite_or(m.kd, [0.8; 3]),
+            ks: finite_or(m.ks, [0.0; 3]),
+            shininess: m.ns.filter(|s| s.is_finite()).map_or(1.0, |s| s.max(0.0)),
+            ke: finite_or(m.ke, [0.0; 3]),
+        },
+        SurfaceMaterial::Gltf(m) => {
+            let [r, g, b, _] = m.base_color_factor;
+            let base = finite_or(Some([r, g, b]), [1.0; 3]);
+            let metallic = unit(m.metallic_factor, 0.0);
+            PhongTerms {
+                kd: base,
+                ks: base.map(|c| 0.04 + (c - 0.04) * metallic),
+                shininess: shininess_from_roughness(unit(m.roughness_factor, 1.0)),
+                ke: finite_or(Some(m.emissive_factor), [0.0; 3]),
+            }
+        }
+        _ => PhongTerms {
+            kd: [0.8; 3],
+            ks: [0.0; 3],
+            shininess: 1.0,
+            ke: [0.0; 3],
+        },
+    }
+}
+
 /// `c` when given and finite, else `fallback`.
 fn finite_or(c: Option<[f32; 3]>, fallback: [f32; 3]) -> [f32; 3] {
     c.filter(|c| c.iter().all(|x| x.is_finite()))
@@ -112,7 +136,7 @@ fn finite_or(c: Option<[f32; 3]>, fallback: [f32; 3]) -> [f32; 3] {
 /// The Phong exponent that matches GGX roughness `r`, through the correspondence of
 /// Walter et al. 2007 (§5.2, "Microfacet Models for Refraction through Rough Surfaces"):
 /// `α = r²` (the glTF specification's `α`), `Ns = 2/α² − 2`, capped at 10⁴ for a mirror.
-pub(crate) fn shininess_from_roughness(r: f32) -> f32 {
+fn shininess_from_roughness(r: f32) -> f32 {
     let a2 = (r * r).powi(2).max(2.0 / (1e4 + 2.0));
     2.0 / a2 - 2.0
 }
@@ -415,4 +439,77 @@ pub(crate) fn load_mesh(
     });
     c.meshes.insert(cache_key, Arc::clone(&shared));
     Ok(shared)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use raycast_mesh::{GltfMaterial, MtlMaterial};
+
+    #[test]
+    fn gltf_metallic_roughness_becomes_phong() {
+        let m = SurfaceMaterial::Gltf(GltfMaterial {
+            base_color_factor: [1.0, 0.0, 0.5, 1.0],
+            metallic_factor: 0.5,
+            roughness_factor: 0.5,
+            emissive_factor: [0.0, 0.0, 0.25],
+            ..GltfMaterial::default()
+        });
+        let t = phong_terms(&m);
+        assert_eq!(t.kd, [1.0, 0.0, 0.5]);
+        // Specular is mix(0.04, base, metallic).
+        let want = [0.52, 0.02, 0.27];
+        assert!(
+            t.ks.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-6),
+            "{:?}",
+            t.ks
+        );
+        // Roughness 0.5: α = 0.25, Ns = 2/α² − 2 = 30.
+        assert!((t.shininess - 30.0).abs() < 1e-3, "{}", t.shininess);
+        assert_eq!(t.ke, [0.0, 0.0, 0.25]);
+        // Out-of-range and non-finite factors: clamped, or the defaults.
+        let odd = SurfaceMaterial::Gltf(GltfMaterial {
+            base_color_factor: [f32::NAN, 0.0, 0.0, 1.0],
+            metallic_factor: 3.0,
+            roughness_factor: f32::INFINITY,
+            ..GltfMaterial::default()
+        });
+        let t = phong_terms(&odd);
+        assert_eq!((t.kd, t.ks, t.shininess), ([1.0; 3], [1.0; 3], 0.0));
+    }
+
+    #[test]
+    fn mtl_statements_are_used_as_read_with_defaults() {
+        let t = phong_terms(&SurfaceMaterial::Mtl(MtlMaterial {
+            kd: Some([0.2, 0.4, 0.6]),
+            ks: Some([0.5; 3]),
+            ns: Some(200.0),
+            ..MtlMaterial::default()
+        }));
+        assert_eq!(
+            (t.kd, t.ks, t.shininess, t.ke),
+            ([0.2, 0.4, 0.6], [0.5; 3], 200.0, [0.0; 3])
+        );
+        let t = phong_terms(&SurfaceMaterial::Mtl(MtlMaterial {
+            ns: Some(-4.0),
+            ke: Some([f32::NAN, 1.0, 1.0]),
+            ..MtlMaterial::default()
+        }));
+        assert_eq!(
+            (t.kd, t.ks, t.shininess, t.ke),
+            ([0.8; 3], [0.0; 3], 0.0, [0.0; 3])
+        );
+    }
+
+    #[test]
+    fn shininess_matches_roughness() {
+        assert_eq!(shininess_from_roughness(1.0), 0.0);
+        // A mirror is capped at 10⁴.
+        assert!((shininess_from_roughness(0.0) - 1e4).abs() < 1.0);
+        // Rougher is never shinier.
+        let ns: Vec<f32> = (0..=10)
+            .map(|k| shininess_from_roughness(k as f32 / 10.0))
+            .collect();
+        assert!(ns.windows(2).all(|w| w[0] >= w[1]), "{ns:?}");
+    }
 }

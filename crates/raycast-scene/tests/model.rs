@@ -162,6 +162,24 @@ fn a_file_without_camera_or_lights_is_framed_and_lit_by_the_rig() {
 }
 
 #[test]
+fn an_orthographic_gltf_camera_sets_height_and_aspect() {
+    // raycast-mesh's quad.glb: an orthographic camera with xmag 4, ymag 3 at (0, 0, 10).
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../raycast-mesh/tests/data/quad.glb");
+    let scene = model(&path);
+    assert_eq!((scene.film.width, scene.film.height), (640, 480));
+    let cam = &scene.world.camera;
+    match cam.projection() {
+        Projection::Orthographic { half_height } => assert!((half_height - 3.0).abs() < 1e-6),
+        other => panic!("{other:?}"),
+    }
+    assert!((cam.eye() - Vec3A::new(0.0, 0.0, 10.0)).length() < 1e-5);
+    assert!(
+        (cam.frame_uvw()[2] - Vec3A::Z).length() < 1e-5,
+        "looks down −z"
+    );
+}
+
+#[test]
 fn an_obj_model_renders_the_bunny() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/bunny.obj");
     let scene = model(&path);
