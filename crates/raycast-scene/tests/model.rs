@@ -267,3 +267,34 @@ transform = { translate = [0.0, 0.0, 10.0], scale = [2.0, 2.0, 2.0] }
     assert!(scene.world.lights.is_empty());
     assert!((scene.world.camera.eye() - Vec3A::new(0.0, 10.0, 20.0)).length() < 1e-5);
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 64, ..Default::default() })]
+
+    /// Byte-corrupted and truncated copies of the model files either load as scenes or
+    /// fail with an error naming the copy; none panics.
+    #[test]
+    fn corrupted_models_never_panic(
+        file in 0usize..3,
+        edits in proptest::collection::vec((proptest::prelude::any::<usize>(), proptest::prelude::any::<u8>()), 0..8),
+        keep in 0.0f64..=1.0,
+    ) {
+        let (name, ext) = [("lit_model.gltf", "gltf"), ("framed.glb", "glb"), ("glowing.obj", "obj")][file];
+        let mut bytes = std::fs::read(data(name)).unwrap();
+        for (at, b) in edits {
+            let n = bytes.len();
+            bytes[at % n] = b;
+        }
+        bytes.truncate((bytes.len() as f64 * keep).ceil() as usize);
+        let dir = std::env::temp_dir().join(format!("raycast-scene-corrupt-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(format!("copy.{ext}"));
+        std::fs::write(&path, &bytes).unwrap();
+        // The OBJ copy finds its MTL library (or not) beside it; either loads.
+        if let Err(e) = Scene::load_model(&path, &Overrides::default()) {
+            let text = e.to_string();
+            proptest::prop_assert!(text.starts_with(&path.display().to_string()), "{}", text);
+            proptest::prop_assert!(!text.contains('\n'), "{}", text);
+        }
+    }
+}
