@@ -246,11 +246,16 @@ fn gltf_punctual_lights_and_camera_parameters_as_written() {
             zfar: Some(50.0)
         }
     );
-    // Depth-first from the scene's roots [parent, eye, bulb, spot]: the sun is the
-    // parent's child, so it comes first.
+    // Pre-order from the scene's roots [parent, eye, bulb, spot]: the parent's children
+    // [mesh, sun, bulb2] come first, in the order the file lists them.
     let names: Vec<Option<&str>> = f.lights.iter().map(|l| l.name.as_deref()).collect();
-    assert_eq!(names, [None, Some("bulb"), None]);
-    let (sun, bulb, spot) = (&f.lights[0], &f.lights[1], &f.lights[2]);
+    assert_eq!(names, [None, Some("bulb"), Some("bulb"), None]);
+    // bulb2 reuses light 0 at (0, 1, 0) under the parent's translation (0, 0, 5).
+    assert!(close(
+        f.lights[1].transform.point(Vec3A::ZERO),
+        Vec3A::new(0.0, 1.0, 5.0)
+    ));
+    let (sun, bulb, spot) = (&f.lights[0], &f.lights[2], &f.lights[3]);
     // The extension's defaults: white, intensity 1, no range.
     assert_eq!(
         (sun.kind, sun.color, sun.intensity, sun.range),

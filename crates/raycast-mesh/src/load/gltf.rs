@@ -695,7 +695,10 @@ fn flatten(
                 kind,
             });
         }
-        stack.extend(node.children().map(|c| (c, world)));
+        // Reversed onto the stack, so children are visited in file order (a pre-order walk:
+        // the "first camera" is the first one the node tree lists).
+        let children: Vec<Node> = node.children().collect();
+        stack.extend(children.into_iter().rev().map(|c| (c, world)));
     }
     Ok(())
 }

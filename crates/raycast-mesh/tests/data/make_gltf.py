@@ -128,7 +128,8 @@ def main():
 
     # 4. KHR_lights_punctual: a point light (colour, intensity, range), a spot light turned
     #    to look down -y (rotation -90 deg about x) with its cone angles, and a default
-    #    directional light under a translated parent; a camera with an aspect ratio and zfar.
+    #    directional light and a second use of the point light (both children of the translated
+    #    parent, in that order); a camera with an aspect ratio and zfar.
     data, views = quad_buffer(U16)
     doc = quad_doc(U16, data_uri(data), data, views)
     doc["extensionsUsed"] = ["KHR_lights_punctual"]
@@ -144,8 +145,9 @@ def main():
         {"name": "spot", "translation": [0, 4, 0], "rotation": [-0.7071067811865476, 0, 0, 0.7071067811865476],
          "extensions": {"KHR_lights_punctual": {"light": 1}}},
         {"name": "sun", "extensions": {"KHR_lights_punctual": {"light": 2}}},
+        {"name": "bulb2", "translation": [0, 1, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}},
     ]
-    doc["nodes"][0]["children"] = [1, 5]
+    doc["nodes"][0]["children"] = [1, 5, 6]
     doc["scenes"] = [{"nodes": [0, 2, 3, 4]}]
     doc["cameras"][0]["perspective"].update(aspectRatio=2.0, zfar=50)
     write_json("lights.gltf", doc)
