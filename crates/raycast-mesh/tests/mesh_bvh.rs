@@ -210,11 +210,18 @@ fn random_soup(rng: &mut Rng, n: usize) -> MeshData {
 }
 
 /// The BVH answer equals brute force (t and triangle) for every preset and layout, and
-/// any-hit agrees with closest-hit.
+/// any-hit agrees with closest-hit; also on meshes of a few triangles, whose tree is one
+/// leaf under the root (the walk hands it over without testing the root node).
 #[test]
 fn bvh_equals_brute_force() {
     let mut rng = Rng::new(3);
-    let meshes = [random_soup(&mut rng, 300), bunny()];
+    let meshes = [
+        random_soup(&mut rng, 300),
+        random_soup(&mut rng, 2),
+        random_soup(&mut rng, 4),
+        random_soup(&mut rng, 12),
+        bunny(),
+    ];
     for data in &meshes {
         let b = Aabb::from_points(data.positions.iter().copied());
         let rays: Vec<Ray> = (0..200)

@@ -81,6 +81,10 @@ pub struct Bvh {
     /// quantised): by the monotonicity of rounding, a ray whose slab test misses it misses
     /// every child of the root, so a walk can stop before its set-up.
     entry: Aabb,
+    /// `(first slot, count)` when the root's only child is a leaf (a mesh of a few
+    /// triangles): its box is `entry`, so a ray that enters that box reaches the leaf
+    /// and the walk hands it over without testing the root node.
+    lone_leaf: Option<(u32, u32)>,
     /// Leaf slot → the caller's primitive index.
     slots: Vec<u32>,
 }
@@ -233,6 +237,7 @@ impl Bvh {
             quantised: false,
             bounds: Aabb::EMPTY,
             entry: Aabb::EMPTY,
+            lone_leaf: None,
             slots,
         }
     }
@@ -307,6 +312,19 @@ impl Bvh {
             Nodes::Bvh2(n) => union(&n[0]),
             Nodes::Wide(n) => union(&n[0]),
             Nodes::WideQ(n) => union(&n[0]),
+        };
+        fn lone_leaf<const W: usize>(root: &impl WideNode<W>) -> Option<(u32, u32)> {
+            let mut kids = (0..W).filter(|&k| root.child(k) != EMPTY_CHILD);
+            match (kids.next(), kids.next()) {
+                (Some(k), None) if root.count(k) > 0 => Some((root.child(k), root.count(k))),
+                _ => None,
+            }
+        }
+        self.lone_leaf = match &self.nodes {
+            Nodes::Empty => None,
+            Nodes::Bvh2(n) => lone_leaf(&n[0]),
+            Nodes::Wide(n) => lone_leaf(&n[0]),
+            Nodes::WideQ(n) => lone_leaf(&n[0]),
         };
     }
 

@@ -31,12 +31,8 @@ pub(crate) struct SlabRay {
     pub o: Vec3A,
     pub inv: Vec3A,
     pub inv_far: Vec3A,
-    pub near: [usize; 3],
-    pub far: [usize; 3],
-    /// `near` and `far` as byte offsets into the planes of an eight-wide [`Node`] (rows of
-    /// 32 bytes), so its kernels add them to the node's address as they are.
-    pub near8: [usize; 3],
-    pub far8: [usize; 3],
+    /// The ray's entry of [`ROWS`] (a reference, so making the ray copies no rows).
+    rows: &'static [[usize; 3]; 4],
     pub t_min: f32,
 }
 
@@ -44,17 +40,38 @@ impl SlabRay {
     /// The slab-test form of the ray `o + t·d` with `inv = 1/d`, for `t ≥ t_min`.
     #[inline(always)]
     pub fn new(o: Vec3A, inv: Vec3A, t_min: f32) -> Self {
-        let [near, far, near8, far8] = ROWS[inv.is_negative_bitmask() as usize & 7];
         Self {
             o,
             inv,
             inv_far: inv * FAR_SCALE,
-            near,
-            far,
-            near8,
-            far8,
+            rows: &ROWS[inv.is_negative_bitmask() as usize & 7],
             t_min,
         }
+    }
+
+    /// The row the ray enters through, per axis.
+    #[inline(always)]
+    pub fn near(&self) -> &[usize; 3] {
+        &self.rows[0]
+    }
+
+    /// The row the ray leaves through, per axis.
+    #[inline(always)]
+    pub fn far(&self) -> &[usize; 3] {
+        &self.rows[1]
+    }
+
+    /// [`SlabRay::near`] as byte offsets into the planes of an eight-wide [`Node`] (rows of
+    /// 32 bytes), so its kernels add them to the node's address as they are.
+    #[inline(always)]
+    pub fn near8(&self) -> &[usize; 3] {
+        &self.rows[2]
+    }
+
+    /// [`SlabRay::far`] as byte offsets (see [`SlabRay::near8`]).
+    #[inline(always)]
+    pub fn far8(&self) -> &[usize; 3] {
+        &self.rows[3]
     }
 }
 
@@ -107,8 +124,8 @@ impl SlabRay {
             );
             let (mut t0, mut t1) = (self.t_min, t_max);
             for a in 0..3 {
-                let near = (planes[self.near[a]] - o[a]) * inv[a];
-                let far = (planes[self.far[a]] - o[a]) * inv_far[a];
+                let near = (planes[self.near()[a]] - o[a]) * inv[a];
+                let far = (planes[self.far()[a]] - o[a]) * inv_far[a];
                 // NaN-neutral selects, as in the node kernels.
                 t0 = if near > t0 { near } else { t0 };
                 t1 = if far < t1 { far } else { t1 };
@@ -285,7 +302,7 @@ impl<const W: usize> Node<W> {
         let mut t0 = [t_min; W];
         let mut t1 = [t_max; W];
         for a in 0..3 {
-            let (lo, hi) = (&self.planes[r.near[a]], &self.planes[r.far[a]]);
+            let (lo, hi) = (&self.planes[r.near()[a]], &self.planes[r.far()[a]]);
             let (oa, ia, fa) = (o[a], inv[a], r.inv_far[a]);
             for i in 0..W {
                 let near = (lo[i] - oa) * ia;
@@ -425,13 +442,13 @@ unsafe fn rows<const W: usize>(
         if W == 8 {
             let p = planes.cast::<u8>();
             (
-                p.add(r.near8[a]).cast::<f32>(),
-                p.add(r.far8[a]).cast::<f32>(),
+                p.add(r.near8()[a]).cast::<f32>(),
+                p.add(r.far8()[a]).cast::<f32>(),
             )
         } else {
             (
-                planes.add(r.near[a]).cast::<f32>(),
-                planes.add(r.far[a]).cast::<f32>(),
+                planes.add(r.near()[a]).cast::<f32>(),
+                planes.add(r.far()[a]).cast::<f32>(),
             )
         }
     }

@@ -184,8 +184,8 @@ impl QNode {
                     _mm256_set1_ps(self.origin[a]),
                     _mm256_set1_ps(step(self.exp[a])),
                 );
-                let l = _mm256_add_ps(_mm256_mul_ps(row(r.near[a]), s), org);
-                let h = _mm256_add_ps(_mm256_mul_ps(row(r.far[a]), s), org);
+                let l = _mm256_add_ps(_mm256_mul_ps(row(r.near()[a]), s), org);
+                let h = _mm256_add_ps(_mm256_mul_ps(row(r.far()[a]), s), org);
                 let (oa, ia) = (_mm256_set1_ps(o[a]), _mm256_set1_ps(inv[a]));
                 let fa = _mm256_set1_ps(r.inv_far[a]);
                 let near = _mm256_mul_ps(_mm256_sub_ps(l, oa), ia);

@@ -48,6 +48,12 @@ impl Bvh {
         range: Interval,
         leaves: &mut impl Leaves,
     ) {
+        if let Some((first, count)) = self.lone_leaf {
+            // The root's one child is a leaf whose box the ray was found to enter (with the
+            // same roundings as the root node's kernel): the leaf the walk would reach.
+            leaves.visit(first, count, &mut range.max.clone());
+            return;
+        }
         let walk = Walk { ray: *ray, range };
         match &self.nodes {
             Nodes::Empty => {}
@@ -217,6 +223,10 @@ type Entry = (u32, f32);
 /// trees stay cached between rays.
 const PREFETCH_NODES_MIN_BYTES: usize = 8 << 20;
 
+/// Trees with a node array smaller than this (a handful of nodes: meshes of a few hundred
+/// triangles at most, whose leaves stay in L1 between rays) skip the leaf prefetches too.
+const PREFETCH_LEAVES_MIN_BYTES: usize = 16 << 10;
+
 /// The walk's stack: 64 entries in place (enough for any tree of depth 9 or less), more
 /// on the heap. Entries are never initialised before they are pushed.
 struct Stack {
@@ -285,6 +295,7 @@ impl Walk {
         // −21 % throughput without it on the 1.2M bunny, +9 % on the 75k bunny's primary
         // rays, whose nodes the cache already holds).
         let prefetch_nodes = size_of_val(nodes) >= PREFETCH_NODES_MIN_BYTES;
+        let prefetch_leaves = size_of_val(nodes) >= PREFETCH_LEAVES_MIN_BYTES;
         let mut stack = Stack::new();
         let mut cur: Entry = (0, self.range.min);
         loop {
@@ -300,7 +311,11 @@ impl Walk {
                 // Prefetch every leaf child hit but the first, which is tested at once (and
                 // inner nodes whole in large trees), so their loads overlap, then test the
                 // leaves.
-                let mut bits = leaves & leaves.wrapping_sub(1);
+                let mut bits = if prefetch_leaves {
+                    leaves & leaves.wrapping_sub(1)
+                } else {
+                    0
+                };
                 while bits != 0 {
                     let k = bits.trailing_zeros() as usize;
                     bits &= bits - 1;
