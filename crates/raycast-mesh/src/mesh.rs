@@ -19,7 +19,7 @@ use raycast_core::{
     gamma,
 };
 
-use crate::bvh::{BuildConfig, Bvh, Leaves, fn_leaves, prefetch};
+use crate::bvh::{BuildConfig, Bvh, Leaves, SlabRay, fn_leaves, prefetch};
 use crate::packed::{LeafRay, Packed, groups};
 use crate::triangle::{PreparedRay, barycentric_point, geometric_normal};
 use crate::{MeshData, MeshError};
@@ -153,28 +153,41 @@ impl Mesh {
         Ok(())
     }
 
-    /// The closest hit for a prepared ray.
+    /// The ray's slab form when it enters the root's box in `range` (`None` otherwise, and
+    /// for NaN ranges): the first step of both queries, taken before the rest of the per-ray
+    /// set-up (the watertight test's permutation and shear) and outside the AVX2 functions,
+    /// so rays that miss the mesh's box pay for `1/d` and one box test only.
+    #[inline(always)]
+    fn enter(&self, ray: &Ray, range: Interval) -> Option<(PreparedRay, SlabRay)> {
+        let inv_dir = ray.inv_dir();
+        let slab = self.bvh.entry_ray(ray.origin, inv_dir, range)?;
+        let r = PreparedRay::with_inv_dir(ray, inv_dir);
+        r.is_valid().then_some((r, slab))
+    }
+
+    /// The closest hit (see [`Mesh::enter`]).
     #[inline]
-    fn closest(&self, r: &PreparedRay, range: Interval) -> Option<Hit> {
+    fn closest(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        let (r, slab) = self.enter(ray, range)?;
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.closest_avx2(r, range) };
+            return unsafe { self.closest_avx2(&r, &slab, range) };
         }
-        self.closest_portable(r, range)
+        self.closest_portable(&r, &slab, range)
     }
 
     /// [`Mesh::closest_with`] for CPUs without AVX2, out of line so that the callers of
     /// [`Mesh::closest`] stay small (one frame setup per ray, in the walk that runs).
     #[inline(never)]
-    fn closest_portable(&self, r: &PreparedRay, range: Interval) -> Option<Hit> {
-        self.closest_with::<false>(r, range)
+    fn closest_portable(&self, r: &PreparedRay, slab: &SlabRay, range: Interval) -> Option<Hit> {
+        self.closest_with::<false>(r, slab, range)
     }
 
     /// [`Mesh::any_with`] for CPUs without AVX2, out of line (see [`Mesh::closest_portable`]).
     #[inline(never)]
-    fn any_portable(&self, r: &PreparedRay, range: Interval) -> bool {
-        self.any_with::<false>(r, range)
+    fn any_portable(&self, r: &PreparedRay, slab: &SlabRay, range: Interval) -> bool {
+        self.any_with::<false>(r, slab, range)
     }
 
     /// [`Mesh::closest`] compiled with AVX2, so the eight child boxes of a wide node are
@@ -182,52 +195,47 @@ impl Mesh {
     /// portable build, so the answers are bit-identical.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn closest_avx2(&self, r: &PreparedRay, range: Interval) -> Option<Hit> {
-        self.closest_with::<true>(r, range)
+    fn closest_avx2(&self, r: &PreparedRay, slab: &SlabRay, range: Interval) -> Option<Hit> {
+        self.closest_with::<true>(r, slab, range)
     }
 
-    /// The closest-hit walk; `AVX2` only from functions compiled with AVX2.
+    /// The closest-hit walk for a ray from [`Mesh::enter`]; `AVX2` only from functions
+    /// compiled with AVX2.
     #[inline(always)]
-    fn closest_with<const AVX2: bool>(&self, r: &PreparedRay, range: Interval) -> Option<Hit> {
-        if !r.is_valid() {
-            return None;
-        }
-        // Rays that miss the root's box stop before the leaf test's set-up.
-        let slab = self.bvh.entry_ray(r.ray.origin, r.inv_dir, range)?;
+    fn closest_with<const AVX2: bool>(
+        &self,
+        r: &PreparedRay,
+        slab: &SlabRay,
+        range: Interval,
+    ) -> Option<Hit> {
         let mut walk = Closest {
             q: LeafRay::new(r, self.options.accuracy),
             packed: &self.packed,
             min: range.min,
             best: None,
         };
-        self.bvh.walk::<true, AVX2>(&slab, range, &mut walk);
+        self.bvh.walk::<true, AVX2>(slab, range, &mut walk);
         walk.best.map(|(prim, t, uv)| Hit::on_prim(t, uv, prim))
     }
 
     /// [`Mesh::any_with`] compiled with AVX2 (see [`Mesh::closest_avx2`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn any_avx2(&self, r: &PreparedRay, range: Interval) -> bool {
-        self.any_with::<true>(r, range)
+    fn any_avx2(&self, r: &PreparedRay, slab: &SlabRay, range: Interval) -> bool {
+        self.any_with::<true>(r, slab, range)
     }
 
-    /// True when any triangle is hit in `range` (early exit); `AVX2` only from functions
-    /// compiled with AVX2.
+    /// True when any triangle is hit in `range` (early exit), for a ray from
+    /// [`Mesh::enter`]; `AVX2` only from functions compiled with AVX2.
     #[inline(always)]
-    fn any_with<const AVX2: bool>(&self, r: &PreparedRay, range: Interval) -> bool {
-        if !r.is_valid() {
-            return false;
-        }
-        let Some(slab) = self.bvh.entry_ray(r.ray.origin, r.inv_dir, range) else {
-            return false;
-        };
+    fn any_with<const AVX2: bool>(&self, r: &PreparedRay, slab: &SlabRay, range: Interval) -> bool {
         let mut walk = Any {
             q: LeafRay::new(r, self.options.accuracy),
             packed: &self.packed,
             range,
             found: false,
         };
-        self.bvh.walk::<false, AVX2>(&slab, range, &mut walk);
+        self.bvh.walk::<false, AVX2>(slab, range, &mut walk);
         walk.found
     }
 
@@ -417,7 +425,7 @@ impl Intersect for Mesh {
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        self.closest(&PreparedRay::new(ray), range)
+        self.closest(ray, range)
     }
 
     fn surface(&self, _ray: &Ray, hit: &Hit) -> SurfaceHit {
@@ -447,13 +455,15 @@ impl Intersect for Mesh {
 
     #[inline]
     fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
-        let r = PreparedRay::new(ray);
+        let Some((r, slab)) = self.enter(ray, range) else {
+            return false;
+        };
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.any_avx2(&r, range) };
+            return unsafe { self.any_avx2(&r, &slab, range) };
         }
-        self.any_portable(&r, range)
+        self.any_portable(&r, &slab, range)
     }
 
     #[inline]
@@ -532,12 +542,14 @@ mod tests {
                 let o = Vec3A::new(f(), f(), f()) * 2.0;
                 let target = Vec3A::new(f(), f(), f()).abs() * 0.3;
                 let ray = Ray::new(o, target - o);
-                let r = PreparedRay::new(&ray);
                 let range = Interval::new(0.0, 1.0 + f().abs() * 3.0);
-                let h = m.closest(&r, range);
+                let h = m.closest(&ray, range);
                 hits += usize::from(h.is_some());
-                assert_eq!(h, m.closest_with::<false>(&r, range));
-                assert_eq!(m.intersect_any(&ray, range), m.any_with::<false>(&r, range));
+                let portable = m.enter(&ray, range);
+                let walk = |(r, slab)| m.closest_with::<false>(&r, &slab, range);
+                assert_eq!(h, portable.and_then(walk));
+                let any = |(r, slab)| m.any_with::<false>(&r, &slab, range);
+                assert_eq!(m.intersect_any(&ray, range), portable.is_some_and(any));
             }
             assert!(
                 hits > 200,

@@ -63,6 +63,12 @@ impl PreparedRay {
     #[inline]
     #[must_use]
     pub fn new(ray: &Ray) -> Self {
+        Self::with_inv_dir(ray, ray.inv_dir())
+    }
+
+    /// [`PreparedRay::new`] with `1/d` already computed (`inv_dir` must be `ray.inv_dir()`).
+    #[inline]
+    pub(crate) fn with_inv_dir(ray: &Ray, inv_dir: Vec3A) -> Self {
         let d = ray.dir.to_array();
         // Permute so the largest |d| component is z; swap x and y when d_z < 0 to keep
         // the winding.
@@ -84,7 +90,7 @@ impl PreparedRay {
         let valid = ray.is_valid() && shear_k.is_finite();
         Self {
             ray: *ray,
-            inv_dir: ray.inv_dir(),
+            inv_dir,
             perm: [kx, ky, kz],
             shear_k,
             valid,

@@ -47,6 +47,7 @@ use raycast_core::Aabb;
 pub use config::{
     BinAxes, BinnedOptions, BuildConfig, Builder, Layout, PlocOptions, WideConversion,
 };
+pub(crate) use node::SlabRay;
 pub(crate) use walk::{Leaves, fn_leaves, prefetch};
 
 /// A refit was given another number of boxes than the tree was built over.
