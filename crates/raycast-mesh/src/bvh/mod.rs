@@ -17,8 +17,10 @@
 //! Traversal is a stack walk with a precomputed `1/d` and the slab test of Ize 2013 ("Robust
 //! BVH Ray Traversal"): the far bound times `1 + 2γ(3)`. Only nodes go on the stack (a fixed
 //! array of 64 entries, spilling to the heap beyond); leaf children are tested the moment
-//! their box is hit, after every leaf child hit (and, in trees of 8 MiB of nodes or more,
-//! every inner child hit) has been prefetched. Closest-hit walks visit
+//! their box is hit, after every other leaf child hit (in trees of 16 KiB of nodes or more)
+//! and every inner child hit (in trees of 8 MiB or more) has been prefetched. A ray is
+//! first tested against the root's box, before any of the walk's set-up, and a tree whose
+//! root holds a single leaf hands that leaf over at once. Closest-hit walks visit
 //! inner children nearest first and go straight to a lone hit child; any-hit and all-hits
 //! walks take the children in storage order, stopping at the first hit for any-hit
 //! (Embree's occlusion walk does the same). Primitive ids are always mapped back to the
