@@ -17,8 +17,10 @@
 //! Traversal is a stack walk with a precomputed `1/d` and the slab test of Ize 2013 ("Robust
 //! BVH Ray Traversal"): the far bound times `1 + 2γ(3)`. Only nodes go on the stack (a fixed
 //! array of 64 entries, spilling to the heap beyond); leaf children are tested the moment
-//! their box is hit, after every leaf child hit (and, in trees of 8 MiB of nodes or more,
-//! every inner child hit) has been prefetched. Closest-hit walks visit
+//! their box is hit, after every other leaf child hit (in trees of 16 KiB of nodes or more)
+//! and every inner child hit (in trees of 8 MiB or more) has been prefetched. A ray is
+//! first tested against the root's box, before any of the walk's set-up, and a tree whose
+//! root holds a single leaf hands that leaf over at once. Closest-hit walks visit
 //! inner children nearest first and go straight to a lone hit child; any-hit and all-hits
 //! walks take the children in storage order, stopping at the first hit for any-hit
 //! (Embree's occlusion walk does the same). Primitive ids are always mapped back to the
@@ -47,6 +49,7 @@ use raycast_core::Aabb;
 pub use config::{
     BinAxes, BinnedOptions, BuildConfig, Builder, Layout, PlocOptions, WideConversion,
 };
+pub(crate) use node::SlabRay;
 pub(crate) use walk::{Leaves, fn_leaves, prefetch};
 
 /// A refit was given another number of boxes than the tree was built over.
@@ -81,6 +84,10 @@ pub struct Bvh {
     /// quantised): by the monotonicity of rounding, a ray whose slab test misses it misses
     /// every child of the root, so a walk can stop before its set-up.
     entry: Aabb,
+    /// `(first slot, count)` when the root's only child is a leaf (a mesh of a few
+    /// triangles): its box is `entry`, so a ray that enters that box reaches the leaf
+    /// and the walk hands it over without testing the root node.
+    lone_leaf: Option<(u32, u32)>,
     /// Leaf slot → the caller's primitive index.
     slots: Vec<u32>,
 }
@@ -230,6 +237,7 @@ impl Bvh {
             quantised: false,
             bounds: Aabb::EMPTY,
             entry: Aabb::EMPTY,
+            lone_leaf: None,
             slots,
         }
     }
@@ -304,6 +312,19 @@ impl Bvh {
             Nodes::Bvh2(n) => union(&n[0]),
             Nodes::Wide(n) => union(&n[0]),
             Nodes::WideQ(n) => union(&n[0]),
+        };
+        fn lone_leaf<const W: usize>(root: &impl WideNode<W>) -> Option<(u32, u32)> {
+            let mut kids = (0..W).filter(|&k| root.child(k) != EMPTY_CHILD);
+            match (kids.next(), kids.next()) {
+                (Some(k), None) if root.count(k) > 0 => Some((root.child(k), root.count(k))),
+                _ => None,
+            }
+        }
+        self.lone_leaf = match &self.nodes {
+            Nodes::Empty => None,
+            Nodes::Bvh2(n) => lone_leaf(&n[0]),
+            Nodes::Wide(n) => lone_leaf(&n[0]),
+            Nodes::WideQ(n) => lone_leaf(&n[0]),
         };
     }
 
