@@ -432,20 +432,30 @@ impl Geometry {
     }
 }
 
+impl Geometry {
+    /// The surface record of entry `e`'s hit, its primitive numbered in the object's
+    /// count. Out of line, so that a miss (most rays of a sparse scene) returns from
+    /// `closest` without setting up the surface record's frame.
+    #[inline(never)]
+    fn surface_of(&self, ray: &Ray, e: u32, hit: &Hit) -> (SurfaceHit, ObjectId) {
+        let p = &self.entries[e as usize];
+        let s = p.object.surface(ray, hit);
+        let prim = match p.first_prim {
+            None => s.prim,
+            Some(first) if s.prim == NO_PRIM => first,
+            Some(first) => first.saturating_add(s.prim),
+        };
+        (SurfaceHit { prim, ..s }, p.id)
+    }
+}
+
 impl SceneGeometry for Geometry {
     fn closest(&self, ray: &Ray, range: Interval) -> Option<(SurfaceHit, ObjectId)> {
         if !ray.is_valid() {
             return None;
         }
         let (e, hit) = self.closest_hit(ray, range)?;
-        let p = &self.entries[e as usize];
-        let s = p.object.surface(ray, &hit);
-        let prim = match p.first_prim {
-            None => s.prim,
-            Some(first) if s.prim == NO_PRIM => first,
-            Some(first) => first.saturating_add(s.prim),
-        };
-        Some((SurfaceHit { prim, ..s }, p.id))
+        Some(self.surface_of(ray, e, &hit))
     }
 
     fn occluded(&self, ray: &Ray, range: Interval) -> bool {
