@@ -165,8 +165,9 @@ impl Mesh {
         r.is_valid().then_some((r, slab))
     }
 
-    /// The closest hit (see [`Mesh::enter`]).
-    #[inline]
+    /// The closest hit (see [`Mesh::enter`]). Always inlined, so that a caller dispatching
+    /// over shapes (a scene's object enum) runs the root-box test in its own frame.
+    #[inline(always)]
     fn closest(&self, ray: &Ray, range: Interval) -> Option<Hit> {
         let (r, slab) = self.enter(ray, range)?;
         #[cfg(target_arch = "x86_64")]
@@ -423,7 +424,7 @@ impl Intersect for Mesh {
         self.bvh.bounds()
     }
 
-    #[inline]
+    #[inline(always)]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
         self.closest(ray, range)
     }
