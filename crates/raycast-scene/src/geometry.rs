@@ -450,6 +450,9 @@ impl Geometry {
 }
 
 impl SceneGeometry for Geometry {
+    // Inlined into the caller's loop (the integrator, a bench), so that a miss costs no
+    // call frame of its own.
+    #[inline]
     fn closest(&self, ray: &Ray, range: Interval) -> Option<(SurfaceHit, ObjectId)> {
         if !ray.is_valid() {
             return None;
@@ -458,6 +461,7 @@ impl SceneGeometry for Geometry {
         Some(self.surface_of(ray, e, &hit))
     }
 
+    #[inline]
     fn occluded(&self, ray: &Ray, range: Interval) -> bool {
         let object = |e: u32| &self.entries[e as usize].object;
         if !ray.is_valid() {
