@@ -827,6 +827,7 @@ fn the_accuracy_key_reaches_the_implicit_surface() {
 }
 
 /// The compiled structure as `raycast info` lists it, without the build times.
+#[cfg(all(feature = "obj", feature = "csg"))]
 fn structure(s: &Scene) -> String {
     let mut out = String::new();
     for c in &s.components {
@@ -837,6 +838,7 @@ fn structure(s: &Scene) -> String {
     out
 }
 
+#[cfg(all(feature = "obj", feature = "csg"))]
 #[test]
 fn compiled_structure_of_small_scenes() {
     let dir = std::env::temp_dir().join(format!("raycast-scene-info-{}", std::process::id()));
@@ -1030,6 +1032,7 @@ fn group_mistakes_are_located() {
     );
 }
 
+#[cfg(feature = "obj")]
 #[test]
 fn a_thousand_placements_of_the_bunny_share_its_mesh() {
     use raycast_core::Intersect;
@@ -1119,6 +1122,7 @@ fn variables_fill_values_and_the_command_line_wins() {
     );
 }
 
+#[cfg(feature = "obj")]
 #[test]
 fn library_errors_stay_the_source_of_scene_errors() {
     use std::error::Error;
