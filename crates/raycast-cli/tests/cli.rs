@@ -11,6 +11,16 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     p
 }
 
+/// The frame of the PNG at `path` and its pixel bytes.
+fn read_png(path: &Path) -> (png::OutputInfo, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    (info, buf)
+}
+
 const CAMERA: &str = "[camera]\neye = [0, 1, 5]\nlook_at = [0, 0, 0]\n";
 
 #[test]
@@ -31,15 +41,12 @@ fn default_scene_renders_a_non_uniform_png() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(o.stderr.is_empty(), "--quiet printed {:?}", stderr(&o));
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut buf).unwrap();
+    let (info, bytes) = read_png(&out);
     assert_eq!(
         (info.width, info.height, info.color_type),
         (48, 30, png::ColorType::Rgb)
     );
-    let px: Vec<[u8; 3]> = buf[..info.buffer_size()]
+    let px: Vec<[u8; 3]> = bytes
         .chunks(3)
         .map(|c| [c[0], c[1], c[2]])
         .collect();
@@ -735,18 +742,14 @@ fn model_files_render_and_describe_as_scenes() {
         ]);
         assert!(o.status.success(), "{}: {}", model.display(), stderr(&o));
         assert!(o.stderr.is_empty(), "--quiet printed {:?}", stderr(&o));
-        let decoder =
-            png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
-        let mut reader = decoder.read_info().unwrap();
-        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-        let info = reader.next_frame(&mut buf).unwrap();
+        let (info, bytes) = read_png(&out);
         assert_eq!(
             (info.width.to_string(), info.height.to_string()),
             (size.0.to_owned(), size.1.to_owned())
         );
         // Not an empty frame: the model is in view and lit.
         assert!(
-            buf[..info.buffer_size()]
+            bytes
                 .iter()
                 .filter(|&&c| c > 60)
                 .count()

@@ -223,3 +223,57 @@ macro_rules! forward_intersect {
     )*};
 }
 forward_intersect!(&T, Box<T>, std::sync::Arc<T>);
+
+/// Implements [`Intersect`] for an enum whose every variant holds an `Intersect` value,
+/// every method forwarded to the variant: `$dispatch!(self, s => expr)` is the enum's own
+/// `match`, evaluating `expr` with `s` bound to the variant's value. One macro, so the
+/// enums of shapes (`raycast_shapes::Analytic`, the scene's compiled objects) cannot
+/// forget a method the trait gains.
+#[macro_export]
+macro_rules! intersect_by_dispatch {
+    ($ty:ty, $dispatch:ident) => {
+        impl $crate::Intersect for $ty {
+            #[inline]
+            fn bounds(&self) -> $crate::Aabb {
+                $dispatch!(self, s => s.bounds())
+            }
+            #[inline]
+            fn intersect(
+                &self,
+                ray: &$crate::Ray,
+                range: $crate::Interval,
+            ) -> Option<$crate::Hit> {
+                $dispatch!(self, s => s.intersect(ray, range))
+            }
+            #[inline]
+            fn surface(&self, ray: &$crate::Ray, hit: &$crate::Hit) -> $crate::SurfaceHit {
+                $dispatch!(self, s => s.surface(ray, hit))
+            }
+            #[inline]
+            fn intersect_any(&self, ray: &$crate::Ray, range: $crate::Interval) -> bool {
+                $dispatch!(self, s => s.intersect_any(ray, range))
+            }
+            #[inline]
+            fn is_closed(&self) -> bool {
+                $dispatch!(self, s => s.is_closed())
+            }
+            #[inline]
+            fn contains(&self, p: $crate::glam::Vec3A) -> bool {
+                $dispatch!(self, s => s.contains(p))
+            }
+            #[inline]
+            fn crossings(
+                &self,
+                ray: &$crate::Ray,
+                range: $crate::Interval,
+                out: &mut $crate::Crossings,
+            ) -> Result<(), $crate::CrossingsError> {
+                $dispatch!(self, s => s.crossings(ray, range, out))
+            }
+            #[inline]
+            fn parts(&self) -> u32 {
+                $dispatch!(self, s => s.parts())
+            }
+        }
+    };
+}

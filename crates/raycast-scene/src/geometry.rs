@@ -133,52 +133,7 @@ impl Object {
     }
 }
 
-impl Intersect for Object {
-    #[inline]
-    fn bounds(&self) -> Aabb {
-        dispatch!(self, s => s.bounds())
-    }
-
-    #[inline]
-    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        dispatch!(self, s => s.intersect(ray, range))
-    }
-
-    #[inline]
-    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
-        dispatch!(self, s => s.surface(ray, hit))
-    }
-
-    #[inline]
-    fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
-        dispatch!(self, s => s.intersect_any(ray, range))
-    }
-
-    #[inline]
-    fn is_closed(&self) -> bool {
-        dispatch!(self, s => s.is_closed())
-    }
-
-    #[inline]
-    fn contains(&self, p: Vec3A) -> bool {
-        dispatch!(self, s => s.contains(p))
-    }
-
-    #[inline]
-    fn crossings(
-        &self,
-        ray: &Ray,
-        range: Interval,
-        out: &mut Crossings,
-    ) -> Result<(), CrossingsError> {
-        dispatch!(self, s => s.crossings(ray, range, out))
-    }
-
-    #[inline]
-    fn parts(&self) -> u32 {
-        dispatch!(self, s => s.parts())
-    }
-}
+raycast_core::intersect_by_dispatch!(Object, dispatch);
 
 /// One entry of the top level: an object, the id of the scene object it belongs to, and,
 /// for the members of a placed group, the first primitive id of the member (the group's

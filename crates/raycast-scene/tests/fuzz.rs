@@ -2,7 +2,10 @@
 //! (bytes deleted, inserted, replaced, numbers and keys swapped), either compile or fail
 //! with a located error.
 
+mod support;
+
 use proptest::prelude::*;
+use support::mutate::{apply, edit};
 use raycast_scene::{Scene, SceneError};
 use std::path::Path;
 
@@ -63,46 +66,6 @@ fn check(result: Result<Scene, SceneError>) {
     }
 }
 
-#[derive(Clone, Debug)]
-enum Edit {
-    Delete(usize, usize),
-    Insert(usize, usize),
-    Replace(usize, u8),
-}
-
-fn apply(text: &str, edits: &[Edit]) -> String {
-    let mut b = text.as_bytes().to_vec();
-    for e in edits {
-        let n = b.len().max(1);
-        match *e {
-            Edit::Delete(at, len) => {
-                let at = at % n;
-                let end = (at + len % 16).min(b.len());
-                b.drain(at.min(b.len())..end);
-            }
-            Edit::Insert(at, piece) => {
-                let at = (at % n).min(b.len());
-                b.splice(at..at, PIECES[piece % PIECES.len()].bytes());
-            }
-            Edit::Replace(at, byte) => {
-                if !b.is_empty() {
-                    let at = at % b.len();
-                    b[at] = byte;
-                }
-            }
-        }
-    }
-    String::from_utf8_lossy(&b).into_owned()
-}
-
-fn edit() -> impl Strategy<Value = Edit> {
-    prop_oneof![
-        (any::<usize>(), any::<usize>()).prop_map(|(a, l)| Edit::Delete(a, l)),
-        (any::<usize>(), any::<usize>()).prop_map(|(a, p)| Edit::Insert(a, p)),
-        (any::<usize>(), any::<u8>()).prop_map(|(a, b)| Edit::Replace(a, b)),
-    ]
-}
-
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
@@ -116,7 +79,7 @@ proptest! {
         scene in 0..SCENES.len(),
         edits in proptest::collection::vec(edit(), 1..6),
     ) {
-        check(parse(&apply(SCENES[scene].1, &edits)));
+        check(parse(&apply(SCENES[scene].1, &edits, &PIECES)));
     }
 }
 

@@ -2,7 +2,10 @@
 //! either renders the same pixels, and every mistake in a JSON file is located at its line
 //! and column with the same key path as in TOML.
 
+mod support;
+
 use proptest::prelude::*;
+use support::mutate::{apply, edit};
 use raycast_render::{Film, RenderSettings, render};
 use raycast_scene::{Overrides, Scene, SceneError};
 use std::path::Path;
@@ -324,46 +327,6 @@ const PIECES: [&str; 20] = [
     "\"\\u00",
 ];
 
-#[derive(Clone, Debug)]
-enum Edit {
-    Delete(usize, usize),
-    Insert(usize, usize),
-    Replace(usize, u8),
-}
-
-fn apply(text: &str, edits: &[Edit]) -> String {
-    let mut b = text.as_bytes().to_vec();
-    for e in edits {
-        let n = b.len().max(1);
-        match *e {
-            Edit::Delete(at, len) => {
-                let at = (at % n).min(b.len());
-                let end = (at + len % 16).min(b.len());
-                b.drain(at..end);
-            }
-            Edit::Insert(at, piece) => {
-                let at = (at % n).min(b.len());
-                b.splice(at..at, PIECES[piece % PIECES.len()].bytes());
-            }
-            Edit::Replace(at, byte) => {
-                if !b.is_empty() {
-                    let at = at % b.len();
-                    b[at] = byte;
-                }
-            }
-        }
-    }
-    String::from_utf8_lossy(&b).into_owned()
-}
-
-fn edit() -> impl Strategy<Value = Edit> {
-    prop_oneof![
-        (any::<usize>(), any::<usize>()).prop_map(|(a, l)| Edit::Delete(a, l)),
-        (any::<usize>(), any::<usize>()).prop_map(|(a, p)| Edit::Insert(a, p)),
-        (any::<usize>(), any::<u8>()).prop_map(|(a, b)| Edit::Replace(a, b)),
-    ]
-}
-
 /// A located error names the file, on one line.
 fn check(result: Result<Scene, SceneError>) {
     if let Err(e) = result {
@@ -384,7 +347,7 @@ proptest! {
         edits in proptest::collection::vec(edit(), 1..6),
     ) {
         let text = [QUADRICS_JSON, GROUPS_JSON][scene];
-        check(Scene::parse(&apply(text, &edits), "fuzz.json", &scenes()));
+        check(Scene::parse(&apply(text, &edits, &PIECES), "fuzz.json", &scenes()));
     }
 
     #[test]

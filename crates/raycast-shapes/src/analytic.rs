@@ -106,47 +106,7 @@ impl Analytic {
     }
 }
 
-impl Intersect for Analytic {
-    #[inline]
-    fn bounds(&self) -> Aabb {
-        dispatch!(self, s => s.bounds())
-    }
-
-    #[inline]
-    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        dispatch!(self, s => s.intersect(ray, range))
-    }
-
-    #[inline]
-    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
-        dispatch!(self, s => s.surface(ray, hit))
-    }
-
-    #[inline]
-    fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
-        dispatch!(self, s => s.intersect_any(ray, range))
-    }
-
-    #[inline]
-    fn is_closed(&self) -> bool {
-        dispatch!(self, s => s.is_closed())
-    }
-
-    #[inline]
-    fn contains(&self, p: Vec3A) -> bool {
-        dispatch!(self, s => s.contains(p))
-    }
-
-    #[inline]
-    fn crossings(
-        &self,
-        ray: &Ray,
-        range: Interval,
-        out: &mut Crossings,
-    ) -> Result<(), CrossingsError> {
-        dispatch!(self, s => s.crossings(ray, range, out))
-    }
-}
+raycast_core::intersect_by_dispatch!(Analytic, dispatch);
 
 macro_rules! from_shape {
     ($($ty:ident),*) => {$(
