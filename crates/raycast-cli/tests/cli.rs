@@ -46,10 +46,7 @@ fn default_scene_renders_a_non_uniform_png() {
         (info.width, info.height, info.color_type),
         (48, 30, png::ColorType::Rgb)
     );
-    let px: Vec<[u8; 3]> = bytes
-        .chunks(3)
-        .map(|c| [c[0], c[1], c[2]])
-        .collect();
+    let px: Vec<[u8; 3]> = bytes.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
     let distinct: std::collections::HashSet<[u8; 3]> = px.iter().copied().collect();
     assert!(
         distinct.len() > 50,
@@ -749,11 +746,7 @@ fn model_files_render_and_describe_as_scenes() {
         );
         // Not an empty frame: the model is in view and lit.
         assert!(
-            bytes
-                .iter()
-                .filter(|&&c| c > 60)
-                .count()
-                > 30,
+            bytes.iter().filter(|&&c| c > 60).count() > 30,
             "{}: nearly black",
             model.display()
         );

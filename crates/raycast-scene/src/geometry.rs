@@ -6,10 +6,8 @@
 //! structures of their own) and of pbrt-v4's aggregates; the renderer sees it only as a
 //! [`SceneGeometry`].
 
-use raycast_core::{
-    Aabb, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
-};
-use raycast_core::{Transform, Transformed, glam::Vec3A};
+use raycast_core::{Aabb, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit};
+use raycast_core::{Transform, Transformed};
 use raycast_mesh::{BinAxes, BinnedOptions, BuildConfig, Builder, Bvh, InstanceSet, Layout, Mesh};
 use raycast_render::{DynShape, ObjectId, SceneGeometry};
 use raycast_shapes::{Analytic, Sphere};

@@ -5,9 +5,9 @@
 mod support;
 
 use proptest::prelude::*;
-use support::mutate::{apply, edit};
 use raycast_scene::{Scene, SceneError};
 use std::path::Path;
+use support::mutate::{apply, edit};
 
 /// Small shipped scenes (the ones whose meshes and particle files load fast).
 const SCENES: [(&str, &str); 4] = [

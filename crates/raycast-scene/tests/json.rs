@@ -5,10 +5,10 @@
 mod support;
 
 use proptest::prelude::*;
-use support::mutate::{apply, edit};
 use raycast_render::{Film, RenderSettings, render};
 use raycast_scene::{Overrides, Scene, SceneError};
 use std::path::Path;
+use support::mutate::{apply, edit};
 
 fn scenes() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes")

@@ -5,10 +5,7 @@ use crate::{
     Cone, Cuboid, Cylinder, Disk, Ellipsoid, Hyperboloid, Implicit, Paraboloid, Parametric, Plane,
     Quad, Quadric, Sphere, Torus,
 };
-use glam::Vec3A;
-use raycast_core::{
-    Aabb, Accuracy, Crossings, CrossingsError, Hit, Intersect, Interval, Ray, SurfaceHit,
-};
+use raycast_core::Accuracy;
 
 /// Any analytic shape.
 #[derive(Clone, Debug)]
