@@ -114,16 +114,22 @@ impl SampleShape for Quad {
     }
 
     fn sample_area(&self, u: Vec2) -> Option<ShapeSample> {
+        // A quad whose area underflows f32 has no density to give.
+        let area = Quad::area(self);
+        if !(area > 0.0) {
+            return None;
+        }
         let (eu, ev) = self.edges();
         Some(ShapeSample {
             p: self.corner() + u.x * eu + u.y * ev,
             n: self.normal(),
-            pdf: 1.0 / Quad::area(self),
+            pdf: 1.0 / area,
         })
     }
 
     fn pdf_area(&self, _p: Vec3A, _n: Vec3A) -> f32 {
-        1.0 / Quad::area(self)
+        let area = Quad::area(self);
+        if area > 0.0 { 1.0 / area } else { 0.0 }
     }
 }
 
@@ -274,6 +280,10 @@ mod tests {
             assert!((h.p - s.p).abs().max_element() < 1e-5, "{s:?} {h:?}");
             sum += s.p;
         }
+        // A quad too small for an f32 area is not sampled (no infinite density).
+        let speck = crate::Quad::new(Vec3A::ZERO, 1e-30 * Vec3A::X, 1e-30 * Vec3A::Y).unwrap();
+        assert!(speck.sample_area(Vec2::splat(0.5)).is_none());
+        assert_eq!(speck.pdf_area(Vec3A::ZERO, Vec3A::Z), 0.0);
         // Per axis the uniform point's standard deviation is below half the quad's extent.
         let sigma = 0.5 * (eu.abs() + ev.abs()) / (n as f32).sqrt();
         assert!(
