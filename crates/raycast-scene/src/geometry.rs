@@ -385,23 +385,6 @@ impl Geometry {
     }
 }
 
-impl Geometry {
-    /// The surface record of entry `e`'s hit, its primitive numbered in the object's
-    /// count. Out of line, so that a miss (most rays of a sparse scene) returns from
-    /// `closest` without setting up the surface record's frame.
-    #[inline(never)]
-    fn surface_of(&self, ray: &Ray, e: u32, hit: &Hit) -> (SurfaceHit, ObjectId) {
-        let p = &self.entries[e as usize];
-        let s = p.object.surface(ray, hit);
-        let prim = match p.first_prim {
-            None => s.prim,
-            Some(first) if s.prim == NO_PRIM => first,
-            Some(first) => first.saturating_add(s.prim),
-        };
-        (SurfaceHit { prim, ..s }, p.id)
-    }
-}
-
 impl SceneGeometry for Geometry {
     // Inlined into the caller's loop (the integrator, a bench), so that a miss costs no
     // call frame of its own.
@@ -411,7 +394,14 @@ impl SceneGeometry for Geometry {
             return None;
         }
         let (e, hit) = self.closest_hit(ray, range)?;
-        Some(self.surface_of(ray, e, &hit))
+        let p = &self.entries[e as usize];
+        let s = p.object.surface(ray, &hit);
+        let prim = match p.first_prim {
+            None => s.prim,
+            Some(first) if s.prim == NO_PRIM => first,
+            Some(first) => first.saturating_add(s.prim),
+        };
+        Some((SurfaceHit { prim, ..s }, p.id))
     }
 
     #[inline]
