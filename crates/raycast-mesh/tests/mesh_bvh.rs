@@ -278,7 +278,14 @@ fn bvh_equals_brute_force() {
 #[test]
 fn generic_bvh_queries_equal_brute_force() {
     let mut rng = Rng::new(5);
-    let boxes: Vec<Aabb> = (0..500)
+    // Trees of one node (every child a leaf, walked without a stack) and deep ones.
+    for n in [2, 5, 8, 500] {
+        generic_queries_equal_brute_force(&mut rng, n);
+    }
+}
+
+fn generic_queries_equal_brute_force(rng: &mut Rng, n: usize) {
+    let boxes: Vec<Aabb> = (0..n)
         .map(|_| {
             let c = Vec3A::new(
                 rng.range(-10.0, 10.0),

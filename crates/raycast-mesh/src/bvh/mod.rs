@@ -88,6 +88,9 @@ pub struct Bvh {
     /// triangles): its box is `entry`, so a ray that enters that box reaches the leaf
     /// and the walk hands it over without testing the root node.
     lone_leaf: Option<(u32, u32)>,
+    /// True when the root's children are all leaves (a top level over a handful of
+    /// objects, a mesh of a few dozen triangles): the walk is one node test, with no stack.
+    flat: bool,
     /// Leaf slot → the caller's primitive index.
     slots: Vec<u32>,
 }
@@ -238,6 +241,7 @@ impl Bvh {
             bounds: Aabb::EMPTY,
             entry: Aabb::EMPTY,
             lone_leaf: None,
+            flat: false,
             slots,
         }
     }
@@ -325,6 +329,15 @@ impl Bvh {
             Nodes::Bvh2(n) => lone_leaf(&n[0]),
             Nodes::Wide(n) => lone_leaf(&n[0]),
             Nodes::WideQ(n) => lone_leaf(&n[0]),
+        };
+        fn flat<const W: usize>(root: &impl WideNode<W>) -> bool {
+            (0..W).all(|k| root.child(k) == EMPTY_CHILD || root.count(k) > 0)
+        }
+        self.flat = match &self.nodes {
+            Nodes::Empty => false,
+            Nodes::Bvh2(n) => flat(&n[0]),
+            Nodes::Wide(n) => flat(&n[0]),
+            Nodes::WideQ(n) => flat(&n[0]),
         };
     }
 

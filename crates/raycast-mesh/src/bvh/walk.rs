@@ -54,6 +54,15 @@ impl Bvh {
             leaves.visit(first, count, &mut range.max.clone());
             return;
         }
+        if self.flat {
+            match &self.nodes {
+                Nodes::Empty => {}
+                Nodes::Bvh2(nodes) => root_only::<2, ORDERED, AVX2>(&nodes[0], ray, range, leaves),
+                Nodes::Wide(nodes) => root_only::<8, ORDERED, AVX2>(&nodes[0], ray, range, leaves),
+                Nodes::WideQ(nodes) => root_only::<8, ORDERED, AVX2>(&nodes[0], ray, range, leaves),
+            }
+            return;
+        }
         let walk = Walk { ray: *ray, range };
         match &self.nodes {
             Nodes::Empty => {}
@@ -213,6 +222,42 @@ impl<F: FnMut(u32, u32, &mut f32) -> bool> Leaves for FnLeaves<F> {
 /// Wraps a closure as [`Leaves`] (the bound fixes the closure's signature).
 pub(crate) fn fn_leaves<F: FnMut(u32, u32, &mut f32) -> bool>(f: F) -> FnLeaves<F> {
     FnLeaves(f)
+}
+
+/// The walk of a tree that is one node whose children are all leaves: the node's slab
+/// test, then the leaves it hits. `ORDERED` (closest hit) visits them nearest first and
+/// stops at the first one entered beyond the shrinking `t_max`; unordered, in storage
+/// order until the visitor stops. No stack, no sorting network: the cost of a top level
+/// over a handful of objects is one node test.
+#[inline(always)]
+fn root_only<const W: usize, const ORDERED: bool, const AVX2: bool>(
+    root: &impl WideNode<W>,
+    ray: &SlabRay,
+    range: Interval,
+    leaves: &mut impl Leaves,
+) {
+    let mut t_max = range.max;
+    let (t, mut mask) = root.intersect::<AVX2>(ray, t_max);
+    while mask != 0 {
+        let mut k = mask.trailing_zeros() as usize;
+        if ORDERED {
+            let mut rest = mask & (mask - 1);
+            while rest != 0 {
+                let j = rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                if t[j] < t[k] {
+                    k = j;
+                }
+            }
+            if t[k] > t_max {
+                return;
+            }
+        }
+        mask &= !(1 << k);
+        if leaves.visit(root.child(k), root.count(k), &mut t_max) {
+            return;
+        }
+    }
 }
 
 /// One stack entry: a node index and its entry distance.
