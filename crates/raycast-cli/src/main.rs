@@ -197,6 +197,8 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
     if exr && args.time_limit.is_some() && !aovs.contains(&Aov::Samples) {
         aovs.push(Aov::Samples);
     }
+    // The sample count is the film's own; every other AOV needs the first-hit records.
+    settings.aovs = aovs.iter().any(|a| *a != Aov::Samples);
 
     let window = settings.crop.unwrap_or(raycast::render::Window::full(
         settings.width,

@@ -141,6 +141,11 @@ pub struct RenderSettings {
     pub time_limit: Option<Duration>,
     /// Seeds every pixel's random streams.
     pub seed: u64,
+    /// Record the first-hit AOVs (distance, normal, object and primitive ids, albedo). Off
+    /// (an image of colour alone), no pixel pays for them: no albedo lookup per sample and
+    /// no extra ray through the pixel centre; the film's AOV channels hold misses. The
+    /// colour is the same either way.
+    pub aovs: bool,
 }
 
 impl Default for RenderSettings {
@@ -155,6 +160,7 @@ impl Default for RenderSettings {
             filter: Filter::Box,
             time_limit: None,
             seed: 0,
+            aovs: true,
         }
     }
 }
@@ -267,8 +273,45 @@ fn centre_aov<G: SceneGeometry>(world: &World<G>, ray: &Ray) -> AovSample {
     }
 }
 
-/// Samples `k0..k1` of every pixel of one tile.
+/// Samples `k0..k1` of every pixel of one tile. Where the CPU has AVX2 and FMA the tile
+/// runs in a copy of the loop compiled for them (the integrator, the geometry's queries and
+/// the shading code inlined into it), as Embree ships kernels per instruction set. No
+/// operation is fused or reordered by it (Rust never contracts `a·b + c` on its own), so
+/// the image is bit-identical to the portable loop's.
 fn render_tile<G: SceneGeometry>(
+    world: &World<G>,
+    s: &RenderSettings,
+    strata: Strata,
+    acc: &mut TileAcc,
+    range: (u32, u32),
+    stats: &mut RayStats,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+        unsafe { render_tile_avx2(world, s, strata, acc, range, stats) };
+        return;
+    }
+    render_tile_with(world, s, strata, acc, range, stats);
+}
+
+/// [`render_tile`] compiled with AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn render_tile_avx2<G: SceneGeometry>(
+    world: &World<G>,
+    s: &RenderSettings,
+    strata: Strata,
+    acc: &mut TileAcc,
+    range: (u32, u32),
+    stats: &mut RayStats,
+) {
+    render_tile_with(world, s, strata, acc, range, stats);
+}
+
+/// The loop of [`render_tile`].
+#[inline(always)]
+fn render_tile_with<G: SceneGeometry>(
     world: &World<G>,
     s: &RenderSettings,
     strata: Strata,
@@ -290,8 +333,12 @@ fn render_tile<G: SceneGeometry>(
                     let offset = s.filter.warp(strata.point(k, sampler.next_2d()));
                     world.camera.ray(i, j, offset, s.width, s.height)
                 };
-                let (l, aov) = world.trace(&ray, &mut sampler, stats);
-                if k == 0 {
+                let (l, aov) = if s.aovs {
+                    world.trace(&ray, &mut sampler, stats)
+                } else {
+                    (world.radiance(&ray, &mut sampler, stats), AovSample::MISS)
+                };
+                if k == 0 && s.aovs {
                     p.aov = if s.spp == 1 {
                         aov
                     } else {

@@ -47,6 +47,22 @@ fn every_thread_count_tile_size_and_filter_gives_the_same_bits() {
 }
 
 #[test]
+fn renders_without_aovs_have_the_same_colour_and_no_records() {
+    for integrator in [Integrator::Phong, Integrator::Path] {
+        let w = scene(integrator);
+        let with = render(&w, &gaussian(4, None, 8), &|_, _| {}).unwrap();
+        let s = RenderSettings {
+            aovs: false,
+            ..gaussian(4, None, 8)
+        };
+        let without = render(&w, &s, &|_, _| {}).unwrap();
+        assert!(with.pixels() == without.pixels(), "{integrator:?}");
+        assert!(with.aov_samples().iter().any(|a| a.object_id >= 0));
+        assert!(without.aov_samples().iter().all(|a| *a == AovSample::MISS));
+    }
+}
+
+#[test]
 fn crop_windows_merge_into_the_full_image_bit_for_bit() {
     let w = scene(Integrator::Phong);
     let s = gaussian(5, None, 8);

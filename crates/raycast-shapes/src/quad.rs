@@ -27,6 +27,8 @@ pub struct Quad {
     dual_u: DVec3,
     dual_v: DVec3,
     area: f32,
+    /// `1 / area` (zero when the area underflows f32): the sampling density.
+    inv_area: f32,
 }
 
 impl Quad {
@@ -62,6 +64,11 @@ impl Quad {
             dual_u: ev.cross(n64) / len2,
             dual_v: n64.cross(eu) / len2,
             area: len2.sqrt() as f32,
+            inv_area: if len2.sqrt() as f32 > 0.0 {
+                (1.0 / len2.sqrt()) as f32
+            } else {
+                0.0
+            },
         })
     }
 
@@ -87,6 +94,13 @@ impl Quad {
     #[must_use]
     pub const fn area(&self) -> f32 {
         self.area
+    }
+
+    /// `1 / area`, the density of a point chosen uniformly by area; zero when the area
+    /// underflows f32 (such a quad cannot be sampled).
+    #[must_use]
+    pub const fn inv_area(&self) -> f32 {
+        self.inv_area
     }
 
     /// The surface parameters of a point `p` of the quad's plane.

@@ -115,21 +115,21 @@ impl SampleShape for Quad {
 
     fn sample_area(&self, u: Vec2) -> Option<ShapeSample> {
         // A quad whose area underflows f32 has no density to give.
-        let area = Quad::area(self);
-        if !(area > 0.0) {
+        let pdf = self.inv_area();
+        if !(pdf > 0.0 && pdf.is_finite()) {
             return None;
         }
         let (eu, ev) = self.edges();
         Some(ShapeSample {
             p: self.corner() + u.x * eu + u.y * ev,
             n: self.normal(),
-            pdf: 1.0 / area,
+            pdf,
         })
     }
 
     fn pdf_area(&self, _p: Vec3A, _n: Vec3A) -> f32 {
-        let area = Quad::area(self);
-        if area > 0.0 { 1.0 / area } else { 0.0 }
+        let pdf = self.inv_area();
+        if pdf.is_finite() { pdf } else { 0.0 }
     }
 }
 

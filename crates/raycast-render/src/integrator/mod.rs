@@ -26,10 +26,29 @@ impl<G: SceneGeometry> World<G> {
         sampler: &mut Sampler,
         stats: &mut RayStats,
     ) -> (Vec3, AovSample) {
+        self.trace_with::<true>(ray, sampler, stats)
+    }
+
+    /// The radiance along the camera ray `ray` alone: [`World::trace`] without the AOV
+    /// record (the same colour, from the same random numbers).
+    #[must_use]
+    pub fn radiance(&self, ray: &Ray, sampler: &mut Sampler, stats: &mut RayStats) -> Vec3 {
+        self.trace_with::<false>(ray, sampler, stats).0
+    }
+
+    /// [`World::trace`]; with `AOV` false the record is [`AovSample::MISS`].
+    #[inline(always)]
+    fn trace_with<const AOV: bool>(
+        &self,
+        ray: &Ray,
+        sampler: &mut Sampler,
+        stats: &mut RayStats,
+    ) -> (Vec3, AovSample) {
         stats.primary += 1;
         let first = self.geometry.closest(ray, Interval::POSITIVE);
         let aov = first
             .as_ref()
+            .filter(|_| AOV)
             .map_or(AovSample::MISS, |(hit, id)| AovSample {
                 t: hit.t * ray.dir.length(),
                 normal: hit.normal.into(),

@@ -40,7 +40,9 @@ fn weight_of(mode: PathMode, nee: bool, mis: impl FnOnce() -> f32) -> f32 {
     }
 }
 
-/// The estimate of the radiance along camera ray `ray` whose closest hit is `first`.
+/// The estimate of the radiance along camera ray `ray` whose closest hit is `first`. Always
+/// inlined: into the render loop, which is compiled once per instruction set.
+#[inline(always)]
 pub(super) fn radiance<G: SceneGeometry>(
     w: &World<G>,
     ray: &Ray,
