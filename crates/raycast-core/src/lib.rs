@@ -72,8 +72,8 @@ pub use pinhole::{Pinhole, PinholeError};
 pub use ray::Ray;
 pub use sampling::{
     Frame, SampleShape, ShapeSample, UNIFORM_SPHERE_PDF, area_to_solid_angle, concentric_disk,
-    cosine_hemisphere, mix64, power_heuristic, splitmix64, uniform_cone, uniform_sphere,
-    uniform_triangle,
+    cosine_hemisphere, mix64, power_heuristic, sin_cos_octant, splitmix64, uniform_cone,
+    uniform_sphere, uniform_triangle,
 };
 pub use transform::{Transform, TransformError};
 

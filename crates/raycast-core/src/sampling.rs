@@ -12,7 +12,7 @@
 
 use crate::Transformed;
 use glam::{Vec2, Vec3A};
-use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
+use std::f32::consts::{FRAC_PI_4, PI, TAU};
 
 /// A point on the unit sphere, uniform by area (pbrt-v4 §A.5.2); density `1 / 4π`.
 #[inline]
@@ -35,8 +35,21 @@ pub fn uniform_cone(u: Vec2, cos_max: f32) -> Vec3A {
     Vec3A::new(sin * c, sin * s, cos)
 }
 
+/// `(sin x, cos x)` for `|x| ≤ π/4` by Cephes' minimax polynomials (Moshier 1989,
+/// `sinf.c` and `cosf.c`: degree 7 and 8), within 2 ulp there; no argument reduction, so no
+/// call and no branch, where a general `sin_cos` reduces arguments of any size.
+#[inline]
+#[must_use]
+pub fn sin_cos_octant(x: f32) -> (f32, f32) {
+    let z = x * x;
+    let sin = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * x + x;
+    let cos = ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0;
+    (sin, cos)
+}
+
 /// A point on the unit disk, uniform by area, by Shirley and Chiu's concentric map (pbrt-v4
-/// §A.5.1), which keeps strata compact.
+/// §A.5.1), which keeps strata compact. Its angle is `π/4·(y/x)` or `π/2 − π/4·(x/y)`,
+/// within an octant of an axis, so [`sin_cos_octant`] gives its sine and cosine.
 #[inline]
 #[must_use]
 pub fn concentric_disk(u: Vec2) -> Vec2 {
@@ -44,13 +57,14 @@ pub fn concentric_disk(u: Vec2) -> Vec2 {
     if o == Vec2::ZERO {
         return Vec2::ZERO;
     }
-    let (r, theta) = if o.x.abs() > o.y.abs() {
-        (o.x, FRAC_PI_4 * (o.y / o.x))
+    if o.x.abs() > o.y.abs() {
+        let (s, c) = sin_cos_octant(FRAC_PI_4 * (o.y / o.x));
+        o.x * Vec2::new(c, s)
     } else {
-        (o.y, FRAC_PI_2 - FRAC_PI_4 * (o.x / o.y))
-    };
-    let (s, c) = theta.sin_cos();
-    r * Vec2::new(c, s)
+        // sin(π/2 − a) = cos a, cos(π/2 − a) = sin a.
+        let (s, c) = sin_cos_octant(FRAC_PI_4 * (o.x / o.y));
+        o.y * Vec2::new(s, c)
+    }
 }
 
 /// A direction on the +z hemisphere with density `cos θ / π` (Malley's method: the disk
@@ -272,6 +286,45 @@ pub const fn splitmix64(i: u64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sin_cos_octant_is_within_two_ulps_of_f64() {
+        let n = 200_000;
+        for i in -n..=n {
+            let x = FRAC_PI_4 * i as f32 / n as f32;
+            let (s, c) = sin_cos_octant(x);
+            let (ws, wc) = f64::from(x).sin_cos();
+            // One ulp of the value, or of 2⁻²⁴ near zero (where the sine is x itself).
+            let ulp = |w: f64| w.abs().max(1.0 / 16_777_216.0) * f64::from(f32::EPSILON);
+            assert!(
+                (f64::from(s) - ws).abs() <= 2.0 * ulp(ws),
+                "sin {x}: {s} vs {ws}"
+            );
+            assert!(
+                (f64::from(c) - wc).abs() <= 2.0 * ulp(wc),
+                "cos {x}: {c} vs {wc}"
+            );
+        }
+        assert_eq!(sin_cos_octant(0.0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn concentric_disk_keeps_the_unit_disk_and_the_axes() {
+        // The map's fixed points: the middles of the square's edges go to the circle's axes.
+        assert_eq!(concentric_disk(Vec2::new(1.0, 0.5)), Vec2::new(1.0, 0.0));
+        assert_eq!(concentric_disk(Vec2::new(0.5, 1.0)), Vec2::new(0.0, 1.0));
+        assert_eq!(concentric_disk(Vec2::new(0.5, 0.5)), Vec2::ZERO);
+        let n = 64;
+        for i in 0..n {
+            for j in 0..n {
+                let u = Vec2::new(i as f32 / n as f32, j as f32 / n as f32);
+                let d = concentric_disk(u);
+                // The ring of radius max(|2u − 1|) (the square's ring maps to the circle's).
+                let r = (2.0 * u - Vec2::ONE).abs().max_element();
+                assert!((d.length() - r).abs() < 1e-6, "{u} → {d}");
+            }
+        }
+    }
 
     #[test]
     fn splitmix64_matches_the_reference_stream() {

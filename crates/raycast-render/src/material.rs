@@ -360,34 +360,37 @@ impl Material {
         let s = wo.z.signum();
         let flip = |w: Vec3A| Vec3A::new(w.x, w.y, w.z * s);
         match *self {
-            Self::Lambert { .. } | Self::Phong(_) => {
+            Self::Lambert { albedo, .. } => {
+                // f·cos θ / p = (ρ/π)·cos θ / (cos θ/π) = ρ: the weight is the albedo itself.
+                let wi = cosine_hemisphere(u);
+                let pdf = wi.z * FRAC_1_PI;
+                (pdf > 0.0).then(|| BsdfSample {
+                    wi: flip(wi),
+                    weight: albedo,
+                    pdf,
+                    delta: false,
+                    eta: 1.0,
+                })
+            }
+            Self::Phong(p) => {
                 let wo_up = flip(wo);
-                let wi_up = match *self {
-                    Self::Phong(p) => {
-                        let (kd, ks) = p.conserving();
-                        if kd == Vec3::ZERO && ks == Vec3::ZERO {
-                            return None;
-                        }
-                        if uc < Phong::specular_share(kd, ks) {
-                            // The lobe around the mirror direction: cos α = u^(1/(s+1)).
-                            let r = Vec3A::new(-wo_up.x, -wo_up.y, wo_up.z);
-                            let cos_a = u.x.powf(1.0 / (p.shininess + 1.0));
-                            let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
-                            let (sp, cp) = (TAU * u.y).sin_cos();
-                            let w = Frame::from_z(r).to_world(Vec3A::new(
-                                sin_a * cp,
-                                sin_a * sp,
-                                cos_a,
-                            ));
-                            if w.z <= 0.0 {
-                                return None;
-                            }
-                            w
-                        } else {
-                            cosine_hemisphere(u)
-                        }
+                let (kd, ks) = p.conserving();
+                if kd == Vec3::ZERO && ks == Vec3::ZERO {
+                    return None;
+                }
+                let wi_up = if uc < Phong::specular_share(kd, ks) {
+                    // The lobe around the mirror direction: cos α = u^(1/(s+1)).
+                    let r = Vec3A::new(-wo_up.x, -wo_up.y, wo_up.z);
+                    let cos_a = u.x.powf(1.0 / (p.shininess + 1.0));
+                    let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
+                    let (sp, cp) = (TAU * u.y).sin_cos();
+                    let w = Frame::from_z(r).to_world(Vec3A::new(sin_a * cp, sin_a * sp, cos_a));
+                    if w.z <= 0.0 {
+                        return None;
                     }
-                    _ => cosine_hemisphere(u),
+                    w
+                } else {
+                    cosine_hemisphere(u)
                 };
                 if wi_up.z <= 0.0 {
                     return None;
