@@ -53,28 +53,38 @@ pub fn sin_cos_octant(x: f32) -> (f32, f32) {
 #[inline]
 #[must_use]
 pub fn concentric_disk(u: Vec2) -> Vec2 {
+    let (r, dir) = concentric_polar(u);
+    r * dir
+}
+
+/// [`concentric_disk`] as `(r, ω)`: the point is `r·ω`, `|r|` its radius (the larger of
+/// `|2u − 1|`'s coordinates), `ω` a unit vector.
+#[inline]
+fn concentric_polar(u: Vec2) -> (f32, Vec2) {
     let o = 2.0 * u - Vec2::ONE;
     if o == Vec2::ZERO {
-        return Vec2::ZERO;
+        return (0.0, Vec2::X);
     }
     if o.x.abs() > o.y.abs() {
         let (s, c) = sin_cos_octant(FRAC_PI_4 * (o.y / o.x));
-        o.x * Vec2::new(c, s)
+        (o.x, Vec2::new(c, s))
     } else {
         // sin(π/2 − a) = cos a, cos(π/2 − a) = sin a.
         let (s, c) = sin_cos_octant(FRAC_PI_4 * (o.x / o.y));
-        o.y * Vec2::new(s, c)
+        (o.y, Vec2::new(s, c))
     }
 }
 
 /// A direction on the +z hemisphere with density `cos θ / π` (Malley's method: the disk
-/// sample lifted onto the hemisphere).
+/// sample lifted onto the hemisphere). The height `√(1 − r²)` comes from the disk radius
+/// alone, so its root runs alongside the angle's division and polynomial rather than after
+/// them (a path's bounces are one chain of dependent operations).
 #[inline]
 #[must_use]
 pub fn cosine_hemisphere(u: Vec2) -> Vec3A {
-    let d = concentric_disk(u);
-    let z = (1.0 - d.length_squared()).max(0.0).sqrt();
-    Vec3A::new(d.x, d.y, z)
+    let (r, dir) = concentric_polar(u);
+    let z = (1.0 - r * r).max(0.0).sqrt();
+    Vec3A::new(r * dir.x, r * dir.y, z)
 }
 
 /// Barycentric coordinates `(b0, b1)` of a point uniform by area on a triangle (the

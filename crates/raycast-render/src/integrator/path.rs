@@ -16,9 +16,7 @@
 //! new rays at depth `d` need `d + 1 < max_depth`.
 
 use super::emitted;
-use crate::{
-    Environment, Light, Material, ObjectId, PathMode, RayStats, Sampler, SceneGeometry, World,
-};
+use crate::{Environment, Material, ObjectId, PathMode, RayStats, Sampler, SceneGeometry, World};
 use glam::{Vec3, Vec3A};
 use raycast_core::{Frame, Interval, Ray, SurfaceHit, power_heuristic};
 
@@ -72,13 +70,16 @@ pub(super) fn radiance<G: SceneGeometry>(
     let mut beta = Vec3::ONE;
     let mut eta2 = 1.0f32;
     let mut ray = *ray;
+    // The unit direction of `ray`: normalised once for the camera ray, then the sampled
+    // directions, which are unit already (no root and division on the path's chain).
+    let mut dir = ray.dir.normalize_or_zero();
     let mut hit = first;
     let mut prev: Option<Prev> = None;
     let mut depth = 0u32;
     loop {
         let Some((h, id)) = hit else {
             // Leaving the scene: the environment, weighed against sampling it.
-            let d = ray.dir.normalize_or_zero();
+            let d = dir;
             let le = env.radiance(d);
             if le != Vec3::ZERO {
                 let wgt = match prev {
@@ -92,7 +93,7 @@ pub(super) fn radiance<G: SceneGeometry>(
             break;
         };
         let m = w.shading_material(id, &h);
-        let wo_world = -ray.dir.normalize_or_zero();
+        let wo_world = -dir;
 
         // Emission seen along the path.
         let le = emitted(&m, &h, wo_world);
@@ -118,57 +119,47 @@ pub(super) fn radiance<G: SceneGeometry>(
             let u_light = sampler.next_1d();
             let u = sampler.next_2d();
             let k = ((u_light * n_lights as f32) as usize).min(n_lights - 1);
-            let sample = if k < w.lights.len() {
-                light_point(&w.lights[k], &h)
+            let v = Vertex {
+                m: &m,
+                frame,
+                wo,
+                wo_world,
+                normal: h.normal,
+                mode,
+                select,
+            };
+            // Each light's sample is weighed where it is made, so no sample record passes
+            // through memory between choosing and using it.
+            let term = if k < w.lights.len() {
+                w.lights[k].incident(&h).map_or(Vec3::ZERO, |inc| {
+                    let s = (inc.wi, inc.li, 1.0, true);
+                    light_term(w, &v, s, &inc.shadow, inc.range, stats)
+                })
             } else if k < w.lights.len() + w.area_lights.len() {
                 let light = &w.area_lights[k - w.lights.len()];
-                light.shape.sample_solid_angle(h.p, u).and_then(|s| {
-                    let to = s.p - h.p;
-                    let dist = to.length();
-                    let wi = to / dist;
-                    // Only the front side emits.
-                    (s.n.dot(wi) < 0.0 && s.pdf > 0.0).then(|| {
-                        let (shadow, range) = h.spawn_ray_to(s.p);
-                        NeeSample {
-                            wi,
-                            li: light.radiance,
-                            pdf: s.pdf,
-                            delta: false,
-                            shadow,
-                            range,
-                        }
-                    })
-                })
-            } else {
-                env.sample(u).map(|(wi, pdf)| NeeSample {
-                    wi,
-                    li: env.radiance(wi),
-                    pdf,
-                    delta: false,
-                    shadow: h.spawn_ray(wi),
-                    range: Interval::POSITIVE,
-                })
-            };
-            if let Some(s) = sample {
-                let wi = frame.to_local(s.wi);
-                // Light must arrive on the side of the geometric surface the viewer is on.
-                let same_side = h.normal.dot(s.wi) * h.normal.dot(wo_world) > 0.0;
-                let f = m.eval(wo, wi) * wi.z.abs();
-                if same_side && f != Vec3::ZERO && s.li != Vec3::ZERO {
-                    let wgt = if s.delta {
-                        1.0
-                    } else {
-                        weight_of(mode, true, || {
-                            power_heuristic(select * s.pdf, m.pdf(wo, wi))
-                        })
-                    };
-                    if wgt > 0.0 {
-                        stats.shadow += 1;
-                        if !w.geometry.occluded(&s.shadow, s.range) {
-                            l += beta * f * s.li * (wgt / (select * s.pdf));
+                match light.shape.sample_solid_angle(h.p, u) {
+                    Some(s) if s.pdf > 0.0 => {
+                        let to = s.p - h.p;
+                        let wi = to / to.length();
+                        // Only the front side emits.
+                        if s.n.dot(wi) < 0.0 {
+                            let (shadow, range) = h.spawn_ray_to(s.p);
+                            let s = (wi, light.radiance, s.pdf, false);
+                            light_term(w, &v, s, &shadow, range, stats)
+                        } else {
+                            Vec3::ZERO
                         }
                     }
+                    _ => Vec3::ZERO,
                 }
+            } else {
+                env.sample(u).map_or(Vec3::ZERO, |(wi, pdf)| {
+                    let s = (wi, env.radiance(wi), pdf, false);
+                    light_term(w, &v, s, &h.spawn_ray(wi), Interval::POSITIVE, stats)
+                })
+            };
+            if term != Vec3::ZERO {
+                l += beta * term;
             }
         }
 
@@ -193,6 +184,7 @@ pub(super) fn radiance<G: SceneGeometry>(
             delta: bs.delta,
         });
         ray = h.spawn_ray(wi_world);
+        dir = wi_world;
         stats.secondary += 1;
         hit = w.geometry.closest(&ray, Interval::POSITIVE);
         // Beer–Lambert along a segment inside glass (it leaves through a back face).
@@ -220,24 +212,54 @@ pub(super) fn radiance<G: SceneGeometry>(
     l
 }
 
-/// A light-sampling candidate.
-struct NeeSample {
-    wi: Vec3A,
-    li: Vec3,
-    pdf: f32,
-    delta: bool,
-    shadow: Ray,
-    range: Interval,
+/// What light sampling needs to know of the vertex it runs at.
+struct Vertex<'a> {
+    m: &'a Material,
+    frame: Frame,
+    /// Toward the viewer, local and world.
+    wo: Vec3A,
+    wo_world: Vec3A,
+    /// The geometric normal.
+    normal: Vec3A,
+    mode: PathMode,
+    /// The probability of choosing any one light.
+    select: f32,
 }
 
-/// A point, spot or directional light as a delta sample (density 1).
-fn light_point(light: &Light, h: &SurfaceHit) -> Option<NeeSample> {
-    light.incident(h).map(|inc| NeeSample {
-        wi: inc.wi,
-        li: inc.li,
-        pdf: 1.0,
-        delta: true,
-        shadow: inc.shadow,
-        range: inc.range,
-    })
+/// What one light sample adds at vertex `v` (before the path throughput): radiance `li`
+/// arriving along unit `wi` with density `pdf` per solid angle (`delta`: a point, spot or
+/// directional light, density 1), times the BSDF, the cosine and the MIS weight, when the
+/// shadow ray `shadow` is free within `range`.
+#[inline(always)]
+fn light_term<G: SceneGeometry>(
+    w: &World<G>,
+    v: &Vertex<'_>,
+    (wi_world, li, pdf, delta): (Vec3A, Vec3, f32, bool),
+    shadow: &Ray,
+    range: Interval,
+    stats: &mut RayStats,
+) -> Vec3 {
+    let wi = v.frame.to_local(wi_world);
+    // Light must arrive on the side of the geometric surface the viewer is on.
+    let same_side = v.normal.dot(wi_world) * v.normal.dot(v.wo_world) > 0.0;
+    let f = v.m.eval(v.wo, wi) * wi.z.abs();
+    if !(same_side && f != Vec3::ZERO && li != Vec3::ZERO) {
+        return Vec3::ZERO;
+    }
+    let wgt = if delta {
+        1.0
+    } else {
+        weight_of(v.mode, true, || {
+            power_heuristic(v.select * pdf, v.m.pdf(v.wo, wi))
+        })
+    };
+    if !(wgt > 0.0) {
+        return Vec3::ZERO;
+    }
+    stats.shadow += 1;
+    if w.geometry.occluded(shadow, range) {
+        Vec3::ZERO
+    } else {
+        f * li * (wgt / (v.select * pdf))
+    }
 }
