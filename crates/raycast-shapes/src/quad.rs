@@ -131,7 +131,11 @@ impl Intersect for Quad {
             return None;
         }
         let (u, v) = self.uv_of(o + t * d);
-        ((0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v)).then(|| hit_at(t, 0))
+        ((0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v)).then(|| Hit {
+            // Reported early: the surface record takes them from here.
+            uv: Vec2::new(u as f32, v as f32),
+            ..hit_at(t, 0)
+        })
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
@@ -140,14 +144,13 @@ impl Intersect for Quad {
         let p0 = hit_point(ray, hit);
         let p64 = p0 - n * n.dot(p0 - c);
         let (p, p_error) = round_point(p64, p64.abs().max_element() + c.abs().max_element());
-        let (u, v) = self.uv_of(p64);
         SurfaceHit {
             t: hit.t,
             p,
             p_error,
             normal: self.normal,
             shading_normal: self.normal,
-            uv: Vec2::new(u.clamp(0.0, 1.0) as f32, v.clamp(0.0, 1.0) as f32),
+            uv: hit.uv,
             prim: NO_PRIM,
             part: 0,
         }
