@@ -196,7 +196,37 @@ pub struct Geometry {
     /// The unbounded entries (planes), tested on every ray.
     unbounded: Vec<u32>,
     top: Bvh,
+    /// Which query code runs, chosen from the entries when the geometry is built.
+    route: Route,
     build_time: Duration,
+}
+
+/// The query code a geometry runs, chosen when it is built so that the common layouts run
+/// straight-line code: a scene of one plain mesh queries the mesh as a caller holding the
+/// mesh would, one bounded object skips the top level, and a scene without planes skips
+/// their loop and the bounded-entry table.
+enum Route {
+    /// One mesh as its file gives it, object 0, nothing else: the mesh's own closest hit and
+    /// surface record.
+    Mesh(Arc<Mesh>),
+    /// One bounded entry (this one) and no unbounded one.
+    One(u32),
+    /// The top level over bounded entries that are all the entries, in order (no plane).
+    Bounded,
+    /// The unbounded entries, then the top level through the bounded-entry table.
+    Top,
+}
+
+impl Route {
+    /// The variant's name (`Debug` of the geometry).
+    const fn name(&self) -> &'static str {
+        match self {
+            Self::Mesh(_) => "Mesh",
+            Self::One(_) => "One",
+            Self::Bounded => "Bounded",
+            Self::Top => "Top",
+        }
+    }
 }
 
 impl std::fmt::Debug for Geometry {
@@ -206,6 +236,7 @@ impl std::fmt::Debug for Geometry {
             .field("entries", &self.entries.len())
             .field("unbounded", &self.unbounded.len())
             .field("top_nodes", &self.top.node_count())
+            .field("route", &self.route.name())
             .finish_non_exhaustive()
     }
 }
@@ -268,12 +299,28 @@ impl Geometry {
         }
         first.push(entries.len() as u32);
         let top = Bvh::build(&boxes, &Self::TOP_LEVEL);
+        let route = match (&entries[..], &bounded[..]) {
+            (
+                [
+                    Placed {
+                        id: ObjectId(0),
+                        first_prim: None,
+                        object: Object::Mesh(mesh),
+                    },
+                ],
+                [_],
+            ) => Route::Mesh(Arc::clone(mesh)),
+            (_, &[e]) if unbounded.is_empty() => Route::One(e),
+            _ if unbounded.is_empty() => Route::Bounded,
+            _ => Route::Top,
+        };
         Self {
             entries,
             first,
             bounded,
             unbounded,
             top,
+            route,
             build_time: start.elapsed(),
         }
     }
@@ -359,7 +406,8 @@ impl Geometry {
         }
     }
 
-    /// The closest hit in `range` and the entry it lies on.
+    /// The closest hit in `range` among the unbounded entries and then the bounded ones
+    /// through the top level, and the entry it lies on.
     #[inline]
     fn closest_hit(&self, ray: &Ray, mut range: Interval) -> Option<(u32, Hit)> {
         let mut best = None;
@@ -383,41 +431,73 @@ impl Geometry {
         });
         top.map(|h| (which, h)).or(best)
     }
+
+    /// The surface record of `hit` on entry `e`, its primitive numbered within the entry's
+    /// object, and the object.
+    #[inline]
+    fn surface(&self, e: u32, ray: &Ray, hit: &Hit) -> (SurfaceHit, ObjectId) {
+        let p = &self.entries[e as usize];
+        let mut s = p.object.surface(ray, hit);
+        if let Some(first) = p.first_prim {
+            s.prim = if s.prim == NO_PRIM {
+                first
+            } else {
+                first.saturating_add(s.prim)
+            };
+        }
+        (s, p.id)
+    }
 }
 
+// Every object kind reports a miss for an invalid ray (a NaN or infinite origin or
+// direction, or a zero direction: `Ray::is_valid`) on its own, so the queries below do
+// not test the ray again; `invalid_rays_miss_every_object_kind` checks each kind.
 impl SceneGeometry for Geometry {
     // Inlined into the caller's loop (the integrator, a bench), so that a miss costs no
     // call frame of its own.
     #[inline]
     fn closest(&self, ray: &Ray, range: Interval) -> Option<(SurfaceHit, ObjectId)> {
-        if !ray.is_valid() {
-            return None;
+        match self.route {
+            Route::Mesh(ref mesh) => {
+                let hit = mesh.intersect(ray, range)?;
+                Some((mesh.surface(ray, &hit), ObjectId(0)))
+            }
+            Route::One(e) => {
+                let hit = self.entries[e as usize].object.intersect(ray, range)?;
+                Some(self.surface(e, ray, &hit))
+            }
+            Route::Bounded => {
+                let mut which = 0;
+                let hit = self.top.closest(ray, range, |i, r| {
+                    let h = self.entries[i as usize].object.intersect(ray, r)?;
+                    which = i;
+                    Some(h)
+                })?;
+                Some(self.surface(which, ray, &hit))
+            }
+            Route::Top => {
+                let (e, hit) = self.closest_hit(ray, range)?;
+                Some(self.surface(e, ray, &hit))
+            }
         }
-        let (e, hit) = self.closest_hit(ray, range)?;
-        let p = &self.entries[e as usize];
-        let s = p.object.surface(ray, &hit);
-        let prim = match p.first_prim {
-            None => s.prim,
-            Some(first) if s.prim == NO_PRIM => first,
-            Some(first) => first.saturating_add(s.prim),
-        };
-        Some((SurfaceHit { prim, ..s }, p.id))
     }
 
     #[inline]
     fn occluded(&self, ray: &Ray, range: Interval) -> bool {
         let object = |e: u32| &self.entries[e as usize].object;
-        if !ray.is_valid() {
-            return false;
-        }
-        if (self.unbounded.iter()).any(|&e| object(e).intersect_any(ray, range)) {
-            return true;
-        }
-        match self.bounded[..] {
-            [e] => object(e).intersect_any(ray, range),
-            _ => (self.top).any(ray, range, |i, r| {
-                object(self.bounded[i as usize]).intersect_any(ray, r)
-            }),
+        match self.route {
+            Route::Mesh(ref mesh) => mesh.intersect_any(ray, range),
+            Route::One(e) => object(e).intersect_any(ray, range),
+            Route::Bounded => (self.top).any(ray, range, |i, r| object(i).intersect_any(ray, r)),
+            Route::Top => {
+                (self.unbounded.iter()).any(|&e| object(e).intersect_any(ray, range))
+                    || match self.bounded[..] {
+                        [e] => object(e).intersect_any(ray, range),
+                        _ => (self.top).any(ray, range, |i, r| {
+                            object(self.bounded[i as usize]).intersect_any(ray, r)
+                        }),
+                    }
+            }
         }
     }
 

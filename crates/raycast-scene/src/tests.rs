@@ -1210,3 +1210,148 @@ fn render_accuracy_is_the_default_and_an_override_replaces_it() {
         r#"s.toml:6:12: key `render.accuracy`: unknown accuracy "best" (use "fast", "robust", "exact")"#
     );
 }
+
+/// A ray that hits `object`: from outside its box toward points of a grid over the box
+/// (a plane, unbounded, is crossed by a vertical or horizontal ray near the origin).
+fn hitting_ray(object: &crate::geometry::Object) -> raycast_core::Ray {
+    use raycast_core::{Intersect, Interval, Ray, glam::Vec3A};
+    let b = object.bounds();
+    let candidates: Vec<Ray> = if b.is_finite() {
+        let from = b.center() + 3.0 * b.extent().max_element().max(1.0) * Vec3A::new(0.3, 0.5, 1.0);
+        (0..125)
+            .map(|k| {
+                let f = Vec3A::new((k % 5) as f32, (k / 5 % 5) as f32, (k / 25) as f32);
+                let to = b.min + (b.max - b.min) * (0.1 + 0.2 * f);
+                Ray::new(from, to - from)
+            })
+            .collect()
+    } else {
+        let o = Vec3A::new(0.3, 0.2, 0.1);
+        [Vec3A::X, Vec3A::Y, Vec3A::Z]
+            .into_iter()
+            .flat_map(|d| [Ray::new(o + 50.0 * d, -d), Ray::new(o - 50.0 * d, d)])
+            .collect()
+    };
+    candidates
+        .into_iter()
+        .find(|r| object.intersect(r, Interval::POSITIVE).is_some())
+        .unwrap_or_else(|| panic!("no ray hits {object:?}"))
+}
+
+/// `r` made invalid each way `Ray::is_valid` rejects: a NaN or infinite origin or
+/// direction, a zero direction.
+fn invalid_rays(r: &raycast_core::Ray) -> Vec<raycast_core::Ray> {
+    use raycast_core::{Ray, glam::Vec3A};
+    let (o, d) = (r.origin, r.dir);
+    vec![
+        Ray::new(Vec3A::new(f32::NAN, o.y, o.z), d),
+        Ray::new(Vec3A::new(o.x, f32::INFINITY, o.z), d),
+        Ray::new(o, Vec3A::ZERO),
+        Ray::new(o, Vec3A::new(d.x, d.y, f32::NAN)),
+        Ray::new(o, Vec3A::new(f32::NEG_INFINITY, d.y, d.z)),
+    ]
+}
+
+/// The scene's queries do not test the ray's validity: every object kind reports a miss for
+/// an invalid ray on its own (closest and any hit), checked here kind by kind and through
+/// the geometry of each query route (one mesh, one object, bounded objects, objects and a
+/// plane).
+#[cfg(all(feature = "obj", feature = "csg", feature = "fluid"))]
+#[test]
+fn invalid_rays_miss_every_object_kind() {
+    use raycast_core::{Intersect, Interval};
+    use raycast_render::SceneGeometry;
+    let dir = std::env::temp_dir().join(format!("raycast-scene-invalid-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("tetra.obj"), TETRA).unwrap();
+    // Two objects in one file: an instance set.
+    let two = format!("o a\n{TETRA}o b\nv 2 0 0\nv 3 0 0\nv 2 1 0\nf 5 6 7\n");
+    std::fs::write(dir.join("two.obj"), two).unwrap();
+    let particles =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/fluid/cube_2366_particles.vtk");
+    let objects = [
+        "shape = \"sphere\"\nradius = 1.0",
+        "shape = \"ellipsoid\"\nradii = [1, 2, 3]",
+        "shape = \"cylinder\"\nradius = 0.5\nz_min = 0\nz_max = 2",
+        "shape = \"cone\"\nradius = 1\nheight = 2",
+        "shape = \"paraboloid\"\nradius = 1\nz_max = 1",
+        "shape = \"hyperboloid\"\nradii = [1, 1, 1]\nz_min = -2\nz_max = 2",
+        "shape = \"disk\"\nradius = 1\ninner_radius = 0.5",
+        "shape = \"quad\"\ncorner = [0, 0, 0]\nedge_u = [1, 0, 0]\nedge_v = [0, 1, 0]",
+        "shape = \"quadric\"\nmatrix = [1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, -1]\nbounds = { min = [-1, -1, -1], max = [1, 1, 1] }",
+        "shape = \"cuboid\"\nmin = [2, 0, 0]\nmax = [3, 1, 1]\ntransform = { rotate_deg = [0, 30, 0] }",
+        "shape = \"torus\"\nmajor_radius = 1\nminor_radius = 0.25",
+        "shape = \"implicit\"\nexpr = \"x^2 + y^2 + z^2 - 1\"\nbounds = { min = [-1.5, -1.5, -1.5], max = [1.5, 1.5, 1.5] }",
+        "shape = \"parametric\"\nx = \"cos(u) * sin(v)\"\ny = \"sin(u) * sin(v)\"\nz = \"cos(v)\"\nu = [0, 6.2831853]\nv = [0, 3.1415926]",
+        "shape = \"mesh\"\npath = \"tetra.obj\"",
+        "shape = \"mesh\"\npath = \"tetra.obj\"\ntransform = { translate = [3, 0, 0] }",
+        "shape = \"mesh\"\npath = \"two.obj\"",
+        "shape = \"mesh\"\npath = \"two.obj\"\ntransform = { translate = [0, 3, 0] }",
+        "csg = \"difference\"\nleft = { shape = \"cuboid\", min = [-5, 0, 0], max = [-4, 1, 1] }\nright = { shape = \"sphere\", center = [-5, 0, 0], radius = 0.5 }",
+        &format!(
+            "shape = \"fluid\"\nparticles = {:?}\nradius = 0.025",
+            particles.display().to_string()
+        ),
+    ];
+    let plane = "shape = \"plane\"\npoint = [0, -1, 0]\nnormal = [0, 1, 0]";
+    let compile = |objects: &[&str]| {
+        let text: String = objects
+            .iter()
+            .map(|o| format!("[[object]]\n{o}\n"))
+            .collect();
+        Scene::parse(&format!("{CAMERA}{text}"), "s.toml", &dir).unwrap()
+    };
+    let check = |s: &Scene, route: &str| {
+        let g = &s.world.geometry;
+        assert!(
+            format!("{g:?}").contains(&format!("route: {route:?}")),
+            "{g:?}"
+        );
+        for p in g.entries() {
+            let good = hitting_ray(&p.object);
+            assert!(
+                g.closest(&good, Interval::POSITIVE).is_some(),
+                "{:?}",
+                p.object
+            );
+            assert!(g.occluded(&good, Interval::POSITIVE), "{:?}", p.object);
+            for bad in invalid_rays(&good) {
+                assert!(
+                    p.object.intersect(&bad, Interval::POSITIVE).is_none(),
+                    "{:?} {bad:?}",
+                    p.object
+                );
+                assert!(
+                    !p.object.intersect_any(&bad, Interval::POSITIVE),
+                    "{:?} {bad:?}",
+                    p.object
+                );
+                assert!(
+                    g.closest(&bad, Interval::POSITIVE).is_none(),
+                    "{route} {bad:?}"
+                );
+                assert!(!g.occluded(&bad, Interval::POSITIVE), "{route} {bad:?}");
+            }
+        }
+    };
+    let mut kinds = std::collections::BTreeSet::new();
+    let mut all = objects.to_vec();
+    all.push(plane);
+    let everything = compile(&all);
+    for p in everything.world.geometry.entries() {
+        kinds.insert(p.object.storage());
+    }
+    assert_eq!(kinds.len(), 8, "{kinds:?}");
+    check(&everything, "Top");
+    check(&compile(&objects), "Bounded");
+    for o in objects {
+        let route = if o == "shape = \"mesh\"\npath = \"tetra.obj\"" {
+            "Mesh"
+        } else {
+            "One"
+        };
+        check(&compile(&[o]), route);
+    }
+    check(&compile(&[plane]), "Top");
+    std::fs::remove_dir_all(&dir).ok();
+}
