@@ -454,8 +454,9 @@ impl Geometry {
 // not test the ray again; `invalid_rays_miss_every_object_kind` checks each kind.
 impl SceneGeometry for Geometry {
     // Inlined into the caller's loop (the integrator, a bench), so that a miss costs no
-    // call frame of its own.
-    #[inline]
+    // call frame of its own: with four routes the function is past the inliner's size
+    // threshold, and out of line it cost a one-mesh scene 12 % of its instructions.
+    #[inline(always)]
     fn closest(&self, ray: &Ray, range: Interval) -> Option<(SurfaceHit, ObjectId)> {
         match self.route {
             Route::Mesh(ref mesh) => {
