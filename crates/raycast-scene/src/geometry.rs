@@ -133,6 +133,31 @@ impl Object {
 
 raycast_core::intersect_by_dispatch!(Object, dispatch);
 
+impl Object {
+    // The queries of `Geometry` dispatch through these rather than through `Intersect`,
+    // whose dispatch (eight kinds) is past the inliner's size threshold: out of line, the
+    // call and its argument shuffling cost a scene of 100 spheres a tenth of its
+    // instructions over a loop over the spheres alone.
+
+    /// [`Intersect::intersect`], the dispatch inlined into the caller.
+    #[inline(always)]
+    fn closest(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        dispatch!(self, s => s.intersect(ray, range))
+    }
+
+    /// [`Intersect::intersect_any`], the dispatch inlined into the caller.
+    #[inline(always)]
+    fn any(&self, ray: &Ray, range: Interval) -> bool {
+        dispatch!(self, s => s.intersect_any(ray, range))
+    }
+
+    /// [`Intersect::surface`], the dispatch inlined into the caller.
+    #[inline(always)]
+    fn record(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        dispatch!(self, s => s.surface(ray, hit))
+    }
+}
+
 /// One entry of the top level: an object, the id of the scene object it belongs to, and,
 /// for the members of a placed group, the first primitive id of the member (the group's
 /// members number their primitives one after another, so materials can be found by id).
@@ -412,20 +437,20 @@ impl Geometry {
     fn closest_hit(&self, ray: &Ray, mut range: Interval) -> Option<(u32, Hit)> {
         let mut best = None;
         for &e in &self.unbounded {
-            if let Some(h) = self.entries[e as usize].object.intersect(ray, range) {
+            if let Some(h) = self.entries[e as usize].object.closest(ray, range) {
                 range = range.with_max(h.t);
                 best = Some((e, h));
             }
         }
         if let [e] = self.bounded[..] {
             // One bounded entry: its own structure culls by its box.
-            let h = self.entries[e as usize].object.intersect(ray, range);
+            let h = self.entries[e as usize].object.closest(ray, range);
             return h.map(|h| (e, h)).or(best);
         }
         let mut which = 0;
         let top = self.top.closest(ray, range, |i, r| {
             let e = self.bounded[i as usize];
-            let h = self.entries[e as usize].object.intersect(ray, r)?;
+            let h = self.entries[e as usize].object.closest(ray, r)?;
             which = e;
             Some(h)
         });
@@ -434,10 +459,10 @@ impl Geometry {
 
     /// The surface record of `hit` on entry `e`, its primitive numbered within the entry's
     /// object, and the object.
-    #[inline]
+    #[inline(always)]
     fn surface(&self, e: u32, ray: &Ray, hit: &Hit) -> (SurfaceHit, ObjectId) {
         let p = &self.entries[e as usize];
-        let mut s = p.object.surface(ray, hit);
+        let mut s = p.object.record(ray, hit);
         if let Some(first) = p.first_prim {
             s.prim = if s.prim == NO_PRIM {
                 first
@@ -464,13 +489,13 @@ impl SceneGeometry for Geometry {
                 Some((mesh.surface(ray, &hit), ObjectId(0)))
             }
             Route::One(e) => {
-                let hit = self.entries[e as usize].object.intersect(ray, range)?;
+                let hit = self.entries[e as usize].object.closest(ray, range)?;
                 Some(self.surface(e, ray, &hit))
             }
             Route::Bounded => {
                 let mut which = 0;
                 let hit = self.top.closest(ray, range, |i, r| {
-                    let h = self.entries[i as usize].object.intersect(ray, r)?;
+                    let h = self.entries[i as usize].object.closest(ray, r)?;
                     which = i;
                     Some(h)
                 })?;
@@ -488,14 +513,14 @@ impl SceneGeometry for Geometry {
         let object = |e: u32| &self.entries[e as usize].object;
         match self.route {
             Route::Mesh(ref mesh) => mesh.intersect_any(ray, range),
-            Route::One(e) => object(e).intersect_any(ray, range),
-            Route::Bounded => (self.top).any(ray, range, |i, r| object(i).intersect_any(ray, r)),
+            Route::One(e) => object(e).any(ray, range),
+            Route::Bounded => (self.top).any(ray, range, |i, r| object(i).any(ray, r)),
             Route::Top => {
-                (self.unbounded.iter()).any(|&e| object(e).intersect_any(ray, range))
+                (self.unbounded.iter()).any(|&e| object(e).any(ray, range))
                     || match self.bounded[..] {
-                        [e] => object(e).intersect_any(ray, range),
+                        [e] => object(e).any(ray, range),
                         _ => (self.top).any(ray, range, |i, r| {
-                            object(self.bounded[i as usize]).intersect_any(ray, r)
+                            object(self.bounded[i as usize]).any(ray, r)
                         }),
                     }
             }
