@@ -135,9 +135,8 @@ raycast_core::intersect_by_dispatch!(Object, dispatch);
 
 impl Object {
     // The queries of `Geometry` dispatch through these rather than through `Intersect`,
-    // whose dispatch (eight kinds) is past the inliner's size threshold: out of line, the
-    // call and its argument shuffling cost a scene of 100 spheres a tenth of its
-    // instructions over a loop over the spheres alone.
+    // whose dispatch (eight kinds) the inliner leaves out of line in the top-level walk:
+    // there the call cost a scene of 100 spheres 1.6 % of its instructions.
 
     /// [`Intersect::intersect`], the dispatch inlined into the caller.
     #[inline(always)]
@@ -480,7 +479,7 @@ impl Geometry {
 impl SceneGeometry for Geometry {
     // Inlined into the caller's loop (the integrator, a bench), so that a miss costs no
     // call frame of its own: with four routes the function is past the inliner's size
-    // threshold, and out of line it cost a one-mesh scene 12 % of its instructions.
+    // threshold, and out of line it cost a one-mesh scene 11 % of its instructions.
     #[inline(always)]
     fn closest(&self, ray: &Ray, range: Interval) -> Option<(SurfaceHit, ObjectId)> {
         match self.route {
