@@ -10,7 +10,7 @@ use raycast_core::{Aabb, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit};
 use raycast_core::{Transform, Transformed};
 use raycast_mesh::{BinAxes, BinnedOptions, BuildConfig, Builder, Bvh, InstanceSet, Layout, Mesh};
 use raycast_render::{DynShape, ObjectId, SceneGeometry};
-use raycast_shapes::{Analytic, Sphere};
+use raycast_shapes::{Analytic, Quad, Sphere};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -49,6 +49,9 @@ impl std::fmt::Display for Component {
 pub enum Object {
     /// A sphere in world space.
     Sphere(Sphere),
+    /// A quad in world space (walls and area lights: its test is inlined into the object
+    /// dispatch rather than reached through [`Analytic`]'s).
+    Quad(Box<Quad>),
     /// Another analytic shape in world space.
     Shape(Box<Analytic>),
     /// An analytic shape placed by a transform.
@@ -75,6 +78,7 @@ macro_rules! dispatch {
     ($self:expr, $s:ident => $e:expr) => {
         match $self {
             Object::Sphere($s) => $e,
+            Object::Quad($s) => $e,
             Object::Shape($s) => $e,
             Object::PlacedShape($s) => $e,
             Object::Mesh($s) => $e,
@@ -93,6 +97,7 @@ impl Object {
         match (shape.into(), transform) {
             (s, Some(t)) => Self::PlacedShape(Box::new(s.transformed(t))),
             (Analytic::Sphere(s), None) => Self::Sphere(s),
+            (Analytic::Quad(q), None) => Self::Quad(Box::new(q)),
             (s, None) => Self::Shape(Box::new(s)),
         }
     }
@@ -120,6 +125,7 @@ impl Object {
     pub const fn storage(&self) -> &'static str {
         match self {
             Self::Sphere(_) => "sphere",
+            Self::Quad(_) => "quad",
             Self::Shape(_) => "analytic",
             Self::PlacedShape(_) => "analytic+transform",
             Self::Mesh(_) => "mesh",
@@ -179,6 +185,7 @@ impl Object {
         use std::mem::size_of;
         match self {
             Self::Shape(_) => size_of::<Analytic>(),
+            Self::Quad(_) => size_of::<Quad>(),
             Self::PlacedShape(_) => size_of::<Transformed<Analytic>>(),
             Self::PlacedMesh(_) => size_of::<Transformed<Arc<Mesh>>>(),
             Self::PlacedInstances(_) => size_of::<Transformed<Arc<InstanceSet>>>(),
@@ -203,7 +210,7 @@ impl Object {
             Self::Instances(s) => set(s),
             Self::PlacedInstances(s) => set(&s.shape),
             Self::Other(s) => s.parts(),
-            Self::Sphere(_) | Self::Shape(_) | Self::PlacedShape(_) => 1,
+            Self::Sphere(_) | Self::Quad(_) | Self::Shape(_) | Self::PlacedShape(_) => 1,
         }
     }
 }

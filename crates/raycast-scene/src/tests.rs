@@ -1341,7 +1341,7 @@ fn invalid_rays_miss_every_object_kind() {
     for p in everything.world.geometry.entries() {
         kinds.insert(p.object.storage());
     }
-    assert_eq!(kinds.len(), 8, "{kinds:?}");
+    assert_eq!(kinds.len(), 9, "{kinds:?}");
     check(&everything, "Top");
     check(&compile(&objects), "Bounded");
     for o in objects {
