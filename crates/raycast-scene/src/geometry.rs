@@ -141,7 +141,7 @@ raycast_core::intersect_by_dispatch!(Object, dispatch);
 
 impl Object {
     // The queries of `Geometry` dispatch through these rather than through `Intersect`,
-    // whose dispatch (eight kinds) the inliner leaves out of line in the top-level walk:
+    // whose dispatch (nine kinds) the inliner leaves out of line in the top-level walk:
     // there the call cost a scene of 100 spheres 1.6 % of its instructions.
 
     /// [`Intersect::intersect`], the dispatch inlined into the caller.
