@@ -39,7 +39,7 @@ enum Command {
     Merge(merge::MergeArgs),
     /// Print what a scene holds: objects by kind, lights, materials, bounds.
     Info {
-        /// The scene file (TOML), or a model file (.gltf, .glb, .obj) as a scene.
+        /// The scene file (TOML or JSON), or a model file (.gltf, .glb, .obj) as a scene.
         scene: PathBuf,
         /// Set a scene variable, as for `render`.
         #[arg(short = 'D', value_name = "KEY=VALUE", value_parser = parse_define)]
@@ -51,7 +51,7 @@ enum Command {
 
 #[derive(Args)]
 struct RenderArgs {
-    /// The scene file (TOML), or a model file (.gltf, .glb, .obj) rendered as a scene with
+    /// The scene file (TOML or JSON), or a model file (.gltf, .glb, .obj) rendered as a scene with
     /// its cameras, lights and materials; without it, the built-in default scene.
     scene: Option<PathBuf>,
     /// Output image: `.png` or `.exr`.

@@ -40,8 +40,9 @@ fn count(stats: &str, name: &str) -> u64 {
 fn stats_count_rays_by_kind() {
     let dir = temp_dir("stats");
     let out = dir.join("s.png");
-    let run = |spp: &str| {
-        ok(&raycast(&[
+    let exr = dir.join("s.exr");
+    let run_to = |out: &std::path::Path, spp: &str, aovs: &[&str]| {
+        let mut args = vec![
             "render",
             "-o",
             out.to_str().unwrap(),
@@ -53,8 +54,11 @@ fn stats_count_rays_by_kind() {
             spp,
             "--stats",
             "--quiet",
-        ]))
+        ];
+        args.extend_from_slice(aovs);
+        ok(&raycast(&args))
     };
+    let run = |spp: &str| run_to(&out, spp, &[]);
     let one = run("1");
     assert_eq!(count(&one, "camera samples"), 1200);
     assert_eq!(count(&one, "primary rays"), 1200);
@@ -64,8 +68,12 @@ fn stats_count_rays_by_kind() {
     assert!(one.contains("/s"), "{one}");
     let four = run("4");
     assert_eq!(count(&four, "camera samples"), 4800);
-    // One ray per sample plus the pixel-centre ray the AOVs come from.
-    assert_eq!(count(&four, "primary rays"), 6000);
+    // A PNG has no AOVs: one ray per sample.
+    assert_eq!(count(&four, "primary rays"), 4800);
+    // With AOVs, one more per pixel: the pixel-centre ray they come from.
+    let with_aovs = run_to(&exr, "4", &["--aov", "t,normal"]);
+    assert_eq!(count(&with_aovs, "camera samples"), 4800);
+    assert_eq!(count(&with_aovs, "primary rays"), 6000);
     std::fs::remove_dir_all(dir).ok();
 }
 
