@@ -181,6 +181,7 @@ impl Intersect for Sphere {
         first_hit(ray, range, || self.roots(ray))
     }
 
+    #[inline]
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
         // Refine the hit point by re-projecting it radially onto the sphere.
         let c = d3(self.center);
