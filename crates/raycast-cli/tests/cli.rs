@@ -275,7 +275,7 @@ fn exr_aovs_match_the_analytic_sphere() {
          [[object]]\nshape = \"sphere\"\ncenter = [0.2, -0.1, 0.3]\nradius = 1.1\n",
     );
     let out = dir.join("out.exr");
-    let o = raycast(&[
+    ok(&raycast(&[
         "render",
         scene.to_str().unwrap(),
         "-o",
@@ -289,8 +289,7 @@ fn exr_aovs_match_the_analytic_sphere() {
         "--spp",
         "3",
         "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    ]));
 
     use exr::prelude::{ReadChannels, ReadLayers};
     let img = exr::prelude::read()
@@ -422,7 +421,7 @@ fn the_seed_flag_picks_the_random_streams() {
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/cornell.toml");
     let render = |seed: &str, threads: &str| {
         let out = dir.join(format!("s{seed}_{threads}.exr"));
-        let o = raycast(&[
+        ok(&raycast(&[
             "render",
             scene,
             "-o",
@@ -438,8 +437,7 @@ fn the_seed_flag_picks_the_random_streams() {
             "--seed",
             seed,
             "--quiet",
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
+        ]));
         std::fs::read(out).unwrap()
     };
     let a = render("7", "1");
@@ -458,7 +456,7 @@ fn images_do_not_depend_on_the_thread_count() {
     let dir = temp_dir("threads");
     let render = |threads: &str| {
         let out = dir.join(format!("t{threads}.png"));
-        let o = raycast(&[
+        ok(&raycast(&[
             "render",
             "-o",
             out.to_str().unwrap(),
@@ -471,8 +469,7 @@ fn images_do_not_depend_on_the_thread_count() {
             "--threads",
             threads,
             "--quiet",
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
+        ]));
         std::fs::read(out).unwrap()
     };
     assert!(render("1") == render("2"));
@@ -616,8 +613,7 @@ fn the_accuracy_flag_overrides_the_scene_preset() {
         if let Some(a) = flag {
             args.extend(["--accuracy", a]);
         }
-        let o = raycast(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
+        ok(&raycast(&args));
         std::fs::read(out).unwrap()
     };
     let robust = render(&plain, None);
@@ -752,7 +748,7 @@ fn model_files_render_and_describe_as_scenes() {
         );
     }
     // `--integrator` works as for scene files.
-    let o = raycast(&[
+    ok(&raycast(&[
         "render",
         model_fixture("framed.glb").to_str().unwrap(),
         "-o",
@@ -764,8 +760,7 @@ fn model_files_render_and_describe_as_scenes() {
         "--integrator",
         "normals",
         "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    ]));
 
     let out = ok(&raycast(&[
         "info",

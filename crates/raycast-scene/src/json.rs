@@ -265,23 +265,28 @@ impl Reader<'_> {
                 key_span,
                 value,
             });
-            self.ws();
-            match self.b.get(self.i) {
-                Some(b',') => {
-                    self.i += 1;
-                    self.ws();
-                }
-                Some(b'}') => {
-                    self.i += 1;
-                    return Ok(Kind::Object(members));
-                }
-                _ => {
-                    return Err(self.syntax(&format!(
-                        "expected `,` or `}}` after a member, found {}",
-                        self.found()
-                    )));
-                }
+            if self.separator_or_close(b'}', "`,` or `}` after a member")? {
+                return Ok(Kind::Object(members));
             }
+        }
+    }
+
+    /// After an element of an array or a member of an object: a `,` (and the blanks after
+    /// it, false) or the closing byte `close` (true); anything else is a syntax error
+    /// saying `expected {what}`.
+    fn separator_or_close(&mut self, close: u8, what: &str) -> Result<bool, SceneError> {
+        self.ws();
+        match self.b.get(self.i) {
+            Some(b',') => {
+                self.i += 1;
+                self.ws();
+                Ok(false)
+            }
+            Some(&b) if b == close => {
+                self.i += 1;
+                Ok(true)
+            }
+            _ => Err(self.syntax(&format!("expected {what}, found {}", self.found()))),
         }
     }
 
@@ -296,22 +301,8 @@ impl Reader<'_> {
         }
         loop {
             items.push(self.value(depth + 1)?);
-            self.ws();
-            match self.b.get(self.i) {
-                Some(b',') => {
-                    self.i += 1;
-                    self.ws();
-                }
-                Some(b']') => {
-                    self.i += 1;
-                    return Ok(Kind::Array(items));
-                }
-                _ => {
-                    return Err(self.syntax(&format!(
-                        "expected `,` or `]` after an element, found {}",
-                        self.found()
-                    )));
-                }
+            if self.separator_or_close(b']', "`,` or `]` after an element")? {
+                return Ok(Kind::Array(items));
             }
         }
     }

@@ -662,21 +662,18 @@ material = "lamp"
         // Tolerance: 2 %, several standard errors of 20 000 area samples of a disk this
         // size seen from this distance.
         let n = 20_000;
-        let mut phong = lit_floor(PHONG_FLOOR, disk, "");
-        assert_eq!(phong.world.area_lights.len(), 1);
-        close(
-            floor_radiance(&mut phong, Integrator::Phong, n),
-            0.5 * e,
-            0.02,
-            "phong, disk",
-        );
-        let mut path = lit_floor("kind = \"lambert\"\ndiffuse = [0.5, 0.5, 0.5]", disk, "");
-        close(
-            floor_radiance(&mut path, Integrator::Path, n),
-            0.5 / PI * e,
-            0.02,
-            "path, disk",
-        );
+        // One light over a floor of albedo 0.5, Phong (radiance 0.5·E) and Lambert under the
+        // path tracer (0.5·E/π), both from irradiance `e`.
+        let phong_and_path = |light: &str, e: f32, name: &str| {
+            let mut phong = lit_floor(PHONG_FLOOR, light, "");
+            assert_eq!(phong.world.area_lights.len(), 1, "{name}");
+            let got = floor_radiance(&mut phong, Integrator::Phong, n);
+            close(got, 0.5 * e, 0.02, &format!("phong, {name}"));
+            let mut path = lit_floor("kind = \"lambert\"\ndiffuse = [0.5, 0.5, 0.5]", light, "");
+            let got = floor_radiance(&mut path, Integrator::Path, n);
+            close(got, 0.5 / PI * e, 0.02, &format!("path, {name}"));
+        };
+        phong_and_path(disk, e, "disk");
         // The slab's lit face, the square [-0.5, 0.5]² at height 1.99 facing down: the
         // configuration factor of a rectangle from below its corner (parallel planes),
         // E = Le/2·[X/√(1+X²)·atan(Y/√(1+X²)) + Y/√(1+Y²)·atan(X/√(1+Y²))], four quarters.
@@ -697,21 +694,7 @@ material = "lamp"
         );
         // The same square as a quad facing down (x × z = −y): the same irradiance.
         let quad = "shape = \"quad\"\ncorner = [-0.5, 1.99, -0.5]\nedge_u = [1.0, 0.0, 0.0]\nedge_v = [0.0, 0.0, 1.0]";
-        let mut phong = lit_floor(PHONG_FLOOR, quad, "");
-        assert_eq!(phong.world.area_lights.len(), 1);
-        close(
-            floor_radiance(&mut phong, Integrator::Phong, n),
-            0.5 * square_e,
-            0.02,
-            "phong, quad",
-        );
-        let mut path = lit_floor("kind = \"lambert\"\ndiffuse = [0.5, 0.5, 0.5]", quad, "");
-        close(
-            floor_radiance(&mut path, Integrator::Path, n),
-            0.5 / PI * square_e,
-            0.02,
-            "path, quad",
-        );
+        phong_and_path(quad, square_e, "quad");
     }
 
     #[test]

@@ -32,6 +32,14 @@ fn luminance(c: Vec3) -> f32 {
     c.dot(Vec3::new(0.2126, 0.7152, 0.0722))
 }
 
+/// How many of `film`'s pixels are brighter than `threshold` (luminance).
+fn brighter_than(film: &Film, threshold: f32) -> usize {
+    film.pixels()
+        .iter()
+        .filter(|c| luminance(**c) > threshold)
+        .count()
+}
+
 /// Where world point `p` lands in a `width × height` image of `scene`'s perspective camera,
 /// in `[-1, 1]²` (x right, y up), and whether it is in front of the camera.
 fn project(scene: &Scene, p: Vec3A, aspect: f32) -> (f32, f32, bool) {
@@ -152,11 +160,7 @@ fn a_file_without_camera_or_lights_is_framed_and_lit_by_the_rig() {
     // The floor is lit: most of the image's model pixels are brighter than ambient alone
     // (0.1 × 0.8), and the red square shows.
     let film = render_at(&scene, 32, 24);
-    let lit = film
-        .pixels()
-        .iter()
-        .filter(|c| luminance(**c) > 0.2)
-        .count();
+    let lit = brighter_than(&film, 0.2);
     assert!(lit > 32 * 24 / 10, "only {lit} lit pixels");
     assert!(film.pixels().iter().any(|c| c.x > 3.0 * c.y.max(c.z)));
 }
@@ -186,11 +190,7 @@ fn an_obj_model_renders_the_bunny() {
     assert_eq!(scene.world.lights.len(), 2, "the default rig");
     let film = render_at(&scene, 32, 24);
     // Background is black; the framed bunny covers a good part of the image.
-    let covered = film
-        .pixels()
-        .iter()
-        .filter(|c| luminance(**c) > 0.05)
-        .count();
+    let covered = brighter_than(&film, 0.05);
     assert!(covered > 32 * 24 / 10 && covered < 32 * 24, "{covered}");
     for p in corners(scene.objects[0].bounds) {
         let (x, y, front) = project(&scene, p, 32.0 / 24.0);
