@@ -247,9 +247,7 @@ fn info_lists_objects_lights_and_bounds() {
              [[object]]\nshape = \"plane\"\npoint = [0, -1, 0]\nnormal = [0, 1, 0]\n"
         ),
     );
-    let o = raycast(&["info", scene.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = String::from_utf8_lossy(&o.stdout);
+    let out = ok(&raycast(&["info", scene.to_str().unwrap()]));
     assert!(out.contains("objects: 3 (plane 1, sphere 2)"), "{out}");
     assert!(out.contains("lights: 1 (point 1)"), "{out}");
     assert!(out.contains("(1 unbounded)"), "{out}");
@@ -261,7 +259,7 @@ fn info_lists_objects_lights_and_bounds() {
     std::fs::remove_dir_all(dir).ok();
 }
 
-/// Issue 2's "done means": every pixel's `t` matches the analytic distance to the sphere.
+/// Every pixel's `t` AOV matches the analytic distance to the sphere.
 #[test]
 fn exr_aovs_match_the_analytic_sphere() {
     let dir = temp_dir("exr");
