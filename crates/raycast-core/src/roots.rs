@@ -213,4 +213,97 @@ mod tests {
         roots_in(&[1.0, 0.0, 0.0, 0.0, 1.0], -5.0, 5.0, 1e-13, &mut out);
         assert!(out.as_slice().is_empty());
     }
+
+    #[test]
+    fn horner_evaluates_the_polynomial() {
+        // 1 + 2t + 3t² at 2 and −2; the empty polynomial is 0.
+        assert_eq!(eval(&[1.0, 2.0, 3.0], 2.0), 17.0);
+        assert_eq!(eval(&[1.0, 2.0, 3.0], -2.0), 9.0);
+        assert_eq!(eval(&[], 5.0), 0.0);
+    }
+
+    #[test]
+    fn illinois_converges_superlinearly_inside_its_bracket() {
+        // t³ − 2 on [0, 2]: Illinois reaches 1e-12 in 12 evaluations (its order is about
+        // 1.44); bisection would need 41 halvings of the width 2, and a secant step taken
+        // outside the bracket or a missing halving stalls far short of it.
+        let root = 2f64.cbrt();
+        let (t, lo, hi) = illinois(|t| t * t * t - 2.0, 0.0, 2.0, -2.0, 6.0, 1e-12, 12);
+        assert!((t - root).abs() < 1e-12, "{t} after 12 steps");
+        assert!(lo <= root && root <= hi && hi - lo <= 1e-12, "[{lo}, {hi}]");
+        // The same from a reversed bracket (a > b).
+        let (t, lo, hi) = illinois(|t| t * t * t - 2.0, 2.0, 0.0, 6.0, -2.0, 1e-12, 12);
+        assert!(
+            (t - root).abs() < 1e-12 && lo <= root && root <= hi,
+            "{t} [{lo}, {hi}]"
+        );
+        // An exact zero ends the search at once: its bracket is the point.
+        assert_eq!(
+            illinois(|t| t - 1.0, 0.0, 4.0, -1.0, 3.0, 1e-12, 50),
+            (1.0, 1.0, 1.0)
+        );
+        // Out of steps, the end of smaller |f| and the bracket so far.
+        let (t, lo, hi) = illinois(|t| t * t * t - 2.0, 0.0, 2.0, -2.0, 6.0, 1e-12, 0);
+        assert_eq!((t, lo, hi), (0.0, 0.0, 2.0));
+    }
+
+    #[test]
+    fn close_roots_are_separated_at_the_critical_point() {
+        // (t − 1)(t − 1.1): no sign change over [0, 2]; only the cut at the derivative's
+        // root 1.05 splits the two.
+        let mut out = Found::default();
+        roots_in(&[1.1, -2.1, 1.0], 0.0, 2.0, 1e-13, &mut out);
+        let ts: Vec<f64> = out.as_slice().iter().map(|r| r.0).collect();
+        assert!(
+            ts.len() == 2 && (ts[0] - 1.0).abs() < 1e-12 && (ts[1] - 1.1).abs() < 1e-12,
+            "{ts:?}"
+        );
+    }
+
+    #[test]
+    fn exact_roots_at_cuts_and_ends_are_kept_once() {
+        // t(t − 2) on [0, 2]: both roots are ends of the interval.
+        let mut out = Found::default();
+        roots_in(&[0.0, -2.0, 1.0], 0.0, 2.0, 1e-13, &mut out);
+        assert_eq!(out.as_slice(), &[(0.0, 0.0, 0.0), (2.0, 2.0, 2.0)]);
+        // (t − 1)²(t − 3) = t³ − 5t² + 7t − 3: the double root 1 is exactly zero at a
+        // critical point (a cut), so it is found once, then 3.
+        out = Found::default();
+        roots_in(&[-3.0, 7.0, -5.0, 1.0], 0.0, 4.0, 1e-13, &mut out);
+        let ts: Vec<f64> = out.as_slice().iter().map(|r| r.0).collect();
+        assert!(
+            ts.len() == 2 && ts[0] == 1.0 && (ts[1] - 3.0).abs() < 1e-12,
+            "{ts:?}"
+        );
+        // Intervals searched one after another into one list: the root 1 at their common
+        // end is listed once, and an empty interval at that end adds nothing.
+        out = Found::default();
+        roots_in(&[-1.0, 1.0], 0.0, 1.0, 1e-13, &mut out);
+        roots_in(&[-1.0, 1.0], 1.0, 1.0, 1e-13, &mut out);
+        roots_in(&[-1.0, 1.0], 1.0, 2.0, 1e-13, &mut out);
+        assert_eq!(out.as_slice(), &[(1.0, 1.0, 1.0)]);
+    }
+
+    #[test]
+    fn found_keeps_at_most_four_roots() {
+        let mut out = Found::default();
+        for k in 0..6 {
+            out.push((f64::from(k), 0.0, 0.0));
+        }
+        let ts: Vec<f64> = out.as_slice().iter().map(|r| r.0).collect();
+        assert_eq!(ts, [0.0, 1.0, 2.0, 3.0]);
+    }
+
+    #[test]
+    fn newton_steps_only_within_the_limit() {
+        // t² − 2 at t = 2: f = 2, f' = 4, the step to 1.5.
+        assert_eq!(newton_step(2.0, 2.0, 4.0, 1.0), 1.5);
+        assert_eq!(newton_step(2.0, 2.0, 4.0, 0.5), 1.5);
+        // A step longer than the limit, a flat spot and a NaN keep t.
+        assert_eq!(newton_step(2.0, 2.0, 4.0, 0.25), 2.0);
+        assert_eq!(newton_step(2.0, 2.0, 0.0, 1.0), 2.0);
+        assert_eq!(newton_step(2.0, f64::NAN, 4.0, 1.0), 2.0);
+        // A step back toward larger t.
+        assert_eq!(newton_step(1.0, -1.0, 2.0, 1.0), 1.5);
+    }
 }

@@ -385,4 +385,233 @@ mod tests {
         assert_eq!(power_heuristic(f32::INFINITY, 1.0), 1.0);
         assert_eq!(power_heuristic(0.0, 0.0), 0.0);
     }
+
+    /// The `n × n` midpoints of the unit square's cells: a deterministic, stratified input,
+    /// so a measure-preserving warp puts equal counts in equal-measure bins up to the cells
+    /// that straddle a bin's edge (a few per cent at the sizes used here).
+    fn grid(n: u32) -> impl Iterator<Item = Vec2> {
+        (0..n * n).map(move |k| Vec2::new((k % n) as f32 + 0.5, (k / n) as f32 + 0.5) / n as f32)
+    }
+
+    /// Counts of `points` (mapped to `[0, 1)²` by `bin`) in a `bins × bins` histogram, each
+    /// compared with its share of equal measure: the largest relative deviation.
+    fn worst_bin(points: impl Iterator<Item = Vec2>, bins: usize) -> f64 {
+        let mut counts = vec![0u32; bins * bins];
+        let mut total = 0u32;
+        for b in points {
+            let (i, j) = ((b.x * bins as f32) as usize, (b.y * bins as f32) as usize);
+            counts[i.min(bins - 1) * bins + j.min(bins - 1)] += 1;
+            total += 1;
+        }
+        let expected = f64::from(total) / (bins * bins) as f64;
+        counts
+            .iter()
+            .map(|&c| (f64::from(c) - expected).abs() / expected)
+            .fold(0.0, f64::max)
+    }
+
+    /// `(z, φ)` of a unit direction, as `[0, 1)²` coordinates of the measure each warp is
+    /// uniform in: `z` mapped from `[z_lo, 1]`, the azimuth from `[−π, π)`.
+    fn height_azimuth(v: Vec3A, z_lo: f32) -> Vec2 {
+        Vec2::new((v.z - z_lo) / (1.0 - z_lo), (v.y.atan2(v.x) + PI) / TAU)
+    }
+
+    #[test]
+    fn warps_are_uniform_in_their_measure() {
+        // Archimedes: a direction uniform on the sphere (or in a cone) has height and
+        // azimuth independent and uniform; a point uniform on the disk has r² and angle
+        // uniform; Malley's lift makes a cosine-weighted direction's z² uniform; a uniform
+        // triangle point, seen in the square's coordinates (1 − b0 = √u, b1 / (1 − b0)), is
+        // uniform in (r², t). 512² stratified points in 8² bins: 4,096 a bin, and every
+        // bin within 6 % of its share (a wrong constant or operator in a warp moves whole
+        // rows of bins by far more; the cells straddling a bin's edge move a bin by a few
+        // per cent at most, the most in the disk's thinnest outer ring).
+        let n = 512;
+        let cases: [(&str, Box<dyn Fn(Vec2) -> Vec2>); 5] = [
+            (
+                "sphere",
+                Box::new(|u| height_azimuth(uniform_sphere(u), -1.0)),
+            ),
+            (
+                "cone",
+                Box::new(|u| height_azimuth(uniform_cone(u, 0.3), 0.3)),
+            ),
+            (
+                "disk",
+                Box::new(|u| {
+                    let d = concentric_disk(u);
+                    Vec2::new(d.length_squared(), (d.y.atan2(d.x) + PI) / TAU)
+                }),
+            ),
+            (
+                "cosine",
+                Box::new(|u| {
+                    let h = cosine_hemisphere(u);
+                    Vec2::new(h.z * h.z, (h.y.atan2(h.x) + PI) / TAU)
+                }),
+            ),
+            (
+                "triangle",
+                Box::new(|u| {
+                    let b = uniform_triangle(u);
+                    let s = 1.0 - b.x;
+                    Vec2::new(s * s, if s > 0.0 { b.y / s } else { 0.0 })
+                }),
+            ),
+        ];
+        for (name, warp) in cases {
+            let worst = worst_bin(grid(n).map(&*warp), 8);
+            assert!(
+                worst < 0.06,
+                "{name}: a bin is {:.1} % off its share",
+                100.0 * worst
+            );
+        }
+    }
+
+    #[test]
+    fn warps_have_the_moments_of_their_densities() {
+        // Means over the stratified grid against the densities' closed forms: the sphere's
+        // E[z²] = 1/3 and E[x²] = 1/3; the cone's E[z] = (1 + cos_max)/2; the cosine lobe's
+        // E[z] = 2/3; the disk's E[x²] = 1/4; the triangle's mean barycentrics 1/3.
+        let n = 128;
+        let mean = |f: &dyn Fn(Vec2) -> f32| {
+            grid(n).map(|u| f64::from(f(u))).sum::<f64>() / f64::from(n * n)
+        };
+        let close = |name: &str, got: f64, want: f64| {
+            assert!((got - want).abs() < 2e-3, "{name}: {got} against {want}");
+        };
+        close(
+            "sphere z²",
+            mean(&|u| uniform_sphere(u).z.powi(2)),
+            1.0 / 3.0,
+        );
+        close(
+            "sphere x²",
+            mean(&|u| uniform_sphere(u).x.powi(2)),
+            1.0 / 3.0,
+        );
+        close("sphere z", mean(&|u| uniform_sphere(u).z), 0.0);
+        close("cone z", mean(&|u| uniform_cone(u, 0.3).z), 0.65);
+        close("cone x²", mean(&|u| uniform_cone(u, 0.3).x.powi(2)), {
+            // (1 − E[z²]) / 2 with E[z²] = (1 + c + c²)/3 over z uniform in [c, 1].
+            (1.0 - (1.0 + 0.3 + 0.09) / 3.0) / 2.0
+        });
+        close("cosine z", mean(&|u| cosine_hemisphere(u).z), 2.0 / 3.0);
+        close("disk x²", mean(&|u| concentric_disk(u).x.powi(2)), 0.25);
+        close(
+            "disk x²y²",
+            mean(&|u| (concentric_disk(u).x * concentric_disk(u).y).powi(2)),
+            1.0 / 24.0,
+        );
+        close("triangle b0", mean(&|u| uniform_triangle(u).x), 1.0 / 3.0);
+        close("triangle b1", mean(&|u| uniform_triangle(u).y), 1.0 / 3.0);
+    }
+
+    #[test]
+    fn power_heuristic_has_its_values() {
+        // f² / (f² + g²): Veach's β = 2.
+        assert_eq!(power_heuristic(1.0, 1.0), 0.5);
+        assert!((power_heuristic(2.0, 1.0) - 0.8).abs() < 1e-6);
+        assert!((power_heuristic(1.0, 3.0) - 0.1).abs() < 1e-6);
+        assert_eq!(power_heuristic(1.0, 0.0), 1.0);
+    }
+
+    #[test]
+    fn area_to_solid_angle_is_distance_squared_over_cosine() {
+        let r = Vec3A::new(1.0, 2.0, 3.0);
+        // 3 away, facing the reference: p_ω = p_A · 9.
+        let p = r + Vec3A::new(0.0, 0.0, 3.0);
+        assert!((area_to_solid_angle(2.0, r, p, -Vec3A::Z) - 18.0).abs() < 1e-4);
+        // The normal tilted 60° from the direction back (cos θ = 1/2), either side.
+        let n = Vec3A::new(3f32.sqrt() / 2.0, 0.0, 0.5);
+        assert!((area_to_solid_angle(2.0, r, p, n) - 36.0).abs() < 1e-3);
+        assert!((area_to_solid_angle(2.0, r, p, -n) - 36.0).abs() < 1e-3);
+        // Grazing, and coincident points: no density.
+        assert_eq!(area_to_solid_angle(2.0, r, p, Vec3A::X), 0.0);
+        assert_eq!(area_to_solid_angle(2.0, r, r, Vec3A::Z), 0.0);
+    }
+
+    /// The unit square `[0, 1]² × {0}` facing +z, sampled uniformly by area (density 1):
+    /// the smallest shape through which the trait's provided methods, the `Arc` forwarding
+    /// and the placed shape's density can be checked against closed forms.
+    struct Square;
+
+    impl SampleShape for Square {
+        fn area(&self) -> f32 {
+            1.0
+        }
+        fn sample_area(&self, u: Vec2) -> Option<ShapeSample> {
+            Some(ShapeSample {
+                p: Vec3A::new(u.x, u.y, 0.0),
+                n: Vec3A::Z,
+                pdf: 1.0,
+            })
+        }
+        fn pdf_area(&self, p: Vec3A, _n: Vec3A) -> f32 {
+            let inside = (0.0..=1.0).contains(&p.x) && (0.0..=1.0).contains(&p.y);
+            if inside && p.z.abs() < 1e-5 { 1.0 } else { 0.0 }
+        }
+    }
+
+    #[test]
+    fn solid_angle_sampling_by_area_has_the_converted_density() {
+        // From a point 2 above the square's corner region, each sample's density per solid
+        // angle is d² / cos θ (density per area 1), and the provided `pdf_solid_angle` gives
+        // the same for the same point; the `Arc` forwards all five methods unchanged.
+        let r = Vec3A::new(0.25, 0.5, 2.0);
+        let arc: std::sync::Arc<dyn SampleShape> = std::sync::Arc::new(Square);
+        assert_eq!(arc.area(), 1.0);
+        for u in grid(8) {
+            let s = Square.sample_solid_angle(r, u).unwrap();
+            let to = s.p - r;
+            let want = to.length_squared() * to.length() / to.z.abs();
+            assert!(
+                (s.pdf - want).abs() <= 1e-5 * want,
+                "{u}: {} against {want}",
+                s.pdf
+            );
+            assert_eq!(Square.pdf_solid_angle(r, s.p, s.n), s.pdf);
+            assert_eq!(arc.sample_solid_angle(r, u), Some(s));
+            assert_eq!(arc.pdf_solid_angle(r, s.p, s.n), s.pdf);
+            assert_eq!(arc.sample_area(u), Square.sample_area(u));
+            assert_eq!(arc.pdf_area(s.p, s.n), 1.0);
+        }
+        // Seen edge-on the square has no solid angle to sample.
+        assert_eq!(
+            Square.sample_solid_angle(Vec3A::new(2.0, 0.5, 0.0), Vec2::splat(0.5)),
+            None
+        );
+    }
+
+    #[test]
+    fn a_placed_shape_samples_with_its_stretched_density() {
+        // Scaled by (2, 3, 1), then turned 90° about x and moved: area 6, so the density per
+        // area is 1/6 everywhere, the normal is the turned +z, and every sample lies on the
+        // placed square and is found again by `pdf_area`.
+        let t = crate::Transform::try_from_srt(
+            glam::Vec3::new(2.0, 3.0, 1.0),
+            glam::Vec3::new(90.0, 0.0, 0.0),
+            glam::Vec3::new(1.0, -2.0, 0.5),
+        )
+        .unwrap();
+        let placed = Transformed {
+            shape: Square,
+            transform: t,
+        };
+        assert!((placed.area() - 6.0).abs() < 1e-5);
+        let n_world = t.normal(Vec3A::Z).normalize();
+        for u in grid(8) {
+            let s = placed.sample_area(u).unwrap();
+            assert!((s.pdf - 1.0 / 6.0).abs() < 1e-6, "{}", s.pdf);
+            assert!((s.n - n_world).length() < 1e-5);
+            assert!((s.p - t.point(Vec3A::new(u.x, u.y, 0.0))).length() < 1e-5);
+            assert!((placed.pdf_area(s.p, s.n) - 1.0 / 6.0).abs() < 1e-6);
+        }
+        // A point off the placed square has no density.
+        assert_eq!(
+            placed.pdf_area(t.point(Vec3A::new(3.0, 0.5, 0.0)), n_world),
+            0.0
+        );
+    }
 }
