@@ -427,7 +427,8 @@ mod tests {
         // rows of bins by far more; the cells straddling a bin's edge move a bin by a few
         // per cent at most, the most in the disk's thinnest outer ring).
         let n = 512;
-        let cases: [(&str, Box<dyn Fn(Vec2) -> Vec2>); 5] = [
+        type Warp = Box<dyn Fn(Vec2) -> Vec2>;
+        let cases: [(&str, Warp); 5] = [
             (
                 "sphere",
                 Box::new(|u| height_azimuth(uniform_sphere(u), -1.0)),
