@@ -153,8 +153,12 @@ pub use stats::RayStats;
 pub use world::{Integrator, PathMode, PathSettings, World};
 
 #[cfg(test)]
+mod emitter_tests;
+#[cfg(test)]
 mod light_tests;
 #[cfg(test)]
 mod render_tests;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod transport_tests;

@@ -29,13 +29,13 @@ impl SampleShape for Sphere {
     }
 }
 
-fn dir(theta: f32, phi: f32) -> Vec3A {
+pub(crate) fn dir(theta: f32, phi: f32) -> Vec3A {
     let (st, ct) = theta.sin_cos();
     let (sp, cp) = phi.sin_cos();
     Vec3A::new(st * cp, st * sp, ct)
 }
 
-fn non_delta_bsdfs() -> Vec<(&'static str, Material)> {
+pub(crate) fn non_delta_bsdfs() -> Vec<(&'static str, Material)> {
     let phong = |kd: f32, ks: f32, s: f32| {
         Material::Phong(Phong::new(Vec3::ZERO, Vec3::splat(kd), Vec3::splat(ks), s).unwrap())
     };
@@ -50,7 +50,7 @@ fn non_delta_bsdfs() -> Vec<(&'static str, Material)> {
 }
 
 /// ∫ f(ω_o, ω_i) |cos θ_i| dω_i over the sphere by the midpoint rule in (θ, φ).
-fn albedo(m: &Material, wo: Vec3A, n_theta: usize) -> Vec3 {
+pub(crate) fn albedo(m: &Material, wo: Vec3A, n_theta: usize) -> Vec3 {
     let n_phi = 2 * n_theta;
     let (dt, dp) = (PI / n_theta as f32, TAU / n_phi as f32);
     let mut sum = glam::DVec3::ZERO;
@@ -164,7 +164,7 @@ fn bsdf_sampling_matches_its_pdf() {
                 counts[i * np + j] += 1.0;
             }
             let sub = 8;
-            let (mut chi2, mut dof, mut pool_obs, mut pool_exp) = (0.0f64, 0.0f64, 0.0, 0.0);
+            let mut expected = vec![0f64; nt * np];
             for i in 0..nt {
                 for j in 0..np {
                     let mut e = 0.0f64;
@@ -177,32 +177,74 @@ fn bsdf_sampling_matches_its_pdf() {
                             e += f64::from(m.pdf(wo, dir(theta, phi)) * dw);
                         }
                     }
-                    let e = e * n as f64;
-                    let o = counts[i * np + j];
-                    if e < 5.0 {
-                        pool_obs += o;
-                        pool_exp += e;
-                    } else {
-                        chi2 += (o - e).powi(2) / e;
-                        dof += 1.0;
-                    }
+                    expected[i * np + j] = e * n as f64;
                 }
             }
-            if pool_exp > 5.0 {
-                chi2 += (pool_obs - pool_exp).powi(2) / pool_exp;
-                dof += 1.0;
-            }
-            let z = chi2_z(chi2, dof - 1.0);
-            assert!(
-                z < 3.7,
-                "{name} at {deg}°: χ² = {chi2:.1} over {dof} bins, z = {z:.2}"
-            );
+            chi2_check(&format!("{name} at {deg}°"), &counts, &expected);
         }
     }
 }
 
+/// Pearson's χ² test of `observed` counts against `expected` ones (pbrt-v4's and Mitsuba's
+/// sampling test). Bins expecting fewer than 5 are pooled into one, which joins the test
+/// when it expects 5 or more and otherwise may hold at most `5 + 3·expected` (a Poisson
+/// count of mean below 5 exceeds that with probability below 1e-5). The statistic becomes
+/// a standard normal score by Wilson–Hilferty and is rejected at z > 3.7 (p ≈ 1e-4
+/// one-sided). Power: a density off by a factor 1.05 adds about `n·0.05²` to χ² (500 for
+/// 200 000 draws), against a statistic of mean `dof` and standard deviation `√(2·dof)`
+/// (about 30 for 500 bins): z ≈ 15. An error confined to a tenth of the mass adds a tenth
+/// of that.
+pub(crate) fn chi2_check(what: &str, observed: &[f64], expected: &[f64]) {
+    assert_eq!(observed.len(), expected.len());
+    let (mut chi2, mut dof, mut pool_obs, mut pool_exp) = (0.0f64, 0.0f64, 0.0, 0.0);
+    for (&o, &e) in observed.iter().zip(expected) {
+        if e < 5.0 {
+            pool_obs += o;
+            pool_exp += e.max(0.0);
+        } else {
+            chi2 += (o - e).powi(2) / e;
+            dof += 1.0;
+        }
+    }
+    if pool_exp >= 5.0 {
+        chi2 += (pool_obs - pool_exp).powi(2) / pool_exp;
+        dof += 1.0;
+    } else {
+        assert!(
+            pool_obs <= 5.0 + 3.0 * pool_exp,
+            "{what}: {pool_obs} draws where the density expects {pool_exp:.2}"
+        );
+    }
+    assert!(
+        dof >= 10.0,
+        "{what}: only {dof} bins: the test would prove little"
+    );
+    let z = chi2_z(chi2, dof - 1.0);
+    assert!(
+        z < 3.7,
+        "{what}: χ² = {chi2:.1} over {dof} bins, z = {z:.2}"
+    );
+}
+
+/// Asserts that `estimate` (mean, standard error) agrees with `expect` within 4 standard
+/// errors (false alarm rate 2Φ(−4) ≈ 6e-5 per check; the seeds are fixed, so a run is
+/// reproducible) plus `slack` for f32 rounding, and that the test has the power to see a
+/// 5 % energy error: the standard error is at most 5 %/6.33 of `expect`, so such an error
+/// lies 6.33 standard errors away and fails the 4-error bound with probability ≥ Φ(2.33)
+/// = 99 %.
+pub(crate) fn assert_estimate(what: &str, (mean, se): (f64, f64), expect: f64, slack: f64) {
+    assert!(
+        se <= 0.05 * expect.abs() / 6.33,
+        "{what}: standard error {se:.2e} is too large to see a 5 % error of {expect}"
+    );
+    assert!(
+        (mean - expect).abs() <= 4.0 * se + slack,
+        "{what}: {mean} ± {se:.2e}, want {expect}"
+    );
+}
+
 /// Mean and standard error of `f` over `n` independent draws.
-fn mean_se(values: &[f32]) -> (f64, f64) {
+pub(crate) fn mean_se(values: &[f32]) -> (f64, f64) {
     let n = values.len() as f64;
     let mean = values.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
     let var = values
@@ -268,7 +310,7 @@ fn white_furnace() {
 }
 
 /// A lambert floor lit by a spherical area light; `mode` picks the strategies.
-fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
+pub(crate) fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
     let camera = Camera::perspective(
         Vec3A::new(0.0, 2.0, 4.0),
         Vec3A::new(0.0, -0.5, 0.0),

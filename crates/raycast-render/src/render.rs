@@ -287,12 +287,31 @@ fn render_tile<G: SceneGeometry>(
     stats: &mut RayStats,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+    if std::is_x86_feature_detected!("avx2")
+        && std::is_x86_feature_detected!("fma")
+        && !portable_only()
+    {
         // SAFETY: the CPU supports AVX2 and FMA, checked just above.
         unsafe { render_tile_avx2(world, s, strata, acc, range, stats) };
         return;
     }
     render_tile_with(world, s, strata, acc, range, stats);
+}
+
+/// The portable tile loop only, for the unit test that compares it with the AVX2 build.
+#[cfg(all(test, target_arch = "x86_64"))]
+pub(crate) static PORTABLE_ONLY: std::sync::atomic::AtomicBool =
+    std::sync::atomic::AtomicBool::new(false);
+
+/// Whether [`render_tile`] must take the portable loop (only ever under test).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn portable_only() -> bool {
+    #[cfg(test)]
+    if PORTABLE_ONLY.load(std::sync::atomic::Ordering::Relaxed) {
+        return true;
+    }
+    false
 }
 
 /// [`render_tile`] compiled with AVX2 and FMA.

@@ -216,3 +216,52 @@ fn rays_are_counted_by_kind_and_progress_reaches_the_total() {
         p.rays
     );
 }
+
+/// The tile loop compiled for AVX2 and FMA (taken where the CPU has them) gives the
+/// portable loop's image bit for bit, for every integrator and the path tracer's materials
+/// (lambert, Phong, emitters, absorbing glass) and lights. On a CPU without them both runs
+/// take the portable loop and the test compares it with itself.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn avx2_and_portable_tile_loops_give_the_same_bits() {
+    use std::sync::atomic::Ordering;
+    let worlds = [
+        ("phong", scene(Integrator::Phong)),
+        ("whitted", scene(Integrator::Whitted)),
+        ("path", scene(Integrator::Path)),
+        (
+            "area light",
+            crate::light_tests::lit_floor(PathMode::Mis, 5, true),
+        ),
+        ("glass", crate::transport_tests::glass_furnace(1.5, 0.8, 1)),
+    ];
+    let s = RenderSettings {
+        filter: Filter::Gaussian,
+        ..settings(3, Some(1), 8)
+    };
+    let bits = |f: &Film| {
+        f.pixels()
+            .iter()
+            .flat_map(|p| p.to_array().map(f32::to_bits))
+            .collect::<Vec<u32>>()
+    };
+    for (name, w) in &worlds {
+        let fast = render(w, &s, &|_, _| {}).unwrap();
+        crate::render::PORTABLE_ONLY.store(true, Ordering::Relaxed);
+        let portable = render(w, &s, &|_, _| {});
+        crate::render::PORTABLE_ONLY.store(false, Ordering::Relaxed);
+        let portable = portable.unwrap();
+        assert!(
+            fast.pixels().iter().any(|p| p.max_element() > 0.0),
+            "{name} is black"
+        );
+        assert!(
+            bits(&fast) == bits(&portable),
+            "{name}: the two loops differ"
+        );
+        assert!(
+            fast.aov_samples() == portable.aov_samples(),
+            "{name}: AOVs differ"
+        );
+    }
+}

@@ -1,0 +1,597 @@
+//! The real emitters against their densities: χ² tests of the directions that light
+//! sampling draws from spheres (the cone they subtend), quads, disks, cuboids, triangle sets
+//! (`raycast-shapes`, `raycast-mesh`) and the importance-sampled environment map, and the
+//! path tracer's three strategies (light sampling, BSDF sampling, both by MIS) each against
+//! the analytic direct lighting of a lambert floor under each emitter.
+
+use crate::light_tests::{assert_estimate, chi2_check, mean_se};
+use crate::*;
+use glam::{Vec3, Vec3A};
+use raycast_core::{Frame, Intersect, Interval, Ray, SampleShape, Transform, Transformed};
+use raycast_mesh::{MeshData, MeshOptions, TriangleLight};
+use raycast_shapes::{Cuboid, Disk, Plane, Quad, Sphere};
+use std::f64::consts::{PI, TAU};
+use std::sync::Arc;
+
+/// Directions in the cap `1 − cos θ ≤ h` around `frame.z`, binned in `nt` rings of equal
+/// solid angle by `np` sectors, and one last bin for every other outcome (a sample outside
+/// the cap, on the far side of the emitter, or none at all).
+struct Cap {
+    frame: Frame,
+    h: f64,
+    nt: usize,
+    np: usize,
+}
+
+impl Cap {
+    /// The cap around the direction from `r` to the centre of `b` that holds every corner
+    /// of `b` (so every point of the box: the cap is convex), widened by 2 %.
+    fn around(r: Vec3A, b: raycast_core::Aabb, nt: usize, np: usize) -> Self {
+        let frame = Frame::from_z((b.center() - r).normalize());
+        let mut h = 0.0f64;
+        for k in 0..8 {
+            let c = Vec3A::new(
+                if k & 1 == 0 { b.min.x } else { b.max.x },
+                if k & 2 == 0 { b.min.y } else { b.max.y },
+                if k & 4 == 0 { b.min.z } else { b.max.z },
+            );
+            h = h.max(Self::one_minus_cos(&frame, c - r));
+        }
+        let h = h * 1.02;
+        assert!(h < 1.0, "the box is not within a hemisphere of {r}");
+        Self { frame, h, nt, np }
+    }
+
+    /// `1 − cos θ` of `d` against the axis, from the sine so that narrow caps keep their
+    /// precision.
+    fn one_minus_cos(frame: &Frame, d: Vec3A) -> f64 {
+        let l = frame.to_local(d).as_dvec3().normalize();
+        let s2 = l.x * l.x + l.y * l.y;
+        if l.z > 0.0 { s2 / (1.0 + l.z) } else { 2.0 }
+    }
+
+    fn bins(&self) -> usize {
+        self.nt * self.np + 1
+    }
+
+    fn bin(&self, d: Vec3A) -> usize {
+        let h = Self::one_minus_cos(&self.frame, d);
+        if !(h < self.h) {
+            return self.nt * self.np;
+        }
+        let l = self.frame.to_local(d);
+        let phi = f64::from(l.y).atan2(f64::from(l.x)).rem_euclid(TAU);
+        let i = ((h / self.h * self.nt as f64) as usize).min(self.nt - 1);
+        let j = ((phi / TAU * self.np as f64) as usize).min(self.np - 1);
+        i * self.np + j
+    }
+
+    /// The counts `n` draws of `density` (per solid angle) are expected to give in each bin
+    /// of the cap, by the midpoint rule on 8 × 8 cells per bin, refined to 48 × 48 in bins
+    /// the emitter's outline may cross (the density zero in some cells and not in others,
+    /// or zero in all beside a bin where it is not); the last bin expects `n·outside`.
+    fn expected(&self, n: usize, outside: f64, density: impl Fn(Vec3A) -> f64) -> Vec<f64> {
+        let mut e = vec![0f64; self.bins()];
+        let cell = |i: usize, j: usize, sub: usize| {
+            let mut sum = 0.0;
+            let mut zero = 0;
+            for a in 0..sub {
+                for b in 0..sub {
+                    let h = (i as f64 + (a as f64 + 0.5) / sub as f64) * self.h / self.nt as f64;
+                    let phi = (j as f64 + (b as f64 + 0.5) / sub as f64) * TAU / self.np as f64;
+                    let sin = (h * (2.0 - h)).sqrt();
+                    let l = Vec3A::new(
+                        (sin * phi.cos()) as f32,
+                        (sin * phi.sin()) as f32,
+                        (1.0 - h) as f32,
+                    );
+                    let p = density(self.frame.to_world(l));
+                    zero += usize::from(p == 0.0);
+                    sum += p;
+                }
+            }
+            let dw = self.h / (self.nt * sub) as f64 * TAU / (self.np * sub) as f64;
+            // The mass, whether the density is nonzero somewhere, and everywhere.
+            (sum * dw, zero < sub * sub, zero == 0)
+        };
+        let coarse: Vec<(f64, bool, bool)> = (0..self.nt * self.np)
+            .map(|k| cell(k / self.np, k % self.np, 8))
+            .collect();
+        for i in 0..self.nt {
+            for j in 0..self.np {
+                let (mass, some, all) = coarse[i * self.np + j];
+                // A bin the outline may cross: mixed, or empty beside a lit neighbour.
+                let lit_beside = (-1i64..=1).any(|di| {
+                    (-1i64..=1).any(|dj| {
+                        let ii = i as i64 + di;
+                        let jj = (j as i64 + dj).rem_euclid(self.np as i64) as usize;
+                        (0..self.nt as i64).contains(&ii) && coarse[ii as usize * self.np + jj].1
+                    })
+                });
+                let edge = (some && !all) || (!some && lit_beside);
+                let mass = if edge { cell(i, j, 48).0 } else { mass };
+                e[i * self.np + j] = mass * n as f64;
+            }
+        }
+        e[self.nt * self.np] = outside * n as f64;
+        e
+    }
+}
+
+/// The χ² test of `light`'s solid-angle sampling seen from `r`: each draw binned by its
+/// direction when it faces `r` (what light sampling keeps), in the last bin otherwise;
+/// expected counts from `pdf_solid_angle` at the first point a ray from `r` meets on
+/// `surface` (zero where it shows its back), and `back` of them in the last bin (the share
+/// of the emitter's area turned away from `r`). Every draw's own density must equal
+/// `pdf_solid_angle` there too. 200 000 draws over 16 × 32 bins.
+fn check_light(what: &str, light: &dyn SampleShape, surface: &dyn Intersect, r: Vec3A, back: f64) {
+    let n = 200_000;
+    let cap = Cap::around(r, surface.bounds(), 16, 32);
+    let mut counts = vec![0f64; cap.bins()];
+    let mut sampler = Sampler::new(17, 3, 2024);
+    for _ in 0..n {
+        let Some(s) = light.sample_solid_angle(r, sampler.next_2d()) else {
+            counts[cap.bins() - 1] += 1.0;
+            continue;
+        };
+        let to = s.p - r;
+        if s.n.dot(to) < 0.0 {
+            let pdf = light.pdf_solid_angle(r, s.p, s.n);
+            assert!(
+                (s.pdf - pdf).abs() <= 1e-3 * pdf,
+                "{what}: drawn with density {} but pdf_solid_angle says {pdf}",
+                s.pdf
+            );
+            counts[cap.bin(to)] += 1.0;
+        } else {
+            counts[cap.bins() - 1] += 1.0;
+        }
+    }
+    let density = |d: Vec3A| match surface.intersect_surface(&Ray::new(r, d), Interval::POSITIVE) {
+        Some(h) if h.normal.dot(d) < 0.0 => f64::from(light.pdf_solid_angle(r, h.p, h.normal)),
+        _ => 0.0,
+    };
+    let expected = cap.expected(n, back, density);
+    // Many draws land in the cap's bins: the test is about their spread.
+    let inside: f64 = counts[..cap.bins() - 1].iter().sum();
+    assert!(
+        inside > 0.2 * n as f64,
+        "{what}: only {inside} draws face {r}"
+    );
+    chi2_check(what, &counts, &expected);
+}
+
+#[test]
+fn sphere_cone_sampling_matches_its_density() {
+    let s = Sphere::new(Vec3A::new(0.3, -0.2, 4.0), 1.2).unwrap();
+    for r in [Vec3A::ZERO, Vec3A::new(0.9, 1.0, 2.4)] {
+        check_light(&format!("sphere from {r}"), &s, &s, r, 0.0);
+    }
+    // A small far sphere: the series branch of 1 − cos θ_max.
+    let far = Sphere::new(Vec3A::new(2.0, 1.0, -3.0), 0.05).unwrap();
+    check_light("far sphere", &far, &far, Vec3A::new(0.0, 0.5, 0.5), 0.0);
+}
+
+/// A point `d` in front of the centre of a flat emitter of normal `n`, shifted sideways by
+/// `side` (a vector across the normal).
+fn in_front(centre: Vec3A, n: Vec3A, d: f32, side: Vec3A) -> Vec3A {
+    centre + d * n + side
+}
+
+#[test]
+fn quad_sampling_matches_its_density() {
+    let q = Quad::new(
+        Vec3A::new(-1.0, -0.5, 3.0),
+        Vec3A::new(2.0, 0.3, 0.5),
+        Vec3A::new(-0.2, 1.5, 0.4),
+    )
+    .unwrap();
+    let (eu, ev) = q.edges();
+    let c = q.corner() + 0.5 * (eu + ev);
+    let n = q.normal();
+    for r in [
+        in_front(c, n, 2.0, Vec3A::ZERO),
+        in_front(c, n, 1.0, 0.8 * eu),
+    ] {
+        check_light(&format!("quad from {r}"), &q, &q, r, 0.0);
+    }
+}
+
+#[test]
+fn disk_sampling_matches_its_density_under_a_stretching_transform() {
+    // A disk with a hole, cut at 300°, stretched into an ellipse and turned: its density by
+    // area is 1 / area in its own frame divided by the stretch (Nanson's formula).
+    let disk = Disk::new(1.0, 0.3, 0.5, 300.0).unwrap();
+    let xf = Transform::translate(Vec3::new(0.5, 1.0, 4.0))
+        .unwrap()
+        .then_after(&Transform::rotate(Vec3::new(1.0, 0.5, 0.0).normalize(), 40.0).unwrap())
+        .then_after(&Transform::scale(Vec3::new(1.5, 0.7, 1.0)).unwrap());
+    let placed = Transformed {
+        shape: disk,
+        transform: xf,
+    };
+    let c = xf.point(Vec3A::new(0.0, 0.0, 0.5));
+    let n = xf.normal(Vec3A::Z).normalize();
+    let side = xf.vector(Vec3A::X);
+    for r in [in_front(c, n, 2.0, Vec3A::ZERO), in_front(c, n, 1.2, side)] {
+        check_light(&format!("disk from {r}"), &placed, &placed, r, 0.0);
+    }
+}
+
+/// The share of the area of `triangles` (outward normals by winding) turned away from `r`.
+fn back_share(triangles: &[[Vec3A; 3]], r: Vec3A) -> f64 {
+    let (mut back, mut total) = (0.0f64, 0.0f64);
+    for t in triangles {
+        let n = (t[1] - t[0]).cross(t[2] - t[0]);
+        let a = f64::from(n.length()) / 2.0;
+        total += a;
+        if n.dot(r - t[0]) <= 0.0 {
+            back += a;
+        }
+    }
+    back / total
+}
+
+#[test]
+fn cuboid_sampling_matches_its_density() {
+    // Seen from a corner direction (three faces in view) and face on (one): draws on the
+    // faces turned away belong to the last bin, with the share their area has.
+    let (lo, hi) = (Vec3A::new(-0.5, 1.0, 2.0), Vec3A::new(0.7, 1.6, 3.5));
+    let b = Cuboid::new(lo, hi).unwrap();
+    // The six faces as pairs of outward triangles, for their shares.
+    let faces: Vec<[Vec3A; 3]> = (0..3)
+        .flat_map(|axis| {
+            let (v, w) = ((axis + 1) % 3, (axis + 2) % 3);
+            [false, true].into_iter().flat_map(move |max| {
+                let corner = |dv: bool, dw: bool| {
+                    let mut p = lo;
+                    p[axis] = if max { hi[axis] } else { lo[axis] };
+                    p[v] = if dv { hi[v] } else { lo[v] };
+                    p[w] = if dw { hi[w] } else { lo[w] };
+                    p
+                };
+                let (a, b, c, d) = (
+                    corner(false, false),
+                    corner(true, false),
+                    corner(true, true),
+                    corner(false, true),
+                );
+                // Counter-clockwise seen from outside: v then w on the max side.
+                if max {
+                    [[a, b, c], [a, c, d]]
+                } else {
+                    [[a, c, b], [a, d, c]]
+                }
+            })
+        })
+        .collect();
+    for r in [Vec3A::new(-1.5, -0.5, 0.5), Vec3A::new(0.1, 3.0, 2.75)] {
+        let back = back_share(&faces, r);
+        assert!(back > 0.4 && back < 0.9, "{back}");
+        check_light(&format!("cuboid from {r}"), &b, &b, r, back);
+    }
+}
+
+/// A pyramid of four triangles of unequal area over the rectangle `[−1, 1.4] × [−0.6, 0.6]`
+/// at `y = 0`, its apex at `(0.3, −0.8, 0.1)` below it (normals outward, away from the
+/// base), and the two base triangles facing `+y`.
+fn pyramid() -> MeshData {
+    MeshData {
+        positions: vec![
+            Vec3A::new(-1.0, 0.0, -0.6),
+            Vec3A::new(1.4, 0.0, -0.6),
+            Vec3A::new(1.4, 0.0, 0.6),
+            Vec3A::new(-1.0, 0.0, 0.6),
+            Vec3A::new(0.3, -0.8, 0.1),
+        ],
+        indices: vec![
+            [0, 1, 4],
+            [1, 2, 4],
+            [2, 3, 4],
+            [3, 0, 4],
+            [0, 2, 1],
+            [0, 3, 2],
+        ],
+        ..MeshData::default()
+    }
+}
+
+#[test]
+fn triangle_sampling_matches_its_density() {
+    let mesh = raycast_mesh::Mesh::new(pyramid(), MeshOptions::default()).unwrap();
+    let xf = Transform::translate(Vec3::new(0.0, 3.0, 0.5)).unwrap();
+    let light = TriangleLight::from_mesh(&mesh, &xf, None);
+    let placed = Transformed {
+        shape: mesh,
+        transform: xf,
+    };
+    // From below the apex the four sides face the point; the base draws land in the last
+    // bin.
+    for r in [Vec3A::new(0.2, 0.0, 0.0), Vec3A::new(1.5, 0.8, -1.0)] {
+        let back = back_share(light.triangles(), r);
+        check_light(&format!("pyramid from {r}"), &light, &placed, r, back);
+    }
+}
+
+/// An equirectangular map of 12 × 6 texels: a smooth gradient, one texel of `bright` and
+/// one black one (which the sampler's floor still reaches).
+fn env_map(bright: f32) -> Environment {
+    let (w, h) = (12u32, 6u32);
+    let texels = (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            if (x, y) == (4, 2) {
+                Vec3::new(1.0, 0.7, 0.4) * bright
+            } else if (x, y) == (9, 4) {
+                Vec3::ZERO
+            } else {
+                Vec3::new(0.2 + 0.1 * x as f32, 0.5, 0.3 + 0.2 * y as f32)
+            }
+        })
+        .collect();
+    Environment::Map(Box::new(EnvMap::new(
+        Texture::new(w, h, texels).unwrap(),
+        1.5,
+    )))
+}
+
+/// The map coordinates of a direction (the convention of [`crate::emitter`]).
+fn env_uv(d: Vec3A) -> (f64, f64) {
+    let d = d.as_dvec3();
+    let u = (0.5 + d.x.atan2(-d.z) / TAU).rem_euclid(1.0);
+    (u, d.y.clamp(-1.0, 1.0).acos() / PI)
+}
+
+#[test]
+fn environment_map_sampling_matches_its_density() {
+    // Bins of half a texel each way, so the density (constant per texel in u, v) never
+    // changes inside one and the midpoint rule on sin θ dθ dφ is exact.
+    let env = env_map(30.0);
+    let (nu, nv, n) = (24usize, 12usize, 200_000usize);
+    let mut counts = vec![0f64; nu * nv];
+    let mut sampler = Sampler::new(5, 8, 77);
+    let mut none = 0;
+    for _ in 0..n {
+        // A draw on a pole (zero density per solid angle) is no draw.
+        let Some((d, pdf)) = env.sample(sampler.next_2d()) else {
+            none += 1;
+            continue;
+        };
+        let p = env.pdf(d);
+        assert!(
+            (pdf - p).abs() <= 1e-3 * p,
+            "drawn with {pdf}, pdf says {p}"
+        );
+        let (u, v) = env_uv(d);
+        let i = ((v * nv as f64) as usize).min(nv - 1);
+        let j = ((u * nu as f64) as usize).min(nu - 1);
+        counts[i * nu + j] += 1.0;
+    }
+    assert!(none < 10, "{none} draws failed");
+    let sub = 6;
+    let mut expected = vec![0f64; nu * nv];
+    for i in 0..nv {
+        for j in 0..nu {
+            let mut e = 0.0;
+            for a in 0..sub {
+                for b in 0..sub {
+                    let v = (i as f64 + (a as f64 + 0.5) / sub as f64) / nv as f64;
+                    let u = (j as f64 + (b as f64 + 0.5) / sub as f64) / nu as f64;
+                    let (theta, phi) = (v * PI, (u - 0.5) * TAU);
+                    let d = Vec3A::new(
+                        (theta.sin() * phi.sin()) as f32,
+                        theta.cos() as f32,
+                        (-theta.sin() * phi.cos()) as f32,
+                    );
+                    let dw = theta.sin() * (PI / (nv * sub) as f64) * (TAU / (nu * sub) as f64);
+                    e += f64::from(env.pdf(d)) * dw;
+                }
+            }
+            expected[i * nu + j] = e * n as f64;
+        }
+    }
+    let total: f64 = expected.iter().sum();
+    assert!(
+        (total - n as f64).abs() < 1e-3 * n as f64,
+        "∫ pdf = {}",
+        total / n as f64
+    );
+    chi2_check("environment map", &counts, &expected);
+}
+
+/// A lambert floor (`y = 0`, albedo 0.5) and one emitter of radiance `le` above it, drawn by
+/// `mode` to depth 2 (direct light only).
+fn floor_under(
+    emitter: DynShape,
+    light: Option<Arc<dyn SampleShape + Send + Sync>>,
+    le: f32,
+    mode: PathMode,
+) -> World {
+    let camera =
+        Camera::perspective(Vec3A::new(4.0, 1.0, 0.5), Vec3A::ZERO, Vec3A::Y, 30.0).unwrap();
+    let mut objects = ObjectList::new();
+    objects.push(Box::new(Plane::new(Vec3A::ZERO, Vec3A::Y).unwrap()));
+    objects.push(emitter);
+    let mut w = World::new(camera, objects);
+    w.materials = vec![
+        Material::lambert(Vec3::splat(0.5)).unwrap(),
+        Material::emissive(Vec3::splat(le)).unwrap(),
+    ];
+    w.object_materials = vec![0, 1];
+    if let Some(shape) = light {
+        w.area_lights.push(AreaLight {
+            object: ObjectId(1),
+            prims: 0..=u32::MAX,
+            shape,
+            radiance: Vec3::splat(le),
+        });
+    }
+    w.integrator = Integrator::Path;
+    w.path = PathSettings {
+        max_depth: 2,
+        rr_depth: 2,
+        mode,
+    };
+    w
+}
+
+/// `n` estimates of the radiance leaving the floor's origin toward a low camera.
+fn at_origin(w: &World, n: u32) -> (f64, f64) {
+    let ray = Ray::new(Vec3A::new(4.0, 1.0, 0.5), Vec3A::new(-4.0, -1.0, -0.5));
+    let mut stats = RayStats::default();
+    let v: Vec<f32> = (0..n)
+        .map(|k| w.trace(&ray, &mut Sampler::new(3, k, 11), &mut stats).0.x)
+        .collect();
+    assert!(stats.secondary > 0 || stats.shadow > 0);
+    mean_se(&v)
+}
+
+/// The form factor from a point to a parallel `a × b` rectangle centred `h` above it,
+/// `(1/π)∫ cos θ dω` (four corner rectangles, Howell's catalogue of configuration factors,
+/// C-11): the floor's radiance is `ρ·L` times it.
+fn rectangle_factor(a: f64, b: f64, h: f64) -> f64 {
+    let (x, y) = (a / 2.0 / h, b / 2.0 / h);
+    let (sx, sy) = ((1.0 + x * x).sqrt(), (1.0 + y * y).sqrt());
+    4.0 / TAU * (x / sx * (y / sx).atan() + y / sy * (x / sy).atan())
+}
+
+/// Every strategy's estimate of the floor's radiance under `make(mode)` against `expect`
+/// (`n` samples each).
+fn strategies_agree(what: &str, make: impl Fn(PathMode) -> World, n: u32, expect: f64) {
+    for mode in [PathMode::Mis, PathMode::NeeOnly, PathMode::BsdfOnly] {
+        let est = at_origin(&make(mode), n);
+        assert_estimate(&format!("{what}, {mode:?}"), est, expect, 1e-4 * expect);
+    }
+}
+
+#[test]
+fn strategies_agree_under_a_sphere_light() {
+    // A sphere of radius R centred h above: the floor's radiance is ρ·L·(R/h)².
+    let make = |mode| {
+        let s = Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.6).unwrap();
+        floor_under(Box::new(s), Some(Arc::new(s)), 2.0, mode)
+    };
+    strategies_agree("sphere", make, 40_000, 0.5 * 2.0 * 0.36);
+}
+
+#[test]
+fn strategies_agree_under_a_quad_light() {
+    // A 2 × 1.6 quad one unit up, facing down (e_u × e_v along −y).
+    let make = |mode| {
+        let q = Quad::new(
+            Vec3A::new(-1.0, 1.0, -0.8),
+            Vec3A::new(2.0, 0.0, 0.0),
+            Vec3A::new(0.0, 0.0, 1.6),
+        )
+        .unwrap();
+        assert!(q.normal().y < -0.99);
+        floor_under(Box::new(q), Some(Arc::new(q)), 2.0, mode)
+    };
+    strategies_agree(
+        "quad",
+        make,
+        30_000,
+        0.5 * 2.0 * rectangle_factor(2.0, 1.6, 1.0),
+    );
+}
+
+#[test]
+fn strategies_agree_under_a_disk_light() {
+    // A disk of radius R facing down h above, coaxial: the factor is R²/(R² + h²).
+    let make = |mode| {
+        let placed = Transformed {
+            // The disk at local z = −1 turned a quarter about x: at y = 1, normal −y.
+            shape: Disk::new(1.0, 0.0, -1.0, 360.0).unwrap(),
+            transform: Transform::rotate(Vec3::X, 90.0).unwrap(),
+        };
+        floor_under(Box::new(placed), Some(Arc::new(placed)), 2.0, mode)
+    };
+    strategies_agree("disk", make, 30_000, 0.5 * 2.0 * 0.5);
+}
+
+#[test]
+fn strategies_agree_under_a_cuboid_light() {
+    // Only the bottom face (2 × 1.6, one unit up) is in view of the point below its centre;
+    // light sampling draws on all six.
+    let make = |mode| {
+        let b = Cuboid::new(Vec3A::new(-1.0, 1.0, -0.8), Vec3A::new(1.0, 1.5, 0.8)).unwrap();
+        floor_under(Box::new(b), Some(Arc::new(b)), 2.0, mode)
+    };
+    strategies_agree(
+        "cuboid",
+        make,
+        60_000,
+        0.5 * 2.0 * rectangle_factor(2.0, 1.6, 1.0),
+    );
+}
+
+#[test]
+fn strategies_agree_under_a_triangle_light() {
+    // The same rectangle as the quad's, as three triangles of unequal area (a fan from a
+    // point on one edge), facing down.
+    let make = |mode| {
+        let data = MeshData {
+            positions: vec![
+                Vec3A::new(-1.0, 1.0, -0.8),
+                Vec3A::new(1.0, 1.0, -0.8),
+                Vec3A::new(1.0, 1.0, 0.8),
+                Vec3A::new(-1.0, 1.0, 0.8),
+                Vec3A::new(0.3, 1.0, -0.8),
+            ],
+            indices: vec![[4, 1, 2], [4, 2, 3], [4, 3, 0]],
+            ..MeshData::default()
+        };
+        let mesh = raycast_mesh::Mesh::new(data, MeshOptions::default()).unwrap();
+        let light = TriangleLight::from_mesh(&mesh, &Transform::IDENTITY, None);
+        assert!(mesh.data().indices.len() == 3 && light.area() > 3.19);
+        floor_under(Box::new(mesh), Some(Arc::new(light)), 2.0, mode)
+    };
+    strategies_agree(
+        "triangles",
+        make,
+        30_000,
+        0.5 * 2.0 * rectangle_factor(2.0, 1.6, 1.0),
+    );
+}
+
+#[test]
+fn strategies_agree_under_the_environment_map() {
+    // The floor's radiance is ρ/π ∫ L(ω) cos θ dω over the upper hemisphere: by the midpoint
+    // rule on a fine (θ, φ) grid in f64 (the map is constant per texel, so the rule converges
+    // as the grid's step).
+    let env = env_map(4.0);
+    let (nt, np) = (600usize, 1200usize);
+    let mut e = 0.0f64;
+    for i in 0..nt {
+        let theta = (i as f64 + 0.5) / nt as f64 * PI / 2.0;
+        for j in 0..np {
+            let phi = (j as f64 + 0.5) / np as f64 * TAU;
+            let d = Vec3A::new(
+                (theta.sin() * phi.cos()) as f32,
+                theta.cos() as f32,
+                (theta.sin() * phi.sin()) as f32,
+            );
+            let dw = theta.sin() * (PI / 2.0 / nt as f64) * (TAU / np as f64);
+            e += f64::from(env.radiance(d).x) * theta.cos() * dw;
+        }
+    }
+    let expect = 0.5 / PI * e;
+    let make = |mode| {
+        let camera =
+            Camera::perspective(Vec3A::new(4.0, 1.0, 0.5), Vec3A::ZERO, Vec3A::Y, 30.0).unwrap();
+        let mut objects = ObjectList::new();
+        objects.push(Box::new(Plane::new(Vec3A::ZERO, Vec3A::Y).unwrap()));
+        let mut w = World::new(camera, objects);
+        w.materials = vec![Material::lambert(Vec3::splat(0.5)).unwrap()];
+        w.object_materials = vec![0];
+        w.environment = Some(env_map(4.0));
+        w.integrator = Integrator::Path;
+        w.path = PathSettings {
+            max_depth: 2,
+            rr_depth: 2,
+            mode,
+        };
+        w
+    };
+    strategies_agree("environment map", make, 45_000, expect);
+}
