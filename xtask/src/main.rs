@@ -148,6 +148,9 @@ fn ci() -> Result<()> {
     for krate in ["raycast-mesh", "raycast-render", "raycast-scene"] {
         cargo(&["test", "-p", krate, "--lib", "--no-default-features"])?;
     }
+    // The fluid crate's grid builds have serial paths behind `not(parallel)`; its
+    // integration tests are the ones that build grids, so they run too.
+    cargo(&["test", "-p", "raycast-fluid", "--tests", "--no-default-features"])?;
     check_features()?;
     run_examples()
 }

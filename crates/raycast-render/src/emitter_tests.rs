@@ -200,12 +200,13 @@ fn quad_sampling_matches_its_density() {
 #[test]
 fn disk_sampling_matches_its_density_under_a_stretching_transform() {
     // A disk with a hole, cut at 300°, stretched into an ellipse and turned: its density by
-    // area is 1 / area in its own frame divided by the stretch (Nanson's formula).
+    // area is 1 / area in its own frame divided by the stretch, |det M|·|M⁻ᵀn| (Nanson's
+    // formula: 2.1 × ½ here, so both factors count).
     let disk = Disk::new(1.0, 0.3, 0.5, 300.0).unwrap();
     let xf = Transform::translate(Vec3::new(0.5, 1.0, 4.0))
         .unwrap()
         .then_after(&Transform::rotate(Vec3::new(1.0, 0.5, 0.0).normalize(), 40.0).unwrap())
-        .then_after(&Transform::scale(Vec3::new(1.5, 0.7, 1.0)).unwrap());
+        .then_after(&Transform::scale(Vec3::new(1.5, 0.7, 2.0)).unwrap());
     let placed = Transformed {
         shape: disk,
         transform: xf,
@@ -594,4 +595,20 @@ fn strategies_agree_under_the_environment_map() {
         w
     };
     strategies_agree("environment map", make, 45_000, expect);
+}
+
+#[test]
+fn strategies_agree_under_two_lights() {
+    // The sphere light of the test above under a constant sky of radiance c: each is
+    // chosen with probability ½, and the floor sees the sky wherever the sphere does not
+    // hide it, ρ·(L·sin²α + c·(1 − sin²α)) with sin²α = (R/h)².
+    let (le, sky, s2) = (2.0f64, 0.5f64, 0.36f64);
+    let make = |mode| {
+        let s = Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.6).unwrap();
+        let mut w = floor_under(Box::new(s), Some(Arc::new(s)), le as f32, mode);
+        w.environment = Some(Environment::Constant(Vec3::splat(sky as f32)));
+        w
+    };
+    let expect = 0.5 * (le * s2 + sky * (1.0 - s2));
+    strategies_agree("sphere and sky", make, 40_000, expect);
 }
