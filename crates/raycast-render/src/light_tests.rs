@@ -243,6 +243,27 @@ pub(crate) fn assert_estimate(what: &str, (mean, se): (f64, f64), expect: f64, s
     );
 }
 
+/// Asserts that paired samples `a[k]`, `b[k]` of two estimators (drawn along the same
+/// camera ray, independent across `k`) have the same mean: their differences' mean within
+/// 4 of its standard errors of zero (the shared part of the two, such as a light seen
+/// directly, cancels). Power: the standard error is at most `effect`/6.33 of `a`'s mean,
+/// so a relative error of `effect` fails with probability ≥ 99 % (as [`assert_estimate`]).
+pub(crate) fn assert_agree(what: &str, a: &[f32], b: &[f32], effect: f64) {
+    assert_eq!(a.len(), b.len());
+    let d: Vec<f32> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+    let (diff, se) = mean_se(&d);
+    let level = mean_se(a).0;
+    assert!(
+        se <= effect * level.abs() / 6.33,
+        "{what}: standard error {se:.2e} of the difference is too large to see a {} % error of {level}",
+        100.0 * effect
+    );
+    assert!(
+        diff.abs() <= 4.0 * se,
+        "{what}: differ by {diff} ± {se:.2e}"
+    );
+}
+
 /// Mean and standard error of `f` over `n` independent draws.
 pub(crate) fn mean_se(values: &[f32]) -> (f64, f64) {
     let n = values.len() as f64;
@@ -293,21 +314,21 @@ fn furnace(albedo: f32) -> World {
 fn white_furnace() {
     // A lambert sphere inside a uniform environment of radiance 1 returns ρ·1 for a convex
     // shape (every bounce leaves it), and 1 for ρ = 1 with unlimited depth. Every pixel sees
-    // the sphere; bound: 4 standard errors of the mean plus f32 rounding.
+    // the sphere; bound and power: `assert_estimate`.
     for albedo in [1.0f32, 0.5] {
         let w = furnace(albedo);
         let v = samples(&w, 24, 16, |_, _| true);
-        let (mean, se) = mean_se(&v);
-        assert!(
-            (mean - f64::from(albedo)).abs() < 4.0 * se + 1e-4,
-            "albedo {albedo}: {mean} ± {se}"
-        );
+        let est = mean_se(&v);
+        assert_estimate(&format!("albedo {albedo}"), est, f64::from(albedo), 1e-4);
         // For ρ = 1 every estimate is near 1: MIS weights sum to one and nothing is absorbed.
         if albedo == 1.0 {
-            assert!(se < 0.01, "{se}");
+            assert!(est.1 < 0.01, "{est:?}");
         }
     }
 }
+
+/// The radius of `lit_floor`'s light.
+const LIGHT_R: f32 = 0.5;
 
 /// A lambert floor lit by a spherical area light; `mode` picks the strategies.
 pub(crate) fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
@@ -322,7 +343,7 @@ pub(crate) fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
     objects.push(Box::new(
         Plane::new(Vec3A::new(0.0, -1.0, 0.0), Vec3A::Y).unwrap(),
     ));
-    objects.push(Box::new(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.5)));
+    objects.push(Box::new(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), LIGHT_R)));
     if ball {
         objects.push(Box::new(Sphere::new(Vec3A::new(1.2, -0.5, 0.5), 0.5)));
     }
@@ -336,7 +357,7 @@ pub(crate) fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
     w.area_lights.push(AreaLight {
         object: ObjectId(1),
         prims: 0..=u32::MAX,
-        shape: Arc::new(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.5)),
+        shape: Arc::new(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), LIGHT_R)),
         radiance: Vec3::splat(4.0),
     });
     w.integrator = Integrator::Path;
@@ -350,23 +371,31 @@ pub(crate) fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
 
 #[test]
 fn nee_bsdf_and_mis_converge_to_the_same_mean() {
-    // Four quadrants of a 16² image, 64 samples per pixel: every pair of strategies agrees
-    // within 4 combined standard errors in every quadrant, and MIS is not noisier than the
-    // worse of the two alone.
+    const SPP: u32 = 160;
+    // Four quadrants of a 16² image, SPP samples per pixel: MIS agrees with each strategy
+    // alone in every quadrant (`assert_agree`, paired along the same camera rays), and is
+    // not noisier than the worse of the two alone.
     let size = 16;
     for q in 0..4u32 {
         let region = |i: u32, j: u32| (i / 8) + 2 * (j / 8) == q;
-        let est: Vec<(f64, f64)> = [PathMode::Mis, PathMode::NeeOnly, PathMode::BsdfOnly]
+        let v: Vec<Vec<f32>> = [PathMode::Mis, PathMode::NeeOnly, PathMode::BsdfOnly]
             .into_iter()
-            .map(|m| mean_se(&samples(&lit_floor(m, 5, true), size, 64, region)))
+            .map(|m| samples(&lit_floor(m, 5, true), size, SPP, region))
             .collect();
+        let est: Vec<(f64, f64)> = v.iter().map(|v| mean_se(v)).collect();
         let (mis, nee, bsdf) = (est[0], est[1], est[2]);
         assert!(mis.0 > 0.01, "quadrant {q} is dark: {mis:?}");
-        for (name, other) in [("nee", nee), ("bsdf", bsdf)] {
-            let bound = 4.0 * (mis.1.powi(2) + other.1.powi(2)).sqrt();
-            assert!(
-                (mis.0 - other.0).abs() < bound,
-                "quadrant {q}: mis {mis:?} vs {name} {other:?}"
+        // The lit upper quadrants are held to 5 %; the lower ones (the floor near the
+        // camera, lit by a small far light and through the glossy ball, where light and
+        // BSDF sampling alone are both noisy) to 50 %: `strategies_agree_under_*` and the
+        // enclosure test hold these code paths to 5 % against closed forms.
+        let effect = if q < 2 { 0.05 } else { 0.5 };
+        for (name, other) in [("nee", &v[1]), ("bsdf", &v[2])] {
+            assert_agree(
+                &format!("quadrant {q}: mis and {name}"),
+                &v[0],
+                other,
+                effect,
             );
         }
         assert!(
@@ -386,7 +415,14 @@ fn depth_counts_as_mitsuba_counts() {
         // Only the floor and the light.
         let w = lit_floor(mode, max_depth, false);
         let mut stats = RayStats::default();
-        let v: Vec<f32> = (0..20_000)
+        // BSDF sampling finds the light with probability (r/d)² = 1/16: it needs more draws
+        // for the same standard error.
+        let n = if mode == PathMode::BsdfOnly {
+            300_000
+        } else {
+            50_000
+        };
+        let v: Vec<f32> = (0..n)
             .map(|k| {
                 let mut s = Sampler::new(5, k, 3);
                 w.trace(&ray, &mut s, &mut stats).0.x
@@ -398,13 +434,9 @@ fn depth_counts_as_mitsuba_counts() {
     assert_eq!(at(1, PathMode::Mis), (0.0, 0.0));
     // max_depth 2: direct light only (no second bounce exists here anyway, but the floor has
     // one vertex of light transport).
-    let expect = 0.5 * 4.0 * (0.5f64 / 2.0).powi(2);
+    let expect = 0.5 * 4.0 * (f64::from(LIGHT_R) / 2.0).powi(2);
     for mode in [PathMode::Mis, PathMode::NeeOnly, PathMode::BsdfOnly] {
-        let (m, se) = at(2, mode);
-        assert!(
-            (m - expect).abs() < 4.0 * se + 1e-4,
-            "{mode:?}: {m} ± {se}, want {expect}"
-        );
+        assert_estimate(&format!("{mode:?}"), at(2, mode), expect, 1e-4);
     }
     // Seen directly, the light is its radiance at any depth.
     let w = lit_floor(PathMode::Mis, 1, false);
