@@ -2,7 +2,7 @@
 //! differing pixels, false-colour difference images), and the path tracer's estimator
 //! choices against a high-sample reference.
 
-use crate::report::{Area, Ctx, Point, Timing, time, write_png};
+use crate::report::{Area, Check, Ctx, Point, Timing, time, write_png};
 use raycast::core::Accuracy;
 use raycast::core::glam::Vec3;
 use raycast::render::{Film, PathMode, PathSettings, RenderSettings, render};
@@ -134,7 +134,37 @@ fn rel(root: &Path, p: &Path) -> String {
     p.strip_prefix(root).unwrap_or(p).display().to_string()
 }
 
+/// The relative bias of `film`'s image mean against `reference`'s (independent renders
+/// of one scene) and its standard error, both as fractions of the reference's mean: the
+/// per-pixel differences of the RGB means are independent with mean zero when both
+/// estimators are unbiased, so their mean over `N` pixels is normal with standard error
+/// `sd/√N`.
+fn image_bias(film: &Film, reference: &Film) -> (f64, f64) {
+    let d: Vec<f64> = film
+        .pixels()
+        .iter()
+        .zip(reference.pixels())
+        .map(|(x, y)| f64::from((*x - *y).element_sum()) / 3.0)
+        .collect();
+    let n = d.len() as f64;
+    let mean = d.iter().sum::<f64>() / n;
+    let var = d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    let level = reference
+        .pixels()
+        .iter()
+        .map(|p| f64::from(p.element_sum()) / 3.0)
+        .sum::<f64>()
+        / n;
+    (mean / level, (var / n).sqrt() / level)
+}
+
 /// The path tracer's estimators on the Cornell box against a high-sample reference.
+///
+/// Checks (in both runs): every estimator's image mean agrees with the reference's within
+/// 4 standard errors (a false alarm has probability 2Φ(−4) ≈ 6e-5 per estimator), and the
+/// standard error is at most 5 %/6.33 of the mean, so an estimator that loses or adds 5 %
+/// of the energy lies 6.33 standard errors off and fails with probability ≥ 99 %. The
+/// checks take renders of their own, sized for that.
 pub fn path_area(ctx: Ctx, root: &Path) -> Area {
     let scene = Scene::load(&root.join("scenes/cornell.toml")).expect("cornell.toml compiles");
     let mut world = scene.world;
@@ -181,9 +211,25 @@ pub fn path_area(ctx: Ctx, root: &Path) -> Area {
         ));
     }
     let mut table = String::from(
-        "| estimator | render ms median (min–max) | RMSE vs reference | RMSE × √time |\n|---|---:|---:|---:|\n",
+        "| estimator | render ms median (min–max) | RMSE vs reference | RMSE × √time | image mean vs reference |\n|---|---:|---:|---:|---:|\n",
     );
     let mut points = Vec::new();
+    let mut checks = Vec::new();
+    // The bias check's own renders, the same in both runs: a 16 × 16 image (the standard
+    // error depends on the samples taken, not on the image size), the reference at 1024
+    // samples per pixel and each estimator at 256, BSDF sampling alone (the noisiest) at
+    // 2048.
+    let check_settings = |spp: u32, seed: u64| RenderSettings {
+        width: 16,
+        height: 16,
+        ..settings(spp, seed)
+    };
+    world.path = PathSettings {
+        max_depth,
+        rr_depth: max_depth,
+        mode: PathMode::Mis,
+    };
+    let check_reference = render(&world, &check_settings(1024, 98), &|_, _| {}).expect("renders");
     for (label, p) in methods {
         world.path = p;
         let mut film = None;
@@ -199,10 +245,42 @@ pub fn path_area(ctx: Ctx, root: &Path) -> Area {
             .map(|(x, y)| f64::from((*x - *y).length_squared()))
             .sum();
         let rmse = (se / (3 * film.pixels().len()) as f64).sqrt();
+        let check_spp = if p.mode == PathMode::BsdfOnly {
+            2048
+        } else {
+            256
+        };
+        let check_film =
+            render(&world, &check_settings(check_spp, 2), &|_, _| {}).expect("renders");
+        let (bias, bias_se) = image_bias(&check_film, &check_reference);
+        let preset = match p.mode {
+            PathMode::Mis if p.rr_depth == 1 => Accuracy::Fast,
+            PathMode::Mis if p.rr_depth >= max_depth => Accuracy::Exact,
+            _ => Accuracy::Robust,
+        };
+        checks.push(Check {
+            preset,
+            what: format!(
+                "path {label}: image mean {:+.2} % off the reference (± {:.2} %), beyond 4 standard errors",
+                100.0 * bias,
+                100.0 * bias_se
+            ),
+            count: usize::from(bias.abs() > 4.0 * bias_se),
+        });
+        checks.push(Check {
+            preset,
+            what: format!(
+                "path {label}: standard error of the image mean {:.2} %, too large to see a 5 % error",
+                100.0 * bias_se
+            ),
+            count: usize::from(bias_se > 0.05 / 6.33),
+        });
         let _ = writeln!(
             table,
-            "| {label} | {t} | {rmse:.4} | {:.4} |",
-            rmse * t.median.sqrt()
+            "| {label} | {t} | {rmse:.4} | {:.4} | {:+.2} % ± {:.2} % |",
+            rmse * t.median.sqrt(),
+            100.0 * bias,
+            100.0 * bias_se
         );
         points.push(Point {
             label,
@@ -214,12 +292,12 @@ pub fn path_area(ctx: Ctx, root: &Path) -> Area {
         name: "path",
         title: "Path-tracing estimators (Cornell box)",
         about: format!(
-            "`scenes/cornell.toml` at {size}×{size}, {spp} samples per pixel, max_depth {max_depth}, against a reference of {ref_spp} samples per pixel (MIS, no roulette, another seed). Russian roulette is unbiased: it trades noise for time; the one-strategy estimators are unbiased here too but noisier. `RMSE × √time` is the efficiency (lower is better: equal-time noise). The presets map to the first three rows (`PathSettings::from_accuracy`)."
+            "`scenes/cornell.toml` at {size}×{size}, {spp} samples per pixel, max_depth {max_depth}, against a reference of {ref_spp} samples per pixel (MIS, no roulette, another seed). Russian roulette is unbiased: it trades noise for time; the one-strategy estimators are unbiased here too but noisier. `RMSE × √time` is the efficiency (lower is better: equal-time noise). The presets map to the first three rows (`PathSettings::from_accuracy`). The last column is each estimator's image mean against the reference's with its standard error (from the per-pixel differences of 16 × 16 renders of their own: the reference at 1024 samples per pixel, the estimators at 256, BSDF sampling alone at 2048); the run fails when one lies beyond 4 standard errors or the standard error exceeds 0.79 % (5 %/6.33, so a 5 % energy error cannot pass)."
         ),
         table,
         points,
         x_label: "render ms",
         y_label: "RMSE vs reference",
-        checks: Vec::new(),
+        checks,
     }
 }

@@ -150,7 +150,13 @@ fn ci() -> Result<()> {
     }
     // The fluid crate's grid builds have serial paths behind `not(parallel)`; its
     // integration tests are the ones that build grids, so they run too.
-    cargo(&["test", "-p", "raycast-fluid", "--tests", "--no-default-features"])?;
+    cargo(&[
+        "test",
+        "-p",
+        "raycast-fluid",
+        "--tests",
+        "--no-default-features",
+    ])?;
     check_features()?;
     run_examples()
 }
