@@ -448,8 +448,9 @@ fn at_origin(w: &World, n: u32) -> (f64, f64) {
 }
 
 /// The form factor from a point to a parallel `a × b` rectangle centred `h` above it,
-/// `(1/π)∫ cos θ dω` (four corner rectangles, Howell's catalogue of configuration factors,
-/// C-11): the floor's radiance is `ρ·L` times it.
+/// `(1/π)∫ cos θ dω`: four rectangles with a corner above the point (Howell's catalogue of
+/// configuration factors, a differential area to a parallel rectangle); the floor's
+/// radiance is `ρ·L` times it.
 fn rectangle_factor(a: f64, b: f64, h: f64) -> f64 {
     let (x, y) = (a / 2.0 / h, b / 2.0 / h);
     let (sx, sy) = ((1.0 + x * x).sqrt(), (1.0 + y * y).sqrt());

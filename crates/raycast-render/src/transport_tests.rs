@@ -109,7 +109,8 @@ fn many_bounces_in_a_closed_enclosure_reach_the_closed_form() {
 }
 
 /// Unpolarised reflectance of a smooth dielectric of relative index `eta` at incidence
-/// `theta` (radians), in f64 (Born and Wolf §1.5.3).
+/// `theta` (radians), in f64: the mean of the s- and p-polarised Fresnel equations
+/// (pbrt-v4 §9.3.4).
 fn fresnel_exact(theta: f64, eta: f64) -> f64 {
     let (s, c) = theta.sin_cos();
     let st = s / eta;
