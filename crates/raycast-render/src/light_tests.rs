@@ -29,13 +29,13 @@ impl SampleShape for Sphere {
     }
 }
 
-fn dir(theta: f32, phi: f32) -> Vec3A {
+pub(crate) fn dir(theta: f32, phi: f32) -> Vec3A {
     let (st, ct) = theta.sin_cos();
     let (sp, cp) = phi.sin_cos();
     Vec3A::new(st * cp, st * sp, ct)
 }
 
-fn non_delta_bsdfs() -> Vec<(&'static str, Material)> {
+pub(crate) fn non_delta_bsdfs() -> Vec<(&'static str, Material)> {
     let phong = |kd: f32, ks: f32, s: f32| {
         Material::Phong(Phong::new(Vec3::ZERO, Vec3::splat(kd), Vec3::splat(ks), s).unwrap())
     };
@@ -50,7 +50,7 @@ fn non_delta_bsdfs() -> Vec<(&'static str, Material)> {
 }
 
 /// ∫ f(ω_o, ω_i) |cos θ_i| dω_i over the sphere by the midpoint rule in (θ, φ).
-fn albedo(m: &Material, wo: Vec3A, n_theta: usize) -> Vec3 {
+pub(crate) fn albedo(m: &Material, wo: Vec3A, n_theta: usize) -> Vec3 {
     let n_phi = 2 * n_theta;
     let (dt, dp) = (PI / n_theta as f32, TAU / n_phi as f32);
     let mut sum = glam::DVec3::ZERO;
@@ -164,7 +164,7 @@ fn bsdf_sampling_matches_its_pdf() {
                 counts[i * np + j] += 1.0;
             }
             let sub = 8;
-            let (mut chi2, mut dof, mut pool_obs, mut pool_exp) = (0.0f64, 0.0f64, 0.0, 0.0);
+            let mut expected = vec![0f64; nt * np];
             for i in 0..nt {
                 for j in 0..np {
                     let mut e = 0.0f64;
@@ -177,32 +177,95 @@ fn bsdf_sampling_matches_its_pdf() {
                             e += f64::from(m.pdf(wo, dir(theta, phi)) * dw);
                         }
                     }
-                    let e = e * n as f64;
-                    let o = counts[i * np + j];
-                    if e < 5.0 {
-                        pool_obs += o;
-                        pool_exp += e;
-                    } else {
-                        chi2 += (o - e).powi(2) / e;
-                        dof += 1.0;
-                    }
+                    expected[i * np + j] = e * n as f64;
                 }
             }
-            if pool_exp > 5.0 {
-                chi2 += (pool_obs - pool_exp).powi(2) / pool_exp;
-                dof += 1.0;
-            }
-            let z = chi2_z(chi2, dof - 1.0);
-            assert!(
-                z < 3.7,
-                "{name} at {deg}°: χ² = {chi2:.1} over {dof} bins, z = {z:.2}"
-            );
+            chi2_check(&format!("{name} at {deg}°"), &counts, &expected);
         }
     }
 }
 
+/// Pearson's χ² test of `observed` counts against `expected` ones (pbrt-v4's and Mitsuba's
+/// sampling test). Bins expecting fewer than 5 are pooled into one, which joins the test
+/// when it expects 5 or more and otherwise may hold at most `5 + 3·expected` (a Poisson
+/// count of mean below 5 exceeds that with probability below 1e-5). The statistic becomes
+/// a standard normal score by Wilson–Hilferty and is rejected at z > 3.7 (p ≈ 1e-4
+/// one-sided). Power: a density off by a factor 1.05 adds about `n·0.05²` to χ² (500 for
+/// 200 000 draws), against a statistic of mean `dof` and standard deviation `√(2·dof)`
+/// (about 30 for 500 bins): z ≈ 15. An error confined to a tenth of the mass adds a tenth
+/// of that.
+pub(crate) fn chi2_check(what: &str, observed: &[f64], expected: &[f64]) {
+    assert_eq!(observed.len(), expected.len());
+    let (mut chi2, mut dof, mut pool_obs, mut pool_exp) = (0.0f64, 0.0f64, 0.0, 0.0);
+    for (&o, &e) in observed.iter().zip(expected) {
+        if e < 5.0 {
+            pool_obs += o;
+            pool_exp += e.max(0.0);
+        } else {
+            chi2 += (o - e).powi(2) / e;
+            dof += 1.0;
+        }
+    }
+    if pool_exp >= 5.0 {
+        chi2 += (pool_obs - pool_exp).powi(2) / pool_exp;
+        dof += 1.0;
+    } else {
+        assert!(
+            pool_obs <= 5.0 + 3.0 * pool_exp,
+            "{what}: {pool_obs} draws where the density expects {pool_exp:.2}"
+        );
+    }
+    assert!(
+        dof >= 10.0,
+        "{what}: only {dof} bins: the test would prove little"
+    );
+    let z = chi2_z(chi2, dof - 1.0);
+    assert!(
+        z < 3.7,
+        "{what}: χ² = {chi2:.1} over {dof} bins, z = {z:.2}"
+    );
+}
+
+/// Asserts that `estimate` (mean, standard error) agrees with `expect` within 4 standard
+/// errors (false alarm rate 2Φ(−4) ≈ 6e-5 per check; the seeds are fixed, so a run is
+/// reproducible) plus `slack` for f32 rounding, and that the test has the power to see a
+/// 5 % energy error: the standard error is at most 5 %/6.33 of `expect`, so such an error
+/// lies 6.33 standard errors away and fails the 4-error bound with probability ≥ Φ(2.33)
+/// = 99 %.
+pub(crate) fn assert_estimate(what: &str, (mean, se): (f64, f64), expect: f64, slack: f64) {
+    assert!(
+        se <= 0.05 * expect.abs() / 6.33,
+        "{what}: standard error {se:.2e} is too large to see a 5 % error of {expect}"
+    );
+    assert!(
+        (mean - expect).abs() <= 4.0 * se + slack,
+        "{what}: {mean} ± {se:.2e}, want {expect}"
+    );
+}
+
+/// Asserts that paired samples `a[k]`, `b[k]` of two estimators (drawn along the same
+/// camera ray, independent across `k`) have the same mean: their differences' mean within
+/// 4 of its standard errors of zero (the shared part of the two, such as a light seen
+/// directly, cancels). Power: the standard error is at most `effect`/6.33 of `a`'s mean,
+/// so a relative error of `effect` fails with probability ≥ 99 % (as [`assert_estimate`]).
+pub(crate) fn assert_agree(what: &str, a: &[f32], b: &[f32], effect: f64) {
+    assert_eq!(a.len(), b.len());
+    let d: Vec<f32> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+    let (diff, se) = mean_se(&d);
+    let level = mean_se(a).0;
+    assert!(
+        se <= effect * level.abs() / 6.33,
+        "{what}: standard error {se:.2e} of the difference is too large to see a {} % error of {level}",
+        100.0 * effect
+    );
+    assert!(
+        diff.abs() <= 4.0 * se,
+        "{what}: differ by {diff} ± {se:.2e}"
+    );
+}
+
 /// Mean and standard error of `f` over `n` independent draws.
-fn mean_se(values: &[f32]) -> (f64, f64) {
+pub(crate) fn mean_se(values: &[f32]) -> (f64, f64) {
     let n = values.len() as f64;
     let mean = values.iter().map(|&v| f64::from(v)).sum::<f64>() / n;
     let var = values
@@ -251,24 +314,24 @@ fn furnace(albedo: f32) -> World {
 fn white_furnace() {
     // A lambert sphere inside a uniform environment of radiance 1 returns ρ·1 for a convex
     // shape (every bounce leaves it), and 1 for ρ = 1 with unlimited depth. Every pixel sees
-    // the sphere; bound: 4 standard errors of the mean plus f32 rounding.
+    // the sphere; bound and power: `assert_estimate`.
     for albedo in [1.0f32, 0.5] {
         let w = furnace(albedo);
         let v = samples(&w, 24, 16, |_, _| true);
-        let (mean, se) = mean_se(&v);
-        assert!(
-            (mean - f64::from(albedo)).abs() < 4.0 * se + 1e-4,
-            "albedo {albedo}: {mean} ± {se}"
-        );
+        let est = mean_se(&v);
+        assert_estimate(&format!("albedo {albedo}"), est, f64::from(albedo), 1e-4);
         // For ρ = 1 every estimate is near 1: MIS weights sum to one and nothing is absorbed.
         if albedo == 1.0 {
-            assert!(se < 0.01, "{se}");
+            assert!(est.1 < 0.01, "{est:?}");
         }
     }
 }
 
+/// The radius of `lit_floor`'s light.
+const LIGHT_R: f32 = 0.5;
+
 /// A lambert floor lit by a spherical area light; `mode` picks the strategies.
-fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
+pub(crate) fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
     let camera = Camera::perspective(
         Vec3A::new(0.0, 2.0, 4.0),
         Vec3A::new(0.0, -0.5, 0.0),
@@ -280,7 +343,7 @@ fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
     objects.push(Box::new(
         Plane::new(Vec3A::new(0.0, -1.0, 0.0), Vec3A::Y).unwrap(),
     ));
-    objects.push(Box::new(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.5)));
+    objects.push(Box::new(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), LIGHT_R)));
     if ball {
         objects.push(Box::new(Sphere::new(Vec3A::new(1.2, -0.5, 0.5), 0.5)));
     }
@@ -294,7 +357,7 @@ fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
     w.area_lights.push(AreaLight {
         object: ObjectId(1),
         prims: 0..=u32::MAX,
-        shape: Arc::new(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.5)),
+        shape: Arc::new(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), LIGHT_R)),
         radiance: Vec3::splat(4.0),
     });
     w.integrator = Integrator::Path;
@@ -308,23 +371,31 @@ fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
 
 #[test]
 fn nee_bsdf_and_mis_converge_to_the_same_mean() {
-    // Four quadrants of a 16² image, 64 samples per pixel: every pair of strategies agrees
-    // within 4 combined standard errors in every quadrant, and MIS is not noisier than the
-    // worse of the two alone.
+    const SPP: u32 = 160;
+    // Four quadrants of a 16² image, SPP samples per pixel: MIS agrees with each strategy
+    // alone in every quadrant (`assert_agree`, paired along the same camera rays), and is
+    // not noisier than the worse of the two alone.
     let size = 16;
     for q in 0..4u32 {
         let region = |i: u32, j: u32| (i / 8) + 2 * (j / 8) == q;
-        let est: Vec<(f64, f64)> = [PathMode::Mis, PathMode::NeeOnly, PathMode::BsdfOnly]
+        let v: Vec<Vec<f32>> = [PathMode::Mis, PathMode::NeeOnly, PathMode::BsdfOnly]
             .into_iter()
-            .map(|m| mean_se(&samples(&lit_floor(m, 5, true), size, 64, region)))
+            .map(|m| samples(&lit_floor(m, 5, true), size, SPP, region))
             .collect();
+        let est: Vec<(f64, f64)> = v.iter().map(|v| mean_se(v)).collect();
         let (mis, nee, bsdf) = (est[0], est[1], est[2]);
         assert!(mis.0 > 0.01, "quadrant {q} is dark: {mis:?}");
-        for (name, other) in [("nee", nee), ("bsdf", bsdf)] {
-            let bound = 4.0 * (mis.1.powi(2) + other.1.powi(2)).sqrt();
-            assert!(
-                (mis.0 - other.0).abs() < bound,
-                "quadrant {q}: mis {mis:?} vs {name} {other:?}"
+        // The lit upper quadrants are held to 5 %; the lower ones (the floor near the
+        // camera, lit by a small far light and through the glossy ball, where light and
+        // BSDF sampling alone are both noisy) to 50 %: `strategies_agree_under_*` and the
+        // enclosure test hold these code paths to 5 % against closed forms.
+        let effect = if q < 2 { 0.05 } else { 0.5 };
+        for (name, other) in [("nee", &v[1]), ("bsdf", &v[2])] {
+            assert_agree(
+                &format!("quadrant {q}: mis and {name}"),
+                &v[0],
+                other,
+                effect,
             );
         }
         assert!(
@@ -344,7 +415,14 @@ fn depth_counts_as_mitsuba_counts() {
         // Only the floor and the light.
         let w = lit_floor(mode, max_depth, false);
         let mut stats = RayStats::default();
-        let v: Vec<f32> = (0..20_000)
+        // BSDF sampling finds the light with probability (r/d)² = 1/16: it needs more draws
+        // for the same standard error.
+        let n = if mode == PathMode::BsdfOnly {
+            300_000
+        } else {
+            50_000
+        };
+        let v: Vec<f32> = (0..n)
             .map(|k| {
                 let mut s = Sampler::new(5, k, 3);
                 w.trace(&ray, &mut s, &mut stats).0.x
@@ -356,13 +434,9 @@ fn depth_counts_as_mitsuba_counts() {
     assert_eq!(at(1, PathMode::Mis), (0.0, 0.0));
     // max_depth 2: direct light only (no second bounce exists here anyway, but the floor has
     // one vertex of light transport).
-    let expect = 0.5 * 4.0 * (0.5f64 / 2.0).powi(2);
+    let expect = 0.5 * 4.0 * (f64::from(LIGHT_R) / 2.0).powi(2);
     for mode in [PathMode::Mis, PathMode::NeeOnly, PathMode::BsdfOnly] {
-        let (m, se) = at(2, mode);
-        assert!(
-            (m - expect).abs() < 4.0 * se + 1e-4,
-            "{mode:?}: {m} ± {se}, want {expect}"
-        );
+        assert_estimate(&format!("{mode:?}"), at(2, mode), expect, 1e-4);
     }
     // Seen directly, the light is its radiance at any depth.
     let w = lit_floor(PathMode::Mis, 1, false);
