@@ -248,6 +248,31 @@ mod tests {
     }
 
     #[test]
+    fn illinois_stops_at_the_requested_width() {
+        // t³ − 2 on [0, 2] to 1e-3: the bracket is that narrow after 7 evaluations (widths
+        // 2, …, 0.050, 1.3e-4), so the search ends there instead of running on to the last
+        // bit or its step limit.
+        let calls = std::cell::Cell::new(0u32);
+        let f = |t: f64| {
+            calls.set(calls.get() + 1);
+            t * t * t - 2.0
+        };
+        let (_, lo, hi) = illinois(f, 0.0, 2.0, -2.0, 6.0, 1e-3, 100);
+        assert!(hi - lo <= 1e-3, "[{lo}, {hi}]");
+        assert!(calls.get() <= 7, "{} evaluations", calls.get());
+    }
+
+    #[test]
+    fn illinois_bisects_when_the_secant_point_is_not_a_number() {
+        // A step of ±f64::MAX at 1: the secant's numerator overflows (∞/∞), so each step
+        // must fall back to the midpoint, which closes on the step like bisection.
+        let step = |t: f64| if t < 1.0 { -f64::MAX } else { f64::MAX };
+        let (t, lo, hi) = illinois(step, 0.25, 3.0, -f64::MAX, f64::MAX, 1e-9, 200);
+        assert!(lo < 1.0 && 1.0 <= hi && hi - lo <= 1e-9, "[{lo}, {hi}]");
+        assert!((t - 1.0).abs() <= 1e-9, "{t}");
+    }
+
+    #[test]
     fn close_roots_are_separated_at_the_critical_point() {
         // (t − 1)(t − 1.1): no sign change over [0, 2]; only the cut at the derivative's
         // root 1.05 splits the two.
