@@ -493,6 +493,12 @@ mod tests {
             1.0 / 3.0,
         );
         close("sphere z", mean(&|u| uniform_sphere(u).z), 0.0);
+        // Its density integrates to one over the sphere's 4π.
+        close(
+            "sphere density",
+            f64::from(UNIFORM_SPHERE_PDF * 4.0 * PI),
+            1.0,
+        );
         close("cone z", mean(&|u| uniform_cone(u, 0.3).z), 0.65);
         close("cone x²", mean(&|u| uniform_cone(u, 0.3).x.powi(2)), {
             // (1 − E[z²]) / 2 with E[z²] = (1 + c + c²)/3 over z uniform in [c, 1].
@@ -536,6 +542,7 @@ mod tests {
     /// The unit square `[0, 1]² × {0}` facing +z, sampled uniformly by area (density 1):
     /// the smallest shape through which the trait's provided methods, the `Arc` forwarding
     /// and the placed shape's density can be checked against closed forms.
+    #[derive(Clone, Copy)]
     struct Square;
 
     impl SampleShape for Square {
@@ -587,11 +594,12 @@ mod tests {
 
     #[test]
     fn a_placed_shape_samples_with_its_stretched_density() {
-        // Scaled by (2, 3, 1), then turned 90° about x and moved: area 6, so the density per
-        // area is 1/6 everywhere, the normal is the turned +z, and every sample lies on the
-        // placed square and is found again by `pdf_area`.
+        // Scaled by (2, 3, 4), then turned 90° about x and moved: area 6 (the stretch along
+        // the normal changes the volume, not the area), so the density per area is 1/6
+        // everywhere, the normal is the turned +z, and every sample lies on the placed square
+        // and is found again by `pdf_area`, also through an `Arc`.
         let t = crate::Transform::try_from_srt(
-            glam::Vec3::new(2.0, 3.0, 1.0),
+            glam::Vec3::new(2.0, 3.0, 4.0),
             glam::Vec3::new(90.0, 0.0, 0.0),
             glam::Vec3::new(1.0, -2.0, 0.5),
         )
@@ -601,6 +609,8 @@ mod tests {
             transform: t,
         };
         assert!((placed.area() - 6.0).abs() < 1e-5);
+        let shared = std::sync::Arc::new(placed);
+        assert!((shared.area() - 6.0).abs() < 1e-5);
         let n_world = t.normal(Vec3A::Z).normalize();
         for u in grid(8) {
             let s = placed.sample_area(u).unwrap();
@@ -608,6 +618,7 @@ mod tests {
             assert!((s.n - n_world).length() < 1e-5);
             assert!((s.p - t.point(Vec3A::new(u.x, u.y, 0.0))).length() < 1e-5);
             assert!((placed.pdf_area(s.p, s.n) - 1.0 / 6.0).abs() < 1e-6);
+            assert!((shared.pdf_area(s.p, s.n) - 1.0 / 6.0).abs() < 1e-6);
         }
         // A point off the placed square has no density.
         assert_eq!(
