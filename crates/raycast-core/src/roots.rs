@@ -260,6 +260,12 @@ mod tests {
         let (_, lo, hi) = illinois(f, 0.0, 2.0, -2.0, 6.0, 1e-3, 100);
         assert!(hi - lo <= 1e-3, "[{lo}, {hi}]");
         assert!(calls.get() <= 7, "{} evaluations", calls.get());
+        // With no width asked for, it ends when the secant point is an end of the bracket
+        // (adjacent floats), long before its step limit.
+        calls.set(0);
+        let (t, _, _) = illinois(f, 0.0, 2.0, -2.0, 6.0, 0.0, 1000);
+        assert!((t - 2f64.cbrt()).abs() <= 4.0 * f64::EPSILON, "{t}");
+        assert!(calls.get() <= 40, "{} evaluations", calls.get());
     }
 
     #[test]
