@@ -205,7 +205,7 @@ impl Phong {
 
     /// Probability of sampling the specular lobe.
     #[inline]
-    fn specular_share(kd: Vec3, ks: Vec3) -> f32 {
+    pub(crate) fn specular_share(kd: Vec3, ks: Vec3) -> f32 {
         let (d, s) = (luminance(kd), luminance(ks));
         if d + s > 0.0 { s / (d + s) } else { 0.0 }
     }

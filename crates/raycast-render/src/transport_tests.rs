@@ -4,7 +4,7 @@
 //! BRDF's albedo, reciprocity of every BSDF and one-sided emission.
 
 use crate::light_tests::{albedo, assert_estimate, dir, mean_se, non_delta_bsdfs};
-use crate::material::fresnel_dielectric;
+use crate::material::{fresnel_dielectric, reflect};
 use crate::*;
 use glam::{Vec2, Vec3, Vec3A};
 use raycast_core::{Ray, Transform, Transformed, uniform_sphere};
@@ -446,4 +446,86 @@ fn emission_is_one_sided() {
         assert_eq!(floor, Vec3::ZERO, "{mode:?}");
         assert!(ceiling.x > 100.0, "{mode:?}: {ceiling}");
     }
+}
+
+#[test]
+fn sampled_directions_carry_the_weight_and_density_of_eval_and_pdf() {
+    // Every non-delta sample must satisfy weight = f·|cos θ_i| / pdf with f = eval and
+    // pdf = the `pdf` method, from an oblique ω_o off both axes (so a lobe mirrored about
+    // the wrong axis shows), for dim Phong coefficients whose lobe shares are not the
+    // luminances' raw values, and for a coloured one.
+    let mut all = non_delta_bsdfs();
+    all.push((
+        "phong dim",
+        Material::Phong(Phong::new(Vec3::ZERO, Vec3::splat(0.2), Vec3::splat(0.3), 8.0).unwrap()),
+    ));
+    all.push((
+        "phong coloured",
+        Material::Phong(
+            Phong::new(
+                Vec3::ZERO,
+                Vec3::new(0.6, 0.2, 0.1),
+                Vec3::new(0.2, 0.5, 0.3),
+                12.0,
+            )
+            .unwrap(),
+        ),
+    ));
+    let mut sampler = Sampler::new(4, 5, 6);
+    for (name, m) in &all {
+        for wo in [dir(0.7, 0.4), -dir(1.1, 2.5)] {
+            for _ in 0..2_000 {
+                let Some(b) = m.sample(wo, sampler.next_2d(), sampler.next_1d()) else {
+                    continue;
+                };
+                let pdf = m.pdf(wo, b.wi);
+                assert!(
+                    (b.pdf - pdf).abs() <= 1e-3 * pdf.max(1.0),
+                    "{name} {wo}: pdf {} vs {pdf}",
+                    b.pdf
+                );
+                let want = m.eval(wo, b.wi) * b.wi.z.abs() / b.pdf;
+                assert!(
+                    (b.weight - want).abs().max_element() <= 1e-3 * want.max_element().max(1.0),
+                    "{name} {wo} → {}: weight {} vs f·cos/pdf {want}",
+                    b.wi,
+                    b.weight
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn phong_picks_its_lobes_in_proportion_to_their_albedos() {
+    // The specular lobe is sampled with probability lum(k_s) / (lum(k_d) + lum(k_s)), the
+    // share that keeps the weights near the albedo; a black Phong samples neither, and its
+    // density stays a number.
+    let share = |kd: Vec3, ks: Vec3| Phong::specular_share(kd, ks);
+    assert!((share(Vec3::splat(0.2), Vec3::splat(0.3)) - 0.6).abs() < 1e-6);
+    assert!((share(Vec3::splat(0.1), Vec3::splat(0.1)) - 0.5).abs() < 1e-6);
+    assert_eq!(share(Vec3::ONE, Vec3::ZERO), 0.0);
+    assert_eq!(share(Vec3::ZERO, Vec3::ZERO), 0.0);
+    let black = Material::Phong(Phong::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, 10.0).unwrap());
+    for wi in [dir(0.3, 1.0), dir(1.2, -2.0)] {
+        let pdf = black.pdf(dir(0.5, 0.2), wi);
+        assert!(pdf.is_finite() && pdf >= 0.0, "{pdf}");
+    }
+}
+
+#[test]
+fn reflect_mirrors_about_the_normal() {
+    // About +y and about a tilted unit normal: the tangential part flips, the normal part
+    // stays, the length is kept.
+    let s = std::f32::consts::FRAC_1_SQRT_2;
+    let r = reflect(Vec3A::new(s, s, 0.0), Vec3A::Y);
+    assert!((r - Vec3A::new(-s, s, 0.0)).length() < 1e-6, "{r}");
+    let n = Vec3A::new(0.0, 0.6, 0.8);
+    let w = Vec3A::new(0.36, 0.48, 0.8);
+    let r = reflect(w, n);
+    assert!(
+        (r.dot(n) - w.dot(n)).abs() < 1e-6 && (r.length() - 1.0).abs() < 1e-6,
+        "{r}"
+    );
+    assert!((r + w - 2.0 * w.dot(n) * n).length() < 1e-6, "{r}");
 }
