@@ -765,3 +765,55 @@ fn closed_paraboloids() {
     assert!(Paraboloid::closed(1.0, 2.0).unwrap().is_closed());
     assert!(!Paraboloid::open(1.0, 2.0).unwrap().is_closed());
 }
+
+/// The closed cylinder of radius 0.75, z in [-0.5, 1.25], with its exact implicit function
+/// and face gradients (as `closed_cylinders` describes it).
+fn closed_cylinder_spec(a: Accuracy) -> Spec<Cylinder> {
+    let (r, z0, z1) = (0.75f64, -0.5f64, 1.25f64);
+    let shape = Cylinder::closed(r as f32, z0 as f32, z1 as f32)
+        .unwrap()
+        .with_accuracy(a);
+    let f = move |p: DVec3| (p.truncate().length() - r).max(z0 - p.z).max(p.z - z1);
+    spec(shape, f, move |uv| capped_point(uv, z0, z1, |_| r)).with_gradient(move |p| {
+        let side = p.truncate().length() - r;
+        capped(
+            side,
+            DVec3::new(p.x, p.y, 0.0).normalize_or_zero(),
+            z0,
+            z1,
+            p.z,
+        )
+        .1
+    })
+}
+
+/// A ray in the plane of the top cap, under a strongly anisotropic transform: the world ray,
+/// tilted across the cap by the transform's rounding, hits the cap at t = −4.57e-9 while the
+/// local ray, exactly in the cap's plane, hits the side at t = −1.67e-8. Both are right (an
+/// in-plane ray meets a planar face along a segment); `transform` accepts it, as it does at
+/// `Config::thorough()`'s counts, where the case was found.
+#[test]
+fn an_in_plane_ray_on_a_cap_under_an_anisotropic_transform_is_excused() {
+    use raycast_core::glam::Affine3A;
+    use raycast_testkit::{Replay, replay};
+    let m = Affine3A::from_cols(
+        Vec3A::new(39.656742, -274.43463, -0.24625127),
+        Vec3A::new(-0.35507843, -0.05047238, -0.933473),
+        Vec3A::new(-0.4535822, -0.06570221, 0.17608798),
+        Vec3A::ZERO,
+    );
+    let case = Replay {
+        ray: Ray::new(
+            Vec3A::new(0.15086648, 0.0, 1.25),
+            Vec3A::new(53984290.0, 0.0, 0.0),
+        ),
+        range: Interval::ALL,
+        extra: Vec3A::X,
+        transform: Some(raycast_core::Transform::try_from_affine(m).unwrap()),
+    };
+    for a in PRESETS {
+        let spec = closed_cylinder_spec(a);
+        let hit = replay(&spec, &Config::thorough(), Check::Transform, &case);
+        assert_eq!(hit, Ok(true), "{a:?}");
+    }
+}

@@ -137,6 +137,14 @@ pub trait Conformance {
         true
     }
 
+    /// Whether `p` lies within `reach` of a crease where independent parts of the shape
+    /// meet: for a CSG result, the surface of a leaf other than the one `p` lies on
+    /// ([`crate::CsgParams::near_seam`]). Only [`Waiver::Crease`] asks, and it excuses
+    /// nothing where this is false (the default).
+    fn near_crease(&self, _p: DVec3, _reach: f64) -> bool {
+        false
+    }
+
     /// A finite box around the interesting part of the surface (rays are aimed at its scale,
     /// the reference samples inside it). Default: the shape's bounds when finite, else the
     /// box of 64 surface samples, padded.
@@ -183,14 +191,18 @@ pub enum Check {
     Interval,
     /// The hit point lies on the surface within its stated error bound, and so does `o + t·d`.
     OnSurface,
+    /// The hit point, widened by its `p_error`, lies in the part of the implicit surface that
+    /// [`Conformance::keeps`] keeps: a partial shape reports no hit in its cut.
+    Kept,
     /// Normals are unit and point along the gradient of the implicit function.
     Normals,
     /// The bounds contain every hit.
     Bounds,
     /// `intersect_any` agrees with `intersect`.
     AnyHit,
-    /// The closest hit is no later than the first crossing the f64 reference finds, and no
-    /// clear crossing is missed.
+    /// The closest hit is no later than the first clear crossing the f64 reference finds (no
+    /// clear crossing is missed), and no earlier than the first crossing of the kept surface
+    /// beyond the `t` margin (a hit in a cut-away part, or off the surface, is rejected).
     ClosestHit,
     /// Crossings are sorted, start at the closest hit, alternate enter/exit on closed shapes
     /// and agree with the inside test.
@@ -208,10 +220,11 @@ pub enum Check {
 
 impl Check {
     /// Every check.
-    pub const ALL: [Self; 11] = [
+    pub const ALL: [Self; 12] = [
         Self::InvalidRays,
         Self::Interval,
         Self::OnSurface,
+        Self::Kept,
         Self::Normals,
         Self::Bounds,
         Self::AnyHit,
@@ -229,6 +242,7 @@ impl Check {
             Self::InvalidRays => "invalid_rays",
             Self::Interval => "interval",
             Self::OnSurface => "on_surface",
+            Self::Kept => "kept",
             Self::Normals => "normals",
             Self::Bounds => "bounds",
             Self::AnyHit => "any_hit",
@@ -297,8 +311,11 @@ pub enum Waiver {
     /// marched on a grid that the cut moves).
     Recut,
     /// [`Check::SelfHit`] does not count a case whose spawned origin lands on the wrong
-    /// side of the shape's implicit function; every other case is checked as before, the
-    /// re-hit test included, and the check still needs its minimum share of cases. For
+    /// side of the shape's implicit function when the hit lies within `4·|p_error|` of a
+    /// crease between independent parts ([`Conformance::near_crease`]); every other case is
+    /// checked as before, the re-hit test included, the check still needs its minimum share
+    /// of cases, and it fails when the waiver excuses more than [`crease_waiver_limit`] of
+    /// them ([`Summary::waived`] counts them). For
     /// composites whose creases join independent leaves (CSG results): a hit within its own
     /// spawn offset of the edge where another leaf's surface meets it is offset along the
     /// one leaf's normal, which may cross the other leaf's surface, and no generic
@@ -306,12 +323,65 @@ pub enum Waiver {
     Crease,
 }
 
-/// Case counts, seed and tolerances of a run. Presets: [`Config::default`],
+/// Where a run's seed comes from ([`Config::seeding`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Seeding {
+    /// proptest's own mechanism: the value of `PROPTEST_RNG_SEED` when it is set (a decimal
+    /// `u64`; any other text is hashed, so it pins the cases too), else a fresh seed per run.
+    /// `cargo xtask ci` sets it, so CI judges every landing on the same cases; a plain
+    /// `cargo test` draws new ones. A failure prints the value that replays it.
+    Proptest,
+    /// Always this run seed, whatever the environment: the same cases on every run.
+    Fixed(u64),
+}
+
+impl Seeding {
+    /// The run seed: `PROPTEST_RNG_SEED`'s (or a fresh one), or the fixed one.
+    #[must_use]
+    pub fn run_seed(self) -> u64 {
+        match self {
+            Self::Fixed(seed) => seed,
+            Self::Proptest => match std::env::var(PROPTEST_RNG_SEED) {
+                Ok(text) => text.trim().parse().unwrap_or_else(|_| {
+                    // FNV-1a of the text: pinned, if not by a number.
+                    text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+                        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+                    })
+                }),
+                Err(_) => {
+                    use std::hash::{BuildHasher, Hasher};
+                    // `RandomState` is keyed from the operating system's randomness.
+                    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+                    h.write_u64(0x5eed);
+                    h.finish()
+                }
+            },
+        }
+    }
+}
+
+/// The environment variable proptest reads its seed from.
+pub const PROPTEST_RNG_SEED: &str = "PROPTEST_RNG_SEED";
+
+/// The most cases of a check's run that [`Waiver::Crease`] may excuse: one in 32, and at
+/// least one. Random CSG trees meet about one such case in eighty trees of 64 cases; a run
+/// that needs more is hiding a fault behind the waiver.
+#[must_use]
+pub const fn crease_waiver_limit(cases: u32) -> u32 {
+    let n = cases / 32;
+    if n == 0 { 1 } else { n }
+}
+
+/// Case counts, seeds and tolerances of a run. Presets: [`Config::default`],
 /// [`Config::quick`], [`Config::thorough`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {
-    /// Seed of every check's random stream (the same seed reproduces the same cases).
+    /// Which stream of cases the run draws, mixed with the run seed of [`Config::seeding`]:
+    /// a test that runs the suite on several shapes gives each its own
+    /// ([`Config::with_seed`]); the same stream and run seed give the same cases.
     pub seed: u64,
+    /// Where the run seed comes from: [`Seeding::Proptest`] by default.
+    pub seeding: Seeding,
     /// Cases per check.
     pub cases: u32,
     /// Cases of [`Check::ClosestHit`], which must be large enough to catch rare lost hits.
@@ -337,6 +407,7 @@ impl Default for Config {
     fn default() -> Self {
         Self {
             seed: 0x5eed_0005,
+            seeding: Seeding::Proptest,
             cases: 256,
             hit_cases: 12_000,
             t_tolerance: 1e-5,
@@ -373,10 +444,19 @@ impl Config {
         }
     }
 
-    /// The same configuration with another seed.
+    /// The same configuration drawing another stream of cases ([`Config::seed`]).
     #[must_use]
     pub fn with_seed(self, seed: u64) -> Self {
         Self { seed, ..self }
+    }
+
+    /// The same configuration with the run seed fixed, whatever `PROPTEST_RNG_SEED` says.
+    #[must_use]
+    pub fn with_fixed_run_seed(self, run_seed: u64) -> Self {
+        Self {
+            seeding: Seeding::Fixed(run_seed),
+            ..self
+        }
     }
 
     /// The same configuration without `checks`.
@@ -418,26 +498,61 @@ impl Config {
 pub struct Failure {
     /// Which check.
     pub check: Check,
-    /// The seed that reproduces it (`Config::with_seed`).
+    /// The stream of cases ([`Config::seed`]).
     pub seed: u64,
+    /// The run seed ([`Config::seeding`]); with the same stream it replays the case.
+    pub run_seed: u64,
+    /// Whether the run seed came from proptest's mechanism (`PROPTEST_RNG_SEED` replays it)
+    /// rather than [`Seeding::Fixed`].
+    pub from_proptest: bool,
     /// What went wrong.
     pub message: String,
-    /// The minimal case after shrinking, with exact bit patterns.
+    /// The minimal case after shrinking, with exact bit patterns (empty for a finding about
+    /// the shape as a whole).
     pub case: String,
     /// The shape under test (`Debug`).
     pub shape: String,
 }
 
+/// What the aimed cases' `extra` is, said once per report rather than under every case.
+const EXTRA_NOTE: &str = "`extra` is a random unit vector: self_hit and inside build the spawned ray's direction from it, the other checks ignore it";
+
+impl Failure {
+    /// How to replay the run: the environment variable, or the fixed seed.
+    #[must_use]
+    pub fn replay(&self) -> String {
+        if self.from_proptest {
+            format!(
+                "{PROPTEST_RNG_SEED}={} replays it (stream {:#x}, `Config::seed`)",
+                self.run_seed, self.seed
+            )
+        } else {
+            format!(
+                "run seed {} (`Seeding::Fixed`), stream {:#x} (`Config::seed`)",
+                self.run_seed, self.seed
+            )
+        }
+    }
+
+    /// The check, the message and the case, without the shape and the notes a report gives
+    /// once.
+    fn body(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "conformance check `{}` failed:", self.check.name())?;
+        writeln!(f, "  {}", self.message)?;
+        if !self.case.is_empty() {
+            writeln!(f, "  minimal case: {}", self.case)?;
+        }
+        Ok(())
+    }
+}
+
 impl fmt::Display for Failure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(
-            f,
-            "conformance check `{}` failed (seed {:#x}):",
-            self.check.name(),
-            self.seed
-        )?;
-        writeln!(f, "  {}", self.message)?;
-        writeln!(f, "  minimal case: {}", self.case)?;
+        self.body(f)?;
+        writeln!(f, "  {}", self.replay())?;
+        if self.case.contains("extra:") {
+            writeln!(f, "  ({EXTRA_NOTE})")?;
+        }
         write!(f, "  shape: {}", self.shape)
     }
 }
@@ -458,13 +573,27 @@ impl Failures {
     pub fn caught(&self, check: Check) -> bool {
         self.0.iter().any(|f| f.check == check)
     }
+
+    /// The failure of `check`, if it failed.
+    #[must_use]
+    pub fn of(&self, check: Check) -> Option<&Failure> {
+        self.0.iter().find(|f| f.check == check)
+    }
 }
 
 impl fmt::Display for Failures {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "{} conformance check(s) failed", self.0.len())?;
         for x in &self.0 {
-            writeln!(f, "{x}")?;
+            x.body(f)?;
+        }
+        // What every failure of the run shares, once.
+        if let Some(first) = self.0.first() {
+            writeln!(f, "{}", first.replay())?;
+            if self.0.iter().any(|x| x.case.contains("extra:")) {
+                writeln!(f, "{EXTRA_NOTE}")?;
+            }
+            writeln!(f, "shape: {}", first.shape)?;
         }
         Ok(())
     }
@@ -478,11 +607,31 @@ impl fmt::Debug for Failures {
 
 impl std::error::Error for Failures {}
 
-/// What a passing run did: per check, the cases run and how many of them hit the shape.
+/// A check, or a part of one, that did not run, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Skipped {
+    /// The check.
+    pub check: Check,
+    /// The part of it that did not run; empty when the whole check did not.
+    pub part: &'static str,
+    /// Why.
+    pub reason: String,
+}
+
+/// What a passing run did: per check, the cases run and how many of them hit the shape;
+/// what did not run and why; and how many cases each counted waiver excused.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Summary {
     /// `(check, cases, cases with a hit)`.
     pub checks: Vec<(Check, u32, u32)>,
+    /// Every check or part of one that did not run, with its reason: [`Config::skip`],
+    /// [`Config::waive`], and the closed-shape checks of a shape that says it is open.
+    pub skipped: Vec<Skipped>,
+    /// `(waiver, cases it excused)` for the waivers that excuse whole cases
+    /// ([`Waiver::Crease`]).
+    pub waived: Vec<(Waiver, u32)>,
+    /// The run seed ([`Config::seeding`]).
+    pub run_seed: u64,
 }
 
 impl Summary {
@@ -490,6 +639,21 @@ impl Summary {
     #[must_use]
     pub fn hits(&self, check: Check) -> u32 {
         self.checks.iter().find(|c| c.0 == check).map_or(0, |c| c.2)
+    }
+
+    /// Whether `check` ran (in whole or in part).
+    #[must_use]
+    pub fn ran(&self, check: Check) -> bool {
+        self.checks.iter().any(|c| c.0 == check)
+    }
+
+    /// Cases `waiver` excused (0 when it excused none or is not counted).
+    #[must_use]
+    pub fn waived(&self, waiver: Waiver) -> u32 {
+        self.waived
+            .iter()
+            .find(|w| w.0 == waiver)
+            .map_or(0, |w| w.1)
     }
 
     /// The checks that ran with fewer than `share` of their cases hitting the shape, as
@@ -508,29 +672,179 @@ impl Summary {
     }
 }
 
+impl fmt::Display for Summary {
+    /// One line per check that ran, then one per part that did not, with its reason.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (check, cases, hits) in &self.checks {
+            writeln!(
+                f,
+                "{:>12}: {cases:>6} cases, {hits:>6} with a hit",
+                check.name()
+            )?;
+        }
+        for s in &self.skipped {
+            let what = if s.part.is_empty() {
+                "skipped".to_string()
+            } else {
+                format!("skipped in part ({})", s.part)
+            };
+            writeln!(f, "{:>12}: {what}: {}", s.check.name(), s.reason)?;
+        }
+        for (w, n) in &self.waived {
+            writeln!(f, "{:>12}: {w:?} excused {n} case(s)", "waived")?;
+        }
+        write!(f, "run seed {}", self.run_seed)
+    }
+}
+
 /// Runs every check of the suite on `shape` (see [`Check`]); `Ok` with what ran, or every
 /// failing check with its minimal case. `check_conformance(&s, &Config::default()).unwrap()`
 /// prints the report on failure.
 pub fn check_conformance<C: Conformance>(shape: &C, config: &Config) -> Result<Summary, Failures> {
     let ctx = Ctx::new(shape, config);
-    let mut summary = Summary::default();
+    let mut summary = Summary {
+        run_seed: ctx.run_seed,
+        ..Summary::default()
+    };
     let mut failures = Vec::new();
+    let closed = shape.shape().is_closed();
     for check in Check::ALL {
         if config.skip.contains(&check) {
+            summary.skipped.push(Skipped {
+                check,
+                part: "",
+                reason: "in Config::skip".into(),
+            });
             continue;
         }
-        if matches!(check, Check::Inside) && !shape.shape().is_closed() {
+        if check == Check::Inside && !closed {
+            // A shape that says it is open loses this check: make sure it is.
+            match ctx.closed_solid_evidence() {
+                Some(why) => failures.push(ctx.failure_of(check, why, String::new())),
+                None => summary.skipped.push(Skipped {
+                    check,
+                    part: "",
+                    reason: OPEN_REASON.into(),
+                }),
+            }
             continue;
+        }
+        if check == Check::Crossings && !closed {
+            summary.skipped.push(Skipped {
+                check,
+                part: "enter/exit alternation and the inside probes",
+                reason: OPEN_REASON.into(),
+            });
+        }
+        for &(waiver, part) in WAIVED_PARTS {
+            if waiver_check(waiver, check) && config.waive.contains(&waiver) {
+                summary.skipped.push(Skipped {
+                    check,
+                    part,
+                    reason: format!("waived by Config::waive (Waiver::{waiver:?})"),
+                });
+            }
         }
         match ctx.run(check) {
             Ok((cases, hits)) => summary.checks.push((check, cases, hits)),
             Err(f) => failures.push(f),
+        }
+        if check == Check::SelfHit && config.waive.contains(&Waiver::Crease) {
+            let n = ctx.waived.get();
+            summary.waived.push((Waiver::Crease, n));
+            let most = crease_waiver_limit(config.cases);
+            if n > most {
+                failures.push(ctx.failure_of(
+                    check,
+                    format!(
+                        "Waiver::Crease excused {n} of {} cases, more than the {most} it may (crease_waiver_limit): the spawned origins land on the wrong side of the surface too often to be creases",
+                        config.cases
+                    ),
+                    String::new(),
+                ));
+            }
         }
     }
     if failures.is_empty() {
         Ok(summary)
     } else {
         Err(Failures(failures))
+    }
+}
+
+/// One case of a check as a failure report prints it (its `as code:` part): for a
+/// regression test that keeps a reported case, run by [`replay`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Replay {
+    /// The ray (in the shape's space; for [`Check::Transform`], the local ray the world ray
+    /// is made from).
+    pub ray: Ray,
+    /// The interval.
+    pub range: Interval,
+    /// The report's `extra`: [`Check::SelfHit`] and [`Check::Inside`] build the spawned ray's
+    /// direction from it; the other checks ignore it.
+    pub extra: Vec3A,
+    /// The report's transform; [`Check::Transform`] needs one, the others ignore it.
+    pub transform: Option<Transform>,
+}
+
+/// Runs the one case `case` of `check` on `shape`: `Ok` with whether it hit the shape, or
+/// `Err` with the check's message. No shrinking, no other case.
+pub fn replay<C: Conformance>(
+    shape: &C,
+    config: &Config,
+    check: Check,
+    case: &Replay,
+) -> Result<bool, String> {
+    let ctx = Ctx::new(shape, config);
+    let aimed = AimCase {
+        case: RayCase {
+            ray: case.ray,
+            range: case.range,
+        },
+        extra: case.extra,
+    };
+    let result = match check {
+        Check::InvalidRays => ctx.invalid(&aimed.case),
+        Check::Interval => ctx.interval(&aimed),
+        Check::OnSurface => ctx.on_surface(&aimed),
+        Check::Kept => ctx.kept(&aimed),
+        Check::Normals => ctx.normals(&aimed),
+        Check::Bounds => ctx.bounds(&aimed),
+        Check::AnyHit => ctx.any_hit(&aimed),
+        Check::ClosestHit => ctx.closest(&aimed),
+        Check::Crossings => ctx.crossings(&aimed),
+        Check::Inside => ctx.inside(&aimed),
+        Check::SelfHit => ctx.self_hit(&aimed),
+        Check::Transform => match &case.transform {
+            Some(xf) => ctx.transform(&aimed, xf),
+            None => return Err("Check::Transform replays a case with its transform".into()),
+        },
+    };
+    result.map_err(|e| match e {
+        TestCaseError::Fail(m) | TestCaseError::Reject(m) => m.message().to_string(),
+    })
+}
+
+/// Why the closed-shape checks of an open shape do not run.
+const OPEN_REASON: &str = "the shape says it is open (is_closed() is false), and the implicit function does not describe a closed solid it keeps whole";
+
+/// The parts of checks each waiver lifts, as the summary names them.
+const WAIVED_PARTS: &[(Waiver, &str)] = &[
+    (Waiver::RayPoint, "o + t·d held to the surface"),
+    (Waiver::Recut, "the hit found again in a cut interval"),
+    (
+        Waiver::Crease,
+        "cases whose spawned origin lands behind the surface within a few p_error of a crease",
+    ),
+];
+
+/// Whether `waiver` lifts a part of `check`.
+fn waiver_check(waiver: Waiver, check: Check) -> bool {
+    match waiver {
+        Waiver::RayPoint => matches!(check, Check::OnSurface | Check::Transform),
+        Waiver::Recut => check == Check::Interval,
+        Waiver::Crease => check == Check::SelfHit,
     }
 }
 
@@ -587,7 +901,7 @@ impl fmt::Debug for AimCase {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{:?}, extra: {} (a random unit vector: self_hit and inside build the spawned ray's direction from it, other checks ignore it); as code: {}, {}",
+            "{:?}, extra: {}; as code: {}, {}",
             self.case,
             bits3(self.extra),
             ray_source(&self.case.ray),
@@ -616,6 +930,9 @@ struct Ctx<'a, C> {
     c: &'a C,
     cfg: &'a Config,
     size: f64,
+    run_seed: u64,
+    /// Cases [`Waiver::Crease`] excused in the current run of [`Check::SelfHit`].
+    waived: Cell<u32>,
 }
 
 type CaseResult = Result<bool, TestCaseError>;
@@ -680,7 +997,13 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         } else {
             1.0
         };
-        Self { c, cfg, size }
+        Self {
+            c,
+            cfg,
+            size,
+            run_seed: cfg.seeding.run_seed(),
+            waived: Cell::new(0),
+        }
     }
 
     /// The shape's `Debug`, cut at 2000 characters (closures and parsed expressions can
@@ -695,11 +1018,20 @@ impl<'a, C: Conformance> Ctx<'a, C> {
     }
 
     fn runner(&self, check: Check, cases: u32) -> TestRunner {
-        let salt = check as u64;
+        // The run seed, the stream and the check, mixed (splitmix64's finaliser) so that
+        // nearby streams and checks draw unrelated cases.
+        let mut z = self.run_seed
+            ^ self.cfg.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15)
+            ^ (check as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
         TestRunner::new(ProptestConfig {
             cases,
+            // The run seed is printed instead (`Failure::replay`): a persisted case seed
+            // would replay against every shape of the calling file.
             failure_persistence: None,
-            rng_seed: RngSeed::Fixed(self.cfg.seed ^ salt.wrapping_mul(0x9e37_79b9_7f4a_7c15)),
+            rng_seed: RngSeed::Fixed(z),
             max_shrink_iters: 2048,
             ..ProptestConfig::default()
         })
@@ -707,6 +1039,7 @@ impl<'a, C: Conformance> Ctx<'a, C> {
 
     fn run(&self, check: Check) -> Result<(u32, u32), Failure> {
         let hits = Cell::new(0u32);
+        self.waived.set(0);
         let cases = if check == Check::ClosestHit {
             self.cfg.hit_cases
         } else {
@@ -753,6 +1086,7 @@ impl<'a, C: Conformance> Ctx<'a, C> {
                 let f = |c: &AimCase| match check {
                     Check::Interval => self.interval(c),
                     Check::OnSurface => self.on_surface(c),
+                    Check::Kept => self.kept(c),
                     Check::Normals => self.normals(c),
                     Check::Bounds => self.bounds(c),
                     Check::ClosestHit => self.closest(c),
@@ -773,9 +1107,15 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             TestError::Fail(reason, value) => (reason.message().to_string(), format!("{value:?}")),
             TestError::Abort(reason) => (format!("aborted: {}", reason.message()), String::new()),
         };
+        self.failure_of(check, message, case)
+    }
+
+    fn failure_of(&self, check: Check, message: String, case: String) -> Failure {
         Failure {
             check,
             seed: self.cfg.seed,
+            run_seed: self.run_seed,
+            from_proptest: self.cfg.seeding == Seeding::Proptest,
             message,
             case,
             shape: self.shape_text(),
@@ -976,6 +1316,33 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         Ok(true)
     }
 
+    /// Whether [`Conformance::keeps`] keeps some point of the box `p ± e`: its centre, a
+    /// corner or a face or edge centre (a kept half-space that meets the box holds a corner).
+    fn kept_within(&self, p: DVec3, e: DVec3) -> bool {
+        (0..27).any(|k| {
+            let s = DVec3::new(
+                f64::from(k % 3) - 1.0,
+                f64::from(k / 3 % 3) - 1.0,
+                f64::from(k / 9) - 1.0,
+            );
+            self.c.keeps(p + s * e)
+        })
+    }
+
+    fn kept(&self, c: &AimCase) -> CaseResult {
+        let Some(s) = self.hit(&c.case.ray, c.case.range) else {
+            return Ok(false);
+        };
+        let (p, e) = (s.p.as_dvec3(), s.p_error.as_dvec3() * self.cfg.error_scale);
+        ensure!(
+            !p.is_finite() || self.kept_within(p, e),
+            "hit point p = {} lies in the part the shape cuts away: keeps() is false over its whole error box p ± {}",
+            bits3(s.p),
+            bits3(s.p_error)
+        );
+        Ok(true)
+    }
+
     fn normals(&self, c: &AimCase) -> CaseResult {
         let Some(s) = self.hit(&c.case.ray, c.case.range) else {
             return Ok(false);
@@ -1001,8 +1368,9 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             ) {
                 let g = self.c.gradient(p);
                 return Err(TestCaseError::fail(format!(
-                    "normal {} is {a:e} rad from the gradient direction {:?} at p = {}",
+                    "normal {} is {}{a:e} rad from the gradient direction {:?} at p = {}",
                     bits3(s.normal),
+                    flipped(a, self.cfg.normal_tolerance),
                     g.normalize(),
                     bits3(s.p)
                 )));
@@ -1107,7 +1475,83 @@ impl<'a, C: Conformance> Ctx<'a, C> {
                 bits(h.t)
             );
         }
+        // No hit before the first crossing of the kept surface: an earlier hit lies in a
+        // cut-away part or off the surface, unless the reference cannot see a crossing there
+        // (`explains_early`). Only where the reference looks (inside the region).
+        if let Some(h) = hit {
+            let th = f64::from(h.t);
+            let early = roots
+                .first()
+                .is_none_or(|&t0| th < t0 - self.t_margin(ray, t0));
+            if early && self.in_reference_region(o + th * d) && !self.explains_early(ray, range, &h)
+            {
+                return Err(TestCaseError::fail(format!(
+                    "a hit before the first crossing of the kept surface: t = {} at o + t·d = {:?}, but the f64 reference's first kept crossing is {}",
+                    bits(h.t),
+                    o + th * d,
+                    roots
+                        .first()
+                        .map_or("none".to_string(), |t| format!("at t = {t:e}"))
+                )));
+            }
+        }
         Ok(hit.is_some())
+    }
+
+    /// Whether `q` lies in the box the default reference samples (the region, padded).
+    fn in_reference_region(&self, q: DVec3) -> bool {
+        let r = self.c.region();
+        let pad = (r.extent().as_dvec3().length() * 1e-3).max(1e-300);
+        q.cmpge(r.min.as_dvec3() - pad).all() && q.cmple(r.max.as_dvec3() + pad).all()
+    }
+
+    /// Why a hit earlier than every kept reference crossing may still be right: it lies at
+    /// an end of the interval (the crossing just outside), it grazes the surface (a touch
+    /// is no sign change for the reference to find), the reference finds a crossing there
+    /// when it samples a short span around the hit (two crossings within one sample step),
+    /// or a ray moved sideways within the rounding of this one crosses the kept surface
+    /// there (an edge or a cut, where f32's rounding of the ray decides). Each crossing may
+    /// be as far from the hit as the on-surface check lets `o + t·d` be from the surface.
+    fn explains_early(&self, ray: &Ray, range: Interval, h: &raycast_core::Hit) -> bool {
+        let (o, d) = ray_f64(ray);
+        let th = f64::from(h.t);
+        let m = self.t_margin(ray, th);
+        if th - m <= f64::from(range.min) || th + m >= f64::from(range.max) {
+            return true;
+        }
+        let s = self.c.shape().surface(ray, h);
+        let cos = s.normal.as_dvec3().dot(d.normalize()).abs();
+        if !(cos >= 1e-2) {
+            return true;
+        }
+        let p = s.p.as_dvec3();
+        let reach = m + (len(s.p_error) + self.slack(ray, th, p)) / (cos * d.length());
+        let w = 16.0 * reach + 0.05 * self.size / d.length();
+        let span = Interval::new(
+            (th - w).max(f64::from(range.min)) as f32,
+            (th + w).min(f64::from(range.max)) as f32,
+        );
+        let near = |r: &Ray, reach: f64| {
+            self.c
+                .reference_roots(r, span, self.cfg.reference_samples)
+                .iter()
+                .any(|&t| (t - th).abs() <= reach)
+        };
+        if near(ray, reach) {
+            return true;
+        }
+        let blur = 64.0 * f64::from(f32::EPSILON) * (o.length() + self.size);
+        let shift = 4.0 * blur + len(s.p_error);
+        let dn = d.normalize();
+        let (u, v) = (
+            dn.any_orthonormal_vector(),
+            dn.cross(dn.any_orthonormal_vector()),
+        );
+        let moved_reach = reach + shift / (1e-2 * d.length());
+        [u, -u, v, -v].into_iter().any(|e| {
+            let moved = Ray::new((o + shift * e).as_vec3a(), ray.dir);
+            near(&moved, moved_reach)
+        })
     }
 
     /// True when each of the four rays moved sideways (perpendicular to `d`) by `shift`
@@ -1135,6 +1579,79 @@ impl<'a, C: Conformance> Ctx<'a, C> {
     fn clearly_inside(&self, p: DVec3) -> Option<bool> {
         let dist = self.distance(p)?;
         (dist > 1e-4 * self.size).then(|| self.c.implicit(p) < 0.0)
+    }
+
+    /// For a shape that says it is open: why its implicit function describes a closed solid
+    /// it keeps whole, or `None`. Sampled on a 16³ grid over the region padded by 5 % of its
+    /// size: `f` negative somewhere inside, positive all over the padded box's faces (the
+    /// negative part is enclosed), and every sampled point of the zero set (bisected on the
+    /// grid edges where `f` changes sign) kept by [`Conformance::keeps`]. An open surface
+    /// fails one of the three: a plane's or an open cylinder's negative side reaches the
+    /// faces, a partial shape's cut is not kept.
+    fn closed_solid_evidence(&self) -> Option<String> {
+        const N: usize = 16;
+        let r = self.c.region();
+        let pad = DVec3::splat(0.05 * self.size);
+        let (lo, hi) = (r.min.as_dvec3() - pad, r.max.as_dvec3() + pad);
+        if !(lo.is_finite() && hi.is_finite()) {
+            return None;
+        }
+        let at = |i: usize, j: usize, k: usize| {
+            lo + (hi - lo) * DVec3::new(i as f64, j as f64, k as f64) / N as f64
+        };
+        let idx = |i: usize, j: usize, k: usize| (k * (N + 1) + j) * (N + 1) + i;
+        let mut f = vec![0.0; (N + 1).pow(3)];
+        let mut negative = None;
+        for k in 0..=N {
+            for j in 0..=N {
+                for i in 0..=N {
+                    let v = self.c.implicit(at(i, j, k));
+                    let face = [i, j, k].iter().any(|&x| x == 0 || x == N);
+                    if face && !(v > 0.0) {
+                        return None;
+                    }
+                    if v < 0.0 && negative.is_none() {
+                        negative = Some(at(i, j, k));
+                    }
+                    f[idx(i, j, k)] = v;
+                }
+            }
+        }
+        let inside = negative?;
+        let mut zeros = 0usize;
+        for k in 0..=N {
+            for j in 0..=N {
+                for i in 0..=N {
+                    for (di, dj, dk) in [(1, 0, 0), (0, 1, 0), (0, 0, 1)] {
+                        let (i2, j2, k2) = (i + di, j + dj, k + dk);
+                        if i2 > N || j2 > N || k2 > N {
+                            continue;
+                        }
+                        let (fa, fb) = (f[idx(i, j, k)], f[idx(i2, j2, k2)]);
+                        if (fa < 0.0) == (fb < 0.0) {
+                            continue;
+                        }
+                        // Bisect to the zero set.
+                        let (mut a, mut b) = (at(i, j, k), at(i2, j2, k2));
+                        for _ in 0..40 {
+                            let m = 0.5 * (a + b);
+                            if (self.c.implicit(m) < 0.0) == (fa < 0.0) {
+                                a = m;
+                            } else {
+                                b = m;
+                            }
+                        }
+                        if !self.c.keeps(0.5 * (a + b)) {
+                            return None;
+                        }
+                        zeros += 1;
+                    }
+                }
+            }
+        }
+        Some(format!(
+            "the shape says it is open (is_closed() is false), but its implicit function is negative inside the region (at {inside:?}), positive all around it, and keeps() keeps all {zeros} sampled points of its zero set: a closed solid that does not say so loses the inside check and the closed-shape part of crossings (and a Csg refuses it as an open operand); return true from Intersect::is_closed (and give Intersect::contains), or say in keeps() what is cut away"
+        ))
     }
 
     fn crossings(&self, c: &AimCase) -> CaseResult {
@@ -1286,7 +1803,13 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         let spawned = s.spawn_ray(w);
         let side = if w.dot(n) > 0.0 { 1.0 } else { -1.0 };
         let fo = self.c.implicit(spawned.origin.as_dvec3());
-        if fo * side < 0.0 && self.cfg.waive.contains(&Waiver::Crease) {
+        if fo * side < 0.0
+            && self.cfg.waive.contains(&Waiver::Crease)
+            && self
+                .c
+                .near_crease(s.p.as_dvec3(), 4.0 * len(s.p_error) * self.cfg.error_scale)
+        {
+            self.waived.set(self.waived.get() + 1);
             return Ok(false);
         }
         // Exactly on the surface (f = 0) is allowed here; whether the ray then re-hits is
@@ -1491,8 +2014,30 @@ impl<'a, C: Conformance> Ctx<'a, C> {
                         .map(f64::from)
                         .fold((tl, tl), |(a, b), t| (a.min(t), b.max(t)))
                 };
+                // A ray in the plane of a planar face (or along any surface) meets it along a
+                // segment, not at a point: the transform's rounding tilts it across the face
+                // anywhere along that segment, and the world hit is right wherever it lands.
+                // Excused when the world hit grazes its face and the local ray stays on the
+                // kept surface, within that rounding, all the way from the local hit to it;
+                // a world hit across a gap (off the surface, or in a cut-away part) is not.
+                let along_surface = || {
+                    let sw = placed.surface(&world, &h);
+                    let back = (lin.transpose() * sw.normal.as_dvec3()).normalize();
+                    let (lo, ld) = ray_f64(&local);
+                    if !(back.dot(ld.normalize()).abs() < 1e-2 + loose) {
+                        return false;
+                    }
+                    let e = len(l.p_error).max((inv.abs() * sw.p_error.as_dvec3()).length());
+                    (0..=32).all(|i| {
+                        let t = tl + (tw - tl) * f64::from(i) / 32.0;
+                        let q = lo + t * ld;
+                        let reach = 2.0 * push_at(t) + e;
+                        self.distance(q).is_none_or(|x| x <= reach)
+                            && self.kept_within(q, DVec3::splat(reach))
+                    })
+                };
                 ensure!(
-                    tw >= lo - m && tw <= hi + m,
+                    tw >= lo - m && tw <= hi + m || along_surface(),
                     "the world cast hits at t = {} but the local cast at t = {} (margin {m:e}), outside the span [{lo:e}, {hi:e}] the local rays nudged by the transform's rounding find",
                     bits(h.t),
                     bits(l.t)
@@ -1537,6 +2082,18 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         }
         let e_local = inv.abs() * ew;
         let unresolved_p = e_local.length() > 0.1 * self.size;
+        // In the kept part, as the local hits must be (`Check::Kept`), within the world
+        // error bound taken back and the rounding of that step.
+        ensure!(
+            unresolved_p
+                || self.kept_within(
+                    inv * (pw - shift),
+                    e_local * self.cfg.error_scale + DVec3::splat(blur)
+                ),
+            "world hit point p = {} lies, taken back to local space ({:?}), in the part the shape cuts away",
+            bits3(s.p),
+            inv * (pw - shift)
+        );
         if let Err(msg) = self.in_error_box(f, g, pw, ew, unresolved_p) {
             return Err(TestCaseError::fail(format!(
                 "world hit point p = {}: {msg}",
@@ -1581,8 +2138,9 @@ impl<'a, C: Conformance> Ctx<'a, C> {
                 self.cfg.normal_tolerance + loose,
             ) {
                 return Err(TestCaseError::fail(format!(
-                    "world normal {} taken back to local space is {a:e} rad from the gradient",
-                    bits3(s.normal)
+                    "world normal {} taken back to local space is {}{a:e} rad from the gradient",
+                    bits3(s.normal),
+                    flipped(a, self.cfg.normal_tolerance + loose)
                 )));
             }
         }
@@ -1595,6 +2153,15 @@ impl<'a, C: Conformance> Ctx<'a, C> {
 /// above the normals check's `1e-3` rad, far below the creases of boxes, capped
 /// cylinders and CSG seams.
 pub const CREASE_ANGLE: f64 = 0.05;
+
+/// `"flipped: "` when the angle `a` between a normal and the gradient is π within `tol`.
+fn flipped(a: f64, tol: f64) -> &'static str {
+    if a >= std::f64::consts::PI - tol {
+        "flipped: "
+    } else {
+        ""
+    }
+}
 
 fn word(inside: bool) -> &'static str {
     if inside { "inside" } else { "outside" }

@@ -176,7 +176,8 @@ pub mod rng;
 pub mod strategy;
 
 pub use conformance::{
-    Check, Config, Conformance, ErrorCeiling, Failure, Failures, Summary, Waiver, check_conformance,
+    Check, Config, Conformance, ErrorCeiling, Failure, Failures, Replay, Seeding, Skipped, Summary,
+    Waiver, check_conformance, replay,
 };
 pub use csg::{CsgLeaf, CsgOp, CsgParams, arb_csg};
 pub use params::{MeshParams, QuadricKind, QuadricParams, SphereParams, Triangle};

@@ -540,10 +540,10 @@ fn caught(fault: Fault, check: Check) {
         failures.caught(check),
         "{fault:?} not caught by {check:?}; got:\n{failures}"
     );
-    // The report names the seed and gives the case as exact bits.
+    // The report names the seed that replays it and gives the case as exact bits.
     let f = failures.0.iter().find(|f| f.check == check).unwrap();
     assert!(
-        f.to_string().contains("seed 0x") && f.case.contains("(0x"),
+        f.to_string().contains("PROPTEST_RNG_SEED=") && f.case.contains("(0x"),
         "{f}"
     );
 }
