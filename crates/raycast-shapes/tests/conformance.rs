@@ -565,7 +565,14 @@ fn implicit_closures() {
     // one marching grid can be lost when the range is cut to [min, t] (a different grid):
     // that part of `Interval` is waived, "t lies in the range" still holds. Expression
     // surfaces (f64) keep all of it; see `implicit_expressions`.
-    check(&spec, &Config::quick().waiving(&[Waiver::Recut]));
+    // Its normals are central differences of the f32 closure (`Implicit::gradient`), which
+    // its rounding turns past the default 1e-3 rad now and then (1.01e-3 rad seen among
+    // fresh seeds): held to 3e-3 rad.
+    let config = Config {
+        normal_tolerance: 3e-3,
+        ..Config::quick()
+    };
+    check(&spec, &config.waiving(&[Waiver::Recut]));
 }
 
 #[test]

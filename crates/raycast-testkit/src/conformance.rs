@@ -1506,12 +1506,11 @@ impl<'a, C: Conformance> Ctx<'a, C> {
     }
 
     /// Why a hit earlier than every kept reference crossing may still be right: it lies at
-    /// an end of the interval (the crossing just outside), it grazes the surface (a touch
-    /// is no sign change for the reference to find), the reference finds a crossing there
-    /// when it samples a short span around the hit (two crossings within one sample step),
-    /// or a ray moved sideways within the rounding of this one crosses the kept surface
-    /// there (an edge or a cut, where f32's rounding of the ray decides). Each crossing may
-    /// be as far from the hit as the on-surface check lets `o + t·d` be from the surface.
+    /// an end of the interval (the crossing just outside it), it grazes the surface (a touch
+    /// is no sign change for the reference to find), or `o + t·d` lies on the kept surface
+    /// within what the on-surface check allows it plus the rounding of the ray (`4·blur`, as
+    /// for misses): a crossing the reference stepped over (two within one sample step, at
+    /// a rim or a corner) or one at the rim of the kept part, where f32's rounding decides.
     fn explains_early(&self, ray: &Ray, range: Interval, h: &raycast_core::Hit) -> bool {
         let (o, d) = ray_f64(ray);
         let th = f64::from(h.t);
@@ -1520,38 +1519,15 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             return true;
         }
         let s = self.c.shape().surface(ray, h);
-        let cos = s.normal.as_dvec3().dot(d.normalize()).abs();
-        if !(cos >= 1e-2) {
+        if !(s.normal.as_dvec3().dot(d.normalize()).abs() >= 1e-2) {
             return true;
         }
-        let p = s.p.as_dvec3();
-        let reach = m + (len(s.p_error) + self.slack(ray, th, p)) / (cos * d.length());
-        let w = 16.0 * reach + 0.05 * self.size / d.length();
-        let span = Interval::new(
-            (th - w).max(f64::from(range.min)) as f32,
-            (th + w).min(f64::from(range.max)) as f32,
-        );
-        let near = |r: &Ray, reach: f64| {
-            self.c
-                .reference_roots(r, span, self.cfg.reference_samples)
-                .iter()
-                .any(|&t| (t - th).abs() <= reach)
-        };
-        if near(ray, reach) {
-            return true;
-        }
+        let q = o + th * d;
         let blur = 64.0 * f64::from(f32::EPSILON) * (o.length() + self.size);
-        let shift = 4.0 * blur + len(s.p_error);
-        let dn = d.normalize();
-        let (u, v) = (
-            dn.any_orthonormal_vector(),
-            dn.cross(dn.any_orthonormal_vector()),
-        );
-        let moved_reach = reach + shift / (1e-2 * d.length());
-        [u, -u, v, -v].into_iter().any(|e| {
-            let moved = Ray::new((o + shift * e).as_vec3a(), ray.dir);
-            near(&moved, moved_reach)
-        })
+        let tol = self.cfg.error_scale * len(s.p_error)
+            + self.slack(ray, th, s.p.as_dvec3())
+            + 4.0 * blur;
+        self.distance(q).is_none_or(|x| x <= tol) && self.kept_within(q, DVec3::splat(tol))
     }
 
     /// True when each of the four rays moved sideways (perpendicular to `d`) by `shift`

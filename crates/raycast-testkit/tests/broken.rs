@@ -7,7 +7,9 @@ use raycast_core::{
     gamma,
 };
 use raycast_testkit::params::{SphereParams, unit_from_uv};
-use raycast_testkit::{Check, Config, Conformance, ErrorCeiling, check_conformance};
+use raycast_testkit::{
+    Check, Config, Conformance, ErrorCeiling, Replay, Waiver, check_conformance, replay,
+};
 
 /// What is wrong with a [`Ball`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -561,6 +563,11 @@ fn unnormalised_normal_is_caught() {
 #[test]
 fn flipped_normal_is_caught() {
     caught(Fault::Flipped, Check::Normals);
+    // And called what it is.
+    let failures = check_conformance(&Ball::broken(Fault::Flipped), &Config::default())
+        .expect_err("a flipped normal passed");
+    let f = failures.of(Check::Normals).unwrap();
+    assert!(f.message.contains("is flipped: "), "{f}");
 }
 
 #[test]
@@ -631,7 +638,24 @@ fn a_solid_that_rays_from_inside_never_leave_is_caught() {
 
 #[test]
 fn an_answer_that_flips_with_the_rounding_of_the_ray_is_caught() {
-    caught(Fault::Unstable, Check::Transform);
+    caught(Fault::Unstable, Check::ClosestHit);
+    // `transform` accepts what some local ray nudged by the transform's rounding answers,
+    // and the nudge flips the same last bit half the time: it catches this fault at about
+    // half of the run seeds (6 of the 12 fixed ones here).
+    let by_transform = (0..12u64)
+        .filter(|&s| {
+            check_conformance(
+                &Ball::broken(Fault::Unstable),
+                &Config::default().with_fixed_run_seed(s),
+            )
+            .expect_err("an unstable answer passed")
+            .caught(Check::Transform)
+        })
+        .count();
+    assert!(
+        by_transform >= 3,
+        "transform caught it at {by_transform} of 12 run seeds"
+    );
 }
 
 #[test]
@@ -645,4 +669,512 @@ fn the_error_ceiling_holds_the_correct_shapes() {
     )
     .expect_err("a ceiling below the honest bound passed");
     assert!(failures.caught(Check::OnSurface), "{failures}");
+}
+
+// ---------------------------------------------------------------------------------------
+// The kept part
+
+/// The upper half (`z ≥` the centre's) of a [`Ball`]: an open partial shape, bounded by the
+/// whole ball's box (conservative bounds, so the bounds check has nothing to say). With
+/// `forgets_cut` it reports the lower half's hits too.
+#[derive(Clone, Copy, Debug)]
+struct HalfBall {
+    ball: Ball,
+    forgets_cut: bool,
+}
+
+impl HalfBall {
+    fn new(forgets_cut: bool) -> Self {
+        Self {
+            ball: Ball::broken(Fault::None),
+            forgets_cut,
+        }
+    }
+
+    fn keeps(&self, p: DVec3) -> bool {
+        self.forgets_cut || p.z >= f64::from(self.ball.c.z)
+    }
+}
+
+impl Intersect for HalfBall {
+    fn bounds(&self) -> Aabb {
+        self.ball.bounds()
+    }
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+        self.ball
+            .roots(ray, range)
+            .into_iter()
+            .find(|&t| range.contains(t) && self.keeps(o + f64::from(t) * d))
+            .map(Hit::at)
+    }
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        self.ball.surface(ray, hit)
+    }
+}
+
+impl Conformance for HalfBall {
+    type Shape = Self;
+    fn shape(&self) -> &Self {
+        self
+    }
+    fn implicit(&self, p: DVec3) -> f64 {
+        self.ball.implicit(p)
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        self.ball.gradient(p)
+    }
+    fn keeps(&self, p: DVec3) -> bool {
+        p.z >= f64::from(self.ball.c.z)
+    }
+    fn sample_surface(&self, uv: Vec2) -> Vec3A {
+        let u = unit_from_uv(uv);
+        let up = DVec3::new(u.x, u.y, u.z.abs());
+        (self.ball.c.as_dvec3() + f64::from(self.ball.r) * up).as_vec3a()
+    }
+}
+
+#[test]
+fn a_correct_half_ball_passes_and_reports_its_skipped_checks() {
+    let summary = check_conformance(&HalfBall::new(false), &Config::default()).unwrap();
+    let thin = summary.thin(1.0 / 8.0);
+    assert!(thin.is_empty(), "{thin:?}");
+    assert!(summary.hits(Check::Kept) > 0, "{summary}");
+    // Open: `inside` and the closed-shape part of `crossings` are skipped, with the reason.
+    assert!(!summary.ran(Check::Inside), "{summary}");
+    let text = summary.to_string();
+    for check in ["inside: skipped: ", "crossings: skipped in part"] {
+        assert!(
+            text.contains(check) && text.contains("is_closed() is false"),
+            "{text}"
+        );
+    }
+}
+
+/// The half ball that forgets its cut: its hits in the lower half lie on the sphere (the
+/// on-surface, normals and bounds checks pass them), but not in the kept part, and before
+/// the first kept crossing.
+#[test]
+fn a_half_ball_that_forgets_its_cut_is_caught() {
+    let failures = check_conformance(&HalfBall::new(true), &Config::default())
+        .expect_err("a half ball reporting the cut-away half passed");
+    assert!(failures.caught(Check::Kept), "{failures}");
+    assert!(failures.caught(Check::ClosestHit), "{failures}");
+    // And its world casts too (the transform check's kept test).
+    assert!(failures.caught(Check::Transform), "{failures}");
+    let closest = failures.of(Check::ClosestHit).unwrap();
+    assert!(
+        closest
+            .message
+            .contains("before the first crossing of the kept surface"),
+        "{closest}"
+    );
+    // Only these three: every other check passes it.
+    assert_eq!(failures.0.len(), 3, "{failures}");
+    // The shape and the notes on the case are printed once for the whole report.
+    let text = failures.to_string();
+    assert_eq!(text.matches("shape: ").count(), 1, "{text}");
+    assert_eq!(text.matches("is a random unit vector").count(), 1, "{text}");
+    assert_eq!(text.matches("PROPTEST_RNG_SEED=").count(), 1, "{text}");
+}
+
+// ---------------------------------------------------------------------------------------
+// A closed solid that says it is open
+
+/// The capsule of the points within `r` of the segment `a`–`b`, solved in f64 as the union
+/// of two balls and a finite cylinder (convex, so its chord is the hull of their chords).
+/// With `says_closed` false it forgets `is_closed()` (the trait's default `false`).
+#[derive(Clone, Copy, Debug)]
+struct Capsule {
+    a: Vec3A,
+    b: Vec3A,
+    r: f32,
+    says_closed: bool,
+}
+
+impl Capsule {
+    fn new(says_closed: bool) -> Self {
+        Self {
+            a: Vec3A::new(-1.0, 0.5, 0.25),
+            b: Vec3A::new(1.5, -0.5, 1.0),
+            r: 0.75,
+            says_closed,
+        }
+    }
+
+    /// The point of the segment closest to `p`.
+    fn axis_point(&self, p: DVec3) -> DVec3 {
+        let (a, b) = (self.a.as_dvec3(), self.b.as_dvec3());
+        let s = ((p - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+        a + s * (b - a)
+    }
+
+    fn sdf(&self, p: DVec3) -> f64 {
+        (p - self.axis_point(p)).length() - f64::from(self.r)
+    }
+
+    /// The chord `[t0, t1]` of the line through the capsule, or `None`.
+    fn chord(&self, ray: &Ray) -> Option<(f64, f64)> {
+        if !ray.is_valid() {
+            return None;
+        }
+        let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+        let r = f64::from(self.r);
+        // The chord of a line `f + t·e` (perpendicular parts) through the circle or ball
+        // of radius r about the origin: closest approach, then the half chord.
+        let disc = |f: DVec3, e: DVec3| -> Option<(f64, f64)> {
+            let a = e.length_squared();
+            if !(a > 0.0) {
+                return (f.length() <= r).then_some((f64::NEG_INFINITY, f64::INFINITY));
+            }
+            let tc = -f.dot(e) / a;
+            let l = (f + tc * e).length();
+            (l <= r).then(|| {
+                let h = ((r - l) * (r + l)).sqrt() / a.sqrt();
+                (tc - h, tc + h)
+            })
+        };
+        let (a, b) = (self.a.as_dvec3(), self.b.as_dvec3());
+        let u = (b - a).normalize();
+        let len = (b - a).length();
+        let mut hull: Option<(f64, f64)> = None;
+        let mut add = |c: Option<(f64, f64)>| {
+            if let Some((t0, t1)) = c {
+                hull = Some(hull.map_or((t0, t1), |(h0, h1)| (h0.min(t0), h1.max(t1))));
+            }
+        };
+        add(disc(o - a, d));
+        add(disc(o - b, d));
+        // The finite cylinder: the infinite one's chord within the slab 0 ≤ s ≤ len.
+        let (f, du) = (o - a, d.dot(u));
+        let side = disc(f - f.dot(u) * u, d - du * u);
+        let slab = if du == 0.0 {
+            (0.0..=len)
+                .contains(&f.dot(u))
+                .then_some((f64::NEG_INFINITY, f64::INFINITY))
+        } else {
+            let (s0, s1) = (-f.dot(u) / du, (len - f.dot(u)) / du);
+            Some((s0.min(s1), s0.max(s1)))
+        };
+        if let (Some((c0, c1)), Some((s0, s1))) = (side, slab) {
+            let (t0, t1) = (c0.max(s0), c1.min(s1));
+            add((t0 <= t1).then_some((t0, t1)));
+        }
+        hull.filter(|(t0, t1)| t0.is_finite() && t1.is_finite())
+    }
+
+    /// The chord's ends as f32 `t`, each with whether it enters.
+    fn ends(&self, ray: &Ray, range: Interval) -> Vec<(f32, bool)> {
+        if range.is_empty() {
+            return Vec::new();
+        }
+        self.chord(ray).map_or(Vec::new(), |(t0, t1)| {
+            [(t0 as f32, true), (t1 as f32, false)]
+                .into_iter()
+                .filter(|(t, _)| range.contains(*t))
+                .collect()
+        })
+    }
+}
+
+impl Intersect for Capsule {
+    fn bounds(&self) -> Aabb {
+        Aabb::new(self.a.min(self.b) - self.r, self.a.max(self.b) + self.r)
+    }
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        self.ends(ray, range).first().map(|&(t, _)| Hit::at(t))
+    }
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        // Back onto the surface from the nearest axis point, in f64: what is left is the
+        // rounding to f32.
+        let q = ray.origin.as_dvec3() + f64::from(hit.t) * ray.dir.as_dvec3();
+        let c = self.axis_point(q);
+        let n = (q - c).normalize();
+        let p = (c + f64::from(self.r) * n).as_vec3a();
+        let normal = n.as_vec3a();
+        SurfaceHit {
+            t: hit.t,
+            p,
+            p_error: gamma(2) * (p.abs() + Vec3A::splat(self.r)),
+            normal,
+            shading_normal: normal,
+            uv: Vec2::ZERO,
+            prim: NO_PRIM,
+            part: 0,
+        }
+    }
+    fn is_closed(&self) -> bool {
+        self.says_closed
+    }
+    fn contains(&self, p: Vec3A) -> bool {
+        self.sdf(p.as_dvec3()) <= 0.0
+    }
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
+        for (t, entering) in self.ends(ray, range) {
+            out.push(Crossing {
+                hit: Hit::at(t),
+                entering,
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Conformance for Capsule {
+    type Shape = Self;
+    fn shape(&self) -> &Self {
+        self
+    }
+    fn implicit(&self, p: DVec3) -> f64 {
+        self.sdf(p)
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        (p - self.axis_point(p)).normalize()
+    }
+    fn sample_surface(&self, uv: Vec2) -> Vec3A {
+        // A point of the segment, then out along a direction to the surface.
+        let (a, b) = (self.a.as_dvec3(), self.b.as_dvec3());
+        let from = a + (b - a) * (1.4 * f64::from(uv.x) - 0.2).clamp(0.0, 1.0);
+        let dir = unit_from_uv(Vec2::new(uv.y, uv.x));
+        let (mut lo, mut hi) = (0.0, 4.0 * f64::from(self.r));
+        for _ in 0..60 {
+            let m = 0.5 * (lo + hi);
+            if self.sdf(from + m * dir) < 0.0 {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        (from + lo * dir).as_vec3a()
+    }
+}
+
+#[test]
+fn a_correct_capsule_passes_every_check() {
+    let summary = check_conformance(&Capsule::new(true), &Config::default()).unwrap();
+    let thin = summary.thin(1.0 / 8.0);
+    assert!(thin.is_empty(), "{thin:?}");
+    assert!(summary.skipped.is_empty(), "{summary}");
+}
+
+/// The same capsule without `is_closed()`: `inside` would be skipped silently; the suite
+/// sees a closed solid in its implicit function and rejects the claim instead.
+#[test]
+fn a_closed_capsule_that_forgets_is_closed_is_caught() {
+    let failures = check_conformance(&Capsule::new(false), &Config::default())
+        .expect_err("a closed solid saying it is open passed");
+    assert!(failures.caught(Check::Inside), "{failures}");
+    assert_eq!(failures.0.len(), 1, "{failures}");
+    let f = failures.of(Check::Inside).unwrap();
+    assert!(f.message.contains("is_closed() is false"), "{f}");
+}
+
+// ---------------------------------------------------------------------------------------
+// The crease waiver
+
+/// A ball described as a composite with creases everywhere (`near_crease` true) or nowhere.
+#[derive(Debug)]
+struct Creased {
+    ball: Ball,
+    creases: bool,
+}
+
+impl Conformance for Creased {
+    type Shape = Ball;
+    fn shape(&self) -> &Ball {
+        &self.ball
+    }
+    fn implicit(&self, p: DVec3) -> f64 {
+        self.ball.implicit(p)
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        self.ball.gradient(p)
+    }
+    fn sample_surface(&self, uv: Vec2) -> Vec3A {
+        self.ball.sample_surface(uv)
+    }
+    fn near_crease(&self, _p: DVec3, _reach: f64) -> bool {
+        self.creases
+    }
+}
+
+/// A flipped normal sends every spawned origin behind the surface. `Waiver::Crease` excuses
+/// such a case only next to a crease, and only up to its limit: it cannot hide the fault.
+#[test]
+fn the_crease_waiver_cannot_hide_a_wrong_side_offset() {
+    let config = Config::default()
+        .only(&[Check::SelfHit])
+        .waiving(&[Waiver::Crease]);
+    for creases in [false, true] {
+        let shape = Creased {
+            ball: Ball::broken(Fault::Flipped),
+            creases,
+        };
+        let failures = check_conformance(&shape, &config).expect_err("a wrong-side offset passed");
+        let f = failures.of(Check::SelfHit).unwrap();
+        let why = if creases {
+            "Waiver::Crease excused"
+        } else {
+            "behind the surface"
+        };
+        assert!(f.message.contains(why), "creases {creases}: {f}");
+    }
+    // The correct ball near "creases" everywhere needs no waiver: it excuses nothing.
+    let shape = Creased {
+        ball: Ball::broken(Fault::None),
+        creases: true,
+    };
+    let summary = check_conformance(&shape, &config).unwrap();
+    assert_eq!(summary.waived(Waiver::Crease), 0, "{summary}");
+    assert!(summary.to_string().contains("Waiver::Crease"), "{summary}");
+}
+
+// ---------------------------------------------------------------------------------------
+// In-plane rays under a transform
+
+/// What [`TwinBoxes`] answers for a ray in the plane of their top faces whose origin's x is
+/// one ulp off −1 (as the transform's rounding leaves it; the local rays the check nudges by
+/// that rounding move further, so none of them answers the same).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum InPlane {
+    /// The right answer.
+    None,
+    /// A point on the first box's top face, halfway along it: as right as the side face (the
+    /// ray meets the face along a segment).
+    AlongFace,
+    /// A point on the second box's top face, across the gap: wrong.
+    AcrossGap,
+}
+
+/// `[0, 1]³` and `[2, 3] × [0, 1]²`, a union of two user boxes whose top faces share the
+/// plane z = 1, with an optional fault for rays in that plane.
+#[derive(Clone, Copy, Debug)]
+struct TwinBoxes {
+    boxes: [UserBox; 2],
+    fault: InPlane,
+}
+
+impl TwinBoxes {
+    fn new(fault: InPlane) -> Self {
+        let b = |x: f32| UserBox {
+            min: Vec3A::new(x, 0.0, 0.0),
+            max: Vec3A::new(x + 1.0, 1.0, 1.0),
+            inset: true,
+        };
+        Self {
+            boxes: [b(0.0), b(2.0)],
+            fault,
+        }
+    }
+}
+
+impl Intersect for TwinBoxes {
+    fn bounds(&self) -> Aabb {
+        Aabb::new(self.boxes[0].min, self.boxes[1].max)
+    }
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        let in_plane =
+            (ray.origin.z - 1.0).abs() <= 1e-6 && ray.dir.z.abs() <= 1e-6 * ray.dir.x.abs();
+        let x = match self.fault {
+            InPlane::AlongFace => 0.5,
+            _ => 2.5,
+        };
+        let one_ulp_off = ray.origin.x != -1.0 && (ray.origin.x + 1.0).abs() < 2e-7;
+        if self.fault != InPlane::None && in_plane && one_ulp_off {
+            let t = (x - ray.origin.x) / ray.dir.x;
+            if range.contains(t) {
+                let mut h = Hit::at(t);
+                h.data.tag = 2 + 3 * u32::from(x > 2.0);
+                return Some(h);
+            }
+        }
+        (0..2)
+            .filter_map(|i| {
+                self.boxes[i].intersect(ray, range).map(|mut h| {
+                    h.data.tag += 3 * i as u32;
+                    h
+                })
+            })
+            .min_by(|a, b| a.t.total_cmp(&b.t))
+    }
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        let mut h = *hit;
+        h.data.tag %= 3;
+        self.boxes[(hit.data.tag / 3) as usize].surface(ray, &h)
+    }
+}
+
+impl Conformance for TwinBoxes {
+    type Shape = Self;
+    fn shape(&self) -> &Self {
+        self
+    }
+    fn implicit(&self, p: DVec3) -> f64 {
+        self.boxes[0].implicit(p).min(self.boxes[1].implicit(p))
+    }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        let i = usize::from(self.boxes[1].implicit(p) < self.boxes[0].implicit(p));
+        self.boxes[i].gradient(p)
+    }
+    fn sample_surface(&self, uv: Vec2) -> Vec3A {
+        self.boxes[usize::from(uv.x >= 0.5)].sample_surface(uv)
+    }
+}
+
+/// A ray along x in the plane of the top faces, under rotations about z (which keep it in
+/// the plane): where the transform's rounding makes the world cast see the fault and the
+/// local one not, `transform` excuses a world hit elsewhere on the face the ray runs along,
+/// but not one across the gap between the boxes.
+#[test]
+fn an_in_plane_world_hit_across_a_gap_is_caught() {
+    use raycast_core::glam::Affine3A;
+    let (mut caught, mut differ) = (0, 0);
+    for k in 1..=64 {
+        let xf =
+            raycast_core::Transform::try_from_affine(Affine3A::from_rotation_z(0.0937 * k as f32))
+                .unwrap();
+        let case = Replay {
+            ray: Ray::new(Vec3A::new(-1.0, 0.5, 1.0), Vec3A::X),
+            range: Interval::POSITIVE,
+            extra: Vec3A::X,
+            transform: Some(xf),
+        };
+        let run = |fault| {
+            replay(
+                &TwinBoxes::new(fault),
+                &Config::default(),
+                Check::Transform,
+                &case,
+            )
+        };
+        assert_eq!(run(InPlane::None), Ok(true), "rotation {k}");
+        assert_eq!(run(InPlane::AlongFace), Ok(true), "rotation {k}");
+        if let Err(msg) = run(InPlane::AcrossGap) {
+            assert!(msg.contains("the world cast hits"), "{msg}");
+            caught += 1;
+        }
+        // Where the world cast sees the fault (its local ray, `Transformed`'s f32 inverse of
+        // the world ray, one ulp off −1) and the local cast does not (the check's f64
+        // inverse of the world ray, rounded).
+        let world = xf.ray(&case.ray);
+        let off = |x: f32| x != -1.0 && (x + 1.0).abs() < 2e-7;
+        let m = xf.matrix();
+        let lin = raycast_core::glam::DMat3::from_cols(
+            m.matrix3.x_axis.as_dvec3(),
+            m.matrix3.y_axis.as_dvec3(),
+            m.matrix3.z_axis.as_dvec3(),
+        );
+        let local_x = (lin.inverse() * (world.origin.as_dvec3() - m.translation.as_dvec3())).x;
+        differ += usize::from(off(xf.inverse_ray(&world).origin.x) && !off(local_x as f32));
+    }
+    assert!(differ > 0, "no rotation shows the fault to the world cast");
+    assert_eq!(
+        caught, differ,
+        "caught {caught} of the {differ} rotations that show the fault"
+    );
 }
