@@ -13,7 +13,7 @@ use raycast::core::{Accuracy, Crossings, Intersect, Interval, Ray, Transform};
 use raycast::csg::Csg;
 use raycast::mesh::bvh::{BuildConfig, Bvh};
 use raycast::mesh::{Mesh, MeshData, MeshOptions, Triangle};
-use raycast::shapes::{Cone, Cuboid, Cylinder, Disk, Plane, Sphere};
+use raycast::shapes::{Cone, Cuboid, Cylinder, Disk, Plane, Quad, Sphere};
 use raycast_core::glam::{DVec3, Vec3A};
 use raycast_testkit::extremes::{Case, Guarantee, Outcome, core_cases, run};
 use raycast_testkit::oracle;
@@ -484,6 +484,110 @@ fn grazing_quadric_cases() -> Vec<Case> {
     ]
 }
 
+/// The Cornell box's light (Mitsuba's `mi.cornell_box()`): a rectangle at y = 0.99 facing
+/// down, edges along z then x.
+fn cornell_light() -> Quad {
+    Quad::new(
+        Vec3A::new(-0.235, 0.99, -0.22),
+        Vec3A::new(0.0, 0.0, 0.44),
+        Vec3A::new(0.47, 0.0, 0.0),
+    )
+    .expect("valid")
+}
+
+/// The quad (parallelogram) of `raycast-shapes`: it solves its plane in f64 whatever the
+/// preset, so every case is guaranteed from `fast` on.
+fn quad_cases() -> Vec<Case> {
+    vec![
+        Case::always("quad: ray in the quad's plane is a clean miss", |_| {
+            // As for the disk: a surface of zero thickness met along a segment, 0/0.
+            let q = cornell_light();
+            let f = |p: DVec3| p.y - f64::from(0.99f32);
+            let along = clean(&q, &Ray::new(Vec3A::new(-2.0, 0.99, 0.0), Vec3A::X), f);
+            let diagonal = clean(
+                &q,
+                &Ray::new(Vec3A::new(-1.0, 0.99, -1.0), Vec3A::new(1.0, 0.0, 1.0)),
+                f,
+            );
+            Outcome::check(
+                along == Ok(None) && diagonal == Ok(None),
+                format!("{along:?}, {diagonal:?}"),
+            )
+        }),
+        Case::always(
+            "quad: 1e-6 inside the Cornell light's corners and edges hit, 1e-6 outside missed",
+            |_| {
+                // Straight up from below, at each corner and edge midpoint moved 1e-6 toward
+                // the centre or away from it (along each axis the point is off the centre).
+                let q = cornell_light();
+                let (c, eu, ev) = (q.corner(), q.edges().0, q.edges().1);
+                let centre = c + 0.5 * (eu + ev);
+                let f = |x: DVec3| x.y - f64::from(0.99f32);
+                let up = |p: Vec3A| Ray::new(Vec3A::new(p.x, 0.0, p.z), Vec3A::Y);
+                let (mut hits, mut leaks) = (0, 0);
+                for (a, b) in [
+                    (0.0, 0.0),
+                    (1.0, 0.0),
+                    (0.0, 1.0),
+                    (1.0, 1.0),
+                    (0.5, 0.0),
+                    (0.0, 0.5),
+                    (1.0, 0.5),
+                    (0.5, 1.0),
+                ] {
+                    let p = c + a * eu + b * ev;
+                    let to_centre = (centre - p) * Vec3A::new(1.0, 0.0, 1.0);
+                    let s = Vec3A::select(
+                        to_centre.abs().cmpgt(Vec3A::splat(1e-3)),
+                        to_centre.signum(),
+                        Vec3A::ZERO,
+                    );
+                    hits += usize::from(clean(&q, &up(p + 1e-6 * s), f) == Ok(Some(0.99)));
+                    leaks += usize::from(t_of(&q, &up(p - 1e-6 * s)).is_some());
+                }
+                Outcome::check(
+                    hits == 8 && leaks == 0,
+                    format!("{hits} of 8 inside hit at t = 0.99, {leaks} of 8 outside hit"),
+                )
+            },
+        ),
+        Case::always(
+            "quad: edge 1e-3 at 1e6 (under an f32 ulp there): its corner hit, 4 ulps past an edge missed",
+            |_| {
+                let c = Vec3A::splat(1e6);
+                let q = Quad::new(c, Vec3A::new(1e-3, 0.0, 0.0), Vec3A::new(0.0, 0.0, 1e-3))
+                    .expect("valid");
+                // f32 spacing at 1e6 is 0.0625: the quad lies within one ulp of its corner.
+                let ulp = 0.0625f32;
+                let down = |x: f32, z: f32| Ray::new(Vec3A::new(x, 1e6 + 1.0, z), -Vec3A::Y);
+                let corner = t_of(&q, &down(1e6, 1e6));
+                let past = t_of(&q, &down(1e6 + 4.0 * ulp, 1e6));
+                Outcome::check(
+                    corner == Some(1.0) && past.is_none(),
+                    format!("corner {corner:?}, past the edge {past:?}"),
+                )
+            },
+        ),
+        Case::always("quad: denormal and ±0 direction components", |_| {
+            let q = cornell_light();
+            let rays = [
+                Vec3A::new(0.0, 1.0, 0.0),
+                Vec3A::new(-0.0, 1.0, 1e-40),
+                Vec3A::new(1e-42, 1.0, -0.0),
+            ]
+            .map(|d| {
+                clean(&q, &Ray::new(Vec3A::new(0.0, 0.0, 0.0), d), |p| {
+                    p.y - f64::from(0.99f32)
+                })
+            });
+            Outcome::check(
+                rays.iter().all(|r| *r == Ok(Some(0.99))),
+                format!("{rays:?}"),
+            )
+        }),
+    ]
+}
+
 fn mesh_of(p: &MeshParams, a: Accuracy) -> Mesh {
     let data = MeshData {
         name: "extremes".into(),
@@ -849,6 +953,7 @@ fn extremes() {
     cases.extend(sphere_cases());
     cases.extend(partial_cases());
     cases.extend(grazing_quadric_cases());
+    cases.extend(quad_cases());
     cases.extend(mesh_cases());
     cases.extend(csg_cases());
     let table = run(&cases);

@@ -10,7 +10,7 @@ use raycast_csg::{Csg, CsgError, Op, Tolerance};
 use raycast_shapes::{Cuboid, Disk, Sphere};
 use raycast_testkit::strategy::samples;
 use raycast_testkit::{
-    Config, Conformance, CsgLeaf, CsgOp, CsgParams, ErrorCeiling, Waiver, arb_csg,
+    Check, Config, Conformance, CsgLeaf, CsgOp, CsgParams, ErrorCeiling, Waiver, arb_csg,
     check_conformance,
 };
 
@@ -302,10 +302,18 @@ impl Conformance for Tree {
     fn sample_surface(&self, uv: Vec2) -> Vec3A {
         self.params.sample_surface(uv)
     }
+    fn gradient(&self, p: DVec3) -> DVec3 {
+        self.params.gradient(p)
+    }
+    fn near_crease(&self, p: DVec3, reach: f64) -> bool {
+        self.params.near_seam(p, reach)
+    }
 }
 
 #[test]
 fn random_trees_pass_the_conformance_suite() {
+    let (mut waived, mut empty) = (0, 0);
+    let mut totals: Vec<(Check, u32, u32)> = Vec::new();
     for (i, params) in samples(&arb_csg(3), 48, 11).into_iter().enumerate() {
         let shape = build_root(&params);
         let tree = Tree { params, shape };
@@ -320,16 +328,78 @@ fn random_trees_pass_the_conformance_suite() {
             k: ErrorCeiling::F32.k * kappa.max(1.0),
             ..ErrorCeiling::F32
         };
-        // Waived: spawned origins on the wrong side of a crease between two leaves (see
-        // `Waiver::Crease`; about one tree in eighty meets one).
+        // Waived: spawned origins on the wrong side of a seam between two leaves, within
+        // four p_error of both leaves' surfaces (see `Waiver::Crease`; about one tree in
+        // eighty meets one), at most `crease_waiver_limit` cases a run.
         let config = Config::quick()
             .with_seed(i as u64)
             .with_error_ceiling(Some(ceiling))
             .waiving(&[Waiver::Crease]);
-        if let Err(f) = check_conformance(&tree, &config) {
-            panic!("tree {i} ({:?}):\n{f}", tree.params);
+        let summary = check_conformance(&tree, &config)
+            .unwrap_or_else(|f| panic!("tree {i} ({:?}):\n{f}", tree.params));
+        waived += summary.waived(Waiver::Crease);
+        // An empty result (an intersection of disjoint solids, say) has nothing to hit:
+        // counted, and checked to be empty, rather than asserted on.
+        if summary.checks.iter().all(|&(_, _, hits)| hits == 0) && is_empty(&tree) {
+            empty += 1;
+            continue;
+        }
+        // Every check of every tree saw a hit (`transform` aside: its translations reach
+        // 10^8, where f32 loses a small tree), so a run whose cases all miss or are waived
+        // cannot pass silently; a sliver left by a difference may draw only a few.
+        let thin: Vec<_> = summary
+            .checks
+            .iter()
+            .filter(|&&(c, _, hits)| c != Check::InvalidRays && c != Check::Transform && hits == 0)
+            .collect();
+        assert!(
+            thin.is_empty(),
+            "tree {i} ({:?}): checks without a hit (check, cases, hits): {thin:?}",
+            tree.params
+        );
+        for &(c, cases, hits) in &summary.checks {
+            match totals.iter_mut().find(|t| t.0 == c) {
+                Some(t) => (t.1, t.2) = (t.1 + cases, t.2 + hits),
+                None => totals.push((c, cases, hits)),
+            }
         }
     }
+    // Over all trees, each check's share of hits as the single shapes' (1/8, `transform`
+    // 1/32).
+    let thin = raycast_testkit::Summary {
+        checks: totals,
+        ..raycast_testkit::Summary::default()
+    }
+    .thin(1.0 / 32.0);
+    let thin: Vec<_> = thin
+        .into_iter()
+        .filter(|&(c, cases, hits)| {
+            c == Check::Transform || f64::from(hits) < f64::from(cases) / 8.0
+        })
+        .collect();
+    assert!(
+        thin.is_empty(),
+        "checks with few hits over all trees (check, cases, hits): {thin:?}"
+    );
+    println!("Waiver::Crease excused {waived} cases over 48 trees; {empty} trees empty");
+    assert!(empty <= 8, "{empty} of 48 trees are empty");
+}
+
+/// True when no point of a 32³ grid over the tree's bounds lies inside it.
+fn is_empty(tree: &Tree) -> bool {
+    let b = tree.shape.bounds();
+    if b.is_empty() {
+        return true;
+    }
+    let (lo, hi) = (b.min.as_dvec3(), b.max.as_dvec3());
+    (0..32 * 32 * 32).all(|i| {
+        let f = DVec3::new(
+            f64::from(i % 32),
+            f64::from(i / 32 % 32),
+            f64::from(i / 1024),
+        ) / 31.0;
+        tree.params.implicit(lo + (hi - lo) * f) >= 0.0
+    })
 }
 
 /// The Frobenius norm of `m`.

@@ -435,6 +435,61 @@ fn disks() {
     check(&spec, &Config::default());
 }
 
+/// Quads (parallelograms): a rectangle facing down as the Cornell box's light does, a
+/// slanted parallelogram, and a small one far out, each against the plane's exact root
+/// kept where its `u, v` (by the dual edges, in f64) lie in `[0, 1]`.
+#[test]
+fn quads() {
+    let cases = [
+        // Mitsuba's Cornell light: y = 0.99, facing −y (edges along z then x).
+        (
+            Vec3A::new(-0.235, 0.99, -0.22),
+            Vec3A::new(0.0, 0.0, 0.44),
+            Vec3A::new(0.47, 0.0, 0.0),
+        ),
+        (
+            Vec3A::new(1.0, -2.0, 0.5),
+            Vec3A::new(2.0, 0.5, -0.25),
+            Vec3A::new(0.75, 1.5, 1.0),
+        ),
+        (
+            Vec3A::new(3e3, -1e3, 2e3),
+            Vec3A::new(0.1, 0.0, 0.02),
+            Vec3A::new(0.0, 0.05, 0.0),
+        ),
+    ];
+    for (i, (c, eu, ev)) in cases.into_iter().enumerate() {
+        let shape = Quad::new(c, eu, ev).unwrap();
+        let (cd, u, v) = (c.as_dvec3(), eu.as_dvec3(), ev.as_dvec3());
+        let n = u.cross(v);
+        let unit = n.normalize();
+        let (du, dv) = (
+            v.cross(n) / n.length_squared(),
+            n.cross(u) / n.length_squared(),
+        );
+        let keep = move |p: DVec3| {
+            let q = p - cd;
+            (0.0..=1.0).contains(&q.dot(du)) && (0.0..=1.0).contains(&q.dot(dv))
+        };
+        let spec = spec(
+            shape,
+            move |p| unit.dot(p - cd),
+            move |uv| cd + f64::from(uv.x) * u + f64::from(uv.y) * v,
+        )
+        .with_gradient(move |_| unit)
+        .keeping(keep)
+        .with_oracle(move |ray, range| {
+            let (o, d) = oracle::ray_f64(ray);
+            let t = n.dot(cd - o) / n.dot(d);
+            in_range(vec![t], range)
+                .into_iter()
+                .filter(|t| t.is_finite() && keep(o + *t * d))
+                .collect()
+        });
+        check(&spec, &Config::default().with_seed(i as u64));
+    }
+}
+
 #[test]
 fn quadrics_by_matrix() {
     for (i, q) in samples(&arb_quadric(), 6, 5).into_iter().enumerate() {

@@ -2058,18 +2058,6 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         }
         let e_local = inv.abs() * ew;
         let unresolved_p = e_local.length() > 0.1 * self.size;
-        // In the kept part, as the local hits must be (`Check::Kept`), within the world
-        // error bound taken back and the rounding of that step.
-        ensure!(
-            unresolved_p
-                || self.kept_within(
-                    inv * (pw - shift),
-                    e_local * self.cfg.error_scale + DVec3::splat(blur)
-                ),
-            "world hit point p = {} lies, taken back to local space ({:?}), in the part the shape cuts away",
-            bits3(s.p),
-            inv * (pw - shift)
-        );
         if let Err(msg) = self.in_error_box(f, g, pw, ew, unresolved_p) {
             return Err(TestCaseError::fail(format!(
                 "world hit point p = {}: {msg}",

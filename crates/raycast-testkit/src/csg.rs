@@ -54,6 +54,32 @@ impl CsgLeaf {
         }
     }
 
+    /// `∇f(p)` of [`CsgLeaf::implicit`]: the sphere's `2(p − c)`, the box's outward axis of
+    /// its largest slab term.
+    #[must_use]
+    pub fn gradient(&self, p: DVec3) -> DVec3 {
+        match self {
+            Self::Sphere(s) => s.gradient(p),
+            Self::Cuboid { min, max } => {
+                let d = (min.as_dvec3() - p).max(p - max.as_dvec3());
+                let axis = if d.x >= d.y && d.x >= d.z {
+                    0
+                } else if d.y >= d.z {
+                    1
+                } else {
+                    2
+                };
+                let mut g = DVec3::ZERO;
+                g[axis] = if p[axis] - f64::from(max[axis]) >= f64::from(min[axis]) - p[axis] {
+                    1.0
+                } else {
+                    -1.0
+                };
+                g
+            }
+        }
+    }
+
     /// A point on the surface for `uv ∈ [0, 1]²`.
     #[must_use]
     pub fn surface_point(&self, uv: Vec2) -> DVec3 {
@@ -143,6 +169,32 @@ impl CsgParams {
         }
     }
 
+    /// `∇f(p)` of [`CsgParams::implicit`] (in the parent's frame): the gradient of the leaf
+    /// whose value the min/max composition takes (ties to the left), carried through each
+    /// frame by `M⁻ᵀ`, negated where a difference takes `−b`. At a seam this is one leaf's
+    /// gradient, not the average central differences would give.
+    #[must_use]
+    pub fn gradient(&self, p: DVec3) -> DVec3 {
+        let inv = inverse_f64(self.transform());
+        let q = inv.transform_point3(p);
+        let local = match self {
+            Self::Leaf { leaf, .. } => leaf.gradient(q),
+            Self::Node {
+                op, left, right, ..
+            } => {
+                let (a, b) = (left.implicit(q), right.implicit(q));
+                match op {
+                    CsgOp::Union if a <= b => left.gradient(q),
+                    CsgOp::Intersection if a >= b => left.gradient(q),
+                    CsgOp::Union | CsgOp::Intersection => right.gradient(q),
+                    CsgOp::Difference if a >= -b => left.gradient(q),
+                    CsgOp::Difference => -right.gradient(q),
+                }
+            }
+        };
+        inv.matrix3.transpose() * local
+    }
+
     /// The leaves in depth-first order, each with its frame in this node's parent's frame.
     #[must_use]
     pub fn leaves(&self) -> Vec<(CsgLeaf, Transform)> {
@@ -162,6 +214,33 @@ impl CsgParams {
         }
     }
 
+    /// The distance from `p` (in this node's parent's frame) to each leaf's surface, in
+    /// [`CsgParams::leaves`] order, to first order: `|f|/|∇f|` of the leaf's implicit
+    /// function, its gradient carried out of the leaf's frame by `M⁻ᵀ`.
+    #[must_use]
+    pub fn leaf_distances(&self, p: DVec3) -> Vec<f64> {
+        self.leaves()
+            .iter()
+            .map(|(leaf, xf)| {
+                let inv = inverse_f64(xf);
+                let q = inv.transform_point3(p);
+                let g = inv.matrix3.transpose() * leaf.gradient(q);
+                leaf.implicit(q).abs() / g.length()
+            })
+            .collect()
+    }
+
+    /// Whether `p` lies within `reach` of the surfaces of two leaves: next to a seam where
+    /// one leaf's surface meets another's (what [`crate::Waiver::Crease`] may excuse).
+    #[must_use]
+    pub fn near_seam(&self, p: DVec3, reach: f64) -> bool {
+        self.leaf_distances(p)
+            .iter()
+            .filter(|&&d| d <= reach)
+            .count()
+            >= 2
+    }
+
     /// Depth of the tree (a leaf is 1).
     #[must_use]
     pub fn depth(&self) -> usize {
@@ -173,13 +252,14 @@ impl CsgParams {
 
     /// A point on the result's surface for `uv ∈ [0, 1]²`, for aiming rays: leaf surface
     /// points tried in a sequence fixed by `uv` until one lies on the result's boundary
-    /// (its composed value is the leaf's own, to `1e-9` relative), else the first tried.
+    /// (its composed value is the leaf's own, to `1e-9` relative; up to 128 tries, so a sliver
+    /// left by a difference is found too), else the first tried.
     #[must_use]
     pub fn sample_surface(&self, uv: Vec2) -> Vec3A {
         let leaves = self.leaves();
         let mut first = None;
         let mut s = (f64::from(uv.x) * 7919.0 + f64::from(uv.y) * 104_729.0) as u64;
-        for i in 0..32 {
+        for i in 0..128 {
             s = s
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1_442_695_040_888_963_407);

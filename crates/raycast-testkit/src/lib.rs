@@ -144,6 +144,10 @@
 //! | plane: origin exactly on it | robust+ | ✓ Ok(Some(0.0)) | ✓ Ok(Some(0.0)) | ✓ Ok(Some(0.0)) |
 //! | cuboid: zero thickness is rejected or a clean result | fast+ | ✓ rejected at construction | ✓ rejected at construction | ✓ rejected at construction |
 //! | cuboid: ray in the plane of a face | robust+ | ✓ Ok(Some(1.0)) | ✓ Ok(Some(1.0)) | ✓ Ok(Some(1.0)) |
+//! | quad: ray in the quad's plane is a clean miss | fast+ | ✓ Ok(None), Ok(None) | ✓ Ok(None), Ok(None) | ✓ Ok(None), Ok(None) |
+//! | quad: 1e-6 inside the Cornell light's corners and edges hit, 1e-6 outside missed | fast+ | ✓ 8 of 8 inside hit at t = 0.99, 0 of 8 outside hit | ✓ 8 of 8 inside hit at t = 0.99, 0 of 8 outside hit | ✓ 8 of 8 inside hit at t = 0.99, 0 of 8 outside hit |
+//! | quad: edge 1e-3 at 1e6 (under an f32 ulp there): its corner hit, 4 ulps past an edge missed | fast+ | ✓ corner Some(1.0), past the edge None | ✓ corner Some(1.0), past the edge None | ✓ corner Some(1.0), past the edge None |
+//! | quad: denormal and ±0 direction components | fast+ | ✓ [Ok(Some(0.99)), Ok(Some(0.99)), Ok(Some(0.99))] | ✓ [Ok(Some(0.99)), Ok(Some(0.99)), Ok(Some(0.99))] | ✓ [Ok(Some(0.99)), Ok(Some(0.99)), Ok(Some(0.99))] |
 //! | closed mesh ×1e0 at 0e0: rays through every vertex and edge | robust+ | ~ 16 leaks of 450 | ✓ 0 leaks of 450 | ✓ 0 leaks of 450 |
 //! | closed mesh ×1e-4 at 0e0: rays through every vertex and edge | robust+ | ~ 16 leaks of 450 | ✓ 0 leaks of 450 | ✓ 0 leaks of 450 |
 //! | closed mesh ×1e2 at 1e5: rays through every vertex and edge | robust+ | ~ 24 leaks of 450 | ✓ 0 leaks of 450 | ✓ 0 leaks of 450 |

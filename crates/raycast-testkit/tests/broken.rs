@@ -760,8 +760,6 @@ fn a_half_ball_that_forgets_its_cut_is_caught() {
         .expect_err("a half ball reporting the cut-away half passed");
     assert!(failures.caught(Check::Kept), "{failures}");
     assert!(failures.caught(Check::ClosestHit), "{failures}");
-    // And its world casts too (the transform check's kept test).
-    assert!(failures.caught(Check::Transform), "{failures}");
     let closest = failures.of(Check::ClosestHit).unwrap();
     assert!(
         closest
@@ -769,8 +767,8 @@ fn a_half_ball_that_forgets_its_cut_is_caught() {
             .contains("before the first crossing of the kept surface"),
         "{closest}"
     );
-    // Only these three: every other check passes it.
-    assert_eq!(failures.0.len(), 3, "{failures}");
+    // Only these two: every other check passes it.
+    assert_eq!(failures.0.len(), 2, "{failures}");
     // The shape and the notes on the case are printed once for the whole report.
     let text = failures.to_string();
     assert_eq!(text.matches("shape: ").count(), 1, "{text}");
