@@ -709,8 +709,29 @@ impl Conformance for FluidCase {
     fn implicit(&self, p: DVec3) -> f64 {
         self.fluid.iso() - self.fluid.grid().sample(p)
     }
+    /// Finite differences of the f64 field itself (`Grid::sample`), not the fluid's own
+    /// gradient, so a wrong normal in the fluid cannot agree with a wrong reference. Inside
+    /// the cell of `p` the trilinear field is a cubic polynomial: central differences with a
+    /// step of `1e-6` of the spacing, one-sided next to a cell face (the field is only C⁰
+    /// across it, and the fluid takes the gradient of the cell `p` lies in).
     fn gradient(&self, p: DVec3) -> DVec3 {
-        -self.fluid.gradient(p, false) / self.fluid.grid().spacing()
+        let s = self.fluid.grid().spacing();
+        let h = 1e-6 * s;
+        let lo = (p / s).floor() * s;
+        let mut g = DVec3::ZERO;
+        for i in 0..3 {
+            let (mut a, mut b) = (p, p);
+            if p[i] - h < lo[i] {
+                b[i] += h;
+            } else if p[i] + h >= lo[i] + s {
+                a[i] -= h;
+            } else {
+                a[i] -= h;
+                b[i] += h;
+            }
+            g[i] = (self.implicit(b) - self.implicit(a)) / (b[i] - a[i]);
+        }
+        g
     }
     fn sample_surface(&self, uv: Vec2) -> Vec3A {
         // Out from a particle (inside) along a direction, bisecting the field.
@@ -742,7 +763,19 @@ fn single_drop_conforms() {
         kernel_radius: 4.0,
     });
     let s = check_conformance(&case, &Config::quick()).unwrap_or_else(|e| panic!("{e}"));
-    assert!(s.hits(Check::OnSurface) > 0);
+    assert_hits(&s);
+}
+
+/// Every check saw at least 1/8 of its cases hit the drop (`transform` 1/32: its
+/// translations reach 10^8, where f32 loses a small drop), so a run whose cases all miss
+/// cannot pass silently.
+fn assert_hits(s: &raycast_testkit::Summary) {
+    let mut thin = s.thin(1.0 / 8.0);
+    thin.retain(|&(c, cases, hits)| c != Check::Transform || hits * 32 < cases);
+    assert!(
+        thin.is_empty(),
+        "checks with few hits (check, cases, hits): {thin:?}\n{s}"
+    );
 }
 
 #[test]
@@ -756,8 +789,9 @@ fn random_particle_sets_conform() {
     runner
         .run(&arb_particle_set(), |set| {
             let case = FluidCase::new(set);
-            check_conformance(&case, &Config::quick())
+            let s = check_conformance(&case, &Config::quick())
                 .map_err(|e| TestCaseError::fail(e.to_string()))?;
+            assert_hits(&s);
             Ok(())
         })
         .unwrap();
