@@ -57,7 +57,9 @@
 //!   meets its own is offset along its own leaf's normal, which may cross the other leaf's
 //!   surface (the spawned origin lands on the wrong side); a generic `Intersect` has no
 //!   closest-point query to move the point off the edge, so CSG results waive those cases
-//!   ([`Waiver::Crease`]), about one random tree in eighty.
+//!   ([`Waiver::Crease`]) where the hit lies within `4·|p_error|` of both leaves' surfaces
+//!   ([`Conformance::near_crease`], [`crate::CsgParams::near_seam`]), one to three cases
+//!   over 48 random trees, and never more than [`crease_waiver_limit`] in a run.
 //!
 //! # Remaining exceptions of the built-in shapes
 //!
@@ -66,20 +68,48 @@
 //! `raycast-mesh/tests/conformance.rs`), except:
 //! - an `Implicit` surface given as an f32 closure waives [`Waiver::Recut`] (its sign is
 //!   noise within its rounding band, and a hit found by one marching grid can be lost when
-//!   the range is cut; expression surfaces run all of `interval`);
+//!   the range is cut; expression surfaces run all of `interval`), and holds its normals,
+//!   central differences of the f32 closure, to 3e-3 rad ([`Config::normal_tolerance`]);
 //! - needle and sliver triangles (aspect > 1e3) waive [`Waiver::RayPoint`] (the watertight
 //!   `t` follows the ill-conditioned sheared plane), and run [`Check::Transform`] at the
 //!   quick count only, not at thorough's (open: one needle 1e-3 wide at 2.5e4 gets a world
 //!   hit whose local ray misses by more than the transform's rounding explains);
 //! - CSG trees (`raycast-csg/tests/csg.rs`, random trees of spheres and boxes) run every
-//!   check at [`Config::quick`]'s counts (48 trees), waive [`Waiver::Crease`] (above), and
+//!   check at [`Config::quick`]'s counts (48 trees, every check hitting in every non-empty
+//!   tree, an eighth of the cases over all trees), waive [`Waiver::Crease`] (above), and
 //!   hold their error bounds to the default ceiling times the condition number of the root
 //!   transform (a node's coincidence tolerance, which widens a record only where another
 //!   child crosses the ray within it, is taken in the node's frame and stretched by it).
 //!
-//! Each check is its own seeded proptest run, so a failure shrinks to a minimal case of
-//! that check and is printed with the exact bit patterns of the ray, the interval and the
-//! shape, and Rust source that rebuilds the ray.
+//! # The kept part, and closed solids
+//!
+//! [`Check::Kept`] asks every hit's error box to meet the part [`Conformance::keeps`] keeps,
+//! and [`Check::ClosestHit`] rejects a hit earlier than the first kept reference crossing
+//! (beyond the `t` margin) unless it grazes the surface, lies at an end of the interval, or
+//! `o + t·d` lies on the kept surface within the on-surface tolerance and the ray's rounding
+//! (a crossing the sampled reference stepped over). A shape that says it is open loses
+//! [`Check::Inside`] and the closed-shape part of [`Check::Crossings`]; the suite first
+//! samples the implicit function on a grid over the region and fails `inside` when it
+//! encloses a solid whose whole zero set is kept (the shape forgot `is_closed()`).
+//!
+//! # In-plane rays under a transform
+//!
+//! A ray in the plane of a planar face meets it along a segment; the transform's rounding
+//! tilts the world ray across the face anywhere along it, so a world hit there can lie far
+//! (in `t`) from the local one and still be right. [`Check::Transform`] accepts such a world
+//! hit when it grazes its face and the local ray stays on the kept surface, within the
+//! transform's rounding, from the local hit to it; a world hit across a gap (off the
+//! surface, or in a cut-away part, between the two) is still rejected.
+//!
+//! # Seeds
+//!
+//! Each check is its own proptest run, seeded from the run seed ([`Config::seeding`]:
+//! `PROPTEST_RNG_SEED` when set, else fresh), the stream ([`Config::seed`]) and the check, so
+//! a failure shrinks to a minimal case of that check and is printed with the exact bit
+//! patterns of the ray, the interval and the shape, Rust source that rebuilds the ray, and
+//! the `PROPTEST_RNG_SEED=…` that replays the run ([`replay`] runs the one case). Nothing is
+//! persisted to a file: a persisted case seed would replay against every shape of the
+//! calling file.
 
 use crate::oracle::{clip_box, implicit_roots, ray_f64};
 use crate::report::{RayCase, bits, bits3, interval_source, ray_source, transform_source};
@@ -299,8 +329,10 @@ impl ErrorCeiling {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Waiver {
     /// `t` is not held to the surface: [`Check::OnSurface`] does not hold the f64 point
-    /// `o + t·d` to `p_error` plus [`Config::t_tolerance`], and [`Check::Transform`] neither
-    /// compares the world `t` with the local one nor checks `o_w + t·d_w`. The hit record's
+    /// `o + t·d` to `p_error` plus [`Config::t_tolerance`], [`Check::ClosestHit`] does not
+    /// reject a hit whose `t` comes before the first kept reference crossing, and
+    /// [`Check::Transform`] neither compares the world `t` with the local one nor checks
+    /// `o_w + t·d_w`. The hit record's
     /// own point, its finiteness and its error ceiling are still checked, in both. For shapes
     /// whose `t` is ill-conditioned while the point is not (needle and sliver triangles: the
     /// watertight test's `t` follows the sheared plane).
@@ -831,7 +863,10 @@ const OPEN_REASON: &str = "the shape says it is open (is_closed() is false), and
 
 /// The parts of checks each waiver lifts, as the summary names them.
 const WAIVED_PARTS: &[(Waiver, &str)] = &[
-    (Waiver::RayPoint, "o + t·d held to the surface"),
+    (
+        Waiver::RayPoint,
+        "o + t·d held to the surface (closest_hit: no hit before the first kept crossing)",
+    ),
     (Waiver::Recut, "the hit found again in a cut interval"),
     (
         Waiver::Crease,
@@ -842,7 +877,10 @@ const WAIVED_PARTS: &[(Waiver, &str)] = &[
 /// Whether `waiver` lifts a part of `check`.
 fn waiver_check(waiver: Waiver, check: Check) -> bool {
     match waiver {
-        Waiver::RayPoint => matches!(check, Check::OnSurface | Check::Transform),
+        Waiver::RayPoint => matches!(
+            check,
+            Check::OnSurface | Check::ClosestHit | Check::Transform
+        ),
         Waiver::Recut => check == Check::Interval,
         Waiver::Crease => check == Check::SelfHit,
     }
@@ -1317,16 +1355,23 @@ impl<'a, C: Conformance> Ctx<'a, C> {
     }
 
     /// Whether [`Conformance::keeps`] keeps some point of the box `p ± e`: its centre, a
-    /// corner or a face or edge centre (a kept half-space that meets the box holds a corner).
+    /// corner or a face or edge centre (a kept half-space that meets the box holds a
+    /// corner), else a point of a 17³ grid over it (a kept part narrower than the box, such
+    /// as a needle triangle far out, where f32's rounding of `p` is wider than the needle;
+    /// one narrower than a sixteenth of the box can still slip between the points).
     fn kept_within(&self, p: DVec3, e: DVec3) -> bool {
-        (0..27).any(|k| {
-            let s = DVec3::new(
-                f64::from(k % 3) - 1.0,
-                f64::from(k / 3 % 3) - 1.0,
-                f64::from(k / 9) - 1.0,
-            );
-            self.c.keeps(p + s * e)
-        })
+        let grid = |n: u32| {
+            let h = f64::from(n - 1) / 2.0;
+            (0..n * n * n).any(|k| {
+                let s = DVec3::new(
+                    f64::from(k % n) - h,
+                    f64::from(k / n % n) - h,
+                    f64::from(k / (n * n)) - h,
+                ) / h;
+                self.c.keeps(p + s * e)
+            })
+        };
+        grid(3) || (e != DVec3::ZERO && grid(17))
     }
 
     fn kept(&self, c: &AimCase) -> CaseResult {
@@ -1478,7 +1523,7 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         // No hit before the first crossing of the kept surface: an earlier hit lies in a
         // cut-away part or off the surface, unless the reference cannot see a crossing there
         // (`explains_early`). Only where the reference looks (inside the region).
-        if let Some(h) = hit {
+        if let Some(h) = hit.filter(|_| !self.cfg.waive.contains(&Waiver::RayPoint)) {
             let th = f64::from(h.t);
             let early = roots
                 .first()

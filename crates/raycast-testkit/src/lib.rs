@@ -11,9 +11,14 @@
 //!
 //! Implement [`Conformance`] (the shape, its implicit function `f(p)` in f64 — negative
 //! inside a closed solid — and a way to pick points on it), then call
-//! [`check_conformance`]. Every check of [`Check`] runs as a seeded proptest; a failure
-//! comes back as the minimal case with the exact bit patterns of the ray, the interval and
-//! the shape, and the seed that reproduces it.
+//! [`check_conformance`]. Every check of [`Check`] runs as a proptest seeded by proptest's
+//! own mechanism ([`Seeding`]: `PROPTEST_RNG_SEED` when set, as CI sets it, else fresh
+//! cases each run); a failure comes back as the minimal case with the exact bit patterns of
+//! the ray, the interval and the shape, and the `PROPTEST_RNG_SEED=…` that replays it
+//! ([`replay`] runs one such case again, for a regression test). The [`Summary`] of a passing
+//! run lists every check that ran, with its hits, and every check or part of one that did
+//! not, with the reason ([`Config::skip`], [`Config::waive`], or an open shape's closed-shape
+//! checks).
 //!
 //! ```
 //! use raycast_core::glam::{DVec3, Vec2, Vec3A};
@@ -51,6 +56,77 @@
 //! assert!(summary.hits(raycast_testkit::Check::OnSurface) > 0);
 //! ```
 //!
+//! ## The README's example
+//!
+//! The snippet of the workspace README ("Property-testing your own shape"), with the ball's
+//! own methods hidden; `tests/readme.rs` keeps the two the same.
+//!
+//! <!-- README snippet: begin -->
+//! ```
+//! use raycast_core::Intersect;
+//! use raycast_core::glam::{DVec3, Vec2, Vec3A};
+//! use raycast_testkit::{Config, Conformance, check_conformance};
+//! # use raycast_core::{Aabb, Hit, Interval, NO_PRIM, Ray, SurfaceHit, gamma};
+//! # #[derive(Debug)]
+//! # struct Ball { r: f32 }
+//!
+//! // `Ball { r: f32 }` is your shape (with `Debug`). The suite needs its `Intersect` impl and,
+//! // for a closed solid, these two: a shape that leaves out `is_closed` (the trait's default
+//! // is `false`) is taken for an open surface, and the suite rejects that claim when the
+//! // implicit function below encloses a solid.
+//! impl Intersect for Ball {
+//!     // `bounds`, `intersect` and `surface` are yours (`examples/custom_shape.rs` has a ball's).
+//! #     fn bounds(&self) -> Aabb { Aabb::new(Vec3A::splat(-self.r), Vec3A::splat(self.r)) }
+//! #     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+//! #         if !ray.is_valid() { return None; }
+//! #         let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+//! #         let (a, b) = (d.length_squared(), -o.dot(d));
+//! #         let l = o + (b / a) * d;
+//! #         let r = f64::from(self.r);
+//! #         let disc = a * (r - l.length()) * (r + l.length());
+//! #         if !(disc >= 0.0) { return None; }
+//! #         let q = b + disc.sqrt().copysign(b);
+//! #         let (t0, t1) = ((o.length_squared() - r * r) / q, q / a);
+//! #         let ts = [t0.min(t1) as f32, t0.max(t1) as f32];
+//! #         ts.into_iter().find(|t| range.contains(*t)).map(Hit::at)
+//! #     }
+//! #     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+//! #         let q = (ray.origin.as_dvec3() + f64::from(hit.t) * ray.dir.as_dvec3()).normalize();
+//! #         let (p, n) = ((q * f64::from(self.r)).as_vec3a(), q.as_vec3a());
+//! #         SurfaceHit { t: hit.t, p, p_error: gamma(4) * p.abs(), normal: n, shading_normal: n,
+//! #             uv: Vec2::ZERO, prim: NO_PRIM, part: 0 }
+//! #     }
+//!     fn is_closed(&self) -> bool { true }
+//!     fn contains(&self, p: Vec3A) -> bool { p.length_squared() <= self.r * self.r }
+//! }
+//!
+//! impl Conformance for Ball {
+//!     type Shape = Self;
+//!     fn shape(&self) -> &Self { self }
+//!     // The implicit function in f64, negative inside a closed shape.
+//!     fn implicit(&self, p: DVec3) -> f64 { p.length_squared() - f64::from(self.r).powi(2) }
+//!     // A point on the surface for uv in [0, 1]².
+//!     fn sample_surface(&self, uv: Vec2) -> Vec3A {
+//!         raycast_testkit::params::unit_from_uv(uv).as_vec3a() * self.r
+//!     }
+//! }
+//!
+//! #[test]
+//! fn ball_conforms() {
+//!     // On failure: the minimal case of each failing check and the PROPTEST_RNG_SEED that
+//!     // replays it. The summary lists what ran, what was skipped and why.
+//!     let summary = check_conformance(&Ball { r: 2.5 }, &Config::default()).unwrap();
+//!     assert!(summary.thin(1.0 / 8.0).is_empty(), "{summary}"); // every check saw hits
+//! }
+//! # // `#[test]` functions are left out of a doctest: the same call, run.
+//! # fn main() {
+//! #     let summary = check_conformance(&Ball { r: 2.5 }, &Config::default()).unwrap();
+//! #     assert!(summary.thin(1.0 / 8.0).is_empty(), "{summary}");
+//! #     assert!(summary.ran(raycast_testkit::Check::Inside));
+//! # }
+//! ```
+//! <!-- README snippet: end -->
+//!
 //! `examples/custom_shape.rs` in the workspace root does the same for a sphere
 //! (`cargo run --example custom_shape`). Built-in shapes run the same suite in
 //! `raycast-shapes/tests/conformance.rs` and `raycast-mesh/tests/conformance.rs`.
@@ -71,12 +147,16 @@
 //! The suite's own tests (`tests/broken.rs`) run it on deliberately broken shapes, one or
 //! more per check, and assert that each is caught by the check meant for it: a NaN-passing
 //! interval test (`invalid_rays`), a hit outside the interval (`interval`), `t × (1 + 1e-4)`
-//! and a point 1 % of the radius off with a 3 % bound stated (`on_surface`), an unnormalised
-//! or flipped normal (`normals`), bounds that miss part of the surface (`bounds`), an
-//! any-hit that forgets the interval (`any_hit`), one hit in a thousand dropped
-//! (`closest_hit`), crossings that do not alternate (`crossings`), a solid whose rays from
-//! inside never leave (`inside`), a self-hit after the offset (`self_hit`) and an answer
-//! that flips with the last bit of the ray (`transform`).
+//! and a point 1 % of the radius off with a 3 % bound stated (`on_surface`), a half ball that
+//! forgets its cut, with conservative bounds (`kept`, and `closest_hit`: its hits come
+//! before the first kept crossing), an unnormalised or flipped normal (`normals`, which says
+//! "flipped"), bounds that miss part of the surface (`bounds`), an any-hit that forgets the
+//! interval (`any_hit`), one hit in a thousand dropped (`closest_hit`), crossings that do not
+//! alternate (`crossings`), a solid whose rays from inside never leave and a closed capsule
+//! that forgets `is_closed()` (`inside`), a self-hit after the offset and wrong-side offsets
+//! that [`Waiver::Crease`] may not hide (`self_hit`), and an answer that flips with the last
+//! bit of the ray and an in-plane world hit across a gap between two coplanar faces
+//! (`transform`, which excuses one elsewhere on the face the ray runs along).
 //!
 //! # Strategies
 //!
