@@ -84,14 +84,9 @@ impl Conformance for Ball {
 
 fn main() {
     match check_conformance(&Ball { r: 2.5 }, &Config::default()) {
-        Ok(summary) => {
-            for (check, cases, hits) in summary.checks {
-                println!(
-                    "{:>12}: {cases:>6} cases, {hits:>6} with a hit",
-                    check.name()
-                );
-            }
-        }
+        // Per check: cases and hits; then anything skipped, with its reason, and the run
+        // seed (PROPTEST_RNG_SEED replays it).
+        Ok(summary) => println!("{summary}"),
         Err(failures) => {
             eprintln!("{failures}");
             std::process::exit(1);

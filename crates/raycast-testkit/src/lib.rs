@@ -249,6 +249,11 @@
 //! | csg: NaN and zero-direction rays miss | fast+ | ✓ 0 of 4 report something | ✓ 0 of 4 report something | ✓ 0 of 4 report something |
 //! <!-- end of the extremes table -->
 
+#![allow(
+    clippy::test_attr_in_doctest,
+    reason = "the README's example shows a `#[test]` as a user writes it; its hidden `main` runs the same call"
+)]
+
 pub mod conformance;
 pub mod csg;
 pub mod extremes;

@@ -1176,3 +1176,128 @@ fn an_in_plane_world_hit_across_a_gap_is_caught() {
         "caught {caught} of the {differ} rotations that show the fault"
     );
 }
+
+// ---------------------------------------------------------------------------------------
+// A quad
+
+/// A parallelogram `c + u·e_u + v·e_v` as a user would write it: the plane's `t` in f64,
+/// then `u, v` by the dual edges. With `projects` it takes `u, v` by projecting onto the
+/// edges instead, which is right for rectangles only: a slanted one reports hits in a
+/// sheared copy of itself, inside its bounds but partly off the parallelogram.
+#[derive(Clone, Copy, Debug)]
+struct UserQuad {
+    c: Vec3A,
+    eu: Vec3A,
+    ev: Vec3A,
+    projects: bool,
+}
+
+impl UserQuad {
+    fn new(projects: bool) -> Self {
+        Self {
+            c: Vec3A::new(-1.0, 0.5, 0.25),
+            eu: Vec3A::new(2.0, 0.0, 0.0),
+            ev: Vec3A::new(1.0, 1.5, 0.3),
+            projects,
+        }
+    }
+
+    fn normal(&self) -> DVec3 {
+        self.eu.as_dvec3().cross(self.ev.as_dvec3()).normalize()
+    }
+
+    /// `(u, v)` of a point of the plane, by the dual edges (exact for any parallelogram).
+    fn uv(&self, p: DVec3) -> (f64, f64) {
+        let (u, v) = (self.eu.as_dvec3(), self.ev.as_dvec3());
+        let n = u.cross(v);
+        let q = p - self.c.as_dvec3();
+        (
+            q.dot(v.cross(n)) / n.length_squared(),
+            q.dot(n.cross(u)) / n.length_squared(),
+        )
+    }
+}
+
+impl Intersect for UserQuad {
+    fn bounds(&self) -> Aabb {
+        let (c, u, v) = (self.c, self.eu, self.ev);
+        Aabb::from_points([c, c + u, c + v, c + u + v])
+    }
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        if !ray.is_valid() || range.is_empty() {
+            return None;
+        }
+        let (o, d, n) = (ray.origin.as_dvec3(), ray.dir.as_dvec3(), self.normal());
+        let t = n.dot(self.c.as_dvec3() - o) / n.dot(d);
+        if !(t.is_finite() && range.contains(t as f32)) {
+            return None;
+        }
+        let p = o + t * d;
+        let (a, b) = if self.projects {
+            let q = p - self.c.as_dvec3();
+            let (u, v) = (self.eu.as_dvec3(), self.ev.as_dvec3());
+            (q.dot(u) / u.length_squared(), q.dot(v) / v.length_squared())
+        } else {
+            self.uv(p)
+        };
+        ((0.0..=1.0).contains(&a) && (0.0..=1.0).contains(&b)).then(|| Hit::at(t as f32))
+    }
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        // Back onto the plane in f64; what is left is the rounding to f32.
+        let n = self.normal();
+        let q = ray.origin.as_dvec3() + f64::from(hit.t) * ray.dir.as_dvec3();
+        let p = (q - n * n.dot(q - self.c.as_dvec3())).as_vec3a();
+        let normal = n.as_vec3a();
+        SurfaceHit {
+            t: hit.t,
+            p,
+            p_error: gamma(2) * (p.abs() + self.c.abs()),
+            normal,
+            shading_normal: normal,
+            uv: Vec2::ZERO,
+            prim: NO_PRIM,
+            part: 0,
+        }
+    }
+}
+
+impl Conformance for UserQuad {
+    type Shape = Self;
+    fn shape(&self) -> &Self {
+        self
+    }
+    fn implicit(&self, p: DVec3) -> f64 {
+        self.normal().dot(p - self.c.as_dvec3())
+    }
+    fn gradient(&self, _p: DVec3) -> DVec3 {
+        self.normal()
+    }
+    fn keeps(&self, p: DVec3) -> bool {
+        let (a, b) = self.uv(p);
+        (0.0..=1.0).contains(&a) && (0.0..=1.0).contains(&b)
+    }
+    fn sample_surface(&self, uv: Vec2) -> Vec3A {
+        self.c + uv.x * self.eu + uv.y * self.ev
+    }
+}
+
+#[test]
+fn a_correct_quad_passes_every_check() {
+    let summary = check_conformance(&UserQuad::new(false), &Config::default()).unwrap();
+    let thin = summary.thin(1.0 / 8.0);
+    assert!(thin.is_empty(), "{thin:?}");
+}
+
+/// The slanted quad tested by projection onto its edges: its stray hits lie on its plane
+/// and inside its bounds, so only the kept-part checks see them (and `closest_hit` the
+/// hits it loses in the corners the sheared copy leaves out).
+#[test]
+fn a_slanted_quad_tested_by_projection_is_caught() {
+    let failures = check_conformance(&UserQuad::new(true), &Config::default())
+        .expect_err("a quad that tests the wrong parallelogram passed");
+    assert!(failures.caught(Check::Kept), "{failures}");
+    assert!(failures.caught(Check::ClosestHit), "{failures}");
+    for check in [Check::OnSurface, Check::Normals, Check::Bounds] {
+        assert!(!failures.caught(check), "{check:?}: {failures}");
+    }
+}
