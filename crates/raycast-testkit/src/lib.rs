@@ -148,8 +148,9 @@
 //! more per check, and assert that each is caught by the check meant for it: a NaN-passing
 //! interval test (`invalid_rays`), a hit outside the interval (`interval`), `t × (1 + 1e-4)`
 //! and a point 1 % of the radius off with a 3 % bound stated (`on_surface`), a half ball that
-//! forgets its cut, with conservative bounds (`kept`, and `closest_hit`: its hits come
-//! before the first kept crossing), an unnormalised or flipped normal (`normals`, which says
+//! forgets its cut, with conservative bounds, and a slanted quad that tests its plane's
+//! point against its bounding box (`kept`, and `closest_hit`: their stray hits come before
+//! the first kept crossing), an unnormalised or flipped normal (`normals`, which says
 //! "flipped"), bounds that miss part of the surface (`bounds`), an any-hit that forgets the
 //! interval (`any_hit`), one hit in a thousand dropped (`closest_hit`), crossings that do not
 //! alternate (`crossings`), a solid whose rays from inside never leave and a closed capsule

@@ -1181,24 +1181,24 @@ fn an_in_plane_world_hit_across_a_gap_is_caught() {
 // A quad
 
 /// A parallelogram `c + u·e_u + v·e_v` as a user would write it: the plane's `t` in f64,
-/// then `u, v` by the dual edges. With `projects` it takes `u, v` by projecting onto the
-/// edges instead, which is right for rectangles only: a slanted one reports hits in a
-/// sheared copy of itself, inside its bounds but partly off the parallelogram.
+/// then `u, v` by the dual edges. With `boxed` it tests the plane's point against its
+/// bounding box instead of its edges, which is right for an axis-aligned rectangle only: a
+/// slanted one reports hits on its plane off the parallelogram, all inside its bounds.
 #[derive(Clone, Copy, Debug)]
 struct UserQuad {
     c: Vec3A,
     eu: Vec3A,
     ev: Vec3A,
-    projects: bool,
+    boxed: bool,
 }
 
 impl UserQuad {
-    fn new(projects: bool) -> Self {
+    fn new(boxed: bool) -> Self {
         Self {
             c: Vec3A::new(-1.0, 0.5, 0.25),
             eu: Vec3A::new(2.0, 0.0, 0.0),
             ev: Vec3A::new(1.0, 1.5, 0.3),
-            projects,
+            boxed,
         }
     }
 
@@ -1233,14 +1233,14 @@ impl Intersect for UserQuad {
             return None;
         }
         let p = o + t * d;
-        let (a, b) = if self.projects {
-            let q = p - self.c.as_dvec3();
-            let (u, v) = (self.eu.as_dvec3(), self.ev.as_dvec3());
-            (q.dot(u) / u.length_squared(), q.dot(v) / v.length_squared())
+        let inside = if self.boxed {
+            let b = self.bounds();
+            p.cmpge(b.min.as_dvec3()).all() && p.cmple(b.max.as_dvec3()).all()
         } else {
-            self.uv(p)
+            let (a, b) = self.uv(p);
+            (0.0..=1.0).contains(&a) && (0.0..=1.0).contains(&b)
         };
-        ((0.0..=1.0).contains(&a) && (0.0..=1.0).contains(&b)).then(|| Hit::at(t as f32))
+        inside.then(|| Hit::at(t as f32))
     }
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
         // Back onto the plane in f64; what is left is the rounding to f32.
@@ -1288,16 +1288,34 @@ fn a_correct_quad_passes_every_check() {
     assert!(thin.is_empty(), "{thin:?}");
 }
 
-/// The slanted quad tested by projection onto its edges: its stray hits lie on its plane
-/// and inside its bounds, so only the kept-part checks see them (and `closest_hit` the
-/// hits it loses in the corners the sheared copy leaves out).
+/// The slanted quad tested against its bounding box: its stray hits lie on its plane and
+/// inside its bounds and it loses none, so only the kept-part checks see them:
+/// `closest_hit` (12 000 cases) at every run; `kept` needs more cases than its default 256,
+/// because an aimed ray lands off the quad only when its target is jittered far from it.
 #[test]
-fn a_slanted_quad_tested_by_projection_is_caught() {
+fn a_slanted_quad_tested_against_its_box_is_caught() {
     let failures = check_conformance(&UserQuad::new(true), &Config::default())
-        .expect_err("a quad that tests the wrong parallelogram passed");
-    assert!(failures.caught(Check::Kept), "{failures}");
-    assert!(failures.caught(Check::ClosestHit), "{failures}");
-    for check in [Check::OnSurface, Check::Normals, Check::Bounds] {
-        assert!(!failures.caught(check), "{check:?}: {failures}");
+        .expect_err("a quad that tests its box passed");
+    let closest = failures.of(Check::ClosestHit).expect("closest_hit");
+    assert!(
+        closest
+            .message
+            .contains("before the first crossing of the kept surface"),
+        "{closest}"
+    );
+    assert!(
+        failures
+            .0
+            .iter()
+            .all(|f| matches!(f.check, Check::ClosestHit | Check::Kept)),
+        "{failures}"
+    );
+    let many = Config {
+        cases: 8192,
+        ..Config::default()
     }
+    .only(&[Check::Kept]);
+    let failures = check_conformance(&UserQuad::new(true), &many)
+        .expect_err("a quad that tests its box passed kept");
+    assert!(failures.caught(Check::Kept), "{failures}");
 }
