@@ -1723,37 +1723,31 @@ impl<'a, C: Conformance> Ctx<'a, C> {
         }
         // Probe between, before and after the crossings: the inside test and the implicit
         // function must agree with the enter/exit flags.
-        // A pair of crossings within the `t` margin of each other is a touch (a ray grazing
-        // an edge enters and leaves at one point), whose order rounding decides: it says
-        // nothing of the inside on either side, and is left out of the probes.
         let (o, d) = ray_f64(ray);
-        let mut list: Vec<(f64, bool)> = Vec::with_capacity(out.len());
-        let mut i = 0;
-        while i < out.len() {
-            let t = f64::from(out[i].hit.t);
-            let touch = out.get(i + 1).is_some_and(|x| {
-                x.entering != out[i].entering
-                    && (f64::from(x.hit.t) - t).abs() <= self.t_margin(ray, t)
-            });
-            if touch {
-                i += 2;
-            } else {
-                list.push((t, out[i].entering));
-                i += 1;
-            }
-        }
-        let (Some(&(t_first, first)), Some(&(t_last, last))) = (list.first(), list.last()) else {
-            return Ok(true);
-        };
+        let ts: Vec<f64> = out.iter().map(|x| f64::from(x.hit.t)).collect();
         let span = self.size / d.length();
-        let mut probes: Vec<(f64, bool)> = list
+        let mut probes: Vec<(f64, bool)> = ts
             .windows(2)
-            .map(|w| (0.5 * (w[0].0 + w[1].0), w[0].1))
+            .zip(&out)
+            .map(|(w, x)| (0.5 * (w[0] + w[1]), x.entering))
             .collect();
-        let before = t_first - 0.5 * span.min(t_first - f64::from(range.min)).max(0.0);
-        probes.push((before, !first));
-        let after = t_last + 0.5 * span.min(f64::from(range.max) - t_last).max(0.0);
-        probes.push((after, last));
+        // A ray grazing an edge enters and leaves at one point, and rounding may list the
+        // two the other way round: an exit then an entry within the `t` margin at an end of
+        // the list says nothing of the inside beyond that end, which is then not probed.
+        let swapped = |i: usize, j: usize| {
+            !out[i].entering
+                && out[j].entering
+                && (ts[j] - ts[i]).abs() <= self.t_margin(ray, ts[i])
+        };
+        let n = out.len();
+        if !(n >= 2 && swapped(0, 1)) {
+            let before = ts[0] - 0.5 * span.min(ts[0] - f64::from(range.min)).max(0.0);
+            probes.push((before, !out[0].entering));
+        }
+        if !(n >= 2 && swapped(n - 2, n - 1)) {
+            let after = ts[n - 1] + 0.5 * span.min(f64::from(range.max) - ts[n - 1]).max(0.0);
+            probes.push((after, out[n - 1].entering));
+        }
         for (t, inside) in probes {
             let p = o + t * d;
             if let Some(truth) = self.clearly_inside(p) {
