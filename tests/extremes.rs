@@ -1,4 +1,4 @@
-//! The extremes suite (issue 5): named deterministic cases against the facade's shapes and
+//! The extremes suite: named deterministic cases against the facade's shapes and
 //! meshes, each run under every `Accuracy` preset. Prints the table
 //! (`cargo test -p raycast --test extremes -- --nocapture`, which `cargo xtask extremes`
 //! runs) and fails where a preset breaks the guarantee it documents (`Fast` promises

@@ -1,7 +1,7 @@
 //! Every shape of `raycast-shapes` through the `raycast-testkit` conformance suite, under
 //! the presets that promise error bounds (`Robust`, `Exact`), against the implicit
-//! function of issue 3 as written (f64). One spec per shape: the function, the kept part of
-//! partial shapes, and a parametrisation to aim rays with.
+//! function of each surface, written out in f64. One spec per shape: the function, the
+//! kept part of partial shapes, and a parametrisation to aim rays with.
 
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{Aabb, Accuracy, Intersect, Interval, Ray};

@@ -1,4 +1,4 @@
-//! The numerical extremes of issue 3: far and small spheres with a stated `t` bound, grazing
+//! The numerical extremes of the shapes: far and small spheres with a stated `t` bound, grazing
 //! rays, rays along axes, through apexes and in a disk's plane, NaN/inf parameters, partial
 //! shapes seen through their cut-away parts, and `Quadric` against every special quadric.
 

@@ -1,5 +1,5 @@
 //! The conformance suite: every property of the [`Intersect`] contract, checked by
-//! proptest against the f64 implicit function of the surface (issue 5's list).
+//! proptest against the f64 implicit function of the surface.
 //!
 //! A hit point `p` with error bound `e` is accepted when the true surface can pass through
 //! its error box: to first order, `|f(p)| ≤ (1 + 10⁻³)·Σᵢ |∂ᵢf(p)|·eᵢ` (pbrt-v4 §6.8's

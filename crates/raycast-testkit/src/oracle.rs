@@ -63,7 +63,7 @@ pub fn sphere(s: &SphereParams, ray: &Ray, range: Interval) -> Option<f64> {
 }
 
 /// The closest hit of a sphere cut to `z_min ≤ z ≤ z_max` and `φ ≤ phi_max` (degrees), with
-/// `z` and `φ = atan2(y, x) ∈ [0, 360)` taken of `p − center` (the partial sphere of issue 3).
+/// `z` and `φ = atan2(y, x) ∈ [0, 360)` taken of `p − center`.
 #[must_use]
 pub fn partial_sphere(
     s: &SphereParams,
