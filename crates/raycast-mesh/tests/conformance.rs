@@ -202,12 +202,20 @@ fn triangles_including_slivers() {
             let sliver = aspect(&tri) > 1e3;
             let what = format!("triangle {tri:?}");
             if sliver {
-                let config = config.waiving(&[Waiver::RayPoint]);
+                // 256 cases, not the quick 64: at a tenth of the cases hitting, 64 leave the
+                // least share (1/32) to chance at fresh seeds.
+                let config = Config {
+                    cases: 256,
+                    ..config.waiving(&[Waiver::RayPoint])
+                };
                 let rest = config.clone().skipping(&[Check::Kept, Check::Transform]);
                 check(&spec, &rest, &what, 1.0 / 32.0, false);
-                let fixed = config
-                    .only(&[Check::Transform])
-                    .with_fixed_run_seed(0x5eed_0005);
+                let fixed = Config {
+                    cases: Config::quick().cases,
+                    ..config
+                }
+                .only(&[Check::Transform])
+                .with_fixed_run_seed(0x5eed_0005);
                 // No least share here: a needle's world casts through a strong transform
                 // legitimately miss it (none may hit).
                 if let Err(f) = check_conformance(&spec, &fixed) {
