@@ -242,16 +242,14 @@ fn closed_and_open_meshes() {
                 raycast_core::Intersect::is_closed(&spec.shape),
                 params.closed
             );
-            // An open mesh's implicit function is signed by the side of the nearest
-            // triangle's plane: next to a fold, a spawned origin offset along one triangle's
-            // normal can lie behind the neighbour's plane, as at a CSG seam. Those cases
-            // (within four p_error of two triangles, at most one in 32) are waived.
-            let config = Config::quick().with_seed(i as u64);
-            let config = if params.closed {
-                config
-            } else {
-                config.waiving(&[Waiver::Crease])
-            };
+            // Next to an edge, a spawned origin offset along one triangle's normal can cross
+            // the neighbour's plane, as at a CSG seam: behind an open mesh's nearest-plane
+            // side at a fold, outside a closed one when spawned inward at a convex edge.
+            // Those cases (within four p_error of two triangles, at most one in 32) are
+            // waived.
+            let config = Config::quick()
+                .with_seed(i as u64)
+                .waiving(&[Waiver::Crease]);
             check(
                 &spec,
                 &config,
