@@ -1,7 +1,7 @@
 //! Every shape of `raycast-shapes` through the `raycast-testkit` conformance suite, under
 //! the presets that promise error bounds (`Robust`, `Exact`), against the implicit
-//! function of issue 3 as written (f64). One spec per shape: the function, the kept part of
-//! partial shapes, and a parametrisation to aim rays with.
+//! function of each surface, written out in f64. One spec per shape: the function, the
+//! kept part of partial shapes, and a parametrisation to aim rays with.
 
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{Aabb, Accuracy, Intersect, Interval, Ray};
@@ -435,6 +435,61 @@ fn disks() {
     check(&spec, &Config::default());
 }
 
+/// Quads (parallelograms): a rectangle facing down as the Cornell box's light does, a
+/// slanted parallelogram, and a small one far out, each against the plane's exact root
+/// kept where its `u, v` (by the dual edges, in f64) lie in `[0, 1]`.
+#[test]
+fn quads() {
+    let cases = [
+        // Mitsuba's Cornell light: y = 0.99, facing −y (edges along z then x).
+        (
+            Vec3A::new(-0.235, 0.99, -0.22),
+            Vec3A::new(0.0, 0.0, 0.44),
+            Vec3A::new(0.47, 0.0, 0.0),
+        ),
+        (
+            Vec3A::new(1.0, -2.0, 0.5),
+            Vec3A::new(2.0, 0.5, -0.25),
+            Vec3A::new(0.75, 1.5, 1.0),
+        ),
+        (
+            Vec3A::new(3e3, -1e3, 2e3),
+            Vec3A::new(0.1, 0.0, 0.02),
+            Vec3A::new(0.0, 0.05, 0.0),
+        ),
+    ];
+    for (i, (c, eu, ev)) in cases.into_iter().enumerate() {
+        let shape = Quad::new(c, eu, ev).unwrap();
+        let (cd, u, v) = (c.as_dvec3(), eu.as_dvec3(), ev.as_dvec3());
+        let n = u.cross(v);
+        let unit = n.normalize();
+        let (du, dv) = (
+            v.cross(n) / n.length_squared(),
+            n.cross(u) / n.length_squared(),
+        );
+        let keep = move |p: DVec3| {
+            let q = p - cd;
+            (0.0..=1.0).contains(&q.dot(du)) && (0.0..=1.0).contains(&q.dot(dv))
+        };
+        let spec = spec(
+            shape,
+            move |p| unit.dot(p - cd),
+            move |uv| cd + f64::from(uv.x) * u + f64::from(uv.y) * v,
+        )
+        .with_gradient(move |_| unit)
+        .keeping(keep)
+        .with_oracle(move |ray, range| {
+            let (o, d) = oracle::ray_f64(ray);
+            let t = n.dot(cd - o) / n.dot(d);
+            in_range(vec![t], range)
+                .into_iter()
+                .filter(|t| t.is_finite() && keep(o + *t * d))
+                .collect()
+        });
+        check(&spec, &Config::default().with_seed(i as u64));
+    }
+}
+
 #[test]
 fn quadrics_by_matrix() {
     for (i, q) in samples(&arb_quadric(), 6, 5).into_iter().enumerate() {
@@ -565,7 +620,14 @@ fn implicit_closures() {
     // one marching grid can be lost when the range is cut to [min, t] (a different grid):
     // that part of `Interval` is waived, "t lies in the range" still holds. Expression
     // surfaces (f64) keep all of it; see `implicit_expressions`.
-    check(&spec, &Config::quick().waiving(&[Waiver::Recut]));
+    // Its normals are central differences of the f32 closure (`Implicit::gradient`), which
+    // its rounding turns past the default 1e-3 rad now and then (1.01e-3 rad seen among
+    // fresh seeds): held to 3e-3 rad.
+    let config = Config {
+        normal_tolerance: 3e-3,
+        ..Config::quick()
+    };
+    check(&spec, &config.waiving(&[Waiver::Recut]));
 }
 
 #[test]
@@ -764,4 +826,56 @@ fn closed_paraboloids() {
     }
     assert!(Paraboloid::closed(1.0, 2.0).unwrap().is_closed());
     assert!(!Paraboloid::open(1.0, 2.0).unwrap().is_closed());
+}
+
+/// The closed cylinder of radius 0.75, z in [-0.5, 1.25], with its exact implicit function
+/// and face gradients (as `closed_cylinders` describes it).
+fn closed_cylinder_spec(a: Accuracy) -> Spec<Cylinder> {
+    let (r, z0, z1) = (0.75f64, -0.5f64, 1.25f64);
+    let shape = Cylinder::closed(r as f32, z0 as f32, z1 as f32)
+        .unwrap()
+        .with_accuracy(a);
+    let f = move |p: DVec3| (p.truncate().length() - r).max(z0 - p.z).max(p.z - z1);
+    spec(shape, f, move |uv| capped_point(uv, z0, z1, |_| r)).with_gradient(move |p| {
+        let side = p.truncate().length() - r;
+        capped(
+            side,
+            DVec3::new(p.x, p.y, 0.0).normalize_or_zero(),
+            z0,
+            z1,
+            p.z,
+        )
+        .1
+    })
+}
+
+/// A ray in the plane of the top cap, under a strongly anisotropic transform: the world ray,
+/// tilted across the cap by the transform's rounding, hits the cap at t = −4.57e-9 while the
+/// local ray, exactly in the cap's plane, hits the side at t = −1.67e-8. Both are right (an
+/// in-plane ray meets a planar face along a segment); `transform` accepts it, as it does at
+/// `Config::thorough()`'s counts, where the case was found.
+#[test]
+fn an_in_plane_ray_on_a_cap_under_an_anisotropic_transform_is_excused() {
+    use raycast_core::glam::Affine3A;
+    use raycast_testkit::{Replay, replay};
+    let m = Affine3A::from_cols(
+        Vec3A::new(39.656742, -274.43463, -0.24625127),
+        Vec3A::new(-0.35507843, -0.05047238, -0.933473),
+        Vec3A::new(-0.4535822, -0.06570221, 0.17608798),
+        Vec3A::ZERO,
+    );
+    let case = Replay {
+        ray: Ray::new(
+            Vec3A::new(0.15086648, 0.0, 1.25),
+            Vec3A::new(53984290.0, 0.0, 0.0),
+        ),
+        range: Interval::ALL,
+        extra: Vec3A::X,
+        transform: Some(raycast_core::Transform::try_from_affine(m).unwrap()),
+    };
+    for a in PRESETS {
+        let spec = closed_cylinder_spec(a);
+        let hit = replay(&spec, &Config::thorough(), Check::Transform, &case);
+        assert_eq!(hit, Ok(true), "{a:?}");
+    }
 }
