@@ -92,8 +92,8 @@ fn workspace_root() -> PathBuf {
 }
 
 /// The proptest seed CI pins unless `PROPTEST_RNG_SEED` is set: a landing is judged on
-/// the same cases every run. Plain `cargo test` draws fresh cases each time; a failure it
-/// finds goes in the test's `.proptest-regressions` file, which every run replays first.
+/// the same cases every run. It is also the conformance suite's default run seed
+/// (`raycast_testkit::DEFAULT_RUN_SEED`, held equal by a testkit test).
 const PROPTEST_SEED: &str = "20261218";
 
 /// One named step: a cargo invocation that must succeed.

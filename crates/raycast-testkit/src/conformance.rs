@@ -109,7 +109,8 @@
 //! # Seeds
 //!
 //! Each check is its own proptest run, seeded from the run seed ([`Config::seeding`]:
-//! `PROPTEST_RNG_SEED` when set, else fresh), the stream ([`Config::seed`]) and the check, so
+//! `PROPTEST_RNG_SEED` when set, `fresh` for a new one, else CI's [`DEFAULT_RUN_SEED`]),
+//! the stream ([`Config::seed`]) and the check, so
 //! a failure shrinks to a minimal case of that check and is printed with the exact bit
 //! patterns of the ray, the interval and the shape, Rust source that rebuilds the ray, and
 //! the `PROPTEST_RNG_SEED=…` that replays the run ([`replay`] runs the one case). Nothing is
@@ -363,35 +364,44 @@ pub enum Waiver {
 /// Where a run's seed comes from ([`Config::seeding`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Seeding {
-    /// proptest's own mechanism: the value of `PROPTEST_RNG_SEED` when it is set (a decimal
-    /// `u64`; any other text is hashed, so it pins the cases too), else a fresh seed per run.
-    /// `cargo xtask ci` sets it, so CI judges every landing on the same cases; a plain
-    /// `cargo test` draws new ones. A failure prints the value that replays it.
+    /// proptest's variable: the value of `PROPTEST_RNG_SEED` when it is set (a decimal
+    /// `u64`; `fresh` draws a new seed from the operating system's randomness; any other
+    /// text is hashed, so it pins the cases too), else [`DEFAULT_RUN_SEED`], the seed
+    /// `cargo xtask ci` pins. A plain `cargo test` thus runs the cases CI judged, and
+    /// `PROPTEST_RNG_SEED=fresh cargo test` explores new ones. A failure prints the value
+    /// that replays it.
     Proptest,
     /// Always this run seed, whatever the environment: the same cases on every run.
     Fixed(u64),
 }
 
+/// The run seed of [`Seeding::Proptest`] when `PROPTEST_RNG_SEED` is unset: the one
+/// `cargo xtask ci` sets (a fixed default keeps a user's `cargo test` on the cases a landing
+/// was judged on; fresh cases are asked for by name).
+pub const DEFAULT_RUN_SEED: u64 = 20_261_218;
+
 impl Seeding {
-    /// The run seed: `PROPTEST_RNG_SEED`'s (or a fresh one), or the fixed one.
+    /// The run seed: `PROPTEST_RNG_SEED`'s (a fresh one for `fresh`), the default, or the
+    /// fixed one.
     #[must_use]
     pub fn run_seed(self) -> u64 {
         match self {
             Self::Fixed(seed) => seed,
             Self::Proptest => match std::env::var(PROPTEST_RNG_SEED) {
-                Ok(text) => text.trim().parse().unwrap_or_else(|_| {
-                    // FNV-1a of the text: pinned, if not by a number.
-                    text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-                        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-                    })
-                }),
-                Err(_) => {
+                Ok(text) if text.trim() == "fresh" => {
                     use std::hash::{BuildHasher, Hasher};
                     // `RandomState` is keyed from the operating system's randomness.
                     let mut h = std::collections::hash_map::RandomState::new().build_hasher();
                     h.write_u64(0x5eed);
                     h.finish()
                 }
+                Ok(text) => text.trim().parse().unwrap_or_else(|_| {
+                    // FNV-1a of the text: pinned, if not by a number.
+                    text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+                        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+                    })
+                }),
+                Err(_) => DEFAULT_RUN_SEED,
             },
         }
     }

@@ -12,8 +12,8 @@
 //! Implement [`Conformance`] (the shape, its implicit function `f(p)` in f64 — negative
 //! inside a closed solid — and a way to pick points on it), then call
 //! [`check_conformance`]. Every check of [`Check`] runs as a proptest seeded by proptest's
-//! own mechanism ([`Seeding`]: `PROPTEST_RNG_SEED` when set, as CI sets it, else fresh
-//! cases each run); a failure comes back as the minimal case with the exact bit patterns of
+//! variable ([`Seeding`]: `PROPTEST_RNG_SEED` when set, `PROPTEST_RNG_SEED=fresh` for new
+//! cases, else the seed CI pins); a failure comes back as the minimal case with the exact bit patterns of
 //! the ray, the interval and the shape, and the `PROPTEST_RNG_SEED=…` that replays it
 //! ([`replay`] runs one such case again, for a regression test). The [`Summary`] of a passing
 //! run lists every check that ran, with its hits, and every check or part of one that did
@@ -266,8 +266,8 @@ pub mod rng;
 pub mod strategy;
 
 pub use conformance::{
-    Check, Config, Conformance, ErrorCeiling, Failure, Failures, Replay, Seeding, Skipped, Summary,
-    Waiver, check_conformance, replay,
+    Check, Config, Conformance, DEFAULT_RUN_SEED, ErrorCeiling, Failure, Failures, Replay, Seeding,
+    Skipped, Summary, Waiver, check_conformance, replay,
 };
 pub use csg::{CsgLeaf, CsgOp, CsgParams, arb_csg};
 pub use params::{MeshParams, QuadricKind, QuadricParams, SphereParams, Triangle};

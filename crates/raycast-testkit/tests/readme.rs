@@ -53,3 +53,19 @@ fn the_readme_snippet_is_the_doctest() {
         "README.md's testkit snippet differs from the doctest in crates/raycast-testkit/src/lib.rs"
     );
 }
+
+#[test]
+fn ci_pins_the_conformance_suites_default_seed() {
+    // `cargo xtask ci` sets PROPTEST_RNG_SEED to its constant; a plain `cargo test` runs the
+    // conformance suite at `DEFAULT_RUN_SEED`: the two must name the same cases.
+    let xtask = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../xtask/src/main.rs"),
+    )
+    .unwrap();
+    let line = xtask
+        .lines()
+        .find(|l| l.starts_with("const PROPTEST_SEED: &str = "))
+        .expect("xtask names its proptest seed");
+    let pinned: u64 = line.split('"').nth(1).unwrap().parse().unwrap();
+    assert_eq!(pinned, raycast_testkit::DEFAULT_RUN_SEED);
+}
