@@ -317,9 +317,9 @@ pub struct Film {
     full_width: u32,
     full_height: u32,
     window: Window,
-    rgb: Vec<Vec3>,
-    aov: Vec<AovSample>,
-    samples: Vec<u32>,
+    pub(crate) rgb: Vec<Vec3>,
+    pub(crate) aov: Vec<AovSample>,
+    pub(crate) samples: Vec<u32>,
 }
 
 impl Film {
@@ -467,211 +467,106 @@ impl Film {
         }
     }
 
+    /// Rows `y0..y1` of the film (clipped to its window), as a film of their own.
+    #[must_use]
+    pub fn rows(&self, y0: u32, y1: u32) -> Self {
+        let win = Window {
+            y0: y0.clamp(self.window.y0, self.window.y1),
+            y1: y1.clamp(self.window.y0, self.window.y1),
+            ..self.window
+        };
+        let w = self.window.width() as usize;
+        let (a, b) = (
+            (win.y0 - self.window.y0) as usize * w,
+            (win.y1 - self.window.y0) as usize * w,
+        );
+        Self {
+            full_width: self.full_width,
+            full_height: self.full_height,
+            window: win,
+            rgb: self.rgb[a..b].to_vec(),
+            aov: self.aov[a..b].to_vec(),
+            samples: self.samples[a..b].to_vec(),
+        }
+    }
+
+    /// Copies every pixel of `part` (a film of the same image) into this film; pixels of
+    /// `part` outside this film's window are left out.
+    pub fn paste(&mut self, part: &Self) {
+        let win = part.window;
+        let mut k = 0;
+        for j in win.y0..win.y1 {
+            for i in win.x0..win.x1 {
+                if self.window.contains(i, j) {
+                    let at = self.index(i, j);
+                    self.rgb[at] = part.rgb[k];
+                    self.aov[at] = part.aov[k];
+                    self.samples[at] = part.samples[k];
+                }
+                k += 1;
+            }
+        }
+    }
+
+    /// What [`Film::write`] writes: this film's image with `aovs`.
+    fn spec(&self, tone: ToneMap, aovs: &[Aov]) -> crate::ImageSpec {
+        crate::ImageSpec {
+            full: self.full_size(),
+            window: self.window,
+            aovs: aovs.to_vec(),
+            tone,
+            split: None,
+        }
+    }
+
     /// Writes an 8-bit sRGB PNG after the tone map `tone`, atomically.
     pub fn write_png(&self, path: &Path, tone: ToneMap) -> Result<(), ImageError> {
-        let png_err = |source| ImageError::Png {
-            path: path.to_owned(),
-            source,
-        };
-        write_atomically(path, |file| {
-            let mut enc = png::Encoder::new(file, self.width(), self.height());
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-            let mut w = enc.write_header().map_err(png_err)?;
-            w.write_image_data(&self.to_srgb8(tone)).map_err(png_err)?;
-            w.finish().map_err(png_err)
+        crate::write_image(path, &self.spec(tone, &[]), |sink| {
+            crate::stream::send_rows(self, 16, sink)
         })
     }
 
     /// Writes a 32-bit float EXR with channels `R`, `G`, `B` and those of `aovs`, the
     /// film's window as the data window and the full image as the display window,
-    /// atomically.
+    /// atomically (the layout is in [`crate::write_image`]'s module).
     #[cfg(feature = "exr")]
     pub fn write_exr(&self, path: &Path, aovs: &[Aov]) -> Result<(), ImageError> {
-        use exr::prelude::{
-            AnyChannel, AnyChannels, Encoding, FlatSamples, Image, ImageAttributes, IntegerBounds,
-            Layer, LayerAttributes, WritableImage,
-        };
-        let plane = |f: &dyn Fn(usize) -> f32| (0..self.rgb.len()).map(f).collect::<Vec<f32>>();
-        let mut channels = vec![
-            ("R", plane(&|k| self.rgb[k].x)),
-            ("G", plane(&|k| self.rgb[k].y)),
-            ("B", plane(&|k| self.rgb[k].z)),
-        ];
-        for aov in Aov::ALL.into_iter().filter(|a| aovs.contains(a)) {
-            match aov {
-                Aov::T => channels.push(("t", plane(&|k| self.aov[k].t))),
-                Aov::Normal => {
-                    channels.push(("normal.X", plane(&|k| self.aov[k].normal.x)));
-                    channels.push(("normal.Y", plane(&|k| self.aov[k].normal.y)));
-                    channels.push(("normal.Z", plane(&|k| self.aov[k].normal.z)));
-                }
-                Aov::ObjectId => {
-                    channels.push(("object_id", plane(&|k| self.aov[k].object_id as f32)));
-                }
-                Aov::PrimId => channels.push(("prim_id", plane(&|k| self.aov[k].prim_id as f32))),
-                Aov::Albedo => {
-                    channels.push(("albedo.R", plane(&|k| self.aov[k].albedo.x)));
-                    channels.push(("albedo.G", plane(&|k| self.aov[k].albedo.y)));
-                    channels.push(("albedo.B", plane(&|k| self.aov[k].albedo.z)));
-                }
-                Aov::Samples => channels.push(("samples", plane(&|k| self.samples[k] as f32))),
-            }
-        }
-        let list: Vec<AnyChannel<FlatSamples>> = channels
-            .into_iter()
-            .map(|(name, v)| AnyChannel::new(name, FlatSamples::F32(v)))
-            .collect();
-        let size = (self.width() as usize, self.height() as usize);
-        let position = (self.window.x0 as i32, self.window.y0 as i32);
-        let attributes = LayerAttributes {
-            layer_position: position.into(),
-            ..LayerAttributes::default()
-        };
-        let layer = Layer::new(
-            size,
-            attributes,
-            Encoding::FAST_LOSSLESS,
-            AnyChannels::sort(list.into()),
-        );
-        let display = IntegerBounds::new(
-            (0, 0),
-            (self.full_width as usize, self.full_height as usize),
-        );
-        let image = Image::new(ImageAttributes::new(display), layer);
-        write_atomically(path, |file| {
-            image
-                .write()
-                .to_buffered(file)
-                .map_err(|source| ImageError::Exr {
-                    path: path.to_owned(),
-                    reading: false,
-                    source,
-                })
+        crate::write_image(path, &self.spec(ToneMap::default(), aovs), |sink| {
+            crate::stream::send_rows(self, 16, sink)
         })
     }
 
-    /// Reads an EXR written by [`Film::write_exr`]: the film (window and full size from
-    /// the data and display windows) and the AOVs whose channels it holds. Channels of AOVs
-    /// the file lacks read as their miss values (sample counts as `0`).
+    /// Reads an EXR written by [`Film::write_exr`] (or by a render or a merge): the film
+    /// (window and full size from the data and display windows) and the AOVs whose
+    /// channels it holds. Channels of AOVs the file lacks read as their miss values
+    /// (sample counts as `0`).
     #[cfg(feature = "exr")]
     pub fn read_exr(path: &Path) -> Result<(Self, Vec<Aov>), ImageError> {
-        use exr::prelude::{ReadChannels, ReadLayers};
-        let not_raycast = |problem: String| ImageError::NotRaycast {
-            path: path.to_owned(),
-            problem,
-        };
-        let image = exr::prelude::read()
-            .no_deep_data()
-            .largest_resolution_level()
-            .all_channels()
-            .first_valid_layer()
-            .all_attributes()
-            .from_file(path)
-            .map_err(|source| ImageError::Exr {
-                path: path.to_owned(),
-                reading: true,
-                source,
-            })?;
-        let display = image.attributes.display_window;
-        let layer = &image.layer_data;
-        let (pos, size) = (layer.attributes.layer_position, layer.size);
-        let coord = |v: i64| u32::try_from(v).ok();
-        let (full_w, full_h) = (coord(display.size.0 as i64), coord(display.size.1 as i64));
-        let window = (
-            coord(i64::from(pos.0) - i64::from(display.position.0)),
-            coord(i64::from(pos.1) - i64::from(display.position.1)),
-            coord(size.0 as i64),
-            coord(size.1 as i64),
-        );
-        let (Some(full_w), Some(full_h), (Some(x0), Some(y0), Some(w), Some(h))) =
-            (full_w, full_h, window)
-        else {
-            return Err(not_raycast(format!(
-                "data window at {pos:?} of size {size:?} is not inside the display window"
-            )));
-        };
-        let window = Window {
-            x0,
-            y0,
-            x1: x0.saturating_add(w),
-            y1: y0.saturating_add(h),
-        };
-        if !window.fits(full_w, full_h) {
-            return Err(not_raycast(format!(
-                "data window {window} is not inside the {full_w}x{full_h} display window"
-            )));
+        let mut rows = crate::ExrRows::open(path)?;
+        let info = rows.info().clone();
+        let mut film = Self::windowed(info.full.0, info.full.1, info.window);
+        while let Some(row) = rows.next_row() {
+            film.paste(&row?);
         }
-        let mut film = Self::windowed(full_w, full_h, window);
-        let mut names: Vec<String> = Vec::new();
-        for c in &layer.channel_data.list {
-            let name = c.name.to_string();
-            let known = ["R", "G", "B"]
-                .iter()
-                .chain(Aov::ALL.iter().flat_map(|a| a.channels()))
-                .any(|n| *n == name);
-            if !known {
-                return Err(not_raycast(format!("unknown channel `{name}`")));
-            }
-            if !matches!(c.sample_data, exr::prelude::FlatSamples::F32(_)) {
-                return Err(not_raycast(format!("channel `{name}` is not 32-bit float")));
-            }
-            let values = c.sample_data.values_as_f32();
-            let n = film.rgb.len();
-            for (k, v) in values.take(n).enumerate() {
-                let a = &mut film.aov[k];
-                match name.as_str() {
-                    "R" => film.rgb[k].x = v,
-                    "G" => film.rgb[k].y = v,
-                    "B" => film.rgb[k].z = v,
-                    "t" => a.t = v,
-                    "normal.X" => a.normal.x = v,
-                    "normal.Y" => a.normal.y = v,
-                    "normal.Z" => a.normal.z = v,
-                    "object_id" => a.object_id = v as i32,
-                    "prim_id" => a.prim_id = v as i32,
-                    "albedo.R" => a.albedo.x = v,
-                    "albedo.G" => a.albedo.y = v,
-                    "albedo.B" => a.albedo.z = v,
-                    _ => film.samples[k] = v as u32,
-                }
-            }
-            names.push(name);
-        }
-        for base in ["R", "G", "B"] {
-            if !names.iter().any(|n| n == base) {
-                return Err(not_raycast(format!("no `{base}` channel")));
-            }
-        }
-        let mut aovs = Vec::new();
-        for a in Aov::ALL {
-            let have = a
-                .channels()
-                .iter()
-                .filter(|c| names.iter().any(|n| n == *c));
-            match have.count() {
-                0 => {}
-                k if k == a.channels().len() => aovs.push(a),
-                _ => {
-                    return Err(not_raycast(format!(
-                        "AOV `{}` needs channels {}",
-                        a.name(),
-                        a.channels().join(", ")
-                    )));
-                }
-            }
-        }
-        Ok((film, aovs))
+        Ok((film, info.aovs))
     }
 }
 
 /// Writes `path` through `write`, atomically: the bytes go to a new temporary file in the
-/// same folder (`.NAME.PID.N.tmp`), which is flushed and synced to disk and then renamed
-/// over `path` (a rename within one file system replaces the target in one step, POSIX
-/// `rename(2)`). When `write` fails, or anything before the rename does, the temporary
-/// file is removed and whatever `path` held before is untouched.
+/// same folder (`.NAME.PID.N.tmp`: hidden, and not ending in the target's extension, so
+/// a `*.exr` pattern never picks it up), which is flushed and synced to disk and then
+/// renamed over `path` (a rename within one file system replaces the target in one step,
+/// POSIX `rename(2)`). When `write` fails, or anything before the rename does, the
+/// temporary file is removed and whatever `path` held before is untouched.
 pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<(), ImageError>,
+) -> Result<(), ImageError> {
+    write_staged(path, write)
+}
+
+/// [`write_atomically`], for the writers of this crate.
+pub(crate) fn write_staged(
     path: &Path,
     write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<(), ImageError>,
 ) -> Result<(), ImageError> {
@@ -697,7 +592,7 @@ pub fn write_atomically(
             .create_new(true)
             .open(&tmp)
             .map_err(io)?;
-        let mut out = std::io::BufWriter::new(file);
+        let mut out = std::io::BufWriter::with_capacity(1 << 20, file);
         write(&mut out)?;
         out.flush().map_err(io)?;
         out.get_ref().sync_all().map_err(io)?;

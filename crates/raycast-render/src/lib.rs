@@ -132,6 +132,7 @@ mod merge;
 mod render;
 mod sampler;
 mod stats;
+mod stream;
 mod world;
 
 pub use camera::{Camera, CameraError, Projection};
@@ -146,10 +147,14 @@ pub use material::{BsdfSample, Material, MaterialError, Phong};
 pub use merge::merge_exr;
 pub use merge::{MergeError, merge_films};
 pub use render::{
-    Filter, Progress, RenderError, RenderSettings, Rendered, Strata, render, render_with,
+    Filter, Progress, RenderError, RenderSettings, RenderSummary, Rendered, Strata, render,
+    render_to, render_with,
 };
 pub use sampler::Sampler;
 pub use stats::RayStats;
+#[cfg(feature = "exr")]
+pub use stream::ExrRows;
+pub use stream::{ExrInfo, ImageSpec, SampleSplit, StripSink, write_image};
 pub use world::{Integrator, PathMode, PathSettings, World};
 
 #[cfg(test)]

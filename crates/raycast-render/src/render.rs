@@ -146,6 +146,9 @@ pub struct RenderSettings {
     /// no extra ray through the pixel centre; the film's AOV channels hold misses. The
     /// colour is the same either way.
     pub aovs: bool,
+    /// Render only samples `start..end` of the `spp` of every pixel (a sample split, see
+    /// the crate docs; `None`: all of them). The strata are those of `spp`.
+    pub samples: Option<(u32, u32)>,
 }
 
 impl Default for RenderSettings {
@@ -161,7 +164,70 @@ impl Default for RenderSettings {
             time_limit: None,
             seed: 0,
             aovs: true,
+            samples: None,
         }
+    }
+}
+
+impl RenderSettings {
+    /// The first sample index each pixel takes.
+    #[inline]
+    #[must_use]
+    pub fn first_sample(&self) -> u32 {
+        self.samples.map_or(0, |r| r.0)
+    }
+
+    /// The sample indices `start..end` each pixel takes: `samples`, or `0..spp`.
+    #[inline]
+    #[must_use]
+    pub fn sample_range(&self) -> (u32, u32) {
+        self.samples.unwrap_or((0, self.spp))
+    }
+
+    /// The pixel window rendered: the crop, or the whole image.
+    #[inline]
+    #[must_use]
+    pub fn window(&self) -> Window {
+        self.crop.unwrap_or(Window::full(self.width, self.height))
+    }
+
+    /// Whether the render must hold the whole window at once: a time limit runs
+    /// progressive passes over all of it. Otherwise rows are finished and handed on in
+    /// order, and only the tiles in flight are held.
+    #[inline]
+    #[must_use]
+    pub const fn holds_whole_window(&self) -> bool {
+        self.time_limit.is_some()
+    }
+
+    /// Rows of tiles a streamed render may hold at once with `threads` workers: enough
+    /// that every worker has a tile while the oldest row waits for its last one.
+    #[must_use]
+    pub fn rows_in_flight(&self, threads: usize) -> u64 {
+        let per_row = u64::from(self.window().width().div_ceil(self.tile.max(1))).max(1);
+        (threads as u64).div_ceil(per_row) + 2
+    }
+
+    /// An upper estimate of the bytes the film side of this render holds at its peak with
+    /// `threads` workers: the tile accumulators (`size_of::<Pixel>()` bytes a pixel) of the
+    /// rows in flight, or of the whole window under a time limit, the finished row strip
+    /// handed to the writer (a [`Film`]: RGB, AOV record and count, 56 bytes a pixel) and
+    /// one encoded scan line per channel.
+    #[must_use]
+    pub fn film_bytes(&self, threads: usize) -> u64 {
+        let win = self.window();
+        let (w, h) = (u64::from(win.width()), u64::from(win.height()));
+        let tile = u64::from(self.tile.max(1));
+        let acc = std::mem::size_of::<Pixel>() as u64;
+        let strip = (std::mem::size_of::<Vec3>() + std::mem::size_of::<AovSample>() + 4) as u64;
+        let held_rows = if self.holds_whole_window() {
+            h.div_ceil(tile) * tile
+        } else {
+            self.rows_in_flight(threads) * tile
+        };
+        // Tiles held, plus the strip being written and its scan line (13 channels at most),
+        // plus the offset table (8 bytes a line).
+        held_rows.min(h.div_ceil(tile) * tile) * w * acc + tile * w * strip + w * 13 * 4 + h * 8
     }
 }
 
@@ -202,6 +268,27 @@ pub enum RenderError {
         /// Image height.
         height: u32,
     },
+    /// A sample range that is empty or reaches past `spp`.
+    #[error("samples {start}..{end} are empty or reach past the {spp} samples per pixel")]
+    Samples {
+        /// First sample.
+        start: u32,
+        /// One past the last.
+        end: u32,
+        /// Samples per pixel.
+        spp: u32,
+    },
+    /// A buffer of the render could not be allocated.
+    #[error("cannot allocate {bytes} bytes for the {what}")]
+    OutOfMemory {
+        /// Size of the allocation that failed.
+        bytes: u64,
+        /// What it was for.
+        what: &'static str,
+    },
+    /// The finished rows could not be written.
+    #[error(transparent)]
+    Write(#[from] crate::ImageError),
     /// The thread pool could not be created.
     #[cfg(feature = "parallel")]
     #[error("cannot start {threads} render threads: {source}")]
@@ -338,7 +425,7 @@ fn render_tile_with<G: SceneGeometry>(
                 } else {
                     (world.radiance(&ray, &mut sampler, stats), AovSample::MISS)
                 };
-                if k == 0 && s.aovs {
+                if k == s.first_sample() && s.aovs {
                     p.aov = if s.spp == 1 {
                         aov
                     } else {
@@ -386,12 +473,54 @@ fn schedule(spp: u32, progressive: bool) -> Vec<(u32, u32)> {
 }
 
 /// Renders `world` with `settings`, calling `progress` after each tile of each pass, from
-/// whichever thread finished it; returns the film with the ray counts and timing.
+/// whichever thread finished it; returns the film with the ray counts and timing. The
+/// film is built from the rows [`render_to`] hands on.
 pub fn render_with<G: SceneGeometry>(
     world: &World<G>,
     settings: &RenderSettings,
     progress: &(dyn Fn(&Progress) + Sync),
 ) -> Result<Rendered, RenderError> {
+    let mut film = Film::windowed(settings.width, settings.height, settings.window());
+    let done = render_to(world, settings, progress, &mut |strip: &Film| {
+        film.paste(strip);
+        Ok(())
+    })?;
+    Ok(Rendered {
+        film,
+        rays: done.rays,
+        samples: done.samples,
+        elapsed: done.elapsed,
+        complete: done.complete,
+    })
+}
+
+/// What [`render_to`] reports once every row is handed on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderSummary {
+    /// Every ray cast.
+    pub rays: RayStats,
+    /// Camera samples taken.
+    pub samples: u64,
+    /// Wall-clock time of the render.
+    pub elapsed: Duration,
+    /// Whether every pixel got all its samples (false when the time limit stopped it).
+    pub complete: bool,
+}
+
+/// Renders `world` with `settings` and hands the finished rows to `sink` as film strips
+/// (one row of tiles each, the whole width of the window), top to bottom, as soon as
+/// each is done: rows are rendered in order by all threads, and the thread that
+/// completes the oldest unfinished row hands it on, so at most
+/// [`RenderSettings::rows_in_flight`] rows of tiles are held at once. Under a time limit
+/// the passes cover the whole window (held as tile accumulators, 64 bytes a pixel) and
+/// the rows are handed on at the end. `progress` is called after each tile of each pass.
+/// The first error of `sink` stops the render and is returned.
+pub fn render_to<G: SceneGeometry>(
+    world: &World<G>,
+    settings: &RenderSettings,
+    progress: &(dyn Fn(&Progress) + Sync),
+    sink: &mut crate::StripSink<'_>,
+) -> Result<RenderSummary, RenderError> {
     let start = Instant::now();
     let s = *settings;
     if s.width == 0 || s.height == 0 || s.spp == 0 || s.tile == 0 {
@@ -408,7 +537,7 @@ pub fn render_with<G: SceneGeometry>(
             height: s.height,
         });
     }
-    let window = s.crop.unwrap_or(Window::full(s.width, s.height));
+    let window = s.window();
     if !window.fits(s.width, s.height) {
         return Err(RenderError::Crop {
             window,
@@ -416,33 +545,21 @@ pub fn render_with<G: SceneGeometry>(
             height: s.height,
         });
     }
-    let blank = Pixel {
-        sum: Vec3::ZERO,
-        albedo: Vec3::ZERO,
-        n: 0,
-        aov: AovSample::MISS,
+    let (first, end) = s.sample_range();
+    if first >= end || end > s.spp {
+        return Err(RenderError::Samples {
+            start: first,
+            end,
+            spp: s.spp,
+        });
+    }
+    let grid = TileGrid {
+        window,
+        tile: s.tile,
     };
-    let mut tiles: Vec<TileAcc> = (0..window.height().div_ceil(s.tile))
-        .flat_map(|ty| {
-            (0..window.width().div_ceil(s.tile)).map(move |tx| {
-                let x0 = window.x0 + tx * s.tile;
-                let y0 = window.y0 + ty * s.tile;
-                Window {
-                    x0,
-                    y0,
-                    x1: (x0 + s.tile).min(window.x1),
-                    y1: (y0 + s.tile).min(window.y1),
-                }
-            })
-        })
-        .map(|win| TileAcc {
-            win,
-            px: vec![blank; win.width() as usize * win.height() as usize],
-        })
-        .collect();
     let strata = Strata::new(s.spp);
     let pixels = u64::from(window.width()) * u64::from(window.height());
-    let total = pixels * u64::from(s.spp);
+    let total = pixels * u64::from(end - first);
     let deadline = s.time_limit.map(|t| start + t);
     let counters = [(); 4].map(|()| AtomicU64::new(0));
     let stopped = AtomicBool::new(false);
@@ -467,22 +584,105 @@ pub fn render_with<G: SceneGeometry>(
         };
         progress(&report);
     };
-    with_pool(s.threads, || {
-        for range in schedule(s.spp, deadline.is_some()) {
-            if stopped.load(Ordering::Relaxed) {
-                break;
-            }
-            for_each_tile(&mut tiles, |acc| pass(acc, range));
+    let complete = AtomicBool::new(true);
+    let finish = |row: Vec<TileAcc>, sink: &mut crate::StripSink<'_>| {
+        let (strip, whole) = strip_of(&s, window, &row, end - first);
+        if !whole {
+            complete.store(false, Ordering::Relaxed);
         }
-    })?;
-    let mut film = Film::windowed(s.width, s.height, window);
-    let mut complete = true;
-    for t in &tiles {
+        sink(&strip).map_err(RenderError::Write)
+    };
+    if s.holds_whole_window() {
+        // Progressive passes over every tile of the window, then the rows in order.
+        let mut tiles = Vec::new();
+        tiles
+            .try_reserve_exact(grid.count())
+            .map_err(|_| out_of_memory::<TileAcc>(grid.count(), "tile list"))?;
+        for t in 0..grid.count() {
+            tiles.push(TileAcc::new(grid.tile(t))?);
+        }
+        with_pool(s.threads, || {
+            for range in schedule(s.spp, true) {
+                if stopped.load(Ordering::Relaxed) {
+                    break;
+                }
+                for_each_tile(&mut tiles, |acc| pass(acc, range));
+            }
+        })?;
+        let per_row = grid.per_row();
+        let mut tiles = tiles.into_iter();
+        for _ in 0..grid.rows() {
+            finish(tiles.by_ref().take(per_row).collect(), sink)?;
+        }
+    } else {
+        let flow = Flow::new(grid, s.rows_in_flight(pool_threads(s.threads)));
+        let sink = std::sync::Mutex::new(sink);
+        with_pool(s.threads, || {
+            on_every_thread(|| {
+                flow.work(
+                    |acc| pass(acc, (first, end)),
+                    |row| {
+                        let mut sink = sink
+                            .lock()
+                            .unwrap_or_else(std::sync::PoisonError::into_inner);
+                        finish(row, &mut **sink)
+                    },
+                );
+            });
+        })?;
+        flow.result()?;
+    }
+    let load = |k: usize| counters[k].load(Ordering::Relaxed);
+    Ok(RenderSummary {
+        rays: RayStats {
+            primary: load(1),
+            shadow: load(2),
+            secondary: load(3),
+        },
+        samples: load(0),
+        elapsed: start.elapsed(),
+        complete: complete.load(Ordering::Relaxed) && !stopped.load(Ordering::Relaxed),
+    })
+}
+
+fn out_of_memory<T>(count: usize, what: &'static str) -> RenderError {
+    RenderError::OutOfMemory {
+        bytes: (count as u64).saturating_mul(std::mem::size_of::<T>() as u64),
+        what,
+    }
+}
+
+impl TileAcc {
+    /// A blank accumulator over `win`, or the error naming its size when it cannot be
+    /// allocated.
+    fn new(win: Window) -> Result<Self, RenderError> {
+        let blank = Pixel {
+            sum: Vec3::ZERO,
+            albedo: Vec3::ZERO,
+            n: 0,
+            aov: AovSample::MISS,
+        };
+        let n = win.width() as usize * win.height() as usize;
+        let mut px = Vec::new();
+        px.try_reserve_exact(n)
+            .map_err(|_| out_of_memory::<Pixel>(n, "film tiles"))?;
+        px.resize(n, blank);
+        Ok(Self { win, px })
+    }
+}
+
+/// The film strip of one finished row of tiles (sorted left to right), and whether every
+/// pixel got its `want` samples.
+fn strip_of(s: &RenderSettings, window: Window, row: &[TileAcc], want: u32) -> (Film, bool) {
+    let (y0, y1) = row.first().map_or((0, 0), |t| (t.win.y0, t.win.y1));
+    let mut film = Film::windowed(s.width, s.height, Window { y0, y1, ..window });
+    let mut whole = true;
+    for t in row {
         let mut px = t.px.iter();
         for j in t.win.y0..t.win.y1 {
             for i in t.win.x0..t.win.x1 {
                 if let Some(p) = px.next() {
-                    complete &= p.n == s.spp;
+                    whole &= p.n == want;
                     let inv = if p.n == 0 { 0.0 } else { 1.0 / p.n as f32 };
                     let aov = AovSample {
                         albedo: p.albedo * inv,
@@ -493,18 +693,178 @@ pub fn render_with<G: SceneGeometry>(
             }
         }
     }
-    let load = |k: usize| counters[k].load(Ordering::Relaxed);
-    Ok(Rendered {
-        film,
-        rays: RayStats {
-            primary: load(1),
-            shadow: load(2),
-            secondary: load(3),
-        },
-        samples: load(0),
-        elapsed: start.elapsed(),
-        complete,
-    })
+    (film, whole)
+}
+
+/// The tiles of a window, row by row, left to right.
+#[derive(Clone, Copy)]
+struct TileGrid {
+    window: Window,
+    tile: u32,
+}
+
+impl TileGrid {
+    fn per_row(&self) -> usize {
+        self.window.width().div_ceil(self.tile) as usize
+    }
+
+    fn rows(&self) -> usize {
+        self.window.height().div_ceil(self.tile) as usize
+    }
+
+    fn count(&self) -> usize {
+        self.per_row() * self.rows()
+    }
+
+    /// Tile `t` (row-major).
+    fn tile(&self, t: usize) -> Window {
+        let (ty, tx) = ((t / self.per_row()) as u32, (t % self.per_row()) as u32);
+        let x0 = self.window.x0 + tx * self.tile;
+        let y0 = self.window.y0 + ty * self.tile;
+        Window {
+            x0,
+            y0,
+            x1: (x0 + self.tile).min(self.window.x1),
+            y1: (y0 + self.tile).min(self.window.y1),
+        }
+    }
+}
+
+/// The rows of tiles of a streamed render: workers take tiles in row-major order, never
+/// more than `ahead` rows past the oldest row not yet handed on, and the worker that
+/// completes the oldest row hands it (and any complete rows after it) on while the others
+/// keep rendering.
+struct Flow {
+    grid: TileGrid,
+    ahead: usize,
+    next_tile: AtomicU64,
+    state: std::sync::Mutex<FlowState>,
+    turn: std::sync::Condvar,
+}
+
+struct FlowState {
+    /// The oldest row not yet handed on.
+    next_row: usize,
+    /// Finished tiles of the rows from `next_row` on.
+    done: std::collections::BTreeMap<usize, Vec<TileAcc>>,
+    /// Whether a worker is handing rows on.
+    handing: bool,
+    error: Option<RenderError>,
+}
+
+impl Flow {
+    fn new(grid: TileGrid, ahead: u64) -> Self {
+        Self {
+            grid,
+            ahead: usize::try_from(ahead).unwrap_or(usize::MAX).max(1),
+            next_tile: AtomicU64::new(0),
+            state: std::sync::Mutex::new(FlowState {
+                next_row: 0,
+                done: std::collections::BTreeMap::new(),
+                handing: false,
+                error: None,
+            }),
+            turn: std::sync::Condvar::new(),
+        }
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, FlowState> {
+        self.state
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// One worker: takes tiles until none is left or an error stops the render.
+    fn work(
+        &self,
+        render: impl Fn(&mut TileAcc),
+        hand_on: impl Fn(Vec<TileAcc>) -> Result<(), RenderError>,
+    ) {
+        let per_row = self.grid.per_row();
+        loop {
+            let t = self.next_tile.fetch_add(1, Ordering::Relaxed) as usize;
+            if t >= self.grid.count() {
+                return;
+            }
+            let row = t / per_row;
+            {
+                let mut st = self.lock();
+                while row >= st.next_row + self.ahead && st.error.is_none() {
+                    st = self
+                        .turn
+                        .wait(st)
+                        .unwrap_or_else(std::sync::PoisonError::into_inner);
+                }
+                if st.error.is_some() {
+                    return;
+                }
+            }
+            let mut acc = match TileAcc::new(self.grid.tile(t)) {
+                Ok(acc) => acc,
+                Err(e) => return self.fail(e),
+            };
+            render(&mut acc);
+            let mut st = self.lock();
+            st.done.entry(row).or_default().push(acc);
+            if st.handing {
+                continue;
+            }
+            st.handing = true;
+            // Hand on every complete row from the oldest, without the lock while writing.
+            loop {
+                let next = st.next_row;
+                if st.error.is_some() || st.done.get(&next).is_none_or(|r| r.len() < per_row) {
+                    break;
+                }
+                let mut tiles = st.done.remove(&next).unwrap_or_default();
+                drop(st);
+                tiles.sort_by_key(|a| a.win.x0);
+                let result = hand_on(tiles);
+                st = self.lock();
+                st.next_row += 1;
+                if let Err(e) = result {
+                    st.error.get_or_insert(e);
+                }
+                self.turn.notify_all();
+            }
+            st.handing = false;
+        }
+    }
+
+    fn fail(&self, e: RenderError) {
+        self.lock().error.get_or_insert(e);
+        self.turn.notify_all();
+    }
+
+    /// The first error, once every worker has stopped.
+    fn result(&self) -> Result<(), RenderError> {
+        self.lock().error.take().map_or(Ok(()), Err)
+    }
+}
+
+/// How many workers a render with `threads` runs.
+#[cfg(feature = "parallel")]
+fn pool_threads(threads: Option<usize>) -> usize {
+    match threads {
+        None | Some(0) => rayon::current_num_threads(),
+        Some(n) => n,
+    }
+}
+
+#[cfg(not(feature = "parallel"))]
+fn pool_threads(_threads: Option<usize>) -> usize {
+    1
+}
+
+/// Runs `work` once on every thread of the current pool.
+#[cfg(feature = "parallel")]
+fn on_every_thread(work: impl Fn() + Sync) {
+    rayon::broadcast(|_| work());
+}
+
+#[cfg(not(feature = "parallel"))]
+fn on_every_thread(work: impl Fn() + Sync) {
+    work();
 }
 
 #[cfg(feature = "parallel")]
