@@ -5,13 +5,20 @@
 //! and exit with code 2; this is the only raycast crate that prints.
 
 mod bench;
+mod memory;
 mod merge;
 mod progress;
 
-use anyhow::{Context, bail};
+/// Allocation failures end in the one-line out-of-memory message and exit code 2.
+#[global_allocator]
+static ALLOCATOR: memory::Guard = memory::Guard;
+
+use anyhow::{Context, anyhow, bail};
 use clap::{Args, Parser, Subcommand};
 use raycast::core::Accuracy;
-use raycast::render::{Aov, Filter, Integrator, render_with};
+use raycast::render::{
+    Aov, Filter, ImageSpec, Integrator, RenderError, SampleSplit, render_to, write_image,
+};
 use raycast::scene::{MAX_SIZE, MAX_SPP, Overrides, Scene};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -83,6 +90,16 @@ struct RenderArgs {
     /// gets the `samples` channel).
     #[arg(long, value_name = "SECONDS", value_parser = progress::parse_seconds)]
     time_limit: Option<std::time::Duration>,
+    /// Render only samples A..B (A included, B not) of the `--spp` of every pixel, as one
+    /// machine of a sample-split farm: the EXR carries the range and each pixel's sample
+    /// count, and `raycast merge` combines splits into the whole render.
+    #[arg(long, value_name = "A..B", value_parser = progress::parse_samples)]
+    samples: Option<(u32, u32)>,
+    /// Refuse to start (exit 2) when the render would need more memory than this (bytes,
+    /// or with k, M, G, T, Ki, Mi, Gi, Ti); the machine's available memory and the
+    /// cgroup's limit are checked either way.
+    #[arg(long, value_name = "SIZE", value_parser = memory::parse_size)]
+    max_memory: Option<u64>,
     /// Print primary, shadow and secondary ray counts and rates on standard output.
     #[arg(long)]
     stats: bool,
@@ -197,14 +214,61 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
     if exr && args.time_limit.is_some() && !aovs.contains(&Aov::Samples) {
         aovs.push(Aov::Samples);
     }
+    let split = match args.samples {
+        None => None,
+        Some(_) if !exr => bail!(
+            "{}: --samples needs EXR output (.exr), which carries the range and the sample counts",
+            args.output.display()
+        ),
+        Some(_) if args.time_limit.is_some() => {
+            bail!("--samples renders a fixed range of samples and cannot take --time-limit")
+        }
+        Some((a, b)) if b > settings.spp => bail!(
+            "--samples {a}..{b} reaches past the {} samples per pixel (set --spp to the whole render's)",
+            settings.spp
+        ),
+        Some((a, b)) => {
+            if !aovs.contains(&Aov::Samples) {
+                aovs.push(Aov::Samples);
+            }
+            settings.samples = Some((a, b));
+            Some(SampleSplit {
+                start: a,
+                end: b,
+                spp: settings.spp,
+            })
+        }
+    };
     // The sample count is the film's own; every other AOV needs the first-hit records.
     settings.aovs = aovs.iter().any(|a| *a != Aov::Samples);
 
-    let window = settings.crop.unwrap_or(raycast::render::Window::full(
-        settings.width,
-        settings.height,
-    ));
-    let total = u64::from(window.width()) * u64::from(window.height()) * u64::from(settings.spp);
+    let window = settings.window();
+    // Memory: what the film and the scene will hold against what may be spent.
+    let threads = settings.threads.unwrap_or_else(rayon::current_num_threads);
+    let names: Vec<&str> = aovs.iter().map(|a| a.name()).collect();
+    let need = memory::Need {
+        film: settings.film_bytes(threads),
+        scene: scene.components.iter().map(|c| c.bytes as u64).sum(),
+        what: format!(
+            "{}x{} pixels{}{}",
+            window.width(),
+            window.height(),
+            if names.is_empty() {
+                String::new()
+            } else {
+                format!(" with {}", names.join(", "))
+            },
+            if settings.holds_whole_window() {
+                ", held whole for --time-limit"
+            } else {
+                ""
+            }
+        ),
+    };
+    memory::check(&need, args.max_memory, memory::available()).map_err(|line| anyhow!(line))?;
+
+    let (first, end) = settings.sample_range();
+    let total = u64::from(window.width()) * u64::from(window.height()) * u64::from(end - first);
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -218,23 +282,42 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
         .progress_chars("=> "),
     );
     let limit = settings.time_limit;
-    let done = render_with(&scene.world, &settings, &|p| {
-        bar.set_position(p.samples_done);
-        bar.set_message(progress::bar_message(p, limit));
+    let spec = ImageSpec {
+        full: (settings.width, settings.height),
+        window,
+        aovs: aovs.clone(),
+        tone: scene.film.tone,
+        split,
+    };
+    // Rows go to the file as they finish; it is renamed into place only at the end.
+    let done = write_image(&args.output, &spec, |sink| -> anyhow::Result<_> {
+        let done = render_to(
+            &scene.world,
+            &settings,
+            &|p| {
+                bar.set_position(p.samples_done);
+                bar.set_message(progress::bar_message(p, limit));
+            },
+            sink,
+        )
+        .map_err(|e| match e {
+            RenderError::OutOfMemory { bytes, .. } => anyhow!(memory::out_of_memory_line(bytes)),
+            e => e.into(),
+        })?;
+        bar.finish_and_clear();
+        // A CSG query that could not be answered reported a miss: the image is wrong
+        // there, so it is not written.
+        if let Some((at, n)) = scene.incomplete_csg_rays().first() {
+            bail!(
+                "{}: key `{at}`: {n} rays crossed the CSG tree's surfaces more than {} times and could not be answered; no image written",
+                args.scene
+                    .as_ref()
+                    .map_or_else(|| "the default scene".into(), |p| p.display().to_string()),
+                raycast::core::MAX_CROSSINGS
+            );
+        }
+        Ok(done)
     })?;
-    bar.finish_and_clear();
-    // A CSG query that could not be answered reported a miss: the image is wrong there, so
-    // it is not written.
-    if let Some((at, n)) = scene.incomplete_csg_rays().first() {
-        bail!(
-            "{}: key `{at}`: {n} rays crossed the CSG tree's surfaces more than {} times and              could not be answered; no image written",
-            args.scene
-                .as_ref()
-                .map_or_else(|| "the default scene".into(), |p| p.display().to_string()),
-            raycast::core::MAX_CROSSINGS
-        );
-    }
-    done.film.write(&args.output, scene.film.tone, &aovs)?;
     if args.stats {
         print!(
             "{}",
@@ -252,7 +335,7 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
             )
         };
         eprintln!(
-            "wrote {} ({}x{}{}, {} spp{stopped}) in {secs:.2} s ({:.2} M camera samples/s, {:.2} M rays/s)",
+            "wrote {} ({}x{}{}, {}{stopped}) in {secs:.2} s ({:.2} M camera samples/s, {:.2} M rays/s)",
             args.output.display(),
             window.width(),
             window.height(),
@@ -260,7 +343,10 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
                 " window {c} of {}x{}",
                 settings.width, settings.height
             )),
-            settings.spp,
+            split.map_or_else(
+                || format!("{} spp", settings.spp),
+                |s| format!("samples {}", s.text())
+            ),
             done.samples as f64 / secs / 1e6,
             done.rays.total() as f64 / secs / 1e6,
         );

@@ -1,13 +1,14 @@
 //! `raycast merge A.exr B.exr … -o FULL.exr`: assembles the EXR windows written by
 //! `raycast render --crop` (each placed by its data window) into the whole image, bit for
-//! bit the image one machine would have rendered.
+//! bit the image one machine would have rendered, and combines the sample splits written
+//! by `raycast render --samples A..B` (or windows of them) by their sample counts.
 
 use std::path::PathBuf;
 
 /// `raycast merge`.
 #[derive(clap::Args)]
 pub struct MergeArgs {
-    /// The windows (EXR files written with `--crop`), in any order.
+    /// The pieces (EXR files written with `--crop`, `--samples`, or both), in any order.
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
     /// The whole image (`.exr`).
@@ -23,14 +24,22 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<()> {
     if !ext.is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
         anyhow::bail!("{}: merge writes EXR only (.exr)", args.output.display());
     }
-    let film = raycast::render::merge_exr(&args.inputs, &args.output)?;
+    let m = raycast::render::merge_exr(&args.inputs, &args.output)?;
     if !args.quiet {
+        let ranges = if m.sample_ranges > 1 {
+            format!(" holding {} sample ranges", m.sample_ranges)
+        } else {
+            String::new()
+        };
+        let split = m
+            .split
+            .map_or_else(String::new, |s| format!(", samples {}", s.text()));
         eprintln!(
-            "wrote {} ({}x{}) from {} windows",
+            "wrote {} ({}x{}{split}) from {} inputs{ranges}",
             args.output.display(),
-            film.width(),
-            film.height(),
-            args.inputs.len()
+            m.size.0,
+            m.size.1,
+            m.inputs
         );
     }
     Ok(())

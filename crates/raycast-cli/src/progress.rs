@@ -1,6 +1,6 @@
 //! What `raycast render` shows while and after it works: the progress bar (camera samples
-//! done, rays per second, time left), the `--stats` report and the `--crop` and
-//! `--time-limit` argument parsers.
+//! done, rays per second, time left), the `--stats` report and the `--crop`,
+//! `--samples` and `--time-limit` argument parsers.
 
 use raycast::render::{Progress, RayStats, Window};
 use std::time::Duration;
@@ -17,6 +17,16 @@ pub fn parse_crop(text: &str) -> Result<Window, String> {
         _ => Err(format!(
             "crop `{text}` is not x0,y0,x1,y1 (four pixel coordinates, x1 and y1 exclusive)"
         )),
+    }
+}
+
+/// `A..B` (A included, B not, A < B) as a sample range.
+pub fn parse_samples(text: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("samples `{text}` is not A..B (sample indices, A included, B not, A < B)");
+    let (a, b) = text.split_once("..").ok_or_else(bad)?;
+    match (a.trim().parse::<u32>(), b.trim().parse::<u32>()) {
+        (Ok(a), Ok(b)) if a < b => Ok((a, b)),
+        _ => Err(bad()),
     }
 }
 
@@ -110,6 +120,10 @@ mod tests {
         assert!(parse_crop("1,2,3").unwrap_err().contains("x0,y0,x1,y1"));
         assert!(parse_crop("1,2,3,-4").is_err());
         assert!(parse_seconds("0").is_err() && parse_seconds("nan").is_err());
+        assert_eq!(parse_samples("4..12"), Ok((4, 12)));
+        for bad in ["4..4", "5..2", "4-12", "..3", "a..b"] {
+            assert!(parse_samples(bad).unwrap_err().contains("A..B"), "{bad}");
+        }
         assert_eq!(parse_seconds("1.5"), Ok(Duration::from_millis(1500)));
     }
 

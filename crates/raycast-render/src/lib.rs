@@ -145,7 +145,7 @@ pub use light::{Incident, Light, LightError};
 pub use material::{BsdfSample, Material, MaterialError, Phong};
 #[cfg(feature = "exr")]
 pub use merge::merge_exr;
-pub use merge::{MergeError, merge_films};
+pub use merge::{MergeError, Merged, merge_films, split_bound};
 pub use render::{
     Filter, Progress, RenderError, RenderSettings, RenderSummary, Rendered, Strata, render,
     render_to, render_with,

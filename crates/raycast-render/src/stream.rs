@@ -146,6 +146,15 @@ pub fn write_image<T, E: From<ImageError>>(
     })
 }
 
+/// The error that keeps a staged file from being renamed into place when `fill` failed
+/// (the caller returns `fill`'s own error instead).
+fn stopped(path: &Path) -> ImageError {
+    ImageError::Io {
+        path: path.to_owned(),
+        source: std::io::Error::other("the image was not finished"),
+    }
+}
+
 /// The error for rows that do not continue the image where it stands.
 fn out_of_order(path: &Path, strip: &Film, next: u32, spec: &ImageSpec) -> ImageError {
     ImageError::Io {
@@ -195,7 +204,8 @@ fn write_png(
             })
     });
     if !ok {
-        return Ok(());
+        // `fill` failed: the staged file must not be renamed into place.
+        return Err(stopped(path));
     }
     if next != spec.window.y1 {
         return Err(ImageError::Io {
@@ -420,7 +430,8 @@ fn write_exr(
         },
     );
     if !ok {
-        return Ok(());
+        // `fill` failed: the staged file must not be renamed into place.
+        return Err(stopped(path));
     }
     if let Some(problem) = failure {
         return Err(ImageError::Io {
