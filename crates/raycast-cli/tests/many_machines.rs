@@ -1,7 +1,7 @@
-//! One frame over many machines: windows rendered with `--crop` (here by GNU parallel, the
-//! copy vendored under `tools/gnu-parallel/`, as any job scheduler would) and assembled by
+//! One frame over many machines: windows rendered with `--crop` (here by GNU parallel from
+//! the system, Debian's `parallel` package, as any job scheduler would) and assembled by
 //! `raycast merge` equal the single-machine render bit for bit; bad sets of windows fail
-//! with one line.
+//! with one line. `cargo xtask farm --slurm` does the same through a Slurm job array.
 
 mod common;
 
@@ -38,14 +38,12 @@ fn four_crops_through_gnu_parallel_merge_into_the_full_render() {
 
     // GNU parallel runs one `raycast render --crop` per window, two at a time; `{#}` is the
     // job number. HOME points into the test folder: parallel keeps its state in ~/.parallel.
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tools/gnu-parallel/parallel");
     let template = format!(
         "{RAYCAST} render -o {}/part-{{#}}.exr --quiet {} --crop {{}}",
         dir.display(),
         ARGS.join(" ")
     );
-    let o = Command::new("perl")
-        .arg(&script)
+    let o = Command::new("parallel")
         .args([
             "--will-cite",
             "--halt",
@@ -58,7 +56,9 @@ fn four_crops_through_gnu_parallel_merge_into_the_full_render() {
         .args(["0,0,20,12", "20,0,48,12", "0,12,33,32", "33,12,48,32"])
         .env("HOME", &dir)
         .output()
-        .expect("run perl on the vendored GNU parallel");
+        .unwrap_or_else(|e| {
+            panic!("cannot run GNU parallel ({e}): install it (Debian: `apt-get install parallel`; `cargo xtask ci` does)")
+        });
     ok(&o);
     let parts: Vec<String> = (1..=4)
         .map(|k| dir.join(format!("part-{k}.exr")).display().to_string())

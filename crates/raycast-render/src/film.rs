@@ -557,12 +557,45 @@ impl Film {
 /// a `*.exr` pattern never picks it up), which is flushed and synced to disk and then
 /// renamed over `path` (a rename within one file system replaces the target in one step,
 /// POSIX `rename(2)`). When `write` fails, or anything before the rename does, the
-/// temporary file is removed and whatever `path` held before is untouched.
+/// temporary file is removed and whatever `path` held before is untouched. A process
+/// killed while writing cannot remove its temporary file; the next write of the same
+/// `path` removes those of processes that no longer run.
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<(), ImageError>,
 ) -> Result<(), ImageError> {
     write_staged(path, write)
+}
+
+/// Removes the temporary files `PREFIX PID.N.tmp` beside `path` that a process killed
+/// while writing left behind: those whose process no longer runs (`/proc/PID` is gone;
+/// where there is no `/proc`, nothing is removed).
+fn sweep_dead_temporaries(path: &Path, prefix: &std::ffi::OsStr) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let prefix = prefix.to_string_lossy();
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        let pid = name
+            .strip_prefix(prefix.as_ref())
+            .and_then(|rest| rest.strip_suffix(".tmp"))
+            .and_then(|rest| rest.split_once('.'))
+            .and_then(|(pid, n)| n.parse::<u64>().ok().and(pid.parse::<u32>().ok()));
+        if let Some(pid) = pid
+            && !Path::new(&format!("/proc/{pid}")).exists()
+        {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
 }
 
 /// [`write_atomically`], for the writers of this crate.
@@ -582,9 +615,12 @@ pub(crate) fn write_staged(
         ))
     })?;
     let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".{}.{n}.tmp", std::process::id()));
+    let mut prefix = std::ffi::OsString::from(".");
+    prefix.push(name);
+    prefix.push(".");
+    sweep_dead_temporaries(path, &prefix);
+    let mut tmp_name = prefix;
+    tmp_name.push(format!("{}.{n}.tmp", std::process::id()));
     let tmp = path.with_file_name(tmp_name);
     let result = (|| {
         let file = std::fs::OpenOptions::new()
