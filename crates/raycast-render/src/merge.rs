@@ -137,7 +137,8 @@ struct Plan {
     aovs: Vec<Aov>,
     /// Input indices of each group.
     groups: Vec<Vec<usize>>,
-    /// The samples of the result (`None`: every sample).
+    /// The samples of the result (`None`: every sample); only an EXR can carry them.
+    #[cfg_attr(not(feature = "exr"), allow(dead_code))]
     split: Option<SampleSplit>,
 }
 

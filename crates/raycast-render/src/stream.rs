@@ -221,6 +221,7 @@ fn write_png(
 }
 
 /// One EXR channel and where its values live in a [`Film`].
+#[cfg(feature = "exr")]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Chan {
     R,
@@ -239,6 +240,7 @@ enum Chan {
 }
 
 /// Every channel raycast writes, by name.
+#[cfg(feature = "exr")]
 const CHANNELS: [(&str, Chan); 13] = [
     ("R", Chan::R),
     ("G", Chan::G),
@@ -255,6 +257,7 @@ const CHANNELS: [(&str, Chan); 13] = [
     ("samples", Chan::Samples),
 ];
 
+#[cfg(feature = "exr")]
 impl Chan {
     fn named(name: &str) -> Option<Self> {
         CHANNELS.iter().find(|(n, _)| *n == name).map(|c| c.1)
@@ -305,6 +308,7 @@ impl Chan {
 
 /// The channels of an image with `aovs`, in the order OpenEXR stores them (sorted by
 /// name, bytewise).
+#[cfg(feature = "exr")]
 fn channel_order(aovs: &[Aov]) -> Vec<(&'static str, Chan)> {
     let mut names: Vec<&'static str> = vec!["R", "G", "B"];
     for a in Aov::ALL.into_iter().filter(|a| aovs.contains(a)) {
@@ -678,6 +682,7 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "exr")]
     #[test]
     fn channels_are_stored_sorted_by_name() {
         let names: Vec<&str> = channel_order(&[Aov::T, Aov::Albedo, Aov::Samples])
