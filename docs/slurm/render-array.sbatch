@@ -13,6 +13,10 @@
 # file system all nodes share. Every pixel's samples depend only on its coordinates and
 # the seed, so the bands need no coordination and may run on any mix of nodes.
 #
+# A band that exists is finished (raycast renames it into place only once it is whole),
+# so resubmitting the array after some tasks were killed renders only the missing bands.
+# `cargo xtask farm --slurm` runs this script on a one-node cluster and checks the frame.
+#
 #SBATCH --job-name=raycast-frame
 #SBATCH --array=0-15
 #SBATCH --cpus-per-task=8
@@ -35,10 +39,13 @@ n=${SLURM_ARRAY_TASK_COUNT:-16}
 k=${SLURM_ARRAY_TASK_ID:?not running as a Slurm array task}
 y0=$(( k * HEIGHT / n ))
 y1=$(( (k + 1) * HEIGHT / n ))
-if (( y1 > y0 )); then
-    # The crop goes to a temporary name first: raycast writes atomically, and the merge
-    # only ever sees finished bands.
+band="$outdir/band-$(printf %04d "$k").exr"
+if [[ -e "$band" ]]; then
+    echo "$band exists: not rendered again"
+elif (( y1 > y0 )); then
+    # raycast writes the band to a hidden temporary file beside it and renames it into
+    # place when it is whole: the merge only ever sees finished bands.
     raycast render "$scene" --width "$WIDTH" --height "$HEIGHT" \
         --threads "${SLURM_CPUS_PER_TASK:-1}" --crop "0,$y0,$WIDTH,$y1" \
-        --quiet --stats -o "$outdir/band-$(printf %04d "$k").exr"
+        --stats -o "$band"
 fi

@@ -19,6 +19,15 @@
 //!   (CI runs it through the example's `// ci-args: --quick` line).
 //! - `extremes [--write]`: the extremes suite with its per-accuracy table (`--write` also
 //!   regenerates the table in the `raycast-testkit` crate docs).
+//! - `farm --slurm`: a one-node Slurm cluster on localhost renders a frame as the
+//!   many-machines docs say and the merged frame is compared bit for bit with a single
+//!   render (see `farm.rs`); `ci` runs it after the tests.
+//!
+//! Programs a step needs from the system come from Debian packages, installed by the step
+//! only when missing: GNU parallel (`parallel`, for the many-machines test) before the
+//! tests, `slurm-wlm` and `munge` for the farm.
+
+mod farm;
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -33,6 +42,7 @@ fn main() -> Result<()> {
         Some("check-features") => check_features(),
         Some("bench") => cargo(&[&["bench", "--workspace"][..], &strs(&args[1..])].concat()),
         Some("gallery") => gallery(&root),
+        Some("farm") if args.get(1).map(String::as_str) == Some("--slurm") => farm::slurm(&root),
         Some("tradeoff") => cargo(
             &[
                 &[
@@ -73,7 +83,7 @@ fn main() -> Result<()> {
         }
         _ => {
             eprintln!(
-                "usage: cargo xtask <ci | check-features | bench [ARGS] | gallery | tradeoff [--quick] [--write] [AREA...] | extremes [--write]>"
+                "usage: cargo xtask <ci | check-features | bench [ARGS] | gallery | tradeoff [--quick] [--write] [AREA...] | extremes [--write] | farm --slurm>"
             );
             std::process::exit(2);
         }
@@ -127,7 +137,10 @@ fn ci() -> Result<()> {
         "-D",
         "warnings",
     ])?;
+    // The many-machines test runs GNU parallel from the system.
+    farm::ensure_packages(&[("parallel", &["parallel"])])?;
     cargo(&["test", "--workspace"])?;
+    farm::slurm(&workspace_root())?;
     // Each geometry crate must build alone, without optional features: a user who only
     // wants ray/sphere tests compiles none of the loaders, image writers or threads.
     for krate in [
