@@ -1,7 +1,7 @@
 //! `cargo xtask`: the project's automation, as named steps.
 //!
-//! - `ci`: fmt check, clippy with `-D warnings`, the whole test suite, each library crate
-//!   built alone without default features, the library tests of the crates that have
+//! - `ci`: fmt check, clippy with `-D warnings`, the whole test suite, `farm --slurm`,
+//!   each library crate built alone without default features, the library tests of the crates that have
 //!   default features once more without them, `check-features`, and every example under
 //!   `examples/` run (what `.ci/run` runs).
 //! - `check-features`: `cargo check` of the facade `raycast` under the feature sets that

@@ -42,8 +42,10 @@
 //! samples the pixel got: `spp`, or fewer under a time limit). Ids and counts are stored as
 //! f32 channels holding the integer exactly. A cropped EXR has the window as its data
 //! window and the whole image as its display window; [`merge_exr`] assembles such windows.
-//! Every image is written to a temporary file beside the target and renamed into place
-//! ([`write_atomically`]).
+//! Images are written by strips of rows as the render finishes them ([`render_to`],
+//! [`write_image`]; EXR scan lines in increasing line order, so an image's bytes depend
+//! only on its pixels), to a temporary file beside the target that is renamed into place
+//! when whole ([`write_atomically`]).
 //!
 //! # Sampling, filters, time limits and determinism
 //! Sample `k` of pixel `(i, j)` draws every number it uses from its own [`Sampler`] stream,
@@ -68,6 +70,13 @@
 //! radial distribution in closed form, `r = σ·√(−2 ln(1 − ξ₁(1 − e^{−R²/2σ²})))`,
 //! `φ = 2πξ₂` (the polar Box–Muller construction). Because every sample belongs to one
 //! pixel, pixels stay independent (no splatting into neighbours).
+//!
+//! With [`RenderSettings::samples`] `= Some((a, b))` a render takes only samples `a..b` of
+//! each pixel's `spp` (a sample split: the same samples, with the same strata and random
+//! streams, as those indices of the whole render), and the EXR carries the range
+//! ([`SampleSplit`]) and the `samples` channel; [`merge_exr`] combines splits by their
+//! counts, within [`split_bound`] of the whole render ([`split_bound`] says why not bit
+//! for bit).
 //!
 //! `t`, `normal`, `object_id` and `prim_id` come from the ray through the pixel centre
 //! (with `spp > 1` one extra closest-hit query per pixel, counted as a primary ray),

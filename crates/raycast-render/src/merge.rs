@@ -115,7 +115,18 @@ fn names(aovs: &[Aov]) -> String {
 }
 
 /// The bound on `|merged − single| / max(|merged|, |single|)` for a pixel channel of `n`
-/// non-negative samples merged from sample splits (module docs): `(2n + 4)·2⁻²⁴`.
+/// non-negative samples merged from sample splits: `(2n + 4)·2⁻²⁴`.
+///
+/// Splits are combined as `Σ_g n_g·m_g / Σ_g n_g` (`m_g` a split's mean, `n_g` its count)
+/// in f64, rounded to f32 once. A single render sums a pixel's samples in f32 in index
+/// order and divides once; f32 addition is not associative, and continuing that sum
+/// across a split would need the running sum of the samples before it, so a merge cannot
+/// repeat the order. Both are recursive summations of the same `n` non-negative values,
+/// each within `(n + 1)·u` of the exact mean (`u = 2⁻²⁴`; Higham, *Accuracy and Stability
+/// of Numerical Algorithms*, 2nd ed., §4.2: `(n − 1)·u·Σ|x|` to first order for the sum,
+/// one rounding for the reciprocal, one for the product), so they differ by at most the
+/// sum of the two, `(2n + 2)·u`, plus the merge's own f64 work and final rounding, below
+/// `2u`.
 #[must_use]
 pub fn split_bound(n: u32) -> f64 {
     (2.0 * f64::from(n) + 4.0) * f64::from(f32::EPSILON) / 2.0
