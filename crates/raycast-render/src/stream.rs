@@ -682,6 +682,86 @@ mod tests {
         }
     }
 
+    #[test]
+    fn rows_arrive_in_order_once_each_and_a_failing_sink_stops_the_render() {
+        use crate::{Integrator, RenderError, RenderSettings, render_to, render_with};
+        let w = crate::tests::scene(Integrator::Phong);
+        let s = RenderSettings {
+            tile: 4,
+            ..crate::tests::settings(3, Some(2), 4)
+        };
+        let mut rows = Vec::new();
+        let mut film = Film::windowed(s.width, s.height, s.window());
+        render_to(&w, &s, &|_| {}, &mut |strip: &Film| {
+            rows.push((strip.window().y0, strip.window().y1, strip.width()));
+            film.paste(strip);
+            Ok(())
+        })
+        .unwrap();
+        let want: Vec<(u32, u32, u32)> = (0..23u32.div_ceil(4))
+            .map(|r| (r * 4, (r * 4 + 4).min(23), 37))
+            .collect();
+        assert_eq!(rows, want);
+        assert!(film == render_with(&w, &s, &|_| {}).unwrap().film);
+        // The third row's write fails: the render stops with that error.
+        let mut calls = 0;
+        let r = render_to(&w, &s, &|_| {}, &mut |_: &Film| {
+            calls += 1;
+            if calls == 3 {
+                return Err(ImageError::Io {
+                    path: "x.exr".into(),
+                    source: std::io::Error::other("disk full"),
+                });
+            }
+            Ok(())
+        });
+        assert!(
+            matches!(r, Err(RenderError::Write(ImageError::Io { .. }))),
+            "{r:?}"
+        );
+        assert_eq!(calls, 3);
+    }
+
+    #[test]
+    fn an_image_whose_rows_fail_or_come_out_of_order_is_not_written() {
+        let dir = std::env::temp_dir().join(format!("raycast-stream-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("frame.png");
+        let mut good = Film::new(6, 4);
+        good.set(2, 1, glam::Vec3::ONE, crate::AovSample::MISS, 1);
+        good.write_png(&path, ToneMap::default()).unwrap();
+        let before = std::fs::read(&path).unwrap();
+        let spec = ImageSpec {
+            full: (6, 4),
+            window: Window::full(6, 4),
+            aovs: Vec::new(),
+            tone: ToneMap::default(),
+            split: None,
+        };
+        // The render behind the rows fails after the first two.
+        let r: Result<(), ImageError> = write_image(&path, &spec, |sink| {
+            sink(&Film::new(6, 4).rows(0, 2))?;
+            Err(ImageError::NotRaycast {
+                path: path.clone(),
+                problem: "stopped".into(),
+            })
+        });
+        assert!(matches!(r, Err(ImageError::NotRaycast { .. })), "{r:?}");
+        // Rows that skip some, or stop short of the last.
+        let r = write_image(&path, &spec, |sink| sink(&Film::new(6, 4).rows(1, 4)));
+        assert!(r.unwrap_err().to_string().contains("row 0"));
+        let r = write_image(&path, &spec, |sink| sink(&Film::new(6, 4).rows(0, 3)));
+        assert!(r.unwrap_err().to_string().contains("only rows up to 3"));
+        assert_eq!(std::fs::read(&path).unwrap(), before);
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .collect();
+        assert_eq!(names, ["frame.png"]);
+        std::fs::remove_dir_all(dir).ok();
+    }
+
     #[cfg(feature = "exr")]
     #[test]
     fn channels_are_stored_sorted_by_name() {
