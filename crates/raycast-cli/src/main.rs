@@ -1,8 +1,10 @@
 //! The `raycast` command-line renderer: `raycast render` turns a scene file (or a glTF/OBJ
-//! model file, or the embedded default scene), or a window of it, into a PNG or an EXR with AOVs, `raycast merge`
-//! assembles rendered windows into the whole image, `raycast info` summarises a scene, and
-//! `raycast bench` runs the ray-tracing benchmarks. Errors print one line on standard error
-//! and exit with code 2; this is the only raycast crate that prints.
+//! model file, or the embedded default scene), or a window of it, or some of its samples,
+//! into a PNG or an EXR with AOVs, written row by row as the render finishes them;
+//! `raycast merge` assembles rendered windows and sample splits into the whole image,
+//! `raycast info` summarises a scene, and `raycast bench` runs the ray-tracing benchmarks.
+//! Errors, a render that would not fit in memory among them, print one line on standard
+//! error and exit with code 2; this is the only raycast crate that prints.
 
 mod bench;
 mod memory;
