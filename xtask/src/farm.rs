@@ -183,7 +183,10 @@ impl Cluster {
     fn wait_jobs(&mut self, ids: &[&str]) -> Result<()> {
         let list = ids.join(",");
         self.wait_for(&format!("jobs {list}"), Duration::from_secs(100), |c| {
-            let queue = c.run("squeue", &["-h", "-j", &list, "-o", "%i %T %r"])?;
+            // A controller busy on a loaded machine may time out a query: ask again.
+            let Ok(queue) = c.run("squeue", &["-h", "-j", &list, "-o", "%i %T %r"]) else {
+                return Ok(false);
+            };
             if let Some(l) = queue
                 .lines()
                 .find(|l| l.contains("DependencyNeverSatisfied"))
@@ -553,7 +556,8 @@ impl Farm<'_> {
         eprint!(
             "$ squeue\n{}",
             self.c
-                .run("squeue", &["-o", "%.10i %.9P %.16j %.8T %.10M %R"])?
+                .run("squeue", &["-o", "%.10i %.9P %.16j %.8T %.10M %R"])
+                .unwrap_or_default()
         );
         self.c.wait_jobs(&[&jid, &mid])?;
         let merge_log = std::fs::read_to_string(self.c.dir.join(format!("slurm-{mid}.out")))
