@@ -221,11 +221,23 @@ impl Cluster {
             let _ = child.kill();
             let _ = child.wait();
         }
-        // Job steps outlive a killed slurmd; ours carry this cluster's SLURM_CONF.
-        for pid in steps_of(&self.conf) {
-            let _ = Command::new("kill")
-                .args(["-KILL", &pid.to_string()])
-                .status();
+        // Job steps end a moment after their job, and may outlive a stopped slurmd: wait
+        // for this cluster's, then kill those still there.
+        let until = Instant::now() + Duration::from_secs(10);
+        loop {
+            let steps = steps_of(&self.dir, &self.conf);
+            if steps.is_empty() {
+                break;
+            }
+            if Instant::now() >= until {
+                for pid in steps {
+                    let _ = Command::new("kill")
+                        .args(["-KILL", &pid.to_string()])
+                        .status();
+                }
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(100));
         }
     }
 }
@@ -236,8 +248,9 @@ impl Drop for Cluster {
     }
 }
 
-/// The `slurmstepd` processes started by this cluster's `slurmd`.
-fn steps_of(conf: &Path) -> Vec<u32> {
+/// The `slurmstepd` processes of this cluster: those whose working folder is inside its
+/// folder (the spool, or where the job runs) or whose environment names its `slurm.conf`.
+fn steps_of(dir: &Path, conf: &Path) -> Vec<u32> {
     let needle = format!("SLURM_CONF={}", conf.display());
     let Ok(entries) = std::fs::read_dir("/proc") else {
         return Vec::new();
@@ -247,8 +260,12 @@ fn steps_of(conf: &Path) -> Vec<u32> {
         .filter_map(|e| e.file_name().to_str()?.parse::<u32>().ok())
         .filter(|pid| {
             let comm = std::fs::read_to_string(format!("/proc/{pid}/comm")).unwrap_or_default();
+            if comm.trim() != "slurmstepd" {
+                return false;
+            }
+            let cwd = std::fs::read_link(format!("/proc/{pid}/cwd")).unwrap_or_default();
             let env = std::fs::read(format!("/proc/{pid}/environ")).unwrap_or_default();
-            comm.trim() == "slurmstepd" && env.split(|&b| b == 0).any(|v| v == needle.as_bytes())
+            cwd.starts_with(dir) || env.split(|&b| b == 0).any(|v| v == needle.as_bytes())
         })
         .collect()
 }
