@@ -396,12 +396,12 @@ fn memory_is_checked_before_it_is_spent() {
 fn an_allocation_failure_under_ulimit_ends_in_the_memory_message() {
     let dir = temp_dir("ulimit");
     let out = dir.join("x.exr");
-    // 4096² held whole is about 1.1 GB of tile accumulators, more than 800 MB of address
-    // space allows.
+    // 5000² held whole with AOVs is about 1.3 GB of tile accumulators (52 bytes a pixel),
+    // more than 800 MB of address space allows.
     let o = std::process::Command::new("sh")
         .arg("-c")
         .arg(format!(
-            "ulimit -v 800000 && exec {RAYCAST} render -o {} --width 4096 --height 4096 --aov t --time-limit 60 --threads 1 --quiet",
+            "ulimit -v 800000 && exec {RAYCAST} render -o {} --width 5000 --height 5000 --aov t --time-limit 60 --threads 1 --quiet",
             out.display()
         ))
         .output()

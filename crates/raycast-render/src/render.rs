@@ -209,7 +209,7 @@ impl RenderSettings {
     }
 
     /// An upper estimate of the bytes the film side of this render holds at its peak with
-    /// `threads` workers: the tile accumulators (`size_of::<Pixel>()` bytes a pixel) of the
+    /// `threads` workers: the tile accumulators (16 bytes a pixel, 52 with AOVs) of the
     /// rows in flight, or of the whole window under a time limit, the finished row strip
     /// handed to the writer (a [`Film`]: RGB, AOV record and count, 56 bytes a pixel) and
     /// one encoded scan line per channel.
@@ -218,7 +218,12 @@ impl RenderSettings {
         let win = self.window();
         let (w, h) = (u64::from(win.width()), u64::from(win.height()));
         let tile = u64::from(self.tile.max(1));
-        let acc = std::mem::size_of::<Pixel>() as u64;
+        let acc = (std::mem::size_of::<Pixel>()
+            + if self.aovs {
+                std::mem::size_of::<AovSample>()
+            } else {
+                0
+            }) as u64;
         let strip = (std::mem::size_of::<Vec3>() + std::mem::size_of::<AovSample>() + 4) as u64;
         let held_rows = if self.holds_whole_window() {
             h.div_ceil(tile) * tile
@@ -328,17 +333,19 @@ pub struct Rendered {
     pub complete: bool,
 }
 
+/// A pixel's running colour sum and sample count.
 #[derive(Clone, Copy)]
 struct Pixel {
     sum: Vec3,
-    albedo: Vec3,
     n: u32,
-    aov: AovSample,
 }
 
+/// The accumulators of one tile: every pixel's [`Pixel`] and, only when the render records
+/// AOVs, its first-hit record, whose `albedo` holds the running albedo sum.
 struct TileAcc {
     win: Window,
     px: Vec<Pixel>,
+    first: Vec<AovSample>,
 }
 
 /// The record of the first hit along a camera ray, as [`World::trace`] reports it, without
@@ -408,9 +415,11 @@ fn render_tile_with<G: SceneGeometry>(
 ) {
     let win = acc.win;
     let mut px = acc.px.iter_mut();
+    let mut first = acc.first.iter_mut();
     for j in win.y0..win.y1 {
         for i in win.x0..win.x1 {
             let Some(p) = px.next() else { return };
+            let mut rec = first.next();
             let index = u64::from(j) * u64::from(s.width) + u64::from(i);
             for k in k0..k1 {
                 let mut sampler = Sampler::new(index, k, s.seed);
@@ -425,16 +434,22 @@ fn render_tile_with<G: SceneGeometry>(
                 } else {
                     (world.radiance(&ray, &mut sampler, stats), AovSample::MISS)
                 };
-                if k == s.first_sample() && s.aovs {
-                    p.aov = if s.spp == 1 {
-                        aov
-                    } else {
-                        stats.primary += 1;
-                        centre_aov(world, &world.camera.center_ray(i, j, s.width, s.height))
-                    };
+                if let Some(r) = rec.as_deref_mut() {
+                    if k == s.first_sample() {
+                        let hit = if s.spp == 1 {
+                            aov
+                        } else {
+                            stats.primary += 1;
+                            centre_aov(world, &world.camera.center_ray(i, j, s.width, s.height))
+                        };
+                        *r = AovSample {
+                            albedo: r.albedo,
+                            ..hit
+                        };
+                    }
+                    r.albedo += aov.albedo;
                 }
                 p.sum += l;
-                p.albedo += aov.albedo;
                 p.n += 1;
             }
         }
@@ -512,7 +527,7 @@ pub struct RenderSummary {
 /// each is done: rows are rendered in order by all threads, and the thread that
 /// completes the oldest unfinished row hands it on, so at most
 /// [`RenderSettings::rows_in_flight`] rows of tiles are held at once. Under a time limit
-/// the passes cover the whole window (held as tile accumulators, 64 bytes a pixel) and
+/// the passes cover the whole window (held as tile accumulators: 16 bytes a pixel, 52 with AOVs) and
 /// the rows are handed on at the end. `progress` is called after each tile of each pass.
 /// The first error of `sink` stops the render and is returned.
 pub fn render_to<G: SceneGeometry>(
@@ -599,7 +614,7 @@ pub fn render_to<G: SceneGeometry>(
             .try_reserve_exact(grid.count())
             .map_err(|_| out_of_memory::<TileAcc>(grid.count(), "tile list"))?;
         for t in 0..grid.count() {
-            tiles.push(TileAcc::new(grid.tile(t))?);
+            tiles.push(TileAcc::new(grid.tile(t), s.aovs)?);
         }
         with_pool(s.threads, || {
             for range in schedule(s.spp, true) {
@@ -615,7 +630,7 @@ pub fn render_to<G: SceneGeometry>(
             finish(tiles.by_ref().take(per_row).collect(), sink)?;
         }
     } else {
-        let flow = Flow::new(grid, s.rows_in_flight(pool_threads(s.threads)));
+        let flow = Flow::new(grid, s.aovs, s.rows_in_flight(pool_threads(s.threads)));
         let sink = std::sync::Mutex::new(sink);
         with_pool(s.threads, || {
             on_every_thread(|| {
@@ -655,19 +670,32 @@ fn out_of_memory<T>(count: usize, what: &'static str) -> RenderError {
 impl TileAcc {
     /// A blank accumulator over `win`, or the error naming its size when it cannot be
     /// allocated.
-    fn new(win: Window) -> Result<Self, RenderError> {
-        let blank = Pixel {
-            sum: Vec3::ZERO,
-            albedo: Vec3::ZERO,
-            n: 0,
-            aov: AovSample::MISS,
-        };
+    fn new(win: Window, aovs: bool) -> Result<Self, RenderError> {
         let n = win.width() as usize * win.height() as usize;
         let mut px = Vec::new();
         px.try_reserve_exact(n)
             .map_err(|_| out_of_memory::<Pixel>(n, "film tiles"))?;
-        px.resize(n, blank);
-        Ok(Self { win, px })
+        px.resize(
+            n,
+            Pixel {
+                sum: Vec3::ZERO,
+                n: 0,
+            },
+        );
+        let mut first = Vec::new();
+        if aovs {
+            first
+                .try_reserve_exact(n)
+                .map_err(|_| out_of_memory::<AovSample>(n, "film tiles' AOVs"))?;
+            first.resize(
+                n,
+                AovSample {
+                    albedo: Vec3::ZERO,
+                    ..AovSample::MISS
+                },
+            );
+        }
+        Ok(Self { win, px, first })
     }
 }
 
@@ -679,15 +707,16 @@ fn strip_of(s: &RenderSettings, window: Window, row: &[TileAcc], want: u32) -> (
     let mut whole = true;
     for t in row {
         let mut px = t.px.iter();
+        let mut first = t.first.iter();
         for j in t.win.y0..t.win.y1 {
             for i in t.win.x0..t.win.x1 {
                 if let Some(p) = px.next() {
                     whole &= p.n == want;
                     let inv = if p.n == 0 { 0.0 } else { 1.0 / p.n as f32 };
-                    let aov = AovSample {
-                        albedo: p.albedo * inv,
-                        ..p.aov
-                    };
+                    let aov = first.next().map_or(AovSample::MISS, |r| AovSample {
+                        albedo: r.albedo * inv,
+                        ..*r
+                    });
                     film.set(i, j, p.sum * inv, aov, p.n);
                 }
             }
@@ -736,6 +765,7 @@ impl TileGrid {
 /// keep rendering.
 struct Flow {
     grid: TileGrid,
+    aovs: bool,
     ahead: usize,
     next_tile: AtomicU64,
     state: std::sync::Mutex<FlowState>,
@@ -753,9 +783,10 @@ struct FlowState {
 }
 
 impl Flow {
-    fn new(grid: TileGrid, ahead: u64) -> Self {
+    fn new(grid: TileGrid, aovs: bool, ahead: u64) -> Self {
         Self {
             grid,
+            aovs,
             ahead: usize::try_from(ahead).unwrap_or(usize::MAX).max(1),
             next_tile: AtomicU64::new(0),
             state: std::sync::Mutex::new(FlowState {
@@ -799,7 +830,7 @@ impl Flow {
                     return;
                 }
             }
-            let mut acc = match TileAcc::new(self.grid.tile(t)) {
+            let mut acc = match TileAcc::new(self.grid.tile(t), self.aovs) {
                 Ok(acc) => acc,
                 Err(e) => return self.fail(e),
             };
