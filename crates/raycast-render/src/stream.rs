@@ -170,8 +170,8 @@ fn out_of_order(path: &Path, strip: &Film, next: u32, spec: &ImageSpec) -> Image
     }
 }
 
-/// `Ok(true)` when the rows came and `fill` succeeded, `Ok(false)` when `fill` failed
-/// (the caller reports its error), and the encoder's error otherwise.
+/// Runs `fill` on a sink: `true` when it succeeded, `false` when it failed (its error is
+/// kept by [`write_image`], which returns it).
 type Run<'r> = dyn FnMut(&mut StripSink<'_>) -> bool + 'r;
 
 fn write_png(
