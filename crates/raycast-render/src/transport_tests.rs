@@ -529,3 +529,27 @@ fn reflect_mirrors_about_the_normal() {
     );
     assert!((r + w - 2.0 * w.dot(n) * n).length() < 1e-6, "{r}");
 }
+
+#[test]
+fn phong_evaluates_its_formula_off_the_axes() {
+    // The modified Phong BRDF k_d/π + k_s (s + 2)/(2π) cos^s α, α the angle between ω_i and
+    // ω_o mirrored about the normal (`reflect`), at pairs off both tangent axes: a lobe
+    // mirrored about one axis only shows here (at normal incidence, or with ω_o in a
+    // coordinate plane, it would not).
+    let (kd, ks, s) = (0.3f32, 0.6f32, 7.0f32);
+    let m = Material::Phong(Phong::new(Vec3::ZERO, Vec3::splat(kd), Vec3::splat(ks), s).unwrap());
+    for (wo, wi) in [
+        (dir(0.6, 0.5), dir(0.5, 0.5 + std::f32::consts::PI)),
+        (dir(0.9, 2.0), dir(0.7, -1.3)),
+        (dir(0.4, -0.8), dir(0.45, 2.2)),
+    ] {
+        let cos_a = reflect(wo, Vec3A::Z).dot(wi).max(0.0);
+        let want =
+            kd / std::f32::consts::PI + ks * (s + 2.0) / std::f32::consts::TAU * cos_a.powf(s);
+        let got = m.eval(wo, wi);
+        assert!(
+            (got - Vec3::splat(want)).abs().max_element() <= 1e-5 * want.max(1.0),
+            "{wo} {wi}: {got} vs {want}"
+        );
+    }
+}
