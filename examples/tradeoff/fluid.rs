@@ -24,7 +24,8 @@ pub fn area(ctx: Ctx) -> Area {
     let grid = DensityGrid::build(&particles, p.radius, p.cell_size, p.kernel_radius, p.volume)
         .expect("valid grid");
     let iso = f64::from(p.iso);
-    let marmitt = Fluid::from_grid(grid.clone(), p.iso, Method::Marmitt, false);
+    let marmitt =
+        Fluid::from_grid(grid.clone(), p.iso, Method::Marmitt, false).expect("an untiled grid");
     let b = marmitt.bounds();
     let mut rng = Rng::new(0xF1D);
     let rays: Vec<Ray> = (0..ctx.pick(4000, 300))

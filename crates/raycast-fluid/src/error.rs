@@ -49,6 +49,14 @@ pub enum FluidError {
     /// The iso value must lie strictly between 0 and the largest density.
     #[error("`iso` must be finite and > 0, got {0}")]
     BadIso(f32),
+    /// A grid whose tiles were chosen for one iso value asked for the surface of another.
+    #[error("the grid's tiles were chosen for iso {tiled}, not for iso {iso}")]
+    TiledForIso {
+        /// The iso value of the tiles.
+        tiled: f32,
+        /// The iso value asked for.
+        iso: f32,
+    },
     /// No particles, or none with a finite position.
     #[error("no particles")]
     NoParticles,
@@ -64,7 +72,7 @@ impl FluidError {
     pub const fn parameter(&self) -> Option<&'static str> {
         match self {
             Self::NotPositive { name, .. } => Some(name),
-            Self::BadIso(_) => Some("iso"),
+            Self::BadIso(_) | Self::TiledForIso { .. } => Some("iso"),
             Self::TooLarge(_) => Some("cell_size"),
             Self::NoParticles => None,
         }

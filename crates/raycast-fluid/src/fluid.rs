@@ -6,7 +6,7 @@
 
 use crate::cell::{CellRoot, Method, all_roots, cell_cubic, first_root};
 use crate::dda::walk;
-use crate::grid::{BLOCK, DensityGrid, SUB, Volume, trilinear};
+use crate::grid::{BLOCK, Block, DensityGrid, SUB, Volume, trilinear};
 use crate::{FluidError, ReadError};
 use glam::{DVec3, I64Vec3, Vec2, Vec3, Vec3A};
 use raycast_core::{
@@ -81,19 +81,15 @@ impl Fluid {
         if !(params.iso.is_finite() && params.iso > 0.0) {
             return Err(FluidError::BadIso(params.iso));
         }
-        let grid = DensityGrid::build(
+        let grid = DensityGrid::build_tiled(
             particles,
             params.radius,
             params.cell_size,
             params.kernel_radius,
             params.volume,
-        )?;
-        Ok(Self::from_grid(
-            grid,
             params.iso,
-            params.method,
-            params.smooth_normals,
-        ))
+        )?;
+        Self::from_grid(grid, params.iso, params.method, params.smooth_normals)
     }
 
     /// The surface of a particle file (any [`crate::Format`]) with `params`.
@@ -106,8 +102,23 @@ impl Fluid {
     }
 
     /// The surface `iso` of an existing grid.
-    #[must_use]
-    pub fn from_grid(grid: DensityGrid, iso: f32, method: Method, smooth: bool) -> Self {
+    ///
+    /// # Errors
+    /// [`FluidError::BadIso`] for an iso value that is not finite and positive, and
+    /// [`FluidError::TiledForIso`] for a grid whose tiles were chosen for another iso value
+    /// (see [`DensityGrid::build_tiled`]).
+    pub fn from_grid(
+        grid: DensityGrid,
+        iso: f32,
+        method: Method,
+        smooth: bool,
+    ) -> Result<Self, FluidError> {
+        if !(iso.is_finite() && iso > 0.0) {
+            return Err(FluidError::BadIso(iso));
+        }
+        if let Some(tiled) = grid.tiled_for().filter(|&t| t.to_bits() != iso.to_bits()) {
+            return Err(FluidError::TiledForIso { tiled, iso });
+        }
         let (lo, hi) = grid.world_box();
         let bounds = if lo.x <= hi.x {
             let b = Aabb::new(lo.as_vec3a(), hi.as_vec3a());
@@ -115,13 +126,13 @@ impl Fluid {
         } else {
             Aabb::EMPTY
         };
-        Self {
+        Ok(Self {
             grid,
             iso: f64::from(iso),
             method,
             smooth,
             bounds,
-        }
+        })
     }
 
     /// The same surface found by `method`.
@@ -198,8 +209,10 @@ impl Fluid {
             let mut stopped = false;
             walk(oc / b, d / b, t0, t1, I64Vec3::ZERO, g.dims, |k, ta, tb| {
                 st.blocks += 1;
-                let Some(i) = g.block(k) else { return false };
-                let [mn, mx] = g.range(i);
+                let Some(blk) = g.block(k) else { return false };
+                let [mn, mx] = g.range(blk);
+                // A tile's range excludes the iso value it was chosen for.
+                let Block::Dense(i) = blk else { return false };
                 if !(mn <= iso && mx >= iso) {
                     return false;
                 }

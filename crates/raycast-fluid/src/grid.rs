@@ -50,14 +50,14 @@ const BPOINTS: usize = BP * BP * BP;
 pub const SUB: i64 = 2;
 /// Cells (own points) per block edge, as a `usize`.
 const B8: usize = BLOCK as usize;
-/// Points a block owns: `[kB, kB + B)` per axis.
-const OWN: usize = B8 * B8 * B8;
 /// Sub-blocks per block edge.
 pub(crate) const SPB: usize = (BLOCK / SUB) as usize;
 /// Sub-blocks per block.
 const SUBS: usize = SPB * SPB * SPB;
 /// Marks an absent block in the block table.
 const NONE: u32 = u32::MAX;
+/// Marks a tile in the block table (the low bits index the tiles).
+const TILE: u32 = 1 << 31;
 /// Partial sums kept by the SPH density summation.
 const LANES: usize = 8;
 
@@ -154,25 +154,71 @@ pub struct DensityGrid {
     pub(crate) base: I64Vec3,
     /// Blocks per axis in the table.
     pub(crate) dims: I64Vec3,
-    /// Block table, x fastest.
+    /// Block table, x fastest: a dense block's index, [`TILE`] plus a tile's index, or
+    /// [`NONE`].
     pub(crate) table: Vec<u32>,
-    /// The blocks' point values, [`BPOINTS`] per block, x fastest.
+    /// The dense blocks' point values, [`BPOINTS`] per block, x fastest.
     values: Vec<f32>,
-    /// Each block's value range (min, max).
+    /// Each dense block's value range (min, max).
     ranges: Vec<[f32; 2]>,
-    /// Each block's sub-block ranges, [`SUBS`] per block, x fastest.
+    /// Each dense block's sub-block ranges, [`SUBS`] per block, x fastest.
     sub_ranges: Vec<[f32; 2]>,
+    /// Each tile's value range (min, max), the only thing a tile keeps.
+    tiles: Vec<[f32; 2]>,
+    /// The iso value the tiles were chosen for (`None`: every block is dense).
+    tiled_for: Option<f32>,
+    /// What the build held, stage by stage.
+    memory: BuildMemory,
 }
 
-/// Statistics of a grid, for the benches and the docs.
+/// A stored block of the table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Block {
+    /// A block with its values: index into the dense blocks.
+    Dense(usize),
+    /// A tile (its range only): index into the tiles.
+    Tile(usize),
+}
+
+/// Bytes the density mapping held, stage by stage (each the sum of the live allocations
+/// at the stage's peak, the caller's particle slice excluded).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BuildMemory {
+    /// The working copy of the particles (zero when every position is finite and the
+    /// caller's slice is used as it is).
+    pub particles: usize,
+    /// The SPH density summation's neighbour structure (bins, sorted positions, sums);
+    /// zero with [`Volume::Rest`].
+    pub neighbours: usize,
+    /// The peak of the mapping itself: the block table, the per-block particle lists,
+    /// the volumes, the blocks being computed (three layers of the table at most) and the
+    /// finished grid so far.
+    pub mapping: usize,
+}
+
+/// Statistics of a grid, for the benches, `raycast info` and the docs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct GridStats {
-    /// Blocks stored.
+    /// Blocks stored (dense blocks and tiles).
     pub blocks: usize,
-    /// Bytes of the sparse grid (block values, both range levels and the table).
+    /// Blocks stored with their values.
+    pub dense_blocks: usize,
+    /// Blocks stored as tiles (their value range only).
+    pub tiles: usize,
+    /// Bytes of the sparse grid: `block_bytes + tile_bytes + table_bytes`.
     pub bytes: usize,
+    /// Bytes of the dense blocks (values and both range levels).
+    pub block_bytes: usize,
+    /// Bytes of the tiles.
+    pub tile_bytes: usize,
+    /// Bytes of the block table.
+    pub table_bytes: usize,
+    /// Bytes the same blocks would take were every one of them dense.
+    pub untiled_bytes: usize,
     /// Bytes of a dense f32 grid over the same box of points.
     pub dense_bytes: usize,
+    /// What the build held, stage by stage.
+    pub memory: BuildMemory,
 }
 
 /// Particles sorted into a dense lattice of bins by a stable counting sort: the sorted
@@ -330,6 +376,12 @@ impl Neighbours<'_> {
 /// non-finite position has no neighbours and an infinite volume.
 #[must_use]
 pub fn sph_volumes(pos: &[Vec3], w: &CubicSpline) -> Vec<f32> {
+    sph_volumes_sized(pos, w).0
+}
+
+/// [`sph_volumes`] and the bytes its neighbour structure held at its peak (the bins, the
+/// sorted positions, the sums and the volumes).
+fn sph_volumes_sized(pos: &[Vec3], w: &CubicSpline) -> (Vec<f32>, usize) {
     let n = pos.len();
     let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
     for p in pos.iter().filter(|p| p.is_finite()) {
@@ -337,7 +389,7 @@ pub fn sph_volumes(pos: &[Vec3], w: &CubicSpline) -> Vec<f32> {
         hi = hi.max(p.as_dvec3());
     }
     if !(lo.x <= hi.x) {
-        return vec![f32::INFINITY; n];
+        return (vec![f32::INFINITY; n], 4 * n);
     }
     // Bins of edge a little over h, so that two particles within h lie in bins at most one
     // apart along each axis whatever the rounding of their bin coordinates. On spread-out
@@ -401,25 +453,73 @@ pub fn sph_volumes(pos: &[Vec3], w: &CubicSpline) -> Vec<f32> {
     for (i, &j) in nb.bins.order.iter().enumerate() {
         out[j as usize] = 1.0 / (w.norm * by_sorted[i]);
     }
-    out
+    let bytes = 4 * (nb.bins.starts.capacity() + nb.bins.order.capacity())
+        + 4 * (nb.xs.capacity() + nb.ys.capacity() + nb.zs.capacity())
+        + size_of::<usize>() * keys.capacity()
+        + 4 * (by_sorted.capacity() + out.capacity());
+    (out, bytes)
 }
 
 /// What the blocks gather from.
 struct Splat<'a> {
-    /// Lattice positions.
-    gp: &'a [DVec3],
+    /// The particles.
+    pos: &'a [Vec3],
     /// `V_j W(0)`.
-    amp: Vec<f32>,
-    /// Each support box (relative to the table's first point).
-    pbox: &'a [[I64Vec3; 2]],
+    amp: &'a [f32],
+    spacing: f64,
+    reach: f64,
     base: I64Vec3,
     r2: f32,
     inv: f32,
 }
 
+impl Splat<'_> {
+    /// Particle `j`'s position in lattice units.
+    #[inline]
+    fn lattice(&self, j: usize) -> DVec3 {
+        self.pos[j].as_dvec3() / self.spacing
+    }
+
+    /// Particle `j`'s support box: the first and last lattice points within reach along
+    /// each axis, relative to the table's first point (so never negative).
+    #[inline]
+    fn support_box(&self, j: usize) -> [I64Vec3; 2] {
+        let p = self.lattice(j);
+        [
+            (p - self.reach).ceil().as_i64vec3() - self.base,
+            (p + self.reach).floor().as_i64vec3() - self.base,
+        ]
+    }
+}
+
+/// The blocks of one z layer of the table while they are computed: `values` holds the
+/// 9³ points of blocks `first..first + values.len() / BPOINTS` (block numbers in table
+/// order).
+struct Layer {
+    first: usize,
+    values: Vec<f32>,
+}
+
+/// Whether a value range holds `iso`, as the walk tests it.
+#[inline]
+fn holds(r: [f32; 2], iso: f32) -> bool {
+    r[0] <= iso && r[1] >= iso
+}
+
+/// Whether a block of range `r` that no crossing block touches can be a tile for `iso`:
+/// its range excludes `iso` by more than the rounding of a trilinear interpolation in f64
+/// (three levels of `a + f·(b − a)`, each within a few ulps of the largest value), so every
+/// interpolated value inside it lies on the same side of `iso` as its corners.
+#[inline]
+fn tileable(r: [f32; 2], iso: f32) -> bool {
+    let (mn, mx, iso) = (f64::from(r[0]), f64::from(r[1]), f64::from(iso));
+    let tol = 64.0 * f64::EPSILON * mx.abs().max(iso);
+    mn - iso > tol || iso - mx > tol
+}
+
 impl DensityGrid {
     /// Maps `particles` of radius `r` onto a grid of spacing `cell_size·r` with kernel
-    /// support `kernel_radius·r`.
+    /// support `kernel_radius·r`, every block dense.
     ///
     /// # Errors
     /// [`FluidError`] for non-positive sizes, no particles, or a grid too large to index.
@@ -430,6 +530,42 @@ impl DensityGrid {
         kernel_radius: f32,
         volume: Volume,
     ) -> Result<Self, FluidError> {
+        Self::build_impl(particles, r, cell_size, kernel_radius, volume, None)
+    }
+
+    /// [`DensityGrid::build`] with the blocks the surface `iso` cannot reach stored as
+    /// tiles. A block becomes a tile when its value range excludes `iso` (by more than the
+    /// rounding of an interpolation, see the module docs) and none of its 26 neighbours'
+    /// ranges holds `iso`. The walk, the roots, the normals (both gradients read at most
+    /// three points beyond a crossing cell, which stay in its block or a neighbour) and
+    /// [`crate::Fluid`]'s inside test are then the same bit for bit as on the untiled grid.
+    ///
+    /// # Errors
+    /// As [`DensityGrid::build`], and [`FluidError::BadIso`] for an iso value that is not
+    /// finite and positive.
+    pub fn build_tiled(
+        particles: &[Vec3],
+        r: f32,
+        cell_size: f32,
+        kernel_radius: f32,
+        volume: Volume,
+        iso: f32,
+    ) -> Result<Self, FluidError> {
+        if !(iso.is_finite() && iso > 0.0) {
+            return Err(FluidError::BadIso(iso));
+        }
+        Self::build_impl(particles, r, cell_size, kernel_radius, volume, Some(iso))
+    }
+
+    #[allow(clippy::too_many_lines)]
+    fn build_impl(
+        particles: &[Vec3],
+        r: f32,
+        cell_size: f32,
+        kernel_radius: f32,
+        volume: Volume,
+        iso: Option<f32>,
+    ) -> Result<Self, FluidError> {
         for (name, value) in [
             ("radius", r),
             ("cell_size", cell_size),
@@ -439,24 +575,36 @@ impl DensityGrid {
                 return Err(FluidError::NotPositive { name, value });
             }
         }
-        let pos: Vec<Vec3> = particles
-            .iter()
-            .copied()
-            .filter(|p| p.is_finite())
-            .collect();
+        let pos: std::borrow::Cow<'_, [Vec3]> = if particles.iter().all(|p| p.is_finite()) {
+            particles.into()
+        } else {
+            particles
+                .iter()
+                .copied()
+                .filter(|p| p.is_finite())
+                .collect::<Vec<_>>()
+                .into()
+        };
         if pos.is_empty() {
             return Err(FluidError::NoParticles);
         }
+        let mut memory = BuildMemory {
+            particles: match &pos {
+                std::borrow::Cow::Borrowed(_) => 0,
+                std::borrow::Cow::Owned(v) => v.capacity() * size_of::<Vec3>(),
+            },
+            ..BuildMemory::default()
+        };
         let kernel = CubicSpline::new(kernel_radius * r);
         let spacing = f64::from(cell_size) * f64::from(r);
         // Particle positions in lattice units, and the reach of the kernel there.
         let reach = f64::from(kernel.support()) / spacing;
-        let gp: Vec<DVec3> = pos.iter().map(|p| p.as_dvec3() / spacing).collect();
         let mut lo = DVec3::INFINITY;
         let mut hi = DVec3::NEG_INFINITY;
-        for p in &gp {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
+        for p in pos.iter() {
+            let p = p.as_dvec3() / spacing;
+            lo = lo.min(p);
+            hi = hi.max(p);
         }
         let span = (hi - lo).max_element() + 2.0 * reach;
         if !(span < f64::from(1u32 << 28)) {
@@ -468,77 +616,96 @@ impl DensityGrid {
         let top_blk = ((hi + reach) / b).floor().as_i64vec3();
         let dims = top_blk - base_blk + I64Vec3::ONE;
         let base = base_blk * BLOCK;
-        // The table and the sort's bins are indexed by u32.
+        // The table and the sort's bins are indexed by u32, the table's top bit marking
+        // tiles.
         let n_table = dims
             .x
             .checked_mul(dims.y)
             .and_then(|a| a.checked_mul(dims.z))
-            .filter(|&n| n < i64::from(u32::MAX))
+            .filter(|&n| n < i64::from(TILE))
             .ok_or(FluidError::TooLarge(span))? as usize;
-        let vols = match volume {
+        // The volumes, turned into the amplitudes V_j W(0) in place.
+        let mut amp = match volume {
             Volume::Rest => vec![(2.0 * r).powi(3); pos.len()],
-            Volume::Sph => sph_volumes(&pos, &kernel),
+            Volume::Sph => {
+                let (v, bytes) = sph_volumes_sized(&pos, &kernel);
+                memory.neighbours = bytes;
+                v
+            }
+        };
+        let w0 = kernel.eval(0.0);
+        for a in &mut amp {
+            *a *= w0;
+        }
+        let splat = Splat {
+            pos: &pos,
+            amp: &amp,
+            spacing,
+            reach,
+            base,
+            r2: (reach * reach) as f32,
+            inv: (1.0 / reach) as f32,
         };
         let lin = |k: I64Vec3| (k.x + dims.x * (k.y + dims.y * k.z)) as usize;
-        // Each support box: the first and last lattice points within reach along each axis,
-        // relative to the table's first point (so never negative).
-        let pbox: Vec<[I64Vec3; 2]> = gp
-            .iter()
-            .map(|p| {
-                [
-                    (*p - reach).ceil().as_i64vec3() - base,
-                    (*p + reach).floor().as_i64vec3() - base,
-                ]
-            })
-            .collect();
         // Mark every block a support box reaches (any of its 9³ points); number them in
         // table order.
-        let mut table = vec![NONE; n_table];
-        for [p_lo, p_hi] in &pbox {
+        let mut ids = vec![NONE; n_table];
+        for j in 0..pos.len() {
+            let [p_lo, p_hi] = splat.support_box(j);
             // Block k holds points kB..=kB+B: blocks ⌈(p_lo − B)/B⌉ ..= ⌊p_hi/B⌋.
-            let k_lo = (*p_lo - BLOCK).max(I64Vec3::ZERO);
+            let k_lo = (p_lo - BLOCK).max(I64Vec3::ZERO);
             let k_lo = I64Vec3::new(
                 div_ceil(k_lo.x, BLOCK),
                 div_ceil(k_lo.y, BLOCK),
                 div_ceil(k_lo.z, BLOCK),
             );
-            let k_hi = (*p_hi / BLOCK).min(dims - 1);
+            let k_hi = (p_hi / BLOCK).min(dims - 1);
             for z in k_lo.z..=k_hi.z {
                 for y in k_lo.y..=k_hi.y {
                     let row = lin(I64Vec3::new(0, y, z));
-                    table[row + k_lo.x as usize..=row + k_hi.x as usize].fill(0);
+                    ids[row + k_lo.x as usize..=row + k_hi.x as usize].fill(0);
                 }
             }
         }
         let mut keys = Vec::new();
-        for (i, t) in table.iter_mut().enumerate() {
+        // The first block of each z layer (table order is x fastest, z slowest).
+        let mut layer_start = vec![0usize; dims.z as usize + 1];
+        for (i, t) in ids.iter_mut().enumerate() {
             if *t != NONE {
                 *t = keys.len() as u32;
                 let i = i as i64;
-                keys.push(I64Vec3::new(
-                    i % dims.x,
-                    (i / dims.x) % dims.y,
-                    i / (dims.x * dims.y),
-                ));
+                let k = I64Vec3::new(i % dims.x, (i / dims.x) % dims.y, i / (dims.x * dims.y));
+                layer_start[k.z as usize + 1] = keys.len() + 1;
+                keys.push(k);
             }
         }
+        for z in 1..layer_start.len() {
+            layer_start[z] = layer_start[z].max(layer_start[z - 1]);
+        }
+        let n_blocks = keys.len();
+        let id = |k: I64Vec3| -> Option<usize> {
+            if k.cmplt(I64Vec3::ZERO).any() || k.cmpge(dims).any() {
+                return None;
+            }
+            let i = ids[lin(k)];
+            (i != NONE).then_some(i as usize)
+        };
         // The particles each block owns points of (its 8³ points kB..kB+B−1 per axis; the
-        // far faces belong to the next blocks), by a counting sort of (block, particle)
-        // pairs: each block's list in ascending particle index.
-        let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(2 * pbox.len());
-        for (j, [p_lo, p_hi]) in pbox.iter().enumerate() {
-            let (k_lo, k_hi) = (*p_lo / BLOCK, *p_hi / BLOCK);
-            for z in k_lo.z..=k_hi.z {
-                for y in k_lo.y..=k_hi.y {
-                    for x in k_lo.x..=k_hi.x {
-                        pairs.push((table[lin(I64Vec3::new(x, y, z))], j as u32));
-                    }
-                }
+        // far faces belong to the next blocks), by a two-pass counting sort over the
+        // particles: each block's list in ascending particle index.
+        let own_blocks = |j: usize| {
+            let [p_lo, p_hi] = splat.support_box(j);
+            let (k_lo, k_hi) = (p_lo / BLOCK, p_hi / BLOCK);
+            (k_lo.z..=k_hi.z).flat_map(move |z| {
+                (k_lo.y..=k_hi.y)
+                    .flat_map(move |y| (k_lo.x..=k_hi.x).map(move |x| I64Vec3::new(x, y, z)))
+            })
+        };
+        let mut starts = vec![0u32; n_blocks + 1];
+        for j in 0..pos.len() {
+            for k in own_blocks(j) {
+                starts[ids[lin(k)] as usize] += 1;
             }
-        }
-        let mut starts = vec![0u32; keys.len() + 1];
-        for &(b, _) in &pairs {
-            starts[b as usize] += 1;
         }
         let mut sum = 0u32;
         for s in &mut starts {
@@ -546,126 +713,156 @@ impl DensityGrid {
             *s = sum;
             sum += c;
         }
-        let mut lists = vec![0u32; pairs.len()];
-        let mut next = starts.clone();
-        for &(b, j) in &pairs {
-            lists[next[b as usize] as usize] = j;
-            next[b as usize] += 1;
-        }
-        drop((next, pairs));
-        let splat = Splat {
-            gp: &gp,
-            amp: vols.iter().map(|v| v * kernel.eval(0.0)).collect(),
-            pbox: &pbox,
-            base,
-            r2: (reach * reach) as f32,
-            inv: (1.0 / reach) as f32,
-        };
-        // Each block's own points, then its 9³ points with the far faces from the next
-        // blocks (zero where there is none: no support box reached those points).
-        let mut own = vec![0.0f32; keys.len() * OWN];
-        let mut values = vec![0.0f32; keys.len() * BPOINTS];
-        let mut sub_ranges = vec![[0.0f32; 2]; keys.len() * SUBS];
-        let own_of = |(b, (o, k)): (usize, (&mut [f32], &I64Vec3))| {
-            let list = &lists[starts[b] as usize..starts[b + 1] as usize];
-            splat.own(*k, list, o.try_into().expect("a block's own points"));
-        };
-        #[cfg(feature = "parallel")]
+        let mut lists = vec![0u32; sum as usize];
         {
-            use rayon::prelude::*;
-            own.par_chunks_mut(OWN)
-                .zip(keys.par_iter())
-                .enumerate()
-                .for_each(own_of);
+            let mut next = starts.clone();
+            for j in 0..pos.len() {
+                for k in own_blocks(j) {
+                    let b = ids[lin(k)] as usize;
+                    lists[next[b] as usize] = j as u32;
+                    next[b] += 1;
+                }
+            }
         }
-        #[cfg(not(feature = "parallel"))]
-        own.chunks_mut(OWN)
-            .zip(keys.iter())
-            .enumerate()
-            .for_each(own_of);
-        let grid = Self {
+        // Layer by layer along z: compute a layer's own points, then (one layer later,
+        // when the next layer's own points exist) its far faces and ranges, then (one more
+        // layer later, when the ranges of all its neighbours exist) choose its tiles and
+        // move its dense blocks into the grid. At most three layers of values are held
+        // besides the grid.
+        let fixed = ids.capacity() * 4
+            + keys.capacity() * size_of::<I64Vec3>()
+            + (starts.capacity() + lists.capacity() + amp.capacity()) * 4
+            + layer_start.capacity() * size_of::<usize>();
+        let mut block_range = vec![[0.0f32; 2]; n_blocks];
+        let mut table = vec![NONE; n_table];
+        let mut values: Vec<f32> = Vec::new();
+        let mut ranges: Vec<[f32; 2]> = Vec::new();
+        let mut sub_ranges: Vec<[f32; 2]> = Vec::new();
+        let mut tiles: Vec<[f32; 2]> = Vec::new();
+        let mut window: std::collections::VecDeque<Layer> = std::collections::VecDeque::new();
+        let nz = dims.z as usize;
+        for step in 0..nz + 2 {
+            if step < nz {
+                let (a, b) = (layer_start[step], layer_start[step + 1]);
+                let mut v = vec![0.0f32; (b - a) * BPOINTS];
+                let own_of = |(i, o): (usize, &mut [f32])| {
+                    let blk = a + i;
+                    let list = &lists[starts[blk] as usize..starts[blk + 1] as usize];
+                    splat.own(keys[blk], list, o.try_into().expect("a block's points"));
+                };
+                #[cfg(feature = "parallel")]
+                {
+                    use rayon::prelude::*;
+                    v.par_chunks_mut(BPOINTS).enumerate().for_each(own_of);
+                }
+                #[cfg(not(feature = "parallel"))]
+                v.chunks_mut(BPOINTS).enumerate().for_each(own_of);
+                window.push_back(Layer {
+                    first: a,
+                    values: v,
+                });
+            }
+            let held = window
+                .iter()
+                .map(|l| l.values.capacity() * 4)
+                .sum::<usize>()
+                + values.capacity() * 4
+                + (ranges.capacity() + sub_ranges.capacity() + tiles.capacity()) * 8
+                + block_range.capacity() * 8
+                + table.capacity() * 4;
+            memory.mapping = memory.mapping.max(fixed + held);
+            // Far faces and ranges of layer `step − 1`.
+            if (1..=nz).contains(&step) {
+                let z = step - 1;
+                let wi = window.len() - if step < nz { 2 } else { 1 };
+                let (cur, next) = {
+                    let (front, back) = window.make_contiguous().split_at_mut(wi + 1);
+                    (&mut front[wi], back.first())
+                };
+                fill_far_faces(cur, next, &keys, &id);
+                let (a, b) = (layer_start[z], layer_start[z + 1]);
+                let range_of = |v: &[f32]| {
+                    v.iter().fold([f32::INFINITY, f32::NEG_INFINITY], |m, &x| {
+                        [
+                            if x < m[0] { x } else { m[0] },
+                            if x > m[1] { x } else { m[1] },
+                        ]
+                    })
+                };
+                let out = &mut block_range[a..b];
+                #[cfg(feature = "parallel")]
+                {
+                    use rayon::prelude::*;
+                    out.par_iter_mut()
+                        .zip(cur.values.par_chunks(BPOINTS))
+                        .for_each(|(o, v)| *o = range_of(v));
+                }
+                #[cfg(not(feature = "parallel"))]
+                for (o, v) in out.iter_mut().zip(cur.values.chunks(BPOINTS)) {
+                    *o = range_of(v);
+                }
+            }
+            // Tiles and dense blocks of layer `step − 2`.
+            if (2..=nz + 1).contains(&step) {
+                let layer = window.pop_front().expect("the layer two steps back");
+                let n = layer.values.len() / BPOINTS;
+                let dense: Vec<usize> = (0..n)
+                    .filter(|&i| {
+                        let blk = layer.first + i;
+                        let k = keys[blk];
+                        let tile = iso.is_some_and(|iso| {
+                            tileable(block_range[blk], iso)
+                                && (0..27).all(|e| {
+                                    let e = I64Vec3::new(e % 3, e / 3 % 3, e / 9) - 1;
+                                    id(k + e).is_none_or(|nb| !holds(block_range[nb], iso))
+                                })
+                        });
+                        if tile {
+                            table[lin(k)] = TILE | tiles.len() as u32;
+                            tiles.push(block_range[blk]);
+                        } else {
+                            table[lin(k)] = ranges.len() as u32;
+                            ranges.push(block_range[blk]);
+                        }
+                        !tile
+                    })
+                    .collect();
+                let first_sub = sub_ranges.len();
+                sub_ranges.resize(first_sub + dense.len() * SUBS, [0.0; 2]);
+                for &i in &dense {
+                    values.extend_from_slice(&layer.values[i * BPOINTS..(i + 1) * BPOINTS]);
+                }
+                let subs = &mut sub_ranges[first_sub..];
+                let vals = &values[values.len() - dense.len() * BPOINTS..];
+                #[cfg(feature = "parallel")]
+                {
+                    use rayon::prelude::*;
+                    subs.par_chunks_mut(SUBS)
+                        .zip(vals.par_chunks(BPOINTS))
+                        .for_each(|(s, v)| sub_block_ranges(v, s));
+                }
+                #[cfg(not(feature = "parallel"))]
+                for (s, v) in subs.chunks_mut(SUBS).zip(vals.chunks(BPOINTS)) {
+                    sub_block_ranges(v, s);
+                }
+            }
+        }
+        values.shrink_to_fit();
+        ranges.shrink_to_fit();
+        sub_ranges.shrink_to_fit();
+        tiles.shrink_to_fit();
+        Ok(Self {
             spacing,
             base,
             dims,
             table,
-            values: Vec::new(),
-            ranges: Vec::new(),
-            sub_ranges: Vec::new(),
-        };
-        let assemble = |((v, s), k): ((&mut [f32], &mut [[f32; 2]]), &I64Vec3)| {
-            grid.assemble(*k, &own, v.try_into().expect("a block's points"), s)
-        };
-        #[cfg(feature = "parallel")]
-        let ranges: Vec<[f32; 2]> = {
-            use rayon::prelude::*;
-            values
-                .par_chunks_mut(BPOINTS)
-                .zip(sub_ranges.par_chunks_mut(SUBS))
-                .zip(keys.par_iter())
-                .map(assemble)
-                .collect()
-        };
-        #[cfg(not(feature = "parallel"))]
-        let ranges: Vec<[f32; 2]> = values
-            .chunks_mut(BPOINTS)
-            .zip(sub_ranges.chunks_mut(SUBS))
-            .zip(keys.iter())
-            .map(assemble)
-            .collect();
-        Ok(Self {
             values,
             ranges,
             sub_ranges,
-            ..grid
+            tiles,
+            tiled_for: iso,
+            memory,
         })
-    }
-    /// Block `k`'s 9³ points `v` from the own points of it and of the next blocks, then the
-    /// sub-block ranges `sub`, each over its (SUB + 1)³ points. Returns the block's range,
-    /// their union.
-    fn assemble(
-        &self,
-        k: I64Vec3,
-        own: &[f32],
-        v: &mut [f32; BPOINTS],
-        sub: &mut [[f32; 2]],
-    ) -> [f32; 2] {
-        let owner = |e: I64Vec3| -> Option<&[f32]> {
-            let b = self.block(k + e)?;
-            Some(&own[b * OWN..(b + 1) * OWN])
-        };
-        for z in 0..BP {
-            for y in 0..BP {
-                let (ez, ey) = ((z / B8) as i64, (y / B8) as i64);
-                let (lz, ly) = (z % B8, y % B8);
-                let row = &mut v[BP * (y + BP * z)..BP * (y + BP * z) + BP];
-                match owner(I64Vec3::new(0, ey, ez)) {
-                    Some(o) => row[..B8].copy_from_slice(&o[B8 * (ly + B8 * lz)..][..B8]),
-                    None => row[..B8].fill(0.0),
-                }
-                row[B8] = owner(I64Vec3::new(1, ey, ez)).map_or(0.0, |o| o[B8 * (ly + B8 * lz)]);
-            }
-        }
-        let su = SUB as usize;
-        let mut all = [f32::INFINITY, f32::NEG_INFINITY];
-        for (i, r) in sub.iter_mut().enumerate() {
-            let (sx, sy, sz) = (i % SPB * su, i / SPB % SPB * su, i / (SPB * SPB) * su);
-            let mut m = [f32::INFINITY, f32::NEG_INFINITY];
-            for z in sz..=sz + su {
-                for y in sy..=sy + su {
-                    let row = BP * (y + BP * z);
-                    for &x in &v[row + sx..=row + sx + su] {
-                        // Compare and select (the values are never NaN): one instruction.
-                        m = [
-                            if x < m[0] { x } else { m[0] },
-                            if x > m[1] { x } else { m[1] },
-                        ];
-                    }
-                }
-            }
-            *r = m;
-            all = [all[0].min(m[0]), all[1].max(m[1])];
-        }
-        all
     }
 
     /// Lattice spacing, world units.
@@ -674,22 +871,39 @@ impl DensityGrid {
         self.spacing
     }
 
-    /// Memory of the sparse grid against a dense one over the same box.
+    /// The iso value the grid's tiles were chosen for, or `None` when every block is dense.
+    #[must_use]
+    pub const fn tiled_for(&self) -> Option<f32> {
+        self.tiled_for
+    }
+
+    /// Memory of the sparse grid against a dense one over the same box, and what the
+    /// build held.
     #[must_use]
     pub fn stats(&self) -> GridStats {
         let cells = (self.dims * BLOCK + 1).as_dvec3();
+        let per_block = BPOINTS * 4 + (1 + SUBS) * 8;
+        let block_bytes = self.values.len() * 4 + (self.ranges.len() + self.sub_ranges.len()) * 8;
+        let tile_bytes = self.tiles.len() * 8;
+        let table_bytes = self.table.len() * 4;
         GridStats {
-            blocks: self.ranges.len(),
-            bytes: self.values.len() * 4
-                + (self.ranges.len() + self.sub_ranges.len()) * 8
-                + self.table.len() * 4,
+            blocks: self.ranges.len() + self.tiles.len(),
+            dense_blocks: self.ranges.len(),
+            tiles: self.tiles.len(),
+            bytes: block_bytes + tile_bytes + table_bytes,
+            block_bytes,
+            tile_bytes,
+            table_bytes,
+            untiled_bytes: (self.ranges.len() + self.tiles.len()) * per_block + table_bytes,
             dense_bytes: (cells.x * cells.y * cells.z * 4.0) as usize,
+            memory: self.memory,
         }
     }
 
-    /// The block index holding cell `c` (global lattice coordinates), if stored.
+    /// The block holding cell `c` (global lattice coordinates) and the cell's place in it,
+    /// if stored.
     #[inline]
-    pub(crate) fn block_of_cell(&self, c: I64Vec3) -> Option<(usize, I64Vec3)> {
+    pub(crate) fn block_of_cell(&self, c: I64Vec3) -> Option<(Block, I64Vec3)> {
         let rel = c - self.base;
         let k = I64Vec3::new(
             rel.x.div_euclid(BLOCK),
@@ -701,39 +915,66 @@ impl DensityGrid {
 
     /// Block `k` of the table, if stored.
     #[inline]
-    pub(crate) fn block(&self, k: I64Vec3) -> Option<usize> {
+    pub(crate) fn block(&self, k: I64Vec3) -> Option<Block> {
         if k.cmplt(I64Vec3::ZERO).any() || k.cmpge(self.dims).any() {
             return None;
         }
         let i = self.table[(k.x + self.dims.x * (k.y + self.dims.y * k.z)) as usize];
-        (i != NONE).then_some(i as usize)
+        if i == NONE {
+            None
+        } else if i & TILE != 0 {
+            Some(Block::Tile((i & !TILE) as usize))
+        } else {
+            Some(Block::Dense(i as usize))
+        }
     }
 
-    /// The value range (min, max) of block `b`.
+    /// The value range (min, max) of a block.
     #[inline]
-    pub(crate) fn range(&self, b: usize) -> [f32; 2] {
-        self.ranges[b]
+    pub(crate) fn range(&self, b: Block) -> [f32; 2] {
+        match b {
+            Block::Dense(i) => self.ranges[i],
+            Block::Tile(i) => self.tiles[i],
+        }
     }
 
-    /// The value range of sub-block `s` (in `[0, SPB)³`) of block `b`.
+    /// The value range of sub-block `s` (in `[0, SPB)³`) of dense block `b`.
     #[inline]
     pub(crate) fn sub_range(&self, b: usize, s: I64Vec3) -> [f32; 2] {
         self.sub_ranges[b * SUBS + s.x as usize + SPB * (s.y as usize + SPB * s.z as usize)]
     }
 
-    /// The field at global lattice point `g` (zero off the stored blocks).
+    /// The value a tile stands for: the end of its range nearest the iso value it was
+    /// chosen for (its min when inside, its max when outside), on the same side of it as
+    /// every value of the block.
+    #[inline]
+    fn tile_value(&self, t: usize) -> f32 {
+        let [mn, mx] = self.tiles[t];
+        if self.tiled_for.is_some_and(|iso| mn > iso) {
+            mn
+        } else {
+            mx
+        }
+    }
+
+    /// The field at global lattice point `g` (zero off the stored blocks; in a tile, the
+    /// tile's value: the end of its range nearest the iso value).
     #[must_use]
     pub fn point(&self, g: I64Vec3) -> f32 {
         match self.block_of_cell(g) {
-            Some((b, l)) => self.values[b * BPOINTS + idx(l)],
+            Some((Block::Dense(b), l)) => self.values[b * BPOINTS + idx(l)],
+            Some((Block::Tile(t), _)) => self.tile_value(t),
             None => 0.0,
         }
     }
 
-    /// The eight corner values of cell `c`, `[x + 2y + 4z]`, or `None` off the blocks.
+    /// The eight corner values of cell `c`, `[x + 2y + 4z]`, or `None` off the dense
+    /// blocks.
     #[inline]
     pub(crate) fn corners(&self, c: I64Vec3) -> Option<[f32; 8]> {
-        let (b, l) = self.block_of_cell(c)?;
+        let (Block::Dense(b), l) = self.block_of_cell(c)? else {
+            return None;
+        };
         let v = &self.values[b * BPOINTS..(b + 1) * BPOINTS];
         let i = idx(l);
         Some([
@@ -748,14 +989,18 @@ impl DensityGrid {
         ])
     }
 
-    /// The trilinear field at world point `p`, in f64.
+    /// The trilinear field at world point `p`, in f64 (zero off the stored blocks; in a
+    /// tile, the tile's value, on the same side of the iso value as the field there).
     #[must_use]
     pub fn sample(&self, p: DVec3) -> f64 {
         let g = p / self.spacing;
         let c = g.floor();
         let f = g - c;
-        match self.corners(c.as_i64vec3()) {
-            Some(k) => trilinear(&k, f),
+        match self.block_of_cell(c.as_i64vec3()) {
+            Some((Block::Tile(t), _)) => f64::from(self.tile_value(t)),
+            Some(_) => self
+                .corners(c.as_i64vec3())
+                .map_or(0.0, |k| trilinear(&k, f)),
             None => 0.0,
         }
     }
@@ -782,13 +1027,81 @@ impl DensityGrid {
     }
 }
 
+/// The far faces of layer `cur`'s blocks (their points with a local coordinate 8) from the
+/// own points of the next blocks, in `cur` or in the next layer `next`; zero where there is
+/// no next block (no support box reached those points).
+fn fill_far_faces(
+    cur: &mut Layer,
+    next: Option<&Layer>,
+    keys: &[I64Vec3],
+    id: &impl Fn(I64Vec3) -> Option<usize>,
+) {
+    let n = cur.values.len() / BPOINTS;
+    for i in 0..n {
+        let k = keys[cur.first + i];
+        let me = i * BPOINTS;
+        for z in 0..BP {
+            for y in 0..BP {
+                let (ez, ey) = ((z / B8) as i64, (y / B8) as i64);
+                let src = BP * (y % B8 + BP * (z % B8));
+                let dst = me + BP * (y + BP * z);
+                // Where owner block `e` keeps its own point `src + x`, as an index into
+                // `cur.values` (`Ok`) or into the next layer's (`Err`).
+                let at = |e: I64Vec3| -> Option<Result<usize, usize>> {
+                    let o = id(k + e)?;
+                    Some(if e.z == 0 {
+                        Ok((o - cur.first) * BPOINTS + src)
+                    } else {
+                        Err((o - next?.first) * BPOINTS + src)
+                    })
+                };
+                if ey == 1 || ez == 1 {
+                    match at(I64Vec3::new(0, ey, ez)) {
+                        Some(Ok(s)) => cur.values.copy_within(s..s + B8, dst),
+                        Some(Err(s)) => cur.values[dst..dst + B8]
+                            .copy_from_slice(&next.expect("the next layer").values[s..s + B8]),
+                        None => {}
+                    }
+                }
+                match at(I64Vec3::new(1, ey, ez)) {
+                    Some(Ok(s)) => cur.values[dst + B8] = cur.values[s],
+                    Some(Err(s)) => cur.values[dst + B8] = next.expect("the next layer").values[s],
+                    None => {}
+                }
+            }
+        }
+    }
+}
+
+/// The sub-block ranges `sub` of a block's 9³ points `v`, each over its (SUB + 1)³ points.
+fn sub_block_ranges(v: &[f32], sub: &mut [[f32; 2]]) {
+    let su = SUB as usize;
+    for (i, r) in sub.iter_mut().enumerate() {
+        let (sx, sy, sz) = (i % SPB * su, i / SPB % SPB * su, i / (SPB * SPB) * su);
+        let mut m = [f32::INFINITY, f32::NEG_INFINITY];
+        for z in sz..=sz + su {
+            for y in sy..=sy + su {
+                let row = BP * (y + BP * z);
+                for &x in &v[row + sx..=row + sx + su] {
+                    // Compare and select (the values are never NaN): one instruction.
+                    m = [
+                        if x < m[0] { x } else { m[0] },
+                        if x > m[1] { x } else { m[1] },
+                    ];
+                }
+            }
+        }
+        *r = m;
+    }
+}
+
 impl Splat<'_> {
-    /// Block `k`'s own points `out` (`[x + 8(y + 8z)]`): the particles of `list`, in order,
+    /// Block `k`'s own points, the first eight of each axis of its 9³ points `out`: the particles of `list`, in order,
     /// each added within its support box clipped to the block. The squared distances to the
     /// block's lattice planes are computed once per axis; those outside the box are
     /// infinite, so every row is a full row of eight points that adds exactly zero where
     /// the kernel does not reach, the same as skipping them.
-    fn own(&self, k: I64Vec3, list: &[u32], out: &mut [f32; OWN]) {
+    fn own(&self, k: I64Vec3, list: &[u32], out: &mut [f32; BPOINTS]) {
         #[cfg(target_arch = "x86_64")]
         if avx2() {
             // SAFETY: the CPU supports AVX2, checked just above.
@@ -801,21 +1114,21 @@ impl Splat<'_> {
     /// the roundings are those of the portable build, so the values are bit-identical.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn own_avx2(&self, k: I64Vec3, list: &[u32], out: &mut [f32; OWN]) {
+    fn own_avx2(&self, k: I64Vec3, list: &[u32], out: &mut [f32; BPOINTS]) {
         self.own_body(k, list, out);
     }
 
     #[inline(always)]
-    fn own_body(&self, k: I64Vec3, list: &[u32], out: &mut [f32; OWN]) {
+    fn own_body(&self, k: I64Vec3, list: &[u32], out: &mut [f32; BPOINTS]) {
         let first = k * BLOCK;
         let start = self.base + first;
         let (r2, inv) = (self.r2, self.inv);
         for &j in list {
             let j = j as usize;
-            let [p_lo, p_hi] = self.pbox[j];
+            let [p_lo, p_hi] = self.support_box(j);
             let lo = (p_lo - first).max(I64Vec3::ZERO);
             let hi = (p_hi - first).min(I64Vec3::splat(BLOCK - 1));
-            let p = self.gp[j];
+            let p = self.lattice(j);
             // All eight planes at once (a fixed count, so it vectorises), then the ones
             // outside the box set infinite. `start + l` is an integer below 2⁵³ in f64, so
             // adding `l` to the converted `start` is exact.
@@ -836,7 +1149,7 @@ impl Splat<'_> {
                     if dyz >= r2 {
                         continue;
                     }
-                    let row = B8 * (y + B8 * z);
+                    let row = BP * (y + BP * z);
                     let row: &mut [f32; B8] = (&mut out[row..row + B8]).try_into().expect("a row");
                     for (o, &dx) in row.iter_mut().zip(&dx2) {
                         *o += amp * profile_d2(dx + dyz, inv);

@@ -64,6 +64,7 @@ pub use cell::{CellRoot, Method};
 pub use error::{FluidError, ReadError};
 pub use fluid::{Fluid, FluidLoadError, FluidParams, WalkStats};
 pub use grid::{
-    BLOCK, CubicSpline, DensityGrid, GridStats, SUB, Volume, profile, sph_volumes, trilinear,
+    BLOCK, BuildMemory, CubicSpline, DensityGrid, GridStats, SUB, Volume, profile, sph_volumes,
+    trilinear,
 };
 pub use read::{Format, parse_particles, read_particles};
