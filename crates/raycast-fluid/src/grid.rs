@@ -506,6 +506,47 @@ fn holds(r: [f32; 2], iso: f32) -> bool {
     r[0] <= iso && r[1] >= iso
 }
 
+/// Points of a block near enough to a neighbour in direction `−1`, `0` or `+1` (along one
+/// axis) that a cell with corners among them, crossed by a ray, has normals reading the
+/// neighbour's points: a hit lies in its cell up to rounding (so the gradient's cell is
+/// within one of it) and the smooth gradient reads one point beyond that cell's corners,
+/// so three points back from the face at most; one more is taken for safety.
+const NEAR: [std::ops::RangeInclusive<usize>; 3] = [0..=3, 0..=B8, 4..=B8];
+
+/// A block's value range over its 9³ points `v`, and (for an iso value) the bits `d =
+/// (ex + 1) + 3(ey + 1) + 9(ez + 1)` of the directions `e ∈ {−1, 0, 1}³` whose [`NEAR`]
+/// points hold `iso` in their range: a neighbour that way may need the block's values.
+fn range_and_reach(v: &[f32], iso: Option<f32>) -> ([f32; 2], u32) {
+    let sel = |m: [f32; 2], x: f32| {
+        // Compare and select (the values are never NaN): one instruction each.
+        [
+            if x < m[0] { x } else { m[0] },
+            if x > m[1] { x } else { m[1] },
+        ]
+    };
+    let all = v
+        .iter()
+        .fold([f32::INFINITY, f32::NEG_INFINITY], |m, &x| sel(m, x));
+    let Some(iso) = iso else { return (all, 0) };
+    let mut reach = 0;
+    for d in 0..27 {
+        let (ex, ey, ez) = (d % 3, d / 3 % 3, d / 9);
+        let mut m = [f32::INFINITY, f32::NEG_INFINITY];
+        for z in NEAR[ez].clone() {
+            for y in NEAR[ey].clone() {
+                let row = BP * (y + BP * z);
+                for &x in &v[row + *NEAR[ex].start()..=row + *NEAR[ex].end()] {
+                    m = sel(m, x);
+                }
+            }
+        }
+        if holds(m, iso) {
+            reach |= 1 << d;
+        }
+    }
+    (all, reach)
+}
+
 /// Whether a block of range `r` that no crossing block touches can be a tile for `iso`:
 /// its range excludes `iso` by more than the rounding of a trilinear interpolation in f64
 /// (three levels of `a + f·(b − a)`, each within a few ulps of the largest value), so every
@@ -733,7 +774,7 @@ impl DensityGrid {
             + keys.capacity() * size_of::<I64Vec3>()
             + (starts.capacity() + lists.capacity() + amp.capacity()) * 4
             + layer_start.capacity() * size_of::<usize>();
-        let mut block_range = vec![[0.0f32; 2]; n_blocks];
+        let mut block_range = vec![([0.0f32; 2], 0u32); n_blocks];
         let mut table = vec![NONE; n_table];
         let mut values: Vec<f32> = Vec::new();
         let mut ranges: Vec<[f32; 2]> = Vec::new();
@@ -768,7 +809,7 @@ impl DensityGrid {
                 .sum::<usize>()
                 + values.capacity() * 4
                 + (ranges.capacity() + sub_ranges.capacity() + tiles.capacity()) * 8
-                + block_range.capacity() * 8
+                + block_range.capacity() * size_of::<([f32; 2], u32)>()
                 + table.capacity() * 4;
             memory.mapping = memory.mapping.max(fixed + held);
             // Far faces and ranges of layer `step − 1`.
@@ -781,25 +822,17 @@ impl DensityGrid {
                 };
                 fill_far_faces(cur, next, &keys, &id);
                 let (a, b) = (layer_start[z], layer_start[z + 1]);
-                let range_of = |v: &[f32]| {
-                    v.iter().fold([f32::INFINITY, f32::NEG_INFINITY], |m, &x| {
-                        [
-                            if x < m[0] { x } else { m[0] },
-                            if x > m[1] { x } else { m[1] },
-                        ]
-                    })
-                };
                 let out = &mut block_range[a..b];
                 #[cfg(feature = "parallel")]
                 {
                     use rayon::prelude::*;
                     out.par_iter_mut()
                         .zip(cur.values.par_chunks(BPOINTS))
-                        .for_each(|(o, v)| *o = range_of(v));
+                        .for_each(|(o, v)| *o = range_and_reach(v, iso));
                 }
                 #[cfg(not(feature = "parallel"))]
                 for (o, v) in out.iter_mut().zip(cur.values.chunks(BPOINTS)) {
-                    *o = range_of(v);
+                    *o = range_and_reach(v, iso);
                 }
             }
             // Tiles and dense blocks of layer `step − 2`.
@@ -810,19 +843,24 @@ impl DensityGrid {
                     .filter(|&i| {
                         let blk = layer.first + i;
                         let k = keys[blk];
+                        let (range, _) = block_range[blk];
+                        // No neighbour (nor the block itself) has a crossing cell near
+                        // enough to read the block's points: direction `26 − d` is the
+                        // way back from neighbour `d`.
                         let tile = iso.is_some_and(|iso| {
-                            tileable(block_range[blk], iso)
-                                && (0..27).all(|e| {
-                                    let e = I64Vec3::new(e % 3, e / 3 % 3, e / 9) - 1;
-                                    id(k + e).is_none_or(|nb| !holds(block_range[nb], iso))
+                            tileable(range, iso)
+                                && (0..27).all(|d| {
+                                    let e = I64Vec3::new(d % 3, d / 3 % 3, d / 9) - 1;
+                                    id(k + e)
+                                        .is_none_or(|nb| block_range[nb].1 & (1 << (26 - d)) == 0)
                                 })
                         });
                         if tile {
                             table[lin(k)] = TILE | tiles.len() as u32;
-                            tiles.push(block_range[blk]);
+                            tiles.push(range);
                         } else {
                             table[lin(k)] = ranges.len() as u32;
-                            ranges.push(block_range[blk]);
+                            ranges.push(range);
                         }
                         !tile
                     })
@@ -966,6 +1004,13 @@ impl DensityGrid {
             Some((Block::Tile(t), _)) => self.tile_value(t),
             None => 0.0,
         }
+    }
+
+    /// Whether global lattice point `g` lies in a tile (as the point a block owns: its
+    /// first eight points per axis).
+    #[must_use]
+    pub fn is_tile(&self, g: I64Vec3) -> bool {
+        matches!(self.block_of_cell(g), Some((Block::Tile(_), _)))
     }
 
     /// The eight corner values of cell `c`, `[x + 2y + 4z]`, or `None` off the dense

@@ -179,6 +179,7 @@ pub use conformance::{
     Check, Config, Conformance, ErrorCeiling, Failure, Failures, Summary, Waiver, check_conformance,
 };
 pub use csg::{CsgLeaf, CsgOp, CsgParams, arb_csg};
+pub use fluid::tank_frame;
 pub use params::{MeshParams, QuadricKind, QuadricParams, SphereParams, Triangle};
 pub use rng::Rng;
 pub use strategy::{
