@@ -140,6 +140,62 @@ fn same_surface(p: &[Vec3], params: &FluidParams, min_tiles: usize) {
             "differ at {first:?}"
         );
     }
+    // No cell the surface crosses reads a tile: the points its normals read (within three
+    // of it, one more for safety) lie in dense blocks. Its neighbours' gradients agree bit
+    // for bit, and some of these cells lie near tiles.
+    let iso32 = params.iso;
+    let (lo, hi) = plain.world_box();
+    let s = plain.spacing();
+    let (glo, ghi) = ((lo / s).round().as_i64vec3(), (hi / s).round().as_i64vec3());
+    let f = |g: &DensityGrid| Fluid::from_grid(g.clone(), params.iso, Method::Marmitt, false);
+    let (fa, fb) = (f(&plain).unwrap(), f(&tiled).unwrap());
+    let (mut crossing, mut near) = (0, 0);
+    for z in glo.z..ghi.z {
+        for y in glo.y..ghi.y {
+            for x in glo.x..ghi.x {
+                let c = I64Vec3::new(x, y, z);
+                if tiled.is_tile(c) {
+                    continue;
+                }
+                let k: Vec<f32> = (0..8)
+                    .map(|n| plain.point(c + I64Vec3::new(n & 1, (n >> 1) & 1, n >> 2)))
+                    .collect();
+                let (mn, mx) = k
+                    .iter()
+                    .fold((f32::INFINITY, 0.0f32), |(a, b), &v| (a.min(v), b.max(v)));
+                if !(mn <= iso32 && mx >= iso32) {
+                    continue;
+                }
+                crossing += 1;
+                // A tile meets the box c − 3 ..= c + 4: blocks are eight points wide, so
+                // one of the box's corners lies in it.
+                let reads_tile = (0..8)
+                    .any(|n| tiled.is_tile(c - 3 + I64Vec3::new(n & 1, (n >> 1) & 1, n >> 2) * 7));
+                assert!(!reads_tile, "crossing cell {c} reads a tile");
+                // A tile a block away.
+                if (0..27)
+                    .any(|d| tiled.is_tile(c + (I64Vec3::new(d % 3, d / 3 % 3, d / 9) - 1) * 8))
+                {
+                    near += 1;
+                    for e in [I64Vec3::ZERO, I64Vec3::X, I64Vec3::NEG_Y, I64Vec3::Z] {
+                        let q = ((c + e).as_dvec3() + DVec3::new(0.5, 0.37, 0.61)) * s;
+                        for smooth in [false, true] {
+                            let (ga, gb) = (fa.gradient(q, smooth), fb.gradient(q, smooth));
+                            assert_eq!(
+                                ga.to_array().map(f64::to_bits),
+                                gb.to_array().map(f64::to_bits),
+                                "{q}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        crossing > 1000 && near > 100,
+        "{crossing} crossing cells, {near} near tiles"
+    );
     // The field itself agrees wherever it is stored; in a tile the tile's value lies on
     // the side of the iso value the field lies on.
     let (lo, hi) = plain.world_box();

@@ -81,11 +81,7 @@ pub(crate) fn build(
     let stats = fluid.grid().stats();
     c.components.push(Component {
         name: format!("fluid {at}"),
-        detail: format!(
-            "{} grid blocks (dense grid: {:.1} KiB)",
-            stats.blocks,
-            stats.dense_bytes as f64 / 1024.0
-        ),
+        detail: fluid_detail(&stats),
         bytes: stats.bytes,
         build: started.elapsed(),
     });
@@ -93,6 +89,29 @@ pub(crate) fn build(
         Some(t) => Box::new(fluid.transformed(t)),
         None => Box::new(fluid),
     })
+}
+
+/// What `raycast info` says of a fluid's grid: its blocks, dense and tiles, with their
+/// bytes, against the same blocks all dense and a dense grid over the box; then the bytes
+/// each stage of the build held at its peak.
+fn fluid_detail(s: &raycast_fluid::GridStats) -> String {
+    let mib = |b: usize| b as f64 / (1024.0 * 1024.0);
+    format!(
+        "{} grid blocks: {} dense ({:.1} MiB), {} tiles ({:.1} KiB), table {:.1} KiB \
+         (all dense: {:.1} MiB; a dense grid: {:.1} MiB); build peaks: particle copy {:.1} MiB, \
+         neighbours {:.1} MiB, mapping {:.1} MiB",
+        s.blocks,
+        s.dense_blocks,
+        mib(s.block_bytes),
+        s.tiles,
+        s.tile_bytes as f64 / 1024.0,
+        s.table_bytes as f64 / 1024.0,
+        mib(s.untiled_bytes),
+        mib(s.dense_bytes),
+        mib(s.memory.particles),
+        mib(s.memory.neighbours),
+        mib(s.memory.mapping),
+    )
 }
 
 #[cfg(test)]
@@ -148,5 +167,39 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("not a key of shape `fluid`"), "{e}");
+    }
+
+    /// `raycast info` reports the fluid's grid as the fluid crate counts it: dense blocks,
+    /// tiles and the build's stages, and the component's bytes are the grid's.
+    #[test]
+    fn info_reports_dense_blocks_tiles_and_build_stages() {
+        let s = scene(
+            "particles = \"dam_break_frame_23_24389_particles.bgeo\"\nradius = 0.025\ncell_size = 1.0\n",
+        )
+        .unwrap();
+        let c = s
+            .components
+            .iter()
+            .find(|c| c.name.starts_with("fluid"))
+            .unwrap();
+        let file = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../assets/fluid/dam_break_frame_23_24389_particles.bgeo");
+        let mut params = raycast_fluid::FluidParams::new(0.025);
+        params.cell_size = 1.0;
+        let stats = raycast_fluid::Fluid::load(file, &params)
+            .unwrap()
+            .grid()
+            .stats();
+        assert!(stats.tiles > 0 && stats.dense_blocks > 0, "{stats:?}");
+        assert_eq!(c.bytes, stats.bytes);
+        assert_eq!(c.detail, super::fluid_detail(&stats));
+        for part in [
+            &format!("{} grid blocks: {} dense", stats.blocks, stats.dense_blocks),
+            &format!("{} tiles", stats.tiles),
+            "neighbours",
+            "mapping",
+        ] {
+            assert!(c.detail.contains(part), "{part}: {}", c.detail);
+        }
     }
 }
