@@ -16,18 +16,36 @@
 //! of its values, and the range of each of its `4³` sub-blocks of `2³` cells: the two
 //! macro-cell levels the traversal skips by.
 //!
+//! **Tiles.** Built for an iso value ([`DensityGrid::build_tiled`]), a block the surface
+//! cannot reach keeps its range alone (8 bytes instead of 3,428), as OpenVDB's tiles do
+//! (Museth, "VDB: High-resolution sparse volumes with dynamic topology", ACM TOG 32(3),
+//! 2013): the interior of a tank, and the empty blocks around spray. A block is a tile when
+//! its range excludes the iso value by more than `64ε·max(|max|, iso)` (an f64 trilinear
+//! interpolation of its values rounds by less, so it lies on the same side of the iso
+//! value) and no block around it, itself included, has among its points within four of
+//! the tile (per axis: `0..=3` towards a lower neighbour, `4..=8` towards an upper one) a
+//! range holding the iso value. A crossing cell's normals read at most one point beyond
+//! the cell its hit point falls in (the smooth gradient's central differences), and that
+//! cell is the crossing cell or one next to it, so everything a root or a normal reads is
+//! stored, and the walk skips a tile by its range exactly as it would skip its values:
+//! hits, normals and images are the same bit for bit as on the untiled grid.
+//!
 //! **How it is computed.** Both sums are gathers, with no hashing. The SPH density of a
 //! particle sums the particles of the 3×3×3 bins of edge ≥ `h` around it, the particles
 //! counting-sorted by bin so that each of the nine rows of three bins is contiguous in
 //! memory. A block computes only the `8³` points it owns (`kB..kB+B−1` per axis) from the
-//! list of particles whose support box reaches them (the (block, particle) pairs
-//! counting-sorted by block), each particle clipped to the block by its support box with its
-//! squared distances to the block's eight lattice planes computed once per axis; the far
-//! faces are then copied from the next blocks, so every point is computed once. The kernel
-//! is evaluated on the squared distance without branches over rows of eight points, so the
-//! loops vectorise; both kernels are also compiled with AVX2 (no FMA, so they round exactly
-//! as the portable build; a unit test compares them) and chosen at run time. The blocks'
-//! values live in one allocation.
+//! list of particles whose support box reaches them (a two-pass counting sort over the
+//! particles' boxes, each block's list in ascending particle index), each particle clipped
+//! to the block by its support box with its squared distances to the block's eight lattice
+//! planes computed once per axis; the far faces are then copied from the next blocks, so
+//! every point is computed once. The kernel is evaluated on the squared distance without
+//! branches over rows of eight points, so the loops vectorise; both kernels are also
+//! compiled with AVX2 (no FMA, so they round exactly as the portable build; a unit test
+//! compares them) and chosen at run time. The blocks are computed one z layer of the table
+//! at a time, in place in their 9³ arrays: a layer's own points, one layer later its far
+//! faces and ranges, one more layer later its tiles chosen and its dense blocks appended to
+//! the grid's one allocation. Besides the finished grid at most three layers are held;
+//! [`GridStats::memory`] reports the peak of each stage.
 //!
 //! **Determinism.** Every sum runs in a fixed order that depends on the particles alone: a
 //! block's own points add its particles in ascending index, a particle's density its
@@ -731,38 +749,27 @@ impl DensityGrid {
             let i = ids[lin(k)];
             (i != NONE).then_some(i as usize)
         };
-        // The particles each block owns points of (its 8³ points kB..kB+B−1 per axis; the
-        // far faces belong to the next blocks), by a two-pass counting sort over the
-        // particles: each block's list in ascending particle index.
-        let own_blocks = |j: usize| {
-            let [p_lo, p_hi] = splat.support_box(j);
-            let (k_lo, k_hi) = (p_lo / BLOCK, p_hi / BLOCK);
-            (k_lo.z..=k_hi.z).flat_map(move |z| {
-                (k_lo.y..=k_hi.y)
-                    .flat_map(move |y| (k_lo.x..=k_hi.x).map(move |x| I64Vec3::new(x, y, z)))
-            })
-        };
-        let mut starts = vec![0u32; n_blocks + 1];
+        // The particles by the first z layer of blocks they own points of (a stable
+        // counting sort), and how many layers a particle's points span at most; a layer's
+        // particle lists are made from these when the layer is computed.
+        let nz = dims.z as usize;
+        let mut zstart = vec![0u32; nz + 1];
+        let mut span = 1usize;
         for j in 0..pos.len() {
-            for k in own_blocks(j) {
-                starts[ids[lin(k)] as usize] += 1;
-            }
+            let [p_lo, p_hi] = splat.support_box(j);
+            zstart[(p_lo.z / BLOCK) as usize + 1] += 1;
+            span = span.max((p_hi.z / BLOCK - p_lo.z / BLOCK) as usize + 1);
         }
-        let mut sum = 0u32;
-        for s in &mut starts {
-            let c = *s;
-            *s = sum;
-            sum += c;
+        for z in 1..=nz {
+            zstart[z] += zstart[z - 1];
         }
-        let mut lists = vec![0u32; sum as usize];
+        let mut zorder = vec![0u32; pos.len()];
         {
-            let mut next = starts.clone();
+            let mut next = zstart.clone();
             for j in 0..pos.len() {
-                for k in own_blocks(j) {
-                    let b = ids[lin(k)] as usize;
-                    lists[next[b] as usize] = j as u32;
-                    next[b] += 1;
-                }
+                let z = (splat.support_box(j)[0].z / BLOCK) as usize;
+                zorder[next[z] as usize] = j as u32;
+                next[z] += 1;
             }
         }
         // Layer by layer along z: compute a layer's own points, then (one layer later,
@@ -772,7 +779,7 @@ impl DensityGrid {
         // besides the grid.
         let fixed = ids.capacity() * 4
             + keys.capacity() * size_of::<I64Vec3>()
-            + (starts.capacity() + lists.capacity() + amp.capacity()) * 4
+            + (zstart.capacity() + zorder.capacity() + amp.capacity()) * 4
             + layer_start.capacity() * size_of::<usize>();
         let mut block_range = vec![([0.0f32; 2], 0u32); n_blocks];
         let mut table = vec![NONE; n_table];
@@ -781,15 +788,16 @@ impl DensityGrid {
         let mut sub_ranges: Vec<[f32; 2]> = Vec::new();
         let mut tiles: Vec<[f32; 2]> = Vec::new();
         let mut window: std::collections::VecDeque<Layer> = std::collections::VecDeque::new();
-        let nz = dims.z as usize;
         for step in 0..nz + 2 {
+            let mut lists_bytes = 0;
             if step < nz {
                 let (a, b) = (layer_start[step], layer_start[step + 1]);
+                let (starts, lists) = layer_lists(&splat, &zstart, &zorder, span, step, a, b, &id);
+                lists_bytes = (starts.capacity() + lists.capacity()) * 4;
                 let mut v = vec![0.0f32; (b - a) * BPOINTS];
                 let own_of = |(i, o): (usize, &mut [f32])| {
-                    let blk = a + i;
-                    let list = &lists[starts[blk] as usize..starts[blk + 1] as usize];
-                    splat.own(keys[blk], list, o.try_into().expect("a block's points"));
+                    let list = &lists[starts[i] as usize..starts[i + 1] as usize];
+                    splat.own(keys[a + i], list, o.try_into().expect("a block's points"));
                 };
                 #[cfg(feature = "parallel")]
                 {
@@ -803,15 +811,17 @@ impl DensityGrid {
                     values: v,
                 });
             }
+            // The finished grid counts by what it holds (its spare capacity is never written,
+            // so never resident).
             let held = window
                 .iter()
                 .map(|l| l.values.capacity() * 4)
                 .sum::<usize>()
-                + values.capacity() * 4
-                + (ranges.capacity() + sub_ranges.capacity() + tiles.capacity()) * 8
+                + values.len() * 4
+                + (ranges.len() + sub_ranges.len() + tiles.len()) * 8
                 + block_range.capacity() * size_of::<([f32; 2], u32)>()
                 + table.capacity() * 4;
-            memory.mapping = memory.mapping.max(fixed + held);
+            memory.mapping = memory.mapping.max(fixed + held + lists_bytes);
             // Far faces and ranges of layer `step − 1`.
             if (1..=nz).contains(&step) {
                 let z = step - 1;
@@ -1070,6 +1080,55 @@ impl DensityGrid {
         }
         (lo, hi)
     }
+}
+
+/// The particle lists of the blocks `a..b` of z layer `z`: block `a + i` owns points of
+/// the particles `lists[starts[i]..starts[i + 1]]`, in ascending index (its own `8³` points
+/// `kB..kB+B−1` per axis; the far faces belong to the next blocks). The particles whose
+/// first layer is `z − span + 1 ..= z` are the candidates.
+#[allow(clippy::too_many_arguments)]
+fn layer_lists(
+    splat: &Splat<'_>,
+    zstart: &[u32],
+    zorder: &[u32],
+    span: usize,
+    z: usize,
+    a: usize,
+    b: usize,
+    id: &impl Fn(I64Vec3) -> Option<usize>,
+) -> (Vec<u32>, Vec<u32>) {
+    let first = z.saturating_sub(span - 1);
+    let mut cand = zorder[zstart[first] as usize..zstart[z + 1] as usize].to_vec();
+    cand.sort_unstable();
+    let zi = z as i64;
+    // The blocks of layer z a particle owns points of, as indices into a..b.
+    let blocks = |j: u32| {
+        let [p_lo, p_hi] = splat.support_box(j as usize);
+        let (k_lo, k_hi) = (p_lo / BLOCK, p_hi / BLOCK);
+        let inside = (k_lo.z..=k_hi.z).contains(&zi);
+        (k_lo.y..=k_hi.y)
+            .flat_map(move |y| (k_lo.x..=k_hi.x).map(move |x| I64Vec3::new(x, y, zi)))
+            .filter(move |_| inside)
+            .map(|k| id(k).expect("a reached block is stored") - a)
+    };
+    let mut starts = vec![0u32; b - a + 1];
+    for &j in &cand {
+        for i in blocks(j) {
+            starts[i + 1] += 1;
+        }
+    }
+    for i in 1..starts.len() {
+        starts[i] += starts[i - 1];
+    }
+    let mut lists = vec![0u32; starts[b - a] as usize];
+    let mut next = starts.clone();
+    for &j in &cand {
+        for i in blocks(j) {
+            lists[next[i] as usize] = j;
+            next[i] += 1;
+        }
+    }
+    (starts, lists)
 }
 
 /// The far faces of layer `cur`'s blocks (their points with a local coordinate 8) from the

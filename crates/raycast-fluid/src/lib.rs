@@ -1,7 +1,8 @@
 //! `raycast-fluid` owns fluid isosurfaces rendered straight from SPH particles, with no
 //! surface mesh: particle readers ([`read_particles`]: legacy VTK, BGEO, PLY, `x y z`
 //! text), density mapping onto a sparse grid ([`DensityGrid`]: cubic spline kernel, rest or
-//! SPH volumes, parallel and deterministic), a three-level Amanatides–Woo walk that skips
+//! SPH volumes, parallel and deterministic, the blocks the surface cannot reach stored as
+//! value-less tiles), a three-level Amanatides–Woo walk that skips
 //! blocks and sub-blocks whose value range excludes the iso value, exact first roots of the trilinear
 //! field per cell ([`Method`], after Marmitt et al. 2004), gradient normals, and [`Fluid`],
 //! a closed [`raycast_core::Intersect`] solid (inside: density above iso) that takes part
