@@ -34,10 +34,11 @@
 //! particle sums the particles of the 3×3×3 bins of edge ≥ `h` around it, the particles
 //! counting-sorted by bin so that each of the nine rows of three bins is contiguous in
 //! memory. A block computes only the `8³` points it owns (`kB..kB+B−1` per axis) from the
-//! list of particles whose support box reaches them (a two-pass counting sort over the
-//! particles' boxes, each block's list in ascending particle index), each particle clipped
-//! to the block by its support box with its squared distances to the block's eight lattice
-//! planes computed once per axis; the far faces are then copied from the next blocks, so
+//! list of particles whose support box reaches them (the particles counting-sorted by the
+//! first z layer of blocks they reach; a layer's lists by a two-pass counting sort of the
+//! candidates when the layer is computed, each list in ascending particle index), each
+//! particle clipped to the block by its support box with its squared distances to the
+//! block's eight lattice planes computed once per axis; the far faces are then copied from the next blocks, so
 //! every point is computed once. The kernel is evaluated on the squared distance without
 //! branches over rows of eight points, so the loops vectorise; both kernels are also
 //! compiled with AVX2 (no FMA, so they round exactly as the portable build; a unit test
@@ -208,9 +209,9 @@ pub struct BuildMemory {
     /// The SPH density summation's neighbour structure (bins, sorted positions, sums);
     /// zero with [`Volume::Rest`].
     pub neighbours: usize,
-    /// The peak of the mapping itself: the block table, the per-block particle lists,
-    /// the volumes, the blocks being computed (three layers of the table at most) and the
-    /// finished grid so far.
+    /// The peak of the mapping itself: the block tables, the particles sorted by layer,
+    /// the volumes, the current layer's particle lists, the blocks being computed (three
+    /// layers of the table at most) and what the finished grid holds so far.
     pub mapping: usize,
 }
 
