@@ -270,6 +270,7 @@ pub use conformance::{
     Skipped, Summary, Waiver, check_conformance, replay,
 };
 pub use csg::{CsgLeaf, CsgOp, CsgParams, arb_csg};
+pub use fluid::tank_frame;
 pub use params::{MeshParams, QuadricKind, QuadricParams, SphereParams, Triangle};
 pub use rng::Rng;
 pub use strategy::{
