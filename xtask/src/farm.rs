@@ -125,19 +125,7 @@ impl Cluster {
 
     /// Runs a client command; its standard output.
     fn run(&self, name: &str, args: &[&str]) -> Result<String> {
-        let o = self
-            .command(name)
-            .args(args)
-            .output()
-            .with_context(|| format!("running {name}"))?;
-        if !o.status.success() {
-            bail!(
-                "{name} {} failed: {}",
-                args.join(" "),
-                String::from_utf8_lossy(&o.stderr).trim()
-            );
-        }
-        Ok(String::from_utf8_lossy(&o.stdout).into_owned())
+        stdout_of(self.command(name), name, args)
     }
 
     fn start(&mut self, name: &'static str, args: &[&str]) -> Result<()> {
@@ -519,6 +507,23 @@ fn run_cluster(root: &Path, dir: &Path, bin: &Path, started: Instant) -> Result<
     Ok(())
 }
 
+/// The standard output of `command` (the program `name`) run with `args`; its standard
+/// error in the message when it fails.
+fn stdout_of(mut command: Command, name: &str, args: &[&str]) -> Result<String> {
+    let o = command
+        .args(args)
+        .output()
+        .with_context(|| format!("running {name}"))?;
+    if !o.status.success() {
+        bail!(
+            "{name} {} failed: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&o.stderr).trim()
+        );
+    }
+    Ok(String::from_utf8_lossy(&o.stdout).into_owned())
+}
+
 /// The cluster with the submission environment.
 struct Farm<'f> {
     c: Cluster,
@@ -530,17 +535,7 @@ impl Farm<'_> {
     /// for both, and returns their ids.
     fn submit(&mut self) -> Result<(String, String)> {
         let make = self.make;
-        let run = |c: &Cluster, name: &str, args: &[&str]| -> Result<String> {
-            let o = make(c, name).args(args).output()?;
-            if !o.status.success() {
-                bail!(
-                    "{name} {} failed: {}",
-                    args.join(" "),
-                    String::from_utf8_lossy(&o.stderr).trim()
-                );
-            }
-            Ok(String::from_utf8_lossy(&o.stdout).into_owned())
-        };
+        let run = |c: &Cluster, name: &str, args: &[&str]| stdout_of(make(c, name), name, args);
         eprintln!(
             "$ jid=$(sbatch --parsable docs/slurm/render-array.sbatch scenes/cornell.toml out)"
         );

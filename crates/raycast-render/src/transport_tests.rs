@@ -318,6 +318,12 @@ fn phong_with_kd_plus_ks_one_reflects_everything_at_normal_incidence() {
     }
 }
 
+/// A Phong material whose channels differ, so per-channel mistakes show.
+fn phong_coloured() -> Material {
+    let (kd, ks) = (Vec3::new(0.6, 0.2, 0.1), Vec3::new(0.2, 0.5, 0.3));
+    Material::Phong(Phong::new(Vec3::ZERO, kd, ks, 12.0).unwrap())
+}
+
 #[test]
 fn every_bsdf_is_reciprocal() {
     // f(ω_o, ω_i) = f(ω_i, ω_o) for pairs on the same side and across it, from every
@@ -326,18 +332,7 @@ fn every_bsdf_is_reciprocal() {
     all.push(("mirror", Material::mirror(Vec3::splat(0.9)).unwrap()));
     all.push(("glass", Material::glass(1.5, Vec3::ZERO).unwrap()));
     all.push(("emissive", Material::emissive(Vec3::ONE).unwrap()));
-    all.push((
-        "phong coloured",
-        Material::Phong(
-            Phong::new(
-                Vec3::ZERO,
-                Vec3::new(0.6, 0.2, 0.1),
-                Vec3::new(0.2, 0.5, 0.3),
-                12.0,
-            )
-            .unwrap(),
-        ),
-    ));
+    all.push(("phong coloured", phong_coloured()));
     let mut sampler = Sampler::new(8, 8, 8);
     for (name, m) in all {
         let mut nonzero = 0;
@@ -459,18 +454,7 @@ fn sampled_directions_carry_the_weight_and_density_of_eval_and_pdf() {
         "phong dim",
         Material::Phong(Phong::new(Vec3::ZERO, Vec3::splat(0.2), Vec3::splat(0.3), 8.0).unwrap()),
     ));
-    all.push((
-        "phong coloured",
-        Material::Phong(
-            Phong::new(
-                Vec3::ZERO,
-                Vec3::new(0.6, 0.2, 0.1),
-                Vec3::new(0.2, 0.5, 0.3),
-                12.0,
-            )
-            .unwrap(),
-        ),
-    ));
+    all.push(("phong coloured", phong_coloured()));
     let mut sampler = Sampler::new(4, 5, 6);
     for (name, m) in &all {
         for wo in [dir(0.7, 0.4), -dir(1.1, 2.5)] {
