@@ -61,17 +61,24 @@ pub struct Scene {
     pub features: std::collections::BTreeSet<&'static str>,
     /// Each CSG node's count of queries it could not answer, by key path.
     csg_counters: Vec<(String, crate::features::CsgCounter)>,
+    /// The frame the scene's frame patterns (a fluid's `particles = "f_{:04}.bgeo"`) were
+    /// read at; `None` when it has none (see [`crate::frames`]).
+    pub frame: Option<u64>,
 }
 
 /// What a caller sets over a scene file: variables (`key=value` pairs, as `-D` gives
 /// them; they win over the file's `[vars]`) and the speed/accuracy preset (in place of the
-/// file's `[render] accuracy`; objects with their own `accuracy` keep it).
+/// file's `[render] accuracy`; objects with their own `accuracy` keep it), and the frame
+/// of a sequence.
 #[derive(Clone, Debug, Default)]
 pub struct Overrides {
     /// Variables by name, as text (`"0.5"`, `"[1, 0, 0]"`, `"\"red\""`).
     pub vars: Vec<(String, String)>,
     /// The whole scene's preset, over `[render] accuracy`.
     pub accuracy: Option<Accuracy>,
+    /// The frame number the scene's frame patterns expand to ([`crate::frames`]); `None`
+    /// reads frame 0.
+    pub frame: Option<u64>,
 }
 
 /// The largest accepted image edge.
@@ -137,6 +144,8 @@ impl Scene {
             components: Vec::new(),
             features: Default::default(),
             accuracy: Accuracy::default(),
+            frame: over.frame.unwrap_or(0),
+            sequence: false,
         }
         .scene(&desc, over.accuracy)
     }
@@ -215,6 +224,10 @@ pub(crate) struct Compiler<'a> {
     pub features: std::collections::BTreeSet<&'static str>,
     /// The scene's preset: `[render] accuracy` or the caller's override.
     pub accuracy: Accuracy,
+    /// The frame that frame patterns expand to.
+    pub frame: u64,
+    /// Whether some key held a frame pattern.
+    pub sequence: bool,
 }
 
 /// The number (or vector) in `v`, checked finite.
@@ -432,6 +445,7 @@ impl<'a> Compiler<'a> {
             components,
             features: std::mem::take(&mut self.features),
             csg_counters: std::mem::take(&mut self.csg_counters),
+            frame: self.sequence.then_some(self.frame),
         })
     }
 

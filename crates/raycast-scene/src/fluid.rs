@@ -4,6 +4,7 @@
 use crate::SceneError;
 use crate::compile::Compiler;
 use crate::desc::ObjectDesc;
+use crate::frames::FramePattern;
 use crate::geometry::Component;
 use raycast_core::{Intersect, Transform};
 use raycast_fluid::{Fluid, FluidLoadError, FluidParams, Method, Volume};
@@ -64,17 +65,27 @@ pub(crate) fn build(
         };
     }
     params.smooth_normals = d.smooth_normals.as_ref().is_some_and(|b| *b.get_ref());
+    let pattern = FramePattern::parse(file.get_ref())
+        .map_err(|e| c.err(file.span(), key("particles"), e.to_string()))?;
+    // A sequence's errors name the frame they were read at.
+    let frame = if pattern.is_sequence() {
+        c.sequence = true;
+        format!("frame {}: ", c.frame)
+    } else {
+        String::new()
+    };
     let started = std::time::Instant::now();
-    let fluid = Fluid::load(c.resolve(file.get_ref()), &params).map_err(|e| match e {
-        FluidLoadError::Read(e) => c.err_from(file.span(), key("particles"), "", e),
+    let path = c.resolve(&pattern.expand(c.frame));
+    let fluid = Fluid::load(path, &params).map_err(|e| match e {
+        FluidLoadError::Read(e) => c.err_from(file.span(), key("particles"), &frame, e),
         FluidLoadError::Params(e) => {
             // Point at the key the error names, else at the particle file.
             let named = e
                 .parameter()
                 .and_then(|n| d.present_keys().into_iter().find(|(p, _)| *p == n));
             match named {
-                Some((n, span)) => c.err_from(span, key(n), "", e),
-                None => c.err_from(o.span(), key("particles"), "", e),
+                Some((n, span)) => c.err_from(span, key(n), &frame, e),
+                None => c.err_from(o.span(), key("particles"), &frame, e),
             }
         }
     })?;
@@ -167,6 +178,51 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("not a key of shape `fluid`"), "{e}");
+    }
+
+    /// A `particles` pattern reads the file of the frame asked for (frame 0 without one);
+    /// a missing frame and a malformed pattern are errors at the key, naming the frame.
+    #[test]
+    fn particle_patterns_read_the_frame_asked_for() {
+        let dir = std::env::temp_dir().join(format!("raycast-scene-frames-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/fluid");
+        std::fs::copy(src.join("cube_2366_particles.vtk"), dir.join("f_0000.vtk")).unwrap();
+        std::fs::copy(src.join("cube_2366_particles.vtk"), dir.join("f_0001.vtk")).unwrap();
+        std::fs::write(dir.join("f_0003.vtk"), b"\x00\xffgarbage").unwrap();
+        let scene = |particles: &str, frame: Option<u64>| {
+            let text = format!(
+                "[camera]\neye = [0.0, 1.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n\n[[object]]\nshape = \"fluid\"\nparticles = \"{particles}\"\nradius = 0.025\n"
+            );
+            let over = crate::Overrides {
+                frame,
+                ..Default::default()
+            };
+            Scene::parse_with(&text, "f.toml", &dir, &over)
+        };
+        assert_eq!(scene("f_{:04}.vtk", Some(1)).unwrap().frame, Some(1));
+        assert_eq!(scene("f_{:04}.vtk", None).unwrap().frame, Some(0));
+        assert_eq!(scene("f_0001.vtk", Some(1)).unwrap().frame, None);
+        let e = scene("f_{:04}.vtk", Some(2)).unwrap_err().to_string();
+        assert!(
+            e.starts_with("f.toml:7:13: key `object[0].particles`: frame 2: ")
+                && e.contains("f_0002.vtk"),
+            "{e}"
+        );
+        let e = scene("f_{:04}.vtk", Some(3)).unwrap_err().to_string();
+        assert!(
+            e.starts_with("f.toml:7:13: key `object[0].particles`: frame 3: ")
+                && e.contains("f_0003.vtk"),
+            "{e}"
+        );
+        let e = scene("f_{}.vtk", Some(1)).unwrap_err().to_string();
+        assert!(e.contains("frame 1: ") && e.contains("f_1.vtk"), "{e}");
+        let e = scene("f_{:x}.vtk", Some(1)).unwrap_err().to_string();
+        assert!(
+            e.starts_with("f.toml:7:13: key `object[0].particles`: `{:x}` at byte 2 is not a frame placeholder"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     /// `raycast info` reports the fluid's grid as the fluid crate counts it: dense blocks,

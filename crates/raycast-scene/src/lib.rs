@@ -295,6 +295,7 @@ mod features;
 mod film_keys;
 #[cfg(feature = "fluid")]
 mod fluid;
+pub mod frames;
 mod geometry;
 mod json;
 mod material;

@@ -1087,6 +1087,7 @@ fn variables_fill_values_and_the_command_line_wins() {
                 .map(|(k, v)| ((*k).into(), (*v).into()))
                 .collect(),
             accuracy: None,
+            frame: None,
         };
         let s = Scene::parse_with(&text, "v.toml", Path::new("."), &vars).unwrap();
         probe(&s, [0.0, 9.0, 0.0], [0.0, -1.0, 0.0]).unwrap().0[1]
@@ -1100,6 +1101,7 @@ fn variables_fill_values_and_the_command_line_wins() {
                 .map(|(k, v)| ((*k).into(), (*v).into()))
                 .collect(),
             accuracy: None,
+            frame: None,
         };
         Scene::parse_with(&text, "v.toml", Path::new("."), &vars)
             .unwrap_err()
