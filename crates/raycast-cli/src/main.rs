@@ -53,6 +53,9 @@ enum Command {
         /// Set a scene variable, as for `render`.
         #[arg(short = 'D', value_name = "KEY=VALUE", value_parser = parse_define)]
         define: Vec<(String, String)>,
+        /// Report the first of these frames of a sequence (default: frame 0).
+        #[arg(long, value_name = "A..B", value_parser = progress::parse_frames)]
+        frames: Option<(u64, u64)>,
     },
     /// Ray-tracing benchmarks.
     Bench(bench::BenchArgs),
@@ -63,9 +66,20 @@ struct RenderArgs {
     /// The scene file (TOML or JSON), or a model file (.gltf, .glb, .obj) rendered as a scene with
     /// its cameras, lights and materials; without it, the built-in default scene.
     scene: Option<PathBuf>,
-    /// Output image: `.png` or `.exr`.
+    /// Output image: `.png` or `.exr`. With `--frames`, a pattern: `{}` or `{:0N}` stands for
+    /// the frame number, zero-padded to N digits (`out/frame_{:04}.png`).
     #[arg(short, long, default_value = "out.png")]
     output: PathBuf,
+    /// Render frames A..B (A included, B not) or frame N of a sequence, one image per frame
+    /// in order: the scene's frame patterns (a fluid's `particles = "f_{:04}.bgeo"`) and
+    /// `-o` take each frame's number. A frame whose image exists is skipped (see
+    /// `--force`); a frame that fails stops the run with exit 2, the frames before it
+    /// written.
+    #[arg(long, value_name = "A..B", value_parser = progress::parse_frames)]
+    frames: Option<(u64, u64)>,
+    /// With `--frames`: render frames whose image already exists, too.
+    #[arg(long)]
+    force: bool,
     /// Image width in pixels (overrides the scene's `[film] width`).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_SIZE)))]
     width: Option<u32>,
@@ -168,26 +182,80 @@ fn load(path: Option<&Path>, over: &Overrides) -> anyhow::Result<Scene> {
     })
 }
 
-fn run_render(args: RenderArgs) -> anyhow::Result<()> {
+/// The render command: one image, or with `--frames` one per frame, in order, until one
+/// fails. The scene is compiled again for each frame.
+fn run_render(args: &RenderArgs) -> anyhow::Result<()> {
+    let text = args.output.to_str().ok_or_else(|| {
+        anyhow!(
+            "{}: the output name is not UTF-8 text",
+            args.output.display()
+        )
+    })?;
+    let pattern =
+        raycast::scene::frames::FramePattern::parse(text).with_context(|| format!("-o {text}"))?;
+    let Some((first, end)) = args.frames else {
+        return render_frame(args, None, Path::new(&pattern.expand(0)));
+    };
+    if end - first > 1 && !pattern.is_sequence() {
+        bail!(
+            "-o {text}: --frames {first}..{end} renders {} images, and the output name has no frame placeholder (use `{{}}` or `{{:0N}}`, as in out/frame_{{:04}}.png)",
+            end - first
+        );
+    }
+    let (mut rendered, mut skipped) = (0, 0);
+    for frame in first..end {
+        let output = PathBuf::from(pattern.expand(frame));
+        if output.exists() && !args.force {
+            skipped += 1;
+            if !args.quiet {
+                eprintln!(
+                    "skipped frame {frame}: {} exists (--force renders it again)",
+                    output.display()
+                );
+            }
+            continue;
+        }
+        if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("frame {frame}: creating {}", dir.display()))?;
+        }
+        // A scene error names the frame already (at the key whose pattern it expanded).
+        render_frame(args, Some(frame), &output).map_err(|e| {
+            if e.is::<raycast::scene::SceneError>() {
+                e
+            } else {
+                e.context(format!("frame {frame}"))
+            }
+        })?;
+        rendered += 1;
+    }
+    if !args.quiet {
+        eprintln!("frames {first}..{end}: {rendered} rendered, {skipped} skipped");
+    }
+    Ok(())
+}
+
+/// Renders `frame` (the scene's frame patterns at that number; `None`: frame 0) to `output`.
+fn render_frame(args: &RenderArgs, frame: Option<u64>, output: &Path) -> anyhow::Result<()> {
     // Check the output before spending time on the render.
-    let ext = args
-        .output
+    let ext = output
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("png") if !args.aov.is_empty() => {
-            bail!("{}: AOVs need EXR output (.exr)", args.output.display())
+            bail!("{}: AOVs need EXR output (.exr)", output.display())
         }
         Some("png" | "exr") => {}
         _ => bail!(
             "{}: unsupported output format (use .png or .exr)",
-            args.output.display()
+            output.display()
         ),
     }
     let over = Overrides {
         vars: args.define.clone(),
         accuracy: args.accuracy,
+        frame,
     };
     let mut scene = load(args.scene.as_deref(), &over)?;
     if let Some(i) = args.integrator {
@@ -220,7 +288,7 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
         None => None,
         Some(_) if !exr => bail!(
             "{}: --samples needs EXR output (.exr), which carries the range and the sample counts",
-            args.output.display()
+            output.display()
         ),
         Some(_) if args.time_limit.is_some() => {
             bail!("--samples renders a fixed range of samples and cannot take --time-limit")
@@ -292,7 +360,7 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
         split,
     };
     // Rows go to the file as they finish; it is renamed into place only at the end.
-    let done = write_image(&args.output, &spec, |sink| -> anyhow::Result<_> {
+    let done = write_image(output, &spec, |sink| -> anyhow::Result<_> {
         let done = render_to(
             &scene.world,
             &settings,
@@ -338,7 +406,7 @@ fn run_render(args: RenderArgs) -> anyhow::Result<()> {
         };
         eprintln!(
             "wrote {} ({}x{}{}, {}{stopped}) in {secs:.2} s ({:.2} M camera samples/s, {:.2} M rays/s)",
-            args.output.display(),
+            output.display(),
             window.width(),
             window.height(),
             args.crop.map_or_else(String::new, |c| format!(
@@ -360,10 +428,11 @@ fn fmt3(v: raycast::core::glam::Vec3A) -> String {
     format!("[{:.4}, {:.4}, {:.4}]", v.x, v.y, v.z)
 }
 
-fn run_info(path: &Path, vars: &[(String, String)]) -> anyhow::Result<()> {
+fn run_info(path: &Path, vars: &[(String, String)], frame: Option<u64>) -> anyhow::Result<()> {
     let over = Overrides {
         vars: vars.to_vec(),
         accuracy: None,
+        frame,
     };
     let scene = load(Some(path), &over)?;
     let w = &scene.world;
@@ -378,6 +447,9 @@ fn run_info(path: &Path, vars: &[(String, String)]) -> anyhow::Result<()> {
             .join(", ")
     };
     println!("scene: {}", path.display());
+    if let Some(f) = scene.frame {
+        println!("frame: {f} (of a sequence)");
+    }
     let kind = match w.camera.projection() {
         raycast::render::Projection::Perspective { .. } => "perspective",
         raycast::render::Projection::Orthographic { .. } => "orthographic",
@@ -484,9 +556,13 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Render(args) => run_render(args),
+        Command::Render(args) => run_render(&args),
         Command::Merge(args) => merge::run(&args),
-        Command::Info { scene, define } => run_info(&scene, &define),
+        Command::Info {
+            scene,
+            define,
+            frames,
+        } => run_info(&scene, &define, frames.map(|f| f.0)),
         Command::Bench(args) => bench::run(args),
     };
     match result {

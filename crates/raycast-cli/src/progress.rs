@@ -30,6 +30,21 @@ pub fn parse_samples(text: &str) -> Result<(u32, u32), String> {
     }
 }
 
+/// Frames `A..B` (A included, B not, as Rust ranges) or one frame `N` (`N..N+1`).
+pub fn parse_frames(text: &str) -> Result<(u64, u64), String> {
+    let bad = || format!("frames `{text}` is not A..B (A included, B not, A < B) or one frame N");
+    match text.split_once("..") {
+        Some((a, b)) => match (a.trim().parse::<u64>(), b.trim().parse::<u64>()) {
+            (Ok(a), Ok(b)) if a < b => Ok((a, b)),
+            _ => Err(bad()),
+        },
+        None => match text.trim().parse::<u64>() {
+            Ok(n) if n < u64::MAX => Ok((n, n + 1)),
+            _ => Err(bad()),
+        },
+    }
+}
+
 /// A positive number of seconds.
 pub fn parse_seconds(text: &str) -> Result<Duration, String> {
     match text.trim().parse::<f64>() {
