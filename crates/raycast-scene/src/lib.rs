@@ -137,11 +137,24 @@
 //! | `parametric` | `x`, `y`, `z` (expressions in `u`, `v`), `u = [a, b]`, `v = [a, b]` |
 //! | `plane` | `point`, `normal` |
 //! | `mesh` | `path` (OBJ or glTF, relative to the scene file) |
-//! | `fluid` | `particles` (VTK, BGEO, PLY or `x y z` text, relative to the scene file), `radius` (particle radius r), `cell_size = 0.5` (grid spacing, units of r), `kernel_radius = 4.0` (kernel support, units of r), `iso = 0.6` (fraction of the rest density), `volume = "sph"` (`"rest"` or `"sph"`), `method` (`"linear"`, `"neubauer"` (3 steps), `"cubic"`, `"marmitt"`; default by `accuracy`: `"neubauer"` for `fast`, else `"marmitt"`), `smooth_normals = false` |
+//! | `fluid` | `particles` (VTK, BGEO, PLY or `x y z` text, relative to the scene file; or a frame pattern, below), `radius` (particle radius r), `cell_size = 0.5` (grid spacing, units of r), `kernel_radius = 4.0` (kernel support, units of r), `iso = 0.6` (fraction of the rest density), `volume = "sph"` (`"rest"` or `"sph"`), `method` (`"linear"`, `"neubauer"` (3 steps), `"cubic"`, `"marmitt"`; default by `accuracy`: `"neubauer"` for `fast`, else `"marmitt"`), `smooth_normals = false` |
 //!
 //! | `instance` | instead of `shape`: the name of a `[[group]]` to place here (with `transform`, no other key) |
 //!
 //! Object ids (the `object_id` AOV) are the objects' positions in the file, from 0.
+//!
+//! ## Frame sequences
+//! A fluid's `particles` may name a sequence of files, one per frame, with a frame pattern
+//! ([`frames`]): `particles = "frames/fluid_{:04}.bgeo"`. `{}` stands for the frame number
+//! as written (`7`), `{:0N}` for the number zero-padded to at least `N` digits (`{:04}`:
+//! `0007`; `N` from 1 to 20); `{{` and `}}` are literal braces, and any other brace
+//! (`{:4}`, `{:x}`, `{frame}`) is an error at the key naming it and its byte. The scene is
+//! compiled at [`Overrides::frame`] (`raycast render --frames`), or at frame 0 without
+//! one, and [`Scene::frame`] says which. A frame whose file is missing or malformed is an
+//! error at the key that names the frame and quotes the particle reader's own error:
+//! ``seq.toml:53:13: key `object[1].particles`: frame 2: frames/fluid_0002.bgeo: No such
+//! file or directory (os error 2)``. Each frame is a separate compile: nothing is kept
+//! from one frame to the next.
 //!
 //! ## `[[group]]`: compound objects
 //! ```toml
