@@ -185,26 +185,32 @@ fn load(path: Option<&Path>, over: &Overrides) -> anyhow::Result<Scene> {
 /// The render command: one image, or with `--frames` one per frame, in order, until one
 /// fails. The scene is compiled again for each frame.
 fn run_render(args: &RenderArgs) -> anyhow::Result<()> {
-    let text = args.output.to_str().ok_or_else(|| {
-        anyhow!(
-            "{}: the output name is not UTF-8 text",
-            args.output.display()
-        )
-    })?;
-    let pattern =
-        raycast::scene::frames::FramePattern::parse(text).with_context(|| format!("-o {text}"))?;
-    let Some((first, end)) = args.frames else {
-        return render_frame(args, None, Path::new(&pattern.expand(0)));
+    // A name that is not UTF-8 text holds no pattern: it is used as it is.
+    let pattern = match args.output.to_str() {
+        Some(text) => Some(
+            raycast::scene::frames::FramePattern::parse(text)
+                .with_context(|| format!("-o {text}"))?,
+        ),
+        None => None,
     };
-    if end - first > 1 && !pattern.is_sequence() {
+    let name = |frame: u64| {
+        pattern
+            .as_ref()
+            .map_or_else(|| args.output.clone(), |p| PathBuf::from(p.expand(frame)))
+    };
+    let Some((first, end)) = args.frames else {
+        return render_frame(args, None, &name(0));
+    };
+    if end - first > 1 && !pattern.as_ref().is_some_and(|p| p.is_sequence()) {
         bail!(
-            "-o {text}: --frames {first}..{end} renders {} images, and the output name has no frame placeholder (use `{{}}` or `{{:0N}}`, as in out/frame_{{:04}}.png)",
+            "-o {}: --frames {first}..{end} renders {} images, and the output name has no frame placeholder (use `{{}}` or `{{:0N}}`, as in out/frame_{{:04}}.png)",
+            args.output.display(),
             end - first
         );
     }
     let (mut rendered, mut skipped) = (0, 0);
     for frame in first..end {
-        let output = PathBuf::from(pattern.expand(frame));
+        let output = name(frame);
         if output.exists() && !args.force {
             skipped += 1;
             if !args.quiet {
