@@ -68,19 +68,31 @@ impl Torus {
         4.0 * k * p - 8.0 * big * big * DVec3::new(p.x, p.y, 0.0)
     }
 
-    /// Every root along `ray` within `range`, ascending.
+    /// Every root along `ray` within `range` (and a few ulps past its ends), ascending.
     fn roots(&self, ray: &Ray, range: Interval) -> Roots {
         let mut out = Roots::default();
-        let Some(span) = self.bounds().intersect_ray(ray, range) else {
+        // `k` f32 ulps of `t` (`k·2⁻²³·|t|`, at least `2k` units of rounding `u = 2⁻²⁴`).
+        let ulps = |k: f64, t: f32| k * f64::from(crate::common::ULP) * f64::from(t.abs());
+        // Clip the box against the range widened by four ulps on both ends. The box's near
+        // bound is not widened as its far bound is (`clip_slab`), so it may lie past the true
+        // entry by its rounding, γ(3)·|t|: a root at the box's face, whose rounded t is the
+        // end of a range cut at it (`[min, t]`), may sit just before that bound. The cut end
+        // rounds by u, so the end must move by more than γ(3) + 2u: 8u does.
+        let wide = Interval::new(
+            (f64::from(range.min) - ulps(4.0, range.min)) as f32,
+            (f64::from(range.max) + ulps(4.0, range.max)) as f32,
+        );
+        let Some(span) = self.bounds().intersect_ray(ray, wide) else {
             return out;
         };
         let (big, small) = (f64::from(self.major_radius), f64::from(self.minor_radius));
         // Move the origin to the box entry and use a unit direction: t = t_in + s/|d|.
         let len = d3(ray.dir).length();
         let d = d3(ray.dir) / len;
-        // Two f32 ulps wider on both ends: a root whose f64 value lies just outside an f32
-        // end of the range may still round into it (the caller checks the rounded t).
-        let widen = |t: f32| 2.0 * f64::from(crate::common::ULP) * f64::from(t.abs());
+        // Two f32 ulps (4u ≥ γ(3)) wider on both ends of the span: the box's near bound may
+        // lie past its true entry by γ(3)·|t|, and a root whose f64 value lies just outside
+        // an f32 end of the range may still round into it (the caller checks the rounded t).
+        let widen = |t: f32| ulps(2.0, t);
         let t_in = f64::from(span.min) - widen(span.min);
         let o = d3(ray.origin) + t_in * d3(ray.dir);
         let s_max = (f64::from(span.max) + widen(span.max) - t_in) * len;

@@ -560,27 +560,73 @@ fn cuboids() {
     check(&spec, &Config::default());
 }
 
+/// The torus of radii 2 and 0.5 with its f64 implicit function, gradient and a dense
+/// sampling oracle clipped to its box.
+fn torus_spec(a: Accuracy) -> Spec<Torus> {
+    let (big, small) = (2.0f64, 0.5f64);
+    let shape = Torus::new(big as f32, small as f32)
+        .unwrap()
+        .with_accuracy(a);
+    spec(
+        shape,
+        move |p| oracle::torus_implicit(big, small, p),
+        move |uv| torus_point(big, small, uv),
+    )
+    .with_oracle(move |ray, range| {
+        let ext = DVec3::new(big + small, big + small, small) * (1.0 + 1e-6);
+        let Some((t0, t1)) = oracle::clip_box(-ext, ext, ray, range) else {
+            return Vec::new();
+        };
+        oracle::implicit_roots(|p| oracle::torus_implicit(big, small, p), ray, t0, t1, 4096)
+    })
+    .with_gradient(move |p| torus_gradient(big, small, p))
+}
+
 #[test]
 fn tori() {
-    let (big, small) = (2.0f64, 0.5f64);
     for a in PRESETS {
-        let shape = Torus::new(big as f32, small as f32)
-            .unwrap()
-            .with_accuracy(a);
-        let spec = spec(
-            shape,
-            move |p| oracle::torus_implicit(big, small, p),
-            move |uv| torus_point(big, small, uv),
-        )
-        .with_oracle(move |ray, range| {
-            let ext = DVec3::new(big + small, big + small, small) * (1.0 + 1e-6);
-            let Some((t0, t1)) = oracle::clip_box(-ext, ext, ray, range) else {
-                return Vec::new();
+        check(&torus_spec(a), &Config::default());
+    }
+}
+
+/// Rays that meet the torus at its box's face, where the hit's f32 `t` lies before the
+/// box's rounded near bound (the slab test widens only its far bound): the hit must be
+/// found again when the interval is cut to `[min, t]`, which empties the box's clip of
+/// the unwidened range. One crosses the bottom of the tube along `+z` at `t ≈ 1.9e10`,
+/// one enters it obliquely from 800 units away.
+#[test]
+fn a_torus_hit_at_its_box_face_survives_the_interval_cut_at_it() {
+    use raycast_testkit::{Replay, replay};
+    let ray = |o: [u32; 3], d: [u32; 3]| {
+        let v = |b: [u32; 3]| Vec3A::from_array(b.map(f32::from_bits));
+        Ray::new(v(o), v(d))
+    };
+    let rays = [
+        ray(
+            [0x40004fb9, 0x00000000, 0xc5d6e07e],
+            [0x00000000, 0x00000000, 0x34c5f326],
+        ),
+        ray(
+            [0xc384fbf3, 0xc4242004, 0xc3d88de6],
+            [0x4334c1ab, 0x43e07815, 0x43940f54],
+        ),
+    ];
+    for a in PRESETS {
+        let spec = torus_spec(a);
+        for ray in rays {
+            // The case as reported: the hit t rounds below the box's near bound.
+            let h = spec.shape.intersect(&ray, Interval::POSITIVE).unwrap();
+            let entry = spec.shape.bounds().intersect_ray(&ray, Interval::POSITIVE);
+            assert!(entry.is_some_and(|e| h.t < e.min), "{a:?} {ray:?}");
+            let case = Replay {
+                ray,
+                range: Interval::POSITIVE,
+                extra: Vec3A::X,
+                transform: None,
             };
-            oracle::implicit_roots(|p| oracle::torus_implicit(big, small, p), ray, t0, t1, 4096)
-        })
-        .with_gradient(move |p| torus_gradient(big, small, p));
-        check(&spec, &Config::default());
+            let hit = replay(&spec, &Config::default(), Check::Interval, &case);
+            assert_eq!(hit, Ok(true), "{a:?} {ray:?}");
+        }
     }
 }
 
