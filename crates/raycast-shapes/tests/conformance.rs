@@ -6,7 +6,7 @@
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{Aabb, Accuracy, Intersect, Interval, Ray};
 use raycast_shapes::*;
-use raycast_testkit::params::unit_from_uv;
+use raycast_testkit::params::{QuadricKind, QuadricParams, unit_from_uv};
 use raycast_testkit::strategy::{arb_quadric, arb_sphere, samples};
 use raycast_testkit::{Check, Config, Conformance, Waiver, check_conformance, oracle};
 use std::f64::consts::TAU;
@@ -490,29 +490,87 @@ fn quads() {
     }
 }
 
+/// The quadric `q` with its f64 implicit function, gradient, clip box and exact roots.
+fn quadric_spec(q: QuadricParams, a: Accuracy) -> Spec<Quadric> {
+    let shape = Quadric::new(q.rows, q.bounds).unwrap().with_accuracy(a);
+    let b = q.bounds;
+    spec(
+        shape,
+        move |p| q.implicit(p),
+        move |uv| q.surface_point(uv).as_dvec3(),
+    )
+    .with_gradient(move |p| q.gradient(p))
+    .keeping(move |p| b.contains(p.as_vec3a()))
+    .with_oracle(move |r, range| {
+        let (o, d) = oracle::ray_f64(r);
+        let roots = in_range(oracle::quadric_roots(&q.matrix(), r), range);
+        roots
+            .into_iter()
+            .filter(|t| b.contains((o + *t * d).as_vec3a()))
+            .collect()
+    })
+}
+
 #[test]
 fn quadrics_by_matrix() {
     for (i, q) in samples(&arb_quadric(), 6, 5).into_iter().enumerate() {
         for a in PRESETS {
-            let shape = Quadric::new(q.rows, q.bounds).unwrap().with_accuracy(a);
-            let b = q.bounds;
-            let spec = spec(
-                shape,
-                move |p| q.implicit(p),
-                move |uv| q.surface_point(uv).as_dvec3(),
-            )
-            .with_gradient(move |p| q.gradient(p))
-            .keeping(move |p| b.contains(p.as_vec3a()))
-            .with_oracle(move |r, range| {
-                let (o, d) = oracle::ray_f64(r);
-                let roots = in_range(oracle::quadric_roots(&q.matrix(), r), range);
-                roots
-                    .into_iter()
-                    .filter(|t| b.contains((o + *t * d).as_vec3a()))
-                    .collect()
-            });
-            check(&spec, &Config::default().with_seed(i as u64));
+            check(&quadric_spec(q, a), &Config::default().with_seed(i as u64));
         }
+    }
+}
+
+/// `f32`s from their bits.
+fn from_bits<const N: usize>(b: [u32; N]) -> [f32; N] {
+    b.map(f32::from_bits)
+}
+
+/// The affine map with the 12 column-major entries `cols` (bits), as a transform.
+fn transform_from_bits(cols: [u32; 12]) -> raycast_core::Transform {
+    let m = raycast_core::glam::Affine3A::from_cols_array(&from_bits(cols));
+    raycast_core::Transform::try_from_affine(m).unwrap()
+}
+
+/// A ray passing 0.003 from a cone's apex under a transform that scales by 0.33, 6e-4 and
+/// 1.2e-4 along skewed axes: the world hit point, taken back to local space, lies 0.003
+/// from the local hit within an error box 0.5 tall, and `∇f` turns by 2.43 rad between
+/// them (around the apex). The world normal is the local one, right at the local hit,
+/// which lies in the box: `transform` accepts it.
+#[test]
+fn a_world_normal_near_a_cones_apex_is_held_at_the_local_hit() {
+    use raycast_testkit::{Replay, replay};
+    let q = QuadricParams {
+        kind: QuadricKind::Cone,
+        rows: from_bits([
+            0x3e062188, 0x3da7f673, 0x3d7fd776, 0x3e8ccb4d, 0x3da7f673, 0x3e2107e0, 0xbd7f99c5,
+            0xbe8ca95a, 0x3d7fd776, 0xbd7f99c5, 0x3dc3ce10, 0x3ed78280, 0x3e8ccb4d, 0xbe8ca95a,
+            0x3ed78280, 0x3fed3297,
+        ]),
+        bounds: Aabb::new(
+            Vec3A::from_array(from_bits([0xc17f8345, 0xc16986ae, 0xc1a30769])),
+            Vec3A::from_array(from_bits([0x417f8345, 0x416986ae, 0x41392d35])),
+        ),
+    };
+    let case = Replay {
+        ray: Ray::new(
+            Vec3A::from_array(from_bits([0xc3bd9f69, 0xc3811f57, 0x442e15cc])),
+            Vec3A::from_array(from_bits([0x48058595, 0x47b5d77c, 0xc876b657])),
+        ),
+        range: Interval::POSITIVE,
+        extra: Vec3A::X,
+        transform: Some(transform_from_bits([
+            0x3ea663a3, 0xbc9eca11, 0x3cebe7bd, 0x37db57cc, 0x3a28f382, 0x3911793e, 0x374c9a85,
+            0x37d5707d, 0xb8fcb4c3, 0x00000000, 0x42e81ad4, 0x40970678,
+        ])),
+    };
+    for a in PRESETS {
+        let hit = replay(
+            &quadric_spec(q, a),
+            &Config::default(),
+            Check::Transform,
+            &case,
+        );
+        assert_eq!(hit, Ok(true), "{a:?}");
     }
 }
 
@@ -847,27 +905,32 @@ fn closed_cones_and_frusta() {
     assert!(Cone::closed(1.0, 2.0).unwrap().z_range(1.0, 0.5).is_err());
 }
 
+/// The closed paraboloid of radius 1 at its rim `z1`, capped at `z0` (when above the
+/// vertex) and `z1`, with its capped implicit function and face gradients.
+fn closed_paraboloid_spec(z0: f64, z1: f64, a: Accuracy) -> Spec<Paraboloid> {
+    let r = 1.0f64;
+    let shape = Paraboloid::new(r as f32, z0 as f32, z1 as f32, 360.0)
+        .unwrap()
+        .caps(true)
+        .with_accuracy(a);
+    assert!(shape.is_closed());
+    let k = z1 / (r * r);
+    // Inside negative: k ρ² − z is the bowl's inside.
+    let side = move |p: DVec3| k * (p.x * p.x + p.y * p.y) - p.z;
+    let grad = move |p: DVec3| DVec3::new(2.0 * k * p.x, 2.0 * k * p.y, -1.0);
+    spec(
+        shape,
+        move |p| capped(side(p), grad(p), z0, z1, p.z).0,
+        move |uv| capped_point(uv, z0, z1, |z| (z / k).sqrt()),
+    )
+    .with_gradient(move |p| capped(side(p), grad(p), z0, z1, p.z).1)
+}
+
 #[test]
 fn closed_paraboloids() {
-    let r = 1.0f64;
     for (z0, z1) in [(0.0f64, 2.0f64), (0.25, 2.0)] {
         for a in PRESETS {
-            let shape = Paraboloid::new(r as f32, z0 as f32, z1 as f32, 360.0)
-                .unwrap()
-                .caps(true)
-                .with_accuracy(a);
-            assert!(shape.is_closed());
-            let k = z1 / (r * r);
-            // Inside negative: k ρ² − z is the bowl's inside.
-            let side = move |p: DVec3| k * (p.x * p.x + p.y * p.y) - p.z;
-            let grad = move |p: DVec3| DVec3::new(2.0 * k * p.x, 2.0 * k * p.y, -1.0);
-            let spec = spec(
-                shape,
-                move |p| capped(side(p), grad(p), z0, z1, p.z).0,
-                move |uv| capped_point(uv, z0, z1, |z| (z / k).sqrt()),
-            )
-            .with_gradient(move |p| capped(side(p), grad(p), z0, z1, p.z).1);
-            check(&spec, &Config::default());
+            check(&closed_paraboloid_spec(z0, z1, a), &Config::default());
         }
     }
     assert!(Paraboloid::closed(1.0, 2.0).unwrap().is_closed());
@@ -922,6 +985,33 @@ fn an_in_plane_ray_on_a_cap_under_an_anisotropic_transform_is_excused() {
     for a in PRESETS {
         let spec = closed_cylinder_spec(a);
         let hit = replay(&spec, &Config::thorough(), Check::Transform, &case);
+        assert_eq!(hit, Ok(true), "{a:?}");
+    }
+}
+
+/// A ray in the plane of the top cap that meets the bowl at the rim, under a transform
+/// whose error box, taken back to local space, is 0.04 wide across the rim: the box's
+/// centre lies on the cap, its corners off the rim on the bowl, where the bowl's gradient
+/// has turned 0.011 rad from its value at the rim. The world normal is the bowl's at the
+/// local hit on the rim, which lies in the box: `transform` accepts it.
+#[test]
+fn a_world_normal_at_a_paraboloids_rim_is_held_at_the_local_hit() {
+    use raycast_testkit::{Replay, replay};
+    let case = Replay {
+        ray: Ray::new(
+            Vec3A::from_array(from_bits([0x3f063798, 0xc05db3dc, 0x40000000])),
+            Vec3A::Y,
+        ),
+        range: Interval::POSITIVE,
+        extra: Vec3A::X,
+        transform: Some(transform_from_bits([
+            0x3c88a02f, 0xbd92ce11, 0xbcf566a2, 0xba1dfa41, 0xb9e99cf6, 0x3a3f8da3, 0x3ce1caf1,
+            0xbb2134d9, 0x3caded85, 0x420c4dc4, 0x00000000, 0x00000000,
+        ])),
+    };
+    for a in PRESETS {
+        let spec = closed_paraboloid_spec(0.0, 2.0, a);
+        let hit = replay(&spec, &Config::default(), Check::Transform, &case);
         assert_eq!(hit, Ok(true), "{a:?}");
     }
 }

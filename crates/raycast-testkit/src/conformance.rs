@@ -106,6 +106,18 @@
 //! transform's rounding, from the local hit to it; a world hit across a gap (off the
 //! surface, or in a cut-away part, between the two) is still rejected.
 //!
+//! # World normals
+//!
+//! [`Check::Transform`] takes the world normal back to local space (by `Mᵀ`) and asks it to
+//! fit `∇f` somewhere in the world hit's error box taken back there: at its centre or a
+//! corner, within the turn of `∇f` over the box, or at the local record the world one is
+//! built from (the world ray taken to local space in f32, as `Transformed` does, and the
+//! corners of that record's own error box) where that lies in the box. An anisotropic
+//! transform makes the box long, and the gradient can turn across it faster than its
+//! corners show: at a crease between a curved face and a flat one (a paraboloid's rim,
+//! where the corners off the rim see the bowl's gradient turned by the bowl's curvature),
+//! or around a cone's apex. A normal that fits nowhere in the box is still rejected.
+//!
 //! # Seeds
 //!
 //! Each check is its own proptest run, seeded from the run seed ([`Config::seeding`]:
@@ -1007,30 +1019,51 @@ fn angle(a: DVec3, b: DVec3) -> f64 {
     a.cross(b).length().atan2(a.dot(b))
 }
 
+/// The corner `k` (`0..8`) of the box `p ± e`.
+fn corner(p: DVec3, e: DVec3, k: u32) -> DVec3 {
+    let s = DVec3::new(
+        if k & 1 == 0 { -1.0 } else { 1.0 },
+        if k & 2 == 0 { -1.0 } else { 1.0 },
+        if k & 4 == 0 { -1.0 } else { 1.0 },
+    );
+    p + s * e
+}
+
 /// Whether normal `n` agrees with the gradient somewhere in the error box `p ± e`: within
 /// `tol` of `∇f` at the centre or a corner (edges of boxes and caps, where either face's
-/// normal is right), or within `tol` plus the turn of `∇f` over the box of `∇f(p)` (curved
-/// surfaces with a large box). `Err` with the angle at `p`.
+/// normal is right), at a `witness` point `w` or a corner of its own box `w ± e_w` that
+/// lies in `p ± e` (a point the caller knows on the surface, where the gradient may turn
+/// across the box faster than its corners show: a crease between a curved and a flat
+/// face, a cone's apex), or within `tol` plus the turn of `∇f` over the box of `∇f(p)`
+/// (curved surfaces with a large box). `Err` with the angle at `p`.
 fn normal_fits(
     g: impl Fn(DVec3) -> DVec3,
     n: DVec3,
     p: DVec3,
     e: DVec3,
     tol: f64,
+    witness: Option<(DVec3, DVec3)>,
 ) -> Result<(), f64> {
     let g0 = g(p);
     if !(g0.length() > 0.0 && g0.is_finite()) {
         return Ok(());
     }
+    if let Some((w, ew)) = witness {
+        let fits = |q: DVec3| {
+            let gq = g(q);
+            (q - p).abs().cmple(e).all()
+                && gq.length() > 0.0
+                && gq.is_finite()
+                && angle(n, gq) <= tol
+        };
+        if fits(w) || (0..8).any(|k| fits(corner(w, ew, k))) {
+            return Ok(());
+        }
+    }
     let a0 = angle(n, g0);
     let mut spread = 0.0f64;
     for k in 0..8 {
-        let s = DVec3::new(
-            if k & 1 == 0 { -1.0 } else { 1.0 },
-            if k & 2 == 0 { -1.0 } else { 1.0 },
-            if k & 4 == 0 { -1.0 } else { 1.0 },
-        );
-        let gk = g(p + s * e);
+        let gk = g(corner(p, e, k));
         if gk.length() > 0.0 && gk.is_finite() {
             if angle(n, gk) <= tol {
                 return Ok(());
@@ -1425,6 +1458,7 @@ impl<'a, C: Conformance> Ctx<'a, C> {
                 p,
                 e,
                 self.cfg.normal_tolerance,
+                None,
             ) {
                 let g = self.c.gradient(p);
                 return Err(TestCaseError::fail(format!(
@@ -2166,12 +2200,21 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             // an honest local normal by up to the condition number of `M`.
             let back = lin.transpose() * s.normal.as_dvec3();
             let e = e_local * self.cfg.error_scale;
+            // The local record the world one is built from (the world ray taken to local
+            // space in f32, as `Transformed` does): its point, where it lies in the box,
+            // is a point of the surface at which the world normal must hold.
+            let sl = self.c.shape().surface(&xf.inverse_ray(&world), &h);
+            let witness = (
+                sl.p.as_dvec3(),
+                sl.p_error.as_dvec3() * self.cfg.error_scale,
+            );
             if let Err(a) = normal_fits(
                 |q| self.c.gradient(q),
                 back,
                 inv * (pw - shift),
                 e,
                 self.cfg.normal_tolerance + loose,
+                Some(witness),
             ) {
                 return Err(TestCaseError::fail(format!(
                     "world normal {} taken back to local space is {}{a:e} rad from the gradient",

@@ -1,7 +1,7 @@
 //! The suite tested: a correct sphere and plane pass every check; each deliberately broken
 //! variant is caught by the check meant for it.
 
-use raycast_core::glam::{DVec3, Vec2, Vec3A};
+use raycast_core::glam::{DVec3, Quat, Vec2, Vec3A};
 use raycast_core::{
     Aabb, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit,
     gamma,
@@ -21,6 +21,8 @@ enum Fault {
     Unnormalised,
     /// The normal flipped inward.
     Flipped,
+    /// The normal turned by 0.02 rad (twenty times the normals tolerance) about a fixed axis.
+    Tilted,
     /// The upper end of the interval ignored.
     OutsideInterval,
     /// One hit in a thousand dropped (by a hash of the ray, so reproducible).
@@ -155,6 +157,13 @@ impl Intersect for Ball {
         let n = match self.fault {
             Fault::Unnormalised => d,
             Fault::Flipped => -d / self.r,
+            Fault::Tilted => {
+                let u = d / self.r;
+                let axis = u
+                    .cross(Vec3A::new(0.6, 0.0, 0.8))
+                    .normalize_or(u.any_orthonormal_vector());
+                Quat::from_axis_angle(axis.into(), 0.02) * u
+            }
             _ => d / self.r,
         };
         let (p, p_error) = if self.fault == Fault::Inflated {
@@ -568,6 +577,15 @@ fn flipped_normal_is_caught() {
         .expect_err("a flipped normal passed");
     let f = failures.of(Check::Normals).unwrap();
     assert!(f.message.contains("is flipped: "), "{f}");
+}
+
+/// A normal that is wrong everywhere in the error box is caught in world space too, where
+/// `transform` also accepts a normal that fits at the local hit behind the world one.
+#[test]
+fn a_tilted_normal_is_caught_in_local_and_world_space() {
+    caught(Fault::Tilted, Check::Normals);
+    caught(Fault::Tilted, Check::Transform);
+    caught(Fault::Flipped, Check::Transform);
 }
 
 #[test]
