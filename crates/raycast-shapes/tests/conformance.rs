@@ -940,7 +940,12 @@ fn closed_paraboloids() {
 /// The closed cylinder of radius 0.75, z in [-0.5, 1.25], with its exact implicit function
 /// and face gradients (as `closed_cylinders` describes it).
 fn closed_cylinder_spec(a: Accuracy) -> Spec<Cylinder> {
-    let (r, z0, z1) = (0.75f64, -0.5f64, 1.25f64);
+    capped_cylinder_spec(0.75, -0.5, 1.25, a)
+}
+
+/// The closed cylinder of radius `r`, z in `[z0, z1]`, with its exact implicit function and
+/// face gradients.
+fn capped_cylinder_spec(r: f64, z0: f64, z1: f64, a: Accuracy) -> Spec<Cylinder> {
     let shape = Cylinder::closed(r as f32, z0 as f32, z1 as f32)
         .unwrap()
         .with_accuracy(a);
@@ -1013,5 +1018,39 @@ fn a_world_normal_at_a_paraboloids_rim_is_held_at_the_local_hit() {
         let spec = closed_paraboloid_spec(0.0, 2.0, a);
         let hit = replay(&spec, &Config::default(), Check::Transform, &case);
         assert_eq!(hit, Ok(true), "{a:?}");
+    }
+}
+
+/// A ray from 740 units away that enters the closed cylinder through its top cap at the
+/// rim and leaves through the side within the same f32 `t` (8871.427, whose ulp is 1e-3):
+/// no exit lies after the entry, and `crossings` lists the entry and the exit at that `t`.
+/// `inside` has no point between them to start from and passes the case by.
+#[test]
+fn a_ray_clipping_a_rim_within_one_ulp_of_t_leaves_at_once() {
+    use raycast_core::Crossings;
+    use raycast_testkit::{Replay, replay};
+    let ray = Ray::new(
+        Vec3A::from_array(from_bits([0xc3e5b3c7, 0xbfa94a76, 0x4410db35])),
+        Vec3A::from_array(from_bits([0x3d546fe0, 0x00000000, 0xbd854cf5])),
+    );
+    for a in PRESETS {
+        let spec = capped_cylinder_spec(1.5, -1.0, 2.0, a);
+        let h = spec.shape.intersect(&ray, Interval::POSITIVE).unwrap();
+        let after = Interval::new(raycast_core::next_up(h.t), f32::INFINITY);
+        assert!(spec.shape.intersect(&ray, after).is_none(), "{a:?}");
+        let mut out = Crossings::new();
+        spec.shape
+            .crossings(&ray, Interval::new(h.t, h.t), &mut out)
+            .unwrap();
+        let entering: Vec<bool> = out.iter().map(|x| x.entering).collect();
+        assert_eq!(entering, [true, false], "{a:?}");
+        let case = Replay {
+            ray,
+            range: Interval::POSITIVE,
+            extra: Vec3A::X,
+            transform: None,
+        };
+        let hit = replay(&spec, &Config::default(), Check::Inside, &case);
+        assert_eq!(hit, Ok(false), "{a:?}");
     }
 }

@@ -255,7 +255,9 @@ pub enum Check {
     /// Crossings are sorted, start at the closest hit, alternate enter/exit on closed shapes
     /// and agree with the inside test.
     Crossings,
-    /// Rays from inside a closed shape always hit, leaving it.
+    /// A ray that enters a closed shape leaves it again (at a later `t`, or at the same f32
+    /// `t` where `crossings` lists the exit there: a ray clipping an edge or a rim), and
+    /// rays from a point between entry and exit always hit, leaving it.
     Inside,
     /// Rays spawned from a hit with the error-bounded offset start on the right side and do
     /// not hit the surface again at `t ≈ 0`, except on another face of a crease, crossed
@@ -1835,6 +1837,19 @@ impl<'a, C: Conformance> Ctx<'a, C> {
             return Ok(false);
         }
         let next = s.intersect(ray, Interval::new(next_up(h0.t), f32::INFINITY));
+        if next.is_none() {
+            // A ray that clips an edge or a rim may leave within the f32 rounding of the `t`
+            // it entered at: its crossings then list the exit at that same `t`, and no point
+            // lies between the two to start from.
+            let mut at_once = Crossings::new();
+            let leaves = s
+                .crossings(ray, Interval::new(h0.t, h0.t), &mut at_once)
+                .is_ok()
+                && at_once.iter().any(|x| !x.entering);
+            if leaves {
+                return Ok(false);
+            }
+        }
         ensure!(
             next.is_some(),
             "the ray enters the closed shape at t = {} and never leaves it",
