@@ -194,13 +194,14 @@ impl Implicit {
         })
     }
 
-    /// Marches along `ray` in `range` and calls `found(t, bracket, entering)` at each sign
-    /// change, in order, until it returns false.
+    /// Marches along `ray` in `range` and calls `found(t, bracket, tol, entering)` at each
+    /// sign change, in order, until it returns false (`tol`: the width the brackets are
+    /// refined to).
     fn march(
         &self,
         ray: &Ray,
         range: Interval,
-        mut found: impl FnMut(f64, (f64, f64), bool) -> bool,
+        mut found: impl FnMut(f64, (f64, f64), f64, bool) -> bool,
     ) {
         let Some(span) = self.bounds.intersect_ray(ray, range) else {
             return;
@@ -235,7 +236,7 @@ impl Implicit {
             // Starting on the surface: report it, continue from just past it.
             a += tol;
             fa = f(a);
-            if !found(t_lo, (t_lo, t_lo), fa < 0.0) {
+            if !found(t_lo, (t_lo, t_lo), tol, fa < 0.0) {
                 return;
             }
         }
@@ -261,7 +262,7 @@ impl Implicit {
                 } else {
                     illinois(f, a, b, fa, fb, tol, self.config.max_iterations)
                 };
-                if !found(t, (lo - slack, hi + slack), fa > 0.0) {
+                if !found(t, (lo - slack, hi + slack), tol, fa > 0.0) {
                     return;
                 }
             }
@@ -270,17 +271,24 @@ impl Implicit {
     }
 }
 
-/// The hit of a root `t` known to lie in `bracket`, if the bracket meets `range`: `t`
-/// itself when it rounds into the range, else the range's nearest end (still in the bracket,
-/// so still a valid root within the stated error).
+/// The hit of a root `t` known to lie in `bracket` (refined to width `tol`), if the bracket
+/// comes within `tol` and an f32 ulp of `range`: `t` itself when it rounds into the range,
+/// else the range's nearest end, with its distance from `t` added to the width (so the
+/// stated error still covers the root). The reach makes a hit found again in a range cut
+/// at its rounded `t`: another march refines the same root to another point of its
+/// bracket, up to `tol` away, which may round across the f32 end of the range.
 #[inline]
-fn in_range(t: f64, (lo, hi): (f64, f64), range: Interval) -> Option<Hit> {
+fn in_range(t: f64, (lo, hi): (f64, f64), tol: f64, range: Interval) -> Option<Hit> {
     let width = hi - lo;
     if range.contains(t as f32) {
         return Some(implicit_hit(t, width));
     }
     let (min, max) = (f64::from(range.min), f64::from(range.max));
-    (lo <= max && hi >= min).then(|| implicit_hit(t.clamp(min, max), width))
+    let ulp = |v: f64| f64::from(crate::common::ULP) * v.abs();
+    (lo - tol <= max + ulp(max) && hi + tol >= min - ulp(min)).then(|| {
+        let clamped = t.clamp(min, max);
+        implicit_hit(clamped, width + (clamped - t).abs())
+    })
 }
 
 /// The hit at the f64 root `t` with its bracket width in `data.value`.
@@ -302,8 +310,8 @@ impl Intersect for Implicit {
             return None;
         }
         let mut hit = None;
-        self.march(ray, range, |t, bracket, _| {
-            hit = in_range(t, bracket, range);
+        self.march(ray, range, |t, bracket, tol, _| {
+            hit = in_range(t, bracket, tol, range);
             hit.is_none()
         });
         hit
@@ -360,8 +368,8 @@ impl Intersect for Implicit {
             return Ok(());
         }
         let mut result = Ok(());
-        self.march(ray, range, |t, bracket, entering| {
-            if let Some(hit) = in_range(t, bracket, range) {
+        self.march(ray, range, |t, bracket, tol, entering| {
+            if let Some(hit) = in_range(t, bracket, tol, range) {
                 result = CrossingsError::check(out.len() + 1);
                 if result.is_err() {
                     return false;

@@ -1054,3 +1054,41 @@ fn a_ray_clipping_a_rim_within_one_ulp_of_t_leaves_at_once() {
         assert_eq!(hit, Ok(false), "{a:?}");
     }
 }
+
+/// Rays whose first crossing of an expression sphere lies next to an f32 rounding midpoint
+/// of `t`: the march over the range cut at the rounded `t` refines the root to another
+/// point of its bracket, within the tolerance, that rounds to the next f32 past the cut.
+/// The hit must still be found there (at the range's end); one ray is nearly tangent, one
+/// starts on the sphere with a direction of length 2e4.
+#[test]
+fn an_implicit_hit_next_to_a_rounding_midpoint_survives_the_interval_cut_at_it() {
+    use raycast_testkit::{Replay, replay};
+    let bounds = Aabb::new(Vec3A::splat(-1.5), Vec3A::splat(1.5));
+    let shape = Implicit::from_expr("x^2 + y^2 + z^2 - 1", bounds).unwrap();
+    let spec = spec(shape, |p| p.length_squared() - 1.0, unit_from_uv).with_gradient(|p| 2.0 * p);
+    let cases = [
+        (
+            [0xbf80e6e3, 0xbd20cccc, 0x3d44f8fb],
+            [0x3ed60f0f, 0x40301ffc, 0xc096b506],
+            Interval::POSITIVE,
+        ),
+        (
+            [0xbf41f7b5, 0xbf24aa5e, 0x3de256b6],
+            [0x4650c1cb, 0xc639a29f, 0x461fa3c7],
+            Interval::ALL,
+        ),
+    ];
+    for (o, d, range) in cases {
+        let case = Replay {
+            ray: Ray::new(
+                Vec3A::from_array(from_bits(o)),
+                Vec3A::from_array(from_bits(d)),
+            ),
+            range,
+            extra: Vec3A::X,
+            transform: None,
+        };
+        let hit = replay(&spec, &Config::quick(), Check::Interval, &case);
+        assert_eq!(hit, Ok(true), "{:?}", case.ray);
+    }
+}
