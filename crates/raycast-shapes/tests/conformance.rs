@@ -6,7 +6,7 @@
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{Aabb, Accuracy, Intersect, Interval, Ray};
 use raycast_shapes::*;
-use raycast_testkit::params::unit_from_uv;
+use raycast_testkit::params::{QuadricKind, QuadricParams, unit_from_uv};
 use raycast_testkit::strategy::{arb_quadric, arb_sphere, samples};
 use raycast_testkit::{Check, Config, Conformance, Waiver, check_conformance, oracle};
 use std::f64::consts::TAU;
@@ -490,29 +490,87 @@ fn quads() {
     }
 }
 
+/// The quadric `q` with its f64 implicit function, gradient, clip box and exact roots.
+fn quadric_spec(q: QuadricParams, a: Accuracy) -> Spec<Quadric> {
+    let shape = Quadric::new(q.rows, q.bounds).unwrap().with_accuracy(a);
+    let b = q.bounds;
+    spec(
+        shape,
+        move |p| q.implicit(p),
+        move |uv| q.surface_point(uv).as_dvec3(),
+    )
+    .with_gradient(move |p| q.gradient(p))
+    .keeping(move |p| b.contains(p.as_vec3a()))
+    .with_oracle(move |r, range| {
+        let (o, d) = oracle::ray_f64(r);
+        let roots = in_range(oracle::quadric_roots(&q.matrix(), r), range);
+        roots
+            .into_iter()
+            .filter(|t| b.contains((o + *t * d).as_vec3a()))
+            .collect()
+    })
+}
+
 #[test]
 fn quadrics_by_matrix() {
     for (i, q) in samples(&arb_quadric(), 6, 5).into_iter().enumerate() {
         for a in PRESETS {
-            let shape = Quadric::new(q.rows, q.bounds).unwrap().with_accuracy(a);
-            let b = q.bounds;
-            let spec = spec(
-                shape,
-                move |p| q.implicit(p),
-                move |uv| q.surface_point(uv).as_dvec3(),
-            )
-            .with_gradient(move |p| q.gradient(p))
-            .keeping(move |p| b.contains(p.as_vec3a()))
-            .with_oracle(move |r, range| {
-                let (o, d) = oracle::ray_f64(r);
-                let roots = in_range(oracle::quadric_roots(&q.matrix(), r), range);
-                roots
-                    .into_iter()
-                    .filter(|t| b.contains((o + *t * d).as_vec3a()))
-                    .collect()
-            });
-            check(&spec, &Config::default().with_seed(i as u64));
+            check(&quadric_spec(q, a), &Config::default().with_seed(i as u64));
         }
+    }
+}
+
+/// `f32`s from their bits.
+fn from_bits<const N: usize>(b: [u32; N]) -> [f32; N] {
+    b.map(f32::from_bits)
+}
+
+/// The affine map with the 12 column-major entries `cols` (bits), as a transform.
+fn transform_from_bits(cols: [u32; 12]) -> raycast_core::Transform {
+    let m = raycast_core::glam::Affine3A::from_cols_array(&from_bits(cols));
+    raycast_core::Transform::try_from_affine(m).unwrap()
+}
+
+/// A ray passing 0.003 from a cone's apex under a transform that scales by 0.33, 6e-4 and
+/// 1.2e-4 along skewed axes: the world hit point, taken back to local space, lies 0.003
+/// from the local hit within an error box 0.5 tall, and `∇f` turns by 2.43 rad between
+/// them (around the apex). The world normal is the local one, right at the local hit,
+/// which lies in the box: `transform` accepts it.
+#[test]
+fn a_world_normal_near_a_cones_apex_is_held_at_the_local_hit() {
+    use raycast_testkit::{Replay, replay};
+    let q = QuadricParams {
+        kind: QuadricKind::Cone,
+        rows: from_bits([
+            0x3e062188, 0x3da7f673, 0x3d7fd776, 0x3e8ccb4d, 0x3da7f673, 0x3e2107e0, 0xbd7f99c5,
+            0xbe8ca95a, 0x3d7fd776, 0xbd7f99c5, 0x3dc3ce10, 0x3ed78280, 0x3e8ccb4d, 0xbe8ca95a,
+            0x3ed78280, 0x3fed3297,
+        ]),
+        bounds: Aabb::new(
+            Vec3A::from_array(from_bits([0xc17f8345, 0xc16986ae, 0xc1a30769])),
+            Vec3A::from_array(from_bits([0x417f8345, 0x416986ae, 0x41392d35])),
+        ),
+    };
+    let case = Replay {
+        ray: Ray::new(
+            Vec3A::from_array(from_bits([0xc3bd9f69, 0xc3811f57, 0x442e15cc])),
+            Vec3A::from_array(from_bits([0x48058595, 0x47b5d77c, 0xc876b657])),
+        ),
+        range: Interval::POSITIVE,
+        extra: Vec3A::X,
+        transform: Some(transform_from_bits([
+            0x3ea663a3, 0xbc9eca11, 0x3cebe7bd, 0x37db57cc, 0x3a28f382, 0x3911793e, 0x374c9a85,
+            0x37d5707d, 0xb8fcb4c3, 0x00000000, 0x42e81ad4, 0x40970678,
+        ])),
+    };
+    for a in PRESETS {
+        let hit = replay(
+            &quadric_spec(q, a),
+            &Config::default(),
+            Check::Transform,
+            &case,
+        );
+        assert_eq!(hit, Ok(true), "{a:?}");
     }
 }
 
@@ -560,27 +618,73 @@ fn cuboids() {
     check(&spec, &Config::default());
 }
 
+/// The torus of radii 2 and 0.5 with its f64 implicit function, gradient and a dense
+/// sampling oracle clipped to its box.
+fn torus_spec(a: Accuracy) -> Spec<Torus> {
+    let (big, small) = (2.0f64, 0.5f64);
+    let shape = Torus::new(big as f32, small as f32)
+        .unwrap()
+        .with_accuracy(a);
+    spec(
+        shape,
+        move |p| oracle::torus_implicit(big, small, p),
+        move |uv| torus_point(big, small, uv),
+    )
+    .with_oracle(move |ray, range| {
+        let ext = DVec3::new(big + small, big + small, small) * (1.0 + 1e-6);
+        let Some((t0, t1)) = oracle::clip_box(-ext, ext, ray, range) else {
+            return Vec::new();
+        };
+        oracle::implicit_roots(|p| oracle::torus_implicit(big, small, p), ray, t0, t1, 4096)
+    })
+    .with_gradient(move |p| torus_gradient(big, small, p))
+}
+
 #[test]
 fn tori() {
-    let (big, small) = (2.0f64, 0.5f64);
     for a in PRESETS {
-        let shape = Torus::new(big as f32, small as f32)
-            .unwrap()
-            .with_accuracy(a);
-        let spec = spec(
-            shape,
-            move |p| oracle::torus_implicit(big, small, p),
-            move |uv| torus_point(big, small, uv),
-        )
-        .with_oracle(move |ray, range| {
-            let ext = DVec3::new(big + small, big + small, small) * (1.0 + 1e-6);
-            let Some((t0, t1)) = oracle::clip_box(-ext, ext, ray, range) else {
-                return Vec::new();
+        check(&torus_spec(a), &Config::default());
+    }
+}
+
+/// Rays that meet the torus at its box's face, where the hit's f32 `t` lies before the
+/// box's rounded near bound (the slab test widens only its far bound): the hit must be
+/// found again when the interval is cut to `[min, t]`, which empties the box's clip of
+/// the unwidened range. One crosses the bottom of the tube along `+z` at `t ≈ 1.9e10`,
+/// one enters it obliquely from 800 units away.
+#[test]
+fn a_torus_hit_at_its_box_face_survives_the_interval_cut_at_it() {
+    use raycast_testkit::{Replay, replay};
+    let ray = |o: [u32; 3], d: [u32; 3]| {
+        let v = |b: [u32; 3]| Vec3A::from_array(b.map(f32::from_bits));
+        Ray::new(v(o), v(d))
+    };
+    let rays = [
+        ray(
+            [0x40004fb9, 0x00000000, 0xc5d6e07e],
+            [0x00000000, 0x00000000, 0x34c5f326],
+        ),
+        ray(
+            [0xc384fbf3, 0xc4242004, 0xc3d88de6],
+            [0x4334c1ab, 0x43e07815, 0x43940f54],
+        ),
+    ];
+    for a in PRESETS {
+        let spec = torus_spec(a);
+        for ray in rays {
+            // The case as reported: the hit t rounds below the box's near bound.
+            let h = spec.shape.intersect(&ray, Interval::POSITIVE).unwrap();
+            let entry = spec.shape.bounds().intersect_ray(&ray, Interval::POSITIVE);
+            assert!(entry.is_some_and(|e| h.t < e.min), "{a:?} {ray:?}");
+            let case = Replay {
+                ray,
+                range: Interval::POSITIVE,
+                extra: Vec3A::X,
+                transform: None,
             };
-            oracle::implicit_roots(|p| oracle::torus_implicit(big, small, p), ray, t0, t1, 4096)
-        })
-        .with_gradient(move |p| torus_gradient(big, small, p));
-        check(&spec, &Config::default());
+            let hit = replay(&spec, &Config::default(), Check::Interval, &case);
+            assert_eq!(hit, Ok(true), "{a:?} {ray:?}");
+        }
     }
 }
 
@@ -801,27 +905,32 @@ fn closed_cones_and_frusta() {
     assert!(Cone::closed(1.0, 2.0).unwrap().z_range(1.0, 0.5).is_err());
 }
 
+/// The closed paraboloid of radius 1 at its rim `z1`, capped at `z0` (when above the
+/// vertex) and `z1`, with its capped implicit function and face gradients.
+fn closed_paraboloid_spec(z0: f64, z1: f64, a: Accuracy) -> Spec<Paraboloid> {
+    let r = 1.0f64;
+    let shape = Paraboloid::new(r as f32, z0 as f32, z1 as f32, 360.0)
+        .unwrap()
+        .caps(true)
+        .with_accuracy(a);
+    assert!(shape.is_closed());
+    let k = z1 / (r * r);
+    // Inside negative: k ρ² − z is the bowl's inside.
+    let side = move |p: DVec3| k * (p.x * p.x + p.y * p.y) - p.z;
+    let grad = move |p: DVec3| DVec3::new(2.0 * k * p.x, 2.0 * k * p.y, -1.0);
+    spec(
+        shape,
+        move |p| capped(side(p), grad(p), z0, z1, p.z).0,
+        move |uv| capped_point(uv, z0, z1, |z| (z / k).sqrt()),
+    )
+    .with_gradient(move |p| capped(side(p), grad(p), z0, z1, p.z).1)
+}
+
 #[test]
 fn closed_paraboloids() {
-    let r = 1.0f64;
     for (z0, z1) in [(0.0f64, 2.0f64), (0.25, 2.0)] {
         for a in PRESETS {
-            let shape = Paraboloid::new(r as f32, z0 as f32, z1 as f32, 360.0)
-                .unwrap()
-                .caps(true)
-                .with_accuracy(a);
-            assert!(shape.is_closed());
-            let k = z1 / (r * r);
-            // Inside negative: k ρ² − z is the bowl's inside.
-            let side = move |p: DVec3| k * (p.x * p.x + p.y * p.y) - p.z;
-            let grad = move |p: DVec3| DVec3::new(2.0 * k * p.x, 2.0 * k * p.y, -1.0);
-            let spec = spec(
-                shape,
-                move |p| capped(side(p), grad(p), z0, z1, p.z).0,
-                move |uv| capped_point(uv, z0, z1, |z| (z / k).sqrt()),
-            )
-            .with_gradient(move |p| capped(side(p), grad(p), z0, z1, p.z).1);
-            check(&spec, &Config::default());
+            check(&closed_paraboloid_spec(z0, z1, a), &Config::default());
         }
     }
     assert!(Paraboloid::closed(1.0, 2.0).unwrap().is_closed());
@@ -831,7 +940,12 @@ fn closed_paraboloids() {
 /// The closed cylinder of radius 0.75, z in [-0.5, 1.25], with its exact implicit function
 /// and face gradients (as `closed_cylinders` describes it).
 fn closed_cylinder_spec(a: Accuracy) -> Spec<Cylinder> {
-    let (r, z0, z1) = (0.75f64, -0.5f64, 1.25f64);
+    capped_cylinder_spec(0.75, -0.5, 1.25, a)
+}
+
+/// The closed cylinder of radius `r`, z in `[z0, z1]`, with its exact implicit function and
+/// face gradients.
+fn capped_cylinder_spec(r: f64, z0: f64, z1: f64, a: Accuracy) -> Spec<Cylinder> {
     let shape = Cylinder::closed(r as f32, z0 as f32, z1 as f32)
         .unwrap()
         .with_accuracy(a);
@@ -877,5 +991,104 @@ fn an_in_plane_ray_on_a_cap_under_an_anisotropic_transform_is_excused() {
         let spec = closed_cylinder_spec(a);
         let hit = replay(&spec, &Config::thorough(), Check::Transform, &case);
         assert_eq!(hit, Ok(true), "{a:?}");
+    }
+}
+
+/// A ray in the plane of the top cap that meets the bowl at the rim, under a transform
+/// whose error box, taken back to local space, is 0.04 wide across the rim: the box's
+/// centre lies on the cap, its corners off the rim on the bowl, where the bowl's gradient
+/// has turned 0.011 rad from its value at the rim. The world normal is the bowl's at the
+/// local hit on the rim, which lies in the box: `transform` accepts it.
+#[test]
+fn a_world_normal_at_a_paraboloids_rim_is_held_at_the_local_hit() {
+    use raycast_testkit::{Replay, replay};
+    let case = Replay {
+        ray: Ray::new(
+            Vec3A::from_array(from_bits([0x3f063798, 0xc05db3dc, 0x40000000])),
+            Vec3A::Y,
+        ),
+        range: Interval::POSITIVE,
+        extra: Vec3A::X,
+        transform: Some(transform_from_bits([
+            0x3c88a02f, 0xbd92ce11, 0xbcf566a2, 0xba1dfa41, 0xb9e99cf6, 0x3a3f8da3, 0x3ce1caf1,
+            0xbb2134d9, 0x3caded85, 0x420c4dc4, 0x00000000, 0x00000000,
+        ])),
+    };
+    for a in PRESETS {
+        let spec = closed_paraboloid_spec(0.0, 2.0, a);
+        let hit = replay(&spec, &Config::default(), Check::Transform, &case);
+        assert_eq!(hit, Ok(true), "{a:?}");
+    }
+}
+
+/// A ray from 740 units away that enters the closed cylinder through its top cap at the
+/// rim and leaves through the side within the same f32 `t` (8871.427, whose ulp is 1e-3):
+/// no exit lies after the entry, and `crossings` lists the entry and the exit at that `t`.
+/// `inside` has no point between them to start from and passes the case by.
+#[test]
+fn a_ray_clipping_a_rim_within_one_ulp_of_t_leaves_at_once() {
+    use raycast_core::Crossings;
+    use raycast_testkit::{Replay, replay};
+    let ray = Ray::new(
+        Vec3A::from_array(from_bits([0xc3e5b3c7, 0xbfa94a76, 0x4410db35])),
+        Vec3A::from_array(from_bits([0x3d546fe0, 0x00000000, 0xbd854cf5])),
+    );
+    for a in PRESETS {
+        let spec = capped_cylinder_spec(1.5, -1.0, 2.0, a);
+        let h = spec.shape.intersect(&ray, Interval::POSITIVE).unwrap();
+        let after = Interval::new(raycast_core::next_up(h.t), f32::INFINITY);
+        assert!(spec.shape.intersect(&ray, after).is_none(), "{a:?}");
+        let mut out = Crossings::new();
+        spec.shape
+            .crossings(&ray, Interval::new(h.t, h.t), &mut out)
+            .unwrap();
+        let entering: Vec<bool> = out.iter().map(|x| x.entering).collect();
+        assert_eq!(entering, [true, false], "{a:?}");
+        let case = Replay {
+            ray,
+            range: Interval::POSITIVE,
+            extra: Vec3A::X,
+            transform: None,
+        };
+        let hit = replay(&spec, &Config::default(), Check::Inside, &case);
+        assert_eq!(hit, Ok(false), "{a:?}");
+    }
+}
+
+/// Rays whose first crossing of an expression sphere lies next to an f32 rounding midpoint
+/// of `t`: the march over the range cut at the rounded `t` refines the root to another
+/// point of its bracket, within the tolerance, that rounds to the next f32 past the cut.
+/// The hit must still be found there (at the range's end); one ray is nearly tangent, one
+/// starts on the sphere with a direction of length 2e4.
+#[test]
+fn an_implicit_hit_next_to_a_rounding_midpoint_survives_the_interval_cut_at_it() {
+    use raycast_testkit::{Replay, replay};
+    let bounds = Aabb::new(Vec3A::splat(-1.5), Vec3A::splat(1.5));
+    let shape = Implicit::from_expr("x^2 + y^2 + z^2 - 1", bounds).unwrap();
+    let spec = spec(shape, |p| p.length_squared() - 1.0, unit_from_uv).with_gradient(|p| 2.0 * p);
+    let cases = [
+        (
+            [0xbf80e6e3, 0xbd20cccc, 0x3d44f8fb],
+            [0x3ed60f0f, 0x40301ffc, 0xc096b506],
+            Interval::POSITIVE,
+        ),
+        (
+            [0xbf41f7b5, 0xbf24aa5e, 0x3de256b6],
+            [0x4650c1cb, 0xc639a29f, 0x461fa3c7],
+            Interval::ALL,
+        ),
+    ];
+    for (o, d, range) in cases {
+        let case = Replay {
+            ray: Ray::new(
+                Vec3A::from_array(from_bits(o)),
+                Vec3A::from_array(from_bits(d)),
+            ),
+            range,
+            extra: Vec3A::X,
+            transform: None,
+        };
+        let hit = replay(&spec, &Config::quick(), Check::Interval, &case);
+        assert_eq!(hit, Ok(true), "{:?}", case.ray);
     }
 }
