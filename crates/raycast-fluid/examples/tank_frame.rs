@@ -9,6 +9,8 @@
 //! Arguments: the particle count, the output file, then optionally the radius (0.01) and
 //! the seed (1).
 
+// ci-args: 20000 target/tank_frame_ci.ply
+
 use std::io::Write;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
