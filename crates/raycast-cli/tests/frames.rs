@@ -118,15 +118,19 @@ fn a_missing_or_malformed_frame_stops_the_run_after_the_frames_before_it() {
     let out = dir.join("out/frame_{:04}.png");
     let frame = |f: u64| dir.join(format!("out/frame_{f:04}.png"));
     let scene_name = s.display().to_string();
-    let o = render(&s, &out, &["--frames", "0..4", "--quiet"]);
-    assert_fails(
-        &o,
-        &[
-            &format!("{scene_name}:"),
-            "key `object[1].particles`: frame 2: ",
-            "fluid_0002.bgeo",
-        ],
-    );
+    // One located line naming the scene, the key, the frame and its file.
+    let fails_at_frame_2 = || {
+        let o = render(&s, &out, &["--frames", "0..4", "--quiet"]);
+        assert_fails(
+            &o,
+            &[
+                &format!("{scene_name}:"),
+                "key `object[1].particles`: frame 2: ",
+                "fluid_0002.bgeo",
+            ],
+        );
+    };
+    fails_at_frame_2();
     assert!(frame(0).exists() && frame(1).exists());
     assert!(!frame(2).exists() && !frame(3).exists());
 
@@ -136,15 +140,7 @@ fn a_missing_or_malformed_frame_stops_the_run_after_the_frames_before_it() {
         b"\x00\x01garbage bytes\xff",
     )
     .unwrap();
-    let o = render(&s, &out, &["--frames", "0..4", "--quiet"]);
-    assert_fails(
-        &o,
-        &[
-            &format!("{scene_name}:"),
-            "key `object[1].particles`: frame 2: ",
-            "fluid_0002.bgeo",
-        ],
-    );
+    fails_at_frame_2();
     assert!(!frame(2).exists() && !frame(3).exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
