@@ -23,6 +23,9 @@ use std::path::Path;
 const SIZE: usize = 64;
 const BLOCK: usize = 16;
 
+/// The reference's pixels, read with the `exr` crate itself: the renderer's `Film::read_exr`
+/// reads only raycast's own layout (one-line scan-line blocks in line order), and Mitsuba
+/// writes blocks of its own.
 fn reference() -> Vec<[f32; 3]> {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/reference/cornell-mitsuba-64.exr");
