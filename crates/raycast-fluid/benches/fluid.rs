@@ -10,12 +10,21 @@
 //! timing the particles per CPU-second of the same build (`RAYON_NUM_THREADS=1`: one
 //! core's throughput, which the load of other processes does not dilute).
 //!
-//! `cargo bench -p raycast-fluid --bench fluid` (prefix `nice` on a shared machine).
+//! `fluid/tank/{stage}/{n}@{cell}` times the same mapping on the seeded tank frames of
+//! `raycast_testkit::tank_frame` (r = 0.01, a simulation's size: 2M particles unless
+//! `RAYCAST_TANK_PARTICLES` says otherwise): `sph_volumes/{n}` the SPH volumes alone and
+//! `density/{n}@{cell}` the whole tiled build a fluid object makes (SPH volumes and the grid,
+//! iso 0.6), at 0.5r, 1.0r and 1.5r; particles/s.
+//!
+//! `cargo bench -p raycast-fluid --bench fluid` (prefix `nice` on a shared machine);
+//! `cargo bench -p raycast-fluid --bench fluid -- fluid/tank` for the tank frames alone.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{Vec3, Vec3A};
 use raycast_core::{Intersect, Interval, Ray};
-use raycast_fluid::{DensityGrid, Fluid, FluidParams, Method, Volume, read_particles};
+use raycast_fluid::{
+    CubicSpline, DensityGrid, Fluid, FluidParams, Method, Volume, read_particles, sph_volumes,
+};
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -135,11 +144,11 @@ fn cpu_seconds() -> Option<f64> {
 /// least one CPU-second (the tick is 10 ms, so the figure is good to about 1%). Unlike the
 /// wall-clock figure it does not count the time other processes take the cores from this
 /// one; with `RAYON_NUM_THREADS=1` it is one core's throughput.
-fn particles_per_cpu_second(p: &[Vec3], cell: f32) -> Option<f64> {
+fn particles_per_cpu_second(p: &[Vec3], build: impl Fn(&[Vec3])) -> Option<f64> {
     let start = cpu_seconds()?;
     let mut builds = 0u64;
     while cpu_seconds()? - start < 1.0 {
-        black_box(DensityGrid::build(p, R, cell, 4.0, Volume::Sph).unwrap());
+        build(p);
         builds += 1;
     }
     Some(builds as f64 * p.len() as f64 / (cpu_seconds()? - start))
@@ -153,7 +162,10 @@ fn density(c: &mut Criterion) {
         let p = particles(file);
         group.throughput(Throughput::Elements(p.len() as u64));
         for cell in CELLS {
-            if let Some(rate) = particles_per_cpu_second(&p, cell) {
+            let build = |p: &[Vec3]| {
+                black_box(DensityGrid::build(p, R, cell, 4.0, Volume::Sph).unwrap());
+            };
+            if let Some(rate) = particles_per_cpu_second(&p, build) {
                 println!(
                     "{name}@{cell}r density mapping: {:.2} M particles per CPU-second ({} threads)",
                     rate / 1e6,
@@ -164,6 +176,49 @@ fn density(c: &mut Criterion) {
                 b.iter(|| black_box(DensityGrid::build(&p, R, cell, 4.0, Volume::Sph).unwrap()));
             });
         }
+    }
+    group.finish();
+}
+
+/// The density mapping on a seeded tank frame of simulation size.
+fn tank(c: &mut Criterion) {
+    const TANK_R: f32 = 0.01;
+    let n = std::env::var("RAYCAST_TANK_PARTICLES")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+        .unwrap_or(2_000_000);
+    let p = raycast_testkit::tank_frame(n, TANK_R, 1);
+    let name = if n.is_multiple_of(1_000_000) {
+        format!("{}M", n / 1_000_000)
+    } else {
+        n.to_string()
+    };
+    let mut group = c.benchmark_group("fluid/tank");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(n as u64));
+    let kernel = CubicSpline::new(4.0 * TANK_R);
+    let threads = rayon::current_num_threads();
+    let volumes = |p: &[Vec3]| {
+        black_box(sph_volumes(p, &kernel));
+    };
+    if let Some(rate) = particles_per_cpu_second(&p, volumes) {
+        println!(
+            "tank {name} SPH volumes: {:.2} M particles per CPU-second ({threads} threads)",
+            rate / 1e6
+        );
+    }
+    group.bench_function(format!("sph_volumes/{name}"), |b| b.iter(|| volumes(&p)));
+    for cell in [1.0, 1.5, 0.5] {
+        let build = |p: &[Vec3]| {
+            black_box(DensityGrid::build_tiled(p, TANK_R, cell, 4.0, Volume::Sph, 0.6).unwrap());
+        };
+        if let Some(rate) = particles_per_cpu_second(&p, build) {
+            println!(
+                "tank {name}@{cell}r density mapping: {:.2} M particles per CPU-second ({threads} threads)",
+                rate / 1e6
+            );
+        }
+        group.bench_function(format!("density/{name}@{cell}r"), |b| b.iter(|| build(&p)));
     }
     group.finish();
 }
@@ -220,5 +275,5 @@ fn trace(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, density, trace);
+criterion_group!(benches, density, trace, tank);
 criterion_main!(benches);

@@ -33,13 +33,18 @@
 //! **How it is computed.** Both sums are gathers, with no hashing. The SPH density of a
 //! particle sums the particles of the 3×3×3 bins of edge ≥ `h` around it, the particles
 //! counting-sorted by bin so that each of the nine rows of three bins is contiguous in
-//! memory. A block computes only the `8³` points it owns (`kB..kB+B−1` per axis) from the
-//! list of particles whose support box reaches them (the particles counting-sorted by the
-//! first z layer of blocks they reach; a layer's lists by a two-pass counting sort of the
-//! candidates when the layer is computed, each list in ascending particle index), each
-//! particle clipped to the block by its support box with its squared distances to the
-//! block's eight lattice planes computed once per axis; the far faces are then copied from the next blocks, so
-//! every point is computed once. The kernel is evaluated on the squared distance without
+//! memory. The blocks are computed in runs: the stored blocks next to each other along x
+//! in one row of the table. A run computes only the `8³` points each of its blocks owns
+//! (`kB..kB+B−1` per axis), as one slab whose rows span the whole run, from the list of
+//! particles whose support box reaches them (the particles counting-sorted by the first z
+//! layer of blocks they reach; a layer's lists by a counting sort of the candidates, merged
+//! in ascending particle index, when the layer is computed). Each particle is clipped to
+//! the run's row by its support box, with its squared distances to the run's eight y and
+//! eight z lattice planes computed once, the rows its support reaches found as the bits of
+//! a 64-bit mask, and each such row added as rows of eight points from the box's first
+//! point on: a particle's row of points is one stretch of memory, not split where blocks
+//! meet. The slab is then copied into the blocks, and their far faces from the next blocks,
+//! so every point is computed once. The kernel is evaluated on the squared distance without
 //! branches over rows of eight points, so the loops vectorise; both kernels are also
 //! compiled with AVX2 (no FMA, so they round exactly as the portable build; a unit test
 //! compares them) and chosen at run time. The blocks are computed one z layer of the table
@@ -49,7 +54,8 @@
 //! [`GridStats::memory`] reports the peak of each stage.
 //!
 //! **Determinism.** Every sum runs in a fixed order that depends on the particles alone: a
-//! block's own points add its particles in ascending index, a particle's density its
+//! point adds the particles that reach it in ascending index (a unit test holds every point
+//! to that sum bit for bit), a particle's density its
 //! neighbours in sorted order with eight partial sums by position within each row, added in
 //! a fixed tree; every distance is computed from the global integer lattice coordinate in
 //! f64, and a point two blocks share is computed by one and copied into the other. The
@@ -318,11 +324,11 @@ struct Neighbours<'a> {
 }
 
 impl Neighbours<'_> {
-    /// The bin of a finite position.
+    /// The bin of a finite position. `p − lo` is never negative (`lo` is the least
+    /// coordinate), so truncation is the floor.
     #[inline]
     fn bin_of(&self, p: Vec3) -> I64Vec3 {
         ((p.as_dvec3() - self.lo) / self.edge)
-            .floor()
             .as_i64vec3()
             .clamp(I64Vec3::ZERO, self.dims - 1)
     }
@@ -494,21 +500,42 @@ struct Splat<'a> {
 
 impl Splat<'_> {
     /// Particle `j`'s position in lattice units.
-    #[inline]
+    #[inline(always)]
     fn lattice(&self, j: usize) -> DVec3 {
         self.pos[j].as_dvec3() / self.spacing
     }
 
     /// Particle `j`'s support box: the first and last lattice points within reach along
     /// each axis, relative to the table's first point (so never negative).
-    #[inline]
+    #[inline(always)]
     fn support_box(&self, j: usize) -> [I64Vec3; 2] {
-        let p = self.lattice(j);
+        self.support_box_at(self.lattice(j))
+    }
+
+    /// [`Splat::support_box`] of a particle at lattice point `p`.
+    #[inline(always)]
+    fn support_box_at(&self, p: DVec3) -> [I64Vec3; 2] {
+        let (a, b) = (p - self.reach, p + self.reach);
         [
-            (p - self.reach).ceil().as_i64vec3() - self.base,
-            (p + self.reach).floor().as_i64vec3() - self.base,
+            I64Vec3::new(ceil_i64(a.x), ceil_i64(a.y), ceil_i64(a.z)) - self.base,
+            I64Vec3::new(floor_i64(b.x), floor_i64(b.y), floor_i64(b.z)) - self.base,
         ]
     }
+}
+
+/// `⌊x⌋` for `|x| < 2⁵³` (the grid's span is checked below 2²⁸). `f64::floor` is a call
+/// into libm on x86-64 builds without SSE4.1; a truncation and a compare are not.
+#[inline(always)]
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    t - i64::from(t as f64 > x)
+}
+
+/// `⌈x⌉` for `|x| < 2⁵³`, as [`floor_i64`].
+#[inline(always)]
+fn ceil_i64(x: f64) -> i64 {
+    let t = x as i64;
+    t + i64::from((t as f64) < x)
 }
 
 /// The blocks of one z layer of the table while they are computed: `values` holds the
@@ -536,34 +563,62 @@ const NEAR: [std::ops::RangeInclusive<usize>; 3] = [0..=3, 0..=B8, 4..=B8];
 /// (ex + 1) + 3(ey + 1) + 9(ez + 1)` of the directions `e ∈ {−1, 0, 1}³` whose [`NEAR`]
 /// points hold `iso` in their range: a neighbour that way may need the block's values.
 fn range_and_reach(v: &[f32], iso: Option<f32>) -> ([f32; 2], u32) {
-    let sel = |m: [f32; 2], x: f32| {
-        // Compare and select (the values are never NaN): one instruction each.
+    const EMPTY: [f32; 2] = [f32::INFINITY, f32::NEG_INFINITY];
+    // Compare and select (the values are never NaN): one instruction each.
+    let join = |m: [f32; 2], r: [f32; 2]| {
         [
-            if x < m[0] { x } else { m[0] },
-            if x > m[1] { x } else { m[1] },
+            if r[0] < m[0] { r[0] } else { m[0] },
+            if r[1] > m[1] { r[1] } else { m[1] },
         ]
     };
-    let all = v
-        .iter()
-        .fold([f32::INFINITY, f32::NEG_INFINITY], |m, &x| sel(m, x));
-    let Some(iso) = iso else { return (all, 0) };
+    let Some(iso) = iso else {
+        return (v.iter().fold(EMPTY, |m, &x| join(m, [x, x])), 0);
+    };
+    // The ranges are separable: a box's range joins the ranges of its rows, and [`NEAR`]'s
+    // middle range is the union of the other two (`0..=3` and `4..=8`). So each level keeps
+    // the two halves of one more axis: `halves[..][0]` over `0..=3`, `[1]` over `4..=8`.
+    let of = |h: [[f32; 2]; 2], e: usize| match e {
+        0 => h[0],
+        1 => join(h[0], h[1]),
+        _ => h[1],
+    };
+    let half = |i: usize| usize::from(i > *NEAR[0].end());
+    const {
+        assert!(*NEAR[0].start() == 0 && *NEAR[0].end() + 1 == *NEAR[2].start());
+        assert!(*NEAR[1].start() == 0 && *NEAR[1].end() == B8 && *NEAR[2].end() == B8);
+    }
+    let mut rows = [[EMPTY; 2]; BP * BP];
+    for (r, row) in rows.iter_mut().zip(v.chunks_exact(BP)) {
+        for (x, &value) in row.iter().enumerate() {
+            r[half(x)] = join(r[half(x)], [value, value]);
+        }
+    }
+    // `planes[z][ex]`: the halves along y of the rows' `ex` ranges.
+    let mut planes = [[[EMPTY; 2]; 3]; BP];
+    for (z, plane) in planes.iter_mut().enumerate() {
+        for y in 0..BP {
+            for (ex, p) in plane.iter_mut().enumerate() {
+                p[half(y)] = join(p[half(y)], of(rows[y + BP * z], ex));
+            }
+        }
+    }
+    // `cube[ex][ey]`: the halves along z.
+    let mut cube = [[[EMPTY; 2]; 3]; 3];
+    for (z, plane) in planes.iter().enumerate() {
+        for (ex, c) in cube.iter_mut().enumerate() {
+            for (ey, c) in c.iter_mut().enumerate() {
+                c[half(z)] = join(c[half(z)], of(plane[ex], ey));
+            }
+        }
+    }
     let mut reach = 0;
     for d in 0..27 {
         let (ex, ey, ez) = (d % 3, d / 3 % 3, d / 9);
-        let mut m = [f32::INFINITY, f32::NEG_INFINITY];
-        for z in NEAR[ez].clone() {
-            for y in NEAR[ey].clone() {
-                let row = BP * (y + BP * z);
-                for &x in &v[row + *NEAR[ex].start()..=row + *NEAR[ex].end()] {
-                    m = sel(m, x);
-                }
-            }
-        }
-        if holds(m, iso) {
+        if holds(of(cube[ex][ey], ez), iso) {
             reach |= 1 << d;
         }
     }
-    (all, reach)
+    (of(cube[1][1], 1), reach)
 }
 
 /// Whether a block of range `r` that no crossing block touches can be a tile for `iso`:
@@ -793,20 +848,27 @@ impl DensityGrid {
             let mut lists_bytes = 0;
             if step < nz {
                 let (a, b) = (layer_start[step], layer_start[step + 1]);
-                let (starts, lists) = layer_lists(&splat, &zstart, &zorder, span, step, a, b, &id);
-                lists_bytes = (starts.capacity() + lists.capacity()) * 4;
+                let runs = layer_runs(&splat, &zstart, &zorder, span, step, a, b, &keys, &id);
+                lists_bytes = runs.bytes();
                 let mut v = vec![0.0f32; (b - a) * BPOINTS];
-                let own_of = |(i, o): (usize, &mut [f32])| {
-                    let list = &lists[starts[i] as usize..starts[i + 1] as usize];
-                    splat.own(keys[a + i], list, o.try_into().expect("a block's points"));
+                // Each run's blocks are contiguous in the layer: one slice of `v` per run.
+                let mut parts = Vec::with_capacity(runs.len());
+                let mut rest = v.as_mut_slice();
+                for r in 0..runs.len() {
+                    let (part, tail) = rest.split_at_mut(runs.blocks(r).len() * BPOINTS);
+                    parts.push((r, part));
+                    rest = tail;
+                }
+                let run_of = |(r, o): (usize, &mut [f32])| {
+                    splat.run(keys[a + runs.blocks(r).start], runs.list(r), o);
                 };
                 #[cfg(feature = "parallel")]
                 {
                     use rayon::prelude::*;
-                    v.par_chunks_mut(BPOINTS).enumerate().for_each(own_of);
+                    parts.into_par_iter().for_each(run_of);
                 }
                 #[cfg(not(feature = "parallel"))]
-                v.chunks_mut(BPOINTS).enumerate().for_each(own_of);
+                parts.into_iter().for_each(run_of);
                 window.push_back(Layer {
                     first: a,
                     values: v,
@@ -1083,12 +1145,41 @@ impl DensityGrid {
     }
 }
 
-/// The particle lists of the blocks `a..b` of z layer `z`: block `a + i` owns points of
-/// the particles `lists[starts[i]..starts[i + 1]]`, in ascending index (its own `8³` points
-/// `kB..kB+B−1` per axis; the far faces belong to the next blocks). The particles whose
-/// first layer is `z − span + 1 ..= z` are the candidates.
+/// The runs of a z layer: maximal sequences of stored blocks next to each other along x
+/// (one row of the table, consecutive `x`), with the particles that own points in each.
+/// Every block a support box reaches is stored, so a particle's blocks in one row of the
+/// layer lie in one run.
+struct Runs {
+    /// Run `r` is the layer's blocks `first[r]..first[r + 1]` (indices into the layer).
+    first: Vec<u32>,
+    /// Run `r` owns points of the particles `lists[starts[r]..starts[r + 1]]`, ascending.
+    starts: Vec<u32>,
+    lists: Vec<u32>,
+}
+
+impl Runs {
+    fn len(&self) -> usize {
+        self.first.len() - 1
+    }
+
+    fn blocks(&self, r: usize) -> std::ops::Range<usize> {
+        self.first[r] as usize..self.first[r + 1] as usize
+    }
+
+    fn list(&self, r: usize) -> &[u32] {
+        &self.lists[self.starts[r] as usize..self.starts[r + 1] as usize]
+    }
+
+    fn bytes(&self) -> usize {
+        (self.first.capacity() + self.starts.capacity() + self.lists.capacity()) * 4
+    }
+}
+
+/// The runs of the blocks `a..b` of z layer `z` and their particle lists (each run's own
+/// points `kB..kB+B−1` per axis; the far faces belong to the next blocks). The particles
+/// whose first layer is `z − span + 1 ..= z` are the candidates.
 #[allow(clippy::too_many_arguments)]
-fn layer_lists(
+fn layer_runs(
     splat: &Splat<'_>,
     zstart: &[u32],
     zorder: &[u32],
@@ -1096,40 +1187,91 @@ fn layer_lists(
     z: usize,
     a: usize,
     b: usize,
+    keys: &[I64Vec3],
     id: &impl Fn(I64Vec3) -> Option<usize>,
-) -> (Vec<u32>, Vec<u32>) {
-    let first = z.saturating_sub(span - 1);
-    let mut cand = zorder[zstart[first] as usize..zstart[z + 1] as usize].to_vec();
-    cand.sort_unstable();
+) -> Runs {
+    let mut first = Vec::new();
+    let mut run_of = vec![0u32; b - a];
+    for i in a..b {
+        let k = keys[i];
+        if i == a || k.y != keys[i - 1].y || k.x != keys[i - 1].x + 1 {
+            first.push((i - a) as u32);
+        }
+        run_of[i - a] = (first.len() - 1) as u32;
+    }
+    first.push((b - a) as u32);
+    let n_runs = first.len() - 1;
+    let lo = z.saturating_sub(span - 1);
+    // The candidates in ascending index: each first layer's particles are ascending (the
+    // counting sort is stable), so merging those sorted parts is linear.
+    let parts = (lo..=z).map(|l| &zorder[zstart[l] as usize..zstart[l + 1] as usize]);
+    let cand = merge_ascending(parts.collect());
     let zi = z as i64;
-    // The blocks of layer z a particle owns points of, as indices into a..b.
-    let blocks = |j: u32| {
+    // The runs a particle owns points of in this layer: one for each row of blocks its box
+    // reaches, found from the row's first block. The box's rows are kept from the counting
+    // pass for the filling one.
+    let run = |x: i64, y: i64| {
+        let blk = id(I64Vec3::new(x, y, zi)).expect("a reached block is stored");
+        run_of[blk - a] as usize
+    };
+    let mut found: Vec<(u32, [i32; 3])> = Vec::with_capacity(cand.len());
+    let mut starts = vec![0u32; n_runs + 1];
+    for &j in &cand {
         let [p_lo, p_hi] = splat.support_box(j as usize);
         let (k_lo, k_hi) = (p_lo / BLOCK, p_hi / BLOCK);
-        let inside = (k_lo.z..=k_hi.z).contains(&zi);
-        (k_lo.y..=k_hi.y)
-            .flat_map(move |y| (k_lo.x..=k_hi.x).map(move |x| I64Vec3::new(x, y, zi)))
-            .filter(move |_| inside)
-            .map(|k| id(k).expect("a reached block is stored") - a)
-    };
-    let mut starts = vec![0u32; b - a + 1];
-    for &j in &cand {
-        for i in blocks(j) {
-            starts[i + 1] += 1;
+        if !(k_lo.z..=k_hi.z).contains(&zi) {
+            continue;
         }
+        for y in k_lo.y..=k_hi.y {
+            starts[run(k_lo.x, y) + 1] += 1;
+        }
+        // Table coordinates are below 2²⁸ (the span is checked), so they fit in i32.
+        found.push((j, [k_lo.x as i32, k_lo.y as i32, k_hi.y as i32]));
     }
-    for i in 1..starts.len() {
-        starts[i] += starts[i - 1];
+    for r in 1..starts.len() {
+        starts[r] += starts[r - 1];
     }
-    let mut lists = vec![0u32; starts[b - a] as usize];
+    let mut lists = vec![0u32; starts[n_runs] as usize];
     let mut next = starts.clone();
-    for &j in &cand {
-        for i in blocks(j) {
-            lists[next[i] as usize] = j;
-            next[i] += 1;
+    for &(j, [x, y0, y1]) in &found {
+        for y in y0..=y1 {
+            let n = &mut next[run(i64::from(x), i64::from(y))];
+            lists[*n as usize] = j;
+            *n += 1;
         }
     }
-    (starts, lists)
+    Runs {
+        first,
+        starts,
+        lists,
+    }
+}
+
+/// The union of ascending sequences, ascending, by pairwise merges (linear for the two or
+/// three parts a layer has).
+fn merge_ascending(mut parts: Vec<&[u32]>) -> Vec<u32> {
+    let merge = |a: &[u32], b: &[u32]| {
+        let mut out = Vec::with_capacity(a.len() + b.len());
+        let (mut i, mut k) = (0, 0);
+        while i < a.len() && k < b.len() {
+            if a[i] <= b[k] {
+                out.push(a[i]);
+                i += 1;
+            } else {
+                out.push(b[k]);
+                k += 1;
+            }
+        }
+        out.extend_from_slice(&a[i..]);
+        out.extend_from_slice(&b[k..]);
+        out
+    };
+    let Some(first) = parts.pop() else {
+        return Vec::new();
+    };
+    parts
+        .into_iter()
+        .fold(first.to_vec(), |acc, p| merge(&acc, p))
 }
 
 /// The far faces of layer `cur`'s blocks (their points with a local coordinate 8) from the
@@ -1201,68 +1343,105 @@ fn sub_block_ranges(v: &[f32], sub: &mut [[f32; 2]]) {
 }
 
 impl Splat<'_> {
-    /// Block `k`'s own points, the first eight of each axis of its 9³ points `out`: the particles of `list`, in order,
-    /// each added within its support box clipped to the block. The squared distances to the
-    /// block's lattice planes are computed once per axis; those outside the box are
-    /// infinite, so every row is a full row of eight points that adds exactly zero where
-    /// the kernel does not reach, the same as skipping them.
-    fn own(&self, k: I64Vec3, list: &[u32], out: &mut [f32; BPOINTS]) {
+    /// The own points (the first eight of each axis of their 9³ points) of a run of blocks
+    /// along x, the first at table coordinate `k`, into `out` (their 9³ arrays, in order):
+    /// the particles of `list`, in order, each added within its support box clipped to the
+    /// run's row of blocks. The run is computed as one slab whose rows run the run's whole
+    /// length, so a particle's row of points is one stretch of memory (not split where
+    /// blocks meet), then copied into the blocks.
+    fn run(&self, k: I64Vec3, list: &[u32], out: &mut [f32]) {
         #[cfg(target_arch = "x86_64")]
         if avx2() {
             // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.own_avx2(k, list, out) };
+            return unsafe { self.run_avx2(k, list, out) };
         }
-        self.own_body(k, list, out);
+        self.run_body(k, list, out);
     }
 
-    /// [`Splat::own`] compiled with AVX2 (a row of eight points in one operation). No FMA:
+    /// [`Splat::run`] compiled with AVX2 (eight points of a row in one operation). No FMA:
     /// the roundings are those of the portable build, so the values are bit-identical.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn own_avx2(&self, k: I64Vec3, list: &[u32], out: &mut [f32; BPOINTS]) {
-        self.own_body(k, list, out);
+    fn run_avx2(&self, k: I64Vec3, list: &[u32], out: &mut [f32]) {
+        self.run_body(k, list, out);
     }
 
     #[inline(always)]
-    fn own_body(&self, k: I64Vec3, list: &[u32], out: &mut [f32; BPOINTS]) {
+    fn run_body(&self, k: I64Vec3, list: &[u32], out: &mut [f32]) {
+        let n = out.len() / BPOINTS;
         let first = k * BLOCK;
         let start = self.base + first;
+        // The slab: 8 × 8 rows (y + 8z) of `width` points, the last eight a margin that a
+        // row of eight starting at a particle's first point may reach into.
+        let width = n * B8 + B8;
+        let mut slab = vec![0.0f32; B8 * B8 * width];
         let (r2, inv) = (self.r2, self.inv);
+        let last = I64Vec3::new((n * B8) as i64 - 1, BLOCK - 1, BLOCK - 1);
         for &j in list {
             let j = j as usize;
-            let [p_lo, p_hi] = self.support_box(j);
-            let lo = (p_lo - first).max(I64Vec3::ZERO);
-            let hi = (p_hi - first).min(I64Vec3::splat(BLOCK - 1));
             let p = self.lattice(j);
-            // All eight planes at once (a fixed count, so it vectorises), then the ones
-            // outside the box set infinite. `start + l` is an integer below 2⁵³ in f64, so
-            // adding `l` to the converted `start` is exact.
-            let plane = |i: usize| -> [f32; B8] {
-                let s = start[i] as f64;
-                std::array::from_fn(|l| {
-                    let e = ((s + l as f64) - p[i]) as f32;
-                    let inside = l as i64 >= lo[i] && l as i64 <= hi[i];
-                    if inside { e * e } else { f32::INFINITY }
-                })
-            };
-            let (dx2, dy2, dz2) = (plane(0), plane(1), plane(2));
+            let [p_lo, p_hi] = self.support_box_at(p);
+            let lo = (p_lo - first).max(I64Vec3::ZERO);
+            let hi = (p_hi - first).min(last);
+            let dy2 = plane(start.y, p.y, lo.y, hi.y);
+            let dz2 = plane(start.z, p.z, lo.z, hi.z);
+            // The rows `(y, z)` the support reaches, as bits `y + 8z` (the squared distances
+            // outside the box are infinite, so the test leaves them out; all eight planes are
+            // tested, a fixed count), then one loop over the set bits: its trip count is the
+            // one branch a row of blocks costs a particle, where a row-by-row test
+            // mispredicts at the circle's edge.
+            let mut rows = 0u64;
+            for (z, &dz) in dz2.iter().enumerate() {
+                // Eight compares and an OR of their bits: lane-wise, so it vectorises.
+                let bits: [u32; B8] = std::array::from_fn(|y| u32::from(dy2[y] + dz < r2) << y);
+                rows |= u64::from(bits.iter().fold(0, |m, &b| m | b)) << (B8 * z);
+            }
             let amp = self.amp[j];
-            let (lo, hi) = (lo.as_usizevec3(), hi.as_usizevec3());
-            for (z, &dz) in (lo.z..).zip(&dz2[lo.z..=hi.z]) {
-                for (y, &dy) in (lo.y..).zip(&dy2[lo.y..=hi.y]) {
-                    let dyz = dy + dz;
-                    if dyz >= r2 {
-                        continue;
-                    }
-                    let row = BP * (y + BP * z);
-                    let row: &mut [f32; B8] = (&mut out[row..row + B8]).try_into().expect("a row");
+            // Rows of eight points from the box's first point on (one at a cell of 1r,
+            // `⌈(2·reach + 1)/8⌉` in general).
+            let mut x0 = lo.x;
+            while x0 <= hi.x {
+                let dx2 = plane(start.x + x0, p.x, 0, hi.x - x0);
+                let mut bits = rows;
+                while bits != 0 {
+                    let bit = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let dyz = dy2[bit % B8] + dz2[bit / B8];
+                    let at = bit * width + x0 as usize;
+                    let row: &mut [f32; B8] = (&mut slab[at..at + B8]).try_into().expect("a row");
                     for (o, &dx) in row.iter_mut().zip(&dx2) {
                         *o += amp * profile_d2(dx + dyz, inv);
                     }
                 }
+                x0 += BLOCK;
+            }
+        }
+        for (i, block) in out.chunks_exact_mut(BPOINTS).enumerate() {
+            for z in 0..B8 {
+                for y in 0..B8 {
+                    let from = (y + B8 * z) * width + i * B8;
+                    let to = BP * (y + BP * z);
+                    block[to..to + B8].copy_from_slice(&slab[from..from + B8]);
+                }
             }
         }
     }
+}
+
+/// The squared distances along one axis from a particle at lattice coordinate `p` to the
+/// block's eight lattice planes `start + l`, infinite outside `lo..=hi`: all eight at once
+/// (a fixed count, so it vectorises), then the ones outside the box set infinite.
+/// `start + l` is an integer below 2⁵³ in f64, so adding `l` to the converted `start` is
+/// exact. Always inlined, so that it is compiled with its caller's target features.
+#[inline(always)]
+fn plane(start: i64, p: f64, lo: i64, hi: i64) -> [f32; B8] {
+    let s = start as f64;
+    std::array::from_fn(|l| {
+        let e = ((s + l as f64) - p) as f32;
+        // `&`, not `&&`: both compares are made, so this is a select, not a branch.
+        let inside = (l as i64 >= lo) & (l as i64 <= hi);
+        if inside { e * e } else { f32::INFINITY }
+    })
 }
 
 /// `⌈a / b⌉` for `b > 0`.
@@ -1294,6 +1473,69 @@ pub fn trilinear(k: &[f32; 8], f: DVec3) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every stored point is, bit for bit, the sum in ascending particle index of
+    /// `V_j W(0)·profile(d²)` (SPH volumes) over the particles whose support box holds it, each distance
+    /// taken as the module docs say (per axis in f64 from the global lattice coordinate,
+    /// squared in f32, `dx² + (dy² + dz²)`): the order that makes the grid independent of
+    /// the thread count, of the runs and slabs the blocks are computed in, and of the CPU.
+    /// A cluster and two far droplets on its rows give rows of blocks with gaps (several
+    /// runs a row); at 0.5r a support box is more than one row of eight points wide.
+    #[test]
+    fn points_are_the_ordered_sums_over_the_particles() {
+        let mut rng = raycast_testkit::Rng::new(41);
+        let r = 0.01f32;
+        let mut p: Vec<Vec3> = (0..300)
+            .map(|_| DVec3::new(0.2 * rng.unit(), 0.15 * rng.unit(), 0.1 * rng.unit()).as_vec3())
+            .collect();
+        p.extend((0..20).map(|i| Vec3::new(0.9 + 0.004 * i as f32, 0.05, 0.05)));
+        p.push(Vec3::new(-0.6, 0.1, 0.03));
+        for cell in [1.0f32, 0.5] {
+            let g = DensityGrid::build(&p, r, cell, 4.0, Volume::Sph).unwrap();
+            let kernel = CubicSpline::new(4.0 * r);
+            let w0 = kernel.eval(0.0);
+            let amp: Vec<f32> = sph_volumes(&p, &kernel).iter().map(|v| v * w0).collect();
+            let reach = f64::from(kernel.support()) / g.spacing;
+            let inv = (1.0 / reach) as f32;
+            let lattice: Vec<DVec3> = p.iter().map(|q| q.as_dvec3() / g.spacing).collect();
+            let mut checked = 0;
+            for k in (0..g.dims.z).flat_map(|z| {
+                (0..g.dims.y).flat_map(move |y| (0..g.dims.x).map(move |x| I64Vec3::new(x, y, z)))
+            }) {
+                if !matches!(g.block(k), Some(Block::Dense(_))) {
+                    continue;
+                }
+                for l in (0..BLOCK * BLOCK * BLOCK)
+                    .map(|i| I64Vec3::new(i % BLOCK, i / BLOCK % BLOCK, i / (BLOCK * BLOCK)))
+                {
+                    let at = g.base + k * BLOCK + l;
+                    let mut sum = 0.0f32;
+                    for (q, &amp) in lattice.iter().zip(&amp) {
+                        let inside = (0..3).all(|a| {
+                            (q[a] - reach).ceil() <= at[a] as f64
+                                && at[a] as f64 <= (q[a] + reach).floor()
+                        });
+                        if inside {
+                            let d = |a: usize| ((at[a] as f64) - q[a]) as f32;
+                            let (dx, dy, dz) = (d(0), d(1), d(2));
+                            sum += amp * profile_d2(dx * dx + (dy * dy + dz * dz), inv);
+                        }
+                    }
+                    assert_eq!(
+                        g.point(at).to_bits(),
+                        sum.to_bits(),
+                        "cell {cell}r, point {at}: {} against {sum}",
+                        g.point(at)
+                    );
+                    checked += usize::from(sum > 0.0);
+                }
+            }
+            assert!(
+                checked > 5_000,
+                "only {checked} non-zero points checked at {cell}r"
+            );
+        }
+    }
 
     /// The AVX2 builds of the kernels give the same grid bit for bit as the portable ones
     /// (no FMA, the same operations lane by lane). On a CPU without AVX2 both runs take the
