@@ -764,9 +764,19 @@ impl DensityGrid {
         let lin = |k: I64Vec3| (k.x + dims.x * (k.y + dims.y * k.z)) as usize;
         // Mark every block a support box reaches (any of its 9³ points); number them in
         // table order.
+        // The same pass finds each particle's first z layer of blocks it owns points of, and
+        // how many layers a particle's points span at most (the sort by first layer below).
+        let nz = dims.z as usize;
         let mut ids = vec![NONE; n_table];
+        let mut zfirst = Vec::with_capacity(pos.len());
+        let mut zstart = vec![0u32; nz + 1];
+        let mut span = 1usize;
         for j in 0..pos.len() {
             let [p_lo, p_hi] = splat.support_box(j);
+            let z = (p_lo.z / BLOCK) as usize;
+            zfirst.push(z as u32);
+            zstart[z + 1] += 1;
+            span = span.max((p_hi.z / BLOCK) as usize - z + 1);
             // Block k holds points kB..=kB+B: blocks ⌈(p_lo − B)/B⌉ ..= ⌊p_hi/B⌋.
             let k_lo = (p_lo - BLOCK).max(I64Vec3::ZERO);
             let k_lo = I64Vec3::new(
@@ -808,26 +818,21 @@ impl DensityGrid {
         // The particles by the first z layer of blocks they own points of (a stable
         // counting sort), and how many layers a particle's points span at most; a layer's
         // particle lists are made from these when the layer is computed.
-        let nz = dims.z as usize;
-        let mut zstart = vec![0u32; nz + 1];
-        let mut span = 1usize;
-        for j in 0..pos.len() {
-            let [p_lo, p_hi] = splat.support_box(j);
-            zstart[(p_lo.z / BLOCK) as usize + 1] += 1;
-            span = span.max((p_hi.z / BLOCK - p_lo.z / BLOCK) as usize + 1);
-        }
         for z in 1..=nz {
             zstart[z] += zstart[z - 1];
         }
         let mut zorder = vec![0u32; pos.len()];
         {
             let mut next = zstart.clone();
-            for j in 0..pos.len() {
-                let z = (splat.support_box(j)[0].z / BLOCK) as usize;
-                zorder[next[z] as usize] = j as u32;
-                next[z] += 1;
+            for (j, &z) in zfirst.iter().enumerate() {
+                zorder[next[z as usize] as usize] = j as u32;
+                next[z as usize] += 1;
             }
         }
+        memory.mapping = (zfirst.capacity() + zorder.capacity() + zstart.capacity()) * 4
+            + ids.capacity() * 4
+            + keys.capacity() * size_of::<I64Vec3>();
+        drop(zfirst);
         // Layer by layer along z: compute a layer's own points, then (one layer later,
         // when the next layer's own points exist) its far faces and ranges, then (one more
         // layer later, when the ranges of all its neighbours exist) choose its tiles and
@@ -839,7 +844,11 @@ impl DensityGrid {
             + layer_start.capacity() * size_of::<usize>();
         let mut block_range = vec![([0.0f32; 2], 0u32); n_blocks];
         let mut table = vec![NONE; n_table];
-        let mut values: Vec<f32> = Vec::new();
+        // Room for every block dense: address space only, as pages are resident once
+        // written, and no reallocation copies the grid while it grows. Layer buffers are
+        // reused for the same reason.
+        let mut values: Vec<f32> = Vec::with_capacity(n_blocks * BPOINTS);
+        let mut spare: Vec<Vec<f32>> = Vec::new();
         let mut ranges: Vec<[f32; 2]> = Vec::new();
         let mut sub_ranges: Vec<[f32; 2]> = Vec::new();
         let mut tiles: Vec<[f32; 2]> = Vec::new();
@@ -850,7 +859,9 @@ impl DensityGrid {
                 let (a, b) = (layer_start[step], layer_start[step + 1]);
                 let runs = layer_runs(&splat, &zstart, &zorder, span, step, a, b, &keys, &id);
                 lists_bytes = runs.bytes();
-                let mut v = vec![0.0f32; (b - a) * BPOINTS];
+                let mut v = spare.pop().unwrap_or_default();
+                v.clear();
+                v.resize((b - a) * BPOINTS, 0.0);
                 // Each run's blocks are contiguous in the layer: one slice of `v` per run.
                 let mut parts = Vec::with_capacity(runs.len());
                 let mut rest = v.as_mut_slice();
@@ -879,6 +890,7 @@ impl DensityGrid {
             let held = window
                 .iter()
                 .map(|l| l.values.capacity() * 4)
+                .chain(spare.iter().map(|v| v.capacity() * 4))
                 .sum::<usize>()
                 + values.len() * 4
                 + (ranges.len() + sub_ranges.len() + tiles.len()) * 8
@@ -956,6 +968,7 @@ impl DensityGrid {
                 for (s, v) in subs.chunks_mut(SUBS).zip(vals.chunks(BPOINTS)) {
                     sub_block_ranges(v, s);
                 }
+                spare.push(layer.values);
             }
         }
         values.shrink_to_fit();
