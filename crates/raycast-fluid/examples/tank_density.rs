@@ -4,7 +4,9 @@
 //! `valgrind --tool=callgrind`); the timed figures are the criterion bench's
 //! (`cargo bench -p raycast-fluid --bench fluid -- fluid/tank`).
 //!
-//! `cargo run --release -p raycast-fluid --example tank_density -- PARTICLES [CELL]`
+//! `cargo run --release -p raycast-fluid --example tank_density -- PARTICLES [CELL] [shuffled]`
+//! (`shuffled`: the particles in a seeded random order, as a simulation that does not sort
+//! its particles writes them, instead of the generator's lattice order).
 // ci-args: 20000 1.0
 
 use raycast_fluid::{CubicSpline, DensityGrid, Volume, sph_volumes};
@@ -16,7 +18,7 @@ fn main() {
         args.first().and_then(|s| s.parse::<usize>().ok()),
         args.get(1).map_or(Some(1.0), |s| s.parse::<f32>().ok()),
     ) else {
-        eprintln!("usage: tank_density PARTICLES [CELL]");
+        eprintln!("usage: tank_density PARTICLES [CELL] [shuffled]");
         std::process::exit(2);
     };
     let Some(cell) = cell else {
@@ -24,7 +26,14 @@ fn main() {
         std::process::exit(2);
     };
     let r = 0.01;
-    let p = raycast_testkit::tank_frame(n, r, 1);
+    let mut p = raycast_testkit::tank_frame(n, r, 1);
+    if args.get(2).is_some_and(|s| s == "shuffled") {
+        // Fisher–Yates with the testkit's seeded generator.
+        let mut rng = raycast_testkit::Rng::new(2);
+        for i in (1..p.len()).rev() {
+            p.swap(i, (rng.next_u32() as usize) % (i + 1));
+        }
+    }
     let t = Instant::now();
     let v = sph_volumes(&p, &CubicSpline::new(4.0 * r));
     let sph = t.elapsed().as_secs_f64();

@@ -209,8 +209,8 @@ pub(crate) enum Block {
 /// at the stage's peak, the caller's particle slice excluded).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct BuildMemory {
-    /// The working copy of the particles (zero when every position is finite and the
-    /// caller's slice is used as it is).
+    /// The working copy of the particles: the finite positions, sorted by the rows of blocks
+    /// their support boxes start in (12 bytes a particle).
     pub particles: usize,
     /// The SPH density summation's neighbour structure (bins, sorted positions, sums);
     /// zero with [`Volume::Rest`].
@@ -311,8 +311,7 @@ fn accumulate(acc: &mut [f32; LANES], xs: &[f32], ys: &[f32], zs: &[f32], p: Vec
 
 /// The particles sorted by bin for the SPH density summation, with their positions in that
 /// order one array per axis.
-struct Neighbours<'a> {
-    pos: &'a [Vec3],
+struct Neighbours {
     bins: Bins,
     xs: Vec<f32>,
     ys: Vec<f32>,
@@ -323,7 +322,7 @@ struct Neighbours<'a> {
     inv: f32,
 }
 
-impl Neighbours<'_> {
+impl Neighbours {
     /// The bin of a finite position. `p − lo` is never negative (`lo` is the least
     /// coordinate), so truncation is the floor.
     #[inline]
@@ -342,7 +341,8 @@ impl Neighbours<'_> {
     /// rows of three bins around it, each contiguous in the sorted order.
     #[inline(always)]
     fn sum(&self, i: usize) -> f32 {
-        let p = self.pos[self.bins.order[i] as usize];
+        // The sorted copies, read in order (the same values as `pos[order[i]]`).
+        let p = Vec3::new(self.xs[i], self.ys[i], self.zs[i]);
         if !p.is_finite() {
             return 0.0;
         }
@@ -431,7 +431,6 @@ fn sph_volumes_sized(pos: &[Vec3], w: &CubicSpline) -> (Vec<f32>, usize) {
         edge *= 1.25f64.max((count(edge) / cap).cbrt());
     }
     let mut nb = Neighbours {
-        pos,
         bins: Bins {
             starts: Vec::new(),
             order: Vec::new(),
@@ -703,13 +702,7 @@ impl DensityGrid {
         if pos.is_empty() {
             return Err(FluidError::NoParticles);
         }
-        let mut memory = BuildMemory {
-            particles: match &pos {
-                std::borrow::Cow::Borrowed(_) => 0,
-                std::borrow::Cow::Owned(v) => v.capacity() * size_of::<Vec3>(),
-            },
-            ..BuildMemory::default()
-        };
+        let mut memory = BuildMemory::default();
         let kernel = CubicSpline::new(kernel_radius * r);
         let spacing = f64::from(cell_size) * f64::from(r);
         // Particle positions in lattice units, and the reach of the kernel there.
@@ -739,6 +732,22 @@ impl DensityGrid {
             .and_then(|a| a.checked_mul(dims.z))
             .filter(|&n| n < i64::from(TILE))
             .ok_or(FluidError::TooLarge(span))? as usize;
+        // The particles in the order of the rows of blocks (z, then y) their support boxes
+        // start in, by a stable counting sort: the particles a run of blocks gathers are
+        // then near one another in memory whatever order the frame lists them in (a shuffled
+        // 2M-particle tank built 2.4× slower unsorted, its gathers missing the caches). Every
+        // sum below adds particles in this order, which depends on the positions alone.
+        let pos: Vec<Vec3> = {
+            let row = |p: &Vec3| {
+                let a = p.as_dvec3() / spacing - reach;
+                let k = |x: f64, base: i64| (ceil_i64(x) - base) / BLOCK;
+                (k(a.y, base.y) + dims.y * k(a.z, base.z)) as usize
+            };
+            let keys: Vec<usize> = pos.iter().map(row).collect();
+            let bins = Bins::new(&keys, (dims.y * dims.z) as usize);
+            bins.order.iter().map(|&j| pos[j as usize]).collect()
+        };
+        memory.particles = pos.capacity() * size_of::<Vec3>();
         // The volumes, turned into the amplitudes V_j W(0) in place.
         let mut amp = match volume {
             Volume::Rest => vec![(2.0 * r).powi(3); pos.len()],
@@ -1487,8 +1496,9 @@ pub fn trilinear(k: &[f32; 8], f: DVec3) -> f64 {
 mod tests {
     use super::*;
 
-    /// Every stored point is, bit for bit, the sum in ascending particle index of
-    /// `V_j W(0)·profile(d²)` (SPH volumes) over the particles whose support box holds it, each distance
+    /// Every stored point is, bit for bit, the sum of `V_j W(0)·profile(d²)` (SPH volumes),
+    /// in the build's particle order (stably by the row of blocks a support box starts in),
+    /// over the particles whose support box holds it, each distance
     /// taken as the module docs say (per axis in f64 from the global lattice coordinate,
     /// squared in f32, `dx² + (dy² + dz²)`): the order that makes the grid independent of
     /// the thread count, of the runs and slabs the blocks are computed in, and of the CPU.
@@ -1507,10 +1517,21 @@ mod tests {
             let g = DensityGrid::build(&p, r, cell, 4.0, Volume::Sph).unwrap();
             let kernel = CubicSpline::new(4.0 * r);
             let w0 = kernel.eval(0.0);
-            let amp: Vec<f32> = sph_volumes(&p, &kernel).iter().map(|v| v * w0).collect();
             let reach = f64::from(kernel.support()) / g.spacing;
             let inv = (1.0 / reach) as f32;
-            let lattice: Vec<DVec3> = p.iter().map(|q| q.as_dvec3() / g.spacing).collect();
+            // The build's order: stably by the row of blocks (z, then y) a support box starts in.
+            let mut order: Vec<usize> = (0..p.len()).collect();
+            order.sort_by_key(|&j| {
+                let a = p[j].as_dvec3() / g.spacing - reach;
+                let k = |x: f64, base: i64| (x.ceil() as i64 - base).div_euclid(BLOCK);
+                (k(a.z, g.base.z), k(a.y, g.base.y))
+            });
+            let sorted: Vec<Vec3> = order.iter().map(|&j| p[j]).collect();
+            let amp: Vec<f32> = sph_volumes(&sorted, &kernel)
+                .iter()
+                .map(|v| v * w0)
+                .collect();
+            let lattice: Vec<DVec3> = sorted.iter().map(|q| q.as_dvec3() / g.spacing).collect();
             let mut checked = 0;
             for k in (0..g.dims.z).flat_map(|z| {
                 (0..g.dims.y).flat_map(move |y| (0..g.dims.x).map(move |x| I64Vec3::new(x, y, z)))

@@ -282,7 +282,8 @@ fn a_tank_interior_is_stored_as_tiles() {
         ts.memory,
         ps.memory
     );
-    assert!(ts.memory.neighbours > 0 && ts.memory.particles == 0);
+    // One sorted copy of the positions, nothing more.
+    assert!(ts.memory.neighbours > 0 && ts.memory.particles == 12 * p.len());
 }
 
 #[test]
