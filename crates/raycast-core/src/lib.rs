@@ -5,8 +5,9 @@
 //! [`roots`] shared by the geometry crates, the sampling warps and the [`SampleShape`]
 //! interface of area lights, and the
 //! [`Intersect`] trait that every geometry crate implements (closest hit, any hit, all
-//! boundary crossings, bounds, inside test), and a [`Pinhole`] ray generator for tracing
-//! an image's rays without a renderer. It knows nothing of files, serde or threads.
+//! boundary crossings, bounds, inside test), a [`Pinhole`] ray generator for tracing
+//! an image's rays without a renderer, and the instruction-set tokens of [`simd`] that the
+//! SIMD kernels of the other crates take as proof that the CPU has what they run. It knows nothing of files, serde or threads.
 //!
 //! ```
 //! use raycast_core::{Aabb, Hit, Interval, Intersect, NO_PRIM, Ray, SurfaceHit, Transform, gamma};
@@ -57,6 +58,7 @@ mod pinhole;
 mod ray;
 pub mod roots;
 mod sampling;
+pub mod simd;
 mod transform;
 
 pub use aabb::{Aabb, clip_slab};

@@ -19,6 +19,8 @@ use raycast_core::{
     gamma,
 };
 
+use raycast_core::simd::{Avx2, Portable, Simd, Vectorize};
+
 use crate::bvh::{BuildConfig, Bvh, Leaves, SlabRay, fn_leaves, prefetch};
 use crate::packed::{LeafRay, Packed, groups};
 use crate::triangle::{PreparedRay, barycentric_point, geometric_normal};
@@ -155,7 +157,7 @@ impl Mesh {
 
     /// The ray's slab form when it enters the root's box in `range` (`None` otherwise, and
     /// for NaN ranges): the first step of both queries, taken before the rest of the per-ray
-    /// set-up (the watertight test's permutation and shear) and outside the AVX2 functions,
+    /// set-up (the watertight test's permutation and shear) and outside the AVX2 dispatch,
     /// so rays that miss the mesh's box pay for `1/d` and one box test only.
     #[inline(always)]
     fn enter(&self, ray: &Ray, range: Interval) -> Option<(PreparedRay, SlabRay)> {
@@ -170,41 +172,49 @@ impl Mesh {
     #[inline(always)]
     fn closest(&self, ray: &Ray, range: Interval) -> Option<Hit> {
         let (r, slab) = self.enter(ray, range)?;
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.closest_avx2(&r, &slab, range) };
+        match self.bvh.simd() {
+            Some(avx2) => self.closest_avx2(avx2, &r, &slab, range),
+            None => self.closest_portable(&r, &slab, range),
         }
-        self.closest_portable(&r, &slab, range)
     }
 
-    /// [`Mesh::closest_with`] for CPUs without AVX2, out of line so that the callers of
+    /// [`Mesh::closest_with`] with the portable kernels, out of line so that the callers of
     /// [`Mesh::closest`] stay small (one frame setup per ray, in the walk that runs).
     #[inline(never)]
     fn closest_portable(&self, r: &PreparedRay, slab: &SlabRay, range: Interval) -> Option<Hit> {
-        self.closest_with::<false>(r, slab, range)
+        self.closest_with(Portable, r, slab, range)
     }
 
-    /// [`Mesh::any_with`] for CPUs without AVX2, out of line (see [`Mesh::closest_portable`]).
+    /// [`Mesh::any_with`] with the portable kernels, out of line (see
+    /// [`Mesh::closest_portable`]).
     #[inline(never)]
     fn any_portable(&self, r: &PreparedRay, slab: &SlabRay, range: Interval) -> bool {
-        self.any_with::<false>(r, slab, range)
+        self.any_with(Portable, r, slab, range)
     }
 
-    /// [`Mesh::closest`] compiled with AVX2, so the eight child boxes of a wide node are
-    /// tested in single 256-bit operations. No FMA: every rounding is the same as in the
-    /// portable build, so the answers are bit-identical.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn closest_avx2(&self, r: &PreparedRay, slab: &SlabRay, range: Interval) -> Option<Hit> {
-        self.closest_with::<true>(r, slab, range)
-    }
-
-    /// The closest-hit walk for a ray from [`Mesh::enter`]; `AVX2` only from functions
-    /// compiled with AVX2.
+    /// [`Mesh::closest_with`] compiled with AVX2 (out of line, as the portable one:
+    /// [`Vectorize::vectorize`] runs it in a function of its own), so the eight child boxes
+    /// of a wide node are tested in single 256-bit operations. No FMA: every rounding is the
+    /// same as in the portable build, so the answers are bit-identical.
     #[inline(always)]
-    fn closest_with<const AVX2: bool>(
+    fn closest_avx2(
         &self,
+        avx2: Avx2,
+        r: &PreparedRay,
+        slab: &SlabRay,
+        range: Interval,
+    ) -> Option<Hit> {
+        avx2.vectorize(
+            #[inline(always)]
+            |s| self.closest_with(s, r, slab, range),
+        )
+    }
+
+    /// The closest-hit walk for a ray from [`Mesh::enter`], with the kernels of `simd`.
+    #[inline(always)]
+    fn closest_with<S: Simd>(
+        &self,
+        simd: S,
         r: &PreparedRay,
         slab: &SlabRay,
         range: Interval,
@@ -215,28 +225,30 @@ impl Mesh {
             min: range.min,
             best: None,
         };
-        self.bvh.walk::<true, AVX2>(slab, range, &mut walk);
+        self.bvh.walk::<true, S>(simd, slab, range, &mut walk);
         walk.best.map(|(prim, t, uv)| Hit::on_prim(t, uv, prim))
     }
 
     /// [`Mesh::any_with`] compiled with AVX2 (see [`Mesh::closest_avx2`]).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn any_avx2(&self, r: &PreparedRay, slab: &SlabRay, range: Interval) -> bool {
-        self.any_with::<true>(r, slab, range)
+    #[inline(always)]
+    fn any_avx2(&self, avx2: Avx2, r: &PreparedRay, slab: &SlabRay, range: Interval) -> bool {
+        avx2.vectorize(
+            #[inline(always)]
+            |s| self.any_with(s, r, slab, range),
+        )
     }
 
     /// True when any triangle is hit in `range` (early exit), for a ray from
-    /// [`Mesh::enter`]; `AVX2` only from functions compiled with AVX2.
+    /// [`Mesh::enter`], with the kernels of `simd`.
     #[inline(always)]
-    fn any_with<const AVX2: bool>(&self, r: &PreparedRay, slab: &SlabRay, range: Interval) -> bool {
+    fn any_with<S: Simd>(&self, simd: S, r: &PreparedRay, slab: &SlabRay, range: Interval) -> bool {
         let mut walk = Any {
             q: LeafRay::new(r, self.options.accuracy),
             packed: &self.packed,
             range,
             found: false,
         };
-        self.bvh.walk::<false, AVX2>(slab, range, &mut walk);
+        self.bvh.walk::<false, S>(simd, slab, range, &mut walk);
         walk.found
     }
 
@@ -250,7 +262,8 @@ impl Mesh {
         }
         let q = LeafRay::new(r, self.options.accuracy);
         let packed = &self.packed;
-        self.bvh.traverse::<false, false>(
+        self.bvh.traverse::<false, Portable>(
+            Portable,
             &r.ray,
             r.inv_dir,
             range,
@@ -459,12 +472,10 @@ impl Intersect for Mesh {
         let Some((r, slab)) = self.enter(ray, range) else {
             return false;
         };
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.any_avx2(&r, &slab, range) };
+        match self.bvh.simd() {
+            Some(avx2) => self.any_avx2(avx2, &r, &slab, range),
+            None => self.any_portable(&r, &slab, range),
         }
-        self.any_portable(&r, &slab, range)
     }
 
     #[inline]
@@ -547,9 +558,9 @@ mod tests {
                 let h = m.closest(&ray, range);
                 hits += usize::from(h.is_some());
                 let portable = m.enter(&ray, range);
-                let walk = |(r, slab)| m.closest_with::<false>(&r, &slab, range);
+                let walk = |(r, slab)| m.closest_with(Portable, &r, &slab, range);
                 assert_eq!(h, portable.and_then(walk));
-                let any = |(r, slab)| m.any_with::<false>(&r, &slab, range);
+                let any = |(r, slab)| m.any_with(Portable, &r, &slab, range);
                 assert_eq!(m.intersect_any(&ray, range), portable.is_some_and(any));
             }
             assert!(

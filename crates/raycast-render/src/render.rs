@@ -9,7 +9,8 @@
 
 use crate::{AovSample, Film, RayStats, Sampler, SceneGeometry, Window, World};
 use glam::{Vec2, Vec3};
-use raycast_core::{Interval, NO_PRIM, Ray};
+use raycast_core::simd::Avx2Fma;
+use raycast_core::{Interval, NO_PRIM, Ray, dispatch};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
@@ -367,12 +368,13 @@ fn centre_aov<G: SceneGeometry>(world: &World<G>, ray: &Ray) -> AovSample {
     }
 }
 
-/// Samples `k0..k1` of every pixel of one tile. Where the CPU has AVX2 and FMA the tile
-/// runs in a copy of the loop compiled for them (the integrator, the geometry's queries and
-/// the shading code inlined into it), as Embree ships kernels per instruction set. No
-/// operation is fused or reordered by it (Rust never contracts `a·b + c` on its own), so
-/// the image is bit-identical to the portable loop's.
+/// Samples `k0..k1` of every pixel of one tile. With an [`Avx2Fma`] token (chosen once per
+/// render) the tile runs in a copy of the loop compiled for AVX2 and FMA (the integrator,
+/// the geometry's queries and the shading code inlined into it), as Embree ships kernels
+/// per instruction set. No operation is fused or reordered by it (Rust never contracts
+/// `a·b + c` on its own), so the image is bit-identical to the portable loop's.
 fn render_tile<G: SceneGeometry>(
+    simd: Option<Avx2Fma>,
     world: &World<G>,
     s: &RenderSettings,
     strata: Strata,
@@ -380,46 +382,9 @@ fn render_tile<G: SceneGeometry>(
     range: (u32, u32),
     stats: &mut RayStats,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2")
-        && std::is_x86_feature_detected!("fma")
-        && !portable_only()
-    {
-        // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-        unsafe { render_tile_avx2(world, s, strata, acc, range, stats) };
-        return;
-    }
-    render_tile_with(world, s, strata, acc, range, stats);
-}
-
-/// The portable tile loop only, for the unit test that compares it with the AVX2 build.
-#[cfg(all(test, target_arch = "x86_64"))]
-pub(crate) static PORTABLE_ONLY: std::sync::atomic::AtomicBool =
-    std::sync::atomic::AtomicBool::new(false);
-
-/// Whether [`render_tile`] must take the portable loop (only ever under test).
-#[cfg(target_arch = "x86_64")]
-#[inline]
-fn portable_only() -> bool {
-    #[cfg(test)]
-    if PORTABLE_ONLY.load(std::sync::atomic::Ordering::Relaxed) {
-        return true;
-    }
-    false
-}
-
-/// [`render_tile`] compiled with AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn render_tile_avx2<G: SceneGeometry>(
-    world: &World<G>,
-    s: &RenderSettings,
-    strata: Strata,
-    acc: &mut TileAcc,
-    range: (u32, u32),
-    stats: &mut RayStats,
-) {
-    render_tile_with(world, s, strata, acc, range, stats);
+    dispatch!(simd, |_s| render_tile_with(
+        world, s, strata, acc, range, stats
+    ));
 }
 
 /// The loop of [`render_tile`].
@@ -555,6 +520,17 @@ pub fn render_to<G: SceneGeometry>(
     progress: &(dyn Fn(&Progress) + Sync),
     sink: &mut crate::StripSink<'_>,
 ) -> Result<RenderSummary, RenderError> {
+    render_to_with(Avx2Fma::detect(), world, settings, progress, sink)
+}
+
+/// [`render_to`] with the tile loop of `simd` (`None`: the portable one).
+pub(crate) fn render_to_with<G: SceneGeometry>(
+    simd: Option<Avx2Fma>,
+    world: &World<G>,
+    settings: &RenderSettings,
+    progress: &(dyn Fn(&Progress) + Sync),
+    sink: &mut crate::StripSink<'_>,
+) -> Result<RenderSummary, RenderError> {
     let start = Instant::now();
     let s = *settings;
     if s.width == 0 || s.height == 0 || s.spp == 0 || s.tile == 0 {
@@ -603,7 +579,7 @@ pub fn render_to<G: SceneGeometry>(
             return;
         }
         let mut stats = RayStats::default();
-        render_tile(world, &s, strata, acc, range, &mut stats);
+        render_tile(simd, world, &s, strata, acc, range, &mut stats);
         let n = acc.px.len() as u64 * u64::from(range.1 - range.0);
         let add = |c: &AtomicU64, v: u64| c.fetch_add(v, Ordering::Relaxed) + v;
         let report = Progress {

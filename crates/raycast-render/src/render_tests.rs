@@ -221,10 +221,9 @@ fn rays_are_counted_by_kind_and_progress_reaches_the_total() {
 /// portable loop's image bit for bit, for every integrator and the path tracer's materials
 /// (lambert, Phong, emitters, absorbing glass) and lights. On a CPU without them both runs
 /// take the portable loop and the test compares it with itself.
-#[cfg(target_arch = "x86_64")]
 #[test]
 fn avx2_and_portable_tile_loops_give_the_same_bits() {
-    use std::sync::atomic::Ordering;
+    use raycast_core::simd::Avx2Fma;
     let worlds = [
         ("phong", scene(Integrator::Phong)),
         ("whitted", scene(Integrator::Whitted)),
@@ -245,12 +244,18 @@ fn avx2_and_portable_tile_loops_give_the_same_bits() {
             .flat_map(|p| p.to_array().map(f32::to_bits))
             .collect::<Vec<u32>>()
     };
+    let render_simd = |w: &World, simd: Option<Avx2Fma>| {
+        let mut film = Film::windowed(s.width, s.height, s.window());
+        crate::render::render_to_with(simd, w, &s, &|_| {}, &mut |strip: &Film| {
+            film.paste(strip);
+            Ok(())
+        })
+        .unwrap();
+        film
+    };
     for (name, w) in &worlds {
-        let fast = render(w, &s, &|_, _| {}).unwrap();
-        crate::render::PORTABLE_ONLY.store(true, Ordering::Relaxed);
-        let portable = render(w, &s, &|_, _| {});
-        crate::render::PORTABLE_ONLY.store(false, Ordering::Relaxed);
-        let portable = portable.unwrap();
+        let fast = render_simd(w, Avx2Fma::detect());
+        let portable = render_simd(w, None);
         assert!(
             fast.pixels().iter().any(|p| p.max_element() > 0.0),
             "{name} is black"

@@ -45,6 +45,7 @@ use glam::Vec3A;
 use node::{EMPTY_CHILD, Node, WideNode};
 use qnode::QNode;
 use raycast_core::Aabb;
+use raycast_core::simd::Avx2;
 
 pub use config::{
     BinAxes, BinnedOptions, BuildConfig, Builder, Layout, PlocOptions, WideConversion,
@@ -91,6 +92,9 @@ pub struct Bvh {
     /// True when the root's children are all leaves (a top level over a handful of
     /// objects, a mesh of a few dozen triangles): the walk is one node test, with no stack.
     flat: bool,
+    /// The slab kernels the queries run, chosen once when the tree is built: the proof that
+    /// the CPU has AVX2, or `None` for the portable kernels.
+    simd: Option<Avx2>,
     /// Leaf slot → the caller's primitive index.
     slots: Vec<u32>,
 }
@@ -242,6 +246,7 @@ impl Bvh {
             entry: Aabb::EMPTY,
             lone_leaf: None,
             flat: false,
+            simd: Avx2::detect(),
             slots,
         }
     }
@@ -339,6 +344,15 @@ impl Bvh {
             Nodes::Wide(n) => flat(&n[0]),
             Nodes::WideQ(n) => flat(&n[0]),
         };
+    }
+
+    /// The slab kernels its queries run, chosen when the tree was built: `Some` (the proof
+    /// that the CPU has AVX2) for the eight-lane AVX2 kernels, `None` for the portable ones.
+    /// Both give bit-identical answers.
+    #[must_use]
+    #[inline]
+    pub const fn simd(&self) -> Option<Avx2> {
+        self.simd
     }
 
     /// The layout the tree is stored in.

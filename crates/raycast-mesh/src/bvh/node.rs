@@ -7,9 +7,13 @@
 //! times `1 + 2γ(3)`), written so that `0·inf = NaN` leaves the interval unchanged and
 //! `1/±0 = ±inf` is used as is (no clamping of `1/d`). The near and far plane rows per axis
 //! are chosen once per ray from the direction's signs ([`SlabRay`]). On x86_64 the test runs
-//! eight children at once in AVX2 (runtime-detected) or four at once in SSE, with the same
-//! operations in the same order as the scalar form (no FMA): the results are bit-identical.
+//! eight children at once in AVX2 (given the [`Avx2`] token that run-time detection
+//! creates) or four at once in SSE, with the same operations in the same order as the
+//! scalar form (no FMA): the results are bit-identical.
 use glam::Vec3A;
+#[cfg(target_arch = "x86_64")]
+use raycast_core::simd::Avx2;
+use raycast_core::simd::Simd;
 use raycast_core::{Aabb, gamma};
 
 /// Ize 2013: the far bound widened by the rounding of both bounds.
@@ -160,11 +164,12 @@ const ROWS: [[[usize; 3]; 4]; 8] = {
 /// What the walks and queries need of a node with `W` children.
 pub(crate) trait WideNode<const W: usize> {
     /// The robust slab test of every child: the entry distance per child and the mask of
-    /// children hit. `AVX2` selects eight-lane AVX2 kernels: only callers compiled with AVX2
-    /// enabled may pass true (the kernel is inlined into them). Otherwise the kernels run
-    /// four lanes at a time in SSE (the x86_64 baseline), with the same operations in the
-    /// same order as the scalar form, so the results are bit-identical to it.
-    fn intersect<const AVX2: bool>(&self, r: &SlabRay, t_max: f32) -> ([f32; W], u32);
+    /// children hit. With an [`Avx2`] proof from `simd` the kernels run eight lanes in AVX2
+    /// (one 256-bit operation each when inlined into code compiled with AVX2, as under
+    /// [`dispatch!`](raycast_core::dispatch)); otherwise four lanes at a time in SSE (the
+    /// x86_64 baseline). Both perform the scalar form's operations in the same order, so the
+    /// results are bit-identical to it.
+    fn intersect<S: Simd>(&self, simd: S, r: &SlabRay, t_max: f32) -> ([f32; W], u32);
     /// Per child: node index, first primitive slot of a leaf, or [`EMPTY_CHILD`]; and 0
     /// for inner or empty children, else the leaf's primitive count.
     fn refs(&self) -> (&[u32; W], &[u32; W]);
@@ -214,18 +219,19 @@ pub(crate) trait WideNode<const W: usize> {
 
 impl<const W: usize> WideNode<W> for Node<W> {
     #[inline(always)]
-    fn intersect<const AVX2: bool>(&self, r: &SlabRay, t_max: f32) -> ([f32; W], u32) {
+    fn intersect<S: Simd>(&self, simd: S, r: &SlabRay, t_max: f32) -> ([f32; W], u32) {
         #[cfg(target_arch = "x86_64")]
         {
-            if AVX2 && W.is_multiple_of(8) {
-                // SAFETY: AVX2 is only true in code compiled with AVX2 enabled, which runs
-                // only on CPUs that have it (the callers check at run time).
-                return unsafe { self.intersect_avx2_body(r, t_max) };
+            if let Some(avx2) = simd.avx2()
+                && W.is_multiple_of(8)
+            {
+                return self.intersect_avx2(avx2, r, t_max);
             }
             if W.is_multiple_of(4) {
                 return self.intersect_sse(r, t_max);
             }
         }
+        let _ = simd;
         self.intersect_scalar(r, t_max)
     }
     #[inline(always)]
@@ -319,23 +325,13 @@ impl<const W: usize> Node<W> {
         (t0, mask)
     }
 
-    /// [`Node::intersect_avx2_body`] as a function of its own (for tests).
-    #[cfg(all(test, target_arch = "x86_64"))]
-    #[target_feature(enable = "avx2")]
-    fn intersect_avx2(&self, r: &SlabRay, t_max: f32) -> ([f32; W], u32) {
-        // SAFETY: this function is compiled with AVX2.
-        unsafe { self.intersect_avx2_body(r, t_max) }
-    }
-
     /// [`WideNode::intersect`] in AVX, eight children per step (`W` a multiple of 8), with the
-    /// same operations as [`Node::intersect_sse`] (no FMA), hence the same results.
-    ///
-    /// # Safety
-    /// The CPU must support AVX2. Inline it only into functions compiled with AVX2 enabled
-    /// (the intrinsics are inlined only there).
+    /// same operations as [`Node::intersect_sse`] (no FMA), hence the same results. The
+    /// token proves the CPU has AVX2; the intrinsics become single instructions where this
+    /// is inlined into code compiled with AVX2 ([`dispatch!`](raycast_core::dispatch)).
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    unsafe fn intersect_avx2_body(&self, r: &SlabRay, t_max: f32) -> ([f32; W], u32) {
+    fn intersect_avx2(&self, _avx2: Avx2, r: &SlabRay, t_max: f32) -> ([f32; W], u32) {
         let (o, inv, t_min) = (r.o, r.inv, r.t_min);
         use std::arch::x86_64::{
             _CMP_LE_OQ, _mm256_cmp_ps, _mm256_loadu_ps, _mm256_max_ps, _mm256_min_ps,
@@ -344,7 +340,7 @@ impl<const W: usize> Node<W> {
         let mut t_near = [t_min; W];
         let mut mask = 0;
         let planes = self.planes.as_ptr();
-        // SAFETY: the caller guarantees AVX2. the ray's rows are below 6 and `c + 7 < W`, so
+        // SAFETY: the `Avx2` token proves the CPU has AVX2. The ray's rows are below 6 and `c + 7 < W`, so
         // the eight lanes each load and store touches are inside their arrays; unaligned
         // loads and stores have no alignment requirement.
         unsafe {
@@ -500,9 +496,9 @@ mod tests {
             {
                 let (ts, ms) = node.intersect_sse(&r, t_max);
                 assert_eq!((bits(ts), ms), (bits(t), mask), "SSE, o {o}, d {d}");
-                if std::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the CPU supports AVX2, checked just above.
-                    let (ta, ma) = unsafe { node.intersect_avx2(&r, t_max) };
+                if let Some(avx2) = Avx2::detect() {
+                    let (ta, ma) =
+                        raycast_core::dispatch!(Some(avx2), |s| node.intersect(s, &r, t_max));
                     assert_eq!((bits(ta), ma), (bits(t), mask), "AVX2, o {o}, d {d}");
                 }
             }

@@ -13,6 +13,9 @@
 //! encoded (infinite or NaN extents) makes the whole tree keep exact nodes.
 use glam::Vec3A;
 use raycast_core::Aabb;
+#[cfg(target_arch = "x86_64")]
+use raycast_core::simd::Avx2;
+use raycast_core::simd::{Portable, Simd};
 
 use super::node::{EMPTY_CHILD, Node, SlabRay, WideNode};
 
@@ -142,27 +145,17 @@ impl QNode {
     fn intersect_decoded(&self, r: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
         let mut n = Node::<8>::EMPTY;
         n.planes = self.planes();
-        let (t, mask) = n.intersect::<false>(r, t_max);
-        (t, mask & u32::from(self.valid))
-    }
-
-    /// [`QNode::intersect_avx2_body`] as a function of its own (for tests).
-    #[cfg(all(test, target_arch = "x86_64"))]
-    #[target_feature(enable = "avx2")]
-    fn intersect_avx2(&self, r: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
-        // SAFETY: this function is compiled with AVX2.
-        let (t, mask) = unsafe { self.intersect_avx2_body(r, t_max) };
+        let (t, mask) = n.intersect(Portable, r, t_max);
         (t, mask & u32::from(self.valid))
     }
 
     /// The AVX2 slab test with the planes decoded in registers: the same operations as
-    /// [`QNode::planes`] followed by [`WideNode::intersect`]'s kernel (no FMA).
-    ///
-    /// # Safety
-    /// The CPU must support AVX2. Inline it only into functions compiled with AVX2 enabled.
+    /// [`QNode::planes`] followed by [`WideNode::intersect`]'s kernel (no FMA). The token
+    /// proves the CPU has AVX2; the intrinsics become single instructions where this is
+    /// inlined into code compiled with AVX2 ([`dispatch!`](raycast_core::dispatch)).
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    unsafe fn intersect_avx2_body(&self, r: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
+    fn intersect_avx2(&self, _avx2: Avx2, r: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
         let (o, inv, t_min) = (r.o, r.inv, r.t_min);
         use std::arch::x86_64::{
             __m128i, _CMP_LE_OQ, _mm_loadl_epi64, _mm256_add_ps, _mm256_cmp_ps, _mm256_cvtepi32_ps,
@@ -170,7 +163,7 @@ impl QNode {
             _mm256_set1_ps, _mm256_storeu_ps, _mm256_sub_ps,
         };
         let mut t_near = [t_min; 8];
-        // SAFETY: the caller guarantees AVX2. Each row is 8 bytes, read by one 8-byte load;
+        // SAFETY: the `Avx2` token proves the CPU has AVX2. Each row is 8 bytes, read by one 8-byte load;
         // the store writes the 8 lanes of `t_near`.
         unsafe {
             let row = |r: usize| {
@@ -205,14 +198,13 @@ impl WideNode<8> for QNode {
     /// planes are decoded in registers, otherwise to an exact node first; both give the
     /// same answers.
     #[inline(always)]
-    fn intersect<const AVX2: bool>(&self, r: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
+    fn intersect<S: Simd>(&self, simd: S, r: &SlabRay, t_max: f32) -> ([f32; 8], u32) {
         #[cfg(target_arch = "x86_64")]
-        if AVX2 {
-            // SAFETY: AVX2 is only true in code compiled with AVX2 enabled, which runs only on
-            // CPUs that have it (the callers check at run time).
-            let (t, mask) = unsafe { self.intersect_avx2_body(r, t_max) };
+        if let Some(avx2) = simd.avx2() {
+            let (t, mask) = self.intersect_avx2(avx2, r, t_max);
             return (t, mask & u32::from(self.valid));
         }
+        let _ = simd;
         self.intersect_decoded(r, t_max)
     }
     #[inline(always)]
@@ -242,6 +234,7 @@ fn exponent(lo: f32, hi: f32) -> Option<i8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use raycast_core::simd::Avx2;
 
     /// Decoded boxes contain the exact ones; the AVX2 kernel, the decoded-node kernel and
     /// the exact slab test on the decoded planes agree bit for bit; every ray that hits an
@@ -282,7 +275,7 @@ mod tests {
                 let target = centre + Vec3A::new(next(), next(), next()) * scale;
                 let d = target - o;
                 let r = SlabRay::new(o, d.recip(), 0.0);
-                let (t_exact, m_exact) = exact.intersect::<false>(&r, f32::MAX);
+                let (t_exact, m_exact) = exact.intersect(Portable, &r, f32::MAX);
                 let (t, mask) = node.intersect_decoded(&r, f32::MAX);
                 assert_eq!(m_exact & !mask, 0, "an exact hit lost");
                 exact_hits += m_exact.count_ones();
@@ -291,10 +284,9 @@ mod tests {
                         assert!(t[k] <= t_exact[k]);
                     }
                 }
-                #[cfg(target_arch = "x86_64")]
-                if std::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the CPU supports AVX2, checked just above.
-                    let (ta, ma) = unsafe { node.intersect_avx2(&r, f32::MAX) };
+                if let Some(avx2) = Avx2::detect() {
+                    let (ta, ma) =
+                        raycast_core::dispatch!(Some(avx2), |s| node.intersect(s, &r, f32::MAX));
                     assert_eq!((ta.map(f32::to_bits), ma), (t.map(f32::to_bits), mask));
                 }
                 checked += 1;

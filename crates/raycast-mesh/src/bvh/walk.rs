@@ -5,19 +5,21 @@ use std::mem::MaybeUninit;
 
 use glam::Vec3A;
 
-use raycast_core::{Hit, Interval, Ray};
+use raycast_core::simd::{Portable, Simd};
+use raycast_core::{Hit, Interval, Ray, dispatch};
 
 use super::node::{SlabRay, WideNode};
 use super::{Bvh, Nodes};
 
 impl Bvh {
-    /// Walks the leaves the ray reaches in `range`, handing each to `leaves`. `AVX2` selects the eight-lane slab
-    /// kernel: pass true only from functions compiled with AVX2 enabled. `ORDERED` visits the nearest box
+    /// Walks the leaves the ray reaches in `range`, handing each to `leaves`, with the slab
+    /// kernels of `simd` (see [`WideNode::intersect`]). `ORDERED` visits the nearest box
     /// first and skips boxes beyond `t_max` (closest hit); without it the walk takes boxes
     /// in storage order (any hit, all hits).
     #[inline(always)]
-    pub(crate) fn traverse<const ORDERED: bool, const AVX2: bool>(
+    pub(crate) fn traverse<const ORDERED: bool, S: Simd>(
         &self,
+        simd: S,
         ray: &Ray,
         inv_dir: Vec3A,
         range: Interval,
@@ -27,7 +29,7 @@ impl Bvh {
             return;
         }
         if let Some(slab) = self.entry_ray(ray.origin, inv_dir, range) {
-            self.walk::<ORDERED, AVX2>(&slab, range, leaves);
+            self.walk::<ORDERED, S>(simd, &slab, range, leaves);
         }
     }
 
@@ -42,8 +44,9 @@ impl Bvh {
 
     /// [`Bvh::traverse`] for a ray from [`Bvh::entry_ray`].
     #[inline(always)]
-    pub(crate) fn walk<const ORDERED: bool, const AVX2: bool>(
+    pub(crate) fn walk<const ORDERED: bool, S: Simd>(
         &self,
+        simd: S,
         ray: &SlabRay,
         range: Interval,
         leaves: &mut impl Leaves,
@@ -57,60 +60,52 @@ impl Bvh {
         if self.flat {
             match &self.nodes {
                 Nodes::Empty => {}
-                Nodes::Bvh2(nodes) => root_only::<2, ORDERED, AVX2>(&nodes[0], ray, range, leaves),
-                Nodes::Wide(nodes) => root_only::<8, ORDERED, AVX2>(&nodes[0], ray, range, leaves),
-                Nodes::WideQ(nodes) => root_only::<8, ORDERED, AVX2>(&nodes[0], ray, range, leaves),
+                Nodes::Bvh2(nodes) => {
+                    root_only::<2, ORDERED, S>(simd, &nodes[0], ray, range, leaves)
+                }
+                Nodes::Wide(nodes) => {
+                    root_only::<8, ORDERED, S>(simd, &nodes[0], ray, range, leaves)
+                }
+                Nodes::WideQ(nodes) => {
+                    root_only::<8, ORDERED, S>(simd, &nodes[0], ray, range, leaves)
+                }
             }
             return;
         }
         let walk = Walk { ray: *ray, range };
         match &self.nodes {
             Nodes::Empty => {}
-            Nodes::Bvh2(nodes) => walk.run::<2, ORDERED, AVX2>(nodes, leaves),
-            Nodes::Wide(nodes) => walk.run::<8, ORDERED, AVX2>(nodes, leaves),
-            Nodes::WideQ(nodes) => walk.run::<8, ORDERED, AVX2>(nodes, leaves),
+            Nodes::Bvh2(nodes) => walk.run::<2, ORDERED, S>(simd, nodes, leaves),
+            Nodes::Wide(nodes) => walk.run::<8, ORDERED, S>(simd, nodes, leaves),
+            Nodes::WideQ(nodes) => walk.run::<8, ORDERED, S>(simd, nodes, leaves),
         }
     }
 
     /// The closest hit: `test(i, range)` intersects primitive `i` within `range` (which
     /// shrinks as hits are found). The walk runs the eight-lane AVX2 slab kernel where the
-    /// CPU has it (bit-identical to the portable one; `test` is compiled into it).
+    /// tree was built on a CPU that has it ([`Bvh::simd`]; bit-identical to the portable
+    /// one; `test` is compiled into it).
     pub fn closest(
         &self,
         ray: &Ray,
         range: Interval,
         test: impl FnMut(u32, Interval) -> Option<Hit>,
     ) -> Option<Hit> {
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.closest_avx2(ray, range, test) };
-        }
-        self.closest_with::<false>(ray, range, test)
+        dispatch!(self.simd, |s| self.closest_with(s, ray, range, test))
     }
 
-    /// [`Bvh::closest`] compiled with AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn closest_avx2(
-        &self,
-        ray: &Ray,
-        range: Interval,
-        test: impl FnMut(u32, Interval) -> Option<Hit>,
-    ) -> Option<Hit> {
-        self.closest_with::<true>(ray, range, test)
-    }
-
-    /// [`Bvh::closest`]; `AVX2` only from functions compiled with AVX2.
+    /// [`Bvh::closest`] with the kernels of `simd`.
     #[inline(always)]
-    fn closest_with<const AVX2: bool>(
+    fn closest_with<S: Simd>(
         &self,
+        simd: S,
         ray: &Ray,
         range: Interval,
         mut test: impl FnMut(u32, Interval) -> Option<Hit>,
     ) -> Option<Hit> {
         let mut best = None;
-        self.traverse::<true, AVX2>(
+        self.traverse::<true, S>(
+            simd,
             ray,
             ray.inv_dir(),
             range,
@@ -130,38 +125,23 @@ impl Bvh {
     }
 
     /// True when `test(i, range)` holds for some primitive; stops at the first one. AVX2
-    /// where the CPU has it, as [`Bvh::closest`].
+    /// where the tree was built on a CPU that has it, as [`Bvh::closest`].
     pub fn any(&self, ray: &Ray, range: Interval, test: impl FnMut(u32, Interval) -> bool) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.any_avx2(ray, range, test) };
-        }
-        self.any_with::<false>(ray, range, test)
+        dispatch!(self.simd, |s| self.any_with(s, ray, range, test))
     }
 
-    /// [`Bvh::any`] compiled with AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn any_avx2(
-        &self,
-        ray: &Ray,
-        range: Interval,
-        test: impl FnMut(u32, Interval) -> bool,
-    ) -> bool {
-        self.any_with::<true>(ray, range, test)
-    }
-
-    /// [`Bvh::any`]; `AVX2` only from functions compiled with AVX2.
+    /// [`Bvh::any`] with the kernels of `simd`.
     #[inline(always)]
-    fn any_with<const AVX2: bool>(
+    fn any_with<S: Simd>(
         &self,
+        simd: S,
         ray: &Ray,
         range: Interval,
         mut test: impl FnMut(u32, Interval) -> bool,
     ) -> bool {
         let mut found = false;
-        self.traverse::<false, AVX2>(
+        self.traverse::<false, S>(
+            simd,
             ray,
             ray.inv_dir(),
             range,
@@ -183,7 +163,8 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval, &mut Vec<Hit>),
     ) {
         let start = out.len();
-        self.traverse::<false, false>(
+        self.traverse::<false, Portable>(
+            Portable,
             ray,
             ray.inv_dir(),
             range,
@@ -230,14 +211,15 @@ pub(crate) fn fn_leaves<F: FnMut(u32, u32, &mut f32) -> bool>(f: F) -> FnLeaves<
 /// order until the visitor stops. No stack, no sorting network: the cost of a top level
 /// over a handful of objects is one node test.
 #[inline(always)]
-fn root_only<const W: usize, const ORDERED: bool, const AVX2: bool>(
+fn root_only<const W: usize, const ORDERED: bool, S: Simd>(
+    simd: S,
     root: &impl WideNode<W>,
     ray: &SlabRay,
     range: Interval,
     leaves: &mut impl Leaves,
 ) {
     let mut t_max = range.max;
-    let (t, mut mask) = root.intersect::<AVX2>(ray, t_max);
+    let (t, mut mask) = root.intersect(simd, ray, t_max);
     while mask != 0 {
         let mut k = mask.trailing_zeros() as usize;
         if ORDERED {
@@ -327,11 +309,11 @@ impl Walk {
     /// `t_max` never shrinks, so the children are neither sorted nor rechecked. Only nodes
     /// go on the stack: leaf children are tested as soon as their box is hit, after every
     /// leaf child hit (and, in large trees, every inner child hit) has been prefetched (so
-    /// their loads overlap). `AVX2` selects the eight-lane
-    /// slab kernel; only functions compiled with AVX2 pass true.
+    /// their loads overlap). `simd` picks the slab kernel (see [`WideNode::intersect`]).
     #[inline(always)]
-    fn run<const W: usize, const ORDERED: bool, const AVX2: bool>(
+    fn run<const W: usize, const ORDERED: bool, S: Simd>(
         &self,
+        simd: S,
         nodes: &[impl WideNode<W>],
         leaves_of: &mut impl Leaves,
     ) {
@@ -348,7 +330,7 @@ impl Walk {
             // Entered beyond the closest hit so far: nothing in it can be closer.
             if !(ORDERED && t_near > t_max) {
                 let node = &nodes[index as usize];
-                let (t, mask) = node.intersect::<AVX2>(&self.ray, t_max);
+                let (t, mask) = node.intersect(simd, &self.ray, t_max);
                 // Leaf and inner children hit, split by masks rather than by a branch per
                 // child (whose count varies from node to node and mispredicts).
                 let leaf_bits = node.leaf_mask();
