@@ -12,7 +12,8 @@
 
 pub use raycast_core as core;
 
-/// Implicit and parametric analytic shapes.
+/// The analytic shapes: planes, spheres, quadrics, disks, quads, cuboids, tori, implicit and
+/// parametric surfaces.
 #[cfg(feature = "shapes")]
 pub use raycast_shapes as shapes;
 

@@ -3,10 +3,11 @@
 //! face is the box's, flipped.
 
 use raycast_core::glam::{DVec3, Vec3A};
-use raycast_core::{Intersect, Interval, Ray};
+use raycast_core::{Aabb, Intersect, Interval, Ray};
 use raycast_csg::Csg;
 use raycast_fluid::{Fluid, FluidParams, read_particles};
 use raycast_shapes::{Cuboid, Sphere};
+use raycast_testkit::Rng;
 use std::path::PathBuf;
 
 type Solid = Box<dyn Intersect + Send + Sync>;
@@ -61,20 +62,9 @@ fn brute_first_root(ray: &Ray, t_max: f64, step: f64, g: &dyn Fn(DVec3) -> f64) 
     None
 }
 
-/// Deterministic pseudo-random numbers in [0, 1) (a 64-bit LCG; the test needs no more).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f32 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
-    }
-    fn in_box(&mut self, lo: Vec3A, hi: Vec3A) -> Vec3A {
-        lo + (hi - lo) * Vec3A::new(self.next(), self.next(), self.next())
-    }
+/// A uniform point of the box `lo..hi`, drawn from the testkit's seeded stream.
+fn in_box(rng: &mut Rng, lo: Vec3A, hi: Vec3A) -> Vec3A {
+    rng.in_box(&Aabb::new(lo, hi)).as_vec3a()
 }
 
 /// Rays from a sphere around the scene toward random points of the fluid's box; each
@@ -88,18 +78,18 @@ fn compare(
     let (lo, hi) = fluid_box;
     let c = 0.5 * (lo + hi);
     let radius = 2.0 * (hi - lo).length();
-    let mut rng = Lcg(seed);
+    let mut rng = Rng::new(seed);
     let mut hits = Vec::new();
     let (mut agree, mut misses) = (0, 0);
     for i in 0..400 {
         let dir = loop {
-            let v = rng.in_box(Vec3A::splat(-1.0), Vec3A::splat(1.0));
+            let v = in_box(&mut rng, Vec3A::splat(-1.0), Vec3A::splat(1.0));
             if v.length_squared() > 1e-2 && v.length_squared() <= 1.0 {
                 break v.normalize();
             }
         };
         let origin = c + dir * radius;
-        let target = rng.in_box(lo, hi);
+        let target = in_box(&mut rng, lo, hi);
         let ray = Ray::new(origin, (target - origin).normalize());
         let t_max = 2.0 * f64::from(radius);
         // One sixty-fourth of a cell: a crossing pair closer than that (a sheet thinner than

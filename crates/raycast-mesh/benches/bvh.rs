@@ -12,6 +12,7 @@ use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_mai
 use glam::Vec3A;
 use raycast_core::{Aabb, Intersect, Interval, Ray};
 use raycast_mesh::{BuildConfig, Mesh, MeshData, MeshOptions, subdivide};
+use raycast_testkit::Rng;
 
 const RAYS: usize = 1 << 14;
 
@@ -32,28 +33,7 @@ fn meshes() -> Vec<(&'static str, MeshData)> {
     ]
 }
 
-/// A deterministic generator (64-bit LCG, top bits).
-struct Lcg(u64);
-
-impl Lcg {
-    fn f32(&mut self) -> f32 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
-    }
-    fn unit(&mut self) -> Vec3A {
-        loop {
-            let v = Vec3A::new(self.f32(), self.f32(), self.f32()) * 2.0 - Vec3A::ONE;
-            if (1e-6..=1.0).contains(&v.length_squared()) {
-                return v.normalize();
-            }
-        }
-    }
-}
-
-fn primary(b: &Aabb, rng: &mut Lcg) -> Vec<(Ray, Interval)> {
+fn primary(b: &Aabb, rng: &mut Rng) -> Vec<(Ray, Interval)> {
     let r = 0.5 * b.extent().length();
     let eye = b.center() + Vec3A::new(0.3, 0.4, 1.0).normalize() * (2.7 * r);
     let fwd = (b.center() - eye).normalize();
@@ -75,13 +55,13 @@ fn primary(b: &Aabb, rng: &mut Lcg) -> Vec<(Ray, Interval)> {
 
 fn ray_sets(mesh: &Mesh) -> Vec<(&'static str, Vec<(Ray, Interval)>)> {
     let b = mesh.bounds();
-    let mut rng = Lcg(1);
+    let mut rng = Rng::new(1);
     let prim = primary(&b, &mut rng);
     let incoherent = (0..RAYS)
         .map(|_| {
             let o =
                 b.center() + b.extent() * 1.2 * (Vec3A::new(rng.f32(), rng.f32(), rng.f32()) - 0.5);
-            (Ray::new(o, rng.unit()), Interval::POSITIVE)
+            (Ray::new(o, rng.dir_f32()), Interval::POSITIVE)
         })
         .collect();
     let light = b.center() + Vec3A::new(1.0, 2.0, 1.5) * (0.5 * b.extent().length());

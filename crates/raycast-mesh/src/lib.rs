@@ -131,13 +131,9 @@ pub(crate) fn extend_zeroed(v: &mut Vec<f32>, n: usize) {
     v.resize(v.len() + n, 0.0);
 }
 
-/// A seeded 64-bit linear congruential stream for the unit tests (Knuth's MMIX constants).
+/// The unit tests' stream of 64-bit draws: the testkit's seeded [`raycast_testkit::Rng`].
 #[cfg(test)]
-pub(crate) fn test_stream(mut seed: u64) -> impl FnMut() -> u64 {
-    move || {
-        seed = seed
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        seed
-    }
+pub(crate) fn test_stream(seed: u64) -> impl FnMut() -> u64 {
+    let mut rng = raycast_testkit::Rng::new(seed);
+    move || rng.next_u64()
 }

@@ -544,11 +544,8 @@ mod tests {
         for accuracy in Accuracy::ALL {
             let build = BuildConfig::fast();
             let m = Mesh::new(subdivide(&data, 3), MeshOptions { accuracy, build }).unwrap();
-            let mut seed = 1u32;
-            let mut f = || {
-                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-                (seed >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
-            };
+            let mut rng = raycast_testkit::Rng::new(1);
+            let mut f = || rng.range(-1.0, 1.0);
             let mut hits = 0;
             for _ in 0..2000 {
                 let o = Vec3A::new(f(), f(), f()) * 2.0;

@@ -36,13 +36,8 @@ fn cloud() -> impl Strategy<Value = Vec<Vec3A>> {
         1usize..40,
     )
         .prop_map(|(c, spread, seed, n)| {
-            let mut s = seed;
-            let mut unit = move || {
-                s = s
-                    .wrapping_mul(6_364_136_223_846_793_005)
-                    .wrapping_add(1_442_695_040_888_963_407);
-                ((s >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
-            };
+            let mut rng = raycast_testkit::Rng::new(seed);
+            let mut unit = move || rng.range(-1.0, 1.0);
             let c = Vec3A::from_array(c);
             (0..n)
                 .map(|_| c + spread.abs() * Vec3A::new(unit(), unit(), unit()))

@@ -1108,12 +1108,11 @@ impl<'a, C: Conformance> Ctx<'a, C> {
     fn runner(&self, check: Check, cases: u32) -> TestRunner {
         // The run seed, the stream and the check, mixed (splitmix64's finaliser) so that
         // nearby streams and checks draw unrelated cases.
-        let mut z = self.run_seed
-            ^ self.cfg.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15)
-            ^ (check as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03);
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^= z >> 31;
+        let z = raycast_core::mix64(
+            self.run_seed
+                ^ self.cfg.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15)
+                ^ (check as u64 + 1).wrapping_mul(0xd1b5_4a32_d192_ed03),
+        );
         TestRunner::new(ProptestConfig {
             cases,
             // The run seed is printed instead (`Failure::replay`): a persisted case seed
