@@ -804,7 +804,7 @@ fn boxed(min: Vec3A, max: Vec3A) -> Solid {
     Box::new(Cuboid::new(min, max).unwrap())
 }
 
-/// The notes' cube minus sphere: the cube `[-1, 1]³` minus the ball of radius 1.3, whose
+/// A cube minus a sphere that pokes out of its faces: the cube `[-1, 1]³` minus the ball of radius 1.3, whose
 /// leaf runs the preset.
 fn cube_minus_sphere(a: Accuracy) -> Csg<Solid> {
     let ball: Solid = Box::new(sphere(Vec3A::ZERO, 1.3, a));

@@ -330,7 +330,8 @@ fn exr_aovs_match_the_analytic_sphere() {
         chan("object_id"),
     );
 
-    // The camera convention of issue 2, evaluated in f64.
+    // The camera convention of the `raycast-render` crate docs ("Camera convention"),
+    // evaluated in f64.
     let eye = [0.3f64, 0.8, 4.0];
     let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -489,7 +490,7 @@ fn variables_come_from_the_file_and_the_command_line() {
     assert!(
         ok(&raycast(&["info", s, "-D", "r=0.5"])).contains("0: sphere [-0.5000, -0.5000, -0.5000]")
     );
-    // The issue's command: the smaller sphere, rendered.
+    // A render with a variable overridden on the command line: the smaller sphere.
     let out = dir.join("out.exr");
     ok(&raycast(&[
         "render",

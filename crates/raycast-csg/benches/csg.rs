@@ -1,6 +1,6 @@
 //! `csg/{scene}/{csg,plain}`: rays per second through a CSG tree and through the same
 //! leaves as a plain closest-hit list (no CSG), so the cost of CSG is the ratio of the two.
-//! Scenes: the notes' cube minus sphere, and a balanced 16-leaf tree of spheres and boxes
+//! Scenes: a cube minus a sphere that pokes out of its faces, and a balanced 16-leaf tree of spheres and boxes
 //! (unions of pairs, then of pairs of pairs, four levels) spread over a 4×4 grid, so bounds
 //! pruning has work to skip. Rays: 4096 primary-like rays from a camera at z = 6 over the
 //! scene's extent, the same for both variants.
@@ -45,7 +45,7 @@ fn closest(list: &[Analytic], ray: &Ray) -> Option<f32> {
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("csg");
-    // The notes' cube minus sphere.
+    // A cube minus a sphere that pokes out of its faces.
     let cube: Analytic = Cuboid::new(Vec3A::splat(-1.0), Vec3A::ONE).unwrap().into();
     let ball: Analytic = Sphere::new(Vec3A::ZERO, 1.3).unwrap().into();
     let plain = [cube.clone(), ball.clone()];

@@ -1,8 +1,7 @@
 //! `raycast-csg` owns constructive solid geometry: union, intersection and difference of
 //! closed solids, n-ary union and intersection, nested to any depth, by merging the sorted
 //! boundary-crossing lists that every closed [`raycast_core::Intersect`] shape reports
-//! (Roth 1982, "Ray casting for modeling solids"; the shared reference notes, section
-//! "Constructive Solid Geometry"). A [`Csg`] node is itself an `Intersect`: it reports its
+//! (Roth 1982, "Ray casting for modeling solids"). A [`Csg`] node is itself an `Intersect`: it reports its
 //! own crossings, an inside test, bounds, and forwards `surface` to the leaf that made the
 //! hit through [`raycast_core::Hit::part`]. It depends on `raycast-core` only.
 //!

@@ -1,5 +1,5 @@
-//! CSG nodes on real shapes: the notes' cube minus sphere, rays from inside, the
-//! coincident-face rule on touching and flush solids, random trees of spheres and boxes
+//! CSG nodes on real shapes: a cube minus a sphere that pokes out of its faces, rays from
+//! inside, the coincident-face rule on touching and flush solids, random trees of spheres and boxes
 //! against a brute-force f64 answer, `contains` against the children's, and the testkit's
 //! conformance suite.
 
@@ -28,7 +28,7 @@ fn v(x: f32, y: f32, z: f32) -> Vec3A {
     Vec3A::new(x, y, z)
 }
 
-/// The notes' figure: a cube minus a sphere that pokes out of its faces.
+/// A cube minus a sphere that pokes out of its faces (the first solid of `scenes/csg.toml`).
 fn cube_minus_sphere() -> Csg<Solid> {
     Csg::difference(cube(-1.0, 1.0), ball(Vec3A::ZERO, 1.3)).unwrap()
 }

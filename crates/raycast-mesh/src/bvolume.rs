@@ -1,5 +1,5 @@
-//! Bounding volumes other than boxes, as the notes list them ("Alternatives: object-oriented
-//! boxes, k-DOPs, spheres"): [`BoundingSphere`] (Ritter 1990, "An Efficient Bounding
+//! Bounding volumes other than boxes (the usual alternatives are oriented boxes, k-DOPs and
+//! spheres; this module has the last two): [`BoundingSphere`] (Ritter 1990, "An Efficient Bounding
 //! Sphere", Graphics Gems I) and [`Kdop`], the intersection of `K` slabs `lo ≤ a·p ≤ hi`
 //! along fixed axes (Kay and Kajiya 1986, "Ray Tracing Complex Scenes"; 14- and 26-DOPs
 //! after Klosowski et al. 1998). [`Guarded`] puts one around an expensive object, so a ray

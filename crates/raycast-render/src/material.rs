@@ -1,7 +1,7 @@
 //! Surface materials and their BSDFs.
 //!
 //! The `phong` and `whitted` integrators shade [`Material::Phong`] with the Phong model
-//! (Phong 1975; notes, "Shading"): `L = k_a·A + Σ_lights L_i·(k_d·max(0, n·l) + k_s·max(0, r·v)^s)`
+//! (Phong 1975): `L = k_a·A + Σ_lights L_i·(k_d·max(0, n·l) + k_s·max(0, r·v)^s)`
 //! with `r` the mirror image of `l` about `n`. For the path tracer every material is a BSDF
 //! that can be evaluated, sampled and asked for the density of a direction
 //! ([`Material::eval`], [`Material::sample`], [`Material::pdf`]), in the local shading frame

@@ -1,8 +1,7 @@
 //! Cone with apex `(0, 0, h)` and base radius `r` at `z = 0`:
 //! `f = x² + y² − (r/h)²(h − z)² = 0` for `z_min ≤ z ≤ z_max` (default `0 ≤ z ≤ h`; a
-//! frustum below), `phi ≤ phi_max` (notes, "Parametric Surfaces, e.g., Disk, Cone";
-//! pbrt-v4's cone), open, or closed by caps (disks at `z_min` and, for a frustum, at
-//! `z_max`) into a solid, as the cylinder is. Expanded, `f` is the diagonal
+//! frustum below), `phi ≤ phi_max` (pbrt-v4's cone), open, or closed by caps (disks at
+//! `z_min` and, for a frustum, at `z_max`) into a solid, as the cylinder is. Expanded, `f` is the diagonal
 //! [`QForm`](crate::quadric) `M = diag(1, 1, −k)`, `b = (0, 0, kh)`, `c = −kh²` with
 //! `k = (r/h)²`; normals are `∇f` (away from the axis, out of the solid). At the apex
 //! `∇f = 0`: a ray through it gets the hit and, lacking a normal, the reversed ray direction

@@ -1,5 +1,5 @@
-//! Axis-aligned box `[min, max]` as a closed solid (the slab method of Kay & Kajiya 1986,
-//! notes "AABB - Intersection Test"): per axis `t = (bound − o)/d` in f64 (exact f32 inputs,
+//! Axis-aligned box `[min, max]` as a closed solid (the slab method of Kay & Kajiya 1986): per axis
+//! `t = (bound − o)/d` in f64 (exact f32 inputs,
 //! one rounding), entry = the largest near bound, exit = the smallest far bound. A zero
 //! direction component makes its slab the whole line when the origin lies within it
 //! (boundary included) and empty otherwise, so no `0·∞` appears. The face a hit lies on is

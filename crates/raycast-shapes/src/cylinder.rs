@@ -1,5 +1,5 @@
 //! Cylinder `x² + y² = r²` about the z axis for `z_min ≤ z ≤ z_max` and `phi ≤ phi_max`
-//! (notes, "Parametric Surfaces, e.g., Cylinder"; pbrt-v4 §6.3), open, or closed by two
+//! (pbrt-v4 §6.3), open, or closed by two
 //! caps (disks at `z_min` and `z_max`) into a solid. The side is the diagonal
 //! [`QForm`](crate::quadric) `M = diag(1, 1, 0)`, `c = −r²` (the `A = d_x² + d_y² = 0` of a ray
 //! along the axis falls out of the stable form as a miss of the side); the caps solve

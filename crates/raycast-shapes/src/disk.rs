@@ -1,5 +1,5 @@
-//! Disk at `z = h` with radius `r`, inner radius `r_i` and `phi ≤ phi_max` (notes,
-//! "Parametric Surfaces, e.g., Disk"; pbrt-v4 §6.4): `t = (h − o_z)/d_z`, kept where
+//! Disk at `z = h` with radius `r`, inner radius `r_i` and `phi ≤ phi_max` (pbrt-v4
+//! §6.4): `t = (h − o_z)/d_z`, kept where
 //! `r_i² ≤ x² + y² ≤ r²`. Open, normal `+z`. The plane's `t` is one f64 division of exact
 //! f32 inputs; the point's `z` is set to `h` exactly, so its error is the f32 rounding of `x`
 //! and `y` (and the smallest normal f32 on `z`, so rays leave it). A ray in the disk's plane

@@ -1,4 +1,4 @@
-//! Ellipsoid `(x/a)² + (y/b)² + (z/c)² = 1` (notes, "Quadrics"), a closed solid: the
+//! Ellipsoid `(x/a)² + (y/b)² + (z/c)² = 1`, a closed solid: the
 //! diagonal [`QForm`](crate::quadric) with `M = diag(1/a², 1/b², 1/c²)`, `c = −1`, solved and
 //! re-projected as every quadric is (see [`Quadric`](crate::Quadric) for the accuracy table;
 //! the hit point's error is the f32 rounding of its coordinates plus `γ64(64)·max(a, b, c)`).

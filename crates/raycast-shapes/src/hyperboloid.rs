@@ -1,5 +1,5 @@
 //! Hyperboloid `(x/a)² + (y/b)² − (z/c)² = 1` of one sheet, or `= −1` of two sheets, for
-//! `z_min ≤ z ≤ z_max`, `phi ≤ phi_max` (notes, "Quadrics"), open: the normal is
+//! `z_min ≤ z ≤ z_max`, `phi ≤ phi_max`, open: the normal is
 //! `∇f = 2(x/a², y/b², −z/c²)` of `f = (x/a)² + (y/b)² − (z/c)² ∓ 1` as written: away from
 //! the axis on one sheet, and on two sheets towards `z = 0` (out of each sheet's cup). The
 //! diagonal [`QForm`](crate::quadric)

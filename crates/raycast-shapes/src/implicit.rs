@@ -1,4 +1,4 @@
-//! Implicit surface `f(p) = 0` inside a box (notes, "Implicit Surfaces"), `f` a Rust
+//! Implicit surface `f(p) = 0` inside a box, `f` a Rust
 //! closure (f32) or an expression in `x, y, z` (parsed and differentiated by `exmex`,
 //! evaluated in f64). Root finding along the ray (Hart 1996, "Sphere tracing"; Press et al.,
 //! *Numerical Recipes* §9.2 for regula falsi):

@@ -1,5 +1,5 @@
-//! Parametric surface `S(u, v) = (f, g, h)(u, v)` over a rectangle of `(u, v)` (notes,
-//! "Parametric Surfaces"), `S` a Rust closure (f32) or three expressions in `u, v`
+//! Parametric surface `S(u, v) = (f, g, h)(u, v)` over a rectangle of `(u, v)`, `S` a Rust
+//! closure (f32) or three expressions in `u, v`
 //! (`exmex`, f64, differentiated analytically). Intersection solves the 3×3 non-linear
 //! system `S(u, v) − (o + t·d) = 0` by Newton's method (Kajiya 1982 / Toth 1985 style),
 //! Jacobian `[S_u, S_v, −d]` solved by Cramer's rule in f64, from starts seeded by a coarse

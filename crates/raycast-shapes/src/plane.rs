@@ -1,4 +1,4 @@
-//! Infinite plane `n·(p − r) = 0` (notes, "Implicit Surfaces"): `t = n·(r − o) / n·d`,
+//! Infinite plane `n·(p − r) = 0`: `t = n·(r − o) / n·d`,
 //! evaluated in f64 from the f32 inputs (products exact, three sums), so `t` is within
 //! `γ64(8)` of the exact root; the hit point is projected back onto the plane in f64 and its
 //! error is the f32 rounding of its coordinates (see `common::round_point`). A ray in the

@@ -1,5 +1,5 @@
 //! General quadric `pᵀQp = 0` for homogeneous `p = (x, y, z, 1)` and a symmetric 4×4 `Q`
-//! (notes, "Quadrics"; Hanrahan, "Ray-surface intersection", in Glassner, *An Introduction
+//! (Hanrahan, "Ray-surface intersection", in Glassner, *An Introduction
 //! to Ray Tracing*, 1989), clipped to a box. Every other quadric of this crate is one of
 //! these in its canonical frame and shares [`QForm`].
 //!

@@ -1,4 +1,4 @@
-//! Sphere `|p − c|² = r²` (notes, "Quadrics - Sphere"; pbrt-v4 §6.2), optionally partial:
+//! Sphere `|p − c|² = r²` (pbrt-v4 §6.2), optionally partial:
 //! kept where `z_min ≤ z − c_z ≤ z_max` and `phi = atan2(y − c_y, x − c_x) ≤ phi_max`.
 //!
 //! With `f = o − c`, the ray gives `a t² + 2h t + C = 0`, `a = d·d`, `h = f·d`,

@@ -1,6 +1,7 @@
 //! Property and extreme-case tests of every shape, one body per property instantiated for
 //! every shape by `shape_tests!` (glam's `impl_vec3_float_tests!` pattern). Each shape comes
-//! with its implicit function as written in issue 3, in f64, as the reference.
+//! with its implicit function as the crate docs' table of canonical definitions writes it,
+//! in f64, as the reference.
 
 use glam::{DMat3, DVec3, Vec2, Vec3, Vec3A};
 use proptest::prelude::*;

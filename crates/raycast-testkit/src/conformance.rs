@@ -34,19 +34,19 @@
 //! face, the move counted in `p_error`): the offset follows the normal of the face that was
 //! hit only, so a point left exactly on an edge starts a ray meant to go into the solid on
 //! the adjacent face's plane, where it may enter at `t = 0` — a real error, which the check
-//! reports. Found case by case for the built-in shapes (each is run with no skip):
+//! reports. How each built-in shape meets the check (each is run with no skip):
 //! - cuboid edges and corners: a ray spawned inward that heads out through the adjacent
-//!   face exits there at `t ≈ 0` (the check was wrong to reject it); one that heads in
-//!   along the adjacent face's plane entered it at `t = 0` (the spawning was wrong: points
-//!   now stay 4 ulps off the edges). E.g. from the corner `(2, −0.5, −2)` of
-//!   `[−1, −0.5, −2]..[2, 0.5, 1]` along `(−0.0141, −0.0071, 0)`, off the `+x` face, the ray
-//!   leaves through `−y` just past its origin;
-//! - closed cylinder rims: the same for the side and the caps; cap points rounded outside
-//!   the rim started inward rays outside the side, where they entered at `t ≈ 0` (the
-//!   spawning was wrong: cap points now stay inside the rim, side points off the rims);
+//!   face exits there at `t ≈ 0`, a crease crossing the check accepts; hit points stay 4
+//!   ulps off the edges, so a ray spawned inward along the adjacent face's plane starts
+//!   inside the face it left and cannot enter the neighbour at `t = 0`. E.g. from the
+//!   corner `(2, −0.5, −2)` of `[−1, −0.5, −2]..[2, 0.5, 1]` along `(−0.0141, −0.0071, 0)`,
+//!   off the `+x` face, the ray leaves through `−y` just past its origin;
+//! - closed cylinder rims: the same for the side and the caps; cap points stay inside the
+//!   rim and side points off the rims, so an inward ray never starts outside the side
+//!   (where it would enter at `t ≈ 0`);
 //! - closed cone and closed paraboloid rims (base, frustum top, bowl rim, a cut bowl's
-//!   bottom): the same crease between the side and a cap, with the same fix (the apex and
-//!   the vertex carry no cap and are left alone);
+//!   bottom): the same crease between the side and a cap, kept the same way (the apex and
+//!   the vertex carry no cap and need nothing);
 //! - disk edges, open cone rims and the cuts of partial shapes: open boundaries of one
 //!   smooth surface, no crease; the offset along the one normal suffices (the plane is left
 //!   by at least one ulp);

@@ -1,6 +1,6 @@
 //! Unidirectional path tracing of the rendering equation
 //! `L(p, ω_o) = L_e + ∫ f(p, ω_i, ω_o) L(p, ω_i) |cos θ_i| dω_i` (Kajiya 1986; pbrt-v4
-//! §13.4; notes, "The rendering equation"). At every vertex:
+//! §13.4). At every vertex:
 //! - emission seen along the path is added, weighted against light sampling by the power
 //!   heuristic (Veach 1997 §9.2) with the density light sampling would have had;
 //! - next-event estimation: one light chosen uniformly among the point/spot/directional

@@ -1,4 +1,4 @@
-//! Whitted ray tracing (Whitted 1980; notes, "Recursive ray tracing"): Phong shading from
+//! Whitted ray tracing (Whitted 1980): Phong shading from
 //! the point, spot, directional and area lights at diffuse surfaces, perfect mirror reflection, and
 //! at glass both the reflected and the refracted ray weighted by the exact Fresnel
 //! reflectance (total internal reflection sends everything back), with Beer–Lambert
