@@ -5,8 +5,9 @@
 //!   pinhole;
 //! - `compiled/bunny75k`: one mesh object through `Scene` against `raycast-mesh`'s `Mesh`
 //!   used directly;
-//! - `scene/compile/{spheres10000,default,cornell}`: compiling the 10,000-sphere scene, the
-//!   default scene and the Cornell box.
+//! - `scene/compile/{spheres10000,default,cornell,showcase}`: compiling the 10,000-sphere
+//!   scene, the default scene, the Cornell box and the showcase (the scenes the `render`
+//!   bench renders are the default scene and the showcase).
 //!
 //! Figures (ratios) are in BENCHMARKS.md, "The scene compiler".
 
@@ -133,10 +134,10 @@ fn benches(c: &mut Criterion) {
     g.bench_function("spheres10000", |b| {
         b.iter(|| black_box(Scene::parse(&text, "spheres", dir).unwrap()))
     });
-    // The default scene as the CLI embeds it, and the Cornell box (eight objects, two
-    // mesh files read from disk each time).
+    // The default scene as the CLI embeds it, the Cornell box (eight objects, two mesh
+    // files read from disk each time) and the showcase.
     let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
-    for name in ["default", "cornell"] {
+    for name in ["default", "cornell", "showcase"] {
         let file = scenes.join(format!("{name}.toml"));
         let text = std::fs::read_to_string(&file).unwrap();
         g.bench_function(name, |b| {

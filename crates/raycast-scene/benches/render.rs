@@ -1,5 +1,6 @@
-//! Scene compile time and render throughput on the embedded default scene and the showcase.
-//! Groups: `scene/compile/{scene}`, `render/{integrator}/{scene}` (160×100, 1 spp, all cores).
+//! Render throughput on the embedded default scene and the showcase:
+//! `render/{integrator}/{scene}` (160×100, 1 spp, all cores). Their compile times are
+//! `scene/compile/{scene}` of the `compiled` bench.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use raycast_render::{Integrator, render};
@@ -13,13 +14,6 @@ const SCENES: [(&str, &str); 2] = [
 
 fn benches(c: &mut Criterion) {
     let scenes_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
-    let mut g = c.benchmark_group("scene/compile");
-    for (name, text) in SCENES {
-        g.bench_function(name, |b| {
-            b.iter(|| Scene::parse(text, name, &scenes_dir).unwrap())
-        });
-    }
-    g.finish();
     for integrator in Integrator::ALL {
         let mut g = c.benchmark_group(format!("render/{}", integrator.name()));
         for (name, text) in SCENES {
