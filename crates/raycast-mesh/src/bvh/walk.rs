@@ -318,9 +318,10 @@ impl Walk {
         leaves_of: &mut impl Leaves,
     ) {
         let mut t_max = self.range.max;
-        // Prefetching inner nodes pays only when the tree is far from cache (BENCHMARKS.md:
-        // −21 % throughput without it on the 1.2M bunny, +9 % on the 75k bunny's primary
-        // rays, whose nodes the cache already holds).
+        // Prefetching inner nodes pays only when the tree is far from cache
+        // (docs/benchmarks-history.md, "Every change, with what it gained": −21 % throughput
+        // without it on the 1.2M bunny, +9 % on the 75k bunny's primary rays, whose nodes the
+        // cache already holds).
         let prefetch_nodes = size_of_val(nodes) >= PREFETCH_NODES_MIN_BYTES;
         let prefetch_leaves = size_of_val(nodes) >= PREFETCH_LEAVES_MIN_BYTES;
         let mut stack = Stack::new();
