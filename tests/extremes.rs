@@ -11,7 +11,7 @@
 
 use raycast::core::{Accuracy, Crossings, Intersect, Interval, Ray, Transform};
 use raycast::csg::Csg;
-use raycast::mesh::bvh::{BuildConfig, Bvh};
+use raycast::mesh::{BuildConfig, Bvh};
 use raycast::mesh::{Mesh, MeshData, MeshOptions, Triangle};
 use raycast::shapes::{Cone, Cuboid, Cylinder, Disk, Plane, Quad, Sphere};
 use raycast_core::glam::{DVec3, Vec3A};

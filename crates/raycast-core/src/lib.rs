@@ -74,9 +74,13 @@ pub use pinhole::{Pinhole, PinholeError};
 pub use ray::Ray;
 pub use sampling::{
     Frame, SampleShape, ShapeSample, UNIFORM_SPHERE_PDF, area_to_solid_angle, concentric_disk,
-    cosine_hemisphere, mix64, power_heuristic, sin_cos_octant, splitmix64, uniform_cone,
-    uniform_sphere, uniform_triangle,
+    cosine_hemisphere, power_heuristic, uniform_cone, uniform_sphere, uniform_triangle,
 };
+// The one 64-bit mix of the workspace, shared by the renderer's sampler, the mesh builder's
+// jitter and the testkit's seeds (one implementation of each numeric helper); public for
+// those crates, not part of the API a user needs.
+#[doc(hidden)]
+pub use sampling::{mix64, splitmix64};
 pub use transform::{Transform, TransformError};
 
 /// glam, re-exported so users name the same vector types.

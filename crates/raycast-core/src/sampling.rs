@@ -40,7 +40,7 @@ pub fn uniform_cone(u: Vec2, cos_max: f32) -> Vec3A {
 /// call and no branch, where a general `sin_cos` reduces arguments of any size.
 #[inline]
 #[must_use]
-pub fn sin_cos_octant(x: f32) -> (f32, f32) {
+pub(crate) fn sin_cos_octant(x: f32) -> (f32, f32) {
     let z = x * x;
     let sin = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * x + x;
     let cos = ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0;
@@ -49,7 +49,7 @@ pub fn sin_cos_octant(x: f32) -> (f32, f32) {
 
 /// A point on the unit disk, uniform by area, by Shirley and Chiu's concentric map (pbrt-v4
 /// §A.5.1), which keeps strata compact. Its angle is `π/4·(y/x)` or `π/2 − π/4·(x/y)`,
-/// within an octant of an axis, so [`sin_cos_octant`] gives its sine and cosine.
+/// within an octant of an axis, so Cephes' octant polynomials (`sin_cos_octant`) give its sine and cosine.
 #[inline]
 #[must_use]
 pub fn concentric_disk(u: Vec2) -> Vec2 {

@@ -54,7 +54,7 @@
 //! exact, so block, sub-block and cell boundaries agree bit for bit. Zero direction components, rays in faces, along edges and through vertices
 //! give no NaN, no gaps and no repeated cell.
 
-pub mod cell;
+mod cell;
 pub mod dda;
 mod error;
 mod fluid;
@@ -62,6 +62,10 @@ mod grid;
 mod read;
 
 pub use cell::{CellRoot, Method};
+// The per-cell cubic and its root finders, public for the crate's integration tests (which
+// check them against f64 references); the walk is the API.
+#[doc(hidden)]
+pub use cell::{U_TOL, all_roots, cell_cubic, eval, first_root};
 pub use error::{FluidError, ReadError};
 pub use fluid::{Fluid, FluidLoadError, FluidParams, WalkStats};
 pub use grid::{

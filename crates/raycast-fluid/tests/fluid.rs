@@ -5,11 +5,11 @@
 use glam::{DVec3, I64Vec3, Vec2, Vec3, Vec3A};
 use proptest::prelude::*;
 use raycast_core::{Crossings, Intersect, Interval, Ray};
-use raycast_fluid::cell::{Method, cell_cubic, eval, first_root};
 use raycast_fluid::{
     CubicSpline, DensityGrid, Fluid, FluidParams, Format, ReadError, Volume, parse_particles,
     profile, read_particles,
 };
+use raycast_fluid::{Method, cell_cubic, eval, first_root};
 use raycast_testkit::fluid::{ParticleSet, arb_particle_set};
 use raycast_testkit::{Check, Config, Conformance, check_conformance};
 use std::path::PathBuf;

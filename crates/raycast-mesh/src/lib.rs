@@ -35,17 +35,17 @@
 //! ```
 
 mod batch;
-pub mod bvh;
+mod bvh;
 pub mod bvolume;
 mod data;
 mod hugepage;
 mod instance;
-pub mod load;
+mod load;
 mod mesh;
 mod packed;
 mod sample;
 mod subdivide;
-pub mod triangle;
+mod triangle;
 
 pub use batch::{BatchError, trace_batch};
 pub use bvh::{
@@ -61,7 +61,10 @@ pub use load::load_file;
 pub use mesh::{Mesh, MeshOptions};
 pub use sample::TriangleLight;
 pub use subdivide::subdivide;
-pub use triangle::Triangle;
+pub use triangle::{
+    PreparedRay, Triangle, barycentric_point, geometric_normal, intersect_moller_trumbore,
+    intersect_triangle, intersect_watertight,
+};
 
 /// `f(0), f(1), …, f(n − 1)`, on rayon's threads with the `parallel` feature. The vector's
 /// storage is advised for huge pages (see [`hugepage`]): first touching fresh memory in

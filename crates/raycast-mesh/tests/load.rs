@@ -3,7 +3,7 @@
 #![cfg(all(feature = "obj", feature = "gltf"))]
 
 use glam::{Vec2, Vec3A};
-use raycast_mesh::load::load_file;
+use raycast_mesh::load_file;
 use raycast_mesh::{
     CameraProjection, GltfMaterial, LoadedFile, MeshError, MtlMaterial, PunctualKind,
     SurfaceMaterial, TextureSource, UvOrigin,

@@ -7,11 +7,11 @@ use std::sync::Arc;
 use glam::{Vec3, Vec3A};
 use proptest::prelude::*;
 use raycast_core::{Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, Transform, gamma};
-use raycast_mesh::triangle::{PreparedRay, intersect_moller_trumbore, intersect_watertight};
 use raycast_mesh::{
     BuildConfig, Bvh, InstanceSet, Layout, Mesh, MeshData, MeshInstance, MeshOptions, Triangle,
     WideConversion,
 };
+use raycast_mesh::{PreparedRay, intersect_moller_trumbore, intersect_watertight};
 
 use raycast_testkit::Rng;
 

@@ -1,12 +1,5 @@
-//! Lights with extent: area lights (emissive shapes sampled through
-//! [`raycast_core::SampleShape`]) and the environment that rays leaving the scene see —
-//! constant radiance, or an equirectangular map importance-sampled by a piecewise-constant
-//! 2D distribution (pbrt-v4 §A.5.3 and §12.5.2) — and [`Texture`], an RGB image looked up by
-//! surface uv.
-//!
-//! Equirectangular convention (`y` up): a direction `d` maps to
-//! `u = ½ + atan2(d.x, −d.z)/2π`, `v = acos(d.y)/π` (row 0 is the zenith, the image centre
-//! looks along `−z`). Map texels are linear RGB times `scale`.
+//! Lights with extent: area lights and the environment (the crate docs, "Area lights and
+//! the environment", give the conventions).
 
 use crate::ObjectId;
 use glam::{Vec2, Vec3, Vec3A};

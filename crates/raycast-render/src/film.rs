@@ -12,7 +12,7 @@
 //! [`crate::merge`] knows where each piece goes.
 //!
 //! Every image is written to a temporary file beside the target, flushed to disk and then
-//! renamed over it ([`write_atomically`]): a render that fails or is killed while writing
+//! renamed over it (`write_atomically`): a render that fails or is killed while writing
 //! never leaves a half-written file where the last good one was.
 
 use glam::Vec3;
@@ -153,7 +153,7 @@ impl ToneMap {
 /// The sRGB transfer function on `[0, 1]`.
 #[inline]
 #[must_use]
-pub fn srgb_oetf(y: f32) -> f32 {
+pub(crate) fn srgb_oetf(y: f32) -> f32 {
     if y <= 0.003_130_8 {
         12.92 * y
     } else {
@@ -552,21 +552,6 @@ impl Film {
     }
 }
 
-/// Writes `path` through `write`, atomically: the bytes go to a new temporary file in the
-/// same folder (`.NAME.PID.N.tmp`: hidden, and not ending in the target's extension, so
-/// a `*.exr` pattern never picks it up), which is flushed and synced to disk and then
-/// renamed over `path` (a rename within one file system replaces the target in one step,
-/// POSIX `rename(2)`). When `write` fails, or anything before the rename does, the
-/// temporary file is removed and whatever `path` held before is untouched. A process
-/// killed while writing cannot remove its temporary file; the next write of the same
-/// `path` removes those of processes that no longer run.
-pub fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<(), ImageError>,
-) -> Result<(), ImageError> {
-    write_staged(path, write)
-}
-
 /// Removes the temporary files `PREFIX PID.N.tmp` beside `path` that a process killed
 /// while writing left behind: those whose process no longer runs (`/proc/PID` is gone;
 /// where there is no `/proc`, nothing is removed).
@@ -598,8 +583,15 @@ fn sweep_dead_temporaries(path: &Path, prefix: &std::ffi::OsStr) {
     }
 }
 
-/// [`write_atomically`], for the writers of this crate.
-pub(crate) fn write_staged(
+/// Writes `path` through `write`, atomically: the bytes go to a new temporary file in the
+/// same folder (`.NAME.PID.N.tmp`: hidden, and not ending in the target's extension, so
+/// a `*.exr` pattern never picks it up), which is flushed and synced to disk and then
+/// renamed over `path` (a rename within one file system replaces the target in one step,
+/// POSIX `rename(2)`). When `write` fails, or anything before the rename does, the
+/// temporary file is removed and whatever `path` held before is untouched. A process
+/// killed while writing cannot remove its temporary file; the next write of the same
+/// `path` removes those of processes that no longer run.
+pub(crate) fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<(), ImageError>,
 ) -> Result<(), ImageError> {

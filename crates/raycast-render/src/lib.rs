@@ -9,9 +9,20 @@
 //! `cast` and `normals` are debug views; `phong` shades with the Phong model and shadow
 //! rays; `whitted` adds mirror reflection and Fresnel-weighted refraction; `path` is an
 //! unbiased path tracer (next-event estimation with the power heuristic, BSDF importance
-//! sampling, Russian roulette, area lights and the environment). See [`material`] for the
-//! BSDFs and [`emitter`] for area lights and the environment. `whitted` and `path` stop at
-//! [`PathSettings::max_depth`], counted as Mitsuba 3 counts it.
+//! sampling, Russian roulette, area lights and the environment). See [`Material`] for the
+//! BSDFs and the next section for area lights and the environment. `whitted` and `path`
+//! stop at [`PathSettings::max_depth`], counted as Mitsuba 3 counts it.
+//!
+//! # Area lights and the environment
+//! Lights with extent: [`AreaLight`]s (emissive shapes sampled through
+//! [`raycast_core::SampleShape`]) and the [`Environment`] that rays leaving the scene see —
+//! constant radiance, or an equirectangular map importance-sampled by a piecewise-constant
+//! 2D distribution (pbrt-v4 §A.5.3 and §12.5.2) — and [`Texture`], an RGB image looked up by
+//! surface uv.
+//!
+//! Equirectangular convention (`y` up): a direction `d` maps to
+//! `u = ½ + atan2(d.x, −d.z)/2π`, `v = acos(d.y)/π` (row 0 is the zenith, the image centre
+//! looks along `−z`). Map texels are linear RGB times `scale`.
 //!
 //! # Camera convention
 //! Every test and every comparison with other renderers depends on it:
@@ -45,7 +56,7 @@
 //! Images are written by strips of rows as the render finishes them ([`render_to`],
 //! [`write_image`]; EXR scan lines in increasing line order, so an image's bytes depend
 //! only on its pixels), to a temporary file beside the target that is renamed into place
-//! when whole ([`write_atomically`]).
+//! when whole (`write_atomically`).
 //!
 //! # Sampling, filters, time limits and determinism
 //! Sample `k` of pixel `(i, j)` draws every number it uses from its own [`Sampler`] stream,
@@ -131,12 +142,12 @@
 //! ```
 
 mod camera;
-pub mod emitter;
+mod emitter;
 mod film;
 mod geometry;
 mod integrator;
 mod light;
-pub mod material;
+mod material;
 mod merge;
 mod render;
 mod sampler;
@@ -146,12 +157,12 @@ mod world;
 
 pub use camera::{Camera, CameraError, Projection};
 pub use emitter::{AreaLight, EnvMap, Environment, Texture, TextureError};
-pub use film::{
-    Aov, AovSample, Curve, Film, ImageError, ToneMap, Window, srgb_oetf, write_atomically,
-};
+pub use film::{Aov, AovSample, Curve, Film, ImageError, ToneMap, Window};
 pub use geometry::{DynShape, ObjectId, ObjectList, SceneGeometry};
 pub use light::{Incident, Light, LightError};
-pub use material::{BsdfSample, Material, MaterialError, Phong};
+pub use material::{
+    BsdfSample, Material, MaterialError, Phong, fresnel_dielectric, reflect, refract,
+};
 #[cfg(feature = "exr")]
 pub use merge::merge_exr;
 pub use merge::{MergeError, Merged, merge_films, split_bound};

@@ -1,27 +1,4 @@
-//! Surface materials and their BSDFs.
-//!
-//! The `phong` and `whitted` integrators shade [`Material::Phong`] with the Phong model
-//! (Phong 1975): `L = k_a·A + Σ_lights L_i·(k_d·max(0, n·l) + k_s·max(0, r·v)^s)`
-//! with `r` the mirror image of `l` about `n`. For the path tracer every material is a BSDF
-//! that can be evaluated, sampled and asked for the density of a direction
-//! ([`Material::eval`], [`Material::sample`], [`Material::pdf`]), in the local shading frame
-//! (`z` along the outward shading normal, pbrt-v4 §9.1):
-//! - Lambert: `f = ρ/π`, cosine-weighted sampling (pbrt-v4 §9.2).
-//! - Modified Phong (Lafortune and Willems 1994): `f = k_d/π + k_s·(s + 2)/(2π)·cos^s α`, `α`
-//!   between `ω_i` and the mirror direction of `ω_o`; energy-conserving when
-//!   `k_d + k_s ≤ 1`, so larger coefficients are scaled down to that for path tracing.
-//!   Sampled by choosing the diffuse or the specular lobe by their weights, the lobe by
-//!   `cos^s α` (density `(s + 1)/(2π)·cos^s α`).
-//! - Mirror: a perfect specular reflector of reflectance `R` (a delta BSDF).
-//! - Glass: a smooth dielectric interface with the exact unpolarised Fresnel reflectance
-//!   (pbrt-v4 §9.3, `FrDielectric`), total internal reflection past the critical angle, and
-//!   refraction by Snell's law; reflection is chosen with probability `F`. Radiance is scaled
-//!   by `1/η²` on refraction (pbrt-v4 §9.5.2). The integrator applies Beer–Lambert
-//!   absorption `exp(−σ_a·d)` over the length `d` of each path segment inside.
-//! - Emissive: reflects nothing; emits radiance `L_e` from the side its geometric normal
-//!   faces (one-sided, as Mitsuba's and pbrt's area lights).
-//!
-//! Lambert and Phong surfaces are two-sided: the frame turns to the side `ω_o` is on.
+//! Surface materials and their BSDFs (the [`Material`] docs give each one).
 
 use glam::{Vec2, Vec3, Vec3A};
 use raycast_core::{Frame, cosine_hemisphere};
@@ -94,6 +71,29 @@ impl Phong {
 }
 
 /// A surface material.
+///
+/// The `phong` and `whitted` integrators shade [`Material::Phong`] with the Phong model
+/// (Phong 1975): `L = k_a·A + Σ_lights L_i·(k_d·max(0, n·l) + k_s·max(0, r·v)^s)`
+/// with `r` the mirror image of `l` about `n`. For the path tracer every material is a BSDF
+/// that can be evaluated, sampled and asked for the density of a direction
+/// ([`Material::eval`], [`Material::sample`], [`Material::pdf`]), in the local shading frame
+/// (`z` along the outward shading normal, pbrt-v4 §9.1):
+/// - Lambert: `f = ρ/π`, cosine-weighted sampling (pbrt-v4 §9.2).
+/// - Modified Phong (Lafortune and Willems 1994): `f = k_d/π + k_s·(s + 2)/(2π)·cos^s α`, `α`
+///   between `ω_i` and the mirror direction of `ω_o`; energy-conserving when
+///   `k_d + k_s ≤ 1`, so larger coefficients are scaled down to that for path tracing.
+///   Sampled by choosing the diffuse or the specular lobe by their weights, the lobe by
+///   `cos^s α` (density `(s + 1)/(2π)·cos^s α`).
+/// - Mirror: a perfect specular reflector of reflectance `R` (a delta BSDF).
+/// - Glass: a smooth dielectric interface with the exact unpolarised Fresnel reflectance
+///   (pbrt-v4 §9.3, `FrDielectric`), total internal reflection past the critical angle, and
+///   refraction by Snell's law; reflection is chosen with probability `F`. Radiance is scaled
+///   by `1/η²` on refraction (pbrt-v4 §9.5.2). The integrator applies Beer–Lambert
+///   absorption `exp(−σ_a·d)` over the length `d` of each path segment inside.
+/// - Emissive: reflects nothing; emits radiance `L_e` from the side its geometric normal
+///   faces (one-sided, as Mitsuba's and pbrt's area lights).
+///
+/// Lambert and Phong surfaces are two-sided: the frame turns to the side `ω_o` is on.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum Material {

@@ -13,7 +13,7 @@
 //!
 //! [`ExrRows`] reads such a file back block by block, in the same order.
 
-use crate::film::{Aov, Film, ImageError, ToneMap, Window, write_staged};
+use crate::film::{Aov, Film, ImageError, ToneMap, Window, write_atomically};
 use std::io::Write;
 use std::path::Path;
 
@@ -116,7 +116,7 @@ pub fn write_image<T, E: From<ImageError>>(
 ) -> Result<T, E> {
     let format = format_of(path, spec)?;
     let (mut value, mut failure, mut fill) = (None, None, Some(fill));
-    let written = write_staged(path, |file| {
+    let written = write_atomically(path, |file| {
         let mut run = |sink: &mut StripSink<'_>| match fill.take().map(|f| f(sink)) {
             Some(Ok(v)) => {
                 value = Some(v);
