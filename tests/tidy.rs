@@ -153,6 +153,14 @@ fn packages() -> Vec<(String, PathBuf)> {
 /// The raycast crates a manifest names, as `(dev, name)`: `dev` for `[dev-dependencies]`,
 /// otherwise a library (or build) dependency, target-specific tables included.
 fn raycast_dependencies(manifest: &str) -> Vec<(bool, String)> {
+    dependencies(manifest)
+        .into_iter()
+        .filter(|(_, key)| key == "raycast" || key.starts_with("raycast-"))
+        .collect()
+}
+
+/// Every dependency a manifest names, as [`raycast_dependencies`] does.
+fn dependencies(manifest: &str) -> Vec<(bool, String)> {
     let mut out = Vec::new();
     let mut section = None;
     for line in manifest.lines().map(str::trim) {
@@ -174,9 +182,7 @@ fn raycast_dependencies(manifest: &str) -> Vec<(bool, String)> {
             .chars()
             .take_while(|c| c.is_ascii_alphanumeric() || *c == '-' || *c == '_')
             .collect();
-        if (key == "raycast" || key.starts_with("raycast-"))
-            && line[key.len()..].trim_start().starts_with(['=', '.'])
-        {
+        if !key.is_empty() && line[key.len()..].trim_start().starts_with(['=', '.']) {
             out.push((dev, key));
         }
     }
@@ -281,5 +287,32 @@ fn unsafe_only_where_allowed_and_each_block_says_why() {
             seen.iter().any(|s| s == name),
             "{name} no longer uses `{kw}`: take it off UNSAFE_CRATES and ARCHITECTURE.md"
         );
+    }
+}
+
+/// ARCHITECTURE.md: `raycast-core`'s only dependencies are glam, smallvec and thiserror, and
+/// serde and the scene-file formats live in `raycast-scene` (and in the mesh loaders'
+/// own dependencies), nowhere else.
+#[test]
+fn core_stays_small_and_serde_stays_in_the_scene_crate() {
+    for (name, dir) in packages() {
+        let manifest = std::fs::read_to_string(dir.join("Cargo.toml")).unwrap();
+        for (is_dev, dep) in dependencies(&manifest) {
+            if is_dev {
+                continue;
+            }
+            if name == "raycast-core" {
+                assert!(
+                    ["glam", "smallvec", "thiserror"].contains(&dep.as_str()),
+                    "raycast-core depends on {dep}: ARCHITECTURE.md allows glam, smallvec and thiserror only"
+                );
+            }
+            if ["serde", "serde_json", "toml"].contains(&dep.as_str()) {
+                assert!(
+                    name == "raycast-scene",
+                    "{name} depends on {dep}: serde and scene formats live in raycast-scene"
+                );
+            }
+        }
     }
 }
