@@ -11,7 +11,7 @@
 
 use raycast::core::{Accuracy, Crossings, Intersect, Interval, Ray, Transform};
 use raycast::csg::Csg;
-use raycast::mesh::bvh::{BuildConfig, Bvh};
+use raycast::mesh::{BuildConfig, Bvh};
 use raycast::mesh::{Mesh, MeshData, MeshOptions, Triangle};
 use raycast::shapes::{Cone, Cuboid, Cylinder, Disk, Plane, Quad, Sphere};
 use raycast_core::glam::{DVec3, Vec3A};
@@ -804,7 +804,7 @@ fn boxed(min: Vec3A, max: Vec3A) -> Solid {
     Box::new(Cuboid::new(min, max).unwrap())
 }
 
-/// The notes' cube minus sphere: the cube `[-1, 1]³` minus the ball of radius 1.3, whose
+/// A cube minus a sphere that pokes out of its faces: the cube `[-1, 1]³` minus the ball of radius 1.3, whose
 /// leaf runs the preset.
 fn cube_minus_sphere(a: Accuracy) -> Csg<Solid> {
     let ball: Solid = Box::new(sphere(Vec3A::ZERO, 1.3, a));

@@ -5,8 +5,9 @@
 //! [`roots`] shared by the geometry crates, the sampling warps and the [`SampleShape`]
 //! interface of area lights, and the
 //! [`Intersect`] trait that every geometry crate implements (closest hit, any hit, all
-//! boundary crossings, bounds, inside test), and a [`Pinhole`] ray generator for tracing
-//! an image's rays without a renderer. It knows nothing of files, serde or threads.
+//! boundary crossings, bounds, inside test), a [`Pinhole`] ray generator for tracing
+//! an image's rays without a renderer, and the instruction-set tokens of [`simd`] that the
+//! SIMD kernels of the other crates take as proof that the CPU has what they run. It knows nothing of files, serde or threads.
 //!
 //! ```
 //! use raycast_core::{Aabb, Hit, Interval, Intersect, NO_PRIM, Ray, SurfaceHit, Transform, gamma};
@@ -57,6 +58,7 @@ mod pinhole;
 mod ray;
 pub mod roots;
 mod sampling;
+pub mod simd;
 mod transform;
 
 pub use aabb::{Aabb, clip_slab};
@@ -72,9 +74,13 @@ pub use pinhole::{Pinhole, PinholeError};
 pub use ray::Ray;
 pub use sampling::{
     Frame, SampleShape, ShapeSample, UNIFORM_SPHERE_PDF, area_to_solid_angle, concentric_disk,
-    cosine_hemisphere, mix64, power_heuristic, sin_cos_octant, splitmix64, uniform_cone,
-    uniform_sphere, uniform_triangle,
+    cosine_hemisphere, power_heuristic, uniform_cone, uniform_sphere, uniform_triangle,
 };
+// The one 64-bit mix of the workspace, shared by the renderer's sampler, the mesh builder's
+// jitter and the testkit's seeds (one implementation of each numeric helper); public for
+// those crates, not part of the API a user needs.
+#[doc(hidden)]
+pub use sampling::{mix64, splitmix64};
 pub use transform::{Transform, TransformError};
 
 /// glam, re-exported so users name the same vector types.

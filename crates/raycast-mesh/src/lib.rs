@@ -35,17 +35,17 @@
 //! ```
 
 mod batch;
-pub mod bvh;
+mod bvh;
 pub mod bvolume;
 mod data;
 mod hugepage;
 mod instance;
-pub mod load;
+mod load;
 mod mesh;
 mod packed;
 mod sample;
 mod subdivide;
-pub mod triangle;
+mod triangle;
 
 pub use batch::{BatchError, trace_batch};
 pub use bvh::{
@@ -61,7 +61,10 @@ pub use load::load_file;
 pub use mesh::{Mesh, MeshOptions};
 pub use sample::TriangleLight;
 pub use subdivide::subdivide;
-pub use triangle::Triangle;
+pub use triangle::{
+    PreparedRay, Triangle, barycentric_point, geometric_normal, intersect_moller_trumbore,
+    intersect_triangle, intersect_watertight,
+};
 
 /// `f(0), f(1), …, f(n − 1)`, on rayon's threads with the `parallel` feature. The vector's
 /// storage is advised for huge pages (see [`hugepage`]): first touching fresh memory in
@@ -131,13 +134,9 @@ pub(crate) fn extend_zeroed(v: &mut Vec<f32>, n: usize) {
     v.resize(v.len() + n, 0.0);
 }
 
-/// A seeded 64-bit linear congruential stream for the unit tests (Knuth's MMIX constants).
+/// The unit tests' stream of 64-bit draws: the testkit's seeded [`raycast_testkit::Rng`].
 #[cfg(test)]
-pub(crate) fn test_stream(mut seed: u64) -> impl FnMut() -> u64 {
-    move || {
-        seed = seed
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        seed
-    }
+pub(crate) fn test_stream(seed: u64) -> impl FnMut() -> u64 {
+    let mut rng = raycast_testkit::Rng::new(seed);
+    move || rng.next_u64()
 }
