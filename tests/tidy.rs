@@ -70,13 +70,8 @@ fn no_skipped_or_panic_hiding_tests() {
 
 /// The crates whose sources may contain `unsafe` (ARCHITECTURE.md lists what each uses it
 /// for): the instruction-set tokens of `raycast-core`, the SIMD kernels, walk stack and
-/// node sink of `raycast-mesh`, the fluid's AVX2 kernels, and the CLI's global allocator.
-const UNSAFE_CRATES: &[&str] = &[
-    "raycast-core",
-    "raycast-mesh",
-    "raycast-fluid",
-    "raycast-cli",
-];
+/// node sink of `raycast-mesh`, and the CLI's global allocator.
+const UNSAFE_CRATES: &[&str] = &["raycast-core", "raycast-mesh", "raycast-cli"];
 
 /// The raycast crates each crate may depend on, as a library and as a dev-dependency: the
 /// dependency direction of ARCHITECTURE.md ("Dependencies point one way, downward"). Core

@@ -64,6 +64,7 @@
 
 use crate::FluidError;
 use glam::{DVec3, I64Vec3, Vec3};
+use raycast_core::simd::Avx2;
 
 /// Cells per block edge.
 pub const BLOCK: i64 = 8;
@@ -85,21 +86,6 @@ const NONE: u32 = u32::MAX;
 const TILE: u32 = 1 << 31;
 /// Partial sums kept by the SPH density summation.
 const LANES: usize = 8;
-
-/// The portable kernels only, for the unit test that compares them with the AVX2 builds.
-#[cfg(test)]
-static PORTABLE_ONLY: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-/// Whether the kernels' AVX2 builds may run.
-#[cfg(target_arch = "x86_64")]
-#[inline]
-fn avx2() -> bool {
-    #[cfg(test)]
-    if PORTABLE_ONLY.load(std::sync::atomic::Ordering::Relaxed) {
-        return false;
-    }
-    std::is_x86_feature_detected!("avx2")
-}
 
 /// The cubic spline kernel of support radius `h`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -312,6 +298,8 @@ fn accumulate(acc: &mut [f32; LANES], xs: &[f32], ys: &[f32], zs: &[f32], p: Vec
 /// The particles sorted by bin for the SPH density summation, with their positions in that
 /// order one array per axis.
 struct Neighbours {
+    /// The instruction set the sums are compiled for, chosen once per build.
+    simd: Option<Avx2>,
     bins: Bins,
     xs: Vec<f32>,
     ys: Vec<f32>,
@@ -370,22 +358,11 @@ impl Neighbours {
         ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
     }
 
-    /// [`Neighbours::sum`] for the sorted places `first..first + out.len()`.
+    /// [`Neighbours::sum`] for the sorted places `first..first + out.len()`, compiled with
+    /// AVX2 when the build's token says the CPU has it (eight lanes in one operation). No
+    /// FMA: the roundings are those of the portable build, so the sums are bit-identical.
     fn sums(&self, first: usize, out: &mut [f32]) {
-        #[cfg(target_arch = "x86_64")]
-        if avx2() {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.sums_avx2(first, out) };
-        }
-        self.sums_body(first, out);
-    }
-
-    /// [`Neighbours::sums`] compiled with AVX2 (eight lanes in one operation). No FMA: the
-    /// roundings are those of the portable build, so the sums are bit-identical.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn sums_avx2(&self, first: usize, out: &mut [f32]) {
-        self.sums_body(first, out);
+        raycast_core::dispatch!(self.simd, |_s| self.sums_body(first, out));
     }
 
     #[inline(always)]
@@ -401,12 +378,12 @@ impl Neighbours {
 /// non-finite position has no neighbours and an infinite volume.
 #[must_use]
 pub fn sph_volumes(pos: &[Vec3], w: &CubicSpline) -> Vec<f32> {
-    sph_volumes_sized(pos, w).0
+    sph_volumes_sized(pos, w, Avx2::detect()).0
 }
 
 /// [`sph_volumes`] and the bytes its neighbour structure held at its peak (the bins, the
 /// sorted positions, the sums and the volumes).
-fn sph_volumes_sized(pos: &[Vec3], w: &CubicSpline) -> (Vec<f32>, usize) {
+fn sph_volumes_sized(pos: &[Vec3], w: &CubicSpline, simd: Option<Avx2>) -> (Vec<f32>, usize) {
     let n = pos.len();
     let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
     for p in pos.iter().filter(|p| p.is_finite()) {
@@ -431,6 +408,7 @@ fn sph_volumes_sized(pos: &[Vec3], w: &CubicSpline) -> (Vec<f32>, usize) {
         edge *= 1.25f64.max((count(edge) / cap).cbrt());
     }
     let mut nb = Neighbours {
+        simd,
         bins: Bins {
             starts: Vec::new(),
             order: Vec::new(),
@@ -486,6 +464,8 @@ fn sph_volumes_sized(pos: &[Vec3], w: &CubicSpline) -> (Vec<f32>, usize) {
 
 /// What the blocks gather from.
 struct Splat<'a> {
+    /// The instruction set the splat is compiled for, chosen once per build.
+    simd: Option<Avx2>,
     /// The particles.
     pos: &'a [Vec3],
     /// `V_j W(0)`.
@@ -644,7 +624,8 @@ impl DensityGrid {
         kernel_radius: f32,
         volume: Volume,
     ) -> Result<Self, FluidError> {
-        Self::build_impl(particles, r, cell_size, kernel_radius, volume, None)
+        let simd = Avx2::detect();
+        Self::build_impl(particles, r, cell_size, kernel_radius, volume, None, simd)
     }
 
     /// [`DensityGrid::build`] with the blocks the surface `iso` cannot reach stored as
@@ -668,10 +649,21 @@ impl DensityGrid {
         if !(iso.is_finite() && iso > 0.0) {
             return Err(FluidError::BadIso(iso));
         }
-        Self::build_impl(particles, r, cell_size, kernel_radius, volume, Some(iso))
+        let simd = Avx2::detect();
+        Self::build_impl(
+            particles,
+            r,
+            cell_size,
+            kernel_radius,
+            volume,
+            Some(iso),
+            simd,
+        )
     }
 
     #[allow(clippy::too_many_lines)]
+    /// The build, its kernels compiled for `simd` (AVX2 when detected, the portable build
+    /// for `None`: the unit test compares the two).
     fn build_impl(
         particles: &[Vec3],
         r: f32,
@@ -679,6 +671,7 @@ impl DensityGrid {
         kernel_radius: f32,
         volume: Volume,
         iso: Option<f32>,
+        simd: Option<Avx2>,
     ) -> Result<Self, FluidError> {
         for (name, value) in [
             ("radius", r),
@@ -752,7 +745,7 @@ impl DensityGrid {
         let mut amp = match volume {
             Volume::Rest => vec![(2.0 * r).powi(3); pos.len()],
             Volume::Sph => {
-                let (v, bytes) = sph_volumes_sized(&pos, &kernel);
+                let (v, bytes) = sph_volumes_sized(&pos, &kernel, simd);
                 memory.neighbours = bytes;
                 v
             }
@@ -762,6 +755,7 @@ impl DensityGrid {
             *a *= w0;
         }
         let splat = Splat {
+            simd,
             pos: &pos,
             amp: &amp,
             spacing,
@@ -1371,21 +1365,12 @@ impl Splat<'_> {
     /// run's row of blocks. The run is computed as one slab whose rows run the run's whole
     /// length, so a particle's row of points is one stretch of memory (not split where
     /// blocks meet), then copied into the blocks.
+    ///
+    /// Compiled with AVX2 when the build's token says the CPU has it (eight points of a row
+    /// in one operation). No FMA: the roundings are those of the portable build, so the
+    /// values are bit-identical.
     fn run(&self, k: I64Vec3, list: &[u32], out: &mut [f32]) {
-        #[cfg(target_arch = "x86_64")]
-        if avx2() {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.run_avx2(k, list, out) };
-        }
-        self.run_body(k, list, out);
-    }
-
-    /// [`Splat::run`] compiled with AVX2 (eight points of a row in one operation). No FMA:
-    /// the roundings are those of the portable build, so the values are bit-identical.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn run_avx2(&self, k: I64Vec3, list: &[u32], out: &mut [f32]) {
-        self.run_body(k, list, out);
+        raycast_core::dispatch!(self.simd, |_s| self.run_body(k, list, out));
     }
 
     #[inline(always)]
@@ -1581,13 +1566,8 @@ mod tests {
             "/../../assets/fluid/bunny_frame_14_7705_particles.vtk"
         );
         let p = crate::read_particles(file).unwrap();
-        let build = |portable: bool| {
-            PORTABLE_ONLY.store(portable, std::sync::atomic::Ordering::Relaxed);
-            let g = DensityGrid::build(&p, 0.025, 0.75, 4.0, Volume::Sph).unwrap();
-            PORTABLE_ONLY.store(false, std::sync::atomic::Ordering::Relaxed);
-            g
-        };
-        let (a, b) = (build(false), build(true));
+        let build = |simd| DensityGrid::build_impl(&p, 0.025, 0.75, 4.0, Volume::Sph, None, simd);
+        let (a, b) = (build(Avx2::detect()).unwrap(), build(None).unwrap());
         assert_eq!(a.values.len(), b.values.len());
         assert!(a.values.iter().any(|&v| v > 0.0));
         let bits = |g: &DensityGrid| g.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
