@@ -42,6 +42,15 @@ impl Op {
             Self::Difference => "difference",
         }
     }
+
+    /// Every operator, in the order scene-file messages list them.
+    pub const ALL: [Self; 3] = [Self::Union, Self::Intersection, Self::Difference];
+
+    /// The operator [`Op::name`] calls `name`.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|op| op.name() == name)
+    }
 }
 
 impl fmt::Display for Op {

@@ -1,128 +1,89 @@
 //! Building `csg = "..."` nodes: each operand is an object of its own (a shape, a mesh, a
 //! fluid or another node), built with the node transforms above it composed onto its own
 //! once, here, so a ray is transformed once per leaf and not once per level; the operands
-//! are then combined by [`raycast_csg::Csg`].
+//! are then combined by [`raycast_csg::Csg`]. Without the `csg` feature a node is a
+//! located error naming it.
 
 use crate::SceneError;
-use crate::compile::Compiler;
-use crate::desc::{CsgOpName, ObjectDesc};
-use crate::shapes::Parts;
+use crate::ctx::{Ctx, Parts};
+use crate::desc::{CsgDesc, ObjectDesc, span_of};
 use raycast_core::Transform;
-use raycast_csg::{Csg, CsgError, Op};
 use raycast_render::DynShape;
-use toml::Spanned;
 
 /// What closed operands are, for the open-operand error.
+#[cfg(feature = "csg")]
 const CLOSED: &str = "a sphere, ellipsoid, cuboid, torus, closed cylinder, cone or \
                       paraboloid (`closed = true`, no `phi_max` cut), a closed mesh, a fluid \
                       or a `csg` node";
 
-/// The node at key path `at` with operator `op`, its subtree placed by `transform` (the
-/// node's own transform after those of the nodes above it).
+/// The node `o` (its keys `c`), its subtree placed by `transform` (the node's own transform
+/// after those of the nodes above it).
+#[cfg(feature = "csg")]
 pub(crate) fn build(
-    c: &mut Compiler<'_>,
-    at: &str,
-    o: &Spanned<ObjectDesc>,
-    op: &Spanned<CsgOpName>,
+    cx: &mut Ctx<'_>,
+    o: &ObjectDesc<'_>,
+    c: &CsgDesc<'_>,
     transform: Option<Transform>,
 ) -> Result<(DynShape, Parts), SceneError> {
-    let d = o.get_ref();
-    let not_a_key = "not a key of a `csg` node (its keys: `csg`, `left` and `right` or \
-                     `children`, `transform`, and `material` on a top-level object)";
-    if let Some((name, span)) = d.present_keys().into_iter().next() {
-        return Err(c.err(span, format!("{at}.{name}"), not_a_key));
-    }
-    if let Some(a) = &d.accuracy {
-        return Err(c.err(
-            a.span(),
-            format!("{at}.accuracy"),
-            "not a key of a `csg` node: give each operand its own `accuracy`",
-        ));
-    }
-    let operands: Vec<(String, &Spanned<ObjectDesc>)> = match (&d.left, &d.right, &d.children) {
-        (Some(l), Some(r), None) => {
-            vec![(format!("{at}.left"), &**l), (format!("{at}.right"), &**r)]
-        }
-        (None, None, Some(list)) if list.get_ref().is_empty() => {
-            return Err(c.err(
-                list.span(),
-                format!("{at}.children"),
-                "is empty: a `csg` node needs at least one operand",
-            ));
-        }
-        (None, None, Some(list)) => list
-            .get_ref()
-            .iter()
-            .enumerate()
-            .map(|(i, child)| (format!("{at}.children[{i}]"), child))
-            .collect(),
-        (_, _, Some(list)) => {
-            return Err(c.err(
-                list.span(),
-                format!("{at}.children"),
-                "use either `left` and `right` or `children`, not both",
-            ));
-        }
-        (l, _, None) => {
-            let missing = if l.is_none() { "left" } else { "right" };
-            return Err(c.err(
-                o.span(),
-                format!("{at}.{missing}"),
-                "missing: a `csg` node needs `left` and `right`, or `children`",
-            ));
-        }
-    };
-    let mut shapes = Vec::with_capacity(operands.len());
-    for (key, child) in &operands {
-        if let Some(m) = &child.get_ref().material {
-            return Err(c.err(
+    use raycast_csg::{Csg, CsgError, Op};
+    let mut shapes = Vec::with_capacity(c.operands.len());
+    for child in &c.operands {
+        if let Some(m) = child.material() {
+            return Err(cx.err(
                 m.span(),
-                format!("{key}.material"),
+                format!("{}.material", child.at),
                 "an operand has no material of its own: the top-level object's `material` \
                  colours the whole CSG result",
             ));
         }
-        let (shape, _) = c.object(key, child, transform)?;
+        let (shape, _) = crate::objects::build(cx, child, transform)?;
         shapes.push(Box::new(shape) as DynShape);
     }
-    let op = match *op.get_ref() {
-        CsgOpName::Union => Op::Union,
-        CsgOpName::Intersection => Op::Intersection,
-        CsgOpName::Difference => Op::Difference,
-    };
+    // The name was checked when the description was read.
+    let op = Op::from_name(c.op.get_ref()).unwrap_or(Op::Union);
     match Csg::new(op, shapes) {
         Ok(node) => {
-            c.csg_counters
-                .push((at.to_owned(), node.incomplete_counter()));
+            cx.csg_counters
+                .push((o.at.clone(), node.incomplete_counter()));
             Ok((Box::new(node), Parts::new()))
         }
         Err(CsgError::OpenOperand { index, .. }) => {
-            let (key, child) = &operands[index];
-            let kind = child.get_ref().kind_name();
+            let child = &c.operands[index];
+            let kind = child.kind_name();
             let why = if kind == "mesh" {
                 " (it has boundary edges or is not consistently oriented)"
             } else {
                 ""
             };
-            Err(c.err(
-                child.span(),
-                key.clone(),
+            Err(cx.err(
+                child.node.span.clone(),
+                child.at.clone(),
                 format!(
                     "this `{kind}` is not a closed solid{why}: a CSG operand must enclose a \
                      volume ({CLOSED})"
                 ),
             ))
         }
-        Err(e) => Err(c.err(op_span(d), format!("{at}.csg"), e.to_string())),
+        Err(e) => Err(cx.err(
+            span_of(o.node, "csg"),
+            format!("{}.csg", o.at),
+            e.to_string(),
+        )),
     }
 }
 
-/// Where the node's `csg` key is.
-fn op_span(d: &ObjectDesc) -> std::ops::Range<usize> {
-    d.csg.as_ref().map_or(0..0, Spanned::span)
+/// Without the `csg` feature: the node is an error at its `csg` key.
+#[cfg(not(feature = "csg"))]
+pub(crate) fn build(
+    cx: &mut Ctx<'_>,
+    o: &ObjectDesc<'_>,
+    _: &CsgDesc<'_>,
+    _: Option<Transform>,
+) -> Result<(DynShape, Parts), SceneError> {
+    Err(cx.feature_off(span_of(o.node, "csg"), o.at.clone(), "`csg` nodes", "csg"))
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "csg"))]
 mod tests {
     use crate::Scene;
     use glam::Vec3A;

@@ -1,43 +1,157 @@
-//! The scene description as written in TOML: plain serde structs, every table with
-//! `deny_unknown_fields`, every value that is checked after parsing wrapped in
-//! [`Spanned`] so that its error can point at it.
+//! The scene description as read from the value tree (`crate::tree`): plain serde structs
+//! for the sections, every table with `deny_unknown_fields` and every value checked after
+//! reading wrapped in [`Spanned`] so its error can point at it; and objects, read in two
+//! steps: the object's table first, then, by its `shape`, `csg` or `instance` key, the
+//! struct of that kind ([`SHAPES`] lists the shape kinds).
 
+use crate::ctx::{TransformDesc, V3};
+use crate::kinds::{COMMON, Kind, ShapeSpec};
+use crate::tree::{At, DeError, Node, Problem, decode, one_of};
 use serde::Deserialize;
+use serde::de::IgnoredAny;
+use std::ops::Range;
 use toml::Spanned;
 
-/// Three numbers.
-pub type V3 = [f32; 3];
+/// Every `shape = "..."` kind, in the order messages list them. A new kind is its struct
+/// (with [`ShapeSpec`]) and one line here.
+pub(crate) const SHAPES: &[Kind] = &[
+    Kind::of::<crate::shapes::SphereKeys>("sphere"),
+    Kind::of::<crate::shapes::EllipsoidKeys>("ellipsoid"),
+    Kind::of::<crate::shapes::CylinderKeys>("cylinder"),
+    Kind::of::<crate::shapes::ConeKeys>("cone"),
+    Kind::of::<crate::shapes::ParaboloidKeys>("paraboloid"),
+    Kind::of::<crate::shapes::HyperboloidKeys>("hyperboloid"),
+    Kind::of::<crate::shapes::DiskKeys>("disk"),
+    Kind::of::<crate::shapes::QuadKeys>("quad"),
+    Kind::of::<crate::shapes::QuadricKeys>("quadric"),
+    Kind::of::<crate::shapes::CuboidKeys>("cuboid"),
+    Kind::of::<crate::shapes::TorusKeys>("torus"),
+    Kind::of::<crate::shapes::ImplicitKeys>("implicit"),
+    Kind::of::<crate::shapes::ParametricKeys>("parametric"),
+    Kind::of::<crate::shapes::PlaneKeys>("plane"),
+    Kind::of::<crate::mesh::MeshKeys>("mesh"),
+    Kind::of::<crate::fluid::FluidKeys>("fluid"),
+];
+
+/// The keys of a CSG node.
+const CSG_KEYS: &[&str] = &["csg", "left", "right", "children", "material", "transform"];
 
 /// The whole file.
+pub(crate) struct SceneDesc<'n> {
+    pub camera: Spanned<CameraDesc>,
+    pub film: FilmDesc,
+    pub render: RenderDesc,
+    pub light: Vec<Spanned<LightDesc>>,
+    pub material: Vec<Spanned<MaterialDesc>>,
+    pub environment: Option<Spanned<EnvironmentDesc>>,
+    pub object: Vec<ObjectDesc<'n>>,
+    pub group: Vec<GroupDesc<'n>>,
+}
+
+/// The sections serde reads as they are; `object` and `group` are read by kind.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SceneDesc {
-    pub camera: Spanned<CameraDesc>,
+struct Sections {
+    camera: Spanned<CameraDesc>,
     #[serde(default)]
-    pub film: FilmDesc,
+    film: FilmDesc,
     #[serde(default)]
-    pub render: RenderDesc,
+    render: RenderDesc,
     #[serde(default)]
-    pub light: Vec<Spanned<LightDesc>>,
+    light: Vec<Spanned<LightDesc>>,
     #[serde(default)]
-    pub material: Vec<Spanned<MaterialDesc>>,
-    pub environment: Option<Spanned<crate::material::EnvironmentDesc>>,
-    #[serde(default)]
-    pub object: Vec<Spanned<ObjectDesc>>,
-    #[serde(default)]
-    pub group: Vec<Spanned<GroupDesc>>,
+    material: Vec<Spanned<MaterialDesc>>,
+    environment: Option<Spanned<EnvironmentDesc>>,
+    #[serde(rename = "object")]
+    _object: Option<IgnoredAny>,
+    #[serde(rename = "group")]
+    _group: Option<IgnoredAny>,
     /// Substituted before the scene is read (`crate::vars`).
-    #[serde(default, rename = "vars")]
-    pub _vars: Option<serde::de::IgnoredAny>,
+    #[serde(rename = "vars")]
+    _vars: Option<IgnoredAny>,
+}
+
+impl<'n> SceneDesc<'n> {
+    /// Reads the description from the file's tree.
+    pub fn decode(root: &'n Node<'n>) -> Result<Self, DeError> {
+        let s: Sections = decode(root, &At::Root)?;
+        let object = match root.get("object") {
+            None => Vec::new(),
+            Some(list) => items(list, &At::Key(&At::Root, "object"), "object")?,
+        };
+        let mut group = Vec::new();
+        if let Some(list) = root.get("group") {
+            let at = At::Key(&At::Root, "group");
+            let Some(tables) = as_array(list) else {
+                return Err(located(list, &at, list.not_a("a sequence")));
+            };
+            for (g, node) in tables.iter().enumerate() {
+                let at = At::Index(&at, g);
+                let head: GroupHead = decode(node, &at)?;
+                let objects = match node.get("objects") {
+                    None => Vec::new(),
+                    Some(list) => {
+                        let path = format!("group[{g}].objects");
+                        items(list, &At::Key(&at, "objects"), &path)?
+                    }
+                };
+                group.push(GroupDesc {
+                    name: head.name,
+                    objects,
+                });
+            }
+        }
+        Ok(Self {
+            camera: s.camera,
+            film: s.film,
+            render: s.render,
+            light: s.light,
+            material: s.material,
+            environment: s.environment,
+            object,
+            group,
+        })
+    }
+}
+
+fn as_array<'a, 'n>(n: &'a Node<'n>) -> Option<&'a [Node<'n>]> {
+    match &n.value {
+        crate::tree::Value::Array(items) => Some(items),
+        _ => None,
+    }
+}
+
+/// `e` about `node` at `at`, unless it is located already.
+fn located(node: &Node<'_>, at: &At<'_>, mut e: DeError) -> DeError {
+    e.span.get_or_insert_with(|| node.span.clone());
+    e.key.get_or_insert_with(|| at.to_string());
+    e
+}
+
+/// The objects of an array of object tables at `at` (key path `path`).
+fn items<'n>(list: &'n Node<'n>, at: &At<'_>, path: &str) -> Result<Vec<ObjectDesc<'n>>, DeError> {
+    let Some(nodes) = as_array(list) else {
+        return Err(located(list, at, list.not_a("a sequence")));
+    };
+    nodes
+        .iter()
+        .enumerate()
+        .map(|(k, node)| ObjectDesc::decode(node, &At::Index(at, k), format!("{path}[{k}]")))
+        .collect()
 }
 
 /// `[[group]]`: named objects placed together by `instance = "name"`.
+pub(crate) struct GroupDesc<'n> {
+    pub name: Spanned<String>,
+    pub objects: Vec<ObjectDesc<'n>>,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct GroupDesc {
-    pub name: Spanned<String>,
-    #[serde(default)]
-    pub objects: Vec<Spanned<ObjectDesc>>,
+struct GroupHead {
+    name: Spanned<String>,
+    #[serde(rename = "objects")]
+    _objects: Option<IgnoredAny>,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
@@ -152,228 +266,313 @@ pub struct MaterialDesc {
     pub reflectance: Option<Spanned<V3>>,
 }
 
-/// `transform = { translate, rotate_deg, scale }` or `{ matrix = [16] }`.
+/// `[environment]`: `radiance = [r, g, b]`, or `map = "file.exr"` with `scale`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct TransformDesc {
-    pub translate: Option<Spanned<V3>>,
-    pub rotate_deg: Option<Spanned<V3>>,
-    pub scale: Option<Spanned<V3>>,
-    pub matrix: Option<Spanned<Vec<f32>>>,
+pub struct EnvironmentDesc {
+    pub radiance: Option<Spanned<V3>>,
+    pub map: Option<Spanned<String>>,
+    pub scale: Option<Spanned<f32>>,
 }
 
-/// `bounds = { min, max }`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BoundsDesc {
-    pub min: Spanned<V3>,
-    pub max: Spanned<V3>,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ShapeKind {
-    Sphere,
-    Ellipsoid,
-    Cylinder,
-    Cone,
-    Paraboloid,
-    Hyperboloid,
-    Disk,
-    Quad,
-    Quadric,
-    Cuboid,
-    Torus,
-    Implicit,
-    Parametric,
-    Plane,
-    Mesh,
-    Fluid,
-}
-
-impl ShapeKind {
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::Sphere => "sphere",
-            Self::Ellipsoid => "ellipsoid",
-            Self::Cylinder => "cylinder",
-            Self::Cone => "cone",
-            Self::Paraboloid => "paraboloid",
-            Self::Hyperboloid => "hyperboloid",
-            Self::Disk => "disk",
-            Self::Quad => "quad",
-            Self::Quadric => "quadric",
-            Self::Cuboid => "cuboid",
-            Self::Torus => "torus",
-            Self::Implicit => "implicit",
-            Self::Parametric => "parametric",
-            Self::Plane => "plane",
-            Self::Mesh => "mesh",
-            Self::Fluid => "fluid",
-        }
-    }
-
-    /// The shape's own keys (besides `shape`, `material`, `transform`, `accuracy`).
-    pub const fn keys(self) -> &'static [&'static str] {
-        match self {
-            Self::Sphere => &["center", "radius", "z_min", "z_max", "phi_max"],
-            Self::Ellipsoid => &["radii"],
-            Self::Cylinder => &["radius", "z_min", "z_max", "phi_max", "closed"],
-            Self::Cone => &["radius", "height", "z_min", "z_max", "phi_max", "closed"],
-            Self::Paraboloid => &["radius", "z_min", "z_max", "phi_max", "closed"],
-            Self::Hyperboloid => &["radii", "sheets", "z_min", "z_max", "phi_max"],
-            Self::Disk => &["radius", "inner_radius", "height", "phi_max"],
-            Self::Quad => &["corner", "edge_u", "edge_v"],
-            Self::Quadric => &["matrix", "bounds"],
-            Self::Cuboid => &["min", "max"],
-            Self::Torus => &["major_radius", "minor_radius"],
-            Self::Implicit => &["expr", "bounds"],
-            Self::Parametric => &["x", "y", "z", "u", "v"],
-            Self::Plane => &["point", "normal"],
-            Self::Mesh => &["path"],
-            Self::Fluid => &[
-                "particles",
-                "radius",
-                "cell_size",
-                "kernel_radius",
-                "iso",
-                "volume",
-                "method",
-                "smooth_normals",
-            ],
-        }
-    }
-}
-
-/// A CSG node's operator, as `csg = "..."` names it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CsgOpName {
-    Union,
-    Intersection,
-    Difference,
-}
-
-/// One `[[object]]`, or an operand of a CSG node: either a shape (`shape = "..."` and the
-/// union of every shape's keys; [`ShapeKind::keys`] says which belong to which shape) or a
-/// CSG node (`csg = "..."` with `left`/`right` or `children`, each an object of its own).
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ObjectDesc {
-    pub shape: Option<Spanned<ShapeKind>>,
-    pub instance: Option<Spanned<String>>,
-    pub csg: Option<Spanned<CsgOpName>>,
-    pub left: Option<Box<Spanned<ObjectDesc>>>,
-    pub right: Option<Box<Spanned<ObjectDesc>>>,
-    pub children: Option<Spanned<Vec<Spanned<ObjectDesc>>>>,
-    pub material: Option<Spanned<String>>,
+/// One `[[object]]`, a group's member or a CSG operand.
+pub(crate) struct ObjectDesc<'n> {
+    /// Its key path: `object[2]`, `group[0].objects[1]`, `object[0].left`.
+    pub at: String,
+    /// Its table.
+    pub node: &'n Node<'n>,
     pub transform: Option<Spanned<TransformDesc>>,
-    pub accuracy: Option<Spanned<String>>,
-    pub center: Option<Spanned<V3>>,
-    pub radius: Option<Spanned<f32>>,
-    pub z_min: Option<Spanned<f32>>,
-    pub z_max: Option<Spanned<f32>>,
-    pub phi_max: Option<Spanned<f32>>,
-    pub radii: Option<Spanned<V3>>,
-    pub closed: Option<Spanned<bool>>,
-    pub height: Option<Spanned<f32>>,
-    pub sheets: Option<Spanned<u8>>,
-    pub inner_radius: Option<Spanned<f32>>,
-    pub matrix: Option<Spanned<Vec<f32>>>,
-    pub bounds: Option<Spanned<BoundsDesc>>,
-    pub min: Option<Spanned<V3>>,
-    pub max: Option<Spanned<V3>>,
-    pub major_radius: Option<Spanned<f32>>,
-    pub minor_radius: Option<Spanned<f32>>,
-    pub expr: Option<Spanned<String>>,
-    pub x: Option<Spanned<String>>,
-    pub y: Option<Spanned<String>>,
-    pub z: Option<Spanned<String>>,
-    pub u: Option<Spanned<[f32; 2]>>,
-    pub v: Option<Spanned<[f32; 2]>>,
-    pub point: Option<Spanned<V3>>,
-    pub corner: Option<Spanned<V3>>,
-    pub edge_u: Option<Spanned<V3>>,
-    pub edge_v: Option<Spanned<V3>>,
-    pub normal: Option<Spanned<V3>>,
-    pub path: Option<Spanned<String>>,
-    // Fluid keys (see `crate::fluid`).
-    pub particles: Option<Spanned<String>>,
-    pub cell_size: Option<Spanned<f32>>,
-    pub kernel_radius: Option<Spanned<f32>>,
-    pub iso: Option<Spanned<f32>>,
-    pub volume: Option<Spanned<String>>,
-    pub method: Option<Spanned<String>>,
-    pub smooth_normals: Option<Spanned<bool>>,
+    pub kind: ObjectKind<'n>,
 }
 
-impl ObjectDesc {
-    /// `sphere`, `mesh`, … or `csg`, for messages and `raycast info`.
+/// What an object is.
+pub(crate) enum ObjectKind<'n> {
+    /// `shape = "..."`.
+    Shape(ShapeDesc),
+    /// `csg = "..."`.
+    Csg(CsgDesc<'n>),
+    /// `instance = "group"`.
+    Instance(Spanned<String>),
+}
+
+/// A shape: its kind, its own keys, and the keys every shape object takes.
+pub(crate) struct ShapeDesc {
+    pub kind: &'static Kind,
+    pub spec: Box<dyn ShapeSpec>,
+    pub material: Option<Spanned<String>>,
+    pub accuracy: Option<Spanned<String>>,
+}
+
+/// A CSG node: its operator, as written, and its operands (`left` and `right`, or
+/// `children`).
+#[cfg_attr(not(feature = "csg"), allow(dead_code))]
+pub(crate) struct CsgDesc<'n> {
+    pub op: Spanned<String>,
+    pub material: Option<Spanned<String>>,
+    pub operands: Vec<ObjectDesc<'n>>,
+}
+
+impl ObjectDesc<'_> {
+    /// `sphere`, `mesh`, … `csg` or `instance`, for messages and `raycast info`.
     pub fn kind_name(&self) -> &'static str {
-        match (&self.shape, &self.csg, &self.instance) {
-            (Some(k), _, _) => k.get_ref().name(),
-            (None, Some(_), _) => "csg",
-            (None, None, Some(_)) => "instance",
-            (None, None, None) => "object",
+        match &self.kind {
+            ObjectKind::Shape(s) => s.kind.name,
+            ObjectKind::Csg(_) => "csg",
+            ObjectKind::Instance(_) => "instance",
         }
     }
 
-    /// The CSG node keys present in this object, with the span of each value.
-    pub fn csg_keys(&self) -> Vec<(&'static str, std::ops::Range<usize>)> {
-        [
-            ("left", self.left.as_ref().map(|v| v.span())),
-            ("right", self.right.as_ref().map(|v| v.span())),
-            ("children", self.children.as_ref().map(Spanned::span)),
-        ]
-        .into_iter()
-        .filter_map(|(k, sp)| sp.map(|sp| (k, sp)))
-        .collect()
+    /// The `material` key.
+    pub fn material(&self) -> Option<&Spanned<String>> {
+        match &self.kind {
+            ObjectKind::Shape(s) => s.material.as_ref(),
+            ObjectKind::Csg(c) => c.material.as_ref(),
+            ObjectKind::Instance(_) => None,
+        }
+    }
+}
+
+/// A located error at the value of key `key` of `node` (at key path `path`).
+fn at_value(node: &Node<'_>, path: &str, key: &str, problem: impl Into<String>) -> DeError {
+    let span = node.get(key).map_or(node.span.clone(), |v| v.span.clone());
+    DeError {
+        key: Some(format!("{path}.{key}")),
+        ..DeError::at(span, problem)
+    }
+}
+
+/// The value of key `key` of the table `node` (at `at`), read as a `T`.
+fn field<T: serde::de::DeserializeOwned>(
+    node: &Node<'_>,
+    at: &At<'_>,
+    key: &str,
+) -> Result<Option<T>, DeError> {
+    node.get(key)
+        .map(|v| decode(v, &At::Key(at, key)))
+        .transpose()
+}
+
+impl<'n> ObjectDesc<'n> {
+    /// Reads the object table `node` at `at` (key path `path`).
+    pub fn decode(node: &'n Node<'n>, at: &At<'_>, path: String) -> Result<Self, DeError> {
+        let Some(entries) = node.table() else {
+            return Err(located(node, at, node.not_a("a table")));
+        };
+        let transform = field(node, at, "transform")?;
+        let has = |k: &str| node.get(k).is_some();
+        let kind = match (node.get("shape"), has("csg"), node.get("instance")) {
+            (_, _, Some(_)) => {
+                let extra = entries
+                    .iter()
+                    .find(|e| !matches!(e.key.as_ref(), "instance" | "transform"));
+                if let Some(e) = extra {
+                    return Err(at_value(
+                        node,
+                        &path,
+                        &e.key,
+                        "not a key of an instance (it takes `instance` and `transform`; the \
+                         group's objects carry their own shapes and materials)",
+                    ));
+                }
+                ObjectKind::Instance(
+                    field(node, at, "instance")?
+                        .unwrap_or_else(|| Spanned::new(node.span.clone(), String::new())),
+                )
+            }
+            (Some(_), true, None) => {
+                return Err(at_value(
+                    node,
+                    &path,
+                    "csg",
+                    "an object has either `shape` or `csg`, not both",
+                ));
+            }
+            (Some(shape), false, None) => ObjectKind::Shape(Self::shape(node, shape, at, &path)?),
+            (None, true, None) => ObjectKind::Csg(Self::csg(node, at, &path)?),
+            (None, false, None) => {
+                return Err(DeError {
+                    key: Some(format!("{path}.shape")),
+                    ..DeError::at(
+                        node.span.clone(),
+                        "missing: an object needs `shape` (or `csg` for a CSG tree)",
+                    )
+                });
+            }
+        };
+        Ok(Self {
+            at: path,
+            node,
+            transform,
+            kind,
+        })
     }
 
-    /// The shape keys present in this object, with the span of each value.
-    pub fn present_keys(&self) -> Vec<(&'static str, std::ops::Range<usize>)> {
-        fn s<T>(v: &Option<Spanned<T>>) -> Option<std::ops::Range<usize>> {
-            v.as_ref().map(Spanned::span)
+    /// A `shape = "..."` object: the kind's own struct from the table without [`COMMON`].
+    fn shape(
+        node: &'n Node<'n>,
+        shape: &Node<'_>,
+        at: &At<'_>,
+        path: &str,
+    ) -> Result<ShapeDesc, DeError> {
+        let shape_at = At::Key(at, "shape");
+        let name = shape
+            .as_str()
+            .ok_or_else(|| located(shape, &shape_at, shape.not_a("a string")))?;
+        let Some(kind) = SHAPES.iter().find(|k| k.name == name) else {
+            let names: Vec<&str> = SHAPES.iter().map(|k| k.name).collect();
+            let e = DeError::at(
+                shape.span.clone(),
+                format!("unknown variant `{name}`, {}", one_of(&names),),
+            );
+            return Err(located(shape, &shape_at, e));
+        };
+        if let Some(k) = ["left", "right", "children"]
+            .into_iter()
+            .find(|k| node.get(k).is_some())
+        {
+            return Err(at_value(
+                node,
+                path,
+                k,
+                format!("not a key of shape `{name}` (a key of `csg` nodes)"),
+            ));
         }
-        [
-            ("center", s(&self.center)),
-            ("radius", s(&self.radius)),
-            ("z_min", s(&self.z_min)),
-            ("z_max", s(&self.z_max)),
-            ("phi_max", s(&self.phi_max)),
-            ("radii", s(&self.radii)),
-            ("closed", s(&self.closed)),
-            ("height", s(&self.height)),
-            ("sheets", s(&self.sheets)),
-            ("inner_radius", s(&self.inner_radius)),
-            ("matrix", s(&self.matrix)),
-            ("bounds", s(&self.bounds)),
-            ("min", s(&self.min)),
-            ("max", s(&self.max)),
-            ("major_radius", s(&self.major_radius)),
-            ("minor_radius", s(&self.minor_radius)),
-            ("expr", s(&self.expr)),
-            ("x", s(&self.x)),
-            ("y", s(&self.y)),
-            ("z", s(&self.z)),
-            ("u", s(&self.u)),
-            ("v", s(&self.v)),
-            ("point", s(&self.point)),
-            ("corner", s(&self.corner)),
-            ("edge_u", s(&self.edge_u)),
-            ("edge_v", s(&self.edge_v)),
-            ("normal", s(&self.normal)),
-            ("path", s(&self.path)),
-            ("particles", s(&self.particles)),
-            ("cell_size", s(&self.cell_size)),
-            ("kernel_radius", s(&self.kernel_radius)),
-            ("iso", s(&self.iso)),
-            ("volume", s(&self.volume)),
-            ("method", s(&self.method)),
-            ("smooth_normals", s(&self.smooth_normals)),
-        ]
-        .into_iter()
-        .filter_map(|(k, sp)| sp.map(|sp| (k, sp)))
-        .collect()
+        let material = field(node, at, "material")?;
+        let accuracy = field(node, at, "accuracy")?;
+        // The kind's own keys; a nested table's (`bounds`) keep serde's words.
+        let own_key = |e: &DeError, k: &str| e.key.as_deref() == Some(&format!("{path}.{k}"));
+        let spec = (kind.decode)(node, at).map_err(|e| match &e.problem {
+            Problem::MissingKey(k) if own_key(&e, k) => DeError {
+                key: Some(format!("{path}.{k}")),
+                ..DeError::at(
+                    node.span.clone(),
+                    format!("missing: shape `{name}` needs it"),
+                )
+            },
+            Problem::UnknownKey(k, own) if own_key(&e, k) => {
+                let elsewhere = SHAPES
+                    .iter()
+                    .any(|other| (other.keys)().contains(&k.as_str()));
+                if elsewhere {
+                    at_value(
+                        node,
+                        path,
+                        k,
+                        format!("not a key of shape `{name}` (its keys: {})", own.join(", ")),
+                    )
+                } else {
+                    DeError {
+                        message: format!(
+                            "unknown field `{k}` (the keys of shape `{name}`: {}; and of \
+                             every object: {})",
+                            own.join(", "),
+                            COMMON[1..].join(", ")
+                        ),
+                        ..e
+                    }
+                }
+            }
+            _ => e,
+        })?;
+        Ok(ShapeDesc {
+            kind,
+            spec,
+            material,
+            accuracy,
+        })
     }
+
+    /// A `csg = "..."` node and its operands.
+    fn csg(node: &'n Node<'n>, at: &At<'_>, path: &str) -> Result<CsgDesc<'n>, DeError> {
+        for e in node.table().unwrap_or(&[]) {
+            let key = e.key.as_ref();
+            if key == "accuracy" {
+                return Err(at_value(
+                    node,
+                    path,
+                    key,
+                    "not a key of a `csg` node: give each operand its own `accuracy`",
+                ));
+            }
+            if !CSG_KEYS.contains(&key) {
+                return Err(at_value(
+                    node,
+                    path,
+                    key,
+                    format!(
+                        "not a key of a `csg` node (its keys: `csg`, `left` and `right` or \
+                         `children`, `transform`, and `material` on a top-level object)",
+                    ),
+                ));
+            }
+        }
+        let op: Spanned<String> = field(node, at, "csg")?
+            .unwrap_or_else(|| Spanned::new(node.span.clone(), String::new()));
+        // Without the `csg` feature the node is an error at build, naming the feature.
+        #[cfg(feature = "csg")]
+        if raycast_csg::Op::from_name(op.get_ref()).is_none() {
+            let names = raycast_csg::Op::ALL.map(raycast_csg::Op::name);
+            return Err(at_value(
+                node,
+                path,
+                "csg",
+                format!("unknown variant `{}`, {}", op.get_ref(), one_of(&names),),
+            ));
+        }
+        let material = field(node, at, "material")?;
+        let operand = |key: &'static str, n: &'n Node<'n>| {
+            ObjectDesc::decode(n, &At::Key(at, key), format!("{path}.{key}"))
+        };
+        let operands = match (node.get("left"), node.get("right"), node.get("children")) {
+            (Some(l), Some(r), None) => vec![operand("left", l)?, operand("right", r)?],
+            (None, None, Some(list)) => {
+                let Some(children) = as_array(list) else {
+                    let at = At::Key(at, "children");
+                    return Err(located(list, &at, list.not_a("a sequence")));
+                };
+                if children.is_empty() {
+                    return Err(at_value(
+                        node,
+                        path,
+                        "children",
+                        "is empty: a `csg` node needs at least one operand",
+                    ));
+                }
+                let at = At::Key(at, "children");
+                (children.iter().enumerate())
+                    .map(|(i, c)| {
+                        ObjectDesc::decode(c, &At::Index(&at, i), format!("{path}.children[{i}]"))
+                    })
+                    .collect::<Result<_, _>>()?
+            }
+            (_, _, Some(_)) => {
+                return Err(at_value(
+                    node,
+                    path,
+                    "children",
+                    "use either `left` and `right` or `children`, not both",
+                ));
+            }
+            (l, _, None) => {
+                let missing = if l.is_none() { "left" } else { "right" };
+                return Err(DeError {
+                    key: Some(format!("{path}.{missing}")),
+                    ..DeError::at(
+                        node.span.clone(),
+                        "missing: a `csg` node needs `left` and `right`, or `children`",
+                    )
+                });
+            }
+        };
+        Ok(CsgDesc {
+            op,
+            material,
+            operands,
+        })
+    }
+}
+
+/// The bytes of a node's value of `key`, or the node's own.
+pub(crate) fn span_of(node: &Node<'_>, key: &str) -> Range<usize> {
+    node.get(key).map_or(node.span.clone(), |v| v.span.clone())
 }

@@ -99,20 +99,39 @@ impl SceneError {
     }
 }
 
+/// One piece of a translated text: `new_len` bytes at `at` in the text parsed stand for
+/// `old_len` bytes at `old_at` in the file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Shift {
+    pub at: usize,
+    pub new_len: usize,
+    pub old_at: usize,
+    pub old_len: usize,
+}
+
+/// Maps byte `offset` of a translated text to the file: inside a piece, the start of the
+/// bytes it stands for.
+pub(crate) fn to_file(shifts: &[Shift], offset: usize) -> usize {
+    let k = shifts.partition_point(|s| s.at <= offset);
+    match k.checked_sub(1).map(|k| shifts[k]) {
+        None => offset,
+        Some(s) if offset < s.at + s.new_len => s.old_at,
+        Some(s) => offset - (s.at + s.new_len) + s.old_at + s.old_len,
+    }
+}
+
 /// The text being read and its name, to turn byte spans into locations.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Source<'a> {
     pub file: &'a str,
-    /// What is parsed: the file with its variables substituted.
+    /// What is parsed: the file, or the translation of its JSON form into TOML.
     pub text: &'a str,
-    /// The file as written, where locations point (unless it is `translated`), before its
-    /// variables are substituted.
-    pub written: &'a str,
-    /// The substitutions that made `text` from `written`.
-    pub shifts: &'a [crate::vars::Shift],
-    /// When `written` is a translation of the file (its JSON form read as TOML): the file's
-    /// text, where locations then point, and the map from `written` to it.
-    pub translated: Option<(&'a str, &'a [crate::vars::Shift])>,
+    /// When `text` is a translation: the file's text, where locations then point, and the
+    /// map from `text` to it.
+    pub translated: Option<(&'a str, &'a [Shift])>,
+    /// The `"$name"` references substituted by their variables' values (`crate::vars`),
+    /// as byte ranges of `text`, in order.
+    pub references: &'a [Range<usize>],
 }
 
 impl<'a> Source<'a> {
@@ -121,27 +140,28 @@ impl<'a> Source<'a> {
         Self {
             file,
             text,
-            written: text,
-            shifts: &[],
             translated: None,
+            references: &[],
         }
     }
 
     /// `problem`, naming the variable when `offset` lies in a substituted value.
     fn noting_variable(&self, problem: String, offset: usize) -> String {
-        match crate::vars::reference_at(self.shifts, self.written, offset) {
-            Some(r) => format!("{problem} (from the variable {r})"),
-            None => problem,
+        let k = self.references.partition_point(|r| r.start <= offset);
+        match k.checked_sub(1).map(|k| &self.references[k]) {
+            Some(r) if offset < r.end => {
+                format!("{problem} (from the variable {})", &self.text[r.clone()])
+            }
+            _ => problem,
         }
     }
 
     /// 1-based line and column (in characters) in the file as written of byte `offset` of
     /// the parsed text.
     pub fn line_col(&self, offset: usize) -> (usize, usize) {
-        let offset = crate::vars::to_file(self.shifts, offset);
         let (text, offset) = match self.translated {
-            None => (self.written, offset),
-            Some((file, map)) => (file, crate::vars::to_file(map, offset)),
+            None => (self.text, offset),
+            Some((file, map)) => (file, to_file(map, offset)),
         };
         let mut offset = offset.min(text.len());
         while !text.is_char_boundary(offset) {
@@ -202,75 +222,29 @@ impl<'a> Source<'a> {
         }
     }
 
-    /// A TOML or serde error, with the key path toml recorded for it.
-    pub fn toml_error(&self, err: &toml::de::Error) -> SceneError {
-        let (line, col) = self.line_col(err.span().map_or(0, |s| s.start));
-        let problem = err.message().trim().replace('\n', "; ");
-        let problem = self.noting_variable(problem, err.span().map_or(0, |s| s.start));
-        // toml prints the key path only when it has no input to quote; that is the one
-        // public way to read it.
-        let mut bare = err.clone();
-        bare.set_input(None);
-        let keys = bare.to_string();
-        let key = keys
-            .lines()
-            .find_map(|l| l.strip_prefix("in `").and_then(|l| l.strip_suffix('`')));
-        // Unknown and missing fields name the key in the message itself.
-        let field = ["unknown field `", "missing field `"]
-            .into_iter()
-            .find_map(|p| problem.strip_prefix(p))
-            .and_then(|rest| rest.split_once('`'))
-            .map(|(name, _)| name);
-        let offset = err.span().map_or(0, |s| s.start);
-        let key = match (key, field) {
-            (Some(k), Some(f)) => Some(format!("{}.{f}", self.indexed(k, offset))),
-            (Some(k), None) => Some(self.indexed(k, offset)),
-            (None, Some(f)) => Some(f.to_owned()),
-            (None, None) => None,
-        };
-        match key {
-            Some(key) => SceneError::Invalid {
-                file: self.file.to_owned(),
-                line,
-                col,
-                key,
-                problem,
-                source: None,
-            },
-            None => SceneError::Syntax {
-                file: self.file.to_owned(),
-                line,
-                col,
-                problem,
-            },
+    /// A syntax error at byte `offset`.
+    pub fn syntax(&self, offset: usize, problem: impl Into<String>) -> SceneError {
+        let (line, col) = self.line_col(offset);
+        SceneError::Syntax {
+            file: self.file.to_owned(),
+            line,
+            col,
+            problem: problem.into(),
         }
     }
 
-    /// `object.radius` → `object[2].radius` when the error lies in the third `[[object]]`
-    /// table (toml's key paths carry no array index).
-    fn indexed(&self, path: &str, offset: usize) -> String {
-        let (head, rest) = path.split_once('.').map_or((path, ""), |(h, r)| (h, r));
-        let header = format!("[[{head}]]");
-        // Up to the end of the error's line: a span may start at the `[[head]]` itself.
-        let end = self
-            .text
-            .get(offset..)
-            .and_then(|r| r.find('\n'))
-            .map_or(self.text.len(), |e| offset + e);
-        let before = &self.text[..end];
-        let count = before
-            .lines()
-            .filter(|l| l.trim_start().replace(' ', "").starts_with(&header))
-            .count();
-        let head = if count > 0 {
-            format!("{head}[{}]", count - 1)
-        } else {
-            head.to_owned()
-        };
-        if rest.is_empty() {
-            head
-        } else {
-            format!("{head}.{rest}")
+    /// A TOML parse error.
+    pub fn toml_error(&self, err: &toml::de::Error) -> SceneError {
+        let problem = err.message().trim().replace('\n', "; ");
+        self.syntax(err.span().map_or(0, |s| s.start), problem)
+    }
+
+    /// An error reading the description from the value tree, at its key.
+    pub fn de_error(&self, e: crate::tree::DeError) -> SceneError {
+        let span = e.span.unwrap_or(0..0);
+        match e.key {
+            Some(key) if !key.is_empty() => self.invalid(span, key, e.message),
+            _ => self.syntax(span.start, e.message),
         }
     }
 }

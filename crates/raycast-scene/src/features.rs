@@ -1,16 +1,8 @@
 //! What each Cargo feature of this crate adds to the scene format, and the located error
 //! a scene gets when it uses a feature this build was compiled without (`csg` nodes,
 //! `shape = "fluid"`, `.obj` and `.gltf`/`.glb` mesh files, EXR environment maps): the
-//! description still parses, so the error can point at the key and name the feature.
-
-use crate::SceneError;
-use crate::compile::Compiler;
-use crate::desc::{CsgOpName, ObjectDesc};
-use crate::shapes::Parts;
-use raycast_core::Transform;
-use raycast_render::DynShape;
-use std::ops::Range;
-use toml::Spanned;
+//! description still parses, so the error can point at the key and name the feature
+//! (`Ctx::feature_off`; `crate::csg` and `crate::fluid` raise it).
 
 /// A CSG node's count of the queries it could not answer.
 #[cfg(feature = "csg")]
@@ -34,55 +26,6 @@ pub(crate) fn missing(what: &str, feature: &str) -> String {
         "{what} need the `{feature}` feature, which this build of raycast was compiled \
          without (enable the `{feature}` feature of `raycast` or `raycast-scene`)"
     )
-}
-
-impl Compiler<'_> {
-    /// A located error: the scene uses `what`, which needs `feature`.
-    pub(crate) fn feature_off(
-        &self,
-        span: Range<usize>,
-        key: impl Into<String>,
-        what: &str,
-        feature: &str,
-    ) -> SceneError {
-        self.err(span, key, missing(what, feature))
-    }
-}
-
-/// The `csg` node at key path `at` (see `csg::build`).
-#[cfg_attr(not(feature = "csg"), allow(clippy::unnecessary_wraps))]
-pub(crate) fn csg(
-    c: &mut Compiler<'_>,
-    at: &str,
-    o: &Spanned<ObjectDesc>,
-    op: &Spanned<CsgOpName>,
-    transform: Option<Transform>,
-) -> Result<(DynShape, Parts), SceneError> {
-    #[cfg(feature = "csg")]
-    return crate::csg::build(c, at, o, op, transform);
-    #[cfg(not(feature = "csg"))]
-    {
-        let _ = (o, transform);
-        Err(c.feature_off(op.span(), at, "`csg` nodes", "csg"))
-    }
-}
-
-/// The `shape = "fluid"` object at key path `at` (see `fluid::build`).
-pub(crate) fn fluid(
-    c: &mut Compiler<'_>,
-    at: &str,
-    o: &Spanned<ObjectDesc>,
-    acc: raycast_core::Accuracy,
-    xf: Option<Transform>,
-) -> Result<DynShape, SceneError> {
-    #[cfg(feature = "fluid")]
-    return crate::fluid::build(c, at, o, acc, xf);
-    #[cfg(not(feature = "fluid"))]
-    {
-        let _ = (acc, xf);
-        let span = o.get_ref().shape.as_ref().map_or(o.span(), Spanned::span);
-        Err(c.feature_off(span, at, "fluid objects", "fluid"))
-    }
 }
 
 /// The scene at `path`, or `None` when it uses a feature this build was compiled without:

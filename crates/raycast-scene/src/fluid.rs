@@ -1,110 +1,163 @@
-//! Building `shape = "fluid"` from its keys: a particle file turned into a
-//! [`raycast_fluid::Fluid`] (the keys and their defaults are listed in the crate docs).
+//! `shape = "fluid"`: a particle file turned into a [`raycast_fluid::Fluid`] (the keys and
+//! their defaults are listed in the crate docs). Without the `fluid` feature the keys are
+//! still read and the object is a located error naming the feature.
 
 use crate::SceneError;
-use crate::compile::Compiler;
-use crate::desc::ObjectDesc;
-use crate::frames::FramePattern;
-use crate::geometry::Component;
-use raycast_core::{Intersect, Transform};
-use raycast_fluid::{Fluid, FluidLoadError, FluidParams, Method, Volume};
-use raycast_render::DynShape;
+use crate::ctx::{Ctx, Parts};
+use crate::geometry::Object;
+use crate::kinds::{ShapeSpec, Site};
+use raycast_core::{Accuracy, Transform};
+use serde::Deserialize;
 use toml::Spanned;
 
-/// The fluid of the object at key path `at` (`object[2]`, `object[0].left`), placed by `xf`.
-pub(crate) fn build(
-    c: &mut Compiler<'_>,
-    at: &str,
-    o: &Spanned<ObjectDesc>,
-    accuracy: raycast_core::Accuracy,
-    xf: Option<Transform>,
-) -> Result<DynShape, SceneError> {
-    let d = o.get_ref();
-    let key = |name: &str| format!("{at}.{name}");
-    let file = c.required(at, o, &d.particles, "particles")?;
-    let radius = c.required(at, o, &d.radius, "radius")?;
-    let mut params = FluidParams::new(c.finite(radius, &key("radius"))?);
-    params.method = Method::from_accuracy(accuracy);
-    for (v, name, slot) in [
-        (&d.cell_size, "cell_size", &mut params.cell_size),
-        (&d.kernel_radius, "kernel_radius", &mut params.kernel_radius),
-        (&d.iso, "iso", &mut params.iso),
-    ] {
-        if let Some(v) = v {
-            *slot = c.finite(v, &key(name))?;
-        }
+/// `shape = "fluid"`'s keys.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[cfg_attr(not(feature = "fluid"), allow(dead_code))]
+pub(crate) struct FluidKeys {
+    particles: Spanned<String>,
+    radius: Spanned<f32>,
+    cell_size: Option<Spanned<f32>>,
+    kernel_radius: Option<Spanned<f32>>,
+    iso: Option<Spanned<f32>>,
+    volume: Option<Spanned<String>>,
+    method: Option<Spanned<String>>,
+    smooth_normals: Option<bool>,
+}
+
+impl ShapeSpec for FluidKeys {
+    #[cfg(feature = "fluid")]
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        acc: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        Ok((Object::Other(self.fluid(cx, site, acc, xf)?), Parts::new()))
     }
-    if let Some(v) = &d.volume {
-        params.volume = match v.get_ref().as_str() {
-            "rest" => Volume::Rest,
-            "sph" => Volume::Sph,
-            other => {
-                return Err(c.err(
-                    v.span(),
-                    key("volume"),
-                    format!("unknown volume \"{other}\" (use \"rest\" or \"sph\")"),
-                ));
-            }
-        };
+
+    #[cfg(not(feature = "fluid"))]
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        _: Accuracy,
+        _: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        Err(cx.feature_off(site.shape_span(), site.at, "fluid objects", "fluid"))
     }
-    if let Some(v) = &d.method {
-        params.method = match v.get_ref().as_str() {
-            "linear" => Method::Linear,
-            "neubauer" => Method::Neubauer(3),
-            "cubic" => Method::Cubic,
-            "marmitt" => Method::Marmitt,
-            other => {
-                return Err(c.err(
-                    v.span(),
-                    key("method"),
-                    format!(
-                        "unknown method \"{other}\" (use \"linear\", \"neubauer\", \"cubic\" or \"marmitt\")"
-                    ),
-                ));
-            }
-        };
+
+    fn feature(&self) -> &'static str {
+        "fluid"
     }
-    params.smooth_normals = d.smooth_normals.as_ref().is_some_and(|b| *b.get_ref());
-    let pattern = FramePattern::parse(file.get_ref())
-        .map_err(|e| c.err(file.span(), key("particles"), e.to_string()))?;
-    // A sequence's errors name the frame they were read at.
-    let frame = if pattern.is_sequence() {
-        c.sequence = true;
-        format!("frame {}: ", c.frame)
-    } else {
-        String::new()
-    };
-    let started = std::time::Instant::now();
-    let path = c.resolve(&pattern.expand(c.frame));
-    let fluid = Fluid::load(path, &params).map_err(|e| match e {
-        FluidLoadError::Read(e) => c.err_from(file.span(), key("particles"), &frame, e),
-        FluidLoadError::Params(e) => {
-            // Point at the key the error names, else at the particle file.
-            let named = e
-                .parameter()
-                .and_then(|n| d.present_keys().into_iter().find(|(p, _)| *p == n));
-            match named {
-                Some((n, span)) => c.err_from(span, key(n), &frame, e),
-                None => c.err_from(o.span(), key("particles"), &frame, e),
+}
+
+#[cfg(feature = "fluid")]
+impl FluidKeys {
+    /// The fluid of the object at `site`, placed by `xf`.
+    fn fluid(
+        &self,
+        c: &mut Ctx<'_>,
+        site: &Site<'_>,
+        accuracy: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<raycast_render::DynShape, SceneError> {
+        use crate::frames::FramePattern;
+        use crate::geometry::Component;
+        use raycast_core::Intersect;
+        use raycast_fluid::{Fluid, FluidLoadError, FluidParams, Method, Volume};
+        let at = site.at;
+        let key = |name: &str| format!("{at}.{name}");
+        let file = &self.particles;
+        let mut params = FluidParams::new(c.finite(&self.radius, &key("radius"))?);
+        params.method = Method::from_accuracy(accuracy);
+        for (v, name, slot) in [
+            (&self.cell_size, "cell_size", &mut params.cell_size),
+            (
+                &self.kernel_radius,
+                "kernel_radius",
+                &mut params.kernel_radius,
+            ),
+            (&self.iso, "iso", &mut params.iso),
+        ] {
+            if let Some(v) = v {
+                *slot = c.finite(v, &key(name))?;
             }
         }
-    })?;
-    let stats = fluid.grid().stats();
-    c.components.push(Component {
-        name: format!("fluid {at}"),
-        detail: fluid_detail(&stats),
-        bytes: stats.bytes,
-        build: started.elapsed(),
-    });
-    Ok(match xf {
-        Some(t) => Box::new(fluid.transformed(t)),
-        None => Box::new(fluid),
-    })
+        if let Some(v) = &self.volume {
+            params.volume = match v.get_ref().as_str() {
+                "rest" => Volume::Rest,
+                "sph" => Volume::Sph,
+                other => {
+                    return Err(c.err(
+                        v.span(),
+                        key("volume"),
+                        format!("unknown volume \"{other}\" (use \"rest\" or \"sph\")"),
+                    ));
+                }
+            };
+        }
+        if let Some(v) = &self.method {
+            params.method = match v.get_ref().as_str() {
+                "linear" => Method::Linear,
+                "neubauer" => Method::Neubauer(3),
+                "cubic" => Method::Cubic,
+                "marmitt" => Method::Marmitt,
+                other => {
+                    return Err(c.err(
+                        v.span(),
+                        key("method"),
+                        format!(
+                            "unknown method \"{other}\" (use \"linear\", \"neubauer\", \"cubic\" or \"marmitt\")"
+                        ),
+                    ));
+                }
+            };
+        }
+        params.smooth_normals = self.smooth_normals.unwrap_or(false);
+        let pattern = FramePattern::parse(file.get_ref())
+            .map_err(|e| c.err(file.span(), key("particles"), e.to_string()))?;
+        // A sequence's errors name the frame they were read at.
+        let frame = if pattern.is_sequence() {
+            c.sequence = true;
+            format!("frame {}: ", c.frame)
+        } else {
+            String::new()
+        };
+        let started = std::time::Instant::now();
+        let path = c.resolve(&pattern.expand(c.frame));
+        let fluid = Fluid::load(path, &params).map_err(|e| match e {
+            FluidLoadError::Read(e) => c.err_from(file.span(), key("particles"), &frame, e),
+            FluidLoadError::Params(e) => {
+                // Point at the key the error names, else at the particle file.
+                let named = e
+                    .parameter()
+                    .and_then(|n| site.value_span(n).map(|span| (n, span)));
+                match named {
+                    Some((n, span)) => c.err_from(span, key(n), &frame, e),
+                    None => c.err_from(site.span(), key("particles"), &frame, e),
+                }
+            }
+        })?;
+        let stats = fluid.grid().stats();
+        c.components.push(Component {
+            name: format!("fluid {at}"),
+            detail: fluid_detail(&stats),
+            bytes: stats.bytes,
+            build: started.elapsed(),
+        });
+        Ok(match xf {
+            Some(t) => Box::new(fluid.transformed(t)),
+            None => Box::new(fluid),
+        })
+    }
 }
 
 /// What `raycast info` says of a fluid's grid: its blocks, dense and tiles, with their
 /// bytes, against the same blocks all dense and a dense grid over the box; then the bytes
 /// each stage of the build held at its peak.
+#[cfg(feature = "fluid")]
 fn fluid_detail(s: &raycast_fluid::GridStats) -> String {
     let mib = |b: usize| b as f64 / (1024.0 * 1024.0);
     format!(
@@ -125,7 +178,7 @@ fn fluid_detail(s: &raycast_fluid::GridStats) -> String {
     )
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "fluid"))]
 mod tests {
     use crate::Scene;
     use std::path::Path;

@@ -20,8 +20,7 @@
 //! short enough to check here line by line.
 
 use crate::SceneError;
-use crate::error::Source;
-use crate::vars::Shift;
+use crate::error::{Shift, Source};
 use std::fmt::Write;
 use std::ops::Range;
 
@@ -49,7 +48,6 @@ impl Translation {
     pub fn source<'a>(&'a self, file: &'a str, text: &'a str) -> Source<'a> {
         Source {
             text: &self.toml,
-            written: &self.toml,
             translated: Some((text, &self.map)),
             ..Source::new(file, text)
         }
@@ -638,15 +636,18 @@ mod tests {
         }
         assert_eq!(end, t.toml.len());
         let value = t.toml.find("2\n").unwrap();
-        assert_eq!(crate::vars::to_file(&t.map, value), json.find('2').unwrap());
+        assert_eq!(
+            crate::error::to_file(&t.map, value),
+            json.find('2').unwrap()
+        );
         let header = t.toml.find("[[object]]").unwrap();
         assert_eq!(
-            crate::vars::to_file(&t.map, header),
+            crate::error::to_file(&t.map, header),
             json.find("{\"shape").unwrap()
         );
         let key = t.toml.find("radius").unwrap();
         assert_eq!(
-            crate::vars::to_file(&t.map, key + 2),
+            crate::error::to_file(&t.map, key + 2),
             json.find("\"radius").unwrap()
         );
     }

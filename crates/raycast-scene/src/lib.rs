@@ -299,31 +299,40 @@
 //! is a [`SceneError::Model`] naming it: ``model.gltf: invalid glTF: …``. A glTF file is
 //! parsed twice (once for its cameras and lights, once as the mesh object).
 
-mod compile;
-#[cfg(feature = "csg")]
+mod area_lights;
+mod camera;
 mod csg;
+mod ctx;
 mod desc;
 mod error;
 mod features;
+mod film;
 mod film_keys;
-#[cfg(feature = "fluid")]
 mod fluid;
 pub mod frames;
 mod geometry;
 mod json;
-mod material;
+mod kinds;
+mod lights;
+mod materials;
+mod mesh;
 mod model;
+mod objects;
+mod scene;
 mod shapes;
 pub mod texture;
+mod tree;
 mod vars;
 
-pub use compile::{FilmSettings, MAX_SIZE, MAX_SPP, ObjectInfo, Overrides, Scene};
 pub use error::SceneError;
+pub use film::{FilmSettings, MAX_SIZE, MAX_SPP};
 pub use geometry::{Component, Geometry, Object};
 pub use model::{
     FILL_LIGHT, FRAMING_DIRECTION, FRAMING_FOV_Y, FRAMING_MARGIN, KEY_LIGHT, MODEL_WIDTH,
     is_model_file,
 };
+pub use objects::ObjectInfo;
+pub use scene::{Overrides, Scene};
 
 #[cfg(test)]
 mod tests;

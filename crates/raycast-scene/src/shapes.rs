@@ -1,524 +1,503 @@
-//! Building each `shape = "..."` from its keys (issue 3's canonical definitions; the
-//! constructors in `raycast-shapes` and `raycast-mesh` validate the values).
+//! The analytic shape kinds: one struct of keys each (the canonical frames of
+//! `raycast-shapes`; its constructors validate the values), building the shape and, for the
+//! kinds light sampling can aim at, its sampler from the same keys.
 
 use crate::SceneError;
-use crate::compile::Compiler;
-use crate::desc::{ObjectDesc, ShapeKind, V3};
-use crate::geometry::{Component, Object};
-use glam::Vec3;
+use crate::ctx::{BoundsDesc, Ctx, Parts, V3};
+use crate::geometry::Object;
+use crate::kinds::{Sampler, ShapeSpec, Site};
 use glam::Vec3A;
 use raycast_core::{Accuracy, Transform};
-use raycast_mesh::{
-    BuildConfig, InstanceSet, Mesh, MeshInstance, MeshOptions, SurfaceMaterial, UvOrigin,
-};
-use raycast_render::{Material, Phong};
 use raycast_shapes::{
     Cone, Cuboid, Cylinder, Disk, Ellipsoid, Hyperboloid, Implicit, Paraboloid, Parametric, Plane,
-    Quad, Quadric, ShapeError, Sphere, Torus,
+    Quad, Quadric, Sphere, Torus,
 };
-use std::path::Path;
+use serde::Deserialize;
 use std::sync::Arc;
 use toml::Spanned;
 
-/// A mesh file loaded once and shared by every object that names it: its meshes (each with
-/// its BVH), their placements in the file and the file's materials, mapped to the render
-/// crate's.
-pub(crate) struct MeshFile {
-    pub(crate) meshes: Vec<Arc<Mesh>>,
-    pub(crate) instances: Vec<MeshInstance>,
-    materials: Vec<Material>,
+/// Reads a shape's keys: each a finite value, under its key path.
+struct Keys<'c, 's> {
+    cx: &'c Ctx<'c>,
+    site: &'c Site<'s>,
 }
 
-impl MeshFile {
-    /// Triangles over the file's meshes (each counted once, however often it is placed).
-    pub(crate) fn triangle_count(&self) -> usize {
-        self.meshes.iter().map(|m| m.triangle_count()).sum()
+impl Keys<'_, '_> {
+    fn num(&self, v: &Spanned<f32>, name: &str) -> Result<f32, SceneError> {
+        self.cx.finite(v, &self.site.key(name))
+    }
+    fn opt(&self, v: &Option<Spanned<f32>>, name: &str) -> Result<Option<f32>, SceneError> {
+        v.as_ref().map(|v| self.num(v, name)).transpose()
+    }
+    fn vec(&self, v: &Spanned<V3>, name: &str) -> Result<Vec3A, SceneError> {
+        self.cx.finite(v, &self.site.key(name))
+    }
+    fn range(&self, v: &Spanned<[f32; 2]>, name: &str) -> Result<[f32; 2], SceneError> {
+        self.cx.finite(v, &self.site.key(name))
+    }
+    fn phi(&self, v: &Option<Spanned<f32>>) -> Result<f32, SceneError> {
+        Ok(self.opt(v, "phi_max")?.unwrap_or(360.0))
     }
 }
 
-/// A [`MeshFile`] shared by the objects that name it.
-pub(crate) type SharedMesh = Arc<MeshFile>;
-
-/// Materials by primitive id for one object: `(first_prim, material)`, each running to
-/// the next; `None` where the file assigns none.
-pub(crate) type Parts = Vec<(u32, Option<Material>)>;
-
-/// The render material closest to a file's surface description: Phong with the base
-/// colour as ambient and diffuse reflectance. MTL: `Kd` (default 0.8 grey), `Ks` (default
-/// black) and `Ns` (default 1) as read. glTF: `baseColorFactor`, the specular colour of the
-/// metallic workflow `mix(0.04, base, metallic)` (glTF 2.0 specification, appendix B: `F0`)
-/// and the Phong exponent matching the roughness ([`shininess_from_roughness`]). A
-/// base-colour texture (MTL `map_Kd`, glTF `baseColorTexture`) multiplies the ambient and
-/// diffuse colours, as the MTL and glTF specifications multiply the map by `Kd` /
-/// `baseColorFactor`. A material that emits (MTL `Ke`, glTF `emissiveFactor`) becomes an
-/// emitter of that radiance instead. A colour with a non-finite component takes the
-/// default (files with `nan` in them exist); metallic and roughness are clamped to [0, 1]
-/// (non-finite: 0 and 1). Errors are messages naming mesh file `file` (or, for a texture,
-/// the file that names it) and the material.
-fn render_material(
-    c: &mut Compiler<'_>,
-    m: &SurfaceMaterial,
-    file: &Path,
-) -> Result<Material, String> {
-    let name = m.name();
-    let bad =
-        |e: raycast_render::MaterialError| format!("{}: material \"{name}\": {e}", file.display());
-    let PhongTerms {
-        kd,
-        ks,
-        shininess,
-        ke,
-    } = phong_terms(m);
-    let ke = Vec3::from(ke);
-    if ke != Vec3::ZERO {
-        return Material::emissive(ke).map_err(bad);
-    }
-    let kd = Vec3::from(kd);
-    let mut p = Phong::new(kd, kd, Vec3::from(ks), shininess).map_err(bad)?;
-    if let Some(t) = m.base_color_texture() {
-        p.texture = Some(c.texture_ref(t, name)?);
-    }
-    Ok(Material::Phong(p))
+/// A constructor's result, its error located at the key it names.
+fn built<T>(
+    cx: &Ctx<'_>,
+    site: &Site<'_>,
+    r: Result<T, raycast_shapes::ShapeError>,
+) -> Result<T, SceneError> {
+    r.map_err(|e| site.shape_error(cx, &e))
 }
 
-/// What [`render_material`] reads from a file material: diffuse (and ambient) colour,
-/// specular colour, Phong exponent, emitted radiance.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct PhongTerms {
-    kd: [f32; 3],
-    ks: [f32; 3],
-    shininess: f32,
-    ke: [f32; 3],
+/// `shape = "sphere"`: `center = [0, 0, 0]`, `radius`, `z_min`, `z_max`, `phi_max`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SphereKeys {
+    center: Option<Spanned<V3>>,
+    radius: Spanned<f32>,
+    z_min: Option<Spanned<f32>>,
+    z_max: Option<Spanned<f32>>,
+    phi_max: Option<Spanned<f32>>,
 }
 
-/// The Phong terms of a file material, by the rules of [`render_material`].
-fn phong_terms(m: &SurfaceMaterial) -> PhongTerms {
-    let unit = |x: f32, fallback: f32| {
-        if x.is_finite() {
-            x.clamp(0.0, 1.0)
+impl SphereKeys {
+    fn partial(&self) -> bool {
+        self.z_min.is_some() || self.z_max.is_some() || self.phi_max.is_some()
+    }
+}
+
+impl ShapeSpec for SphereKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        acc: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        let k = Keys { cx, site };
+        let phi = k.phi(&self.phi_max)?;
+        let center = cx.finite_or(&self.center, &site.key("center"), Vec3A::ZERO)?;
+        let r = k.num(&self.radius, "radius")?;
+        let s = if self.partial() {
+            let lo = k.opt(&self.z_min, "z_min")?.unwrap_or(-r);
+            let hi = k.opt(&self.z_max, "z_max")?.unwrap_or(r);
+            Sphere::partial(center, r, lo, hi, phi)
         } else {
-            fallback
+            Sphere::new(center, r)
+        };
+        let s = built(cx, site, s)?.with_accuracy(acc);
+        Ok((Object::shape(s, xf), Parts::new()))
+    }
+
+    /// A whole sphere; a clipped one glows but is not sampled.
+    fn sampler(&self, cx: &mut Ctx<'_>, site: &Site<'_>) -> Result<Option<Sampler>, SceneError> {
+        if self.partial() {
+            return Ok(None);
         }
-    };
-    match m {
-        SurfaceMaterial::Mtl(m) => PhongTerms {
-            kd: finite_or(m.kd, [0.8; 3]),
-            ks: finite_or(m.ks, [0.0; 3]),
-            shininess: m.ns.filter(|s| s.is_finite()).map_or(1.0, |s| s.max(0.0)),
-            ke: finite_or(m.ke, [0.0; 3]),
-        },
-        SurfaceMaterial::Gltf(m) => {
-            let [r, g, b, _] = m.base_color_factor;
-            let base = finite_or(Some([r, g, b]), [1.0; 3]);
-            let metallic = unit(m.metallic_factor, 0.0);
-            PhongTerms {
-                kd: base,
-                ks: base.map(|c| 0.04 + (c - 0.04) * metallic),
-                shininess: shininess_from_roughness(unit(m.roughness_factor, 1.0)),
-                ke: finite_or(Some(m.emissive_factor), [0.0; 3]),
-            }
-        }
-        _ => PhongTerms {
-            kd: [0.8; 3],
-            ks: [0.0; 3],
-            shininess: 1.0,
-            ke: [0.0; 3],
-        },
+        let center = cx.finite_or(&self.center, &site.key("center"), Vec3A::ZERO)?;
+        let r = cx.finite(&self.radius, &site.key("radius"))?;
+        Ok(Sphere::new(center, r)
+            .ok()
+            .map(|s| Sampler::Whole(Arc::new(s))))
     }
 }
 
-/// `c` when given and finite, else `fallback`.
-fn finite_or(c: Option<[f32; 3]>, fallback: [f32; 3]) -> [f32; 3] {
-    c.filter(|c| c.iter().all(|x| x.is_finite()))
-        .unwrap_or(fallback)
+/// `shape = "ellipsoid"`: `radii`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct EllipsoidKeys {
+    radii: Spanned<V3>,
 }
 
-/// The Phong exponent that matches GGX roughness `r`, through the correspondence of
-/// Walter et al. 2007 (§5.2, "Microfacet Models for Refraction through Rough Surfaces"):
-/// `α = r²` (the glTF specification's `α`), `Ns = 2/α² − 2`, capped at 10⁴ for a mirror.
-fn shininess_from_roughness(r: f32) -> f32 {
-    let a2 = (r * r).powi(2).max(2.0 / (1e4 + 2.0));
-    2.0 / a2 - 2.0
+impl ShapeSpec for EllipsoidKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        acc: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        let k = Keys { cx, site };
+        let s = built(cx, site, Ellipsoid::new(k.vec(&self.radii, "radii")?))?;
+        Ok((Object::shape(s.with_accuracy(acc), xf), Parts::new()))
+    }
 }
 
-/// Reads the keys of the object at key path `at` and builds its shape, with the materials its mesh file
-/// assigns to its parts (empty for other shapes).
-pub(crate) fn build(
-    c: &mut Compiler<'_>,
-    at: &str,
-    o: &Spanned<ObjectDesc>,
-    kind: ShapeKind,
-    acc: Accuracy,
-    xf: Option<Transform>,
-) -> Result<(Object, Parts), SceneError> {
-    let d = o.get_ref();
-    let key = |name: &str| format!("{at}.{name}");
-    let opt = |v: &Option<Spanned<f32>>, name: &str| {
-        v.as_ref().map(|v| c.finite(v, &key(name))).transpose()
-    };
-    let num =
-        |v: &Option<Spanned<f32>>, name: &str| c.finite(c.required(at, o, v, name)?, &key(name));
-    let vec =
-        |v: &Option<Spanned<V3>>, name: &str| c.finite(c.required(at, o, v, name)?, &key(name));
-    let range2 = |v: &Option<Spanned<[f32; 2]>>, name: &str| {
-        c.finite(c.required(at, o, v, name)?, &key(name))
-    };
-    let bounds = || c.bounds(at, c.required(at, o, &d.bounds, "bounds")?);
-    let fail = |e: ShapeError| shape_error(c, at, o, &e);
-    let phi = opt(&d.phi_max, "phi_max")?.unwrap_or(360.0);
-    let closed = d.closed.as_ref().is_some_and(|b| *b.get_ref());
-    let mut parts = Parts::new();
-    let shape = match kind {
-        ShapeKind::Sphere => {
-            let center = d
-                .center
-                .as_ref()
-                .map_or(Ok(Vec3A::ZERO), |v| c.finite(v, &key("center")))?;
-            let r = num(&d.radius, "radius")?;
-            let s = if d.z_min.is_some() || d.z_max.is_some() || d.phi_max.is_some() {
-                let (lo, hi) = (
-                    opt(&d.z_min, "z_min")?.unwrap_or(-r),
-                    opt(&d.z_max, "z_max")?.unwrap_or(r),
-                );
-                Sphere::partial(center, r, lo, hi, phi)
-            } else {
-                Sphere::new(center, r)
-            };
-            Object::shape(s.map_err(fail)?.with_accuracy(acc), xf)
-        }
-        ShapeKind::Ellipsoid => Object::shape(
-            Ellipsoid::new(vec(&d.radii, "radii")?)
-                .map_err(fail)?
-                .with_accuracy(acc),
-            xf,
-        ),
-        ShapeKind::Cylinder => {
-            let s = Cylinder::new(
-                num(&d.radius, "radius")?,
-                num(&d.z_min, "z_min")?,
-                num(&d.z_max, "z_max")?,
-                phi,
-                closed,
-            );
-            Object::shape(s.map_err(fail)?.with_accuracy(acc), xf)
-        }
-        ShapeKind::Cone => {
-            let h = num(&d.height, "height")?;
-            let mut s = Cone::new(num(&d.radius, "radius")?, h, phi).map_err(fail)?;
-            if d.z_min.is_some() || d.z_max.is_some() {
-                let lo = opt(&d.z_min, "z_min")?.unwrap_or(0.0);
-                s = s
-                    .z_range(lo, opt(&d.z_max, "z_max")?.unwrap_or(h))
-                    .map_err(fail)?;
-            }
-            Object::shape(s.caps(closed).with_accuracy(acc), xf)
-        }
-        ShapeKind::Paraboloid => {
-            let lo = opt(&d.z_min, "z_min")?.unwrap_or(0.0);
-            let s = Paraboloid::new(num(&d.radius, "radius")?, lo, num(&d.z_max, "z_max")?, phi);
-            Object::shape(s.map_err(fail)?.caps(closed).with_accuracy(acc), xf)
-        }
-        ShapeKind::Hyperboloid => {
-            let sheets = d.sheets.as_ref().map_or(1, |s| *s.get_ref());
-            let s = Hyperboloid::new(
-                vec(&d.radii, "radii")?,
-                sheets,
-                num(&d.z_min, "z_min")?,
-                num(&d.z_max, "z_max")?,
-                phi,
-            );
-            Object::shape(s.map_err(fail)?.with_accuracy(acc), xf)
-        }
-        ShapeKind::Disk => {
-            let inner = opt(&d.inner_radius, "inner_radius")?.unwrap_or(0.0);
-            let h = opt(&d.height, "height")?.unwrap_or(0.0);
-            Object::shape(
-                Disk::new(num(&d.radius, "radius")?, inner, h, phi).map_err(fail)?,
-                xf,
-            )
-        }
-        ShapeKind::Quad => Object::shape(
-            Quad::new(
-                vec(&d.corner, "corner")?,
-                vec(&d.edge_u, "edge_u")?,
-                vec(&d.edge_v, "edge_v")?,
-            )
-            .map_err(fail)?,
-            xf,
-        ),
-        ShapeKind::Quadric => {
-            let m = c.required(at, o, &d.matrix, "matrix")?;
-            let rows: [f32; 16] = m.get_ref().as_slice().try_into().map_err(|_| {
-                c.err(
-                    m.span(),
-                    key("matrix"),
-                    format!(
-                        "needs 16 numbers (symmetric 4×4, row-major), got {}",
-                        m.get_ref().len()
-                    ),
-                )
-            })?;
-            Object::shape(
-                Quadric::new(rows, bounds()?)
-                    .map_err(fail)?
-                    .with_accuracy(acc),
-                xf,
-            )
-        }
-        ShapeKind::Cuboid => Object::shape(
-            Cuboid::new(vec(&d.min, "min")?, vec(&d.max, "max")?).map_err(fail)?,
-            xf,
-        ),
-        ShapeKind::Torus => {
-            let s = Torus::new(
-                num(&d.major_radius, "major_radius")?,
-                num(&d.minor_radius, "minor_radius")?,
-            );
-            Object::shape(s.map_err(fail)?.with_accuracy(acc), xf)
-        }
-        ShapeKind::Implicit => {
-            let expr = c.required(at, o, &d.expr, "expr")?.get_ref();
-            let s = Implicit::from_expr(expr, bounds()?);
-            Object::shape(s.map_err(fail)?.with_accuracy(acc), xf)
-        }
-        ShapeKind::Parametric => {
-            let text = |v: &'_ Option<Spanned<String>>, name: &str| {
-                c.required(at, o, v, name).map(|s| s.get_ref().clone())
-            };
-            let (x, y, z) = (text(&d.x, "x")?, text(&d.y, "y")?, text(&d.z, "z")?);
-            let s = Parametric::from_exprs(&x, &y, &z, range2(&d.u, "u")?, range2(&d.v, "v")?);
-            Object::shape(s.map_err(fail)?.with_accuracy(acc), xf)
-        }
-        ShapeKind::Plane => Object::shape(
-            Plane::new(vec(&d.point, "point")?, vec(&d.normal, "normal")?).map_err(fail)?,
-            xf,
-        ),
-        ShapeKind::Fluid => Object::Other(crate::features::fluid(c, at, o, acc, xf)?),
-        ShapeKind::Mesh => {
-            let p = c.required(at, o, &d.path, "path")?;
-            let file = load_mesh(c, at, p, acc)?;
-            let (meshes, instances) = (&file.meshes, &file.instances);
-            let material_of = |mesh: &Mesh| {
-                let m = mesh.data().material?;
-                file.materials.get(m).copied()
-            };
-            match (meshes.as_slice(), instances.as_slice()) {
-                // One mesh placed once as it is (an OBJ file): `prim` is its triangle index.
-                ([mesh], [inst]) if inst.transform == Transform::IDENTITY => {
-                    parts.push((0, material_of(mesh)));
-                    Object::mesh(Arc::clone(mesh), xf)
-                }
-                // Several meshes or placements (OBJ groups, glTF nodes): a two-level BVH.
-                _ => {
-                    let set = InstanceSet::new(
-                        meshes.clone(),
-                        instances.clone(),
-                        &BuildConfig::from_accuracy(acc),
-                    )
-                    .map_err(|e| {
-                        c.err_from(p.span(), key("path"), &format!("{}: ", p.get_ref()), e)
-                    })?;
-                    for (i, inst) in instances.iter().enumerate() {
-                        parts.push((set.first_prim(i), material_of(&meshes[inst.mesh])));
-                    }
-                    Object::instances(Arc::new(set), xf)
-                }
-            }
-        }
-    };
-    Ok((shape, parts))
+/// `shape = "cylinder"`: `radius`, `z_min`, `z_max`, `phi_max = 360`, `closed = false`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CylinderKeys {
+    radius: Spanned<f32>,
+    z_min: Spanned<f32>,
+    z_max: Spanned<f32>,
+    phi_max: Option<Spanned<f32>>,
+    closed: Option<bool>,
 }
 
-/// A constructor's error, pointed at the key it names (`` `radius` must be > 0 ``), or for
-/// an expression at the key holding that expression.
-fn shape_error(c: &Compiler<'_>, at: &str, o: &Spanned<ObjectDesc>, e: &ShapeError) -> SceneError {
-    let d = o.get_ref();
-    if let Some(name) = e.parameter()
-        && let Some((key, span)) = d.present_keys().into_iter().find(|(key, _)| *key == name)
-    {
-        return c.err(span, format!("{at}.{key}"), e.problem());
-    }
-    if let ShapeError::Expression { expr, .. } = e {
-        let keys = [("expr", &d.expr), ("x", &d.x), ("y", &d.y), ("z", &d.z)];
-        if let Some((key, Some(v))) =
-            (keys.iter()).find(|(_, v)| v.as_ref().is_some_and(|v| v.get_ref() == expr))
-        {
-            return c.err(v.span(), format!("{at}.{key}"), e.to_string());
-        }
-    }
-    let span = d.shape.as_ref().map_or(o.span(), Spanned::span);
-    c.err(span, format!("{at}.shape"), e.to_string())
-}
-
-/// The meshes of file `path` (relative to the scene), loaded and built once per accuracy.
-pub(crate) fn load_mesh(
-    c: &mut Compiler<'_>,
-    at: &str,
-    path: &Spanned<String>,
-    acc: Accuracy,
-) -> Result<SharedMesh, SceneError> {
-    let file = c.resolve(path.get_ref());
-    let cache_key = (
-        std::fs::canonicalize(&file).unwrap_or_else(|_| file.clone()),
-        acc,
-    );
-    if let Some(m) = c.meshes.get(&cache_key) {
-        return Ok(Arc::clone(m));
-    }
-    let started = std::time::Instant::now();
-    let err = |e: raycast_mesh::MeshError| c.err_from(path.span(), format!("{at}.path"), "", e);
-    let mut loaded = raycast_mesh::load_file(&file).map_err(|e| match e {
-        raycast_mesh::MeshError::FeatureDisabled { file, feature } => c.feature_off(
-            path.span(),
-            format!("{at}.path"),
-            &format!(
-                "{file}: {} mesh files",
-                if feature == "gltf" { "glTF" } else { "OBJ" }
-            ),
-            feature,
-        ),
-        e => err(e),
-    })?;
-    // One uv convention on the render side: `v = 0` is the bottom row of an image.
-    if loaded.uv_origin == UvOrigin::TopLeft {
-        for uv in loaded
-            .meshes
-            .iter_mut()
-            .filter_map(|m| m.uvs.as_mut())
-            .flatten()
-        {
-            uv.y = 1.0 - uv.y;
-        }
-    }
-    let options = MeshOptions::from_accuracy(acc);
-    let meshes = loaded
-        .meshes
-        .into_iter()
-        .map(|data| Mesh::new(data, options).map(Arc::new))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(err)?;
-    if meshes.is_empty() || loaded.instances.is_empty() {
-        return Err(c.err(
-            path.span(),
-            format!("{at}.path"),
-            format!("{}: the file places no mesh", file.display()),
-        ));
-    }
-    let materials = loaded
-        .materials
-        .iter()
-        .map(|m| {
-            render_material(c, m, &file).map_err(|e| c.err(path.span(), format!("{at}.path"), e))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let format = match file.extension().and_then(|e| e.to_str()) {
-        Some(e) if e.eq_ignore_ascii_case("obj") => "obj",
-        _ => "gltf",
-    };
-    c.features.insert(format);
-    let triangles: usize = meshes.iter().map(|m| m.triangle_count()).sum();
-    let data_bytes = |d: &raycast_mesh::MeshData| {
-        16 * d.positions.len()
-            + 12 * d.indices.len()
-            + d.normals.as_ref().map_or(0, |n| 16 * n.len())
-            + d.uvs.as_ref().map_or(0, |uv| 8 * uv.len())
-    };
-    c.components.push(Component {
-        name: format!("mesh file {}", path.get_ref()),
-        detail: format!(
-            "{} meshes, {} placements, {triangles} triangles, {} BVH nodes, SAH cost {:.3}",
-            meshes.len(),
-            loaded.instances.len(),
-            meshes.iter().map(|m| m.bvh().node_count()).sum::<usize>(),
-            meshes
-                .iter()
-                .map(|m| m.bvh().sah_cost(1.0, 0.25))
-                .fold(0.0, f32::max),
-        ),
-        bytes: meshes
-            .iter()
-            .map(|m| m.accel_memory_bytes() + data_bytes(m.data()))
-            .sum(),
-        build: started.elapsed(),
-    });
-    let shared: SharedMesh = Arc::new(MeshFile {
-        meshes,
-        instances: loaded.instances,
-        materials,
-    });
-    c.meshes.insert(cache_key, Arc::clone(&shared));
-    Ok(shared)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use raycast_mesh::{GltfMaterial, MtlMaterial};
-
-    #[test]
-    fn gltf_metallic_roughness_becomes_phong() {
-        let m = SurfaceMaterial::Gltf(GltfMaterial {
-            base_color_factor: [1.0, 0.0, 0.5, 1.0],
-            metallic_factor: 0.5,
-            roughness_factor: 0.5,
-            emissive_factor: [0.0, 0.0, 0.25],
-            ..GltfMaterial::default()
-        });
-        let t = phong_terms(&m);
-        assert_eq!(t.kd, [1.0, 0.0, 0.5]);
-        // Specular is mix(0.04, base, metallic).
-        let want = [0.52, 0.02, 0.27];
-        assert!(
-            t.ks.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-6),
-            "{:?}",
-            t.ks
+impl ShapeSpec for CylinderKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        acc: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        let k = Keys { cx, site };
+        let phi = k.phi(&self.phi_max)?;
+        let s = Cylinder::new(
+            k.num(&self.radius, "radius")?,
+            k.num(&self.z_min, "z_min")?,
+            k.num(&self.z_max, "z_max")?,
+            phi,
+            self.closed.unwrap_or(false),
         );
-        // Roughness 0.5: α = 0.25, Ns = 2/α² − 2 = 30.
-        assert!((t.shininess - 30.0).abs() < 1e-3, "{}", t.shininess);
-        assert_eq!(t.ke, [0.0, 0.0, 0.25]);
-        // Out-of-range and non-finite factors: clamped, or the defaults.
-        let odd = SurfaceMaterial::Gltf(GltfMaterial {
-            base_color_factor: [f32::NAN, 0.0, 0.0, 1.0],
-            metallic_factor: 3.0,
-            roughness_factor: f32::INFINITY,
-            ..GltfMaterial::default()
-        });
-        let t = phong_terms(&odd);
-        assert_eq!((t.kd, t.ks, t.shininess), ([1.0; 3], [1.0; 3], 0.0));
+        let s = built(cx, site, s)?.with_accuracy(acc);
+        Ok((Object::shape(s, xf), Parts::new()))
+    }
+}
+
+/// `shape = "cone"`: `radius`, `height`, `z_min = 0`, `z_max = height`, `phi_max = 360`,
+/// `closed = false`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ConeKeys {
+    radius: Spanned<f32>,
+    height: Spanned<f32>,
+    z_min: Option<Spanned<f32>>,
+    z_max: Option<Spanned<f32>>,
+    phi_max: Option<Spanned<f32>>,
+    closed: Option<bool>,
+}
+
+impl ShapeSpec for ConeKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        acc: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        let k = Keys { cx, site };
+        let phi = k.phi(&self.phi_max)?;
+        let h = k.num(&self.height, "height")?;
+        let mut s = built(cx, site, Cone::new(k.num(&self.radius, "radius")?, h, phi))?;
+        if self.z_min.is_some() || self.z_max.is_some() {
+            let lo = k.opt(&self.z_min, "z_min")?.unwrap_or(0.0);
+            let hi = k.opt(&self.z_max, "z_max")?.unwrap_or(h);
+            s = built(cx, site, s.z_range(lo, hi))?;
+        }
+        let s = s.caps(self.closed.unwrap_or(false)).with_accuracy(acc);
+        Ok((Object::shape(s, xf), Parts::new()))
+    }
+}
+
+/// `shape = "paraboloid"`: `radius`, `z_min = 0`, `z_max`, `phi_max = 360`,
+/// `closed = false`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ParaboloidKeys {
+    radius: Spanned<f32>,
+    z_min: Option<Spanned<f32>>,
+    z_max: Spanned<f32>,
+    phi_max: Option<Spanned<f32>>,
+    closed: Option<bool>,
+}
+
+impl ShapeSpec for ParaboloidKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        acc: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        let k = Keys { cx, site };
+        let phi = k.phi(&self.phi_max)?;
+        let lo = k.opt(&self.z_min, "z_min")?.unwrap_or(0.0);
+        let s = Paraboloid::new(
+            k.num(&self.radius, "radius")?,
+            lo,
+            k.num(&self.z_max, "z_max")?,
+            phi,
+        );
+        let s = built(cx, site, s)?;
+        let s = s.caps(self.closed.unwrap_or(false)).with_accuracy(acc);
+        Ok((Object::shape(s, xf), Parts::new()))
+    }
+}
+
+/// `shape = "hyperboloid"`: `radii`, `sheets = 1`, `z_min`, `z_max`, `phi_max = 360`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct HyperboloidKeys {
+    radii: Spanned<V3>,
+    sheets: Option<Spanned<u8>>,
+    z_min: Spanned<f32>,
+    z_max: Spanned<f32>,
+    phi_max: Option<Spanned<f32>>,
+}
+
+impl ShapeSpec for HyperboloidKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        acc: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        let k = Keys { cx, site };
+        let phi = k.phi(&self.phi_max)?;
+        let s = Hyperboloid::new(
+            k.vec(&self.radii, "radii")?,
+            self.sheets.as_ref().map_or(1, |s| *s.get_ref()),
+            k.num(&self.z_min, "z_min")?,
+            k.num(&self.z_max, "z_max")?,
+            phi,
+        );
+        let s = built(cx, site, s)?.with_accuracy(acc);
+        Ok((Object::shape(s, xf), Parts::new()))
+    }
+}
+
+/// `shape = "disk"`: `radius`, `inner_radius = 0`, `height = 0`, `phi_max = 360`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct DiskKeys {
+    radius: Spanned<f32>,
+    inner_radius: Option<Spanned<f32>>,
+    height: Option<Spanned<f32>>,
+    phi_max: Option<Spanned<f32>>,
+}
+
+impl DiskKeys {
+    fn disk(&self, cx: &Ctx<'_>, site: &Site<'_>) -> Result<Disk, SceneError> {
+        let k = Keys { cx, site };
+        let phi = k.phi(&self.phi_max)?;
+        let inner = k.opt(&self.inner_radius, "inner_radius")?.unwrap_or(0.0);
+        let h = k.opt(&self.height, "height")?.unwrap_or(0.0);
+        let r = k.num(&self.radius, "radius")?;
+        built(cx, site, Disk::new(r, inner, h, phi))
+    }
+}
+
+impl ShapeSpec for DiskKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        _: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        Ok((Object::shape(self.disk(cx, site)?, xf), Parts::new()))
     }
 
-    #[test]
-    fn mtl_statements_are_used_as_read_with_defaults() {
-        let t = phong_terms(&SurfaceMaterial::Mtl(MtlMaterial {
-            kd: Some([0.2, 0.4, 0.6]),
-            ks: Some([0.5; 3]),
-            ns: Some(200.0),
-            ..MtlMaterial::default()
-        }));
-        assert_eq!(
-            (t.kd, t.ks, t.shininess, t.ke),
-            ([0.2, 0.4, 0.6], [0.5; 3], 200.0, [0.0; 3])
+    fn sampler(&self, cx: &mut Ctx<'_>, site: &Site<'_>) -> Result<Option<Sampler>, SceneError> {
+        Ok(Some(Sampler::Whole(Arc::new(self.disk(cx, site)?))))
+    }
+}
+
+/// `shape = "quad"`: `corner`, `edge_u`, `edge_v`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct QuadKeys {
+    corner: Spanned<V3>,
+    edge_u: Spanned<V3>,
+    edge_v: Spanned<V3>,
+}
+
+impl QuadKeys {
+    fn quad(&self, cx: &Ctx<'_>, site: &Site<'_>) -> Result<Quad, SceneError> {
+        let k = Keys { cx, site };
+        let q = Quad::new(
+            k.vec(&self.corner, "corner")?,
+            k.vec(&self.edge_u, "edge_u")?,
+            k.vec(&self.edge_v, "edge_v")?,
         );
-        let t = phong_terms(&SurfaceMaterial::Mtl(MtlMaterial {
-            ns: Some(-4.0),
-            ke: Some([f32::NAN, 1.0, 1.0]),
-            ..MtlMaterial::default()
-        }));
-        assert_eq!(
-            (t.kd, t.ks, t.shininess, t.ke),
-            ([0.8; 3], [0.0; 3], 0.0, [0.0; 3])
-        );
+        built(cx, site, q)
+    }
+}
+
+impl ShapeSpec for QuadKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        _: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        Ok((Object::shape(self.quad(cx, site)?, xf), Parts::new()))
     }
 
-    #[test]
-    fn shininess_matches_roughness() {
-        assert_eq!(shininess_from_roughness(1.0), 0.0);
-        // A mirror is capped at 10⁴.
-        assert!((shininess_from_roughness(0.0) - 1e4).abs() < 1.0);
-        // Rougher is never shinier.
-        let ns: Vec<f32> = (0..=10)
-            .map(|k| shininess_from_roughness(k as f32 / 10.0))
-            .collect();
-        assert!(ns.windows(2).all(|w| w[0] >= w[1]), "{ns:?}");
+    fn sampler(&self, cx: &mut Ctx<'_>, site: &Site<'_>) -> Result<Option<Sampler>, SceneError> {
+        Ok(Some(Sampler::Whole(Arc::new(self.quad(cx, site)?))))
+    }
+}
+
+/// `shape = "quadric"`: `matrix` (16 numbers, symmetric, row-major), `bounds`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct QuadricKeys {
+    matrix: Spanned<Vec<f32>>,
+    bounds: Spanned<BoundsDesc>,
+}
+
+impl ShapeSpec for QuadricKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        acc: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        let m = &self.matrix;
+        let rows: [f32; 16] = m.get_ref().as_slice().try_into().map_err(|_| {
+            cx.err(
+                m.span(),
+                site.key("matrix"),
+                format!(
+                    "needs 16 numbers (symmetric 4×4, row-major), got {}",
+                    m.get_ref().len()
+                ),
+            )
+        })?;
+        let bounds = cx.bounds(site.at, &self.bounds)?;
+        let s = built(cx, site, Quadric::new(rows, bounds))?.with_accuracy(acc);
+        Ok((Object::shape(s, xf), Parts::new()))
+    }
+}
+
+/// `shape = "cuboid"`: `min`, `max`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CuboidKeys {
+    min: Spanned<V3>,
+    max: Spanned<V3>,
+}
+
+impl CuboidKeys {
+    fn cuboid(&self, cx: &Ctx<'_>, site: &Site<'_>) -> Result<Cuboid, SceneError> {
+        let k = Keys { cx, site };
+        let c = Cuboid::new(k.vec(&self.min, "min")?, k.vec(&self.max, "max")?);
+        built(cx, site, c)
+    }
+}
+
+impl ShapeSpec for CuboidKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        _: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        Ok((Object::shape(self.cuboid(cx, site)?, xf), Parts::new()))
+    }
+
+    fn sampler(&self, cx: &mut Ctx<'_>, site: &Site<'_>) -> Result<Option<Sampler>, SceneError> {
+        Ok(Some(Sampler::Whole(Arc::new(self.cuboid(cx, site)?))))
+    }
+}
+
+/// `shape = "torus"`: `major_radius`, `minor_radius` (about the z axis).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TorusKeys {
+    major_radius: Spanned<f32>,
+    minor_radius: Spanned<f32>,
+}
+
+impl ShapeSpec for TorusKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        acc: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        let k = Keys { cx, site };
+        let s = Torus::new(
+            k.num(&self.major_radius, "major_radius")?,
+            k.num(&self.minor_radius, "minor_radius")?,
+        );
+        let s = built(cx, site, s)?.with_accuracy(acc);
+        Ok((Object::shape(s, xf), Parts::new()))
+    }
+}
+
+/// `shape = "implicit"`: `expr` (in `x`, `y`, `z`), `bounds`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ImplicitKeys {
+    expr: Spanned<String>,
+    bounds: Spanned<BoundsDesc>,
+}
+
+impl ShapeSpec for ImplicitKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        acc: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        let bounds = cx.bounds(site.at, &self.bounds)?;
+        let s = Implicit::from_expr(self.expr.get_ref(), bounds);
+        let s = built(cx, site, s)?.with_accuracy(acc);
+        Ok((Object::shape(s, xf), Parts::new()))
+    }
+}
+
+/// `shape = "parametric"`: `x`, `y`, `z` (expressions in `u`, `v`), `u = [a, b]`,
+/// `v = [a, b]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ParametricKeys {
+    x: Spanned<String>,
+    y: Spanned<String>,
+    z: Spanned<String>,
+    u: Spanned<[f32; 2]>,
+    v: Spanned<[f32; 2]>,
+}
+
+impl ShapeSpec for ParametricKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        acc: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        let k = Keys { cx, site };
+        let s = Parametric::from_exprs(
+            self.x.get_ref(),
+            self.y.get_ref(),
+            self.z.get_ref(),
+            k.range(&self.u, "u")?,
+            k.range(&self.v, "v")?,
+        );
+        let s = built(cx, site, s)?.with_accuracy(acc);
+        Ok((Object::shape(s, xf), Parts::new()))
+    }
+}
+
+/// `shape = "plane"`: `point`, `normal`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PlaneKeys {
+    point: Spanned<V3>,
+    normal: Spanned<V3>,
+}
+
+impl ShapeSpec for PlaneKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        site: &Site<'_>,
+        _: Accuracy,
+        xf: Option<Transform>,
+    ) -> Result<(Object, Parts), SceneError> {
+        let k = Keys { cx, site };
+        let s = Plane::new(k.vec(&self.point, "point")?, k.vec(&self.normal, "normal")?);
+        Ok((Object::shape(built(cx, site, s)?, xf), Parts::new()))
     }
 }

@@ -104,7 +104,7 @@ fn unknown_keys_are_located() {
     check(
         "[[object]]\nshape = \"sphere\"\nradius = 1\n[[object]]\nshape = \"sphere\"\nradius = 1\ncentre = [0, 0, 0]\n",
         expect![
-            "s.toml:10:1: key `object[1].centre`: unknown field `centre`, expected one of `shape`, `instance`, `csg`, `left`, `right`, `children`, `material`, `transform`, `accuracy`, `center`, `radius`, `z_min`, `z_max`, `phi_max`, `radii`, `closed`, `height`, `sheets`, `inner_radius`, `matrix`, `bounds`, `min`, `max`, `major_radius`, `minor_radius`, `expr`, `x`, `y`, `z`, `u`, `v`, `point`, `corner`, `edge_u`, `edge_v`, `normal`, `path`, `particles`, `cell_size`, `kernel_radius`, `iso`, `volume`, `method`, `smooth_normals`"
+            "s.toml:10:1: key `object[1].centre`: unknown field `centre` (the keys of shape `sphere`: center, radius, z_min, z_max, phi_max; and of every object: material, transform, accuracy)"
         ],
     );
     check(
@@ -194,7 +194,7 @@ fn wrong_types_are_located() {
     );
     check(
         "[[object]]\nshape = 3\n",
-        expect!["s.toml:5:9: key `object[0].shape`: wanted string or table"],
+        expect!["s.toml:5:9: key `object[0].shape`: invalid type: integer `3`, expected a string"],
     );
 }
 

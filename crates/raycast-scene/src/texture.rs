@@ -7,7 +7,7 @@
 //! IEC 61966-2-1 curve. Grey images give grey texels; alpha is dropped.
 
 use crate::SceneError;
-use crate::compile::Compiler;
+use crate::ctx::{Ctx, TextureKey};
 use image::{DynamicImage, ImageFormat, ImageReader};
 use raycast_mesh::{TextureRef, TextureSource};
 use raycast_render::{Texture, TextureError};
@@ -127,15 +127,11 @@ pub fn load_ref(r: &TextureRef) -> Result<Texture, ImageLoadError> {
     }
 }
 
-/// What identifies an image across materials and files: its resolved path, or the
-/// file holding it and its label there.
-pub(crate) type TextureKey = (PathBuf, String);
-
 fn canonical(p: &Path) -> PathBuf {
     std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf())
 }
 
-impl Compiler<'_> {
+impl Ctx<'_> {
     /// The index in `World::textures` of the image file `path` (the scene's `texture`
     /// key, relative to the scene), loaded once however many materials name it.
     pub(crate) fn texture_file(

@@ -1,46 +1,14 @@
 //! Scene variables (the Mitsuba 3 convention): `[vars]` in the file and `-D key=value` on
 //! the command line (which wins) define values; a string that is exactly `"$key"` anywhere
-//! in the file stands for the value of `key`. Substitution is textual, before the scene is
-//! read, so a variable may hold any TOML value (a number, a string, an array) and is then
-//! checked like the value written in its place. Locations still point into the file as
-//! written: a problem with a substituted value is reported at its `"$key"`.
+//! in the file stands for the value of `key`. Substitution replaces the string's node of the
+//! value tree (`crate::tree`) by the variable's value before the description is read, so a
+//! variable may hold any value (a number, a string, an array) and is then checked like the
+//! value written in its place. The substituted value keeps the bytes of its `"$key"`, so a
+//! problem with it is reported there.
 
-use crate::SceneError;
-use crate::error::Source;
+use crate::tree::{DeError, Node, Value};
 use std::collections::BTreeMap;
-
-/// One substitution: `new_len` bytes at `at` in the substituted text replace `old_len`
-/// bytes at `old_at` in the file.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct Shift {
-    pub at: usize,
-    pub new_len: usize,
-    pub old_at: usize,
-    pub old_len: usize,
-}
-
-/// Maps byte `offset` of the substituted text to the file: inside a substitution, the start
-/// of its `"$key"`.
-pub(crate) fn to_file(shifts: &[Shift], offset: usize) -> usize {
-    let k = shifts.partition_point(|s| s.at <= offset);
-    match k.checked_sub(1).map(|k| shifts[k]) {
-        None => offset,
-        Some(s) if offset < s.at + s.new_len => s.old_at,
-        Some(s) => offset - (s.at + s.new_len) + s.old_at + s.old_len,
-    }
-}
-
-/// The reference (`"$key"`, quotes included) that byte `offset` of the substituted text
-/// came from, if it lies in a substituted value.
-pub(crate) fn reference_at<'a>(
-    shifts: &[Shift],
-    written: &'a str,
-    offset: usize,
-) -> Option<&'a str> {
-    let k = shifts.partition_point(|s| s.at <= offset).checked_sub(1)?;
-    let s = shifts[k];
-    (offset < s.at + s.new_len).then(|| &written[s.old_at..s.old_at + s.old_len])
-}
+use std::ops::Range;
 
 /// The name in a `$name` reference, if `s` is one (`$` then a letter or `_`, then letters,
 /// digits and `_`).
@@ -53,167 +21,203 @@ fn reference(s: &str) -> Option<&str> {
     .then_some(name)
 }
 
-/// A `-D key=value` value as TOML: a number, boolean, array or quoted string as written,
+/// A `-D key=value` value: a number, boolean, array or quoted string as TOML reads it,
 /// anything else as a string.
-fn cli_value(text: &str) -> String {
-    let parsed = toml::from_str::<toml::Table>(&format!("v = {text}"));
-    match parsed.ok().and_then(|mut t| t.remove("v")) {
-        Some(v) => v.to_string(),
-        None => toml::Value::String(text.to_owned()).to_string(),
+fn cli_value(text: &str) -> Node<'static> {
+    let source = format!("v = {text}");
+    let parsed = toml::de::DeTable::parse(&source).ok().and_then(|t| {
+        let (_, v) = t.into_inner().into_iter().next()?;
+        Node::from_toml(v).ok().map(Node::into_owned)
+    });
+    let value = parsed.map_or_else(|| Value::Str(text.to_owned().into()), |n| n.value);
+    Node { span: 0..0, value }
+}
+
+/// `v` with every byte range (its own, its elements', its keys') set to `span`.
+fn placed<'a>(v: &Node<'a>, span: &Range<usize>) -> Node<'a> {
+    let value = match &v.value {
+        Value::Array(items) => Value::Array(items.iter().map(|i| placed(i, span)).collect()),
+        Value::Table(entries) => Value::Table(
+            entries
+                .iter()
+                .map(|e| crate::tree::Entry {
+                    key: e.key.clone(),
+                    key_span: span.clone(),
+                    value: placed(&e.value, span),
+                })
+                .collect(),
+        ),
+        other => other.clone(),
+    };
+    Node {
+        span: span.clone(),
+        value,
     }
 }
 
-/// The text with every `"$key"` replaced, and the substitutions made. `src` is the file as
-/// written; `overrides` are the command line's `key=value` pairs.
+/// Replaces every `"$key"` string of the tree `root` (read from `text`) by its value;
+/// `overrides` are the command line's `key=value` pairs. Returns the byte ranges of the
+/// references replaced, in order.
 pub(crate) fn substitute(
-    src: &Source<'_>,
+    root: &mut Node<'_>,
+    text: &str,
     overrides: &[(String, String)],
-) -> Result<Option<(String, Vec<Shift>)>, SceneError> {
-    let text = src.text;
+) -> Result<Vec<Range<usize>>, DeError> {
     if overrides.is_empty() && !text.contains("\"$") {
-        return Ok(None);
+        return Ok(Vec::new());
     }
-    // The file's `[vars]` (the file must be TOML to have any).
-    let table: toml::Table = toml::from_str(text).map_err(|e| src.toml_error(&e))?;
-    let mut vars: BTreeMap<String, String> = BTreeMap::new();
-    if let Some(v) = table.get("vars") {
-        let Some(v) = v.as_table() else {
-            let at = text.find("vars").unwrap_or(0);
-            return Err(src.invalid(at..at, "vars", "must be a table of values"));
+    let mut vars: BTreeMap<String, Node<'_>> = BTreeMap::new();
+    if let Some(v) = root.entry("vars") {
+        let Some(table) = v.value.table() else {
+            let mut e = DeError::at(v.value.span.clone(), "must be a table of values");
+            e.key = Some("vars".to_owned());
+            return Err(e);
         };
-        for (k, value) in v {
-            vars.insert(k.clone(), value.to_string());
+        for e in table {
+            vars.insert(e.key.to_string(), e.value.clone());
         }
     }
     for (k, v) in overrides {
         vars.insert(k.clone(), cli_value(v));
     }
-    let mut out = String::with_capacity(text.len());
-    let mut shifts = Vec::new();
-    let mut copied = 0;
-    for (start, end) in basic_strings(text) {
-        let Some(name) = reference(&text[start + 1..end - 1]) else {
-            continue;
-        };
-        // A quoted key (`"$x" = 1`) is a key, not a value.
-        let after = text[end..].trim_start_matches([' ', '\t']);
-        if after.starts_with('=') || after.starts_with('.') {
-            continue;
-        }
-        let Some(value) = vars.get(name) else {
-            let known: Vec<&str> = vars.keys().map(String::as_str).collect();
-            let known = if known.is_empty() {
-                "none are defined: add `[vars]` or `-D key=value`".to_owned()
-            } else {
-                known.join(", ")
-            };
-            return Err(src.invalid(
-                start..end,
-                format!("${name}"),
-                format!("undefined variable (known: {known})"),
-            ));
-        };
-        out.push_str(&text[copied..start]);
-        shifts.push(Shift {
-            at: out.len(),
-            new_len: value.len(),
-            old_at: start,
-            old_len: end - start,
-        });
-        out.push_str(value);
-        copied = end;
+    let mut done = Vec::new();
+    let Value::Table(entries) = &mut root.value else {
+        return Ok(done);
+    };
+    for e in entries.iter_mut().filter(|e| e.key != "vars") {
+        walk(&mut e.value, text, &vars, &mut done)?;
     }
-    out.push_str(&text[copied..]);
-    Ok(Some((out, shifts)))
+    done.sort_by_key(|r| r.start);
+    Ok(done)
 }
 
-/// Byte ranges (quotes included) of the single-line basic strings `"…"` of TOML `text`,
-/// outside comments, literal strings and multi-line strings.
-fn basic_strings(text: &str) -> Vec<(usize, usize)> {
-    let b = text.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < b.len() {
-        match b[i] {
-            b'#' => i = text[i..].find('\n').map_or(b.len(), |n| i + n),
-            b'"' | b'\'' if b[i..].starts_with(&[b[i]; 3]) => {
-                let q = &text[i..i + 3];
-                i = text[i + 3..].find(q).map_or(b.len(), |n| i + 3 + n + 3);
-            }
-            b'\'' => i = text[i + 1..].find('\'').map_or(b.len(), |n| i + 1 + n + 1),
-            b'"' => {
-                let start = i;
-                i += 1;
-                while i < b.len() && b[i] != b'"' && b[i] != b'\n' {
-                    i += if b[i] == b'\\' { 2 } else { 1 };
-                }
-                if i < b.len() && b[i] == b'"' {
-                    i += 1;
-                    out.push((start, i));
-                }
-            }
-            _ => i += 1,
+fn walk<'a>(
+    node: &mut Node<'a>,
+    text: &str,
+    vars: &BTreeMap<String, Node<'a>>,
+    done: &mut Vec<Range<usize>>,
+) -> Result<(), DeError> {
+    match &mut node.value {
+        Value::Array(items) => items.iter_mut().try_for_each(|i| walk(i, text, vars, done)),
+        Value::Table(entries) => entries
+            .iter_mut()
+            .try_for_each(|e| walk(&mut e.value, text, vars, done)),
+        Value::Str(s) => {
+            // Only a basic string is a reference (`'$x'` and `"""$x"""` are text).
+            let written = text.get(node.span.clone()).unwrap_or("");
+            let basic = written.starts_with('"') && !written.starts_with("\"\"\"");
+            let Some(name) = reference(s).filter(|_| basic) else {
+                return Ok(());
+            };
+            let Some(value) = vars.get(name) else {
+                let known: Vec<&str> = vars.keys().map(String::as_str).collect();
+                let known = if known.is_empty() {
+                    "none are defined: add `[vars]` or `-D key=value`".to_owned()
+                } else {
+                    known.join(", ")
+                };
+                let mut e = DeError::at(
+                    node.span.clone(),
+                    format!("undefined variable (known: {known})"),
+                );
+                e.key = Some(format!("${name}"));
+                return Err(e);
+            };
+            done.push(node.span.clone());
+            *node = placed(value, &node.span);
+            Ok(())
         }
+        _ => Ok(()),
     }
-    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn run(text: &str, overrides: &[(&str, &str)]) -> Result<String, String> {
-        let src = Source::new("v.toml", text);
+    fn tree(text: &str) -> Node<'_> {
+        let t = toml::de::DeTable::parse(text).unwrap();
+        let span = t.span();
+        Node {
+            span,
+            value: Value::Table(Node::entries(t.into_inner()).unwrap()),
+        }
+    }
+
+    /// The value of root key `key` after substitution, as TOML-ish text.
+    fn show(n: &Node<'_>) -> String {
+        match &n.value {
+            Value::Bool(b) => b.to_string(),
+            Value::Int(i) => i.to_string(),
+            Value::Float(x) => format!("{x:?}"),
+            Value::Str(s) => format!("{s:?}"),
+            Value::Datetime(d) => d.clone(),
+            Value::Array(items) => format!(
+                "[{}]",
+                items.iter().map(show).collect::<Vec<_>>().join(", ")
+            ),
+            Value::Table(_) => "{…}".to_owned(),
+        }
+    }
+
+    fn run(text: &str, overrides: &[(&str, &str)]) -> Result<Vec<(String, String)>, String> {
+        let mut t = tree(text);
         let o: Vec<(String, String)> = overrides
             .iter()
             .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
             .collect();
-        substitute(&src, &o)
-            .map(|s| s.map_or_else(|| text.to_owned(), |(t, _)| t))
-            .map_err(|e| e.to_string())
+        substitute(&mut t, text, &o).map_err(|e| format!("{:?} {}", e.key, e.message))?;
+        Ok(t.table()
+            .unwrap()
+            .iter()
+            .filter(|e| e.key != "vars")
+            .map(|e| (e.key.to_string(), show(&e.value)))
+            .collect())
     }
 
     #[test]
-    fn references_are_replaced_outside_comments_and_other_strings() {
-        let text = "[vars]\nr = 1.5\nname = \"x\"\n# \"$r\" in a comment\n\
-                    a = \"$r\"\nb = ['$r', \"\"\"$r\"\"\", \"$name\", \"$$r\", \"a$r\"]\n\"$r\" = 2\n";
-        assert_eq!(
-            run(text, &[]).unwrap(),
-            "[vars]\nr = 1.5\nname = \"x\"\n# \"$r\" in a comment\n\
-             a = 1.5\nb = ['$r', \"\"\"$r\"\"\", \"x\", \"$$r\", \"a$r\"]\n\"$r\" = 2\n"
-        );
+    fn references_are_replaced_in_values_only() {
+        let text = "# \"$r\" in a comment\na = \"$r\"\n\
+                    b = ['$r', \"\"\"$r\"\"\", \"$name\", \"$$r\", \"a$r\"]\n\"$r\" = 2\n\
+                    [vars]\nr = 1.5\nname = \"x\"\n";
+        let got = run(text, &[]).unwrap();
+        let want = [
+            ("a", "1.5"),
+            ("b", r#"["$r", "$r", "x", "$$r", "a$r"]"#),
+            ("$r", "2"),
+        ];
+        let mut got = got;
+        got.sort();
+        let mut want: Vec<(String, String)> = want
+            .iter()
+            .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
+            .collect();
+        want.sort();
+        assert_eq!(got, want);
     }
 
     #[test]
     fn the_command_line_wins_and_types_its_values() {
-        let text = "[vars]\nr = 1.0\nx = \"$r\"\ny = \"$s\"\nz = \"$v\"\n";
-        let out = run(text, &[("r", "0.5"), ("s", "plain"), ("v", "[1, 2]")]).unwrap();
-        assert!(
-            out.ends_with("x = 0.5\ny = \"plain\"\nz = [1, 2]\n"),
-            "{out}"
-        );
+        let text = "[vars]\nr = 1.0\n[t]\nx = \"$r\"\ny = \"$s\"\nz = \"$v\"\n";
+        let mut t = tree(text);
+        let o = [("r", "0.5"), ("s", "plain"), ("v", "[1, 2]")]
+            .map(|(k, v)| (k.to_owned(), v.to_owned()));
+        let done = substitute(&mut t, text, &o).unwrap();
+        assert_eq!(done.len(), 3);
+        let t = t.get("t").unwrap();
+        let got: Vec<String> = ["x", "y", "z"].map(|k| show(t.get(k).unwrap())).into();
+        assert_eq!(got, ["0.5", "\"plain\"", "[1, 2]"]);
+        // The value sits where its reference was written.
+        assert_eq!(&text[t.get("z").unwrap().span.clone()], "\"$v\"");
     }
 
     #[test]
     fn an_undefined_variable_is_located() {
-        assert_eq!(
-            run("x = 1\na = [\"$q\"]\n\n[vars]\nr = 1.0\n", &[]).unwrap_err(),
-            "v.toml:2:6: key `$q`: undefined variable (known: r)"
-        );
-    }
-
-    #[test]
-    fn offsets_map_back_to_the_file() {
-        let src = Source::new("v.toml", "[vars]\nlong = 123456\na = \"$long\"\nb = 1\n");
-        let (text, shifts) = substitute(&src, &[]).unwrap().unwrap();
-        let b_new = text.find("b = 1").unwrap();
-        let b_old = src.text.find("b = 1").unwrap();
-        assert_eq!(to_file(&shifts, b_new), b_old);
-        let value = text.find("a = ").unwrap() + 4;
-        assert_eq!(&text[value..value + 6], "123456");
-        assert_eq!(
-            to_file(&shifts, value + 2),
-            src.text.find("\"$long").unwrap()
-        );
+        let text = "x = 1\na = [\"$q\"]\n\n[vars]\nr = 1.0\n";
+        let mut t = tree(text);
+        let e = substitute(&mut t, text, &[]).unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("$q"));
+        assert_eq!(e.message, "undefined variable (known: r)");
+        assert_eq!(&text[e.span.unwrap()], "\"$q\"");
     }
 }

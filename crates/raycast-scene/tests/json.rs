@@ -164,7 +164,7 @@ fn mistakes_in_json_are_located_in_the_json_file() {
         // Unknown keys: at the key.
         (
             "  \"object\": [\n    {\"shape\": \"sphere\", \"radius\": 1},\n    {\"shape\": \"sphere\", \"radius\": 1, \"centre\": [0, 0, 0]}\n  ]",
-            "s.json:5:38: key `object[1].centre`: unknown field `centre`, expected one of `shape`, `instance`, `csg`, `left`, `right`, `children`, `material`, `transform`, `accuracy`, `center`, `radius`, `z_min`, `z_max`, `phi_max`, `radii`, `closed`, `height`, `sheets`, `inner_radius`, `matrix`, `bounds`, `min`, `max`, `major_radius`, `minor_radius`, `expr`, `x`, `y`, `z`, `u`, `v`, `point`, `corner`, `edge_u`, `edge_v`, `normal`, `path`, `particles`, `cell_size`, `kernel_radius`, `iso`, `volume`, `method`, `smooth_normals`",
+            "s.json:5:38: key `object[1].centre`: unknown field `centre` (the keys of shape `sphere`: center, radius, z_min, z_max, phi_max; and of every object: material, transform, accuracy)",
         ),
         (
             "  \"film\": {\"width\": 8, \"widht\": 3}",

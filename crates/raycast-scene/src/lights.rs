@@ -1,0 +1,134 @@
+//! `[[light]]` (point, spot and directional lights) and `[environment]`.
+
+use crate::SceneError;
+use crate::ctx::Ctx;
+use crate::desc::{LightDesc, LightKind, SceneDesc};
+use raycast_render::{Environment, Light};
+use toml::Spanned;
+
+/// Light `k` of `[[light]]`.
+pub(crate) fn light(cx: &Ctx<'_>, k: usize, l: &Spanned<LightDesc>) -> Result<Light, SceneError> {
+    let key = |name: &str| format!("light[{k}].{name}");
+    let d = l.get_ref();
+    let intensity = cx.colour(&d.intensity, &key("intensity"))?;
+    if d.kind == LightKind::Spot {
+        return spot_light(cx, k, l);
+    }
+    if let Some(v) = d.cone_deg.as_ref().or(d.falloff_deg.as_ref()) {
+        return Err(cx.err(
+            v.span(),
+            format!("light[{k}]"),
+            "`cone_deg` and `falloff_deg` are keys of spot lights",
+        ));
+    }
+    let (need, forbid, name) = match d.kind {
+        LightKind::Point | LightKind::Spot => {
+            (&d.position, &d.direction, ("position", "direction"))
+        }
+        LightKind::Directional => (&d.direction, &d.position, ("direction", "position")),
+    };
+    let kind = if d.kind == LightKind::Point {
+        "point"
+    } else {
+        "directional"
+    };
+    if let Some(f) = forbid {
+        return Err(cx.err(f.span(), key(name.1), format!("not a key of {kind} lights")));
+    }
+    let v = need.as_ref().ok_or_else(|| {
+        cx.err(
+            l.span(),
+            key(name.0),
+            format!("missing: {kind} lights need it"),
+        )
+    })?;
+    let v3 = cx.finite(v, &key(name.0))?;
+    match d.kind {
+        LightKind::Point | LightKind::Spot => Light::point(v3, intensity),
+        LightKind::Directional => Light::directional(v3, intensity),
+    }
+    .map_err(|e| cx.err(v.span(), key(name.0), e.problem()))
+}
+
+/// A spot light: `position`, `direction`, `intensity`, `cone_deg = 30`, `falloff_deg = 5`.
+pub(crate) fn spot_light(
+    cx: &Ctx<'_>,
+    k: usize,
+    l: &Spanned<LightDesc>,
+) -> Result<Light, SceneError> {
+    let key = |name: &str| format!("light[{k}].{name}");
+    let d = l.get_ref();
+    let need = |v: &Option<Spanned<crate::ctx::V3>>, name: &str| {
+        v.as_ref()
+            .ok_or_else(|| cx.err(l.span(), key(name), "missing: spot lights need it"))
+            .and_then(|v| cx.finite(v, &key(name)))
+    };
+    let position = need(&d.position, "position")?;
+    let direction = need(&d.direction, "direction")?;
+    let intensity = cx.colour(&d.intensity, &key("intensity"))?;
+    let angle = |v: &Option<Spanned<f32>>, name: &str, default: f32| {
+        v.as_ref().map_or(Ok(default), |v| cx.finite(v, &key(name)))
+    };
+    let cone = angle(&d.cone_deg, "cone_deg", 30.0)?;
+    let falloff = angle(&d.falloff_deg, "falloff_deg", 5.0_f32.min(cone))?;
+    Light::spot(position, direction, intensity, cone, falloff)
+        .map_err(|e| cx.err(l.span(), format!("light[{k}]"), e.to_string()))
+}
+
+/// `[environment]`, if given.
+pub(crate) fn environment(
+    cx: &Ctx<'_>,
+    d: &SceneDesc<'_>,
+) -> Result<Option<Environment>, SceneError> {
+    let Some(e) = &d.environment else {
+        return Ok(None);
+    };
+    let env = e.get_ref();
+    let scale = env
+        .scale
+        .as_ref()
+        .map_or(Ok(1.0), |s| cx.finite(s, "environment.scale"))?;
+    if scale < 0.0 {
+        let span = env.scale.as_ref().map_or(e.span(), Spanned::span);
+        return Err(cx.err(span, "environment.scale", "must not be negative"));
+    }
+    match (&env.radiance, &env.map) {
+        (Some(_), Some(m)) => Err(cx.err(
+            m.span(),
+            "environment.map",
+            "use either `radiance` or `map`",
+        )),
+        (Some(r), None) => Ok(Some(Environment::Constant(
+            cx.colour(r, "environment.radiance")? * scale,
+        ))),
+        (None, Some(m)) => env_map(cx, m, scale).map(Some),
+        (None, None) => Err(cx.err(
+            e.span(),
+            "environment.radiance",
+            "missing: give `radiance` or `map`",
+        )),
+    }
+}
+
+#[cfg(feature = "exr")]
+pub(crate) fn env_map(
+    cx: &Ctx<'_>,
+    m: &Spanned<String>,
+    scale: f32,
+) -> Result<Environment, SceneError> {
+    let path = cx.resolve(m.get_ref());
+    let tex = raycast_render::Texture::load_exr(&path)
+        .map_err(|e| cx.err(m.span(), "environment.map", e.to_string()))?;
+    Ok(Environment::Map(Box::new(raycast_render::EnvMap::new(
+        tex, scale,
+    ))))
+}
+
+#[cfg(not(feature = "exr"))]
+pub(crate) fn env_map(
+    cx: &Ctx<'_>,
+    m: &Spanned<String>,
+    _scale: f32,
+) -> Result<Environment, SceneError> {
+    Err(cx.feature_off(m.span(), "environment.map", "EXR environment maps", "exr"))
+}
