@@ -492,3 +492,17 @@ impl<S: Intersect> Intersect for Csg<S> {
         self.parts.total()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Op;
+
+    #[test]
+    fn operators_are_found_by_their_names() {
+        for op in Op::ALL {
+            assert_eq!(Op::from_name(op.name()), Some(op));
+        }
+        assert_eq!(Op::from_name("xor"), None);
+        assert_eq!(Op::from_name("Union"), None);
+    }
+}

@@ -63,6 +63,10 @@ fn finite(v: Vec3A, name: &'static str) -> Result<DVec3, CameraError> {
 }
 
 impl Camera {
+    /// The projections' names as scene files give them: [`Camera::perspective`] and
+    /// [`Camera::orthographic`].
+    pub const PROJECTIONS: [&'static str; 2] = ["perspective", "orthographic"];
+
     fn frame(
         eye: Vec3A,
         look_at: Vec3A,

@@ -106,12 +106,13 @@ impl Curve {
         }
     }
 
+    /// Every curve.
+    pub const ALL: [Self; 2] = [Self::Aces, Self::Reinhard];
+
     /// The curve with that name.
     #[must_use]
     pub fn from_name(name: &str) -> Option<Self> {
-        [Self::Aces, Self::Reinhard]
-            .into_iter()
-            .find(|c| c.name() == name)
+        Self::ALL.into_iter().find(|c| c.name() == name)
     }
 
     #[inline]

@@ -166,6 +166,9 @@ impl Light {
         })
     }
 
+    /// Every kind's name, as [`Light::kind`] gives it.
+    pub const KINDS: [&'static str; 3] = ["point", "directional", "spot"];
+
     /// The kind's name as in scene files.
     #[must_use]
     pub const fn kind(&self) -> &'static str {

@@ -212,6 +212,21 @@ impl Phong {
 }
 
 impl Material {
+    /// Every kind's name, as [`Material::kind`] gives it.
+    pub const KINDS: [&'static str; 5] = ["phong", "lambert", "emissive", "glass", "mirror"];
+
+    /// The kind's name as in scene files.
+    #[must_use]
+    pub const fn kind(&self) -> &'static str {
+        match self {
+            Self::Phong(_) => "phong",
+            Self::Lambert { .. } => "lambert",
+            Self::Emissive { .. } => "emissive",
+            Self::Glass { .. } => "glass",
+            Self::Mirror { .. } => "mirror",
+        }
+    }
+
     /// Light grey, matte: what objects without a material get.
     pub const DEFAULT: Self = Self::Phong(Phong {
         ambient: Vec3::splat(0.7),

@@ -2,7 +2,7 @@
 
 use crate::SceneError;
 use crate::ctx::Ctx;
-use crate::desc::{CameraDesc, CameraKind};
+use crate::desc::CameraDesc;
 use glam::Vec3A;
 use raycast_render::{Camera, CameraError};
 use toml::Spanned;
@@ -24,9 +24,18 @@ pub(crate) fn camera(cx: &Ctx<'_>, c: &Spanned<CameraDesc>) -> Result<Camera, Sc
         .as_ref()
         .map(|h| cx.finite(h, "camera.height"))
         .transpose()?;
-    let cam = match d.kind {
-        CameraKind::Perspective => Camera::perspective(eye, look_at, up, fov_y),
-        CameraKind::Orthographic => {
+    let names = Camera::PROJECTIONS;
+    let orthographic = match &d.kind {
+        None => false,
+        Some(k) => {
+            cx.named(k, "camera.kind", &names, |n| {
+                names.iter().position(|p| *p == n)
+            })? == 1
+        }
+    };
+    let cam = match orthographic {
+        false => Camera::perspective(eye, look_at, up, fov_y),
+        true => {
             let h = height.ok_or_else(|| {
                 cx.err(
                     c.span(),

@@ -185,6 +185,25 @@ impl<'a> Ctx<'a> {
         v.as_ref().map_or(Ok(default), |v| self.finite(v, key))
     }
 
+    /// What the name `v` (at `key`) stands for by `from_name`, the owning library's parser
+    /// of `names`; another name is an error listing them.
+    pub fn named<T>(
+        &self,
+        v: &Spanned<String>,
+        key: &str,
+        names: &[&str],
+        from_name: impl Fn(&str) -> Option<T>,
+    ) -> Result<T, SceneError> {
+        let name = v.get_ref().as_str();
+        from_name(name).ok_or_else(|| {
+            self.err(
+                v.span(),
+                key,
+                format!("unknown variant `{name}`, {}", crate::tree::one_of(names),),
+            )
+        })
+    }
+
     /// A finite, non-negative colour.
     pub(crate) fn colour(&self, v: &Spanned<V3>, key: &str) -> Result<Vec3, SceneError> {
         let c: Vec3 = self.finite(v, key)?.into();

@@ -154,32 +154,16 @@ struct GroupHead {
     _objects: Option<IgnoredAny>,
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CameraKind {
-    #[default]
-    Perspective,
-    Orthographic,
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraDesc {
-    #[serde(default)]
-    pub kind: CameraKind,
+    /// One of `Camera::PROJECTIONS`; absent: perspective.
+    pub kind: Option<Spanned<String>>,
     pub eye: Spanned<V3>,
     pub look_at: Spanned<V3>,
     pub up: Option<Spanned<V3>>,
     pub fov_y: Option<Spanned<f32>>,
     pub height: Option<Spanned<f32>>,
-}
-
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CurveName {
-    #[default]
-    Aces,
-    Reinhard,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -189,28 +173,18 @@ pub struct FilmDesc {
     pub height: Option<Spanned<u32>>,
     pub spp: Option<Spanned<u32>>,
     pub exposure: Option<Spanned<f32>>,
-    #[serde(default)]
-    pub tonemap: CurveName,
-}
-
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum IntegratorName {
-    #[default]
-    Phong,
-    Normals,
-    Cast,
-    Whitted,
-    Path,
+    /// A `Curve` name; absent: the default curve.
+    pub tonemap: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RenderDesc {
-    #[serde(default)]
-    pub filter: crate::film_keys::FilterName,
-    /// Absent: `phong` when every material is Phong and nothing emits, else `path`.
-    pub integrator: Option<IntegratorName>,
+    /// A `Filter` name; absent: the box filter.
+    pub filter: Option<Spanned<String>>,
+    /// An `Integrator` name; absent: `phong` when every material is Phong and nothing
+    /// emits, else `path`.
+    pub integrator: Option<Spanned<String>>,
     pub max_depth: Option<Spanned<i64>>,
     pub rr_depth: Option<Spanned<i64>>,
     pub background: Option<Spanned<V3>>,
@@ -219,18 +193,11 @@ pub struct RenderDesc {
     pub accuracy: Option<Spanned<String>>,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum LightKind {
-    Point,
-    Directional,
-    Spot,
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LightDesc {
-    pub kind: LightKind,
+    /// One of `Light::KINDS`.
+    pub kind: Spanned<String>,
     pub position: Option<Spanned<V3>>,
     pub direction: Option<Spanned<V3>>,
     pub intensity: Spanned<V3>,
@@ -238,23 +205,12 @@ pub struct LightDesc {
     pub falloff_deg: Option<Spanned<f32>>,
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum MaterialKind {
-    #[default]
-    Phong,
-    Lambert,
-    Emissive,
-    Glass,
-    Mirror,
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialDesc {
     pub name: Spanned<String>,
-    #[serde(default)]
-    pub kind: MaterialKind,
+    /// One of `Material::KINDS`; absent: phong.
+    pub kind: Option<Spanned<String>>,
     pub ambient: Option<Spanned<V3>>,
     pub diffuse: Option<Spanned<V3>>,
     pub specular: Option<Spanned<V3>>,

@@ -3,7 +3,7 @@
 
 use crate::SceneError;
 use crate::ctx::Ctx;
-use crate::desc::{CurveName, IntegratorName, RenderDesc, SceneDesc};
+use crate::desc::{RenderDesc, SceneDesc};
 use raycast_render::{Curve, Filter, Integrator, PathSettings, ToneMap};
 use toml::Spanned;
 
@@ -43,28 +43,39 @@ pub(crate) fn film(cx: &Ctx<'_>, d: &SceneDesc<'_>) -> Result<FilmSettings, Scen
         .exposure
         .as_ref()
         .map_or(Ok(0.0), |e| cx.finite(e, "film.exposure"))?;
-    let curve = match f.tonemap {
-        CurveName::Aces => Curve::Aces,
-        CurveName::Reinhard => Curve::Reinhard,
+    let curve = match &f.tonemap {
+        None => Curve::default(),
+        Some(t) => cx.named(
+            t,
+            "film.tonemap",
+            &Curve::ALL.map(Curve::name),
+            Curve::from_name,
+        )?,
+    };
+    let filter = match &d.render.filter {
+        None => Filter::Box,
+        Some(f) => cx.named(
+            f,
+            "render.filter",
+            &Filter::ALL.map(Filter::name),
+            Filter::from_name,
+        )?,
     };
     Ok(FilmSettings {
         width: count(&f.width, "film.width", 640, MAX_SIZE)?,
         height: count(&f.height, "film.height", 480, MAX_SIZE)?,
         spp: count(&f.spp, "film.spp", 1, MAX_SPP)?,
         tone: ToneMap { exposure, curve },
-        filter: d.render.filter.into(),
+        filter,
     })
 }
 
 /// `[render] integrator`, if given.
-pub(crate) fn integrator(r: &RenderDesc) -> Option<Integrator> {
-    r.integrator.map(|i| match i {
-        IntegratorName::Phong => Integrator::Phong,
-        IntegratorName::Normals => Integrator::Normals,
-        IntegratorName::Cast => Integrator::Cast,
-        IntegratorName::Whitted => Integrator::Whitted,
-        IntegratorName::Path => Integrator::Path,
-    })
+pub(crate) fn integrator(cx: &Ctx<'_>, r: &RenderDesc) -> Result<Option<Integrator>, SceneError> {
+    let names = Integrator::ALL.map(Integrator::name);
+    (r.integrator.as_ref())
+        .map(|i| cx.named(i, "render.integrator", &names, Integrator::from_name))
+        .transpose()
 }
 
 /// `[render] max_depth` (≥ 1, or −1 for no limit) and `rr_depth` (≥ 0).
@@ -97,4 +108,32 @@ pub(crate) fn path_settings(cx: &Ctx<'_>, r: &RenderDesc) -> Result<PathSettings
         })?;
     }
     Ok(p)
+}
+#[cfg(test)]
+mod tests {
+    use crate::Scene;
+    use raycast_render::Filter;
+    use std::path::Path;
+
+    const CAMERA: &str = "[camera]\neye = [0, 1, 5]\nlook_at = [0, 0, 0]\n";
+
+    #[test]
+    fn the_filter_key_reaches_the_render_settings() {
+        let parse =
+            |extra: &str| Scene::parse(&format!("{CAMERA}{extra}"), "f.toml", Path::new("."));
+        let default = parse("").unwrap();
+        assert_eq!(default.render_settings().filter, Filter::Box);
+        let g = parse("[render]\nfilter = \"gaussian\"\n").unwrap();
+        assert_eq!(g.film.filter, Filter::Gaussian);
+        assert_eq!(g.render_settings().filter, Filter::Gaussian);
+        let b = parse("[render]\nfilter = \"box\"\n").unwrap();
+        assert_eq!(b.render_settings().filter, Filter::Box);
+        let e = parse("[render]\nfilter = \"mitchell\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("f.toml:5:10: key `render.filter`") && e.contains("`gaussian`"),
+            "{e}"
+        );
+    }
 }

@@ -307,7 +307,7 @@ mod desc;
 mod error;
 mod features;
 mod film;
-mod film_keys;
+
 mod fluid;
 pub mod frames;
 mod geometry;

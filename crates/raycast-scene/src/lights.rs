@@ -2,7 +2,7 @@
 
 use crate::SceneError;
 use crate::ctx::Ctx;
-use crate::desc::{LightDesc, LightKind, SceneDesc};
+use crate::desc::{LightDesc, SceneDesc};
 use raycast_render::{Environment, Light};
 use toml::Spanned;
 
@@ -10,8 +10,12 @@ use toml::Spanned;
 pub(crate) fn light(cx: &Ctx<'_>, k: usize, l: &Spanned<LightDesc>) -> Result<Light, SceneError> {
     let key = |name: &str| format!("light[{k}].{name}");
     let d = l.get_ref();
+    let kinds = Light::KINDS;
+    let kind = cx.named(&d.kind, &key("kind"), &kinds, |n| {
+        kinds.into_iter().find(|k| *k == n)
+    })?;
     let intensity = cx.colour(&d.intensity, &key("intensity"))?;
-    if d.kind == LightKind::Spot {
+    if kind == "spot" {
         return spot_light(cx, k, l);
     }
     if let Some(v) = d.cone_deg.as_ref().or(d.falloff_deg.as_ref()) {
@@ -21,16 +25,11 @@ pub(crate) fn light(cx: &Ctx<'_>, k: usize, l: &Spanned<LightDesc>) -> Result<Li
             "`cone_deg` and `falloff_deg` are keys of spot lights",
         ));
     }
-    let (need, forbid, name) = match d.kind {
-        LightKind::Point | LightKind::Spot => {
-            (&d.position, &d.direction, ("position", "direction"))
-        }
-        LightKind::Directional => (&d.direction, &d.position, ("direction", "position")),
-    };
-    let kind = if d.kind == LightKind::Point {
-        "point"
+    let point = kind == "point";
+    let (need, forbid, name) = if point {
+        (&d.position, &d.direction, ("position", "direction"))
     } else {
-        "directional"
+        (&d.direction, &d.position, ("direction", "position"))
     };
     if let Some(f) = forbid {
         return Err(cx.err(f.span(), key(name.1), format!("not a key of {kind} lights")));
@@ -43,19 +42,16 @@ pub(crate) fn light(cx: &Ctx<'_>, k: usize, l: &Spanned<LightDesc>) -> Result<Li
         )
     })?;
     let v3 = cx.finite(v, &key(name.0))?;
-    match d.kind {
-        LightKind::Point | LightKind::Spot => Light::point(v3, intensity),
-        LightKind::Directional => Light::directional(v3, intensity),
+    if point {
+        Light::point(v3, intensity)
+    } else {
+        Light::directional(v3, intensity)
     }
     .map_err(|e| cx.err(v.span(), key(name.0), e.problem()))
 }
 
 /// A spot light: `position`, `direction`, `intensity`, `cone_deg = 30`, `falloff_deg = 5`.
-pub(crate) fn spot_light(
-    cx: &Ctx<'_>,
-    k: usize,
-    l: &Spanned<LightDesc>,
-) -> Result<Light, SceneError> {
+fn spot_light(cx: &Ctx<'_>, k: usize, l: &Spanned<LightDesc>) -> Result<Light, SceneError> {
     let key = |name: &str| format!("light[{k}].{name}");
     let d = l.get_ref();
     let need = |v: &Option<Spanned<crate::ctx::V3>>, name: &str| {
@@ -111,11 +107,7 @@ pub(crate) fn environment(
 }
 
 #[cfg(feature = "exr")]
-pub(crate) fn env_map(
-    cx: &Ctx<'_>,
-    m: &Spanned<String>,
-    scale: f32,
-) -> Result<Environment, SceneError> {
+fn env_map(cx: &Ctx<'_>, m: &Spanned<String>, scale: f32) -> Result<Environment, SceneError> {
     let path = cx.resolve(m.get_ref());
     let tex = raycast_render::Texture::load_exr(&path)
         .map_err(|e| cx.err(m.span(), "environment.map", e.to_string()))?;
@@ -125,10 +117,6 @@ pub(crate) fn env_map(
 }
 
 #[cfg(not(feature = "exr"))]
-pub(crate) fn env_map(
-    cx: &Ctx<'_>,
-    m: &Spanned<String>,
-    _scale: f32,
-) -> Result<Environment, SceneError> {
+fn env_map(cx: &Ctx<'_>, m: &Spanned<String>, _scale: f32) -> Result<Environment, SceneError> {
     Err(cx.feature_off(m.span(), "environment.map", "EXR environment maps", "exr"))
 }

@@ -3,32 +3,39 @@
 
 use crate::SceneError;
 use crate::ctx::Ctx;
-use crate::desc::{MaterialDesc, MaterialKind, SceneDesc};
+use crate::desc::{MaterialDesc, SceneDesc};
 use glam::Vec3;
 use raycast_render::{Material, Phong};
 use std::collections::HashMap;
 use std::ops::Range;
 use toml::Spanned;
 
-/// Which material keys each kind takes (besides `name` and `kind`).
-const fn keys_of(kind: MaterialKind) -> &'static [&'static str] {
-    match kind {
-        MaterialKind::Phong => &["ambient", "diffuse", "specular", "shininess"],
-        MaterialKind::Lambert => &["diffuse", "texture"],
-        MaterialKind::Emissive => &["radiance"],
-        MaterialKind::Glass => &["ior", "absorption"],
-        MaterialKind::Mirror => &["reflectance"],
-    }
+/// Which material keys each kind takes (besides `name` and `kind`), by kind name
+/// (`Material::KINDS`).
+const KEYS: [(&str, &[&str]); 5] = [
+    ("phong", &["ambient", "diffuse", "specular", "shininess"]),
+    ("lambert", &["diffuse", "texture"]),
+    ("emissive", &["radiance"]),
+    ("glass", &["ior", "absorption"]),
+    ("mirror", &["reflectance"]),
+];
+
+/// The keys kind `kind` takes.
+fn keys_of(kind: &str) -> &'static [&'static str] {
+    KEYS.iter()
+        .find(|(k, _)| *k == kind)
+        .map_or(&[], |(_, keys)| keys)
 }
 
-const fn kind_name(kind: MaterialKind) -> &'static str {
-    match kind {
-        MaterialKind::Phong => "phong",
-        MaterialKind::Lambert => "lambert",
-        MaterialKind::Emissive => "emissive",
-        MaterialKind::Glass => "glass",
-        MaterialKind::Mirror => "mirror",
-    }
+/// Material `k`'s kind name, checked.
+fn kind_of(cx: &Ctx<'_>, k: usize, m: &MaterialDesc) -> Result<&'static str, SceneError> {
+    let Some(kind) = &m.kind else {
+        return Ok("phong");
+    };
+    let kinds = Material::KINDS;
+    cx.named(kind, &format!("material[{k}].kind"), &kinds, |n| {
+        kinds.into_iter().find(|k| *k == n)
+    })
 }
 
 fn present(m: &MaterialDesc) -> Vec<(&'static str, Range<usize>)> {
@@ -70,11 +77,12 @@ pub(crate) fn materials<'d>(
                 format!("material \"{name}\" is defined twice"),
             ));
         }
-        if m.kind != MaterialKind::Phong {
-            out.push(light_material(cx, k, m, span)?);
+        let kind = kind_of(cx, k, m)?;
+        if kind != "phong" {
+            out.push(light_material(cx, k, kind, m, span)?);
             continue;
         }
-        only_keys(cx, k, m)?;
+        only_keys(cx, k, kind, m)?;
         let diffuse_key = m
             .diffuse
             .as_ref()
@@ -110,16 +118,16 @@ pub(crate) fn materials<'d>(
 }
 
 /// Keys of other material kinds are errors, not silently ignored.
-pub(crate) fn only_keys(cx: &Ctx<'_>, k: usize, m: &MaterialDesc) -> Result<(), SceneError> {
+fn only_keys(cx: &Ctx<'_>, k: usize, kind: &str, m: &MaterialDesc) -> Result<(), SceneError> {
     for (name, span) in present(m) {
-        if !keys_of(m.kind).contains(&name) {
+        if !keys_of(kind).contains(&name) {
             return Err(cx.err(
                 span,
                 format!("material[{k}].{name}"),
                 format!(
                     "not a key of material kind `{}` (its keys: {})",
-                    kind_name(m.kind),
-                    keys_of(m.kind).join(", ")
+                    kind,
+                    keys_of(kind).join(", ")
                 ),
             ));
         }
@@ -128,23 +136,24 @@ pub(crate) fn only_keys(cx: &Ctx<'_>, k: usize, m: &MaterialDesc) -> Result<(), 
 }
 
 /// A `lambert`, `emissive`, `glass` or `mirror` material.
-pub(crate) fn light_material(
+fn light_material(
     cx: &mut Ctx<'_>,
     k: usize,
+    kind: &str,
     m: &MaterialDesc,
     span: Range<usize>,
 ) -> Result<Material, SceneError> {
-    only_keys(cx, k, m)?;
+    only_keys(cx, k, kind, m)?;
     let key = |name: &str| format!("material[{k}].{name}");
     let missing = |name: &str| {
         cx.err(
             span.clone(),
             key(name),
-            format!("missing: {} materials need it", kind_name(m.kind)),
+            format!("missing: {kind} materials need it"),
         )
     };
-    let built = match m.kind {
-        MaterialKind::Lambert => match (&m.diffuse, &m.texture) {
+    let built = match kind {
+        "lambert" => match (&m.diffuse, &m.texture) {
             (Some(_), Some(t)) => {
                 return Err(cx.err(
                     t.span(),
@@ -172,12 +181,12 @@ pub(crate) fn light_material(
             }
             (None, None) => return Err(missing("diffuse")),
         },
-        MaterialKind::Emissive => {
+        "emissive" => {
             let r = m.radiance.as_ref().ok_or_else(|| missing("radiance"))?;
             Material::emissive(cx.colour(r, &key("radiance"))?)
                 .map_err(|e| cx.err(r.span(), key("radiance"), e.to_string()))?
         }
-        MaterialKind::Glass => {
+        "glass" => {
             let ior = m.ior.as_ref().ok_or_else(|| missing("ior"))?;
             let v = cx.finite(ior, &key("ior"))?;
             if !(v > 0.0) {
@@ -190,7 +199,7 @@ pub(crate) fn light_material(
             Material::glass(v, absorption)
                 .map_err(|e| cx.err(ior.span(), key("ior"), e.to_string()))?
         }
-        MaterialKind::Mirror => {
+        "mirror" => {
             let r = m
                 .reflectance
                 .as_ref()
@@ -204,7 +213,16 @@ pub(crate) fn light_material(
             })?
         }
         // `materials` builds Phong materials itself and never calls this for them.
-        MaterialKind::Phong => Material::DEFAULT,
+        _ => Material::DEFAULT,
     };
     Ok(built)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_material_kind_has_its_keys() {
+        let named: Vec<&str> = super::KEYS.iter().map(|(k, _)| *k).collect();
+        assert_eq!(named, raycast_render::Material::KINDS);
+    }
 }

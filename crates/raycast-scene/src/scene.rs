@@ -159,6 +159,7 @@ fn compile(
     };
     let camera = crate::camera::camera(&cx, &d.camera)?;
     let film = crate::film::film(&cx, d)?;
+    let integrator = crate::film::integrator(&cx, &d.render)?;
     let (mut materials, names) = crate::materials::materials(&mut cx, d)?;
     let lights = (d.light.iter().enumerate())
         .map(|(k, l)| crate::lights::light(&cx, k, l))
@@ -196,7 +197,7 @@ fn compile(
     world.lights = lights;
     world.background = background;
     world.ambient = ambient;
-    world.integrator = crate::film::integrator(r).unwrap_or(if world.is_phong_only() {
+    world.integrator = integrator.unwrap_or(if world.is_phong_only() {
         Integrator::Phong
     } else {
         Integrator::Path
