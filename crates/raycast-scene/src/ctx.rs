@@ -199,7 +199,11 @@ impl<'a> Ctx<'a> {
             self.err(
                 v.span(),
                 key,
-                format!("unknown variant `{name}`, {}", crate::tree::one_of(names),),
+                format!(
+                    "unknown variant `{name}`, {}{}",
+                    crate::tree::one_of(names),
+                    crate::tree::did_you_mean(name, names)
+                ),
             )
         })
     }

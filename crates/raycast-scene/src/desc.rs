@@ -6,7 +6,7 @@
 
 use crate::ctx::{TransformDesc, V3};
 use crate::kinds::{COMMON, Kind, ShapeSpec};
-use crate::tree::{At, DeError, Node, Problem, decode, one_of};
+use crate::tree::{At, DeError, Node, Problem, decode, did_you_mean, one_of};
 use serde::Deserialize;
 use serde::de::IgnoredAny;
 use std::ops::Range;
@@ -378,7 +378,11 @@ impl<'n> ObjectDesc<'n> {
             let names: Vec<&str> = SHAPES.iter().map(|k| k.name).collect();
             let e = DeError::at(
                 shape.span.clone(),
-                format!("unknown variant `{name}`, {}", one_of(&names),),
+                format!(
+                    "unknown variant `{name}`, {}{}",
+                    one_of(&names),
+                    did_you_mean(name, &names)
+                ),
             );
             return Err(located(shape, &shape_at, e));
         };
@@ -417,10 +421,14 @@ impl<'n> ObjectDesc<'n> {
                         format!("not a key of shape `{name}` (its keys: {})", own.join(", ")),
                     )
                 } else {
+                    let mut all: Vec<&str> = own.to_vec();
+                    all.extend(&COMMON[1..]);
                     DeError {
                         message: format!(
-                            "unknown field `{k}` (the keys of shape `{name}`: {}; and of \
-                             every object: {})",
+                            "unknown field `{k}`{} (the keys of shape `{name}`: {}; of every \
+                             object: {})",
+                            crate::tree::nearest(k, &all)
+                                .map_or_else(String::new, |n| format!(", did you mean `{n}`?")),
                             own.join(", "),
                             COMMON[1..].join(", ")
                         ),
@@ -456,8 +464,9 @@ impl<'n> ObjectDesc<'n> {
                     path,
                     key,
                     format!(
-                        "not a key of a `csg` node (its keys: `csg`, `left` and `right` or \
+                        "not a key of a `csg` node{} (its keys: `csg`, `left` and `right` or \
                          `children`, `transform`, and `material` on a top-level object)",
+                        did_you_mean(key, CSG_KEYS)
                     ),
                 ));
             }
@@ -472,7 +481,12 @@ impl<'n> ObjectDesc<'n> {
                 node,
                 path,
                 "csg",
-                format!("unknown variant `{}`, {}", op.get_ref(), one_of(&names),),
+                format!(
+                    "unknown variant `{}`, {}{}",
+                    op.get_ref(),
+                    one_of(&names),
+                    did_you_mean(op.get_ref(), &names)
+                ),
             ));
         }
         let material = field(node, at, "material")?;

@@ -97,14 +97,14 @@ fn the_issue_camera_block_with_both_kinds_keys_works() {
 fn unknown_keys_are_located() {
     check(
         "[film]\nwidht = 3\n",
-        expect![[
-            r#"s.toml:5:1: key `film.widht`: unknown field `widht`, expected one of `width`, `height`, `spp`, `exposure`, `tonemap`"#
-        ]],
+        expect![
+            "s.toml:5:1: key `film.widht`: unknown field `widht`, expected one of `width`, `height`, `spp`, `exposure`, `tonemap` (did you mean `width`?)"
+        ],
     );
     check(
         "[[object]]\nshape = \"sphere\"\nradius = 1\n[[object]]\nshape = \"sphere\"\nradius = 1\ncentre = [0, 0, 0]\n",
         expect![
-            "s.toml:10:1: key `object[1].centre`: unknown field `centre` (the keys of shape `sphere`: center, radius, z_min, z_max, phi_max; and of every object: material, transform, accuracy)"
+            "s.toml:10:1: key `object[1].centre`: unknown field `centre`, did you mean `center`? (the keys of shape `sphere`: center, radius, z_min, z_max, phi_max; of every object: material, transform, accuracy)"
         ],
     );
     check(
@@ -127,9 +127,52 @@ fn unknown_keys_are_located() {
     );
     check(
         "[[object]]\nshape = \"sphre\"\n",
-        expect![[
-            r#"s.toml:5:9: key `object[0].shape`: unknown variant `sphre`, expected one of `sphere`, `ellipsoid`, `cylinder`, `cone`, `paraboloid`, `hyperboloid`, `disk`, `quad`, `quadric`, `cuboid`, `torus`, `implicit`, `parametric`, `plane`, `mesh`, `fluid`"#
-        ]],
+        expect![
+            "s.toml:5:9: key `object[0].shape`: unknown variant `sphre`, expected one of `sphere`, `ellipsoid`, `cylinder`, `cone`, `paraboloid`, `hyperboloid`, `disk`, `quad`, `quadric`, `cuboid`, `torus`, `implicit`, `parametric`, `plane`, `mesh`, `fluid` (did you mean `sphere`?)"
+        ],
+    );
+}
+
+/// A misspelled key lists the kind's own keys (not every kind's) and the nearest one;
+/// a misspelled name, the nearest name; a value of the wrong type says what was expected
+/// in words, not Rust types.
+#[test]
+fn misspellings_name_the_nearest_key_of_the_kind() {
+    check(
+        "[[object]]\nshape = \"sphere\"\nraduis = 1\n",
+        expect![
+            "s.toml:6:1: key `object[0].raduis`: unknown field `raduis`, did you mean `radius`? (the keys of shape `sphere`: center, radius, z_min, z_max, phi_max; of every object: material, transform, accuracy)"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"mesh\"\npath = \"a.obj\"\nmaterail = \"m\"\n",
+        expect![
+            "s.toml:7:1: key `object[0].materail`: unknown field `materail`, did you mean `material`? (the keys of shape `mesh`: path; of every object: material, transform, accuracy)"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"torus\"\nmajor_radius = 2\nminor_radius = 1\ncolour = [1, 0, 0]\n",
+        expect![
+            "s.toml:8:1: key `object[0].colour`: unknown field `colour` (the keys of shape `torus`: major_radius, minor_radius; of every object: material, transform, accuracy)"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"sphre\"\n",
+        expect![
+            "s.toml:5:9: key `object[0].shape`: unknown variant `sphre`, expected one of `sphere`, `ellipsoid`, `cylinder`, `cone`, `paraboloid`, `hyperboloid`, `disk`, `quad`, `quadric`, `cuboid`, `torus`, `implicit`, `parametric`, `plane`, `mesh`, `fluid` (did you mean `sphere`?)"
+        ],
+    );
+    check(
+        "[render]\nintegrator = \"pth\"\n",
+        expect![
+            "s.toml:5:14: key `render.integrator`: unknown variant `pth`, expected one of `phong`, `normals`, `cast`, `whitted`, `path` (did you mean `path`?)"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"cuboid\"\nmin = [0, 0, \"1\"]\nmax = [1, 1, 1]\n",
+        expect![
+            "s.toml:6:14: key `object[0].min[2]`: invalid type: string \"1\", expected a number"
+        ],
     );
 }
 
@@ -173,18 +216,20 @@ fn wrong_types_are_located() {
     check(
         "[[object]]\nshape = \"sphere\"\nradius = \"big\"\n",
         expect![[
-            r#"s.toml:6:10: key `object[0].radius`: invalid type: string "big", expected f32"#
+            r#"s.toml:6:10: key `object[0].radius`: invalid type: string "big", expected a number"#
         ]],
     );
     check(
         "[film]\nwidth = -3\n",
-        expect![[r#"s.toml:5:9: key `film.width`: invalid value: integer `-3`, expected u32"#]],
+        expect![
+            "s.toml:5:9: key `film.width`: invalid value: integer `-3`, expected a whole number ≥ 0"
+        ],
     );
     check(
         "[film]\nspp = 2.5\n",
-        expect![[
-            r#"s.toml:5:7: key `film.spp`: invalid type: floating point `2.5`, expected u32"#
-        ]],
+        expect![
+            "s.toml:5:7: key `film.spp`: invalid type: floating point `2.5`, expected a whole number ≥ 0"
+        ],
     );
     check(
         "[[object]]\nshape = \"sphere\"\nradius = 1\ncenter = [0, 1]\n",
@@ -1107,7 +1152,7 @@ fn variables_fill_values_and_the_command_line_wins() {
             .unwrap_err()
             .to_string()
     };
-    expect![[r#"v.toml:14:10: key `object[0].radius`: invalid type: string "big", expected f32 (from the variable "$r")"#]].assert_eq(&bad(&[("r", "big")]));
+    expect![[r#"v.toml:14:10: key `object[0].radius`: invalid type: string "big", expected a number (from the variable "$r")"#]].assert_eq(&bad(&[("r", "big")]));
     expect![[
         r#"v.toml:14:10: key `object[0].radius`: must be > 0 (got -2) (from the variable "$r")"#
     ]]

@@ -247,9 +247,17 @@ impl fmt::Display for DeError {
 
 impl std::error::Error for DeError {}
 
-/// What a Rust type expects, as serde says it.
+/// A user's word for what a Rust type expects (`f32` is "a number").
 fn plain(expected: &dyn Expected) -> String {
-    expected.to_string()
+    let e = expected.to_string();
+    match e.as_str() {
+        "f32" | "f64" => "a number".to_owned(),
+        "u8" | "u16" | "u32" | "u64" | "usize" => "a whole number ≥ 0".to_owned(),
+        "i8" | "i16" | "i32" | "i64" | "isize" => "a whole number".to_owned(),
+        "a borrowed string" => "a string".to_owned(),
+        "a boolean" => "`true` or `false`".to_owned(),
+        _ => e,
+    }
 }
 
 impl de::Error for DeError {
@@ -280,16 +288,18 @@ impl de::Error for DeError {
         Self {
             problem: Problem::UnknownKey(field.to_owned(), expected),
             ..Self::custom(format_args!(
-                "unknown field `{field}`, {}",
+                "unknown field `{field}`, {}{}",
                 one_of(expected),
+                did_you_mean(field, expected)
             ))
         }
     }
 
     fn unknown_variant(variant: &str, expected: &'static [&'static str]) -> Self {
         Self::custom(format_args!(
-            "unknown variant `{variant}`, {}",
+            "unknown variant `{variant}`, {}{}",
             one_of(expected),
+            did_you_mean(variant, expected)
         ))
     }
 
@@ -621,14 +631,14 @@ mod tests {
         let e = decode::<Vec<Ball>>(balls, &At::Key(&At::Root, "ball")).unwrap_err();
         assert_eq!(e.key.as_deref(), Some("ball[1].radius"));
         assert_eq!(&text[e.span.unwrap()], "\"big\"");
-        assert_eq!(e.message, "invalid type: string \"big\", expected f32");
+        assert_eq!(e.message, "invalid type: string \"big\", expected a number");
         let t = tree("radius = 2\ncentre = [0, 0, 0]\n");
         let e = decode::<Ball>(&t, &At::Root).unwrap_err();
         assert_eq!(
             (e.key.as_deref(), e.message.as_str()),
             (
                 Some("centre"),
-                "unknown field `centre`, expected one of `radius`, `center`, `sheets`"
+                "unknown field `centre`, expected one of `radius`, `center`, `sheets` (did you mean `center`?)"
             )
         );
         let t = tree("center = [0, 0, 0, 0]\n");
@@ -642,7 +652,10 @@ mod tests {
         );
         let t = tree("sheets = -1\n");
         let e = decode::<Ball>(&t, &At::Root).unwrap_err();
-        assert_eq!(e.message, "invalid value: integer `-1`, expected u8");
+        assert_eq!(
+            e.message,
+            "invalid value: integer `-1`, expected a whole number ≥ 0"
+        );
         let t = tree("center = [0, 0, 0]\n");
         let e = decode::<Ball>(&t, &At::Root).unwrap_err();
         assert_eq!(

@@ -164,11 +164,11 @@ fn mistakes_in_json_are_located_in_the_json_file() {
         // Unknown keys: at the key.
         (
             "  \"object\": [\n    {\"shape\": \"sphere\", \"radius\": 1},\n    {\"shape\": \"sphere\", \"radius\": 1, \"centre\": [0, 0, 0]}\n  ]",
-            "s.json:5:38: key `object[1].centre`: unknown field `centre` (the keys of shape `sphere`: center, radius, z_min, z_max, phi_max; and of every object: material, transform, accuracy)",
+            "s.json:5:38: key `object[1].centre`: unknown field `centre`, did you mean `center`? (the keys of shape `sphere`: center, radius, z_min, z_max, phi_max; of every object: material, transform, accuracy)",
         ),
         (
             "  \"film\": {\"width\": 8, \"widht\": 3}",
-            "s.json:3:24: key `film.widht`: unknown field `widht`, expected one of `width`, `height`, `spp`, `exposure`, `tonemap`",
+            "s.json:3:24: key `film.widht`: unknown field `widht`, expected one of `width`, `height`, `spp`, `exposure`, `tonemap` (did you mean `width`?)",
         ),
         (
             "  \"scene\": {}",
@@ -185,11 +185,11 @@ fn mistakes_in_json_are_located_in_the_json_file() {
         // Wrong types and bad values: at the value.
         (
             "  \"object\": [{\"shape\": \"sphere\",\n               \"radius\": \"big\"}]",
-            "s.json:4:26: key `object[0].radius`: invalid type: string \"big\", expected f32",
+            "s.json:4:26: key `object[0].radius`: invalid type: string \"big\", expected a number",
         ),
         (
             "  \"film\": {\"spp\": 2.5}",
-            "s.json:3:19: key `film.spp`: invalid type: floating point `2.5`, expected u32",
+            "s.json:3:19: key `film.spp`: invalid type: floating point `2.5`, expected a whole number ≥ 0",
         ),
         (
             "  \"object\": [{\"shape\": \"sphere\", \"radius\": 1, \"center\": [0, 0]}]",
@@ -277,7 +277,7 @@ fn mistakes_in_json_are_located_in_the_json_file() {
     );
     assert_eq!(
         error(&text, &[("r", "wide")]),
-        "s.json:4:44: key `object[0].radius`: invalid type: string \"wide\", expected f32 (from the variable \"$r\")"
+        "s.json:4:44: key `object[0].radius`: invalid type: string \"wide\", expected a number (from the variable \"$r\")"
     );
     assert_eq!(error(&text, &[("r", "0.5")]), "compiled");
 }
