@@ -5,7 +5,9 @@
 //! built once and shared; groups placed with their transforms composed once), materials,
 //! lights, the film settings, and what each part cost ([`Component`]). Every mistake is a
 //! [`SceneError`] that reads `FILE:LINE:COL: key `KEY`: problem`; nothing panics and nothing
-//! is silently ignored.
+//! is silently ignored. A key a table does not take is an error listing the keys that
+//! table (for an object: its kind) takes, with the nearest as "did you mean"; a value of
+//! the wrong type says what was expected in words ("expected a number").
 //!
 //! ```
 //! use raycast_scene::Scene;
