@@ -576,7 +576,7 @@ fn json_scenes_render_and_their_mistakes_are_located() {
     let syntax = write(&dir, "syntax.json", "{\"camera\": {\"eye\": [0, 0, 5],}}\n");
     assert_fails(
         &raycast(&["info", syntax.to_str().unwrap()]),
-        &[":1:30: expected a key (a string), found `}`"],
+        &[":1:29: trailing commas are not allowed"],
     );
     std::fs::remove_dir_all(dir).ok();
 }

@@ -99,36 +99,12 @@ impl SceneError {
     }
 }
 
-/// One piece of a translated text: `new_len` bytes at `at` in the text parsed stand for
-/// `old_len` bytes at `old_at` in the file.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct Shift {
-    pub at: usize,
-    pub new_len: usize,
-    pub old_at: usize,
-    pub old_len: usize,
-}
-
-/// Maps byte `offset` of a translated text to the file: inside a piece, the start of the
-/// bytes it stands for.
-pub(crate) fn to_file(shifts: &[Shift], offset: usize) -> usize {
-    let k = shifts.partition_point(|s| s.at <= offset);
-    match k.checked_sub(1).map(|k| shifts[k]) {
-        None => offset,
-        Some(s) if offset < s.at + s.new_len => s.old_at,
-        Some(s) => offset - (s.at + s.new_len) + s.old_at + s.old_len,
-    }
-}
-
 /// The text being read and its name, to turn byte spans into locations.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Source<'a> {
     pub file: &'a str,
-    /// What is parsed: the file, or the translation of its JSON form into TOML.
+    /// The file's text.
     pub text: &'a str,
-    /// When `text` is a translation: the file's text, where locations then point, and the
-    /// map from `text` to it.
-    pub translated: Option<(&'a str, &'a [Shift])>,
     /// The `"$name"` references substituted by their variables' values (`crate::vars`),
     /// as byte ranges of `text`, in order.
     pub references: &'a [Range<usize>],
@@ -140,7 +116,6 @@ impl<'a> Source<'a> {
         Self {
             file,
             text,
-            translated: None,
             references: &[],
         }
     }
@@ -156,13 +131,9 @@ impl<'a> Source<'a> {
         }
     }
 
-    /// 1-based line and column (in characters) in the file as written of byte `offset` of
-    /// the parsed text.
+    /// 1-based line and column (in characters) of byte `offset` of the file.
     pub fn line_col(&self, offset: usize) -> (usize, usize) {
-        let (text, offset) = match self.translated {
-            None => (self.text, offset),
-            Some((file, map)) => (file, to_file(map, offset)),
-        };
+        let text = self.text;
         let mut offset = offset.min(text.len());
         while !text.is_char_boundary(offset) {
             offset -= 1;

@@ -202,7 +202,8 @@
 //! }
 //! ```
 //! Numbers keep their kind as written (`2` is an integer, `2.0` a float, as in TOML);
-//! `null`, which TOML has no form of, and a key given twice in one object are errors.
+//! `null`, which TOML has no form of, a key given twice in one object, and what RFC 8259
+//! lacks (comments, trailing commas, single-quoted strings) are errors.
 //! Errors read as for TOML, with the line and column in the JSON file:
 //! ``s.json:3:45: key `object[0].radius`: must be > 0 (got -1)``.
 //!

@@ -85,18 +85,17 @@ impl Scene {
         base: &Path,
         over: &Overrides,
     ) -> Result<Self, SceneError> {
-        let json = (crate::json::is_json(file))
-            .then(|| crate::json::to_toml(text, file))
-            .transpose()?;
-        let mut src = json
-            .as_ref()
-            .map_or_else(|| Source::new(file, text), |t| t.source(file, text));
-        let parsed = toml::de::DeTable::parse(src.text).map_err(|e| src.toml_error(&e))?;
-        let span = parsed.span();
-        let entries = Node::entries(parsed.into_inner()).map_err(|e| src.de_error(e))?;
-        let mut root = Node {
-            span,
-            value: Value::Table(entries),
+        let mut src = Source::new(file, text);
+        let mut root = if crate::json::is_json(file) {
+            crate::json::parse(text).map_err(|e| src.de_error(e))?
+        } else {
+            let parsed = toml::de::DeTable::parse(text).map_err(|e| src.toml_error(&e))?;
+            let span = parsed.span();
+            let entries = Node::entries(parsed.into_inner()).map_err(|e| src.de_error(e))?;
+            Node {
+                span,
+                value: Value::Table(entries),
+            }
         };
         let references = crate::vars::substitute(&mut root, src.text, &over.vars)
             .map_err(|e| src.de_error(e))?;

@@ -240,11 +240,11 @@ fn mistakes_in_json_are_located_in_the_json_file() {
         ),
         (
             "  \"object\": [{\"shape\": \"sphere\" \"radius\": 1}]",
-            "s.json:3:33: expected `,` or `}` after a member, found `\"`",
+            "s.json:3:32: expected comma",
         ),
         (
             "  \"film\": {\"width\": 8,}",
-            "s.json:3:23: expected a key (a string), found `}`",
+            "s.json:3:22: trailing commas are not allowed",
         ),
     ];
     let wrong: Vec<String> = cases
