@@ -1402,3 +1402,100 @@ fn invalid_rays_miss_every_object_kind() {
     check(&compile(&[plane]), "Top");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The modules of this crate import each other without a circle of more than two files
+/// (a pair that names each other, as `objects` and `csg` do for CSG operands, is allowed;
+/// three or more in a ring is what makes a change ripple through files). An edge is a
+/// `crate::name` outside comments and test code, `name` a module or what `lib.rs`
+/// re-exports from one.
+#[test]
+fn no_import_circle_of_more_than_two_files() {
+    use std::collections::{BTreeMap, BTreeSet};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let read = |name: &str| std::fs::read_to_string(dir.join(format!("{name}.rs"))).unwrap();
+    let mut modules: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.unwrap().path();
+            let stem = p.file_stem()?.to_str()?.to_owned();
+            (p.extension()? == "rs" && stem != "lib" && stem != "tests").then_some(stem)
+        })
+        .collect();
+    modules.sort();
+    let ident = |s: &str| -> String {
+        s.chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect()
+    };
+    // What `lib.rs` re-exports, by the module it comes from.
+    let mut owner: BTreeMap<String, String> =
+        modules.iter().map(|m| (m.clone(), m.clone())).collect();
+    for line in read("lib").lines() {
+        let Some(rest) = line.trim().strip_prefix("pub use ") else {
+            continue;
+        };
+        let module = ident(rest);
+        let names = rest.split_once("::").map_or("", |(_, n)| n);
+        for name in names.split(|c: char| !(c.is_alphanumeric() || c == '_')) {
+            if !name.is_empty() {
+                owner.insert(name.to_owned(), module.clone());
+            }
+        }
+    }
+    let mut edges: BTreeMap<&str, BTreeSet<String>> = BTreeMap::new();
+    for m in &modules {
+        let text = read(m);
+        let end = ["#[cfg(test)]", "#[cfg(all(test"]
+            .iter()
+            .filter_map(|t| text.find(t))
+            .min()
+            .unwrap_or(text.len());
+        let code: String = text[..end]
+            .lines()
+            .map(|l| l.split("//").next().unwrap_or(""))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let mut names = Vec::new();
+        for (k, _) in code.match_indices("crate::") {
+            let rest = &code[k + "crate::".len()..];
+            match rest.strip_prefix('{') {
+                Some(group) => {
+                    let group = &group[..group.find('}').unwrap_or(group.len())];
+                    names.extend(group.split(',').map(|item| ident(item.trim())));
+                }
+                None => names.push(ident(rest)),
+            }
+        }
+        let targets = names
+            .iter()
+            .filter_map(|n| owner.get(n))
+            .filter(|t| *t != m)
+            .cloned()
+            .collect();
+        edges.insert(m, targets);
+    }
+    // Every simple cycle through three or more modules, each found from its least module.
+    fn walk(
+        edges: &BTreeMap<&str, BTreeSet<String>>,
+        path: &mut Vec<String>,
+        found: &mut Vec<String>,
+    ) {
+        let (start, last) = (path[0].clone(), path[path.len() - 1].clone());
+        for next in &edges[last.as_str()] {
+            if *next == start && path.len() > 2 {
+                found.push(path.join(" → "));
+            } else if *next > start && !path.contains(next) {
+                path.push(next.clone());
+                walk(edges, path, found);
+                path.pop();
+            }
+        }
+    }
+    let mut found = Vec::new();
+    for m in &modules {
+        walk(&edges, &mut vec![m.clone()], &mut found);
+    }
+    assert!(found.is_empty(), "import circles: {found:#?}");
+    // The check sees edges: the compiler's entry reaches every section.
+    assert!(edges["scene"].contains("objects") && edges["objects"].contains("csg"));
+}
