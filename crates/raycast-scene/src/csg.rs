@@ -25,7 +25,7 @@ pub(crate) fn build(
     c: &CsgDesc<'_>,
     transform: Option<Transform>,
 ) -> Result<(DynShape, Parts), SceneError> {
-    use raycast_csg::{Csg, CsgError, Op};
+    use raycast_csg::{Csg, CsgError};
     let mut shapes = Vec::with_capacity(c.operands.len());
     for child in &c.operands {
         if let Some(m) = child.material() {
@@ -39,9 +39,7 @@ pub(crate) fn build(
         let (shape, _) = crate::objects::build(cx, child, transform)?;
         shapes.push(Box::new(shape) as DynShape);
     }
-    // The name was checked when the description was read.
-    let op = Op::from_name(c.op.get_ref()).unwrap_or(Op::Union);
-    match Csg::new(op, shapes) {
+    match Csg::new(c.op, shapes) {
         Ok(node) => {
             cx.csg_counters
                 .push((o.at.clone(), node.incomplete_counter()));

@@ -259,11 +259,12 @@ pub(crate) struct ShapeDesc {
     pub accuracy: Option<Spanned<String>>,
 }
 
-/// A CSG node: its operator, as written, and its operands (`left` and `right`, or
-/// `children`).
+/// A CSG node: its operator (`raycast_csg::Op::from_name` of its `csg` key) and its
+/// operands (`left` and `right`, or `children`).
 #[cfg_attr(not(feature = "csg"), allow(dead_code))]
 pub(crate) struct CsgDesc<'n> {
-    pub op: Spanned<String>,
+    #[cfg(feature = "csg")]
+    pub op: raycast_csg::Op,
     pub material: Option<Spanned<String>>,
     pub operands: Vec<ObjectDesc<'n>>,
 }
@@ -471,24 +472,26 @@ impl<'n> ObjectDesc<'n> {
                 ));
             }
         }
-        let op: Spanned<String> = field(node, at, "csg")?
-            .unwrap_or_else(|| Spanned::new(node.span.clone(), String::new()));
         // Without the `csg` feature the node is an error at build, naming the feature.
         #[cfg(feature = "csg")]
-        if raycast_csg::Op::from_name(op.get_ref()).is_none() {
+        let op = {
+            let op: Spanned<String> = field(node, at, "csg")?
+                .unwrap_or_else(|| Spanned::new(node.span.clone(), String::new()));
             let names = raycast_csg::Op::ALL.map(raycast_csg::Op::name);
-            return Err(at_value(
-                node,
-                path,
-                "csg",
-                format!(
-                    "unknown variant `{}`, {}{}",
-                    op.get_ref(),
-                    one_of(&names),
-                    did_you_mean(op.get_ref(), &names)
-                ),
-            ));
-        }
+            raycast_csg::Op::from_name(op.get_ref()).ok_or_else(|| {
+                at_value(
+                    node,
+                    path,
+                    "csg",
+                    format!(
+                        "unknown variant `{}`, {}{}",
+                        op.get_ref(),
+                        one_of(&names),
+                        did_you_mean(op.get_ref(), &names)
+                    ),
+                )
+            })?
+        };
         let material = field(node, at, "material")?;
         let operand = |key: &'static str, n: &'n Node<'n>| {
             ObjectDesc::decode(n, &At::Key(at, key), format!("{path}.{key}"))
@@ -535,6 +538,7 @@ impl<'n> ObjectDesc<'n> {
             }
         };
         Ok(CsgDesc {
+            #[cfg(feature = "csg")]
             op,
             material,
             operands,
