@@ -42,7 +42,7 @@ pub(crate) struct SceneDesc<'n> {
     pub film: FilmDesc,
     pub render: RenderDesc,
     pub light: Vec<Spanned<LightDesc>>,
-    pub material: Vec<Spanned<MaterialDesc>>,
+    pub material: Vec<crate::materials::MaterialDesc>,
     pub environment: Option<Spanned<EnvironmentDesc>>,
     pub object: Vec<ObjectDesc<'n>>,
     pub group: Vec<GroupDesc<'n>>,
@@ -59,8 +59,8 @@ struct Sections {
     render: RenderDesc,
     #[serde(default)]
     light: Vec<Spanned<LightDesc>>,
-    #[serde(default)]
-    material: Vec<Spanned<MaterialDesc>>,
+    #[serde(rename = "material")]
+    _material: Option<IgnoredAny>,
     environment: Option<Spanned<EnvironmentDesc>>,
     #[serde(rename = "object")]
     _object: Option<IgnoredAny>,
@@ -79,6 +79,18 @@ impl<'n> SceneDesc<'n> {
             None => Vec::new(),
             Some(list) => items(list, &At::Key(&At::Root, "object"), "object")?,
         };
+        let mut material = Vec::new();
+        if let Some(list) = root.get("material") {
+            let at = At::Key(&At::Root, "material");
+            let Some(tables) = as_array(list) else {
+                return Err(located(list, &at, list.not_a("a sequence")));
+            };
+            for (k, node) in tables.iter().enumerate() {
+                let path = format!("material[{k}]");
+                let m = crate::materials::MaterialDesc::decode(node, &At::Index(&at, k), &path)?;
+                material.push(m);
+            }
+        }
         let mut group = Vec::new();
         if let Some(list) = root.get("group") {
             let at = At::Key(&At::Root, "group");
@@ -106,7 +118,7 @@ impl<'n> SceneDesc<'n> {
             film: s.film,
             render: s.render,
             light: s.light,
-            material: s.material,
+            material,
             environment: s.environment,
             object,
             group,
@@ -203,23 +215,6 @@ pub struct LightDesc {
     pub intensity: Spanned<V3>,
     pub cone_deg: Option<Spanned<f32>>,
     pub falloff_deg: Option<Spanned<f32>>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MaterialDesc {
-    pub name: Spanned<String>,
-    /// One of `Material::KINDS`; absent: phong.
-    pub kind: Option<Spanned<String>>,
-    pub ambient: Option<Spanned<V3>>,
-    pub diffuse: Option<Spanned<V3>>,
-    pub specular: Option<Spanned<V3>>,
-    pub shininess: Option<Spanned<f32>>,
-    pub texture: Option<Spanned<String>>,
-    pub radiance: Option<Spanned<V3>>,
-    pub ior: Option<Spanned<f32>>,
-    pub absorption: Option<Spanned<V3>>,
-    pub reflectance: Option<Spanned<V3>>,
 }
 
 /// `[environment]`: `radiance = [r, g, b]`, or `map = "file.exr"` with `scale`.

@@ -1,102 +1,211 @@
 //! `[[material]]`: Phong, lambert (a colour or a texture), emissive, glass and mirror
-//! materials, each kind taking only its own keys.
+//! materials. As for shapes, each kind is a struct of its own keys (decoded from the
+//! material's table without `name` and `kind`, unknown keys rejected) that builds its
+//! render material, registered by one line in [`KINDS`].
 
 use crate::SceneError;
-use crate::ctx::Ctx;
-use crate::desc::{MaterialDesc, SceneDesc};
+use crate::ctx::{Ctx, V3};
+use crate::tree::{At, DeError, Node, Problem, decode, decode_without, did_you_mean, one_of};
 use glam::Vec3;
 use raycast_render::{Material, Phong};
+use serde::Deserialize;
+use serde::de::DeserializeOwned;
 use std::collections::HashMap;
 use std::ops::Range;
 use toml::Spanned;
 
-/// Which material keys each kind takes (besides `name` and `kind`), by kind name
-/// (`Material::KINDS`).
-const KEYS: [(&str, &[&str]); 5] = [
-    ("phong", &["ambient", "diffuse", "specular", "shininess"]),
-    ("lambert", &["diffuse", "texture"]),
-    ("emissive", &["radiance"]),
-    ("glass", &["ior", "absorption"]),
-    ("mirror", &["reflectance"]),
+/// One material kind's keys, decoded: builds the render material.
+pub(crate) trait MaterialSpec {
+    /// The material of the table at `span` (key path `at`), of kind `kind`.
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        at: &str,
+        span: Range<usize>,
+        kind: &str,
+    ) -> Result<Material, SceneError>;
+}
+
+/// Decodes one material kind's struct from the material's table.
+type Decode = fn(&Node<'_>, &At<'_>) -> Result<Box<dyn MaterialSpec>, DeError>;
+
+/// A registered material kind: its `kind` name, its decoder, its keys.
+pub(crate) struct MaterialKind {
+    name: &'static str,
+    decode: Decode,
+    keys: fn() -> &'static [&'static str],
+}
+
+impl MaterialKind {
+    const fn of<T: MaterialSpec + DeserializeOwned + 'static>(name: &'static str) -> Self {
+        Self {
+            name,
+            decode: decode_kind::<T>,
+            keys: crate::tree::fields_of::<T>,
+        }
+    }
+}
+
+fn decode_kind<T: MaterialSpec + DeserializeOwned + 'static>(
+    node: &Node<'_>,
+    at: &At<'_>,
+) -> Result<Box<dyn MaterialSpec>, DeError> {
+    Ok(Box::new(decode_without::<T>(node, at, COMMON)?))
+}
+
+/// Every material kind, in `Material::KINDS` order; the first is the default.
+pub(crate) const KINDS: &[MaterialKind] = &[
+    MaterialKind::of::<PhongKeys>("phong"),
+    MaterialKind::of::<LambertKeys>("lambert"),
+    MaterialKind::of::<EmissiveKeys>("emissive"),
+    MaterialKind::of::<GlassKeys>("glass"),
+    MaterialKind::of::<MirrorKeys>("mirror"),
 ];
 
-/// The keys kind `kind` takes.
-fn keys_of(kind: &str) -> &'static [&'static str] {
-    KEYS.iter()
-        .find(|(k, _)| *k == kind)
-        .map_or(&[], |(_, keys)| keys)
+/// The keys every material takes besides its kind's.
+const COMMON: &[&str] = &["name", "kind"];
+
+/// One `[[material]]`: its name and its kind's keys.
+pub(crate) struct MaterialDesc {
+    pub name: Spanned<String>,
+    kind: &'static str,
+    span: Range<usize>,
+    spec: Box<dyn MaterialSpec>,
 }
 
-/// Material `k`'s kind name, checked.
-fn kind_of(cx: &Ctx<'_>, k: usize, m: &MaterialDesc) -> Result<&'static str, SceneError> {
-    let Some(kind) = &m.kind else {
-        return Ok("phong");
-    };
-    let kinds = Material::KINDS;
-    cx.named(kind, &format!("material[{k}].kind"), &kinds, |n| {
-        kinds.into_iter().find(|k| *k == n)
-    })
-}
-
-fn present(m: &MaterialDesc) -> Vec<(&'static str, Range<usize>)> {
-    fn s<T>(v: &Option<Spanned<T>>) -> Option<Range<usize>> {
-        v.as_ref().map(Spanned::span)
+impl MaterialDesc {
+    /// Reads the material table `node` at `at` (key path `path`).
+    pub fn decode(node: &Node<'_>, at: &At<'_>, path: &str) -> Result<Self, DeError> {
+        if node.table().is_none() {
+            let mut e = node.not_a("a table");
+            e.key = Some(path.to_owned());
+            return Err(e);
+        }
+        let field = |key: &str| node.get(key).map(|v| decode(v, &At::Key(at, key)));
+        let name: Spanned<String> = field("name").transpose()?.ok_or_else(|| DeError {
+            key: Some(format!("{path}.name")),
+            ..DeError::at(node.span.clone(), "missing field `name`")
+        })?;
+        let kind = match field("kind").transpose()? {
+            None => &KINDS[0],
+            Some(k) => {
+                let k: Spanned<String> = k;
+                let names: Vec<&str> = KINDS.iter().map(|m| m.name).collect();
+                let found = KINDS.iter().find(|m| m.name == k.get_ref());
+                found.ok_or_else(|| DeError {
+                    key: Some(format!("{path}.kind")),
+                    ..DeError::at(
+                        k.span(),
+                        format!(
+                            "unknown variant `{}`, {}{}",
+                            k.get_ref(),
+                            one_of(&names),
+                            did_you_mean(k.get_ref(), &names)
+                        ),
+                    )
+                })?
+            }
+        };
+        let own_key = |e: &DeError, k: &str| e.key.as_deref() == Some(&format!("{path}.{k}"));
+        let spec = (kind.decode)(node, at).map_err(|e| match &e.problem {
+            Problem::MissingKey(k) if own_key(&e, k) => DeError {
+                key: Some(format!("{path}.{k}")),
+                ..DeError::at(
+                    node.span.clone(),
+                    format!("missing: {} materials need it", kind.name),
+                )
+            },
+            Problem::UnknownKey(k, own) if own_key(&e, k) => {
+                let elsewhere = KINDS.iter().any(|m| (m.keys)().contains(&k.as_str()));
+                if elsewhere {
+                    let span = node.get(k).map_or(node.span.clone(), |v| v.span.clone());
+                    DeError {
+                        key: Some(format!("{path}.{k}")),
+                        ..DeError::at(
+                            span,
+                            format!(
+                                "not a key of material kind `{}` (its keys: {})",
+                                kind.name,
+                                own.join(", ")
+                            ),
+                        )
+                    }
+                } else {
+                    let mut all: Vec<&str> = own.to_vec();
+                    all.extend(COMMON);
+                    DeError {
+                        message: format!(
+                            "unknown field `{k}`{} (the keys of material kind `{}`: {}; of \
+                             every material: {})",
+                            crate::tree::nearest(k, &all)
+                                .map_or_else(String::new, |n| format!(", did you mean `{n}`?")),
+                            kind.name,
+                            own.join(", "),
+                            COMMON.join(", ")
+                        ),
+                        ..e
+                    }
+                }
+            }
+            _ => e,
+        })?;
+        Ok(Self {
+            name,
+            kind: kind.name,
+            span: node.span.clone(),
+            spec,
+        })
     }
-    [
-        ("ambient", s(&m.ambient)),
-        ("diffuse", s(&m.diffuse)),
-        ("specular", s(&m.specular)),
-        ("shininess", s(&m.shininess)),
-        ("texture", s(&m.texture)),
-        ("radiance", s(&m.radiance)),
-        ("ior", s(&m.ior)),
-        ("absorption", s(&m.absorption)),
-        ("reflectance", s(&m.reflectance)),
-    ]
-    .into_iter()
-    .filter_map(|(k, v)| v.map(|v| (k, v)))
-    .collect()
 }
 
 /// The materials of `[[material]]`, and their indices by name.
 pub(crate) fn materials<'d>(
     cx: &mut Ctx<'_>,
-    d: &'d SceneDesc<'_>,
+    descs: &'d [MaterialDesc],
 ) -> Result<(Vec<Material>, HashMap<&'d str, u32>), SceneError> {
     let mut names = HashMap::new();
-    let mut out = Vec::with_capacity(d.material.len());
-    for (k, m) in d.material.iter().enumerate() {
-        let key = |name: &str| format!("material[{k}].{name}");
-        let span = m.span();
-        let m = m.get_ref();
+    let mut out = Vec::with_capacity(descs.len());
+    for (k, m) in descs.iter().enumerate() {
+        let at = format!("material[{k}]");
         let name = m.name.get_ref().as_str();
         if names.insert(name, out.len() as u32).is_some() {
             return Err(cx.err(
                 m.name.span(),
-                key("name"),
+                format!("{at}.name"),
                 format!("material \"{name}\" is defined twice"),
             ));
         }
-        let kind = kind_of(cx, k, m)?;
-        if kind != "phong" {
-            out.push(light_material(cx, k, kind, m, span)?);
-            continue;
-        }
-        only_keys(cx, k, kind, m)?;
-        let diffuse_key = m
-            .diffuse
-            .as_ref()
-            .ok_or_else(|| cx.err(span, key("diffuse"), "missing: phong materials need it"))?;
-        let diffuse = cx.colour(diffuse_key, &key("diffuse"))?;
-        let ambient = m
-            .ambient
-            .as_ref()
-            .map_or(Ok(diffuse), |c| cx.colour(c, &key("ambient")))?;
-        let specular = m
-            .specular
-            .as_ref()
-            .map_or(Ok(Vec3::ZERO), |c| cx.colour(c, &key("specular")))?;
-        let shininess = match &m.shininess {
+        out.push(m.spec.build(cx, &at, m.span.clone(), m.kind)?);
+    }
+    Ok((out, names))
+}
+
+/// `kind = "phong"`: `diffuse`, `ambient = diffuse`, `specular = [0, 0, 0]`,
+/// `shininess = 32`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PhongKeys {
+    ambient: Option<Spanned<V3>>,
+    diffuse: Spanned<V3>,
+    specular: Option<Spanned<V3>>,
+    shininess: Option<Spanned<f32>>,
+}
+
+impl MaterialSpec for PhongKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        at: &str,
+        _: Range<usize>,
+        _: &str,
+    ) -> Result<Material, SceneError> {
+        let key = |name: &str| format!("{at}.{name}");
+        let diffuse = cx.colour(&self.diffuse, &key("diffuse"))?;
+        let ambient =
+            (self.ambient.as_ref()).map_or(Ok(diffuse), |c| cx.colour(c, &key("ambient")))?;
+        let specular =
+            (self.specular.as_ref()).map_or(Ok(Vec3::ZERO), |c| cx.colour(c, &key("specular")))?;
+        let shininess = match &self.shininess {
             None => 32.0,
             Some(s) => {
                 let v = cx.finite(s, &key("shininess"))?;
@@ -111,118 +220,137 @@ pub(crate) fn materials<'d>(
             }
         };
         let phong = Phong::new(ambient, diffuse, specular, shininess)
-            .map_err(|e| cx.err(diffuse_key.span(), key("diffuse"), e.to_string()))?;
-        out.push(Material::Phong(phong));
+            .map_err(|e| cx.err(self.diffuse.span(), key("diffuse"), e.to_string()))?;
+        Ok(Material::Phong(phong))
     }
-    Ok((out, names))
 }
 
-/// Keys of other material kinds are errors, not silently ignored.
-fn only_keys(cx: &Ctx<'_>, k: usize, kind: &str, m: &MaterialDesc) -> Result<(), SceneError> {
-    for (name, span) in present(m) {
-        if !keys_of(kind).contains(&name) {
-            return Err(cx.err(
-                span,
-                format!("material[{k}].{name}"),
-                format!(
-                    "not a key of material kind `{}` (its keys: {})",
-                    kind,
-                    keys_of(kind).join(", ")
-                ),
-            ));
-        }
-    }
-    Ok(())
+/// `kind = "lambert"`: `diffuse` or `texture`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LambertKeys {
+    diffuse: Option<Spanned<V3>>,
+    texture: Option<Spanned<String>>,
 }
 
-/// A `lambert`, `emissive`, `glass` or `mirror` material.
-fn light_material(
-    cx: &mut Ctx<'_>,
-    k: usize,
-    kind: &str,
-    m: &MaterialDesc,
-    span: Range<usize>,
-) -> Result<Material, SceneError> {
-    only_keys(cx, k, kind, m)?;
-    let key = |name: &str| format!("material[{k}].{name}");
-    let missing = |name: &str| {
-        cx.err(
-            span.clone(),
-            key(name),
-            format!("missing: {kind} materials need it"),
-        )
-    };
-    let built = match kind {
-        "lambert" => match (&m.diffuse, &m.texture) {
-            (Some(_), Some(t)) => {
-                return Err(cx.err(
-                    t.span(),
-                    key("texture"),
-                    "use either `diffuse` or `texture`",
-                ));
-            }
+impl MaterialSpec for LambertKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        at: &str,
+        span: Range<usize>,
+        kind: &str,
+    ) -> Result<Material, SceneError> {
+        let key = |name: &str| format!("{at}.{name}");
+        match (&self.diffuse, &self.texture) {
+            (Some(_), Some(t)) => Err(cx.err(
+                t.span(),
+                key("texture"),
+                "use either `diffuse` or `texture`",
+            )),
             (Some(c), None) => {
-                let c = cx.colour(c, &key("diffuse"))?;
-                Material::lambert(c).map_err(|e| {
+                let albedo = cx.colour(c, &key("diffuse"))?;
+                Material::lambert(albedo).map_err(|e| {
                     cx.err(
-                        m.diffuse.as_ref().map_or(span.clone(), Spanned::span),
+                        c.span(),
                         key("diffuse"),
                         e.to_string().replace("`diffuse` ", ""),
                     )
-                })?
+                })
             }
             (None, Some(t)) => {
                 let path = cx.resolve(t.get_ref());
                 let index = cx.texture_file(&path, t.span(), &key("texture"))?;
-                Material::Lambert {
+                Ok(Material::Lambert {
                     albedo: Vec3::ONE,
                     texture: Some(index),
-                }
+                })
             }
-            (None, None) => return Err(missing("diffuse")),
-        },
-        "emissive" => {
-            let r = m.radiance.as_ref().ok_or_else(|| missing("radiance"))?;
-            Material::emissive(cx.colour(r, &key("radiance"))?)
-                .map_err(|e| cx.err(r.span(), key("radiance"), e.to_string()))?
+            (None, None) => Err(cx.err(
+                span,
+                key("diffuse"),
+                format!("missing: {kind} materials need it"),
+            )),
         }
-        "glass" => {
-            let ior = m.ior.as_ref().ok_or_else(|| missing("ior"))?;
-            let v = cx.finite(ior, &key("ior"))?;
-            if !(v > 0.0) {
-                return Err(cx.err(ior.span(), key("ior"), format!("must be > 0 (got {v})")));
-            }
-            let absorption = m
-                .absorption
-                .as_ref()
-                .map_or(Ok(Vec3::ZERO), |a| cx.colour(a, &key("absorption")))?;
-            Material::glass(v, absorption)
-                .map_err(|e| cx.err(ior.span(), key("ior"), e.to_string()))?
+    }
+}
+
+/// `kind = "emissive"`: `radiance`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EmissiveKeys {
+    radiance: Spanned<V3>,
+}
+
+impl MaterialSpec for EmissiveKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        at: &str,
+        _: Range<usize>,
+        _: &str,
+    ) -> Result<Material, SceneError> {
+        let key = format!("{at}.radiance");
+        let r = &self.radiance;
+        Material::emissive(cx.colour(r, &key)?).map_err(|e| cx.err(r.span(), key, e.to_string()))
+    }
+}
+
+/// `kind = "glass"`: `ior`, `absorption = [0, 0, 0]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GlassKeys {
+    ior: Spanned<f32>,
+    absorption: Option<Spanned<V3>>,
+}
+
+impl MaterialSpec for GlassKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        at: &str,
+        _: Range<usize>,
+        _: &str,
+    ) -> Result<Material, SceneError> {
+        let key = |name: &str| format!("{at}.{name}");
+        let ior = &self.ior;
+        let v = cx.finite(ior, &key("ior"))?;
+        if !(v > 0.0) {
+            return Err(cx.err(ior.span(), key("ior"), format!("must be > 0 (got {v})")));
         }
-        "mirror" => {
-            let r = m
-                .reflectance
-                .as_ref()
-                .ok_or_else(|| missing("reflectance"))?;
-            Material::mirror(cx.colour(r, &key("reflectance"))?).map_err(|e| {
-                cx.err(
-                    r.span(),
-                    key("reflectance"),
-                    e.to_string().replace("`reflectance` ", ""),
-                )
-            })?
-        }
-        // `materials` builds Phong materials itself and never calls this for them.
-        _ => Material::DEFAULT,
-    };
-    Ok(built)
+        let absorption = (self.absorption.as_ref())
+            .map_or(Ok(Vec3::ZERO), |a| cx.colour(a, &key("absorption")))?;
+        Material::glass(v, absorption).map_err(|e| cx.err(ior.span(), key("ior"), e.to_string()))
+    }
+}
+
+/// `kind = "mirror"`: `reflectance`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MirrorKeys {
+    reflectance: Spanned<V3>,
+}
+
+impl MaterialSpec for MirrorKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        at: &str,
+        _: Range<usize>,
+        _: &str,
+    ) -> Result<Material, SceneError> {
+        let key = format!("{at}.reflectance");
+        let r = &self.reflectance;
+        Material::mirror(cx.colour(r, &key)?)
+            .map_err(|e| cx.err(r.span(), key, e.to_string().replace("`reflectance` ", "")))
+    }
 }
 
 #[cfg(test)]
 mod tests {
     #[test]
-    fn every_material_kind_has_its_keys() {
-        let named: Vec<&str> = super::KEYS.iter().map(|(k, _)| *k).collect();
+    fn every_render_material_kind_is_registered() {
+        let named: Vec<&str> = super::KINDS.iter().map(|k| k.name).collect();
         assert_eq!(named, raycast_render::Material::KINDS);
     }
 }

@@ -159,7 +159,7 @@ fn compile(
     let camera = crate::camera::camera(&cx, &d.camera)?;
     let film = crate::film::film(&cx, d)?;
     let integrator = crate::film::integrator(&cx, &d.render)?;
-    let (mut materials, names) = crate::materials::materials(&mut cx, d)?;
+    let (mut materials, names) = crate::materials::materials(&mut cx, &d.material)?;
     let lights = (d.light.iter().enumerate())
         .map(|(k, l)| crate::lights::light(&cx, k, l))
         .collect::<Result<Vec<_>, _>>()?;

@@ -126,6 +126,18 @@ fn unknown_keys_are_located() {
         ],
     );
     check(
+        "[[material]]\nname = \"water\"\nkind = \"glass\"\nior = 1.33\nabsorbtion = [0, 0, 0]\n",
+        expect![
+            "s.toml:8:1: key `material[0].absorbtion`: unknown field `absorbtion`, did you mean `absorption`? (the keys of material kind `glass`: ior, absorption; of every material: name, kind)"
+        ],
+    );
+    check(
+        "[[material]]\nname = \"m\"\nkind = \"lambrt\"\n",
+        expect![
+            "s.toml:6:8: key `material[0].kind`: unknown variant `lambrt`, expected one of `phong`, `lambert`, `emissive`, `glass`, `mirror` (did you mean `lambert`?)"
+        ],
+    );
+    check(
         "[[object]]\nshape = \"sphre\"\n",
         expect![
             "s.toml:5:9: key `object[0].shape`: unknown variant `sphre`, expected one of `sphere`, `ellipsoid`, `cylinder`, `cone`, `paraboloid`, `hyperboloid`, `disk`, `quad`, `quadric`, `cuboid`, `torus`, `implicit`, `parametric`, `plane`, `mesh`, `fluid` (did you mean `sphere`?)"
