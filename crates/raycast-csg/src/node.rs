@@ -42,6 +42,15 @@ impl Op {
             Self::Difference => "difference",
         }
     }
+
+    /// Every operator, in the order scene-file messages list them.
+    pub const ALL: [Self; 3] = [Self::Union, Self::Intersection, Self::Difference];
+
+    /// The operator [`Op::name`] calls `name`.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|op| op.name() == name)
+    }
 }
 
 impl fmt::Display for Op {
@@ -481,5 +490,19 @@ impl<S: Intersect> Intersect for Csg<S> {
     #[inline]
     fn parts(&self) -> u32 {
         self.parts.total()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Op;
+
+    #[test]
+    fn operators_are_found_by_their_names() {
+        for op in Op::ALL {
+            assert_eq!(Op::from_name(op.name()), Some(op));
+        }
+        assert_eq!(Op::from_name("xor"), None);
+        assert_eq!(Op::from_name("Union"), None);
     }
 }

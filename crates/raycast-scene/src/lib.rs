@@ -5,7 +5,9 @@
 //! built once and shared; groups placed with their transforms composed once), materials,
 //! lights, the film settings, and what each part cost ([`Component`]). Every mistake is a
 //! [`SceneError`] that reads `FILE:LINE:COL: key `KEY`: problem`; nothing panics and nothing
-//! is silently ignored.
+//! is silently ignored. A key a table does not take is an error listing the keys that
+//! table (for an object: its kind) takes, with the nearest as "did you mean"; a value of
+//! the wrong type says what was expected in words ("expected a number").
 //!
 //! ```
 //! use raycast_scene::Scene;
@@ -200,7 +202,8 @@
 //! }
 //! ```
 //! Numbers keep their kind as written (`2` is an integer, `2.0` a float, as in TOML);
-//! `null`, which TOML has no form of, and a key given twice in one object are errors.
+//! `null`, which TOML has no form of, a key given twice in one object, and what RFC 8259
+//! lacks (comments, trailing commas, single-quoted strings) are errors.
 //! Errors read as for TOML, with the line and column in the JSON file:
 //! ``s.json:3:45: key `object[0].radius`: must be > 0 (got -1)``.
 //!
@@ -299,31 +302,40 @@
 //! is a [`SceneError::Model`] naming it: ``model.gltf: invalid glTF: …``. A glTF file is
 //! parsed twice (once for its cameras and lights, once as the mesh object).
 
-mod compile;
-#[cfg(feature = "csg")]
+mod area_lights;
+mod camera;
 mod csg;
+mod ctx;
 mod desc;
 mod error;
 mod features;
-mod film_keys;
-#[cfg(feature = "fluid")]
+mod film;
+
 mod fluid;
 pub mod frames;
 mod geometry;
 mod json;
-mod material;
+mod kinds;
+mod lights;
+mod materials;
+mod mesh;
 mod model;
+mod objects;
+mod scene;
 mod shapes;
 pub mod texture;
+mod tree;
 mod vars;
 
-pub use compile::{FilmSettings, MAX_SIZE, MAX_SPP, ObjectInfo, Overrides, Scene};
 pub use error::SceneError;
+pub use film::{FilmSettings, MAX_SIZE, MAX_SPP};
 pub use geometry::{Component, Geometry, Object};
 pub use model::{
     FILL_LIGHT, FRAMING_DIRECTION, FRAMING_FOV_Y, FRAMING_MARGIN, KEY_LIGHT, MODEL_WIDTH,
     is_model_file,
 };
+pub use objects::ObjectInfo;
+pub use scene::{Overrides, Scene};
 
 #[cfg(test)]
 mod tests;

@@ -97,14 +97,14 @@ fn the_issue_camera_block_with_both_kinds_keys_works() {
 fn unknown_keys_are_located() {
     check(
         "[film]\nwidht = 3\n",
-        expect![[
-            r#"s.toml:5:1: key `film.widht`: unknown field `widht`, expected one of `width`, `height`, `spp`, `exposure`, `tonemap`"#
-        ]],
+        expect![
+            "s.toml:5:1: key `film.widht`: unknown field `widht`, expected one of `width`, `height`, `spp`, `exposure`, `tonemap` (did you mean `width`?)"
+        ],
     );
     check(
         "[[object]]\nshape = \"sphere\"\nradius = 1\n[[object]]\nshape = \"sphere\"\nradius = 1\ncentre = [0, 0, 0]\n",
         expect![
-            "s.toml:10:1: key `object[1].centre`: unknown field `centre`, expected one of `shape`, `instance`, `csg`, `left`, `right`, `children`, `material`, `transform`, `accuracy`, `center`, `radius`, `z_min`, `z_max`, `phi_max`, `radii`, `closed`, `height`, `sheets`, `inner_radius`, `matrix`, `bounds`, `min`, `max`, `major_radius`, `minor_radius`, `expr`, `x`, `y`, `z`, `u`, `v`, `point`, `corner`, `edge_u`, `edge_v`, `normal`, `path`, `particles`, `cell_size`, `kernel_radius`, `iso`, `volume`, `method`, `smooth_normals`"
+            "s.toml:10:1: key `object[1].centre`: unknown field `centre`, did you mean `center`? (the keys of shape `sphere`: center, radius, z_min, z_max, phi_max; of every object: material, transform, accuracy)"
         ],
     );
     check(
@@ -126,10 +126,65 @@ fn unknown_keys_are_located() {
         ],
     );
     check(
+        "[[material]]\nname = \"water\"\nkind = \"glass\"\nior = 1.33\nabsorbtion = [0, 0, 0]\n",
+        expect![
+            "s.toml:8:1: key `material[0].absorbtion`: unknown field `absorbtion`, did you mean `absorption`? (the keys of material kind `glass`: ior, absorption; of every material: name, kind)"
+        ],
+    );
+    check(
+        "[[material]]\nname = \"m\"\nkind = \"lambrt\"\n",
+        expect![
+            "s.toml:6:8: key `material[0].kind`: unknown variant `lambrt`, expected one of `phong`, `lambert`, `emissive`, `glass`, `mirror` (did you mean `lambert`?)"
+        ],
+    );
+    check(
         "[[object]]\nshape = \"sphre\"\n",
-        expect![[
-            r#"s.toml:5:9: key `object[0].shape`: unknown variant `sphre`, expected one of `sphere`, `ellipsoid`, `cylinder`, `cone`, `paraboloid`, `hyperboloid`, `disk`, `quad`, `quadric`, `cuboid`, `torus`, `implicit`, `parametric`, `plane`, `mesh`, `fluid`"#
-        ]],
+        expect![
+            "s.toml:5:9: key `object[0].shape`: unknown variant `sphre`, expected one of `sphere`, `ellipsoid`, `cylinder`, `cone`, `paraboloid`, `hyperboloid`, `disk`, `quad`, `quadric`, `cuboid`, `torus`, `implicit`, `parametric`, `plane`, `mesh`, `fluid` (did you mean `sphere`?)"
+        ],
+    );
+}
+
+/// A misspelled key lists the kind's own keys (not every kind's) and the nearest one;
+/// a misspelled name, the nearest name; a value of the wrong type says what was expected
+/// in words, not Rust types.
+#[test]
+fn misspellings_name_the_nearest_key_of_the_kind() {
+    check(
+        "[[object]]\nshape = \"sphere\"\nraduis = 1\n",
+        expect![
+            "s.toml:6:1: key `object[0].raduis`: unknown field `raduis`, did you mean `radius`? (the keys of shape `sphere`: center, radius, z_min, z_max, phi_max; of every object: material, transform, accuracy)"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"mesh\"\npath = \"a.obj\"\nmaterail = \"m\"\n",
+        expect![
+            "s.toml:7:1: key `object[0].materail`: unknown field `materail`, did you mean `material`? (the keys of shape `mesh`: path; of every object: material, transform, accuracy)"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"torus\"\nmajor_radius = 2\nminor_radius = 1\ncolour = [1, 0, 0]\n",
+        expect![
+            "s.toml:8:1: key `object[0].colour`: unknown field `colour` (the keys of shape `torus`: major_radius, minor_radius; of every object: material, transform, accuracy)"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"sphre\"\n",
+        expect![
+            "s.toml:5:9: key `object[0].shape`: unknown variant `sphre`, expected one of `sphere`, `ellipsoid`, `cylinder`, `cone`, `paraboloid`, `hyperboloid`, `disk`, `quad`, `quadric`, `cuboid`, `torus`, `implicit`, `parametric`, `plane`, `mesh`, `fluid` (did you mean `sphere`?)"
+        ],
+    );
+    check(
+        "[render]\nintegrator = \"pth\"\n",
+        expect![
+            "s.toml:5:14: key `render.integrator`: unknown variant `pth`, expected one of `phong`, `normals`, `cast`, `whitted`, `path` (did you mean `path`?)"
+        ],
+    );
+    check(
+        "[[object]]\nshape = \"cuboid\"\nmin = [0, 0, \"1\"]\nmax = [1, 1, 1]\n",
+        expect![
+            "s.toml:6:14: key `object[0].min[2]`: invalid type: string \"1\", expected a number"
+        ],
     );
 }
 
@@ -173,18 +228,20 @@ fn wrong_types_are_located() {
     check(
         "[[object]]\nshape = \"sphere\"\nradius = \"big\"\n",
         expect![[
-            r#"s.toml:6:10: key `object[0].radius`: invalid type: string "big", expected f32"#
+            r#"s.toml:6:10: key `object[0].radius`: invalid type: string "big", expected a number"#
         ]],
     );
     check(
         "[film]\nwidth = -3\n",
-        expect![[r#"s.toml:5:9: key `film.width`: invalid value: integer `-3`, expected u32"#]],
+        expect![
+            "s.toml:5:9: key `film.width`: invalid value: integer `-3`, expected a whole number ≥ 0"
+        ],
     );
     check(
         "[film]\nspp = 2.5\n",
-        expect![[
-            r#"s.toml:5:7: key `film.spp`: invalid type: floating point `2.5`, expected u32"#
-        ]],
+        expect![
+            "s.toml:5:7: key `film.spp`: invalid type: floating point `2.5`, expected a whole number ≥ 0"
+        ],
     );
     check(
         "[[object]]\nshape = \"sphere\"\nradius = 1\ncenter = [0, 1]\n",
@@ -194,7 +251,7 @@ fn wrong_types_are_located() {
     );
     check(
         "[[object]]\nshape = 3\n",
-        expect!["s.toml:5:9: key `object[0].shape`: wanted string or table"],
+        expect!["s.toml:5:9: key `object[0].shape`: invalid type: integer `3`, expected a string"],
     );
 }
 
@@ -1107,7 +1164,7 @@ fn variables_fill_values_and_the_command_line_wins() {
             .unwrap_err()
             .to_string()
     };
-    expect![[r#"v.toml:14:10: key `object[0].radius`: invalid type: string "big", expected f32 (from the variable "$r")"#]].assert_eq(&bad(&[("r", "big")]));
+    expect![[r#"v.toml:14:10: key `object[0].radius`: invalid type: string "big", expected a number (from the variable "$r")"#]].assert_eq(&bad(&[("r", "big")]));
     expect![[
         r#"v.toml:14:10: key `object[0].radius`: must be > 0 (got -2) (from the variable "$r")"#
     ]]
@@ -1356,4 +1413,101 @@ fn invalid_rays_miss_every_object_kind() {
     }
     check(&compile(&[plane]), "Top");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The modules of this crate import each other without a circle of more than two files
+/// (a pair that names each other, as `objects` and `csg` do for CSG operands, is allowed;
+/// three or more in a ring is what makes a change ripple through files). An edge is a
+/// `crate::name` outside comments and test code, `name` a module or what `lib.rs`
+/// re-exports from one.
+#[test]
+fn no_import_circle_of_more_than_two_files() {
+    use std::collections::{BTreeMap, BTreeSet};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let read = |name: &str| std::fs::read_to_string(dir.join(format!("{name}.rs"))).unwrap();
+    let mut modules: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.unwrap().path();
+            let stem = p.file_stem()?.to_str()?.to_owned();
+            (p.extension()? == "rs" && stem != "lib" && stem != "tests").then_some(stem)
+        })
+        .collect();
+    modules.sort();
+    let ident = |s: &str| -> String {
+        s.chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect()
+    };
+    // What `lib.rs` re-exports, by the module it comes from.
+    let mut owner: BTreeMap<String, String> =
+        modules.iter().map(|m| (m.clone(), m.clone())).collect();
+    for line in read("lib").lines() {
+        let Some(rest) = line.trim().strip_prefix("pub use ") else {
+            continue;
+        };
+        let module = ident(rest);
+        let names = rest.split_once("::").map_or("", |(_, n)| n);
+        for name in names.split(|c: char| !(c.is_alphanumeric() || c == '_')) {
+            if !name.is_empty() {
+                owner.insert(name.to_owned(), module.clone());
+            }
+        }
+    }
+    let mut edges: BTreeMap<&str, BTreeSet<String>> = BTreeMap::new();
+    for m in &modules {
+        let text = read(m);
+        let end = ["#[cfg(test)]", "#[cfg(all(test"]
+            .iter()
+            .filter_map(|t| text.find(t))
+            .min()
+            .unwrap_or(text.len());
+        let code: String = text[..end]
+            .lines()
+            .map(|l| l.split("//").next().unwrap_or(""))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let mut names = Vec::new();
+        for (k, _) in code.match_indices("crate::") {
+            let rest = &code[k + "crate::".len()..];
+            match rest.strip_prefix('{') {
+                Some(group) => {
+                    let group = &group[..group.find('}').unwrap_or(group.len())];
+                    names.extend(group.split(',').map(|item| ident(item.trim())));
+                }
+                None => names.push(ident(rest)),
+            }
+        }
+        let targets = names
+            .iter()
+            .filter_map(|n| owner.get(n))
+            .filter(|t| *t != m)
+            .cloned()
+            .collect();
+        edges.insert(m, targets);
+    }
+    // Every simple cycle through three or more modules, each found from its least module.
+    fn walk(
+        edges: &BTreeMap<&str, BTreeSet<String>>,
+        path: &mut Vec<String>,
+        found: &mut Vec<String>,
+    ) {
+        let (start, last) = (path[0].clone(), path[path.len() - 1].clone());
+        for next in &edges[last.as_str()] {
+            if *next == start && path.len() > 2 {
+                found.push(path.join(" → "));
+            } else if *next > start && !path.contains(next) {
+                path.push(next.clone());
+                walk(edges, path, found);
+                path.pop();
+            }
+        }
+    }
+    let mut found = Vec::new();
+    for m in &modules {
+        walk(&edges, &mut vec![m.clone()], &mut found);
+    }
+    assert!(found.is_empty(), "import circles: {found:#?}");
+    // The check sees edges: the compiler's entry reaches every section.
+    assert!(edges["scene"].contains("objects") && edges["objects"].contains("csg"));
 }

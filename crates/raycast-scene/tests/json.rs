@@ -164,11 +164,11 @@ fn mistakes_in_json_are_located_in_the_json_file() {
         // Unknown keys: at the key.
         (
             "  \"object\": [\n    {\"shape\": \"sphere\", \"radius\": 1},\n    {\"shape\": \"sphere\", \"radius\": 1, \"centre\": [0, 0, 0]}\n  ]",
-            "s.json:5:38: key `object[1].centre`: unknown field `centre`, expected one of `shape`, `instance`, `csg`, `left`, `right`, `children`, `material`, `transform`, `accuracy`, `center`, `radius`, `z_min`, `z_max`, `phi_max`, `radii`, `closed`, `height`, `sheets`, `inner_radius`, `matrix`, `bounds`, `min`, `max`, `major_radius`, `minor_radius`, `expr`, `x`, `y`, `z`, `u`, `v`, `point`, `corner`, `edge_u`, `edge_v`, `normal`, `path`, `particles`, `cell_size`, `kernel_radius`, `iso`, `volume`, `method`, `smooth_normals`",
+            "s.json:5:38: key `object[1].centre`: unknown field `centre`, did you mean `center`? (the keys of shape `sphere`: center, radius, z_min, z_max, phi_max; of every object: material, transform, accuracy)",
         ),
         (
             "  \"film\": {\"width\": 8, \"widht\": 3}",
-            "s.json:3:24: key `film.widht`: unknown field `widht`, expected one of `width`, `height`, `spp`, `exposure`, `tonemap`",
+            "s.json:3:24: key `film.widht`: unknown field `widht`, expected one of `width`, `height`, `spp`, `exposure`, `tonemap` (did you mean `width`?)",
         ),
         (
             "  \"scene\": {}",
@@ -185,11 +185,11 @@ fn mistakes_in_json_are_located_in_the_json_file() {
         // Wrong types and bad values: at the value.
         (
             "  \"object\": [{\"shape\": \"sphere\",\n               \"radius\": \"big\"}]",
-            "s.json:4:26: key `object[0].radius`: invalid type: string \"big\", expected f32",
+            "s.json:4:26: key `object[0].radius`: invalid type: string \"big\", expected a number",
         ),
         (
             "  \"film\": {\"spp\": 2.5}",
-            "s.json:3:19: key `film.spp`: invalid type: floating point `2.5`, expected u32",
+            "s.json:3:19: key `film.spp`: invalid type: floating point `2.5`, expected a whole number ≥ 0",
         ),
         (
             "  \"object\": [{\"shape\": \"sphere\", \"radius\": 1, \"center\": [0, 0]}]",
@@ -240,11 +240,11 @@ fn mistakes_in_json_are_located_in_the_json_file() {
         ),
         (
             "  \"object\": [{\"shape\": \"sphere\" \"radius\": 1}]",
-            "s.json:3:33: expected `,` or `}` after a member, found `\"`",
+            "s.json:3:32: expected comma",
         ),
         (
             "  \"film\": {\"width\": 8,}",
-            "s.json:3:23: expected a key (a string), found `}`",
+            "s.json:3:22: trailing commas are not allowed",
         ),
     ];
     let wrong: Vec<String> = cases
@@ -277,7 +277,7 @@ fn mistakes_in_json_are_located_in_the_json_file() {
     );
     assert_eq!(
         error(&text, &[("r", "wide")]),
-        "s.json:4:44: key `object[0].radius`: invalid type: string \"wide\", expected f32 (from the variable \"$r\")"
+        "s.json:4:44: key `object[0].radius`: invalid type: string \"wide\", expected a number (from the variable \"$r\")"
     );
     assert_eq!(error(&text, &[("r", "0.5")]), "compiled");
 }
