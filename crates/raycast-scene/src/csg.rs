@@ -106,7 +106,8 @@ mod tests {
             .map(|(h, id)| (h.t, id.0, h.prim, h.normal))
     }
 
-    /// The issue's two objects, as written there (with the elided operands filled in).
+    /// Two CSG objects as a user writes them: a rotated difference of a cuboid and a
+    /// sphere, and an n-ary union holding a nested intersection.
     const EXAMPLE: &str = r#"
 [[object]]
 csg = "difference"            # "union" | "intersection" | "difference"

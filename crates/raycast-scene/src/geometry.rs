@@ -2,8 +2,8 @@
 //! shapes as [`Analytic`] values, meshes as their shared BVH, composites boxed), with a
 //! top-level BVH over the bounded objects (`raycast-mesh`'s [`Bvh`], binned SAH) and the
 //! unbounded ones (planes) kept aside and tested on every ray. This is the two-level layout
-//! of the notes ("Acceleration structures": a BVH over objects whose leaves are objects with
-//! structures of their own) and of pbrt-v4's aggregates; the renderer sees it only as a
+//! of pbrt-v4's aggregates (a BVH over objects whose leaves are objects with structures of
+//! their own); the renderer sees it only as a
 //! [`SceneGeometry`].
 
 use raycast_core::{Aabb, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit};

@@ -119,7 +119,7 @@
 //! | `transform` | `{ translate = [..], rotate_deg = [x, y, z], scale = [..] }` (scale, then rotate about X, Y, Z, then translate; each part optional) or `{ matrix = [16 numbers, row-major] }`; must be invertible |
 //! | `accuracy` | `"fast"`, `"robust"` or `"exact"` (meshes also take `"watertight"` = robust), default `[render] accuracy`; no effect on shapes with one method |
 //!
-//! Each shape takes only its own keys (issue 3's canonical frames; angles in degrees,
+//! Each shape takes only its own keys (in its own z-up frame; angles in degrees,
 //! `phi = atan2(y, x)` in [0°, 360°), a point is kept when `phi ≤ phi_max`):
 //!
 //! | `shape` | keys (defaults) |

@@ -964,7 +964,7 @@ fn probe(s: &Scene, o: [f32; 3], d: [f32; 3]) -> Option<([f32; 3], u32, u32)> {
 
 #[test]
 fn groups_place_their_objects_as_one_object_each() {
-    // The issue's example: the pair placed 2 up, then a second placement of it.
+    // A group of two objects placed 2 up, then a second placement of it.
     let text = format!(
         "{CAMERA}{PAIR}\
          [[object]]\nshape = \"plane\"\npoint = [0, -5, 0]\nnormal = [0, 1, 0]\n\
