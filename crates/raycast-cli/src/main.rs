@@ -543,6 +543,15 @@ fn one_line(e: &anyhow::Error) -> String {
 }
 
 fn main() -> ExitCode {
+    // Rust ignores SIGPIPE, so printing to a closed pipe (`raycast info scene.toml | head`)
+    // would panic inside `println!`; with the default action the process ends quietly, as
+    // other Unix tools do.
+    #[cfg(unix)]
+    // SAFETY: called first in `main`, before any thread exists; `signal` with `SIG_DFL` only
+    // sets the disposition of one signal.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if !e.use_stderr() => {

@@ -807,3 +807,40 @@ fn missing_and_malformed_models_fail_naming_the_file() {
     }
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// `raycast info … | head -1`: the reader closes the pipe after its first line, and the
+/// process ends without a panic message (SIGPIPE ends it, as it does other Unix tools).
+#[cfg(unix)]
+#[test]
+fn info_into_a_closed_pipe_ends_without_a_panic() {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    // 4,000 objects: `info` lists each, far more than a pipe holds, so its writes meet the
+    // closed pipe.
+    let mut text = String::from("[camera]\neye = [0.0, 0.0, 30.0]\nlook_at = [0.0, 0.0, 0.0]\n");
+    for i in 0..4000 {
+        let (x, y) = (f64::from(i % 64) - 32.0, f64::from(i / 64) - 32.0);
+        text +=
+            &format!("[[object]]\nshape = \"sphere\"\ncenter = [{x}, {y}, 0.0]\nradius = 0.2\n");
+    }
+    let scene = write(&common::temp_dir("closed_pipe"), "many.toml", &text);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_raycast"))
+        .arg("info")
+        .arg(&scene)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read one byte, then close the pipe before the rest is written.
+    let mut first = [0u8; 1];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    child.wait().unwrap();
+    assert!(!err.contains("panicked"), "{err}");
+}
