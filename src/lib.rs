@@ -9,6 +9,11 @@
 //! let b = Aabb::new(Vec3A::splat(-1.0), Vec3A::ONE);
 //! assert_eq!(b.intersect_ray(&ray, Interval::POSITIVE).map(|i| i.min), Some(4.0));
 //! ```
+//!
+//! Axes: the analytic shapes are z-up in their own frames (cylinders, cones and the other
+//! quadrics run along z, `phi` is measured in the xy plane), as in pbrt-v4; cameras (`up`
+//! defaults to `+y`), environment maps and scenes are y-up, as in Mitsuba. A transform (a
+//! rotation of −90° about x) stands a shape up in a scene.
 
 pub use raycast_core as core;
 
