@@ -66,6 +66,32 @@ impl SphereKeys {
     }
 }
 
+/// The [`ShapeSpec`] of a kind whose shape is sampled whole when it emits: the object and
+/// the light sampler are the same value, built by the kind's method `$shape`.
+macro_rules! sampled_whole {
+    ($keys:ty, $shape:ident) => {
+        impl ShapeSpec for $keys {
+            fn build(
+                &self,
+                cx: &mut Ctx<'_>,
+                site: &Site<'_>,
+                _: Accuracy,
+                xf: Option<Transform>,
+            ) -> Result<(Object, Parts), SceneError> {
+                Ok((Object::shape(self.$shape(cx, site)?, xf), Parts::new()))
+            }
+
+            fn sampler(
+                &self,
+                cx: &mut Ctx<'_>,
+                site: &Site<'_>,
+            ) -> Result<Option<Sampler>, SceneError> {
+                Ok(Some(Sampler::Whole(Arc::new(self.$shape(cx, site)?))))
+            }
+        }
+    };
+}
+
 impl ShapeSpec for SphereKeys {
     fn build(
         &self,
@@ -280,21 +306,7 @@ impl DiskKeys {
     }
 }
 
-impl ShapeSpec for DiskKeys {
-    fn build(
-        &self,
-        cx: &mut Ctx<'_>,
-        site: &Site<'_>,
-        _: Accuracy,
-        xf: Option<Transform>,
-    ) -> Result<(Object, Parts), SceneError> {
-        Ok((Object::shape(self.disk(cx, site)?, xf), Parts::new()))
-    }
-
-    fn sampler(&self, cx: &mut Ctx<'_>, site: &Site<'_>) -> Result<Option<Sampler>, SceneError> {
-        Ok(Some(Sampler::Whole(Arc::new(self.disk(cx, site)?))))
-    }
-}
+sampled_whole!(DiskKeys, disk);
 
 /// `shape = "quad"`: `corner`, `edge_u`, `edge_v`.
 #[derive(Debug, Deserialize)]
@@ -317,21 +329,7 @@ impl QuadKeys {
     }
 }
 
-impl ShapeSpec for QuadKeys {
-    fn build(
-        &self,
-        cx: &mut Ctx<'_>,
-        site: &Site<'_>,
-        _: Accuracy,
-        xf: Option<Transform>,
-    ) -> Result<(Object, Parts), SceneError> {
-        Ok((Object::shape(self.quad(cx, site)?, xf), Parts::new()))
-    }
-
-    fn sampler(&self, cx: &mut Ctx<'_>, site: &Site<'_>) -> Result<Option<Sampler>, SceneError> {
-        Ok(Some(Sampler::Whole(Arc::new(self.quad(cx, site)?))))
-    }
-}
+sampled_whole!(QuadKeys, quad);
 
 /// `shape = "quadric"`: `matrix` (16 numbers, symmetric, row-major), `bounds`.
 #[derive(Debug, Deserialize)]
@@ -382,21 +380,7 @@ impl CuboidKeys {
     }
 }
 
-impl ShapeSpec for CuboidKeys {
-    fn build(
-        &self,
-        cx: &mut Ctx<'_>,
-        site: &Site<'_>,
-        _: Accuracy,
-        xf: Option<Transform>,
-    ) -> Result<(Object, Parts), SceneError> {
-        Ok((Object::shape(self.cuboid(cx, site)?, xf), Parts::new()))
-    }
-
-    fn sampler(&self, cx: &mut Ctx<'_>, site: &Site<'_>) -> Result<Option<Sampler>, SceneError> {
-        Ok(Some(Sampler::Whole(Arc::new(self.cuboid(cx, site)?))))
-    }
-}
+sampled_whole!(CuboidKeys, cuboid);
 
 /// `shape = "torus"`: `major_radius`, `minor_radius` (about the z axis).
 #[derive(Debug, Deserialize)]
