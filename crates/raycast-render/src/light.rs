@@ -131,8 +131,10 @@ impl Light {
         if !direction.is_finite() {
             return Err(LightError::NotFinite("direction"));
         }
-        if !(cone_deg.is_finite() && falloff_deg.is_finite()) {
-            return Err(LightError::NotFinite("cone_deg"));
+        for (v, name) in [(cone_deg, "cone_deg"), (falloff_deg, "falloff_deg")] {
+            if !v.is_finite() {
+                return Err(LightError::NotFinite(name));
+            }
         }
         if !(cone_deg > 0.0 && cone_deg <= 180.0) {
             return Err(LightError::Angle("cone_deg"));
@@ -323,6 +325,59 @@ mod tests {
         assert_eq!(
             Light::directional(Vec3A::ZERO, Vec3::ONE),
             Err(LightError::ZeroVector("direction"))
+        );
+    }
+
+    #[test]
+    fn spot_light_scales_by_the_smoothstep_of_its_band() {
+        // Cone 30°, falloff 10°: full intensity inside 20°, none past 30°, and in between
+        // t²(3 − 2t) with t = (cos θ − cos 30°)/(cos 20° − cos 30°) (pbrt-v4 §12.1.2), in f64.
+        let l = Light::spot(
+            Vec3A::new(0.0, 2.0, 0.0),
+            -Vec3A::Y,
+            Vec3::splat(8.0),
+            30.0,
+            10.0,
+        )
+        .unwrap();
+        let cos = |deg: f64| deg.to_radians().cos();
+        for deg in [10.0f64, 21.0, 25.0, 29.0] {
+            let p = Vec3A::new(2.0 * deg.to_radians().tan() as f32, 0.0, 0.0);
+            let d2 = f64::from(p.x).powi(2) + 4.0;
+            let t = ((cos(deg) - cos(30.0)) / (cos(20.0) - cos(30.0))).clamp(0.0, 1.0);
+            let want = 8.0 * t * t * (3.0 - 2.0 * t) / d2;
+            let inc = l.incident(&hit_at(p)).unwrap();
+            let got = f64::from(inc.li.x);
+            assert!((got - want).abs() <= 1e-4 * want, "{deg}°: {got} vs {want}");
+            let to = (Vec3A::new(0.0, 2.0, 0.0) - p).normalize();
+            assert!((inc.wi - to).length() < 1e-6, "{deg}°: {}", inc.wi);
+        }
+        // At the light itself, and so far that the squared distance overflows: nothing.
+        assert!(l.incident(&hit_at(Vec3A::new(0.0, 2.0, 0.0))).is_none());
+        let far =
+            Light::spot(Vec3A::new(0.0, 3e19, 0.0), -Vec3A::Y, Vec3::ONE, 30.0, 10.0).unwrap();
+        assert!(far.incident(&hit_at(Vec3A::ZERO)).is_none());
+        // No falloff band: a hard edge at the cone.
+        let hard = Light::spot(Vec3A::new(0.0, 2.0, 0.0), -Vec3A::Y, Vec3::ONE, 30.0, 0.0).unwrap();
+        let at = |deg: f32| hit_at(Vec3A::new(2.0 * deg.to_radians().tan(), 0.0, 0.0));
+        let inside = hard.incident(&at(29.5)).unwrap();
+        let d2 = (2.0 * 29.5f32.to_radians().tan()).powi(2) + 4.0;
+        assert!((inside.li.x - 1.0 / d2).abs() < 1e-6, "{}", inside.li);
+        assert!(hard.incident(&at(30.5)).is_none());
+    }
+
+    #[test]
+    fn spot_cones_out_of_range_are_errors_naming_the_parameter() {
+        let spot =
+            |cone: f32, falloff: f32| Light::spot(Vec3A::ZERO, Vec3A::Y, Vec3::ONE, cone, falloff);
+        assert!(spot(180.0, 0.0).is_ok() && spot(0.01, 0.01).is_ok());
+        assert_eq!(spot(0.0, 0.0), Err(LightError::Angle("cone_deg")));
+        assert_eq!(spot(30.0, 31.0), Err(LightError::Angle("falloff_deg")));
+        assert_eq!(spot(30.0, -1.0), Err(LightError::Angle("falloff_deg")));
+        assert_eq!(spot(f32::NAN, 1.0), Err(LightError::NotFinite("cone_deg")));
+        assert_eq!(
+            spot(30.0, f32::NAN),
+            Err(LightError::NotFinite("falloff_deg"))
         );
     }
 }
