@@ -6,8 +6,10 @@
 
 use crate::light_tests::{assert_estimate, chi2_check, mean_se};
 use crate::*;
-use glam::{Vec3, Vec3A};
-use raycast_core::{Frame, Intersect, Interval, Ray, SampleShape, Transform, Transformed};
+use glam::{Vec2, Vec3, Vec3A};
+use raycast_core::{
+    Frame, Intersect, Interval, Ray, SampleShape, ShapeSample, Transform, Transformed,
+};
 use raycast_mesh::{MeshData, MeshOptions, TriangleLight};
 use raycast_shapes::{Cuboid, Disk, Plane, Quad, Sphere};
 use std::f64::consts::{PI, TAU};
@@ -578,23 +580,7 @@ fn strategies_agree_under_the_environment_map() {
         }
     }
     let expect = 0.5 / PI * e;
-    let make = |mode| {
-        let camera =
-            Camera::perspective(Vec3A::new(4.0, 1.0, 0.5), Vec3A::ZERO, Vec3A::Y, 30.0).unwrap();
-        let mut objects = ObjectList::new();
-        objects.push(Box::new(Plane::new(Vec3A::ZERO, Vec3A::Y).unwrap()));
-        let mut w = World::new(camera, objects);
-        w.materials = vec![Material::lambert(Vec3::splat(0.5)).unwrap()];
-        w.object_materials = vec![0];
-        w.environment = Some(env_map(4.0));
-        w.integrator = Integrator::Path;
-        w.path = PathSettings {
-            max_depth: 2,
-            rr_depth: 2,
-            mode,
-        };
-        w
-    };
+    let make = |mode| floor_under_sky(env_map(4.0), mode);
     strategies_agree("environment map", make, 45_000, expect);
 }
 
@@ -612,4 +598,188 @@ fn strategies_agree_under_two_lights() {
     };
     let expect = 0.5 * (le * s2 + sky * (1.0 - s2));
     strategies_agree("sphere and sky", make, 40_000, expect);
+}
+
+/// A lambert floor (`y = 0`, albedo 0.5) under the environment `env` alone, drawn by `mode`
+/// to depth 2 (direct light only).
+fn floor_under_sky(env: Environment, mode: PathMode) -> World {
+    let camera =
+        Camera::perspective(Vec3A::new(4.0, 1.0, 0.5), Vec3A::ZERO, Vec3A::Y, 30.0).unwrap();
+    let mut objects = ObjectList::new();
+    objects.push(Box::new(Plane::new(Vec3A::ZERO, Vec3A::Y).unwrap()));
+    let mut w = World::new(camera, objects);
+    w.materials = vec![Material::lambert(Vec3::splat(0.5)).unwrap()];
+    w.object_materials = vec![0];
+    w.environment = Some(env);
+    w.integrator = Integrator::Path;
+    w.path = PathSettings {
+        max_depth: 2,
+        rr_depth: 2,
+        mode,
+    };
+    w
+}
+
+#[test]
+fn only_a_lit_environment_is_light_sampled() {
+    // A constant sky or a map is lit unless it is zero or scaled to zero; what is lit gets
+    // light-sampling draws (shadow rays toward it: about half of a sky's uniform draws
+    // arrive above the floor), what is black gets none, and its sky stays black.
+    let texture = || Texture::new(2, 1, vec![Vec3::ONE, Vec3::splat(0.5)]).unwrap();
+    let map = |scale: f32| Environment::Map(Box::new(EnvMap::new(texture(), scale)));
+    for (name, env, lit) in [
+        ("sky", Environment::Constant(Vec3::new(0.0, 0.0, 0.3)), true),
+        ("map", map(1.5), true),
+        ("black sky", Environment::Constant(Vec3::ZERO), false),
+        ("map scaled to zero", map(0.0), false),
+    ] {
+        assert_eq!(env.is_black(), !lit, "{name}");
+        let w = floor_under_sky(env, PathMode::NeeOnly);
+        let ray = Ray::new(Vec3A::new(4.0, 1.0, 0.5), Vec3A::new(-4.0, -1.0, -0.5));
+        let mut stats = RayStats::default();
+        let mut sum = Vec3::ZERO;
+        for k in 0..400 {
+            sum += w.trace(&ray, &mut Sampler::new(3, k, 11), &mut stats).0;
+        }
+        if lit {
+            assert!(
+                (100..300).contains(&stats.shadow) && sum.max_element() > 0.0,
+                "{name}: {stats:?} {sum}"
+            );
+        } else {
+            assert!(
+                stats.shadow == 0 && sum == Vec3::ZERO,
+                "{name}: {stats:?} {sum}"
+            );
+        }
+    }
+}
+
+#[test]
+fn what_a_mirror_shows_counts_whole_under_every_strategy() {
+    // Light sampling cannot reach a light across a mirror's delta bounce, so a light or
+    // the sky seen in a mirror weighs 1 under every strategy: reflectance × radiance,
+    // the same for every sample. The ray goes straight down onto the mirror floor, under
+    // the sphere light's centre (radius 0.6 at y = 1), and back up.
+    let ray = Ray::new(Vec3A::new(0.1, 0.3, 0.0), -Vec3A::Y);
+    for mode in [PathMode::Mis, PathMode::NeeOnly, PathMode::BsdfOnly] {
+        let s = Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.6).unwrap();
+        let mut lit = floor_under(Box::new(s), Some(Arc::new(s)), 2.0, mode);
+        lit.materials[0] = Material::mirror(Vec3::splat(0.9)).unwrap();
+        let mut sky = floor_under_sky(Environment::Constant(Vec3::splat(0.5)), mode);
+        sky.materials[0] = Material::mirror(Vec3::splat(0.9)).unwrap();
+        for (w, want) in [(&lit, 1.8f32), (&sky, 0.45)] {
+            for k in 0..8 {
+                let (c, _) = w.trace(&ray, &mut Sampler::new(1, k, 2), &mut RayStats::default());
+                assert!(
+                    (c - Vec3::splat(want)).abs().max_element() < 1e-5,
+                    "{mode:?}: {c}, want {want}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn point_and_area_lights_are_sampled_together() {
+    // The sphere light of `strategies_agree_under_a_sphere_light` and a point light of
+    // intensity I at (2, 1.5, 0), whose ray to the origin passes the sphere 0.8 from its
+    // centre (radius 0.6): ρ·L·(R/h)² + ρ/π·I·cos θ/d² with cos θ = 0.6, d² = 6.25. Each
+    // light is chosen with probability ½. BSDF sampling cannot find a point light, so
+    // only the strategies that sample lights are compared.
+    let (le, i) = (2.0f64, 10.0f64);
+    let expect = 0.5 * le * 0.36 + 0.5 / PI * i * 0.6 / 6.25;
+    for mode in [PathMode::Mis, PathMode::NeeOnly] {
+        let s = Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.6).unwrap();
+        let mut w = floor_under(Box::new(s), Some(Arc::new(s)), le as f32, mode);
+        w.lights = vec![Light::point(Vec3A::new(2.0, 1.5, 0.0), Vec3::splat(i as f32)).unwrap()];
+        let est = at_origin(&w, 40_000);
+        assert_estimate(
+            &format!("point and sphere, {mode:?}"),
+            est,
+            expect,
+            1e-4 * expect,
+        );
+    }
+}
+
+/// The sphere light of `floor_under`'s tests with solid-angle samples of density 0, as a
+/// user's shape may return (the trait does not forbid it): such a sample cannot be weighed.
+struct ZeroDensity(Sphere);
+
+impl SampleShape for ZeroDensity {
+    fn area(&self) -> f32 {
+        self.0.area()
+    }
+    fn sample_area(&self, u: Vec2) -> Option<ShapeSample> {
+        self.0.sample_area(u)
+    }
+    fn pdf_area(&self, p: Vec3A, n: Vec3A) -> f32 {
+        self.0.pdf_area(p, n)
+    }
+    fn sample_solid_angle(&self, reference: Vec3A, u: Vec2) -> Option<ShapeSample> {
+        let s = self.0.sample_solid_angle(reference, u)?;
+        Some(ShapeSample { pdf: 0.0, ..s })
+    }
+}
+
+#[test]
+fn light_samples_of_zero_density_are_skipped() {
+    // By light sampling alone, a light whose every sample has density 0 gives the floor
+    // nothing (and no infinity from dividing by it).
+    let s = Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.6).unwrap();
+    let w = floor_under(
+        Box::new(s),
+        Some(Arc::new(ZeroDensity(s))),
+        2.0,
+        PathMode::NeeOnly,
+    );
+    let ray = Ray::new(Vec3A::new(4.0, 1.0, 0.5), Vec3A::new(-4.0, -1.0, -0.5));
+    for k in 0..200 {
+        let (c, _) = w.trace(&ray, &mut Sampler::new(3, k, 11), &mut RayStats::default());
+        assert_eq!(c, Vec3::ZERO, "sample {k}");
+    }
+}
+
+#[test]
+fn the_phong_model_is_lit_by_area_lights_as_its_formula_says() {
+    // The Phong integrator weighs one solid-angle sample of each area light by the model's
+    // terms over its density, an estimate of k_d·∫ L_e cos θ dω: under the sphere light
+    // (radius R, h above) that is k_d·L_e·π·(R/h)², one shadow ray per sample. The point
+    // seen, (0.5, 0, 0.2), is off the origin, so a direction taken from the wrong
+    // difference of points shows; the ray to it passes the sphere 0.96 from its centre.
+    let phong = Material::Phong(Phong::new(Vec3::ZERO, Vec3::splat(0.5), Vec3::ZERO, 1.0).unwrap());
+    let lit = |light: Arc<dyn SampleShape + Send + Sync>, emitter: DynShape| {
+        let mut w = floor_under(emitter, Some(light), 2.0, PathMode::Mis);
+        w.materials[0] = phong;
+        w.integrator = Integrator::Phong;
+        let ray = Ray::new(Vec3A::new(4.0, 1.0, 0.5), Vec3A::new(-3.5, -1.0, -0.3));
+        let mut stats = RayStats::default();
+        let v: Vec<f32> = (0..4_000)
+            .map(|k| w.trace(&ray, &mut Sampler::new(3, k, 11), &mut stats).0.x)
+            .collect();
+        (v, stats)
+    };
+    let s = Sphere::new(Vec3A::new(0.5, 1.0, 0.2), 0.6).unwrap();
+    let (v, stats) = lit(Arc::new(s), Box::new(s));
+    assert_estimate(
+        "phong under a sphere",
+        mean_se(&v),
+        0.5 * 2.0 * PI * 0.36,
+        1e-4,
+    );
+    assert_eq!(stats.shadow, 4_000, "{stats:?}");
+    // A quad light facing away from the floor (e_u × e_v along +y) sends it nothing; nor
+    // does a light whose samples have density 0.
+    let q = Quad::new(
+        Vec3A::new(-0.5, 1.0, -0.6),
+        Vec3A::new(0.0, 0.0, 1.6),
+        Vec3A::new(2.0, 0.0, 0.0),
+    )
+    .unwrap();
+    assert!(q.normal().y > 0.99);
+    let (v, _) = lit(Arc::new(q), Box::new(q));
+    assert!(v.iter().all(|&x| x == 0.0), "quad's back");
+    let (v, _) = lit(Arc::new(ZeroDensity(s)), Box::new(s));
+    assert!(v.iter().all(|&x| x == 0.0), "zero density");
 }

@@ -488,4 +488,96 @@ mod tests {
             Err(MaterialError::Negative("shininess"))
         );
     }
+
+    #[test]
+    fn emitters_show_their_radiance_scaled_into_the_unit_range() {
+        // The brightest channel scaled to 1, dimmer emitters as they are.
+        let e = Material::emissive(Vec3::new(4.0, 2.0, 1.0)).unwrap();
+        assert_eq!(e.base_color(), Vec3::new(1.0, 0.5, 0.25));
+        let dim = Material::emissive(Vec3::new(0.5, 0.25, 0.0)).unwrap();
+        assert_eq!(dim.base_color(), Vec3::new(0.5, 0.25, 0.0));
+    }
+
+    #[test]
+    fn phong_without_a_specular_part_samples_like_lambert() {
+        // k_s = 0: the diffuse lobe alone, even at uc = 0 (the specular share is 0, and
+        // uc < 0 never holds): the cosine-weighted direction of u, f·cos/pdf = k_d; black
+        // Phong draws nothing.
+        let kd = Vec3::new(0.6, 0.3, 0.1);
+        let m = Material::Phong(Phong::new(Vec3::ZERO, kd, Vec3::ZERO, 10.0).unwrap());
+        let black = Material::Phong(Phong::new(Vec3::ONE, Vec3::ZERO, Vec3::ZERO, 10.0).unwrap());
+        let wo = Vec3A::new(0.3, -0.2, 0.9).normalize();
+        for k in 0..16 {
+            let u = Vec2::new(
+                (k as f32 + 0.5) / 16.0,
+                (k as f32 * 0.618_034 + 0.2).fract(),
+            );
+            let b = m.sample(wo, u, 0.0).unwrap();
+            assert!(b.wi == cosine_hemisphere(u) && !b.delta, "{b:?}");
+            assert!((b.weight - kd).abs().max_element() < 1e-5, "{b:?}");
+            assert!(black.sample(wo, u, 0.0).is_none());
+        }
+    }
+
+    #[test]
+    fn lambert_draws_no_direction_of_zero_density() {
+        // u.x = 0 maps to the rim of the concentric disk: a direction in the tangent plane,
+        // whose cosine density is 0; no sample is made of it.
+        let u = Vec2::new(0.0, 0.3);
+        assert_eq!(cosine_hemisphere(u).z, 0.0);
+        let m = Material::lambert(Vec3::splat(0.5)).unwrap();
+        assert!(m.sample(Vec3A::Z, u, 0.5).is_none());
+    }
+
+    #[test]
+    fn phong_draws_no_direction_of_zero_density() {
+        // All specular (k_d = 0): u.x = 0 gives cos α = 0, a direction at right angles to
+        // the mirror direction, where the lobe's density cos^s α is 0. For ω_o 60° from the
+        // normal that circle runs above the surface for about half of u.y, so some draws
+        // pass the horizon test and reach the density test; none may be made.
+        let m = Material::Phong(Phong::new(Vec3::ZERO, Vec3::ZERO, Vec3::ONE, 10.0).unwrap());
+        let wo = Vec3A::new(0.6f32.cos(), 0.6f32.sin(), 0.0) * 60f32.to_radians().sin()
+            + Vec3A::Z * 60f32.to_radians().cos();
+        for k in 0..16 {
+            let u = Vec2::new(0.0, (k as f32 + 0.5) / 16.0);
+            if let Some(b) = m.sample(wo, u, 0.5) {
+                panic!("drew {b:?}");
+            }
+        }
+        // Away from u.x = 0 it draws, with a positive density.
+        let b = m.sample(wo, Vec2::new(0.5, 0.25), 0.5).unwrap();
+        assert!(b.pdf > 0.0 && b.weight.is_finite(), "{b:?}");
+    }
+
+    #[test]
+    fn delta_lobes_reflect_about_the_normal_and_refract_with_their_radiance_scale() {
+        // Reflection turns the tangential part of ω_o around: (−x, −y, z), from either side.
+        let mirror = Material::mirror(Vec3::splat(0.9)).unwrap();
+        let glass = Material::glass(1.5, Vec3::ZERO).unwrap();
+        for wo in [
+            Vec3A::new(0.3, -0.4, 0.866_025_4),
+            Vec3A::new(-0.5, 0.1, -0.860_232_5),
+        ] {
+            let want = Vec3A::new(-wo.x, -wo.y, wo.z);
+            assert_eq!(mirror.sample(wo, Vec2::ZERO, 0.5).unwrap().wi, want);
+            assert_eq!(glass.sample(wo, Vec2::ZERO, 0.0).unwrap().wi, want);
+        }
+        // Refraction scales radiance by 1/η² entering (η = 1.5) and by η² leaving.
+        let enter = glass.sample(Vec3A::Z, Vec2::ZERO, 0.999).unwrap();
+        assert!(
+            enter.wi.z < 0.0 && (enter.weight.x - 1.0 / 2.25).abs() < 1e-6,
+            "{enter:?}"
+        );
+        let leave = glass.sample(-Vec3A::Z, Vec2::ZERO, 0.999).unwrap();
+        assert!(
+            leave.wi.z > 0.0 && (leave.weight.x - 2.25).abs() < 1e-5,
+            "{leave:?}"
+        );
+        // Index-matched glass at normal incidence reflects nothing (F = 0 exactly), not
+        // even at uc = 0: it passes straight through with probability 1.
+        let matched = Material::glass(1.0, Vec3::ZERO).unwrap();
+        assert_eq!(fresnel_dielectric(1.0, 1.0), 0.0);
+        let t = matched.sample(Vec3A::Z, Vec2::ZERO, 0.0).unwrap();
+        assert!(t.wi == -Vec3A::Z && t.pdf == 1.0, "{t:?}");
+    }
 }

@@ -392,3 +392,42 @@ fn phong_matches_the_formula_at_one_point() {
     );
     assert!((c - ka * 0.5).abs().max_element() < 1e-6, "{c}");
 }
+
+#[test]
+fn cast_view_scales_the_colour_by_the_cosine() {
+    // Along −z from (0.6, 0, 5) the unit sphere is hit at (0.6, 0, 0.8): |n·d| = 0.8.
+    let w = scene(Integrator::Cast);
+    let (c, _) = w.trace(
+        &Ray::new(Vec3A::new(0.6, 0.0, 5.0), -Vec3A::Z),
+        &mut Sampler::new(0, 0, 0),
+        &mut RayStats::default(),
+    );
+    let want = 0.8 * Vec3::new(0.8, 0.2, 0.2);
+    assert!((c - want).abs().max_element() < 1e-5, "{c} vs {want}");
+}
+
+#[test]
+fn phong_lights_a_surface_seen_from_behind_from_its_seen_side() {
+    // The plane y = 1 (normal +y) seen from below, lit from below: the model's terms with
+    // n turned to the viewer, n = −y (a two-sided surface).
+    let camera = Camera::perspective(Vec3A::new(0.0, -2.0, 0.0), Vec3A::Y, Vec3A::Z, 40.0).unwrap();
+    let mut objects = ObjectList::new();
+    objects.push(Box::new(Plane::new(Vec3A::Y, Vec3A::Y).unwrap()));
+    let mut w = World::new(camera, objects);
+    let (kd, ks, s) = (Vec3::new(0.5, 0.4, 0.3), Vec3::splat(0.6), 4.0);
+    w.materials = vec![Material::Phong(Phong::new(Vec3::ZERO, kd, ks, s).unwrap())];
+    w.object_materials = vec![0];
+    let light = Vec3A::new(1.0, -1.0, 0.0);
+    w.lights = vec![Light::point(light, Vec3::splat(8.0)).unwrap()];
+    let (c, _) = w.trace(
+        &Ray::new(Vec3A::new(0.0, -2.0, 0.0), Vec3A::Y),
+        &mut Sampler::new(0, 0, 0),
+        &mut RayStats::default(),
+    );
+    let (n, v) = (-Vec3A::Y, -Vec3A::Y);
+    let l = (light - Vec3A::Y).normalize();
+    let r = 2.0 * n.dot(l) * n - l;
+    let want = 8.0 / (light - Vec3A::Y).length_squared()
+        * (kd * n.dot(l) + ks * r.dot(v).max(0.0).powf(s));
+    assert!((c - want).abs().max_element() < 1e-5, "{c} vs {want}");
+}

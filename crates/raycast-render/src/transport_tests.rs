@@ -7,7 +7,8 @@ use crate::light_tests::{albedo, assert_estimate, dir, mean_se, non_delta_bsdfs}
 use crate::material::{fresnel_dielectric, reflect};
 use crate::*;
 use glam::{Vec2, Vec3, Vec3A};
-use raycast_core::{Ray, Transform, Transformed, uniform_sphere};
+use raycast_core::uniform_sphere;
+use raycast_core::{Aabb, Hit, Intersect, Interval, Ray, SurfaceHit, Transform, Transformed};
 use raycast_shapes::{Disk, Plane, Quad, Sphere};
 use std::sync::Arc;
 
@@ -536,4 +537,175 @@ fn phong_evaluates_its_formula_off_the_axes() {
             "{wo} {wi}: {got} vs {want}"
         );
     }
+}
+
+#[test]
+fn roulette_leaves_throughput_times_eta_squared_at_one() {
+    // Mitsuba's survival probability q = min(β·η², 0.95): in the absorbing slab at normal
+    // incidence with roulette from the first bounce, every segment inside ends with
+    // β·η² = τ < 0.95, so q = τ and β·η² is 1 again; leaving the glass makes β = 1 and
+    // η² = 1, and the last roulette (q = 0.95) makes it 1/0.95. So every path that reaches
+    // the emitter carries exactly 1/0.95, however often it bounced inside; the others
+    // (reflected away to the black sky, or ended by roulette) carry 0.
+    let mut w = absorbing_slab(0.7, 1.5, 1.3);
+    w.path.rr_depth = 1;
+    let ray = Ray::new(Vec3A::new(0.0, 0.0, 2.0), -Vec3A::Z);
+    let mut stats = RayStats::default();
+    let mut lit = 0;
+    for k in 0..2_000 {
+        let l = w.trace(&ray, &mut Sampler::new(1, k, 2), &mut stats).0.x;
+        if l != 0.0 {
+            lit += 1;
+            assert!((l - 1.0 / 0.95).abs() < 1e-5, "sample {k}: {l}");
+        }
+    }
+    // About (1 − R)²·τ·0.95 ≈ 35 % of the paths get through.
+    assert!((500..1_000).contains(&lit), "{lit}");
+}
+
+#[test]
+fn a_path_of_zero_throughput_ends() {
+    // A black enclosure (albedo 0) without roulette: every path stops after its first
+    // bounce, so exactly one secondary ray per camera ray.
+    let mut w = enclosure(u32::MAX, u32::MAX);
+    w.materials[0] = Material::lambert(Vec3::ZERO).unwrap();
+    let mut stats = RayStats::default();
+    for k in 0..100 {
+        let ray = Ray::new(Vec3A::new(0.1, -0.2, 0.0), Vec3A::new(0.3, 0.2, -1.0));
+        let (l, _) = w.trace(&ray, &mut Sampler::new(9, k, 5), &mut stats);
+        assert_eq!(l, Vec3::ZERO);
+    }
+    assert_eq!(stats.secondary, 100, "{stats:?}");
+}
+
+/// A plane whose shading normal is tilted away from its geometric one, as interpolated
+/// vertex normals are.
+struct Bent {
+    plane: Plane,
+    shading: Vec3A,
+}
+
+impl Intersect for Bent {
+    fn bounds(&self) -> Aabb {
+        self.plane.bounds()
+    }
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        self.plane.intersect(ray, range)
+    }
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        SurfaceHit {
+            shading_normal: self.shading,
+            ..self.plane.surface(ray, hit)
+        }
+    }
+}
+
+#[test]
+fn light_from_behind_the_geometric_surface_never_leaks_through_a_bent_normal() {
+    // The floor y = 1 with its shading normal tilted 30° toward +x; a point light below the
+    // floor, along (1, −0.2, 0) from the point seen: above the shading tangent plane, below
+    // the real surface. Nothing reaches the viewer above, and no shadow ray is cast for it,
+    // by the path tracer or the Phong model.
+    let camera = Camera::perspective(Vec3A::new(0.0, 4.0, 0.0), Vec3A::Y, Vec3A::Z, 40.0).unwrap();
+    let mut objects = ObjectList::new();
+    let shading = Vec3A::new(0.5, 0.75f32.sqrt(), 0.0);
+    objects.push(Box::new(Bent {
+        plane: Plane::new(Vec3A::Y, Vec3A::Y).unwrap(),
+        shading,
+    }));
+    let mut w = World::new(camera, objects);
+    w.materials = vec![Material::lambert(Vec3::splat(0.8)).unwrap()];
+    w.object_materials = vec![0];
+    let to_light = Vec3A::new(1.0, -0.2, 0.0);
+    assert!(to_light.dot(shading) > 0.0 && to_light.y < 0.0);
+    w.lights = vec![Light::point(Vec3A::Y + 2.0 * to_light, Vec3::splat(10.0)).unwrap()];
+    w.integrator = Integrator::Path;
+    for mode in [PathMode::Mis, PathMode::NeeOnly] {
+        w.path = PathSettings {
+            max_depth: 2,
+            rr_depth: 2,
+            mode,
+        };
+        let mut stats = RayStats::default();
+        for k in 0..64 {
+            let ray = Ray::new(Vec3A::new(0.0, 4.0, 0.0), -Vec3A::Y);
+            let (l, _) = w.trace(&ray, &mut Sampler::new(0, k, 1), &mut stats);
+            assert_eq!(l, Vec3::ZERO, "{mode:?}");
+        }
+        assert_eq!(stats.shadow, 0, "{mode:?}: {stats:?}");
+    }
+    // The Phong model, alone and under Whitted, by the same rule (no ambient light here).
+    w.materials = vec![Material::Phong(
+        Phong::new(Vec3::ZERO, Vec3::splat(0.5), Vec3::splat(0.4), 5.0).unwrap(),
+    )];
+    for integrator in [Integrator::Phong, Integrator::Whitted] {
+        w.integrator = integrator;
+        let mut stats = RayStats::default();
+        let ray = Ray::new(Vec3A::new(0.0, 4.0, 0.0), -Vec3A::Y);
+        let (l, _) = w.trace(&ray, &mut Sampler::new(0, 0, 1), &mut stats);
+        assert_eq!(l, Vec3::ZERO, "{integrator:?}");
+        assert_eq!(stats.shadow, 0, "{integrator:?}: {stats:?}");
+    }
+}
+
+#[test]
+fn whitted_attenuates_by_the_path_length_inside_too() {
+    // The index-matched slab of `beer_lambert_attenuates_by_the_path_length_inside` under
+    // Whitted: exp(−σ·d / cos θ), from the two refracted rays (and reflections of weight
+    // F ≈ 0) each camera ray spawns.
+    let (d, sigma) = (0.7f32, 1.3f32);
+    let mut w = absorbing_slab(d, 1.0, sigma);
+    w.integrator = Integrator::Whitted;
+    for deg in [0.0f32, 35.0, 60.0] {
+        let (s, c) = deg.to_radians().sin_cos();
+        let ray = Ray::new(Vec3A::new(-2.0 * s / c, 0.0, 2.0), Vec3A::new(s, 0.0, -c));
+        let want = (-f64::from(sigma * d) / f64::from(c)).exp();
+        let mut stats = RayStats::default();
+        let (l, _) = w.trace(&ray, &mut Sampler::new(0, 0, 0), &mut stats);
+        let got = f64::from(l.x);
+        assert!(
+            (got - want).abs() < 1e-5 * want.max(1e-3) + 1e-6,
+            "{deg}°: {got} vs {want}"
+        );
+        assert!(stats.secondary >= 2, "{deg}°: {stats:?}");
+    }
+}
+
+#[test]
+fn whitted_sums_the_reflected_and_refracted_branches() {
+    // Glass of η = 1.5 at normal incidence: Whitted follows both branches at every face,
+    // so it sums the incoherent series of internal reflections exactly (to R^63 at depth
+    // 64): T = (1 − R)²·τ / (1 − R²·τ²), τ = exp(−σd), R = 0.04, for the emitter behind
+    // the slab (the reflected branches leave into the black sky).
+    let (d, sigma) = (0.7f32, 1.3f32);
+    let mut w = absorbing_slab(d, 1.5, sigma);
+    w.integrator = Integrator::Whitted;
+    let ray = Ray::new(Vec3A::new(0.0, 0.0, 2.0), -Vec3A::Z);
+    let (l, _) = w.trace(&ray, &mut Sampler::new(0, 0, 0), &mut RayStats::default());
+    let (r, tau) = (0.04f64, (-f64::from(sigma * d)).exp());
+    let want = (1.0 - r).powi(2) * tau / (1.0 - r * r * tau * tau);
+    assert!((f64::from(l.x) - want).abs() < 1e-5, "{} vs {want}", l.x);
+    // With a grey sky of 0.5 above, the front face's reflection adds R·0.5 and the light
+    // coming back up out of the slab; a mirror of reflectance 0.9 shows 0.9 of the sky.
+    w.background = Vec3::splat(0.5);
+    let (l, _) = w.trace(&ray, &mut Sampler::new(0, 0, 0), &mut RayStats::default());
+    let back = (1.0 - r).powi(2) * r * tau * tau / (1.0 - r * r * tau * tau);
+    let want = want + 0.5 * (r + back);
+    assert!((f64::from(l.x) - want).abs() < 1e-5, "{} vs {want}", l.x);
+    // From a camera inside the slab (its own segment is not absorbed), looking down: one
+    // transmission out, with the radiance scale η² of leaving the denser medium, and the
+    // internal reflections behind it: (1 − R)·η² / (1 − R²·τ²).
+    let inside = Ray::new(Vec3A::new(0.0, 0.0, -0.35), -Vec3A::Z);
+    w.background = Vec3::ZERO;
+    let (l, _) = w.trace(
+        &inside,
+        &mut Sampler::new(0, 0, 0),
+        &mut RayStats::default(),
+    );
+    let want = (1.0 - r) * 2.25 / (1.0 - r * r * tau * tau);
+    assert!((f64::from(l.x) - want).abs() < 1e-5, "{} vs {want}", l.x);
+    w.background = Vec3::splat(0.5);
+    w.materials[0] = Material::mirror(Vec3::splat(0.9)).unwrap();
+    let (l, _) = w.trace(&ray, &mut Sampler::new(0, 0, 0), &mut RayStats::default());
+    assert!((l.x - 0.45).abs() < 1e-6, "{}", l.x);
 }
