@@ -404,6 +404,66 @@ mod tests {
         assert_eq!(m.radiance(bright), Vec3::splat(100.0));
     }
 
+    /// On a 3 × 3 image of distinct texels, a point a quarter of the way from a texel's
+    /// centre towards the next one right and down mixes that texel with its right and lower
+    /// neighbours (not the left or upper ones, which a 2-wide image cannot tell apart), by
+    /// the bilinear weights; `texel` clamps coordinates past the edge to the edge texel.
+    #[test]
+    fn bilinear_neighbours_are_the_next_texels_and_texel_clamps() {
+        let (w, h) = (3u32, 3u32);
+        let texels: Vec<Vec3> = (0..w * h)
+            .map(|i| Vec3::new(i as f32, (i * i) as f32, 1.0))
+            .collect();
+        let t = Texture::new(w, h, texels).unwrap();
+        // Texel space (1.25, 1.25): column 1 → 2 by ¼, row 1 → 2 by ¼ (rows count down
+        // from the top; `v = 0` is the bottom).
+        let uv = Vec2::new(1.75 / 3.0, 1.0 - 1.75 / 3.0);
+        let row = |y: u32| t.texel(1, y).lerp(t.texel(2, y), 0.25);
+        let want = row(1).lerp(row(2), 0.25);
+        let got = t.lookup(uv);
+        assert!(
+            (got - want).abs().max_element() < 1e-4,
+            "{got} against {want}"
+        );
+        assert_eq!(t.texel(7, 0), t.texel(2, 0));
+        assert_eq!(t.texel(0, 9), t.texel(0, 2));
+        assert_eq!(t.texel(5, 5), t.texel(2, 2));
+    }
+
+    /// A distribution of zero everywhere is uniform (density 1 in every cell), not NaN.
+    #[test]
+    fn an_all_zero_distribution_is_uniform() {
+        let d = Distribution1D::new(vec![0.0; 4]);
+        for i in 0..4 {
+            assert_eq!(d.pdf(i), 1.0);
+        }
+        let (x, i, pdf) = d.sample(0.6);
+        assert!(
+            (x - 0.6).abs() < 1e-6 && i == 2 && pdf == 1.0,
+            "{x} {i} {pdf}"
+        );
+    }
+
+    /// The map's `u` stays in `[0, 1)` on the seam behind `-z` (`atan2` gives exactly π
+    /// for the direction `+z`) and elsewhere.
+    #[test]
+    fn map_coordinates_stay_in_the_unit_square_on_the_seam() {
+        for d in [
+            Vec3A::Z,
+            -Vec3A::Z,
+            Vec3A::X,
+            -Vec3A::X,
+            Vec3A::Y,
+            -Vec3A::Y,
+        ] {
+            let uv = EnvMap::uv(d);
+            assert!(
+                (0.0..1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y),
+                "{d}: {uv}"
+            );
+        }
+    }
+
     #[test]
     fn textures_filter_bilinearly_wrap_and_reject_bad_texels() {
         let t = Texture::new(2, 1, vec![Vec3::X, Vec3::Y]).unwrap();
