@@ -35,7 +35,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 R = 0.01
 
 SPLASHSURF = r"""
-import sys, time
+import re, sys, time
 import numpy as np
 import pysplashsurf as pss
 path, r, cube = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
@@ -49,7 +49,7 @@ rec = pss.reconstruct_surface(x, particle_radius=r, rest_density=1000.0, smoothi
 dt = time.perf_counter() - t
 mesh = rec.mesh
 print(f"seconds {dt:.6f} triangles {len(mesh.triangles)}")
-""".replace("import sys, time", "import re, sys, time")
+"""
 
 
 def scene(ply, n):

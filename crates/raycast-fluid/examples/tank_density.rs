@@ -31,7 +31,7 @@ fn main() {
         // Fisher–Yates with the testkit's seeded generator.
         let mut rng = raycast_testkit::Rng::new(2);
         for i in (1..p.len()).rev() {
-            p.swap(i, (rng.next_u32() as usize) % (i + 1));
+            p.swap(i, rng.below(i + 1));
         }
     }
     let t = Instant::now();

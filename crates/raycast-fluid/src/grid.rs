@@ -682,17 +682,10 @@ impl DensityGrid {
                 return Err(FluidError::NotPositive { name, value });
             }
         }
-        let pos: std::borrow::Cow<'_, [Vec3]> = if particles.iter().all(|p| p.is_finite()) {
-            particles.into()
-        } else {
-            particles
-                .iter()
-                .copied()
-                .filter(|p| p.is_finite())
-                .collect::<Vec<_>>()
-                .into()
-        };
-        if pos.is_empty() {
+        // Particles with a non-finite position are left out; the rest are copied once, sorted
+        // (below).
+        let finite = particles.iter().filter(|p| p.is_finite()).count();
+        if finite == 0 {
             return Err(FluidError::NoParticles);
         }
         let mut memory = BuildMemory::default();
@@ -702,7 +695,7 @@ impl DensityGrid {
         let reach = f64::from(kernel.support()) / spacing;
         let mut lo = DVec3::INFINITY;
         let mut hi = DVec3::NEG_INFINITY;
-        for p in pos.iter() {
+        for p in particles.iter().filter(|p| p.is_finite()) {
             let p = p.as_dvec3() / spacing;
             lo = lo.min(p);
             hi = hi.max(p);
@@ -736,9 +729,18 @@ impl DensityGrid {
                 let k = |x: f64, base: i64| (ceil_i64(x) - base) / BLOCK;
                 (k(a.y, base.y) + dims.y * k(a.z, base.z)) as usize
             };
-            let keys: Vec<usize> = pos.iter().map(row).collect();
-            let bins = Bins::new(&keys, (dims.y * dims.z) as usize);
-            bins.order.iter().map(|&j| pos[j as usize]).collect()
+            // A non-finite particle goes to one more bin after the last, so the sort's first
+            // `finite` places are the finite particles.
+            let rows = (dims.y * dims.z) as usize;
+            let keys: Vec<usize> = particles
+                .iter()
+                .map(|p| if p.is_finite() { row(p) } else { rows })
+                .collect();
+            let bins = Bins::new(&keys, rows + 1);
+            bins.order[..finite]
+                .iter()
+                .map(|&j| particles[j as usize])
+                .collect()
         };
         memory.particles = pos.capacity() * size_of::<Vec3>();
         // The volumes, turned into the amplitudes V_j W(0) in place.
@@ -1554,6 +1556,40 @@ mod tests {
                 "only {checked} non-zero points checked at {cell}r"
             );
         }
+    }
+
+    /// Particles with a non-finite position are left out: a frame with NaN and infinite
+    /// positions among its particles gives, bit for bit, the grid of its finite ones, and a
+    /// frame of none finite is no particles.
+    #[test]
+    fn non_finite_particles_are_left_out() {
+        let mut rng = raycast_testkit::Rng::new(5);
+        let p: Vec<Vec3> = (0..400)
+            .map(|_| DVec3::new(0.2 * rng.unit(), 0.1 * rng.unit(), 0.1 * rng.unit()).as_vec3())
+            .collect();
+        let mut q = p.clone();
+        for (i, bad) in [
+            Vec3::NAN,
+            Vec3::new(f32::INFINITY, 0.0, 0.0),
+            Vec3::NEG_INFINITY,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            q.insert(100 * i + 7, bad);
+        }
+        let build = |p: &[Vec3]| DensityGrid::build_tiled(p, 0.01, 1.0, 4.0, Volume::Sph, 0.6);
+        let (a, b) = (build(&p).unwrap(), build(&q).unwrap());
+        let bits = |g: &DensityGrid| g.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert!(!a.values.is_empty() && bits(&a) == bits(&b));
+        assert_eq!(
+            (a.base, a.dims, a.table.len()),
+            (b.base, b.dims, b.table.len())
+        );
+        assert!(matches!(
+            build(&[Vec3::NAN; 3]),
+            Err(FluidError::NoParticles)
+        ));
     }
 
     /// The AVX2 builds of the kernels give the same grid bit for bit as the portable ones
