@@ -42,20 +42,27 @@ pub use raycast_render as render;
 #[cfg(feature = "scene")]
 pub use raycast_scene as scene;
 
-/// The names a first render needs.
+/// The names a first render needs: rays and boxes, the shapes, meshes, CSG of mixed kinds
+/// (`Csg<Solid>`), fluids, and a world built in code ([`WorldBuilder`](raycast_scene::WorldBuilder):
+/// materials, lights, an environment, the integrator) rendered to a PNG.
 pub mod prelude {
     pub use raycast_core::glam::{Vec2, Vec3, Vec3A};
-    pub use raycast_core::{Aabb, Accuracy, Hit, Intersect, Interval, Ray, SurfaceHit, Transform};
+    pub use raycast_core::{
+        Aabb, Accuracy, Hit, Intersect, Interval, Ray, Solid, SurfaceHit, Transform,
+    };
     #[cfg(feature = "csg")]
     pub use raycast_csg::{Csg, Op};
     #[cfg(feature = "fluid")]
     pub use raycast_fluid::{Fluid, FluidParams};
     #[cfg(feature = "mesh")]
-    pub use raycast_mesh::{BuildConfig, Mesh, MeshOptions, load_file};
+    pub use raycast_mesh::{BuildConfig, InstanceSet, Mesh, MeshOptions, load_file};
     #[cfg(feature = "render")]
-    pub use raycast_render::{Camera, Film, RenderSettings, World, render};
+    pub use raycast_render::{
+        AreaLight, Camera, Environment, Film, Integrator, Light, Material, MaterialId, ObjectId,
+        PathSettings, RenderSettings, ToneMap, World, render,
+    };
     #[cfg(feature = "scene")]
-    pub use raycast_scene::Scene;
+    pub use raycast_scene::{Geometry, Scene, WorldBuilder};
     #[cfg(feature = "shapes")]
-    pub use raycast_shapes::{Analytic, Plane, Sphere};
+    pub use raycast_shapes::{Analytic, Cone, Cuboid, Cylinder, Disk, Plane, Quad, Sphere, Torus};
 }

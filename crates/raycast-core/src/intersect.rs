@@ -224,6 +224,93 @@ macro_rules! forward_intersect {
 }
 forward_intersect!(&T, Box<T>, std::sync::Arc<T>);
 
+/// A shape of any kind, boxed and shareable between threads: what a composite of mixed
+/// kinds holds. `Csg<Solid>` (raycast-csg) combines a box, a ball and a cylinder; a renderer
+/// holds it as it holds any other shape (it is `Send + Sync`), and a scene's objects of
+/// kinds it does not store by value (CSG trees, fluids) are `Solid`s. Every [`Intersect`]
+/// method forwards to the boxed shape, so a `Solid` answers exactly as the shape does.
+///
+/// ```
+/// use raycast_core::{Aabb, Hit, Intersect, Interval, NO_PRIM, Ray, Solid, SurfaceHit};
+/// use raycast_core::glam::{Vec2, Vec3A};
+///
+/// struct Slab; // z in [0, 1]
+/// impl Intersect for Slab {
+///     fn bounds(&self) -> Aabb { Aabb::new(Vec3A::new(-1.0, -1.0, 0.0), Vec3A::ONE) }
+///     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+///         self.bounds().intersect_ray(ray, range).map(|i| Hit::at(i.min))
+///     }
+///     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+///         let p = ray.at(hit.t);
+///         SurfaceHit { t: hit.t, p, p_error: Vec3A::ZERO, normal: -Vec3A::Z,
+///                      shading_normal: -Vec3A::Z, uv: Vec2::ZERO, prim: NO_PRIM, part: 0 }
+///     }
+/// }
+///
+/// let shapes = vec![Solid::new(Slab), Solid::new(Slab)];
+/// let ray = Ray::new(Vec3A::new(0.0, 0.0, -2.0), Vec3A::Z);
+/// assert_eq!(shapes[0].intersect(&ray, Interval::POSITIVE).map(|h| h.t), Some(2.0));
+/// ```
+pub struct Solid(Box<dyn Intersect + Send + Sync>);
+
+impl Solid {
+    /// `shape`, boxed.
+    #[must_use]
+    pub fn new(shape: impl Intersect + Send + Sync + 'static) -> Self {
+        Self(Box::new(shape))
+    }
+}
+
+impl std::fmt::Debug for Solid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Solid")
+            .field("bounds", &self.0.bounds())
+            .field("parts", &self.0.parts())
+            .field("closed", &self.0.is_closed())
+            .finish()
+    }
+}
+
+impl Intersect for Solid {
+    #[inline]
+    fn bounds(&self) -> Aabb {
+        self.0.bounds()
+    }
+    #[inline]
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        self.0.intersect(ray, range)
+    }
+    #[inline]
+    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
+        self.0.surface(ray, hit)
+    }
+    #[inline]
+    fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
+        self.0.intersect_any(ray, range)
+    }
+    #[inline]
+    fn is_closed(&self) -> bool {
+        self.0.is_closed()
+    }
+    #[inline]
+    fn contains(&self, p: Vec3A) -> bool {
+        self.0.contains(p)
+    }
+    #[inline]
+    fn crossings(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        out: &mut Crossings,
+    ) -> Result<(), CrossingsError> {
+        self.0.crossings(ray, range, out)
+    }
+    #[inline]
+    fn parts(&self) -> u32 {
+        self.0.parts()
+    }
+}
+
 /// Implements [`Intersect`] for an enum whose every variant holds an `Intersect` value,
 /// every method forwarded to the variant: `$dispatch!(self, s => expr)` is the enum's own
 /// `match`, evaluating `expr` with `s` bound to the variant's value. One macro, so the

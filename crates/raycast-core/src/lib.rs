@@ -68,7 +68,7 @@ pub use float::{
     offset_ray_origin,
 };
 pub use hit::{Crossing, Crossings, Hit, HitData, NO_PRIM, PartTable, SHADOW_EPSILON, SurfaceHit};
-pub use intersect::{CrossingsError, Intersect, MAX_CROSSINGS, Transformed};
+pub use intersect::{CrossingsError, Intersect, MAX_CROSSINGS, Solid, Transformed};
 pub use interval::Interval;
 pub use pinhole::{Pinhole, PinholeError};
 pub use ray::Ray;

@@ -103,7 +103,7 @@
 //! ```
 //! use raycast_core::glam::{Vec2, Vec3, Vec3A};
 //! use raycast_core::{Aabb, Hit, Interval, Intersect, NO_PRIM, Ray, SurfaceHit, gamma};
-//! use raycast_render::{Camera, Light, Material, ObjectList, Phong, RenderSettings, World, render};
+//! use raycast_render::{Camera, Light, Material, ObjectId, ObjectList, Phong, RenderSettings, World, render};
 //!
 //! /// Any `Intersect` shape renders; here the unit sphere (shapes live in `raycast-shapes`).
 //! struct Ball;
@@ -127,8 +127,8 @@
 //! objects.push(Box::new(Ball));
 //! let mut world = World::new(camera, objects);
 //! let red = Phong::new(Vec3::ZERO, Vec3::new(0.8, 0.1, 0.1), Vec3::splat(0.3), 40.0).unwrap();
-//! world.materials.push(Material::Phong(red));
-//! world.object_materials = vec![0];
+//! let red = world.add_material(Material::Phong(red));
+//! world.set_material(ObjectId(0), red);
 //! world.lights.push(Light::point(Vec3A::new(4.0, 6.0, 4.0), Vec3::splat(60.0)).unwrap());
 //!
 //! let settings = RenderSettings { width: 32, height: 24, ..Default::default() };
@@ -175,7 +175,7 @@ pub use stats::RayStats;
 #[cfg(feature = "exr")]
 pub use stream::ExrRows;
 pub use stream::{ExrInfo, ImageSpec, SampleSplit, StripSink, write_image};
-pub use world::{Integrator, PathMode, PathSettings, World};
+pub use world::{Integrator, MaterialId, PathMode, PathSettings, World};
 
 #[cfg(test)]
 mod emitter_tests;

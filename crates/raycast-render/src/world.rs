@@ -112,31 +112,58 @@ impl Integrator {
     }
 }
 
+/// A material's place in a [`World`]'s table ([`World::add_material`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct MaterialId(u32);
+
+impl MaterialId {
+    /// [`Material::DEFAULT`], the light grey matte: every world has it without adding it,
+    /// and an object no material was set for uses it.
+    pub const DEFAULT: Self = Self(u32::MAX);
+
+    /// The position in [`World::materials`]; `None` for [`MaterialId::DEFAULT`].
+    #[must_use]
+    pub const fn index(self) -> Option<usize> {
+        if self.0 == u32::MAX {
+            None
+        } else {
+            Some(self.0 as usize)
+        }
+    }
+}
+
 /// Everything a render needs: camera, geometry, the material of each object, lights and
 /// the integrator.
+///
+/// The settings are fields; the tables that refer to each other (materials, which object
+/// and primitive takes which, the area lights with their radiance, the textures) are
+/// filled through methods, which keep them consistent: [`World::add_material`],
+/// [`World::set_material`], [`World::set_part_materials`], [`World::add_area_light`],
+/// [`World::add_texture`]. `raycast-scene`'s `WorldBuilder` does all of it from objects and
+/// their materials.
 #[derive(Debug)]
 pub struct World<G: SceneGeometry = ObjectList> {
     /// The camera.
     pub camera: Camera,
-    /// The geometry; object ids index `object_materials`.
+    /// The geometry; its object ids are the ids materials are set for.
     pub geometry: G,
-    /// The materials.
-    pub materials: Vec<Material>,
+    /// The materials ([`MaterialId`]s index it).
+    pub(crate) materials: Vec<Material>,
     /// Per object id, an index into `materials` (objects past the end, or with an index
     /// past the end, use [`Material::DEFAULT`]).
-    pub object_materials: Vec<u32>,
+    pub(crate) object_materials: Vec<u32>,
     /// Per object id, materials by primitive: `(first_prim, material)` ranges sorted by
     /// `first_prim`, each running to the next (a mesh file whose parts carry their own
     /// materials). An object with no ranges, or a hit before the first range or without a
     /// primitive id, uses its `object_materials` entry.
-    pub prim_materials: Vec<Vec<(u32, u32)>>,
+    pub(crate) prim_materials: Vec<Vec<(u32, u32)>>,
     /// The point, spot and directional lights.
     pub lights: Vec<Light>,
     /// Emissive shapes that light sampling can reach (objects with an emissive material and
     /// no entry here still glow, found by BSDF sampling alone).
-    pub area_lights: Vec<AreaLight>,
+    pub(crate) area_lights: Vec<AreaLight>,
     /// Images that materials look up by uv.
-    pub textures: Vec<Texture>,
+    pub(crate) textures: Vec<Texture>,
     /// Radiance of rays that hit nothing, when `environment` is `None`.
     pub background: Vec3,
     /// What rays that hit nothing see, and (for `path`) light from the sky; `None`: a
@@ -175,6 +202,86 @@ impl<G: SceneGeometry> World<G> {
         }
     }
 
+    /// Adds `material` to the table; objects take it by [`World::set_material`].
+    pub fn add_material(&mut self, material: Material) -> MaterialId {
+        self.materials.push(material);
+        MaterialId(self.materials.len() as u32 - 1)
+    }
+
+    /// Adds `texture`; a material's `texture: Some(i)` names the `i` returned here.
+    pub fn add_texture(&mut self, texture: Texture) -> u32 {
+        self.textures.push(texture);
+        self.textures.len() as u32 - 1
+    }
+
+    /// Object `id` takes `material` (where [`World::set_part_materials`] gives none).
+    pub fn set_material(&mut self, id: ObjectId, material: MaterialId) {
+        let k = id.0 as usize;
+        if self.object_materials.len() <= k {
+            self.object_materials.resize(k + 1, u32::MAX);
+        }
+        self.object_materials[k] = material.0;
+    }
+
+    /// Object `id`'s primitives take materials by range: `(first_prim, material)`, each
+    /// running to the next `first_prim` (in any order; sorted here). Primitives before the
+    /// first range, and hits without a primitive id, take the object's own material.
+    pub fn set_part_materials(
+        &mut self,
+        id: ObjectId,
+        ranges: impl IntoIterator<Item = (u32, MaterialId)>,
+    ) {
+        let k = id.0 as usize;
+        if self.prim_materials.len() <= k {
+            self.prim_materials.resize_with(k + 1, Vec::new);
+        }
+        let mut ranges: Vec<(u32, u32)> = ranges.into_iter().map(|(p, m)| (p, m.0)).collect();
+        ranges.sort_by_key(|&(first, _)| first);
+        self.prim_materials[k] = ranges;
+    }
+
+    /// Makes primitives `prims` of object `id` an area light that light sampling aims at
+    /// through `shape` (their surface in world space). Its radiance is the emission of the
+    /// material those primitives take (set it first), so the light and what rays see agree
+    /// by construction. Returns false, adding nothing, when that material emits nothing or
+    /// the shape has no area.
+    pub fn add_area_light(
+        &mut self,
+        id: ObjectId,
+        prims: std::ops::RangeInclusive<u32>,
+        shape: std::sync::Arc<dyn raycast_core::SampleShape + Send + Sync>,
+    ) -> bool {
+        let radiance = self.material_at(id, *prims.start()).emission();
+        if radiance == Vec3::ZERO || !(shape.area() > 0.0) {
+            return false;
+        }
+        self.area_lights.push(AreaLight {
+            object: id,
+            prims,
+            shape,
+            radiance,
+        });
+        true
+    }
+
+    /// The materials, in [`MaterialId`] order.
+    #[must_use]
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+
+    /// The area lights.
+    #[must_use]
+    pub fn area_lights(&self) -> &[AreaLight] {
+        &self.area_lights
+    }
+
+    /// The textures.
+    #[must_use]
+    pub fn textures(&self) -> &[Texture] {
+        &self.textures
+    }
+
     /// The material of object `id`.
     #[inline]
     #[must_use]
@@ -185,21 +292,34 @@ impl<G: SceneGeometry> World<G> {
             .unwrap_or(&Material::DEFAULT)
     }
 
-    /// The material of primitive `prim` of object `id` (see [`World::prim_materials`]).
+    /// The material of primitive `prim` of object `id` (see [`World::material_id`]).
     #[inline]
     #[must_use]
     pub fn material_at(&self, id: ObjectId, prim: u32) -> &Material {
+        (self.material_id(id, prim).index())
+            .and_then(|m| self.materials.get(m))
+            .unwrap_or(&Material::DEFAULT)
+    }
+
+    /// Which material primitive `prim` of object `id` takes: its range's of
+    /// [`World::set_part_materials`], else (before the first range, or for `NO_PRIM`) the
+    /// object's of [`World::set_material`], else [`MaterialId::DEFAULT`].
+    #[inline]
+    #[must_use]
+    pub fn material_id(&self, id: ObjectId, prim: u32) -> MaterialId {
         let ranges = self
             .prim_materials
             .get(id.0 as usize)
             .map_or(&[][..], Vec::as_slice);
         let i = ranges.partition_point(|&(first, _)| first <= prim);
-        match (prim == NO_PRIM, i.checked_sub(1)) {
-            (false, Some(i)) => self
-                .materials
-                .get(ranges[i].1 as usize)
-                .unwrap_or(&Material::DEFAULT),
-            _ => self.material(id),
+        let m = match (prim == NO_PRIM, i.checked_sub(1)) {
+            (false, Some(i)) => ranges[i].1,
+            _ => (self.object_materials.get(id.0 as usize)).map_or(u32::MAX, |&m| m),
+        };
+        if (m as usize) < self.materials.len() {
+            MaterialId(m)
+        } else {
+            MaterialId::DEFAULT
         }
     }
 

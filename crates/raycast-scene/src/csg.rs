@@ -7,8 +7,8 @@
 use crate::SceneError;
 use crate::ctx::{Ctx, Parts};
 use crate::desc::{CsgDesc, ObjectDesc, span_of};
+use raycast_core::Solid;
 use raycast_core::Transform;
-use raycast_render::DynShape;
 
 /// What closed operands are, for the open-operand error.
 #[cfg(feature = "csg")]
@@ -24,7 +24,7 @@ pub(crate) fn build(
     o: &ObjectDesc<'_>,
     c: &CsgDesc<'_>,
     transform: Option<Transform>,
-) -> Result<(DynShape, Parts), SceneError> {
+) -> Result<(Solid, Parts), SceneError> {
     use raycast_csg::{Csg, CsgError};
     let mut shapes = Vec::with_capacity(c.operands.len());
     for child in &c.operands {
@@ -37,13 +37,13 @@ pub(crate) fn build(
             ));
         }
         let (shape, _) = crate::objects::build(cx, child, transform)?;
-        shapes.push(Box::new(shape) as DynShape);
+        shapes.push(Solid::new(shape));
     }
     match Csg::new(c.op, shapes) {
         Ok(node) => {
             cx.csg_counters
                 .push((o.at.clone(), node.incomplete_counter()));
-            Ok((Box::new(node), Parts::new()))
+            Ok((Solid::new(node), Parts::new()))
         }
         Err(CsgError::OpenOperand { index, .. }) => {
             let child = &c.operands[index];
@@ -77,7 +77,7 @@ pub(crate) fn build(
     o: &ObjectDesc<'_>,
     _: &CsgDesc<'_>,
     _: Option<Transform>,
-) -> Result<(DynShape, Parts), SceneError> {
+) -> Result<(Solid, Parts), SceneError> {
     Err(cx.feature_off(span_of(o.node, "csg"), o.at.clone(), "`csg` nodes", "csg"))
 }
 

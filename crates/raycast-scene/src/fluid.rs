@@ -62,7 +62,7 @@ impl FluidKeys {
         site: &Site<'_>,
         accuracy: Accuracy,
         xf: Option<Transform>,
-    ) -> Result<raycast_render::DynShape, SceneError> {
+    ) -> Result<raycast_core::Solid, SceneError> {
         use crate::frames::FramePattern;
         use crate::geometry::Component;
         use raycast_core::Intersect;
@@ -148,8 +148,8 @@ impl FluidKeys {
             build: started.elapsed(),
         });
         Ok(match xf {
-            Some(t) => Box::new(fluid.transformed(t)),
-            None => Box::new(fluid),
+            Some(t) => raycast_core::Solid::new(fluid.transformed(t)),
+            None => raycast_core::Solid::new(fluid),
         })
     }
 }

@@ -6,10 +6,11 @@
 //! their own); the renderer sees it only as a
 //! [`SceneGeometry`].
 
+use raycast_core::Solid;
 use raycast_core::{Aabb, Hit, Intersect, Interval, NO_PRIM, Ray, SurfaceHit};
 use raycast_core::{Transform, Transformed};
 use raycast_mesh::{BinAxes, BinnedOptions, BuildConfig, Builder, Bvh, InstanceSet, Layout, Mesh};
-use raycast_render::{DynShape, ObjectId, SceneGeometry};
+use raycast_render::{ObjectId, SceneGeometry};
 use raycast_shapes::{Analytic, Quad, Sphere};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -65,7 +66,7 @@ pub enum Object {
     /// A file's meshes under their placements, placed by a transform.
     PlacedInstances(Box<Transformed<Arc<InstanceSet>>>),
     /// Anything else that intersects (CSG trees, fluids).
-    Other(DynShape),
+    Other(Solid),
 }
 
 impl std::fmt::Debug for Object {

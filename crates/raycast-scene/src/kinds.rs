@@ -2,30 +2,21 @@
 //! rejected) that implements [`ShapeSpec`], registered by one [`Kind::of`] line in
 //! `crate::desc::SHAPES`. The struct is decoded from the object's table without the keys
 //! every object takes (`shape`, `material`, `transform`, `accuracy`), so a mistake lists
-//! the kind's own keys; the same decoded value then builds the object, the materials its
-//! file gives its parts, and (when it emits) what light sampling aims at.
+//! the kind's own keys; the same decoded value then builds the object and the materials its
+//! file gives its parts (what light sampling aims at when it emits is the built object's:
+//! see [`crate::WorldBuilder`]).
 
 use crate::SceneError;
-use crate::ctx::{Ctx, Parts, SharedMesh};
+use crate::ctx::{Ctx, Parts};
 use crate::geometry::Object;
 use crate::tree::{At, DeError, Node};
-use raycast_core::{Accuracy, SampleShape, Transform};
+use raycast_core::{Accuracy, Transform};
 use raycast_shapes::ShapeError;
 use std::ops::Range;
-use std::sync::Arc;
 
 /// The keys every object takes besides its kind's (`instance` objects and CSG nodes have
 /// their own sets).
 pub(crate) const COMMON: &[&str] = &["shape", "material", "transform", "accuracy"];
-
-/// What light sampling aims at on an emissive object, in the object's own frame.
-pub(crate) enum Sampler {
-    /// The whole shape, one light.
-    Whole(Arc<dyn SampleShape + Send + Sync>),
-    /// A mesh file's placements: part `i` is placement `i`, each a light of its own
-    /// material (or all one light of the object's).
-    Placements(SharedMesh),
-}
 
 /// Where a shape's keys were read: its key path and table (for the bytes of each key).
 pub(crate) struct Site<'s> {
@@ -93,12 +84,6 @@ pub(crate) trait ShapeSpec {
         acc: Accuracy,
         xf: Option<Transform>,
     ) -> Result<(Object, Parts), SceneError>;
-
-    /// What light sampling aims at when the object emits (called after [`Self::build`]
-    /// succeeded); `None`: the shape glows where rays find it but is not sampled.
-    fn sampler(&self, _cx: &mut Ctx<'_>, _site: &Site<'_>) -> Result<Option<Sampler>, SceneError> {
-        Ok(None)
-    }
 
     /// The crate feature objects of this kind need (`raycast info`, `Scene::features`).
     fn feature(&self) -> &'static str {

@@ -1,5 +1,6 @@
-//! `raycast-scene` owns the scene description format (TOML or JSON, read with serde) and its
-//! compiler: [`Scene::load`] substitutes the scene's variables, checks every key and value,
+//! `raycast-scene` owns the scene description format (TOML or JSON, read with serde), its
+//! compiler, and [`WorldBuilder`], which puts a world together from objects and materials
+//! for the compiler and for scenes built in code: [`Scene::load`] substitutes the scene's variables, checks every key and value,
 //! then builds exactly the structures the scene uses — a [`raycast_render::World`] over the
 //! compiled [`Geometry`] (objects stored by kind under a top-level BVH; meshes loaded and
 //! built once and shared; groups placed with their transforms composed once), materials,
@@ -105,10 +106,12 @@
 //! | `absorption = [0, 0, 0]` | glass: Beer–Lambert absorption per unit length inside |
 //! | `reflectance` | mirror *(required)*: reflectance, each channel in [0, 1] |
 //!
-//! An object with an emissive material is an area light when it is a whole sphere or a mesh
-//! (a quad is a two-triangle mesh): `path` samples it with multiple importance sampling,
-//! `phong` and `whitted` once per camera sample under the Phong model. Other emissive shapes
-//! (and CSG trees) glow where rays find them but are not sampled.
+//! An object with an emissive material is an area light when light sampling can aim at it:
+//! a whole sphere, a disk, a quad, a cuboid or a mesh, placed by any transform, on its own
+//! or as a member of a placed `[[group]]` ([`WorldBuilder`] makes the light from the built
+//! object, with its material's radiance): `path` samples it with multiple importance
+//! sampling, `phong` and `whitted` once per camera sample under the Phong model. Other
+//! emissive shapes (and CSG trees) glow where rays find them but are not sampled.
 //!
 //! ## `[[object]]`
 //! | key | meaning |
@@ -302,7 +305,9 @@
 //! is a [`SceneError::Model`] naming it: ``model.gltf: invalid glTF: …``. A glTF file is
 //! parsed twice (once for its cameras and lights, once as the mesh object).
 
+#[cfg(test)]
 mod area_lights;
+mod builder;
 mod camera;
 mod csg;
 mod ctx;
@@ -327,6 +332,7 @@ pub mod texture;
 mod tree;
 mod vars;
 
+pub use builder::WorldBuilder;
 pub use error::SceneError;
 pub use film::{FilmSettings, MAX_SIZE, MAX_SPP};
 pub use geometry::{Component, Geometry, Object};

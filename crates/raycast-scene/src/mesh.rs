@@ -5,7 +5,7 @@
 use crate::SceneError;
 use crate::ctx::{Ctx, MeshFile, Parts, SharedMesh};
 use crate::geometry::{Component, Object};
-use crate::kinds::{Sampler, ShapeSpec, Site};
+use crate::kinds::{ShapeSpec, Site};
 use glam::Vec3;
 use raycast_core::{Accuracy, Transform};
 use raycast_mesh::{BuildConfig, InstanceSet, Mesh, MeshOptions, SurfaceMaterial, UvOrigin};
@@ -61,14 +61,6 @@ impl ShapeSpec for MeshKeys {
             }
         };
         Ok((object, parts))
-    }
-
-    /// Every placement's triangles. They are read from the file as loaded at the default
-    /// preset, whatever the object's `accuracy` (a mesh's triangles do not depend on it;
-    /// the cache makes it one load in the common case).
-    fn sampler(&self, cx: &mut Ctx<'_>, site: &Site<'_>) -> Result<Option<Sampler>, SceneError> {
-        let file = load_mesh(cx, site.at, &self.path, Accuracy::default())?;
-        Ok(Some(Sampler::Placements(file)))
     }
 
     fn feature(&self) -> &'static str {

@@ -104,7 +104,7 @@ impl Scene {
             let h = (MODEL_WIDTH as f32 / aspect).round();
             scene.film.height = h.clamp(1.0, crate::MAX_SIZE as f32) as u32;
         }
-        let emits = (scene.world.materials.iter()).any(|m| m.emission() != Vec3::ZERO);
+        let emits = (scene.world.materials().iter()).any(|m| m.emission() != Vec3::ZERO);
         scene.world.lights = if lights.is_empty() && !emits {
             default_rig(&view).map_err(model_err)?
         } else {

@@ -5,10 +5,10 @@
 use crate::SceneError;
 use crate::ctx::{Ctx, Parts, compose};
 use crate::desc::{GroupDesc, ObjectDesc, ObjectKind, SceneDesc, ShapeDesc, span_of};
-use crate::geometry::{Object, Placed};
+use crate::geometry::Object;
 use crate::kinds::Site;
 use raycast_core::{Aabb, Accuracy, Intersect, Transform};
-use raycast_render::{Material, ObjectId};
+use raycast_render::Material;
 use std::collections::HashMap;
 use toml::Spanned;
 
@@ -21,15 +21,21 @@ pub struct ObjectInfo {
     pub bounds: Aabb,
 }
 
+/// One object of a scene, compiled: what [`crate::WorldBuilder`] takes.
+pub(crate) struct Compiled {
+    /// Its members with their first primitive ids (a placed group has several; an object
+    /// of its own one, with `None`).
+    pub members: Vec<(Object, Option<u32>)>,
+    /// Its `material` (an index into the materials), `u32::MAX` for none.
+    pub material: u32,
+    /// Its materials by primitive, `(first_prim, material)`, when it has no `material` key.
+    pub parts: Vec<(u32, u32)>,
+}
+
 /// The objects of a scene, compiled.
 pub(crate) struct Objects {
-    /// Every object's entries (a placed group has several), in object order.
-    pub entries: Vec<Placed>,
-    /// Each object's `material` (an index into the materials), `u32::MAX` for none.
-    pub object_materials: Vec<u32>,
-    /// Each object's materials by primitive, `(first_prim, material)`, when it has no
-    /// `material` key.
-    pub prim_materials: Vec<Vec<(u32, u32)>>,
+    /// In object order.
+    pub objects: Vec<Compiled>,
     pub info: Vec<ObjectInfo>,
 }
 
@@ -138,15 +144,12 @@ pub(crate) fn objects(
         materials: &named,
     };
     let mut out = Objects {
-        entries: Vec::with_capacity(d.object.len()),
-        object_materials: Vec::with_capacity(d.object.len()),
-        prim_materials: Vec::with_capacity(d.object.len()),
+        objects: Vec::with_capacity(d.object.len()),
         info: Vec::with_capacity(d.object.len()),
     };
     let mut expanded = vec![false; d.group.len()];
-    for (k, o) in d.object.iter().enumerate() {
-        let id = ObjectId(k as u32);
-        let (parts, bounds) = if let ObjectKind::Instance(name) = &o.kind {
+    for o in &d.object {
+        let (members, parts, bounds) = if let ObjectKind::Instance(name) = &o.kind {
             let mut placement = Placement::new(d.group.len());
             place_group(cx, o, name, None, &scope, &mut placement)?;
             for (e, seen) in expanded.iter_mut().zip(&placement.seen) {
@@ -154,21 +157,14 @@ pub(crate) fn objects(
             }
             let bounds =
                 (placement.members.iter()).fold(Aabb::EMPTY, |b, (m, _)| b.union(m.bounds()));
-            (out.entries).extend(placement.members.into_iter().map(|(object, first)| Placed {
-                id,
-                first_prim: Some(first),
-                object,
-            }));
-            (placement.parts, bounds)
+            let members = (placement.members.into_iter())
+                .map(|(object, first)| (object, Some(first)))
+                .collect();
+            (members, placement.parts, bounds)
         } else {
             let (object, parts) = build(cx, o, None)?;
             let bounds = object.bounds();
-            out.entries.push(Placed {
-                id,
-                first_prim: None,
-                object,
-            });
-            (parts, bounds)
+            (vec![(object, None)], parts, bounds)
         };
         let material = match o.material() {
             None => u32::MAX,
@@ -177,7 +173,7 @@ pub(crate) fn objects(
         // A mesh object without a `material` key takes its file's materials, part by
         // part; parts the file leaves bare get the default. A placed group's members
         // bring theirs the same way.
-        out.prim_materials.push(if o.material().is_none() {
+        let parts = if o.material().is_none() {
             parts
                 .into_iter()
                 .map(|(first, m)| {
@@ -194,12 +190,16 @@ pub(crate) fn objects(
                 .collect()
         } else {
             Vec::new()
-        });
+        };
         out.info.push(ObjectInfo {
             kind: o.kind_name(),
             bounds,
         });
-        out.object_materials.push(material);
+        out.objects.push(Compiled {
+            members,
+            material,
+            parts,
+        });
     }
     // Groups no object places are still checked, so their mistakes do not wait.
     for g in (0..d.group.len()).filter(|&g| !expanded[g]) {

@@ -11,7 +11,7 @@ use crate::objects::ObjectInfo;
 use crate::tree::{Node, Value};
 use glam::Vec3;
 use raycast_core::Accuracy;
-use raycast_render::{Integrator, RenderSettings, World};
+use raycast_render::{MaterialId, RenderSettings, World};
 use std::path::{Path, PathBuf};
 
 /// A compiled scene: the world to render, its film settings and a summary of its objects.
@@ -173,34 +173,34 @@ fn compile(
         .ambient
         .as_ref()
         .map_or(Ok(Vec3::splat(0.1)), |c| cx.colour(c, "render.ambient"))?;
-    let geometry = Geometry::from_entries(objects.entries);
-    let mut components = vec![geometry.component()];
-    components.append(&mut cx.components);
-    let mut world = World::new(camera, geometry);
-    world.path = crate::film::path_settings(&cx, r)?;
-    world.environment = crate::lights::environment(&cx, d)?;
+    let mut b = crate::WorldBuilder::new(camera);
+    let ids: Vec<MaterialId> = materials.into_iter().map(|m| b.material(m)).collect();
+    let id = |m: u32| ids.get(m as usize).copied().unwrap_or(MaterialId::DEFAULT);
+    for t in std::mem::take(&mut cx.textures) {
+        b.texture(t);
+    }
+    for o in objects.objects {
+        let parts = o.parts.iter().map(|&(first, m)| (first, id(m))).collect();
+        b.add(o.members, id(o.material), parts);
+    }
+    for l in lights {
+        b.light(l);
+    }
+    b.path(crate::film::path_settings(&cx, r)?)
+        .background(background)
+        .ambient(ambient);
+    if let Some(e) = crate::lights::environment(&cx, d)? {
+        b.environment(e);
+    }
     if (d.environment.as_ref()).is_some_and(|e| e.get_ref().map.is_some()) {
         cx.features.insert("exr");
     }
-    world.area_lights = crate::area_lights::area_lights(
-        &mut cx,
-        d,
-        &materials,
-        &objects.object_materials,
-        &objects.prim_materials,
-    )?;
-    world.textures = std::mem::take(&mut cx.textures);
-    world.materials = materials;
-    world.object_materials = objects.object_materials;
-    world.prim_materials = objects.prim_materials;
-    world.lights = lights;
-    world.background = background;
-    world.ambient = ambient;
-    world.integrator = integrator.unwrap_or(if world.is_phong_only() {
-        Integrator::Phong
-    } else {
-        Integrator::Path
-    });
+    if let Some(i) = integrator {
+        b.integrator(i);
+    }
+    let world = b.build();
+    let mut components = vec![world.geometry.component()];
+    components.append(&mut cx.components);
     let mut mesh_files: Vec<(PathBuf, usize)> = cx
         .meshes
         .iter()

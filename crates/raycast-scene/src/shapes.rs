@@ -1,11 +1,10 @@
 //! The analytic shape kinds: one struct of keys each (the canonical frames of
-//! `raycast-shapes`; its constructors validate the values), building the shape and, for the
-//! kinds light sampling can aim at, its sampler from the same keys.
+//! `raycast-shapes`; its constructors validate the values), each building its shape.
 
 use crate::SceneError;
 use crate::ctx::{BoundsDesc, Ctx, Parts, V3};
 use crate::geometry::Object;
-use crate::kinds::{Sampler, ShapeSpec, Site};
+use crate::kinds::{ShapeSpec, Site};
 use glam::Vec3A;
 use raycast_core::{Accuracy, Transform};
 use raycast_shapes::{
@@ -13,7 +12,6 @@ use raycast_shapes::{
     Quad, Quadric, Sphere, Torus,
 };
 use serde::Deserialize;
-use std::sync::Arc;
 use toml::Spanned;
 
 /// Reads a shape's keys: each a finite value, under its key path.
@@ -66,9 +64,8 @@ impl SphereKeys {
     }
 }
 
-/// The [`ShapeSpec`] of a kind whose shape is sampled whole when it emits: the object and
-/// the light sampler are the same value, built by the kind's method `$shape`.
-macro_rules! sampled_whole {
+/// The [`ShapeSpec`] of a kind whose keys make one shape by the kind's method `$shape`.
+macro_rules! one_shape {
     ($keys:ty, $shape:ident) => {
         impl ShapeSpec for $keys {
             fn build(
@@ -79,14 +76,6 @@ macro_rules! sampled_whole {
                 xf: Option<Transform>,
             ) -> Result<(Object, Parts), SceneError> {
                 Ok((Object::shape(self.$shape(cx, site)?, xf), Parts::new()))
-            }
-
-            fn sampler(
-                &self,
-                cx: &mut Ctx<'_>,
-                site: &Site<'_>,
-            ) -> Result<Option<Sampler>, SceneError> {
-                Ok(Some(Sampler::Whole(Arc::new(self.$shape(cx, site)?))))
             }
         }
     };
@@ -113,18 +102,6 @@ impl ShapeSpec for SphereKeys {
         };
         let s = built(cx, site, s)?.with_accuracy(acc);
         Ok((Object::shape(s, xf), Parts::new()))
-    }
-
-    /// A whole sphere; a clipped one glows but is not sampled.
-    fn sampler(&self, cx: &mut Ctx<'_>, site: &Site<'_>) -> Result<Option<Sampler>, SceneError> {
-        if self.partial() {
-            return Ok(None);
-        }
-        let center = cx.finite_or(&self.center, &site.key("center"), Vec3A::ZERO)?;
-        let r = cx.finite(&self.radius, &site.key("radius"))?;
-        Ok(Sphere::new(center, r)
-            .ok()
-            .map(|s| Sampler::Whole(Arc::new(s))))
     }
 }
 
@@ -306,7 +283,7 @@ impl DiskKeys {
     }
 }
 
-sampled_whole!(DiskKeys, disk);
+one_shape!(DiskKeys, disk);
 
 /// `shape = "quad"`: `corner`, `edge_u`, `edge_v`.
 #[derive(Debug, Deserialize)]
@@ -329,7 +306,7 @@ impl QuadKeys {
     }
 }
 
-sampled_whole!(QuadKeys, quad);
+one_shape!(QuadKeys, quad);
 
 /// `shape = "quadric"`: `matrix` (16 numbers, symmetric, row-major), `bounds`.
 #[derive(Debug, Deserialize)]
@@ -380,7 +357,7 @@ impl CuboidKeys {
     }
 }
 
-sampled_whole!(CuboidKeys, cuboid);
+one_shape!(CuboidKeys, cuboid);
 
 /// `shape = "torus"`: `major_radius`, `minor_radius` (about the z axis).
 #[derive(Debug, Deserialize)]

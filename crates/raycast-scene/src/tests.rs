@@ -16,11 +16,10 @@ fn check(toml: &str, expect: Expect) {
         Ok(s) => {
             let mut o = format!("{}x{} spp {}", s.film.width, s.film.height, s.film.spp);
             for (k, info) in s.objects.iter().enumerate() {
-                let m = s.world.object_materials[k];
-                let m = if m == u32::MAX {
-                    "default".to_owned()
-                } else {
-                    m.to_string()
+                let id = raycast_render::ObjectId(k as u32);
+                let m = match s.world.material_id(id, raycast_core::NO_PRIM).index() {
+                    None => "default".to_owned(),
+                    Some(m) => m.to_string(),
                 };
                 let (lo, hi) = (info.bounds.min, info.bounds.max);
                 write!(
@@ -951,13 +950,11 @@ fn probe(s: &Scene, o: [f32; 3], d: [f32; 3]) -> Option<([f32; 3], u32, u32)> {
     use raycast_render::SceneGeometry;
     let ray = Ray::new(Vec3A::from(o), Vec3A::from(d));
     let (h, id) = s.world.geometry.closest(&ray, Interval::POSITIVE)?;
-    let w = &s.world;
-    let ranges = &w.prim_materials[id.0 as usize];
-    let m = ranges
-        .iter()
-        .rev()
-        .find(|(first, _)| *first <= h.prim)
-        .map_or(w.object_materials[id.0 as usize], |&(_, m)| m);
+    let m = s
+        .world
+        .material_id(id, h.prim)
+        .index()
+        .map_or(u32::MAX, |m| m as u32);
     let r = |x: f32| (x * 1e4).round() / 1e4;
     Some(([r(h.p.x), r(h.p.y), r(h.p.z)], id.0, m))
 }
@@ -1039,10 +1036,10 @@ fn nested_groups_compose_their_transforms_once() {
     let hit = probe(&s, [10.0, 0.0, 9.0], [0.0, 0.0, -1.0]).unwrap();
     assert_eq!((hit.0[2], hit.1, hit.2), (0.25, 0, u32::MAX));
     // Primitive ids run on through the members: 4 pair spheres, then the bare one.
-    assert_eq!(
-        s.world.prim_materials[0],
-        vec![(0, 0), (1, 1), (2, 0), (3, 1), (4, u32::MAX)]
-    );
+    let ids: Vec<Option<usize>> = (0..5)
+        .map(|p| s.world.material_id(raycast_render::ObjectId(0), p).index())
+        .collect();
+    assert_eq!(ids, [Some(0), Some(1), Some(0), Some(1), None]);
 }
 
 #[test]

@@ -203,7 +203,7 @@ fn emissive_models_need_no_rig_and_use_the_path_tracer() {
     // glowing.gltf holds one emitting square and nothing else.
     let scene = model(&data("glowing.gltf"));
     assert!(scene.world.lights.is_empty());
-    assert_eq!(scene.world.area_lights.len(), 1);
+    assert_eq!(scene.world.area_lights().len(), 1);
     assert_eq!(scene.world.integrator, Integrator::Path);
 }
 

@@ -140,7 +140,7 @@ fn one_image_named_twice_is_loaded_once() {
     );
     let s = Scene::parse(&text, "t.toml", &data()).unwrap();
     // The key's image and the MTL's map_Kd are one file.
-    assert_eq!(s.world.textures.len(), 1);
+    assert_eq!(s.world.textures().len(), 1);
 }
 
 #[test]
@@ -203,15 +203,18 @@ fn mesh_file_emission_becomes_emitters() {
         let s = Scene::parse(&text, "t.toml", &data()).unwrap_or_else(|e| panic!("{e}"));
         let w = &s.world;
         let emitters: Vec<&Material> = w
-            .materials
+            .materials()
             .iter()
             .filter(|m| m.emission() != Vec3::ZERO)
             .collect();
         assert_eq!(emitters.len(), 1, "{file}");
         assert_eq!(emitters[0].emission(), radiance, "{file}");
-        assert_eq!(w.area_lights.len(), 1, "{file}");
+        assert_eq!(w.area_lights().len(), 1, "{file}");
         // The square's area, 4.
-        assert!((w.area_lights[0].shape.area() - 4.0).abs() < 1e-5, "{file}");
+        assert!(
+            (w.area_lights()[0].shape.area() - 4.0).abs() < 1e-5,
+            "{file}"
+        );
         // Seen from the front it glows with its radiance (the `cast` view shows emitters
         // by their base colour, radiance scaled into [0, 1]).
         let film = render(w, &s.render_settings(), &|_, _| {}).unwrap();

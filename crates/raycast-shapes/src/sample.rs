@@ -15,10 +15,27 @@
 //! whole surface. Quads: `c + u.x e_u + u.y e_v`, uniform by area, density `1 / |e_u × e_v|`.
 //! Disks, cuboids and quads convert to solid angle by the default of [`SampleShape`].
 
-use crate::{Cuboid, Disk, Quad, Sphere};
+use crate::{Analytic, Cuboid, Disk, Quad, Sphere};
 use glam::{Vec2, Vec3A};
 use raycast_core::{Frame, SampleShape, ShapeSample, area_to_solid_angle, uniform_sphere};
 use std::f32::consts::{PI, TAU};
+use std::sync::Arc;
+
+impl Analytic {
+    /// What light sampling aims at when the shape emits: the shape itself for whole
+    /// spheres, disks, quads and cuboids (the kinds above); `None` for partial spheres and
+    /// the other kinds, which glow where rays find them but are not sampled.
+    #[must_use]
+    pub fn light_sampler(&self) -> Option<Arc<dyn SampleShape + Send + Sync>> {
+        match self {
+            Self::Sphere(s) if !s.is_partial() => Some(Arc::new(*s)),
+            Self::Disk(d) => Some(Arc::new(*d)),
+            Self::Quad(q) => Some(Arc::new(*q)),
+            Self::Cuboid(c) => Some(Arc::new(*c)),
+            _ => None,
+        }
+    }
+}
 
 impl SampleShape for Sphere {
     fn area(&self) -> f32 {
