@@ -64,9 +64,9 @@ pub fn scene() -> Result<World<Geometry>, Box<dyn std::error::Error>> {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "glass_sphere.png".into());
+    let mut args = std::env::args().skip(1);
+    let out = args.next().unwrap_or_else(|| "glass_sphere.png".into());
+    let spp = args.next().map_or(Ok(64), |s| s.parse())?;
     let world = scene()?;
     let settings = RenderSettings {
         width: 320,

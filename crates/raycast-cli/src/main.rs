@@ -479,7 +479,7 @@ fn run_info(path: &Path, vars: &[(String, String)], frame: Option<u64>) -> anyho
         w.lights.len(),
         count(&mut w.lights.iter().map(|l| l.kind()))
     );
-    println!("materials: {}", w.materials.len());
+    println!("materials: {}", w.materials().len());
     for (file, triangles) in &scene.mesh_files {
         println!(
             "mesh file: {} ({triangles} triangles, loaded once)",
