@@ -199,8 +199,8 @@ impl<S: Intersect> Intersect for Transformed<S> {
 }
 
 macro_rules! forward_intersect {
-    ($($ty:ty),*) => {$(
-        impl<T: Intersect + ?Sized> Intersect for $ty {
+    ($(impl[$($g:tt)*] for $ty:ty;)*) => {$(
+        impl<$($g)*> Intersect for $ty {
             #[inline]
             fn bounds(&self) -> Aabb { (**self).bounds() }
             #[inline]
@@ -222,7 +222,12 @@ macro_rules! forward_intersect {
         }
     )*};
 }
-forward_intersect!(&T, Box<T>, std::sync::Arc<T>);
+forward_intersect!(
+    impl[T: Intersect + ?Sized] for &T;
+    impl[T: Intersect + ?Sized] for Box<T>;
+    impl[T: Intersect + ?Sized] for std::sync::Arc<T>;
+    impl[] for Solid;
+);
 
 /// A shape of any kind, boxed and shareable between threads: what a composite of mixed
 /// kinds holds. `Csg<Solid>` (raycast-csg) combines a box, a ball and a cylinder; a renderer
@@ -271,43 +276,11 @@ impl std::fmt::Debug for Solid {
     }
 }
 
-impl Intersect for Solid {
-    #[inline]
-    fn bounds(&self) -> Aabb {
-        self.0.bounds()
-    }
-    #[inline]
-    fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        self.0.intersect(ray, range)
-    }
-    #[inline]
-    fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
-        self.0.surface(ray, hit)
-    }
-    #[inline]
-    fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
-        self.0.intersect_any(ray, range)
-    }
-    #[inline]
-    fn is_closed(&self) -> bool {
-        self.0.is_closed()
-    }
-    #[inline]
-    fn contains(&self, p: Vec3A) -> bool {
-        self.0.contains(p)
-    }
-    #[inline]
-    fn crossings(
-        &self,
-        ray: &Ray,
-        range: Interval,
-        out: &mut Crossings,
-    ) -> Result<(), CrossingsError> {
-        self.0.crossings(ray, range, out)
-    }
-    #[inline]
-    fn parts(&self) -> u32 {
-        self.0.parts()
+impl std::ops::Deref for Solid {
+    type Target = dyn Intersect + Send + Sync;
+
+    fn deref(&self) -> &Self::Target {
+        &*self.0
     }
 }
 

@@ -358,22 +358,7 @@ macro_rules! object_from_shape {
         }
     )*};
 }
-object_from_shape!(
-    Plane,
-    Sphere,
-    Ellipsoid,
-    Cylinder,
-    Cone,
-    Paraboloid,
-    Hyperboloid,
-    Disk,
-    Quad,
-    Quadric,
-    Cuboid,
-    Torus,
-    Implicit,
-    Parametric
-);
+raycast_shapes::with_analytic_kinds!(object_from_shape);
 
 impl From<Arc<Mesh>> for Object {
     fn from(mesh: Arc<Mesh>) -> Self {

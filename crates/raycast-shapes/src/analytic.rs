@@ -115,22 +115,32 @@ macro_rules! from_shape {
         }
     )*};
 }
-from_shape!(
-    Plane,
-    Sphere,
-    Ellipsoid,
-    Cylinder,
-    Cone,
-    Paraboloid,
-    Hyperboloid,
-    Disk,
-    Quad,
-    Quadric,
-    Cuboid,
-    Torus,
-    Implicit,
-    Parametric
-);
+/// Calls macro `$m` with the name of every [`Analytic`] kind, in variant order: one list for
+/// the conversions into `Analytic` here and into other crates' object enums (raycast-scene's
+/// `Object`), so a new kind cannot be missed by one of them.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! with_analytic_kinds {
+    ($m:ident) => {
+        $m!(
+            Plane,
+            Sphere,
+            Ellipsoid,
+            Cylinder,
+            Cone,
+            Paraboloid,
+            Hyperboloid,
+            Disk,
+            Quad,
+            Quadric,
+            Cuboid,
+            Torus,
+            Implicit,
+            Parametric
+        );
+    };
+}
+with_analytic_kinds!(from_shape);
 
 const _: () = {
     const fn send_sync<T: Send + Sync>() {}
