@@ -178,7 +178,9 @@ pub struct World<G: SceneGeometry = ObjectList> {
 }
 
 impl<G: SceneGeometry> World<G> {
-    /// A world with no lights or materials, black background and no ambient light.
+    /// A world with no lights or materials, black background and no ambient light, shaded
+    /// by [`Integrator::Phong`] until `integrator` is set (raycast-scene's `WorldBuilder`
+    /// picks it as scene files do: `Path` once anything is not Phong or emits).
     #[must_use]
     pub const fn new(camera: Camera, geometry: G) -> Self {
         Self {
