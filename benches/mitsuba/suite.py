@@ -1,0 +1,274 @@
+"""Path tracing against Mitsuba 3 on a suite of scenes, each built from the same primitives
+for both renderers: the raycast scene file beside a Mitsuba 3 dictionary here.
+
+    pip install mitsuba
+    python3 benches/mitsuba/suite.py --sky            # writes benches/mitsuba/suite/sky.exr
+    python3 benches/mitsuba/suite.py --check          # the images agree (exit 1 if not)
+    python3 benches/mitsuba/suite.py [--spp 64] [--runs 3] [--scenes spheres,bunny_sky]
+
+`--check` renders every scene with both at a converged sample count (small images, a box
+filter in both) and compares the mean per channel (within 2 %) and every block's mean
+(within 3 %), so speed is never bought with another estimator. The timing mode alternates
+the two renderers, scene by scene, and prints one table: raycast's time is the whole
+`raycast render` process (start, scene load, render, image write); Mitsuba's is
+`mi.render` after one warm-up render (its JIT excluded), as benches/mitsuba/compare.py
+measures the Cornell box.
+
+Scenes (what each stresses):
+- `cornell`: scenes/cornell.toml, Mitsuba's `mi.cornell_box()` (quads for the rectangles);
+- `cornell_meshes`: the same box with every part a triangle mesh;
+- `spheres`: analytic glass, mirror and matte spheres under a quad light and a sky,
+  max_depth 16 (short paths: the work per bounce);
+- `bunny_sky`: the 75k bunny on a floor under an importance-sampled environment map.
+"""
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+SUITE = os.path.join(ROOT, "benches", "mitsuba", "suite")
+
+
+def rgb(v):
+    return {"type": "rgb", "value": list(v) if isinstance(v, (list, tuple)) else [v] * 3}
+
+
+def diffuse(v):
+    return {"type": "diffuse", "reflectance": rgb(v)}
+
+
+BLACK = diffuse(0.0)
+
+
+def mitsuba_cornell(mi):
+    s = mi.cornell_box()
+    # raycast's emissive material reflects nothing.
+    s["light"]["bsdf"] = BLACK
+    return s
+
+
+def sensor(mi, eye, target, fov, size, spp, max_depth=8):
+    T = mi.ScalarTransform4f
+    return {
+        "type": "perspective",
+        "fov": fov,
+        "fov_axis": "y",  # raycast's fov_y
+        "to_world": T().look_at(origin=eye, target=target, up=[0, 1, 0]),
+        "film": {"type": "hdrfilm", "width": size, "height": size, "rfilter": {"type": "box"}},
+        "sampler": {"type": "independent", "sample_count": spp},
+    }
+
+
+def floor(mi, half, reflectance):
+    """Mitsuba's rectangle ([-1, 1]² in z = 0, normal +z) turned to face +y, scaled."""
+    T = mi.ScalarTransform4f
+    return {
+        "type": "rectangle",
+        "to_world": T().rotate([1, 0, 0], -90).scale([half, half, 1]),
+        "bsdf": diffuse(reflectance),
+    }
+
+
+def mitsuba_spheres(mi, size, spp):
+    T = mi.ScalarTransform4f
+
+    def sphere(c, r, bsdf):
+        return {"type": "sphere", "center": c, "radius": r, "bsdf": bsdf}
+
+    return {
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": 16, "rr_depth": 5},
+        "sensor": sensor(mi, [0, 2, 8], [0, 0.7, 0], 35.0, size, spp),
+        "sky": {"type": "constant", "radiance": rgb([0.4, 0.45, 0.5])},
+        "glass": sphere([-1.3, 0.7, 0], 0.7,
+                        {"type": "dielectric", "int_ior": 1.5, "ext_ior": 1.0}),
+        "mirror": sphere([0.4, 0.6, -0.9], 0.6,
+                         {"type": "conductor", "material": "none",
+                          "specular_reflectance": rgb(0.9)}),
+        "red": sphere([1.5, 0.4, 0.6], 0.4, diffuse([0.7, 0.15, 0.1])),
+        "blue": sphere([-0.1, 0.3, 1.3], 0.3, diffuse([0.1, 0.2, 0.7])),
+        "floor": floor(mi, 10, 0.6),
+        # Facing down: +z turned by +90° about x is −y.
+        "light": {
+            "type": "rectangle",
+            "to_world": T().translate([0, 5, 0]).rotate([1, 0, 0], 90),
+            "bsdf": BLACK,
+            "emitter": {"type": "area", "radiance": rgb(10.0)},
+        },
+    }
+
+
+def mitsuba_bunny_sky(mi, size, spp):
+    T = mi.ScalarTransform4f
+    return {
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": 8, "rr_depth": 5},
+        "sensor": sensor(mi, [0, 1.6, 4.5], [0, 0.8, 0], 35.0, size, spp),
+        # Mitsuba's map puts u = 0 along −z; raycast's puts the image centre there.
+        "sky": {"type": "envmap", "filename": os.path.join(SUITE, "sky.exr"),
+                "to_world": T().rotate([0, 1, 0], 180)},
+        "bunny": {
+            "type": "obj",
+            "filename": os.path.join(ROOT, "assets", "bunny75k.obj"),
+            "face_normals": True,  # the file has no normals: raycast shades it flat
+            "to_world": T().translate([0, 0.987, 0]).scale(2.0),
+            "bsdf": diffuse([0.75, 0.6, 0.45]),
+        },
+        "floor": floor(mi, 5, 0.5),
+    }
+
+
+# name: (raycast scene, Mitsuba scene builder (mi, size, spp) -> dict)
+SCENES = {
+    "cornell": (os.path.join(ROOT, "scenes", "cornell.toml"), None),
+    "cornell_meshes": (os.path.join(ROOT, "benches", "mitsuba", "cornell-meshes.toml"), None),
+    "spheres": (os.path.join(SUITE, "spheres.toml"), mitsuba_spheres),
+    "bunny_sky": (os.path.join(SUITE, "bunny_sky.toml"), mitsuba_bunny_sky),
+}
+
+
+def mitsuba_scene(mi, name, size, spp):
+    build = SCENES[name][1]
+    if build is not None:
+        return build(mi, size, spp)
+    s = mitsuba_cornell(mi)
+    film = s["sensor"]["film"]
+    film["width"] = film["height"] = size
+    film["rfilter"] = {"type": "box"}
+    s["sensor"]["sampler"] = {"type": "independent", "sample_count": spp}
+    return s
+
+
+def write_sky(path, width=256, height=128):
+    """A sky: blue overhead, pale at the horizon, a brown ground below it, and a small sun
+    up and to the right of −z (so the map's orientation shows in the shadows)."""
+    import numpy as np
+    import mitsuba as mi
+
+    mi.set_variant("scalar_rgb")
+    v = (np.arange(height) + 0.5) / height
+    u = (np.arange(width) + 0.5) / width
+    theta = v * np.pi
+    phi = (u - 0.5) * 2 * np.pi
+    st, ct = np.sin(theta)[:, None], np.cos(theta)[:, None]
+    d = np.stack([st * np.sin(phi)[None, :], ct * np.ones_like(phi)[None, :],
+                  -st * np.cos(phi)[None, :]], axis=-1)
+    up = np.clip(d[..., 1], 0, 1)[..., None]
+    sky = (1 - up) * np.array([0.9, 0.9, 0.85]) + up * np.array([0.25, 0.45, 0.9])
+    ground = np.array([0.3, 0.25, 0.2])
+    img = np.where(d[..., 1:2] >= 0, sky, ground)
+    sun = np.array([0.5, 0.6, -0.62])
+    sun /= np.linalg.norm(sun)
+    img = img + (d @ sun > np.cos(np.radians(4)))[..., None] * np.array([400.0, 380.0, 340.0])
+    mi.Bitmap(img.astype(np.float32)).write(path)
+    return path
+
+
+def block_means(img, block):
+    import numpy as np
+    h, w, _ = img.shape
+    return img.reshape(h // block, block, w // block, block, 3).mean(axis=(1, 3))
+
+
+def check(a):
+    import numpy as np
+    import mitsuba as mi
+
+    mi.set_variant(a.variant)
+    ok = True
+    print(f"| scene | channel means, raycast / Mitsuba | worst {a.block}² block | within 2 % / 3 % |")
+    print("|---|---|---|---|")
+    for name in a.scenes:
+        out = os.path.join(a.out, f"check_{name}")
+        subprocess.run([a.raycast, "render", SCENES[name][0], "--width", str(a.size),
+                        "--height", str(a.size), "--spp", str(a.spp_raycast), "--filter", "box",
+                        "-o", out + "_raycast.exr", "--quiet"], check=True)
+        ours = np.array(mi.Bitmap(out + "_raycast.exr"), dtype=np.float64)[..., :3]
+        scene = mi.load_dict(mitsuba_scene(mi, name, a.size, a.spp_mitsuba))
+        theirs = np.array(mi.render(scene, spp=a.spp_mitsuba, seed=1), dtype=np.float64)
+        mi.Bitmap(theirs.astype(np.float32)).write(out + "_mitsuba.exr")
+        means = ours.mean(axis=(0, 1)) / theirs.mean(axis=(0, 1))
+        b_ours, b_theirs = block_means(ours, a.block), block_means(theirs, a.block)
+        rel = np.abs(b_ours / np.maximum(b_theirs, 1e-12) - 1)
+        worst = float(rel.max())
+        good = bool(np.all(np.abs(means - 1) <= 0.02) and worst <= 0.03)
+        ok &= good
+        print(f"| {name} | {' '.join(f'{m:.4f}' for m in means)} | {100 * worst:.2f} % | "
+              f"{'yes' if good else 'NO'} |")
+    return ok
+
+
+def simd_width():
+    flags = open("/proc/cpuinfo").read()
+    return "AVX-512" if "avx512f" in flags else "AVX2" if "avx2" in flags else "SSE"
+
+
+def timing(a):
+    samples = a.size * a.size * a.spp
+    rows = []
+    for name in a.scenes:
+        code = (
+            "import sys, json, time; sys.path.insert(0, %r); import suite as s;"
+            "import mitsuba as mi; import drjit as dr; mi.set_variant(%r);"
+            "sc = mi.load_dict(s.mitsuba_scene(mi, %r, %d, %d)); ts = []\n"
+            "for k in range(2):\n"
+            "    t = time.perf_counter(); img = mi.render(sc, spp=%d); dr.eval(img); dr.sync_thread()\n"
+            "    ts.append(time.perf_counter() - t)\n"
+            "print(json.dumps(ts[1:]))"
+        ) % (os.path.dirname(__file__), a.variant, name, a.size, a.spp, a.spp)
+        ours, theirs = [], []
+        for _ in range(a.runs):
+            t = time.perf_counter()
+            subprocess.run([a.raycast, "render", SCENES[name][0], "--width", str(a.size),
+                            "--height", str(a.size), "--spp", str(a.spp), "--integrator",
+                            "path", "-o", os.path.join(a.out, f"time_{name}.exr"), "--quiet"],
+                           check=True)
+            ours.append(time.perf_counter() - t)
+            out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                                 text=True).stdout
+            theirs += eval(out.strip().splitlines()[-1])
+        rows.append((name, statistics.median(ours), statistics.median(theirs)))
+    load = open("/proc/loadavg").read().split()[0]
+    print(f"{a.size}×{a.size}, {a.spp} spp, path, both cores, median of {a.runs} alternated runs; "
+          f"{simd_width()}, load average {load}; Mitsuba 3 {a.variant}")
+    print("| scene | raycast s | raycast M samples/s | Mitsuba s | Mitsuba M samples/s | raycast / Mitsuba |")
+    print("|---|---|---|---|---|---|")
+    for name, o, t in rows:
+        print(f"| {name} | {o:.3f} | {samples / o / 1e6:.2f} | {t:.3f} | {samples / t / 1e6:.2f} | "
+              f"**{t / o:.2f}** |")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--raycast", default=os.path.join(ROOT, "target", "release", "raycast"))
+    ap.add_argument("--scenes", default=",".join(SCENES))
+    ap.add_argument("--out", default=os.path.join(ROOT, "target", "mitsuba"))
+    ap.add_argument("--variant", default="llvm_ad_rgb")
+    ap.add_argument("--sky", action="store_true", help="write suite/sky.exr and stop")
+    ap.add_argument("--check", action="store_true", help="compare the images, do not time")
+    ap.add_argument("--size", type=int, default=None)
+    ap.add_argument("--spp", type=int, default=64)
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--spp-raycast", type=int, default=1024)
+    ap.add_argument("--spp-mitsuba", type=int, default=4096)
+    ap.add_argument("--block", type=int, default=16)
+    a = ap.parse_args()
+    a.scenes = a.scenes.split(",")
+    os.makedirs(a.out, exist_ok=True)
+    sky = os.path.join(SUITE, "sky.exr")
+    if a.sky or not os.path.exists(sky):
+        print("wrote", write_sky(sky))
+        if a.sky:
+            return
+    if a.check:
+        a.size = a.size or 64
+        sys.exit(0 if check(a) else 1)
+    a.size = a.size or 256
+    timing(a)
+
+
+if __name__ == "__main__":
+    main()
