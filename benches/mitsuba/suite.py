@@ -19,7 +19,10 @@ Scenes (what each stresses):
 - `cornell_meshes`: the same box with every part a triangle mesh;
 - `spheres`: analytic glass, mirror and matte spheres under a quad light and a sky,
   max_depth 16 (short paths: the work per bounce);
-- `bunny_sky`: the 75k bunny on a floor under an importance-sampled environment map.
+- `bunny_sky`: the 75k bunny on a floor under an importance-sampled environment map;
+- `fluid`: splashsurf's dam break frame ray cast from its density grid, against Mitsuba
+  rendering the mesh splashsurf reconstructs of the same level set (`pip install
+  pysplashsurf==0.14.1.0`).
 """
 import argparse
 import os
@@ -121,12 +124,70 @@ def mitsuba_bunny_sky(mi, size, spp):
     }
 
 
+def fluid_mesh(path):
+    """splashsurf's surface of the dam break frame, as raycast's fluid.toml describes it:
+    r = 0.025, compact support 4r, marching cubes at 0.5r, iso 0.6 (pysplashsurf 0.14.1.0
+    takes the smoothing length and cube size in multiples of r), written as a binary PLY."""
+    import gzip
+    import struct
+
+    import numpy as np
+    import pysplashsurf as pss
+
+    d = gzip.open(os.path.join(ROOT, "assets", "fluid",
+                               "dam_break_frame_23_24389_particles.bgeo")).read()
+    n = struct.unpack(">i", d[9:13])[0]
+    x = np.frombuffer(d[41:41 + 16 * n], dtype=">f4").reshape(n, 4)[:, :3].astype(np.float64)
+    rec = pss.reconstruct_surface(x, particle_radius=0.025, rest_density=1000.0,
+                                  smoothing_length=2.0, cube_size=0.5,
+                                  iso_surface_threshold=0.6, multi_threading=True)
+    v = np.asarray(rec.mesh.vertices, dtype="<f4")
+    f = np.asarray(rec.mesh.triangles, dtype="<i4")
+    with open(path, "wb") as out:
+        out.write((f"ply\nformat binary_little_endian 1.0\nelement vertex {len(v)}\n"
+                   "property float x\nproperty float y\nproperty float z\n"
+                   f"element face {len(f)}\nproperty list uchar int vertex_indices\n"
+                   "end_header\n").encode())
+        out.write(v.tobytes())
+        rows = np.zeros(len(f), dtype=[("n", "u1"), ("i", "<i4", 3)])
+        rows["n"], rows["i"] = 3, f
+        out.write(rows.tobytes())
+    return path
+
+
+def mitsuba_fluid(mi, size, spp):
+    T = mi.ScalarTransform4f
+    mesh = os.path.join(ROOT, "target", "mitsuba", "dam_break.ply")
+    if not os.path.exists(mesh):
+        os.makedirs(os.path.dirname(mesh), exist_ok=True)
+        fluid_mesh(mesh)
+    return {
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": 8, "rr_depth": 5},
+        "sensor": sensor(mi, [3.6, 3.4, 6.4], [0, 0.7, 0], 40.0, size, spp),
+        "sky": {"type": "constant", "radiance": rgb([0.5, 0.55, 0.6])},
+        # Smooth vertex normals (Mitsuba's default for a mesh without them), against
+        # raycast's normals from the density field's gradient; two-sided, as raycast's
+        # Lambert is, whichever way splashsurf winds the triangles.
+        "water": {"type": "ply", "filename": mesh,
+                  "bsdf": {"type": "twosided", "bsdf": diffuse([0.2, 0.42, 0.75])}},
+        "floor": floor(mi, 10, [0.55, 0.52, 0.48]),
+        "light": {
+            "type": "rectangle",
+            "to_world": T().translate([2, 6, 2]).rotate([1, 0, 0], 90),
+            "bsdf": BLACK,
+            "emitter": {"type": "area", "radiance": rgb(8.0)},
+        },
+    }
+
+
 # name: (raycast scene, Mitsuba scene builder (mi, size, spp) -> dict)
 SCENES = {
     "cornell": (os.path.join(ROOT, "scenes", "cornell.toml"), None),
     "cornell_meshes": (os.path.join(ROOT, "benches", "mitsuba", "cornell-meshes.toml"), None),
     "spheres": (os.path.join(SUITE, "spheres.toml"), mitsuba_spheres),
     "bunny_sky": (os.path.join(SUITE, "bunny_sky.toml"), mitsuba_bunny_sky),
+    "fluid": (os.path.join(SUITE, "fluid.toml"), mitsuba_fluid),
 }
 
 
