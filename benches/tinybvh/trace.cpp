@@ -1,10 +1,12 @@
 // Trace a raycast ray file with tinybvh's BVH8_CPU, single-threaded.
 //
 // Usage: target/tinybvh/trace MESH.obj RAYS.bin [--query closest|any] [--subdivide N]
-//                             [--repeats R] [--build-repeats B]
+//                             [--repeats R] [--build-repeats B] [--dump OUT.bin]
 // (built by benches/tinybvh/build.sh). Prints the same `key value` lines as
 // benches/embree/trace.py and `raycast bench trace`: build ms, Mrays/s (median of R timed
-// passes after one warm-up pass), hits, mean t, bytes/tri.
+// passes after one warm-up pass), hits, mean t, bytes/tri. `--dump` writes one little-endian
+// f32 per ray from the warm-up pass (closest: the hit t in the file's units, inf on a miss;
+// any: 1 or 0), to find the rays on which two tracers disagree.
 //
 // Mesh: the OBJ's `v` and `f` lines (polygons as a fan from their first corner, negative
 // indices relative to the end); `--subdivide N` repeats the midpoint split of
@@ -156,7 +158,7 @@ std::vector<Prepared> load_rays(const std::string& path) {
 }
 
 struct Args {
-    std::string mesh, rays, query = "closest";
+    std::string mesh, rays, query = "closest", dump;
     uint32_t subdivide = 0, repeats = 5, build_repeats = 1;
 };
 
@@ -177,11 +179,12 @@ Args parse(int argc, char** argv) {
         else if (k == "--subdivide" && has) a.subdivide = count_arg("--subdivide", argv[++i]);
         else if (k == "--repeats" && has) a.repeats = count_arg("--repeats", argv[++i]);
         else if (k == "--build-repeats" && has) a.build_repeats = count_arg("--build-repeats", argv[++i]);
+        else if (k == "--dump" && has) a.dump = argv[++i];
         else if (k.rfind("--", 0) == 0) fail("unknown or incomplete option `" + k + "`");
         else pos.push_back(k);
     }
     if (pos.size() != 2)
-        fail("usage: trace MESH.obj RAYS.bin [--query closest|any] [--subdivide N] [--repeats R] [--build-repeats B]");
+        fail("usage: trace MESH.obj RAYS.bin [--query closest|any] [--subdivide N] [--repeats R] [--build-repeats B] [--dump OUT.bin]");
     if (a.query != "closest" && a.query != "any") fail("--query: expected closest or any, got `" + a.query + "`");
     if (a.repeats == 0) fail("--repeats must be at least 1");
     a.mesh = pos[0], a.rays = pos[1];
@@ -219,28 +222,45 @@ int main(int argc, char** argv) {
 
     const bool closest = a.query == "closest";
     // One pass: the hit count and (closest hit) the sum of hit t in the file's units.
-    auto pass = [&](bool sum) {
+    // One pass: the hit count and (closest hit) the sum of hit t in the file's units; `out`,
+    // when given, gets each ray's result (see --dump).
+    auto pass = [&](bool sum, float* out) {
         size_t hits = 0;
         double sum_t = 0.0;
-        for (const Prepared& p : rays) {
+        for (size_t i = 0; i < rays.size(); i++) {
+            const Prepared& p = rays[i];
             tinybvh::Ray ray(p.origin, p.dir, p.tmax);
             if (closest) {
                 bvh->Intersect(ray);
                 if (ray.hit.t < p.tmax) {
                     hits++;
-                    if (sum) sum_t += double(p.tmin) + double(ray.hit.t) / double(p.len);
+                    if (sum || out) {
+                        const double t = double(p.tmin) + double(ray.hit.t) / double(p.len);
+                        if (sum) sum_t += t;
+                        if (out) out[i] = float(t);
+                    }
+                } else if (out) {
+                    out[i] = INFINITY;
                 }
             } else {
-                hits += bvh->IsOccluded(ray);
+                const bool hit = bvh->IsOccluded(ray);
+                hits += hit;
+                if (out) out[i] = hit ? 1.0f : 0.0f;
             }
         }
         return std::make_pair(hits, sum_t);
     };
-    const auto [hits, sum_t] = pass(true);  // warm-up, and the counts
+    std::vector<float> dump(a.dump.empty() ? 0 : rays.size());
+    const auto [hits, sum_t] = pass(true, a.dump.empty() ? nullptr : dump.data());  // warm-up, and the counts
+    if (!a.dump.empty()) {
+        std::ofstream o(a.dump, std::ios::binary);
+        if (!o.write(reinterpret_cast<const char*>(dump.data()), std::streamsize(dump.size() * 4)))
+            fail("cannot write " + a.dump);
+    }
     std::vector<double> rates;
     for (uint32_t r = 0; r < a.repeats; r++) {
         const double t0 = now_ms();
-        const size_t h = pass(false).first;
+        const size_t h = pass(false, nullptr).first;
         rates.push_back(double(rays.size()) / ((now_ms() - t0) * 1e-3) / 1e6);
         if (h != hits) fail("hit count changed between passes");
     }
