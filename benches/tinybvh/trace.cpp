@@ -15,13 +15,16 @@
 //
 // Rays: the file is raw little-endian f32, 8 per ray: ox oy oz tmin dx dy dz tmax (tmax may
 // be inf), as `raycast bench rays` writes it; a ray covers o + t d for t in [tmin, tmax].
-// tinybvh's rays start at t = 0 and its Ray constructor normalises the direction (README.md
-// beside this file), so each ray becomes origin o + tmin d, direction d (normalised by the
-// constructor with tinybvh_length, the length used here), t range [0, (tmax - tmin) |d|]
-// (inf becomes tinybvh's BVH_FAR). A hit's t goes back to the file's units as
-// tmin + t / |d|. That conversion is done once, before timing; the timed loop constructs a
-// tinybvh::Ray per ray (its set-up: normalise, reciprocal) and calls
-// BVH8_CPU::Intersect (closest) or BVH8_CPU::IsOccluded (any).
+// tinybvh's rays start at t = 0 with a unit direction (its Ray constructor normalises; README.md
+// beside this file), so each ray becomes origin o + tmin d, direction d / |d|
+// (tinybvh_normalize, |d| by tinybvh_length), t range [0, (tmax - tmin) |d|] (inf becomes
+// tinybvh's BVH_FAR). A hit's t goes back to the file's units as tmin + t / |d|. That
+// conversion is done once, before timing, as raycast turns the file into its rays before
+// timing. The timed loop fills a tinybvh::Ray per ray with what its constructor would set
+// (origin, unit direction, tinybvh_rcp of it, t; the constructor's memset of the 128-byte
+// struct and its re-normalisation left out) and calls BVH8_CPU::Intersect (closest) or
+// BVH8_CPU::IsOccluded (any); the reciprocal is tinybvh's per-ray set-up, timed as raycast's
+// per-ray set-up is.
 //
 // Build: BVH8_CPU::Build, tinybvh's default (BVH::BuildDefault = BuildAVX, an 8-bin SAH
 // binned build, then collapsed to 8-wide with leaves of up to 4 triangles). BuildAVX spawns
@@ -128,7 +131,7 @@ void subdivide(Mesh& m, uint32_t levels) {
 // A file ray in tinybvh's convention (start at 0), plus what maps its t back.
 struct Prepared {
     tinybvh::bvhvec3 origin;  // o + tmin d
-    tinybvh::bvhvec3 dir;     // d as in the file (the Ray constructor normalises it)
+    tinybvh::bvhvec3 dir;     // d / |d|
     float tmax;               // (tmax - tmin) |d|, at most BVH_FAR
     float tmin;               // the file's tmin
     float len;                // |d| (tinybvh_length)
@@ -152,7 +155,7 @@ std::vector<Prepared> load_rays(const std::string& path) {
         if (!(len > 0) || !std::isfinite(len) || std::isnan(tmin) || std::isnan(tmax) || !std::isfinite(tmin))
             fail(path + ": ray " + std::to_string(i) + " has a zero or non-finite direction or t range");
         const float span = (tmax - tmin) * len;
-        rays[i] = {o + tmin * d, d, std::min(span, BVH_FAR), tmin, len};
+        rays[i] = {o + tmin * d, tinybvh::tinybvh_normalize(d), std::min(span, BVH_FAR), tmin, len};
     }
     return rays;
 }
@@ -229,7 +232,8 @@ int main(int argc, char** argv) {
         double sum_t = 0.0;
         for (size_t i = 0; i < rays.size(); i++) {
             const Prepared& p = rays[i];
-            tinybvh::Ray ray(p.origin, p.dir, p.tmax);
+            tinybvh::Ray ray;  // mask and instIdx take their defaults; the rest is set here
+            ray.O = p.origin, ray.D = p.dir, ray.rD = tinybvh::tinybvh_rcp(p.dir), ray.hit.t = p.tmax;
             if (closest) {
                 bvh->Intersect(ray);
                 if (ray.hit.t < p.tmax) {
