@@ -35,6 +35,7 @@
 #include "tiny_bvh.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
