@@ -75,8 +75,9 @@ const UNSAFE_CRATES: &[&str] = &["raycast-core", "raycast-mesh", "raycast-cli"];
 
 /// The raycast crates each crate may depend on, as a library and as a dev-dependency: the
 /// dependency direction of ARCHITECTURE.md ("Dependencies point one way, downward"). Core
-/// at the bottom; the geometry crates and the renderer on core only (their tests may take
-/// the testkit and other geometry crates); the scene crate on all of them; the facade on
+/// at the bottom; the geometry crates on core only, the renderer on core and the mesh crate
+/// (whose `TopLevel` its object list is; their tests may take the testkit and other
+/// geometry crates); the scene crate on all of them; the facade on
 /// the libraries; the CLI on the facade; xtask on nothing.
 const DEPENDENCIES: &[(&str, &[&str], &[&str])] = {
     const CORE: &[&str] = &["raycast-core"];
@@ -102,7 +103,7 @@ const DEPENDENCIES: &[(&str, &[&str], &[&str])] = {
         ("raycast-mesh", CORE, GEOMETRY_TESTS),
         ("raycast-csg", CORE, GEOMETRY_TESTS),
         ("raycast-fluid", CORE, GEOMETRY_TESTS),
-        ("raycast-render", CORE, GEOMETRY_TESTS),
+        ("raycast-render", &["raycast-core", "raycast-mesh"], GEOMETRY_TESTS),
         ("raycast-testkit", CORE, &[]),
         (
             "raycast-scene",

@@ -7,11 +7,12 @@ use std::sync::Arc;
 
 use glam::Vec3A;
 use raycast_core::{
-    Aabb, Crossing, Crossings, CrossingsError, Hit, Intersect, Interval, Ray, SurfaceHit, Transform,
+    Aabb, Crossings, CrossingsError, Hit, Intersect, Interval, Ray, SurfaceHit, Transform,
+    Transformed,
 };
 
-use crate::bvh::{BuildConfig, Bvh};
-use crate::{Mesh, MeshInstance};
+use crate::bvh::BuildConfig;
+use crate::{Mesh, MeshInstance, TopLevel};
 
 /// Why an instance set cannot be built.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -40,19 +41,21 @@ pub enum InstanceError {
     TooManyPrimitives,
 }
 
-/// Meshes placed many times, with a top-level BVH over the instances.
+/// Meshes placed many times, with a top-level BVH over the instances (a [`TopLevel`] whose
+/// items are the placed meshes).
 ///
 /// As an [`Intersect`] shape (a composite, see [`Hit`]), a hit's `part` is the instance
-/// index and its `prim` the triangle index within that instance's mesh. The surface
-/// record's `prim` is the global id: [`InstanceSet::first_prim`] of the instance plus the
-/// triangle index ([`InstanceSet::locate`] splits it again), and its `part` the instance.
+/// index (each mesh owns one part) and its `prim` the triangle index within that
+/// instance's mesh. The surface record's `prim` is the global id: [`InstanceSet::first_prim`]
+/// of the instance plus the triangle index ([`InstanceSet::locate`] splits it again), and
+/// its `part` the instance.
 #[derive(Clone, Debug)]
 pub struct InstanceSet {
     meshes: Vec<Arc<Mesh>>,
     instances: Vec<MeshInstance>,
     first_prim: Vec<u32>,
-    tlas: Bvh,
-    config: BuildConfig,
+    /// Item `i` is instance `i`: `meshes[instances[i].mesh]` under `instances[i].transform`.
+    top: TopLevel<Transformed<Arc<Mesh>>>,
 }
 
 impl InstanceSet {
@@ -81,14 +84,18 @@ impl InstanceSet {
                 .checked_add(n)
                 .ok_or(InstanceError::TooManyPrimitives)?;
         }
-        let boxes = Self::boxes(&meshes, &instances);
-        let tlas = Bvh::build(&boxes, config);
+        let items = instances
+            .iter()
+            .map(|i| Arc::clone(&meshes[i.mesh]).transformed(i.transform))
+            .collect();
+        // Each mesh owns one part, and there are fewer instances than triangles.
+        let top =
+            TopLevel::with_config(items, config).map_err(|_| InstanceError::TooManyPrimitives)?;
         Ok(Self {
             meshes,
             instances,
             first_prim,
-            tlas,
-            config: *config,
+            top,
         })
     }
 
@@ -137,13 +144,6 @@ impl InstanceSet {
         Self::new(meshes, instances, config)
     }
 
-    fn boxes(meshes: &[Arc<Mesh>], instances: &[MeshInstance]) -> Vec<Aabb> {
-        instances
-            .iter()
-            .map(|i| i.transform.aabb(&meshes[i.mesh].bounds()))
-            .collect()
-    }
-
     /// The instances.
     #[inline]
     #[must_use]
@@ -186,129 +186,71 @@ impl InstanceSet {
             return Err(InstanceError::NoSuchInstance { instance, count });
         };
         inst.transform = transform;
-        let boxes = Self::boxes(&self.meshes, &self.instances);
-        self.tlas
-            .refit(&boxes)
-            .expect("one box per instance, as at build time");
-        Ok(())
+        self.top
+            .modify(|items| items[instance].transform = transform)
+            .map_err(|_| InstanceError::TooManyPrimitives)
     }
 
     /// Rebuilds the top level from scratch (after large motions, where a refit degrades).
     pub fn rebuild(&mut self) {
-        let boxes = Self::boxes(&self.meshes, &self.instances);
-        self.tlas = Bvh::build(&boxes, &self.config);
+        self.top.rebuild();
     }
 
     /// The closest hit and the instance it belongs to (`prim` is the mesh's triangle index).
+    #[inline]
     #[must_use]
     pub fn intersect_instance(&self, ray: &Ray, range: Interval) -> Option<(usize, Hit)> {
-        let mut which = 0;
-        let hit = self.tlas.closest(ray, range, |i, r| {
-            let inst = &self.instances[i as usize];
-            let local = inst.transform.inverse_ray(ray);
-            let h = self.meshes[inst.mesh].intersect(&local, r)?;
-            which = i as usize;
-            Some(h)
-        })?;
-        Some((which, hit))
+        self.top.closest(ray, range)
     }
 }
 
 impl Intersect for InstanceSet {
     #[inline]
     fn bounds(&self) -> Aabb {
-        self.tlas.bounds()
+        self.top.bounds()
     }
 
     #[inline]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        self.intersect_instance(ray, range).map(|(i, h)| Hit {
-            part: i as u32,
-            ..h
-        })
+        self.top.intersect(ray, range)
     }
 
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
-        let i = hit.part as usize;
-        let inst = &self.instances[i];
-        let local = inst.transform.inverse_ray(ray);
-        let s = self.meshes[inst.mesh].surface(&local, &Hit { part: 0, ..*hit });
+        let s = self.top.surface(ray, hit);
+        let first = self.first_prim.get(hit.part as usize).copied().unwrap_or(0);
         SurfaceHit {
-            prim: self.first_prim[i] + hit.prim,
-            part: hit.part,
-            ..s.transformed(&inst.transform)
+            prim: first + hit.prim,
+            ..s
         }
     }
 
     #[inline]
     fn parts(&self) -> u32 {
-        u32::try_from(self.instances.len()).unwrap_or(u32::MAX)
+        self.top.parts()
     }
 
+    #[inline]
     fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
-        self.tlas.any(ray, range, |i, r| {
-            let inst = &self.instances[i as usize];
-            self.meshes[inst.mesh].intersect_any(&inst.transform.inverse_ray(ray), r)
-        })
+        self.top.any(ray, range)
     }
 
     /// Closed when every instanced mesh is: the solid is the union of the instances.
     fn is_closed(&self) -> bool {
-        !self.instances.is_empty() && self.meshes.iter().all(|m| m.is_closed())
+        self.top.is_closed()
     }
 
-    /// The crossings of the union of the instances: every instance's crossings (with
-    /// `part` = the instance), sorted by `t`, kept where the count of instances the ray is
-    /// inside goes from 0 to 1 or from 1 to 0, so overlapping parts merge.
+    /// The crossings of the union of the instances (see [`TopLevel`]'s): `part` is the
+    /// instance.
     fn crossings(
         &self,
         ray: &Ray,
         range: Interval,
         out: &mut Crossings,
     ) -> Result<(), CrossingsError> {
-        if !ray.is_valid() || range.is_empty() {
-            return Ok(());
-        }
-        let mut all = Crossings::new();
-        let mut one = Crossings::new();
-        let mut result = Ok(());
-        // Instances the range starts inside: their lists start by leaving.
-        let mut depth: i64 = 0;
-        self.tlas.any(ray, range, |i, r| {
-            let inst = &self.instances[i as usize];
-            one.clear();
-            result =
-                self.meshes[inst.mesh].crossings(&inst.transform.inverse_ray(ray), r, &mut one);
-            depth += i64::from(one.first().is_some_and(|c| !c.entering));
-            all.extend(one.iter().map(|c| Crossing {
-                hit: Hit { part: i, ..c.hit },
-                entering: c.entering,
-            }));
-            result.is_err()
-        });
-        result?;
-        all.sort_by(|a, b| {
-            a.hit
-                .t
-                .total_cmp(&b.hit.t)
-                .then(a.hit.part.cmp(&b.hit.part))
-        });
-        for c in &all {
-            let before = depth > 0;
-            depth += if c.entering { 1 } else { -1 };
-            if (depth > 0) != before {
-                out.push(*c);
-            }
-        }
-        CrossingsError::check(out.len())
+        self.top.crossings(ray, range, out)
     }
 
     fn contains(&self, p: Vec3A) -> bool {
-        let mut inside = false;
-        self.tlas.query_point(p, |i| {
-            let inst = &self.instances[i as usize];
-            inside |= self.meshes[inst.mesh].contains(inst.transform.inverse().point(p));
-        });
-        inside
+        self.top.contains(p)
     }
 }

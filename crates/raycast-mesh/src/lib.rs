@@ -1,8 +1,9 @@
 //! `raycast-mesh` owns triangle meshes: the triangle tests (watertight and Möller–Trumbore),
 //! mesh data and its loaders (OBJ through `tobj`, glTF through `gltf`, each behind a
 //! feature), bounding volume hierarchies for any bounded primitive (built by our binned SAH
-//! builder, or by `obvhs`'s PLOC) and specialised for triangles, two-level instancing, and
-//! cheap bounding volumes (spheres, k-DOPs) that guard expensive objects. It depends on
+//! builder, or by `obvhs`'s PLOC) and specialised for triangles, the one top level that
+//! every composite of objects is built on ([`TopLevel`]: items under a BVH, numbered by
+//! [`raycast_core::PartTable`]), two-level instancing on it, and cheap bounding volumes (spheres, k-DOPs) that guard expensive objects. It depends on
 //! `raycast-core` only.
 //!
 //! For OBJ files only, leave the glTF loader out:
@@ -45,6 +46,7 @@ mod mesh;
 mod packed;
 mod sample;
 mod subdivide;
+mod top;
 mod triangle;
 
 pub use batch::{BatchError, trace_batch};
@@ -61,6 +63,7 @@ pub use load::load_file;
 pub use mesh::{Mesh, MeshOptions};
 pub use sample::TriangleLight;
 pub use subdivide::subdivide;
+pub use top::{TooManyParts, TopLevel};
 pub use triangle::{
     PreparedRay, Triangle, barycentric_point, geometric_normal, intersect_moller_trumbore,
     intersect_triangle, intersect_watertight,

@@ -1,12 +1,12 @@
 //! What the renderer asks of a scene's geometry: the closest hit with the object it belongs
 //! to, and an occlusion test for shadow rays (the any-hit query of
-//! [`Intersect::intersect_any`]). [`ObjectList`] answers both by testing every object whose
-//! bounds the ray crosses (slab test of Williams et al. 2005 with Ize 2013's far-bound
-//! widening, from `raycast-core`); an acceleration structure over the same objects can
-//! implement [`SceneGeometry`] instead.
+//! [`Intersect::intersect_any`]). [`ObjectList`] answers both through `raycast-mesh`'s
+//! [`TopLevel`] (a BVH over the objects' boxes, planes tested on every ray); any other
+//! structure over the same objects can implement [`SceneGeometry`] instead.
 
-use glam::Vec3A;
 use raycast_core::{Aabb, Intersect, Interval, Ray, SurfaceHit};
+use raycast_mesh::TopLevel;
+use std::sync::{Arc, OnceLock};
 
 /// Index of an object in scene order (the `object_id` AOV).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -28,23 +28,25 @@ pub trait SceneGeometry: Send + Sync {
 /// A shape the renderer can hold: any [`Intersect`] that can be shared between threads.
 pub type DynShape = Box<dyn Intersect + Send + Sync>;
 
-struct Entry {
-    shape: DynShape,
-    bounds: Aabb,
-    /// False for unbounded shapes, which skip the box test.
-    finite: bool,
-}
+/// A shape as the list holds it: shared between the list and its top level.
+type Shared = Arc<dyn Intersect + Send + Sync>;
 
-/// Objects in a flat list, each culled by its bounding box before its own test.
+/// Objects added one at a time, each with the id of its position, under a [`TopLevel`]
+/// built at the first query after the last [`ObjectList::push`] (so a list filled by `n`
+/// pushes builds its tree once, not `n` times).
 #[derive(Default)]
 pub struct ObjectList {
-    entries: Vec<Entry>,
+    shapes: Vec<Shared>,
+    /// The running total of the shapes' parts (their top level numbers them).
+    parts: u32,
+    /// Over `shapes`, in their order; empty after a push until a query builds it.
+    top: OnceLock<TopLevel<Shared>>,
 }
 
 impl std::fmt::Debug for ObjectList {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ObjectList")
-            .field("len", &self.entries.len())
+            .field("len", &self.shapes.len())
             .finish()
     }
 }
@@ -54,19 +56,24 @@ impl ObjectList {
     #[must_use]
     pub const fn new() -> Self {
         Self {
-            entries: Vec::new(),
+            shapes: Vec::new(),
+            parts: 0,
+            top: OnceLock::new(),
         }
     }
 
     /// Appends a shape; its id is its position in the list.
+    ///
+    /// # Panics
+    /// When the shapes' [`parts`](Intersect::parts) add up to more than `u32::MAX`, which a
+    /// hit's `part` could not name (no shape of this workspace reports more parts than it
+    /// has leaves or instances).
     pub fn push(&mut self, shape: DynShape) -> ObjectId {
-        let bounds = shape.bounds();
-        let id = ObjectId(self.entries.len() as u32);
-        self.entries.push(Entry {
-            shape,
-            bounds,
-            finite: bounds.is_finite(),
-        });
+        self.parts = (self.parts.checked_add(shape.parts()))
+            .expect("an object list's shapes own at most u32::MAX parts");
+        let id = ObjectId(self.shapes.len() as u32);
+        self.shapes.push(Arc::from(shape));
+        self.top.take();
         id
     }
 
@@ -74,65 +81,49 @@ impl ObjectList {
     #[inline]
     #[must_use]
     pub fn len(&self) -> usize {
-        self.entries.len()
+        self.shapes.len()
     }
 
     /// True when the list holds no object.
     #[inline]
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.entries.is_empty()
+        self.shapes.is_empty()
     }
 
     /// The shape with id `id`.
     #[must_use]
     pub fn get(&self, id: ObjectId) -> Option<&(dyn Intersect + Send + Sync)> {
-        self.entries.get(id.0 as usize).map(|e| &*e.shape)
+        self.shapes.get(id.0 as usize).map(|s| &**s)
     }
 
-    /// True when the entry's box may hold a hit within `range` (unbounded shapes always may).
+    /// The top level over the shapes, built on first use.
     #[inline]
-    fn may_hit(e: &Entry, origin: Vec3A, inv_dir: Vec3A, range: Interval) -> bool {
-        !e.finite || e.bounds.intersect_inv(origin, inv_dir, range).is_some()
+    fn top(&self) -> &TopLevel<Shared> {
+        self.top.get_or_init(|| {
+            TopLevel::new(self.shapes.clone()).expect("`push` keeps the parts within u32")
+        })
     }
 }
 
+// The shapes are the user's own: an invalid ray (`Ray::is_valid`) is turned away here
+// rather than handed to shapes that may not check it.
 impl SceneGeometry for ObjectList {
     fn closest(&self, ray: &Ray, range: Interval) -> Option<(SurfaceHit, ObjectId)> {
         if !ray.is_valid() {
             return None;
         }
-        let (origin, inv) = (ray.origin, ray.inv_dir());
-        let mut best = None;
-        let mut range = range;
-        for (k, e) in self.entries.iter().enumerate() {
-            // Test the box against the range shrunk by the hits so far.
-            if Self::may_hit(e, origin, inv, range)
-                && let Some(hit) = e.shape.intersect(ray, range)
-            {
-                range = range.with_max(hit.t);
-                best = Some((k, hit));
-            }
-        }
-        best.map(|(k, hit)| (self.entries[k].shape.surface(ray, &hit), ObjectId(k as u32)))
+        let top = self.top();
+        let (k, hit) = top.closest(ray, range)?;
+        Some((top.items()[k].surface(ray, &hit), ObjectId(k as u32)))
     }
 
     fn occluded(&self, ray: &Ray, range: Interval) -> bool {
-        let (origin, inv) = (ray.origin, ray.inv_dir());
-        ray.is_valid()
-            && self
-                .entries
-                .iter()
-                .any(|e| Self::may_hit(e, origin, inv, range) && e.shape.intersect_any(ray, range))
+        ray.is_valid() && self.top().any(ray, range)
     }
 
     fn bounds(&self) -> (Aabb, usize) {
-        self.entries.iter().fold((Aabb::EMPTY, 0), |(b, n), e| {
-            if e.finite {
-                (b.union(e.bounds), n)
-            } else {
-                (b, n + 1)
-            }
-        })
+        let top = self.top();
+        (top.bounded_bounds(), top.unbounded().len())
     }
 }

@@ -905,12 +905,12 @@ fn compiled_structure_of_small_scenes() {
         structure(&Scene::parse(&format!("{CAMERA}{objects}"), "s.toml", &dir).unwrap())
     };
     expect![[r#"
-        top level: 0 objects in 0 entries (0 unbounded), 0 BVH nodes, SAH cost 0.000, 4 bytes
+        top level: 0 objects in 0 entries (0 unbounded), 0 BVH nodes, SAH cost 0.000, 8 bytes
         features: 
     "#]]
     .assert_eq(&compile(""));
     expect![[r#"
-        top level: 6 objects in 6 entries (analytic 1, analytic+transform 1, boxed 1, mesh 1, mesh+transform 1, sphere 1, 1 unbounded), 1 BVH nodes, SAH cost 1.563, 1464 bytes
+        top level: 6 objects in 6 entries (analytic 2, analytic+transform 1, boxed 1, mesh 1, mesh+transform 1, 1 unbounded), 1 BVH nodes, SAH cost 1.563, 1572 bytes
         mesh file tetra.obj: 1 meshes, 1 placements, 4 triangles, 1 BVH nodes, SAH cost 2.000, 556 bytes
         features: csg, mesh, obj, shapes
     "#]]
@@ -1313,8 +1313,8 @@ fn invalid_rays(r: &raycast_core::Ray) -> Vec<raycast_core::Ray> {
 
 /// The scene's queries do not test the ray's validity: every object kind reports a miss for
 /// an invalid ray on its own (closest and any hit), checked here kind by kind and through
-/// the geometry of each query route (one mesh, one object, bounded objects, objects and a
-/// plane).
+/// the geometry of each layout of the top level (one object, bounded objects, objects and a
+/// plane, a plane alone).
 #[cfg(all(feature = "obj", feature = "csg", feature = "fluid"))]
 #[test]
 fn invalid_rays_miss_every_object_kind() {
@@ -1360,12 +1360,9 @@ fn invalid_rays_miss_every_object_kind() {
             .collect();
         Scene::parse(&format!("{CAMERA}{text}"), "s.toml", &dir).unwrap()
     };
-    let check = |s: &Scene, route: &str| {
+    let check = |s: &Scene, unbounded: usize| {
         let g = &s.world.geometry;
-        assert!(
-            format!("{g:?}").contains(&format!("route: {route:?}")),
-            "{g:?}"
-        );
+        assert_eq!(g.bounds().1, unbounded, "{g:?}");
         for p in g.entries() {
             let good = hitting_ray(&p.object);
             assert!(
@@ -1387,9 +1384,9 @@ fn invalid_rays_miss_every_object_kind() {
                 );
                 assert!(
                     g.closest(&bad, Interval::POSITIVE).is_none(),
-                    "{route} {bad:?}"
+                    "{g:?} {bad:?}"
                 );
-                assert!(!g.occluded(&bad, Interval::POSITIVE), "{route} {bad:?}");
+                assert!(!g.occluded(&bad, Interval::POSITIVE), "{g:?} {bad:?}");
             }
         }
     };
@@ -1400,18 +1397,13 @@ fn invalid_rays_miss_every_object_kind() {
     for p in everything.world.geometry.entries() {
         kinds.insert(p.object.storage());
     }
-    assert_eq!(kinds.len(), 9, "{kinds:?}");
-    check(&everything, "Top");
-    check(&compile(&objects), "Bounded");
+    assert_eq!(kinds.len(), 7, "{kinds:?}");
+    check(&everything, 1);
+    check(&compile(&objects), 0);
     for o in objects {
-        let route = if o == "shape = \"mesh\"\npath = \"tetra.obj\"" {
-            "Mesh"
-        } else {
-            "One"
-        };
-        check(&compile(&[o]), route);
+        check(&compile(&[o]), 0);
     }
-    check(&compile(&[plane]), "Top");
+    check(&compile(&[plane]), 1);
     std::fs::remove_dir_all(&dir).ok();
 }
 

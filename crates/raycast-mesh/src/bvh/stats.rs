@@ -20,13 +20,19 @@ impl Bvh {
     /// The tree's surface area cost: the expected work for a ray that crosses the root's
     /// box, each node's visit costing `node_cost` and each primitive test `prim_cost`,
     /// with a box crossed in proportion to its surface area (MacDonald and Booth 1990).
-    /// Lower is a better tree for the same primitives; 0 for an empty tree.
+    /// Lower is a better tree for the same primitives; 0 for an empty tree. A child with an
+    /// empty box costs nothing (no ray crosses it).
     #[must_use]
     pub fn sah_cost(&self, node_cost: f32, prim_cost: f32) -> f32 {
         fn of<const W: usize>(nodes: &[impl WideNode<W>], (node, prim): (f32, f32)) -> f64 {
+            // An empty box (a primitive the tree holds but no ray reaches) is never crossed.
             let area = |b: Aabb| {
                 let d = (b.max - b.min).as_dvec3();
-                d.x * (d.y + d.z) + d.y * d.z
+                if b.is_empty() {
+                    0.0
+                } else {
+                    d.x * (d.y + d.z) + d.y * d.z
+                }
             };
             // Every non-empty child: its box, and its cost once its box is crossed.
             let children = |i: usize| {
