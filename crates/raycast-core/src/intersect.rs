@@ -229,15 +229,23 @@ forward_intersect!(&T, Box<T>, std::sync::Arc<T>);
 /// `match`, evaluating `expr` with `s` bound to the variant's value. One macro, so the
 /// enums of shapes (`raycast_shapes::Analytic`, the scene's compiled objects) cannot
 /// forget a method the trait gains.
+///
+/// The per-ray methods (`intersect`, `intersect_any`, `surface`) are `#[inline]`; a third
+/// argument, `#[inline(always)]`, puts that on them instead, for an enum queried inside a
+/// BVH walk, whose dispatch the inliner would otherwise leave out of line there (a call
+/// per object the walk reaches).
 #[macro_export]
 macro_rules! intersect_by_dispatch {
     ($ty:ty, $dispatch:ident) => {
+        $crate::intersect_by_dispatch!($ty, $dispatch, #[inline]);
+    };
+    ($ty:ty, $dispatch:ident, #[$hot:meta]) => {
         impl $crate::Intersect for $ty {
             #[inline]
             fn bounds(&self) -> $crate::Aabb {
                 $dispatch!(self, s => s.bounds())
             }
-            #[inline]
+            #[$hot]
             fn intersect(
                 &self,
                 ray: &$crate::Ray,
@@ -245,11 +253,11 @@ macro_rules! intersect_by_dispatch {
             ) -> Option<$crate::Hit> {
                 $dispatch!(self, s => s.intersect(ray, range))
             }
-            #[inline]
+            #[$hot]
             fn surface(&self, ray: &$crate::Ray, hit: &$crate::Hit) -> $crate::SurfaceHit {
                 $dispatch!(self, s => s.surface(ray, hit))
             }
-            #[inline]
+            #[$hot]
             fn intersect_any(&self, ray: &$crate::Ray, range: $crate::Interval) -> bool {
                 $dispatch!(self, s => s.intersect_any(ray, range))
             }

@@ -1,9 +1,10 @@
 //! `raycast-render` owns everything between geometry and pixels: cameras, the film with its
 //! AOV planes, lights, materials, integrators, the tiled (optionally parallel) render loop
 //! and image output (8-bit sRGB PNG; 32-bit float EXR with AOVs behind the `exr` feature).
-//! It depends on `raycast-core` only: geometry arrives as [`raycast_core::Intersect`] objects
-//! behind the [`SceneGeometry`] trait, so it never knows which shapes exist. It never prints;
-//! progress goes to a callback.
+//! It depends on `raycast-core`, and on `raycast-mesh` for the one top level of boxes over
+//! objects ([`ObjectList`] is its `TopLevel`): geometry arrives as
+//! [`raycast_core::Intersect`] objects behind the [`SceneGeometry`] trait, so it never knows
+//! which shapes exist. It never prints; progress goes to a callback.
 //!
 //! # Integrators
 //! `cast` and `normals` are debug views; `phong` shades with the Phong model and shadow

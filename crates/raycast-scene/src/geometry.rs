@@ -9,7 +9,7 @@ use raycast_core::{Aabb, Crossings, CrossingsError, Hit, Intersect, Interval, NO
 use raycast_core::{SurfaceHit, Transform, Transformed};
 use raycast_mesh::{BuildConfig, InstanceSet, Mesh, TopLevel};
 use raycast_render::{DynShape, ObjectId, SceneGeometry};
-use raycast_shapes::Analytic;
+use raycast_shapes::{Analytic, Sphere};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -40,12 +40,18 @@ impl std::fmt::Display for Component {
     }
 }
 
-/// One compiled object. Meshes are stored by shared handle, so instances of one file stay
-/// small; analytic shapes and transformed objects are boxed once at compile time (an
-/// entry is 40 bytes whatever the kind); CSG trees and fluids, which have structures of
-/// their own, are trait objects.
+/// One compiled object. Spheres are stored by value and meshes by shared handle, so the
+/// common case of a large scene (many spheres, or instances of one file) stays small: 56
+/// bytes an entry, against 296 for a boxed [`Analytic`]. Other analytic shapes and
+/// transformed objects are boxed once at compile time; CSG trees and fluids, which have
+/// structures of their own, are trait objects.
 pub enum Object {
-    /// An analytic shape in world space.
+    /// A sphere in world space, by value: [`Object::shape`] puts every sphere without a
+    /// transform here, never in [`Object::Shape`]. Through `Shape` a sphere costs a box to
+    /// follow and the `Analytic` dispatch out of line: 15 % more instructions a ray on 100
+    /// spheres, 2.5 % on 10,000 (BENCHMARKS.md, "The scene compiler").
+    Sphere(Sphere),
+    /// Another analytic shape in world space.
     Shape(Box<Analytic>),
     /// An analytic shape placed by a transform.
     PlacedShape(Box<Transformed<Analytic>>),
@@ -70,6 +76,7 @@ impl std::fmt::Debug for Object {
 macro_rules! dispatch {
     ($self:expr, $s:ident => $e:expr) => {
         match $self {
+            Object::Sphere($s) => $e,
             Object::Shape($s) => $e,
             Object::PlacedShape($s) => $e,
             Object::Mesh($s) => $e,
@@ -85,9 +92,10 @@ impl Object {
     /// `shape` placed by `transform` (none: as it is).
     #[must_use]
     pub fn shape(shape: impl Into<Analytic>, transform: Option<Transform>) -> Self {
-        match transform {
-            Some(t) => Self::PlacedShape(Box::new(shape.into().transformed(t))),
-            None => Self::Shape(Box::new(shape.into())),
+        match (shape.into(), transform) {
+            (s, Some(t)) => Self::PlacedShape(Box::new(s.transformed(t))),
+            (Analytic::Sphere(s), None) => Self::Sphere(s),
+            (s, None) => Self::Shape(Box::new(s)),
         }
     }
 
@@ -113,6 +121,7 @@ impl Object {
     #[must_use]
     pub const fn storage(&self) -> &'static str {
         match self {
+            Self::Sphere(_) => "sphere",
             Self::Shape(_) => "analytic",
             Self::PlacedShape(_) => "analytic+transform",
             Self::Mesh(_) => "mesh",
@@ -124,7 +133,11 @@ impl Object {
     }
 }
 
-raycast_core::intersect_by_dispatch!(Object, dispatch);
+// The per-ray methods always inlined: the top level's walk calls them for every object it
+// reaches, and left to the inliner the seven-way dispatch stays out of line there, a call
+// that cost 100 spheres 12 % and one mesh 20 % more instructions a ray (BENCHMARKS.md, "The
+// scene compiler").
+raycast_core::intersect_by_dispatch!(Object, dispatch, #[inline(always)]);
 
 /// One entry of the top level: an object, the id of the scene object it belongs to, and,
 /// for the members of a placed group, the first primitive id of the member (the group's
@@ -140,21 +153,22 @@ pub struct Placed {
 }
 
 /// An entry intersects as its object does (the top level's items are entries, so a hit's
-/// item carries its id and numbering with it).
+/// item carries its id and numbering with it). The per-ray methods are always inlined, as
+/// [`Object`]'s are.
 impl Intersect for Placed {
     #[inline]
     fn bounds(&self) -> Aabb {
         self.object.bounds()
     }
-    #[inline]
+    #[inline(always)]
     fn intersect(&self, ray: &Ray, range: Interval) -> Option<Hit> {
         self.object.intersect(ray, range)
     }
-    #[inline]
+    #[inline(always)]
     fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceHit {
         self.object.surface(ray, hit)
     }
-    #[inline]
+    #[inline(always)]
     fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
         self.object.intersect_any(ray, range)
     }
@@ -193,7 +207,7 @@ impl Object {
             Self::PlacedShape(_) => size_of::<Transformed<Analytic>>(),
             Self::PlacedMesh(_) => size_of::<Transformed<Arc<Mesh>>>(),
             Self::PlacedInstances(_) => size_of::<Transformed<Arc<InstanceSet>>>(),
-            Self::Mesh(_) | Self::Instances(_) | Self::Other(_) => 0,
+            Self::Sphere(_) | Self::Mesh(_) | Self::Instances(_) | Self::Other(_) => 0,
         }
     }
 
@@ -214,7 +228,7 @@ impl Object {
             Self::Instances(s) => set(s),
             Self::PlacedInstances(s) => set(&s.shape),
             Self::Other(s) => s.parts(),
-            Self::Shape(_) | Self::PlacedShape(_) => 1,
+            Self::Sphere(_) | Self::Shape(_) | Self::PlacedShape(_) => 1,
         }
     }
 }

@@ -86,11 +86,16 @@ pub struct Bvh {
     /// every child of the root, so a walk can stop before its set-up.
     entry: Aabb,
     /// `(first slot, count)` when the root's only child is a leaf (a mesh of a few
-    /// triangles): its box is `entry`, so a ray that enters that box reaches the leaf
-    /// and the walk hands it over without testing the root node.
+    /// triangles, a top level over one object). Invariant (set by `finish` after every
+    /// build and refit, from the nodes as stored): the root has exactly one non-empty
+    /// child, a leaf, so `entry` is that child's box as the root's kernel decodes it, and
+    /// a ray that `Bvh::entry_ray` lets in is one the root's test would send to that
+    /// leaf and nowhere else: the walk hands the leaf over without testing the root.
     lone_leaf: Option<(u32, u32)>,
     /// True when the root's children are all leaves (a top level over a handful of
-    /// objects, a mesh of a few dozen triangles): the walk is one node test, with no stack.
+    /// objects, a mesh of a few dozen triangles). Invariant (set by `finish` with
+    /// `lone_leaf`): no child of the root is an inner node, so the stack walk would never
+    /// push one, and the walk is the root's test and its leaves, with no stack.
     flat: bool,
     /// The slab kernels the queries run, chosen once when the tree is built: the proof that
     /// the CPU has AVX2, or `None` for the portable kernels.

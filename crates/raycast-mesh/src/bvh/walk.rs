@@ -53,11 +53,14 @@ impl Bvh {
     ) {
         if let Some((first, count)) = self.lone_leaf {
             // The root's one child is a leaf whose box the ray was found to enter (with the
-            // same roundings as the root node's kernel): the leaf the walk would reach.
+            // same roundings as the root node's kernel): the leaf the walk would reach, and
+            // the only one (the invariant of `Bvh::lone_leaf`).
             leaves.visit(first, count, &mut range.max.clone());
             return;
         }
         if self.flat {
+            // Every child of the root is a leaf (the invariant of `Bvh::flat`): the root's
+            // test and its leaves are the whole walk.
             match &self.nodes {
                 Nodes::Empty => {}
                 Nodes::Bvh2(nodes) => {
@@ -85,13 +88,41 @@ impl Bvh {
     /// shrinks as hits are found). The walk runs the eight-lane AVX2 slab kernel where the
     /// tree was built on a CPU that has it ([`Bvh::simd`]; bit-identical to the portable
     /// one; `test` is compiled into it).
+    ///
+    /// A tree whose root holds one leaf (a top level over one object) is queried here, in
+    /// the caller's frame: the root-box test (`Bvh::entry_ray`), then that leaf, as the
+    /// walk would (the invariant of `Bvh::lone_leaf`), with no call into the walk.
+    #[inline]
     pub fn closest(
         &self,
         ray: &Ray,
         range: Interval,
-        test: impl FnMut(u32, Interval) -> Option<Hit>,
+        mut test: impl FnMut(u32, Interval) -> Option<Hit>,
     ) -> Option<Hit> {
+        if let Some((first, count)) = self.lone_leaf {
+            self.entry(ray, range)?;
+            let mut best: Option<Hit> = None;
+            for s in first..first + count {
+                let t_max = best.map_or(range.max, |h| h.t);
+                if let Some(h) = test(self.slots[s as usize], Interval::new(range.min, t_max))
+                    && h.t <= t_max
+                {
+                    best = Some(h);
+                }
+            }
+            return best;
+        }
         dispatch!(self.simd, |s| self.closest_with(s, ray, range, test))
+    }
+
+    /// `Some` when `ray` (origin and direction finite) enters the root's box in `range`:
+    /// the first step of every walk ([`Bvh::traverse`]).
+    #[inline(always)]
+    fn entry(&self, ray: &Ray, range: Interval) -> Option<SlabRay> {
+        if !(ray.origin.is_finite() && ray.dir.is_finite()) {
+            return None;
+        }
+        self.entry_ray(ray.origin, ray.inv_dir(), range)
     }
 
     /// [`Bvh::closest`] with the kernels of `simd`.
@@ -126,7 +157,19 @@ impl Bvh {
 
     /// True when `test(i, range)` holds for some primitive; stops at the first one. AVX2
     /// where the tree was built on a CPU that has it, as [`Bvh::closest`].
-    pub fn any(&self, ray: &Ray, range: Interval, test: impl FnMut(u32, Interval) -> bool) -> bool {
+    /// A tree whose root holds one leaf is queried in the caller's frame, as by
+    /// [`Bvh::closest`].
+    #[inline]
+    pub fn any(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        mut test: impl FnMut(u32, Interval) -> bool,
+    ) -> bool {
+        if let Some((first, count)) = self.lone_leaf {
+            return self.entry(ray, range).is_some()
+                && (first..first + count).any(|s| test(self.slots[s as usize], range));
+        }
         dispatch!(self.simd, |s| self.any_with(s, ray, range, test))
     }
 
@@ -207,9 +250,11 @@ pub(crate) fn fn_leaves<F: FnMut(u32, u32, &mut f32) -> bool>(f: F) -> FnLeaves<
 
 /// The walk of a tree that is one node whose children are all leaves: the node's slab
 /// test, then the leaves it hits. `ORDERED` (closest hit) visits them nearest first and
-/// stops at the first one entered beyond the shrinking `t_max`; unordered, in storage
-/// order until the visitor stops. No stack, no sorting network: the cost of a top level
-/// over a handful of objects is one node test.
+/// stops at the first one entered beyond the shrinking `t_max` (every leaf left starts
+/// farther, so none holds a closer hit: the closest `t` is the stack walk's, though of two
+/// hits at the same `t` in two leaves either may be the one kept); unordered, in storage
+/// order until the visitor stops, as the stack walk does. No stack, no sorting network: a
+/// top level over a handful of objects costs one node test.
 #[inline(always)]
 fn root_only<const W: usize, const ORDERED: bool, S: Simd>(
     simd: S,
