@@ -405,7 +405,7 @@ fn environment_map_sampling_matches_its_density() {
 /// A lambert floor (`y = 0`, albedo 0.5) and one emitter of radiance `le` above it, drawn by
 /// `mode` to depth 2 (direct light only).
 fn floor_under(
-    emitter: DynShape,
+    emitter: raycast_core::Solid,
     light: Option<Arc<dyn SampleShape + Send + Sync>>,
     le: f32,
     mode: PathMode,
@@ -473,7 +473,7 @@ fn strategies_agree_under_a_sphere_light() {
     // A sphere of radius R centred h above: the floor's radiance is ρ·L·(R/h)².
     let make = |mode| {
         let s = Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.6).unwrap();
-        floor_under(Box::new(s), Some(Arc::new(s)), 2.0, mode)
+        floor_under(raycast_core::Solid::new(s), Some(Arc::new(s)), 2.0, mode)
     };
     strategies_agree("sphere", make, 40_000, 0.5 * 2.0 * 0.36);
 }
@@ -489,7 +489,7 @@ fn strategies_agree_under_a_quad_light() {
         )
         .unwrap();
         assert!(q.normal().y < -0.99);
-        floor_under(Box::new(q), Some(Arc::new(q)), 2.0, mode)
+        floor_under(raycast_core::Solid::new(q), Some(Arc::new(q)), 2.0, mode)
     };
     strategies_agree(
         "quad",
@@ -508,7 +508,12 @@ fn strategies_agree_under_a_disk_light() {
             shape: Disk::new(1.0, 0.0, -1.0, 360.0).unwrap(),
             transform: Transform::rotate(Vec3::X, 90.0).unwrap(),
         };
-        floor_under(Box::new(placed), Some(Arc::new(placed)), 2.0, mode)
+        floor_under(
+            raycast_core::Solid::new(placed),
+            Some(Arc::new(placed)),
+            2.0,
+            mode,
+        )
     };
     strategies_agree("disk", make, 30_000, 0.5 * 2.0 * 0.5);
 }
@@ -519,7 +524,7 @@ fn strategies_agree_under_a_cuboid_light() {
     // light sampling draws on all six.
     let make = |mode| {
         let b = Cuboid::new(Vec3A::new(-1.0, 1.0, -0.8), Vec3A::new(1.0, 1.5, 0.8)).unwrap();
-        floor_under(Box::new(b), Some(Arc::new(b)), 2.0, mode)
+        floor_under(raycast_core::Solid::new(b), Some(Arc::new(b)), 2.0, mode)
     };
     strategies_agree(
         "cuboid",
@@ -548,7 +553,12 @@ fn strategies_agree_under_a_triangle_light() {
         let mesh = raycast_mesh::Mesh::new(data, MeshOptions::default()).unwrap();
         let light = TriangleLight::from_mesh(&mesh, &Transform::IDENTITY, None);
         assert!(mesh.data().indices.len() == 3 && light.area() > 3.19);
-        floor_under(Box::new(mesh), Some(Arc::new(light)), 2.0, mode)
+        floor_under(
+            raycast_core::Solid::new(mesh),
+            Some(Arc::new(light)),
+            2.0,
+            mode,
+        )
     };
     strategies_agree(
         "triangles",
@@ -592,7 +602,12 @@ fn strategies_agree_under_two_lights() {
     let (le, sky, s2) = (2.0f64, 0.5f64, 0.36f64);
     let make = |mode| {
         let s = Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.6).unwrap();
-        let mut w = floor_under(Box::new(s), Some(Arc::new(s)), le as f32, mode);
+        let mut w = floor_under(
+            raycast_core::Solid::new(s),
+            Some(Arc::new(s)),
+            le as f32,
+            mode,
+        );
         w.environment = Some(Environment::Constant(Vec3::splat(sky as f32)));
         w
     };
@@ -664,7 +679,7 @@ fn what_a_mirror_shows_counts_whole_under_every_strategy() {
     let ray = Ray::new(Vec3A::new(0.1, 0.3, 0.0), -Vec3A::Y);
     for mode in [PathMode::Mis, PathMode::NeeOnly, PathMode::BsdfOnly] {
         let s = Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.6).unwrap();
-        let mut lit = floor_under(Box::new(s), Some(Arc::new(s)), 2.0, mode);
+        let mut lit = floor_under(raycast_core::Solid::new(s), Some(Arc::new(s)), 2.0, mode);
         lit.materials[0] = Material::mirror(Vec3::splat(0.9)).unwrap();
         let mut sky = floor_under_sky(Environment::Constant(Vec3::splat(0.5)), mode);
         sky.materials[0] = Material::mirror(Vec3::splat(0.9)).unwrap();
@@ -691,7 +706,12 @@ fn point_and_area_lights_are_sampled_together() {
     let expect = 0.5 * le * 0.36 + 0.5 / PI * i * 0.6 / 6.25;
     for mode in [PathMode::Mis, PathMode::NeeOnly] {
         let s = Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.6).unwrap();
-        let mut w = floor_under(Box::new(s), Some(Arc::new(s)), le as f32, mode);
+        let mut w = floor_under(
+            raycast_core::Solid::new(s),
+            Some(Arc::new(s)),
+            le as f32,
+            mode,
+        );
         w.lights = vec![Light::point(Vec3A::new(2.0, 1.5, 0.0), Vec3::splat(i as f32)).unwrap()];
         let est = at_origin(&w, 40_000);
         assert_estimate(
@@ -729,7 +749,7 @@ fn light_samples_of_zero_density_are_skipped() {
     // nothing (and no infinity from dividing by it).
     let s = Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 0.6).unwrap();
     let w = floor_under(
-        Box::new(s),
+        raycast_core::Solid::new(s),
         Some(Arc::new(ZeroDensity(s))),
         2.0,
         PathMode::NeeOnly,
@@ -749,7 +769,7 @@ fn the_phong_model_is_lit_by_area_lights_as_its_formula_says() {
     // seen, (0.5, 0, 0.2), is off the origin, so a direction taken from the wrong
     // difference of points shows; the ray to it passes the sphere 0.96 from its centre.
     let phong = Material::Phong(Phong::new(Vec3::ZERO, Vec3::splat(0.5), Vec3::ZERO, 1.0).unwrap());
-    let lit = |light: Arc<dyn SampleShape + Send + Sync>, emitter: DynShape| {
+    let lit = |light: Arc<dyn SampleShape + Send + Sync>, emitter: raycast_core::Solid| {
         let mut w = floor_under(emitter, Some(light), 2.0, PathMode::Mis);
         w.materials[0] = phong;
         w.integrator = Integrator::Phong;
@@ -761,7 +781,7 @@ fn the_phong_model_is_lit_by_area_lights_as_its_formula_says() {
         (v, stats)
     };
     let s = Sphere::new(Vec3A::new(0.5, 1.0, 0.2), 0.6).unwrap();
-    let (v, stats) = lit(Arc::new(s), Box::new(s));
+    let (v, stats) = lit(Arc::new(s), raycast_core::Solid::new(s));
     assert_estimate(
         "phong under a sphere",
         mean_se(&v),
@@ -778,8 +798,8 @@ fn the_phong_model_is_lit_by_area_lights_as_its_formula_says() {
     )
     .unwrap();
     assert!(q.normal().y > 0.99);
-    let (v, _) = lit(Arc::new(q), Box::new(q));
+    let (v, _) = lit(Arc::new(q), raycast_core::Solid::new(q));
     assert!(v.iter().all(|&x| x == 0.0), "quad's back");
-    let (v, _) = lit(Arc::new(ZeroDensity(s)), Box::new(s));
+    let (v, _) = lit(Arc::new(ZeroDensity(s)), raycast_core::Solid::new(s));
     assert!(v.iter().all(|&x| x == 0.0), "zero density");
 }

@@ -1,9 +1,10 @@
 //! `raycast-render` owns everything between geometry and pixels: cameras, the film with its
 //! AOV planes, lights, materials, integrators, the tiled (optionally parallel) render loop
 //! and image output (8-bit sRGB PNG; 32-bit float EXR with AOVs behind the `exr` feature).
-//! It depends on `raycast-core` only: geometry arrives as [`raycast_core::Intersect`] objects
-//! behind the [`SceneGeometry`] trait, so it never knows which shapes exist. It never prints;
-//! progress goes to a callback.
+//! It depends on `raycast-core`, and on `raycast-mesh` for the one top level of boxes over
+//! objects ([`ObjectList`] is its `TopLevel`): geometry arrives as
+//! [`raycast_core::Intersect`] objects behind the [`SceneGeometry`] trait, so it never knows
+//! which shapes exist. It never prints; progress goes to a callback.
 //!
 //! # Integrators
 //! `cast` and `normals` are debug views; `phong` shades with the Phong model and shadow
@@ -124,7 +125,7 @@
 //!
 //! let camera = Camera::perspective(Vec3A::new(0.0, 1.0, 5.0), Vec3A::ZERO, Vec3A::Y, 40.0).unwrap();
 //! let mut objects = ObjectList::new();
-//! objects.push(Box::new(Ball));
+//! objects.push(Ball);
 //! let mut world = World::new(camera, objects);
 //! let red = Phong::new(Vec3::ZERO, Vec3::new(0.8, 0.1, 0.1), Vec3::splat(0.3), 40.0).unwrap();
 //! let red = world.add_material(Material::Phong(red));
@@ -158,7 +159,7 @@ mod world;
 pub use camera::{Camera, CameraError, Projection};
 pub use emitter::{AreaLight, EnvMap, Environment, Texture, TextureError};
 pub use film::{Aov, AovSample, Curve, Film, ImageError, ToneMap, Window};
-pub use geometry::{DynShape, ObjectId, ObjectList, SceneGeometry};
+pub use geometry::{ObjectId, ObjectList, SceneGeometry};
 pub use light::{Incident, Light, LightError};
 pub use material::{
     BsdfSample, Material, MaterialError, Phong, fresnel_dielectric, reflect, refract,

@@ -4,7 +4,7 @@
 //! that light sampling can aim at made an area light with the radiance of its material
 //! (stated once), and the integrator picked by the scene files' rule when none is set.
 
-use crate::geometry::{Geometry, Object, Placed};
+use crate::geometry::{Geometry, Kind, Object, Placed};
 use glam::Vec3;
 use raycast_core::{Intersect, SampleShape, Solid, Transform};
 use raycast_mesh::{InstanceSet, Mesh, TriangleLight};
@@ -261,26 +261,25 @@ impl Object {
     /// This object placed by `transform` after its own placement.
     #[must_use]
     pub fn placed(self, transform: Transform) -> Self {
-        match self {
-            Self::Sphere(s) => Self::shape(s, Some(transform)),
-            Self::Quad(q) => Self::shape(*q, Some(transform)),
-            Self::Shape(s) => Self::shape(*s, Some(transform)),
-            Self::PlacedShape(s) => Self::shape(s.shape, Some(transform.then_after(&s.transform))),
-            Self::Mesh(m) => Self::mesh(m, Some(transform)),
-            Self::PlacedMesh(m) => Self::mesh(m.shape, Some(transform.then_after(&m.transform))),
-            Self::Instances(s) => Self::instances(s, Some(transform)),
-            Self::PlacedInstances(s) => {
+        match self.0 {
+            Kind::Sphere(s) => Self::shape(s, Some(transform)),
+            Kind::Shape(s) => Self::shape(*s, Some(transform)),
+            Kind::PlacedShape(s) => Self::shape(s.shape, Some(transform.then_after(&s.transform))),
+            Kind::Mesh(m) => Self::mesh(m, Some(transform)),
+            Kind::PlacedMesh(m) => Self::mesh(m.shape, Some(transform.then_after(&m.transform))),
+            Kind::Instances(s) => Self::instances(s, Some(transform)),
+            Kind::PlacedInstances(s) => {
                 Self::instances(s.shape, Some(transform.then_after(&s.transform)))
             }
-            Self::Other(s) => Self::Other(Solid::new(s.transformed(transform))),
+            Kind::Other(s) => Self(Kind::Other(Solid::new(s.transformed(transform)))),
         }
     }
 
     /// True for the analytic kinds (one primitive, hits without a primitive id).
     const fn is_analytic(&self) -> bool {
         matches!(
-            self,
-            Self::Sphere(_) | Self::Quad(_) | Self::Shape(_) | Self::PlacedShape(_)
+            self.0,
+            Kind::Sphere(_) | Kind::Shape(_) | Kind::PlacedShape(_)
         )
     }
 
@@ -294,16 +293,15 @@ impl Object {
                 transform: *t,
             }) as Arc<dyn SampleShape + Send + Sync>
         };
-        match self {
-            Self::Sphere(s) => Analytic::Sphere(*s).light_sampler(),
-            Self::Quad(q) => Some(Arc::new(**q)),
-            Self::Shape(s) => s.light_sampler(),
-            Self::PlacedShape(s) => (s.shape.light_sampler()).map(|l| placed(l, &s.transform)),
-            Self::Mesh(m) => triangles(&[(m, Transform::IDENTITY, 0)], prims),
-            Self::PlacedMesh(m) => triangles(&[(&m.shape, m.transform, 0)], prims),
-            Self::Instances(s) => triangles(&placements(s, &Transform::IDENTITY), prims),
-            Self::PlacedInstances(s) => triangles(&placements(&s.shape, &s.transform), prims),
-            Self::Other(_) => None,
+        match &self.0 {
+            Kind::Sphere(s) => Analytic::Sphere(*s).light_sampler(),
+            Kind::Shape(s) => s.light_sampler(),
+            Kind::PlacedShape(s) => (s.shape.light_sampler()).map(|l| placed(l, &s.transform)),
+            Kind::Mesh(m) => triangles(&[(m, Transform::IDENTITY, 0)], prims),
+            Kind::PlacedMesh(m) => triangles(&[(&m.shape, m.transform, 0)], prims),
+            Kind::Instances(s) => triangles(&placements(s, &Transform::IDENTITY), prims),
+            Kind::PlacedInstances(s) => triangles(&placements(&s.shape, &s.transform), prims),
+            Kind::Other(_) => None,
         }
     }
 }
@@ -380,21 +378,21 @@ impl From<Arc<InstanceSet>> for Object {
 
 impl From<Solid> for Object {
     fn from(shape: Solid) -> Self {
-        Self::Other(shape)
+        Self(Kind::Other(shape))
     }
 }
 
 #[cfg(feature = "csg")]
 impl From<raycast_csg::Csg<Solid>> for Object {
     fn from(tree: raycast_csg::Csg<Solid>) -> Self {
-        Self::Other(Solid::new(tree))
+        Self(Kind::Other(Solid::new(tree)))
     }
 }
 
 #[cfg(feature = "fluid")]
 impl From<raycast_fluid::Fluid> for Object {
     fn from(fluid: raycast_fluid::Fluid) -> Self {
-        Self::Other(Solid::new(fluid))
+        Self(Kind::Other(Solid::new(fluid)))
     }
 }
 

@@ -34,7 +34,7 @@ impl ShapeSpec for FluidKeys {
         acc: Accuracy,
         xf: Option<Transform>,
     ) -> Result<(Object, Parts), SceneError> {
-        Ok((Object::Other(self.fluid(cx, site, acc, xf)?), Parts::new()))
+        Ok((Object::from(self.fluid(cx, site, acc, xf)?), Parts::new()))
     }
 
     #[cfg(not(feature = "fluid"))]

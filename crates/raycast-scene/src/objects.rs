@@ -88,7 +88,7 @@ pub(crate) fn build(
         ObjectKind::Csg(c) => {
             cx.features.insert("csg");
             let (tree, parts) = crate::csg::build(cx, o, c, transform)?;
-            Ok((Object::Other(tree), parts))
+            Ok((Object::from(tree), parts))
         }
         ObjectKind::Instance(_) => Err(cx.err(
             span_of(o.node, "instance"),
