@@ -444,6 +444,28 @@ mod tests {
         );
     }
 
+    /// A direction of zero density is never drawn: `u.y = 0` is the pole `v = 0`, where a
+    /// row covers no solid angle (`sin θ = 0`), so the draw is refused; every draw made
+    /// elsewhere has a positive density, the one `pdf` gives.
+    #[test]
+    fn map_draws_no_direction_of_zero_density() {
+        let m = map();
+        for ux in [0.0, 0.3, 0.9] {
+            let u = Vec2::new(ux, 0.0);
+            assert_eq!(m.sample(u), None, "{u}");
+            assert_eq!(m.pdf(EnvMap::dir(Vec2::new(ux, 0.0))), 0.0);
+        }
+        for i in 1..64 {
+            let u = Vec2::new((i as f32 * 0.618_034) % 1.0, i as f32 / 64.0);
+            let (d, pdf) = m.sample(u).expect("a draw off the poles");
+            assert!(
+                pdf > 0.0 && pdf == m.pdf(d),
+                "{u}: {pdf} against {}",
+                m.pdf(d)
+            );
+        }
+    }
+
     /// The map's `u` stays in `[0, 1)` on the seam behind `-z` (`atan2` gives exactly π
     /// for the direction `+z`) and elsewhere.
     #[test]
