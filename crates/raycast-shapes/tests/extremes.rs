@@ -402,12 +402,11 @@ fn bad_parameters_are_errors() {
     assert!(Parametric::new(|q| Vec3A::new(q.x, q.y, 0.0), [0.0, nan], [0.0, 1.0]).is_err());
 }
 
-/// `Quadric` with each special shape's matrix gives the same hits and normals.
-#[test]
-fn quadric_agrees_with_each_special_quadric() {
+/// Each special quadric with its `Quadric` matrix (row-major `Q`) and its clipping box.
+#[rustfmt::skip]
+fn special_quadrics() -> Vec<(Analytic, [f32; 16], Aabb)> {
     let b = |lo: Vec3A, hi: Vec3A| Aabb::new(lo, hi);
-    #[rustfmt::skip]
-    let cases: Vec<(Analytic, [f32; 16], Aabb)> = vec![
+    vec![
         // (x − c)² − r², c = (0.25, −0.125, 0.375), r = 1.5.
         (Sphere::new(v(0.25, -0.125, 0.375), 1.5).unwrap().into(),
          [1.0, 0.0, 0.0, -0.25,  0.0, 1.0, 0.0, 0.125,  0.0, 0.0, 1.0, -0.375,  -0.25, 0.125, -0.375, 0.21875 - 2.25],
@@ -432,9 +431,14 @@ fn quadric_agrees_with_each_special_quadric() {
         (Hyperboloid::new(v(1.0, 2.0, 1.0), 2, -2.0, 2.0, 360.0).unwrap().into(),
          [1.0, 0.0, 0.0, 0.0,  0.0, 0.25, 0.0, 0.0,  0.0, 0.0, -1.0, 0.0,  0.0, 0.0, 0.0, 1.0],
          b(v(-1.8, -3.6, -2.0), v(1.8, 3.6, 2.0))),
-    ];
+    ]
+}
+
+/// `Quadric` with each special shape's matrix gives the same hits and normals.
+#[test]
+fn quadric_agrees_with_each_special_quadric() {
     let mut rng = Rng::new(5);
-    for (shape, rows, bounds) in cases {
+    for (shape, rows, bounds) in special_quadrics() {
         let q = Quadric::new(rows, bounds).unwrap();
         let (mut both, mut differ) = (0, 0);
         for _ in 0..4000 {
@@ -472,6 +476,72 @@ fn quadric_agrees_with_each_special_quadric() {
         assert!(
             both > 500 && differ <= 4,
             "{}: {both} agree, {differ} differ",
+            shape.kind()
+        );
+    }
+}
+
+/// `Fast` (the f32 textbook formula, `A`, `H` and `C` in f32) against the f64 roots of
+/// `pᵀQp` written out from the matrix (the testkit's sign-change oracle, bisected to f64
+/// width), for each special quadric's matrix: the linear part `b` enters `H` and `C`
+/// (the offset sphere, cone and paraboloid), the constant `c` enters `C`. Rays from
+/// 4 units around aimed into the box; where the first f64 root in the box crosses at
+/// more than 0.1 of the normal and lies more than 1e-3 inside every face, `Fast` hits
+/// it within 1e-3 of the box's size (the f32 coefficients' rounding moves it by about
+/// 1e-5 there).
+#[test]
+fn fast_quadric_roots_are_the_f64_roots() {
+    let mut rng = Rng::new(23);
+    for (shape, rows, bounds) in special_quadrics() {
+        let q = Quadric::new(rows, bounds)
+            .unwrap()
+            .with_accuracy(Accuracy::Fast);
+        let f = |p: DVec3| {
+            let h = [p.x, p.y, p.z, 1.0];
+            (0..16)
+                .map(|k| f64::from(rows[k]) * h[k / 4] * h[k % 4])
+                .sum::<f64>()
+        };
+        let (lo, hi) = (bounds.min.as_dvec3(), bounds.max.as_dvec3());
+        let size = (hi - lo).max_element();
+        let mut checked = 0;
+        for _ in 0..2000 {
+            let c = bounds.center().as_dvec3();
+            let o = c + 4.0 * DVec3::new(rng.sym(), rng.sym(), rng.sym());
+            let target = lo + DVec3::new(rng.unit(), rng.unit(), rng.unit()) * (hi - lo);
+            let ray = Ray::new(o.as_vec3a(), (target - o).as_vec3a());
+            let (o, d) = raycast_testkit::oracle::ray_f64(&ray);
+            let Some((t0, t1)) =
+                raycast_testkit::oracle::clip_box(lo, hi, &ray, Interval::POSITIVE)
+            else {
+                continue;
+            };
+            let roots = raycast_testkit::oracle::implicit_roots(f, &ray, t0, t1, 1024);
+            let Some(&t_ref) = roots.first() else {
+                continue;
+            };
+            let p = o + t_ref * d;
+            let g = DVec3::new(
+                f(p + DVec3::X * 1e-6) - f(p - DVec3::X * 1e-6),
+                f(p + DVec3::Y * 1e-6) - f(p - DVec3::Y * 1e-6),
+                f(p + DVec3::Z * 1e-6) - f(p - DVec3::Z * 1e-6),
+            );
+            let inland = (p - lo).min_element().min((hi - p).min_element()) > 1e-3 * size;
+            if !(g.normalize().dot(d.normalize()).abs() > 0.1 && inland) {
+                continue;
+            }
+            let hit = q.intersect(&ray, Interval::POSITIVE);
+            let t = hit.map(|h| f64::from(h.t));
+            assert!(
+                t.is_some_and(|t| (t - t_ref).abs() * d.length() <= 1e-3 * size),
+                "{}: Fast t {t:?}, f64 root {t_ref} (ray {ray:?})",
+                shape.kind()
+            );
+            checked += 1;
+        }
+        assert!(
+            checked > 300,
+            "{}: only {checked} rays checked",
             shape.kind()
         );
     }
