@@ -496,12 +496,7 @@ fn fast_quadric_roots_are_the_f64_roots() {
         let q = Quadric::new(rows, bounds)
             .unwrap()
             .with_accuracy(Accuracy::Fast);
-        let f = |p: DVec3| {
-            let h = [p.x, p.y, p.z, 1.0];
-            (0..16)
-                .map(|k| f64::from(rows[k]) * h[k / 4] * h[k % 4])
-                .sum::<f64>()
-        };
+        let f = |p: DVec3| form(&rows, p);
         let (lo, hi) = (bounds.min.as_dvec3(), bounds.max.as_dvec3());
         let size = (hi - lo).max_element();
         let mut checked = 0;
@@ -543,6 +538,93 @@ fn fast_quadric_roots_are_the_f64_roots() {
             checked > 300,
             "{}: only {checked} rays checked",
             shape.kind()
+        );
+    }
+}
+
+/// A ray exactly tangent to an ellipsoid (semi-axes 2, 1, ½: every coefficient exact, so
+/// `H² − AC = 0` to the bit) touches it at one point, listed as an entry and then an exit
+/// at the same `t`: whether `f` is negative between the two roots decides that (the
+/// gradient there is perpendicular to the ray, and its sign tells nothing).
+#[test]
+fn a_tangent_touch_enters_and_leaves_at_once() {
+    let e = Ellipsoid::new(v(2.0, 1.0, 0.5)).unwrap();
+    for (o, d) in [
+        (v(-8.0, 1.0, 0.0), Vec3A::X),
+        (v(0.0, -1.0, 6.0), -Vec3A::Z),
+        (v(2.0, -4.0, 0.0), Vec3A::Y),
+        (v(0.0, 5.0, 0.5), -Vec3A::Y),
+    ] {
+        for acc in [Accuracy::Robust, Accuracy::Exact] {
+            let mut xs = raycast_core::Crossings::new();
+            e.with_accuracy(acc)
+                .crossings(&Ray::new(o, d), Interval::POSITIVE, &mut xs)
+                .unwrap();
+            let got: Vec<(f32, bool)> = xs.iter().map(|x| (x.hit.t, x.entering)).collect();
+            let t = (o.dot(-d)) / d.length_squared();
+            assert_eq!(
+                got,
+                [(t, true), (t, false)],
+                "{acc:?}: ray from {o} along {d}"
+            );
+        }
+    }
+}
+
+/// `Quadric::value` is `pᵀQp` of its matrix, written out term by term.
+#[test]
+fn quadric_value_is_the_form_of_its_matrix() {
+    let mut rng = Rng::new(29);
+    for (shape, rows, bounds) in special_quadrics() {
+        let q = Quadric::new(rows, bounds).unwrap();
+        for _ in 0..200 {
+            let p = v(rng.sym() as f32, rng.sym() as f32, rng.sym() as f32) * 3.0;
+            let (want, got) = (form(&rows, p.as_dvec3()), q.value(p));
+            assert!(
+                (got - want).abs() <= 1e-12 * (1.0 + p.as_dvec3().length_squared()),
+                "{}: value {got} at {p}, pᵀQp = {want}",
+                shape.kind()
+            );
+        }
+    }
+}
+
+/// `pᵀQp` for homogeneous `p = (x, y, z, 1)` and row-major `Q`, term by term in f64.
+fn form(rows: &[f32; 16], p: DVec3) -> f64 {
+    let h = [p.x, p.y, p.z, 1.0];
+    (0..16)
+        .map(|k| f64::from(rows[k]) * h[k / 4] * h[k % 4])
+        .sum()
+}
+
+/// From points within 1e-4 of an `Ellipsoid` ball's centre (a camera inside a dome),
+/// `Exact` leaves through the far root `t_c + √(r² − l²)/|d|` within the sphere module's
+/// bound. Its Newton step is taken at `o + t·d` itself: the reflected point `o − t·d` lies
+/// within twice the offset of the sphere too, and a step from there (small enough to be
+/// taken) moves `t` by about that much.
+#[test]
+fn exact_ball_seen_from_near_its_centre() {
+    let mut rng = Rng::new(13);
+    let s = Ellipsoid::new(Vec3A::ONE)
+        .unwrap()
+        .with_accuracy(Accuracy::Exact);
+    for _ in 0..2000 {
+        let o = DVec3::new(rng.sym(), rng.sym(), rng.sym()) * 1e-4;
+        let d = DVec3::new(rng.sym(), rng.sym(), rng.sym());
+        let ray = Ray::new(o.as_vec3a(), d.as_vec3a());
+        let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+        let tc = -o.dot(d) / d.length_squared();
+        let l = (o + tc * d).length();
+        let t_ref = tc + ((1.0 - l) * (1.0 + l)).sqrt() / d.length();
+        let hit = s
+            .intersect(&ray, Interval::POSITIVE)
+            .expect("a ray from inside leaves");
+        let bound =
+            f64::from(MACHINE_EPSILON) * t_ref + gamma_f64(16) * (o.length() + 1.0) / d.length();
+        assert!(
+            (f64::from(hit.t) - t_ref).abs() <= bound,
+            "t {} vs {t_ref} (bound {bound:e}, ray {ray:?})",
+            hit.t
         );
     }
 }
