@@ -545,7 +545,8 @@ fn fast_quadric_roots_are_the_f64_roots() {
 /// A ray exactly tangent to an ellipsoid (semi-axes 2, 1, ½: every coefficient exact, so
 /// `H² − AC = 0` to the bit) touches it at one point, listed as an entry and then an exit
 /// at the same `t`: whether `f` is negative between the two roots decides that (the
-/// gradient there is perpendicular to the ray, and its sign tells nothing).
+/// gradient there is perpendicular to the ray, and its sign tells nothing), for a long
+/// direction as for a short one.
 #[test]
 fn a_tangent_touch_enters_and_leaves_at_once() {
     let e = Ellipsoid::new(v(2.0, 1.0, 0.5)).unwrap();
@@ -554,6 +555,9 @@ fn a_tangent_touch_enters_and_leaves_at_once() {
         (v(0.0, -1.0, 6.0), -Vec3A::Z),
         (v(2.0, -4.0, 0.0), Vec3A::Y),
         (v(0.0, 5.0, 0.5), -Vec3A::Y),
+        // A short direction: `A = 2⁻²²` is tiny, but so is `dᵀ|M|d`, whose 1e-12 sets the
+        // margin below which the sign of `A` counts as lost.
+        (v(-8.0, 1.0, 0.0), Vec3A::X / 1024.0),
     ] {
         for acc in [Accuracy::Robust, Accuracy::Exact] {
             let mut xs = raycast_core::Crossings::new();
