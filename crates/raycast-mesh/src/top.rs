@@ -8,7 +8,9 @@
 //! [`parts`](Intersect::parts), so a hit's `part` says which item it came from and the
 //! item's own part within it. An item whose box is not finite (a plane) is unbounded: it
 //! stays in the tree with an empty box, which no ray enters, so that the tree's primitive
-//! `i` is item `i`, and is tested on every ray from a list of its own.
+//! `i` is item `i`, and is tested on every ray from a list of its own. A top level of one
+//! bounded item (a scene of one mesh) hands every ray to that item, which culls by its own
+//! box: the tree would repeat that test (BENCHMARKS.md, "The scene compiler", has the cost).
 
 use glam::Vec3A;
 use raycast_core::{
@@ -34,6 +36,11 @@ pub struct TopLevel<T> {
     bvh: Bvh,
     /// The union of every item's box (infinite when there is an unbounded item).
     bounds: Aabb,
+    /// `Some(0)` when the one item is all there is and it is bounded (a scene of one
+    /// mesh): queries hand the ray to it at once. Invariant (set with the unbounded list):
+    /// every [`Intersect`] misses outside its bounds, so the tree over one box would only
+    /// repeat the item's own culling; the tree is then never walked.
+    lone: Option<usize>,
     config: BuildConfig,
 }
 
@@ -45,6 +52,7 @@ impl<T> Default for TopLevel<T> {
             unbounded: Vec::new(),
             bvh: Bvh::build(&[], &Self::CONFIG),
             bounds: Aabb::EMPTY,
+            lone: None,
             config: Self::CONFIG,
         }
     }
@@ -142,6 +150,7 @@ impl<T: Intersect> TopLevel<T> {
             unbounded: Vec::new(),
             bvh: Bvh::build(&tree, config),
             bounds: Aabb::EMPTY,
+            lone: None,
             config: *config,
         };
         top.index(&boxes)?;
@@ -156,6 +165,7 @@ impl<T: Intersect> TopLevel<T> {
             .map(|(k, _)| k as u32)
             .collect();
         self.bounds = boxes.iter().fold(Aabb::EMPTY, |a, &b| a.union(b));
+        self.lone = (self.items.len() == 1 && self.unbounded.is_empty()).then_some(0);
         Ok(())
     }
 
@@ -184,6 +194,9 @@ impl<T: Intersect> TopLevel<T> {
     /// [`Intersect::intersect`] does).
     #[inline]
     pub fn closest(&self, ray: &Ray, mut range: Interval) -> Option<(usize, Hit)> {
+        if let Some(k) = self.lone {
+            return self.items[k].intersect(ray, range).map(|h| (k, h));
+        }
         let mut best = None;
         for &k in &self.unbounded {
             if let Some(h) = self.items[k as usize].intersect(ray, range) {
@@ -203,6 +216,9 @@ impl<T: Intersect> TopLevel<T> {
     /// True when some item is hit in `range` (stops at the first).
     #[inline]
     pub fn any(&self, ray: &Ray, range: Interval) -> bool {
+        if let Some(k) = self.lone {
+            return self.items[k].intersect_any(ray, range);
+        }
         (self.unbounded.iter()).any(|&k| self.items[k as usize].intersect_any(ray, range))
             || (self.bvh).any(ray, range, |i, r| {
                 self.items[i as usize].intersect_any(ray, r)

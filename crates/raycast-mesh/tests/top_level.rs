@@ -242,3 +242,28 @@ fn crossings_of_overlapping_items_merge_and_name_their_item() {
         "{got:?}"
     );
 }
+
+#[test]
+fn one_item_answers_as_itself_and_follows_its_moves() {
+    let at = Vec3A::new(1.0, 2.0, 0.0);
+    let mut top = TopLevel::new(vec![tri(at, 0.5)]).unwrap();
+    let item = top.items()[0];
+    for c in [at, at + Vec3A::new(0.3, 0.2, 0.0), at + Vec3A::X] {
+        let ray = down_onto(c);
+        let want = item.intersect(&ray, Interval::POSITIVE).map(|h| h.t);
+        assert_eq!(
+            top.closest(&ray, Interval::POSITIVE).map(|(k, h)| (k, h.t)),
+            want.map(|t| (0, t))
+        );
+        assert_eq!(top.any(&ray, Interval::POSITIVE), want.is_some());
+    }
+    let to = Vec3A::new(-4.0, 0.0, 3.0);
+    top.modify(|items| items[0] = tri(to, 0.5)).unwrap();
+    assert_eq!(
+        top.closest(&down_onto(to), Interval::POSITIVE)
+            .map(|(k, h)| (k, h.t)),
+        Some((0, 10.0))
+    );
+    assert!(!top.any(&down_onto(at), Interval::POSITIVE));
+    assert_eq!(top.bounds(), top.items()[0].bounds());
+}

@@ -40,16 +40,16 @@ impl std::fmt::Display for Component {
     }
 }
 
-/// One compiled object. Spheres are stored by value and meshes by shared handle, so the
-/// common case of a large scene (many spheres, or instances of one file) stays small: 56
-/// bytes an entry, against 296 for a boxed [`Analytic`]. Other analytic shapes and
+/// One compiled object. Spheres are stored by value (a 48-byte [`Sphere`] in the entry,
+/// against a box of a 240-byte [`Analytic`]) and meshes by shared handle, so the common
+/// case of a large scene (many spheres, or instances of one file) stays small. Other analytic shapes and
 /// transformed objects are boxed once at compile time; CSG trees and fluids, which have
 /// structures of their own, are trait objects.
 pub enum Object {
     /// A sphere in world space, by value: [`Object::shape`] puts every sphere without a
     /// transform here, never in [`Object::Shape`]. Through `Shape` a sphere costs a box to
-    /// follow and the `Analytic` dispatch out of line: 15 % more instructions a ray on 100
-    /// spheres, 2.5 % on 10,000 (BENCHMARKS.md, "The scene compiler").
+    /// follow and the `Analytic` dispatch out of line: 2.4 % more instructions a ray on
+    /// 10,000 spheres (BENCHMARKS.md, "The scene compiler").
     Sphere(Sphere),
     /// Another analytic shape in world space.
     Shape(Box<Analytic>),
@@ -134,9 +134,8 @@ impl Object {
 }
 
 // The per-ray methods always inlined: the top level's walk calls them for every object it
-// reaches, and left to the inliner the seven-way dispatch stays out of line there, a call
-// that cost 100 spheres 12 % and one mesh 20 % more instructions a ray (BENCHMARKS.md, "The
-// scene compiler").
+// reaches, and left to the inliner the eight-way dispatch stays out of line there (callgrind
+// shows it as a function of its own, called once per object the walk reaches).
 raycast_core::intersect_by_dispatch!(Object, dispatch, #[inline(always)]);
 
 /// One entry of the top level: an object, the id of the scene object it belongs to, and,
@@ -386,7 +385,10 @@ impl Geometry {
 // direction, or a zero direction: `Ray::is_valid`) on its own, so the queries below do
 // not test the ray again; `invalid_rays_miss_every_object_kind` checks each kind.
 impl SceneGeometry for Geometry {
-    #[inline]
+    // Always inlined into the caller's loop (the integrator, a bench), so that a ray that
+    // misses costs no call frame: out of line, the frame cost a scene of one mesh 16 % more
+    // instructions a ray (BENCHMARKS.md, "The scene compiler").
+    #[inline(always)]
     fn closest(&self, ray: &Ray, range: Interval) -> Option<(SurfaceHit, ObjectId)> {
         let (k, hit) = self.top.closest(ray, range)?;
         let p = &self.entries()[k];

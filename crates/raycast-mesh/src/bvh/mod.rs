@@ -98,7 +98,8 @@ pub struct Bvh {
     /// push one, and the walk is the root's test and its leaves, with no stack.
     flat: bool,
     /// The slab kernels the queries run, chosen once when the tree is built: the proof that
-    /// the CPU has AVX2, or `None` for the portable kernels.
+    /// the CPU has AVX2, or `None` for the portable kernels (always for a lone leaf, whose
+    /// walk tests no node).
     simd: Option<Avx2>,
     /// Leaf slot → the caller's primitive index.
     slots: Vec<u32>,
@@ -349,6 +350,13 @@ impl Bvh {
             Nodes::Wide(n) => flat(&n[0]),
             Nodes::WideQ(n) => flat(&n[0]),
         };
+        if self.lone_leaf.is_some() {
+            // The walk of a lone leaf runs no node kernel (the root-box test is the same
+            // in both), so it takes the portable one, which the queries compile into their
+            // caller: a ray pays no call into a function of its own (a top level over one
+            // mesh, a mesh of a few triangles).
+            self.simd = None;
+        }
     }
 
     /// The slab kernels its queries run, chosen when the tree was built: `Some` (the proof

@@ -88,41 +88,13 @@ impl Bvh {
     /// shrinks as hits are found). The walk runs the eight-lane AVX2 slab kernel where the
     /// tree was built on a CPU that has it ([`Bvh::simd`]; bit-identical to the portable
     /// one; `test` is compiled into it).
-    ///
-    /// A tree whose root holds one leaf (a top level over one object) is queried here, in
-    /// the caller's frame: the root-box test (`Bvh::entry_ray`), then that leaf, as the
-    /// walk would (the invariant of `Bvh::lone_leaf`), with no call into the walk.
-    #[inline]
     pub fn closest(
         &self,
         ray: &Ray,
         range: Interval,
-        mut test: impl FnMut(u32, Interval) -> Option<Hit>,
+        test: impl FnMut(u32, Interval) -> Option<Hit>,
     ) -> Option<Hit> {
-        if let Some((first, count)) = self.lone_leaf {
-            self.entry(ray, range)?;
-            let mut best: Option<Hit> = None;
-            for s in first..first + count {
-                let t_max = best.map_or(range.max, |h| h.t);
-                if let Some(h) = test(self.slots[s as usize], Interval::new(range.min, t_max))
-                    && h.t <= t_max
-                {
-                    best = Some(h);
-                }
-            }
-            return best;
-        }
         dispatch!(self.simd, |s| self.closest_with(s, ray, range, test))
-    }
-
-    /// `Some` when `ray` (origin and direction finite) enters the root's box in `range`:
-    /// the first step of every walk ([`Bvh::traverse`]).
-    #[inline(always)]
-    fn entry(&self, ray: &Ray, range: Interval) -> Option<SlabRay> {
-        if !(ray.origin.is_finite() && ray.dir.is_finite()) {
-            return None;
-        }
-        self.entry_ray(ray.origin, ray.inv_dir(), range)
     }
 
     /// [`Bvh::closest`] with the kernels of `simd`.
@@ -157,19 +129,7 @@ impl Bvh {
 
     /// True when `test(i, range)` holds for some primitive; stops at the first one. AVX2
     /// where the tree was built on a CPU that has it, as [`Bvh::closest`].
-    /// A tree whose root holds one leaf is queried in the caller's frame, as by
-    /// [`Bvh::closest`].
-    #[inline]
-    pub fn any(
-        &self,
-        ray: &Ray,
-        range: Interval,
-        mut test: impl FnMut(u32, Interval) -> bool,
-    ) -> bool {
-        if let Some((first, count)) = self.lone_leaf {
-            return self.entry(ray, range).is_some()
-                && (first..first + count).any(|s| test(self.slots[s as usize], range));
-        }
+    pub fn any(&self, ray: &Ray, range: Interval, test: impl FnMut(u32, Interval) -> bool) -> bool {
         dispatch!(self.simd, |s| self.any_with(s, ray, range, test))
     }
 
