@@ -632,3 +632,49 @@ fn exact_ball_seen_from_near_its_centre() {
         );
     }
 }
+
+/// Exact's Newton step is taken at the ray's own point `o + t·d`: rays built so that a point
+/// computed any other way from `o`, `t` and `d` (`o ⊙ t·d`, `o + t + d`, `o + t / d`,
+/// component by component) lies 10⁻⁵ off the ball, where a step from it would be small
+/// enough to be taken and would move `t` by about 10⁻⁵, two orders above the bound the true
+/// root keeps.
+#[test]
+fn exact_steps_from_the_rays_own_point() {
+    let u = DVec3::ONE / 3f64.sqrt();
+    let eta = 1e-5;
+    // Each ray meets the ball at `q = u` at t = 1/2 (the first two cases) or at (5, 0, 0).
+    let t = 0.5;
+    // o + t + d = (1 + η)·u with o = u − t·d: d = 2η·u − 1.
+    let plus = 2.0 * eta * u - DVec3::ONE;
+    // o + t / d = (1 + η)·u: d_i² + 2η·u_i·d_i − 1 = 0 per component.
+    let over = (eta * eta * u * u + 1.0).powf(0.5) - eta * u;
+    // o_x·(t·d_x) = 5(1 + η) with o_x + t·d_x = 5, along x.
+    let root = (5.0 - (25.0 - 20.0 * (1.0 + eta)).sqrt()) / 2.0;
+    let cases = [
+        (1.0, u - t * plus, plus),
+        (1.0, u - t * over, over),
+        (5.0, DVec3::new(root, 0.0, 0.0), DVec3::X),
+    ];
+    for (r, o, d) in cases {
+        let s = Ellipsoid::new(Vec3A::splat(r as f32))
+            .unwrap()
+            .with_accuracy(Accuracy::Exact);
+        let ray = Ray::new(o.as_vec3a(), d.as_vec3a());
+        let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+        // The first root at t > 0 (the near one from outside, the far one from inside).
+        let tc = -o.dot(d) / d.length_squared();
+        let l = (o + tc * d).length();
+        let w = ((r - l) * (r + l)).sqrt() / d.length();
+        let t_ref = if tc - w > 0.0 { tc - w } else { tc + w };
+        let hit = s
+            .intersect(&ray, Interval::POSITIVE)
+            .expect("the ray meets the ball");
+        let bound =
+            f64::from(MACHINE_EPSILON) * t_ref + gamma_f64(16) * (o.length() + r) / d.length();
+        assert!(
+            (f64::from(hit.t) - t_ref).abs() <= bound,
+            "t {} vs {t_ref} (bound {bound:e}, ray {ray:?})",
+            hit.t
+        );
+    }
+}
