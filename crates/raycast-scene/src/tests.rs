@@ -1269,6 +1269,7 @@ fn render_accuracy_is_the_default_and_an_override_replaces_it() {
 
 /// A ray that hits `object`: from outside its box toward points of a grid over the box
 /// (a plane, unbounded, is crossed by a vertical or horizontal ray near the origin).
+#[cfg(all(feature = "obj", feature = "csg", feature = "fluid"))]
 fn hitting_ray(object: &crate::geometry::Object) -> raycast_core::Ray {
     use raycast_core::{Intersect, Interval, Ray, glam::Vec3A};
     let b = object.bounds();
@@ -1296,6 +1297,7 @@ fn hitting_ray(object: &crate::geometry::Object) -> raycast_core::Ray {
 
 /// `r` made invalid each way `Ray::is_valid` rejects: a NaN or infinite origin or
 /// direction, a zero direction.
+#[cfg(all(feature = "obj", feature = "csg", feature = "fluid"))]
 fn invalid_rays(r: &raycast_core::Ray) -> Vec<raycast_core::Ray> {
     use raycast_core::{Ray, glam::Vec3A};
     let (o, d) = (r.origin, r.dir);
