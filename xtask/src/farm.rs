@@ -170,7 +170,9 @@ impl Cluster {
     /// Waits for jobs `ids` to leave the queue; fails at once when one can never run.
     fn wait_jobs(&mut self, ids: &[&str]) -> Result<()> {
         let list = ids.join(",");
-        self.wait_for(&format!("jobs {list}"), Duration::from_secs(100), |c| {
+        // Slurm starts an array's tasks a scheduling pass apart (a few seconds each on one
+        // node), so sixteen tasks and their merge may take well over a minute.
+        self.wait_for(&format!("jobs {list}"), Duration::from_secs(400), |c| {
             // A controller busy on a loaded machine may time out a query: ask again.
             let Ok(queue) = c.run("squeue", &["-h", "-j", &list, "-o", "%i %T %r"]) else {
                 return Ok(false);
