@@ -278,16 +278,21 @@ mod tests {
         assert!(l.incident(&hit_at(Vec3A::new(0.0, 2.0, 0.0))).is_none());
     }
 
-    #[test]
-    fn spot_light_fades_at_its_cone() {
-        let l = Light::spot(
+    /// A spot light 2 above the origin shining down, intensity 8, cone 30°, falloff 10°.
+    fn spot_30_10() -> Light {
+        Light::spot(
             Vec3A::new(0.0, 2.0, 0.0),
             -Vec3A::Y,
             Vec3::splat(8.0),
             30.0,
             10.0,
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    #[test]
+    fn spot_light_fades_at_its_cone() {
+        let l = spot_30_10();
         // On the axis: a point light.
         assert_eq!(
             l.incident(&hit_at(Vec3A::ZERO)).unwrap().li,
@@ -335,14 +340,7 @@ mod tests {
     fn spot_light_scales_by_the_smoothstep_of_its_band() {
         // Cone 30°, falloff 10°: full intensity inside 20°, none past 30°, and in between
         // t²(3 − 2t) with t = (cos θ − cos 30°)/(cos 20° − cos 30°) (pbrt-v4 §12.1.2), in f64.
-        let l = Light::spot(
-            Vec3A::new(0.0, 2.0, 0.0),
-            -Vec3A::Y,
-            Vec3::splat(8.0),
-            30.0,
-            10.0,
-        )
-        .unwrap();
+        let l = spot_30_10();
         let cos = |deg: f64| deg.to_radians().cos();
         for deg in [10.0f64, 21.0, 25.0, 29.0] {
             let p = Vec3A::new(2.0 * deg.to_radians().tan() as f32, 0.0, 0.0);

@@ -288,10 +288,7 @@ impl<G: SceneGeometry> World<G> {
     #[inline]
     #[must_use]
     pub fn material(&self, id: ObjectId) -> &Material {
-        self.object_materials
-            .get(id.0 as usize)
-            .and_then(|&m| self.materials.get(m as usize))
-            .unwrap_or(&Material::DEFAULT)
+        self.material_at(id, NO_PRIM)
     }
 
     /// The material of primitive `prim` of object `id` (see [`World::material_id`]).

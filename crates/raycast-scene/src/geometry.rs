@@ -6,10 +6,11 @@
 //! sees it only as a [`SceneGeometry`].
 
 use raycast_core::{Aabb, Crossings, CrossingsError, Hit, Intersect, Interval, NO_PRIM, Ray};
-use raycast_core::{Solid, SurfaceHit, Transform, Transformed};
-use raycast_mesh::{BuildConfig, InstanceSet, Mesh, TopLevel};
+use raycast_core::{SampleShape, Solid, SurfaceHit, Transform, Transformed};
+use raycast_mesh::{BuildConfig, InstanceSet, Mesh, TopLevel, TriangleLight};
 use raycast_render::{ObjectId, SceneGeometry};
 use raycast_shapes::{Analytic, Sphere};
+use std::ops::Range;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -418,5 +419,147 @@ impl SceneGeometry for Geometry {
 
     fn bounds(&self) -> (Aabb, usize) {
         (self.top.bounded_bounds(), self.top.unbounded().len())
+    }
+}
+
+impl Object {
+    /// This object placed by `transform` after its own placement.
+    #[must_use]
+    pub fn placed(self, transform: Transform) -> Self {
+        match self.0 {
+            Kind::Sphere(s) => Self::shape(s, Some(transform)),
+            Kind::Shape(s) => Self::shape(*s, Some(transform)),
+            Kind::PlacedShape(s) => Self::shape(s.shape, Some(transform.then_after(&s.transform))),
+            Kind::Mesh(m) => Self::mesh(m, Some(transform)),
+            Kind::PlacedMesh(m) => Self::mesh(m.shape, Some(transform.then_after(&m.transform))),
+            Kind::Instances(s) => Self::instances(s, Some(transform)),
+            Kind::PlacedInstances(s) => {
+                Self::instances(s.shape, Some(transform.then_after(&s.transform)))
+            }
+            Kind::Other(s) => Self(Kind::Other(Solid::new(s.transformed(transform)))),
+        }
+    }
+
+    /// True for the analytic kinds (one primitive, hits without a primitive id).
+    pub(crate) const fn is_analytic(&self) -> bool {
+        matches!(
+            self.0,
+            Kind::Sphere(_) | Kind::Shape(_) | Kind::PlacedShape(_)
+        )
+    }
+
+    /// What light sampling aims at for primitives `prims` of this object (in world space),
+    /// when its kind can be sampled: see [`Analytic::light_sampler`] for the analytic
+    /// kinds; a mesh's triangles `prims`; none for CSG trees and fluids.
+    pub(crate) fn light_sampler(
+        &self,
+        prims: Range<u32>,
+    ) -> Option<Arc<dyn SampleShape + Send + Sync>> {
+        let placed = |shape: Arc<dyn SampleShape + Send + Sync>, t: &Transform| {
+            Arc::new(raycast_core::Transformed {
+                shape,
+                transform: *t,
+            }) as Arc<dyn SampleShape + Send + Sync>
+        };
+        match &self.0 {
+            Kind::Sphere(s) => Analytic::Sphere(*s).light_sampler(),
+            Kind::Shape(s) => s.light_sampler(),
+            Kind::PlacedShape(s) => (s.shape.light_sampler()).map(|l| placed(l, &s.transform)),
+            Kind::Mesh(m) => triangles(&[(m, Transform::IDENTITY, 0)], prims),
+            Kind::PlacedMesh(m) => triangles(&[(&m.shape, m.transform, 0)], prims),
+            Kind::Instances(s) => triangles(&placements(s, &Transform::IDENTITY), prims),
+            Kind::PlacedInstances(s) => triangles(&placements(&s.shape, &s.transform), prims),
+            Kind::Other(_) => None,
+        }
+    }
+}
+
+/// The placements of `set` after `outer`: each mesh, its world transform, its first
+/// primitive id.
+fn placements<'s>(set: &'s InstanceSet, outer: &Transform) -> Vec<(&'s Arc<Mesh>, Transform, u32)> {
+    (set.instances().iter().enumerate())
+        .map(|(i, inst)| {
+            let mesh = &set.meshes()[inst.mesh];
+            (mesh, outer.then_after(&inst.transform), set.first_prim(i))
+        })
+        .collect()
+}
+
+/// The triangles `prims` of `meshes` (each placed, numbered on from its first primitive)
+/// as one light.
+fn triangles(
+    meshes: &[(&Arc<Mesh>, Transform, u32)],
+    prims: Range<u32>,
+) -> Option<Arc<dyn SampleShape + Send + Sync>> {
+    let mut tris = Vec::new();
+    for &(mesh, transform, first) in meshes {
+        let n = u32::try_from(mesh.triangle_count()).unwrap_or(u32::MAX);
+        let (lo, hi) = (
+            prims.start.max(first),
+            prims.end.min(first.saturating_add(n)),
+        );
+        if lo >= hi {
+            continue;
+        }
+        let local: Vec<u32> = (lo - first..hi - first).collect();
+        let whole = local.len() == n as usize;
+        let light = TriangleLight::from_mesh(mesh, &transform, (!whole).then_some(&local[..]));
+        tris.extend_from_slice(light.triangles());
+    }
+    (!tris.is_empty()).then(|| Arc::new(TriangleLight::new(tris)) as _)
+}
+
+impl From<Analytic> for Object {
+    fn from(shape: Analytic) -> Self {
+        Self::shape(shape, None)
+    }
+}
+
+macro_rules! object_from_shape {
+    ($($kind:ident),*) => {$(
+        impl From<raycast_shapes::$kind> for Object {
+            fn from(shape: raycast_shapes::$kind) -> Self {
+                Self::shape(shape, None)
+            }
+        }
+    )*};
+}
+raycast_shapes::with_analytic_kinds!(object_from_shape);
+
+impl From<Arc<Mesh>> for Object {
+    fn from(mesh: Arc<Mesh>) -> Self {
+        Self::mesh(mesh, None)
+    }
+}
+
+impl From<Mesh> for Object {
+    fn from(mesh: Mesh) -> Self {
+        Self::mesh(Arc::new(mesh), None)
+    }
+}
+
+impl From<Arc<InstanceSet>> for Object {
+    fn from(set: Arc<InstanceSet>) -> Self {
+        Self::instances(set, None)
+    }
+}
+
+impl From<Solid> for Object {
+    fn from(shape: Solid) -> Self {
+        Self(Kind::Other(shape))
+    }
+}
+
+#[cfg(feature = "csg")]
+impl From<raycast_csg::Csg<Solid>> for Object {
+    fn from(tree: raycast_csg::Csg<Solid>) -> Self {
+        Self(Kind::Other(Solid::new(tree)))
+    }
+}
+
+#[cfg(feature = "fluid")]
+impl From<raycast_fluid::Fluid> for Object {
+    fn from(fluid: raycast_fluid::Fluid) -> Self {
+        Self(Kind::Other(Solid::new(fluid)))
     }
 }
