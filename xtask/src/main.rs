@@ -114,6 +114,7 @@ fn cargo(args: &[&str]) -> Result<()> {
 /// `cargo args` with the extra environment variables `env`.
 fn cargo_with(args: &[&str], env: &[(&str, &str)]) -> Result<()> {
     eprintln!("==> cargo {}", args.join(" "));
+    let start = std::time::Instant::now();
     let seed = std::env::var("PROPTEST_RNG_SEED").unwrap_or_else(|_| PROPTEST_SEED.into());
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .args(args)
@@ -121,6 +122,7 @@ fn cargo_with(args: &[&str], env: &[(&str, &str)]) -> Result<()> {
         .envs(env.iter().copied())
         .status()
         .with_context(|| format!("running cargo {}", args.join(" ")))?;
+    eprintln!("<== {:.1} s", start.elapsed().as_secs_f64());
     if !status.success() {
         bail!("step failed: cargo {}", args.join(" "));
     }
@@ -140,7 +142,9 @@ fn ci() -> Result<()> {
     // The many-machines test runs GNU parallel from the system.
     farm::ensure_packages(&[("parallel", &["parallel"])])?;
     cargo(&["test", "--workspace"])?;
+    let farm = std::time::Instant::now();
     farm::slurm(&workspace_root())?;
+    eprintln!("<== farm {:.1} s", farm.elapsed().as_secs_f64());
     // Each geometry crate must build alone, without optional features: a user who only
     // wants ray/sphere tests compiles none of the loaders, image writers or threads.
     for krate in [
