@@ -54,6 +54,17 @@ fn rays(eye: Vec3A, target: Vec3A) -> Vec<Ray> {
     cam.rays().collect()
 }
 
+/// The structure a ray is traced against, hidden from the optimiser afresh for every ray.
+/// A renderer's loop does more between two queries than the compiler can see through, so
+/// it pays each query's dispatch on the kind of what it traces per ray; in a bench loop of
+/// nothing but queries, LLVM proves the structure the same on every iteration and hoists
+/// that dispatch out of the loop (loop unswitching), which measures a query no renderer
+/// runs. Every bench here passes its structure through this, scene and direct alike.
+#[inline(always)]
+fn opaque<T>(x: T) -> T {
+    black_box(x)
+}
+
 /// Sums what a renderer reads of each closest hit, so nothing is optimised away.
 fn trace(rays: &[Ray], mut closest: impl FnMut(&Ray) -> Option<SurfaceHit>) -> f32 {
     rays.iter()
@@ -72,7 +83,7 @@ fn benches(c: &mut Criterion) {
         let scene = Scene::parse(&scene_text(&balls), "spheres", dir).unwrap();
         let geometry: &Geometry = &scene.world.geometry;
         g.bench_with_input(BenchmarkId::new("scene", n), &rs, |b, rs| {
-            b.iter(|| trace(rs, |r| geometry.closest(r, Interval::POSITIVE).map(|h| h.0)))
+            b.iter(|| trace(rs, |r| opaque(geometry).closest(r, Interval::POSITIVE).map(|h| h.0)))
         });
         let kernels: Vec<Sphere> = balls
             .iter()
@@ -83,6 +94,7 @@ fn benches(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("hand", n), &rs, |b, rs| {
             b.iter(|| {
                 trace(rs, |r| {
+                    let (bvh, kernels) = opaque((&bvh, &kernels));
                     let mut which = 0;
                     let hit = bvh.closest(r, Interval::POSITIVE, |i, range| {
                         let h = kernels[i as usize].intersect(r, range)?;
@@ -113,7 +125,7 @@ fn benches(c: &mut Criterion) {
     g.bench_function("scene", |b| {
         b.iter(|| {
             trace(&rs, |r| {
-                geometry.closest(r, Interval::POSITIVE).map(|h| h.0)
+                opaque(geometry).closest(r, Interval::POSITIVE).map(|h| h.0)
             })
         })
     });
@@ -122,6 +134,7 @@ fn benches(c: &mut Criterion) {
     g.bench_function("mesh", |b| {
         b.iter(|| {
             trace(&rs, |r| {
+                let mesh = opaque(&mesh);
                 let h = mesh.intersect(r, Interval::POSITIVE)?;
                 Some(mesh.surface(r, &h))
             })
