@@ -131,6 +131,14 @@ impl Camera {
         )
     }
 
+    /// The same camera with its image mirrored left to right: `u` negated, so the image's
+    /// x axis runs along `up × view` instead of `view × up` (pbrt's left-handed camera
+    /// space, pbrt-v4 `LookAt`).
+    #[must_use]
+    pub fn mirrored(self) -> Self {
+        Self { u: -self.u, ..self }
+    }
+
     /// The projection.
     #[inline]
     #[must_use]

@@ -46,6 +46,13 @@ pub(crate) fn camera(cx: &Ctx<'_>, c: &Spanned<CameraDesc>) -> Result<Camera, Sc
             Camera::orthographic(eye, look_at, up, h)
         }
     };
+    let cam = cam.map(|c| {
+        if d.mirror_x == Some(true) {
+            c.mirrored()
+        } else {
+            c
+        }
+    });
     cam.map_err(|e| {
         let (span, key, problem) = match e {
             CameraError::NoViewDirection => (

@@ -30,6 +30,7 @@ pub(crate) const SHAPES: &[Kind] = &[
     Kind::of::<crate::shapes::ParametricKeys>("parametric"),
     Kind::of::<crate::shapes::PlaneKeys>("plane"),
     Kind::of::<crate::mesh::MeshKeys>("mesh"),
+    Kind::of::<crate::triangles::TrianglesKeys>("triangles"),
     Kind::of::<crate::fluid::FluidKeys>("fluid"),
 ];
 
@@ -176,6 +177,8 @@ pub struct CameraDesc {
     pub up: Option<Spanned<V3>>,
     pub fov_y: Option<Spanned<f32>>,
     pub height: Option<Spanned<f32>>,
+    /// `true`: the image mirrored left to right (`Camera::mirrored`).
+    pub mirror_x: Option<bool>,
 }
 
 #[derive(Debug, Default, Deserialize)]

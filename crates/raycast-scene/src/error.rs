@@ -99,6 +99,14 @@ impl SceneError {
     }
 }
 
+/// One file of a text read from several (a pbrt file and the files it includes, one
+/// after another): the byte of the text where the file starts, and its name.
+#[derive(Clone, Debug)]
+pub(crate) struct FilePart {
+    pub start: usize,
+    pub file: String,
+}
+
 /// The text being read and its name, to turn byte spans into locations.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Source<'a> {
@@ -108,6 +116,9 @@ pub(crate) struct Source<'a> {
     /// The `"$name"` references substituted by their variables' values (`crate::vars`),
     /// as byte ranges of `text`, in order.
     pub references: &'a [Range<usize>],
+    /// When `text` joins several files: each one's start, in order (the first at 0);
+    /// locations are then lines and columns of the file a byte lies in.
+    pub parts: &'a [FilePart],
 }
 
 impl<'a> Source<'a> {
@@ -117,6 +128,16 @@ impl<'a> Source<'a> {
             file,
             text,
             references: &[],
+            parts: &[],
+        }
+    }
+
+    /// The name of the file byte `offset` lies in, and that file's text from its start.
+    fn part(&self, offset: usize) -> (&'a str, usize) {
+        let k = self.parts.partition_point(|p| p.start <= offset);
+        match k.checked_sub(1).map(|k| &self.parts[k]) {
+            Some(p) => (&p.file, p.start),
+            None => (self.file, 0),
         }
     }
 
@@ -131,14 +152,15 @@ impl<'a> Source<'a> {
         }
     }
 
-    /// 1-based line and column (in characters) of byte `offset` of the file.
+    /// 1-based line and column (in characters) of byte `offset` of the file (of the file
+    /// it lies in, when the text joins several).
     pub fn line_col(&self, offset: usize) -> (usize, usize) {
         let text = self.text;
         let mut offset = offset.min(text.len());
         while !text.is_char_boundary(offset) {
             offset -= 1;
         }
-        let before = &text[..offset];
+        let before = &text[self.part(offset).1..offset];
         let line_start = before.rfind('\n').map_or(0, |k| k + 1);
         (
             before.matches('\n').count() + 1,
@@ -155,7 +177,7 @@ impl<'a> Source<'a> {
     ) -> SceneError {
         let (line, col) = self.line_col(span.start);
         SceneError::Invalid {
-            file: self.file.to_owned(),
+            file: self.part(span.start).0.to_owned(),
             line,
             col,
             key: key.into(),
@@ -197,7 +219,7 @@ impl<'a> Source<'a> {
     pub fn syntax(&self, offset: usize, problem: impl Into<String>) -> SceneError {
         let (line, col) = self.line_col(offset);
         SceneError::Syntax {
-            file: self.file.to_owned(),
+            file: self.part(offset).0.to_owned(),
             line,
             col,
             problem: problem.into(),

@@ -50,6 +50,7 @@
 //! | `eye` *(required)*, `look_at` *(required)*, `up = [0, 1, 0]` | the view (see `raycast-render`'s camera convention) |
 //! | `fov_y = 40.0` | vertical field of view in degrees, in (0, 180); used by perspective cameras |
 //! | `height` | full image height in world units, > 0; required by orthographic cameras |
+//! | `mirror_x = false` | `true` mirrors the image left to right: its x axis runs along `up × view` (pbrt's left-handed camera space) instead of `view × up` |
 //!
 //! Each camera kind ignores the other's key (so one `[camera]` can carry both), but both
 //! are checked.
@@ -142,6 +143,7 @@
 //! | `parametric` | `x`, `y`, `z` (expressions in `u`, `v`), `u = [a, b]`, `v = [a, b]` |
 //! | `plane` | `point`, `normal` |
 //! | `mesh` | `path` (OBJ or glTF, relative to the scene file) |
+//! | `triangles` | a mesh in the scene itself: `positions = [[x, y, z], …]`, `indices = [[a, b, c], …]` (from 0), `normals` and `uvs = [[u, v], …]` (optional, one per position) |
 //! | `fluid` | `particles` (VTK, BGEO, PLY or `x y z` text, relative to the scene file; or a frame pattern, below), `radius` (particle radius r), `cell_size = 0.5` (grid spacing, units of r), `kernel_radius = 4.0` (kernel support, units of r), `iso = 0.6` (fraction of the rest density), `volume = "sph"` (`"rest"` or `"sph"`), `method` (`"linear"`, `"neubauer"` (3 steps), `"cubic"`, `"marmitt"`; default by `accuracy`: `"neubauer"` for `fast`, else `"marmitt"`), `smooth_normals = false` |
 //!
 //! | `instance` | instead of `shape`: the name of a `[[group]]` to place here (with `transform`, no other key) |
@@ -326,10 +328,12 @@ mod materials;
 mod mesh;
 mod model;
 mod objects;
+mod pbrt;
 mod scene;
 mod shapes;
 pub mod texture;
 mod tree;
+mod triangles;
 mod vars;
 
 pub use builder::WorldBuilder;

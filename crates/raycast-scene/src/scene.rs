@@ -85,8 +85,20 @@ impl Scene {
         base: &Path,
         over: &Overrides,
     ) -> Result<Self, SceneError> {
-        let mut src = Source::new(file, text);
-        let mut root = if crate::json::is_json(file) {
+        let (pbrt, pbrt_root) = match crate::pbrt::is_pbrt(file) {
+            true => crate::pbrt::read(text, file, base).map(|(r, n)| (Some(r), Some(n)))?,
+            false => (None, None),
+        };
+        let (text, parts) = pbrt
+            .as_ref()
+            .map_or((text, &[][..]), |r| (&r.text, &r.parts));
+        let mut src = Source {
+            parts,
+            ..Source::new(file, text)
+        };
+        let mut root = if let Some(root) = pbrt_root {
+            root
+        } else if crate::json::is_json(file) {
             crate::json::parse(text).map_err(|e| src.de_error(e))?
         } else {
             let parsed = toml::de::DeTable::parse(text).map_err(|e| src.toml_error(&e))?;

@@ -139,7 +139,7 @@ fn unknown_keys_are_located() {
     check(
         "[[object]]\nshape = \"sphre\"\n",
         expect![
-            "s.toml:5:9: key `object[0].shape`: unknown variant `sphre`, expected one of `sphere`, `ellipsoid`, `cylinder`, `cone`, `paraboloid`, `hyperboloid`, `disk`, `quad`, `quadric`, `cuboid`, `torus`, `implicit`, `parametric`, `plane`, `mesh`, `fluid` (did you mean `sphere`?)"
+            "s.toml:5:9: key `object[0].shape`: unknown variant `sphre`, expected one of `sphere`, `ellipsoid`, `cylinder`, `cone`, `paraboloid`, `hyperboloid`, `disk`, `quad`, `quadric`, `cuboid`, `torus`, `implicit`, `parametric`, `plane`, `mesh`, `triangles`, `fluid` (did you mean `sphere`?)"
         ],
     );
 }
@@ -170,7 +170,7 @@ fn misspellings_name_the_nearest_key_of_the_kind() {
     check(
         "[[object]]\nshape = \"sphre\"\n",
         expect![
-            "s.toml:5:9: key `object[0].shape`: unknown variant `sphre`, expected one of `sphere`, `ellipsoid`, `cylinder`, `cone`, `paraboloid`, `hyperboloid`, `disk`, `quad`, `quadric`, `cuboid`, `torus`, `implicit`, `parametric`, `plane`, `mesh`, `fluid` (did you mean `sphere`?)"
+            "s.toml:5:9: key `object[0].shape`: unknown variant `sphre`, expected one of `sphere`, `ellipsoid`, `cylinder`, `cone`, `paraboloid`, `hyperboloid`, `disk`, `quad`, `quadric`, `cuboid`, `torus`, `implicit`, `parametric`, `plane`, `mesh`, `triangles`, `fluid` (did you mean `sphere`?)"
         ],
     );
     check(
