@@ -234,6 +234,18 @@ def block_means(img, block):
     return img.reshape(h // block, block, w // block, block, 3).mean(axis=(1, 3))
 
 
+def agree(ours, theirs, block):
+    """The channel means' ratios (raycast / Mitsuba), the worst relative difference of a
+    `block`² block's mean, and whether they agree: each mean within 2 %, every block
+    within 3 %."""
+    import numpy as np
+    means = ours.mean(axis=(0, 1)) / theirs.mean(axis=(0, 1))
+    b_ours, b_theirs = block_means(ours, block), block_means(theirs, block)
+    rel = np.abs(b_ours / np.maximum(b_theirs, 1e-12) - 1)
+    worst = float(rel.max())
+    return means, worst, bool(np.all(np.abs(means - 1) <= 0.02) and worst <= 0.03)
+
+
 def check(a):
     import numpy as np
     import mitsuba as mi
@@ -251,11 +263,7 @@ def check(a):
         scene = mi.load_dict(mitsuba_scene(mi, name, a.size, a.spp_mitsuba))
         theirs = np.array(mi.render(scene, spp=a.spp_mitsuba, seed=1), dtype=np.float64)
         mi.Bitmap(theirs.astype(np.float32)).write(out + "_mitsuba.exr")
-        means = ours.mean(axis=(0, 1)) / theirs.mean(axis=(0, 1))
-        b_ours, b_theirs = block_means(ours, a.block), block_means(theirs, a.block)
-        rel = np.abs(b_ours / np.maximum(b_theirs, 1e-12) - 1)
-        worst = float(rel.max())
-        good = bool(np.all(np.abs(means - 1) <= 0.02) and worst <= 0.03)
+        means, worst, good = agree(ours, theirs, a.block)
         ok &= good
         print(f"| {name} | {' '.join(f'{m:.4f}' for m in means)} | {100 * worst:.2f} % | "
               f"{'yes' if good else 'NO'} |")
