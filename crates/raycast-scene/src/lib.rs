@@ -269,6 +269,55 @@
 //! leaves bare get the light grey matte; a colour that is negative or not finite is an error
 //! naming the file and the material.
 //!
+//! # pbrt-v4 files
+//! A file whose name ends in `.pbrt` is a pbrt-v4 scene (its file format: directives, and
+//! parameter lists `"type name" [values]`), translated into the same scene as the TOML
+//! form (the tree of the table's right column) and then checked and compiled as a TOML
+//! file is, so every error is located `FILE:LINE:COL` at the pbrt directive or parameter,
+//! in the included file when it came from one. `scenes/pbrt/spheres.pbrt` and its twin
+//! `scenes/pbrt/spheres.toml` render the same pixels. Everything not in the table — a
+//! directive, a type, a parameter, a value such as a named or blackbody spectrum — is an
+//! error naming it and saying it is unsupported:
+//! ``t.pbrt:4:7: shape "curve" is unsupported (the supported: sphere, …)``.
+//!
+//! | pbrt-v4 | read as |
+//! |---|---|
+//! | `LookAt`, `Translate`, `Scale`, `Rotate`, `Transform`, `ConcatTransform` (column-major, as pbrt reads them), `Identity`, `CoordinateSystem`, `CoordSysTransform` (`"camera"` and `"world"` predefined) | the current transform, each composed on the right as pbrt does; objects get it as `transform = { matrix }` |
+//! | `ReverseOrientation` | flips which side an emitter emits from (below); nothing else here has a side |
+//! | `AttributeBegin`/`AttributeEnd`, `TransformBegin`/`TransformEnd` | push and pop the transform, material, area light and orientation (the transform only); unbalanced or unclosed is an error |
+//! | `Camera "perspective"`: `fov = 90`, `lensradius = 0` (only), `focaldistance` (no effect) | `[camera]` from the camera transform: eye, view and up (the `LookAt`'s own numbers when the transform is one), `fov_y` = `fov` when the image is at least as wide as high, else `2·atan(tan(fov/2)·width/height)` (pbrt's `fov` spans the shorter axis); `mirror_x = true` unless the transform mirrors (`Scale -1 1 1` before `LookAt`): pbrt's camera space is left-handed, its image x axis `up × view` (pbrt-v4 `LookAt`), raycast's `view × up` |
+//! | `Film "rgb"`: `xresolution = 1280`, `yresolution = 720`; `filename`, `diagonal`, `savefp16` ignored (the output is the command line's) | `[film] width`, `height` |
+//! | `Sampler` (every pbrt-v4 kind): `pixelsamples = 16`; `"stratified"`: `xsamples·ysamples` (4·4) | `[film] spp` (raycast's own sample pattern) |
+//! | `Integrator "path"` or `"volpath"` (no media here, so the same): `maxdepth = 5`; `lightsampler` ignored | `integrator = "path"`, `max_depth = maxdepth + 1`: pbrt counts bounces (0: emitters seen directly; pbrt-v4 `PathIntegrator::Li` stops when `depth++ == maxDepth` after adding emission), raycast path segments as Mitsuba does (1: emitters seen directly) |
+//! | `PixelFilter "box"` (radius 0.5), `"gaussian"` (radius 1.5, σ 0.5); default gaussian | `[render] filter` |
+//! | `ColorSpace "srgb"`, `Accelerator` (ignored: raycast builds its own) | — |
+//! | `WorldBegin` | required, once; shapes, materials and lights only after it, camera and options only before |
+//! | `Shape "sphere"`: `radius = 1`, `zmin`, `zmax`, `phimax` | `shape = "sphere"`, `radius`, `z_min`, `z_max`, `phi_max` |
+//! | `Shape "cylinder"`: `radius = 1`, `zmin = -1`, `zmax = 1`, `phimax` | `shape = "cylinder"` (open, as pbrt's) |
+//! | `Shape "disk"`: `radius = 1`, `innerradius`, `height`, `phimax` | `shape = "disk"` |
+//! | `Shape "trianglemesh"`: `P`, `indices` (optional for one triangle), `N`, `uv` | `shape = "triangles"`: `positions`, `indices`, `normals`, `uvs` |
+//! | `Shape "plymesh"`: `filename` | `shape = "mesh"`, `path` (relative to the main file's folder, as pbrt resolves it) |
+//! | `Shape "bilinearmesh"`: `P`, `indices` (optional for one patch) | one `shape = "quad"` per patch `p00, p10, p01, p11`: corner `p00`, `edge_u = p10 − p00`, `edge_v = p01 − p00`; a patch that is not a flat parallelogram is an error |
+//! | `Material`, `MakeNamedMaterial` (`string type`), `NamedMaterial` | `[[material]]` tables (anonymous ones named `#1`, `#2`, …); a shape without one gets pbrt's default, `diffuse` 0.5 (`#default`, lambert) |
+//! | `"diffuse"`: `reflectance = 0.5` (rgb, or a `texture` naming an `imagemap`) | `lambert`: `diffuse`, or `texture` (the image file) |
+//! | `"dielectric"`: `eta = 1.5` (a `float`, or a constant spectrum), `roughness`/`uroughness`/`vroughness = 0`, `remaproughness = true` | `glass`, `ior`; rough: `rough_glass`, `alpha` (or `alpha_u`, `alpha_v`) = √roughness when remapped (pbrt-v4 `RoughnessToAlpha`), smooth below α 10⁻³ as pbrt's `EffectivelySmooth` |
+//! | `"thindielectric"`: `eta = 1.5` | `thin_glass`, `ior` |
+//! | `"conductor"`: `eta`, `k` both `rgb`, or both named `"metal-X-eta"`/`"metal-X-k"` (X: Ag, Al, Au, Cu, MgO, TiO2; default Cu), roughness as dielectric's | `conductor` (`metal = "X"` or `eta`, `k`); rough: `rough_conductor` with `alpha` or `alpha_u`/`alpha_v` |
+//! | `"coateddiffuse"`: `reflectance = 0.5`, `roughness = 0` (isotropic), `eta = 1.5`, `albedo = 0` (only); `thickness`, `g`, `maxdepth`, `nsamples` ignored | an approximation: `plastic` (`diffuse`, `ior`) or `rough_plastic` (plus `alpha`), Mitsuba 3's diffuse-under-a-dielectric model, not pbrt's stochastic layers |
+//! | `"interface"` | no surface: its shapes are left out (there are no media to bound) |
+//! | `Texture "name" "spectrum" "imagemap"`: `filename` | the image of a lambert `texture` (PNG or JPEG) |
+//! | `AreaLightSource "diffuse"`: `L = [1, 1, 1]` (rgb), `scale = 1`; `twosided` false only | the shapes after it, in its attribute block, get an `emissive` material of radiance `L·scale` (it reflects nothing, where pbrt's shape also reflects by its material); it emits from the front: a sphere's or cylinder's outside, a disk's `+z`, a triangle's counter-clockwise side (pbrt's rules; `ReverseOrientation` flips a triangle's winding, a quad's edges and a disk's frame; an emitting sphere or cylinder facing inwards is an error); not inside `ObjectBegin` |
+//! | `LightSource "point"`: `I = [1, 1, 1]`, `scale`, `from` | `kind = "point"`, `intensity = I·scale` at the transformed `from` |
+//! | `LightSource "spot"`: `I`, `scale`, `from`, `to = [0, 0, 1]`, `coneangle = 30`, `conedelta = 5` | `kind = "spot"`, `cone_deg`, `falloff_deg` (pbrt-v4's smoothstep falloff, the same) |
+//! | `LightSource "distant"`: `L`, `scale`, `from`, `to` | `kind = "directional"`, irradiance `L·scale` along `to − from` |
+//! | `LightSource "infinite"`: `L` (constant; an image map is an error) | `[environment] radiance` |
+//! | `ObjectBegin "name"` … `ObjectEnd`, `ObjectInstance "name"` | a `[[group]]` of the shapes in between (each with its transform at definition), an `instance` object placed by the transform at `ObjectInstance` |
+//! | `Include "file"`, `Import "file"` | the file read in place, sharing the graphics state (compressed `.gz` files are an error) |
+//!
+//! Colours (`rgb`) are taken as the renderer's linear RGB: pbrt-v4 normalises an RGB
+//! emitter's spectrum to the colour space's illuminant, so its RGB film records `L` as
+//! written. Quoted `"true"`/`"false"` are read as booleans, as pbrt-v4 does.
+//!
 //! # Model files as scenes
 //! [`Scene::load_model`] (and `raycast render model.gltf`, `.glb` or `.obj`, and `raycast
 //! info`) reads a model file as a whole scene: its meshes and materials exactly as one

@@ -485,3 +485,37 @@ fn the_pbrt_scene_renders_the_pixels_of_its_toml_twin() {
     let s = Scene::load(&scenes().join("spheres.pbrt")).unwrap();
     assert_eq!(s.objects.len(), 6);
 }
+
+#[test]
+fn ply_meshes_and_image_textures_keep_their_paths() {
+    let root = tree(&format!(
+        "{HEAD}Texture \"wood\" \"spectrum\" \"imagemap\" \"string filename\" \"wood.png\"\n\
+         Material \"diffuse\" \"texture reflectance\" \"wood\"\n\
+         Shape \"plymesh\" \"string filename\" \"meshes/bunny.ply\"\n"
+    ));
+    let o = item(&root, "object", 0);
+    assert_eq!(
+        (string(o, "shape"), string(o, "path")),
+        ("mesh", "meshes/bunny.ply")
+    );
+    let m = item(&root, "material", 0);
+    assert_eq!(
+        (string(m, "kind"), string(m, "texture")),
+        ("lambert", "wood.png")
+    );
+    assert!(m.get("diffuse").is_none());
+    let e = error(&format!(
+        "{HEAD}Material \"diffuse\" \"texture reflectance\" \"oak\"\n"
+    ));
+    assert_eq!(
+        e,
+        "t.pbrt:4:42: `Material \"diffuse\"`: no texture \"oak\" is defined"
+    );
+    let e = error(&format!(
+        "{HEAD}Texture \"c\" \"spectrum\" \"checkerboard\"\n"
+    ));
+    assert!(
+        e.starts_with("t.pbrt:4:24: `Texture \"c\"`: class \"checkerboard\" is unsupported"),
+        "{e}"
+    );
+}
