@@ -312,7 +312,7 @@
 //! | `LightSource "distant"`: `L`, `scale`, `from`, `to` | `kind = "directional"`, irradiance `L·scale` along `to − from` |
 //! | `LightSource "infinite"`: `L` (constant; an image map is an error) | `[environment] radiance` |
 //! | `ObjectBegin "name"` … `ObjectEnd`, `ObjectInstance "name"` | a `[[group]]` of the shapes in between (each with its transform at definition), an `instance` object placed by the transform at `ObjectInstance` |
-//! | `Include "file"`, `Import "file"` | the file read in place, sharing the graphics state (compressed `.gz` files are an error) |
+//! | `Include "file"`, `Import "file"` | the file read in place (compressed `.gz` files are an error): an include shares the graphics state; an import (in the world only) starts from a copy of it and leaves it as it was, keeping what it defines (pbrt-v4's rule) |
 //!
 //! Colours (`rgb`) are taken as the renderer's linear RGB: pbrt-v4 normalises an RGB
 //! emitter's spectrum to the colour space's illuminant, so its RGB film records `L` as

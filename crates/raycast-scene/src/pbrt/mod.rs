@@ -14,7 +14,8 @@
 //! syntax"): strings, numbers, brackets, comments and `"type name" [values]` lists.
 //!
 //! `Include` and `Import` read the named file (relative to the main file's folder, as
-//! pbrt-v4 resolves every relative path) in place, sharing the graphics state; its text is
+//! pbrt-v4 resolves every relative path) in place (an import on a copy of the graphics
+//! state); its text is
 //! appended to the joined text the spans index, and `crate::error::FilePart`s tell the
 //! error locator which file a byte came from.
 
@@ -789,9 +790,24 @@ impl<'b> Tr<'b> {
                 self.transform(&mut t, self.gfx.ctm, &at);
                 self.objects.push(t.node());
             }
-            "Include" | "Import" => {
+            "Include" => {
                 let (name, span) = Self::one_string(&what, &at, args)?;
                 self.include(&name, span)?;
+            }
+            "Import" => {
+                // pbrt-v4 parses an import with a copy of the graphics state and merges
+                // only its definitions back (`BasicSceneBuilder::CopyForImport`).
+                self.in_world(&what, &at)?;
+                let (name, span) = Self::one_string(&what, &at, args)?;
+                let (gfx, depth) = (self.gfx.clone(), self.pushed.len());
+                self.include(&name, span)?;
+                if let Some(p) = self.pushed.get(depth) {
+                    return Err((
+                        p.at,
+                        format!("`{}` is never closed in the imported file", p.by),
+                    ));
+                }
+                self.gfx = gfx;
             }
             "WorldEnd" => {
                 return Err((

@@ -191,6 +191,21 @@ fn errors_in_an_included_file_name_that_file_and_its_line() {
         error_in(&text, &dir),
         "t.pbrt:5:1: unknown directive `Fooo`"
     );
+    // An import's state stays in it; what it defines is kept.
+    std::fs::write(dir.join("defs.pbrt"), "MakeNamedMaterial \"m\" \"string type\" \"diffuse\"\nNamedMaterial \"m\"\nTranslate 5 0 0\n").unwrap();
+    let text = format!(
+        "{HEAD}Import \"defs.pbrt\"\nShape \"sphere\"\nNamedMaterial \"m\"\nShape \"sphere\"\n"
+    );
+    let (_, root) = read(&text, "t.pbrt", &dir).unwrap();
+    let (a, b) = (item(&root, "object", 0), item(&root, "object", 1));
+    assert!(
+        a.get("transform").is_none(),
+        "the import's `Translate` leaked"
+    );
+    assert_eq!(
+        (string(a, "material"), string(b, "material")),
+        ("#default", "m")
+    );
     std::fs::write(dir.join("loop.pbrt"), "Include \"loop.pbrt\"\n").unwrap();
     let lp = dir.join("loop.pbrt").display().to_string();
     assert_eq!(
