@@ -55,7 +55,8 @@ pub struct Overrides {
 
 impl Scene {
     /// Reads and compiles the scene file at `path`, TOML or (when its name ends in `.json`)
-    /// JSON; mesh paths are relative to its folder.
+    /// JSON, or a pbrt-v4 file (`.pbrt`, see the crate docs); mesh paths are relative to
+    /// its folder.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
         Self::load_with(path, &Overrides::default())
     }
@@ -73,7 +74,8 @@ impl Scene {
     }
 
     /// Compiles scene `text`; `file` names it in errors (and a name ending in `.json` reads
-    /// the text as the JSON form) and mesh paths are relative to `base`.
+    /// the text as the JSON form, in `.pbrt` as pbrt-v4) and mesh and included paths are
+    /// relative to `base`.
     pub fn parse(text: &str, file: &str, base: &Path) -> Result<Self, SceneError> {
         Self::parse_with(text, file, base, &Overrides::default())
     }
