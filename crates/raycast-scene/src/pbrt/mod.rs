@@ -177,6 +177,18 @@ fn nums(xs: &[f64], span: Range<usize>) -> Node<'static> {
     node(span, Value::Array(items))
 }
 
+/// Whole numbers (checked by the caller) as rows of `per` integers.
+fn int_rows(xs: &[f64], per: usize, span: Range<usize>) -> Node<'static> {
+    let row = |c: &[f64]| {
+        let items = c.iter().map(|&x| int(x as i64, span.clone())).collect();
+        node(span.clone(), Value::Array(items))
+    };
+    node(
+        span.clone(),
+        Value::Array(xs.chunks(per).map(row).collect()),
+    )
+}
+
 fn rows(xs: &[f64], per: usize, span: Range<usize>) -> Node<'static> {
     let items = xs.chunks(per).map(|c| nums(c, span.clone())).collect();
     node(span, Value::Array(items))

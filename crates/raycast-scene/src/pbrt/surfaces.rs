@@ -399,7 +399,7 @@ impl Tr<'_> {
                 }
                 t.put("shape", ks.clone(), text("triangles", ks.clone()));
                 t.put("positions", pp.decl.clone(), rows(&pos, 3, pp.span.clone()));
-                t.put("indices", idx.2, rows(&ids, 3, idx.1));
+                t.put("indices", idx.2, int_rows(&ids, 3, idx.1));
                 if let Some((n, q)) = p.nums("N", "normal", 0, 3)? {
                     t.put("normals", q.decl.clone(), rows(&n, 3, q.span.clone()));
                 }

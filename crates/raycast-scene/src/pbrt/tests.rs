@@ -534,3 +534,70 @@ fn ply_meshes_and_image_textures_keep_their_paths() {
         "{e}"
     );
 }
+
+#[test]
+fn inline_meshes_compile_their_mistakes_located_and_emitters_face_their_front() {
+    let e = error(&format!(
+        "{HEAD}Shape \"trianglemesh\" \"point3 P\" [0 0 0 1 0 0 0 1 0]\n  \"integer indices\" [0 1 5]\n"
+    ));
+    assert_eq!(
+        e,
+        "t.pbrt:5:21: key `object[0].indices`: index 5 (triangle 0) is out of range: there are 3 positions"
+    );
+    let e = error(&format!(
+        "{HEAD}Shape \"trianglemesh\" \"point3 P\" [0 0 0 1 0 0 0 1 0] \"normal N\" [0 0 1]\n"
+    ));
+    assert_eq!(
+        e,
+        "t.pbrt:4:64: key `object[0].normals`: has 1 entries for 3 positions (one per position)"
+    );
+    // An emitter facing the camera (pbrt's front: a triangle's counter-clockwise side, a
+    // patch's ∂p/∂u × ∂p/∂v, a disk's +z) lights the image; reversed, it is dark.
+    let lit = |reverse: &str, shape: &str| {
+        let text = format!(
+            "{HEAD}AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [1 1 1]\n{reverse}{shape}\nAttributeEnd\n"
+        );
+        let s = Scene::parse(&text, "t.pbrt", Path::new(".")).unwrap();
+        let settings = raycast_render::RenderSettings {
+            width: 8,
+            height: 8,
+            spp: 1,
+            ..s.render_settings()
+        };
+        let film = raycast_render::render(&s.world, &settings, &|_, _| {}).unwrap();
+        film.pixels()[8 * 4 + 4].x
+    };
+    for shape in [
+        "Shape \"trianglemesh\" \"point3 P\" [-1 -1 0 1 -1 0 -1 1 0 1 1 0] \"integer indices\" [0 1 2 2 1 3]",
+        "Shape \"bilinearmesh\" \"point3 P\" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]",
+        "Shape \"disk\" \"float height\" 0.5",
+    ] {
+        assert_eq!(
+            (lit("", shape), lit("ReverseOrientation\n", shape)),
+            (1.0, 0.0),
+            "{shape}"
+        );
+    }
+}
+
+#[test]
+fn named_coordinate_systems_restore_their_transform() {
+    let root = tree(&format!(
+        "{HEAD}Translate 1 0 0\nCoordinateSystem \"here\"\nTranslate 0 5 0\nCoordSysTransform \"here\"\n\
+         Shape \"sphere\"\nCoordSysTransform \"world\"\nShape \"sphere\"\n"
+    ));
+    let xf = floats(
+        item(&root, "object", 0)
+            .get("transform")
+            .unwrap()
+            .get("matrix")
+            .unwrap(),
+    );
+    assert_eq!((xf[3], xf[7]), (1.0, 0.0));
+    assert!(item(&root, "object", 1).get("transform").is_none());
+    let e = error(&format!("{HEAD}CoordSysTransform \"there\"\n"));
+    assert_eq!(
+        e,
+        "t.pbrt:4:19: `CoordSysTransform`: no coordinate system \"there\" is defined"
+    );
+}
