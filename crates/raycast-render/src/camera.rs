@@ -229,6 +229,17 @@ mod tests {
     }
 
     #[test]
+    fn a_mirrored_camera_swaps_left_and_right_only() {
+        let cam =
+            Camera::perspective(Vec3A::new(0.0, 0.0, 5.0), Vec3A::ZERO, Vec3A::Y, 90.0).unwrap();
+        let m = cam.mirrored();
+        assert_eq!(m.frame_uvw()[0], -cam.frame_uvw()[0]);
+        // Top-left of the mirrored image is the top-right of the plain one.
+        assert_eq!(m.center_ray(0, 0, 4, 4).dir, cam.center_ray(3, 0, 4, 4).dir);
+        assert_eq!(m.center_ray(1, 3, 4, 4).dir, cam.center_ray(2, 3, 4, 4).dir);
+    }
+
+    #[test]
     fn perspective_frame_for_a_general_view() {
         let (eye, at, up) = (
             Vec3A::new(3.0, 2.0, 1.0),
