@@ -83,6 +83,56 @@ proptest! {
     }
 }
 
+/// pbrt-v4's punctuation, directives and extreme values, for mutations of the pbrt scene.
+const PBRT_PIECES: [&str; 20] = [
+    "\"",
+    "[",
+    "]",
+    "#",
+    "\n",
+    "nan",
+    "-inf",
+    "1e39",
+    "-1",
+    "9223372036854775807",
+    "AttributeBegin\n",
+    "AttributeEnd\n",
+    "ObjectBegin \"ball\"\n",
+    "ObjectEnd\n",
+    "ReverseOrientation\n",
+    "Scale 1 1 -1\n",
+    "WorldBegin\n",
+    "\"float radius\" ",
+    "\"integer indices\" [0 1 2]",
+    "Include \"spheres.pbrt\"\n",
+];
+
+/// `scenes/pbrt/spheres.pbrt` as `fuzz.pbrt` (its include beside it): a located error
+/// names it or the included file.
+fn check_pbrt(text: &str) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/pbrt");
+    if let Err(e) = Scene::parse(text, "fuzz.pbrt", &dir) {
+        let text = e.to_string();
+        let include = dir.join("spheres").display().to_string();
+        assert!(
+            text.starts_with("fuzz.pbrt:") || text.starts_with(&include),
+            "{text}"
+        );
+        assert!(!text.contains('\n'), "one line: {text:?}");
+    }
+}
+
+const PBRT: &str = include_str!("../../../scenes/pbrt/spheres.pbrt");
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    #[test]
+    fn mutated_pbrt_scenes_never_panic(edits in proptest::collection::vec(edit(), 1..6)) {
+        check_pbrt(&apply(PBRT, &edits, &PBRT_PIECES));
+    }
+}
+
 #[test]
 fn the_unmutated_scenes_compile() {
     for (name, text) in SCENES {

@@ -556,7 +556,7 @@ impl<'b> Tr<'b> {
                     p.ignore("jitter");
                     let x = p.int("xsamples")?.map_or(4, |v| v.0);
                     let y = p.int("ysamples")?.map_or(4, |v| v.0);
-                    (x * y, at.clone())
+                    (x.saturating_mul(y), at.clone())
                 } else {
                     p.int("pixelsamples")?
                         .map_or((16, at.clone()), |(n, q)| (n, q.span.clone()))
@@ -992,7 +992,11 @@ impl<'b> Tr<'b> {
         // pbrt's `maxdepth` counts bounces (0: emitters seen directly); Mitsuba's and
         // raycast's `max_depth` count path segments (1: emitters seen directly).
         let depth = self.depth.take().unwrap_or((5, whole.clone()));
-        r.put("max_depth", depth.1.clone(), int(depth.0 + 1, depth.1));
+        r.put(
+            "max_depth",
+            depth.1.clone(),
+            int(depth.0.saturating_add(1), depth.1),
+        );
         let filter = self.filter.take().unwrap_or(("gaussian", whole.clone()));
         r.put("filter", filter.1.clone(), text(filter.0, filter.1));
         root.put("render", whole.clone(), r.node());
