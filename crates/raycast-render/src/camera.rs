@@ -131,6 +131,14 @@ impl Camera {
         )
     }
 
+    /// The same camera with its image mirrored left to right: `u` negated, so the image's
+    /// x axis runs along `up × view` instead of `view × up` (pbrt's left-handed camera
+    /// space, pbrt-v4 `LookAt`).
+    #[must_use]
+    pub fn mirrored(self) -> Self {
+        Self { u: -self.u, ..self }
+    }
+
     /// The projection.
     #[inline]
     #[must_use]
@@ -218,6 +226,17 @@ mod tests {
         // The image corner itself (offset 0 at pixel 0): sx = −1, sy = 1.
         let r = cam.ray(0, 0, Vec2::ZERO, 4, 4);
         assert!(close(r.dir, Vec3A::new(-1.0, 1.0, -1.0).normalize()));
+    }
+
+    #[test]
+    fn a_mirrored_camera_swaps_left_and_right_only() {
+        let cam =
+            Camera::perspective(Vec3A::new(0.0, 0.0, 5.0), Vec3A::ZERO, Vec3A::Y, 90.0).unwrap();
+        let m = cam.mirrored();
+        assert_eq!(m.frame_uvw()[0], -cam.frame_uvw()[0]);
+        // Top-left of the mirrored image is the top-right of the plain one.
+        assert_eq!(m.center_ray(0, 0, 4, 4).dir, cam.center_ray(3, 0, 4, 4).dir);
+        assert_eq!(m.center_ray(1, 3, 4, 4).dir, cam.center_ray(2, 3, 4, 4).dir);
     }
 
     #[test]
