@@ -7,15 +7,18 @@
 //! fresh temporary folder; `munged`, `slurmctld` and `slurmd` run in the foreground as
 //! children of this process on free ports, and are stopped (jobs cancelled first, then
 //! SIGTERM, then SIGKILL) on every way out, including errors. Every wait has a deadline;
-//! the whole run must finish in [`BUDGET`].
+//! the cluster's whole run, from its first daemon, must finish in [`BUDGET`]. The jobs run
+//! the `raycast` binary they are handed (CI's: the one its workspace test run built, so no
+//! second build with other features runs first).
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// The time the whole run may take.
-const BUDGET: Duration = Duration::from_secs(170);
+/// The time the cluster's run may take, daemons started to daemons stopped (a quiet
+/// machine needs under two minutes; the job wait alone may take 400 s when loaded).
+const BUDGET: Duration = Duration::from_secs(600);
 
 /// The frame: `scenes/cornell.toml` (as in the docs) at this size.
 const WIDTH: u32 = 128;
@@ -320,25 +323,21 @@ fn bands(out: &Path) -> Result<Vec<(String, std::time::SystemTime)>> {
     Ok(v)
 }
 
-/// The whole farm run (see the module docs).
-pub fn slurm(root: &Path) -> Result<()> {
-    let started = Instant::now();
+/// The whole farm run (see the module docs), the jobs running the binary `raycast`.
+pub fn slurm(root: &Path, raycast: &Path) -> Result<()> {
     ensure_packages(&PACKAGES)?;
-    // The raycast the jobs run: the workspace's debug build, first on their PATH.
-    crate::cargo(&["build", "--quiet", "-p", "raycast-cli"])?;
-    let target =
-        std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), PathBuf::from);
-    let bin = root.join(target).join("debug");
-    if !bin.join("raycast").is_file() {
-        bail!("no raycast binary in {}", bin.display());
-    }
     let dir = std::env::temp_dir().join(format!("raycast-farm-{}", std::process::id()));
     if dir.exists() {
         std::fs::remove_dir_all(&dir)?;
     }
-    for sub in ["state", "spool", "out"] {
+    for sub in ["state", "spool", "out", "bin"] {
         std::fs::create_dir_all(dir.join(sub))?;
     }
+    // The jobs find it as `raycast`, first on their PATH.
+    let bin = dir.join("bin");
+    std::os::unix::fs::symlink(raycast, bin.join("raycast"))
+        .with_context(|| format!("linking {}", raycast.display()))?;
+    let started = Instant::now();
     let result = run_cluster(root, &dir, &bin, started);
     if result.is_err() {
         for log in ["slurmctld.log", "slurmd.log", "munged.log"] {

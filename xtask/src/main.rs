@@ -42,7 +42,9 @@ fn main() -> Result<()> {
         Some("check-features") => check_features(),
         Some("bench") => cargo(&[&["bench", "--workspace"][..], &strs(&args[1..])].concat()),
         Some("gallery") => gallery(&root),
-        Some("farm") if args.get(1).map(String::as_str) == Some("--slurm") => farm::slurm(&root),
+        Some("farm") if args.get(1).map(String::as_str) == Some("--slurm") => {
+            farm::slurm(&root, &raycast_binary(&["build", "-p", "raycast-cli"])?)
+        }
         Some("tradeoff") => cargo(
             &[
                 &[
@@ -129,6 +131,32 @@ fn cargo_with(args: &[&str], env: &[(&str, &str)]) -> Result<()> {
     Ok(())
 }
 
+/// The `raycast` executable that `cargo ARGS` builds (or finds fresh), from cargo's JSON
+/// messages: the `executable` of the bin target named `raycast` built as a program.
+fn raycast_binary(args: &[&str]) -> Result<PathBuf> {
+    eprintln!("==> cargo {} (the raycast binary)", args.join(" "));
+    let out = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+        .args(args)
+        .args(["--quiet", "--message-format=json"])
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .with_context(|| format!("running cargo {}", args.join(" ")))?;
+    if !out.status.success() {
+        bail!("step failed: cargo {}", args.join(" "));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let path = text
+        .lines()
+        .filter(|l| l.contains(r#""kind":["bin"]"#) && l.contains(r#""name":"raycast""#))
+        // Not the harness of the binary's own unit tests, which `cargo test` builds too.
+        .filter(|l| l.contains(r#""test":false"#))
+        .find_map(|l| {
+            let rest = &l[l.find(r#""executable":""#)? + r#""executable":""#.len()..];
+            Some(PathBuf::from(&rest[..rest.find('"')?]))
+        });
+    path.with_context(|| format!("cargo {} built no raycast binary", args.join(" ")))
+}
+
 fn ci() -> Result<()> {
     cargo(&["fmt", "--all", "--", "--check"])?;
     cargo(&[
@@ -143,7 +171,10 @@ fn ci() -> Result<()> {
     farm::ensure_packages(&[("parallel", &["parallel"])])?;
     cargo(&["test", "--workspace"])?;
     let farm = std::time::Instant::now();
-    farm::slurm(&workspace_root())?;
+    // The CLI the test run built (a `cargo build -p raycast-cli` would resolve features for
+    // the CLI alone and build its dependency chain a second time).
+    let raycast = raycast_binary(&["test", "--workspace", "--no-run"])?;
+    farm::slurm(&workspace_root(), &raycast)?;
     eprintln!("<== farm {:.1} s", farm.elapsed().as_secs_f64());
     // Each geometry crate must build alone, without optional features: a user who only
     // wants ray/sphere tests compiles none of the loaders, image writers or threads.
