@@ -36,11 +36,6 @@ pub struct TopLevel<T> {
     bvh: Bvh,
     /// The union of every item's box (infinite when there is an unbounded item).
     bounds: Aabb,
-    /// `Some(0)` when the one item is all there is and it is bounded (a scene of one
-    /// mesh): queries hand the ray to it at once. Invariant (set with the unbounded list):
-    /// every [`Intersect`] misses outside its bounds, so the tree over one box would only
-    /// repeat the item's own culling; the tree is then never walked.
-    lone: Option<usize>,
     config: BuildConfig,
 }
 
@@ -52,7 +47,6 @@ impl<T> Default for TopLevel<T> {
             unbounded: Vec::new(),
             bvh: Bvh::build(&[], &Self::CONFIG),
             bounds: Aabb::EMPTY,
-            lone: None,
             config: Self::CONFIG,
         }
     }
@@ -150,7 +144,6 @@ impl<T: Intersect> TopLevel<T> {
             unbounded: Vec::new(),
             bvh: Bvh::build(&tree, config),
             bounds: Aabb::EMPTY,
-            lone: None,
             config: *config,
         };
         top.index(&boxes)?;
@@ -165,7 +158,6 @@ impl<T: Intersect> TopLevel<T> {
             .map(|(k, _)| k as u32)
             .collect();
         self.bounds = boxes.iter().fold(Aabb::EMPTY, |a, &b| a.union(b));
-        self.lone = (self.items.len() == 1 && self.unbounded.is_empty()).then_some(0);
         Ok(())
     }
 
@@ -194,8 +186,11 @@ impl<T: Intersect> TopLevel<T> {
     /// [`Intersect::intersect`] does).
     #[inline]
     pub fn closest(&self, ray: &Ray, mut range: Interval) -> Option<(usize, Hit)> {
-        if let Some(k) = self.lone {
-            return self.items[k].intersect(ray, range).map(|h| (k, h));
+        if let [item] = self.items.as_slice() {
+            // One item (a scene of one mesh) is handed every ray: every [`Intersect`] misses
+            // outside its bounds, so the tree over its one box would only repeat the item's
+            // own culling, and an unbounded item is tested on every ray anyway.
+            return item.intersect(ray, range).map(|h| (0, h));
         }
         let mut best = None;
         for &k in &self.unbounded {
@@ -213,11 +208,12 @@ impl<T: Intersect> TopLevel<T> {
         hit.map(|h| (which, h)).or(best)
     }
 
-    /// True when some item is hit in `range` (stops at the first).
+    /// True when some item is hit in `range` (stops at the first; one item is handed the
+    /// ray, as by [`TopLevel::closest`]).
     #[inline]
     pub fn any(&self, ray: &Ray, range: Interval) -> bool {
-        if let Some(k) = self.lone {
-            return self.items[k].intersect_any(ray, range);
+        if let [item] = self.items.as_slice() {
+            return item.intersect_any(ray, range);
         }
         (self.unbounded.iter()).any(|&k| self.items[k as usize].intersect_any(ray, range))
             || (self.bvh).any(ray, range, |i, r| {

@@ -83,7 +83,11 @@ fn benches(c: &mut Criterion) {
         let scene = Scene::parse(&scene_text(&balls), "spheres", dir).unwrap();
         let geometry: &Geometry = &scene.world.geometry;
         g.bench_with_input(BenchmarkId::new("scene", n), &rs, |b, rs| {
-            b.iter(|| trace(rs, |r| opaque(geometry).closest(r, Interval::POSITIVE).map(|h| h.0)))
+            b.iter(|| {
+                trace(rs, |r| {
+                    opaque(geometry).closest(r, Interval::POSITIVE).map(|h| h.0)
+                })
+            })
         });
         let kernels: Vec<Sphere> = balls
             .iter()

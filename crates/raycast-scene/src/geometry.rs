@@ -202,6 +202,23 @@ impl Intersect for Placed {
     }
 }
 
+impl Placed {
+    /// The surface record of `hit` on this entry and the scene object it belongs to.
+    #[inline(always)]
+    fn record(&self, ray: &Ray, hit: &Hit) -> (SurfaceHit, ObjectId) {
+        let mut s = self.object.surface(ray, hit);
+        // A group member's primitives are numbered after the members before it.
+        if let Some(first) = self.first_prim {
+            s.prim = if s.prim == NO_PRIM {
+                first
+            } else {
+                first.saturating_add(s.prim)
+            };
+        }
+        (s, self.id)
+    }
+}
+
 impl Object {
     /// Bytes the object owns on the heap besides its entry (the box of a boxed variant;
     /// shared meshes are counted once, by their file, and CSG trees and fluids by their
@@ -398,18 +415,18 @@ impl SceneGeometry for Geometry {
     // instructions a ray (BENCHMARKS.md, "The scene compiler").
     #[inline(always)]
     fn closest(&self, ray: &Ray, range: Interval) -> Option<(SurfaceHit, ObjectId)> {
+        // One entry is handed every ray (as `TopLevel::closest` does), and its record is
+        // read on that path, so that a miss returns from it at once: through the top
+        // level's result, the entry's own result and its index went through the stack on
+        // every ray, 11 instructions a ray more on a scene of one mesh (BENCHMARKS.md,
+        // "The scene compiler").
+        if let [p] = self.entries() {
+            let hit = p.object.intersect(ray, range)?;
+            return Some(p.record(ray, &hit));
+        }
         let (k, hit) = self.top.closest(ray, range)?;
         let p = &self.entries()[k];
-        let mut s = p.object.surface(ray, &hit);
-        // A group member's primitives are numbered after the members before it.
-        if let Some(first) = p.first_prim {
-            s.prim = if s.prim == NO_PRIM {
-                first
-            } else {
-                first.saturating_add(s.prim)
-            };
-        }
-        Some((s, p.id))
+        Some(p.record(ray, &hit))
     }
 
     #[inline]
