@@ -162,7 +162,10 @@ pub use film::{Aov, AovSample, Curve, Film, ImageError, ToneMap, Window};
 pub use geometry::{ObjectId, ObjectList, SceneGeometry};
 pub use light::{Incident, Light, LightError};
 pub use material::{
-    BsdfSample, Material, MaterialError, Phong, fresnel_dielectric, reflect, refract,
+    BsdfSample, Coating, Conductor, Ggx, METALS, MIN_ALPHA, Material, MaterialError, Phong,
+    Plastic, RoughConductor, RoughGlass, RoughPlastic, TRANSMITTANCE_RES, ThinGlass,
+    fresnel_complex, fresnel_conductor, fresnel_dielectric, fresnel_diffuse_reflectance, metal,
+    reflect, refract,
 };
 #[cfg(feature = "exr")]
 pub use merge::merge_exr;
@@ -178,6 +181,8 @@ pub use stream::ExrRows;
 pub use stream::{ExrInfo, ImageSpec, SampleSplit, StripSink, write_image};
 pub use world::{Integrator, MaterialId, PathMode, PathSettings, World};
 
+#[cfg(test)]
+mod bsdf_tests;
 #[cfg(test)]
 mod emitter_tests;
 #[cfg(test)]

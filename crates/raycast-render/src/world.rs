@@ -323,8 +323,8 @@ impl<G: SceneGeometry> World<G> {
     }
 
     /// The material at a hit with its texture looked up: what the BSDF evaluates. A
-    /// texture's texel at the hit's uv ([`Texture::lookup`]) multiplies a Lambert albedo
-    /// (clamped to 1) or a Phong material's ambient and diffuse coefficients; a texture
+    /// texture's texel at the hit's uv ([`Texture::lookup`]) multiplies a Lambert or plastic
+    /// albedo (clamped to 1) or a Phong material's ambient and diffuse coefficients; a texture
     /// index past the end leaves the material as it is.
     #[inline]
     #[must_use]
@@ -335,11 +335,29 @@ impl<G: SceneGeometry> World<G> {
                 .map(|tex| tex.lookup(hit.uv))
         };
         match m {
-            Material::Lambert { albedo, texture } => match texel(texture) {
+            Material::Lambert {
+                albedo,
+                texture,
+                two_sided,
+            } => match texel(texture) {
                 Some(c) => Material::Lambert {
                     albedo: (albedo * c).min(Vec3::ONE),
                     texture: None,
+                    two_sided,
                 },
+                None => m,
+            },
+            Material::Plastic(crate::Plastic { coating }) => match texel(coating.texture) {
+                Some(c) => Material::Plastic(crate::Plastic {
+                    coating: coating.textured(c),
+                }),
+                None => m,
+            },
+            Material::RoughPlastic(p) => match texel(p.coating.texture) {
+                Some(c) => Material::RoughPlastic(crate::RoughPlastic {
+                    coating: p.coating.textured(c),
+                    ..p
+                }),
                 None => m,
             },
             Material::Phong(p) => match texel(p.texture) {

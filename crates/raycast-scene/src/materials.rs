@@ -264,6 +264,7 @@ impl MaterialSpec for LambertKeys {
                 Ok(Material::Lambert {
                     albedo: Vec3::ONE,
                     texture: Some(index),
+                    two_sided: true,
                 })
             }
             (None, None) => Err(cx.err(

@@ -1,8 +1,9 @@
 //! The Phong integrator: the Phong model of [`crate::material`] for every point, spot and
 //! directional light whose shadow ray (any-hit query from the error-bounded offset origin,
 //! pbrt-v4 §6.8.6) is free, plus ambient light. Non-Phong materials are shown by their Phong
-//! counterpart (their base colour as ambient and diffuse reflectance); emitters add their
-//! emission. Area lights light Phong surfaces too: each one is sampled once per camera
+//! counterpart (their base colour as ambient and diffuse reflectance: a conductor's
+//! normal-incidence reflectance, a plastic's base, white for glass), one-sided ones black
+//! from the back; emitters add their emission. Area lights light Phong surfaces too: each one is sampled once per camera
 //! sample by solid angle, its radiance weighted by the same Phong terms over the sample's
 //! pdf (so `kd · ∫ Le cos dω`, as a point light gives `kd · I cos / d²`). The environment
 //! does not light Phong surfaces (only `path` integrates it).
@@ -41,7 +42,10 @@ pub(super) fn shade<G: SceneGeometry>(
 ) -> Vec3 {
     let v = -ray.dir.normalize_or_zero();
     let le = emitted(material, hit, v);
-    if let Material::Emissive { .. } = material {
+    // Emitters, and one-sided materials seen from the back, reflect nothing.
+    if matches!(material, Material::Emissive { .. })
+        || (!material.two_sided() && hit.shading_normal.dot(v) < 0.0)
+    {
         return le;
     }
     let m = phong_of(material);

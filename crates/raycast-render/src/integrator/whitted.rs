@@ -5,10 +5,20 @@
 //! absorption along segments inside glass. A path stops at `max_depth` vertices, counted as
 //! the path tracer counts them: at depth `d` (0 for the camera ray's hit) local lighting and
 //! new rays need `d + 1 < max_depth`; emission is always seen.
+//!
+//! The microfacet and layered kinds are traced in their smooth limit (`α → 0`), the one
+//! Whitted's model can follow: a conductor, smooth or rough, is a mirror of reflectance
+//! `F(cos θ)·s` (black from the back when one-sided); rough glass is the smooth glass of its
+//! index; thin glass sends the share `2R/(1 + R)` back and the rest straight on; a plastic,
+//! smooth or rough, is its diffuse base shaded as Phong's diffuse colour plus the coating's
+//! mirror reflection of weight `F(cos θ)·s` (one-sided ones black from the back).
 
 use super::{emitted, phong};
 use crate::material::{fresnel_dielectric, reflect, refract};
-use crate::{Material, ObjectId, RayStats, Sampler, SceneGeometry, World};
+use crate::{
+    Material, ObjectId, Plastic, RayStats, RoughConductor, RoughGlass, RoughPlastic, Sampler,
+    SceneGeometry, World,
+};
 use glam::Vec3;
 use raycast_core::{Interval, Ray, SurfaceHit};
 
@@ -53,7 +63,40 @@ pub(super) fn radiance<G: SceneGeometry>(
         Material::Mirror { reflectance } => {
             le + follow(reflect(wo, hit.shading_normal), reflectance, sampler, stats)
         }
-        Material::Glass { ior, .. } => {
+        Material::Conductor(c) | Material::RoughConductor(RoughConductor { conductor: c, .. }) => {
+            let cos = hit.shading_normal.dot(wo);
+            if cos < 0.0 && !c.two_sided {
+                return le;
+            }
+            let r = c.reflectance(cos.abs());
+            le + follow(reflect(wo, hit.shading_normal), r, sampler, stats)
+        }
+        Material::ThinGlass(t) => {
+            let r = t.reflectance(hit.shading_normal.dot(wo));
+            let back = follow(
+                reflect(wo, hit.shading_normal),
+                Vec3::splat(r),
+                sampler,
+                stats,
+            );
+            le + back + follow(-wo, Vec3::splat(1.0 - r), sampler, stats)
+        }
+        Material::Plastic(Plastic { coating: c })
+        | Material::RoughPlastic(RoughPlastic { coating: c, .. }) => {
+            let cos = hit.shading_normal.dot(wo);
+            if cos < 0.0 && !c.two_sided {
+                return le;
+            }
+            let f = fresnel_dielectric(cos.abs(), c.ior);
+            let spec = follow(
+                reflect(wo, hit.shading_normal),
+                c.specular * f,
+                sampler,
+                stats,
+            );
+            spec + phong::shade(w, ray, &hit, &m, sampler, stats)
+        }
+        Material::Glass { ior, .. } | Material::RoughGlass(RoughGlass { ior, .. }) => {
             // The normal on the side of the viewer; η relative to that side.
             let outside = hit.normal.dot(wo) > 0.0;
             let n = if outside { hit.normal } else { -hit.normal };

@@ -1,4 +1,16 @@
-//! Surface materials and their BSDFs (the [`Material`] docs give each one).
+//! Surface materials and their BSDFs (the [`Material`] docs give each one). One file per
+//! family besides the classic ones here: `microfacet.rs` (GGX), `conductor.rs`,
+//! `dielectric.rs` (rough and thin glass), `plastic.rs`.
+
+mod conductor;
+mod dielectric;
+mod microfacet;
+mod plastic;
+
+pub use conductor::{Conductor, METALS, RoughConductor, fresnel_complex, fresnel_conductor, metal};
+pub use dielectric::{RoughGlass, ThinGlass};
+pub use microfacet::{Ggx, MIN_ALPHA};
+pub use plastic::{Coating, Plastic, RoughPlastic, TRANSMITTANCE_RES, fresnel_diffuse_reflectance};
 
 use glam::{Vec2, Vec3, Vec3A};
 use raycast_core::{Frame, cosine_hemisphere};
@@ -16,6 +28,12 @@ pub enum MaterialError {
     /// A reflectance exceeds 1 (the surface would create energy).
     #[error("`{0}` must not exceed 1")]
     AboveOne(&'static str),
+    /// A parameter that must be positive is zero or negative.
+    #[error("`{0}` must be > 0")]
+    NotPositive(&'static str),
+    /// A conductor's complex index is zero in some channel.
+    #[error("`eta` and `k` must not both be 0 in a channel")]
+    ZeroIndex,
 }
 
 /// The Phong reflection model's coefficients (linear RGB).
@@ -92,8 +110,24 @@ impl Phong {
 ///   absorption `exp(−σ_a·d)` over the length `d` of each path segment inside.
 /// - Emissive: reflects nothing; emits radiance `L_e` from the side its geometric normal
 ///   faces (one-sided, as Mitsuba's and pbrt's area lights).
+/// - Conductor: a smooth metal, the delta reflection of the complex-index Fresnel
+///   reflectance (pbrt-v4 §9.4) times `specular` ([`Conductor`]).
+/// - Rough conductor: GGX microfacets of a conductor, sampled by visible normals
+///   ([`RoughConductor`], [`Ggx`]).
+/// - Rough glass: a GGX dielectric interface, reflection and transmission (Walter et al.
+///   2007), with the smooth glass's sidedness and `1/η²` radiance scale ([`RoughGlass`]).
+/// - Thin glass: Mitsuba's `thindielectric`, a delta reflection of `2R/(1 + R)` or a straight
+///   pass ([`ThinGlass`]).
+/// - Plastic and rough plastic: a diffuse base under a smooth or GGX dielectric coating, as
+///   Mitsuba 3's `plastic` and `roughplastic` ([`Plastic`], [`RoughPlastic`]).
 ///
-/// Lambert and Phong surfaces are two-sided: the frame turns to the side `ω_o` is on.
+/// Lambert, Phong, conductors and plastics are two-sided (the frame turns to the side `ω_o`
+/// is on) unless their `two_sided` is false: then `ω_o` below the shading surface sees
+/// black, as a Mitsuba BSDF without `twosided`. Glass of every kind has two sides by nature.
+///
+/// The enum is `Copy`, as large as its largest variant: the rough plastic, whose coating's
+/// transmittance table of [`TRANSMITTANCE_RES`] floats makes it about 190 bytes (every
+/// other kind fits in 64).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum Material {
@@ -105,6 +139,8 @@ pub enum Material {
         albedo: Vec3,
         /// Index into [`crate::World::textures`] whose texel multiplies `albedo`.
         texture: Option<u32>,
+        /// False: the back side reflects nothing.
+        two_sided: bool,
     },
     /// A perfect mirror.
     Mirror {
@@ -123,6 +159,18 @@ pub enum Material {
         /// Emitted radiance, from the front side.
         radiance: Vec3,
     },
+    /// A smooth conductor.
+    Conductor(Conductor),
+    /// A GGX conductor.
+    RoughConductor(RoughConductor),
+    /// A GGX dielectric.
+    RoughGlass(RoughGlass),
+    /// A thin dielectric pane.
+    ThinGlass(ThinGlass),
+    /// A diffuse base under a smooth coating.
+    Plastic(Plastic),
+    /// A diffuse base under a GGX coating.
+    RoughPlastic(RoughPlastic),
 }
 
 /// A direction drawn from a BSDF.
@@ -213,7 +261,19 @@ impl Phong {
 
 impl Material {
     /// Every kind's name, as [`Material::kind`] gives it.
-    pub const KINDS: [&'static str; 5] = ["phong", "lambert", "emissive", "glass", "mirror"];
+    pub const KINDS: [&'static str; 11] = [
+        "phong",
+        "lambert",
+        "emissive",
+        "glass",
+        "mirror",
+        "conductor",
+        "rough_conductor",
+        "rough_glass",
+        "thin_glass",
+        "plastic",
+        "rough_plastic",
+    ];
 
     /// The kind's name as in scene files.
     #[must_use]
@@ -224,6 +284,12 @@ impl Material {
             Self::Emissive { .. } => "emissive",
             Self::Glass { .. } => "glass",
             Self::Mirror { .. } => "mirror",
+            Self::Conductor(_) => "conductor",
+            Self::RoughConductor(_) => "rough_conductor",
+            Self::RoughGlass(_) => "rough_glass",
+            Self::ThinGlass(_) => "thin_glass",
+            Self::Plastic(_) => "plastic",
+            Self::RoughPlastic(_) => "rough_plastic",
         }
     }
 
@@ -241,6 +307,7 @@ impl Material {
         Ok(Self::Lambert {
             albedo: unit_colour(albedo, "diffuse")?,
             texture: None,
+            two_sided: true,
         })
     }
 
@@ -282,8 +349,28 @@ impl Material {
             Self::Phong(p) => p.diffuse,
             Self::Lambert { albedo, .. } => albedo,
             Self::Mirror { reflectance } => reflectance,
-            Self::Glass { .. } => Vec3::ONE,
+            Self::Glass { .. } | Self::RoughGlass(_) | Self::ThinGlass(_) => Vec3::ONE,
             Self::Emissive { radiance } => radiance / radiance.max_element().max(1.0),
+            Self::Conductor(c) | Self::RoughConductor(RoughConductor { conductor: c, .. }) => {
+                c.reflectance(1.0)
+            }
+            Self::Plastic(Plastic { coating: c })
+            | Self::RoughPlastic(RoughPlastic { coating: c, .. }) => c.diffuse,
+        }
+    }
+
+    /// False when the back side (`ω_o` below the shading surface) reflects nothing.
+    #[inline]
+    #[must_use]
+    pub const fn two_sided(&self) -> bool {
+        match self {
+            Self::Lambert { two_sided, .. } => *two_sided,
+            Self::Conductor(c) | Self::RoughConductor(RoughConductor { conductor: c, .. }) => {
+                c.two_sided
+            }
+            Self::Plastic(Plastic { coating: c })
+            | Self::RoughPlastic(RoughPlastic { coating: c, .. }) => c.two_sided,
+            _ => true,
         }
     }
 
@@ -301,14 +388,20 @@ impl Material {
     #[inline]
     #[must_use]
     pub const fn is_delta(&self) -> bool {
-        matches!(self, Self::Mirror { .. } | Self::Glass { .. })
+        matches!(
+            self,
+            Self::Mirror { .. } | Self::Glass { .. } | Self::Conductor(_) | Self::ThinGlass(_)
+        )
     }
 
     /// The BSDF `f(ω_o, ω_i)` (local frame, not times the cosine); zero for delta lobes.
     #[inline]
     #[must_use]
     pub fn eval(&self, wo: Vec3A, wi: Vec3A) -> Vec3 {
-        if wo.z * wi.z <= 0.0 {
+        if let Self::RoughGlass(g) = self {
+            return Vec3::splat(g.eval(wo, wi));
+        }
+        if wo.z * wi.z <= 0.0 || (wo.z < 0.0 && !self.two_sided()) {
             return Vec3::ZERO;
         }
         // Two-sided: work on the side of `wo`.
@@ -330,7 +423,15 @@ impl Material {
                 };
                 kd * FRAC_1_PI + ks * spec
             }
-            Self::Mirror { .. } | Self::Glass { .. } | Self::Emissive { .. } => Vec3::ZERO,
+            Self::RoughConductor(c) => c.eval(wo, wi),
+            Self::Plastic(p) => p.eval(wo, wi),
+            Self::RoughPlastic(p) => p.eval(wo, wi),
+            Self::Mirror { .. }
+            | Self::Glass { .. }
+            | Self::Emissive { .. }
+            | Self::Conductor(_)
+            | Self::RoughGlass(_)
+            | Self::ThinGlass(_) => Vec3::ZERO,
         }
     }
 
@@ -339,7 +440,10 @@ impl Material {
     #[inline]
     #[must_use]
     pub fn pdf(&self, wo: Vec3A, wi: Vec3A) -> f32 {
-        if wo.z * wi.z <= 0.0 {
+        if let Self::RoughGlass(g) = self {
+            return g.pdf(wo, wi);
+        }
+        if wo.z * wi.z <= 0.0 || (wo.z < 0.0 && !self.two_sided()) {
             return 0.0;
         }
         let s = wo.z.signum();
@@ -361,7 +465,15 @@ impl Material {
                 };
                 (1.0 - ps) * wi.z * FRAC_1_PI + ps * lobe
             }
-            Self::Mirror { .. } | Self::Glass { .. } | Self::Emissive { .. } => 0.0,
+            Self::RoughConductor(c) => c.pdf(wo, wi),
+            Self::Plastic(p) => p.pdf(wo, wi),
+            Self::RoughPlastic(p) => p.pdf(wo, wi),
+            Self::Mirror { .. }
+            | Self::Glass { .. }
+            | Self::Emissive { .. }
+            | Self::Conductor(_)
+            | Self::RoughGlass(_)
+            | Self::ThinGlass(_) => 0.0,
         }
     }
 
@@ -369,7 +481,7 @@ impl Material {
     #[inline]
     #[must_use]
     pub fn sample(&self, wo: Vec3A, u: Vec2, uc: f32) -> Option<BsdfSample> {
-        if wo.z == 0.0 {
+        if wo.z == 0.0 || (wo.z < 0.0 && !self.two_sided()) {
             return None;
         }
         let s = wo.z.signum();
@@ -454,6 +566,73 @@ impl Material {
                 })
             }
             Self::Emissive { .. } => None,
+            Self::Conductor(c) => Some(BsdfSample {
+                wi: Vec3A::new(-wo.x, -wo.y, wo.z),
+                weight: c.reflectance(wo.z.abs()),
+                pdf: 1.0,
+                delta: true,
+                eta: 1.0,
+            }),
+            Self::RoughConductor(c) => {
+                let (wi, weight, pdf) = c.sample(flip(wo), u)?;
+                Some(BsdfSample {
+                    wi: flip(wi),
+                    weight,
+                    pdf,
+                    delta: false,
+                    eta: 1.0,
+                })
+            }
+            Self::RoughGlass(g) => {
+                let (wi, weight, pdf, eta) = g.sample(wo, u, uc)?;
+                Some(BsdfSample {
+                    wi,
+                    weight: Vec3::splat(weight),
+                    pdf,
+                    delta: false,
+                    eta,
+                })
+            }
+            Self::ThinGlass(t) => {
+                let r = t.reflectance(wo.z);
+                Some(if uc < r {
+                    BsdfSample {
+                        wi: Vec3A::new(-wo.x, -wo.y, wo.z),
+                        weight: Vec3::ONE,
+                        pdf: r,
+                        delta: true,
+                        eta: 1.0,
+                    }
+                } else {
+                    BsdfSample {
+                        wi: -wo,
+                        weight: Vec3::ONE,
+                        pdf: 1.0 - r,
+                        delta: true,
+                        eta: 1.0,
+                    }
+                })
+            }
+            Self::Plastic(p) => {
+                let (wi, weight, pdf, delta) = p.sample(flip(wo), u, uc)?;
+                Some(BsdfSample {
+                    wi: flip(wi),
+                    weight,
+                    pdf,
+                    delta,
+                    eta: 1.0,
+                })
+            }
+            Self::RoughPlastic(p) => {
+                let (wi, weight, pdf) = p.sample(flip(wo), u, uc)?;
+                Some(BsdfSample {
+                    wi: flip(wi),
+                    weight,
+                    pdf,
+                    delta: false,
+                    eta: 1.0,
+                })
+            }
         }
     }
 }
@@ -465,6 +644,17 @@ fn colour(c: Vec3, name: &'static str) -> Result<Vec3, MaterialError> {
         Err(MaterialError::Negative(name))
     } else {
         Ok(c)
+    }
+}
+
+/// `v`, when finite and positive.
+fn positive(v: f32, name: &'static str) -> Result<f32, MaterialError> {
+    if !v.is_finite() {
+        Err(MaterialError::NotFinite(name))
+    } else if !(v > 0.0) {
+        Err(MaterialError::NotPositive(name))
+    } else {
+        Ok(v)
     }
 }
 
