@@ -96,15 +96,31 @@
 //! | key | meaning |
 //! |---|---|
 //! | `name` *(required)* | unique; objects refer to it |
-//! | `kind = "phong"` | `"phong"`, `"lambert"`, `"emissive"`, `"glass"` or `"mirror"`; each takes only its own keys below |
-//! | `diffuse` | phong *(required)*: diffuse reflectance; lambert: albedo, each channel in [0, 1] (or `texture`) |
+//! | `kind = "phong"` | `"phong"`, `"lambert"`, `"emissive"`, `"glass"`, `"mirror"`, `"conductor"`, `"rough_conductor"`, `"rough_glass"`, `"thin_glass"`, `"plastic"` or `"rough_plastic"`; each takes only its own keys below |
+//! | `diffuse` | phong *(required)*: diffuse reflectance; lambert: albedo, each channel in [0, 1] (or `texture`); plastic, rough_plastic: the base's albedo, default `[0.5, 0.5, 0.5]` (or `texture`) |
 //! | `ambient` = `diffuse` | phong: reflectance of the ambient light |
 //! | `specular = [0, 0, 0]`, `shininess = 32.0` | phong: highlight colour and exponent (≥ 0); for `path` the energy-conserving modified Phong BRDF (`diffuse + specular` scaled to ≤ 1) |
-//! | `texture` | lambert: a PNG or JPEG (relative to the scene file; 8- or 16-bit sRGB, decoded to linear) whose texel at the surface uv is the albedo: bilinear between texel centres, repeating beyond `[0, 1]`, `v = 0` the bottom row |
+//! | `texture` | lambert, plastic, rough_plastic: a PNG or JPEG (relative to the scene file; 8- or 16-bit sRGB, decoded to linear) whose texel at the surface uv is the albedo: bilinear between texel centres, repeating beyond `[0, 1]`, `v = 0` the bottom row |
 //! | `radiance` | emissive *(required)*: radiance emitted from the front (normal) side; it reflects nothing |
 //! | `ior` | glass *(required)*: index of refraction (> 0) |
 //! | `absorption = [0, 0, 0]` | glass: Beer–Lambert absorption per unit length inside |
 //! | `reflectance` | mirror *(required)*: reflectance, each channel in [0, 1] |
+//! | `metal = "none"` | conductor, rough_conductor: a name of Mitsuba 3's conductor `material` list (`"Au"`, `"Ag"`, `"Cu"`, `"Al"`, `"Cr"`, …, every name in [`raycast_render::METALS`]; `"none"` a perfect reflector), or instead `eta` and `k` |
+//! | `eta`, `k` | conductor, rough_conductor: the complex index `η + i k` per RGB channel, both given (instead of `metal`) |
+//! | `specular = [1, 1, 1]` | conductor, rough_conductor, plastic, rough_plastic: a multiplier of the specular reflection (Mitsuba's `specular_reflectance`), each channel in [0, 1] |
+//! | `alpha = 0.1` | rough_conductor, rough_glass, rough_plastic: the GGX roughness α (> 0; Mitsuba's `alpha`; pbrt's `roughness` is α²) |
+//! | `alpha_u`, `alpha_v` | rough_conductor, rough_glass: instead of `alpha`, anisotropic roughness along the shading frame's tangent and bitangent (both given) |
+//! | `distribution = "ggx"` | rough_conductor, rough_glass, rough_plastic: the microfacet distribution; `"ggx"` is the one supported (`"beckmann"` is an error) |
+//! | `ior` | glass, rough_glass, thin_glass *(required)*: index inside over outside (> 0; Mitsuba's `int_ior / ext_ior`); plastic, rough_plastic: the coating's, default 1.49 |
+//! | `nonlinear = false` | plastic, rough_plastic: Mitsuba's `nonlinear` (internal bounces tint by the base colour each) |
+//! | `two_sided = true` | lambert, conductor, rough_conductor, plastic, rough_plastic: `false` makes the back side black, as a Mitsuba BSDF without `twosided` |
+//!
+//! `conductor` is a smooth metal, `rough_conductor` a GGX one (Mitsuba 3's `conductor`,
+//! `roughconductor`); `rough_glass` a GGX dielectric (`roughdielectric`); `thin_glass` a
+//! thin pane (`thindielectric`); `plastic` and `rough_plastic` a diffuse base under a smooth
+//! or GGX dielectric coating, with Mitsuba 3's formulas (`plastic`, `roughplastic`);
+//! `glass` is Mitsuba's `dielectric`. `whitted` traces the rough kinds in their smooth limit
+//! and `phong` shows every non-Phong kind by its base colour ([`raycast_render::Material`]).
 //!
 //! An object with an emissive material is an area light when light sampling can aim at it:
 //! a whole sphere, a disk, a quad, a cuboid or a mesh, placed by any transform, on its own

@@ -1,4 +1,5 @@
-//! `[[material]]`: Phong, lambert (a colour or a texture), emissive, glass and mirror
+//! `[[material]]`: Phong, lambert (a colour or a texture), emissive, glass, mirror,
+//! conductor, rough conductor, rough glass, thin glass, plastic and rough plastic
 //! materials. As for shapes, each kind is a struct of its own keys (decoded from the
 //! material's table without `name` and `kind`, unknown keys rejected) that builds its
 //! render material, registered by one line in [`KINDS`].
@@ -7,7 +8,10 @@ use crate::SceneError;
 use crate::ctx::{Ctx, V3};
 use crate::tree::{At, DeError, Node, Problem, decode, decode_without, did_you_mean, one_of};
 use glam::Vec3;
-use raycast_render::{Material, Phong};
+use raycast_render::{
+    Coating, Conductor, Ggx, Material, Phong, Plastic, RoughConductor, RoughGlass, RoughPlastic,
+    ThinGlass,
+};
 use serde::Deserialize;
 use serde::de::DeserializeOwned;
 use std::collections::HashMap;
@@ -60,6 +64,12 @@ pub(crate) const KINDS: &[MaterialKind] = &[
     MaterialKind::of::<EmissiveKeys>("emissive"),
     MaterialKind::of::<GlassKeys>("glass"),
     MaterialKind::of::<MirrorKeys>("mirror"),
+    MaterialKind::of::<ConductorKeys>("conductor"),
+    MaterialKind::of::<RoughConductorKeys>("rough_conductor"),
+    MaterialKind::of::<RoughGlassKeys>("rough_glass"),
+    MaterialKind::of::<ThinGlassKeys>("thin_glass"),
+    MaterialKind::of::<PlasticKeys>("plastic"),
+    MaterialKind::of::<RoughPlasticKeys>("rough_plastic"),
 ];
 
 /// The keys every material takes besides its kind's.
@@ -225,12 +235,13 @@ impl MaterialSpec for PhongKeys {
     }
 }
 
-/// `kind = "lambert"`: `diffuse` or `texture`.
+/// `kind = "lambert"`: `diffuse` or `texture`, `two_sided = true`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LambertKeys {
     diffuse: Option<Spanned<V3>>,
     texture: Option<Spanned<String>>,
+    two_sided: Option<bool>,
 }
 
 impl MaterialSpec for LambertKeys {
@@ -241,38 +252,52 @@ impl MaterialSpec for LambertKeys {
         span: Range<usize>,
         kind: &str,
     ) -> Result<Material, SceneError> {
-        let key = |name: &str| format!("{at}.{name}");
-        match (&self.diffuse, &self.texture) {
-            (Some(_), Some(t)) => Err(cx.err(
-                t.span(),
-                key("texture"),
-                "use either `diffuse` or `texture`",
-            )),
-            (Some(c), None) => {
-                let albedo = cx.colour(c, &key("diffuse"))?;
-                Material::lambert(albedo).map_err(|e| {
-                    cx.err(
-                        c.span(),
-                        key("diffuse"),
-                        e.to_string().replace("`diffuse` ", ""),
-                    )
-                })
+        let (albedo, texture) = albedo(cx, at, span, kind, &self.diffuse, &self.texture, None)?;
+        Ok(Material::Lambert {
+            albedo,
+            texture,
+            two_sided: self.two_sided.unwrap_or(true),
+        })
+    }
+}
+
+/// The albedo of `diffuse` (each channel in `[0, 1]`) or of `texture` (white, and the
+/// texture's index), exclusive; `default` when neither is given, else an error.
+fn albedo(
+    cx: &mut Ctx<'_>,
+    at: &str,
+    span: Range<usize>,
+    kind: &str,
+    diffuse: &Option<Spanned<V3>>,
+    texture: &Option<Spanned<String>>,
+    default: Option<Vec3>,
+) -> Result<(Vec3, Option<u32>), SceneError> {
+    let key = |name: &str| format!("{at}.{name}");
+    match (diffuse, texture) {
+        (Some(_), Some(t)) => Err(cx.err(
+            t.span(),
+            key("texture"),
+            "use either `diffuse` or `texture`",
+        )),
+        (Some(c), None) => {
+            let albedo = cx.colour(c, &key("diffuse"))?;
+            if albedo.max_element() > 1.0 {
+                return Err(cx.err(c.span(), key("diffuse"), "must not exceed 1"));
             }
-            (None, Some(t)) => {
-                let path = cx.resolve(t.get_ref());
-                let index = cx.texture_file(&path, t.span(), &key("texture"))?;
-                Ok(Material::Lambert {
-                    albedo: Vec3::ONE,
-                    texture: Some(index),
-                    two_sided: true,
-                })
-            }
-            (None, None) => Err(cx.err(
+            Ok((albedo, None))
+        }
+        (None, Some(t)) => {
+            let path = cx.resolve(t.get_ref());
+            let index = cx.texture_file(&path, t.span(), &key("texture"))?;
+            Ok((Vec3::ONE, Some(index)))
+        }
+        (None, None) => default.map(|d| (d, None)).ok_or_else(|| {
+            cx.err(
                 span,
                 key("diffuse"),
                 format!("missing: {kind} materials need it"),
-            )),
-        }
+            )
+        }),
     }
 }
 
@@ -344,6 +369,385 @@ impl MaterialSpec for MirrorKeys {
         let r = &self.reflectance;
         Material::mirror(cx.colour(r, &key)?)
             .map_err(|e| cx.err(r.span(), key, e.to_string().replace("`reflectance` ", "")))
+    }
+}
+
+/// A conductor's `metal`, `eta` and `k` keys.
+type IndexKeys<'k> = (
+    &'k Option<Spanned<String>>,
+    &'k Option<Spanned<V3>>,
+    &'k Option<Spanned<V3>>,
+);
+
+/// A conductor's index: `metal` (a name of Mitsuba 3's list, default `"none"`) or `eta`
+/// and `k` together; `specular = [1, 1, 1]`; `two_sided = true`.
+fn conductor(
+    cx: &mut Ctx<'_>,
+    at: &str,
+    keys: IndexKeys<'_>,
+    specular: &Option<Spanned<V3>>,
+    two_sided: Option<bool>,
+) -> Result<Conductor, SceneError> {
+    let key = |name: &str| format!("{at}.{name}");
+    let (eta, k) = match keys {
+        (Some(m), Some(e), _) | (Some(m), None, Some(e)) => {
+            let which = if keys.1.is_some() { "eta" } else { "k" };
+            return Err(cx.err(
+                e.span(),
+                key(which),
+                format!(
+                    "give either `metal` (here \"{}\") or `eta` and `k`",
+                    m.get_ref()
+                ),
+            ));
+        }
+        (None, Some(e), None) => {
+            return Err(cx.err(e.span(), key("eta"), "`eta` needs `k` (both, per channel)"));
+        }
+        (None, None, Some(k)) => {
+            return Err(cx.err(k.span(), key("k"), "`k` needs `eta` (both, per channel)"));
+        }
+        (None, Some(e), Some(k)) => (cx.colour(e, &key("eta"))?, cx.colour(k, &key("k"))?),
+        (Some(m), None, None) => match raycast_render::metal(m.get_ref()) {
+            Some(ek) => ek,
+            None => {
+                let mut names: Vec<&str> = raycast_render::METALS.iter().map(|m| m.0).collect();
+                names.push("none");
+                return Err(cx.err(
+                    m.span(),
+                    key("metal"),
+                    format!(
+                        "unknown metal \"{}\" (Mitsuba 3's names: {}){}",
+                        m.get_ref(),
+                        names.join(", "),
+                        did_you_mean(m.get_ref(), &names)
+                    ),
+                ));
+            }
+        },
+        (None, None, None) => (Vec3::ZERO, Vec3::ONE),
+    };
+    let specular = match specular {
+        Some(s) => {
+            let c = cx.colour(s, &key("specular"))?;
+            if c.max_element() > 1.0 {
+                return Err(cx.err(s.span(), key("specular"), "must not exceed 1"));
+            }
+            c
+        }
+        None => Vec3::ONE,
+    };
+    // Only a given `eta`/`k` can be rejected here (both zero in a channel).
+    Conductor::new(eta, k, specular, two_sided.unwrap_or(true)).map_err(|e| {
+        let span = keys.1.as_ref().map_or(0..0, Spanned::span);
+        cx.err(span, key("eta"), e.to_string())
+    })
+}
+
+/// The microfacet distribution of `alpha = 0.1` or `alpha_u` and `alpha_v` (each > 0),
+/// `distribution = "ggx"` (the one supported).
+fn ggx(
+    cx: &mut Ctx<'_>,
+    at: &str,
+    span: Range<usize>,
+    alpha: &Option<Spanned<f32>>,
+    uv: (&Option<Spanned<f32>>, &Option<Spanned<f32>>),
+    distribution: &Option<Spanned<String>>,
+) -> Result<Ggx, SceneError> {
+    let key = |name: &str| format!("{at}.{name}");
+    if let Some(d) = distribution {
+        match d.get_ref().as_str() {
+            "ggx" => {}
+            "beckmann" => {
+                return Err(cx.err(
+                    d.span(),
+                    key("distribution"),
+                    "`beckmann` is not supported (the one distribution is `ggx`)",
+                ));
+            }
+            other => {
+                return Err(cx.err(
+                    d.span(),
+                    key("distribution"),
+                    format!(
+                        "unknown distribution `{other}`, expected `ggx`{}",
+                        did_you_mean(other, &["ggx", "beckmann"])
+                    ),
+                ));
+            }
+        }
+    }
+    let positive = |v: &Spanned<f32>, name: &str| -> Result<f32, SceneError> {
+        let x = cx.finite(v, &key(name))?;
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(cx.err(v.span(), key(name), format!("must be > 0 (got {x})")))
+        }
+    };
+    match (alpha, uv) {
+        (Some(a), (None, None)) => {
+            let a = positive(a, "alpha")?;
+            Ok(Ggx::new(a, a))
+        }
+        (None, (Some(u), Some(v))) => {
+            Ok(Ggx::new(positive(u, "alpha_u")?, positive(v, "alpha_v")?))
+        }
+        (None, (None, None)) => Ok(Ggx::new(0.1, 0.1)),
+        (Some(_), (Some(e), _) | (None, Some(e))) => Err(cx.err(
+            e.span(),
+            key(if uv.0.is_some() { "alpha_u" } else { "alpha_v" }),
+            "give either `alpha` or `alpha_u` and `alpha_v`",
+        )),
+        (None, (Some(_), None)) => Err(cx.err(span, key("alpha_v"), "missing: `alpha_u` needs it")),
+        (None, (None, Some(_))) => Err(cx.err(span, key("alpha_u"), "missing: `alpha_v` needs it")),
+    }
+}
+
+/// A relative index `> 0`.
+fn ior(cx: &mut Ctx<'_>, at: &str, ior: &Spanned<f32>) -> Result<f32, SceneError> {
+    let key = format!("{at}.ior");
+    let v = cx.finite(ior, &key)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(cx.err(ior.span(), key, format!("must be > 0 (got {v})")))
+    }
+}
+
+/// `kind = "conductor"`: `metal = "none"` or `eta` and `k`, `specular = [1, 1, 1]`,
+/// `two_sided = true`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ConductorKeys {
+    metal: Option<Spanned<String>>,
+    eta: Option<Spanned<V3>>,
+    k: Option<Spanned<V3>>,
+    specular: Option<Spanned<V3>>,
+    two_sided: Option<bool>,
+}
+
+impl MaterialSpec for ConductorKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        at: &str,
+        _: Range<usize>,
+        _: &str,
+    ) -> Result<Material, SceneError> {
+        let keys = (&self.metal, &self.eta, &self.k);
+        Ok(Material::Conductor(conductor(
+            cx,
+            at,
+            keys,
+            &self.specular,
+            self.two_sided,
+        )?))
+    }
+}
+
+/// `kind = "rough_conductor"`: the conductor's keys, `alpha = 0.1` or `alpha_u` and
+/// `alpha_v`, `distribution = "ggx"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RoughConductorKeys {
+    metal: Option<Spanned<String>>,
+    eta: Option<Spanned<V3>>,
+    k: Option<Spanned<V3>>,
+    specular: Option<Spanned<V3>>,
+    two_sided: Option<bool>,
+    alpha: Option<Spanned<f32>>,
+    alpha_u: Option<Spanned<f32>>,
+    alpha_v: Option<Spanned<f32>>,
+    distribution: Option<Spanned<String>>,
+}
+
+impl MaterialSpec for RoughConductorKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        at: &str,
+        span: Range<usize>,
+        _: &str,
+    ) -> Result<Material, SceneError> {
+        let keys = (&self.metal, &self.eta, &self.k);
+        let conductor = conductor(cx, at, keys, &self.specular, self.two_sided)?;
+        let uv = (&self.alpha_u, &self.alpha_v);
+        let ggx = ggx(cx, at, span, &self.alpha, uv, &self.distribution)?;
+        Ok(Material::RoughConductor(RoughConductor { conductor, ggx }))
+    }
+}
+
+/// `kind = "rough_glass"`: `ior`, `alpha = 0.1` or `alpha_u` and `alpha_v`,
+/// `distribution = "ggx"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RoughGlassKeys {
+    ior: Spanned<f32>,
+    alpha: Option<Spanned<f32>>,
+    alpha_u: Option<Spanned<f32>>,
+    alpha_v: Option<Spanned<f32>>,
+    distribution: Option<Spanned<String>>,
+}
+
+impl MaterialSpec for RoughGlassKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        at: &str,
+        span: Range<usize>,
+        _: &str,
+    ) -> Result<Material, SceneError> {
+        let ior_v = ior(cx, at, &self.ior)?;
+        let uv = (&self.alpha_u, &self.alpha_v);
+        let ggx = ggx(cx, at, span, &self.alpha, uv, &self.distribution)?;
+        RoughGlass::new(ior_v, ggx)
+            .map(Material::RoughGlass)
+            .map_err(|e| cx.err(self.ior.span(), format!("{at}.ior"), e.to_string()))
+    }
+}
+
+/// `kind = "thin_glass"`: `ior`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ThinGlassKeys {
+    ior: Spanned<f32>,
+}
+
+impl MaterialSpec for ThinGlassKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        at: &str,
+        _: Range<usize>,
+        _: &str,
+    ) -> Result<Material, SceneError> {
+        let v = ior(cx, at, &self.ior)?;
+        ThinGlass::new(v)
+            .map(Material::ThinGlass)
+            .map_err(|e| cx.err(self.ior.span(), format!("{at}.ior"), e.to_string()))
+    }
+}
+
+/// The plastics' shared keys decoded into their coating.
+fn coating(
+    cx: &mut Ctx<'_>,
+    at: &str,
+    span: Range<usize>,
+    kind: &str,
+    (diffuse, texture): (&Option<Spanned<V3>>, &Option<Spanned<String>>),
+    (ior_key, specular): (&Option<Spanned<f32>>, &Option<Spanned<V3>>),
+    (nonlinear, two_sided): (Option<bool>, Option<bool>),
+) -> Result<Coating, SceneError> {
+    let key = |name: &str| format!("{at}.{name}");
+    let (rho, tex) = albedo(
+        cx,
+        at,
+        span.clone(),
+        kind,
+        diffuse,
+        texture,
+        Some(Vec3::splat(0.5)),
+    )?;
+    let eta = ior_key.as_ref().map_or(Ok(1.49), |i| ior(cx, at, i))?;
+    let spec = match specular {
+        Some(s) => {
+            let c = cx.colour(s, &key("specular"))?;
+            if c.max_element() > 1.0 {
+                return Err(cx.err(s.span(), key("specular"), "must not exceed 1"));
+            }
+            c
+        }
+        None => Vec3::ONE,
+    };
+    let mut c = Coating::new(
+        rho,
+        spec,
+        eta,
+        nonlinear.unwrap_or(false),
+        two_sided.unwrap_or(true),
+    )
+    .map_err(|e| cx.err(span, key("diffuse"), e.to_string()))?;
+    c.texture = tex;
+    Ok(c)
+}
+
+/// `kind = "plastic"`: `diffuse = [0.5, 0.5, 0.5]` or `texture`, `ior = 1.49`,
+/// `specular = [1, 1, 1]`, `nonlinear = false`, `two_sided = true`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlasticKeys {
+    diffuse: Option<Spanned<V3>>,
+    texture: Option<Spanned<String>>,
+    ior: Option<Spanned<f32>>,
+    specular: Option<Spanned<V3>>,
+    nonlinear: Option<bool>,
+    two_sided: Option<bool>,
+}
+
+impl MaterialSpec for PlasticKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        at: &str,
+        span: Range<usize>,
+        kind: &str,
+    ) -> Result<Material, SceneError> {
+        let coating = coating(
+            cx,
+            at,
+            span,
+            kind,
+            (&self.diffuse, &self.texture),
+            (&self.ior, &self.specular),
+            (self.nonlinear, self.two_sided),
+        )?;
+        Ok(Material::Plastic(Plastic { coating }))
+    }
+}
+
+/// `kind = "rough_plastic"`: the plastic's keys, `alpha = 0.1`, `distribution = "ggx"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RoughPlasticKeys {
+    diffuse: Option<Spanned<V3>>,
+    texture: Option<Spanned<String>>,
+    ior: Option<Spanned<f32>>,
+    specular: Option<Spanned<V3>>,
+    nonlinear: Option<bool>,
+    two_sided: Option<bool>,
+    alpha: Option<Spanned<f32>>,
+    distribution: Option<Spanned<String>>,
+}
+
+impl MaterialSpec for RoughPlasticKeys {
+    fn build(
+        &self,
+        cx: &mut Ctx<'_>,
+        at: &str,
+        span: Range<usize>,
+        kind: &str,
+    ) -> Result<Material, SceneError> {
+        let coating = coating(
+            cx,
+            at,
+            span.clone(),
+            kind,
+            (&self.diffuse, &self.texture),
+            (&self.ior, &self.specular),
+            (self.nonlinear, self.two_sided),
+        )?;
+        let g = ggx(
+            cx,
+            at,
+            span.clone(),
+            &self.alpha,
+            (&None, &None),
+            &self.distribution,
+        )?;
+        RoughPlastic::new(coating, g.alpha_x)
+            .map(Material::RoughPlastic)
+            .map_err(|e| cx.err(span, format!("{at}.alpha"), e.to_string()))
     }
 }
 

@@ -133,7 +133,7 @@ fn unknown_keys_are_located() {
     check(
         "[[material]]\nname = \"m\"\nkind = \"lambrt\"\n",
         expect![
-            "s.toml:6:8: key `material[0].kind`: unknown variant `lambrt`, expected one of `phong`, `lambert`, `emissive`, `glass`, `mirror` (did you mean `lambert`?)"
+            "s.toml:6:8: key `material[0].kind`: unknown variant `lambrt`, expected one of `phong`, `lambert`, `emissive`, `glass`, `mirror`, `conductor`, `rough_conductor`, `rough_glass`, `thin_glass`, `plastic`, `rough_plastic` (did you mean `lambert`?)"
         ],
     );
     check(
@@ -1501,4 +1501,163 @@ fn no_import_circle_of_more_than_two_files() {
     assert!(found.is_empty(), "import circles: {found:#?}");
     // The check sees edges: the compiler's entry reaches every section.
     assert!(edges["scene"].contains("objects") && edges["objects"].contains("csg"));
+}
+
+/// The conductor, rough, thin-glass and plastic kinds' mistakes, each at its key.
+#[test]
+fn rough_material_mistakes_are_located() {
+    let m =
+        |kind: &str, keys: &str| format!("[[material]]\nname = \"m\"\nkind = \"{kind}\"\n{keys}\n");
+    check(
+        &m("rough_conductor", "metal = \"Au\"\nalpha = 0.0"),
+        expect![[r#"s.toml:8:9: key `material[0].alpha`: must be > 0 (got 0)"#]],
+    );
+    check(
+        &m("rough_glass", "ior = 1.5\nalpha_u = -0.1\nalpha_v = 0.2"),
+        expect![[r#"s.toml:8:11: key `material[0].alpha_u`: must be > 0 (got -0.1)"#]],
+    );
+    check(
+        &m("rough_conductor", "alpha_u = 0.1"),
+        expect![[r#"s.toml:4:1: key `material[0].alpha_v`: missing: `alpha_u` needs it"#]],
+    );
+    check(
+        &m("rough_conductor", "alpha = 0.1\nalpha_v = 0.2"),
+        expect![
+            "s.toml:8:11: key `material[0].alpha_v`: give either `alpha` or `alpha_u` and `alpha_v`"
+        ],
+    );
+    check(
+        &m("conductor", "eta = [0.2, 0.9, 1.1]"),
+        expect![[r#"s.toml:7:7: key `material[0].eta`: `eta` needs `k` (both, per channel)"#]],
+    );
+    check(
+        &m("conductor", "k = [3, 2, 2]"),
+        expect![[r#"s.toml:7:5: key `material[0].k`: `k` needs `eta` (both, per channel)"#]],
+    );
+    check(
+        &m(
+            "conductor",
+            "metal = \"Cu\"\neta = [1, 1, 1]\nk = [1, 1, 1]",
+        ),
+        expect![[
+            r#"s.toml:8:7: key `material[0].eta`: give either `metal` (here "Cu") or `eta` and `k`"#
+        ]],
+    );
+    check(
+        &m("conductor", "eta = [0, 1, 1]\nk = [0, 1, 1]"),
+        expect![[
+            r#"s.toml:7:7: key `material[0].eta`: `eta` and `k` must not both be 0 in a channel"#
+        ]],
+    );
+    check(
+        &m("rough_conductor", "metal = \"Auu\""),
+        expect![[
+            r#"s.toml:7:9: key `material[0].metal`: unknown metal "Auu" (Mitsuba 3's names: a-C, Ag, Al, AlAs, AlAs_palik, AlSb, AlSb_palik, Au, Be, Be_palik, Cr, CsI, CsI_palik, Cu, Cu2O, Cu2O_palik, Cu_palik, CuO, CuO_palik, d-C, d-C_palik, Hg, Hg_palik, HgTe, HgTe_palik, Ir, Ir_palik, K, K_palik, Li, Li_palik, MgO, MgO_palik, Mo, Mo_palik, Na_palik, Nb, Nb_palik, Ni_palik, Rh, Rh_palik, Se, Se_palik, SiC, SiC_palik, SnTe, SnTe_palik, Ta, Ta_palik, Te, Te_palik, ThF4, ThF4_palik, TiC, TiC_palik, TiN, TiN_palik, TiO2, TiO2_palik, V_palik, VC, VC_palik, VN, VN_palik, W, none) (did you mean `Au`?)"#
+        ]],
+    );
+    check(
+        &m("rough_plastic", "distribution = \"beckmann\""),
+        expect![[
+            r#"s.toml:7:16: key `material[0].distribution`: `beckmann` is not supported (the one distribution is `ggx`)"#
+        ]],
+    );
+    check(
+        &m("rough_glass", "ior = 1.5\ndistribution = \"gxx\""),
+        expect![[
+            r#"s.toml:8:16: key `material[0].distribution`: unknown distribution `gxx`, expected `ggx` (did you mean `ggx`?)"#
+        ]],
+    );
+    check(
+        &m("thin_glass", "ior = 0"),
+        expect![[r#"s.toml:7:7: key `material[0].ior`: must be > 0 (got 0)"#]],
+    );
+    check(
+        &m("rough_glass", "alpha = 0.2"),
+        expect![[r#"s.toml:4:1: key `material[0].ior`: missing: rough_glass materials need it"#]],
+    );
+    check(
+        &m("plastic", "diffuse = [1.2, 0.5, 0.5]"),
+        expect![[r#"s.toml:7:11: key `material[0].diffuse`: must not exceed 1"#]],
+    );
+    check(
+        &m("rough_plastic", "alpha_u = 0.1"),
+        expect![
+            "s.toml:7:11: key `material[0].alpha_u`: not a key of material kind `rough_plastic` (its keys: diffuse, texture, ior, specular, nonlinear, two_sided, alpha, distribution)"
+        ],
+    );
+    check(
+        &m("conductor", "two_sided = \"no\""),
+        expect![[
+            r#"s.toml:7:13: key `material[0].two_sided`: invalid type: string "no", expected `true` or `false`"#
+        ]],
+    );
+}
+
+/// Each new kind compiles to its render material with the keys' values and defaults.
+#[test]
+fn rough_material_kinds_compile_to_their_bsdfs() {
+    use raycast_render::Material;
+    let text = format!(
+        "{CAMERA}{}",
+        r#"
+[[material]]
+name = "gold"
+kind = "rough_conductor"
+metal = "Au"
+alpha_u = 0.05
+alpha_v = 0.2
+[[material]]
+name = "mirror"
+kind = "conductor"
+specular = [0.9, 0.9, 0.9]
+two_sided = false
+[[material]]
+name = "frosted"
+kind = "rough_glass"
+ior = 1.5
+[[material]]
+name = "pane"
+kind = "thin_glass"
+ior = 1.33
+[[material]]
+name = "red"
+kind = "plastic"
+diffuse = [0.6, 0.1, 0.1]
+nonlinear = true
+[[material]]
+name = "satin"
+kind = "rough_plastic"
+alpha = 0.3
+ior = 1.6
+[[material]]
+name = "matte"
+kind = "lambert"
+diffuse = [0.5, 0.5, 0.5]
+two_sided = false
+"#
+    );
+    let s = Scene::parse(&text, "s.toml", Path::new(".")).unwrap();
+    let m = s.world.materials();
+    let (eta, k) = raycast_render::metal("Au").unwrap();
+    assert!(matches!(m[0], Material::RoughConductor(r)
+        if r.conductor.eta == eta && r.conductor.k == k && r.ggx.alpha_x == 0.05
+            && r.ggx.alpha_y == 0.2 && r.conductor.two_sided));
+    assert!(matches!(m[1], Material::Conductor(c)
+        if c.eta == glam::Vec3::ZERO && c.k == glam::Vec3::ONE
+            && c.specular == glam::Vec3::splat(0.9) && !c.two_sided));
+    assert!(matches!(m[2], Material::RoughGlass(g) if g.ior == 1.5 && g.ggx.alpha_x == 0.1));
+    assert!(matches!(m[3], Material::ThinGlass(t) if t.ior == 1.33));
+    assert!(matches!(m[4], Material::Plastic(p)
+        if p.coating.ior == 1.49 && p.coating.nonlinear && p.coating.specular == glam::Vec3::ONE
+            && p.coating.diffuse == glam::Vec3::new(0.6, 0.1, 0.1)));
+    assert!(matches!(m[5], Material::RoughPlastic(p)
+        if p.coating.ior == 1.6 && p.ggx.alpha_x == 0.3 && !p.coating.nonlinear
+            && p.coating.diffuse == glam::Vec3::splat(0.5)));
+    assert!(matches!(
+        m[6],
+        Material::Lambert {
+            two_sided: false,
+            ..
+        }
+    ));
 }
