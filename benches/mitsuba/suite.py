@@ -20,6 +20,9 @@ Scenes (what each stresses):
 - `spheres`: analytic glass, mirror and matte spheres under a quad light and a sky,
   max_depth 16 (short paths: the work per bounce);
 - `bunny_sky`: the 75k bunny on a floor under an importance-sampled environment map;
+- `rough_materials`: scenes/rough_materials.toml, a row of GGX gold (α 0.05, 0.3), rough
+  glass, plastic and rough plastic spheres under a quad light and a sky (`--check` also
+  compares a few of raycast's named metals with the installed Mitsuba's);
 - `fluid`: splashsurf's dam break frame ray cast from its density grid, against Mitsuba
   rendering the mesh splashsurf reconstructs of the same level set (`pip install
   pysplashsurf==0.14.1.0`).
@@ -181,6 +184,66 @@ def mitsuba_fluid(mi, size, spp):
     }
 
 
+def mitsuba_rough_materials(mi, size, spp):
+    """scenes/rough_materials.toml: Mitsuba 3's `roughconductor` (gold), `roughdielectric`,
+    `plastic` and `roughplastic`, GGX throughout (Mitsuba's default is Beckmann)."""
+    T = mi.ScalarTransform4f
+
+    def sphere(x, bsdf):
+        return {"type": "sphere", "center": [x, 0.55, 0], "radius": 0.55, "bsdf": bsdf}
+
+    def gold(alpha):
+        return {"type": "roughconductor", "material": "Au", "alpha": alpha,
+                "distribution": "ggx"}
+
+    return {
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": 12, "rr_depth": 5},
+        "sensor": sensor(mi, [0, 2.2, 7], [0, 0.5, 0], 45.0, size, spp),
+        "sky": {"type": "constant", "radiance": rgb([0.4, 0.45, 0.5])},
+        "polished": sphere(-2.4, gold(0.05)),
+        "brushed": sphere(-1.2, gold(0.3)),
+        "frosted": sphere(0.0, {"type": "roughdielectric", "int_ior": 1.5, "ext_ior": 1.0,
+                                "alpha": 0.2, "distribution": "ggx"}),
+        "plastic": sphere(1.2, {"type": "plastic", "int_ior": 1.49, "ext_ior": 1.0,
+                                "diffuse_reflectance": rgb([0.6, 0.15, 0.1])}),
+        "rough_plastic": sphere(2.4, {"type": "roughplastic", "int_ior": 1.49, "ext_ior": 1.0,
+                                      "alpha": 0.2, "distribution": "ggx",
+                                      "diffuse_reflectance": rgb([0.1, 0.3, 0.6])}),
+        "floor": floor(mi, 10, 0.5),
+        "light": {
+            "type": "rectangle",
+            "to_world": T().translate([0, 5, 0]).rotate([1, 0, 0], 90),
+            "bsdf": BLACK,
+            "emitter": {"type": "area", "radiance": rgb(10.0)},
+        },
+    }
+
+
+def check_metals(mi, names=("Au", "Ag", "Cu", "Al", "Cr", "CuO", "TiN", "W")):
+    """The named metals of crates/raycast-render/src/material/conductor.rs (`METALS`) against
+    the installed Mitsuba's RGB conversion of its spectra (what the table says it holds)."""
+    import re
+
+    import numpy as np
+
+    src = open(os.path.join(ROOT, "crates", "raycast-render", "src", "material",
+                            "conductor.rs")).read()
+    table = {m[0]: ([float(x) for x in m[1].split(",")], [float(x) for x in m[2].split(",")])
+             for m in re.findall(r'\(\s*"([^"]+)",\s*\[([^\]]+)\],\s*\[([^\]]+)\],?\s*\)', src)}
+    ok = True
+    for name in names:
+        p = mi.traverse(mi.load_dict({"type": "conductor", "material": name}))
+        theirs = tuple([float(x) for x in np.array(p[key], dtype=np.float64).ravel()]
+                       for key in ("eta.value", "k.value"))
+        worst = max(abs(a - b) / max(abs(b), 1e-6)
+                    for o, t in zip(table[name], theirs) for a, b in zip(o, t))
+        ok &= worst < 1e-5
+        print(f"metal {name}: raycast η {table[name][0]}, k {table[name][1]}; "
+              f"worst relative difference from Mitsuba {worst:.1e}")
+    return ok
+
+
 # name: (raycast scene, Mitsuba scene builder (mi, size, spp) -> dict)
 SCENES = {
     "cornell": (os.path.join(ROOT, "scenes", "cornell.toml"), None),
@@ -188,6 +251,8 @@ SCENES = {
     "spheres": (os.path.join(SUITE, "spheres.toml"), mitsuba_spheres),
     "bunny_sky": (os.path.join(SUITE, "bunny_sky.toml"), mitsuba_bunny_sky),
     "fluid": (os.path.join(SUITE, "fluid.toml"), mitsuba_fluid),
+    "rough_materials": (os.path.join(ROOT, "scenes", "rough_materials.toml"),
+                        mitsuba_rough_materials),
 }
 
 
@@ -239,7 +304,7 @@ def check(a):
     import mitsuba as mi
 
     mi.set_variant(a.variant)
-    ok = True
+    ok = check_metals(mi) if "rough_materials" in a.scenes else True
     print(f"| scene | channel means, raycast / Mitsuba | worst {a.block}² block | within 2 % / 3 % |")
     print("|---|---|---|---|")
     for name in a.scenes:
@@ -303,6 +368,10 @@ def timing(a):
 
 
 def main():
+    # Mitsuba's LLVM variants look for libLLVM here when the variable is unset.
+    llvm = "/usr/lib/x86_64-linux-gnu/libLLVM-19.so"
+    if os.path.exists(llvm):
+        os.environ.setdefault("DRJIT_LIBLLVM_PATH", llvm)
     ap = argparse.ArgumentParser()
     ap.add_argument("--raycast", default=os.path.join(ROOT, "target", "release", "raycast"))
     ap.add_argument("--scenes", default=",".join(SCENES))

@@ -746,3 +746,24 @@ fn white_furnace_of_rough_kinds() {
         .collect();
     assert_estimate("perfect conductor", mean_se(&v), 1.0, 1e-4);
 }
+
+#[test]
+fn light_sampling_reaches_through_rough_glass() {
+    // A rough glass ball (and a rough plastic one) in a uniform sky: light sampling from a
+    // vertex inside the glass aims out through the surface, so next-event estimation must
+    // evaluate transmission; the MIS estimate then equals BSDF sampling alone (paired per
+    // camera sample; power: `assert_agree`, a 2 % error fails).
+    for m in [rough_glass(1.5, 0.3, 0.3), rough_plastic(0.3)] {
+        let world = |mode| {
+            let mut w = ball(m, Integrator::Path);
+            w.lights.clear();
+            w.path.mode = mode;
+            w.path.max_depth = 16;
+            w
+        };
+        let (mis, bsdf) = (world(PathMode::Mis), world(PathMode::BsdfOnly));
+        let a: Vec<f32> = pixels(&mis, 24, 64).iter().map(|p| p.x).collect();
+        let b: Vec<f32> = pixels(&bsdf, 24, 64).iter().map(|p| p.x).collect();
+        crate::light_tests::assert_agree(m.kind(), &a, &b, 0.02);
+    }
+}

@@ -240,10 +240,14 @@ fn light_term<G: SceneGeometry>(
     stats: &mut RayStats,
 ) -> Vec3 {
     let wi = v.frame.to_local(wi_world);
-    // Light must arrive on the side of the geometric surface the viewer is on.
-    let same_side = v.normal.dot(wi_world) * v.normal.dot(v.wo_world) > 0.0;
+    // Light must arrive on the side of the geometric surface that the shading frame says:
+    // the viewer's side for reflection, the other for transmission (rough glass), as the
+    // sampled directions are held to below; a direction the two frames disagree on would
+    // leak through the surface.
+    let geometric = v.normal.dot(wi_world) * v.normal.dot(v.wo_world);
+    let consistent = geometric != 0.0 && (geometric > 0.0) == (wi.z * v.wo.z > 0.0);
     let f = v.m.eval(v.wo, wi) * wi.z.abs();
-    if !(same_side && f != Vec3::ZERO && li != Vec3::ZERO) {
+    if !(consistent && f != Vec3::ZERO && li != Vec3::ZERO) {
         return Vec3::ZERO;
     }
     let wgt = if delta {
