@@ -767,3 +767,12 @@ fn light_sampling_reaches_through_rough_glass() {
         crate::light_tests::assert_agree(m.kind(), &a, &b, 0.02);
     }
 }
+
+#[test]
+fn materials_stay_small_enough_to_copy() {
+    // `Material` is copied at every shading point: the rough plastic's coating table sets
+    // its size (the `Material` docs say how big), every other kind fits in 64 bytes.
+    assert_eq!(std::mem::size_of::<Material>(), 180);
+    assert!(std::mem::size_of::<Conductor>() <= 64 && std::mem::size_of::<RoughConductor>() <= 64);
+    assert!(std::mem::size_of::<Plastic>() <= 64 && std::mem::size_of::<Phong>() <= 64);
+}

@@ -126,8 +126,8 @@ impl Phong {
 /// black, as a Mitsuba BSDF without `twosided`. Glass of every kind has two sides by nature.
 ///
 /// The enum is `Copy`, as large as its largest variant: the rough plastic, whose coating's
-/// transmittance table of [`TRANSMITTANCE_RES`] floats makes it about 190 bytes (every
-/// other kind fits in 64).
+/// transmittance table of [`TRANSMITTANCE_RES`] floats makes it 180 bytes (every other
+/// kind fits in 64; `bsdf_tests` holds it to that).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum Material {
