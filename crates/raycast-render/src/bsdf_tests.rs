@@ -25,12 +25,12 @@ fn perfect() -> Conductor {
 fn rough_conductor(c: Conductor, ax: f32, ay: f32) -> Material {
     Material::RoughConductor(RoughConductor {
         conductor: c,
-        ggx: Ggx::new(ax, ay),
+        microfacet: Microfacet::ggx(ax, ay),
     })
 }
 
 fn rough_glass(ior: f32, ax: f32, ay: f32) -> Material {
-    Material::RoughGlass(RoughGlass::new(ior, Ggx::new(ax, ay)).unwrap())
+    Material::RoughGlass(RoughGlass::new(ior, Microfacet::ggx(ax, ay)).unwrap())
 }
 
 fn coating(nonlinear: bool) -> Coating {
@@ -44,7 +44,9 @@ fn plastic(nonlinear: bool) -> Material {
 }
 
 fn rough_plastic(alpha: f32) -> Material {
-    Material::RoughPlastic(RoughPlastic::new(coating(false), alpha).unwrap())
+    Material::RoughPlastic(
+        RoughPlastic::new(coating(false), Microfacet::ggx(alpha, alpha)).unwrap(),
+    )
 }
 
 /// A grid over the sphere of directions around `centre`: polar angle `θ' = π t^p` for `t`
@@ -120,16 +122,19 @@ fn check_sampling(what: &str, m: &Material, wo: Vec3A, grid: &Grid, seed: u64) {
         if s.delta {
             continue;
         }
+        // 5e-3: the sampled microfacet normal and the half vector `pdf` rebuilds from
+        // `ω_i` differ by rounding, which Fresnel's square-root edge at the critical angle
+        // (total internal reflection) magnifies to a few 1e-3.
         let pdf = m.pdf(wo, s.wi);
         assert!(
-            (s.pdf - pdf).abs() <= 2e-3 * pdf,
+            (s.pdf - pdf).abs() <= 5e-3 * pdf,
             "{what}: sampled pdf {} vs pdf {pdf} at {}",
             s.pdf,
             s.wi
         );
         let w = m.eval(wo, s.wi) * s.wi.z.abs() / pdf;
         assert!(
-            (s.weight - w).abs().max_element() <= 2e-3 * w.max_element().max(1e-3),
+            (s.weight - w).abs().max_element() <= 5e-3 * w.max_element().max(1e-3),
             "{what}: weight {} vs f·cos/pdf {w} at {}",
             s.weight,
             s.wi
@@ -181,6 +186,39 @@ fn rough_conductor_samples_its_pdf() {
 }
 
 #[test]
+fn beckmann_samples_its_pdf() {
+    // Beckmann's visible normals (Mitsuba's numerical inversion) against its pdf: a conductor
+    // narrow, rough and anisotropic, glass from both sides, a rough plastic.
+    let c = au(Vec3::ONE, true);
+    for (ax, ay, p) in [(0.05, 0.05, 2.0), (0.6, 0.6, 1.0), (0.1, 0.4, 1.5)] {
+        let m = Material::RoughConductor(RoughConductor {
+            conductor: c,
+            microfacet: Microfacet::beckmann(ax, ay),
+        });
+        for deg in [10.0f32, 60.0, 85.0] {
+            let wo = dir(deg.to_radians(), 0.9);
+            let what = format!("Beckmann conductor α = ({ax}, {ay}) at {deg}°");
+            check_sampling(&what, &m, wo, &Grid::new(mirror(wo), p), deg as u64);
+        }
+    }
+    let g = Material::RoughGlass(RoughGlass::new(1.5, Microfacet::beckmann(0.3, 0.3)).unwrap());
+    for side in [1.0f32, -1.0] {
+        let wo = dir(0.7, 0.4) * side;
+        check_sampling("Beckmann glass", &g, wo, &Grid::new(Vec3A::Z, 1.0), 7);
+    }
+    let p = Material::RoughPlastic(
+        RoughPlastic::new(coating(false), Microfacet::beckmann(0.3, 0.3)).unwrap(),
+    );
+    check_sampling(
+        "Beckmann plastic",
+        &p,
+        dir(0.9, 0.1),
+        &Grid::new(Vec3A::Z, 1.0),
+        8,
+    );
+}
+
+#[test]
 fn rough_glass_samples_its_pdf() {
     for (ax, ay, p) in [
         (0.1, 0.1, 1.5),
@@ -223,8 +261,20 @@ fn plastics_sample_their_pdf() {
 fn visible_normals_are_a_normalised_density() {
     // ∫ D(m) cos θ_m dm = 1 (the projected area of the microsurface is the macro surface's)
     // and ∫ D_ωo(m) dm = 1 (visible normals: the G1 in it is what normalises it).
-    for (ax, ay) in [(0.05f32, 0.05f32), (0.3, 0.3), (1.0, 1.0), (0.1, 0.5)] {
-        let g = Ggx::new(ax, ay);
+    for (ax, ay, beckmann) in [
+        (0.05f32, 0.05f32, false),
+        (0.3, 0.3, false),
+        (1.0, 1.0, false),
+        (0.1, 0.5, false),
+        (0.05, 0.05, true),
+        (0.5, 0.5, true),
+        (0.1, 0.4, true),
+    ] {
+        let g = if beckmann {
+            Microfacet::beckmann(ax, ay)
+        } else {
+            Microfacet::ggx(ax, ay)
+        };
         let grid = Grid::new(Vec3A::Z, if ax < 0.1 { 2.5 } else { 1.0 });
         let proj: f64 = grid
             .integrate(8, |m| f64::from(g.d(m) * m.z.max(0.0)))
@@ -240,10 +290,9 @@ fn visible_normals_are_a_normalised_density() {
                 .integrate(8, |m| f64::from(g.d_visible(wo, m)))
                 .iter()
                 .sum();
-            assert!(
-                (vis - 1.0).abs() < 3e-3,
-                "α = ({ax}, {ay}) at {deg}°: ∫D_ωo = {vis}"
-            );
+            // Beckmann's G1 is a fit within 0.35 % of the exact one.
+            let tol = if beckmann { 5e-3 } else { 3e-3 };
+            assert!((vis - 1.0).abs() < tol, "{g:?} at {deg}°: ∫D_ωo = {vis}");
         }
     }
 }
@@ -772,7 +821,7 @@ fn light_sampling_reaches_through_rough_glass() {
 fn materials_stay_small_enough_to_copy() {
     // `Material` is copied at every shading point: the rough plastic's coating table sets
     // its size (the `Material` docs say how big), every other kind fits in 64 bytes.
-    assert_eq!(std::mem::size_of::<Material>(), 180);
+    assert_eq!(std::mem::size_of::<Material>(), 184);
     assert!(std::mem::size_of::<Conductor>() <= 64 && std::mem::size_of::<RoughConductor>() <= 64);
     assert!(std::mem::size_of::<Plastic>() <= 64 && std::mem::size_of::<Phong>() <= 64);
 }

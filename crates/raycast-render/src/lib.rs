@@ -162,10 +162,10 @@ pub use film::{Aov, AovSample, Curve, Film, ImageError, ToneMap, Window};
 pub use geometry::{ObjectId, ObjectList, SceneGeometry};
 pub use light::{Incident, Light, LightError};
 pub use material::{
-    BsdfSample, Coating, Conductor, Ggx, METALS, MIN_ALPHA, Material, MaterialError, Phong,
-    Plastic, RoughConductor, RoughGlass, RoughPlastic, TRANSMITTANCE_RES, ThinGlass,
-    fresnel_complex, fresnel_conductor, fresnel_dielectric, fresnel_diffuse_reflectance, metal,
-    reflect, refract,
+    BsdfSample, Coating, Conductor, Distribution, METALS, MIN_ALPHA, Material, MaterialError,
+    Microfacet, Phong, Plastic, RoughConductor, RoughGlass, RoughPlastic, TRANSMITTANCE_RES,
+    ThinGlass, fresnel_complex, fresnel_conductor, fresnel_dielectric, fresnel_diffuse_reflectance,
+    metal, reflect, refract,
 };
 #[cfg(feature = "exr")]
 pub use merge::merge_exr;

@@ -108,17 +108,17 @@
 //! | `metal = "none"` | conductor, rough_conductor: a name of Mitsuba 3's conductor `material` list (`"Au"`, `"Ag"`, `"Cu"`, `"Al"`, `"Cr"`, …, every name in [`raycast_render::METALS`]; `"none"` a perfect reflector), or instead `eta` and `k` |
 //! | `eta`, `k` | conductor, rough_conductor: the complex index `η + i k` per RGB channel, both given (instead of `metal`) |
 //! | `specular = [1, 1, 1]` | conductor, rough_conductor, plastic, rough_plastic: a multiplier of the specular reflection (Mitsuba's `specular_reflectance`), each channel in [0, 1] |
-//! | `alpha = 0.1` | rough_conductor, rough_glass, rough_plastic: the GGX roughness α (> 0; Mitsuba's `alpha`; pbrt's `roughness` is α²) |
+//! | `alpha = 0.1` | rough_conductor, rough_glass, rough_plastic: the microfacet roughness α (> 0; Mitsuba's `alpha`; pbrt's `roughness` is α²) |
 //! | `alpha_u`, `alpha_v` | rough_conductor, rough_glass: instead of `alpha`, anisotropic roughness along the shading frame's tangent and bitangent (both given) |
-//! | `distribution = "ggx"` | rough_conductor, rough_glass, rough_plastic: the microfacet distribution; `"ggx"` is the one supported (`"beckmann"` is an error) |
+//! | `distribution = "ggx"` | rough_conductor, rough_glass, rough_plastic: the microfacet distribution; `"ggx"` (Trowbridge–Reitz) or `"beckmann"`, each sampled by visible normals |
 //! | `ior` | glass, rough_glass, thin_glass *(required)*: index inside over outside (> 0; Mitsuba's `int_ior / ext_ior`); plastic, rough_plastic: the coating's, default 1.49 |
 //! | `nonlinear = false` | plastic, rough_plastic: Mitsuba's `nonlinear` (internal bounces tint by the base colour each) |
 //! | `two_sided = true` | lambert, conductor, rough_conductor, plastic, rough_plastic: `false` makes the back side black, as a Mitsuba BSDF without `twosided` |
 //!
-//! `conductor` is a smooth metal, `rough_conductor` a GGX one (Mitsuba 3's `conductor`,
-//! `roughconductor`); `rough_glass` a GGX dielectric (`roughdielectric`); `thin_glass` a
+//! `conductor` is a smooth metal, `rough_conductor` a microfacet one (Mitsuba 3's `conductor`,
+//! `roughconductor`); `rough_glass` a microfacet dielectric (`roughdielectric`); `thin_glass` a
 //! thin pane (`thindielectric`); `plastic` and `rough_plastic` a diffuse base under a smooth
-//! or GGX dielectric coating, with Mitsuba 3's formulas (`plastic`, `roughplastic`);
+//! or microfacet dielectric coating, with Mitsuba 3's formulas (`plastic`, `roughplastic`);
 //! `glass` is Mitsuba's `dielectric`. `whitted` traces the rough kinds in their smooth limit
 //! and `phong` shows every non-Phong kind by its base colour ([`raycast_render::Material`]).
 //!

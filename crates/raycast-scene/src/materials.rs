@@ -9,8 +9,8 @@ use crate::ctx::{Ctx, V3};
 use crate::tree::{At, DeError, Node, Problem, decode, decode_without, did_you_mean, one_of};
 use glam::Vec3;
 use raycast_render::{
-    Coating, Conductor, Ggx, Material, Phong, Plastic, RoughConductor, RoughGlass, RoughPlastic,
-    ThinGlass,
+    Coating, Conductor, Distribution, Material, Microfacet, Phong, Plastic, RoughConductor,
+    RoughGlass, RoughPlastic, ThinGlass,
 };
 use serde::Deserialize;
 use serde::de::DeserializeOwned;
@@ -445,38 +445,34 @@ fn conductor(
 }
 
 /// The microfacet distribution of `alpha = 0.1` or `alpha_u` and `alpha_v` (each > 0),
-/// `distribution = "ggx"` (the one supported).
-fn ggx(
+/// `distribution = "ggx"` or `"beckmann"`.
+fn microfacet(
     cx: &mut Ctx<'_>,
     at: &str,
     span: Range<usize>,
     alpha: &Option<Spanned<f32>>,
     uv: (&Option<Spanned<f32>>, &Option<Spanned<f32>>),
     distribution: &Option<Spanned<String>>,
-) -> Result<Ggx, SceneError> {
+) -> Result<Microfacet, SceneError> {
     let key = |name: &str| format!("{at}.{name}");
-    if let Some(d) = distribution {
-        match d.get_ref().as_str() {
-            "ggx" => {}
-            "beckmann" => {
-                return Err(cx.err(
-                    d.span(),
-                    key("distribution"),
-                    "`beckmann` is not supported (the one distribution is `ggx`)",
-                ));
-            }
+    let distribution = match distribution {
+        None => Distribution::Ggx,
+        Some(d) => match d.get_ref().as_str() {
+            "ggx" => Distribution::Ggx,
+            "beckmann" => Distribution::Beckmann,
             other => {
                 return Err(cx.err(
                     d.span(),
                     key("distribution"),
                     format!(
-                        "unknown distribution `{other}`, expected `ggx`{}",
+                        "unknown distribution `{other}`, expected `ggx` or `beckmann`{}",
                         did_you_mean(other, &["ggx", "beckmann"])
                     ),
                 ));
             }
-        }
-    }
+        },
+    };
+    let new = |ax, ay| Microfacet::new(distribution, ax, ay);
     let positive = |v: &Spanned<f32>, name: &str| -> Result<f32, SceneError> {
         let x = cx.finite(v, &key(name))?;
         if x > 0.0 {
@@ -488,12 +484,10 @@ fn ggx(
     match (alpha, uv) {
         (Some(a), (None, None)) => {
             let a = positive(a, "alpha")?;
-            Ok(Ggx::new(a, a))
+            Ok(new(a, a))
         }
-        (None, (Some(u), Some(v))) => {
-            Ok(Ggx::new(positive(u, "alpha_u")?, positive(v, "alpha_v")?))
-        }
-        (None, (None, None)) => Ok(Ggx::new(0.1, 0.1)),
+        (None, (Some(u), Some(v))) => Ok(new(positive(u, "alpha_u")?, positive(v, "alpha_v")?)),
+        (None, (None, None)) => Ok(new(0.1, 0.1)),
         (Some(_), (Some(e), _) | (None, Some(e))) => Err(cx.err(
             e.span(),
             key(if uv.0.is_some() { "alpha_u" } else { "alpha_v" }),
@@ -547,7 +541,7 @@ impl MaterialSpec for ConductorKeys {
 }
 
 /// `kind = "rough_conductor"`: the conductor's keys, `alpha = 0.1` or `alpha_u` and
-/// `alpha_v`, `distribution = "ggx"`.
+/// `alpha_v`, `distribution = "ggx"` (or `"beckmann"`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RoughConductorKeys {
@@ -573,13 +567,16 @@ impl MaterialSpec for RoughConductorKeys {
         let keys = (&self.metal, &self.eta, &self.k);
         let conductor = conductor(cx, at, keys, &self.specular, self.two_sided)?;
         let uv = (&self.alpha_u, &self.alpha_v);
-        let ggx = ggx(cx, at, span, &self.alpha, uv, &self.distribution)?;
-        Ok(Material::RoughConductor(RoughConductor { conductor, ggx }))
+        let microfacet = microfacet(cx, at, span, &self.alpha, uv, &self.distribution)?;
+        Ok(Material::RoughConductor(RoughConductor {
+            conductor,
+            microfacet,
+        }))
     }
 }
 
 /// `kind = "rough_glass"`: `ior`, `alpha = 0.1` or `alpha_u` and `alpha_v`,
-/// `distribution = "ggx"`.
+/// `distribution = "ggx"` (or `"beckmann"`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RoughGlassKeys {
@@ -600,8 +597,8 @@ impl MaterialSpec for RoughGlassKeys {
     ) -> Result<Material, SceneError> {
         let ior_v = ior(cx, at, &self.ior)?;
         let uv = (&self.alpha_u, &self.alpha_v);
-        let ggx = ggx(cx, at, span, &self.alpha, uv, &self.distribution)?;
-        RoughGlass::new(ior_v, ggx)
+        let microfacet = microfacet(cx, at, span, &self.alpha, uv, &self.distribution)?;
+        RoughGlass::new(ior_v, microfacet)
             .map(Material::RoughGlass)
             .map_err(|e| cx.err(self.ior.span(), format!("{at}.ior"), e.to_string()))
     }
@@ -706,7 +703,8 @@ impl MaterialSpec for PlasticKeys {
     }
 }
 
-/// `kind = "rough_plastic"`: the plastic's keys, `alpha = 0.1`, `distribution = "ggx"`.
+/// `kind = "rough_plastic"`: the plastic's keys, `alpha = 0.1`, `distribution = "ggx"` (or
+/// `"beckmann"`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RoughPlasticKeys {
@@ -737,7 +735,7 @@ impl MaterialSpec for RoughPlasticKeys {
             (&self.ior, &self.specular),
             (self.nonlinear, self.two_sided),
         )?;
-        let g = ggx(
+        let g = microfacet(
             cx,
             at,
             span.clone(),
@@ -745,7 +743,7 @@ impl MaterialSpec for RoughPlasticKeys {
             (&None, &None),
             &self.distribution,
         )?;
-        RoughPlastic::new(coating, g.alpha_x)
+        RoughPlastic::new(coating, g)
             .map(Material::RoughPlastic)
             .map_err(|e| cx.err(span, format!("{at}.alpha"), e.to_string()))
     }

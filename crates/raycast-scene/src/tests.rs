@@ -1556,15 +1556,9 @@ fn rough_material_mistakes_are_located() {
         ]],
     );
     check(
-        &m("rough_plastic", "distribution = \"beckmann\""),
-        expect![[
-            r#"s.toml:7:16: key `material[0].distribution`: `beckmann` is not supported (the one distribution is `ggx`)"#
-        ]],
-    );
-    check(
         &m("rough_glass", "ior = 1.5\ndistribution = \"gxx\""),
         expect![[
-            r#"s.toml:8:16: key `material[0].distribution`: unknown distribution `gxx`, expected `ggx` (did you mean `ggx`?)"#
+            r#"s.toml:8:16: key `material[0].distribution`: unknown distribution `gxx`, expected `ggx` or `beckmann` (did you mean `ggx`?)"#
         ]],
     );
     check(
@@ -1606,6 +1600,7 @@ kind = "rough_conductor"
 metal = "Au"
 alpha_u = 0.05
 alpha_v = 0.2
+distribution = "beckmann"
 [[material]]
 name = "mirror"
 kind = "conductor"
@@ -1629,6 +1624,7 @@ name = "satin"
 kind = "rough_plastic"
 alpha = 0.3
 ior = 1.6
+distribution = "beckmann"
 [[material]]
 name = "matte"
 kind = "lambert"
@@ -1640,18 +1636,23 @@ two_sided = false
     let m = s.world.materials();
     let (eta, k) = raycast_render::metal("Au").unwrap();
     assert!(matches!(m[0], Material::RoughConductor(r)
-        if r.conductor.eta == eta && r.conductor.k == k && r.ggx.alpha_x == 0.05
-            && r.ggx.alpha_y == 0.2 && r.conductor.two_sided));
+        if r.conductor.eta == eta && r.conductor.k == k && r.microfacet.alpha_x == 0.05
+            && r.microfacet.alpha_y == 0.2 && r.conductor.two_sided
+            && r.microfacet.distribution == raycast_render::Distribution::Beckmann));
     assert!(matches!(m[1], Material::Conductor(c)
         if c.eta == glam::Vec3::ZERO && c.k == glam::Vec3::ONE
             && c.specular == glam::Vec3::splat(0.9) && !c.two_sided));
-    assert!(matches!(m[2], Material::RoughGlass(g) if g.ior == 1.5 && g.ggx.alpha_x == 0.1));
+    assert!(
+        matches!(m[2], Material::RoughGlass(g) if g.ior == 1.5 && g.microfacet.alpha_x == 0.1
+        && g.microfacet.distribution == raycast_render::Distribution::Ggx)
+    );
     assert!(matches!(m[3], Material::ThinGlass(t) if t.ior == 1.33));
     assert!(matches!(m[4], Material::Plastic(p)
         if p.coating.ior == 1.49 && p.coating.nonlinear && p.coating.specular == glam::Vec3::ONE
             && p.coating.diffuse == glam::Vec3::new(0.6, 0.1, 0.1)));
     assert!(matches!(m[5], Material::RoughPlastic(p)
-        if p.coating.ior == 1.6 && p.ggx.alpha_x == 0.3 && !p.coating.nonlinear
+        if p.coating.ior == 1.6 && p.microfacet.alpha_x == 0.3 && !p.coating.nonlinear
+            && p.microfacet.distribution == raycast_render::Distribution::Beckmann
             && p.coating.diffuse == glam::Vec3::splat(0.5)));
     assert!(matches!(
         m[6],

@@ -1,13 +1,13 @@
 //! Conductors: Fresnel reflectance of a complex index of refraction (pbrt-v4 §9.4,
 //! `FrComplex`), the named metals of Mitsuba 3, the smooth conductor (a delta BSDF:
-//! `f = F(cos θ_o)·s·δ(ω_i − reflect(ω_o))/|cos θ_i|`) and the rough one, a GGX microfacet
+//! `f = F(cos θ_o)·s·δ(ω_i − reflect(ω_o))/|cos θ_i|`) and the rough one, a microfacet
 //! BRDF `f = D(ω_h)·G2(ω_o, ω_i)·F(ω_o·ω_h)·s / (4 cos θ_o cos θ_i)` with `ω_h` the half
 //! vector (Walter et al. 2007, eq. 20), sampled by visible normals, so that the weight
 //! `f·cos θ_i/pdf` is `F·s·G2/G1(ω_o)` (pbrt-v4 §9.6.5); `s` is the `specular` multiplier
 //! (Mitsuba's `specular_reflectance`).
 
 use super::MaterialError;
-use super::microfacet::Ggx;
+use super::microfacet::Microfacet;
 use glam::{Vec2, Vec3, Vec3A};
 
 /// `a + i b`, just what [`fresnel_complex`] needs.
@@ -465,13 +465,13 @@ impl Conductor {
     }
 }
 
-/// A rough conductor: GGX microfacets of a [`Conductor`]'s index.
+/// A rough conductor: microfacets (GGX or Beckmann) of a [`Conductor`]'s index.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RoughConductor {
     /// The index, multiplier and sidedness.
     pub conductor: Conductor,
     /// The microfacet distribution.
-    pub ggx: Ggx,
+    pub microfacet: Microfacet,
 }
 
 impl RoughConductor {
@@ -483,8 +483,8 @@ impl RoughConductor {
         if !(c > 0.0) {
             return Vec3::ZERO;
         }
-        let d = self.ggx.d(h);
-        let g = self.ggx.g2(wo, wi);
+        let d = self.microfacet.d(h);
+        let g = self.microfacet.g2(wo, wi);
         self.conductor.reflectance(c) * (d * g / (4.0 * wo.z * wi.z))
     }
 
@@ -497,23 +497,24 @@ impl RoughConductor {
         if !(c > 0.0) {
             return 0.0;
         }
-        self.ggx.d_visible(wo, h) / (4.0 * c)
+        self.microfacet.d_visible(wo, h) / (4.0 * c)
     }
 
     /// A visible normal, the mirror direction about it, and the weight `F·s·G2/G1(ω_o)`.
     #[inline]
     pub(super) fn sample(&self, wo: Vec3A, u: Vec2) -> Option<(Vec3A, Vec3, f32)> {
-        let m = self.ggx.sample_visible(wo, u);
+        let m = self.microfacet.sample_visible(wo, u);
         let c = wo.dot(m);
         let wi = super::reflect(wo, m);
         if !(wi.z > 0.0 && c > 0.0) {
             return None;
         }
-        let pdf = self.ggx.d_visible(wo, m) / (4.0 * c);
+        let pdf = self.microfacet.d_visible(wo, m) / (4.0 * c);
         if !(pdf > 0.0) {
             return None;
         }
-        let weight = self.conductor.reflectance(c) * (self.ggx.g2(wo, wi) / self.ggx.g1(wo));
+        let weight =
+            self.conductor.reflectance(c) * (self.microfacet.g2(wo, wi) / self.microfacet.g1(wo));
         Some((wi, weight, pdf))
     }
 }

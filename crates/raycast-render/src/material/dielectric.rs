@@ -1,6 +1,6 @@
 //! Rough and thin dielectrics.
 //!
-//! [`RoughGlass`]: a GGX microfacet interface (Walter et al. 2007, "Microfacet Models for
+//! [`RoughGlass`]: a microfacet interface (GGX or Beckmann) (Walter et al. 2007, "Microfacet Models for
 //! Refraction through Rough Surfaces", eqs. 20–21; pbrt-v4 §9.7), with the conventions of the
 //! smooth [`super::Material::Glass`]: `ior` is the index inside (where the normal points
 //! away from) over outside, the BSDF is the same seen from either side with `η` relative to
@@ -22,7 +22,7 @@
 //! internal bounce summed, `R = F(|cos θ_o|)`, `T = 1 − R`) and otherwise passes straight
 //! through (`ω_i = −ω_o`, weight 1, no change of index): two delta lobes.
 
-use super::microfacet::Ggx;
+use super::microfacet::Microfacet;
 use super::{MaterialError, fresnel_dielectric, reflect, refract};
 use glam::{Vec2, Vec3A};
 
@@ -32,18 +32,18 @@ pub struct RoughGlass {
     /// Index inside over outside.
     pub ior: f32,
     /// The microfacet distribution.
-    pub ggx: Ggx,
+    pub microfacet: Microfacet,
 }
 
 /// A sampled direction of a rough dielectric: `(ω_i, weight, pdf, η crossed)`.
 pub(super) type Sampled = (Vec3A, f32, f32, f32);
 
 impl RoughGlass {
-    /// Rough glass of index `ior > 0` and roughness `ggx`.
-    pub fn new(ior: f32, ggx: Ggx) -> Result<Self, MaterialError> {
+    /// Rough glass of index `ior > 0` and microfacets `microfacet`.
+    pub fn new(ior: f32, microfacet: Microfacet) -> Result<Self, MaterialError> {
         Ok(Self {
             ior: super::positive(ior, "ior")?,
-            ggx,
+            microfacet,
         })
     }
 
@@ -87,7 +87,7 @@ impl RoughGlass {
         };
         let (co, ci) = (wo.dot(h), wi.dot(h));
         let f = fresnel_dielectric(co, eta);
-        let dg = self.ggx.d(h) * self.ggx.g2(wo, wi);
+        let dg = self.microfacet.d(h) * self.microfacet.g2(wo, wi);
         if transmit {
             let s = co + eta * ci;
             (1.0 - f) * dg * (co * ci).abs() / ((wo.z * wi.z).abs() * s * s)
@@ -108,7 +108,7 @@ impl RoughGlass {
         };
         let (co, ci) = (wo.dot(h), wi.dot(h));
         let f = fresnel_dielectric(co, eta);
-        let dv = self.ggx.d_visible(wo, h);
+        let dv = self.microfacet.d_visible(wo, h);
         if transmit {
             let s = co + eta * ci;
             (1.0 - f) * dv * eta * eta * ci.abs() / (s * s)
@@ -125,14 +125,14 @@ impl RoughGlass {
         }
         let flip = if wo.z > 0.0 { 1.0 } else { -1.0 };
         let (wo, _, eta) = self.up(wo, wo);
-        let m = self.ggx.sample_visible(wo, u);
+        let m = self.microfacet.sample_visible(wo, u);
         let co = wo.dot(m);
         if !(co > 0.0) {
             return None;
         }
         let f = fresnel_dielectric(co, eta);
-        let dv = self.ggx.d_visible(wo, m);
-        let g = |wi: Vec3A| self.ggx.g2(wo, wi) / self.ggx.g1(wo);
+        let dv = self.microfacet.d_visible(wo, m);
+        let g = |wi: Vec3A| self.microfacet.g2(wo, wi) / self.microfacet.g1(wo);
         let (wi, weight, pdf, crossed) = if uc < f {
             let wi = reflect(wo, m);
             if !(wi.z > 0.0) {

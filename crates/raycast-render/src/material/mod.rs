@@ -1,5 +1,5 @@
 //! Surface materials and their BSDFs (the [`Material`] docs give each one). One file per
-//! family besides the classic ones here: `microfacet.rs` (GGX), `conductor.rs`,
+//! family besides the classic ones here: `microfacet.rs` (GGX and Beckmann), `conductor.rs`,
 //! `dielectric.rs` (rough and thin glass), `plastic.rs`.
 
 mod conductor;
@@ -9,7 +9,7 @@ mod plastic;
 
 pub use conductor::{Conductor, METALS, RoughConductor, fresnel_complex, fresnel_conductor, metal};
 pub use dielectric::{RoughGlass, ThinGlass};
-pub use microfacet::{Ggx, MIN_ALPHA};
+pub use microfacet::{Distribution, MIN_ALPHA, Microfacet};
 pub use plastic::{Coating, Plastic, RoughPlastic, TRANSMITTANCE_RES, fresnel_diffuse_reflectance};
 
 use glam::{Vec2, Vec3, Vec3A};
@@ -112,13 +112,13 @@ impl Phong {
 ///   faces (one-sided, as Mitsuba's and pbrt's area lights).
 /// - Conductor: a smooth metal, the delta reflection of the complex-index Fresnel
 ///   reflectance (pbrt-v4 §9.4) times `specular` ([`Conductor`]).
-/// - Rough conductor: GGX microfacets of a conductor, sampled by visible normals
-///   ([`RoughConductor`], [`Ggx`]).
-/// - Rough glass: a GGX dielectric interface, reflection and transmission (Walter et al.
+/// - Rough conductor: GGX or Beckmann microfacets of a conductor, sampled by visible normals
+///   ([`RoughConductor`], [`Microfacet`]).
+/// - Rough glass: a microfacet dielectric interface, reflection and transmission (Walter et al.
 ///   2007), with the smooth glass's sidedness and `1/η²` radiance scale ([`RoughGlass`]).
 /// - Thin glass: Mitsuba's `thindielectric`, a delta reflection of `2R/(1 + R)` or a straight
 ///   pass ([`ThinGlass`]).
-/// - Plastic and rough plastic: a diffuse base under a smooth or GGX dielectric coating, as
+/// - Plastic and rough plastic: a diffuse base under a smooth or microfacet dielectric coating, as
 ///   Mitsuba 3's `plastic` and `roughplastic` ([`Plastic`], [`RoughPlastic`]).
 ///
 /// Lambert, Phong, conductors and plastics are two-sided (the frame turns to the side `ω_o`
@@ -126,7 +126,7 @@ impl Phong {
 /// black, as a Mitsuba BSDF without `twosided`. Glass of every kind has two sides by nature.
 ///
 /// The enum is `Copy`, as large as its largest variant: the rough plastic, whose coating's
-/// transmittance table of [`TRANSMITTANCE_RES`] floats makes it 180 bytes (every other
+/// transmittance table of [`TRANSMITTANCE_RES`] floats makes it 184 bytes (every other
 /// kind fits in 64; `bsdf_tests` holds it to that).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
@@ -161,15 +161,15 @@ pub enum Material {
     },
     /// A smooth conductor.
     Conductor(Conductor),
-    /// A GGX conductor.
+    /// A microfacet conductor.
     RoughConductor(RoughConductor),
-    /// A GGX dielectric.
+    /// A microfacet dielectric.
     RoughGlass(RoughGlass),
     /// A thin dielectric pane.
     ThinGlass(ThinGlass),
     /// A diffuse base under a smooth coating.
     Plastic(Plastic),
-    /// A diffuse base under a GGX coating.
+    /// A diffuse base under a microfacet coating.
     RoughPlastic(RoughPlastic),
 }
 

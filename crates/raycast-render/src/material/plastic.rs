@@ -12,7 +12,7 @@
 //! chosen with probability `F·w_s / (F·w_s + (1 − F)(1 − w_s))`,
 //! `w_s = mean(s) / (mean(ρ) + mean(s))`.
 //!
-//! [`RoughPlastic`] (GGX coating): the rough dielectric reflection
+//! [`RoughPlastic`] (microfacet coating, GGX or Beckmann): the rough dielectric reflection
 //! `f_s = F(ω_o·ω_h)·D·G2·s / (4 cos θ_o cos θ_i)` plus the base
 //! `f_d = ρ/(1 − R_int)·(1/π)·(1/η²)·T(cos θ_o)·T(cos θ_i)`, where `T(μ)` is the rough
 //! coating's transmittance at incidence `μ` and `R_int` its internal hemispherical
@@ -29,7 +29,7 @@
 //! `w_s` takes `ρ` as shaded (a texture's texel), where Mitsuba takes the texture's mean:
 //! the same expectation, other noise.
 
-use super::microfacet::Ggx;
+use super::microfacet::Microfacet;
 use super::{MaterialError, fresnel_dielectric, reflect, refract};
 use glam::{Vec2, Vec3, Vec3A};
 use std::f32::consts::FRAC_1_PI;
@@ -178,13 +178,13 @@ impl Plastic {
 /// How many `μ` the rough coating's transmittance is tabulated at.
 pub const TRANSMITTANCE_RES: usize = 32;
 
-/// Mitsuba 3's `roughplastic` (isotropic GGX, as Mitsuba requires).
+/// Mitsuba 3's `roughplastic` (isotropic, as Mitsuba requires).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RoughPlastic {
     /// Base and coating.
     pub coating: Coating,
     /// The coating's microfacets.
-    pub ggx: Ggx,
+    pub microfacet: Microfacet,
     /// `R_int`, the coating's hemispherical reflectance from inside.
     pub(crate) internal: f32,
     /// `T(μ_j)` at `μ_j = j/(RES − 1)`.
@@ -192,36 +192,40 @@ pub struct RoughPlastic {
 }
 
 /// The mean over visible normals `m` of `ω_o = (√(1 − μ²), 0, μ)` of `g(ω_o, m)`, by the
-/// midpoint rule on an `n × n` grid of the unit square that [`Ggx::sample_visible`] warps.
-fn visible_mean(ggx: &Ggx, mu: f32, n: usize, g: impl Fn(Vec3A, Vec3A) -> f32) -> f32 {
+/// midpoint rule on an `n × n` grid of the unit square that [`Microfacet::sample_visible`] warps.
+fn visible_mean(mf: &Microfacet, mu: f32, n: usize, g: impl Fn(Vec3A, Vec3A) -> f32) -> f32 {
     let wo = Vec3A::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
     let mut sum = 0.0f64;
     for a in 0..n {
         for b in 0..n {
             let u = Vec2::new((a as f32 + 0.5) / n as f32, (b as f32 + 0.5) / n as f32);
-            sum += f64::from(g(wo, ggx.sample_visible(wo, u)));
+            sum += f64::from(g(wo, mf.sample_visible(wo, u)));
         }
     }
     (sum / (n * n) as f64) as f32
 }
 
 impl RoughPlastic {
-    /// A rough coating of roughness `alpha > 0` (isotropic) on `coating`; integrates the
-    /// coating's transmittance table and internal reflectance (about 0.4 M microfacet
-    /// evaluations).
-    pub fn new(coating: Coating, alpha: f32) -> Result<Self, MaterialError> {
-        let ggx = Ggx::new(super::positive(alpha, "alpha")?, alpha);
+    /// A rough coating of isotropic microfacets `microfacet` on `coating` (Mitsuba's
+    /// `roughplastic` takes no anisotropy; `alpha_y` is ignored); integrates the coating's
+    /// transmittance table and internal reflectance (about 0.3 M microfacet evaluations).
+    pub fn new(coating: Coating, microfacet: Microfacet) -> Result<Self, MaterialError> {
+        let a = super::positive(microfacet.alpha_x, "alpha")?;
+        let mf = Microfacet {
+            alpha_y: a,
+            ..microfacet
+        };
         let eta = coating.ior;
         // T(μ): the share refracted into the coating through a visible microfacet and not
         // masked on the way in (Mitsuba's `eval_transmittance`); μ = 0 held at 1e-6 as there.
         let mut transmittance = [0.0; TRANSMITTANCE_RES];
         for (j, t) in transmittance.iter_mut().enumerate() {
             let mu = (j as f32 / (TRANSMITTANCE_RES - 1) as f32).max(1e-6);
-            *t = visible_mean(&ggx, mu, 48, |wo, m| {
+            *t = visible_mean(&mf, mu, 48, |wo, m| {
                 let c = wo.dot(m);
                 match refract(wo, m, eta) {
                     Some(wt) if wt.z < 0.0 && c > 0.0 => {
-                        (1.0 - fresnel_dielectric(c, eta)) * ggx.g1(wt)
+                        (1.0 - fresnel_dielectric(c, eta)) * mf.g1(wt)
                     }
                     _ => 0.0,
                 }
@@ -233,11 +237,11 @@ impl RoughPlastic {
         let mut sum = 0.0f64;
         for j in 0..n_mu {
             let mu = (j as f32 / (n_mu - 1) as f32).max(1e-6);
-            let r = visible_mean(&ggx, mu, 64, |wo, m| {
+            let r = visible_mean(&mf, mu, 64, |wo, m| {
                 let wr = reflect(wo, m);
                 let c = wo.dot(m);
                 if wr.z > 0.0 && c > 0.0 {
-                    fresnel_dielectric(c, 1.0 / eta) * ggx.g1(wr)
+                    fresnel_dielectric(c, 1.0 / eta) * mf.g1(wr)
                 } else {
                     0.0
                 }
@@ -246,7 +250,7 @@ impl RoughPlastic {
         }
         Ok(Self {
             coating,
-            ggx,
+            microfacet: mf,
             internal: (2.0 * sum / f64::from(n_mu)) as f32,
             transmittance,
         })
@@ -285,7 +289,7 @@ impl RoughPlastic {
             return diffuse;
         };
         let f = fresnel_dielectric(wo.dot(h), c.ior);
-        let spec = f * self.ggx.d(h) * self.ggx.g2(wo, wi) / (4.0 * wo.z * wi.z);
+        let spec = f * self.microfacet.d(h) * self.microfacet.g2(wo, wi) / (4.0 * wo.z * wi.z);
         diffuse + c.specular * spec
     }
 
@@ -296,7 +300,7 @@ impl RoughPlastic {
         let spec = (wo + wi).try_normalize().map_or(0.0, |h| {
             let c = wo.dot(h);
             if c > 0.0 {
-                self.ggx.d_visible(wo, h) / (4.0 * c)
+                self.microfacet.d_visible(wo, h) / (4.0 * c)
             } else {
                 0.0
             }
@@ -309,7 +313,7 @@ impl RoughPlastic {
     #[inline]
     pub(super) fn sample(&self, wo: Vec3A, u: Vec2, uc: f32) -> Option<(Vec3A, Vec3, f32)> {
         let wi = if uc < self.specular_probability(wo) {
-            reflect(wo, self.ggx.sample_visible(wo, u))
+            reflect(wo, self.microfacet.sample_visible(wo, u))
         } else {
             raycast_core::cosine_hemisphere(u)
         };
