@@ -22,7 +22,8 @@ Scenes (what each stresses):
 - `bunny_sky`: the 75k bunny on a floor under an importance-sampled environment map;
 - `rough_materials`: scenes/rough_materials.toml, a row of GGX gold (α 0.05, 0.3), rough
   glass, plastic and rough plastic spheres under a quad light and a sky (`--check` also
-  compares a few of raycast's named metals with the installed Mitsuba's);
+  compares a few of raycast's named metals with the installed Mitsuba's); `rough_beckmann`
+  the same with Beckmann microfacets;
 - `fluid`: splashsurf's dam break frame ray cast from its density grid, against Mitsuba
   rendering the mesh splashsurf reconstructs of the same level set (`pip install
   pysplashsurf==0.14.1.0`).
@@ -220,6 +221,14 @@ def mitsuba_rough_materials(mi, size, spp):
     }
 
 
+def mitsuba_rough_beckmann(mi, size, spp):
+    """`rough_materials` with Beckmann microfacets (suite/rough_beckmann.toml)."""
+    s = mitsuba_rough_materials(mi, size, spp)
+    for k in ("polished", "brushed", "frosted", "rough_plastic"):
+        s[k]["bsdf"]["distribution"] = "beckmann"
+    return s
+
+
 def check_metals(mi, names=("Au", "Ag", "Cu", "Al", "Cr", "CuO", "TiN", "W")):
     """The named metals of crates/raycast-render/src/material/conductor.rs (`METALS`) against
     the installed Mitsuba's RGB conversion of its spectra (what the table says it holds)."""
@@ -253,6 +262,7 @@ SCENES = {
     "fluid": (os.path.join(SUITE, "fluid.toml"), mitsuba_fluid),
     "rough_materials": (os.path.join(ROOT, "scenes", "rough_materials.toml"),
                         mitsuba_rough_materials),
+    "rough_beckmann": (os.path.join(SUITE, "rough_beckmann.toml"), mitsuba_rough_beckmann),
 }
 
 
