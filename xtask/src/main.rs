@@ -182,12 +182,13 @@ fn ci() -> Result<()> {
 /// of none shows that it compiles without the others and pulls in only what it names; the
 /// `scene` subsets show that a scene build needs none of the optional object kinds
 /// (a scene using one that is off gets a located error, tested in `raycast-scene`).
-const FEATURE_SETS: [&str; 15] = [
+const FEATURE_SETS: [&str; 17] = [
     "",
     "shapes",
     "mesh",
     "obj",
     "gltf",
+    "ply",
     "csg",
     "fluid",
     "render",
@@ -195,6 +196,7 @@ const FEATURE_SETS: [&str; 15] = [
     "parallel",
     "scene",
     "scene,obj",
+    "scene,ply",
     "scene,gltf,exr",
     "scene,csg,fluid,parallel",
     "default",
@@ -204,12 +206,13 @@ const FEATURE_SETS: [&str; 15] = [
 /// feature pulls in only what it names.
 const MUST_NOT_PULL: [(&str, &[&str]); 4] = [
     ("parallel", &["raycast-render", "rayon"]),
-    ("mesh", &["tobj", "gltf", "rayon"]),
+    ("mesh", &["tobj", "gltf", "ply-rs-bw", "rayon"]),
     (
         "scene",
         &[
             "tobj",
             "gltf",
+            "ply-rs-bw",
             "raycast-csg",
             "raycast-fluid",
             "exr",
@@ -218,7 +221,7 @@ const MUST_NOT_PULL: [(&str, &[&str]); 4] = [
     ),
     (
         "scene,obj",
-        &["gltf", "raycast-csg", "raycast-fluid", "exr"],
+        &["gltf", "ply-rs-bw", "raycast-csg", "raycast-fluid", "exr"],
     ),
 ];
 

@@ -1,6 +1,6 @@
 //! `raycast-mesh` owns triangle meshes: the triangle tests (watertight and Möller–Trumbore),
-//! mesh data and its loaders (OBJ through `tobj`, glTF through `gltf`, each behind a
-//! feature), bounding volume hierarchies for any bounded primitive (built by our binned SAH
+//! mesh data and its loaders (OBJ through `tobj`, glTF through `gltf`, PLY through
+//! `ply-rs-bw`, each behind a feature), bounding volume hierarchies for any bounded primitive (built by our binned SAH
 //! builder, or by `obvhs`'s PLOC) and specialised for triangles, the one top level that
 //! every composite of objects is built on ([`TopLevel`]: items under a BVH, numbered by
 //! [`raycast_core::PartTable`]), two-level instancing on it, and cheap bounding volumes (spheres, k-DOPs) that guard expensive objects. It depends on

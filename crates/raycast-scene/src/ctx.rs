@@ -39,6 +39,33 @@ impl MeshFile {
     }
 }
 
+/// What a mesh object changes in its file's normals: `flip` reverses every triangle's
+/// winding (so its geometric normal, the side it emits from and the side a one-sided
+/// material reflects on) and negates the file's normals; `faces` drops the file's vertex
+/// normals, so shading uses each triangle's own.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub(crate) struct NormalOptions {
+    pub flip: bool,
+    pub faces: bool,
+}
+
+impl NormalOptions {
+    /// Applies the options to a mesh as loaded.
+    pub(crate) fn apply(self, data: &mut raycast_mesh::MeshData) {
+        if self.faces {
+            data.normals = None;
+        }
+        if self.flip {
+            for t in &mut data.indices {
+                t.swap(1, 2);
+            }
+            for n in data.normals.iter_mut().flatten() {
+                *n = -*n;
+            }
+        }
+    }
+}
+
 /// A [`MeshFile`] shared by the objects that name it.
 pub(crate) type SharedMesh = Arc<MeshFile>;
 
@@ -69,8 +96,9 @@ pub(crate) struct Ctx<'a> {
     pub src: Source<'a>,
     /// The scene file's folder: relative paths start there.
     pub base: &'a Path,
-    /// Mesh files already loaded, by resolved path and accuracy: instances share them.
-    pub meshes: HashMap<(PathBuf, Accuracy), SharedMesh>,
+    /// Mesh files already loaded, by resolved path, accuracy and normal options: instances
+    /// share them.
+    pub meshes: HashMap<(PathBuf, Accuracy, NormalOptions), SharedMesh>,
     /// Textures loaded by materials, in `World::textures` order.
     pub textures: Vec<Texture>,
     /// Where each image already loaded sits in `textures`.

@@ -40,6 +40,7 @@ pub(crate) fn load_if_built(path: &std::path::Path) -> Option<crate::Scene> {
     let off = [
         ("obj", cfg!(feature = "obj")),
         ("gltf", cfg!(feature = "gltf")),
+        ("ply", cfg!(feature = "ply")),
         ("csg", cfg!(feature = "csg")),
         ("fluid", cfg!(feature = "fluid")),
         ("exr", cfg!(feature = "exr")),
@@ -126,6 +127,7 @@ mod tests {
             ("a.obj", "obj", "OBJ", cfg!(feature = "obj")),
             ("a.gltf", "gltf", "glTF", cfg!(feature = "gltf")),
             ("a.glb", "gltf", "glTF", cfg!(feature = "gltf")),
+            ("a.ply", "ply", "PLY", cfg!(feature = "ply")),
         ] {
             check(
                 &format!("[[object]]\nshape = \"mesh\"\npath = \"{file}\"\n"),

@@ -31,8 +31,8 @@
 //! ```
 //!
 //! # Features
-//! Analytic shapes, meshes and rendering are always built. `obj` and `gltf` (mesh files of
-//! those formats), `csg` (`csg = "..."` nodes), `fluid` (`shape = "fluid"`), `exr`
+//! Analytic shapes, meshes and rendering are always built. `obj`, `gltf` and `ply` (mesh
+//! files of those formats), `csg` (`csg = "..."` nodes), `fluid` (`shape = "fluid"`), `exr`
 //! (`[environment] map`) and `parallel` (threads for rendering, BVH builds and density
 //! mapping) are features, all on by default. A scene that uses one this build lacks still
 //! parses and gets a located error naming it: ``s.toml:8:9: key `object[1]`: fluid objects
@@ -141,7 +141,7 @@
 //! | `implicit` | `expr` (in `x`, `y`, `z`), `bounds = { min, max }` |
 //! | `parametric` | `x`, `y`, `z` (expressions in `u`, `v`), `u = [a, b]`, `v = [a, b]` |
 //! | `plane` | `point`, `normal` |
-//! | `mesh` | `path` (OBJ or glTF, relative to the scene file) |
+//! | `mesh` | `path` (OBJ, glTF or PLY, relative to the scene file), `flip_normals = false` (reverse every triangle's winding, so the side it emits from and a one-sided material's front, and negate the file's normals), `face_normals = false` (ignore the file's vertex normals: shade with each triangle's own) |
 //! | `fluid` | `particles` (VTK, BGEO, PLY or `x y z` text, relative to the scene file; or a frame pattern, below), `radius` (particle radius r), `cell_size = 0.5` (grid spacing, units of r), `kernel_radius = 4.0` (kernel support, units of r), `iso = 0.6` (fraction of the rest density), `volume = "sph"` (`"rest"` or `"sph"`), `method` (`"linear"`, `"neubauer"` (3 steps), `"cubic"`, `"marmitt"`; default by `accuracy`: `"neubauer"` for `fast`, else `"marmitt"`), `smooth_normals = false` |
 //!
 //! | `instance` | instead of `shape`: the name of a `[[group]]` to place here (with `transform`, no other key) |

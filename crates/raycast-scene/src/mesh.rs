@@ -1,9 +1,9 @@
-//! `shape = "mesh"`: a mesh file (OBJ or glTF) loaded once per file and accuracy and
-//! shared, its materials mapped to the render crate's, and its placements' triangles as
+//! `shape = "mesh"`: a mesh file (OBJ, glTF or PLY) loaded once per file, accuracy and
+//! normal options and shared, its materials mapped to the render crate's, and its placements' triangles as
 //! area lights when they emit.
 
 use crate::SceneError;
-use crate::ctx::{Ctx, MeshFile, Parts, SharedMesh};
+use crate::ctx::{Ctx, MeshFile, NormalOptions, Parts, SharedMesh};
 use crate::geometry::{Component, Object};
 use crate::kinds::{ShapeSpec, Site};
 use glam::Vec3;
@@ -15,11 +15,14 @@ use std::path::Path;
 use std::sync::Arc;
 use toml::Spanned;
 
-/// `shape = "mesh"`: `path` (relative to the scene file).
+/// `shape = "mesh"`: `path` (relative to the scene file), `flip_normals = false`,
+/// `face_normals = false`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct MeshKeys {
     path: Spanned<String>,
+    flip_normals: Option<bool>,
+    face_normals: Option<bool>,
 }
 
 impl ShapeSpec for MeshKeys {
@@ -31,7 +34,11 @@ impl ShapeSpec for MeshKeys {
         xf: Option<Transform>,
     ) -> Result<(Object, Parts), SceneError> {
         let p = &self.path;
-        let file = load_mesh(cx, site.at, p, acc)?;
+        let normals = NormalOptions {
+            flip: self.flip_normals.unwrap_or(false),
+            faces: self.face_normals.unwrap_or(false),
+        };
+        let file = load_mesh(cx, site.at, p, acc, normals)?;
         let (meshes, instances) = (&file.meshes, &file.instances);
         let material_of = |mesh: &Mesh| {
             let m = mesh.data().material?;
@@ -166,17 +173,20 @@ fn shininess_from_roughness(r: f32) -> f32 {
     2.0 / a2 - 2.0
 }
 
-/// The meshes of file `path` (relative to the scene), loaded and built once per accuracy.
+/// The meshes of file `path` (relative to the scene), loaded and built once per accuracy
+/// and normal options.
 pub(crate) fn load_mesh(
     c: &mut Ctx<'_>,
     at: &str,
     path: &Spanned<String>,
     acc: Accuracy,
+    normals: NormalOptions,
 ) -> Result<SharedMesh, SceneError> {
     let file = c.resolve(path.get_ref());
     let cache_key = (
         std::fs::canonicalize(&file).unwrap_or_else(|_| file.clone()),
         acc,
+        normals,
     );
     if let Some(m) = c.meshes.get(&cache_key) {
         return Ok(Arc::clone(m));
@@ -189,7 +199,11 @@ pub(crate) fn load_mesh(
             format!("{at}.path"),
             &format!(
                 "{file}: {} mesh files",
-                if feature == "gltf" { "glTF" } else { "OBJ" }
+                match feature {
+                    "gltf" => "glTF",
+                    "ply" => "PLY",
+                    _ => "OBJ",
+                }
             ),
             feature,
         ),
@@ -205,6 +219,9 @@ pub(crate) fn load_mesh(
         {
             uv.y = 1.0 - uv.y;
         }
+    }
+    for data in &mut loaded.meshes {
+        normals.apply(data);
     }
     let options = MeshOptions::from_accuracy(acc);
     let meshes = loaded
@@ -229,6 +246,7 @@ pub(crate) fn load_mesh(
         .collect::<Result<Vec<_>, _>>()?;
     let format = match file.extension().and_then(|e| e.to_str()) {
         Some(e) if e.eq_ignore_ascii_case("obj") => "obj",
+        Some(e) if e.eq_ignore_ascii_case("ply") => "ply",
         _ => "gltf",
     };
     c.features.insert(format);

@@ -204,7 +204,7 @@ fn compile(
     let mut mesh_files: Vec<(PathBuf, usize)> = cx
         .meshes
         .iter()
-        .map(|((path, _), m)| (path.clone(), m.triangle_count()))
+        .map(|((path, ..), m)| (path.clone(), m.triangle_count()))
         .collect();
     mesh_files.sort();
     Ok(Scene {

@@ -1,9 +1,10 @@
-//! Mesh file loaders: Wavefront OBJ/MTL (through `tobj`, feature `obj`) and glTF 2.0
+//! Mesh file loaders: Wavefront OBJ/MTL (through `tobj`, feature `obj`), glTF 2.0
 //! (`.gltf` with external or data-URI buffers, and binary `.glb`, through `gltf`, feature
-//! `gltf`). [`load_file`] dispatches on the extension.
+//! `gltf`) and Stanford PLY (ASCII and binary, through `ply-rs-bw`, feature `ply`).
+//! [`load_file`] dispatches on the extension.
 //!
 //! Sources: the Wavefront OBJ and MTL specifications (Wavefront Advanced Visualizer
-//! appendices B1 and B2) and the Khronos glTF 2.0 specification (§3.6 buffers and
+//! appendices B1 and B2), Greg Turk's PLY polygon file format and the Khronos glTF 2.0 specification (§3.6 buffers and
 //! accessors, §3.5 node hierarchy `world = parent · local`, §3.8 cameras, §3.9 materials).
 //!
 //! Every mesh that leaves a loader has passed
@@ -23,12 +24,14 @@
 mod gltf;
 #[cfg(feature = "obj")]
 mod obj;
+#[cfg(feature = "ply")]
+mod ply;
 
 use crate::{LoadedFile, MeshError};
 use std::path::Path;
 
 /// Loads every mesh, material, placement and camera in the file at `path`, choosing the
-/// format by extension (`.obj`, `.gltf`, `.glb`, case-insensitive).
+/// format by extension (`.obj`, `.gltf`, `.glb`, `.ply`, case-insensitive).
 ///
 /// OBJ: polygons are triangulated (as fans), every object/group (and every material change
 /// inside one) becomes its own [`MeshData`](crate::MeshData), placed once with the
@@ -38,7 +41,9 @@ use std::path::Path;
 /// [`MeshData`](crate::MeshData), the default scene's node tree is flattened into one
 /// [`MeshInstance`](crate::MeshInstance) per placement, cameras become
 /// [`LoadedCamera`](crate::LoadedCamera)s and `KHR_lights_punctual` lights
-/// [`PunctualLight`](crate::PunctualLight)s, each with its node's world transform.
+/// [`PunctualLight`](crate::PunctualLight)s, each with its node's world transform. PLY:
+/// the `vertex` element's positions (and normals and uvs when every vertex has them), the
+/// `face` element's polygons triangulated as fans, one mesh placed once, no materials.
 ///
 /// Normals and uvs are kept as the file stores them ([`LoadedFile::uv_origin`](crate::LoadedFile)
 /// says where the format puts uv `(0, 0)`: glTF at the top-left corner of the image, OBJ at
@@ -83,6 +88,13 @@ pub fn load_file(path: &Path) -> Result<LoadedFile, MeshError> {
         Some("gltf" | "glb") => Err(MeshError::FeatureDisabled {
             file: file(),
             feature: "gltf",
+        }),
+        #[cfg(feature = "ply")]
+        Some("ply") => ply::load(path),
+        #[cfg(not(feature = "ply"))]
+        Some("ply") => Err(MeshError::FeatureDisabled {
+            file: file(),
+            feature: "ply",
         }),
         _ => Err(MeshError::UnknownFormat { file: file() }),
     };
@@ -147,7 +159,7 @@ fn load_error(file: &str, message: impl Into<String>) -> MeshError {
 }
 
 /// Reads the whole file, naming it in the error.
-#[cfg(any(feature = "obj", feature = "gltf"))]
+#[cfg(any(feature = "obj", feature = "gltf", feature = "ply"))]
 fn read(path: &Path) -> Result<Vec<u8>, MeshError> {
     std::fs::read(path).map_err(|source| MeshError::Io {
         file: path.display().to_string(),
@@ -218,6 +230,11 @@ mod tests {
         } else {
             loads("no_such_dir/a.glb");
             loads("no_such_dir/a.gltf");
+        }
+        if cfg!(not(feature = "ply")) {
+            check("a.ply", "ply");
+        } else {
+            loads("no_such_dir/a.ply");
         }
     }
 }

@@ -1,0 +1,116 @@
+//! `shape = "mesh"` with a PLY file, and the `flip_normals` and `face_normals` keys, seen in
+//! rendered pixels: one triangle in `z = 0` wound to face `+z`, whose vertex normals lean
+//! towards `+x` by `acos 0.8`, under a directional light shining straight down `−z`.
+#![cfg(feature = "ply")]
+
+use raycast_render::render;
+use raycast_scene::Scene;
+use std::path::PathBuf;
+
+const PLY: &str = "ply
+format ascii 1.0
+element vertex 3
+property float x
+property float y
+property float z
+property float nx
+property float ny
+property float nz
+element face 1
+property list uchar int vertex_indices
+end_header
+-4 -4 0 0.6 0 0.8
+4 -4 0 0.6 0 0.8
+0 4 0 0.6 0 0.8
+3 0 1 2
+";
+
+/// The folder holding `tri.ply`, written once for all tests (they run in parallel).
+fn folder() -> PathBuf {
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("raycast-scene-ply-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("tri.ply"), PLY).unwrap();
+        dir
+    })
+    .clone()
+}
+
+/// The centre pixel's red channel under the path tracer, the mesh object made of
+/// `material` and carrying `keys`.
+fn centre(material: &str, keys: &str) -> f32 {
+    let text = format!(
+        r#"
+[camera]
+kind = "orthographic"
+eye = [0.0, 0.0, 3.0]
+look_at = [0.0, 0.0, 0.0]
+height = 1.0
+
+[film]
+width = 3
+height = 3
+
+[render]
+integrator = "path"
+max_depth = 2
+
+[[light]]
+kind = "directional"
+direction = [0.0, 0.0, -1.0]
+intensity = [1.0, 1.0, 1.0]
+
+[[material]]
+name = "white"
+kind = "lambert"
+diffuse = [1.0, 1.0, 1.0]
+
+[[material]]
+name = "glow"
+kind = "emissive"
+radiance = [2.0, 2.0, 2.0]
+
+[[object]]
+shape = "mesh"
+path = "tri.ply"
+material = "{material}"
+{keys}
+"#
+    );
+    let dir = folder();
+    let scene = Scene::parse(&text, "ply.toml", &dir).unwrap_or_else(|e| panic!("{e}"));
+    assert!(scene.features.contains("ply"), "{:?}", scene.features);
+    assert_eq!(scene.mesh_files[0].1, 1);
+    let film = render(&scene.world, &scene.render_settings(), &|_, _| {}).unwrap();
+    film.pixels()[4].x
+}
+
+#[test]
+fn face_normals_replace_the_files_vertex_normals_in_shading() {
+    let smooth = centre("white", "");
+    let faces = centre("white", "face_normals = true");
+    // Lambert under a light along the geometric normal: cos = 0.8 with the leaning vertex
+    // normals, 1 with the triangle's own.
+    assert!((smooth / faces - 0.8).abs() < 1e-3, "{smooth} {faces}");
+    assert!((faces - 1.0 / std::f32::consts::PI).abs() < 1e-3, "{faces}");
+    assert_eq!(centre("white", "face_normals = false"), smooth);
+}
+
+#[test]
+fn flip_normals_turns_the_triangle_over() {
+    // An emitter shines from its front (the winding's side) only: the camera on +z sees
+    // the triangle glow, and black once it is turned over.
+    assert_eq!(centre("glow", ""), 2.0);
+    assert_eq!(centre("glow", "flip_normals = false"), 2.0);
+    assert_eq!(centre("glow", "flip_normals = true"), 0.0);
+    let text = "[camera]\neye = [0, 0, 3]\nlook_at = [0, 0, 0]\n[[object]]\nshape = \"mesh\"\n\
+                path = \"tri.ply\"\nflip_normals = 1\n";
+    let e = Scene::parse(text, "bad.toml", &folder())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("bad.toml:7:16: key `object[0].flip_normals`: invalid type"),
+        "{e}"
+    );
+}
