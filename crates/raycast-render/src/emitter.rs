@@ -2,7 +2,7 @@
 //! the environment", give the conventions).
 
 use crate::ObjectId;
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{Mat3A, Vec2, Vec3, Vec3A};
 use raycast_core::{SampleShape, UNIFORM_SPHERE_PDF, uniform_sphere};
 use std::f32::consts::{PI, TAU};
 use std::sync::Arc;
@@ -219,6 +219,8 @@ pub struct EnvMap {
     scale: f32,
     rows: Distribution1D,
     cols: Vec<Distribution1D>,
+    /// World directions to the map's own frame (the inverse of its placement).
+    to_map: Mat3A,
 }
 
 impl EnvMap {
@@ -248,7 +250,28 @@ impl EnvMap {
             scale: scale.max(0.0),
             rows,
             cols,
+            to_map: Mat3A::IDENTITY,
         }
+    }
+
+    /// The map turned by `rotation` (its own frame to the world; a rotation, as
+    /// [`EnvMap::is_rotation`] checks): what the map shows along its own `d` arrives from
+    /// `rotation · d`.
+    #[must_use]
+    pub fn rotated(mut self, rotation: Mat3A) -> Self {
+        self.to_map = rotation.transpose();
+        self
+    }
+
+    /// Whether `m` is a rotation (orthonormal columns, determinant 1, to 1e-4).
+    #[must_use]
+    pub fn is_rotation(m: Mat3A) -> bool {
+        let g = m.transpose() * m;
+        (g - Mat3A::IDENTITY)
+            .to_cols_array()
+            .iter()
+            .all(|x| x.abs() < 1e-4)
+            && (m.determinant() - 1.0).abs() < 1e-4
     }
 
     fn uv(d: Vec3A) -> Vec2 {
@@ -272,12 +295,12 @@ impl EnvMap {
     }
 
     fn radiance(&self, d: Vec3A) -> Vec3 {
-        let (x, y) = self.cell(Self::uv(d));
+        let (x, y) = self.cell(Self::uv(self.to_map * d));
         self.image.texel(x, y) * self.scale
     }
 
     fn pdf(&self, d: Vec3A) -> f32 {
-        let uv = Self::uv(d);
+        let uv = Self::uv(self.to_map * d);
         let sin = (uv.y * PI).sin();
         if !(sin > 0.0) {
             return 0.0;
@@ -290,7 +313,7 @@ impl EnvMap {
     fn sample(&self, u: Vec2) -> Option<(Vec3A, f32)> {
         let (v, y, _) = self.rows.sample(u.y);
         let (uu, _, _) = self.cols[y].sample(u.x);
-        let d = Self::dir(Vec2::new(uu, v));
+        let d = self.to_map.transpose() * Self::dir(Vec2::new(uu, v));
         let pdf = self.pdf(d);
         (pdf > 0.0).then_some((d, pdf))
     }
@@ -402,6 +425,30 @@ mod tests {
         let bright = EnvMap::dir(Vec2::new(3.5 / 16.0, 2.5 / 8.0));
         assert!(m.pdf(bright) > 10.0 * m.pdf(-bright));
         assert_eq!(m.radiance(bright), Vec3::splat(100.0));
+    }
+
+    /// A turned map shows along `R·d` what the plain one shows along `d`, samples in the
+    /// turned frame with the same density, and only rotations count as turns.
+    #[test]
+    fn a_rotated_map_is_the_map_seen_through_its_rotation() {
+        let r = Mat3A::from_rotation_y(1.0) * Mat3A::from_rotation_x(0.3);
+        let (plain, turned) = (map(), map().rotated(r));
+        let bright = EnvMap::dir(Vec2::new(3.5 / 16.0, 2.5 / 8.0));
+        assert_eq!(turned.radiance(r * bright), Vec3::splat(100.0));
+        assert_ne!(turned.radiance(bright), Vec3::splat(100.0));
+        for i in 0..50 {
+            let u = Vec2::new((i as f32 * 0.618_034) % 1.0, (i as f32 + 0.5) / 50.0);
+            let (d, pdf) = turned.sample(u).unwrap();
+            let (d0, pdf0) = plain.sample(u).unwrap();
+            assert!((d - r * d0).length() < 1e-4 && (pdf - pdf0).abs() <= 1e-4 * pdf0);
+            assert!((turned.pdf(d) - pdf).abs() <= 1e-4 * pdf);
+            assert_eq!(turned.radiance(d), plain.radiance(d0));
+        }
+        assert!(
+            EnvMap::is_rotation(r)
+                && !EnvMap::is_rotation(Mat3A::from_diagonal(glam::Vec3::new(1.0, 1.0, -1.0)))
+        );
+        assert!(!EnvMap::is_rotation(2.0 * r));
     }
 
     /// On a 3 × 3 image of distinct texels, a point a quarter of the way from a texel's

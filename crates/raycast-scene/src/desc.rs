@@ -217,13 +217,16 @@ pub struct LightDesc {
     pub falloff_deg: Option<Spanned<f32>>,
 }
 
-/// `[environment]`: `radiance = [r, g, b]`, or `map = "file.exr"` with `scale`.
+/// `[environment]`: `radiance = [r, g, b]`, or `map = "file.exr"` with `scale` and
+/// `transform`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnvironmentDesc {
     pub radiance: Option<Spanned<V3>>,
     pub map: Option<Spanned<String>>,
     pub scale: Option<Spanned<f32>>,
+    /// Turns the map (a rotation; its translation is irrelevant to directions).
+    pub transform: Option<Spanned<TransformDesc>>,
 }
 
 /// One `[[object]]`, a group's member or a CSG operand.

@@ -108,6 +108,16 @@ pub(crate) struct Source<'a> {
     /// The `"$name"` references substituted by their variables' values (`crate::vars`),
     /// as byte ranges of `text`, in order.
     pub references: &'a [Range<usize>],
+    /// When `text` joins several files (a scene and the files it includes), where each
+    /// file's bytes start, in order; empty for one file.
+    pub parts: &'a [Part],
+}
+
+/// One file of a joined text ([`Source::parts`]): its name and where its bytes start.
+#[derive(Clone, Debug)]
+pub(crate) struct Part {
+    pub start: usize,
+    pub file: String,
 }
 
 impl<'a> Source<'a> {
@@ -117,6 +127,16 @@ impl<'a> Source<'a> {
             file,
             text,
             references: &[],
+            parts: &[],
+        }
+    }
+
+    /// The file byte `offset` belongs to, and where that file's bytes start.
+    fn part(&self, offset: usize) -> (&str, usize) {
+        let k = self.parts.partition_point(|p| p.start <= offset);
+        match k.checked_sub(1).map(|k| &self.parts[k]) {
+            Some(p) => (&p.file, p.start),
+            None => (self.file, 0),
         }
     }
 
@@ -131,14 +151,15 @@ impl<'a> Source<'a> {
         }
     }
 
-    /// 1-based line and column (in characters) of byte `offset` of the file.
+    /// 1-based line and column (in characters) of byte `offset` in its file.
     pub fn line_col(&self, offset: usize) -> (usize, usize) {
         let text = self.text;
         let mut offset = offset.min(text.len());
         while !text.is_char_boundary(offset) {
             offset -= 1;
         }
-        let before = &text[..offset];
+        let (_, start) = self.part(offset);
+        let before = &text[start.min(offset)..offset];
         let line_start = before.rfind('\n').map_or(0, |k| k + 1);
         (
             before.matches('\n').count() + 1,
@@ -155,7 +176,7 @@ impl<'a> Source<'a> {
     ) -> SceneError {
         let (line, col) = self.line_col(span.start);
         SceneError::Invalid {
-            file: self.file.to_owned(),
+            file: self.part(span.start).0.to_owned(),
             line,
             col,
             key: key.into(),
@@ -197,7 +218,7 @@ impl<'a> Source<'a> {
     pub fn syntax(&self, offset: usize, problem: impl Into<String>) -> SceneError {
         let (line, col) = self.line_col(offset);
         SceneError::Syntax {
-            file: self.file.to_owned(),
+            file: self.part(offset).0.to_owned(),
             line,
             col,
             problem: problem.into(),

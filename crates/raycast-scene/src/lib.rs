@@ -91,6 +91,7 @@
 //! | `radiance` | a constant radiance; or |
 //! | `map` | an equirectangular linear EXR map (relative to the scene file; `y` up, the image centre along `−z`), importance-sampled |
 //! | `scale = 1.0` | multiplies either |
+//! | `transform` | turns a `map`: `{ rotate_deg = [x, y, z] }` or `{ matrix = [16 numbers] }` (as an object's; a rotation, its translation ignored): the map's own direction `d` is seen along `R·d` |
 //!
 //! ## `[[material]]`
 //! | key | meaning |
@@ -324,6 +325,7 @@ mod kinds;
 mod lights;
 mod materials;
 mod mesh;
+mod mitsuba;
 mod model;
 mod objects;
 mod scene;

@@ -88,6 +88,13 @@ pub(crate) fn environment(
         let span = env.scale.as_ref().map_or(e.span(), Spanned::span);
         return Err(cx.err(span, "environment.scale", "must not be negative"));
     }
+    if let (Some(t), None) = (&env.transform, &env.map) {
+        return Err(cx.err(
+            t.span(),
+            "environment.transform",
+            "turns a `map`: a constant `radiance` has none",
+        ));
+    }
     match (&env.radiance, &env.map) {
         (Some(_), Some(m)) => Err(cx.err(
             m.span(),
@@ -97,7 +104,7 @@ pub(crate) fn environment(
         (Some(r), None) => Ok(Some(Environment::Constant(
             cx.colour(r, "environment.radiance")? * scale,
         ))),
-        (None, Some(m)) => env_map(cx, m, scale).map(Some),
+        (None, Some(m)) => env_map(cx, m, scale, env.transform.as_ref()).map(Some),
         (None, None) => Err(cx.err(
             e.span(),
             "environment.radiance",
@@ -107,16 +114,41 @@ pub(crate) fn environment(
 }
 
 #[cfg(feature = "exr")]
-fn env_map(cx: &Ctx<'_>, m: &Spanned<String>, scale: f32) -> Result<Environment, SceneError> {
+fn env_map(
+    cx: &Ctx<'_>,
+    m: &Spanned<String>,
+    scale: f32,
+    transform: Option<&Spanned<crate::ctx::TransformDesc>>,
+) -> Result<Environment, SceneError> {
+    use raycast_render::EnvMap;
+    let rotation = cx
+        .transform("environment", transform)?
+        .map(|t| t.matrix().matrix3);
+    if let (Some(r), Some(t)) = (rotation, transform)
+        && !EnvMap::is_rotation(r)
+    {
+        return Err(cx.err(
+            t.span(),
+            "environment.transform",
+            "must be a rotation (no scale, shear or mirror)",
+        ));
+    }
     let path = cx.resolve(m.get_ref());
     let tex = raycast_render::Texture::load_exr(&path)
         .map_err(|e| cx.err(m.span(), "environment.map", e.to_string()))?;
-    Ok(Environment::Map(Box::new(raycast_render::EnvMap::new(
-        tex, scale,
-    ))))
+    let map = EnvMap::new(tex, scale);
+    Ok(Environment::Map(Box::new(match rotation {
+        Some(r) => map.rotated(r),
+        None => map,
+    })))
 }
 
 #[cfg(not(feature = "exr"))]
-fn env_map(cx: &Ctx<'_>, m: &Spanned<String>, _scale: f32) -> Result<Environment, SceneError> {
+fn env_map(
+    cx: &Ctx<'_>,
+    m: &Spanned<String>,
+    _scale: f32,
+    _transform: Option<&Spanned<crate::ctx::TransformDesc>>,
+) -> Result<Environment, SceneError> {
     Err(cx.feature_off(m.span(), "environment.map", "EXR environment maps", "exr"))
 }

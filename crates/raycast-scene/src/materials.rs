@@ -62,6 +62,13 @@ pub(crate) const KINDS: &[MaterialKind] = &[
     MaterialKind::of::<MirrorKeys>("mirror"),
 ];
 
+/// Whether material kind `kind` takes key `key` (readers that write material tables ask).
+pub(crate) fn takes(kind: &str, key: &str) -> bool {
+    KINDS
+        .iter()
+        .any(|k| k.name == kind && (k.keys)().contains(&key))
+}
+
 /// The keys every material takes besides its kind's.
 const COMMON: &[&str] = &["name", "kind"];
 

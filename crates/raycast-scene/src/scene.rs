@@ -54,8 +54,8 @@ pub struct Overrides {
 }
 
 impl Scene {
-    /// Reads and compiles the scene file at `path`, TOML or (when its name ends in `.json`)
-    /// JSON; mesh paths are relative to its folder.
+    /// Reads and compiles the scene file at `path`, TOML, JSON (when its name ends in
+    /// `.json`) or Mitsuba 3 XML (`.xml`); mesh paths are relative to its folder.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
         Self::load_with(path, &Overrides::default())
     }
@@ -73,7 +73,8 @@ impl Scene {
     }
 
     /// Compiles scene `text`; `file` names it in errors (and a name ending in `.json` reads
-    /// the text as the JSON form) and mesh paths are relative to `base`.
+    /// the text as the JSON form, one ending in `.xml` as a Mitsuba 3 scene) and mesh paths
+    /// (and XML includes) are relative to `base`.
     pub fn parse(text: &str, file: &str, base: &Path) -> Result<Self, SceneError> {
         Self::parse_with(text, file, base, &Overrides::default())
     }
@@ -85,6 +86,20 @@ impl Scene {
         base: &Path,
         over: &Overrides,
     ) -> Result<Self, SceneError> {
+        if crate::mitsuba::is_xml(file) {
+            let xml = crate::mitsuba::read(text, file, base, &over.vars)?;
+            let src = Source {
+                references: &xml.references,
+                parts: &xml.parts,
+                ..Source::new(file, &xml.text)
+            };
+            let desc = SceneDesc::decode(&xml.root).map_err(|e| src.de_error(e))?;
+            return compile(
+                Ctx::new(src, base, over.frame.unwrap_or(0)),
+                &desc,
+                over.accuracy,
+            );
+        }
         let mut src = Source::new(file, text);
         let mut root = if crate::json::is_json(file) {
             crate::json::parse(text).map_err(|e| src.de_error(e))?
