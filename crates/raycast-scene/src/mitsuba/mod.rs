@@ -5,12 +5,15 @@
 //!
 //! This module reads the file: `<scene version>`, `<default>` and `$name` substitution in
 //! attribute values, `<include>` (the included file's bytes are appended to one joined
-//! text whose parts name their files, `crate::error::Part`), `<ref id>`, and each plugin
+//! text whose parts name their files, `crate::error::Part`: each file's bytes are one
+//! run, as every include is appended after all the text read so far), `<ref id>`, and each plugin
 //! element as a [`Plugin`] of properties and nested plugins. `plugins.rs` translates the
 //! plugins into the scene's tables. What this reader does not support is an error naming
 //! the element and saying so.
 
 mod plugins;
+#[cfg(test)]
+mod tests;
 
 use crate::SceneError;
 use crate::error::{Part, Source};
@@ -340,12 +343,6 @@ impl Reader {
                     });
                     let sub = path.parent().map_or_else(PathBuf::new, Path::to_path_buf);
                     self.file(start, &sub, depth + 1)?;
-                    // What follows belongs to the including file again.
-                    let resume = self.text.len();
-                    self.parts.push(Part {
-                        start: resume,
-                        file: self.parts[self.part_of(offset)].file.clone(),
-                    });
                 }
                 t if PLUGIN_TAGS.contains(&t) => {
                     let plugin = self.plugin(child, offset, dir)?;
@@ -381,11 +378,6 @@ impl Reader {
             }
         }
         Ok(span)
-    }
-
-    /// The index of the part holding byte `offset`.
-    fn part_of(&self, offset: usize) -> usize {
-        self.parts.partition_point(|p| p.start <= offset) - 1
     }
 
     /// Rejects attributes of `node` other than `allowed`.

@@ -770,8 +770,43 @@ impl Out {
         put_v(&mut cam, "up", (up.to_array(), m_span.clone()));
         match p.ty.as_str() {
             "perspective" => {
-                let (fov, fov_span) = q.float_or("fov", 90.0)?;
-                let axis = q.string("fov_axis")?;
+                // Mitsuba's rule (`parse_fov`): `fov` along `fov_axis` (default x), or a
+                // `focal_length` (default "50mm") on a 36 × 24 mm film, along its diagonal.
+                let fov = q.float("fov")?;
+                let focal = q.string("focal_length")?;
+                let (fov, fov_span, axis) = match (fov, focal) {
+                    (Some(_), Some((_, s))) => {
+                        return fail(
+                            s,
+                            q.key("focal_length"),
+                            "give either `fov` or `focal_length`",
+                        );
+                    }
+                    (Some((f, s)), None) => (f, s, q.string("fov_axis")?),
+                    (None, focal) => {
+                        let (text, span) =
+                            focal.unwrap_or_else(|| ("50mm".to_owned(), p.span.clone()));
+                        let mm = text
+                            .strip_suffix("mm")
+                            .unwrap_or(&text)
+                            .trim()
+                            .parse::<f64>()
+                            .ok()
+                            .filter(|f| *f > 0.0);
+                        let Some(mm) = mm else {
+                            return fail(
+                                span,
+                                q.key("focal_length"),
+                                format!("\"{text}\" is not a focal length (\"50mm\")"),
+                            );
+                        };
+                        let fov = 2.0
+                            * ((36.0f64 * 36.0 + 24.0 * 24.0).sqrt() / (2.0 * mm))
+                                .atan()
+                                .to_degrees();
+                        (fov, span.clone(), Some(("diagonal".to_owned(), span)))
+                    }
+                };
                 let half = (fov.to_radians() / 2.0).tan();
                 let tan_y = match axis.as_ref().map_or("x", |a| a.0.as_str()) {
                     "x" => half / aspect,
@@ -794,7 +829,14 @@ impl Out {
                 };
                 let fov_y = 2.0 * tan_y.atan().to_degrees();
                 put_f(&mut cam, "fov_y", (fov_y, fov_span));
-                q.finish(&["fov", "fov_axis", "to_world", "near_clip", "far_clip"])?;
+                q.finish(&[
+                    "fov",
+                    "fov_axis",
+                    "focal_length",
+                    "to_world",
+                    "near_clip",
+                    "far_clip",
+                ])?;
             }
             "orthographic" => {
                 // Mitsuba's orthographic camera sees x ∈ [−1, 1] of its own frame.
