@@ -5,6 +5,7 @@ for both renderers: the raycast scene file beside a Mitsuba 3 dictionary here.
     python3 benches/mitsuba/suite.py --sky            # writes benches/mitsuba/suite/sky.exr
     python3 benches/mitsuba/suite.py --check          # the images agree (exit 1 if not)
     python3 benches/mitsuba/suite.py [--spp 64] [--runs 3] [--scenes spheres,bunny_sky]
+    python3 benches/mitsuba/suite.py --xml            # Mitsuba XML files read by both
 
 `--check` renders every scene with both at a converged sample count (small images, a box
 filter in both) and compares the mean per channel (within 2 %) and every block's mean
@@ -13,6 +14,11 @@ the two renderers, scene by scene, and prints one table: raycast's time is the w
 `raycast render` process (start, scene load, render, image write); Mitsuba's is
 `mi.render` after one warm-up render (its JIT excluded), as benches/mitsuba/compare.py
 measures the Cornell box.
+
+`--xml` hands the very same Mitsuba 3 XML file to `mi.load_file` and to `raycast render`
+(`XML_SCENES`: scenes/mitsuba/spheres.xml and benches/mitsuba/xml/*.xml; size, filter and
+camera as the file says, the sample counts of `--spp-raycast` and `--spp-mitsuba`) and
+checks the mean per channel and every `--block`² block's mean per channel within 2 %.
 
 Scenes (what each stresses):
 - `cornell`: scenes/cornell.toml, Mitsuba's `mi.cornell_box()` (quads for the rectangles);
@@ -262,6 +268,52 @@ def check(a):
     return ok
 
 
+# Mitsuba 3 XML files rendered by both from the same file (what each holds).
+XML_SCENES = {
+    # Dielectric and diffuse spheres, a rectangle area light, a constant sky, `$name`
+    # defaults, `<ref>`s; the TOML twin beside it renders the same pixels in raycast.
+    "xml_spheres": os.path.join(ROOT, "scenes", "mitsuba", "spheres.xml"),
+    # A PLY mesh with its vertex normals, an envmap turned by to_world, a horizontal fov.
+    "xml_bunny_env": os.path.join(ROOT, "benches", "mitsuba", "xml", "bunny_env.xml"),
+    # Cube, open cylinder (p0, p1), disk and sphere by to_world; point and directional
+    # lights; a diagonal fov on a wide film.
+    "xml_shapes_lights": os.path.join(ROOT, "benches", "mitsuba", "xml", "shapes_lights.xml"),
+}
+
+
+def check_xml(a):
+    import numpy as np
+    import mitsuba as mi
+
+    mi.set_variant(a.variant)
+    ok = True
+    print(f"| XML scene | channel means, raycast / Mitsuba | worst {a.block}² block channel | "
+          "within 2 % |")
+    print("|---|---|---|---|")
+    for name in a.xml:
+        path = XML_SCENES[name]
+        out = os.path.join(a.out, f"check_{name}")
+        subprocess.run([a.raycast, "render", path, "--spp", str(a.spp_raycast),
+                        "-o", out + "_raycast.exr", "--quiet"], check=True)
+        ours = np.array(mi.Bitmap(out + "_raycast.exr"), dtype=np.float64)[..., :3]
+        scene = mi.load_file(path)
+        theirs = np.array(mi.render(scene, spp=a.spp_mitsuba, seed=1), dtype=np.float64)[..., :3]
+        mi.Bitmap(theirs.astype(np.float32)).write(out + "_mitsuba.exr")
+        assert ours.shape == theirs.shape, (ours.shape, theirs.shape)
+        means = ours.mean(axis=(0, 1)) / theirs.mean(axis=(0, 1))
+        b_ours, b_theirs = block_means(ours, a.block), block_means(theirs, a.block)
+        # A block black in Mitsuba's image (the sky outside the lit floor) must be black in
+        # raycast's: below 1e-4 both, else the relative difference.
+        rel = np.where(b_theirs > 1e-4, np.abs(b_ours / np.maximum(b_theirs, 1e-12) - 1),
+                       (b_ours > 1e-4).astype(np.float64))
+        worst = float(rel.max())
+        good = bool(np.all(np.abs(means - 1) <= 0.02) and worst <= 0.02)
+        ok &= good
+        print(f"| {name} | {' '.join(f'{m:.4f}' for m in means)} | {100 * worst:.2f} % | "
+              f"{'yes' if good else 'NO'} |")
+    return ok
+
+
 def simd_width():
     flags = open("/proc/cpuinfo").read()
     return "AVX-512" if "avx512f" in flags else "AVX2" if "avx2" in flags else "SSE"
@@ -316,6 +368,8 @@ def main():
     ap.add_argument("--spp-raycast", type=int, default=1024)
     ap.add_argument("--spp-mitsuba", type=int, default=4096)
     ap.add_argument("--block", type=int, default=16)
+    ap.add_argument("--xml", nargs="?", const=",".join(XML_SCENES), default=None,
+                    help="check the XML scenes (all, or a comma-separated list)")
     a = ap.parse_args()
     a.scenes = a.scenes.split(",")
     os.makedirs(a.out, exist_ok=True)
@@ -324,6 +378,9 @@ def main():
         print("wrote", write_sky(sky))
         if a.sky:
             return
+    if a.xml is not None:
+        a.xml = a.xml.split(",")
+        sys.exit(0 if check_xml(a) else 1)
     if a.check:
         a.size = a.size or 64
         sys.exit(0 if check(a) else 1)
