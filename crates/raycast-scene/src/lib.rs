@@ -1,4 +1,5 @@
-//! `raycast-scene` owns the scene description format (TOML or JSON, read with serde), its
+//! `raycast-scene` owns the scene description format (TOML or JSON, read with serde; Mitsuba 3
+//! XML read into the same tables), its
 //! compiler, and [`WorldBuilder`], which puts a world together from objects and materials
 //! for the compiler and for scenes built in code: [`Scene::load`] substitutes the scene's variables, checks every key and value,
 //! then builds exactly the structures the scene uses — a [`raycast_render::World`] over the
@@ -267,6 +268,54 @@
 //! becomes an emissive material and an area light. Parts the file
 //! leaves bare get the light grey matte; a colour that is negative or not finite is an error
 //! naming the file and the material.
+//!
+//! # Mitsuba 3 XML
+//! A file whose name ends in `.xml` is a Mitsuba 3 scene (Mitsuba 3 documentation, "File
+//! format" and "Plugin reference"), read with `roxmltree` into the same tables as a TOML
+//! file (`scenes/mitsuba/spheres.xml` and its twin `spheres.toml` render the same pixels).
+//! `benches/mitsuba/suite.py --xml` renders the same XML file with Mitsuba and raycast and
+//! compares them (BENCHMARKS.md). The subset read:
+//!
+//! | element | raycast reads | becomes |
+//! |---|---|---|
+//! | `<scene version>` | `2.x` or `3.x` (older versions name parameters differently: an error) | the scene |
+//! | `<default name value>`, `$name` | `$name` anywhere in an attribute value, as Mitsuba substitutes it; `raycast render -D name=value` wins over a `<default>`; an undefined name is an error at it | |
+//! | `<include filename>` | a file relative to the including one (its own relative paths too), up to 16 deep; its errors name it | its elements, in place |
+//! | `<ref id>` | a BSDF or texture declared (with `id`) before it | that BSDF or texture |
+//! | properties | `float`, `integer`, `boolean`, `string`, `rgb` (one value or three), `spectrum` (one value: a grey), `point`/`vector` (`x y z` or `value`), `transform` of `translate`, `rotate` (`x y z` or `value`, `angle`), `scale` (one value or three), `matrix` (16 or 9 numbers, row by row), `lookat` (`origin`, `target`, `up`), each applied after those before it | |
+//! | sensor `perspective` | `fov` and `fov_axis` (`x`, `y`, `diagonal`, `smaller`, `larger`), or `focal_length` (default `50mm`, on Mitsuba's 36 × 24 mm film), `to_world` (looks along its `+z`, `+y` up, `+x` to the image's left; a mirroring one is an error), `near_clip`, `far_clip` (checked, not used) | `[camera]` with the vertical `fov_y` the film's aspect ratio gives |
+//! | sensor `orthographic` | `to_world` (sees `x ∈ [−1, 1]` of its frame, scaled by it), `near_clip`, `far_clip` | `[camera] kind = "orthographic"`, `height` = 2·scale / aspect |
+//! | film `hdrfilm` | `width = 768`, `height = 576`; `pixel_format`, `component_format`, `file_format` accepted (`-o` chooses the output) | `[film]` |
+//! | rfilter | `box`; `gaussian` (the default; `stddev` 0.5 only; raycast's is cut at 1.5 pixels, Mitsuba's at 2) | `[render] filter` |
+//! | sampler | `independent`, `stratified` (rounded up to a square count), `sample_count = 4` | `[film] spp` |
+//! | integrator | `path` (`max_depth = -1`, `rr_depth = 5`, the default when there is none); `direct` (the path tracer at `max_depth = 2`: emitters seen, then direct light with MIS); `aov` (its nested integrator renders; `depth`, `geo_normal`, `shape_index`, `prim_index`, `albedo` are written by `raycast render --aov t,normal,object_id,prim_id,albedo`); `hide_emitters = false` | `[render]` |
+//! | shape `sphere` | `center`, `radius = 1`, `to_world` | `sphere` |
+//! | shape `rectangle` | `[−1, 1]²` in `z = 0`, normal `+z`; `to_world`, `flip_normals` | `quad` |
+//! | shape `cube` | `[−1, 1]³`; `to_world` | `cuboid` |
+//! | shape `disk` | unit disk in `z = 0`, normal `+z`; `to_world` | `disk` |
+//! | shape `cylinder` | `p0 = (0, 0, 0)`, `p1 = (0, 0, 1)`, `radius = 1` (open); `to_world` | `cylinder` placed along `p0 → p1` |
+//! | shape `obj`, `ply` | `filename`, `face_normals`, `flip_normals`, `to_world` | `mesh` with `path`, `face_normals`, `flip_normals` |
+//! | a shape's BSDF | a nested `<bsdf>` or a `<ref>`; without one Mitsuba's default, a one-sided `diffuse` of 0.5 | its `material` |
+//! | bsdf `diffuse` | `reflectance = 0.5` (a colour or a texture) | `lambert` |
+//! | bsdf `dielectric`, `thindielectric`, `roughdielectric` | `int_ior = "bk7"`, `ext_ior = "air"` (numbers or Mitsuba's names: vacuum, helium, hydrogen, air, carbon dioxide, water, acetone, ethanol, carbon tetrachloride, glycerol, benzene, silicone oil, bromine, water ice, fused quartz, pyrex, acrylic glass, polypropylene, bk7, sodium chloride, amber, pet, diamond); rough: `alpha = 0.1` or `alpha_u`/`alpha_v`, `distribution = "beckmann"`, `sample_visible` | `glass`, `thin_glass`, `rough_glass` with `ior` = int / ext |
+//! | bsdf `conductor`, `roughconductor` | `material = "none"` or `eta` and `k`, `specular_reflectance`; rough: as above | `conductor`, `rough_conductor` |
+//! | bsdf `plastic`, `roughplastic` | `diffuse_reflectance = 0.5` (colour or texture), `specular_reflectance`, `int_ior = "polypropylene"`, `ext_ior = "air"`, `nonlinear`; rough: `alpha`, `distribution` | `plastic`, `rough_plastic` |
+//! | bsdf `twosided` | one nested BSDF | that material with `two_sided = true`; a BSDF without it is one-sided (`two_sided = false`) |
+//! | texture `bitmap` | `filename`, `filter_type = "bilinear"`, `wrap_mode = "repeat"` | the material's `texture` |
+//! | emitter `area` (inside a shape) | `radiance = 1`, from the front side only | the shape's `emissive` material (which reflects nothing: the shape's BSDF is not used) |
+//! | emitter `constant` | `radiance = 1` | `[environment] radiance` |
+//! | emitter `envmap` | `filename` (EXR), `scale = 1`, `to_world` (a rotation) | `[environment] map`, `scale`, `transform` = `to_world` turned half a turn about `y` (Mitsuba's `u = 0` is along `−z`, raycast's image centre is) |
+//! | emitter `point` | `position` or `to_world`, `intensity = 1` | `[[light]] kind = "point"` |
+//! | emitter `directional` | `direction` or `to_world` (`+z`), `irradiance = 1` | `[[light]] kind = "directional"` |
+//! | emitter `spot` | `to_world` (shines along `+z`), `intensity = 1`, `cutoff_angle = 20`, `beam_width = ¾ cutoff` | `[[light]] kind = "spot"`, `cone_deg` = cutoff, `falloff_deg` = cutoff − beam width (raycast fades with a smoothstep in the cosine, Mitsuba linearly in the angle) |
+//!
+//! Anything else (another plugin type or element, a parameter not listed, an attribute an
+//! element does not take, a second sensor or environment) is an error at it, exit 2 from
+//! `raycast render`: ``scene.xml:12:17: key `shape.type`: shape type "torus" is unsupported
+//! (raycast reads sphere, rectangle, cube, disk, cylinder, obj, ply)``. The scene's tables go
+//! through the same checks as a TOML file's, reported at the XML element or attribute they
+//! came from (``scene.xml:14:36: key `object[0].radius`: must be > 0 (got -1)``), in the
+//! included file when they came from one.
 //!
 //! # Model files as scenes
 //! [`Scene::load_model`] (and `raycast render model.gltf`, `.glb` or `.obj`, and `raycast
