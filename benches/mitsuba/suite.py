@@ -278,6 +278,9 @@ XML_SCENES = {
     # Cube, open cylinder (p0, p1), disk and sphere by to_world; point and directional
     # lights; a diagonal fov on a wide film.
     "xml_shapes_lights": os.path.join(ROOT, "benches", "mitsuba", "xml", "shapes_lights.xml"),
+    # Mitsuba's `direct` integrator against raycast's path tracer at max_depth 2; the
+    # default sampler (independent, 4) and a floor with the default BSDF (diffuse 0.5).
+    "xml_direct": os.path.join(ROOT, "benches", "mitsuba", "xml", "direct.xml"),
 }
 
 

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="utf-8"?>
 <!-- The same file goes to Mitsuba 3 (`mi.load_file`) and to raycast (`raycast render`):
      `benches/mitsuba/suite.py` in its XML mode. Mitsuba's PLY bunny (with the vertex normals it
-     computed) on a floor under the suite's sky, the map turned by 60° about y. -->
+     computed) on a floor under the suite's sky, the map turned by 60° about y, on a checkerboard floor. -->
 <scene version="3.0.0">
     <integrator type="path">
         <integer name="max_depth" value="6"/>
@@ -49,7 +49,13 @@
             <rotate x="1" angle="-90"/>
         </transform>
         <bsdf type="diffuse">
-            <rgb name="reflectance" value="0.5"/>
+            <texture type="checkerboard" name="reflectance">
+                <rgb name="color0" value="0.6"/>
+                <rgb name="color1" value="0.25, 0.3, 0.35"/>
+                <transform name="to_uv">
+                    <scale x="4" y="4"/>
+                </transform>
+            </texture>
         </bsdf>
     </shape>
 </scene>

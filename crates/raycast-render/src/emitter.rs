@@ -65,6 +65,8 @@ pub struct Texture {
     width: u32,
     height: u32,
     texels: Vec<Vec3>,
+    /// [`Texture::lookup`] returns the texel `uv` falls in, unfiltered.
+    nearest: bool,
 }
 
 impl Texture {
@@ -88,7 +90,38 @@ impl Texture {
             width,
             height,
             texels,
+            nearest: false,
         })
+    }
+
+    /// The same image looked up without filtering: [`Texture::lookup`] returns the texel
+    /// `uv` falls in (a checkerboard's cells stay sharp at any magnification).
+    #[must_use]
+    pub fn nearest(mut self) -> Self {
+        self.nearest = true;
+        self
+    }
+
+    /// A checkerboard of `cells × cells` squares over `uv ∈ [0, 1)²` (repeating), `color0`
+    /// in the square at uv `(0, 0)` and wherever the two cell indices have the same parity,
+    /// `color1` in the others: Mitsuba 3's `checkerboard` texture, whose uv is scaled by
+    /// `cells / 2`. `None` when `cells` is 0 or a colour is negative or not finite.
+    #[must_use]
+    pub fn checkerboard(color0: Vec3, color1: Vec3, cells: u32) -> Option<Self> {
+        let texels = (0..cells)
+            .flat_map(|row| {
+                // Rows count down from the top; `v = 0` is the bottom.
+                let from_bottom = cells - 1 - row;
+                (0..cells).map(move |col| {
+                    if (col + from_bottom).is_multiple_of(2) {
+                        color0
+                    } else {
+                        color1
+                    }
+                })
+            })
+            .collect();
+        Self::new(cells, cells, texels).ok().map(Self::nearest)
     }
 
     /// Width in texels.
@@ -120,6 +153,12 @@ impl Texture {
     #[must_use]
     pub fn lookup(&self, uv: Vec2) -> Vec3 {
         let (w, h) = (self.width as f32, self.height as f32);
+        if self.nearest {
+            let x = ((uv.x - uv.x.floor()) * w) as u32;
+            let y = ((1.0 - (uv.y - uv.y.floor())) * h) as u32;
+            // `texel` clamps: u = 1 − ε rounding up to the width stays on the last column.
+            return self.texel(x, y);
+        }
         let x = (uv.x - uv.x.floor()) * w - 0.5;
         let y = (1.0 - (uv.y - uv.y.floor())) * h - 0.5;
         let (x0, y0) = (x.floor(), y.floor());
@@ -425,6 +464,28 @@ mod tests {
         let bright = EnvMap::dir(Vec2::new(3.5 / 16.0, 2.5 / 8.0));
         assert!(m.pdf(bright) > 10.0 * m.pdf(-bright));
         assert_eq!(m.radiance(bright), Vec3::splat(100.0));
+    }
+
+    /// The checkerboard is Mitsuba's: with `cells / 2` periods per unit, `color0` where
+    /// `frac(u·cells/2) > ½` and `frac(v·cells/2) > ½` agree, sharp at the cell edges.
+    #[test]
+    fn a_checkerboard_has_sharp_cells_of_alternating_colours() {
+        let (a, b) = (Vec3::new(0.4, 0.1, 0.0), Vec3::new(0.0, 0.2, 0.9));
+        let t = Texture::checkerboard(a, b, 8).unwrap();
+        for i in 0..200 {
+            let uv = Vec2::new(
+                (i as f32 * 0.618_034) % 3.0 - 1.0,
+                (i as f32 * 0.414_214) % 2.0,
+            );
+            let half = |x: f32| (x * 4.0 - (x * 4.0).floor()) > 0.5;
+            let want = if half(uv.x) == half(uv.y) { a } else { b };
+            assert_eq!(t.lookup(uv), want, "{uv}");
+        }
+        // Just either side of a cell edge: no blend.
+        assert_eq!(t.lookup(Vec2::new(0.125 - 1e-4, 0.01)), a);
+        assert_eq!(t.lookup(Vec2::new(0.125 + 1e-4, 0.01)), b);
+        assert!(Texture::checkerboard(a, b, 0).is_none());
+        assert!(Texture::checkerboard(-a, b, 2).is_none());
     }
 
     /// A turned map shows along `R·d` what the plain one shows along `d`, samples in the

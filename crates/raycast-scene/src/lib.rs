@@ -103,6 +103,7 @@
 //! | `ambient` = `diffuse` | phong: reflectance of the ambient light |
 //! | `specular = [0, 0, 0]`, `shininess = 32.0` | phong: highlight colour and exponent (≥ 0); for `path` the energy-conserving modified Phong BRDF (`diffuse + specular` scaled to ≤ 1) |
 //! | `texture` | lambert: a PNG or JPEG (relative to the scene file; 8- or 16-bit sRGB, decoded to linear) whose texel at the surface uv is the albedo: bilinear between texel centres, repeating beyond `[0, 1]`, `v = 0` the bottom row |
+//! | `checkerboard` | lambert, instead of `diffuse` or `texture`: `{ color0 = [0.4, 0.4, 0.4], color1 = [0.2, 0.2, 0.2], scale = 1 }`, `scale` checker periods (pairs of unfiltered square cells) per unit of uv (a multiple of 0.5), `color0` in the cell at uv `(0, 0)` (Mitsuba's `checkerboard` with `to_uv` scaled by `scale`) |
 //! | `radiance` | emissive *(required)*: radiance emitted from the front (normal) side; it reflects nothing |
 //! | `ior` | glass *(required)*: index of refraction (> 0) |
 //! | `absorption = [0, 0, 0]` | glass: Beer–Lambert absorption per unit length inside |
@@ -302,6 +303,7 @@
 //! | bsdf `plastic`, `roughplastic` | `diffuse_reflectance = 0.5` (colour or texture), `specular_reflectance`, `int_ior = "polypropylene"`, `ext_ior = "air"`, `nonlinear`; rough: `alpha`, `distribution` | `plastic`, `rough_plastic` |
 //! | bsdf `twosided` | one nested BSDF | that material with `two_sided = true`; a BSDF without it is one-sided (`two_sided = false`) |
 //! | texture `bitmap` | `filename`, `filter_type = "bilinear"`, `wrap_mode = "repeat"` | the material's `texture` |
+//! | texture `checkerboard` | `color0 = 0.4`, `color1 = 0.2`, `to_uv` (a `scale`, the same along u and v, a multiple of 0.5) | the material's `checkerboard` |
 //! | emitter `area` (inside a shape) | `radiance = 1`, from the front side only | the shape's `emissive` material (which reflects nothing: the shape's BSDF is not used) |
 //! | emitter `constant` | `radiance = 1` | `[environment] radiance` |
 //! | emitter `envmap` | `filename` (EXR), `scale = 1`, `to_world` (a rotation) | `[environment] map`, `scale`, `transform` = `to_world` turned half a turn about `y` (Mitsuba's `u = 0` is along `−z`, raycast's image centre is) |

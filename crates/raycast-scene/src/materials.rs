@@ -232,12 +232,57 @@ impl MaterialSpec for PhongKeys {
     }
 }
 
-/// `kind = "lambert"`: `diffuse` or `texture`.
+/// `kind = "lambert"`: `diffuse`, `texture` or `checkerboard`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LambertKeys {
     diffuse: Option<Spanned<V3>>,
     texture: Option<Spanned<String>>,
+    checkerboard: Option<Spanned<CheckerDesc>>,
+}
+
+/// `checkerboard = { color0 = [0.4, 0.4, 0.4], color1 = [0.2, 0.2, 0.2], scale = 1 }`:
+/// `scale` checker periods (pairs of cells) per unit of uv.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CheckerDesc {
+    color0: Option<Spanned<V3>>,
+    color1: Option<Spanned<V3>>,
+    scale: Option<Spanned<f32>>,
+}
+
+impl CheckerDesc {
+    /// The checkerboard's index in `World::textures` (`key` is its key path).
+    pub(crate) fn texture(&self, cx: &mut Ctx<'_>, key: &str) -> Result<u32, SceneError> {
+        let colour = |c: &Option<Spanned<V3>>, name: &str, grey: f32| {
+            c.as_ref().map_or(Ok(Vec3::splat(grey)), |c| {
+                cx.colour(c, &format!("{key}.{name}"))
+            })
+        };
+        let (c0, c1) = (
+            colour(&self.color0, "color0", 0.4)?,
+            colour(&self.color1, "color1", 0.2)?,
+        );
+        let cells = match &self.scale {
+            None => 2,
+            Some(s) => {
+                let v = cx.finite(s, &format!("{key}.scale"))?;
+                let cells = 2.0 * v;
+                if !((1.0..=8192.0).contains(&cells) && cells.fract() == 0.0) {
+                    return Err(cx.err(
+                        s.span(),
+                        format!("{key}.scale"),
+                        format!("must be a multiple of 0.5 from 0.5 to 4096 (got {v})"),
+                    ));
+                }
+                cells as u32
+            }
+        };
+        let tex = raycast_render::Texture::checkerboard(c0, c1, cells)
+            .expect("colours checked, cells in range");
+        cx.textures.push(tex);
+        Ok(cx.textures.len() as u32 - 1)
+    }
 }
 
 impl MaterialSpec for LambertKeys {
@@ -249,6 +294,20 @@ impl MaterialSpec for LambertKeys {
         kind: &str,
     ) -> Result<Material, SceneError> {
         let key = |name: &str| format!("{at}.{name}");
+        if let Some(c) = &self.checkerboard {
+            if self.diffuse.is_some() || self.texture.is_some() {
+                return Err(cx.err(
+                    c.span(),
+                    key("checkerboard"),
+                    "use one of `diffuse`, `texture` and `checkerboard`",
+                ));
+            }
+            let index = c.get_ref().texture(cx, &key("checkerboard"))?;
+            return Ok(Material::Lambert {
+                albedo: Vec3::ONE,
+                texture: Some(index),
+            });
+        }
         match (&self.diffuse, &self.texture) {
             (Some(_), Some(t)) => Err(cx.err(
                 t.span(),

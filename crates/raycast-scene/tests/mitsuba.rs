@@ -208,3 +208,60 @@ fn errors_in_included_files_name_that_file() {
         "{e}"
     );
 }
+
+#[test]
+fn a_checkerboard_texture_alternates_its_colours_over_the_uv_square() {
+    // The rectangle [-1, 1]² seen whole by an orthographic camera on a 4 × 4 film: uv
+    // (0, 0) at the bottom left; 2 × 2 cells, `color0` where the cells' parities agree.
+    let text = r#"<scene version="3.0.0">
+        <sensor type="orthographic">
+            <transform name="to_world"><lookat origin="0, 0, 3" target="0, 0, 0" up="0, 1, 0"/></transform>
+            <film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/><rfilter type="box"/></film>
+            <sampler type="independent"><integer name="sample_count" value="1"/></sampler>
+        </sensor>
+        <shape type="rectangle">
+            <bsdf type="diffuse">
+                <texture type="checkerboard" name="reflectance">
+                    <rgb name="color0" value="0.9, 0.1, 0.1"/>
+                    <rgb name="color1" value="0.1, 0.1, 0.9"/>
+                </texture>
+            </bsdf>
+        </shape>
+    </scene>"#;
+    let s = Scene::parse(text, "c.xml", Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
+    let film = render(&s.world, &s.render_settings(), &|_, _| {}).unwrap();
+    let albedo = |x: usize, y: usize| film.aov_samples()[y * 4 + x].albedo;
+    let (c0, c1) = (
+        glam::Vec3::new(0.9, 0.1, 0.1),
+        glam::Vec3::new(0.1, 0.1, 0.9),
+    );
+    // Rows from the top: the top-left cell is (0, 1), odd against even: `color1`.
+    for (x, y, want) in [
+        (0, 3, c0),
+        (1, 2, c0),
+        (3, 3, c1),
+        (0, 0, c1),
+        (3, 0, c0),
+        (2, 1, c0),
+    ] {
+        assert!(
+            (albedo(x, y) - want).abs().max_element() < 1e-6,
+            "{x} {y}: {}",
+            albedo(x, y)
+        );
+    }
+    let e = Scene::parse(
+        &text.replace(
+            "<rgb name=\"color0\" value=\"0.9, 0.1, 0.1\"/>",
+            "<transform name=\"to_uv\"><rotate z=\"1\" angle=\"10\"/></transform>",
+        ),
+        "c.xml",
+        Path::new("."),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("key `texture.to_uv`: a `to_uv` other than one scale"),
+        "{e}"
+    );
+}

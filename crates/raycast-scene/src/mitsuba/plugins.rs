@@ -58,7 +58,10 @@ pub(crate) struct Bsdf {
 /// A texture: the value a material's colour key takes instead of a colour.
 #[derive(Clone, Debug)]
 enum Texture {
+    /// The image's path, for the material's `texture` key.
     Bitmap(Node<'static>),
+    /// The table of the material's `checkerboard` key.
+    Checker(Node<'static>),
 }
 
 /// What an `id` names.
@@ -685,8 +688,11 @@ impl Out {
                         None => return dangling(id, span),
                     },
                 };
-                let Texture::Bitmap(n) = tex;
-                t.put(texture_key, n.span.clone(), n);
+                let (k, n) = match tex {
+                    Texture::Bitmap(n) => (texture_key, n),
+                    Texture::Checker(n) => ("checkerboard", n),
+                };
+                t.put(k, n.span.clone(), n);
                 Ok(())
             }
             [_, second, ..] => fail(
@@ -1365,10 +1371,41 @@ fn texture(p: &Plugin) -> Result<Texture> {
             q.finish(&["filename", "filter_type", "wrap_mode"])?;
             Ok(Texture::Bitmap(string(file, span)))
         }
+        "checkerboard" => {
+            let mut c = Table::new(p.span.clone());
+            put_v(
+                &mut c,
+                "color0",
+                q.rgb("color0")?.unwrap_or(([0.4; 3], p.span.clone())),
+            );
+            put_v(
+                &mut c,
+                "color1",
+                q.rgb("color1")?.unwrap_or(([0.2; 3], p.span.clone())),
+            );
+            if let Some((m, span)) = q.transform("to_uv")? {
+                let s = m.x_axis.x;
+                let plain = m.x_axis.y == 0.0
+                    && m.y_axis.x == 0.0
+                    && m.y_axis.y == s
+                    && m.w_axis.x == 0.0
+                    && m.w_axis.y == 0.0;
+                if !plain {
+                    return fail(
+                        span,
+                        q.key("to_uv"),
+                        "a `to_uv` other than one scale along both u and v is unsupported",
+                    );
+                }
+                put_f(&mut c, "scale", (s, span));
+            }
+            q.finish(&["color0", "color1", "to_uv"])?;
+            Ok(Texture::Checker(c.into_node()))
+        }
         t => fail(
             p.ty_span.clone(),
             "texture.type",
-            format!("texture type \"{t}\" is unsupported (raycast reads bitmap)"),
+            format!("texture type \"{t}\" is unsupported (raycast reads bitmap, checkerboard)"),
         ),
     }
 }

@@ -81,7 +81,9 @@ fn bsdfs_become_the_material_kinds() {
            <bsdf type="roughconductor" id="brushed"><float name="alpha_u" value="0.05"/><float name="alpha_v" value="0.3"/></bsdf>
            <bsdf type="plastic" id="plastic"><rgb name="diffuse_reflectance" value="0.1, 0.2, 0.8"/><boolean name="nonlinear" value="true"/></bsdf>
            <bsdf type="roughplastic" id="rough_plastic"><float name="int_ior" value="1.6"/><float name="alpha" value="0.3"/></bsdf>
-           <bsdf type="diffuse" id="tex"><texture type="bitmap" name="reflectance"><string name="filename" value="wood.png"/></texture></bsdf>"#,
+           <bsdf type="diffuse" id="tex"><texture type="bitmap" name="reflectance"><string name="filename" value="wood.png"/></texture></bsdf>
+           <texture type="checkerboard" id="checks"><rgb name="color1" value="0.1, 0.2, 0.3"/><transform name="to_uv"><scale x="4" y="4"/></transform></texture>
+           <bsdf type="diffuse" id="checked"><ref name="reflectance" id="checks"/></bsdf>"#,
         &["material"],
         expect![[r#"
             material: { name = "d", kind = "lambert", diffuse = [0.5, 0.5, 0.5] }
@@ -96,7 +98,8 @@ fn bsdfs_become_the_material_kinds() {
             material: { name = "brushed", kind = "rough_conductor", metal = "none", alpha_u = 0.05, alpha_v = 0.3, distribution = "beckmann" }
             material: { name = "plastic", kind = "plastic", diffuse = [0.1, 0.2, 0.8], ior = 1.489587, nonlinear = true }
             material: { name = "rough_plastic", kind = "rough_plastic", diffuse = [0.5, 0.5, 0.5], ior = 1.599557, alpha = 0.3, distribution = "beckmann" }
-            material: { name = "tex", kind = "lambert", texture = "wood.png" }"#]],
+            material: { name = "tex", kind = "lambert", texture = "wood.png" }
+            material: { name = "checked", kind = "lambert", checkerboard = { color0 = [0.4, 0.4, 0.4], color1 = [0.1, 0.2, 0.3], scale = 4 } }"#]],
     );
 }
 
