@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="utf-8"?>
 <!-- The same file goes to Mitsuba 3 (`mi.load_file`) and to raycast (`raycast render`):
      `benches/mitsuba/suite.py` in its XML mode. Mitsuba's cube, cylinder (open, from p0 to p1), disk
-     and sphere placed by to_world, lit by a point and a directional light; a diagonal
+     and sphere placed by to_world and the OBJ bunny (no normals in the file), lit by a point
+     and a directional light; a diagonal
      field of view on a wide film. -->
 <scene version="3.0.0">
     <default name="warm" value="0.8, 0.5, 0.3"/>
@@ -65,6 +66,20 @@
         </transform>
         <bsdf type="diffuse">
             <rgb name="reflectance" value="0.2, 0.3, 0.8"/>
+        </bsdf>
+    </shape>
+
+    <!-- An OBJ without normals: both shade it with the vertex normals Mitsuba computes. -->
+    <shape type="obj">
+        <string name="filename" value="../../../assets/bunny.obj"/>
+        <transform name="to_world">
+            <scale value="0.09"/>
+            <translate x="2.2" y="0" z="1.2"/>
+        </transform>
+        <bsdf type="twosided">
+            <bsdf type="diffuse">
+                <rgb name="reflectance" value="0.8"/>
+            </bsdf>
         </bsdf>
     </shape>
 

@@ -233,6 +233,30 @@ pub enum MeshError {
 }
 
 impl MeshData {
+    /// Smooth vertex normals from the triangles: each triangle's unit normal (by its
+    /// winding) added to each of its corners weighted by the corner's angle (Thürmer and
+    /// Wüthrich 1998, "Computing vertex normals from polygonal facets"; the rule Mitsuba 3
+    /// applies to a mesh without normals), normalised; a vertex no triangle with an area
+    /// touches gets `+x`. Call on a mesh that passed [`MeshData::validate`].
+    #[must_use]
+    pub fn angle_weighted_normals(&self) -> Vec<Vec3A> {
+        let mut sum = vec![Vec3A::ZERO; self.positions.len()];
+        for t in &self.indices {
+            let p = t.map(|i| self.positions[i as usize]);
+            let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+            for k in 0..3 {
+                let a = (p[(k + 1) % 3] - p[k]).normalize_or_zero();
+                let b = (p[(k + 2) % 3] - p[k]).normalize_or_zero();
+                // The angle between unit vectors, accurate near 0 and π.
+                let angle = 2.0 * (a - b).length().atan2((a + b).length());
+                sum[t[k] as usize] += n * angle;
+            }
+        }
+        sum.into_iter()
+            .map(|n| n.try_normalize().unwrap_or(Vec3A::X))
+            .collect()
+    }
+
     /// Checks what every consumer relies on: at least one triangle, finite vertices,
     /// indices in range, attribute arrays of the right length. `file` names the source in
     /// the error.
@@ -291,6 +315,58 @@ impl MeshData {
 
 #[cfg(test)]
 mod tests {
+
+    /// A cube's corners get `(±1, ±1, ±1)/√3` whichever diagonals split its faces (each
+    /// face's angles at a corner sum to 90°); a flat square's normals are its plane's; a
+    /// vertex no triangle uses gets `+x`.
+    #[test]
+    fn angle_weighted_normals_are_the_corners_diagonals() {
+        let p = |i: u32| Vec3A::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32);
+        // Faces wound outwards, split along alternating diagonals.
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let mut indices = Vec::new();
+        for (k, q) in quads.iter().enumerate() {
+            if k % 2 == 0 {
+                indices.extend([[q[0], q[1], q[2]], [q[0], q[2], q[3]]]);
+            } else {
+                indices.extend([[q[1], q[2], q[3]], [q[1], q[3], q[0]]]);
+            }
+        }
+        let mut cube = MeshData {
+            positions: (0..8).map(p).collect(),
+            indices,
+            ..MeshData::default()
+        };
+        cube.positions.push(Vec3A::splat(9.0));
+        let n = cube.angle_weighted_normals();
+        for i in 0..8 {
+            let want = (p(i) - Vec3A::splat(0.5)).normalize();
+            assert!(
+                (n[i as usize] - want).length() < 1e-5,
+                "{i}: {}",
+                n[i as usize]
+            );
+        }
+        assert_eq!(n[8], Vec3A::X);
+        let square = MeshData {
+            positions: vec![Vec3A::ZERO, Vec3A::X, Vec3A::new(1.0, 1.0, 0.0), Vec3A::Y],
+            indices: vec![[0, 1, 2], [0, 2, 3]],
+            ..MeshData::default()
+        };
+        assert!(
+            square
+                .angle_weighted_normals()
+                .iter()
+                .all(|n| (*n - Vec3A::Z).length() < 1e-6)
+        );
+    }
     use super::*;
 
     fn tri() -> MeshData {

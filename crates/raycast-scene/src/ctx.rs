@@ -42,11 +42,13 @@ impl MeshFile {
 /// What a mesh object changes in its file's normals: `flip` reverses every triangle's
 /// winding (so its geometric normal, the side it emits from and the side a one-sided
 /// material reflects on) and negates the file's normals; `faces` drops the file's vertex
-/// normals, so shading uses each triangle's own.
+/// normals, so shading uses each triangle's own; `smooth` gives a mesh without vertex
+/// normals angle-weighted ones ([`raycast_mesh::MeshData::angle_weighted_normals`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub(crate) struct NormalOptions {
     pub flip: bool,
     pub faces: bool,
+    pub smooth: bool,
 }
 
 impl NormalOptions {
@@ -54,6 +56,8 @@ impl NormalOptions {
     pub(crate) fn apply(self, data: &mut raycast_mesh::MeshData) {
         if self.faces {
             data.normals = None;
+        } else if self.smooth && data.normals.is_none() {
+            data.normals = Some(data.angle_weighted_normals());
         }
         if self.flip {
             for t in &mut data.indices {

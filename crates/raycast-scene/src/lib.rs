@@ -144,7 +144,7 @@
 //! | `implicit` | `expr` (in `x`, `y`, `z`), `bounds = { min, max }` |
 //! | `parametric` | `x`, `y`, `z` (expressions in `u`, `v`), `u = [a, b]`, `v = [a, b]` |
 //! | `plane` | `point`, `normal` |
-//! | `mesh` | `path` (OBJ, glTF or PLY, relative to the scene file), `flip_normals = false` (reverse every triangle's winding, so the side it emits from and a one-sided material's front, and negate the file's normals), `face_normals = false` (ignore the file's vertex normals: shade with each triangle's own) |
+//! | `mesh` | `path` (OBJ, glTF or PLY, relative to the scene file), `flip_normals = false` (reverse every triangle's winding, so the side it emits from and a one-sided material's front, and negate the file's normals), `face_normals = false` (ignore the file's vertex normals: shade with each triangle's own), `smooth_normals = false` (a mesh the file gives no vertex normals gets angle-weighted ones, Thürmer and Wüthrich 1998, as Mitsuba 3 computes them) |
 //! | `fluid` | `particles` (VTK, BGEO, PLY or `x y z` text, relative to the scene file; or a frame pattern, below), `radius` (particle radius r), `cell_size = 0.5` (grid spacing, units of r), `kernel_radius = 4.0` (kernel support, units of r), `iso = 0.6` (fraction of the rest density), `volume = "sph"` (`"rest"` or `"sph"`), `method` (`"linear"`, `"neubauer"` (3 steps), `"cubic"`, `"marmitt"`; default by `accuracy`: `"neubauer"` for `fast`, else `"marmitt"`), `smooth_normals = false` |
 //!
 //! | `instance` | instead of `shape`: the name of a `[[group]]` to place here (with `transform`, no other key) |
@@ -295,7 +295,7 @@
 //! | shape `cube` | `[−1, 1]³`; `to_world` | `cuboid` |
 //! | shape `disk` | unit disk in `z = 0`, normal `+z`; `to_world` | `disk` |
 //! | shape `cylinder` | `p0 = (0, 0, 0)`, `p1 = (0, 0, 1)`, `radius = 1` (open); `to_world` | `cylinder` placed along `p0 → p1` |
-//! | shape `obj`, `ply` | `filename`, `face_normals`, `flip_normals`, `to_world` | `mesh` with `path`, `face_normals`, `flip_normals` |
+//! | shape `obj`, `ply` | `filename`, `face_normals`, `flip_normals`, `to_world`; without `face_normals`, a mesh whose file has no normals is shaded with Mitsuba's computed ones | `mesh` with `path`, `flip_normals`, and `face_normals = true` or `smooth_normals = true` |
 //! | a shape's BSDF | a nested `<bsdf>` or a `<ref>`; without one Mitsuba's default, a one-sided `diffuse` of 0.5 | its `material` |
 //! | bsdf `diffuse` | `reflectance = 0.5` (a colour or a texture) | `lambert` |
 //! | bsdf `dielectric`, `thindielectric`, `roughdielectric` | `int_ior = "bk7"`, `ext_ior = "air"` (numbers or Mitsuba's names: vacuum, helium, hydrogen, air, carbon dioxide, water, acetone, ethanol, carbon tetrachloride, glycerol, benzene, silicone oil, bromine, water ice, fused quartz, pyrex, acrylic glass, polypropylene, bk7, sodium chloride, amber, pet, diamond); rough: `alpha = 0.1` or `alpha_u`/`alpha_v`, `distribution = "beckmann"`, `sample_visible` | `glass`, `thin_glass`, `rough_glass` with `ior` = int / ext |

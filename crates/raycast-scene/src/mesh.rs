@@ -16,13 +16,14 @@ use std::sync::Arc;
 use toml::Spanned;
 
 /// `shape = "mesh"`: `path` (relative to the scene file), `flip_normals = false`,
-/// `face_normals = false`.
+/// `face_normals = false`, `smooth_normals = false`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct MeshKeys {
     path: Spanned<String>,
     flip_normals: Option<bool>,
     face_normals: Option<bool>,
+    smooth_normals: Option<Spanned<bool>>,
 }
 
 impl ShapeSpec for MeshKeys {
@@ -37,7 +38,15 @@ impl ShapeSpec for MeshKeys {
         let normals = NormalOptions {
             flip: self.flip_normals.unwrap_or(false),
             faces: self.face_normals.unwrap_or(false),
+            smooth: self.smooth_normals.as_ref().is_some_and(|s| *s.get_ref()),
         };
+        if let (true, Some(s)) = (normals.faces && normals.smooth, &self.smooth_normals) {
+            return Err(cx.err(
+                s.span(),
+                site.key("smooth_normals"),
+                "use either `face_normals` or `smooth_normals`",
+            ));
+        }
         let file = load_mesh(cx, site.at, p, acc, normals)?;
         let (meshes, instances) = (&file.meshes, &file.instances);
         let material_of = |mesh: &Mesh| {

@@ -25,13 +25,34 @@ end_header
 3 0 1 2
 ";
 
-/// The folder holding `tri.ply`, written once for all tests (they run in parallel).
+/// A tent without normals: two slopes at 45° meeting at a ridge along y at x = 0, z = 1.
+const TENT: &str = "ply
+format ascii 1.0
+element vertex 6
+property float x
+property float y
+property float z
+element face 2
+property list uchar int vertex_indices
+end_header
+-1 -4 0
+0 -4 1
+0 4 1
+-1 4 0
+1 -4 0
+1 4 0
+4 0 1 2 3
+4 1 4 5 2
+";
+
+/// The folder holding `tri.ply` and `tent.ply`, written once for all tests (they run in parallel).
 fn folder() -> PathBuf {
     static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     DIR.get_or_init(|| {
         let dir = std::env::temp_dir().join(format!("raycast-scene-ply-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join("tri.ply"), PLY).unwrap();
+        std::fs::write(dir.join("tent.ply"), TENT).unwrap();
         dir
     })
     .clone()
@@ -111,6 +132,76 @@ fn flip_normals_turns_the_triangle_over() {
         .to_string();
     assert!(
         e.starts_with("bad.toml:7:16: key `object[0].flip_normals`: invalid type"),
+        "{e}"
+    );
+}
+
+/// The red channel of pixel `(x, 1)` of a 4 × 3 view of the tent, under the light along `−z`.
+fn tent(keys: &str, x: usize) -> f32 {
+    let text = format!(
+        r#"
+[camera]
+kind = "orthographic"
+eye = [0.0, 0.0, 3.0]
+look_at = [0.0, 0.0, 0.0]
+height = 1.5
+
+[film]
+width = 4
+height = 3
+
+[render]
+integrator = "path"
+max_depth = 2
+
+[[light]]
+kind = "directional"
+direction = [0.0, 0.0, -1.0]
+intensity = [1.0, 1.0, 1.0]
+
+[[material]]
+name = "white"
+kind = "lambert"
+diffuse = [1.0, 1.0, 1.0]
+
+[[object]]
+shape = "mesh"
+path = "tent.ply"
+material = "white"
+{keys}
+"#
+    );
+    let scene = Scene::parse(&text, "tent.toml", &folder()).unwrap_or_else(|e| panic!("{e}"));
+    let film = render(&scene.world, &scene.render_settings(), &|_, _| {}).unwrap();
+    film.pixels()[4 + x].x
+}
+
+#[test]
+fn smooth_normals_bend_the_shading_of_a_mesh_without_normals() {
+    // Pixel 1 looks at x = −0.25 on the left slope: its face normal makes cos 45°; the
+    // angle-weighted normals, (0, 0, 1) at the ridge and the slope's at its foot, lean it
+    // towards the light.
+    let (flat, smooth) = (tent("", 1), tent("smooth_normals = true", 1));
+    let cos45 = std::f32::consts::FRAC_1_SQRT_2 / std::f32::consts::PI;
+    assert!((flat - cos45).abs() < 1e-4, "{flat}");
+    assert!(smooth > 1.2 * flat, "{smooth} {flat}");
+    // Symmetric about the ridge.
+    assert!((tent("smooth_normals = true", 2) - smooth).abs() < 1e-4);
+    // A file with normals keeps them.
+    assert_eq!(
+        centre("white", "smooth_normals = true"),
+        centre("white", "")
+    );
+    let e = Scene::parse(
+        "[camera]\neye = [0, 0, 3]\nlook_at = [0, 0, 0]\n[[object]]\nshape = \"mesh\"\n\
+         path = \"tent.ply\"\nface_normals = true\nsmooth_normals = true\n",
+        "both.toml",
+        &folder(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("both.toml:8:18: key `object[0].smooth_normals`: use either"),
         "{e}"
     );
 }

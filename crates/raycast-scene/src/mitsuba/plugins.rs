@@ -1027,8 +1027,12 @@ impl Out {
                 if let Some(b) = flip.clone() {
                     put_b(&mut o, "flip_normals", b);
                 }
-                if let Some(b) = q.boolean("face_normals")? {
-                    put_b(&mut o, "face_normals", b);
+                // Mitsuba computes vertex normals for a mesh without them unless
+                // `face_normals` is set.
+                match q.boolean("face_normals")? {
+                    Some((true, s)) => put_b(&mut o, "face_normals", (true, s)),
+                    Some((false, s)) => put_b(&mut o, "smooth_normals", (true, s)),
+                    None => put_b(&mut o, "smooth_normals", (true, p.span.clone())),
                 }
                 &["filename", "face_normals", "flip_normals", "to_world"]
             }
