@@ -158,7 +158,7 @@ fn misspellings_name_the_nearest_key_of_the_kind() {
     check(
         "[[object]]\nshape = \"mesh\"\npath = \"a.obj\"\nmaterail = \"m\"\n",
         expect![
-            "s.toml:7:1: key `object[0].materail`: unknown field `materail`, did you mean `material`? (the keys of shape `mesh`: path, flip_normals, face_normals; of every object: material, transform, accuracy)"
+            "s.toml:7:1: key `object[0].materail`: unknown field `materail`, did you mean `material`? (the keys of shape `mesh`: path, flip_normals, face_normals, smooth_normals; of every object: material, transform, accuracy)"
         ],
     );
     check(

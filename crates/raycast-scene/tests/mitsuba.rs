@@ -155,8 +155,10 @@ fn errors_in_included_files_name_that_file() {
         .unwrap();
         Scene::load(&dir.join(name)).map_err(|e| e.to_string())
     };
-    let s = main("parts/good.xml").unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!((s.objects.len(), s.mesh_files[0].1), (2, 1));
+    if cfg!(feature = "ply") {
+        let s = main("parts/good.xml").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((s.objects.len(), s.mesh_files[0].1), (2, 1));
+    }
     let at = |file: &str| dir.join("parts").join(file).display().to_string();
     let e = main("parts/unsupported.xml").unwrap_err();
     assert!(

@@ -111,7 +111,8 @@ fn shapes_become_objects_in_their_own_frames() {
            <shape type="cube"><transform name="to_world"><scale value="2"/><translate x="1"/></transform></shape>
            <shape type="disk"/>
            <shape type="cylinder"><point name="p0" value="0, 1, 0"/><point name="p1" value="0, 1, 3"/><float name="radius" value="0.25"/></shape>
-           <shape type="ply"><string name="filename" value="m.ply"/><boolean name="face_normals" value="true"/><boolean name="flip_normals" value="true"/></shape>"#,
+           <shape type="ply"><string name="filename" value="m.ply"/><boolean name="face_normals" value="true"/><boolean name="flip_normals" value="true"/></shape>
+           <shape type="obj"><string name="filename" value="m.obj"/></shape>"#,
         &["object", "material"],
         expect![[r#"
             object: { shape = "sphere", center = [1, 2, 3], radius = 0.5, material = "mitsuba default diffuse" }
@@ -120,6 +121,7 @@ fn shapes_become_objects_in_their_own_frames() {
             object: { shape = "disk", radius = 1, material = "mitsuba default diffuse" }
             object: { shape = "cylinder", radius = 0.25, z_min = 0, z_max = 3, transform = { matrix = [0, -1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 0, 0, 1] }, material = "mitsuba default diffuse" }
             object: { shape = "mesh", path = "m.ply", flip_normals = true, face_normals = true, material = "mitsuba default diffuse" }
+            object: { shape = "mesh", path = "m.obj", smooth_normals = true, material = "mitsuba default diffuse" }
             material: { name = "mitsuba default diffuse", kind = "lambert", diffuse = [0.5, 0.5, 0.5] }"#]],
     );
 }
