@@ -73,8 +73,8 @@
     <shape type="obj">
         <string name="filename" value="../../../assets/bunny.obj"/>
         <transform name="to_world">
-            <scale value="0.09"/>
-            <translate x="2.2" y="0" z="1.2"/>
+            <scale value="0.16"/>
+            <translate x="2.1" y="0" z="1.4"/>
         </transform>
         <bsdf type="twosided">
             <bsdf type="diffuse">

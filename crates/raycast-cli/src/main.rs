@@ -48,7 +48,7 @@ enum Command {
     Merge(merge::MergeArgs),
     /// Print what a scene holds: objects by kind, lights, materials, bounds.
     Info {
-        /// The scene file (TOML or JSON), or a model file (.gltf, .glb, .obj) as a scene.
+        /// The scene file (TOML, JSON or Mitsuba 3 XML), or a model file (.gltf, .glb, .obj) as a scene.
         scene: PathBuf,
         /// Set a scene variable, as for `render`.
         #[arg(short = 'D', value_name = "KEY=VALUE", value_parser = parse_define)]
@@ -63,7 +63,7 @@ enum Command {
 
 #[derive(Args)]
 struct RenderArgs {
-    /// The scene file (TOML or JSON), or a model file (.gltf, .glb, .obj) rendered as a scene with
+    /// The scene file (TOML, JSON or Mitsuba 3 XML), or a model file (.gltf, .glb, .obj) rendered as a scene with
     /// its cameras, lights and materials; without it, the built-in default scene.
     scene: Option<PathBuf>,
     /// Output image: `.png` or `.exr`. With `--frames`, a pattern: `{}` or `{:0N}` stands for
@@ -131,7 +131,8 @@ struct RenderArgs {
     /// average with it.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Set a scene variable: the file's `"$KEY"` values become VALUE (over its `[vars]`).
+    /// Set a scene variable: the file's `"$KEY"` values become VALUE (over its `[vars]`, or a
+    /// Mitsuba XML file's `<default name="KEY">`).
     #[arg(short = 'D', value_name = "KEY=VALUE", value_parser = parse_define)]
     define: Vec<(String, String)>,
     /// Speed/accuracy preset of the whole scene (overrides the scene's `[render]
