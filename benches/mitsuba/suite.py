@@ -6,6 +6,7 @@ for both renderers: the raycast scene file beside a Mitsuba 3 dictionary here.
     python3 benches/mitsuba/suite.py --check          # the images agree (exit 1 if not)
     python3 benches/mitsuba/suite.py [--spp 64] [--runs 3] [--scenes spheres,bunny_sky]
     python3 benches/mitsuba/suite.py --xml            # Mitsuba XML files read by both
+    python3 benches/mitsuba/suite.py --reference      # writes assets/reference/direct-mitsuba-64x48.exr
 
 `--check` renders every scene with both at a converged sample count (small images, a box
 filter in both) and compares the mean per channel (within 2 %) and every block's mean
@@ -317,6 +318,19 @@ def check_xml(a):
     return ok
 
 
+def write_xml_reference(variant):
+    """Mitsuba's render of benches/mitsuba/xml/direct.xml that tests/mitsuba_reference.rs
+    compares raycast's render of the same file with (16,384 spp, seed 7)."""
+    import numpy as np
+    import mitsuba as mi
+
+    mi.set_variant(variant)
+    img = mi.render(mi.load_file(XML_SCENES["xml_direct"]), spp=16384, seed=7)
+    path = os.path.join(ROOT, "assets", "reference", "direct-mitsuba-64x48.exr")
+    mi.Bitmap(np.array(img, dtype=np.float32)[..., :3]).write(path)
+    return path
+
+
 def simd_width():
     flags = open("/proc/cpuinfo").read()
     return "AVX-512" if "avx512f" in flags else "AVX2" if "avx2" in flags else "SSE"
@@ -371,6 +385,8 @@ def main():
     ap.add_argument("--spp-raycast", type=int, default=1024)
     ap.add_argument("--spp-mitsuba", type=int, default=4096)
     ap.add_argument("--block", type=int, default=16)
+    ap.add_argument("--reference", action="store_true",
+                    help="write the XML reference render tests/mitsuba_reference.rs reads")
     ap.add_argument("--xml", nargs="?", const=",".join(XML_SCENES), default=None,
                     help="check the XML scenes (all, or a comma-separated list)")
     a = ap.parse_args()
@@ -381,6 +397,9 @@ def main():
         print("wrote", write_sky(sky))
         if a.sky:
             return
+    if a.reference:
+        print("wrote", write_xml_reference(a.variant))
+        return
     if a.xml is not None:
         a.xml = a.xml.split(",")
         sys.exit(0 if check_xml(a) else 1)
