@@ -282,6 +282,9 @@ XML_SCENES = {
     # Mitsuba's `direct` integrator against raycast's path tracer at max_depth 2; the
     # default sampler (independent, 4) and a floor with the default BSDF (diffuse 0.5).
     "xml_direct": os.path.join(ROOT, "benches", "mitsuba", "xml", "direct.xml"),
+    # An orthographic camera scaled by its to_world; water glass (a named IOR), a cube, a
+    # point light and a sky.
+    "xml_ortho": os.path.join(ROOT, "benches", "mitsuba", "xml", "ortho.xml"),
 }
 
 
