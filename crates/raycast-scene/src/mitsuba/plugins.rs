@@ -752,7 +752,16 @@ impl Out {
         let dir = m.transform_vector3(DVec3::Z);
         let up = m.transform_vector3(DVec3::Y);
         let left = m.transform_vector3(DVec3::X);
-        if !(left.dot(up.cross(dir)) > 0.0) {
+        // Mitsuba's look-at frame (left, up, dir) has a positive determinant.
+        let det = left.dot(up.cross(dir));
+        if !(det.abs() > 1e-12) {
+            return fail(
+                m_span,
+                "sensor.to_world",
+                "is singular: the camera has no frame",
+            );
+        }
+        if det < 0.0 {
             return fail(
                 m_span,
                 "sensor.to_world",

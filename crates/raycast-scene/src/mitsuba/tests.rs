@@ -255,6 +255,8 @@ fn reader_errors_are_located_at_the_element_or_attribute() {
         "<scene version=\"0.6.0\"/>",
         "<scene version=\"3.0.0\"/>",
         "<scenery version=\"3.0.0\"/>",
+        "<scene version=\"3.0.0\"><sensor type=\"perspective\"><transform name=\"to_world\"><scale x=\"-1\"/></transform></sensor></scene>",
+        "<scene version=\"3.0.0\"><sensor type=\"perspective\"><transform name=\"to_world\"><scale value=\"0\"/></transform></sensor></scene>",
     ];
     let got: Vec<String> = whole.iter().map(|c| error(c)).collect();
     expect![[r#"
@@ -264,6 +266,8 @@ fn reader_errors_are_located_at_the_element_or_attribute() {
             "e.xml:1:17: key `scene.version`: version \"0.6.0\" is unsupported: raycast reads Mitsuba 2 and 3 scenes (\"2.x\" or \"3.x\"; older versions name parameters differently)",
             "e.xml:1:1: key `scene`: the scene has no <sensor>: raycast needs a camera",
             "e.xml:1:1: key `scenery`: the root element is <scenery>, a Mitsuba scene's is <scene>",
+            "e.xml:1:51: key `sensor.to_world`: a mirrored camera (`to_world` with a reflection) is unsupported",
+            "e.xml:1:51: key `sensor.to_world`: is singular: the camera has no frame",
         ]
     "#]].assert_debug_eq(&got);
 }
