@@ -72,6 +72,13 @@ pub(crate) const KINDS: &[MaterialKind] = &[
     MaterialKind::of::<RoughPlasticKeys>("rough_plastic"),
 ];
 
+/// Whether material kind `kind` takes key `key` (readers that write material tables ask).
+pub(crate) fn takes(kind: &str, key: &str) -> bool {
+    KINDS
+        .iter()
+        .any(|k| k.name == kind && (k.keys)().contains(&key))
+}
+
 /// The keys every material takes besides its kind's.
 const COMMON: &[&str] = &["name", "kind"];
 
@@ -235,14 +242,60 @@ impl MaterialSpec for PhongKeys {
     }
 }
 
-/// `kind = "lambert"`: `diffuse` or `texture`, `two_sided = true`.
+/// `kind = "lambert"`: `diffuse`, `texture` or `checkerboard`, `two_sided = true`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LambertKeys {
     diffuse: Option<Spanned<V3>>,
     texture: Option<Spanned<String>>,
+    checkerboard: Option<Spanned<CheckerDesc>>,
     two_sided: Option<bool>,
 }
+
+/// `checkerboard = { color0 = [0.4, 0.4, 0.4], color1 = [0.2, 0.2, 0.2], scale = 1 }`:
+/// `scale` checker periods (pairs of cells) per unit of uv.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CheckerDesc {
+    color0: Option<Spanned<V3>>,
+    color1: Option<Spanned<V3>>,
+    scale: Option<Spanned<f32>>,
+}
+
+impl CheckerDesc {
+    /// The checkerboard's index in `World::textures` (`key` is its key path).
+    pub(crate) fn texture(&self, cx: &mut Ctx<'_>, key: &str) -> Result<u32, SceneError> {
+        let colour = |c: &Option<Spanned<V3>>, name: &str, grey: f32| {
+            c.as_ref().map_or(Ok(Vec3::splat(grey)), |c| {
+                cx.colour(c, &format!("{key}.{name}"))
+            })
+        };
+        let (c0, c1) = (
+            colour(&self.color0, "color0", 0.4)?,
+            colour(&self.color1, "color1", 0.2)?,
+        );
+        let cells = match &self.scale {
+            None => 2,
+            Some(s) => {
+                let v = cx.finite(s, &format!("{key}.scale"))?;
+                let cells = 2.0 * v;
+                if !((1.0..=8192.0).contains(&cells) && cells.fract() == 0.0) {
+                    return Err(cx.err(
+                        s.span(),
+                        format!("{key}.scale"),
+                        format!("must be a multiple of 0.5 from 0.5 to 4096 (got {v})"),
+                    ));
+                }
+                cells as u32
+            }
+        };
+        let tex = raycast_render::Texture::checkerboard(c0, c1, cells)
+            .expect("colours checked, cells in range");
+        cx.textures.push(tex);
+        Ok(cx.textures.len() as u32 - 1)
+    }
+}
+
 
 impl MaterialSpec for LambertKeys {
     fn build(
@@ -252,7 +305,8 @@ impl MaterialSpec for LambertKeys {
         span: Range<usize>,
         kind: &str,
     ) -> Result<Material, SceneError> {
-        let (albedo, texture) = albedo(cx, at, span, kind, &self.diffuse, &self.texture, None)?;
+        let base = (&self.diffuse, &self.texture, &self.checkerboard);
+        let (albedo, texture) = albedo(cx, at, span, kind, base, None)?;
         Ok(Material::Lambert {
             albedo,
             texture,
@@ -261,18 +315,36 @@ impl MaterialSpec for LambertKeys {
     }
 }
 
-/// The albedo of `diffuse` (each channel in `[0, 1]`) or of `texture` (white, and the
-/// texture's index), exclusive; `default` when neither is given, else an error.
+/// A diffuse base's three exclusive keys: `diffuse`, `texture`, `checkerboard`.
+type Base<'k> = (
+    &'k Option<Spanned<V3>>,
+    &'k Option<Spanned<String>>,
+    &'k Option<Spanned<CheckerDesc>>,
+);
+
+/// The albedo of `diffuse` (each channel in `[0, 1]`), or of `texture` or `checkerboard`
+/// (white, and the texture's index), exclusive; `default` when none is given, else an
+/// error.
 fn albedo(
     cx: &mut Ctx<'_>,
     at: &str,
     span: Range<usize>,
     kind: &str,
-    diffuse: &Option<Spanned<V3>>,
-    texture: &Option<Spanned<String>>,
+    (diffuse, texture, checkerboard): Base<'_>,
     default: Option<Vec3>,
 ) -> Result<(Vec3, Option<u32>), SceneError> {
     let key = |name: &str| format!("{at}.{name}");
+    if let Some(c) = checkerboard {
+        if diffuse.is_some() || texture.is_some() {
+            return Err(cx.err(
+                c.span(),
+                key("checkerboard"),
+                "use one of `diffuse`, `texture` and `checkerboard`",
+            ));
+        }
+        let index = c.get_ref().texture(cx, &key("checkerboard"))?;
+        return Ok((Vec3::ONE, Some(index)));
+    }
     match (diffuse, texture) {
         (Some(_), Some(t)) => Err(cx.err(
             t.span(),
@@ -632,20 +704,12 @@ fn coating(
     at: &str,
     span: Range<usize>,
     kind: &str,
-    (diffuse, texture): (&Option<Spanned<V3>>, &Option<Spanned<String>>),
+    base: Base<'_>,
     (ior_key, specular): (&Option<Spanned<f32>>, &Option<Spanned<V3>>),
     (nonlinear, two_sided): (Option<bool>, Option<bool>),
 ) -> Result<Coating, SceneError> {
     let key = |name: &str| format!("{at}.{name}");
-    let (rho, tex) = albedo(
-        cx,
-        at,
-        span.clone(),
-        kind,
-        diffuse,
-        texture,
-        Some(Vec3::splat(0.5)),
-    )?;
+    let (rho, tex) = albedo(cx, at, span.clone(), kind, base, Some(Vec3::splat(0.5)))?;
     let eta = ior_key.as_ref().map_or(Ok(1.49), |i| ior(cx, at, i))?;
     let spec = match specular {
         Some(s) => {
@@ -676,6 +740,7 @@ fn coating(
 struct PlasticKeys {
     diffuse: Option<Spanned<V3>>,
     texture: Option<Spanned<String>>,
+    checkerboard: Option<Spanned<CheckerDesc>>,
     ior: Option<Spanned<f32>>,
     specular: Option<Spanned<V3>>,
     nonlinear: Option<bool>,
@@ -695,7 +760,7 @@ impl MaterialSpec for PlasticKeys {
             at,
             span,
             kind,
-            (&self.diffuse, &self.texture),
+            (&self.diffuse, &self.texture, &self.checkerboard),
             (&self.ior, &self.specular),
             (self.nonlinear, self.two_sided),
         )?;
@@ -710,6 +775,7 @@ impl MaterialSpec for PlasticKeys {
 struct RoughPlasticKeys {
     diffuse: Option<Spanned<V3>>,
     texture: Option<Spanned<String>>,
+    checkerboard: Option<Spanned<CheckerDesc>>,
     ior: Option<Spanned<f32>>,
     specular: Option<Spanned<V3>>,
     nonlinear: Option<bool>,
@@ -731,7 +797,7 @@ impl MaterialSpec for RoughPlasticKeys {
             at,
             span.clone(),
             kind,
-            (&self.diffuse, &self.texture),
+            (&self.diffuse, &self.texture, &self.checkerboard),
             (&self.ior, &self.specular),
             (self.nonlinear, self.two_sided),
         )?;
