@@ -5,6 +5,8 @@ for both renderers: the raycast scene file beside a Mitsuba 3 dictionary here.
     python3 benches/mitsuba/suite.py --sky            # writes benches/mitsuba/suite/sky.exr
     python3 benches/mitsuba/suite.py --check          # the images agree (exit 1 if not)
     python3 benches/mitsuba/suite.py [--spp 64] [--runs 3] [--scenes spheres,bunny_sky]
+    python3 benches/mitsuba/suite.py --xml            # Mitsuba XML files read by both
+    python3 benches/mitsuba/suite.py --reference      # writes assets/reference/direct-mitsuba-64x48.exr
 
 `--check` renders every scene with both at a converged sample count (small images, a box
 filter in both) and compares the mean per channel (within 2 %) and every block's mean
@@ -14,12 +16,21 @@ the two renderers, scene by scene, and prints one table: raycast's time is the w
 `mi.render` after one warm-up render (its JIT excluded), as benches/mitsuba/compare.py
 measures the Cornell box.
 
+`--xml` hands the very same Mitsuba 3 XML file to `mi.load_file` and to `raycast render`
+(`XML_SCENES`: scenes/mitsuba/spheres.xml and benches/mitsuba/xml/*.xml; size, filter and
+camera as the file says, the sample counts of `--spp-raycast` and `--spp-mitsuba`) and
+checks the mean per channel and every `--block`² block's mean per channel within 2 %.
+
 Scenes (what each stresses):
 - `cornell`: scenes/cornell.toml, Mitsuba's `mi.cornell_box()` (quads for the rectangles);
 - `cornell_meshes`: the same box with every part a triangle mesh;
 - `spheres`: analytic glass, mirror and matte spheres under a quad light and a sky,
   max_depth 16 (short paths: the work per bounce);
 - `bunny_sky`: the 75k bunny on a floor under an importance-sampled environment map;
+- `rough_materials`: scenes/rough_materials.toml, a row of GGX gold (α 0.05, 0.3), rough
+  glass, plastic and rough plastic spheres under a quad light and a sky (`--check` also
+  compares a few of raycast's named metals with the installed Mitsuba's); `rough_beckmann`
+  the same with Beckmann microfacets;
 - `fluid`: splashsurf's dam break frame ray cast from its density grid, against Mitsuba
   rendering the mesh splashsurf reconstructs of the same level set (`pip install
   pysplashsurf==0.14.1.0`).
@@ -181,6 +192,74 @@ def mitsuba_fluid(mi, size, spp):
     }
 
 
+def mitsuba_rough_materials(mi, size, spp):
+    """scenes/rough_materials.toml: Mitsuba 3's `roughconductor` (gold), `roughdielectric`,
+    `plastic` and `roughplastic`, GGX throughout (Mitsuba's default is Beckmann)."""
+    T = mi.ScalarTransform4f
+
+    def sphere(x, bsdf):
+        return {"type": "sphere", "center": [x, 0.55, 0], "radius": 0.55, "bsdf": bsdf}
+
+    def gold(alpha):
+        return {"type": "roughconductor", "material": "Au", "alpha": alpha,
+                "distribution": "ggx"}
+
+    return {
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": 12, "rr_depth": 5},
+        "sensor": sensor(mi, [0, 2.2, 7], [0, 0.5, 0], 45.0, size, spp),
+        "sky": {"type": "constant", "radiance": rgb([0.4, 0.45, 0.5])},
+        "polished": sphere(-2.4, gold(0.05)),
+        "brushed": sphere(-1.2, gold(0.3)),
+        "frosted": sphere(0.0, {"type": "roughdielectric", "int_ior": 1.5, "ext_ior": 1.0,
+                                "alpha": 0.2, "distribution": "ggx"}),
+        "plastic": sphere(1.2, {"type": "plastic", "int_ior": 1.49, "ext_ior": 1.0,
+                                "diffuse_reflectance": rgb([0.6, 0.15, 0.1])}),
+        "rough_plastic": sphere(2.4, {"type": "roughplastic", "int_ior": 1.49, "ext_ior": 1.0,
+                                      "alpha": 0.2, "distribution": "ggx",
+                                      "diffuse_reflectance": rgb([0.1, 0.3, 0.6])}),
+        "floor": floor(mi, 10, 0.5),
+        "light": {
+            "type": "rectangle",
+            "to_world": T().translate([0, 5, 0]).rotate([1, 0, 0], 90),
+            "bsdf": BLACK,
+            "emitter": {"type": "area", "radiance": rgb(10.0)},
+        },
+    }
+
+
+def mitsuba_rough_beckmann(mi, size, spp):
+    """`rough_materials` with Beckmann microfacets (suite/rough_beckmann.toml)."""
+    s = mitsuba_rough_materials(mi, size, spp)
+    for k in ("polished", "brushed", "frosted", "rough_plastic"):
+        s[k]["bsdf"]["distribution"] = "beckmann"
+    return s
+
+
+def check_metals(mi, names=("Au", "Ag", "Cu", "Al", "Cr", "CuO", "TiN", "W")):
+    """The named metals of crates/raycast-render/src/material/conductor.rs (`METALS`) against
+    the installed Mitsuba's RGB conversion of its spectra (what the table says it holds)."""
+    import re
+
+    import numpy as np
+
+    src = open(os.path.join(ROOT, "crates", "raycast-render", "src", "material",
+                            "conductor.rs")).read()
+    table = {m[0]: ([float(x) for x in m[1].split(",")], [float(x) for x in m[2].split(",")])
+             for m in re.findall(r'\(\s*"([^"]+)",\s*\[([^\]]+)\],\s*\[([^\]]+)\],?\s*\)', src)}
+    ok = True
+    for name in names:
+        p = mi.traverse(mi.load_dict({"type": "conductor", "material": name}))
+        theirs = tuple([float(x) for x in np.array(p[key], dtype=np.float64).ravel()]
+                       for key in ("eta.value", "k.value"))
+        worst = max(abs(a - b) / max(abs(b), 1e-6)
+                    for o, t in zip(table[name], theirs) for a, b in zip(o, t))
+        ok &= worst < 1e-5
+        print(f"metal {name}: raycast η {table[name][0]}, k {table[name][1]}; "
+              f"worst relative difference from Mitsuba {worst:.1e}")
+    return ok
+
+
 # name: (raycast scene, Mitsuba scene builder (mi, size, spp) -> dict)
 SCENES = {
     "cornell": (os.path.join(ROOT, "scenes", "cornell.toml"), None),
@@ -188,6 +267,9 @@ SCENES = {
     "spheres": (os.path.join(SUITE, "spheres.toml"), mitsuba_spheres),
     "bunny_sky": (os.path.join(SUITE, "bunny_sky.toml"), mitsuba_bunny_sky),
     "fluid": (os.path.join(SUITE, "fluid.toml"), mitsuba_fluid),
+    "rough_materials": (os.path.join(ROOT, "scenes", "rough_materials.toml"),
+                        mitsuba_rough_materials),
+    "rough_beckmann": (os.path.join(SUITE, "rough_beckmann.toml"), mitsuba_rough_beckmann),
 }
 
 
@@ -251,7 +333,7 @@ def check(a):
     import mitsuba as mi
 
     mi.set_variant(a.variant)
-    ok = True
+    ok = check_metals(mi) if "rough_materials" in a.scenes else True
     print(f"| scene | channel means, raycast / Mitsuba | worst {a.block}² block | within 2 % / 3 % |")
     print("|---|---|---|---|")
     for name in a.scenes:
@@ -268,6 +350,71 @@ def check(a):
         print(f"| {name} | {' '.join(f'{m:.4f}' for m in means)} | {100 * worst:.2f} % | "
               f"{'yes' if good else 'NO'} |")
     return ok
+
+
+# Mitsuba 3 XML files rendered by both from the same file (what each holds).
+XML_SCENES = {
+    # Dielectric and diffuse spheres, a rectangle area light, a constant sky, `$name`
+    # defaults, `<ref>`s; the TOML twin beside it renders the same pixels in raycast.
+    "xml_spheres": os.path.join(ROOT, "scenes", "mitsuba", "spheres.xml"),
+    # A PLY mesh with its vertex normals, an envmap turned by to_world, a horizontal fov.
+    "xml_bunny_env": os.path.join(ROOT, "benches", "mitsuba", "xml", "bunny_env.xml"),
+    # Cube, open cylinder (p0, p1), disk and sphere by to_world; point and directional
+    # lights; a diagonal fov on a wide film.
+    "xml_shapes_lights": os.path.join(ROOT, "benches", "mitsuba", "xml", "shapes_lights.xml"),
+    # Mitsuba's `direct` integrator against raycast's path tracer at max_depth 2; the
+    # default sampler (independent, 4) and a floor with the default BSDF (diffuse 0.5).
+    "xml_direct": os.path.join(ROOT, "benches", "mitsuba", "xml", "direct.xml"),
+    # An orthographic camera scaled by its to_world; water glass (a named IOR), a cube, a
+    # point light and a sky.
+    "xml_ortho": os.path.join(ROOT, "benches", "mitsuba", "xml", "ortho.xml"),
+}
+
+
+def check_xml(a):
+    import numpy as np
+    import mitsuba as mi
+
+    mi.set_variant(a.variant)
+    ok = True
+    print(f"| XML scene | channel means, raycast / Mitsuba | worst {a.block}² block channel | "
+          "within 2 % |")
+    print("|---|---|---|---|")
+    for name in a.xml:
+        path = XML_SCENES[name]
+        out = os.path.join(a.out, f"check_{name}")
+        subprocess.run([a.raycast, "render", path, "--spp", str(a.spp_raycast),
+                        "-o", out + "_raycast.exr", "--quiet"], check=True)
+        ours = np.array(mi.Bitmap(out + "_raycast.exr"), dtype=np.float64)[..., :3]
+        scene = mi.load_file(path)
+        theirs = np.array(mi.render(scene, spp=a.spp_mitsuba, seed=1), dtype=np.float64)[..., :3]
+        mi.Bitmap(theirs.astype(np.float32)).write(out + "_mitsuba.exr")
+        assert ours.shape == theirs.shape, (ours.shape, theirs.shape)
+        means = ours.mean(axis=(0, 1)) / theirs.mean(axis=(0, 1))
+        b_ours, b_theirs = block_means(ours, a.block), block_means(theirs, a.block)
+        # A block black in Mitsuba's image (the sky outside the lit floor) must be black in
+        # raycast's: below 1e-4 both, else the relative difference.
+        rel = np.where(b_theirs > 1e-4, np.abs(b_ours / np.maximum(b_theirs, 1e-12) - 1),
+                       (b_ours > 1e-4).astype(np.float64))
+        worst = float(rel.max())
+        good = bool(np.all(np.abs(means - 1) <= 0.02) and worst <= 0.02)
+        ok &= good
+        print(f"| {name} | {' '.join(f'{m:.4f}' for m in means)} | {100 * worst:.2f} % | "
+              f"{'yes' if good else 'NO'} |")
+    return ok
+
+
+def write_xml_reference(variant):
+    """Mitsuba's render of benches/mitsuba/xml/direct.xml that tests/mitsuba_reference.rs
+    compares raycast's render of the same file with (16,384 spp, seed 7)."""
+    import numpy as np
+    import mitsuba as mi
+
+    mi.set_variant(variant)
+    img = mi.render(mi.load_file(XML_SCENES["xml_direct"]), spp=16384, seed=7)
+    path = os.path.join(ROOT, "assets", "reference", "direct-mitsuba-64x48.exr")
+    mi.Bitmap(np.array(img, dtype=np.float32)[..., :3]).write(path)
+    return path
 
 
 def simd_width():
@@ -311,6 +458,10 @@ def timing(a):
 
 
 def main():
+    # Mitsuba's LLVM variants look for libLLVM here when the variable is unset.
+    llvm = "/usr/lib/x86_64-linux-gnu/libLLVM-19.so"
+    if os.path.exists(llvm):
+        os.environ.setdefault("DRJIT_LIBLLVM_PATH", llvm)
     ap = argparse.ArgumentParser()
     ap.add_argument("--raycast", default=os.path.join(ROOT, "target", "release", "raycast"))
     ap.add_argument("--scenes", default=",".join(SCENES))
@@ -324,6 +475,10 @@ def main():
     ap.add_argument("--spp-raycast", type=int, default=1024)
     ap.add_argument("--spp-mitsuba", type=int, default=4096)
     ap.add_argument("--block", type=int, default=16)
+    ap.add_argument("--reference", action="store_true",
+                    help="write the XML reference render tests/mitsuba_reference.rs reads")
+    ap.add_argument("--xml", nargs="?", const=",".join(XML_SCENES), default=None,
+                    help="check the XML scenes (all, or a comma-separated list)")
     a = ap.parse_args()
     a.scenes = a.scenes.split(",")
     os.makedirs(a.out, exist_ok=True)
@@ -332,6 +487,12 @@ def main():
         print("wrote", write_sky(sky))
         if a.sky:
             return
+    if a.reference:
+        print("wrote", write_xml_reference(a.variant))
+        return
+    if a.xml is not None:
+        a.xml = a.xml.split(",")
+        sys.exit(0 if check_xml(a) else 1)
     if a.check:
         a.size = a.size or 64
         sys.exit(0 if check(a) else 1)

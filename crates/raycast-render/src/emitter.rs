@@ -2,7 +2,7 @@
 //! the environment", give the conventions).
 
 use crate::ObjectId;
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{Mat3A, Vec2, Vec3, Vec3A};
 use raycast_core::{SampleShape, UNIFORM_SPHERE_PDF, uniform_sphere};
 use std::f32::consts::{PI, TAU};
 use std::sync::Arc;
@@ -65,6 +65,8 @@ pub struct Texture {
     width: u32,
     height: u32,
     texels: Vec<Vec3>,
+    /// [`Texture::lookup`] returns the texel `uv` falls in, unfiltered.
+    nearest: bool,
 }
 
 impl Texture {
@@ -88,7 +90,38 @@ impl Texture {
             width,
             height,
             texels,
+            nearest: false,
         })
+    }
+
+    /// The same image looked up without filtering: [`Texture::lookup`] returns the texel
+    /// `uv` falls in (a checkerboard's cells stay sharp at any magnification).
+    #[must_use]
+    pub fn nearest(mut self) -> Self {
+        self.nearest = true;
+        self
+    }
+
+    /// A checkerboard of `cells × cells` squares over `uv ∈ [0, 1)²` (repeating), `color0`
+    /// in the square at uv `(0, 0)` and wherever the two cell indices have the same parity,
+    /// `color1` in the others: Mitsuba 3's `checkerboard` texture, whose uv is scaled by
+    /// `cells / 2`. `None` when `cells` is 0 or a colour is negative or not finite.
+    #[must_use]
+    pub fn checkerboard(color0: Vec3, color1: Vec3, cells: u32) -> Option<Self> {
+        let texels = (0..cells)
+            .flat_map(|row| {
+                // Rows count down from the top; `v = 0` is the bottom.
+                let from_bottom = cells - 1 - row;
+                (0..cells).map(move |col| {
+                    if (col + from_bottom).is_multiple_of(2) {
+                        color0
+                    } else {
+                        color1
+                    }
+                })
+            })
+            .collect();
+        Self::new(cells, cells, texels).ok().map(Self::nearest)
     }
 
     /// Width in texels.
@@ -120,6 +153,12 @@ impl Texture {
     #[must_use]
     pub fn lookup(&self, uv: Vec2) -> Vec3 {
         let (w, h) = (self.width as f32, self.height as f32);
+        if self.nearest {
+            let x = ((uv.x - uv.x.floor()) * w) as u32;
+            let y = ((1.0 - (uv.y - uv.y.floor())) * h) as u32;
+            // `texel` clamps: u = 1 − ε rounding up to the width stays on the last column.
+            return self.texel(x, y);
+        }
         let x = (uv.x - uv.x.floor()) * w - 0.5;
         let y = (1.0 - (uv.y - uv.y.floor())) * h - 0.5;
         let (x0, y0) = (x.floor(), y.floor());
@@ -219,6 +258,8 @@ pub struct EnvMap {
     scale: f32,
     rows: Distribution1D,
     cols: Vec<Distribution1D>,
+    /// World directions to the map's own frame (the inverse of its placement).
+    to_map: Mat3A,
 }
 
 impl EnvMap {
@@ -248,7 +289,28 @@ impl EnvMap {
             scale: scale.max(0.0),
             rows,
             cols,
+            to_map: Mat3A::IDENTITY,
         }
+    }
+
+    /// The map turned by `rotation` (its own frame to the world; a rotation, as
+    /// [`EnvMap::is_rotation`] checks): what the map shows along its own `d` arrives from
+    /// `rotation · d`.
+    #[must_use]
+    pub fn rotated(mut self, rotation: Mat3A) -> Self {
+        self.to_map = rotation.transpose();
+        self
+    }
+
+    /// Whether `m` is a rotation (orthonormal columns, determinant 1, to 1e-4).
+    #[must_use]
+    pub fn is_rotation(m: Mat3A) -> bool {
+        let g = m.transpose() * m;
+        (g - Mat3A::IDENTITY)
+            .to_cols_array()
+            .iter()
+            .all(|x| x.abs() < 1e-4)
+            && (m.determinant() - 1.0).abs() < 1e-4
     }
 
     fn uv(d: Vec3A) -> Vec2 {
@@ -272,12 +334,12 @@ impl EnvMap {
     }
 
     fn radiance(&self, d: Vec3A) -> Vec3 {
-        let (x, y) = self.cell(Self::uv(d));
+        let (x, y) = self.cell(Self::uv(self.to_map * d));
         self.image.texel(x, y) * self.scale
     }
 
     fn pdf(&self, d: Vec3A) -> f32 {
-        let uv = Self::uv(d);
+        let uv = Self::uv(self.to_map * d);
         let sin = (uv.y * PI).sin();
         if !(sin > 0.0) {
             return 0.0;
@@ -290,7 +352,7 @@ impl EnvMap {
     fn sample(&self, u: Vec2) -> Option<(Vec3A, f32)> {
         let (v, y, _) = self.rows.sample(u.y);
         let (uu, _, _) = self.cols[y].sample(u.x);
-        let d = Self::dir(Vec2::new(uu, v));
+        let d = self.to_map.transpose() * Self::dir(Vec2::new(uu, v));
         let pdf = self.pdf(d);
         (pdf > 0.0).then_some((d, pdf))
     }
@@ -402,6 +464,52 @@ mod tests {
         let bright = EnvMap::dir(Vec2::new(3.5 / 16.0, 2.5 / 8.0));
         assert!(m.pdf(bright) > 10.0 * m.pdf(-bright));
         assert_eq!(m.radiance(bright), Vec3::splat(100.0));
+    }
+
+    /// The checkerboard is Mitsuba's: with `cells / 2` periods per unit, `color0` where
+    /// `frac(u·cells/2) > ½` and `frac(v·cells/2) > ½` agree, sharp at the cell edges.
+    #[test]
+    fn a_checkerboard_has_sharp_cells_of_alternating_colours() {
+        let (a, b) = (Vec3::new(0.4, 0.1, 0.0), Vec3::new(0.0, 0.2, 0.9));
+        let t = Texture::checkerboard(a, b, 8).unwrap();
+        for i in 0..200 {
+            let uv = Vec2::new(
+                (i as f32 * 0.618_034) % 3.0 - 1.0,
+                (i as f32 * 0.414_214) % 2.0,
+            );
+            let half = |x: f32| (x * 4.0 - (x * 4.0).floor()) > 0.5;
+            let want = if half(uv.x) == half(uv.y) { a } else { b };
+            assert_eq!(t.lookup(uv), want, "{uv}");
+        }
+        // Just either side of a cell edge: no blend.
+        assert_eq!(t.lookup(Vec2::new(0.125 - 1e-4, 0.01)), a);
+        assert_eq!(t.lookup(Vec2::new(0.125 + 1e-4, 0.01)), b);
+        assert!(Texture::checkerboard(a, b, 0).is_none());
+        assert!(Texture::checkerboard(-a, b, 2).is_none());
+    }
+
+    /// A turned map shows along `R·d` what the plain one shows along `d`, samples in the
+    /// turned frame with the same density, and only rotations count as turns.
+    #[test]
+    fn a_rotated_map_is_the_map_seen_through_its_rotation() {
+        let r = Mat3A::from_rotation_y(1.0) * Mat3A::from_rotation_x(0.3);
+        let (plain, turned) = (map(), map().rotated(r));
+        let bright = EnvMap::dir(Vec2::new(3.5 / 16.0, 2.5 / 8.0));
+        assert_eq!(turned.radiance(r * bright), Vec3::splat(100.0));
+        assert_ne!(turned.radiance(bright), Vec3::splat(100.0));
+        for i in 0..50 {
+            let u = Vec2::new((i as f32 * 0.618_034) % 1.0, (i as f32 + 0.5) / 50.0);
+            let (d, pdf) = turned.sample(u).unwrap();
+            let (d0, pdf0) = plain.sample(u).unwrap();
+            assert!((d - r * d0).length() < 1e-4 && (pdf - pdf0).abs() <= 1e-4 * pdf0);
+            assert!((turned.pdf(d) - pdf).abs() <= 1e-4 * pdf);
+            assert_eq!(turned.radiance(d), plain.radiance(d0));
+        }
+        assert!(
+            EnvMap::is_rotation(r)
+                && !EnvMap::is_rotation(Mat3A::from_diagonal(glam::Vec3::new(1.0, 1.0, -1.0)))
+        );
+        assert!(!EnvMap::is_rotation(2.0 * r));
     }
 
     /// On a 3 × 3 image of distinct texels, a point a quarter of the way from a texel's

@@ -54,9 +54,9 @@ pub struct Overrides {
 }
 
 impl Scene {
-    /// Reads and compiles the scene file at `path`, TOML or (when its name ends in `.json`)
-    /// JSON, or a pbrt-v4 file (`.pbrt`, see the crate docs); mesh paths are relative to
-    /// its folder.
+    /// Reads and compiles the scene file at `path`, TOML, JSON (when its name ends in
+    /// `.json`), Mitsuba 3 XML (`.xml`) or pbrt-v4 (`.pbrt`, see the crate docs); mesh paths
+    /// are relative to its folder.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
         Self::load_with(path, &Overrides::default())
     }
@@ -74,8 +74,8 @@ impl Scene {
     }
 
     /// Compiles scene `text`; `file` names it in errors (and a name ending in `.json` reads
-    /// the text as the JSON form, in `.pbrt` as pbrt-v4) and mesh and included paths are
-    /// relative to `base`.
+    /// the text as the JSON form, one ending in `.xml` as a Mitsuba 3 scene, in `.pbrt` as
+    /// pbrt-v4) and mesh and included paths are relative to `base`.
     pub fn parse(text: &str, file: &str, base: &Path) -> Result<Self, SceneError> {
         Self::parse_with(text, file, base, &Overrides::default())
     }
@@ -87,6 +87,20 @@ impl Scene {
         base: &Path,
         over: &Overrides,
     ) -> Result<Self, SceneError> {
+        if crate::mitsuba::is_xml(file) {
+            let xml = crate::mitsuba::read(text, file, base, &over.vars)?;
+            let src = Source {
+                references: &xml.references,
+                parts: &xml.parts,
+                ..Source::new(file, &xml.text)
+            };
+            let desc = SceneDesc::decode(&xml.root).map_err(|e| src.de_error(e))?;
+            return compile(
+                Ctx::new(src, base, over.frame.unwrap_or(0)),
+                &desc,
+                over.accuracy,
+            );
+        }
         let (pbrt, pbrt_root) = match crate::pbrt::is_pbrt(file) {
             true => crate::pbrt::read(text, file, base).map(|(r, n)| (Some(r), Some(n)))?,
             false => (None, None),
@@ -218,7 +232,7 @@ fn compile(
     let mut mesh_files: Vec<(PathBuf, usize)> = cx
         .meshes
         .iter()
-        .map(|((path, _), m)| (path.clone(), m.triangle_count()))
+        .map(|((path, ..), m)| (path.clone(), m.triangle_count()))
         .collect();
     mesh_files.sort();
     Ok(Scene {
