@@ -19,7 +19,8 @@ measures the Cornell box.
 `--xml` hands the very same Mitsuba 3 XML file to `mi.load_file` and to `raycast render`
 (`XML_SCENES`: scenes/mitsuba/spheres.xml and benches/mitsuba/xml/*.xml; size, filter and
 camera as the file says, the sample counts of `--spp-raycast` and `--spp-mitsuba`) and
-checks the mean per channel and every `--block`² block's mean per channel within 2 %.
+checks the mean per channel and every `--block`² block's mean per channel within 2 %
+(blocks darker than 1 % of the image's mean in absolute terms).
 
 Scenes (what each stresses):
 - `cornell`: scenes/cornell.toml, Mitsuba's `mi.cornell_box()` (quads for the rectangles);
@@ -285,6 +286,8 @@ XML_SCENES = {
     # An orthographic camera scaled by its to_world; water glass (a named IOR), a cube, a
     # point light and a sky.
     "xml_ortho": os.path.join(ROOT, "benches", "mitsuba", "xml", "ortho.xml"),
+    # A spot light's linear fade over a wide band.
+    "xml_spot": os.path.join(ROOT, "benches", "mitsuba", "xml", "spot.xml"),
 }
 
 
@@ -309,10 +312,10 @@ def check_xml(a):
         assert ours.shape == theirs.shape, (ours.shape, theirs.shape)
         means = ours.mean(axis=(0, 1)) / theirs.mean(axis=(0, 1))
         b_ours, b_theirs = block_means(ours, a.block), block_means(theirs, a.block)
-        # A block black in Mitsuba's image (the sky outside the lit floor) must be black in
-        # raycast's: below 1e-4 both, else the relative difference.
-        rel = np.where(b_theirs > 1e-4, np.abs(b_ours / np.maximum(b_theirs, 1e-12) - 1),
-                       (b_ours > 1e-4).astype(np.float64))
+        # Blocks darker than 1 % of the image's mean (the black sky, the unlit floor beyond a
+        # spot's cone) are compared in absolute terms, as tests/cornell_reference.rs does.
+        scale = np.maximum(b_theirs, 0.01 * theirs.mean(axis=(0, 1)))
+        rel = np.abs(b_ours - b_theirs) / scale
         worst = float(rel.max())
         good = bool(np.all(np.abs(means - 1) <= 0.02) and worst <= 0.02)
         ok &= good

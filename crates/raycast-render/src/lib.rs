@@ -160,7 +160,7 @@ pub use camera::{Camera, CameraError, Projection};
 pub use emitter::{AreaLight, EnvMap, Environment, Texture, TextureError};
 pub use film::{Aov, AovSample, Curve, Film, ImageError, ToneMap, Window};
 pub use geometry::{ObjectId, ObjectList, SceneGeometry};
-pub use light::{Incident, Light, LightError};
+pub use light::{Incident, Light, LightError, SpotFalloff};
 pub use material::{
     BsdfSample, Material, MaterialError, Phong, fresnel_dielectric, reflect, refract,
 };

@@ -49,6 +49,30 @@ fn smoothstep(x: f32, a: f32, b: f32) -> f32 {
     t * t * (3.0 - 2.0 * t)
 }
 
+/// How a spot light fades from its full cone to its edge.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SpotFalloff {
+    /// A smoothstep in the cosine of the angle off the axis.
+    #[default]
+    Smoothstep,
+    /// Linear in the angle off the axis (Mitsuba 3's `spot`).
+    Linear,
+}
+
+/// The linear-in-angle fade of a spot whose full and zero cosines are `start` and `total`,
+/// at cosine `cos`: 1 inside the full cone, 0 outside, `(θ_total − θ)/(θ_total − θ_start)`
+/// between (Mitsuba 3's `spot` emitter, `falloff_curve`).
+fn linear_fade(cos: f32, total: f32, start: f32) -> f32 {
+    if cos >= start {
+        return 1.0;
+    }
+    if !(cos > total) {
+        return 0.0;
+    }
+    let (a, a_total, a_start) = (cos.acos(), total.acos(), start.acos());
+    ((a_total - a) / (a_total - a_start)).clamp(0.0, 1.0)
+}
+
 /// A light source.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
@@ -71,6 +95,8 @@ pub enum Light {
         cos_start: f32,
         /// Cosine of the half-angle past which there is no light.
         cos_total: f32,
+        /// How the light fades between the two.
+        falloff: SpotFalloff,
     },
     /// A source at infinity.
     Directional {
@@ -151,7 +177,18 @@ impl Light {
             intensity: colour(intensity, "intensity")?,
             cos_start: (cone_deg - falloff_deg).to_radians().cos(),
             cos_total: cone_deg.to_radians().cos(),
+            falloff: SpotFalloff::Smoothstep,
         })
+    }
+
+    /// This light with its fade `falloff`, when it is a spot light (other lights are
+    /// returned as they are).
+    #[must_use]
+    pub fn with_spot_falloff(mut self, falloff: SpotFalloff) -> Self {
+        if let Self::Spot { falloff: f, .. } = &mut self {
+            *f = falloff;
+        }
+        self
     }
 
     /// A directional light travelling along `direction` (normalised here).
@@ -211,6 +248,7 @@ impl Light {
                 intensity,
                 cos_start,
                 cos_total,
+                falloff,
             } => {
                 let to = position - hit.p;
                 let d2 = to.length_squared();
@@ -219,7 +257,10 @@ impl Light {
                 }
                 let wi = to / d2.sqrt();
                 let cos = (-wi).dot(direction);
-                let scale = smoothstep(cos, cos_total, cos_start);
+                let scale = match falloff {
+                    SpotFalloff::Smoothstep => smoothstep(cos, cos_total, cos_start),
+                    SpotFalloff::Linear => linear_fade(cos, cos_total, cos_start),
+                };
                 if scale <= 0.0 {
                     return None;
                 }
@@ -276,6 +317,29 @@ mod tests {
             (inc.shadow.at(1.0) - Vec3A::new(0.0, 2.0, 0.0)).length() < 1e-6 && inc.range.max < 1.0
         );
         assert!(l.incident(&hit_at(Vec3A::new(0.0, 2.0, 0.0))).is_none());
+    }
+
+    /// The linear fade is Mitsuba's: full inside 20°, zero past 30°, and at 25° half way
+    /// in angle (the smoothstep in the cosine gives another value there).
+    #[test]
+    fn a_linear_spot_fades_linearly_in_the_angle() {
+        let spot = spot_30_10().with_spot_falloff(SpotFalloff::Linear);
+        // The point at angle θ off the axis, on the plane 2 below the light.
+        let at = |deg: f32| hit_at(Vec3A::new(2.0 * deg.to_radians().tan(), 0.0, 0.0));
+        let li = |l: &Light, deg: f32| {
+            l.incident(&at(deg)).map_or(0.0, |i| {
+                let d2 = (Vec3A::new(0.0, 2.0, 0.0) - at(deg).p).length_squared();
+                i.li.x * d2 / 8.0
+            })
+        };
+        assert!((li(&spot, 10.0) - 1.0).abs() < 1e-5);
+        assert!((li(&spot, 25.0) - 0.5).abs() < 1e-3, "{}", li(&spot, 25.0));
+        assert!((li(&spot, 22.5) - 0.75).abs() < 1e-3, "{}", li(&spot, 22.5));
+        assert_eq!(li(&spot, 31.0), 0.0);
+        assert!((li(&spot_30_10(), 22.5) - li(&spot, 22.5)).abs() > 0.01);
+        // Other lights ignore it.
+        let p = Light::point(Vec3A::Y, Vec3::ONE).unwrap();
+        assert_eq!(p.with_spot_falloff(SpotFalloff::Linear), p);
     }
 
     /// A spot light 2 above the origin shining down, intensity 8, cone 30°, falloff 10°.

@@ -215,6 +215,8 @@ pub struct LightDesc {
     pub intensity: Spanned<V3>,
     pub cone_deg: Option<Spanned<f32>>,
     pub falloff_deg: Option<Spanned<f32>>,
+    /// A spot's fade: `"smoothstep"` (default) or `"linear"`.
+    pub falloff: Option<Spanned<String>>,
 }
 
 /// `[environment]`: `radiance = [r, g, b]`, or `map = "file.exr"` with `scale` and

@@ -84,6 +84,7 @@
 //! | `direction` | directional and spot lights *(required)*: the direction the light travels |
 //! | `intensity` *(required)* | point, spot: radiant intensity (falls off as 1/d²; a spot's on its axis); directional: irradiance |
 //! | `cone_deg = 30`, `falloff_deg = 5` | spot lights: the cone's half-angle, and the band inside it over which the light fades out |
+//! | `falloff = "smoothstep"` | spot lights: how it fades over that band, `"smoothstep"` (in the cosine of the angle off the axis) or `"linear"` (in the angle, as Mitsuba 3's `spot`) |
 //!
 //! ## `[environment]`
 //! What rays leaving the scene see and, for `path`, light from every direction.
@@ -309,7 +310,7 @@
 //! | emitter `envmap` | `filename` (EXR), `scale = 1`, `to_world` (a rotation) | `[environment] map`, `scale`, `transform` = `to_world` turned half a turn about `y` (Mitsuba's `u = 0` is along `−z`, raycast's image centre is) |
 //! | emitter `point` | `position` or `to_world`, `intensity = 1` | `[[light]] kind = "point"` |
 //! | emitter `directional` | `direction` or `to_world` (`+z`), `irradiance = 1` | `[[light]] kind = "directional"` |
-//! | emitter `spot` | `to_world` (shines along `+z`), `intensity = 1`, `cutoff_angle = 20`, `beam_width = ¾ cutoff` | `[[light]] kind = "spot"`, `cone_deg` = cutoff, `falloff_deg` = cutoff − beam width (raycast fades with a smoothstep in the cosine, Mitsuba linearly in the angle) |
+//! | emitter `spot` | `to_world` (shines along `+z`), `intensity = 1`, `cutoff_angle = 20`, `beam_width = ¾ cutoff` | `[[light]] kind = "spot"`, `cone_deg` = cutoff, `falloff_deg` = cutoff − beam width, `falloff = "linear"` (in the angle, as Mitsuba fades) |
 //!
 //! Anything else (another plugin type or element, a parameter not listed, an attribute an
 //! element does not take, a second sensor or environment) is an error at it, exit 2 from

@@ -3,7 +3,7 @@
 use crate::SceneError;
 use crate::ctx::Ctx;
 use crate::desc::{LightDesc, SceneDesc};
-use raycast_render::{Environment, Light};
+use raycast_render::{Environment, Light, SpotFalloff};
 use toml::Spanned;
 
 /// Light `k` of `[[light]]`.
@@ -24,6 +24,9 @@ pub(crate) fn light(cx: &Ctx<'_>, k: usize, l: &Spanned<LightDesc>) -> Result<Li
             format!("light[{k}]"),
             "`cone_deg` and `falloff_deg` are keys of spot lights",
         ));
+    }
+    if let Some(f) = &d.falloff {
+        return Err(cx.err(f.span(), key("falloff"), "a key of spot lights"));
     }
     let point = kind == "point";
     let (need, forbid, name) = if point {
@@ -67,7 +70,20 @@ fn spot_light(cx: &Ctx<'_>, k: usize, l: &Spanned<LightDesc>) -> Result<Light, S
     };
     let cone = angle(&d.cone_deg, "cone_deg", 30.0)?;
     let falloff = angle(&d.falloff_deg, "falloff_deg", 5.0_f32.min(cone))?;
+    let names = ["smoothstep", "linear"];
+    let fade = match &d.falloff {
+        None => SpotFalloff::Smoothstep,
+        Some(f) => {
+            match cx.named(f, &key("falloff"), &names, |n| {
+                names.iter().position(|x| *x == n)
+            })? {
+                0 => SpotFalloff::Smoothstep,
+                _ => SpotFalloff::Linear,
+            }
+        }
+    };
     Light::spot(position, direction, intensity, cone, falloff)
+        .map(|l| l.with_spot_falloff(fade))
         .map_err(|e| cx.err(l.span(), format!("light[{k}]"), e.to_string()))
 }
 

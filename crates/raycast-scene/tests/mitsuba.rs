@@ -267,3 +267,32 @@ fn a_checkerboard_texture_alternates_its_colours_over_the_uv_square() {
         "{e}"
     );
 }
+
+#[test]
+fn spot_lights_take_mitsubas_linear_fade() {
+    let light = |extra: &str| {
+        let text = format!(
+            "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\n[[light]]\nkind = \"spot\"\n\
+             position = [0, 3, 0]\ndirection = [0, -1, 0]\nintensity = [1, 1, 1]\n{extra}\n"
+        );
+        Scene::parse(&text, "l.toml", Path::new(".")).map_err(|e| e.to_string())
+    };
+    let lin = light("falloff = \"linear\"").unwrap();
+    let smooth = light("falloff = \"smoothstep\"").unwrap();
+    assert_eq!(smooth.world.lights, light("").unwrap().world.lights);
+    assert_ne!(lin.world.lights, smooth.world.lights);
+    let e = light("falloff = \"cubic\"").unwrap_err();
+    assert!(
+        e.starts_with("l.toml:9:11: key `light[0].falloff`: unknown"),
+        "{e}"
+    );
+    let text = "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\n[[light]]\nkind = \"point\"\n\
+                position = [0, 3, 0]\nintensity = [1, 1, 1]\nfalloff = \"linear\"\n";
+    let e = Scene::parse(text, "p.toml", Path::new("."))
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "p.toml:8:11: key `light[0].falloff`: a key of spot lights"
+    );
+}

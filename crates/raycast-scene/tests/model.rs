@@ -84,6 +84,7 @@ fn gltf_camera_and_punctual_lights_make_the_scene() {
                 intensity,
                 cos_start,
                 cos_total,
+                falloff: raycast_render::SpotFalloff::Smoothstep,
             },
             Light::Point {
                 position: bulb,

@@ -1242,6 +1242,7 @@ impl Out {
                 let (beam, bs) = q.float_or("beam_width", cutoff * 0.75)?;
                 put_f(&mut l, "cone_deg", (cutoff, cs));
                 put_f(&mut l, "falloff_deg", (cutoff - beam, bs));
+                put_str(&mut l, "falloff", "linear", &p.ty_span);
                 q.finish(&["intensity", "cutoff_angle", "beam_width", "to_world"])?;
             }
             "area" => return p.error("an area emitter belongs inside a <shape>"),

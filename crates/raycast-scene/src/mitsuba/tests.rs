@@ -138,7 +138,7 @@ fn emitters_become_lights_the_environment_and_emissive_materials() {
         expect![[r#"
             light: { kind = "point", position = [1, 2, 3], intensity = [5, 5, 5] }
             light: { kind = "directional", direction = [0, -1, 0], intensity = [2, 2, 2] }
-            light: { kind = "spot", position = [0, 4, 0], direction = [0, -1, 0], intensity = [1, 1, 1], cone_deg = 30, falloff_deg = 7.5 }
+            light: { kind = "spot", position = [0, 4, 0], direction = [0, -1, 0], intensity = [1, 1, 1], cone_deg = 30, falloff_deg = 7.5, falloff = "linear" }
             environment: { map = "sky.exr", scale = 2, transform = { matrix = [-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1] } }
             material: { name = "area#1", kind = "emissive", radiance = [3, 2, 1] }"#]],
     );
