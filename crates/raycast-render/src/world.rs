@@ -6,6 +6,7 @@ use crate::{
 };
 use glam::Vec3;
 use raycast_core::{NO_PRIM, SurfaceHit};
+use std::borrow::Cow;
 
 /// How a primary ray becomes a colour.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -328,48 +329,48 @@ impl<G: SceneGeometry> World<G> {
     /// index past the end leaves the material as it is.
     #[inline]
     #[must_use]
-    pub fn shading_material(&self, id: ObjectId, hit: &SurfaceHit) -> Material {
-        let m = *self.material_at(id, hit.prim);
+    pub fn shading_material(&self, id: ObjectId, hit: &SurfaceHit) -> Cow<'_, Material> {
+        let stored = self.material_at(id, hit.prim);
         let texel = |t: Option<u32>| {
             t.and_then(|t| self.textures.get(t as usize))
                 .map(|tex| tex.lookup(hit.uv))
         };
-        match m {
+        match *stored {
             Material::Lambert {
                 albedo,
                 texture,
                 two_sided,
             } => match texel(texture) {
-                Some(c) => Material::Lambert {
+                Some(c) => Cow::Owned(Material::Lambert {
                     albedo: (albedo * c).min(Vec3::ONE),
                     texture: None,
                     two_sided,
-                },
-                None => m,
+                }),
+                None => Cow::Borrowed(stored),
             },
             Material::Plastic(crate::Plastic { coating }) => match texel(coating.texture) {
-                Some(c) => Material::Plastic(crate::Plastic {
+                Some(c) => Cow::Owned(Material::Plastic(crate::Plastic {
                     coating: coating.textured(c),
-                }),
-                None => m,
+                })),
+                None => Cow::Borrowed(stored),
             },
             Material::RoughPlastic(p) => match texel(p.coating.texture) {
-                Some(c) => Material::RoughPlastic(crate::RoughPlastic {
+                Some(c) => Cow::Owned(Material::RoughPlastic(crate::RoughPlastic {
                     coating: p.coating.textured(c),
                     ..p
-                }),
-                None => m,
+                })),
+                None => Cow::Borrowed(stored),
             },
             Material::Phong(p) => match texel(p.texture) {
-                Some(c) => Material::Phong(crate::Phong {
+                Some(c) => Cow::Owned(Material::Phong(crate::Phong {
                     ambient: p.ambient * c,
                     diffuse: p.diffuse * c,
                     texture: None,
                     ..p
-                }),
-                None => m,
+                })),
+                None => Cow::Borrowed(stored),
             },
-            _ => m,
+            _ => Cow::Borrowed(stored),
         }
     }
 

@@ -296,7 +296,6 @@ impl CheckerDesc {
     }
 }
 
-
 impl MaterialSpec for LambertKeys {
     fn build(
         &self,

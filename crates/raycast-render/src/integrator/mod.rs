@@ -67,10 +67,11 @@ impl<G: SceneGeometry> World<G> {
                 None => self.miss(ray.dir),
                 Some((hit, id)) => {
                     let m = self.shading_material(id, &hit);
+                    let m = &*m;
                     match self.integrator {
                         crate::Integrator::Normals => cast::normals(&hit),
-                        crate::Integrator::Cast => cast::cast(ray, &hit, &m),
-                        _ => phong::shade(self, ray, &hit, &m, sampler, stats),
+                        crate::Integrator::Cast => cast::cast(ray, &hit, m),
+                        _ => phong::shade(self, ray, &hit, m, sampler, stats),
                     }
                 }
             },

@@ -93,10 +93,11 @@ pub(super) fn radiance<G: SceneGeometry>(
             break;
         };
         let m = w.shading_material(id, &h);
+        let m = &*m;
         let wo_world = -dir;
 
         // Emission seen along the path.
-        let le = emitted(&m, &h, wo_world);
+        let le = emitted(m, &h, wo_world);
         if le != Vec3::ZERO {
             let wgt = match (prev, w.area_light_of(id, h.prim)) {
                 (Some(p), Some(light)) if !p.delta => weight_of(mode, false, || {
@@ -120,7 +121,7 @@ pub(super) fn radiance<G: SceneGeometry>(
             let u = sampler.next_2d();
             let k = ((u_light * n_lights as f32) as usize).min(n_lights - 1);
             let v = Vertex {
-                m: &m,
+                m,
                 frame,
                 wo,
                 wo_world,

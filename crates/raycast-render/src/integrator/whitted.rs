@@ -35,8 +35,9 @@ pub(super) fn radiance<G: SceneGeometry>(
         return w.miss(ray.dir);
     };
     let m = w.shading_material(id, &hit);
+    let m = &*m;
     let wo = -ray.dir.normalize_or_zero();
-    let le = emitted(&m, &hit, wo);
+    let le = emitted(m, &hit, wo);
     if depth.saturating_add(1) >= w.path.max_depth {
         return le;
     }
@@ -59,7 +60,7 @@ pub(super) fn radiance<G: SceneGeometry>(
         };
         weight * absorb * radiance(w, &next, h, depth + 1, sampler, stats)
     };
-    match m {
+    match *m {
         Material::Mirror { reflectance } => {
             le + follow(reflect(wo, hit.shading_normal), reflectance, sampler, stats)
         }
@@ -94,7 +95,7 @@ pub(super) fn radiance<G: SceneGeometry>(
                 sampler,
                 stats,
             );
-            spec + phong::shade(w, ray, &hit, &m, sampler, stats)
+            spec + phong::shade(w, ray, &hit, m, sampler, stats)
         }
         Material::Glass { ior, .. } | Material::RoughGlass(RoughGlass { ior, .. }) => {
             // The normal on the side of the viewer; η relative to that side.
@@ -110,6 +111,6 @@ pub(super) fn radiance<G: SceneGeometry>(
             l
         }
         Material::Emissive { .. } => le,
-        _ => phong::shade(w, ray, &hit, &m, sampler, stats),
+        _ => phong::shade(w, ray, &hit, m, sampler, stats),
     }
 }

@@ -406,9 +406,7 @@ impl Out {
             put_str(&mut t, "name", DEFAULT_BSDF, &span);
             put_str(&mut t, "kind", "lambert", &span);
             put_v(&mut t, "diffuse", ([0.5; 3], span.clone()));
-            if crate::materials::takes("lambert", "two_sided") {
-                put_b(&mut t, "two_sided", (false, span.clone()));
-            }
+            put_b(&mut t, "two_sided", (false, span.clone()));
             self.materials.push(t.into_node());
         }
         root.put(

@@ -86,20 +86,20 @@ fn bsdfs_become_the_material_kinds() {
            <bsdf type="diffuse" id="checked"><ref name="reflectance" id="checks"/></bsdf>"#,
         &["material"],
         expect![[r#"
-            material: { name = "d", kind = "lambert", diffuse = [0.5, 0.5, 0.5] }
-            material: { name = "two", kind = "lambert", diffuse = [0.2, 0.3, 0.4] }
+            material: { name = "d", kind = "lambert", diffuse = [0.5, 0.5, 0.5], two_sided = false }
+            material: { name = "two", kind = "lambert", diffuse = [0.2, 0.3, 0.4], two_sided = true }
             material: { name = "water", kind = "glass", ior = 1.332631 }
             material: { name = "bk7", kind = "glass", ior = 1.504183 }
             material: { name = "thin", kind = "thin_glass", ior = 1.499585 }
             material: { name = "rough_glass", kind = "rough_glass", ior = 1.504183, alpha = 0.2, distribution = "ggx" }
-            material: { name = "gold", kind = "conductor", metal = "Au" }
-            material: { name = "mirror", kind = "conductor", metal = "none", specular = [0.9, 0.9, 0.9] }
-            material: { name = "custom", kind = "conductor", eta = [0.2, 0.9, 1.1], k = [3.9, 2.4, 2.2] }
-            material: { name = "brushed", kind = "rough_conductor", metal = "none", alpha_u = 0.05, alpha_v = 0.3, distribution = "beckmann" }
-            material: { name = "plastic", kind = "plastic", diffuse = [0.1, 0.2, 0.8], ior = 1.489587, nonlinear = true }
-            material: { name = "rough_plastic", kind = "rough_plastic", diffuse = [0.5, 0.5, 0.5], ior = 1.599557, alpha = 0.3, distribution = "beckmann" }
-            material: { name = "tex", kind = "lambert", texture = "wood.png" }
-            material: { name = "checked", kind = "lambert", checkerboard = { color0 = [0.4, 0.4, 0.4], color1 = [0.1, 0.2, 0.3], scale = 4 } }"#]],
+            material: { name = "gold", kind = "conductor", metal = "Au", two_sided = false }
+            material: { name = "mirror", kind = "conductor", metal = "none", specular = [0.9, 0.9, 0.9], two_sided = false }
+            material: { name = "custom", kind = "conductor", eta = [0.2, 0.9, 1.1], k = [3.9, 2.4, 2.2], two_sided = true }
+            material: { name = "brushed", kind = "rough_conductor", metal = "none", alpha_u = 0.05, alpha_v = 0.3, distribution = "beckmann", two_sided = false }
+            material: { name = "plastic", kind = "plastic", diffuse = [0.1, 0.2, 0.8], ior = 1.489587, nonlinear = true, two_sided = false }
+            material: { name = "rough_plastic", kind = "rough_plastic", diffuse = [0.5, 0.5, 0.5], ior = 1.599557, alpha = 0.3, distribution = "beckmann", two_sided = false }
+            material: { name = "tex", kind = "lambert", texture = "wood.png", two_sided = false }
+            material: { name = "checked", kind = "lambert", checkerboard = { color0 = [0.4, 0.4, 0.4], color1 = [0.1, 0.2, 0.3], scale = 4 }, two_sided = false }"#]],
     );
 }
 
@@ -122,7 +122,7 @@ fn shapes_become_objects_in_their_own_frames() {
             object: { shape = "cylinder", radius = 0.25, z_min = 0, z_max = 3, transform = { matrix = [0, -1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 0, 0, 1] }, material = "mitsuba default diffuse" }
             object: { shape = "mesh", path = "m.ply", flip_normals = true, face_normals = true, material = "mitsuba default diffuse" }
             object: { shape = "mesh", path = "m.obj", smooth_normals = true, material = "mitsuba default diffuse" }
-            material: { name = "mitsuba default diffuse", kind = "lambert", diffuse = [0.5, 0.5, 0.5] }"#]],
+            material: { name = "mitsuba default diffuse", kind = "lambert", diffuse = [0.5, 0.5, 0.5], two_sided = false }"#]],
     );
 }
 
