@@ -48,7 +48,7 @@ enum Command {
     Merge(merge::MergeArgs),
     /// Print what a scene holds: objects by kind, lights, materials, bounds.
     Info {
-        /// The scene file (TOML, JSON or Mitsuba 3 XML), or a model file (.gltf, .glb, .obj) as a scene.
+        /// The scene file (TOML, JSON, Mitsuba 3 XML or pbrt-v4), or a model file (.gltf, .glb, .obj) as a scene.
         scene: PathBuf,
         /// Set a scene variable, as for `render`.
         #[arg(short = 'D', value_name = "KEY=VALUE", value_parser = parse_define)]
@@ -63,7 +63,7 @@ enum Command {
 
 #[derive(Args)]
 struct RenderArgs {
-    /// The scene file (TOML, JSON or Mitsuba 3 XML), or a model file (.gltf, .glb, .obj) rendered as a scene with
+    /// The scene file (TOML, JSON, Mitsuba 3 XML or pbrt-v4), or a model file (.gltf, .glb, .obj) rendered as a scene with
     /// its cameras, lights and materials; without it, the built-in default scene.
     scene: Option<PathBuf>,
     /// Output image: `.png` or `.exr`. With `--frames`, a pattern: `{}` or `{:0N}` stands for
@@ -480,6 +480,9 @@ fn run_info(path: &Path, vars: &[(String, String)], frame: Option<u64>) -> anyho
         w.lights.len(),
         count(&mut w.lights.iter().map(|l| l.kind()))
     );
+    // Emissive objects light sampling aims at (`lights` counts the point, spot and
+    // directional lights only).
+    println!("area lights: {}", w.area_lights().len());
     println!("materials: {}", w.materials().len());
     for (file, triangles) in &scene.mesh_files {
         println!(

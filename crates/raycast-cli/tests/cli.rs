@@ -250,7 +250,19 @@ fn info_lists_objects_lights_and_bounds() {
     let out = ok(&raycast(&["info", scene.to_str().unwrap()]));
     assert!(out.contains("objects: 3 (plane 1, sphere 2)"), "{out}");
     assert!(out.contains("lights: 1 (point 1)"), "{out}");
+    assert!(out.contains("area lights: 0"), "{out}");
     assert!(out.contains("(1 unbounded)"), "{out}");
+    // The Cornell box is lit by its ceiling quad alone.
+    let cornell = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/cornell.toml");
+    let box_info = ok(&raycast(&["info", cornell]));
+    assert!(
+        box_info.lines().any(|l| l.starts_with("lights: 0")),
+        "{box_info}"
+    );
+    assert!(
+        box_info.lines().any(|l| l == "area lights: 1"),
+        "{box_info}"
+    );
     let bounds = out.lines().find(|l| l.starts_with("bounds:")).unwrap();
     assert!(
         bounds.contains("[-1.5") && bounds.contains("[1.5"),

@@ -1576,7 +1576,7 @@ fn rough_material_mistakes_are_located() {
     check(
         &m("rough_plastic", "alpha_u = 0.1"),
         expect![
-            "s.toml:7:11: key `material[0].alpha_u`: not a key of material kind `rough_plastic` (its keys: diffuse, texture, ior, specular, nonlinear, two_sided, alpha, distribution)"
+            "s.toml:7:11: key `material[0].alpha_u`: not a key of material kind `rough_plastic` (its keys: diffuse, texture, checkerboard, ior, specular, nonlinear, two_sided, alpha, distribution)"
         ],
     );
     check(
