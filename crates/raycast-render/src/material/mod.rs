@@ -395,7 +395,10 @@ impl Material {
     }
 
     /// The BSDF `f(ω_o, ω_i)` (local frame, not times the cosine); zero for delta lobes.
-    #[inline]
+    // `eval` and `sample` always inlined: with the microfacet kinds' arms the inliner left
+    // them out of line in the path tracer, 1.2 % of the Cornell box's instructions
+    // (BENCHMARKS.md, "The scene compiler"; `pdf` inlined too cost 0.1 % more).
+    #[inline(always)]
     #[must_use]
     pub fn eval(&self, wo: Vec3A, wi: Vec3A) -> Vec3 {
         if let Self::RoughGlass(g) = self {
@@ -478,7 +481,7 @@ impl Material {
     }
 
     /// Draws `ω_i` given `ω_o` (local frame) from `u` (the direction) and `uc` (the lobe).
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn sample(&self, wo: Vec3A, u: Vec2, uc: f32) -> Option<BsdfSample> {
         if wo.z == 0.0 || (wo.z < 0.0 && !self.two_sided()) {
