@@ -415,15 +415,6 @@ impl SceneGeometry for Geometry {
     // instructions a ray (BENCHMARKS.md, "The scene compiler").
     #[inline(always)]
     fn closest(&self, ray: &Ray, range: Interval) -> Option<(SurfaceHit, ObjectId)> {
-        // One entry is handed every ray (as `TopLevel::closest` does), and its record is
-        // read on that path, so that a miss returns from it at once: through the top
-        // level's result, the entry's own result and its index went through the stack on
-        // every ray, 11 instructions a ray more on a scene of one mesh (BENCHMARKS.md,
-        // "The scene compiler").
-        if let [p] = self.entries() {
-            let hit = p.object.intersect(ray, range)?;
-            return Some(p.record(ray, &hit));
-        }
         let (k, hit) = self.top.closest(ray, range)?;
         let p = &self.entries()[k];
         Some(p.record(ray, &hit))
