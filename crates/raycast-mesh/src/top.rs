@@ -184,14 +184,47 @@ impl<T: Intersect> TopLevel<T> {
     /// The closest hit in `range` and the item it lies on: the item's own hit, its `part`
     /// the item's (add [`PartTable::offset`] for the top level's numbering, as
     /// [`Intersect::intersect`] does).
-    #[inline]
-    pub fn closest(&self, ray: &Ray, mut range: Interval) -> Option<(usize, Hit)> {
-        if let [item] = self.items.as_slice() {
-            // One item (a scene of one mesh) is handed every ray: every [`Intersect`] misses
-            // outside its bounds, so the tree over its one box would only repeat the item's
-            // own culling, and an unbounded item is tested on every ray anyway.
-            return item.intersect(ray, range).map(|h| (0, h));
+    ///
+    /// One item (a scene of one mesh) is handed every ray: every [`Intersect`] misses
+    /// outside its bounds, so the tree over its one box would only repeat the item's own
+    /// culling, and an unbounded item is tested on every ray anyway. That test is inlined
+    /// into the caller and the walk over several items is not, so each of the two keeps
+    /// its own small frame (BENCHMARKS.md, "The scene compiler", has the cost of either).
+    #[inline(always)]
+    pub fn closest(&self, ray: &Ray, range: Interval) -> Option<(usize, Hit)> {
+        match self.items.as_slice() {
+            [item] => item.intersect(ray, range).map(|h| (0, h)),
+            _ => self.closest_of_many(ray, range),
         }
+    }
+
+    /// [`TopLevel::closest`] over any number of items: the unbounded ones, then the tree.
+    #[inline(never)]
+    fn closest_of_many(&self, ray: &Ray, range: Interval) -> Option<(usize, Hit)> {
+        if self.unbounded.is_empty() {
+            self.closest_in_tree(ray, range)
+        } else {
+            self.closest_with_unbounded(ray, range)
+        }
+    }
+
+    /// The closest hit on the items under the tree.
+    #[inline(always)]
+    fn closest_in_tree(&self, ray: &Ray, range: Interval) -> Option<(usize, Hit)> {
+        let mut which = 0;
+        let hit = self.bvh.closest(ray, range, |i, r| {
+            let h = self.items[i as usize].intersect(ray, r)?;
+            which = i as usize;
+            Some(h)
+        })?;
+        Some((which, hit))
+    }
+
+    /// The closest hit on the unbounded items, then under the tree. Out of line: inlined,
+    /// its dispatch on the items' kind would spill the tree walk's registers in scenes
+    /// with no unbounded item too.
+    #[inline(never)]
+    fn closest_with_unbounded(&self, ray: &Ray, mut range: Interval) -> Option<(usize, Hit)> {
         let mut best = None;
         for &k in &self.unbounded {
             if let Some(h) = self.items[k as usize].intersect(ray, range) {
@@ -199,26 +232,33 @@ impl<T: Intersect> TopLevel<T> {
                 best = Some((k as usize, h));
             }
         }
-        let mut which = 0;
-        let hit = self.bvh.closest(ray, range, |i, r| {
-            let h = self.items[i as usize].intersect(ray, r)?;
-            which = i as usize;
-            Some(h)
-        });
-        hit.map(|h| (which, h)).or(best)
+        self.closest_in_tree(ray, range).or(best)
     }
 
     /// True when some item is hit in `range` (stops at the first; one item is handed the
     /// ray, as by [`TopLevel::closest`]).
-    #[inline]
+    #[inline(always)]
     pub fn any(&self, ray: &Ray, range: Interval) -> bool {
-        if let [item] = self.items.as_slice() {
-            return item.intersect_any(ray, range);
+        match self.items.as_slice() {
+            [item] => item.intersect_any(ray, range),
+            _ => self.any_of_many(ray, range),
         }
-        (self.unbounded.iter()).any(|&k| self.items[k as usize].intersect_any(ray, range))
+    }
+
+    /// [`TopLevel::any`] over any number of items: the unbounded ones (out of line, as
+    /// for [`TopLevel::closest`]), then the tree.
+    #[inline(never)]
+    fn any_of_many(&self, ray: &Ray, range: Interval) -> bool {
+        (!self.unbounded.is_empty() && self.any_unbounded(ray, range))
             || (self.bvh).any(ray, range, |i, r| {
                 self.items[i as usize].intersect_any(ray, r)
             })
+    }
+
+    /// True when some unbounded item is hit in `range`.
+    #[inline(never)]
+    fn any_unbounded(&self, ray: &Ray, range: Interval) -> bool {
+        (self.unbounded.iter()).any(|&k| self.items[k as usize].intersect_any(ray, range))
     }
 }
 

@@ -327,50 +327,15 @@ impl<G: SceneGeometry> World<G> {
     /// texture's texel at the hit's uv ([`Texture::lookup`]) multiplies a Lambert or plastic
     /// albedo (clamped to 1) or a Phong material's ambient and diffuse coefficients; a texture
     /// index past the end leaves the material as it is.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn shading_material(&self, id: ObjectId, hit: &SurfaceHit) -> Cow<'_, Material> {
         let stored = self.material_at(id, hit.prim);
-        let texel = |t: Option<u32>| {
-            t.and_then(|t| self.textures.get(t as usize))
-                .map(|tex| tex.lookup(hit.uv))
-        };
-        match *stored {
-            Material::Lambert {
-                albedo,
-                texture,
-                two_sided,
-            } => match texel(texture) {
-                Some(c) => Cow::Owned(Material::Lambert {
-                    albedo: (albedo * c).min(Vec3::ONE),
-                    texture: None,
-                    two_sided,
-                }),
-                None => Cow::Borrowed(stored),
-            },
-            Material::Plastic(crate::Plastic { coating }) => match texel(coating.texture) {
-                Some(c) => Cow::Owned(Material::Plastic(crate::Plastic {
-                    coating: coating.textured(c),
-                })),
-                None => Cow::Borrowed(stored),
-            },
-            Material::RoughPlastic(p) => match texel(p.coating.texture) {
-                Some(c) => Cow::Owned(Material::RoughPlastic(crate::RoughPlastic {
-                    coating: p.coating.textured(c),
-                    ..p
-                })),
-                None => Cow::Borrowed(stored),
-            },
-            Material::Phong(p) => match texel(p.texture) {
-                Some(c) => Cow::Owned(Material::Phong(crate::Phong {
-                    ambient: p.ambient * c,
-                    diffuse: p.diffuse * c,
-                    texture: None,
-                    ..p
-                })),
-                None => Cow::Borrowed(stored),
-            },
-            _ => Cow::Borrowed(stored),
+        // The untextured case only borrows: the stored material is 184 bytes, and copying
+        // it per hit is what a renderer of untextured scenes would pay for textures.
+        match stored.texture().and_then(|t| self.textures.get(t as usize)) {
+            None => Cow::Borrowed(stored),
+            Some(texture) => Cow::Owned(stored.textured(texture.lookup(hit.uv))),
         }
     }
 

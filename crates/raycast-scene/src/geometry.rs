@@ -42,7 +42,10 @@ impl std::fmt::Display for Component {
 }
 
 /// How a compiled object is stored: by kind, so the top level's walk dispatches on a small
-/// enum rather than through a box (see [`Object`]).
+/// enum rather than through a box (see [`Object`]). The tag is a byte of its own: left to
+/// the niche in a sphere's fields, every dispatch decodes it first (four more
+/// instructions a ray on one mesh, BENCHMARKS.md, "The scene compiler").
+#[repr(u8)]
 pub(crate) enum Kind {
     /// A sphere in world space, by value (a 48-byte [`Sphere`] in the entry, against a box
     /// of a 240-byte [`Analytic`]): [`Object::shape`] puts every sphere without a transform

@@ -909,7 +909,7 @@ fn compiled_structure_of_small_scenes() {
     "#]]
     .assert_eq(&compile(""));
     expect![[r#"
-        top level: 6 objects in 6 entries (analytic 1, analytic+transform 1, boxed 1, mesh 1, mesh+transform 1, sphere 1, 1 unbounded), 1 BVH nodes, SAH cost 1.563, 1476 bytes
+        top level: 6 objects in 6 entries (analytic 1, analytic+transform 1, boxed 1, mesh 1, mesh+transform 1, sphere 1, 1 unbounded), 1 BVH nodes, SAH cost 1.563, 1572 bytes
         mesh file tetra.obj: 1 meshes, 1 placements, 4 triangles, 1 BVH nodes, SAH cost 2.000, 556 bytes
         features: csg, mesh, obj, shapes
     "#]]

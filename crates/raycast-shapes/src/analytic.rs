@@ -103,7 +103,11 @@ impl Analytic {
     }
 }
 
-raycast_core::intersect_by_dispatch!(Analytic, dispatch);
+// The per-ray methods always inlined: an aggregate over analytic shapes (a scene's top
+// level, a CSG tree's leaves) calls them for every shape its walk reaches, and left to the
+// inliner the dispatch over every kind stays out of line there, a call and a returned
+// `Option<Hit>` in memory per shape reached.
+raycast_core::intersect_by_dispatch!(Analytic, dispatch, #[inline(always)]);
 
 macro_rules! from_shape {
     ($($ty:ident),*) => {$(

@@ -359,6 +359,51 @@ impl Material {
         }
     }
 
+    /// The index of the texture whose texel multiplies the base colour: a Lambert or
+    /// plastic albedo, a Phong material's ambient and diffuse coefficients (see
+    /// [`crate::World::shading_material`]).
+    #[inline]
+    #[must_use]
+    pub const fn texture(&self) -> Option<u32> {
+        match self {
+            Self::Phong(p) => p.texture,
+            Self::Lambert { texture, .. } => *texture,
+            Self::Plastic(Plastic { coating: c })
+            | Self::RoughPlastic(RoughPlastic { coating: c, .. }) => c.texture,
+            _ => None,
+        }
+    }
+
+    /// This material with `texel` applied to what [`Material::texture`] names: a Lambert or
+    /// plastic albedo times the texel (clamped to 1), a Phong material's ambient and diffuse
+    /// coefficients times it; the texture index cleared. Other kinds are returned as they are.
+    #[must_use]
+    pub fn textured(&self, texel: Vec3) -> Self {
+        match *self {
+            Self::Lambert {
+                albedo, two_sided, ..
+            } => Self::Lambert {
+                albedo: (albedo * texel).min(Vec3::ONE),
+                texture: None,
+                two_sided,
+            },
+            Self::Plastic(Plastic { coating }) => Self::Plastic(Plastic {
+                coating: coating.textured(texel),
+            }),
+            Self::RoughPlastic(p) => Self::RoughPlastic(RoughPlastic {
+                coating: p.coating.textured(texel),
+                ..p
+            }),
+            Self::Phong(p) => Self::Phong(Phong {
+                ambient: p.ambient * texel,
+                diffuse: p.diffuse * texel,
+                texture: None,
+                ..p
+            }),
+            _ => *self,
+        }
+    }
+
     /// False when the back side (`ω_o` below the shading surface) reflects nothing.
     #[inline]
     #[must_use]
