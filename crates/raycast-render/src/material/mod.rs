@@ -439,6 +439,13 @@ impl Material {
         )
     }
 
+    /// True where a reflecting kind's pair `(ω_o, ω_i)` carries no light: the two on
+    /// opposite sides (or one in the surface), or `ω_o` behind a one-sided material.
+    #[inline(always)]
+    fn blocks(&self, wo: Vec3A, wi: Vec3A) -> bool {
+        wo.z * wi.z <= 0.0 || (wo.z < 0.0 && !self.two_sided())
+    }
+
     /// The BSDF `f(ω_o, ω_i)` (local frame, not times the cosine); zero for delta lobes.
     // `eval` and `sample` always inlined: with the microfacet kinds' arms the inliner left
     // them out of line in the path tracer, 1.2 % of the Cornell box's instructions
@@ -449,15 +456,10 @@ impl Material {
         if let Self::RoughGlass(g) = self {
             return Vec3::splat(g.eval(wo, wi));
         }
-        if wo.z * wi.z <= 0.0 || (wo.z < 0.0 && !self.two_sided()) {
+        if self.blocks(wo, wi) {
             return Vec3::ZERO;
         }
-        // Two-sided: work on the side of `wo`.
-        let s = wo.z.signum();
-        let (wo, wi) = (
-            Vec3A::new(wo.x, wo.y, wo.z * s),
-            Vec3A::new(wi.x, wi.y, wi.z * s),
-        );
+        let (wo, wi) = upper_side(wo, wi);
         match *self {
             Self::Lambert { albedo, .. } => albedo * FRAC_1_PI,
             Self::Phong(p) => {
@@ -491,14 +493,10 @@ impl Material {
         if let Self::RoughGlass(g) = self {
             return g.pdf(wo, wi);
         }
-        if wo.z * wi.z <= 0.0 || (wo.z < 0.0 && !self.two_sided()) {
+        if self.blocks(wo, wi) {
             return 0.0;
         }
-        let s = wo.z.signum();
-        let (wo, wi) = (
-            Vec3A::new(wo.x, wo.y, wo.z * s),
-            Vec3A::new(wi.x, wi.y, wi.z * s),
-        );
+        let (wo, wi) = upper_side(wo, wi);
         match *self {
             Self::Lambert { .. } => wi.z * FRAC_1_PI,
             Self::Phong(p) => {
@@ -719,6 +717,17 @@ impl Default for Material {
     fn default() -> Self {
         Self::DEFAULT
     }
+}
+
+/// `(ω_o, ω_i)` turned to `ω_o`'s side: a reflecting kind's lobes are written for the upper
+/// hemisphere, and a two-sided kind reflects alike on both.
+#[inline(always)]
+fn upper_side(wo: Vec3A, wi: Vec3A) -> (Vec3A, Vec3A) {
+    let s = wo.z.signum();
+    (
+        Vec3A::new(wo.x, wo.y, wo.z * s),
+        Vec3A::new(wi.x, wi.y, wi.z * s),
+    )
 }
 
 #[cfg(test)]
