@@ -48,6 +48,14 @@ pub enum TextureError {
     /// A texel is negative, NaN or infinite.
     #[error("texel {0} is negative or not finite")]
     Texel(usize),
+    /// An equal-area environment map that is not square.
+    #[error("an equal-area map must be square, not {width}×{height}")]
+    NotSquare {
+        /// Width.
+        width: u32,
+        /// Height.
+        height: u32,
+    },
     /// The EXR file could not be read.
     #[cfg(feature = "exr")]
     #[error("{path}: {source}")]
@@ -251,11 +259,144 @@ impl Distribution1D {
     }
 }
 
-/// An equirectangular environment map with its sampling distribution.
+/// How an environment map's texels cover the sphere of directions, in the map's own frame.
+/// Both store the image row by row from the top; the map coordinates `uv ∈ [0, 1]²` are
+/// the column and the row, each as a fraction from the left and from the top.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EnvLayout {
+    /// Equirectangular (latitude–longitude): `u` the angle about `+y` (`u = ½` looks along
+    /// `−z`, `u` growing towards `+x`), `v = θ/π` the angle from `+y`.
+    #[default]
+    LatLong,
+    /// pbrt-v4's equal-area octahedral square (Clarberg, "Fast equal-area mapping of the
+    /// (hemi)sphere using SIMD", JGT 2008; pbrt-v4 `EqualAreaSquareToSphere`): a square
+    /// image whose centre is `+z`, whose corners are `−z` and whose edge midpoints are on
+    /// the equator (`u` grows towards `+x`, `v` towards `+y`); every texel covers the same
+    /// solid angle, `4π / texels`.
+    EqualArea,
+}
+
+impl EnvLayout {
+    /// The layouts by their scene-file names.
+    pub const NAMES: [(&'static str, Self); 2] =
+        [("lat_long", Self::LatLong), ("equal_area", Self::EqualArea)];
+
+    /// The layout named `name` (`"lat_long"` or `"equal_area"`).
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::NAMES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, l)| *l)
+    }
+
+    /// The map coordinates of the unit direction `d` (in the map's frame).
+    #[inline]
+    #[must_use]
+    pub fn uv(self, d: Vec3A) -> Vec2 {
+        match self {
+            Self::LatLong => {
+                let u = 0.5 + d.x.atan2(-d.z) / TAU;
+                let v = d.y.clamp(-1.0, 1.0).acos() / PI;
+                Vec2::new(u - u.floor(), v)
+            }
+            Self::EqualArea => equal_area_sphere_to_square(d),
+        }
+    }
+
+    /// The unit direction at map coordinates `uv`.
+    #[inline]
+    #[must_use]
+    pub fn dir(self, uv: Vec2) -> Vec3A {
+        match self {
+            Self::LatLong => {
+                let phi = (uv.x - 0.5) * TAU;
+                let theta = uv.y * PI;
+                let (st, ct) = theta.sin_cos();
+                let (sp, cp) = phi.sin_cos();
+                Vec3A::new(st * sp, ct, -st * cp)
+            }
+            Self::EqualArea => equal_area_square_to_sphere(uv),
+        }
+    }
+
+    /// The solid angle per unit area of the map at `uv`, `|∂ω/∂(u, v)|`: `2π² sin θ` for
+    /// the latitude–longitude map, the constant `4π` for the equal-area square.
+    #[inline]
+    #[must_use]
+    pub fn jacobian(self, uv: Vec2) -> f32 {
+        match self {
+            Self::LatLong => 2.0 * PI * PI * (uv.y * PI).sin(),
+            Self::EqualArea => 4.0 * PI,
+        }
+    }
+}
+
+/// The point of the unit square `p ∈ [0, 1]²` on the unit sphere under the equal-area
+/// octahedral map (Clarberg 2008, §3): the square's distance `r` from its centre in the L¹
+/// norm fixes `z = ±(1 − r²)` (the centre `+z`, the diamond through the edge midpoints the
+/// equator, the corners `−z`), and the position along the diamond of radius `r` is the
+/// angle about `z`, uniform in each quadrant. The map preserves area: every region of the
+/// square covers `4π` times its area of the sphere.
+#[must_use]
+pub fn equal_area_square_to_sphere(p: Vec2) -> Vec3A {
+    // To [-1, 1]² and the first quadrant.
+    let (u, v) = (2.0 * p.x - 1.0, 2.0 * p.y - 1.0);
+    let (au, av) = (u.abs(), v.abs());
+    // Signed L¹ distance from the diamond |u| + |v| = 1: positive inside (the z > 0 half).
+    let signed = 1.0 - (au + av);
+    let r = 1.0 - signed.abs();
+    // The angle about z within the quadrant, from 0 on the u axis to π/2 on the v axis.
+    let phi = if r == 0.0 {
+        PI / 4.0
+    } else {
+        ((av - au) / r + 1.0) * (PI / 4.0)
+    };
+    let z = (1.0 - r * r).copysign(signed);
+    // The distance from the z axis, √(1 − z²) = r·√(2 − r²).
+    let rho = r * (2.0 - r * r).max(0.0).sqrt();
+    let (s, c) = phi.sin_cos();
+    Vec3A::new((c * rho).copysign(u), (s * rho).copysign(v), z)
+}
+
+/// The inverse of [`equal_area_square_to_sphere`]: the point of `[0, 1]²` of the unit
+/// direction `d`.
+#[must_use]
+pub fn equal_area_sphere_to_square(d: Vec3A) -> Vec2 {
+    let (ax, ay, az) = (d.x.abs(), d.y.abs(), d.z.abs());
+    // r = √(1 − |z|), written as √((x² + y²)/(1 + |z|)) so that it keeps its precision
+    // near the poles.
+    let r = ((ax * ax + ay * ay) / (1.0 + az)).sqrt();
+    // The angle about z within the quadrant, as a fraction of π/2.
+    let (hi, lo) = (ax.max(ay), ax.min(ay));
+    let mut phi = if hi == 0.0 {
+        0.0
+    } else {
+        (lo / hi).atan() * (2.0 / PI)
+    };
+    if ax < ay {
+        phi = 1.0 - phi;
+    }
+    // The point of the first quadrant's triangle u + v = r.
+    let mut v = phi * r;
+    let mut u = r - v;
+    if d.z < 0.0 {
+        // The lower half folds out over the diamond's edge.
+        (u, v) = (1.0 - v, 1.0 - u);
+    }
+    let (u, v) = (u.copysign(d.x), v.copysign(d.y));
+    Vec2::new(
+        (0.5 * (u + 1.0)).clamp(0.0, 1.0),
+        (0.5 * (v + 1.0)).clamp(0.0, 1.0),
+    )
+}
+
+/// An environment map in one of the [`EnvLayout`]s with its sampling distribution.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EnvMap {
     image: Texture,
     scale: f32,
+    layout: EnvLayout,
     rows: Distribution1D,
     cols: Vec<Distribution1D>,
     /// World directions to the map's own frame (the inverse of its placement).
@@ -263,21 +404,46 @@ pub struct EnvMap {
 }
 
 impl EnvMap {
-    /// The map `image` times `scale ≥ 0`. Texels are weighted by their luminance times
-    /// `sin θ` (the solid angle a row covers), so bright and large regions are chosen often.
+    /// The equirectangular map `image` times `scale ≥ 0` ([`EnvMap::with_layout`] with
+    /// [`EnvLayout::LatLong`], which takes any size).
     #[must_use]
     pub fn new(image: Texture, scale: f32) -> Self {
+        Self::build(image, scale, EnvLayout::LatLong)
+    }
+
+    /// The map `image` in `layout` times `scale ≥ 0`. Texels are weighted by their
+    /// brightest channel times the solid angle each covers (`sin θ` of its row for the
+    /// latitude–longitude map, the same for all in the equal-area square), so bright and
+    /// large regions are chosen often. The equal-area layout takes only a square image.
+    pub fn with_layout(
+        image: Texture,
+        scale: f32,
+        layout: EnvLayout,
+    ) -> Result<Self, TextureError> {
+        if layout == EnvLayout::EqualArea && image.width != image.height {
+            return Err(TextureError::NotSquare {
+                width: image.width,
+                height: image.height,
+            });
+        }
+        Ok(Self::build(image, scale, layout))
+    }
+
+    fn build(image: Texture, scale: f32, layout: EnvLayout) -> Self {
         let (w, h) = (image.width, image.height);
         let cols: Vec<Distribution1D> = (0..h)
             .map(|y| {
-                let sin = (PI * (y as f32 + 0.5) / h as f32).sin();
+                let solid = match layout {
+                    EnvLayout::LatLong => (PI * (y as f32 + 0.5) / h as f32).sin(),
+                    EnvLayout::EqualArea => 1.0,
+                };
                 Distribution1D::new(
                     (0..w)
                         .map(|x| {
                             let t = image.texel(x, y);
                             // A small floor keeps every direction possible where the map is
                             // black but not zero (no bias: the pdf is what is sampled).
-                            (t.max_element() + 1e-4) * sin
+                            (t.max_element() + 1e-4) * solid
                         })
                         .collect(),
                 )
@@ -287,10 +453,17 @@ impl EnvMap {
         Self {
             image,
             scale: scale.max(0.0),
+            layout,
             rows,
             cols,
             to_map: Mat3A::IDENTITY,
         }
+    }
+
+    /// The layout of its texels.
+    #[must_use]
+    pub const fn layout(&self) -> EnvLayout {
+        self.layout
     }
 
     /// The map turned by `rotation` (its own frame to the world; a rotation, as
@@ -313,20 +486,6 @@ impl EnvMap {
             && (m.determinant() - 1.0).abs() < 1e-4
     }
 
-    fn uv(d: Vec3A) -> Vec2 {
-        let u = 0.5 + d.x.atan2(-d.z) / TAU;
-        let v = d.y.clamp(-1.0, 1.0).acos() / PI;
-        Vec2::new(u - u.floor(), v)
-    }
-
-    fn dir(uv: Vec2) -> Vec3A {
-        let phi = (uv.x - 0.5) * TAU;
-        let theta = uv.y * PI;
-        let (st, ct) = theta.sin_cos();
-        let (sp, cp) = phi.sin_cos();
-        Vec3A::new(st * sp, ct, -st * cp)
-    }
-
     fn cell(&self, uv: Vec2) -> (u32, u32) {
         let x = ((uv.x * self.image.width as f32) as u32).min(self.image.width - 1);
         let y = ((uv.y * self.image.height as f32) as u32).min(self.image.height - 1);
@@ -334,25 +493,25 @@ impl EnvMap {
     }
 
     fn radiance(&self, d: Vec3A) -> Vec3 {
-        let (x, y) = self.cell(Self::uv(self.to_map * d));
+        let (x, y) = self.cell(self.layout.uv(self.to_map * d));
         self.image.texel(x, y) * self.scale
     }
 
     fn pdf(&self, d: Vec3A) -> f32 {
-        let uv = Self::uv(self.to_map * d);
-        let sin = (uv.y * PI).sin();
-        if !(sin > 0.0) {
+        let uv = self.layout.uv(self.to_map * d);
+        let jacobian = self.layout.jacobian(uv);
+        if !(jacobian > 0.0) {
             return 0.0;
         }
         let (x, y) = self.cell(uv);
         let p = self.rows.pdf(y as usize) * self.cols[y as usize].pdf(x as usize);
-        p / (2.0 * PI * PI * sin)
+        p / jacobian
     }
 
     fn sample(&self, u: Vec2) -> Option<(Vec3A, f32)> {
         let (v, y, _) = self.rows.sample(u.y);
         let (uu, _, _) = self.cols[y].sample(u.x);
-        let d = self.to_map.transpose() * Self::dir(Vec2::new(uu, v));
+        let d = self.to_map.transpose() * self.layout.dir(Vec2::new(uu, v));
         let pdf = self.pdf(d);
         (pdf > 0.0).then_some((d, pdf))
     }
@@ -363,7 +522,7 @@ impl EnvMap {
 pub enum Environment {
     /// The same radiance from every direction.
     Constant(Vec3),
-    /// An equirectangular map.
+    /// An image map ([`EnvLayout`]).
     Map(Box<EnvMap>),
 }
 
@@ -441,8 +600,8 @@ mod tests {
             let (d, pdf) = m.sample(u).unwrap();
             assert!((d.length() - 1.0).abs() < 1e-5);
             assert!((m.pdf(d) - pdf).abs() <= 1e-4 * pdf, "{} {pdf}", m.pdf(d));
-            let uv = EnvMap::uv(d);
-            assert!((EnvMap::dir(uv) - d).length() < 1e-4);
+            let uv = EnvLayout::LatLong.uv(d);
+            assert!((EnvLayout::LatLong.dir(uv) - d).length() < 1e-4);
         }
     }
 
@@ -455,15 +614,135 @@ mod tests {
         for i in 0..nt {
             for j in 0..np {
                 let uv = Vec2::new((j as f32 + 0.5) / np as f32, (i as f32 + 0.5) / nt as f32);
-                let d = EnvMap::dir(uv);
+                let d = EnvLayout::LatLong.dir(uv);
                 let dw = (uv.y * PI).sin() * (PI / nt as f32) * (TAU / np as f32);
                 sum += f64::from(m.pdf(d) * dw);
             }
         }
         assert!((sum - 1.0).abs() < 2e-3, "{sum}");
-        let bright = EnvMap::dir(Vec2::new(3.5 / 16.0, 2.5 / 8.0));
+        let bright = EnvLayout::LatLong.dir(Vec2::new(3.5 / 16.0, 2.5 / 8.0));
         assert!(m.pdf(bright) > 10.0 * m.pdf(-bright));
         assert_eq!(m.radiance(bright), Vec3::splat(100.0));
+    }
+
+    /// Clarberg's equal-area map in f64, written from the paper's polar form: `r` the L¹
+    /// radius of the folded square, `z = 1 − r²`, `φ = π/4 · (v − u)/r + π/4` in the first
+    /// quadrant, mirrored into the others and folded over the diamond for `z < 0`.
+    fn equal_area_f64(p: glam::DVec2) -> glam::DVec3 {
+        use std::f64::consts::FRAC_PI_4;
+        let (u, v) = (2.0 * p.x - 1.0, 2.0 * p.y - 1.0);
+        let (mut a, mut b) = (u.abs(), v.abs());
+        let lower = a + b > 1.0;
+        if lower {
+            (a, b) = (1.0 - b, 1.0 - a);
+        }
+        let r = a + b;
+        let phi = if r > 0.0 {
+            FRAC_PI_4 * ((b - a) / r + 1.0)
+        } else {
+            FRAC_PI_4
+        };
+        let z = 1.0 - r * r;
+        let rho = (1.0 - z * z).max(0.0).sqrt();
+        glam::DVec3::new(
+            (rho * phi.cos()).copysign(u),
+            (rho * phi.sin()).copysign(v),
+            if lower { -z } else { z },
+        )
+    }
+
+    /// A point of the unit square on a 97 × 97 lattice shifted off the map's kinks (its
+    /// axes and diamond), and one step `h` either way stays in the same smooth piece.
+    fn lattice() -> impl Iterator<Item = glam::DVec2> {
+        (0..97 * 97).map(|k| {
+            glam::DVec2::new(
+                (f64::from(k % 97) + 0.37) / 97.0,
+                (f64::from(k / 97) + 0.61) / 97.0,
+            )
+        })
+    }
+
+    /// The f32 map agrees with the f64 oracle, whose Jacobian is `4π` everywhere (central
+    /// differences, away from the kinks): equal areas of the square cover equal solid
+    /// angles.
+    #[test]
+    fn the_equal_area_map_matches_its_oracle_and_preserves_area() {
+        let h = 1e-6;
+        let mut checked = 0;
+        for p in lattice() {
+            let want = equal_area_f64(p);
+            assert!((want.length() - 1.0).abs() < 1e-12, "{p}");
+            let got = equal_area_square_to_sphere(p.as_vec2()).as_dvec3();
+            assert!((got - want).length() < 2e-6, "{p}: {got} against {want}");
+            let (u, v) = (2.0 * p.x - 1.0, 2.0 * p.y - 1.0);
+            let near_kink =
+                u.abs() < 1e-3 || v.abs() < 1e-3 || (u.abs() + v.abs() - 1.0).abs() < 1e-3;
+            if near_kink {
+                continue;
+            }
+            let du = (equal_area_f64(p + glam::DVec2::X * h)
+                - equal_area_f64(p - glam::DVec2::X * h))
+                / (2.0 * h);
+            let dv = (equal_area_f64(p + glam::DVec2::Y * h)
+                - equal_area_f64(p - glam::DVec2::Y * h))
+                / (2.0 * h);
+            let jacobian = du.cross(dv).length();
+            assert!(
+                (jacobian / (4.0 * std::f64::consts::PI) - 1.0).abs() < 1e-5,
+                "{p}: {jacobian}"
+            );
+            checked += 1;
+        }
+        assert!(checked > 9000, "{checked}");
+        assert_eq!(EnvLayout::EqualArea.jacobian(Vec2::new(0.3, 0.9)), 4.0 * PI);
+    }
+
+    /// Square → sphere → square and sphere → square → sphere return where they started,
+    /// on the lattice and at the centre, the corners and the edge midpoints; the centre is
+    /// `+z`, the corners `−z`, the edge midpoints `±x`, `±y`.
+    #[test]
+    fn the_equal_area_map_round_trips() {
+        for p in lattice() {
+            let p = p.as_vec2();
+            let d = equal_area_square_to_sphere(p);
+            let back = equal_area_sphere_to_square(d);
+            assert!((back - p).length() < 1e-5, "{p}: {back}");
+            let again = equal_area_square_to_sphere(back);
+            assert!((again - d).length() < 1e-5, "{d}: {again}");
+        }
+        for (p, d) in [
+            (Vec2::splat(0.5), Vec3A::Z),
+            (Vec2::new(1.0, 0.5), Vec3A::X),
+            (Vec2::new(0.0, 0.5), -Vec3A::X),
+            (Vec2::new(0.5, 1.0), Vec3A::Y),
+            (Vec2::new(0.5, 0.0), -Vec3A::Y),
+        ] {
+            assert!((equal_area_square_to_sphere(p) - d).length() < 1e-6, "{p}");
+            assert!((equal_area_sphere_to_square(d) - p).length() < 1e-6, "{d}");
+        }
+        for corner in [Vec2::ZERO, Vec2::X, Vec2::Y, Vec2::ONE] {
+            assert!((equal_area_square_to_sphere(corner) + Vec3A::Z).length() < 1e-6);
+        }
+        // Just off a pole the precision holds (no 1 − |z| cancellation).
+        let d = Vec3A::new(1e-4, 0.0, 1.0).normalize();
+        let back = equal_area_square_to_sphere(equal_area_sphere_to_square(d));
+        assert!((back - d).length() < 1e-7, "{back}");
+    }
+
+    /// A map of the equal-area layout must be square (the error names both sizes); the
+    /// latitude–longitude layout takes any size; the names parse.
+    #[test]
+    fn an_equal_area_map_must_be_square() {
+        let t = Texture::new(4, 2, vec![Vec3::ONE; 8]).unwrap();
+        let e = EnvMap::with_layout(t.clone(), 1.0, EnvLayout::EqualArea).unwrap_err();
+        assert_eq!(e.to_string(), "an equal-area map must be square, not 4×2");
+        assert!(EnvMap::with_layout(t, 1.0, EnvLayout::LatLong).is_ok());
+        assert_eq!(
+            EnvLayout::from_name("equal_area"),
+            Some(EnvLayout::EqualArea)
+        );
+        assert_eq!(EnvLayout::from_name("lat_long"), Some(EnvLayout::LatLong));
+        assert_eq!(EnvLayout::from_name("octahedral"), None);
     }
 
     /// The checkerboard is Mitsuba's: with `cells / 2` periods per unit, `color0` where
@@ -494,7 +773,7 @@ mod tests {
     fn a_rotated_map_is_the_map_seen_through_its_rotation() {
         let r = Mat3A::from_rotation_y(1.0) * Mat3A::from_rotation_x(0.3);
         let (plain, turned) = (map(), map().rotated(r));
-        let bright = EnvMap::dir(Vec2::new(3.5 / 16.0, 2.5 / 8.0));
+        let bright = EnvLayout::LatLong.dir(Vec2::new(3.5 / 16.0, 2.5 / 8.0));
         assert_eq!(turned.radiance(r * bright), Vec3::splat(100.0));
         assert_ne!(turned.radiance(bright), Vec3::splat(100.0));
         for i in 0..50 {
@@ -561,7 +840,7 @@ mod tests {
         for ux in [0.0, 0.3, 0.9] {
             let u = Vec2::new(ux, 0.0);
             assert_eq!(m.sample(u), None, "{u}");
-            assert_eq!(m.pdf(EnvMap::dir(Vec2::new(ux, 0.0))), 0.0);
+            assert_eq!(m.pdf(EnvLayout::LatLong.dir(Vec2::new(ux, 0.0))), 0.0);
         }
         for i in 1..64 {
             let u = Vec2::new((i as f32 * 0.618_034) % 1.0, i as f32 / 64.0);
@@ -586,7 +865,7 @@ mod tests {
             Vec3A::Y,
             -Vec3A::Y,
         ] {
-            let uv = EnvMap::uv(d);
+            let uv = EnvLayout::LatLong.uv(d);
             assert!(
                 (0.0..1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y),
                 "{d}: {uv}"

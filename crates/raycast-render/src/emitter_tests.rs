@@ -402,6 +402,163 @@ fn environment_map_sampling_matches_its_density() {
     chi2_check("environment map", &counts, &expected);
 }
 
+/// An equal-area map of 16 × 16 texels: a smooth gradient, one texel of `bright` and one
+/// black one (which the sampler's floor still reaches).
+fn equal_area_map(bright: f32) -> Environment {
+    let n = 16u32;
+    let texels = (0..n * n)
+        .map(|i| {
+            let (x, y) = (i % n, i / n);
+            if (x, y) == (5, 3) {
+                Vec3::new(1.0, 0.7, 0.4) * bright
+            } else if (x, y) == (11, 12) {
+                Vec3::ZERO
+            } else {
+                Vec3::new(0.2 + 0.05 * x as f32, 0.5, 0.3 + 0.1 * y as f32)
+            }
+        })
+        .collect();
+    let map = EnvMap::with_layout(
+        Texture::new(n, n, texels).unwrap(),
+        1.5,
+        EnvLayout::EqualArea,
+    );
+    Environment::Map(Box::new(map.unwrap()))
+}
+
+/// `∫ pdf dω` over the sphere by the midpoint rule on an `nt × np` grid in (θ, φ) about `y`
+/// (a frame that shares no seam with the equal-area square's).
+fn pdf_integral(env: &Environment, nt: usize, np: usize) -> f64 {
+    let mut sum = 0.0f64;
+    for i in 0..nt {
+        let theta = (i as f64 + 0.5) / nt as f64 * PI;
+        for j in 0..np {
+            let phi = (j as f64 + 0.5) / np as f64 * TAU;
+            let d = Vec3A::new(
+                (theta.sin() * phi.cos()) as f32,
+                theta.cos() as f32,
+                (theta.sin() * phi.sin()) as f32,
+            );
+            sum += f64::from(env.pdf(d)) * theta.sin() * (PI / nt as f64) * (TAU / np as f64);
+        }
+    }
+    sum
+}
+
+#[test]
+fn equal_area_map_sampling_matches_its_density() {
+    // Bins of half a texel each way in the square: the density per unit square area,
+    // pdf·4π, is constant in each, so the midpoint rule is exact; ∫ pdf dω over the sphere,
+    // by a (θ, φ) grid that knows nothing of the square, is 1.
+    let env = equal_area_map(30.0);
+    let integral = pdf_integral(&env, 400, 800);
+    assert!((integral - 1.0).abs() < 2e-3, "∫ pdf dω = {integral}");
+    let (nb, n) = (32usize, 200_000usize);
+    let mut counts = vec![0f64; nb * nb];
+    let mut sampler = Sampler::new(5, 8, 78);
+    for _ in 0..n {
+        let (d, pdf) = env
+            .sample(sampler.next_2d())
+            .expect("every square point has density");
+        let p = env.pdf(d);
+        assert!(
+            (pdf - p).abs() <= 1e-3 * p,
+            "drawn with {pdf}, pdf says {p}"
+        );
+        let uv = equal_area_sphere_to_square(d);
+        let i = ((uv.y * nb as f32) as usize).min(nb - 1);
+        let j = ((uv.x * nb as f32) as usize).min(nb - 1);
+        counts[i * nb + j] += 1.0;
+    }
+    let mut expected = vec![0f64; nb * nb];
+    for i in 0..nb {
+        for j in 0..nb {
+            let uv = Vec2::new((j as f32 + 0.5) / nb as f32, (i as f32 + 0.5) / nb as f32);
+            let density = f64::from(env.pdf(equal_area_square_to_sphere(uv))) * 4.0 * PI;
+            expected[i * nb + j] = density / (nb * nb) as f64 * n as f64;
+        }
+    }
+    let total: f64 = expected.iter().sum();
+    assert!(
+        (total - n as f64).abs() < 1e-3 * n as f64,
+        "{}",
+        total / n as f64
+    );
+    chi2_check("equal-area map", &counts, &expected);
+}
+
+#[test]
+fn a_constant_equal_area_map_lights_as_a_constant_sky() {
+    // Every texel c: the map is c in every direction, and the floor under it is ρ·c by
+    // every strategy, as under `Environment::Constant(c)`.
+    let c = Vec3::new(0.8, 0.5, 0.3);
+    let make_env = || {
+        let t = Texture::new(8, 8, vec![c; 64]).unwrap();
+        Environment::Map(Box::new(
+            EnvMap::with_layout(t, 1.0, EnvLayout::EqualArea).unwrap(),
+        ))
+    };
+    let env = make_env();
+    for k in 0..200 {
+        let u = Vec2::new((k as f32 * 0.618_034) % 1.0, (k as f32 + 0.5) / 200.0);
+        assert_eq!(env.radiance(raycast_core::uniform_sphere(u)), c);
+    }
+    strategies_agree(
+        "constant equal-area map",
+        |mode| floor_under_sky(make_env(), mode),
+        40_000,
+        0.5 * 0.8,
+    );
+    let sky = |mode| floor_under_sky(Environment::Constant(c), mode);
+    let (a, b) = (
+        at_origin(&sky(PathMode::Mis), 20_000),
+        at_origin(&floor_under_sky(make_env(), PathMode::Mis), 20_000),
+    );
+    assert!(
+        (a.0 - b.0).abs() <= 4.0 * (a.1 * a.1 + b.1 * b.1).sqrt() + 1e-5,
+        "{a:?} {b:?}"
+    );
+}
+
+#[test]
+fn an_equal_area_map_resampled_from_a_lat_long_one_lights_alike() {
+    // Each texel of a 64 × 64 equal-area square is the mean of the lat-long map over 4 × 4
+    // points of it; the floor under it by every strategy is the floor under the lat-long
+    // map (the f64 quadrature of `strategies_agree_under_the_environment_map`), within the
+    // noise.
+    let lat_long = env_map(4.0);
+    let (n, sub) = (64u32, 4u32);
+    let texels = (0..n * n)
+        .map(|i| {
+            let (x, y) = (i % n, i / n);
+            let mut sum = Vec3::ZERO;
+            for a in 0..sub {
+                for b in 0..sub {
+                    let uv = Vec2::new(
+                        (x as f32 + (b as f32 + 0.5) / sub as f32) / n as f32,
+                        (y as f32 + (a as f32 + 0.5) / sub as f32) / n as f32,
+                    );
+                    sum += lat_long.radiance(equal_area_square_to_sphere(uv));
+                }
+            }
+            sum / (sub * sub) as f32
+        })
+        .collect::<Vec<_>>();
+    let resampled = move || {
+        let t = Texture::new(n, n, texels.clone()).unwrap();
+        Environment::Map(Box::new(
+            EnvMap::with_layout(t, 1.0, EnvLayout::EqualArea).unwrap(),
+        ))
+    };
+    let expect = floor_radiance(&lat_long);
+    strategies_agree(
+        "resampled equal-area map",
+        |mode| floor_under_sky(resampled(), mode),
+        45_000,
+        expect,
+    );
+}
+
 /// A lambert floor (`y = 0`, albedo 0.5) and one emitter of radiance `le` above it, drawn by
 /// `mode` to depth 2 (direct light only).
 fn floor_under(
@@ -568,12 +725,10 @@ fn strategies_agree_under_a_triangle_light() {
     );
 }
 
-#[test]
-fn strategies_agree_under_the_environment_map() {
-    // The floor's radiance is ρ/π ∫ L(ω) cos θ dω over the upper hemisphere: by the midpoint
-    // rule on a fine (θ, φ) grid in f64 (the map is constant per texel, so the rule converges
-    // as the grid's step).
-    let env = env_map(4.0);
+/// The red radiance of a lambert floor (`y = 0`, albedo ½) under `env`, ρ/π ∫ L(ω) cos θ dω
+/// over the upper hemisphere: by the midpoint rule on a fine (θ, φ) grid in f64 (a map is
+/// constant per texel, so the rule converges as the grid's step).
+fn floor_radiance(env: &Environment) -> f64 {
     let (nt, np) = (600usize, 1200usize);
     let mut e = 0.0f64;
     for i in 0..nt {
@@ -589,7 +744,12 @@ fn strategies_agree_under_the_environment_map() {
             e += f64::from(env.radiance(d).x) * theta.cos() * dw;
         }
     }
-    let expect = 0.5 / PI * e;
+    0.5 / PI * e
+}
+
+#[test]
+fn strategies_agree_under_the_environment_map() {
+    let expect = floor_radiance(&env_map(4.0));
     let make = |mode| floor_under_sky(env_map(4.0), mode);
     strategies_agree("environment map", make, 45_000, expect);
 }

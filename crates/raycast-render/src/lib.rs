@@ -17,13 +17,16 @@
 //! # Area lights and the environment
 //! Lights with extent: [`AreaLight`]s (emissive shapes sampled through
 //! [`raycast_core::SampleShape`]) and the [`Environment`] that rays leaving the scene see —
-//! constant radiance, or an equirectangular map importance-sampled by a piecewise-constant
-//! 2D distribution (pbrt-v4 §A.5.3 and §12.5.2) — and [`Texture`], an RGB image looked up by
+//! constant radiance, or an image map importance-sampled by a piecewise-constant 2D
+//! distribution (pbrt-v4 §A.5.3 and §12.5.2) — and [`Texture`], an RGB image looked up by
 //! surface uv.
 //!
-//! Equirectangular convention (`y` up): a direction `d` maps to
+//! A map has one of two [`EnvLayout`]s. Equirectangular (`y` up): a direction `d` maps to
 //! `u = ½ + atan2(d.x, −d.z)/2π`, `v = acos(d.y)/π` (row 0 is the zenith, the image centre
-//! looks along `−z`). Map texels are linear RGB times `scale`.
+//! looks along `−z`). Equal-area (pbrt-v4's image infinite light, `z` up): a square image
+//! under Clarberg's octahedral map ([`equal_area_square_to_sphere`]), its centre `+z`, its
+//! corners `−z`, every texel the same solid angle. Map texels are linear RGB times `scale`,
+//! looked up unfiltered (the texel a direction falls in).
 //!
 //! # Camera convention
 //! Every test and every comparison with other renderers depends on it:
@@ -157,7 +160,10 @@ mod stream;
 mod world;
 
 pub use camera::{Camera, CameraError, Projection};
-pub use emitter::{AreaLight, EnvMap, Environment, Texture, TextureError};
+pub use emitter::{
+    AreaLight, EnvLayout, EnvMap, Environment, Texture, TextureError, equal_area_sphere_to_square,
+    equal_area_square_to_sphere,
+};
 pub use film::{Aov, AovSample, Curve, Film, ImageError, ToneMap, Window};
 pub use geometry::{ObjectId, ObjectList, SceneGeometry};
 pub use light::{Incident, Light, LightError, SpotFalloff};

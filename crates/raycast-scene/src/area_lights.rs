@@ -113,6 +113,14 @@ fn bad_light_transport_keys_are_located() {
             "[environment]\nradiance = [1, 1, 1]\nmap = \"sky.exr\"\n",
             "s.toml:6:7: key `environment.map`: use either `radiance` or `map`",
         ),
+        (
+            "[environment]\nradiance = [1, 1, 1]\nlayout = \"equal_area\"\n",
+            "s.toml:6:10: key `environment.layout`: is a `map`'s: a constant `radiance` has none",
+        ),
+        (
+            "[environment]\nmap = \"sky.exr\"\nlayout = \"cube\"\n",
+            "s.toml:6:10: key `environment.layout`: unknown layout `cube` (the layouts: `lat_long`, `equal_area`)",
+        ),
     ] {
         assert_eq!(parse(toml).err().as_deref(), Some(want), "{toml}");
     }

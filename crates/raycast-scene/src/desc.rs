@@ -222,8 +222,8 @@ pub struct LightDesc {
     pub falloff: Option<Spanned<String>>,
 }
 
-/// `[environment]`: `radiance = [r, g, b]`, or `map = "file.exr"` with `scale` and
-/// `transform`.
+/// `[environment]`: `radiance = [r, g, b]`, or `map = "file.exr"` with `scale`,
+/// `transform` and `layout`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnvironmentDesc {
@@ -232,6 +232,8 @@ pub struct EnvironmentDesc {
     pub scale: Option<Spanned<f32>>,
     /// Turns the map (a rotation; its translation is irrelevant to directions).
     pub transform: Option<Spanned<TransformDesc>>,
+    /// The map's texel layout, one of `raycast_render::EnvLayout::NAMES`.
+    pub layout: Option<Spanned<String>>,
 }
 
 /// One `[[object]]`, a group's member or a CSG operand.

@@ -95,6 +95,7 @@
 //! | `map` | an equirectangular linear EXR map (relative to the scene file; `y` up, the image centre along `−z`), importance-sampled |
 //! | `scale = 1.0` | multiplies either |
 //! | `transform` | turns a `map`: `{ rotate_deg = [x, y, z] }` or `{ matrix = [16 numbers] }` (as an object's; a rotation, its translation ignored): the map's own direction `d` is seen along `R·d` |
+//! | `layout = "lat_long"` | how a `map`'s texels cover the directions: `"lat_long"` (equirectangular, as above) or `"equal_area"` (pbrt-v4's equal-area octahedral square, Clarberg 2008: a square image, its centre along `+z`, its corners `−z`, the left and right edges towards `−x` and `+x`, the top and bottom rows towards `−y` and `+y`; every texel the same solid angle; `raycast_render::EnvLayout`) |
 //!
 //! ## `[[material]]`
 //! | key | meaning |
@@ -330,7 +331,7 @@
 //! | `LightSource "point"`: `I = [1, 1, 1]`, `scale`, `from` | `kind = "point"`, `intensity = I·scale` at the transformed `from` |
 //! | `LightSource "spot"`: `I`, `scale`, `from`, `to = [0, 0, 1]`, `coneangle = 30`, `conedelta = 5` | `kind = "spot"`, `cone_deg`, `falloff_deg` (pbrt-v4's smoothstep falloff, the same) |
 //! | `LightSource "distant"`: `L`, `scale`, `from`, `to` | `kind = "directional"`, irradiance `L·scale` along `to − from` |
-//! | `LightSource "infinite"`: `L` (constant; an image map is an error) | `[environment] radiance` |
+//! | `LightSource "infinite"`: `L`, `scale`; or `filename` (an EXR equal-area square map, pbrt-v4's `ImageInfiniteLight`), `scale`; `illuminance` and `portal` are errors | `[environment] radiance = L·scale`; or `map`, `layout = "equal_area"`, `scale`, `transform` = the CTM (a rotation: its translation ignored, anything else an error) |
 //! | `ObjectBegin "name"` … `ObjectEnd`, `ObjectInstance "name"` | a `[[group]]` of the shapes in between (each with its transform at definition), an `instance` object placed by the transform at `ObjectInstance` |
 //! | `Include "file"`, `Import "file"` | the file read in place (compressed `.gz` files are an error): an include shares the graphics state; an import (in the world only) starts from a copy of it and leaves it as it was, keeping what it defines (pbrt-v4's rule) |
 //!

@@ -3,7 +3,7 @@
 use crate::SceneError;
 use crate::ctx::Ctx;
 use crate::desc::{LightDesc, SceneDesc};
-use raycast_render::{Environment, Light, SpotFalloff};
+use raycast_render::{EnvLayout, Environment, Light, SpotFalloff};
 use toml::Spanned;
 
 /// Light `k` of `[[light]]`.
@@ -111,6 +111,31 @@ pub(crate) fn environment(
             "turns a `map`: a constant `radiance` has none",
         ));
     }
+    if let (Some(l), None) = (&env.layout, &env.map) {
+        return Err(cx.err(
+            l.span(),
+            "environment.layout",
+            "is a `map`'s: a constant `radiance` has none",
+        ));
+    }
+    let layout = match &env.layout {
+        None => EnvLayout::LatLong,
+        Some(l) => EnvLayout::from_name(l.get_ref()).ok_or_else(|| {
+            let names: Vec<String> = EnvLayout::NAMES
+                .iter()
+                .map(|(n, _)| format!("`{n}`"))
+                .collect();
+            cx.err(
+                l.span(),
+                "environment.layout",
+                format!(
+                    "unknown layout `{}` (the layouts: {})",
+                    l.get_ref(),
+                    names.join(", ")
+                ),
+            )
+        })?,
+    };
     match (&env.radiance, &env.map) {
         (Some(_), Some(m)) => Err(cx.err(
             m.span(),
@@ -120,7 +145,7 @@ pub(crate) fn environment(
         (Some(r), None) => Ok(Some(Environment::Constant(
             cx.colour(r, "environment.radiance")? * scale,
         ))),
-        (None, Some(m)) => env_map(cx, m, scale, env.transform.as_ref()).map(Some),
+        (None, Some(m)) => env_map(cx, m, scale, layout, env.transform.as_ref()).map(Some),
         (None, None) => Err(cx.err(
             e.span(),
             "environment.radiance",
@@ -134,6 +159,7 @@ fn env_map(
     cx: &Ctx<'_>,
     m: &Spanned<String>,
     scale: f32,
+    layout: EnvLayout,
     transform: Option<&Spanned<crate::ctx::TransformDesc>>,
 ) -> Result<Environment, SceneError> {
     use raycast_render::EnvMap;
@@ -152,7 +178,8 @@ fn env_map(
     let path = cx.resolve(m.get_ref());
     let tex = raycast_render::Texture::load_exr(&path)
         .map_err(|e| cx.err(m.span(), "environment.map", e.to_string()))?;
-    let map = EnvMap::new(tex, scale);
+    let map = EnvMap::with_layout(tex, scale, layout)
+        .map_err(|e| cx.err(m.span(), "environment.map", format!("{}: {e}", m.get_ref())))?;
     Ok(Environment::Map(Box::new(match rotation {
         Some(r) => map.rotated(r),
         None => map,
@@ -164,6 +191,7 @@ fn env_map(
     cx: &Ctx<'_>,
     m: &Spanned<String>,
     _scale: f32,
+    _layout: EnvLayout,
     _transform: Option<&Spanned<crate::ctx::TransformDesc>>,
 ) -> Result<Environment, SceneError> {
     Err(cx.feature_off(m.span(), "environment.map", "EXR environment maps", "exr"))

@@ -59,29 +59,37 @@ impl Tr<'_> {
                 );
             }
             "infinite" => {
-                if let Some(q) = p.get("filename") {
-                    return Err((
-                        q.decl.start,
-                        format!(
-                            "{}: an image map (`filename`, pbrt-v4's equal-area square map) is unsupported",
-                            p.what
-                        ),
-                    ));
-                }
                 if self.environment.is_some() {
                     return Err((
                         at.start,
                         "a second `LightSource \"infinite\"` is unsupported".to_owned(),
                     ));
                 }
-                let radiance = Self::rgb(p, "L", [1.0; 3])?;
-                p.finish()?;
                 let mut e = Tab::new(at.clone());
-                e.put(
-                    "radiance",
-                    sp("L"),
-                    nums(&radiance.map(|c| c * scale), sp("L")),
-                );
+                if let Some((file, q)) = p.string("filename")? {
+                    // pbrt-v4's image infinite light: an equal-area square map in the
+                    // light's frame (`ImageInfiniteLight`, looked up unfiltered), which the
+                    // CTM places.
+                    if let Some(l) = p.get("L") {
+                        return Err((
+                            l.decl.start,
+                            format!("{}: give `L` or `filename`, not both", p.what),
+                        ));
+                    }
+                    let (fs, fd) = (q.span.clone(), q.decl.clone());
+                    e.put("map", fd.clone(), text(&file, fs.clone()));
+                    e.put("layout", fd, text("equal_area", fs));
+                    e.put("scale", sp("scale"), num(scale, sp("scale")));
+                    self.transform(&mut e, ctm, at);
+                } else {
+                    let radiance = Self::rgb(p, "L", [1.0; 3])?;
+                    e.put(
+                        "radiance",
+                        sp("L"),
+                        nums(&radiance.map(|c| c * scale), sp("L")),
+                    );
+                }
+                p.finish()?;
                 self.environment = Some(e.node());
                 return Ok(());
             }

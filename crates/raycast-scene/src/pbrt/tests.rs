@@ -106,8 +106,10 @@ fn each_kind_of_mistake_is_located_at_its_directive_or_parameter() {
             "t.pbrt:4:13: light \"goniometric\" is unsupported (the supported: point, spot, distant, infinite)",
         ),
         (
-            format!("{HEAD}LightSource \"infinite\" \"string filename\" \"sky.exr\"\n"),
-            "t.pbrt:4:24: `LightSource \"infinite\"`: an image map (`filename`, pbrt-v4's equal-area square map) is unsupported",
+            format!(
+                "{HEAD}LightSource \"infinite\" \"rgb L\" [1 1 1] \"string filename\" \"sky.exr\"\n"
+            ),
+            "t.pbrt:4:24: `LightSource \"infinite\"`: give `L` or `filename`, not both",
         ),
         (
             format!("{HEAD}Shape \"sphere\" \"float radius\" [ 1\n"),
@@ -599,5 +601,73 @@ fn named_coordinate_systems_restore_their_transform() {
     assert_eq!(
         e,
         "t.pbrt:4:19: `CoordSysTransform`: no coordinate system \"there\" is defined"
+    );
+}
+
+/// Writes the `n × n` (or `n × m`) EXR `name` in `dir` whose texel at map coordinates
+/// `uv` (its centre) is `colour(uv)`.
+#[cfg(feature = "exr")]
+fn write_map(
+    dir: &Path,
+    name: &str,
+    (w, h): (u32, u32),
+    colour: impl Fn(glam::Vec2) -> glam::Vec3,
+) {
+    let mut film = raycast_render::Film::new(w, h);
+    for j in 0..h {
+        for i in 0..w {
+            let uv = glam::Vec2::new((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / h as f32);
+            film.set(i, j, colour(uv), raycast_render::AovSample::MISS, 1);
+        }
+    }
+    film.write_exr(&dir.join(name), &[]).unwrap();
+}
+
+/// pbrt-v4's image infinite light is the equal-area square map in the light's frame,
+/// which the CTM places (`Rotate -90 1 0 0`, the usual preface, turns its `+z` to `+y`),
+/// times `scale`: the tree names the map, its layout, scale and transform, and the
+/// compiled environment shows the map's upper half (`z > 0` in its frame) overhead. A map
+/// that is not square is an error at its file name.
+#[cfg(feature = "exr")]
+#[test]
+fn an_image_infinite_light_is_an_equal_area_map_placed_by_the_ctm() {
+    use glam::{Vec3, Vec3A};
+    let dir = scratch("infinite");
+    let (up, down) = (Vec3::new(1.0, 0.5, 0.25), Vec3::splat(0.1));
+    write_map(&dir, "sky.exr", (16, 16), |uv| {
+        if raycast_render::equal_area_square_to_sphere(uv).z > 0.0 {
+            up
+        } else {
+            down
+        }
+    });
+    write_map(&dir, "wide.exr", (8, 4), |_| up);
+    let text = format!(
+        "{HEAD}AttributeBegin\nRotate -90 1 0 0\nLightSource \"infinite\" \"string filename\" \"sky.exr\" \"float scale\" 2\nAttributeEnd\nShape \"sphere\"\n"
+    );
+    let (_, root) = read(&text, "t.pbrt", &dir).unwrap();
+    let env = root.get("environment").unwrap();
+    assert_eq!(string(env, "map"), "sky.exr");
+    assert_eq!(string(env, "layout"), "equal_area");
+    let m = floats(env.get("transform").unwrap().get("matrix").unwrap());
+    // Row-major: the light's +z (third column) is the world's +y.
+    assert!(
+        (m[6] - 1.0).abs() < 1e-12 && m[2].abs() < 1e-12 && m[10].abs() < 1e-12,
+        "{m:?}"
+    );
+    let scene = Scene::parse(&text, "t.pbrt", &dir).unwrap();
+    let sky = scene.world.environment.as_ref().unwrap();
+    for d in [
+        Vec3A::Y,
+        Vec3A::new(0.3, 0.9, -0.2).normalize(),
+        Vec3A::new(-0.5, 0.2, 0.4).normalize(),
+    ] {
+        assert_eq!(sky.radiance(d), 2.0 * up, "{d}");
+        assert_eq!(sky.radiance(-d), 2.0 * down, "{d}");
+    }
+    let wide = text.replace("sky.exr", "wide.exr");
+    assert_eq!(
+        error_in(&wide, &dir),
+        "t.pbrt:6:42: key `environment.map`: wide.exr: an equal-area map must be square, not 8×4"
     );
 }
