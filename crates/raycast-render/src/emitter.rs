@@ -19,6 +19,27 @@ pub struct AreaLight {
     pub shape: Arc<dyn SampleShape + Send + Sync>,
     /// Emitted radiance from the front side.
     pub radiance: Vec3,
+    /// True: the back side emits `radiance` too.
+    pub two_sided: bool,
+}
+
+impl AreaLight {
+    /// Whether light leaves a point of normal `n` along `w`: toward the front side, or
+    /// either side when two-sided (never along the surface).
+    #[inline]
+    #[must_use]
+    pub fn emits_along(&self, n: Vec3A, w: Vec3A) -> bool {
+        emits_along(self.two_sided, n, w)
+    }
+}
+
+/// Whether an emitter (two-sided or not) of normal `n` sends light along `w`: the one
+/// sidedness rule of area lights and of the emission rays see.
+#[inline]
+#[must_use]
+pub(crate) fn emits_along(two_sided: bool, n: Vec3A, w: Vec3A) -> bool {
+    let c = n.dot(w);
+    c > 0.0 || (two_sided && c < 0.0)
 }
 
 impl std::fmt::Debug for AreaLight {
@@ -28,6 +49,7 @@ impl std::fmt::Debug for AreaLight {
             .field("prims", &self.prims)
             .field("area", &self.shape.area())
             .field("radiance", &self.radiance)
+            .field("two_sided", &self.two_sided)
             .finish()
     }
 }

@@ -584,6 +584,7 @@ fn floor_under(
             prims: 0..=u32::MAX,
             shape,
             radiance: Vec3::splat(le),
+            two_sided: false,
         });
     }
     w.integrator = Integrator::Path;
@@ -654,6 +655,53 @@ fn strategies_agree_under_a_quad_light() {
         30_000,
         0.5 * 2.0 * rectangle_factor(2.0, 1.6, 1.0),
     );
+}
+
+/// The 2 × 1.6 quad of `strategies_agree_under_a_quad_light`, one unit up, facing `+y`
+/// (away from the floor) or `−y`, of radiance 2, one- or two-sided: its area light made by
+/// [`World::add_area_light`] from its material.
+fn floor_under_quad(up: bool, two_sided: bool, mode: PathMode) -> World {
+    let (corner, eu, ev) = (
+        Vec3A::new(-1.0, 1.0, -0.8),
+        Vec3A::new(2.0, 0.0, 0.0),
+        Vec3A::new(0.0, 0.0, 1.6),
+    );
+    let q = if up {
+        Quad::new(corner, ev, eu)
+    } else {
+        Quad::new(corner, eu, ev)
+    }
+    .unwrap();
+    assert_eq!(q.normal().y > 0.99, up);
+    let mut w = floor_under(raycast_core::Solid::new(q), None, 2.0, mode);
+    if two_sided {
+        w.materials[1] = Material::emissive_two_sided(Vec3::splat(2.0)).unwrap();
+    }
+    assert!(w.add_area_light(ObjectId(1), 0..=u32::MAX, Arc::new(q)));
+    w
+}
+
+#[test]
+fn a_two_sided_quad_light_lights_the_floor_from_behind_as_from_the_front() {
+    // Facing away from the floor, a two-sided quad lights it as one facing it does, by
+    // light sampling, BSDF sampling and MIS alike; one-sided and facing away, not at all.
+    let expect = 0.5 * 2.0 * rectangle_factor(2.0, 1.6, 1.0);
+    for up in [true, false] {
+        let what = format!("two-sided quad facing {}", if up { "up" } else { "down" });
+        strategies_agree(
+            &what,
+            |mode| floor_under_quad(up, true, mode),
+            30_000,
+            expect,
+        );
+    }
+    for mode in [PathMode::Mis, PathMode::NeeOnly, PathMode::BsdfOnly] {
+        let (mean, _) = at_origin(&floor_under_quad(true, false, mode), 2_000);
+        assert_eq!(mean, 0.0, "{mode:?}: a one-sided quad facing away");
+    }
+    let w = floor_under_quad(true, true, PathMode::Mis);
+    assert!(w.area_lights()[0].two_sided && w.materials[1].two_sided());
+    assert!(!floor_under_quad(true, false, PathMode::Mis).area_lights()[0].two_sided);
 }
 
 #[test]

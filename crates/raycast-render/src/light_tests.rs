@@ -359,6 +359,7 @@ pub(crate) fn lit_floor(mode: PathMode, max_depth: u32, ball: bool) -> World {
         prims: 0..=u32::MAX,
         shape: Arc::new(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), LIGHT_R)),
         radiance: Vec3::splat(4.0),
+        two_sided: false,
     });
     w.integrator = Integrator::Path;
     w.path = PathSettings {

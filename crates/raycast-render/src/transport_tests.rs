@@ -42,6 +42,7 @@ fn enclosure(max_depth: u32, rr_depth: u32) -> World {
         prims: 0..=u32::MAX,
         shape: Arc::new(lid),
         radiance: Vec3::splat(LE),
+        two_sided: false,
     });
     w.integrator = Integrator::Path;
     w.path = PathSettings {
@@ -396,6 +397,7 @@ fn one_sided(mode: PathMode) -> World {
         prims: 0..=u32::MAX,
         shape: Arc::new(q),
         radiance: Vec3::splat(3.0),
+        two_sided: false,
     });
     w.integrator = Integrator::Path;
     w.path = PathSettings {

@@ -254,7 +254,8 @@ impl<G: SceneGeometry> World<G> {
         prims: std::ops::RangeInclusive<u32>,
         shape: std::sync::Arc<dyn raycast_core::SampleShape + Send + Sync>,
     ) -> bool {
-        let radiance = self.material_at(id, *prims.start()).emission();
+        let m = self.material_at(id, *prims.start());
+        let (radiance, two_sided) = (m.emission(), m.two_sided());
         if radiance == Vec3::ZERO || !(shape.area() > 0.0) {
             return false;
         }
@@ -263,6 +264,7 @@ impl<G: SceneGeometry> World<G> {
             prims,
             shape,
             radiance,
+            two_sided,
         });
         true
     }

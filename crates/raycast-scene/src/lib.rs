@@ -108,6 +108,7 @@
 //! | `texture` | lambert, plastic, rough_plastic: a PNG or JPEG (relative to the scene file; 8- or 16-bit sRGB, decoded to linear) whose texel at the surface uv is the albedo: bilinear between texel centres, repeating beyond `[0, 1]`, `v = 0` the bottom row |
 //! | `checkerboard` | lambert, plastic, rough_plastic: instead of `diffuse` or `texture`: `{ color0 = [0.4, 0.4, 0.4], color1 = [0.2, 0.2, 0.2], scale = 1 }`, `scale` checker periods (pairs of unfiltered square cells) per unit of uv (a multiple of 0.5), `color0` in the cell at uv `(0, 0)` (Mitsuba's `checkerboard` with `to_uv` scaled by `scale`) |
 //! | `radiance` | emissive *(required)*: radiance emitted from the front (normal) side; it reflects nothing |
+//! | `two_sided = false` | emissive: `true` emits `radiance` from the back side too (light sampling and the rays that hit it both see both sides) |
 //! | `ior` | glass *(required)*: index of refraction (> 0) |
 //! | `absorption = [0, 0, 0]` | glass: Beer–Lambert absorption per unit length inside |
 //! | `reflectance` | mirror *(required)*: reflectance, each channel in [0, 1] |
@@ -327,7 +328,7 @@
 //! | `"coateddiffuse"`: `reflectance = 0.5`, `roughness = 0` (isotropic), `eta = 1.5`, `albedo = 0` (only); `thickness`, `g`, `maxdepth`, `nsamples` ignored | an approximation: `plastic` (`diffuse`, `ior`) or `rough_plastic` (plus `alpha`), Mitsuba 3's diffuse-under-a-dielectric model, not pbrt's stochastic layers |
 //! | `"interface"` | no surface: its shapes are left out (there are no media to bound) |
 //! | `Texture "name" "spectrum" "imagemap"`: `filename` | the image of a lambert `texture` (PNG or JPEG) |
-//! | `AreaLightSource "diffuse"`: `L = [1, 1, 1]` (rgb), `scale = 1`; `twosided` false only | the shapes after it, in its attribute block, get an `emissive` material of radiance `L·scale` (it reflects nothing, where pbrt's shape also reflects by its material); it emits from the front: a sphere's or cylinder's outside, a disk's `+z`, a triangle's counter-clockwise side (pbrt's rules; `ReverseOrientation` flips a triangle's winding, a quad's edges and a disk's frame; an emitting sphere or cylinder facing inwards is an error); not inside `ObjectBegin` |
+//! | `AreaLightSource "diffuse"`: `L = [1, 1, 1]` (rgb), `scale = 1`, `twosided = false` | the shapes after it, in its attribute block, get an `emissive` material of radiance `L·scale` (it reflects nothing, where pbrt's shape also reflects by its material); it emits from the front: a sphere's or cylinder's outside, a disk's `+z`, a triangle's counter-clockwise side (pbrt's rules; `ReverseOrientation` flips a triangle's winding, a quad's edges and a disk's frame; an emitting sphere or cylinder facing inwards is an error); `twosided` true: `two_sided = true`, both sides emit (and no orientation matters); not inside `ObjectBegin` |
 //! | `LightSource "point"`: `I = [1, 1, 1]`, `scale`, `from` | `kind = "point"`, `intensity = I·scale` at the transformed `from` |
 //! | `LightSource "spot"`: `I`, `scale`, `from`, `to = [0, 0, 1]`, `coneangle = 30`, `conedelta = 5` | `kind = "spot"`, `cone_deg`, `falloff_deg` (pbrt-v4's smoothstep falloff, the same) |
 //! | `LightSource "distant"`: `L`, `scale`, `from`, `to` | `kind = "directional"`, irradiance `L·scale` along `to − from` |

@@ -372,11 +372,12 @@ fn albedo(
     }
 }
 
-/// `kind = "emissive"`: `radiance`.
+/// `kind = "emissive"`: `radiance`, `two_sided = false`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct EmissiveKeys {
     radiance: Spanned<V3>,
+    two_sided: Option<bool>,
 }
 
 impl MaterialSpec for EmissiveKeys {
@@ -389,7 +390,13 @@ impl MaterialSpec for EmissiveKeys {
     ) -> Result<Material, SceneError> {
         let key = format!("{at}.radiance");
         let r = &self.radiance;
-        Material::emissive(cx.colour(r, &key)?).map_err(|e| cx.err(r.span(), key, e.to_string()))
+        let radiance = cx.colour(r, &key)?;
+        if self.two_sided == Some(true) {
+            Material::emissive_two_sided(radiance)
+        } else {
+            Material::emissive(radiance)
+        }
+        .map_err(|e| cx.err(r.span(), key, e.to_string()))
     }
 }
 

@@ -94,7 +94,7 @@ impl<G: SceneGeometry> World<G> {
 #[inline]
 pub(crate) fn emitted(m: &Material, hit: &SurfaceHit, wo: Vec3A) -> Vec3 {
     let le = m.emission();
-    if le != Vec3::ZERO && hit.normal.dot(wo) > 0.0 {
+    if le != Vec3::ZERO && crate::emitter::emits_along(m.two_sided(), hit.normal, wo) {
         le
     } else {
         Vec3::ZERO

@@ -142,8 +142,8 @@ pub(super) fn radiance<G: SceneGeometry>(
                     Some(s) if s.pdf > 0.0 => {
                         let to = s.p - h.p;
                         let wi = to / to.length();
-                        // Only the front side emits.
-                        if s.n.dot(wi) < 0.0 {
+                        // The light leaves its point toward this one (a side that emits).
+                        if light.emits_along(s.n, -wi) {
                             let (shadow, range) = h.spawn_ray_to(s.p);
                             let s = (wi, light.radiance, s.pdf, false);
                             light_term(w, &v, s, &shadow, range, stats)

@@ -88,8 +88,8 @@ pub(super) fn shade<G: SceneGeometry>(
         };
         let to = s.p - hit.p;
         let wi = to.normalize_or_zero();
-        // Only the front side emits.
-        if !(s.pdf > 0.0) || s.n.dot(wi) >= 0.0 {
+        // The light leaves its point toward this one (a side that emits).
+        if !(s.pdf > 0.0) || !light.emits_along(s.n, -wi) {
             continue;
         }
         let Some(f) = terms(wi) else { continue };

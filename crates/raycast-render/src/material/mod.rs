@@ -109,7 +109,8 @@ impl Phong {
 ///   by `1/η²` on refraction (pbrt-v4 §9.5.2). The integrator applies Beer–Lambert
 ///   absorption `exp(−σ_a·d)` over the length `d` of each path segment inside.
 /// - Emissive: reflects nothing; emits radiance `L_e` from the side its geometric normal
-///   faces (one-sided, as Mitsuba's and pbrt's area lights).
+///   faces (one-sided, as Mitsuba's and pbrt's area lights), or from both sides when
+///   `two_sided` (pbrt-v4's `diffuse` area light with `twosided`).
 /// - Conductor: a smooth metal, the delta reflection of the complex-index Fresnel
 ///   reflectance (pbrt-v4 §9.4) times `specular` ([`Conductor`]).
 /// - Rough conductor: GGX or Beckmann microfacets of a conductor, sampled by visible normals
@@ -156,8 +157,10 @@ pub enum Material {
     },
     /// An emitter that reflects nothing.
     Emissive {
-        /// Emitted radiance, from the front side.
+        /// Emitted radiance, from the front side (and the back when `two_sided`).
         radiance: Vec3,
+        /// True: the back side emits `radiance` too.
+        two_sided: bool,
     },
     /// A smooth conductor.
     Conductor(Conductor),
@@ -332,10 +335,19 @@ impl Material {
         })
     }
 
-    /// An emitter of `radiance ≥ 0`.
+    /// An emitter of `radiance ≥ 0` from its front side.
     pub fn emissive(radiance: Vec3) -> Result<Self, MaterialError> {
         Ok(Self::Emissive {
             radiance: colour(radiance, "radiance")?,
+            two_sided: false,
+        })
+    }
+
+    /// An emitter of `radiance ≥ 0` from both sides.
+    pub fn emissive_two_sided(radiance: Vec3) -> Result<Self, MaterialError> {
+        Ok(Self::Emissive {
+            radiance: colour(radiance, "radiance")?,
+            two_sided: true,
         })
     }
 
@@ -350,7 +362,7 @@ impl Material {
             Self::Lambert { albedo, .. } => albedo,
             Self::Mirror { reflectance } => reflectance,
             Self::Glass { .. } | Self::RoughGlass(_) | Self::ThinGlass(_) => Vec3::ONE,
-            Self::Emissive { radiance } => radiance / radiance.max_element().max(1.0),
+            Self::Emissive { radiance, .. } => radiance / radiance.max_element().max(1.0),
             Self::Conductor(c) | Self::RoughConductor(RoughConductor { conductor: c, .. }) => {
                 c.reflectance(1.0)
             }
@@ -359,12 +371,13 @@ impl Material {
         }
     }
 
-    /// False when the back side (`ω_o` below the shading surface) reflects nothing.
+    /// False when the back side (`ω_o` below the shading surface) reflects nothing; for an
+    /// emitter, whether the back side emits too.
     #[inline]
     #[must_use]
     pub const fn two_sided(&self) -> bool {
         match self {
-            Self::Lambert { two_sided, .. } => *two_sided,
+            Self::Lambert { two_sided, .. } | Self::Emissive { two_sided, .. } => *two_sided,
             Self::Conductor(c) | Self::RoughConductor(RoughConductor { conductor: c, .. }) => {
                 c.two_sided
             }
@@ -374,12 +387,12 @@ impl Material {
         }
     }
 
-    /// Radiance emitted toward the front side.
+    /// Radiance emitted toward the front side (and the back when [`Material::two_sided`]).
     #[inline]
     #[must_use]
     pub const fn emission(&self) -> Vec3 {
         match *self {
-            Self::Emissive { radiance } => radiance,
+            Self::Emissive { radiance, .. } => radiance,
             _ => Vec3::ZERO,
         }
     }

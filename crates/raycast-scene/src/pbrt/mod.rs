@@ -95,8 +95,9 @@ struct Gfx {
     /// own numbers).
     view: View,
     material: MatRef,
-    /// The emissive material of `AreaLightSource`, and its directive's bytes.
-    area: Option<(String, Range<usize>)>,
+    /// The emissive material of `AreaLightSource`, its directive's bytes, and whether it
+    /// emits from both sides.
+    area: Option<(String, Range<usize>, bool)>,
     reverse: bool,
 }
 
@@ -717,15 +718,7 @@ impl<'b> Tr<'b> {
                 }
                 let l = Self::rgb(&p, "L", [1.0; 3])?;
                 let scale = p.float("scale")?.map_or(1.0, |v| v.0);
-                if let Some((true, q)) = p.bool("twosided")? {
-                    return Err((
-                        q.decl.start,
-                        format!(
-                            "{}: `twosided` true is unsupported (emitters here emit from their front side)",
-                            p.what
-                        ),
-                    ));
-                }
+                let two_sided = p.bool("twosided")?.filter(|(b, _)| *b).map(|(_, q)| q);
                 p.finish()?;
                 self.anonymous += 1;
                 let name = format!("#{}", self.anonymous);
@@ -734,8 +727,12 @@ impl<'b> Tr<'b> {
                 m.put("kind", span.clone(), text("emissive", span.clone()));
                 let ls = p.get("L").map_or(at.clone(), |q| q.span.clone());
                 m.put("radiance", ls.clone(), nums(&l.map(|c| c * scale), ls));
+                if let Some(q) = two_sided {
+                    let vs = q.span.clone();
+                    m.put("two_sided", q.decl.clone(), node(vs, Value::Bool(true)));
+                }
                 self.materials.push(m.node());
-                self.gfx.area = Some((name, at.clone()));
+                self.gfx.area = Some((name, at.clone(), two_sided.is_some()));
             }
             "ObjectBegin" => {
                 self.in_world(&what, &at)?;

@@ -310,6 +310,8 @@ impl Tr<'_> {
         p: &Params,
     ) -> Result<(), Fail> {
         let emits = self.gfx.area.is_some();
+        // An emitter with one emitting side: its orientation matters (pbrt's rules).
+        let sided = matches!(self.gfx.area, Some((_, _, false)));
         if emits && self.group.is_some() {
             return Err((
                 at.start,
@@ -364,7 +366,7 @@ impl Tr<'_> {
                 if let Some((x, q)) = &h {
                     t.put("height", q.decl.clone(), num(*x, q.span.clone()));
                 }
-                if emits && (self.gfx.reverse ^ swaps) {
+                if sided && (self.gfx.reverse ^ swaps) {
                     // Face −z: mirror the disk's frame in its own plane.
                     let z = h.map_or(0.0, |v| v.0);
                     ctm = ctm
@@ -392,7 +394,7 @@ impl Tr<'_> {
                     ));
                 }
                 let mut ids = idx.0.clone();
-                if emits && self.gfx.reverse {
+                if sided && self.gfx.reverse {
                     for tri in ids.chunks_mut(3) {
                         tri.swap(1, 2);
                     }
@@ -412,7 +414,7 @@ impl Tr<'_> {
                 let (file, q) = p
                     .string("filename")?
                     .ok_or((at.start, format!("{}: missing `string filename`", p.what)))?;
-                if emits && self.gfx.reverse {
+                if sided && self.gfx.reverse {
                     return Err((
                         at.start,
                         format!(
@@ -460,7 +462,7 @@ impl Tr<'_> {
                             ),
                         ));
                     }
-                    if emits && self.gfx.reverse {
+                    if sided && self.gfx.reverse {
                         std::mem::swap(&mut u, &mut v);
                     }
                     let mut quad = Tab::new(at.clone());
@@ -494,7 +496,7 @@ impl Tr<'_> {
             }
         };
         p.finish()?;
-        if emits && facing == Facing::Quadric && (self.gfx.reverse ^ swaps) {
+        if sided && facing == Facing::Quadric && (self.gfx.reverse ^ swaps) {
             return Err((
                 at.start,
                 format!(
@@ -507,7 +509,7 @@ impl Tr<'_> {
             tables.push(t);
         }
         let material = match (&self.gfx.area, &self.gfx.material) {
-            (Some((name, span)), _) => text(name, span.clone()),
+            (Some((name, span, _)), _) => text(name, span.clone()),
             (None, MatRef::Interface) => return Ok(()),
             (None, MatRef::Name(name, span)) => text(name, span.clone()),
             (None, MatRef::Default) => {

@@ -128,12 +128,6 @@ fn each_kind_of_mistake_is_located_at_its_directive_or_parameter() {
             "t.pbrt:5:16: line break inside a string (close it with `\"` first)",
         ),
         (
-            format!(
-                "{HEAD}AttributeBegin\nAreaLightSource \"diffuse\" \"bool twosided\" true\nShape \"disk\"\nAttributeEnd\n"
-            ),
-            "t.pbrt:5:27: `AreaLightSource \"diffuse\"`: `twosided` true is unsupported (emitters here emit from their front side)",
-        ),
-        (
             format!("{HEAD}Shape \"bilinearmesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0  1 1 1]\n"),
             "t.pbrt:4:1: `Shape \"bilinearmesh\"`: a patch that is not a flat parallelogram is unsupported (only those are quads)",
         ),
@@ -433,6 +427,22 @@ fn emitters_face_where_pbrt_says() {
         e.starts_with("t.pbrt:7:1: `Shape \"sphere\"`: an emitting sphere facing inwards"),
         "{e}"
     );
+    // Two-sided: the material says so, and no side needs turning (nor is refused).
+    let both = "AreaLightSource \"diffuse\" \"bool twosided\" true\n";
+    let root = tree(&format!(
+        "{HEAD}AttributeBegin\n{both}ReverseOrientation\n\
+         Shape \"trianglemesh\" \"point3 P\" [0 0 0 1 0 0 0 1 0]\nScale 1 1 -1\nShape \"sphere\"\nAttributeEnd\n"
+    ));
+    let m = item(&root, "material", 0);
+    assert!(matches!(
+        m.get("two_sided").map(|n| &n.value),
+        Some(Value::Bool(true))
+    ));
+    assert_eq!(
+        floats(item(item(&root, "object", 0), "indices", 0)),
+        [0.0, 1.0, 2.0]
+    );
+    assert_eq!(string(item(&root, "object", 1), "shape"), "sphere");
 }
 
 #[test]
@@ -554,10 +564,11 @@ fn inline_meshes_compile_their_mistakes_located_and_emitters_face_their_front() 
         "t.pbrt:4:64: key `object[0].normals`: has 1 entries for 3 positions (one per position)"
     );
     // An emitter facing the camera (pbrt's front: a triangle's counter-clockwise side, a
-    // patch's ∂p/∂u × ∂p/∂v, a disk's +z) lights the image; reversed, it is dark.
-    let lit = |reverse: &str, shape: &str| {
+    // patch's ∂p/∂u × ∂p/∂v, a disk's +z) lights the image; reversed, it is dark, unless
+    // it is `twosided`.
+    let lit_by = |sides: &str, reverse: &str, shape: &str| {
         let text = format!(
-            "{HEAD}AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [1 1 1]\n{reverse}{shape}\nAttributeEnd\n"
+            "{HEAD}AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [1 1 1]{sides}\n{reverse}{shape}\nAttributeEnd\n"
         );
         let s = Scene::parse(&text, "t.pbrt", Path::new(".")).unwrap();
         let settings = raycast_render::RenderSettings {
@@ -569,6 +580,7 @@ fn inline_meshes_compile_their_mistakes_located_and_emitters_face_their_front() 
         let film = raycast_render::render(&s.world, &settings, &|_, _| {}).unwrap();
         film.pixels()[8 * 4 + 4].x
     };
+    let lit = |reverse: &str, shape: &str| lit_by("", reverse, shape);
     for shape in [
         "Shape \"trianglemesh\" \"point3 P\" [-1 -1 0 1 -1 0 -1 1 0 1 1 0] \"integer indices\" [0 1 2 2 1 3]",
         "Shape \"bilinearmesh\" \"point3 P\" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]",
@@ -578,6 +590,15 @@ fn inline_meshes_compile_their_mistakes_located_and_emitters_face_their_front() 
             (lit("", shape), lit("ReverseOrientation\n", shape)),
             (1.0, 0.0),
             "{shape}"
+        );
+        let both = " \"bool twosided\" true";
+        assert_eq!(
+            (
+                lit_by(both, "", shape),
+                lit_by(both, "ReverseOrientation\n", shape)
+            ),
+            (1.0, 1.0),
+            "{shape}, two-sided"
         );
     }
 }
