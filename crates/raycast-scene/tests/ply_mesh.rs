@@ -58,19 +58,21 @@ fn folder() -> PathBuf {
     .clone()
 }
 
-/// The centre pixel's red channel under the path tracer, the mesh object made of
-/// `material` and carrying `keys`.
-fn centre(material: &str, keys: &str) -> f32 {
+/// The scene of every test: an orthographic `width × 3` view down `−z` (`height` world
+/// units high) of the mesh file `mesh` made of `material` (`white`, a lambert, or `glow`,
+/// an emitter) and carrying `keys`, under a directional light along `−z`, by the path
+/// tracer to depth 2.
+fn scene(mesh: &str, (width, height): (u32, f32), material: &str, keys: &str) -> Scene {
     let text = format!(
         r#"
 [camera]
 kind = "orthographic"
 eye = [0.0, 0.0, 3.0]
 look_at = [0.0, 0.0, 0.0]
-height = 1.0
+height = {height:?}
 
 [film]
-width = 3
+width = {width}
 height = 3
 
 [render]
@@ -94,17 +96,27 @@ radiance = [2.0, 2.0, 2.0]
 
 [[object]]
 shape = "mesh"
-path = "tri.ply"
+path = "{mesh}"
 material = "{material}"
 {keys}
 "#
     );
-    let dir = folder();
-    let scene = Scene::parse(&text, "ply.toml", &dir).unwrap_or_else(|e| panic!("{e}"));
+    Scene::parse(&text, "ply.toml", &folder()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The red channel of pixel `k` of `scene`'s render.
+fn red(scene: &Scene, k: usize) -> f32 {
+    let film = render(&scene.world, &scene.render_settings(), &|_, _| {}).unwrap();
+    film.pixels()[k].x
+}
+
+/// The centre pixel's red channel of a 3 × 3 view of the triangle, the mesh object made of
+/// `material` and carrying `keys`.
+fn centre(material: &str, keys: &str) -> f32 {
+    let scene = scene("tri.ply", (3, 1.0), material, keys);
     assert!(scene.features.contains("ply"), "{:?}", scene.features);
     assert_eq!(scene.mesh_files[0].1, 1);
-    let film = render(&scene.world, &scene.render_settings(), &|_, _| {}).unwrap();
-    film.pixels()[4].x
+    red(&scene, 4)
 }
 
 #[test]
@@ -138,42 +150,7 @@ fn flip_normals_turns_the_triangle_over() {
 
 /// The red channel of pixel `(x, 1)` of a 4 × 3 view of the tent, under the light along `−z`.
 fn tent(keys: &str, x: usize) -> f32 {
-    let text = format!(
-        r#"
-[camera]
-kind = "orthographic"
-eye = [0.0, 0.0, 3.0]
-look_at = [0.0, 0.0, 0.0]
-height = 1.5
-
-[film]
-width = 4
-height = 3
-
-[render]
-integrator = "path"
-max_depth = 2
-
-[[light]]
-kind = "directional"
-direction = [0.0, 0.0, -1.0]
-intensity = [1.0, 1.0, 1.0]
-
-[[material]]
-name = "white"
-kind = "lambert"
-diffuse = [1.0, 1.0, 1.0]
-
-[[object]]
-shape = "mesh"
-path = "tent.ply"
-material = "white"
-{keys}
-"#
-    );
-    let scene = Scene::parse(&text, "tent.toml", &folder()).unwrap_or_else(|e| panic!("{e}"));
-    let film = render(&scene.world, &scene.render_settings(), &|_, _| {}).unwrap();
-    film.pixels()[4 + x].x
+    red(&scene("tent.ply", (4, 1.5), "white", keys), 4 + x)
 }
 
 #[test]

@@ -38,6 +38,27 @@ pub struct RoughGlass {
 /// A sampled direction of a rough dielectric: `(ω_i, weight, pdf, η crossed)`.
 pub(super) type Sampled = (Vec3A, f32, f32, f32);
 
+/// A pair of directions of a rough dielectric as its BSDF and density read them
+/// ([`RoughGlass::pair`]).
+struct Pair {
+    /// `ω_o`, above the surface.
+    wo: Vec3A,
+    /// `ω_i`, turned with `ω_o`.
+    wi: Vec3A,
+    /// The index below over above.
+    eta: f32,
+    /// The half vector, turned up.
+    h: Vec3A,
+    /// Whether `ω_i` is below (the transmission lobe).
+    transmit: bool,
+    /// `ω_o·ω_h`.
+    co: f32,
+    /// `ω_i·ω_h`.
+    ci: f32,
+    /// The Fresnel reflectance at `ω_h`.
+    f: f32,
+}
+
 impl RoughGlass {
     /// Rough glass of index `ior > 0` and microfacets `microfacet`.
     pub fn new(ior: f32, microfacet: Microfacet) -> Result<Self, MaterialError> {
@@ -75,18 +96,47 @@ impl RoughGlass {
         ok.then_some((h, transmit))
     }
 
+    /// What [`RoughGlass::eval`] and [`RoughGlass::pdf`] both start from: the pair turned
+    /// so that `ω_o` is above ([`RoughGlass::up`]), its half vector and lobe
+    /// ([`RoughGlass::half`]), `ω_o·ω_h`, `ω_i·ω_h` and the Fresnel reflectance at `ω_h`;
+    /// `None` where the BSDF and its density are zero (a direction in the surface, no
+    /// microfacet joining the two).
+    #[inline]
+    fn pair(&self, wo: Vec3A, wi: Vec3A) -> Option<Pair> {
+        if wo.z == 0.0 || wi.z == 0.0 {
+            return None;
+        }
+        let (wo, wi, eta) = self.up(wo, wi);
+        let (h, transmit) = Self::half(wo, wi, eta)?;
+        let (co, ci) = (wo.dot(h), wi.dot(h));
+        Some(Pair {
+            wo,
+            wi,
+            eta,
+            h,
+            transmit,
+            co,
+            ci,
+            f: fresnel_dielectric(co, eta),
+        })
+    }
+
     /// `f(ω_o, ω_i)`, both lobes.
     #[inline]
     pub(super) fn eval(&self, wo: Vec3A, wi: Vec3A) -> f32 {
-        if wo.z == 0.0 || wi.z == 0.0 {
-            return 0.0;
-        }
-        let (wo, wi, eta) = self.up(wo, wi);
-        let Some((h, transmit)) = Self::half(wo, wi, eta) else {
+        let Some(Pair {
+            wo,
+            wi,
+            eta,
+            h,
+            transmit,
+            co,
+            ci,
+            f,
+        }) = self.pair(wo, wi)
+        else {
             return 0.0;
         };
-        let (co, ci) = (wo.dot(h), wi.dot(h));
-        let f = fresnel_dielectric(co, eta);
         let dg = self.microfacet.d(h) * self.microfacet.g2(wo, wi);
         if transmit {
             let s = co + eta * ci;
@@ -99,15 +149,19 @@ impl RoughGlass {
     /// The density of [`RoughGlass::sample`].
     #[inline]
     pub(super) fn pdf(&self, wo: Vec3A, wi: Vec3A) -> f32 {
-        if wo.z == 0.0 || wi.z == 0.0 {
-            return 0.0;
-        }
-        let (wo, wi, eta) = self.up(wo, wi);
-        let Some((h, transmit)) = Self::half(wo, wi, eta) else {
+        let Some(Pair {
+            wo,
+            eta,
+            h,
+            transmit,
+            co,
+            ci,
+            f,
+            ..
+        }) = self.pair(wo, wi)
+        else {
             return 0.0;
         };
-        let (co, ci) = (wo.dot(h), wi.dot(h));
-        let f = fresnel_dielectric(co, eta);
         let dv = self.microfacet.d_visible(wo, h);
         if transmit {
             let s = co + eta * ci;
