@@ -18,9 +18,13 @@ measures the Cornell box.
 
 `--xml` hands the very same Mitsuba 3 XML file to `mi.load_file` and to `raycast render`
 (`XML_SCENES`: scenes/mitsuba/spheres.xml and benches/mitsuba/xml/*.xml; size, filter and
-camera as the file says, the sample counts of `--spp-raycast` and `--spp-mitsuba`) and
-checks the mean per channel and every `--block`² block's mean per channel within 2 %
-(blocks darker than 1 % of the image's mean in absolute terms).
+camera as the file says, the sample counts of `--spp-raycast` and `--spp-mitsuba`), and a
+pbrt-v4 file to raycast beside its XML twin to Mitsuba (`PBRT_TWINS`), and checks the mean
+per channel and every `--block`² block's mean per channel within 2 % (blocks darker than
+1 % of the image's mean in absolute terms). `--xml --time` adds the speed of both on each
+(one table, the comparisons of BENCHMARKS.md):
+
+    python3 benches/mitsuba/suite.py --xml --time [--runs 3]
 
 Scenes (what each stresses):
 - `cornell`: scenes/cornell.toml, Mitsuba's `mi.cornell_box()` (quads for the rectangles);
@@ -371,39 +375,117 @@ XML_SCENES = {
     "xml_ortho": os.path.join(ROOT, "benches", "mitsuba", "xml", "ortho.xml"),
     # A spot light's linear fade over a wide band.
     "xml_spot": os.path.join(ROOT, "benches", "mitsuba", "xml", "spot.xml"),
+    # Metals: roughconductor GGX (named Au) and Beckmann (Cu), eta/k given, a smooth
+    # conductor with specular_reflectance, material none.
+    "xml_conductors": os.path.join(ROOT, "benches", "mitsuba", "xml", "conductors.xml"),
+    # roughdielectric, plastic, roughplastic (also nonlinear), a twosided roughplastic
+    # panel and a one-sided diffuse one seen from behind.
+    "xml_plastics": os.path.join(ROOT, "benches", "mitsuba", "xml", "plastics.xml"),
 }
 
 
+# pbrt-v4 scenes beside their Mitsuba 3 XML twins (benches/mitsuba/pbrt_twin.py): raycast
+# reads the .pbrt file, Mitsuba the XML, both at this size (the twin's `$width`, `$height`).
+PBRT_TWINS = {
+    "pbrt_spheres": (os.path.join(ROOT, "scenes", "pbrt", "spheres.pbrt"),
+                     os.path.join(ROOT, "benches", "mitsuba", "pbrt", "spheres.xml"), (128, 96)),
+}
+
+
+def agree_xml(ours, theirs, block):
+    """The channel means' ratios (raycast / Mitsuba), the worst difference of a `block`²
+    block's mean per channel, and whether both are within 2 %. Blocks darker than 1 % of the
+    image's mean (the black sky, the unlit floor beyond a spot's cone) are compared in
+    absolute terms, as tests/cornell_reference.rs does."""
+    import numpy as np
+    means = ours.mean(axis=(0, 1)) / theirs.mean(axis=(0, 1))
+    b_ours, b_theirs = block_means(ours, block), block_means(theirs, block)
+    scale = np.maximum(b_theirs, 0.01 * theirs.mean(axis=(0, 1)))
+    worst = float((np.abs(b_ours - b_theirs) / scale).max())
+    return means, worst, bool(np.all(np.abs(means - 1) <= 0.02) and worst <= 0.02)
+
+
+def mitsuba_render(mi, scene, spp, seed):
+    """Mitsuba's render of `scene` as a float64 RGB array and its wall time (the kernels
+    evaluated and the thread synchronised before the clock stops)."""
+    import numpy as np
+    import drjit as dr
+    t = time.perf_counter()
+    img = mi.render(scene, spp=spp, seed=seed)
+    dr.eval(img)
+    dr.sync_thread()
+    elapsed = time.perf_counter() - t
+    return np.array(img, dtype=np.float64)[..., :3], elapsed
+
+
 def check_xml(a):
+    """Every scene of `a.xml` (XML_SCENES and PBRT_TWINS names) rendered by both, compared
+    by `agree_xml`; with `a.time` also the speed of both at the same sample count
+    (`--spp-raycast`): `a.runs` alternated runs each, medians; raycast's whole process,
+    Mitsuba's `mi.render` after a warm-up render at that count (its JIT excluded)."""
     import numpy as np
     import mitsuba as mi
 
     mi.set_variant(a.variant)
     ok = True
-    print(f"| XML scene | channel means, raycast / Mitsuba | worst {a.block}² block channel | "
-          "within 2 % |")
-    print("|---|---|---|---|")
+    head = (f"| scene | size | channel means, raycast / Mitsuba | worst {a.block}² block channel "
+            "| within 2 % |")
+    rule = "|---|---|---|---|---|"
+    if a.time:
+        head += " raycast s | Mitsuba s | M samples/s raycast / Mitsuba | raycast / Mitsuba speed |"
+        rule += "---|---|---|---|"
+    load0 = open("/proc/loadavg").read().split()[0]
+    rows = []
     for name in a.xml:
-        path = XML_SCENES[name]
         out = os.path.join(a.out, f"check_{name}")
-        subprocess.run([a.raycast, "render", path, "--spp", str(a.spp_raycast),
-                        "-o", out + "_raycast.exr", "--quiet"], check=True)
+        if name in PBRT_TWINS:
+            ours_file, theirs_file, (w, h) = PBRT_TWINS[name]
+            size_args = ["--width", str(w), "--height", str(h)]
+            params = {"width": w, "height": h}
+        else:
+            ours_file = theirs_file = XML_SCENES[name]
+            size_args, params = [], {}
+
+        def ours_render(spp, path):
+            t = time.perf_counter()
+            subprocess.run([a.raycast, "render", ours_file, *size_args, "--spp", str(spp),
+                            "-o", path, "--quiet"], check=True)
+            return time.perf_counter() - t
+
+        ours_render(a.spp_raycast, out + "_raycast.exr")
         ours = np.array(mi.Bitmap(out + "_raycast.exr"), dtype=np.float64)[..., :3]
-        scene = mi.load_file(path)
-        theirs = np.array(mi.render(scene, spp=a.spp_mitsuba, seed=1), dtype=np.float64)[..., :3]
+        scene = mi.load_file(theirs_file, **params)
+        theirs, _ = mitsuba_render(mi, scene, a.spp_mitsuba, 1)
         mi.Bitmap(theirs.astype(np.float32)).write(out + "_mitsuba.exr")
         assert ours.shape == theirs.shape, (ours.shape, theirs.shape)
-        means = ours.mean(axis=(0, 1)) / theirs.mean(axis=(0, 1))
-        b_ours, b_theirs = block_means(ours, a.block), block_means(theirs, a.block)
-        # Blocks darker than 1 % of the image's mean (the black sky, the unlit floor beyond a
-        # spot's cone) are compared in absolute terms, as tests/cornell_reference.rs does.
-        scale = np.maximum(b_theirs, 0.01 * theirs.mean(axis=(0, 1)))
-        rel = np.abs(b_ours - b_theirs) / scale
-        worst = float(rel.max())
-        good = bool(np.all(np.abs(means - 1) <= 0.02) and worst <= 0.02)
+        means, worst, good = agree_xml(ours, theirs, a.block)
         ok &= good
-        print(f"| {name} | {' '.join(f'{m:.4f}' for m in means)} | {100 * worst:.2f} % | "
-              f"{'yes' if good else 'NO'} |")
+        row = (f"| {name} | {ours.shape[1]}×{ours.shape[0]} | "
+               f"{' '.join(f'{m:.4f}' for m in means)} | {100 * worst:.2f} % | "
+               f"{'yes' if good else 'NO'} |")
+        if a.time:
+            samples = ours.shape[0] * ours.shape[1] * a.spp_raycast
+            mitsuba_render(mi, scene, a.spp_raycast, 2)  # the warm-up at the timed count
+            t_ours, t_theirs = [], []
+            for k in range(a.runs):
+                t_ours.append(ours_render(a.spp_raycast, out + "_time.exr"))
+                t_theirs.append(mitsuba_render(mi, scene, a.spp_raycast, 3 + k)[1])
+            o, t = statistics.median(t_ours), statistics.median(t_theirs)
+            row += (f" {o:.3f} | {t:.3f} | {samples / o / 1e6:.1f} / {samples / t / 1e6:.1f} | "
+                    f"**{t / o:.2f}** |")
+        rows.append(row)
+        print(row, file=sys.stderr, flush=True)
+    load1 = open("/proc/loadavg").read().split()[0]
+    print(f"raycast {a.spp_raycast} spp against Mitsuba {a.spp_mitsuba} for the images; "
+          f"Mitsuba 3 {mi.__version__} {a.variant}; {simd_width()}; {os.cpu_count()} cores")
+    if a.time:
+        print(f"speed: both at {a.spp_raycast} spp, all cores, median of {a.runs} alternated "
+              f"runs; load average {load0} before, {load1} after (a shared machine: the "
+              "ratios are what matter)")
+    print(head)
+    print(rule)
+    for row in rows:
+        print(row)
     return ok
 
 
@@ -480,8 +562,12 @@ def main():
     ap.add_argument("--block", type=int, default=16)
     ap.add_argument("--reference", action="store_true",
                     help="write the XML reference render tests/mitsuba_reference.rs reads")
-    ap.add_argument("--xml", nargs="?", const=",".join(XML_SCENES), default=None,
-                    help="check the XML scenes (all, or a comma-separated list)")
+    ap.add_argument("--xml", nargs="?", const=",".join([*XML_SCENES, *PBRT_TWINS]),
+                    default=None,
+                    help="check the XML scenes and the pbrt twins (all, or a comma-separated "
+                         "list)")
+    ap.add_argument("--time", action="store_true",
+                    help="with --xml: also time both renderers on each scene")
     a = ap.parse_args()
     a.scenes = a.scenes.split(",")
     os.makedirs(a.out, exist_ok=True)
