@@ -315,6 +315,58 @@ def write_sky(path, width=256, height=128):
     return path
 
 
+def smooth_sky(d):
+    """Radiance of a sky without sharp edges (so two maps of it in different layouts agree
+    to well under a texel): blue overhead fading to a pale horizon, a darker ground, and a
+    broad sun up and to the left of −z (the map's orientation shows in the shading)."""
+    import numpy as np
+    up = d[..., 1:2]
+    sky = np.array([0.9, 0.85, 0.8]) + np.clip(up, 0, 1) * np.array([-0.6, -0.35, 0.1])
+    ground = np.array([0.35, 0.3, 0.25]) * (1 + 0.5 * np.clip(up, -1, 0))
+    t = np.clip((up + 0.05) / 0.1, 0, 1)  # a soft horizon
+    img = t * sky + (1 - t) * ground
+    sun = np.array([-0.5, 0.6, -0.6])
+    sun /= np.linalg.norm(sun)
+    return img + 6.0 * np.exp((d @ sun - 1) / 0.03)[..., None] * np.array([1.0, 0.9, 0.7])
+
+
+def equal_area_square_to_sphere(u, v):
+    """pbrt-v4's `EqualAreaSquareToSphere` (Clarberg 2008) on arrays of `u`, `v` in [0, 1]:
+    the square's centre is +z, its corners −z."""
+    import numpy as np
+    uu, vv = 2 * u - 1, 2 * v - 1
+    au, av = np.abs(uu), np.abs(vv)
+    signed = 1 - (au + av)
+    r = 1 - np.abs(signed)
+    phi = np.where(r == 0, 1.0, (av - au) / np.where(r == 0, 1, r) + 1) * np.pi / 4
+    z = np.copysign(1 - r * r, signed)
+    rho = r * np.sqrt(np.maximum(2 - r * r, 0))
+    return np.stack([np.copysign(np.cos(phi), uu) * rho, np.copysign(np.sin(phi), vv) * rho, z],
+                    axis=-1)
+
+
+def write_pbrt_skies(folder, n=256):
+    """`smooth_sky` twice, for benches/mitsuba/pbrt/sky.pbrt and its twin sky.xml:
+    `sky-equal-area.exr` (n × n, pbrt-v4's image infinite light layout, texel (x, y) at
+    uv ((x + ½)/n, (y + ½)/n), row 0 at the top, in the light's frame, which the .pbrt file's
+    `Rotate -90 1 0 0` turns so that its +z is the world's +y) and `sky-lat-long.exr`
+    (2n × n, Mitsuba's `envmap`: u = atan2(x, −z)/2π, v = acos(y)/π, in the world)."""
+    import numpy as np
+    import mitsuba as mi
+
+    mi.set_variant("scalar_rgb")
+    c = (np.arange(n) + 0.5) / n
+    d_light = equal_area_square_to_sphere(c[None, :], c[:, None])
+    # Rotate -90 about x: (x, y, z) of the light's frame is (x, z, −y) in the world.
+    d = np.stack([d_light[..., 0], d_light[..., 2], -d_light[..., 1]], axis=-1)
+    mi.Bitmap(smooth_sky(d).astype(np.float32)).write(os.path.join(folder, "sky-equal-area.exr"))
+    u, v = (np.arange(2 * n) + 0.5) / (2 * n), c
+    theta, phi = v[:, None] * np.pi, u[None, :] * 2 * np.pi
+    d = np.stack([np.sin(theta) * np.sin(phi), np.cos(theta) * np.ones_like(phi),
+                  -np.sin(theta) * np.cos(phi)], axis=-1)
+    mi.Bitmap(smooth_sky(d).astype(np.float32)).write(os.path.join(folder, "sky-lat-long.exr"))
+
+
 def block_means(img, block):
     import numpy as np
     h, w, _ = img.shape
@@ -389,6 +441,11 @@ XML_SCENES = {
 PBRT_TWINS = {
     "pbrt_spheres": (os.path.join(ROOT, "scenes", "pbrt", "spheres.pbrt"),
                      os.path.join(ROOT, "benches", "mitsuba", "pbrt", "spheres.xml"), (128, 96)),
+    # pbrt-v4's image infinite light (an equal-area square map) and a two-sided area light,
+    # against Mitsuba's envmap of the same sky in its lat-long layout and two one-sided
+    # rectangles back to back (`write_pbrt_skies` writes both maps).
+    "pbrt_sky": (os.path.join(ROOT, "benches", "mitsuba", "pbrt", "sky.pbrt"),
+                 os.path.join(ROOT, "benches", "mitsuba", "pbrt", "sky.xml"), (96, 64)),
 }
 
 
@@ -426,6 +483,9 @@ def check_xml(a):
     import numpy as np
     import mitsuba as mi
 
+    pbrt_dir = os.path.join(ROOT, "benches", "mitsuba", "pbrt")
+    if "pbrt_sky" in a.xml and not os.path.exists(os.path.join(pbrt_dir, "sky-equal-area.exr")):
+        write_pbrt_skies(pbrt_dir)
     mi.set_variant(a.variant)
     ok = True
     head = (f"| scene | size | channel means, raycast / Mitsuba | worst {a.block}² block channel "
