@@ -297,7 +297,9 @@
 //! form (the tree of the table's right column) and then checked and compiled as a TOML
 //! file is, so every error is located `FILE:LINE:COL` at the pbrt directive or parameter,
 //! in the included file when it came from one. `scenes/pbrt/spheres.pbrt` and its twin
-//! `scenes/pbrt/spheres.toml` render the same pixels. Everything not in the table — a
+//! `scenes/pbrt/spheres.toml` render the same pixels; `benches/mitsuba/suite.py --xml`
+//! compares it and `benches/mitsuba/pbrt/sky.pbrt` with Mitsuba 3's renders of their XML
+//! twins (BENCHMARKS.md). Everything not in the table — a
 //! directive, a type, a parameter, a value such as a named or blackbody spectrum — is an
 //! error naming it and saying it is unsupported:
 //! ``t.pbrt:4:7: shape "curve" is unsupported (the supported: sphere, …)``.
