@@ -371,8 +371,8 @@ impl Material {
         }
     }
 
-    /// False when the back side (`ω_o` below the shading surface) reflects nothing; for an
-    /// emitter, whether the back side emits too.
+    /// False when the back side (`ω_o` below the shading surface) reflects nothing.
+    /// For an emitter: whether the back side emits too.
     #[inline]
     #[must_use]
     pub const fn two_sided(&self) -> bool {
