@@ -6,6 +6,7 @@ for both renderers: the raycast scene file beside a Mitsuba 3 dictionary here.
     python3 benches/mitsuba/suite.py --check          # the images agree (exit 1 if not)
     python3 benches/mitsuba/suite.py [--spp 64] [--runs 3] [--scenes spheres,bunny_sky]
     python3 benches/mitsuba/suite.py --xml            # Mitsuba XML files read by both
+    python3 benches/mitsuba/suite.py --xml --time     # the same, with both renderers' speed
     python3 benches/mitsuba/suite.py --reference      # writes assets/reference/direct-mitsuba-64x48.exr
 
 `--check` renders every scene with both at a converged sample count (small images, a box
@@ -18,13 +19,11 @@ measures the Cornell box.
 
 `--xml` hands the very same Mitsuba 3 XML file to `mi.load_file` and to `raycast render`
 (`XML_SCENES`: scenes/mitsuba/spheres.xml and benches/mitsuba/xml/*.xml; size, filter and
-camera as the file says, the sample counts of `--spp-raycast` and `--spp-mitsuba`), and a
-pbrt-v4 file to raycast beside its XML twin to Mitsuba (`PBRT_TWINS`), and checks the mean
+camera as the file says, the sample counts of `--spp-raycast` and `--spp-mitsuba`), and
+pbrt-v4 files to raycast beside their XML twins to Mitsuba (`PBRT_TWINS`), and checks the mean
 per channel and every `--block`² block's mean per channel within 2 % (blocks darker than
 1 % of the image's mean in absolute terms). `--xml --time` adds the speed of both on each
-(one table, the comparisons of BENCHMARKS.md):
-
-    python3 benches/mitsuba/suite.py --xml --time [--runs 3]
+(one table, the comparisons of BENCHMARKS.md).
 
 Scenes (what each stresses):
 - `cornell`: scenes/cornell.toml, Mitsuba's `mi.cornell_box()` (quads for the rectangles);
