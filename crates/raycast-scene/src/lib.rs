@@ -95,6 +95,7 @@
 //! | `map` | an equirectangular linear EXR map (relative to the scene file; `y` up, the image centre along `−z`), importance-sampled |
 //! | `scale = 1.0` | multiplies either |
 //! | `transform` | turns a `map`: `{ rotate_deg = [x, y, z] }` or `{ matrix = [16 numbers] }` (as an object's; a rotation, its translation ignored): the map's own direction `d` is seen along `R·d` |
+//! | `layout = "lat_long"` | how a `map`'s texels cover the directions: `"lat_long"` (equirectangular, as above) or `"equal_area"` (pbrt-v4's equal-area octahedral square, Clarberg 2008: a square image, its centre along `+z`, its corners `−z`, the left and right edges towards `−x` and `+x`, the top and bottom rows towards `−y` and `+y`; every texel the same solid angle; `raycast_render::EnvLayout`) |
 //!
 //! ## `[[material]]`
 //! | key | meaning |
@@ -107,6 +108,7 @@
 //! | `texture` | lambert, plastic, rough_plastic: a PNG or JPEG (relative to the scene file; 8- or 16-bit sRGB, decoded to linear) whose texel at the surface uv is the albedo: bilinear between texel centres, repeating beyond `[0, 1]`, `v = 0` the bottom row |
 //! | `checkerboard` | lambert, plastic, rough_plastic: instead of `diffuse` or `texture`: `{ color0 = [0.4, 0.4, 0.4], color1 = [0.2, 0.2, 0.2], scale = 1 }`, `scale` checker periods (pairs of unfiltered square cells) per unit of uv (a multiple of 0.5), `color0` in the cell at uv `(0, 0)` (Mitsuba's `checkerboard` with `to_uv` scaled by `scale`) |
 //! | `radiance` | emissive *(required)*: radiance emitted from the front (normal) side; it reflects nothing |
+//! | `two_sided = false` | emissive: `true` emits `radiance` from the back side too (light sampling and the rays that hit it both see both sides) |
 //! | `ior` | glass *(required)*: index of refraction (> 0) |
 //! | `absorption = [0, 0, 0]` | glass: Beer–Lambert absorption per unit length inside |
 //! | `reflectance` | mirror *(required)*: reflectance, each channel in [0, 1] |
@@ -295,7 +297,9 @@
 //! form (the tree of the table's right column) and then checked and compiled as a TOML
 //! file is, so every error is located `FILE:LINE:COL` at the pbrt directive or parameter,
 //! in the included file when it came from one. `scenes/pbrt/spheres.pbrt` and its twin
-//! `scenes/pbrt/spheres.toml` render the same pixels. Everything not in the table — a
+//! `scenes/pbrt/spheres.toml` render the same pixels; `benches/mitsuba/suite.py --xml`
+//! compares it and `benches/mitsuba/pbrt/sky.pbrt` with Mitsuba 3's renders of their XML
+//! twins (BENCHMARKS.md). Everything not in the table — a
 //! directive, a type, a parameter, a value such as a named or blackbody spectrum — is an
 //! error naming it and saying it is unsupported:
 //! ``t.pbrt:4:7: shape "curve" is unsupported (the supported: sphere, …)``.
@@ -326,11 +330,11 @@
 //! | `"coateddiffuse"`: `reflectance = 0.5`, `roughness = 0` (isotropic), `eta = 1.5`, `albedo = 0` (only); `thickness`, `g`, `maxdepth`, `nsamples` ignored | an approximation: `plastic` (`diffuse`, `ior`) or `rough_plastic` (plus `alpha`), Mitsuba 3's diffuse-under-a-dielectric model, not pbrt's stochastic layers |
 //! | `"interface"` | no surface: its shapes are left out (there are no media to bound) |
 //! | `Texture "name" "spectrum" "imagemap"`: `filename` | the image of a lambert `texture` (PNG or JPEG) |
-//! | `AreaLightSource "diffuse"`: `L = [1, 1, 1]` (rgb), `scale = 1`; `twosided` false only | the shapes after it, in its attribute block, get an `emissive` material of radiance `L·scale` (it reflects nothing, where pbrt's shape also reflects by its material); it emits from the front: a sphere's or cylinder's outside, a disk's `+z`, a triangle's counter-clockwise side (pbrt's rules; `ReverseOrientation` flips a triangle's winding, a quad's edges and a disk's frame; an emitting sphere or cylinder facing inwards is an error); not inside `ObjectBegin` |
+//! | `AreaLightSource "diffuse"`: `L = [1, 1, 1]` (rgb), `scale = 1`, `twosided = false` | the shapes after it, in its attribute block, get an `emissive` material of radiance `L·scale` (it reflects nothing, where pbrt's shape also reflects by its material); it emits from the front: a sphere's or cylinder's outside, a disk's `+z`, a triangle's counter-clockwise side (pbrt's rules; `ReverseOrientation` flips a triangle's winding, a quad's edges and a disk's frame; an emitting sphere or cylinder facing inwards is an error); `twosided` true: `two_sided = true`, both sides emit (and no orientation matters); not inside `ObjectBegin` |
 //! | `LightSource "point"`: `I = [1, 1, 1]`, `scale`, `from` | `kind = "point"`, `intensity = I·scale` at the transformed `from` |
 //! | `LightSource "spot"`: `I`, `scale`, `from`, `to = [0, 0, 1]`, `coneangle = 30`, `conedelta = 5` | `kind = "spot"`, `cone_deg`, `falloff_deg` (pbrt-v4's smoothstep falloff, the same) |
 //! | `LightSource "distant"`: `L`, `scale`, `from`, `to` | `kind = "directional"`, irradiance `L·scale` along `to − from` |
-//! | `LightSource "infinite"`: `L` (constant; an image map is an error) | `[environment] radiance` |
+//! | `LightSource "infinite"`: `L`, `scale`; or `filename` (an EXR equal-area square map, pbrt-v4's `ImageInfiniteLight`), `scale`; `illuminance` and `portal` are errors | `[environment] radiance = L·scale`; or `map`, `layout = "equal_area"`, `scale`, `transform` = the CTM (a rotation: its translation ignored, anything else an error) |
 //! | `ObjectBegin "name"` … `ObjectEnd`, `ObjectInstance "name"` | a `[[group]]` of the shapes in between (each with its transform at definition), an `instance` object placed by the transform at `ObjectInstance` |
 //! | `Include "file"`, `Import "file"` | the file read in place (compressed `.gz` files are an error): an include shares the graphics state; an import (in the world only) starts from a copy of it and leaves it as it was, keeping what it defines (pbrt-v4's rule) |
 //!

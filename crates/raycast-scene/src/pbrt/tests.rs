@@ -106,8 +106,10 @@ fn each_kind_of_mistake_is_located_at_its_directive_or_parameter() {
             "t.pbrt:4:13: light \"goniometric\" is unsupported (the supported: point, spot, distant, infinite)",
         ),
         (
-            format!("{HEAD}LightSource \"infinite\" \"string filename\" \"sky.exr\"\n"),
-            "t.pbrt:4:24: `LightSource \"infinite\"`: an image map (`filename`, pbrt-v4's equal-area square map) is unsupported",
+            format!(
+                "{HEAD}LightSource \"infinite\" \"rgb L\" [1 1 1] \"string filename\" \"sky.exr\"\n"
+            ),
+            "t.pbrt:4:24: `LightSource \"infinite\"`: give `L` or `filename`, not both",
         ),
         (
             format!("{HEAD}Shape \"sphere\" \"float radius\" [ 1\n"),
@@ -124,12 +126,6 @@ fn each_kind_of_mistake_is_located_at_its_directive_or_parameter() {
         (
             format!("{HEAD}Shape \"sphere\" # unterminated\n\"float radius 1\n"),
             "t.pbrt:5:16: line break inside a string (close it with `\"` first)",
-        ),
-        (
-            format!(
-                "{HEAD}AttributeBegin\nAreaLightSource \"diffuse\" \"bool twosided\" true\nShape \"disk\"\nAttributeEnd\n"
-            ),
-            "t.pbrt:5:27: `AreaLightSource \"diffuse\"`: `twosided` true is unsupported (emitters here emit from their front side)",
         ),
         (
             format!("{HEAD}Shape \"bilinearmesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0  1 1 1]\n"),
@@ -431,6 +427,22 @@ fn emitters_face_where_pbrt_says() {
         e.starts_with("t.pbrt:7:1: `Shape \"sphere\"`: an emitting sphere facing inwards"),
         "{e}"
     );
+    // Two-sided: the material says so, and no side needs turning (nor is refused).
+    let both = "AreaLightSource \"diffuse\" \"bool twosided\" true\n";
+    let root = tree(&format!(
+        "{HEAD}AttributeBegin\n{both}ReverseOrientation\n\
+         Shape \"trianglemesh\" \"point3 P\" [0 0 0 1 0 0 0 1 0]\nScale 1 1 -1\nShape \"sphere\"\nAttributeEnd\n"
+    ));
+    let m = item(&root, "material", 0);
+    assert!(matches!(
+        m.get("two_sided").map(|n| &n.value),
+        Some(Value::Bool(true))
+    ));
+    assert_eq!(
+        floats(item(item(&root, "object", 0), "indices", 0)),
+        [0.0, 1.0, 2.0]
+    );
+    assert_eq!(string(item(&root, "object", 1), "shape"), "sphere");
 }
 
 #[test]
@@ -552,10 +564,11 @@ fn inline_meshes_compile_their_mistakes_located_and_emitters_face_their_front() 
         "t.pbrt:4:64: key `object[0].normals`: has 1 entries for 3 positions (one per position)"
     );
     // An emitter facing the camera (pbrt's front: a triangle's counter-clockwise side, a
-    // patch's ∂p/∂u × ∂p/∂v, a disk's +z) lights the image; reversed, it is dark.
-    let lit = |reverse: &str, shape: &str| {
+    // patch's ∂p/∂u × ∂p/∂v, a disk's +z) lights the image; reversed, it is dark, unless
+    // it is `twosided`.
+    let lit_by = |sides: &str, reverse: &str, shape: &str| {
         let text = format!(
-            "{HEAD}AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [1 1 1]\n{reverse}{shape}\nAttributeEnd\n"
+            "{HEAD}AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [1 1 1]{sides}\n{reverse}{shape}\nAttributeEnd\n"
         );
         let s = Scene::parse(&text, "t.pbrt", Path::new(".")).unwrap();
         let settings = raycast_render::RenderSettings {
@@ -567,6 +580,7 @@ fn inline_meshes_compile_their_mistakes_located_and_emitters_face_their_front() 
         let film = raycast_render::render(&s.world, &settings, &|_, _| {}).unwrap();
         film.pixels()[8 * 4 + 4].x
     };
+    let lit = |reverse: &str, shape: &str| lit_by("", reverse, shape);
     for shape in [
         "Shape \"trianglemesh\" \"point3 P\" [-1 -1 0 1 -1 0 -1 1 0 1 1 0] \"integer indices\" [0 1 2 2 1 3]",
         "Shape \"bilinearmesh\" \"point3 P\" [-1 -1 0 1 -1 0 -1 1 0 1 1 0]",
@@ -576,6 +590,15 @@ fn inline_meshes_compile_their_mistakes_located_and_emitters_face_their_front() 
             (lit("", shape), lit("ReverseOrientation\n", shape)),
             (1.0, 0.0),
             "{shape}"
+        );
+        let both = " \"bool twosided\" true";
+        assert_eq!(
+            (
+                lit_by(both, "", shape),
+                lit_by(both, "ReverseOrientation\n", shape)
+            ),
+            (1.0, 1.0),
+            "{shape}, two-sided"
         );
     }
 }
@@ -599,5 +622,73 @@ fn named_coordinate_systems_restore_their_transform() {
     assert_eq!(
         e,
         "t.pbrt:4:19: `CoordSysTransform`: no coordinate system \"there\" is defined"
+    );
+}
+
+/// Writes the `n × n` (or `n × m`) EXR `name` in `dir` whose texel at map coordinates
+/// `uv` (its centre) is `colour(uv)`.
+#[cfg(feature = "exr")]
+fn write_map(
+    dir: &Path,
+    name: &str,
+    (w, h): (u32, u32),
+    colour: impl Fn(glam::Vec2) -> glam::Vec3,
+) {
+    let mut film = raycast_render::Film::new(w, h);
+    for j in 0..h {
+        for i in 0..w {
+            let uv = glam::Vec2::new((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / h as f32);
+            film.set(i, j, colour(uv), raycast_render::AovSample::MISS, 1);
+        }
+    }
+    film.write_exr(&dir.join(name), &[]).unwrap();
+}
+
+/// pbrt-v4's image infinite light is the equal-area square map in the light's frame,
+/// which the CTM places (`Rotate -90 1 0 0`, the usual preface, turns its `+z` to `+y`),
+/// times `scale`: the tree names the map, its layout, scale and transform, and the
+/// compiled environment shows the map's upper half (`z > 0` in its frame) overhead. A map
+/// that is not square is an error at its file name.
+#[cfg(feature = "exr")]
+#[test]
+fn an_image_infinite_light_is_an_equal_area_map_placed_by_the_ctm() {
+    use glam::{Vec3, Vec3A};
+    let dir = scratch("infinite");
+    let (up, down) = (Vec3::new(1.0, 0.5, 0.25), Vec3::splat(0.1));
+    write_map(&dir, "sky.exr", (16, 16), |uv| {
+        if raycast_render::equal_area_square_to_sphere(uv).z > 0.0 {
+            up
+        } else {
+            down
+        }
+    });
+    write_map(&dir, "wide.exr", (8, 4), |_| up);
+    let text = format!(
+        "{HEAD}AttributeBegin\nRotate -90 1 0 0\nLightSource \"infinite\" \"string filename\" \"sky.exr\" \"float scale\" 2\nAttributeEnd\nShape \"sphere\"\n"
+    );
+    let (_, root) = read(&text, "t.pbrt", &dir).unwrap();
+    let env = root.get("environment").unwrap();
+    assert_eq!(string(env, "map"), "sky.exr");
+    assert_eq!(string(env, "layout"), "equal_area");
+    let m = floats(env.get("transform").unwrap().get("matrix").unwrap());
+    // Row-major: the light's +z (third column) is the world's +y.
+    assert!(
+        (m[6] - 1.0).abs() < 1e-12 && m[2].abs() < 1e-12 && m[10].abs() < 1e-12,
+        "{m:?}"
+    );
+    let scene = Scene::parse(&text, "t.pbrt", &dir).unwrap();
+    let sky = scene.world.environment.as_ref().unwrap();
+    for d in [
+        Vec3A::Y,
+        Vec3A::new(0.3, 0.9, -0.2).normalize(),
+        Vec3A::new(-0.5, 0.2, 0.4).normalize(),
+    ] {
+        assert_eq!(sky.radiance(d), 2.0 * up, "{d}");
+        assert_eq!(sky.radiance(-d), 2.0 * down, "{d}");
+    }
+    let wide = text.replace("sky.exr", "wide.exr");
+    assert_eq!(
+        error_in(&wide, &dir),
+        "t.pbrt:6:42: key `environment.map`: wide.exr: an equal-area map must be square, not 8×4"
     );
 }
