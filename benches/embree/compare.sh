@@ -25,6 +25,17 @@ TIGHT_FOV=${TIGHT_FOV:-30}
 PIN=${PIN:-taskset -c 0}
 TABLES=${TABLES:-trace build threads}
 mkdir -p "$D"
+# The machine: its widest vector unit, and what each tracer runs on it. raycast picks its
+# kernels at run time (raycast_core::simd: the eight-lane AVX2 slab test where the CPU has
+# AVX2, SSE otherwise; the leaf test is four-lane SSE); the tinybvh harness is compiled with
+# -mavx2 -mfma (BVH8_CPU: an eight-lane AVX2 node test, a four-lane SSE leaf test); Embree
+# picks the widest ISA its library holds and the CPU has.
+flags=$(grep -m1 '^flags' /proc/cpuinfo || true)
+simd=SSE2
+for isa in avx2:AVX2 avx512f:AVX-512; do if [[ " $flags " == *" ${isa%%:*} "* ]]; then simd=${isa#*:}; fi; done
+echo "machine: $(nproc) cores, widest SIMD $simd; raycast: AVX2 8-lane node test, SSE 4-lane leaf test$([[ $simd == SSE2 ]] && echo ' (no AVX2 here: SSE node test)'); tinybvh: BVH8_CPU, AVX2 8-lane node test, SSE 4-lane leaf test; $(date -u '+%Y-%m-%d %H:%M UTC')"
+echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo
 field() { grep "^$1" | awk '{print $2}'; }
 median() { python3 -c "import statistics,sys; print(f'{statistics.median(map(float, sys.argv[1:])):.3f}')" "$@"; }
 ratio() { python3 -c "print(f'{$1/$2:.2f}')"; }
@@ -115,3 +126,5 @@ for m in "${meshes[@]}"; do
   echo "| $1 | tinybvh build (ms) | $x | $y | $(ratio "$x" "$y")× |"
 done
 fi
+echo
+echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"

@@ -384,6 +384,16 @@ fn trace(a: &TraceArgs) -> anyhow::Result<()> {
         "bytes/tri   {:.1}",
         mesh.accel_memory_bytes() as f64 / tris as f64
     );
+    let hist = mesh.bvh().leaf_histogram();
+    let sizes: Vec<String> = (1..hist.len())
+        .filter(|&n| hist[n] > 0)
+        .map(|n| format!("{n}: {}", hist[n]))
+        .collect();
+    println!(
+        "leaves      {} (by size {})",
+        hist.iter().sum::<usize>(),
+        sizes.join(", ")
+    );
     // A four-wide leaf test costs about as much as a node visit.
     println!(
         "sah cost    {:.3} (node 1, triangle 0.25)",

@@ -37,6 +37,26 @@ fn bunny() -> MeshData {
     file.meshes.swap_remove(0)
 }
 
+/// The leaf histogram counts every primitive once: on the 3.6k bunny the sizes times their
+/// counts sum to the triangle count, and a one-box tree is one leaf of one.
+#[test]
+fn leaf_histogram_counts_every_primitive() {
+    let one = Bvh::build(
+        &[Aabb::new(Vec3A::ZERO, Vec3A::ONE)],
+        &BuildConfig::binned(),
+    );
+    assert_eq!(one.leaf_histogram(), vec![0, 1]);
+    assert!(Bvh::build(&[], &BuildConfig::binned()).leaf_histogram().is_empty());
+    let data = bunny();
+    let tris = data.indices.len();
+    let hist = mesh(data, Accuracy::Robust, BuildConfig::binned())
+        .bvh()
+        .leaf_histogram();
+    assert_eq!(hist[0], 0);
+    assert_eq!(hist.iter().enumerate().map(|(n, c)| n * c).sum::<usize>(), tris);
+    assert!(hist.len() > 2, "{hist:?}");
+}
+
 /// The surface area cost: exact on a one-box tree, and on the 3.6k bunny the binned
 /// builder's tree costs no more than PLOC's `medium` and within 10 % of `very_slow`'s (node
 /// 1, triangle 0.25: a four-wide leaf test costs about a node visit).

@@ -73,6 +73,21 @@ impl Bvh {
         nodes + std::mem::size_of_val(self.slots.as_slice())
     }
 
+    /// How many leaves hold each primitive count: entry `n` is the number of leaves of `n`
+    /// primitives (entry 0 is always 0; the vector ends at the largest leaf).
+    #[must_use]
+    pub fn leaf_histogram(&self) -> Vec<usize> {
+        let mut h = Vec::new();
+        for (_, n) in self.leaves() {
+            let n = n as usize;
+            if h.len() <= n {
+                h.resize(n + 1, 0);
+            }
+            h[n] += 1;
+        }
+        h
+    }
+
     /// Every leaf as `(first_slot, count)`, in no particular order.
     pub(crate) fn leaves(&self) -> Vec<(u32, u32)> {
         fn of<const W: usize>(nodes: &[impl WideNode<W>]) -> Vec<(u32, u32)> {

@@ -260,19 +260,25 @@ const PREFETCH_NODES_MIN_BYTES: usize = 8 << 20;
 const PREFETCH_LEAVES_MIN_BYTES: usize = 16 << 10;
 
 /// The walk's stack: 64 entries in place (enough for any tree of depth 9 or less), more
-/// on the heap. Entries are never initialised before they are pushed.
+/// on the heap. Entries are never initialised before they are pushed. A push onto a full
+/// stack moves its older half to the heap, and a pop from an empty one brings entries back,
+/// so the common pop tests one length and the heap is looked at only when the entries in
+/// place run out.
 struct Stack {
-    items: [MaybeUninit<Entry>; 64],
+    items: [MaybeUninit<Entry>; STACK],
     len: usize,
-    /// Entries pushed while `items` was full: always newer than every entry in it.
+    /// Entries moved out of `items`: always older than every entry in it, oldest first.
     spill: Vec<Entry>,
 }
+
+/// Entries in place in [`Stack`].
+const STACK: usize = 64;
 
 impl Stack {
     #[inline(always)]
     fn new() -> Self {
         Self {
-            items: [const { MaybeUninit::uninit() }; 64],
+            items: [const { MaybeUninit::uninit() }; STACK],
             len: 0,
             spill: Vec::new(),
         }
@@ -280,24 +286,56 @@ impl Stack {
 
     #[inline(always)]
     fn push(&mut self, e: Entry) {
+        if self.len == STACK {
+            self.spill_half();
+        }
+        // `len < STACK` here: the check keeps the write in bounds without a panic path.
         if let Some(slot) = self.items.get_mut(self.len) {
             slot.write(e);
             self.len += 1;
-        } else {
-            self.spill.push(e);
         }
     }
 
     #[inline(always)]
     fn pop(&mut self) -> Option<Entry> {
-        if !self.spill.is_empty() {
-            return self.spill.pop();
-        }
         if self.len == 0 {
+            return self.refill();
+        }
+        self.len -= 1;
+        // SAFETY: every slot below `len` was written by `push` (or `refill`) before `len`
+        // passed it.
+        Some(unsafe { self.items.get_unchecked(self.len).assume_init() })
+    }
+
+    /// Moves the older half of the full stack to the heap.
+    #[cold]
+    #[inline(never)]
+    fn spill_half(&mut self) {
+        const HALF: usize = STACK / 2;
+        // SAFETY: the stack is full, so every slot was written.
+        self.spill
+            .extend(self.items[..HALF].iter().map(|e| unsafe { e.assume_init() }));
+        self.items.copy_within(HALF.., 0);
+        self.len = STACK - HALF;
+    }
+
+    /// Brings the newest heap entries back into the empty stack and pops the newest; `None`
+    /// when the heap is empty too.
+    #[cold]
+    #[inline(never)]
+    fn refill(&mut self) -> Option<Entry> {
+        let back = self.spill.len().min(STACK / 2);
+        let from = self.spill.len() - back;
+        for (slot, &e) in self.items.iter_mut().zip(&self.spill[from..]) {
+            slot.write(e);
+        }
+        self.spill.truncate(from);
+        self.len = back;
+        if back == 0 {
             return None;
         }
         self.len -= 1;
-        // SAFETY: every slot below `len` was written by `push` before `len` passed it.
+        // SAFETY: slots below `back` were just written.
         Some(unsafe { self.items[self.len].assume_init() })
     }
 }
@@ -328,7 +366,12 @@ impl Walk {
         // without it on the 1.2M bunny, +9 % on the 75k bunny's primary rays, whose nodes the
         // cache already holds).
         let prefetch_nodes = size_of_val(nodes) >= PREFETCH_NODES_MIN_BYTES;
-        let prefetch_leaves = size_of_val(nodes) >= PREFETCH_LEAVES_MIN_BYTES;
+        // A mask rather than a flag: one `and` per node instead of a branch.
+        let prefetch_leaves = if size_of_val(nodes) >= PREFETCH_LEAVES_MIN_BYTES {
+            u32::MAX
+        } else {
+            0
+        };
         let mut stack = Stack::new();
         let mut cur: Entry = (0, self.range.min);
         loop {
@@ -344,11 +387,7 @@ impl Walk {
                 // Prefetch every leaf child hit but the first, which is tested at once (and
                 // inner nodes whole in large trees), so their loads overlap, then test the
                 // leaves.
-                let mut bits = if prefetch_leaves {
-                    leaves & leaves.wrapping_sub(1)
-                } else {
-                    0
-                };
+                let mut bits = leaves & leaves.wrapping_sub(1) & prefetch_leaves;
                 while bits != 0 {
                     let k = bits.trailing_zeros() as usize;
                     bits &= bits - 1;
@@ -365,6 +404,11 @@ impl Walk {
                 while leaves != 0 {
                     let k = leaves.trailing_zeros() as usize;
                     leaves &= leaves - 1;
+                    // A leaf entered beyond a hit found in an earlier leaf of this node
+                    // holds nothing closer (as for nodes popped beyond `t_max`).
+                    if ORDERED && t[k] > t_max {
+                        continue;
+                    }
                     if leaves_of.visit(node.child(k), node.count(k), &mut t_max) {
                         return;
                     }
@@ -468,4 +512,36 @@ fn prefetch_ptr(p: *const u8) {
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = p;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The stack pops in last-in first-out order across its spills to the heap and its
+    /// refills, against a `Vec` model, for runs of pushes and pops of every size around
+    /// its capacity.
+    #[test]
+    fn stack_is_lifo_across_spills() {
+        let mut rng = raycast_testkit::Rng::new(3);
+        let (mut stack, mut model) = (Stack::new(), Vec::new());
+        let mut next = 0u32;
+        for _ in 0..2000 {
+            let pushes = (rng.f32() * 3.0 * STACK as f32) as usize;
+            for _ in 0..pushes {
+                stack.push((next, next as f32));
+                model.push((next, next as f32));
+                next += 1;
+            }
+            let pops = (rng.f32() * 3.0 * STACK as f32) as usize;
+            for _ in 0..pops {
+                assert_eq!(stack.pop(), model.pop());
+            }
+        }
+        while let Some(e) = model.pop() {
+            assert_eq!(stack.pop(), Some(e));
+        }
+        assert_eq!(stack.pop(), None);
+        assert!(next > 10 * STACK as u32);
+    }
 }
