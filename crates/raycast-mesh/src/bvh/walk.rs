@@ -289,17 +289,19 @@ impl Stack {
         if self.len == STACK {
             self.spill_half();
         }
-        // `len < STACK` here: the check keeps the write in bounds without a panic path.
-        if let Some(slot) = self.items.get_mut(self.len) {
-            slot.write(e);
-            self.len += 1;
-        }
+        // SAFETY: `len < STACK`: it never exceeds `STACK`, and a full stack was just halved.
+        unsafe { self.items.get_unchecked_mut(self.len) }.write(e);
+        self.len += 1;
     }
 
     #[inline(always)]
     fn pop(&mut self) -> Option<Entry> {
         if self.len == 0 {
-            return self.refill();
+            return if self.spill.is_empty() {
+                None
+            } else {
+                self.refill()
+            };
         }
         self.len -= 1;
         // SAFETY: every slot below `len` was written by `push` (or `refill`) before `len`
@@ -319,8 +321,8 @@ impl Stack {
         self.len = STACK - HALF;
     }
 
-    /// Brings the newest heap entries back into the empty stack and pops the newest; `None`
-    /// when the heap is empty too.
+    /// Brings the newest heap entries back into the empty stack and pops the newest (`None`
+    /// when the heap is empty too).
     #[cold]
     #[inline(never)]
     fn refill(&mut self) -> Option<Entry> {
@@ -404,11 +406,6 @@ impl Walk {
                 while leaves != 0 {
                     let k = leaves.trailing_zeros() as usize;
                     leaves &= leaves - 1;
-                    // A leaf entered beyond a hit found in an earlier leaf of this node
-                    // holds nothing closer (as for nodes popped beyond `t_max`).
-                    if ORDERED && t[k] > t_max {
-                        continue;
-                    }
                     if leaves_of.visit(node.child(k), node.count(k), &mut t_max) {
                         return;
                     }
@@ -419,7 +416,10 @@ impl Walk {
                 if inner != 0 {
                     let k = inner.trailing_zeros() as usize;
                     inner &= inner - 1;
-                    let first = (node.child(k), t[k]);
+                    // An unordered walk never reads entry distances: it carries the range's
+                    // start, so the children's distances need not be kept.
+                    let near = |k: usize| if ORDERED { t[k] } else { self.range.min };
+                    let first = (node.child(k), near(k));
                     if inner == 0 {
                         cur = first;
                         continue;
@@ -428,7 +428,7 @@ impl Walk {
                         while inner != 0 {
                             let k = inner.trailing_zeros() as usize;
                             inner &= inner - 1;
-                            stack.push((node.child(k), t[k]));
+                            stack.push((node.child(k), near(k)));
                         }
                         cur = first;
                         continue;
