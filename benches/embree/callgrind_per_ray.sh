@@ -6,7 +6,8 @@
 # head -c 3200000 full.bin > small.bin). Usage: callgrind_per_ray.sh BINARY RAYS [closest|any]
 # (MESH=path/to.obj for another mesh than the 75k bunny, e.g. scenes/cornell/large-box.obj;
 # TRACER=tinybvh when BINARY is the tinybvh harness; KEEP=DIR keeps the two callgrind outputs
-# as DIR/r1.cg and DIR/r3.cg for callgrind_annotate).
+# as DIR/r1.cg and DIR/r3.cg for callgrind_annotate; ARGS adds options to raycast's command,
+# e.g. ARGS="--accuracy fast").
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 B=$1; R=$2; Q=${3:-closest}; M=${MESH:-assets/bunny75k.obj}
@@ -18,7 +19,7 @@ for rep in 1 3; do
   if [[ ${TRACER:-raycast} == tinybvh ]]; then
     cmd=("$B" "$M" "$R" --query "$Q" --repeats "$rep")
   else
-    cmd=("$B" bench trace "$M" --rays "$R" --query "$Q" --repeats "$rep")
+    cmd=("$B" bench trace "$M" --rays "$R" --query "$Q" --repeats "$rep" ${ARGS:-})
   fi
   valgrind --tool=callgrind --dump-instr=yes --callgrind-out-file="$cg" "${cmd[@]}" >/dev/null 2>"$out"
   grep "Collected" "$out" | awk '{print $4}' | tr -d ,

@@ -46,14 +46,21 @@ fn leaf_histogram_counts_every_primitive() {
         &BuildConfig::binned(),
     );
     assert_eq!(one.leaf_histogram(), vec![0, 1]);
-    assert!(Bvh::build(&[], &BuildConfig::binned()).leaf_histogram().is_empty());
+    assert!(
+        Bvh::build(&[], &BuildConfig::binned())
+            .leaf_histogram()
+            .is_empty()
+    );
     let data = bunny();
     let tris = data.indices.len();
     let hist = mesh(data, Accuracy::Robust, BuildConfig::binned())
         .bvh()
         .leaf_histogram();
     assert_eq!(hist[0], 0);
-    assert_eq!(hist.iter().enumerate().map(|(n, c)| n * c).sum::<usize>(), tris);
+    assert_eq!(
+        hist.iter().enumerate().map(|(n, c)| n * c).sum::<usize>(),
+        tris
+    );
     assert!(hist.len() > 2, "{hist:?}");
 }
 

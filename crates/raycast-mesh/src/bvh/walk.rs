@@ -315,8 +315,11 @@ impl Stack {
     fn spill_half(&mut self) {
         const HALF: usize = STACK / 2;
         // SAFETY: the stack is full, so every slot was written.
-        self.spill
-            .extend(self.items[..HALF].iter().map(|e| unsafe { e.assume_init() }));
+        self.spill.extend(
+            self.items[..HALF]
+                .iter()
+                .map(|e| unsafe { e.assume_init() }),
+        );
         self.items.copy_within(HALF.., 0);
         self.len = STACK - HALF;
     }
