@@ -419,10 +419,7 @@ impl Walk {
                 if inner != 0 {
                     let k = inner.trailing_zeros() as usize;
                     inner &= inner - 1;
-                    // An unordered walk never reads entry distances: it carries the range's
-                    // start, so the children's distances need not be kept.
-                    let near = |k: usize| if ORDERED { t[k] } else { self.range.min };
-                    let first = (node.child(k), near(k));
+                    let first = (node.child(k), t[k]);
                     if inner == 0 {
                         cur = first;
                         continue;
@@ -431,7 +428,7 @@ impl Walk {
                         while inner != 0 {
                             let k = inner.trailing_zeros() as usize;
                             inner &= inner - 1;
-                            stack.push((node.child(k), near(k)));
+                            stack.push((node.child(k), t[k]));
                         }
                         cur = first;
                         continue;
