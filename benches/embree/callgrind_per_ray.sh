@@ -6,7 +6,7 @@
 # head -c 3200000 full.bin > small.bin). Usage: callgrind_per_ray.sh BINARY RAYS [closest|any]
 # (MESH=path/to.obj for another mesh than the 75k bunny, e.g. scenes/cornell/large-box.obj;
 # TRACER=tinybvh when BINARY is the tinybvh harness; KEEP=DIR keeps the two callgrind outputs
-# as DIR/r1.cg and DIR/r3.cg for callgrind_annotate; ARGS adds options to raycast's command,
+# as DIR/r1.cg and DIR/r3.cg for callgrind_diff.py or callgrind_annotate; ARGS adds options to raycast's command,
 # e.g. ARGS="--accuracy fast").
 set -euo pipefail
 cd "$(dirname "$0")/../.."
