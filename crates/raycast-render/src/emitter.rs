@@ -360,6 +360,10 @@ impl EnvLayout {
 /// equator, the corners `−z`), and the position along the diamond of radius `r` is the
 /// angle about `z`, uniform in each quadrant. The map preserves area: every region of the
 /// square covers `4π` times its area of the sphere.
+// Out of line, so that a lat-long map's lookups stay inlined into the path tracer: the
+// layout's second arm inlined made `EnvMap::pdf` and `radiance` calls of their own, 1 %
+// of the sky-lit bunny's instructions (BENCHMARKS.md, "The scene compiler").
+#[inline(never)]
 #[must_use]
 pub fn equal_area_square_to_sphere(p: Vec2) -> Vec3A {
     // To [-1, 1]² and the first quadrant.
@@ -383,6 +387,10 @@ pub fn equal_area_square_to_sphere(p: Vec2) -> Vec3A {
 
 /// The inverse of [`equal_area_square_to_sphere`]: the point of `[0, 1]²` of the unit
 /// direction `d`.
+// Out of line, so that a lat-long map's lookups stay inlined into the path tracer: the
+// layout's second arm inlined made `EnvMap::pdf` and `radiance` calls of their own, 1 %
+// of the sky-lit bunny's instructions (BENCHMARKS.md, "The scene compiler").
+#[inline(never)]
 #[must_use]
 pub fn equal_area_sphere_to_square(d: Vec3A) -> Vec2 {
     let (ax, ay, az) = (d.x.abs(), d.y.abs(), d.z.abs());
