@@ -315,11 +315,8 @@ impl Stack {
     fn spill_half(&mut self) {
         const HALF: usize = STACK / 2;
         // SAFETY: the stack is full, so every slot was written.
-        self.spill.extend(
-            self.items[..HALF]
-                .iter()
-                .map(|e| unsafe { e.assume_init() }),
-        );
+        let read = |e: &MaybeUninit<_>| unsafe { e.assume_init() };
+        self.spill.extend(self.items[..HALF].iter().map(read));
         self.items.copy_within(HALF.., 0);
         self.len = STACK - HALF;
     }
