@@ -316,26 +316,28 @@ fn triangle_sampling_matches_its_density() {
     }
 }
 
-/// An equirectangular map of 12 × 6 texels: a smooth gradient, one texel of `bright` and
-/// one black one (which the sampler's floor still reaches).
-fn env_map(bright: f32) -> Environment {
-    let (w, h) = (12u32, 6u32);
+/// `w × h` texels: a smooth gradient (`step` a texel in x, twice that in y), one texel of
+/// `bright` at `lit` and one black one at `dark` (which the sampler's floor still reaches).
+fn gradient(w: u32, h: u32, step: f32, bright: f32, lit: (u32, u32), dark: (u32, u32)) -> Texture {
     let texels = (0..w * h)
         .map(|i| {
             let (x, y) = (i % w, i / w);
-            if (x, y) == (4, 2) {
+            if (x, y) == lit {
                 Vec3::new(1.0, 0.7, 0.4) * bright
-            } else if (x, y) == (9, 4) {
+            } else if (x, y) == dark {
                 Vec3::ZERO
             } else {
-                Vec3::new(0.2 + 0.1 * x as f32, 0.5, 0.3 + 0.2 * y as f32)
+                Vec3::new(0.2 + step * x as f32, 0.5, 0.3 + 2.0 * step * y as f32)
             }
         })
         .collect();
-    Environment::Map(Box::new(EnvMap::new(
-        Texture::new(w, h, texels).unwrap(),
-        1.5,
-    )))
+    Texture::new(w, h, texels).unwrap()
+}
+
+/// An equirectangular map of 12 × 6 texels ([`gradient`]).
+fn env_map(bright: f32) -> Environment {
+    let texels = gradient(12, 6, 0.1, bright, (4, 2), (9, 4));
+    Environment::Map(Box::new(EnvMap::new(texels, 1.5)))
 }
 
 /// The map coordinates of a direction (the convention of [`crate::emitter`]).
@@ -402,27 +404,10 @@ fn environment_map_sampling_matches_its_density() {
     chi2_check("environment map", &counts, &expected);
 }
 
-/// An equal-area map of 16 × 16 texels: a smooth gradient, one texel of `bright` and one
-/// black one (which the sampler's floor still reaches).
+/// An equal-area map of 16 × 16 texels ([`gradient`]).
 fn equal_area_map(bright: f32) -> Environment {
-    let n = 16u32;
-    let texels = (0..n * n)
-        .map(|i| {
-            let (x, y) = (i % n, i / n);
-            if (x, y) == (5, 3) {
-                Vec3::new(1.0, 0.7, 0.4) * bright
-            } else if (x, y) == (11, 12) {
-                Vec3::ZERO
-            } else {
-                Vec3::new(0.2 + 0.05 * x as f32, 0.5, 0.3 + 0.1 * y as f32)
-            }
-        })
-        .collect();
-    let map = EnvMap::with_layout(
-        Texture::new(n, n, texels).unwrap(),
-        1.5,
-        EnvLayout::EqualArea,
-    );
+    let texels = gradient(16, 16, 0.05, bright, (5, 3), (11, 12));
+    let map = EnvMap::with_layout(texels, 1.5, EnvLayout::EqualArea);
     Environment::Map(Box::new(map.unwrap()))
 }
 
