@@ -40,30 +40,25 @@ impl Group {
     }
 }
 
-/// The groups of the leaf `(first, count)`.
+/// The groups of the leaf `(first, count)`: a counter stepped by four up to the leaf's
+/// end, without the group count's division.
 #[inline(always)]
 pub(crate) fn groups(first: u32, count: u32) -> impl Iterator<Item = Group> {
-    (0..count.div_ceil(4)).map(move |g| Group {
-        first: first + 4 * g,
-        m: (count - 4 * g).min(4),
+    let (mut s, end) = (first, first + count);
+    std::iter::from_fn(move || {
+        (s < end).then(|| {
+            let g = Group {
+                first: s,
+                m: (end - s).min(4),
+            };
+            s += 4;
+            g
+        })
     })
 }
 
 /// Words per triangle: nine coordinates and the index.
 const WORDS: usize = 10;
-
-/// Added to a lane's lower bound: 0 in lanes that hold a triangle, NaN past the group's
-/// size, so those lanes fail `min <= t` whatever they read. Indexed by the group size.
-const LANE_PAD: [[f32; 4]; 5] = {
-    let n = f32::NAN;
-    [
-        [n, n, n, n],
-        [0.0, n, n, n],
-        [0.0, 0.0, n, n],
-        [0.0, 0.0, 0.0, n],
-        [0.0, 0.0, 0.0, 0.0],
-    ]
-};
 
 impl Packed {
     /// Packs triangle `tri(slot)` of every slot with its index `id(slot)`, leaf by leaf. The
@@ -157,16 +152,20 @@ impl Packed {
     /// The group's vertices, axes in the order `perm`: `[k][j]` holds coordinate `perm[j]`
     /// of vertex `k` of every triangle in the group (one bounds check for all nine rows).
     #[inline(always)]
-    fn lanes(&self, g: Group, [x, y, z]: [usize; 3]) -> [V3<Vec4>; 3] {
+    fn lanes(&self, g: Group, perm: [usize; 3]) -> [V3<Vec4>; 3] {
         let m = g.m as usize;
         let rows = &self.f[g.base()..g.base() + 9 * m + 3];
-        let row = |k: usize, a: usize| {
-            let i = (3 * k + a) * m;
-            debug_assert!(k < 3 && a < 3 && i + 4 <= rows.len());
-            // SAFETY: k, a < 3 and 1 <= m <= 4, so i + 4 <= 8m + 4 <= 9m + 3 = rows.len().
+        // Row (k, a) starts at (3k + a)·m: three products a·m and the vertex stride 3m,
+        // so the nine loads need no product of their own.
+        let (stride, at) = (3 * m, perm.map(|a| a * m));
+        let row = |k: usize, j: usize| {
+            let i = k * stride + at[j];
+            debug_assert!(k < 3 && perm[j] < 3 && i + 4 <= rows.len());
+            // SAFETY: k, perm[j] < 3 and 1 <= m <= 4, so i + 4 <= 8m + 4 <= 9m + 3 =
+            // rows.len().
             Vec4::from_slice(unsafe { rows.get_unchecked(i..i + 4) })
         };
-        let v = |k| [row(k, x), row(k, y), row(k, z)];
+        let v = |k| [row(k, 0), row(k, 1), row(k, 2)];
         [v(0), v(1), v(2)]
     }
 
@@ -197,8 +196,9 @@ impl Packed {
     /// lane's `t` and barycentrics.
     #[inline(always)]
     pub fn hits(&self, r: &LeafRay, g: Group, min: f32, max: f32) -> GroupHits {
-        let lo = Vec4::splat(min) + Vec4::from_array(LANE_PAD[g.m as usize]);
-        let hi = Vec4::splat(max);
+        // The lanes past the group's size read the next rows: their answers are masked off.
+        let (lo, hi) = (Vec4::splat(min), Vec4::splat(max));
+        let lanes = (1 << g.m) - 1;
         let (h, redo) = match &r.test {
             LeafTest::MollerTrumbore { o, d } => {
                 let p = self.lanes(g, [0, 1, 2]);
@@ -208,7 +208,6 @@ impl Packed {
                 let x = watertight_edges(sheared, self.lanes(g, r.prepared.perm));
                 let z = Vec4::ZERO;
                 let zero = x.e[0].cmpeq(z) | x.e[1].cmpeq(z) | x.e[2].cmpeq(z);
-                let lanes = (1 << g.m) - 1;
                 let redo = zero.bitmask() & lanes;
                 let inside = watertight_inside(&x);
                 // Most groups a ray reaches have no triangle it passes inside of: skip the
@@ -223,7 +222,7 @@ impl Packed {
             }
         };
         let mut out = GroupHits::from(h);
-        out.mask &= !redo;
+        out.mask &= lanes & !redo;
         if redo != 0 {
             self.redo_exact(r, g, Interval::new(min, max), redo, &mut out);
         }
