@@ -197,11 +197,12 @@ impl Packed {
     #[inline(always)]
     pub fn hits(&self, r: &LeafRay, g: Group, min: f32, max: f32) -> GroupHits {
         // The lanes past the group's size read the next rows: their answers are masked off.
-        let (lo, hi) = (Vec4::splat(min), Vec4::splat(max));
         let lanes = (1 << g.m) - 1;
+        let bounds = || (Vec4::splat(min), Vec4::splat(max));
         let (h, redo) = match &r.test {
             LeafTest::MollerTrumbore { o, d } => {
                 let p = self.lanes(g, [0, 1, 2]);
+                let (lo, hi) = bounds();
                 (moller_trumbore_lanes(*o, *d, p, lo, hi), 0)
             }
             LeafTest::Watertight(sheared) => {
@@ -215,6 +216,7 @@ impl Packed {
                 if redo == 0 && inside.bitmask() & lanes == 0 {
                     return GroupHits::NONE;
                 }
+                let (lo, hi) = bounds();
                 (
                     watertight_finish(sheared, &x, inside, lo, hi, min >= 0.0),
                     redo,
