@@ -76,26 +76,11 @@ impl Bvh {
             return;
         }
         let walk = Walk { ray: *ray, range };
-        // What the walk prefetches is fixed per tree, so it is a constant of the walk's
-        // code rather than state the walk's loop holds (or recomputes) at every node.
-        macro_rules! run {
-            ($w:literal, $nodes:expr) => {
-                match prefetch_level(size_of_val($nodes)) {
-                    PREFETCH_NONE => {
-                        walk.run::<$w, ORDERED, PREFETCH_NONE, S>(simd, $nodes, leaves)
-                    }
-                    PREFETCH_LEAVES => {
-                        walk.run::<$w, ORDERED, PREFETCH_LEAVES, S>(simd, $nodes, leaves)
-                    }
-                    _ => walk.run::<$w, ORDERED, PREFETCH_ALL, S>(simd, $nodes, leaves),
-                }
-            };
-        }
         match &self.nodes {
             Nodes::Empty => {}
-            Nodes::Bvh2(nodes) => run!(2, nodes.as_slice()),
-            Nodes::Wide(nodes) => run!(8, nodes.as_slice()),
-            Nodes::WideQ(nodes) => run!(8, nodes.as_slice()),
+            Nodes::Bvh2(nodes) => walk.run::<2, ORDERED, S>(simd, nodes, leaves),
+            Nodes::Wide(nodes) => walk.run::<8, ORDERED, S>(simd, nodes, leaves),
+            Nodes::WideQ(nodes) => walk.run::<8, ORDERED, S>(simd, nodes, leaves),
         }
     }
 
@@ -274,25 +259,6 @@ const PREFETCH_NODES_MIN_BYTES: usize = 8 << 20;
 /// triangles at most, whose leaves stay in L1 between rays) skip the leaf prefetches too.
 const PREFETCH_LEAVES_MIN_BYTES: usize = 16 << 10;
 
-/// What a walk prefetches ([`prefetch_level`]): nothing, ...
-const PREFETCH_NONE: u8 = 0;
-/// ... every leaf child hit but the first, ...
-const PREFETCH_LEAVES: u8 = 1;
-/// ... and the inner children hit too.
-const PREFETCH_ALL: u8 = 2;
-
-/// The prefetches of a walk through a node array of `bytes` bytes.
-#[inline(always)]
-fn prefetch_level(bytes: usize) -> u8 {
-    if bytes >= PREFETCH_NODES_MIN_BYTES {
-        PREFETCH_ALL
-    } else if bytes >= PREFETCH_LEAVES_MIN_BYTES {
-        PREFETCH_LEAVES
-    } else {
-        PREFETCH_NONE
-    }
-}
-
 /// The walk's stack: 64 entries in place (enough for any tree of depth 9 or less), more
 /// on the heap. Entries are never initialised before they are pushed. A push onto a full
 /// stack moves its older half to the heap, and a pop from an empty one brings entries back,
@@ -393,7 +359,7 @@ impl Walk {
     /// leaf child hit (and, in large trees, every inner child hit) has been prefetched (so
     /// their loads overlap). `simd` picks the slab kernel (see [`WideNode::intersect`]).
     #[inline(always)]
-    fn run<const W: usize, const ORDERED: bool, const PREFETCH: u8, S: Simd>(
+    fn run<const W: usize, const ORDERED: bool, S: Simd>(
         &self,
         simd: S,
         nodes: &[impl WideNode<W>],
@@ -404,11 +370,12 @@ impl Walk {
         // (docs/benchmarks-history.md, "Every change, with what it gained": −21 % throughput
         // without it on the 1.2M bunny, +9 % on the 75k bunny's primary rays, whose nodes the
         // cache already holds).
-        let prefetch_nodes = PREFETCH == PREFETCH_ALL;
-        let prefetch_leaves = if PREFETCH == PREFETCH_NONE {
-            0
-        } else {
+        let prefetch_nodes = size_of_val(nodes) >= PREFETCH_NODES_MIN_BYTES;
+        // A mask rather than a flag: one `and` per node instead of a branch.
+        let prefetch_leaves = if size_of_val(nodes) >= PREFETCH_LEAVES_MIN_BYTES {
             u32::MAX
+        } else {
+            0
         };
         let mut stack = Stack::new();
         let mut cur: Entry = (0, self.range.min);
