@@ -71,8 +71,12 @@ impl Mesh {
     /// Validates `data` (see [`MeshData::validate`]) and builds the BVH.
     pub fn new(data: MeshData, options: MeshOptions) -> Result<Self, MeshError> {
         data.validate("<memory>")?;
-        let box_of = |i| Aabb::from_points(tri_ahead(&data, i));
-        let bvh = Bvh::build_with(data.indices.len(), box_of, &options.build);
+        let bvh = if options.build.pre_split {
+            Bvh::build_pre_split(data.indices.len(), |i| tri_ahead(&data, i), &options.build)
+        } else {
+            let box_of = |i| Aabb::from_points(tri_ahead(&data, i));
+            Bvh::build_with(data.indices.len(), box_of, &options.build)
+        };
         let packed = pack(&data, &bvh);
         Ok(Self {
             data,
@@ -125,9 +129,19 @@ impl Mesh {
     }
 
     /// Moves the vertices (same count, finite) and refits the BVH without rebuilding it.
+    /// A mesh whose BVH split some triangle ([`BuildConfig::pre_split`]) refuses
+    /// ([`MeshError::Refit`]): its pieces' boxes would have to be cut again, which is a
+    /// rebuild (`Mesh::new`).
     pub fn refit(&mut self, positions: Vec<Vec3A>) -> Result<(), MeshError> {
         let file = "<refit>".to_owned();
         let name = self.data.name.clone();
+        if self.bvh.is_pre_split() {
+            let source = crate::RefitError::PreSplit {
+                primitives: self.bvh.len(),
+                references: self.bvh.references(),
+            };
+            return Err(MeshError::Refit { file, name, source });
+        }
         if positions.len() != self.data.positions.len() {
             let (got, expected) = (positions.len(), self.data.positions.len());
             return Err(MeshError::AttributeLength {
@@ -294,7 +308,9 @@ impl Mesh {
                 .total_cmp(&b.hit.t)
                 .then(a.hit.prim.cmp(&b.hit.prim))
         });
-        // A ray through a shared edge or vertex hits every triangle there at the same t.
+        // A ray through a shared edge or vertex hits every triangle there at the same t. The
+        // same rule keeps one hit of a triangle in several leaves (a pre-split tree): each
+        // leaf's test of it gives the same t, bit for bit, and the same side.
         out.dedup_by(|b, a| a.hit.t == b.hit.t && a.entering == b.entering);
     }
 }

@@ -69,6 +69,7 @@ impl<T> TopLevel<T> {
             max_leaf_size: 1,
         }),
         layout: Layout::Wide,
+        pre_split: false,
     };
 
     /// The items, in their numbering.

@@ -110,14 +110,24 @@ pub struct PlocOptions {
 }
 
 /// Build parameters: the builder with its options and the storage layout, with named
-/// presets: `binned` and `binned_fast` (our binned SAH builder) and, from `fastest` to
-/// `very_slow`, obvhs's PLOC presets.
+/// presets: `binned`, `binned_fast` and `high_quality` (our binned SAH builder) and, from
+/// `fastest` to `very_slow`, obvhs's PLOC presets.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BuildConfig {
     /// The algorithm and its options.
     pub builder: Builder,
     /// Storage for traversal.
     pub layout: Layout,
+    /// Pre-split large triangles before the build (triangle meshes only: a tree built by
+    /// [`super::Bvh::build`] over boxes ignores it). Each triangle whose box is large
+    /// against the mesh's average gets several tight boxes, cut by obvhs's
+    /// `splits::split_aabbs_preset` (Embree's triangle splitter, `kernels/builders/splitter.h`;
+    /// pre-splitting as in Ernst and Greiner 2007, "Early Split Clipping for Bounding Volume
+    /// Hierarchies"), padded outward by the clip's rounding bound and
+    /// kept inside the triangle's own box, so a triangle can sit in several leaves. Every
+    /// query reports such a triangle once; a pre-split tree refuses a refit
+    /// ([`super::RefitError::PreSplit`]), since its boxes come from the triangles.
+    pub pre_split: bool,
 }
 
 /// How PLOC's binary tree becomes the eight-wide one.
@@ -137,9 +147,10 @@ pub enum WideConversion {
 
 impl BuildConfig {
     /// Preset names: `binned` (the default), then the PLOC presets, fastest build first.
-    pub const NAMES: [&'static str; 8] = [
+    pub const NAMES: [&'static str; 9] = [
         "binned",
         "binned_fast",
+        "high_quality",
         "fastest",
         "very_fast",
         "fast",
@@ -158,6 +169,16 @@ impl BuildConfig {
                 max_leaf_size: 8,
             }),
             layout: Layout::Wide,
+            pre_split: false,
+        }
+    }
+
+    /// [`BuildConfig::binned`] over pre-split triangles ([`BuildConfig::pre_split`]).
+    #[must_use]
+    pub const fn high_quality() -> Self {
+        Self {
+            pre_split: true,
+            ..Self::binned()
         }
     }
 
@@ -171,6 +192,7 @@ impl BuildConfig {
                 max_leaf_size: 8,
             }),
             layout: Layout::Wide,
+            pre_split: false,
         }
     }
 
@@ -229,6 +251,7 @@ impl BuildConfig {
                 wide: WideConversion::Greedy,
             }),
             layout: Layout::Wide,
+            pre_split: false,
         }
     }
 
@@ -238,6 +261,7 @@ impl BuildConfig {
         Some(match name {
             "binned" => Self::binned(),
             "binned_fast" => Self::binned_fast(),
+            "high_quality" => Self::high_quality(),
             "fastest" => Self::fastest(),
             "very_fast" => Self::very_fast(),
             "fast" => Self::fast(),

@@ -35,6 +35,7 @@ mod convert;
 pub(crate) mod node;
 mod qnode;
 mod query;
+mod split;
 mod stats;
 mod walk;
 
@@ -53,14 +54,28 @@ pub use config::{
 pub(crate) use node::SlabRay;
 pub(crate) use walk::{Leaves, fn_leaves, prefetch};
 
-/// A refit was given another number of boxes than the tree was built over.
+/// A refit that cannot keep the tree's boxes exact.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("BVH refit with {got} boxes, but the tree holds {expected} primitives")]
-pub struct RefitError {
-    /// Primitives in the tree.
-    pub expected: usize,
-    /// Boxes given.
-    pub got: usize,
+pub enum RefitError {
+    /// Another number of boxes than the tree was built over.
+    #[error("BVH refit with {got} boxes, but the tree holds {expected} primitives")]
+    Count {
+        /// Primitives in the tree.
+        expected: usize,
+        /// Boxes given.
+        got: usize,
+    },
+    /// The tree was built over pre-split triangles ([`BuildConfig::pre_split`]): its leaf
+    /// boxes are pieces of the triangles, which the primitives' boxes cannot give; rebuild.
+    #[error(
+        "BVH refit of a tree over pre-split triangles (its {references} leaf references hold {primitives} primitives): rebuild it"
+    )]
+    PreSplit {
+        /// Primitives in the tree.
+        primitives: usize,
+        /// Leaf references (more than primitives).
+        references: usize,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -101,8 +116,12 @@ pub struct Bvh {
     /// the CPU has AVX2, or `None` for the portable kernels (always for a lone leaf, whose
     /// walk tests no node).
     simd: Option<Avx2>,
-    /// Leaf slot → the caller's primitive index.
+    /// Leaf slot → the caller's primitive index. A pre-split tree
+    /// ([`BuildConfig::pre_split`]) has more slots than primitives, a primitive in several
+    /// leaves.
     slots: Vec<u32>,
+    /// Number of primitives (`slots.len()` unless pre-split).
+    prims: usize,
 }
 
 impl fmt::Debug for Bvh {
@@ -110,7 +129,8 @@ impl fmt::Debug for Bvh {
         f.debug_struct("Bvh")
             .field("layout", &self.layout())
             .field("nodes", &self.node_count())
-            .field("primitives", &self.slots.len())
+            .field("primitives", &self.prims)
+            .field("references", &self.slots.len())
             .finish()
     }
 }
@@ -253,6 +273,7 @@ impl Bvh {
             lone_leaf: None,
             flat: false,
             simd: Avx2::detect(),
+            prims: slots.len(),
             slots,
         }
     }
@@ -274,10 +295,17 @@ impl Bvh {
 
     /// Recomputes every box from the primitives' new boxes (`boxes[i]` for primitive `i`,
     /// the same count as at build time) without changing the tree: for animation.
+    /// A pre-split tree refuses ([`RefitError::PreSplit`]).
     pub fn refit(&mut self, boxes: &[Aabb]) -> Result<(), RefitError> {
-        if boxes.len() != self.slots.len() {
-            return Err(RefitError {
-                expected: self.slots.len(),
+        if self.is_pre_split() {
+            return Err(RefitError::PreSplit {
+                primitives: self.prims,
+                references: self.slots.len(),
+            });
+        }
+        if boxes.len() != self.prims {
+            return Err(RefitError::Count {
+                expected: self.prims,
                 got: boxes.len(),
             });
         }
@@ -383,14 +411,30 @@ impl Bvh {
     #[inline]
     #[must_use]
     pub fn len(&self) -> usize {
+        self.prims
+    }
+
+    /// Number of leaf references: [`Bvh::len`], or more for a pre-split tree (a primitive
+    /// in several leaves).
+    #[inline]
+    #[must_use]
+    pub fn references(&self) -> usize {
         self.slots.len()
+    }
+
+    /// True when some primitive sits in more than one leaf ([`BuildConfig::pre_split`]
+    /// split at least one triangle).
+    #[inline]
+    #[must_use]
+    pub fn is_pre_split(&self) -> bool {
+        self.slots.len() > self.prims
     }
 
     /// True for a tree over no primitives.
     #[inline]
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.slots.is_empty()
+        self.prims == 0
     }
 
     /// The box of everything in the tree.

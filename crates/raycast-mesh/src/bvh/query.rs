@@ -10,7 +10,21 @@ use super::{Bvh, Nodes};
 impl Bvh {
     /// Calls `f(i)` for every primitive in a leaf whose box overlaps `query`: a superset of
     /// the primitives whose own boxes overlap (the tree does not store those); test them.
-    pub fn query_box(&self, query: &Aabb, mut f: impl FnMut(u32)) {
+    /// Each primitive once, also when it sits in several leaves (a pre-split tree: the
+    /// primitives are then collected and called in increasing order).
+    pub fn query_box(&self, query: &Aabb, f: impl FnMut(u32)) {
+        if self.is_pre_split() {
+            let mut found = Vec::new();
+            self.query_slots(query, |i| found.push(i));
+            found.sort_unstable();
+            found.dedup();
+            return found.into_iter().for_each(f);
+        }
+        self.query_slots(query, f);
+    }
+
+    /// Calls `f(i)` for the primitive of every slot in a leaf whose box overlaps `query`.
+    fn query_slots(&self, query: &Aabb, mut f: impl FnMut(u32)) {
         let slots = &self.slots;
         let mut visit =
             |first: u32, count: u32| (first..first + count).for_each(|s| f(slots[s as usize]));

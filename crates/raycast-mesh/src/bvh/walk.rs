@@ -157,7 +157,8 @@ impl Bvh {
     }
 
     /// Every hit along the ray, sorted by `t` (then primitive): `test(i, range, out)`
-    /// appends primitive `i`'s hits in `range` to `out`.
+    /// appends primitive `i`'s hits in `range` to `out`. A primitive in several leaves (a
+    /// pre-split tree) is tested once per leaf and its identical hits kept once.
     pub fn all_hits(
         &self,
         ray: &Ray,
@@ -179,6 +180,11 @@ impl Bvh {
             }),
         );
         out[start..].sort_by(|a, b| a.t.total_cmp(&b.t).then(a.prim.cmp(&b.prim)));
+        if self.is_pre_split() {
+            let mut hits = out.split_off(start);
+            hits.dedup();
+            out.append(&mut hits);
+        }
     }
 }
 
