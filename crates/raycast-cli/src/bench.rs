@@ -84,7 +84,8 @@ struct TraceArgs {
     /// Closest hit or any hit.
     #[arg(long, value_enum, default_value = "closest")]
     query: Query,
-    /// Build preset: binned, binned_fast, fastest, very_fast, fast, medium, slow, very_slow.
+    /// Build preset: binned, binned_fast, high_quality (binned over pre-split triangles),
+    /// fastest, very_fast, fast, medium, slow, very_slow.
     #[arg(long, default_value = "binned")]
     preset: String,
     /// Tree layout: bvh2, wide or wide-compact.
@@ -380,6 +381,11 @@ fn trace(a: &TraceArgs) -> anyhow::Result<()> {
     } else {
         println!("mean t      -");
     }
+    println!(
+        "references  {} ({:.3} a triangle)",
+        mesh.bvh().references(),
+        mesh.bvh().references() as f64 / tris as f64
+    );
     println!(
         "bytes/tri   {:.1}",
         mesh.accel_memory_bytes() as f64 / tris as f64

@@ -222,16 +222,6 @@ pub enum MeshError {
         /// The file.
         file: String,
     },
-    /// A refit the mesh's BVH refuses (its tree was built over pre-split triangles).
-    #[error("{file}: mesh `{name}`: {source}")]
-    Refit {
-        /// `<refit>`.
-        file: String,
-        /// Mesh name.
-        name: String,
-        /// Why the tree refuses.
-        source: crate::RefitError,
-    },
     /// The format is known but its loader was compiled out.
     #[error("{file}: loading this format needs raycast-mesh's `{feature}` feature")]
     FeatureDisabled {

@@ -71,12 +71,7 @@ impl Mesh {
     /// Validates `data` (see [`MeshData::validate`]) and builds the BVH.
     pub fn new(data: MeshData, options: MeshOptions) -> Result<Self, MeshError> {
         data.validate("<memory>")?;
-        let bvh = if options.build.pre_split {
-            Bvh::build_pre_split(data.indices.len(), |i| tri_ahead(&data, i), &options.build)
-        } else {
-            let box_of = |i| Aabb::from_points(tri_ahead(&data, i));
-            Bvh::build_with(data.indices.len(), box_of, &options.build)
-        };
+        let bvh = build_bvh(&data, &options.build);
         let packed = pack(&data, &bvh);
         Ok(Self {
             data,
@@ -129,19 +124,13 @@ impl Mesh {
     }
 
     /// Moves the vertices (same count, finite) and refits the BVH without rebuilding it.
-    /// A mesh whose BVH split some triangle ([`BuildConfig::pre_split`]) refuses
-    /// ([`MeshError::Refit`]): its pieces' boxes would have to be cut again, which is a
-    /// rebuild (`Mesh::new`).
+    /// A mesh built with [`BuildConfig::pre_split`] recomputes its splits instead, which is
+    /// a build of the tree over the moved triangles (the pieces' boxes are cuts of the
+    /// triangles, which their new boxes alone cannot give; [`Bvh::refit`] refuses such a
+    /// tree).
     pub fn refit(&mut self, positions: Vec<Vec3A>) -> Result<(), MeshError> {
         let file = "<refit>".to_owned();
         let name = self.data.name.clone();
-        if self.bvh.is_pre_split() {
-            let source = crate::RefitError::PreSplit {
-                primitives: self.bvh.len(),
-                references: self.bvh.references(),
-            };
-            return Err(MeshError::Refit { file, name, source });
-        }
         if positions.len() != self.data.positions.len() {
             let (got, expected) = (positions.len(), self.data.positions.len());
             return Err(MeshError::AttributeLength {
@@ -162,9 +151,13 @@ impl Mesh {
         }
         self.data.positions = positions;
         let data = &self.data;
-        self.bvh
-            .refit(&boxes_of(data))
-            .expect("same triangle count as at build time");
+        if self.options.build.pre_split {
+            self.bvh = build_bvh(data, &self.options.build);
+        } else {
+            self.bvh
+                .refit(&boxes_of(data))
+                .expect("same triangle count as at build time");
+        }
         self.packed = pack(data, &self.bvh);
         Ok(())
     }
@@ -373,6 +366,16 @@ impl Leaves for Any<'_> {
             }
         }
         false
+    }
+}
+
+/// The tree over the triangles of `data` (validated).
+fn build_bvh(data: &MeshData, build: &BuildConfig) -> Bvh {
+    let n = data.indices.len();
+    if build.pre_split {
+        Bvh::build_pre_split(n, |i| tri_ahead(data, i), build)
+    } else {
+        Bvh::build_with(n, |i| Aabb::from_points(tri_ahead(data, i)), build)
     }
 }
 

@@ -6,7 +6,7 @@
 
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{Accuracy, Interval, Ray};
-use raycast_mesh::{Mesh, MeshData, MeshOptions, Triangle};
+use raycast_mesh::{BuildConfig, Mesh, MeshData, MeshOptions, Triangle};
 use raycast_testkit::oracle::{self, ray_f64};
 use raycast_testkit::strategy::{arb_mesh, arb_triangle, samples};
 use raycast_testkit::{Check, Config, Conformance, MeshParams, Waiver, check_conformance};
@@ -109,21 +109,14 @@ fn aspect(t: &[Vec3A; 3]) -> f64 {
     longest * longest / (b - a).cross(c - a).length()
 }
 
-fn mesh(params: &MeshParams, accuracy: Accuracy) -> Mesh {
+fn mesh(params: &MeshParams, accuracy: Accuracy, build: BuildConfig) -> Mesh {
     let data = MeshData {
         name: "conformance".into(),
         positions: params.positions.clone(),
         indices: params.indices.clone(),
         ..MeshData::default()
     };
-    Mesh::new(
-        data,
-        MeshOptions {
-            accuracy,
-            ..MeshOptions::default()
-        },
-    )
-    .unwrap()
+    Mesh::new(data, MeshOptions { accuracy, build }).unwrap()
 }
 
 /// The least share of a check's cases that must hit: a check that sees no hits proves
@@ -233,11 +226,21 @@ fn closed_and_open_meshes() {
     let meshes = samples(&arb_mesh(128), 6, 3);
     assert!(meshes.iter().any(|m| m.closed) && meshes.iter().any(|m| !m.closed));
     for (i, params) in meshes.into_iter().enumerate() {
-        for a in PRESETS {
+        // Each accuracy with the default tree, and the watertight test over pre-split
+        // triangles (the `high_quality` preset).
+        let builds = PRESETS
+            .map(|a| (a, BuildConfig::default()))
+            .into_iter()
+            .chain([(Accuracy::Robust, BuildConfig::high_quality())]);
+        for (a, build) in builds {
             let spec = MeshSpec {
-                shape: mesh(&params, a),
+                shape: mesh(&params, a, build),
                 params: params.clone(),
             };
+            if build.pre_split && !spec.shape.bvh().is_pre_split() {
+                // Nothing split: the same tree as the default's, checked already.
+                continue;
+            }
             assert_eq!(
                 raycast_core::Intersect::is_closed(&spec.shape),
                 params.closed
@@ -254,9 +257,10 @@ fn closed_and_open_meshes() {
                 &spec,
                 &config,
                 &format!(
-                    "mesh {i} ({} triangles, closed: {})",
+                    "mesh {i} ({} triangles, closed: {}, {} leaf references)",
                     params.indices.len(),
-                    params.closed
+                    params.closed,
+                    spec.shape.bvh().references()
                 ),
                 MIN_HIT_SHARE,
                 true,

@@ -1,13 +1,14 @@
 //! Pre-split trees (`BuildConfig::high_quality`): a triangle in several leaves changes no
 //! answer. Closest hits (t, triangle, uv), any hits, crossings, inside tests, the generic
 //! all-hits and box queries agree with the unsplit tree, each triangle reported once; a
-//! refit is refused; the watertight test lets no ray through a split tube.
+//! tree refit is refused and a mesh refit recomputes the splits; the watertight test lets
+//! no ray through a split tube.
 use std::path::Path;
 
 use glam::Vec3A;
 use raycast_core::{Accuracy, Crossings, Hit, Intersect, Interval, Ray};
 use raycast_mesh::{
-    BuildConfig, Layout, Mesh, MeshData, MeshError, MeshOptions, PreparedRay, RefitError,
+    BuildConfig, Layout, Mesh, MeshData, MeshOptions, PreparedRay, RefitError,
     intersect_watertight, subdivide,
 };
 use raycast_testkit::Rng;
@@ -193,30 +194,58 @@ fn split_needles_answer_as_unsplit() {
     }
 }
 
+/// `Bvh::refit` refuses a pre-split tree; `Mesh::refit` of a pre-split mesh recomputes
+/// the splits, and answers as a mesh built over the moved vertices.
 #[test]
-fn pre_split_meshes_refuse_refits() {
+fn pre_split_refits_recompute_the_splits() {
     let data = needles(8);
     let mut split = mesh(&data, BuildConfig::high_quality());
-    let moved: Vec<Vec3A> = data.positions.iter().map(|p| *p + Vec3A::X).collect();
-    match split.refit(moved.clone()) {
-        Err(MeshError::Refit {
-            source:
-                RefitError::PreSplit {
-                    primitives,
-                    references,
-                },
-            ..
-        }) => {
-            assert_eq!(primitives, data.indices.len());
-            assert!(references > primitives);
-        }
-        other => panic!("refit of a pre-split mesh gave {other:?}"),
-    }
-    // Refused before anything moved; an unsplit mesh of the same data refits.
-    let ray = Ray::new(Vec3A::new(1.5, -1.5, 5.0), -Vec3A::Z);
-    assert!(split.intersect(&ray, Interval::POSITIVE).is_some());
-    let mut plain = mesh(&data, BuildConfig::binned());
-    plain.refit(moved).unwrap();
+    let mut tree = split.bvh().clone();
+    let boxes: Vec<_> = (0..data.indices.len())
+        .map(|i| {
+            raycast_core::Aabb::from_points(data.indices[i].map(|v| data.positions[v as usize]))
+        })
+        .collect();
+    assert_eq!(
+        tree.refit(&boxes),
+        Err(RefitError::PreSplit {
+            primitives: data.indices.len(),
+            references: split.bvh().references()
+        })
+    );
+    // Stretched along x: other triangles are long against the average, other cuts.
+    let moved: Vec<Vec3A> = data
+        .positions
+        .iter()
+        .map(|p| *p * Vec3A::new(3.0, 1.0, 0.5) + Vec3A::X)
+        .collect();
+    split.refit(moved.clone()).unwrap();
+    let fresh = MeshData {
+        positions: moved,
+        ..data.clone()
+    };
+    let rebuilt = mesh(&fresh, BuildConfig::high_quality());
+    let plain = mesh(&fresh, BuildConfig::binned());
+    assert!(split.bvh().is_pre_split());
+    assert_eq!(split.bvh().references(), rebuilt.bvh().references());
+    // Rays at random points along the moved tube and at the moved tetrahedron.
+    let mut rng = Rng::new(8);
+    let rays: Vec<Ray> = (0..1000)
+        .map(|k| {
+            let p = if k % 2 == 0 {
+                Vec3A::splat(rng.range(-1.9, 1.9)) * Vec3A::new(3.0, 1.0, 0.5) + Vec3A::X
+            } else {
+                Vec3A::new(5.5, -1.3, 0.1)
+            } + 0.03 * rng.dir_f32();
+            let o = p + 5.0 * rng.dir_f32();
+            Ray::new(o, p - o)
+        })
+        .collect();
+    let hits = agree(&plain, &split, &rays);
+    assert!(
+        hits > 200,
+        "only {hits} hits: the comparison would prove little"
+    );
 }
 
 /// Rays from inside the split tube at its vertices, at points on its long edges and at

@@ -125,8 +125,9 @@ pub struct BuildConfig {
     /// pre-splitting as in Ernst and Greiner 2007, "Early Split Clipping for Bounding Volume
     /// Hierarchies"), padded outward by the clip's rounding bound and
     /// kept inside the triangle's own box, so a triangle can sit in several leaves. Every
-    /// query reports such a triangle once; a pre-split tree refuses a refit
-    /// ([`super::RefitError::PreSplit`]), since its boxes come from the triangles.
+    /// query reports such a triangle once. A pre-split tree refuses [`super::Bvh::refit`]
+    /// ([`super::RefitError::PreSplit`]), since its boxes come from the triangles, not from
+    /// their boxes; `Mesh::refit` of such a mesh recomputes the splits (a build).
     pub pre_split: bool,
 }
 

@@ -26,6 +26,10 @@
 //! (Embree's occlusion walk does the same). Primitive ids are always mapped back to the
 //! caller's order before a closure sees them.
 //!
+//! A mesh built with [`BuildConfig::pre_split`] (the `high_quality` preset) hands the
+//! builder several tight boxes for each large triangle (`split.rs`), so the leaf slots
+//! repeat a triangle; the walks that enumerate every hit keep it once.
+//!
 //! Primitive boxes may be empty, NaN, infinite or `f32::MAX` wide: the builders see them
 //! clamped to `±1e15` (so Morton codes and surface areas stay finite) and a refit restores
 //! the true boxes.
