@@ -317,8 +317,10 @@ impl BuildConfig {
 }
 
 impl Default for BuildConfig {
-    /// [`BuildConfig::binned`]: the fastest build, and its trees traverse fastest too
-    /// (BENCHMARKS.md).
+    /// [`BuildConfig::binned`]: the fastest build, and its trees traverse fastest too,
+    /// except on meshes of long thin triangles, where [`BuildConfig::high_quality`]'s
+    /// traverse 27–29 % cheaper for a build a third dearer; on uniform triangles that
+    /// preset splits none and builds the same tree 5–10 % slower (BENCHMARKS.md).
     fn default() -> Self {
         Self::binned()
     }
