@@ -6,7 +6,7 @@
 
 use glam::{DVec3, Vec2, Vec3A};
 use raycast_core::{Accuracy, Interval, Ray};
-use raycast_mesh::{BuildConfig, Mesh, MeshData, MeshOptions, Triangle};
+use raycast_mesh::{Mesh, MeshData, MeshOptions, Triangle};
 use raycast_testkit::oracle::{self, ray_f64};
 use raycast_testkit::strategy::{arb_mesh, arb_triangle, samples};
 use raycast_testkit::{Check, Config, Conformance, MeshParams, Waiver, check_conformance};
@@ -109,14 +109,21 @@ fn aspect(t: &[Vec3A; 3]) -> f64 {
     longest * longest / (b - a).cross(c - a).length()
 }
 
-fn mesh(params: &MeshParams, accuracy: Accuracy, build: BuildConfig) -> Mesh {
+fn mesh(params: &MeshParams, accuracy: Accuracy) -> Mesh {
     let data = MeshData {
         name: "conformance".into(),
         positions: params.positions.clone(),
         indices: params.indices.clone(),
         ..MeshData::default()
     };
-    Mesh::new(data, MeshOptions { accuracy, build }).unwrap()
+    Mesh::new(
+        data,
+        MeshOptions {
+            accuracy,
+            ..MeshOptions::default()
+        },
+    )
+    .unwrap()
 }
 
 /// The least share of a check's cases that must hit: a check that sees no hits proves
@@ -226,21 +233,11 @@ fn closed_and_open_meshes() {
     let meshes = samples(&arb_mesh(128), 6, 3);
     assert!(meshes.iter().any(|m| m.closed) && meshes.iter().any(|m| !m.closed));
     for (i, params) in meshes.into_iter().enumerate() {
-        // Each accuracy with the default tree, and the watertight test over pre-split
-        // triangles (the `high_quality` preset).
-        let builds = PRESETS
-            .map(|a| (a, BuildConfig::default()))
-            .into_iter()
-            .chain([(Accuracy::Robust, BuildConfig::high_quality())]);
-        for (a, build) in builds {
+        for a in PRESETS {
             let spec = MeshSpec {
-                shape: mesh(&params, a, build),
+                shape: mesh(&params, a),
                 params: params.clone(),
             };
-            if build.pre_split && !spec.shape.bvh().is_pre_split() {
-                // Nothing split: the same tree as the default's, checked already.
-                continue;
-            }
             assert_eq!(
                 raycast_core::Intersect::is_closed(&spec.shape),
                 params.closed
@@ -257,10 +254,9 @@ fn closed_and_open_meshes() {
                 &spec,
                 &config,
                 &format!(
-                    "mesh {i} ({} triangles, closed: {}, {} leaf references)",
+                    "mesh {i} ({} triangles, closed: {})",
                     params.indices.len(),
-                    params.closed,
-                    spec.shape.bvh().references()
+                    params.closed
                 ),
                 MIN_HIT_SHARE,
                 true,

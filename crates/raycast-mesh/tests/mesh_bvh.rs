@@ -118,7 +118,6 @@ fn watertight_sphere_has_no_leaks() {
             let center = Vec3A::splat(c);
             let data = sphere(3, center, scale);
             let wt = mesh(data.clone(), Accuracy::Robust, BuildConfig::medium());
-            let hq = mesh(data.clone(), Accuracy::Robust, BuildConfig::high_quality());
             let mt = mesh(data.clone(), Accuracy::Fast, BuildConfig::medium());
             let mut targets: Vec<Vec3A> = data.positions.clone();
             for t in &data.indices {
@@ -134,7 +133,6 @@ fn watertight_sphere_has_no_leaks() {
                 let origin = center + 0.3 * scale * rng.f32() * rng.dir_f32();
                 let ray = Ray::new(origin, target - origin);
                 leaks_wt += usize::from(wt.intersect(&ray, Interval::POSITIVE).is_none());
-                leaks_wt += usize::from(hq.intersect(&ray, Interval::POSITIVE).is_none());
                 leaks_mt += usize::from(mt.intersect(&ray, Interval::POSITIVE).is_none());
             }
             assert_eq!(

@@ -8,10 +8,13 @@ use std::path::Path;
 use glam::Vec3A;
 use raycast_core::{Accuracy, Crossings, Hit, Intersect, Interval, Ray};
 use raycast_mesh::{
-    BuildConfig, Layout, Mesh, MeshData, MeshOptions, PreparedRay, RefitError,
-    intersect_watertight, subdivide,
+    BuildConfig, Layout, Mesh, MeshData, MeshOptions, PreparedRay, RefitError, intersect_watertight,
 };
 use raycast_testkit::Rng;
+
+#[path = "support/needles.rs"]
+mod needles;
+use needles::needles;
 
 fn mesh(data: &MeshData, build: BuildConfig) -> Mesh {
     let options = MeshOptions {
@@ -25,41 +28,6 @@ fn bunny75k() -> MeshData {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/bunny75k.obj");
     let mut file = raycast_mesh::load_file(&path).unwrap();
     file.meshes.swap_remove(0)
-}
-
-/// A closed mesh of long thin triangles among small ones: a finely subdivided
-/// tetrahedron (small triangles) and, apart from it, a thin tube along the box diagonal
-/// (`sides` long triangles pairs from end to end, fan caps), whose boxes are large
-/// against the average: the ones pre-splitting cuts.
-fn needles(sides: u32) -> MeshData {
-    let tet = MeshData {
-        positions: vec![Vec3A::ZERO, Vec3A::X, Vec3A::Y, Vec3A::Z],
-        indices: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
-        ..MeshData::default()
-    };
-    let mut data = subdivide(&tet, 4);
-    for p in &mut data.positions {
-        *p = *p * 0.8 + Vec3A::new(1.5, -1.5, 0.0);
-    }
-    let (a, b) = (Vec3A::splat(-2.0), Vec3A::splat(2.0));
-    let axis = (b - a).normalize();
-    let u = axis.cross(Vec3A::X).normalize();
-    let v = axis.cross(u);
-    let base = data.positions.len() as u32;
-    for k in 0..sides {
-        let phi = std::f32::consts::TAU * k as f32 / sides as f32;
-        let off = 0.05 * (u * phi.cos() + v * phi.sin());
-        data.positions.extend([a + off, b + off]);
-    }
-    let (ca, cb) = (base + 2 * sides, base + 2 * sides + 1);
-    data.positions.extend([a, b]);
-    for k in 0..sides {
-        let (i, j) = (base + 2 * k, base + 2 * ((k + 1) % sides));
-        data.indices.extend([[i, j, i + 1], [j, j + 1, i + 1]]);
-        data.indices.extend([[ca, j, i], [cb, i + 1, j + 1]]);
-    }
-    data.name = "needles".into();
-    data
 }
 
 /// Rays from a sphere of radius `3r` about `c` at random points of the box `c ± r`.
@@ -119,7 +87,7 @@ fn bunny_hits_are_unchanged() {
 
 #[test]
 fn split_needles_answer_as_unsplit() {
-    let data = needles(12);
+    let data = needles(12, 4);
     let tris = data.indices.len();
     let mut rng = Rng::new(5);
     for layout in Layout::ALL {
@@ -198,7 +166,7 @@ fn split_needles_answer_as_unsplit() {
 /// the splits, and answers as a mesh built over the moved vertices.
 #[test]
 fn pre_split_refits_recompute_the_splits() {
-    let data = needles(8);
+    let data = needles(8, 4);
     let mut split = mesh(&data, BuildConfig::high_quality());
     let mut tree = split.bvh().clone();
     let boxes: Vec<_> = (0..data.indices.len())
@@ -255,7 +223,7 @@ fn pre_split_refits_recompute_the_splits() {
 fn split_tube_has_no_leaks() {
     let mut rng = Rng::new(3);
     for scale in [1e-3f32, 1.0, 1e3] {
-        let mut data = needles(16);
+        let mut data = needles(16, 4);
         for p in &mut data.positions {
             *p *= scale;
         }
