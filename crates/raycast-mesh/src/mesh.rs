@@ -71,8 +71,7 @@ impl Mesh {
     /// Validates `data` (see [`MeshData::validate`]) and builds the BVH.
     pub fn new(data: MeshData, options: MeshOptions) -> Result<Self, MeshError> {
         data.validate("<memory>")?;
-        let box_of = |i| Aabb::from_points(tri_ahead(&data, i));
-        let bvh = Bvh::build_with(data.indices.len(), box_of, &options.build);
+        let bvh = build_bvh(&data, &options.build);
         let packed = pack(&data, &bvh);
         Ok(Self {
             data,
@@ -125,6 +124,10 @@ impl Mesh {
     }
 
     /// Moves the vertices (same count, finite) and refits the BVH without rebuilding it.
+    /// A mesh built with [`BuildConfig::pre_split`] recomputes its splits instead, which is
+    /// a build of the tree over the moved triangles (the pieces' boxes are cuts of the
+    /// triangles, which their new boxes alone cannot give; [`Bvh::refit`] refuses such a
+    /// tree).
     pub fn refit(&mut self, positions: Vec<Vec3A>) -> Result<(), MeshError> {
         let file = "<refit>".to_owned();
         let name = self.data.name.clone();
@@ -148,9 +151,13 @@ impl Mesh {
         }
         self.data.positions = positions;
         let data = &self.data;
-        self.bvh
-            .refit(&boxes_of(data))
-            .expect("same triangle count as at build time");
+        if self.options.build.pre_split {
+            self.bvh = build_bvh(data, &self.options.build);
+        } else {
+            self.bvh
+                .refit(&boxes_of(data))
+                .expect("same triangle count as at build time");
+        }
         self.packed = pack(data, &self.bvh);
         Ok(())
     }
@@ -294,7 +301,9 @@ impl Mesh {
                 .total_cmp(&b.hit.t)
                 .then(a.hit.prim.cmp(&b.hit.prim))
         });
-        // A ray through a shared edge or vertex hits every triangle there at the same t.
+        // A ray through a shared edge or vertex hits every triangle there at the same t. The
+        // same rule keeps one hit of a triangle in several leaves (a pre-split tree): each
+        // leaf's test of it gives the same t, bit for bit, and the same side.
         out.dedup_by(|b, a| a.hit.t == b.hit.t && a.entering == b.entering);
     }
 }
@@ -357,6 +366,16 @@ impl Leaves for Any<'_> {
             }
         }
         false
+    }
+}
+
+/// The tree over the triangles of `data` (validated).
+fn build_bvh(data: &MeshData, build: &BuildConfig) -> Bvh {
+    let n = data.indices.len();
+    if build.pre_split {
+        Bvh::build_pre_split(n, |i| tri_ahead(data, i), build)
+    } else {
+        Bvh::build_with(n, |i| Aabb::from_points(tri_ahead(data, i)), build)
     }
 }
 
