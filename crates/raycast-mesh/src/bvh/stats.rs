@@ -74,7 +74,9 @@ impl Bvh {
     }
 
     /// How many leaves hold each primitive count: entry `n` is the number of leaves of `n`
-    /// primitives (entry 0 is always 0; the vector ends at the largest leaf).
+    /// primitives (entry 0 is always 0; the vector ends at the largest leaf). The sizes
+    /// count leaf slots, so over a pre-split tree they add up to [`Bvh::references`], not
+    /// to [`Bvh::len`].
     #[must_use]
     pub fn leaf_histogram(&self) -> Vec<usize> {
         let mut h = Vec::new();
