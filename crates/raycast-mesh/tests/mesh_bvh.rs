@@ -788,3 +788,76 @@ fn instance_sets_of_closed_meshes_are_solids() {
         .is_closed()
     );
 }
+
+/// A hit is kept when the range is cut to end at it (`[0, t]`, as a shadow ray to the hit
+/// point or a re-query asks): a triangle lying on its leaf box's entry face (a subdivided
+/// tetrahedron's axis-aligned faces) is hit at exactly the box's entry distance, which the
+/// slab test must not see rounded past `t`. Rays from far away (where the rounding of the
+/// entry distance is largest) to random points of the faces; the first ray is one that the
+/// unwidened box test lost.
+#[test]
+fn a_hit_survives_the_range_cut_to_end_at_it() {
+    let corners = [Vec3A::ZERO, Vec3A::X, Vec3A::Y, Vec3A::Z];
+    let tet = MeshData {
+        positions: corners.to_vec(),
+        indices: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+        ..MeshData::default()
+    };
+    let mut data = raycast_mesh::subdivide(&tet, 2);
+    for p in &mut data.positions {
+        *p = *p * 0.8 + Vec3A::new(1.5, -1.5, 0.0);
+    }
+    let mesh = Mesh::new(data, MeshOptions::default()).unwrap();
+    let lost = Ray::new(
+        Vec3A::new(
+            f32::from_bits(0x4295_8c76),
+            f32::from_bits(0xc33e_bd19),
+            f32::from_bits(0x41ff_e598),
+        ),
+        Vec3A::new(
+            f32::from_bits(0xbeb5_9951),
+            f32::from_bits(0x3f6c_048c),
+            f32::from_bits(0xbe1f_5a49),
+        ),
+    );
+    let mut rng = Rng::new(0x5eed_0025);
+    let mut rays = vec![lost];
+    for _ in 0..4000 {
+        // A point of one of the three axis-aligned faces, seen from up to 300 away.
+        let (a, b) = (rng.range(0.0, 0.8), rng.range(0.0, 0.8));
+        let (a, b) = if a + b > 0.8 {
+            (0.8 - a, 0.8 - b)
+        } else {
+            (a, b)
+        };
+        let face = [
+            Vec3A::new(a, b, 0.0),
+            Vec3A::new(a, 0.0, b),
+            Vec3A::new(0.0, a, b),
+        ][rng.below(3)];
+        let target = face + Vec3A::new(1.5, -1.5, 0.0);
+        let origin = target - rng.dir_f32() * rng.range(1.0, 300.0);
+        rays.push(Ray::new(origin, (target - origin).normalize()));
+    }
+    let mut hits = 0;
+    for ray in &rays {
+        let Some(h) = mesh.intersect(ray, Interval::new(0.0, f32::INFINITY)) else {
+            continue;
+        };
+        hits += 1;
+        let cut = Interval::new(0.0, h.t);
+        let again = mesh.intersect(ray, cut).map(|g| g.t);
+        assert_eq!(
+            again,
+            Some(h.t),
+            "{ray:?}: the hit at {} lost in [0, t]",
+            h.t
+        );
+        assert!(
+            mesh.intersect_any(ray, cut),
+            "{ray:?}: any hit lost in [0, {}]",
+            h.t
+        );
+    }
+    assert!(hits > rays.len() / 2, "{hits} of {} rays hit", rays.len());
+}
