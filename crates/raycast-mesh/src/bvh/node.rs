@@ -19,19 +19,6 @@ use raycast_core::{Aabb, gamma};
 /// Ize 2013: the far bound widened by the rounding of both bounds.
 pub(crate) const FAR_SCALE: f32 = 1.0 + 2.0 * gamma(3);
 
-/// The end of a ray's range as the box tests see it: `t_max` widened by `2γ(3)·|t_max|`,
-/// the rounding of a computed entry distance (two subtractions' and products' worth, as
-/// the far distances' [`FAR_SCALE`]). A primitive lying on the face through which the ray
-/// enters its box (a flat leaf of an axis-aligned floor) is hit at exactly the box's entry
-/// distance; without the widening, a range cut to end at that hit (`[t_min, t]`, a shadow
-/// ray to the hit point) could see the entry distance rounded just past `t` and cull the
-/// box. Infinite ends stay as they are (the `min` keeps `−∞ + ∞` from making a NaN).
-#[inline(always)]
-#[must_use]
-pub(crate) fn box_max(t_max: f32) -> f32 {
-    t_max + (t_max.abs() * (2.0 * gamma(3))).min(f32::MAX)
-}
-
 /// A child slot that holds nothing.
 pub(crate) const EMPTY_CHILD: u32 = u32::MAX;
 

@@ -8,7 +8,7 @@ use glam::Vec3A;
 use raycast_core::simd::{Portable, Simd};
 use raycast_core::{Hit, Interval, Ray, dispatch};
 
-use super::node::{SlabRay, WideNode, box_max};
+use super::node::{SlabRay, WideNode};
 use super::{Bvh, Nodes};
 
 impl Bvh {
@@ -39,7 +39,7 @@ impl Bvh {
     #[inline(always)]
     pub(crate) fn entry_ray(&self, o: Vec3A, inv_dir: Vec3A, range: Interval) -> Option<SlabRay> {
         let ray = SlabRay::new(o, inv_dir, range.min);
-        ray.enters(&self.entry, box_max(range.max)).then_some(ray)
+        ray.enters(&self.entry, range.max).then_some(ray)
     }
 
     /// [`Bvh::traverse`] for a ray from [`Bvh::entry_ray`].
@@ -230,7 +230,7 @@ fn root_only<const W: usize, const ORDERED: bool, S: Simd>(
     leaves: &mut impl Leaves,
 ) {
     let mut t_max = range.max;
-    let (t, mut mask) = root.intersect(simd, ray, box_max(t_max));
+    let (t, mut mask) = root.intersect(simd, ray, t_max);
     while mask != 0 {
         let mut k = mask.trailing_zeros() as usize;
         if ORDERED {
@@ -242,7 +242,7 @@ fn root_only<const W: usize, const ORDERED: bool, S: Simd>(
                     k = j;
                 }
             }
-            if t[k] > box_max(t_max) {
+            if t[k] > t_max {
                 return;
             }
         }
@@ -385,9 +385,9 @@ impl Walk {
         loop {
             let (index, t_near) = cur;
             // Entered beyond the closest hit so far: nothing in it can be closer.
-            if !(ORDERED && t_near > box_max(t_max)) {
+            if !(ORDERED && t_near > t_max) {
                 let node = &nodes[index as usize];
-                let (t, mask) = node.intersect(simd, &self.ray, box_max(t_max));
+                let (t, mask) = node.intersect(simd, &self.ray, t_max);
                 // Leaf and inner children hit, split by masks rather than by a branch per
                 // child (whose count varies from node to node and mispredicts).
                 let leaf_bits = node.leaf_mask();
