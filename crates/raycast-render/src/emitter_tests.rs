@@ -395,13 +395,7 @@ fn environment_map_sampling_matches_its_density() {
             expected[i * nu + j] = e * n as f64;
         }
     }
-    let total: f64 = expected.iter().sum();
-    assert!(
-        (total - n as f64).abs() < 1e-3 * n as f64,
-        "∫ pdf = {}",
-        total / n as f64
-    );
-    chi2_check("environment map", &counts, &expected);
+    expected_sum_and_chi2("environment map", &counts, &expected, n);
 }
 
 /// An equal-area map of 16 × 16 texels ([`gradient`]).
@@ -463,13 +457,19 @@ fn equal_area_map_sampling_matches_its_density() {
             expected[i * nb + j] = density / (nb * nb) as f64 * n as f64;
         }
     }
+    expected_sum_and_chi2("equal-area map", &counts, &expected, n);
+}
+
+/// The expected counts of `n` draws add up to `n` (the density integrates to 1 over the
+/// bins), and the drawn `counts` pass the χ² test against them.
+fn expected_sum_and_chi2(name: &str, counts: &[f64], expected: &[f64], n: usize) {
     let total: f64 = expected.iter().sum();
     assert!(
         (total - n as f64).abs() < 1e-3 * n as f64,
-        "{}",
+        "{name}: ∫ pdf = {}",
         total / n as f64
     );
-    chi2_check("equal-area map", &counts, &expected);
+    chi2_check(name, counts, expected);
 }
 
 #[test]
