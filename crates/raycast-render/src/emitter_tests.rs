@@ -405,12 +405,12 @@ fn equal_area_map(bright: f32) -> Environment {
     Environment::Map(Box::new(map.unwrap()))
 }
 
-/// `∫ pdf dω` over the sphere by the midpoint rule on an `nt × np` grid in (θ, φ) about `y`
-/// (a frame that shares no seam with the equal-area square's).
-fn pdf_integral(env: &Environment, nt: usize, np: usize) -> f64 {
+/// `∫ f(ω, θ) dω` over the directions with polar angle (about `y`) below `theta_max`, by
+/// the midpoint rule on an `nt × np` grid in (θ, φ).
+fn midpoint(theta_max: f64, nt: usize, np: usize, mut f: impl FnMut(Vec3A, f64) -> f64) -> f64 {
     let mut sum = 0.0f64;
     for i in 0..nt {
-        let theta = (i as f64 + 0.5) / nt as f64 * PI;
+        let theta = (i as f64 + 0.5) / nt as f64 * theta_max;
         for j in 0..np {
             let phi = (j as f64 + 0.5) / np as f64 * TAU;
             let d = Vec3A::new(
@@ -418,10 +418,16 @@ fn pdf_integral(env: &Environment, nt: usize, np: usize) -> f64 {
                 theta.cos() as f32,
                 (theta.sin() * phi.sin()) as f32,
             );
-            sum += f64::from(env.pdf(d)) * theta.sin() * (PI / nt as f64) * (TAU / np as f64);
+            sum += f(d, theta) * theta.sin() * (theta_max / nt as f64) * (TAU / np as f64);
         }
     }
     sum
+}
+
+/// `∫ pdf dω` over the sphere ([`midpoint`], in a frame about `y` that shares no seam with
+/// the equal-area square's).
+fn pdf_integral(env: &Environment, nt: usize, np: usize) -> f64 {
+    midpoint(PI, nt, np, |d, _| f64::from(env.pdf(d)))
 }
 
 #[test]
@@ -762,21 +768,9 @@ fn strategies_agree_under_a_triangle_light() {
 /// over the upper hemisphere: by the midpoint rule on a fine (θ, φ) grid in f64 (a map is
 /// constant per texel, so the rule converges as the grid's step).
 fn floor_radiance(env: &Environment) -> f64 {
-    let (nt, np) = (600usize, 1200usize);
-    let mut e = 0.0f64;
-    for i in 0..nt {
-        let theta = (i as f64 + 0.5) / nt as f64 * PI / 2.0;
-        for j in 0..np {
-            let phi = (j as f64 + 0.5) / np as f64 * TAU;
-            let d = Vec3A::new(
-                (theta.sin() * phi.cos()) as f32,
-                theta.cos() as f32,
-                (theta.sin() * phi.sin()) as f32,
-            );
-            let dw = theta.sin() * (PI / 2.0 / nt as f64) * (TAU / np as f64);
-            e += f64::from(env.radiance(d).x) * theta.cos() * dw;
-        }
-    }
+    let e = midpoint(PI / 2.0, 600, 1200, |d, theta| {
+        f64::from(env.radiance(d).x) * theta.cos()
+    });
     0.5 / PI * e
 }
 
