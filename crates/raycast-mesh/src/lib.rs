@@ -118,25 +118,6 @@ pub(crate) fn for_each<T>(items: Vec<T>, f: impl Fn(T)) {
     items.into_iter().for_each(f);
 }
 
-/// Appends `n` zeros (first touching the new memory on rayon's threads with the `parallel`
-/// feature).
-#[cfg(feature = "parallel")]
-pub(crate) fn extend_zeroed(v: &mut Vec<f32>, n: usize) {
-    use rayon::prelude::*;
-    if n < PARALLEL_MIN {
-        v.resize(v.len() + n, 0.0);
-    } else {
-        v.par_extend((0..n).into_par_iter().map(|_| 0.0));
-    }
-}
-
-/// Appends `n` zeros (first touching the new memory on rayon's threads with the `parallel`
-/// feature).
-#[cfg(not(feature = "parallel"))]
-pub(crate) fn extend_zeroed(v: &mut Vec<f32>, n: usize) {
-    v.resize(v.len() + n, 0.0);
-}
-
 /// The unit tests' stream of 64-bit draws: the testkit's seeded [`raycast_testkit::Rng`].
 #[cfg(test)]
 pub(crate) fn test_stream(seed: u64) -> impl FnMut() -> u64 {

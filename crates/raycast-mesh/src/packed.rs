@@ -93,8 +93,10 @@ impl Packed {
         );
         // In slot order the groups are consecutive, each taking WORDS floats per slot:
         // stretches that start at a group can be written independently.
-        let mut f = crate::hugepage::vec_with_capacity(WORDS * slots + 3);
-        crate::extend_zeroed(&mut f, WORDS * slots + 3);
+        // Written once, group by group, without zeroing first: the groups tile the slots,
+        // so every word below `WORDS · slots` is written (the three words of padding after
+        // them are pushed at the end).
+        let mut f: Vec<f32> = crate::hugepage::vec_with_capacity(WORDS * slots + 3);
         // One stretch for a small mesh (written on this thread, see `crate::PARALLEL_MIN`).
         let stretch = if slots < crate::PARALLEL_MIN {
             slots.max(1)
@@ -111,7 +113,7 @@ impl Packed {
         cuts.push(slots);
         cuts.dedup();
         let mut parts = Vec::with_capacity(cuts.len());
-        let mut rest = &mut f[..WORDS * slots];
+        let mut rest = &mut f.spare_capacity_mut()[..WORDS * slots];
         for w in cuts.windows(2) {
             let (part, tail) = std::mem::take(&mut rest).split_at_mut(WORDS * (w[1] - w[0]));
             parts.push((w[0], part));
@@ -131,16 +133,21 @@ impl Packed {
                 for k in 0..3 {
                     for a in 0..3 {
                         for lane in 0..m {
-                            g[(3 * k + a) * m + lane] = tris[lane][k][a];
+                            g[(3 * k + a) * m + lane].write(tris[lane][k][a]);
                         }
                     }
                 }
                 for lane in 0..m {
-                    g[9 * m + lane] = f32::from_bits(id((s + lane) as u32));
+                    g[9 * m + lane].write(f32::from_bits(id((s + lane) as u32)));
                 }
                 (s, out) = (s + m, tail);
             }
         });
+        // SAFETY: the parts cover `0..WORDS · slots` of the capacity (the cuts run from 0 to
+        // `slots`), and within a part the groups, met one after another from its first slot
+        // (the tiling was checked above), write all `WORDS · m` words of each group.
+        unsafe { f.set_len(WORDS * slots) };
+        f.extend([0.0; 3]);
         Self { f }
     }
 

@@ -40,6 +40,8 @@ const PARALLEL_SUBTREE: usize = 1 << 12;
 const GROUP: usize = 4;
 /// Binary split depth past which splits are centroid medians.
 const MEDIAN_DEPTH: u32 = 96;
+/// Node arrays of fewer bytes than this give back their unused capacity.
+const SHRINK_BELOW: usize = 1 << 20;
 
 /// A primitive's box, its index hidden in the `w` lanes as two normal floats in `[1, 2)`
 /// (23 low bits in `lo.w`, 9 high bits in `hi.w`): the lanes ride along in the SIMD
@@ -398,7 +400,14 @@ pub(super) fn build<const W: usize>(
     // the node that reserved it before `node` returned (the builds of all subtrees are
     // joined before that).
     unsafe { nodes.set_len(len) };
-    nodes.shrink_to_fit();
+    // The capacity is a worst case, several times the nodes a tree has. Shrinking a small
+    // vector is cheap; shrinking a large one is a copy (the nodes' alignment is above what
+    // `realloc` keeps, so the standard library allocates anew and copies) on one thread,
+    // 12 ms of a 1.2M-triangle build. A large allocation is mapped memory whose tail is
+    // never touched, so it keeps its capacity: address space, not memory.
+    if size_of_val(nodes.as_slice()) < SHRINK_BELOW {
+        nodes.shrink_to_fit();
+    }
     let slots = crate::map_indices(n, |i| prims[i].id());
     (nodes, slots, !clamped.into_inner())
 }
