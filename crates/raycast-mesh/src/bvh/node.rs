@@ -79,6 +79,63 @@ impl SlabRay {
     }
 }
 
+/// A ray's slab constants broadcast to eight lanes, for the AVX2 kernel: origin, `1/d` and
+/// the far planes' reciprocal per axis, then the range's start. A walk builds it once and
+/// the kernel reads it through [`opaque`] at each node, so it takes every constant but the
+/// origin straight from memory as an operand of its arithmetic, where a copy hoisted into
+/// registers is spilled around the leaf tests and reloaded, every row, at every node
+/// (BENCHMARKS.md, "Where the instructions go").
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))] // read by the AVX2 kernel only
+pub(crate) struct Splat8 {
+    rows: [[f32; 8]; 10],
+}
+
+impl Splat8 {
+    /// The broadcasts of `r`.
+    #[inline(always)]
+    pub fn new(r: &SlabRay) -> Self {
+        let (o, inv, far) = (r.o, r.inv, r.inv_far);
+        Self {
+            rows: [
+                [o.x; 8],
+                [o.y; 8],
+                [o.z; 8],
+                [inv.x; 8],
+                [inv.y; 8],
+                [inv.z; 8],
+                [far.x; 8],
+                [far.y; 8],
+                [far.z; 8],
+                [r.t_min; 8],
+            ],
+        }
+    }
+}
+
+/// `p` as a reference the optimiser cannot see through: an empty `asm!` block hands back the
+/// same address, so loads through it stay where they are written (in the walk's loop, one
+/// per use, each folded into the instruction that uses it) instead of being hoisted out of
+/// the loop into registers. The block reads and writes no memory (`nomem`), so nothing else
+/// is reloaded around it.
+#[inline(always)]
+pub(crate) fn opaque<T>(p: &T) -> &T {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let mut q = std::ptr::from_ref(p);
+        // SAFETY: the block is empty: `q` comes back unchanged, a valid reference's address
+        // for the same lifetime as `p`.
+        #[allow(clippy::pointers_in_nomem_asm_block)] // the block never dereferences `q`
+        unsafe {
+            std::arch::asm!("/* {0} */", inout(reg) q, options(nomem, nostack, preserves_flags));
+            &*q
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    p
+}
+
 impl SlabRay {
     /// The slab test of the one box `b` within `[t_min, t_max]`, the same operations as
     /// [`Node::intersect_scalar`] per child (in SSE on x86_64: the same roundings).
@@ -170,6 +227,19 @@ pub(crate) trait WideNode<const W: usize> {
     /// x86_64 baseline). Both perform the scalar form's operations in the same order, so the
     /// results are bit-identical to it.
     fn intersect<S: Simd>(&self, simd: S, r: &SlabRay, t_max: f32) -> ([f32; W], u32);
+    /// [`WideNode::intersect`] with the ray's eight-lane broadcasts `s` (of the same ray),
+    /// for kernels that read them from memory; the same answers.
+    #[inline(always)]
+    fn intersect_splat<S: Simd>(
+        &self,
+        simd: S,
+        r: &SlabRay,
+        s: &Splat8,
+        t_max: f32,
+    ) -> ([f32; W], u32) {
+        let _ = s;
+        self.intersect(simd, r, t_max)
+    }
     /// Per child: node index, first primitive slot of a leaf, or [`EMPTY_CHILD`]; and 0
     /// for inner or empty children, else the leaf's primitive count.
     fn refs(&self) -> (&[u32; W], &[u32; W]);
@@ -225,7 +295,7 @@ impl<const W: usize> WideNode<W> for Node<W> {
             if let Some(avx2) = simd.avx2()
                 && W.is_multiple_of(8)
             {
-                return self.intersect_avx2(avx2, r, t_max);
+                return self.intersect_avx2(avx2, r, &Splat8::new(r), t_max);
             }
             if W.is_multiple_of(4) {
                 return self.intersect_sse(r, t_max);
@@ -233,6 +303,23 @@ impl<const W: usize> WideNode<W> for Node<W> {
         }
         let _ = simd;
         self.intersect_scalar(r, t_max)
+    }
+    #[inline(always)]
+    fn intersect_splat<S: Simd>(
+        &self,
+        simd: S,
+        r: &SlabRay,
+        s: &Splat8,
+        t_max: f32,
+    ) -> ([f32; W], u32) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(avx2) = simd.avx2()
+            && W.is_multiple_of(8)
+        {
+            return self.intersect_avx2(avx2, r, opaque(s), t_max);
+        }
+        let _ = s;
+        self.intersect(simd, r, t_max)
     }
     #[inline(always)]
     fn refs(&self) -> (&[u32; W], &[u32; W]) {
@@ -325,49 +412,37 @@ impl<const W: usize> Node<W> {
         (t0, mask)
     }
 
-    /// [`WideNode::intersect`] in AVX, eight children per step (`W` a multiple of 8), with the
-    /// same operations as [`Node::intersect_sse`] (no FMA), hence the same results. The
+    /// [`WideNode::intersect`] in AVX, eight children per step (`W` a multiple of 8), the ray's
+    /// constants taken from its broadcasts `s`, with the same operations as
+    /// [`Node::intersect_sse`] (no FMA), hence the same results. The
     /// token proves the CPU has AVX2; the intrinsics become single instructions where this
     /// is inlined into code compiled with AVX2 ([`dispatch!`](raycast_core::dispatch)).
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    fn intersect_avx2(&self, _avx2: Avx2, r: &SlabRay, t_max: f32) -> ([f32; W], u32) {
-        let (o, inv, t_min) = (r.o, r.inv, r.t_min);
+    fn intersect_avx2(&self, _avx2: Avx2, r: &SlabRay, s: &Splat8, t_max: f32) -> ([f32; W], u32) {
         use std::arch::x86_64::{
-            _CMP_LE_OQ, _mm256_cmp_ps, _mm256_loadu_ps, _mm256_max_ps, _mm256_min_ps,
-            _mm256_movemask_ps, _mm256_mul_ps, _mm256_set1_ps, _mm256_storeu_ps, _mm256_sub_ps,
+            _CMP_LE_OQ, _mm256_cmp_ps, _mm256_load_ps, _mm256_loadu_ps, _mm256_max_ps,
+            _mm256_min_ps, _mm256_movemask_ps, _mm256_mul_ps, _mm256_set1_ps, _mm256_storeu_ps,
+            _mm256_sub_ps,
         };
-        let mut t_near = [t_min; W];
+        let mut t_near = [r.t_min; W];
         let mut mask = 0;
         let planes = self.planes.as_ptr();
-        // SAFETY: the `Avx2` token proves the CPU has AVX2. The ray's rows are below 6 and `c + 7 < W`, so
-        // the eight lanes each load and store touches are inside their arrays; unaligned
-        // loads and stores have no alignment requirement.
+        // SAFETY: the `Avx2` token proves the CPU has AVX2. The ray's rows are below 6 and
+        // `c + 7 < W`, so the eight lanes each load and store touches are inside their
+        // arrays; unaligned loads and stores have no alignment requirement, and the rows of
+        // `s` are 32-byte aligned (`Splat8` is).
         unsafe {
-            let f = r.inv_far;
-            let ff = [
-                _mm256_set1_ps(f.x),
-                _mm256_set1_ps(f.y),
-                _mm256_set1_ps(f.z),
-            ];
-            let oo = [
-                _mm256_set1_ps(o.x),
-                _mm256_set1_ps(o.y),
-                _mm256_set1_ps(o.z),
-            ];
-            let ii = [
-                _mm256_set1_ps(inv.x),
-                _mm256_set1_ps(inv.y),
-                _mm256_set1_ps(inv.z),
-            ];
+            let row = |i: usize| _mm256_load_ps(s.rows[i].as_ptr());
             for c in (0..W).step_by(8) {
-                let mut t0 = _mm256_set1_ps(t_min);
+                let mut t0 = row(9);
                 let mut t1 = _mm256_set1_ps(t_max);
                 for a in 0..3 {
                     let (lo, hi) = rows(planes, r, a);
                     let (l, h) = (_mm256_loadu_ps(lo.add(c)), _mm256_loadu_ps(hi.add(c)));
-                    let near = _mm256_mul_ps(_mm256_sub_ps(l, oo[a]), ii[a]);
-                    let far = _mm256_mul_ps(_mm256_sub_ps(h, oo[a]), ff[a]);
+                    let o = row(a);
+                    let near = _mm256_mul_ps(_mm256_sub_ps(l, o), row(3 + a));
+                    let far = _mm256_mul_ps(_mm256_sub_ps(h, o), row(6 + a));
                     t0 = _mm256_max_ps(near, t0);
                     t1 = _mm256_min_ps(far, t1);
                 }
@@ -454,7 +529,8 @@ unsafe fn rows<const W: usize>(
 mod tests {
     use super::*;
 
-    /// The SSE and AVX2 slab kernels give bit-identical distances and the same masks as the
+    /// The SSE and AVX2 slab kernels (the AVX2 one with its broadcasts made per call and
+    /// made once, as the walk does) give bit-identical distances and the same masks as the
     /// scalar one, and the one-box test the same answers, for boxes and rays with zeros,
     /// infinities and NaNs in them.
     #[test]
@@ -500,6 +576,12 @@ mod tests {
                     let (ta, ma) =
                         raycast_core::dispatch!(Some(avx2), |s| node.intersect(s, &r, t_max));
                     assert_eq!((bits(ta), ma), (bits(t), mask), "AVX2, o {o}, d {d}");
+                    // The walk's form, with the broadcasts made once per ray.
+                    let s = Splat8::new(&r);
+                    let (tb, mb) = raycast_core::dispatch!(Some(avx2), |simd| {
+                        node.intersect_splat(simd, &r, &s, t_max)
+                    });
+                    assert_eq!((bits(tb), mb), (bits(t), mask), "AVX2 splat, o {o}, d {d}");
                 }
             }
             // The one-box test the walk starts with gives each child's answer.

@@ -8,7 +8,7 @@ use glam::Vec3A;
 use raycast_core::simd::{Portable, Simd};
 use raycast_core::{Hit, Interval, Ray, dispatch};
 
-use super::node::{SlabRay, WideNode};
+use super::node::{SlabRay, Splat8, WideNode};
 use super::{Bvh, Nodes};
 
 impl Bvh {
@@ -380,6 +380,14 @@ impl Walk {
         } else {
             0
         };
+        // The unordered walk's eight-lane kernel reads its broadcasts from memory at each
+        // node (see `Splat8`): that walk keeps its state in fewer registers, and the
+        // optimiser holds the broadcasts in registers and reloads every one at every node.
+        // The ordered walk's optimiser already folds them from the frame (with `Splat8`
+        // it ran 1.3-1.5 % more instructions a ray, from a different register allocation,
+        // BENCHMARKS.md "Where the instructions go"). Walks that run another kernel never
+        // read them, and the optimiser drops them.
+        let splat = Splat8::new(&self.ray);
         let mut stack = Stack::new();
         let mut cur: Entry = (0, self.range.min);
         loop {
@@ -387,7 +395,11 @@ impl Walk {
             // Entered beyond the closest hit so far: nothing in it can be closer.
             if !(ORDERED && t_near > t_max) {
                 let node = &nodes[index as usize];
-                let (t, mask) = node.intersect(simd, &self.ray, t_max);
+                let (t, mask) = if ORDERED {
+                    node.intersect(simd, &self.ray, t_max)
+                } else {
+                    node.intersect_splat(simd, &self.ray, &splat, t_max)
+                };
                 // Leaf and inner children hit, split by masks rather than by a branch per
                 // child (whose count varies from node to node and mispredicts).
                 let leaf_bits = node.leaf_mask();
