@@ -382,11 +382,11 @@ impl Walk {
         };
         // The unordered walk's eight-lane kernel reads its broadcasts from memory at each
         // node (see `Splat8`): that walk keeps its state in fewer registers, and the
-        // optimiser holds the broadcasts in registers and reloads every one at every node.
-        // The ordered walk's optimiser already folds them from the frame (with `Splat8`
-        // it ran 1.3-1.5 % more instructions a ray, from a different register allocation,
-        // BENCHMARKS.md "Where the instructions go"). Walks that run another kernel never
-        // read them, and the optimiser drops them.
+        // optimiser would hold the broadcasts in registers and reload every one at every
+        // node. The ordered walk's optimiser folds them from the frame as they are; with
+        // `Splat8` that walk runs 1.3–1.5 % more instructions a ray, from the register
+        // allocation around the kernel (BENCHMARKS.md, "Where the instructions go"). Walks
+        // that run another kernel never read the block, and the optimiser drops it.
         let splat = Splat8::new(&self.ray);
         let mut stack = Stack::new();
         let mut cur: Entry = (0, self.range.min);
