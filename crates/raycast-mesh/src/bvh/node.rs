@@ -531,7 +531,8 @@ mod tests {
 
     /// The SSE and AVX2 slab kernels (the AVX2 one with its broadcasts made per call and
     /// made once, as the walk does) give bit-identical distances and the same masks as the
-    /// scalar one, and the one-box test the same answers, for boxes and rays with zeros,
+    /// scalar one, and the one-box test the same answers (boxes with a corner on the ray
+    /// among them, where the far planes' widening decides the hit), for boxes and rays with zeros,
     /// infinities and NaNs in them.
     #[test]
     fn simd_slab_kernels_match_scalar() {
@@ -548,14 +549,21 @@ mod tests {
         };
         let (mut hits, mut lanes) = (0, 0);
         for _ in 0..4000 {
+            let o = Vec3A::new(value(&mut next), value(&mut next), value(&mut next));
+            let d = Vec3A::new(value(&mut next), value(&mut next), value(&mut next));
             let mut node = Node::<8>::EMPTY;
             for i in 0..8 {
-                let p = Vec3A::new(value(&mut next), value(&mut next), value(&mut next));
+                // A third of the boxes have a corner on the ray (rounded), where its entry
+                // and exit distances meet within roundings: the far planes' widening
+                // decides those lanes.
+                let p = if next().is_multiple_of(3) {
+                    o + d * ((next() % 1000 + 1) as f32 / 500.0)
+                } else {
+                    Vec3A::new(value(&mut next), value(&mut next), value(&mut next))
+                };
                 let q = Vec3A::new(value(&mut next), value(&mut next), value(&mut next));
                 node.set_box(i, &Aabb::new(p.min(q), p.max(q)));
             }
-            let o = Vec3A::new(value(&mut next), value(&mut next), value(&mut next));
-            let d = Vec3A::new(value(&mut next), value(&mut next), value(&mut next));
             let inv = d.recip();
             let (t_min, t_max) = (
                 0.0,
