@@ -199,3 +199,5 @@ mod render_tests;
 mod tests;
 #[cfg(test)]
 mod transport_tests;
+#[cfg(test)]
+mod wave_tests;

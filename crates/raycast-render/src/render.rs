@@ -387,7 +387,8 @@ fn render_tile<G: SceneGeometry>(
     ));
 }
 
-/// The loop of [`render_tile`].
+/// The loop of [`render_tile`]: each camera sample traced alone, or (with
+/// [`crate::Integrator::Wavefront`]) the tile's samples in waves of [`WAVE`] paths.
 #[inline(always)]
 fn render_tile_with<G: SceneGeometry>(
     world: &World<G>,
@@ -397,6 +398,10 @@ fn render_tile_with<G: SceneGeometry>(
     (k0, k1): (u32, u32),
     stats: &mut RayStats,
 ) {
+    if world.integrator == crate::Integrator::Wavefront {
+        render_tile_wave(world, s, strata, acc, (k0, k1), stats);
+        return;
+    }
     let win = acc.win;
     let mut px = acc.px.iter_mut();
     let mut first = acc.first.iter_mut();
@@ -407,37 +412,118 @@ fn render_tile_with<G: SceneGeometry>(
             let index = u64::from(j) * u64::from(s.width) + u64::from(i);
             for k in k0..k1 {
                 let mut sampler = Sampler::new(index, k, s.seed);
-                let ray = if s.spp == 1 {
-                    world.camera.center_ray(i, j, s.width, s.height)
-                } else {
-                    let offset = s.filter.warp(strata.point(k, sampler.next_2d()));
-                    world.camera.ray(i, j, offset, s.width, s.height)
-                };
+                let ray = camera_ray(world, s, strata, (i, j, k), &mut sampler);
                 let (l, aov) = if s.aovs {
                     world.trace(&ray, &mut sampler, stats)
                 } else {
                     (world.radiance(&ray, &mut sampler, stats), AovSample::MISS)
                 };
-                if let Some(r) = rec.as_deref_mut() {
-                    if k == s.first_sample() {
-                        let hit = if s.spp == 1 {
-                            aov
-                        } else {
-                            stats.primary += 1;
-                            centre_aov(world, &world.camera.center_ray(i, j, s.width, s.height))
-                        };
-                        *r = AovSample {
-                            albedo: r.albedo,
-                            ..hit
-                        };
-                    }
-                    r.albedo += aov.albedo;
-                }
-                p.sum += l;
-                p.n += 1;
+                add_sample(world, s, (i, j, k), p, rec.as_deref_mut(), l, aov, stats);
             }
         }
     }
+}
+
+/// Camera samples a wave of [`render_tile_wave`] carries at once.
+const WAVE: usize = 256;
+
+/// [`render_tile_with`] for [`crate::Integrator::Wavefront`]: the tile's camera samples,
+/// in pixel order and each pixel's samples in order, go through the path tracer in waves
+/// of [`WAVE`] paths ([`crate::integrator::Wave`]), and are added to their pixels in the
+/// same order as the sample-by-sample loop adds them, with the same numbers.
+#[inline(always)]
+fn render_tile_wave<G: SceneGeometry>(
+    world: &World<G>,
+    s: &RenderSettings,
+    strata: Strata,
+    acc: &mut TileAcc,
+    (k0, k1): (u32, u32),
+    stats: &mut RayStats,
+) {
+    let win = acc.win;
+    let mut wave = crate::integrator::Wave::with_capacity(WAVE);
+    // Every (pixel slot, i, j, k) of the tile, in the order the loop above takes them.
+    let mut todo = (win.y0..win.y1)
+        .flat_map(|j| (win.x0..win.x1).map(move |i| (i, j)))
+        .enumerate()
+        .flat_map(|(slot, (i, j))| (k0..k1).map(move |k| (slot, i, j, k)))
+        .peekable();
+    let mut batch = Vec::with_capacity(WAVE);
+    while todo.peek().is_some() {
+        batch.clear();
+        batch.extend(todo.by_ref().take(WAVE));
+        wave.clear();
+        for &(_, i, j, k) in &batch {
+            let index = u64::from(j) * u64::from(s.width) + u64::from(i);
+            let mut sampler = Sampler::new(index, k, s.seed);
+            let ray = camera_ray(world, s, strata, (i, j, k), &mut sampler);
+            wave.push(ray, sampler);
+        }
+        world.radiance_wave(&mut wave, stats);
+        for (n, &(slot, i, j, k)) in batch.iter().enumerate() {
+            let (Some(p), rec) = (acc.px.get_mut(slot), acc.first.get_mut(slot)) else {
+                return;
+            };
+            let aov = if s.aovs {
+                world.aov_of(&wave.rays()[n], wave.first()[n].as_ref())
+            } else {
+                AovSample::MISS
+            };
+            add_sample(world, s, (i, j, k), p, rec, wave.radiance()[n], aov, stats);
+        }
+    }
+}
+
+/// The camera ray of sample `k` of pixel `(i, j)`: through the pixel centre with one
+/// sample a pixel, else through its stratified point warped by the filter (two numbers
+/// from `sampler`).
+#[inline(always)]
+fn camera_ray<G: SceneGeometry>(
+    world: &World<G>,
+    s: &RenderSettings,
+    strata: Strata,
+    (i, j, k): (u32, u32, u32),
+    sampler: &mut Sampler,
+) -> Ray {
+    if s.spp == 1 {
+        world.camera.center_ray(i, j, s.width, s.height)
+    } else {
+        let offset = s.filter.warp(strata.point(k, sampler.next_2d()));
+        world.camera.ray(i, j, offset, s.width, s.height)
+    }
+}
+
+/// Adds camera sample `k` of pixel `(i, j)`, radiance `l` with first-hit record `aov`, to
+/// the pixel's accumulator `p` and (when AOVs are recorded) its record `rec`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn add_sample<G: SceneGeometry>(
+    world: &World<G>,
+    s: &RenderSettings,
+    (i, j, k): (u32, u32, u32),
+    p: &mut Pixel,
+    rec: Option<&mut AovSample>,
+    l: Vec3,
+    aov: AovSample,
+    stats: &mut RayStats,
+) {
+    if let Some(r) = rec {
+        if k == s.first_sample() {
+            let hit = if s.spp == 1 {
+                aov
+            } else {
+                stats.primary += 1;
+                centre_aov(world, &world.camera.center_ray(i, j, s.width, s.height))
+            };
+            *r = AovSample {
+                albedo: r.albedo,
+                ..hit
+            };
+        }
+        r.albedo += aov.albedo;
+    }
+    p.sum += l;
+    p.n += 1;
 }
 
 /// Renders `world` with `settings`, calling `progress(done, total)` (in camera samples)

@@ -23,6 +23,10 @@ pub enum Integrator {
     Whitted,
     /// Unbiased path tracing of the rendering equation.
     Path,
+    /// The `path` estimator run over waves of paths at once, stage by stage (all camera
+    /// rays, then at each bounce all closest hits, all shading, all shadow rays): the same
+    /// image as `path`, bit for bit. [`World::trace`] of one ray is `path`'s.
+    Wavefront,
 }
 
 /// Which strategies the path tracer combines: both with multiple importance sampling (the
@@ -86,12 +90,13 @@ impl Default for PathSettings {
 
 impl Integrator {
     /// Every integrator.
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 6] = [
         Self::Phong,
         Self::Normals,
         Self::Cast,
         Self::Whitted,
         Self::Path,
+        Self::Wavefront,
     ];
 
     /// The lower-case name used in scene files.
@@ -103,6 +108,7 @@ impl Integrator {
             Self::Cast => "cast",
             Self::Whitted => "whitted",
             Self::Path => "path",
+            Self::Wavefront => "wavefront",
         }
     }
 

@@ -5,13 +5,18 @@
 //!   shadow ray is free (`phong.rs`).
 //! - `whitted`: Phong plus mirror reflection and Fresnel-weighted refraction (`whitted.rs`).
 //! - `path`: unbiased path tracing with next-event estimation and MIS (`path.rs`).
+//! - `wavefront`: the same path tracer run over a wave of paths at once, stage by stage
+//!   (`wave.rs`).
 
 mod cast;
 mod path;
 mod phong;
+mod wave;
 mod whitted;
 
-use crate::{AovSample, Material, RayStats, Sampler, SceneGeometry, World};
+pub(crate) use wave::Wave;
+
+use crate::{AovSample, Material, ObjectId, RayStats, Sampler, SceneGeometry, World};
 use glam::{Vec3, Vec3A};
 use raycast_core::{Interval, NO_PRIM, Ray, SurfaceHit};
 
@@ -46,22 +51,15 @@ impl<G: SceneGeometry> World<G> {
     ) -> (Vec3, AovSample) {
         stats.primary += 1;
         let first = self.geometry.closest(ray, Interval::POSITIVE);
-        let aov = first
-            .as_ref()
-            .filter(|_| AOV)
-            .map_or(AovSample::MISS, |(hit, id)| AovSample {
-                t: hit.t * ray.dir.length(),
-                normal: hit.normal.into(),
-                object_id: id.0 as i32,
-                prim_id: if hit.prim == NO_PRIM {
-                    -1
-                } else {
-                    i32::try_from(hit.prim).unwrap_or(i32::MAX)
-                },
-                albedo: self.shading_material(*id, hit).base_color(),
-            });
+        let aov = if AOV {
+            self.aov_of(ray, first.as_ref())
+        } else {
+            AovSample::MISS
+        };
         let colour = match self.integrator {
-            crate::Integrator::Path => path::radiance(self, ray, first, sampler, stats),
+            crate::Integrator::Path | crate::Integrator::Wavefront => {
+                path::radiance(self, ray, first, sampler, stats)
+            }
             crate::Integrator::Whitted => whitted::radiance(self, ray, first, 0, sampler, stats),
             _ => match first {
                 None => self.miss(ray.dir),
@@ -77,6 +75,22 @@ impl<G: SceneGeometry> World<G> {
             },
         };
         (colour, aov)
+    }
+
+    /// The AOV record of camera ray `ray` whose closest hit is `first`.
+    #[inline(always)]
+    pub(crate) fn aov_of(&self, ray: &Ray, first: Option<&(SurfaceHit, ObjectId)>) -> AovSample {
+        first.map_or(AovSample::MISS, |(hit, id)| AovSample {
+            t: hit.t * ray.dir.length(),
+            normal: hit.normal.into(),
+            object_id: id.0 as i32,
+            prim_id: if hit.prim == NO_PRIM {
+                -1
+            } else {
+                i32::try_from(hit.prim).unwrap_or(i32::MAX)
+            },
+            albedo: self.shading_material(*id, hit).base_color(),
+        })
     }
 
     /// Radiance of a ray that leaves the scene along `dir`.

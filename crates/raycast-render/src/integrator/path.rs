@@ -38,8 +38,118 @@ fn weight_of(mode: PathMode, nee: bool, mis: impl FnOnce() -> f32) -> f32 {
     }
 }
 
+/// What every path of a render reads of its world: the environment (the constant
+/// background when there is none), how many lights light sampling chooses among and the
+/// path settings.
+pub(super) struct Setup<'a> {
+    env: Option<&'a Environment>,
+    constant: Environment,
+    env_lit: bool,
+    n_lights: usize,
+    /// The probability of choosing any one light.
+    select: f32,
+    mode: PathMode,
+    max_depth: u32,
+    rr_depth: u32,
+}
+
+impl<'a> Setup<'a> {
+    #[inline(always)]
+    pub(super) fn new<G: SceneGeometry>(w: &'a World<G>) -> Self {
+        let env = w.environment.as_ref();
+        let constant = Environment::Constant(if env.is_some() {
+            Vec3::ZERO
+        } else {
+            w.background
+        });
+        let env_lit = !env.unwrap_or(&constant).is_black();
+        let n_lights = w.lights.len() + w.area_lights.len() + usize::from(env_lit);
+        Self {
+            env,
+            constant,
+            env_lit,
+            n_lights,
+            select: if n_lights == 0 {
+                0.0
+            } else {
+                1.0 / n_lights as f32
+            },
+            mode: w.path.mode,
+            max_depth: w.path.max_depth,
+            rr_depth: w.path.rr_depth,
+        }
+    }
+
+    #[inline(always)]
+    fn env(&self) -> &Environment {
+        self.env.unwrap_or(&self.constant)
+    }
+}
+
+/// One path between its vertices: what it has gathered, its throughput and the ray it
+/// follows.
+#[derive(Clone, Copy)]
+pub(super) struct PathState {
+    /// The radiance gathered so far.
+    pub(super) l: Vec3,
+    beta: Vec3,
+    eta2: f32,
+    /// The ray to the next vertex.
+    pub(super) ray: Ray,
+    /// The unit direction of `ray`: normalised once for the camera ray, then the sampled
+    /// directions, which are unit already (no root and division on the path's chain).
+    dir: Vec3A,
+    prev: Option<Prev>,
+    depth: u32,
+    /// Beer–Lambert absorption inside the glass the ray leaves (zero elsewhere).
+    absorption: Vec3,
+}
+
+impl PathState {
+    /// A path starting along camera ray `ray`.
+    #[inline(always)]
+    pub(super) fn new(ray: &Ray) -> Self {
+        Self {
+            l: Vec3::ZERO,
+            beta: Vec3::ONE,
+            eta2: 1.0,
+            ray: *ray,
+            dir: ray.dir.normalize_or_zero(),
+            prev: None,
+            depth: 0,
+            absorption: Vec3::ZERO,
+        }
+    }
+}
+
+/// A shadow ray light sampling asks for: `add` (the sample's share of the path's radiance,
+/// `None` when it is zero) joins the path's radiance when `ray` is free within `range`.
+#[derive(Clone, Copy)]
+pub(super) struct Shadow {
+    pub(super) ray: Ray,
+    pub(super) range: Interval,
+    pub(super) add: Option<Vec3>,
+}
+
+/// What [`shade`] leaves to do at a vertex.
+pub(super) struct Shaded {
+    /// The shadow ray of light sampling, if one was cast.
+    pub(super) shadow: Option<Shadow>,
+    /// Whether the path goes on along its new `ray`.
+    pub(super) next: bool,
+}
+
+impl Shaded {
+    const END: Self = Self {
+        shadow: None,
+        next: false,
+    };
+}
+
 /// The estimate of the radiance along camera ray `ray` whose closest hit is `first`. Always
-/// inlined: into the render loop, which is compiled once per instruction set.
+/// inlined: into the render loop, which is compiled once per instruction set. The vertex
+/// work is [`shade`] and [`advance`], which the wavefront runs over many paths at once
+/// (`wave.rs`): one path through them here gives the same numbers in the same order.
 #[inline(always)]
 pub(super) fn radiance<G: SceneGeometry>(
     w: &World<G>,
@@ -48,169 +158,199 @@ pub(super) fn radiance<G: SceneGeometry>(
     sampler: &mut Sampler,
     stats: &mut RayStats,
 ) -> Vec3 {
-    let constant;
-    let env: &Environment = match &w.environment {
-        Some(e) => e,
-        None => {
-            constant = Environment::Constant(w.background);
-            &constant
-        }
-    };
-    let env_lit = !env.is_black();
-    let n_lights = w.lights.len() + w.area_lights.len() + usize::from(env_lit);
-    let select = if n_lights == 0 {
-        0.0
-    } else {
-        1.0 / n_lights as f32
-    };
-    let mode = w.path.mode;
-    let (max_depth, rr_depth) = (w.path.max_depth, w.path.rr_depth);
-
-    let mut l = Vec3::ZERO;
-    let mut beta = Vec3::ONE;
-    let mut eta2 = 1.0f32;
-    let mut ray = *ray;
-    // The unit direction of `ray`: normalised once for the camera ray, then the sampled
-    // directions, which are unit already (no root and division on the path's chain).
-    let mut dir = ray.dir.normalize_or_zero();
+    let s = Setup::new(w);
+    let mut st = PathState::new(ray);
     let mut hit = first;
-    let mut prev: Option<Prev> = None;
-    let mut depth = 0u32;
     loop {
-        let Some((h, id)) = hit else {
-            // Leaving the scene: the environment, weighed against sampling it.
-            let d = dir;
-            let le = env.radiance(d);
-            if le != Vec3::ZERO {
-                let wgt = match prev {
-                    Some(p) if !p.delta && env_lit => {
-                        weight_of(mode, false, || power_heuristic(p.pdf, select * env.pdf(d)))
-                    }
-                    _ => 1.0,
-                };
-                l += beta * le * wgt;
-            }
-            break;
-        };
-        let m = w.shading_material(id, &h);
-        let m = &*m;
-        let wo_world = -dir;
-
-        // Emission seen along the path.
-        let le = emitted(m, &h, wo_world);
-        if le != Vec3::ZERO {
-            let wgt = match (prev, w.area_light_of(id, h.prim)) {
-                (Some(p), Some(light)) if !p.delta => weight_of(mode, false, || {
-                    let pdf_light = select * light.shape.pdf_solid_angle(p.p, h.p, h.normal);
-                    power_heuristic(p.pdf, pdf_light)
-                }),
-                _ => 1.0,
-            };
-            l += beta * le * wgt;
-        }
-        if depth.saturating_add(1) >= max_depth {
-            break;
-        }
-
-        let frame = Frame::from_z(h.shading_normal);
-        let wo = frame.to_local(wo_world);
-
-        // Next-event estimation.
-        if !m.is_delta() && n_lights > 0 && mode != PathMode::BsdfOnly {
-            let u_light = sampler.next_1d();
-            let u = sampler.next_2d();
-            let k = ((u_light * n_lights as f32) as usize).min(n_lights - 1);
-            let v = Vertex {
-                m,
-                frame,
-                wo,
-                wo_world,
-                normal: h.normal,
-                mode,
-                select,
-            };
-            // Each light's sample is weighed where it is made, so no sample record passes
-            // through memory between choosing and using it.
-            let term = if k < w.lights.len() {
-                w.lights[k].incident(&h).map_or(Vec3::ZERO, |inc| {
-                    let s = (inc.wi, inc.li, 1.0, true);
-                    light_term(w, &v, s, &inc.shadow, inc.range, stats)
-                })
-            } else if k < w.lights.len() + w.area_lights.len() {
-                let light = &w.area_lights[k - w.lights.len()];
-                match light.shape.sample_solid_angle(h.p, u) {
-                    Some(s) if s.pdf > 0.0 => {
-                        let to = s.p - h.p;
-                        let wi = to / to.length();
-                        // The light leaves its point toward this one (a side that emits).
-                        if light.emits_along(s.n, -wi) {
-                            let (shadow, range) = h.spawn_ray_to(s.p);
-                            let s = (wi, light.radiance, s.pdf, false);
-                            light_term(w, &v, s, &shadow, range, stats)
-                        } else {
-                            Vec3::ZERO
-                        }
-                    }
-                    _ => Vec3::ZERO,
-                }
-            } else {
-                env.sample(u).map_or(Vec3::ZERO, |(wi, pdf)| {
-                    let s = (wi, env.radiance(wi), pdf, false);
-                    light_term(w, &v, s, &h.spawn_ray(wi), Interval::POSITIVE, stats)
-                })
-            };
-            if term != Vec3::ZERO {
-                l += beta * term;
-            }
-        }
-
-        // The next direction from the BSDF.
-        let u = sampler.next_2d();
-        let uc = sampler.next_1d();
-        let Some(bs) = m.sample(wo, u, uc) else {
-            break;
-        };
-        let wi_world = frame.to_world(bs.wi);
-        // A sampled direction on the wrong side of the geometric surface (possible with
-        // shading normals) would leak through it; reflections must stay, refractions cross.
-        let crosses = h.normal.dot(wi_world) * h.normal.dot(wo_world) < 0.0;
-        if crosses != (bs.wi.z * wo.z < 0.0) {
-            break;
-        }
-        beta *= bs.weight;
-        eta2 *= bs.eta * bs.eta;
-        prev = Some(Prev {
-            p: h.p,
-            pdf: bs.pdf,
-            delta: bs.delta,
-        });
-        ray = h.spawn_ray(wi_world);
-        dir = wi_world;
-        stats.secondary += 1;
-        hit = w.geometry.closest(&ray, Interval::POSITIVE);
-        // Beer–Lambert along a segment inside glass (it leaves through a back face).
-        if let (Material::Glass { absorption, .. }, Some((h2, _))) = (&m, &hit)
-            && *absorption != Vec3::ZERO
-            && h2.normal.dot(ray.dir) > 0.0
+        let out = shade(w, &s, &mut st, hit.as_ref(), sampler, stats);
+        if let Some(sh) = out.shadow
+            && !w.geometry.occluded(&sh.ray, sh.range)
+            && let Some(add) = sh.add
         {
-            beta *= (-*absorption * (h2.t * ray.dir.length())).exp();
+            st.l += add;
         }
-        depth += 1;
-
-        // Russian roulette.
-        let beta_max = beta.max_element();
-        if !(beta_max > 0.0) {
+        if !out.next {
             break;
         }
-        if depth >= rr_depth {
-            let q = (beta_max * eta2).min(0.95);
-            if sampler.next_1d() >= q {
-                break;
-            }
-            beta /= q;
+        hit = w.geometry.closest(&st.ray, Interval::POSITIVE);
+        if !advance(&s, &mut st, hit.as_ref(), sampler) {
+            break;
         }
     }
-    l
+    st.l
+}
+
+/// The work at the vertex `hit` of path `st` (`None`: the path leaves the scene): emission
+/// seen along the path, light sampling (its shadow ray is returned, not cast) and the next
+/// direction from the BSDF (`st.ray` becomes the ray along it; it is counted in `stats` as
+/// cast).
+#[inline(always)]
+pub(super) fn shade<G: SceneGeometry>(
+    w: &World<G>,
+    s: &Setup<'_>,
+    st: &mut PathState,
+    hit: Option<&(SurfaceHit, ObjectId)>,
+    sampler: &mut Sampler,
+    stats: &mut RayStats,
+) -> Shaded {
+    let (mode, n_lights, select) = (s.mode, s.n_lights, s.select);
+    let env = s.env();
+    let Some(&(h, id)) = hit else {
+        // Leaving the scene: the environment, weighed against sampling it.
+        let d = st.dir;
+        let le = env.radiance(d);
+        if le != Vec3::ZERO {
+            let wgt = match st.prev {
+                Some(p) if !p.delta && s.env_lit => {
+                    weight_of(mode, false, || power_heuristic(p.pdf, select * env.pdf(d)))
+                }
+                _ => 1.0,
+            };
+            st.l += st.beta * le * wgt;
+        }
+        return Shaded::END;
+    };
+    let m = w.shading_material(id, &h);
+    let m = &*m;
+    let wo_world = -st.dir;
+
+    // Emission seen along the path.
+    let le = emitted(m, &h, wo_world);
+    if le != Vec3::ZERO {
+        let wgt = match (st.prev, w.area_light_of(id, h.prim)) {
+            (Some(p), Some(light)) if !p.delta => weight_of(mode, false, || {
+                let pdf_light = select * light.shape.pdf_solid_angle(p.p, h.p, h.normal);
+                power_heuristic(p.pdf, pdf_light)
+            }),
+            _ => 1.0,
+        };
+        st.l += st.beta * le * wgt;
+    }
+    if st.depth.saturating_add(1) >= s.max_depth {
+        return Shaded::END;
+    }
+
+    let frame = Frame::from_z(h.shading_normal);
+    let wo = frame.to_local(wo_world);
+
+    // Next-event estimation.
+    let mut shadow = None;
+    if !m.is_delta() && n_lights > 0 && mode != PathMode::BsdfOnly {
+        let u_light = sampler.next_1d();
+        let u = sampler.next_2d();
+        let k = ((u_light * n_lights as f32) as usize).min(n_lights - 1);
+        let v = Vertex {
+            m,
+            frame,
+            wo,
+            wo_world,
+            normal: h.normal,
+            mode,
+            select,
+        };
+        // Each light's sample is weighed where it is made, so no sample record passes
+        // through memory between choosing and using it.
+        shadow = if k < w.lights.len() {
+            w.lights[k].incident(&h).and_then(|inc| {
+                let s = (inc.wi, inc.li, 1.0, true);
+                light_term(&v, s, inc.shadow, inc.range)
+            })
+        } else if k < w.lights.len() + w.area_lights.len() {
+            let light = &w.area_lights[k - w.lights.len()];
+            match light.shape.sample_solid_angle(h.p, u) {
+                Some(s) if s.pdf > 0.0 => {
+                    let to = s.p - h.p;
+                    let wi = to / to.length();
+                    // The light leaves its point toward this one (a side that emits).
+                    if light.emits_along(s.n, -wi) {
+                        let (shadow, range) = h.spawn_ray_to(s.p);
+                        let s = (wi, light.radiance, s.pdf, false);
+                        light_term(&v, s, shadow, range)
+                    } else {
+                        None
+                    }
+                }
+                _ => None,
+            }
+        } else {
+            env.sample(u).and_then(|(wi, pdf)| {
+                let s = (wi, env.radiance(wi), pdf, false);
+                light_term(&v, s, h.spawn_ray(wi), Interval::POSITIVE)
+            })
+        };
+        if let Some(sh) = &mut shadow {
+            stats.shadow += 1;
+            sh.add = sh.add.filter(|t| *t != Vec3::ZERO).map(|t| st.beta * t);
+        }
+    }
+
+    // The next direction from the BSDF.
+    let u = sampler.next_2d();
+    let uc = sampler.next_1d();
+    let Some(bs) = m.sample(wo, u, uc) else {
+        return Shaded {
+            shadow,
+            next: false,
+        };
+    };
+    let wi_world = frame.to_world(bs.wi);
+    // A sampled direction on the wrong side of the geometric surface (possible with
+    // shading normals) would leak through it; reflections must stay, refractions cross.
+    let crosses = h.normal.dot(wi_world) * h.normal.dot(wo_world) < 0.0;
+    if crosses != (bs.wi.z * wo.z < 0.0) {
+        return Shaded {
+            shadow,
+            next: false,
+        };
+    }
+    st.beta *= bs.weight;
+    st.eta2 *= bs.eta * bs.eta;
+    st.prev = Some(Prev {
+        p: h.p,
+        pdf: bs.pdf,
+        delta: bs.delta,
+    });
+    st.absorption = match m {
+        Material::Glass { absorption, .. } => *absorption,
+        _ => Vec3::ZERO,
+    };
+    st.ray = h.spawn_ray(wi_world);
+    st.dir = wi_world;
+    stats.secondary += 1;
+    Shaded { shadow, next: true }
+}
+
+/// The path `st` reaches its next vertex `hit` (`None`: it leaves the scene): absorption
+/// along the segment inside glass, then Russian roulette. False when the path ends.
+#[inline(always)]
+pub(super) fn advance(
+    s: &Setup<'_>,
+    st: &mut PathState,
+    hit: Option<&(SurfaceHit, ObjectId)>,
+    sampler: &mut Sampler,
+) -> bool {
+    // Beer–Lambert along a segment inside glass (it leaves through a back face).
+    if st.absorption != Vec3::ZERO
+        && let Some((h2, _)) = hit
+        && h2.normal.dot(st.ray.dir) > 0.0
+    {
+        st.beta *= (-st.absorption * (h2.t * st.ray.dir.length())).exp();
+    }
+    st.depth += 1;
+
+    // Russian roulette.
+    let beta_max = st.beta.max_element();
+    if !(beta_max > 0.0) {
+        return false;
+    }
+    if st.depth >= s.rr_depth {
+        let q = (beta_max * st.eta2).min(0.95);
+        if sampler.next_1d() >= q {
+            return false;
+        }
+        st.beta /= q;
+    }
+    true
 }
 
 /// What light sampling needs to know of the vertex it runs at.
@@ -230,16 +370,15 @@ struct Vertex<'a> {
 /// What one light sample adds at vertex `v` (before the path throughput): radiance `li`
 /// arriving along unit `wi` with density `pdf` per solid angle (`delta`: a point, spot or
 /// directional light, density 1), times the BSDF, the cosine and the MIS weight, when the
-/// shadow ray `shadow` is free within `range`.
+/// shadow ray `shadow` is free within `range`. `None` when it adds nothing whatever the
+/// shadow ray finds (no shadow ray is cast).
 #[inline(always)]
-fn light_term<G: SceneGeometry>(
-    w: &World<G>,
+fn light_term(
     v: &Vertex<'_>,
     (wi_world, li, pdf, delta): (Vec3A, Vec3, f32, bool),
-    shadow: &Ray,
+    shadow: Ray,
     range: Interval,
-    stats: &mut RayStats,
-) -> Vec3 {
+) -> Option<Shadow> {
     let wi = v.frame.to_local(wi_world);
     // Light must arrive on the side of the geometric surface that the shading frame says:
     // the viewer's side for reflection, the other for transmission (rough glass), as the
@@ -249,7 +388,7 @@ fn light_term<G: SceneGeometry>(
     let consistent = geometric != 0.0 && (geometric > 0.0) == (wi.z * v.wo.z > 0.0);
     let f = v.m.eval(v.wo, wi) * wi.z.abs();
     if !(consistent && f != Vec3::ZERO && li != Vec3::ZERO) {
-        return Vec3::ZERO;
+        return None;
     }
     let wgt = if delta {
         1.0
@@ -259,12 +398,11 @@ fn light_term<G: SceneGeometry>(
         })
     };
     if !(wgt > 0.0) {
-        return Vec3::ZERO;
+        return None;
     }
-    stats.shadow += 1;
-    if w.geometry.occluded(shadow, range) {
-        Vec3::ZERO
-    } else {
-        f * li * (wgt / (v.select * pdf))
-    }
+    Some(Shadow {
+        ray: shadow,
+        range,
+        add: Some(f * li * (wgt / (v.select * pdf))),
+    })
 }
