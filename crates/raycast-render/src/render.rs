@@ -441,37 +441,52 @@ fn render_tile_wave<G: SceneGeometry>(
     stats: &mut RayStats,
 ) {
     let win = acc.win;
-    let mut wave = crate::integrator::Wave::with_capacity(WAVE);
-    // Every (pixel slot, i, j, k) of the tile, in the order the loop above takes them.
-    let mut todo = (win.y0..win.y1)
-        .flat_map(|j| (win.x0..win.x1).map(move |i| (i, j)))
-        .enumerate()
-        .flat_map(|(slot, (i, j))| (k0..k1).map(move |k| (slot, i, j, k)))
-        .peekable();
+    let mut wave = crate::integrator::Wave::with_capacity(WAVE, s.aovs);
+    // The (pixel slot, i, j, k) of each path of the wave, in the order the loop above takes
+    // them: a wave is run when full and at the end of the tile.
     let mut batch = Vec::with_capacity(WAVE);
-    while todo.peek().is_some() {
-        batch.clear();
-        batch.extend(todo.by_ref().take(WAVE));
-        wave.clear();
-        for &(_, i, j, k) in &batch {
+    let mut slot = 0;
+    for j in win.y0..win.y1 {
+        for i in win.x0..win.x1 {
             let index = u64::from(j) * u64::from(s.width) + u64::from(i);
-            let mut sampler = Sampler::new(index, k, s.seed);
-            let ray = camera_ray(world, s, strata, (i, j, k), &mut sampler);
-            wave.push(ray, sampler);
-        }
-        world.radiance_wave(&mut wave, stats);
-        for (n, &(slot, i, j, k)) in batch.iter().enumerate() {
-            let (Some(p), rec) = (acc.px.get_mut(slot), acc.first.get_mut(slot)) else {
-                return;
-            };
-            let aov = if s.aovs {
-                world.aov_of(&wave.rays()[n], wave.first()[n].as_ref())
-            } else {
-                AovSample::MISS
-            };
-            add_sample(world, s, (i, j, k), p, rec, wave.radiance()[n], aov, stats);
+            for k in k0..k1 {
+                let mut sampler = Sampler::new(index, k, s.seed);
+                let ray = camera_ray(world, s, strata, (i, j, k), &mut sampler);
+                wave.push(ray, sampler);
+                batch.push((slot, i, j, k));
+                if wave.len() == WAVE {
+                    run_wave(world, s, acc, &mut wave, &batch, stats);
+                    batch.clear();
+                }
+            }
+            slot += 1;
         }
     }
+    if wave.len() > 0 {
+        run_wave(world, s, acc, &mut wave, &batch, stats);
+    }
+}
+
+/// Traces the paths of `wave` and adds them to their pixels of `acc`, the slots and
+/// samples `batch` names; empties the wave.
+#[inline(always)]
+fn run_wave<G: SceneGeometry>(
+    world: &World<G>,
+    s: &RenderSettings,
+    acc: &mut TileAcc,
+    wave: &mut crate::integrator::Wave,
+    batch: &[(usize, u32, u32, u32)],
+    stats: &mut RayStats,
+) {
+    world.radiance_wave(wave, stats);
+    for (n, &(slot, i, j, k)) in batch.iter().enumerate() {
+        let (Some(p), rec) = (acc.px.get_mut(slot), acc.first.get_mut(slot)) else {
+            return;
+        };
+        let aov = wave.aovs().get(n).copied().unwrap_or(AovSample::MISS);
+        add_sample(world, s, (i, j, k), p, rec, wave.radiance()[n], aov, stats);
+    }
+    wave.clear();
 }
 
 /// The camera ray of sample `k` of pixel `(i, j)`: through the pixel centre with one

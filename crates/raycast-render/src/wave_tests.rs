@@ -131,7 +131,11 @@ fn the_wavefront_gives_the_path_tracers_bits_and_ray_counts() {
     };
     let r = same("every kind, MIS", deep, &settings());
     // The scene exercises what it is for: light and bounce rays, and colour everywhere.
-    assert!(r.rays.shadow > 1000 && r.rays.secondary > 2000, "{:?}", r.rays);
+    assert!(
+        r.rays.shadow > 1000 && r.rays.secondary > 2000,
+        "{:?}",
+        r.rays
+    );
     assert!(
         r.film
             .pixels()

@@ -131,21 +131,6 @@ pub(super) struct Shadow {
     pub(super) add: Option<Vec3>,
 }
 
-/// What [`shade`] leaves to do at a vertex.
-pub(super) struct Shaded {
-    /// The shadow ray of light sampling, if one was cast.
-    pub(super) shadow: Option<Shadow>,
-    /// Whether the path goes on along its new `ray`.
-    pub(super) next: bool,
-}
-
-impl Shaded {
-    const END: Self = Self {
-        shadow: None,
-        next: false,
-    };
-}
-
 /// The estimate of the radiance along camera ray `ray` whose closest hit is `first`. Always
 /// inlined: into the render loop, which is compiled once per instruction set. The vertex
 /// work is [`shade`] and [`advance`], which the wavefront runs over many paths at once
@@ -162,14 +147,15 @@ pub(super) fn radiance<G: SceneGeometry>(
     let mut st = PathState::new(ray);
     let mut hit = first;
     loop {
-        let out = shade(w, &s, &mut st, hit.as_ref(), sampler, stats);
-        if let Some(sh) = out.shadow
-            && !w.geometry.occluded(&sh.ray, sh.range)
-            && let Some(add) = sh.add
-        {
-            st.l += add;
-        }
-        if !out.next {
+        // The shadow ray is cast where light sampling asks for it.
+        let cast = |st: &mut PathState, sh: Shadow| {
+            if !w.geometry.occluded(&sh.ray, sh.range)
+                && let Some(add) = sh.add
+            {
+                st.l += add;
+            }
+        };
+        if !shade(w, &s, &mut st, hit.as_ref(), sampler, stats, cast) {
             break;
         }
         hit = w.geometry.closest(&st.ray, Interval::POSITIVE);
@@ -181,9 +167,10 @@ pub(super) fn radiance<G: SceneGeometry>(
 }
 
 /// The work at the vertex `hit` of path `st` (`None`: the path leaves the scene): emission
-/// seen along the path, light sampling (its shadow ray is returned, not cast) and the next
-/// direction from the BSDF (`st.ray` becomes the ray along it; it is counted in `stats` as
-/// cast).
+/// seen along the path, light sampling (its shadow ray goes to `cast`, which adds the
+/// sample's share to `st.l` when the ray is free, then or later, before the next vertex)
+/// and the next direction from the BSDF (`st.ray` becomes the ray along it; it is counted
+/// in `stats` as cast). False when the path ends here.
 #[inline(always)]
 pub(super) fn shade<G: SceneGeometry>(
     w: &World<G>,
@@ -192,10 +179,11 @@ pub(super) fn shade<G: SceneGeometry>(
     hit: Option<&(SurfaceHit, ObjectId)>,
     sampler: &mut Sampler,
     stats: &mut RayStats,
-) -> Shaded {
+    cast: impl FnOnce(&mut PathState, Shadow),
+) -> bool {
     let (mode, n_lights, select) = (s.mode, s.n_lights, s.select);
     let env = s.env();
-    let Some(&(h, id)) = hit else {
+    let Some((h, id)) = hit else {
         // Leaving the scene: the environment, weighed against sampling it.
         let d = st.dir;
         let le = env.radiance(d);
@@ -208,14 +196,15 @@ pub(super) fn shade<G: SceneGeometry>(
             };
             st.l += st.beta * le * wgt;
         }
-        return Shaded::END;
+        return false;
     };
-    let m = w.shading_material(id, &h);
+    let id = *id;
+    let m = w.shading_material(id, h);
     let m = &*m;
     let wo_world = -st.dir;
 
     // Emission seen along the path.
-    let le = emitted(m, &h, wo_world);
+    let le = emitted(m, h, wo_world);
     if le != Vec3::ZERO {
         let wgt = match (st.prev, w.area_light_of(id, h.prim)) {
             (Some(p), Some(light)) if !p.delta => weight_of(mode, false, || {
@@ -227,14 +216,13 @@ pub(super) fn shade<G: SceneGeometry>(
         st.l += st.beta * le * wgt;
     }
     if st.depth.saturating_add(1) >= s.max_depth {
-        return Shaded::END;
+        return false;
     }
 
     let frame = Frame::from_z(h.shading_normal);
     let wo = frame.to_local(wo_world);
 
     // Next-event estimation.
-    let mut shadow = None;
     if !m.is_delta() && n_lights > 0 && mode != PathMode::BsdfOnly {
         let u_light = sampler.next_1d();
         let u = sampler.next_2d();
@@ -250,8 +238,8 @@ pub(super) fn shade<G: SceneGeometry>(
         };
         // Each light's sample is weighed where it is made, so no sample record passes
         // through memory between choosing and using it.
-        shadow = if k < w.lights.len() {
-            w.lights[k].incident(&h).and_then(|inc| {
+        let shadow = if k < w.lights.len() {
+            w.lights[k].incident(h).and_then(|inc| {
                 let s = (inc.wi, inc.li, 1.0, true);
                 light_term(&v, s, inc.shadow, inc.range)
             })
@@ -278,9 +266,10 @@ pub(super) fn shade<G: SceneGeometry>(
                 light_term(&v, s, h.spawn_ray(wi), Interval::POSITIVE)
             })
         };
-        if let Some(sh) = &mut shadow {
+        if let Some(mut sh) = shadow {
             stats.shadow += 1;
             sh.add = sh.add.filter(|t| *t != Vec3::ZERO).map(|t| st.beta * t);
+            cast(st, sh);
         }
     }
 
@@ -288,20 +277,14 @@ pub(super) fn shade<G: SceneGeometry>(
     let u = sampler.next_2d();
     let uc = sampler.next_1d();
     let Some(bs) = m.sample(wo, u, uc) else {
-        return Shaded {
-            shadow,
-            next: false,
-        };
+        return false;
     };
     let wi_world = frame.to_world(bs.wi);
     // A sampled direction on the wrong side of the geometric surface (possible with
     // shading normals) would leak through it; reflections must stay, refractions cross.
     let crosses = h.normal.dot(wi_world) * h.normal.dot(wo_world) < 0.0;
     if crosses != (bs.wi.z * wo.z < 0.0) {
-        return Shaded {
-            shadow,
-            next: false,
-        };
+        return false;
     }
     st.beta *= bs.weight;
     st.eta2 *= bs.eta * bs.eta;
@@ -317,7 +300,7 @@ pub(super) fn shade<G: SceneGeometry>(
     st.ray = h.spawn_ray(wi_world);
     st.dir = wi_world;
     stats.secondary += 1;
-    Shaded { shadow, next: true }
+    true
 }
 
 /// The path `st` reaches its next vertex `hit` (`None`: it leaves the scene): absorption

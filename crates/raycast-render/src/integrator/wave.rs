@@ -8,7 +8,7 @@
 //! [`super::path::radiance`]'s.
 
 use super::path::{self, PathState, Setup, Shadow};
-use crate::{ObjectId, RayStats, Sampler, SceneGeometry, World};
+use crate::{AovSample, ObjectId, RayStats, Sampler, SceneGeometry, World};
 use glam::Vec3;
 use raycast_core::{Interval, Ray, SurfaceHit};
 
@@ -19,7 +19,9 @@ use raycast_core::{Interval, Ray, SurfaceHit};
 pub(crate) struct Wave {
     rays: Vec<Ray>,
     samplers: Vec<Sampler>,
-    first: Vec<Option<(SurfaceHit, ObjectId)>>,
+    /// Whether to record the camera rays' first-hit AOVs.
+    aovs: bool,
+    aov: Vec<AovSample>,
     l: Vec<Vec3>,
     states: Vec<PathState>,
     hits: Vec<Option<(SurfaceHit, ObjectId)>>,
@@ -32,13 +34,19 @@ pub(crate) struct Wave {
 }
 
 impl Wave {
-    /// An empty wave with room for `n` paths.
-    pub(crate) fn with_capacity(n: usize) -> Self {
+    /// An empty wave with room for `n` paths, recording first-hit AOVs when `aovs`.
+    pub(crate) fn with_capacity(n: usize, aovs: bool) -> Self {
         Self {
             rays: Vec::with_capacity(n),
             samplers: Vec::with_capacity(n),
+            aovs,
             ..Self::default()
         }
+    }
+
+    /// The number of paths in the wave.
+    pub(crate) fn len(&self) -> usize {
+        self.rays.len()
     }
 
     /// Empties the wave (its buffers stay).
@@ -53,14 +61,10 @@ impl Wave {
         self.samplers.push(sampler);
     }
 
-    /// The camera rays, in the order pushed.
-    pub(crate) fn rays(&self) -> &[Ray] {
-        &self.rays
-    }
-
-    /// The camera rays' closest hits (after [`World::radiance_wave`]).
-    pub(crate) fn first(&self) -> &[Option<(SurfaceHit, ObjectId)>] {
-        &self.first
+    /// The camera rays' first-hit records, in the order pushed (after
+    /// [`World::radiance_wave`]; empty without AOVs).
+    pub(crate) fn aovs(&self) -> &[AovSample] {
+        &self.aov
     }
 
     /// Each path's radiance (after [`World::radiance_wave`]).
@@ -78,15 +82,20 @@ impl<G: SceneGeometry> World<G> {
         let s = Setup::new(self);
         let n = wave.rays.len();
         stats.primary += n as u64;
-        wave.first.clear();
-        wave.first.extend(
+        wave.hits.clear();
+        wave.hits.extend(
             wave.rays
                 .iter()
                 .map(|r| self.geometry.closest(r, Interval::POSITIVE)),
         );
+        wave.aov.clear();
+        if wave.aovs {
+            let first = wave.rays.iter().zip(&wave.hits);
+            wave.aov
+                .extend(first.map(|(r, h)| self.aov_of(r, h.as_ref())));
+        }
         wave.states.clear();
         wave.states.extend(wave.rays.iter().map(PathState::new));
-        wave.hits.clone_from(&wave.first);
         wave.live.clear();
         wave.live.extend(0..n as u32);
         let Wave {
@@ -103,18 +112,17 @@ impl<G: SceneGeometry> World<G> {
             shadows.clear();
             for &k in live.iter() {
                 let k_ = k as usize;
-                let out = path::shade(
+                let defer = |_: &mut PathState, sh: Shadow| shadows.push((k, sh));
+                let next = path::shade(
                     self,
                     &s,
                     &mut states[k_],
                     hits[k_].as_ref(),
                     &mut samplers[k_],
                     stats,
+                    defer,
                 );
-                if let Some(sh) = out.shadow {
-                    shadows.push((k, sh));
-                }
-                if out.next {
+                if next {
                     going.push(k);
                 }
             }
