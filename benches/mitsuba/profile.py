@@ -10,7 +10,17 @@ Each file is put in one bucket below. Code from glam and the standard library, i
 everywhere, goes by the function it was inlined into when that is not one of the SIMD entry
 points (`Material::sample`, `<Geometry as SceneGeometry>::closest`, …), else into its own
 bucket: arithmetic whose caller the profile cannot tell.
+
+    valgrind --tool=callgrind --dump-instr=yes --callgrind-out-file=OUT ...
+    python3 benches/mitsuba/profile.py --callers BINARY OUT
+
+splits that bucket by the code it was inlined into: each instruction's address goes to
+`addr2line -i` (the inlining chain in the binary's line tables), and the innermost frame
+that is not glam or std names its caller. Rows: instructions per camera sample, the share of
+the whole program, whether the instruction lies in a BVH kernel (`Avx2::vectorize`, the
+walk's entry point) or in the render loop (`Avx2Fma::vectorize`), and the caller's file.
 """
+import collections
 import re
 import subprocess
 import sys
@@ -69,8 +79,84 @@ def buckets(path):
     return total, sums
 
 
+LIBRARY = r"glam-|/rustc/|stdarch"
+
+
+def unknown_instructions(path):
+    """Instructions of glam and std inlined into the SIMD entry points, by (function, address),
+    read from a callgrind file written with --dump-instr=yes."""
+    names, cost, total = {}, collections.Counter(), 0
+    fl = fi = fn = None
+    addr, after_call = 0, False
+
+    def name(kind, text):
+        m = re.match(r"\((\d+)\)(?: (.*))?", text)
+        if not m:
+            return text
+        if m.group(2) is not None:
+            names[(kind, m.group(1))] = m.group(2)
+        return names.get((kind, m.group(1)), text)
+
+    for line in open(path):
+        line = line.rstrip("\n")
+        if line.startswith("fl="):
+            fl, fi = name("fl", line[3:]), None
+        elif line.startswith(("fi=", "fe=")):
+            fi = name("fl", line[3:])
+        elif line.startswith("fn="):
+            fn = name("fn", line[3:])
+        elif line.startswith(("cfi=", "cfl=")):
+            name("fl", line[4:])
+        elif line.startswith("cfn="):
+            name("fn", line[4:])
+        elif line.startswith("calls="):
+            after_call = True
+        elif line and line[0] in "0123456789+-*":
+            parts = line.split()
+            a = parts[0]
+            addr = (int(a, 16) if a.startswith("0x") else addr + int(a[1:]) if a[0] == "+"
+                    else addr - int(a[1:]) if a[0] == "-" else addr if a == "*" else int(a))
+            if after_call:  # the inclusive cost of a call, not an instruction of this function
+                after_call = False
+                continue
+            ir = int(parts[2]) if len(parts) > 2 else 0
+            total += ir
+            if re.search(LIBRARY, fi or fl or "") and "vectorize" in (fn or ""):
+                cost[(fn, addr)] += ir
+    return total, cost
+
+
+def callers(binary, path, samples):
+    total, cost = unknown_instructions(path)
+    addrs = sorted({a for _, a in cost})
+    out = subprocess.run(["addr2line", "-a", "-i", "-f", "-C", "-e", binary] + [hex(a) for a in addrs],
+                         capture_output=True, text=True, check=True).stdout.splitlines()
+    chains, cur, i = {}, None, 0
+    while i < len(out):
+        if out[i].startswith("0x"):
+            cur = int(out[i], 16)
+            chains[cur] = []
+            i += 1
+        else:
+            chains[cur].append(out[i + 1])
+            i += 2
+    by = collections.Counter()
+    for (fn, a), ir in cost.items():
+        where = next((loc for loc in chains.get(a, []) if not re.search(LIBRARY, loc)), "?")
+        kernel = "render loop" if "Fma" in fn else "BVH kernel"
+        by[(kernel, re.sub(r":.*", "", re.sub(r".*/crates/", "", where)))] += ir
+    print(f"{path}: glam and std inlined into the SIMD entry points, {sum(cost.values()) / samples:.0f} "
+          f"instructions per camera sample ({100 * sum(cost.values()) / total:.0f} %), by caller")
+    for (kernel, file), ir in by.most_common(20):
+        print(f"{ir / samples:8.0f} {100 * ir / total:5.1f} %  {kernel:11s} {file}")
+
+
 def main():
     samples = 64 * 64 * 16
+    if sys.argv[1] == "--callers":
+        for p in sys.argv[3:]:
+            callers(sys.argv[2], p, samples)
+        return
     rows = [(p, *buckets(p)) for p in sys.argv[1:]]
     names = list(rows[0][2])
     print("| bucket | " + " | ".join(re.sub(r".*/|\.out$", "", p) for p, _, _ in rows) + " |")

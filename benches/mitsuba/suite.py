@@ -584,7 +584,7 @@ def timing(a):
             t = time.perf_counter()
             subprocess.run([a.raycast, "render", SCENES[name][0], "--width", str(a.size),
                             "--height", str(a.size), "--spp", str(a.spp), "--integrator",
-                            "path", "-o", os.path.join(a.out, f"time_{name}.exr"), "--quiet"],
+                            a.integrator, "-o", os.path.join(a.out, f"time_{name}.exr"), "--quiet"],
                            check=True)
             ours.append(time.perf_counter() - t)
             out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
@@ -592,7 +592,7 @@ def timing(a):
             theirs += eval(out.strip().splitlines()[-1])
         rows.append((name, statistics.median(ours), statistics.median(theirs)))
     load = open("/proc/loadavg").read().split()[0]
-    print(f"{a.size}×{a.size}, {a.spp} spp, path, both cores, median of {a.runs} alternated runs; "
+    print(f"{a.size}×{a.size}, {a.spp} spp, {a.integrator}, both cores, median of {a.runs} alternated runs; "
           f"{simd_width()}, load average {load}; Mitsuba 3 {a.variant}")
     print("| scene | raycast s | raycast M samples/s | Mitsuba s | Mitsuba M samples/s | raycast / Mitsuba |")
     print("|---|---|---|---|---|---|")
@@ -616,6 +616,8 @@ def main():
     ap.add_argument("--size", type=int, default=None)
     ap.add_argument("--spp", type=int, default=64)
     ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--integrator", default="path",
+                    help="raycast's integrator when timing: path, or wavefront (the same image)")
     ap.add_argument("--spp-raycast", type=int, default=1024)
     ap.add_argument("--spp-mitsuba", type=int, default=4096)
     ap.add_argument("--block", type=int, default=16)
