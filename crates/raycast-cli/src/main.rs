@@ -123,7 +123,7 @@ struct RenderArgs {
     #[arg(short, long)]
     quiet: bool,
     /// Integrator (overrides the scene's `[render] integrator`): cast, normals, phong,
-    /// whitted, path.
+    /// whitted, path, wavefront.
     #[arg(long, value_parser = parse_integrator)]
     integrator: Option<Integrator>,
     /// Seed of every pixel's random streams: the same seed gives the same image bit for bit
