@@ -92,7 +92,8 @@ impl<'a> Setup<'a> {
 pub(super) struct PathState {
     /// The radiance gathered so far.
     pub(super) l: Vec3,
-    beta: Vec3,
+    /// The path throughput.
+    pub(super) beta: Vec3,
     eta2: f32,
     /// The ray to the next vertex.
     pub(super) ray: Ray,
@@ -122,13 +123,29 @@ impl PathState {
     }
 }
 
-/// A shadow ray light sampling asks for: `add` (the sample's share of the path's radiance,
-/// `None` when it is zero) joins the path's radiance when `ray` is free within `range`.
+/// A shadow ray light sampling asks for: when `ray` is free within `range`, the light
+/// sample adds `f · li · scale` (BSDF times cosine, incident radiance, MIS weight over
+/// density) times the path throughput of its vertex to the path's radiance
+/// ([`Shadow::add_to`]).
 #[derive(Clone, Copy)]
 pub(super) struct Shadow {
     pub(super) ray: Ray,
     pub(super) range: Interval,
-    pub(super) add: Option<Vec3>,
+    f: Vec3,
+    li: Vec3,
+    scale: f32,
+}
+
+impl Shadow {
+    /// Adds the sample to `l` under throughput `beta` (the ray found free). Computed only
+    /// then, as light sampling alone would.
+    #[inline(always)]
+    pub(super) fn add_to(&self, l: &mut Vec3, beta: Vec3) {
+        let term = self.f * self.li * self.scale;
+        if term != Vec3::ZERO {
+            *l += beta * term;
+        }
+    }
 }
 
 /// The estimate of the radiance along camera ray `ray` whose closest hit is `first`. Always
@@ -149,10 +166,8 @@ pub(super) fn radiance<G: SceneGeometry>(
     loop {
         // The shadow ray is cast where light sampling asks for it.
         let cast = |st: &mut PathState, sh: Shadow| {
-            if !w.geometry.occluded(&sh.ray, sh.range)
-                && let Some(add) = sh.add
-            {
-                st.l += add;
+            if !w.geometry.occluded(&sh.ray, sh.range) {
+                sh.add_to(&mut st.l, st.beta);
             }
         };
         if !shade(w, &s, &mut st, hit.as_ref(), sampler, stats, cast) {
@@ -168,7 +183,8 @@ pub(super) fn radiance<G: SceneGeometry>(
 
 /// The work at the vertex `hit` of path `st` (`None`: the path leaves the scene): emission
 /// seen along the path, light sampling (its shadow ray goes to `cast`, which adds the
-/// sample's share to `st.l` when the ray is free, then or later, before the next vertex)
+/// sample to `st.l` under the throughput `st.beta` has when `cast` is called, if the ray is
+/// free, then or later, before the next vertex)
 /// and the next direction from the BSDF (`st.ray` becomes the ray along it; it is counted
 /// in `stats` as cast). False when the path ends here.
 #[inline(always)]
@@ -266,9 +282,8 @@ pub(super) fn shade<G: SceneGeometry>(
                 light_term(&v, s, h.spawn_ray(wi), Interval::POSITIVE)
             })
         };
-        if let Some(mut sh) = shadow {
+        if let Some(sh) = shadow {
             stats.shadow += 1;
-            sh.add = sh.add.filter(|t| *t != Vec3::ZERO).map(|t| st.beta * t);
             cast(st, sh);
         }
     }
@@ -386,6 +401,8 @@ fn light_term(
     Some(Shadow {
         ray: shadow,
         range,
-        add: Some(f * li * (wgt / (v.select * pdf))),
+        f,
+        li,
+        scale: wgt / (v.select * pdf),
     })
 }

@@ -29,8 +29,8 @@ pub(crate) struct Wave {
     live: Vec<u32>,
     /// The paths whose new ray is being traced.
     going: Vec<u32>,
-    /// The shadow rays of this bounce, with their path.
-    shadows: Vec<(u32, Shadow)>,
+    /// The shadow rays of this bounce, with their path and its throughput at the vertex.
+    shadows: Vec<(u32, Shadow, Vec3)>,
 }
 
 impl Wave {
@@ -112,7 +112,7 @@ impl<G: SceneGeometry> World<G> {
             shadows.clear();
             for &k in live.iter() {
                 let k_ = k as usize;
-                let defer = |_: &mut PathState, sh: Shadow| shadows.push((k, sh));
+                let defer = |st: &mut PathState, sh: Shadow| shadows.push((k, sh, st.beta));
                 let next = path::shade(
                     self,
                     &s,
@@ -126,11 +126,9 @@ impl<G: SceneGeometry> World<G> {
                     going.push(k);
                 }
             }
-            for (k, sh) in shadows.iter() {
-                if !self.geometry.occluded(&sh.ray, sh.range)
-                    && let Some(add) = sh.add
-                {
-                    states[*k as usize].l += add;
+            for (k, sh, beta) in shadows.iter() {
+                if !self.geometry.occluded(&sh.ray, sh.range) {
+                    sh.add_to(&mut states[*k as usize].l, *beta);
                 }
             }
             for &k in going.iter() {
