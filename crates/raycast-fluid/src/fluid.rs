@@ -1,12 +1,14 @@
 //! The fluid surface `{x : ρ(x)/ρ₀ = iso}` of a [`DensityGrid`] as a closed solid (inside:
 //! density above iso), walked by a three-level DDA: blocks (8³ cells) whose value range
-//! excludes the iso value are skipped whole, then likewise the sub-blocks (2³ cells) of the
-//! others (the two min/max macro-cell levels), and the cells of the remaining sub-blocks
-//! walked one by one and solved by [`first_root`].
+//! excludes the iso value are skipped whole (with the cube of such blocks their distance
+//! field clears), then likewise the sub-blocks (2³ cells) of the others (the two min/max
+//! macro-cell levels), and the cells of the remaining sub-blocks walked one by one, those
+//! whose corner range holds the iso value (a bit of the block's mask) solved by
+//! [`first_root`].
 
 use crate::cell::{CellRoot, Method, all_roots, cell_cubic, first_root};
-use crate::dda::walk;
-use crate::grid::{BLOCK, Block, DensityGrid, SUB, Volume, trilinear};
+use crate::dda::{Step, walk, walk_skip};
+use crate::grid::{BLOCK, Block, DensityGrid, SUB, SUBS, Volume, trilinear};
 use crate::{FluidError, ReadError};
 use glam::{DVec3, I64Vec3, Vec2, Vec3, Vec3A};
 use raycast_core::{
@@ -60,6 +62,8 @@ pub struct WalkStats {
     pub blocks: u64,
     /// Sub-blocks visited (the fine macro-cell level, 2³ cells).
     pub sub_blocks: u64,
+    /// Cells whose corner range holds the iso value: the cells handed to the root finder.
+    pub root_tests: u64,
 }
 
 /// A fluid isosurface: a closed solid.
@@ -70,6 +74,12 @@ pub struct Fluid {
     method: Method,
     smooth: bool,
     bounds: Aabb,
+    /// Per block of the table, the Chebyshev distance (in blocks) to the nearest block that
+    /// can hold the surface ([`DensityGrid::skip_distances`]).
+    skip: Vec<u8>,
+    /// Per dense block, which of its cells can hold the surface
+    /// ([`DensityGrid::cell_masks`]).
+    masks: Vec<[u8; SUBS]>,
 }
 
 impl Fluid {
@@ -127,6 +137,8 @@ impl Fluid {
             Aabb::EMPTY
         };
         Ok(Self {
+            skip: grid.skip_distances(iso),
+            masks: grid.cell_masks(iso),
             grid,
             iso: f64::from(iso),
             method,
@@ -180,57 +192,78 @@ impl Fluid {
         let oc = o - g.base.as_dvec3();
         let mut st = WalkStats::default();
         let iso = self.iso as f32;
-        let mut run_cells = |lo: I64Vec3, hi: I64Vec3, ta: f64, tb: f64, st: &mut WalkStats| {
-            walk(oc, d, ta, tb, lo, hi, |c, t_in, t_out| {
-                st.cells += 1;
-                let gc = c + g.base;
-                match g.corners(gc) {
-                    Some(k) => {
-                        let (mn, mx) = k
-                            .iter()
-                            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
-                                (a.min(v), b.max(v))
-                            });
-                        if mn <= iso && mx >= iso {
-                            cell(gc, &k, t_in, t_out)
-                        } else {
-                            false
-                        }
-                    }
-                    None => false,
-                }
-            })
-        };
         if macro_cells {
             // Blocks, then the sub-blocks of a block whose range holds the iso value, then
-            // the cells of such a sub-block.
+            // the cells of such a sub-block, each level's test read from the cell masks.
             let (b, sb) = (BLOCK as f64, SUB as f64);
             let n = BLOCK / SUB;
             let mut stopped = false;
-            walk(oc / b, d / b, t0, t1, I64Vec3::ZERO, g.dims, |k, ta, tb| {
+            // A block away from every block that holds the iso value skips the cube of
+            // blocks its distance clears.
+            let dims = g.dims;
+            walk_skip(oc / b, d / b, t0, t1, I64Vec3::ZERO, dims, |k, ta, tb| {
                 st.blocks += 1;
-                let Some(blk) = g.block(k) else { return false };
-                let [mn, mx] = g.range(blk);
-                // A tile's range excludes the iso value it was chosen for.
-                let Block::Dense(i) = blk else { return false };
-                if !(mn <= iso && mx >= iso) {
-                    return false;
+                let far = self.skip[(k.x + dims.x * (k.y + dims.y * k.z)) as usize];
+                if far > 0 {
+                    return Step::Skip(u32::from(far));
                 }
+                let Some(Block::Dense(i)) = g.block(k) else {
+                    return Step::Next;
+                };
+                let mask = &self.masks[i];
                 let lo = k * n;
                 stopped = walk(oc / sb, d / sb, ta, tb, lo, lo + n, |q, tc, td| {
                     st.sub_blocks += 1;
-                    let [mn, mx] = g.sub_range(i, q - lo);
-                    if !(mn <= iso && mx >= iso) {
+                    let s = q - lo;
+                    let bits = mask[(s.x + n * (s.y + n * s.z)) as usize];
+                    if bits == 0 {
                         return false;
                     }
                     let c = q * SUB;
-                    run_cells(c, c + SUB, tc, td, &mut st)
+                    walk(oc, d, tc, td, c, c + SUB, |cell_at, t_in, t_out| {
+                        st.cells += 1;
+                        let l = cell_at - c;
+                        if bits >> (l.x + 2 * l.y + 4 * l.z) & 1 == 0 {
+                            return false;
+                        }
+                        st.root_tests += 1;
+                        let gc = cell_at + g.base;
+                        g.corners(gc).is_some_and(|k| cell(gc, &k, t_in, t_out))
+                    })
                 });
-                stopped
+                if stopped { Step::Stop } else { Step::Next }
             });
             (st, stopped)
         } else {
-            let stopped = run_cells(I64Vec3::ZERO, g.dims * BLOCK, t0, t1, &mut st);
+            // Every cell of the table, each tested by its corners.
+            let stopped = walk(
+                oc,
+                d,
+                t0,
+                t1,
+                I64Vec3::ZERO,
+                g.dims * BLOCK,
+                |c, t_in, t_out| {
+                    st.cells += 1;
+                    let gc = c + g.base;
+                    match g.corners(gc) {
+                        Some(k) => {
+                            let (mn, mx) = k
+                                .iter()
+                                .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
+                                    (a.min(v), b.max(v))
+                                });
+                            if mn <= iso && mx >= iso {
+                                st.root_tests += 1;
+                                cell(gc, &k, t_in, t_out)
+                            } else {
+                                false
+                            }
+                        }
+                        None => false,
+                    }
+                },
+            );
             (st, stopped)
         }
     }

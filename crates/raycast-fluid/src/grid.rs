@@ -63,6 +63,7 @@
 //! blocks and SPH densities are spread over rayon's threads) and whatever the CPU.
 
 use crate::FluidError;
+use crate::dda::{ceil_i64, floor_i64};
 use glam::{DVec3, I64Vec3, Vec3};
 use raycast_core::simd::Avx2;
 
@@ -79,7 +80,7 @@ const B8: usize = BLOCK as usize;
 /// Sub-blocks per block edge.
 pub(crate) const SPB: usize = (BLOCK / SUB) as usize;
 /// Sub-blocks per block.
-const SUBS: usize = SPB * SPB * SPB;
+pub(crate) const SUBS: usize = SPB * SPB * SPB;
 /// Marks an absent block in the block table.
 const NONE: u32 = u32::MAX;
 /// Marks a tile in the block table (the low bits index the tiles).
@@ -500,21 +501,6 @@ impl Splat<'_> {
             I64Vec3::new(floor_i64(b.x), floor_i64(b.y), floor_i64(b.z)) - self.base,
         ]
     }
-}
-
-/// `⌊x⌋` for `|x| < 2⁵³` (the grid's span is checked below 2²⁸). `f64::floor` is a call
-/// into libm on x86-64 builds without SSE4.1; a truncation and a compare are not.
-#[inline(always)]
-fn floor_i64(x: f64) -> i64 {
-    let t = x as i64;
-    t - i64::from(t as f64 > x)
-}
-
-/// `⌈x⌉` for `|x| < 2⁵³`, as [`floor_i64`].
-#[inline(always)]
-fn ceil_i64(x: f64) -> i64 {
-    let t = x as i64;
-    t + i64::from((t as f64) < x)
 }
 
 /// The blocks of one z layer of the table while they are computed: `values` holds the
@@ -1058,19 +1044,85 @@ impl DensityGrid {
         }
     }
 
-    /// The value range (min, max) of a block.
-    #[inline]
-    pub(crate) fn range(&self, b: Block) -> [f32; 2] {
-        match b {
-            Block::Dense(i) => self.ranges[i],
-            Block::Tile(i) => self.tiles[i],
+    /// Which cells of each dense block (in the order of the dense blocks) have a corner
+    /// range holding `iso` — the cells the walk hands to the root finder — as one byte per
+    /// sub-block (`x + 4y + 16z`), one bit per cell of it (`x + 2y + 4z`); all zero for a
+    /// block whose range excludes `iso`. The corner ranges are exact (minima and maxima of
+    /// the stored values), so a bit is set exactly when the walk's own test of the corners
+    /// would pass; and a sub-block's range holds `iso` exactly when one of its cells' does
+    /// (neighbouring cells share corners, so their ranges chain from the sub-block's least
+    /// value to its greatest), so a zero byte is the sub-block test, and likewise a block.
+    pub(crate) fn cell_masks(&self, iso: f32) -> Vec<[u8; SUBS]> {
+        let mut masks = vec![[0u8; SUBS]; self.ranges.len()];
+        let one = |m: &mut [u8; SUBS], v: &[f32], r: [f32; 2]| {
+            if holds(r, iso) {
+                *m = block_cell_mask(v, iso);
+            }
+        };
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            masks
+                .par_iter_mut()
+                .zip(self.values.par_chunks(BPOINTS))
+                .zip(self.ranges.par_iter())
+                .for_each(|((m, v), &r)| one(m, v, r));
         }
+        #[cfg(not(feature = "parallel"))]
+        for ((m, v), &r) in masks
+            .iter_mut()
+            .zip(self.values.chunks(BPOINTS))
+            .zip(&self.ranges)
+        {
+            one(m, v, r);
+        }
+        masks
     }
 
-    /// The value range of sub-block `s` (in `[0, SPB)³`) of dense block `b`.
-    #[inline]
-    pub(crate) fn sub_range(&self, b: usize, s: I64Vec3) -> [f32; 2] {
-        self.sub_ranges[b * SUBS + s.x as usize + SPB * (s.y as usize + SPB * s.z as usize)]
+    /// The Chebyshev distance, in blocks, from each block of the table (x fastest) to the
+    /// nearest dense block whose range holds `iso` (0 for such a block, 255 at most): the
+    /// proximity field by which the walk skips the blocks around an empty one. Two raster
+    /// passes of the 26-neighbour mask (Rosenfeld & Pfaltz, "Sequential operations in
+    /// digital picture processing", J. ACM 13(4), 1966), exact for this metric.
+    pub(crate) fn skip_distances(&self, iso: f32) -> Vec<u8> {
+        let mut dist: Vec<u8> = self
+            .table
+            .iter()
+            .map(|&e| {
+                let active = e != NONE && e & TILE == 0 && holds(self.ranges[e as usize], iso);
+                if active { 0 } else { u8::MAX }
+            })
+            .collect();
+        let n = self.dims;
+        let at = |x: i64, y: i64, z: i64| (x + n.x * (y + n.y * z)) as usize;
+        // The 13 neighbours that come before a block in raster order (z, then y, then x).
+        let before: Vec<I64Vec3> = (0..27)
+            .map(|e| I64Vec3::new(e % 3 - 1, e / 3 % 3 - 1, e / 9 - 1))
+            .filter(|e| (e.z, e.y, e.x) < (0, 0, 0))
+            .collect();
+        for forward in [true, false] {
+            let sign = if forward { 1 } else { -1 };
+            for z in 0..n.z {
+                for y in 0..n.y {
+                    for x in 0..n.x {
+                        let k = if forward {
+                            I64Vec3::new(x, y, z)
+                        } else {
+                            n - 1 - I64Vec3::new(x, y, z)
+                        };
+                        let mut m = dist[at(k.x, k.y, k.z)];
+                        for &e in &before {
+                            let q = k + sign * e;
+                            if q.cmpge(I64Vec3::ZERO).all() && q.cmplt(n).all() {
+                                m = m.min(dist[at(q.x, q.y, q.z)].saturating_add(1));
+                            }
+                        }
+                        dist[at(k.x, k.y, k.z)] = m;
+                    }
+                }
+            }
+        }
+        dist
     }
 
     /// The value a tile stands for: the end of its range nearest the iso value it was
@@ -1338,6 +1390,44 @@ fn fill_far_faces(
     }
 }
 
+/// The cell mask of [`DensityGrid::cell_masks`] of one block's 9³ points `v`: each cell's
+/// corner minimum and maximum by pairs along x, then y, then z (the 2³ corners' extremes,
+/// exactly; compare and select, as the values are never NaN).
+fn block_cell_mask(v: &[f32], iso: f32) -> [u8; SUBS] {
+    let lo = |a: f32, b: f32| if b < a { b } else { a };
+    let hi = |a: f32, b: f32| if b > a { b } else { a };
+    // Along x: 8 × 9 × 9, then y: 8 × 8 × 9, then z: 8 × 8 × 8, x fastest.
+    let mut mx = [[0f32; 2]; B8 * BP * BP];
+    for zy in 0..BP * BP {
+        for x in 0..B8 {
+            let (a, b) = (v[zy * BP + x], v[zy * BP + x + 1]);
+            mx[zy * B8 + x] = [lo(a, b), hi(a, b)];
+        }
+    }
+    let mut my = [[0f32; 2]; B8 * B8 * BP];
+    for z in 0..BP {
+        for y in 0..B8 {
+            for x in 0..B8 {
+                let (a, b) = (mx[(z * BP + y) * B8 + x], mx[(z * BP + y + 1) * B8 + x]);
+                my[(z * B8 + y) * B8 + x] = [lo(a[0], b[0]), hi(a[1], b[1])];
+            }
+        }
+    }
+    let mut out = [0u8; SUBS];
+    for z in 0..B8 {
+        for y in 0..B8 {
+            for x in 0..B8 {
+                let (a, b) = (my[(z * B8 + y) * B8 + x], my[((z + 1) * B8 + y) * B8 + x]);
+                if holds([lo(a[0], b[0]), hi(a[1], b[1])], iso) {
+                    let sub = x / 2 + SPB * (y / 2 + SPB * (z / 2));
+                    out[sub] |= 1 << (x % 2 + 2 * (y % 2) + 4 * (z % 2));
+                }
+            }
+        }
+    }
+    out
+}
+
 /// The sub-block ranges `sub` of a block's 9³ points `v`, each over its (SUB + 1)³ points.
 fn sub_block_ranges(v: &[f32], sub: &mut [[f32; 2]]) {
     let su = SUB as usize;
@@ -1555,6 +1645,101 @@ mod tests {
                 checked > 5_000,
                 "only {checked} non-zero points checked at {cell}r"
             );
+        }
+    }
+
+    /// The skip distances are the Chebyshev distances (in blocks) from every block of the
+    /// table to the nearest dense block whose range holds the iso value, against brute
+    /// force, on the bunny frame and on two drops 6,000r apart (distances capped at 255).
+    #[test]
+    fn skip_distances_are_chebyshev_distances() {
+        let file = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../assets/fluid/bunny_frame_14_7705_particles.vtk"
+        );
+        let bunny = crate::read_particles(file).unwrap();
+        let drops = [Vec3::ZERO, Vec3::new(0.0, 0.0, 60.0)];
+        for (p, r, cell) in [(&bunny[..], 0.025, 1.0), (&drops[..], 0.01, 1.0)] {
+            let g = DensityGrid::build_tiled(p, r, cell, 4.0, Volume::Sph, 0.6).unwrap();
+            let n = g.dims;
+            let keys: Vec<I64Vec3> = (0..n.z)
+                .flat_map(|z| {
+                    (0..n.y).flat_map(move |y| (0..n.x).map(move |x| I64Vec3::new(x, y, z)))
+                })
+                .collect();
+            let active: Vec<I64Vec3> = keys
+                .iter()
+                .copied()
+                .filter(|&k| matches!(g.block(k), Some(Block::Dense(i)) if holds(g.ranges[i], 0.6)))
+                .collect();
+            assert!(!active.is_empty());
+            let dist = g.skip_distances(0.6);
+            let mut far = 0;
+            for (k, &got) in keys.iter().zip(&dist) {
+                let want = active
+                    .iter()
+                    .map(|&a| (a - *k).abs().max_element())
+                    .min()
+                    .unwrap();
+                assert_eq!(i64::from(got), want.min(255), "block {k}");
+                far = far.max(want);
+            }
+            assert!(
+                p.len() > 2 || far > 255,
+                "the drops' table reaches past the cap: {far}"
+            );
+        }
+    }
+
+    /// A cell's mask bit is set exactly when the walk's corner test passes, a sub-block's
+    /// byte is non-zero exactly when its range holds the iso value, and a block's bytes are
+    /// all zero exactly when its range excludes it: every cell of the bunny frame's dense
+    /// blocks, at two iso values and two cell sizes.
+    #[test]
+    fn cell_masks_are_the_corner_and_range_tests() {
+        let file = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../assets/fluid/bunny_frame_14_7705_particles.vtk"
+        );
+        let p = crate::read_particles(file).unwrap();
+        for cell in [1.0, 0.5] {
+            let g = DensityGrid::build(&p, 0.025, cell, 4.0, Volume::Sph).unwrap();
+            for iso in [0.6f32, 0.05] {
+                let masks = g.cell_masks(iso);
+                let (mut set, mut clear) = (0, 0);
+                for (i, m) in masks.iter().enumerate() {
+                    assert_eq!(m.iter().any(|&b| b != 0), holds(g.ranges[i], iso));
+                    let v = &g.values[i * BPOINTS..(i + 1) * BPOINTS];
+                    for (s, &byte) in m.iter().enumerate() {
+                        let sub = g.sub_ranges[i * SUBS + s];
+                        assert_eq!(byte != 0, holds(sub, iso), "block {i}, sub-block {s}");
+                        let base = I64Vec3::new(
+                            (s % SPB) as i64,
+                            (s / SPB % SPB) as i64,
+                            (s / (SPB * SPB)) as i64,
+                        ) * SUB;
+                        for bit in 0..8 {
+                            let l = base + I64Vec3::new(bit & 1, (bit >> 1) & 1, bit >> 2);
+                            let k: [f32; 8] = std::array::from_fn(|n| {
+                                v[idx(l + I64Vec3::new(
+                                    (n & 1) as i64,
+                                    ((n >> 1) & 1) as i64,
+                                    (n >> 2) as i64,
+                                ))]
+                            });
+                            let (mn, mx) = k
+                                .iter()
+                                .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| {
+                                    (a.min(x), b.max(x))
+                                });
+                            let want = mn <= iso && mx >= iso;
+                            assert_eq!(byte >> bit & 1 == 1, want, "block {i}, cell {l}");
+                            if want { set += 1 } else { clear += 1 }
+                        }
+                    }
+                }
+                assert!(set > 1000 && clear > 1000, "{set} cells set, {clear} clear");
+            }
         }
     }
 

@@ -3,7 +3,9 @@
 //! text), density mapping onto a sparse grid ([`DensityGrid`]: cubic spline kernel, rest or
 //! SPH volumes, parallel and deterministic, the blocks the surface cannot reach stored as
 //! value-less tiles), a three-level Amanatides–Woo walk that skips
-//! blocks and sub-blocks whose value range excludes the iso value, exact first roots of the trilinear
+//! blocks and sub-blocks whose value range excludes the iso value (empty blocks by whole
+//! cubes of them, from a distance field; sub-blocks and cells by one bit mask per block),
+//! exact first roots of the trilinear
 //! field per cell ([`Method`], after Marmitt et al. 2004), gradient normals, and [`Fluid`],
 //! a closed [`raycast_core::Intersect`] solid (inside: density above iso) that takes part
 //! in CSG and casts shadows. It depends on `raycast-core` only (plus `flate2` for BGEO's
@@ -51,7 +53,12 @@
 //!
 //! **Traversal.** [`dda`] walks a unit lattice in f64 with exact boundary times; the block
 //! level walks the same ray scaled by 1/8 and the sub-block level (2³ cells) by 1/2, both
-//! exact, so block, sub-block and cell boundaries agree bit for bit. Zero direction components, rays in faces, along edges and through vertices
+//! exact, so block, sub-block and cell boundaries agree bit for bit. A block's distance
+//! field (Chebyshev, in blocks, to the nearest block that can hold the surface) lets the
+//! block level jump over the cube of empty blocks around it ([`dda::walk_skip`]), resuming
+//! exactly where the plain walk would be; each block that can hold the surface keeps one
+//! bit per cell (its corner range holds the iso value), so the sub-block and cell tests
+//! read 64 bytes a block instead of the sub-block ranges and the corner values. Zero direction components, rays in faces, along edges and through vertices
 //! give no NaN, no gaps and no repeated cell.
 
 mod cell;

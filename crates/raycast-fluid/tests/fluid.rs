@@ -679,6 +679,57 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(12), ..ProptestConfig::default() })]
+
+    /// `walk_skip` driven by a distance field visits the cells the plain walk visits that
+    /// the field does not let it skip, with the same intervals bit for bit: the visitor
+    /// skips by the Chebyshev distance to the nearest of a seeded set of cells (or by less,
+    /// `cap`), on rays through lattice planes, edges and vertices and along axes.
+    #[test]
+    fn walk_skip_is_the_walk_without_the_skipped_cells(
+        (o, d) in arb_lattice_ray(),
+        t1 in 0.5f64..40.0,
+        seed in 0u64..1_000_000,
+        cap in 1u32..40,
+    ) {
+        let (lo, hi) = (I64Vec3::new(-2, -1, 0), I64Vec3::new(14, 11, 10));
+        let mut rng = raycast_testkit::Rng::new(seed);
+        let n = 1 + rng.below(12);
+        let active: Vec<I64Vec3> = (0..n)
+            .map(|_| {
+                let e = hi - lo;
+                lo + I64Vec3::new(
+                    rng.below(e.x as usize) as i64,
+                    rng.below(e.y as usize) as i64,
+                    rng.below(e.z as usize) as i64,
+                )
+            })
+            .collect();
+        let dist = |c: I64Vec3| {
+            active.iter().map(|&a| (a - c).abs().max_element()).min().unwrap_or(i64::MAX)
+        };
+        let mut want = vec![];
+        raycast_fluid::dda::walk(o, d, 0.0, t1, lo, hi, |c, t_in, t_out| {
+            if dist(c) == 0 {
+                want.push((c, t_in.to_bits(), t_out.to_bits()));
+            }
+            false
+        });
+        let mut got = vec![];
+        raycast_fluid::dda::walk_skip(o, d, 0.0, t1, lo, hi, |c, t_in, t_out| {
+            match dist(c) {
+                0 => {
+                    got.push((c, t_in.to_bits(), t_out.to_bits()));
+                    raycast_fluid::dda::Step::Next
+                }
+                r => raycast_fluid::dda::Step::Skip((r.min(i64::from(cap))) as u32),
+            }
+        });
+        prop_assert_eq!(got, want);
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // The fluid as a solid, and the conformance suite
 
