@@ -96,7 +96,7 @@ pub fn walk_skip(
     t1: f64,
     lo: I64Vec3,
     hi: I64Vec3,
-    mut visit: impl FnMut(I64Vec3, f64, f64) -> Step,
+    visit: impl FnMut(I64Vec3, f64, f64) -> Step,
 ) -> bool {
     // Clip the segment to the box.
     let (mut ta, mut tb) = (t0, t1);
@@ -115,6 +115,24 @@ pub fn walk_skip(
     if !(ta <= tb) {
         return false;
     }
+    walk_inside(o, d, ta, tb, lo, hi, visit)
+}
+
+/// [`walk_skip`] of a segment `[ta, tb]` already inside the box `[lo, hi)`: the interval of
+/// a cell of a coarser walk of the same ray over the same lattice scaled by a power of two,
+/// whose box this is. Its ends are boundary times of that box by the same formula (a
+/// power-of-two scaling changes no rounding), so clipping would give them back; the clip's
+/// six divisions are left out.
+#[inline]
+pub fn walk_inside(
+    o: DVec3,
+    d: DVec3,
+    ta: f64,
+    tb: f64,
+    lo: I64Vec3,
+    hi: I64Vec3,
+    mut visit: impl FnMut(I64Vec3, f64, f64) -> Step,
+) -> bool {
     // The entry cell: the one the ray moves into at ta.
     let p = o + ta * d;
     let mut c = I64Vec3::ZERO;

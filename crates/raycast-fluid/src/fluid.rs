@@ -7,7 +7,7 @@
 //! [`first_root`].
 
 use crate::cell::{CellRoot, Method, all_roots, cell_cubic, first_root};
-use crate::dda::{Step, walk, walk_skip};
+use crate::dda::{Step, walk, walk_inside, walk_skip};
 use crate::grid::{BLOCK, Block, DensityGrid, SUB, SUBS, Volume, trilinear};
 use crate::{FluidError, ReadError};
 use glam::{DVec3, I64Vec3, Vec2, Vec3, Vec3A};
@@ -212,24 +212,33 @@ impl Fluid {
                 };
                 let mask = &self.masks[i];
                 let lo = k * n;
-                stopped = walk(oc / sb, d / sb, ta, tb, lo, lo + n, |q, tc, td| {
+                let go = |stop: bool| if stop { Step::Stop } else { Step::Next };
+                stopped = walk_inside(oc / sb, d / sb, ta, tb, lo, lo + n, |q, tc, td| {
                     st.sub_blocks += 1;
                     let s = q - lo;
                     let bits = mask[(s.x + n * (s.y + n * s.z)) as usize];
                     if bits == 0 {
-                        return false;
+                        return Step::Next;
                     }
                     let c = q * SUB;
-                    walk(oc, d, tc, td, c, c + SUB, |cell_at, t_in, t_out| {
-                        st.cells += 1;
-                        let l = cell_at - c;
-                        if bits >> (l.x + 2 * l.y + 4 * l.z) & 1 == 0 {
-                            return false;
-                        }
-                        st.root_tests += 1;
-                        let gc = cell_at + g.base;
-                        g.corners(gc).is_some_and(|k| cell(gc, &k, t_in, t_out))
-                    })
+                    go(walk_inside(
+                        oc,
+                        d,
+                        tc,
+                        td,
+                        c,
+                        c + SUB,
+                        |cell_at, t_in, t_out| {
+                            st.cells += 1;
+                            let l = cell_at - c;
+                            if bits >> (l.x + 2 * l.y + 4 * l.z) & 1 == 0 {
+                                return Step::Next;
+                            }
+                            st.root_tests += 1;
+                            let gc = cell_at + g.base;
+                            go(g.corners(gc).is_some_and(|k| cell(gc, &k, t_in, t_out)))
+                        },
+                    ))
                 });
                 if stopped { Step::Stop } else { Step::Next }
             });
@@ -506,5 +515,58 @@ impl Intersect for Fluid {
             false
         });
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The macro-cell walk (blocks skipped by distance, sub-blocks and cells by their mask
+    /// bits, the inner walks unclipped) hands the root finder the cells the flat walk of
+    /// every cell hands it, in the same order with the same `t` intervals bit for bit: rays
+    /// into the bunny frame at two cell sizes, a quarter of them from lattice points and a
+    /// quarter along an axis or a face diagonal, so that they run through planes, edges
+    /// and vertices of blocks, sub-blocks and cells.
+    #[test]
+    fn macro_walk_hands_the_flat_walks_cells_bit_for_bit() {
+        let file = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../assets/fluid/bunny_frame_14_7705_particles.vtk"
+        );
+        let p = crate::read_particles(file).unwrap();
+        let mut rng = raycast_testkit::Rng::new(17);
+        for cell in [1.0, 0.5] {
+            let mut params = FluidParams::new(0.025);
+            params.cell_size = cell;
+            let f = Fluid::from_particles(&p, &params).unwrap();
+            let (b, s) = (f.bounds(), f.grid.spacing);
+            let mut tested = 0;
+            for i in 0..600 {
+                let target = b.min + (b.max - b.min) * rng.dir_f32().abs();
+                let d = match i % 4 {
+                    0 => [Vec3A::X, -Vec3A::Y, Vec3A::Z][i / 4 % 3],
+                    1 => Vec3A::new(0.0, 1.0, -1.0).normalize(),
+                    _ => rng.dir_f32(),
+                };
+                let mut o = target - d * b.extent().length();
+                if i % 4 == 3 {
+                    o = ((o.as_dvec3() / s).round() * s).as_vec3a();
+                }
+                let ray = Ray::new(o, d);
+                let cells = |macro_cells: bool| {
+                    let mut out = vec![];
+                    f.walk_cells(&ray, 0.0, 1e30, macro_cells, |c, _, t_in, t_out| {
+                        out.push((c, t_in.to_bits(), t_out.to_bits()));
+                        false
+                    });
+                    out
+                };
+                let flat = cells(false);
+                tested += flat.len();
+                assert_eq!(cells(true), flat, "cell {cell}r, ray {i}");
+            }
+            assert!(tested > 1000, "{tested} cells tested at {cell}r");
+        }
     }
 }
