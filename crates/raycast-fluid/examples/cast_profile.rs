@@ -11,7 +11,7 @@
 
 use glam::{DVec3, Vec3A};
 use raycast_core::{Intersect, Interval, Ray};
-use raycast_fluid::{Fluid, FluidParams, Method, WalkStats};
+use raycast_fluid::{DensityGrid, Fluid, FluidParams, Method, WalkStats};
 use std::time::Instant;
 
 /// Rays of one kind and what the walk did for them.
@@ -38,14 +38,31 @@ fn main() {
     let t = Instant::now();
     let p = raycast_fluid::read_particles(file).expect("the dam break frame");
     let read = t.elapsed();
+    // The steps of `Fluid::from_particles` with the defaults (0.5r, support 4r, iso 0.6,
+    // SPH volumes), timed apart: the tiled grid, then what the walk keeps beside it.
+    let params = FluidParams::new(0.025);
     let t = Instant::now();
-    let f = Fluid::from_particles(&p, &FluidParams::new(0.025)).expect("a fluid");
+    let grid = DensityGrid::build_tiled(
+        &p,
+        params.radius,
+        params.cell_size,
+        params.kernel_radius,
+        params.volume,
+        params.iso,
+    )
+    .expect("a grid");
     let build = t.elapsed();
+    let t = Instant::now();
+    let f =
+        Fluid::from_grid(grid, params.iso, params.method, params.smooth_normals).expect("a fluid");
+    let walk = t.elapsed();
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     println!(
-        "{} particles read in {:.1} ms, grid built in {:.1} ms",
+        "{} particles read in {:.1} ms, grid built in {:.1} ms, skip distances and cell masks in {:.2} ms",
         p.len(),
-        read.as_secs_f64() * 1e3,
-        build.as_secs_f64() * 1e3
+        ms(read),
+        ms(build),
+        ms(walk)
     );
     // The scene's camera: eye, look-at, 40° vertical field of view.
     let eye = Vec3A::new(3.6, 3.4, 6.4);

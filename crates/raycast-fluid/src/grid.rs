@@ -1392,36 +1392,40 @@ fn fill_far_faces(
 
 /// The cell mask of [`DensityGrid::cell_masks`] of one block's 9³ points `v`: each cell's
 /// corner minimum and maximum by pairs along x, then y, then z (the 2³ corners' extremes,
-/// exactly; compare and select, as the values are never NaN).
+/// exactly), a row of eight cells at a time (compare and select lane by lane, as the values
+/// are never NaN, so the loops vectorise).
 fn block_cell_mask(v: &[f32], iso: f32) -> [u8; SUBS] {
-    let lo = |a: f32, b: f32| if b < a { b } else { a };
-    let hi = |a: f32, b: f32| if b > a { b } else { a };
-    // Along x: 8 × 9 × 9, then y: 8 × 8 × 9, then z: 8 × 8 × 8, x fastest.
-    let mut mx = [[0f32; 2]; B8 * BP * BP];
-    for zy in 0..BP * BP {
-        for x in 0..B8 {
-            let (a, b) = (v[zy * BP + x], v[zy * BP + x + 1]);
-            mx[zy * B8 + x] = [lo(a, b), hi(a, b)];
-        }
-    }
-    let mut my = [[0f32; 2]; B8 * B8 * BP];
-    for z in 0..BP {
-        for y in 0..B8 {
-            for x in 0..B8 {
-                let (a, b) = (mx[(z * BP + y) * B8 + x], mx[(z * BP + y + 1) * B8 + x]);
-                my[(z * B8 + y) * B8 + x] = [lo(a[0], b[0]), hi(a[1], b[1])];
-            }
-        }
-    }
+    type Row = [f32; B8];
+    let lo = |a: &Row, b: &Row| -> Row {
+        std::array::from_fn(|x| if b[x] < a[x] { b[x] } else { a[x] })
+    };
+    let hi = |a: &Row, b: &Row| -> Row {
+        std::array::from_fn(|x| if b[x] > a[x] { b[x] } else { a[x] })
+    };
+    // Along x: row `y + 9z` of the 9 × 9 rows of points, its eight pairs.
+    let px: [[Row; 2]; BP * BP] = std::array::from_fn(|r| {
+        let p = &v[r * BP..r * BP + BP];
+        let (a, b): (Row, Row) = (
+            std::array::from_fn(|x| p[x]),
+            std::array::from_fn(|x| p[x + 1]),
+        );
+        [lo(&a, &b), hi(&a, &b)]
+    });
+    // Along y: row `y + 8z`, y < 8, z < 9.
+    let py: [[Row; 2]; B8 * BP] = std::array::from_fn(|r| {
+        let (y, z) = (r % B8, r / B8);
+        let (a, b) = (&px[y + BP * z], &px[y + 1 + BP * z]);
+        [lo(&a[0], &b[0]), hi(&a[1], &b[1])]
+    });
     let mut out = [0u8; SUBS];
     for z in 0..B8 {
         for y in 0..B8 {
+            let (a, b) = (&py[y + B8 * z], &py[y + B8 * (z + 1)]);
+            let (mn, mx) = (lo(&a[0], &b[0]), hi(&a[1], &b[1]));
+            let sub = SPB * (y / 2 + SPB * (z / 2));
+            let shift = 2 * (y % 2) + 4 * (z % 2);
             for x in 0..B8 {
-                let (a, b) = (my[(z * B8 + y) * B8 + x], my[((z + 1) * B8 + y) * B8 + x]);
-                if holds([lo(a[0], b[0]), hi(a[1], b[1])], iso) {
-                    let sub = x / 2 + SPB * (y / 2 + SPB * (z / 2));
-                    out[sub] |= 1 << (x % 2 + 2 * (y % 2) + 4 * (z % 2));
-                }
+                out[sub + x / 2] |= u8::from(holds([mn[x], mx[x]], iso)) << (x % 2 + shift);
             }
         }
     }
