@@ -53,6 +53,12 @@ impl FluidParams {
     }
 }
 
+/// The least block distance worth a skip: a skip's set-up (the cube's exit and the cell at
+/// it, a dozen divisions) costs about what stepping through three or four blocks does, so
+/// nearer empty blocks are stepped through (the distances tried are in BENCHMARKS.md, "The
+/// fluid cast in a path tracer's rays").
+const MIN_SKIP: u8 = 4;
+
 /// Walk statistics of one ray (for the benches).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct WalkStats {
@@ -204,8 +210,11 @@ impl Fluid {
             walk_skip(oc / b, d / b, t0, t1, I64Vec3::ZERO, dims, |k, ta, tb| {
                 st.blocks += 1;
                 let far = self.skip[(k.x + dims.x * (k.y + dims.y * k.z)) as usize];
-                if far > 0 {
+                if far >= MIN_SKIP {
                     return Step::Skip(u32::from(far));
+                }
+                if far > 0 {
+                    return Step::Next;
                 }
                 let Some(Block::Dense(i)) = g.block(k) else {
                     return Step::Next;
@@ -527,19 +536,20 @@ mod tests {
     /// every cell hands it, in the same order with the same `t` intervals bit for bit: rays
     /// into the bunny frame at two cell sizes, a quarter of them from lattice points and a
     /// quarter along an axis or a face diagonal, so that they run through planes, edges
-    /// and vertices of blocks, sub-blocks and cells.
+    /// and vertices of blocks, sub-blocks and cells; and into the dam break frame at 0.5r,
+    /// whose tall, half-empty table has blocks far enough from the surface to be skipped.
     #[test]
     fn macro_walk_hands_the_flat_walks_cells_bit_for_bit() {
-        let file = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../assets/fluid/bunny_frame_14_7705_particles.vtk"
-        );
-        let p = crate::read_particles(file).unwrap();
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/fluid/");
+        let bunny = crate::read_particles(format!("{dir}bunny_frame_14_7705_particles.vtk"));
+        let dam = crate::read_particles(format!("{dir}dam_break_frame_23_24389_particles.bgeo"));
+        let (bunny, dam) = (bunny.unwrap(), dam.unwrap());
         let mut rng = raycast_testkit::Rng::new(17);
-        for cell in [1.0, 0.5] {
+        let mut skipped = 0;
+        for (p, cell) in [(&bunny, 1.0), (&bunny, 0.5), (&dam, 0.5)] {
             let mut params = FluidParams::new(0.025);
             params.cell_size = cell;
-            let f = Fluid::from_particles(&p, &params).unwrap();
+            let f = Fluid::from_particles(p, &params).unwrap();
             let (b, s) = (f.bounds(), f.grid.spacing);
             let mut tested = 0;
             for i in 0..600 {
@@ -565,8 +575,27 @@ mod tests {
                 let flat = cells(false);
                 tested += flat.len();
                 assert_eq!(cells(true), flat, "cell {cell}r, ray {i}");
+                // The blocks the plain block walk visits, against the skipping walk's.
+                let (st, _) = f.walk_cells(&ray, 0.0, 1e30, true, |_, _, _, _| false);
+                let (o, d) = f.lattice_ray(&ray);
+                let oc = (o - f.grid.base.as_dvec3()) / BLOCK as f64;
+                let mut plain = 0;
+                walk(
+                    oc,
+                    d / BLOCK as f64,
+                    0.0,
+                    1e30,
+                    I64Vec3::ZERO,
+                    f.grid.dims,
+                    |_, _, _| {
+                        plain += 1;
+                        false
+                    },
+                );
+                skipped += usize::from(st.blocks < plain);
             }
             assert!(tested > 1000, "{tested} cells tested at {cell}r");
         }
+        assert!(skipped > 50, "only {skipped} rays skipped blocks");
     }
 }
