@@ -55,8 +55,8 @@
 //! level walks the same ray scaled by 1/8 and the sub-block level (2³ cells) by 1/2, both
 //! exact, so block, sub-block and cell boundaries agree bit for bit. A block's distance
 //! field (Chebyshev, in blocks, to the nearest block that can hold the surface) lets the
-//! block level jump over the cube of empty blocks around it ([`dda::walk_skip`]), resuming
-//! exactly where the plain walk would be; each block that can hold the surface keeps one
+//! block level jump over the cube of empty blocks around a block four or more blocks away
+//! ([`dda::walk_skip`]), resuming exactly where the plain walk would be; each block that can hold the surface keeps one
 //! bit per cell (its corner range holds the iso value), so the sub-block and cell tests
 //! read 64 bytes a block instead of the sub-block ranges and the corner values. Zero direction components, rays in faces, along edges and through vertices
 //! give no NaN, no gaps and no repeated cell.
