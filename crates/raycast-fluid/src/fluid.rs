@@ -1,12 +1,14 @@
 //! The fluid surface `{x : ρ(x)/ρ₀ = iso}` of a [`DensityGrid`] as a closed solid (inside:
 //! density above iso), walked by a three-level DDA: blocks (8³ cells) whose value range
-//! excludes the iso value are skipped whole, then likewise the sub-blocks (2³ cells) of the
-//! others (the two min/max macro-cell levels), and the cells of the remaining sub-blocks
-//! walked one by one and solved by [`first_root`].
+//! excludes the iso value are skipped whole (with the cube of such blocks their distance
+//! field clears), then likewise the sub-blocks (2³ cells) of the others (the two min/max
+//! macro-cell levels), and the cells of the remaining sub-blocks walked one by one, those
+//! whose corner range holds the iso value (a bit of the block's mask) solved by
+//! [`first_root`].
 
 use crate::cell::{CellRoot, Method, all_roots, cell_cubic, first_root};
-use crate::dda::walk;
-use crate::grid::{BLOCK, Block, DensityGrid, SUB, Volume, trilinear};
+use crate::dda::{Step, walk, walk_inside, walk_skip};
+use crate::grid::{BLOCK, Block, DensityGrid, SUB, SUBS, Volume, trilinear};
 use crate::{FluidError, ReadError};
 use glam::{DVec3, I64Vec3, Vec2, Vec3, Vec3A};
 use raycast_core::{
@@ -51,6 +53,12 @@ impl FluidParams {
     }
 }
 
+/// The least block distance worth a skip: a skip's set-up (the cube's exit and the cell at
+/// it, a dozen divisions) costs about what stepping through three or four blocks does, so
+/// nearer empty blocks are stepped through (the distances tried are in BENCHMARKS.md, "The
+/// fluid cast in a path tracer's rays").
+const MIN_SKIP: u8 = 4;
+
 /// Walk statistics of one ray (for the benches).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct WalkStats {
@@ -60,6 +68,8 @@ pub struct WalkStats {
     pub blocks: u64,
     /// Sub-blocks visited (the fine macro-cell level, 2³ cells).
     pub sub_blocks: u64,
+    /// Cells whose corner range holds the iso value: the cells handed to the root finder.
+    pub root_tests: u64,
 }
 
 /// A fluid isosurface: a closed solid.
@@ -70,6 +80,12 @@ pub struct Fluid {
     method: Method,
     smooth: bool,
     bounds: Aabb,
+    /// Per block of the table, the Chebyshev distance (in blocks) to the nearest block that
+    /// can hold the surface ([`DensityGrid::skip_distances`]).
+    skip: Vec<u8>,
+    /// Per dense block, which of its cells can hold the surface
+    /// ([`DensityGrid::cell_masks`]).
+    masks: Vec<[u8; SUBS]>,
 }
 
 impl Fluid {
@@ -127,6 +143,8 @@ impl Fluid {
             Aabb::EMPTY
         };
         Ok(Self {
+            skip: grid.skip_distances(iso),
+            masks: grid.cell_masks(iso),
             grid,
             iso: f64::from(iso),
             method,
@@ -180,57 +198,90 @@ impl Fluid {
         let oc = o - g.base.as_dvec3();
         let mut st = WalkStats::default();
         let iso = self.iso as f32;
-        let mut run_cells = |lo: I64Vec3, hi: I64Vec3, ta: f64, tb: f64, st: &mut WalkStats| {
-            walk(oc, d, ta, tb, lo, hi, |c, t_in, t_out| {
-                st.cells += 1;
-                let gc = c + g.base;
-                match g.corners(gc) {
-                    Some(k) => {
-                        let (mn, mx) = k
-                            .iter()
-                            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
-                                (a.min(v), b.max(v))
-                            });
-                        if mn <= iso && mx >= iso {
-                            cell(gc, &k, t_in, t_out)
-                        } else {
-                            false
-                        }
-                    }
-                    None => false,
-                }
-            })
-        };
         if macro_cells {
             // Blocks, then the sub-blocks of a block whose range holds the iso value, then
-            // the cells of such a sub-block.
+            // the cells of such a sub-block, each level's test read from the cell masks.
             let (b, sb) = (BLOCK as f64, SUB as f64);
             let n = BLOCK / SUB;
             let mut stopped = false;
-            walk(oc / b, d / b, t0, t1, I64Vec3::ZERO, g.dims, |k, ta, tb| {
+            // A block away from every block that holds the iso value skips the cube of
+            // blocks its distance clears.
+            let dims = g.dims;
+            walk_skip(oc / b, d / b, t0, t1, I64Vec3::ZERO, dims, |k, ta, tb| {
                 st.blocks += 1;
-                let Some(blk) = g.block(k) else { return false };
-                let [mn, mx] = g.range(blk);
-                // A tile's range excludes the iso value it was chosen for.
-                let Block::Dense(i) = blk else { return false };
-                if !(mn <= iso && mx >= iso) {
-                    return false;
+                let far = self.skip[(k.x + dims.x * (k.y + dims.y * k.z)) as usize];
+                if far >= MIN_SKIP {
+                    return Step::Skip(u32::from(far));
                 }
+                if far > 0 {
+                    return Step::Next;
+                }
+                let Some(Block::Dense(i)) = g.block(k) else {
+                    return Step::Next;
+                };
+                let mask = &self.masks[i];
                 let lo = k * n;
-                stopped = walk(oc / sb, d / sb, ta, tb, lo, lo + n, |q, tc, td| {
+                let go = |stop: bool| if stop { Step::Stop } else { Step::Next };
+                stopped = walk_inside(oc / sb, d / sb, ta, tb, lo, lo + n, |q, tc, td| {
                     st.sub_blocks += 1;
-                    let [mn, mx] = g.sub_range(i, q - lo);
-                    if !(mn <= iso && mx >= iso) {
-                        return false;
+                    let s = q - lo;
+                    let bits = mask[(s.x + n * (s.y + n * s.z)) as usize];
+                    if bits == 0 {
+                        return Step::Next;
                     }
                     let c = q * SUB;
-                    run_cells(c, c + SUB, tc, td, &mut st)
+                    go(walk_inside(
+                        oc,
+                        d,
+                        tc,
+                        td,
+                        c,
+                        c + SUB,
+                        |cell_at, t_in, t_out| {
+                            st.cells += 1;
+                            let l = cell_at - c;
+                            if bits >> (l.x + 2 * l.y + 4 * l.z) & 1 == 0 {
+                                return Step::Next;
+                            }
+                            st.root_tests += 1;
+                            let gc = cell_at + g.base;
+                            go(g.corners(gc).is_some_and(|k| cell(gc, &k, t_in, t_out)))
+                        },
+                    ))
                 });
-                stopped
+                if stopped { Step::Stop } else { Step::Next }
             });
             (st, stopped)
         } else {
-            let stopped = run_cells(I64Vec3::ZERO, g.dims * BLOCK, t0, t1, &mut st);
+            // Every cell of the table, each tested by its corners.
+            let stopped = walk(
+                oc,
+                d,
+                t0,
+                t1,
+                I64Vec3::ZERO,
+                g.dims * BLOCK,
+                |c, t_in, t_out| {
+                    st.cells += 1;
+                    let gc = c + g.base;
+                    match g.corners(gc) {
+                        Some(k) => {
+                            let (mn, mx) = k
+                                .iter()
+                                .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
+                                    (a.min(v), b.max(v))
+                                });
+                            if mn <= iso && mx >= iso {
+                                st.root_tests += 1;
+                                cell(gc, &k, t_in, t_out)
+                            } else {
+                                false
+                            }
+                        }
+                        None => false,
+                    }
+                },
+            );
             (st, stopped)
         }
     }
@@ -473,5 +524,78 @@ impl Intersect for Fluid {
             false
         });
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The macro-cell walk (blocks skipped by distance, sub-blocks and cells by their mask
+    /// bits, the inner walks unclipped) hands the root finder the cells the flat walk of
+    /// every cell hands it, in the same order with the same `t` intervals bit for bit: rays
+    /// into the bunny frame at two cell sizes, a quarter of them from lattice points and a
+    /// quarter along an axis or a face diagonal, so that they run through planes, edges
+    /// and vertices of blocks, sub-blocks and cells; and into the dam break frame at 0.5r,
+    /// whose tall, half-empty table has blocks far enough from the surface to be skipped.
+    #[test]
+    fn macro_walk_hands_the_flat_walks_cells_bit_for_bit() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/fluid/");
+        let bunny = crate::read_particles(format!("{dir}bunny_frame_14_7705_particles.vtk"));
+        let dam = crate::read_particles(format!("{dir}dam_break_frame_23_24389_particles.bgeo"));
+        let (bunny, dam) = (bunny.unwrap(), dam.unwrap());
+        let mut rng = raycast_testkit::Rng::new(17);
+        let mut skipped = 0;
+        for (p, cell) in [(&bunny, 1.0), (&bunny, 0.5), (&dam, 0.5)] {
+            let mut params = FluidParams::new(0.025);
+            params.cell_size = cell;
+            let f = Fluid::from_particles(p, &params).unwrap();
+            let (b, s) = (f.bounds(), f.grid.spacing);
+            let mut tested = 0;
+            for i in 0..600 {
+                let target = b.min + (b.max - b.min) * rng.dir_f32().abs();
+                let d = match i % 4 {
+                    0 => [Vec3A::X, -Vec3A::Y, Vec3A::Z][i / 4 % 3],
+                    1 => Vec3A::new(0.0, 1.0, -1.0).normalize(),
+                    _ => rng.dir_f32(),
+                };
+                let mut o = target - d * b.extent().length();
+                if i % 4 == 3 {
+                    o = ((o.as_dvec3() / s).round() * s).as_vec3a();
+                }
+                let ray = Ray::new(o, d);
+                let cells = |macro_cells: bool| {
+                    let mut out = vec![];
+                    f.walk_cells(&ray, 0.0, 1e30, macro_cells, |c, _, t_in, t_out| {
+                        out.push((c, t_in.to_bits(), t_out.to_bits()));
+                        false
+                    });
+                    out
+                };
+                let flat = cells(false);
+                tested += flat.len();
+                assert_eq!(cells(true), flat, "cell {cell}r, ray {i}");
+                // The blocks the plain block walk visits, against the skipping walk's.
+                let (st, _) = f.walk_cells(&ray, 0.0, 1e30, true, |_, _, _, _| false);
+                let (o, d) = f.lattice_ray(&ray);
+                let oc = (o - f.grid.base.as_dvec3()) / BLOCK as f64;
+                let mut plain = 0;
+                walk(
+                    oc,
+                    d / BLOCK as f64,
+                    0.0,
+                    1e30,
+                    I64Vec3::ZERO,
+                    f.grid.dims,
+                    |_, _, _| {
+                        plain += 1;
+                        false
+                    },
+                );
+                skipped += usize::from(st.blocks < plain);
+            }
+            assert!(tested > 1000, "{tested} cells tested at {cell}r");
+        }
+        assert!(skipped > 50, "only {skipped} rays skipped blocks");
     }
 }
