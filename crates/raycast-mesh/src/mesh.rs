@@ -163,9 +163,10 @@ impl Mesh {
     }
 
     /// The ray's slab form when it enters the root's box in `range` (`None` otherwise, and
-    /// for NaN ranges): the first step of both queries, taken before the rest of the per-ray
-    /// set-up (the watertight test's permutation and shear) and outside the AVX2 dispatch,
-    /// so rays that miss the mesh's box pay for `1/d` and one box test only.
+    /// for NaN ranges), and the rest of the per-ray set-up (the watertight test's
+    /// permutation and shear) after it, so rays that miss the mesh's box pay for `1/d` and
+    /// one box test only. Inlined into the function the kernels of the query are compiled
+    /// in (AVX2 or portable), so the prepared ray stays in registers on its way to the walk.
     #[inline(always)]
     fn enter(&self, ray: &Ray, range: Interval) -> Option<(PreparedRay, SlabRay)> {
         let inv_dir = ray.inv_dir();
@@ -174,46 +175,47 @@ impl Mesh {
         r.is_valid().then_some((r, slab))
     }
 
-    /// The closest hit (see [`Mesh::enter`]). Always inlined, so that a caller dispatching
-    /// over shapes (a scene's object enum) runs the root-box test in its own frame.
+    /// The closest hit (see [`Mesh::enter`]): the AVX2 query where the tree was built on a
+    /// CPU that has it, the portable one otherwise. Always inlined, so that a caller
+    /// dispatching over shapes (a scene's object enum) tests the kernel choice in its own
+    /// frame.
     #[inline(always)]
     fn closest(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        let (r, slab) = self.enter(ray, range)?;
         match self.bvh.simd() {
-            Some(avx2) => self.closest_avx2(avx2, &r, &slab, range),
-            None => self.closest_portable(&r, &slab, range),
+            Some(avx2) => self.closest_avx2(avx2, ray, range),
+            None => self.closest_portable(ray, range),
         }
     }
 
     /// [`Mesh::closest_with`] with the portable kernels, out of line so that the callers of
     /// [`Mesh::closest`] stay small (one frame setup per ray, in the walk that runs).
     #[inline(never)]
-    fn closest_portable(&self, r: &PreparedRay, slab: &SlabRay, range: Interval) -> Option<Hit> {
-        self.closest_with(Portable, r, slab, range)
+    fn closest_portable(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        let (r, slab) = self.enter(ray, range)?;
+        self.closest_with(Portable, &r, &slab, range)
     }
 
     /// [`Mesh::any_with`] with the portable kernels, out of line (see
     /// [`Mesh::closest_portable`]).
     #[inline(never)]
-    fn any_portable(&self, r: &PreparedRay, slab: &SlabRay, range: Interval) -> bool {
-        self.any_with(Portable, r, slab, range)
+    fn any_portable(&self, ray: &Ray, range: Interval) -> bool {
+        self.enter(ray, range)
+            .is_some_and(|(r, slab)| self.any_with(Portable, &r, &slab, range))
     }
 
-    /// [`Mesh::closest_with`] compiled with AVX2 (out of line, as the portable one:
-    /// [`Vectorize::vectorize`] runs it in a function of its own), so the eight child boxes
-    /// of a wide node are tested in single 256-bit operations. No FMA: every rounding is the
-    /// same as in the portable build, so the answers are bit-identical.
+    /// [`Mesh::enter`] and [`Mesh::closest_with`] compiled with AVX2 (out of line, as the
+    /// portable one: [`Vectorize::vectorize`] runs it in a function of its own), so the
+    /// eight child boxes of a wide node are tested in single 256-bit operations. No FMA:
+    /// every rounding is the same as in the portable build, so the answers are
+    /// bit-identical.
     #[inline(always)]
-    fn closest_avx2(
-        &self,
-        avx2: Avx2,
-        r: &PreparedRay,
-        slab: &SlabRay,
-        range: Interval,
-    ) -> Option<Hit> {
+    fn closest_avx2(&self, avx2: Avx2, ray: &Ray, range: Interval) -> Option<Hit> {
         avx2.vectorize(
             #[inline(always)]
-            |s| self.closest_with(s, r, slab, range),
+            |s| {
+                let (r, slab) = self.enter(ray, range)?;
+                self.closest_with(s, &r, &slab, range)
+            },
         )
     }
 
@@ -236,12 +238,16 @@ impl Mesh {
         walk.best.map(|(prim, t, uv)| Hit::on_prim(t, uv, prim))
     }
 
-    /// [`Mesh::any_with`] compiled with AVX2 (see [`Mesh::closest_avx2`]).
+    /// [`Mesh::enter`] and [`Mesh::any_with`] compiled with AVX2 (see
+    /// [`Mesh::closest_avx2`]).
     #[inline(always)]
-    fn any_avx2(&self, avx2: Avx2, r: &PreparedRay, slab: &SlabRay, range: Interval) -> bool {
+    fn any_avx2(&self, avx2: Avx2, ray: &Ray, range: Interval) -> bool {
         avx2.vectorize(
             #[inline(always)]
-            |s| self.any_with(s, r, slab, range),
+            |s| {
+                self.enter(ray, range)
+                    .is_some_and(|(r, slab)| self.any_with(s, &r, &slab, range))
+            },
         )
     }
 
@@ -488,12 +494,9 @@ impl Intersect for Mesh {
 
     #[inline]
     fn intersect_any(&self, ray: &Ray, range: Interval) -> bool {
-        let Some((r, slab)) = self.enter(ray, range) else {
-            return false;
-        };
         match self.bvh.simd() {
-            Some(avx2) => self.any_avx2(avx2, &r, &slab, range),
-            None => self.any_portable(&r, &slab, range),
+            Some(avx2) => self.any_avx2(avx2, ray, range),
+            None => self.any_portable(ray, range),
         }
     }
 
