@@ -10,7 +10,7 @@
 use crate::{AovSample, Film, RayStats, Sampler, SceneGeometry, Window, World};
 use glam::{Vec2, Vec3};
 use raycast_core::simd::Avx2Fma;
-use raycast_core::{Interval, NO_PRIM, Ray, dispatch};
+use raycast_core::{Interval, Ray, dispatch};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
@@ -352,19 +352,10 @@ struct TileAcc {
 /// The record of the first hit along a camera ray, as [`World::trace`] reports it, without
 /// shading.
 fn centre_aov<G: SceneGeometry>(world: &World<G>, ray: &Ray) -> AovSample {
-    let Some((hit, id)) = world.geometry.closest(ray, Interval::POSITIVE) else {
-        return AovSample::MISS;
-    };
+    let first = world.geometry.closest(ray, Interval::POSITIVE);
     AovSample {
-        t: hit.t * ray.dir.length(),
-        normal: hit.normal.into(),
-        object_id: id.0 as i32,
-        prim_id: if hit.prim == NO_PRIM {
-            -1
-        } else {
-            i32::try_from(hit.prim).unwrap_or(i32::MAX)
-        },
         albedo: Vec3::ZERO,
+        ..world.aov_of(ray, first.as_ref())
     }
 }
 
