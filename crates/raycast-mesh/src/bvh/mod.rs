@@ -384,9 +384,9 @@ impl Bvh {
         };
         if self.lone_leaf.is_some() {
             // The walk of a lone leaf runs no node kernel (the root-box test is the same
-            // in both), so it takes the portable one, which the queries compile into their
-            // caller: a ray pays no call into a function of its own (a top level over one
-            // mesh, a mesh of a few triangles).
+            // in both), so the eight-lane build of the walk has nothing to offer it: it
+            // takes the portable one (a top level over one mesh, a mesh of a few
+            // triangles).
             self.simd = None;
         }
     }
