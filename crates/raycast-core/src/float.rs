@@ -5,6 +5,7 @@
 //! bounds to state how far a computed hit point may lie from the true surface, and
 //! [`offset_ray_origin`] uses that bound to start secondary rays outside the error box.
 
+use crate::lanes::{Lanes, V3};
 use glam::Vec3A;
 
 /// Half the distance from 1.0 to the next f32: the unit roundoff of f32 arithmetic.
@@ -60,19 +61,26 @@ pub fn difference_of_products(a: f32, b: f32, c: f32, d: f32) -> f32 {
 #[inline]
 #[must_use]
 pub fn offset_ray_origin(p: Vec3A, p_error: Vec3A, n: Vec3A, w: Vec3A) -> Vec3A {
+    offset_ray_origins::<1>(p.into(), p_error.into(), n.into(), w.into()).into()
+}
+
+/// [`offset_ray_origin`] of each lane.
+#[inline(always)]
+#[must_use]
+pub fn offset_ray_origins<const N: usize>(p: V3<N>, p_error: V3<N>, n: V3<N>, w: V3<N>) -> V3<N> {
     let d = n.abs().dot(p_error);
-    let side = if w.dot(n) < 0.0 { -n } else { n };
-    let mut po = p + d * side;
+    let side = V3::select(w.dot(n).lt(0.0), -n, n);
     // Round away along the chosen side, even for an exact point (zero error): intervals are
     // closed, so a ray left on the surface would find it again at t = 0.
-    for i in 0..3 {
-        if side[i] > 0.0 {
-            po[i] = next_up(po[i]);
-        } else if side[i] < 0.0 {
-            po[i] = next_down(po[i]);
-        }
-    }
-    po
+    let away = |po: Lanes<N>, s: Lanes<N>| {
+        let down = Lanes::select(s.lt(0.0), po.next_down(), po);
+        Lanes::select(s.gt(0.0), po.next_up(), down)
+    };
+    V3::new(
+        away(p.x + d * side.x, side.x),
+        away(p.y + d * side.y, side.y),
+        away(p.z + d * side.z, side.z),
+    )
 }
 
 #[cfg(test)]

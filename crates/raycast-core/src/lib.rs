@@ -6,7 +6,8 @@
 //! interface of area lights, and the
 //! [`Intersect`] trait that every geometry crate implements (closest hit, any hit, all
 //! boundary crossings, bounds, inside test), a [`Pinhole`] ray generator for tracing
-//! an image's rays without a renderer, and the instruction-set tokens of [`simd`] that the
+//! an image's rays without a renderer, the lane-wise arithmetic of [`lanes`] in which the
+//! warps, frames and ray-origin offsets are written once for one lane or many, and the instruction-set tokens of [`simd`] that the
 //! SIMD kernels of the other crates take as proof that the CPU has what they run. It knows nothing of files, serde or threads.
 //!
 //! ```
@@ -54,6 +55,7 @@ mod float;
 mod hit;
 mod intersect;
 mod interval;
+pub mod lanes;
 mod pinhole;
 mod ray;
 pub mod roots;
@@ -65,7 +67,7 @@ pub use aabb::{Aabb, clip_slab};
 pub use accuracy::Accuracy;
 pub use float::{
     MACHINE_EPSILON, difference_of_products, gamma, gamma_f64, next_down, next_up,
-    offset_ray_origin,
+    offset_ray_origin, offset_ray_origins,
 };
 pub use hit::{Crossing, Crossings, Hit, HitData, NO_PRIM, PartTable, SHADOW_EPSILON, SurfaceHit};
 pub use intersect::{CrossingsError, Intersect, MAX_CROSSINGS, Solid, Transformed};
@@ -73,8 +75,9 @@ pub use interval::Interval;
 pub use pinhole::{Pinhole, PinholeError};
 pub use ray::Ray;
 pub use sampling::{
-    Frame, SampleShape, ShapeSample, UNIFORM_SPHERE_PDF, area_to_solid_angle, concentric_disk,
-    cosine_hemisphere, power_heuristic, uniform_cone, uniform_sphere, uniform_triangle,
+    Frame, Frames, SampleShape, ShapeSample, UNIFORM_SPHERE_PDF, area_to_solid_angle,
+    concentric_disk, cosine_hemisphere, cosine_hemispheres, power_heuristic, power_heuristics,
+    uniform_cone, uniform_sphere, uniform_triangle,
 };
 // The one 64-bit mix of the workspace, shared by the renderer's sampler, the mesh builder's
 // jitter and the testkit's seeds (one implementation of each numeric helper); public for

@@ -11,6 +11,7 @@
 //! and `θ_l` the angle between the light's normal and the direction back to the reference.
 
 use crate::Transformed;
+use crate::lanes::{Lanes, V3};
 use glam::{Vec2, Vec3A};
 use std::f32::consts::{FRAC_PI_4, PI, TAU};
 
@@ -35,12 +36,18 @@ pub fn uniform_cone(u: Vec2, cos_max: f32) -> Vec3A {
     Vec3A::new(sin * c, sin * s, cos)
 }
 
-/// `(sin x, cos x)` for `|x| ≤ π/4` by Cephes' minimax polynomials (Moshier 1989,
-/// `sinf.c` and `cosf.c`: degree 7 and 8), within 2 ulp there; no argument reduction, so no
-/// call and no branch, where a general `sin_cos` reduces arguments of any size.
-#[inline]
-#[must_use]
-pub(crate) fn sin_cos_octant(x: f32) -> (f32, f32) {
+/// `(sin x, cos x)` by [`sin_cos_octants`] in one lane, for the tests.
+#[cfg(test)]
+pub(crate) fn tests_sin_cos_octant(x: f32) -> (f32, f32) {
+    let (s, c) = sin_cos_octants(Lanes::<1>([x]));
+    (s.0[0], c.0[0])
+}
+
+/// `(sin x, cos x)` of each lane, for `|x| ≤ π/4`, by Cephes' minimax polynomials (Moshier
+/// 1989, `sinf.c` and `cosf.c`: degree 7 and 8), within 2 ulp there; no argument reduction,
+/// so no call and no branch, where a general `sin_cos` reduces arguments of any size.
+#[inline(always)]
+fn sin_cos_octants<const N: usize>(x: Lanes<N>) -> (Lanes<N>, Lanes<N>) {
     let z = x * x;
     let sin = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * x + x;
     let cos = ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0;
@@ -49,7 +56,7 @@ pub(crate) fn sin_cos_octant(x: f32) -> (f32, f32) {
 
 /// A point on the unit disk, uniform by area, by Shirley and Chiu's concentric map (pbrt-v4
 /// §A.5.1), which keeps strata compact. Its angle is `π/4·(y/x)` or `π/2 − π/4·(x/y)`,
-/// within an octant of an axis, so Cephes' octant polynomials (`sin_cos_octant`) give its sine and cosine.
+/// within an octant of an axis, so Cephes' octant polynomials (`sin_cos_octants`) give its sine and cosine.
 #[inline]
 #[must_use]
 pub fn concentric_disk(u: Vec2) -> Vec2 {
@@ -61,18 +68,28 @@ pub fn concentric_disk(u: Vec2) -> Vec2 {
 /// `|2u − 1|`'s coordinates), `ω` a unit vector.
 #[inline]
 fn concentric_polar(u: Vec2) -> (f32, Vec2) {
-    let o = 2.0 * u - Vec2::ONE;
-    if o == Vec2::ZERO {
-        return (0.0, Vec2::X);
-    }
-    if o.x.abs() > o.y.abs() {
-        let (s, c) = sin_cos_octant(FRAC_PI_4 * (o.y / o.x));
-        (o.x, Vec2::new(c, s))
-    } else {
-        // sin(π/2 − a) = cos a, cos(π/2 − a) = sin a.
-        let (s, c) = sin_cos_octant(FRAC_PI_4 * (o.x / o.y));
-        (o.y, Vec2::new(s, c))
-    }
+    let (r, x, y) = concentric_polars(Lanes::<1>([u.x]), Lanes([u.y]));
+    (r.0[0], Vec2::new(x.0[0], y.0[0]))
+}
+
+/// [`concentric_polar`] of each lane, as `(r, ω_x, ω_y)`; branch-free: each lane takes the
+/// octant polynomial of its own axis.
+#[inline(always)]
+fn concentric_polars<const N: usize>(ux: Lanes<N>, uy: Lanes<N>) -> (Lanes<N>, Lanes<N>, Lanes<N>) {
+    let (ox, oy) = (2.0 * ux - 1.0, 2.0 * uy - 1.0);
+    let centre = ox.eq(0.0) & oy.eq(0.0);
+    // Within π/4 of the x axis the angle is π/4·(y/x); else π/2 − π/4·(x/y), whose sine and
+    // cosine are the cosine and sine of π/4·(x/y).
+    let x_axis = ox.abs().gt(oy.abs());
+    let (num, den) = (Lanes::select(x_axis, oy, ox), Lanes::select(x_axis, ox, oy));
+    let (s, c) = sin_cos_octants(FRAC_PI_4 * (num / den));
+    let r = Lanes::select(x_axis, ox, oy);
+    let (wx, wy) = (Lanes::select(x_axis, c, s), Lanes::select(x_axis, s, c));
+    (
+        Lanes::select(centre, 0.0.into(), r),
+        Lanes::select(centre, 1.0.into(), wx),
+        Lanes::select(centre, 0.0.into(), wy),
+    )
 }
 
 /// A direction on the +z hemisphere with density `cos θ / π` (Malley's method: the disk
@@ -82,9 +99,16 @@ fn concentric_polar(u: Vec2) -> (f32, Vec2) {
 #[inline]
 #[must_use]
 pub fn cosine_hemisphere(u: Vec2) -> Vec3A {
-    let (r, dir) = concentric_polar(u);
+    cosine_hemispheres(Lanes::<1>([u.x]), Lanes([u.y])).get(0)
+}
+
+/// [`cosine_hemisphere`] of each lane of `(u_x, u_y)`.
+#[inline(always)]
+#[must_use]
+pub fn cosine_hemispheres<const N: usize>(ux: Lanes<N>, uy: Lanes<N>) -> V3<N> {
+    let (r, wx, wy) = concentric_polars(ux, uy);
     let z = (1.0 - r * r).max(0.0).sqrt();
-    Vec3A::new(r * dir.x, r * dir.y, z)
+    V3::new(r * wx, r * wy, z)
 }
 
 /// Barycentric coordinates `(b0, b1)` of a point uniform by area on a triangle (the
@@ -101,14 +125,17 @@ pub fn uniform_triangle(u: Vec2) -> Vec2 {
 #[inline]
 #[must_use]
 pub fn power_heuristic(f: f32, g: f32) -> f32 {
+    power_heuristics(Lanes::<1>([f]), Lanes([g])).0[0]
+}
+
+/// [`power_heuristic`] of each lane.
+#[inline(always)]
+#[must_use]
+pub fn power_heuristics<const N: usize>(f: Lanes<N>, g: Lanes<N>) -> Lanes<N> {
     let (f2, g2) = (f * f, g * g);
-    if f2.is_infinite() {
-        1.0
-    } else if f2 + g2 > 0.0 {
-        f2 / (f2 + g2)
-    } else {
-        0.0
-    }
+    let sum = f2 + g2;
+    let w = Lanes::select(sum.gt(0.0), f2 / sum, 0.0.into());
+    Lanes::select(f2.eq(f32::INFINITY), 1.0.into(), w)
 }
 
 /// The density of [`uniform_sphere`].
@@ -131,12 +158,10 @@ impl Frame {
     #[inline]
     #[must_use]
     pub fn from_z(n: Vec3A) -> Self {
-        let sign = 1f32.copysign(n.z);
-        let a = -1.0 / (sign + n.z);
-        let b = n.x * n.y * a;
+        let f = Frames::<1>::from_z(n.into());
         Self {
-            x: Vec3A::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
-            y: Vec3A::new(b, sign + n.y * n.y * a, -n.y),
+            x: f.x.into(),
+            y: f.y.into(),
             z: n,
         }
     }
@@ -153,6 +178,47 @@ impl Frame {
     #[must_use]
     pub fn to_local(&self, v: Vec3A) -> Vec3A {
         Vec3A::new(v.dot(self.x), v.dot(self.y), v.dot(self.z))
+    }
+}
+
+/// [`Frame`]s of `N` lanes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frames<const N: usize> {
+    /// First tangents.
+    pub x: V3<N>,
+    /// Second tangents.
+    pub y: V3<N>,
+    /// The normals.
+    pub z: V3<N>,
+}
+
+impl<const N: usize> Frames<N> {
+    /// [`Frame::from_z`] of each lane.
+    #[inline(always)]
+    #[must_use]
+    pub fn from_z(n: V3<N>) -> Self {
+        let sign = Lanes::splat(1.0).copysign(n.z);
+        let a = -1.0 / (sign + n.z);
+        let b = n.x * n.y * a;
+        Self {
+            x: V3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
+            y: V3::new(b, sign + n.y * n.y * a, -n.y),
+            z: n,
+        }
+    }
+
+    /// [`Frame::to_world`] of each lane.
+    #[inline(always)]
+    #[must_use]
+    pub fn to_world(&self, v: V3<N>) -> V3<N> {
+        self.x.scale(v.x) + self.y.scale(v.y) + self.z.scale(v.z)
+    }
+
+    /// [`Frame::to_local`] of each lane.
+    #[inline(always)]
+    #[must_use]
+    pub fn to_local(&self, v: V3<N>) -> V3<N> {
+        V3::new(v.dot(self.x), v.dot(self.y), v.dot(self.z))
     }
 }
 
@@ -299,6 +365,7 @@ mod tests {
 
     #[test]
     fn sin_cos_octant_is_within_two_ulps_of_f64() {
+        let sin_cos_octant = tests_sin_cos_octant;
         let n = 200_000;
         for i in -n..=n {
             let x = FRAC_PI_4 * i as f32 / n as f32;

@@ -17,15 +17,15 @@
 
 use super::emitted;
 use crate::{Environment, Material, ObjectId, PathMode, RayStats, Sampler, SceneGeometry, World};
-use glam::{Vec3, Vec3A};
+use glam::{Vec2, Vec3, Vec3A};
 use raycast_core::{Frame, Interval, Ray, SurfaceHit, power_heuristic};
 
 /// The BSDF sample that led to the current vertex.
 #[derive(Clone, Copy)]
-struct Prev {
-    p: Vec3A,
-    pdf: f32,
-    delta: bool,
+pub(super) struct Prev {
+    pub(super) p: Vec3A,
+    pub(super) pdf: f32,
+    pub(super) delta: bool,
 }
 
 /// What a strategy's weight is under `mode`: `mis` the power-heuristic weight.
@@ -45,11 +45,11 @@ pub(super) struct Setup<'a> {
     env: Option<&'a Environment>,
     constant: Environment,
     env_lit: bool,
-    n_lights: usize,
+    pub(super) n_lights: usize,
     /// The probability of choosing any one light.
-    select: f32,
-    mode: PathMode,
-    max_depth: u32,
+    pub(super) select: f32,
+    pub(super) mode: PathMode,
+    pub(super) max_depth: u32,
     rr_depth: u32,
 }
 
@@ -94,16 +94,16 @@ pub(super) struct PathState {
     pub(super) l: Vec3,
     /// The path throughput.
     pub(super) beta: Vec3,
-    eta2: f32,
+    pub(super) eta2: f32,
     /// The ray to the next vertex.
     pub(super) ray: Ray,
     /// The unit direction of `ray`: normalised once for the camera ray, then the sampled
     /// directions, which are unit already (no root and division on the path's chain).
-    dir: Vec3A,
-    prev: Option<Prev>,
-    depth: u32,
+    pub(super) dir: Vec3A,
+    pub(super) prev: Option<Prev>,
+    pub(super) depth: u32,
     /// Beer–Lambert absorption inside the glass the ray leaves (zero elsewhere).
-    absorption: Vec3,
+    pub(super) absorption: Vec3,
 }
 
 impl PathState {
@@ -131,9 +131,9 @@ impl PathState {
 pub(super) struct Shadow {
     pub(super) ray: Ray,
     pub(super) range: Interval,
-    f: Vec3,
-    li: Vec3,
-    scale: f32,
+    pub(super) f: Vec3,
+    pub(super) li: Vec3,
+    pub(super) scale: f32,
 }
 
 impl Shadow {
@@ -197,7 +197,7 @@ pub(super) fn shade<G: SceneGeometry>(
     stats: &mut RayStats,
     cast: impl FnOnce(&mut PathState, Shadow),
 ) -> bool {
-    let (mode, n_lights, select) = (s.mode, s.n_lights, s.select);
+    let (mode, select) = (s.mode, s.select);
     let env = s.env();
     let Some((h, id)) = hit else {
         // Leaving the scene: the environment, weighed against sampling it.
@@ -214,9 +214,24 @@ pub(super) fn shade<G: SceneGeometry>(
         }
         return false;
     };
-    let id = *id;
-    let m = w.shading_material(id, h);
-    let m = &*m;
+    let m = w.shading_material(*id, h);
+    shade_at(w, s, st, (h, *id), &m, sampler, stats, cast)
+}
+
+/// [`shade`] at a hit `h` of object `id` whose shading material (textures applied) is `m`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn shade_at<G: SceneGeometry>(
+    w: &World<G>,
+    s: &Setup<'_>,
+    st: &mut PathState,
+    (h, id): (&SurfaceHit, ObjectId),
+    m: &Material,
+    sampler: &mut Sampler,
+    stats: &mut RayStats,
+    cast: impl FnOnce(&mut PathState, Shadow),
+) -> bool {
+    let (mode, n_lights, select) = (s.mode, s.n_lights, s.select);
     let wo_world = -st.dir;
 
     // Emission seen along the path.
@@ -242,7 +257,6 @@ pub(super) fn shade<G: SceneGeometry>(
     if !m.is_delta() && n_lights > 0 && mode != PathMode::BsdfOnly {
         let u_light = sampler.next_1d();
         let u = sampler.next_2d();
-        let k = ((u_light * n_lights as f32) as usize).min(n_lights - 1);
         let v = Vertex {
             m,
             frame,
@@ -254,34 +268,7 @@ pub(super) fn shade<G: SceneGeometry>(
         };
         // Each light's sample is weighed where it is made, so no sample record passes
         // through memory between choosing and using it.
-        let shadow = if k < w.lights.len() {
-            w.lights[k].incident(h).and_then(|inc| {
-                let s = (inc.wi, inc.li, 1.0, true);
-                light_term(&v, s, inc.shadow, inc.range)
-            })
-        } else if k < w.lights.len() + w.area_lights.len() {
-            let light = &w.area_lights[k - w.lights.len()];
-            match light.shape.sample_solid_angle(h.p, u) {
-                Some(s) if s.pdf > 0.0 => {
-                    let to = s.p - h.p;
-                    let wi = to / to.length();
-                    // The light leaves its point toward this one (a side that emits).
-                    if light.emits_along(s.n, -wi) {
-                        let (shadow, range) = h.spawn_ray_to(s.p);
-                        let s = (wi, light.radiance, s.pdf, false);
-                        light_term(&v, s, shadow, range)
-                    } else {
-                        None
-                    }
-                }
-                _ => None,
-            }
-        } else {
-            env.sample(u).and_then(|(wi, pdf)| {
-                let s = (wi, env.radiance(wi), pdf, false);
-                light_term(&v, s, h.spawn_ray(wi), Interval::POSITIVE)
-            })
-        };
+        let shadow = sample_light(w, s, h, u_light, u, |ls| light_term(&v, ls));
         if let Some(sh) = shadow {
             stats.shadow += 1;
             cast(st, sh);
@@ -351,6 +338,82 @@ pub(super) fn advance(
     true
 }
 
+/// A light sample at a vertex: radiance `li` arriving along unit `wi` with density `pdf`
+/// per solid angle (`delta`: a point, spot or directional light, density 1), if the shadow
+/// ray `shadow` is free within `range`.
+#[derive(Clone, Copy)]
+pub(super) struct LightSample {
+    pub(super) wi: Vec3A,
+    pub(super) li: Vec3,
+    pub(super) pdf: f32,
+    pub(super) delta: bool,
+    pub(super) shadow: Ray,
+    pub(super) range: Interval,
+}
+
+/// Light sampling at `h`: one light chosen uniformly by `u_light`, a point on it by `u`;
+/// `then` of the sample, or `None` when the light gives none. `then` is called in each
+/// light kind's branch, where its sample is made.
+#[inline(always)]
+pub(super) fn sample_light<G: SceneGeometry, R>(
+    w: &World<G>,
+    s: &Setup<'_>,
+    h: &SurfaceHit,
+    u_light: f32,
+    u: Vec2,
+    then: impl FnOnce(LightSample) -> Option<R>,
+) -> Option<R> {
+    let n_lights = s.n_lights;
+    let k = ((u_light * n_lights as f32) as usize).min(n_lights - 1);
+    if k < w.lights.len() {
+        w.lights[k].incident(h).and_then(|inc| {
+            then(LightSample {
+                wi: inc.wi,
+                li: inc.li,
+                pdf: 1.0,
+                delta: true,
+                shadow: inc.shadow,
+                range: inc.range,
+            })
+        })
+    } else if k < w.lights.len() + w.area_lights.len() {
+        let light = &w.area_lights[k - w.lights.len()];
+        match light.shape.sample_solid_angle(h.p, u) {
+            Some(sample) if sample.pdf > 0.0 => {
+                let to = sample.p - h.p;
+                let wi = to / to.length();
+                // The light leaves its point toward this one (a side that emits).
+                if light.emits_along(sample.n, -wi) {
+                    let (shadow, range) = h.spawn_ray_to(sample.p);
+                    then(LightSample {
+                        wi,
+                        li: light.radiance,
+                        pdf: sample.pdf,
+                        delta: false,
+                        shadow,
+                        range,
+                    })
+                } else {
+                    None
+                }
+            }
+            _ => None,
+        }
+    } else {
+        let env = s.env();
+        env.sample(u).and_then(|(wi, pdf)| {
+            then(LightSample {
+                wi,
+                li: env.radiance(wi),
+                pdf,
+                delta: false,
+                shadow: h.spawn_ray(wi),
+                range: Interval::POSITIVE,
+            })
+        })
+    }
+}
+
 /// What light sampling needs to know of the vertex it runs at.
 struct Vertex<'a> {
     m: &'a Material,
@@ -365,18 +428,19 @@ struct Vertex<'a> {
     select: f32,
 }
 
-/// What one light sample adds at vertex `v` (before the path throughput): radiance `li`
-/// arriving along unit `wi` with density `pdf` per solid angle (`delta`: a point, spot or
-/// directional light, density 1), times the BSDF, the cosine and the MIS weight, when the
-/// shadow ray `shadow` is free within `range`. `None` when it adds nothing whatever the
-/// shadow ray finds (no shadow ray is cast).
+/// What light sample `ls` adds at vertex `v` (before the path throughput): the BSDF, the
+/// cosine and the MIS weight times its radiance over its density, when its shadow ray is
+/// free. `None` when it adds nothing whatever the shadow ray finds (no shadow ray is cast).
 #[inline(always)]
-fn light_term(
-    v: &Vertex<'_>,
-    (wi_world, li, pdf, delta): (Vec3A, Vec3, f32, bool),
-    shadow: Ray,
-    range: Interval,
-) -> Option<Shadow> {
+fn light_term(v: &Vertex<'_>, ls: LightSample) -> Option<Shadow> {
+    let LightSample {
+        wi: wi_world,
+        li,
+        pdf,
+        delta,
+        shadow,
+        range,
+    } = ls;
     let wi = v.frame.to_local(wi_world);
     // Light must arrive on the side of the geometric surface that the shading frame says:
     // the viewer's side for reflection, the other for transmission (rough glass), as the

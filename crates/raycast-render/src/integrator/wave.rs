@@ -5,12 +5,32 @@
 //! roulette ([`path::advance`]), each stage a tight loop over the live paths' records.
 //! Each path keeps its own sampler and goes through the same functions with the same
 //! numbers in the same order as when traced alone, so its radiance is bit-identical to
-//! [`super::path::radiance`]'s.
+//! [`super::path::radiance`]'s. The vertices on Lambert surfaces, the commonest kind, run
+//! [`LANES`] paths at a time with their arithmetic in lanes ([`lambert_lanes`]), written
+//! with `raycast_core::lanes` in the same operations as the one-path code, so the bits
+//! stay the same.
 
-use super::path::{self, PathState, Setup, Shadow};
-use crate::{AovSample, ObjectId, RayStats, Sampler, SceneGeometry, World};
-use glam::Vec3;
-use raycast_core::{Interval, Ray, SurfaceHit};
+use super::path::{self, PathState, Prev, Setup, Shadow};
+use crate::{AovSample, Material, ObjectId, PathMode, RayStats, Sampler, SceneGeometry, World};
+use glam::{Vec3, Vec3A};
+use raycast_core::lanes::{Lanes, Mask, V3};
+use raycast_core::{
+    Frames, Interval, Ray, SurfaceHit, cosine_hemispheres, offset_ray_origins, power_heuristics,
+};
+use std::f32::consts::FRAC_1_PI;
+
+/// Paths the Lambert stage carries at once: eight f32 lanes fill an AVX2 register.
+const LANES: usize = 8;
+
+/// A path at a Lambert vertex, queued for [`lambert_lanes`]: its index, its albedo (the
+/// texel applied) and whether the back side reflects.
+type LambertVertex = (u32, Vec3, bool);
+
+/// A path's closest hit and the object hit (`None`: it leaves the scene).
+type NextHit = Option<(SurfaceHit, ObjectId)>;
+
+/// A shadow ray of a bounce, with its path and the path's throughput at the vertex.
+type Deferred = (u32, Shadow, Vec3);
 
 /// The paths of one wave, in structure-of-arrays form: camera rays and samplers in, first
 /// hits and radiance out, and the per-bounce records between. Its buffers are kept from
@@ -24,13 +44,15 @@ pub(crate) struct Wave {
     aov: Vec<AovSample>,
     l: Vec<Vec3>,
     states: Vec<PathState>,
-    hits: Vec<Option<(SurfaceHit, ObjectId)>>,
+    hits: Vec<NextHit>,
     /// The live paths, by index.
     live: Vec<u32>,
     /// The paths whose new ray is being traced.
     going: Vec<u32>,
     /// The shadow rays of this bounce, with their path and its throughput at the vertex.
-    shadows: Vec<(u32, Shadow, Vec3)>,
+    shadows: Vec<Deferred>,
+    /// The paths at Lambert vertices this bounce, for [`lambert_lanes`].
+    lambert: Vec<LambertVertex>,
 }
 
 impl Wave {
@@ -105,26 +127,40 @@ impl<G: SceneGeometry> World<G> {
             live,
             going,
             shadows,
+            lambert,
             ..
         } = wave;
         while !live.is_empty() {
             going.clear();
             shadows.clear();
+            lambert.clear();
             for &k in live.iter() {
                 let k_ = k as usize;
                 let defer = |st: &mut PathState, sh: Shadow| shadows.push((k, sh, st.beta));
-                let next = path::shade(
-                    self,
-                    &s,
-                    &mut states[k_],
-                    hits[k_].as_ref(),
-                    &mut samplers[k_],
-                    stats,
-                    defer,
-                );
-                if next {
+                let st = &mut states[k_];
+                let Some((h, id)) = &hits[k_] else {
+                    path::shade(self, &s, st, None, &mut samplers[k_], stats, defer);
+                    continue;
+                };
+                let m = self.shading_material(*id, h);
+                if let Material::Lambert {
+                    albedo, two_sided, ..
+                } = *m
+                {
+                    // It emits nothing: a path at its last vertex ends here.
+                    if st.depth.saturating_add(1) < s.max_depth {
+                        lambert.push((k, albedo, two_sided));
+                    }
+                    continue;
+                }
+                let sampler = &mut samplers[k_];
+                if path::shade_at(self, &s, st, (h, *id), &m, sampler, stats, defer) {
                     going.push(k);
                 }
+            }
+            for group in lambert.chunks(LANES) {
+                let out = (&mut *shadows, &mut *going, &mut *stats);
+                lambert_lanes(self, &s, group, (states, hits, samplers), out);
             }
             for (k, sh, beta) in shadows.iter() {
                 if !self.geometry.occluded(&sh.ray, sh.range) {
@@ -145,5 +181,128 @@ impl<G: SceneGeometry> World<G> {
         }
         wave.l.clear();
         wave.l.extend(wave.states.iter().map(|st| st.l));
+    }
+}
+
+/// [`path::shade_at`] for up to [`LANES`] paths at Lambert vertices (`group`): light
+/// selection and the light's sample per path, the rest in lanes — the shading frame, the
+/// light term with its MIS weight, the cosine-weighted direction, the geometric-side test
+/// and the ray-origin offset. Each path draws the same numbers and gets the same results
+/// as `shade_at` gives it alone. The shadow rays go to `shadows`, the paths that go on to
+/// `going`, the rays to `stats`.
+#[inline(always)]
+fn lambert_lanes<G: SceneGeometry>(
+    w: &World<G>,
+    s: &Setup<'_>,
+    group: &[LambertVertex],
+    (states, hits, samplers): (&mut [PathState], &[NextHit], &mut [Sampler]),
+    (shadows, going, stats): (&mut Vec<Deferred>, &mut Vec<u32>, &mut RayStats),
+) {
+    type L = Lanes<LANES>;
+    let zero = V3::<LANES>::splat(Vec3A::ZERO);
+    let (mut p, mut p_error, mut n, mut ns, mut dir, mut albedo) =
+        (zero, zero, zero, zero, zero, zero);
+    let mut two_sided = Mask::splat(false);
+    for (j, &(k, a, ts)) in group.iter().enumerate() {
+        if let Some((h, _)) = &hits[k as usize] {
+            p.set(j, h.p);
+            p_error.set(j, h.p_error);
+            n.set(j, h.normal);
+            ns.set(j, h.shading_normal);
+        }
+        dir.set(j, states[k as usize].dir);
+        albedo.set(j, a.into());
+        two_sided.0[j] = ts;
+    }
+    let frame = Frames::from_z(ns);
+    let wo_world = -dir;
+    let wo = frame.to_local(wo_world);
+    let n_wo = n.dot(wo_world);
+
+    // Light selection and sampling, path by path; then the BSDF's numbers.
+    let nee = s.n_lights > 0 && s.mode != PathMode::BsdfOnly;
+    let (mut wi_world, mut li, mut pdf_light) = (zero, zero, L::splat(1.0));
+    let (mut delta, mut lit) = (Mask::splat(false), Mask::splat(false));
+    let mut rays = [None; LANES];
+    let (mut ux, mut uy) = (L::splat(0.0), L::splat(0.0));
+    for (j, &(k, ..)) in group.iter().enumerate() {
+        let sampler = &mut samplers[k as usize];
+        if nee && let Some((h, _)) = &hits[k as usize] {
+            let u_light = sampler.next_1d();
+            let u = sampler.next_2d();
+            if let Some(ls) = path::sample_light(w, s, h, u_light, u, Some) {
+                wi_world.set(j, ls.wi);
+                li.set(j, ls.li.into());
+                pdf_light.0[j] = ls.pdf;
+                delta.0[j] = ls.delta;
+                lit.0[j] = ls.li != Vec3::ZERO;
+                rays[j] = Some((ls.shadow, ls.range));
+            }
+        }
+        let u = sampler.next_2d();
+        // The lobe's number, which a Lambert surface does not use.
+        let _ = sampler.next_1d();
+        (ux.0[j], uy.0[j]) = (u.x, u.y);
+    }
+
+    if nee {
+        // `path::light_term` with Lambert's `eval` and `pdf`, in lanes.
+        let wi = frame.to_local(wi_world);
+        let geometric = n.dot(wi_world) * n_wo;
+        let consistent = geometric.ne(0.0) & !(geometric.gt(0.0) ^ (wi.z * wo.z).gt(0.0));
+        let blocks = (wo.z * wi.z).le(0.0) | (wo.z.lt(0.0) & !two_sided);
+        let f = V3::select(blocks, zero, albedo.scale(L::splat(FRAC_1_PI))).scale(wi.z.abs());
+        let f_nonzero = f.x.ne(0.0) | f.y.ne(0.0) | f.z.ne(0.0);
+        let pdf_bsdf = L::select(blocks, L::splat(0.0), wi.z * wo.z.signum() * FRAC_1_PI);
+        let density = s.select * pdf_light;
+        let wgt = match s.mode {
+            PathMode::Mis => L::select(delta, L::splat(1.0), power_heuristics(density, pdf_bsdf)),
+            _ => L::splat(1.0),
+        };
+        let adds = lit & consistent & f_nonzero & wgt.gt(0.0);
+        let scale = wgt / density;
+        for (j, &(k, ..)) in group.iter().enumerate() {
+            if adds.0[j]
+                && let Some((ray, range)) = rays[j]
+            {
+                stats.shadow += 1;
+                let sh = Shadow {
+                    ray,
+                    range,
+                    f: f.get(j).into(),
+                    li: li.get(j).into(),
+                    scale: scale.0[j],
+                };
+                shadows.push((k, sh, states[k as usize].beta));
+            }
+        }
+    }
+
+    // Lambert's `sample` and the side test of `shade_at`, in lanes.
+    let up = cosine_hemispheres(ux, uy);
+    let pdf = up.z * FRAC_1_PI;
+    let wi = V3::new(up.x, up.y, up.z * wo.z.signum());
+    let wi_world = frame.to_world(wi);
+    let crosses = (n.dot(wi_world) * n_wo).lt(0.0);
+    let faces = wo.z.ne(0.0) & !(wo.z.lt(0.0) & !two_sided);
+    let go = faces & pdf.gt(0.0) & !(crosses ^ (wi.z * wo.z).lt(0.0));
+    let origin = offset_ray_origins(p, p_error, n, wi_world);
+    for (j, &(k, a, _)) in group.iter().enumerate() {
+        if !go.0[j] {
+            continue;
+        }
+        let st = &mut states[k as usize];
+        st.beta *= a;
+        st.prev = Some(Prev {
+            p: p.get(j),
+            pdf: pdf.0[j],
+            delta: false,
+        });
+        st.absorption = Vec3::ZERO;
+        let d = wi_world.get(j);
+        st.ray = Ray::new(origin.get(j), d);
+        st.dir = d;
+        stats.secondary += 1;
+        going.push(k);
     }
 }
