@@ -72,10 +72,11 @@ pub fn offset_ray_origins<const N: usize>(p: V3<N>, p_error: V3<N>, n: V3<N>, w:
     let side = V3::select(w.dot(n).lt(0.0), -n, n);
     // Round away along the chosen side, even for an exact point (zero error): intervals are
     // closed, so a ray left on the surface would find it again at t = 0.
-    let away = |po: Lanes<N>, s: Lanes<N>| {
+    #[inline(always)]
+    fn away<const N: usize>(po: Lanes<N>, s: Lanes<N>) -> Lanes<N> {
         let down = Lanes::select(s.lt(0.0), po.next_down(), po);
         Lanes::select(s.gt(0.0), po.next_up(), down)
-    };
+    }
     V3::new(
         away(p.x + d * side.x, side.x),
         away(p.y + d * side.y, side.y),

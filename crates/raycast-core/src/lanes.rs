@@ -17,10 +17,10 @@ use glam::Vec3A;
 #[repr(transparent)]
 pub struct Lanes<const N: usize>(pub [f32; N]);
 
-/// `N` truth values, one per lane.
+/// `N` truth values, one per lane: all ones or all zeros, as vector compares give them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(transparent)]
-pub struct Mask<const N: usize>(pub [bool; N]);
+pub struct Mask<const N: usize>(pub [u32; N]);
 
 /// `N` three-vectors, one per lane, as three rows of lanes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,7 +79,7 @@ macro_rules! lane_cmp {
             #[must_use]
             pub fn $f(self, o: impl Into<Self>) -> Mask<N> {
                 let o = o.into();
-                Mask(from_fn(|i| self.0[i] $op o.0[i]))
+                Mask(from_fn(|i| if self.0[i] $op o.0[i] { u32::MAX } else { 0 }))
             }
         )*
     };
@@ -153,14 +153,24 @@ impl<const N: usize> Lanes<N> {
     #[inline(always)]
     #[must_use]
     pub fn next_up(self) -> Self {
-        self.map(f32::next_up)
+        // `f32::next_up`, branch-free: one step of the bits away from zero for a positive
+        // value, toward zero for a negative one; NaN and +∞ stay.
+        self.map(|x| {
+            // −0 becomes +0, whose successor is the least subnormal like +0's.
+            let bits = (x + 0.0).to_bits();
+            // +1 for a positive value, −1 (wrapping) for a negative one.
+            let next = bits.wrapping_add(1u32.wrapping_sub((bits >> 31) << 1));
+            // All ones where the value stays: NaN and +∞.
+            let keep = 0u32.wrapping_sub(u32::from(x.is_nan() | (x == f32::INFINITY)));
+            f32::from_bits((x.to_bits() & keep) | (next & !keep))
+        })
     }
 
     /// Lane-wise [`crate::next_down`].
     #[inline(always)]
     #[must_use]
     pub fn next_down(self) -> Self {
-        self.map(f32::next_down)
+        -(-self).next_up()
     }
 
     lane_cmp!(lt <, le <=, gt >, eq ==, ne !=);
@@ -169,7 +179,7 @@ impl<const N: usize> Lanes<N> {
     #[inline(always)]
     #[must_use]
     pub fn select(m: Mask<N>, a: Self, b: Self) -> Self {
-        Self(from_fn(|i| if m.0[i] { a.0[i] } else { b.0[i] }))
+        Self(from_fn(|i| if m.0[i] != 0 { a.0[i] } else { b.0[i] }))
     }
 }
 
@@ -178,7 +188,20 @@ impl<const N: usize> Mask<N> {
     #[inline(always)]
     #[must_use]
     pub const fn splat(b: bool) -> Self {
-        Self([b; N])
+        Self([if b { u32::MAX } else { 0 }; N])
+    }
+
+    /// Lane `i`.
+    #[inline(always)]
+    #[must_use]
+    pub const fn get(&self, i: usize) -> bool {
+        self.0[i] != 0
+    }
+
+    /// Sets lane `i` to `b`.
+    #[inline(always)]
+    pub const fn set(&mut self, i: usize, b: bool) {
+        self.0[i] = if b { u32::MAX } else { 0 };
     }
 }
 
@@ -387,6 +410,33 @@ mod tests {
                 let o = offset_ray_origin(p.get(j), e.get(j), n.get(j), w.get(j));
                 assert!(same3(off.get(j), o), "{i} {j}");
             }
+        }
+    }
+
+    /// The branch-free ulp steps give `f32::next_up`/`next_down`'s bits for every kind of
+    /// value: both zeros, subnormals, the largest finite values, infinities, NaN.
+    #[test]
+    fn ulp_steps_match_the_standard_library() {
+        let specials = [
+            0.0,
+            -0.0,
+            f32::from_bits(1),
+            -f32::from_bits(1),
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            1.0,
+            -1.0,
+        ];
+        let randoms = (0..100_000u64).map(|i| f32::from_bits(splitmix64(i) as u32));
+        for x in specials.into_iter().chain(randoms) {
+            let (up, down) = (Lanes::<1>([x]).next_up().0[0], Lanes::<1>([x]).next_down().0[0]);
+            assert!(same(up, x.next_up()), "{x:e} {:x}", x.to_bits());
+            assert!(same(down, x.next_down()), "{x:e} {:x}", x.to_bits());
         }
     }
 

@@ -404,10 +404,12 @@ fn render_tile_with<G: SceneGeometry>(
             for k in k0..k1 {
                 let mut sampler = Sampler::new(index, k, s.seed);
                 let ray = camera_ray(world, s, strata, (i, j, k), &mut sampler);
+                // `trace_with` is always inlined, so the integrator compiles into this
+                // loop (and with its instruction set) whatever its size.
                 let (l, aov) = if s.aovs {
-                    world.trace(&ray, &mut sampler, stats)
+                    world.trace_with::<true>(&ray, &mut sampler, stats)
                 } else {
-                    (world.radiance(&ray, &mut sampler, stats), AovSample::MISS)
+                    world.trace_with::<false>(&ray, &mut sampler, stats)
                 };
                 add_sample(world, s, (i, j, k), p, rec.as_deref_mut(), l, aov, stats);
             }

@@ -43,7 +43,7 @@ impl<G: SceneGeometry> World<G> {
 
     /// [`World::trace`]; with `AOV` false the record is [`AovSample::MISS`].
     #[inline(always)]
-    fn trace_with<const AOV: bool>(
+    pub(crate) fn trace_with<const AOV: bool>(
         &self,
         ray: &Ray,
         sampler: &mut Sampler,

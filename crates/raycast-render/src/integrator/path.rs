@@ -268,7 +268,7 @@ pub(super) fn shade_at<G: SceneGeometry>(
         };
         // Each light's sample is weighed where it is made, so no sample record passes
         // through memory between choosing and using it.
-        let shadow = sample_light(w, s, h, u_light, u, |ls| light_term(&v, ls));
+        let shadow = sample_light(w, s, h, u_light, u, &v);
         if let Some(sh) = shadow {
             stats.shadow += 1;
             cast(st, sh);
@@ -351,23 +351,49 @@ pub(super) struct LightSample {
     pub(super) range: Interval,
 }
 
+/// What is made of a light sample where it is drawn: [`light_term`] at a [`Vertex`], or
+/// the sample itself ([`KeepSample`]).
+pub(super) trait OnSample {
+    type Out;
+    fn on(self, ls: LightSample) -> Option<Self::Out>;
+}
+
+impl OnSample for &Vertex<'_> {
+    type Out = Shadow;
+    #[inline(always)]
+    fn on(self, ls: LightSample) -> Option<Shadow> {
+        light_term(self, ls)
+    }
+}
+
+/// The light sample kept as drawn.
+pub(super) struct KeepSample;
+
+impl OnSample for KeepSample {
+    type Out = LightSample;
+    #[inline(always)]
+    fn on(self, ls: LightSample) -> Option<LightSample> {
+        Some(ls)
+    }
+}
+
 /// Light sampling at `h`: one light chosen uniformly by `u_light`, a point on it by `u`;
-/// `then` of the sample, or `None` when the light gives none. `then` is called in each
-/// light kind's branch, where its sample is made.
+/// `then` of the sample, or `None` when the light gives none. `then` runs in each light
+/// kind's branch, where its sample is made.
 #[inline(always)]
-pub(super) fn sample_light<G: SceneGeometry, R>(
+pub(super) fn sample_light<G: SceneGeometry, T: OnSample>(
     w: &World<G>,
     s: &Setup<'_>,
     h: &SurfaceHit,
     u_light: f32,
     u: Vec2,
-    then: impl FnOnce(LightSample) -> Option<R>,
-) -> Option<R> {
+    then: T,
+) -> Option<T::Out> {
     let n_lights = s.n_lights;
     let k = ((u_light * n_lights as f32) as usize).min(n_lights - 1);
     if k < w.lights.len() {
         w.lights[k].incident(h).and_then(|inc| {
-            then(LightSample {
+            then.on(LightSample {
                 wi: inc.wi,
                 li: inc.li,
                 pdf: 1.0,
@@ -385,7 +411,7 @@ pub(super) fn sample_light<G: SceneGeometry, R>(
                 // The light leaves its point toward this one (a side that emits).
                 if light.emits_along(sample.n, -wi) {
                     let (shadow, range) = h.spawn_ray_to(sample.p);
-                    then(LightSample {
+                    then.on(LightSample {
                         wi,
                         li: light.radiance,
                         pdf: sample.pdf,
@@ -402,7 +428,7 @@ pub(super) fn sample_light<G: SceneGeometry, R>(
     } else {
         let env = s.env();
         env.sample(u).and_then(|(wi, pdf)| {
-            then(LightSample {
+            then.on(LightSample {
                 wi,
                 li: env.radiance(wi),
                 pdf,
@@ -415,7 +441,7 @@ pub(super) fn sample_light<G: SceneGeometry, R>(
 }
 
 /// What light sampling needs to know of the vertex it runs at.
-struct Vertex<'a> {
+pub(super) struct Vertex<'a> {
     m: &'a Material,
     frame: Frame,
     /// Toward the viewer, local and world.

@@ -212,7 +212,7 @@ fn lambert_lanes<G: SceneGeometry>(
         }
         dir.set(j, states[k as usize].dir);
         albedo.set(j, a.into());
-        two_sided.0[j] = ts;
+        two_sided.set(j, ts);
     }
     let frame = Frames::from_z(ns);
     let wo_world = -dir;
@@ -230,12 +230,12 @@ fn lambert_lanes<G: SceneGeometry>(
         if nee && let Some((h, _)) = &hits[k as usize] {
             let u_light = sampler.next_1d();
             let u = sampler.next_2d();
-            if let Some(ls) = path::sample_light(w, s, h, u_light, u, Some) {
+            if let Some(ls) = path::sample_light(w, s, h, u_light, u, path::KeepSample) {
                 wi_world.set(j, ls.wi);
                 li.set(j, ls.li.into());
                 pdf_light.0[j] = ls.pdf;
-                delta.0[j] = ls.delta;
-                lit.0[j] = ls.li != Vec3::ZERO;
+                delta.set(j, ls.delta);
+                lit.set(j, ls.li != Vec3::ZERO);
                 rays[j] = Some((ls.shadow, ls.range));
             }
         }
@@ -262,7 +262,7 @@ fn lambert_lanes<G: SceneGeometry>(
         let adds = lit & consistent & f_nonzero & wgt.gt(0.0);
         let scale = wgt / density;
         for (j, &(k, ..)) in group.iter().enumerate() {
-            if adds.0[j]
+            if adds.get(j)
                 && let Some((ray, range)) = rays[j]
             {
                 stats.shadow += 1;
@@ -288,7 +288,7 @@ fn lambert_lanes<G: SceneGeometry>(
     let go = faces & pdf.gt(0.0) & !(crosses ^ (wi.z * wo.z).lt(0.0));
     let origin = offset_ray_origins(p, p_error, n, wi_world);
     for (j, &(k, a, _)) in group.iter().enumerate() {
-        if !go.0[j] {
+        if !go.get(j) {
             continue;
         }
         let st = &mut states[k as usize];
