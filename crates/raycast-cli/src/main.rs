@@ -123,7 +123,8 @@ struct RenderArgs {
     #[arg(short, long)]
     quiet: bool,
     /// Integrator (overrides the scene's `[render] integrator`): cast, normals, phong,
-    /// whitted, path, wavefront.
+    /// whitted, path (its paths in waves), wavefront (the same as path), path_scalar (one
+    /// path at a time: the reference, the same image bit for bit).
     #[arg(long, value_parser = parse_integrator)]
     integrator: Option<Integrator>,
     /// Seed of every pixel's random streams: the same seed gives the same image bit for bit

@@ -135,6 +135,13 @@ impl<const N: usize> Lanes<N> {
         self.zip(o.into(), f32::max)
     }
 
+    /// Lane-wise [`f32::clamp`] to `[lo, hi]` (a NaN lane stays NaN).
+    #[inline(always)]
+    #[must_use]
+    pub fn clamp(self, lo: f32, hi: f32) -> Self {
+        self.map(|x| x.clamp(lo, hi))
+    }
+
     /// Lane-wise [`f32::copysign`]: the magnitude of `self`, the sign of `sign`.
     #[inline(always)]
     #[must_use]
@@ -173,7 +180,7 @@ impl<const N: usize> Lanes<N> {
         -(-self).next_up()
     }
 
-    lane_cmp!(lt <, le <=, gt >, eq ==, ne !=);
+    lane_cmp!(lt <, le <=, gt >, ge >=, eq ==, ne !=);
 
     /// Where `m` holds, `a`'s lane, else `b`'s.
     #[inline(always)]
@@ -434,7 +441,10 @@ mod tests {
         ];
         let randoms = (0..100_000u64).map(|i| f32::from_bits(splitmix64(i) as u32));
         for x in specials.into_iter().chain(randoms) {
-            let (up, down) = (Lanes::<1>([x]).next_up().0[0], Lanes::<1>([x]).next_down().0[0]);
+            let (up, down) = (
+                Lanes::<1>([x]).next_up().0[0],
+                Lanes::<1>([x]).next_down().0[0],
+            );
             assert!(same(up, x.next_up()), "{x:e} {:x}", x.to_bits());
             assert!(same(down, x.next_down()), "{x:e} {:x}", x.to_bits());
         }

@@ -10,11 +10,12 @@
 //! `cast` and `normals` are debug views; `phong` shades with the Phong model and shadow
 //! rays; `whitted` adds mirror reflection and Fresnel-weighted refraction; `path` is an
 //! unbiased path tracer (next-event estimation with the power heuristic, BSDF importance
-//! sampling, Russian roulette, area lights and the environment); `wavefront` runs that path
-//! tracer over waves of paths, stage by stage, for the same image bit for bit. See
-//! [`Material`] for the BSDFs and the next section for area lights and the environment.
-//! `whitted`, `path` and `wavefront` stop at [`PathSettings::max_depth`], counted as
-//! Mitsuba 3 counts it.
+//! sampling, Russian roulette, area lights and the environment) whose render runs its
+//! paths in waves, stage by stage, the Lambert vertices eight at a time in SIMD lanes
+//! (`wavefront` is the same); `path_scalar` traces the same paths one at a time, the
+//! reference the waves give bit for bit. See [`Material`] for the BSDFs and the next
+//! section for area lights and the environment. `whitted` and the path tracer stop at
+//! [`PathSettings::max_depth`], counted as Mitsuba 3 counts it.
 //!
 //! # Area lights and the environment
 //! Lights with extent: [`AreaLight`]s (emissive shapes sampled through

@@ -379,7 +379,7 @@ fn render_tile<G: SceneGeometry>(
 }
 
 /// The loop of [`render_tile`]: each camera sample traced alone, or (with
-/// [`crate::Integrator::Wavefront`]) the tile's samples in waves of [`WAVE`] paths.
+/// [`crate::Integrator::Path`]) the tile's samples in waves of [`WAVE`] paths.
 #[inline(always)]
 fn render_tile_with<G: SceneGeometry>(
     world: &World<G>,
@@ -389,7 +389,10 @@ fn render_tile_with<G: SceneGeometry>(
     (k0, k1): (u32, u32),
     stats: &mut RayStats,
 ) {
-    if world.integrator == crate::Integrator::Wavefront {
+    if matches!(
+        world.integrator,
+        crate::Integrator::Path | crate::Integrator::Wavefront
+    ) {
         render_tile_wave(world, s, strata, acc, (k0, k1), stats);
         return;
     }
@@ -420,7 +423,7 @@ fn render_tile_with<G: SceneGeometry>(
 /// Camera samples a wave of [`render_tile_wave`] carries at once.
 const WAVE: usize = 256;
 
-/// [`render_tile_with`] for [`crate::Integrator::Wavefront`]: the tile's camera samples,
+/// [`render_tile_with`] for [`crate::Integrator::Path`]: the tile's camera samples,
 /// in pixel order and each pixel's samples in order, go through the path tracer in waves
 /// of [`WAVE`] paths ([`crate::integrator::Wave`]), and are added to their pixels in the
 /// same order as the sample-by-sample loop adds them, with the same numbers.

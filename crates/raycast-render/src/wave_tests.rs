@@ -1,5 +1,6 @@
-//! The wavefront integrator (`integrator/wave.rs`) against the path tracer it runs
-//! (`integrator/path.rs`): the same image bit for bit and the same ray counts, on a scene
+//! The path tracer's waves (`integrator/wave.rs`, `integrator = "path"`) against the same
+//! path tracer one camera sample at a time (`integrator/path.rs`,
+//! `integrator = "path_scalar"`): the same image bit for bit and the same ray counts, on a scene
 //! with every material kind, every light kind and an environment map, for every
 //! strategy, depth limit, thread count, tile size, crop window, sample split, pass
 //! schedule and with and without AOVs.
@@ -112,10 +113,11 @@ fn settings() -> RenderSettings {
     }
 }
 
-/// Renders `s` with `path` and with `wavefront` and asserts the same film and ray counts.
+/// Renders `s` with `path_scalar` and with `path` (in waves) and asserts the same film and
+/// ray counts.
 fn same(what: &str, path: PathSettings, s: &RenderSettings) -> Rendered {
-    let a = render_with(&every_kind(Integrator::Path, path), s, &|_| {}).unwrap();
-    let b = render_with(&every_kind(Integrator::Wavefront, path), s, &|_| {}).unwrap();
+    let a = render_with(&every_kind(Integrator::PathScalar, path), s, &|_| {}).unwrap();
+    let b = render_with(&every_kind(Integrator::Path, path), s, &|_| {}).unwrap();
     assert!(a.film == b.film, "{what}: the images differ");
     assert_eq!(a.rays, b.rays, "{what}: the ray counts differ");
     assert_eq!((a.samples, a.complete), (b.samples, b.complete), "{what}");
@@ -216,10 +218,10 @@ fn the_wavefront_gives_the_path_tracers_bits_and_ray_counts() {
 
 #[test]
 fn a_wave_of_one_path_is_the_path_tracer_traced_alone() {
-    // `World::trace` under `wavefront` is the path tracer's, and the wavefront's pixel
-    // values are each camera sample's own: one pixel of one sample by both routes.
+    // `World::trace` under `path` traces the one path, and the waves' pixel values are
+    // each camera sample's own: one pixel of one sample by both routes.
     let path = PathSettings::default();
-    let w = every_kind(Integrator::Wavefront, path);
+    let w = every_kind(Integrator::Path, path);
     let s = RenderSettings {
         spp: 1,
         ..settings()
@@ -232,4 +234,7 @@ fn a_wave_of_one_path_is_the_path_tracer_traced_alone() {
         let (l, _) = w.trace(&ray, &mut sampler, &mut stats);
         assert_eq!(f.rgb(i, j), l, "pixel ({i}, {j})");
     }
+    // `wavefront` names the same schedule.
+    let v = render(&every_kind(Integrator::Wavefront, path), &s, &|_, _| {}).unwrap();
+    assert!(v == f, "wavefront and path differ");
 }

@@ -21,12 +21,17 @@ pub enum Integrator {
     Cast,
     /// Phong plus perfect mirror reflection and dielectric refraction, to `max_depth`.
     Whitted,
-    /// Unbiased path tracing of the rendering equation.
+    /// Unbiased path tracing of the rendering equation, the render's paths run in waves:
+    /// stage by stage over many paths at once (all camera rays, then at each bounce all
+    /// shading, all shadow rays, all closest hits), the vertices on Lambert surfaces eight
+    /// at a time in SIMD lanes. The same image, bit for bit, as [`Integrator::PathScalar`].
+    /// [`World::trace`] of one ray traces that one path.
     Path,
-    /// The `path` estimator run over waves of paths at once, stage by stage (all camera
-    /// rays, then at each bounce all closest hits, all shading, all shadow rays): the same
-    /// image as `path`, bit for bit. [`World::trace`] of one ray is `path`'s.
+    /// [`Integrator::Path`] by the name of its schedule.
     Wavefront,
+    /// The path tracer one camera sample at a time, each ray cast when its path asks for
+    /// it: the reference that [`Integrator::Path`]'s waves are held to, bit for bit.
+    PathScalar,
 }
 
 /// Which strategies the path tracer combines: both with multiple importance sampling (the
@@ -90,13 +95,14 @@ impl Default for PathSettings {
 
 impl Integrator {
     /// Every integrator.
-    pub const ALL: [Self; 6] = [
+    pub const ALL: [Self; 7] = [
         Self::Phong,
         Self::Normals,
         Self::Cast,
         Self::Whitted,
         Self::Path,
         Self::Wavefront,
+        Self::PathScalar,
     ];
 
     /// The lower-case name used in scene files.
@@ -109,6 +115,7 @@ impl Integrator {
             Self::Whitted => "whitted",
             Self::Path => "path",
             Self::Wavefront => "wavefront",
+            Self::PathScalar => "path_scalar",
         }
     }
 

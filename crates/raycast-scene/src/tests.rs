@@ -176,7 +176,7 @@ fn misspellings_name_the_nearest_key_of_the_kind() {
     check(
         "[render]\nintegrator = \"pth\"\n",
         expect![
-            "s.toml:5:14: key `render.integrator`: unknown variant `pth`, expected one of `phong`, `normals`, `cast`, `whitted`, `path`, `wavefront` (did you mean `path`?)"
+            "s.toml:5:14: key `render.integrator`: unknown variant `pth`, expected one of `phong`, `normals`, `cast`, `whitted`, `path`, `wavefront`, `path_scalar` (did you mean `path`?)"
         ],
     );
     check(
@@ -824,7 +824,7 @@ fn render_and_film_sections_reach_the_world() {
     check(
         "[render]\nintegrator = \"bidir\"\n",
         expect![
-            "s.toml:5:14: key `render.integrator`: unknown variant `bidir`, expected one of `phong`, `normals`, `cast`, `whitted`, `path`, `wavefront`"
+            "s.toml:5:14: key `render.integrator`: unknown variant `bidir`, expected one of `phong`, `normals`, `cast`, `whitted`, `path`, `wavefront`, `path_scalar`"
         ],
     );
     check(

@@ -57,9 +57,9 @@ impl<G: SceneGeometry> World<G> {
             AovSample::MISS
         };
         let colour = match self.integrator {
-            crate::Integrator::Path | crate::Integrator::Wavefront => {
-                path::radiance(self, ray, first, sampler, stats)
-            }
+            crate::Integrator::Path
+            | crate::Integrator::Wavefront
+            | crate::Integrator::PathScalar => path::radiance(self, ray, first, sampler, stats),
             crate::Integrator::Whitted => whitted::radiance(self, ray, first, 0, sampler, stats),
             _ => match first {
                 None => self.miss(ray.dir),

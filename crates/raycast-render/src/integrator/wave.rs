@@ -11,6 +11,7 @@
 //! stay the same.
 
 use super::path::{self, PathState, Prev, Setup, Shadow};
+use crate::material::{fresnel_dielectrics, refracts};
 use crate::{AovSample, Material, ObjectId, PathMode, RayStats, Sampler, SceneGeometry, World};
 use glam::{Vec3, Vec3A};
 use raycast_core::lanes::{Lanes, Mask, V3};
@@ -25,6 +26,11 @@ const LANES: usize = 8;
 /// A path at a Lambert vertex, queued for [`lambert_lanes`]: its index, its albedo (the
 /// texel applied) and whether the back side reflects.
 type LambertVertex = (u32, Vec3, bool);
+
+/// A path at a mirror or smooth-glass vertex, queued for [`delta_lanes`]: its index, the
+/// glass's index of refraction (0 for a mirror), and the mirror's reflectance or the
+/// glass's absorption coefficient.
+type DeltaVertex = (u32, f32, Vec3);
 
 /// A path's closest hit and the object hit (`None`: it leaves the scene).
 type NextHit = Option<(SurfaceHit, ObjectId)>;
@@ -53,6 +59,8 @@ pub(crate) struct Wave {
     shadows: Vec<Deferred>,
     /// The paths at Lambert vertices this bounce, for [`lambert_lanes`].
     lambert: Vec<LambertVertex>,
+    /// The paths at mirror and smooth-glass vertices this bounce, for [`delta_lanes`].
+    delta: Vec<DeltaVertex>,
 }
 
 impl Wave {
@@ -128,12 +136,14 @@ impl<G: SceneGeometry> World<G> {
             going,
             shadows,
             lambert,
+            delta,
             ..
         } = wave;
         while !live.is_empty() {
             going.clear();
             shadows.clear();
             lambert.clear();
+            delta.clear();
             for &k in live.iter() {
                 let k_ = k as usize;
                 let defer = |st: &mut PathState, sh: Shadow| shadows.push((k, sh, st.beta));
@@ -143,15 +153,30 @@ impl<G: SceneGeometry> World<G> {
                     continue;
                 };
                 let m = self.shading_material(*id, h);
-                if let Material::Lambert {
-                    albedo, two_sided, ..
-                } = *m
-                {
-                    // It emits nothing: a path at its last vertex ends here.
-                    if st.depth.saturating_add(1) < s.max_depth {
-                        lambert.push((k, albedo, two_sided));
+                // These kinds emit nothing: a path at its last vertex ends there.
+                let last = st.depth.saturating_add(1) >= s.max_depth;
+                match *m {
+                    Material::Lambert {
+                        albedo, two_sided, ..
+                    } => {
+                        if !last {
+                            lambert.push((k, albedo, two_sided));
+                        }
+                        continue;
                     }
-                    continue;
+                    Material::Mirror { reflectance } => {
+                        if !last {
+                            delta.push((k, 0.0, reflectance));
+                        }
+                        continue;
+                    }
+                    Material::Glass { ior, absorption } => {
+                        if !last {
+                            delta.push((k, ior, absorption));
+                        }
+                        continue;
+                    }
+                    _ => {}
                 }
                 let sampler = &mut samplers[k_];
                 if path::shade_at(self, &s, st, (h, *id), &m, sampler, stats, defer) {
@@ -161,6 +186,9 @@ impl<G: SceneGeometry> World<G> {
             for group in lambert.chunks(LANES) {
                 let out = (&mut *shadows, &mut *going, &mut *stats);
                 lambert_lanes(self, &s, group, (states, hits, samplers), out);
+            }
+            for group in delta.chunks(LANES) {
+                delta_lanes(group, (states, hits, samplers), (&mut *going, &mut *stats));
             }
             for (k, sh, beta) in shadows.iter() {
                 if !self.geometry.occluded(&sh.ray, sh.range) {
@@ -299,6 +327,86 @@ fn lambert_lanes<G: SceneGeometry>(
             delta: false,
         });
         st.absorption = Vec3::ZERO;
+        let d = wi_world.get(j);
+        st.ray = Ray::new(origin.get(j), d);
+        st.dir = d;
+        stats.secondary += 1;
+        going.push(k);
+    }
+}
+
+/// [`path::shade_at`] for up to [`LANES`] paths at mirror and smooth-glass vertices
+/// (`group`), in lanes: no light sampling (their lobes are deltas), the Fresnel choice
+/// between reflection and refraction, the side test and the ray-origin offset. Each path
+/// draws the same numbers and gets the same results as `shade_at` gives it alone. The
+/// paths that go on go to `going`, their rays to `stats`.
+#[inline(always)]
+fn delta_lanes(
+    group: &[DeltaVertex],
+    (states, hits, samplers): (&mut [PathState], &[NextHit], &mut [Sampler]),
+    (going, stats): (&mut Vec<u32>, &mut RayStats),
+) {
+    type L = Lanes<LANES>;
+    let zero = V3::<LANES>::splat(Vec3A::ZERO);
+    let (mut p, mut p_error, mut n, mut ns, mut dir) = (zero, zero, zero, zero, zero);
+    let (mut ior, mut uc) = (L::splat(1.0), L::splat(0.0));
+    let mut glass = Mask::splat(false);
+    for (j, &(k, eta, _)) in group.iter().enumerate() {
+        if let Some((h, _)) = &hits[k as usize] {
+            p.set(j, h.p);
+            p_error.set(j, h.p_error);
+            n.set(j, h.normal);
+            ns.set(j, h.shading_normal);
+        }
+        dir.set(j, states[k as usize].dir);
+        let sampler = &mut samplers[k as usize];
+        // The direction's numbers, which a delta lobe does not use, then the lobe's.
+        let _ = sampler.next_2d();
+        uc.0[j] = sampler.next_1d();
+        glass.set(j, eta > 0.0);
+        ior.0[j] = if eta > 0.0 { eta } else { 1.0 };
+    }
+    let frame = Frames::from_z(ns);
+    let wo_world = -dir;
+    let wo = frame.to_local(wo_world);
+
+    // `Material::sample` of a mirror and of smooth glass, in lanes.
+    let mirrored = V3::new(-wo.x, -wo.y, wo.z);
+    let f = fresnel_dielectrics(wo.z, ior);
+    let reflects = !glass | uc.lt(f);
+    let up = wo.z.gt(0.0);
+    let etap = L::select(up, ior, 1.0 / ior);
+    let normal = V3::new(L::splat(0.0), L::splat(0.0), wo.z.signum());
+    let (refracted, exists) = refracts(wo, normal, etap);
+    let wi = V3::select(reflects, mirrored, refracted);
+    let pdf = L::select(glass, L::select(reflects, f, 1.0 - f), L::splat(1.0));
+    let eta = L::select(reflects, L::splat(1.0), etap);
+    let weight = L::select(reflects, L::splat(1.0), 1.0 / (etap * etap));
+
+    // The side test of `shade_at`.
+    let wi_world = frame.to_world(wi);
+    let crosses = (n.dot(wi_world) * n.dot(wo_world)).lt(0.0);
+    let sampled = wo.z.ne(0.0) & (reflects | exists);
+    let go = sampled & !(crosses ^ (wi.z * wo.z).lt(0.0));
+    let origin = offset_ray_origins(p, p_error, n, wi_world);
+    for (j, &(k, eta_k, colour)) in group.iter().enumerate() {
+        if !go.get(j) {
+            continue;
+        }
+        let st = &mut states[k as usize];
+        if eta_k > 0.0 {
+            st.beta *= Vec3::splat(weight.0[j]);
+            st.eta2 *= eta.0[j] * eta.0[j];
+            st.absorption = colour;
+        } else {
+            st.beta *= colour;
+            st.absorption = Vec3::ZERO;
+        }
+        st.prev = Some(Prev {
+            p: p.get(j),
+            pdf: pdf.0[j],
+            delta: true,
+        });
         let d = wi_world.get(j);
         st.ray = Ray::new(origin.get(j), d);
         st.dir = d;

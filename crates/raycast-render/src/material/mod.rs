@@ -13,6 +13,7 @@ pub use microfacet::{Distribution, MIN_ALPHA, Microfacet};
 pub use plastic::{Coating, Plastic, RoughPlastic, TRANSMITTANCE_RES, fresnel_diffuse_reflectance};
 
 use glam::{Vec2, Vec3, Vec3A};
+use raycast_core::lanes::{Lanes, Mask, V3};
 use raycast_core::{Frame, cosine_hemisphere};
 use std::f32::consts::{FRAC_1_PI, TAU};
 
@@ -213,6 +214,26 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
     0.5 * (r_parl * r_parl + r_perp * r_perp)
 }
 
+/// [`fresnel_dielectric`] of each lane, branch-free, with its bits in every lane. (The
+/// scalar form keeps its early exit past the critical angle: the one-lane case of this one
+/// cost the rough materials 1.7 % more instructions a sample; the tests hold the two to
+/// the same bits.)
+#[inline(always)]
+#[must_use]
+pub fn fresnel_dielectrics<const N: usize>(cos_i: Lanes<N>, eta: Lanes<N>) -> Lanes<N> {
+    let cos_i = cos_i.clamp(-1.0, 1.0);
+    // Arriving from inside: the indices swap and the cosine turns.
+    let inside = cos_i.lt(0.0);
+    let eta = Lanes::select(inside, 1.0 / eta, eta);
+    let cos_i = Lanes::select(inside, -cos_i, cos_i);
+    let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+    let cos_t = (1.0 - sin2_t).max(0.0).sqrt();
+    let r_parl = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    let r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    let f = 0.5 * (r_parl * r_parl + r_perp * r_perp);
+    Lanes::select(sin2_t.ge(1.0), Lanes::splat(1.0), f)
+}
+
 /// The refracted direction of `wi` (unit, pointing away from the surface on the side of `n`)
 /// through the interface of normal `n` with relative index `eta` (transmitted ÷ incident),
 /// or `None` on total internal reflection (pbrt-v4 §9.3.2).
@@ -226,6 +247,20 @@ pub fn refract(wi: Vec3A, n: Vec3A, eta: f32) -> Option<Vec3A> {
     }
     let cos_t = (1.0 - sin2_t).sqrt();
     Some(-wi / eta + (cos_i / eta - cos_t) * n)
+}
+
+/// [`refract`] of each lane, branch-free: the direction, and where it exists (false on
+/// total internal reflection); the bits of `refract` in every lane, as for
+/// [`fresnel_dielectrics`].
+#[inline(always)]
+#[must_use]
+pub fn refracts<const N: usize>(wi: V3<N>, n: V3<N>, eta: Lanes<N>) -> (V3<N>, Mask<N>) {
+    let cos_i = n.dot(wi);
+    let sin2_t = (1.0 - cos_i * cos_i).max(0.0) / (eta * eta);
+    let cos_t = (1.0 - sin2_t).sqrt();
+    let (a, b) = (-wi, cos_i / eta - cos_t);
+    let w = V3::new(a.x / eta, a.y / eta, a.z / eta) + n.scale(b);
+    (w, !sin2_t.ge(1.0))
 }
 
 /// The mirror image of `w` about `n`.
@@ -746,6 +781,50 @@ fn upper_side(wo: Vec3A, wi: Vec3A) -> (Vec3A, Vec3A) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each lane of the eight-lane Fresnel term and refraction gives the scalar
+    /// functions' bits, across the sphere of directions, both sides, grazing and normal
+    /// incidence, total internal reflection, and indices from 1.0001 to 4 and below 1.
+    #[test]
+    fn fresnel_and_refraction_lanes_give_the_scalar_bits() {
+        use raycast_core::splitmix64;
+        let same = |a: f32, b: f32| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+        let unit = |i: u64| (splitmix64(i) >> 40) as f32 / 16_777_216.0;
+        for i in 0..20_000u64 {
+            let lanes = |o: u64| Lanes::<8>(std::array::from_fn(|j| unit(64 * i + o + j as u64)));
+            let specials = [0.0, -0.0, 1.0, -1.0, 1e-7, -1e-7, 0.999_999, -0.999_999];
+            let c = if i % 16 == 0 {
+                Lanes(specials)
+            } else {
+                lanes(0).zip(lanes(8), |a, b| (2.0 * a - 1.0).copysign(b - 0.5))
+            };
+            let eta = lanes(16).map(|e| {
+                if e < 0.2 {
+                    1.0 / (1.0 + 3.0 * e)
+                } else {
+                    1.0001 + 3.0 * e
+                }
+            });
+            let f = fresnel_dielectrics(c, eta);
+            let wi = V3::new(lanes(24) - 0.5, lanes(32) - 0.5, c);
+            let n = V3::new(Lanes::splat(0.0), Lanes::splat(0.0), c.signum());
+            let (w, ok) = refracts(wi, n, eta);
+            for j in 0..8 {
+                assert!(
+                    same(f.0[j], fresnel_dielectric(c.0[j], eta.0[j])),
+                    "{} {}",
+                    c.0[j],
+                    eta.0[j]
+                );
+                let want = refract(wi.get(j), n.get(j), eta.0[j]);
+                assert_eq!(ok.get(j), want.is_some(), "{j}");
+                if let Some(want) = want {
+                    let got = w.get(j);
+                    assert!((0..3).all(|k| same(got[k], want[k])), "{got} {want}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn phong_validates() {
