@@ -100,9 +100,9 @@ pub(crate) struct Ctx<'a> {
     pub src: Source<'a>,
     /// The scene file's folder: relative paths start there.
     pub base: &'a Path,
-    /// Mesh files already loaded, by resolved path, accuracy and normal options: instances
+    /// Mesh files already loaded, by resolved path, accuracy, BVH preset and normal options: instances
     /// share them.
-    pub meshes: HashMap<(PathBuf, Accuracy, NormalOptions), SharedMesh>,
+    pub meshes: HashMap<(PathBuf, Accuracy, Option<&'static str>, NormalOptions), SharedMesh>,
     /// Textures loaded by materials, in `World::textures` order.
     pub textures: Vec<Texture>,
     /// Where each image already loaded sits in `textures`.

@@ -16,7 +16,9 @@ use std::sync::Arc;
 use toml::Spanned;
 
 /// `shape = "mesh"`: `path` (relative to the scene file), `flip_normals = false`,
-/// `face_normals = false`, `smooth_normals = false`.
+/// `face_normals = false`, `smooth_normals = false`, `bvh` (a preset of
+/// [`BuildConfig::NAMES`], e.g. `"high_quality"` for hair, wires and slivers; by default the
+/// object's accuracy's, [`BuildConfig::from_accuracy`]).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct MeshKeys {
@@ -24,6 +26,7 @@ pub(crate) struct MeshKeys {
     flip_normals: Option<bool>,
     face_normals: Option<bool>,
     smooth_normals: Option<Spanned<bool>>,
+    bvh: Option<Spanned<String>>,
 }
 
 impl ShapeSpec for MeshKeys {
@@ -47,7 +50,30 @@ impl ShapeSpec for MeshKeys {
                 "use either `face_normals` or `smooth_normals`",
             ));
         }
-        let file = load_mesh(cx, site.at, p, acc, normals)?;
+        let preset = match &self.bvh {
+            None => None,
+            Some(name) => {
+                let known = BuildConfig::NAMES.iter().find(|&&n| n == name.get_ref());
+                let Some(&known) = known else {
+                    let hint = crate::tree::nearest(name.get_ref(), &BuildConfig::NAMES)
+                        .map_or_else(String::new, |n| format!(" (did you mean `{n}`?)"));
+                    return Err(cx.err(
+                        name.span(),
+                        site.key("bvh"),
+                        format!(
+                            "unknown BVH preset `{}`{hint}; the presets: {}",
+                            name.get_ref(),
+                            BuildConfig::NAMES.join(", ")
+                        ),
+                    ));
+                };
+                Some(known)
+            }
+        };
+        let build = preset
+            .and_then(BuildConfig::from_name)
+            .unwrap_or(BuildConfig::from_accuracy(acc));
+        let file = load_mesh(cx, site.at, p, (acc, preset), normals)?;
         let (meshes, instances) = (&file.meshes, &file.instances);
         let material_of = |mesh: &Mesh| {
             let m = mesh.data().material?;
@@ -62,14 +88,10 @@ impl ShapeSpec for MeshKeys {
             }
             // Several meshes or placements (OBJ groups, glTF nodes): a two-level BVH.
             _ => {
-                let set = InstanceSet::new(
-                    meshes.clone(),
-                    instances.clone(),
-                    &BuildConfig::from_accuracy(acc),
-                )
-                .map_err(|e| {
-                    cx.err_from(p.span(), site.key("path"), &format!("{}: ", p.get_ref()), e)
-                })?;
+                let set =
+                    InstanceSet::new(meshes.clone(), instances.clone(), &build).map_err(|e| {
+                        cx.err_from(p.span(), site.key("path"), &format!("{}: ", p.get_ref()), e)
+                    })?;
                 for (i, inst) in instances.iter().enumerate() {
                     parts.push((set.first_prim(i), material_of(&meshes[inst.mesh])));
                 }
@@ -188,13 +210,14 @@ pub(crate) fn load_mesh(
     c: &mut Ctx<'_>,
     at: &str,
     path: &Spanned<String>,
-    acc: Accuracy,
+    (acc, preset): (Accuracy, Option<&'static str>),
     normals: NormalOptions,
 ) -> Result<SharedMesh, SceneError> {
     let file = c.resolve(path.get_ref());
     let cache_key = (
         std::fs::canonicalize(&file).unwrap_or_else(|_| file.clone()),
         acc,
+        preset,
         normals,
     );
     if let Some(m) = c.meshes.get(&cache_key) {
@@ -232,7 +255,12 @@ pub(crate) fn load_mesh(
     for data in &mut loaded.meshes {
         normals.apply(data);
     }
-    let options = MeshOptions::from_accuracy(acc);
+    let options = MeshOptions {
+        build: preset
+            .and_then(BuildConfig::from_name)
+            .unwrap_or(BuildConfig::from_accuracy(acc)),
+        ..MeshOptions::from_accuracy(acc)
+    };
     let meshes = loaded
         .meshes
         .into_iter()

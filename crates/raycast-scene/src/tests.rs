@@ -158,7 +158,7 @@ fn misspellings_name_the_nearest_key_of_the_kind() {
     check(
         "[[object]]\nshape = \"mesh\"\npath = \"a.obj\"\nmaterail = \"m\"\n",
         expect![
-            "s.toml:7:1: key `object[0].materail`: unknown field `materail`, did you mean `material`? (the keys of shape `mesh`: path, flip_normals, face_normals, smooth_normals; of every object: material, transform, accuracy)"
+            "s.toml:7:1: key `object[0].materail`: unknown field `materail`, did you mean `material`? (the keys of shape `mesh`: path, flip_normals, face_normals, smooth_normals, bvh; of every object: material, transform, accuracy)"
         ],
     );
     check(
@@ -1661,4 +1661,83 @@ two_sided = false
             ..
         }
     ));
+}
+
+/// `bvh` picks a mesh's build preset: on long thin triangles `high_quality` pre-splits
+/// them (a tree of another size, the same hits), each preset of one file is loaded once,
+/// and a misspelt preset is an error naming the key and the nearest name.
+#[cfg(feature = "obj")]
+#[test]
+fn a_mesh_object_picks_its_bvh_preset() {
+    use raycast_core::{Intersect, Interval, Ray};
+    let dir = std::env::temp_dir().join(format!("raycast-bvh-key-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // 2,000 small triangles on a floor and 100 needles 0.004 wide and 1.5 long among
+    // them, at varied tilts: the needles' boxes are far larger than the average, so the
+    // preset cuts them.
+    let mut obj = String::new();
+    let mut v = 0;
+    for k in 0..2100u32 {
+        let (x, z) = (
+            (k % 50) as f32 * 0.08 - 2.0,
+            (k / 50 % 50) as f32 * 0.08 - 2.0,
+        );
+        let (a, b) = ((k as f32 * 0.37).sin(), (k as f32 * 0.61).cos());
+        let tip = if k < 2000 {
+            [x + 0.02, 0.0, z + 0.03]
+        } else {
+            [x + 1.5 * a, 1.5 * b.abs(), z + 0.7]
+        };
+        let w = if k < 2000 { 0.03 } else { 0.004 };
+        writeln!(
+            obj,
+            "v {x} 0 {z}\nv {} 0 {z}\nv {} {} {}",
+            x + w,
+            tip[0],
+            tip[1],
+            tip[2]
+        )
+        .unwrap();
+        writeln!(obj, "f {} {} {}", v + 1, v + 2, v + 3).unwrap();
+        v += 3;
+    }
+    std::fs::write(dir.join("needles.obj"), obj).unwrap();
+    let scene = |keys: &str| {
+        let text = format!("{CAMERA}[[object]]\nshape = \"mesh\"\npath = \"needles.obj\"\n{keys}");
+        Scene::parse(&text, "n.toml", &dir)
+    };
+    let plain = scene("").unwrap();
+    let split = scene("bvh = \"high_quality\"\n").unwrap();
+    let detail = |s: &Scene| s.components[1].detail.clone();
+    assert_ne!(detail(&plain), detail(&split), "the preset changed nothing");
+    let (a, b) = (
+        &plain.world.geometry.entries()[0].object,
+        &split.world.geometry.entries()[0].object,
+    );
+    let mut hits = 0;
+    for i in 0..64 {
+        for j in 0..64 {
+            let o = glam::Vec3A::new(i as f32 * 0.0625 - 2.0, 3.0, j as f32 * 0.0625 - 1.8);
+            let ray = Ray::new(o, glam::Vec3A::new(0.3, -1.0, 0.2));
+            let (ha, hb) = (
+                a.intersect(&ray, Interval::POSITIVE),
+                b.intersect(&ray, Interval::POSITIVE),
+            );
+            assert_eq!(ha.map(|h| (h.t, h.prim)), hb.map(|h| (h.t, h.prim)), "{o}");
+            hits += usize::from(ha.is_some());
+        }
+    }
+    assert!(hits > 20, "{hits} hits");
+    let both = scene("[[object]]\nshape = \"mesh\"\npath = \"needles.obj\"\nbvh = \"high_quality\"\n[[object]]\nshape = \"mesh\"\npath = \"needles.obj\"\nbvh = \"high_quality\"\n").unwrap();
+    assert_eq!(
+        both.mesh_files.len(),
+        2,
+        "two presets, two loads; one preset, one"
+    );
+    let typo = scene("bvh = \"high_qualty\"\n").err().unwrap().to_string();
+    assert!(
+        typo.contains("object[0].bvh") && typo.contains("did you mean `high_quality`"),
+        "{typo}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }
