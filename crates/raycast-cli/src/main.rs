@@ -484,6 +484,13 @@ fn run_info(path: &Path, vars: &[(String, String)], frame: Option<u64>) -> anyho
     // Emissive objects light sampling aims at (`lights` counts the point, spot and
     // directional lights only).
     println!("area lights: {}", w.area_lights().len());
+    match &w.environment {
+        Some(env) => println!("environment: {env}"),
+        None => {
+            let b = w.background;
+            println!("environment: none (background [{}, {}, {}])", b.x, b.y, b.z);
+        }
+    }
     println!("materials: {}", w.materials().len());
     for (file, triangles) in &scene.mesh_files {
         println!(

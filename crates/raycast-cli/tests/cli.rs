@@ -263,6 +263,45 @@ fn info_lists_objects_lights_and_bounds() {
         box_info.lines().any(|l| l == "area lights: 1"),
         "{box_info}"
     );
+    assert!(
+        box_info
+            .lines()
+            .any(|l| l == "environment: none (background [0, 0, 0])"),
+        "{box_info}"
+    );
+    // The environment, constant or a map, with the map's size and layout.
+    let sky = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../benches/mitsuba/suite/spheres.toml"
+    );
+    let sky_info = ok(&raycast(&["info", sky]));
+    assert!(
+        sky_info
+            .lines()
+            .any(|l| l == "environment: constant [0.4, 0.45, 0.5]"),
+        "{sky_info}"
+    );
+    let map = write(
+        &dir,
+        "map.toml",
+        &format!(
+            "{CAMERA}[environment]\nmap = \"{}\"\nscale = 2\n\
+             [[object]]\nshape = \"sphere\"\nradius = 0.5\n",
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../benches/mitsuba/suite/sky.exr"
+            )
+        ),
+    );
+    let map_info = ok(&raycast(&["info", map.to_str().unwrap()]));
+    let env = map_info
+        .lines()
+        .find(|l| l.starts_with("environment: map "))
+        .unwrap_or("");
+    assert!(
+        env.contains(" lat_long, scale 2, importance-sampled"),
+        "{map_info}"
+    );
     let bounds = out.lines().find(|l| l.starts_with("bounds:")).unwrap();
     assert!(
         bounds.contains("[-1.5") && bounds.contains("[1.5"),

@@ -124,6 +124,12 @@ impl Texture {
         })
     }
 
+    /// Width and height in texels.
+    #[must_use]
+    pub const fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
     /// The same image looked up without filtering: [`Texture::lookup`] returns the texel
     /// `uv` falls in (a checkerboard's cells stay sharp at any magnification).
     #[must_use]
@@ -559,6 +565,28 @@ pub enum Environment {
 impl Default for Environment {
     fn default() -> Self {
         Self::Constant(Vec3::ZERO)
+    }
+}
+
+/// `constant [r, g, b]`, or `map W×H lat_long, scale s` (the layout by its scene-file
+/// name).
+impl std::fmt::Display for Environment {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Constant(c) => write!(f, "constant [{}, {}, {}]", c.x, c.y, c.z),
+            Self::Map(m) => {
+                let (w, h) = m.image.size();
+                let layout = EnvLayout::NAMES
+                    .iter()
+                    .find(|(_, l)| *l == m.layout)
+                    .map_or("?", |(n, _)| n);
+                write!(
+                    f,
+                    "map {w}×{h} {layout}, scale {}, importance-sampled",
+                    m.scale
+                )
+            }
+        }
     }
 }
 
