@@ -617,7 +617,7 @@ def main():
     ap.add_argument("--spp", type=int, default=64)
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--integrator", default="path",
-                    help="raycast's integrator when timing: path, or wavefront (the same image)")
+                    help="raycast's integrator when timing: path (in waves), or path_scalar (one path at a time, the same image)")
     ap.add_argument("--spp-raycast", type=int, default=1024)
     ap.add_argument("--spp-mitsuba", type=int, default=4096)
     ap.add_argument("--block", type=int, default=16)

@@ -67,7 +67,7 @@
 //! ## `[render]`
 //! | key | meaning |
 //! |---|---|
-//! | `integrator` | `"phong"` (lights and shadows), `"whitted"` (plus mirrors and glass), `"path"` (path tracing), `"wavefront"` (the same path tracer over waves of paths, the same image), `"normals"` or `"cast"` (debug views); without it `"phong"` when every material is Phong and nothing emits, else `"path"` |
+//! | `integrator` | `"phong"` (lights and shadows), `"whitted"` (plus mirrors and glass), `"path"` (path tracing, its paths run in waves with the vertices in SIMD lanes), `"wavefront"` (the same as `"path"`), `"path_scalar"` (the same path tracer one path at a time: the same image bit for bit, the reference), `"normals"` or `"cast"` (debug views); without it `"phong"` when every material is Phong and nothing emits, else `"path"` |
 //! | `max_depth = 8` | longest path for `whitted` and `path`, counted as Mitsuba 3 counts it (1: emitters seen directly, 2: direct lighting, …; `-1`: no limit) |
 //! | `rr_depth = 5` | `path`: Russian roulette once this many bounces are done (default by `accuracy`: 1 `fast`, 5 `robust`, `max_depth` `exact`) |
 //! | `accuracy = "robust"` | the speed/accuracy preset of the whole scene, `"fast"`, `"robust"` or `"exact"`: every object's default `accuracy`, the fluid's default `method`, the mesh BVH preset and `rr_depth` (the mapping table is `raycast_core::Accuracy`'s); `raycast render --accuracy` overrides it |
