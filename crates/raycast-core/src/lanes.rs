@@ -135,6 +135,13 @@ impl<const N: usize> Lanes<N> {
         self.zip(o.into(), f32::max)
     }
 
+    /// Lane-wise [`f32::floor`].
+    #[inline(always)]
+    #[must_use]
+    pub fn floor(self) -> Self {
+        self.map(f32::floor)
+    }
+
     /// Lane-wise [`f32::clamp`] to `[lo, hi]` (a NaN lane stays NaN).
     #[inline(always)]
     #[must_use]

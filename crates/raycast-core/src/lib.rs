@@ -77,7 +77,7 @@ pub use ray::Ray;
 pub use sampling::{
     Frame, Frames, SampleShape, ShapeSample, UNIFORM_SPHERE_PDF, area_to_solid_angle,
     concentric_disk, cosine_hemisphere, cosine_hemispheres, power_heuristic, power_heuristics,
-    uniform_cone, uniform_sphere, uniform_triangle,
+    sin_cos_turn, sin_cos_turns, uniform_cone, uniform_sphere, uniform_triangle,
 };
 // The one 64-bit mix of the workspace, shared by the renderer's sampler, the mesh builder's
 // jitter and the testkit's seeds (one implementation of each numeric helper); public for

@@ -13,7 +13,7 @@
 use crate::Transformed;
 use crate::lanes::{Lanes, V3};
 use glam::{Vec2, Vec3A};
-use std::f32::consts::{FRAC_PI_4, PI, TAU};
+use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 /// A point on the unit sphere, uniform by area (pbrt-v4 §A.5.2); density `1 / 4π`.
 #[inline]
@@ -21,7 +21,7 @@ use std::f32::consts::{FRAC_PI_4, PI, TAU};
 pub fn uniform_sphere(u: Vec2) -> Vec3A {
     let z = 1.0 - 2.0 * u.x;
     let r = (1.0 - z * z).max(0.0).sqrt();
-    let (s, c) = (TAU * u.y).sin_cos();
+    let (s, c) = sin_cos_turn(u.y);
     Vec3A::new(r * c, r * s, z)
 }
 
@@ -32,8 +32,43 @@ pub fn uniform_sphere(u: Vec2) -> Vec3A {
 pub fn uniform_cone(u: Vec2, cos_max: f32) -> Vec3A {
     let cos = 1.0 - u.x * (1.0 - cos_max);
     let sin = (1.0 - cos * cos).max(0.0).sqrt();
-    let (s, c) = (TAU * u.y).sin_cos();
+    let (s, c) = sin_cos_turn(u.y);
     Vec3A::new(sin * c, sin * s, cos)
+}
+
+/// `(sin 2πu, cos 2πu)`: the sine and cosine of `u ≥ 0` turns, as sampling draws azimuths
+/// (`u ∈ [0, 1)`). The quadrant is `⌊4u⌋` and the place in it `4u − ⌊4u⌋`, both exact for
+/// `u ≥ 0` (not below: shift a negative `u` by whole or half turns first); within the
+/// quadrant the octant polynomials ([`sin_cos_octants`]) of the angle to the nearer axis,
+/// swapped past the middle. No call and no general argument reduction, within 3 ulp of
+/// the true values on `[0, 1]` (a test holds it against f64).
+#[inline]
+#[must_use]
+pub fn sin_cos_turn(u: f32) -> (f32, f32) {
+    let (s, c) = sin_cos_turns(Lanes::<1>([u]));
+    (s.0[0], c.0[0])
+}
+
+/// [`sin_cos_turn`] of each lane.
+#[inline(always)]
+#[must_use]
+pub fn sin_cos_turns<const N: usize>(u: Lanes<N>) -> (Lanes<N>, Lanes<N>) {
+    let x = 4.0 * u;
+    let q = x.floor();
+    // The place within the quadrant, in [0, 1), and the quadrant, 0 to 3.
+    let r = x - q;
+    let q = q - 4.0 * (0.25 * q).floor();
+    let near = r.le(0.5);
+    let (s0, c0) = sin_cos_octants(Lanes::select(near, r, 1.0 - r) * FRAC_PI_2);
+    // Past the quadrant's middle the angle is π/2 less the one taken.
+    let (s, c) = (Lanes::select(near, s0, c0), Lanes::select(near, c0, s0));
+    // Turned by q quarter turns: (s, c), (c, −s), (−s, −c), (−c, s).
+    let odd = q.eq(1.0) | q.eq(3.0);
+    let (s, c) = (Lanes::select(odd, c, s), Lanes::select(odd, s, c));
+    (
+        Lanes::select(q.ge(2.0), -s, s),
+        Lanes::select(q.eq(1.0) | q.eq(2.0), -c, c),
+    )
 }
 
 /// `(sin x, cos x)` by [`sin_cos_octants`] in one lane, for the tests.
@@ -362,6 +397,7 @@ pub const fn splitmix64(i: u64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f32::consts::TAU;
 
     #[test]
     fn sin_cos_octant_is_within_two_ulps_of_f64() {
@@ -383,6 +419,36 @@ mod tests {
             );
         }
         assert_eq!(sin_cos_octant(0.0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn sin_cos_turn_is_within_three_ulps_of_f64() {
+        let n = 400_000;
+        for i in 0..=n + n / 4 {
+            let u = i as f32 / n as f32;
+            let (s, c) = sin_cos_turn(u);
+            let (ws, wc) = (std::f64::consts::TAU * f64::from(u)).sin_cos();
+            let ulp = |w: f64| w.abs().max(1.0 / 16_777_216.0) * f64::from(f32::EPSILON);
+            assert!(
+                (f64::from(s) - ws).abs() <= 3.0 * ulp(ws),
+                "sin {u}: {s} vs {ws}"
+            );
+            assert!(
+                (f64::from(c) - wc).abs() <= 3.0 * ulp(wc),
+                "cos {u}: {c} vs {wc}"
+            );
+        }
+        // The quarter turns are exact (either zero).
+        let quarters: [(f32, (f32, f32)); 5] = [
+            (0.0, (0.0, 1.0)),
+            (0.25, (1.0, 0.0)),
+            (0.5, (0.0, -1.0)),
+            (0.75, (-1.0, 0.0)),
+            (1.0, (0.0, 1.0)),
+        ];
+        for (u, want) in quarters {
+            assert_eq!(sin_cos_turn(u), want, "{u}");
+        }
     }
 
     #[test]

@@ -124,10 +124,11 @@ fn check_sampling(what: &str, m: &Material, wo: Vec3A, grid: &Grid, seed: u64) {
         }
         // 5e-3: the sampled microfacet normal and the half vector `pdf` rebuilds from
         // `ω_i` differ by rounding, which Fresnel's square-root edge at the critical angle
-        // (total internal reflection) magnifies to a few 1e-3.
+        // (total internal reflection) magnifies to a few 1e-3; 1e-6 more in the far tail,
+        // where the pdf is 1e-5 and a sample an ulp from that edge differs by 0.7 %.
         let pdf = m.pdf(wo, s.wi);
         assert!(
-            (s.pdf - pdf).abs() <= 5e-3 * pdf,
+            (s.pdf - pdf).abs() <= 5e-3 * pdf + 1e-6,
             "{what}: sampled pdf {} vs pdf {pdf} at {}",
             s.pdf,
             s.wi

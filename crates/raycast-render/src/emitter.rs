@@ -338,11 +338,10 @@ impl EnvLayout {
     pub fn dir(self, uv: Vec2) -> Vec3A {
         match self {
             Self::LatLong => {
-                let phi = (uv.x - 0.5) * TAU;
-                let theta = uv.y * PI;
-                let (st, ct) = theta.sin_cos();
-                let (sp, cp) = phi.sin_cos();
-                Vec3A::new(st * sp, ct, -st * cp)
+                // φ = 2π(u − ½) and θ = πv: sin and cos of φ are those of 2πu negated.
+                let (st, ct) = raycast_core::sin_cos_turn(0.5 * uv.y);
+                let (sp, cp) = raycast_core::sin_cos_turn(uv.x);
+                Vec3A::new(-(st * sp), ct, st * cp)
             }
             Self::EqualArea => equal_area_square_to_sphere(uv),
         }

@@ -61,7 +61,7 @@ impl Filter {
                 // Invert the radial CDF of the disk-truncated 2D Gaussian.
                 let tail = 1.0 - (-r_max * r_max / (2.0 * s * s)).exp();
                 let r = s * (-2.0 * (1.0 - u.x * tail).ln()).max(0.0).sqrt();
-                let (sin, cos) = (std::f32::consts::TAU * u.y).sin_cos();
+                let (sin, cos) = raycast_core::sin_cos_turn(u.y);
                 Vec2::new(0.5 + r * cos, 0.5 + r * sin)
             }
         }

@@ -96,7 +96,7 @@ impl SampleShape for Sphere {
         let cos_alpha =
             sin2_theta / sin_max + cos_theta * (1.0 - sin2_theta / sin2_max).max(0.0).sqrt();
         let sin_alpha = (1.0 - cos_alpha * cos_alpha).max(0.0).sqrt();
-        let (sp, cp) = (TAU * u.y).sin_cos();
+        let (sp, cp) = raycast_core::sin_cos_turn(u.y);
         let frame = Frame::from_z(to / d);
         let n = frame.to_world(-Vec3A::new(sin_alpha * cp, sin_alpha * sp, cos_alpha));
         Some(ShapeSample {

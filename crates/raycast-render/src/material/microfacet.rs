@@ -19,7 +19,7 @@
 //!   normals `D_ωo(ω_m) = G1(ω_o)·max(0, ω_o·ω_m)·D(ω_m)/cos θ_o`.
 
 use glam::{Vec2, Vec3A};
-use std::f32::consts::{PI, TAU};
+use std::f32::consts::PI;
 
 /// The smallest `α` kept: Mitsuba 3's `MicrofacetDistribution` clamps to the same `1e-4`,
 /// below which `D` at its peak (`1/(π α²)`) nears the f32 range when squared in a pdf.
@@ -221,7 +221,7 @@ impl Microfacet {
         // Section 4.2: a point of the projected area, uniform on a disk, its lower half
         // squeezed onto the part the hemisphere's silhouette leaves visible.
         let r = u.x.sqrt();
-        let (sp, cp) = (TAU * u.y).sin_cos();
+        let (sp, cp) = raycast_core::sin_cos_turn(u.y);
         let p1 = r * cp;
         let s = 0.5 * (1.0 + vh.z);
         let p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * r * sp;

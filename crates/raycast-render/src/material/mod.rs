@@ -604,7 +604,7 @@ impl Material {
                     let r = Vec3A::new(-wo_up.x, -wo_up.y, wo_up.z);
                     let cos_a = u.x.powf(1.0 / (p.shininess + 1.0));
                     let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
-                    let (sp, cp) = (TAU * u.y).sin_cos();
+                    let (sp, cp) = raycast_core::sin_cos_turn(u.y);
                     let w = Frame::from_z(r).to_world(Vec3A::new(sin_a * cp, sin_a * sp, cos_a));
                     if w.z <= 0.0 {
                         return None;
