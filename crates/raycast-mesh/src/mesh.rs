@@ -232,9 +232,10 @@ impl Mesh {
             q: LeafRay::new(r, self.options.accuracy),
             packed: &self.packed,
             min: range.min,
+            max: range.max,
             best: None,
         };
-        self.bvh.walk::<true, S>(simd, slab, range, &mut walk);
+        self.bvh.walk::<true, S>(simd, slab, &mut walk);
         walk.best.map(|(prim, t, uv)| Hit::on_prim(t, uv, prim))
     }
 
@@ -261,7 +262,7 @@ impl Mesh {
             range,
             found: false,
         };
-        self.bvh.walk::<false, S>(simd, slab, range, &mut walk);
+        self.bvh.walk::<false, S>(simd, slab, &mut walk);
         walk.found
     }
 
@@ -308,17 +309,21 @@ impl Mesh {
                 .then(a.hit.prim.cmp(&b.hit.prim))
         });
         // A ray through a shared edge or vertex hits every triangle there at the same t. The
-        // same rule keeps one hit of a triangle in several leaves (a pre-split tree): each
-        // leaf's test of it gives the same t, bit for bit, and the same side.
+        // same rule keeps one hit of a triangle tested more than once (in several leaves of a
+        // pre-split tree, or in a leaf a range across 0 reaches from both sides): each test
+        // of it gives the same t, bit for bit, and the same side.
         out.dedup_by(|b, a| a.hit.t == b.hit.t && a.entering == b.entering);
     }
 }
 
-/// The closest-hit leaf visitor: the best `(triangle, t, uv)` so far.
+/// The closest-hit leaf visitor: the best `(triangle, t, uv)` so far, and the exact end of
+/// the triangle tests' range (the range's, then the best hit's `t`; the walk's box tests
+/// end at a widened one until a hit, see [`Leaves::visit`]).
 struct Closest<'a> {
     q: LeafRay<'a>,
     packed: &'a Packed,
     min: f32,
+    max: f32,
     best: Option<(u32, f32, Vec2)>,
 }
 
@@ -331,15 +336,15 @@ impl Leaves for Closest<'_> {
     #[inline(always)]
     fn visit(&mut self, first: u32, count: u32, t_max: &mut f32) -> bool {
         for g in groups(first, count) {
-            let h = self.packed.hits(&self.q, g, self.min, *t_max);
+            let h = self.packed.hits(&self.q, g, self.min, self.max);
             let mut bits = h.mask;
             while bits != 0 {
                 let l = bits.trailing_zeros();
                 bits &= bits - 1;
                 let i = l as usize;
                 // Ties go to the later triangle, as in a one-at-a-time loop.
-                if h.t[i] <= *t_max {
-                    *t_max = h.t[i];
+                if h.t[i] <= self.max {
+                    (self.max, *t_max) = (h.t[i], h.t[i]);
                     self.best = Some((self.packed.id(g, l), h.t[i], Vec2::new(h.b1[i], h.b2[i])));
                 }
             }

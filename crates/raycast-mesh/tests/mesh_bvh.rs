@@ -15,6 +15,9 @@ use raycast_mesh::{PreparedRay, intersect_moller_trumbore, intersect_watertight}
 
 use raycast_testkit::Rng;
 
+#[path = "support/needles.rs"]
+mod needles;
+
 /// A closed sphere: the testkit's octahedron subdivided `levels` times (shared midpoints,
 /// no jitter), scaled and moved.
 fn sphere(levels: u32, center: Vec3A, radius: f32) -> MeshData {
@@ -787,4 +790,90 @@ fn instance_sets_of_closed_meshes_are_solids() {
         .unwrap()
         .is_closed()
     );
+}
+
+/// Far rays (200 from their target) at random points of the faces of `needles`' subdivided
+/// tetrahedron, whose faces in the planes x = 1.5, y = −1.5 and z = 0 make leaf boxes that
+/// are flat in their triangles' plane, for every tree shape. A range cut to end exactly at a
+/// ray's own closest hit finds that hit again (closest and any hit, the mesh's walk and the
+/// generic tree's): the box test's entry distance may round past the hit's `t`. Rays that
+/// have the tetrahedron behind them find, with ranges reaching to −∞ (ending at 0, at ∞, or
+/// exactly at the hit), the closest hit the brute force finds: there a flat box's far
+/// distance is negative, where widening it by a factor would tighten it.
+#[test]
+fn range_cut_at_the_hit_keeps_it() {
+    let data = needles::needles(4, 2);
+    // The tetrahedron's triangles come first, then the tube's 4 sides × 4.
+    let tet = data.indices.len() - 16;
+    let ray_at = |o: [u32; 3], d: [u32; 3]| {
+        Ray::new(
+            Vec3A::from_array(o.map(f32::from_bits)),
+            Vec3A::from_array(d.map(f32::from_bits)),
+        )
+    };
+    // A ray known to lose its hit on triangle 20 at t = 205.26038 under a cut range.
+    let known = ray_at(
+        [0x4295_8c76, 0xc33e_bd19, 0x41ff_e598],
+        [0xbeb5_9951, 0x3f6c_048c, 0xbe1f_5a49],
+    );
+    let mut rng = Rng::new(25);
+    let mut rays = vec![(known, false)];
+    for k in 0..4000 {
+        let [a, b, c] = data.indices[rng.below(tet)].map(|v| data.positions[v as usize]);
+        let (u, v) = (rng.f32(), rng.f32());
+        let (u, v) = if u + v > 1.0 { (1.0 - u, 1.0 - v) } else { (u, v) };
+        let p = a + u * (b - a) + v * (c - a);
+        let dir = rng.dir_f32();
+        // Even rays come from 200 away towards `p`; odd ones start 200 beyond `p`, going away.
+        let behind = k % 2 == 1;
+        let ray = if behind {
+            Ray::new(p + 200.0 * dir, dir)
+        } else {
+            Ray::new(p - 200.0 * dir, dir)
+        };
+        rays.push((ray, behind));
+    }
+    let triangle = |i: u32| data.indices[i as usize].map(|v| data.positions[v as usize]);
+    let (mut cut, mut behind_hits) = (0, 0);
+    for config in tree_shapes(BuildConfig::default()) {
+        let m = mesh(data.clone(), Accuracy::Robust, config);
+        for &(ray, behind) in &rays {
+            let r = PreparedRay::new(&ray);
+            let generic = |i: u32, range: Interval| {
+                intersect_watertight(&r, &triangle(i), range).map(|(t, uv)| Hit::on_prim(t, uv, i))
+            };
+            let ranges = if behind {
+                let Some(h) = brute_force(&data, &ray, Interval::ALL, Accuracy::Robust) else {
+                    continue;
+                };
+                assert!(h.t < 0.0, "{ray:?}: {h:?}");
+                behind_hits += 1;
+                [
+                    Interval::new(f32::NEG_INFINITY, 0.0),
+                    Interval::ALL,
+                    Interval::new(f32::NEG_INFINITY, h.t),
+                ]
+                .map(|range| (range, h.t))
+                .to_vec()
+            } else {
+                let Some(h) = brute_force(&data, &ray, Interval::POSITIVE, Accuracy::Robust)
+                else {
+                    continue;
+                };
+                cut += 1;
+                vec![(Interval::new(0.0, h.t), h.t)]
+            };
+            for (range, t) in ranges {
+                let what = format!("{config:?}, {ray:?} in {range:?}");
+                assert_eq!(m.intersect(&ray, range).map(|h| h.t), Some(t), "{what}");
+                assert!(m.intersect_any(&ray, range), "{what}");
+                let b = m.bvh();
+                assert_eq!(b.closest(&ray, range, generic).map(|h| h.t), Some(t), "{what}");
+                assert!(b.any(&ray, range, |i, r| generic(i, r).is_some()), "{what}");
+            }
+        }
+    }
+    // Most rays reach the tetrahedron (some target points are hidden behind other faces,
+    // which the ray then hits first).
+    assert!(cut > 7 * 2000 && behind_hits > 7 * 1800, "{cut} {behind_hits}");
 }

@@ -4,7 +4,8 @@
 //! layout, `W = 8` the wide one (topology from obvhs's CWBVH conversion, Ylitie et al. 2017).
 //!
 //! The slab test is Williams et al. 2005 with Ize 2013's robustness fix (the far bound
-//! times `1 + 2γ(3)`), written so that `0·inf = NaN` leaves the interval unchanged and
+//! widened by `2γ(3)` of its magnitude, and so the range's end: see [`SlabRay`]), written
+//! so that `0·inf = NaN` leaves the interval unchanged and
 //! `1/±0 = ±inf` is used as is (no clamping of `1/d`). The near and far plane rows per axis
 //! are chosen once per ray from the direction's signs ([`SlabRay`]). On x86_64 the test runs
 //! eight children at once in AVX2 (given the [`Avx2`] token that run-time detection
@@ -14,10 +15,20 @@ use glam::Vec3A;
 #[cfg(target_arch = "x86_64")]
 use raycast_core::simd::Avx2;
 use raycast_core::simd::Simd;
-use raycast_core::{Aabb, gamma};
+use raycast_core::{Aabb, Interval, gamma};
 
-/// Ize 2013: the far bound widened by the rounding of both bounds.
+/// Ize 2013: a positive far bound widened by the rounding of both bounds.
 pub(crate) const FAR_SCALE: f32 = 1.0 + 2.0 * gamma(3);
+
+/// [`FAR_SCALE`] for a negative bound: the same widening by magnitude, `t·(1 − 2γ(3))`.
+const NEG_FAR_SCALE: f32 = 1.0 - 2.0 * gamma(3);
+
+/// `t` widened by `2γ(3)|t|` (the bound of Ize 2013 on a box distance's rounding), as a
+/// product that keeps infinities infinite.
+#[inline(always)]
+pub(crate) fn widen(t: f32) -> f32 {
+    t * if t < 0.0 { NEG_FAR_SCALE } else { FAR_SCALE }
+}
 
 /// A child slot that holds nothing.
 pub(crate) const EMPTY_CHILD: u32 = u32::MAX;
@@ -27,9 +38,19 @@ pub(crate) const EMPTY_CHILD: u32 = u32::MAX;
 /// row `a + 3` swap where the direction is negative (Williams et al. 2005). The sign of
 /// `±0` counts, so `1/-0 = -inf` enters through the maximum as it must.
 ///
-/// It also carries `inv·(1 + 2γ(3))`, the reciprocal the far planes are scaled by: the far
+/// It also carries `inv·(1 ± 2γ(3))`, the reciprocal the far planes are scaled by: the far
 /// distance `(h − o)·(inv·(1 + 2γ(3)))` has the same four rounded factors as Ize's
 /// `((h − o)·inv)·(1 + 2γ(3))`, hence the same bound, one multiplication fewer per plane.
+/// A factor widens a far distance only where it is positive (a negative one it tightens),
+/// and the sign of `(h − o)·inv` is exact, so a range within `t ≥ 0` takes `1 + 2γ(3)`, one
+/// within `t ≤ 0` takes `1 − 2γ(3)` (a positive far distance is then beyond the range's
+/// end whatever its factor), and a range across 0 is walked as its two halves
+/// ([`SlabRay::split`]).
+///
+/// The box tests end at the range's end widened the same way ([`widen`]): a hit on the face
+/// through which the ray enters a box, at exactly the range's end, has an entry distance
+/// that may round past it (a flat box in the plane of its triangles). A walk that finds a
+/// hit ends its box tests at the hit's `t` as it is: a box entered there can only tie.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SlabRay {
     pub o: Vec3A,
@@ -38,19 +59,51 @@ pub(crate) struct SlabRay {
     /// The ray's entry of [`ROWS`] (a reference, so making the ray copies no rows).
     rows: &'static [[usize; 3]; 4],
     pub t_min: f32,
+    /// The range's end for the box tests: [`widen`] of the caller's.
+    pub t_max: f32,
 }
 
 impl SlabRay {
-    /// The slab-test form of the ray `o + t·d` with `inv = 1/d`, for `t ≥ t_min`.
+    /// The slab-test form of the ray `o + t·d` with `inv = 1/d`, for `t` in `range`.
     #[inline(always)]
-    pub fn new(o: Vec3A, inv: Vec3A, t_min: f32) -> Self {
+    pub fn new(o: Vec3A, inv: Vec3A, range: Interval) -> Self {
+        let scale = if range.max > 0.0 {
+            FAR_SCALE
+        } else {
+            NEG_FAR_SCALE
+        };
         Self {
             o,
             inv,
-            inv_far: inv * FAR_SCALE,
+            inv_far: inv * scale,
             rows: &ROWS[inv.is_negative_bitmask() as usize & 7],
-            t_min,
+            t_min: range.min,
+            t_max: widen(range.max),
         }
+    }
+
+    /// True when the range reaches both sides of 0 (then walked as [`SlabRay::split`]).
+    #[inline(always)]
+    pub fn straddles(&self) -> bool {
+        self.t_min < 0.0 && self.t_max > 0.0
+    }
+
+    /// The range's halves `[t_min, 0]` and `[0, t_max]`, each with its far factor.
+    #[inline(always)]
+    pub fn split(&self) -> [Self; 2] {
+        let inv = self.inv;
+        [
+            Self {
+                inv_far: inv * NEG_FAR_SCALE,
+                t_max: 0.0,
+                ..*self
+            },
+            Self {
+                inv_far: inv * FAR_SCALE,
+                t_min: 0.0,
+                ..*self
+            },
+        ]
     }
 
     /// The row the ray enters through, per axis.
@@ -573,7 +626,7 @@ mod tests {
                     2.0
                 },
             );
-            let r = SlabRay::new(o, inv, t_min);
+            let r = SlabRay::new(o, inv, Interval::new(t_min, t_max));
             let (t, mask) = node.intersect_scalar(&r, t_max);
             let bits = |t: [f32; 8]| t.map(f32::to_bits);
             #[cfg(target_arch = "x86_64")]

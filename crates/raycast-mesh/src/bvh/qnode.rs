@@ -274,7 +274,7 @@ mod tests {
                 let o = centre + (Vec3A::new(next(), next(), next()) * 3.0 - 1.0) * scale;
                 let target = centre + Vec3A::new(next(), next(), next()) * scale;
                 let d = target - o;
-                let r = SlabRay::new(o, d.recip(), 0.0);
+                let r = SlabRay::new(o, d.recip(), raycast_core::Interval::POSITIVE);
                 let (t_exact, m_exact) = exact.intersect(Portable, &r, f32::MAX);
                 let (t, mask) = node.intersect_decoded(&r, f32::MAX);
                 assert_eq!(m_exact & !mask, 0, "an exact hit lost");

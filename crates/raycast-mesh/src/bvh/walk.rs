@@ -29,7 +29,7 @@ impl Bvh {
             return;
         }
         if let Some(slab) = self.entry_ray(ray.origin, inv_dir, range) {
-            self.walk::<ORDERED, S>(simd, &slab, range, leaves);
+            self.walk::<ORDERED, S>(simd, &slab, leaves);
         }
     }
 
@@ -38,49 +38,89 @@ impl Bvh {
     /// NaN range included), before any of the walk's set-up.
     #[inline(always)]
     pub(crate) fn entry_ray(&self, o: Vec3A, inv_dir: Vec3A, range: Interval) -> Option<SlabRay> {
-        let ray = SlabRay::new(o, inv_dir, range.min);
-        ray.enters(&self.entry, range.max).then_some(ray)
+        let ray = SlabRay::new(o, inv_dir, range);
+        let enters = if ray.straddles() {
+            ray.split().iter().any(|r| r.enters(&self.entry, r.t_max))
+        } else {
+            ray.enters(&self.entry, ray.t_max)
+        };
+        enters.then_some(ray)
     }
 
-    /// [`Bvh::traverse`] for a ray from [`Bvh::entry_ray`].
+    /// [`Bvh::traverse`] for a ray from [`Bvh::entry_ray`]. Its box tests end at the ray's
+    /// widened end ([`SlabRay`]), then at the closest hit found; the visitor keeps the
+    /// range's exact end for its own tests. A range across 0 is walked as its lower half,
+    /// then its upper one (see [`SlabRay::split`]): a leaf in both is visited twice.
     #[inline(always)]
     pub(crate) fn walk<const ORDERED: bool, S: Simd>(
         &self,
         simd: S,
         ray: &SlabRay,
-        range: Interval,
         leaves: &mut impl Leaves,
     ) {
         if let Some((first, count)) = self.lone_leaf {
             // The root's one child is a leaf whose box the ray was found to enter (with the
             // same roundings as the root node's kernel): the leaf the walk would reach, and
             // the only one (the invariant of `Bvh::lone_leaf`).
-            leaves.visit(first, count, &mut range.max.clone());
+            leaves.visit(first, count, &mut ray.t_max.clone());
             return;
         }
+        // One walk's code for both halves of a split range (a loop, not two inlined walks).
+        let (mut part, mut upper) = if ray.straddles() {
+            let [lo, hi] = ray.split();
+            (lo, Some(hi))
+        } else {
+            (*ray, None)
+        };
+        let mut t_max = part.t_max;
+        loop {
+            if self.walk_part::<ORDERED, S>(simd, &part, &mut t_max, leaves) {
+                return;
+            }
+            let Some(hi) = upper.take() else {
+                return;
+            };
+            // A hit found in the lower half bounds the upper one's boxes (the lower half's
+            // own end, 0, does not).
+            if t_max == part.t_max {
+                t_max = hi.t_max;
+            }
+            part = hi;
+        }
+    }
+
+    /// The walk of one range (within `t ≥ 0` or `t ≤ 0`) with the box tests' end `t_max`:
+    /// true when the visitor stopped it.
+    #[inline(always)]
+    fn walk_part<const ORDERED: bool, S: Simd>(
+        &self,
+        simd: S,
+        ray: &SlabRay,
+        t_max: &mut f32,
+        leaves: &mut impl Leaves,
+    ) -> bool {
         if self.flat {
             // Every child of the root is a leaf (the invariant of `Bvh::flat`): the root's
             // test and its leaves are the whole walk.
-            match &self.nodes {
-                Nodes::Empty => {}
+            return match &self.nodes {
+                Nodes::Empty => false,
                 Nodes::Bvh2(nodes) => {
-                    root_only::<2, ORDERED, S>(simd, &nodes[0], ray, range, leaves)
+                    root_only::<2, ORDERED, S>(simd, &nodes[0], ray, t_max, leaves)
                 }
                 Nodes::Wide(nodes) => {
-                    root_only::<8, ORDERED, S>(simd, &nodes[0], ray, range, leaves)
+                    root_only::<8, ORDERED, S>(simd, &nodes[0], ray, t_max, leaves)
                 }
                 Nodes::WideQ(nodes) => {
-                    root_only::<8, ORDERED, S>(simd, &nodes[0], ray, range, leaves)
+                    root_only::<8, ORDERED, S>(simd, &nodes[0], ray, t_max, leaves)
                 }
-            }
-            return;
+            };
         }
-        let walk = Walk { ray: *ray, range };
+        let walk = Walk { ray: *ray };
         match &self.nodes {
-            Nodes::Empty => {}
-            Nodes::Bvh2(nodes) => walk.run::<2, ORDERED, S>(simd, nodes, leaves),
-            Nodes::Wide(nodes) => walk.run::<8, ORDERED, S>(simd, nodes, leaves),
-            Nodes::WideQ(nodes) => walk.run::<8, ORDERED, S>(simd, nodes, leaves),
+            Nodes::Empty => false,
+            Nodes::Bvh2(nodes) => walk.run::<2, ORDERED, S>(simd, nodes, t_max, leaves),
+            Nodes::Wide(nodes) => walk.run::<8, ORDERED, S>(simd, nodes, t_max, leaves),
+            Nodes::WideQ(nodes) => walk.run::<8, ORDERED, S>(simd, nodes, t_max, leaves),
         }
     }
 
@@ -107,6 +147,8 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval) -> Option<Hit>,
     ) -> Option<Hit> {
         let mut best = None;
+        // The tests' exact end (the walk's box tests end at a widened one until a hit).
+        let mut max = range.max;
         self.traverse::<true, S>(
             simd,
             ray,
@@ -114,10 +156,10 @@ impl Bvh {
             range,
             &mut fn_leaves(|first, count, t_max| {
                 for s in first..first + count {
-                    if let Some(h) = test(self.slots[s as usize], Interval::new(range.min, *t_max))
-                        && h.t <= *t_max
+                    if let Some(h) = test(self.slots[s as usize], Interval::new(range.min, max))
+                        && h.t <= max
                     {
-                        *t_max = h.t;
+                        (max, *t_max) = (h.t, h.t);
                         best = Some(h);
                     }
                 }
@@ -158,7 +200,8 @@ impl Bvh {
 
     /// Every hit along the ray, sorted by `t` (then primitive): `test(i, range, out)`
     /// appends primitive `i`'s hits in `range` to `out`. A primitive in several leaves (a
-    /// pre-split tree) is tested once per leaf and its identical hits kept once.
+    /// pre-split tree, or a leaf reached from both sides of 0 by a range across it, see
+    /// [`Bvh::walk`]) is tested once per visit and its identical hits kept once.
     pub fn all_hits(
         &self,
         ray: &Ray,
@@ -180,7 +223,7 @@ impl Bvh {
             }),
         );
         out[start..].sort_by(|a, b| a.t.total_cmp(&b.t).then(a.prim.cmp(&b.prim)));
-        if self.is_pre_split() {
+        if self.is_pre_split() || (range.min < 0.0 && range.max > 0.0) {
             let mut hits = out.split_off(start);
             hits.dedup();
             out.append(&mut hits);
@@ -194,8 +237,10 @@ pub(crate) trait Leaves {
     #[inline(always)]
     fn prefetch(&self, _first: u32, _count: u32) {}
 
-    /// Visits leaf `(first_slot, count)`; may shrink `t_max` (closest hit) and returns
-    /// true to stop the walk (any hit).
+    /// Visits leaf `(first_slot, count)`; may shrink `t_max`, the end of the walk's box tests
+    /// (closest hit: to a hit's `t`; it may start beyond the range's end, see [`SlabRay`], so
+    /// the visitor's own tests keep the exact end), and returns true to stop the walk (any
+    /// hit).
     fn visit(&mut self, first: u32, count: u32, t_max: &mut f32) -> bool;
 }
 
@@ -226,11 +271,10 @@ fn root_only<const W: usize, const ORDERED: bool, S: Simd>(
     simd: S,
     root: &impl WideNode<W>,
     ray: &SlabRay,
-    range: Interval,
+    t_max: &mut f32,
     leaves: &mut impl Leaves,
-) {
-    let mut t_max = range.max;
-    let (t, mut mask) = root.intersect(simd, ray, t_max);
+) -> bool {
+    let (t, mut mask) = root.intersect(simd, ray, *t_max);
     while mask != 0 {
         let mut k = mask.trailing_zeros() as usize;
         if ORDERED {
@@ -242,15 +286,16 @@ fn root_only<const W: usize, const ORDERED: bool, S: Simd>(
                     k = j;
                 }
             }
-            if t[k] > t_max {
-                return;
+            if t[k] > *t_max {
+                return false;
             }
         }
         mask &= !(1 << k);
-        if leaves.visit(root.child(k), root.count(k), &mut t_max) {
-            return;
+        if leaves.visit(root.child(k), root.count(k), t_max) {
+            return true;
         }
     }
+    false
 }
 
 /// One stack entry: a node index and its entry distance.
@@ -348,10 +393,9 @@ impl Stack {
     }
 }
 
-/// A walk's ray and range.
+/// A walk's ray.
 struct Walk {
     ray: SlabRay,
-    range: Interval,
 }
 
 impl Walk {
@@ -361,14 +405,17 @@ impl Walk {
     /// go on the stack: leaf children are tested as soon as their box is hit, after every
     /// leaf child hit (and, in large trees, every inner child hit) has been prefetched (so
     /// their loads overlap). `simd` picks the slab kernel (see [`WideNode::intersect`]).
+    /// The box tests end at `t_max` (see [`Leaves::visit`]); true when the visitor stopped
+    /// the walk.
     #[inline(always)]
     fn run<const W: usize, const ORDERED: bool, S: Simd>(
         &self,
         simd: S,
         nodes: &[impl WideNode<W>],
+        t_end: &mut f32,
         leaves_of: &mut impl Leaves,
-    ) {
-        let mut t_max = self.range.max;
+    ) -> bool {
+        let mut t_max = *t_end;
         // Prefetching inner nodes pays only when the tree is far from cache
         // (docs/benchmarks-history.md, "Every change, with what it gained": −21 % throughput
         // without it on the 1.2M bunny, +9 % on the 75k bunny's primary rays, whose nodes the
@@ -389,7 +436,7 @@ impl Walk {
         // that run another kernel never read the block, and the optimiser drops it.
         let splat = Splat8::new(&self.ray);
         let mut stack = Stack::new();
-        let mut cur: Entry = (0, self.range.min);
+        let mut cur: Entry = (0, self.ray.t_min);
         loop {
             let (index, t_near) = cur;
             // Entered beyond the closest hit so far: nothing in it can be closer.
@@ -425,7 +472,8 @@ impl Walk {
                     let k = leaves.trailing_zeros() as usize;
                     leaves &= leaves - 1;
                     if leaves_of.visit(node.child(k), node.count(k), &mut t_max) {
-                        return;
+                        *t_end = t_max;
+                        return true;
                     }
                 }
                 // The inner children: none, one (visited next without a push and a pop),
@@ -495,7 +543,10 @@ impl Walk {
             }
             match stack.pop() {
                 Some(e) => cur = e,
-                None => return,
+                None => {
+                    *t_end = t_max;
+                    return false;
+                }
             }
         }
     }
