@@ -6,7 +6,9 @@ use std::sync::Arc;
 
 use glam::{Vec3, Vec3A};
 use proptest::prelude::*;
-use raycast_core::{Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, Transform, gamma};
+use raycast_core::{
+    Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, Transform, gamma, next_down,
+};
 use raycast_mesh::{
     BuildConfig, Bvh, InstanceSet, Layout, Mesh, MeshData, MeshInstance, MeshOptions, Triangle,
     WideConversion,
@@ -796,7 +798,8 @@ fn instance_sets_of_closed_meshes_are_solids() {
 /// tetrahedron, whose faces in the planes x = 1.5, y = −1.5 and z = 0 make leaf boxes that
 /// are flat in their triangles' plane, for every tree shape. A range cut to end exactly at a
 /// ray's own closest hit finds that hit again (closest and any hit, the mesh's walk and the
-/// generic tree's): the box test's entry distance may round past the hit's `t`. Rays that
+/// generic tree's): the box test's entry distance may round past the hit's `t`; one ending
+/// a step short of it finds what the brute force finds there. Rays that
 /// have the tetrahedron behind them find, with ranges reaching to −∞ (ending at 0, at ∞, or
 /// exactly at the hit), the closest hit the brute force finds: there a flat box's far
 /// distance is negative, where widening it by a factor would tighten it.
@@ -861,6 +864,13 @@ fn range_cut_at_the_hit_keeps_it() {
                     continue;
                 };
                 cut += 1;
+                // Ending one step short of the hit, the range holds it no more.
+                let short = Interval::new(0.0, next_down(h.t));
+                let want = brute_force(&data, &ray, short, Accuracy::Robust).map(|h| h.t);
+                let what = format!("{config:?}, {ray:?} in {short:?}");
+                assert_eq!(m.intersect(&ray, short).map(|h| h.t), want, "{what}");
+                let b = m.bvh();
+                assert_eq!(b.closest(&ray, short, generic).map(|h| h.t), want, "{what}");
                 vec![(Interval::new(0.0, h.t), h.t)]
             };
             for (range, t) in ranges {
