@@ -162,8 +162,8 @@ impl Mesh {
         Ok(())
     }
 
-    /// The ray's slab form when it enters the root's box in `range` (`None` otherwise, and
-    /// for NaN ranges), and the rest of the per-ray set-up (the watertight test's
+    /// The ray's slab form when it enters the root's box in `range` (which does not start
+    /// below 0; `None` otherwise, and for NaN ranges), and the rest of the per-ray set-up (the watertight test's
     /// permutation and shear) after it, so rays that miss the mesh's box pay for `1/d` and
     /// one box test only. Inlined into the function the kernels of the query are compiled
     /// in (AVX2 or portable), so the prepared ray stays in registers on its way to the walk.
@@ -191,6 +191,9 @@ impl Mesh {
     /// [`Mesh::closest`] stay small (one frame setup per ray, in the walk that runs).
     #[inline(never)]
     fn closest_portable(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        if range.min < 0.0 {
+            return self.closest_below_zero(ray, range);
+        }
         let (r, slab) = self.enter(ray, range)?;
         self.closest_with(Portable, &r, &slab, range)
     }
@@ -199,6 +202,9 @@ impl Mesh {
     /// [`Mesh::closest_portable`]).
     #[inline(never)]
     fn any_portable(&self, ray: &Ray, range: Interval) -> bool {
+        if range.min < 0.0 {
+            return self.any_below_zero(ray, range);
+        }
         self.enter(ray, range)
             .is_some_and(|(r, slab)| self.any_with(Portable, &r, &slab, range))
     }
@@ -213,10 +219,53 @@ impl Mesh {
         avx2.vectorize(
             #[inline(always)]
             |s| {
+                if range.min < 0.0 {
+                    return self.closest_below_zero(ray, range);
+                }
                 let (r, slab) = self.enter(ray, range)?;
                 self.closest_with(s, &r, &slab, range)
             },
         )
+    }
+
+    /// The closest hit of a range that starts below 0, out of line with the portable
+    /// kernels (bit-identical to the others): rare, and kept out of the common walk (see
+    /// [`SlabRay`] for why it is walked in parts).
+    #[cold]
+    #[inline(never)]
+    fn closest_below_zero(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        let r = PreparedRay::new(ray);
+        if !r.is_valid() {
+            return None;
+        }
+        let mut walk = Closest {
+            q: LeafRay::new(&r, self.options.accuracy),
+            packed: &self.packed,
+            min: range.min,
+            max: range.max,
+            best: None,
+        };
+        (self.bvh).traverse::<true, true, Portable>(Portable, ray, r.inv_dir, range, &mut walk);
+        walk.best.map(|(prim, t, uv)| Hit::on_prim(t, uv, prim))
+    }
+
+    /// Whether any triangle is hit in a range that starts below 0 (see
+    /// [`Mesh::closest_below_zero`]).
+    #[cold]
+    #[inline(never)]
+    fn any_below_zero(&self, ray: &Ray, range: Interval) -> bool {
+        let r = PreparedRay::new(ray);
+        if !r.is_valid() {
+            return false;
+        }
+        let mut walk = Any {
+            q: LeafRay::new(&r, self.options.accuracy),
+            packed: &self.packed,
+            range,
+            found: false,
+        };
+        (self.bvh).traverse::<false, true, Portable>(Portable, ray, r.inv_dir, range, &mut walk);
+        walk.found
     }
 
     /// The closest-hit walk for a ray from [`Mesh::enter`], with the kernels of `simd`.
@@ -246,6 +295,9 @@ impl Mesh {
         avx2.vectorize(
             #[inline(always)]
             |s| {
+                if range.min < 0.0 {
+                    return self.any_below_zero(ray, range);
+                }
                 self.enter(ray, range)
                     .is_some_and(|(r, slab)| self.any_with(s, &r, &slab, range))
             },
@@ -276,7 +328,7 @@ impl Mesh {
         }
         let q = LeafRay::new(r, self.options.accuracy);
         let packed = &self.packed;
-        self.bvh.traverse::<false, Portable>(
+        self.bvh.traverse::<false, true, Portable>(
             Portable,
             &r.ray,
             r.inv_dir,

@@ -796,18 +796,24 @@ fn instance_sets_of_closed_meshes_are_solids() {
 
 /// Far rays (200 from their target) at random points of the faces of `needles`' subdivided
 /// tetrahedron, whose faces in the planes x = 1.5, y = −1.5 and z = 0 make leaf boxes that
-/// are flat in their triangles' plane, for every tree shape. A range cut to end exactly at a
-/// ray's own closest hit finds that hit again (closest and any hit, the mesh's walk and the
-/// generic tree's): the box test's entry distance may round past the hit's `t`; one ending
-/// a step short of it finds what the brute force finds there. Rays that
-/// have the tetrahedron behind them find, with ranges reaching to −∞ (ending at 0, at ∞, or
-/// exactly at the hit), the closest hit the brute force finds: there a flat box's far
-/// distance is negative, where widening it by a factor would tighten it.
+/// are flat in their triangles' plane, for every tree shape, on the whole mesh (a deep
+/// tree), on the tetrahedron alone (a root of leaves) and on four of its triangles (a lone
+/// leaf). A range cut to end exactly at a ray's own closest hit finds that hit again
+/// (closest and any hit, the mesh's walk and the generic tree's): the box test's entry
+/// distance may round past the hit's `t`; one ending a step short of it finds what the
+/// brute force finds there. Rays that have the tetrahedron behind them find, with ranges
+/// reaching to −∞ (ending at 0, at ∞, or exactly at the hit), the closest hit the brute
+/// force finds: there a flat box's far distance is negative, where widening it by a factor
+/// would tighten it.
 #[test]
 fn range_cut_at_the_hit_keeps_it() {
     let data = needles::needles(4, 2);
     // The tetrahedron's triangles come first, then the tube's 4 sides × 4.
     let tet = data.indices.len() - 16;
+    let first = |n: usize| MeshData {
+        indices: data.indices[..n].to_vec(),
+        ..data.clone()
+    };
     let ray_at = |o: [u32; 3], d: [u32; 3]| {
         Ray::new(
             Vec3A::from_array(o.map(f32::from_bits)),
@@ -819,12 +825,35 @@ fn range_cut_at_the_hit_keeps_it() {
         [0x4295_8c76, 0xc33e_bd19, 0x41ff_e598],
         [0xbeb5_9951, 0x3f6c_048c, 0xbe1f_5a49],
     );
+    let (cut, behind) = far_rays_keep_hits(&data, tet, 4000, Some(known));
+    // Most rays reach the tetrahedron (some target points are hidden behind other faces,
+    // which the ray then hits first).
+    assert!(cut > 7 * 2000 && behind > 7 * 1800, "{cut} {behind}");
+    for n in [tet, 4] {
+        let (cut, behind) = far_rays_keep_hits(&first(n), n, 1000, None);
+        assert!(cut > 7 * 450 && behind > 7 * 400, "{n}: {cut} {behind}");
+    }
+}
+
+/// [`range_cut_at_the_hit_keeps_it`] on `data` for `rays` rays (and `known`) at its first
+/// `targets` triangles: the number of rays that hit in front and behind, over the tree
+/// shapes.
+fn far_rays_keep_hits(
+    data: &MeshData,
+    targets: usize,
+    rays: usize,
+    known: Option<Ray>,
+) -> (usize, usize) {
     let mut rng = Rng::new(25);
-    let mut rays = vec![(known, false)];
-    for k in 0..4000 {
-        let [a, b, c] = data.indices[rng.below(tet)].map(|v| data.positions[v as usize]);
+    let mut all: Vec<(Ray, bool)> = known.map(|r| (r, false)).into_iter().collect();
+    for k in 0..rays {
+        let [a, b, c] = data.indices[rng.below(targets)].map(|v| data.positions[v as usize]);
         let (u, v) = (rng.f32(), rng.f32());
-        let (u, v) = if u + v > 1.0 { (1.0 - u, 1.0 - v) } else { (u, v) };
+        let (u, v) = if u + v > 1.0 {
+            (1.0 - u, 1.0 - v)
+        } else {
+            (u, v)
+        };
         let p = a + u * (b - a) + v * (c - a);
         let dir = rng.dir_f32();
         // Even rays come from 200 away towards `p`; odd ones start 200 beyond `p`, going away.
@@ -834,19 +863,19 @@ fn range_cut_at_the_hit_keeps_it() {
         } else {
             Ray::new(p - 200.0 * dir, dir)
         };
-        rays.push((ray, behind));
+        all.push((ray, behind));
     }
     let triangle = |i: u32| data.indices[i as usize].map(|v| data.positions[v as usize]);
     let (mut cut, mut behind_hits) = (0, 0);
     for config in tree_shapes(BuildConfig::default()) {
         let m = mesh(data.clone(), Accuracy::Robust, config);
-        for &(ray, behind) in &rays {
+        for &(ray, behind) in &all {
             let r = PreparedRay::new(&ray);
             let generic = |i: u32, range: Interval| {
                 intersect_watertight(&r, &triangle(i), range).map(|(t, uv)| Hit::on_prim(t, uv, i))
             };
             let ranges = if behind {
-                let Some(h) = brute_force(&data, &ray, Interval::ALL, Accuracy::Robust) else {
+                let Some(h) = brute_force(data, &ray, Interval::ALL, Accuracy::Robust) else {
                     continue;
                 };
                 assert!(h.t < 0.0, "{ray:?}: {h:?}");
@@ -859,14 +888,13 @@ fn range_cut_at_the_hit_keeps_it() {
                 .map(|range| (range, h.t))
                 .to_vec()
             } else {
-                let Some(h) = brute_force(&data, &ray, Interval::POSITIVE, Accuracy::Robust)
-                else {
+                let Some(h) = brute_force(data, &ray, Interval::POSITIVE, Accuracy::Robust) else {
                     continue;
                 };
                 cut += 1;
                 // Ending one step short of the hit, the range holds it no more.
                 let short = Interval::new(0.0, next_down(h.t));
-                let want = brute_force(&data, &ray, short, Accuracy::Robust).map(|h| h.t);
+                let want = brute_force(data, &ray, short, Accuracy::Robust).map(|h| h.t);
                 let what = format!("{config:?}, {ray:?} in {short:?}");
                 assert_eq!(m.intersect(&ray, short).map(|h| h.t), want, "{what}");
                 let b = m.bvh();
@@ -878,12 +906,14 @@ fn range_cut_at_the_hit_keeps_it() {
                 assert_eq!(m.intersect(&ray, range).map(|h| h.t), Some(t), "{what}");
                 assert!(m.intersect_any(&ray, range), "{what}");
                 let b = m.bvh();
-                assert_eq!(b.closest(&ray, range, generic).map(|h| h.t), Some(t), "{what}");
+                assert_eq!(
+                    b.closest(&ray, range, generic).map(|h| h.t),
+                    Some(t),
+                    "{what}"
+                );
                 assert!(b.any(&ray, range, |i, r| generic(i, r).is_some()), "{what}");
             }
         }
     }
-    // Most rays reach the tetrahedron (some target points are hidden behind other faces,
-    // which the ray then hits first).
-    assert!(cut > 7 * 2000 && behind_hits > 7 * 1800, "{cut} {behind_hits}");
+    (cut, behind_hits)
 }

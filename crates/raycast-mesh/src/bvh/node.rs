@@ -23,13 +23,6 @@ pub(crate) const FAR_SCALE: f32 = 1.0 + 2.0 * gamma(3);
 /// [`FAR_SCALE`] for a negative bound: the same widening by magnitude, `t·(1 − 2γ(3))`.
 const NEG_FAR_SCALE: f32 = 1.0 - 2.0 * gamma(3);
 
-/// `t` widened by `2γ(3)|t|` (the bound of Ize 2013 on a box distance's rounding), as a
-/// product that keeps infinities infinite.
-#[inline(always)]
-pub(crate) fn widen(t: f32) -> f32 {
-    t * if t < 0.0 { NEG_FAR_SCALE } else { FAR_SCALE }
-}
-
 /// A child slot that holds nothing.
 pub(crate) const EMPTY_CHILD: u32 = u32::MAX;
 
@@ -38,19 +31,21 @@ pub(crate) const EMPTY_CHILD: u32 = u32::MAX;
 /// row `a + 3` swap where the direction is negative (Williams et al. 2005). The sign of
 /// `±0` counts, so `1/-0 = -inf` enters through the maximum as it must.
 ///
-/// It also carries `inv·(1 ± 2γ(3))`, the reciprocal the far planes are scaled by: the far
+/// It also carries `inv·(1 + 2γ(3))`, the reciprocal the far planes are scaled by: the far
 /// distance `(h − o)·(inv·(1 + 2γ(3)))` has the same four rounded factors as Ize's
 /// `((h − o)·inv)·(1 + 2γ(3))`, hence the same bound, one multiplication fewer per plane.
-/// A factor widens a far distance only where it is positive (a negative one it tightens),
-/// and the sign of `(h − o)·inv` is exact, so a range within `t ≥ 0` takes `1 + 2γ(3)`, one
-/// within `t ≤ 0` takes `1 − 2γ(3)` (a positive far distance is then beyond the range's
-/// end whatever its factor), and a range across 0 is walked as its two halves
-/// ([`SlabRay::split`]).
+/// The factor widens a far distance only where it is positive (a negative one it
+/// tightens). The sign of `(h − o)·inv` is exact, so for a range that starts at 0 or above
+/// a negative far distance is a miss whatever its factor; a range that starts below 0 is
+/// walked in parts ([`SlabRay::split`]), the part at or below 0 with the factor
+/// `1 − 2γ(3)` (the same widening by magnitude; a positive far distance is then beyond the
+/// part's end whatever its factor).
 ///
-/// The box tests end at the range's end widened the same way ([`widen`]): a hit on the face
-/// through which the ray enters a box, at exactly the range's end, has an entry distance
-/// that may round past it (a flat box in the plane of its triangles). A walk that finds a
-/// hit ends its box tests at the hit's `t` as it is: a box entered there can only tie.
+/// The box tests end at the range's end times the same factor: widened by `2γ(3)` of its
+/// magnitude, since a hit on the face through which the ray enters a box, at exactly the
+/// range's end, has an entry distance that may round past it (a flat box in the plane of
+/// its triangles). A walk that finds a hit ends its box tests at the hit's `t` as it is: a
+/// box entered there can only tie.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SlabRay {
     pub o: Vec3A,
@@ -59,51 +54,48 @@ pub(crate) struct SlabRay {
     /// The ray's entry of [`ROWS`] (a reference, so making the ray copies no rows).
     rows: &'static [[usize; 3]; 4],
     pub t_min: f32,
-    /// The range's end for the box tests: [`widen`] of the caller's.
+    /// The range's end for the box tests: the caller's, widened (see above).
     pub t_max: f32,
 }
 
 impl SlabRay {
-    /// The slab-test form of the ray `o + t·d` with `inv = 1/d`, for `t` in `range`.
+    /// The slab-test form of the ray `o + t·d` with `inv = 1/d`, for `t` in `range`, which
+    /// does not start below 0.
     #[inline(always)]
     pub fn new(o: Vec3A, inv: Vec3A, range: Interval) -> Self {
-        let scale = if range.max > 0.0 {
-            FAR_SCALE
-        } else {
-            NEG_FAR_SCALE
-        };
+        Self::scaled(o, inv, range, FAR_SCALE)
+    }
+
+    /// [`SlabRay::new`] with the far factor `scale`.
+    #[inline(always)]
+    fn scaled(o: Vec3A, inv: Vec3A, range: Interval, scale: f32) -> Self {
         Self {
             o,
             inv,
             inv_far: inv * scale,
             rows: &ROWS[inv.is_negative_bitmask() as usize & 7],
             t_min: range.min,
-            t_max: widen(range.max),
+            t_max: range.max * scale,
         }
     }
 
-    /// True when the range reaches both sides of 0 (then walked as [`SlabRay::split`]).
+    /// The parts of a range that starts below 0: the range itself when it ends at or below
+    /// 0, else its parts `[min, 0]` and `[0, max]`; each with its far factor.
     #[inline(always)]
-    pub fn straddles(&self) -> bool {
-        self.t_min < 0.0 && self.t_max > 0.0
-    }
-
-    /// The range's halves `[t_min, 0]` and `[0, t_max]`, each with its far factor.
-    #[inline(always)]
-    pub fn split(&self) -> [Self; 2] {
-        let inv = self.inv;
-        [
-            Self {
-                inv_far: inv * NEG_FAR_SCALE,
-                t_max: 0.0,
-                ..*self
-            },
-            Self {
-                inv_far: inv * FAR_SCALE,
-                t_min: 0.0,
-                ..*self
-            },
-        ]
+    pub fn split(o: Vec3A, inv: Vec3A, range: Interval) -> (Self, Option<Self>) {
+        if range.max > 0.0 {
+            (
+                Self::scaled(o, inv, range.with_max(0.0), NEG_FAR_SCALE),
+                Some(Self::scaled(
+                    o,
+                    inv,
+                    Interval::new(0.0, range.max),
+                    FAR_SCALE,
+                )),
+            )
+        } else {
+            (Self::scaled(o, inv, range, NEG_FAR_SCALE), None)
+        }
     }
 
     /// The row the ray enters through, per axis.

@@ -15,9 +15,10 @@ impl Bvh {
     /// Walks the leaves the ray reaches in `range`, handing each to `leaves`, with the slab
     /// kernels of `simd` (see [`WideNode::intersect`]). `ORDERED` visits the nearest box
     /// first and skips boxes beyond `t_max` (closest hit); without it the walk takes boxes
-    /// in storage order (any hit, all hits).
+    /// in storage order (any hit, all hits). `BELOW_ZERO` admits ranges that start below 0
+    /// ([`Bvh::walk_below_zero`]); without it the caller has sent those elsewhere.
     #[inline(always)]
-    pub(crate) fn traverse<const ORDERED: bool, S: Simd>(
+    pub(crate) fn traverse<const ORDERED: bool, const BELOW_ZERO: bool, S: Simd>(
         &self,
         simd: S,
         ray: &Ray,
@@ -28,29 +29,28 @@ impl Bvh {
         if !(ray.origin.is_finite() && ray.dir.is_finite()) {
             return;
         }
+        if BELOW_ZERO && range.min < 0.0 {
+            return self.walk_below_zero::<ORDERED, S>(simd, ray.origin, inv_dir, range, leaves);
+        }
+        debug_assert!(!(range.min < 0.0), "{range:?} starts below 0");
         if let Some(slab) = self.entry_ray(ray.origin, inv_dir, range) {
             self.walk::<ORDERED, S>(simd, &slab, leaves);
         }
     }
 
     /// The slab-test form of the ray `o + t·d` (`inv_dir = 1/d`, `o` and `d` finite) when it
-    /// enters the root's box in `range`; `None` when it cannot reach any leaf (an empty or
-    /// NaN range included), before any of the walk's set-up.
+    /// enters the root's box in `range` (which does not start below 0); `None` when it
+    /// cannot reach any leaf (an empty or NaN range included), before any of the walk's
+    /// set-up.
     #[inline(always)]
     pub(crate) fn entry_ray(&self, o: Vec3A, inv_dir: Vec3A, range: Interval) -> Option<SlabRay> {
         let ray = SlabRay::new(o, inv_dir, range);
-        let enters = if ray.straddles() {
-            ray.split().iter().any(|r| r.enters(&self.entry, r.t_max))
-        } else {
-            ray.enters(&self.entry, ray.t_max)
-        };
-        enters.then_some(ray)
+        ray.enters(&self.entry, ray.t_max).then_some(ray)
     }
 
     /// [`Bvh::traverse`] for a ray from [`Bvh::entry_ray`]. Its box tests end at the ray's
     /// widened end ([`SlabRay`]), then at the closest hit found; the visitor keeps the
-    /// range's exact end for its own tests. A range across 0 is walked as its lower half,
-    /// then its upper one (see [`SlabRay::split`]): a leaf in both is visited twice.
+    /// range's exact end for its own tests.
     #[inline(always)]
     pub(crate) fn walk<const ORDERED: bool, S: Simd>(
         &self,
@@ -65,27 +65,46 @@ impl Bvh {
             leaves.visit(first, count, &mut ray.t_max.clone());
             return;
         }
-        // One walk's code for both halves of a split range (a loop, not two inlined walks).
-        let (mut part, mut upper) = if ray.straddles() {
-            let [lo, hi] = ray.split();
-            (lo, Some(hi))
-        } else {
-            (*ray, None)
+        self.walk_part::<ORDERED, S>(simd, ray, &mut ray.t_max.clone(), leaves);
+    }
+
+    /// [`Bvh::traverse`] of a range that starts below 0 (rare: a renderer's queries start at
+    /// 0 or above, so its walks leave this out). A range across 0 is walked as its part
+    /// below 0, then its part above (see [`SlabRay::split`]): a leaf in both is visited
+    /// twice.
+    #[inline(always)]
+    fn walk_below_zero<const ORDERED: bool, S: Simd>(
+        &self,
+        simd: S,
+        o: Vec3A,
+        inv_dir: Vec3A,
+        range: Interval,
+        leaves: &mut impl Leaves,
+    ) {
+        let both;
+        let parts = match SlabRay::split(o, inv_dir, range) {
+            (whole, None) => &[whole][..],
+            (lower, Some(upper)) => {
+                both = [lower, upper];
+                &both[..]
+            }
         };
-        let mut t_max = part.t_max;
-        loop {
-            if self.walk_part::<ORDERED, S>(simd, &part, &mut t_max, leaves) {
+        if !parts.iter().any(|p| p.enters(&self.entry, p.t_max)) {
+            return;
+        }
+        if let Some((first, count)) = self.lone_leaf {
+            leaves.visit(first, count, &mut parts[parts.len() - 1].t_max.clone());
+            return;
+        }
+        let mut t_max = parts[0].t_max;
+        for (i, part) in parts.iter().enumerate() {
+            if i > 0 && t_max == parts[i - 1].t_max {
+                // No hit below 0: the lower part's end (0) does not bound the upper one.
+                t_max = part.t_max;
+            }
+            if self.walk_part::<ORDERED, S>(simd, part, &mut t_max, leaves) {
                 return;
             }
-            let Some(hi) = upper.take() else {
-                return;
-            };
-            // A hit found in the lower half bounds the upper one's boxes (the lower half's
-            // own end, 0, does not).
-            if t_max == part.t_max {
-                t_max = hi.t_max;
-            }
-            part = hi;
         }
     }
 
@@ -134,12 +153,29 @@ impl Bvh {
         range: Interval,
         test: impl FnMut(u32, Interval) -> Option<Hit>,
     ) -> Option<Hit> {
-        dispatch!(self.simd, |s| self.closest_with(s, ray, range, test))
+        if range.min < 0.0 {
+            return self.closest_below_zero(ray, range, test);
+        }
+        dispatch!(self.simd, |s| self
+            .closest_with::<false, _>(s, ray, range, test))
     }
 
-    /// [`Bvh::closest`] with the kernels of `simd`.
+    /// [`Bvh::closest`] of a range that starts below 0, out of line with the portable
+    /// kernels (bit-identical to the others): rare, and kept out of the common walk.
+    #[cold]
+    #[inline(never)]
+    fn closest_below_zero(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        test: impl FnMut(u32, Interval) -> Option<Hit>,
+    ) -> Option<Hit> {
+        self.closest_with::<true, _>(Portable, ray, range, test)
+    }
+
+    /// [`Bvh::closest`] with the kernels of `simd` (`BELOW_ZERO` as for [`Bvh::traverse`]).
     #[inline(always)]
-    fn closest_with<S: Simd>(
+    fn closest_with<const BELOW_ZERO: bool, S: Simd>(
         &self,
         simd: S,
         ray: &Ray,
@@ -149,7 +185,7 @@ impl Bvh {
         let mut best = None;
         // The tests' exact end (the walk's box tests end at a widened one until a hit).
         let mut max = range.max;
-        self.traverse::<true, S>(
+        self.traverse::<true, BELOW_ZERO, S>(
             simd,
             ray,
             ray.inv_dir(),
@@ -172,12 +208,28 @@ impl Bvh {
     /// True when `test(i, range)` holds for some primitive; stops at the first one. AVX2
     /// where the tree was built on a CPU that has it, as [`Bvh::closest`].
     pub fn any(&self, ray: &Ray, range: Interval, test: impl FnMut(u32, Interval) -> bool) -> bool {
-        dispatch!(self.simd, |s| self.any_with(s, ray, range, test))
+        if range.min < 0.0 {
+            return self.any_below_zero(ray, range, test);
+        }
+        dispatch!(self.simd, |s| self
+            .any_with::<false, _>(s, ray, range, test))
     }
 
-    /// [`Bvh::any`] with the kernels of `simd`.
+    /// [`Bvh::any`] of a range that starts below 0 (see [`Bvh::closest_below_zero`]).
+    #[cold]
+    #[inline(never)]
+    fn any_below_zero(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        test: impl FnMut(u32, Interval) -> bool,
+    ) -> bool {
+        self.any_with::<true, _>(Portable, ray, range, test)
+    }
+
+    /// [`Bvh::any`] with the kernels of `simd` (`BELOW_ZERO` as for [`Bvh::traverse`]).
     #[inline(always)]
-    fn any_with<S: Simd>(
+    fn any_with<const BELOW_ZERO: bool, S: Simd>(
         &self,
         simd: S,
         ray: &Ray,
@@ -185,7 +237,7 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval) -> bool,
     ) -> bool {
         let mut found = false;
-        self.traverse::<false, S>(
+        self.traverse::<false, BELOW_ZERO, S>(
             simd,
             ray,
             ray.inv_dir(),
@@ -201,7 +253,7 @@ impl Bvh {
     /// Every hit along the ray, sorted by `t` (then primitive): `test(i, range, out)`
     /// appends primitive `i`'s hits in `range` to `out`. A primitive in several leaves (a
     /// pre-split tree, or a leaf reached from both sides of 0 by a range across it, see
-    /// [`Bvh::walk`]) is tested once per visit and its identical hits kept once.
+    /// [`Bvh::traverse`]) is tested once per visit and its identical hits kept once.
     pub fn all_hits(
         &self,
         ray: &Ray,
@@ -210,7 +262,7 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval, &mut Vec<Hit>),
     ) {
         let start = out.len();
-        self.traverse::<false, Portable>(
+        self.traverse::<false, true, Portable>(
             Portable,
             ray,
             ray.inv_dir(),
