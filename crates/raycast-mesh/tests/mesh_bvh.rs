@@ -801,10 +801,10 @@ fn instance_sets_of_closed_meshes_are_solids() {
 /// leaf). A range cut to end exactly at a ray's own closest hit finds that hit again
 /// (closest and any hit, the mesh's walk and the generic tree's): the box test's entry
 /// distance may round past the hit's `t`; one ending a step short of it finds what the
-/// brute force finds there. Rays that have the tetrahedron behind them find, with ranges
-/// reaching to −∞ (ending at 0, at ∞, or exactly at the hit), the closest hit the brute
-/// force finds: there a flat box's far distance is negative, where widening it by a factor
-/// would tighten it.
+/// brute force finds there; the same from −∞ (to the hit, and to ∞), across 0. Rays that
+/// have the tetrahedron behind them find, with ranges reaching to −∞ (ending at 0, at ∞, or
+/// exactly at the hit), the closest hit the brute force finds: there a flat box's far
+/// distance is negative, where widening it by a factor would tighten it.
 #[test]
 fn range_cut_at_the_hit_keeps_it() {
     let data = needles::needles(4, 2);
@@ -899,7 +899,15 @@ fn far_rays_keep_hits(
                 assert_eq!(m.intersect(&ray, short).map(|h| h.t), want, "{what}");
                 let b = m.bvh();
                 assert_eq!(b.closest(&ray, short, generic).map(|h| h.t), want, "{what}");
-                vec![(Interval::new(0.0, h.t), h.t)]
+                // Cut at the hit, from 0 and from −∞ (the range then reaches across 0, where
+                // the part above 0 holds the hit).
+                [
+                    Interval::new(0.0, h.t),
+                    Interval::new(f32::NEG_INFINITY, h.t),
+                    Interval::ALL,
+                ]
+                .map(|range| (range, h.t))
+                .to_vec()
             };
             for (range, t) in ranges {
                 let what = format!("{config:?}, {ray:?} in {range:?}");
