@@ -188,11 +188,14 @@ impl Mapping {
     }
 
     /// True when the (doubled) centroid's bin on `axis` is below `split` (≥ 1): the same
-    /// arithmetic as [`Mapping::bins`] on one lane, compared before the clamp and the
-    /// truncation, which leave `bin < split ⟺ f < split` unchanged.
+    /// arithmetic as [`Mapping::bins`], compared before the clamp and the truncation, which
+    /// leave `bin < split ⟺ f < split` unchanged. All four lanes at once, the answer read
+    /// from the mask (an index into a vector's lanes by a run-time axis compiles to a jump
+    /// table).
     #[inline(always)]
     fn below(&self, p: &PrimRef, axis: usize, split: f32) -> bool {
-        (p.lo[axis] + p.hi[axis] - self.origin[axis]) * self.scale[axis] < split
+        let f = (p.centroid2() - self.origin) * self.scale;
+        (f.cmplt(Vec4::splat(split)).bitmask() >> axis) & 1 != 0
     }
 }
 
@@ -247,17 +250,64 @@ impl Bins {
         }
     }
 
+    /// Adds `p` to its bin on `axis`, or on every axis (`None`).
     #[inline(always)]
-    fn add(&mut self, map: &Mapping, p: &PrimRef) {
+    fn add(&mut self, map: &Mapping, p: &PrimRef, axis: Option<usize>) {
         let b = map.bins(p.centroid2());
-        if let Some(a) = map.only {
-            self.bounds[a][b[a]].grow(p.lo, p.hi);
-            self.count[a][b[a]] += 1;
-            return;
+        let mut grow = |a: usize| {
+            let i = b[a];
+            debug_assert!(i < MAX_BINS);
+            // SAFETY: `Mapping::bins` clamps every lane to `[0, bins − 1]` before the
+            // truncation, and `bins ≤ MAX_BINS`; `a < 3`.
+            unsafe {
+                self.bounds
+                    .get_unchecked_mut(a)
+                    .get_unchecked_mut(i)
+                    .grow(p.lo, p.hi);
+                *self.count.get_unchecked_mut(a).get_unchecked_mut(i) += 1;
+            }
+        };
+        match axis {
+            Some(a) => grow(a),
+            None => (0..3).for_each(grow),
         }
-        for (a, &i) in b.iter().enumerate() {
-            self.bounds[a][i].grow(p.lo, p.hi);
-            self.count[a][i] += 1;
+    }
+
+    /// Adds every primitive of `prims`, in two bin sets (`self` and `two`, alternate
+    /// primitives: neighbours often share a bin, and one set would chain their updates
+    /// through memory), with the axis choice made once, outside the loop.
+    #[inline(always)]
+    fn add_all(&mut self, two: &mut Self, map: &Mapping, prims: &[PrimRef]) {
+        #[inline(always)]
+        fn run(
+            one: &mut Bins,
+            two: &mut Bins,
+            map: &Mapping,
+            prims: &[PrimRef],
+            axis: Option<usize>,
+        ) {
+            let pairs = prims.chunks_exact(2);
+            if let [last] = pairs.remainder() {
+                one.add(map, last, axis);
+            }
+            for pair in pairs {
+                one.add(map, &pair[0], axis);
+                two.add(map, &pair[1], axis);
+            }
+        }
+        match map.only {
+            None => run(self, two, map, prims, None),
+            Some(a) => run(self, two, map, prims, Some(a)),
+        }
+    }
+
+    /// Adds every primitive of `prims` to these bins (the axis choice made once).
+    #[cfg(feature = "parallel")]
+    #[inline(always)]
+    fn add_one_set(&mut self, map: &Mapping, prims: &[PrimRef]) {
+        match map.only {
+            None => prims.iter().for_each(|p| self.add(map, p, None)),
+            Some(a) => prims.iter().for_each(|p| self.add(map, p, Some(a))),
         }
     }
 
@@ -272,36 +322,58 @@ impl Bins {
     }
 
     /// The cheapest split: (axis, first bin of the right side), or None when every axis
-    /// holds all primitives in one bin.
+    /// holds all primitives in one bin. Ties go to the more even split, then to the first
+    /// axis and bin. The three axes are swept together (three independent chains of
+    /// unions, which overlap), each keeping its own best; those are then taken in axis
+    /// order, which makes the same choice as one sweep axis after axis.
     fn best(&self, n: usize) -> Option<(usize, usize)> {
-        let mut best: Option<(f32, u32, usize, usize)> = None;
-        for a in 0..3 {
-            // Right sides, swept from the last bin: area and count of bins i.. .
-            let mut right = [(0.0f32, 0u32); MAX_BINS];
-            let (mut acc, mut cnt) = (Bounds::EMPTY, 0);
-            for i in (1..n).rev() {
-                acc = acc.union(self.bounds[a][i]);
-                cnt += self.count[a][i];
-                right[i] = (acc.half_area(), cnt);
+        // Right sides, swept from the last bin: area and count of bins i.. .
+        let mut right = [[(0.0f32, 0u32); MAX_BINS]; 3];
+        let (mut acc, mut cnt) = ([Bounds::EMPTY; 3], [0u32; 3]);
+        for i in (1..n).rev() {
+            for a in 0..3 {
+                acc[a] = acc[a].union(self.bounds[a][i]);
+                cnt[a] += self.count[a][i];
+                right[a][i] = (acc[a].half_area(), cnt[a]);
             }
-            let (mut acc, mut cnt) = (Bounds::EMPTY, 0);
-            for (i, &(r_area, r_cnt)) in right.iter().enumerate().take(n).skip(1) {
-                acc = acc.union(self.bounds[a][i - 1]);
-                cnt += self.count[a][i - 1];
-                if cnt == 0 || r_cnt == 0 {
+        }
+        // Per axis, the best (cost, unevenness) as one key (see `split_key`) and its bin.
+        let mut best = [(u64::MAX, 0usize); 3];
+        let (mut acc, mut cnt) = ([Bounds::EMPTY; 3], [0u32; 3]);
+        #[allow(clippy::needless_range_loop)] // bins i − 1 and i of three axes' arrays
+        for i in 1..n {
+            for a in 0..3 {
+                acc[a] = acc[a].union(self.bounds[a][i - 1]);
+                cnt[a] += self.count[a][i - 1];
+                let (r_area, r_cnt) = right[a][i];
+                if cnt[a] == 0 || r_cnt == 0 {
                     continue;
                 }
-                let cost = acc.half_area() * cnt as f32 + r_area * r_cnt as f32;
-                let uneven = cnt.abs_diff(r_cnt);
-                let better =
-                    best.is_none_or(|(c, u, _, _)| cost.total_cmp(&c).then(uneven.cmp(&u)).is_lt());
-                if better {
-                    best = Some((cost, uneven, a, i));
+                let cost = acc[a].half_area() * cnt[a] as f32 + r_area * r_cnt as f32;
+                let key = split_key(cost, cnt[a].abs_diff(r_cnt));
+                if key < best[a].0 {
+                    best[a] = (key, i);
                 }
             }
         }
-        best.map(|(_, _, a, i)| (a, i))
+        let mut pick: Option<(u64, usize, usize)> = None;
+        for (a, &(key, i)) in best.iter().enumerate() {
+            if key != u64::MAX && pick.is_none_or(|(k, _, _)| key < k) {
+                pick = Some((key, a, i));
+            }
+        }
+        pick.map(|(_, a, i)| (a, i))
     }
+}
+
+/// `(cost, uneven)` as one integer in their lexicographic order, the cost by
+/// [`f32::total_cmp`]'s order (the same transform of its bits); below `u64::MAX` for any
+/// `uneven` below `u32::MAX`.
+#[inline(always)]
+fn split_key(cost: f32, uneven: u32) -> u64 {
+    let bits = cost.to_bits() as i32;
+    let ordered = (bits ^ (((bits >> 31) as u32) >> 1) as i32) as u32 ^ 0x8000_0000;
+    (u64::from(ordered) << 32) | u64::from(uneven)
 }
 
 /// Two bin sets for one thread's binning.
@@ -587,7 +659,7 @@ impl<const W: usize> BinnedBuild<'_, W> {
                         b
                     },
                     |mut b, c| {
-                        c.iter().for_each(|p| b.add(map, p));
+                        b.add_one_set(map, c);
                         b
                     },
                 )
@@ -598,19 +670,10 @@ impl<const W: usize> BinnedBuild<'_, W> {
                 .expect("a non-empty range");
             return std::borrow::Cow::Owned(all);
         }
-        // Two bin sets, alternate primitives: neighbours often share a bin, and one set
-        // would chain their updates through memory.
         let [one, two] = &mut bins.0;
         one.clear(count);
         two.clear(count);
-        let pairs = prims.chunks_exact(2);
-        if let [last] = pairs.remainder() {
-            one.add(map, last);
-        }
-        for pair in pairs {
-            one.add(map, &pair[0]);
-            two.add(map, &pair[1]);
-        }
+        one.add_all(two, map, prims);
         one.merge(two, count);
         std::borrow::Cow::Borrowed(one)
     }
@@ -651,8 +714,13 @@ fn partition_any(
 fn partition(prims: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> (usize, Extent, Extent) {
     let mut lo = 0;
     for i in 0..prims.len() {
-        let go = left(&prims[i]);
-        prims.swap(i, lo);
+        let p = prims[i];
+        let go = left(&p);
+        // SAFETY: `lo ≤ i < len` (`lo` grows by at most one a step).
+        unsafe {
+            *prims.get_unchecked_mut(i) = *prims.get_unchecked(lo);
+            *prims.get_unchecked_mut(lo) = p;
+        }
         lo += usize::from(go);
     }
     sides(prims, lo)
