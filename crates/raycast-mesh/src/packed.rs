@@ -130,15 +130,34 @@ impl Packed {
                         [Vec3A::ZERO; 3]
                     }
                 });
-                for k in 0..3 {
-                    for a in 0..3 {
-                        for lane in 0..m {
-                            g[(3 * k + a) * m + lane].write(tris[lane][k][a]);
+                if let Ok(g) = <&mut [_; WORDS * 4]>::try_from(&mut *g) {
+                    // A full group (the common one): its words built at fixed places, then
+                    // written in one pass, with no index to check.
+                    let mut words = [0f32; WORDS * 4];
+                    for k in 0..3 {
+                        for a in 0..3 {
+                            for lane in 0..4 {
+                                words[(3 * k + a) * 4 + lane] = tris[lane][k][a];
+                            }
                         }
                     }
-                }
-                for lane in 0..m {
-                    g[9 * m + lane].write(f32::from_bits(id((s + lane) as u32)));
+                    for lane in 0..4 {
+                        words[36 + lane] = f32::from_bits(id((s + lane) as u32));
+                    }
+                    for (w, &v) in g.iter_mut().zip(&words) {
+                        w.write(v);
+                    }
+                } else {
+                    for k in 0..3 {
+                        for a in 0..3 {
+                            for lane in 0..m {
+                                g[(3 * k + a) * m + lane].write(tris[lane][k][a]);
+                            }
+                        }
+                    }
+                    for lane in 0..m {
+                        g[9 * m + lane].write(f32::from_bits(id((s + lane) as u32)));
+                    }
                 }
                 (s, out) = (s + m, tail);
             }
