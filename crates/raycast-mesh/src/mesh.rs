@@ -162,8 +162,8 @@ impl Mesh {
         Ok(())
     }
 
-    /// The ray's slab form when it enters the root's box in `range` (`None` otherwise, and
-    /// for NaN ranges), and the rest of the per-ray set-up (the watertight test's
+    /// The ray's slab form when it enters the root's box in `range` (which does not start
+    /// below 0; `None` otherwise, and for NaN ranges), and the rest of the per-ray set-up (the watertight test's
     /// permutation and shear) after it, so rays that miss the mesh's box pay for `1/d` and
     /// one box test only. Inlined into the function the kernels of the query are compiled
     /// in (AVX2 or portable), so the prepared ray stays in registers on its way to the walk.
@@ -191,6 +191,9 @@ impl Mesh {
     /// [`Mesh::closest`] stay small (one frame setup per ray, in the walk that runs).
     #[inline(never)]
     fn closest_portable(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        if range.min < 0.0 {
+            return self.closest_below_zero(ray, range);
+        }
         let (r, slab) = self.enter(ray, range)?;
         self.closest_with(Portable, &r, &slab, range)
     }
@@ -199,6 +202,9 @@ impl Mesh {
     /// [`Mesh::closest_portable`]).
     #[inline(never)]
     fn any_portable(&self, ray: &Ray, range: Interval) -> bool {
+        if range.min < 0.0 {
+            return self.any_below_zero(ray, range);
+        }
         self.enter(ray, range)
             .is_some_and(|(r, slab)| self.any_with(Portable, &r, &slab, range))
     }
@@ -213,10 +219,53 @@ impl Mesh {
         avx2.vectorize(
             #[inline(always)]
             |s| {
+                if range.min < 0.0 {
+                    return self.closest_below_zero(ray, range);
+                }
                 let (r, slab) = self.enter(ray, range)?;
                 self.closest_with(s, &r, &slab, range)
             },
         )
+    }
+
+    /// The closest hit of a range that starts below 0, out of line with the portable
+    /// kernels (bit-identical to the others): rare, and kept out of the common walk (see
+    /// [`SlabRay`] for why it is walked in parts).
+    #[cold]
+    #[inline(never)]
+    fn closest_below_zero(&self, ray: &Ray, range: Interval) -> Option<Hit> {
+        let r = PreparedRay::new(ray);
+        if !r.is_valid() {
+            return None;
+        }
+        let mut walk = Closest {
+            q: LeafRay::new(&r, self.options.accuracy),
+            packed: &self.packed,
+            min: range.min,
+            max: range.max,
+            best: None,
+        };
+        (self.bvh).traverse::<true, true, Portable>(Portable, ray, r.inv_dir, range, &mut walk);
+        walk.best.map(|(prim, t, uv)| Hit::on_prim(t, uv, prim))
+    }
+
+    /// Whether any triangle is hit in a range that starts below 0 (see
+    /// [`Mesh::closest_below_zero`]).
+    #[cold]
+    #[inline(never)]
+    fn any_below_zero(&self, ray: &Ray, range: Interval) -> bool {
+        let r = PreparedRay::new(ray);
+        if !r.is_valid() {
+            return false;
+        }
+        let mut walk = Any {
+            q: LeafRay::new(&r, self.options.accuracy),
+            packed: &self.packed,
+            range,
+            found: false,
+        };
+        (self.bvh).traverse::<false, true, Portable>(Portable, ray, r.inv_dir, range, &mut walk);
+        walk.found
     }
 
     /// The closest-hit walk for a ray from [`Mesh::enter`], with the kernels of `simd`.
@@ -232,9 +281,10 @@ impl Mesh {
             q: LeafRay::new(r, self.options.accuracy),
             packed: &self.packed,
             min: range.min,
+            max: range.max,
             best: None,
         };
-        self.bvh.walk::<true, S>(simd, slab, range, &mut walk);
+        self.bvh.walk::<true, S>(simd, slab, &mut walk);
         walk.best.map(|(prim, t, uv)| Hit::on_prim(t, uv, prim))
     }
 
@@ -245,6 +295,9 @@ impl Mesh {
         avx2.vectorize(
             #[inline(always)]
             |s| {
+                if range.min < 0.0 {
+                    return self.any_below_zero(ray, range);
+                }
                 self.enter(ray, range)
                     .is_some_and(|(r, slab)| self.any_with(s, &r, &slab, range))
             },
@@ -261,7 +314,7 @@ impl Mesh {
             range,
             found: false,
         };
-        self.bvh.walk::<false, S>(simd, slab, range, &mut walk);
+        self.bvh.walk::<false, S>(simd, slab, &mut walk);
         walk.found
     }
 
@@ -275,7 +328,7 @@ impl Mesh {
         }
         let q = LeafRay::new(r, self.options.accuracy);
         let packed = &self.packed;
-        self.bvh.traverse::<false, Portable>(
+        self.bvh.traverse::<false, true, Portable>(
             Portable,
             &r.ray,
             r.inv_dir,
@@ -308,17 +361,21 @@ impl Mesh {
                 .then(a.hit.prim.cmp(&b.hit.prim))
         });
         // A ray through a shared edge or vertex hits every triangle there at the same t. The
-        // same rule keeps one hit of a triangle in several leaves (a pre-split tree): each
-        // leaf's test of it gives the same t, bit for bit, and the same side.
+        // same rule keeps one hit of a triangle tested more than once (in several leaves of a
+        // pre-split tree, or in a leaf a range across 0 reaches from both sides): each test
+        // of it gives the same t, bit for bit, and the same side.
         out.dedup_by(|b, a| a.hit.t == b.hit.t && a.entering == b.entering);
     }
 }
 
-/// The closest-hit leaf visitor: the best `(triangle, t, uv)` so far.
+/// The closest-hit leaf visitor: the best `(triangle, t, uv)` so far, and the exact end of
+/// the triangle tests' range (the range's, then the best hit's `t`; the walk's box tests
+/// end at a widened one until a hit, see [`Leaves::visit`]).
 struct Closest<'a> {
     q: LeafRay<'a>,
     packed: &'a Packed,
     min: f32,
+    max: f32,
     best: Option<(u32, f32, Vec2)>,
 }
 
@@ -331,15 +388,15 @@ impl Leaves for Closest<'_> {
     #[inline(always)]
     fn visit(&mut self, first: u32, count: u32, t_max: &mut f32) -> bool {
         for g in groups(first, count) {
-            let h = self.packed.hits(&self.q, g, self.min, *t_max);
+            let h = self.packed.hits(&self.q, g, self.min, self.max);
             let mut bits = h.mask;
             while bits != 0 {
                 let l = bits.trailing_zeros();
                 bits &= bits - 1;
                 let i = l as usize;
                 // Ties go to the later triangle, as in a one-at-a-time loop.
-                if h.t[i] <= *t_max {
-                    *t_max = h.t[i];
+                if h.t[i] <= self.max {
+                    (self.max, *t_max) = (h.t[i], h.t[i]);
                     self.best = Some((self.packed.id(g, l), h.t[i], Vec2::new(h.b1[i], h.b2[i])));
                 }
             }

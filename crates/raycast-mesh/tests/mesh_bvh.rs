@@ -6,7 +6,9 @@ use std::sync::Arc;
 
 use glam::{Vec3, Vec3A};
 use proptest::prelude::*;
-use raycast_core::{Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, Transform, gamma};
+use raycast_core::{
+    Aabb, Accuracy, Crossings, Hit, Intersect, Interval, Ray, Transform, gamma, next_down,
+};
 use raycast_mesh::{
     BuildConfig, Bvh, InstanceSet, Layout, Mesh, MeshData, MeshInstance, MeshOptions, Triangle,
     WideConversion,
@@ -14,6 +16,9 @@ use raycast_mesh::{
 use raycast_mesh::{PreparedRay, intersect_moller_trumbore, intersect_watertight};
 
 use raycast_testkit::Rng;
+
+#[path = "support/needles.rs"]
+mod needles;
 
 /// A closed sphere: the testkit's octahedron subdivided `levels` times (shared midpoints,
 /// no jitter), scaled and moved.
@@ -787,4 +792,136 @@ fn instance_sets_of_closed_meshes_are_solids() {
         .unwrap()
         .is_closed()
     );
+}
+
+/// Far rays (200 from their target) at random points of the faces of `needles`' subdivided
+/// tetrahedron, whose faces in the planes x = 1.5, y = −1.5 and z = 0 make leaf boxes that
+/// are flat in their triangles' plane, for every tree shape, on the whole mesh (a deep
+/// tree), on the tetrahedron alone (a root of leaves) and on four of its triangles (a lone
+/// leaf). A range cut to end exactly at a ray's own closest hit finds that hit again
+/// (closest and any hit, the mesh's walk and the generic tree's): the box test's entry
+/// distance may round past the hit's `t`; one ending a step short of it finds what the
+/// brute force finds there; the same from −∞ (to the hit, and to ∞), across 0. Rays that
+/// have the tetrahedron behind them find, with ranges reaching to −∞ (ending at 0, at ∞, or
+/// exactly at the hit), the closest hit the brute force finds: there a flat box's far
+/// distance is negative, where widening it by a factor would tighten it.
+#[test]
+fn range_cut_at_the_hit_keeps_it() {
+    let data = needles::needles(4, 2);
+    // The tetrahedron's triangles come first, then the tube's 4 sides × 4.
+    let tet = data.indices.len() - 16;
+    let first = |n: usize| MeshData {
+        indices: data.indices[..n].to_vec(),
+        ..data.clone()
+    };
+    let ray_at = |o: [u32; 3], d: [u32; 3]| {
+        Ray::new(
+            Vec3A::from_array(o.map(f32::from_bits)),
+            Vec3A::from_array(d.map(f32::from_bits)),
+        )
+    };
+    // A ray known to lose its hit on triangle 20 at t = 205.26038 under a cut range.
+    let known = ray_at(
+        [0x4295_8c76, 0xc33e_bd19, 0x41ff_e598],
+        [0xbeb5_9951, 0x3f6c_048c, 0xbe1f_5a49],
+    );
+    let (cut, behind) = far_rays_keep_hits(&data, tet, 4000, Some(known));
+    // Most rays reach the tetrahedron (some target points are hidden behind other faces,
+    // which the ray then hits first).
+    assert!(cut > 7 * 2000 && behind > 7 * 1800, "{cut} {behind}");
+    for n in [tet, 4] {
+        let (cut, behind) = far_rays_keep_hits(&first(n), n, 1000, None);
+        assert!(cut > 7 * 450 && behind > 7 * 400, "{n}: {cut} {behind}");
+    }
+}
+
+/// [`range_cut_at_the_hit_keeps_it`] on `data` for `rays` rays (and `known`) at its first
+/// `targets` triangles: the number of rays that hit in front and behind, over the tree
+/// shapes.
+fn far_rays_keep_hits(
+    data: &MeshData,
+    targets: usize,
+    rays: usize,
+    known: Option<Ray>,
+) -> (usize, usize) {
+    let mut rng = Rng::new(25);
+    let mut all: Vec<(Ray, bool)> = known.map(|r| (r, false)).into_iter().collect();
+    for k in 0..rays {
+        let [a, b, c] = data.indices[rng.below(targets)].map(|v| data.positions[v as usize]);
+        let (u, v) = (rng.f32(), rng.f32());
+        let (u, v) = if u + v > 1.0 {
+            (1.0 - u, 1.0 - v)
+        } else {
+            (u, v)
+        };
+        let p = a + u * (b - a) + v * (c - a);
+        let dir = rng.dir_f32();
+        // Even rays come from 200 away towards `p`; odd ones start 200 beyond `p`, going away.
+        let behind = k % 2 == 1;
+        let ray = if behind {
+            Ray::new(p + 200.0 * dir, dir)
+        } else {
+            Ray::new(p - 200.0 * dir, dir)
+        };
+        all.push((ray, behind));
+    }
+    let triangle = |i: u32| data.indices[i as usize].map(|v| data.positions[v as usize]);
+    let (mut cut, mut behind_hits) = (0, 0);
+    for config in tree_shapes(BuildConfig::default()) {
+        let m = mesh(data.clone(), Accuracy::Robust, config);
+        for &(ray, behind) in &all {
+            let r = PreparedRay::new(&ray);
+            let generic = |i: u32, range: Interval| {
+                intersect_watertight(&r, &triangle(i), range).map(|(t, uv)| Hit::on_prim(t, uv, i))
+            };
+            let ranges = if behind {
+                let Some(h) = brute_force(data, &ray, Interval::ALL, Accuracy::Robust) else {
+                    continue;
+                };
+                assert!(h.t < 0.0, "{ray:?}: {h:?}");
+                behind_hits += 1;
+                [
+                    Interval::new(f32::NEG_INFINITY, 0.0),
+                    Interval::ALL,
+                    Interval::new(f32::NEG_INFINITY, h.t),
+                ]
+                .map(|range| (range, h.t))
+                .to_vec()
+            } else {
+                let Some(h) = brute_force(data, &ray, Interval::POSITIVE, Accuracy::Robust) else {
+                    continue;
+                };
+                cut += 1;
+                // Ending one step short of the hit, the range holds it no more.
+                let short = Interval::new(0.0, next_down(h.t));
+                let want = brute_force(data, &ray, short, Accuracy::Robust).map(|h| h.t);
+                let what = format!("{config:?}, {ray:?} in {short:?}");
+                assert_eq!(m.intersect(&ray, short).map(|h| h.t), want, "{what}");
+                let b = m.bvh();
+                assert_eq!(b.closest(&ray, short, generic).map(|h| h.t), want, "{what}");
+                // Cut at the hit, from 0 and from −∞ (the range then reaches across 0, where
+                // the part above 0 holds the hit).
+                [
+                    Interval::new(0.0, h.t),
+                    Interval::new(f32::NEG_INFINITY, h.t),
+                    Interval::ALL,
+                ]
+                .map(|range| (range, h.t))
+                .to_vec()
+            };
+            for (range, t) in ranges {
+                let what = format!("{config:?}, {ray:?} in {range:?}");
+                assert_eq!(m.intersect(&ray, range).map(|h| h.t), Some(t), "{what}");
+                assert!(m.intersect_any(&ray, range), "{what}");
+                let b = m.bvh();
+                assert_eq!(
+                    b.closest(&ray, range, generic).map(|h| h.t),
+                    Some(t),
+                    "{what}"
+                );
+                assert!(b.any(&ray, range, |i, r| generic(i, r).is_some()), "{what}");
+            }
+        }
+    }
+    (cut, behind_hits)
 }

@@ -4,7 +4,8 @@
 //! layout, `W = 8` the wide one (topology from obvhs's CWBVH conversion, Ylitie et al. 2017).
 //!
 //! The slab test is Williams et al. 2005 with Ize 2013's robustness fix (the far bound
-//! times `1 + 2γ(3)`), written so that `0·inf = NaN` leaves the interval unchanged and
+//! widened by `2γ(3)` of its magnitude, and so the range's end: see [`SlabRay`]), written
+//! so that `0·inf = NaN` leaves the interval unchanged and
 //! `1/±0 = ±inf` is used as is (no clamping of `1/d`). The near and far plane rows per axis
 //! are chosen once per ray from the direction's signs ([`SlabRay`]). On x86_64 the test runs
 //! eight children at once in AVX2 (given the [`Avx2`] token that run-time detection
@@ -14,10 +15,13 @@ use glam::Vec3A;
 #[cfg(target_arch = "x86_64")]
 use raycast_core::simd::Avx2;
 use raycast_core::simd::Simd;
-use raycast_core::{Aabb, gamma};
+use raycast_core::{Aabb, Interval, gamma};
 
-/// Ize 2013: the far bound widened by the rounding of both bounds.
+/// Ize 2013: a positive far bound widened by the rounding of both bounds.
 pub(crate) const FAR_SCALE: f32 = 1.0 + 2.0 * gamma(3);
+
+/// [`FAR_SCALE`] for a negative bound: the same widening by magnitude, `t·(1 − 2γ(3))`.
+const NEG_FAR_SCALE: f32 = 1.0 - 2.0 * gamma(3);
 
 /// A child slot that holds nothing.
 pub(crate) const EMPTY_CHILD: u32 = u32::MAX;
@@ -30,6 +34,18 @@ pub(crate) const EMPTY_CHILD: u32 = u32::MAX;
 /// It also carries `inv·(1 + 2γ(3))`, the reciprocal the far planes are scaled by: the far
 /// distance `(h − o)·(inv·(1 + 2γ(3)))` has the same four rounded factors as Ize's
 /// `((h − o)·inv)·(1 + 2γ(3))`, hence the same bound, one multiplication fewer per plane.
+/// The factor widens a far distance only where it is positive (a negative one it
+/// tightens). The sign of `(h − o)·inv` is exact, so for a range that starts at 0 or above
+/// a negative far distance is a miss whatever its factor; a range that starts below 0 is
+/// walked in parts ([`SlabRay::split`]), the part at or below 0 with the factor
+/// `1 − 2γ(3)` (the same widening by magnitude; a positive far distance is then beyond the
+/// part's end whatever its factor).
+///
+/// The box tests end at the range's end times the same factor: widened by `2γ(3)` of its
+/// magnitude, since a hit on the face through which the ray enters a box, at exactly the
+/// range's end, has an entry distance that may round past it (a flat box in the plane of
+/// its triangles). A walk that finds a hit ends its box tests at the hit's `t` as it is: a
+/// box entered there can only tie.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SlabRay {
     pub o: Vec3A,
@@ -38,18 +54,47 @@ pub(crate) struct SlabRay {
     /// The ray's entry of [`ROWS`] (a reference, so making the ray copies no rows).
     rows: &'static [[usize; 3]; 4],
     pub t_min: f32,
+    /// The range's end for the box tests: the caller's, widened (see above).
+    pub t_max: f32,
 }
 
 impl SlabRay {
-    /// The slab-test form of the ray `o + t·d` with `inv = 1/d`, for `t ≥ t_min`.
+    /// The slab-test form of the ray `o + t·d` with `inv = 1/d`, for `t` in `range`, which
+    /// does not start below 0.
     #[inline(always)]
-    pub fn new(o: Vec3A, inv: Vec3A, t_min: f32) -> Self {
+    pub fn new(o: Vec3A, inv: Vec3A, range: Interval) -> Self {
+        Self::scaled(o, inv, range, FAR_SCALE)
+    }
+
+    /// [`SlabRay::new`] with the far factor `scale`.
+    #[inline(always)]
+    fn scaled(o: Vec3A, inv: Vec3A, range: Interval, scale: f32) -> Self {
         Self {
             o,
             inv,
-            inv_far: inv * FAR_SCALE,
+            inv_far: inv * scale,
             rows: &ROWS[inv.is_negative_bitmask() as usize & 7],
-            t_min,
+            t_min: range.min,
+            t_max: range.max * scale,
+        }
+    }
+
+    /// The parts of a range that starts below 0: the range itself when it ends at or below
+    /// 0, else its parts `[min, 0]` and `[0, max]`; each with its far factor.
+    #[inline(always)]
+    pub fn split(o: Vec3A, inv: Vec3A, range: Interval) -> (Self, Option<Self>) {
+        if range.max > 0.0 {
+            (
+                Self::scaled(o, inv, range.with_max(0.0), NEG_FAR_SCALE),
+                Some(Self::scaled(
+                    o,
+                    inv,
+                    Interval::new(0.0, range.max),
+                    FAR_SCALE,
+                )),
+            )
+        } else {
+            (Self::scaled(o, inv, range, NEG_FAR_SCALE), None)
         }
     }
 
@@ -573,7 +618,7 @@ mod tests {
                     2.0
                 },
             );
-            let r = SlabRay::new(o, inv, t_min);
+            let r = SlabRay::new(o, inv, Interval::new(t_min, t_max));
             let (t, mask) = node.intersect_scalar(&r, t_max);
             let bits = |t: [f32; 8]| t.map(f32::to_bits);
             #[cfg(target_arch = "x86_64")]

@@ -15,9 +15,10 @@ impl Bvh {
     /// Walks the leaves the ray reaches in `range`, handing each to `leaves`, with the slab
     /// kernels of `simd` (see [`WideNode::intersect`]). `ORDERED` visits the nearest box
     /// first and skips boxes beyond `t_max` (closest hit); without it the walk takes boxes
-    /// in storage order (any hit, all hits).
+    /// in storage order (any hit, all hits). `BELOW_ZERO` admits ranges that start below 0
+    /// ([`Bvh::walk_below_zero`]); without it the caller has sent those elsewhere.
     #[inline(always)]
-    pub(crate) fn traverse<const ORDERED: bool, S: Simd>(
+    pub(crate) fn traverse<const ORDERED: bool, const BELOW_ZERO: bool, S: Simd>(
         &self,
         simd: S,
         ray: &Ray,
@@ -28,59 +29,117 @@ impl Bvh {
         if !(ray.origin.is_finite() && ray.dir.is_finite()) {
             return;
         }
+        if BELOW_ZERO && range.min < 0.0 {
+            return self.walk_below_zero::<ORDERED, S>(simd, ray.origin, inv_dir, range, leaves);
+        }
+        debug_assert!(!(range.min < 0.0), "{range:?} starts below 0");
         if let Some(slab) = self.entry_ray(ray.origin, inv_dir, range) {
-            self.walk::<ORDERED, S>(simd, &slab, range, leaves);
+            self.walk::<ORDERED, S>(simd, &slab, leaves);
         }
     }
 
     /// The slab-test form of the ray `o + t·d` (`inv_dir = 1/d`, `o` and `d` finite) when it
-    /// enters the root's box in `range`; `None` when it cannot reach any leaf (an empty or
-    /// NaN range included), before any of the walk's set-up.
+    /// enters the root's box in `range` (which does not start below 0); `None` when it
+    /// cannot reach any leaf (an empty or NaN range included), before any of the walk's
+    /// set-up.
     #[inline(always)]
     pub(crate) fn entry_ray(&self, o: Vec3A, inv_dir: Vec3A, range: Interval) -> Option<SlabRay> {
-        let ray = SlabRay::new(o, inv_dir, range.min);
-        ray.enters(&self.entry, range.max).then_some(ray)
+        let ray = SlabRay::new(o, inv_dir, range);
+        ray.enters(&self.entry, ray.t_max).then_some(ray)
     }
 
-    /// [`Bvh::traverse`] for a ray from [`Bvh::entry_ray`].
+    /// [`Bvh::traverse`] for a ray from [`Bvh::entry_ray`]. Its box tests end at the ray's
+    /// widened end ([`SlabRay`]), then at the closest hit found; the visitor keeps the
+    /// range's exact end for its own tests.
     #[inline(always)]
     pub(crate) fn walk<const ORDERED: bool, S: Simd>(
         &self,
         simd: S,
         ray: &SlabRay,
-        range: Interval,
         leaves: &mut impl Leaves,
     ) {
         if let Some((first, count)) = self.lone_leaf {
             // The root's one child is a leaf whose box the ray was found to enter (with the
             // same roundings as the root node's kernel): the leaf the walk would reach, and
             // the only one (the invariant of `Bvh::lone_leaf`).
-            leaves.visit(first, count, &mut range.max.clone());
+            leaves.visit(first, count, &mut ray.t_max.clone());
             return;
         }
+        self.walk_part::<ORDERED, S>(simd, ray, &mut ray.t_max.clone(), leaves);
+    }
+
+    /// [`Bvh::traverse`] of a range that starts below 0 (rare: a renderer's queries start at
+    /// 0 or above, so its walks leave this out). A range across 0 is walked as its part
+    /// below 0, then its part above (see [`SlabRay::split`]): a leaf in both is visited
+    /// twice.
+    #[inline(always)]
+    fn walk_below_zero<const ORDERED: bool, S: Simd>(
+        &self,
+        simd: S,
+        o: Vec3A,
+        inv_dir: Vec3A,
+        range: Interval,
+        leaves: &mut impl Leaves,
+    ) {
+        let both;
+        let parts = match SlabRay::split(o, inv_dir, range) {
+            (whole, None) => &[whole][..],
+            (lower, Some(upper)) => {
+                both = [lower, upper];
+                &both[..]
+            }
+        };
+        if !parts.iter().any(|p| p.enters(&self.entry, p.t_max)) {
+            return;
+        }
+        if let Some((first, count)) = self.lone_leaf {
+            leaves.visit(first, count, &mut parts[parts.len() - 1].t_max.clone());
+            return;
+        }
+        let mut t_max = parts[0].t_max;
+        for (i, part) in parts.iter().enumerate() {
+            if i > 0 && t_max == parts[i - 1].t_max {
+                // No hit below 0: the lower part's end (0) does not bound the upper one.
+                t_max = part.t_max;
+            }
+            if self.walk_part::<ORDERED, S>(simd, part, &mut t_max, leaves) {
+                return;
+            }
+        }
+    }
+
+    /// The walk of one range (within `t ≥ 0` or `t ≤ 0`) with the box tests' end `t_max`:
+    /// true when the visitor stopped it.
+    #[inline(always)]
+    fn walk_part<const ORDERED: bool, S: Simd>(
+        &self,
+        simd: S,
+        ray: &SlabRay,
+        t_max: &mut f32,
+        leaves: &mut impl Leaves,
+    ) -> bool {
         if self.flat {
             // Every child of the root is a leaf (the invariant of `Bvh::flat`): the root's
             // test and its leaves are the whole walk.
-            match &self.nodes {
-                Nodes::Empty => {}
+            return match &self.nodes {
+                Nodes::Empty => false,
                 Nodes::Bvh2(nodes) => {
-                    root_only::<2, ORDERED, S>(simd, &nodes[0], ray, range, leaves)
+                    root_only::<2, ORDERED, S>(simd, &nodes[0], ray, t_max, leaves)
                 }
                 Nodes::Wide(nodes) => {
-                    root_only::<8, ORDERED, S>(simd, &nodes[0], ray, range, leaves)
+                    root_only::<8, ORDERED, S>(simd, &nodes[0], ray, t_max, leaves)
                 }
                 Nodes::WideQ(nodes) => {
-                    root_only::<8, ORDERED, S>(simd, &nodes[0], ray, range, leaves)
+                    root_only::<8, ORDERED, S>(simd, &nodes[0], ray, t_max, leaves)
                 }
-            }
-            return;
+            };
         }
-        let walk = Walk { ray: *ray, range };
+        let walk = Walk { ray: *ray };
         match &self.nodes {
-            Nodes::Empty => {}
-            Nodes::Bvh2(nodes) => walk.run::<2, ORDERED, S>(simd, nodes, leaves),
-            Nodes::Wide(nodes) => walk.run::<8, ORDERED, S>(simd, nodes, leaves),
-            Nodes::WideQ(nodes) => walk.run::<8, ORDERED, S>(simd, nodes, leaves),
+            Nodes::Empty => false,
+            Nodes::Bvh2(nodes) => walk.run::<2, ORDERED, S>(simd, nodes, t_max, leaves),
+            Nodes::Wide(nodes) => walk.run::<8, ORDERED, S>(simd, nodes, t_max, leaves),
+            Nodes::WideQ(nodes) => walk.run::<8, ORDERED, S>(simd, nodes, t_max, leaves),
         }
     }
 
@@ -94,12 +153,29 @@ impl Bvh {
         range: Interval,
         test: impl FnMut(u32, Interval) -> Option<Hit>,
     ) -> Option<Hit> {
-        dispatch!(self.simd, |s| self.closest_with(s, ray, range, test))
+        if range.min < 0.0 {
+            return self.closest_below_zero(ray, range, test);
+        }
+        dispatch!(self.simd, |s| self
+            .closest_with::<false, _>(s, ray, range, test))
     }
 
-    /// [`Bvh::closest`] with the kernels of `simd`.
+    /// [`Bvh::closest`] of a range that starts below 0, out of line with the portable
+    /// kernels (bit-identical to the others): rare, and kept out of the common walk.
+    #[cold]
+    #[inline(never)]
+    fn closest_below_zero(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        test: impl FnMut(u32, Interval) -> Option<Hit>,
+    ) -> Option<Hit> {
+        self.closest_with::<true, _>(Portable, ray, range, test)
+    }
+
+    /// [`Bvh::closest`] with the kernels of `simd` (`BELOW_ZERO` as for [`Bvh::traverse`]).
     #[inline(always)]
-    fn closest_with<S: Simd>(
+    fn closest_with<const BELOW_ZERO: bool, S: Simd>(
         &self,
         simd: S,
         ray: &Ray,
@@ -107,17 +183,19 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval) -> Option<Hit>,
     ) -> Option<Hit> {
         let mut best = None;
-        self.traverse::<true, S>(
+        // The tests' exact end (the walk's box tests end at a widened one until a hit).
+        let mut max = range.max;
+        self.traverse::<true, BELOW_ZERO, S>(
             simd,
             ray,
             ray.inv_dir(),
             range,
             &mut fn_leaves(|first, count, t_max| {
                 for s in first..first + count {
-                    if let Some(h) = test(self.slots[s as usize], Interval::new(range.min, *t_max))
-                        && h.t <= *t_max
+                    if let Some(h) = test(self.slots[s as usize], Interval::new(range.min, max))
+                        && h.t <= max
                     {
-                        *t_max = h.t;
+                        (max, *t_max) = (h.t, h.t);
                         best = Some(h);
                     }
                 }
@@ -130,12 +208,28 @@ impl Bvh {
     /// True when `test(i, range)` holds for some primitive; stops at the first one. AVX2
     /// where the tree was built on a CPU that has it, as [`Bvh::closest`].
     pub fn any(&self, ray: &Ray, range: Interval, test: impl FnMut(u32, Interval) -> bool) -> bool {
-        dispatch!(self.simd, |s| self.any_with(s, ray, range, test))
+        if range.min < 0.0 {
+            return self.any_below_zero(ray, range, test);
+        }
+        dispatch!(self.simd, |s| self
+            .any_with::<false, _>(s, ray, range, test))
     }
 
-    /// [`Bvh::any`] with the kernels of `simd`.
+    /// [`Bvh::any`] of a range that starts below 0 (see [`Bvh::closest_below_zero`]).
+    #[cold]
+    #[inline(never)]
+    fn any_below_zero(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        test: impl FnMut(u32, Interval) -> bool,
+    ) -> bool {
+        self.any_with::<true, _>(Portable, ray, range, test)
+    }
+
+    /// [`Bvh::any`] with the kernels of `simd` (`BELOW_ZERO` as for [`Bvh::traverse`]).
     #[inline(always)]
-    fn any_with<S: Simd>(
+    fn any_with<const BELOW_ZERO: bool, S: Simd>(
         &self,
         simd: S,
         ray: &Ray,
@@ -143,7 +237,7 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval) -> bool,
     ) -> bool {
         let mut found = false;
-        self.traverse::<false, S>(
+        self.traverse::<false, BELOW_ZERO, S>(
             simd,
             ray,
             ray.inv_dir(),
@@ -158,7 +252,8 @@ impl Bvh {
 
     /// Every hit along the ray, sorted by `t` (then primitive): `test(i, range, out)`
     /// appends primitive `i`'s hits in `range` to `out`. A primitive in several leaves (a
-    /// pre-split tree) is tested once per leaf and its identical hits kept once.
+    /// pre-split tree, or a leaf reached from both sides of 0 by a range across it, see
+    /// [`Bvh::traverse`]) is tested once per visit and its identical hits kept once.
     pub fn all_hits(
         &self,
         ray: &Ray,
@@ -167,7 +262,7 @@ impl Bvh {
         mut test: impl FnMut(u32, Interval, &mut Vec<Hit>),
     ) {
         let start = out.len();
-        self.traverse::<false, Portable>(
+        self.traverse::<false, true, Portable>(
             Portable,
             ray,
             ray.inv_dir(),
@@ -180,7 +275,7 @@ impl Bvh {
             }),
         );
         out[start..].sort_by(|a, b| a.t.total_cmp(&b.t).then(a.prim.cmp(&b.prim)));
-        if self.is_pre_split() {
+        if self.is_pre_split() || (range.min < 0.0 && range.max > 0.0) {
             let mut hits = out.split_off(start);
             hits.dedup();
             out.append(&mut hits);
@@ -194,8 +289,10 @@ pub(crate) trait Leaves {
     #[inline(always)]
     fn prefetch(&self, _first: u32, _count: u32) {}
 
-    /// Visits leaf `(first_slot, count)`; may shrink `t_max` (closest hit) and returns
-    /// true to stop the walk (any hit).
+    /// Visits leaf `(first_slot, count)`; may shrink `t_max`, the end of the walk's box tests
+    /// (closest hit: to a hit's `t`; it may start beyond the range's end, see [`SlabRay`], so
+    /// the visitor's own tests keep the exact end), and returns true to stop the walk (any
+    /// hit).
     fn visit(&mut self, first: u32, count: u32, t_max: &mut f32) -> bool;
 }
 
@@ -226,11 +323,10 @@ fn root_only<const W: usize, const ORDERED: bool, S: Simd>(
     simd: S,
     root: &impl WideNode<W>,
     ray: &SlabRay,
-    range: Interval,
+    t_max: &mut f32,
     leaves: &mut impl Leaves,
-) {
-    let mut t_max = range.max;
-    let (t, mut mask) = root.intersect(simd, ray, t_max);
+) -> bool {
+    let (t, mut mask) = root.intersect(simd, ray, *t_max);
     while mask != 0 {
         let mut k = mask.trailing_zeros() as usize;
         if ORDERED {
@@ -242,15 +338,16 @@ fn root_only<const W: usize, const ORDERED: bool, S: Simd>(
                     k = j;
                 }
             }
-            if t[k] > t_max {
-                return;
+            if t[k] > *t_max {
+                return false;
             }
         }
         mask &= !(1 << k);
-        if leaves.visit(root.child(k), root.count(k), &mut t_max) {
-            return;
+        if leaves.visit(root.child(k), root.count(k), t_max) {
+            return true;
         }
     }
+    false
 }
 
 /// One stack entry: a node index and its entry distance.
@@ -348,10 +445,9 @@ impl Stack {
     }
 }
 
-/// A walk's ray and range.
+/// A walk's ray.
 struct Walk {
     ray: SlabRay,
-    range: Interval,
 }
 
 impl Walk {
@@ -361,14 +457,17 @@ impl Walk {
     /// go on the stack: leaf children are tested as soon as their box is hit, after every
     /// leaf child hit (and, in large trees, every inner child hit) has been prefetched (so
     /// their loads overlap). `simd` picks the slab kernel (see [`WideNode::intersect`]).
+    /// The box tests end at `t_max` (see [`Leaves::visit`]); true when the visitor stopped
+    /// the walk.
     #[inline(always)]
     fn run<const W: usize, const ORDERED: bool, S: Simd>(
         &self,
         simd: S,
         nodes: &[impl WideNode<W>],
+        t_end: &mut f32,
         leaves_of: &mut impl Leaves,
-    ) {
-        let mut t_max = self.range.max;
+    ) -> bool {
+        let mut t_max = *t_end;
         // Prefetching inner nodes pays only when the tree is far from cache
         // (docs/benchmarks-history.md, "Every change, with what it gained": −21 % throughput
         // without it on the 1.2M bunny, +9 % on the 75k bunny's primary rays, whose nodes the
@@ -389,7 +488,7 @@ impl Walk {
         // that run another kernel never read the block, and the optimiser drops it.
         let splat = Splat8::new(&self.ray);
         let mut stack = Stack::new();
-        let mut cur: Entry = (0, self.range.min);
+        let mut cur: Entry = (0, self.ray.t_min);
         loop {
             let (index, t_near) = cur;
             // Entered beyond the closest hit so far: nothing in it can be closer.
@@ -425,7 +524,8 @@ impl Walk {
                     let k = leaves.trailing_zeros() as usize;
                     leaves &= leaves - 1;
                     if leaves_of.visit(node.child(k), node.count(k), &mut t_max) {
-                        return;
+                        *t_end = t_max;
+                        return true;
                     }
                 }
                 // The inner children: none, one (visited next without a push and a pop),
@@ -495,7 +595,10 @@ impl Walk {
             }
             match stack.pop() {
                 Some(e) => cur = e,
-                None => return,
+                None => {
+                    *t_end = t_max;
+                    return false;
+                }
             }
         }
     }
