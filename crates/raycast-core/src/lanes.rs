@@ -135,11 +135,13 @@ impl<const N: usize> Lanes<N> {
         self.zip(o.into(), f32::max)
     }
 
-    /// Lane-wise [`f32::floor`].
+    /// `⌊x⌋` of each lane holding `0 ≤ x < 2³¹`, by truncation to an integer (one SSE2
+    /// instruction for eight lanes or one; `f32::floor` needs SSE4.1 or a call); a lane out
+    /// of that range gives a value of no use.
     #[inline(always)]
     #[must_use]
-    pub fn floor(self) -> Self {
-        self.map(f32::floor)
+    pub fn trunc_nonnegative(self) -> Self {
+        self.map(|x| x as i32 as f32)
     }
 
     /// Lane-wise [`f32::clamp`] to `[lo, hi]` (a NaN lane stays NaN).

@@ -54,10 +54,12 @@ pub fn sin_cos_turn(u: f32) -> (f32, f32) {
 #[must_use]
 pub fn sin_cos_turns<const N: usize>(u: Lanes<N>) -> (Lanes<N>, Lanes<N>) {
     let x = 4.0 * u;
-    let q = x.floor();
+    // ⌊·⌋ of values ≥ 0 by truncation (`cvttps2dq` on any x86-64, where `floor` needs
+    // SSE4.1 or a call).
+    let q = x.trunc_nonnegative();
     // The place within the quadrant, in [0, 1), and the quadrant, 0 to 3.
     let r = x - q;
-    let q = q - 4.0 * (0.25 * q).floor();
+    let q = q - 4.0 * (0.25 * q).trunc_nonnegative();
     let near = r.le(0.5);
     let (s0, c0) = sin_cos_octants(Lanes::select(near, r, 1.0 - r) * FRAC_PI_2);
     // Past the quadrant's middle the angle is π/2 less the one taken.
