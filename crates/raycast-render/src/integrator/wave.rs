@@ -5,10 +5,11 @@
 //! roulette ([`path::advance`]), each stage a tight loop over the live paths' records.
 //! Each path keeps its own sampler and goes through the same functions with the same
 //! numbers in the same order as when traced alone, so its radiance is bit-identical to
-//! [`super::path::radiance`]'s. The vertices on Lambert surfaces, the commonest kind, run
-//! [`LANES`] paths at a time with their arithmetic in lanes ([`lambert_lanes`]), written
-//! with `raycast_core::lanes` in the same operations as the one-path code, so the bits
-//! stay the same.
+//! [`super::path::radiance`]'s. The vertices on Lambert surfaces (the commonest kind) and
+//! on mirrors and smooth glass run [`LANES`] paths at a time with their arithmetic in
+//! lanes ([`lambert_lanes`], [`delta_lanes`]), written with `raycast_core::lanes` in the
+//! same operations as the one-path code, so the bits stay the same; the other materials
+//! take the one-path code ([`path::shade_at`]).
 
 use super::path::{self, PathState, Prev, Setup, Shadow};
 use crate::material::{fresnel_dielectrics, refracts};
@@ -228,17 +229,15 @@ fn lambert_lanes<G: SceneGeometry>(
 ) {
     type L = Lanes<LANES>;
     let zero = V3::<LANES>::splat(Vec3A::ZERO);
-    let (mut p, mut p_error, mut n, mut ns, mut dir, mut albedo) =
-        (zero, zero, zero, zero, zero, zero);
-    let mut two_sided = Mask::splat(false);
-    for (j, &(k, a, ts)) in group.iter().enumerate() {
-        if let Some((h, _)) = &hits[k as usize] {
-            p.set(j, h.p);
-            p_error.set(j, h.p_error);
-            n.set(j, h.normal);
-            ns.set(j, h.shading_normal);
-        }
-        dir.set(j, states[k as usize].dir);
+    let Vertices {
+        p,
+        p_error,
+        n,
+        ns,
+        dir,
+    } = Vertices::gather(group.iter().map(|v| v.0), hits, states);
+    let (mut albedo, mut two_sided) = (zero, Mask::splat(false));
+    for (j, &(_, a, ts)) in group.iter().enumerate() {
         albedo.set(j, a.into());
         two_sided.set(j, ts);
     }
@@ -321,15 +320,9 @@ fn lambert_lanes<G: SceneGeometry>(
         }
         let st = &mut states[k as usize];
         st.beta *= a;
-        st.prev = Some(Prev {
-            p: p.get(j),
-            pdf: pdf.0[j],
-            delta: false,
-        });
         st.absorption = Vec3::ZERO;
-        let d = wi_world.get(j);
-        st.ray = Ray::new(origin.get(j), d);
-        st.dir = d;
+        let prev = (p.get(j), pdf.0[j], false);
+        go_on(st, prev, Ray::new(origin.get(j), wi_world.get(j)));
         stats.secondary += 1;
         going.push(k);
     }
@@ -347,18 +340,16 @@ fn delta_lanes(
     (going, stats): (&mut Vec<u32>, &mut RayStats),
 ) {
     type L = Lanes<LANES>;
-    let zero = V3::<LANES>::splat(Vec3A::ZERO);
-    let (mut p, mut p_error, mut n, mut ns, mut dir) = (zero, zero, zero, zero, zero);
+    let Vertices {
+        p,
+        p_error,
+        n,
+        ns,
+        dir,
+    } = Vertices::gather(group.iter().map(|v| v.0), hits, states);
     let (mut ior, mut uc) = (L::splat(1.0), L::splat(0.0));
     let mut glass = Mask::splat(false);
     for (j, &(k, eta, _)) in group.iter().enumerate() {
-        if let Some((h, _)) = &hits[k as usize] {
-            p.set(j, h.p);
-            p_error.set(j, h.p_error);
-            n.set(j, h.normal);
-            ns.set(j, h.shading_normal);
-        }
-        dir.set(j, states[k as usize].dir);
         let sampler = &mut samplers[k as usize];
         // The direction's numbers, which a delta lobe does not use, then the lobe's.
         let _ = sampler.next_2d();
@@ -402,15 +393,53 @@ fn delta_lanes(
             st.beta *= colour;
             st.absorption = Vec3::ZERO;
         }
-        st.prev = Some(Prev {
-            p: p.get(j),
-            pdf: pdf.0[j],
-            delta: true,
-        });
-        let d = wi_world.get(j);
-        st.ray = Ray::new(origin.get(j), d);
-        st.dir = d;
+        let prev = (p.get(j), pdf.0[j], true);
+        go_on(st, prev, Ray::new(origin.get(j), wi_world.get(j)));
         stats.secondary += 1;
         going.push(k);
     }
+}
+
+/// The vertex records of up to [`LANES`] paths as rows of lanes: the hit point, its error
+/// bound, the geometric and shading normals, and the unit direction the path arrived along.
+struct Vertices {
+    p: V3<LANES>,
+    p_error: V3<LANES>,
+    n: V3<LANES>,
+    ns: V3<LANES>,
+    dir: V3<LANES>,
+}
+
+impl Vertices {
+    /// The records of the paths `ks` (lane `j` the `j`-th), from their hits and states.
+    #[inline(always)]
+    fn gather(ks: impl Iterator<Item = u32>, hits: &[NextHit], states: &[PathState]) -> Self {
+        let zero = V3::<LANES>::splat(Vec3A::ZERO);
+        let mut v = Self {
+            p: zero,
+            p_error: zero,
+            n: zero,
+            ns: zero,
+            dir: zero,
+        };
+        for (j, k) in ks.enumerate() {
+            if let Some((h, _)) = &hits[k as usize] {
+                v.p.set(j, h.p);
+                v.p_error.set(j, h.p_error);
+                v.n.set(j, h.normal);
+                v.ns.set(j, h.shading_normal);
+            }
+            v.dir.set(j, states[k as usize].dir);
+        }
+        v
+    }
+}
+
+/// Path `st` leaves its vertex along `ray` (a unit direction), its BSDF sample
+/// `(point, pdf, delta)` kept for the MIS weights at the next vertex.
+#[inline(always)]
+fn go_on(st: &mut PathState, (p, pdf, delta): (Vec3A, f32, bool), ray: Ray) {
+    st.prev = Some(Prev { p, pdf, delta });
+    st.dir = ray.dir;
+    st.ray = ray;
 }
