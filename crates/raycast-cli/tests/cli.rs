@@ -289,7 +289,7 @@ fn info_lists_objects_lights_and_bounds() {
              [[object]]\nshape = \"sphere\"\nradius = 0.5\n",
             concat!(
                 env!("CARGO_MANIFEST_DIR"),
-                "/../../benches/mitsuba/suite/sky.exr"
+                "/../../assets/reference/cornell-mitsuba-64.exr"
             )
         ),
     );
@@ -298,8 +298,8 @@ fn info_lists_objects_lights_and_bounds() {
         .lines()
         .find(|l| l.starts_with("environment: map "))
         .unwrap_or("");
-    assert!(
-        env.contains(" lat_long, scale 2, importance-sampled"),
+    assert_eq!(
+        env, "environment: map 64×64 lat_long, scale 2, importance-sampled",
         "{map_info}"
     );
     let bounds = out.lines().find(|l| l.starts_with("bounds:")).unwrap();
